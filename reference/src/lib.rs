@@ -1,0 +1,1 @@
+//! Idiomatic reimplementation (issue 5): not yet written.
