@@ -1,1 +1,12 @@
-pub mod cli; 
+//! The SANS oracle: mission and trajectory I/O, the registry of implementations, the
+//! generators, and the `sans` command line.
+
+pub mod atomic;
+pub mod cli;
+pub mod gains;
+pub mod implementations;
+pub mod manifest;
+pub mod mission;
+pub mod segments;
+pub mod simulate;
+pub mod states;

@@ -42,6 +42,8 @@ pub struct Navigator<'a> {
     pub new_sample: StampedSample,
     /// The last call's step, for instrumentation.
     pub last_step: Option<NavStep>,
+    /// Not a member: the time of the record `insSetUp` consumed, until `navPosit` runs.
+    pub set_up_time: Option<f64>,
     /// True once a `navPosit` read ran past the end of the input (undefined behaviour in
     /// the original; see `new_sample`).
     pub read_past_end: bool,
@@ -59,8 +61,14 @@ impl<'a> Navigator<'a> {
             fix_count: 0,
             new_sample: StampedSample::default(),
             last_step: None,
+            set_up_time: None,
             read_past_end: false,
         }
+    }
+
+    /// The time of the record last read (the set-up record's after `initializeNavigator`).
+    pub fn new_sample_time(&self) -> f64 {
+        self.set_up_time.unwrap_or(self.new_sample.time)
     }
 
     /// Port of `Boolean navigator::navPosit(latLongPosition& navPosition)`: reads one record;
@@ -77,6 +85,7 @@ impl<'a> Navigator<'a> {
         if self.input_file.eof() {
             return false;
         }
+        self.set_up_time = None;
         read_sample(self.input_file, &mut self.new_sample);
         if self.input_file.fail() {
             self.read_past_end = true;
@@ -145,7 +154,8 @@ impl<'a> Navigator<'a> {
 
         let tmp_position = LatLongPosition { latitude: origin.north, longitude: origin.east };
 
-        self.ins1.ins_set_up(self.input_file, cout);
+        let set_up_sample = self.ins1.ins_set_up(self.input_file, cout);
+        self.set_up_time = Some(set_up_sample.time);
         //Return the initial position to the caller.
         tmp_position
     }

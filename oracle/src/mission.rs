@@ -1,0 +1,432 @@
+//! Mission data: the 16-field interchange record of DESIGN.md, read and written as the
+//! original whitespace-separated `traject.dat` and as CSV with a header.
+//!
+//! Each record keeps two readings of its decimals: `wide`, the nearest `f64` (what the C++
+//! `operator>>`/`strtod` reads), and `single`, the nearest `f32` (what the Common Lisp
+//! single-float reader reads). Narrowing `wide` to `f32` would round twice and differ from the
+//! LISP reading in rare cases (PORTING-NOTES 9), so both are parsed from the text. Writers write
+//! the shortest decimal of `wide`; every constructor defines `single` as the `f32` reading of
+//! that same decimal, so writing and reading back preserves both, bit for bit.
+
+use std::fmt;
+use std::io::{self, BufRead, BufReader, Read, Write};
+use std::path::{Path, PathBuf};
+
+/// The 16 field names, in record order (the LISP `*mission-data*` layout).
+pub const FIELDS: [&str; 16] = [
+    "time", "ax", "ay", "az", "p", "q", "r", "heading", "water_speed", "north", "east", "depth",
+    "roll", "pitch", "yaw", "gps_fix",
+];
+
+/// Index of each field in a record.
+pub mod field {
+    pub const TIME: usize = 0;
+    pub const AX: usize = 1;
+    pub const AY: usize = 2;
+    pub const AZ: usize = 3;
+    pub const P: usize = 4;
+    pub const Q: usize = 5;
+    pub const R: usize = 6;
+    pub const HEADING: usize = 7;
+    pub const WATER_SPEED: usize = 8;
+    pub const NORTH: usize = 9;
+    pub const EAST: usize = 10;
+    pub const DEPTH: usize = 11;
+    pub const ROLL: usize = 12;
+    pub const PITCH: usize = 13;
+    pub const YAW: usize = 14;
+    pub const GPS_FIX: usize = 15;
+}
+
+/// One 0.1 s sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MissionRecord {
+    /// Each field read as the nearest double.
+    pub wide: [f64; 16],
+    /// Each field read as the nearest single.
+    pub single: [f32; 16],
+}
+
+impl MissionRecord {
+    /// A record from single-float values (the LISP simulation): `wide` is what the C++ reads
+    /// from their shortest decimals, as it read the LISP's `traject.dat`.
+    pub fn from_single(single: [f32; 16]) -> Self {
+        let mut buffer = ryu::Buffer::new();
+        let wide = single.map(|x| buffer.format_finite(x).parse::<f64>().expect("ryu output parses"));
+        MissionRecord { wide, single }
+    }
+
+    /// A record from double values: `single` is the single-float reading of their shortest
+    /// decimals.
+    pub fn from_wide(wide: [f64; 16]) -> Self {
+        let mut buffer = ryu::Buffer::new();
+        let single = wide.map(|x| buffer.format_finite(x).parse::<f32>().expect("ryu output parses"));
+        MissionRecord { wide, single }
+    }
+
+    pub fn time(&self) -> f64 {
+        self.wide[field::TIME]
+    }
+
+    pub fn gps_fix(&self) -> bool {
+        self.wide[field::GPS_FIX] == 1.0
+    }
+}
+
+/// A whole mission in memory.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Mission {
+    pub records: Vec<MissionRecord>,
+}
+
+/// The two file forms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// `traject.dat`: whitespace-separated, no header.
+    Dat,
+    /// CSV with the header row of [`FIELDS`].
+    Csv,
+}
+
+impl Format {
+    /// From the file extension: `.dat` or `.csv`.
+    pub fn from_path(path: &Path) -> Result<Format, MissionError> {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("dat") => Ok(Format::Dat),
+            Some("csv") => Ok(Format::Csv),
+            _ => Err(MissionError::new(path, 0, None, ErrorKind::UnknownFormat)),
+        }
+    }
+}
+
+/// What is wrong with a mission file.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ErrorKind {
+    Io(String),
+    UnknownFormat,
+    Empty,
+    BadHeader { found: String },
+    FieldCount { found: usize },
+    NotNumeric { text: String },
+    NotFinite { text: String },
+    TimeBackwards { previous: f64, now: f64 },
+    BadGpsFix { text: String },
+    Truncated,
+}
+
+/// An error naming the file, the line (1-based; 0 when it concerns the whole file) and the
+/// field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MissionError {
+    pub path: PathBuf,
+    pub line: usize,
+    pub field: Option<&'static str>,
+    pub kind: ErrorKind,
+}
+
+impl MissionError {
+    fn new(path: &Path, line: usize, field: Option<&'static str>, kind: ErrorKind) -> Self {
+        MissionError { path: path.to_path_buf(), line, field, kind }
+    }
+}
+
+impl fmt::Display for MissionError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.path.display())?;
+        if self.line > 0 {
+            write!(f, ":{}", self.line)?;
+        }
+        if let Some(field) = self.field {
+            write!(f, ": field `{field}`")?;
+        }
+        match &self.kind {
+            ErrorKind::Io(e) => write!(f, ": cannot read: {e}"),
+            ErrorKind::UnknownFormat => write!(f, ": unknown mission format: expected a `.dat` or `.csv` file name"),
+            ErrorKind::Empty => write!(f, ": empty mission: expected at least one record"),
+            ErrorKind::BadHeader { found } => write!(f, ": expected the header `{}`, found `{found}`", FIELDS.join(",")),
+            ErrorKind::FieldCount { found } => write!(f, ": expected 16 fields, found {found}"),
+            ErrorKind::NotNumeric { text } => write!(f, ": expected a number, found `{text}`"),
+            ErrorKind::NotFinite { text } => write!(f, ": expected a finite number, found `{text}`"),
+            ErrorKind::TimeBackwards { previous, now } => write!(f, ": time goes backwards: {now} after {previous}"),
+            ErrorKind::BadGpsFix { text } => write!(f, ": expected 0 or 1, found `{text}`"),
+            ErrorKind::Truncated => write!(f, ": truncated last line: expected a line ending (was the file cut short?)"),
+        }
+    }
+}
+
+impl std::error::Error for MissionError {}
+
+/// Streams records from a mission file in constant memory.
+pub struct MissionReader<R> {
+    path: PathBuf,
+    format: Format,
+    input: R,
+    line: String,
+    line_number: usize,
+    previous_time: Option<f64>,
+    records: usize,
+    done: bool,
+}
+
+impl MissionReader<BufReader<std::fs::File>> {
+    /// Opens `path`, with the format from its extension.
+    pub fn open(path: &Path) -> Result<Self, MissionError> {
+        let format = Format::from_path(path)?;
+        let file = std::fs::File::open(path)
+            .map_err(|e| MissionError::new(path, 0, None, ErrorKind::Io(e.to_string())))?;
+        Ok(MissionReader::new(path, format, BufReader::with_capacity(1 << 16, file)))
+    }
+}
+
+impl<R: BufRead> MissionReader<R> {
+    /// Reads `input`; `path` names it in errors.
+    pub fn new(path: &Path, format: Format, input: R) -> Self {
+        MissionReader {
+            path: path.to_path_buf(),
+            format,
+            input,
+            line: String::new(),
+            line_number: 0,
+            previous_time: None,
+            records: 0,
+            done: false,
+        }
+    }
+
+    fn error(&self, field: Option<&'static str>, kind: ErrorKind) -> MissionError {
+        MissionError::new(&self.path, self.line_number, field, kind)
+    }
+
+    /// The next line without its terminator; `None` at end of file.
+    fn next_line(&mut self) -> Result<Option<()>, MissionError> {
+        self.line.clear();
+        let n = self
+            .input
+            .read_line(&mut self.line)
+            .map_err(|e| self.error(None, ErrorKind::Io(e.to_string())))?;
+        if n == 0 {
+            return Ok(None);
+        }
+        self.line_number += 1;
+        if !self.line.ends_with('\n') {
+            return Err(self.error(None, ErrorKind::Truncated));
+        }
+        self.line.pop();
+        if self.line.ends_with('\r') {
+            self.line.pop();
+        }
+        Ok(Some(()))
+    }
+
+    fn parse_line(&mut self) -> Result<MissionRecord, MissionError> {
+        let parsed = match self.format {
+            Format::Dat => parse_tokens(self.line.split_ascii_whitespace()),
+            Format::Csv => parse_tokens(self.line.split(',').map(str::trim)),
+        };
+        let (wide, single) = parsed.map_err(|(index, kind)| self.error(index.map(|i| FIELDS[i]), kind))?;
+        let gps = wide[field::GPS_FIX];
+        if gps != 0.0 && gps != 1.0 {
+            let text = self.token_text(field::GPS_FIX);
+            return Err(self.error(Some("gps_fix"), ErrorKind::BadGpsFix { text }));
+        }
+        let now = wide[field::TIME];
+        if let Some(previous) = self.previous_time {
+            if now < previous {
+                return Err(self.error(Some("time"), ErrorKind::TimeBackwards { previous, now }));
+            }
+        }
+        self.previous_time = Some(now);
+        Ok(MissionRecord { wide, single })
+    }
+
+    fn token_text(&self, index: usize) -> String {
+        let token = match self.format {
+            Format::Dat => self.line.split_ascii_whitespace().nth(index),
+            Format::Csv => self.line.split(',').map(str::trim).nth(index),
+        };
+        token.unwrap_or_default().to_string()
+    }
+
+    /// The next record, `Ok(None)` at the end.
+    pub fn next_record(&mut self) -> Result<Option<MissionRecord>, MissionError> {
+        if self.done {
+            return Ok(None);
+        }
+        loop {
+            if self.next_line()?.is_none() {
+                self.done = true;
+                if self.records == 0 {
+                    return Err(self.error(None, ErrorKind::Empty));
+                }
+                return Ok(None);
+            }
+            if self.format == Format::Csv && self.line_number == 1 {
+                if self.line.trim() != FIELDS.join(",") {
+                    return Err(self.error(None, ErrorKind::BadHeader { found: self.line.clone() }));
+                }
+                continue;
+            }
+            let record = self.parse_line()?;
+            self.records += 1;
+            return Ok(Some(record));
+        }
+    }
+}
+
+impl<R: BufRead> Iterator for MissionReader<R> {
+    type Item = Result<MissionRecord, MissionError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        match self.next_record() {
+            Ok(Some(r)) => Some(Ok(r)),
+            Ok(None) => None,
+            Err(e) => {
+                self.done = true;
+                Some(Err(e))
+            }
+        }
+    }
+}
+
+/// Parses the 16 tokens of a line into both readings; on error, the field index and what went
+/// wrong.
+#[inline]
+fn parse_tokens<'t>(
+    tokens: impl Iterator<Item = &'t str>,
+) -> Result<([f64; 16], [f32; 16]), (Option<usize>, ErrorKind)> {
+    let mut wide = [0.0f64; 16];
+    let mut single = [0.0f32; 16];
+    let mut count = 0;
+    for token in tokens {
+        if count < 16 {
+            let w: f64 = token
+                .parse()
+                .map_err(|_| (Some(count), ErrorKind::NotNumeric { text: token.to_string() }))?;
+            if !w.is_finite() {
+                return Err((Some(count), ErrorKind::NotFinite { text: token.to_string() }));
+            }
+            wide[count] = w;
+            let s: f32 = token.parse().expect("a token that parses as f64 parses as f32");
+            if !s.is_finite() {
+                // Finite as a double, but the LISP side would read it as a single-float.
+                return Err((Some(count), ErrorKind::NotFinite { text: token.to_string() }));
+            }
+            single[count] = s;
+        }
+        count += 1;
+    }
+    if count != 16 {
+        return Err((None, ErrorKind::FieldCount { found: count }));
+    }
+    Ok((wide, single))
+}
+
+/// Reads a whole mission file (format from the extension).
+pub fn read_mission(path: &Path) -> Result<Mission, MissionError> {
+    let records = MissionReader::open(path)?.collect::<Result<Vec<_>, _>>()?;
+    Ok(Mission { records })
+}
+
+/// Reads a mission from memory; `path` names it in errors and gives the format.
+pub fn read_mission_from(path: &Path, input: impl Read) -> Result<Mission, MissionError> {
+    let format = Format::from_path(path)?;
+    let records = MissionReader::new(path, format, BufReader::new(input)).collect::<Result<Vec<_>, _>>()?;
+    Ok(Mission { records })
+}
+
+/// Writes records: shortest round-trip decimals of `wide`, the GPS flag as an integer.
+/// `traject.dat` rows follow the LISP's `~S ~t ` layout (three spaces, `" \n"` at the end).
+pub fn write_records<'a>(
+    format: Format,
+    records: impl IntoIterator<Item = &'a MissionRecord>,
+    out: &mut dyn Write,
+) -> io::Result<()> {
+    let mut buffer = ryu::Buffer::new();
+    let mut line = String::with_capacity(512);
+    if format == Format::Csv {
+        writeln!(out, "{}", FIELDS.join(","))?;
+    }
+    for record in records {
+        line.clear();
+        for value in &record.wide[..15] {
+            line.push_str(buffer.format_finite(*value));
+            line.push_str(if format == Format::Dat { "   " } else { "," });
+        }
+        line.push(if record.gps_fix() { '1' } else { '0' });
+        line.push_str(if format == Format::Dat { " \n" } else { "\n" });
+        out.write_all(line.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// Writes `mission` to `path` atomically (format from the extension).
+pub fn write_mission(path: &Path, mission: &Mission) -> anyhow::Result<()> {
+    let format = Format::from_path(path)?;
+    crate::atomic::write_atomically(path, |out| write_records(format, &mission.records, out))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(name: &str, text: &str) -> Result<Mission, MissionError> {
+        read_mission_from(Path::new(name), text.as_bytes())
+    }
+
+    const GOOD: &str = "0 3.0 0.0 -32.2185 0 0 0 0 0 0 0 0 0 0 0 1\n0.1 2.7 0.0 -32.2185 0 -0.0 0 0.0 0.3 0.080000006 0.1 0.0 0.0 0.0 0.0 0\n";
+
+    #[test]
+    fn reads_both_precisions_from_the_text() {
+        let m = read("m.dat", GOOD).unwrap();
+        assert_eq!(m.records.len(), 2);
+        assert_eq!(m.records[1].single[9], 0.080000006f32);
+        assert_eq!(m.records[1].wide[9], 0.080000006f64);
+        assert!(m.records[0].gps_fix());
+        assert!(m.records[1].single[5].is_sign_negative());
+    }
+
+    #[test]
+    fn dat_and_csv_round_trip() {
+        let m = read("m.dat", GOOD).unwrap();
+        for (format, name) in [(Format::Dat, "x.dat"), (Format::Csv, "x.csv")] {
+            let mut out = vec![];
+            write_records(format, &m.records, &mut out).unwrap();
+            let back = read(name, std::str::from_utf8(&out).unwrap()).unwrap();
+            assert_eq!(back, m);
+        }
+    }
+
+    fn error(name: &str, text: &str) -> String {
+        read(name, text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn bad_input_names_file_line_and_field() {
+        assert_eq!(error("m.dat", ""), "m.dat: empty mission: expected at least one record");
+        assert_eq!(error("m.dat", "0 1 2\n"), "m.dat:1: expected 16 fields, found 3");
+        let bad = GOOD.replace("2.7", "2.7x");
+        assert_eq!(error("m.dat", &bad), "m.dat:2: field `ax`: expected a number, found `2.7x`");
+        let bad = GOOD.replace("2.7", "NaN");
+        assert_eq!(error("m.dat", &bad), "m.dat:2: field `ax`: expected a finite number, found `NaN`");
+        let bad = GOOD.replace("2.7", "inf");
+        assert!(error("m.dat", &bad).contains("expected a finite number"));
+        let bad = GOOD.replace("0.0 0\n", "0.0 2\n");
+        assert_eq!(error("m.dat", &bad), "m.dat:2: field `gps_fix`: expected 0 or 1, found `2`");
+        let bad = GOOD.replace("0.1 2.7", "-0.1 2.7");
+        assert_eq!(error("m.dat", &bad), "m.dat:2: field `time`: time goes backwards: -0.1 after 0");
+        let truncated = &GOOD[..GOOD.len() - 1];
+        assert!(error("m.dat", truncated).starts_with("m.dat:2: truncated last line"));
+        assert!(error("m.csv", GOOD).starts_with("m.csv:1: expected the header"));
+        assert!(error("m.txt", GOOD).contains("unknown mission format"));
+        let csv_bad = format!("{}\n1,2\n", FIELDS.join(","));
+        assert_eq!(error("m.csv", &csv_bad), "m.csv:2: expected 16 fields, found 2");
+    }
+
+    #[test]
+    fn constructors_agree_with_the_text() {
+        let r = MissionRecord::from_single([0.1; 16].map(|x: f32| x * 3.0));
+        assert_eq!(r.wide[0], "0.3".parse::<f64>().unwrap());
+        let r = MissionRecord::from_wide([0.1; 16]);
+        assert_eq!(r.single[0], 0.1f32);
+    }
+}

@@ -1,0 +1,91 @@
+//! Mission generators: `sim-lisp` (the literal port of perfect-autopilot.cl and
+//! euler-angle-rigid-body.cl) and, with the reference crate, `sim-ref`.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sans_port::perfect_autopilot as pa;
+
+use crate::mission::{Mission, MissionRecord};
+use crate::segments::{single_segments, TrajectorySegment};
+
+/// The thesis's two noise choices for `sim-lisp`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ThesisNoise {
+    None,
+    /// `add-noise-to-mission-data`: uniform noise drawn from ChaCha8 (see [`lisp_random`]).
+    Thesis,
+}
+
+/// A current given on the command line, kept as text so each generator reads it as its own
+/// language would.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Current {
+    pub north: String,
+    pub east: String,
+}
+
+impl Current {
+    pub fn thesis_calm() -> Self {
+        Current { north: "0.5".into(), east: "1.0".into() }
+    }
+    pub fn parse_checked(&self) -> anyhow::Result<(f64, f64)> {
+        let p = |name: &str, t: &str| -> anyhow::Result<f64> {
+            match t.parse::<f64>() {
+                Ok(v) if v.is_finite() && v.abs() <= 100.0 => Ok(v),
+                _ => anyhow::bail!("--{name}: expected a current in ft/s with |value| ≤ 100, found `{t}`"),
+            }
+        };
+        Ok((p("current-north", &self.north)?, p("current-east", &self.east)?))
+    }
+}
+
+/// The RNG that stands for Common Lisp's `(random limit)`: ChaCha8 (`rand_chacha` 0.3) seeded
+/// with `seed_from_u64(seed)`, each call `gen_range(0.0..limit)` as `f32`. Allegro CL's own
+/// generator (and so the thesis's noise draw) cannot be reproduced.
+pub fn lisp_random(seed: u64) -> impl FnMut(f32) -> f32 {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    move |limit: f32| rng.gen_range(0.0..limit)
+}
+
+/// `sim-lisp`: `initialize-mission`, `execute-mission`, `tag-for-GPS-fix` and (optionally)
+/// `add-noise-to-mission-data`, as `mission-file` composes them.
+pub fn sim_lisp(trajectory: &[TrajectorySegment], current: &Current, noise: ThesisNoise, seed: u64) -> anyhow::Result<Mission> {
+    current.parse_checked()?;
+    let north: f32 = current.north.parse()?;
+    let east: f32 = current.east.parse()?;
+    let segments = single_segments(trajectory);
+    let mut autopilot = pa::initialize_mission(north, east, &segments);
+    let mut data = pa::execute_mission(&mut autopilot);
+    pa::tag_for_gps_fix(&mut data);
+    if noise == ThesisNoise::Thesis {
+        pa::add_noise_to_mission_data(&mut data, &mut lisp_random(seed));
+    }
+    if let Some((k, _)) = data.iter().enumerate().find(|(_, e)| e.iter().any(|x| !x.is_finite())) {
+        anyhow::bail!("sim-lisp: record {k} is not finite (the trajectory drives the body out of range)");
+    }
+    Ok(Mission { records: data.into_iter().map(MissionRecord::from_single).collect() })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::segments::thesis_trajectory;
+
+    #[test]
+    fn noise_is_reproducible_and_seeded() {
+        let t = thesis_trajectory();
+        let a = sim_lisp(&t, &Current::thesis_calm(), ThesisNoise::Thesis, 7).unwrap();
+        let b = sim_lisp(&t, &Current::thesis_calm(), ThesisNoise::Thesis, 7).unwrap();
+        let c = sim_lisp(&t, &Current::thesis_calm(), ThesisNoise::Thesis, 8).unwrap();
+        let clean = sim_lisp(&t, &Current::thesis_calm(), ThesisNoise::None, 7).unwrap();
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+        for (n, c) in a.records.iter().zip(&clean.records) {
+            assert!((n.single[1] - c.single[1]).abs() <= 0.3 + 1e-5);
+            assert!((n.single[3] - c.single[3]).abs() <= 0.6 + 1e-5);
+            assert!((n.single[7] - c.single[7]).abs() <= 0.034 + 1e-6);
+            assert_eq!(n.single[8..], c.single[8..], "no noise on water speed, position or GPS");
+        }
+        assert!(Current { north: "x".into(), east: "1".into() }.parse_checked().is_err());
+    }
+}

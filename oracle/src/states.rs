@@ -1,0 +1,195 @@
+//! State trajectories: the common output schema of every implementation (DESIGN.md).
+
+use std::fmt;
+use std::io::{self, Write};
+use std::path::Path;
+
+use anyhow::{bail, Context};
+
+/// The 15 value columns, in schema order; `step` follows them.
+pub const COLUMNS: [&str; 15] = [
+    "time", "north", "east", "depth", "roll", "pitch", "heading", "v_north", "v_east", "v_down",
+    "current_north", "current_east", "bias_p", "bias_q", "bias_r",
+];
+
+/// Index of each column.
+pub mod column {
+    pub const TIME: usize = 0;
+    pub const NORTH: usize = 1;
+    pub const EAST: usize = 2;
+    pub const DEPTH: usize = 3;
+    pub const ROLL: usize = 4;
+    pub const PITCH: usize = 5;
+    pub const HEADING: usize = 6;
+    pub const V_NORTH: usize = 7;
+    pub const V_EAST: usize = 8;
+    pub const V_DOWN: usize = 9;
+    pub const CURRENT_NORTH: usize = 10;
+    pub const CURRENT_EAST: usize = 11;
+    pub const BIAS_P: usize = 12;
+    pub const BIAS_Q: usize = 13;
+    pub const BIAS_R: usize = 14;
+}
+
+/// What the implementation did with a record.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum StepKind {
+    /// Used only to set the filter up (C++ `insSetUp`).
+    S,
+    /// Dead-reckoning update.
+    I,
+    /// GPS reset only (C++).
+    G,
+    /// Integrated, then reset (LISP).
+    IG,
+    /// An error path was taken (C++ inclination error); the state is unchanged.
+    E,
+}
+
+impl StepKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StepKind::S => "S",
+            StepKind::I => "I",
+            StepKind::G => "G",
+            StepKind::IG => "IG",
+            StepKind::E => "E",
+        }
+    }
+
+    pub fn parse(text: &str) -> Option<StepKind> {
+        Some(match text {
+            "S" => StepKind::S,
+            "I" => StepKind::I,
+            "G" => StepKind::G,
+            "IG" => StepKind::IG,
+            "E" => StepKind::E,
+            _ => return None,
+        })
+    }
+
+    /// Whether a GPS reset happened on this record.
+    pub fn is_fix(self) -> bool {
+        matches!(self, StepKind::G | StepKind::IG)
+    }
+}
+
+impl fmt::Display for StepKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The float type an implementation computes in; values are written in their own type's
+/// shortest round-trip form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Precision {
+    Single,
+    Double,
+}
+
+/// One row of the schema. A column the implementation does not have is `None` (written empty).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StateRow {
+    pub values: [Option<f64>; 15],
+    pub step: StepKind,
+}
+
+impl StateRow {
+    pub fn time(&self) -> f64 {
+        self.values[column::TIME].expect("every row has a time")
+    }
+    pub fn get(&self, column: usize) -> Option<f64> {
+        self.values[column]
+    }
+}
+
+/// A run's rows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateTrajectory {
+    pub precision: Precision,
+    pub rows: Vec<StateRow>,
+}
+
+/// Writes the schema as CSV.
+pub fn write_states(trajectory: &StateTrajectory, out: &mut dyn Write) -> io::Result<()> {
+    writeln!(out, "{},step", COLUMNS.join(","))?;
+    let mut buffer = ryu::Buffer::new();
+    let mut line = String::with_capacity(256);
+    for row in &trajectory.rows {
+        line.clear();
+        for value in &row.values {
+            if let Some(v) = *value {
+                line.push_str(match trajectory.precision {
+                    Precision::Single => buffer.format(v as f32),
+                    Precision::Double => buffer.format(v),
+                });
+            }
+            line.push(',');
+        }
+        line.push_str(row.step.as_str());
+        line.push('\n');
+        out.write_all(line.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// Reads a state CSV written by [`write_states`] (for comparisons of saved runs).
+pub fn read_states(path: &Path) -> anyhow::Result<Vec<StateRow>> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    parse_states(path, &text)
+}
+
+/// Parses a state CSV; `path` names it in errors.
+pub fn parse_states(path: &Path, text: &str) -> anyhow::Result<Vec<StateRow>> {
+    let p = path.display();
+    let mut lines = text.lines().enumerate();
+    let expected = format!("{},step", COLUMNS.join(","));
+    match lines.next() {
+        Some((_, h)) if h == expected => {}
+        Some((_, h)) => bail!("{p}:1: expected the header `{expected}`, found `{h}`"),
+        None => bail!("{p}: empty state file"),
+    }
+    let mut rows = vec![];
+    for (i, line) in lines {
+        let fields: Vec<&str> = line.split(',').collect();
+        if fields.len() != 16 {
+            bail!("{p}:{}: expected 16 fields, found {}", i + 1, fields.len());
+        }
+        let mut values = [None; 15];
+        for (k, text) in fields[..15].iter().enumerate() {
+            if !text.is_empty() {
+                values[k] = Some(text.parse::<f64>().ok().with_context(|| {
+                    format!("{p}:{}: field `{}`: expected a number, found `{text}`", i + 1, COLUMNS[k])
+                })?);
+            }
+        }
+        if values[0].is_none() {
+            bail!("{p}:{}: field `time`: expected a number, found nothing", i + 1);
+        }
+        let step = StepKind::parse(fields[15])
+            .with_context(|| format!("{p}:{}: field `step`: expected S, I, G, IG or E, found `{}`", i + 1, fields[15]))?;
+        rows.push(StateRow { values, step });
+    }
+    Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn states_round_trip_in_their_own_precision() {
+        let mut values = [None; 15];
+        values[0] = Some(0.1f32 as f64);
+        values[1] = Some(-0.0);
+        let single = StateTrajectory { precision: Precision::Single, rows: vec![StateRow { values, step: StepKind::IG }] };
+        let mut out = vec![];
+        write_states(&single, &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        assert!(text.ends_with("\n0.1,-0.0,,,,,,,,,,,,,,IG\n"), "{text}");
+        let back = parse_states(Path::new("s.csv"), &text).unwrap();
+        assert_eq!(back[0].values[0].map(|v| v as f32), Some(0.1f32));
+        assert!(parse_states(Path::new("s.csv"), "x\n").unwrap_err().to_string().contains("s.csv:1"));
+    }
+}
