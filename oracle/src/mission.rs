@@ -51,16 +51,16 @@ impl MissionRecord {
     /// A record from single-float values (the LISP simulation): `wide` is what the C++ reads
     /// from their shortest decimals, as it read the LISP's `traject.dat`.
     pub fn from_single(single: [f32; 16]) -> Self {
-        let mut buffer = ryu::Buffer::new();
-        let wide = single.map(|x| buffer.format_finite(x).parse::<f64>().expect("ryu output parses"));
+        let mut buffer = String::new();
+        let wide = single.map(|x| shortest_f32(x, &mut buffer).parse::<f64>().expect("a float's digits parse"));
         MissionRecord { wide, single }
     }
 
     /// A record from double values: `single` is the single-float reading of their shortest
     /// decimals.
     pub fn from_wide(wide: [f64; 16]) -> Self {
-        let mut buffer = ryu::Buffer::new();
-        let single = wide.map(|x| buffer.format_finite(x).parse::<f32>().expect("ryu output parses"));
+        let mut buffer = String::new();
+        let single = wide.map(|x| shortest_f64(x, &mut buffer).parse::<f32>().expect("a float's digits parse"));
         MissionRecord { wide, single }
     }
 
@@ -71,6 +71,24 @@ impl MissionRecord {
     pub fn gps_fix(&self) -> bool {
         self.wide[field::GPS_FIX] == 1.0
     }
+}
+
+/// The shortest decimal that reads back as `x` (Rust's `{:?}`: Steele–White/Dragon4, which
+/// like SBCL's `~S` (Burger–Dybvig) takes the upper digit when two shortest decimals are
+/// equally close, e.g. 290.578125 → `290.57813`; `ryu` would round that tie to even).
+pub fn shortest_f32<'b>(x: f32, buffer: &'b mut String) -> &'b str {
+    use std::fmt::Write as _;
+    buffer.clear();
+    write!(buffer, "{x:?}").expect("writing to a String");
+    buffer
+}
+
+/// As [`shortest_f32`] for a double.
+pub fn shortest_f64<'b>(x: f64, buffer: &'b mut String) -> &'b str {
+    use std::fmt::Write as _;
+    buffer.clear();
+    write!(buffer, "{x:?}").expect("writing to a String");
+    buffer
 }
 
 /// A whole mission in memory.
@@ -341,7 +359,7 @@ pub fn write_records<'a>(
     records: impl IntoIterator<Item = &'a MissionRecord>,
     out: &mut dyn Write,
 ) -> io::Result<()> {
-    let mut buffer = ryu::Buffer::new();
+    let mut buffer = String::with_capacity(32);
     let mut line = String::with_capacity(512);
     if format == Format::Csv {
         writeln!(out, "{}", FIELDS.join(","))?;
@@ -349,7 +367,7 @@ pub fn write_records<'a>(
     for record in records {
         line.clear();
         for value in &record.wide[..15] {
-            line.push_str(buffer.format_finite(*value));
+            line.push_str(shortest_f64(*value, &mut buffer));
             line.push_str(if format == Format::Dat { "   " } else { "," });
         }
         line.push(if record.gps_fix() { '1' } else { '0' });
@@ -420,6 +438,14 @@ mod tests {
         assert!(error("m.txt", GOOD).contains("unknown mission format"));
         let csv_bad = format!("{}\n1,2\n", FIELDS.join(","));
         assert_eq!(error("m.csv", &csv_bad), "m.csv:2: expected 16 fields, found 2");
+    }
+
+    #[test]
+    fn ties_between_shortest_decimals_round_up_as_sbcl_prints_them() {
+        // 290.578125 is exactly halfway between 290.57812 and 290.57813; the executed
+        // original's traject.dat has the latter, and the C++ reads that decimal.
+        let r = MissionRecord::from_single([290.578125f32; 16]);
+        assert_eq!(r.wide[0], 290.57813f64);
     }
 
     #[test]

@@ -30,7 +30,7 @@ pub fn thesis_trajectory() -> Vec<TrajectorySegment> {
         .iter()
         .map(|s| {
             // The literals are single-floats; their doubles are the same decimals read wide.
-            let wide = |x: f32| ryu::Buffer::new().format_finite(x).parse::<f64>().expect("parses");
+            let wide = |x: f32| crate::mission::shortest_f32(x, &mut String::new()).parse::<f64>().expect("parses");
             TrajectorySegment {
                 time: wide(s.time),
                 speed: s.speed.map(wide),
@@ -128,9 +128,8 @@ pub fn parse_trajectory(path: &Path, text: &str) -> anyhow::Result<Vec<Trajector
 /// Writes a trajectory CSV (used by tests and property strategies).
 pub fn trajectory_csv(segments: &[TrajectorySegment]) -> String {
     let mut out = HEADER.join(",") + "\n";
-    let mut b = ryu::Buffer::new();
     for s in segments {
-        let mut f = |x: f64| b.format_finite(x).to_string();
+        let f = |x: f64| crate::mission::shortest_f64(x, &mut String::new()).to_string();
         match s.speed {
             Some(speed) => out += &format!("{},{},{},{},{}\n", f(s.time), f(speed), f(s.heading_rate), f(s.depth), f(s.roll_rate)),
             None => out += &format!("{},,,,\n", f(s.time)),

@@ -114,15 +114,15 @@ pub struct StateTrajectory {
 /// Writes the schema as CSV.
 pub fn write_states(trajectory: &StateTrajectory, out: &mut dyn Write) -> io::Result<()> {
     writeln!(out, "{},step", COLUMNS.join(","))?;
-    let mut buffer = ryu::Buffer::new();
+    let mut buffer = String::with_capacity(32);
     let mut line = String::with_capacity(256);
     for row in &trajectory.rows {
         line.clear();
         for value in &row.values {
             if let Some(v) = *value {
                 line.push_str(match trajectory.precision {
-                    Precision::Single => buffer.format(v as f32),
-                    Precision::Double => buffer.format(v),
+                    Precision::Single => crate::mission::shortest_f32(v as f32, &mut buffer),
+                    Precision::Double => crate::mission::shortest_f64(v, &mut buffer),
                 });
             }
             line.push(',');
