@@ -1,0 +1,142 @@
+//! The `sans` command line: contracts of DESIGN.md and the issues, and clear errors with a
+//! non-zero exit and no clobbered output for every kind of bad input.
+
+mod common;
+
+use common::{originals, sans};
+use std::path::Path;
+
+fn run_sans(args: &[&str]) -> (i32, String, String) {
+    let out = sans().args(args).output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+#[test]
+fn simulate_then_run_every_filter() {
+    let dir = tempfile::tempdir().unwrap();
+    let mission = dir.path().join("m.csv");
+    let (code, _, err) = run_sans(&["simulate", "--generator", "sim-lisp", "--current-east", "5.0", "--noise", "thesis", "--seed", "3", "--out", p(&mission)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::read_to_string(&mission).unwrap().starts_with("time,ax,ay,az,p,q,r,heading,water_speed,north,east,depth,roll,pitch,yaw,gps_fix\n"));
+    for id in ["lisp-new", "lisp-old", "cpp-new", "cpp-old"] {
+        let out = dir.path().join(format!("{id}.csv"));
+        let (code, _, err) = run_sans(&["run", "--impl", id, "--mission", p(&mission), "--out", p(&out)]);
+        assert_eq!(code, 0, "{id}: {err}");
+        let text = std::fs::read_to_string(&out).unwrap();
+        assert!(text.starts_with("time,north,east,depth,roll,pitch,heading,v_north,v_east,v_down,current_north,current_east,bias_p,bias_q,bias_r,step\n"));
+        assert!(text.lines().count() > 3000);
+    }
+}
+
+#[test]
+fn run_writes_the_originals_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let mission = originals().join("traject.dat");
+    let (est, states) = (dir.path().join("estimate.dat"), dir.path().join("s.csv"));
+    let (code, _, err) = run_sans(&["run", "--impl", "lisp-new", "--mission", p(&mission), "--gains", "k1=0.6,k2=0.6,k3=0.5,k4=0.7,kb=0", "--out", p(&states), "--estimate", p(&est)]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(std::fs::read(&est).unwrap(), std::fs::read(originals().join("lisp-new/estimate.dat")).unwrap());
+    let script = dir.path().join("postScrp");
+    let (code, stdout, err) = run_sans(&["run", "--impl", "cpp-new", "--mission", p(&mission), "--gains", "k1=1,k2=1,k3=0.5,k4=0.7", "--out", p(&states), "--script", p(&script)]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(std::fs::read(&script).unwrap(), std::fs::read(originals().join("cpp-new/postScrp")).unwrap());
+    assert_eq!(stdout.as_bytes(), std::fs::read(originals().join("cpp-new/stdout.txt")).unwrap());
+    assert!(err.contains("C9"), "the read past the end is reported: {err}");
+}
+
+#[test]
+fn bad_arguments_fail_clearly() {
+    let dir = tempfile::tempdir().unwrap();
+    let mission = originals().join("traject.dat");
+    let out = dir.path().join("s.csv");
+    let cases: Vec<(Vec<&str>, i32, &str)> = vec![
+        (vec!["simulate", "--noise", "loud", "--out", p(&out)], 2, "invalid value 'loud'"),
+        (vec!["simulate", "--current-north", "x", "--out", "a.dat"], 1, "--current-north: expected a current"),
+        (vec!["simulate", "--generator", "sim-x", "--out", "a.dat"], 1, "unknown generator `sim-x`"),
+        (vec!["simulate", "--out", "a.txt"], 1, "expected a `.dat` or `.csv`"),
+        (vec!["run", "--impl", "fortran", "--mission", p(&mission), "--out", p(&out)], 1, "unknown implementation `fortran`"),
+        (vec!["run", "--impl", "cpp-new", "--mission", p(&mission), "--gains", "kb=1", "--out", p(&out)], 1, "cpp-new has no gain `kb`"),
+        (vec!["run", "--impl", "lisp-new", "--mission", p(&mission), "--gains", "k1=99", "--out", p(&out)], 1, "out of range"),
+        (vec!["run", "--impl", "lisp-new", "--mission", p(&mission), "--gains", "k7=1", "--out", p(&out)], 1, "unknown gain `k7`"),
+        (vec!["run", "--impl", "cpp-new", "--mission", p(&mission), "--estimate", "e.dat", "--out", p(&out)], 1, "only the LISP"),
+        (vec!["run", "--impl", "lisp-new", "--mission", "nowhere.dat", "--out", p(&out)], 1, "nowhere.dat: cannot read"),
+        (vec!["run", "--impl", "lisp-new"], 2, "--mission"),
+    ];
+    for (args, expected_code, message) in cases {
+        let (code, _, err) = run_sans(&args);
+        assert_eq!(code, expected_code, "{args:?}: {err}");
+        assert!(err.contains(message), "{args:?}: expected `{message}` in: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    assert!(!out.exists());
+}
+
+#[test]
+fn bad_mission_files_name_file_line_and_field_and_never_clobber() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = std::fs::read_to_string(originals().join("traject.dat")).unwrap();
+    let out = dir.path().join("s.csv");
+    std::fs::write(&out, "precious").unwrap();
+    let mut lines: Vec<String> = good.lines().map(str::to_string).collect();
+    lines[4] = lines[4].replacen("1.9683", "1.9683e", 1);
+    let cases = [
+        ("non-numeric", lines.join("\n") + "\n", ":5: field `ax`: expected a number, found `1.9683e`"),
+        ("nan", good.replacen("2.7 ", "nan ", 1), ":2: field `ax`: expected a finite number"),
+        ("count", good.replacen("0.3   0.080000006", "0.3", 1), ":2: expected 16 fields, found 15"),
+        ("gps", good.replacen("   0   1 \n", "   0   7 \n", 1), ":1: field `gps_fix`: expected 0 or 1, found `7`"),
+        ("backwards", good.replacen("\n0.2 ", "\n0.05 ", 1), ":3: field `time`: time goes backwards"),
+        ("empty", String::new(), "empty mission"),
+        ("truncated", good[..good.len() - 40].to_string(), ":3000: truncated last line"),
+    ];
+    for (name, text, message) in cases {
+        let path = dir.path().join(format!("{name}.dat"));
+        std::fs::write(&path, text).unwrap();
+        for id in ["lisp-new", "cpp-new"] {
+            let (code, _, err) = run_sans(&["run", "--impl", id, "--mission", p(&path), "--out", p(&out)]);
+            assert_eq!(code, 1, "{name}: {err}");
+            assert!(err.contains(&format!("{name}.dat")) && err.contains(message), "{name}: expected `{message}` in: {err}");
+        }
+    }
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious", "a failed run leaves the output alone");
+}
+
+#[test]
+fn bad_trajectory_files_fail_clearly() {
+    let dir = tempfile::tempdir().unwrap();
+    let t = dir.path().join("t.csv");
+    std::fs::write(&t, "time,speed,heading_rate,depth,roll_rate\n0,3,0,0,0\n5,3,zero,0,0\n10,,,,\n").unwrap();
+    let (code, _, err) = run_sans(&["simulate", "--trajectory", p(&t), "--out", p(&dir.path().join("m.dat"))]);
+    assert_eq!(code, 1);
+    assert!(err.contains("t.csv:3: field `heading_rate`: expected a finite number, found `zero`"), "{err}");
+    assert!(!dir.path().join("m.dat").exists());
+}
+
+#[test]
+fn a_custom_trajectory_runs_through_simulate() {
+    let dir = tempfile::tempdir().unwrap();
+    let t = dir.path().join("t.csv");
+    std::fs::write(&t, "time,speed,heading_rate,depth,roll_rate\n0,2,0,0,0\n5,2,0.05,0,0\n10,,,,\n").unwrap();
+    let m = dir.path().join("m.dat");
+    let (code, _, err) = run_sans(&["simulate", "--trajectory", p(&t), "--current-north", "-0.5", "--out", p(&m)]);
+    assert_eq!(code, 0, "{err}");
+    let mission = sans_oracle::mission::read_mission(&m).unwrap();
+    assert_eq!(mission.records.len(), 100);
+}
+
+#[test]
+fn lisp_complex_asin_stops_the_run_with_a_typed_event() {
+    // QUIRK(L8): ax beyond g makes `(asin (/ ax *gravity*))` complex in Lisp.
+    let dir = tempfile::tempdir().unwrap();
+    let good = std::fs::read_to_string(originals().join("traject.dat")).unwrap();
+    let path = dir.path().join("steep.dat");
+    std::fs::write(&path, good.replacen("\n0.2   2.4299998", "\n0.2   40.0", 1)).unwrap();
+    let out = dir.path().join("s.csv");
+    let (code, _, err) = run_sans(&["run", "--impl", "lisp-new", "--mission", p(&path), "--out", p(&out)]);
+    assert_eq!(code, 1);
+    assert!(err.contains("record 2 (time 0.2)") && err.contains("asin of ax/g = 1.241"), "{err}");
+    assert!(!out.exists(), "nothing written");
+}
