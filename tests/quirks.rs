@@ -1,0 +1,178 @@
+//! Each quirk of port/QUIRKS.md that a whole-mission run shows is pinned here (the others by
+//! unit tests in `port/` and by the bit-exact originals test).
+
+mod common;
+
+use common::{originals, run};
+use sans_oracle::mission::{field, read_mission, Mission, MissionRecord};
+use sans_oracle::segments::parse_trajectory;
+use sans_oracle::simulate::{sim_lisp, Current, ThesisNoise};
+use sans_oracle::states::{column, StepKind};
+use sans_port::cpp_runtime::TextIstream;
+use sans_port::postins::Variant;
+use sans_port::postnav::{NavStep, Navigator};
+use sans_port::toetypes::LatLongPosition;
+
+fn thesis() -> Mission {
+    read_mission(&originals().join("traject.dat")).unwrap()
+}
+
+/// Sets fields of records chosen by `which`, keeping both readings consistent.
+fn edit(mission: &Mission, which: impl Fn(usize, &MissionRecord) -> bool, fields: &[(usize, f64)]) -> Mission {
+    let records = mission
+        .records
+        .iter()
+        .enumerate()
+        .map(|(k, r)| {
+            if which(k, r) {
+                let mut wide = r.wide;
+                for &(f, v) in fields {
+                    wide[f] = v;
+                }
+                MissionRecord::from_wide(wide)
+            } else {
+                *r
+            }
+        })
+        .collect();
+    Mission { records }
+}
+
+#[test]
+fn c4_set_up_record_is_used_only_for_heading_and_speed() {
+    let m = thesis();
+    let garbled = edit(&m, |k, _| k == 0, &[(field::AX, 9.0), (field::AY, -9.0), (field::P, 3.0), (field::NORTH, 99.0)]);
+    for id in ["cpp-new", "cpp-old"] {
+        assert!(run(id, &m, "").states == run(id, &garbled, "").states, "{id}");
+    }
+    // The LISP integrates it, but over Δt = 0 from its zero time stamp, and a fix at time
+    // stamp 0 is ignored (L7b): no effect either.
+    assert!(run("lisp-new", &m, "").states == run("lisp-new", &garbled, "").states);
+}
+
+#[test]
+fn c7_gps_records_imu_data_is_skipped() {
+    let m = thesis();
+    let garbage = [(field::AX, 1e6), (field::AY, -1e6), (field::AZ, 1e6), (field::P, 7.0), (field::Q, -7.0), (field::R, 7.0), (field::HEADING, 99.0), (field::WATER_SPEED, 1e3)];
+    let garbled = edit(&m, |k, r| k > 0 && r.gps_fix(), &garbage);
+    for id in ["cpp-new", "cpp-old"] {
+        let clean = run(id, &m, "");
+        let dirty = run(id, &garbled, "");
+        assert!(clean.states == dirty.states, "{id}");
+        assert_eq!(clean.artifacts.script, dirty.artifacts.script, "{id}");
+    }
+}
+
+#[test]
+fn c7_last_time_is_not_advanced_by_a_fix() {
+    let text = "0 0 0 -32.2185 0 0 0 0 1 0 0 0 0 0 0 0\n\
+                0.1 0 0 -32.2185 0 0 0 0 1 0 0 0 0 0 0 0\n\
+                0.2 0 0 -32.2185 0 0 0 0 1 5 5 0 0 0 0 1\n\
+                0.3 0 0 -32.2185 0 0 0 0 1 0 0 0 0 0 0 0\n";
+    let mut input = TextIstream::new(text);
+    let mut nav = Navigator::new(&mut input, None, Variant::New);
+    let (mut cout, mut cerr) = (vec![], vec![]);
+    nav.initialize_navigator(&mut cout);
+    let mut position = LatLongPosition::default();
+    nav.nav_posit(&mut position, &mut cerr);
+    nav.nav_posit(&mut position, &mut cerr);
+    assert_eq!(nav.last_step, Some(NavStep::Gps));
+    assert_eq!(nav.ins1.last_time, 0.1, "the fix does not advance lastTime");
+    nav.nav_posit(&mut position, &mut cerr);
+    // The next record integrates over the 0.2 s gap.
+    assert_eq!(nav.ins1.elapsed_time, (0.1f64 + (0.3 - 0.1)) as f32);
+}
+
+#[test]
+fn c8_inclination_error_leaves_the_state_and_writes_accelerations() {
+    let m = thesis();
+    let steep = edit(&m, |k, _| k == 500, &[(field::AY, 40.0)]);
+    let r = run("cpp-new", &steep, "");
+    let rows = &r.states.rows;
+    assert_eq!(rows[500].step, StepKind::E);
+    assert_eq!(rows[500].values[1..], rows[499].values[1..], "state unchanged");
+    assert_eq!(rows.iter().filter(|r| r.step == StepKind::E).count(), 1);
+    let script = String::from_utf8(r.artifacts.script.unwrap()).unwrap();
+    let line = script.lines().nth(500).unwrap();
+    assert!(line.starts_with("500 ") && line.contains(" 40 I "), "the accelerations as the position: {line}");
+    assert!(r.events.iter().any(|e| matches!(e, sans_oracle::implementations::Event::InclinationError { indices } if indices == &[500])));
+    assert!(String::from_utf8(r.artifacts.console_err).unwrap().matches("Inclination error!").count() == 2, "once here, once past the end");
+}
+
+#[test]
+fn c8_a_steep_banked_turn_triggers_the_inclination_error() {
+    // Roll to 1.5 rad in a hard turn: u·r − g cosθ sinφ exceeds g.
+    let t = parse_trajectory(
+        std::path::Path::new("steep.csv"),
+        "time,speed,heading_rate,depth,roll_rate\n0,3,0,0,0\n1,3,-0.5,0,0.5\n4,3,-0.5,0,0\n8,,,,\n",
+    )
+    .unwrap();
+    let mission = sim_lisp(&t, &Current::thesis_calm(), ThesisNoise::None, 0).unwrap();
+    let r = run("cpp-new", &mission, "");
+    assert!(r.states.rows.iter().any(|r| r.step == StepKind::E), "no inclination error");
+    // The LISP meets the same geometry as a complex asin (L8) and stops.
+    assert!(run("lisp-new", &mission, "").failure.is_some());
+}
+
+#[test]
+fn c8_unchecked_x_incline_gives_nan_and_an_event() {
+    let m = thesis();
+    let bad = edit(&m, |k, _| k == 500, &[(field::AX, 40.0)]);
+    let r = run("cpp-new", &bad, "");
+    assert!(r.states.rows[500].values[column::PITCH].unwrap().is_nan());
+    assert!(r.events.iter().any(|e| e.is_error()));
+}
+
+#[test]
+fn c9_the_read_past_the_end_depends_on_the_final_line_break() {
+    for (text, reread) in [("0 0 0 -32.2185 0 0 0 0 1 0 0 0 0 0 0 0\n0.1 0 0 -32.2185 0 0 0 0 1 0 0 0 0 0 0 0\n", true), ("0 0 0 -32.2185 0 0 0 0 1 0 0 0 0 0 0 0\n0.1 0 0 -32.2185 0 0 0 0 1 0 0 0 0 0 0 0", false)] {
+        let mut input = TextIstream::new(text);
+        let mut script = vec![];
+        let mut nav = Navigator::new(&mut input, Some(&mut script), Variant::New);
+        let (mut cout, mut cerr) = (vec![], vec![]);
+        nav.initialize_navigator(&mut cout);
+        let mut position = LatLongPosition::default();
+        let mut calls = 0;
+        while nav.nav_posit(&mut position, &mut cerr) {
+            calls += 1;
+        }
+        assert_eq!(nav.read_past_end, reread);
+        assert_eq!(calls, 1 + reread as usize);
+    }
+}
+
+#[test]
+fn l11_heading_innovation_is_not_wrapped() {
+    // A compass that reads ψ + 2π from record 1000 on: the same direction, but both filters
+    // chase the 2π step instead of ignoring it.
+    let m = thesis();
+    let two_pi = std::f64::consts::TAU;
+    let shifted = Mission {
+        records: m.records.iter().enumerate().map(|(k, r)| {
+            let mut wide = r.wide;
+            if k >= 1000 {
+                wide[field::HEADING] += two_pi;
+            }
+            MissionRecord::from_wide(wide)
+        }).collect(),
+    };
+    for id in ["lisp-new", "cpp-new"] {
+        let a = run(id, &m, "");
+        let b = run(id, &shifted, "");
+        let (ha, hb) = (a.states.rows[1100].values[column::HEADING].unwrap(), b.states.rows[1100].values[column::HEADING].unwrap());
+        assert!((hb - ha - two_pi).abs() < 0.05, "{id}: heading estimate {ha} vs {hb}");
+        let (na, nb) = (a.states.rows[1100].values[column::NORTH].unwrap(), b.states.rows[1100].values[column::NORTH].unwrap());
+        assert!((na - nb).abs() > 0.02, "{id}: the spin through a full turn moves the track ({na} vs {nb})");
+    }
+}
+
+#[test]
+fn l7_first_record_fix_is_ignored_and_gps_records_are_integrated_then_reset() {
+    let m = thesis();
+    let r = run("lisp-new", &m, "");
+    assert!(m.records[0].gps_fix());
+    assert_eq!(r.states.rows[0].step, StepKind::I, "time stamp 0: no reset");
+    assert_eq!(r.states.rows[10].step, StepKind::IG);
+    // The reset puts the true position in; the current increments by (k4·error)/interval.
+    assert_eq!(r.states.rows[10].values[column::NORTH].unwrap() as f32, m.records[10].single[field::NORTH]);
+}
