@@ -1,1 +1,105 @@
-fn main(){}
+//! Speed targets (README "Speed"): criterion benchmarks, never timed tests.
+//! Run with `cargo bench --bench speed`.
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use sans_oracle::implementations::{lisp_mission_data, RecordStream};
+use sans_oracle::mission::{read_mission, read_mission_from, write_records, Format, MissionReader};
+use sans_port::navigation_filter::{estimated_trajectory, initialize_filter, Variant};
+use sans_port::perfect_autopilot::{execute_mission, initialize_mission, tag_for_gps_fix, TRAJECTORY};
+use sans_port::{postfish, postins};
+
+fn thesis_mission() -> sans_oracle::mission::Mission {
+    read_mission(&Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/thesis/calm-clean/mission.dat")).unwrap()
+}
+
+fn simulation(c: &mut Criterion) {
+    c.bench_function("sim-lisp thesis mission (3000 records)", |b| {
+        b.iter(|| {
+            let mut autopilot = initialize_mission(0.5, 1.0, black_box(&TRAJECTORY));
+            let mut mission = execute_mission(&mut autopilot);
+            tag_for_gps_fix(&mut mission);
+            mission
+        })
+    });
+}
+
+fn io(c: &mut Criterion) {
+    let mission = thesis_mission();
+    let mut dat = vec![];
+    write_records(Format::Dat, &mission.records, &mut dat).unwrap();
+    let mut group = c.benchmark_group("mission io (3000 records)");
+    group.bench_function("read traject.dat", |b| b.iter(|| read_mission_from(Path::new("m.dat"), black_box(dat.as_slice())).unwrap()));
+    group.bench_function("write traject.dat", |b| {
+        let mut out = Vec::with_capacity(dat.len());
+        b.iter(|| {
+            out.clear();
+            write_records(Format::Dat, black_box(&mission.records), &mut out).unwrap();
+        })
+    });
+    group.finish();
+
+    // Streaming: 40 thesis missions back to back (~22 MB), read record by record.
+    let mut big = Vec::with_capacity(dat.len() * 40);
+    for k in 0..40 {
+        let shifted: Vec<_> = mission
+            .records
+            .iter()
+            .map(|r| {
+                let mut w = r.wide;
+                w[0] += 300.0 * k as f64;
+                sans_oracle::mission::MissionRecord::from_wide(w)
+            })
+            .collect();
+        write_records(Format::Dat, &shifted, &mut big).unwrap();
+    }
+    let mut group = c.benchmark_group("mission streaming");
+    group.throughput(Throughput::Bytes(big.len() as u64));
+    group.sample_size(10);
+    group.bench_function("stream 120000 records", |b| {
+        b.iter(|| {
+            let reader = MissionReader::new(Path::new("big.dat"), Format::Dat, big.as_slice());
+            reader.map(|r| r.unwrap().wide[1]).sum::<f64>()
+        })
+    });
+    group.finish();
+}
+
+fn filters(c: &mut Criterion) {
+    let mission = thesis_mission();
+    let data = lisp_mission_data(&mission);
+    let mut group = c.benchmark_group("filters on the thesis mission");
+    group.throughput(Throughput::Elements(data.len() as u64));
+    group.bench_function("lisp-new (port)", |b| {
+        b.iter(|| {
+            let mut filter = initialize_filter(0.6, 0.0, 0.7, 0.0, 0.0, Variant::New);
+            let mut last = [0.0f32; 13];
+            estimated_trajectory(&mut filter, black_box(&data), &mut |s| last = s.state).unwrap();
+            last
+        })
+    });
+    group.bench_function("cpp-new (port)", |b| {
+        b.iter(|| {
+            let mut input = RecordStream::new(black_box(&mission.records));
+            let (mut out, mut err) = (Vec::new(), Vec::new());
+            let mut north = 0.0;
+            postfish::main(
+                &["postfish", "traject.dat"],
+                &mut input,
+                None,
+                postins::Variant::New,
+                &mut |_| {},
+                &mut |nav| north = nav.ins1.posture[0],
+                &mut out,
+                &mut err,
+            );
+            north
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, simulation, io, filters);
+criterion_main!(benches);

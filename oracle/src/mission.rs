@@ -59,7 +59,7 @@ impl MissionRecord {
     /// A record from double values: `single` is the single-float reading of their shortest
     /// decimals.
     pub fn from_wide(wide: [f64; 16]) -> Self {
-        let mut buffer = String::new();
+        let mut buffer = ryu::Buffer::new();
         let single = wide.map(|x| shortest_f64(x, &mut buffer).parse::<f32>().expect("a float's digits parse"));
         MissionRecord { wide, single }
     }
@@ -83,12 +83,11 @@ pub fn shortest_f32<'b>(x: f32, buffer: &'b mut String) -> &'b str {
     buffer
 }
 
-/// As [`shortest_f32`] for a double.
-pub fn shortest_f64<'b>(x: f64, buffer: &'b mut String) -> &'b str {
-    use std::fmt::Write as _;
-    buffer.clear();
-    write!(buffer, "{x:?}").expect("writing to a String");
-    buffer
+/// The shortest decimal that reads back as the double `x` (ryu). Every double written or
+/// narrowed by this crate goes through this one function, so a value's two readings always
+/// come from the same decimal.
+pub fn shortest_f64(x: f64, buffer: &mut ryu::Buffer) -> &str {
+    buffer.format(x)
 }
 
 /// A whole mission in memory.
@@ -359,7 +358,7 @@ pub fn write_records<'a>(
     records: impl IntoIterator<Item = &'a MissionRecord>,
     out: &mut dyn Write,
 ) -> io::Result<()> {
-    let mut buffer = String::with_capacity(32);
+    let mut buffer = ryu::Buffer::new();
     let mut line = String::with_capacity(512);
     if format == Format::Csv {
         writeln!(out, "{}", FIELDS.join(","))?;

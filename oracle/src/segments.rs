@@ -129,7 +129,7 @@ pub fn parse_trajectory(path: &Path, text: &str) -> anyhow::Result<Vec<Trajector
 pub fn trajectory_csv(segments: &[TrajectorySegment]) -> String {
     let mut out = HEADER.join(",") + "\n";
     for s in segments {
-        let f = |x: f64| crate::mission::shortest_f64(x, &mut String::new()).to_string();
+        let f = |x: f64| crate::mission::shortest_f64(x, &mut ryu::Buffer::new()).to_string();
         match s.speed {
             Some(speed) => out += &format!("{},{},{},{},{}\n", f(s.time), f(speed), f(s.heading_rate), f(s.depth), f(s.roll_rate)),
             None => out += &format!("{},,,,\n", f(s.time)),

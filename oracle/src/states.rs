@@ -115,6 +115,7 @@ pub struct StateTrajectory {
 pub fn write_states(trajectory: &StateTrajectory, out: &mut dyn Write) -> io::Result<()> {
     writeln!(out, "{},step", COLUMNS.join(","))?;
     let mut buffer = String::with_capacity(32);
+    let mut wide_buffer = ryu::Buffer::new();
     let mut line = String::with_capacity(256);
     for row in &trajectory.rows {
         line.clear();
@@ -122,7 +123,7 @@ pub fn write_states(trajectory: &StateTrajectory, out: &mut dyn Write) -> io::Re
             if let Some(v) = *value {
                 line.push_str(match trajectory.precision {
                     Precision::Single => crate::mission::shortest_f32(v as f32, &mut buffer),
-                    Precision::Double => crate::mission::shortest_f64(v, &mut buffer),
+                    Precision::Double => crate::mission::shortest_f64(v, &mut wide_buffer),
                 });
             }
             line.push(',');
