@@ -387,6 +387,13 @@ mod tests {
     }
 
     #[test]
+    fn initialize_filter_shares_the_angle_gain_and_hard_codes_the_velocity_gain() {
+        let f = initialize_filter(0.25, 0.0, 0.7, 0.0, 0.0, Variant::New);
+        assert_eq!((f.roll_error_gain, f.pitch_error_gain, f.heading_error_gain), (0.25, 0.25, 0.25));
+        assert_eq!(f.velocity_error_gain, 0.5);
+    }
+
+    #[test]
     fn angle_derivatives_hand_worked() {
         // Level, at rest: thetaa = asin(ax/g).
         let m = record(&[(1, 3.0), (3, -GRAVITY)]);
