@@ -71,9 +71,13 @@ pub struct SimulateArgs {
 
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
-    /// Implementation id: lisp-new, lisp-old, cpp-new, cpp-old.
+    /// Implementation id: lisp-new, lisp-old, cpp-new, cpp-old, ref-new, ref-old (with
+    /// --profile, or written `ref-new:lisp`).
     #[arg(long = "impl")]
     pub implementation: String,
+    /// For ref-new / ref-old: whose semantics to follow (lisp, cpp, clean).
+    #[arg(long)]
+    pub profile: Option<String>,
     /// Mission file (`.dat` or `.csv`).
     #[arg(long)]
     pub mission: PathBuf,
@@ -194,8 +198,22 @@ fn simulate_manifest(args: &SimulateArgs, manifest_path: &Path, north: f64, east
     })
 }
 
+/// `--impl ref-new --profile lisp` is `ref-new:lisp`.
+pub fn implementation_id(implementation: &str, profile: Option<&str>) -> anyhow::Result<String> {
+    match profile {
+        None => Ok(implementation.to_string()),
+        Some(p) if (implementation == "ref-new" || implementation == "ref-old") => {
+            if !["lisp", "cpp", "clean"].contains(&p) {
+                bail!("--profile: expected lisp, cpp or clean, found `{p}`");
+            }
+            Ok(format!("{implementation}:{p}"))
+        }
+        Some(_) => bail!("--profile applies only to ref-new and ref-old, not `{implementation}`"),
+    }
+}
+
 fn run(args: RunArgs) -> anyhow::Result<i32> {
-    let implementation = lookup(&args.implementation)?;
+    let implementation = lookup(&implementation_id(&args.implementation, args.profile.as_deref())?)?;
     let id = implementation.id();
     let gains = Gains::parse(&args.gains)?;
     gains.check_known(&id, implementation.gain_names())?;

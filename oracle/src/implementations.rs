@@ -109,8 +109,15 @@ pub trait Implementation: Sync {
     fn run(&self, mission: &Mission, gains: &Gains, options: RunOptions) -> anyhow::Result<Run>;
 }
 
-/// Every filter id, as accepted by `--impl` (the reference ones with a profile).
-pub const FILTER_IDS: [&str; 4] = ["lisp-new", "lisp-old", "cpp-new", "cpp-old"];
+/// Every filter id (DESIGN.md). The reference takes a profile: `ref-new:lisp`, or `ref-new`
+/// with `--profile lisp` on the command line.
+pub const FILTER_IDS: [&str; 10] = [
+    "lisp-new", "lisp-old", "cpp-new", "cpp-old",
+    "ref-new:lisp", "ref-new:cpp", "ref-new:clean", "ref-old:lisp", "ref-old:cpp", "ref-old:clean",
+];
+
+/// The mission generators.
+pub const GENERATOR_IDS: [&str; 2] = ["sim-lisp", "sim-ref"];
 
 /// Looks an implementation up by id.
 pub fn lookup(id: &str) -> anyhow::Result<Box<dyn Implementation>> {
@@ -119,7 +126,11 @@ pub fn lookup(id: &str) -> anyhow::Result<Box<dyn Implementation>> {
         "lisp-old" => Box::new(LispPort(lisp::Variant::Old)),
         "cpp-new" => Box::new(CppPort(postins::Variant::New)),
         "cpp-old" => Box::new(CppPort(postins::Variant::Old)),
-        _ => anyhow::bail!("unknown implementation `{id}`; known: {}", FILTER_IDS.join(", ")),
+        "ref-new" | "ref-old" => anyhow::bail!("`{id}` needs a profile: `{id}:lisp`, `{id}:cpp` or `{id}:clean` (or --profile)"),
+        _ => match Reference::parse(id) {
+            Some(r) => Box::new(r),
+            None => anyhow::bail!("unknown implementation `{id}`; known: {}", FILTER_IDS.join(", ")),
+        },
     })
 }
 
@@ -373,6 +384,132 @@ impl Implementation for CppPort {
             events,
             failure: None,
             artifacts: Artifacts { script: options.script.then_some(script), console_out, console_err, ..Default::default() },
+        })
+    }
+}
+
+/// `ref-new`, `ref-old` with a profile (`ref-new:lisp`, …), or with any set of switches (the
+/// ladder's rungs): the idiomatic reimplementation.
+pub struct Reference {
+    pub variant: reference::Variant,
+    /// The profile the defaults and the name come from.
+    pub profile: reference::Profile,
+    pub semantics: reference::Semantics,
+    pub precision: Precision,
+}
+
+use sans_reference as reference;
+
+impl Reference {
+    /// The profile as DESIGN.md defines it: LISP in `f32`, the others in `f64`.
+    pub fn new(variant: reference::Variant, profile: reference::Profile) -> Self {
+        let precision = if profile == reference::Profile::Lisp { Precision::Single } else { Precision::Double };
+        Reference { variant, profile, semantics: reference::Semantics::of(profile), precision }
+    }
+
+    /// Parses `ref-new:lisp` and the like.
+    pub fn parse(id: &str) -> Option<Self> {
+        let (base, profile) = id.split_once(':')?;
+        let variant = match base {
+            "ref-new" => reference::Variant::New,
+            "ref-old" => reference::Variant::Original,
+            _ => return None,
+        };
+        let profile = match profile {
+            "lisp" => reference::Profile::Lisp,
+            "cpp" => reference::Profile::Cpp,
+            "clean" => reference::Profile::Clean,
+            _ => return None,
+        };
+        Some(Reference::new(variant, profile))
+    }
+
+    fn run_in<T: nalgebra::RealField + Copy>(
+        &self,
+        mission: &Mission,
+        gains: &Gains,
+        read: impl Fn(&MissionRecord, usize) -> T,
+        parse: impl Fn(&str) -> Option<T>,
+    ) -> Run {
+        use nalgebra::{Vector2, Vector3};
+        let defaults = reference::Gains::<T>::defaults(self.profile);
+        let gains = reference::Gains {
+            k1: parse("k1").unwrap_or(defaults.k1),
+            k2: parse("k2").unwrap_or(defaults.k2),
+            k3: parse("k3").unwrap_or(defaults.k3),
+            k4: parse("k4").unwrap_or(defaults.k4),
+            kb: parse("kb").unwrap_or(defaults.kb),
+        };
+        let mut filter = reference::Filter::new(gains, self.variant, self.semantics);
+        filter.state.current = Vector2::new(parse("current_north").unwrap_or(T::zero()), parse("current_east").unwrap_or(T::zero()));
+        let mut rows = Vec::with_capacity(mission.records.len());
+        let mut failure = None;
+        let mut skipped = vec![];
+        let to64 = |x: T| nalgebra::try_convert::<T, f64>(x).expect("a real");
+        for (index, record) in mission.records.iter().enumerate() {
+            let f = |i: usize| read(record, i);
+            let m = reference::Measurement {
+                time: f(0),
+                specific_force: Vector3::new(f(1), f(2), f(3)),
+                body_rates: Vector3::new(f(4), f(5), f(6)),
+                heading: f(7),
+                water_speed: f(8),
+                gps: record.gps_fix().then(|| Vector2::new(f(9), f(10))),
+            };
+            let step = match filter.step(&m) {
+                Ok(reference::StepKind::SetUp) => StepKind::S,
+                Ok(reference::StepKind::Integrated) => StepKind::I,
+                Ok(reference::StepKind::Reset) => StepKind::G,
+                Ok(reference::StepKind::IntegratedAndReset) => StepKind::IG,
+                Ok(reference::StepKind::Skipped) => {
+                    skipped.push(index);
+                    StepKind::E
+                }
+                Err(e) => {
+                    let message = match e {
+                        reference::StepError::TiltOutOfRange { argument } => format!("accelerometer tilt argument {} is beyond ±1", to64(argument)),
+                        reference::StepError::FixIntervalZero => "two GPS fixes with no time between them".to_string(),
+                    };
+                    failure = Some(Failure { index, time: record.time(), message });
+                    break;
+                }
+            };
+            let s = filter.state;
+            let mut values = [None; 15];
+            values[column::TIME] = Some(to64(m.time));
+            for k in 0..3 {
+                values[column::NORTH + k] = Some(to64(s.position[k]));
+                values[column::ROLL + k] = Some(to64(s.attitude[k]));
+                values[column::V_NORTH + k] = Some(to64(s.velocity[k]));
+                values[column::BIAS_P + k] = Some(to64(s.rate_bias[k]));
+            }
+            values[column::CURRENT_NORTH] = Some(to64(s.current.x));
+            values[column::CURRENT_EAST] = Some(to64(s.current.y));
+            rows.push(StateRow { values, step });
+        }
+        let events = if skipped.is_empty() { vec![] } else { vec![Event::InclinationError { indices: skipped }] };
+        Run { states: StateTrajectory { precision: self.precision, rows }, events, failure, artifacts: Artifacts::default() }
+    }
+}
+
+impl Implementation for Reference {
+    fn id(&self) -> String {
+        let base = match self.variant {
+            reference::Variant::New => "ref-new",
+            reference::Variant::Original => "ref-old",
+        };
+        format!("{base}:{}", self.profile.name())
+    }
+
+    fn gain_names(&self) -> &'static [&'static str] {
+        &["k1", "k2", "k3", "k4", "kb", "current_north", "current_east"]
+    }
+
+    fn run(&self, mission: &Mission, gains: &Gains, _options: RunOptions) -> anyhow::Result<Run> {
+        gains.check_known(&self.id(), self.gain_names())?;
+        Ok(match self.precision {
+            Precision::Single => self.run_in::<f32>(mission, gains, |r, i| r.single[i], |n| gains.single(n)),
+            Precision::Double => self.run_in::<f64>(mission, gains, |r, i| r.wide[i], |n| gains.wide(n)),
         })
     }
 }

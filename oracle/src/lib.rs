@@ -3,6 +3,8 @@
 
 pub mod atomic;
 pub mod cli;
+pub mod compare;
+pub mod tolerance;
 pub mod gains;
 pub mod implementations;
 pub mod manifest;

@@ -1,0 +1,143 @@
+//! The tolerance table: how far two implementations may differ and still "agree within float
+//! tolerance". Defined here once; TOLERANCES.md gives the derivation.
+//!
+//! Tolerances are per state column and per row, and grow with the state's magnitude and the
+//! number of steps:
+//!
+//! | column group | tolerance at row n |
+//! |--------------|--------------------|
+//! | angles (roll, pitch, heading) | `16·ε·max(1 rad, \|θ\|max)` |
+//! | velocities (v_north, v_east, v_down), rate biases | `16·ε·max(1, \|v\|max)` |
+//! | positions (north, east, depth) | `4·ε·max(1 ft, \|x\|max)·√(n+1) + tol_v·Δt·(n_fix+1)` |
+//! | currents | `tol_x·max(1, K4)/Δt_fix` |
+//!
+//! where ε is the class's unit roundoff, `|·|max` the largest magnitude of that column in the
+//! reference run so far, n the row, `n_fix` the rows since the last GPS reset, Δt = 0.1 s, and
+//! `Δt_fix` the shortest interval between two fixes of the mission (1 s if it has fewer than
+//! two).
+
+use crate::states::{column, StateRow};
+
+/// Which kind of float discrepancy a pair of implementations can have.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ToleranceClass {
+    /// Two single-precision computations of the same equations in the same order up to the
+    /// libm (`sinf` against the rounded double `sin`) and reassociation: ε = 2⁻²⁴.
+    Single,
+    /// A double computation against the C++, which rounds its matrices, trigonometric locals
+    /// and gains to `float`: ε = 2⁻²⁴ on those factors.
+    DoubleWithFloatMatrices,
+    /// Two double computations that differ at most in association: ε = 2⁻⁵³ (the ladder's
+    /// switch rungs: a switch with no effect gives identical bits).
+    Double,
+}
+
+impl ToleranceClass {
+    /// The unit roundoff.
+    pub fn epsilon(self) -> f64 {
+        match self {
+            ToleranceClass::Single | ToleranceClass::DoubleWithFloatMatrices => f32::EPSILON as f64 / 2.0,
+            ToleranceClass::Double => f64::EPSILON / 2.0,
+        }
+    }
+
+    pub fn describe(self) -> &'static str {
+        match self {
+            ToleranceClass::Single => "single vs single (ε = 2^-24)",
+            ToleranceClass::DoubleWithFloatMatrices => "double vs C++ float matrices (ε = 2^-24)",
+            ToleranceClass::Double => "double vs double (ε = 2^-53)",
+        }
+    }
+}
+
+/// The one table of pairs that must agree, and their class. Order within a pair does not
+/// matter.
+pub const MUST_AGREE: [(&str, &str, ToleranceClass); 4] = [
+    ("lisp-new", "ref-new:lisp", ToleranceClass::Single),
+    ("lisp-old", "ref-old:lisp", ToleranceClass::Single),
+    ("cpp-new", "ref-new:cpp", ToleranceClass::DoubleWithFloatMatrices),
+    ("cpp-old", "ref-old:cpp", ToleranceClass::DoubleWithFloatMatrices),
+];
+
+/// The tolerance class of a pair that must agree, if it is one.
+pub fn must_agree(a: &str, b: &str) -> Option<ToleranceClass> {
+    MUST_AGREE.iter().find(|(x, y, _)| (*x == a && *y == b) || (*x == b && *y == a)).map(|p| p.2)
+}
+
+/// The class to use for any pair: the must-agree class, or the loosest that fits the two
+/// precisions (used to report how far apart a pair that need not agree is).
+pub fn class_for(a: &str, b: &str) -> ToleranceClass {
+    must_agree(a, b).unwrap_or(ToleranceClass::Single)
+}
+
+/// Multipliers of the table (see the module documentation).
+pub const ANGLE_FACTOR: f64 = 16.0;
+pub const VELOCITY_FACTOR: f64 = 16.0;
+pub const POSITION_SUM_FACTOR: f64 = 4.0;
+pub const TIME_STEP: f64 = 0.1;
+
+/// What the tolerance of a mission run depends on besides the rows.
+#[derive(Debug, Clone, Copy)]
+pub struct Context {
+    /// The largest current gain of the two runs.
+    pub k4: f64,
+    /// Shortest time between two fixes of the mission.
+    pub fix_interval: f64,
+}
+
+/// Computes the tolerance of every column along a reference run.
+pub struct Tolerances {
+    class: ToleranceClass,
+    context: Context,
+    max: [f64; 15],
+    rows_since_fix: usize,
+    row: usize,
+}
+
+impl Tolerances {
+    pub fn new(class: ToleranceClass, context: Context) -> Self {
+        Tolerances { class, context, max: [0.0; 15], rows_since_fix: 0, row: 0 }
+    }
+
+    /// Advances over the next reference row and returns its per-column tolerances (`None`
+    /// for the time, which must match exactly, and for missing columns).
+    pub fn next(&mut self, reference: &StateRow) -> [Option<f64>; 15] {
+        for (m, v) in self.max.iter_mut().zip(&reference.values) {
+            if let Some(v) = v.filter(|v| v.is_finite()) {
+                *m = m.max(v.abs());
+            }
+        }
+        let e = self.class.epsilon();
+        let scale = |c: usize| self.max[c].max(1.0);
+        let n = self.row as f64;
+        let velocity = VELOCITY_FACTOR * e * scale(column::V_NORTH).max(scale(column::V_EAST)).max(scale(column::V_DOWN));
+        let position = |c: usize| {
+            POSITION_SUM_FACTOR * e * scale(c) * (n + 1.0).sqrt() + velocity * TIME_STEP * (self.rows_since_fix as f64 + 1.0)
+        };
+        let mut tol = [None; 15];
+        for c in [column::NORTH, column::EAST, column::DEPTH] {
+            tol[c] = Some(position(c));
+        }
+        for c in [column::ROLL, column::PITCH, column::HEADING] {
+            tol[c] = Some(ANGLE_FACTOR * e * scale(c));
+        }
+        for c in [column::V_NORTH, column::V_EAST, column::V_DOWN] {
+            tol[c] = Some(velocity);
+        }
+        for c in [column::BIAS_P, column::BIAS_Q, column::BIAS_R] {
+            tol[c] = Some(VELOCITY_FACTOR * e * scale(c));
+        }
+        let current = position(column::NORTH).max(position(column::EAST)) * self.context.k4.max(1.0) / self.context.fix_interval;
+        tol[column::CURRENT_NORTH] = Some(current);
+        tol[column::CURRENT_EAST] = Some(current);
+        self.row += 1;
+        self.rows_since_fix = if reference.step.is_fix() { 0 } else { self.rows_since_fix + 1 };
+        tol
+    }
+}
+
+/// The shortest interval between two GPS fixes of a mission (1 s with fewer than two).
+pub fn fix_interval(mission: &crate::mission::Mission) -> f64 {
+    let times: Vec<f64> = mission.records.iter().filter(|r| r.gps_fix()).map(|r| r.time()).collect();
+    times.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).fold(f64::INFINITY, f64::min).min(1.0).max(1e-3)
+}

@@ -1,0 +1,218 @@
+//! Sensor models for the simulator, as the thesis's future work asks: uniform (the thesis's
+//! model), Gaussian white noise, a constant bias and a bias random walk on every sensor,
+//! including the water-speed log and GPS; GPS availability when surfaced, at an interval,
+//! with dropouts. Every sensor draws from its own ChaCha8 stream of one seed, so changing one
+//! sensor's model leaves the others' draws as they were.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+
+/// The error model of one sensor: `bias + walk + N(0, gaussian²) + U(−uniform, uniform)`,
+/// with `walk` a random walk of `random_walk`·√Δt per sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorNoise {
+    /// Half-width of uniform noise.
+    pub uniform: f64,
+    /// Standard deviation of Gaussian white noise.
+    pub gaussian: f64,
+    /// Constant bias.
+    pub bias: f64,
+    /// Random-walk density (units per √s).
+    pub random_walk: f64,
+}
+
+impl SensorNoise {
+    pub fn uniform(half_width: f64) -> Self {
+        SensorNoise { uniform: half_width, ..Default::default() }
+    }
+
+    fn check(&self, name: &str) -> Result<(), String> {
+        for (what, v) in [("uniform", self.uniform), ("gaussian", self.gaussian), ("random_walk", self.random_walk)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("{name}.{what}: expected a finite value ≥ 0, found {v}"));
+            }
+        }
+        if !self.bias.is_finite() {
+            return Err(format!("{name}.bias: expected a finite value, found {}", self.bias));
+        }
+        Ok(())
+    }
+}
+
+/// When GPS fixes are available.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GpsModel {
+    /// Seconds between fix opportunities.
+    pub interval: f64,
+    /// A fix is possible only above this depth, ft.
+    pub surface_depth: f64,
+    /// Probability that an opportunity is lost.
+    pub dropout: f64,
+    /// Error of the north and east coordinates, ft.
+    pub north: SensorNoise,
+    pub east: SensorNoise,
+}
+
+impl Default for GpsModel {
+    /// The thesis: once a second while shallower than 0.25 ft, exact.
+    fn default() -> Self {
+        GpsModel { interval: 1.0, surface_depth: 0.25, dropout: 0.0, north: SensorNoise::default(), east: SensorNoise::default() }
+    }
+}
+
+/// A complete sensor model (the `--noise-model` TOML file).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NoiseModel {
+    pub seed: u64,
+    pub ax: SensorNoise,
+    pub ay: SensorNoise,
+    pub az: SensorNoise,
+    pub p: SensorNoise,
+    pub q: SensorNoise,
+    pub r: SensorNoise,
+    pub heading: SensorNoise,
+    pub water_speed: SensorNoise,
+    pub gps: GpsModel,
+}
+
+impl NoiseModel {
+    /// The thesis's uniform model (`add-noise-to-mission-data`).
+    pub fn thesis(seed: u64) -> Self {
+        NoiseModel {
+            seed,
+            ax: SensorNoise::uniform(0.3),
+            ay: SensorNoise::uniform(0.3),
+            az: SensorNoise::uniform(0.6),
+            p: SensorNoise::uniform(0.005),
+            q: SensorNoise::uniform(0.005),
+            r: SensorNoise::uniform(0.005),
+            heading: SensorNoise::uniform(0.034),
+            ..Default::default()
+        }
+    }
+
+    /// The sensors in stream order.
+    fn sensors(&self) -> [(&'static str, SensorNoise); 10] {
+        [
+            ("ax", self.ax), ("ay", self.ay), ("az", self.az), ("p", self.p), ("q", self.q), ("r", self.r),
+            ("heading", self.heading), ("water_speed", self.water_speed), ("gps.north", self.gps.north), ("gps.east", self.gps.east),
+        ]
+    }
+
+    /// Checks every parameter; the message names the bad one.
+    pub fn validate(&self) -> Result<(), String> {
+        for (name, s) in self.sensors() {
+            s.check(name)?;
+        }
+        let g = self.gps;
+        if !(g.interval.is_finite() && g.interval > 0.0) {
+            return Err(format!("gps.interval: expected a time > 0, found {}", g.interval));
+        }
+        if !(0.0..=1.0).contains(&g.dropout) {
+            return Err(format!("gps.dropout: expected a probability in [0, 1], found {}", g.dropout));
+        }
+        if !g.surface_depth.is_finite() {
+            return Err(format!("gps.surface_depth: expected a finite depth, found {}", g.surface_depth));
+        }
+        Ok(())
+    }
+}
+
+/// The running state of the noise: one RNG and one random-walk value per sensor.
+pub struct NoiseSource {
+    model: NoiseModel,
+    rngs: [ChaCha8Rng; 11],
+    walks: [f64; 10],
+}
+
+/// Index of each sensor's stream.
+pub mod sensor {
+    pub const AX: usize = 0;
+    pub const AY: usize = 1;
+    pub const AZ: usize = 2;
+    pub const P: usize = 3;
+    pub const Q: usize = 4;
+    pub const R: usize = 5;
+    pub const HEADING: usize = 6;
+    pub const WATER_SPEED: usize = 7;
+    pub const GPS_NORTH: usize = 8;
+    pub const GPS_EAST: usize = 9;
+    /// The dropout draws.
+    pub const GPS_DROPOUT: usize = 10;
+}
+
+impl NoiseSource {
+    pub fn new(model: NoiseModel) -> Self {
+        let rngs = std::array::from_fn(|i| {
+            let mut rng = ChaCha8Rng::seed_from_u64(model.seed);
+            rng.set_stream(i as u64 + 1);
+            rng
+        });
+        NoiseSource { model, rngs, walks: [0.0; 10] }
+    }
+
+    /// The error of sensor `index` for one sample `dt` after the previous one.
+    pub fn error(&mut self, index: usize, dt: f64) -> f64 {
+        let s = self.model.sensors()[index].1;
+        let rng = &mut self.rngs[index];
+        if s.random_walk > 0.0 {
+            self.walks[index] += Normal::new(0.0, s.random_walk * dt.sqrt()).expect("σ ≥ 0").sample(rng);
+        }
+        let mut e = s.bias + self.walks[index];
+        if s.gaussian > 0.0 {
+            e += Normal::new(0.0, s.gaussian).expect("σ ≥ 0").sample(rng);
+        }
+        if s.uniform > 0.0 {
+            e += rng.gen_range(-s.uniform..s.uniform);
+        }
+        e
+    }
+
+    /// Whether a fix opportunity survives the dropouts.
+    pub fn gps_survives(&mut self) -> bool {
+        self.model.gps.dropout == 0.0 || self.rngs[sensor::GPS_DROPOUT].gen::<f64>() >= self.model.gps.dropout
+    }
+
+    pub fn model(&self) -> &NoiseModel {
+        &self.model
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn streams_are_independent_and_seeded() {
+        let mut a = NoiseSource::new(NoiseModel::thesis(1));
+        let mut model = NoiseModel::thesis(1);
+        model.heading = SensorNoise { gaussian: 1.0, ..Default::default() };
+        let mut b = NoiseSource::new(model);
+        for _ in 0..100 {
+            assert_eq!(a.error(sensor::AX, 0.1), b.error(sensor::AX, 0.1));
+            let e = a.error(sensor::AZ, 0.1);
+            assert!(e.abs() <= 0.6);
+            b.error(sensor::AZ, 0.1);
+        }
+        let mut c = NoiseSource::new(NoiseModel::thesis(2));
+        assert_ne!(NoiseSource::new(NoiseModel::thesis(1)).error(0, 0.1), c.error(0, 0.1));
+    }
+
+    #[test]
+    fn bias_and_walk_statistics() {
+        let model = NoiseModel { water_speed: SensorNoise { bias: 0.2, random_walk: 0.01, ..Default::default() }, ..Default::default() };
+        let mut s = NoiseSource::new(model);
+        let errors: Vec<f64> = (0..10_000).map(|_| s.error(sensor::WATER_SPEED, 0.1)).collect();
+        // After 1000 s the walk's σ is 0.01·√1000 ≈ 0.32; the mean error stays near the bias
+        // plus a walk of that size.
+        assert!(errors.iter().all(|e| (e - 0.2).abs() < 2.0));
+        assert!((errors[0] - 0.2).abs() < 0.05);
+        assert!(NoiseModel { gps: GpsModel { dropout: 2.0, ..Default::default() }, ..Default::default() }.validate().is_err());
+        assert!(NoiseModel { ax: SensorNoise { gaussian: -1.0, ..Default::default() }, ..Default::default() }.validate().unwrap_err().contains("ax.gaussian"));
+    }
+}
