@@ -26,6 +26,51 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Run one implementation on a mission and write its state trajectory.
     Run(RunArgs),
+    /// Compare implementations on one mission, pair by pair.
+    Compare(CompareArgs),
+    /// The gate: every fixture × every pair that must agree, with a report folder.
+    Check(CheckArgs),
+    /// Walk from the C++ to the LISP filter one named difference at a time.
+    Ladder(LadderArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct CompareArgs {
+    /// Mission file (`.dat` or `.csv`).
+    #[arg(long)]
+    pub mission: PathBuf,
+    /// Implementations, comma-separated (e.g. `lisp-new,ref-new:lisp,cpp-new`).
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub impls: Vec<String>,
+    /// Gain overrides applied to every implementation.
+    #[arg(long, default_value = "")]
+    pub gains: String,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct CheckArgs {
+    /// Folder searched for `fixture.toml` files.
+    #[arg(long, default_value = "fixtures")]
+    pub fixtures: PathBuf,
+    /// Report folder (table and SVG plots).
+    #[arg(long, default_value = "target/sans-report")]
+    pub report: PathBuf,
+    /// Skip the plots.
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct LadderArgs {
+    /// Mission file (`.dat` or `.csv`).
+    #[arg(long)]
+    pub mission: PathBuf,
+    /// Gain overrides applied to every rung (k1..k4).
+    #[arg(long, default_value = "")]
+    pub gains: String,
+    /// Which variant: new (cpp-new → lisp-new) or old.
+    #[arg(long, default_value = "new")]
+    pub variant: String,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -36,9 +81,16 @@ pub enum NoiseArg {
 
 #[derive(clap::Args, Debug)]
 pub struct SimulateArgs {
-    /// Mission generator.
+    /// Mission generator: sim-lisp (the literal port) or sim-ref (the reference simulator).
     #[arg(long, default_value = "sim-lisp")]
     pub generator: String,
+    /// sim-ref only: a sensor-model TOML file (noise, biases, random walks, GPS availability).
+    #[arg(long)]
+    pub noise_model: Option<PathBuf>,
+    /// sim-ref only: `exact` (t = k·0.1) or `lisp` (the LISP's single-float running sum and
+    /// GPS tagging, for comparisons with sim-lisp).
+    #[arg(long, default_value = "exact")]
+    pub clock: String,
     /// Water current, north, ft/s.
     #[arg(long, default_value = "0.5", allow_hyphen_values = true)]
     pub current_north: String,
@@ -117,6 +169,9 @@ fn dispatch(cli: Cli) -> anyhow::Result<i32> {
     match cli.command {
         Command::Simulate(args) => simulate(args),
         Command::Run(args) => run(args),
+        Command::Compare(args) => compare(args),
+        Command::Check(args) => check(args),
+        Command::Ladder(args) => ladder(args),
     }
 }
 
@@ -141,8 +196,32 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
             };
             (sim_lisp(&trajectory, &current, noise, args.seed)?, noise_manifest)
         }
-        other => bail!("--generator: unknown generator `{other}`; known: sim-lisp"),
+        "sim-ref" => {
+            let clock = match args.clock.as_str() {
+                "exact" => sans_reference::simulator::Clock::Exact,
+                "lisp" => sans_reference::simulator::Clock::LispSingleSum,
+                other => bail!("--clock: expected exact or lisp, found `{other}`"),
+            };
+            let (model, noise_manifest) = match (&args.noise_model, args.noise) {
+                (Some(_), NoiseArg::Thesis) => bail!("--noise-model and --noise thesis are exclusive"),
+                (Some(path), NoiseArg::None) => {
+                    let model = crate::simulate::read_noise_model(path)?;
+                    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+                    (model, Noise { model: name, seed: Some(model.seed), rng: Some("ChaCha8 (rand_chacha 0.3), one stream per sensor".into()) })
+                }
+                (None, NoiseArg::Thesis) => (
+                    sans_reference::noise::NoiseModel::thesis(args.seed),
+                    Noise { model: "thesis".into(), seed: Some(args.seed), rng: Some("ChaCha8 (rand_chacha 0.3), one stream per sensor".into()) },
+                ),
+                (None, NoiseArg::None) => (sans_reference::noise::NoiseModel::default(), Noise { model: "none".into(), seed: None, rng: None }),
+            };
+            (crate::simulate::sim_ref(&trajectory, &current, &model, clock)?, noise_manifest)
+        }
+        other => bail!("--generator: unknown generator `{other}`; known: sim-lisp, sim-ref"),
     };
+    if args.generator != "sim-ref" && (args.noise_model.is_some() || args.clock != "exact") {
+        bail!("--noise-model and --clock apply only to --generator sim-ref");
+    }
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
@@ -252,4 +331,145 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
 /// Writes a state CSV atomically.
 pub fn write_states_file(path: &Path, states: &crate::states::StateTrajectory) -> anyhow::Result<()> {
     crate::atomic::write_atomically(path, |out| write_states(states, out))
+}
+
+fn compare(args: CompareArgs) -> anyhow::Result<i32> {
+    use crate::compare::{compare_runs, context, Outcome};
+    let gains = Gains::parse(&args.gains)?;
+    let mission = read_mission(&args.mission)?;
+    anyhow::ensure!(args.impls.len() >= 2, "--impls: expected at least two implementations");
+    let mut runs = vec![];
+    for id in &args.impls {
+        let implementation = lookup(id)?;
+        let run = implementation.run(&mission, &gains, RunOptions::default())?;
+        runs.push((implementation.id(), run));
+    }
+    let ctx = context(&mission, &gains);
+    let mut all_agree = true;
+    println!("{:<16} {:<16} {:<10} {:>6} {:>12} {:>12} {:>10}", "a", "b", "verdict", "rows", "max |Δpos|", "rms |Δpos|", "worst/tol");
+    let mut details = vec![];
+    for i in 0..runs.len() {
+        for j in i + 1..runs.len() {
+            let (a, b) = (&runs[i], &runs[j]);
+            let must = crate::tolerance::must_agree(&a.0, &b.0);
+            let class = crate::tolerance::class_for(&a.0, &b.0);
+            let r = compare_runs(&a.0, &a.1, &b.0, &b.1, class, ctx);
+            let verdict = match (&r.outcome, must.is_some()) {
+                (Outcome::Agree, _) => "agree",
+                (_, true) => "DIVERGED",
+                (_, false) => "differ",
+            };
+            all_agree &= r.agrees();
+            println!("{:<16} {:<16} {:<10} {:>6} {:>12.3e} {:>12.3e} {:>10.3}", a.0, b.0, verdict, r.rows, r.max_position, r.rms_position, r.worst_ratio);
+            if !r.agrees() {
+                let mut text = format!("{} vs {} ({}):\n", a.0, b.0, class.describe());
+                match &r.outcome {
+                    Outcome::Diverged(d) => text += &format!("  first divergence: {d}\n"),
+                    Outcome::Failed { side, failure } => text += &format!("  {side} stopped at {failure}\n"),
+                    Outcome::Agree => {}
+                }
+                let known = crate::ladder::known_differences(&a.0, &b.0, &gains);
+                if must.is_some() {
+                    text += "  this pair must agree: the disagreement is NOT explained\n";
+                } else if known.is_empty() {
+                    text += "  no known difference explains it\n";
+                } else {
+                    text += "  expected; known differences:\n";
+                    for k in known {
+                        text += &format!("    - {k}\n");
+                    }
+                }
+                details.push(text);
+            }
+        }
+    }
+    for d in details {
+        print!("\n{d}");
+    }
+    Ok(if all_agree { 0 } else { 1 })
+}
+
+fn check(args: CheckArgs) -> anyhow::Result<i32> {
+    use crate::compare::Outcome;
+    let fixtures = crate::manifest::discover_fixtures(&args.fixtures)?;
+    anyhow::ensure!(!fixtures.is_empty(), "no fixture.toml under {}", args.fixtures.display());
+    let bar = indicatif::ProgressBar::new(fixtures.len() as u64);
+    bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("a valid template"));
+    let mut results = vec![];
+    for (path, manifest) in &fixtures {
+        bar.set_message(manifest.name.clone());
+        let mission = read_mission(&manifest.mission_path(path)?)?;
+        let result = crate::check::check_mission(&manifest.name, path, &mission)?;
+        if !args.no_plots {
+            crate::check::write_plots(&result, &mission, &args.report)?;
+        }
+        results.push(result);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let mut table = format!("{:<30} {:<10} {:<14} {:<9} {:>6} {:>11} {:>9}  {}\n", "fixture", "a", "b", "verdict", "rows", "max |Δpos|", "worst/tol", "first divergence");
+    let mut failures = 0;
+    for r in &results {
+        for p in &r.pairs {
+            let (verdict, first) = match &p.outcome {
+                Outcome::Agree => ("agree", String::new()),
+                Outcome::Diverged(d) => ("DIVERGED", d.to_string()),
+                Outcome::Failed { side, failure } => ("FAILED", format!("{side}: {failure}")),
+            };
+            failures += !p.agrees() as usize;
+            table += &format!("{:<30} {:<10} {:<14} {:<9} {:>6} {:>11.3e} {:>9.3}  {}\n", r.name, p.a, p.b, verdict, p.rows, p.max_position, p.worst_ratio, first);
+        }
+    }
+    let pairs: usize = results.iter().map(|r| r.pairs.len()).sum();
+    anyhow::ensure!(pairs > 0, "nothing was compared");
+    table += &format!("\n{} fixtures, {} pairs compared, {} disagree\n", results.len(), pairs, failures);
+    let mut nav = String::from("\nnavigation error against the true position (ft): rms / max / mean before each surfacing\n");
+    for r in &results {
+        for (id, _, m) in &r.runs {
+            let before: Vec<f64> = m.before_fix_periods.iter().map(|p| p.1).collect();
+            let mean = if before.is_empty() { f64::NAN } else { before.iter().sum::<f64>() / before.len() as f64 };
+            nav += &format!("{:<30} {:<14} {:>8.3} {:>8.3} {:>8.3}\n", r.name, id, m.rms, m.max, mean);
+        }
+    }
+    print!("{table}");
+    std::fs::create_dir_all(&args.report).with_context(|| format!("cannot create {}", args.report.display()))?;
+    crate::atomic::write_bytes(&args.report.join("check.txt"), format!("{table}{nav}").as_bytes())?;
+    eprintln!("report: {}", args.report.display());
+    Ok(if failures == 0 { 0 } else { 1 })
+}
+
+fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
+    let variant = match args.variant.as_str() {
+        "new" => sans_reference::Variant::New,
+        "old" => sans_reference::Variant::Original,
+        other => bail!("--variant: expected new or old, found `{other}`"),
+    };
+    let gains = Gains::parse(&args.gains)?;
+    let mission = read_mission(&args.mission)?;
+    let rungs = crate::ladder::ladder(&mission, &gains, variant)?;
+    println!("{:<40} {:>11} {:>11} {:>8} {:>9}  {}", "rung", "max |Δpos|", "rms |Δpos|", "at t", "in tol?", "verdict (first difference)");
+    let mut unexplained = 0;
+    for rung in &rungs {
+        let Some(c) = &rung.comparison else {
+            println!("{:<40} {:>11} {:>11} {:>8} {:>9}  {}", rung.label, "", "", "", "", rung.change);
+            continue;
+        };
+        let within = c.agrees();
+        let at = mission.records.get(c.max_position_row).map(|r| r.time()).unwrap_or(f64::NAN);
+        let verdict = if within {
+            format!("within {} tolerance", c.class.describe())
+        } else if rung.explained_by_change {
+            let first = match &c.outcome {
+                crate::compare::Outcome::Diverged(d) => format!(" (first: {d})"),
+                crate::compare::Outcome::Failed { side, failure } => format!(" ({side} stopped at {failure})"),
+                crate::compare::Outcome::Agree => String::new(),
+            };
+            format!("differs by exactly {}{first}", rung.change)
+        } else {
+            unexplained += 1;
+            format!("UNEXPLAINED: {} ({:?})", rung.change, c.outcome)
+        };
+        println!("{:<40} {:>11.3e} {:>11.3e} {:>8.1} {:>9}  {}", rung.label, c.max_position, c.rms_position, at, if within { "yes" } else { "no" }, verdict);
+    }
+    Ok(if unexplained == 0 { 0 } else { 1 })
 }

@@ -90,7 +90,9 @@ pub fn compare_runs(a_id: &str, a: &Run, b_id: &str, b: &Run, class: ToleranceCl
         let tol = tolerances.next(ra);
         result.rows += 1;
         let (ta, tb) = (ra.time(), rb.time());
-        if ta != tb && result.outcome == Outcome::Agree {
+        // Times come from the same record: equal, or equal as single-floats when one side
+        // read the record's time as a single.
+        if ta != tb && (ta as f32) != (tb as f32) && result.outcome == Outcome::Agree {
             result.outcome = Outcome::Diverged(Divergence { row, time: ta, column: "time", a: format!("{ta}"), b: format!("{tb}"), tolerance: 0.0 });
         }
         if ra.step != rb.step && result.outcome == Outcome::Agree {

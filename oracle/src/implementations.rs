@@ -427,7 +427,6 @@ impl Reference {
     fn run_in<T: nalgebra::RealField + Copy>(
         &self,
         mission: &Mission,
-        gains: &Gains,
         read: impl Fn(&MissionRecord, usize) -> T,
         parse: impl Fn(&str) -> Option<T>,
     ) -> Run {
@@ -508,8 +507,8 @@ impl Implementation for Reference {
     fn run(&self, mission: &Mission, gains: &Gains, _options: RunOptions) -> anyhow::Result<Run> {
         gains.check_known(&self.id(), self.gain_names())?;
         Ok(match self.precision {
-            Precision::Single => self.run_in::<f32>(mission, gains, |r, i| r.single[i], |n| gains.single(n)),
-            Precision::Double => self.run_in::<f64>(mission, gains, |r, i| r.wide[i], |n| gains.wide(n)),
+            Precision::Single => self.run_in::<f32>(mission, |r, i| r.single[i], |n| gains.single(n)),
+            Precision::Double => self.run_in::<f64>(mission, |r, i| r.wide[i], |n| gains.wide(n)),
         })
     }
 }

@@ -2,13 +2,16 @@
 //! generators, and the `sans` command line.
 
 pub mod atomic;
+pub mod check;
 pub mod cli;
 pub mod compare;
 pub mod tolerance;
 pub mod gains;
 pub mod implementations;
+pub mod ladder;
 pub mod manifest;
 pub mod mission;
+pub mod plots;
 pub mod segments;
 pub mod simulate;
 pub mod states;

@@ -98,6 +98,25 @@ impl Manifest {
     }
 }
 
+/// Every `fixture.toml` under `dir`, sorted by path.
+pub fn discover_fixtures(dir: &Path) -> anyhow::Result<Vec<(std::path::PathBuf, Manifest)>> {
+    let mut out = vec![];
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).with_context(|| format!("cannot list {}", d.display()))? {
+            let path = entry?.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.file_name().is_some_and(|n| n == "fixture.toml") {
+                let manifest = Manifest::read(&path)?;
+                out.push((path, manifest));
+            }
+        }
+    }
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    Ok(out)
+}
+
 /// `relative` resolved against the folder of `manifest_path`, refusing absolute paths and `..`.
 pub fn contained_path(manifest_path: &Path, relative: &str) -> anyhow::Result<std::path::PathBuf> {
     let rel = Path::new(relative);

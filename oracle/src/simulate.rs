@@ -89,3 +89,79 @@ mod tests {
         assert!(Current { north: "x".into(), east: "1".into() }.parse_checked().is_err());
     }
 }
+
+/// `sim-ref`: the reference simulator with a sensor model.
+pub fn sim_ref(
+    trajectory: &[TrajectorySegment],
+    current: &Current,
+    noise: &sans_reference::noise::NoiseModel,
+    clock: sans_reference::simulator::Clock,
+) -> anyhow::Result<Mission> {
+    use sans_reference::noise::{sensor, NoiseSource};
+    use sans_reference::simulator::{simulate, AutopilotGains, Clock, Command, Config, Segment};
+    noise.validate().map_err(|e| anyhow::anyhow!("noise model: {e}"))?;
+    let (north, east) = current.parse_checked()?;
+    let segments = trajectory
+        .iter()
+        .map(|s| Segment {
+            time: s.time,
+            command: s.speed.map(|speed| Command { speed, heading_rate: s.heading_rate, depth: s.depth, roll_rate: s.roll_rate }),
+        })
+        .collect();
+    let config = Config { segments, current: (north, east), time_step: 0.1, clock, gains: AutopilotGains::default() };
+    let samples = simulate(&config);
+    let mut source = NoiseSource::new(*noise);
+    let gps = noise.gps;
+    let every = (gps.interval / config.time_step).round().max(1.0) as usize;
+    let mut records = Vec::with_capacity(samples.len());
+    let mut previous_time = 0.0;
+    for (k, s) in samples.iter().enumerate() {
+        let dt = if k == 0 { config.time_step } else { s.time - previous_time };
+        previous_time = s.time;
+        let surfaced = s.posture[2] < gps.surface_depth;
+        let opportunity = match clock {
+            Clock::Exact => k % every == 0,
+            // The LISP's tag-for-GPS-fix: the fractional part of the single-float time.
+            Clock::LispSingleSum => (s.lisp_time - s.lisp_time.trunc()) < 0.1,
+        };
+        let fix = surfaced && opportunity && source.gps_survives();
+        let mut e = |i: usize| source.error(i, dt);
+        // Every sensor's error advances every sample (its random walk too).
+        let (gps_north, gps_east) = (e(sensor::GPS_NORTH), e(sensor::GPS_EAST));
+        let f = s.specific_force;
+        let w = s.body_rates;
+        let values = [
+            s.time,
+            f.x + e(sensor::AX),
+            f.y + e(sensor::AY),
+            f.z + e(sensor::AZ),
+            w.x + e(sensor::P),
+            w.y + e(sensor::Q),
+            w.z + e(sensor::R),
+            s.posture[5] + e(sensor::HEADING),
+            s.water_speed + e(sensor::WATER_SPEED),
+            // On a fix record the position fields carry the GPS measurement.
+            s.posture[0] + if fix { gps_north } else { 0.0 },
+            s.posture[1] + if fix { gps_east } else { 0.0 },
+            s.posture[2],
+            s.posture[3],
+            s.posture[4],
+            s.posture[5],
+            fix as u8 as f64,
+        ];
+        if values.iter().any(|v| !v.is_finite()) {
+            anyhow::bail!("sim-ref: record {k} is not finite (the trajectory drives the body out of range)");
+        }
+        records.push(MissionRecord::from_wide(values));
+    }
+    Ok(Mission { records })
+}
+
+/// Reads a `--noise-model` TOML file.
+pub fn read_noise_model(path: &std::path::Path) -> anyhow::Result<sans_reference::noise::NoiseModel> {
+    use anyhow::Context;
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let model: sans_reference::noise::NoiseModel = toml::from_str(&text).with_context(|| format!("{}: not a valid noise model", path.display()))?;
+    model.validate().map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    Ok(model)
+}

@@ -7,8 +7,9 @@
 //! | column group | tolerance at row n |
 //! |--------------|--------------------|
 //! | angles (roll, pitch, heading) | `16·ε·max(1 rad, \|θ\|max)` |
-//! | velocities (v_north, v_east, v_down), rate biases | `16·ε·max(1, \|v\|max)` |
-//! | positions (north, east, depth) | `4·ε·max(1 ft, \|x\|max)·√(n+1) + tol_v·Δt·(n_fix+1)` |
+//! | horizontal velocities (v_north, v_east), rate biases | `16·ε·max(1, \|v\|max)` |
+//! | vertical velocity (v_down) | `16·ε·(g·Δt·√(n+1) + max(1, \|w\|max))` |
+//! | positions (north, east, depth) | `4·ε·max(1 ft, \|x\|max)·√(n+1) + tol_v·Δt·(n_fix+1)` (the depth with the v_down tolerance) |
 //! | currents | `tol_x·max(1, K4)/Δt_fix` |
 //!
 //! where ε is the class's unit roundoff, `|·|max` the largest magnitude of that column in the
@@ -75,6 +76,8 @@ pub const ANGLE_FACTOR: f64 = 16.0;
 pub const VELOCITY_FACTOR: f64 = 16.0;
 pub const POSITION_SUM_FACTOR: f64 = 4.0;
 pub const TIME_STEP: f64 = 0.1;
+/// The magnitude of the vertical specific force, ft/s².
+pub const GRAVITY: f64 = 32.2185;
 
 /// What the tolerance of a mission run depends on besides the rows.
 #[derive(Debug, Clone, Copy)]
@@ -110,24 +113,28 @@ impl Tolerances {
         let e = self.class.epsilon();
         let scale = |c: usize| self.max[c].max(1.0);
         let n = self.row as f64;
-        let velocity = VELOCITY_FACTOR * e * scale(column::V_NORTH).max(scale(column::V_EAST)).max(scale(column::V_DOWN));
-        let position = |c: usize| {
-            POSITION_SUM_FACTOR * e * scale(c) * (n + 1.0).sqrt() + velocity * TIME_STEP * (self.rows_since_fix as f64 + 1.0)
+        let velocity = VELOCITY_FACTOR * e * scale(column::V_NORTH).max(scale(column::V_EAST));
+        // No water-speed feedback holds the vertical velocity: it is a running sum of the
+        // vertical acceleration, whose reading (≈ g before gravity removal) carries the
+        // rounding.
+        let vertical_velocity = VELOCITY_FACTOR * e * GRAVITY * TIME_STEP * (n + 1.0).sqrt() + VELOCITY_FACTOR * e * scale(column::V_DOWN);
+        let position = |c: usize, v: f64| {
+            POSITION_SUM_FACTOR * e * scale(c) * (n + 1.0).sqrt() + v * TIME_STEP * (self.rows_since_fix as f64 + 1.0)
         };
         let mut tol = [None; 15];
-        for c in [column::NORTH, column::EAST, column::DEPTH] {
-            tol[c] = Some(position(c));
-        }
+        tol[column::NORTH] = Some(position(column::NORTH, velocity));
+        tol[column::EAST] = Some(position(column::EAST, velocity));
+        tol[column::DEPTH] = Some(position(column::DEPTH, vertical_velocity));
         for c in [column::ROLL, column::PITCH, column::HEADING] {
             tol[c] = Some(ANGLE_FACTOR * e * scale(c));
         }
-        for c in [column::V_NORTH, column::V_EAST, column::V_DOWN] {
-            tol[c] = Some(velocity);
-        }
+        tol[column::V_NORTH] = Some(velocity);
+        tol[column::V_EAST] = Some(velocity);
+        tol[column::V_DOWN] = Some(vertical_velocity);
         for c in [column::BIAS_P, column::BIAS_Q, column::BIAS_R] {
             tol[c] = Some(VELOCITY_FACTOR * e * scale(c));
         }
-        let current = position(column::NORTH).max(position(column::EAST)) * self.context.k4.max(1.0) / self.context.fix_interval;
+        let current = position(column::NORTH, velocity).max(position(column::EAST, velocity)) * self.context.k4.max(1.0) / self.context.fix_interval;
         tol[column::CURRENT_NORTH] = Some(current);
         tol[column::CURRENT_EAST] = Some(current);
         self.row += 1;

@@ -339,21 +339,21 @@ impl<T: RealField + Copy> Filter<T> {
             self.state.time = m.time;
             return Ok(StepKind::SetUp);
         }
-        // L7b: the LISP does not reset while its time stamp (the record's time) is 0.
-        let fix_allowed = !(self.semantics.start == Start::ZeroState && m.time == T::zero());
-        if let (Some(gps), GpsRecord::ResetOnly) = (m.gps, self.semantics.gps_record) {
+        // L7b: from a zero state, no reset while the time stamp (the record's time) is 0.
+        let gps = m.gps.filter(|_| !(self.semantics.start == Start::ZeroState && m.time == T::zero()));
+        if let (Some(gps), GpsRecord::ResetOnly) = (gps, self.semantics.gps_record) {
             self.reset(gps, m.time)?;
             return Ok(StepKind::Reset);
         }
         if !self.integrate(m)? {
             return Ok(StepKind::Skipped);
         }
-        match m.gps {
-            Some(gps) if fix_allowed => {
+        match gps {
+            Some(gps) => {
                 self.reset(gps, m.time)?;
                 Ok(StepKind::IntegratedAndReset)
             }
-            _ => Ok(StepKind::Integrated),
+            None => Ok(StepKind::Integrated),
         }
     }
 

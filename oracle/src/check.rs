@@ -1,0 +1,117 @@
+//! `sans check`: every fixture × every pair of implementations that must agree, with a report
+//! folder of plots.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+
+use crate::compare::{compare_runs, context, metrics, Metrics, PairResult};
+use crate::gains::Gains;
+use crate::implementations::{lookup, Run, RunOptions};
+use crate::manifest::{discover_fixtures, Manifest};
+use crate::mission::{read_mission, Mission};
+use crate::plots::{line_plot, Series};
+use crate::states::column;
+use crate::tolerance::MUST_AGREE;
+
+/// One fixture's results.
+pub struct FixtureResult {
+    pub name: String,
+    pub manifest_path: PathBuf,
+    pub pairs: Vec<PairResult>,
+    /// Every implementation's run and navigation metrics, by id.
+    pub runs: Vec<(String, Run, Metrics)>,
+}
+
+/// The implementations `check` runs: both sides of every must-agree pair.
+pub fn checked_ids() -> Vec<&'static str> {
+    let mut ids = vec![];
+    for (a, b, _) in MUST_AGREE {
+        for id in [a, b] {
+            if !ids.contains(&id) {
+                ids.push(id);
+            }
+        }
+    }
+    ids
+}
+
+/// Checks one mission: every must-agree pair with each side's default gains.
+pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission) -> anyhow::Result<FixtureResult> {
+    let gains = Gains::default();
+    let ctx = context(mission, &gains);
+    let mut runs: Vec<(String, Run, Metrics)> = vec![];
+    for id in checked_ids() {
+        let run = lookup(id)?.run(mission, &gains, RunOptions::default())?;
+        let m = metrics(&run, mission);
+        runs.push((id.to_string(), run, m));
+    }
+    let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
+    let pairs = MUST_AGREE.iter().map(|(a, b, class)| compare_runs(a, get(a), b, get(b), *class, ctx)).collect();
+    Ok(FixtureResult { name: name.to_string(), manifest_path: manifest_path.to_path_buf(), pairs, runs })
+}
+
+/// Checks every fixture under `dir`.
+pub fn check_fixtures(dir: &Path, progress: &dyn Fn(&str)) -> anyhow::Result<Vec<FixtureResult>> {
+    let fixtures = discover_fixtures(dir)?;
+    anyhow::ensure!(!fixtures.is_empty(), "no fixture.toml under {}", dir.display());
+    let mut out = vec![];
+    for (path, manifest) in fixtures {
+        progress(&manifest.name);
+        out.push(check_fixture(&path, &manifest)?);
+    }
+    Ok(out)
+}
+
+/// Checks one fixture.
+pub fn check_fixture(path: &Path, manifest: &Manifest) -> anyhow::Result<FixtureResult> {
+    let mission = read_mission(&manifest.mission_path(path)?)?;
+    check_mission(&manifest.name, path, &mission)
+}
+
+/// Writes the plots of one fixture into `dir`.
+pub fn write_plots(result: &FixtureResult, mission: &Mission, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut files = vec![];
+    let truth: Vec<(f64, f64)> = mission.records.iter().map(|r| (r.wide[10], r.wide[9])).collect();
+    for (id, run, _) in &result.runs {
+        let estimated: Vec<(f64, f64)> = run.states.rows.iter().filter_map(|r| Some((r.values[column::EAST]?, r.values[column::NORTH]?))).collect();
+        let path = dir.join(format!("{}-track-{}.svg", result.name, id.replace(':', "-")));
+        line_plot(&path, &format!("{}: {id}, true and estimated track", result.name), "east (ft)", "north (ft)", &[Series { name: "true", points: truth.clone() }, Series { name: id, points: estimated }], true)?;
+        files.push(path);
+    }
+    let times: Vec<f64> = mission.records.iter().map(|r| r.time()).collect();
+    let errors: Vec<Series> = result
+        .runs
+        .iter()
+        .map(|(id, _, m)| Series { name: id, points: times.iter().copied().zip(m.error.iter().copied()).collect() })
+        .collect();
+    let path = dir.join(format!("{}-error.svg", result.name));
+    line_plot(&path, &format!("{}: horizontal position error", result.name), "time (s)", "error (ft)", &errors, false)?;
+    files.push(path);
+    let names: Vec<String> = result.pairs.iter().map(|p| format!("{} − {}", p.a, p.b)).collect();
+    let differences: Vec<Series> = result
+        .pairs
+        .iter()
+        .zip(&names)
+        .map(|(p, name)| {
+            let get = |id: &str| &result.runs.iter().find(|r| r.0 == id).expect("ran").1;
+            let (a, b) = (get(&p.a), get(&p.b));
+            let points = a
+                .states
+                .rows
+                .iter()
+                .zip(&b.states.rows)
+                .filter_map(|(x, y)| {
+                    let d = (x.values[column::NORTH]? - y.values[column::NORTH]?).hypot(x.values[column::EAST]? - y.values[column::EAST]?);
+                    Some((x.time(), d))
+                })
+                .collect();
+            Series { name, points }
+        })
+        .collect();
+    let path = dir.join(format!("{}-divergence.svg", result.name));
+    line_plot(&path, &format!("{}: position difference between implementations that must agree", result.name), "time (s)", "difference (ft)", &differences, false)?;
+    files.push(path);
+    Ok(files)
+}

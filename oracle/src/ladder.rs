@@ -1,0 +1,160 @@
+//! What each implementation is made of — its switches, variant, float type and default gains —
+//! so that the oracle can name the known differences of any pair, and walk the ladder from the
+//! C++ to the LISP one named difference at a time.
+
+use sans_reference::{Profile, Semantics, Variant};
+
+use crate::compare::{compare_runs, context, PairResult};
+use crate::gains::Gains;
+use crate::implementations::{lookup, Implementation, Reference, Run, RunOptions};
+use crate::mission::Mission;
+use crate::states::Precision;
+use crate::tolerance::ToleranceClass;
+
+/// The makings of an implementation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Makeup {
+    pub semantics: Semantics,
+    pub variant: Variant,
+    pub precision: Precision,
+    /// Whose default gains it starts from.
+    pub defaults: Profile,
+    /// The C++ rounds its matrices to float.
+    pub float_matrices: bool,
+}
+
+/// The makeup of an implementation id.
+pub fn makeup(id: &str) -> Option<Makeup> {
+    let variant = |new: bool| if new { Variant::New } else { Variant::Original };
+    Some(match id {
+        "lisp-new" | "lisp-old" => Makeup { semantics: Semantics::of(Profile::Lisp), variant: variant(id == "lisp-new"), precision: Precision::Single, defaults: Profile::Lisp, float_matrices: false },
+        "cpp-new" | "cpp-old" => Makeup { semantics: Semantics::of(Profile::Cpp), variant: variant(id == "cpp-new"), precision: Precision::Double, defaults: Profile::Cpp, float_matrices: true },
+        _ => {
+            let r = Reference::parse(id)?;
+            Makeup { semantics: r.semantics, variant: r.variant, precision: r.precision, defaults: r.profile, float_matrices: false }
+        }
+    })
+}
+
+/// One structural switch: its name, the quirks it stands for, and how to read and set it.
+pub struct Switch {
+    pub name: &'static str,
+    pub quirks: &'static str,
+    pub get: fn(&Semantics) -> String,
+    pub copy: fn(&mut Semantics, &Semantics),
+}
+
+/// Every switch, in ladder order.
+pub const SWITCHES: [Switch; 7] = [
+    Switch { name: "start", quirks: "C4 vs L15/L7b", get: |s| format!("{:?}", s.start), copy: |s, t| s.start = t.start },
+    Switch { name: "gps_record", quirks: "C7 vs L7a", get: |s| format!("{:?}", s.gps_record), copy: |s, t| s.gps_record = t.gps_record },
+    Switch { name: "rate_scaling", quirks: "C3", get: |s| format!("{:?}", s.rate_scaling), copy: |s, t| s.rate_scaling = t.rate_scaling },
+    Switch { name: "attitude_for_translation", quirks: "C5 vs L5", get: |s| format!("{:?}", s.attitude_for_translation), copy: |s, t| s.attitude_for_translation = t.attitude_for_translation },
+    Switch { name: "position_integration", quirks: "C6 vs L5", get: |s| format!("{:?}", s.position_integration), copy: |s, t| s.position_integration = t.position_integration },
+    Switch { name: "inclination", quirks: "C8 vs L8", get: |s| format!("{:?}", s.inclination), copy: |s, t| s.inclination = t.inclination },
+    Switch { name: "heading_innovation", quirks: "L11", get: |s| format!("{:?}", s.heading_innovation), copy: |s, t| s.heading_innovation = t.heading_innovation },
+];
+
+/// The known differences of two implementations, each named.
+pub fn known_differences(a: &str, b: &str, gains: &Gains) -> Vec<String> {
+    let (Some(ma), Some(mb)) = (makeup(a), makeup(b)) else { return vec![] };
+    let mut out = vec![];
+    if ma.variant != mb.variant {
+        out.push(format!("variant: {:?} vs {:?} (where the current enters, chapter III C.2)", ma.variant, mb.variant));
+    }
+    for s in &SWITCHES {
+        let (x, y) = ((s.get)(&ma.semantics), (s.get)(&mb.semantics));
+        if x != y {
+            out.push(format!("{}: {x} vs {y} ({})", s.name, s.quirks));
+        }
+    }
+    if ma.defaults != mb.defaults && !(gains.text("k1").is_some() && gains.text("k2").is_some()) {
+        out.push("default gains: K1 = K2 = .6 (*filter-parameter-list*) vs 1.0 (toetypes.h) (L6a vs C1)".into());
+    }
+    if ma.precision != mb.precision {
+        out.push(format!("float type: {:?} vs {:?} (L1)", ma.precision, mb.precision));
+    }
+    if ma.float_matrices != mb.float_matrices {
+        out.push("float matrices and trigonometric locals in the C++ (C2), left to the tolerance".into());
+    }
+    out
+}
+
+/// One rung of the ladder and its comparison with the rung before.
+pub struct Rung {
+    pub label: String,
+    /// What changed from the previous rung.
+    pub change: String,
+    pub comparison: Option<PairResult>,
+    /// Whether a difference beyond tolerance is attributed to `change` (a switch), or is
+    /// unexplained (a port against its reference profile).
+    pub explained_by_change: bool,
+}
+
+/// Walks from `cpp-{v}` to `lisp-{v}`. The gains given apply to every rung.
+pub fn ladder(mission: &Mission, gains: &Gains, variant: Variant) -> anyhow::Result<Vec<Rung>> {
+    let v = if variant == Variant::New { "new" } else { "old" };
+    let ctx = context(mission, gains);
+    let run = |i: &dyn Implementation| i.run(mission, gains, RunOptions::default());
+    let cpp_id = format!("cpp-{v}");
+    let mut rungs = vec![];
+    let mut previous: Run = run(lookup(&cpp_id)?.as_ref())?;
+    rungs.push(Rung { label: cpp_id.clone(), change: "the literal C++ port".into(), comparison: None, explained_by_change: false });
+    let mut current = Reference::new(variant, Profile::Cpp);
+    let first = run(&current)?;
+    rungs.push(Rung {
+        label: current.id(),
+        change: "the reference, C++ semantics, f64 (C2's float rounding left to the tolerance)".into(),
+        comparison: Some(compare_runs(&cpp_id, &previous, &current.id(), &first, ToleranceClass::DoubleWithFloatMatrices, ctx)),
+        explained_by_change: false,
+    });
+    previous = first;
+    let target = Semantics::of(Profile::Lisp);
+    for s in &SWITCHES {
+        let before = (s.get)(&current.semantics);
+        let after = (s.get)(&target);
+        if before == after {
+            continue;
+        }
+        (s.copy)(&mut current.semantics, &target);
+        let next = run(&current)?;
+        let label = format!("+ {} = {after}", s.name);
+        rungs.push(Rung {
+            comparison: Some(compare_runs("previous", &previous, &label, &next, ToleranceClass::Double, ctx)),
+            label,
+            change: format!("switch {}: {before} → {after} ({})", s.name, s.quirks),
+            explained_by_change: true,
+        });
+        previous = next;
+    }
+    if !(gains.text("k1").is_some() && gains.text("k2").is_some()) {
+        current.profile = Profile::Lisp;
+        let next = run(&current)?;
+        let label = "+ gains of *filter-parameter-list*".to_string();
+        rungs.push(Rung {
+            comparison: Some(compare_runs("previous", &previous, &label, &next, ToleranceClass::Double, ctx)),
+            label,
+            change: "default gains: K1 = K2 = 1.0 → .6 (C1 vs L6a)".into(),
+            explained_by_change: true,
+        });
+        previous = next;
+    }
+    current.precision = Precision::Single;
+    let next = run(&current)?;
+    let ref_lisp = format!("ref-{v}:lisp");
+    rungs.push(Rung {
+        comparison: Some(compare_runs("previous", &previous, &ref_lisp, &next, ToleranceClass::Single, ctx)),
+        label: ref_lisp.clone(),
+        change: "float type: f64 → f32 (L1)".into(),
+        explained_by_change: true,
+    });
+    let lisp_id = format!("lisp-{v}");
+    let lisp = run(lookup(&lisp_id)?.as_ref())?;
+    rungs.push(Rung {
+        comparison: Some(compare_runs(&ref_lisp, &next, &lisp_id, &lisp, ToleranceClass::Single, ctx)),
+        label: lisp_id,
+        change: "the literal LISP port".into(),
+        explained_by_change: false,
+    });
+    Ok(rungs)
+}
