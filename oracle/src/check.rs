@@ -10,6 +10,7 @@ use crate::gains::Gains;
 use crate::implementations::{lookup, Run, RunOptions};
 use crate::manifest::{discover_fixtures, Manifest};
 use crate::mission::{read_mission, Mission};
+use crate::negative::{run_controls, Control};
 use crate::plots::{line_plot, Series};
 use crate::states::column;
 use crate::tolerance::MUST_AGREE;
@@ -21,6 +22,16 @@ pub struct FixtureResult {
     pub pairs: Vec<PairResult>,
     /// Every implementation's run and navigation metrics, by id.
     pub runs: Vec<(String, Run, Metrics)>,
+    /// Each negative control against each port: (port, control, result); every one must
+    /// disagree.
+    pub controls: Vec<(String, Control, PairResult)>,
+}
+
+impl FixtureResult {
+    /// Negative controls that were not rejected.
+    pub fn controls_passed(&self) -> impl Iterator<Item = &(String, Control, PairResult)> {
+        self.controls.iter().filter(|c| c.2.agrees())
+    }
 }
 
 /// The implementations `check` runs: both sides of every must-agree pair.
@@ -48,7 +59,13 @@ pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission) -> any
     }
     let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
     let pairs = MUST_AGREE.iter().map(|(a, b, class)| compare_runs(a, get(a), b, get(b), *class, ctx)).collect();
-    Ok(FixtureResult { name: name.to_string(), manifest_path: manifest_path.to_path_buf(), pairs, runs })
+    let mut controls = vec![];
+    for port in ["lisp-new", "lisp-old", "cpp-new", "cpp-old"] {
+        for (control, result) in run_controls(port, get(port), mission, &gains, ctx)? {
+            controls.push((port.to_string(), control, result));
+        }
+    }
+    Ok(FixtureResult { name: name.to_string(), manifest_path: manifest_path.to_path_buf(), pairs, runs, controls })
 }
 
 /// Checks every fixture under `dir`.

@@ -423,6 +423,16 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
     let pairs: usize = results.iter().map(|r| r.pairs.len()).sum();
     anyhow::ensure!(pairs > 0, "nothing was compared");
     table += &format!("\n{} fixtures, {} pairs compared, {} disagree\n", results.len(), pairs, failures);
+    let controls: usize = results.iter().map(|r| r.controls.len()).sum();
+    let passed: Vec<String> = results
+        .iter()
+        .flat_map(|r| r.controls_passed().map(move |(port, c, _)| format!("{} {port} {}", r.name, c.name())))
+        .collect();
+    table += &format!("negative controls (wrong filters that must be rejected): {} run, {} rejected\n", controls, controls - passed.len());
+    for p in &passed {
+        table += &format!("  NOT REJECTED: {p}\n");
+    }
+    failures += passed.len();
     let mut nav = String::from("\nnavigation error against the true position (ft): rms / max / mean before each surfacing\n");
     for r in &results {
         for (id, _, m) in &r.runs {

@@ -391,6 +391,8 @@ impl Implementation for CppPort {
 /// `ref-new`, `ref-old` with a profile (`ref-new:lisp`, …), or with any set of switches (the
 /// ladder's rungs): the idiomatic reimplementation.
 pub struct Reference {
+    /// A negative control's deliberate error (`None` for the real reference).
+    pub fault: Option<reference::Fault>,
     pub variant: reference::Variant,
     /// The profile the defaults and the name come from.
     pub profile: reference::Profile,
@@ -404,7 +406,7 @@ impl Reference {
     /// The profile as DESIGN.md defines it: LISP in `f32`, the others in `f64`.
     pub fn new(variant: reference::Variant, profile: reference::Profile) -> Self {
         let precision = if profile == reference::Profile::Lisp { Precision::Single } else { Precision::Double };
-        Reference { variant, profile, semantics: reference::Semantics::of(profile), precision }
+        Reference { fault: None, variant, profile, semantics: reference::Semantics::of(profile), precision }
     }
 
     /// Parses `ref-new:lisp` and the like.
@@ -440,6 +442,7 @@ impl Reference {
             kb: parse("kb").unwrap_or(defaults.kb),
         };
         let mut filter = reference::Filter::new(gains, self.variant, self.semantics);
+        filter.fault = self.fault;
         filter.state.current = Vector2::new(parse("current_north").unwrap_or(T::zero()), parse("current_east").unwrap_or(T::zero()));
         let mut rows = Vec::with_capacity(mission.records.len());
         let mut failure = None;
@@ -497,7 +500,10 @@ impl Implementation for Reference {
             reference::Variant::New => "ref-new",
             reference::Variant::Original => "ref-old",
         };
-        format!("{base}:{}", self.profile.name())
+        match self.fault {
+            None => format!("{base}:{}", self.profile.name()),
+            Some(fault) => format!("{base}:{}!{fault:?}", self.profile.name()),
+        }
     }
 
     fn gain_names(&self) -> &'static [&'static str] {

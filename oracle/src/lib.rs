@@ -11,6 +11,7 @@ pub mod implementations;
 pub mod ladder;
 pub mod manifest;
 pub mod mission;
+pub mod negative;
 pub mod plots;
 pub mod segments;
 pub mod simulate;

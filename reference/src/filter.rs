@@ -264,6 +264,20 @@ pub enum StepError<T> {
     FixIntervalZero,
 }
 
+/// A deliberate error, for the negative controls that prove the gate can fail. `None` in
+/// every real use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fault {
+    /// The longitudinal gravity term added instead of removed (`ẍa + g sin θ`). (Flipping the
+    /// whole gravity vector would only move the vertical channel, which the LISP does not
+    /// have: `R·g_body` is vertical for any attitude.)
+    GravitySignFlipped,
+    /// K3 used where K4 belongs and the other way round.
+    K3K4Swapped,
+    /// The apparent current left out of the position (new) or velocity (original) equation.
+    CurrentTermDropped,
+}
+
 /// The filter.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Filter<T: RealField> {
@@ -271,6 +285,8 @@ pub struct Filter<T: RealField> {
     pub variant: Variant,
     pub semantics: Semantics,
     pub state: State<T>,
+    /// A negative control's deliberate error.
+    pub fault: Option<Fault>,
     started: bool,
 }
 
@@ -309,7 +325,7 @@ pub fn wrap_angle<T: RealField + Copy>(angle: T) -> T {
 
 impl<T: RealField + Copy> Filter<T> {
     pub fn new(gains: Gains<T>, variant: Variant, semantics: Semantics) -> Self {
-        Filter { gains, variant, semantics, state: State::zero(), started: false }
+        Filter { gains, variant, semantics, state: State::zero(), fault: None, started: false }
     }
 
     fn gravity() -> T {
@@ -360,7 +376,10 @@ impl<T: RealField + Copy> Filter<T> {
     /// One dead-reckoning update; `false` if the record was skipped.
     fn integrate(&mut self, m: &Measurement<T>) -> Result<bool, StepError<T>> {
         let g = Self::gravity();
-        let Gains { k1, k2, k3, kb, .. } = self.gains;
+        let Gains { k1, k2, mut k3, k4, kb } = self.gains;
+        if self.fault == Some(Fault::K3K4Swapped) {
+            k3 = k4;
+        }
         let s = self.state;
         let dt = m.time - s.time;
         let rates = match self.semantics.rate_scaling {
@@ -389,11 +408,17 @@ impl<T: RealField + Copy> Filter<T> {
         };
         let (s_phi, c_phi) = a.x.sin_cos();
         let (s_theta, c_theta) = a.y.sin_cos();
-        let gravity_body = Vector3::new(-g * s_theta, g * s_phi * c_theta, g * c_phi * c_theta);
+        let mut gravity_body = Vector3::new(-g * s_theta, g * s_phi * c_theta, g * c_phi * c_theta);
+        if self.fault == Some(Fault::GravitySignFlipped) {
+            gravity_body.x = -gravity_body.x;
+        }
         let r = rotation_matrix(a.x, a.y, a.z);
         let acceleration = r * (m.specific_force + gravity_body);
         let water_velocity = r * Vector3::new(m.water_speed, T::zero(), T::zero());
-        let current = Vector3::new(s.current.x, s.current.y, T::zero());
+        let current = match self.fault {
+            Some(Fault::CurrentTermDropped) => Vector3::zeros(),
+            _ => Vector3::new(s.current.x, s.current.y, T::zero()),
+        };
         let reference_velocity = match self.variant {
             Variant::New => water_velocity,
             Variant::Original => water_velocity + current,
@@ -426,7 +451,8 @@ impl<T: RealField + Copy> Filter<T> {
             return Err(StepError::FixIntervalZero);
         }
         let error = gps - self.state.position.xy();
-        self.state.current += error * (self.gains.k4 / interval);
+        let k4 = if self.fault == Some(Fault::K3K4Swapped) { self.gains.k3 } else { self.gains.k4 };
+        self.state.current += error * (k4 / interval);
         self.state.position = Vector3::new(gps.x, gps.y, T::zero());
         self.state.last_fix_time = time;
         Ok(())

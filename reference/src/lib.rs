@@ -9,4 +9,4 @@ pub mod filter;
 pub mod simulator;
 pub mod noise;
 
-pub use filter::{Filter, Gains, Measurement, Profile, Semantics, State, StepError, StepKind, Variant};
+pub use filter::{Fault, Filter, Gains, Measurement, Profile, Semantics, State, StepError, StepKind, Variant};
