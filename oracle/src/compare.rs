@@ -61,9 +61,17 @@ impl PairResult {
     }
 }
 
-/// The comparison context of a mission and gains.
+/// The comparison context of a mission and gains; a gain not given takes the smallest default
+/// of the LISP and C++ (the most conservative tolerance).
 pub fn context(mission: &Mission, gains: &Gains) -> Context {
-    Context { k4: gains.wide("k4").unwrap_or(0.7), fix_interval: fix_interval(mission) }
+    let g = |name: &str, default: f64| gains.wide(name).unwrap_or(default);
+    Context {
+        k_attitude: g("k1", 0.6).min(g("k2", 0.6)),
+        k3: g("k3", 0.5),
+        kb: g("kb", 0.0),
+        k4: g("k4", 0.7),
+        fix_interval: fix_interval(mission),
+    }
 }
 
 fn same(a: f64, b: f64) -> bool {

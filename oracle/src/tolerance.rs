@@ -6,16 +6,19 @@
 //!
 //! | column group | tolerance at row n |
 //! |--------------|--------------------|
-//! | angles (roll, pitch, heading) | `16·ε·max(1 rad, \|θ\|max)` |
-//! | horizontal velocities (v_north, v_east), rate biases | `16·ε·max(1, \|v\|max)` |
-//! | vertical velocity (v_down) | `16·ε·(g·Δt·√(n+1) + max(1, \|w\|max))` |
-//! | positions (north, east, depth) | `4·ε·max(1 ft, \|x\|max)·√(n+1) + tol_v·Δt·(n_fix+1)` (the depth with the v_down tolerance) |
+//! | angles (roll, pitch, heading) | `4·ε·max(1 rad, \|θ\|max)·N(K_att)` |
+//! | horizontal velocities (v_north, v_east) | `4·ε·max(1 ft/s, \|v\|max)·N(K3)` |
+//! | rate biases | `4·ε·max(1 rad/s, \|b\|max)·N(Kb)` |
+//! | vertical velocity (v_down) | `4·ε·(g·Δt·√(n+1) + max(1, \|w\|max))` |
+//! | positions (north, east, depth) | `4·ε·max(1 ft, \|x\|max)·√(n+1) + tol_v·Δt·(n_fix+1)` (depth with the v_down tolerance) |
 //! | currents | `tol_x·max(1, K4)/Δt_fix` |
 //!
-//! where ε is the class's unit roundoff, `|·|max` the largest magnitude of that column in the
-//! reference run so far, n the row, `n_fix` the rows since the last GPS reset, Δt = 0.1 s, and
-//! `Δt_fix` the shortest interval between two fixes of the mission (1 s if it has fewer than
-//! two).
+//! where ε is the class's unit roundoff; `|·|max` the largest magnitude of that column in the
+//! reference run so far; n the row; `n_fix` the rows since the last GPS reset; Δt = 0.1 s;
+//! `N(K) = min(n+1, 1/(K·Δt))` the number of steps over which a feedback gain K lets a
+//! per-step rounding accumulate before forgetting it (the sum of the geometric series
+//! `Σ (1 − KΔt)^i`; without feedback, every step so far); `K_att` the smaller of K1 and K2;
+//! and `Δt_fix` the shortest interval between two fixes of the mission, at most 1 s.
 
 use crate::states::{column, StateRow};
 
@@ -71,10 +74,9 @@ pub fn class_for(a: &str, b: &str) -> ToleranceClass {
     must_agree(a, b).unwrap_or(ToleranceClass::Single)
 }
 
-/// Multipliers of the table (see the module documentation).
-pub const ANGLE_FACTOR: f64 = 16.0;
-pub const VELOCITY_FACTOR: f64 = 16.0;
-pub const POSITION_SUM_FACTOR: f64 = 4.0;
+/// The rounding allowed per step, in units of ε·magnitude: two roundings of half an ulp
+/// (an ulp is 2ε·|x|) in each of the update and its increment.
+pub const STEP_FACTOR: f64 = 4.0;
 pub const TIME_STEP: f64 = 0.1;
 /// The magnitude of the vertical specific force, ft/s².
 pub const GRAVITY: f64 = 32.2185;
@@ -82,7 +84,11 @@ pub const GRAVITY: f64 = 32.2185;
 /// What the tolerance of a mission run depends on besides the rows.
 #[derive(Debug, Clone, Copy)]
 pub struct Context {
-    /// The largest current gain of the two runs.
+    /// The smaller attitude gain (K1, K2), the velocity gain K3, the rate-bias gain Kb and the
+    /// current gain K4 the runs use.
+    pub k_attitude: f64,
+    pub k3: f64,
+    pub kb: f64,
     pub k4: f64,
     /// Shortest time between two fixes of the mission.
     pub fix_interval: f64,
@@ -113,26 +119,25 @@ impl Tolerances {
         let e = self.class.epsilon();
         let scale = |c: usize| self.max[c].max(1.0);
         let n = self.row as f64;
-        let velocity = VELOCITY_FACTOR * e * scale(column::V_NORTH).max(scale(column::V_EAST));
+        let steps = |gain: f64| if gain > 0.0 { (1.0 / (gain * TIME_STEP)).min(n + 1.0) } else { n + 1.0 };
+        let velocity = STEP_FACTOR * e * scale(column::V_NORTH).max(scale(column::V_EAST)) * steps(self.context.k3);
         // No water-speed feedback holds the vertical velocity: it is a running sum of the
         // vertical acceleration, whose reading (≈ g before gravity removal) carries the
         // rounding.
-        let vertical_velocity = VELOCITY_FACTOR * e * GRAVITY * TIME_STEP * (n + 1.0).sqrt() + VELOCITY_FACTOR * e * scale(column::V_DOWN);
-        let position = |c: usize, v: f64| {
-            POSITION_SUM_FACTOR * e * scale(c) * (n + 1.0).sqrt() + v * TIME_STEP * (self.rows_since_fix as f64 + 1.0)
-        };
+        let vertical_velocity = STEP_FACTOR * e * (GRAVITY * TIME_STEP * (n + 1.0).sqrt() + scale(column::V_DOWN));
+        let position = |c: usize, v: f64| STEP_FACTOR * e * scale(c) * (n + 1.0).sqrt() + v * TIME_STEP * (self.rows_since_fix as f64 + 1.0);
         let mut tol = [None; 15];
         tol[column::NORTH] = Some(position(column::NORTH, velocity));
         tol[column::EAST] = Some(position(column::EAST, velocity));
         tol[column::DEPTH] = Some(position(column::DEPTH, vertical_velocity));
         for c in [column::ROLL, column::PITCH, column::HEADING] {
-            tol[c] = Some(ANGLE_FACTOR * e * scale(c));
+            tol[c] = Some(STEP_FACTOR * e * scale(c) * steps(self.context.k_attitude));
         }
         tol[column::V_NORTH] = Some(velocity);
         tol[column::V_EAST] = Some(velocity);
         tol[column::V_DOWN] = Some(vertical_velocity);
         for c in [column::BIAS_P, column::BIAS_Q, column::BIAS_R] {
-            tol[c] = Some(VELOCITY_FACTOR * e * scale(c));
+            tol[c] = Some(STEP_FACTOR * e * scale(c) * steps(self.context.kb));
         }
         let current = position(column::NORTH, velocity).max(position(column::EAST, velocity)) * self.context.k4.max(1.0) / self.context.fix_interval;
         tol[column::CURRENT_NORTH] = Some(current);

@@ -68,3 +68,117 @@ pub fn table(path: &Path) -> Vec<Vec<String>> {
 pub fn sans() -> std::process::Command {
     std::process::Command::new(env!("CARGO_BIN_EXE_sans"))
 }
+
+/// One row of a snapshot report: every 100th state and each surfacing (the error just before
+/// a GPS fix period), rounded so that the report is stable across platforms and libms.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ReportRow {
+    pub kind: &'static str,
+    pub time: String,
+    pub step: String,
+    pub north: String,
+    pub east: String,
+    pub heading: String,
+    pub v_north: String,
+    pub v_east: String,
+    pub current_north: String,
+    pub current_east: String,
+    pub error: String,
+}
+
+fn round(x: Option<f64>, decimals: usize) -> String {
+    match x {
+        None => String::new(),
+        Some(x) if x.is_nan() => "NaN".into(),
+        Some(x) => {
+            let s = format!("{x:.decimals$}");
+            // -0.000 and 0.000 are the same report.
+            if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') { s.trim_start_matches('-').to_string() } else { s }
+        }
+    }
+}
+
+/// The snapshot report of a run on its mission.
+pub fn report(run: &Run, mission: &Mission) -> Vec<ReportRow> {
+    use sans_oracle::states::column as c;
+    let metrics = sans_oracle::compare::metrics(run, mission);
+    let mut rows = vec![];
+    for (k, row) in run.states.rows.iter().enumerate() {
+        if k % 100 != 0 && k + 1 != run.states.rows.len() {
+            continue;
+        }
+        rows.push(ReportRow {
+            kind: "sample",
+            time: round(Some(row.time()), 1),
+            step: row.step.to_string(),
+            north: round(row.values[c::NORTH], 2),
+            east: round(row.values[c::EAST], 2),
+            heading: round(row.values[c::HEADING], 4),
+            v_north: round(row.values[c::V_NORTH], 3),
+            v_east: round(row.values[c::V_EAST], 3),
+            current_north: round(row.values[c::CURRENT_NORTH], 3),
+            current_east: round(row.values[c::CURRENT_EAST], 3),
+            error: round(metrics.error.get(k).copied(), 2),
+        });
+    }
+    for (time, error) in &metrics.before_fix_periods {
+        rows.push(ReportRow {
+            kind: "surfacing",
+            time: round(Some(*time), 1),
+            step: String::new(),
+            north: String::new(),
+            east: String::new(),
+            heading: String::new(),
+            v_north: String::new(),
+            v_east: String::new(),
+            current_north: String::new(),
+            current_east: String::new(),
+            error: round(Some(*error), 2),
+        });
+    }
+    if let Some(f) = &run.failure {
+        rows.push(ReportRow { kind: "failure", time: round(Some(f.time), 1), step: f.message.clone(), north: String::new(), east: String::new(), heading: String::new(), v_north: String::new(), v_east: String::new(), current_north: String::new(), current_east: String::new(), error: String::new() });
+    }
+    rows
+}
+
+/// The report as the CSV text insta stores in a snapshot.
+pub fn report_csv(rows: &[ReportRow]) -> String {
+    let mut w = csv::Writer::from_writer(vec![]);
+    for r in rows {
+        w.serialize(r).unwrap();
+    }
+    String::from_utf8(w.into_inner().unwrap()).unwrap()
+}
+
+/// The implementations that get snapshots.
+pub const SNAPSHOT_IDS: [&str; 10] = sans_oracle::implementations::FILTER_IDS;
+
+/// The body of a committed snapshot file (after insta's header).
+pub fn snapshot_body(name: &str) -> Option<String> {
+    let text = std::fs::read_to_string(root().join("tests/snapshots").join(name)).ok()?;
+    let body = text.splitn(3, "---\n").nth(2)?;
+    Some(body.to_string())
+}
+
+/// Two missions agree field by field within single-float tolerance: a running single-float sum
+/// of n steps is within `8·ε·max(1, |x|max)·√(n+1)` of the exact one (ε = 2⁻²⁴; about 14σ of
+/// the random walk of half-ulp roundings), the times and GPS flags exactly.
+pub fn assert_missions_agree(a: &Mission, b: &Mission) -> Result<(), String> {
+    let e = f32::EPSILON as f64 / 2.0;
+    let mut max = [0.0f64; 16];
+    for (n, (x, y)) in a.records.iter().zip(&b.records).enumerate() {
+        if x.single[0] != y.single[0] || x.gps_fix() != y.gps_fix() {
+            return Err(format!("record {n}: time {} vs {}, gps {} vs {}", x.single[0], y.single[0], x.gps_fix(), y.gps_fix()));
+        }
+        for f in 1..15 {
+            max[f] = max[f].max(x.single[f].abs() as f64);
+            let tol = 8.0 * e * max[f].max(1.0) * ((n + 1) as f64).sqrt();
+            let d = (x.single[f] as f64 - y.single[f] as f64).abs();
+            if d > tol {
+                return Err(format!("record {n} field {}: {} vs {} (tolerance {tol:e})", sans_oracle::mission::FIELDS[f], x.single[f], y.single[f]));
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,23 @@
+//! Golden snapshots: for every fixture and every implementation, a compact report (every
+//! 100th state, the error at each surfacing) for review with `cargo insta review`. A new
+//! fixture under `fixtures/` gets its snapshots without new code.
+
+mod common;
+
+use common::{report, run, SNAPSHOT_IDS};
+use sans_oracle::manifest::Manifest;
+use sans_oracle::mission::read_mission;
+
+#[test]
+fn trajectory_reports() {
+    insta::glob!("../fixtures", "**/fixture.toml", |path| {
+        let manifest = Manifest::read(path).unwrap();
+        let mission = read_mission(&manifest.mission_path(path).unwrap()).unwrap();
+        for id in SNAPSHOT_IDS {
+            let rows = report(&run(id, &mission, ""), &mission);
+            insta::with_settings!({ snapshot_suffix => format!("{}.{}", manifest.name, id.replace(':', "-")), description => format!("{} · {id}", manifest.name), omit_expression => true }, {
+                insta::assert_csv_snapshot!(rows);
+            });
+        }
+    });
+}
