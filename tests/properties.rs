@@ -5,7 +5,7 @@
 mod common;
 
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, FileFailurePersistence, TestRunner};
 use sans_oracle::compare::{compare_runs, context};
 use sans_oracle::gains::Gains;
 use sans_oracle::implementations::{lookup, Implementation, RunOptions};
@@ -99,7 +99,11 @@ pub fn agreements(case: &Case, substitute: Option<Control>) -> Result<(), TestCa
 }
 
 proptest! {
-    #![proptest_config(Config { cases: 24, ..Config::default() })]
+    #![proptest_config(Config {
+        cases: 24,
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct("proptest-regressions/properties.txt"))),
+        ..Config::default()
+    })]
 
     #[test]
     fn ports_agree_with_the_reference_on_generated_missions(case in cases()) {

@@ -1,0 +1,89 @@
+//! No heap allocation per sample: a counting global allocator shows that the per-sample work
+//! of the ports and the reference allocates nothing, whatever the mission's length.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use nalgebra::{Vector2, Vector3};
+use sans_oracle::implementations::{lisp_mission_data, RecordStream};
+use sans_oracle::mission::read_mission;
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_during(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    f();
+    ALLOCATIONS.load(Ordering::Relaxed) - before
+}
+
+#[test]
+fn per_sample_work_allocates_nothing() {
+    // One test, so that no other test thread allocates while counting.
+    let mission = read_mission(&common::fixture_dir().join("thesis/calm-noisy/mission.dat")).unwrap();
+    let data = lisp_mission_data(&mission);
+
+    // The LISP port over the whole mission: nothing at all.
+    let n = allocations_during(|| {
+        let mut filter = sans_port::navigation_filter::initialize_filter(0.6, 0.0, 0.7, 0.0, 0.0, sans_port::navigation_filter::Variant::New);
+        let mut last = [0.0f32; 13];
+        sans_port::navigation_filter::estimated_trajectory(&mut filter, &data, &mut |s| last = s.state).unwrap();
+        assert!(last[9] != 0.0);
+    });
+    assert_eq!(n, 0, "lisp-new allocated {n} times");
+
+    // The reference step, in f64 (clean) and f32 (lisp): nothing.
+    for profile in [sans_reference::Profile::Clean, sans_reference::Profile::Lisp] {
+        let semantics = sans_reference::Semantics::of(profile);
+        let measurements: Vec<sans_reference::Measurement<f64>> = mission
+            .records
+            .iter()
+            .map(|r| sans_reference::Measurement {
+                time: r.wide[0],
+                specific_force: Vector3::new(r.wide[1], r.wide[2], r.wide[3]),
+                body_rates: Vector3::new(r.wide[4], r.wide[5], r.wide[6]),
+                heading: r.wide[7],
+                water_speed: r.wide[8],
+                gps: r.gps_fix().then(|| Vector2::new(r.wide[9], r.wide[10])),
+            })
+            .collect();
+        let n = allocations_during(|| {
+            let mut f = sans_reference::Filter::new(sans_reference::Gains::defaults(profile), sans_reference::Variant::New, semantics);
+            for m in &measurements {
+                f.step(m).unwrap();
+            }
+            assert!(f.state.position.x.is_finite());
+        });
+        assert_eq!(n, 0, "ref-new:{profile:?} allocated {n} times");
+    }
+
+    // The C++ port: its console text is a few growing buffers, the same count for a short
+    // and the full mission (none per sample).
+    let cpp = |records: &[sans_oracle::mission::MissionRecord]| {
+        let mut out = Vec::with_capacity(256);
+        let mut err = Vec::with_capacity(256);
+        allocations_during(|| {
+            let mut input = RecordStream::new(records);
+            sans_port::postfish::main(&["postfish", "traject.dat"], &mut input, None, sans_port::postins::Variant::New, &mut |_| {}, &mut |_| {}, &mut out, &mut err);
+        })
+    };
+    let short = cpp(&mission.records[..300]);
+    let full = cpp(&mission.records);
+    assert_eq!(short, full, "cpp-new allocations grow with the mission: {short} vs {full}");
+}
