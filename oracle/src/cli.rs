@@ -32,6 +32,34 @@ pub enum Command {
     Check(CheckArgs),
     /// Walk from the C++ to the LISP filter one named difference at a time.
     Ladder(LadderArgs),
+    /// Manage fixtures.
+    #[command(subcommand)]
+    Fixture(FixtureCommand),
+}
+
+#[derive(Subcommand, Debug)]
+pub enum FixtureCommand {
+    /// Turn a recording into a fixture (fixtures/recorded/NAME/).
+    Add(FixtureAddArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct FixtureAddArgs {
+    /// Fixture name (a folder name: letters, digits, `-`, `_`, `.`).
+    #[arg(long)]
+    pub name: String,
+    /// The mapping file (TOML): which file and column gives each quantity, units, frames.
+    #[arg(long)]
+    pub mapping: PathBuf,
+    /// The recording's files.
+    #[arg(required = true)]
+    pub sources: Vec<PathBuf>,
+    /// Overwrite an existing fixture.
+    #[arg(long)]
+    pub force: bool,
+    /// The fixtures folder (the fixture goes to FIXTURES/recorded/NAME).
+    #[arg(long, default_value = "fixtures")]
+    pub fixtures: PathBuf,
 }
 
 #[derive(clap::Args, Debug)]
@@ -172,6 +200,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<i32> {
         Command::Compare(args) => compare(args),
         Command::Check(args) => check(args),
         Command::Ladder(args) => ladder(args),
+        Command::Fixture(FixtureCommand::Add(args)) => fixture_add(args),
     }
 }
 
@@ -482,4 +511,22 @@ fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
         println!("{:<40} {:>11.3e} {:>11.3e} {:>8.1} {:>9}  {}", rung.label, c.max_position, c.rms_position, at, if within { "yes" } else { "no" }, verdict);
     }
     Ok(if unexplained == 0 { 0 } else { 1 })
+}
+
+fn fixture_add(args: FixtureAddArgs) -> anyhow::Result<i32> {
+    if args.name.is_empty() || !args.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)) || args.name.starts_with('.') {
+        bail!("--name: `{}` must be a plain folder name (letters, digits, -, _, .)", args.name);
+    }
+    let mapping_text = std::fs::read_to_string(&args.mapping).with_context(|| format!("cannot read {}", args.mapping.display()))?;
+    let imported = crate::recorded::import(&args.name, &mapping_text, &args.mapping, &args.sources)?;
+    let dir = args.fixtures.join("recorded").join(&args.name);
+    crate::recorded::write_fixture(&dir, &imported, args.force)?;
+    eprintln!(
+        "sans fixture add: {} records, {} GPS fixes, {} truth samples -> {}",
+        imported.mission.records.len(),
+        imported.mission.records.iter().filter(|r| r.gps_fix()).count(),
+        imported.truth.len(),
+        dir.display()
+    );
+    Ok(0)
 }

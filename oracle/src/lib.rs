@@ -13,6 +13,7 @@ pub mod manifest;
 pub mod mission;
 pub mod negative;
 pub mod plots;
+pub mod recorded;
 pub mod segments;
 pub mod simulate;
 pub mod states;

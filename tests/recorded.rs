@@ -1,0 +1,217 @@
+//! Fixtures from trial data: `sans fixture add` validates before it writes, and the real
+//! recording in `../shared/trials` (present in CI, third-party, never committed) goes through
+//! every implementation and every agreement the suite claims.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::{root, sans};
+use sans_oracle::check::check_mission;
+use sans_oracle::implementations::FILTER_IDS;
+use sans_oracle::manifest::Manifest;
+use sans_oracle::mission::read_mission;
+
+fn output(args: &[&str]) -> (i32, String) {
+    let out = sans().args(args).output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+fn trials() -> Option<PathBuf> {
+    let dir = root().join("../shared/trials/comma2k19-example1");
+    dir.join("imu.csv").exists().then_some(dir)
+}
+
+const FILES: [&str; 5] = ["imu.csv", "can_speed.csv", "magnetometer.csv", "gnss_ublox.csv", "global_pose.csv"];
+
+#[test]
+fn the_real_recording_runs_through_every_implementation() {
+    let Some(trials) = trials() else {
+        eprintln!("SKIPPED: ../shared/trials/comma2k19-example1 is not here; the recorded fixture is checked where it is (CI has it)");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let mapping = root().join("fixtures/recorded/comma2k19-example1.mapping.toml");
+    let mut args = vec!["fixture".to_string(), "add".into(), "--name".into(), "comma2k19-example1".into(), "--mapping".into(), mapping.display().to_string(), "--fixtures".into(), dir.path().display().to_string()];
+    args.extend(FILES.iter().map(|f| trials.join(f).display().to_string()));
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, err) = output(&args);
+    assert_eq!(code, 0, "{err}");
+    let fixture = dir.path().join("recorded/comma2k19-example1");
+    let manifest = Manifest::read(&fixture.join("fixture.toml")).unwrap();
+    assert_eq!(manifest.sources.len(), 5);
+    assert!(manifest.heading.as_deref().unwrap().contains("unwrapped"));
+    assert!(manifest.mapping.as_deref().unwrap().contains("[gps]"));
+    assert!(manifest.licence.as_deref().unwrap().contains("MIT"));
+    let mission = read_mission(&fixture.join("mission.csv")).unwrap();
+    assert!(mission.records.len() > 550, "{} records", mission.records.len());
+    // Fixes only inside the declared windows, once a second.
+    let fixes: Vec<f64> = mission.records.iter().filter(|r| r.gps_fix()).map(|r| r.time()).collect();
+    assert!(fixes.iter().all(|t| *t < 10.0 || (30.0..35.0).contains(t)), "{fixes:?}");
+    // Once a second in [0, 10) and [30, 35), except t = 0: the first u-blox fix comes 45 ms
+    // after the streams' common start, so there is no GPS position to use yet.
+    assert_eq!(fixes.len(), 14, "{fixes:?}");
+    assert!(!fixes.contains(&0.0));
+    // Every implementation runs, every claimed agreement holds, every wrong filter is caught.
+    let result = check_mission(&manifest.name, &fixture.join("fixture.toml"), &mission).unwrap();
+    for p in &result.pairs {
+        assert!(p.agrees(), "{} vs {}: {:?}", p.a, p.b, p.outcome);
+    }
+    assert_eq!(result.controls_passed().count(), 0);
+    for id in FILTER_IDS {
+        let run = common::run(id, &mission, "");
+        assert!(run.failure.is_none(), "{id}: {:?}", run.failure);
+    }
+    // Position error against the reference pose in the dead-reckoning windows.
+    let truth = sans_oracle::recorded::read_truth(&fixture.join("truth.csv")).unwrap();
+    assert_eq!(truth.len(), mission.records.len());
+    eprintln!("comma2k19-example1: horizontal error against the reference pose (ft), dead reckoning 10–30 s and 35 s–end:");
+    for id in FILTER_IDS {
+        let run = common::run(id, &mission, "");
+        let error = |t0: f64, t1: f64| {
+            run.states.rows.iter().zip(&truth).filter(|(_, (t, _, _))| (t0..t1).contains(t)).map(|(r, (_, n, e))| {
+                (r.values[1].unwrap() - n).hypot(r.values[2].unwrap() - e)
+            }).fold(0.0f64, f64::max)
+        };
+        let (a, b) = (error(10.0, 30.0), error(35.0, 1e9));
+        eprintln!("  {id:<14} max {a:>9.1} ft (10–30 s)  max {b:>9.1} ft (35 s–end)");
+        assert!(a.is_finite() && b.is_finite() && a > 0.0);
+    }
+}
+
+/// A tiny recording in `dir`: `n` rows at 100 Hz of everything the mapping needs.
+fn tiny(dir: &Path, n: usize, edit: impl Fn(usize, &mut Vec<String>)) -> Vec<PathBuf> {
+    let mut imu = String::from("t,ax,ay,az,p,q,r\n");
+    let mut speed = String::from("t,v\n");
+    let mut gps = String::from("t,lat,lon\n");
+    let mut compass = String::from("t,yaw\n");
+    for k in 0..n {
+        let t = k as f64 * 0.01;
+        let mut row = vec![format!("{t}"), "0.1".into(), "0".into(), "-9.8".into(), "0".into(), "0".into(), "0.01".into()];
+        edit(k, &mut row);
+        imu += &(row.join(",") + "\n");
+        speed += &format!("{t},2.0\n");
+        compass += &format!("{t},{}\n", 350.0 + k as f64 * 0.2);
+        if k % 10 == 0 {
+            gps += &format!("{t},{},{}\n", 37.0 + k as f64 * 1e-7, -122.0);
+        }
+    }
+    let files = [("imu.csv", imu), ("speed.csv", speed), ("gps.csv", gps), ("compass.csv", compass)];
+    files.iter().map(|(name, text)| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    }).collect()
+}
+
+const TINY_MAPPING: &str = r#"
+origin = "test"
+licence = "CC0"
+[clock]
+column = "t"
+[accelerations]
+file = "imu.csv"
+columns = ["ax", "ay", "az"]
+unit = "m/s2"
+frame = "forward-right-down"
+[rates]
+file = "imu.csv"
+columns = ["p", "q", "r"]
+unit = "rad/s"
+frame = "forward-right-down"
+[speed]
+file = "speed.csv"
+column = "v"
+unit = "knots"
+[heading]
+source = "compass"
+file = "compass.csv"
+column = "yaw"
+unit = "deg"
+convention = "compass"
+[gps]
+file = "gps.csv"
+latitude = "lat"
+longitude = "lon"
+unit = "deg"
+windows = [[0.0, 2.0]]
+"#;
+
+fn add(dir: &Path, mapping: &str, sources: &[PathBuf], extra: &[&str]) -> (i32, String) {
+    let mapping_path = dir.join("map.toml");
+    std::fs::write(&mapping_path, mapping).unwrap();
+    let fixtures = dir.join("fixtures");
+    let mut args: Vec<String> = vec!["fixture".into(), "add".into(), "--name".into(), "tiny".into(), "--mapping".into(), mapping_path.display().to_string(), "--fixtures".into(), fixtures.display().to_string()];
+    args.extend(extra.iter().map(|s| s.to_string()));
+    args.extend(sources.iter().map(|p| p.display().to_string()));
+    output(&args.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
+#[test]
+fn fixture_add_converts_units_and_unwraps_the_heading() {
+    let dir = tempfile::tempdir().unwrap();
+    let sources = tiny(dir.path(), 400, |_, _| {});
+    let (code, err) = add(dir.path(), TINY_MAPPING, &sources, &[]);
+    assert_eq!(code, 0, "{err}");
+    let fixture = dir.path().join("fixtures/recorded/tiny");
+    let mission = read_mission(&fixture.join("mission.csv")).unwrap();
+    assert_eq!(mission.records.len(), 40);
+    let r = &mission.records[10];
+    assert!((r.wide[8] - 2.0 * 1852.0 / 3600.0 / 0.3048).abs() < 1e-9, "knots to ft/s");
+    assert!((r.wide[1] - 0.1 / 0.3048).abs() < 1e-9, "m/s² to ft/s²");
+    // The compass crosses north (350° + 0.2°/sample): unwrapped, continuous, above 2π.
+    let headings: Vec<f64> = mission.records.iter().map(|r| r.wide[7]).collect();
+    assert!(headings.windows(2).all(|w| (w[1] - w[0]).abs() < 0.1), "{headings:?}");
+    assert!(headings.last().unwrap() > &std::f64::consts::TAU);
+    assert!(mission.records.iter().filter(|r| r.gps_fix()).all(|r| r.time() < 2.0));
+    // Never overwritten without --force.
+    let (code, err) = add(dir.path(), TINY_MAPPING, &sources, &[]);
+    assert_eq!(code, 1);
+    assert!(err.contains("already exists; pass --force"), "{err}");
+    let (code, err) = add(dir.path(), TINY_MAPPING, &sources, &["--force"]);
+    assert_eq!(code, 0, "{err}");
+}
+
+#[test]
+fn fixture_add_validates_before_writing() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = tiny(dir.path(), 400, |_, _| {});
+    let cases: Vec<(String, Vec<PathBuf>, &str)> = vec![
+        (TINY_MAPPING.replace(r#"columns = ["ax", "ay", "az"]"#, r#"columns = ["ax", "ay", "accel_z"]"#), good.clone(), "imu.csv:1: column `accel_z` is missing"),
+        (TINY_MAPPING.replace(r#"unit = "knots""#, r#"unit = "furlongs/fortnight""#), good.clone(), "speed unit `furlongs/fortnight` is not known"),
+        (TINY_MAPPING.replace(r#"file = "gps.csv""#, r#"file = "../gps.csv""#), good.clone(), "must be the plain name"),
+        (TINY_MAPPING.replace(r#"file = "gps.csv""#, r#"file = "other.csv""#), good.clone(), "is not among the sources"),
+        (TINY_MAPPING.replace(r#"frame = "forward-right-down""#, r#"frame = "up-down""#), good.clone(), "frame `up-down` is not known"),
+    ];
+    for (mapping, sources, message) in cases {
+        let (code, err) = add(dir.path(), &mapping, &sources, &[]);
+        assert_eq!(code, 1, "{message}: {err}");
+        assert!(err.contains(message), "expected `{message}` in {err}");
+    }
+    let bad_data: Vec<(Box<dyn Fn(usize, &mut Vec<String>)>, &str)> = vec![
+        (Box::new(|k, row: &mut Vec<String>| if k == 50 { row[0] = "0.1".into() }), "imu.csv:52: column `t`: time goes backwards"),
+        (Box::new(|k, row: &mut Vec<String>| if k == 60 { row[1] = "500".into() }), "imu.csv:62: column `ax`: 500 is physically implausible (|a| > 10 g)"),
+        (Box::new(|k, row: &mut Vec<String>| if k == 70 { row[6] = "12".into() }), "imu.csv:72: column `r`: 12 is physically implausible (|ω| > 10 rad/s)"),
+        (Box::new(|k, row: &mut Vec<String>| if k == 80 { row[2] = "x".into() }), "imu.csv:82: column `ay`: expected a finite number, found `x`"),
+        (Box::new(|k, row: &mut Vec<String>| if k >= 100 { row[0] = format!("{}", k as f64 * 0.01 + 1.0) }), "imu.csv:102: column `ax`: a gap of 1.010 s after 0.99"),
+    ];
+    for (edit, message) in bad_data {
+        let sub = tempfile::tempdir().unwrap();
+        let sources = tiny(sub.path(), 400, edit);
+        let (code, err) = add(sub.path(), TINY_MAPPING, &sources, &[]);
+        assert_eq!(code, 1, "{message}: {err}");
+        assert!(err.contains(message), "expected `{message}` in {err}");
+        assert!(!sub.path().join("fixtures").exists(), "nothing written on error");
+    }
+    // Latitude out of range.
+    let sub = tempfile::tempdir().unwrap();
+    let sources = tiny(sub.path(), 400, |_, _| {});
+    let gps = std::fs::read_to_string(&sources[2]).unwrap().replacen("\n0,37,", "\n0,97,", 1);
+    std::fs::write(&sources[2], gps).unwrap();
+    let (code, err) = add(sub.path(), TINY_MAPPING, &sources, &[]);
+    assert_eq!(code, 1);
+    assert!(err.contains("gps.csv:2: latitude/longitude (97, -122) out of range"), "{err}");
+    let (code, err) = output(&["fixture", "add", "--name", "../escape", "--mapping", "m.toml", "x.csv"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("plain folder name"), "{err}");
+}
