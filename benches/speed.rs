@@ -123,5 +123,78 @@ fn filters(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, simulation, io, filters);
+fn import(c: &mut Criterion) {
+    // One hour of a synthetic recording: IMU and speed at 100 Hz (360 000 rows each), GPS and
+    // compass at 10 Hz, truth at 20 Hz.
+    let dir = tempfile::tempdir().unwrap();
+    let mut imu = String::from("t,ax,ay,az,p,q,r\n");
+    let mut speed = String::from("t,v\n");
+    for k in 0..360_000 {
+        let t = k as f64 * 0.01;
+        imu += &format!("{t},0.1,0.01,-9.8,0.001,0.002,0.01\n");
+        speed += &format!("{t},2.0\n");
+    }
+    let mut gps = String::from("t,lat,lon,yaw\n");
+    for k in 0..36_000 {
+        let t = k as f64 * 0.1;
+        gps += &format!("{t},{},{},{}\n", 37.0 + k as f64 * 1e-7, -122.0, 10.0 + k as f64 * 0.01);
+    }
+    let mut truth = String::from("t,lat,lon\n");
+    for k in 0..72_000 {
+        truth += &format!("{},{},-122.0\n", k as f64 * 0.05, 37.0 + k as f64 * 5e-8);
+    }
+    let files: Vec<std::path::PathBuf> = [("imu.csv", imu), ("speed.csv", speed), ("gps.csv", gps), ("truth.csv", truth)]
+        .into_iter()
+        .map(|(name, text)| {
+            let p = dir.path().join(name);
+            std::fs::write(&p, text).unwrap();
+            p
+        })
+        .collect();
+    let mapping = r#"
+origin = "synthetic hour"
+licence = "CC0"
+[clock]
+column = "t"
+[accelerations]
+file = "imu.csv"
+columns = ["ax", "ay", "az"]
+unit = "m/s2"
+frame = "forward-right-down"
+[rates]
+file = "imu.csv"
+columns = ["p", "q", "r"]
+unit = "rad/s"
+frame = "forward-right-down"
+[speed]
+file = "speed.csv"
+column = "v"
+unit = "m/s"
+[heading]
+source = "compass"
+file = "gps.csv"
+column = "yaw"
+unit = "deg"
+convention = "compass"
+[gps]
+file = "gps.csv"
+latitude = "lat"
+longitude = "lon"
+unit = "deg"
+windows = [[0.0, 60.0], [1800.0, 1860.0]]
+[truth]
+file = "truth.csv"
+kind = "latlon"
+columns = ["lat", "lon"]
+unit = "deg"
+"#;
+    let mut group = c.benchmark_group("fixture add");
+    group.sample_size(10);
+    group.bench_function("import one hour of 100 Hz IMU (360 000 rows)", |b| {
+        b.iter(|| sans_oracle::recorded::import("hour", mapping, Path::new("map.toml"), &files).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, simulation, io, filters, import);
 criterion_main!(benches);

@@ -473,6 +473,9 @@ pub fn import(name: &str, mapping_text: &str, mapping_path: &Path, sources: &[Pa
     for c in acc.iter().chain(&rates).chain(std::iter::once(&speed)) {
         check_gaps(c, m.max_gap_s, (start, end))?;
     }
+    let truth_columns = truth_stream.as_ref().map(|(times, points)| {
+        (times.clone(), points.iter().map(|p| p.0).collect::<Vec<_>>(), points.iter().map(|p| p.1).collect::<Vec<_>>())
+    });
     let dt = 1.0 / m.rate_hz;
     let n = ((end - start) / dt).floor() as usize + 1;
     let every = (m.gps.interval_s / dt).round().max(1.0) as usize;
@@ -500,11 +503,7 @@ pub fn import(name: &str, mapping_text: &str, mapping_path: &Path, sources: &[Pa
             _ => None,
         };
         let fix = in_window && k % every == 0 && gps_here.is_some();
-        let true_ne = truth_stream.as_ref().and_then(|(times, points)| {
-            let n = interpolate(times, &points.iter().map(|p| p.0).collect::<Vec<_>>(), t_abs)?;
-            let e = interpolate(times, &points.iter().map(|p| p.1).collect::<Vec<_>>(), t_abs)?;
-            Some((n, e))
-        });
+        let true_ne = truth_columns.as_ref().and_then(|(times, north, east)| Some((interpolate(times, north, t_abs)?, interpolate(times, east, t_abs)?)));
         if let Some((tn, te)) = true_ne {
             truth.push((t, tn, te));
         }
