@@ -1,0 +1,32 @@
+//! Negative controls against the snapshots: the report of each wrong filter differs from the
+//! reviewed report of the right one on every fixture. (`gate.rs` shows `compare`/`check`
+//! reject them, `properties.rs` that the properties do.)
+
+mod common;
+
+use common::{fixtures, mission_of, report, report_csv, run, snapshot_body};
+use sans_oracle::gains::Gains;
+use sans_oracle::implementations::{Implementation, RunOptions};
+use sans_oracle::negative::{Wrong, CONTROLS};
+use sans_reference::{Profile, Variant};
+
+#[test]
+fn wrong_filters_change_the_reviewed_snapshots() {
+    let mut checked = 0;
+    for (path, manifest) in fixtures() {
+        let mission = mission_of(&path, &manifest);
+        for (id, variant, profile) in [("ref-new:cpp", Variant::New, Profile::Cpp), ("ref-new:lisp", Variant::New, Profile::Lisp), ("ref-old:cpp", Variant::Original, Profile::Cpp)] {
+            let name = format!("snapshots__trajectory_reports@{}.{}.snap", manifest.name, id.replace(':', "-"));
+            let body = snapshot_body(&name).unwrap_or_else(|| panic!("{name} is missing: run `cargo insta review`"));
+            // The comparison method is sound: the right filter reproduces its snapshot.
+            assert_eq!(report_csv(&report(&run(id, &mission, ""), &mission)).trim_end(), body.trim_end(), "{name}");
+            for control in CONTROLS {
+                let wrong = Wrong::new(control, variant, profile);
+                let r = wrong.run(&mission, &Gains::default(), RunOptions::default()).unwrap();
+                assert_ne!(report_csv(&report(&r, &mission)).trim_end(), body.trim_end(), "{}: {control:?} leaves {name} unchanged", manifest.name);
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 5 * 3 * 4);
+}
