@@ -62,6 +62,8 @@ fn the_real_recording_runs_through_every_implementation() {
         let run = common::run(id, &mission, "");
         assert!(run.failure.is_none(), "{id}: {:?}", run.failure);
     }
+    let mean_heading = mission.records.iter().map(|r| r.wide[7]).sum::<f64>() / mission.records.len() as f64;
+    eprintln!("comma2k19-example1: mean magnetometer heading {:.1}° (the reference pose's course is about 2°)", mean_heading.to_degrees());
     // Position error against the reference pose in the dead-reckoning windows.
     let truth = sans_oracle::recorded::read_truth(&fixture.join("truth.csv")).unwrap();
     assert_eq!(truth.len(), mission.records.len());
