@@ -5,7 +5,7 @@
 mod common;
 
 use proptest::prelude::*;
-use proptest::test_runner::{Config, FileFailurePersistence, TestRunner};
+use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestRunner};
 use sans_oracle::compare::{compare_runs, context};
 use sans_oracle::gains::Gains;
 use sans_oracle::implementations::{lookup, Implementation, RunOptions};
@@ -98,9 +98,20 @@ pub fn agreements(case: &Case, substitute: Option<Control>) -> Result<(), TestCa
     Ok(())
 }
 
+/// The gate is deterministic: a fixed seed unless `SANS_PROPTEST_SEED` asks for another
+/// (`SANS_PROPTEST_SEED=random` explores afresh).
+fn seed() -> RngSeed {
+    match std::env::var("SANS_PROPTEST_SEED").as_deref() {
+        Ok("random") => RngSeed::Random,
+        Ok(s) => RngSeed::Fixed(s.parse().expect("SANS_PROPTEST_SEED: an integer or `random`")),
+        Err(_) => RngSeed::Fixed(1996),
+    }
+}
+
 proptest! {
     #![proptest_config(Config {
-        cases: 24,
+        cases: 64,
+        rng_seed: seed(),
         failure_persistence: Some(Box::new(FileFailurePersistence::Direct("proptest-regressions/properties.txt"))),
         ..Config::default()
     })]
@@ -125,7 +136,7 @@ fn the_properties_reject_every_wrong_filter() {
     // The same property, with each negative control in place of the reference: proptest
     // must find a failing mission for every one.
     for control in CONTROLS {
-        let mut runner = TestRunner::new(Config { cases: 24, failure_persistence: None, ..Config::default() });
+        let mut runner = TestRunner::new(Config { cases: 64, rng_seed: seed(), failure_persistence: None, ..Config::default() });
         let result = runner.run(&cases(), |case| agreements(&case, Some(control)));
         assert!(result.is_err(), "{control:?} passed the properties");
     }

@@ -6,8 +6,8 @@
 //!
 //! | column group | tolerance at row n |
 //! |--------------|--------------------|
-//! | angles (roll, pitch, heading) | `4·ε·max(1 rad, \|θ\|max)·N(K_att)` |
-//! | horizontal velocities (v_north, v_east) | `4·ε·max(1 ft/s, \|v\|max)·N(K3)` |
+//! | angles (roll, pitch, heading) | `tol_att = 4·ε·max(1 rad, \|θ\|max)·N(K_att)` (the largest angle) |
+//! | horizontal velocities (v_north, v_east) | `(4·ε·max(1 ft/s, \|v\|max) + Δt·g·(tol_att + 4·ε) + K3·Δt·tol_c)·N(K3)` |
 //! | rate biases | `4·ε·max(1 rad/s, \|b\|max)·N(Kb)` |
 //! | vertical velocity (v_down) | `4·ε·(g·Δt·√(n+1) + max(1, \|w\|max))` |
 //! | positions (north, east, depth) | `4·ε·max(1 ft, \|x\|max)·√(n+1) + tol_v·Δt·(n_fix+1)` (depth with the v_down tolerance) |
@@ -101,11 +101,13 @@ pub struct Tolerances {
     max: [f64; 15],
     rows_since_fix: usize,
     row: usize,
+    /// The current's tolerance at the previous row.
+    current_tolerance: f64,
 }
 
 impl Tolerances {
     pub fn new(class: ToleranceClass, context: Context) -> Self {
-        Tolerances { class, context, max: [0.0; 15], rows_since_fix: 0, row: 0 }
+        Tolerances { class, context, max: [0.0; 15], rows_since_fix: 0, row: 0, current_tolerance: 0.0 }
     }
 
     /// Advances over the next reference row and returns its per-column tolerances (`None`
@@ -120,7 +122,16 @@ impl Tolerances {
         let scale = |c: usize| self.max[c].max(1.0);
         let n = self.row as f64;
         let steps = |gain: f64| if gain > 0.0 { (1.0 / (gain * TIME_STEP)).min(n + 1.0) } else { n + 1.0 };
-        let velocity = STEP_FACTOR * e * scale(column::V_NORTH).max(scale(column::V_EAST)) * steps(self.context.k3);
+        let attitude = STEP_FACTOR * e * scale(column::ROLL).max(scale(column::PITCH)).max(scale(column::HEADING)) * steps(self.context.k_attitude);
+        // Per step, a velocity takes its own rounding, the acceleration error of rotating a
+        // specific force of about g with an attitude that may be off by the attitude
+        // tolerance (and rounded itself), and — in the original variant, where the current
+        // enters the K3 reference — K3 times the current's tolerance; K3 forgets it over N(K3)
+        // steps.
+        let per_step = STEP_FACTOR * e * scale(column::V_NORTH).max(scale(column::V_EAST))
+            + TIME_STEP * GRAVITY * (attitude + STEP_FACTOR * e)
+            + self.context.k3 * TIME_STEP * self.current_tolerance;
+        let velocity = per_step * steps(self.context.k3);
         // No water-speed feedback holds the vertical velocity: it is a running sum of the
         // vertical acceleration, whose reading (≈ g before gravity removal) carries the
         // rounding.
@@ -131,7 +142,7 @@ impl Tolerances {
         tol[column::EAST] = Some(position(column::EAST, velocity));
         tol[column::DEPTH] = Some(position(column::DEPTH, vertical_velocity));
         for c in [column::ROLL, column::PITCH, column::HEADING] {
-            tol[c] = Some(STEP_FACTOR * e * scale(c) * steps(self.context.k_attitude));
+            tol[c] = Some(attitude);
         }
         tol[column::V_NORTH] = Some(velocity);
         tol[column::V_EAST] = Some(velocity);
@@ -142,6 +153,7 @@ impl Tolerances {
         let current = position(column::NORTH, velocity).max(position(column::EAST, velocity)) * self.context.k4.max(1.0) / self.context.fix_interval;
         tol[column::CURRENT_NORTH] = Some(current);
         tol[column::CURRENT_EAST] = Some(current);
+        self.current_tolerance = current;
         self.row += 1;
         self.rows_since_fix = if reference.step.is_fix() { 0 } else { self.rows_since_fix + 1 };
         tol

@@ -162,21 +162,36 @@ pub fn snapshot_body(name: &str) -> Option<String> {
 }
 
 /// Two missions agree field by field within single-float tolerance: a running single-float sum
-/// of n steps is within `8·ε·max(1, |x|max)·√(n+1)` of the exact one (ε = 2⁻²⁴; about 14σ of
-/// the random walk of half-ulp roundings), the times and GPS flags exactly.
+/// of n steps is within `8·ε·S·√(n+1)` of the exact one (ε = 2⁻²⁴; about 14σ of the random
+/// walk of half-ulp roundings), with `S = max(1, |x|max)`; for the positions the heading and
+/// pitch errors (of the same form) turn every step's increment, so their `S` adds the path
+/// length travelled times the largest angle. Times and GPS flags must be equal.
 pub fn assert_missions_agree(a: &Mission, b: &Mission) -> Result<(), String> {
+    use sans_oracle::mission::field as f;
     let e = f32::EPSILON as f64 / 2.0;
     let mut max = [0.0f64; 16];
+    let mut path = 0.0f64;
     for (n, (x, y)) in a.records.iter().zip(&b.records).enumerate() {
         if x.single[0] != y.single[0] || x.gps_fix() != y.gps_fix() {
             return Err(format!("record {n}: time {} vs {}, gps {} vs {}", x.single[0], y.single[0], x.gps_fix(), y.gps_fix()));
         }
-        for f in 1..15 {
-            max[f] = max[f].max(x.single[f].abs() as f64);
-            let tol = 8.0 * e * max[f].max(1.0) * ((n + 1) as f64).sqrt();
-            let d = (x.single[f] as f64 - y.single[f] as f64).abs();
+        if n > 0 {
+            let p = &a.records[n - 1];
+            path += ((x.wide[f::NORTH] - p.wide[f::NORTH]).powi(2) + (x.wide[f::EAST] - p.wide[f::EAST]).powi(2) + (x.wide[f::DEPTH] - p.wide[f::DEPTH]).powi(2)).sqrt();
+        }
+        for k in 1..15 {
+            max[k] = max[k].max(x.single[k].abs() as f64);
+        }
+        let angle = max[f::HEADING].max(max[f::PITCH]).max(max[f::ROLL]).max(1.0);
+        for k in 1..15 {
+            let mut scale = max[k].max(1.0);
+            if [f::NORTH, f::EAST, f::DEPTH].contains(&k) {
+                scale += path * angle;
+            }
+            let tol = 8.0 * e * scale * ((n + 1) as f64).sqrt();
+            let d = (x.single[k] as f64 - y.single[k] as f64).abs();
             if d > tol {
-                return Err(format!("record {n} field {}: {} vs {} (tolerance {tol:e})", sans_oracle::mission::FIELDS[f], x.single[f], y.single[f]));
+                return Err(format!("record {n} field {}: {} vs {} (tolerance {tol:e})", sans_oracle::mission::FIELDS[k], x.single[k], y.single[k]));
             }
         }
     }
