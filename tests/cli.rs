@@ -140,3 +140,28 @@ fn lisp_complex_asin_stops_the_run_with_a_typed_event() {
     assert!(err.contains("record 2 (time 0.2)") && err.contains("asin of ax/g = 1.241"), "{err}");
     assert!(!out.exists(), "nothing written");
 }
+
+#[test]
+fn sim_ref_with_a_noise_model_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m.csv");
+    let model = common::root().join("examples/noise-model.toml");
+    let (code, _, err) = run_sans(&["simulate", "--generator", "sim-ref", "--noise-model", p(&model), "--out", p(&out)]);
+    assert_eq!(code, 0, "{err}");
+    let m = sans_oracle::mission::read_mission(&out).unwrap();
+    assert_eq!(m.records.len(), 3000);
+    let fixes = m.records.iter().filter(|r| r.gps_fix()).count();
+    assert!(fixes > 40 && fixes < 91, "20 % dropouts: {fixes} fixes");
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[ax]\ngaussian = -1\n").unwrap();
+    let (code, _, err) = run_sans(&["simulate", "--generator", "sim-ref", "--noise-model", p(&bad), "--out", p(&out)]);
+    assert_eq!(code, 1);
+    assert!(err.contains("bad.toml: ax.gaussian: expected a finite value ≥ 0"), "{err}");
+    std::fs::write(&bad, "[ax]\ngausian = 1\n").unwrap();
+    let (code, _, err) = run_sans(&["simulate", "--generator", "sim-ref", "--noise-model", p(&bad), "--out", p(&out)]);
+    assert_eq!(code, 1);
+    assert!(err.contains("not a valid noise model"), "{err}");
+    let (code, _, err) = run_sans(&["simulate", "--generator", "sim-lisp", "--noise-model", p(&model), "--out", p(&out)]);
+    assert_eq!(code, 1);
+    assert!(err.contains("apply only to --generator sim-ref"), "{err}");
+}
