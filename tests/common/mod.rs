@@ -24,20 +24,7 @@ pub fn originals() -> PathBuf {
 
 /// Every fixture manifest under `fixtures/`, sorted.
 pub fn fixtures() -> Vec<(PathBuf, Manifest)> {
-    let mut out = vec![];
-    let mut stack = vec![fixture_dir()];
-    while let Some(dir) = stack.pop() {
-        for entry in std::fs::read_dir(&dir).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if path.file_name().is_some_and(|n| n == "fixture.toml") {
-                let manifest = Manifest::read(&path).unwrap();
-                out.push((path, manifest));
-            }
-        }
-    }
-    out.sort_by(|a, b| a.0.cmp(&b.0));
+    let out = sans_oracle::manifest::discover_fixtures(&fixture_dir()).unwrap();
     assert!(out.len() >= 5, "the fixtures are missing");
     out
 }
