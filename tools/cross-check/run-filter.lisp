@@ -1,0 +1,5 @@
+(setf *read-default-float-format* 'single-float)
+(load "robot-kinematics.lisp") (load "navigation-filter.lisp")
+(let ((args (cdr sb-ext:*posix-argv*)))
+  (run (first args) (second args) (read-from-string (third args)) (read-from-string (fourth args))
+       (read-from-string (fifth args)) (read-from-string (sixth args)) (string= (seventh args) "old")))

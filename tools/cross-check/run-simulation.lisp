@@ -1,0 +1,8 @@
+(setf *read-default-float-format* 'single-float)
+(load "robot-kinematics.lisp") (load "navigation-filter.lisp") (load "perfect-autopilot.lisp")
+(let* ((args (cdr sb-ext:*posix-argv*))
+       (traj (with-open-file (in (first args)) (read in))))
+  (initialize-mission (read-from-string (second args)) (read-from-string (third args)) traj)
+  (execute-mission) (tag-for-GPS-fix *mission-data*)
+  (with-open-file (o (fourth args) :direction :output :if-exists :supersede)
+    (dolist (e *mission-data*) (format o "~{~S~^ ~}~%" e))))
