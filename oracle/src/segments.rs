@@ -57,7 +57,8 @@ pub fn read_trajectory(path: &Path) -> anyhow::Result<Vec<TrajectorySegment>> {
 /// Parses a trajectory CSV; `path` names it in errors.
 pub fn parse_trajectory(path: &Path, text: &str) -> anyhow::Result<Vec<TrajectorySegment>> {
     let p = path.display();
-    let mut reader = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(text.as_bytes());
+    // Flexible: the closing row may be written `300`, `300,` or `300,,,,`.
+    let mut reader = csv::ReaderBuilder::new().has_headers(true).flexible(true).trim(csv::Trim::All).from_reader(text.as_bytes());
     let header = reader.headers().with_context(|| format!("{p}:1: cannot read the header"))?.clone();
     if header.iter().collect::<Vec<_>>() != HEADER {
         bail!("{p}:1: expected the header `{}`, found `{}`", HEADER.join(","), header.iter().collect::<Vec<_>>().join(","));
@@ -71,11 +72,12 @@ pub fn parse_trajectory(path: &Path, text: &str) -> anyhow::Result<Vec<Trajector
                 bail!("{p}:{line}: a row after the closing row (empty speed); the closing row must be last");
             }
         }
-        if row.len() != 5 {
-            bail!("{p}:{line}: expected 5 fields, found {}", row.len());
+        let closing = row.iter().skip(1).all(str::is_empty);
+        if row.len() != 5 && !(closing && row.len() >= 1) || row.len() > 5 {
+            bail!("{p}:{line}: expected 5 fields (or only the time on the closing row), found {}", row.len());
         }
         let number = |i: usize| -> anyhow::Result<Option<(f64, f32)>> {
-            let text = &row[i];
+            let text = row.get(i).unwrap_or("");
             if text.is_empty() {
                 return Ok(None);
             }
@@ -165,5 +167,11 @@ mod tests {
         assert!(e("time,speed,heading_rate,depth,roll_rate\n0,3,0,,0\n1,,,,\n").contains("only the closing row"));
         assert!(e("time,speed,heading_rate,depth,roll_rate\n1,,,,\n").contains("at least one segment"));
         assert!(e("time,speed,heading_rate,depth,roll_rate\n0,-3,0,0,0\n1,,,,\n").contains("speed ≥ 0"));
+        assert!(e("time,speed,heading_rate,depth,roll_rate\n0,3,0\n1,,,,\n").contains("expected 5 fields"));
+        // The closing row may carry the time alone.
+        for closing in ["10", "10,", "10,,,,"] {
+            let t = parse(&format!("time,speed,heading_rate,depth,roll_rate\n0,3,0,0,0\n{closing}\n")).unwrap();
+            assert_eq!((t.len(), t[1].speed, t[1].time), (2, None, 10.0));
+        }
     }
 }
