@@ -402,6 +402,31 @@ mod tests {
     fn angle_conversions() {
         assert!((rad_to_deg(std::f32::consts::PI) - 180.0).abs() < 1e-4);
         assert!((deg_to_rad(180.0) - std::f32::consts::PI).abs() < 1e-6);
-        assert_eq!(dh_matrix(1.0, 0.0, 1.0, 0.0, 2.0, 3.0)[0][3], 2.0);
+    }
+
+    #[test]
+    fn dh_matrix_hand_worked() {
+        // cos/sin of the rotation .6/.8, of the twist .28/.96, length 2, offset 3.
+        let (cr, sr, ct, st) = (0.6f32, 0.8f32, 0.28f32, 0.96f32);
+        assert_eq!(
+            dh_matrix(cr, sr, ct, st, 2.0, 3.0),
+            [
+                [cr, -(ct * sr), st * sr, 2.0 * cr],
+                [sr, ct * cr, -(st * cr), 2.0 * sr],
+                [0.0, st, ct, 3.0],
+                [0.0, 0.0, 0.0, 1.0],
+            ]
+        );
+        let m = dh_matrix(cr, sr, ct, st, 2.0, 3.0);
+        assert_eq!((m[0][1], m[0][2], m[0][3]), (-0.224, 0.768, 1.2));
+        assert_eq!((m[1][1], m[1][2], m[1][3]), (0.16800001, -0.57600003, 1.6));
+    }
+
+    #[test]
+    fn max_car_first_keeps_a_leading_maximum_and_moves_a_tie() {
+        assert_eq!(max_car_first(&vec![vec![3.0], vec![1.0]]), vec![vec![3.0], vec![1.0]]);
+        // |2| > |−2| is false: the head goes behind the rest, as the recursion prints it.
+        assert_eq!(max_car_first(&vec![vec![2.0], vec![-2.0]]), vec![vec![-2.0], vec![2.0]]);
+        assert_eq!(max_car_first(&vec![vec![1.0], vec![-5.0], vec![3.0]]), vec![vec![-5.0], vec![3.0], vec![1.0]]);
     }
 }
