@@ -98,18 +98,7 @@ fn filters(c: &mut Criterion) {
             north
         })
     });
-    let measurements: Vec<sans_reference::Measurement<f64>> = mission
-        .records
-        .iter()
-        .map(|r| sans_reference::Measurement {
-            time: r.wide[0],
-            specific_force: nalgebra::Vector3::new(r.wide[1], r.wide[2], r.wide[3]),
-            body_rates: nalgebra::Vector3::new(r.wide[4], r.wide[5], r.wide[6]),
-            heading: r.wide[7],
-            water_speed: r.wide[8],
-            gps: r.gps_fix().then(|| nalgebra::Vector2::new(r.wide[9], r.wide[10])),
-        })
-        .collect();
+    let measurements = sans_oracle::implementations::measurements(&mission);
     group.bench_function("ref-new --profile clean (f64)", |b| {
         let semantics = sans_reference::Semantics::of(sans_reference::Profile::Clean);
         b.iter(|| {

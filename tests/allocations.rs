@@ -6,7 +6,6 @@ mod common;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use nalgebra::{Vector2, Vector3};
 use sans_oracle::implementations::{lisp_mission_data, RecordStream};
 use sans_oracle::mission::read_mission;
 
@@ -51,18 +50,7 @@ fn per_sample_work_allocates_nothing() {
     // The reference step, in f64 (clean) and f32 (lisp): nothing.
     for profile in [sans_reference::Profile::Clean, sans_reference::Profile::Lisp] {
         let semantics = sans_reference::Semantics::of(profile);
-        let measurements: Vec<sans_reference::Measurement<f64>> = mission
-            .records
-            .iter()
-            .map(|r| sans_reference::Measurement {
-                time: r.wide[0],
-                specific_force: Vector3::new(r.wide[1], r.wide[2], r.wide[3]),
-                body_rates: Vector3::new(r.wide[4], r.wide[5], r.wide[6]),
-                heading: r.wide[7],
-                water_speed: r.wide[8],
-                gps: r.gps_fix().then(|| Vector2::new(r.wide[9], r.wide[10])),
-            })
-            .collect();
+        let measurements = sans_oracle::implementations::measurements(&mission);
         let n = allocations_during(|| {
             let mut f = sans_reference::Filter::new(sans_reference::Gains::defaults(profile), sans_reference::Variant::New, semantics);
             for m in &measurements {

@@ -402,6 +402,25 @@ pub struct Reference {
 
 use sans_reference as reference;
 
+/// The reference's measurement of a mission record; `field` reads field i in the float type
+/// wanted (`record.single[i]` or `record.wide[i]`).
+pub fn measurement<T: nalgebra::RealField + Copy>(record: &MissionRecord, field: impl Fn(usize) -> T) -> reference::Measurement<T> {
+    use nalgebra::{Vector2, Vector3};
+    reference::Measurement {
+        time: field(0),
+        specific_force: Vector3::new(field(1), field(2), field(3)),
+        body_rates: Vector3::new(field(4), field(5), field(6)),
+        heading: field(7),
+        water_speed: field(8),
+        gps: record.gps_fix().then(|| Vector2::new(field(9), field(10))),
+    }
+}
+
+/// The double-precision measurements of a whole mission.
+pub fn measurements(mission: &Mission) -> Vec<reference::Measurement<f64>> {
+    mission.records.iter().map(|r| measurement(r, |i| r.wide[i])).collect()
+}
+
 impl Reference {
     /// The profile as DESIGN.md defines it: LISP in `f32`, the others in `f64`.
     pub fn new(variant: reference::Variant, profile: reference::Profile) -> Self {
@@ -432,7 +451,7 @@ impl Reference {
         read: impl Fn(&MissionRecord, usize) -> T,
         parse: impl Fn(&str) -> Option<T>,
     ) -> Run {
-        use nalgebra::{Vector2, Vector3};
+        use nalgebra::Vector2;
         let defaults = reference::Gains::<T>::defaults(self.profile);
         let gains = reference::Gains {
             k1: parse("k1").unwrap_or(defaults.k1),
@@ -449,15 +468,7 @@ impl Reference {
         let mut skipped = vec![];
         let to64 = |x: T| nalgebra::try_convert::<T, f64>(x).expect("a real");
         for (index, record) in mission.records.iter().enumerate() {
-            let f = |i: usize| read(record, i);
-            let m = reference::Measurement {
-                time: f(0),
-                specific_force: Vector3::new(f(1), f(2), f(3)),
-                body_rates: Vector3::new(f(4), f(5), f(6)),
-                heading: f(7),
-                water_speed: f(8),
-                gps: record.gps_fix().then(|| Vector2::new(f(9), f(10))),
-            };
+            let m = measurement(record, |i| read(record, i));
             let step = match filter.step(&m) {
                 Ok(reference::StepKind::SetUp) => StepKind::S,
                 Ok(reference::StepKind::Integrated) => StepKind::I,
