@@ -189,6 +189,7 @@ pub fn test_rigid_body() -> RigidBody {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::robot_kinematics::homogeneous_transform;
 
     #[test]
     fn level_body_at_rest_feels_no_net_vertical_acceleration() {
@@ -202,6 +203,38 @@ mod tests {
         assert_eq!(earth_velocity(&body), [2.5, 1.0, 0.0, 0.0, 0.0, 0.0]);
         update_posture(&mut body, 0.1);
         assert_eq!(body.posture[..2], [0.25, 0.1]);
+    }
+
+    #[test]
+    fn velocity_growth_rate_hand_worked() {
+        // Equations (2)–(4) with F/m and gravity from the H-matrix's third row, and Euler's
+        // equations for the rotation, at values where every term counts.
+        let body = RigidBody {
+            velocity: Some([1.0, 2.0, 3.0, 0.5, 0.25, 0.125]),
+            forces_and_torques: [4.0, -6.0, 8.0, 1.0, 2.0, 3.0],
+            moments_of_inertia: [2.0, 4.0, 8.0],
+            mass: 2.0,
+            h_matrix: homogeneous_transform(0.3, 0.2, 0.1, 0.0, 0.0, 0.0),
+            ..RigidBody::default()
+        };
+        let h = body.h_matrix[2];
+        let (u, v, w, p, q, r) = (1.0f32, 2.0f32, 3.0f32, 0.5f32, 0.25f32, 0.125f32);
+        assert_eq!(
+            update_velocity_growth_rate(&body),
+            [
+                v * r + -w * q + 4.0 / 2.0 + GRAVITY * h[0],
+                w * p + -u * r + -6.0 / 2.0 + GRAVITY * h[1],
+                u * q + -v * p + 8.0 / 2.0 + GRAVITY * h[2],
+                ((4.0 - 8.0) * q * r + 1.0) / 2.0,
+                ((8.0 - 2.0) * r * p + 2.0) / 4.0,
+                ((2.0 - 4.0) * p * q + 3.0) / 8.0,
+            ]
+        );
+        // The first three by hand: 0.25 − 0.75 + 2 + g·(−sin 0.2), …
+        let rate = update_velocity_growth_rate(&body);
+        assert!((rate[0] - (1.5 - 32.2185 * (0.2f64).sin() as f32)).abs() < 1e-5);
+        assert!((rate[1] - (1.5 - 0.125 - 3.0 + 32.2185 * ((0.2f64).cos() * (0.1f64).sin()) as f32)).abs() < 1e-5);
+        assert!((rate[2] - (0.25 - 1.0 + 4.0 + 32.2185 * ((0.2f64).cos() * (0.1f64).cos()) as f32)).abs() < 1e-4);
     }
 
     #[test]
