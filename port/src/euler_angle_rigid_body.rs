@@ -206,6 +206,17 @@ mod tests {
     }
 
     #[test]
+    fn update_velocity_is_one_euler_step() {
+        let mut body = RigidBody {
+            velocity: Some([1.0, 2.0, 3.0, 0.5, 0.25, 0.125]),
+            velocity_growth_rate: Some([10.0, -10.0, 0.0, 1.0, 2.0, -4.0]),
+            ..RigidBody::default()
+        };
+        update_velocity(&mut body, 0.5);
+        assert_eq!(body.velocity, Some([6.0, -3.0, 3.0, 1.0, 1.25, -1.875]));
+    }
+
+    #[test]
     fn velocity_growth_rate_hand_worked() {
         // Equations (2)–(4) with F/m and gravity from the H-matrix's third row, and Euler's
         // equations for the rotation, at values where every term counts.
