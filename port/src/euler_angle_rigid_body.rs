@@ -270,5 +270,8 @@ mod tests {
         assert_eq!(get_delta_t(&body), 0.1);
         let body = test_rigid_body();
         assert!(body.posture.iter().all(|x| x.is_finite()), "{body:?}");
+        // Twenty steps of 0.1 s at about 1 ft/s along each axis.
+        assert!(body.posture[..3].iter().all(|x| (1.5..2.5).contains(x)), "{:?}", body.posture);
+        assert!(body.time_stamp.is_some(), "initialize ran");
     }
 }
