@@ -323,7 +323,7 @@ fn parse_tokens<'t>(
                 return Err((Some(count), ErrorKind::NotFinite { text: token.to_string() }));
             }
             wide[count] = w;
-            let s: f32 = token.parse().expect("a token that parses as f64 parses as f32");
+            let s = single_reading(w, token);
             if !s.is_finite() {
                 // Finite as a double, but the LISP side would read it as a single-float.
                 return Err((Some(count), ErrorKind::NotFinite { text: token.to_string() }));
@@ -336,6 +336,29 @@ fn parse_tokens<'t>(
         return Err((None, ErrorKind::FieldCount { found: count }));
     }
     Ok((wide, single))
+}
+
+/// The nearest `f32` to the decimal `token`, given `wide`, its nearest `f64`.
+///
+/// Narrowing `wide` gives the same `f32` as parsing `token` unless `wide` is exactly halfway
+/// between two adjacent `f32` values: every such midpoint is itself an `f64`, and rounding to
+/// `f64` is monotonic, so a decimal on one side of a midpoint can reach the midpoint but never
+/// cross it. Only then (and at the edge of the `f32` range) is the token parsed a second time;
+/// that halves the reading cost of a mission without giving up the single rounding.
+#[inline]
+fn single_reading(wide: f64, token: &str) -> f32 {
+    let narrowed = wide as f32;
+    let back = f64::from(narrowed);
+    if back == wide {
+        return narrowed;
+    }
+    let neighbour = if back < wide { narrowed.next_up() } else { narrowed.next_down() };
+    let midpoint = (back + f64::from(neighbour)) / 2.0;
+    if narrowed.is_finite() && neighbour.is_finite() && midpoint != wide {
+        narrowed
+    } else {
+        token.parse().expect("a token that parses as f64 parses as f32")
+    }
 }
 
 /// Reads a whole mission file (format from the extension).
@@ -388,6 +411,43 @@ mod tests {
 
     fn read(name: &str, text: &str) -> Result<Mission, MissionError> {
         read_mission_from(Path::new(name), text.as_bytes())
+    }
+
+    /// Decimals just above and just below `f32` midpoints (the only place where narrowing the
+    /// `f64` reading could differ from parsing), plus ordinary random decimals: the one-parse
+    /// shortcut must agree with a direct `f32` parse on all of them, and the midpoint cases
+    /// must include some where plain narrowing would be wrong (else the test proves nothing).
+    #[test]
+    fn single_reading_is_the_direct_f32_parse() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let mut narrowing_would_be_wrong = 0;
+        for _ in 0..2_000 {
+            let bits = rng.gen_range(0..0x7f7f_ffffu32);
+            let low = f32::from_bits(bits);
+            let midpoint = (f64::from(low) + f64::from(low.next_up())) / 2.0;
+            let exact = format!("{midpoint:.400e}");
+            let (digits, exponent) = exact.split_once('e').unwrap();
+            // Exact digits, last one non-zero; a perturbation 30 digits further down is far
+            // below half an f64 ulp, so both readings of `above` and `below` are the midpoint.
+            let digits = digits.trim_end_matches('0').trim_end_matches('.');
+            let point = if digits.contains('.') { "" } else { "." };
+            let (head, last) = digits.split_at(digits.len() - 1);
+            let last = last.parse::<u8>().unwrap();
+            let above = format!("{digits}{point}{}1e{exponent}", "0".repeat(30));
+            let below = format!("{head}{}{point}{}e{exponent}", last - 1, "9".repeat(30));
+            for text in [above, below, format!("{}", rng.gen::<f64>() * 1e4)] {
+                let wide: f64 = text.parse().unwrap();
+                let direct: f32 = text.parse().unwrap();
+                assert_eq!(single_reading(wide, &text).to_bits(), direct.to_bits(), "{text}");
+                narrowing_would_be_wrong += usize::from((wide as f32).to_bits() != direct.to_bits());
+            }
+        }
+        assert!(narrowing_would_be_wrong > 100, "{narrowing_would_be_wrong}");
+        // The hand-picked case: just above 1 + 2^-24, which narrows (ties to even) to 1.0.
+        let text = "1.00000005960464477539062500000001";
+        assert_eq!(single_reading(text.parse().unwrap(), text), 1.0000001f32);
+        assert_eq!(text.parse::<f64>().unwrap() as f32, 1.0f32);
     }
 
     const GOOD: &str = "0 3.0 0.0 -32.2185 0 0 0 0 0 0 0 0 0 0 0 1\n0.1 2.7 0.0 -32.2185 0 -0.0 0 0.0 0.3 0.080000006 0.1 0.0 0.0 0.0 0.0 0\n";
