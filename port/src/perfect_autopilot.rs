@@ -431,6 +431,21 @@ mod tests {
         assert!(m.iter().filter(|e| e[15] == 1.0).all(|e| e[11] < 0.25));
     }
 
+    /// Both tests are strict: depth exactly .25 or a fraction exactly .1 is not a fix (the
+    /// simulated missions never hit either edge, so only this test pins them).
+    #[test]
+    fn gps_fix_needs_depth_below_a_quarter_and_fraction_below_a_tenth() {
+        let mut e = [[0.0f32; 16]; 5];
+        for (element, (time, depth)) in e.iter_mut().zip([(3.0, 0.2499), (3.0, 0.25), (3.0999, 0.0), (3.1, 0.0), (0.1, 0.0)]) {
+            element[0] = time;
+            element[11] = depth;
+            element[15] = 7.0;
+        }
+        tag_for_gps_fix(&mut e);
+        // 3.1f32 is 3.0999999, fraction .099999905 < .1; .1f32's fraction is .1f32 itself.
+        assert_eq!(e.map(|x| x[15]), [1.0, 0.0, 1.0, 1.0, 0.0]);
+    }
+
     #[test]
     fn noise_is_drawn_in_lisp_order_and_spares_speed_and_gps() {
         let mut m = thesis_mission()[..2].to_vec();
