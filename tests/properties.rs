@@ -22,6 +22,8 @@ pub struct Case {
     pub current: (f32, f32),
     pub noise: Option<u64>,
     pub gains: (f32, f32, f32, f32),
+    /// The LISP rate-bias gain (the C++ has none): 0 as in the thesis, or up to .3.
+    pub kb: f32,
 }
 
 fn segment(time: f64, speed: Option<f64>, heading_rate: f64, depth: f64, roll_rate: f64) -> TrajectorySegment {
@@ -45,8 +47,9 @@ pub fn cases() -> impl Strategy<Value = Case> {
         (-20i32..=20, -20i32..=20),
         prop::option::of(0u64..1000),
         (2u32..=15, 2u32..=15, 2u32..=10, 1u32..=10),
+        prop_oneof![Just(0u32), 1u32..=3],
     )
-        .prop_map(|(commands, (cn, ce), noise, (k1, k2, k3, k4))| {
+        .prop_map(|(commands, (cn, ce), noise, (k1, k2, k3, k4), kb)| {
             // Decimals chosen on a grid so that both readers see short literals.
             let mut t = 0.0;
             let mut trajectory = vec![];
@@ -61,6 +64,7 @@ pub fn cases() -> impl Strategy<Value = Case> {
                 current: (cn as f32 / 10.0, ce as f32 / 10.0),
                 noise,
                 gains: (k1 as f32 / 10.0, k2 as f32 / 10.0, k3 as f32 / 10.0, k4 as f32 / 10.0),
+                kb: kb as f32 / 10.0,
             }
         })
 }
@@ -71,18 +75,20 @@ pub fn mission(case: &Case) -> Mission {
     sim_lisp(&case.trajectory, &current, noise, case.noise.unwrap_or(0)).unwrap()
 }
 
-pub fn gains(case: &Case) -> Gains {
+/// The case's gains as `port` takes them: `kb` only where the filter has one (the LISP).
+pub fn gains(case: &Case, port: &str) -> Gains {
     let (k1, k2, k3, k4) = case.gains;
-    Gains::parse(&format!("k1={k1:?},k2={k2:?},k3={k3:?},k4={k4:?}")).unwrap()
+    let kb = if port.starts_with("lisp") { format!(",kb={:?}", case.kb) } else { String::new() };
+    Gains::parse(&format!("k1={k1:?},k2={k2:?},k3={k3:?},k4={k4:?}{kb}")).unwrap()
 }
 
 /// Every must-agree pair agrees on the case; `substitute` replaces the reference side of each
 /// pair (for the negative controls).
 pub fn agreements(case: &Case, substitute: Option<Control>) -> Result<(), TestCaseError> {
     let mission = mission(case);
-    let gains = gains(case);
-    let ctx = context(&mission, &gains);
     for (port, reference, class) in MUST_AGREE {
+        let gains = gains(case, port);
+        let ctx = context(&mission, &gains);
         let a = lookup(port).unwrap().run(&mission, &gains, RunOptions::default()).unwrap();
         let implementation: Box<dyn Implementation> = match substitute {
             None => lookup(reference).unwrap(),

@@ -406,6 +406,18 @@ mod tests {
     }
 
     #[test]
+    fn angle_derivatives_subtract_each_rate_bias() {
+        // Level attitude: the Euler-rate matrix is the identity, so the rates minus biases
+        // pass straight through (the default kb = 0 keeps biases at 0 in every mission).
+        let mut f = filter();
+        f.estimated_roll_rate_bias = 0.25;
+        f.estimated_pitch_rate_bias = 0.5;
+        f.estimated_yaw_rate_bias = 0.125;
+        let m = record(&[(3, -GRAVITY), (4, 1.0), (5, 1.0), (6, 1.0)]);
+        assert_eq!(angle_derivatives(&f, &m).unwrap(), [0.75, 0.5, 0.875]);
+    }
+
+    #[test]
     fn asin_beyond_one_is_a_typed_event() {
         let m = record(&[(1, 40.0)]);
         assert!(matches!(angle_derivatives(&filter(), &m), Err(FilterError::ComplexPitch(_))));
