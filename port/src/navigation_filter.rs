@@ -386,6 +386,26 @@ mod tests {
         m
     }
 
+    /// The whole of `test-filter` on the thesis mission (calm current .5/1.0) with a random
+    /// source that makes every noise term exactly 0 (`limit/2` is the nearest single-float to
+    /// half of each limit): its two files are the executed original's.
+    #[test]
+    fn test_filter_writes_the_executed_originals_files() {
+        let originals = concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/originals/thesis-calm-clean");
+        let parameters = [0.6, 0.0, 0.5, 1.0, 0.7, 0.0, 0.0];
+        let (mut traject, mut estimate) = (vec![], vec![]);
+        let states = test_filter(&parameters, &crate::perfect_autopilot::TRAJECTORY, Variant::New, &mut |limit| limit / 2.0, &mut traject, &mut estimate)
+            .unwrap()
+            .unwrap();
+        assert_eq!(states.len(), 3000);
+        let expected = std::fs::read_to_string(format!("{originals}/lisp-new/estimate.dat")).unwrap();
+        assert_eq!(String::from_utf8(estimate).unwrap(), expected);
+        // traject.dat by value: the original prints the integer zeros of a clean mission as 0.
+        let values = |text: &str| -> Vec<f32> { text.split_whitespace().map(|x| x.parse().unwrap()).collect() };
+        let expected = std::fs::read_to_string(format!("{originals}/traject.dat")).unwrap();
+        assert_eq!(values(&String::from_utf8(traject).unwrap()), values(&expected));
+    }
+
     #[test]
     fn initialize_filter_shares_the_angle_gain_and_hard_codes_the_velocity_gain() {
         let f = initialize_filter(0.25, 0.0, 0.7, 0.0, 0.0, Variant::New);
