@@ -2,7 +2,8 @@ import csv, sys
 dump = [l.split() for l in open(sys.argv[1])]
 rows = list(csv.DictReader(open(sys.argv[2])))
 cols = ['north','east','depth','roll','pitch','heading','v_north','v_east','v_down']
-bad = 0
+# A missing or extra row is a mismatch too (zip alone would hide it).
+bad = abs(len(dump) - len(rows))
 if len(dump) != len(rows): print("count", len(dump), len(rows))
 for k,(d,r) in enumerate(zip(dump, rows)):
     vals = [float(x) for x in d[1:13]]
