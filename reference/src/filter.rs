@@ -526,5 +526,10 @@ mod tests {
         f.semantics.inclination = Inclination::Clamp;
         assert_eq!(f.step(&steep), Ok(StepKind::Integrated));
         assert!(f.state.attitude.x.is_finite());
+        // Only a roll argument may be skipped: a pitch argument beyond ±1 stays an error
+        // under SkipRecord (the C++ does not check it and goes on in NaN, C8).
+        f.semantics.inclination = Inclination::SkipRecord;
+        let nose_up = Measurement { specific_force: Vector3::new(40.0, 0.0, -GRAVITY), ..level(0.2, 1.0) };
+        assert!(matches!(f.step(&nose_up), Err(StepError::TiltOutOfRange { argument }) if argument > 1.0));
     }
 }
