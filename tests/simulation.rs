@@ -71,3 +71,27 @@ fn matrix_inverse_matches_nalgebra() {
         }
     }
 }
+
+/// `sim-ref`'s thesis noise model has the half-widths of the LISP's
+/// `add-noise-to-mission-data` (which draws `(random limit)` and subtracts it from limit/2),
+/// sensor by sensor in the LISP's order, and leaves speed, position and GPS exact.
+#[test]
+fn the_reference_thesis_noise_model_is_the_lisp_one() {
+    use sans_reference::noise::{NoiseModel, SensorNoise};
+    let mut limits = vec![];
+    let mut record = [[0.0f32; 16]];
+    sans_port::perfect_autopilot::add_noise_to_mission_data(&mut record, &mut |limit| {
+        limits.push(limit);
+        0.0
+    });
+    let model = NoiseModel::thesis(7);
+    let sensors = [model.ax, model.ay, model.az, model.p, model.q, model.r, model.heading];
+    assert_eq!(limits.len(), sensors.len());
+    for (sensor, limit) in sensors.iter().zip(&limits) {
+        // The same decimal: the reference holds it as the nearest f64.
+        let half: f64 = (*limit / 2.0).to_string().parse().unwrap();
+        assert_eq!(*sensor, SensorNoise::uniform(half), "limit {limit}");
+    }
+    let exact = SensorNoise::default();
+    assert_eq!((model.water_speed, model.gps.north, model.gps.east, model.seed), (exact, exact, exact, 7));
+}
