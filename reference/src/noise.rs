@@ -215,4 +215,30 @@ mod tests {
         assert!(NoiseModel { gps: GpsModel { dropout: 2.0, ..Default::default() }, ..Default::default() }.validate().is_err());
         assert!(NoiseModel { ax: SensorNoise { gaussian: -1.0, ..Default::default() }, ..Default::default() }.validate().unwrap_err().contains("ax.gaussian"));
     }
+
+    #[test]
+    fn walk_is_added_step_by_step_and_gaussian_has_its_sigma() {
+        let model = NoiseModel {
+            seed: 3,
+            water_speed: SensorNoise { bias: 0.2, random_walk: 0.01, ..Default::default() },
+            heading: SensorNoise { gaussian: 0.5, ..Default::default() },
+            ..Default::default()
+        };
+        let mut s = NoiseSource::new(model);
+        // The walk by hand: one N(0, σ·√dt) step a sample from the sensor's own stream,
+        // added to the bias.
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        rng.set_stream(sensor::WATER_SPEED as u64 + 1);
+        let mut walk = 0.0;
+        for _ in 0..100 {
+            walk += Normal::new(0.0, 0.01 * 0.1f64.sqrt()).unwrap().sample(&mut rng);
+            assert_eq!(s.error(sensor::WATER_SPEED, 0.1), 0.2 + walk);
+        }
+        assert!(walk.abs() > 1e-3);
+        // White noise: the sample σ of 10 000 draws is within 5 % of 0.5 (its own standard
+        // error is 0.7 %).
+        let n = 10_000;
+        let sigma = ((0..n).map(|_| s.error(sensor::HEADING, 0.1).powi(2)).sum::<f64>() / n as f64).sqrt();
+        assert!((sigma - 0.5).abs() < 0.025, "{sigma}");
+    }
 }
