@@ -216,29 +216,47 @@ mod tests {
         assert!(NoiseModel { ax: SensorNoise { gaussian: -1.0, ..Default::default() }, ..Default::default() }.validate().unwrap_err().contains("ax.gaussian"));
     }
 
+    /// The sensor's own stream, as `NoiseSource::new` seeds it.
+    fn stream(seed: u64, index: usize) -> ChaCha8Rng {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(index as u64 + 1);
+        rng
+    }
+
     #[test]
-    fn walk_is_added_step_by_step_and_gaussian_has_its_sigma() {
+    fn every_term_is_drawn_by_hand_from_its_own_stream() {
         let model = NoiseModel {
             seed: 3,
             water_speed: SensorNoise { bias: 0.2, random_walk: 0.01, ..Default::default() },
             heading: SensorNoise { gaussian: 0.5, ..Default::default() },
+            ax: SensorNoise::uniform(0.3),
             ..Default::default()
         };
         let mut s = NoiseSource::new(model);
-        // The walk by hand: one N(0, σ·√dt) step a sample from the sensor's own stream,
-        // added to the bias.
-        let mut rng = ChaCha8Rng::seed_from_u64(3);
-        rng.set_stream(sensor::WATER_SPEED as u64 + 1);
+        // Walk: one N(0, σ·√dt) step a sample, added to the bias. White noise: one N(0, σ²)
+        // draw. Uniform: one draw in [−w, w). A zero term draws nothing, so each stream
+        // holds exactly these draws.
+        let (mut walk_rng, mut white_rng, mut uniform_rng) = (stream(3, sensor::WATER_SPEED), stream(3, sensor::HEADING), stream(3, sensor::AX));
         let mut walk = 0.0;
         for _ in 0..100 {
-            walk += Normal::new(0.0, 0.01 * 0.1f64.sqrt()).unwrap().sample(&mut rng);
+            walk += Normal::new(0.0, 0.01 * 0.1f64.sqrt()).unwrap().sample(&mut walk_rng);
             assert_eq!(s.error(sensor::WATER_SPEED, 0.1), 0.2 + walk);
+            assert_eq!(s.error(sensor::HEADING, 0.1), Normal::new(0.0, 0.5).unwrap().sample(&mut white_rng));
+            assert_eq!(s.error(sensor::AX, 0.1), uniform_rng.gen_range(-0.3..0.3));
         }
         assert!(walk.abs() > 1e-3);
-        // White noise: the sample σ of 10 000 draws is within 5 % of 0.5 (its own standard
-        // error is 0.7 %).
+        // And the white noise has its σ: 10 000 draws within 5 % of 0.5 (standard error 0.7 %).
         let n = 10_000;
         let sigma = ((0..n).map(|_| s.error(sensor::HEADING, 0.1).powi(2)).sum::<f64>() / n as f64).sqrt();
         assert!((sigma - 0.5).abs() < 0.025, "{sigma}");
+    }
+
+    #[test]
+    fn gps_interval_must_be_a_finite_positive_time() {
+        for interval in [0.0, -1.0, f64::INFINITY, f64::NAN] {
+            let model = NoiseModel { gps: GpsModel { interval, ..Default::default() }, ..Default::default() };
+            assert!(model.validate().unwrap_err().starts_with("gps.interval"), "{interval}");
+        }
+        assert!(NoiseModel { gps: GpsModel { interval: 0.5, ..Default::default() }, ..Default::default() }.validate().is_ok());
     }
 }
