@@ -177,10 +177,6 @@ impl NoiseSource {
     pub fn gps_survives(&mut self) -> bool {
         self.model.gps.dropout == 0.0 || self.rngs[sensor::GPS_DROPOUT].gen::<f64>() >= self.model.gps.dropout
     }
-
-    pub fn model(&self) -> &NoiseModel {
-        &self.model
-    }
 }
 
 #[cfg(test)]
