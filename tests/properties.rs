@@ -88,7 +88,7 @@ pub fn agreements(case: &Case, substitute: Option<Control>) -> Result<(), TestCa
     let mission = mission(case);
     for (port, reference, class) in MUST_AGREE {
         let gains = gains(case, port);
-        let ctx = context(&mission, &gains);
+        let ctx = context(&gains);
         let a = lookup(port).unwrap().run(&mission, &gains, RunOptions::default()).unwrap();
         let implementation: Box<dyn Implementation> = match substitute {
             None => lookup(reference).unwrap(),
@@ -98,7 +98,7 @@ pub fn agreements(case: &Case, substitute: Option<Control>) -> Result<(), TestCa
             }
         };
         let b = implementation.run(&mission, &gains, RunOptions::default()).unwrap();
-        let r = compare_runs(port, &a, reference, &b, class, ctx);
+        let r = compare_runs(port, &a, reference, &b, class, ctx, &mission);
         prop_assert!(r.agrees(), "{port} vs {}: {:?}", implementation.id(), r.outcome);
     }
     Ok(())

@@ -50,7 +50,7 @@ pub fn checked_ids() -> Vec<&'static str> {
 /// Checks one mission: every must-agree pair with each side's default gains.
 pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission) -> anyhow::Result<FixtureResult> {
     let gains = Gains::default();
-    let ctx = context(mission, &gains);
+    let ctx = context(&gains);
     let mut runs: Vec<(String, Run, Metrics)> = vec![];
     for id in checked_ids() {
         let run = lookup(id)?.run(mission, &gains, RunOptions::default())?;
@@ -58,7 +58,7 @@ pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission) -> any
         runs.push((id.to_string(), run, m));
     }
     let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
-    let pairs = MUST_AGREE.iter().map(|(a, b, class)| compare_runs(a, get(a), b, get(b), *class, ctx)).collect();
+    let pairs = MUST_AGREE.iter().map(|(a, b, class)| compare_runs(a, get(a), b, get(b), *class, ctx, mission)).collect();
     let mut controls = vec![];
     for port in ["lisp-new", "lisp-old", "cpp-new", "cpp-old"] {
         for (control, result) in run_controls(port, get(port), mission, &gains, ctx)? {

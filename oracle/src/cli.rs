@@ -373,7 +373,7 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
         let run = implementation.run(&mission, &gains, RunOptions::default())?;
         runs.push((implementation.id(), run));
     }
-    let ctx = context(&mission, &gains);
+    let ctx = context(&gains);
     let mut all_agree = true;
     println!("{:<16} {:<16} {:<10} {:>6} {:>12} {:>12} {:>10}", "a", "b", "verdict", "rows", "max |Δpos|", "rms |Δpos|", "worst/tol");
     let mut details = vec![];
@@ -382,21 +382,21 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
             let (a, b) = (&runs[i], &runs[j]);
             let must = crate::tolerance::must_agree(&a.0, &b.0);
             let class = crate::tolerance::class_for(&a.0, &b.0);
-            let r = compare_runs(&a.0, &a.1, &b.0, &b.1, class, ctx);
+            let r = compare_runs(&a.0, &a.1, &b.0, &b.1, class, ctx, &mission);
             let verdict = match (&r.outcome, must.is_some()) {
                 (Outcome::Agree, _) => "agree",
+                (Outcome::BothStopped { .. }, _) => "stopped",
                 (_, true) => "DIVERGED",
                 (_, false) => "differ",
             };
             all_agree &= r.agrees();
             println!("{:<16} {:<16} {:<10} {:>6} {:>12.3e} {:>12.3e} {:>10.3}", a.0, b.0, verdict, r.rows, r.max_position, r.rms_position, r.worst_ratio);
+            println!("  {}", r.largest_tolerance);
+            if let Outcome::BothStopped { .. } = &r.outcome {
+                println!("  {}", r.outcome.detail());
+            }
             if !r.agrees() {
-                let mut text = format!("{} vs {} ({}):\n", a.0, b.0, class.describe());
-                match &r.outcome {
-                    Outcome::Diverged(d) => text += &format!("  first divergence: {d}\n"),
-                    Outcome::Failed { side, failure } => text += &format!("  {side} stopped at {failure}\n"),
-                    Outcome::Agree => {}
-                }
+                let mut text = format!("{} vs {} ({}):\n  {}\n", a.0, b.0, class.describe(), r.outcome.detail());
                 let known = crate::ladder::known_differences(&a.0, &b.0, &gains);
                 if must.is_some() {
                     text += "  this pair must agree: the disagreement is NOT explained\n";
@@ -440,11 +440,11 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
     let mut failures = 0;
     for r in &results {
         for p in &r.pairs {
-            let (verdict, first) = match &p.outcome {
-                Outcome::Agree => ("agree", String::new()),
-                Outcome::Diverged(d) => ("DIVERGED", d.to_string()),
-                Outcome::Failed { side, failure } => ("FAILED", format!("{side}: {failure}")),
+            let verdict = match &p.outcome {
+                Outcome::Agree | Outcome::BothStopped { .. } => p.outcome.verdict().to_string(),
+                other => other.verdict().to_uppercase(),
             };
+            let first = p.outcome.detail();
             failures += !p.agrees() as usize;
             table += &format!("{:<30} {:<10} {:<14} {:<9} {:>6} {:>11.3e} {:>9.3}  {}\n", r.name, p.a, p.b, verdict, p.rows, p.max_position, p.worst_ratio, first);
         }
@@ -498,11 +498,7 @@ fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
         let verdict = if within {
             format!("within {} tolerance", c.class.describe())
         } else if rung.explained_by_change {
-            let first = match &c.outcome {
-                crate::compare::Outcome::Diverged(d) => format!(" (first: {d})"),
-                crate::compare::Outcome::Failed { side, failure } => format!(" ({side} stopped at {failure})"),
-                crate::compare::Outcome::Agree => String::new(),
-            };
+            let first = format!(" ({})", c.outcome.detail());
             format!("differs by exactly {}{first}", rung.change)
         } else {
             unexplained += 1;

@@ -5,9 +5,9 @@ use std::fmt;
 
 use crate::gains::Gains;
 use crate::implementations::{Failure, Run};
-use crate::mission::{field, Mission};
+use crate::mission::{field, Mission, MissionRecord};
 use crate::states::{column, StateRow, COLUMNS};
-use crate::tolerance::{fix_interval, Context, ToleranceClass, Tolerances};
+use crate::tolerance::{pair_variant, Context, Largest, ToleranceClass, Tolerances};
 
 /// Where two runs first part.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,8 +32,43 @@ impl fmt::Display for Divergence {
 pub enum Outcome {
     Agree,
     Diverged(Divergence),
-    /// One side stopped (the other did not, or later).
+    /// One side stopped (the other did not, or at another record).
     Failed { side: String, failure: Failure },
+    /// Both sides agreed on every row and both stopped at the same record: the pair agrees,
+    /// on a run that did not finish (reported, never silent).
+    BothStopped { a: Failure, b: Failure },
+}
+
+impl Outcome {
+    /// The verdict word: `agree`, `stopped` (both, at the same record), `diverged`, `failed`.
+    pub fn verdict(&self) -> &'static str {
+        match self {
+            Outcome::Agree => "agree",
+            Outcome::BothStopped { .. } => "stopped",
+            Outcome::Diverged(_) => "diverged",
+            Outcome::Failed { .. } => "failed",
+        }
+    }
+
+    /// What happened, in one line (empty for agreement).
+    pub fn detail(&self) -> String {
+        match self {
+            Outcome::Agree => String::new(),
+            Outcome::Diverged(d) => format!("first divergence: {d}"),
+            Outcome::Failed { side, failure } => format!("{side} stopped at {failure}"),
+            Outcome::BothStopped { a, b } => format!("both stopped at record {} (t = {}): {}; {}", a.index, a.time, a.message, b.message),
+        }
+    }
+}
+
+impl fmt::Display for Largest {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "largest tolerance: position {:.3e} ft, velocity {:.3e} ft/s, current {:.3e} ft/s, attitude {:.3e} rad",
+            self.position, self.velocity, self.current, self.attitude
+        )
+    }
 }
 
 /// The result of comparing two runs.
@@ -53,69 +88,113 @@ pub struct PairResult {
     pub rms_position: f64,
     /// Largest ratio of a difference to its tolerance (< 1 when agreeing).
     pub worst_ratio: f64,
+    /// The largest tolerance used, by quantity.
+    pub largest_tolerance: Largest,
 }
 
 impl PairResult {
+    fn new(a: &str, b: &str, class: ToleranceClass) -> Self {
+        PairResult {
+            a: a.to_string(),
+            b: b.to_string(),
+            class,
+            outcome: Outcome::Agree,
+            rows: 0,
+            max: [0.0; 15],
+            max_position: 0.0,
+            max_position_row: 0,
+            rms_position: 0.0,
+            worst_ratio: 0.0,
+            largest_tolerance: Largest::default(),
+        }
+    }
+
+    /// Whether the pair agrees within its tolerance on every row (possibly of runs that both
+    /// stopped at the same record).
     pub fn agrees(&self) -> bool {
-        self.outcome == Outcome::Agree
+        matches!(self.outcome, Outcome::Agree | Outcome::BothStopped { .. })
     }
-}
 
-/// The comparison context of a mission and gains; a gain not given takes the smallest default
-/// of the LISP and C++ (the most conservative tolerance).
-pub fn context(mission: &Mission, gains: &Gains) -> Context {
-    let g = |name: &str, default: f64| gains.wide(name).unwrap_or(default);
-    Context {
-        k_attitude: g("k1", 0.6).min(g("k2", 0.6)),
-        k3: g("k3", 0.5),
-        kb: g("kb", 0.0),
-        k4: g("k4", 0.7),
-        fix_interval: fix_interval(mission),
+    /// Keeps the first divergence only.
+    fn diverge(&mut self, divergence: Divergence) {
+        if self.outcome == Outcome::Agree {
+            self.outcome = Outcome::Diverged(divergence);
+        }
     }
-}
 
-fn same(a: f64, b: f64) -> bool {
-    a == b || (a.is_nan() && b.is_nan())
-}
-
-/// Compares run `b` against run `a` (whose rows set the tolerance scale).
-pub fn compare_runs(a_id: &str, a: &Run, b_id: &str, b: &Run, class: ToleranceClass, context: Context) -> PairResult {
-    let mut result = PairResult {
-        a: a_id.to_string(),
-        b: b_id.to_string(),
-        class,
-        outcome: Outcome::Agree,
-        rows: 0,
-        max: [0.0; 15],
-        max_position: 0.0,
-        max_position_row: 0,
-        rms_position: 0.0,
-        worst_ratio: 0.0,
-    };
-    let mut tolerances = Tolerances::new(class, context);
-    let mut sum_squares = 0.0;
-    for (row, (ra, rb)) in a.states.rows.iter().zip(&b.states.rows).enumerate() {
-        let tol = tolerances.next(ra);
-        result.rows += 1;
+    /// Compares one row: the time, the step kind, and every value against its tolerance.
+    fn compare_row(&mut self, row: usize, ra: &StateRow, rb: &StateRow, tol: &[Option<f64>; 15]) {
         let (ta, tb) = (ra.time(), rb.time());
+        let exact = |text: String, column| Divergence { row, time: ta, column, a: text, b: String::new(), tolerance: 0.0 };
         // Times come from the same record: equal, or equal as single-floats when one side
         // read the record's time as a single.
-        if ta != tb && (ta as f32) != (tb as f32) && result.outcome == Outcome::Agree {
-            result.outcome = Outcome::Diverged(Divergence { row, time: ta, column: "time", a: format!("{ta}"), b: format!("{tb}"), tolerance: 0.0 });
+        if ta != tb && (ta as f32) != (tb as f32) {
+            self.diverge(Divergence { b: format!("{tb}"), ..exact(format!("{ta}"), "time") });
         }
-        if ra.step != rb.step && result.outcome == Outcome::Agree {
-            result.outcome = Outcome::Diverged(Divergence { row, time: ta, column: "step", a: ra.step.to_string(), b: rb.step.to_string(), tolerance: 0.0 });
+        if ra.step != rb.step {
+            self.diverge(Divergence { b: rb.step.to_string(), ..exact(ra.step.to_string(), "step") });
         }
+        // A column only one side has is a state the other implementation does not keep
+        // (the LISP has no depth, the C++ no rate biases).
         for c in 1..15 {
-            let (Some(x), Some(y), Some(t)) = (ra.values[c], rb.values[c], tol[c]) else { continue };
-            let d = if same(x, y) { 0.0 } else { (x - y).abs() };
-            let d = if d.is_nan() { f64::INFINITY } else { d };
-            result.max[c] = result.max[c].max(d);
-            result.worst_ratio = result.worst_ratio.max(d / t);
-            if d > t && result.outcome == Outcome::Agree {
-                result.outcome = Outcome::Diverged(Divergence { row, time: ta, column: COLUMNS[c], a: format!("{x:?}"), b: format!("{y:?}"), tolerance: t });
+            if let (Some(x), Some(y), Some(t)) = (ra.values[c], rb.values[c], tol[c]) {
+                self.compare_value(row, ta, c, x, y, t);
             }
         }
+    }
+
+    /// A non-finite value on either side is never agreement, not even against the same one.
+    fn compare_value(&mut self, row: usize, time: f64, c: usize, x: f64, y: f64, t: f64) {
+        let d = if x.is_finite() && y.is_finite() { (x - y).abs() } else { f64::INFINITY };
+        self.max[c] = self.max[c].max(d);
+        self.worst_ratio = self.worst_ratio.max(if d == 0.0 { 0.0 } else { d / t });
+        if d > t {
+            self.diverge(Divergence { row, time, column: COLUMNS[c], a: format!("{x:?}"), b: format!("{y:?}"), tolerance: t });
+        }
+    }
+
+    /// After the rows: a side that stopped, or runs of different lengths.
+    fn finish(&mut self, a: &Run, b: &Run) {
+        match (&a.failure, &b.failure) {
+            (Some(fa), Some(fb)) if fa.index == fb.index => {
+                if self.outcome == Outcome::Agree {
+                    self.outcome = Outcome::BothStopped { a: fa.clone(), b: fb.clone() };
+                }
+            }
+            (Some(failure), _) | (None, Some(failure)) => {
+                let side = if a.failure.as_ref() == Some(failure) { &self.a } else { &self.b };
+                if self.outcome == Outcome::Agree {
+                    self.outcome = Outcome::Failed { side: side.clone(), failure: failure.clone() };
+                }
+            }
+            (None, None) => {}
+        }
+        let (la, lb) = (a.states.rows.len(), b.states.rows.len());
+        if la != lb {
+            self.diverge(Divergence { row: self.rows, time: f64::NAN, column: "rows", a: la.to_string(), b: lb.to_string(), tolerance: 0.0 });
+        }
+    }
+}
+
+/// The comparison context of gains; a gain not given takes the smallest default of the LISP
+/// and C++ (the most conservative tolerance). The variant is the pair's ([`compare_runs`]).
+pub fn context(gains: &Gains) -> Context {
+    let g = |name: &str, default: f64| gains.wide(name).unwrap_or(default);
+    Context { k1: g("k1", 0.6), k2: g("k2", 0.6), k3: g("k3", 0.5), k4: g("k4", 0.7), kb: g("kb", 0.0), variant: None }
+}
+
+/// Compares run `b` against run `a` (whose rows set the tolerance scale) on `mission`, the
+/// mission both ran; the current's coupling is that of the variant both ids name.
+pub fn compare_runs(a_id: &str, a: &Run, b_id: &str, b: &Run, class: ToleranceClass, context: Context, mission: &Mission) -> PairResult {
+    let context = Context { variant: pair_variant(a_id, b_id), ..context };
+    let mut result = PairResult::new(a_id, b_id, class);
+    let mut tolerances = Tolerances::new(class, context);
+    let mut sum_squares = 0.0;
+    let none = MissionRecord::from_wide([0.0; 16]);
+    for (row, (ra, rb)) in a.states.rows.iter().zip(&b.states.rows).enumerate() {
+        let tol = tolerances.next(ra, mission.records.get(row).unwrap_or(&none));
+        result.rows += 1;
+        result.compare_row(row, ra, rb, &tol);
         if let Some(p) = horizontal_difference(ra, rb) {
             sum_squares += p * p;
             if p > result.max_position {
@@ -127,35 +206,17 @@ pub fn compare_runs(a_id: &str, a: &Run, b_id: &str, b: &Run, class: ToleranceCl
     if result.rows > 0 {
         result.rms_position = (sum_squares / result.rows as f64).sqrt();
     }
-    let failed = |run: &Run, id: &str| run.failure.clone().map(|f| (id.to_string(), f));
-    match (failed(a, a_id), failed(b, b_id)) {
-        (Some(fa), Some(fb)) if fa.1.index == fb.1.index => {}
-        (Some((side, failure)), _) | (None, Some((side, failure))) => {
-            if result.outcome == Outcome::Agree {
-                result.outcome = Outcome::Failed { side, failure };
-            }
-        }
-        (None, None) => {
-            if a.states.rows.len() != b.states.rows.len() && result.outcome == Outcome::Agree {
-                let row = result.rows;
-                result.outcome = Outcome::Diverged(Divergence {
-                    row,
-                    time: f64::NAN,
-                    column: "rows",
-                    a: a.states.rows.len().to_string(),
-                    b: b.states.rows.len().to_string(),
-                    tolerance: 0.0,
-                });
-            }
-        }
-    }
+    result.largest_tolerance = tolerances.largest();
+    result.finish(a, b);
     result
 }
 
+/// The horizontal distance between two rows' positions (infinite when either is not finite).
 fn horizontal_difference(a: &StateRow, b: &StateRow) -> Option<f64> {
     let dn = a.values[column::NORTH]? - b.values[column::NORTH]?;
     let de = a.values[column::EAST]? - b.values[column::EAST]?;
-    Some(dn.hypot(de))
+    let d = dn.hypot(de);
+    Some(if d.is_finite() { d } else { f64::INFINITY })
 }
 
 /// Navigation error against the mission's true position.
@@ -196,7 +257,6 @@ pub fn metrics(run: &Run, mission: &Mission) -> Metrics {
 mod tests {
     use super::*;
     use crate::implementations::{lookup, RunOptions};
-    use crate::mission::{MissionRecord};
 
     fn mission() -> Mission {
         let mut records = vec![];
@@ -217,13 +277,13 @@ mod tests {
         let m = mission();
         let g = Gains::default();
         let run = lookup("cpp-new").unwrap().run(&m, &g, RunOptions::default()).unwrap();
-        let ctx = context(&m, &g);
-        let r = compare_runs("cpp-new", &run, "cpp-new", &run, ToleranceClass::Double, ctx);
+        let ctx = context(&g);
+        let r = compare_runs("cpp-new", &run, "cpp-new", &run, ToleranceClass::Double, ctx, &m);
         assert!(r.agrees());
         assert_eq!(r.rows, 50);
         let mut shifted = run.clone();
         shifted.states.rows[20].values[column::NORTH] = Some(shifted.states.rows[20].values[column::NORTH].unwrap() + 1e-3);
-        let r = compare_runs("cpp-new", &run, "x", &shifted, ToleranceClass::DoubleWithFloatMatrices, ctx);
+        let r = compare_runs("cpp-new", &run, "x", &shifted, ToleranceClass::DoubleWithFloatMatrices, ctx, &m);
         let Outcome::Diverged(d) = r.outcome else { panic!("{r:?}") };
         assert_eq!((d.row, d.column), (20, "north"));
         let m = metrics(&run, &m);

@@ -94,7 +94,7 @@ pub struct Rung {
 /// Walks from `cpp-{v}` to `lisp-{v}`. The gains given apply to every rung.
 pub fn ladder(mission: &Mission, gains: &Gains, variant: Variant) -> anyhow::Result<Vec<Rung>> {
     let v = if variant == Variant::New { "new" } else { "old" };
-    let ctx = context(mission, gains);
+    let ctx = context(gains);
     let run = |i: &dyn Implementation| i.run(mission, gains, RunOptions::default());
     let cpp_id = format!("cpp-{v}");
     let mut rungs = vec![];
@@ -105,7 +105,7 @@ pub fn ladder(mission: &Mission, gains: &Gains, variant: Variant) -> anyhow::Res
     rungs.push(Rung {
         label: current.id(),
         change: "the reference, C++ semantics, f64 (C2's float rounding left to the tolerance)".into(),
-        comparison: Some(compare_runs(&cpp_id, &previous, &current.id(), &first, ToleranceClass::DoubleWithFloatMatrices, ctx)),
+        comparison: Some(compare_runs(&cpp_id, &previous, &current.id(), &first, ToleranceClass::DoubleWithFloatMatrices, ctx, mission)),
         explained_by_change: false,
     });
     previous = first;
@@ -120,7 +120,7 @@ pub fn ladder(mission: &Mission, gains: &Gains, variant: Variant) -> anyhow::Res
         let next = run(&current)?;
         let label = format!("+ {} = {after}", s.name);
         rungs.push(Rung {
-            comparison: Some(compare_runs("previous", &previous, &label, &next, ToleranceClass::Double, ctx)),
+            comparison: Some(compare_runs("previous", &previous, &label, &next, ToleranceClass::Double, ctx, mission)),
             label,
             change: format!("switch {}: {before} → {after} ({})", s.name, s.quirks),
             explained_by_change: true,
@@ -132,7 +132,7 @@ pub fn ladder(mission: &Mission, gains: &Gains, variant: Variant) -> anyhow::Res
         let next = run(&current)?;
         let label = "+ gains of *filter-parameter-list*".to_string();
         rungs.push(Rung {
-            comparison: Some(compare_runs("previous", &previous, &label, &next, ToleranceClass::Double, ctx)),
+            comparison: Some(compare_runs("previous", &previous, &label, &next, ToleranceClass::Double, ctx, mission)),
             label,
             change: "default gains: K1 = K2 = 1.0 → .6 (C1 vs L6a)".into(),
             explained_by_change: true,
@@ -143,7 +143,7 @@ pub fn ladder(mission: &Mission, gains: &Gains, variant: Variant) -> anyhow::Res
     let next = run(&current)?;
     let ref_lisp = format!("ref-{v}:lisp");
     rungs.push(Rung {
-        comparison: Some(compare_runs("previous", &previous, &ref_lisp, &next, ToleranceClass::Single, ctx)),
+        comparison: Some(compare_runs("previous", &previous, &ref_lisp, &next, ToleranceClass::Single, ctx, mission)),
         label: ref_lisp.clone(),
         change: "float type: f64 → f32 (L1)".into(),
         explained_by_change: true,
@@ -151,7 +151,7 @@ pub fn ladder(mission: &Mission, gains: &Gains, variant: Variant) -> anyhow::Res
     let lisp_id = format!("lisp-{v}");
     let lisp = run(lookup(&lisp_id)?.as_ref())?;
     rungs.push(Rung {
-        comparison: Some(compare_runs(&ref_lisp, &next, &lisp_id, &lisp, ToleranceClass::Single, ctx)),
+        comparison: Some(compare_runs(&ref_lisp, &next, &lisp_id, &lisp, ToleranceClass::Single, ctx, mission)),
         label: lisp_id,
         change: "the literal LISP port".into(),
         explained_by_change: false,

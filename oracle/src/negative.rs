@@ -93,7 +93,7 @@ pub fn run_controls(port_id: &str, port: &Run, mission: &Mission, gains: &Gains,
     for control in CONTROLS {
         let wrong = Wrong::new(control, variant, profile);
         let run = wrong.run(mission, gains, RunOptions::default())?;
-        out.push((control, compare_runs(port_id, port, &wrong.id(), &run, class, context)));
+        out.push((control, compare_runs(port_id, port, &wrong.id(), &run, class, context, mission)));
     }
     Ok(out)
 }

@@ -1,26 +1,36 @@
 //! The tolerance table: how far two implementations may differ and still "agree within float
 //! tolerance". Defined here once; TOLERANCES.md gives the derivation.
 //!
-//! Tolerances are per state column and per row, and grow with the state's magnitude and the
-//! number of steps:
+//! The tolerance of a row is a bound on the linearised error equations of the filter driven
+//! by one rounding per operation of every step so far. Per step (Δt the time since the last
+//! integrated row, `S·ε` the rounding of one step, see [`STEP_FACTOR`]):
 //!
-//! | column group | tolerance at row n |
-//! |--------------|--------------------|
-//! | angles (roll, pitch, heading) | `tol_att = 4·ε·max(1 rad, \|θ\|max)·N(K_att)` (the largest angle) |
-//! | horizontal velocities (v_north, v_east) | `(4·ε·max(1 ft/s, \|v\|max) + Δt·g·(tol_att + 4·ε) + K3·Δt·tol_c)·N(K3)` |
-//! | rate biases | `4·ε·max(1 rad/s, \|b\|max)·N(Kb)` |
-//! | vertical velocity (v_down) | `4·ε·(g·Δt·√(n+1) + max(1, \|w\|max))` |
-//! | positions (north, east, depth) | `4·ε·max(1 ft, \|x\|max)·√(n+1) + tol_v·Δt·(n_fix+1)` (depth with the v_down tolerance) |
-//! | currents | `tol_x·max(1, K4)/Δt_fix` |
+//! | state | error recurrence |
+//! |-------|------------------|
+//! | roll, pitch | `e' = \|1 − K1·Δt\|·e + S·ε·(\|φ,θ\|max + Δt·(\|ω\|max·sec θ + K1·π/2))` |
+//! | heading | `e' = \|1 − K2·Δt\|·e + S·ε·(\|ψ\|max + Δt·(\|ω\|max·sec θ + K2·(\|ψc\|max + \|ψ\|max)))` |
+//! | rate biases | `e' = \|1 − Kb·Δt\|·e + S·ε·max(1, \|b\|max)` |
+//! | v_down (no feedback) | `S·ε·(g·Δt·√(n+1) + max(1, \|w\|max))` |
+//! | depth | `S·ε·max(1, \|z\|max)·√(n_fix+1) + Σ Δt·tol_w` since the last fix |
+//! | horizontal velocity `v`, position `p`, current `c` | the linear system below |
 //!
-//! where ε is the class's unit roundoff; `|·|max` the largest magnitude of that column in the
-//! reference run so far; n the row; `n_fix` the rows since the last GPS reset; Δt = 0.1 s;
-//! `N(K) = min(n+1, 1/(K·Δt))` the number of steps over which a feedback gain K lets a
-//! per-step rounding accumulate before forgetting it (the sum of the geometric series
-//! `Σ (1 − KΔt)^i`; without feedback, every step so far); `K_att` the smaller of K1 and K2;
-//! and `Δt_fix` the shortest interval between two fixes of the mission, at most 1 s.
+//! Horizontal channel, per axis: `v' = (1 − K3Δt)·v [+ K3Δt·c in the original variant] + ρ_v`,
+//! `p' = p + Δt·v [+ Δt·c in the new variant] + ρ_p`, with the velocity source
+//! `ρ_v = S·ε·(max(1, \|v\|max) + g·Δt) + Δt·((g + A)·e_φθ + (A + K3·W)·e_ψ)` (A the specific
+//! force left after removing gravity, W the water speed: an attitude error turns them) and
+//! the position source `ρ_p = Δt·(K3Δt·(tol_v + tol_c) + ρ_v)` (whether a step integrates the
+//! velocity before or after its update). Between fixes every coefficient is ≥ 0, so the
+//! magnitudes of the sources add exactly; at a fix `c' = c − K4·p/I` (I the time since the
+//! previous fix) takes back part of the current's own earlier error through the position,
+//! so there every source's signed effect is kept: a zonotope of generators `(v, p, c)`,
+//! reduced to [`GENERATORS`] by boxing the smallest (Girard). The position also carries the
+//! random walk of its own sum's roundings, `S·ε·max(1, \|x\|max)·√(n_fix+1)`. Every term is
+//! finite whenever the runs' values are.
 
-use crate::states::{column, StateRow};
+use sans_reference::Variant;
+
+use crate::mission::{field, MissionRecord};
+use crate::states::{column, StateRow, StepKind};
 
 /// Which kind of float discrepancy a pair of implementations can have.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,6 +52,15 @@ impl ToleranceClass {
         match self {
             ToleranceClass::Single | ToleranceClass::DoubleWithFloatMatrices => f32::EPSILON as f64 / 2.0,
             ToleranceClass::Double => f64::EPSILON / 2.0,
+        }
+    }
+
+    /// The unit roundoff of the stored state (the running sums): the C++ keeps its state in
+    /// `double` even where its factors are `float`.
+    pub fn state_epsilon(self) -> f64 {
+        match self {
+            ToleranceClass::Single => f32::EPSILON as f64 / 2.0,
+            ToleranceClass::DoubleWithFloatMatrices | ToleranceClass::Double => f64::EPSILON / 2.0,
         }
     }
 
@@ -74,94 +93,380 @@ pub fn class_for(a: &str, b: &str) -> ToleranceClass {
     must_agree(a, b).unwrap_or(ToleranceClass::Single)
 }
 
+/// The filter variant an implementation id names (`lisp-new`, `ref-old:cpp`, a negative
+/// control `ref-new:lisp!…`), if it names one.
+pub fn variant_of(id: &str) -> Option<Variant> {
+    let base = id.split(['!', ':']).next()?;
+    match base {
+        "lisp-new" | "cpp-new" | "ref-new" => Some(Variant::New),
+        "lisp-old" | "cpp-old" | "ref-old" => Some(Variant::Original),
+        _ => None,
+    }
+}
+
+/// The variant two runs share, if they share one (the coupling of the current follows it).
+pub fn pair_variant(a: &str, b: &str) -> Option<Variant> {
+    variant_of(a).filter(|v| variant_of(b) == Some(*v))
+}
+
 /// The rounding allowed per step, in units of ε·magnitude: two roundings of half an ulp
 /// (an ulp is 2ε·|x|) in each of the update and its increment.
 pub const STEP_FACTOR: f64 = 4.0;
-pub const TIME_STEP: f64 = 0.1;
 /// The magnitude of the vertical specific force, ft/s².
 pub const GRAVITY: f64 = 32.2185;
+/// The most generators the horizontal error keeps between fixes (the rest are boxed).
+pub const GENERATORS: usize = 24;
+/// The pitch beyond which `sec θ` is taken at this angle (a bound stays finite; the filters
+/// cannot fly there anyway).
+const MAX_PITCH: f64 = 1.5;
 
 /// What the tolerance of a mission run depends on besides the rows.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Context {
-    /// The smaller attitude gain (K1, K2), the velocity gain K3, the rate-bias gain Kb and the
-    /// current gain K4 the runs use.
-    pub k_attitude: f64,
+    /// The gains the runs use: K1 (roll, pitch), K2 (heading), K3 (velocity), K4 (current),
+    /// Kb (rate bias).
+    pub k1: f64,
+    pub k2: f64,
     pub k3: f64,
-    pub kb: f64,
     pub k4: f64,
-    /// Shortest time between two fixes of the mission.
-    pub fix_interval: f64,
+    pub kb: f64,
+    /// The variant both runs are (`None`: not known or not the same, and the bound is the
+    /// larger of the two variants').
+    pub variant: Option<Variant>,
+}
+
+/// The largest tolerance a comparison used, by quantity: what "agree" meant.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Largest {
+    /// Horizontal position, ft.
+    pub position: f64,
+    /// Horizontal velocity, ft/s.
+    pub velocity: f64,
+    /// Current, ft/s.
+    pub current: f64,
+    /// Roll, pitch and heading, rad.
+    pub attitude: f64,
+}
+
+impl Largest {
+    fn update(&mut self, tol: &[Option<f64>; 15]) {
+        let max = |old: f64, columns: &[usize]| columns.iter().filter_map(|c| tol[*c]).fold(old, f64::max);
+        self.position = max(self.position, &[column::NORTH, column::EAST]);
+        self.velocity = max(self.velocity, &[column::V_NORTH, column::V_EAST]);
+        self.current = max(self.current, &[column::CURRENT_NORTH, column::CURRENT_EAST]);
+        self.attitude = max(self.attitude, &[column::ROLL, column::PITCH, column::HEADING]);
+    }
+}
+
+/// A linear error `e' = |1 − K·Δt|·e + source`: the error of a state held by a feedback gain K.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Decaying(pub f64);
+
+impl Decaying {
+    pub fn step(&mut self, gain: f64, dt: f64, source: f64) -> f64 {
+        self.0 = (1.0 - gain * dt).abs() * self.0 + source;
+        self.0
+    }
+}
+
+/// One generator of the horizontal error: the signed effect of some roundings on the
+/// velocity, position and current of one axis.
+pub type Generator = [f64; 3];
+const V: usize = 0;
+const P: usize = 1;
+const C: usize = 2;
+
+/// The horizontal error of one axis under one variant's equations.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Horizontal {
+    pub variant: Variant,
+    /// Effects of the roundings before the last fix, each propagated with its sign.
+    pub generators: Vec<Generator>,
+    /// This leg's sources `(Δt, K3·Δt, ρ_v, ρ_p)`, kept until the fix turns them into
+    /// generators.
+    pub leg: Vec<[f64; 4]>,
+    /// The exact bound `(v, p)` of this leg's sources (all coefficients ≥ 0 between fixes).
+    pub leg_bound: [f64; 2],
+}
+
+impl Horizontal {
+    pub fn new(variant: Variant) -> Self {
+        Horizontal { variant, generators: vec![], leg: vec![], leg_bound: [0.0; 2] }
+    }
+
+    /// The bound `(v, p, c)` now.
+    pub fn bound(&self) -> Generator {
+        let mut b = [self.leg_bound[0], self.leg_bound[1], 0.0];
+        for g in &self.generators {
+            for k in 0..3 {
+                b[k] += g[k].abs();
+            }
+        }
+        b
+    }
+
+    /// One integration step of length `dt` with velocity gain `k3` and sources `ρ_v`, `ρ_p`.
+    pub fn integrate(&mut self, dt: f64, k3: f64, rho_v: f64, rho_p: f64) {
+        let a = k3 * dt;
+        let (into_velocity, into_position) = match self.variant {
+            Variant::New => (0.0, dt),
+            Variant::Original => (a, 0.0),
+        };
+        for g in &mut self.generators {
+            let v = g[V];
+            g[V] = (1.0 - a) * v + into_velocity * g[C];
+            g[P] += dt * v + into_position * g[C];
+        }
+        let v = self.leg_bound[0];
+        self.leg_bound = [(1.0 - a).abs() * v + rho_v, self.leg_bound[1] + dt * v + rho_p];
+        self.leg.push([dt, a, rho_v, rho_p]);
+    }
+
+    /// A GPS fix after an interval `interval` since the last one: the position is reset and
+    /// the current moves by `K4·(p_gps − p)/I`; `rho_c` is the current update's own rounding.
+    pub fn fix(&mut self, k4: f64, interval: f64, rho_c: f64) {
+        let gain = if interval > 0.0 { k4 / interval } else { 0.0 };
+        let leg = self.leg_generators();
+        self.generators.extend(leg);
+        for g in &mut self.generators {
+            g[C] -= gain * g[P];
+            g[P] = 0.0;
+        }
+        self.generators.push([0.0, 0.0, rho_c]);
+        self.leg.clear();
+        self.leg_bound = [0.0; 2];
+        reduce(&mut self.generators, GENERATORS);
+    }
+
+    /// Each of this leg's sources as its `(v, p)` effect now: backwards, a unit velocity
+    /// error before a step of `(Δt, a)` becomes `(1 − a)` velocity and `Δt` position.
+    fn leg_generators(&self) -> Vec<Generator> {
+        let (mut alpha, mut beta) = (1.0, 0.0);
+        let mut out = Vec::with_capacity(self.leg.len());
+        for &[dt, a, rho_v, rho_p] in self.leg.iter().rev() {
+            out.push([rho_v * alpha, rho_v * beta + rho_p, 0.0]);
+            beta += dt * alpha;
+            alpha *= (1.0 - a).abs();
+        }
+        out
+    }
+}
+
+/// Keeps the `limit − 3` largest generators (by ℓ1 norm) and replaces the others by their
+/// interval hull, three axis generators: sound, and the hull is propagated with signs again.
+pub fn reduce(generators: &mut Vec<Generator>, limit: usize) {
+    if generators.len() <= limit {
+        return;
+    }
+    let norm = |g: &Generator| g.iter().map(|x| x.abs()).sum::<f64>();
+    generators.sort_by(|x, y| norm(y).total_cmp(&norm(x)));
+    let mut hull = [0.0; 3];
+    for g in generators.drain(limit - 3..) {
+        for k in 0..3 {
+            hull[k] += g[k].abs();
+        }
+    }
+    for (k, h) in hull.iter().enumerate().filter(|(_, h)| **h > 0.0) {
+        let mut g = [0.0; 3];
+        g[k] = *h;
+        generators.push(g);
+    }
 }
 
 /// Computes the tolerance of every column along a reference run.
 pub struct Tolerances {
     class: ToleranceClass,
     context: Context,
+    /// Largest magnitude of each state column of the reference run so far.
     max: [f64; 15],
-    rows_since_fix: usize,
+    /// Largest body rate, compass heading and pitch seen in the mission so far.
+    max_rate: f64,
+    max_compass: f64,
     row: usize,
-    /// The current's tolerance at the previous row.
-    current_tolerance: f64,
+    rows_since_fix: usize,
+    /// Time of the last integrated row (the integration clock) and of the last fix.
+    clock: f64,
+    last_fix: f64,
+    tilt: Decaying,
+    heading: Decaying,
+    bias: Decaying,
+    depth_drift: f64,
+    /// One model per variant the pair may be (two when the variant is not known).
+    horizontal: Vec<Horizontal>,
+    largest: Largest,
 }
 
 impl Tolerances {
     pub fn new(class: ToleranceClass, context: Context) -> Self {
-        Tolerances { class, context, max: [0.0; 15], rows_since_fix: 0, row: 0, current_tolerance: 0.0 }
+        let variants = match context.variant {
+            Some(v) => vec![v],
+            None => vec![Variant::New, Variant::Original],
+        };
+        Tolerances {
+            class,
+            context,
+            max: [0.0; 15],
+            max_rate: 0.0,
+            max_compass: 0.0,
+            row: 0,
+            rows_since_fix: 0,
+            clock: 0.0,
+            last_fix: 0.0,
+            tilt: Decaying::default(),
+            heading: Decaying::default(),
+            bias: Decaying::default(),
+            depth_drift: 0.0,
+            horizontal: variants.into_iter().map(Horizontal::new).collect(),
+            largest: Largest::default(),
+        }
     }
 
-    /// Advances over the next reference row and returns its per-column tolerances (`None`
-    /// for the time, which must match exactly, and for missing columns).
-    pub fn next(&mut self, reference: &StateRow) -> [Option<f64>; 15] {
-        for (m, v) in self.max.iter_mut().zip(&reference.values) {
-            if let Some(v) = v.filter(|v| v.is_finite()) {
-                *m = m.max(v.abs());
+    /// The largest tolerances returned so far.
+    pub fn largest(&self) -> Largest {
+        self.largest
+    }
+
+    /// Advances over the next reference row and the mission record it came from; returns
+    /// its per-column tolerances (`None` for the time, which must match exactly).
+    pub fn next(&mut self, reference: &StateRow, record: &MissionRecord) -> [Option<f64>; 15] {
+        self.observe(reference, record);
+        let time = finite(reference.values[column::TIME].unwrap_or(0.0));
+        let integrates = matches!(reference.step, StepKind::I | StepKind::IG);
+        if reference.step == StepKind::S {
+            // Set up from the compass and the log: `R(ψc)·[uw 0 0]` with the factors' rounding.
+            self.clock = time;
+            let rho_v = self.rounding(finite(record.wide[field::WATER_SPEED]).abs());
+            for model in &mut self.horizontal {
+                model.integrate(0.0, 0.0, rho_v, 0.0);
             }
         }
-        let e = self.class.epsilon();
-        let scale = |c: usize| self.max[c].max(1.0);
-        let n = self.row as f64;
-        let steps = |gain: f64| if gain > 0.0 { (1.0 / (gain * TIME_STEP)).min(n + 1.0) } else { n + 1.0 };
-        let attitude = STEP_FACTOR * e * scale(column::ROLL).max(scale(column::PITCH)).max(scale(column::HEADING)) * steps(self.context.k_attitude);
-        // Per step, a velocity takes its own rounding, the acceleration error of rotating a
-        // specific force of about g with an attitude that may be off by the attitude
-        // tolerance (and rounded itself), and — in the original variant, where the current
-        // enters the K3 reference — K3 times the current's tolerance; K3 forgets it over N(K3)
-        // steps.
-        let per_step = STEP_FACTOR * e * scale(column::V_NORTH).max(scale(column::V_EAST))
-            + TIME_STEP * GRAVITY * (attitude + STEP_FACTOR * e)
-            + self.context.k3 * TIME_STEP * self.current_tolerance;
-        let velocity = per_step * steps(self.context.k3);
-        // No water-speed feedback holds the vertical velocity: it is a running sum of the
-        // vertical acceleration, whose reading (≈ g before gravity removal) carries the
-        // rounding.
-        let vertical_velocity = STEP_FACTOR * e * (GRAVITY * TIME_STEP * (n + 1.0).sqrt() + scale(column::V_DOWN));
-        let position = |c: usize, v: f64| STEP_FACTOR * e * scale(c) * (n + 1.0).sqrt() + v * TIME_STEP * (self.rows_since_fix as f64 + 1.0);
-        let mut tol = [None; 15];
-        tol[column::NORTH] = Some(position(column::NORTH, velocity));
-        tol[column::EAST] = Some(position(column::EAST, velocity));
-        tol[column::DEPTH] = Some(position(column::DEPTH, vertical_velocity));
-        for c in [column::ROLL, column::PITCH, column::HEADING] {
-            tol[c] = Some(attitude);
+        if integrates {
+            let dt = (time - self.clock).max(0.0);
+            self.clock = time;
+            self.integrate(dt, reference, record);
         }
-        tol[column::V_NORTH] = Some(velocity);
-        tol[column::V_EAST] = Some(velocity);
-        tol[column::V_DOWN] = Some(vertical_velocity);
-        for c in [column::BIAS_P, column::BIAS_Q, column::BIAS_R] {
-            tol[c] = Some(STEP_FACTOR * e * scale(c) * steps(self.context.kb));
+        if reference.step.is_fix() {
+            self.fix(time);
         }
-        let current = position(column::NORTH, velocity).max(position(column::EAST, velocity)) * self.context.k4.max(1.0) / self.context.fix_interval;
-        tol[column::CURRENT_NORTH] = Some(current);
-        tol[column::CURRENT_EAST] = Some(current);
-        self.current_tolerance = current;
+        let tol = self.tolerances();
+        self.largest.update(&tol);
         self.row += 1;
         self.rows_since_fix = if reference.step.is_fix() { 0 } else { self.rows_since_fix + 1 };
         tol
     }
+
+    fn observe(&mut self, reference: &StateRow, record: &MissionRecord) {
+        for (m, v) in self.max.iter_mut().zip(&reference.values) {
+            *m = m.max(finite(v.unwrap_or(0.0)).abs());
+        }
+        let rates = [field::P, field::Q, field::R].map(|f| finite(record.wide[f]));
+        self.max_rate = self.max_rate.max(rates.iter().map(|r| r * r).sum::<f64>().sqrt());
+        self.max_compass = self.max_compass.max(finite(record.wide[field::HEADING]).abs());
+    }
+
+    /// The rounding of one step's factors, `S·ε·x`.
+    fn rounding(&self, magnitude: f64) -> f64 {
+        STEP_FACTOR * self.class.epsilon() * magnitude
+    }
+
+    /// The rounding of one step's sum into the stored state, `S·ε_state·x`.
+    fn state_rounding(&self, magnitude: f64) -> f64 {
+        STEP_FACTOR * self.class.state_epsilon() * magnitude
+    }
+
+    fn integrate(&mut self, dt: f64, reference: &StateRow, record: &MissionRecord) {
+        let Context { k1, k2, k3, kb, .. } = self.context;
+        let tilt_max = self.max[column::ROLL].max(self.max[column::PITCH]);
+        let secant = 1.0 / tilt_max.min(MAX_PITCH).cos();
+        let tilt_source = self.state_rounding(tilt_max) + self.rounding(dt * (self.max_rate * secant + k1 * std::f64::consts::FRAC_PI_2));
+        let heading_max = self.max[column::HEADING];
+        let heading_source = self.state_rounding(heading_max) + self.rounding(dt * (self.max_rate * secant + k2 * (self.max_compass + heading_max)));
+        // The attitude errors before this step turn the specific force and the water speed.
+        let (e_tilt, e_heading) = (self.tilt.0, self.heading.0);
+        self.tilt.step(k1, dt, tilt_source);
+        self.heading.step(k2, dt, heading_source);
+        self.bias.step(kb, dt, self.rounding(self.max[column::BIAS_P].max(self.max[column::BIAS_Q]).max(self.max[column::BIAS_R]).max(1.0)));
+        let force = residual_force(reference, record);
+        let water_speed = finite(record.wide[field::WATER_SPEED]).abs();
+        let speed_max = self.max[column::V_NORTH].max(self.max[column::V_EAST]).max(1.0);
+        let rho_v = self.state_rounding(speed_max) + self.rounding(dt * (GRAVITY + force + k3 * (water_speed + speed_max))) + dt * ((GRAVITY + force) * e_tilt + (force + k3 * water_speed) * e_heading);
+        let vertical = self.vertical_velocity();
+        self.depth_drift += dt * vertical;
+        for model in &mut self.horizontal {
+            let [v, _, c] = model.bound();
+            let rho_p = dt * (k3 * dt * (v + c) + rho_v);
+            model.integrate(dt, k3, rho_v, rho_p);
+        }
+    }
+
+    fn fix(&mut self, time: f64) {
+        let interval = time - self.last_fix;
+        self.last_fix = time;
+        // The update `c += K4·(p_gps − p)/I` rounds at the size of the current and of the
+        // increment; its own position's random walk reaches the current through K4/I.
+        let increment = self.max[column::CURRENT_NORTH].max(self.max[column::CURRENT_EAST]);
+        let walk = self.position_walk(column::NORTH).max(self.position_walk(column::EAST));
+        let gain = if interval > 0.0 { self.context.k4 / interval } else { 0.0 };
+        let rho_c = self.state_rounding(increment) + self.rounding(increment.max(1.0)) + gain * walk;
+        for model in &mut self.horizontal {
+            model.fix(self.context.k4, interval, rho_c);
+        }
+        self.depth_drift = 0.0;
+    }
+
+    /// The random walk of a position sum's roundings since the last fix: each side's sum
+    /// rounds by half an ulp (ε·|x|) a step, so the difference by at most one ulp, `2·ε·|x|`.
+    fn position_walk(&self, c: usize) -> f64 {
+        2.0 * self.class.state_epsilon() * self.max[c].max(1.0) * ((self.rows_since_fix + 1) as f64).sqrt()
+    }
+
+    /// No water-speed feedback holds the vertical velocity: it is a running sum of the
+    /// vertical acceleration, whose reading (≈ g before gravity removal) carries the rounding.
+    fn vertical_velocity(&self) -> f64 {
+        self.rounding(GRAVITY * 0.1 * ((self.row + 1) as f64).sqrt() + self.max[column::V_DOWN].max(1.0))
+    }
+
+    fn tolerances(&self) -> [Option<f64>; 15] {
+        let mut bound = [0.0f64; 3];
+        for model in &self.horizontal {
+            let b = model.bound();
+            for k in 0..3 {
+                bound[k] = bound[k].max(b[k]);
+            }
+        }
+        let mut tol = [None; 15];
+        for c in [column::NORTH, column::EAST] {
+            tol[c] = Some(bound[P] + self.position_walk(c));
+        }
+        tol[column::DEPTH] = Some(self.position_walk(column::DEPTH) + self.depth_drift);
+        tol[column::ROLL] = Some(self.tilt.0);
+        tol[column::PITCH] = Some(self.tilt.0);
+        tol[column::HEADING] = Some(self.heading.0);
+        tol[column::V_NORTH] = Some(bound[V] + self.rounding(self.max[column::V_NORTH].max(self.max[column::V_EAST])));
+        tol[column::V_EAST] = tol[column::V_NORTH];
+        tol[column::V_DOWN] = Some(self.vertical_velocity());
+        for c in [column::CURRENT_NORTH, column::CURRENT_EAST] {
+            tol[c] = Some(bound[C] + self.rounding(self.max[c]));
+        }
+        for c in [column::BIAS_P, column::BIAS_Q, column::BIAS_R] {
+            tol[c] = Some(self.bias.0 + self.rounding(self.max[c]));
+        }
+        tol
+    }
 }
 
-/// The shortest interval between two GPS fixes of a mission (1 s with fewer than two).
-pub fn fix_interval(mission: &crate::mission::Mission) -> f64 {
-    let times: Vec<f64> = mission.records.iter().filter(|r| r.gps_fix()).map(|r| r.time()).collect();
-    times.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).fold(f64::INFINITY, f64::min).min(1.0).max(1e-3)
+/// A non-finite input counts as 0 here: the comparison itself rejects it, and the bound stays
+/// finite.
+fn finite(x: f64) -> f64 {
+    if x.is_finite() { x } else { 0.0 }
+}
+
+/// `|f + g_body(φ, θ)|`: the specific force left after removing gravity with the reference's
+/// attitude, ft/s² (what an attitude error rotates into the velocity).
+pub fn residual_force(reference: &StateRow, record: &MissionRecord) -> f64 {
+    let angle = |c: usize| finite(reference.values[c].unwrap_or(0.0));
+    let (phi, theta) = (angle(column::ROLL), angle(column::PITCH));
+    let f = [field::AX, field::AY, field::AZ].map(|k| finite(record.wide[k]));
+    let g = [-GRAVITY * theta.sin(), GRAVITY * phi.sin() * theta.cos(), GRAVITY * phi.cos() * theta.cos()];
+    (0..3).map(|k| (f[k] + g[k]).powi(2)).sum::<f64>().sqrt()
 }
