@@ -97,7 +97,7 @@ fn bad_mission_files_name_file_line_and_field_and_never_clobber() {
         std::fs::write(&path, text).unwrap();
         for id in ["lisp-new", "cpp-new"] {
             let (code, _, err) = run_sans(&["run", "--impl", id, "--mission", p(&path), "--out", p(&out)]);
-            assert_eq!(code, 1, "{name}: {err}");
+            assert_eq!(code, 2, "{name}: {err}");
             assert!(err.contains(&format!("{name}.dat")) && err.contains(message), "{name}: expected `{message}` in: {err}");
         }
     }
@@ -110,7 +110,7 @@ fn bad_trajectory_files_fail_clearly() {
     let t = dir.path().join("t.csv");
     std::fs::write(&t, "time,speed,heading_rate,depth,roll_rate\n0,3,0,0,0\n5,3,zero,0,0\n10,,,,\n").unwrap();
     let (code, _, err) = run_sans(&["simulate", "--trajectory", p(&t), "--out", p(&dir.path().join("m.dat"))]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 2);
     assert!(err.contains("t.csv:3: field `heading_rate`: expected a finite number, found `zero`"), "{err}");
     assert!(!dir.path().join("m.dat").exists());
 }
@@ -155,13 +155,13 @@ fn sim_ref_with_a_noise_model_file() {
     let bad = dir.path().join("bad.toml");
     std::fs::write(&bad, "[ax]\ngaussian = -1\n").unwrap();
     let (code, _, err) = run_sans(&["simulate", "--generator", "sim-ref", "--noise-model", p(&bad), "--out", p(&out)]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 2);
     assert!(err.contains("bad.toml: ax.gaussian: expected a finite value ≥ 0"), "{err}");
     std::fs::write(&bad, "[ax]\ngausian = 1\n").unwrap();
     let (code, _, err) = run_sans(&["simulate", "--generator", "sim-ref", "--noise-model", p(&bad), "--out", p(&out)]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 2);
     assert!(err.contains("not a valid noise model"), "{err}");
     let (code, _, err) = run_sans(&["simulate", "--generator", "sim-lisp", "--noise-model", p(&model), "--out", p(&out)]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 2);
     assert!(err.contains("apply only to --generator sim-ref"), "{err}");
 }

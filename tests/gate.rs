@@ -1,36 +1,110 @@
 //! The gate itself: every fixture × every pair that must agree, the command-line verdicts,
-//! and a smoke test that fails if nothing was actually compared.
+//! and smoke checks derived from the fixtures found (a new fixture never needs a new number
+//! here).
 
 mod common;
 
-use common::{fixture_dir, sans};
-use sans_oracle::check::check_fixtures;
+use common::{fixture_dir, fixtures, mission_of, sans};
+use sans_oracle::check::{check_fixtures, FixtureResult};
+use sans_oracle::compare::{compare_runs, context, Outcome};
+use sans_oracle::gains::Gains;
+use sans_oracle::implementations::Run;
+use sans_oracle::mission::Mission;
+use sans_oracle::negative::CONTROLS;
+use sans_oracle::states::column;
+use sans_oracle::tolerance::{bound, pair_variant, Tolerances, MUST_AGREE};
+
+fn run_of<'a>(result: &'a FixtureResult, id: &str) -> &'a Run {
+    let found: Vec<_> = result.runs.iter().filter(|r| r.0 == id).collect();
+    assert_eq!(found.len(), 1, "{}: exactly one run of {id}", result.name);
+    &found[0].1
+}
+
+/// Rows both sides must have written: one per record, or up to where both stopped.
+fn expected_rows(mission: &Mission, outcome: &Outcome) -> usize {
+    match outcome {
+        Outcome::BothStopped { a, .. } => a.index,
+        _ => mission.records.len(),
+    }
+}
 
 #[test]
 fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_rejected() {
+    let found = fixtures();
     let results = check_fixtures(&fixture_dir(), &|_| {}).unwrap();
-    // Smoke: something was really compared.
-    assert!(results.len() >= 5, "fixtures found: {}", results.len());
-    let mut compared = 0;
-    for r in &results {
-        assert_eq!(r.pairs.len(), 4, "{}", r.name);
+    assert_eq!(results.len(), found.len(), "every fixture discovered is checked");
+    for (r, (path, manifest)) in results.iter().zip(&found) {
+        assert_eq!(r.name, manifest.name);
+        let mission = mission_of(path, manifest);
+        let named: Vec<(&str, &str)> = r.pairs.iter().map(|p| (p.a.as_str(), p.b.as_str())).collect();
+        assert_eq!(named, MUST_AGREE.map(|(a, b, _)| (a, b)).to_vec(), "{}: every must-agree pair, once", r.name);
         for p in &r.pairs {
-            assert!(p.rows >= 3000, "{} {} vs {}: {} rows", r.name, p.a, p.b, p.rows);
             assert!(p.agrees(), "{}: {} vs {}: {:?}", r.name, p.a, p.b, p.outcome);
-            // Tight: the worst difference uses well under the tolerance, but more than
-            // nothing (the two sides really are different code).
+            assert_eq!(p.rows, expected_rows(&mission, &p.outcome), "{}: {} vs {} compared every row", r.name, p.a, p.b);
+            // The pair compared exactly the runs it names: the same comparison made afresh
+            // from each id's own run gives the same result.
+            let (a, b) = (common::run(&p.a, &mission, ""), common::run(&p.b, &mission, ""));
+            assert_eq!(run_of(r, &p.a).states, a.states, "{}: the run of {}", r.name, p.a);
+            assert_eq!(run_of(r, &p.b).states, b.states, "{}: the run of {}", r.name, p.b);
+            assert_eq!(&compare_runs(&p.a, &a, &p.b, &b, p.class, context(&Gains::default()), &mission), p);
+            // Tight: the worst difference uses well under the tolerance.
             assert!(p.worst_ratio < 0.5, "{}: {} vs {} uses {:.2} of its tolerance", r.name, p.a, p.b, p.worst_ratio);
-            compared += p.rows;
         }
-        assert_eq!(r.controls.len(), 16);
+        let applicable = CONTROLS.iter().filter(|c| c.applies(&mission)).count();
+        assert_eq!(r.controls.len(), 4 * applicable, "{}: every applicable control against every port", r.name);
         let passed: Vec<_> = r.controls_passed().map(|c| format!("{} {:?}", c.0, c.1)).collect();
         assert!(passed.is_empty(), "{}: wrong filters not rejected: {passed:?}", r.name);
-        // Every control fails by far more than its tolerance.
+        // The controls wrong from the first record fail by far more than their tolerance; the
+        // late ones (small errors where the tolerance is largest) by a margin printed here.
         for (port, control, p) in &r.controls {
-            assert!(p.worst_ratio > 10.0, "{}: {port} {control:?} only {:.1}× its tolerance", r.name, p.worst_ratio);
+            let early = CONTROLS[..4].contains(control);
+            eprintln!("{}: {port} {}: {:.1}× its tolerance", r.name, control.name(), p.worst_ratio);
+            assert!(p.worst_ratio > if early { 10.0 } else { 1.0 }, "{}: {port} {control:?} only {:.1}× its tolerance", r.name, p.worst_ratio);
         }
     }
-    assert!(compared >= 20 * 3000);
+}
+
+#[test]
+fn every_tolerance_is_finite_on_every_row_and_within_the_derived_bounds() {
+    for (path, manifest) in fixtures() {
+        let mission = mission_of(&path, &manifest);
+        for (a, b, class) in MUST_AGREE {
+            let run = common::run(a, &mission, "");
+            let variant = pair_variant(a, b).expect("a must-agree pair shares its variant");
+            let ctx = sans_oracle::tolerance::Context { variant: Some(variant), ..context(&Gains::default()) };
+            let mut tolerances = Tolerances::new(class, ctx);
+            for (k, (row, record)) in run.states.rows.iter().zip(&mission.records).enumerate() {
+                let tol = tolerances.next(row, record);
+                for (c, t) in tol.iter().enumerate().skip(1) {
+                    let t = t.unwrap_or_else(|| panic!("{}: {a}: row {k}: column {c} has no tolerance", manifest.name));
+                    assert!(t.is_finite() && t >= 0.0, "{}: {a}: row {k}: column {c}: tolerance {t}", manifest.name);
+                }
+            }
+            let (largest, limit) = (tolerances.largest(), bound(variant));
+            eprintln!("{} {a} vs {b}: {largest}", manifest.name);
+            assert!(largest.position <= limit.position, "{}: {a}: {largest}", manifest.name);
+            assert!(largest.velocity <= limit.velocity, "{}: {a}: {largest}", manifest.name);
+            assert!(largest.current <= limit.current, "{}: {a}: {largest}", manifest.name);
+            assert!(largest.attitude <= limit.attitude, "{}: {a}: {largest}", manifest.name);
+        }
+    }
+}
+
+#[test]
+fn ten_feet_north_from_record_500_is_caught_on_every_fixture_and_pair() {
+    for (path, manifest) in fixtures() {
+        let mission = mission_of(&path, &manifest);
+        let from = 500.min(mission.records.len() / 2);
+        for (a, b, class) in MUST_AGREE {
+            let (port, mut reference) = (common::run(a, &mission, ""), common::run(b, &mission, ""));
+            for row in reference.states.rows.iter_mut().skip(from) {
+                row.values[column::NORTH] = row.values[column::NORTH].map(|n| n + 10.0);
+            }
+            let r = compare_runs(a, &port, b, &reference, class, context(&Gains::default()), &mission);
+            let Outcome::Diverged(d) = &r.outcome else { panic!("{}: {a} vs {b}: {:?}", manifest.name, r.outcome) };
+            assert_eq!((d.row, d.column), (from, "north"), "{}: {a} vs {b}", manifest.name);
+        }
+    }
 }
 
 fn output(args: &[&str]) -> (i32, String, String) {
@@ -45,6 +119,7 @@ fn compare_exits_0_when_pairs_agree_and_1_with_the_known_differences_otherwise()
     let (code, stdout, _) = output(&["compare", "--mission", m, "--impls", "lisp-new,ref-new:lisp"]);
     assert_eq!(code, 0, "{stdout}");
     assert!(stdout.contains("agree"));
+    assert!(stdout.contains("largest tolerance: position ") && stdout.contains(" ft, velocity ") && stdout.contains(" ft/s, current ") && stdout.contains(" rad"), "{stdout}");
     let (code, stdout, _) = output(&["compare", "--mission", m, "--impls", "lisp-new,cpp-new"]);
     assert_eq!(code, 1);
     assert!(stdout.contains("first divergence: record"), "{stdout}");
@@ -55,7 +130,23 @@ fn compare_exits_0_when_pairs_agree_and_1_with_the_known_differences_otherwise()
     assert_eq!(code, 1);
     assert!(stdout.contains("variant: New vs Original"), "{stdout}");
     let (code, _, stderr) = output(&["compare", "--mission", m, "--impls", "lisp-new"]);
-    assert_eq!(code, 1, "{stderr}");
+    assert_eq!(code, 2, "{stderr}");
+}
+
+#[test]
+fn compare_rejects_every_negative_control_by_its_id() {
+    let mission = fixture_dir().join("thesis/calm-noisy/mission.dat");
+    for (port, reference, _) in MUST_AGREE {
+        for control in CONTROLS {
+            let wrong = format!("{reference}!{}", control.name());
+            let (code, stdout, stderr) = output(&["compare", "--mission", mission.to_str().unwrap(), "--impls", &format!("{port},{wrong}")]);
+            assert_eq!(code, 1, "{wrong}: {stdout}{stderr}");
+            assert!(stdout.contains("DIVERGED") && stdout.contains("negative control"), "{wrong}: {stdout}");
+        }
+    }
+    let (code, _, stderr) = output(&["compare", "--mission", mission.to_str().unwrap(), "--impls", "lisp-new,ref-new:lisp!NoSuchControl"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("unknown negative control") && stderr.contains("!NorthOffsetSubmerged"), "{stderr}");
 }
 
 #[test]
@@ -76,18 +167,58 @@ fn ladder_attributes_every_rung() {
 
 #[test]
 fn check_prints_the_table_and_writes_the_report() {
+    let found = fixtures();
     let dir = tempfile::tempdir().unwrap();
     let report = dir.path().join("report");
     let (code, stdout, stderr) = output(&["check", "--fixtures", fixture_dir().to_str().unwrap(), "--report", report.to_str().unwrap()]);
     assert_eq!(code, 0, "{stdout}{stderr}");
-    assert!(stdout.contains("5 fixtures, 20 pairs compared, 0 disagree"), "{stdout}");
-    assert!(stdout.contains("80 run, 80 rejected"), "{stdout}");
+    let pairs = found.len() * MUST_AGREE.len();
+    assert!(stdout.contains(&format!("{} fixtures, {pairs} pairs compared, 0 disagree", found.len())), "{stdout}");
+    let controls: usize = found.iter().map(|(p, m)| 4 * CONTROLS.iter().filter(|c| c.applies(&mission_of(p, m))).count()).sum();
+    assert!(stdout.contains(&format!("{controls} run, {controls} rejected")), "{stdout}");
     let files: Vec<String> = std::fs::read_dir(&report).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    assert!(files.iter().filter(|f| f.ends_with(".svg")).count() >= 5 * 10, "{files:?}");
+    for (_, manifest) in &found {
+        for plot in ["error", "divergence", "track-lisp-new", "track-ref-old-cpp"] {
+            assert!(files.contains(&format!("{}-{plot}.svg", manifest.name)), "{} {plot}: {files:?}", manifest.name);
+        }
+    }
     assert!(files.contains(&"check.txt".to_string()));
-    let svg = std::fs::read_to_string(report.join("thesis-calm-clean-track-lisp-new.svg")).unwrap();
-    assert!(svg.contains("true and estimated track"));
     let (code, _, stderr) = output(&["check", "--fixtures", dir.path().to_str().unwrap(), "--no-plots"]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 2);
     assert!(stderr.contains("no fixture.toml"), "{stderr}");
+}
+
+/// A fixture folder holding one copy of a thesis fixture whose mission text is `edit`ed.
+fn edited_fixture(edit: impl Fn(&str) -> String) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let source = fixture_dir().join("thesis/calm-clean");
+    let target = dir.path().join("edited");
+    std::fs::create_dir_all(&target).unwrap();
+    let manifest = std::fs::read_to_string(source.join("fixture.toml")).unwrap().replace("name = \"thesis-calm-clean\"", "name = \"edited\"");
+    std::fs::write(target.join("fixture.toml"), manifest).unwrap();
+    std::fs::write(target.join("mission.dat"), edit(&std::fs::read_to_string(source.join("mission.dat")).unwrap())).unwrap();
+    dir
+}
+
+#[test]
+fn check_exits_1_on_a_disagreement_and_2_on_bad_input() {
+    // A nose-up specific force beyond g at record 1500: the C++ goes on in NaN (C8), the
+    // reference stops (pitch is never skipped): the C++ pairs disagree.
+    let steep = edited_fixture(|text| {
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let mut fields: Vec<&str> = lines[1500].split_whitespace().collect();
+        fields[1] = "40.0";
+        lines[1500] = fields.join("   ");
+        lines.join("\n") + "\n"
+    });
+    let (code, stdout, stderr) = output(&["check", "--fixtures", steep.path().to_str().unwrap(), "--no-plots"]);
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    assert!(stdout.contains("FAILED") && stdout.contains("0 disagree") == false, "{stdout}");
+    // The LISP pairs both stop at that record (L8): reported, not silent.
+    assert!(stdout.contains("stopped") && stdout.contains("both stopped at record 1500"), "{stdout}");
+    // Seventeen numbers on a line: bad input, named by file and line.
+    let long = edited_fixture(|text| text.replacen('\n', " 7\n", 1));
+    let (code, _, stderr) = output(&["check", "--fixtures", long.path().to_str().unwrap(), "--no-plots"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("mission.dat:1: expected 16 fields, found 17"), "{stderr}");
 }

@@ -168,7 +168,7 @@ fn fixture_add_converts_units_and_unwraps_the_heading() {
     assert!(mission.records.iter().filter(|r| r.gps_fix()).all(|r| r.time() < 2.0));
     // Never overwritten without --force.
     let (code, err) = add(dir.path(), TINY_MAPPING, &sources, &[]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 2);
     assert!(err.contains("already exists; pass --force"), "{err}");
     let (code, err) = add(dir.path(), TINY_MAPPING, &sources, &["--force"]);
     assert_eq!(code, 0, "{err}");
@@ -187,7 +187,7 @@ fn fixture_add_validates_before_writing() {
     ];
     for (mapping, sources, message) in cases {
         let (code, err) = add(dir.path(), &mapping, &sources, &[]);
-        assert_eq!(code, 1, "{message}: {err}");
+        assert_eq!(code, 2, "{message}: {err}");
         assert!(err.contains(message), "expected `{message}` in {err}");
     }
     let bad_data: Vec<(Box<dyn Fn(usize, &mut Vec<String>)>, &str)> = vec![
@@ -201,7 +201,7 @@ fn fixture_add_validates_before_writing() {
         let sub = tempfile::tempdir().unwrap();
         let sources = tiny(sub.path(), 400, edit);
         let (code, err) = add(sub.path(), TINY_MAPPING, &sources, &[]);
-        assert_eq!(code, 1, "{message}: {err}");
+        assert_eq!(code, 2, "{message}: {err}");
         assert!(err.contains(message), "expected `{message}` in {err}");
         assert!(!sub.path().join("fixtures").exists(), "nothing written on error");
     }
@@ -211,9 +211,9 @@ fn fixture_add_validates_before_writing() {
     let gps = std::fs::read_to_string(&sources[2]).unwrap().replacen("\n0,37,", "\n0,97,", 1);
     std::fs::write(&sources[2], gps).unwrap();
     let (code, err) = add(sub.path(), TINY_MAPPING, &sources, &[]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 2);
     assert!(err.contains("gps.csv:2: latitude/longitude (97, -122) out of range"), "{err}");
     let (code, err) = output(&["fixture", "add", "--name", "../escape", "--mapping", "m.toml", "x.csv"]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 2);
     assert!(err.contains("plain folder name"), "{err}");
 }

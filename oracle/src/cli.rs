@@ -175,7 +175,15 @@ pub struct RunArgs {
     pub script: Option<PathBuf>,
 }
 
-/// Runs the command line; returns the process exit code.
+/// Exit code of a verdict against: a disagreement, a run that stopped, a wrong filter not
+/// rejected.
+pub const EXIT_DISAGREE: i32 = 1;
+/// Exit code of bad input (a file, a flag, a value) or an output that could not be written:
+/// the error names what and where; nothing was written.
+pub const EXIT_BAD_INPUT: i32 = 2;
+
+/// Runs the command line; returns the process exit code: 0, [`EXIT_DISAGREE`] or
+/// [`EXIT_BAD_INPUT`].
 pub fn main() -> i32 {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -188,7 +196,7 @@ pub fn main() -> i32 {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
-            1
+            EXIT_BAD_INPUT
         }
     }
 }
@@ -398,7 +406,9 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
             if !r.agrees() {
                 let mut text = format!("{} vs {} ({}):\n  {}\n", a.0, b.0, class.describe(), r.outcome.detail());
                 let known = crate::ladder::known_differences(&a.0, &b.0, &gains);
-                if must.is_some() {
+                if a.0.contains('!') || b.0.contains('!') {
+                    text += "  a negative control (a deliberately wrong filter): rejected, as it must be\n";
+                } else if must.is_some() {
                     text += "  this pair must agree: the disagreement is NOT explained\n";
                 } else if known.is_empty() {
                     text += "  no known difference explains it\n";

@@ -127,6 +127,13 @@ pub fn lookup(id: &str) -> anyhow::Result<Box<dyn Implementation>> {
         "cpp-new" => Box::new(CppPort(postins::Variant::New)),
         "cpp-old" => Box::new(CppPort(postins::Variant::Old)),
         "ref-new" | "ref-old" => anyhow::bail!("`{id}` needs a profile: `{id}:lisp`, `{id}:cpp` or `{id}:clean` (or --profile)"),
+        _ if id.contains('!') => match crate::negative::Wrong::parse(id) {
+            Some(w) => Box::new(w),
+            None => anyhow::bail!(
+                "unknown negative control `{id}`; known: a reference id with one of !{}",
+                crate::negative::CONTROLS.map(|c| c.name()).join(", !")
+            ),
+        },
         _ => match Reference::parse(id) {
             Some(r) => Box::new(r),
             None => anyhow::bail!("unknown implementation `{id}`; known: {}", FILTER_IDS.join(", ")),
@@ -393,6 +400,9 @@ impl Implementation for CppPort {
 pub struct Reference {
     /// A negative control's deliberate error (`None` for the real reference).
     pub fault: Option<reference::Fault>,
+    /// A negative control's deliberate error that starts later in the mission (`None` for
+    /// the real reference).
+    pub perturbation: Option<Perturbation>,
     pub variant: reference::Variant,
     /// The profile the defaults and the name come from.
     pub profile: reference::Profile,
@@ -401,6 +411,17 @@ pub struct Reference {
 }
 
 use sans_reference as reference;
+
+/// A deliberate error of a negative control that is right until some record of the mission.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Perturbation {
+    /// From record `from` on, the current estimate is `north` ft/s further north.
+    CurrentOffset { from: usize, north: f64 },
+    /// On every record whose depth is at least `depth` ft, K3 is multiplied by `factor`.
+    K3Scaled { factor: f64, depth: f64 },
+    /// Record `index` is never given to the filter; its row repeats the state before it.
+    SampleDropped { index: usize },
+}
 
 /// The reference's measurement of a mission record; `field` reads field i in the float type
 /// wanted (`record.single[i]` or `record.wide[i]`).
@@ -425,7 +446,7 @@ impl Reference {
     /// The profile as DESIGN.md defines it: LISP in `f32`, the others in `f64`.
     pub fn new(variant: reference::Variant, profile: reference::Profile) -> Self {
         let precision = if profile == reference::Profile::Lisp { Precision::Single } else { Precision::Double };
-        Reference { fault: None, variant, profile, semantics: reference::Semantics::of(profile), precision }
+        Reference { fault: None, perturbation: None, variant, profile, semantics: reference::Semantics::of(profile), precision }
     }
 
     /// Parses `ref-new:lisp` and the like.
@@ -467,8 +488,15 @@ impl Reference {
         let mut failure = None;
         let mut skipped = vec![];
         let to64 = |x: T| nalgebra::try_convert::<T, f64>(x).expect("a real");
+        let k3 = filter.gains.k3;
         for (index, record) in mission.records.iter().enumerate() {
             let m = measurement(record, |i| read(record, i));
+            if self.perturb(&mut filter, k3, index, record) {
+                let mut row = rows.last().copied().unwrap_or(StateRow { values: [None; 15], step: StepKind::I });
+                row.values[column::TIME] = Some(to64(m.time));
+                rows.push(row);
+                continue;
+            }
             let step = match filter.step(&m) {
                 Ok(reference::StepKind::SetUp) => StepKind::S,
                 Ok(reference::StepKind::Integrated) => StepKind::I,
@@ -502,6 +530,28 @@ impl Reference {
         }
         let events = if skipped.is_empty() { vec![] } else { vec![Event::InclinationError { indices: skipped }] };
         Run { states: StateTrajectory { precision: self.precision, rows }, events, failure, artifacts: Artifacts::default() }
+    }
+}
+
+impl Reference {
+    /// Applies the perturbation before record `index`; `true` if the record is to be dropped.
+    fn perturb<T: nalgebra::RealField + Copy>(
+        &self,
+        filter: &mut reference::Filter<T>,
+        k3: T,
+        index: usize,
+        record: &MissionRecord,
+    ) -> bool {
+        let number = |x: f64| nalgebra::convert::<f64, T>(x);
+        match self.perturbation {
+            Some(Perturbation::CurrentOffset { from, north }) if index == from => filter.state.current.x += number(north),
+            Some(Perturbation::K3Scaled { factor, depth }) => {
+                filter.gains.k3 = if record.wide[crate::mission::field::DEPTH] >= depth { k3 * number(factor) } else { k3 };
+            }
+            Some(Perturbation::SampleDropped { index: dropped }) => return index == dropped,
+            _ => {}
+        }
+        false
     }
 }
 

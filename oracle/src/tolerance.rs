@@ -82,9 +82,16 @@ pub const MUST_AGREE: [(&str, &str, ToleranceClass); 4] = [
     ("cpp-old", "ref-old:cpp", ToleranceClass::DoubleWithFloatMatrices),
 ];
 
-/// The tolerance class of a pair that must agree, if it is one.
+/// The tolerance class of a pair that must agree, if it is one. A negative control
+/// (`ref-new:lisp!NAME`) stands in for its reference and must agree as it would (and fail).
 pub fn must_agree(a: &str, b: &str) -> Option<ToleranceClass> {
+    let (a, b) = (honest(a), honest(b));
     MUST_AGREE.iter().find(|(x, y, _)| (*x == a && *y == b) || (*x == b && *y == a)).map(|p| p.2)
+}
+
+/// The id without a negative control's `!NAME`.
+pub fn honest(id: &str) -> &str {
+    id.split('!').next().unwrap_or(id)
 }
 
 /// The class to use for any pair: the must-agree class, or the loosest that fits the two
@@ -115,7 +122,7 @@ pub const STEP_FACTOR: f64 = 4.0;
 /// The magnitude of the vertical specific force, ft/s².
 pub const GRAVITY: f64 = 32.2185;
 /// The most generators the horizontal error keeps between fixes (the rest are boxed).
-pub const GENERATORS: usize = 24;
+pub const GENERATORS: usize = 96;
 /// The pitch beyond which `sec θ` is taken at this angle (a bound stays finite; the filters
 /// cannot fly there anyway).
 const MAX_PITCH: f64 = 1.5;
@@ -156,6 +163,19 @@ impl Largest {
         self.current = max(self.current, &[column::CURRENT_NORTH, column::CURRENT_EAST]);
         self.attitude = max(self.attitude, &[column::ROLL, column::PITCH, column::HEADING]);
     }
+}
+
+/// The largest tolerance the derivation allows on the committed fixtures, by variant
+/// (TOLERANCES.md, "Bounds"): in the new variant the current only moves the position; in the
+/// original it is inside the velocity loop, where a rounding of the position at a 1-s surfaced
+/// fix returns as current and the loop contracts only slowly, and a submerged leg then
+/// integrates that current's error.
+pub fn bound(variant: Variant) -> Largest {
+    let position = match variant {
+        Variant::New => 0.1,
+        Variant::Original => 0.5,
+    };
+    Largest { position, velocity: 0.005, current: 0.01, attitude: 1e-4 }
 }
 
 /// A linear error `e' = |1 − K·Δt|·e + source`: the error of a state held by a feedback gain K.
