@@ -55,15 +55,15 @@ fn bad_arguments_fail_clearly() {
     let out = dir.path().join("s.csv");
     let cases: Vec<(Vec<&str>, i32, &str)> = vec![
         (vec!["simulate", "--noise", "loud", "--out", p(&out)], 2, "invalid value 'loud'"),
-        (vec!["simulate", "--current-north", "x", "--out", "a.dat"], 1, "--current-north: expected a current"),
-        (vec!["simulate", "--generator", "sim-x", "--out", "a.dat"], 1, "unknown generator `sim-x`"),
-        (vec!["simulate", "--out", "a.txt"], 1, "expected a `.dat` or `.csv`"),
-        (vec!["run", "--impl", "fortran", "--mission", p(&mission), "--out", p(&out)], 1, "unknown implementation `fortran`"),
-        (vec!["run", "--impl", "cpp-new", "--mission", p(&mission), "--gains", "kb=1", "--out", p(&out)], 1, "cpp-new has no gain `kb`"),
-        (vec!["run", "--impl", "lisp-new", "--mission", p(&mission), "--gains", "k1=99", "--out", p(&out)], 1, "out of range"),
-        (vec!["run", "--impl", "lisp-new", "--mission", p(&mission), "--gains", "k7=1", "--out", p(&out)], 1, "unknown gain `k7`"),
-        (vec!["run", "--impl", "cpp-new", "--mission", p(&mission), "--estimate", "e.dat", "--out", p(&out)], 1, "only the LISP"),
-        (vec!["run", "--impl", "lisp-new", "--mission", "nowhere.dat", "--out", p(&out)], 1, "nowhere.dat: cannot read"),
+        (vec!["simulate", "--current-north", "x", "--out", "a.dat"], 2, "--current-north: expected a current"),
+        (vec!["simulate", "--generator", "sim-x", "--out", "a.dat"], 2, "unknown generator `sim-x`"),
+        (vec!["simulate", "--out", "a.txt"], 2, "expected a `.dat` or `.csv`"),
+        (vec!["run", "--impl", "fortran", "--mission", p(&mission), "--out", p(&out)], 2, "unknown implementation `fortran`"),
+        (vec!["run", "--impl", "cpp-new", "--mission", p(&mission), "--gains", "kb=1", "--out", p(&out)], 2, "cpp-new has no gain `kb`"),
+        (vec!["run", "--impl", "lisp-new", "--mission", p(&mission), "--gains", "k1=99", "--out", p(&out)], 2, "out of range"),
+        (vec!["run", "--impl", "lisp-new", "--mission", p(&mission), "--gains", "k7=1", "--out", p(&out)], 2, "unknown gain `k7`"),
+        (vec!["run", "--impl", "cpp-new", "--mission", p(&mission), "--estimate", "e.dat", "--out", p(&out)], 2, "only the LISP"),
+        (vec!["run", "--impl", "lisp-new", "--mission", "nowhere.dat", "--out", p(&out)], 2, "nowhere.dat: cannot read"),
         (vec!["run", "--impl", "lisp-new"], 2, "--mission"),
     ];
     for (args, expected_code, message) in cases {
