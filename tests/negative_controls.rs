@@ -7,7 +7,7 @@ mod common;
 use common::{fixtures, mission_of, report, report_csv, run, snapshot_body};
 use sans_oracle::gains::Gains;
 use sans_oracle::implementations::{Implementation, RunOptions};
-use sans_oracle::negative::{Wrong, CONTROLS};
+use sans_oracle::negative::{Control, Wrong, CONTROLS};
 use sans_reference::{Profile, Variant};
 
 #[test]
@@ -20,7 +20,10 @@ fn wrong_filters_change_the_reviewed_snapshots() {
             let body = snapshot_body(&name).unwrap_or_else(|| panic!("{name} is missing: run `cargo insta review`"));
             // The comparison method is sound: the right filter reproduces its snapshot.
             assert_eq!(report_csv(&report(&run(id, &mission, ""), &mission)).trim_end(), body.trim_end(), "{name}");
-            for control in CONTROLS {
+            // A dropped sample is caught by `compare` on the row that repeats the state; the
+            // reports, every 100th row rounded to 0.01 ft, cannot see it: the next step
+            // integrates over 0.2 s and catches up.
+            for control in CONTROLS.into_iter().filter(|c| *c != Control::SampleDroppedSubmerged && c.applies(&mission)) {
                 let wrong = Wrong::new(control, variant, profile);
                 let r = wrong.run(&mission, &Gains::default(), RunOptions::default()).unwrap();
                 assert_ne!(report_csv(&report(&r, &mission)).trim_end(), body.trim_end(), "{}: {control:?} leaves {name} unchanged", manifest.name);
@@ -28,5 +31,5 @@ fn wrong_filters_change_the_reviewed_snapshots() {
             }
         }
     }
-    assert!(checked >= 5 * 3 * 4);
+    assert!(checked >= fixtures().len() * 3 * 4, "{checked} reports compared");
 }

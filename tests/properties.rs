@@ -38,34 +38,73 @@ fn segment(time: f64, speed: Option<f64>, heading_rate: f64, depth: f64, roll_ra
     }
 }
 
-/// Physically sensible missions built directly: 2–5 segments of 2–15 s, 1–4 ft/s, gentle
-/// turns and rolls, 0–1 ft depth, a surfaced start so that GPS fixes happen.
-pub fn cases() -> impl Strategy<Value = Case> {
+/// Gentle missions: 2–5 segments of 2–16 s, 1–4 ft/s, gentle turns and rolls, 0–1 ft depth,
+/// a surfaced start so that GPS fixes happen.
+fn gentle() -> impl Strategy<Value = Vec<TrajectorySegment>> {
     let command = (1u32..=8, 10u32..=40, -15i32..=15, 0u32..=10, -5i32..=5);
+    prop::collection::vec(command, 2..=5).prop_map(|commands| {
+        // Decimals chosen on a grid so that both readers see short literals.
+        let mut t = 0.0;
+        let mut trajectory = vec![];
+        for (k, (duration, speed, heading_rate, depth, roll_rate)) in commands.into_iter().enumerate() {
+            let depth = if k == 0 { 0.0 } else { depth as f64 / 10.0 };
+            trajectory.push(segment(t, Some(speed as f64 / 10.0), heading_rate as f64 / 100.0, depth, roll_rate as f64 / 100.0));
+            t += duration as f64 * 2.0;
+        }
+        trajectory.push(segment(t, None, 0.0, 0.0, 0.0));
+        trajectory
+    })
+}
+
+/// A dive: 10–20 s surfaced (GPS fixes), one submerged leg of 60–200 s at 0.5–1 ft with
+/// turns, and 5–15 s surfaced again, where the fix after the long leg moves the current.
+fn dive() -> impl Strategy<Value = Vec<TrajectorySegment>> {
+    (10u32..=20, 60u32..=200, 5u32..=10, 10u32..=40, -10i32..=10, 5u32..=15).prop_map(|(surface, leg, depth, speed, heading_rate, end)| {
+        let (surface, leg, speed) = (surface as f64, leg as f64, Some(speed as f64 / 10.0));
+        vec![
+            segment(0.0, speed, 0.0, 0.0, 0.0),
+            segment(surface, speed, heading_rate as f64 / 100.0, depth as f64 / 10.0, 0.0),
+            segment(surface + leg / 2.0, speed, -heading_rate as f64 / 100.0, depth as f64 / 10.0, 0.0),
+            segment(surface + leg, speed, 0.0, 0.0, 0.0),
+            segment(surface + leg + end as f64, None, 0.0, 0.0, 0.0),
+        ]
+    })
+}
+
+/// A steep turn: after 5–10 s surfaced, a roll rate of 0.4–0.6 rad/s up to a roll of
+/// 1.3–1.7 rad (the accelerometer tilt leaves the domain of `asin`: L8 stops the LISP, C8
+/// skips a C++ record) with a turn, then rolling back.
+fn steep() -> impl Strategy<Value = Vec<TrajectorySegment>> {
+    (5u32..=10, 40i32..=60, 13u32..=17, -50i32..=50, 20u32..=30).prop_map(|(surface, roll_rate, roll, heading_rate, speed)| {
+        let (surface, roll_rate, speed) = (surface as f64, roll_rate as f64 / 100.0, Some(speed as f64 / 10.0));
+        let roll_time = (roll as f64 / 10.0 / roll_rate).round();
+        let back = (roll_rate * roll_time / 0.1).round();
+        vec![
+            segment(0.0, speed, 0.0, 0.0, 0.0),
+            segment(surface, speed, heading_rate as f64 / 100.0, 0.5, roll_rate),
+            segment(surface + roll_time, speed, heading_rate as f64 / 100.0, 0.5, -0.1),
+            segment(surface + roll_time + back, speed, 0.0, 0.0, 0.0),
+            segment(surface + roll_time + back + 5.0, None, 0.0, 0.0, 0.0),
+        ]
+    })
+}
+
+/// Generated cases: gentle missions, dives with long submerged legs, steep turns; currents,
+/// noise, gains.
+pub fn cases() -> impl Strategy<Value = Case> {
     (
-        prop::collection::vec(command, 2..=5),
+        prop_oneof![2 => gentle(), 2 => dive(), 1 => steep()],
         (-20i32..=20, -20i32..=20),
         prop::option::of(0u64..1000),
         (2u32..=15, 2u32..=15, 2u32..=10, 1u32..=10),
         prop_oneof![Just(0u32), 1u32..=3],
     )
-        .prop_map(|(commands, (cn, ce), noise, (k1, k2, k3, k4), kb)| {
-            // Decimals chosen on a grid so that both readers see short literals.
-            let mut t = 0.0;
-            let mut trajectory = vec![];
-            for (k, (duration, speed, heading_rate, depth, roll_rate)) in commands.into_iter().enumerate() {
-                let depth = if k == 0 { 0.0 } else { depth as f64 / 10.0 };
-                trajectory.push(segment(t, Some(speed as f64 / 10.0), heading_rate as f64 / 100.0, depth, roll_rate as f64 / 100.0));
-                t += duration as f64 * 2.0;
-            }
-            trajectory.push(segment(t, None, 0.0, 0.0, 0.0));
-            Case {
-                trajectory,
-                current: (cn as f32 / 10.0, ce as f32 / 10.0),
-                noise,
-                gains: (k1 as f32 / 10.0, k2 as f32 / 10.0, k3 as f32 / 10.0, k4 as f32 / 10.0),
-                kb: kb as f32 / 10.0,
-            }
+        .prop_map(|(trajectory, (cn, ce), noise, (k1, k2, k3, k4), kb)| Case {
+            trajectory,
+            current: (cn as f32 / 10.0, ce as f32 / 10.0),
+            noise,
+            gains: (k1 as f32 / 10.0, k2 as f32 / 10.0, k3 as f32 / 10.0, k4 as f32 / 10.0),
+            kb: kb as f32 / 10.0,
         })
 }
 
@@ -104,6 +143,11 @@ pub fn agreements(case: &Case, substitute: Option<Control>) -> Result<(), TestCa
     Ok(())
 }
 
+/// The gate runs 64 cases; `SANS_PROPTEST_CASES` asks for more (the long run in the README).
+fn case_count() -> u32 {
+    std::env::var("SANS_PROPTEST_CASES").map_or(64, |s| s.parse().expect("SANS_PROPTEST_CASES: a count"))
+}
+
 /// The gate is deterministic: a fixed seed unless `SANS_PROPTEST_SEED` asks for another
 /// (`SANS_PROPTEST_SEED=random` explores afresh).
 fn seed() -> RngSeed {
@@ -116,7 +160,7 @@ fn seed() -> RngSeed {
 
 proptest! {
     #![proptest_config(Config {
-        cases: 64,
+        cases: case_count(),
         rng_seed: seed(),
         failure_persistence: Some(Box::new(FileFailurePersistence::Direct("proptest-regressions/properties.txt"))),
         ..Config::default()
@@ -127,8 +171,14 @@ proptest! {
         agreements(&case, None)?;
     }
 
+    // The gentle missions: `assert_missions_agree` bounds the simulators' difference as a
+    // random walk (√n), which holds for short missions; over the dives' long legs the
+    // heading's rounding has a systematic part (linear in n), and near a roll of π/2 the
+    // Euler-rate conversion (÷ cos) amplifies it. The dives and steep turns are there for
+    // the filters.
     #[test]
-    fn sim_ref_agrees_with_sim_lisp_on_generated_trajectories(case in cases()) {
+    fn sim_ref_agrees_with_sim_lisp_on_generated_trajectories(trajectory in gentle(), case in cases()) {
+        let case = Case { trajectory, ..case };
         let current = Current { north: format!("{:?}", case.current.0), east: format!("{:?}", case.current.1) };
         let a = sim_lisp(&case.trajectory, &current, ThesisNoise::None, 0).unwrap();
         let b = sim_ref(&case.trajectory, &current, &Default::default(), sans_reference::simulator::Clock::LispSingleSum).unwrap();
@@ -146,4 +196,28 @@ fn the_properties_reject_every_wrong_filter() {
         let result = runner.run(&cases(), |case| agreements(&case, Some(control)));
         assert!(result.is_err(), "{control:?} passed the properties");
     }
+}
+
+#[test]
+fn the_generated_cases_reach_the_hard_parts() {
+    // From the gate's seed: long submerged legs, both inclination paths (L8 stops the LISP,
+    // C8 skips a record of the C++), and a rate-bias gain.
+    use proptest::strategy::ValueTree;
+    let mut runner = TestRunner::new(Config { rng_seed: seed(), ..Config::default() });
+    let (mut long_leg, mut lisp_stopped, mut cpp_skipped, mut kb) = (0, 0, 0, 0);
+    for _ in 0..64 {
+        let case = cases().new_tree(&mut runner).unwrap().current();
+        let mission = mission(&case);
+        if let Some((start, end)) = sans_oracle::negative::first_leg(&mission) {
+            let seconds = mission.records[end.min(mission.records.len() - 1)].time() - mission.records[start].time();
+            long_leg += (seconds >= 60.0) as usize;
+        }
+        let lisp = lookup("lisp-new").unwrap().run(&mission, &gains(&case, "lisp-new"), RunOptions::default()).unwrap();
+        lisp_stopped += lisp.failure.is_some() as usize;
+        let cpp = lookup("cpp-new").unwrap().run(&mission, &gains(&case, "cpp-new"), RunOptions::default()).unwrap();
+        cpp_skipped += cpp.states.rows.iter().any(|r| r.step == sans_oracle::states::StepKind::E) as usize;
+        kb += (case.kb != 0.0) as usize;
+    }
+    eprintln!("of 64 cases: {long_leg} with a leg ≥ 60 s, {lisp_stopped} stop the LISP (L8), {cpp_skipped} skip a C++ record (C8), {kb} with kb ≠ 0");
+    assert!(long_leg >= 8 && lisp_stopped >= 2 && cpp_skipped >= 2 && kb >= 8);
 }

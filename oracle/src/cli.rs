@@ -394,13 +394,14 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
             let verdict = match (&r.outcome, must.is_some()) {
                 (Outcome::Agree, _) => "agree",
                 (Outcome::BothStopped { .. }, _) => "stopped",
+                (Outcome::SplitAtThreshold { .. }, _) => "split",
                 (_, true) => "DIVERGED",
                 (_, false) => "differ",
             };
             all_agree &= r.agrees();
             println!("{:<16} {:<16} {:<10} {:>6} {:>12.3e} {:>12.3e} {:>10.3}", a.0, b.0, verdict, r.rows, r.max_position, r.rms_position, r.worst_ratio);
             println!("  {}", r.largest_tolerance);
-            if let Outcome::BothStopped { .. } = &r.outcome {
+            if let Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } = &r.outcome {
                 println!("  {}", r.outcome.detail());
             }
             if !r.agrees() {
@@ -451,7 +452,7 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
     for r in &results {
         for p in &r.pairs {
             let verdict = match &p.outcome {
-                Outcome::Agree | Outcome::BothStopped { .. } => p.outcome.verdict().to_string(),
+                Outcome::Agree | Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } => p.outcome.verdict().to_string(),
                 other => other.verdict().to_uppercase(),
             };
             let first = p.outcome.detail();

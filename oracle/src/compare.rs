@@ -6,7 +6,7 @@ use std::fmt;
 use crate::gains::Gains;
 use crate::implementations::{Failure, Run};
 use crate::mission::{field, Mission, MissionRecord};
-use crate::states::{column, StateRow, COLUMNS};
+use crate::states::{column, StateRow, StepKind, COLUMNS};
 use crate::tolerance::{pair_variant, Context, Largest, ToleranceClass, Tolerances};
 
 /// Where two runs first part.
@@ -37,6 +37,27 @@ pub enum Outcome {
     /// Both sides agreed on every row and both stopped at the same record: the pair agrees,
     /// on a run that did not finish (reported, never silent).
     BothStopped { a: Failure, b: Failure },
+    /// Both sides agreed on every row up to `row`, where one skipped the record under the
+    /// inclination policy (C8) and the other integrated it, the roll argument `ÿ/(g·cos θ)`
+    /// being within rounding of ±1 (`argument`): both took a side of the threshold that the
+    /// rounding allows; rows after it are not compared.
+    SplitAtThreshold { row: usize, time: f64, argument: f64 },
+}
+
+/// How close to ±1 a roll argument must be for a skip on one side only to be the rounding's:
+/// the float C++ forms it with ε = 2⁻²⁴ relative error per factor, a few of them.
+pub const THRESHOLD_WIDTH: f64 = 16.0 * f32::EPSILON as f64;
+
+/// The roll argument `ÿ/(g·cos θ̂)` of a record with the pitch of the row before, if a skip on
+/// one side and an integration on the other can be the rounding's at this row.
+fn threshold_split(previous: Option<&StateRow>, ra: &StateRow, rb: &StateRow, record: &MissionRecord) -> Option<f64> {
+    let kinds = [ra.step, rb.step];
+    if !(kinds.contains(&StepKind::E) && kinds.contains(&StepKind::I)) {
+        return None;
+    }
+    let theta = previous.and_then(|p| p.values[column::PITCH]).unwrap_or(0.0);
+    let argument = record.wide[field::AY] / (crate::tolerance::GRAVITY * theta.cos());
+    ((argument.abs() - 1.0).abs() <= THRESHOLD_WIDTH).then_some(argument)
 }
 
 impl Outcome {
@@ -45,6 +66,7 @@ impl Outcome {
         match self {
             Outcome::Agree => "agree",
             Outcome::BothStopped { .. } => "stopped",
+            Outcome::SplitAtThreshold { .. } => "split",
             Outcome::Diverged(_) => "diverged",
             Outcome::Failed { .. } => "failed",
         }
@@ -57,6 +79,9 @@ impl Outcome {
             Outcome::Diverged(d) => format!("first divergence: {d}"),
             Outcome::Failed { side, failure } => format!("{side} stopped at {failure}"),
             Outcome::BothStopped { a, b } => format!("both stopped at record {} (t = {}): {}; {}", a.index, a.time, a.message, b.message),
+            Outcome::SplitAtThreshold { row, time, argument } => {
+                format!("agree up to record {row} (t = {time}), where one side skipped it at the inclination threshold (roll argument {argument:.9}, within rounding of ±1); not compared after")
+            }
         }
     }
 }
@@ -112,7 +137,7 @@ impl PairResult {
     /// Whether the pair agrees within its tolerance on every row (possibly of runs that both
     /// stopped at the same record).
     pub fn agrees(&self) -> bool {
-        matches!(self.outcome, Outcome::Agree | Outcome::BothStopped { .. })
+        matches!(self.outcome, Outcome::Agree | Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. })
     }
 
     /// Keeps the first divergence only.
@@ -192,7 +217,14 @@ pub fn compare_runs(a_id: &str, a: &Run, b_id: &str, b: &Run, class: ToleranceCl
     let mut sum_squares = 0.0;
     let none = MissionRecord::from_wide([0.0; 16]);
     for (row, (ra, rb)) in a.states.rows.iter().zip(&b.states.rows).enumerate() {
-        let tol = tolerances.next(ra, mission.records.get(row).unwrap_or(&none));
+        let record = mission.records.get(row).unwrap_or(&none);
+        if let Some(argument) = threshold_split(row.checked_sub(1).map(|k| &a.states.rows[k]), ra, rb, record) {
+            if result.outcome == Outcome::Agree {
+                result.outcome = Outcome::SplitAtThreshold { row, time: ra.time(), argument };
+                break;
+            }
+        }
+        let tol = tolerances.next(ra, record);
         result.rows += 1;
         result.compare_row(row, ra, rb, &tol);
         if let Some(p) = horizontal_difference(ra, rb) {
@@ -207,7 +239,9 @@ pub fn compare_runs(a_id: &str, a: &Run, b_id: &str, b: &Run, class: ToleranceCl
         result.rms_position = (sum_squares / result.rows as f64).sqrt();
     }
     result.largest_tolerance = tolerances.largest();
-    result.finish(a, b);
+    if !matches!(result.outcome, Outcome::SplitAtThreshold { .. }) {
+        result.finish(a, b);
+    }
     result
 }
 

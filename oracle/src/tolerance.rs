@@ -7,10 +7,10 @@
 //!
 //! | state | error recurrence |
 //! |-------|------------------|
-//! | roll, pitch | `e' = \|1 − K1·Δt\|·e + S·ε·(\|φ,θ\|max + Δt·(\|ω\|max·sec θ + K1·π/2))` |
-//! | heading | `e' = \|1 − K2·Δt\|·e + S·ε·(\|ψ\|max + Δt·(\|ω\|max·sec θ + K2·(\|ψc\|max + \|ψ\|max)))` |
+//! | roll, pitch | `e' = (\|1 − K1·Δt\| + Δt·L)·e + S·ε·(\|φ,θ\|max + Δt·(\|ω\|max·sec θ + K1·π/2))`, `L = ‖ω‖·(1 + \|tan θ\| + sec θ)·sec θ` |
+//! | heading | `e' = \|1 − K2·Δt\|·e + Δt·L·e_φθ + S·ε·(\|ψ\|max + Δt·(\|ω\|max·sec θ + K2·(\|ψc\|max + \|ψ\|max)))` |
 //! | rate biases | `e' = \|1 − Kb·Δt\|·e + S·ε·max(1, \|b\|max)` |
-//! | v_down (no feedback) | `S·ε·(g·Δt·√(n+1) + max(1, \|w\|max))` |
+//! | v_down (no feedback) | `S·ε·(g·Δt·√(n+1) + max(1, \|w\|max)) + Σ Δt·((g + A)·e_φθ + A·e_ψ)` |
 //! | depth | `S·ε·max(1, \|z\|max)·√(n_fix+1) + Σ Δt·tol_w` since the last fix |
 //! | horizontal velocity `v`, position `p`, current `c` | the linear system below |
 //!
@@ -121,6 +121,9 @@ pub fn pair_variant(a: &str, b: &str) -> Option<Variant> {
 pub const STEP_FACTOR: f64 = 4.0;
 /// The magnitude of the vertical specific force, ft/s².
 pub const GRAVITY: f64 = 32.2185;
+/// The sample interval of the thesis's missions, s (the size of one step of the vertical
+/// random walk).
+pub const NOMINAL_STEP: f64 = 0.1;
 /// The most generators the horizontal error keeps between fixes (the rest are boxed).
 pub const GENERATORS: usize = 96;
 /// The pitch beyond which `sec θ` is taken at this angle (a bound stays finite; the filters
@@ -310,6 +313,7 @@ pub struct Tolerances {
     tilt: Decaying,
     heading: Decaying,
     bias: Decaying,
+    vertical_drift: f64,
     depth_drift: f64,
     /// One model per variant the pair may be (two when the variant is not known).
     horizontal: Vec<Horizontal>,
@@ -335,6 +339,7 @@ impl Tolerances {
             tilt: Decaying::default(),
             heading: Decaying::default(),
             bias: Decaying::default(),
+            vertical_drift: 0.0,
             depth_drift: 0.0,
             horizontal: variants.into_iter().map(Horizontal::new).collect(),
             largest: Largest::default(),
@@ -401,17 +406,25 @@ impl Tolerances {
         let tilt_source = self.state_rounding(tilt_max) + self.rounding(dt * (self.max_rate * secant + k1 * std::f64::consts::FRAC_PI_2));
         let heading_max = self.max[column::HEADING];
         let heading_source = self.state_rounding(heading_max) + self.rounding(dt * (self.max_rate * secant + k2 * (self.max_compass + heading_max)));
-        // The attitude errors before this step turn the specific force and the water speed.
+        // The attitude errors before this step turn the specific force and the water speed;
+        // a roll or pitch error also changes the Euler rates `T(φ, θ)·ω` themselves, by at
+        // most `L = ‖ω‖·(1 + |tan θ| + sec θ)·sec θ` per radian (large near θ = ±π/2, where
+        // the filters' attitudes part).
         let (e_tilt, e_heading) = (self.tilt.0, self.heading.0);
-        self.tilt.step(k1, dt, tilt_source);
-        self.heading.step(k2, dt, heading_source);
+        let theta = finite(reference.values[column::PITCH].unwrap_or(0.0)).abs().min(MAX_PITCH);
+        let rate = [field::P, field::Q, field::R].map(|f| finite(record.wide[f]).powi(2)).iter().sum::<f64>().sqrt();
+        let sensitivity = rate * (1.0 + theta.tan() + 1.0 / theta.cos()) / theta.cos();
+        self.tilt.step(k1, dt, tilt_source + dt * sensitivity * e_tilt);
+        self.heading.step(k2, dt, heading_source + dt * sensitivity * e_tilt);
         self.bias.step(kb, dt, self.rounding(self.max[column::BIAS_P].max(self.max[column::BIAS_Q]).max(self.max[column::BIAS_R]).max(1.0)));
         let force = residual_force(reference, record);
         let water_speed = finite(record.wide[field::WATER_SPEED]).abs();
         let speed_max = self.max[column::V_NORTH].max(self.max[column::V_EAST]).max(1.0);
         let rho_v = self.state_rounding(speed_max) + self.rounding(dt * (GRAVITY + force + k3 * (water_speed + speed_max))) + dt * ((GRAVITY + force) * e_tilt + (force + k3 * water_speed) * e_heading);
-        let vertical = self.vertical_velocity();
-        self.depth_drift += dt * vertical;
+        // No feedback holds the vertical channel: an attitude error turns the specific force
+        // into it, and the sum keeps it.
+        self.vertical_drift += dt * ((GRAVITY + force) * e_tilt + force * e_heading);
+        self.depth_drift += dt * self.vertical_velocity();
         for model in &mut self.horizontal {
             let [v, _, c] = model.bound();
             let rho_p = dt * (k3 * dt * (v + c) + rho_v);
@@ -441,9 +454,10 @@ impl Tolerances {
     }
 
     /// No water-speed feedback holds the vertical velocity: it is a running sum of the
-    /// vertical acceleration, whose reading (≈ g before gravity removal) carries the rounding.
+    /// vertical acceleration, whose reading (≈ g before gravity removal) carries the rounding
+    /// (a random walk of `g·Δt` steps), and of the attitude errors' share of it.
     fn vertical_velocity(&self) -> f64 {
-        self.rounding(GRAVITY * 0.1 * ((self.row + 1) as f64).sqrt() + self.max[column::V_DOWN].max(1.0))
+        self.rounding(GRAVITY * NOMINAL_STEP * ((self.row + 1) as f64).sqrt() + self.max[column::V_DOWN].max(1.0)) + self.vertical_drift
     }
 
     fn tolerances(&self) -> [Option<f64>; 15] {
