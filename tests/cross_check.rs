@@ -25,7 +25,7 @@ fn missing(tools: &[&'static str]) -> Vec<&'static str> {
 fn ports_match_the_compiled_and_interpreted_originals() {
     let missing = missing(&["g++", "sbcl", "python3"]);
     if !missing.is_empty() {
-        eprintln!("SKIPPED: {missing:?} not installed; the cross-check runs where they are (.ci/run installs them)");
+        common::skip_or_fail_in_ci(&format!("{missing:?} not installed; the cross-check runs where they are (.ci/run installs them)"));
         return;
     }
     let out = Command::new("bash")
@@ -49,7 +49,7 @@ fn ports_match_the_compiled_and_interpreted_originals() {
 #[test]
 fn the_lisp_comparer_detects_a_changed_value_and_a_missing_row() {
     if !missing(&["python3"]).is_empty() {
-        eprintln!("SKIPPED: python3 not installed");
+        common::skip_or_fail_in_ci("python3 not installed");
         return;
     }
     let dir = tempfile::tempdir().unwrap();

@@ -27,7 +27,7 @@ const FILES: [&str; 5] = ["imu.csv", "can_speed.csv", "magnetometer.csv", "gnss_
 #[test]
 fn the_real_recording_runs_through_every_implementation() {
     let Some(trials) = trials() else {
-        eprintln!("SKIPPED: ../shared/trials/comma2k19-example1 is not here; the recorded fixture is checked where it is (CI has it)");
+        common::skip_or_fail_in_ci("../shared/trials/comma2k19-example1 is not here; the recorded fixture is checked where it is (CI has it)");
         return;
     };
     let dir = tempfile::tempdir().unwrap();
@@ -64,6 +64,7 @@ fn the_real_recording_runs_through_every_implementation() {
     }
     let mean_heading = mission.records.iter().map(|r| r.wide[7]).sum::<f64>() / mission.records.len() as f64;
     eprintln!("comma2k19-example1: mean magnetometer heading {:.1}° (the reference pose's course is about 2°)", mean_heading.to_degrees());
+    assert!((55.0..=70.0).contains(&mean_heading.to_degrees()), "mean heading {:.1}°", mean_heading.to_degrees());
     // Position error against the reference pose in the dead-reckoning windows.
     let truth = sans_oracle::recorded::read_truth(&fixture.join("truth.csv")).unwrap();
     assert_eq!(truth.len(), mission.records.len());
@@ -77,7 +78,11 @@ fn the_real_recording_runs_through_every_implementation() {
         };
         let (a, b) = (error(10.0, 30.0), error(35.0, 1e9));
         eprintln!("  {id:<14} max {a:>9.1} ft (10–30 s)  max {b:>9.1} ft (35 s–end)");
-        assert!(a.is_finite() && b.is_finite() && a > 0.0);
+        // The bands the README states (measured 2026-12-15, about ±25 %): the windscreen
+        // magnetometer's 60° heading error dominates; the original variant, whose current is
+        // inside the velocity loop, drifts further after the second window.
+        let (first, second) = if id.contains("-new") { (100.0..=180.0, 150.0..=250.0) } else { (120.0..=280.0, 300.0..=600.0) };
+        assert!(first.contains(&a) && second.contains(&b), "{id}: {a:.1} ft (10–30 s), {b:.1} ft (35 s–end) outside {first:?}, {second:?}");
     }
 }
 

@@ -291,6 +291,7 @@ pub fn metrics(run: &Run, mission: &Mission) -> Metrics {
 mod tests {
     use super::*;
     use crate::implementations::{lookup, RunOptions};
+    use approx::assert_relative_eq;
 
     fn mission() -> Mission {
         let mut records = vec![];
@@ -323,5 +324,129 @@ mod tests {
         let m = metrics(&run, &m);
         assert_eq!(m.error.len(), 50);
         assert_eq!(m.before_fix_periods.len(), 0, "fixes every second form one period");
+    }
+
+    fn reference_run(m: &Mission) -> Run {
+        lookup("ref-new:cpp").unwrap().run(m, &Gains::default(), RunOptions::default()).unwrap()
+    }
+
+    fn compare(a: &Run, b: &Run, m: &Mission) -> PairResult {
+        compare_runs("ref-new:cpp", a, "ref-new:cpp", b, ToleranceClass::DoubleWithFloatMatrices, context(&Gains::default()), m)
+    }
+
+    fn stop(run: &mut Run, index: usize) {
+        run.states.rows.truncate(index);
+        run.failure = Some(Failure { index, time: index as f64 * 0.1, message: "stopped".into() });
+    }
+
+    #[test]
+    fn a_side_that_stops_never_agrees_silently() {
+        let m = mission();
+        let a = reference_run(&m);
+        let mut b = a.clone();
+        stop(&mut b, 30);
+        let r = compare(&a, &b, &m);
+        assert_eq!(r.rows, 30);
+        assert!(matches!(&r.outcome, Outcome::Failed { side, failure } if side == "ref-new:cpp" && failure.index == 30), "{r:?}");
+        assert!(!r.agrees());
+        // Both at the same record: the pair agrees on a run that did not finish, and says so.
+        let mut both = a.clone();
+        stop(&mut both, 30);
+        let r = compare(&both, &b, &m);
+        assert!(matches!(&r.outcome, Outcome::BothStopped { a, b } if a.index == 30 && b.index == 30), "{r:?}");
+        assert!(r.agrees() && r.outcome.verdict() == "stopped" && r.outcome.detail().contains("both stopped at record 30"));
+        // At different records.
+        let mut other = a.clone();
+        stop(&mut other, 20);
+        assert!(matches!(compare(&other, &b, &m).outcome, Outcome::Failed { .. }));
+        // Fewer rows without a failure, or more.
+        let mut short = a.clone();
+        short.states.rows.truncate(49);
+        for (x, y) in [(&a, &short), (&short, &a)] {
+            let Outcome::Diverged(d) = compare(x, y, &m).outcome else { panic!() };
+            assert_eq!((d.column, d.row), ("rows", 49));
+        }
+    }
+
+    #[test]
+    fn a_time_or_a_step_kind_alone_diverges() {
+        let m = mission();
+        let a = reference_run(&m);
+        let mut b = a.clone();
+        b.states.rows[7].values[column::TIME] = Some(0.7000001);
+        let Outcome::Diverged(d) = compare(&a, &b, &m).outcome else { panic!() };
+        assert_eq!((d.row, d.column), (7, "time"));
+        // Equal as single-floats is the same record's time.
+        let mut c = a.clone();
+        c.states.rows[7].values[column::TIME] = Some(0.7f32 as f64);
+        assert!(compare(&a, &c, &m).agrees());
+        let mut d = a.clone();
+        d.states.rows[12].step = StepKind::IG;
+        let Outcome::Diverged(x) = compare(&a, &d, &m).outcome else { panic!() };
+        assert_eq!((x.row, x.column), (12, "step"));
+    }
+
+    #[test]
+    fn nan_or_inf_is_never_agreement() {
+        let m = mission();
+        let a = reference_run(&m);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut b = a.clone();
+            b.states.rows[5].values[column::EAST] = Some(bad);
+            let Outcome::Diverged(d) = compare(&a, &b, &m).outcome else { panic!("{bad} on one side") };
+            assert_eq!((d.row, d.column), (5, "east"));
+            let r = compare(&b, &b, &m);
+            assert!(!r.agrees(), "{bad} on both sides: {r:?}");
+            assert_eq!(r.max[column::EAST], f64::INFINITY);
+        }
+    }
+
+    #[test]
+    fn every_column_is_compared_from_the_first_row() {
+        let m = mission();
+        let a = reference_run(&m);
+        for c in 1..15 {
+            for row in [0, 25] {
+                let mut b = a.clone();
+                b.states.rows[row].values[c] = Some(b.states.rows[row].values[c].unwrap() + 1e-3);
+                let r = compare(&a, &b, &m);
+                let Outcome::Diverged(d) = &r.outcome else { panic!("{} at row {row}: {r:?}", COLUMNS[c]) };
+                assert_eq!((d.row, d.column), (row, COLUMNS[c]));
+                assert!(r.worst_ratio > 1.0);
+                assert_relative_eq!(r.max[c], 1e-3, max_relative = 1e-6);
+            }
+        }
+        // A column one side does not have is not compared.
+        let mut b = a.clone();
+        for row in &mut b.states.rows {
+            row.values[column::BIAS_P] = None;
+        }
+        assert!(compare(&a, &b, &m).agrees());
+    }
+
+    #[test]
+    fn a_skip_at_the_inclination_threshold_is_a_split_not_a_divergence() {
+        let mut m = mission();
+        m.records[25].wide[field::AY] = crate::tolerance::GRAVITY;
+        let a = reference_run(&m);
+        let mut b = a.clone();
+        b.states.rows[25].step = StepKind::E;
+        let r = compare(&a, &b, &m);
+        assert!(matches!(r.outcome, Outcome::SplitAtThreshold { row: 25, argument, .. } if argument == 1.0), "{r:?}");
+        assert!(r.agrees() && r.rows == 25 && r.outcome.detail().contains("threshold"));
+        // Far from the threshold, the same skip diverges.
+        m.records[25].wide[field::AY] = 0.5 * crate::tolerance::GRAVITY;
+        let Outcome::Diverged(d) = compare(&a, &b, &m).outcome else { panic!() };
+        assert_eq!((d.row, d.column), (25, "step"));
+    }
+
+    #[test]
+    fn the_largest_tolerance_is_reported() {
+        let m = mission();
+        let a = reference_run(&m);
+        let r = compare(&a, &a, &m);
+        let l = r.largest_tolerance;
+        assert!(l.position > 0.0 && l.velocity > 0.0 && l.attitude > 0.0 && l.current > 0.0, "{l:?}");
+        assert!(l.to_string().starts_with("largest tolerance: position ") && l.to_string().ends_with(" rad"));
     }
 }

@@ -499,6 +499,16 @@ mod tests {
         assert!(error("m.txt", GOOD).contains("unknown mission format"));
         let csv_bad = format!("{}\n1,2\n", FIELDS.join(","));
         assert_eq!(error("m.csv", &csv_bad), "m.csv:2: expected 16 fields, found 2");
+        // One number too many, on the first line, in the middle, on the last.
+        let lines: Vec<&str> = GOOD.lines().collect();
+        for k in 0..lines.len() {
+            let mut long: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+            long[k] = format!("{} 7", long[k].trim_end());
+            let text = long.join("\n") + "\n";
+            assert_eq!(error("m.dat", &text), format!("m.dat:{}: expected 16 fields, found 17", k + 1));
+        }
+        let csv_long = format!("{}\n{}\n", FIELDS.join(","), vec!["0"; 17].join(","));
+        assert_eq!(error("m.csv", &csv_long), "m.csv:2: expected 16 fields, found 17");
     }
 
     #[test]

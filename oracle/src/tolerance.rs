@@ -504,3 +504,194 @@ pub fn residual_force(reference: &StateRow, record: &MissionRecord) -> f64 {
     let g = [-GRAVITY * theta.sin(), GRAVITY * phi.sin() * theta.cos(), GRAVITY * phi.cos() * theta.cos()];
     (0..3).map(|k| (f[k] + g[k]).powi(2)).sum::<f64>().sqrt()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    const E: f64 = f32::EPSILON as f64 / 2.0;
+
+    fn context() -> Context {
+        Context { k1: 0.6, k2: 0.6, k3: 0.5, k4: 0.7, kb: 0.0, variant: Some(Variant::New) }
+    }
+
+    fn row(time: f64, step: StepKind) -> StateRow {
+        let mut values = [Some(0.0); 15];
+        values[column::TIME] = Some(time);
+        StateRow { values, step }
+    }
+
+    fn level(time: f64) -> MissionRecord {
+        let mut wide = [0.0; 16];
+        wide[field::TIME] = time;
+        wide[field::AZ] = -GRAVITY;
+        MissionRecord::from_wide(wide)
+    }
+
+    #[test]
+    fn the_classes_epsilons() {
+        assert_eq!(ToleranceClass::Single.epsilon(), E);
+        assert_eq!(ToleranceClass::Single.state_epsilon(), E);
+        assert_eq!(ToleranceClass::DoubleWithFloatMatrices.epsilon(), E);
+        assert_eq!(ToleranceClass::DoubleWithFloatMatrices.state_epsilon(), f64::EPSILON / 2.0);
+        assert_eq!(ToleranceClass::Double.epsilon(), f64::EPSILON / 2.0);
+    }
+
+    #[test]
+    fn variants_and_must_agree_pairs_by_id() {
+        assert_eq!(variant_of("lisp-new"), Some(Variant::New));
+        assert_eq!(variant_of("ref-old:cpp!K3OffSubmerged"), Some(Variant::Original));
+        assert_eq!(variant_of("previous"), None);
+        assert_eq!(pair_variant("cpp-old", "ref-old:cpp"), Some(Variant::Original));
+        assert_eq!(pair_variant("lisp-new", "lisp-old"), None);
+        assert_eq!(must_agree("ref-new:lisp!OneSampleLate", "lisp-new"), Some(ToleranceClass::Single));
+        assert_eq!(must_agree("lisp-new", "cpp-new"), None);
+        assert_eq!(honest("ref-new:cpp!X"), "ref-new:cpp");
+    }
+
+    #[test]
+    fn a_feedback_gain_forgets_and_a_source_adds() {
+        let mut e = Decaying(1.0);
+        assert_relative_eq!(e.step(0.5, 0.1, 2.0), 0.95 + 2.0);
+        // K·Δt beyond 1 still shrinks by |1 − KΔt|; beyond 2 it grows, as the filter would.
+        assert_relative_eq!(Decaying(1.0).step(15.0, 0.1, 0.0), 0.5);
+        assert_relative_eq!(Decaying(1.0).step(0.0, 0.1, 0.0), 1.0);
+    }
+
+    #[test]
+    fn the_current_enters_where_each_variant_has_it() {
+        for (variant, v, p) in [(Variant::New, 0.95, 0.1 + 0.1), (Variant::Original, 0.95 + 0.05, 0.1)] {
+            let mut h = Horizontal::new(variant);
+            h.generators.push([1.0, 0.0, 1.0]);
+            h.integrate(0.1, 0.5, 0.0, 0.0);
+            assert_relative_eq!(h.generators[0][V], v);
+            assert_relative_eq!(h.generators[0][P], p);
+            assert_relative_eq!(h.generators[0][C], 1.0, epsilon = 0.0);
+        }
+    }
+
+    #[test]
+    fn a_fix_takes_k4_over_the_interval_of_the_position_error_into_the_current() {
+        let mut h = Horizontal::new(Variant::New);
+        h.integrate(0.1, 0.5, 1.0, 0.0);
+        h.integrate(0.1, 0.5, 2.0, 0.5);
+        // Exact bound between fixes: v = 0.95·1 + 2, p = 0.1·1 + 0.5.
+        assert_relative_eq!(h.leg_bound[0], 2.95);
+        assert_relative_eq!(h.leg_bound[1], 0.6);
+        assert_eq!(h.bound(), [2.95, 0.6, 0.0]);
+        h.fix(0.7, 2.0, 0.25);
+        // The first source: (0.95, 0.1) → c = −0.7/2·0.1; the second (2, 0.5) → −0.7/2·0.5.
+        let mut g = h.generators.clone();
+        g.sort_by(|x, y| x[V].total_cmp(&y[V]));
+        assert_eq!(g.len(), 3);
+        assert_relative_eq!(g[0][C], 0.25);
+        assert_relative_eq!(g[1][V], 0.95);
+        assert_relative_eq!(g[1][C], -0.035);
+        assert_relative_eq!(g[2][V], 2.0);
+        assert_relative_eq!(g[2][C], -0.175);
+        assert!(g.iter().all(|g| g[P] == 0.0));
+        assert_eq!(h.leg_bound, [0.0; 2]);
+        // A second fix one second later cancels part of the current's own error: c − 0.7·c.
+        let mut h = Horizontal::new(Variant::New);
+        h.generators.push([0.0, 0.0, 1.0]);
+        for _ in 0..10 {
+            h.integrate(0.1, 0.5, 0.0, 0.0);
+        }
+        h.fix(0.7, 1.0, 0.0);
+        assert_relative_eq!(h.bound()[C], 0.3, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn reduction_keeps_the_largest_and_boxes_the_rest() {
+        let mut g = vec![[4.0, 0.0, 0.0], [0.0, -1.0, 1.0], [1.0, 0.0, -2.0], [0.5, 0.5, 0.0], [0.0, 0.0, 9.0]];
+        reduce(&mut g, 4);
+        assert_eq!(g, vec![[0.0, 0.0, 9.0], [5.5, 0.0, 0.0], [0.0, 1.5, 0.0], [0.0, 0.0, 3.0]]);
+        let mut few = vec![[1.0, 2.0, 3.0]];
+        reduce(&mut few, 4);
+        assert_eq!(few, vec![[1.0, 2.0, 3.0]]);
+    }
+
+    #[test]
+    fn one_level_step_from_rest_term_by_term() {
+        let mut t = Tolerances::new(ToleranceClass::Single, context());
+        let tol = t.next(&row(0.1, StepKind::I), &level(0.1));
+        let s = STEP_FACTOR * E;
+        // Roll and pitch: the increment's rounding, Δt·K1·π/2 (no rates, level).
+        let tilt = s * 0.1 * 0.6 * std::f64::consts::FRAC_PI_2;
+        assert_relative_eq!(tol[column::ROLL].unwrap(), tilt);
+        assert_relative_eq!(tol[column::PITCH].unwrap(), tilt);
+        assert_eq!(tol[column::HEADING], Some(0.0));
+        // Velocity: its own rounding (|v| ≥ 1) and the increment's, Δt·(g + K3·(W + |v|)).
+        let rho_v = s * 1.0 + s * 0.1 * (GRAVITY + 0.5 * 1.0);
+        assert_relative_eq!(tol[column::V_NORTH].unwrap(), rho_v);
+        assert_relative_eq!(tol[column::V_EAST].unwrap(), rho_v);
+        // Position: Δt·ρ_v (either integration order) and one ulp of the sum.
+        assert_relative_eq!(tol[column::NORTH].unwrap(), 0.1 * rho_v + 2.0 * E);
+        assert_eq!(tol[column::CURRENT_NORTH], Some(0.0));
+        let vertical = s * (GRAVITY * 0.1 + 1.0);
+        assert_relative_eq!(tol[column::V_DOWN].unwrap(), vertical);
+        assert_relative_eq!(tol[column::DEPTH].unwrap(), 2.0 * E + 0.1 * vertical);
+        assert_relative_eq!(tol[column::BIAS_P].unwrap(), s);
+        assert_eq!(tol[column::TIME], None);
+        assert_relative_eq!(t.largest().position, 0.1 * rho_v + 2.0 * E);
+        assert_relative_eq!(t.largest().attitude, tilt);
+    }
+
+    #[test]
+    fn the_attitude_error_turns_gravity_into_the_velocity_on_the_next_step() {
+        let mut t = Tolerances::new(ToleranceClass::Single, context());
+        let first = t.next(&row(0.1, StepKind::I), &level(0.1));
+        let second = t.next(&row(0.2, StepKind::I), &level(0.2));
+        let s = STEP_FACTOR * E;
+        let rho_v = s * 1.0 + s * 0.1 * (GRAVITY + 0.5);
+        let tilt = first[column::ROLL].unwrap();
+        // v₂ = (1 − K3Δt)·v₁ + ρ_v + Δt·g·e_tilt(1).
+        assert_relative_eq!(second[column::V_NORTH].unwrap(), 0.95 * rho_v + rho_v + 0.1 * GRAVITY * tilt, max_relative = 1e-12);
+        // The tilt forgets by 1 − K1Δt and takes its source again.
+        assert_relative_eq!(second[column::ROLL].unwrap(), 0.94 * tilt + tilt, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn a_fix_resets_the_position_and_moves_the_current() {
+        let mut t = Tolerances::new(ToleranceClass::Single, context());
+        for k in 1..10 {
+            t.next(&row(k as f64 * 0.1, StepKind::I), &level(k as f64 * 0.1));
+        }
+        let before = t.next(&row(1.0, StepKind::I), &level(1.0));
+        let mut t2 = Tolerances::new(ToleranceClass::Single, context());
+        for k in 1..10 {
+            t2.next(&row(k as f64 * 0.1, StepKind::I), &level(k as f64 * 0.1));
+        }
+        let fix = t2.next(&row(1.0, StepKind::IG), &level(1.0));
+        // After the reset only the one-ulp walk of the position remains; the current took
+        // K4/I of the position bound before it (plus its own rounding).
+        assert_relative_eq!(fix[column::NORTH].unwrap(), 2.0 * E * (10.0f64).sqrt(), max_relative = 1e-12);
+        let walk = 2.0 * E * (10.0f64).sqrt();
+        let current = fix[column::CURRENT_NORTH].unwrap();
+        assert!(current > 0.7 * (before[column::NORTH].unwrap() - walk) * 0.99 && current < 0.7 * before[column::NORTH].unwrap() * 1.01 + STEP_FACTOR * E, "{current}");
+        assert_relative_eq!(fix[column::V_NORTH].unwrap(), before[column::V_NORTH].unwrap(), max_relative = 1e-12); // not reset
+    }
+
+    #[test]
+    fn non_finite_inputs_keep_every_tolerance_finite() {
+        let mut t = Tolerances::new(ToleranceClass::Single, Context { variant: None, ..context() });
+        let mut bad = row(0.1, StepKind::I);
+        bad.values[column::NORTH] = Some(f64::NAN);
+        bad.values[column::PITCH] = Some(f64::INFINITY);
+        let mut record = level(0.1);
+        record.wide[field::P] = f64::NAN;
+        for k in 0..100 {
+            bad.values[column::TIME] = Some(0.1 * k as f64);
+            let tol = t.next(&bad, &record);
+            assert!(tol[1..].iter().all(|t| t.is_some_and(f64::is_finite)), "{tol:?}");
+        }
+    }
+
+    #[test]
+    fn the_bounds_by_variant() {
+        assert_eq!(bound(Variant::New).position, 0.1);
+        assert_eq!(bound(Variant::Original).position, 0.5);
+        assert_eq!((bound(Variant::New).velocity, bound(Variant::New).current), (0.005, 0.01));
+    }
+}

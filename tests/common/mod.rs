@@ -184,3 +184,12 @@ pub fn assert_missions_agree(a: &Mission, b: &Mission) -> Result<(), String> {
     }
     Ok(())
 }
+
+/// A test that cannot run here says so; under CI (`CI=true`, as `.ci/run` runs) it fails
+/// instead, so that the gate never passes on a check it did not make.
+pub fn skip_or_fail_in_ci(reason: &str) {
+    if std::env::var("CI").is_ok_and(|v| v == "true") {
+        panic!("CI=true and {reason}: this check must run in CI");
+    }
+    eprintln!("SKIPPED: {reason}");
+}
