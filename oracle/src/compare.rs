@@ -161,8 +161,8 @@ impl PairResult {
         }
         // A column only one side has is a state the other implementation does not keep
         // (the LISP has no depth, the C++ no rate biases).
-        for c in 1..15 {
-            if let (Some(x), Some(y), Some(t)) = (ra.values[c], rb.values[c], tol[c]) {
+        for (c, t) in tol.iter().enumerate().skip(1) {
+            if let (Some(x), Some(y), Some(t)) = (ra.values[c], rb.values[c], *t) {
                 self.compare_value(row, ta, c, x, y, t);
             }
         }
