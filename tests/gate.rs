@@ -222,3 +222,35 @@ fn check_exits_1_on_a_disagreement_and_2_on_bad_input() {
     assert_eq!(code, 2, "{stderr}");
     assert!(stderr.contains("mission.dat:1: expected 16 fields, found 17"), "{stderr}");
 }
+
+fn copy_tree(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_tree(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), target).unwrap();
+        }
+    }
+}
+
+#[test]
+fn a_fixture_added_as_a_user_would_keeps_check_green() {
+    // A copy of fixtures/ with one more generated mission, made by `sans simulate --manifest`.
+    let dir = tempfile::tempdir().unwrap();
+    copy_tree(&fixture_dir(), dir.path());
+    let extra = dir.path().join("thesis/extra-sim-ref");
+    std::fs::create_dir_all(&extra).unwrap();
+    let (mission, manifest) = (extra.join("mission.csv"), extra.join("fixture.toml"));
+    let args = ["simulate", "--generator", "sim-ref", "--noise", "thesis", "--seed", "7", "--out", mission.to_str().unwrap(), "--manifest", manifest.to_str().unwrap(), "--name", "extra-sim-ref"];
+    let (code, _, stderr) = output(&args);
+    assert_eq!(code, 0, "{stderr}");
+    let found = sans_oracle::manifest::discover_fixtures(dir.path()).unwrap();
+    assert_eq!(found.len(), fixtures().len() + 1);
+    let (code, stdout, stderr) = output(&["check", "--fixtures", dir.path().to_str().unwrap(), "--no-plots", "--report", dir.path().join("report").to_str().unwrap()]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    assert!(stdout.contains(&format!("{} fixtures, {} pairs compared, 0 disagree", found.len(), found.len() * MUST_AGREE.len())), "{stdout}");
+    assert!(stdout.contains("extra-sim-ref"), "{stdout}");
+}

@@ -346,7 +346,7 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
     let run = implementation.run(&mission, &gains, options)?;
     if let Some(failure) = &run.failure {
         eprintln!("error: {id} stopped at {failure}; nothing written");
-        return Ok(1);
+        return Ok(EXIT_DISAGREE);
     }
     write_states_file(&args.out, &run.states)?;
     if let (Some(path), Some(bytes)) = (&args.estimate, &run.artifacts.estimate) {
@@ -362,7 +362,7 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
         eprintln!("{} {id}: {event}", if event.is_error() { "error:" } else { "note:" });
     }
     eprintln!("sans run: {id}: {} rows -> {}", run.states.rows.len(), args.out.display());
-    Ok(if run.events.iter().any(|e| e.is_error()) { 1 } else { 0 })
+    Ok(if run.events.iter().any(|e| e.is_error()) { EXIT_DISAGREE } else { 0 })
 }
 
 /// Writes a state CSV atomically.
@@ -426,7 +426,7 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
     for d in details {
         print!("\n{d}");
     }
-    Ok(if all_agree { 0 } else { 1 })
+    Ok(if all_agree { 0 } else { EXIT_DISAGREE })
 }
 
 fn check(args: CheckArgs) -> anyhow::Result<i32> {
@@ -485,7 +485,7 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
     std::fs::create_dir_all(&args.report).with_context(|| format!("cannot create {}", args.report.display()))?;
     crate::atomic::write_bytes(&args.report.join("check.txt"), format!("{table}{nav}").as_bytes())?;
     eprintln!("report: {}", args.report.display());
-    Ok(if failures == 0 { 0 } else { 1 })
+    Ok(if failures == 0 { 0 } else { EXIT_DISAGREE })
 }
 
 fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
@@ -517,7 +517,7 @@ fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
         };
         println!("{:<40} {:>11.3e} {:>11.3e} {:>8.1} {:>9}  {}", rung.label, c.max_position, c.rms_position, at, if within { "yes" } else { "no" }, verdict);
     }
-    Ok(if unexplained == 0 { 0 } else { 1 })
+    Ok(if unexplained == 0 { 0 } else { EXIT_DISAGREE })
 }
 
 fn fixture_add(args: FixtureAddArgs) -> anyhow::Result<i32> {

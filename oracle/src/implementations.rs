@@ -531,9 +531,7 @@ impl Reference {
         let events = if skipped.is_empty() { vec![] } else { vec![Event::InclinationError { indices: skipped }] };
         Run { states: StateTrajectory { precision: self.precision, rows }, events, failure, artifacts: Artifacts::default() }
     }
-}
 
-impl Reference {
     /// Applies the perturbation before record `index`; `true` if the record is to be dropped.
     fn perturb<T: nalgebra::RealField + Copy>(
         &self,

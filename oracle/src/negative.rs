@@ -130,9 +130,7 @@ impl Implementation for Wrong {
     }
 
     fn run(&self, mission: &Mission, gains: &Gains, options: RunOptions) -> anyhow::Result<Run> {
-        let mut reference = Reference::new(self.reference.variant, self.reference.profile);
-        reference.fault = self.reference.fault;
-        reference.perturbation = self.control.perturbation(mission);
+        let reference = Reference { perturbation: self.control.perturbation(mission), ..self.reference };
         let mut run = reference.run(mission, gains, options)?;
         let rows = &mut run.states.rows;
         match self.control {

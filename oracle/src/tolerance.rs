@@ -437,10 +437,11 @@ impl Tolerances {
         self.last_fix = time;
         // The update `c += K4·(p_gps − p)/I` rounds at the size of the current and of the
         // increment; its own position's random walk reaches the current through K4/I.
-        let increment = self.max[column::CURRENT_NORTH].max(self.max[column::CURRENT_EAST]);
+        // The increment is at most twice the largest current (before and after it).
+        let current = self.max[column::CURRENT_NORTH].max(self.max[column::CURRENT_EAST]);
         let walk = self.position_walk(column::NORTH).max(self.position_walk(column::EAST));
         let gain = if interval > 0.0 { self.context.k4 / interval } else { 0.0 };
-        let rho_c = self.state_rounding(increment) + self.rounding(increment.max(1.0)) + gain * walk;
+        let rho_c = self.state_rounding(current) + self.rounding(current.max(1.0)) + gain * walk;
         for model in &mut self.horizontal {
             model.fix(self.context.k4, interval, rho_c);
         }
