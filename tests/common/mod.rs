@@ -57,19 +57,28 @@ pub fn sans() -> std::process::Command {
 }
 
 /// One row of a snapshot report: every 100th state and each surfacing (the error just before
-/// a GPS fix period), rounded so that the report is stable across platforms and libms.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+/// a GPS fix period), rounded so that the report is stable across platforms and libms. Every
+/// state column is there, each at the rounding its size calls for (positions 0.01 ft,
+/// attitude 10⁻⁴ rad, velocities and currents 10⁻³ ft/s, rate biases 10⁻⁶ rad/s).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct ReportRow {
     pub kind: &'static str,
     pub time: String,
     pub step: String,
     pub north: String,
     pub east: String,
+    pub depth: String,
+    pub roll: String,
+    pub pitch: String,
     pub heading: String,
     pub v_north: String,
     pub v_east: String,
+    pub v_down: String,
     pub current_north: String,
     pub current_east: String,
+    pub bias_p: String,
+    pub bias_q: String,
+    pub bias_r: String,
     pub error: String,
 }
 
@@ -85,46 +94,46 @@ fn round(x: Option<f64>, decimals: usize) -> String {
     }
 }
 
+/// The snapshot row of one state.
+fn sample_row(row: &sans_oracle::states::StateRow, error: Option<f64>) -> ReportRow {
+    use sans_oracle::states::column as c;
+    let v = |column: usize, decimals: usize| round(row.values[column], decimals);
+    ReportRow {
+        kind: "sample",
+        time: round(Some(row.time()), 1),
+        step: row.step.to_string(),
+        north: v(c::NORTH, 2),
+        east: v(c::EAST, 2),
+        depth: v(c::DEPTH, 2),
+        roll: v(c::ROLL, 4),
+        pitch: v(c::PITCH, 4),
+        heading: v(c::HEADING, 4),
+        v_north: v(c::V_NORTH, 3),
+        v_east: v(c::V_EAST, 3),
+        v_down: v(c::V_DOWN, 3),
+        current_north: v(c::CURRENT_NORTH, 3),
+        current_east: v(c::CURRENT_EAST, 3),
+        bias_p: v(c::BIAS_P, 6),
+        bias_q: v(c::BIAS_Q, 6),
+        bias_r: v(c::BIAS_R, 6),
+        error: round(error, 2),
+    }
+}
+
 /// The snapshot report of a run on its mission.
 pub fn report(run: &Run, mission: &Mission) -> Vec<ReportRow> {
-    use sans_oracle::states::column as c;
     let metrics = sans_oracle::compare::metrics(run, mission);
     let mut rows = vec![];
     for (k, row) in run.states.rows.iter().enumerate() {
-        if k % 100 != 0 && k + 1 != run.states.rows.len() {
-            continue;
+        if k % 100 == 0 || k + 1 == run.states.rows.len() {
+            rows.push(sample_row(row, metrics.error.get(k).copied()));
         }
-        rows.push(ReportRow {
-            kind: "sample",
-            time: round(Some(row.time()), 1),
-            step: row.step.to_string(),
-            north: round(row.values[c::NORTH], 2),
-            east: round(row.values[c::EAST], 2),
-            heading: round(row.values[c::HEADING], 4),
-            v_north: round(row.values[c::V_NORTH], 3),
-            v_east: round(row.values[c::V_EAST], 3),
-            current_north: round(row.values[c::CURRENT_NORTH], 3),
-            current_east: round(row.values[c::CURRENT_EAST], 3),
-            error: round(metrics.error.get(k).copied(), 2),
-        });
     }
     for (time, error) in &metrics.before_fix_periods {
-        rows.push(ReportRow {
-            kind: "surfacing",
-            time: round(Some(*time), 1),
-            step: String::new(),
-            north: String::new(),
-            east: String::new(),
-            heading: String::new(),
-            v_north: String::new(),
-            v_east: String::new(),
-            current_north: String::new(),
-            current_east: String::new(),
-            error: round(Some(*error), 2),
-        });
+        rows.push(ReportRow { kind: "surfacing", time: round(Some(*time), 1), error: round(Some(*error), 2), ..Default::default() });
     }
     if let Some(f) = &run.failure {
-        rows.push(ReportRow { kind: "failure", time: round(Some(f.time), 1), step: f.message.clone(), north: String::new(), east: String::new(), heading: String::new(), v_north: String::new(), v_east: String::new(), current_north: String::new(), current_east: String::new(), error: String::new() });
+        rows.push(ReportRow { kind: "failure", time: round(Some(f.time), 1), step: f.message.clone(), ..Default::default() });
     }
     rows
 }
