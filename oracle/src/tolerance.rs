@@ -121,9 +121,6 @@ pub fn pair_variant(a: &str, b: &str) -> Option<Variant> {
 pub const STEP_FACTOR: f64 = 4.0;
 /// The magnitude of the vertical specific force, ft/s².
 pub const GRAVITY: f64 = 32.2185;
-/// The sample interval of the thesis's missions, s (the size of one step of the vertical
-/// random walk).
-pub const NOMINAL_STEP: f64 = 0.1;
 /// The most generators the horizontal error keeps between fixes (the rest are boxed).
 pub const GENERATORS: usize = 96;
 /// The pitch beyond which `sec θ` is taken at this angle (a bound stays finite; the filters
@@ -305,6 +302,9 @@ pub struct Tolerances {
     /// Largest body rate, compass heading and pitch seen in the mission so far.
     max_rate: f64,
     max_compass: f64,
+    /// Longest integration step so far, s: the size of one step of the vertical random walk,
+    /// taken from the mission (recordings may have any `rate_hz`).
+    max_step: f64,
     row: usize,
     rows_since_fix: usize,
     /// Time of the last integrated row (the integration clock) and of the last fix.
@@ -332,6 +332,7 @@ impl Tolerances {
             max: [0.0; 15],
             max_rate: 0.0,
             max_compass: 0.0,
+            max_step: 0.0,
             row: 0,
             rows_since_fix: 0,
             clock: 0.0,
@@ -368,6 +369,7 @@ impl Tolerances {
         if integrates {
             let dt = (time - self.clock).max(0.0);
             self.clock = time;
+            self.max_step = self.max_step.max(dt);
             self.integrate(dt, reference, record);
         }
         if reference.step.is_fix() {
@@ -458,7 +460,7 @@ impl Tolerances {
     /// vertical acceleration, whose reading (≈ g before gravity removal) carries the rounding
     /// (a random walk of `g·Δt` steps), and of the attitude errors' share of it.
     fn vertical_velocity(&self) -> f64 {
-        self.rounding(GRAVITY * NOMINAL_STEP * ((self.row + 1) as f64).sqrt() + self.max[column::V_DOWN].max(1.0)) + self.vertical_drift
+        self.rounding(GRAVITY * self.max_step * ((self.row + 1) as f64).sqrt() + self.max[column::V_DOWN].max(1.0)) + self.vertical_drift
     }
 
     fn tolerances(&self) -> [Option<f64>; 15] {
@@ -637,6 +639,14 @@ mod tests {
         assert_eq!(tol[column::TIME], None);
         assert_relative_eq!(t.largest().position, 0.1 * rho_v + 2.0 * E);
         assert_relative_eq!(t.largest().attitude, tilt);
+    }
+
+    #[test]
+    fn the_vertical_walk_takes_its_step_from_the_mission() {
+        // A 20 Hz recording: one step of 0.05 s, so half the thesis's g·Δt per step.
+        let mut t = Tolerances::new(ToleranceClass::Single, context());
+        let tol = t.next(&row(0.05, StepKind::I), &level(0.05));
+        assert_relative_eq!(tol[column::V_DOWN].unwrap(), STEP_FACTOR * E * (GRAVITY * 0.05 + 1.0));
     }
 
     #[test]
