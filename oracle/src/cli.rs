@@ -311,6 +311,8 @@ fn simulate_manifest(args: &SimulateArgs, manifest_path: &Path, north: f64, east
         sources: Default::default(),
         heading: None,
         truth: None,
+        speed: None,
+        dropped: Default::default(),
     })
 }
 
@@ -528,6 +530,12 @@ fn fixture_add(args: FixtureAddArgs) -> anyhow::Result<i32> {
     let imported = crate::recorded::import(&args.name, &mapping_text, &args.mapping, &args.sources)?;
     let dir = args.fixtures.join("recorded").join(&args.name);
     crate::recorded::write_fixture(&dir, &imported, args.force)?;
+    for line in &imported.preflight {
+        eprintln!("preflight: {line}");
+    }
+    for warning in &imported.warnings {
+        eprintln!("warning: {warning}");
+    }
     eprintln!(
         "sans fixture add: {} records, {} GPS fixes, {} truth samples -> {}",
         imported.mission.records.len(),

@@ -41,9 +41,18 @@ pub struct Manifest {
     /// For recordings: how the heading was made (e.g. unwrapped from a magnetometer).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub heading: Option<String>,
-    /// For recordings: the truth file, relative to the manifest.
+    /// The truth file (time, true north and east in ft at each record), relative to the
+    /// manifest: recordings with a reference pose, and `sim-ref` (whose fix records carry
+    /// the noisy GPS). Without it the truth is the mission's own position fields (`sim-lisp`
+    /// adds no GPS noise), or, for a recording, only the GPS fixes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub truth: Option<String>,
+    /// For recordings whose speed is not through the water: `ground` or `air`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<String>,
+    /// For recordings: samples dropped on import (invalid, outside `valid_range`), by stream.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub dropped: BTreeMap<String, u64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -147,6 +156,8 @@ mod tests {
             sources: BTreeMap::new(),
             heading: None,
             truth: None,
+            speed: None,
+            dropped: BTreeMap::new(),
         };
         let back: Manifest = toml::from_str(&m.to_toml()).unwrap();
         assert_eq!(back, m);

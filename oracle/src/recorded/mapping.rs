@@ -1,0 +1,318 @@
+//! The mapping file of `sans fixture add`: which file and column holds each quantity the
+//! mission needs, in which unit, frame and clock. Every key is documented in the README's
+//! mapping table; every section rejects keys it does not know.
+
+use serde::Deserialize;
+
+/// The mapping file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mapping {
+    /// Where the data came from, for the manifest.
+    pub origin: String,
+    pub licence: String,
+    #[serde(default)]
+    pub notes: String,
+    /// Mission rate, Hz (default 10).
+    #[serde(default = "default_rate")]
+    pub rate_hz: f64,
+    /// Longest gap allowed in a stream, s, unless the stream sets its own.
+    #[serde(default = "default_gap")]
+    pub max_gap_s: f64,
+    /// The part of the recording to import, recording-clock seconds.
+    #[serde(default)]
+    pub start_s: Option<f64>,
+    #[serde(default)]
+    pub end_s: Option<f64>,
+    pub clock: Clock,
+    pub accelerations: Vector3Stream,
+    pub rates: Vector3Stream,
+    pub speed: Speed,
+    pub heading: Heading,
+    pub gps: Gps,
+    #[serde(default)]
+    pub truth: Option<Truth>,
+}
+
+fn default_rate() -> f64 {
+    10.0
+}
+fn default_gap() -> f64 {
+    0.5
+}
+
+/// The recording's clock: the time column every file has unless a stream names its own.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Clock {
+    pub column: String,
+    /// `s`, `ms`, `us` or `ns`.
+    #[serde(default = "seconds")]
+    pub unit: String,
+}
+
+fn seconds() -> String {
+    "s".into()
+}
+
+/// What every stream section may say about where its samples come from.
+#[derive(Debug, Clone, Copy)]
+pub struct Source<'a> {
+    pub file: &'a str,
+    /// `csv` (default) or `nmea`.
+    pub format: Option<&'a str>,
+    pub time_column: Option<&'a str>,
+    pub time_unit: Option<&'a str>,
+    pub max_gap_s: Option<f64>,
+    /// Samples with a value outside `[min, max]` (in the stream's own unit) are dropped.
+    pub valid_range: Option<[f64; 2]>,
+}
+
+/// The body axes of a three-axis stream: a named frame or, per body axis forward, right and
+/// down, the signed source axis (`x`, `y`, `z` = the stream's columns in order), then an
+/// optional mounting rotation of the sensor in the body.
+#[derive(Debug, Clone, Copy)]
+pub struct Axes<'a> {
+    pub frame: Option<&'a str>,
+    pub axes: Option<&'a [String; 3]>,
+    /// Roll, pitch, yaw of the sensor axes in the body axes, degrees (z-y-x).
+    pub mounting_deg: Option<[f64; 3]>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vector3Stream {
+    pub file: String,
+    pub columns: [String; 3],
+    pub unit: String,
+    /// `forward-right-down` or `forward-left-up`.
+    #[serde(default)]
+    pub frame: Option<String>,
+    #[serde(default)]
+    pub axes: Option<[String; 3]>,
+    #[serde(default)]
+    pub mounting_deg: Option<[f64; 3]>,
+    #[serde(default)]
+    pub format: Option<String>,
+    #[serde(default)]
+    pub time_column: Option<String>,
+    #[serde(default)]
+    pub time_unit: Option<String>,
+    #[serde(default)]
+    pub max_gap_s: Option<f64>,
+    #[serde(default)]
+    pub valid_range: Option<[f64; 2]>,
+}
+
+/// Speed through the water: one speed column, or a velocity (north, east[, down]) whose
+/// horizontal norm is taken.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Speed {
+    pub file: String,
+    /// `column` (default) or `velocity`.
+    #[serde(default)]
+    pub source: Option<String>,
+    #[serde(default)]
+    pub column: Option<String>,
+    #[serde(default)]
+    pub columns: Option<Vec<String>>,
+    pub unit: String,
+    /// `water` (default), `ground` or `air`: what the speed is relative to.
+    #[serde(default)]
+    pub kind: Option<String>,
+    #[serde(default)]
+    pub format: Option<String>,
+    #[serde(default)]
+    pub time_column: Option<String>,
+    #[serde(default)]
+    pub time_unit: Option<String>,
+    #[serde(default)]
+    pub max_gap_s: Option<f64>,
+    #[serde(default)]
+    pub valid_range: Option<[f64; 2]>,
+}
+
+/// The heading: a compass or yaw column, a three-axis magnetometer or an orientation
+/// quaternion. `declination_deg` (east) and `offset_deg` are added to every source.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, tag = "source", rename_all = "lowercase")]
+pub enum Heading {
+    Compass(Angle),
+    /// The yaw of an Euler-angle orientation output; read as a compass column.
+    Euler(Angle),
+    Magnetometer {
+        file: String,
+        columns: [String; 3],
+        /// `uT`, `nT`, `gauss` or `mG` (only the direction is used).
+        unit: String,
+        #[serde(default)]
+        frame: Option<String>,
+        #[serde(default)]
+        axes: Option<[String; 3]>,
+        #[serde(default)]
+        mounting_deg: Option<[f64; 3]>,
+        /// East declination, degrees (required: a magnetometer knows only magnetic north).
+        declination_deg: f64,
+        #[serde(default)]
+        offset_deg: f64,
+        #[serde(default)]
+        format: Option<String>,
+        #[serde(default)]
+        time_column: Option<String>,
+        #[serde(default)]
+        time_unit: Option<String>,
+        #[serde(default)]
+        max_gap_s: Option<f64>,
+        #[serde(default)]
+        valid_range: Option<[f64; 2]>,
+    },
+    Quaternion {
+        file: String,
+        columns: [String; 4],
+        /// `wxyz` or `xyzw`: the order of `columns`.
+        order: String,
+        /// `ned` or `enu`: the navigation frame the quaternion rotates the body into.
+        reference: String,
+        /// The body axes the quaternion is given in, declared as for a stream.
+        #[serde(default)]
+        frame: Option<String>,
+        #[serde(default)]
+        axes: Option<[String; 3]>,
+        #[serde(default)]
+        mounting_deg: Option<[f64; 3]>,
+        #[serde(default)]
+        declination_deg: f64,
+        #[serde(default)]
+        offset_deg: f64,
+        #[serde(default)]
+        format: Option<String>,
+        #[serde(default)]
+        time_column: Option<String>,
+        #[serde(default)]
+        time_unit: Option<String>,
+        #[serde(default)]
+        max_gap_s: Option<f64>,
+    },
+}
+
+/// One angle column (compass or Euler yaw).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Angle {
+    pub file: String,
+    pub column: String,
+    /// `rad` or `deg`.
+    pub unit: String,
+    /// `compass` (clockwise from north) or `enu-yaw` (counter-clockwise from east).
+    pub convention: String,
+    #[serde(default)]
+    pub declination_deg: f64,
+    #[serde(default)]
+    pub offset_deg: f64,
+    #[serde(default)]
+    pub format: Option<String>,
+    #[serde(default)]
+    pub time_column: Option<String>,
+    #[serde(default)]
+    pub time_unit: Option<String>,
+    #[serde(default)]
+    pub max_gap_s: Option<f64>,
+    #[serde(default)]
+    pub valid_range: Option<[f64; 2]>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gps {
+    pub file: String,
+    pub latitude: String,
+    pub longitude: String,
+    /// `deg`, `rad` or `1e-7deg`.
+    pub unit: String,
+    /// `[lat, lon]` in the same unit, or absent for the first valid fix.
+    #[serde(default)]
+    pub origin: Option<[f64; 2]>,
+    /// Mission-time windows `[start, end)` in which fixes are used ("surfaced").
+    pub windows: Vec<[f64; 2]>,
+    /// Seconds between two fixes used.
+    #[serde(default = "one")]
+    pub interval_s: f64,
+    /// A fix is valid when this column is ≥ `status_min` (e.g. a fix type, GGA quality).
+    #[serde(default)]
+    pub status_column: Option<String>,
+    #[serde(default)]
+    pub status_min: Option<f64>,
+    /// A fix is valid when this column is ≤ `hdop_max`.
+    #[serde(default)]
+    pub hdop_column: Option<String>,
+    #[serde(default)]
+    pub hdop_max: Option<f64>,
+    #[serde(default)]
+    pub format: Option<String>,
+    #[serde(default)]
+    pub time_column: Option<String>,
+    #[serde(default)]
+    pub time_unit: Option<String>,
+    #[serde(default)]
+    pub max_gap_s: Option<f64>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// The reference position.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Truth {
+    pub file: String,
+    /// `ecef` (three columns, metres) or `latlon` (two columns, with `unit`).
+    pub kind: String,
+    pub columns: Vec<String>,
+    #[serde(default = "metres")]
+    pub unit: String,
+    #[serde(default)]
+    pub format: Option<String>,
+    #[serde(default)]
+    pub time_column: Option<String>,
+    #[serde(default)]
+    pub time_unit: Option<String>,
+}
+
+fn metres() -> String {
+    "m".into()
+}
+
+impl Vector3Stream {
+    pub fn source(&self) -> Source<'_> {
+        Source { file: &self.file, format: self.format.as_deref(), time_column: self.time_column.as_deref(), time_unit: self.time_unit.as_deref(), max_gap_s: self.max_gap_s, valid_range: self.valid_range }
+    }
+    pub fn axes(&self) -> Axes<'_> {
+        Axes { frame: self.frame.as_deref(), axes: self.axes.as_ref(), mounting_deg: self.mounting_deg }
+    }
+}
+
+impl Speed {
+    pub fn source(&self) -> Source<'_> {
+        Source { file: &self.file, format: self.format.as_deref(), time_column: self.time_column.as_deref(), time_unit: self.time_unit.as_deref(), max_gap_s: self.max_gap_s, valid_range: self.valid_range }
+    }
+}
+
+impl Angle {
+    pub fn source(&self) -> Source<'_> {
+        Source { file: &self.file, format: self.format.as_deref(), time_column: self.time_column.as_deref(), time_unit: self.time_unit.as_deref(), max_gap_s: self.max_gap_s, valid_range: self.valid_range }
+    }
+}
+
+impl Gps {
+    pub fn source(&self) -> Source<'_> {
+        Source { file: &self.file, format: self.format.as_deref(), time_column: self.time_column.as_deref(), time_unit: self.time_unit.as_deref(), max_gap_s: self.max_gap_s, valid_range: None }
+    }
+}
+
+impl Truth {
+    pub fn source(&self) -> Source<'_> {
+        Source { file: &self.file, format: self.format.as_deref(), time_column: self.time_column.as_deref(), time_unit: self.time_unit.as_deref(), max_gap_s: None, valid_range: None }
+    }
+}

@@ -1,0 +1,618 @@
+//! `sans fixture add`: turns a vehicle recording into a fixture — a mission in the 16-field
+//! layout, a truth file and a manifest with provenance — through a declarative mapping file
+//! ([`mapping`]; every key in the README's mapping table).
+//!
+//! Method: every stream is read with its own time column on the recording's one clock
+//! ([`source`], CSV or NMEA 0183), validated, converted to the thesis's units and frames (feet,
+//! seconds, radians; body axes forward-right-down; heading clockwise from true north), and
+//! sampled at `t0 + k/rate`: accelerations and rates as the mean over the sample's interval
+//! `[t − Δ/2, t + Δ/2)` (the IMU runs faster than the mission), every other quantity by
+//! linear interpolation between the two neighbouring samples. The mission spans the time
+//! every required stream covers, cut to `start_s`/`end_s`.
+
+pub mod mapping;
+pub mod nmea;
+pub mod source;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use sha2::{Digest, Sha256};
+
+use crate::manifest::{Manifest, Noise, Units};
+use crate::mission::{write_records, Format, Mission, MissionRecord};
+use mapping::{Angle, Heading, Mapping, Source};
+use source::{acceleration_scale, angle_scale, body_from_source, check_gaps, check_range, gps_scale, magnetic_scale, rate_scale, speed_scale, Column, Sources, FEET_PER_METRE, G};
+
+/// A stream on the recording's clock, converted: times and values (one per axis).
+#[derive(Debug, Clone)]
+struct Stream {
+    /// The columns as read (file, lines, dropped count), for messages.
+    columns: Vec<Column>,
+    times: Vec<f64>,
+    values: Vec<Vec<f64>>,
+    max_gap: f64,
+}
+
+impl Stream {
+    fn span(&self) -> (f64, f64) {
+        (self.times[0], *self.times.last().expect("at least two samples"))
+    }
+    fn dropped(&self) -> usize {
+        self.columns.first().map(|c| c.dropped).unwrap_or(0)
+    }
+    /// The sample rate, Hz, from the median interval.
+    fn rate(&self) -> f64 {
+        let mut d: Vec<f64> = self.times.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).collect();
+        d.sort_by(f64::total_cmp);
+        d.get(d.len() / 2).map(|m| 1.0 / m).unwrap_or(0.0)
+    }
+}
+
+/// The GPS fixes kept, in local north/east feet about the origin.
+struct Fixes {
+    times: Vec<f64>,
+    north: Vec<f64>,
+    east: Vec<f64>,
+    max_gap: f64,
+    /// Invalid by the status or HDOP column, or unreadable.
+    dropped: usize,
+    origin: (f64, f64),
+}
+
+/// Every stream of a recording, read and converted.
+struct Streams {
+    accelerations: Stream,
+    rates: Stream,
+    speed: Stream,
+    heading: Stream,
+    heading_note: String,
+    fixes: Fixes,
+    truth: Option<Stream>,
+}
+
+/// The result of an import.
+pub struct Imported {
+    pub mission: Mission,
+    /// Time, true north and east (ft), where the recording has a truth.
+    pub truth: Vec<(f64, f64, f64)>,
+    pub manifest: Manifest,
+    /// What the filters will make of it (printed by `fixture add`).
+    pub preflight: Vec<String>,
+    /// What the user must know (e.g. the speed is not through the water).
+    pub warnings: Vec<String>,
+}
+
+/// Builds the fixture from the mapping text and the source files (nothing is written).
+pub fn import(name: &str, mapping_text: &str, mapping_path: &Path, sources: &[PathBuf]) -> anyhow::Result<Imported> {
+    let m = parse_mapping(mapping_text, mapping_path)?;
+    let src = Sources::new(files_by_name(sources)?, m.clock.clone());
+    let streams = read_streams(&m, &src)?;
+    let span = common_span(&m, &streams)?;
+    for stream in [&streams.accelerations, &streams.rates, &streams.speed, &streams.heading] {
+        for c in stream_columns(stream) {
+            check_gaps(&c, stream.max_gap, span)?;
+        }
+    }
+    let (records, truth) = resample(&m, &streams, span)?;
+    anyhow::ensure!(records.iter().any(|r| r.gps_fix()), "no GPS fix falls inside the declared windows (fixes kept: {}, dropped as invalid: {})", streams.fixes.times.len(), streams.fixes.dropped);
+    let mut warnings = vec![];
+    let kind = m.speed.kind.as_deref().unwrap_or("water");
+    if kind != "water" {
+        warnings.push(format!("the speed is {kind} speed, not speed through the water: the filters fold the {} into their current estimate", if kind == "air" { "wind" } else { "water current" }));
+    }
+    let preflight = preflight(&m, &streams, span, &records);
+    let manifest = manifest(name, &m, mapping_text, &src, &streams, span, &records)?;
+    Ok(Imported { mission: Mission { records }, truth, manifest, preflight, warnings })
+}
+
+fn parse_mapping(text: &str, path: &Path) -> anyhow::Result<Mapping> {
+    let m: Mapping = toml::from_str(text).with_context(|| format!("{}: not a valid mapping", path.display()))?;
+    anyhow::ensure!(m.rate_hz > 0.0 && m.rate_hz <= 1000.0, "mapping: rate_hz = {} must be in (0, 1000]", m.rate_hz);
+    anyhow::ensure!(m.max_gap_s > 0.0, "mapping: max_gap_s must be > 0");
+    anyhow::ensure!(m.gps.interval_s > 0.0 && m.gps.interval_s.is_finite(), "mapping: gps.interval_s must be > 0");
+    for (key, v) in [("start_s", m.start_s), ("end_s", m.end_s)] {
+        anyhow::ensure!(v.is_none_or(f64::is_finite), "mapping: {key} must be a finite number of seconds");
+    }
+    if let (Some(a), Some(b)) = (m.start_s, m.end_s) {
+        anyhow::ensure!(b > a, "mapping: end_s = {b} must be after start_s = {a}");
+    }
+    if let Some(o) = m.gps.origin {
+        anyhow::ensure!(o.iter().all(|x| x.is_finite()), "mapping: gps.origin must be two finite numbers");
+    }
+    Ok(m)
+}
+
+fn files_by_name(sources: &[PathBuf]) -> anyhow::Result<BTreeMap<String, PathBuf>> {
+    let mut files = BTreeMap::new();
+    for s in sources {
+        let file_name = s.file_name().with_context(|| format!("{}: not a file", s.display()))?.to_string_lossy().into_owned();
+        if files.insert(file_name.clone(), s.clone()).is_some() {
+            bail!("two sources are named `{file_name}`; a mapping names files by their plain name");
+        }
+    }
+    Ok(files)
+}
+
+/// The columns of a converted stream, with the converted values (for gap messages).
+fn stream_columns(stream: &Stream) -> Vec<Column> {
+    stream.values.iter().enumerate().map(|(i, v)| Column { times: stream.times.clone(), values: v.clone(), ..stream.columns[i.min(stream.columns.len() - 1)].clone() }).collect()
+}
+
+fn read_streams(m: &Mapping, src: &Sources) -> anyhow::Result<Streams> {
+    let gap = |s: Option<f64>| -> anyhow::Result<f64> {
+        let g = s.unwrap_or(m.max_gap_s);
+        anyhow::ensure!(g > 0.0, "mapping: max_gap_s must be > 0");
+        Ok(g)
+    };
+    let a_scale = acceleration_scale(&m.accelerations.unit)?;
+    let accelerations = read_vector(src, m.accelerations.source(), &m.accelerations.columns, a_scale, body_from_source(m.accelerations.axes())?, gap(m.accelerations.max_gap_s)?)?;
+    for c in &accelerations.columns {
+        check_range(c, 10.0 * G / a_scale, "|a| > 10 g")?;
+    }
+    let w_scale = rate_scale(&m.rates.unit)?;
+    let rates = read_vector(src, m.rates.source(), &m.rates.columns, w_scale, body_from_source(m.rates.axes())?, gap(m.rates.max_gap_s)?)?;
+    for c in &rates.columns {
+        check_range(c, 10.0 / w_scale, "|ω| > 10 rad/s")?;
+    }
+    let speed = read_speed(src, &m.speed, gap(m.speed.max_gap_s)?)?;
+    let (mut heading, heading_note) = read_heading(src, &m.heading, &accelerations, m.max_gap_s)?;
+    unwrap(&mut heading.values[0]);
+    let fixes = read_fixes(src, &m.gps, gap(m.gps.max_gap_s)?)?;
+    let truth = m.truth.as_ref().map(|t| read_truth_stream(src, t, fixes.origin)).transpose()?;
+    Ok(Streams { accelerations, rates, speed, heading, heading_note, fixes, truth })
+}
+
+/// A three-axis stream in body axes: `body = M·(scale·source)`.
+fn read_vector(src: &Sources, source: Source, columns: &[String; 3], scale: f64, m: Matrix3<f64>, max_gap: f64) -> anyhow::Result<Stream> {
+    let cols = src.read(source, &columns.iter().map(String::as_str).collect::<Vec<_>>())?;
+    let n = cols[0].values.len();
+    let mut values = vec![Vec::with_capacity(n); 3];
+    for k in 0..n {
+        let b = m * Vector3::new(cols[0].values[k], cols[1].values[k], cols[2].values[k]) * scale;
+        for i in 0..3 {
+            values[i].push(b[i]);
+        }
+    }
+    Ok(Stream { times: cols[0].times.clone(), columns: cols, values, max_gap })
+}
+
+fn read_speed(src: &Sources, s: &mapping::Speed, max_gap: f64) -> anyhow::Result<Stream> {
+    let scale = speed_scale(&s.unit)?;
+    let cols = match (s.source.as_deref().unwrap_or("column"), &s.column, &s.columns) {
+        ("column", Some(c), None) => src.read(s.source(), &[c.as_str()])?,
+        ("velocity", None, Some(c)) if c.len() == 2 || c.len() == 3 => src.read(s.source(), &c.iter().map(String::as_str).collect::<Vec<_>>())?,
+        ("column", _, _) => bail!("mapping: [speed] with source = \"column\" needs `column` (and no `columns`)"),
+        ("velocity", _, _) => bail!("mapping: [speed] with source = \"velocity\" needs `columns` = [north, east] or [north, east, down]"),
+        (other, _, _) => bail!("mapping: [speed] source `{other}` is not known; expected column or velocity"),
+    };
+    if !matches!(s.kind.as_deref().unwrap_or("water"), "water" | "ground" | "air") {
+        bail!("mapping: [speed] kind `{}` is not known; expected water, ground or air", s.kind.as_deref().unwrap_or_default());
+    }
+    if cols.len() == 1 {
+        for (k, v) in cols[0].values.iter().enumerate() {
+            if *v < 0.0 {
+                bail!("{}:{}: column `{}`: speed {v} < 0", cols[0].file, cols[0].lines[k], cols[0].name);
+            }
+        }
+    }
+    // A velocity's norm: the speed along the path.
+    let values: Vec<f64> = (0..cols[0].values.len()).map(|k| cols.iter().map(|c| c.values[k] * c.values[k]).sum::<f64>().sqrt() * scale).collect();
+    let stream = Stream { times: cols[0].times.clone(), values: vec![values], columns: cols, max_gap };
+    check_range(&stream_columns(&stream)[0], 200.0 * FEET_PER_METRE, "speed > 200 m/s")?;
+    Ok(stream)
+}
+
+/// The heading, clockwise from true north, and a note on how it was made.
+fn read_heading(src: &Sources, h: &Heading, accelerations: &Stream, default_gap: f64) -> anyhow::Result<(Stream, String)> {
+    let (stream, note, declination, offset) = match h {
+        Heading::Compass(a) | Heading::Euler(a) => {
+            let (s, note) = read_angle(src, a, default_gap)?;
+            (s, note, a.declination_deg, a.offset_deg)
+        }
+        Heading::Magnetometer { file, columns, unit, frame, axes, mounting_deg, declination_deg, offset_deg, format, time_column, time_unit, max_gap_s, valid_range } => {
+            magnetic_scale(unit)?;
+            let source = Source { file, format: format.as_deref(), time_column: time_column.as_deref(), time_unit: time_unit.as_deref(), max_gap_s: *max_gap_s, valid_range: *valid_range };
+            let m = body_from_source(mapping::Axes { frame: frame.as_deref(), axes: axes.as_ref(), mounting_deg: *mounting_deg })?;
+            let b = read_vector(src, source, columns, 1.0, m, max_gap_s.unwrap_or(default_gap))?;
+            let values = (0..b.times.len()).map(|k| tilt_compensated(&b, k, accelerations)).collect();
+            let note = format!("from the magnetometer columns {columns:?}, tilt-compensated with the accelerometer, declination {declination_deg}° E, offset {offset_deg}°, unwrapped");
+            (Stream { values: vec![values], ..b }, note, *declination_deg, *offset_deg)
+        }
+        Heading::Quaternion { file, columns, order, reference, frame, axes, mounting_deg, declination_deg, offset_deg, format, time_column, time_unit, max_gap_s } => {
+            let source = Source { file, format: format.as_deref(), time_column: time_column.as_deref(), time_unit: time_unit.as_deref(), max_gap_s: *max_gap_s, valid_range: None };
+            let m = body_from_source(mapping::Axes { frame: frame.as_deref(), axes: axes.as_ref(), mounting_deg: *mounting_deg })?;
+            let s = read_quaternion_heading(src, source, columns, order, reference, m, max_gap_s.unwrap_or(default_gap))?;
+            let note = format!("from the quaternion columns {columns:?} ({order}, body to {reference}): the body's forward axis projected on the horizontal, declination {declination_deg}° E, offset {offset_deg}°, unwrapped");
+            (s, note, *declination_deg, *offset_deg)
+        }
+    };
+    anyhow::ensure!(declination.is_finite() && offset.is_finite(), "mapping: [heading] declination_deg and offset_deg must be finite");
+    let shift = (declination + offset).to_radians();
+    let values = stream.values[0].iter().map(|v| v + shift).collect();
+    Ok((Stream { values: vec![values], ..stream }, note))
+}
+
+fn read_angle(src: &Sources, a: &Angle, default_gap: f64) -> anyhow::Result<(Stream, String)> {
+    let c = src.read(a.source(), &[a.column.as_str()])?;
+    let scale = angle_scale(&a.unit)?;
+    let values: Vec<f64> = match a.convention.as_str() {
+        "compass" => c[0].values.iter().map(|v| v * scale).collect(),
+        "enu-yaw" => c[0].values.iter().map(|v| std::f64::consts::FRAC_PI_2 - v * scale).collect(),
+        other => bail!("mapping: heading convention `{other}` is not known; expected compass or enu-yaw"),
+    };
+    let note = format!("column `{}` ({}), declination {}° E, offset {}°, unwrapped", a.column, a.convention, a.declination_deg, a.offset_deg);
+    Ok((Stream { times: c[0].times.clone(), values: vec![values], columns: c, max_gap: a.max_gap_s.unwrap_or(default_gap) }, note))
+}
+
+/// Tilt from the accelerometer, averaged over one second (specific force at rest is −g
+/// along body down), then the horizontal components of the field.
+fn tilt_compensated(b: &Stream, k: usize, accelerations: &Stream) -> f64 {
+    let t = b.times[k];
+    let f: Vec<f64> = (0..3).map(|i| interval_mean(&accelerations.times, &accelerations.values[i], t, 0.5).unwrap_or(0.0)).collect();
+    let phi = (-f[1]).atan2(-f[2]);
+    let theta = f[0].atan2((f[1] * f[1] + f[2] * f[2]).sqrt());
+    let (bx, by, bz) = (b.values[0][k], b.values[1][k], b.values[2][k]);
+    let north = bx * theta.cos() + by * phi.sin() * theta.sin() + bz * phi.cos() * theta.sin();
+    let east = by * phi.cos() - bz * phi.sin();
+    (-east).atan2(north)
+}
+
+/// The heading of the body's forward axis: `q` rotates the quaternion's body axes into the
+/// navigation frame; forward in those axes is `Mᵀ·(1, 0, 0)`.
+fn read_quaternion_heading(src: &Sources, source: Source, columns: &[String; 4], order: &str, reference: &str, m: Matrix3<f64>, max_gap: f64) -> anyhow::Result<Stream> {
+    let cols = src.read(source, &columns.iter().map(String::as_str).collect::<Vec<_>>())?;
+    let wxyz: [usize; 4] = match order {
+        "wxyz" => [0, 1, 2, 3],
+        "xyzw" => [3, 0, 1, 2],
+        other => bail!("mapping: quaternion order `{other}` is not known; expected wxyz or xyzw"),
+    };
+    let ned = match reference {
+        "ned" => true,
+        "enu" => false,
+        other => bail!("mapping: quaternion reference `{other}` is not known; expected ned or enu"),
+    };
+    let forward = m.transpose() * Vector3::x();
+    let mut values = Vec::with_capacity(cols[0].values.len());
+    for k in 0..cols[0].values.len() {
+        let [w, x, y, z] = wxyz.map(|i| cols[i].values[k]);
+        let q = Quaternion::new(w, x, y, z);
+        if (q.norm() - 1.0).abs() > 0.01 {
+            bail!("{}:{}: columns {columns:?}: |q| = {:.4}; expected a unit quaternion", cols[0].file, cols[0].lines[k], q.norm());
+        }
+        let v = UnitQuaternion::from_quaternion(q) * forward;
+        let (north, east) = if ned { (v.x, v.y) } else { (v.y, v.x) };
+        if north.hypot(east) < 1e-3 {
+            bail!("{}:{}: the body's forward axis points straight up or down; no heading", cols[0].file, cols[0].lines[k]);
+        }
+        values.push(east.atan2(north));
+    }
+    Ok(Stream { times: cols[0].times.clone(), values: vec![values], columns: cols, max_gap })
+}
+
+/// The fixes: valid by the status and HDOP columns, in range, never a silent 0/0.
+fn read_fixes(src: &Sources, g: &mapping::Gps, max_gap: f64) -> anyhow::Result<Fixes> {
+    let mut names = vec![g.latitude.as_str(), g.longitude.as_str()];
+    let status = match (&g.status_column, g.status_min) {
+        (Some(c), Some(min)) => Some((names.len(), c, min)),
+        (None, None) => None,
+        _ => bail!("mapping: [gps] status_column and status_min go together"),
+    };
+    if let Some((_, c, _)) = status {
+        names.push(c);
+    }
+    let hdop = match (&g.hdop_column, g.hdop_max) {
+        (Some(c), Some(max)) => Some((names.len(), c, max)),
+        (None, None) => None,
+        _ => bail!("mapping: [gps] hdop_column and hdop_max go together"),
+    };
+    if let Some((_, c, _)) = hdop {
+        names.push(c);
+    }
+    let cols = src.read(g.source(), &names)?;
+    let scale = gps_scale(&g.unit)?;
+    let mut kept = vec![];
+    let mut dropped = cols[0].dropped;
+    for k in 0..cols[0].values.len() {
+        let valid = status.is_none_or(|(i, _, min)| cols[i].values[k] >= min) && hdop.is_none_or(|(i, _, max)| cols[i].values[k] <= max);
+        if !valid {
+            dropped += 1;
+            continue;
+        }
+        let (lat, lon) = (cols[0].values[k], cols[1].values[k]);
+        if (lat * scale).abs() > std::f64::consts::FRAC_PI_2 || (lon * scale).abs() > std::f64::consts::PI {
+            bail!("{}:{}: latitude/longitude ({lat}, {lon}) out of range", cols[0].file, cols[0].lines[k]);
+        }
+        if lat == 0.0 && lon == 0.0 {
+            bail!("{}:{}: a fix at latitude 0, longitude 0 — a receiver's no-fix placeholder, never used silently; declare its validity (status_column/status_min or hdop_column/hdop_max) or cut it off with start_s", cols[0].file, cols[0].lines[k]);
+        }
+        kept.push((cols[0].times[k], lat * scale, lon * scale));
+    }
+    anyhow::ensure!(kept.len() >= 2, "{}: fewer than two valid GPS fixes ({dropped} dropped as invalid)", cols[0].file);
+    let origin = match g.origin {
+        Some([lat, lon]) => (lat * scale, lon * scale),
+        None => (kept[0].1, kept[0].2),
+    };
+    let local: Vec<(f64, f64)> = kept.iter().map(|(_, lat, lon)| local_feet(*lat, *lon, origin)).collect();
+    Ok(Fixes { times: kept.iter().map(|k| k.0).collect(), north: local.iter().map(|p| p.0).collect(), east: local.iter().map(|p| p.1).collect(), max_gap, dropped, origin })
+}
+
+fn local_feet(lat: f64, lon: f64, origin: (f64, f64)) -> (f64, f64) {
+    let (n, e, _) = map_3d::geodetic2ned(lat, lon, 0.0, origin.0, origin.1, 0.0, map_3d::Ellipsoid::WGS84);
+    (n * FEET_PER_METRE, e * FEET_PER_METRE)
+}
+
+fn read_truth_stream(src: &Sources, t: &mapping::Truth, origin: (f64, f64)) -> anyhow::Result<Stream> {
+    let cols = src.read(t.source(), &t.columns.iter().map(String::as_str).collect::<Vec<_>>())?;
+    let n = cols[0].values.len();
+    let points: Vec<(f64, f64)> = match (t.kind.as_str(), cols.len()) {
+        ("ecef", 3) => {
+            let s = match t.unit.as_str() {
+                "m" => 1.0,
+                "ft" => 0.3048,
+                other => bail!("mapping: truth unit `{other}` is not known; expected m or ft"),
+            };
+            (0..n)
+                .map(|k| {
+                    let (north, east, _) = map_3d::ecef2ned(cols[0].values[k] * s, cols[1].values[k] * s, cols[2].values[k] * s, origin.0, origin.1, 0.0, map_3d::Ellipsoid::WGS84);
+                    (north * FEET_PER_METRE, east * FEET_PER_METRE)
+                })
+                .collect()
+        }
+        ("latlon", 2) => {
+            let s = gps_scale(&t.unit)?;
+            (0..n).map(|k| local_feet(cols[0].values[k] * s, cols[1].values[k] * s, origin)).collect()
+        }
+        (kind, n) => bail!("mapping: truth kind `{kind}` with {n} columns; expected ecef with 3 or latlon with 2"),
+    };
+    let values = vec![points.iter().map(|p| p.0).collect(), points.iter().map(|p| p.1).collect()];
+    Ok(Stream { times: cols[0].times.clone(), values, columns: cols, max_gap: f64::INFINITY })
+}
+
+/// The time every required stream covers, cut to `start_s`/`end_s`.
+fn common_span(m: &Mapping, s: &Streams) -> anyhow::Result<(f64, f64)> {
+    let mut spans = vec![s.accelerations.span(), s.rates.span(), s.speed.span(), s.heading.span()];
+    if let Some(t) = &s.truth {
+        spans.push(t.span());
+    }
+    let start = spans.iter().map(|s| s.0).chain(m.start_s).fold(f64::NEG_INFINITY, f64::max);
+    let end = spans.iter().map(|s| s.1).chain(m.end_s).fold(f64::INFINITY, f64::min);
+    anyhow::ensure!(end > start, "the streams (cut to start_s/end_s) share no common time span: from {start} s to {end} s");
+    Ok((start, end))
+}
+
+/// The mission's records at `rate_hz` over the span, and the truth at each record.
+fn resample(m: &Mapping, s: &Streams, (start, end): (f64, f64)) -> anyhow::Result<(Vec<MissionRecord>, Vec<(f64, f64, f64)>)> {
+    let dt = 1.0 / m.rate_hz;
+    let mut n = ((end - start) / dt).floor() as usize + 1;
+    // The last sample time must not pass the span by a rounding step.
+    while n > 1 && start + (n - 1) as f64 * dt > end {
+        n -= 1;
+    }
+    anyhow::ensure!(n >= 2, "the common span ({:.3} s) is shorter than one mission step", end - start);
+    let every = (m.gps.interval_s / dt).round().max(1.0) as usize;
+    let mut records = Vec::with_capacity(n);
+    let mut truth = vec![];
+    let inside = |v: Option<f64>, what: &str, t: f64| v.with_context(|| format!("{what}: no sample at recording time {t} s inside the span"));
+    for k in 0..n {
+        let t_abs = start + k as f64 * dt;
+        let t = k as f64 * dt;
+        let mean = |st: &Stream, i: usize| inside(interval_mean(&st.times, &st.values[i], t_abs, dt / 2.0), "a stream", t_abs);
+        let [ax, ay, az] = [mean(&s.accelerations, 0)?, mean(&s.accelerations, 1)?, mean(&s.accelerations, 2)?];
+        let [p, q, r] = [mean(&s.rates, 0)?, mean(&s.rates, 1)?, mean(&s.rates, 2)?];
+        let u = inside(interpolate(&s.speed.times, &s.speed.values[0], t_abs), "speed", t_abs)?;
+        let psi = inside(interpolate(&s.heading.times, &s.heading.values[0], t_abs), "heading", t_abs)?;
+        let in_window = m.gps.windows.iter().any(|w| t >= w[0] && t < w[1]);
+        let gps_here = fix_at(&s.fixes, t_abs);
+        let fix = in_window && k % every == 0 && gps_here.is_some();
+        let true_ne = s.truth.as_ref().and_then(|tr| Some((interpolate(&tr.times, &tr.values[0], t_abs)?, interpolate(&tr.times, &tr.values[1], t_abs)?)));
+        if let Some((tn, te)) = true_ne {
+            truth.push((t, tn, te));
+        }
+        // On a fix the position fields carry the GPS position; elsewhere the truth (or the
+        // GPS track where there is no truth).
+        let (north, east) = if fix { gps_here.expect("fix") } else { true_ne.or(gps_here).unwrap_or((0.0, 0.0)) };
+        records.push(MissionRecord::from_wide([t, ax, ay, az, p, q, r, psi, u, north, east, 0.0, 0.0, 0.0, psi, fix as u8 as f64]));
+    }
+    Ok((records, truth))
+}
+
+/// The GPS position at `t`, only between two kept fixes not further apart than the GPS
+/// stream's gap limit.
+fn fix_at(f: &Fixes, t: f64) -> Option<(f64, f64)> {
+    let (a, b) = (interpolate(&f.times, &f.north, t)?, interpolate(&f.times, &f.east, t)?);
+    let j = f.times.partition_point(|&x| x <= t);
+    let exact = j > 0 && f.times[j - 1] == t;
+    (exact || (j > 0 && j < f.times.len() && f.times[j] - f.times[j - 1] <= f.max_gap)).then_some((a, b))
+}
+
+/// What the filters will make of the recording: span, rates, fixes, and where it exceeds what
+/// an original can take.
+fn preflight(m: &Mapping, s: &Streams, (start, end): (f64, f64), records: &[MissionRecord]) -> Vec<String> {
+    let mut out = vec![format!("span: recording clock {start:.3} s to {end:.3} s ({:.1} s, {} records at {} Hz)", end - start, records.len(), m.rate_hz)];
+    let mut rates = vec![];
+    for (name, st) in [("accelerations", &s.accelerations), ("rates", &s.rates), ("speed", &s.speed), ("heading", &s.heading)] {
+        rates.push(format!("{name} {:.1} Hz ({} dropped)", st.rate(), st.dropped()));
+    }
+    out.push(format!("streams: {}", rates.join(", ")));
+    let used = records.iter().filter(|r| r.gps_fix()).count();
+    out.push(format!("GPS: {} fixes kept, {} dropped as invalid; {used} used in the windows {:?}", s.fixes.times.len(), s.fixes.dropped, m.gps.windows));
+    let (mut pitch, mut roll) = (vec![], vec![]);
+    for r in records {
+        let (ax, ay) = (r.wide[crate::mission::field::AX], r.wide[crate::mission::field::AY]);
+        if ax.abs() > G {
+            pitch.push(r.time());
+        } else if ay.abs() > G * (ax / G).asin().cos() {
+            roll.push(r.time());
+        }
+    }
+    for (what, times, effect) in [
+        ("|ax| > g", &pitch, "lisp-* stop there (asin of ax/g is complex, L8); cpp-* take asin of it as NaN (C8)"),
+        ("|ay| > g·cos θ", &roll, "lisp-* stop there (L8); cpp-* print \"Inclination error!\" and skip the record (C8)"),
+    ] {
+        if !times.is_empty() {
+            out.push(format!("{what} on {} records, first at t = {:.1} s, last at {:.1} s: {effect}", times.len(), times[0], times[times.len() - 1]));
+        }
+    }
+    out
+}
+
+fn manifest(name: &str, m: &Mapping, mapping_text: &str, src: &Sources, s: &Streams, (start, _): (f64, f64), records: &[MissionRecord]) -> anyhow::Result<Manifest> {
+    let mut checksums = BTreeMap::new();
+    for (file_name, path) in &src.files {
+        let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+        checksums.insert(file_name.clone(), format!("sha256:{:x}", Sha256::digest(&bytes)));
+    }
+    let mut dropped = BTreeMap::new();
+    for (key, n) in [("accelerations", s.accelerations.dropped()), ("rates", s.rates.dropped()), ("speed", s.speed.dropped()), ("heading", s.heading.dropped()), ("gps", s.fixes.dropped)] {
+        if n > 0 {
+            dropped.insert(key.to_string(), n as u64);
+        }
+    }
+    Ok(Manifest {
+        name: name.to_string(),
+        origin: m.origin.clone(),
+        mission: "mission.csv".into(),
+        generator: "recorded".into(),
+        units: Units::default(),
+        currents: None,
+        noise: Noise { model: "recorded".into(), seed: None, rng: None },
+        trajectory: None,
+        notes: format!(
+            "{} Imported by `sans fixture add` at {} Hz from t = {start} s of the recording clock ({} records); accelerations and rates averaged over each sample interval, other streams interpolated linearly. GPS fixes only in the mission-time windows {:?}, every {} s.",
+            m.notes, m.rate_hz, records.len(), m.gps.windows, m.gps.interval_s
+        ),
+        licence: Some(m.licence.clone()),
+        mapping: Some(mapping_text.to_string()),
+        sources: checksums,
+        heading: Some(s.heading_note.clone()),
+        truth: s.truth.as_ref().map(|_| "truth.csv".to_string()),
+        speed: m.speed.kind.clone().filter(|k| k != "water"),
+        dropped,
+    })
+}
+
+/// Linear interpolation at `t`; `None` outside the samples.
+fn interpolate(times: &[f64], values: &[f64], t: f64) -> Option<f64> {
+    let k = times.partition_point(|&x| x <= t);
+    if k == 0 || (k == times.len() && t > times[k - 1]) {
+        return None;
+    }
+    if k == times.len() {
+        return Some(values[k - 1]);
+    }
+    let (t0, t1) = (times[k - 1], times[k]);
+    if t1 == t0 {
+        return Some(values[k]);
+    }
+    Some(values[k - 1] + (values[k] - values[k - 1]) * (t - t0) / (t1 - t0))
+}
+
+/// The mean over `[t − h, t + h)`, or the interpolated value when no sample falls inside.
+fn interval_mean(times: &[f64], values: &[f64], t: f64, h: f64) -> Option<f64> {
+    let (a, b) = (times.partition_point(|&x| x < t - h), times.partition_point(|&x| x < t + h));
+    if b > a {
+        Some(values[a..b].iter().sum::<f64>() / (b - a) as f64)
+    } else {
+        interpolate(times, values, t)
+    }
+}
+
+/// Unwraps an angle sequence so that it is continuous (no ±2π steps).
+pub fn unwrap(angles: &mut [f64]) {
+    let tau = std::f64::consts::TAU;
+    let mut offset = 0.0;
+    for k in 1..angles.len() {
+        let raw = angles[k] + offset;
+        let step = raw - angles[k - 1];
+        offset -= tau * (step / tau).round();
+        angles[k] += offset;
+    }
+}
+
+/// Writes an imported fixture to `dir` (refusing to overwrite without `force`): all of it
+/// or nothing — the files go into a fresh folder beside `dir`, which then replaces `dir`.
+pub fn write_fixture(dir: &Path, imported: &Imported, force: bool) -> anyhow::Result<()> {
+    if dir.join("fixture.toml").exists() && !force {
+        bail!("{} already exists; pass --force to overwrite it", dir.display());
+    }
+    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
+    let staging = tempfile::Builder::new().prefix(".fixture-").tempdir_in(parent).with_context(|| format!("cannot write in {}", parent.display()))?;
+    let s = staging.path();
+    crate::atomic::write_atomically(&s.join("mission.csv"), |out| write_records(Format::Csv, &imported.mission.records, out))?;
+    if imported.manifest.truth.is_some() {
+        write_truth(&s.join("truth.csv"), &imported.truth)?;
+    }
+    crate::atomic::write_bytes(&s.join("fixture.toml"), imported.manifest.to_toml().as_bytes())?;
+    let staged = staging.keep();
+    let replace = || -> anyhow::Result<()> {
+        if dir.exists() {
+            let old = tempfile::Builder::new().prefix(".replaced-").tempdir_in(parent)?.keep();
+            std::fs::rename(dir, old.join("fixture"))?;
+            std::fs::rename(&staged, dir)?;
+            std::fs::remove_dir_all(&old)?;
+        } else {
+            std::fs::rename(&staged, dir)?;
+        }
+        Ok(())
+    };
+    replace().with_context(|| format!("cannot move the new fixture into {}", dir.display()))
+}
+
+/// Writes a truth file: `time,north,east`, one row per record.
+pub fn write_truth(path: &Path, truth: &[(f64, f64, f64)]) -> anyhow::Result<()> {
+    crate::atomic::write_atomically(path, |out| {
+        writeln!(out, "time,north,east")?;
+        for (t, n, e) in truth {
+            writeln!(out, "{t:?},{n:?},{e:?}")?;
+        }
+        Ok(())
+    })
+}
+
+/// Reads a fixture's truth file: (time, north, east).
+pub fn read_truth(path: &Path) -> anyhow::Result<Vec<(f64, f64, f64)>> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut out = vec![];
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse()).collect::<Result<_, _>>().with_context(|| format!("{}:{}: expected three numbers", path.display(), i + 1))?;
+        anyhow::ensure!(v.len() == 3, "{}:{}: expected three numbers", path.display(), i + 1);
+        out.push((v[0], v[1], v[2]));
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unwrap_removes_two_pi_steps() {
+        let mut a = vec![3.0, -3.1, -2.9, 3.1];
+        unwrap(&mut a);
+        assert!((a[1] - (-3.1 + std::f64::consts::TAU)).abs() < 1e-12);
+        assert!(a.windows(2).all(|w| (w[1] - w[0]).abs() < 1.0), "{a:?}");
+    }
+
+    #[test]
+    fn resampling() {
+        let t = [0.0, 1.0, 2.0];
+        let v = [0.0, 10.0, 20.0];
+        assert_eq!(interpolate(&t, &v, 0.5), Some(5.0));
+        assert_eq!(interpolate(&t, &v, 2.0), Some(20.0));
+        assert_eq!(interpolate(&t, &v, 2.5), None);
+        assert_eq!(interpolate(&t, &v, -0.1), None);
+        assert_eq!(interval_mean(&t, &v, 1.0, 1.01), Some(10.0));
+        assert_eq!(interval_mean(&t, &v, 0.5, 0.1), Some(5.0));
+    }
+
+    #[test]
+    fn units() {
+        assert!((acceleration_scale("g").unwrap() - 32.2185).abs() < 1e-12);
+        assert!((speed_scale("knots").unwrap() - 1.6878098571).abs() < 1e-9);
+        assert!(acceleration_scale("furlongs").unwrap_err().to_string().contains("not known"));
+    }
+}
