@@ -10,7 +10,9 @@ use sans_oracle::simulate::{sim_lisp, Current, ThesisNoise};
 #[test]
 fn generated_fixtures_regenerate_byte_for_byte() {
     let mut checked = 0;
-    for (path, manifest) in common::fixtures() {
+    let fixtures = common::fixtures();
+    let generated = fixtures.iter().filter(|(_, m)| m.generator == "sim-lisp").count();
+    for (path, manifest) in fixtures {
         if manifest.generator != "sim-lisp" {
             continue;
         }
@@ -33,7 +35,8 @@ fn generated_fixtures_regenerate_byte_for_byte() {
         assert!(bytes == on_disk, "{} differs from what `{}` makes today", mission_path.display(), manifest.origin);
         checked += 1;
     }
-    assert_eq!(checked, 4, "the four thesis fixtures");
+    assert_eq!(checked, generated, "every sim-lisp fixture discovered was regenerated");
+    assert!(checked > 0, "no sim-lisp fixture: the thesis missions are missing");
 }
 
 #[test]

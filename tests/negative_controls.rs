@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{fixtures, mission_of, report, report_csv, run, snapshot_body};
+use common::{fixtures, mission_of, report, report_csv, run, snapshot_body, truth_of};
 use sans_oracle::gains::Gains;
 use sans_oracle::implementations::{Implementation, RunOptions};
 use sans_oracle::negative::{Control, Wrong, CONTROLS};
@@ -15,18 +15,19 @@ fn wrong_filters_change_the_reviewed_snapshots() {
     let mut checked = 0;
     for (path, manifest) in fixtures() {
         let mission = mission_of(&path, &manifest);
+        let truth = truth_of(&path, &manifest, &mission);
         for (id, variant, profile) in [("ref-new:cpp", Variant::New, Profile::Cpp), ("ref-new:lisp", Variant::New, Profile::Lisp), ("ref-old:cpp", Variant::Original, Profile::Cpp)] {
             let name = format!("snapshots__trajectory_reports@{}.{}.snap", manifest.name, id.replace(':', "-"));
             let body = snapshot_body(&name).unwrap_or_else(|| panic!("{name} is missing: run `cargo insta review`"));
             // The comparison method is sound: the right filter reproduces its snapshot.
-            assert_eq!(report_csv(&report(&run(id, &mission, ""), &mission)).trim_end(), body.trim_end(), "{name}");
+            assert_eq!(report_csv(&report(&run(id, &mission, ""), &mission, &truth)).trim_end(), body.trim_end(), "{name}");
             // A dropped sample is caught by `compare` on the row that repeats the state; the
             // reports, every 100th row rounded to 0.01 ft, cannot see it: the next step
             // integrates over 0.2 s and catches up.
             for control in CONTROLS.into_iter().filter(|c| *c != Control::SampleDroppedSubmerged && c.applies(&mission)) {
                 let wrong = Wrong::new(control, variant, profile);
                 let r = wrong.run(&mission, &Gains::default(), RunOptions::default()).unwrap();
-                assert_ne!(report_csv(&report(&r, &mission)).trim_end(), body.trim_end(), "{}: {control:?} leaves {name} unchanged", manifest.name);
+                assert_ne!(report_csv(&report(&r, &mission, &truth)).trim_end(), body.trim_end(), "{}: {control:?} leaves {name} unchanged", manifest.name);
                 checked += 1;
             }
         }

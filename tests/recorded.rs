@@ -53,7 +53,9 @@ fn the_real_recording_runs_through_every_implementation() {
     assert_eq!(fixes.len(), 14, "{fixes:?}");
     assert!(!fixes.contains(&0.0));
     // Every implementation runs, every claimed agreement holds, every wrong filter is caught.
-    let result = check_mission(&manifest.name, &fixture.join("fixture.toml"), &mission).unwrap();
+    let truth = sans_oracle::truth::Truth::of_fixture(&fixture.join("fixture.toml"), &manifest, &mission).unwrap();
+    assert!(matches!(truth.source, sans_oracle::truth::TruthSource::File(_)), "errors against truth.csv, not the GPS");
+    let result = check_mission(&manifest.name, &fixture.join("fixture.toml"), &mission, truth).unwrap();
     for p in &result.pairs {
         assert!(p.agrees(), "{} vs {}: {:?}", p.a, p.b, p.outcome);
     }

@@ -13,8 +13,9 @@ fn trajectory_reports() {
     insta::glob!("../fixtures", "**/fixture.toml", |path| {
         let manifest = Manifest::read(path).unwrap();
         let mission = read_mission(&manifest.mission_path(path).unwrap()).unwrap();
+        let truth = sans_oracle::truth::Truth::of_fixture(path, &manifest, &mission).unwrap();
         for id in SNAPSHOT_IDS {
-            let rows = report(&run(id, &mission, ""), &mission);
+            let rows = report(&run(id, &mission, ""), &mission, &truth);
             insta::with_settings!({ snapshot_suffix => format!("{}.{}", manifest.name, id.replace(':', "-")), description => format!("{} · {id}", manifest.name), omit_expression => true }, {
                 insta::assert_csv_snapshot!(rows);
             });

@@ -14,6 +14,7 @@ use crate::negative::{run_controls, Control};
 use crate::plots::{line_plot, Series};
 use crate::states::column;
 use crate::tolerance::MUST_AGREE;
+use crate::truth::Truth;
 
 /// One fixture's results.
 pub struct FixtureResult {
@@ -25,6 +26,8 @@ pub struct FixtureResult {
     /// Each negative control against each port: (port, control, result); every one must
     /// disagree.
     pub controls: Vec<(String, Control, PairResult)>,
+    /// What the navigation errors are measured against.
+    pub truth: Truth,
 }
 
 impl FixtureResult {
@@ -48,13 +51,13 @@ pub fn checked_ids() -> Vec<&'static str> {
 }
 
 /// Checks one mission: every must-agree pair with each side's default gains.
-pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission) -> anyhow::Result<FixtureResult> {
+pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission, truth: Truth) -> anyhow::Result<FixtureResult> {
     let gains = Gains::default();
     let ctx = context(&gains);
     let mut runs: Vec<(String, Run, Metrics)> = vec![];
     for id in checked_ids() {
         let run = lookup(id)?.run(mission, &gains, RunOptions::default())?;
-        let m = metrics(&run, mission);
+        let m = metrics(&run, mission, &truth);
         runs.push((id.to_string(), run, m));
     }
     let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
@@ -65,7 +68,7 @@ pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission) -> any
             controls.push((port.to_string(), control, result));
         }
     }
-    Ok(FixtureResult { name: name.to_string(), manifest_path: manifest_path.to_path_buf(), pairs, runs, controls })
+    Ok(FixtureResult { name: name.to_string(), manifest_path: manifest_path.to_path_buf(), pairs, runs, controls, truth })
 }
 
 /// Checks every fixture under `dir`.
@@ -83,14 +86,15 @@ pub fn check_fixtures(dir: &Path, progress: &dyn Fn(&str)) -> anyhow::Result<Vec
 /// Checks one fixture.
 pub fn check_fixture(path: &Path, manifest: &Manifest) -> anyhow::Result<FixtureResult> {
     let mission = read_mission(&manifest.mission_path(path)?)?;
-    check_mission(&manifest.name, path, &mission)
+    let truth = Truth::of_fixture(path, manifest, &mission)?;
+    check_mission(&manifest.name, path, &mission, truth)
 }
 
 /// Writes the plots of one fixture into `dir`.
 pub fn write_plots(result: &FixtureResult, mission: &Mission, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut files = vec![];
-    let truth: Vec<(f64, f64)> = mission.records.iter().map(|r| (r.wide[10], r.wide[9])).collect();
+    let truth: Vec<(f64, f64)> = result.truth.positions.iter().flatten().map(|(n, e)| (*e, *n)).collect();
     for (id, run, _) in &result.runs {
         let estimated: Vec<(f64, f64)> = run.states.rows.iter().filter_map(|r| Some((r.values[column::EAST]?, r.values[column::NORTH]?))).collect();
         let path = dir.join(format!("{}-track-{}.svg", result.name, id.replace(':', "-")));
@@ -101,7 +105,7 @@ pub fn write_plots(result: &FixtureResult, mission: &Mission, dir: &Path) -> any
     let errors: Vec<Series> = result
         .runs
         .iter()
-        .map(|(id, _, m)| Series { name: id, points: times.iter().copied().zip(m.error.iter().copied()).collect() })
+        .map(|(id, _, m)| Series { name: id, points: times.iter().copied().zip(m.error.iter().copied()).filter_map(|(t, e)| Some((t, e?))).collect() })
         .collect();
     let path = dir.join(format!("{}-error.svg", result.name));
     line_plot(&path, &format!("{}: horizontal position error", result.name), "time (s)", "error (ft)", &errors, false)?;

@@ -220,7 +220,7 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
     let current = Current { north: args.current_north.clone(), east: args.current_east.clone() };
     let (north, east) = current.parse_checked()?;
     crate::mission::Format::from_path(&args.out)?;
-    let (mission, noise) = match args.generator.as_str() {
+    let (mission, noise, truth) = match args.generator.as_str() {
         "sim-lisp" => {
             let noise = match args.noise {
                 NoiseArg::None => ThesisNoise::None,
@@ -231,7 +231,7 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
                 seed: (noise == ThesisNoise::Thesis).then_some(args.seed),
                 rng: (noise == ThesisNoise::Thesis).then(|| "ChaCha8 (rand_chacha 0.3) seed_from_u64, gen_range(0..limit) as f32".to_string()),
             };
-            (sim_lisp(&trajectory, &current, noise, args.seed)?, noise_manifest)
+            (sim_lisp(&trajectory, &current, noise, args.seed)?, noise_manifest, None)
         }
         "sim-ref" => {
             let clock = match args.clock.as_str() {
@@ -252,7 +252,8 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
                 ),
                 (None, NoiseArg::None) => (sans_reference::noise::NoiseModel::default(), Noise { model: "none".into(), seed: None, rng: None }),
             };
-            (crate::simulate::sim_ref(&trajectory, &current, &model, clock)?, noise_manifest)
+            let (mission, truth) = crate::simulate::sim_ref_with_truth(&trajectory, &current, &model, clock)?;
+            (mission, noise_manifest, Some(truth))
         }
         other => bail!("--generator: unknown generator `{other}`; known: sim-lisp, sim-ref"),
     };
@@ -262,9 +263,13 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
+    // The manifest is made (and checked) before anything is written.
+    let manifest = args.manifest.as_ref().map(|path| simulate_manifest(&args, path, north, east, noise, truth.is_some())).transpose()?;
     write_mission(&args.out, &mission)?;
-    if let Some(manifest_path) = &args.manifest {
-        let manifest = simulate_manifest(&args, manifest_path, north, east, noise)?;
+    if let (Some(manifest_path), Some(manifest)) = (&args.manifest, &manifest) {
+        if let (Some(truth), Some(file)) = (&truth, &manifest.truth) {
+            crate::recorded::write_truth(&manifest_path.with_file_name(file), truth)?;
+        }
         crate::atomic::write_bytes(manifest_path, manifest.to_toml().as_bytes())?;
     }
     eprintln!(
@@ -276,7 +281,7 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
     Ok(0)
 }
 
-fn simulate_manifest(args: &SimulateArgs, manifest_path: &Path, north: f64, east: f64, noise: Noise) -> anyhow::Result<Manifest> {
+fn simulate_manifest(args: &SimulateArgs, manifest_path: &Path, north: f64, east: f64, noise: Noise, has_truth: bool) -> anyhow::Result<Manifest> {
     let dir = manifest_path.parent().unwrap_or(Path::new("."));
     let out_dir = args.out.parent().unwrap_or(Path::new("."));
     if dir.canonicalize().ok() != out_dir.canonicalize().ok() {
@@ -310,7 +315,7 @@ fn simulate_manifest(args: &SimulateArgs, manifest_path: &Path, north: f64, east
         mapping: None,
         sources: Default::default(),
         heading: None,
-        truth: None,
+        truth: has_truth.then(|| "truth.csv".to_string()),
         speed: None,
         dropped: Default::default(),
     })
@@ -441,7 +446,8 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
     for (path, manifest) in &fixtures {
         bar.set_message(manifest.name.clone());
         let mission = read_mission(&manifest.mission_path(path)?)?;
-        let result = crate::check::check_mission(&manifest.name, path, &mission)?;
+        let truth = crate::truth::Truth::of_fixture(path, manifest, &mission)?;
+        let result = crate::check::check_mission(&manifest.name, path, &mission, truth)?;
         if !args.no_plots {
             crate::check::write_plots(&result, &mission, &args.report)?;
         }
@@ -475,8 +481,9 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
         table += &format!("  NOT REJECTED: {p}\n");
     }
     failures += passed.len();
-    let mut nav = String::from("\nnavigation error against the true position (ft): rms / max / mean before each surfacing\n");
+    let mut nav = String::from("\nnavigation error (ft): rms / max / mean before each surfacing\n");
     for r in &results {
+        nav += &format!("{}: against {}\n", r.name, r.truth.source.describe());
         for (id, _, m) in &r.runs {
             let before: Vec<f64> = m.before_fix_periods.iter().map(|p| p.1).collect();
             let mean = if before.is_empty() { f64::NAN } else { before.iter().sum::<f64>() / before.len() as f64 };

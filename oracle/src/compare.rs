@@ -5,6 +5,7 @@ use std::fmt;
 
 use crate::gains::Gains;
 use crate::implementations::{Failure, Run};
+use crate::truth::Truth;
 use crate::mission::{field, Mission, MissionRecord};
 use crate::states::{column, StateRow, StepKind, COLUMNS};
 use crate::tolerance::{pair_variant, Context, Largest, ToleranceClass, Tolerances};
@@ -253,33 +254,38 @@ fn horizontal_difference(a: &StateRow, b: &StateRow) -> Option<f64> {
     Some(if d.is_finite() { d } else { f64::INFINITY })
 }
 
-/// Navigation error against the mission's true position.
+/// Navigation error against the true position ([`Truth`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Metrics {
-    /// Horizontal error at every row, ft.
-    pub error: Vec<f64>,
+    /// Horizontal error at every row, ft, where the truth is known.
+    pub error: Vec<Option<f64>>,
     pub rms: f64,
     pub max: f64,
     /// The error just before each GPS fix period (the thesis's yardstick: how far dead
-    /// reckoning drifted while submerged): (time, error).
+    /// reckoning drifted while submerged): (time of the period's first fix, error). Against
+    /// the truth at the record before the fix, or, with GPS fixes only, the fix itself.
     pub before_fix_periods: Vec<(f64, f64)>,
 }
 
-/// Navigation metrics of a run on its mission.
-pub fn metrics(run: &Run, mission: &Mission) -> Metrics {
-    let mut error = vec![];
-    for (row, record) in run.states.rows.iter().zip(&mission.records) {
-        let (Some(n), Some(e)) = (row.values[column::NORTH], row.values[column::EAST]) else { continue };
-        error.push((n - record.wide[field::NORTH]).hypot(e - record.wide[field::EAST]));
-    }
-    let rms = if error.is_empty() { 0.0 } else { (error.iter().map(|e| e * e).sum::<f64>() / error.len() as f64).sqrt() };
-    let max = error.iter().cloned().fold(0.0, f64::max);
+/// Navigation metrics of a run on its mission, against `truth`.
+pub fn metrics(run: &Run, mission: &Mission, truth: &Truth) -> Metrics {
+    let error_at = |k: usize, at: usize| -> Option<f64> {
+        let row = run.states.rows.get(k)?;
+        let (n, e) = truth.positions.get(at).copied().flatten()?;
+        Some((row.values[column::NORTH]? - n).hypot(row.values[column::EAST]? - e))
+    };
+    let error: Vec<Option<f64>> = (0..run.states.rows.len().min(mission.records.len())).map(|k| error_at(k, k)).collect();
+    let known: Vec<f64> = error.iter().flatten().copied().collect();
+    let rms = if known.is_empty() { 0.0 } else { (known.iter().map(|e| e * e).sum::<f64>() / known.len() as f64).sqrt() };
+    let max = known.iter().cloned().fold(0.0, f64::max);
     let mut before_fix_periods = vec![];
     let mut last_fix_time = f64::NEG_INFINITY;
     for (k, record) in mission.records.iter().enumerate() {
         if record.gps_fix() {
-            if record.time() - last_fix_time > 1.5 && k > 0 && k - 1 < error.len() {
-                before_fix_periods.push((record.time(), error[k - 1]));
+            if record.time() - last_fix_time > 1.5 && k > 0 {
+                if let Some(e) = error_at(k - 1, k - 1).or_else(|| error_at(k - 1, k)) {
+                    before_fix_periods.push((record.time(), e));
+                }
             }
             last_fix_time = record.time();
         }
@@ -321,7 +327,7 @@ mod tests {
         let r = compare_runs("cpp-new", &run, "x", &shifted, ToleranceClass::DoubleWithFloatMatrices, ctx, &m);
         let Outcome::Diverged(d) = r.outcome else { panic!("{r:?}") };
         assert_eq!((d.row, d.column), (20, "north"));
-        let m = metrics(&run, &m);
+        let m = metrics(&run, &m, &Truth::mission_fields(&m));
         assert_eq!(m.error.len(), 50);
         assert_eq!(m.before_fix_periods.len(), 0, "fixes every second form one period");
     }

@@ -17,3 +17,4 @@ pub mod recorded;
 pub mod segments;
 pub mod simulate;
 pub mod states;
+pub mod truth;

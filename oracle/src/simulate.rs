@@ -97,6 +97,17 @@ pub fn sim_ref(
     noise: &sans_reference::noise::NoiseModel,
     clock: sans_reference::simulator::Clock,
 ) -> anyhow::Result<Mission> {
+    Ok(sim_ref_with_truth(trajectory, current, noise, clock)?.0)
+}
+
+/// `sim-ref`, with the true track (time, north, east) at every record: on a fix record the
+/// mission's position fields carry the noisy GPS measurement, the truth does not.
+pub fn sim_ref_with_truth(
+    trajectory: &[TrajectorySegment],
+    current: &Current,
+    noise: &sans_reference::noise::NoiseModel,
+    clock: sans_reference::simulator::Clock,
+) -> anyhow::Result<(Mission, Vec<(f64, f64, f64)>)> {
     use sans_reference::noise::{sensor, NoiseSource};
     use sans_reference::simulator::{simulate, AutopilotGains, Clock, Command, Config, Segment};
     noise.validate().map_err(|e| anyhow::anyhow!("noise model: {e}"))?;
@@ -114,6 +125,7 @@ pub fn sim_ref(
     let gps = noise.gps;
     let every = (gps.interval / config.time_step).round().max(1.0) as usize;
     let mut records = Vec::with_capacity(samples.len());
+    let mut truth = Vec::with_capacity(samples.len());
     let mut previous_time = 0.0;
     for (k, s) in samples.iter().enumerate() {
         let dt = if k == 0 { config.time_step } else { s.time - previous_time };
@@ -153,8 +165,9 @@ pub fn sim_ref(
             anyhow::bail!("sim-ref: record {k} is not finite (the trajectory drives the body out of range)");
         }
         records.push(MissionRecord::from_wide(values));
+        truth.push((s.time, s.posture[0], s.posture[1]));
     }
-    Ok(Mission { records })
+    Ok((Mission { records }, truth))
 }
 
 /// Reads a `--noise-model` TOML file.

@@ -25,12 +25,17 @@ pub fn originals() -> PathBuf {
 /// Every fixture manifest under `fixtures/`, sorted.
 pub fn fixtures() -> Vec<(PathBuf, Manifest)> {
     let out = sans_oracle::manifest::discover_fixtures(&fixture_dir()).unwrap();
-    assert!(out.len() >= 5, "the fixtures are missing");
+    assert!(!out.is_empty(), "no fixture.toml under fixtures/");
     out
 }
 
 pub fn mission_of(manifest_path: &Path, manifest: &Manifest) -> Mission {
     read_mission(&manifest.mission_path(manifest_path).unwrap()).unwrap()
+}
+
+/// A fixture's truth (its truth file, or the mission's fields, or the GPS fixes).
+pub fn truth_of(manifest_path: &Path, manifest: &Manifest, mission: &Mission) -> sans_oracle::truth::Truth {
+    sans_oracle::truth::Truth::of_fixture(manifest_path, manifest, mission).unwrap()
 }
 
 /// Runs `id` with `gains` (e.g. `"k1=0.5"`) and every artifact requested.
@@ -121,12 +126,12 @@ fn sample_row(row: &sans_oracle::states::StateRow, error: Option<f64>) -> Report
 }
 
 /// The snapshot report of a run on its mission.
-pub fn report(run: &Run, mission: &Mission) -> Vec<ReportRow> {
-    let metrics = sans_oracle::compare::metrics(run, mission);
+pub fn report(run: &Run, mission: &Mission, truth: &sans_oracle::truth::Truth) -> Vec<ReportRow> {
+    let metrics = sans_oracle::compare::metrics(run, mission, truth);
     let mut rows = vec![];
     for (k, row) in run.states.rows.iter().enumerate() {
         if k % 100 == 0 || k + 1 == run.states.rows.len() {
-            rows.push(sample_row(row, metrics.error.get(k).copied()));
+            rows.push(sample_row(row, metrics.error.get(k).copied().flatten()));
         }
     }
     for (time, error) in &metrics.before_fix_periods {

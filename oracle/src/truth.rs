@@ -1,0 +1,117 @@
+//! The true position a run's navigation error is measured against, kept apart from the GPS:
+//! a mission's position fields hold the GPS measurement on fix records, which is not the
+//! truth once the GPS has noise.
+
+use std::path::Path;
+
+use crate::manifest::Manifest;
+use crate::mission::{field, Mission};
+
+/// Where a fixture's truth comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TruthSource {
+    /// The fixture's truth file (a recording's reference pose, `sim-ref`'s true track).
+    File(String),
+    /// The mission's own position fields: the generator adds no GPS noise (`sim-lisp`).
+    MissionFields,
+    /// A recording without a reference: only the GPS fixes, so only the error just before
+    /// each period of fixes is measured (against the first fix).
+    GpsFixesOnly,
+}
+
+/// The true north and east (ft) at each mission record, where known.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Truth {
+    pub source: TruthSource,
+    pub positions: Vec<Option<(f64, f64)>>,
+}
+
+impl TruthSource {
+    /// Says what the errors are measured against, for reports.
+    pub fn describe(&self) -> String {
+        match self {
+            TruthSource::File(f) => format!("the true position in {f}"),
+            TruthSource::MissionFields => "the true position (the mission's position fields; the generator adds no GPS noise)".into(),
+            TruthSource::GpsFixesOnly => "GPS fixes only (the recording has no reference position): the error just before each period of fixes".into(),
+        }
+    }
+}
+
+impl Truth {
+    /// The mission's position fields at every record.
+    pub fn mission_fields(mission: &Mission) -> Truth {
+        let positions = mission.records.iter().map(|r| Some((r.wide[field::NORTH], r.wide[field::EAST]))).collect();
+        Truth { source: TruthSource::MissionFields, positions }
+    }
+
+    /// The GPS position on fix records only.
+    pub fn gps_fixes(mission: &Mission) -> Truth {
+        let positions = mission.records.iter().map(|r| r.gps_fix().then_some((r.wide[field::NORTH], r.wide[field::EAST]))).collect();
+        Truth { source: TruthSource::GpsFixesOnly, positions }
+    }
+
+    /// A fixture's truth: its truth file, else the mission's fields for a generator without
+    /// GPS noise, else (a recording) the GPS fixes.
+    pub fn of_fixture(manifest_path: &Path, manifest: &Manifest, mission: &Mission) -> anyhow::Result<Truth> {
+        match (&manifest.truth, manifest.generator.as_str()) {
+            (Some(file), _) => {
+                let path = crate::manifest::contained_path(manifest_path, file)?;
+                let rows = crate::recorded::read_truth(&path)?;
+                Self::aligned(&path, &rows, mission)
+            }
+            (None, "recorded") => Ok(Self::gps_fixes(mission)),
+            (None, "sim-ref") if manifest.noise.model != "none" => {
+                anyhow::bail!("{}: a sim-ref fixture with GPS noise needs its truth file (`truth = \"truth.csv\"`, written by `sans simulate --manifest`)", manifest_path.display())
+            }
+            (None, _) => Ok(Self::mission_fields(mission)),
+        }
+    }
+
+    /// Truth rows matched to the mission's records by time (within a microsecond).
+    fn aligned(path: &Path, rows: &[(f64, f64, f64)], mission: &Mission) -> anyhow::Result<Truth> {
+        let mut positions = vec![None; mission.records.len()];
+        let mut j = 0;
+        for (line, (t, n, e)) in rows.iter().enumerate() {
+            anyhow::ensure!(t.is_finite() && n.is_finite() && e.is_finite(), "{}:{}: expected finite numbers", path.display(), line + 2);
+            while j < mission.records.len() && mission.records[j].time() < t - 1e-6 {
+                j += 1;
+            }
+            if j == mission.records.len() || (mission.records[j].time() - t).abs() > 1e-6 {
+                anyhow::bail!("{}:{}: time {t} is not the time of a mission record", path.display(), line + 2);
+            }
+            positions[j] = Some((*n, *e));
+        }
+        Ok(Truth { source: TruthSource::File(path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default()), positions })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mission::MissionRecord;
+
+    fn mission() -> Mission {
+        let records = (0..4)
+            .map(|k| {
+                let mut v = [0.0; 16];
+                v[field::TIME] = k as f64 * 0.1;
+                v[field::NORTH] = 10.0 * k as f64;
+                v[field::GPS_FIX] = (k == 2) as u8 as f64;
+                MissionRecord::from_wide(v)
+            })
+            .collect();
+        Mission { records }
+    }
+
+    #[test]
+    fn each_source_by_hand() {
+        let m = mission();
+        assert_eq!(Truth::mission_fields(&m).positions[3], Some((30.0, 0.0)));
+        assert_eq!(Truth::gps_fixes(&m).positions, vec![None, None, Some((20.0, 0.0)), None]);
+        let t = Truth::aligned(Path::new("truth.csv"), &[(0.1, 1.0, 2.0), (0.3, 3.0, 4.0)], &m).unwrap();
+        assert_eq!(t.positions, vec![None, Some((1.0, 2.0)), None, Some((3.0, 4.0))]);
+        let e = Truth::aligned(Path::new("truth.csv"), &[(0.15, 1.0, 2.0)], &m).unwrap_err().to_string();
+        assert!(e.contains("truth.csv:2: time 0.15"), "{e}");
+        assert!(Truth::aligned(Path::new("truth.csv"), &[(0.1, f64::NAN, 2.0)], &m).is_err());
+    }
+}
