@@ -35,6 +35,8 @@ pub struct NmeaLog {
     pub unreadable: usize,
     /// Sentence types present but not decoded (GSV, GSA, ...), by type.
     pub ignored: BTreeMap<String, usize>,
+    /// Dropped sentences (bad checksum, unreadable) by the type their address names.
+    dropped_by_type: BTreeMap<String, usize>,
 }
 
 /// XOR of the bytes between `$` and `*`, against the two hex digits after `*`.
@@ -172,6 +174,7 @@ impl NmeaLog {
             let (lead, sentence) = raw.split_at(start);
             if !checksum_ok(sentence) {
                 log.bad_checksum += 1;
+                log.drop(sentence);
                 continue;
             }
             let Some(kind) = sentence_type(sentence) else {
@@ -184,6 +187,7 @@ impl NmeaLog {
             }
             let Some(decoded) = decode(kind, sentence) else {
                 log.unreadable += 1;
+                log.drop(sentence);
                 continue;
             };
             let time = match receive {
@@ -212,6 +216,7 @@ impl NmeaLog {
             };
             let Some(time) = time else {
                 log.unreadable += 1;
+                log.drop(sentence);
                 continue;
             };
             if time < previous && receive.is_some() {
@@ -222,6 +227,12 @@ impl NmeaLog {
             log.sentences.entry(kind.to_string()).or_default().push(Sentence { time, line, fields });
         }
         Ok(log)
+    }
+
+    fn drop(&mut self, sentence: &str) {
+        if let Some(kind) = sentence_type(sentence) {
+            *self.dropped_by_type.entry(kind.to_string()).or_default() += 1;
+        }
     }
 
     /// The named columns (`TYPE.field`, all of one type) as time series; a sentence that
@@ -241,7 +252,8 @@ impl NmeaLog {
         let kind = kind.context("mapping: no columns")?;
         let known = self.known_fields(kind);
         let sentences = self.sentences.get(kind).map(Vec::as_slice).unwrap_or(&[]);
-        let mut out: Vec<Column> = names.iter().map(|n| Column { file: self.file.clone(), name: n.to_string(), times: vec![], values: vec![], lines: vec![], dropped: 0 }).collect();
+        let dropped = self.dropped_by_type.get(kind).copied().unwrap_or(0);
+        let mut out: Vec<Column> = names.iter().map(|n| Column { file: self.file.clone(), name: n.to_string(), times: vec![], values: vec![], lines: vec![], dropped }).collect();
         for field in &fields {
             if !known.is_empty() && !known.contains(field) {
                 bail!("mapping: {kind} has no field `{field}`; its fields are {}", known.join(", "));
