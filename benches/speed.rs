@@ -185,5 +185,31 @@ unit = "deg"
     group.finish();
 }
 
-criterion_group!(benches, simulation, io, filters, import);
+/// NMEA 0183 decoding (checksums, the `nmea` crate, HDG by hand), in MB/s of log.
+fn nmea_log(c: &mut Criterion) {
+    let sentence = |body: String| format!("${body}*{:02X}\r\n", body.bytes().fold(0u8, |a, b| a ^ b));
+    let mut text = String::new();
+    let mut k = 0u64;
+    while text.len() < 8 << 20 {
+        let (s, m) = (k % 60, (k / 60) % 60);
+        text += &sentence(format!("GPRMC,12{m:02}{s:02}.00,A,5030.{:06},N,00100.0000,W,3.0,0.5,150626,,,A", k % 1_000_000));
+        text += &sentence(format!("GPGGA,12{m:02}{s:02}.00,5030.{:06},N,00100.0000,W,1,08,0.9,0.0,M,45.0,M,,", k % 1_000_000));
+        for _ in 0..10 {
+            text += &sentence("HEHDT,0.5,T".into());
+            text += &sentence("HCHDG,0.3,0.1,E,0.1,E".into());
+            text += &sentence("VWVHW,0.5,T,,M,3.0,N,5.6,K".into());
+        }
+        k += 1;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bridge.nmea");
+    std::fs::write(&path, &text).unwrap();
+    let mut group = c.benchmark_group("nmea");
+    group.sample_size(10);
+    group.throughput(Throughput::Bytes(text.len() as u64));
+    group.bench_function("decode an 8 MB marine log (GGA, RMC, HDT, HDG, VHW)", |b| b.iter(|| black_box(sans_oracle::recorded::nmea::NmeaLog::read(&path, None).unwrap())));
+    group.finish();
+}
+
+criterion_group!(benches, simulation, io, filters, import, nmea_log);
 criterion_main!(benches);

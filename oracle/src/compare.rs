@@ -37,7 +37,7 @@ pub enum Outcome {
     Failed { side: String, failure: Failure },
     /// Both sides agreed on every row and both stopped at the same record: the pair agrees,
     /// on a run that did not finish (reported, never silent).
-    BothStopped { a: Failure, b: Failure },
+    BothStopped { a: Failure, b: Failure, records: usize },
     /// Both sides agreed on every row up to `row`, where one skipped the record under the
     /// inclination policy (C8) and the other integrated it, the roll argument `ÿ/(g·cos θ)`
     /// being within rounding of ±1 (`argument`): both took a side of the threshold that the
@@ -79,7 +79,7 @@ impl Outcome {
             Outcome::Agree => String::new(),
             Outcome::Diverged(d) => format!("first divergence: {d}"),
             Outcome::Failed { side, failure } => format!("{side} stopped at {failure}"),
-            Outcome::BothStopped { a, b } => format!("both stopped at record {} (t = {}): {}; {}", a.index, a.time, a.message, b.message),
+            Outcome::BothStopped { a, b, records } => format!("both stopped at record {} of {records} (t = {}): {}; {}", a.index, a.time, a.message, b.message),
             Outcome::SplitAtThreshold { row, time, argument } => {
                 format!("agree up to record {row} (t = {time}), where one side skipped it at the inclination threshold (roll argument {argument:.9}, within rounding of ±1); not compared after")
             }
@@ -180,11 +180,11 @@ impl PairResult {
     }
 
     /// After the rows: a side that stopped, or runs of different lengths.
-    fn finish(&mut self, a: &Run, b: &Run) {
+    fn finish(&mut self, a: &Run, b: &Run, records: usize) {
         match (&a.failure, &b.failure) {
             (Some(fa), Some(fb)) if fa.index == fb.index => {
                 if self.outcome == Outcome::Agree {
-                    self.outcome = Outcome::BothStopped { a: fa.clone(), b: fb.clone() };
+                    self.outcome = Outcome::BothStopped { a: fa.clone(), b: fb.clone(), records };
                 }
             }
             (Some(failure), _) | (None, Some(failure)) => {
@@ -241,7 +241,7 @@ pub fn compare_runs(a_id: &str, a: &Run, b_id: &str, b: &Run, class: ToleranceCl
     }
     result.largest_tolerance = tolerances.largest();
     if !matches!(result.outcome, Outcome::SplitAtThreshold { .. }) {
-        result.finish(a, b);
+        result.finish(a, b, mission.records.len());
     }
     result
 }
@@ -359,8 +359,8 @@ mod tests {
         let mut both = a.clone();
         stop(&mut both, 30);
         let r = compare(&both, &b, &m);
-        assert!(matches!(&r.outcome, Outcome::BothStopped { a, b } if a.index == 30 && b.index == 30), "{r:?}");
-        assert!(r.agrees() && r.outcome.verdict() == "stopped" && r.outcome.detail().contains("both stopped at record 30"));
+        assert!(matches!(&r.outcome, Outcome::BothStopped { a, b, records } if a.index == 30 && b.index == 30 && *records == m.records.len()), "{r:?}");
+        assert!(r.agrees() && r.outcome.verdict() == "stopped" && r.outcome.detail().contains(&format!("both stopped at record 30 of {}", m.records.len())), "{}", r.outcome.detail());
         // At different records.
         let mut other = a.clone();
         stop(&mut other, 20);
