@@ -169,7 +169,7 @@ fn read_streams(m: &Mapping, src: &Sources) -> anyhow::Result<Streams> {
 fn read_vector(src: &Sources, source: Source, columns: &[String; 3], scale: f64, m: Matrix3<f64>, max_gap: f64) -> anyhow::Result<Stream> {
     let cols = src.read(source, &columns.iter().map(String::as_str).collect::<Vec<_>>())?;
     let n = cols[0].values.len();
-    let mut values = vec![Vec::with_capacity(n); 3];
+    let mut values: Vec<Vec<f64>> = (0..3).map(|_| Vec::with_capacity(n)).collect();
     for k in 0..n {
         let b = m * Vector3::new(cols[0].values[k], cols[1].values[k], cols[2].values[k]) * scale;
         for i in 0..3 {
@@ -383,8 +383,11 @@ fn common_span(m: &Mapping, s: &Streams) -> anyhow::Result<(f64, f64)> {
     Ok((start, end))
 }
 
+/// Time, true north and east (ft) at each record that has a truth.
+type TruthRows = Vec<(f64, f64, f64)>;
+
 /// The mission's records at `rate_hz` over the span, and the truth at each record.
-fn resample(m: &Mapping, s: &Streams, (start, end): (f64, f64)) -> anyhow::Result<(Vec<MissionRecord>, Vec<(f64, f64, f64)>)> {
+fn resample(m: &Mapping, s: &Streams, (start, end): (f64, f64)) -> anyhow::Result<(Vec<MissionRecord>, TruthRows)> {
     let dt = 1.0 / m.rate_hz;
     let mut n = ((end - start) / dt).floor() as usize + 1;
     // The last sample time must not pass the span by a rounding step.
