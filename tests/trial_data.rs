@@ -395,3 +395,56 @@ fn a_sim_ref_fixture_with_gps_noise_is_measured_against_its_truth() {
     let against_gps = sans_oracle::compare::metrics(&run, &mission, &sans_oracle::truth::Truth::mission_fields(&mission));
     assert_ne!(against_truth.rms, against_gps.rms, "check's errors are against the truth");
 }
+
+#[test]
+fn velocity_speed_euler_yaw_own_time_columns_and_valid_ranges() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut sources = phone_recording(dir.path(), 12);
+    // A velocity log on its own millisecond clock (the same instant as the ns clock), with
+    // one invalid-marker row; a yaw output in the ENU convention (0 = east).
+    let ms0: u64 = 1_700_000_000_000;
+    let mut vel = String::from("stamp_ms,vn,ve\n");
+    for k in 0..=120u64 {
+        let ve = if k == 60 { -999.0 } else { 2.0 };
+        writeln!(vel, "{},0.0,{ve}", ms0 + k * 100).unwrap();
+    }
+    let mut yaw = String::from("time_ns,yaw_deg\n");
+    for k in 0..=120u64 {
+        writeln!(yaw, "{},0.0", 1_700_000_000_000_000_000u64 + k * 100_000_000).unwrap();
+    }
+    // |ax| > g for half a second (recording 2.0–2.5 s): the preflight names it.
+    let imu = std::fs::read_to_string(&sources[0]).unwrap();
+    let imu: String = imu
+        .lines()
+        .enumerate()
+        .map(|(i, l)| if (201..251).contains(&i) { l.replacen(",0.0,0.1,", ",0.0,10.5,", 1) + "\n" } else { l.to_string() + "\n" })
+        .collect();
+    std::fs::write(&sources[0], imu).unwrap();
+    for (name, text) in [("velocity.csv", vel), ("yaw.csv", yaw)] {
+        std::fs::write(dir.path().join(name), text).unwrap();
+        sources.push(dir.path().join(name));
+    }
+    let speed = "[speed]\nfile = \"speed.csv\"\ncolumn = \"speed_mps\"\nunit = \"m/s\"\nkind = \"ground\"\n";
+    let velocity = "[speed]\nfile = \"velocity.csv\"\nsource = \"velocity\"\ncolumns = [\"vn\", \"ve\"]\nunit = \"m/s\"\ntime_column = \"stamp_ms\"\ntime_unit = \"ms\"\nvalid_range = [-50.0, 50.0]\nmax_gap_s = 0.25\n";
+    let heading_start = PHONE_MAPPING.find("[heading]").unwrap();
+    let gps_start = PHONE_MAPPING.find("[gps]").unwrap();
+    let euler = "[heading]\nsource = \"euler\"\nfile = \"yaw.csv\"\ncolumn = \"yaw_deg\"\nunit = \"deg\"\nconvention = \"enu-yaw\"\noffset_deg = 1.0\n\n";
+    let text = format!("{}{euler}{}", &PHONE_MAPPING[..heading_start], &PHONE_MAPPING[gps_start..]).replace(speed, velocity);
+    assert!(text.contains("source = \"velocity\"") && text.contains("source = \"euler\""));
+    let mapping = dir.path().join("velocity.mapping.toml");
+    std::fs::write(&mapping, text).unwrap();
+    let fixtures = dir.path().join("fixtures");
+    let (code, err) = add(&fixtures, "velocity", &mapping, &sources);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("warning: the speed"), "water speed by default: {err}");
+    assert!(err.contains("preflight: |ax| > g on") && err.contains("lisp-* stop there"), "{err}");
+    let manifest = Manifest::read(&fixtures.join("recorded/velocity/fixture.toml")).unwrap();
+    assert_eq!(manifest.dropped.get("speed"), Some(&1), "the −999 row");
+    let mission = read_mission(&fixtures.join("recorded/velocity/mission.csv")).unwrap();
+    for r in &mission.records {
+        // |(0, 2)| m/s, bridged across the dropped row (0.2 s, within 0.25 s).
+        assert!((r.wide[field::WATER_SPEED] - 2.0 * FEET).abs() < 1e-9, "{}", r.wide[field::WATER_SPEED]);
+        // ENU yaw 0 is east: 90° clockwise from north, plus the 1° offset.
+        assert!((r.wide[field::HEADING].to_degrees() - 91.0).abs() < 1e-9);
+    }
+}
