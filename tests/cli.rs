@@ -165,3 +165,68 @@ fn sim_ref_with_a_noise_model_file() {
     assert_eq!(code, 2);
     assert!(err.contains("apply only to --generator sim-ref"), "{err}");
 }
+
+/// The thesis mission with a nose-up specific force beyond g at record `k` (0-based): the
+/// LISP stops there (L8), the C++ takes asin of it as NaN (C8).
+fn steep_mission(dir: &Path, k: usize) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(originals().join("traject.dat")).unwrap();
+    let lines: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i != k {
+                return l.to_string();
+            }
+            let mut t: Vec<&str> = l.split_whitespace().collect();
+            t[1] = "40.0";
+            t.join("   ")
+        })
+        .collect();
+    let path = dir.join("steep.dat");
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    path
+}
+
+#[test]
+fn failed_runs_write_nothing_and_outputs_never_overwrite_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let mission = steep_mission(dir.path(), 1500);
+    let out = dir.path().join("out.csv");
+    std::fs::write(&out, "precious").unwrap();
+    // NaN states (C8): an error naming implementation, 1-based record, file:line and column.
+    let (code, _, err) = run_sans(&["run", "--impl", "cpp-new", "--mission", p(&mission), "--out", p(&out)]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains(&format!("cpp-new: state column `")) && err.contains(&format!("record 1501 ({}:1501)", mission.display())) && err.contains("nothing written"), "{err}");
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious");
+    // A LISP stop (L8): 1-based, with the mission's file and line.
+    let (code, _, err) = run_sans(&["run", "--impl", "lisp-new", "--mission", p(&mission), "--out", p(&out)]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains(&format!("lisp-new stopped at record 1501 ({}:1501)", mission.display())), "{err}");
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious");
+    // An unwritable second output: the first is not replaced either.
+    let good = originals().join("traject.dat");
+    let (code, _, err) = run_sans(&["run", "--impl", "cpp-new", "--mission", p(&good), "--out", p(&out), "--script", p(&dir.path().join("no/such/dir/postScrp"))]);
+    assert_eq!(code, 2, "{err}");
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious", "all outputs or none");
+    // An output naming an input, through another spelling of the path, is refused up front.
+    let copy = dir.path().join("m.dat");
+    std::fs::copy(&good, &copy).unwrap();
+    let before = std::fs::read(&copy).unwrap();
+    let same = dir.path().join(".").join("m.dat");
+    for args in [
+        vec!["run", "--impl", "lisp-new", "--mission", p(&copy), "--out", p(&same)],
+        vec!["run", "--impl", "lisp-new", "--mission", p(&copy), "--out", p(&out), "--estimate", p(&same)],
+        vec!["run", "--impl", "cpp-new", "--mission", p(&copy), "--out", p(&out), "--script", p(&out)],
+    ] {
+        let (code, _, err) = run_sans(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("refusing to overwrite an input") || err.contains("each output needs its own file"), "{err}");
+        assert_eq!(std::fs::read(&copy).unwrap(), before);
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious");
+    }
+    let trajectory = dir.path().join("t.csv");
+    std::fs::write(&trajectory, "time,speed,heading_rate,depth,roll_rate\n0,2,0,0,0\n10,,,,\n").unwrap();
+    let (code, _, err) = run_sans(&["simulate", "--trajectory", p(&trajectory), "--out", p(&dir.path().join("./t.csv"))]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--out") && err.contains("--trajectory"), "{err}");
+}

@@ -224,3 +224,52 @@ fn fixture_add_validates_before_writing() {
     assert_eq!(code, 2);
     assert!(err.contains("plain folder name"), "{err}");
 }
+
+/// Every file of a folder, by name, with its bytes.
+fn snapshot_folder(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap()).map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())).collect();
+    out.sort();
+    out
+}
+
+#[test]
+fn fixture_add_failure_paths_keep_the_old_fixture_and_never_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let sources = tiny(dir.path(), 400, |_, _| {});
+    let (code, err) = add(dir.path(), TINY_MAPPING, &sources, &[]);
+    assert_eq!(code, 0, "{err}");
+    let fixture = dir.path().join("fixtures/recorded/tiny");
+    let before = snapshot_folder(&fixture);
+    // --force with a mapping that fails leaves the old fixture byte for byte; so do a NaN
+    // declination or origin, an origin out of range, and two sources with one file name.
+    let nan_declination = TINY_MAPPING.replace("convention = \"compass\"", "convention = \"compass\"\ndeclination_deg = nan");
+    let nan_origin = TINY_MAPPING.replace("unit = \"deg\"\nwindows", "unit = \"deg\"\norigin = [nan, nan]\nwindows");
+    let far_origin = TINY_MAPPING.replace("unit = \"deg\"\nwindows", "unit = \"deg\"\norigin = [95.0, 0.0]\nwindows");
+    let cases: Vec<(String, Vec<PathBuf>, &str)> = vec![
+        (TINY_MAPPING.replace("unit = \"knots\"", "unit = \"parsecs\""), sources.clone(), "speed unit `parsecs` is not known"),
+        (nan_declination, sources.clone(), "declination_deg and offset_deg must be finite"),
+        (nan_origin, sources.clone(), "gps.origin must be two finite numbers"),
+        (far_origin, sources.clone(), "gps.origin [95, 0] is out of range"),
+        (TINY_MAPPING.to_string(), [sources.clone(), vec![dir.path().join("fixtures/recorded/tiny/../../../imu.csv")]].concat(), "two sources are named `imu.csv`"),
+        (TINY_MAPPING.to_string(), [sources.clone(), vec![fixture.join("mission.csv")]].concat(), "lies inside"),
+    ];
+    for (mapping, sources, message) in cases {
+        let (code, err) = add(dir.path(), &mapping, &sources, &["--force"]);
+        assert_eq!(code, 2, "{message}: {err}");
+        assert!(err.contains(message), "expected `{message}` in {err}");
+        assert_eq!(snapshot_folder(&fixture), before, "{message}: the old fixture is unchanged");
+    }
+    // Every stream ends at 1.7 s from a clock at 0 (the last sample time was one rounding
+    // step past the data and panicked): imported, or a clear error, never a panic.
+    let sub = tempfile::tempdir().unwrap();
+    let short = tiny(sub.path(), 171, |_, _| {});
+    let (code, err) = add(sub.path(), TINY_MAPPING, &short, &[]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(read_mission(&sub.path().join("fixtures/recorded/tiny/mission.csv")).unwrap().records.len(), 18, "0.0 … 1.7 s at 10 Hz");
+    // A file name with two dots is a plain name, not a path.
+    let named = sub.path().join("can..speed.csv");
+    std::fs::copy(&short[1], &named).unwrap();
+    let mapping = TINY_MAPPING.replace("file = \"speed.csv\"", "file = \"can..speed.csv\"");
+    let (code, err) = add(sub.path(), &mapping, &[short.clone(), vec![named]].concat(), &["--force"]);
+    assert_eq!(code, 0, "{err}");
+}

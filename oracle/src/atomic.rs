@@ -1,34 +1,140 @@
 //! Output files are written to a temporary file beside the target and renamed over it, so a
-//! failed run never leaves a half-written or clobbered file.
+//! failed run never leaves a half-written or clobbered file; a command with several outputs
+//! stages them all ([`Staged`]) and renames them only once the last one is written.
+//!
+//! The rules every command keeps: all outputs or none; an output that names an input (after
+//! resolving symlinks) is refused before anything runs ([`refuse_overwriting_inputs`]); a
+//! replaced file keeps its mode, and an output that is a symlink is written through to its
+//! target; temporary files are named `.sans-tmp-*`, so a killed run's leftovers are
+//! recognisable and the next write into that folder removes those older than an hour.
 
 use std::io::{self, BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-/// Writes `path` through `write`; on any error the target is left as it was.
-pub fn write_atomically(
-    path: &Path,
-    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
-) -> anyhow::Result<()> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let temp = tempfile::NamedTempFile::new_in(dir)
-        .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
-    {
-        let mut out = BufWriter::new(temp.as_file());
-        write(&mut out).with_context(|| format!("cannot write {}", path.display()))?;
-        out.flush().with_context(|| format!("cannot write {}", path.display()))?;
+/// The prefix of every temporary file the suite writes.
+pub const TEMP_PREFIX: &str = ".sans-tmp-";
+
+/// Outputs of one command, each written beside its target; [`Staged::commit`] renames them.
+/// Dropped without a commit, every staged file is removed and every target left as it was.
+#[derive(Default)]
+pub struct Staged {
+    files: Vec<(tempfile::NamedTempFile, PathBuf)>,
+}
+
+impl Staged {
+    pub fn new() -> Self {
+        Staged::default()
     }
-    temp.persist(path).with_context(|| format!("cannot rename the output to {}", path.display()))?;
-    Ok(())
+
+    /// Writes the future content of `path` through `write`.
+    pub fn add(&mut self, path: &Path, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> anyhow::Result<()> {
+        let target = resolve_symlink(path);
+        anyhow::ensure!(!self.files.iter().any(|(_, t)| *t == target), "{} is named twice as an output", path.display());
+        let dir = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        remove_stale_temporaries(&dir);
+        let temp = tempfile::Builder::new().prefix(TEMP_PREFIX).tempfile_in(&dir).with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
+        {
+            let mut out = BufWriter::new(temp.as_file());
+            write(&mut out).with_context(|| format!("cannot write {}", path.display()))?;
+            out.flush().with_context(|| format!("cannot write {}", path.display()))?;
+        }
+        if let Ok(meta) = std::fs::metadata(&target) {
+            // A replaced file keeps its mode (a new one gets the temporary's 0600 otherwise).
+            let _ = std::fs::set_permissions(temp.path(), meta.permissions());
+        } else {
+            set_default_mode(temp.path());
+        }
+        self.files.push((temp, target));
+        Ok(())
+    }
+
+    pub fn add_bytes(&mut self, path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+        self.add(path, |out| out.write_all(bytes))
+    }
+
+    /// Renames every staged file over its target.
+    pub fn commit(self) -> anyhow::Result<()> {
+        for (temp, target) in self.files {
+            temp.persist(&target).with_context(|| format!("cannot rename the output to {}", target.display()))?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(unix)]
+fn set_default_mode(path: &Path) {
+    use std::os::unix::fs::PermissionsExt;
+    // What a plain `create` gives under the usual umask 022.
+    let _ = std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o644));
+}
+
+#[cfg(not(unix))]
+fn set_default_mode(_: &Path) {}
+
+/// A symlink's target (so that writing replaces the file it points to, not the link).
+fn resolve_symlink(path: &Path) -> PathBuf {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf()),
+        _ => path.to_path_buf(),
+    }
+}
+
+/// Removes `.sans-tmp-*` files older than an hour in `dir`: what a killed run left.
+fn remove_stale_temporaries(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for entry in entries.flatten() {
+        let stale = entry.file_name().to_string_lossy().starts_with(TEMP_PREFIX)
+            && entry.metadata().ok().and_then(|m| m.modified().ok()).and_then(|t| t.elapsed().ok()).is_some_and(|age| age.as_secs() > 3600);
+        if stale {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// Writes `path` through `write`; on any error the target is left as it was.
+pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> anyhow::Result<()> {
+    let mut staged = Staged::new();
+    staged.add(path, write)?;
+    staged.commit()
 }
 
 /// Writes bytes atomically.
 pub fn write_bytes(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     write_atomically(path, |out| out.write_all(bytes))
+}
+
+/// The file a path names, for identity: canonical when it exists, else its canonical folder
+/// joined with its name.
+fn identity(path: &Path) -> Option<PathBuf> {
+    if let Ok(p) = std::fs::canonicalize(path) {
+        return Some(p);
+    }
+    let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    Some(std::fs::canonicalize(parent).ok()?.join(path.file_name()?))
+}
+
+/// Refuses, before anything runs, an output that names one of the inputs (after resolving
+/// symlinks) or another output: `(flag, path)` pairs, e.g. `("--out", out)`.
+pub fn refuse_overwriting_inputs(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> anyhow::Result<()> {
+    for (k, (out_flag, out)) in outputs.iter().enumerate() {
+        let Some(o) = identity(out) else { continue };
+        for (in_flag, input) in inputs {
+            if identity(input).as_ref() == Some(&o) {
+                anyhow::bail!("{out_flag} {} names the same file as {in_flag}: refusing to overwrite an input", out.display());
+            }
+        }
+        for (other_flag, other) in &outputs[..k] {
+            if identity(other).as_ref() == Some(&o) {
+                anyhow::bail!("{out_flag} {} names the same file as {other_flag}: each output needs its own file", out.display());
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -49,5 +155,50 @@ mod tests {
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary left behind");
         write_bytes(&path, b"new").unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");
+    }
+
+    #[test]
+    fn staged_outputs_are_all_or_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+        std::fs::write(&a, "old a").unwrap();
+        let mut staged = Staged::new();
+        staged.add_bytes(&a, b"new a").unwrap();
+        assert!(staged.add(&b, |_| Err(io::Error::other("boom"))).is_err());
+        drop(staged);
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "old a", "the first output is not replaced when the second fails");
+        assert!(!b.exists());
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary left behind");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_replaced_file_keeps_its_mode_and_a_symlink_is_written_through() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("target.csv");
+        std::fs::write(&target, "old").unwrap();
+        std::fs::set_permissions(&target, std::fs::Permissions::from_mode(0o640)).unwrap();
+        let link = dir.path().join("link.csv");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        write_bytes(&link, b"new").unwrap();
+        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "the link stays a link");
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "new");
+        assert_eq!(std::fs::metadata(&target).unwrap().permissions().mode() & 0o777, 0o640);
+        let fresh = dir.path().join("fresh.csv");
+        write_bytes(&fresh, b"x").unwrap();
+        assert_eq!(std::fs::metadata(&fresh).unwrap().permissions().mode() & 0o777, 0o644);
+    }
+
+    #[test]
+    fn an_output_naming_an_input_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let m = dir.path().join("m.dat");
+        std::fs::write(&m, "x").unwrap();
+        let e = refuse_overwriting_inputs(&[("--mission", &m)], &[("--out", &dir.path().join("./m.dat"))]).unwrap_err().to_string();
+        assert!(e.contains("--out") && e.contains("--mission") && e.contains("refusing to overwrite an input"), "{e}");
+        let o = dir.path().join("o.csv");
+        assert!(refuse_overwriting_inputs(&[("--mission", &m)], &[("--out", &o), ("--script", &o)]).unwrap_err().to_string().contains("each output needs its own file"));
+        assert!(refuse_overwriting_inputs(&[("--mission", &m)], &[("--out", &o)]).is_ok());
     }
 }

@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use crate::gains::Gains;
 use crate::implementations::{lookup, RunOptions};
 use crate::manifest::{Currents, Manifest, Noise, Units};
-use crate::mission::{read_mission, write_mission};
+use crate::mission::read_mission;
 use crate::segments::{read_trajectory, thesis_trajectory};
 use crate::simulate::{sim_lisp, Current, ThesisNoise};
 use crate::states::write_states;
@@ -265,13 +265,24 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
     }
     // The manifest is made (and checked) before anything is written.
     let manifest = args.manifest.as_ref().map(|path| simulate_manifest(&args, path, north, east, noise, truth.is_some())).transpose()?;
-    write_mission(&args.out, &mission)?;
-    if let (Some(manifest_path), Some(manifest)) = (&args.manifest, &manifest) {
-        if let (Some(truth), Some(file)) = (&truth, &manifest.truth) {
-            crate::recorded::write_truth(&manifest_path.with_file_name(file), truth)?;
-        }
-        crate::atomic::write_bytes(manifest_path, manifest.to_toml().as_bytes())?;
+    let truth_path = args.manifest.as_ref().zip(manifest.as_ref().and_then(|m| m.truth.as_ref())).map(|(p, file)| p.with_file_name(file));
+    let mut inputs = vec![];
+    inputs.extend(args.trajectory.as_deref().map(|p| ("--trajectory", p)));
+    inputs.extend(args.noise_model.as_deref().map(|p| ("--noise-model", p)));
+    let mut outputs = vec![("--out", args.out.as_path())];
+    outputs.extend(args.manifest.as_deref().map(|p| ("--manifest", p)));
+    outputs.extend(truth_path.as_deref().map(|p| ("the truth file", p)));
+    crate::atomic::refuse_overwriting_inputs(&inputs, &outputs)?;
+    let format = crate::mission::Format::from_path(&args.out)?;
+    let mut staged = crate::atomic::Staged::new();
+    staged.add(&args.out, |out| crate::mission::write_records(format, &mission.records, out))?;
+    if let (Some(path), Some(truth)) = (&truth_path, &truth) {
+        staged.add(path, |out| crate::recorded::write_truth_rows(truth, out))?;
     }
+    if let (Some(manifest_path), Some(manifest)) = (&args.manifest, &manifest) {
+        staged.add_bytes(manifest_path, manifest.to_toml().as_bytes())?;
+    }
+    staged.commit()?;
     eprintln!(
         "sans simulate: {} records, {} GPS fixes -> {}",
         mission.records.len(),
@@ -348,20 +359,34 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
     if args.script.is_some() && !is_cpp {
         bail!("--script: only the C++ implementations write postScrp");
     }
+    let mut outputs = vec![("--out", args.out.as_path())];
+    outputs.extend(args.estimate.as_deref().map(|p| ("--estimate", p)));
+    outputs.extend(args.script.as_deref().map(|p| ("--script", p)));
+    crate::atomic::refuse_overwriting_inputs(&[("--mission", &args.mission)], &outputs)?;
     let mission = read_mission(&args.mission)?;
     let options = RunOptions { script: args.script.is_some(), estimate: args.estimate.is_some() };
     let run = implementation.run(&mission, &gains, options)?;
+    let at = |index: usize| format!("record {} ({}:{})", index + 1, args.mission.display(), mission_line(&args.mission, index));
     if let Some(failure) = &run.failure {
-        eprintln!("error: {id} stopped at {failure}; nothing written");
+        eprintln!("error: {id} stopped at {}, t = {}: {}; nothing written", at(failure.index), failure.time, failure.message);
         return Ok(EXIT_DISAGREE);
     }
-    write_states_file(&args.out, &run.states)?;
+    if let Some((index, column, value)) = first_non_finite(&run.states) {
+        eprintln!("error: {id}: state column `{column}` is {value} at {}; nothing written", at(index));
+        for event in run.events.iter().filter(|e| e.is_error()) {
+            eprintln!("error: {id}: {event}");
+        }
+        return Ok(EXIT_DISAGREE);
+    }
+    let mut staged = crate::atomic::Staged::new();
+    staged.add(&args.out, |out| write_states(&run.states, out))?;
     if let (Some(path), Some(bytes)) = (&args.estimate, &run.artifacts.estimate) {
-        crate::atomic::write_bytes(path, bytes)?;
+        staged.add_bytes(path, bytes)?;
     }
     if let (Some(path), Some(bytes)) = (&args.script, &run.artifacts.script) {
-        crate::atomic::write_bytes(path, bytes)?;
+        staged.add_bytes(path, bytes)?;
     }
+    staged.commit()?;
     use std::io::Write;
     std::io::stdout().write_all(&run.artifacts.console_out)?;
     std::io::stderr().write_all(&run.artifacts.console_err)?;
@@ -370,6 +395,21 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
     }
     eprintln!("sans run: {id}: {} rows -> {}", run.states.rows.len(), args.out.display());
     Ok(if run.events.iter().any(|e| e.is_error()) { EXIT_DISAGREE } else { 0 })
+}
+
+/// The 1-based line of record `index` of a mission file (a CSV has its header first).
+fn mission_line(path: &Path, index: usize) -> usize {
+    match crate::mission::Format::from_path(path) {
+        Ok(crate::mission::Format::Csv) => index + 2,
+        _ => index + 1,
+    }
+}
+
+/// The first non-finite state value: (row, column name, value).
+fn first_non_finite(states: &crate::states::StateTrajectory) -> Option<(usize, &'static str, f64)> {
+    states.rows.iter().enumerate().find_map(|(k, row)| {
+        row.values.iter().enumerate().find_map(|(c, v)| v.filter(|v| !v.is_finite()).map(|v| (k, crate::states::COLUMNS[c], v)))
+    })
 }
 
 /// Writes a state CSV atomically.
@@ -533,9 +573,16 @@ fn fixture_add(args: FixtureAddArgs) -> anyhow::Result<i32> {
     if args.name.is_empty() || !args.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)) || args.name.starts_with('.') {
         bail!("--name: `{}` must be a plain folder name (letters, digits, -, _, .)", args.name);
     }
+    let dir = args.fixtures.join("recorded").join(&args.name);
+    if let Ok(folder) = dir.canonicalize() {
+        for input in args.sources.iter().chain(std::iter::once(&args.mapping)) {
+            if input.canonicalize().is_ok_and(|p| p.starts_with(&folder)) {
+                bail!("{} lies inside {}, the fixture folder being written: refusing to overwrite an input", input.display(), dir.display());
+            }
+        }
+    }
     let mapping_text = std::fs::read_to_string(&args.mapping).with_context(|| format!("cannot read {}", args.mapping.display()))?;
     let imported = crate::recorded::import(&args.name, &mapping_text, &args.mapping, &args.sources)?;
-    let dir = args.fixtures.join("recorded").join(&args.name);
     crate::recorded::write_fixture(&dir, &imported, args.force)?;
     for line in &imported.preflight {
         eprintln!("preflight: {line}");

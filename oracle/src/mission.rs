@@ -130,7 +130,13 @@ pub enum ErrorKind {
     TimeBackwards { previous: f64, now: f64 },
     BadGpsFix { text: String },
     Truncated,
+    NotUtf8,
+    LineTooLong,
 }
+
+/// The longest line a mission may have: far above the 16 fields' ~400 bytes, and a bound on
+/// the memory a reader holds whatever the input (an endless line is an error at that line).
+pub const MAX_LINE_BYTES: usize = 64 * 1024;
 
 /// An error naming the file, the line (1-based; 0 when it concerns the whole file) and the
 /// field.
@@ -161,13 +167,16 @@ impl fmt::Display for MissionError {
             ErrorKind::Io(e) => write!(f, ": cannot read: {e}"),
             ErrorKind::UnknownFormat => write!(f, ": unknown mission format: expected a `.dat` or `.csv` file name"),
             ErrorKind::Empty => write!(f, ": empty mission: expected at least one record"),
-            ErrorKind::BadHeader { found } => write!(f, ": expected the header `{}`, found `{found}`", FIELDS.join(",")),
+            ErrorKind::BadHeader { found } => write!(f, ": expected the header `{}`, found `{}`", FIELDS.join(","), found.escape_debug()),
             ErrorKind::FieldCount { found } => write!(f, ": expected 16 fields, found {found}"),
-            ErrorKind::NotNumeric { text } => write!(f, ": expected a number, found `{text}`"),
-            ErrorKind::NotFinite { text } => write!(f, ": expected a finite number, found `{text}`"),
+            // Escaped, so that a byte-order mark, a NUL or a control character shows.
+            ErrorKind::NotNumeric { text } => write!(f, ": expected a number, found `{}`", text.escape_debug()),
+            ErrorKind::NotFinite { text } => write!(f, ": expected a finite number, found `{}`", text.escape_debug()),
             ErrorKind::TimeBackwards { previous, now } => write!(f, ": time goes backwards: {now} after {previous}"),
-            ErrorKind::BadGpsFix { text } => write!(f, ": expected 0 or 1, found `{text}`"),
+            ErrorKind::BadGpsFix { text } => write!(f, ": expected 0 or 1, found `{}`", text.escape_debug()),
             ErrorKind::Truncated => write!(f, ": truncated last line: expected a line ending (was the file cut short?)"),
+            ErrorKind::NotUtf8 => write!(f, ": not UTF-8 text: expected ASCII numbers"),
+            ErrorKind::LineTooLong => write!(f, ": line longer than {} KiB: expected 16 numbers", MAX_LINE_BYTES / 1024),
         }
     }
 }
@@ -218,14 +227,23 @@ impl<R: BufRead> MissionReader<R> {
     /// The next line without its terminator; `None` at end of file.
     fn next_line(&mut self) -> Result<Option<()>, MissionError> {
         self.line.clear();
-        let n = self
-            .input
-            .read_line(&mut self.line)
-            .map_err(|e| self.error(None, ErrorKind::Io(e.to_string())))?;
+        let read = self.input.by_ref().take(MAX_LINE_BYTES as u64 + 1).read_line(&mut self.line);
+        let n = match read {
+            Ok(n) => n,
+            // The line being read is the next one.
+            Err(e) if e.kind() == io::ErrorKind::InvalidData => {
+                self.line_number += 1;
+                return Err(self.error(None, ErrorKind::NotUtf8));
+            }
+            Err(e) => return Err(self.error(None, ErrorKind::Io(e.to_string()))),
+        };
         if n == 0 {
             return Ok(None);
         }
         self.line_number += 1;
+        if n > MAX_LINE_BYTES {
+            return Err(self.error(None, ErrorKind::LineTooLong));
+        }
         if !self.line.ends_with('\n') {
             return Err(self.error(None, ErrorKind::Truncated));
         }
@@ -477,6 +495,22 @@ mod tests {
 
     fn error(name: &str, text: &str) -> String {
         read(name, text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn invalid_utf8_long_lines_and_invisible_bytes_are_named_at_their_line() {
+        let mut bytes = GOOD.as_bytes().to_vec();
+        bytes.extend_from_slice(b"0.2 \xff 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n");
+        let e = MissionReader::new(Path::new("m.dat"), Format::Dat, &bytes[..]).collect::<Result<Vec<_>, _>>().unwrap_err();
+        assert_eq!(e.to_string(), "m.dat:3: not UTF-8 text: expected ASCII numbers");
+        let e = MissionReader::new(Path::new("m.dat"), Format::Dat, &b"\xff\n"[..]).collect::<Result<Vec<_>, _>>().unwrap_err();
+        assert_eq!(e.line, 1, "line 1, not the whole file");
+        let long = format!("{GOOD}{}\n", "0 ".repeat(MAX_LINE_BYTES));
+        assert_eq!(error("m.dat", &long), format!("m.dat:3: line longer than {} KiB: expected 16 numbers", MAX_LINE_BYTES / 1024));
+        let bom = format!("\u{feff}{GOOD}");
+        assert!(error("m.dat", &bom).contains("found `\\u{feff}0`"), "{}", error("m.dat", &bom));
+        let nul = GOOD.replacen("3.0", "3.0\0", 1);
+        assert!(error("m.dat", &nul).contains("found `3.0\\0`"), "{}", error("m.dat", &nul));
     }
 
     #[test]

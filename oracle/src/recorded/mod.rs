@@ -119,8 +119,10 @@ fn parse_mapping(text: &str, path: &Path) -> anyhow::Result<Mapping> {
     if let (Some(a), Some(b)) = (m.start_s, m.end_s) {
         anyhow::ensure!(b > a, "mapping: end_s = {b} must be after start_s = {a}");
     }
-    if let Some(o) = m.gps.origin {
-        anyhow::ensure!(o.iter().all(|x| x.is_finite()), "mapping: gps.origin must be two finite numbers");
+    if let Some([lat, lon]) = m.gps.origin {
+        let scale = gps_scale(&m.gps.unit)?;
+        anyhow::ensure!(lat.is_finite() && lon.is_finite(), "mapping: gps.origin must be two finite numbers");
+        anyhow::ensure!((lat * scale).abs() <= std::f64::consts::FRAC_PI_2 && (lon * scale).abs() <= std::f64::consts::PI, "mapping: gps.origin [{lat}, {lon}] is out of range for latitude/longitude in {}", m.gps.unit);
     }
     Ok(m)
 }
@@ -389,18 +391,16 @@ type TruthRows = Vec<(f64, f64, f64)>;
 /// The mission's records at `rate_hz` over the span, and the truth at each record.
 fn resample(m: &Mapping, s: &Streams, (start, end): (f64, f64)) -> anyhow::Result<(Vec<MissionRecord>, TruthRows)> {
     let dt = 1.0 / m.rate_hz;
-    let mut n = ((end - start) / dt).floor() as usize + 1;
-    // The last sample time must not pass the span by a rounding step.
-    while n > 1 && start + (n - 1) as f64 * dt > end {
-        n -= 1;
-    }
+    // A span of 1.7 s at 10 Hz has 18 records, 0.0 … 1.7 s, though 1.7/0.1 rounds below 17;
+    // a sample time one rounding step past the span's end is taken at the end.
+    let n = ((end - start) / dt + 1e-6).floor() as usize + 1;
     anyhow::ensure!(n >= 2, "the common span ({:.3} s) is shorter than one mission step", end - start);
     let every = (m.gps.interval_s / dt).round().max(1.0) as usize;
     let mut records = Vec::with_capacity(n);
     let mut truth = vec![];
     let inside = |v: Option<f64>, what: &str, t: f64| v.with_context(|| format!("{what}: no sample at recording time {t} s inside the span"));
     for k in 0..n {
-        let t_abs = start + k as f64 * dt;
+        let t_abs = (start + k as f64 * dt).min(end);
         let t = k as f64 * dt;
         let mean = |st: &Stream, i: usize| inside(interval_mean(&st.times, &st.values[i], t_abs, dt / 2.0), "a stream", t_abs);
         let [ax, ay, az] = [mean(&s.accelerations, 0)?, mean(&s.accelerations, 1)?, mean(&s.accelerations, 2)?];
@@ -567,13 +567,16 @@ pub fn write_fixture(dir: &Path, imported: &Imported, force: bool) -> anyhow::Re
 
 /// Writes a truth file: `time,north,east`, one row per record.
 pub fn write_truth(path: &Path, truth: &[(f64, f64, f64)]) -> anyhow::Result<()> {
-    crate::atomic::write_atomically(path, |out| {
-        writeln!(out, "time,north,east")?;
-        for (t, n, e) in truth {
-            writeln!(out, "{t:?},{n:?},{e:?}")?;
-        }
-        Ok(())
-    })
+    crate::atomic::write_atomically(path, |out| write_truth_rows(truth, out))
+}
+
+/// The truth file's text.
+pub fn write_truth_rows(truth: &[(f64, f64, f64)], out: &mut dyn std::io::Write) -> std::io::Result<()> {
+    writeln!(out, "time,north,east")?;
+    for (t, n, e) in truth {
+        writeln!(out, "{t:?},{n:?},{e:?}")?;
+    }
+    Ok(())
 }
 
 /// Reads a fixture's truth file: (time, north, east).

@@ -53,7 +53,7 @@ impl Sources {
     }
 
     fn path(&self, name: &str) -> anyhow::Result<&PathBuf> {
-        if name.contains('/') || name.contains('\\') || name.contains("..") {
+        if name.is_empty() || name == "." || name == ".." || name.contains('/') || name.contains('\\') {
             bail!("mapping: file `{name}` must be the plain name of one of the source files");
         }
         self.files.get(name).with_context(|| format!("mapping: file `{name}` is not among the sources given ({})", self.files.keys().cloned().collect::<Vec<_>>().join(", ")))
