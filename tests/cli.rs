@@ -196,7 +196,7 @@ fn failed_runs_write_nothing_and_outputs_never_overwrite_inputs() {
     // NaN states (C8): an error naming implementation, 1-based record, file:line and column.
     let (code, _, err) = run_sans(&["run", "--impl", "cpp-new", "--mission", p(&mission), "--out", p(&out)]);
     assert_eq!(code, 1, "{err}");
-    assert!(err.contains(&format!("cpp-new: state column `")) && err.contains(&format!("record 1501 ({}:1501)", mission.display())) && err.contains("nothing written"), "{err}");
+    assert!(err.contains("cpp-new: state column `") && err.contains(&format!("record 1501 ({}:1501)", mission.display())) && err.contains("nothing written"), "{err}");
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious");
     // A LISP stop (L8): 1-based, with the mission's file and line.
     let (code, _, err) = run_sans(&["run", "--impl", "lisp-new", "--mission", p(&mission), "--out", p(&out)]);
