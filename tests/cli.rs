@@ -137,7 +137,7 @@ fn lisp_complex_asin_stops_the_run_with_a_typed_event() {
     let out = dir.path().join("s.csv");
     let (code, _, err) = run_sans(&["run", "--impl", "lisp-new", "--mission", p(&path), "--out", p(&out)]);
     assert_eq!(code, 1);
-    assert!(err.contains("record 2 (time 0.2)") && err.contains("asin of ax/g = 1.241"), "{err}");
+    assert!(err.contains(&format!("record 3 ({}:3), t = 0.2", path.display())) && err.contains("asin of ax/g = 1.241"), "{err}");
     assert!(!out.exists(), "nothing written");
 }
 
@@ -156,7 +156,7 @@ fn sim_ref_with_a_noise_model_file() {
     std::fs::write(&bad, "[ax]\ngaussian = -1\n").unwrap();
     let (code, _, err) = run_sans(&["simulate", "--generator", "sim-ref", "--noise-model", p(&bad), "--out", p(&out)]);
     assert_eq!(code, 2);
-    assert!(err.contains("bad.toml: ax.gaussian: expected a finite value ≥ 0"), "{err}");
+    assert!(err.contains("bad.toml: ax.gaussian: expected a value in [0, 1e6], found -1"), "{err}");
     std::fs::write(&bad, "[ax]\ngausian = 1\n").unwrap();
     let (code, _, err) = run_sans(&["simulate", "--generator", "sim-ref", "--noise-model", p(&bad), "--out", p(&out)]);
     assert_eq!(code, 2);
@@ -229,4 +229,28 @@ fn failed_runs_write_nothing_and_outputs_never_overwrite_inputs() {
     let (code, _, err) = run_sans(&["simulate", "--trajectory", p(&trajectory), "--out", p(&dir.path().join("./t.csv"))]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--out") && err.contains("--trajectory"), "{err}");
+}
+
+#[test]
+fn limits_are_checked_up_front_and_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m.csv");
+    let model = dir.path().join("noise.toml");
+    std::fs::write(&model, "seed = 1\n[ax]\nuniform = 1e308\n").unwrap();
+    let (code, _, err) = run_sans(&["simulate", "--generator", "sim-ref", "--noise-model", p(&model), "--out", p(&out)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("ax.uniform: expected a value in [0, 1e6], found 1e308"), "{err}");
+    let trajectory = dir.path().join("t.csv");
+    for (text, expected) in [
+        ("time,speed,heading_rate,depth,roll_rate\n0,2,0,0,0\n1e9,,,,\n", "t.csv:3: field `time`: 1000000000 s is beyond the longest mission, 1000000 s"),
+        ("time,speed,heading_rate,depth,roll_rate\n0,1e39,0,0,0\n10,,,,\n", "t.csv:2: field `speed`: 1e39 is beyond the single-float range"),
+    ] {
+        std::fs::write(&trajectory, text).unwrap();
+        for generator in ["sim-lisp", "sim-ref"] {
+            let (code, _, err) = run_sans(&["simulate", "--generator", generator, "--trajectory", p(&trajectory), "--out", p(&out)]);
+            assert_eq!(code, 2, "{generator}: {err}");
+            assert!(err.contains(expected), "{generator}: expected `{expected}` in {err}");
+            assert!(!out.exists(), "nothing written");
+        }
+    }
 }

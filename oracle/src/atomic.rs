@@ -91,7 +91,8 @@ fn remove_stale_temporaries(dir: &Path) {
         let stale = entry.file_name().to_string_lossy().starts_with(TEMP_PREFIX)
             && entry.metadata().ok().and_then(|m| m.modified().ok()).and_then(|t| t.elapsed().ok()).is_some_and(|age| age.as_secs() > 3600);
         if stale {
-            let _ = std::fs::remove_file(entry.path());
+            let path = entry.path();
+            let _ = if path.is_dir() { std::fs::remove_dir_all(path) } else { std::fs::remove_file(path) };
         }
     }
 }
@@ -107,6 +108,56 @@ pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> io::R
 pub fn write_bytes(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     write_atomically(path, |out| out.write_all(bytes))
 }
+
+/// A folder built beside its target and swapped in as a whole by [`StagedDir::commit`];
+/// dropped without a commit, it is removed and the target left as it was.
+pub struct StagedDir {
+    staging: tempfile::TempDir,
+    target: PathBuf,
+}
+
+impl StagedDir {
+    pub fn new(target: &Path) -> anyhow::Result<StagedDir> {
+        let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
+        remove_stale_temporaries(parent);
+        let staging = tempfile::Builder::new().prefix(TEMP_PREFIX).tempdir_in(parent).with_context(|| format!("cannot write in {}", parent.display()))?;
+        set_default_dir_mode(staging.path());
+        Ok(StagedDir { staging, target: target.to_path_buf() })
+    }
+
+    /// Where to write the folder's files.
+    pub fn path(&self) -> &Path {
+        self.staging.path()
+    }
+
+    /// Replaces the target folder (if any) with the staged one.
+    pub fn commit(self) -> anyhow::Result<()> {
+        let parent = self.target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
+        let staged = self.staging.keep();
+        let swap = || -> anyhow::Result<()> {
+            if self.target.exists() {
+                let old = tempfile::Builder::new().prefix(TEMP_PREFIX).tempdir_in(&parent)?.keep();
+                std::fs::rename(&self.target, old.join("old"))?;
+                std::fs::rename(&staged, &self.target)?;
+                std::fs::remove_dir_all(&old)?;
+            } else {
+                std::fs::rename(&staged, &self.target)?;
+            }
+            Ok(())
+        };
+        swap().with_context(|| format!("cannot move the new folder into {}", self.target.display()))
+    }
+}
+
+#[cfg(unix)]
+fn set_default_dir_mode(path: &Path) {
+    use std::os::unix::fs::PermissionsExt;
+    let _ = std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o755));
+}
+
+#[cfg(not(unix))]
+fn set_default_dir_mode(_: &Path) {}
 
 /// The file a path names, for identity: canonical when it exists, else its canonical folder
 /// joined with its name.
@@ -188,6 +239,24 @@ mod tests {
         let fresh = dir.path().join("fresh.csv");
         write_bytes(&fresh, b"x").unwrap();
         assert_eq!(std::fs::metadata(&fresh).unwrap().permissions().mode() & 0o777, 0o644);
+    }
+
+    #[test]
+    fn a_staged_folder_replaces_the_old_one_as_a_whole() {
+        let dir = tempfile::tempdir().unwrap();
+        let report = dir.path().join("report");
+        std::fs::create_dir(&report).unwrap();
+        std::fs::write(report.join("stale.svg"), "old plot").unwrap();
+        let failed = StagedDir::new(&report).unwrap();
+        std::fs::write(failed.path().join("check.txt"), "half").unwrap();
+        drop(failed);
+        assert_eq!(std::fs::read_to_string(report.join("stale.svg")).unwrap(), "old plot", "a failed run leaves the old report");
+        let staged = StagedDir::new(&report).unwrap();
+        std::fs::write(staged.path().join("check.txt"), "new").unwrap();
+        staged.commit().unwrap();
+        assert!(!report.join("stale.svg").exists(), "no stale files");
+        assert_eq!(std::fs::read_to_string(report.join("check.txt")).unwrap(), "new");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "nothing else left beside it");
     }
 
     #[test]

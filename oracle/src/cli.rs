@@ -482,6 +482,9 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
     anyhow::ensure!(!fixtures.is_empty(), "no fixture.toml under {}", args.fixtures.display());
     let bar = indicatif::ProgressBar::new(fixtures.len() as u64);
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("a valid template"));
+    // The report is made in a fresh folder that replaces the old one only when complete: no
+    // stale plots, and a failure leaves the previous report as it was.
+    let staging = crate::atomic::StagedDir::new(&args.report)?;
     let mut results = vec![];
     for (path, manifest) in &fixtures {
         bar.set_message(manifest.name.clone());
@@ -489,7 +492,7 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
         let truth = crate::truth::Truth::of_fixture(path, manifest, &mission)?;
         let result = crate::check::check_mission(&manifest.name, path, &mission, truth)?;
         if !args.no_plots {
-            crate::check::write_plots(&result, &mission, &args.report)?;
+            crate::check::write_plots(&result, &mission, staging.path())?;
         }
         results.push(result);
         bar.inc(1);
@@ -531,8 +534,8 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
         }
     }
     print!("{table}");
-    std::fs::create_dir_all(&args.report).with_context(|| format!("cannot create {}", args.report.display()))?;
-    crate::atomic::write_bytes(&args.report.join("check.txt"), format!("{table}{nav}").as_bytes())?;
+    crate::atomic::write_bytes(&staging.path().join("check.txt"), format!("{table}{nav}").as_bytes())?;
+    staging.commit()?;
     eprintln!("report: {}", args.report.display());
     Ok(if failures == 0 { 0 } else { EXIT_DISAGREE })
 }

@@ -111,7 +111,12 @@ impl Manifest {
 pub fn discover_fixtures(dir: &Path) -> anyhow::Result<Vec<(std::path::PathBuf, Manifest)>> {
     let mut out = vec![];
     let mut stack = vec![dir.to_path_buf()];
+    // Each folder once, however symlinks loop back into the tree.
+    let mut seen = std::collections::BTreeSet::new();
     while let Some(d) = stack.pop() {
+        if !seen.insert(d.canonicalize().with_context(|| format!("cannot list {}", d.display()))?) {
+            continue;
+        }
         for entry in std::fs::read_dir(&d).with_context(|| format!("cannot list {}", d.display()))? {
             let path = entry?.path();
             if path.is_dir() {
@@ -159,6 +164,17 @@ mod tests {
             speed: None,
             dropped: BTreeMap::new(),
         };
+        #[cfg(unix)]
+        {
+            // A symlink loop under the fixtures is listed once, not forever.
+            let dir = tempfile::tempdir().unwrap();
+            let f = dir.path().join("a");
+            std::fs::create_dir(&f).unwrap();
+            std::fs::write(f.join("fixture.toml"), m.to_toml()).unwrap();
+            std::os::unix::fs::symlink(dir.path(), f.join("loop")).unwrap();
+            std::os::unix::fs::symlink(&f, dir.path().join("b")).unwrap();
+            assert_eq!(discover_fixtures(dir.path()).unwrap().len(), 1);
+        }
         let back: Manifest = toml::from_str(&m.to_toml()).unwrap();
         assert_eq!(back, m);
         assert!(toml::from_str::<Manifest>(&(m.to_toml() + "colour = 1\n")).is_err());

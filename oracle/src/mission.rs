@@ -132,7 +132,11 @@ pub enum ErrorKind {
     Truncated,
     NotUtf8,
     LineTooLong,
+    TooManyRecords { limit: usize },
 }
+
+/// The most records a mission may have: 10⁶ s at 10 Hz (see `segments::MAX_MISSION_SECONDS`).
+pub const MAX_RECORDS: usize = 10_000_000;
 
 /// The longest line a mission may have: far above the 16 fields' ~400 bytes, and a bound on
 /// the memory a reader holds whatever the input (an endless line is an error at that line).
@@ -177,6 +181,7 @@ impl fmt::Display for MissionError {
             ErrorKind::Truncated => write!(f, ": truncated last line: expected a line ending (was the file cut short?)"),
             ErrorKind::NotUtf8 => write!(f, ": not UTF-8 text: expected ASCII numbers"),
             ErrorKind::LineTooLong => write!(f, ": line longer than {} KiB: expected 16 numbers", MAX_LINE_BYTES / 1024),
+            ErrorKind::TooManyRecords { limit } => write!(f, ": more than {limit} records: split the mission"),
         }
     }
 }
@@ -192,6 +197,7 @@ pub struct MissionReader<R> {
     line_number: usize,
     previous_time: Option<f64>,
     records: usize,
+    max_records: usize,
     done: bool,
 }
 
@@ -216,8 +222,15 @@ impl<R: BufRead> MissionReader<R> {
             line_number: 0,
             previous_time: None,
             records: 0,
+            max_records: MAX_RECORDS,
             done: false,
         }
+    }
+
+    /// A lower record ceiling than [`MAX_RECORDS`] (for tests of the limit).
+    pub fn with_max_records(mut self, limit: usize) -> Self {
+        self.max_records = limit;
+        self
     }
 
     fn error(&self, field: Option<&'static str>, kind: ErrorKind) -> MissionError {
@@ -301,6 +314,9 @@ impl<R: BufRead> MissionReader<R> {
                     return Err(self.error(None, ErrorKind::BadHeader { found: self.line.clone() }));
                 }
                 continue;
+            }
+            if self.records == self.max_records {
+                return Err(self.error(None, ErrorKind::TooManyRecords { limit: self.max_records }));
             }
             let record = self.parse_line()?;
             self.records += 1;
@@ -509,6 +525,8 @@ mod tests {
         assert_eq!(error("m.dat", &long), format!("m.dat:3: line longer than {} KiB: expected 16 numbers", MAX_LINE_BYTES / 1024));
         let bom = format!("\u{feff}{GOOD}");
         assert!(error("m.dat", &bom).contains("found `\\u{feff}0`"), "{}", error("m.dat", &bom));
+        let e = MissionReader::new(Path::new("m.dat"), Format::Dat, GOOD.as_bytes()).with_max_records(1).collect::<Result<Vec<_>, _>>().unwrap_err();
+        assert_eq!(e.to_string(), "m.dat:2: more than 1 records: split the mission");
         let nul = GOOD.replacen("3.0", "3.0\0", 1);
         assert!(error("m.dat", &nul).contains("found `3.0\\0`"), "{}", error("m.dat", &nul));
     }

@@ -85,6 +85,9 @@ pub fn parse_trajectory(path: &Path, text: &str) -> anyhow::Result<Vec<Trajector
                 format!("{p}:{line}: field `{}`: expected a finite number, found `{text}`", HEADER[i])
             })?;
             let s: f32 = text.parse().expect("parses as f64");
+            if !s.is_finite() {
+                bail!("{p}:{line}: field `{}`: {text} is beyond the single-float range the LISP simulator reads (±3.4e38)", HEADER[i]);
+            }
             Ok(Some((w, s)))
         };
         let (time, time_single) = number(0)?.with_context(|| format!("{p}:{line}: field `time`: expected a number, found nothing"))?;
@@ -103,6 +106,9 @@ pub fn parse_trajectory(path: &Path, text: &str) -> anyhow::Result<Vec<Trajector
             if s < 0.0 {
                 bail!("{p}:{line}: field `speed`: expected a speed ≥ 0, found {s}");
             }
+        }
+        if time.abs() > MAX_MISSION_SECONDS {
+            bail!("{p}:{line}: field `time`: {time} s is beyond the longest mission, {MAX_MISSION_SECONDS} s ({} records at 10 Hz)", MAX_MISSION_SECONDS as u64 * 10);
         }
         if let Some(last) = segments.last() {
             if time < last.time {
@@ -126,6 +132,11 @@ pub fn parse_trajectory(path: &Path, text: &str) -> anyhow::Result<Vec<Trajector
         _ => Ok(segments),
     }
 }
+
+/// The longest mission a trajectory may describe, s: 10⁷ records at 10 Hz (about 2 GB of
+/// records in memory), and well short of 2²¹ s, where the LISP's single-float clock stops
+/// advancing (L2) and `sim-lisp` would never end.
+pub const MAX_MISSION_SECONDS: f64 = 1_000_000.0;
 
 /// Writes a trajectory CSV (used by tests and property strategies).
 pub fn trajectory_csv(segments: &[TrajectorySegment]) -> String {

@@ -24,6 +24,19 @@ pub struct SensorNoise {
     pub random_walk: f64,
 }
 
+/// The largest noise magnitude a model may state, in the mission's units: far beyond any
+/// sensor, and far from where drawing a uniform sample over `±x` overflows.
+pub const MAX_NOISE: f64 = 1e6;
+
+/// A number as a person writes it: `-1`, `0.5`, or `1e308` when very large or small.
+fn readable(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 impl SensorNoise {
     pub fn uniform(half_width: f64) -> Self {
         SensorNoise { uniform: half_width, ..Default::default() }
@@ -31,12 +44,12 @@ impl SensorNoise {
 
     fn check(&self, name: &str) -> Result<(), String> {
         for (what, v) in [("uniform", self.uniform), ("gaussian", self.gaussian), ("random_walk", self.random_walk)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{name}.{what}: expected a finite value ≥ 0, found {v}"));
+            if !(v.is_finite() && (0.0..=MAX_NOISE).contains(&v)) {
+                return Err(format!("{name}.{what}: expected a value in [0, {MAX_NOISE:e}], found {}", readable(v)));
             }
         }
-        if !self.bias.is_finite() {
-            return Err(format!("{name}.bias: expected a finite value, found {}", self.bias));
+        if !(self.bias.is_finite() && self.bias.abs() <= MAX_NOISE) {
+            return Err(format!("{name}.bias: expected a value in [-{MAX_NOISE:e}, {MAX_NOISE:e}], found {}", readable(self.bias)));
         }
         Ok(())
     }
