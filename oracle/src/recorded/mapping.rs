@@ -2,7 +2,26 @@
 //! mission needs, in which unit, frame and clock. Every key is documented in the README's
 //! mapping table; every section rejects keys it does not know.
 
-use serde::Deserialize;
+use serde::{Deserialize, Deserializer};
+
+/// A fixed-length array that refuses extra elements too (serde's own stops reading at `N`).
+fn exactly<'de, D: Deserializer<'de>, T: Deserialize<'de>, const N: usize>(d: D) -> Result<[T; N], D::Error> {
+    let v = Vec::<T>::deserialize(d)?;
+    let n = v.len();
+    v.try_into().map_err(|_| serde::de::Error::invalid_length(n, &format!("exactly {N} elements").as_str()))
+}
+
+fn exactly_opt<'de, D: Deserializer<'de>, T: Deserialize<'de>, const N: usize>(d: D) -> Result<Option<[T; N]>, D::Error> {
+    let Some(v) = Option::<Vec<T>>::deserialize(d)? else { return Ok(None) };
+    let n = v.len();
+    v.try_into().map(Some).map_err(|_| serde::de::Error::invalid_length(n, &format!("exactly {N} elements").as_str()))
+}
+
+fn exact_pairs<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Error> {
+    #[derive(Deserialize)]
+    struct Pair(#[serde(deserialize_with = "exactly")] [f64; 2]);
+    Ok(Vec::<Pair>::deserialize(d)?.into_iter().map(|p| p.0).collect())
+}
 
 /// The mapping file.
 #[derive(Debug, Clone, Deserialize)]
@@ -83,14 +102,15 @@ pub struct Axes<'a> {
 #[serde(deny_unknown_fields)]
 pub struct Vector3Stream {
     pub file: String,
+    #[serde(deserialize_with = "exactly")]
     pub columns: [String; 3],
     pub unit: String,
     /// `forward-right-down` or `forward-left-up`.
     #[serde(default)]
     pub frame: Option<String>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly_opt")]
     pub axes: Option<[String; 3]>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly_opt")]
     pub mounting_deg: Option<[f64; 3]>,
     #[serde(default)]
     pub format: Option<String>,
@@ -100,7 +120,7 @@ pub struct Vector3Stream {
     pub time_unit: Option<String>,
     #[serde(default)]
     pub max_gap_s: Option<f64>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly_opt")]
     pub valid_range: Option<[f64; 2]>,
 }
 
@@ -129,7 +149,7 @@ pub struct Speed {
     pub time_unit: Option<String>,
     #[serde(default)]
     pub max_gap_s: Option<f64>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly_opt")]
     pub valid_range: Option<[f64; 2]>,
 }
 
@@ -143,14 +163,15 @@ pub enum Heading {
     Euler(Angle),
     Magnetometer {
         file: String,
+        #[serde(deserialize_with = "exactly")]
         columns: [String; 3],
         /// `uT`, `nT`, `gauss` or `mG` (only the direction is used).
         unit: String,
         #[serde(default)]
         frame: Option<String>,
-        #[serde(default)]
+        #[serde(default, deserialize_with = "exactly_opt")]
         axes: Option<[String; 3]>,
-        #[serde(default)]
+        #[serde(default, deserialize_with = "exactly_opt")]
         mounting_deg: Option<[f64; 3]>,
         /// East declination, degrees (required: a magnetometer knows only magnetic north).
         declination_deg: f64,
@@ -164,11 +185,12 @@ pub enum Heading {
         time_unit: Option<String>,
         #[serde(default)]
         max_gap_s: Option<f64>,
-        #[serde(default)]
+        #[serde(default, deserialize_with = "exactly_opt")]
         valid_range: Option<[f64; 2]>,
     },
     Quaternion {
         file: String,
+        #[serde(deserialize_with = "exactly")]
         columns: [String; 4],
         /// `wxyz` or `xyzw`: the order of `columns`.
         order: String,
@@ -177,9 +199,9 @@ pub enum Heading {
         /// The body axes the quaternion is given in, declared as for a stream.
         #[serde(default)]
         frame: Option<String>,
-        #[serde(default)]
+        #[serde(default, deserialize_with = "exactly_opt")]
         axes: Option<[String; 3]>,
-        #[serde(default)]
+        #[serde(default, deserialize_with = "exactly_opt")]
         mounting_deg: Option<[f64; 3]>,
         #[serde(default)]
         declination_deg: f64,
@@ -218,7 +240,7 @@ pub struct Angle {
     pub time_unit: Option<String>,
     #[serde(default)]
     pub max_gap_s: Option<f64>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly_opt")]
     pub valid_range: Option<[f64; 2]>,
 }
 
@@ -231,9 +253,10 @@ pub struct Gps {
     /// `deg`, `rad` or `1e-7deg`.
     pub unit: String,
     /// `[lat, lon]` in the same unit, or absent for the first valid fix.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly_opt")]
     pub origin: Option<[f64; 2]>,
     /// Mission-time windows `[start, end)` in which fixes are used ("surfaced").
+    #[serde(deserialize_with = "exact_pairs")]
     pub windows: Vec<[f64; 2]>,
     /// Seconds between two fixes used.
     #[serde(default = "one")]
@@ -314,5 +337,25 @@ impl Gps {
 impl Truth {
     pub fn source(&self) -> Source<'_> {
         Source { file: &self.file, format: self.format.as_deref(), time_column: self.time_column.as_deref(), time_unit: self.time_unit.as_deref(), max_gap_s: None, valid_range: None }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn arrays_of_the_wrong_length_are_refused() {
+        #[derive(Debug, Deserialize)]
+        struct Only {
+            #[allow(dead_code)]
+            accelerations: Vector3Stream,
+        }
+        let text = |columns: &str| format!("[accelerations]\nfile = \"imu.csv\"\ncolumns = {columns}\nunit = \"g\"\nframe = \"frd\"\n");
+        assert!(toml::from_str::<Only>(&text(r#"["a", "b", "c"]"#)).is_ok());
+        for bad in [r#"["a", "b", "c", "d"]"#, r#"["a", "b"]"#] {
+            let e = toml::from_str::<Only>(&text(bad)).unwrap_err().to_string();
+            assert!(e.contains("columns") || e.contains("length") || e.contains("elements"), "{bad}: {e}");
+        }
     }
 }
