@@ -12,7 +12,7 @@ use sans_oracle::implementations::Run;
 use sans_oracle::mission::Mission;
 use sans_oracle::negative::CONTROLS;
 use sans_oracle::states::column;
-use sans_oracle::tolerance::{bound, pair_variant, Tolerances, MUST_AGREE};
+use sans_oracle::tolerance::{bound_for, pair_variant, Tolerances, MUST_AGREE};
 
 fn run_of<'a>(result: &'a FixtureResult, id: &str) -> &'a Run {
     let found: Vec<_> = result.runs.iter().filter(|r| r.0 == id).collect();
@@ -80,7 +80,7 @@ fn every_tolerance_is_finite_on_every_row_and_within_the_derived_bounds() {
                     assert!(t.is_finite() && t >= 0.0, "{}: {a}: row {k}: column {c}: tolerance {t}", manifest.name);
                 }
             }
-            let (largest, limit) = (tolerances.largest(), bound(variant));
+            let (largest, limit) = (tolerances.largest(), bound_for(variant, &mission));
             eprintln!("{} {a} vs {b}: {largest}", manifest.name);
             assert!(largest.position <= limit.position, "{}: {a}: {largest}", manifest.name);
             assert!(largest.velocity <= limit.velocity, "{}: {a}: {largest}", manifest.name);

@@ -178,6 +178,28 @@ pub fn bound(variant: Variant) -> Largest {
     Largest { position, velocity: 0.005, current: 0.01, attitude: 1e-4 }
 }
 
+/// The speed and the extent up to which [`bound`] holds as stated: the thesis's missions
+/// (≤ 3 ft/s, ≤ 1 540 ft from the start) with room to spare.
+pub const BOUND_SPEED: f64 = 5.0;
+pub const BOUND_EXTENT: f64 = 2000.0;
+
+/// [`bound`] for a mission: every tolerance term is a rounding `ε·|x|` of some state or
+/// increment, so the bounds grow linearly with the mission's magnitudes — velocity and
+/// current with its largest water speed beyond [`BOUND_SPEED`], the position with that or with
+/// its largest distance from the start beyond [`BOUND_EXTENT`], whichever is larger (a car at
+/// 65 ft/s has 13 times the thesis's bound). Attitude tolerances do not scale with speed.
+pub fn bound_for(variant: Variant, mission: &crate::mission::Mission) -> Largest {
+    let (mut speed, mut extent) = (0.0f64, 0.0f64);
+    for r in &mission.records {
+        speed = speed.max(finite(r.wide[field::WATER_SPEED]).abs());
+        extent = extent.max(finite(r.wide[field::NORTH]).abs()).max(finite(r.wide[field::EAST]).abs());
+    }
+    let by_speed = (speed / BOUND_SPEED).max(1.0);
+    let by_extent = (extent / BOUND_EXTENT).max(1.0);
+    let base = bound(variant);
+    Largest { position: base.position * by_speed.max(by_extent), velocity: base.velocity * by_speed, current: base.current * by_speed, attitude: base.attitude }
+}
+
 /// A linear error `e' = |1 − K·Δt|·e + source`: the error of a state held by a feedback gain K.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Decaying(pub f64);
@@ -697,6 +719,30 @@ mod tests {
             let tol = t.next(&bad, &record);
             assert!(tol[1..].iter().all(|t| t.is_some_and(f64::is_finite)), "{tol:?}");
         }
+    }
+
+    #[test]
+    fn the_bounds_scale_with_the_missions_speed_and_extent() {
+        let mission = |speed: f64, north: f64| crate::mission::Mission {
+            records: vec![MissionRecord::from_wide({
+                let mut w = [0.0; 16];
+                w[field::WATER_SPEED] = speed;
+                w[field::NORTH] = north;
+                w
+            })],
+        };
+        // Within the thesis's scale: the stated bounds.
+        assert_eq!(bound_for(Variant::New, &mission(3.0, 1500.0)), bound(Variant::New));
+        // 65 ft/s (a car): 13 times velocity, current and position; attitude unchanged.
+        let fast = bound_for(Variant::Original, &mission(65.0, 3000.0));
+        assert_relative_eq!(fast.velocity, 0.005 * 13.0);
+        assert_relative_eq!(fast.current, 0.01 * 13.0);
+        assert_relative_eq!(fast.position, 0.5 * 13.0);
+        assert_eq!(fast.attitude, 1e-4);
+        // Far but slow: only the position grows, by the extent.
+        let far = bound_for(Variant::New, &mission(3.0, 8000.0));
+        assert_relative_eq!(far.position, 0.1 * 4.0);
+        assert_eq!(far.velocity, 0.005);
     }
 
     #[test]
