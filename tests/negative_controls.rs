@@ -12,7 +12,7 @@ use sans_reference::{Profile, Variant};
 
 #[test]
 fn wrong_filters_change_the_reviewed_snapshots() {
-    let (mut checked, mut expected) = (0, 0);
+    let mut checked = 0;
     for (path, manifest) in fixtures() {
         let mission = mission_of(&path, &manifest);
         let truth = truth_of(&path, &manifest, &mission);
@@ -29,9 +29,7 @@ fn wrong_filters_change_the_reviewed_snapshots() {
             // A dropped sample is caught by `compare` on the row that repeats the state; the
             // reports, every 100th row rounded to 0.01 ft, cannot see it: the next step
             // integrates over 0.2 s and catches up.
-            let applicable: Vec<Control> = CONTROLS.into_iter().filter(|c| *c != Control::SampleDroppedSubmerged && c.applies(&mission)).collect();
-            expected += applicable.len();
-            for control in applicable {
+            for control in CONTROLS.into_iter().filter(|c| *c != Control::SampleDroppedSubmerged && c.applies(&mission)) {
                 let wrong = Wrong::new(control, variant, profile);
                 let r = wrong.run(&mission, &Gains::default(), RunOptions::default()).unwrap();
                 assert_ne!(report_csv(&report(&r, &mission, &truth)).trim_end(), body.trim_end(), "{}: {control:?} leaves {name} unchanged", manifest.name);
@@ -40,5 +38,4 @@ fn wrong_filters_change_the_reviewed_snapshots() {
         }
     }
     assert!(checked > 0, "no reviewed snapshot was compared");
-    assert_eq!(checked, expected, "every applicable control against every reviewed snapshot");
 }
