@@ -1,0 +1,139 @@
+//! One check per reader, shared by the `cargo fuzz` targets (`fuzz/`) and the bounded property
+//! tests in `cargo test` (`tests/robustness.rs`): any input either reads, with every value
+//! finite, or is refused with an error that names the file (and its line when the error is on
+//! one); nothing panics. Each check panics — which the fuzzer and proptest report — when that
+//! contract is broken.
+
+use std::path::Path;
+
+use crate::gains::Gains;
+use crate::mission::{read_mission_from, Format, Mission};
+use crate::segments::{parse_trajectory, MAX_MISSION_SECONDS};
+use crate::simulate::{sim_lisp, sim_ref, Current, ThesisNoise};
+
+/// An error message must start with the file it is about.
+fn names_file(message: &str, file: &str) {
+    assert!(message.starts_with(file), "the error does not name {file}: {message}");
+}
+
+/// The mission reader, in both formats.
+pub fn mission(data: &[u8]) {
+    for (name, format) in [("fuzz.dat", Format::Dat), ("fuzz.csv", Format::Csv)] {
+        match read_mission_from(Path::new(name), data) {
+            Ok(m) => {
+                assert!(m.records.iter().all(|r| r.wide.iter().all(|v| v.is_finite()) && r.single.iter().all(|v| v.is_finite())), "{format:?}: a non-finite value was read");
+            }
+            Err(e) => {
+                let text = e.to_string();
+                names_file(&text, name);
+                let lines = data.iter().filter(|b| **b == b'\n').count() + 1;
+                assert!(e.line <= lines, "line {} of a {lines}-line input: {text}", e.line);
+                if e.line > 0 {
+                    assert!(text.starts_with(&format!("{name}:{}", e.line)), "{text}");
+                }
+            }
+        }
+    }
+}
+
+/// The state-trajectory reader.
+pub fn states(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    if let Err(e) = crate::states::parse_states(Path::new("fuzz.csv"), text) {
+        names_file(&format!("{e:#}"), "fuzz.csv");
+    }
+}
+
+/// The trajectory reader, and both generators on any short trajectory it accepts.
+pub fn trajectory(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    match parse_trajectory(Path::new("fuzz.csv"), text) {
+        Err(e) => names_file(&format!("{e:#}"), "fuzz.csv"),
+        Ok(segments) => {
+            let end = segments.last().map(|s| s.time).unwrap_or(0.0);
+            assert!(end.abs() <= MAX_MISSION_SECONDS, "a closing time of {end} s was accepted");
+            if end > 0.0 && end <= 30.0 {
+                let current = Current::thesis_calm();
+                finite_or_refused(sim_lisp(&segments, &current, ThesisNoise::None, 0));
+                finite_or_refused(sim_ref(&segments, &current, &Default::default(), sans_reference::simulator::Clock::Exact));
+            }
+        }
+    }
+}
+
+fn finite_or_refused(mission: anyhow::Result<Mission>) {
+    if let Ok(m) = mission {
+        assert!(m.records.iter().all(|r| r.wide.iter().all(|v| v.is_finite())), "a generator wrote a non-finite record");
+    }
+}
+
+/// `--gains`: parsed or refused, never a panic; accepted gains run a filter on a short
+/// mission without panicking.
+pub fn gains(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    if let Ok(g) = Gains::parse(text) {
+        let mission = short_mission();
+        for id in ["lisp-new", "cpp-old", "ref-new:clean"] {
+            let implementation = crate::implementations::lookup(id).expect("a registered id");
+            let _ = implementation.run(&mission, &g, Default::default());
+        }
+    }
+}
+
+/// A sensor-noise model: parsed and validated, and a valid one drives `sim-ref`.
+pub fn noise_model(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    let Ok(model) = toml::from_str::<sans_reference::noise::NoiseModel>(text) else { return };
+    if model.validate().is_ok() {
+        let segments = crate::segments::parse_trajectory(Path::new("t.csv"), "time,speed,heading_rate,depth,roll_rate\n0,2,0.01,0,0\n20,,,,\n").expect("a valid trajectory");
+        finite_or_refused(sim_ref(&segments, &Current::thesis_calm(), &model, sans_reference::simulator::Clock::Exact));
+    }
+}
+
+/// A `fixture add` mapping: parsed or refused.
+pub fn mapping(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    let _ = toml::from_str::<crate::recorded::mapping::Mapping>(text);
+}
+
+/// `fixture add` on a small recording whose IMU file is `data` (the other streams valid):
+/// imported with finite records, or refused naming a file, the mapping or the span.
+pub fn import(data: &[u8]) {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let write = |name: &str, bytes: &[u8]| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, bytes).expect("written");
+        p
+    };
+    let mut speed = String::from("t,v\n");
+    let mut gps = String::from("t,lat,lon,heading\n");
+    for k in 0..=40 {
+        let t = k as f64 * 0.05;
+        speed += &format!("{t},1.5\n");
+        gps += &format!("{t},{},8.0,{}\n", 47.0 + k as f64 * 1e-7, 10.0 + k as f64 * 0.1);
+    }
+    let files = vec![write("imu.csv", data), write("speed.csv", speed.as_bytes()), write("gps.csv", gps.as_bytes())];
+    let mapping = "origin = \"fuzz\"\nlicence = \"CC0\"\n[clock]\ncolumn = \"t\"\n[accelerations]\nfile = \"imu.csv\"\ncolumns = [\"ax\", \"ay\", \"az\"]\nunit = \"m/s2\"\nframe = \"frd\"\n[rates]\nfile = \"imu.csv\"\ncolumns = [\"p\", \"q\", \"r\"]\nunit = \"rad/s\"\naxes = [\"+x\", \"-y\", \"-z\"]\n[speed]\nfile = \"speed.csv\"\ncolumn = \"v\"\nunit = \"m/s\"\n[heading]\nsource = \"compass\"\nfile = \"gps.csv\"\ncolumn = \"heading\"\nunit = \"deg\"\nconvention = \"compass\"\n[gps]\nfile = \"gps.csv\"\nlatitude = \"lat\"\nlongitude = \"lon\"\nunit = \"deg\"\nwindows = [[0.0, 1.0]]\n";
+    match crate::recorded::import("fuzz", mapping, Path::new("map.toml"), &files) {
+        Ok(imported) => assert!(imported.mission.records.iter().all(|r| r.wide.iter().all(|v| v.is_finite())), "a non-finite record was imported"),
+        Err(e) => {
+            let text = format!("{e:#}");
+            assert!(text.contains("imu.csv") || text.contains("mapping") || text.contains("span") || text.contains("GPS fix"), "an error that names nothing: {text}");
+        }
+    }
+}
+
+/// A mission of two seconds at rest for the gains check.
+fn short_mission() -> Mission {
+    let records = (0..20)
+        .map(|k| {
+            let mut w = [0.0; 16];
+            w[crate::mission::field::TIME] = k as f64 * 0.1;
+            w[crate::mission::field::AZ] = -32.2185;
+            w[crate::mission::field::WATER_SPEED] = 1.0;
+            w[crate::mission::field::GPS_FIX] = (k % 10 == 0) as u8 as f64;
+            crate::mission::MissionRecord::from_wide(w)
+        })
+        .collect();
+    Mission { records }
+}

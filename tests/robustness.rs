@@ -1,0 +1,135 @@
+//! The fuzz targets' checks (`sans_oracle::robustness`, run for hours by `cargo fuzz`, see the
+//! README) in a bounded form: structured mutations of valid inputs — a token replaced by a
+//! hostile one, a line dropped, doubled or cut, bytes inserted — never panic, and every
+//! rejection names its file and line.
+
+mod common;
+
+use proptest::prelude::*;
+use sans_oracle::robustness;
+
+/// Tokens a hostile or broken recorder writes.
+const HOSTILE: [&str; 16] = ["", "nan", "-inf", "1e39", "-1e308", "1e308", "0x10", "\u{feff}0", "1\u{0}", "٣", "1,5", "  ", "1e-400", "99999999999999999999999", "\"", "-0"];
+
+fn cases() -> u32 {
+    std::env::var("SANS_PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(150)
+}
+
+#[derive(Debug, Clone)]
+enum Edit {
+    Token { line: usize, token: usize, by: usize },
+    DropLine(usize),
+    DoubleLine(usize),
+    Cut(usize),
+    Insert { at: usize, bytes: Vec<u8> },
+}
+
+fn edit() -> impl Strategy<Value = Edit> {
+    prop_oneof![
+        4 => (0..60usize, 0..20usize, 0..HOSTILE.len()).prop_map(|(line, token, by)| Edit::Token { line, token, by }),
+        1 => (0..60usize).prop_map(Edit::DropLine),
+        1 => (0..60usize).prop_map(Edit::DoubleLine),
+        1 => (0..4000usize).prop_map(Edit::Cut),
+        1 => (0..4000usize, proptest::collection::vec(any::<u8>(), 1..8)).prop_map(|(at, bytes)| Edit::Insert { at, bytes }),
+    ]
+}
+
+/// Applies the edits to a valid text whose fields are separated by `separator`.
+fn mutate(valid: &str, separator: char, edits: &[Edit]) -> Vec<u8> {
+    let mut lines: Vec<String> = valid.lines().map(str::to_string).collect();
+    for e in edits {
+        let n = lines.len().max(1);
+        match e {
+            Edit::Token { line, token, by } => {
+                if let Some(l) = lines.get_mut(line % n) {
+                    let mut t: Vec<String> = l.split(separator).map(str::to_string).collect();
+                    let k = token % t.len().max(1);
+                    if let Some(slot) = t.get_mut(k) {
+                        *slot = HOSTILE[*by].to_string();
+                    }
+                    *l = t.join(&separator.to_string());
+                }
+            }
+            Edit::DropLine(k) if lines.len() > 1 => {
+                lines.remove(k % n);
+            }
+            Edit::DoubleLine(k) => {
+                let l = lines[k % n].clone();
+                lines.insert(k % n, l);
+            }
+            _ => {}
+        }
+    }
+    let mut out = (lines.join("\n") + "\n").into_bytes();
+    for e in edits {
+        match e {
+            Edit::Cut(at) => out.truncate(at % (out.len() + 1)),
+            Edit::Insert { at, bytes: b } => {
+                let at = at % (out.len() + 1);
+                out.splice(at..at, b.iter().copied());
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+fn head(path: &std::path::Path, lines: usize) -> String {
+    std::fs::read_to_string(path).unwrap().lines().take(lines).map(|l| l.to_string() + "\n").collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn mutated_missions_read_or_name_file_and_line(edits in proptest::collection::vec(edit(), 1..4)) {
+        let dat = head(&common::fixture_dir().join("thesis/calm-noisy/mission.dat"), 40);
+        robustness::mission(&mutate(&dat, ' ', &edits));
+        let csv = sans_oracle::mission::read_mission_from(std::path::Path::new("m.dat"), dat.as_bytes()).unwrap();
+        let mut text = vec![];
+        sans_oracle::mission::write_records(sans_oracle::mission::Format::Csv, &csv.records, &mut text).unwrap();
+        robustness::mission(&mutate(std::str::from_utf8(&text).unwrap(), ',', &edits));
+    }
+
+    #[test]
+    fn mutated_state_files_read_or_name_the_file(edits in proptest::collection::vec(edit(), 1..4)) {
+        let run = common::run("cpp-new", &sans_oracle::mission::read_mission(&common::fixture_dir().join("thesis/calm-clean/mission.dat")).unwrap(), "");
+        let mut text = vec![];
+        sans_oracle::states::write_states(&run.states, &mut text).unwrap();
+        let text: String = String::from_utf8(text).unwrap().lines().take(40).map(|l| l.to_string() + "\n").collect();
+        robustness::states(&mutate(&text, ',', &edits));
+    }
+
+    #[test]
+    fn mutated_trajectories_read_or_name_the_file(edits in proptest::collection::vec(edit(), 1..4)) {
+        let valid = "time,speed,heading_rate,depth,roll_rate\n0,2,0,0,0\n5,2,0.05,3,0\n12,2,0,0,0.1\n20,,,,\n";
+        robustness::trajectory(&mutate(valid, ',', &edits));
+    }
+
+    #[test]
+    fn mutated_gains_noise_models_and_mappings_never_panic(edits in proptest::collection::vec(edit(), 1..4)) {
+        robustness::gains(&mutate("k1=0.6,k2=0.6,k3=0.5,k4=0.7,kb=0", ',', &edits));
+        let model = std::fs::read_to_string(common::root().join("examples/noise-model.toml")).unwrap();
+        robustness::noise_model(&mutate(&model, ' ', &edits));
+        let mapping = std::fs::read_to_string(common::fixture_dir().join("recorded/comma2k19-example1.mapping.toml")).unwrap();
+        robustness::mapping(&mutate(&mapping, ' ', &edits));
+    }
+
+    #[test]
+    fn mutated_recordings_import_or_name_what_is_wrong(edits in proptest::collection::vec(edit(), 1..3)) {
+        let mut imu = String::from("t,ax,ay,az,p,q,r\n");
+        for k in 0..=200 {
+            imu += &format!("{},0.1,0.0,-9.8,0.0,0.0,0.01\n", k as f64 * 0.01);
+        }
+        robustness::import(&mutate(&imu, ',', &edits));
+    }
+}
+
+#[test]
+fn the_unmutated_inputs_are_valid() {
+    // The mutations start from inputs that read: a failing mutation is the mutation's doing.
+    let dat = head(&common::fixture_dir().join("thesis/calm-noisy/mission.dat"), 40);
+    assert_eq!(sans_oracle::mission::read_mission_from(std::path::Path::new("m.dat"), dat.as_bytes()).unwrap().records.len(), 40);
+    assert!(sans_oracle::gains::Gains::parse("k1=0.6,k2=0.6,k3=0.5,k4=0.7,kb=0").is_ok());
+    assert!(sans_oracle::segments::parse_trajectory(std::path::Path::new("t.csv"), "time,speed,heading_rate,depth,roll_rate\n0,2,0,0,0\n5,2,0.05,3,0\n12,2,0,0,0.1\n20,,,,\n").is_ok());
+}
