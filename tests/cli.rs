@@ -254,3 +254,17 @@ fn limits_are_checked_up_front_and_named() {
         }
     }
 }
+
+#[test]
+fn run_out_dash_writes_the_states_to_standard_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let mission = originals().join("traject.dat");
+    let file = dir.path().join("s.csv");
+    let (code, _, err) = run_sans(&["run", "--impl", "cpp-new", "--mission", p(&mission), "--out", p(&file)]);
+    assert_eq!(code, 0, "{err}");
+    let (code, stdout, err) = run_sans(&["run", "--impl", "cpp-new", "--mission", p(&mission), "--out", "-"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(stdout, std::fs::read_to_string(&file).unwrap(), "the same states, on standard output");
+    assert!(err.contains("Total fixes: 3000"), "the C++'s console output goes to standard error: {err}");
+    assert!(!Path::new("-").exists(), "no file named `-`");
+}

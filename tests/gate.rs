@@ -183,6 +183,20 @@ fn check_prints_the_table_and_writes_the_report() {
         }
     }
     assert!(files.contains(&"check.txt".to_string()));
+    let text = std::fs::read_to_string(report.join("check.txt")).unwrap();
+    assert!(text.starts_with(&format!("sans {} · commit ", env!("CARGO_PKG_VERSION"))) && text.contains("\ncommand: ") && text.contains("gains: each implementation's own defaults"), "{text}");
+    assert!(stdout.contains("max |Δpos| ft") && stdout.contains("worst/tol: the largest |a − b| / tolerance") && stdout.contains("navigation error (ft)"), "{stdout}");
+    // --only one fixture: its pairs alone, and the report folder replaced as a whole (the
+    // other fixtures' plots are gone).
+    let (_, one) = &found[0];
+    let (code, stdout, stderr) = output(&["check", "--fixtures", fixture_dir().to_str().unwrap(), "--report", report.to_str().unwrap(), "--only", &one.name]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    assert!(stdout.contains(&format!("1 fixtures, {} pairs compared, 0 disagree", MUST_AGREE.len())), "{stdout}");
+    let files: Vec<String> = std::fs::read_dir(&report).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(files.iter().all(|f| f == "check.txt" || f.starts_with(&format!("{}-", one.name))), "no stale plots: {files:?}");
+    let (code, _, stderr) = output(&["check", "--fixtures", fixture_dir().to_str().unwrap(), "--only", "no-such-fixture", "--no-plots"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--only: no fixture named `no-such-fixture`"), "{stderr}");
     let (code, _, stderr) = output(&["check", "--fixtures", dir.path().to_str().unwrap(), "--no-plots"]);
     assert_eq!(code, 2);
     assert!(stderr.contains("no fixture.toml"), "{stderr}");

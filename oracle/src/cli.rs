@@ -86,6 +86,9 @@ pub struct CheckArgs {
     /// Skip the plots.
     #[arg(long)]
     pub no_plots: bool,
+    /// Check only these fixtures (names from their manifests, comma-separated).
+    #[arg(long)]
+    pub only: Option<String>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -359,7 +362,10 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
     if args.script.is_some() && !is_cpp {
         bail!("--script: only the C++ implementations write postScrp");
     }
-    let mut outputs = vec![("--out", args.out.as_path())];
+    // `--out -` writes the states to standard output (and the C++'s console output, which
+    // would mix with them, to standard error).
+    let to_stdout = args.out.as_os_str() == "-";
+    let mut outputs = if to_stdout { vec![] } else { vec![("--out", args.out.as_path())] };
     outputs.extend(args.estimate.as_deref().map(|p| ("--estimate", p)));
     outputs.extend(args.script.as_deref().map(|p| ("--script", p)));
     crate::atomic::refuse_overwriting_inputs(&[("--mission", &args.mission)], &outputs)?;
@@ -379,7 +385,9 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
         return Ok(EXIT_DISAGREE);
     }
     let mut staged = crate::atomic::Staged::new();
-    staged.add(&args.out, |out| write_states(&run.states, out))?;
+    if !to_stdout {
+        staged.add(&args.out, |out| write_states(&run.states, out))?;
+    }
     if let (Some(path), Some(bytes)) = (&args.estimate, &run.artifacts.estimate) {
         staged.add_bytes(path, bytes)?;
     }
@@ -388,12 +396,19 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
     }
     staged.commit()?;
     use std::io::Write;
-    std::io::stdout().write_all(&run.artifacts.console_out)?;
+    if to_stdout {
+        let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+        write_states(&run.states, &mut out)?;
+        out.flush()?;
+        std::io::stderr().write_all(&run.artifacts.console_out)?;
+    } else {
+        std::io::stdout().write_all(&run.artifacts.console_out)?;
+    }
     std::io::stderr().write_all(&run.artifacts.console_err)?;
     for event in &run.events {
         eprintln!("{} {id}: {event}", if event.is_error() { "error:" } else { "note:" });
     }
-    eprintln!("sans run: {id}: {} rows -> {}", run.states.rows.len(), args.out.display());
+    eprintln!("sans run: {id}: {} rows -> {}", run.states.rows.len(), if to_stdout { "standard output".to_string() } else { args.out.display().to_string() });
     Ok(if run.events.iter().any(|e| e.is_error()) { EXIT_DISAGREE } else { 0 })
 }
 
@@ -477,67 +492,108 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
 }
 
 fn check(args: CheckArgs) -> anyhow::Result<i32> {
-    use crate::compare::Outcome;
-    let fixtures = crate::manifest::discover_fixtures(&args.fixtures)?;
+    let mut fixtures = crate::manifest::discover_fixtures(&args.fixtures)?;
     anyhow::ensure!(!fixtures.is_empty(), "no fixture.toml under {}", args.fixtures.display());
-    let bar = indicatif::ProgressBar::new(fixtures.len() as u64);
-    bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("a valid template"));
+    if let Some(only) = &args.only {
+        let names: Vec<&str> = only.split(',').map(str::trim).collect();
+        for name in &names {
+            anyhow::ensure!(fixtures.iter().any(|(_, m)| m.name == *name), "--only: no fixture named `{name}` under {} (found: {})", args.fixtures.display(), fixtures.iter().map(|(_, m)| m.name.as_str()).collect::<Vec<_>>().join(", "));
+        }
+        fixtures.retain(|(_, m)| names.contains(&m.name.as_str()));
+    }
     // The report is made in a fresh folder that replaces the old one only when complete: no
     // stale plots, and a failure leaves the previous report as it was.
     let staging = crate::atomic::StagedDir::new(&args.report)?;
+    let results = check_all(&fixtures, (!args.no_plots).then(|| staging.path()))?;
+    let (table, failures) = verdict_table(&results)?;
+    let nav = navigation_table(&results);
+    print!("{table}{nav}");
+    crate::atomic::write_bytes(&staging.path().join("check.txt"), format!("{}{table}{nav}", report_header()).as_bytes())?;
+    staging.commit()?;
+    eprintln!("report: {}", args.report.display());
+    Ok(if failures == 0 { 0 } else { EXIT_DISAGREE })
+}
+
+/// Every fixture checked, with its plots written into `plots` when given.
+fn check_all(fixtures: &[(PathBuf, Manifest)], plots: Option<&Path>) -> anyhow::Result<Vec<crate::check::FixtureResult>> {
+    let bar = indicatif::ProgressBar::new(fixtures.len() as u64);
+    bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("a valid template"));
     let mut results = vec![];
-    for (path, manifest) in &fixtures {
+    for (path, manifest) in fixtures {
         bar.set_message(manifest.name.clone());
         let mission = read_mission(&manifest.mission_path(path)?)?;
         let truth = crate::truth::Truth::of_fixture(path, manifest, &mission)?;
         let result = crate::check::check_mission(&manifest.name, path, &mission, truth)?;
-        if !args.no_plots {
-            crate::check::write_plots(&result, &mission, staging.path())?;
+        if let Some(dir) = plots {
+            crate::check::write_plots(&result, &mission, dir)?;
         }
         results.push(result);
         bar.inc(1);
     }
     bar.finish_and_clear();
-    let mut table = format!("{:<30} {:<10} {:<14} {:<9} {:>6} {:>11} {:>9}  {}\n", "fixture", "a", "b", "verdict", "rows", "max |Δpos|", "worst/tol", "first divergence");
+    Ok(results)
+}
+
+/// The verdict of every pair and of the negative controls, and how many failed.
+fn verdict_table(results: &[crate::check::FixtureResult]) -> anyhow::Result<(String, usize)> {
+    use crate::compare::Outcome;
+    let mut table = format!("{:<30} {:<10} {:<14} {:<9} {:>6} {:>14} {:>9}  {}
+", "fixture", "a", "b", "verdict", "rows", "max |Δpos| ft", "worst/tol", "first divergence");
     let mut failures = 0;
-    for r in &results {
+    for r in results {
         for p in &r.pairs {
             let verdict = match &p.outcome {
                 Outcome::Agree | Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } => p.outcome.verdict().to_string(),
                 other => other.verdict().to_uppercase(),
             };
-            let first = p.outcome.detail();
             failures += !p.agrees() as usize;
-            table += &format!("{:<30} {:<10} {:<14} {:<9} {:>6} {:>11.3e} {:>9.3}  {}\n", r.name, p.a, p.b, verdict, p.rows, p.max_position, p.worst_ratio, first);
+            table += &format!("{:<30} {:<10} {:<14} {:<9} {:>6} {:>14.3e} {:>9.3}  {}
+", r.name, p.a, p.b, verdict, p.rows, p.max_position, p.worst_ratio, p.outcome.detail());
         }
     }
     let pairs: usize = results.iter().map(|r| r.pairs.len()).sum();
     anyhow::ensure!(pairs > 0, "nothing was compared");
+    table += "worst/tol: the largest |a − b| / tolerance over every row and column (agreement is ≤ 1; TOLERANCES.md)
+";
     table += &format!("\n{} fixtures, {} pairs compared, {} disagree\n", results.len(), pairs, failures);
     let controls: usize = results.iter().map(|r| r.controls.len()).sum();
-    let passed: Vec<String> = results
-        .iter()
-        .flat_map(|r| r.controls_passed().map(move |(port, c, _)| format!("{} {port} {}", r.name, c.name())))
-        .collect();
+    let passed: Vec<String> = results.iter().flat_map(|r| r.controls_passed().map(move |(port, c, _)| format!("{} {port} {}", r.name, c.name()))).collect();
     table += &format!("negative controls (wrong filters that must be rejected): {} run, {} rejected\n", controls, controls - passed.len());
     for p in &passed {
         table += &format!("  NOT REJECTED: {p}\n");
     }
-    failures += passed.len();
-    let mut nav = String::from("\nnavigation error (ft): rms / max / mean before each surfacing\n");
-    for r in &results {
+    Ok((table, failures + passed.len()))
+}
+
+/// Each run's navigation error against its fixture's truth.
+fn navigation_table(results: &[crate::check::FixtureResult]) -> String {
+    let mut nav = format!("\nnavigation error (ft): {:>8} {:>8} {:>8}  (rms, max, mean just before each surfacing)\n", "rms", "max", "before");
+    for r in results {
         nav += &format!("{}: against {}\n", r.name, r.truth.source.describe());
         for (id, _, m) in &r.runs {
             let before: Vec<f64> = m.before_fix_periods.iter().map(|p| p.1).collect();
-            let mean = if before.is_empty() { f64::NAN } else { before.iter().sum::<f64>() / before.len() as f64 };
-            nav += &format!("{:<30} {:<14} {:>8.3} {:>8.3} {:>8.3}\n", r.name, id, m.rms, m.max, mean);
+            let mean = if before.is_empty() { "–".to_string() } else { format!("{:.3}", before.iter().sum::<f64>() / before.len() as f64) };
+            nav += &format!("  {:<20} {:>8.3} {:>8.3} {:>8}\n", id, m.rms, m.max, mean);
         }
     }
-    print!("{table}");
-    crate::atomic::write_bytes(&staging.path().join("check.txt"), format!("{table}{nav}").as_bytes())?;
-    staging.commit()?;
-    eprintln!("report: {}", args.report.display());
-    Ok(if failures == 0 { 0 } else { EXIT_DISAGREE })
+    nav
+}
+
+/// What made the report: the suite's version, its git commit when known, the date, the
+/// command and the gains every implementation ran with.
+fn report_header() -> String {
+    let commit = std::process::Command::new("git").args(["rev-parse", "--short=12", "HEAD"]).output().ok().filter(|o| o.status.success()).map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string()).unwrap_or_else(|| "unknown (not a git checkout)".into());
+    let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs() as i64).unwrap_or(0);
+    let date = chrono::DateTime::from_timestamp(now, 0).map(|d| d.format("%Y-%m-%d %H:%M:%S UTC").to_string()).unwrap_or_default();
+    let command: Vec<String> = std::env::args().collect();
+    let (c, d) = (crate::compare::context(&Gains::default()), &sans_port::toetypes::K1);
+    format!(
+        "sans {} · commit {commit} · {date}\ncommand: {}\ngains: each implementation's own defaults — LISP and reference K1 {} K2 {} K3 {} K4 {} Kb {} (*filter-parameter-list*); C++ K1 {d} K2 {} K3 {} K4 {} (toetypes.h)\n\n",
+        env!("CARGO_PKG_VERSION"),
+        command.join(" "),
+        c.k1, c.k2, c.k3, c.k4, c.kb,
+        sans_port::toetypes::K2, sans_port::toetypes::K3, sans_port::toetypes::K4
+    )
 }
 
 fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
