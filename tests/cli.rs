@@ -268,3 +268,10 @@ fn run_out_dash_writes_the_states_to_standard_output() {
     assert!(err.contains("Total fixes: 3000"), "the C++'s console output goes to standard error: {err}");
     assert!(!Path::new("-").exists(), "no file named `-`");
 }
+
+#[test]
+fn help_documents_the_exit_codes() {
+    let (code, stdout, _) = run_sans(&["--help"]);
+    assert_eq!(code, 0);
+    assert!(stdout.contains("Exit codes: 0") && stdout.contains("1 a disagreement") && stdout.contains("2 bad input"), "{stdout}");
+}

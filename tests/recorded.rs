@@ -64,6 +64,28 @@ fn the_real_recording_runs_through_every_implementation() {
         let run = common::run(id, &mission, "");
         assert!(run.failure.is_none(), "{id}: {:?}", run.failure);
     }
+    // Other spans of the same recording (start_s/end_s): each imports or is refused clearly,
+    // never a panic (12 of 154 spans once hit a sample time one rounding step past the data).
+    let mapping_text = std::fs::read_to_string(&mapping).unwrap();
+    let first_line = std::fs::read_to_string(trials.join("imu.csv")).unwrap().lines().nth(1).unwrap().to_string();
+    let header = std::fs::read_to_string(trials.join("imu.csv")).unwrap().lines().next().unwrap().to_string();
+    let column = header.split(',').position(|h| h == "t_boot_s").expect("the clock column");
+    let t0: f64 = first_line.split(',').nth(column).unwrap().parse().unwrap();
+    for (k, (from, length)) in [(0.0, 3.0), (2.5, 7.3), (5.05, 10.05), (11.0, 20.0), (17.3, 1.7), (29.9, 13.33), (40.0, 15.0), (44.44, 9.99)].into_iter().enumerate() {
+        let text = mapping_text.replace("max_gap_s = 0.5", &format!("max_gap_s = 0.5\nstart_s = {}\nend_s = {}", t0 + from, t0 + from + length)).replace("windows = [[0.0, 10.0], [30.0, 35.0]]", "windows = [[0.0, 100.0]]");
+        let span = dir.path().join(format!("span{k}.toml"));
+        std::fs::write(&span, text).unwrap();
+        let mut args = vec!["fixture".to_string(), "add".into(), "--name".into(), format!("span{k}"), "--mapping".into(), span.display().to_string(), "--fixtures".into(), dir.path().display().to_string()];
+        args.extend(FILES.iter().map(|f| trials.join(f).display().to_string()));
+        let (code, err) = output(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(code == 0 || code == 2, "span {from} + {length} s: exit {code}: {err}");
+        if code == 0 {
+            let m = read_mission(&dir.path().join(format!("recorded/span{k}/mission.csv"))).unwrap();
+            // The streams may start a little after start_s (the span is their common part).
+            let most = (length * 10.0 + 1e-6).floor() as usize + 1;
+            assert!(m.records.len() <= most && m.records.len() + 10 >= most, "span {from} + {length} s: {} records", m.records.len());
+        }
+    }
     let mean_heading = mission.records.iter().map(|r| r.wide[7]).sum::<f64>() / mission.records.len() as f64;
     eprintln!("comma2k19-example1: mean magnetometer heading {:.1}° (the reference pose's course is about 2°)", mean_heading.to_degrees());
     assert!((55.0..=70.0).contains(&mean_heading.to_degrees()), "mean heading {:.1}°", mean_heading.to_degrees());

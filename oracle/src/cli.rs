@@ -14,7 +14,12 @@ use crate::simulate::{sim_lisp, Current, ThesisNoise};
 use crate::states::write_states;
 
 #[derive(Parser, Debug)]
-#[command(name = "sans", version, about = "SANS navigation-filter conformance suite")]
+#[command(
+    name = "sans",
+    version,
+    about = "SANS navigation-filter conformance suite",
+    after_help = "Exit codes: 0 every verdict holds; 1 a disagreement, a run that stopped or produced a non-finite state, or a negative control not rejected; 2 bad input or usage (the message names file, line and field), and nothing is written."
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
