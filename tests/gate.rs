@@ -183,20 +183,31 @@ fn check_prints_the_table_and_writes_the_report() {
         }
     }
     assert!(files.contains(&"check.txt".to_string()));
+    // index.html: the verdict table first, every fixture's section with its plots inline.
+    let html = std::fs::read_to_string(report.join("index.html")).unwrap();
+    let verdicts = html.find("<h2>Verdicts</h2>").expect("a verdict table");
+    for (_, manifest) in &found {
+        let section = html.find(&format!("<h2 id=\"{}\">", manifest.name)).unwrap_or_else(|| panic!("{} has no section", manifest.name));
+        assert!(verdicts < section);
+        assert_eq!(html.matches(&format!("<tr><td class=l><a href=\"#{}\">", manifest.name)).count(), MUST_AGREE.len(), "{}: one row per pair", manifest.name);
+    }
+    assert!(html.matches("<figure><svg").count() >= found.len() * 3, "inline plots");
+    assert!(!html.contains("<script") && !html.replace("http://www.w3.org/2000/svg", "").contains("http"), "self-contained: no script, nothing fetched");
+    assert!(html.contains("CEP95") && html.contains("worst/tol</b>: the largest"), "statistics and the meaning of worst/tol");
     let text = std::fs::read_to_string(report.join("check.txt")).unwrap();
     assert!(text.starts_with(&format!("sans {} · commit ", env!("CARGO_PKG_VERSION"))) && text.contains("\ncommand: ") && text.contains("gains: each implementation's own defaults"), "{text}");
     assert!(stdout.contains("max |Δpos| ft") && stdout.contains("worst/tol: the largest |a − b| / tolerance") && stdout.contains("navigation error (ft)"), "{stdout}");
-    // --only one fixture: its pairs alone, and the report folder replaced as a whole (the
+    // --fixture NAME: that fixture: its pairs alone, and the report folder replaced as a whole (the
     // other fixtures' plots are gone).
     let (_, one) = &found[0];
-    let (code, stdout, stderr) = output(&["check", "--fixtures", fixture_dir().to_str().unwrap(), "--report", report.to_str().unwrap(), "--only", &one.name]);
+    let (code, stdout, stderr) = output(&["check", "--fixtures", fixture_dir().to_str().unwrap(), "--report", report.to_str().unwrap(), "--fixture", &one.name]);
     assert_eq!(code, 0, "{stdout}{stderr}");
     assert!(stdout.contains(&format!("1 fixtures, {} pairs compared, 0 disagree", MUST_AGREE.len())), "{stdout}");
     let files: Vec<String> = std::fs::read_dir(&report).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    assert!(files.iter().all(|f| f == "check.txt" || f.starts_with(&format!("{}-", one.name))), "no stale plots: {files:?}");
-    let (code, _, stderr) = output(&["check", "--fixtures", fixture_dir().to_str().unwrap(), "--only", "no-such-fixture", "--no-plots"]);
+    assert!(files.iter().all(|f| f == "check.txt" || f == "index.html" || f.starts_with(&format!("{}-", one.name))), "no stale plots: {files:?}");
+    let (code, _, stderr) = output(&["check", "--fixtures", fixture_dir().to_str().unwrap(), "--fixture", "no-such-fixture", "--no-plots"]);
     assert_eq!(code, 2);
-    assert!(stderr.contains("--only: no fixture named `no-such-fixture`"), "{stderr}");
+    assert!(stderr.contains("--fixture: no fixture named `no-such-fixture`"), "{stderr}");
     let (code, _, stderr) = output(&["check", "--fixtures", dir.path().to_str().unwrap(), "--no-plots"]);
     assert_eq!(code, 2);
     assert!(stderr.contains("no fixture.toml"), "{stderr}");

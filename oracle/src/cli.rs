@@ -91,9 +91,9 @@ pub struct CheckArgs {
     /// Skip the plots.
     #[arg(long)]
     pub no_plots: bool,
-    /// Check only these fixtures (names from their manifests, comma-separated).
-    #[arg(long)]
-    pub only: Option<String>,
+    /// Check only these fixtures (names from their manifests; repeat or separate by commas).
+    #[arg(long = "fixture", alias = "only", value_name = "NAME", value_delimiter = ',')]
+    pub only: Vec<String>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -499,10 +499,10 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
 fn check(args: CheckArgs) -> anyhow::Result<i32> {
     let mut fixtures = crate::manifest::discover_fixtures(&args.fixtures)?;
     anyhow::ensure!(!fixtures.is_empty(), "no fixture.toml under {}", args.fixtures.display());
-    if let Some(only) = &args.only {
-        let names: Vec<&str> = only.split(',').map(str::trim).collect();
+    if !args.only.is_empty() {
+        let names: Vec<&str> = args.only.iter().map(|n| n.trim()).collect();
         for name in &names {
-            anyhow::ensure!(fixtures.iter().any(|(_, m)| m.name == *name), "--only: no fixture named `{name}` under {} (found: {})", args.fixtures.display(), fixtures.iter().map(|(_, m)| m.name.as_str()).collect::<Vec<_>>().join(", "));
+            anyhow::ensure!(fixtures.iter().any(|(_, m)| m.name == *name), "--fixture: no fixture named `{name}` under {} (found: {})", args.fixtures.display(), fixtures.iter().map(|(_, m)| m.name.as_str()).collect::<Vec<_>>().join(", "));
         }
         fixtures.retain(|(_, m)| names.contains(&m.name.as_str()));
     }
@@ -513,7 +513,10 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
     let (table, failures) = verdict_table(&results)?;
     let nav = navigation_table(&results);
     print!("{table}{nav}");
-    crate::atomic::write_bytes(&staging.path().join("check.txt"), format!("{}{table}{nav}", report_header()).as_bytes())?;
+    let header = report_header();
+    crate::atomic::write_bytes(&staging.path().join("check.txt"), format!("{header}{table}{nav}").as_bytes())?;
+    let html = crate::report::index_html(&results, &header, (!args.no_plots).then(|| staging.path()));
+    crate::atomic::write_bytes(&staging.path().join("index.html"), html.as_bytes())?;
     staging.commit()?;
     eprintln!("report: {}", args.report.display());
     Ok(if failures == 0 { 0 } else { EXIT_DISAGREE })
@@ -572,13 +575,14 @@ fn verdict_table(results: &[crate::check::FixtureResult]) -> anyhow::Result<(Str
 
 /// Each run's navigation error against its fixture's truth.
 fn navigation_table(results: &[crate::check::FixtureResult]) -> String {
-    let mut nav = format!("\nnavigation error (ft): {:>8} {:>8} {:>8}  (rms, max, mean just before each surfacing)\n", "rms", "max", "before");
+    let opt = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "–".into());
+    let mut nav = format!("\nnavigation error (ft)   {:>8} {:>8} {:>8} {:>8} {:>8}  (over the run; CEP over the submerged records; mean just before each surfacing)\n", "rms", "max", "CEP50", "CEP95", "before");
     for r in results {
         nav += &format!("{}: against {}\n", r.name, r.truth.source.describe());
         for (id, _, m) in &r.runs {
             let before: Vec<f64> = m.before_fix_periods.iter().map(|p| p.1).collect();
-            let mean = if before.is_empty() { "–".to_string() } else { format!("{:.3}", before.iter().sum::<f64>() / before.len() as f64) };
-            nav += &format!("  {:<20} {:>8.3} {:>8.3} {:>8}\n", id, m.rms, m.max, mean);
+            let mean = (!before.is_empty()).then(|| before.iter().sum::<f64>() / before.len() as f64);
+            nav += &format!("  {:<20} {:>8.3} {:>8.3} {:>8} {:>8} {:>8}\n", id, m.rms, m.max, opt(m.cep50), opt(m.cep95), opt(mean));
         }
     }
     nav

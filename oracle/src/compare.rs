@@ -265,6 +265,21 @@ pub struct Metrics {
     /// reckoning drifted while submerged): (time of the period's first fix, error). Against
     /// the truth at the record before the fix, or, with GPS fixes only, the fix itself.
     pub before_fix_periods: Vec<(f64, f64)>,
+    /// Circular error probable over the submerged records (no GPS fix), ft: the radius that
+    /// holds 50 % and 95 % of them (`None` without such records or truth there).
+    pub cep50: Option<f64>,
+    pub cep95: Option<f64>,
+}
+
+/// The `p`-quantile (0 … 1) of `values` by the nearest-rank rule.
+pub fn quantile(values: &[f64], p: f64) -> Option<f64> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let rank = ((p * v.len() as f64).ceil() as usize).clamp(1, v.len());
+    Some(v[rank - 1])
 }
 
 /// Navigation metrics of a run on its mission, against `truth`.
@@ -290,7 +305,8 @@ pub fn metrics(run: &Run, mission: &Mission, truth: &Truth) -> Metrics {
             last_fix_time = record.time();
         }
     }
-    Metrics { error, rms, max, before_fix_periods }
+    let submerged: Vec<f64> = error.iter().zip(&mission.records).filter(|(_, r)| !r.gps_fix()).filter_map(|(e, _)| *e).collect();
+    Metrics { error, rms, max, before_fix_periods, cep50: quantile(&submerged, 0.5), cep95: quantile(&submerged, 0.95) }
 }
 
 #[cfg(test)]
@@ -330,6 +346,16 @@ mod tests {
         let m = metrics(&run, &m, &Truth::mission_fields(&m));
         assert_eq!(m.error.len(), 50);
         assert_eq!(m.before_fix_periods.len(), 0, "fixes every second form one period");
+    }
+
+    #[test]
+    fn quantiles_by_nearest_rank() {
+        let v: Vec<f64> = (1..=20).map(f64::from).collect();
+        assert_eq!(quantile(&v, 0.5), Some(10.0));
+        assert_eq!(quantile(&v, 0.95), Some(19.0));
+        assert_eq!(quantile(&[3.0], 0.95), Some(3.0));
+        assert_eq!(quantile(&[], 0.5), None);
+        assert_eq!(quantile(&[f64::NAN, 2.0], 0.5), Some(2.0));
     }
 
     fn reference_run(m: &Mission) -> Run {

@@ -14,6 +14,7 @@ pub mod mission;
 pub mod negative;
 pub mod plots;
 pub mod recorded;
+pub mod report;
 pub mod robustness;
 pub mod segments;
 pub mod simulate;

@@ -1,0 +1,101 @@
+//! `index.html` of `sans check`'s report folder: one self-contained page (inline SVG, no
+//! script, no network) a reviewer can decide from — the provenance header, the verdict table
+//! first, the navigation statistics, then each fixture's plots.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::check::FixtureResult;
+
+/// Escapes text for HTML.
+pub fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+const STYLE: &str = "body{font-family:sans-serif;margin:2em;max-width:1300px}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:2px 8px;text-align:right;font-variant-numeric:tabular-nums}th{background:#eee}td.l{text-align:left}.agree,.stopped,.split{color:#064}.fail{color:#b00;font-weight:bold}pre{background:#f6f6f6;padding:.5em}figure{display:inline-block;margin:.5em}svg{max-width:620px;height:auto;border:1px solid #ddd}";
+
+/// The page: `header` is the provenance text of `check.txt`; plots are read from `plots`.
+pub fn index_html(results: &[FixtureResult], header: &str, plots: Option<&Path>) -> String {
+    let mut html = format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sans check</title><style>{STYLE}</style></head><body>\n<h1>sans check</h1>\n<pre>{}</pre>\n", escape(header.trim_end()));
+    html += &verdicts(results);
+    html += &statistics(results);
+    for r in results {
+        let _ = write!(html, "<h2 id=\"{0}\">{0}</h2>\n<p>errors against {1}</p>\n", escape(&r.name), escape(&r.truth.source.describe()));
+        if let Some(dir) = plots {
+            html += &figures(dir, &r.name);
+        }
+    }
+    html + "</body></html>\n"
+}
+
+fn verdicts(results: &[FixtureResult]) -> String {
+    let mut t = String::from("<h2>Verdicts</h2>\n<p><b>worst/tol</b>: the largest |a − b| / tolerance over every row and column; a pair agrees when it is ≤ 1 (TOLERANCES.md). <b>stopped</b>: both runs stopped at the same record (said where); <b>split</b>: one side skipped a record at the inclination threshold within rounding.</p>\n<table><tr><th>fixture</th><th>a</th><th>b</th><th>verdict</th><th>rows</th><th>max |Δpos| (ft)</th><th>worst/tol</th><th>first divergence / note</th></tr>\n");
+    for r in results {
+        for p in &r.pairs {
+            let class = if p.agrees() { p.outcome.verdict() } else { "fail" };
+            let verdict = if p.agrees() { p.outcome.verdict().to_string() } else { p.outcome.verdict().to_uppercase() };
+            let _ = writeln!(
+                t,
+                "<tr><td class=l><a href=\"#{0}\">{0}</a></td><td class=l>{1}</td><td class=l>{2}</td><td class={class}>{3}</td><td>{4}</td><td>{5:.3e}</td><td>{6:.3}</td><td class=l>{7}</td></tr>",
+                escape(&r.name),
+                escape(&p.a),
+                escape(&p.b),
+                escape(&verdict),
+                p.rows,
+                p.max_position,
+                p.worst_ratio,
+                escape(&p.outcome.detail())
+            );
+        }
+    }
+    let controls: usize = results.iter().map(|r| r.controls.len()).sum();
+    let passed: usize = results.iter().map(|r| r.controls_passed().count()).sum();
+    let _ = writeln!(t, "</table>\n<p>Negative controls (wrong filters that must be rejected): {controls} run, <span class={}>{} rejected</span>.</p>", if passed == 0 { "agree" } else { "fail" }, controls - passed);
+    t
+}
+
+fn statistics(results: &[FixtureResult]) -> String {
+    let opt = |v: Option<f64>| v.map(|v| format!("{v:.2}")).unwrap_or_else(|| "–".into());
+    let mut t = String::from("<h2>Navigation error (ft)</h2>\n<p>RMS and max over the run; CEP50/CEP95 over the submerged records; then the error just before each period of GPS fixes (the thesis's yardstick), at its time.</p>\n<table><tr><th>fixture</th><th>implementation</th><th>RMS</th><th>max</th><th>CEP50</th><th>CEP95</th><th class=l>before each surfacing (t s: error)</th></tr>\n");
+    for r in results {
+        for (id, _, m) in &r.runs {
+            let before: Vec<String> = m.before_fix_periods.iter().map(|(t, e)| format!("{t:.0}: {e:.2}")).collect();
+            let _ = writeln!(t, "<tr><td class=l>{}</td><td class=l>{}</td><td>{:.2}</td><td>{:.2}</td><td>{}</td><td>{}</td><td class=l>{}</td></tr>", escape(&r.name), escape(id), m.rms, m.max, opt(m.cep50), opt(m.cep95), escape(&before.join("; ")));
+        }
+    }
+    t + "</table>\n"
+}
+
+/// The fixture's SVG plots, inline.
+fn figures(dir: &Path, name: &str) -> String {
+    let mut files: Vec<_> = std::fs::read_dir(dir).map(|d| d.flatten().map(|e| e.path()).collect()).unwrap_or_default();
+    files.retain(|p: &std::path::PathBuf| p.extension().is_some_and(|e| e == "svg") && p.file_name().is_some_and(|f| f.to_string_lossy().starts_with(&format!("{name}-"))));
+    files.sort();
+    let mut html = String::new();
+    for f in files {
+        let Ok(svg) = std::fs::read_to_string(&f) else { continue };
+        let body = svg.find("<svg").map(|i| &svg[i..]).unwrap_or(&svg);
+        let _ = writeln!(html, "<figure>{body}<figcaption>{}</figcaption></figure>", escape(&f.file_name().unwrap_or_default().to_string_lossy()));
+    }
+    html
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn text_is_escaped() {
+        assert_eq!(escape("a<b & \"c\">"), "a&lt;b &amp; &quot;c&quot;&gt;");
+    }
+}
