@@ -15,6 +15,9 @@ fn wrong_filters_change_the_reviewed_snapshots() {
     let mut checked = 0;
     for (path, manifest) in fixtures() {
         let mission = mission_of(&path, &manifest);
+        if common::repeats_an_earlier_mission(&path, &mission).is_some() {
+            continue;
+        }
         let truth = truth_of(&path, &manifest, &mission);
         for (id, variant, profile) in [("ref-new:cpp", Variant::New, Profile::Cpp), ("ref-new:lisp", Variant::New, Profile::Lisp), ("ref-old:cpp", Variant::Original, Profile::Cpp)] {
             let name = format!("snapshots__trajectory_reports@{}.{}.snap", manifest.name, id.replace(':', "-"));

@@ -1,6 +1,7 @@
 //! Golden snapshots: for every fixture and every implementation, a compact report (every
-//! 100th state, the error at each surfacing) for review with `cargo insta review`. A new
-//! fixture under `fixtures/` gets its snapshots without new code.
+//! 100th state, a summary and the error at each surfacing) for review with `cargo insta
+//! review`. A new fixture under `fixtures/` gets its snapshots without new code; a fixture
+//! whose mission repeats an earlier one's gets none (they would be the same).
 
 mod common;
 
@@ -13,6 +14,10 @@ fn trajectory_reports() {
     insta::glob!("../fixtures", "**/fixture.toml", |path| {
         let manifest = Manifest::read(path).unwrap();
         let mission = read_mission(&manifest.mission_path(path).unwrap()).unwrap();
+        if let Some(first) = common::repeats_an_earlier_mission(path, &mission) {
+            eprintln!("{}: the same mission as {first}, whose snapshots cover it", manifest.name);
+            return;
+        }
         let truth = sans_oracle::truth::Truth::of_fixture(path, &manifest, &mission).unwrap();
         for id in SNAPSHOT_IDS {
             let rows = report(&run(id, &mission, ""), &mission, &truth);

@@ -128,14 +128,19 @@ fn sample_row(row: &sans_oracle::states::StateRow, error: Option<f64>) -> Report
 /// The snapshot report of a run on its mission.
 pub fn report(run: &Run, mission: &Mission, truth: &sans_oracle::truth::Truth) -> Vec<ReportRow> {
     let metrics = sans_oracle::compare::metrics(run, mission, truth);
+    // A summary first, so that a review shows at a glance how the accuracy moved: RMS, max
+    // and CEP95 (ft), then the error just before each surfacing; then the decimated states.
     let mut rows = vec![];
+    for (what, value) in [("rms", Some(metrics.rms)), ("max", Some(metrics.max)), ("cep95", metrics.cep95)] {
+        rows.push(ReportRow { kind: "summary", step: what.into(), error: round(value, 2), ..Default::default() });
+    }
+    for (time, error) in &metrics.before_fix_periods {
+        rows.push(ReportRow { kind: "surfacing", time: round(Some(*time), 1), error: round(Some(*error), 2), ..Default::default() });
+    }
     for (k, row) in run.states.rows.iter().enumerate() {
         if k % 100 == 0 || k + 1 == run.states.rows.len() {
             rows.push(sample_row(row, metrics.error.get(k).copied().flatten()));
         }
-    }
-    for (time, error) in &metrics.before_fix_periods {
-        rows.push(ReportRow { kind: "surfacing", time: round(Some(*time), 1), error: round(Some(*error), 2), ..Default::default() });
     }
     if let Some(f) = &run.failure {
         rows.push(ReportRow { kind: "failure", time: round(Some(f.time), 1), step: f.message.clone(), ..Default::default() });
@@ -150,6 +155,21 @@ pub fn report_csv(rows: &[ReportRow]) -> String {
         w.serialize(r).unwrap();
     }
     String::from_utf8(w.into_inner().unwrap()).unwrap()
+}
+
+/// Whether an earlier fixture (in path order) has the same mission: its snapshots would be
+/// the same, so only the first gets them.
+pub fn repeats_an_earlier_mission(manifest_path: &Path, mission: &Mission) -> Option<String> {
+    let this = manifest_path.canonicalize().unwrap();
+    for (path, manifest) in fixtures() {
+        if path.canonicalize().unwrap() >= this {
+            return None;
+        }
+        if mission_of(&path, &manifest) == *mission {
+            return Some(manifest.name);
+        }
+    }
+    None
 }
 
 /// The implementations that get snapshots.
