@@ -40,6 +40,62 @@ pub enum Command {
     /// Manage fixtures.
     #[command(subcommand)]
     Fixture(FixtureCommand),
+    /// Run implementations × gain grid × noise seeds × missions; one CSV row per run and
+    /// GPS-fix period (`sans sweep merge` joins the parts of a sharded sweep).
+    Sweep(SweepArgs),
+}
+
+#[derive(clap::Args, Debug)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    pub merge: Option<SweepCommand>,
+    /// Implementations, comma-separated.
+    #[arg(long, value_delimiter = ',')]
+    pub impls: Vec<String>,
+    /// Missions from a generator (`sim-lisp`, `sim-ref`), one per seed.
+    #[arg(long, default_value = "sim-lisp")]
+    pub generator: String,
+    /// Or one fixture's mission and truth (its `fixture.toml`); no generator, no seeds.
+    #[arg(long)]
+    pub fixture: Option<PathBuf>,
+    #[arg(long, value_enum, default_value = "none")]
+    pub noise: NoiseArg,
+    /// A `sim-ref` sensor model (its seed is replaced by each of `--seeds`).
+    #[arg(long)]
+    pub noise_model: Option<PathBuf>,
+    /// Noise seeds, `A..B` inclusive or one seed.
+    #[arg(long)]
+    pub seeds: Option<String>,
+    #[arg(long)]
+    pub trajectory: Option<PathBuf>,
+    #[arg(long, default_value = "0.5")]
+    pub current_north: String,
+    #[arg(long, default_value = "1.0")]
+    pub current_east: String,
+    /// The gain grid, e.g. `k1=0,0.1,0.2;k2=k1` (empty: each implementation's defaults).
+    #[arg(long, default_value = "")]
+    pub grid: String,
+    /// Run only part K of N (every N-th run from K).
+    #[arg(long, default_value = "0/1")]
+    pub shard: String,
+    /// Worker threads (default: every core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Output CSV (`-` for standard output).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum SweepCommand {
+    /// Join the CSV parts of one sharded sweep, in run order.
+    Merge {
+        /// The parts (every shard once).
+        parts: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 #[derive(Subcommand, Debug)]
@@ -217,6 +273,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<i32> {
         Command::Check(args) => check(args),
         Command::Ladder(args) => ladder(args),
         Command::Fixture(FixtureCommand::Add(args)) => fixture_add(args),
+        Command::Sweep(args) => sweep(args),
     }
 }
 
@@ -665,5 +722,115 @@ fn fixture_add(args: FixtureAddArgs) -> anyhow::Result<i32> {
         imported.truth.len(),
         dir.display()
     );
+    Ok(0)
+}
+
+fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
+    if let Some(SweepCommand::Merge { parts, out }) = &args.merge {
+        return sweep_merge(parts, out);
+    }
+    let out = args.out.clone().context("--out: where to write the sweep (a CSV file, or - for standard output)")?;
+    anyhow::ensure!(!args.impls.is_empty(), "--impls: expected at least one implementation");
+    let gains = crate::sweep::Grid::parse(&args.grid)?.sets()?;
+    for id in &args.impls {
+        let implementation = lookup(id)?;
+        for g in &gains {
+            g.check_known(id, implementation.gain_names())?;
+        }
+    }
+    let shard = crate::sweep::parse_shard(&args.shard)?;
+    let missions = sweep_missions(&args)?;
+    // Everything that decides the rows, and the missions themselves: a part of another sweep
+    // (other currents, another trajectory file's content) cannot be merged with this one.
+    let mut definition = format!(
+        "impls {:?} generator {} fixture {:?} noise {:?} model {:?} seeds {:?} trajectory {:?} currents {} {} grid {}",
+        args.impls, args.generator, args.fixture, args.noise, args.noise_model, args.seeds, args.trajectory, args.current_north, args.current_east, args.grid
+    );
+    for m in &missions {
+        for r in &m.mission.records {
+            definition += &format!("{:?}", r.wide);
+        }
+    }
+    let sweep = crate::sweep::Sweep { implementations: args.impls.clone(), gains, missions, definition };
+    let total = sweep.missions.len() * sweep.gains.len() * sweep.implementations.len();
+    let bar = indicatif::ProgressBar::new(total.div_ceil(shard.1) as u64);
+    let text = with_threads(args.threads, || sweep.run(shard, &|| bar.inc(1)))??;
+    bar.finish_and_clear();
+    crate::sweep::write(&out, &text)?;
+    eprintln!("sans sweep: {} runs (shard {}/{}), {} rows -> {}", total.div_ceil(shard.1), shard.0, shard.1, text.lines().count() - 1, out.display());
+    Ok(0)
+}
+
+fn with_threads<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + Send) -> anyhow::Result<T> {
+    match threads {
+        None => Ok(work()),
+        Some(n) => {
+            anyhow::ensure!(n > 0, "--threads: expected at least 1");
+            Ok(rayon::ThreadPoolBuilder::new().num_threads(n).build()?.install(work))
+        }
+    }
+}
+
+/// The sweep's missions: one fixture's, or one per seed from a generator (each made once).
+fn sweep_missions(args: &SweepArgs) -> anyhow::Result<Vec<crate::sweep::SweepMission>> {
+    use rayon::prelude::*;
+    if let Some(path) = &args.fixture {
+        anyhow::ensure!(args.seeds.is_none() && args.noise_model.is_none() && args.trajectory.is_none(), "--fixture brings its own mission: no --seeds, --noise-model or --trajectory");
+        let manifest = Manifest::read(path)?;
+        let mission = read_mission(&manifest.mission_path(path)?)?;
+        let truth = crate::truth::Truth::of_fixture(path, &manifest, &mission)?;
+        return Ok(vec![crate::sweep::SweepMission { label: manifest.name, seed: None, mission, truth }]);
+    }
+    let noisy = args.noise == NoiseArg::Thesis || args.noise_model.is_some();
+    let seeds: Vec<Option<u64>> = match (&args.seeds, noisy) {
+        (Some(s), true) => crate::sweep::parse_seeds(s)?.into_iter().map(Some).collect(),
+        (None, true) => vec![Some(0)],
+        (Some(_), false) => bail!("--seeds: without noise (--noise thesis or --noise-model) every seed makes the same mission"),
+        (None, false) => vec![None],
+    };
+    let trajectory = match &args.trajectory {
+        Some(p) => read_trajectory(p)?,
+        None => thesis_trajectory(),
+    };
+    let current = Current { north: args.current_north.clone(), east: args.current_east.clone() };
+    current.parse_checked()?;
+    let model = args.noise_model.as_ref().map(|p| crate::simulate::read_noise_model(p)).transpose()?;
+    let label = format!("{}:{}", args.generator, model.as_ref().map(|_| "model".to_string()).unwrap_or_else(|| format!("{:?}", args.noise).to_lowercase()));
+    seeds
+        .par_iter()
+        .map(|seed| {
+            let (mission, truth) = match (args.generator.as_str(), &model) {
+                ("sim-lisp", None) => {
+                    let noise = if args.noise == NoiseArg::Thesis { ThesisNoise::Thesis } else { ThesisNoise::None };
+                    let m = sim_lisp(&trajectory, &current, noise, seed.unwrap_or(0))?;
+                    let t = crate::truth::Truth::mission_fields(&m);
+                    (m, t)
+                }
+                ("sim-lisp", Some(_)) => bail!("--noise-model applies only to --generator sim-ref"),
+                ("sim-ref", _) => {
+                    let model = match &model {
+                        Some(m) => sans_reference::noise::NoiseModel { seed: seed.unwrap_or(0), ..*m },
+                        None if args.noise == NoiseArg::Thesis => sans_reference::noise::NoiseModel::thesis(seed.unwrap_or(0)),
+                        None => Default::default(),
+                    };
+                    let (m, rows) = crate::simulate::sim_ref_with_truth(&trajectory, &current, &model, sans_reference::simulator::Clock::Exact)?;
+                    let positions = rows.iter().map(|(_, n, e)| Some((*n, *e))).collect();
+                    (m, crate::truth::Truth { source: crate::truth::TruthSource::File("the simulator's true track".into()), positions })
+                }
+                (other, _) => bail!("--generator: unknown generator `{other}`; known: sim-lisp, sim-ref"),
+            };
+            Ok(crate::sweep::SweepMission { label: label.clone(), seed: *seed, mission, truth })
+        })
+        .collect()
+}
+
+fn sweep_merge(parts: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
+    anyhow::ensure!(!parts.is_empty(), "sweep merge: expected the parts to join");
+    let inputs: Vec<(&str, &Path)> = parts.iter().map(|p| ("a part", p.as_path())).collect();
+    crate::atomic::refuse_overwriting_inputs(&inputs, &[("--out", out)])?;
+    let texts: Vec<(String, String)> = parts.iter().map(|p| Ok((p.display().to_string(), std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?))).collect::<anyhow::Result<_>>()?;
+    let merged = crate::sweep::merge(&texts)?;
+    crate::sweep::write(out, &merged)?;
+    eprintln!("sans sweep merge: {} parts, {} rows -> {}", parts.len(), merged.lines().count() - 1, out.display());
     Ok(0)
 }

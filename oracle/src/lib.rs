@@ -19,4 +19,5 @@ pub mod robustness;
 pub mod segments;
 pub mod simulate;
 pub mod states;
+pub mod sweep;
 pub mod truth;

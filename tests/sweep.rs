@@ -1,0 +1,159 @@
+//! `sans sweep`: the same rows whatever the thread count and however it is sharded; the
+//! fix-period metrics on a hand-worked mission; a run that stops is a row saying so; bad
+//! parameters are refused before anything runs.
+
+mod common;
+
+use std::path::Path;
+
+use common::sans;
+use sans_oracle::implementations::{Failure, Run};
+use sans_oracle::mission::{field, Mission, MissionRecord};
+use sans_oracle::states::{column, Precision, StateRow, StateTrajectory, StepKind};
+use sans_oracle::sweep::{fix_periods, merge, Grid};
+use sans_oracle::truth::Truth;
+
+fn output(args: &[&str]) -> (i32, String, String) {
+    let out = sans().args(args).output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+const STUDY: [&str; 12] = ["sweep", "--impls", "lisp-new,cpp-old,ref-new:clean", "--generator", "sim-lisp", "--noise", "thesis", "--seeds", "0..2", "--grid", "k1=0,0.1;k2=k1", "--out"];
+
+#[test]
+fn the_rows_do_not_depend_on_threads_or_shards() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).display().to_string();
+    let run = |extra: &[&str], out: &str| {
+        let mut args: Vec<&str> = STUDY.to_vec();
+        args.push(out);
+        args.extend_from_slice(extra);
+        let (code, _, err) = output(&args);
+        assert_eq!(code, 0, "{err}");
+        std::fs::read_to_string(out).unwrap()
+    };
+    let one = run(&["--threads", "1"], &path("one.csv"));
+    let two = run(&["--threads", "2"], &path("two.csv"));
+    assert_eq!(one, two, "the same rows on 1 and 2 threads");
+    // 3 seeds × 2 gain sets × 3 implementations = 18 runs, three fix periods each.
+    assert_eq!(one.lines().count() - 1, 18 * 3);
+    let parts: Vec<String> = (0..4).map(|k| run(&["--shard", &format!("{k}/4")], &path(&format!("part{k}.csv")))).collect();
+    let part_rows: usize = parts.iter().map(|p| p.lines().count() - 1).sum();
+    assert_eq!(part_rows, 18 * 3, "the shards partition the runs");
+    let (code, _, err) = output(&["sweep", "merge", &path("part2.csv"), &path("part0.csv"), &path("part3.csv"), &path("part1.csv"), "--out", &path("merged.csv")]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(std::fs::read_to_string(path("merged.csv")).unwrap(), one, "merged parts are the whole sweep");
+    // Merging parts of different sweeps, a missing or a repeated shard: refused, nothing written.
+    let other = run(&["--shard", "1/4", "--current-east", "5.0"], &path("other.csv"));
+    assert!(!other.is_empty());
+    for (files, expected) in [
+        (vec!["part0.csv", "other.csv", "part2.csv", "part3.csv"], "parts of different sweeps cannot be merged"),
+        (vec!["part0.csv", "part1.csv", "part2.csv"], "shards missing: 3/4"),
+        (vec!["part0.csv", "part1.csv", "part1.csv", "part2.csv", "part3.csv"], "given twice"),
+    ] {
+        let mut args = vec!["sweep".to_string(), "merge".into()];
+        args.extend(files.iter().map(|f| path(f)));
+        args.extend(["--out".to_string(), path("bad.csv")]);
+        let (code, _, err) = output(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert_eq!(code, 2, "{expected}: {err}");
+        assert!(err.contains(expected), "expected `{expected}` in {err}");
+        assert!(!Path::new(&path("bad.csv")).exists());
+    }
+}
+
+#[test]
+fn bad_parameters_are_refused_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.csv").display().to_string();
+    for (args, expected) in [
+        (vec!["sweep", "--impls", "lisp-new", "--grid", "k1=", "--out", &out], "empty value"),
+        (vec!["sweep", "--impls", "lisp-new", "--grid", "k1=0,30", "--out", &out], "out of range"),
+        (vec!["sweep", "--impls", "lisp-new", "--grid", "k2=k1", "--out", &out], "copies `k1`, which the grid does not list"),
+        (vec!["sweep", "--impls", "lisp-new", "--noise", "thesis", "--seeds", "9..3", "--out", &out], "the range 9..3 is reversed"),
+        (vec!["sweep", "--impls", "lisp-new", "--seeds", "0..3", "--out", &out], "every seed makes the same mission"),
+        (vec!["sweep", "--impls", "lisp-new", "--shard", "4/4", "--out", &out], "K must be below N"),
+        (vec!["sweep", "--impls", "cpp-new", "--grid", "kb=0,0.1", "--out", &out], "cpp-new has no gain `kb`"),
+        (vec!["sweep", "--impls", "lisp-nu", "--out", &out], "lisp-nu"),
+        (vec!["sweep", "--impls", "lisp-new"], "--out"),
+    ] {
+        let (code, _, err) = output(&args);
+        assert_eq!(code, 2, "{expected}: {err}");
+        assert!(err.contains(expected), "expected `{expected}` in {err}");
+        assert!(!Path::new(&out).exists(), "nothing written");
+    }
+    assert_eq!(Grid::parse("").unwrap().sets().unwrap().len(), 1, "no grid: the defaults");
+    assert_eq!(Grid::parse("k1=0,0.1,0.2;k2=k1;k4=0.5,0.7").unwrap().sets().unwrap().len(), 6);
+}
+
+/// A mission of 10 records at 1 s, fixes at records 0, 1 and 8 (two periods: the start, and
+/// the one at t = 8 s after a leg of 6 submerged records); the truth runs north at 1 ft/s.
+fn hand_worked() -> (Mission, Truth, Run) {
+    let records = (0..10)
+        .map(|k| {
+            let mut w = [0.0; 16];
+            w[field::TIME] = k as f64;
+            w[field::NORTH] = k as f64;
+            w[field::GPS_FIX] = [0, 1, 8].contains(&k) as u8 as f64;
+            MissionRecord::from_wide(w)
+        })
+        .collect();
+    let mission = Mission { records };
+    let truth = Truth::mission_fields(&mission);
+    // The estimate drifts east by 0.5 ft a record from record 2 on, and 0.1 ft north of truth.
+    let rows = (0..10)
+        .map(|k| {
+            let mut values = [Some(0.0); 15];
+            values[column::TIME] = Some(k as f64);
+            values[column::NORTH] = Some(k as f64 + if k >= 2 { 0.1 } else { 0.0 });
+            values[column::EAST] = Some(if k >= 2 { 0.5 * (k - 1) as f64 } else { 0.0 });
+            StateRow { values, step: StepKind::I }
+        })
+        .collect();
+    let run = Run { states: StateTrajectory { precision: Precision::Double, rows }, events: vec![], failure: None, artifacts: Default::default() };
+    (mission, truth, run)
+}
+
+#[test]
+fn fix_period_metrics_by_hand() {
+    let (mission, truth, run) = hand_worked();
+    let periods = fix_periods(&run, &mission, &truth);
+    // The first period (t = 0) has no leg before it; the second starts at t = 8.
+    assert_eq!(periods.len(), 1, "{periods:?}");
+    let p = &periods[0];
+    assert_eq!((p.period, p.fix_time), (1, 8.0));
+    // Just before it, record 7: 0.1 ft north, 0.5·6 = 3 ft east.
+    assert!((p.north - 0.1).abs() < 1e-12 && (p.east - 3.0).abs() < 1e-12);
+    assert!((p.error - 0.1f64.hypot(3.0)).abs() < 1e-12);
+    // The leg, records 2…7: east 0.5, 1.0, … 3.0 with 0.1 north.
+    let leg: Vec<f64> = (1..=6).map(|j| 0.1f64.hypot(0.5 * j as f64)).collect();
+    let rms = (leg.iter().map(|e| e * e).sum::<f64>() / 6.0).sqrt();
+    assert!((p.rms - rms).abs() < 1e-12 && (p.max - leg[5]).abs() < 1e-12);
+    // A run that stopped at record 5 reaches no period: the sweep writes one row saying so.
+    let mut stopped = run.clone();
+    stopped.states.rows.truncate(5);
+    stopped.failure = Some(Failure { index: 5, time: 5.0, message: "asin".into() });
+    assert!(fix_periods(&stopped, &mission, &truth).is_empty());
+}
+
+#[test]
+fn a_run_that_stops_is_a_row_saying_so() {
+    // The calm mission with a nose-up specific force beyond g at record 1500 (0-based): the
+    // LISP stops there (L8); its periods before the stop are rows, each saying it stopped.
+    let dir = tempfile::tempdir().unwrap();
+    let from = common::fixture_dir().join("thesis/calm-clean");
+    std::fs::copy(from.join("fixture.toml"), dir.path().join("fixture.toml")).unwrap();
+    let text = std::fs::read_to_string(from.join("mission.dat")).unwrap();
+    let lines: Vec<String> = text.lines().enumerate().map(|(i, l)| if i == 1500 { let mut t: Vec<&str> = l.split_whitespace().collect(); t[1] = "40.0"; t.join("   ") } else { l.to_string() }).collect();
+    std::fs::write(dir.path().join("mission.dat"), lines.join("\n") + "\n").unwrap();
+    let out = dir.path().join("s.csv");
+    let fixture = dir.path().join("fixture.toml");
+    let (code, _, err) = output(&["sweep", "--impls", "lisp-new,ref-new:clean", "--fixture", fixture.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let lisp: Vec<&str> = text.lines().filter(|l| l.contains(",lisp-new,")).collect();
+    assert!(!lisp.is_empty() && lisp.iter().all(|l| l.ends_with(",true,1501")), "every lisp-new row says where it stopped (record 1501, 1-based): {lisp:?}");
+    assert!(lisp.iter().all(|l| l.split(',').nth(12).is_some_and(|t| t.parse::<f64>().unwrap() < 150.0)), "only the periods before the stop: {lisp:?}");
+    let reference: Vec<&str> = text.lines().filter(|l| l.contains(",ref-new:clean,")).collect();
+    assert!(reference.iter().all(|l| l.ends_with(",false,")), "{reference:?}");
+    merge(&[("whole".into(), text)]).unwrap();
+}
