@@ -107,7 +107,7 @@ pub fn sim_ref_with_truth(
     current: &Current,
     noise: &sans_reference::noise::NoiseModel,
     clock: sans_reference::simulator::Clock,
-) -> anyhow::Result<(Mission, Vec<(f64, f64, f64)>)> {
+) -> anyhow::Result<(Mission, crate::truth::TruthRows)> {
     use sans_reference::noise::{sensor, NoiseSource};
     use sans_reference::simulator::{simulate, AutopilotGains, Clock, Command, Config, Segment};
     noise.validate().map_err(|e| anyhow::anyhow!("noise model: {e}"))?;

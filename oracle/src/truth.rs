@@ -7,6 +7,9 @@ use std::path::Path;
 use crate::manifest::Manifest;
 use crate::mission::{field, Mission};
 
+/// A truth file's rows: time, true north and east (ft).
+pub type TruthRows = Vec<(f64, f64, f64)>;
+
 /// Where a fixture's truth comes from.
 #[derive(Debug, Clone, PartialEq)]
 pub enum TruthSource {

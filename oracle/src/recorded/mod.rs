@@ -385,11 +385,8 @@ fn common_span(m: &Mapping, s: &Streams) -> anyhow::Result<(f64, f64)> {
     Ok((start, end))
 }
 
-/// Time, true north and east (ft) at each record that has a truth.
-type TruthRows = Vec<(f64, f64, f64)>;
-
 /// The mission's records at `rate_hz` over the span, and the truth at each record.
-fn resample(m: &Mapping, s: &Streams, (start, end): (f64, f64)) -> anyhow::Result<(Vec<MissionRecord>, TruthRows)> {
+fn resample(m: &Mapping, s: &Streams, (start, end): (f64, f64)) -> anyhow::Result<(Vec<MissionRecord>, crate::truth::TruthRows)> {
     let dt = 1.0 / m.rate_hz;
     // A span of 1.7 s at 10 Hz has 18 records, 0.0 … 1.7 s, though 1.7/0.1 rounds below 17;
     // a sample time one rounding step past the span's end is taken at the end.
