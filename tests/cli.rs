@@ -275,3 +275,22 @@ fn help_documents_the_exit_codes() {
     assert_eq!(code, 0);
     assert!(stdout.contains("Exit codes: 0") && stdout.contains("1 a disagreement") && stdout.contains("2 bad input"), "{stdout}");
 }
+
+#[test]
+fn a_lisp_division_by_zero_is_named_as_such() {
+    // QUIRK(L14): two fixes with no time between them: `gps-reset` divides by zero.
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(originals().join("traject.dat")).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    for k in [20, 21] {
+        let mut t: Vec<String> = lines[k].split_whitespace().map(str::to_string).collect();
+        t[0] = "2.0".into();
+        t[15] = "1".into();
+        lines[k] = t.join("   ");
+    }
+    let path = dir.path().join("twice.dat");
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    let (code, _, err) = run_sans(&["run", "--impl", "lisp-new", "--mission", p(&path), "--out", p(&dir.path().join("s.csv"))]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("L14") && !err.contains("complex arithmetic"), "{err}");
+}

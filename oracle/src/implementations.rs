@@ -226,7 +226,10 @@ impl Implementation for LispPort {
         let failure = result.err().map(|(index, error): (usize, FilterError)| Failure {
             index,
             time: mission.records[index].time(),
-            message: format!("{error} (QUIRK L8: Lisp would continue in complex arithmetic; the port stops)"),
+            message: match error {
+                FilterError::ComplexPitch(_) | FilterError::ComplexRoll(_) => format!("{error} (QUIRK L8: Lisp would continue in complex arithmetic; the port stops)"),
+                FilterError::GpsIntervalZero(_) => format!("{error} (QUIRK L14: Common Lisp signals division-by-zero; the port stops)"),
+            },
         });
         let mut artifacts = Artifacts { gps_log: Some(gps_log.into_bytes()), ..Default::default() };
         if options.estimate && failure.is_none() {
