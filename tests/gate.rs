@@ -279,3 +279,40 @@ fn a_fixture_added_as_a_user_would_keeps_check_green() {
     assert!(stdout.contains(&format!("{} fixtures, {} pairs compared, 0 disagree", found.len(), found.len() * MUST_AGREE.len())), "{stdout}");
     assert!(stdout.contains("extra-sim-ref"), "{stdout}");
 }
+
+#[test]
+fn the_json_results_parse_back_and_say_what_the_tables_say() {
+    let found = fixtures();
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("report");
+    let (code, stdout, stderr) = output(&["check", "--fixtures", fixture_dir().to_str().unwrap(), "--report", report.to_str().unwrap(), "--no-plots", "--format", "json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).expect("check --format json is JSON");
+    assert_eq!(v["schema"], "sans-results/1");
+    assert_eq!(v["disagreements"], 0);
+    let fixtures_json = v["fixtures"].as_array().unwrap();
+    assert_eq!(fixtures_json.len(), found.len());
+    for (f, (_, manifest)) in fixtures_json.iter().zip(&found) {
+        assert_eq!(f["name"], manifest.name.as_str());
+        let pairs = f["pairs"].as_array().unwrap();
+        assert_eq!(pairs.len(), MUST_AGREE.len());
+        for p in pairs {
+            assert_eq!(p["agrees"], true, "{p}");
+            assert!(p["worst_ratio"].as_f64().unwrap() <= 1.0);
+            assert!(p["largest_tolerance"]["position_ft"].as_f64().unwrap() > 0.0);
+        }
+        assert!(f["negative_controls_not_rejected"].as_array().unwrap().is_empty());
+        assert!(f["navigation"].as_array().unwrap().iter().all(|n| n["rms_ft"].as_f64().is_some()));
+    }
+    let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(report.join("check.json")).unwrap()).unwrap();
+    assert_eq!(saved, v, "the report folder keeps the same JSON");
+    // compare: a known-different pair is a disagreement with its first divergence.
+    let mission = fixture_dir().join("thesis/calm-noisy/mission.dat");
+    let (code, stdout, _) = output(&["compare", "--mission", mission.to_str().unwrap(), "--impls", "lisp-new,ref-new:lisp,cpp-new", "--format", "json"]);
+    assert_eq!(code, 1);
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let pairs = v["pairs"].as_array().unwrap();
+    assert_eq!(pairs.len(), 3);
+    assert_eq!((pairs[0]["a"].as_str(), pairs[0]["b"].as_str(), pairs[0]["agrees"].as_bool()), (Some("lisp-new"), Some("ref-new:lisp"), Some(true)));
+    assert!(pairs.iter().any(|p| p["agrees"] == false && p["detail"].as_str().unwrap().contains("first divergence")), "{stdout}");
+}

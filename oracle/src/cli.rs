@@ -134,6 +134,17 @@ pub struct CompareArgs {
     /// Gain overrides applied to every implementation.
     #[arg(long, default_value = "")]
     pub gains: String,
+    /// `text` tables or `json` (the `sans-results/1` schema).
+    #[arg(long, value_enum, default_value = "text")]
+    pub format: OutputFormat,
+}
+
+/// How `compare` and `check` print their results.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum OutputFormat {
+    Text,
+    /// The `sans-results/1` schema (README, "Machine-readable results").
+    Json,
 }
 
 #[derive(clap::Args, Debug)]
@@ -147,6 +158,9 @@ pub struct CheckArgs {
     /// Skip the plots.
     #[arg(long)]
     pub no_plots: bool,
+    /// `text` tables or `json` on standard output (the report folder gets both).
+    #[arg(long, value_enum, default_value = "text")]
+    pub format: OutputFormat,
     /// Check only these fixtures (names from their manifests; repeat or separate by commas).
     #[arg(long = "fixture", alias = "only", value_name = "NAME", value_delimiter = ',')]
     pub only: Vec<String>,
@@ -495,7 +509,6 @@ pub fn write_states_file(path: &Path, states: &crate::states::StateTrajectory) -
 }
 
 fn compare(args: CompareArgs) -> anyhow::Result<i32> {
-    use crate::compare::{compare_runs, context, Outcome};
     let gains = Gains::parse(&args.gains)?;
     let mission = read_mission(&args.mission)?;
     anyhow::ensure!(args.impls.len() >= 2, "--impls: expected at least two implementations");
@@ -505,52 +518,62 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
         let run = implementation.run(&mission, &gains, RunOptions::default())?;
         runs.push((implementation.id(), run));
     }
-    let ctx = context(&gains);
-    let mut all_agree = true;
-    println!("{:<16} {:<16} {:<10} {:>6} {:>12} {:>12} {:>10}", "a", "b", "verdict", "rows", "max |Δpos|", "rms |Δpos|", "worst/tol");
-    let mut details = vec![];
+    let ctx = crate::compare::context(&gains);
+    let mut results = vec![];
     for i in 0..runs.len() {
         for j in i + 1..runs.len() {
             let (a, b) = (&runs[i], &runs[j]);
-            let must = crate::tolerance::must_agree(&a.0, &b.0);
             let class = crate::tolerance::class_for(&a.0, &b.0);
-            let r = compare_runs(&a.0, &a.1, &b.0, &b.1, class, ctx, &mission);
-            let verdict = match (&r.outcome, must.is_some()) {
-                (Outcome::Agree, _) => "agree",
-                (Outcome::BothStopped { .. }, _) => "stopped",
-                (Outcome::SplitAtThreshold { .. }, _) => "split",
-                (_, true) => "DIVERGED",
-                (_, false) => "differ",
-            };
-            all_agree &= r.agrees();
-            println!("{:<16} {:<16} {:<10} {:>6} {:>12.3e} {:>12.3e} {:>10.3}", a.0, b.0, verdict, r.rows, r.max_position, r.rms_position, r.worst_ratio);
-            println!("  {}", r.largest_tolerance);
-            if let Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } = &r.outcome {
-                println!("  {}", r.outcome.detail());
-            }
-            if !r.agrees() {
-                let mut text = format!("{} vs {} ({}):\n  {}\n", a.0, b.0, class.describe(), r.outcome.detail());
-                let known = crate::ladder::known_differences(&a.0, &b.0, &gains);
-                if a.0.contains('!') || b.0.contains('!') {
-                    text += "  a negative control (a deliberately wrong filter): rejected, as it must be\n";
-                } else if must.is_some() {
-                    text += "  this pair must agree: the disagreement is NOT explained\n";
-                } else if known.is_empty() {
-                    text += "  no known difference explains it\n";
-                } else {
-                    text += "  expected; known differences:\n";
-                    for k in known {
-                        text += &format!("    - {k}\n");
-                    }
-                }
-                details.push(text);
+            results.push(crate::compare::compare_runs(&a.0, &a.1, &b.0, &b.1, class, ctx, &mission));
+        }
+    }
+    if args.format == OutputFormat::Json {
+        let report = crate::json::CompareReport { schema: crate::json::SCHEMA, version: env!("CARGO_PKG_VERSION"), mission: args.mission.display().to_string(), pairs: results.iter().map(crate::json::pair).collect() };
+        print!("{}", crate::json::to_text(&report));
+    } else {
+        print!("{}", compare_text(&results, &gains));
+    }
+    Ok(if results.iter().all(|r| r.agrees()) { 0 } else { EXIT_DISAGREE })
+}
+
+/// `compare`'s table, each pair's tolerance line, and why each disagreement is (or is not)
+/// explained.
+fn compare_text(results: &[crate::compare::PairResult], gains: &Gains) -> String {
+    use crate::compare::Outcome;
+    let mut out = format!("{:<16} {:<16} {:<10} {:>6} {:>12} {:>12} {:>10}\n", "a", "b", "verdict", "rows", "max |Δpos|", "rms |Δpos|", "worst/tol");
+    let mut details = String::new();
+    for r in results {
+        let must = crate::tolerance::must_agree(&r.a, &r.b);
+        let verdict = match (&r.outcome, must.is_some()) {
+            (Outcome::Agree, _) => "agree",
+            (Outcome::BothStopped { .. }, _) => "stopped",
+            (Outcome::SplitAtThreshold { .. }, _) => "split",
+            (_, true) => "DIVERGED",
+            (_, false) => "differ",
+        };
+        out += &format!("{:<16} {:<16} {:<10} {:>6} {:>12.3e} {:>12.3e} {:>10.3}\n  {}\n", r.a, r.b, verdict, r.rows, r.max_position, r.rms_position, r.worst_ratio, r.largest_tolerance);
+        if let Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } = &r.outcome {
+            out += &format!("  {}\n", r.outcome.detail());
+        }
+        if r.agrees() {
+            continue;
+        }
+        details += &format!("\n{} vs {} ({}):\n  {}\n", r.a, r.b, r.class.describe(), r.outcome.detail());
+        let known = crate::ladder::known_differences(&r.a, &r.b, gains);
+        if r.a.contains('!') || r.b.contains('!') {
+            details += "  a negative control (a deliberately wrong filter): rejected, as it must be\n";
+        } else if must.is_some() {
+            details += "  this pair must agree: the disagreement is NOT explained\n";
+        } else if known.is_empty() {
+            details += "  no known difference explains it\n";
+        } else {
+            details += "  expected; known differences:\n";
+            for k in known {
+                details += &format!("    - {k}\n");
             }
         }
     }
-    for d in details {
-        print!("\n{d}");
-    }
-    Ok(if all_agree { 0 } else { EXIT_DISAGREE })
+    out + &details
 }
 
 fn check(args: CheckArgs) -> anyhow::Result<i32> {
@@ -569,7 +592,13 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
     let results = check_all(&fixtures, (!args.no_plots).then(|| staging.path()))?;
     let (table, failures) = verdict_table(&results)?;
     let nav = navigation_table(&results);
-    print!("{table}{nav}");
+    let json = crate::json::to_text(&crate::json::check_report(&results));
+    if args.format == OutputFormat::Json {
+        print!("{json}");
+    } else {
+        print!("{table}{nav}");
+    }
+    crate::atomic::write_bytes(&staging.path().join("check.json"), json.as_bytes())?;
     let header = report_header();
     crate::atomic::write_bytes(&staging.path().join("check.txt"), format!("{header}{table}{nav}").as_bytes())?;
     let html = crate::report::index_html(&results, &header, (!args.no_plots).then(|| staging.path()));

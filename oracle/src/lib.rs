@@ -8,6 +8,7 @@ pub mod compare;
 pub mod tolerance;
 pub mod gains;
 pub mod implementations;
+pub mod json;
 pub mod ladder;
 pub mod manifest;
 pub mod mission;

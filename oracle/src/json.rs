@@ -1,0 +1,124 @@
+//! `--format json` of `compare` and `check`: one documented, versioned schema (README,
+//! "Machine-readable results"), built from the same results as the tables.
+
+use serde::Serialize;
+
+use crate::check::FixtureResult;
+use crate::compare::{Metrics, PairResult};
+
+/// The schema's name and version; a change of meaning gets a new version.
+pub const SCHEMA: &str = "sans-results/1";
+
+#[derive(Serialize)]
+pub struct Tolerance {
+    pub position_ft: f64,
+    pub velocity_ft_s: f64,
+    pub current_ft_s: f64,
+    pub attitude_rad: f64,
+}
+
+#[derive(Serialize)]
+pub struct Pair {
+    pub a: String,
+    pub b: String,
+    /// `agree`, `stopped`, `split` (these three agree), `diverged` or `failed`.
+    pub verdict: String,
+    pub agrees: bool,
+    pub rows: usize,
+    pub max_position_ft: f64,
+    pub rms_position_ft: f64,
+    /// The largest |a − b| / tolerance over every row and column (≤ 1 agrees).
+    pub worst_ratio: f64,
+    /// The first divergence, or where both stopped, or empty.
+    pub detail: String,
+    pub largest_tolerance: Tolerance,
+}
+
+#[derive(Serialize)]
+pub struct Navigation {
+    pub implementation: String,
+    pub rms_ft: f64,
+    pub max_ft: f64,
+    pub cep50_ft: Option<f64>,
+    pub cep95_ft: Option<f64>,
+    /// The error just before each period of GPS fixes: (time of its first fix, s; error, ft).
+    pub before_surfacing: Vec<(f64, f64)>,
+    /// Where the run stopped (1-based record), when it did.
+    pub stopped_at_record: Option<usize>,
+}
+
+#[derive(Serialize)]
+pub struct Fixture {
+    pub name: String,
+    /// What the errors are measured against.
+    pub truth: String,
+    pub pairs: Vec<Pair>,
+    pub negative_controls_run: usize,
+    pub negative_controls_not_rejected: Vec<String>,
+    pub navigation: Vec<Navigation>,
+}
+
+#[derive(Serialize)]
+pub struct CheckReport {
+    pub schema: &'static str,
+    pub version: &'static str,
+    pub fixtures: Vec<Fixture>,
+    pub disagreements: usize,
+}
+
+#[derive(Serialize)]
+pub struct CompareReport {
+    pub schema: &'static str,
+    pub version: &'static str,
+    pub mission: String,
+    pub pairs: Vec<Pair>,
+}
+
+pub fn pair(p: &PairResult) -> Pair {
+    let t = &p.largest_tolerance;
+    Pair {
+        a: p.a.clone(),
+        b: p.b.clone(),
+        verdict: p.outcome.verdict().to_string(),
+        agrees: p.agrees(),
+        rows: p.rows,
+        max_position_ft: p.max_position,
+        rms_position_ft: p.rms_position,
+        worst_ratio: p.worst_ratio,
+        detail: p.outcome.detail(),
+        largest_tolerance: Tolerance { position_ft: t.position, velocity_ft_s: t.velocity, current_ft_s: t.current, attitude_rad: t.attitude },
+    }
+}
+
+fn navigation(id: &str, run: &crate::implementations::Run, m: &Metrics) -> Navigation {
+    Navigation {
+        implementation: id.to_string(),
+        rms_ft: m.rms,
+        max_ft: m.max,
+        cep50_ft: m.cep50,
+        cep95_ft: m.cep95,
+        before_surfacing: m.before_fix_periods.clone(),
+        stopped_at_record: run.failure.as_ref().map(|f| f.index + 1),
+    }
+}
+
+pub fn check_report(results: &[FixtureResult]) -> CheckReport {
+    let fixtures: Vec<Fixture> = results
+        .iter()
+        .map(|r| Fixture {
+            name: r.name.clone(),
+            truth: r.truth.source.describe(),
+            pairs: r.pairs.iter().map(pair).collect(),
+            negative_controls_run: r.controls.len(),
+            negative_controls_not_rejected: r.controls_passed().map(|(port, c, _)| format!("{port} {}", c.name())).collect(),
+            navigation: r.runs.iter().map(|(id, run, m)| navigation(id, run, m)).collect(),
+        })
+        .collect();
+    let disagreements = fixtures.iter().map(|f| f.pairs.iter().filter(|p| !p.agrees).count() + f.negative_controls_not_rejected.len()).sum();
+    CheckReport { schema: SCHEMA, version: env!("CARGO_PKG_VERSION"), fixtures, disagreements }
+}
+
+/// Pretty JSON text with a final newline.
+pub fn to_text<T: Serialize>(value: &T) -> String {
+    serde_json::to_string_pretty(value).expect("the report serializes") + "\n"
+}
