@@ -43,6 +43,18 @@ pub enum Command {
     /// Run implementations × gain grid × noise seeds × missions; one CSV row per run and
     /// GPS-fix period (`sans sweep merge` joins the parts of a sharded sweep).
     Sweep(SweepArgs),
+    /// Regenerate Appendix A from the literal ports and judge chapter IV's claims (CLAIMS.md).
+    Reproduce(ReproduceArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ReproduceArgs {
+    /// Output folder (replaced as a whole).
+    #[arg(long, default_value = "target/sans-reproduce")]
+    pub out: PathBuf,
+    /// Noise seeds for the noise claims, `A..B` inclusive.
+    #[arg(long, default_value = "0..199")]
+    pub seeds: String,
 }
 
 #[derive(clap::Args, Debug)]
@@ -288,6 +300,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<i32> {
         Command::Ladder(args) => ladder(args),
         Command::Fixture(FixtureCommand::Add(args)) => fixture_add(args),
         Command::Sweep(args) => sweep(args),
+        Command::Reproduce(args) => reproduce(args),
     }
 }
 
@@ -861,5 +874,16 @@ fn sweep_merge(parts: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
     let merged = crate::sweep::merge(&texts)?;
     crate::sweep::write(out, &merged)?;
     eprintln!("sans sweep merge: {} parts, {} rows -> {}", parts.len(), merged.lines().count() - 1, out.display());
+    Ok(0)
+}
+
+fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
+    let seeds = crate::sweep::parse_seeds(&args.seeds)?;
+    let claims = crate::reproduce::reproduce(&args.out, &seeds)?;
+    for (k, c) in claims.iter().enumerate() {
+        let quote: String = c.quote.chars().take(90).collect();
+        println!("{:>2}. {:<10} {quote}…", k + 1, c.verdict);
+    }
+    eprintln!("sans reproduce: {} figures, {} claims over {} seeds -> {}", crate::reproduce::FIGURES.len() + 4, claims.len(), seeds.len(), args.out.join("CLAIMS.md").display());
     Ok(0)
 }

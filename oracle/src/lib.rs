@@ -3,6 +3,7 @@
 
 pub mod atomic;
 pub mod check;
+pub mod claims;
 pub mod cli;
 pub mod compare;
 pub mod tolerance;
@@ -16,6 +17,7 @@ pub mod negative;
 pub mod plots;
 pub mod recorded;
 pub mod report;
+pub mod reproduce;
 pub mod robustness;
 pub mod segments;
 pub mod simulate;

@@ -1,0 +1,195 @@
+//! `sans reproduce`: the thesis's Appendix A regenerated from the literal ports (each figure
+//! with its caption's mission, language, variant and gains), and `CLAIMS.md`, one row per
+//! claim of chapter IV with its figures, the measured evidence, a verdict and the rule that
+//! gave it. Noise claims are judged over many seeds (medians and order-statistic 95 %
+//! intervals), never one draw.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::Context as _;
+use rayon::prelude::*;
+
+use crate::gains::Gains;
+use crate::implementations::{lookup, Run, RunOptions};
+use crate::mission::{field, Mission};
+use crate::plots::{line_plot, Series};
+use crate::segments::thesis_trajectory;
+use crate::simulate::{sim_lisp, Current, ThesisNoise};
+use crate::states::column;
+use crate::sweep::fix_periods;
+use crate::truth::Truth;
+
+/// One figure of Appendix A (A-5 … A-40): a filter run on one of the thesis missions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Figure {
+    pub id: &'static str,
+    /// `lisp-new`, `lisp-old`, `cpp-new` or `cpp-old`.
+    pub implementation: &'static str,
+    /// K1 … K4 as the caption gives them.
+    pub gains: [f64; 4],
+    /// East current, ft/s: 1.0 or 5.0 (A-2, "high current").
+    pub current_east: f64,
+    pub noise: bool,
+}
+
+const fn f(id: &'static str, implementation: &'static str, gains: [f64; 4], current_east: f64, noise: bool) -> Figure {
+    Figure { id, implementation, gains, current_east, noise }
+}
+
+/// The captions of Appendix A. repeat with the high
+/// current (chapter IV compares "Figure with Figure A-11 and A-12" for the
+/// current's intensity); the captions themselves do not say which mission each used.
+pub const FIGURES: [Figure; 36] = [
+    f("A-5", "lisp-new", [0.0, 0.0, 0.5, 0.7], 1.0, false),
+    f("A-6", "lisp-old", [0.0, 0.0, 0.5, 0.7], 1.0, false),
+    f("A-7", "cpp-new", [0.0, 0.0, 0.5, 0.7], 1.0, false),
+    f("A-8", "lisp-new", [0.0, 0.0, 0.1, 0.7], 1.0, false),
+    f("A-9", "lisp-new", [0.0, 0.0, 0.1, 0.7], 5.0, false),
+    f("A-10", "cpp-new", [0.0, 0.0, 0.1, 0.7], 1.0, false),
+    f("A-11", "lisp-old", [0.0, 0.0, 0.1, 0.7], 1.0, false),
+    f("A-12", "lisp-old", [0.0, 0.0, 0.1, 0.7], 5.0, false),
+    f("A-13", "cpp-old", [0.0, 0.0, 0.1, 0.7], 1.0, false),
+    f("A-14", "cpp-old", [0.0, 0.0, 0.1, 0.7], 5.0, false),
+    f("A-15", "lisp-new", [0.0, 0.0, 0.7, 0.7], 1.0, false),
+    f("A-16", "lisp-old", [0.0, 0.0, 0.7, 0.7], 1.0, false),
+    f("A-17", "cpp-new", [0.0, 0.0, 0.7, 0.7], 1.0, false),
+    f("A-18", "cpp-old", [0.0, 0.0, 0.7, 0.7], 1.0, false),
+    f("A-19", "lisp-new", [0.0, 0.0, 0.5, 0.3], 1.0, false),
+    f("A-20", "lisp-old", [0.0, 0.0, 0.5, 0.3], 1.0, false),
+    f("A-21", "cpp-new", [0.0, 0.0, 0.5, 0.3], 1.0, false),
+    f("A-22", "cpp-old", [0.0, 0.0, 0.5, 0.3], 1.0, false),
+    f("A-23", "lisp-new", [0.4, 0.8, 0.5, 0.7], 1.0, false),
+    f("A-24", "lisp-new", [0.4, 0.1, 0.5, 0.7], 1.0, false),
+    f("A-25", "cpp-new", [0.4, 0.8, 0.5, 0.7], 1.0, false),
+    f("A-26", "cpp-new", [0.4, 0.1, 0.5, 0.7], 1.0, false),
+    f("A-27", "lisp-new", [0.1, 0.1, 0.5, 0.7], 1.0, false),
+    f("A-28", "lisp-old", [0.1, 0.1, 0.5, 0.7], 1.0, false),
+    f("A-29", "cpp-new", [0.1, 0.1, 0.5, 0.7], 1.0, false),
+    f("A-30", "cpp-old", [0.1, 0.1, 0.5, 0.7], 1.0, false),
+    f("A-31", "lisp-new", [0.0, 0.0, 0.5, 0.7], 1.0, true),
+    f("A-32", "lisp-new", [0.1, 0.1, 0.5, 0.7], 1.0, true),
+    f("A-33", "lisp-new", [0.2, 0.2, 0.5, 0.7], 1.0, true),
+    f("A-34", "lisp-new", [0.4, 0.4, 0.5, 0.7], 1.0, true),
+    f("A-35", "lisp-new", [0.8, 0.8, 0.5, 0.7], 1.0, true),
+    f("A-36", "cpp-new", [0.0, 0.0, 0.5, 0.7], 1.0, true),
+    f("A-37", "cpp-new", [0.1, 0.1, 0.5, 0.7], 1.0, true),
+    f("A-38", "cpp-new", [0.2, 0.2, 0.5, 0.7], 1.0, true),
+    f("A-39", "cpp-new", [0.4, 0.4, 0.5, 0.7], 1.0, true),
+    f("A-40", "cpp-new", [0.8, 0.8, 0.5, 0.7], 1.0, true),
+];
+
+impl Figure {
+    /// The caption in the thesis's words.
+    pub fn caption(&self) -> String {
+        let variant = if self.implementation.ends_with("new") { "New" } else { "Original" };
+        let language = if self.implementation.starts_with("lisp") { "LISP" } else { "C++" };
+        let [k1, k2, k3, k4] = self.gains;
+        format!("{variant} filter version, {}{language}, K1: {k1:.1}; K2: {k2:.1}; K3: {k3:.1}; K4: {k4:.1} (current 0.5 N, {:.1} E)", if self.noise { "added noise, " } else { "" }, self.current_east)
+    }
+
+    pub fn gains(&self) -> Gains {
+        let [k1, k2, k3, k4] = self.gains;
+        Gains::parse(&format!("k1={k1},k2={k2},k3={k3},k4={k4}")).expect("the captions' gains are valid")
+    }
+}
+
+/// The thesis mission with a current and, optionally, the thesis's noise drawn with `seed`.
+pub fn mission(current_east: f64, noise: bool, seed: u64) -> anyhow::Result<Mission> {
+    let current = Current { north: "0.5".into(), east: format!("{current_east:?}") };
+    sim_lisp(&thesis_trajectory(), &current, if noise { ThesisNoise::Thesis } else { ThesisNoise::None }, seed)
+}
+
+/// The error just before each surfacing (ft), for `implementation` with `gains` on `mission`.
+pub fn surfacing_errors(implementation: &str, gains: &Gains, mission: &Mission) -> anyhow::Result<(Vec<f64>, Run)> {
+    let run = lookup(implementation)?.run(mission, gains, RunOptions::default())?;
+    let errors = fix_periods(&run, mission, &Truth::mission_fields(mission)).iter().map(|p| p.error).collect();
+    Ok((errors, run))
+}
+
+/// Median and the order-statistic 95 % interval (the 2.5 % and 97.5 % sample quantiles).
+pub fn median_interval(values: &[f64]) -> (f64, f64, f64) {
+    let q = |p: f64| crate::compare::quantile(values, p).unwrap_or(f64::NAN);
+    (q(0.5), q(0.025), q(0.975))
+}
+
+/// The verdict of a claim and the rule that gave it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Claim {
+    pub quote: &'static str,
+    pub figures: &'static str,
+    pub evidence: String,
+    pub verdict: &'static str,
+    pub rule: &'static str,
+}
+
+/// Writes the figures and CLAIMS.md into `dir` (a fresh folder swapped in as a whole).
+pub fn reproduce(dir: &Path, seeds: &[u64]) -> anyhow::Result<Vec<Claim>> {
+    let staging = crate::atomic::StagedDir::new(dir)?;
+    mission_figures(staging.path())?;
+    let runs: Vec<(Figure, Vec<f64>)> = FIGURES
+        .par_iter()
+        .map(|fig| {
+            let m = mission(fig.current_east, fig.noise, 0)?;
+            let (errors, run) = surfacing_errors(fig.implementation, &fig.gains(), &m)?;
+            track_figure(staging.path(), fig, &m, &run)?;
+            Ok((*fig, errors))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let noisy = noise_study(seeds)?;
+    let claims = crate::claims::judge(&runs, &noisy, seeds.len())?;
+    let text = format!("{}\n## The figures\n\nEach `A-N.svg` beside this file, with the error just before each surfacing (noise-free, or seed 0 for A-31 … A-40):\n\n{}", crate::claims::markdown(&claims, seeds), figure_table(&runs));
+    crate::atomic::write_bytes(&staging.path().join("CLAIMS.md"), text.as_bytes())?;
+    staging.commit()?;
+    Ok(claims)
+}
+
+/// Over `seeds`: the error before the first and second surfacing for `lisp-new` and `cpp-new`
+/// with K1 = K2 ∈ {0, 0.1, 0.2, 0.4, 0.8} (A-31 … A-40), by (implementation, K1).
+pub type NoiseStudy = Vec<((&'static str, f64), [Vec<f64>; 2])>;
+
+fn noise_study(seeds: &[u64]) -> anyhow::Result<NoiseStudy> {
+    let missions: Vec<Mission> = seeds.par_iter().map(|s| mission(1.0, true, *s)).collect::<anyhow::Result<_>>()?;
+    let mut out = vec![];
+    for implementation in ["lisp-new", "cpp-new"] {
+        for k in [0.0, 0.1, 0.2, 0.4, 0.8] {
+            let gains = Gains::parse(&format!("k1={k},k2={k},k3=0.5,k4=0.7"))?;
+            let errors: Vec<Vec<f64>> = missions.par_iter().map(|m| surfacing_errors(implementation, &gains, m).map(|e| e.0)).collect::<anyhow::Result<_>>()?;
+            let period = |p: usize| errors.iter().filter_map(|e| e.get(p).copied()).collect::<Vec<f64>>();
+            out.push(((implementation, k), [period(0), period(1)]));
+        }
+    }
+    Ok(out)
+}
+
+/// A-1 … A-4: the mission's track (both currents), depth and roll.
+fn mission_figures(dir: &Path) -> anyhow::Result<()> {
+    for (id, east) in [("A-1", 1.0), ("A-2", 5.0)] {
+        let m = mission(east, false, 0)?;
+        let track: Vec<(f64, f64)> = m.records.iter().map(|r| (r.wide[field::EAST], r.wide[field::NORTH])).collect();
+        line_plot(&dir.join(format!("{id}.svg")), &format!("Figure {id}: Plot of test mission, current set to 0.5 north, {east:.1} east"), "east (ft)", "north (ft)", &[Series { name: "track", points: track }], true)?;
+    }
+    let m = mission(1.0, false, 0)?;
+    let against_time = |i: usize, sign: f64| m.records.iter().map(|r| (r.time(), sign * r.wide[i])).collect::<Vec<_>>();
+    line_plot(&dir.join("A-3.svg"), "Figure A-3: Depth profile of test mission, depth plotted as positive number", "time (s)", "depth (ft)", &[Series { name: "depth", points: against_time(field::DEPTH, 1.0) }], false)?;
+    line_plot(&dir.join("A-4.svg"), "Figure A-4: Plot of the test mission, roll attitude, angle in radians, time in seconds", "time (s)", "roll (rad)", &[Series { name: "roll", points: against_time(field::ROLL, 1.0) }], false)?;
+    Ok(())
+}
+
+/// A-5 … A-40: the true against the estimated track.
+fn track_figure(dir: &Path, fig: &Figure, m: &Mission, run: &Run) -> anyhow::Result<()> {
+    let truth: Vec<(f64, f64)> = m.records.iter().map(|r| (r.wide[field::EAST], r.wide[field::NORTH])).collect();
+    let estimate: Vec<(f64, f64)> = run.states.rows.iter().filter_map(|r| Some((r.values[column::EAST]?, r.values[column::NORTH]?))).collect();
+    let title = format!("Figure {}: {}", fig.id, fig.caption());
+    line_plot(&dir.join(format!("{}.svg", fig.id)), &title, "east (ft)", "north (ft)", &[Series { name: "true", points: truth }, Series { name: fig.implementation, points: estimate }], true).with_context(|| format!("figure {}", fig.id))
+}
+
+/// The figures' surfacing errors as a Markdown table (the evidence behind the claims).
+pub fn figure_table(runs: &[(Figure, Vec<f64>)]) -> String {
+    let mut t = String::from("| figure | caption | error before each surfacing (ft) |\n|---|---|---|\n");
+    for (fig, errors) in runs {
+        let e: Vec<String> = errors.iter().map(|e| format!("{e:.1}")).collect();
+        let _ = writeln!(t, "| {} | {} | {} |", fig.id, fig.caption(), e.join(", "));
+    }
+    t
+}

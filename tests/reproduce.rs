@@ -1,0 +1,31 @@
+//! `sans reproduce`: every Appendix A figure and CLAIMS.md with a verdict per claim, the same
+//! on every run.
+
+mod common;
+
+#[test]
+fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("reproduce");
+    let run = || {
+        let o = common::sans().args(["reproduce", "--seeds", "0..19", "--out", out.to_str().unwrap()]).output().unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        (std::fs::read_to_string(out.join("CLAIMS.md")).unwrap(), String::from_utf8_lossy(&o.stdout).lines().count())
+    };
+    let (claims, printed) = run();
+    for k in 1..=40 {
+        let svg = std::fs::read_to_string(out.join(format!("A-{k}.svg"))).unwrap_or_else(|_| panic!("A-{k}.svg"));
+        assert!(svg.contains(&format!("Figure A-{k}:")), "A-{k} carries its caption");
+    }
+    let rows: Vec<&str> = claims.lines().filter(|l| l.starts_with("| ") && l.chars().nth(2).is_some_and(|c| c.is_ascii_digit())).collect();
+    assert!(printed > 0);
+    assert_eq!(rows.len(), printed, "one row per claim the command printed");
+    for row in &rows {
+        assert!(["**confirmed**", "**refuted**", "**mixed**"].iter().any(|v| row.contains(v)), "a verdict: {row}");
+    }
+    assert!(claims.contains("over 20 seeds"), "noise claims say how many draws");
+    assert_eq!(run().0, claims, "deterministic for a seed range");
+    let o = common::sans().args(["reproduce", "--seeds", "5..1", "--out", out.to_str().unwrap()]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(out.join("CLAIMS.md")).unwrap(), claims, "a refused run leaves the last output");
+}
