@@ -241,6 +241,9 @@ pub struct SimulateArgs {
 
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
+    /// No accuracy line on standard error.
+    #[arg(long)]
+    pub quiet: bool,
     /// Implementation id: lisp-new, lisp-old, cpp-new, cpp-old, ref-new, ref-old (with
     /// --profile, or written `ref-new:lisp`).
     #[arg(long = "impl")]
@@ -498,6 +501,16 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
         eprintln!("{} {id}: {event}", if event.is_error() { "error:" } else { "note:" });
     }
     eprintln!("sans run: {id}: {} rows -> {}", run.states.rows.len(), if to_stdout { "standard output".to_string() } else { args.out.display().to_string() });
+    if !args.quiet {
+        let m = crate::compare::metrics(&run, &mission, &crate::truth::Truth::mission_fields(&mission));
+        let before: Vec<String> = m.before_fix_periods.iter().map(|(t, e)| format!("{e:.2} ({t:.0} s)")).collect();
+        eprintln!(
+            "accuracy against the mission's position fields: rms {:.2} ft, max {:.2} ft, before each surfacing {} ft",
+            m.rms,
+            m.max,
+            if before.is_empty() { "–".to_string() } else { before.join(", ") }
+        );
+    }
     Ok(if run.events.iter().any(|e| e.is_error()) { EXIT_DISAGREE } else { 0 })
 }
 
