@@ -1,4 +1,4 @@
-//! The `sans` command line: contracts of DESIGN.md and the issues, and clear errors with a
+//! The `sans` command line: contracts of docs/DESIGN.md and the issues, and clear errors with a
 //! non-zero exit and no clobbered output for every kind of bad input.
 
 mod common;

@@ -101,7 +101,7 @@ pub struct Run {
 
 /// A navigation filter the oracle can run.
 pub trait Implementation: Sync {
-    /// The id used everywhere (DESIGN.md), e.g. `lisp-new` or `ref-new:lisp`.
+    /// The id used everywhere (docs/DESIGN.md), e.g. `lisp-new` or `ref-new:lisp`.
     fn id(&self) -> String;
     /// The gain names it accepts.
     fn gain_names(&self) -> &'static [&'static str];
@@ -109,7 +109,7 @@ pub trait Implementation: Sync {
     fn run(&self, mission: &Mission, gains: &Gains, options: RunOptions) -> anyhow::Result<Run>;
 }
 
-/// Every filter id (DESIGN.md). The reference takes a profile: `ref-new:lisp`, or `ref-new`
+/// Every filter id (docs/DESIGN.md). The reference takes a profile: `ref-new:lisp`, or `ref-new`
 /// with `--profile lisp` on the command line.
 pub const FILTER_IDS: [&str; 10] = [
     "lisp-new", "lisp-old", "cpp-new", "cpp-old",
@@ -446,7 +446,7 @@ pub fn measurements(mission: &Mission) -> Vec<reference::Measurement<f64>> {
 }
 
 impl Reference {
-    /// The profile as DESIGN.md defines it: LISP in `f32`, the others in `f64`.
+    /// The profile as docs/DESIGN.md defines it: LISP in `f32`, the others in `f64`.
     pub fn new(variant: reference::Variant, profile: reference::Profile) -> Self {
         let precision = if profile == reference::Profile::Lisp { Precision::Single } else { Precision::Double };
         Reference { fault: None, perturbation: None, variant, profile, semantics: reference::Semantics::of(profile), precision }

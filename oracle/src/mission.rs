@@ -1,10 +1,10 @@
-//! Mission data: the 16-field interchange record of DESIGN.md, read and written as the
+//! Mission data: the 16-field interchange record of docs/DESIGN.md, read and written as the
 //! original whitespace-separated `traject.dat` and as CSV with a header.
 //!
 //! Each record keeps two readings of its decimals: `wide`, the nearest `f64` (what the C++
 //! `operator>>`/`strtod` reads), and `single`, the nearest `f32` (what the Common Lisp
 //! single-float reader reads). Narrowing `wide` to `f32` would round twice and differ from the
-//! LISP reading in rare cases (PORTING-NOTES 9), so `single` is the correctly rounded reading of
+//! LISP reading in rare cases (docs/PORTING-NOTES.md §9), so `single` is the correctly rounded reading of
 //! the text (`single_reading` avoids a second parse wherever narrowing is exact). Writers write
 //! the shortest decimal of `wide`; every constructor defines `single` as the `f32` reading of
 //! that same decimal, so writing and reading back preserves both, bit for bit.

@@ -1,4 +1,4 @@
-//! State trajectories: the common output schema of every implementation (DESIGN.md).
+//! State trajectories: the common output schema of every implementation (docs/DESIGN.md).
 
 use std::fmt;
 use std::io::{self, Write};

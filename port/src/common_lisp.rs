@@ -3,11 +3,11 @@
 //! QUIRK(L1): `*read-default-float-format*` is `single-float`, so every literal in the code
 //! (`.1`, `.5`, `32.2185`) is an IEEE single and every float operation rounds to single. Integers
 //! in the code (`0`, `1`, `3`) meet floats only through IEEE operations after conversion, which
-//! never changes a value (PORTING-NOTES 6), so the port keeps every number as `f32`.
+//! never changes a value (docs/PORTING-NOTES.md §6), so the port keeps every number as `f32`.
 //!
 //! QUIRK(L1b): `sin`, `cos`, `tan`, `asin` of a single-float are computed by SBCL (and Allegro)
 //! as the double-precision libm function of the widened argument, rounded back to single
-//! (PORTING-NOTES 2). `f32::sin` differs after a few hundred records.
+//! (docs/PORTING-NOTES.md §2). `f32::sin` differs after a few hundred records.
 
 /// Single-float `sin`: the double function of the widened argument, rounded to single.
 #[inline]

@@ -4,7 +4,7 @@
 //!
 //! Arithmetic follows C++'s usual conversions exactly: `double` members and locals are `f64`,
 //! `float` ones `f32`; a `float` meeting a `double` is widened; assigning to a `float` rounds.
-//! No fused multiply-add anywhere (PORTING-NOTES 14).
+//! No fused multiply-add anywhere (docs/PORTING-NOTES.md §14).
 
 use std::io::Write;
 
@@ -359,7 +359,7 @@ impl Ins {
     ///
     /// QUIRK(C3): with `BIAS_n = 0` the "correction" is `−0.001f · rate`, so each rate is
     /// scaled by about 0.999 instead of a bias being estimated. The weights are the floats
-    /// 0.999f and 0.001f, widened to double (PORTING-NOTES 12).
+    /// 0.999f and 0.001f, widened to double (docs/PORTING-NOTES.md §12).
     pub fn apply_bias_corrections(&mut self, sample: &mut StampedSample) {
         let bias_wght: f32 = 0.999;
         let sample_wght: f32 = 0.001;
@@ -378,7 +378,7 @@ impl Ins {
 /// matrix times a 3 × 1 vector.
 ///
 /// QUIRK(C2a): the accumulator is the `float` result element: every partial sum is rounded to
-/// single (PORTING-NOTES 10).
+/// single (docs/PORTING-NOTES.md §10).
 #[inline]
 pub fn operator_mul(transform: &Matrix, state: &[f64]) -> Vector {
     let mut result = Vector::default();

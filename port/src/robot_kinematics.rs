@@ -5,7 +5,7 @@
 //! every sample work on fixed-size arrays (no allocation); the list-processing functions that
 //! only `matrix-inverse` uses work on `Vec` rows, as the lists they are. All arithmetic is
 //! single-float (QUIRK(L1)) and keeps the LISP evaluation order: `(* a b c)` is `(a*b)*c` and
-//! `(apply '+ ...)` folds from the left (PORTING-NOTES 3).
+//! `(apply '+ ...)` folds from the left (docs/PORTING-NOTES.md §3).
 
 use crate::common_lisp::{cos, sin, tan};
 
