@@ -178,7 +178,7 @@ fn check_prints_the_table_and_writes_the_report() {
     assert!(stdout.contains(&format!("{controls} run, {controls} rejected")), "{stdout}");
     let files: Vec<String> = std::fs::read_dir(&report).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     for (_, manifest) in &found {
-        for plot in ["error", "divergence", "track-lisp-new", "track-ref-old-cpp"] {
+        for plot in ["error", "divergence", "depth", "roll", "track-lisp-new", "track-cpp-old"] {
             assert!(files.contains(&format!("{}-{plot}.svg", manifest.name)), "{} {plot}: {files:?}", manifest.name);
         }
     }

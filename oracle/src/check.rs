@@ -11,7 +11,7 @@ use crate::implementations::{lookup, Run, RunOptions};
 use crate::manifest::{discover_fixtures, Manifest};
 use crate::mission::{read_mission, Mission};
 use crate::negative::{run_controls, Control};
-use crate::plots::{line_plot, Series};
+use crate::plots::Series;
 use crate::states::column;
 use crate::tolerance::MUST_AGREE;
 use crate::truth::Truth;
@@ -90,49 +90,74 @@ pub fn check_fixture(path: &Path, manifest: &Manifest) -> anyhow::Result<Fixture
     check_mission(&manifest.name, path, &mission, truth)
 }
 
-/// Writes the plots of one fixture into `dir`.
+/// The thesis's caption for a port with its own default gains (Appendix A's style).
+pub fn caption(id: &str) -> String {
+    let variant = if id.contains("new") { "New" } else { "Original" };
+    let (language, k1, k2) = if id.starts_with("cpp") { ("C++", sans_port::toetypes::K1, sans_port::toetypes::K2) } else { ("LISP", 0.6, 0.6) };
+    format!("{variant} filter version, {language}, K1: {k1:.1}; K2: {k2:.1}; K3: 0.5; K4: 0.7")
+}
+
+/// Writes the plots of one fixture into `dir`: per must-agree pair the true track with the
+/// reference (solid) and the port (dashed) and the GPS fixes; the errors of every run; depth
+/// and roll against time; the pairs' differences on a log scale with their tolerances.
 pub fn write_plots(result: &FixtureResult, mission: &Mission, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    use crate::plots::{draw, surfaced_spans, LineStyle, Plot};
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut files = vec![];
+    let get = |id: &str| &result.runs.iter().find(|r| r.0 == id).expect("ran").1;
     let truth: Vec<(f64, f64)> = result.truth.positions.iter().flatten().map(|(n, e)| (*e, *n)).collect();
-    for (id, run, _) in &result.runs {
-        let estimated: Vec<(f64, f64)> = run.states.rows.iter().filter_map(|r| Some((r.values[column::EAST]?, r.values[column::NORTH]?))).collect();
-        let path = dir.join(format!("{}-track-{}.svg", result.name, id.replace(':', "-")));
-        line_plot(&path, &format!("{}: {id}, true and estimated track", result.name), "east (ft)", "north (ft)", &[Series { name: "true", points: truth.clone() }, Series { name: id, points: estimated }], true)?;
+    let fixes: Vec<(f64, f64)> = mission.records.iter().filter(|r| r.gps_fix()).map(|r| (r.wide[crate::mission::field::EAST], r.wide[crate::mission::field::NORTH])).collect();
+    let spans = surfaced_spans(&mission.records.iter().filter(|r| r.gps_fix()).map(|r| r.time()).collect::<Vec<_>>());
+    let track = |run: &Run| -> Vec<(f64, f64)> { run.states.rows.iter().filter_map(|r| Some((r.values[column::EAST]?, r.values[column::NORTH]?))).collect() };
+    for (port, reference, _) in MUST_AGREE {
+        let path = dir.join(format!("{}-track-{port}.svg", result.name));
+        let series = vec![(Series { name: "true", points: truth.clone() }, LineStyle::Solid), (Series { name: reference, points: track(get(reference)) }, LineStyle::Solid), (Series { name: port, points: track(get(port)) }, LineStyle::Dashed)];
+        draw(&path, &Plot { title: format!("{} — {}", caption(port), result.name), x_label: "east (ft)", y_label: "north (ft)", series, equal_axes: true, log_y: false, markers: fixes.clone(), markers_label: "GPS fix record", spans: vec![], paired: false })?;
         files.push(path);
     }
     let times: Vec<f64> = mission.records.iter().map(|r| r.time()).collect();
-    let errors: Vec<Series> = result
-        .runs
-        .iter()
-        .map(|(id, _, m)| Series { name: id, points: times.iter().copied().zip(m.error.iter().copied()).filter_map(|(t, e)| Some((t, e?))).collect() })
-        .collect();
+    // Each reference (solid) then its port (dashed, on top), in the pair's colour.
+    let error_of = |id: &'static str| {
+        let m = &result.runs.iter().find(|r| r.0 == id).expect("ran").2;
+        Series { name: id, points: times.iter().copied().zip(m.error.iter().copied()).filter_map(|(t, e)| Some((t, e?))).collect() }
+    };
+    let errors = MUST_AGREE.iter().flat_map(|(port, reference, _)| [(error_of(reference), LineStyle::Solid), (error_of(port), LineStyle::Dashed)]).collect();
     let path = dir.join(format!("{}-error.svg", result.name));
-    line_plot(&path, &format!("{}: horizontal position error", result.name), "time (s)", "error (ft)", &errors, false)?;
+    draw(&path, &Plot { title: format!("{}: horizontal position error against the truth", result.name), x_label: "time (s)", y_label: "error (ft)", series: errors, equal_axes: false, log_y: false, markers: vec![], markers_label: "", spans: spans.clone(), paired: true })?;
     files.push(path);
-    let names: Vec<String> = result.pairs.iter().map(|p| format!("{} − {}", p.a, p.b)).collect();
-    let differences: Vec<Series> = result
-        .pairs
-        .iter()
-        .zip(&names)
-        .map(|(p, name)| {
-            let get = |id: &str| &result.runs.iter().find(|r| r.0 == id).expect("ran").1;
-            let (a, b) = (get(&p.a), get(&p.b));
-            let points = a
-                .states
-                .rows
-                .iter()
-                .zip(&b.states.rows)
-                .filter_map(|(x, y)| {
-                    let d = (x.values[column::NORTH]? - y.values[column::NORTH]?).hypot(x.values[column::EAST]? - y.values[column::EAST]?);
-                    Some((x.time(), d))
-                })
-                .collect();
-            Series { name, points }
-        })
-        .collect();
+    for (what, f, unit) in [("depth", crate::mission::field::DEPTH, "depth (ft)"), ("roll", crate::mission::field::ROLL, "roll (rad)")] {
+        let path = dir.join(format!("{}-{what}.svg", result.name));
+        let points = mission.records.iter().map(|r| (r.time(), r.wide[f])).collect();
+        draw(&path, &Plot { title: format!("{}: {what} of the mission against time", result.name), x_label: "time (s)", y_label: unit, series: vec![(Series { name: what, points }, LineStyle::Solid)], equal_axes: false, log_y: false, markers: vec![], markers_label: "", spans: spans.clone(), paired: false })?;
+        files.push(path);
+    }
     let path = dir.join(format!("{}-divergence.svg", result.name));
-    line_plot(&path, &format!("{}: position difference between implementations that must agree", result.name), "time (s)", "difference (ft)", &differences, false)?;
+    draw(&path, &Plot { title: format!("{}: each port against its reference (solid) and the tolerance (dashed)", result.name), x_label: "time (s)", y_label: "difference (ft, log scale)", series: divergences(result, mission), equal_axes: false, log_y: true, markers: vec![], markers_label: "", spans, paired: true })?;
     files.push(path);
     Ok(files)
+}
+
+/// Each pair's horizontal position difference and the tolerance it was held to, row by row.
+fn divergences<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(Series<'a>, crate::plots::LineStyle)> {
+    use crate::plots::LineStyle;
+    let get = |id: &str| &result.runs.iter().find(|r| r.0 == id).expect("ran").1;
+    let mut out = vec![];
+    for p in &result.pairs {
+        let (a, b) = (get(&p.a), get(&p.b));
+        let ctx = crate::tolerance::Context { variant: crate::tolerance::pair_variant(&p.a, &p.b), ..crate::compare::context(&Gains::default()) };
+        let mut tolerances = crate::tolerance::Tolerances::new(p.class, ctx);
+        let (mut difference, mut tolerance) = (vec![], vec![]);
+        for ((x, y), record) in a.states.rows.iter().zip(&b.states.rows).zip(&mission.records) {
+            let t = tolerances.next(x, record);
+            if let (Some(tn), Some(te)) = (t[column::NORTH], t[column::EAST]) {
+                tolerance.push((x.time(), tn.hypot(te)));
+            }
+            if let (Some(xn), Some(yn), Some(xe), Some(ye)) = (x.values[column::NORTH], y.values[column::NORTH], x.values[column::EAST], y.values[column::EAST]) {
+                difference.push((x.time(), (xn - yn).hypot(xe - ye)));
+            }
+        }
+        out.push((Series { name: p.a.as_str(), points: difference }, LineStyle::Solid));
+        out.push((Series { name: "  its tolerance", points: tolerance }, LineStyle::Dashed));
+    }
+    out
 }

@@ -1,10 +1,25 @@
 //! SVG plots for the report folder, drawn with plotters: the true against the estimated track
-//! (as the thesis's Appendix A figures), position error over time, and the difference between
-//! implementations over time.
+//! (as the thesis's Appendix A figures), errors, depth and roll against time, and the
+//! difference between implementations on a log scale with its tolerance.
+//!
+//! Every plot has its legend in a panel of its own beside the data, units on both axes, GPS
+//! fix records marked on tracks and surfaced periods shaded on time plots; a port is drawn
+//! dashed over its solid reference twin. The canvas is 1200 × 800 px: plotters' SVG backend
+//! writes integer pixel coordinates, so that is the resolution (0.4 ft on a 500-ft track).
 
 use std::path::Path;
 
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
+
 use plotters::prelude::*;
+
+/// How a line is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LineStyle {
+    Solid,
+    /// A port over its reference twin: dashed, so that the twin underneath shows.
+    Dashed,
+}
 
 /// One named line.
 pub struct Series<'a> {
@@ -12,71 +27,178 @@ pub struct Series<'a> {
     pub points: Vec<(f64, f64)>,
 }
 
-const COLOURS: [RGBColor; 8] = [BLACK, RED, BLUE, GREEN, MAGENTA, CYAN, RGBColor(200, 120, 0), RGBColor(120, 120, 120)];
+/// A plot: its lines (with styles), and what to mark.
+pub struct Plot<'a> {
+    pub title: String,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub series: Vec<(Series<'a>, LineStyle)>,
+    pub equal_axes: bool,
+    pub log_y: bool,
+    /// Points marked with a small circle (GPS fix records on a track).
+    pub markers: Vec<(f64, f64)>,
+    pub markers_label: &'a str,
+    /// x ranges shaded (surfaced periods on a time axis).
+    pub spans: Vec<(f64, f64)>,
+    /// Lines come in pairs that share a colour (a difference and its tolerance).
+    pub paired: bool,
+}
 
-fn bounds(series: &[Series]) -> ((f64, f64), (f64, f64)) {
+impl Plot<'_> {
+    fn colour(&self, k: usize) -> RGBColor {
+        COLOURS[if self.paired { k / 2 } else { k } % COLOURS.len()]
+    }
+}
+
+const COLOURS: [RGBColor; 8] = [BLACK, RED, BLUE, RGBColor(0, 140, 0), MAGENTA, RGBColor(0, 150, 160), RGBColor(200, 120, 0), RGBColor(120, 120, 120)];
+const SIZE: (u32, u32) = (1200, 800);
+const LEGEND_WIDTH: u32 = 280;
+
+fn err(e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::anyhow!("plot: {e}")
+}
+
+fn bounds(plot: &Plot) -> ((f64, f64), (f64, f64)) {
     let mut x = (f64::INFINITY, f64::NEG_INFINITY);
     let mut y = (f64::INFINITY, f64::NEG_INFINITY);
-    for s in series {
+    for (s, _) in &plot.series {
         for &(a, b) in &s.points {
-            if a.is_finite() && b.is_finite() {
+            if a.is_finite() && b.is_finite() && (!plot.log_y || b > 0.0) {
                 x = (x.0.min(a), x.1.max(a));
                 y = (y.0.min(b), y.1.max(b));
             }
         }
     }
-    let pad = |r: (f64, f64)| {
+    let pad = |r: (f64, f64), log: bool| {
         if !r.0.is_finite() {
-            return (0.0, 1.0);
+            return if log { (1e-12, 1.0) } else { (0.0, 1.0) };
+        }
+        if log {
+            return (r.0 / 2.0, r.1 * 2.0);
         }
         let d = (r.1 - r.0).max(1e-12) * 0.05;
         (r.0 - d, r.1 + d)
     };
-    (pad(x), pad(y))
+    (pad(x, false), pad(y, plot.log_y))
 }
 
-/// Draws `series` as lines into an SVG file.
-pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series], equal_axes: bool) -> anyhow::Result<()> {
-    let ((mut x0, mut x1), (mut y0, mut y1)) = bounds(series);
-    if equal_axes {
+/// Draws the plot into an SVG file.
+pub fn draw(path: &Path, plot: &Plot) -> anyhow::Result<()> {
+    let ((mut x0, mut x1), (mut y0, mut y1)) = bounds(plot);
+    if plot.equal_axes {
+        // Equal feet per pixel on both axes: the plotting area is not square.
+        let (w, h) = ((SIZE.0 - LEGEND_WIDTH - 100) as f64, (SIZE.1 - 110) as f64);
         let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
-        let half = (x1 - x0).max(y1 - y0) / 2.0;
-        (x0, x1, y0, y1) = (cx - half, cx + half, cy - half, cy + half);
+        let scale = ((x1 - x0) / w).max((y1 - y0) / h);
+        (x0, x1, y0, y1) = (cx - scale * w / 2.0, cx + scale * w / 2.0, cy - scale * h / 2.0, cy + scale * h / 2.0);
     }
-    let root = SVGBackend::new(path, (800, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
-    chart.configure_mesh().x_desc(x_label).y_desc(y_label).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
-    for (k, s) in series.iter().enumerate() {
-        let colour = COLOURS[k % COLOURS.len()];
-        chart
-            .draw_series(LineSeries::new(s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()), colour.stroke_width(1)))
-            .map_err(|e| anyhow::anyhow!("{e}"))?
-            .label(s.name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+    let root = SVGBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (area, legend) = root.split_horizontally(SIZE.0 - LEGEND_WIDTH);
+    if plot.log_y {
+        chart(&area, plot, x0..x1, (y0..y1).log_scale())?;
+    } else {
+        chart(&area, plot, x0..x1, y0..y1)?;
     }
-    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| anyhow::anyhow!("{e}"))?;
-    root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
+    draw_legend(&legend, plot)?;
+    root.present().map_err(err)?;
     Ok(())
 }
+
+fn chart<'a, Y>(area: &DrawingArea<SVGBackend<'a>, plotters::coord::Shift>, plot: &Plot, x: std::ops::Range<f64>, y: Y) -> anyhow::Result<()>
+where
+    Y: AsRangedCoord<Value = f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
+    let mut chart = ChartBuilder::on(area).caption(&plot.title, ("sans-serif", 18)).margin(12).x_label_area_size(45).y_label_area_size(80).build_cartesian_2d::<std::ops::Range<f64>, Y>(x, y).map_err(err)?;
+    let log = |v: &f64| format!("{v:.0e}");
+    let plain = |v: &f64| format!("{v}");
+    let y_format: &dyn Fn(&f64) -> String = if plot.log_y { &log } else { &plain };
+    chart.configure_mesh().x_desc(plot.x_label).y_desc(plot.y_label).y_label_formatter(y_format).light_line_style(WHITE.mix(0.0)).draw().map_err(err)?;
+    let (_, (ymin, ymax)) = (chart.x_range(), (chart.y_range().start, chart.y_range().end));
+    for &(a, b) in &plot.spans {
+        chart.draw_series(std::iter::once(Rectangle::new([(a, ymin), (b, ymax)], RGBColor(120, 170, 255).mix(0.18).filled()))).map_err(err)?;
+    }
+    for (k, (s, style)) in plot.series.iter().enumerate() {
+        let colour = plot.colour(k);
+        let points: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite() && (!plot.log_y || p.1 > 0.0)).collect();
+        match style {
+            LineStyle::Solid => chart.draw_series(LineSeries::new(points, colour.stroke_width(2))).map(|_| ()),
+            LineStyle::Dashed => chart.draw_series(DashedLineSeries::new(points, 6, 5, colour.stroke_width(2))).map(|_| ()),
+        }
+        .map_err(err)?;
+    }
+    chart.draw_series(plot.markers.iter().map(|&p| Circle::new(p, 3, RGBColor(0, 90, 200).stroke_width(1)))).map_err(err)?;
+    Ok(())
+}
+
+/// The legend, beside the data.
+fn draw_legend(area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, plot: &Plot) -> anyhow::Result<()> {
+    let font = ("sans-serif", 15).into_font();
+    let mut y = 60;
+    for (k, (s, style)) in plot.series.iter().enumerate() {
+        let colour = plot.colour(k);
+        let line = [(10, y), (50, y)];
+        match style {
+            LineStyle::Solid => area.draw(&PathElement::new(line, colour.stroke_width(2))).map_err(err)?,
+            LineStyle::Dashed => area.draw(&PathElement::new(vec![(10, y), (22, y)], colour.stroke_width(2))).and_then(|_| area.draw(&PathElement::new(vec![(30, y), (42, y)], colour.stroke_width(2)))).map_err(err)?,
+        }
+        area.draw(&Text::new(s.name.to_string(), (58, y - 8), font.clone())).map_err(err)?;
+        y += 24;
+    }
+    if !plot.markers.is_empty() {
+        area.draw(&Circle::new((30, y), 3, RGBColor(0, 90, 200).stroke_width(1))).map_err(err)?;
+        area.draw(&Text::new(plot.markers_label.to_string(), (58, y - 8), font.clone())).map_err(err)?;
+        y += 24;
+    }
+    if !plot.spans.is_empty() {
+        area.draw(&Rectangle::new([(10, y - 7), (50, y + 7)], RGBColor(120, 170, 255).mix(0.18).filled())).map_err(err)?;
+        area.draw(&Text::new("surfaced (GPS fixes)".to_string(), (58, y - 8), font)).map_err(err)?;
+    }
+    Ok(())
+}
+
+/// A plain plot of solid lines (the Appendix A figures).
+pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series], equal_axes: bool) -> anyhow::Result<()> {
+    let series = series.iter().map(|s| (Series { name: s.name, points: s.points.clone() }, LineStyle::Solid)).collect();
+    draw(path, &Plot { title: title.to_string(), x_label, y_label, series, equal_axes, log_y: false, markers: vec![], markers_label: "", spans: vec![], paired: false })
+}
+
+/// The surfaced periods of a mission: the spans of consecutive fixes (at most 1.5 s apart).
+pub fn surfaced_spans(fixes: &[f64]) -> Vec<(f64, f64)> {
+    let mut spans: Vec<(f64, f64)> = vec![];
+    for &t in fixes {
+        match spans.last_mut() {
+            Some(last) if t - last.1 <= 1.5 => last.1 = t,
+            _ => spans.push((t, t)),
+        }
+    }
+    spans
+}
+
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn writes_an_svg_with_text() {
+    fn writes_an_svg_with_text_legend_and_markers() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("p.svg");
         let s = Series { name: "true", points: (0..10).map(|k| (k as f64, (k * k) as f64)).collect() };
-        line_plot(&path, "Track", "east (ft)", "north (ft)", &[s], true).unwrap();
+        let t = Series { name: "lisp-new", points: (0..10).map(|k| (k as f64, (k * k) as f64 + 0.5)).collect() };
+        let plot = Plot { title: "Track".into(), x_label: "east (ft)", y_label: "north (ft)", series: vec![(s, LineStyle::Solid), (t, LineStyle::Dashed)], equal_axes: true, log_y: false, markers: vec![(1.0, 1.0)], markers_label: "GPS fix", spans: vec![], paired: false };
+        draw(&path, &plot).unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();
-        assert!(svg.contains("<svg") && svg.contains("Track") && svg.contains("polyline"));
+        assert!(svg.contains("<svg") && svg.contains("Track") && svg.contains("polyline") && svg.contains("lisp-new") && svg.contains("GPS fix"));
+        let log = Plot { log_y: true, spans: vec![(2.0, 4.0)], markers: vec![], ..plot };
+        draw(&path, &log).unwrap();
+        assert!(std::fs::read_to_string(&path).unwrap().contains("surfaced"));
+    }
+
+    #[test]
+    fn surfaced_spans_join_fixes_a_second_apart() {
+        assert_eq!(surfaced_spans(&[0.0, 1.0, 2.0, 10.0, 11.0, 30.0]), vec![(0.0, 2.0), (10.0, 11.0), (30.0, 30.0)]);
+        assert!(surfaced_spans(&[]).is_empty());
     }
 }
