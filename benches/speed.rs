@@ -85,16 +85,7 @@ fn filters(c: &mut Criterion) {
             let mut input = RecordStream::new(black_box(&mission.records));
             let (mut out, mut err) = (Vec::new(), Vec::new());
             let mut north = 0.0;
-            postfish::main(
-                &["postfish", "traject.dat"],
-                &mut input,
-                None,
-                postins::Variant::New,
-                &mut |_| {},
-                &mut |nav| north = nav.ins1.posture[0],
-                &mut out,
-                &mut err,
-            );
+            postfish::main(&["postfish", "traject.dat"], &mut input, None, postins::Variant::New, &mut |_| {}, &mut |nav| north = nav.ins1.posture[0], &mut out, &mut err);
             north
         })
     });
@@ -179,9 +170,7 @@ unit = "deg"
 "#;
     let mut group = c.benchmark_group("fixture add");
     group.sample_size(10);
-    group.bench_function("import one hour of 100 Hz IMU (360 000 rows)", |b| {
-        b.iter(|| sans_oracle::recorded::import("hour", mapping, Path::new("map.toml"), &files).unwrap())
-    });
+    group.bench_function("import one hour of 100 Hz IMU (360 000 rows)", |b| b.iter(|| sans_oracle::recorded::import("hour", mapping, Path::new("map.toml"), &files).unwrap()));
     group.finish();
 }
 

@@ -1,1 +1,3 @@
-fn main() { std::process::exit(sans_oracle::cli::main()) }
+fn main() {
+    std::process::exit(sans_oracle::cli::main())
+}

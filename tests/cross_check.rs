@@ -28,12 +28,7 @@ fn ports_match_the_compiled_and_interpreted_originals() {
         common::skip_or_fail_in_ci(&format!("{missing:?} not installed; the cross-check runs where they are (.ci/run installs them)"));
         return;
     }
-    let out = Command::new("bash")
-        .arg(root().join("tools/cross-check/run.sh"))
-        .env("SANS", env!("CARGO_BIN_EXE_sans"))
-        .current_dir(root())
-        .output()
-        .unwrap();
+    let out = Command::new("bash").arg(root().join("tools/cross-check/run.sh")).env("SANS", env!("CARGO_BIN_EXE_sans")).current_dir(root()).output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     let report = format!("{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
     assert!(out.status.success(), "cross-check failed:\n{report}");
@@ -55,14 +50,7 @@ fn the_lisp_comparer_detects_a_changed_value_and_a_missing_row() {
     let dir = tempfile::tempdir().unwrap();
     let ours = dir.path().join("ours.csv");
     let mission = root().join("fixtures/thesis/calm-noisy/mission.dat");
-    let status = sans()
-        .args(["run", "--impl", "lisp-new", "--mission"])
-        .arg(&mission)
-        .arg("--out")
-        .arg(&ours)
-        .output()
-        .unwrap()
-        .status;
+    let status = sans().args(["run", "--impl", "lisp-new", "--mission"]).arg(&mission).arg("--out").arg(&ours).output().unwrap().status;
     assert!(status.success());
     let mut reader = csv::Reader::from_path(&ours).unwrap();
     let headers = reader.headers().unwrap().clone();
@@ -78,12 +66,7 @@ fn the_lisp_comparer_detects_a_changed_value_and_a_missing_row() {
     let compare = |lisp: &[String]| {
         let path = dir.path().join("lisp.txt");
         std::fs::write(&path, lisp.join("\n") + "\n").unwrap();
-        let out = Command::new("python3")
-            .arg(root().join("tools/cross-check/cmp_lisp.py"))
-            .arg(&path)
-            .arg(&ours)
-            .output()
-            .unwrap();
+        let out = Command::new("python3").arg(root().join("tools/cross-check/cmp_lisp.py")).arg(&path).arg(&ours).output().unwrap();
         String::from_utf8_lossy(&out.stdout).lines().last().unwrap_or_default().to_string()
     };
     assert!(compare(&lines).ends_with("bad 0"), "{}", compare(&lines));

@@ -31,9 +31,19 @@ fn sim_lisp_reproduces_traject_dat_in_every_field() {
 }
 
 const LISP_STATE_COLUMNS: [usize; 13] = [
-    column::TIME, column::BIAS_P, column::BIAS_Q, column::BIAS_R, column::ROLL, column::PITCH,
-    column::HEADING, column::V_NORTH, column::V_EAST, column::NORTH, column::EAST,
-    column::CURRENT_NORTH, column::CURRENT_EAST,
+    column::TIME,
+    column::BIAS_P,
+    column::BIAS_Q,
+    column::BIAS_R,
+    column::ROLL,
+    column::PITCH,
+    column::HEADING,
+    column::V_NORTH,
+    column::V_EAST,
+    column::NORTH,
+    column::EAST,
+    column::CURRENT_NORTH,
+    column::CURRENT_EAST,
 ];
 
 #[test]

@@ -92,13 +92,7 @@ fn steep() -> impl Strategy<Value = Vec<TrajectorySegment>> {
 /// Generated cases: gentle missions, dives with long submerged legs, steep turns; currents,
 /// noise, gains.
 pub fn cases() -> impl Strategy<Value = Case> {
-    (
-        prop_oneof![2 => gentle(), 2 => dive(), 1 => steep()],
-        (-20i32..=20, -20i32..=20),
-        prop::option::of(0u64..1000),
-        (2u32..=15, 2u32..=15, 2u32..=10, 1u32..=10),
-        prop_oneof![Just(0u32), 1u32..=3],
-    )
+    (prop_oneof![2 => gentle(), 2 => dive(), 1 => steep()], (-20i32..=20, -20i32..=20), prop::option::of(0u64..1000), (2u32..=15, 2u32..=15, 2u32..=10, 1u32..=10), prop_oneof![Just(0u32), 1u32..=3])
         .prop_map(|(trajectory, (cn, ce), noise, (k1, k2, k3, k4), kb)| Case {
             trajectory,
             current: (cn as f32 / 10.0, ce as f32 / 10.0),

@@ -102,11 +102,7 @@ fn c8_inclination_error_leaves_the_state_and_writes_accelerations() {
 #[test]
 fn c8_a_steep_banked_turn_triggers_the_inclination_error() {
     // Roll to 1.5 rad in a hard turn: u·r − g cosθ sinφ exceeds g.
-    let t = parse_trajectory(
-        std::path::Path::new("steep.csv"),
-        "time,speed,heading_rate,depth,roll_rate\n0,3,0,0,0\n1,3,-0.5,0,0.5\n4,3,-0.5,0,0\n8,,,,\n",
-    )
-    .unwrap();
+    let t = parse_trajectory(std::path::Path::new("steep.csv"), "time,speed,heading_rate,depth,roll_rate\n0,3,0,0,0\n1,3,-0.5,0,0.5\n4,3,-0.5,0,0\n8,,,,\n").unwrap();
     let mission = sim_lisp(&t, &Current::thesis_calm(), ThesisNoise::None, 0).unwrap();
     let r = run("cpp-new", &mission, "");
     assert!(r.states.rows.iter().any(|r| r.step == StepKind::E), "no inclination error");
@@ -125,7 +121,9 @@ fn c8_unchecked_x_incline_gives_nan_and_an_event() {
 
 #[test]
 fn c9_the_read_past_the_end_depends_on_the_final_line_break() {
-    for (text, reread) in [("0 0 0 -32.2185 0 0 0 0 1 0 0 0 0 0 0 0\n0.1 0 0 -32.2185 0 0 0 0 1 0 0 0 0 0 0 0\n", true), ("0 0 0 -32.2185 0 0 0 0 1 0 0 0 0 0 0 0\n0.1 0 0 -32.2185 0 0 0 0 1 0 0 0 0 0 0 0", false)] {
+    for (text, reread) in
+        [("0 0 0 -32.2185 0 0 0 0 1 0 0 0 0 0 0 0\n0.1 0 0 -32.2185 0 0 0 0 1 0 0 0 0 0 0 0\n", true), ("0 0 0 -32.2185 0 0 0 0 1 0 0 0 0 0 0 0\n0.1 0 0 -32.2185 0 0 0 0 1 0 0 0 0 0 0 0", false)]
+    {
         let mut input = TextIstream::new(text);
         let mut script = vec![];
         let mut nav = Navigator::new(&mut input, Some(&mut script), Variant::New);
@@ -148,13 +146,18 @@ fn l11_heading_innovation_is_not_wrapped() {
     let m = thesis();
     let two_pi = std::f64::consts::TAU;
     let shifted = Mission {
-        records: m.records.iter().enumerate().map(|(k, r)| {
-            let mut wide = r.wide;
-            if k >= 1000 {
-                wide[field::HEADING] += two_pi;
-            }
-            MissionRecord::from_wide(wide)
-        }).collect(),
+        records: m
+            .records
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                let mut wide = r.wide;
+                if k >= 1000 {
+                    wide[field::HEADING] += two_pi;
+                }
+                MissionRecord::from_wide(wide)
+            })
+            .collect(),
     };
     for id in ["lisp-new", "cpp-new"] {
         let a = run(id, &m, "");

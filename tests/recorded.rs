@@ -32,7 +32,16 @@ fn the_real_recording_runs_through_every_implementation() {
     };
     let dir = tempfile::tempdir().unwrap();
     let mapping = root().join("fixtures/recorded/comma2k19-example1.mapping.toml");
-    let mut args = vec!["fixture".to_string(), "add".into(), "--name".into(), "comma2k19-example1".into(), "--mapping".into(), mapping.display().to_string(), "--fixtures".into(), dir.path().display().to_string()];
+    let mut args = vec![
+        "fixture".to_string(),
+        "add".into(),
+        "--name".into(),
+        "comma2k19-example1".into(),
+        "--mapping".into(),
+        mapping.display().to_string(),
+        "--fixtures".into(),
+        dir.path().display().to_string(),
+    ];
     args.extend(FILES.iter().map(|f| trials.join(f).display().to_string()));
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let (code, err) = output(&args);
@@ -72,10 +81,13 @@ fn the_real_recording_runs_through_every_implementation() {
     let column = header.split(',').position(|h| h == "t_boot_s").expect("the clock column");
     let t0: f64 = first_line.split(',').nth(column).unwrap().parse().unwrap();
     for (k, (from, length)) in [(0.0, 3.0), (2.5, 7.3), (5.05, 10.05), (11.0, 20.0), (17.3, 1.7), (29.9, 13.33), (40.0, 15.0), (44.44, 9.99)].into_iter().enumerate() {
-        let text = mapping_text.replace("max_gap_s = 0.5", &format!("max_gap_s = 0.5\nstart_s = {}\nend_s = {}", t0 + from, t0 + from + length)).replace("windows = [[0.0, 10.0], [30.0, 35.0]]", "windows = [[0.0, 100.0]]");
+        let text = mapping_text
+            .replace("max_gap_s = 0.5", &format!("max_gap_s = 0.5\nstart_s = {}\nend_s = {}", t0 + from, t0 + from + length))
+            .replace("windows = [[0.0, 10.0], [30.0, 35.0]]", "windows = [[0.0, 100.0]]");
         let span = dir.path().join(format!("span{k}.toml"));
         std::fs::write(&span, text).unwrap();
-        let mut args = vec!["fixture".to_string(), "add".into(), "--name".into(), format!("span{k}"), "--mapping".into(), span.display().to_string(), "--fixtures".into(), dir.path().display().to_string()];
+        let mut args =
+            vec!["fixture".to_string(), "add".into(), "--name".into(), format!("span{k}"), "--mapping".into(), span.display().to_string(), "--fixtures".into(), dir.path().display().to_string()];
         args.extend(FILES.iter().map(|f| trials.join(f).display().to_string()));
         let (code, err) = output(&args.iter().map(String::as_str).collect::<Vec<_>>());
         assert!(code == 0 || code == 2, "span {from} + {length} s: exit {code}: {err}");
@@ -96,9 +108,7 @@ fn the_real_recording_runs_through_every_implementation() {
     for id in FILTER_IDS {
         let run = common::run(id, &mission, "");
         let error = |t0: f64, t1: f64| {
-            run.states.rows.iter().zip(&truth).filter(|(_, (t, _, _))| (t0..t1).contains(t)).map(|(r, (_, n, e))| {
-                (r.values[1].unwrap() - n).hypot(r.values[2].unwrap() - e)
-            }).fold(0.0f64, f64::max)
+            run.states.rows.iter().zip(&truth).filter(|(_, (t, _, _))| (t0..t1).contains(t)).map(|(r, (_, n, e))| (r.values[1].unwrap() - n).hypot(r.values[2].unwrap() - e)).fold(0.0f64, f64::max)
         };
         let (a, b) = (error(10.0, 30.0), error(35.0, 1e9));
         eprintln!("  {id:<14} max {a:>9.1} ft (10–30 s)  max {b:>9.1} ft (35 s–end)");
@@ -128,11 +138,14 @@ fn tiny(dir: &Path, n: usize, edit: impl Fn(usize, &mut Vec<String>)) -> Vec<Pat
         }
     }
     let files = [("imu.csv", imu), ("speed.csv", speed), ("gps.csv", gps), ("compass.csv", compass)];
-    files.iter().map(|(name, text)| {
-        let p = dir.join(name);
-        std::fs::write(&p, text).unwrap();
-        p
-    }).collect()
+    files
+        .iter()
+        .map(|(name, text)| {
+            let p = dir.join(name);
+            std::fs::write(&p, text).unwrap();
+            p
+        })
+        .collect()
 }
 
 const TINY_MAPPING: &str = r#"
@@ -172,7 +185,8 @@ fn add(dir: &Path, mapping: &str, sources: &[PathBuf], extra: &[&str]) -> (i32, 
     let mapping_path = dir.join("map.toml");
     std::fs::write(&mapping_path, mapping).unwrap();
     let fixtures = dir.join("fixtures");
-    let mut args: Vec<String> = vec!["fixture".into(), "add".into(), "--name".into(), "tiny".into(), "--mapping".into(), mapping_path.display().to_string(), "--fixtures".into(), fixtures.display().to_string()];
+    let mut args: Vec<String> =
+        vec!["fixture".into(), "add".into(), "--name".into(), "tiny".into(), "--mapping".into(), mapping_path.display().to_string(), "--fixtures".into(), fixtures.display().to_string()];
     args.extend(extra.iter().map(|s| s.to_string()));
     args.extend(sources.iter().map(|p| p.display().to_string()));
     output(&args.iter().map(String::as_str).collect::<Vec<_>>())
@@ -220,11 +234,46 @@ fn fixture_add_validates_before_writing() {
         assert!(err.contains(message), "expected `{message}` in {err}");
     }
     let bad_data: Vec<(Box<dyn Fn(usize, &mut Vec<String>)>, &str)> = vec![
-        (Box::new(|k, row: &mut Vec<String>| if k == 50 { row[0] = "0.1".into() }), "imu.csv:52: column `t`: time goes backwards"),
-        (Box::new(|k, row: &mut Vec<String>| if k == 60 { row[1] = "500".into() }), "imu.csv:62: column `ax`: 500 is physically implausible (|a| > 10 g)"),
-        (Box::new(|k, row: &mut Vec<String>| if k == 70 { row[6] = "12".into() }), "imu.csv:72: column `r`: 12 is physically implausible (|ω| > 10 rad/s)"),
-        (Box::new(|k, row: &mut Vec<String>| if k == 80 { row[2] = "x".into() }), "imu.csv:82: column `ay`: expected a finite number, found `x`"),
-        (Box::new(|k, row: &mut Vec<String>| if k >= 100 { row[0] = format!("{}", k as f64 * 0.01 + 1.0) }), "imu.csv:102: column `ax`: a gap of 1.010 s after 0.99"),
+        (
+            Box::new(|k, row: &mut Vec<String>| {
+                if k == 50 {
+                    row[0] = "0.1".into()
+                }
+            }),
+            "imu.csv:52: column `t`: time goes backwards",
+        ),
+        (
+            Box::new(|k, row: &mut Vec<String>| {
+                if k == 60 {
+                    row[1] = "500".into()
+                }
+            }),
+            "imu.csv:62: column `ax`: 500 is physically implausible (|a| > 10 g)",
+        ),
+        (
+            Box::new(|k, row: &mut Vec<String>| {
+                if k == 70 {
+                    row[6] = "12".into()
+                }
+            }),
+            "imu.csv:72: column `r`: 12 is physically implausible (|ω| > 10 rad/s)",
+        ),
+        (
+            Box::new(|k, row: &mut Vec<String>| {
+                if k == 80 {
+                    row[2] = "x".into()
+                }
+            }),
+            "imu.csv:82: column `ay`: expected a finite number, found `x`",
+        ),
+        (
+            Box::new(|k, row: &mut Vec<String>| {
+                if k >= 100 {
+                    row[0] = format!("{}", k as f64 * 0.01 + 1.0)
+                }
+            }),
+            "imu.csv:102: column `ax`: a gap of 1.010 s after 0.99",
+        ),
     ];
     for (edit, message) in bad_data {
         let sub = tempfile::tempdir().unwrap();

@@ -32,11 +32,7 @@ fn thesis_mission_has_the_described_shape() {
     assert!((0.45..0.56).contains(&max), "max depth {max}");
     assert!((at(&m, 85.0)[field::DEPTH] - 0.5).abs() < 0.02);
     // Roll peaks ≈ 0.18 rad near 43 s.
-    let (t_peak, roll_peak) = m
-        .iter()
-        .filter(|r| r[field::TIME] < 100.0)
-        .map(|r| (r[field::TIME], r[field::ROLL]))
-        .fold((0.0, f32::MIN), |a, b| if b.1 > a.1 { b } else { a });
+    let (t_peak, roll_peak) = m.iter().filter(|r| r[field::TIME] < 100.0).map(|r| (r[field::TIME], r[field::ROLL])).fold((0.0, f32::MIN), |a, b| if b.1 > a.1 { b } else { a });
     assert!((roll_peak - 0.18).abs() < 0.005, "{roll_peak}");
     assert!((t_peak - 43.0).abs() < 0.2, "{t_peak}");
     // GPS fixes only while surfaced, once a second, in every surfaced period.

@@ -143,7 +143,19 @@ fn a_run_that_stops_is_a_row_saying_so() {
     let from = common::fixture_dir().join("thesis/calm-clean");
     std::fs::copy(from.join("fixture.toml"), dir.path().join("fixture.toml")).unwrap();
     let text = std::fs::read_to_string(from.join("mission.dat")).unwrap();
-    let lines: Vec<String> = text.lines().enumerate().map(|(i, l)| if i == 1500 { let mut t: Vec<&str> = l.split_whitespace().collect(); t[1] = "40.0"; t.join("   ") } else { l.to_string() }).collect();
+    let lines: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == 1500 {
+                let mut t: Vec<&str> = l.split_whitespace().collect();
+                t[1] = "40.0";
+                t.join("   ")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
     std::fs::write(dir.path().join("mission.dat"), lines.join("\n") + "\n").unwrap();
     let out = dir.path().join("s.csv");
     let fixture = dir.path().join("fixture.toml");

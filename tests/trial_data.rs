@@ -381,7 +381,8 @@ fn a_sim_ref_fixture_with_gps_noise_is_measured_against_its_truth() {
     std::fs::create_dir(&f).unwrap();
     let (out, manifest_path) = (f.join("mission.csv"), f.join("fixture.toml"));
     let model = root().join("examples/noise-model.toml");
-    let (code, err) = output(&["simulate", "--generator", "sim-ref", "--noise-model", &model.display().to_string(), "--out", &out.display().to_string(), "--manifest", &manifest_path.display().to_string()]);
+    let (code, err) =
+        output(&["simulate", "--generator", "sim-ref", "--noise-model", &model.display().to_string(), "--out", &out.display().to_string(), "--manifest", &manifest_path.display().to_string()]);
     assert_eq!(code, 0, "{err}");
     let manifest = Manifest::read(&manifest_path).unwrap();
     assert_eq!(manifest.truth.as_deref(), Some("truth.csv"));
@@ -414,11 +415,7 @@ fn velocity_speed_euler_yaw_own_time_columns_and_valid_ranges() {
     }
     // |ax| > g for half a second (recording 2.0–2.5 s): the preflight names it.
     let imu = std::fs::read_to_string(&sources[0]).unwrap();
-    let imu: String = imu
-        .lines()
-        .enumerate()
-        .map(|(i, l)| if (201..251).contains(&i) { l.replacen(",0.0,0.1,", ",0.0,10.5,", 1) + "\n" } else { l.to_string() + "\n" })
-        .collect();
+    let imu: String = imu.lines().enumerate().map(|(i, l)| if (201..251).contains(&i) { l.replacen(",0.0,0.1,", ",0.0,10.5,", 1) + "\n" } else { l.to_string() + "\n" }).collect();
     std::fs::write(&sources[0], imu).unwrap();
     for (name, text) in [("velocity.csv", vel), ("yaw.csv", yaw)] {
         std::fs::write(dir.path().join(name), text).unwrap();

@@ -111,8 +111,26 @@ pub fn write_plots(result: &FixtureResult, mission: &Mission, dir: &Path) -> any
     let track = |run: &Run| -> Vec<(f64, f64)> { run.states.rows.iter().filter_map(|r| Some((r.values[column::EAST]?, r.values[column::NORTH]?))).collect() };
     for (port, reference, _) in MUST_AGREE {
         let path = dir.join(format!("{}-track-{port}.svg", result.name));
-        let series = vec![(Series { name: "true", points: truth.clone() }, LineStyle::Solid), (Series { name: reference, points: track(get(reference)) }, LineStyle::Solid), (Series { name: port, points: track(get(port)) }, LineStyle::Dashed)];
-        draw(&path, &Plot { title: format!("{} — {}", caption(port), result.name), x_label: "east (ft)", y_label: "north (ft)", series, equal_axes: true, log_y: false, markers: fixes.clone(), markers_label: "GPS fix record", spans: vec![], paired: false })?;
+        let series = vec![
+            (Series { name: "true", points: truth.clone() }, LineStyle::Solid),
+            (Series { name: reference, points: track(get(reference)) }, LineStyle::Solid),
+            (Series { name: port, points: track(get(port)) }, LineStyle::Dashed),
+        ];
+        draw(
+            &path,
+            &Plot {
+                title: format!("{} — {}", caption(port), result.name),
+                x_label: "east (ft)",
+                y_label: "north (ft)",
+                series,
+                equal_axes: true,
+                log_y: false,
+                markers: fixes.clone(),
+                markers_label: "GPS fix record",
+                spans: vec![],
+                paired: false,
+            },
+        )?;
         files.push(path);
     }
     let times: Vec<f64> = mission.records.iter().map(|r| r.time()).collect();
@@ -123,16 +141,58 @@ pub fn write_plots(result: &FixtureResult, mission: &Mission, dir: &Path) -> any
     };
     let errors = MUST_AGREE.iter().flat_map(|(port, reference, _)| [(error_of(reference), LineStyle::Solid), (error_of(port), LineStyle::Dashed)]).collect();
     let path = dir.join(format!("{}-error.svg", result.name));
-    draw(&path, &Plot { title: format!("{}: horizontal position error against the truth", result.name), x_label: "time (s)", y_label: "error (ft)", series: errors, equal_axes: false, log_y: false, markers: vec![], markers_label: "", spans: spans.clone(), paired: true })?;
+    draw(
+        &path,
+        &Plot {
+            title: format!("{}: horizontal position error against the truth", result.name),
+            x_label: "time (s)",
+            y_label: "error (ft)",
+            series: errors,
+            equal_axes: false,
+            log_y: false,
+            markers: vec![],
+            markers_label: "",
+            spans: spans.clone(),
+            paired: true,
+        },
+    )?;
     files.push(path);
     for (what, f, unit) in [("depth", crate::mission::field::DEPTH, "depth (ft)"), ("roll", crate::mission::field::ROLL, "roll (rad)")] {
         let path = dir.join(format!("{}-{what}.svg", result.name));
         let points = mission.records.iter().map(|r| (r.time(), r.wide[f])).collect();
-        draw(&path, &Plot { title: format!("{}: {what} of the mission against time", result.name), x_label: "time (s)", y_label: unit, series: vec![(Series { name: what, points }, LineStyle::Solid)], equal_axes: false, log_y: false, markers: vec![], markers_label: "", spans: spans.clone(), paired: false })?;
+        draw(
+            &path,
+            &Plot {
+                title: format!("{}: {what} of the mission against time", result.name),
+                x_label: "time (s)",
+                y_label: unit,
+                series: vec![(Series { name: what, points }, LineStyle::Solid)],
+                equal_axes: false,
+                log_y: false,
+                markers: vec![],
+                markers_label: "",
+                spans: spans.clone(),
+                paired: false,
+            },
+        )?;
         files.push(path);
     }
     let path = dir.join(format!("{}-divergence.svg", result.name));
-    draw(&path, &Plot { title: format!("{}: each port against its reference (solid) and the tolerance (dashed)", result.name), x_label: "time (s)", y_label: "difference (ft, log scale)", series: divergences(result, mission), equal_axes: false, log_y: true, markers: vec![], markers_label: "", spans, paired: true })?;
+    draw(
+        &path,
+        &Plot {
+            title: format!("{}: each port against its reference (solid) and the tolerance (dashed)", result.name),
+            x_label: "time (s)",
+            y_label: "difference (ft, log scale)",
+            series: divergences(result, mission),
+            equal_axes: false,
+            log_y: true,
+            markers: vec![],
+            markers_label: "",
+            spans,
+            paired: true,
+        },
+    )?;
     files.push(path);
     Ok(files)
 }

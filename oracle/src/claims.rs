@@ -26,7 +26,11 @@ impl<'a> Errors<'a> {
 }
 
 fn mean(v: &[f64]) -> f64 {
-    if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
 }
 
 fn list(v: &[f64]) -> String {
@@ -40,11 +44,26 @@ pub fn judge(runs: &[(Figure, Vec<f64>)], noisy: &NoiseStudy, seeds: usize) -> a
     let mut claims = vec![lisp_against_cpp()?];
     claims.push(new_against_original(&e)?);
     claims.extend(k3(&e)?);
-    claims.push(unperceptible("Changing the value of K4 had no perceptible effect in both filter versions.", "A-19 … A-22 against A-5, A-6, A-7", &[("A-19", "A-5"), ("A-20", "A-6"), ("A-21", "A-7")], &e)?);
-    claims.push(unperceptible("Assigning different values to K1 and K2 did not result in perceptibly different results.", "A-23 … A-26 against A-5, A-7", &[("A-23", "A-5"), ("A-24", "A-5"), ("A-25", "A-7"), ("A-26", "A-7")], &e)?);
+    claims.push(unperceptible(
+        "Changing the value of K4 had no perceptible effect in both filter versions.",
+        "A-19 … A-22 against A-5, A-6, A-7",
+        &[("A-19", "A-5"), ("A-20", "A-6"), ("A-21", "A-7")],
+        &e,
+    )?);
+    claims.push(unperceptible(
+        "Assigning different values to K1 and K2 did not result in perceptibly different results.",
+        "A-23 … A-26 against A-5, A-7",
+        &[("A-23", "A-5"), ("A-24", "A-5"), ("A-25", "A-7"), ("A-26", "A-7")],
+        &e,
+    )?);
     claims.push(zero_best_without_noise(&e)?);
     claims.extend(noise_claims(noisy, seeds));
-    claims.push(unperceptible("The intensity of the actual current did not seem to have an influence on the performance of the navigation filter.", "A-8 and A-9 with A-11 and A-12 (and A-13, A-14)", &[("A-8", "A-9"), ("A-11", "A-12"), ("A-13", "A-14")], &e)?);
+    claims.push(unperceptible(
+        "The intensity of the actual current did not seem to have an influence on the performance of the navigation filter.",
+        "A-8 and A-9 with A-11 and A-12 (and A-13, A-14)",
+        &[("A-8", "A-9"), ("A-11", "A-12"), ("A-13", "A-14")],
+        &e,
+    )?);
     claims.push(original_stable(runs));
     Ok(claims)
 }
@@ -80,7 +99,13 @@ fn new_against_original(e: &Errors) -> anyhow::Result<Claim> {
         quote: "the new version seems always to be a little more accurate than the old version",
         figures: "A-5 to A-7, and each new/original pair with the same gains",
         evidence: format!("new below original at {better} of {total} surfacings: {}", evidence.join("; ")),
-        verdict: if better == total { "confirmed" } else if 2 * better > total { "mixed" } else { "refuted" },
+        verdict: if better == total {
+            "confirmed"
+        } else if 2 * better > total {
+            "mixed"
+        } else {
+            "refuted"
+        },
         rule: "confirmed if the new variant's error is lower at every surfacing of every pair; mixed if at most of them; refuted otherwise",
     })
 }
@@ -132,7 +157,13 @@ fn zero_best_without_noise(e: &Errors) -> anyhow::Result<Claim> {
         quote: "both versions of the filter showed the best performance at a setting of 0.0 for both K1 and K2. Increasing this value to 0.1 led to a significantly worse performance",
         figures: "A-5 to A-7 against A-27 to A-30",
         evidence: format!("mean surfacing error, K1 = K2 = 0 vs 0.1: {}", evidence.join("; ")),
-        verdict: if worse == pairs.len() { "confirmed" } else if worse > 0 { "mixed" } else { "refuted" },
+        verdict: if worse == pairs.len() {
+            "confirmed"
+        } else if worse > 0 {
+            "mixed"
+        } else {
+            "refuted"
+        },
         rule: "confirmed if K1 = K2 = 0.1 raises the mean surfacing error by more than 10 % in every pair",
     })
 }
@@ -187,7 +218,13 @@ fn original_stable(runs: &[(Figure, Vec<f64>)]) -> Claim {
 /// CLAIMS.md.
 pub fn markdown(claims: &[Claim], seeds: &[u64]) -> String {
     let mut md = String::from("# Chapter IV's claims, measured\n\nWritten by `sans reproduce` from the literal ports (`lisp-*`, `cpp-*`) on the thesis's mission (`sim-lisp`). The yardstick is the thesis's: the position error just before each period of GPS fixes, against the true position. Noise is the thesis's uniform model drawn from ChaCha8 (Allegro CL's own draw cannot be reproduced), judged over ");
-    let _ = write!(md, "{} seeds ({}…{}), never one draw.\n\n| # | claim (chapter IV) | figures | evidence | verdict | rule |\n|---|---|---|---|---|---|\n", seeds.len(), seeds.first().unwrap_or(&0), seeds.last().unwrap_or(&0));
+    let _ = write!(
+        md,
+        "{} seeds ({}…{}), never one draw.\n\n| # | claim (chapter IV) | figures | evidence | verdict | rule |\n|---|---|---|---|---|---|\n",
+        seeds.len(),
+        seeds.first().unwrap_or(&0),
+        seeds.last().unwrap_or(&0)
+    );
     for (k, c) in claims.iter().enumerate() {
         let _ = writeln!(md, "| {} | \"{}\" | {} | {} | **{}** | {} |", k + 1, c.quote.replace('|', "/"), c.figures, c.evidence.replace('|', "/"), c.verdict, c.rule);
     }

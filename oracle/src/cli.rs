@@ -378,12 +378,7 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
         staged.add_bytes(manifest_path, manifest.to_toml().as_bytes())?;
     }
     staged.commit()?;
-    eprintln!(
-        "sans simulate: {} records, {} GPS fixes -> {}",
-        mission.records.len(),
-        mission.records.iter().filter(|r| r.gps_fix()).count(),
-        args.out.display()
-    );
+    eprintln!("sans simulate: {} records, {} GPS fixes -> {}", mission.records.len(), mission.records.iter().filter(|r| r.gps_fix()).count(), args.out.display());
     Ok(0)
 }
 
@@ -397,13 +392,8 @@ fn simulate_manifest(args: &SimulateArgs, manifest_path: &Path, north: f64, east
         Some(n) => n.clone(),
         None => dir.canonicalize()?.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
     };
-    let mut command = format!(
-        "sans simulate --generator {} --current-north {} --current-east {} --noise {}",
-        args.generator,
-        args.current_north,
-        args.current_east,
-        format!("{:?}", args.noise).to_lowercase()
-    );
+    let mut command =
+        format!("sans simulate --generator {} --current-north {} --current-east {} --noise {}", args.generator, args.current_north, args.current_east, format!("{:?}", args.noise).to_lowercase());
     if args.noise != NoiseArg::None {
         command += &format!(" --seed {}", args.seed);
     }
@@ -524,9 +514,7 @@ fn mission_line(path: &Path, index: usize) -> usize {
 
 /// The first non-finite state value: (row, column name, value).
 fn first_non_finite(states: &crate::states::StateTrajectory) -> Option<(usize, &'static str, f64)> {
-    states.rows.iter().enumerate().find_map(|(k, row)| {
-        row.values.iter().enumerate().find_map(|(c, v)| v.filter(|v| !v.is_finite()).map(|v| (k, crate::states::COLUMNS[c], v)))
-    })
+    states.rows.iter().enumerate().find_map(|(k, row)| row.values.iter().enumerate().find_map(|(c, v)| v.filter(|v| !v.is_finite()).map(|v| (k, crate::states::COLUMNS[c], v))))
 }
 
 /// Writes a state CSV atomically.
@@ -554,7 +542,12 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
         }
     }
     if args.format == OutputFormat::Json {
-        let report = crate::json::CompareReport { schema: crate::json::SCHEMA, version: env!("CARGO_PKG_VERSION"), mission: args.mission.display().to_string(), pairs: results.iter().map(crate::json::pair).collect() };
+        let report = crate::json::CompareReport {
+            schema: crate::json::SCHEMA,
+            version: env!("CARGO_PKG_VERSION"),
+            mission: args.mission.display().to_string(),
+            pairs: results.iter().map(crate::json::pair).collect(),
+        };
         print!("{}", crate::json::to_text(&report));
     } else {
         print!("{}", compare_text(&results, &gains));
@@ -608,7 +601,12 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
     if !args.only.is_empty() {
         let names: Vec<&str> = args.only.iter().map(|n| n.trim()).collect();
         for name in &names {
-            anyhow::ensure!(fixtures.iter().any(|(_, m)| m.name == *name), "--fixture: no fixture named `{name}` under {} (found: {})", args.fixtures.display(), fixtures.iter().map(|(_, m)| m.name.as_str()).collect::<Vec<_>>().join(", "));
+            anyhow::ensure!(
+                fixtures.iter().any(|(_, m)| m.name == *name),
+                "--fixture: no fixture named `{name}` under {} (found: {})",
+                args.fixtures.display(),
+                fixtures.iter().map(|(_, m)| m.name.as_str()).collect::<Vec<_>>().join(", ")
+            );
         }
         fixtures.retain(|(_, m)| names.contains(&m.name.as_str()));
     }
@@ -657,8 +655,11 @@ fn check_all(fixtures: &[(PathBuf, Manifest)], plots: Option<&Path>) -> anyhow::
 /// The verdict of every pair and of the negative controls, and how many failed.
 fn verdict_table(results: &[crate::check::FixtureResult]) -> anyhow::Result<(String, usize)> {
     use crate::compare::Outcome;
-    let mut table = format!("{:<30} {:<10} {:<14} {:<9} {:>6} {:>14} {:>9}  {}
-", "fixture", "a", "b", "verdict", "rows", "max |Δpos| ft", "worst/tol", "first divergence");
+    let mut table = format!(
+        "{:<30} {:<10} {:<14} {:<9} {:>6} {:>14} {:>9}  {}
+",
+        "fixture", "a", "b", "verdict", "rows", "max |Δpos| ft", "worst/tol", "first divergence"
+    );
     let mut failures = 0;
     for r in results {
         for p in &r.pairs {
@@ -667,8 +668,18 @@ fn verdict_table(results: &[crate::check::FixtureResult]) -> anyhow::Result<(Str
                 other => other.verdict().to_uppercase(),
             };
             failures += !p.agrees() as usize;
-            table += &format!("{:<30} {:<10} {:<14} {:<9} {:>6} {:>14.3e} {:>9.3}  {}
-", r.name, p.a, p.b, verdict, p.rows, p.max_position, p.worst_ratio, p.outcome.detail());
+            table += &format!(
+                "{:<30} {:<10} {:<14} {:<9} {:>6} {:>14.3e} {:>9.3}  {}
+",
+                r.name,
+                p.a,
+                p.b,
+                verdict,
+                p.rows,
+                p.max_position,
+                p.worst_ratio,
+                p.outcome.detail()
+            );
         }
     }
     let pairs: usize = results.iter().map(|r| r.pairs.len()).sum();
@@ -688,7 +699,8 @@ fn verdict_table(results: &[crate::check::FixtureResult]) -> anyhow::Result<(Str
 /// Each run's navigation error against its fixture's truth.
 fn navigation_table(results: &[crate::check::FixtureResult]) -> String {
     let opt = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "–".into());
-    let mut nav = format!("\nnavigation error (ft)   {:>8} {:>8} {:>8} {:>8} {:>8}  (over the run; CEP over the submerged records; mean just before each surfacing)\n", "rms", "max", "CEP50", "CEP95", "before");
+    let mut nav =
+        format!("\nnavigation error (ft)   {:>8} {:>8} {:>8} {:>8} {:>8}  (over the run; CEP over the submerged records; mean just before each surfacing)\n", "rms", "max", "CEP50", "CEP95", "before");
     for r in results {
         nav += &format!("{}: against {}\n", r.name, r.truth.source.describe());
         for (id, _, m) in &r.runs {
@@ -703,7 +715,13 @@ fn navigation_table(results: &[crate::check::FixtureResult]) -> String {
 /// What made the report: the suite's version, its git commit when known, the date, the
 /// command and the gains every implementation ran with.
 fn report_header() -> String {
-    let commit = std::process::Command::new("git").args(["rev-parse", "--short=12", "HEAD"]).output().ok().filter(|o| o.status.success()).map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string()).unwrap_or_else(|| "unknown (not a git checkout)".into());
+    let commit = std::process::Command::new("git")
+        .args(["rev-parse", "--short=12", "HEAD"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_else(|| "unknown (not a git checkout)".into());
     let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs() as i64).unwrap_or(0);
     let date = chrono::DateTime::from_timestamp(now, 0).map(|d| d.format("%Y-%m-%d %H:%M:%S UTC").to_string()).unwrap_or_default();
     let command: Vec<String> = std::env::args().collect();
@@ -883,7 +901,8 @@ fn sweep_merge(parts: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
     anyhow::ensure!(!parts.is_empty(), "sweep merge: expected the parts to join");
     let inputs: Vec<(&str, &Path)> = parts.iter().map(|p| ("a part", p.as_path())).collect();
     crate::atomic::refuse_overwriting_inputs(&inputs, &[("--out", out)])?;
-    let texts: Vec<(String, String)> = parts.iter().map(|p| Ok((p.display().to_string(), std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?))).collect::<anyhow::Result<_>>()?;
+    let texts: Vec<(String, String)> =
+        parts.iter().map(|p| Ok((p.display().to_string(), std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?))).collect::<anyhow::Result<_>>()?;
     let merged = crate::sweep::merge(&texts)?;
     crate::sweep::write(out, &merged)?;
     eprintln!("sans sweep merge: {} parts, {} rows -> {}", parts.len(), merged.lines().count() - 1, out.display());

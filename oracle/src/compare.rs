@@ -5,10 +5,10 @@ use std::fmt;
 
 use crate::gains::Gains;
 use crate::implementations::{Failure, Run};
-use crate::truth::Truth;
 use crate::mission::{field, Mission, MissionRecord};
 use crate::states::{column, StateRow, StepKind, COLUMNS};
 use crate::tolerance::{pair_variant, Context, Largest, ToleranceClass, Tolerances};
+use crate::truth::Truth;
 
 /// Where two runs first part.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,15 +34,26 @@ pub enum Outcome {
     Agree,
     Diverged(Divergence),
     /// One side stopped (the other did not, or at another record).
-    Failed { side: String, failure: Failure },
+    Failed {
+        side: String,
+        failure: Failure,
+    },
     /// Both sides agreed on every row and both stopped at the same record: the pair agrees,
     /// on a run that did not finish (reported, never silent).
-    BothStopped { a: Failure, b: Failure, records: usize },
+    BothStopped {
+        a: Failure,
+        b: Failure,
+        records: usize,
+    },
     /// Both sides agreed on every row up to `row`, where one skipped the record under the
     /// inclination policy (C8) and the other integrated it, the roll argument `ÿ/(g·cos θ)`
     /// being within rounding of ±1 (`argument`): both took a side of the threshold that the
     /// rounding allows; rows after it are not compared.
-    SplitAtThreshold { row: usize, time: f64, argument: f64 },
+    SplitAtThreshold {
+        row: usize,
+        time: f64,
+        argument: f64,
+    },
 }
 
 /// How close to ±1 a roll argument must be for a skip on one side only to be the rounding's:
@@ -89,11 +100,7 @@ impl Outcome {
 
 impl fmt::Display for Largest {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "largest tolerance: position {:.3e} ft, velocity {:.3e} ft/s, current {:.3e} ft/s, attitude {:.3e} rad",
-            self.position, self.velocity, self.current, self.attitude
-        )
+        write!(f, "largest tolerance: position {:.3e} ft, velocity {:.3e} ft/s, current {:.3e} ft/s, attitude {:.3e} rad", self.position, self.velocity, self.current, self.attitude)
     }
 }
 

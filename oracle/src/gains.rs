@@ -37,10 +37,7 @@ impl Gains {
             };
             let (name, value) = (name.trim(), value.trim());
             if !GAIN_NAMES.iter().any(|(n, _)| *n == name) {
-                bail!(
-                    "--gains: unknown gain `{name}`; known: {}",
-                    GAIN_NAMES.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
-                );
+                bail!("--gains: unknown gain `{name}`; known: {}", GAIN_NAMES.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "));
             }
             let v: f64 = match value.parse() {
                 Ok(v) if f64::is_finite(v) => v,

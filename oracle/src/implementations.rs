@@ -44,20 +44,11 @@ impl Event {
 impl fmt::Display for Event {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Event::InclinationError { indices } => write!(
-                f,
-                "C8 inclination error (|yIncline| > 1) on {} record(s), first at record {}: state left unchanged (step E)",
-                indices.len(),
-                indices[0]
-            ),
-            Event::ReadPastEnd => write!(
-                f,
-                "C9 the read loop read past the last line; the stale sample was processed again as in the executed original (its postScrp line is the duplicate last line; no state row)"
-            ),
-            Event::NotANumber { index, time, column } => write!(
-                f,
-                "C8 state column `{column}` became NaN at record {index} (time {time}): asin(ax/g) of |ax/g| > 1 is not checked"
-            ),
+            Event::InclinationError { indices } => write!(f, "C8 inclination error (|yIncline| > 1) on {} record(s), first at record {}: state left unchanged (step E)", indices.len(), indices[0]),
+            Event::ReadPastEnd => {
+                write!(f, "C9 the read loop read past the last line; the stale sample was processed again as in the executed original (its postScrp line is the duplicate last line; no state row)")
+            }
+            Event::NotANumber { index, time, column } => write!(f, "C8 state column `{column}` became NaN at record {index} (time {time}): asin(ax/g) of |ax/g| > 1 is not checked"),
         }
     }
 }
@@ -111,10 +102,7 @@ pub trait Implementation: Sync {
 
 /// Every filter id (docs/DESIGN.md). The reference takes a profile: `ref-new:lisp`, or `ref-new`
 /// with `--profile lisp` on the command line.
-pub const FILTER_IDS: [&str; 10] = [
-    "lisp-new", "lisp-old", "cpp-new", "cpp-old",
-    "ref-new:lisp", "ref-new:cpp", "ref-new:clean", "ref-old:lisp", "ref-old:cpp", "ref-old:clean",
-];
+pub const FILTER_IDS: [&str; 10] = ["lisp-new", "lisp-old", "cpp-new", "cpp-old", "ref-new:lisp", "ref-new:cpp", "ref-new:clean", "ref-old:lisp", "ref-old:cpp", "ref-old:clean"];
 
 /// The mission generators.
 pub const GENERATOR_IDS: [&str; 2] = ["sim-lisp", "sim-ref"];
@@ -129,10 +117,7 @@ pub fn lookup(id: &str) -> anyhow::Result<Box<dyn Implementation>> {
         "ref-new" | "ref-old" => anyhow::bail!("`{id}` needs a profile: `{id}:lisp`, `{id}:cpp` or `{id}:clean` (or --profile)"),
         _ if id.contains('!') => match crate::negative::Wrong::parse(id) {
             Some(w) => Box::new(w),
-            None => anyhow::bail!(
-                "unknown negative control `{id}`; known: a reference id with one of !{}",
-                crate::negative::CONTROLS.map(|c| c.name()).join(", !")
-            ),
+            None => anyhow::bail!("unknown negative control `{id}`; known: a reference id with one of !{}", crate::negative::CONTROLS.map(|c| c.name()).join(", !")),
         },
         _ => match Reference::parse(id) {
             Some(r) => Box::new(r),
@@ -469,12 +454,7 @@ impl Reference {
         Some(Reference::new(variant, profile))
     }
 
-    fn run_in<T: nalgebra::RealField + Copy>(
-        &self,
-        mission: &Mission,
-        read: impl Fn(&MissionRecord, usize) -> T,
-        parse: impl Fn(&str) -> Option<T>,
-    ) -> Run {
+    fn run_in<T: nalgebra::RealField + Copy>(&self, mission: &Mission, read: impl Fn(&MissionRecord, usize) -> T, parse: impl Fn(&str) -> Option<T>) -> Run {
         use nalgebra::Vector2;
         let defaults = reference::Gains::<T>::defaults(self.profile);
         let gains = reference::Gains {
@@ -536,13 +516,7 @@ impl Reference {
     }
 
     /// Applies the perturbation before record `index`; `true` if the record is to be dropped.
-    fn perturb<T: nalgebra::RealField + Copy>(
-        &self,
-        filter: &mut reference::Filter<T>,
-        k3: T,
-        index: usize,
-        record: &MissionRecord,
-    ) -> bool {
+    fn perturb<T: nalgebra::RealField + Copy>(&self, filter: &mut reference::Filter<T>, k3: T, index: usize, record: &MissionRecord) -> bool {
         let number = |x: f64| nalgebra::convert::<f64, T>(x);
         match self.perturbation {
             Some(Perturbation::CurrentOffset { from, north }) if index == from => filter.state.current.x += number(north),

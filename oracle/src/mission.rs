@@ -14,10 +14,7 @@ use std::io::{self, BufRead, BufReader, Read, Write};
 use std::path::{Path, PathBuf};
 
 /// The 16 field names, in record order (the LISP `*mission-data*` layout).
-pub const FIELDS: [&str; 16] = [
-    "time", "ax", "ay", "az", "p", "q", "r", "heading", "water_speed", "north", "east", "depth",
-    "roll", "pitch", "yaw", "gps_fix",
-];
+pub const FIELDS: [&str; 16] = ["time", "ax", "ay", "az", "p", "q", "r", "heading", "water_speed", "north", "east", "depth", "roll", "pitch", "yaw", "gps_fix"];
 
 /// Index of each field in a record.
 pub mod field {
@@ -205,8 +202,7 @@ impl MissionReader<BufReader<std::fs::File>> {
     /// Opens `path`, with the format from its extension.
     pub fn open(path: &Path) -> Result<Self, MissionError> {
         let format = Format::from_path(path)?;
-        let file = std::fs::File::open(path)
-            .map_err(|e| MissionError::new(path, 0, None, ErrorKind::Io(e.to_string())))?;
+        let file = std::fs::File::open(path).map_err(|e| MissionError::new(path, 0, None, ErrorKind::Io(e.to_string())))?;
         Ok(MissionReader::new(path, format, BufReader::with_capacity(1 << 16, file)))
     }
 }
@@ -214,17 +210,7 @@ impl MissionReader<BufReader<std::fs::File>> {
 impl<R: BufRead> MissionReader<R> {
     /// Reads `input`; `path` names it in errors.
     pub fn new(path: &Path, format: Format, input: R) -> Self {
-        MissionReader {
-            path: path.to_path_buf(),
-            format,
-            input,
-            line: String::new(),
-            line_number: 0,
-            previous_time: None,
-            records: 0,
-            max_records: MAX_RECORDS,
-            done: false,
-        }
+        MissionReader { path: path.to_path_buf(), format, input, line: String::new(), line_number: 0, previous_time: None, records: 0, max_records: MAX_RECORDS, done: false }
     }
 
     /// A lower record ceiling than [`MAX_RECORDS`] (for tests of the limit).
@@ -343,17 +329,13 @@ impl<R: BufRead> Iterator for MissionReader<R> {
 /// Parses the 16 tokens of a line into both readings; on error, the field index and what went
 /// wrong.
 #[inline]
-fn parse_tokens<'t>(
-    tokens: impl Iterator<Item = &'t str>,
-) -> Result<([f64; 16], [f32; 16]), (Option<usize>, ErrorKind)> {
+fn parse_tokens<'t>(tokens: impl Iterator<Item = &'t str>) -> Result<([f64; 16], [f32; 16]), (Option<usize>, ErrorKind)> {
     let mut wide = [0.0f64; 16];
     let mut single = [0.0f32; 16];
     let mut count = 0;
     for token in tokens {
         if count < 16 {
-            let w: f64 = token
-                .parse()
-                .map_err(|_| (Some(count), ErrorKind::NotNumeric { text: token.to_string() }))?;
+            let w: f64 = token.parse().map_err(|_| (Some(count), ErrorKind::NotNumeric { text: token.to_string() }))?;
             if !w.is_finite() {
                 return Err((Some(count), ErrorKind::NotFinite { text: token.to_string() }));
             }
@@ -412,11 +394,7 @@ pub fn read_mission_from(path: &Path, input: impl Read) -> Result<Mission, Missi
 
 /// Writes records: shortest round-trip decimals of `wide`, the GPS flag as an integer.
 /// `traject.dat` rows follow the LISP's `~S ~t ` layout (three spaces, `" \n"` at the end).
-pub fn write_records<'a>(
-    format: Format,
-    records: impl IntoIterator<Item = &'a MissionRecord>,
-    out: &mut dyn Write,
-) -> io::Result<()> {
+pub fn write_records<'a>(format: Format, records: impl IntoIterator<Item = &'a MissionRecord>, out: &mut dyn Write) -> io::Result<()> {
     let mut buffer = ryu::Buffer::new();
     let mut line = String::with_capacity(512);
     if format == Format::Csv {

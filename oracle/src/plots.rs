@@ -110,7 +110,8 @@ where
     Y: AsRangedCoord<Value = f64>,
     Y::CoordDescType: ValueFormatter<f64>,
 {
-    let mut chart = ChartBuilder::on(area).caption(&plot.title, ("sans-serif", 18)).margin(12).x_label_area_size(45).y_label_area_size(80).build_cartesian_2d::<std::ops::Range<f64>, Y>(x, y).map_err(err)?;
+    let mut chart =
+        ChartBuilder::on(area).caption(&plot.title, ("sans-serif", 18)).margin(12).x_label_area_size(45).y_label_area_size(80).build_cartesian_2d::<std::ops::Range<f64>, Y>(x, y).map_err(err)?;
     let log = |v: &f64| format!("{v:.0e}");
     let plain = |v: &f64| format!("{v}");
     let y_format: &dyn Fn(&f64) -> String = if plot.log_y { &log } else { &plain };
@@ -141,7 +142,9 @@ fn draw_legend(area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, plot:
         let line = [(10, y), (50, y)];
         match style {
             LineStyle::Solid => area.draw(&PathElement::new(line, colour.stroke_width(2))).map_err(err)?,
-            LineStyle::Dashed => area.draw(&PathElement::new(vec![(10, y), (22, y)], colour.stroke_width(2))).and_then(|_| area.draw(&PathElement::new(vec![(30, y), (42, y)], colour.stroke_width(2)))).map_err(err)?,
+            LineStyle::Dashed => {
+                area.draw(&PathElement::new(vec![(10, y), (22, y)], colour.stroke_width(2))).and_then(|_| area.draw(&PathElement::new(vec![(30, y), (42, y)], colour.stroke_width(2)))).map_err(err)?
+            }
         }
         area.draw(&Text::new(s.name.to_string(), (58, y - 8), font.clone())).map_err(err)?;
         y += 24;
@@ -176,7 +179,6 @@ pub fn surfaced_spans(fixes: &[f64]) -> Vec<(f64, f64)> {
     spans
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -187,7 +189,18 @@ mod tests {
         let path = dir.path().join("p.svg");
         let s = Series { name: "true", points: (0..10).map(|k| (k as f64, (k * k) as f64)).collect() };
         let t = Series { name: "lisp-new", points: (0..10).map(|k| (k as f64, (k * k) as f64 + 0.5)).collect() };
-        let plot = Plot { title: "Track".into(), x_label: "east (ft)", y_label: "north (ft)", series: vec![(s, LineStyle::Solid), (t, LineStyle::Dashed)], equal_axes: true, log_y: false, markers: vec![(1.0, 1.0)], markers_label: "GPS fix", spans: vec![], paired: false };
+        let plot = Plot {
+            title: "Track".into(),
+            x_label: "east (ft)",
+            y_label: "north (ft)",
+            series: vec![(s, LineStyle::Solid), (t, LineStyle::Dashed)],
+            equal_axes: true,
+            log_y: false,
+            markers: vec![(1.0, 1.0)],
+            markers_label: "GPS fix",
+            spans: vec![],
+            paired: false,
+        };
         draw(&path, &plot).unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();
         assert!(svg.contains("<svg") && svg.contains("Track") && svg.contains("polyline") && svg.contains("lisp-new") && svg.contains("GPS fix"));

@@ -26,7 +26,10 @@ const STYLE: &str = "body{font-family:sans-serif;margin:2em;max-width:1300px}tab
 
 /// The page: `header` is the provenance text of `check.txt`; plots are read from `plots`.
 pub fn index_html(results: &[FixtureResult], header: &str, plots: Option<&Path>) -> String {
-    let mut html = format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sans check</title><style>{STYLE}</style></head><body>\n<h1>sans check</h1>\n<pre>{}</pre>\n", escape(header.trim_end()));
+    let mut html = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sans check</title><style>{STYLE}</style></head><body>\n<h1>sans check</h1>\n<pre>{}</pre>\n",
+        escape(header.trim_end())
+    );
     html += &verdicts(results);
     html += &statistics(results);
     for r in results {
@@ -60,7 +63,12 @@ fn verdicts(results: &[FixtureResult]) -> String {
     }
     let controls: usize = results.iter().map(|r| r.controls.len()).sum();
     let passed: usize = results.iter().map(|r| r.controls_passed().count()).sum();
-    let _ = writeln!(t, "</table>\n<p>Negative controls (wrong filters that must be rejected): {controls} run, <span class={}>{} rejected</span>.</p>", if passed == 0 { "agree" } else { "fail" }, controls - passed);
+    let _ = writeln!(
+        t,
+        "</table>\n<p>Negative controls (wrong filters that must be rejected): {controls} run, <span class={}>{} rejected</span>.</p>",
+        if passed == 0 { "agree" } else { "fail" },
+        controls - passed
+    );
     t
 }
 
@@ -70,7 +78,17 @@ fn statistics(results: &[FixtureResult]) -> String {
     for r in results {
         for (id, _, m) in &r.runs {
             let before: Vec<String> = m.before_fix_periods.iter().map(|(t, e)| format!("{t:.0}: {e:.2}")).collect();
-            let _ = writeln!(t, "<tr><td class=l>{}</td><td class=l>{}</td><td>{:.2}</td><td>{:.2}</td><td>{}</td><td>{}</td><td class=l>{}</td></tr>", escape(&r.name), escape(id), m.rms, m.max, opt(m.cep50), opt(m.cep95), escape(&before.join("; ")));
+            let _ = writeln!(
+                t,
+                "<tr><td class=l>{}</td><td class=l>{}</td><td>{:.2}</td><td>{:.2}</td><td>{}</td><td>{}</td><td class=l>{}</td></tr>",
+                escape(&r.name),
+                escape(id),
+                m.rms,
+                m.max,
+                opt(m.cep50),
+                opt(m.cep95),
+                escape(&before.join("; "))
+            );
         }
     }
     t + "</table>\n"

@@ -138,7 +138,11 @@ pub fn reproduce(dir: &Path, seeds: &[u64]) -> anyhow::Result<Vec<Claim>> {
         .collect::<anyhow::Result<_>>()?;
     let noisy = noise_study(seeds)?;
     let claims = crate::claims::judge(&runs, &noisy, seeds.len())?;
-    let text = format!("{}\n## The figures\n\nEach `A-N.svg` beside this file, with the error just before each surfacing (noise-free, or seed 0 for A-31 … A-40):\n\n{}", crate::claims::markdown(&claims, seeds), figure_table(&runs));
+    let text = format!(
+        "{}\n## The figures\n\nEach `A-N.svg` beside this file, with the error just before each surfacing (noise-free, or seed 0 for A-31 … A-40):\n\n{}",
+        crate::claims::markdown(&claims, seeds),
+        figure_table(&runs)
+    );
     crate::atomic::write_bytes(&staging.path().join("CLAIMS.md"), text.as_bytes())?;
     staging.commit()?;
     Ok(claims)
@@ -167,12 +171,33 @@ fn mission_figures(dir: &Path) -> anyhow::Result<()> {
     for (id, east) in [("A-1", 1.0), ("A-2", 5.0)] {
         let m = mission(east, false, 0)?;
         let track: Vec<(f64, f64)> = m.records.iter().map(|r| (r.wide[field::EAST], r.wide[field::NORTH])).collect();
-        line_plot(&dir.join(format!("{id}.svg")), &format!("Figure {id}: Plot of test mission, current set to 0.5 north, {east:.1} east"), "east (ft)", "north (ft)", &[Series { name: "track", points: track }], true)?;
+        line_plot(
+            &dir.join(format!("{id}.svg")),
+            &format!("Figure {id}: Plot of test mission, current set to 0.5 north, {east:.1} east"),
+            "east (ft)",
+            "north (ft)",
+            &[Series { name: "track", points: track }],
+            true,
+        )?;
     }
     let m = mission(1.0, false, 0)?;
     let against_time = |i: usize, sign: f64| m.records.iter().map(|r| (r.time(), sign * r.wide[i])).collect::<Vec<_>>();
-    line_plot(&dir.join("A-3.svg"), "Figure A-3: Depth profile of test mission, depth plotted as positive number", "time (s)", "depth (ft)", &[Series { name: "depth", points: against_time(field::DEPTH, 1.0) }], false)?;
-    line_plot(&dir.join("A-4.svg"), "Figure A-4: Plot of the test mission, roll attitude, angle in radians, time in seconds", "time (s)", "roll (rad)", &[Series { name: "roll", points: against_time(field::ROLL, 1.0) }], false)?;
+    line_plot(
+        &dir.join("A-3.svg"),
+        "Figure A-3: Depth profile of test mission, depth plotted as positive number",
+        "time (s)",
+        "depth (ft)",
+        &[Series { name: "depth", points: against_time(field::DEPTH, 1.0) }],
+        false,
+    )?;
+    line_plot(
+        &dir.join("A-4.svg"),
+        "Figure A-4: Plot of the test mission, roll attitude, angle in radians, time in seconds",
+        "time (s)",
+        "roll (rad)",
+        &[Series { name: "roll", points: against_time(field::ROLL, 1.0) }],
+        false,
+    )?;
     Ok(())
 }
 
@@ -181,7 +206,8 @@ fn track_figure(dir: &Path, fig: &Figure, m: &Mission, run: &Run) -> anyhow::Res
     let truth: Vec<(f64, f64)> = m.records.iter().map(|r| (r.wide[field::EAST], r.wide[field::NORTH])).collect();
     let estimate: Vec<(f64, f64)> = run.states.rows.iter().filter_map(|r| Some((r.values[column::EAST]?, r.values[column::NORTH]?))).collect();
     let title = format!("Figure {}: {}", fig.id, fig.caption());
-    line_plot(&dir.join(format!("{}.svg", fig.id)), &title, "east (ft)", "north (ft)", &[Series { name: "true", points: truth }, Series { name: fig.implementation, points: estimate }], true).with_context(|| format!("figure {}", fig.id))
+    line_plot(&dir.join(format!("{}.svg", fig.id)), &title, "east (ft)", "north (ft)", &[Series { name: "true", points: truth }, Series { name: fig.implementation, points: estimate }], true)
+        .with_context(|| format!("figure {}", fig.id))
 }
 
 /// The figures' surfacing errors as a Markdown table (the evidence behind the claims).

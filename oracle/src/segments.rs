@@ -31,14 +31,7 @@ pub fn thesis_trajectory() -> Vec<TrajectorySegment> {
         .map(|s| {
             // The literals are single-floats; their doubles are the same decimals read wide.
             let wide = |x: f32| crate::mission::shortest_f32(x, &mut String::new()).parse::<f64>().expect("parses");
-            TrajectorySegment {
-                time: wide(s.time),
-                speed: s.speed.map(wide),
-                heading_rate: wide(s.heading_rate),
-                depth: wide(s.depth),
-                roll_rate: wide(s.roll_rate),
-                single: *s,
-            }
+            TrajectorySegment { time: wide(s.time), speed: s.speed.map(wide), heading_rate: wide(s.heading_rate), depth: wide(s.depth), roll_rate: wide(s.roll_rate), single: *s }
         })
         .collect()
 }
@@ -81,9 +74,7 @@ pub fn parse_trajectory(path: &Path, text: &str) -> anyhow::Result<Vec<Trajector
             if text.is_empty() {
                 return Ok(None);
             }
-            let w: f64 = text.parse().ok().filter(|x: &f64| x.is_finite()).with_context(|| {
-                format!("{p}:{line}: field `{}`: expected a finite number, found `{text}`", HEADER[i])
-            })?;
+            let w: f64 = text.parse().ok().filter(|x: &f64| x.is_finite()).with_context(|| format!("{p}:{line}: field `{}`: expected a finite number, found `{text}`", HEADER[i]))?;
             let s: f32 = text.parse().expect("parses as f64");
             if !s.is_finite() {
                 bail!("{p}:{line}: field `{}`: {text} is beyond the single-float range the LISP simulator reads (±3.4e38)", HEADER[i]);

@@ -91,12 +91,7 @@ mod tests {
 }
 
 /// `sim-ref`: the reference simulator with a sensor model.
-pub fn sim_ref(
-    trajectory: &[TrajectorySegment],
-    current: &Current,
-    noise: &sans_reference::noise::NoiseModel,
-    clock: sans_reference::simulator::Clock,
-) -> anyhow::Result<Mission> {
+pub fn sim_ref(trajectory: &[TrajectorySegment], current: &Current, noise: &sans_reference::noise::NoiseModel, clock: sans_reference::simulator::Clock) -> anyhow::Result<Mission> {
     Ok(sim_ref_with_truth(trajectory, current, noise, clock)?.0)
 }
 
@@ -112,13 +107,7 @@ pub fn sim_ref_with_truth(
     use sans_reference::simulator::{simulate, AutopilotGains, Clock, Command, Config, Segment};
     noise.validate().map_err(|e| anyhow::anyhow!("noise model: {e}"))?;
     let (north, east) = current.parse_checked()?;
-    let segments = trajectory
-        .iter()
-        .map(|s| Segment {
-            time: s.time,
-            command: s.speed.map(|speed| Command { speed, heading_rate: s.heading_rate, depth: s.depth, roll_rate: s.roll_rate }),
-        })
-        .collect();
+    let segments = trajectory.iter().map(|s| Segment { time: s.time, command: s.speed.map(|speed| Command { speed, heading_rate: s.heading_rate, depth: s.depth, roll_rate: s.roll_rate }) }).collect();
     let config = Config { segments, current: (north, east), time_step: 0.1, clock, gains: AutopilotGains::default() };
     let samples = simulate(&config);
     let mut source = NoiseSource::new(*noise);

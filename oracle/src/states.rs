@@ -7,10 +7,7 @@ use std::path::Path;
 use anyhow::{bail, Context};
 
 /// The 15 value columns, in schema order; `step` follows them.
-pub const COLUMNS: [&str; 15] = [
-    "time", "north", "east", "depth", "roll", "pitch", "heading", "v_north", "v_east", "v_down",
-    "current_north", "current_east", "bias_p", "bias_q", "bias_r",
-];
+pub const COLUMNS: [&str; 15] = ["time", "north", "east", "depth", "roll", "pitch", "heading", "v_north", "v_east", "v_down", "current_north", "current_east", "bias_p", "bias_q", "bias_r"];
 
 /// Index of each column.
 pub mod column {
@@ -160,16 +157,13 @@ pub fn parse_states(path: &Path, text: &str) -> anyhow::Result<Vec<StateRow>> {
         let mut values = [None; 15];
         for (k, text) in fields[..15].iter().enumerate() {
             if !text.is_empty() {
-                values[k] = Some(text.parse::<f64>().ok().with_context(|| {
-                    format!("{p}:{}: field `{}`: expected a number, found `{text}`", i + 1, COLUMNS[k])
-                })?);
+                values[k] = Some(text.parse::<f64>().ok().with_context(|| format!("{p}:{}: field `{}`: expected a number, found `{text}`", i + 1, COLUMNS[k]))?);
             }
         }
         if values[0].is_none() {
             bail!("{p}:{}: field `time`: expected a number, found nothing", i + 1);
         }
-        let step = StepKind::parse(fields[15])
-            .with_context(|| format!("{p}:{}: field `step`: expected S, I, G, IG or E, found `{}`", i + 1, fields[15]))?;
+        let step = StepKind::parse(fields[15]).with_context(|| format!("{p}:{}: field `step`: expected S, I, G, IG or E, found `{}`", i + 1, fields[15]))?;
         rows.push(StateRow { values, step });
     }
     Ok(rows)

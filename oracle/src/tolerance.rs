@@ -444,7 +444,8 @@ impl Tolerances {
         let force = residual_force(reference, record);
         let water_speed = finite(record.wide[field::WATER_SPEED]).abs();
         let speed_max = self.max[column::V_NORTH].max(self.max[column::V_EAST]).max(1.0);
-        let rho_v = self.state_rounding(speed_max) + self.rounding(dt * (GRAVITY + force + k3 * (water_speed + speed_max))) + dt * ((GRAVITY + force) * e_tilt + (force + k3 * water_speed) * e_heading);
+        let rho_v =
+            self.state_rounding(speed_max) + self.rounding(dt * (GRAVITY + force + k3 * (water_speed + speed_max))) + dt * ((GRAVITY + force) * e_tilt + (force + k3 * water_speed) * e_heading);
         // No feedback holds the vertical channel: an attitude error turns the specific force
         // into it, and the sum keeps it.
         self.vertical_drift += dt * ((GRAVITY + force) * e_tilt + force * e_heading);
@@ -517,7 +518,11 @@ impl Tolerances {
 /// A non-finite input counts as 0 here: the comparison itself rejects it, and the bound stays
 /// finite.
 fn finite(x: f64) -> f64 {
-    if x.is_finite() { x } else { 0.0 }
+    if x.is_finite() {
+        x
+    } else {
+        0.0
+    }
 }
 
 /// `|f + g_body(φ, θ)|`: the specific force left after removing gravity with the reference's
@@ -703,7 +708,8 @@ mod tests {
         let walk = 2.0 * E * (10.0f64).sqrt();
         let current = fix[column::CURRENT_NORTH].unwrap();
         assert!(current > 0.7 * (before[column::NORTH].unwrap() - walk) * 0.99 && current < 0.7 * before[column::NORTH].unwrap() * 1.01 + STEP_FACTOR * E, "{current}");
-        assert_relative_eq!(fix[column::V_NORTH].unwrap(), before[column::V_NORTH].unwrap(), max_relative = 1e-12); // not reset
+        assert_relative_eq!(fix[column::V_NORTH].unwrap(), before[column::V_NORTH].unwrap(), max_relative = 1e-12);
+        // not reset
     }
 
     #[test]

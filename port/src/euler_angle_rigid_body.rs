@@ -1,10 +1,7 @@
 //! Port of euler-angle-rigid-body.cl (R. B. McGhee), thesis Appendix B.C: a rigid body moving
 //! in an irrotational medium with a constant linear velocity (current) over a flat earth.
 
-use crate::robot_kinematics::{
-    body_rate_to_euler_rate_matrix, homogeneous_transform, post_multiply, rotation_matrix,
-    scalar_multiply, unit_matrix, vector_add,
-};
+use crate::robot_kinematics::{body_rate_to_euler_rate_matrix, homogeneous_transform, post_multiply, rotation_matrix, scalar_multiply, unit_matrix, vector_add};
 
 /// `(defconstant *gravity* 32.2185)`, a single-float.
 pub const GRAVITY: f32 = 32.2185;
@@ -79,12 +76,7 @@ pub fn initialize(body: &mut RigidBody) {
     body.transformed_node_list = Some(body.node_list.clone());
     body.velocity_growth_rate = Some(update_velocity_growth_rate(body));
     body.posture_rate = Some(earth_velocity(body));
-    body.time_stamp = Some(
-        std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.as_millis())
-            .unwrap_or(0),
-    );
+    body.time_stamp = Some(std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_millis()).unwrap_or(0));
 }
 
 /// Port of `(defmethod move ((body rigid-body) azimuth elevation roll x y z) ...)`.
@@ -167,8 +159,7 @@ pub fn earth_velocity(body: &RigidBody) -> [f32; 6] {
     let posture = body.posture;
     let r_matrix = rotation_matrix(posture[5], posture[4], posture[3]);
     let current_vector = [body.medium_north_velocity, body.medium_east_velocity, 0.0];
-    let linear_earth_velocity =
-        vector_add(&current_vector, &post_multiply(&r_matrix, &linear_velocity));
+    let linear_earth_velocity = vector_add(&current_vector, &post_multiply(&r_matrix, &linear_velocity));
     let t_matrix = body_rate_to_euler_rate_matrix(posture[5], posture[4], posture[3]);
     let rotational_earth_velocity = post_multiply(&t_matrix, &rotational_velocity);
     let [a, b, c] = linear_earth_velocity;
@@ -207,11 +198,7 @@ mod tests {
 
     #[test]
     fn update_velocity_is_one_euler_step() {
-        let mut body = RigidBody {
-            velocity: Some([1.0, 2.0, 3.0, 0.5, 0.25, 0.125]),
-            velocity_growth_rate: Some([10.0, -10.0, 0.0, 1.0, 2.0, -4.0]),
-            ..RigidBody::default()
-        };
+        let mut body = RigidBody { velocity: Some([1.0, 2.0, 3.0, 0.5, 0.25, 0.125]), velocity_growth_rate: Some([10.0, -10.0, 0.0, 1.0, 2.0, -4.0]), ..RigidBody::default() };
         update_velocity(&mut body, 0.5);
         assert_eq!(body.velocity, Some([6.0, -3.0, 3.0, 1.0, 1.25, -1.875]));
     }

@@ -11,13 +11,13 @@ pub mod common_lisp;
 pub mod cpp_runtime;
 
 // Appendix B (LISP), in the order the files are loaded.
-pub mod robot_kinematics;
 pub mod euler_angle_rigid_body;
-pub mod perfect_autopilot;
 pub mod navigation_filter;
+pub mod perfect_autopilot;
+pub mod robot_kinematics;
 
 // Appendix C (C++).
-pub mod toetypes;
+pub mod postfish;
 pub mod postins;
 pub mod postnav;
-pub mod postfish;
+pub mod toetypes;

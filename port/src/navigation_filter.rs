@@ -9,13 +9,8 @@ use std::io::{self, Write};
 
 use crate::common_lisp::{asin, cos, divide, sin, ComplexResult, DivisionByZero};
 use crate::euler_angle_rigid_body::GRAVITY;
-use crate::perfect_autopilot::{
-    add_noise_to_mission_data, execute_mission, initialize_mission, tag_for_gps_fix,
-    write_filtered_data_to_file, write_mission_data_to_file, MissionElement, Segment,
-};
-use crate::robot_kinematics::{
-    body_rate_to_euler_rate_matrix, post_multiply, rotation_matrix, scalar_multiply,
-};
+use crate::perfect_autopilot::{add_noise_to_mission_data, execute_mission, initialize_mission, tag_for_gps_fix, write_filtered_data_to_file, write_mission_data_to_file, MissionElement, Segment};
+use crate::robot_kinematics::{body_rate_to_euler_rate_matrix, post_multiply, rotation_matrix, scalar_multiply};
 
 /// Which `velocity-derivatives` and `update-list` are loaded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -104,11 +99,7 @@ pub fn angle_derivatives(filter: &NavigationFilter, measurement_vector: &Mission
     let euler_rates = post_multiply(&t_matrix, &[p - pb, q - qb, r - rb]);
     let thetaa = asin(ax / GRAVITY).map_err(FilterError::ComplexPitch)?;
     let phia = -asin(ay / (GRAVITY * cos(thetae))).map_err(FilterError::ComplexRoll)?;
-    Ok([
-        euler_rates[0] + filter.roll_error_gain * (phia - phie),
-        euler_rates[1] + filter.pitch_error_gain * (thetaa - thetae),
-        euler_rates[2] + filter.heading_error_gain * (psi - psie),
-    ])
+    Ok([euler_rates[0] + filter.roll_error_gain * (phia - phie), euler_rates[1] + filter.pitch_error_gain * (thetaa - thetae), euler_rates[2] + filter.heading_error_gain * (psi - psie)])
 }
 
 /// Port of `(defmethod velocity-derivatives ((filter navigation-filter) measurement-vector) ...)`.
@@ -137,16 +128,11 @@ pub fn velocity_derivatives(filter: &NavigationFilter, measurement_vector: &Miss
     let linear_acceleration = post_multiply(&r_matrix, &[xa, ya, za]);
     let water_relative_velocity = post_multiply(&r_matrix, &[uw, 0.0, 0.0]);
     match filter.variant {
-        Variant::New => [
-            linear_acceleration[0] + k3 * (water_relative_velocity[0] - xdote),
-            linear_acceleration[1] + k3 * (water_relative_velocity[1] - ydote),
-        ],
+        Variant::New => [linear_acceleration[0] + k3 * (water_relative_velocity[0] - xdote), linear_acceleration[1] + k3 * (water_relative_velocity[1] - ydote)],
         // Chapter III C.2: "the estimated current had to be added".
         Variant::Old => [
-            linear_acceleration[0]
-                + k3 * ((water_relative_velocity[0] + filter.estimated_north_current) - xdote),
-            linear_acceleration[1]
-                + k3 * ((water_relative_velocity[1] + filter.estimated_east_current) - ydote),
+            linear_acceleration[0] + k3 * ((water_relative_velocity[0] + filter.estimated_north_current) - xdote),
+            linear_acceleration[1] + k3 * ((water_relative_velocity[1] + filter.estimated_east_current) - ydote),
         ],
     }
 }
@@ -157,11 +143,7 @@ pub fn velocity_derivatives(filter: &NavigationFilter, measurement_vector: &Miss
 #[inline]
 pub fn rate_bias_derivatives(filter: &NavigationFilter, measurement_vector: &MissionElement) -> [f32; 3] {
     let kb = filter.rate_bias_gain;
-    [
-        kb * (measurement_vector[4] - filter.estimated_roll_rate_bias),
-        kb * (measurement_vector[5] - filter.estimated_pitch_rate_bias),
-        kb * (measurement_vector[6] - filter.estimated_yaw_rate_bias),
-    ]
+    [kb * (measurement_vector[4] - filter.estimated_roll_rate_bias), kb * (measurement_vector[5] - filter.estimated_pitch_rate_bias), kb * (measurement_vector[6] - filter.estimated_yaw_rate_bias)]
 }
 
 /// Port of `(defun initialize-filter (angle-error-gain rate-bias-gain current-error-gain
@@ -169,14 +151,7 @@ pub fn rate_bias_derivatives(filter: &NavigationFilter, measurement_vector: &Mis
 ///
 /// QUIRK(L6b): the velocity error gain is hard-coded to .5 here; the thesis's K3 runs must
 /// have edited it (the oracle's overrides do so after this call, as `run_filter.lisp` did).
-pub fn initialize_filter(
-    angle_error_gain: f32,
-    rate_bias_gain: f32,
-    current_error_gain: f32,
-    estimated_north_current: f32,
-    estimated_east_current: f32,
-    variant: Variant,
-) -> NavigationFilter {
+pub fn initialize_filter(angle_error_gain: f32, rate_bias_gain: f32, current_error_gain: f32, estimated_north_current: f32, estimated_east_current: f32, variant: Variant) -> NavigationFilter {
     NavigationFilter {
         time_stamp: 0.0,
         estimated_roll_angle: 0.0,
@@ -215,15 +190,9 @@ pub fn update_list(filter: &NavigationFilter, measurement_vector: &MissionElemen
     let a = scalar_multiply(delta_t, &angle_derivatives(filter, measurement_vector)?);
     let v = scalar_multiply(delta_t, &velocity_derivatives(filter, measurement_vector));
     let (north, east) = match filter.variant {
-        Variant::New => (
-            delta_t * (filter.estimated_north_velocity + filter.estimated_north_current),
-            delta_t * (filter.estimated_east_velocity + filter.estimated_east_current),
-        ),
+        Variant::New => (delta_t * (filter.estimated_north_velocity + filter.estimated_north_current), delta_t * (filter.estimated_east_velocity + filter.estimated_east_current)),
         // Chapter III C.2: "the estimated current had to be removed".
-        Variant::Old => (
-            delta_t * filter.estimated_north_velocity,
-            delta_t * filter.estimated_east_velocity,
-        ),
+        Variant::Old => (delta_t * filter.estimated_north_velocity, delta_t * filter.estimated_east_velocity),
     };
     Ok([delta_t, b[0], b[1], b[2], a[0], a[1], a[2], v[0], v[1], north, east])
 }
@@ -292,10 +261,8 @@ pub fn gps_reset(filter: &mut NavigationFilter, measurement_vector: &MissionElem
     let k4 = filter.current_error_gain;
     let north_position_error = north_position - filter.estimated_north_position;
     let east_position_error = east_position - filter.estimated_east_position;
-    let north_current_increment =
-        divide(k4 * north_position_error, gps_time_interval).map_err(FilterError::GpsIntervalZero)?;
-    let east_current_increment =
-        divide(k4 * east_position_error, gps_time_interval).map_err(FilterError::GpsIntervalZero)?;
+    let north_current_increment = divide(k4 * north_position_error, gps_time_interval).map_err(FilterError::GpsIntervalZero)?;
+    let east_current_increment = divide(k4 * east_position_error, gps_time_interval).map_err(FilterError::GpsIntervalZero)?;
     filter.last_gps_fix_time = measurement_vector[0];
     filter.estimated_north_position = north_position;
     filter.estimated_east_position = east_position;
@@ -322,11 +289,7 @@ pub struct Step {
 ///
 /// QUIRK(L7a): a GPS record is integrated first and then reset.
 /// QUIRK(NF5): one extra `)` as printed, removed.
-pub fn estimated_trajectory(
-    filter: &mut NavigationFilter,
-    mission_data: &[MissionElement],
-    collect: &mut dyn FnMut(Step),
-) -> Result<(), (usize, FilterError)> {
+pub fn estimated_trajectory(filter: &mut NavigationFilter, mission_data: &[MissionElement], collect: &mut dyn FnMut(Step)) -> Result<(), (usize, FilterError)> {
     for (index, data) in mission_data.iter().enumerate() {
         update_filter(filter, data).map_err(|e| (index, e))?;
         let mut before_reset = None;
@@ -394,9 +357,7 @@ mod tests {
         let originals = concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/originals/thesis-calm-clean");
         let parameters = [0.6, 0.0, 0.5, 1.0, 0.7, 0.0, 0.0];
         let (mut traject, mut estimate) = (vec![], vec![]);
-        let states = test_filter(&parameters, &crate::perfect_autopilot::TRAJECTORY, Variant::New, &mut |limit| limit / 2.0, &mut traject, &mut estimate)
-            .unwrap()
-            .unwrap();
+        let states = test_filter(&parameters, &crate::perfect_autopilot::TRAJECTORY, Variant::New, &mut |limit| limit / 2.0, &mut traject, &mut estimate).unwrap().unwrap();
         assert_eq!(states.len(), 3000);
         let expected = std::fs::read_to_string(format!("{originals}/lisp-new/estimate.dat")).unwrap();
         assert_eq!(String::from_utf8(estimate).unwrap(), expected);

@@ -85,8 +85,7 @@ pub fn update_segment(autopilot: &mut PerfectAutopilot, time: f32) {
     if autopilot.current_trajectory_segment.speed.is_some() {
         if let Some(next) = autopilot.trajectory_segment_list.front() {
             if time >= next.time {
-                autopilot.current_trajectory_segment =
-                    autopilot.trajectory_segment_list.pop_front().expect("front exists");
+                autopilot.current_trajectory_segment = autopilot.trajectory_segment_list.pop_front().expect("front exists");
             }
         }
     }
@@ -120,15 +119,13 @@ pub fn longitudinal_acceleration(autopilot: &PerfectAutopilot) -> f32 {
 /// Port of `(defmethod dive-angle-rate ((autopilot perfect-autopilot)) ...)`: equation (14).
 #[inline]
 pub fn dive_angle_rate(autopilot: &PerfectAutopilot) -> f32 {
-    autopilot.dive_angle_error_gain
-        * (desired_dive_angle(autopilot) - autopilot.vehicle_name.posture[4])
+    autopilot.dive_angle_error_gain * (desired_dive_angle(autopilot) - autopilot.vehicle_name.posture[4])
 }
 
 /// Port of `(defmethod desired-dive-angle ((autopilot perfect-autopilot)) ...)`: equation (13).
 #[inline]
 pub fn desired_dive_angle(autopilot: &PerfectAutopilot) -> f32 {
-    autopilot.depth_error_gain
-        * (autopilot.current_trajectory_segment.depth - autopilot.vehicle_name.posture[2])
+    autopilot.depth_error_gain * (autopilot.current_trajectory_segment.depth - autopilot.vehicle_name.posture[2])
 }
 
 /// Port of `(defmethod move-vehicle ((autopilot perfect-autopilot) delta-t) ...)`.
@@ -260,13 +257,7 @@ pub fn execute_mission(autopilot_1: &mut PerfectAutopilot) -> Vec<MissionElement
 
 /// Port of `(defun mission-file (north-current east-current) ...)`: the whole pipeline, which
 /// always adds noise (the oracle composes the steps itself when noise is not wanted).
-pub fn mission_file(
-    north_current: f32,
-    east_current: f32,
-    trajectory: &[Segment],
-    random: &mut dyn FnMut(f32) -> f32,
-    output_stream: &mut dyn Write,
-) -> io::Result<Vec<MissionElement>> {
+pub fn mission_file(north_current: f32, east_current: f32, trajectory: &[Segment], random: &mut dyn FnMut(f32) -> f32, output_stream: &mut dyn Write) -> io::Result<Vec<MissionElement>> {
     let mut autopilot_1 = initialize_mission(north_current, east_current, trajectory);
     let mut mission = execute_mission(&mut autopilot_1);
     tag_for_gps_fix(&mut mission);
@@ -324,13 +315,7 @@ pub fn write_mission_data_to_file(mission: &[MissionElement], output_stream: &mu
 /// Lisp; the port writes the three printed arguments as `~f ~t ~f ~t ~f ~%`.
 pub fn write_filtered_data_to_file(estimated_trajectory: &[[f32; 13]], output_stream: &mut dyn Write) -> io::Result<()> {
     for element in estimated_trajectory {
-        writeln!(
-            output_stream,
-            "{}   {}   {} ",
-            format_f(element[0]),
-            format_f(element[9]),
-            format_f(element[10])
-        )?;
+        writeln!(output_stream, "{}   {}   {} ", format_f(element[0]), format_f(element[9]), format_f(element[10]))?;
     }
     Ok(())
 }
@@ -402,12 +387,7 @@ mod tests {
 
     #[test]
     fn update_segment_advances_one_segment_per_step() {
-        let trajectory = [
-            Segment::new(0.0, 3.0, 0.0, 0.0, 0.0),
-            Segment::new(0.0, 2.0, 0.0, 0.0, 0.0),
-            Segment::new(0.0, 1.0, 0.0, 0.0, 0.0),
-            Segment::end(1.0),
-        ];
+        let trajectory = [Segment::new(0.0, 3.0, 0.0, 0.0, 0.0), Segment::new(0.0, 2.0, 0.0, 0.0, 0.0), Segment::new(0.0, 1.0, 0.0, 0.0, 0.0), Segment::end(1.0)];
         let mut autopilot = initialize_mission(0.0, 0.0, &trajectory);
         // initialize-mission's zero-length move already took segment 2.
         assert_eq!(autopilot.current_trajectory_segment.speed, Some(2.0));

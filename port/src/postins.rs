@@ -9,9 +9,7 @@
 use std::io::Write;
 
 use crate::cpp_runtime::{format_g, Istream};
-use crate::toetypes::{
-    Boolean, Grid, Matrix, StampedSample, Vector, BIAS_1, BIAS_2, BIAS_3, GRAVITY, K1, K2, K3, K4,
-};
+use crate::toetypes::{Boolean, Grid, Matrix, StampedSample, Vector, BIAS_1, BIAS_2, BIAS_3, GRAVITY, K1, K2, K3, K4};
 
 /// Which lines of postins.cpp were compiled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -143,17 +141,13 @@ impl Ins {
             Variant::New => {
                 // Subtract out previous velocity and apply statistical gain
                 // This is the NEW version of the filter
-                water_speed_correction[0] =
-                    self.kthree1 as f64 * (water_speed_correction[0] - self.velocities[0]);
-                water_speed_correction[1] =
-                    self.kthree2 as f64 * (water_speed_correction[1] - self.velocities[1]);
+                water_speed_correction[0] = self.kthree1 as f64 * (water_speed_correction[0] - self.velocities[0]);
+                water_speed_correction[1] = self.kthree2 as f64 * (water_speed_correction[1] - self.velocities[1]);
             }
             Variant::Old => {
                 //Subtract out previous velocity and apply statistical gain
-                water_speed_correction[0] = self.kthree1 as f64
-                    * (water_speed_correction[0] - self.velocities[0] + self.current[0]);
-                water_speed_correction[1] = self.kthree2 as f64
-                    * (water_speed_correction[1] - self.velocities[1] + self.current[1]);
+                water_speed_correction[0] = self.kthree1 as f64 * (water_speed_correction[0] - self.velocities[0] + self.current[0]);
+                water_speed_correction[1] = self.kthree2 as f64 * (water_speed_correction[1] - self.velocities[1] + self.current[1]);
             }
         }
 
@@ -238,13 +232,7 @@ impl Ins {
 
         //set imu biases
         self.calculate_bias_corrections();
-        let _ = writeln!(
-            cout,
-            "\nBiases: {} {} {}",
-            format_g(self.bias_correction[3]),
-            format_g(self.bias_correction[4]),
-            format_g(self.bias_correction[5])
-        );
+        let _ = writeln!(cout, "\nBiases: {} {} {}", format_g(self.bias_correction[3]), format_g(self.bias_correction[4]), format_g(self.bias_correction[5]));
 
         read_sample(input_file, &mut new_sample);
 
@@ -386,8 +374,7 @@ pub fn operator_mul(transform: &Matrix, state: &[f64]) -> Vector {
     for i in 0..3 {
         result.element[i] = 0.0;
         for j in 0..3 {
-            result.element[i] =
-                (result.element[i] as f64 + transform.element[i][j] as f64 * state[j]) as f32;
+            result.element[i] = (result.element[i] as f64 + transform.element[i][j] as f64 * state[j]) as f32;
         }
     }
 

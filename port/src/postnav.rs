@@ -131,15 +131,7 @@ impl<'a> Navigator<'a> {
     /// format (QUIRK(C9b): 6 significant digits; the `float` time printed as a double).
     pub fn write_script_posit(&mut self, fix_number: i32, posit: &Grid, fix_type: char) {
         if let Some(out) = self.position_data.as_mut() {
-            let _ = writeln!(
-                out,
-                "{} {} {} {} {}",
-                fix_number,
-                format_g(posit.north),
-                format_g(posit.east),
-                fix_type,
-                format_g(self.elapsed_time as f64)
-            );
+            let _ = writeln!(out, "{} {} {} {} {}", fix_number, format_g(posit.north), format_g(posit.east), fix_type, format_g(self.elapsed_time as f64));
         }
     }
 

@@ -40,26 +40,17 @@ pub fn vector_magnitude(vector: &[f32]) -> f32 {
 
 /// Port of `(defun post-multiply (matrix vector) ...)`: one dot product per row.
 #[inline]
-pub fn post_multiply<const R: usize, const C: usize>(
-    matrix: &[[f32; C]; R],
-    vector: &[f32; C],
-) -> [f32; R] {
+pub fn post_multiply<const R: usize, const C: usize>(matrix: &[[f32; C]; R], vector: &[f32; C]) -> [f32; R] {
     std::array::from_fn(|i| dot_product(&matrix[i], vector))
 }
 
 /// Port of `(defun pre-multiply (vector matrix) ...)`.
-pub fn pre_multiply<const R: usize, const C: usize>(
-    vector: &[f32; R],
-    matrix: &[[f32; C]; R],
-) -> [f32; C] {
+pub fn pre_multiply<const R: usize, const C: usize>(vector: &[f32; R], matrix: &[[f32; C]; R]) -> [f32; C] {
     post_multiply(&transpose(matrix), vector)
 }
 
 /// Port of `(defun matrix-multiply (A B) ...)`: each row of A pre-multiplies B.
-pub fn matrix_multiply<const R: usize, const K: usize, const C: usize>(
-    a: &[[f32; K]; R],
-    b: &[[f32; C]; K],
-) -> [[f32; C]; R] {
+pub fn matrix_multiply<const R: usize, const K: usize, const C: usize>(a: &[[f32; K]; R], b: &[[f32; C]; K]) -> [[f32; C]; R] {
     std::array::from_fn(|i| pre_multiply(&a[i], b))
 }
 
@@ -112,10 +103,7 @@ pub fn concat_matrix(a: &ListMatrix, b: &ListMatrix) -> ListMatrix {
     if a.is_empty() {
         return b.clone();
     }
-    a.iter()
-        .zip(b)
-        .map(|(ra, rb)| ra.iter().chain(rb).copied().collect())
-        .collect()
+    a.iter().zip(b).map(|(ra, rb)| ra.iter().chain(rb).copied().collect()).collect()
 }
 
 /// Port of `(defun augment (matrix) ...)`.
@@ -228,14 +216,7 @@ pub fn max_car_first(l: &ListMatrix) -> ListMatrix {
 }
 
 /// Port of `(defun dh-matrix (cosrotate sinrotate costwist sintwist length translate) ...)`.
-pub fn dh_matrix(
-    cosrotate: f32,
-    sinrotate: f32,
-    costwist: f32,
-    sintwist: f32,
-    length: f32,
-    translate: f32,
-) -> [[f32; 4]; 4] {
+pub fn dh_matrix(cosrotate: f32, sinrotate: f32, costwist: f32, sintwist: f32, length: f32, translate: f32) -> [[f32; 4]; 4] {
     [
         [cosrotate, -(costwist * sinrotate), sintwist * sinrotate, length * cosrotate],
         [sinrotate, costwist * cosrotate, -(sintwist * cosrotate), length * sinrotate],
@@ -245,14 +226,7 @@ pub fn dh_matrix(
 }
 
 /// Port of `(defun homogeneous-transform (azimuth elevation roll x y z) ...)`.
-pub fn homogeneous_transform(
-    azimuth: f32,
-    elevation: f32,
-    roll: f32,
-    x: f32,
-    y: f32,
-    z: f32,
-) -> [[f32; 4]; 4] {
+pub fn homogeneous_transform(azimuth: f32, elevation: f32, roll: f32, x: f32, y: f32, z: f32) -> [[f32; 4]; 4] {
     let (spsi, cpsi, sth) = (sin(azimuth), cos(azimuth), sin(elevation));
     let (cth, sphi, cphi) = (cos(elevation), sin(roll), cos(roll));
     [
@@ -269,11 +243,7 @@ pub fn homogeneous_transform(
 /// the port reads the three bindings as bindings (INTERPRETATION.md RK4a/b).
 pub fn inverse_h(h: &[[f32; 4]; 4]) -> [[f32; 4]; 4] {
     let minus_p = [-h[0][3], -h[1][3], -h[2][3]];
-    let r = [
-        [h[0][0], h[0][1], h[0][2]],
-        [h[1][0], h[1][1], h[1][2]],
-        [h[2][0], h[2][1], h[2][2]],
-    ];
+    let r = [[h[0][0], h[0][1], h[0][2]], [h[1][0], h[1][1], h[1][2]], [h[2][0], h[2][1], h[2][2]]];
     let inverse_r = transpose(&r);
     let inverse_p = post_multiply(&inverse_r, &minus_p);
     [
@@ -292,11 +262,7 @@ pub fn inverse_h(h: &[[f32; 4]; 4]) -> [[f32; 4]; 4] {
 pub fn rotation_matrix(azimuth: f32, elevation: f32, roll: f32) -> [[f32; 3]; 3] {
     let (spsi, cpsi, sth) = (sin(azimuth), cos(azimuth), sin(elevation));
     let (cth, sphi, cphi) = (cos(elevation), sin(roll), cos(roll));
-    [
-        [cpsi * cth, cpsi * sth * sphi - spsi * cphi, cpsi * sth * cphi + spsi * sphi],
-        [spsi * cth, cpsi * cphi + spsi * sth * sphi, spsi * sth * cphi - cpsi * sphi],
-        [-sth, cth * sphi, cth * cphi],
-    ]
+    [[cpsi * cth, cpsi * sth * sphi - spsi * cphi, cpsi * sth * cphi + spsi * sphi], [spsi * cth, cpsi * cphi + spsi * sth * sphi, spsi * sth * cphi - cpsi * sphi], [-sth, cth * sphi, cth * cphi]]
 }
 
 /// Port of `(defun body-rate-to-euler-rate-matrix (azimuth elevation roll) ...)`: equation (20).
@@ -306,11 +272,7 @@ pub fn body_rate_to_euler_rate_matrix(_azimuth: f32, elevation: f32, roll: f32) 
     let _sth = sin(elevation);
     let (cth, tth) = (cos(elevation), tan(elevation));
     let (sphi, cphi) = (sin(roll), cos(roll));
-    [
-        [1.0, tth * sphi, tth * cphi],
-        [0.0, cphi, -sphi],
-        [0.0, sphi / cth, cphi / cth],
-    ]
+    [[1.0, tth * sphi, tth * cphi], [0.0, cphi, -sphi], [0.0, sphi / cth, cphi / cth]]
 }
 
 /// Port of `(defun rad-to-deg (angle) ...)`. The constant is a single-float literal.
@@ -408,15 +370,7 @@ mod tests {
     fn dh_matrix_hand_worked() {
         // cos/sin of the rotation .6/.8, of the twist .28/.96, length 2, offset 3.
         let (cr, sr, ct, st) = (0.6f32, 0.8f32, 0.28f32, 0.96f32);
-        assert_eq!(
-            dh_matrix(cr, sr, ct, st, 2.0, 3.0),
-            [
-                [cr, -(ct * sr), st * sr, 2.0 * cr],
-                [sr, ct * cr, -(st * cr), 2.0 * sr],
-                [0.0, st, ct, 3.0],
-                [0.0, 0.0, 0.0, 1.0],
-            ]
-        );
+        assert_eq!(dh_matrix(cr, sr, ct, st, 2.0, 3.0), [[cr, -(ct * sr), st * sr, 2.0 * cr], [sr, ct * cr, -(st * cr), 2.0 * sr], [0.0, st, ct, 3.0], [0.0, 0.0, 0.0, 1.0],]);
         let m = dh_matrix(cr, sr, ct, st, 2.0, 3.0);
         assert_eq!((m[0][1], m[0][2], m[0][3]), (-0.224, 0.768, 1.2));
         assert_eq!((m[1][1], m[1][2], m[1][3]), (0.16800001, -0.57600003, 1.6));

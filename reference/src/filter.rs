@@ -229,15 +229,7 @@ pub struct State<T: RealField> {
 
 impl<T: RealField + Copy> State<T> {
     pub fn zero() -> Self {
-        State {
-            time: T::zero(),
-            attitude: Vector3::zeros(),
-            velocity: Vector3::zeros(),
-            position: Vector3::zeros(),
-            current: Vector2::zeros(),
-            rate_bias: Vector3::zeros(),
-            last_fix_time: T::zero(),
-        }
+        State { time: T::zero(), attitude: Vector3::zeros(), velocity: Vector3::zeros(), position: Vector3::zeros(), current: Vector2::zeros(), rate_bias: Vector3::zeros(), last_fix_time: T::zero() }
     }
 }
 
@@ -294,11 +286,7 @@ pub struct Filter<T: RealField> {
 pub fn euler_rate_matrix<T: RealField + Copy>(phi: T, theta: T) -> Matrix3<T> {
     let (s_phi, c_phi) = phi.sin_cos();
     let (t_theta, c_theta) = (theta.tan(), theta.cos());
-    Matrix3::new(
-        T::one(), s_phi * t_theta, c_phi * t_theta,
-        T::zero(), c_phi, -s_phi,
-        T::zero(), s_phi / c_theta, c_phi / c_theta,
-    )
+    Matrix3::new(T::one(), s_phi * t_theta, c_phi * t_theta, T::zero(), c_phi, -s_phi, T::zero(), s_phi / c_theta, c_phi / c_theta)
 }
 
 /// `R(φ, θ, ψ)`: body to earth (3-2-1 Euler angles).
@@ -307,9 +295,15 @@ pub fn rotation_matrix<T: RealField + Copy>(phi: T, theta: T, psi: T) -> Matrix3
     let (s_theta, c_theta) = theta.sin_cos();
     let (s_psi, c_psi) = psi.sin_cos();
     Matrix3::new(
-        c_psi * c_theta, c_psi * s_theta * s_phi - s_psi * c_phi, c_psi * s_theta * c_phi + s_psi * s_phi,
-        s_psi * c_theta, c_psi * c_phi + s_psi * s_theta * s_phi, s_psi * s_theta * c_phi - c_psi * s_phi,
-        -s_theta, c_theta * s_phi, c_theta * c_phi,
+        c_psi * c_theta,
+        c_psi * s_theta * s_phi - s_psi * c_phi,
+        c_psi * s_theta * c_phi + s_psi * s_phi,
+        s_psi * c_theta,
+        c_psi * c_phi + s_psi * s_theta * s_phi,
+        s_psi * s_theta * c_phi - c_psi * s_phi,
+        -s_theta,
+        c_theta * s_phi,
+        c_theta * c_phi,
     )
 }
 
@@ -396,8 +390,7 @@ impl<T: RealField + Copy> Filter<T> {
             HeadingInnovation::Raw => m.heading - psi,
             HeadingInnovation::Wrapped => wrap_angle(m.heading - psi),
         };
-        let attitude_rate = euler_rate_matrix(phi, theta) * (rates - s.rate_bias)
-            + Vector3::new(k1 * (phi_a - phi), k1 * (theta_a - theta), k2 * heading_error);
+        let attitude_rate = euler_rate_matrix(phi, theta) * (rates - s.rate_bias) + Vector3::new(k1 * (phi_a - phi), k1 * (theta_a - theta), k2 * heading_error);
         let bias_rate = (m.body_rates - s.rate_bias) * kb;
         let attitude = s.attitude + attitude_rate * dt;
 
@@ -464,14 +457,7 @@ mod tests {
     use super::*;
 
     fn level(time: f64, water_speed: f64) -> Measurement<f64> {
-        Measurement {
-            time,
-            specific_force: Vector3::new(0.0, 0.0, -GRAVITY),
-            body_rates: Vector3::zeros(),
-            heading: 0.0,
-            water_speed,
-            gps: None,
-        }
+        Measurement { time, specific_force: Vector3::new(0.0, 0.0, -GRAVITY), body_rates: Vector3::zeros(), heading: 0.0, water_speed, gps: None }
     }
 
     #[test]

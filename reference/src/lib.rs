@@ -6,7 +6,7 @@
 //! Nothing here does I/O or knows the literal ports; the oracle compares them.
 
 pub mod filter;
-pub mod simulator;
 pub mod noise;
+pub mod simulator;
 
 pub use filter::{Fault, Filter, Gains, Measurement, Profile, Semantics, State, StepError, StepKind, Variant};

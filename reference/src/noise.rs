@@ -112,8 +112,16 @@ impl NoiseModel {
     /// The sensors in stream order.
     fn sensors(&self) -> [(&'static str, SensorNoise); 10] {
         [
-            ("ax", self.ax), ("ay", self.ay), ("az", self.az), ("p", self.p), ("q", self.q), ("r", self.r),
-            ("heading", self.heading), ("water_speed", self.water_speed), ("gps.north", self.gps.north), ("gps.east", self.gps.east),
+            ("ax", self.ax),
+            ("ay", self.ay),
+            ("az", self.az),
+            ("p", self.p),
+            ("q", self.q),
+            ("r", self.r),
+            ("heading", self.heading),
+            ("water_speed", self.water_speed),
+            ("gps.north", self.gps.north),
+            ("gps.east", self.gps.east),
         ]
     }
 

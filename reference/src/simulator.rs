@@ -99,11 +99,7 @@ pub fn simulate(config: &Config) -> Vec<TrueSample> {
             time,
             lisp_time,
             // Equations (10)–(12) with u̇ = K(u_c − u) at the sample instant.
-            specific_force: Vector3::new(
-                k.speed_lag * (c.speed - u) + g * theta.sin(),
-                u * rates.z - g * theta.cos() * phi.sin(),
-                -u * rates.y - g * theta.cos() * phi.cos(),
-            ),
+            specific_force: Vector3::new(k.speed_lag * (c.speed - u) + g * theta.sin(), u * rates.z - g * theta.cos() * phi.sin(), -u * rates.y - g * theta.cos() * phi.cos()),
             body_rates: rates,
             water_speed: u,
             posture,

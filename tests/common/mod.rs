@@ -41,19 +41,12 @@ pub fn truth_of(manifest_path: &Path, manifest: &Manifest, mission: &Mission) ->
 /// Runs `id` with `gains` (e.g. `"k1=0.5"`) and every artifact requested.
 pub fn run(id: &str, mission: &Mission, gains: &str) -> Run {
     let implementation = lookup(id).unwrap();
-    implementation
-        .run(mission, &Gains::parse(gains).unwrap(), RunOptions { script: true, estimate: id.starts_with("lisp") })
-        .unwrap()
+    implementation.run(mission, &Gains::parse(gains).unwrap(), RunOptions { script: true, estimate: id.starts_with("lisp") }).unwrap()
 }
 
 /// Whitespace-separated numbers of a text file, line by line.
 pub fn table(path: &Path) -> Vec<Vec<String>> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split_whitespace().map(str::to_string).collect())
-        .collect()
+    std::fs::read_to_string(path).unwrap().lines().filter(|l| !l.trim().is_empty()).map(|l| l.split_whitespace().map(str::to_string).collect()).collect()
 }
 
 /// The `sans` binary built for the tests.
@@ -94,7 +87,11 @@ fn round(x: Option<f64>, decimals: usize) -> String {
         Some(x) => {
             let s = format!("{x:.decimals$}");
             // -0.000 and 0.000 are the same report.
-            if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') { s.trim_start_matches('-').to_string() } else { s }
+            if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+                s.trim_start_matches('-').to_string()
+            } else {
+                s
+            }
         }
     }
 }

@@ -309,7 +309,14 @@ fn metres() -> String {
 
 impl Vector3Stream {
     pub fn source(&self) -> Source<'_> {
-        Source { file: &self.file, format: self.format.as_deref(), time_column: self.time_column.as_deref(), time_unit: self.time_unit.as_deref(), max_gap_s: self.max_gap_s, valid_range: self.valid_range }
+        Source {
+            file: &self.file,
+            format: self.format.as_deref(),
+            time_column: self.time_column.as_deref(),
+            time_unit: self.time_unit.as_deref(),
+            max_gap_s: self.max_gap_s,
+            valid_range: self.valid_range,
+        }
     }
     pub fn axes(&self) -> Axes<'_> {
         Axes { frame: self.frame.as_deref(), axes: self.axes.as_ref(), mounting_deg: self.mounting_deg }
@@ -318,13 +325,27 @@ impl Vector3Stream {
 
 impl Speed {
     pub fn source(&self) -> Source<'_> {
-        Source { file: &self.file, format: self.format.as_deref(), time_column: self.time_column.as_deref(), time_unit: self.time_unit.as_deref(), max_gap_s: self.max_gap_s, valid_range: self.valid_range }
+        Source {
+            file: &self.file,
+            format: self.format.as_deref(),
+            time_column: self.time_column.as_deref(),
+            time_unit: self.time_unit.as_deref(),
+            max_gap_s: self.max_gap_s,
+            valid_range: self.valid_range,
+        }
     }
 }
 
 impl Angle {
     pub fn source(&self) -> Source<'_> {
-        Source { file: &self.file, format: self.format.as_deref(), time_column: self.time_column.as_deref(), time_unit: self.time_unit.as_deref(), max_gap_s: self.max_gap_s, valid_range: self.valid_range }
+        Source {
+            file: &self.file,
+            format: self.format.as_deref(),
+            time_column: self.time_column.as_deref(),
+            time_unit: self.time_unit.as_deref(),
+            max_gap_s: self.max_gap_s,
+            valid_range: self.valid_range,
+        }
     }
 }
 

@@ -122,7 +122,11 @@ fn parse_mapping(text: &str, path: &Path) -> anyhow::Result<Mapping> {
     if let Some([lat, lon]) = m.gps.origin {
         let scale = gps_scale(&m.gps.unit)?;
         anyhow::ensure!(lat.is_finite() && lon.is_finite(), "mapping: gps.origin must be two finite numbers");
-        anyhow::ensure!((lat * scale).abs() <= std::f64::consts::FRAC_PI_2 && (lon * scale).abs() <= std::f64::consts::PI, "mapping: gps.origin [{lat}, {lon}] is out of range for latitude/longitude in {}", m.gps.unit);
+        anyhow::ensure!(
+            (lat * scale).abs() <= std::f64::consts::FRAC_PI_2 && (lon * scale).abs() <= std::f64::consts::PI,
+            "mapping: gps.origin [{lat}, {lon}] is out of range for latitude/longitude in {}",
+            m.gps.unit
+        );
     }
     Ok(m)
 }

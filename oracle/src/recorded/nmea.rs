@@ -104,7 +104,9 @@ fn decode(kind: &str, sentence: &str) -> Option<Decoded> {
         },
         P::VTG(v) => Decoded { time_of_day: None, date: None, fields: vec![("speed_knots", f(v.speed_over_ground)), ("course_deg", f(v.true_course))] },
         P::HDT(h) => Decoded { time_of_day: None, date: None, fields: vec![("heading_deg", f(h.heading))] },
-        P::VHW(v) => Decoded { time_of_day: None, date: None, fields: vec![("speed_knots", v.relative_speed_knots), ("heading_true_deg", v.heading_true), ("heading_magnetic_deg", v.heading_magnetic)] },
+        P::VHW(v) => {
+            Decoded { time_of_day: None, date: None, fields: vec![("speed_knots", v.relative_speed_knots), ("heading_true_deg", v.heading_true), ("heading_magnetic_deg", v.heading_magnetic)] }
+        }
         _ => return None,
     })
 }
@@ -132,11 +134,7 @@ fn decode_hdg(sentence: &str) -> Option<Decoded> {
     let deviation = signed(parts[2], parts[3])?;
     let variation = signed(parts[4], parts[5])?;
     let true_heading = heading + deviation.unwrap_or(0.0) + variation?;
-    Some(Decoded {
-        time_of_day: None,
-        date: None,
-        fields: vec![("heading_deg", Some(heading)), ("deviation_deg", deviation), ("variation_deg", variation), ("true_heading_deg", Some(true_heading))],
-    })
+    Some(Decoded { time_of_day: None, date: None, fields: vec![("heading_deg", Some(heading)), ("deviation_deg", deviation), ("variation_deg", variation), ("true_heading_deg", Some(true_heading))] })
 }
 
 /// The sentence type of `$GPGGA,...` (the three letters after the two-letter talker).
