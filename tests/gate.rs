@@ -314,5 +314,5 @@ fn the_json_results_parse_back_and_say_what_the_tables_say() {
     let pairs = v["pairs"].as_array().unwrap();
     assert_eq!(pairs.len(), 3);
     assert_eq!((pairs[0]["a"].as_str(), pairs[0]["b"].as_str(), pairs[0]["agrees"].as_bool()), (Some("lisp-new"), Some("ref-new:lisp"), Some(true)));
-    assert!(pairs.iter().any(|p| p["agrees"] == false && p["detail"].as_str().unwrap().contains("first divergence")), "{stdout}");
+    assert!(pairs.iter().any(|p| p["agrees"].as_bool() == Some(false) && p["detail"].as_str().unwrap().contains("first divergence")), "{stdout}");
 }
