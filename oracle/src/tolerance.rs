@@ -691,6 +691,18 @@ mod tests {
     }
 
     #[test]
+    fn the_fix_interval_is_the_time_since_the_last_fix() {
+        // A position error of 1 ft at a fix one second after the last one (at 5 s) moves the
+        // current by K4/1 s = 0.7 ft/s (and its rounding, far smaller); not K4/11 s.
+        let mut t = Tolerances::new(ToleranceClass::Single, context());
+        t.last_fix = 5.0;
+        t.horizontal[0].integrate(0.1, 0.5, 0.0, 1.0);
+        t.fix(6.0);
+        assert_relative_eq!(t.horizontal[0].bound()[C], 0.7, epsilon = 1e-6);
+        assert_eq!(t.last_fix, 6.0);
+    }
+
+    #[test]
     fn a_fix_resets_the_position_and_moves_the_current() {
         let mut t = Tolerances::new(ToleranceClass::Single, context());
         for k in 1..10 {
