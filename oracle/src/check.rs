@@ -35,6 +35,11 @@ impl FixtureResult {
     pub fn controls_passed(&self) -> impl Iterator<Item = &(String, Control, PairResult)> {
         self.controls.iter().filter(|c| c.2.agrees())
     }
+
+    /// The run of implementation `id` (every checked id ran).
+    pub fn run(&self, id: &str) -> &Run {
+        &self.runs.iter().find(|r| r.0 == id).unwrap_or_else(|| panic!("{id} did not run on {}", self.name)).1
+    }
 }
 
 /// The implementations `check` runs: both sides of every must-agree pair.
@@ -104,7 +109,7 @@ pub fn write_plots(result: &FixtureResult, mission: &Mission, dir: &Path) -> any
     use crate::plots::{draw, surfaced_spans, LineStyle, Plot};
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut files = vec![];
-    let get = |id: &str| &result.runs.iter().find(|r| r.0 == id).expect("ran").1;
+    let get = |id: &str| result.run(id);
     let truth: Vec<(f64, f64)> = result.truth.positions.iter().flatten().map(|(n, e)| (*e, *n)).collect();
     let fixes: Vec<(f64, f64)> = mission.records.iter().filter(|r| r.gps_fix()).map(|r| (r.wide[crate::mission::field::EAST], r.wide[crate::mission::field::NORTH])).collect();
     let spans = surfaced_spans(&mission.records.iter().filter(|r| r.gps_fix()).map(|r| r.time()).collect::<Vec<_>>());
@@ -136,7 +141,7 @@ pub fn write_plots(result: &FixtureResult, mission: &Mission, dir: &Path) -> any
     let times: Vec<f64> = mission.records.iter().map(|r| r.time()).collect();
     // Each reference (solid) then its port (dashed, on top), in the pair's colour.
     let error_of = |id: &'static str| {
-        let m = &result.runs.iter().find(|r| r.0 == id).expect("ran").2;
+        let m = &result.runs.iter().find(|r| r.0 == id).unwrap_or_else(|| panic!("{id} did not run")).2;
         Series { name: id, points: times.iter().copied().zip(m.error.iter().copied()).filter_map(|(t, e)| Some((t, e?))).collect() }
     };
     let errors = MUST_AGREE.iter().flat_map(|(port, reference, _)| [(error_of(reference), LineStyle::Solid), (error_of(port), LineStyle::Dashed)]).collect();
@@ -200,7 +205,7 @@ pub fn write_plots(result: &FixtureResult, mission: &Mission, dir: &Path) -> any
 /// Each pair's horizontal position difference and the tolerance it was held to, row by row.
 fn divergences<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(Series<'a>, crate::plots::LineStyle)> {
     use crate::plots::LineStyle;
-    let get = |id: &str| &result.runs.iter().find(|r| r.0 == id).expect("ran").1;
+    let get = |id: &str| result.run(id);
     let mut out = vec![];
     for p in &result.pairs {
         let (a, b) = (get(&p.a), get(&p.b));
@@ -220,4 +225,44 @@ fn divergences<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(Series<
         out.push((Series { name: "  its tolerance", points: tolerance }, LineStyle::Dashed));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mission::MissionRecord;
+
+    fn mission() -> Mission {
+        let records = (0..30)
+            .map(|k| {
+                let mut w = [0.0; 16];
+                w[crate::mission::field::TIME] = k as f64 * 0.1;
+                w[crate::mission::field::AZ] = -32.2185;
+                w[crate::mission::field::WATER_SPEED] = 1.0;
+                w[crate::mission::field::GPS_FIX] = (k % 10 == 0) as u8 as f64;
+                MissionRecord::from_wide(w)
+            })
+            .collect();
+        Mission { records }
+    }
+
+    #[test]
+    fn a_control_that_agrees_is_reported_and_runs_are_found_by_id() {
+        let m = mission();
+        let mut result = check_mission("tiny", Path::new("tiny/fixture.toml"), &m, Truth::mission_fields(&m)).unwrap();
+        // (On this level, steady mission a flipped gravity sign cannot show: az = −g and no
+        // horizontal force, so those controls agree; the committed fixtures reject every one.)
+        let before = result.controls_passed().count();
+        // A control whose result agrees (here: a port compared with itself) is reported.
+        let own = compare_runs("lisp-new", result.run("lisp-new"), "lisp-new", result.run("lisp-new"), crate::tolerance::ToleranceClass::Single, context(&Gains::default()), &m);
+        assert!(own.agrees());
+        result.controls.push(("own".into(), crate::negative::CONTROLS[0], own));
+        assert_eq!(result.controls_passed().count(), before + 1);
+        assert_eq!(result.controls_passed().last().map(|c| c.0.as_str()), Some("own"));
+        // Each id finds its own run, not another's.
+        for id in checked_ids() {
+            let expected = lookup(id).unwrap().run(&m, &Gains::default(), RunOptions::default()).unwrap();
+            assert_eq!(result.run(id).states, expected.states, "{id}");
+        }
+    }
 }

@@ -96,9 +96,6 @@ impl StateRow {
     pub fn time(&self) -> f64 {
         self.values[column::TIME].expect("every row has a time")
     }
-    pub fn get(&self, column: usize) -> Option<f64> {
-        self.values[column]
-    }
 }
 
 /// A run's rows.

@@ -200,6 +200,14 @@ pub fn bound_for(variant: Variant, mission: &crate::mission::Mission) -> Largest
     Largest { position: base.position * by_speed.max(by_extent), velocity: base.velocity * by_speed, current: base.current * by_speed, attitude: base.attitude }
 }
 
+/// How much an attitude error of 1 rad changes the Euler-angle rates at body rate `rate`
+/// and pitch `θ`: the derivatives of `φ̇ = p + (q sin φ + r cos φ) tan θ` and
+/// `ψ̇ = (q sin φ + r cos φ) sec θ` with respect to φ and θ are bounded by
+/// `|ω|·(1 + tan θ + sec θ)·sec θ`.
+pub fn euler_rate_sensitivity(rate: f64, theta: f64) -> f64 {
+    rate * (1.0 + theta.tan() + 1.0 / theta.cos()) / theta.cos()
+}
+
 /// A linear error `e' = |1 − K·Δt|·e + source`: the error of a state held by a feedback gain K.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Decaying(pub f64);
@@ -437,7 +445,7 @@ impl Tolerances {
         let (e_tilt, e_heading) = (self.tilt.0, self.heading.0);
         let theta = finite(reference.values[column::PITCH].unwrap_or(0.0)).abs().min(MAX_PITCH);
         let rate = [field::P, field::Q, field::R].map(|f| finite(record.wide[f]).powi(2)).iter().sum::<f64>().sqrt();
-        let sensitivity = rate * (1.0 + theta.tan() + 1.0 / theta.cos()) / theta.cos();
+        let sensitivity = euler_rate_sensitivity(rate, theta);
         self.tilt.step(k1, dt, tilt_source + dt * sensitivity * e_tilt);
         self.heading.step(k2, dt, heading_source + dt * sensitivity * e_tilt);
         self.bias.step(kb, dt, self.rounding(self.max[column::BIAS_P].max(self.max[column::BIAS_Q]).max(self.max[column::BIAS_R]).max(1.0)));
@@ -697,9 +705,23 @@ mod tests {
         let mut t = Tolerances::new(ToleranceClass::Single, context());
         t.last_fix = 5.0;
         t.horizontal[0].integrate(0.1, 0.5, 0.0, 1.0);
+        let walk = t.position_walk(column::NORTH).max(t.position_walk(column::EAST));
         t.fix(6.0);
-        assert_relative_eq!(t.horizontal[0].bound()[C], 0.7, epsilon = 1e-6);
+        // The current's own rounding: none of a zero current, one unit's of the increment, and
+        // K4/I of the position's random walk.
+        let rho_c = STEP_FACTOR * E * 1.0 + 0.7 / 1.0 * walk;
+        assert_relative_eq!(t.horizontal[0].bound()[C], 0.7 + rho_c, max_relative = 1e-12);
+        assert!(rho_c > 0.0);
         assert_eq!(t.last_fix, 6.0);
+    }
+
+    #[test]
+    fn the_euler_rate_sensitivity_by_hand() {
+        // |ω| = 0.1 rad/s at θ = 0.3 rad: 0.1·(1 + 0.309336 + 1.046752)/0.955336 = 0.246624.
+        assert_relative_eq!(euler_rate_sensitivity(0.1, 0.3), 0.246624, epsilon = 1e-6);
+        // Level: (1 + 0 + 1)·|ω|.
+        assert_relative_eq!(euler_rate_sensitivity(0.5, 0.0), 1.0);
+        assert_eq!(euler_rate_sensitivity(0.0, 0.3), 0.0);
     }
 
     #[test]
