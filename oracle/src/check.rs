@@ -259,6 +259,20 @@ mod tests {
         result.controls.push(("own".into(), crate::negative::CONTROLS[0], own));
         assert_eq!(result.controls_passed().count(), before + 1);
         assert_eq!(result.controls_passed().last().map(|c| c.0.as_str()), Some("own"));
+        // The divergence plot's data: a reference 0.3 ft north and 0.4 ft east of its port is
+        // 0.5 ft apart on every row.
+        let mut shifted = result.run("ref-new:lisp").clone();
+        for r in &mut shifted.states.rows {
+            r.values[column::NORTH] = r.values[column::NORTH].map(|v| v + 0.3);
+            r.values[column::EAST] = r.values[column::EAST].map(|v| v + 0.4);
+        }
+        let original = result.runs.clone();
+        result.runs.iter_mut().find(|r| r.0 == "ref-new:lisp").unwrap().1 = shifted;
+        let lines = divergences(&result, &m);
+        let (difference, _) = lines.iter().find(|(s, _)| s.name == "lisp-new").unwrap();
+        assert!(!difference.points.is_empty() && difference.points.iter().all(|p| (p.1 - 0.5).abs() < 1e-9), "{:?}", &difference.points[..3]);
+        drop(lines);
+        result.runs = original;
         // Each id finds its own run, not another's.
         for id in checked_ids() {
             let expected = lookup(id).unwrap().run(&m, &Gains::default(), RunOptions::default()).unwrap();

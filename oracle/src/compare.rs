@@ -337,6 +337,24 @@ mod tests {
     }
 
     #[test]
+    fn the_largest_position_difference_its_row_and_the_rms_by_hand() {
+        let m = mission();
+        let g = Gains::default();
+        let run = lookup("cpp-new").unwrap().run(&m, &g, RunOptions::default()).unwrap();
+        // 3 ft north and 4 ft east on rows 10 and 30 (5 ft each, a tie), nowhere else.
+        let mut moved = run.clone();
+        for k in [10, 30] {
+            let r = &mut moved.states.rows[k];
+            r.values[column::NORTH] = Some(r.values[column::NORTH].unwrap() + 3.0);
+            r.values[column::EAST] = Some(r.values[column::EAST].unwrap() + 4.0);
+        }
+        let r = compare_runs("cpp-new", &run, "x", &moved, ToleranceClass::Double, context(&g), &m);
+        assert_relative_eq!(r.max_position, 5.0, max_relative = 1e-12);
+        assert_eq!(r.max_position_row, 10, "the first of equal maxima");
+        assert_relative_eq!(r.rms_position, (2.0 * 25.0 / 50.0f64).sqrt(), max_relative = 1e-12);
+    }
+
+    #[test]
     fn identical_runs_agree_and_a_shift_diverges() {
         let m = mission();
         let g = Gains::default();

@@ -171,6 +171,14 @@ mod tests {
     use super::*;
 
     #[test]
+    fn every_step_kind_reads_back() {
+        for kind in [StepKind::S, StepKind::I, StepKind::G, StepKind::IG, StepKind::E] {
+            assert_eq!(StepKind::parse(&kind.to_string()), Some(kind));
+        }
+        assert_eq!(StepKind::parse("X"), None);
+    }
+
+    #[test]
     fn states_round_trip_in_their_own_precision() {
         let mut values = [None; 15];
         values[0] = Some(0.1f32 as f64);
