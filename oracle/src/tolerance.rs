@@ -682,6 +682,14 @@ mod tests {
         let mut t = Tolerances::new(ToleranceClass::Single, context());
         let tol = t.next(&row(0.05, StepKind::I), &level(0.05));
         assert_relative_eq!(tol[column::V_DOWN].unwrap(), STEP_FACTOR * E * (GRAVITY * 0.05 + 1.0));
+        // After four steps the walk of g·Δt roundings has grown by √4, beside the drift the
+        // attitude errors feed in.
+        for k in 2..=4 {
+            let tol = t.next(&row(k as f64 * 0.05, StepKind::I), &level(k as f64 * 0.05));
+            if k == 4 {
+                assert_relative_eq!(tol[column::V_DOWN].unwrap(), STEP_FACTOR * E * (GRAVITY * 0.05 * 2.0 + 1.0) + t.vertical_drift, max_relative = 1e-12);
+            }
+        }
     }
 
     #[test]
