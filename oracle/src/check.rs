@@ -239,6 +239,9 @@ mod tests {
                 w[crate::mission::field::TIME] = k as f64 * 0.1;
                 w[crate::mission::field::AZ] = -32.2185;
                 w[crate::mission::field::WATER_SPEED] = 1.0;
+                // North-east, so that both position differences are non-zero.
+                w[crate::mission::field::HEADING] = 0.7;
+                w[crate::mission::field::YAW] = 0.7;
                 w[crate::mission::field::GPS_FIX] = (k % 10 == 0) as u8 as f64;
                 MissionRecord::from_wide(w)
             })
@@ -269,8 +272,16 @@ mod tests {
         let original = result.runs.clone();
         result.runs.iter_mut().find(|r| r.0 == "ref-new:lisp").unwrap().1 = shifted;
         let lines = divergences(&result, &m);
-        let (difference, _) = lines.iter().find(|(s, _)| s.name == "lisp-new").unwrap();
+        let k = lines.iter().position(|(s, _)| s.name == "lisp-new").unwrap();
+        let (difference, tolerance) = (&lines[k].0, &lines[k + 1].0);
         assert!(!difference.points.is_empty() && difference.points.iter().all(|p| (p.1 - 0.5).abs() < 1e-9), "{:?}", &difference.points[..3]);
+        // The tolerance line is the pair's own (the new variant's), row by row.
+        let pair = result.pairs.iter().find(|p| p.a == "lisp-new").unwrap();
+        let mut replay = crate::tolerance::Tolerances::new(pair.class, crate::tolerance::Context { variant: Some(sans_reference::Variant::New), ..context(&Gains::default()) });
+        for ((row, record), (_, t)) in result.run("lisp-new").states.rows.iter().zip(&m.records).zip(&tolerance.points) {
+            let r = replay.next(row, record);
+            assert_eq!(*t, r[column::NORTH].unwrap().hypot(r[column::EAST].unwrap()));
+        }
         drop(lines);
         result.runs = original;
         // Each id finds its own run, not another's.

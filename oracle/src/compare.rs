@@ -433,6 +433,8 @@ mod tests {
         b.states.rows[7].values[column::TIME] = Some(0.7000001);
         let Outcome::Diverged(d) = compare(&a, &b, &m).outcome else { panic!() };
         assert_eq!((d.row, d.column), (7, "time"));
+        // The report names both sides' values.
+        assert_eq!((d.a.clone(), d.b.as_str()), (format!("{}", a.states.rows[7].time()), "0.7000001"));
         // Equal as single-floats is the same record's time.
         let mut c = a.clone();
         c.states.rows[7].values[column::TIME] = Some(0.7f32 as f64);
@@ -441,6 +443,27 @@ mod tests {
         d.states.rows[12].step = StepKind::IG;
         let Outcome::Diverged(x) = compare(&a, &d, &m).outcome else { panic!() };
         assert_eq!((x.row, x.column), (12, "step"));
+        assert_eq!((x.a.as_str(), x.b.as_str()), (a.states.rows[12].step.to_string().as_str(), "IG"));
+    }
+
+    #[test]
+    fn a_pair_is_held_to_its_own_variants_tolerance() {
+        // ref-new:cpp against itself: the tolerances are the new variant's alone, not the
+        // larger of both variants' (which a pair of unknown variant gets).
+        let m = mission();
+        let g = Gains::default();
+        let run = lookup("ref-new:cpp").unwrap().run(&m, &g, RunOptions::default()).unwrap();
+        let class = ToleranceClass::DoubleWithFloatMatrices;
+        let r = compare_runs("cpp-new", &run, "ref-new:cpp", &run, class, context(&g), &m);
+        let replay = |variant| {
+            let mut t = Tolerances::new(class, Context { variant, ..context(&g) });
+            for (row, record) in run.states.rows.iter().zip(&m.records) {
+                t.next(row, record);
+            }
+            t.largest()
+        };
+        assert_eq!(r.largest_tolerance, replay(Some(sans_reference::Variant::New)));
+        assert_ne!(replay(None), replay(Some(sans_reference::Variant::New)), "the mission tells the variants apart");
     }
 
     #[test]
