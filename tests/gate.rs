@@ -238,7 +238,7 @@ fn check_exits_1_on_a_disagreement_and_2_on_bad_input() {
     });
     let (code, stdout, stderr) = output(&["check", "--fixtures", steep.path().to_str().unwrap(), "--no-plots"]);
     assert_eq!(code, 1, "{stdout}{stderr}");
-    assert!(stdout.contains("FAILED") && stdout.contains("0 disagree") == false, "{stdout}");
+    assert!(stdout.contains("FAILED") && !stdout.contains("0 disagree"), "{stdout}");
     // The LISP pairs both stop at that record (L8): reported, not silent.
     assert!(stdout.contains("stopped") && stdout.contains("both stopped at record 1500"), "{stdout}");
     // Seventeen numbers on a line: bad input, named by file and line.

@@ -744,7 +744,7 @@ fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
     let gains = Gains::parse(&args.gains)?;
     let mission = read_mission(&args.mission)?;
     let rungs = crate::ladder::ladder(&mission, &gains, variant)?;
-    println!("{:<40} {:>11} {:>11} {:>8} {:>9}  {}", "rung", "max |Δpos|", "rms |Δpos|", "at t", "in tol?", "verdict (first difference)");
+    println!("{:<40} {:>11} {:>11} {:>8} {:>9}  verdict (first difference)", "rung", "max |Δpos|", "rms |Δpos|", "at t", "in tol?");
     let mut unexplained = 0;
     for rung in &rungs {
         let Some(c) = &rung.comparison else {

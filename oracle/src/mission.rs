@@ -74,7 +74,7 @@ impl MissionRecord {
 /// The shortest decimal that reads back as `x` (Rust's `{:?}`: Steele–White/Dragon4, which
 /// like SBCL's `~S` (Burger–Dybvig) takes the upper digit when two shortest decimals are
 /// equally close, e.g. 290.578125 → `290.57813`; `ryu` would round that tie to even).
-pub fn shortest_f32<'b>(x: f32, buffer: &'b mut String) -> &'b str {
+pub fn shortest_f32(x: f32, buffer: &mut String) -> &str {
     use std::fmt::Write as _;
     buffer.clear();
     write!(buffer, "{x:?}").expect("writing to a String");

@@ -66,7 +66,7 @@ pub fn parse_trajectory(path: &Path, text: &str) -> anyhow::Result<Vec<Trajector
             }
         }
         let closing = row.iter().skip(1).all(str::is_empty);
-        if row.len() != 5 && !(closing && row.len() >= 1) || row.len() > 5 {
+        if row.len() > 5 || (row.len() != 5 && (!closing || row.is_empty())) {
             bail!("{p}:{line}: expected 5 fields (or only the time on the closing row), found {}", row.len());
         }
         let number = |i: usize| -> anyhow::Result<Option<(f64, f32)>> {

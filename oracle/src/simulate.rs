@@ -66,30 +66,6 @@ pub fn sim_lisp(trajectory: &[TrajectorySegment], current: &Current, noise: Thes
     Ok(Mission { records: data.into_iter().map(MissionRecord::from_single).collect() })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::segments::thesis_trajectory;
-
-    #[test]
-    fn noise_is_reproducible_and_seeded() {
-        let t = thesis_trajectory();
-        let a = sim_lisp(&t, &Current::thesis_calm(), ThesisNoise::Thesis, 7).unwrap();
-        let b = sim_lisp(&t, &Current::thesis_calm(), ThesisNoise::Thesis, 7).unwrap();
-        let c = sim_lisp(&t, &Current::thesis_calm(), ThesisNoise::Thesis, 8).unwrap();
-        let clean = sim_lisp(&t, &Current::thesis_calm(), ThesisNoise::None, 7).unwrap();
-        assert_eq!(a, b);
-        assert_ne!(a, c);
-        for (n, c) in a.records.iter().zip(&clean.records) {
-            assert!((n.single[1] - c.single[1]).abs() <= 0.3 + 1e-5);
-            assert!((n.single[3] - c.single[3]).abs() <= 0.6 + 1e-5);
-            assert!((n.single[7] - c.single[7]).abs() <= 0.034 + 1e-6);
-            assert_eq!(n.single[8..], c.single[8..], "no noise on water speed, position or GPS");
-        }
-        assert!(Current { north: "x".into(), east: "1".into() }.parse_checked().is_err());
-    }
-}
-
 /// `sim-ref`: the reference simulator with a sensor model.
 pub fn sim_ref(trajectory: &[TrajectorySegment], current: &Current, noise: &sans_reference::noise::NoiseModel, clock: sans_reference::simulator::Clock) -> anyhow::Result<Mission> {
     Ok(sim_ref_with_truth(trajectory, current, noise, clock)?.0)
@@ -166,4 +142,28 @@ pub fn read_noise_model(path: &std::path::Path) -> anyhow::Result<sans_reference
     let model: sans_reference::noise::NoiseModel = toml::from_str(&text).with_context(|| format!("{}: not a valid noise model", path.display()))?;
     model.validate().map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     Ok(model)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::segments::thesis_trajectory;
+
+    #[test]
+    fn noise_is_reproducible_and_seeded() {
+        let t = thesis_trajectory();
+        let a = sim_lisp(&t, &Current::thesis_calm(), ThesisNoise::Thesis, 7).unwrap();
+        let b = sim_lisp(&t, &Current::thesis_calm(), ThesisNoise::Thesis, 7).unwrap();
+        let c = sim_lisp(&t, &Current::thesis_calm(), ThesisNoise::Thesis, 8).unwrap();
+        let clean = sim_lisp(&t, &Current::thesis_calm(), ThesisNoise::None, 7).unwrap();
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+        for (n, c) in a.records.iter().zip(&clean.records) {
+            assert!((n.single[1] - c.single[1]).abs() <= 0.3 + 1e-5);
+            assert!((n.single[3] - c.single[3]).abs() <= 0.6 + 1e-5);
+            assert!((n.single[7] - c.single[7]).abs() <= 0.034 + 1e-6);
+            assert_eq!(n.single[8..], c.single[8..], "no noise on water speed, position or GPS");
+        }
+        assert!(Current { north: "x".into(), east: "1".into() }.parse_checked().is_err());
+    }
 }
