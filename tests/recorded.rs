@@ -138,14 +138,7 @@ fn tiny(dir: &Path, n: usize, edit: impl Fn(usize, &mut Vec<String>)) -> Vec<Pat
         }
     }
     let files = [("imu.csv", imu), ("speed.csv", speed), ("gps.csv", gps), ("compass.csv", compass)];
-    files
-        .iter()
-        .map(|(name, text)| {
-            let p = dir.join(name);
-            std::fs::write(&p, text).unwrap();
-            p
-        })
-        .collect()
+    common::write_files(dir, &files)
 }
 
 const TINY_MAPPING: &str = r#"

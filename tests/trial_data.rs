@@ -60,14 +60,7 @@ fn phone_recording(dir: &Path, seconds: usize) -> Vec<PathBuf> {
         writeln!(gps, "{},{lat0},{lon},3", ns(s as f64)).unwrap();
     }
     let files = [("imu.csv", imu), ("orientation.csv", orientation), ("speed.csv", speed), ("gps.csv", gps)];
-    files
-        .iter()
-        .map(|(name, text)| {
-            let p = dir.join(name);
-            std::fs::write(&p, text).unwrap();
-            p
-        })
-        .collect()
+    common::write_files(dir, &files)
 }
 
 const PHONE_MAPPING: &str = r#"
@@ -197,6 +190,7 @@ fn bad_gps_and_mappings_are_named_and_nothing_is_written() {
         let (code, err) = add(&fixtures, "bad", &mapping, &sources);
         assert_eq!(code, 2, "{expected}: {err}");
         assert!(err.contains(expected), "expected `{expected}` in: {err}");
+        assert!(err.contains("bad.mapping.toml: ") || err.contains(".csv:"), "the error names the mapping or the data file: {err}");
         assert!(!fixtures.join("recorded/bad").exists(), "{expected}: nothing is written");
     }
 }
@@ -227,14 +221,7 @@ fn marine_recording(dir: &Path, seconds: usize, corrupt_line: Option<usize>) -> 
         nmea = lines.join("\n") + "\n";
     }
     let files = [("imu.csv", imu), ("bridge.nmea", nmea)];
-    files
-        .iter()
-        .map(|(name, text)| {
-            let p = dir.join(name);
-            std::fs::write(&p, text).unwrap();
-            p
-        })
-        .collect()
+    common::write_files(dir, &files)
 }
 
 const MARINE_MAPPING: &str = r#"

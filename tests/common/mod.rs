@@ -44,6 +44,18 @@ pub fn run(id: &str, mission: &Mission, gains: &str) -> Run {
     implementation.run(mission, &Gains::parse(gains).unwrap(), RunOptions { script: true, estimate: id.starts_with("lisp") }).unwrap()
 }
 
+/// Writes `(name, text)` files into `dir`; their paths, in order.
+pub fn write_files(dir: &Path, files: &[(&str, String)]) -> Vec<PathBuf> {
+    files
+        .iter()
+        .map(|(name, text)| {
+            let p = dir.join(name);
+            std::fs::write(&p, text).unwrap();
+            p
+        })
+        .collect()
+}
+
 /// Whitespace-separated numbers of a text file, line by line.
 pub fn table(path: &Path) -> Vec<Vec<String>> {
     std::fs::read_to_string(path).unwrap().lines().filter(|l| !l.trim().is_empty()).map(|l| l.split_whitespace().map(str::to_string).collect()).collect()

@@ -87,17 +87,28 @@ pub struct Imported {
 
 /// Builds the fixture from the mapping text and the source files (nothing is written).
 pub fn import(name: &str, mapping_text: &str, mapping_path: &Path, sources: &[PathBuf]) -> anyhow::Result<Imported> {
+    // An error about the mapping itself names the mapping file (errors about the data name
+    // the data file, line and column).
+    import_from(name, mapping_text, mapping_path, sources).map_err(|e| {
+        let text = format!("{e:#}");
+        match text.strip_prefix("mapping: ") {
+            Some(rest) => anyhow::anyhow!("{}: {rest}", mapping_path.display()),
+            None => e,
+        }
+    })
+}
+
+fn import_from(name: &str, mapping_text: &str, mapping_path: &Path, sources: &[PathBuf]) -> anyhow::Result<Imported> {
     let m = parse_mapping(mapping_text, mapping_path)?;
     let src = Sources::new(files_by_name(sources)?, m.clock.clone());
     let streams = read_streams(&m, &src)?;
     let span = common_span(&m, &streams)?;
     for stream in [&streams.accelerations, &streams.rates, &streams.speed, &streams.heading] {
-        for c in stream_columns(stream) {
-            check_gaps(&c, stream.max_gap, span)?;
-        }
+        // The stream's columns share their times: one column's gaps are the stream's.
+        check_gaps(&stream.columns[0], stream.max_gap, span)?;
     }
     let (records, truth) = resample(&m, &streams, span)?;
-    anyhow::ensure!(records.iter().any(|r| r.gps_fix()), "no GPS fix falls inside the declared windows (fixes kept: {}, dropped as invalid: {})", streams.fixes.times.len(), streams.fixes.dropped);
+    anyhow::ensure!(records.iter().any(|r| r.gps_fix()), "mapping: [gps] windows: no GPS fix falls inside the declared windows (fixes kept: {}, dropped as invalid: {})", streams.fixes.times.len(), streams.fixes.dropped);
     let mut warnings = vec![];
     let kind = m.speed.kind.as_deref().unwrap_or("water");
     if kind != "water" {
@@ -140,11 +151,6 @@ fn files_by_name(sources: &[PathBuf]) -> anyhow::Result<BTreeMap<String, PathBuf
         }
     }
     Ok(files)
-}
-
-/// The columns of a converted stream, with the converted values (for gap messages).
-fn stream_columns(stream: &Stream) -> Vec<Column> {
-    stream.values.iter().enumerate().map(|(i, v)| Column { times: stream.times.clone(), values: v.clone(), ..stream.columns[i.min(stream.columns.len() - 1)].clone() }).collect()
 }
 
 fn read_streams(m: &Mapping, src: &Sources) -> anyhow::Result<Streams> {
@@ -206,9 +212,18 @@ fn read_speed(src: &Sources, s: &mapping::Speed, max_gap: f64) -> anyhow::Result
     }
     // A velocity's norm: the speed along the path.
     let values: Vec<f64> = (0..cols[0].values.len()).map(|k| cols.iter().map(|c| c.values[k] * c.values[k]).sum::<f64>().sqrt() * scale).collect();
-    let stream = Stream { times: cols[0].times.clone(), values: vec![values], columns: cols, max_gap };
-    check_range(&stream_columns(&stream)[0], 200.0 * FEET_PER_METRE, "speed > 200 m/s")?;
-    Ok(stream)
+    for (k, v) in values.iter().enumerate() {
+        if *v > 200.0 * FEET_PER_METRE {
+            bail!(
+                "{}:{}: columns {}: a speed of {:.1} ft/s is physically implausible (speed > 200 m/s)",
+                cols[0].file,
+                cols[0].lines[k],
+                cols.iter().map(|c| format!("`{}`", c.name)).collect::<Vec<_>>().join(", "),
+                v
+            );
+        }
+    }
+    Ok(Stream { times: cols[0].times.clone(), values: vec![values], columns: cols, max_gap })
 }
 
 /// The heading, clockwise from true north, and a note on how it was made.
