@@ -226,7 +226,8 @@ fn fixture_add_validates_before_writing() {
         assert_eq!(code, 2, "{message}: {err}");
         assert!(err.contains(message), "expected `{message}` in {err}");
     }
-    let bad_data: Vec<(Box<dyn Fn(usize, &mut Vec<String>)>, &str)> = vec![
+    type Edit = Box<dyn Fn(usize, &mut Vec<String>)>;
+    let bad_data: Vec<(Edit, &str)> = vec![
         (
             Box::new(|k, row: &mut Vec<String>| {
                 if k == 50 {

@@ -485,13 +485,13 @@ mod tests {
     fn every_column_is_compared_from_the_first_row() {
         let m = mission();
         let a = reference_run(&m);
-        for c in 1..15 {
+        for (c, name) in COLUMNS.iter().enumerate().take(15).skip(1) {
             for row in [0, 25] {
                 let mut b = a.clone();
                 b.states.rows[row].values[c] = Some(b.states.rows[row].values[c].unwrap() + 1e-3);
                 let r = compare(&a, &b, &m);
-                let Outcome::Diverged(d) = &r.outcome else { panic!("{} at row {row}: {r:?}", COLUMNS[c]) };
-                assert_eq!((d.row, d.column), (row, COLUMNS[c]));
+                let Outcome::Diverged(d) = &r.outcome else { panic!("{} at row {row}: {r:?}", *name) };
+                assert_eq!((d.row, d.column), (row, *name));
                 assert!(r.worst_ratio > 1.0);
                 assert_relative_eq!(r.max[c], 1e-3, max_relative = 1e-6);
             }

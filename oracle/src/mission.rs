@@ -326,10 +326,13 @@ impl<R: BufRead> Iterator for MissionReader<R> {
     }
 }
 
+/// Both readings of one line.
+type Readings = ([f64; 16], [f32; 16]);
+
 /// Parses the 16 tokens of a line into both readings; on error, the field index and what went
 /// wrong.
 #[inline]
-fn parse_tokens<'t>(tokens: impl Iterator<Item = &'t str>) -> Result<([f64; 16], [f32; 16]), (Option<usize>, ErrorKind)> {
+fn parse_tokens<'t>(tokens: impl Iterator<Item = &'t str>) -> Result<Readings, (Option<usize>, ErrorKind)> {
     let mut wide = [0.0f64; 16];
     let mut single = [0.0f32; 16];
     let mut count = 0;
@@ -545,6 +548,7 @@ mod tests {
     fn ties_between_shortest_decimals_round_up_as_sbcl_prints_them() {
         // 290.578125 is exactly halfway between 290.57812 and 290.57813; the executed
         // original's traject.dat has the latter, and the C++ reads that decimal.
+        #[allow(clippy::excessive_precision, reason = "the exact binary value, halfway between two shortest decimals")]
         let r = MissionRecord::from_single([290.578125f32; 16]);
         assert_eq!(r.wide[0], 290.57813f64);
     }

@@ -87,6 +87,7 @@ impl Istream for TextIstream<'_> {
 
 /// A `double` as `ostream << x` writes it by default: `%g` with precision 6 (shortest of
 /// fixed and scientific, trailing zeros removed), as glibc prints it.
+#[allow(clippy::manual_range_contains, reason = "glibc's %g rule written as its manual states it: X < -4 || X >= P")]
 pub fn format_g(x: f64) -> String {
     const P: i32 = 6;
     if x.is_nan() {
@@ -125,6 +126,7 @@ mod tests {
     use super::*;
 
     #[test]
+    #[allow(clippy::excessive_precision, reason = "the decimals printf was given, as written in the original's output")]
     fn format_g_matches_printf() {
         // Expected strings are what glibc's printf("%g") prints.
         let cases = [

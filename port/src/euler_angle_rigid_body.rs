@@ -110,6 +110,7 @@ pub fn update_rigid_body(body: &mut RigidBody) {
 ///
 /// QUIRK(RB1): each gravity line is printed with one `)` too many; the port reads gravity as
 /// the fourth addend of each sum (INTERPRETATION.md RB1a-d).
+#[allow(clippy::neg_multiply, reason = "the LISP's `(* -1 w q)`, kept as written")]
 pub fn update_velocity_growth_rate(body: &RigidBody) -> [f32; 6] {
     let [fx, fy, fz, l, m, n] = body.forces_and_torques;
     let [u, v, w, p, q, r] = body.velocity.expect("update-velocity-growth-rate needs a velocity");

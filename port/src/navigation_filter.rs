@@ -202,6 +202,7 @@ pub fn update_list(filter: &NavigationFilter, measurement_vector: &MissionElemen
 /// QUIRK(NF3): one extra `)` at the end as printed, removed.
 /// The new time stamp `(+ delta-t time-stamp)` equals the record's time exactly (Sterbenz).
 #[inline]
+#[allow(clippy::assign_op_pattern, reason = "the LISP's `(setf x (+ dx x))`, in its operand order")]
 pub fn update_filter(filter: &mut NavigationFilter, measurement_vector: &MissionElement) -> Result<(), FilterError> {
     let update_list = update_list(filter, measurement_vector)?;
     filter.time_stamp = update_list[0] + filter.time_stamp;
@@ -254,6 +255,7 @@ pub fn new_gps_fixp(filter: &NavigationFilter, measurement_vector: &MissionEleme
 /// not `k4·(error/interval)` — with the interval measured from the last fix (from time 0 for
 /// the first fix). QUIRK(NF4): one extra `)` as printed, removed.
 #[inline]
+#[allow(clippy::assign_op_pattern, reason = "the LISP's `(setf x (+ dx x))`, in its operand order")]
 pub fn gps_reset(filter: &mut NavigationFilter, measurement_vector: &MissionElement) -> Result<(), FilterError> {
     let gps_time_interval = measurement_vector[0] - filter.last_gps_fix_time;
     let north_position = measurement_vector[9];
@@ -309,6 +311,7 @@ pub const FILTER_PARAMETER_LIST: [f32; 7] = [0.6, 0.0, 0.5, 5.0, 0.7, 0.0, 0.0];
 
 /// Port of `(defun test-filter () ...)`: makes the (noisy) mission with `mission-file`, runs
 /// the filter on it and writes `estimate.dat`. Returns `*estimated-trajectory*`.
+#[allow(clippy::type_complexity, reason = "the original's two outcomes (an I/O error, a filter error at a record) kept apart as it reports them")]
 pub fn test_filter(
     filter_parameter_list: &[f32; 7],
     trajectory: &[Segment],

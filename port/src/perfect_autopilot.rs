@@ -227,6 +227,7 @@ pub fn true_position(autopilot: &PerfectAutopilot) -> [f32; 6] {
 /// QUIRK(L3a): one zero-length move from the rigid body's default velocity (1 1 1 .1 .1 .1),
 /// then posture and velocity are zeroed. QUIRK(PA6): the printed defun's closing `)` sits on a
 /// commented-out line; the port ends the defun after the velocity reset.
+#[allow(clippy::field_reassign_with_default, reason = "the LISP's `make-instance` followed by its `setf`s, in order")]
 pub fn initialize_mission(north_current: f32, east_current: f32, trajectory: &[Segment]) -> PerfectAutopilot {
     let mut submarine_1 = RigidBody::default();
     submarine_1.medium_north_velocity = north_current;

@@ -14,7 +14,8 @@ use crate::toetypes::LatLongPosition;
 ///
 /// QUIRK(C11): `new char[strlen(argv[1])]` is one byte short for the `strcpy` that follows
 /// (a heap overflow by the terminating NUL); the port only keeps the name.
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments, reason = "the C++ main's arguments and streams, plus the oracle's two hooks")]
+#[allow(clippy::write_with_newline, reason = "the C++ writes `Initial Position:` with its own newline, as ported")]
 pub fn main<'a>(
     argv: &[&str],
     input_file: &'a mut dyn Istream,

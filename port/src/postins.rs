@@ -85,6 +85,7 @@ impl Ins {
     /// depth comes from the vertical acceleration.
     /// QUIRK(C8): `|yIncline| > 1` prints "Inclination error!" and returns before `lastTime` is
     /// updated; `xIncline` is not checked, so `asin` can return NaN.
+    #[allow(clippy::needless_late_init, reason = "the C++ declares `double delta_t;` before its first use")]
     pub fn ins_position(&mut self, new_sample: &mut StampedSample, cerr: &mut dyn Write) -> Boolean {
         let (theta_a, phi_a, x_incline, y_incline): (f64, f64, f64, f64);
         let delta_t: f64; // Integration interval
@@ -368,6 +369,7 @@ impl Ins {
 /// QUIRK(C2a): the accumulator is the `float` result element: every partial sum is rounded to
 /// single (docs/PORTING-NOTES.md §10).
 #[inline]
+#[allow(clippy::needless_range_loop, reason = "the C++'s index loops, as written")]
 pub fn operator_mul(transform: &Matrix, state: &[f64]) -> Vector {
     let mut result = Vector::default();
 

@@ -119,6 +119,7 @@ pub fn normalize_row(row: &[f32]) -> Vec<f32> {
 /// Port of `(defun scalar-multiply (scalar vector) ...)`: `(* scalar element)` for each element.
 /// Works on a fixed-size array (the per-sample path) or a `Vec` row.
 #[inline]
+#[allow(clippy::assign_op_pattern, reason = "the LISP's `(* scalar x)`, in its operand order")]
 pub fn scalar_multiply<V: AsMut<[f32]> + Clone>(scalar: f32, vector: &V) -> V {
     let mut out = vector.clone();
     for x in out.as_mut() {
@@ -276,11 +277,13 @@ pub fn body_rate_to_euler_rate_matrix(_azimuth: f32, elevation: f32, roll: f32) 
 }
 
 /// Port of `(defun rad-to-deg (angle) ...)`. The constant is a single-float literal.
+#[allow(clippy::excessive_precision, reason = "the LISP's constant as written; the reader rounds it to single float")]
 pub fn rad_to_deg(angle: f32) -> f32 {
     57.295_779_513_082_3_f32 * angle
 }
 
 /// Port of `(defun deg-to-rad (angle) ...)`. The constant is a single-float literal.
+#[allow(clippy::excessive_precision, reason = "the LISP's constant as written; the reader rounds it to single float")]
 pub fn deg_to_rad(angle: f32) -> f32 {
     0.017_453_292_519_943_295_f32 * angle
 }

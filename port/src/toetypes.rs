@@ -51,10 +51,10 @@ pub struct Vector {
 }
 
 /// `struct stampedSample`. The positions in the sample field:
-/// sample[0..2] x, y, z acceleration; sample[3..5] phi, theta, psi (the body rates p q r as
-/// read); sample[6] water speed; sample[7] heading; sample[8..9] true north and east position;
-/// sample[10] true depth; sample[11..13] true posture[4..6] — "sample [10] - [13] inserted
-/// only to accomodate a changed mission-data format".
+/// `sample[0..2]` x, y, z acceleration; `sample[3..5]` phi, theta, psi (the body rates p q r as
+/// read); `sample[6]` water speed; `sample[7]` heading; `sample[8..9]` true north and east
+/// position; `sample[10]` true depth; `sample[11..13]` true `posture[4..6]` — "sample \[10\] -
+/// \[13\] inserted only to accomodate a changed mission-data format".
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StampedSample {
     /// Position as estimated by the INS.

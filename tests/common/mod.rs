@@ -209,12 +209,12 @@ pub fn assert_missions_agree(a: &Mission, b: &Mission) -> Result<(), String> {
             let p = &a.records[n - 1];
             path += ((x.wide[f::NORTH] - p.wide[f::NORTH]).powi(2) + (x.wide[f::EAST] - p.wide[f::EAST]).powi(2) + (x.wide[f::DEPTH] - p.wide[f::DEPTH]).powi(2)).sqrt();
         }
-        for k in 1..15 {
-            max[k] = max[k].max(x.single[k].abs() as f64);
+        for (m, v) in max.iter_mut().zip(&x.single).take(15).skip(1) {
+            *m = m.max(v.abs() as f64);
         }
         let angle = max[f::HEADING].max(max[f::PITCH]).max(max[f::ROLL]).max(1.0);
-        for k in 1..15 {
-            let mut scale = max[k].max(1.0);
+        for (k, m) in max.iter().enumerate().take(15).skip(1) {
+            let mut scale = m.max(1.0);
             if [f::NORTH, f::EAST, f::DEPTH].contains(&k) {
                 scale += path * angle;
             }

@@ -108,7 +108,12 @@ fn import_from(name: &str, mapping_text: &str, mapping_path: &Path, sources: &[P
         check_gaps(&stream.columns[0], stream.max_gap, span)?;
     }
     let (records, truth) = resample(&m, &streams, span)?;
-    anyhow::ensure!(records.iter().any(|r| r.gps_fix()), "mapping: [gps] windows: no GPS fix falls inside the declared windows (fixes kept: {}, dropped as invalid: {})", streams.fixes.times.len(), streams.fixes.dropped);
+    anyhow::ensure!(
+        records.iter().any(|r| r.gps_fix()),
+        "mapping: [gps] windows: no GPS fix falls inside the declared windows (fixes kept: {}, dropped as invalid: {})",
+        streams.fixes.times.len(),
+        streams.fixes.dropped
+    );
     let mut warnings = vec![];
     let kind = m.speed.kind.as_deref().unwrap_or("water");
     if kind != "water" {
