@@ -308,3 +308,36 @@ fn run_says_how_accurate_it_was_unless_quiet() {
     assert_eq!(code, 0);
     assert!(!err.contains("accuracy"), "{err}");
 }
+
+#[test]
+fn a_killed_runs_temporaries_are_removed_by_the_next_run_and_by_clean() {
+    let dir = tempfile::tempdir().unwrap();
+    let hour_ago = std::time::SystemTime::now() - std::time::Duration::from_secs(3700);
+    let leftover = |name: &str, old: bool| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, "half a state file").unwrap();
+        if old {
+            std::fs::File::options().write(true).open(&path).unwrap().set_modified(hour_ago).unwrap();
+        }
+        path
+    };
+    let (old, young) = (leftover(".sans-tmp-killed", true), leftover(".sans-tmp-running", false));
+    let out = dir.path().join("s.csv");
+    let mission = originals().join("traject.dat");
+    let (code, _, err) = run_sans(&["run", "--impl", "cpp-new", "--mission", p(&mission), "--out", p(&out)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!old.exists() && young.exists(), "the run removes only the temporaries older than an hour");
+
+    let (code, text, err) = run_sans(&["clean", p(dir.path())]);
+    assert_eq!(code, 0, "{err}");
+    assert!(young.exists() && text.contains("0 temporaries removed"), "{text}");
+    let (code, text, err) = run_sans(&["clean", "--min-age", "0", p(dir.path())]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!young.exists() && out.exists(), "every temporary removed, nothing else");
+    assert!(text.contains(&format!("removed {}", young.display())) && text.contains("1 temporaries removed (17 bytes)"), "{text}");
+
+    let missing = dir.path().join("nowhere");
+    let (code, _, err) = run_sans(&["clean", p(&missing)]);
+    assert_eq!(code, 2);
+    assert!(err.contains("nowhere: not a folder"), "{err}");
+}

@@ -6,10 +6,12 @@
 //! resolving symlinks) is refused before anything runs ([`refuse_overwriting_inputs`]); a
 //! replaced file keeps its mode, and an output that is a symlink is written through to its
 //! target; temporary files are named `.sans-tmp-*`, so a killed run's leftovers are
-//! recognisable and the next write into that folder removes those older than an hour.
+//! recognisable: the next write into that folder removes those older than an hour, and
+//! `sans clean` removes them on request ([`clean`]).
 
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use anyhow::Context;
 
@@ -84,17 +86,75 @@ fn resolve_symlink(path: &Path) -> PathBuf {
     }
 }
 
-/// Removes `.sans-tmp-*` files older than an hour in `dir`: what a killed run left.
+/// How old a temporary must be before a later run takes it for a killed run's leftover: far
+/// longer than any one command writes, so a concurrent run's files are never touched.
+pub const STALE_AFTER: Duration = Duration::from_secs(3600);
+
+/// Removes `.sans-tmp-*` files older than [`STALE_AFTER`] in `dir`: what a killed run left.
 fn remove_stale_temporaries(dir: &Path) {
-    let Ok(entries) = std::fs::read_dir(dir) else { return };
-    for entry in entries.flatten() {
-        let stale = entry.file_name().to_string_lossy().starts_with(TEMP_PREFIX)
-            && entry.metadata().ok().and_then(|m| m.modified().ok()).and_then(|t| t.elapsed().ok()).is_some_and(|age| age.as_secs() > 3600);
-        if stale {
+    let _ = remove_temporaries(dir, STALE_AFTER, &mut |_| {});
+}
+
+/// Removes the `.sans-tmp-*` entries in `dir` not modified for `min_age`, calling `removed`
+/// with each one's path; returns the bytes freed.
+fn remove_temporaries(dir: &Path, min_age: Duration, removed: &mut dyn FnMut(&Path)) -> io::Result<u64> {
+    let mut freed = 0;
+    for entry in std::fs::read_dir(dir)? {
+        let entry = entry?;
+        if !entry.file_name().to_string_lossy().starts_with(TEMP_PREFIX) {
+            continue;
+        }
+        let age = entry.metadata()?.modified()?.elapsed().unwrap_or_default();
+        if age >= min_age {
             let path = entry.path();
-            let _ = if path.is_dir() { std::fs::remove_dir_all(path) } else { std::fs::remove_file(path) };
+            let size = size_of_tree(&path);
+            if entry.file_type()?.is_dir() {
+                std::fs::remove_dir_all(&path)?;
+            } else {
+                std::fs::remove_file(&path)?;
+            }
+            removed(&path);
+            freed += size;
         }
     }
+    Ok(freed)
+}
+
+fn size_of_tree(path: &Path) -> u64 {
+    let Ok(meta) = std::fs::symlink_metadata(path) else { return 0 };
+    if !meta.is_dir() {
+        return meta.len();
+    }
+    std::fs::read_dir(path).into_iter().flatten().flatten().map(|e| size_of_tree(&e.path())).sum()
+}
+
+/// What `sans clean` found and removed.
+#[derive(Debug, Default, PartialEq)]
+pub struct Cleaned {
+    pub removed: Vec<PathBuf>,
+    pub bytes: u64,
+}
+
+/// `sans clean`: removes the `.sans-tmp-*` entries not modified for `min_age` in `root` and
+/// its folders down to `max_depth` levels (symlinks and `.git` are not followed; a temporary
+/// folder is removed whole, not searched).
+pub fn clean(root: &Path, min_age: Duration, max_depth: usize) -> anyhow::Result<Cleaned> {
+    let mut cleaned = Cleaned::default();
+    let mut folders = vec![(root.to_path_buf(), 0)];
+    while let Some((dir, depth)) = folders.pop() {
+        let mut removed = |p: &Path| cleaned.removed.push(p.to_path_buf());
+        cleaned.bytes += remove_temporaries(&dir, min_age, &mut removed).with_context(|| format!("cannot clean {}", dir.display()))?;
+        if depth == max_depth {
+            continue;
+        }
+        for entry in std::fs::read_dir(&dir).with_context(|| format!("cannot read {}", dir.display()))?.flatten() {
+            if entry.file_type().is_ok_and(|t| t.is_dir()) && entry.file_name() != ".git" {
+                folders.push((entry.path(), depth + 1));
+            }
+        }
+    }
+    cleaned.removed.sort();
+    Ok(cleaned)
 }
 
 /// Writes `path` through `write`; on any error the target is left as it was.
@@ -239,6 +299,56 @@ mod tests {
         let fresh = dir.path().join("fresh.csv");
         write_bytes(&fresh, b"x").unwrap();
         assert_eq!(std::fs::metadata(&fresh).unwrap().permissions().mode() & 0o777, 0o644);
+    }
+
+    fn age(path: &Path, seconds: u64) {
+        let when = std::time::SystemTime::now() - Duration::from_secs(seconds);
+        std::fs::File::open(path).unwrap().set_modified(when).unwrap();
+    }
+
+    #[test]
+    fn the_next_write_removes_a_killed_runs_temporaries_older_than_an_hour_only() {
+        let dir = tempfile::tempdir().unwrap();
+        let (old, young, other) = (dir.path().join(".sans-tmp-old"), dir.path().join(".sans-tmp-young"), dir.path().join("old-but-mine"));
+        for p in [&old, &young, &other] {
+            std::fs::write(p, "leftover").unwrap();
+        }
+        age(&old, 3601);
+        age(&other, 7200);
+        age(&young, 3500);
+        write_bytes(&dir.path().join("out.csv"), b"x").unwrap();
+        assert!(!old.exists(), "a temporary older than an hour is a killed run's: removed");
+        assert!(young.exists(), "a younger one may be a running command's: kept");
+        assert!(other.exists(), "only the suite's own naming is touched");
+        let report = dir.path().join("report");
+        std::fs::write(&old, "again").unwrap();
+        age(&old, 3601);
+        StagedDir::new(&report).unwrap().commit().unwrap();
+        assert!(!old.exists(), "a staged folder cleans its parent too");
+    }
+
+    #[test]
+    fn clean_removes_temporaries_of_every_age_below_the_root_and_reports_them() {
+        let root = tempfile::tempdir().unwrap();
+        let deep = root.path().join("fixtures/recorded/car");
+        std::fs::create_dir_all(&deep).unwrap();
+        std::fs::create_dir_all(root.path().join(".git/.sans-tmp-kept")).unwrap();
+        let file = deep.join(".sans-tmp-abc");
+        std::fs::write(&file, "12345").unwrap();
+        let folder = root.path().join(".sans-tmp-dir");
+        std::fs::create_dir_all(folder.join("inner")).unwrap();
+        std::fs::write(folder.join("inner/plot.svg"), "123").unwrap();
+        std::fs::write(root.path().join("keep.csv"), "x").unwrap();
+        age(&file, 10);
+        age(&folder, 120);
+        let young = clean(root.path(), Duration::from_secs(60), 8).unwrap();
+        assert_eq!(young.removed, vec![folder.clone()], "the 10-s-old file is younger than the minimum age");
+        assert_eq!(young.bytes, 3);
+        let shallow = clean(root.path(), Duration::ZERO, 2).unwrap();
+        assert_eq!(shallow, Cleaned::default(), "three levels down is beyond a depth of 2");
+        let all = clean(root.path(), Duration::ZERO, 3).unwrap();
+        assert_eq!((all.removed, all.bytes), (vec![file], 5));
+        assert!(root.path().join("keep.csv").exists() && root.path().join(".git/.sans-tmp-kept").exists());
     }
 
     #[test]

@@ -45,6 +45,22 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Regenerate Appendix A from the literal ports and judge chapter IV's claims (CLAIMS.md).
     Reproduce(ReproduceArgs),
+    /// Remove the `.sans-tmp-*` files and folders a killed run left (every later write
+    /// removes those older than an hour in its own folder anyway).
+    Clean(CleanArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct CleanArgs {
+    /// Folders to clean, each searched down to `--max-depth` levels (`.git` skipped).
+    #[arg(default_value = ".")]
+    pub folders: Vec<PathBuf>,
+    /// Keep temporaries modified less than this many seconds ago (a running command's);
+    /// 0 removes every one.
+    #[arg(long, default_value_t = 3600)]
+    pub min_age: u64,
+    #[arg(long, default_value_t = 4)]
+    pub max_depth: usize,
 }
 
 #[derive(clap::Args, Debug)]
@@ -304,6 +320,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<i32> {
         Command::Fixture(FixtureCommand::Add(args)) => fixture_add(args),
         Command::Sweep(args) => sweep(args),
         Command::Reproduce(args) => reproduce(args),
+        Command::Clean(args) => clean(args),
     }
 }
 
@@ -917,5 +934,20 @@ fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
         println!("{:>2}. {:<10} {quote}…", k + 1, c.verdict);
     }
     eprintln!("sans reproduce: {} figures, {} claims over {} seeds -> {}", crate::reproduce::FIGURES.len() + 4, claims.len(), seeds.len(), args.out.join("CLAIMS.md").display());
+    Ok(0)
+}
+
+fn clean(args: CleanArgs) -> anyhow::Result<i32> {
+    let (mut count, mut bytes) = (0, 0);
+    for folder in &args.folders {
+        anyhow::ensure!(folder.is_dir(), "{}: not a folder: expected a folder to clean", folder.display());
+        let cleaned = crate::atomic::clean(folder, std::time::Duration::from_secs(args.min_age), args.max_depth)?;
+        for path in &cleaned.removed {
+            println!("removed {}", path.display());
+        }
+        count += cleaned.removed.len();
+        bytes += cleaned.bytes;
+    }
+    println!("{count} temporaries removed ({bytes} bytes); those modified in the last {} s were kept", args.min_age);
     Ok(0)
 }
