@@ -179,3 +179,77 @@ fn l7_first_record_fix_is_ignored_and_gps_records_are_integrated_then_reset() {
     // The reset puts the true position in; the current increments by (k4·error)/interval.
     assert_eq!(r.states.rows[10].values[column::NORTH].unwrap() as f32, m.records[10].single[field::NORTH]);
 }
+
+/// Every Rust source of the repository (not `target/`), with its path.
+fn sources() -> Vec<(std::path::PathBuf, String)> {
+    fn walk(dir: &std::path::Path, out: &mut Vec<(std::path::PathBuf, String)>) {
+        for entry in std::fs::read_dir(dir).unwrap().flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                out.push((path.clone(), std::fs::read_to_string(&path).unwrap()));
+            }
+        }
+    }
+    let mut out = vec![];
+    for dir in ["port/src", "reference/src", "oracle/src", "src", "tests"] {
+        walk(&common::root().join(dir), &mut out);
+    }
+    out
+}
+
+/// QUIRKS.md's rows: id and the "pinned by" cell.
+fn quirk_rows() -> Vec<(String, String)> {
+    let text = std::fs::read_to_string(common::root().join("port/QUIRKS.md")).unwrap();
+    text.lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| id ") && !l.starts_with("|--"))
+        .map(|l| {
+            let id = l[2..].split(' ').next().unwrap().to_string();
+            let pinned = l.trim_end().trim_end_matches('|').rsplit(" | ").next().unwrap().trim().to_string();
+            (id, pinned)
+        })
+        .collect()
+}
+
+#[test]
+fn every_quirk_marker_has_a_row_and_every_row_a_marker_and_existing_tests() {
+    let sources = sources();
+    let marker = quirk_markers(&sources);
+    let rows = quirk_rows();
+    assert!(!rows.is_empty(), "QUIRKS.md has rows");
+    let ids: std::collections::BTreeSet<&str> = rows.iter().map(|(id, _)| id.as_str()).collect();
+    let unlisted: Vec<_> = marker.iter().filter(|(id, _)| !ids.contains(id.as_str())).collect();
+    assert!(unlisted.is_empty(), "QUIRK markers without a QUIRKS.md row: {unlisted:?}");
+    let functions: std::collections::BTreeSet<String> =
+        sources.iter().flat_map(|(_, text)| text.split("fn ").skip(1).map(|rest| rest.split(|c: char| !(c.is_alphanumeric() || c == '_')).next().unwrap().to_string())).collect();
+    for (id, pinned) in &rows {
+        let tests: Vec<&str> = pinned.split('`').skip(1).step_by(2).filter(|t| t.contains('_') && t.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || "_:*".contains(c))).collect();
+        for test in &tests {
+            let name = test.rsplit("::").next().unwrap();
+            let found = match name.strip_suffix('*') {
+                Some(prefix) => functions.iter().any(|f| f.starts_with(prefix)),
+                None => functions.contains(name),
+            };
+            assert!(found, "QUIRKS.md row {id} names `{test}`, which is no function of the repository");
+        }
+        let has_marker = marker.iter().any(|(m, _)| m == id);
+        let has_test = !tests.is_empty() || pinned.contains("originals");
+        assert!(has_marker || has_test, "QUIRKS.md row {id} has no QUIRK({id}) marker in the code and no test");
+    }
+}
+
+/// Every `QUIRK(id)` marker: id and the file it is in.
+fn quirk_markers(sources: &[(std::path::PathBuf, String)]) -> Vec<(String, std::path::PathBuf)> {
+    let mut out = vec![];
+    for (path, text) in sources {
+        for rest in text.split("QUIRK(").skip(1) {
+            let id = rest.split(')').next().unwrap();
+            let well_formed = !id.is_empty() && id.len() <= 6 && id.chars().all(|c| c.is_ascii_alphanumeric()) && id.starts_with(|c: char| c.is_ascii_uppercase());
+            if well_formed {
+                out.push((id.to_string(), path.clone()));
+            }
+        }
+    }
+    out
+}

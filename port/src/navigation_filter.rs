@@ -182,6 +182,8 @@ pub fn initialize_filter(angle_error_gain: f32, rate_bias_gain: f32, current_err
 /// delta-t, then delta-t times each derivative, all from the old state.
 ///
 /// QUIRK(L5): explicit Euler; the position increments use the old velocities.
+/// QUIRK(L15): the filter's `time-stamp` starts at 0, so the first record is integrated over
+/// Δt = its own time (0 on the thesis's missions: it changes nothing).
 #[inline]
 pub fn update_list(filter: &NavigationFilter, measurement_vector: &MissionElement) -> Result<[f32; 11], FilterError> {
     let current_time = measurement_vector[0];

@@ -297,8 +297,11 @@ pub const TRAJECTORY: [Segment; 18] = [
 ///
 /// QUIRK(PA8): the printed format string has 3 directives for 16 arguments; the port writes
 /// 15 × `~S ~t ` then `~D ~%` (INTERPRETATION.md PA8). `~S` of a single-float is its shortest
-/// round-trip decimal; the port writes the shortest `f32` form (an integer zero of the LISP
-/// data is written `0.0` here and `0` by Lisp: the same number).
+/// round-trip decimal; the port writes the shortest `f32` form.
+/// QUIRK(L12): of two equally close shortest decimals SBCL prints the upper one, as Rust's
+/// shortest `f32` formatting does (`ryu` would take the even one).
+/// QUIRK(L13): an integer zero of the LISP data is written `0.0` here and `0` by Lisp: the
+/// same number.
 pub fn write_mission_data_to_file(mission: &[MissionElement], output_stream: &mut dyn Write) -> io::Result<()> {
     for element in mission {
         for value in &element[..15] {

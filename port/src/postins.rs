@@ -22,6 +22,8 @@ pub enum Variant {
 }
 
 /// Port of `class INS` (postins.h).
+///
+/// QUIRK(C12): postins.h declares `trueHeading`, which is never defined or called: omitted.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ins {
     /// ins estimated posture (x y z phi theta psi)
@@ -46,7 +48,8 @@ pub struct Ins {
     pub kthree2: f32,
     pub kfour1: f32,
     pub kfour2: f32,
-    /// `static float elapsedTime` of `insPosition` (one per process in C++; per INS here).
+    /// QUIRK(C14): `static float elapsedTime` of `insPosition`, accumulated and never read
+    /// (one per process in C++; per INS here).
     pub elapsed_time: f32,
     /// Not a member: which variant was compiled.
     pub variant: Variant,
@@ -193,8 +196,8 @@ impl Ins {
     /// reinitializes the INS on a GPS fix and computes the apparent current from the error
     /// accumulated since the last fix.
     ///
-    /// QUIRK(C6b): depth is set to 0 at each fix. `Kfour · (deltaX / deltaT)` divides first
-    /// (the LISP multiplies first, L7c).
+    /// QUIRK(C6b): depth is set to 0 at each fix.
+    /// QUIRK(C13): `Kfour · (deltaX / deltaT)` divides first (the LISP multiplies first, L7c).
     pub fn correct_position(&mut self, true_posit: &Grid, posit_time: f64) {
         // Find time since last gps fix.
         let delta_t = posit_time - self.last_gps_time;
