@@ -153,15 +153,39 @@ fn compare_rejects_every_negative_control_by_its_id() {
 fn ladder_attributes_every_rung() {
     let mission = fixture_dir().join("thesis/calm-noisy/mission.dat");
     for variant in ["new", "old"] {
-        let (code, stdout, stderr) = output(&["ladder", "--mission", mission.to_str().unwrap(), "--variant", variant]);
+        let (code, stdout, stderr) = output(&["ladder", "--mission", mission.to_str().unwrap(), "--variant", variant, "--format", "json"]);
         assert_eq!(code, 0, "{stdout}{stderr}");
-        let rungs: Vec<&str> = stdout.lines().skip(2).collect();
+        let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        assert_eq!(report["schema"], "sans-results/1");
+        assert_eq!(report["unexplained"], 0);
+        let rungs = report["rungs"].as_array().unwrap();
         assert!(rungs.len() >= 8, "{stdout}");
-        for rung in &rungs {
-            assert!(rung.contains("within") || rung.contains("differs by exactly"), "rung without a verdict: {rung}");
+        assert_eq!(rungs[0]["outcome"], "start");
+        assert_eq!(rungs[0]["label"], format!("cpp-{variant}"));
+        for rung in &rungs[1..] {
+            let outcome = rung["outcome"].as_str().unwrap();
+            assert!(outcome == "within" || outcome == "explained", "rung without an attribution: {rung}");
+            assert_eq!(rung["comparison"]["agrees"], outcome == "within");
         }
-        assert!(rungs.first().unwrap().contains(&format!("ref-{variant}:cpp")) && rungs.first().unwrap().contains("within"));
-        assert!(rungs.last().unwrap().contains(&format!("lisp-{variant}")) && rungs.last().unwrap().contains("within"));
+        assert_eq!(rungs[1]["label"], format!("ref-{variant}:cpp"));
+        assert_eq!(rungs[1]["outcome"], "within", "the reference with C++ semantics agrees with the C++ port");
+        assert_eq!(rungs.last().unwrap()["label"], format!("lisp-{variant}"));
+        assert_eq!(rungs.last().unwrap()["outcome"], "within", "the LISP port agrees with the reference with LISP semantics");
+
+        // The text says the same, wrapped to the width asked for.
+        let out = sans().args(["ladder", "--mission", mission.to_str().unwrap(), "--variant", variant]).env("COLUMNS", "90").output().unwrap();
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert_eq!(out.status.code(), Some(0));
+        for line in text.lines() {
+            assert!(line.chars().count() <= 90, "wider than COLUMNS=90: {line:?}");
+        }
+        for rung in rungs {
+            let verdict: String = rung["verdict"].as_str().unwrap().split_whitespace().collect::<Vec<_>>().join(" ");
+            let rung_lines: Vec<&str> =
+                text.lines().skip_while(|l| !l.starts_with(rung["label"].as_str().unwrap())).take_while(|l| l.starts_with("    ") || l.starts_with(rung["label"].as_str().unwrap())).collect();
+            let shown = rung_lines.join(" ").split_whitespace().collect::<Vec<_>>().join(" ");
+            assert!(shown.contains(&verdict), "{verdict:?} not in {shown:?}");
+        }
     }
 }
 

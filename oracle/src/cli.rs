@@ -205,6 +205,9 @@ pub struct LadderArgs {
     /// Which variant: new (cpp-new → lisp-new) or old.
     #[arg(long, default_value = "new")]
     pub variant: String,
+    /// `text` (wrapped to the terminal's width, or `COLUMNS`) or `json` (`sans-results/1`).
+    #[arg(long, value_enum, default_value = "text")]
+    pub format: OutputFormat,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -761,27 +764,48 @@ fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
     let gains = Gains::parse(&args.gains)?;
     let mission = read_mission(&args.mission)?;
     let rungs = crate::ladder::ladder(&mission, &gains, variant)?;
-    println!("{:<40} {:>11} {:>11} {:>8} {:>9}  verdict (first difference)", "rung", "max |Δpos|", "rms |Δpos|", "at t", "in tol?");
-    let mut unexplained = 0;
-    for rung in &rungs {
-        let Some(c) = &rung.comparison else {
-            println!("{:<40} {:>11} {:>11} {:>8} {:>9}  {}", rung.label, "", "", "", "", rung.change);
-            continue;
-        };
-        let within = c.agrees();
-        let at = mission.records.get(c.max_position_row).map(|r| r.time()).unwrap_or(f64::NAN);
-        let verdict = if within {
-            format!("within {} tolerance", c.class.describe())
-        } else if rung.explained_by_change {
-            let first = format!(" ({})", c.outcome.detail());
-            format!("differs by exactly {}{first}", rung.change)
-        } else {
-            unexplained += 1;
-            format!("UNEXPLAINED: {} ({:?})", rung.change, c.outcome)
-        };
-        println!("{:<40} {:>11.3e} {:>11.3e} {:>8.1} {:>9}  {}", rung.label, c.max_position, c.rms_position, at, if within { "yes" } else { "no" }, verdict);
+    let report = crate::json::ladder_report(&args.mission, &args.variant, &args.gains, &rungs, &mission);
+    match args.format {
+        OutputFormat::Json => print!("{}", crate::json::to_text(&report)),
+        OutputFormat::Text => print!("{}", ladder_text(&report, terminal_width())),
     }
-    Ok(if unexplained == 0 { 0 } else { EXIT_DISAGREE })
+    Ok(if report.unexplained == 0 { 0 } else { EXIT_DISAGREE })
+}
+
+/// The ladder as a table: one row per rung, its verdict after the columns when the line fits
+/// in `width`, else wrapped on the lines below.
+fn ladder_text(report: &crate::json::LadderReport, width: usize) -> String {
+    let w = report.rungs.iter().map(|r| r.label.chars().count()).max().unwrap_or(0).max(4);
+    let mut out = format!("{:<w$} {:>11} {:>11} {:>8} {:>7}\n", "rung", "max |Δpos|", "rms |Δpos|", "at t", "in tol?");
+    out += format!("{:<w$} {:>11} {:>11} {:>8}", "", "ft", "ft", "s").trim_end();
+    out += "\n";
+    for rung in &report.rungs {
+        let columns = match &rung.comparison {
+            None => format!("{:<w$} {:>11} {:>11} {:>8} {:>7}", rung.label, "", "", "", ""),
+            Some(c) => format!("{:<w$} {:>11.3e} {:>11.3e} {:>8.1} {:>7}", rung.label, c.max_position_ft, c.rms_position_ft, rung.at_time_s, if c.agrees { "yes" } else { "no" }),
+        };
+        out += &with_tail(&columns, &rung.verdict, width);
+    }
+    out
+}
+
+/// `columns` then `tail` on one line if it fits in `width`, else `tail` wrapped below,
+/// indented.
+fn with_tail(columns: &str, tail: &str, width: usize) -> String {
+    let line = format!("{columns}  {tail}");
+    if line.chars().count() <= width {
+        return line + "\n";
+    }
+    let options = textwrap::Options::new(width.max(20)).initial_indent("    ").subsequent_indent("    ");
+    format!("{}\n{}\n", columns.trim_end(), textwrap::fill(tail, options))
+}
+
+/// The width to wrap text output to: `COLUMNS` when set, else the terminal's, else 100.
+fn terminal_width() -> usize {
+    if let Some(columns) = std::env::var("COLUMNS").ok().and_then(|c| c.parse().ok()) {
+        return columns;
+    }
+    console::Term::stdout().size_checked().map(|(_, columns)| columns as usize).unwrap_or(100)
 }
 
 fn fixture_add(args: FixtureAddArgs) -> anyhow::Result<i32> {

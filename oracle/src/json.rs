@@ -122,3 +122,46 @@ pub fn check_report(results: &[FixtureResult]) -> CheckReport {
 pub fn to_text<T: Serialize>(value: &T) -> String {
     serde_json::to_string_pretty(value).expect("the report serializes") + "\n"
 }
+
+#[derive(Serialize)]
+pub struct LadderRung {
+    pub label: String,
+    /// What changed from the rung before.
+    pub change: String,
+    /// The comparison with the rung before (none for the first).
+    pub comparison: Option<Pair>,
+    /// The time of the largest position difference, s.
+    pub at_time_s: f64,
+    /// `start`, `within` (the tolerance), `explained` (by `change`, a switch) or `unexplained`.
+    pub outcome: &'static str,
+    /// The outcome in words, with the first difference.
+    pub verdict: String,
+}
+
+#[derive(Serialize)]
+pub struct LadderReport {
+    pub schema: &'static str,
+    pub version: &'static str,
+    pub mission: String,
+    pub variant: String,
+    pub gains: String,
+    pub rungs: Vec<LadderRung>,
+    pub unexplained: usize,
+}
+
+pub fn ladder_report(mission_path: &std::path::Path, variant: &str, gains: &str, rungs: &[crate::ladder::Rung], mission: &crate::mission::Mission) -> LadderReport {
+    let rungs: Vec<LadderRung> = rungs.iter().map(|r| ladder_rung(r, mission)).collect();
+    let unexplained = rungs.iter().filter(|r| r.outcome == "unexplained").count();
+    LadderReport { schema: SCHEMA, version: env!("CARGO_PKG_VERSION"), mission: mission_path.display().to_string(), variant: variant.into(), gains: gains.into(), rungs, unexplained }
+}
+
+fn ladder_rung(rung: &crate::ladder::Rung, mission: &crate::mission::Mission) -> LadderRung {
+    let (outcome, verdict) = match &rung.comparison {
+        None => ("start", rung.change.clone()),
+        Some(c) if c.agrees() => ("within", format!("within {} tolerance", c.class.describe())),
+        Some(c) if rung.explained_by_change => ("explained", format!("differs by exactly {} ({})", rung.change, c.outcome.detail())),
+        Some(c) => ("unexplained", format!("UNEXPLAINED: {} ({})", rung.change, c.outcome.detail())),
+    };
+    let at_time_s = rung.comparison.as_ref().and_then(|c| mission.records.get(c.max_position_row)).map(|r| r.time()).unwrap_or(0.0);
+    LadderRung { label: rung.label.clone(), change: rung.change.clone(), comparison: rung.comparison.as_ref().map(pair), at_time_s, outcome, verdict }
+}
