@@ -50,6 +50,20 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
             // Tight: the worst difference uses well under the tolerance.
             assert!(p.worst_ratio < 0.5, "{}: {} vs {} uses {:.2} of its tolerance", r.name, p.a, p.b, p.worst_ratio);
         }
+        // Each named gain set: every must-agree pair, under the set's gains, on every row.
+        assert_eq!(r.gain_sets.iter().map(|g| &g.set).collect::<Vec<_>>(), manifest.gains.iter().collect::<Vec<_>>(), "{}: every gain set, once", r.name);
+        for g in &r.gain_sets {
+            let named: Vec<(&str, &str)> = g.pairs.iter().map(|p| (p.a.as_str(), p.b.as_str())).collect();
+            assert_eq!(named, MUST_AGREE.map(|(a, b, _)| (a, b)).to_vec(), "{} [{}]", r.name, g.set.name);
+            for p in &g.pairs {
+                let what = format!("{} [{}] {} vs {}", r.name, g.set.name, p.a, p.b);
+                assert!(p.agrees(), "{what}: {:?}", p.outcome);
+                assert_eq!(p.rows, expected_rows(&mission, &p.outcome), "{what}: every row");
+                let (a, b) = (common::run(&p.a, &mission, &g.set.text()), common::run(&p.b, &mission, &g.set.text()));
+                assert_eq!(&compare_runs(&p.a, &a, &p.b, &b, p.class, context(&g.set.gains().unwrap()), &mission), p, "{what}: under the set's gains");
+                assert!(p.worst_ratio < 0.5, "{what} uses {:.2} of its tolerance", p.worst_ratio);
+            }
+        }
         let applicable = CONTROLS.iter().filter(|c| c.applies(&mission)).count();
         assert_eq!(r.controls.len(), 4 * applicable, "{}: every applicable control against every port", r.name);
         let passed: Vec<_> = r.controls_passed().map(|c| format!("{} {:?}", c.0, c.1)).collect();
@@ -196,8 +210,7 @@ fn check_prints_the_table_and_writes_the_report() {
     let report = dir.path().join("report");
     let (code, stdout, stderr) = output(&["check", "--fixtures", fixture_dir().to_str().unwrap(), "--report", report.to_str().unwrap()]);
     assert_eq!(code, 0, "{stdout}{stderr}");
-    let pairs = found.len() * MUST_AGREE.len();
-    assert!(stdout.contains(&format!("{} fixtures, {pairs} pairs compared, 0 disagree", found.len())), "{stdout}");
+    assert!(stdout.contains(&common::check_summary(&found)), "{stdout}");
     let controls: usize = found.iter().map(|(p, m)| 4 * CONTROLS.iter().filter(|c| c.applies(&mission_of(p, m))).count()).sum();
     assert!(stdout.contains(&format!("{controls} run, {controls} rejected")), "{stdout}");
     let files: Vec<String> = std::fs::read_dir(&report).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
@@ -213,7 +226,15 @@ fn check_prints_the_table_and_writes_the_report() {
     for (_, manifest) in &found {
         let section = html.find(&format!("<h2 id=\"{}\">", manifest.name)).unwrap_or_else(|| panic!("{} has no section", manifest.name));
         assert!(verdicts < section);
-        assert_eq!(html.matches(&format!("<tr><td class=l><a href=\"#{}\">", manifest.name)).count(), MUST_AGREE.len(), "{}: one row per pair", manifest.name);
+        assert_eq!(
+            html.matches(&format!("<tr><td class=l><a href=\"#{}\">", manifest.name)).count(),
+            (1 + manifest.gains.len()) * MUST_AGREE.len(),
+            "{}: one row per pair and gain set",
+            manifest.name
+        );
+        for set in &manifest.gains {
+            assert_eq!(html.matches(&format!("\">{}</a> [{}]</td>", manifest.name, set.name)).count(), MUST_AGREE.len(), "{} [{}]", manifest.name, set.name);
+        }
     }
     assert!(html.matches("<figure><svg").count() >= found.len() * 3, "inline plots");
     assert!(!html.contains("<script") && !html.replace("http://www.w3.org/2000/svg", "").contains("http"), "self-contained: no script, nothing fetched");
@@ -226,7 +247,7 @@ fn check_prints_the_table_and_writes_the_report() {
     let (_, one) = &found[0];
     let (code, stdout, stderr) = output(&["check", "--fixtures", fixture_dir().to_str().unwrap(), "--report", report.to_str().unwrap(), "--fixture", &one.name]);
     assert_eq!(code, 0, "{stdout}{stderr}");
-    assert!(stdout.contains(&format!("1 fixtures, {} pairs compared, 0 disagree", MUST_AGREE.len())), "{stdout}");
+    assert!(stdout.contains(&common::check_summary(&found[..1])), "{stdout}");
     let files: Vec<String> = std::fs::read_dir(&report).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert!(files.iter().all(|f| ["check.txt", "check.json", "index.html"].contains(&f.as_str()) || f.starts_with(&format!("{}-", one.name))), "no stale plots: {files:?}");
     let (code, _, stderr) = output(&["check", "--fixtures", fixture_dir().to_str().unwrap(), "--fixture", "no-such-fixture", "--no-plots"]);
@@ -300,7 +321,7 @@ fn a_fixture_added_as_a_user_would_keeps_check_green() {
     assert_eq!(found.len(), fixtures().len() + 1);
     let (code, stdout, stderr) = output(&["check", "--fixtures", dir.path().to_str().unwrap(), "--no-plots", "--report", dir.path().join("report").to_str().unwrap()]);
     assert_eq!(code, 0, "{stdout}{stderr}");
-    assert!(stdout.contains(&format!("{} fixtures, {} pairs compared, 0 disagree", found.len(), found.len() * MUST_AGREE.len())), "{stdout}");
+    assert!(stdout.contains(&common::check_summary(&found)), "{stdout}");
     assert!(stdout.contains("extra-sim-ref"), "{stdout}");
 }
 

@@ -327,11 +327,10 @@ fn the_readme_fixture_workflow_keeps_the_gate_green_on_a_copy_of_the_fixtures() 
     let (code, out) = output(&["check", "--fixtures", &copy.display().to_string(), "--report", &report.display().to_string(), "--no-plots"]);
     assert_eq!(code, 0, "{out}");
     let found = sans_oracle::manifest::discover_fixtures(&copy).unwrap();
-    let pairs = sans_oracle::tolerance::MUST_AGREE.len();
-    assert!(out.contains(&format!("{} fixtures, {} pairs compared, 0 disagree", found.len(), found.len() * pairs)), "{out}");
+    assert!(out.contains(&common::check_summary(&found)), "{out}");
     let records = read_mission(&copy.join("recorded/phone-trial/mission.csv")).unwrap().records.len();
     let rows: Vec<&str> = out.lines().filter(|l| l.starts_with("phone-trial ")).collect();
-    assert_eq!(rows.len(), pairs, "{out}");
+    assert_eq!(rows.len(), sans_oracle::tolerance::MUST_AGREE.len(), "{out}");
     for row in rows {
         assert!(row.split_whitespace().any(|w| w == records.to_string()), "every pair on all {records} rows: {row}");
     }

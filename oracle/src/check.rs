@@ -8,7 +8,7 @@ use anyhow::Context as _;
 use crate::compare::{compare_runs, context, metrics, Metrics, PairResult};
 use crate::gains::Gains;
 use crate::implementations::{lookup, Run, RunOptions};
-use crate::manifest::{discover_fixtures, Manifest};
+use crate::manifest::{discover_fixtures, GainSet, Manifest};
 use crate::mission::{read_mission, Mission};
 use crate::negative::{run_controls, Control};
 use crate::plots::Series;
@@ -28,12 +28,27 @@ pub struct FixtureResult {
     pub controls: Vec<(String, Control, PairResult)>,
     /// What the navigation errors are measured against.
     pub truth: Truth,
+    /// The fixture's named gain sets (`[[gains]]`), each with every must-agree pair's result.
+    pub gain_sets: Vec<GainSetResult>,
+}
+
+/// Every must-agree pair under one of a fixture's gain sets, and each run's navigation error.
+pub struct GainSetResult {
+    pub set: GainSet,
+    pub pairs: Vec<PairResult>,
+    pub metrics: Vec<(String, Metrics)>,
 }
 
 impl FixtureResult {
     /// Negative controls that were not rejected.
     pub fn controls_passed(&self) -> impl Iterator<Item = &(String, Control, PairResult)> {
         self.controls.iter().filter(|c| c.2.agrees())
+    }
+
+    /// Every pair compared, under the defaults and each gain set, with the set's name.
+    pub fn all_pairs(&self) -> impl Iterator<Item = (Option<&str>, &PairResult)> {
+        let sets = self.gain_sets.iter().flat_map(|g| g.pairs.iter().map(move |p| (Some(g.set.name.as_str()), p)));
+        self.pairs.iter().map(|p| (None, p)).chain(sets)
     }
 
     /// The run of implementation `id` (every checked id ran).
@@ -55,25 +70,46 @@ pub fn checked_ids() -> Vec<&'static str> {
     ids
 }
 
-/// Checks one mission: every must-agree pair with each side's default gains.
-pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission, truth: Truth) -> anyhow::Result<FixtureResult> {
-    let gains = Gains::default();
-    let ctx = context(&gains);
+/// Every checked implementation run on `mission` with `gains`, and every must-agree pair
+/// compared.
+fn run_pairs(mission: &Mission, gains: &Gains, truth: &Truth) -> anyhow::Result<(Vec<(String, Run, Metrics)>, Vec<PairResult>)> {
+    let ctx = context(gains);
     let mut runs: Vec<(String, Run, Metrics)> = vec![];
     for id in checked_ids() {
-        let run = lookup(id)?.run(mission, &gains, RunOptions::default())?;
-        let m = metrics(&run, mission, &truth);
+        let run = lookup(id)?.run(mission, gains, RunOptions::default())?;
+        let m = metrics(&run, mission, truth);
         runs.push((id.to_string(), run, m));
     }
     let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
     let pairs = MUST_AGREE.iter().map(|(a, b, class)| compare_runs(a, get(a), b, get(b), *class, ctx, mission)).collect();
+    Ok((runs, pairs))
+}
+
+/// Every must-agree pair under each gain set (no negative controls: those run once, under
+/// the defaults).
+pub fn check_gain_sets(mission: &Mission, truth: &Truth, sets: &[GainSet]) -> anyhow::Result<Vec<GainSetResult>> {
+    let mut out = vec![];
+    for set in sets {
+        let (runs, pairs) = run_pairs(mission, &set.gains()?, truth).with_context(|| format!("gain set `{}`", set.name))?;
+        let metrics = runs.into_iter().map(|(id, _, m)| (id, m)).collect();
+        out.push(GainSetResult { set: set.clone(), pairs, metrics });
+    }
+    Ok(out)
+}
+
+/// Checks one mission: every must-agree pair with each side's default gains.
+pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission, truth: Truth) -> anyhow::Result<FixtureResult> {
+    let gains = Gains::default();
+    let ctx = context(&gains);
+    let (runs, pairs) = run_pairs(mission, &gains, &truth)?;
+    let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
     let mut controls = vec![];
     for port in ["lisp-new", "lisp-old", "cpp-new", "cpp-old"] {
         for (control, result) in run_controls(port, get(port), mission, &gains, ctx)? {
             controls.push((port.to_string(), control, result));
         }
     }
-    Ok(FixtureResult { name: name.to_string(), manifest_path: manifest_path.to_path_buf(), pairs, runs, controls, truth })
+    Ok(FixtureResult { name: name.to_string(), manifest_path: manifest_path.to_path_buf(), pairs, runs, controls, truth, gain_sets: vec![] })
 }
 
 /// Checks every fixture under `dir`.
@@ -83,16 +119,19 @@ pub fn check_fixtures(dir: &Path, progress: &dyn Fn(&str)) -> anyhow::Result<Vec
     let mut out = vec![];
     for (path, manifest) in fixtures {
         progress(&manifest.name);
-        out.push(check_fixture(&path, &manifest)?);
+        out.push(check_fixture(&path, &manifest)?.0);
     }
     Ok(out)
 }
 
-/// Checks one fixture.
-pub fn check_fixture(path: &Path, manifest: &Manifest) -> anyhow::Result<FixtureResult> {
+/// Checks one fixture, under the defaults and each of its gain sets; returns its mission too
+/// (for the plots). `sans check` and the gate both come through here.
+pub fn check_fixture(path: &Path, manifest: &Manifest) -> anyhow::Result<(FixtureResult, Mission)> {
     let mission = read_mission(&manifest.mission_path(path)?)?;
     let truth = Truth::of_fixture(path, manifest, &mission)?;
-    check_mission(&manifest.name, path, &mission, truth)
+    let gain_sets = check_gain_sets(&mission, &truth, &manifest.gains).with_context(|| path.display().to_string())?;
+    let result = FixtureResult { gain_sets, ..check_mission(&manifest.name, path, &mission, truth)? };
+    Ok((result, mission))
 }
 
 /// The thesis's caption for a port with its own default gains (Appendix A's style).

@@ -434,6 +434,7 @@ fn simulate_manifest(args: &SimulateArgs, manifest_path: &Path, north: f64, east
         truth: has_truth.then(|| "truth.csv".to_string()),
         speed: None,
         dropped: Default::default(),
+        gains: vec![],
     })
 }
 
@@ -659,9 +660,7 @@ fn check_all(fixtures: &[(PathBuf, Manifest)], plots: Option<&Path>) -> anyhow::
     let mut results = vec![];
     for (path, manifest) in fixtures {
         bar.set_message(manifest.name.clone());
-        let mission = read_mission(&manifest.mission_path(path)?)?;
-        let truth = crate::truth::Truth::of_fixture(path, manifest, &mission)?;
-        let result = crate::check::check_mission(&manifest.name, path, &mission, truth)?;
+        let (result, mission) = crate::check::check_fixture(path, manifest)?;
         if let Some(dir) = plots {
             crate::check::write_plots(&result, &mission, dir)?;
         }
@@ -682,7 +681,11 @@ fn verdict_table(results: &[crate::check::FixtureResult]) -> anyhow::Result<(Str
     );
     let mut failures = 0;
     for r in results {
-        for p in &r.pairs {
+        for (set, p) in r.all_pairs() {
+            let fixture = match set {
+                Some(set) => format!("{} [{set}]", r.name),
+                None => r.name.clone(),
+            };
             let verdict = match &p.outcome {
                 Outcome::Agree | Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } => p.outcome.verdict().to_string(),
                 other => other.verdict().to_uppercase(),
@@ -691,7 +694,7 @@ fn verdict_table(results: &[crate::check::FixtureResult]) -> anyhow::Result<(Str
             table += &format!(
                 "{:<30} {:<10} {:<14} {:<9} {:>6} {:>14.3e} {:>9.3}  {}
 ",
-                r.name,
+                fixture,
                 p.a,
                 p.b,
                 verdict,
@@ -702,11 +705,12 @@ fn verdict_table(results: &[crate::check::FixtureResult]) -> anyhow::Result<(Str
             );
         }
     }
-    let pairs: usize = results.iter().map(|r| r.pairs.len()).sum();
+    let pairs: usize = results.iter().map(|r| r.all_pairs().count()).sum();
     anyhow::ensure!(pairs > 0, "nothing was compared");
+    let sets: usize = results.iter().map(|r| r.gain_sets.len()).sum();
     table += "worst/tol: the largest |a − b| / tolerance over every row and column (agreement is ≤ 1; TOLERANCES.md)
 ";
-    table += &format!("\n{} fixtures, {} pairs compared, {} disagree\n", results.len(), pairs, failures);
+    table += &format!("\n{} fixtures ({} gain sets besides the defaults), {} pairs compared, {} disagree\n", results.len(), sets, pairs, failures);
     let controls: usize = results.iter().map(|r| r.controls.len()).sum();
     let passed: Vec<String> = results.iter().flat_map(|r| r.controls_passed().map(move |(port, c, _)| format!("{} {port} {}", r.name, c.name()))).collect();
     table += &format!("negative controls (wrong filters that must be rejected): {} run, {} rejected\n", controls, controls - passed.len());

@@ -56,6 +56,30 @@ pub struct Fixture {
     pub negative_controls_run: usize,
     pub negative_controls_not_rejected: Vec<String>,
     pub navigation: Vec<Navigation>,
+    /// The fixture's named gain sets, each with every must-agree pair under it.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub gain_sets: Vec<GainSet>,
+}
+
+#[derive(Serialize)]
+pub struct GainSet {
+    pub name: String,
+    pub caption: String,
+    /// As `--gains` takes them; a gain not given is each implementation's default.
+    pub gains: String,
+    pub pairs: Vec<Pair>,
+    /// Each run's error against the fixture's truth (RMS, max, CEP, before surfacing).
+    pub navigation: Vec<GainSetNavigation>,
+}
+
+#[derive(Serialize)]
+pub struct GainSetNavigation {
+    pub implementation: String,
+    pub rms_ft: f64,
+    pub max_ft: f64,
+    pub cep50_ft: Option<f64>,
+    pub cep95_ft: Option<f64>,
+    pub before_surfacing: Vec<(f64, f64)>,
 }
 
 #[derive(Serialize)]
@@ -102,6 +126,15 @@ fn navigation(id: &str, run: &crate::implementations::Run, m: &Metrics) -> Navig
     }
 }
 
+fn gain_set(g: &crate::check::GainSetResult) -> GainSet {
+    let navigation = g
+        .metrics
+        .iter()
+        .map(|(id, m)| GainSetNavigation { implementation: id.clone(), rms_ft: m.rms, max_ft: m.max, cep50_ft: m.cep50, cep95_ft: m.cep95, before_surfacing: m.before_fix_periods.clone() })
+        .collect();
+    GainSet { name: g.set.name.clone(), caption: g.set.caption.clone(), gains: g.set.text(), pairs: g.pairs.iter().map(pair).collect(), navigation }
+}
+
 pub fn check_report(results: &[FixtureResult]) -> CheckReport {
     let fixtures: Vec<Fixture> = results
         .iter()
@@ -112,9 +145,10 @@ pub fn check_report(results: &[FixtureResult]) -> CheckReport {
             negative_controls_run: r.controls.len(),
             negative_controls_not_rejected: r.controls_passed().map(|(port, c, _)| format!("{port} {}", c.name())).collect(),
             navigation: r.runs.iter().map(|(id, run, m)| navigation(id, run, m)).collect(),
+            gain_sets: r.gain_sets.iter().map(gain_set).collect(),
         })
         .collect();
-    let disagreements = fixtures.iter().map(|f| f.pairs.iter().filter(|p| !p.agrees).count() + f.negative_controls_not_rejected.len()).sum();
+    let disagreements = fixtures.iter().map(|f| f.pairs.iter().chain(f.gain_sets.iter().flat_map(|g| &g.pairs)).filter(|p| !p.agrees).count() + f.negative_controls_not_rejected.len()).sum();
     CheckReport { schema: SCHEMA, version: env!("CARGO_PKG_VERSION"), fixtures, disagreements }
 }
 

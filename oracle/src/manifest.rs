@@ -7,6 +7,11 @@ use std::path::Path;
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
+use crate::gains::Gains;
+
+/// The literal ports, which a gain set's snapshots may name.
+pub const PORTS: [&str; 4] = ["lisp-new", "lisp-old", "cpp-new", "cpp-old"];
+
 /// A fixture manifest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -53,6 +58,50 @@ pub struct Manifest {
     /// For recordings: samples dropped on import (invalid, outside `valid_range`), by stream.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub dropped: BTreeMap<String, u64>,
+    /// Named gain sets (`[[gains]]`): `check` runs every must-agree pair under each as well
+    /// as under the defaults, and the snapshots pin each set's `impls` with it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gains: Vec<GainSet>,
+}
+
+/// One named gain set of a fixture (e.g. an Appendix A figure's caption). A gain not given
+/// keeps each implementation's own default.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GainSet {
+    /// A plain name (letters, digits, `-`, `_`, `.`), unique in the manifest; snapshot names
+    /// derive from it.
+    pub name: String,
+    /// What the set stands for, e.g. the thesis's caption.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub caption: String,
+    /// The implementations the snapshots pin under this set (every port when empty); `check`
+    /// runs every must-agree pair whatever this says.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub impls: Vec<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k1: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k2: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k3: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k4: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kb: Option<f64>,
+}
+
+impl GainSet {
+    /// The set as `--gains` text (`k1=0,k3=0.1`).
+    pub fn text(&self) -> String {
+        let given = [("k1", self.k1), ("k2", self.k2), ("k3", self.k3), ("k4", self.k4), ("kb", self.kb)];
+        given.iter().filter_map(|(n, v)| v.map(|v| format!("{n}={v:?}"))).collect::<Vec<_>>().join(",")
+    }
+
+    /// The set's gains, validated as `--gains` is.
+    pub fn gains(&self) -> anyhow::Result<Gains> {
+        Gains::parse(&self.text())
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -94,7 +143,32 @@ pub struct Noise {
 impl Manifest {
     pub fn read(path: &Path) -> anyhow::Result<Manifest> {
         let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-        toml::from_str(&text).with_context(|| format!("{}: not a valid fixture manifest", path.display()))
+        let manifest: Manifest = toml::from_str(&text).with_context(|| format!("{}: not a valid fixture manifest", path.display()))?;
+        manifest.check_gain_sets().with_context(|| format!("{}: [[gains]]", path.display()))?;
+        Ok(manifest)
+    }
+
+    /// Every gain set named plainly and once, with valid gains and known implementations.
+    fn check_gain_sets(&self) -> anyhow::Result<()> {
+        for (k, set) in self.gains.iter().enumerate() {
+            let plain = !set.name.is_empty() && !set.name.starts_with('.') && set.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
+            anyhow::ensure!(plain, "set {}: name `{}`: expected a plain name (letters, digits, -, _, .)", k + 1, set.name.escape_debug());
+            anyhow::ensure!(self.gains[..k].iter().all(|s| s.name != set.name), "`{}` is named twice", set.name);
+            set.gains().with_context(|| format!("`{}`", set.name))?;
+            for id in &set.impls {
+                anyhow::ensure!(PORTS.contains(&id.as_str()), "`{}`: impls: expected one of {}, found `{id}`", set.name, PORTS.join(", "));
+            }
+        }
+        Ok(())
+    }
+
+    /// The implementations a gain set's snapshots pin.
+    pub fn snapshot_ids<'a>(set: &'a GainSet) -> Vec<&'a str> {
+        if set.impls.is_empty() {
+            PORTS.to_vec()
+        } else {
+            set.impls.iter().map(String::as_str).collect()
+        }
     }
 
     pub fn to_toml(&self) -> String {
@@ -163,6 +237,7 @@ mod tests {
             truth: None,
             speed: None,
             dropped: BTreeMap::new(),
+            gains: vec![],
         };
         #[cfg(unix)]
         {
@@ -181,5 +256,45 @@ mod tests {
         assert!(contained_path(Path::new("f/fixture.toml"), "../x").is_err());
         assert!(contained_path(Path::new("f/fixture.toml"), "/etc/passwd").is_err());
         assert_eq!(contained_path(Path::new("f/fixture.toml"), "m.dat").unwrap(), Path::new("f/m.dat"));
+    }
+
+    const MINIMAL: &str = "name = \"x\"\norigin = \"o\"\nmission = \"m.dat\"\ngenerator = \"sim-lisp\"\n[units]\nlength = \"ft\"\ntime = \"s\"\nangle = \"rad\"\n[noise]\nmodel = \"none\"\n";
+
+    fn read_with(gains: &str) -> anyhow::Result<Manifest> {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("fixture.toml");
+        std::fs::write(&path, format!("{MINIMAL}{gains}")).unwrap();
+        Manifest::read(&path).map_err(|e| anyhow::anyhow!("{e:#}"))
+    }
+
+    #[test]
+    fn gain_sets_read_back_as_gains_text() {
+        let m = read_with("[[gains]]\nname = \"A-11\"\ncaption = \"Figure A-11\"\nimpls = [\"lisp-old\"]\nk1 = 0.0\nk3 = 0.1\n\n[[gains]]\nname = \"all\"\nk4 = 1\n").unwrap();
+        assert_eq!(m.gains.len(), 2);
+        assert_eq!(m.gains[0].text(), "k1=0.0,k3=0.1");
+        assert_eq!(m.gains[0].gains().unwrap().wide("k3"), Some(0.1));
+        assert_eq!(Manifest::snapshot_ids(&m.gains[0]), vec!["lisp-old"]);
+        assert_eq!(Manifest::snapshot_ids(&m.gains[1]), PORTS.to_vec(), "no impls: every port");
+        assert_eq!(m.gains[1].text(), "k4=1.0");
+        let back: Manifest = toml::from_str(&m.to_toml()).unwrap();
+        assert_eq!(back, m);
+    }
+
+    #[test]
+    fn a_bad_gain_set_is_named_with_its_manifest() {
+        let cases = [
+            ("[[gains]]\nname = \"a b\"\n", "set 1: name `a b`: expected a plain name"),
+            ("[[gains]]\nname = \".hidden\"\n", "set 1: name `.hidden`"),
+            ("[[gains]]\nname = \"A\"\n[[gains]]\nname = \"A\"\n", "`A` is named twice"),
+            ("[[gains]]\nname = \"A\"\nk1 = 25.0\n", "`A`: --gains: `k1` = 25 is out of range"),
+            ("[[gains]]\nname = \"A\"\nk2 = -1.0\n", "`k2` = -1 is out of range"),
+            ("[[gains]]\nname = \"A\"\nimpls = [\"ref-new:lisp\"]\n", "`A`: impls: expected one of lisp-new, lisp-old, cpp-new, cpp-old, found `ref-new:lisp`"),
+            ("[[gains]]\nname = \"A\"\nk5 = 1.0\n", "unknown field `k5`"),
+            ("[[gains]]\nk1 = 1.0\n", "missing field `name`"),
+        ];
+        for (gains, expected) in cases {
+            let err = read_with(gains).unwrap_err().to_string();
+            assert!(err.contains("fixture.toml") && err.contains(expected), "{gains:?}: expected `{expected}` in {err}");
+        }
     }
 }

@@ -44,12 +44,13 @@ pub fn index_html(results: &[FixtureResult], header: &str, plots: Option<&Path>)
 fn verdicts(results: &[FixtureResult]) -> String {
     let mut t = String::from("<h2>Verdicts</h2>\n<p><b>worst/tol</b>: the largest |a − b| / tolerance over every row and column; a pair agrees when it is ≤ 1 (TOLERANCES.md). <b>stopped</b>: both runs stopped at the same record (said where); <b>split</b>: one side skipped a record at the inclination threshold within rounding.</p>\n<table><tr><th>fixture</th><th>a</th><th>b</th><th>verdict</th><th>rows</th><th>max |Δpos| (ft)</th><th>worst/tol</th><th>first divergence / note</th></tr>\n");
     for r in results {
-        for p in &r.pairs {
+        for (set, p) in r.all_pairs() {
+            let set = set.map(|s| format!(" [{}]", escape(s))).unwrap_or_default();
             let class = if p.agrees() { p.outcome.verdict() } else { "fail" };
             let verdict = if p.agrees() { p.outcome.verdict().to_string() } else { p.outcome.verdict().to_uppercase() };
             let _ = writeln!(
                 t,
-                "<tr><td class=l><a href=\"#{0}\">{0}</a></td><td class=l>{1}</td><td class=l>{2}</td><td class={class}>{3}</td><td>{4}</td><td>{5:.3e}</td><td>{6:.3}</td><td class=l>{7}</td></tr>",
+                "<tr><td class=l><a href=\"#{0}\">{0}</a>{set}</td><td class=l>{1}</td><td class=l>{2}</td><td class={class}>{3}</td><td>{4}</td><td>{5:.3e}</td><td>{6:.3}</td><td class=l>{7}</td></tr>",
                 escape(&r.name),
                 escape(&p.a),
                 escape(&p.b),

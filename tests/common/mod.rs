@@ -236,3 +236,11 @@ pub fn skip_or_fail_in_ci(reason: &str) {
     }
     eprintln!("SKIPPED: {reason}");
 }
+
+/// What `sans check` says it compared on the fixtures `found`: each fixture under the defaults
+/// and each of its gain sets, every must-agree pair.
+pub fn check_summary(found: &[(PathBuf, Manifest)]) -> String {
+    let sets: usize = found.iter().map(|(_, m)| m.gains.len()).sum();
+    let pairs = (found.len() + sets) * sans_oracle::tolerance::MUST_AGREE.len();
+    format!("{} fixtures ({sets} gain sets besides the defaults), {pairs} pairs compared, 0 disagree", found.len())
+}

@@ -515,6 +515,7 @@ fn manifest(name: &str, m: &Mapping, mapping_text: &str, src: &Sources, s: &Stre
         truth: s.truth.as_ref().map(|_| "truth.csv".to_string()),
         speed: m.speed.kind.clone().filter(|k| k != "water"),
         dropped,
+        gains: vec![],
     })
 }
 
