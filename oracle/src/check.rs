@@ -22,7 +22,7 @@ pub struct FixtureResult {
     pub manifest_path: PathBuf,
     pub pairs: Vec<PairResult>,
     /// Every implementation's run and navigation metrics, by id.
-    pub runs: Vec<(String, Run, Metrics)>,
+    pub runs: Runs,
     /// Each negative control against each port: (port, control, result); every one must
     /// disagree.
     pub controls: Vec<(String, Control, PairResult)>,
@@ -70,11 +70,14 @@ pub fn checked_ids() -> Vec<&'static str> {
     ids
 }
 
+/// Each implementation's run and its navigation metrics, by id.
+pub type Runs = Vec<(String, Run, Metrics)>;
+
 /// Every checked implementation run on `mission` with `gains`, and every must-agree pair
 /// compared.
-fn run_pairs(mission: &Mission, gains: &Gains, truth: &Truth) -> anyhow::Result<(Vec<(String, Run, Metrics)>, Vec<PairResult>)> {
+fn run_pairs(mission: &Mission, gains: &Gains, truth: &Truth) -> anyhow::Result<(Runs, Vec<PairResult>)> {
     let ctx = context(gains);
-    let mut runs: Vec<(String, Run, Metrics)> = vec![];
+    let mut runs: Runs = vec![];
     for id in checked_ids() {
         let run = lookup(id)?.run(mission, gains, RunOptions::default())?;
         let m = metrics(&run, mission, truth);

@@ -163,7 +163,7 @@ impl Manifest {
     }
 
     /// The implementations a gain set's snapshots pin.
-    pub fn snapshot_ids<'a>(set: &'a GainSet) -> Vec<&'a str> {
+    pub fn snapshot_ids(set: &GainSet) -> Vec<&str> {
         if set.impls.is_empty() {
             PORTS.to_vec()
         } else {
