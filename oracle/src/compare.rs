@@ -529,4 +529,135 @@ mod tests {
         assert!(l.position > 0.0 && l.velocity > 0.0 && l.attitude > 0.0 && l.current > 0.0, "{l:?}");
         assert!(l.to_string().starts_with("largest tolerance: position ") && l.to_string().ends_with(" rad"));
     }
+
+    /// A run whose rows are at the truth plus `offset(k)` (north, east).
+    fn run_at(truth: &[(f64, f64)], times: &[f64], offset: impl Fn(usize) -> (f64, f64)) -> Run {
+        let rows = truth
+            .iter()
+            .zip(times)
+            .enumerate()
+            .map(|(k, (&(n, e), &t))| {
+                let mut values = [Some(0.0); 15];
+                let (dn, de) = offset(k);
+                values[column::TIME] = Some(t);
+                values[column::NORTH] = Some(n + dn);
+                values[column::EAST] = Some(e + de);
+                StateRow { values, step: StepKind::I }
+            })
+            .collect();
+        Run { states: crate::states::StateTrajectory { precision: crate::states::Precision::Double, rows }, events: vec![], failure: None, artifacts: Default::default() }
+    }
+
+    #[test]
+    fn navigation_metrics_by_hand() {
+        // Records every 0.5 s; fixes at records 0, 1, 4 (1.5 s after the fix before: the same
+        // period) and 10, 11 (3 s after: a new period). The run is exact at the fixes, 5 ft off
+        // (3 N, 4 E) on the other records 2-9 and 10 ft off (6 N, 8 E) on 12-15.
+        let times: Vec<f64> = (0..16).map(|k| k as f64 * 0.5).collect();
+        let fixes = [0, 1, 4, 10, 11];
+        let records = times
+            .iter()
+            .enumerate()
+            .map(|(k, &t)| {
+                let mut v = [0.0; 16];
+                v[field::TIME] = t;
+                v[field::NORTH] = 100.0 + k as f64;
+                v[field::EAST] = 50.0 - 2.0 * k as f64;
+                v[field::GPS_FIX] = fixes.contains(&k) as u8 as f64;
+                MissionRecord::from_wide(v)
+            })
+            .collect();
+        let m = Mission { records };
+        let truth = Truth::mission_fields(&m);
+        let positions: Vec<(f64, f64)> = truth.positions.iter().map(|p| p.unwrap()).collect();
+        let off = |k: usize| match k {
+            _ if fixes.contains(&k) => (0.0, 0.0),
+            2..=9 => (3.0, 4.0),
+            _ => (6.0, 8.0),
+        };
+        let run = run_at(&positions, &times, off);
+        let got = metrics(&run, &m, &truth);
+        let expected: Vec<f64> = (0..16).map(|k| off(k).0.hypot(off(k).1)).collect();
+        assert_eq!(got.error.iter().map(|e| e.unwrap()).collect::<Vec<_>>(), expected);
+        assert_relative_eq!(got.rms, ((7.0 * 25.0 + 4.0 * 100.0) / 16.0f64).sqrt(), max_relative = 1e-12);
+        assert_eq!(got.max, 10.0);
+        assert_eq!(got.before_fix_periods, vec![(5.0, 5.0)], "the first period has no record before it; record 4 joins it");
+        // Over the 11 submerged records (7 at 5 ft, 4 at 10 ft), not the fixes at 0 ft.
+        assert_eq!((got.cep50, got.cep95), (Some(5.0), Some(10.0)));
+        // With GPS fixes only as truth: the estimate just before the period against its first fix.
+        let fixes_only = metrics(&run, &m, &Truth::gps_fixes(&m));
+        let (n9, e9) = (positions[9].0 + 3.0, positions[9].1 + 4.0);
+        assert_relative_eq!(fixes_only.before_fix_periods[0].1, (n9 - positions[10].0).hypot(e9 - positions[10].1), max_relative = 1e-12);
+        assert_eq!(fixes_only.before_fix_periods.len(), 1);
+        assert_eq!(fixes_only.max, 0.0, "the errors known are at the fixes");
+    }
+
+    #[test]
+    fn the_east_difference_counts_in_the_position_difference() {
+        let times = [0.0, 0.1];
+        let truth = [(10.0, 20.0), (11.0, 30.0)];
+        let a = run_at(&truth, &times, |_| (0.0, 0.0));
+        let b = run_at(&truth, &times, |k| (0.0, if k == 1 { 2.0 } else { 0.0 }));
+        let m = Mission { records: times.iter().map(|&t| MissionRecord::from_wide([t, 0.0, 0.0, -32.2185, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])).collect() };
+        let r = compare_runs("a", &a, "b", &b, ToleranceClass::Double, context(&Gains::default()), &m);
+        assert_eq!((r.max_position, r.max_position_row), (2.0, 1));
+    }
+
+    #[test]
+    fn no_rows_compared_has_zero_rms_and_a_stopped_side_is_named() {
+        let m = mission();
+        let a = reference_run(&m);
+        let (mut empty_a, mut empty_b) = (a.clone(), a.clone());
+        stop(&mut empty_a, 0);
+        stop(&mut empty_b, 0);
+        let r = compare_runs("x", &empty_a, "y", &empty_b, ToleranceClass::Double, context(&Gains::default()), &m);
+        assert_eq!((r.rows, r.rms_position), (0, 0.0), "no NaN from 0/0");
+        assert!(r.outcome.verdict() == "stopped");
+        // The side named is the one that stopped, whichever it is.
+        let r = compare_runs("first", &empty_a, "second", &a, ToleranceClass::Double, context(&Gains::default()), &m);
+        assert!(matches!(&r.outcome, Outcome::Failed { side, .. } if side == "first"), "{r:?}");
+        let r = compare_runs("first", &a, "second", &empty_b, ToleranceClass::Double, context(&Gains::default()), &m);
+        assert!(matches!(&r.outcome, Outcome::Failed { side, .. } if side == "second"), "{r:?}");
+    }
+
+    #[test]
+    fn a_divergence_says_where_what_and_how_far() {
+        let d = Divergence { row: 20, time: 2.0, column: "north", a: "1.5".into(), b: "1.75".into(), tolerance: 0.001 };
+        assert_eq!(d.to_string(), "record 20 (t = 2), north: 1.5 vs 1.75 (tolerance 1.000e-3)");
+    }
+
+    /// Two rows of `a` and `b` around a record whose roll argument is `ay / (g cos θ)`, θ
+    /// the pitch of the row before.
+    fn threshold_case(steps: [StepKind; 2], pitch: f64, ay: f64) -> Outcome {
+        let m = mission();
+        let a = reference_run(&m);
+        let (mut x, mut y) = (a.clone(), a.clone());
+        x.states.rows[4].values[column::PITCH] = Some(pitch);
+        y.states.rows[4].values[column::PITCH] = Some(pitch);
+        x.states.rows[5].step = steps[0];
+        y.states.rows[5].step = steps[1];
+        let mut records = m.records.clone();
+        let mut v = records[5].wide;
+        v[field::AY] = ay;
+        records[5] = MissionRecord::from_wide(v);
+        compare(&x, &y, &Mission { records }).outcome
+    }
+
+    #[test]
+    fn a_split_at_the_threshold_needs_one_skip_one_integration_and_the_previous_pitch() {
+        let g = crate::tolerance::GRAVITY;
+        let theta: f64 = 0.5;
+        let at = |k: f64| g * theta.cos() * k;
+        assert!(matches!(threshold_case([StepKind::E, StepKind::I], theta, at(1.0)), Outcome::SplitAtThreshold { row: 5, .. }));
+        assert!(matches!(threshold_case([StepKind::I, StepKind::E], theta, -at(1.0)), Outcome::SplitAtThreshold { .. }));
+        // Beyond the rounding's width of ±1: a real divergence.
+        assert!(matches!(threshold_case([StepKind::E, StepKind::I], theta, at(1.001)), Outcome::Diverged(_)));
+        // With the argument formed without the pitch's cosine it would not be at the threshold.
+        assert!(matches!(threshold_case([StepKind::E, StepKind::I], theta, g * theta.cos().powi(2)), Outcome::Diverged(_)));
+        // Both sides skipping (or both integrating) is no split, whatever the argument.
+        for steps in [[StepKind::E, StepKind::E], [StepKind::I, StepKind::I]] {
+            let outcome = threshold_case(steps, theta, at(1.0));
+            assert!(!matches!(outcome, Outcome::SplitAtThreshold { .. }), "{steps:?}: {outcome:?}");
+        }
+    }
 }

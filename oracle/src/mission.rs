@@ -504,6 +504,10 @@ mod tests {
         assert_eq!(e.line, 1, "line 1, not the whole file");
         let long = format!("{GOOD}{}\n", "0 ".repeat(MAX_LINE_BYTES));
         assert_eq!(error("m.dat", &long), format!("m.dat:3: line longer than {} KiB: expected 16 numbers", MAX_LINE_BYTES / 1024));
+        // The limit is 64 KiB: a line of 60 000 bytes (16 numbers padded with spaces) reads.
+        assert_eq!(MAX_LINE_BYTES, 65_536);
+        let padded = format!("{GOOD}0.2{}\n", " 0".repeat(15)).replace("0.2 ", &format!("0.2{}", " ".repeat(60_000)));
+        assert_eq!(read("m.dat", &padded).unwrap().records.len(), 3, "a long line under the limit is read");
         let bom = format!("\u{feff}{GOOD}");
         assert!(error("m.dat", &bom).contains("found `\\u{feff}0`"), "{}", error("m.dat", &bom));
         let e = MissionReader::new(Path::new("m.dat"), Format::Dat, GOOD.as_bytes()).with_max_records(1).collect::<Result<Vec<_>, _>>().unwrap_err();
