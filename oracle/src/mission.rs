@@ -234,7 +234,10 @@ impl<R: BufRead> MissionReader<R> {
                 self.line_number += 1;
                 return Err(self.error(None, ErrorKind::NotUtf8));
             }
-            Err(e) => return Err(self.error(None, ErrorKind::Io(e.to_string()))),
+            Err(e) => {
+                self.line_number += 1;
+                return Err(self.error(None, ErrorKind::Io(e.to_string())));
+            }
         };
         if n == 0 {
             return Ok(None);
@@ -494,6 +497,30 @@ mod tests {
         read(name, text).unwrap_err().to_string()
     }
 
+    /// A reader that fails after its first bytes, as a disk or a pipe can.
+    struct Failing(&'static [u8]);
+
+    impl io::Read for Failing {
+        fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+            if self.0.is_empty() {
+                return Err(io::Error::other("device gone"));
+            }
+            let n = self.0.len().min(buf.len());
+            buf[..n].copy_from_slice(&self.0[..n]);
+            self.0 = &self.0[n..];
+            Ok(n)
+        }
+    }
+
+    #[test]
+    fn a_read_error_is_not_taken_for_bad_text_and_equal_times_are_not_backwards() {
+        let input = io::BufReader::new(Failing(b"0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 1\n"));
+        let e = MissionReader::new(Path::new("m.dat"), Format::Dat, input).collect::<Result<Vec<_>, _>>().unwrap_err();
+        assert_eq!(e.to_string(), "m.dat:2: cannot read: device gone", "at the line being read");
+        let same = format!("{GOOD}{}", GOOD.lines().last().unwrap().to_string() + "\n");
+        assert_eq!(read("m.dat", &same).unwrap().records.len(), 3, "a record at the time of the one before is not time going backwards");
+    }
+
     #[test]
     fn invalid_utf8_long_lines_and_invisible_bytes_are_named_at_their_line() {
         let mut bytes = GOOD.as_bytes().to_vec();
@@ -508,6 +535,12 @@ mod tests {
         assert_eq!(MAX_LINE_BYTES, 65_536);
         let padded = format!("{GOOD}0.2{}\n", " 0".repeat(15)).replace("0.2 ", &format!("0.2{}", " ".repeat(60_000)));
         assert_eq!(read("m.dat", &padded).unwrap().records.len(), 3, "a long line under the limit is read");
+        let line = format!("0.2{}\n", " 0".repeat(15));
+        let exact = format!("{GOOD}{}", line.replace("0.2 ", &format!("0.2{}", " ".repeat(MAX_LINE_BYTES - line.len() + 1))));
+        assert_eq!(exact.len() - GOOD.len(), MAX_LINE_BYTES);
+        assert_eq!(read("m.dat", &exact).unwrap().records.len(), 3, "a line of exactly 64 KiB, its line break included, is read");
+        let over = exact.replacen("0.2 ", "0.2  ", 1);
+        assert!(error("m.dat", &over).contains("line longer than 64 KiB"));
         let bom = format!("\u{feff}{GOOD}");
         assert!(error("m.dat", &bom).contains("found `\\u{feff}0`"), "{}", error("m.dat", &bom));
         let e = MissionReader::new(Path::new("m.dat"), Format::Dat, GOOD.as_bytes()).with_max_records(1).collect::<Result<Vec<_>, _>>().unwrap_err();
