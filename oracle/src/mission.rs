@@ -234,10 +234,7 @@ impl<R: BufRead> MissionReader<R> {
                 self.line_number += 1;
                 return Err(self.error(None, ErrorKind::NotUtf8));
             }
-            Err(e) => {
-                self.line_number += 1;
-                return Err(self.error(None, ErrorKind::Io(e.to_string())));
-            }
+            Err(e) => return Err(self.error_reading_next_line(ErrorKind::Io(e.to_string()))),
         };
         if n == 0 {
             return Ok(None);
@@ -423,6 +420,14 @@ pub fn write_records<'a>(format: Format, records: impl IntoIterator<Item = &'a M
 pub fn write_mission(path: &Path, mission: &Mission) -> anyhow::Result<()> {
     let format = Format::from_path(path)?;
     crate::atomic::write_atomically(path, |out| write_records(format, &mission.records, out))
+}
+
+impl<R> MissionReader<R> {
+    /// An error met while reading the next line, which it names.
+    fn error_reading_next_line(&mut self, kind: ErrorKind) -> MissionError {
+        self.line_number += 1;
+        self.error(None, kind)
+    }
 }
 
 #[cfg(test)]
