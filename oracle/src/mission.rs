@@ -422,7 +422,7 @@ pub fn write_mission(path: &Path, mission: &Mission) -> anyhow::Result<()> {
     crate::atomic::write_atomically(path, |out| write_records(format, &mission.records, out))
 }
 
-impl<R> MissionReader<R> {
+impl<R: BufRead> MissionReader<R> {
     /// An error met while reading the next line, which it names.
     fn error_reading_next_line(&mut self, kind: ErrorKind) -> MissionError {
         self.line_number += 1;
