@@ -256,8 +256,9 @@ pub enum StepError<T> {
     FixIntervalZero,
 }
 
-/// A deliberate error, for the negative controls that prove the gate can fail. `None` in
-/// every real use.
+/// A deliberate error, for the negative controls that prove the gate can fail. It takes
+/// effect only with the `faults` feature (which the oracle enables); without it the filter
+/// has no `fault` field and every check below is a constant `false`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Fault {
     /// The longitudinal gravity term added instead of removed (`ẍa + g sin θ`). (Flipping the
@@ -278,6 +279,7 @@ pub struct Filter<T: RealField> {
     pub semantics: Semantics,
     pub state: State<T>,
     /// A negative control's deliberate error.
+    #[cfg(feature = "faults")]
     pub fault: Option<Fault>,
     started: bool,
 }
@@ -319,7 +321,28 @@ pub fn wrap_angle<T: RealField + Copy>(angle: T) -> T {
 
 impl<T: RealField + Copy> Filter<T> {
     pub fn new(gains: Gains<T>, variant: Variant, semantics: Semantics) -> Self {
-        Filter { gains, variant, semantics, state: State::zero(), fault: None, started: false }
+        Filter {
+            gains,
+            variant,
+            semantics,
+            state: State::zero(),
+            #[cfg(feature = "faults")]
+            fault: None,
+            started: false,
+        }
+    }
+
+    /// Whether the negative control's `fault` is in effect (never without the `faults`
+    /// feature).
+    #[inline(always)]
+    fn has(&self, fault: Fault) -> bool {
+        #[cfg(feature = "faults")]
+        return self.fault == Some(fault);
+        #[cfg(not(feature = "faults"))]
+        {
+            let _ = fault;
+            false
+        }
     }
 
     fn gravity() -> T {
@@ -371,7 +394,7 @@ impl<T: RealField + Copy> Filter<T> {
     fn integrate(&mut self, m: &Measurement<T>) -> Result<bool, StepError<T>> {
         let g = Self::gravity();
         let Gains { k1, k2, mut k3, k4, kb } = self.gains;
-        if self.fault == Some(Fault::K3K4Swapped) {
+        if self.has(Fault::K3K4Swapped) {
             k3 = k4;
         }
         let s = self.state;
@@ -402,16 +425,13 @@ impl<T: RealField + Copy> Filter<T> {
         let (s_phi, c_phi) = a.x.sin_cos();
         let (s_theta, c_theta) = a.y.sin_cos();
         let mut gravity_body = Vector3::new(-g * s_theta, g * s_phi * c_theta, g * c_phi * c_theta);
-        if self.fault == Some(Fault::GravitySignFlipped) {
+        if self.has(Fault::GravitySignFlipped) {
             gravity_body.x = -gravity_body.x;
         }
         let r = rotation_matrix(a.x, a.y, a.z);
         let acceleration = r * (m.specific_force + gravity_body);
         let water_velocity = r * Vector3::new(m.water_speed, T::zero(), T::zero());
-        let current = match self.fault {
-            Some(Fault::CurrentTermDropped) => Vector3::zeros(),
-            _ => Vector3::new(s.current.x, s.current.y, T::zero()),
-        };
+        let current = if self.has(Fault::CurrentTermDropped) { Vector3::zeros() } else { Vector3::new(s.current.x, s.current.y, T::zero()) };
         let reference_velocity = match self.variant {
             Variant::New => water_velocity,
             Variant::Original => water_velocity + current,
@@ -444,7 +464,7 @@ impl<T: RealField + Copy> Filter<T> {
             return Err(StepError::FixIntervalZero);
         }
         let error = gps - self.state.position.xy();
-        let k4 = if self.fault == Some(Fault::K3K4Swapped) { self.gains.k3 } else { self.gains.k4 };
+        let k4 = if self.has(Fault::K3K4Swapped) { self.gains.k3 } else { self.gains.k4 };
         self.state.current += error * (k4 / interval);
         self.state.position = Vector3::new(gps.x, gps.y, T::zero());
         self.state.last_fix_time = time;
