@@ -82,21 +82,6 @@ impl Gains {
     pub fn wide(&self, name: &str) -> Option<f64> {
         self.text(name).map(|t| t.parse().expect("validated"))
     }
-
-    /// A copy with one more entry (used by the ladder and tests).
-    pub fn with(&self, name: &str, value: &str) -> anyhow::Result<Gains> {
-        let mut text: Vec<String> = self.entries.iter().filter(|(n, _)| n != name).map(|(n, v)| format!("{n}={v}")).collect();
-        text.push(format!("{name}={value}"));
-        Gains::parse(&text.join(","))
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.entries.is_empty()
-    }
-
-    pub fn entries(&self) -> &[(String, String)] {
-        &self.entries
-    }
 }
 
 #[cfg(test)]

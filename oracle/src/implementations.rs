@@ -104,9 +104,6 @@ pub trait Implementation: Sync {
 /// with `--profile lisp` on the command line.
 pub const FILTER_IDS: [&str; 10] = ["lisp-new", "lisp-old", "cpp-new", "cpp-old", "ref-new:lisp", "ref-new:cpp", "ref-new:clean", "ref-old:lisp", "ref-old:cpp", "ref-old:clean"];
 
-/// The mission generators.
-pub const GENERATOR_IDS: [&str; 2] = ["sim-lisp", "sim-ref"];
-
 /// Looks an implementation up by id.
 pub fn lookup(id: &str) -> anyhow::Result<Box<dyn Implementation>> {
     Ok(match id {
