@@ -56,7 +56,11 @@ fn bad_arguments_fail_clearly() {
     let cases: Vec<(Vec<&str>, i32, &str)> = vec![
         (vec!["simulate", "--noise", "loud", "--out", p(&out)], 2, "invalid value 'loud'"),
         (vec!["simulate", "--current-north", "x", "--out", "a.dat"], 2, "--current-north: expected a current"),
-        (vec!["simulate", "--generator", "sim-x", "--out", "a.dat"], 2, "unknown generator `sim-x`"),
+        (vec!["simulate", "--generator", "sim-x", "--out", "a.dat"], 2, "invalid value 'sim-x' for '--generator <GENERATOR>'\n  [possible values: sim-lisp, sim-ref]"),
+        (vec!["simulate", "--generator", "sim-ref", "--clock", "sundial", "--out", "a.dat"], 2, "[possible values: exact, lisp]"),
+        (vec!["run", "--impl", "ref-new", "--profile", "fortran", "--mission", p(&mission), "--out", p(&out)], 2, "[possible values: lisp, cpp, clean]"),
+        (vec!["ladder", "--mission", p(&mission), "--variant", "mid"], 2, "invalid value 'mid' for '--variant <VARIANT>'\n  [possible values: new, old]"),
+        (vec!["sweep", "--impls", "lisp-new", "--generator", "sim-x", "--out", "-"], 2, "[possible values: sim-lisp, sim-ref]"),
         (vec!["simulate", "--out", "a.txt"], 2, "expected a `.dat` or `.csv`"),
         (vec!["run", "--impl", "fortran", "--mission", p(&mission), "--out", p(&out)], 2, "unknown implementation `fortran`"),
         (vec!["run", "--impl", "cpp-new", "--mission", p(&mission), "--gains", "kb=1", "--out", p(&out)], 2, "cpp-new has no gain `kb`"),

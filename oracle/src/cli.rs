@@ -81,9 +81,9 @@ pub struct SweepArgs {
     /// Implementations, comma-separated.
     #[arg(long, value_delimiter = ',')]
     pub impls: Vec<String>,
-    /// Missions from a generator (`sim-lisp`, `sim-ref`), one per seed.
-    #[arg(long, default_value = "sim-lisp")]
-    pub generator: String,
+    /// Missions from a generator, one per seed.
+    #[arg(long, value_enum, default_value = "sim-lisp")]
+    pub generator: GeneratorArg,
     /// Or one fixture's mission and truth (its `fixture.toml`); no generator, no seeds.
     #[arg(long)]
     pub fixture: Option<PathBuf>,
@@ -203,11 +203,55 @@ pub struct LadderArgs {
     #[arg(long, default_value = "")]
     pub gains: String,
     /// Which variant: new (cpp-new → lisp-new) or old.
-    #[arg(long, default_value = "new")]
-    pub variant: String,
+    #[arg(long, value_enum, default_value = "new")]
+    pub variant: VariantArg,
     /// `text` (wrapped to the terminal's width, or `COLUMNS`) or `json` (`sans-results/1`).
     #[arg(long, value_enum, default_value = "text")]
     pub format: OutputFormat,
+}
+
+/// A mission generator.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GeneratorArg {
+    /// The literal port of the thesis's LISP simulation.
+    SimLisp,
+    /// The reference simulator with its sensor models.
+    SimRef,
+}
+
+impl std::fmt::Display for GeneratorArg {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            GeneratorArg::SimLisp => "sim-lisp",
+            GeneratorArg::SimRef => "sim-ref",
+        })
+    }
+}
+
+/// `sim-ref`'s clock.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ClockArg {
+    /// t = k·0.1.
+    Exact,
+    /// The LISP's single-float running sum and GPS tagging (for comparisons with sim-lisp).
+    Lisp,
+}
+
+/// The reference's semantics profile.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProfileArg {
+    Lisp,
+    Cpp,
+    Clean,
+}
+
+/// A filter variant.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VariantArg {
+    /// Figure 2: the current added to the position rate.
+    New,
+    /// Figure 1: the current inside the K3 feedback.
+    Old,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -219,15 +263,15 @@ pub enum NoiseArg {
 #[derive(clap::Args, Debug)]
 pub struct SimulateArgs {
     /// Mission generator: sim-lisp (the literal port) or sim-ref (the reference simulator).
-    #[arg(long, default_value = "sim-lisp")]
-    pub generator: String,
+    #[arg(long, value_enum, default_value = "sim-lisp")]
+    pub generator: GeneratorArg,
     /// sim-ref only: a sensor-model TOML file (noise, biases, random walks, GPS availability).
     #[arg(long)]
     pub noise_model: Option<PathBuf>,
     /// sim-ref only: `exact` (t = k·0.1) or `lisp` (the LISP's single-float running sum and
     /// GPS tagging, for comparisons with sim-lisp).
-    #[arg(long, default_value = "exact")]
-    pub clock: String,
+    #[arg(long, value_enum, default_value = "exact")]
+    pub clock: ClockArg,
     /// Water current, north, ft/s.
     #[arg(long, default_value = "0.5", allow_hyphen_values = true)]
     pub current_north: String,
@@ -267,9 +311,9 @@ pub struct RunArgs {
     /// --profile, or written `ref-new:lisp`).
     #[arg(long = "impl")]
     pub implementation: String,
-    /// For ref-new / ref-old: whose semantics to follow (lisp, cpp, clean).
-    #[arg(long)]
-    pub profile: Option<String>,
+    /// For ref-new / ref-old: whose semantics to follow.
+    #[arg(long, value_enum)]
+    pub profile: Option<ProfileArg>,
     /// Mission file (`.dat` or `.csv`).
     #[arg(long)]
     pub mission: PathBuf,
@@ -335,8 +379,8 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
     let current = Current { north: args.current_north.clone(), east: args.current_east.clone() };
     let (north, east) = current.parse_checked()?;
     crate::mission::Format::from_path(&args.out)?;
-    let (mission, noise, truth) = match args.generator.as_str() {
-        "sim-lisp" => {
+    let (mission, noise, truth) = match args.generator {
+        GeneratorArg::SimLisp => {
             let noise = match args.noise {
                 NoiseArg::None => ThesisNoise::None,
                 NoiseArg::Thesis => ThesisNoise::Thesis,
@@ -348,11 +392,10 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
             };
             (sim_lisp(&trajectory, &current, noise, args.seed)?, noise_manifest, None)
         }
-        "sim-ref" => {
-            let clock = match args.clock.as_str() {
-                "exact" => sans_reference::simulator::Clock::Exact,
-                "lisp" => sans_reference::simulator::Clock::LispSingleSum,
-                other => bail!("--clock: expected exact or lisp, found `{other}`"),
+        GeneratorArg::SimRef => {
+            let clock = match args.clock {
+                ClockArg::Exact => sans_reference::simulator::Clock::Exact,
+                ClockArg::Lisp => sans_reference::simulator::Clock::LispSingleSum,
             };
             let (model, noise_manifest) = match (&args.noise_model, args.noise) {
                 (Some(_), NoiseArg::Thesis) => bail!("--noise-model and --noise thesis are exclusive"),
@@ -370,9 +413,8 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
             let (mission, truth) = crate::simulate::sim_ref_with_truth(&trajectory, &current, &model, clock)?;
             (mission, noise_manifest, Some(truth))
         }
-        other => bail!("--generator: unknown generator `{other}`; known: sim-lisp, sim-ref"),
     };
-    if args.generator != "sim-ref" && (args.noise_model.is_some() || args.clock != "exact") {
+    if args.generator != GeneratorArg::SimRef && (args.noise_model.is_some() || args.clock != ClockArg::Exact) {
         bail!("--noise-model and --clock apply only to --generator sim-ref");
     }
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -421,7 +463,7 @@ fn simulate_manifest(args: &SimulateArgs, manifest_path: &Path, north: f64, east
         name,
         origin: format!("generated: {command}"),
         mission: args.out.file_name().context("--out names a file")?.to_string_lossy().into_owned(),
-        generator: args.generator.clone(),
+        generator: args.generator.to_string(),
         units: Units::default(),
         currents: Some(Currents { north, east }),
         noise,
@@ -453,7 +495,8 @@ pub fn implementation_id(implementation: &str, profile: Option<&str>) -> anyhow:
 }
 
 fn run(args: RunArgs) -> anyhow::Result<i32> {
-    let implementation = lookup(&implementation_id(&args.implementation, args.profile.as_deref())?)?;
+    let profile = args.profile.map(|p| format!("{p:?}").to_lowercase());
+    let implementation = lookup(&implementation_id(&args.implementation, profile.as_deref())?)?;
     let id = implementation.id();
     let gains = Gains::parse(&args.gains)?;
     gains.check_known(&id, implementation.gain_names())?;
@@ -760,15 +803,14 @@ fn report_header() -> String {
 }
 
 fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
-    let variant = match args.variant.as_str() {
-        "new" => sans_reference::Variant::New,
-        "old" => sans_reference::Variant::Original,
-        other => bail!("--variant: expected new or old, found `{other}`"),
+    let variant = match args.variant {
+        VariantArg::New => sans_reference::Variant::New,
+        VariantArg::Old => sans_reference::Variant::Original,
     };
     let gains = Gains::parse(&args.gains)?;
     let mission = read_mission(&args.mission)?;
     let rungs = crate::ladder::ladder(&mission, &gains, variant)?;
-    let report = crate::json::ladder_report(&args.mission, &args.variant, &args.gains, &rungs, &mission);
+    let report = crate::json::ladder_report(&args.mission, &format!("{:?}", args.variant).to_lowercase(), &args.gains, &rungs, &mission);
     match args.format {
         OutputFormat::Json => print!("{}", crate::json::to_text(&report)),
         OutputFormat::Text => print!("{}", ladder_text(&report, terminal_width())),
@@ -917,15 +959,15 @@ fn sweep_missions(args: &SweepArgs) -> anyhow::Result<Vec<crate::sweep::SweepMis
     seeds
         .par_iter()
         .map(|seed| {
-            let (mission, truth) = match (args.generator.as_str(), &model) {
-                ("sim-lisp", None) => {
+            let (mission, truth) = match (args.generator, &model) {
+                (GeneratorArg::SimLisp, None) => {
                     let noise = if args.noise == NoiseArg::Thesis { ThesisNoise::Thesis } else { ThesisNoise::None };
                     let m = sim_lisp(&trajectory, &current, noise, seed.unwrap_or(0))?;
                     let t = crate::truth::Truth::mission_fields(&m);
                     (m, t)
                 }
-                ("sim-lisp", Some(_)) => bail!("--noise-model applies only to --generator sim-ref"),
-                ("sim-ref", _) => {
+                (GeneratorArg::SimLisp, Some(_)) => bail!("--noise-model applies only to --generator sim-ref"),
+                (GeneratorArg::SimRef, _) => {
                     let model = match &model {
                         Some(m) => sans_reference::noise::NoiseModel { seed: seed.unwrap_or(0), ..*m },
                         None if args.noise == NoiseArg::Thesis => sans_reference::noise::NoiseModel::thesis(seed.unwrap_or(0)),
@@ -935,7 +977,6 @@ fn sweep_missions(args: &SweepArgs) -> anyhow::Result<Vec<crate::sweep::SweepMis
                     let positions = rows.iter().map(|(_, n, e)| Some((*n, *e))).collect();
                     (m, crate::truth::Truth { source: crate::truth::TruthSource::File("the simulator's true track".into()), positions })
                 }
-                (other, _) => bail!("--generator: unknown generator `{other}`; known: sim-lisp, sim-ref"),
             };
             Ok(crate::sweep::SweepMission { label: label.clone(), seed: *seed, mission, truth })
         })
