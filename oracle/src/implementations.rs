@@ -108,9 +108,9 @@ pub const FILTER_IDS: [&str; 10] = ["lisp-new", "lisp-old", "cpp-new", "cpp-old"
 pub fn lookup(id: &str) -> anyhow::Result<Box<dyn Implementation>> {
     Ok(match id {
         "lisp-new" => Box::new(LispPort(lisp::Variant::New)),
-        "lisp-old" => Box::new(LispPort(lisp::Variant::Old)),
+        "lisp-old" => Box::new(LispPort(lisp::Variant::Original)),
         "cpp-new" => Box::new(CppPort(postins::Variant::New)),
-        "cpp-old" => Box::new(CppPort(postins::Variant::Old)),
+        "cpp-old" => Box::new(CppPort(postins::Variant::Original)),
         "ref-new" | "ref-old" => anyhow::bail!("`{id}` needs a profile: `{id}:lisp`, `{id}:cpp` or `{id}:clean` (or --profile)"),
         _ if id.contains('!') => match crate::negative::Wrong::parse(id) {
             Some(w) => Box::new(w),
@@ -159,7 +159,7 @@ impl Implementation for LispPort {
     fn id(&self) -> String {
         match self.0 {
             lisp::Variant::New => "lisp-new".into(),
-            lisp::Variant::Old => "lisp-old".into(),
+            lisp::Variant::Original => "lisp-old".into(),
         }
     }
 
@@ -282,7 +282,7 @@ impl Implementation for CppPort {
     fn id(&self) -> String {
         match self.0 {
             postins::Variant::New => "cpp-new".into(),
-            postins::Variant::Old => "cpp-old".into(),
+            postins::Variant::Original => "cpp-old".into(),
         }
     }
 

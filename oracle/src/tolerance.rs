@@ -120,7 +120,7 @@ pub fn pair_variant(a: &str, b: &str) -> Option<Variant> {
 /// (an ulp is 2ε·|x|) in each of the update and its increment.
 pub const STEP_FACTOR: f64 = 4.0;
 /// The magnitude of the vertical specific force, ft/s².
-pub const GRAVITY: f64 = 32.2185;
+pub const GRAVITY: f64 = sans_reference::filter::GRAVITY;
 /// The most generators the horizontal error keeps between fixes (the rest are boxed).
 pub const GENERATORS: usize = 96;
 /// The pitch beyond which `sec θ` is taken at this angle (a bound stays finite; the filters

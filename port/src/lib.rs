@@ -21,3 +21,14 @@ pub mod postfish;
 pub mod postins;
 pub mod postnav;
 pub mod toetypes;
+
+/// Which variant of the filter a port runs (chapter III C.2); both originals carry both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variant {
+    /// Figure 2, as Appendices B and C print it ("This is the NEW version of the filter"):
+    /// the current is added to the position rate.
+    New,
+    /// Figure 1 (chapter III C.2): the current is added to the water-relative velocity inside
+    /// the K3 feedback (the C++'s water-speed correction), not to the position rate.
+    Original,
+}

@@ -1,5 +1,5 @@
 //! Port of navigation-filter.cl (R. B. McGhee), thesis Appendix B.B: the SANS complementary
-//! filter of Figure 2, and (with [`Variant::Old`]) the original filter of Figure 1 as chapter
+//! filter of Figure 2, and (with [`Variant::Original`]) the original filter of Figure 1 as chapter
 //! III C.2 prints its changed lines.
 //!
 //! Every number is a single-float (QUIRK(L1)). The LISP keeps the filter in the global
@@ -12,15 +12,8 @@ use crate::euler_angle_rigid_body::GRAVITY;
 use crate::perfect_autopilot::{add_noise_to_mission_data, execute_mission, initialize_mission, tag_for_gps_fix, write_filtered_data_to_file, write_mission_data_to_file, MissionElement, Segment};
 use crate::robot_kinematics::{body_rate_to_euler_rate_matrix, post_multiply, rotation_matrix, scalar_multiply};
 
-/// Which `velocity-derivatives` and `update-list` are loaded.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variant {
-    /// Appendix B as printed (Figure 2): the current is added to the position rate.
-    New,
-    /// Chapter III C.2 (Figure 1): the current is added to the water-relative velocity inside
-    /// the K3 feedback and not to the position rate.
-    Old,
-}
+/// Which `velocity-derivatives` and `update-list` are loaded (the crate's one [`Variant`]).
+pub use crate::Variant;
 
 /// Port of `(defclass navigation-filter () ...)`. Slots LISP leaves unbound before
 /// `initialize-filter` start at 0 here; `initialize-filter` sets every one of them.
@@ -130,7 +123,7 @@ pub fn velocity_derivatives(filter: &NavigationFilter, measurement_vector: &Miss
     match filter.variant {
         Variant::New => [linear_acceleration[0] + k3 * (water_relative_velocity[0] - xdote), linear_acceleration[1] + k3 * (water_relative_velocity[1] - ydote)],
         // Chapter III C.2: "the estimated current had to be added".
-        Variant::Old => [
+        Variant::Original => [
             linear_acceleration[0] + k3 * ((water_relative_velocity[0] + filter.estimated_north_current) - xdote),
             linear_acceleration[1] + k3 * ((water_relative_velocity[1] + filter.estimated_east_current) - ydote),
         ],
@@ -194,7 +187,7 @@ pub fn update_list(filter: &NavigationFilter, measurement_vector: &MissionElemen
     let (north, east) = match filter.variant {
         Variant::New => (delta_t * (filter.estimated_north_velocity + filter.estimated_north_current), delta_t * (filter.estimated_east_velocity + filter.estimated_east_current)),
         // Chapter III C.2: "the estimated current had to be removed".
-        Variant::Old => (delta_t * filter.estimated_north_velocity, delta_t * filter.estimated_east_velocity),
+        Variant::Original => (delta_t * filter.estimated_north_velocity, delta_t * filter.estimated_east_velocity),
     };
     Ok([delta_t, b[0], b[1], b[2], a[0], a[1], a[2], v[0], v[1], north, east])
 }
@@ -418,7 +411,7 @@ mod tests {
         let mut f = filter();
         f.estimated_north_current = 0.25;
         assert_eq!(velocity_derivatives(&f, &m), [1.0 + 0.5 * 2.0, 0.0]);
-        f.variant = Variant::Old;
+        f.variant = Variant::Original;
         assert_eq!(velocity_derivatives(&f, &m), [1.0 + 0.5 * (2.0 + 0.25), 0.0]);
     }
 
@@ -441,7 +434,7 @@ mod tests {
         let u = update_list(&f, &m).unwrap();
         assert_eq!(u[0], 0.5);
         assert_eq!(u[9], 0.5 * (2.0 + 0.5));
-        f.variant = Variant::Old;
+        f.variant = Variant::Original;
         assert_eq!(update_list(&f, &m).unwrap()[9], 0.5 * 2.0);
         update_filter(&mut f, &m).unwrap();
         assert_eq!(f.time_stamp, 1.5);

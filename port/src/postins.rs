@@ -11,15 +11,8 @@ use std::io::Write;
 use crate::cpp_runtime::{format_g, Istream};
 use crate::toetypes::{Boolean, Grid, Matrix, StampedSample, Vector, BIAS_1, BIAS_2, BIAS_3, GRAVITY, K1, K2, K3, K4};
 
-/// Which lines of postins.cpp were compiled.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variant {
-    /// Appendix C as printed: "This is the NEW version of the filter".
-    New,
-    /// Chapter III C.2: the current inside the water-speed correction, not in the position
-    /// integration.
-    Old,
-}
+/// Which lines of postins.cpp were compiled (the crate's one [`Variant`]).
+pub use crate::Variant;
 
 /// Port of `class INS` (postins.h).
 ///
@@ -148,7 +141,7 @@ impl Ins {
                 water_speed_correction[0] = self.kthree1 as f64 * (water_speed_correction[0] - self.velocities[0]);
                 water_speed_correction[1] = self.kthree2 as f64 * (water_speed_correction[1] - self.velocities[1]);
             }
-            Variant::Old => {
+            Variant::Original => {
                 //Subtract out previous velocity and apply statistical gain
                 water_speed_correction[0] = self.kthree1 as f64 * (water_speed_correction[0] - self.velocities[0] + self.current[0]);
                 water_speed_correction[1] = self.kthree2 as f64 * (water_speed_correction[1] - self.velocities[1] + self.current[1]);
@@ -172,7 +165,7 @@ impl Ins {
                 self.posture[1] += (self.velocities[1] + self.current[1]) * delta_t;
                 self.posture[2] += (self.velocities[2] + self.current[2]) * delta_t;
             }
-            Variant::Old => {
+            Variant::Original => {
                 //Integrate velocities to obtain posture
                 self.posture[0] += self.velocities[0] * delta_t;
                 self.posture[1] += self.velocities[1] * delta_t;
@@ -479,7 +472,7 @@ mod tests {
     #[test]
     fn old_variant_moves_the_current() {
         let mut new = Ins::new(Variant::New);
-        let mut old = Ins::new(Variant::Old);
+        let mut old = Ins::new(Variant::Original);
         for ins in [&mut new, &mut old] {
             ins.current = [0.5, 0.0, 0.0];
             ins.build_rotation_matrix();

@@ -14,7 +14,7 @@ use super::nmea::NmeaLog;
 
 pub const FEET_PER_METRE: f64 = 1.0 / 0.3048;
 /// The thesis's g, ft/s².
-pub const G: f64 = 32.2185;
+pub const G: f64 = sans_reference::filter::GRAVITY;
 
 /// A column read from a file: times (recording-clock seconds) and values, with the 1-based
 /// line of each sample.
