@@ -169,3 +169,70 @@ fn a_run_that_stops_is_a_row_saying_so() {
     assert!(reference.iter().all(|l| l.ends_with(",false,")), "{reference:?}");
     merge(&[("whole".into(), text)]).unwrap();
 }
+
+/// `sans tune`'s CSV as (stage, gains, median, missions).
+fn tune_rows(text: &str) -> Vec<(String, String, f64, usize)> {
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0].to_string(), f[1].to_string(), f[2].parse().unwrap(), f[5].parse().unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn tune_refines_the_grids_best_and_its_objective_is_the_sweeps() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tune.csv");
+    let args = ["tune", "--impl", "lisp-new", "--seeds", "0..9", "--holdout", "10..19", "--grid", "k1=0,0.4;k2=k1", "--rounds", "2", "--out", out.to_str().unwrap()];
+    let (code, report, err) = output(&args);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let (again, _, _) = output(&args);
+    assert_eq!((again, std::fs::read_to_string(&out).unwrap()), (0, text.clone()), "the same tuning on every run");
+    let rows = tune_rows(&text);
+    let coarse: Vec<f64> = rows.iter().filter(|r| r.0 == "coarse").map(|r| r.2).collect();
+    assert_eq!(coarse.len(), 2);
+    let best = rows.iter().find(|r| r.0 == "best").unwrap();
+    assert!(coarse.iter().all(|c| best.2 <= *c), "the optimum is no worse than the grid: {best:?} {coarse:?}");
+    assert!(rows.iter().filter(|r| r.0 == "refine").all(|r| best.2 <= r.2));
+    assert!(rows.iter().filter(|r| r.0.starts_with("holdout")).all(|r| r.3 == 10), "ten held-out missions");
+    assert!(report.contains("held out (10 missions)") && report.contains(&format!("best: {}", best.1.replace(';', ","))), "{report}");
+    // The objective, recomputed from `sans sweep`'s rows: the median over the seeds of each
+    // run's mean error before its fix periods.
+    let k1 = best.1.strip_prefix("k1=").unwrap();
+    let (code, sweep, err) = output(&["sweep", "--impls", "lisp-new", "--noise", "thesis", "--seeds", "0..9", "--grid", &format!("k1={k1};k2=k1"), "--out", "-"]);
+    assert_eq!(code, 0, "{err}");
+    let mut per_seed: std::collections::BTreeMap<u64, Vec<f64>> = Default::default();
+    for line in sweep.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        per_seed.entry(f[5].parse().unwrap()).or_default().push(f[13].parse().unwrap());
+    }
+    let mut means: Vec<f64> = per_seed.values().map(|v| v.iter().sum::<f64>() / v.len() as f64).collect();
+    means.sort_by(f64::total_cmp);
+    let median = (means[4] + means[5]) / 2.0;
+    assert!((median - best.2).abs() < 1e-5, "tune says {}, the sweep's rows {median}", best.2);
+}
+
+#[test]
+fn tune_refuses_bad_parameters_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tune.csv");
+    let o = out.to_str().unwrap();
+    let cases: [(&[&str], &str); 5] = [
+        (&["--grid", "k1=0,0.1", "--seeds", "0..9", "--holdout", "5..14"], "--holdout: seeds 5..14 overlap the training seeds 0..9"),
+        (&["--grid", "k1=0,0.1", "--noise", "none"], "without noise every seed makes the same mission"),
+        (&["--grid", ""], "--grid: name at least one gain to tune"),
+        (&["--grid", "k1=0,25"], "out of range"),
+        (&["--grid", "k1=0,0.1", "--seeds", "9..0"], "--seeds"),
+    ];
+    for (extra, message) in cases {
+        let mut args = vec!["tune", "--impl", "lisp-new", "--out", o];
+        args.extend_from_slice(extra);
+        let (code, _, err) = output(&args);
+        assert_eq!(code, 2, "{extra:?}: {err}");
+        assert!(err.contains(message), "{extra:?}: expected `{message}` in {err}");
+        assert!(!out.exists(), "{extra:?}: nothing written");
+    }
+}

@@ -45,9 +45,49 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Regenerate Appendix A from the literal ports and judge chapter IV's claims (CLAIMS.md).
     Reproduce(ReproduceArgs),
+    /// Search gains minimising an objective over missions: a coarse grid, then a local
+    /// refinement; the optimum with its interval, sensitivity and held-out check.
+    Tune(TuneArgs),
     /// Remove the `.sans-tmp-*` files and folders a killed run left (every later write
     /// removes those older than an hour in its own folder anyway).
     Clean(CleanArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct TuneArgs {
+    /// The implementation to tune.
+    #[arg(long = "impl")]
+    pub implementation: String,
+    #[arg(long, value_enum, default_value = "sim-lisp")]
+    pub generator: GeneratorArg,
+    #[arg(long, value_enum, default_value = "thesis")]
+    pub noise: NoiseArg,
+    /// A `sim-ref` sensor model (its seed is replaced by each seed).
+    #[arg(long)]
+    pub noise_model: Option<PathBuf>,
+    /// Training seeds, `A..B` inclusive.
+    #[arg(long, default_value = "0..99")]
+    pub seeds: String,
+    /// Held-out seeds, disjoint from the training ones (`none` to skip the check).
+    #[arg(long, default_value = "100..199")]
+    pub holdout: String,
+    #[arg(long)]
+    pub trajectory: Option<PathBuf>,
+    #[arg(long, default_value = "0.5", allow_hyphen_values = true)]
+    pub current_north: String,
+    #[arg(long, default_value = "1.0", allow_hyphen_values = true)]
+    pub current_east: String,
+    /// The coarse grid; its named gains are tuned (ties follow them), e.g. `k1=0,0.1,0.2,0.4;k2=k1`.
+    #[arg(long)]
+    pub grid: String,
+    #[arg(long, value_enum, default_value = "mean-fix")]
+    pub objective: crate::tune::Objective,
+    /// Refinement rounds after the grid (0: the grid only).
+    #[arg(long, default_value_t = 6)]
+    pub rounds: usize,
+    /// Every evaluation as CSV.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -367,6 +407,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<i32> {
         Command::Fixture(FixtureCommand::Add(args)) => fixture_add(args),
         Command::Sweep(args) => sweep(args),
         Command::Reproduce(args) => reproduce(args),
+        Command::Tune(args) => tune(args),
         Command::Clean(args) => clean(args),
     }
 }
@@ -1018,5 +1059,45 @@ fn clean(args: CleanArgs) -> anyhow::Result<i32> {
         bytes += cleaned.bytes;
     }
     println!("{count} temporaries removed ({bytes} bytes); those modified in the last {} s were kept", args.min_age);
+    Ok(0)
+}
+
+fn tune(args: TuneArgs) -> anyhow::Result<i32> {
+    let grid = crate::sweep::Grid::parse(&args.grid)?;
+    let implementation = lookup(&args.implementation)?;
+    for g in grid.sets()? {
+        g.check_known(&args.implementation, implementation.gain_names())?;
+    }
+    let training = crate::sweep::parse_seeds(&args.seeds)?;
+    let holdout = if args.holdout == "none" { vec![] } else { crate::sweep::parse_seeds(&args.holdout)? };
+    anyhow::ensure!(holdout.iter().all(|s| !training.contains(s)), "--holdout: seeds {} overlap the training seeds {}: a held-out check needs other draws", args.holdout, args.seeds);
+    anyhow::ensure!(args.noise == NoiseArg::Thesis || args.noise_model.is_some(), "sans tune: without noise every seed makes the same mission; give --noise thesis or --noise-model");
+    let missions_for = |seeds: &str| {
+        let sweep = SweepArgs {
+            merge: None,
+            impls: vec![args.implementation.clone()],
+            generator: args.generator,
+            fixture: None,
+            noise: args.noise,
+            noise_model: args.noise_model.clone(),
+            seeds: Some(seeds.to_string()),
+            trajectory: args.trajectory.clone(),
+            current_north: args.current_north.clone(),
+            current_east: args.current_east.clone(),
+            grid: String::new(),
+            shard: "0/1".into(),
+            threads: None,
+            out: None,
+        };
+        sweep_missions(&sweep)
+    };
+    let missions = missions_for(&args.seeds)?;
+    let held_out = if holdout.is_empty() { vec![] } else { missions_for(&args.holdout)? };
+    let study = crate::tune::Study { implementation: &args.implementation, grid: &grid, objective: args.objective, rounds: args.rounds };
+    let tuning = crate::tune::tune(&study, &missions, &held_out)?;
+    if let Some(out) = &args.out {
+        crate::atomic::write_bytes(out, crate::tune::csv(&tuning).as_bytes())?;
+    }
+    print!("{}", crate::tune::report(&tuning, args.objective, missions.len()));
     Ok(0)
 }

@@ -24,3 +24,4 @@ pub mod states;
 pub mod sweep;
 pub mod tolerance;
 pub mod truth;
+pub mod tune;
