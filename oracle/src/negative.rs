@@ -174,3 +174,90 @@ pub fn run_controls(port_id: &str, port: &Run, mission: &Mission, gains: &Gains,
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mission::MissionRecord;
+
+    /// Records every 0.5 s, fixes at the listed records, depth 1 ft where not a fix.
+    fn mission(records: usize, fixes: &[usize]) -> Mission {
+        let records = (0..records)
+            .map(|k| {
+                let mut v = [0.0; 16];
+                v[field::TIME] = k as f64 * 0.5;
+                v[field::AZ] = -32.2185;
+                v[field::WATER_SPEED] = 1.0;
+                v[field::DEPTH] = if fixes.contains(&k) { 0.0 } else { 1.0 };
+                v[field::GPS_FIX] = fixes.contains(&k) as u8 as f64;
+                MissionRecord::from_wide(v)
+            })
+            .collect();
+        Mission { records }
+    }
+
+    #[test]
+    fn the_first_leg_by_hand() {
+        // Fixes at 0, 1 (0.5 s apart: no leg), then 2 and 6 (2 s apart: records 3..6).
+        assert_eq!(first_leg(&mission(10, &[0, 1, 2, 6])), Some((3, 6)));
+        // A leg of exactly 1.5 s is not one (fixes every 1.5 s while surfaced), 2 s is.
+        assert_eq!(first_leg(&mission(10, &[0, 3, 6, 9])), None);
+        assert_eq!(first_leg(&mission(10, &[0, 4, 5])), Some((1, 4)));
+        // After the last fix, up to the end of the mission.
+        assert_eq!(first_leg(&mission(10, &[0, 1])), Some((2, 10)));
+        assert_eq!(first_leg(&mission(3, &[0, 1])), None, "one record, 0.5 s, after the last fix");
+        assert_eq!(first_leg(&mission(10, &[])), None, "no fix, no leg between fixes");
+        assert_eq!(first_leg(&mission(10, &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9])), None);
+    }
+
+    #[test]
+    fn every_control_is_named_once_and_parses_back() {
+        let names: Vec<String> = CONTROLS.iter().map(|c| c.name()).collect();
+        assert_eq!(names[..4], ["GravitySignFlipped", "K3K4Swapped", "CurrentTermDropped", "OneSampleLate"]);
+        for c in CONTROLS {
+            assert_eq!(Control::parse(&c.name()), Some(c));
+        }
+        assert_eq!(Control::parse("NoSuchControl"), None);
+        let wrong = Wrong::parse("ref-old:cpp!K3OffSubmerged").unwrap();
+        assert_eq!(wrong.id(), "ref-old:cpp!K3OffSubmerged");
+        assert_eq!(wrong.gain_names(), Reference::new(Variant::Original, Profile::Cpp).gain_names());
+        assert!(Wrong::parse("ref-old:cpp").is_none() && Wrong::parse("ref-old:cpp!Nope").is_none());
+    }
+
+    #[test]
+    fn the_late_controls_apply_where_there_is_a_submerged_leg_and_say_where() {
+        let dive = mission(20, &[0, 1, 10]);
+        let surfaced = mission(20, &(0..20).collect::<Vec<_>>());
+        for c in CONTROLS {
+            assert!(c.applies(&dive), "{c:?}");
+            let late = matches!(c, Control::NorthOffsetSubmerged | Control::CurrentOffsetSubmerged | Control::SampleDroppedSubmerged | Control::K3OffSubmerged);
+            assert_eq!(c.applies(&surfaced), !late, "{c:?} on a mission always at the surface");
+        }
+        assert_eq!(Control::CurrentOffsetSubmerged.perturbation(&dive), Some(Perturbation::CurrentOffset { from: 2, north: CURRENT_OFFSET_FT_S }));
+        assert_eq!(Control::K3OffSubmerged.perturbation(&dive), Some(Perturbation::K3Scaled { factor: K3_FACTOR, depth: SUBMERGED_DEPTH_FT }));
+        assert_eq!(Control::SampleDroppedSubmerged.perturbation(&dive), Some(Perturbation::SampleDropped { index: 6 }), "the middle of records 2..10");
+        assert_eq!(Control::OneSampleLate.perturbation(&dive), None);
+        assert_eq!(Control::NorthOffsetSubmerged.perturbation(&dive), None, "applied to the rows, not the filter");
+    }
+
+    #[test]
+    fn the_row_controls_shift_by_one_sample_and_offset_from_the_leg() {
+        let dive = mission(20, &[0, 1, 10]);
+        let gains = Gains::default();
+        let honest = Reference::new(Variant::New, Profile::Clean).run(&dive, &gains, RunOptions::default()).unwrap();
+        let late = Wrong::new(Control::OneSampleLate, Variant::New, Profile::Clean).run(&dive, &gains, RunOptions::default()).unwrap();
+        for k in 1..honest.states.rows.len() {
+            let (h, l) = (&honest.states.rows, &late.states.rows);
+            assert_eq!((l[k].values[column::TIME], l[k].step), (h[k].values[column::TIME], h[k].step), "row {k} keeps its time and step");
+            assert_eq!(l[k].values[1..], h[k - 1].values[1..], "row {k} carries the state before");
+        }
+        let north = Wrong::new(Control::NorthOffsetSubmerged, Variant::New, Profile::Clean).run(&dive, &gains, RunOptions::default()).unwrap();
+        for (k, (h, n)) in honest.states.rows.iter().zip(&north.states.rows).enumerate() {
+            let offset = n.values[column::NORTH].unwrap() - h.values[column::NORTH].unwrap();
+            approx::assert_abs_diff_eq!(offset, if k >= 2 { NORTH_OFFSET_FT } else { 0.0 }, epsilon = 1e-9);
+        }
+        let controls = run_controls("cpp-new", &honest, &dive, &gains, crate::compare::context(&gains)).unwrap();
+        assert_eq!(controls.iter().map(|c| c.0).collect::<Vec<_>>(), CONTROLS.to_vec(), "every control that applies, in order");
+        assert!(run_controls("ref-new:cpp", &honest, &dive, &gains, crate::compare::context(&gains)).is_err());
+    }
+}

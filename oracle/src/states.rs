@@ -191,5 +191,11 @@ mod tests {
         let back = parse_states(Path::new("s.csv"), &text).unwrap();
         assert_eq!(back[0].values[0].map(|v| v as f32), Some(0.1f32));
         assert!(parse_states(Path::new("s.csv"), "x\n").unwrap_err().to_string().contains("s.csv:1"));
+        // And from a file, as `compare` reads saved runs.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.csv");
+        std::fs::write(&path, &text).unwrap();
+        assert_eq!(read_states(&path).unwrap(), back);
+        assert!(read_states(&dir.path().join("none.csv")).unwrap_err().to_string().contains("cannot read"));
     }
 }

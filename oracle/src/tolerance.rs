@@ -599,14 +599,30 @@ mod tests {
 
     #[test]
     fn the_current_enters_where_each_variant_has_it() {
-        for (variant, v, p) in [(Variant::New, 0.95, 0.1 + 0.1), (Variant::Original, 0.95 + 0.05, 0.1)] {
+        // A current error of 2: new, Δt·c into the position; original, K3·Δt·c into the velocity.
+        for (variant, v, p) in [(Variant::New, 0.95, 0.1 + 0.2), (Variant::Original, 0.95 + 0.1, 0.1)] {
             let mut h = Horizontal::new(variant);
-            h.generators.push([1.0, 0.0, 1.0]);
+            h.generators.push([1.0, 0.0, 2.0]);
             h.integrate(0.1, 0.5, 0.0, 0.0);
             assert_relative_eq!(h.generators[0][V], v);
             assert_relative_eq!(h.generators[0][P], p);
-            assert_relative_eq!(h.generators[0][C], 1.0, epsilon = 0.0);
+            assert_relative_eq!(h.generators[0][C], 2.0, epsilon = 0.0);
         }
+    }
+
+    #[test]
+    fn a_fix_with_no_time_since_the_last_moves_no_current() {
+        let mut h = Horizontal::new(Variant::New);
+        h.generators.push([0.0, 1.0, 0.5]);
+        h.fix(0.7, 0.0, 0.0);
+        assert_eq!(h.generators[0], [0.0, 0.0, 0.5], "K4/0 is not applied: the current keeps its error");
+    }
+
+    #[test]
+    fn the_describe_text_names_the_class_and_its_epsilon() {
+        assert_eq!(ToleranceClass::Single.describe(), "single vs single (ε = 2^-24)");
+        assert_eq!(ToleranceClass::DoubleWithFloatMatrices.describe(), "double vs C++ float matrices (ε = 2^-24)");
+        assert_eq!(ToleranceClass::Double.describe(), "double vs double (ε = 2^-53)");
     }
 
     #[test]
@@ -648,6 +664,11 @@ mod tests {
         let mut few = vec![[1.0, 2.0, 3.0]];
         reduce(&mut few, 4);
         assert_eq!(few, vec![[1.0, 2.0, 3.0]]);
+        // A limit of 6 keeps the 3 largest; the boxed ones have no position part, so the hull
+        // adds two axis generators, not a zero third.
+        let mut g: Vec<Generator> = (1..=8).map(|k| [k as f64, 0.0, if k % 2 == 0 { 0.5 } else { 0.0 }]).collect();
+        reduce(&mut g, 6);
+        assert_eq!(g, vec![[8.0, 0.0, 0.5], [7.0, 0.0, 0.0], [6.0, 0.0, 0.5], [15.0, 0.0, 0.0], [0.0, 0.0, 1.0]]);
     }
 
     #[test]
