@@ -24,6 +24,15 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
         assert!(["**confirmed**", "**refuted**", "**mixed**"].iter().any(|v| row.contains(v)), "a verdict: {row}");
     }
     assert!(claims.contains("over 20 seeds"), "noise claims say how many draws");
+    // Chapter V's question: one row per noise level, each saying whether K3 and K4 matter.
+    let five = claims.split("## Chapter V's question").nth(1).expect("the chapter V section");
+    assert!(five.contains("20 seeds per level"));
+    for (level, ..) in sans_oracle::chapter_five::LEVELS {
+        let row = five.lines().find(|l| l.starts_with(&format!("| {level} |"))).unwrap_or_else(|| panic!("no row for {level}"));
+        let cells: Vec<&str> = row.trim_end_matches(" |").split(" | ").collect();
+        assert_eq!(cells.len(), 7, "{row}");
+        assert!(["no", "**yes**"].contains(&cells[4]) && ["no", "**yes**"].contains(&cells[6]), "{row}");
+    }
     assert_eq!(run().0, claims, "deterministic for a seed range");
     let o = common::sans().args(["reproduce", "--seeds", "5..1", "--out", out.to_str().unwrap()]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));

@@ -2,6 +2,7 @@
 //! generators, and the `sans` command line.
 
 pub mod atomic;
+pub mod chapter_five;
 pub mod check;
 pub mod claims;
 pub mod cli;

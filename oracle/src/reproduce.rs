@@ -138,9 +138,11 @@ pub fn reproduce(dir: &Path, seeds: &[u64]) -> anyhow::Result<Vec<Claim>> {
         .collect::<anyhow::Result<_>>()?;
     let noisy = noise_study(seeds)?;
     let claims = crate::claims::judge(&runs, &noisy, seeds.len())?;
+    let next_question = crate::chapter_five::study(seeds)?;
     let text = format!(
-        "{}\n## The figures\n\nEach `A-N.svg` beside this file, with the error just before each surfacing (noise-free, or seed 0 for A-31 … A-40):\n\n{}",
+        "{}{}\n## The figures\n\nEach `A-N.svg` beside this file, with the error just before each surfacing (noise-free, or seed 0 for A-31 … A-40):\n\n{}",
         crate::claims::markdown(&claims, seeds),
+        crate::chapter_five::markdown(&next_question, seeds.len()),
         figure_table(&runs)
     );
     crate::atomic::write_bytes(&staging.path().join("CLAIMS.md"), text.as_bytes())?;
