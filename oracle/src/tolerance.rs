@@ -742,6 +742,22 @@ mod tests {
         assert_relative_eq!(t.horizontal[0].bound()[C], 0.7 + rho_c, max_relative = 1e-12);
         assert!(rho_c > 0.0);
         assert_eq!(t.last_fix, 6.0);
+        // Two seconds and a current of 0.5 ft/s: K4/2 of the error and of the walk, and the
+        // current's own rounding in the state and in the increment.
+        let mut t = Tolerances::new(ToleranceClass::DoubleWithFloatMatrices, context());
+        t.max[column::CURRENT_EAST] = 0.5;
+        t.max[column::NORTH] = 30.0;
+        t.rows_since_fix = 3;
+        t.horizontal[0].integrate(0.1, 0.5, 0.0, 1.0);
+        t.fix(2.0);
+        let walk = 2.0 * (f64::EPSILON / 2.0) * 30.0 * 2.0;
+        let rho_c = STEP_FACTOR * (f64::EPSILON / 2.0) * 0.5 + STEP_FACTOR * E * 1.0 + 0.35 * walk;
+        assert_relative_eq!(t.horizontal[0].bound()[C], 0.35 + rho_c, max_relative = 1e-12);
+        // A fix at the clock's start (no time since the last): no K4/I term, nothing infinite.
+        let mut t = Tolerances::new(ToleranceClass::Single, context());
+        t.horizontal[0].integrate(0.1, 0.5, 0.0, 1.0);
+        t.fix(0.0);
+        assert_relative_eq!(t.horizontal[0].bound()[C], STEP_FACTOR * E, max_relative = 1e-12);
     }
 
     #[test]
