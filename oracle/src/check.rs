@@ -332,4 +332,25 @@ mod tests {
             assert_eq!(result.run(id).states, expected.states, "{id}");
         }
     }
+
+    #[test]
+    fn captions_in_the_thesis_style_with_each_ports_own_defaults() {
+        assert_eq!(caption("cpp-new"), "New filter version, C++, K1: 1.0; K2: 1.0; K3: 0.5; K4: 0.7");
+        assert_eq!(caption("lisp-old"), "Original filter version, LISP, K1: 0.6; K2: 0.6; K3: 0.5; K4: 0.7");
+    }
+
+    #[test]
+    fn each_ports_controls_are_compared_with_that_ports_own_run() {
+        let m = mission();
+        let result = check_mission("tiny", Path::new("tiny/fixture.toml"), &m, Truth::mission_fields(&m)).unwrap();
+        let gains = Gains::default();
+        for port in ["lisp-new", "lisp-old", "cpp-new", "cpp-old"] {
+            let fresh = run_controls(port, result.run(port), &m, &gains, context(&gains)).unwrap();
+            let stored: Vec<(Control, &PairResult)> = result.controls.iter().filter(|c| c.0 == port).map(|c| (c.1, &c.2)).collect();
+            assert_eq!(stored.len(), fresh.len(), "{port}");
+            for ((c, r), (fc, fr)) in stored.iter().zip(&fresh) {
+                assert_eq!((c, *r), (fc, fr), "{port}: {c:?} against the port's own run");
+            }
+        }
+    }
 }
