@@ -416,12 +416,6 @@ pub fn write_records<'a>(format: Format, records: impl IntoIterator<Item = &'a M
     Ok(())
 }
 
-/// Writes `mission` to `path` atomically (format from the extension).
-pub fn write_mission(path: &Path, mission: &Mission) -> anyhow::Result<()> {
-    let format = Format::from_path(path)?;
-    crate::atomic::write_atomically(path, |out| write_records(format, &mission.records, out))
-}
-
 impl<R: BufRead> MissionReader<R> {
     /// An error met while reading the next line, which it names.
     fn error_reading_next_line(&mut self, kind: ErrorKind) -> MissionError {
