@@ -208,6 +208,14 @@ mod tests {
         assert_eq!(first_leg(&mission(3, &[0, 1])), None, "one record, 0.5 s, after the last fix");
         assert_eq!(first_leg(&mission(10, &[])), None, "no fix, no leg between fixes");
         assert_eq!(first_leg(&mission(10, &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9])), None);
+        // Two consecutive fixes 2 s apart leave no record between them: no leg there.
+        let mut sparse = mission(3, &[0, 1]);
+        for (k, r) in sparse.records.iter_mut().enumerate() {
+            let mut v = r.wide;
+            v[field::TIME] = 2.0 * k as f64;
+            *r = MissionRecord::from_wide(v);
+        }
+        assert_eq!(first_leg(&sparse), Some((2, 3)));
     }
 
     #[test]

@@ -905,4 +905,18 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn after_a_fix_the_currents_error_enters_the_next_steps_position_rounding() {
+        let mut t = Tolerances::new(ToleranceClass::Single, context());
+        t.horizontal[0].generators.push([0.0, 0.0, 2.0]);
+        let tol = t.next(&row(0.1, StepKind::I), &level(0.1));
+        let s = STEP_FACTOR * E;
+        let rho_v = s * 1.0 + s * (0.1 * (GRAVITY + 0.5 * 1.0));
+        // The leg's position source: Δt·(K3·Δt·(v + c) + ρ_v) with v = 0 and c = 2 ft/s; the
+        // generator itself moves by Δt·c (new variant).
+        let rho_p = 0.1 * (0.5 * 0.1 * (0.0 + 2.0) + rho_v);
+        let walk = 2.0 * E * 1.0;
+        assert_relative_eq!(tol[column::NORTH].unwrap(), 0.2 + rho_p + walk, max_relative = 1e-12);
+    }
 }
