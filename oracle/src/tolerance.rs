@@ -748,11 +748,13 @@ mod tests {
         t.max[column::CURRENT_EAST] = 0.5;
         t.max[column::NORTH] = 30.0;
         t.rows_since_fix = 3;
-        t.horizontal[0].integrate(0.1, 0.5, 0.0, 1.0);
         t.fix(2.0);
+        // No position error this time: the current's bound is its own rounding alone, where
+        // K4/I = 0.35 of the walk shows (K4 = 0.7 would not be K4/I).
         let walk = 2.0 * (f64::EPSILON / 2.0) * 30.0 * 2.0;
         let rho_c = STEP_FACTOR * (f64::EPSILON / 2.0) * 0.5 + STEP_FACTOR * E * 1.0 + 0.35 * walk;
-        assert_relative_eq!(t.horizontal[0].bound()[C], 0.35 + rho_c, max_relative = 1e-12);
+        assert_relative_eq!(t.horizontal[0].bound()[C], rho_c, max_relative = 1e-12);
+        assert!((0.7 - 0.35) * walk > 1e-12 * rho_c, "the walk's share is visible at this precision");
         // A fix at the clock's start (no time since the last): no K4/I term, nothing infinite.
         let mut t = Tolerances::new(ToleranceClass::Single, context());
         t.horizontal[0].integrate(0.1, 0.5, 0.0, 1.0);
