@@ -16,13 +16,9 @@ use crate::implementations::{lookup, RunOptions};
 use crate::sweep::{fix_periods, Grid, SweepMission};
 
 impl Objective {
-    pub fn name(self) -> &'static str {
-        match self {
-            Objective::MeanFix => "mean-fix",
-            Objective::FirstFix => "first-fix",
-            Objective::Rms => "rms",
-            Objective::Max => "max",
-        }
+    /// The name `--objective` takes (clap's, so the two cannot drift).
+    pub fn name(self) -> String {
+        clap::ValueEnum::to_possible_value(&self).expect("no variant is skipped").get_name().to_string()
     }
 }
 
@@ -271,6 +267,7 @@ mod tests {
         assert_eq!(median_with_interval(&[3.0, 1.0, 2.0]), (2.0, 1.0, 3.0));
         assert_eq!(median_with_interval(&[7.0]), (7.0, 7.0, 7.0));
         assert!(median_with_interval(&[]).0.is_nan());
+        assert_eq!((Objective::MeanFix.name(), Objective::FirstFix.name()), ("mean-fix".to_string(), "first-fix".to_string()));
     }
 
     #[test]
