@@ -11,8 +11,9 @@ use sans_oracle::gains::Gains;
 use sans_oracle::implementations::Run;
 use sans_oracle::mission::Mission;
 use sans_oracle::negative::CONTROLS;
+use sans_oracle::registry::{must_agree_pairs, pair_variant};
 use sans_oracle::states::column;
-use sans_oracle::tolerance::{bound_for, pair_variant, Tolerances, MUST_AGREE};
+use sans_oracle::tolerance::{bound_for, Tolerances};
 
 fn run_of<'a>(result: &'a FixtureResult, id: &str) -> &'a Run {
     let found: Vec<_> = result.runs.iter().filter(|r| r.0 == id).collect();
@@ -37,7 +38,7 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
         assert_eq!(r.name, manifest.name);
         let mission = mission_of(path, manifest);
         let named: Vec<(&str, &str)> = r.pairs.iter().map(|p| (p.a.as_str(), p.b.as_str())).collect();
-        assert_eq!(named, MUST_AGREE.map(|(a, b, _)| (a, b)).to_vec(), "{}: every must-agree pair, once", r.name);
+        assert_eq!(named, must_agree_pairs().into_iter().map(|(a, b, _)| (a, b)).collect::<Vec<_>>(), "{}: every must-agree pair, once", r.name);
         for p in &r.pairs {
             assert!(p.agrees(), "{}: {} vs {}: {:?}", r.name, p.a, p.b, p.outcome);
             assert_eq!(p.rows, expected_rows(&mission, &p.outcome), "{}: {} vs {} compared every row", r.name, p.a, p.b);
@@ -54,7 +55,7 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
         assert_eq!(r.gain_sets.iter().map(|g| &g.set).collect::<Vec<_>>(), manifest.gains.iter().collect::<Vec<_>>(), "{}: every gain set, once", r.name);
         for g in &r.gain_sets {
             let named: Vec<(&str, &str)> = g.pairs.iter().map(|p| (p.a.as_str(), p.b.as_str())).collect();
-            assert_eq!(named, MUST_AGREE.map(|(a, b, _)| (a, b)).to_vec(), "{} [{}]", r.name, g.set.name);
+            assert_eq!(named, must_agree_pairs().into_iter().map(|(a, b, _)| (a, b)).collect::<Vec<_>>(), "{} [{}]", r.name, g.set.name);
             for p in &g.pairs {
                 let what = format!("{} [{}] {} vs {}", r.name, g.set.name, p.a, p.b);
                 assert!(p.agrees(), "{what}: {:?}", p.outcome);
@@ -82,7 +83,7 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
 fn every_tolerance_is_finite_on_every_row_and_within_the_derived_bounds() {
     for (path, manifest) in fixtures() {
         let mission = mission_of(&path, &manifest);
-        for (a, b, class) in MUST_AGREE {
+        for (a, b, class) in must_agree_pairs() {
             let run = common::run(a, &mission, "");
             let variant = pair_variant(a, b).expect("a must-agree pair shares its variant");
             let ctx = sans_oracle::tolerance::Context { variant: Some(variant), ..context(&Gains::default()) };
@@ -109,7 +110,7 @@ fn ten_feet_north_from_record_500_is_caught_on_every_fixture_and_pair() {
     for (path, manifest) in fixtures() {
         let mission = mission_of(&path, &manifest);
         let from = 500.min(mission.records.len() / 2);
-        for (a, b, class) in MUST_AGREE {
+        for (a, b, class) in must_agree_pairs() {
             let (port, mut reference) = (common::run(a, &mission, ""), common::run(b, &mission, ""));
             for row in reference.states.rows.iter_mut().skip(from) {
                 row.values[column::NORTH] = row.values[column::NORTH].map(|n| n + 10.0);
@@ -150,7 +151,7 @@ fn compare_exits_0_when_pairs_agree_and_1_with_the_known_differences_otherwise()
 #[test]
 fn compare_rejects_every_negative_control_by_its_id() {
     let mission = fixture_dir().join("thesis/calm-noisy/mission.dat");
-    for (port, reference, _) in MUST_AGREE {
+    for (port, reference, _) in must_agree_pairs() {
         for control in CONTROLS {
             let wrong = format!("{reference}!{}", control.name());
             let (code, stdout, stderr) = output(&["compare", "--mission", mission.to_str().unwrap(), "--impls", &format!("{port},{wrong}")]);
@@ -228,12 +229,12 @@ fn check_prints_the_table_and_writes_the_report() {
         assert!(verdicts < section);
         assert_eq!(
             html.matches(&format!("<tr><td class=l><a href=\"#{}\">", manifest.name)).count(),
-            (1 + manifest.gains.len()) * MUST_AGREE.len(),
+            (1 + manifest.gains.len()) * must_agree_pairs().len(),
             "{}: one row per pair and gain set",
             manifest.name
         );
         for set in &manifest.gains {
-            assert_eq!(html.matches(&format!("\">{}</a> [{}]</td>", manifest.name, set.name)).count(), MUST_AGREE.len(), "{} [{}]", manifest.name, set.name);
+            assert_eq!(html.matches(&format!("\">{}</a> [{}]</td>", manifest.name, set.name)).count(), must_agree_pairs().len(), "{} [{}]", manifest.name, set.name);
         }
     }
     assert!(html.matches("<figure><svg").count() >= found.len() * 3, "inline plots");
@@ -340,7 +341,7 @@ fn the_json_results_parse_back_and_say_what_the_tables_say() {
     for (f, (_, manifest)) in fixtures_json.iter().zip(&found) {
         assert_eq!(f["name"], manifest.name.as_str());
         let pairs = f["pairs"].as_array().unwrap();
-        assert_eq!(pairs.len(), MUST_AGREE.len());
+        assert_eq!(pairs.len(), must_agree_pairs().len());
         for p in pairs {
             assert_eq!(p["agrees"], true, "{p}");
             assert!(p["worst_ratio"].as_f64().unwrap() <= 1.0);

@@ -60,7 +60,7 @@ fn lisp_ports_reproduce_states_gps_and_estimate_bit_for_bit() {
                 assert!(ours == f32_of(&exp[i]), "{variant} record {k} column {c}: {ours} vs {}", exp[i]);
             }
             let fix = exp[13] == "1" && k > 0;
-            assert_eq!(row.step == StepKind::IG, fix, "{variant} record {k}");
+            assert_eq!(row.step == StepKind::IntegratedAndReset, fix, "{variant} record {k}");
         }
         // gps.dat: the estimate just before each reset.
         let gps = String::from_utf8(run.artifacts.gps_log.clone().unwrap()).unwrap();
@@ -80,7 +80,7 @@ fn lisp_variants_differ_only_in_the_current_handling() {
     let new = run("lisp-new", &mission, "");
     let old = run("lisp-old", &mission, "");
     // Before the first fix both estimate zero current, and the variants are the same filter.
-    let first_fix = new.states.rows.iter().position(|r| r.step == StepKind::IG).unwrap();
+    let first_fix = new.states.rows.iter().position(|r| r.step == StepKind::IntegratedAndReset).unwrap();
     for k in 0..first_fix {
         assert_eq!(new.states.rows[k], old.states.rows[k], "record {k}");
     }
@@ -102,7 +102,7 @@ fn cpp_ports_reproduce_dump_script_and_console_bit_for_bit() {
         let (real, reread): (Vec<_>, Vec<_>) = dump.iter().partition(|r| r[18] == "0");
         assert_eq!(reread.len(), 1, "the originals read once past the end");
         assert_eq!(run.states.rows.len(), 1 + real.len());
-        assert_eq!(run.states.rows[0].step, StepKind::S);
+        assert_eq!(run.states.rows[0].step, StepKind::SetUp);
         for (k, (row, exp)) in run.states.rows.iter().zip(std::iter::once(setup).chain(real)).enumerate() {
             let columns = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9];
             for (i, &c) in columns.iter().enumerate() {
@@ -113,10 +113,10 @@ fn cpp_ports_reproduce_dump_script_and_console_bit_for_bit() {
             assert_eq!(row.values[column::CURRENT_NORTH].unwrap(), exp[13].parse::<f64>().unwrap());
             assert_eq!(row.values[column::CURRENT_EAST].unwrap(), exp[14].parse::<f64>().unwrap());
             let kind = match (exp[16].as_str(), exp[17].as_str()) {
-                ("S", _) => StepKind::S,
-                ("G", _) => StepKind::G,
-                (_, "0") => StepKind::E,
-                _ => StepKind::I,
+                ("S", _) => StepKind::SetUp,
+                ("G", _) => StepKind::Reset,
+                (_, "0") => StepKind::Skipped,
+                _ => StepKind::Integrated,
             };
             assert_eq!(row.step, kind, "{variant} row {k}");
         }

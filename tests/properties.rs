@@ -8,12 +8,13 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestRunner};
 use sans_oracle::compare::{compare_runs, context};
 use sans_oracle::gains::Gains;
-use sans_oracle::implementations::{lookup, Implementation, RunOptions};
+use sans_oracle::implementations::{Implementation, RunOptions};
 use sans_oracle::mission::Mission;
 use sans_oracle::negative::{Control, Wrong, CONTROLS};
+use sans_oracle::registry::lookup;
+use sans_oracle::registry::must_agree_pairs;
 use sans_oracle::segments::TrajectorySegment;
 use sans_oracle::simulate::{sim_lisp, sim_ref, Current, ThesisNoise};
-use sans_oracle::tolerance::MUST_AGREE;
 
 /// A generated case: what the mission is made of and the gains the filters use.
 #[derive(Debug, Clone)]
@@ -119,7 +120,7 @@ pub fn gains(case: &Case, port: &str) -> Gains {
 /// pair (for the negative controls).
 pub fn agreements(case: &Case, substitute: Option<Control>) -> Result<(), TestCaseError> {
     let mission = mission(case);
-    for (port, reference, class) in MUST_AGREE {
+    for (port, reference, class) in must_agree_pairs() {
         let gains = gains(case, port);
         let ctx = context(&gains);
         let a = lookup(port).unwrap().run(&mission, &gains, RunOptions::default()).unwrap();
@@ -209,7 +210,7 @@ fn the_generated_cases_reach_the_hard_parts() {
         let lisp = lookup("lisp-new").unwrap().run(&mission, &gains(&case, "lisp-new"), RunOptions::default()).unwrap();
         lisp_stopped += lisp.failure.is_some() as usize;
         let cpp = lookup("cpp-new").unwrap().run(&mission, &gains(&case, "cpp-new"), RunOptions::default()).unwrap();
-        cpp_skipped += cpp.states.rows.iter().any(|r| r.step == sans_oracle::states::StepKind::E) as usize;
+        cpp_skipped += cpp.states.rows.iter().any(|r| r.step == sans_oracle::states::StepKind::Skipped) as usize;
         kb += (case.kb != 0.0) as usize;
     }
     eprintln!("of 64 cases: {long_leg} with a leg ≥ 60 s, {lisp_stopped} stop the LISP (L8), {cpp_skipped} skip a C++ record (C8), {kb} with kb ≠ 0");

@@ -89,9 +89,9 @@ fn c8_inclination_error_leaves_the_state_and_writes_accelerations() {
     let steep = edit(&m, |k, _| k == 500, &[(field::AY, 40.0)]);
     let r = run("cpp-new", &steep, "");
     let rows = &r.states.rows;
-    assert_eq!(rows[500].step, StepKind::E);
+    assert_eq!(rows[500].step, StepKind::Skipped);
     assert_eq!(rows[500].values[1..], rows[499].values[1..], "state unchanged");
-    assert_eq!(rows.iter().filter(|r| r.step == StepKind::E).count(), 1);
+    assert_eq!(rows.iter().filter(|r| r.step == StepKind::Skipped).count(), 1);
     let script = String::from_utf8(r.artifacts.script.unwrap()).unwrap();
     let line = script.lines().nth(500).unwrap();
     assert!(line.starts_with("500 ") && line.contains(" 40 I "), "the accelerations as the position: {line}");
@@ -105,7 +105,7 @@ fn c8_a_steep_banked_turn_triggers_the_inclination_error() {
     let t = parse_trajectory(std::path::Path::new("steep.csv"), "time,speed,heading_rate,depth,roll_rate\n0,3,0,0,0\n1,3,-0.5,0,0.5\n4,3,-0.5,0,0\n8,,,,\n").unwrap();
     let mission = sim_lisp(&t, &Current::thesis_calm(), ThesisNoise::None, 0).unwrap();
     let r = run("cpp-new", &mission, "");
-    assert!(r.states.rows.iter().any(|r| r.step == StepKind::E), "no inclination error");
+    assert!(r.states.rows.iter().any(|r| r.step == StepKind::Skipped), "no inclination error");
     // The LISP meets the same geometry as a complex asin (L8) and stops.
     assert!(run("lisp-new", &mission, "").failure.is_some());
 }
@@ -174,8 +174,8 @@ fn l7_first_record_fix_is_ignored_and_gps_records_are_integrated_then_reset() {
     let m = thesis();
     let r = run("lisp-new", &m, "");
     assert!(m.records[0].gps_fix());
-    assert_eq!(r.states.rows[0].step, StepKind::I, "time stamp 0: no reset");
-    assert_eq!(r.states.rows[10].step, StepKind::IG);
+    assert_eq!(r.states.rows[0].step, StepKind::Integrated, "time stamp 0: no reset");
+    assert_eq!(r.states.rows[10].step, StepKind::IntegratedAndReset);
     // The reset puts the true position in; the current increments by (k4·error)/interval.
     assert_eq!(r.states.rows[10].values[column::NORTH].unwrap() as f32, m.records[10].single[field::NORTH]);
 }

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use common::{root, sans};
 use sans_oracle::check::check_mission;
-use sans_oracle::implementations::FILTER_IDS;
+
 use sans_oracle::manifest::Manifest;
 use sans_oracle::mission::read_mission;
 
@@ -64,12 +64,12 @@ fn the_real_recording_runs_through_every_implementation() {
     // Every implementation runs, every claimed agreement holds, every wrong filter is caught.
     let truth = sans_oracle::truth::Truth::of_fixture(&fixture.join("fixture.toml"), &manifest, &mission).unwrap();
     assert!(matches!(truth.source, sans_oracle::truth::TruthSource::File(_)), "errors against truth.csv, not the GPS");
-    let result = check_mission(&manifest.name, &fixture.join("fixture.toml"), &mission, truth).unwrap();
+    let result = check_mission(&manifest.name, &fixture.join("fixture.toml"), &mission, truth, &sans_oracle::check::pairs_to_check(&[]).unwrap()).unwrap();
     for p in &result.pairs {
         assert!(p.agrees(), "{} vs {}: {:?}", p.a, p.b, p.outcome);
     }
     assert_eq!(result.controls_passed().count(), 0);
-    for id in FILTER_IDS {
+    for id in sans_oracle::registry::ids() {
         let run = common::run(id, &mission, "");
         assert!(run.failure.is_none(), "{id}: {:?}", run.failure);
     }
@@ -105,7 +105,7 @@ fn the_real_recording_runs_through_every_implementation() {
     let truth = sans_oracle::recorded::read_truth(&fixture.join("truth.csv")).unwrap();
     assert_eq!(truth.len(), mission.records.len());
     eprintln!("comma2k19-example1: horizontal error against the reference pose (ft), dead reckoning 10–30 s and 35 s–end:");
-    for id in FILTER_IDS {
+    for id in sans_oracle::registry::ids() {
         let run = common::run(id, &mission, "");
         let error = |t0: f64, t1: f64| {
             run.states.rows.iter().zip(&truth).filter(|(_, (t, _, _))| (t0..t1).contains(t)).map(|(r, (_, n, e))| (r.values[1].unwrap() - n).hypot(r.values[2].unwrap() - e)).fold(0.0f64, f64::max)

@@ -43,12 +43,12 @@ fn each_switch_changes_the_run_where_its_quirk_acts() {
     // start: the first record is integrated instead of only setting up.
     let r = run(&flipped(|s| s.start = Start::ZeroState), &m);
     assert_eq!(first_difference(&base, &r), Some(0));
-    assert_eq!(r.states.rows[0].step, StepKind::I);
+    assert_eq!(r.states.rows[0].step, StepKind::Integrated);
 
     // gps_record: identical until the first fix record, which is integrated too.
     let r = run(&flipped(|s| s.gps_record = GpsRecord::IntegrateThenReset), &m);
     assert_eq!(first_difference(&base, &r), Some(first_fix));
-    assert_eq!(r.states.rows[first_fix].step, StepKind::IG);
+    assert_eq!(r.states.rows[first_fix].step, StepKind::IntegratedAndReset);
 
     // rate_scaling: identical until the rates are non-zero.
     let r = run(&flipped(|s| s.rate_scaling = RateScaling::None), &m);
@@ -68,11 +68,11 @@ fn each_switch_changes_the_run_where_its_quirk_acts() {
     steep.records[500] = MissionRecord::from_wide(wide);
     assert_eq!(first_difference(&base, &run(&flipped(|s| s.inclination = Inclination::Clamp), &m)), None);
     let skip = run(&flipped(|_| {}), &steep);
-    assert_eq!(skip.states.rows[500].step, StepKind::E);
+    assert_eq!(skip.states.rows[500].step, StepKind::Skipped);
     let fail = run(&flipped(|s| s.inclination = Inclination::Fail), &steep);
     assert_eq!(fail.failure.as_ref().map(|f| f.index), Some(500));
     let clamp = run(&flipped(|s| s.inclination = Inclination::Clamp), &steep);
-    assert_eq!(clamp.states.rows[500].step, StepKind::I);
+    assert_eq!(clamp.states.rows[500].step, StepKind::Integrated);
     assert_eq!(first_difference(&skip, &clamp), Some(500));
 
     // heading_innovation: no effect on the thesis mission, a 2π compass step is ignored when

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{report, run, SNAPSHOT_IDS};
+use common::{report, run, snapshot_ids};
 use sans_oracle::manifest::Manifest;
 use sans_oracle::mission::read_mission;
 
@@ -20,7 +20,7 @@ fn trajectory_reports() {
             return;
         }
         let truth = sans_oracle::truth::Truth::of_fixture(path, &manifest, &mission).unwrap();
-        for id in SNAPSHOT_IDS {
+        for id in snapshot_ids() {
             let rows = report(&run(id, &mission, ""), &mission, &truth);
             insta::with_settings!({ snapshot_suffix => format!("{}.{}", manifest.name, id.replace(':', "-")), description => format!("{} · {id}", manifest.name), omit_expression => true }, {
                 insta::assert_csv_snapshot!(rows);

@@ -106,7 +106,7 @@ fn hand_worked() -> (Mission, Truth, Run) {
             values[column::TIME] = Some(k as f64);
             values[column::NORTH] = Some(k as f64 + if k >= 2 { 0.1 } else { 0.0 });
             values[column::EAST] = Some(if k >= 2 { 0.5 * (k - 1) as f64 } else { 0.0 });
-            StateRow { values, step: StepKind::I }
+            StateRow { values, step: StepKind::Integrated }
         })
         .collect();
     let run = Run { states: StateTrajectory { precision: Precision::Double, rows }, events: vec![], failure: None, artifacts: Default::default() };

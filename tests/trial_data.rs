@@ -330,7 +330,7 @@ fn the_readme_fixture_workflow_keeps_the_gate_green_on_a_copy_of_the_fixtures() 
     assert!(out.contains(&common::check_summary(&found)), "{out}");
     let records = read_mission(&copy.join("recorded/phone-trial/mission.csv")).unwrap().records.len();
     let rows: Vec<&str> = out.lines().filter(|l| l.starts_with("phone-trial ")).collect();
-    assert_eq!(rows.len(), sans_oracle::tolerance::MUST_AGREE.len(), "{out}");
+    assert_eq!(rows.len(), sans_oracle::registry::must_agree_pairs().len(), "{out}");
     for row in rows {
         assert!(row.split_whitespace().any(|w| w == records.to_string()), "every pair on all {records} rows: {row}");
     }
@@ -341,7 +341,7 @@ fn the_readme_fixture_workflow_keeps_the_gate_green_on_a_copy_of_the_fixtures() 
     let mission = common::mission_of(&manifest_path, &manifest);
     let truth = common::truth_of(&manifest_path, &manifest, &mission);
     assert_eq!(truth.source, sans_oracle::truth::TruthSource::GpsFixesOnly, "no reference pose: measured against the fixes");
-    for id in common::SNAPSHOT_IDS {
+    for id in common::snapshot_ids() {
         let rows = common::report(&common::run(id, &mission, ""), &mission, &truth);
         assert!(rows.iter().any(|r| r.kind == "surfacing"), "{id}: the error before the second period of fixes is reported");
     }

@@ -11,8 +11,9 @@ use sans_reference::noise::{NoiseModel, SensorNoise};
 
 use crate::claims::perceptible;
 use crate::gains::Gains;
-use crate::implementations::{lookup, RunOptions};
+use crate::implementations::RunOptions;
 use crate::mission::Mission;
+use crate::registry::lookup;
 use crate::segments::thesis_trajectory;
 use crate::simulate::{sim_ref_with_truth, Current};
 use crate::sweep::fix_periods;

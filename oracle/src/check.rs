@@ -7,13 +7,14 @@ use anyhow::Context as _;
 
 use crate::compare::{compare_runs, context, metrics, Metrics, PairResult};
 use crate::gains::Gains;
-use crate::implementations::{lookup, Run, RunOptions};
+use crate::implementations::{Run, RunOptions};
 use crate::manifest::{discover_fixtures, GainSet, Manifest};
 use crate::mission::{read_mission, Mission};
 use crate::negative::{run_controls, Control};
-use crate::plots::Series;
+use crate::plots::{LineStyle, Plot, Series};
+use crate::registry::lookup;
 use crate::states::column;
-use crate::tolerance::MUST_AGREE;
+use crate::tolerance::ToleranceClass;
 use crate::truth::Truth;
 
 /// One fixture's results.
@@ -57,11 +58,27 @@ impl FixtureResult {
     }
 }
 
-/// The implementations `check` runs: both sides of every must-agree pair.
-pub fn checked_ids() -> Vec<&'static str> {
+/// A pair that must agree, with its tolerance class.
+pub type Pair = (String, String, ToleranceClass);
+
+/// The pairs `check` compares: every registered must-agree pair, then each outside
+/// implementation named (`--impl exec:NAME`) with the reference profile it claims.
+pub fn pairs_to_check(outside: &[String]) -> anyhow::Result<Vec<Pair>> {
+    let mut pairs: Vec<Pair> = crate::registry::must_agree_pairs().into_iter().map(|(a, b, c)| (a.to_string(), b.to_string(), c)).collect();
+    for id in outside {
+        let entry = crate::registry::entry(id)?;
+        let (twin, class) = entry.twin.clone().with_context(|| format!("--impl {id}: it must agree with nothing; `check` compares pairs that must agree"))?;
+        anyhow::ensure!(!pairs.iter().any(|p| p.0 == entry.id), "--impl {id}: given twice or already checked");
+        pairs.push((entry.id.clone(), twin, class));
+    }
+    Ok(pairs)
+}
+
+/// The implementations `check` runs: both sides of every pair, once each.
+pub fn checked_ids(pairs: &[Pair]) -> Vec<&str> {
     let mut ids = vec![];
-    for (a, b, _) in MUST_AGREE {
-        for id in [a, b] {
+    for (a, b, _) in pairs {
+        for id in [a.as_str(), b.as_str()] {
             if !ids.contains(&id) {
                 ids.push(id);
             }
@@ -73,175 +90,135 @@ pub fn checked_ids() -> Vec<&'static str> {
 /// Each implementation's run and its navigation metrics, by id.
 pub type Runs = Vec<(String, Run, Metrics)>;
 
-/// Every checked implementation run on `mission` with `gains`, and every must-agree pair
-/// compared.
-fn run_pairs(mission: &Mission, gains: &Gains, truth: &Truth) -> anyhow::Result<(Runs, Vec<PairResult>)> {
+/// Every checked implementation run on `mission` with `gains`, and every pair compared.
+fn run_pairs(mission: &Mission, gains: &Gains, truth: &Truth, pairs: &[Pair]) -> anyhow::Result<(Runs, Vec<PairResult>)> {
     let ctx = context(gains);
     let mut runs: Runs = vec![];
-    for id in checked_ids() {
+    for id in checked_ids(pairs) {
         let run = lookup(id)?.run(mission, gains, RunOptions::default())?;
         let m = metrics(&run, mission, truth);
         runs.push((id.to_string(), run, m));
     }
     let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
-    let pairs = MUST_AGREE.iter().map(|(a, b, class)| compare_runs(a, get(a), b, get(b), *class, ctx, mission)).collect();
-    Ok((runs, pairs))
+    let results = pairs.iter().map(|(a, b, class)| compare_runs(a, get(a), b, get(b), *class, ctx, mission)).collect();
+    Ok((runs, results))
 }
 
-/// Every must-agree pair under each gain set (no negative controls: those run once, under
-/// the defaults).
-pub fn check_gain_sets(mission: &Mission, truth: &Truth, sets: &[GainSet]) -> anyhow::Result<Vec<GainSetResult>> {
+/// Every pair under each gain set (no negative controls: those run once, under the
+/// defaults).
+pub fn check_gain_sets(mission: &Mission, truth: &Truth, sets: &[GainSet], pairs: &[Pair]) -> anyhow::Result<Vec<GainSetResult>> {
     let mut out = vec![];
     for set in sets {
-        let (runs, pairs) = run_pairs(mission, &set.gains()?, truth).with_context(|| format!("gain set `{}`", set.name))?;
+        let (runs, results) = run_pairs(mission, &set.gains()?, truth, pairs).with_context(|| format!("gain set `{}`", set.name))?;
         let metrics = runs.into_iter().map(|(id, _, m)| (id, m)).collect();
-        out.push(GainSetResult { set: set.clone(), pairs, metrics });
+        out.push(GainSetResult { set: set.clone(), pairs: results, metrics });
     }
     Ok(out)
 }
 
-/// Checks one mission: every must-agree pair with each side's default gains.
-pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission, truth: Truth) -> anyhow::Result<FixtureResult> {
+/// Checks one mission: every pair with each side's default gains, and the negative controls
+/// against every port.
+pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission, truth: Truth, pairs: &[Pair]) -> anyhow::Result<FixtureResult> {
     let gains = Gains::default();
     let ctx = context(&gains);
-    let (runs, pairs) = run_pairs(mission, &gains, &truth)?;
+    let (runs, results) = run_pairs(mission, &gains, &truth, pairs)?;
     let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
     let mut controls = vec![];
-    for port in ["lisp-new", "lisp-old", "cpp-new", "cpp-old"] {
-        for (control, result) in run_controls(port, get(port), mission, &gains, ctx)? {
-            controls.push((port.to_string(), control, result));
+    for port in crate::registry::ports() {
+        for (control, result) in run_controls(&port.id, get(&port.id), mission, &gains, ctx)? {
+            controls.push((port.id.clone(), control, result));
         }
     }
-    Ok(FixtureResult { name: name.to_string(), manifest_path: manifest_path.to_path_buf(), pairs, runs, controls, truth, gain_sets: vec![] })
+    Ok(FixtureResult { name: name.to_string(), manifest_path: manifest_path.to_path_buf(), pairs: results, runs, controls, truth, gain_sets: vec![] })
 }
 
-/// Checks every fixture under `dir`.
+/// Checks every fixture under `dir` (the registered pairs).
 pub fn check_fixtures(dir: &Path, progress: &dyn Fn(&str)) -> anyhow::Result<Vec<FixtureResult>> {
     let fixtures = discover_fixtures(dir)?;
     anyhow::ensure!(!fixtures.is_empty(), "no fixture.toml under {}", dir.display());
+    let pairs = pairs_to_check(&[])?;
     let mut out = vec![];
     for (path, manifest) in fixtures {
         progress(&manifest.name);
-        out.push(check_fixture(&path, &manifest)?.0);
+        out.push(check_fixture(&path, &manifest, &pairs)?.0);
     }
     Ok(out)
 }
 
 /// Checks one fixture, under the defaults and each of its gain sets; returns its mission too
 /// (for the plots). `sans check` and the gate both come through here.
-pub fn check_fixture(path: &Path, manifest: &Manifest) -> anyhow::Result<(FixtureResult, Mission)> {
+pub fn check_fixture(path: &Path, manifest: &Manifest, pairs: &[Pair]) -> anyhow::Result<(FixtureResult, Mission)> {
     let mission = read_mission(&manifest.mission_path(path)?)?;
     let truth = Truth::of_fixture(path, manifest, &mission)?;
-    let gain_sets = check_gain_sets(&mission, &truth, &manifest.gains).with_context(|| path.display().to_string())?;
-    let result = FixtureResult { gain_sets, ..check_mission(&manifest.name, path, &mission, truth)? };
+    let gain_sets = check_gain_sets(&mission, &truth, &manifest.gains, pairs).with_context(|| path.display().to_string())?;
+    let result = FixtureResult { gain_sets, ..check_mission(&manifest.name, path, &mission, truth, pairs)? };
     Ok((result, mission))
 }
 
 /// The thesis's caption for a port with its own default gains (Appendix A's style).
 pub fn caption(id: &str) -> String {
-    let variant = if id.contains("new") { "New" } else { "Original" };
-    let (language, k1, k2) = if id.starts_with("cpp") { ("C++", sans_port::toetypes::K1, sans_port::toetypes::K2) } else { ("LISP", 0.6, 0.6) };
-    format!("{variant} filter version, {language}, K1: {k1:.1}; K2: {k2:.1}; K3: 0.5; K4: 0.7")
+    let Ok(entry) = crate::registry::entry(id) else { return id.to_string() };
+    let variant = if entry.makeup.variant == sans_reference::Variant::New { "New" } else { "Original" };
+    let language = entry.language().map_or(entry.id.as_str(), |l| l.caption_name());
+    let k = sans_reference::Gains::<f64>::defaults(entry.makeup.defaults);
+    format!("{variant} filter version, {language}, K1: {:.1}; K2: {:.1}; K3: {:.1}; K4: {:.1}", k.k1, k.k2, k.k3, k.k4)
 }
 
 /// Writes the plots of one fixture into `dir`: per must-agree pair the true track with the
 /// reference (solid) and the port (dashed) and the GPS fixes; the errors of every run; depth
 /// and roll against time; the pairs' differences on a log scale with their tolerances.
 pub fn write_plots(result: &FixtureResult, mission: &Mission, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    use crate::plots::{draw, surfaced_spans, LineStyle, Plot};
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let spans = crate::plots::surfaced_spans(&mission.records.iter().filter(|r| r.gps_fix()).map(|r| r.time()).collect::<Vec<_>>());
+    let mut plots = track_plots(result, mission);
+    plots.push(("error".to_string(), error_plot(result, mission, &spans)));
+    for (what, f, unit) in [("depth", crate::mission::field::DEPTH, "depth (ft)"), ("roll", crate::mission::field::ROLL, "roll (rad)")] {
+        let points = mission.records.iter().map(|r| (r.time(), r.wide[f])).collect();
+        let plot =
+            Plot { spans: spans.clone(), ..Plot::new(format!("{}: {what} of the mission against time", result.name), "time (s)", unit, vec![(Series { name: what, points }, LineStyle::Solid)]) };
+        plots.push((what.to_string(), plot));
+    }
+    let divergence = Plot::new(format!("{}: each pair's difference (solid) and its tolerance (dashed)", result.name), "time (s)", "difference (ft, log scale)", divergences(result, mission));
+    plots.push(("divergence".to_string(), Plot { log_y: true, spans, paired: true, ..divergence }));
     let mut files = vec![];
-    let get = |id: &str| result.run(id);
-    let truth: Vec<(f64, f64)> = result.truth.positions.iter().flatten().map(|(n, e)| (*e, *n)).collect();
-    let fixes: Vec<(f64, f64)> = mission.records.iter().filter(|r| r.gps_fix()).map(|r| (r.wide[crate::mission::field::EAST], r.wide[crate::mission::field::NORTH])).collect();
-    let spans = surfaced_spans(&mission.records.iter().filter(|r| r.gps_fix()).map(|r| r.time()).collect::<Vec<_>>());
-    let track = |run: &Run| -> Vec<(f64, f64)> { run.states.rows.iter().filter_map(|r| Some((r.values[column::EAST]?, r.values[column::NORTH]?))).collect() };
-    for (port, reference, _) in MUST_AGREE {
-        let path = dir.join(format!("{}-track-{port}.svg", result.name));
-        let series = vec![
-            (Series { name: "true", points: truth.clone() }, LineStyle::Solid),
-            (Series { name: reference, points: track(get(reference)) }, LineStyle::Solid),
-            (Series { name: port, points: track(get(port)) }, LineStyle::Dashed),
-        ];
-        draw(
-            &path,
-            &Plot {
-                title: format!("{} — {}", caption(port), result.name),
-                x_label: "east (ft)",
-                y_label: "north (ft)",
-                series,
-                equal_axes: true,
-                log_y: false,
-                markers: fixes.clone(),
-                markers_label: "GPS fix record",
-                spans: vec![],
-                paired: false,
-            },
-        )?;
+    for (kind, plot) in plots {
+        let path = dir.join(format!("{}-{kind}.svg", result.name));
+        crate::plots::draw(&path, &plot)?;
         files.push(path);
     }
+    Ok(files)
+}
+
+/// Per pair, the true track with the second side (solid) and the first (dashed) and the GPS
+/// fixes; named `track-{first}`.
+fn track_plots<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(String, Plot<'a>)> {
+    let truth: Vec<(f64, f64)> = result.truth.positions.iter().flatten().map(|(n, e)| (*e, *n)).collect();
+    let fixes: Vec<(f64, f64)> = mission.records.iter().filter(|r| r.gps_fix()).map(|r| (r.wide[crate::mission::field::EAST], r.wide[crate::mission::field::NORTH])).collect();
+    let track = |id: &str| -> Vec<(f64, f64)> { result.run(id).states.rows.iter().filter_map(|r| Some((r.values[column::EAST]?, r.values[column::NORTH]?))).collect() };
+    let mut out = vec![];
+    for p in &result.pairs {
+        let series = vec![
+            (Series { name: "true", points: truth.clone() }, LineStyle::Solid),
+            (Series { name: &p.b, points: track(&p.b) }, LineStyle::Solid),
+            (Series { name: &p.a, points: track(&p.a) }, LineStyle::Dashed),
+        ];
+        let plot = Plot::new(format!("{} — {}", caption(&p.a), result.name), "east (ft)", "north (ft)", series);
+        out.push((format!("track-{}", p.a.replace(':', "_")), Plot { equal_axes: true, markers: fixes.clone(), markers_label: "GPS fix record", ..plot }));
+    }
+    out
+}
+
+/// Every run's horizontal error against the truth: each pair's second side (solid) then its
+/// first (dashed, on top), in the pair's colour.
+fn error_plot<'a>(result: &'a FixtureResult, mission: &Mission, spans: &[(f64, f64)]) -> Plot<'a> {
     let times: Vec<f64> = mission.records.iter().map(|r| r.time()).collect();
-    // Each reference (solid) then its port (dashed, on top), in the pair's colour.
-    let error_of = |id: &'static str| {
+    let error_of = |id: &'a str| {
         let m = &result.runs.iter().find(|r| r.0 == id).unwrap_or_else(|| panic!("{id} did not run")).2;
         Series { name: id, points: times.iter().copied().zip(m.error.iter().copied()).filter_map(|(t, e)| Some((t, e?))).collect() }
     };
-    let errors = MUST_AGREE.iter().flat_map(|(port, reference, _)| [(error_of(reference), LineStyle::Solid), (error_of(port), LineStyle::Dashed)]).collect();
-    let path = dir.join(format!("{}-error.svg", result.name));
-    draw(
-        &path,
-        &Plot {
-            title: format!("{}: horizontal position error against the truth", result.name),
-            x_label: "time (s)",
-            y_label: "error (ft)",
-            series: errors,
-            equal_axes: false,
-            log_y: false,
-            markers: vec![],
-            markers_label: "",
-            spans: spans.clone(),
-            paired: true,
-        },
-    )?;
-    files.push(path);
-    for (what, f, unit) in [("depth", crate::mission::field::DEPTH, "depth (ft)"), ("roll", crate::mission::field::ROLL, "roll (rad)")] {
-        let path = dir.join(format!("{}-{what}.svg", result.name));
-        let points = mission.records.iter().map(|r| (r.time(), r.wide[f])).collect();
-        draw(
-            &path,
-            &Plot {
-                title: format!("{}: {what} of the mission against time", result.name),
-                x_label: "time (s)",
-                y_label: unit,
-                series: vec![(Series { name: what, points }, LineStyle::Solid)],
-                equal_axes: false,
-                log_y: false,
-                markers: vec![],
-                markers_label: "",
-                spans: spans.clone(),
-                paired: false,
-            },
-        )?;
-        files.push(path);
-    }
-    let path = dir.join(format!("{}-divergence.svg", result.name));
-    draw(
-        &path,
-        &Plot {
-            title: format!("{}: each port against its reference (solid) and the tolerance (dashed)", result.name),
-            x_label: "time (s)",
-            y_label: "difference (ft, log scale)",
-            series: divergences(result, mission),
-            equal_axes: false,
-            log_y: true,
-            markers: vec![],
-            markers_label: "",
-            spans,
-            paired: true,
-        },
-    )?;
-    files.push(path);
-    Ok(files)
+    let errors = result.pairs.iter().flat_map(|p| [(error_of(&p.b), LineStyle::Solid), (error_of(&p.a), LineStyle::Dashed)]).collect();
+    let plot = Plot::new(format!("{}: horizontal position error against the truth", result.name), "time (s)", "error (ft)", errors);
+    Plot { spans: spans.to_vec(), paired: true, ..plot }
 }
 
 /// Each pair's horizontal position difference and the tolerance it was held to, row by row.
@@ -251,7 +228,7 @@ fn divergences<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(Series<
     let mut out = vec![];
     for p in &result.pairs {
         let (a, b) = (get(&p.a), get(&p.b));
-        let ctx = crate::tolerance::Context { variant: crate::tolerance::pair_variant(&p.a, &p.b), ..crate::compare::context(&Gains::default()) };
+        let ctx = crate::tolerance::Context { variant: crate::registry::pair_variant(&p.a, &p.b), ..crate::compare::context(&Gains::default()) };
         let mut tolerances = crate::tolerance::Tolerances::new(p.class, ctx);
         let (mut difference, mut tolerance) = (vec![], vec![]);
         for ((x, y), record) in a.states.rows.iter().zip(&b.states.rows).zip(&mission.records) {
@@ -294,7 +271,7 @@ mod tests {
     #[test]
     fn a_control_that_agrees_is_reported_and_runs_are_found_by_id() {
         let m = mission();
-        let mut result = check_mission("tiny", Path::new("tiny/fixture.toml"), &m, Truth::mission_fields(&m)).unwrap();
+        let mut result = check_mission("tiny", Path::new("tiny/fixture.toml"), &m, Truth::mission_fields(&m), &pairs_to_check(&[]).unwrap()).unwrap();
         // (On this level, steady mission a flipped gravity sign cannot show: az = −g and no
         // horizontal force, so those controls agree; the committed fixtures reject every one.)
         let before = result.controls_passed().count();
@@ -327,7 +304,7 @@ mod tests {
         drop(lines);
         result.runs = original;
         // Each id finds its own run, not another's.
-        for id in checked_ids() {
+        for id in checked_ids(&pairs_to_check(&[]).unwrap()) {
             let expected = lookup(id).unwrap().run(&m, &Gains::default(), RunOptions::default()).unwrap();
             assert_eq!(result.run(id).states, expected.states, "{id}");
         }
@@ -342,7 +319,7 @@ mod tests {
     #[test]
     fn each_ports_controls_are_compared_with_that_ports_own_run() {
         let m = mission();
-        let result = check_mission("tiny", Path::new("tiny/fixture.toml"), &m, Truth::mission_fields(&m)).unwrap();
+        let result = check_mission("tiny", Path::new("tiny/fixture.toml"), &m, Truth::mission_fields(&m), &pairs_to_check(&[]).unwrap()).unwrap();
         let gains = Gains::default();
         for port in ["lisp-new", "lisp-old", "cpp-new", "cpp-old"] {
             let fresh = run_controls(port, result.run(port), &m, &gains, context(&gains)).unwrap();

@@ -6,9 +6,10 @@ use anyhow::{bail, Context};
 use clap::{Parser, Subcommand, ValueEnum};
 
 use crate::gains::Gains;
-use crate::implementations::{lookup, RunOptions};
+use crate::implementations::RunOptions;
 use crate::manifest::{Currents, Manifest, Noise, Units};
 use crate::mission::read_mission;
+use crate::registry::lookup;
 use crate::segments::{read_trajectory, thesis_trajectory};
 use crate::simulate::{sim_lisp, Current, ThesisNoise};
 use crate::states::write_states;
@@ -21,6 +22,10 @@ use crate::states::write_states;
     after_help = "Exit codes: 0 every verdict holds; 1 a disagreement, a run that stopped or produced a non-finite state, or a negative control not rejected; 2 bad input or usage (the message names file, line and field), and nothing is written."
 )]
 pub struct Cli {
+    /// Where outside implementations (`exec:NAME`) are declared; default `implementations.toml`
+    /// in the current folder (README, "Outside implementations").
+    #[arg(long, global = true, value_name = "FILE")]
+    pub implementations: Option<PathBuf>,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -232,6 +237,10 @@ pub struct CheckArgs {
     /// Check only these fixtures (names from their manifests; repeat or separate by commas).
     #[arg(long = "fixture", alias = "only", value_name = "NAME", value_delimiter = ',')]
     pub only: Vec<String>,
+    /// Also check these outside implementations (`exec:NAME`), each against the reference
+    /// profile it claims, on every fixture and gain set.
+    #[arg(long = "impl", value_name = "ID", value_delimiter = ',')]
+    pub outside: Vec<String>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -348,7 +357,7 @@ pub struct RunArgs {
     #[arg(long)]
     pub quiet: bool,
     /// Implementation id: lisp-new, lisp-old, cpp-new, cpp-old, ref-new, ref-old (with
-    /// --profile, or written `ref-new:lisp`).
+    /// --profile, or written `ref-new:lisp`), or `exec:NAME` (an outside implementation).
     #[arg(long = "impl")]
     pub implementation: String,
     /// For ref-new / ref-old: whose semantics to follow.
@@ -398,6 +407,9 @@ pub fn main() -> i32 {
 }
 
 fn dispatch(cli: Cli) -> anyhow::Result<i32> {
+    if let Some(path) = &cli.implementations {
+        crate::registry::declare_outside(path).context("--implementations")?;
+    }
     match cli.command {
         Command::Simulate(args) => simulate(args),
         Command::Run(args) => run(args),
@@ -541,13 +553,12 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
     let id = implementation.id();
     let gains = Gains::parse(&args.gains)?;
     gains.check_known(&id, implementation.gain_names())?;
-    let is_lisp = id.starts_with("lisp");
-    let is_cpp = id.starts_with("cpp");
-    if args.estimate.is_some() && !is_lisp {
-        bail!("--estimate: only the LISP implementations write estimate.dat");
+    let writes = crate::registry::entry(&id)?.writes;
+    if args.estimate.is_some() && !writes.estimate {
+        bail!("--estimate: only the LISP implementations write estimate.dat, not {id}");
     }
-    if args.script.is_some() && !is_cpp {
-        bail!("--script: only the C++ implementations write postScrp");
+    if args.script.is_some() && !writes.script {
+        bail!("--script: only the C++ implementations write postScrp, not {id}");
     }
     // `--out -` writes the states to standard output (and the C++'s console output, which
     // would mix with them, to standard error).
@@ -642,7 +653,7 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
     for i in 0..runs.len() {
         for j in i + 1..runs.len() {
             let (a, b) = (&runs[i], &runs[j]);
-            let class = crate::tolerance::class_for(&a.0, &b.0);
+            let class = crate::registry::class_for(&a.0, &b.0);
             results.push(crate::compare::compare_runs(&a.0, &a.1, &b.0, &b.1, class, ctx, &mission));
         }
     }
@@ -667,7 +678,7 @@ fn compare_text(results: &[crate::compare::PairResult], gains: &Gains) -> String
     let mut out = format!("{:<16} {:<16} {:<10} {:>6} {:>12} {:>12} {:>10}\n", "a", "b", "verdict", "rows", "max |Δpos|", "rms |Δpos|", "worst/tol");
     let mut details = String::new();
     for r in results {
-        let must = crate::tolerance::must_agree(&r.a, &r.b);
+        let must = crate::registry::must_agree(&r.a, &r.b);
         let verdict = match (&r.outcome, must.is_some()) {
             (Outcome::Agree, _) => "agree",
             (Outcome::BothStopped { .. }, _) => "stopped",
@@ -718,7 +729,8 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
     // The report is made in a fresh folder that replaces the old one only when complete: no
     // stale plots, and a failure leaves the previous report as it was.
     let staging = crate::atomic::StagedDir::new(&args.report)?;
-    let results = check_all(&fixtures, (!args.no_plots).then(|| staging.path()))?;
+    let pairs = crate::check::pairs_to_check(&args.outside)?;
+    let results = check_all(&fixtures, &pairs, (!args.no_plots).then(|| staging.path()))?;
     let (table, failures) = verdict_table(&results)?;
     let nav = navigation_table(&results);
     let json = crate::json::to_text(&crate::json::check_report(&results));
@@ -738,13 +750,13 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
 }
 
 /// Every fixture checked, with its plots written into `plots` when given.
-fn check_all(fixtures: &[(PathBuf, Manifest)], plots: Option<&Path>) -> anyhow::Result<Vec<crate::check::FixtureResult>> {
+fn check_all(fixtures: &[(PathBuf, Manifest)], pairs: &[crate::check::Pair], plots: Option<&Path>) -> anyhow::Result<Vec<crate::check::FixtureResult>> {
     let bar = indicatif::ProgressBar::new(fixtures.len() as u64);
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("a valid template"));
     let mut results = vec![];
     for (path, manifest) in fixtures {
         bar.set_message(manifest.name.clone());
-        let (result, mission) = crate::check::check_fixture(path, manifest)?;
+        let (result, mission) = crate::check::check_fixture(path, manifest, pairs)?;
         if let Some(dir) = plots {
             crate::check::write_plots(&result, &mission, dir)?;
         }

@@ -6,8 +6,9 @@ use std::fmt;
 use crate::gains::Gains;
 use crate::implementations::{Failure, Run};
 use crate::mission::{field, Mission, MissionRecord};
+use crate::registry::pair_variant;
 use crate::states::{column, StateRow, StepKind, COLUMNS};
-use crate::tolerance::{pair_variant, Context, Largest, ToleranceClass, Tolerances};
+use crate::tolerance::{Context, Largest, ToleranceClass, Tolerances};
 use crate::truth::Truth;
 
 /// Where two runs first part.
@@ -64,7 +65,7 @@ pub const THRESHOLD_WIDTH: f64 = 16.0 * f32::EPSILON as f64;
 /// one side and an integration on the other can be the rounding's at this row.
 fn threshold_split(previous: Option<&StateRow>, ra: &StateRow, rb: &StateRow, record: &MissionRecord) -> Option<f64> {
     let kinds = [ra.step, rb.step];
-    if !(kinds.contains(&StepKind::E) && kinds.contains(&StepKind::I)) {
+    if !(kinds.contains(&StepKind::Skipped) && kinds.contains(&StepKind::Integrated)) {
         return None;
     }
     let theta = previous.and_then(|p| p.values[column::PITCH]).unwrap_or(0.0);
@@ -319,7 +320,8 @@ pub fn metrics(run: &Run, mission: &Mission, truth: &Truth) -> Metrics {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::implementations::{lookup, RunOptions};
+    use crate::implementations::RunOptions;
+    use crate::registry::lookup;
     use approx::assert_relative_eq;
 
     fn mission() -> Mission {
@@ -440,7 +442,7 @@ mod tests {
         c.states.rows[7].values[column::TIME] = Some(0.7f32 as f64);
         assert!(compare(&a, &c, &m).agrees());
         let mut d = a.clone();
-        d.states.rows[12].step = StepKind::IG;
+        d.states.rows[12].step = StepKind::IntegratedAndReset;
         let Outcome::Diverged(x) = compare(&a, &d, &m).outcome else { panic!() };
         assert_eq!((x.row, x.column), (12, "step"));
         assert_eq!((x.a.as_str(), x.b.as_str()), (a.states.rows[12].step.to_string().as_str(), "IG"));
@@ -510,7 +512,7 @@ mod tests {
         m.records[25].wide[field::AY] = crate::tolerance::GRAVITY;
         let a = reference_run(&m);
         let mut b = a.clone();
-        b.states.rows[25].step = StepKind::E;
+        b.states.rows[25].step = StepKind::Skipped;
         let r = compare(&a, &b, &m);
         assert!(matches!(r.outcome, Outcome::SplitAtThreshold { row: 25, argument, .. } if argument == 1.0), "{r:?}");
         assert!(r.agrees() && r.rows == 25 && r.outcome.detail().contains("threshold"));
@@ -542,7 +544,7 @@ mod tests {
                 values[column::TIME] = Some(t);
                 values[column::NORTH] = Some(n + dn);
                 values[column::EAST] = Some(e + de);
-                StateRow { values, step: StepKind::I }
+                StateRow { values, step: StepKind::Integrated }
             })
             .collect();
         Run { states: crate::states::StateTrajectory { precision: crate::states::Precision::Double, rows }, events: vec![], failure: None, artifacts: Default::default() }
@@ -648,14 +650,14 @@ mod tests {
         let g = crate::tolerance::GRAVITY;
         let theta: f64 = 0.5;
         let at = |k: f64| g * theta.cos() * k;
-        assert!(matches!(threshold_case([StepKind::E, StepKind::I], theta, at(1.0)), Outcome::SplitAtThreshold { row: 5, .. }));
-        assert!(matches!(threshold_case([StepKind::I, StepKind::E], theta, -at(1.0)), Outcome::SplitAtThreshold { .. }));
+        assert!(matches!(threshold_case([StepKind::Skipped, StepKind::Integrated], theta, at(1.0)), Outcome::SplitAtThreshold { row: 5, .. }));
+        assert!(matches!(threshold_case([StepKind::Integrated, StepKind::Skipped], theta, -at(1.0)), Outcome::SplitAtThreshold { .. }));
         // Beyond the rounding's width of ±1: a real divergence.
-        assert!(matches!(threshold_case([StepKind::E, StepKind::I], theta, at(1.001)), Outcome::Diverged(_)));
+        assert!(matches!(threshold_case([StepKind::Skipped, StepKind::Integrated], theta, at(1.001)), Outcome::Diverged(_)));
         // With the argument formed without the pitch's cosine it would not be at the threshold.
-        assert!(matches!(threshold_case([StepKind::E, StepKind::I], theta, g * theta.cos().powi(2)), Outcome::Diverged(_)));
+        assert!(matches!(threshold_case([StepKind::Skipped, StepKind::Integrated], theta, g * theta.cos().powi(2)), Outcome::Diverged(_)));
         // Both sides skipping (or both integrating) is no split, whatever the argument.
-        for steps in [[StepKind::E, StepKind::E], [StepKind::I, StepKind::I]] {
+        for steps in [[StepKind::Skipped, StepKind::Skipped], [StepKind::Integrated, StepKind::Integrated]] {
             let outcome = threshold_case(steps, theta, at(1.0));
             assert!(!matches!(outcome, Outcome::SplitAtThreshold { .. }), "{steps:?}: {outcome:?}");
         }

@@ -15,6 +15,11 @@ pub const GAIN_NAMES: [(&str, &str); 7] = [
     ("current_east", "initial east current estimate, ft/s"),
 ];
 
+/// The gains the LISP port and the reference take (every name).
+pub const LISP_GAINS: &[&str] = &["k1", "k2", "k3", "k4", "kb", "current_north", "current_east"];
+/// The gains the C++ port takes: the four `#define`s of toetypes.h.
+pub const CPP_GAINS: &[&str] = &["k1", "k2", "k3", "k4"];
+
 /// Explicit Euler at Δt = 0.1 s is stable for k·Δt < 2: a gain above 20 cannot be meant.
 pub const MAX_GAIN: f64 = 20.0;
 /// A current estimate beyond 100 ft/s (60 knots) cannot be meant.
@@ -69,6 +74,11 @@ impl Gains {
     }
 
     /// The text of a gain, if given.
+    /// The overrides as `--gains` takes them, in the order given (`k1=0.4,k3=0.2`).
+    pub fn to_argument(&self) -> String {
+        self.entries.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(",")
+    }
+
     pub fn text(&self, name: &str) -> Option<&str> {
         self.entries.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_str())
     }

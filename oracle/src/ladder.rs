@@ -6,35 +6,11 @@ use sans_reference::{Profile, Semantics, Variant};
 
 use crate::compare::{compare_runs, context, PairResult};
 use crate::gains::Gains;
-use crate::implementations::{lookup, Implementation, Reference, Run, RunOptions};
+use crate::implementations::{Implementation, Reference, Run, RunOptions};
 use crate::mission::Mission;
+use crate::registry::{lookup, makeup};
 use crate::states::Precision;
 use crate::tolerance::ToleranceClass;
-
-/// The makings of an implementation.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Makeup {
-    pub semantics: Semantics,
-    pub variant: Variant,
-    pub precision: Precision,
-    /// Whose default gains it starts from.
-    pub defaults: Profile,
-    /// The C++ rounds its matrices to float.
-    pub float_matrices: bool,
-}
-
-/// The makeup of an implementation id.
-pub fn makeup(id: &str) -> Option<Makeup> {
-    let variant = |new: bool| if new { Variant::New } else { Variant::Original };
-    Some(match id {
-        "lisp-new" | "lisp-old" => Makeup { semantics: Semantics::of(Profile::Lisp), variant: variant(id == "lisp-new"), precision: Precision::Single, defaults: Profile::Lisp, float_matrices: false },
-        "cpp-new" | "cpp-old" => Makeup { semantics: Semantics::of(Profile::Cpp), variant: variant(id == "cpp-new"), precision: Precision::Double, defaults: Profile::Cpp, float_matrices: true },
-        _ => {
-            let r = Reference::parse(id)?;
-            Makeup { semantics: r.semantics, variant: r.variant, precision: r.precision, defaults: r.profile, float_matrices: false }
-        }
-    })
-}
 
 /// One structural switch: its name, the quirks it stands for, and how to read and set it.
 pub struct Switch {

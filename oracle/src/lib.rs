@@ -16,6 +16,7 @@ pub mod mission;
 pub mod negative;
 pub mod plots;
 pub mod recorded;
+pub mod registry;
 pub mod report;
 pub mod reproduce;
 pub mod robustness;

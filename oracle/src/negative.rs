@@ -11,8 +11,9 @@ use crate::compare::{compare_runs, PairResult};
 use crate::gains::Gains;
 use crate::implementations::{Implementation, Perturbation, Reference, Run, RunOptions};
 use crate::mission::{field, Mission};
+use crate::registry::must_agree;
 use crate::states::column;
-use crate::tolerance::{must_agree, Context};
+use crate::tolerance::Context;
 
 /// The wrong filters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

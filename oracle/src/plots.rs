@@ -44,7 +44,12 @@ pub struct Plot<'a> {
     pub paired: bool,
 }
 
-impl Plot<'_> {
+impl<'a> Plot<'a> {
+    /// A plot of lines on linear axes, nothing marked or shaded.
+    pub fn new(title: String, x_label: &'a str, y_label: &'a str, series: Vec<(Series<'a>, LineStyle)>) -> Self {
+        Plot { title, x_label, y_label, series, equal_axes: false, log_y: false, markers: vec![], markers_label: "", spans: vec![], paired: false }
+    }
+
     fn colour(&self, k: usize) -> RGBColor {
         COLOURS[if self.paired { k / 2 } else { k } % COLOURS.len()]
     }

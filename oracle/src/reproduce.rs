@@ -11,9 +11,10 @@ use anyhow::Context as _;
 use rayon::prelude::*;
 
 use crate::gains::Gains;
-use crate::implementations::{lookup, Run, RunOptions};
+use crate::implementations::{Run, RunOptions};
 use crate::mission::{field, Mission};
 use crate::plots::{line_plot, Series};
+use crate::registry::lookup;
 use crate::segments::thesis_trajectory;
 use crate::simulate::{sim_lisp, Current, ThesisNoise};
 use crate::states::column;

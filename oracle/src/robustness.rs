@@ -74,7 +74,7 @@ pub fn gains(data: &[u8]) {
     if let Ok(g) = Gains::parse(text) {
         let mission = short_mission();
         for id in ["lisp-new", "cpp-old", "ref-new:clean"] {
-            let implementation = crate::implementations::lookup(id).expect("a registered id");
+            let implementation = crate::registry::lookup(id).expect("a registered id");
             let _ = implementation.run(&mission, &g, Default::default());
         }
     }

@@ -1,6 +1,5 @@
 //! State trajectories: the common output schema of every implementation (docs/DESIGN.md).
 
-use std::fmt;
 use std::io::{self, Write};
 use std::path::Path;
 
@@ -28,54 +27,8 @@ pub mod column {
     pub const BIAS_R: usize = 14;
 }
 
-/// What the implementation did with a record.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum StepKind {
-    /// Used only to set the filter up (C++ `insSetUp`).
-    S,
-    /// Dead-reckoning update.
-    I,
-    /// GPS reset only (C++).
-    G,
-    /// Integrated, then reset (LISP).
-    IG,
-    /// An error path was taken (C++ inclination error); the state is unchanged.
-    E,
-}
-
-impl StepKind {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            StepKind::S => "S",
-            StepKind::I => "I",
-            StepKind::G => "G",
-            StepKind::IG => "IG",
-            StepKind::E => "E",
-        }
-    }
-
-    pub fn parse(text: &str) -> Option<StepKind> {
-        Some(match text {
-            "S" => StepKind::S,
-            "I" => StepKind::I,
-            "G" => StepKind::G,
-            "IG" => StepKind::IG,
-            "E" => StepKind::E,
-            _ => return None,
-        })
-    }
-
-    /// Whether a GPS reset happened on this record.
-    pub fn is_fix(self) -> bool {
-        matches!(self, StepKind::G | StepKind::IG)
-    }
-}
-
-impl fmt::Display for StepKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
+/// What the implementation did with a record (one vocabulary with the reference).
+pub use sans_reference::StepKind;
 
 /// The float type an implementation computes in; values are written in their own type's
 /// shortest round-trip form.
@@ -172,7 +125,7 @@ mod tests {
 
     #[test]
     fn every_step_kind_reads_back() {
-        for kind in [StepKind::S, StepKind::I, StepKind::G, StepKind::IG, StepKind::E] {
+        for kind in StepKind::ALL {
             assert_eq!(StepKind::parse(&kind.to_string()), Some(kind));
         }
         assert_eq!(StepKind::parse("X"), None);
@@ -183,7 +136,7 @@ mod tests {
         let mut values = [None; 15];
         values[0] = Some(0.1f32 as f64);
         values[1] = Some(-0.0);
-        let single = StateTrajectory { precision: Precision::Single, rows: vec![StateRow { values, step: StepKind::IG }] };
+        let single = StateTrajectory { precision: Precision::Single, rows: vec![StateRow { values, step: StepKind::IntegratedAndReset }] };
         let mut out = vec![];
         write_states(&single, &mut out).unwrap();
         let text = String::from_utf8(out).unwrap();

@@ -12,8 +12,9 @@ use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 
 use crate::gains::Gains;
-use crate::implementations::{lookup, Run, RunOptions};
+use crate::implementations::{Run, RunOptions};
 use crate::mission::{field, Mission};
+use crate::registry::lookup;
 use crate::states::column;
 use crate::truth::Truth;
 

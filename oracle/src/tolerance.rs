@@ -64,6 +64,14 @@ impl ToleranceClass {
         }
     }
 
+    /// The float type of the first side of the pair (a port, or an outside implementation).
+    pub fn precision(self) -> crate::states::Precision {
+        match self {
+            ToleranceClass::Single => crate::states::Precision::Single,
+            ToleranceClass::DoubleWithFloatMatrices | ToleranceClass::Double => crate::states::Precision::Double,
+        }
+    }
+
     pub fn describe(self) -> &'static str {
         match self {
             ToleranceClass::Single => "single vs single (ε = 2^-24)",
@@ -71,49 +79,6 @@ impl ToleranceClass {
             ToleranceClass::Double => "double vs double (ε = 2^-53)",
         }
     }
-}
-
-/// The one table of pairs that must agree, and their class. Order within a pair does not
-/// matter.
-pub const MUST_AGREE: [(&str, &str, ToleranceClass); 4] = [
-    ("lisp-new", "ref-new:lisp", ToleranceClass::Single),
-    ("lisp-old", "ref-old:lisp", ToleranceClass::Single),
-    ("cpp-new", "ref-new:cpp", ToleranceClass::DoubleWithFloatMatrices),
-    ("cpp-old", "ref-old:cpp", ToleranceClass::DoubleWithFloatMatrices),
-];
-
-/// The tolerance class of a pair that must agree, if it is one. A negative control
-/// (`ref-new:lisp!NAME`) stands in for its reference and must agree as it would (and fail).
-pub fn must_agree(a: &str, b: &str) -> Option<ToleranceClass> {
-    let (a, b) = (honest(a), honest(b));
-    MUST_AGREE.iter().find(|(x, y, _)| (*x == a && *y == b) || (*x == b && *y == a)).map(|p| p.2)
-}
-
-/// The id without a negative control's `!NAME`.
-pub fn honest(id: &str) -> &str {
-    id.split('!').next().unwrap_or(id)
-}
-
-/// The class to use for any pair: the must-agree class, or the loosest that fits the two
-/// precisions (used to report how far apart a pair that need not agree is).
-pub fn class_for(a: &str, b: &str) -> ToleranceClass {
-    must_agree(a, b).unwrap_or(ToleranceClass::Single)
-}
-
-/// The filter variant an implementation id names (`lisp-new`, `ref-old:cpp`, a negative
-/// control `ref-new:lisp!…`), if it names one.
-pub fn variant_of(id: &str) -> Option<Variant> {
-    let base = id.split(['!', ':']).next()?;
-    match base {
-        "lisp-new" | "cpp-new" | "ref-new" => Some(Variant::New),
-        "lisp-old" | "cpp-old" | "ref-old" => Some(Variant::Original),
-        _ => None,
-    }
-}
-
-/// The variant two runs share, if they share one (the coupling of the current follows it).
-pub fn pair_variant(a: &str, b: &str) -> Option<Variant> {
-    variant_of(a).filter(|v| variant_of(b) == Some(*v))
 }
 
 /// The rounding allowed per step, in units of ε·magnitude: two roundings of half an ulp
@@ -387,8 +352,8 @@ impl Tolerances {
     pub fn next(&mut self, reference: &StateRow, record: &MissionRecord) -> [Option<f64>; 15] {
         self.observe(reference, record);
         let time = finite(reference.values[column::TIME].unwrap_or(0.0));
-        let integrates = matches!(reference.step, StepKind::I | StepKind::IG);
-        if reference.step == StepKind::S {
+        let integrates = matches!(reference.step, StepKind::Integrated | StepKind::IntegratedAndReset);
+        if reference.step == StepKind::SetUp {
             // Set up from the compass and the log: `R(ψc)·[uw 0 0]` with the factors' rounding.
             self.clock = time;
             let rho_v = self.rounding(finite(record.wide[field::WATER_SPEED]).abs());
@@ -577,18 +542,6 @@ mod tests {
     }
 
     #[test]
-    fn variants_and_must_agree_pairs_by_id() {
-        assert_eq!(variant_of("lisp-new"), Some(Variant::New));
-        assert_eq!(variant_of("ref-old:cpp!K3OffSubmerged"), Some(Variant::Original));
-        assert_eq!(variant_of("previous"), None);
-        assert_eq!(pair_variant("cpp-old", "ref-old:cpp"), Some(Variant::Original));
-        assert_eq!(pair_variant("lisp-new", "lisp-old"), None);
-        assert_eq!(must_agree("ref-new:lisp!OneSampleLate", "lisp-new"), Some(ToleranceClass::Single));
-        assert_eq!(must_agree("lisp-new", "cpp-new"), None);
-        assert_eq!(honest("ref-new:cpp!X"), "ref-new:cpp");
-    }
-
-    #[test]
     fn a_feedback_gain_forgets_and_a_source_adds() {
         let mut e = Decaying(1.0);
         assert_relative_eq!(e.step(0.5, 0.1, 2.0), 0.95 + 2.0);
@@ -674,7 +627,7 @@ mod tests {
     #[test]
     fn one_level_step_from_rest_term_by_term() {
         let mut t = Tolerances::new(ToleranceClass::Single, context());
-        let tol = t.next(&row(0.1, StepKind::I), &level(0.1));
+        let tol = t.next(&row(0.1, StepKind::Integrated), &level(0.1));
         let s = STEP_FACTOR * E;
         // Roll and pitch: the increment's rounding, Δt·K1·π/2 (no rates, level).
         let tilt = s * 0.1 * 0.6 * std::f64::consts::FRAC_PI_2;
@@ -701,12 +654,12 @@ mod tests {
     fn the_vertical_walk_takes_its_step_from_the_mission() {
         // A 20 Hz recording: one step of 0.05 s, so half the thesis's g·Δt per step.
         let mut t = Tolerances::new(ToleranceClass::Single, context());
-        let tol = t.next(&row(0.05, StepKind::I), &level(0.05));
+        let tol = t.next(&row(0.05, StepKind::Integrated), &level(0.05));
         assert_relative_eq!(tol[column::V_DOWN].unwrap(), STEP_FACTOR * E * (GRAVITY * 0.05 + 1.0));
         // After four steps the walk of g·Δt roundings has grown by √4, beside the drift the
         // attitude errors feed in.
         for k in 2..=4 {
-            let tol = t.next(&row(k as f64 * 0.05, StepKind::I), &level(k as f64 * 0.05));
+            let tol = t.next(&row(k as f64 * 0.05, StepKind::Integrated), &level(k as f64 * 0.05));
             if k == 4 {
                 assert_relative_eq!(tol[column::V_DOWN].unwrap(), STEP_FACTOR * E * (GRAVITY * 0.05 * 2.0 + 1.0) + t.vertical_drift, max_relative = 1e-12);
             }
@@ -716,8 +669,8 @@ mod tests {
     #[test]
     fn the_attitude_error_turns_gravity_into_the_velocity_on_the_next_step() {
         let mut t = Tolerances::new(ToleranceClass::Single, context());
-        let first = t.next(&row(0.1, StepKind::I), &level(0.1));
-        let second = t.next(&row(0.2, StepKind::I), &level(0.2));
+        let first = t.next(&row(0.1, StepKind::Integrated), &level(0.1));
+        let second = t.next(&row(0.2, StepKind::Integrated), &level(0.2));
         let s = STEP_FACTOR * E;
         let rho_v = s * 1.0 + s * 0.1 * (GRAVITY + 0.5);
         let tilt = first[column::ROLL].unwrap();
@@ -775,14 +728,14 @@ mod tests {
     fn a_fix_resets_the_position_and_moves_the_current() {
         let mut t = Tolerances::new(ToleranceClass::Single, context());
         for k in 1..10 {
-            t.next(&row(k as f64 * 0.1, StepKind::I), &level(k as f64 * 0.1));
+            t.next(&row(k as f64 * 0.1, StepKind::Integrated), &level(k as f64 * 0.1));
         }
-        let before = t.next(&row(1.0, StepKind::I), &level(1.0));
+        let before = t.next(&row(1.0, StepKind::Integrated), &level(1.0));
         let mut t2 = Tolerances::new(ToleranceClass::Single, context());
         for k in 1..10 {
-            t2.next(&row(k as f64 * 0.1, StepKind::I), &level(k as f64 * 0.1));
+            t2.next(&row(k as f64 * 0.1, StepKind::Integrated), &level(k as f64 * 0.1));
         }
-        let fix = t2.next(&row(1.0, StepKind::IG), &level(1.0));
+        let fix = t2.next(&row(1.0, StepKind::IntegratedAndReset), &level(1.0));
         // After the reset only the one-ulp walk of the position remains; the current took
         // K4/I of the position bound before it (plus its own rounding).
         assert_relative_eq!(fix[column::NORTH].unwrap(), 2.0 * E * (10.0f64).sqrt(), max_relative = 1e-12);
@@ -796,7 +749,7 @@ mod tests {
     #[test]
     fn non_finite_inputs_keep_every_tolerance_finite() {
         let mut t = Tolerances::new(ToleranceClass::Single, Context { variant: None, ..context() });
-        let mut bad = row(0.1, StepKind::I);
+        let mut bad = row(0.1, StepKind::Integrated);
         bad.values[column::NORTH] = Some(f64::NAN);
         bad.values[column::PITCH] = Some(f64::INFINITY);
         let mut record = level(0.1);
@@ -855,9 +808,9 @@ mod tests {
                 StateRow { values: v, step }
             };
             let record = |time: f64| MissionRecord::from_wide([time, 1.0, -2.0, -30.0, 0.1, -0.2, 0.3, 1.2, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
-            t.next(&row(0.0, StepKind::S), &record(0.0));
-            t.next(&row(0.1, StepKind::I), &record(0.1));
-            let tol = t.next(&row(0.2, StepKind::I), &record(0.2));
+            t.next(&row(0.0, StepKind::SetUp), &record(0.0));
+            t.next(&row(0.1, StepKind::Integrated), &record(0.1));
+            let tol = t.next(&row(0.2, StepKind::Integrated), &record(0.2));
 
             let (s, s_state, dt, g) = (STEP_FACTOR * eps, STEP_FACTOR * eps_state, 0.1, GRAVITY);
             let rate = (0.01f64 + 0.04 + 0.09).sqrt();
@@ -912,7 +865,7 @@ mod tests {
     fn after_a_fix_the_currents_error_enters_the_next_steps_position_rounding() {
         let mut t = Tolerances::new(ToleranceClass::Single, context());
         t.horizontal[0].generators.push([0.0, 0.0, 2.0]);
-        let tol = t.next(&row(0.1, StepKind::I), &level(0.1));
+        let tol = t.next(&row(0.1, StepKind::Integrated), &level(0.1));
         let s = STEP_FACTOR * E;
         let rho_v = s * 1.0 + s * (0.1 * (GRAVITY + 0.5 * 1.0));
         // The leg's position source: Δt·(K3·Δt·(v + c) + ρ_v) with v = 0 and c = 2 ft/s; the

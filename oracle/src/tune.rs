@@ -12,7 +12,8 @@
 use rayon::prelude::*;
 
 use crate::gains::{Gains, MAX_GAIN};
-use crate::implementations::{lookup, RunOptions};
+use crate::implementations::RunOptions;
+use crate::registry::lookup;
 use crate::sweep::{fix_periods, Grid, SweepMission};
 
 impl Objective {

@@ -233,17 +233,53 @@ impl<T: RealField + Copy> State<T> {
     }
 }
 
-/// What a step did with its sample.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// What a step did with its sample; every implementation's rows say it in the `step` column
+/// of the common state schema (docs/DESIGN.md) with the token of [`StepKind::as_str`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum StepKind {
-    /// Used only to set up ([`Start::FirstRecord`]).
+    /// Used only to set up ([`Start::FirstRecord`], C++ `insSetUp`): `S`.
     SetUp,
+    /// A dead-reckoning update: `I`.
     Integrated,
-    /// GPS reset without integration ([`GpsRecord::ResetOnly`]).
+    /// GPS reset without integration ([`GpsRecord::ResetOnly`], the C++): `G`.
     Reset,
+    /// Integrated, then reset (the LISP): `IG`.
     IntegratedAndReset,
-    /// Skipped by [`Inclination::SkipRecord`].
+    /// Skipped by [`Inclination::SkipRecord`] (the C++ inclination error; the state is
+    /// unchanged): `E`.
     Skipped,
+}
+
+impl StepKind {
+    /// Every kind, in schema order.
+    pub const ALL: [StepKind; 5] = [StepKind::SetUp, StepKind::Integrated, StepKind::Reset, StepKind::IntegratedAndReset, StepKind::Skipped];
+
+    /// The schema's token.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StepKind::SetUp => "S",
+            StepKind::Integrated => "I",
+            StepKind::Reset => "G",
+            StepKind::IntegratedAndReset => "IG",
+            StepKind::Skipped => "E",
+        }
+    }
+
+    /// The kind of a schema token.
+    pub fn parse(token: &str) -> Option<StepKind> {
+        StepKind::ALL.into_iter().find(|k| k.as_str() == token)
+    }
+
+    /// Whether a GPS reset happened on this record.
+    pub fn is_fix(self) -> bool {
+        matches!(self, StepKind::Reset | StepKind::IntegratedAndReset)
+    }
+}
+
+impl core::fmt::Display for StepKind {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.as_str())
+    }
 }
 
 /// A step that could not be taken.

@@ -5,9 +5,10 @@
 use std::path::{Path, PathBuf};
 
 use sans_oracle::gains::Gains;
-use sans_oracle::implementations::{lookup, Run, RunOptions};
+use sans_oracle::implementations::{Run, RunOptions};
 use sans_oracle::manifest::Manifest;
 use sans_oracle::mission::{read_mission, Mission};
+use sans_oracle::registry::lookup;
 
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -182,7 +183,9 @@ pub fn repeats_an_earlier_mission(manifest_path: &Path, mission: &Mission) -> Op
 }
 
 /// The implementations that get snapshots.
-pub const SNAPSHOT_IDS: [&str; 10] = sans_oracle::implementations::FILTER_IDS;
+pub fn snapshot_ids() -> impl Iterator<Item = &'static str> {
+    sans_oracle::registry::ids()
+}
 
 /// The body of a committed snapshot file (after insta's header).
 pub fn snapshot_body(name: &str) -> Option<String> {
@@ -241,6 +244,6 @@ pub fn skip_or_fail_in_ci(reason: &str) {
 /// and each of its gain sets, every must-agree pair.
 pub fn check_summary(found: &[(PathBuf, Manifest)]) -> String {
     let sets: usize = found.iter().map(|(_, m)| m.gains.len()).sum();
-    let pairs = (found.len() + sets) * sans_oracle::tolerance::MUST_AGREE.len();
+    let pairs = (found.len() + sets) * sans_oracle::registry::must_agree_pairs().len();
     format!("{} fixtures ({sets} gain sets besides the defaults), {pairs} pairs compared, 0 disagree", found.len())
 }

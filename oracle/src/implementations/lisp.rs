@@ -1,0 +1,134 @@
+//! `lisp-new`, `lisp-old`: the adapter of the literal port of navigation-filter.cl.
+
+use sans_port::navigation_filter::{self as lisp, FilterError};
+use sans_port::perfect_autopilot::MissionElement;
+use sans_reference::Variant;
+
+use super::{Artifacts, Failure, Implementation, Run, RunOptions};
+use crate::gains::Gains;
+use crate::mission::{field, Mission};
+use crate::states::{column, Precision, StateRow, StateTrajectory, StepKind};
+
+/// The LISP's `state-vector`, element by element, and the schema column each one fills:
+/// time, the three rate biases, roll, pitch, heading, the water-relative velocity north and
+/// east, the position north and east, the current north and east.
+const STATE_VECTOR_COLUMNS: [usize; 13] = [
+    column::TIME,
+    column::BIAS_P,
+    column::BIAS_Q,
+    column::BIAS_R,
+    column::ROLL,
+    column::PITCH,
+    column::HEADING,
+    column::V_NORTH,
+    column::V_EAST,
+    column::NORTH,
+    column::EAST,
+    column::CURRENT_NORTH,
+    column::CURRENT_EAST,
+];
+
+/// `state-vector`'s position north and east (for the `gps.dat` log).
+const STATE_NORTH: usize = 9;
+const STATE_EAST: usize = 10;
+
+/// `*filter-parameter-list*`'s elements, by the name the gains give them.
+mod parameter {
+    pub const ANGLE_ERROR_GAIN: usize = 0;
+    pub const RATE_BIAS_GAIN: usize = 1;
+    pub const CURRENT_ERROR_GAIN: usize = 4;
+    pub const ESTIMATED_NORTH_CURRENT: usize = 5;
+    pub const ESTIMATED_EAST_CURRENT: usize = 6;
+}
+
+/// The literal port of navigation-filter.cl in one of its variants.
+pub struct LispPort(pub Variant);
+
+impl LispPort {
+    /// `initialize-filter` with the printed defaults of `*filter-parameter-list*`, then the
+    /// named overrides (the thesis's own edits, as `run_filter.lisp` applied them).
+    pub fn filter(&self, gains: &Gains) -> lisp::NavigationFilter {
+        let p = lisp::FILTER_PARAMETER_LIST;
+        let or_default = |name: &str, index: usize| gains.single(name).unwrap_or(p[index]);
+        let mut filter = lisp::initialize_filter(
+            or_default("k1", parameter::ANGLE_ERROR_GAIN),
+            or_default("kb", parameter::RATE_BIAS_GAIN),
+            or_default("k4", parameter::CURRENT_ERROR_GAIN),
+            or_default("current_north", parameter::ESTIMATED_NORTH_CURRENT),
+            or_default("current_east", parameter::ESTIMATED_EAST_CURRENT),
+            super::port_variant(self.0),
+        );
+        if let Some(k2) = gains.single("k2") {
+            filter.heading_error_gain = k2;
+        }
+        if let Some(k3) = gains.single("k3") {
+            filter.velocity_error_gain = k3;
+        }
+        filter
+    }
+}
+
+/// The single-float records the LISP reads.
+pub fn lisp_mission_data(mission: &Mission) -> Vec<MissionElement> {
+    mission.records.iter().map(|r| r.single).collect()
+}
+
+/// The schema row of one `state-vector`.
+fn state_row(state: &[f32; 13], step: StepKind) -> StateRow {
+    let mut values = [None; 15];
+    for (value, column) in state.iter().zip(STATE_VECTOR_COLUMNS) {
+        values[column] = Some(*value as f64);
+    }
+    StateRow { values, step }
+}
+
+/// What stopped the port, with the quirk that makes it stop where the LISP would not.
+fn failure_message(error: FilterError) -> String {
+    match error {
+        FilterError::ComplexPitch(_) | FilterError::ComplexRoll(_) => format!("{error} (QUIRK L8: Lisp would continue in complex arithmetic; the port stops)"),
+        FilterError::GpsIntervalZero(_) => format!("{error} (QUIRK L14: Common Lisp signals division-by-zero; the port stops)"),
+    }
+}
+
+impl Implementation for LispPort {
+    fn id(&self) -> String {
+        crate::registry::id_of(&crate::registry::Source::Port(crate::registry::Language::Lisp, self.0)).to_string()
+    }
+
+    fn gain_names(&self) -> &'static [&'static str] {
+        crate::gains::LISP_GAINS
+    }
+
+    fn run(&self, mission: &Mission, gains: &Gains, options: RunOptions) -> anyhow::Result<Run> {
+        gains.check_known(&self.id(), self.gain_names())?;
+        let mut filter = self.filter(gains);
+        let data = lisp_mission_data(mission);
+        let mut rows = Vec::with_capacity(data.len());
+        let mut states = Vec::with_capacity(if options.estimate { data.len() } else { 0 });
+        let mut gps_log = String::new();
+        let mut last_fix = 0.0f32;
+        let result = lisp::estimated_trajectory(&mut filter, &data, &mut |step| {
+            let step_kind = if let Some(b) = step.before_reset {
+                let m = &data[step.index];
+                let (time, north, east) = (m[field::TIME], m[field::NORTH], m[field::EAST]);
+                gps_log += &format!("{time:?} {:?} {:?} {north:?} {east:?} {:?}\n", b[STATE_NORTH], b[STATE_EAST], time - last_fix);
+                last_fix = time;
+                StepKind::IntegratedAndReset
+            } else {
+                StepKind::Integrated
+            };
+            rows.push(state_row(&step.state, step_kind));
+            if options.estimate {
+                states.push(step.state);
+            }
+        });
+        let failure = result.err().map(|(index, error)| Failure { index, time: mission.records[index].time(), message: failure_message(error) });
+        let mut artifacts = Artifacts { gps_log: Some(gps_log.into_bytes()), ..Default::default() };
+        if options.estimate && failure.is_none() {
+            let mut out = vec![];
+            sans_port::perfect_autopilot::write_filtered_data_to_file(&states, &mut out)?;
+            artifacts.estimate = Some(out);
+        }
+        Ok(Run { states: StateTrajectory { precision: Precision::Single, rows }, events: vec![], failure, artifacts })
+    }
+}

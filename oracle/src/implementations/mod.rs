@@ -1,0 +1,112 @@
+//! The one `Implementation` trait and what a run returns; one adapter per kind of
+//! implementation (the registry, `crate::registry`, declares which ids exist).
+
+use std::fmt;
+
+use crate::gains::Gains;
+use crate::mission::Mission;
+use crate::states::StateTrajectory;
+
+mod cpp;
+mod lisp;
+pub mod outside;
+mod reference;
+
+pub use cpp::{CppPort, RecordStream};
+pub use lisp::{lisp_mission_data, LispPort};
+pub use reference::{measurement, measurements, Perturbation, Reference};
+
+/// The port crate's name for a variant (the oracle speaks `sans_reference::Variant`).
+pub fn port_variant(variant: sans_reference::Variant) -> sans_port::Variant {
+    match variant {
+        sans_reference::Variant::New => sans_port::Variant::New,
+        sans_reference::Variant::Original => sans_port::Variant::Original,
+    }
+}
+
+/// What a caller wants besides the state rows.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunOptions {
+    /// The C++ `postScrp` script.
+    pub script: bool,
+    /// The LISP `estimate.dat`.
+    pub estimate: bool,
+}
+
+/// Something an implementation reports about a run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Event {
+    /// C8: the inclination-error return was taken on these records.
+    InclinationError { indices: Vec<usize> },
+    /// C9: the C++ read loop read past the last line and processed the stale sample again
+    /// (undefined behaviour in the original; reproduced as observed, no state row written).
+    ReadPastEnd,
+    /// A state value became NaN (C8: `xIncline` is not checked).
+    NotANumber { index: usize, time: f64, column: &'static str },
+}
+
+impl Event {
+    /// Whether the run's output cannot be trusted as navigation (non-zero exit of `sans run`).
+    pub fn is_error(&self) -> bool {
+        matches!(self, Event::NotANumber { .. })
+    }
+}
+
+impl fmt::Display for Event {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Event::InclinationError { indices } => write!(f, "C8 inclination error (|yIncline| > 1) on {} record(s), first at record {}: state left unchanged (step E)", indices.len(), indices[0]),
+            Event::ReadPastEnd => {
+                write!(f, "C9 the read loop read past the last line; the stale sample was processed again as in the executed original (its postScrp line is the duplicate last line; no state row)")
+            }
+            Event::NotANumber { index, time, column } => write!(f, "C8 state column `{column}` became NaN at record {index} (time {time}): asin(ax/g) of |ax/g| > 1 is not checked"),
+        }
+    }
+}
+
+/// A run that could not go on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Failure {
+    /// Index of the record (0-based) and its time.
+    pub index: usize,
+    pub time: f64,
+    pub message: String,
+}
+
+impl fmt::Display for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "record {} (time {}): {}", self.index, self.time, self.message)
+    }
+}
+
+/// Byte outputs in the originals' own formats.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Artifacts {
+    pub script: Option<Vec<u8>>,
+    pub estimate: Option<Vec<u8>>,
+    /// One line per LISP GPS reset, just before it: time, estimated north, east, true north,
+    /// east, time since the previous fix (the originals' `gps.dat`).
+    pub gps_log: Option<Vec<u8>>,
+    pub console_out: Vec<u8>,
+    pub console_err: Vec<u8>,
+}
+
+/// The result of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    pub states: StateTrajectory,
+    pub events: Vec<Event>,
+    /// Set when the run stopped early; `states` then holds the rows before it.
+    pub failure: Option<Failure>,
+    pub artifacts: Artifacts,
+}
+
+/// A navigation filter the oracle can run.
+pub trait Implementation: Sync {
+    /// The id used everywhere (docs/DESIGN.md), e.g. `lisp-new` or `ref-new:lisp`.
+    fn id(&self) -> String;
+    /// The gain names it accepts.
+    fn gain_names(&self) -> &'static [&'static str];
+    /// Runs on a mission.
+    fn run(&self, mission: &Mission, gains: &Gains, options: RunOptions) -> anyhow::Result<Run>;
+}
