@@ -675,7 +675,8 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
 /// explained.
 fn compare_text(results: &[crate::compare::PairResult], gains: &Gains) -> String {
     use crate::compare::Outcome;
-    let mut out = format!("{:<16} {:<16} {:<10} {:>6} {:>12} {:>12} {:>10}\n", "a", "b", "verdict", "rows", "max |Δpos|", "rms |Δpos|", "worst/tol");
+    let w = results.iter().flat_map(|r| [r.a.len(), r.b.len()]).max().unwrap_or(0).max(16);
+    let mut out = format!("{:<w$} {:<w$} {:<10} {:>6} {:>12} {:>12} {:>10}\n", "a", "b", "verdict", "rows", "max |Δpos|", "rms |Δpos|", "worst/tol");
     let mut details = String::new();
     for r in results {
         let must = crate::registry::must_agree(&r.a, &r.b);
@@ -686,7 +687,7 @@ fn compare_text(results: &[crate::compare::PairResult], gains: &Gains) -> String
             (_, true) => "DIVERGED",
             (_, false) => "differ",
         };
-        out += &format!("{:<16} {:<16} {:<10} {:>6} {:>12.3e} {:>12.3e} {:>10.3}\n  {}\n", r.a, r.b, verdict, r.rows, r.max_position, r.rms_position, r.worst_ratio, r.largest_tolerance);
+        out += &format!("{:<w$} {:<w$} {:<10} {:>6} {:>12.3e} {:>12.3e} {:>10.3}\n  {}\n", r.a, r.b, verdict, r.rows, r.max_position, r.rms_position, r.worst_ratio, r.largest_tolerance);
         if let Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } = &r.outcome {
             out += &format!("  {}\n", r.outcome.detail());
         }

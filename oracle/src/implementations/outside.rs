@@ -66,7 +66,7 @@ struct Raw {
 pub fn read_declarations(path: &Path) -> anyhow::Result<Vec<Declaration>> {
     let p = path.display();
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {p}"))?;
-    let file: File = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{p}: {}", e.message()).context(toml_line(&text, e.span())))?;
+    let file: File = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{p}{}: {}", toml_line(&text, e.span()), e.message()))?;
     let mut out: Vec<Declaration> = vec![];
     for (k, raw) in file.implementation.into_iter().enumerate() {
         let at = format!("{p}: implementation {} (`{}`)", k + 1, raw.name);
@@ -77,9 +77,9 @@ pub fn read_declarations(path: &Path) -> anyhow::Result<Vec<Declaration>> {
     Ok(out)
 }
 
-/// Where a TOML error is, as `line N` (1-based).
+/// Where a TOML error is, as `:LINE` (1-based).
 fn toml_line(text: &str, span: Option<std::ops::Range<usize>>) -> String {
-    span.map(|s| format!("at line {}", text[..s.start.min(text.len())].matches('\n').count() + 1)).unwrap_or_default()
+    span.map(|s| format!(":{}", text[..s.start.min(text.len())].matches('\n').count() + 1)).unwrap_or_default()
 }
 
 fn declaration(raw: Raw, path: &Path) -> anyhow::Result<Declaration> {
