@@ -432,6 +432,9 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
     let current = Current { north: args.current_north.clone(), east: args.current_east.clone() };
     let (north, east) = current.parse_checked()?;
     crate::mission::Format::from_path(&args.out)?;
+    if args.generator != GeneratorArg::SimRef && (args.noise_model.is_some() || args.clock != ClockArg::Exact) {
+        bail!("--noise-model and --clock apply only to --generator sim-ref");
+    }
     let (mission, noise, truth) = match args.generator {
         GeneratorArg::SimLisp => {
             let noise = match args.noise {
@@ -450,32 +453,40 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
                 ClockArg::Exact => sans_reference::simulator::Clock::Exact,
                 ClockArg::Lisp => sans_reference::simulator::Clock::LispSingleSum,
             };
-            let (model, noise_manifest) = match (&args.noise_model, args.noise) {
-                (Some(_), NoiseArg::Thesis) => bail!("--noise-model and --noise thesis are exclusive"),
-                (Some(path), NoiseArg::None) => {
-                    let model = crate::simulate::read_noise_model(path)?;
-                    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-                    (model, Noise { model: name, seed: Some(model.seed), rng: Some("ChaCha8 (rand_chacha 0.3), one stream per sensor".into()) })
-                }
-                (None, NoiseArg::Thesis) => (
-                    sans_reference::noise::NoiseModel::thesis(args.seed),
-                    Noise { model: "thesis".into(), seed: Some(args.seed), rng: Some("ChaCha8 (rand_chacha 0.3), one stream per sensor".into()) },
-                ),
-                (None, NoiseArg::None) => (sans_reference::noise::NoiseModel::default(), Noise { model: "none".into(), seed: None, rng: None }),
-            };
+            let (model, noise_manifest) = sim_ref_noise(&args)?;
             let (mission, truth) = crate::simulate::sim_ref_with_truth(&trajectory, &current, &model, clock)?;
             (mission, noise_manifest, Some(truth))
         }
     };
-    if args.generator != GeneratorArg::SimRef && (args.noise_model.is_some() || args.clock != ClockArg::Exact) {
-        bail!("--noise-model and --clock apply only to --generator sim-ref");
-    }
+    // The manifest is made (and checked) before anything is written.
+    let manifest = args.manifest.as_ref().map(|path| simulate_manifest(&args, path, north, east, noise, truth.is_some())).transpose()?;
+    write_simulation(&args, &mission, truth.as_deref(), manifest.as_ref())?;
+    eprintln!("sans simulate: {} records, {} GPS fixes -> {}", mission.records.len(), mission.records.iter().filter(|r| r.gps_fix()).count(), args.out.display());
+    Ok(0)
+}
+
+/// `sim-ref`'s sensor model and how the manifest records it.
+fn sim_ref_noise(args: &SimulateArgs) -> anyhow::Result<(sans_reference::noise::NoiseModel, Noise)> {
+    let rng = || Some("ChaCha8 (rand_chacha 0.3), one stream per sensor".to_string());
+    Ok(match (&args.noise_model, args.noise) {
+        (Some(_), NoiseArg::Thesis) => bail!("--noise-model and --noise thesis are exclusive"),
+        (Some(path), NoiseArg::None) => {
+            let model = crate::simulate::read_noise_model(path)?;
+            let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            (model, Noise { model: name, seed: Some(model.seed), rng: rng() })
+        }
+        (None, NoiseArg::Thesis) => (sans_reference::noise::NoiseModel::thesis(args.seed), Noise { model: "thesis".into(), seed: Some(args.seed), rng: rng() }),
+        (None, NoiseArg::None) => (sans_reference::noise::NoiseModel::default(), Noise { model: "none".into(), seed: None, rng: None }),
+    })
+}
+
+/// Writes the mission, and with `--manifest` the manifest and the truth beside it: all or
+/// nothing, never over an input.
+fn write_simulation(args: &SimulateArgs, mission: &crate::mission::Mission, truth: Option<&[(f64, f64, f64)]>, manifest: Option<&Manifest>) -> anyhow::Result<()> {
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
-    // The manifest is made (and checked) before anything is written.
-    let manifest = args.manifest.as_ref().map(|path| simulate_manifest(&args, path, north, east, noise, truth.is_some())).transpose()?;
-    let truth_path = args.manifest.as_ref().zip(manifest.as_ref().and_then(|m| m.truth.as_ref())).map(|(p, file)| p.with_file_name(file));
+    let truth_path = args.manifest.as_ref().zip(manifest.and_then(|m| m.truth.as_ref())).map(|(p, file)| p.with_file_name(file));
     let mut inputs = vec![];
     inputs.extend(args.trajectory.as_deref().map(|p| ("--trajectory", p)));
     inputs.extend(args.noise_model.as_deref().map(|p| ("--noise-model", p)));
@@ -486,15 +497,14 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
     let format = crate::mission::Format::from_path(&args.out)?;
     let mut staged = crate::atomic::Staged::new();
     staged.add(&args.out, |out| crate::mission::write_records(format, &mission.records, out))?;
-    if let (Some(path), Some(truth)) = (&truth_path, &truth) {
+    if let (Some(path), Some(truth)) = (&truth_path, truth) {
         staged.add(path, |out| crate::recorded::write_truth_rows(truth, out))?;
     }
-    if let (Some(manifest_path), Some(manifest)) = (&args.manifest, &manifest) {
+    if let (Some(manifest_path), Some(manifest)) = (&args.manifest, manifest) {
         staged.add_bytes(manifest_path, manifest.to_toml().as_bytes())?;
     }
     staged.commit()?;
-    eprintln!("sans simulate: {} records, {} GPS fixes -> {}", mission.records.len(), mission.records.iter().filter(|r| r.gps_fix()).count(), args.out.display());
-    Ok(0)
+    Ok(())
 }
 
 fn simulate_manifest(args: &SimulateArgs, manifest_path: &Path, north: f64, east: f64, noise: Noise, has_truth: bool) -> anyhow::Result<Manifest> {
@@ -560,28 +570,52 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
     if args.script.is_some() && !writes.script {
         bail!("--script: only the C++ implementations write postScrp, not {id}");
     }
-    // `--out -` writes the states to standard output (and the C++'s console output, which
-    // would mix with them, to standard error).
-    let to_stdout = args.out.as_os_str() == "-";
-    let mut outputs = if to_stdout { vec![] } else { vec![("--out", args.out.as_path())] };
+    let mut outputs = if args.out.as_os_str() == "-" { vec![] } else { vec![("--out", args.out.as_path())] };
     outputs.extend(args.estimate.as_deref().map(|p| ("--estimate", p)));
     outputs.extend(args.script.as_deref().map(|p| ("--script", p)));
     crate::atomic::refuse_overwriting_inputs(&[("--mission", &args.mission)], &outputs)?;
     let mission = read_mission(&args.mission)?;
     let options = RunOptions { script: args.script.is_some(), estimate: args.estimate.is_some() };
     let run = implementation.run(&mission, &gains, options)?;
-    let at = |index: usize| format!("record {} ({}:{})", index + 1, args.mission.display(), mission_line(&args.mission, index));
+    if !usable(&id, &run, &args.mission) {
+        return Ok(EXIT_DISAGREE);
+    }
+    write_run(&args, &run)?;
+    for event in &run.events {
+        eprintln!("{} {id}: {event}", if event.is_error() { "error:" } else { "note:" });
+    }
+    let to = if args.out.as_os_str() == "-" { "standard output".to_string() } else { args.out.display().to_string() };
+    eprintln!("sans run: {id}: {} rows -> {to}", run.states.rows.len());
+    if !args.quiet {
+        eprintln!("{}", accuracy_line(&run, &mission));
+    }
+    Ok(if run.events.iter().any(|e| e.is_error()) { EXIT_DISAGREE } else { 0 })
+}
+
+/// Whether a run's states may be written: it did not stop, and every value is finite (else
+/// the error, naming the record by its mission line, is printed).
+fn usable(id: &str, run: &crate::implementations::Run, mission_path: &Path) -> bool {
+    let at = |index: usize| format!("record {} ({}:{})", index + 1, mission_path.display(), mission_line(mission_path, index));
     if let Some(failure) = &run.failure {
         eprintln!("error: {id} stopped at {}, t = {}: {}; nothing written", at(failure.index), failure.time, failure.message);
-        return Ok(EXIT_DISAGREE);
+        return false;
     }
     if let Some((index, column, value)) = first_non_finite(&run.states) {
         eprintln!("error: {id}: state column `{column}` is {value} at {}; nothing written", at(index));
         for event in run.events.iter().filter(|e| e.is_error()) {
             eprintln!("error: {id}: {event}");
         }
-        return Ok(EXIT_DISAGREE);
+        return false;
     }
+    true
+}
+
+/// Writes the states and the extra outputs asked for, all or none; `--out -` writes the
+/// states to standard output (and the C++'s console output, which would mix with them, to
+/// standard error).
+fn write_run(args: &RunArgs, run: &crate::implementations::Run) -> anyhow::Result<()> {
+    use std::io::Write;
+    let to_stdout = args.out.as_os_str() == "-";
     let mut staged = crate::atomic::Staged::new();
     if !to_stdout {
         staged.add(&args.out, |out| write_states(&run.states, out))?;
@@ -593,7 +627,6 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
         staged.add_bytes(path, bytes)?;
     }
     staged.commit()?;
-    use std::io::Write;
     if to_stdout {
         let mut out = std::io::BufWriter::new(std::io::stdout().lock());
         write_states(&run.states, &mut out)?;
@@ -603,21 +636,15 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
         std::io::stdout().write_all(&run.artifacts.console_out)?;
     }
     std::io::stderr().write_all(&run.artifacts.console_err)?;
-    for event in &run.events {
-        eprintln!("{} {id}: {event}", if event.is_error() { "error:" } else { "note:" });
-    }
-    eprintln!("sans run: {id}: {} rows -> {}", run.states.rows.len(), if to_stdout { "standard output".to_string() } else { args.out.display().to_string() });
-    if !args.quiet {
-        let m = crate::compare::metrics(&run, &mission, &crate::truth::Truth::mission_fields(&mission));
-        let before: Vec<String> = m.before_fix_periods.iter().map(|(t, e)| format!("{e:.2} ({t:.0} s)")).collect();
-        eprintln!(
-            "accuracy against the mission's position fields: rms {:.2} ft, max {:.2} ft, before each surfacing {} ft",
-            m.rms,
-            m.max,
-            if before.is_empty() { "–".to_string() } else { before.join(", ") }
-        );
-    }
-    Ok(if run.events.iter().any(|e| e.is_error()) { EXIT_DISAGREE } else { 0 })
+    Ok(())
+}
+
+/// `run`'s one line of navigation accuracy against the mission's own position fields.
+fn accuracy_line(run: &crate::implementations::Run, mission: &crate::mission::Mission) -> String {
+    let m = crate::compare::metrics(run, mission, &crate::truth::Truth::mission_fields(mission));
+    let before: Vec<String> = m.before_fix_periods.iter().map(|(t, e)| format!("{e:.2} ({t:.0} s)")).collect();
+    let before = if before.is_empty() { "–".to_string() } else { before.join(", ") };
+    format!("accuracy against the mission's position fields: rms {:.2} ft, max {:.2} ft, before each surfacing {before} ft", m.rms, m.max)
 }
 
 /// The 1-based line of record `index` of a mission file (a CSV has its header first).

@@ -8,7 +8,7 @@ use crate::compare::{compare_runs, context, PairResult};
 use crate::gains::Gains;
 use crate::implementations::{Implementation, Reference, Run, RunOptions};
 use crate::mission::Mission;
-use crate::registry::{lookup, makeup};
+use crate::registry::{id_of, lookup, makeup, Language, Source};
 use crate::states::Precision;
 use crate::tolerance::ToleranceClass;
 
@@ -69,68 +69,47 @@ pub struct Rung {
 
 /// Walks from `cpp-{v}` to `lisp-{v}`. The gains given apply to every rung.
 pub fn ladder(mission: &Mission, gains: &Gains, variant: Variant) -> anyhow::Result<Vec<Rung>> {
-    let v = if variant == Variant::New { "new" } else { "old" };
-    let ctx = context(gains);
     let run = |i: &dyn Implementation| i.run(mission, gains, RunOptions::default());
-    let cpp_id = format!("cpp-{v}");
-    let mut rungs = vec![];
-    let mut previous: Run = run(lookup(&cpp_id)?.as_ref())?;
-    rungs.push(Rung { label: cpp_id.clone(), change: "the literal C++ port".into(), comparison: None, explained_by_change: false });
+    let cpp = id_of(&Source::Port(Language::Cpp, variant));
+    let mut climb = Climb { mission, ctx: context(gains), previous: (cpp.to_string(), run(lookup(cpp)?.as_ref())?), rungs: vec![] };
+    climb.rungs.push(Rung { label: cpp.to_string(), change: "the literal C++ port".into(), comparison: None, explained_by_change: false });
     let mut current = Reference::new(variant, Profile::Cpp);
-    let first = run(&current)?;
-    rungs.push(Rung {
-        label: current.id(),
-        change: "the reference, C++ semantics, f64 (C2's float rounding left to the tolerance)".into(),
-        comparison: Some(compare_runs(&cpp_id, &previous, &current.id(), &first, ToleranceClass::DoubleWithFloatMatrices, ctx, mission)),
-        explained_by_change: false,
-    });
-    previous = first;
+    let change = "the reference, C++ semantics, f64 (C2's float rounding left to the tolerance)";
+    climb.push(current.id(), change.into(), run(&current)?, ToleranceClass::DoubleWithFloatMatrices, false);
     let target = Semantics::of(Profile::Lisp);
     for s in &SWITCHES {
-        let before = (s.get)(&current.semantics);
-        let after = (s.get)(&target);
-        if before == after {
-            continue;
+        let (before, after) = ((s.get)(&current.semantics), (s.get)(&target));
+        if before != after {
+            (s.copy)(&mut current.semantics, &target);
+            climb.push(format!("+ {} = {after}", s.name), format!("switch {}: {before} → {after} ({})", s.name, s.quirks), run(&current)?, ToleranceClass::Double, true);
         }
-        (s.copy)(&mut current.semantics, &target);
-        let next = run(&current)?;
-        let label = format!("+ {} = {after}", s.name);
-        rungs.push(Rung {
-            comparison: Some(compare_runs("previous", &previous, &label, &next, ToleranceClass::Double, ctx, mission)),
-            label,
-            change: format!("switch {}: {before} → {after} ({})", s.name, s.quirks),
-            explained_by_change: true,
-        });
-        previous = next;
     }
     if !(gains.text("k1").is_some() && gains.text("k2").is_some()) {
         current.profile = Profile::Lisp;
-        let next = run(&current)?;
-        let label = "+ gains of *filter-parameter-list*".to_string();
-        rungs.push(Rung {
-            comparison: Some(compare_runs("previous", &previous, &label, &next, ToleranceClass::Double, ctx, mission)),
-            label,
-            change: "default gains: K1 = K2 = 1.0 → .6 (C1 vs L6a)".into(),
-            explained_by_change: true,
-        });
-        previous = next;
+        climb.push("+ gains of *filter-parameter-list*".into(), "default gains: K1 = K2 = 1.0 → .6 (C1 vs L6a)".into(), run(&current)?, ToleranceClass::Double, true);
     }
     current.precision = Precision::Single;
-    let next = run(&current)?;
-    let ref_lisp = format!("ref-{v}:lisp");
-    rungs.push(Rung {
-        comparison: Some(compare_runs("previous", &previous, &ref_lisp, &next, ToleranceClass::Single, ctx, mission)),
-        label: ref_lisp.clone(),
-        change: "float type: f64 → f32 (L1)".into(),
-        explained_by_change: true,
-    });
-    let lisp_id = format!("lisp-{v}");
-    let lisp = run(lookup(&lisp_id)?.as_ref())?;
-    rungs.push(Rung {
-        comparison: Some(compare_runs(&ref_lisp, &next, &lisp_id, &lisp, ToleranceClass::Single, ctx, mission)),
-        label: lisp_id,
-        change: "the literal LISP port".into(),
-        explained_by_change: false,
-    });
-    Ok(rungs)
+    climb.push(crate::registry::reference_id(variant, Profile::Lisp), "float type: f64 → f32 (L1)".into(), run(&current)?, ToleranceClass::Single, true);
+    let lisp = id_of(&Source::Port(Language::Lisp, variant));
+    climb.push(lisp.to_string(), "the literal LISP port".into(), run(lookup(lisp)?.as_ref())?, ToleranceClass::Single, false);
+    Ok(climb.rungs)
+}
+
+/// The ladder so far, and the run of its top rung.
+struct Climb<'a> {
+    mission: &'a Mission,
+    ctx: crate::tolerance::Context,
+    previous: (String, Run),
+    rungs: Vec<Rung>,
+}
+
+impl Climb<'_> {
+    /// A rung on top, compared with the one below; a rung whose change explains a difference
+    /// calls the one below `previous`, as the ladder prints it.
+    fn push(&mut self, label: String, change: String, next: Run, class: ToleranceClass, explained_by_change: bool) {
+        let below = if explained_by_change { "previous" } else { self.previous.0.as_str() };
+        let comparison = compare_runs(below, &self.previous.1, &label, &next, class, self.ctx, self.mission);
+        self.rungs.push(Rung { label: label.clone(), change, comparison: Some(comparison), explained_by_change });
+        self.previous = (label, next);
+    }
 }

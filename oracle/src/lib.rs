@@ -1,6 +1,8 @@
 //! The SANS oracle: mission and trajectory I/O, the registry of implementations, the
 //! generators, and the `sans` command line.
 
+#![warn(clippy::too_many_lines)]
+
 pub mod atomic;
 pub mod chapter_five;
 pub mod check;

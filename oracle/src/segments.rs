@@ -60,61 +60,14 @@ pub fn parse_trajectory(path: &Path, text: &str) -> anyhow::Result<Vec<Trajector
     for row in reader.records() {
         let row = row.with_context(|| format!("{p}: malformed CSV"))?;
         let line = row.position().map(|q| q.line()).unwrap_or(0);
-        if let Some(last) = segments.last() {
-            if last.speed.is_none() {
-                bail!("{p}:{line}: a row after the closing row (empty speed); the closing row must be last");
-            }
+        if segments.last().is_some_and(|last| last.speed.is_none()) {
+            bail!("{p}:{line}: a row after the closing row (empty speed); the closing row must be last");
         }
-        let closing = row.iter().skip(1).all(str::is_empty);
-        if row.len() > 5 || (row.len() != 5 && (!closing || row.is_empty())) {
-            bail!("{p}:{line}: expected 5 fields (or only the time on the closing row), found {}", row.len());
+        let segment = parse_row(&row).map_err(|e| anyhow::anyhow!("{p}:{line}: {e}"))?;
+        if let Some(last) = segments.last().filter(|last| segment.time < last.time) {
+            bail!("{p}:{line}: field `time`: segments must start in time order ({} after {})", segment.time, last.time);
         }
-        let number = |i: usize| -> anyhow::Result<Option<(f64, f32)>> {
-            let text = row.get(i).unwrap_or("");
-            if text.is_empty() {
-                return Ok(None);
-            }
-            let w: f64 = text.parse().ok().filter(|x: &f64| x.is_finite()).with_context(|| format!("{p}:{line}: field `{}`: expected a finite number, found `{text}`", HEADER[i]))?;
-            let s: f32 = text.parse().expect("parses as f64");
-            if !s.is_finite() {
-                bail!("{p}:{line}: field `{}`: {text} is beyond the single-float range the LISP simulator reads (±3.4e38)", HEADER[i]);
-            }
-            Ok(Some((w, s)))
-        };
-        let (time, time_single) = number(0)?.with_context(|| format!("{p}:{line}: field `time`: expected a number, found nothing"))?;
-        let speed = number(1)?;
-        let rest = [number(2)?, number(3)?, number(4)?];
-        if speed.is_some() {
-            for (k, v) in rest.iter().enumerate() {
-                if v.is_none() {
-                    bail!("{p}:{line}: field `{}`: expected a number (only the closing row may be empty)", HEADER[k + 2]);
-                }
-            }
-        } else if rest.iter().any(Option::is_some) {
-            bail!("{p}:{line}: the closing row (empty speed) must leave heading_rate, depth and roll_rate empty");
-        }
-        if let Some((s, _)) = speed {
-            if s < 0.0 {
-                bail!("{p}:{line}: field `speed`: expected a speed ≥ 0, found {s}");
-            }
-        }
-        if time.abs() > MAX_MISSION_SECONDS {
-            bail!("{p}:{line}: field `time`: {time} s is beyond the longest mission, {MAX_MISSION_SECONDS} s ({} records at 10 Hz)", MAX_MISSION_SECONDS as u64 * 10);
-        }
-        if let Some(last) = segments.last() {
-            if time < last.time {
-                bail!("{p}:{line}: field `time`: segments must start in time order ({time} after {})", last.time);
-            }
-        }
-        let [h, d, r] = rest.map(|v| v.unwrap_or((0.0, 0.0)));
-        segments.push(TrajectorySegment {
-            time,
-            speed: speed.map(|s| s.0),
-            heading_rate: h.0,
-            depth: d.0,
-            roll_rate: r.0,
-            single: Segment { time: time_single, speed: speed.map(|s| s.1), heading_rate: h.1, depth: d.1, roll_rate: r.1 },
-        });
+        segments.push(segment);
     }
     match segments.last() {
         None => bail!("{p}: no segments: expected at least one segment and the closing row"),
@@ -122,6 +75,53 @@ pub fn parse_trajectory(path: &Path, text: &str) -> anyhow::Result<Vec<Trajector
         _ if segments.len() < 2 => bail!("{p}: expected at least one segment before the closing row"),
         _ => Ok(segments),
     }
+}
+
+/// One field in both readings; `None` when empty.
+fn parse_field(row: &csv::StringRecord, i: usize) -> anyhow::Result<Option<(f64, f32)>> {
+    let text = row.get(i).unwrap_or("");
+    if text.is_empty() {
+        return Ok(None);
+    }
+    let w: f64 = text.parse().ok().filter(|x: &f64| x.is_finite()).with_context(|| format!("field `{}`: expected a finite number, found `{text}`", HEADER[i]))?;
+    let s: f32 = text.parse().expect("parses as f64");
+    if !s.is_finite() {
+        bail!("field `{}`: {text} is beyond the single-float range the LISP simulator reads (±3.4e38)", HEADER[i]);
+    }
+    Ok(Some((w, s)))
+}
+
+/// One row: a segment, or the closing row (the time alone).
+fn parse_row(row: &csv::StringRecord) -> anyhow::Result<TrajectorySegment> {
+    let closing = row.iter().skip(1).all(str::is_empty);
+    if row.len() > 5 || (row.len() != 5 && (!closing || row.is_empty())) {
+        bail!("expected 5 fields (or only the time on the closing row), found {}", row.len());
+    }
+    let (time, time_single) = parse_field(row, 0)?.context("field `time`: expected a number, found nothing")?;
+    let speed = parse_field(row, 1)?;
+    let rest = [parse_field(row, 2)?, parse_field(row, 3)?, parse_field(row, 4)?];
+    if speed.is_some() {
+        if let Some(k) = rest.iter().position(Option::is_none) {
+            bail!("field `{}`: expected a number (only the closing row may be empty)", HEADER[k + 2]);
+        }
+    } else if rest.iter().any(Option::is_some) {
+        bail!("the closing row (empty speed) must leave heading_rate, depth and roll_rate empty");
+    }
+    if let Some((s, _)) = speed.filter(|s| s.0 < 0.0) {
+        bail!("field `speed`: expected a speed ≥ 0, found {s}");
+    }
+    if time.abs() > MAX_MISSION_SECONDS {
+        bail!("field `time`: {time} s is beyond the longest mission, {MAX_MISSION_SECONDS} s ({} records at 10 Hz)", MAX_MISSION_SECONDS as u64 * 10);
+    }
+    let [h, d, r] = rest.map(|v| v.unwrap_or((0.0, 0.0)));
+    Ok(TrajectorySegment {
+        time,
+        speed: speed.map(|s| s.0),
+        heading_rate: h.0,
+        depth: d.0,
+        roll_rate: r.0,
+        single: Segment { time: time_single, speed: speed.map(|s| s.1), heading_rate: h.1, depth: d.1, roll_rate: r.1 },
+    })
 }
 
 /// The longest mission a trajectory may describe, s: 10⁷ records at 10 Hz (about 2 GB of

@@ -79,7 +79,7 @@ pub fn sim_ref_with_truth(
     noise: &sans_reference::noise::NoiseModel,
     clock: sans_reference::simulator::Clock,
 ) -> anyhow::Result<(Mission, crate::truth::TruthRows)> {
-    use sans_reference::noise::{sensor, NoiseSource};
+    use sans_reference::noise::NoiseSource;
     use sans_reference::simulator::{simulate, AutopilotGains, Clock, Command, Config, Segment};
     noise.validate().map_err(|e| anyhow::anyhow!("noise model: {e}"))?;
     let (north, east) = current.parse_checked()?;
@@ -102,30 +102,7 @@ pub fn sim_ref_with_truth(
             Clock::LispSingleSum => (s.lisp_time - s.lisp_time.trunc()) < 0.1,
         };
         let fix = surfaced && opportunity && source.gps_survives();
-        let mut e = |i: usize| source.error(i, dt);
-        // Every sensor's error advances every sample (its random walk too).
-        let (gps_north, gps_east) = (e(sensor::GPS_NORTH), e(sensor::GPS_EAST));
-        let f = s.specific_force;
-        let w = s.body_rates;
-        let values = [
-            s.time,
-            f.x + e(sensor::AX),
-            f.y + e(sensor::AY),
-            f.z + e(sensor::AZ),
-            w.x + e(sensor::P),
-            w.y + e(sensor::Q),
-            w.z + e(sensor::R),
-            s.posture[5] + e(sensor::HEADING),
-            s.water_speed + e(sensor::WATER_SPEED),
-            // On a fix record the position fields carry the GPS measurement.
-            s.posture[0] + if fix { gps_north } else { 0.0 },
-            s.posture[1] + if fix { gps_east } else { 0.0 },
-            s.posture[2],
-            s.posture[3],
-            s.posture[4],
-            s.posture[5],
-            fix as u8 as f64,
-        ];
+        let values = noisy_record(s, &mut |i| source.error(i, dt), fix);
         if values.iter().any(|v| !v.is_finite()) {
             anyhow::bail!("sim-ref: record {k} is not finite (the trajectory drives the body out of range)");
         }
@@ -133,6 +110,33 @@ pub fn sim_ref_with_truth(
         truth.push((s.time, s.posture[0], s.posture[1]));
     }
     Ok((Mission { records }, truth))
+}
+
+/// One mission record of a true sample: every sensor with its error added, the position
+/// fields with the GPS error on a fix record. Every sensor's error advances every sample (its
+/// random walk too), in the order of `sensor`.
+fn noisy_record(s: &sans_reference::simulator::TrueSample, error: &mut dyn FnMut(usize) -> f64, fix: bool) -> [f64; 16] {
+    use sans_reference::noise::sensor;
+    let (gps_north, gps_east) = (error(sensor::GPS_NORTH), error(sensor::GPS_EAST));
+    let (f, w) = (s.specific_force, s.body_rates);
+    [
+        s.time,
+        f.x + error(sensor::AX),
+        f.y + error(sensor::AY),
+        f.z + error(sensor::AZ),
+        w.x + error(sensor::P),
+        w.y + error(sensor::Q),
+        w.z + error(sensor::R),
+        s.posture[5] + error(sensor::HEADING),
+        s.water_speed + error(sensor::WATER_SPEED),
+        s.posture[0] + if fix { gps_north } else { 0.0 },
+        s.posture[1] + if fix { gps_east } else { 0.0 },
+        s.posture[2],
+        s.posture[3],
+        s.posture[4],
+        s.posture[5],
+        fix as u8 as f64,
+    ]
 }
 
 /// Reads a `--noise-model` TOML file.

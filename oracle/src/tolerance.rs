@@ -795,67 +795,78 @@ mod tests {
     /// Every column's tolerance after a set-up row and two integration steps, worked out from
     /// TOLERANCES.md's terms with rates, tilt, heading, speeds, currents and biases all
     /// non-zero (so that no term is multiplied away), for both epsilons of the state.
+    /// The tolerances after a set-up row and two integration steps with every input
+    /// non-zero (so that no term is multiplied away).
+    fn after_two_steps(class: ToleranceClass) -> [Option<f64>; 15] {
+        let ctx = Context { k1: 0.6, k2: 0.6, k3: 0.5, k4: 0.7, kb: 0.3, variant: Some(Variant::New) };
+        let mut t = Tolerances::new(class, ctx);
+        let values = [0.0, 10.0, -20.0, 2.0, 0.1, 0.2, 1.0, 3.0, -4.0, 0.5, 0.5, -0.25, 0.01, -0.02, 0.03];
+        let row = |time: f64, step| {
+            let mut v = values.map(Some);
+            v[column::TIME] = Some(time);
+            StateRow { values: v, step }
+        };
+        let record = |time: f64| MissionRecord::from_wide([time, 1.0, -2.0, -30.0, 0.1, -0.2, 0.3, 1.2, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        t.next(&row(0.0, StepKind::SetUp), &record(0.0));
+        t.next(&row(0.1, StepKind::Integrated), &record(0.1));
+        t.next(&row(0.2, StepKind::Integrated), &record(0.2))
+    }
+
+    /// The same, worked out by hand from TOLERANCES.md's terms: (column, tolerance).
+    fn after_two_steps_by_hand(eps: f64, eps_state: f64) -> [(usize, f64); 14] {
+        use std::f64::consts::FRAC_PI_2;
+        let (s, s_state, dt, g) = (STEP_FACTOR * eps, STEP_FACTOR * eps_state, 0.1, GRAVITY);
+        let rate = (0.01f64 + 0.04 + 0.09).sqrt();
+        let secant = 1.0 / 0.2f64.cos();
+        let tilt_source = s_state * 0.2 + s * (dt * (rate * secant + 0.6 * FRAC_PI_2));
+        let heading_source = s_state * 1.0 + s * (dt * (rate * secant + 0.6 * (1.2 + 1.0)));
+        let sensitivity = rate * (1.0 + 0.2f64.tan() + secant) * secant;
+        let (tilt1, heading1) = (tilt_source, heading_source);
+        let tilt2 = (1.0 - 0.06) * tilt1 + tilt_source + dt * sensitivity * tilt1;
+        let heading2 = (1.0 - 0.06) * heading1 + heading_source + dt * sensitivity * tilt1;
+        let bias2 = (1.0 - 0.03) * s + s;
+        let gravity_body = [-g * 0.2f64.sin(), g * 0.1f64.sin() * 0.2f64.cos(), g * 0.1f64.cos() * 0.2f64.cos()];
+        let force = ((1.0 + gravity_body[0]).powi(2) + (-2.0 + gravity_body[1]).powi(2) + (-30.0 + gravity_body[2]).powi(2)).sqrt();
+        let rho_v = |e_tilt: f64, e_heading: f64| s_state * 4.0 + s * (dt * (g + force + 0.5 * (5.0 + 4.0))) + dt * ((g + force) * e_tilt + (force + 0.5 * 5.0) * e_heading);
+        let (rho_v1, rho_v2) = (rho_v(0.0, 0.0), rho_v(tilt1, heading1));
+        let vertical1 = s * (g * dt * 2f64.sqrt() + 1.0);
+        let drift2 = dt * ((g + force) * tilt1 + force * heading1);
+        let vertical2 = s * (g * dt * 3f64.sqrt() + 1.0) + drift2;
+        let depth2 = dt * vertical1 + dt * vertical2;
+        // The horizontal leg: the set-up's rounding of R(ψc)·[uw 0 0], then two steps.
+        let rho_v0 = s * 5.0;
+        let rho_p1 = dt * (0.5 * dt * rho_v0 + rho_v1);
+        let (v1, p1) = (0.95 * rho_v0 + rho_v1, dt * rho_v0 + rho_p1);
+        let rho_p2 = dt * (0.5 * dt * v1 + rho_v2);
+        let (v2, p2) = (0.95 * v1 + rho_v2, p1 + dt * v1 + rho_p2);
+        let walk = |x: f64| 2.0 * eps_state * x * 3f64.sqrt();
+
+        [
+            (column::NORTH, p2 + walk(10.0)),
+            (column::EAST, p2 + walk(20.0)),
+            (column::DEPTH, walk(2.0) + depth2),
+            (column::ROLL, tilt2),
+            (column::PITCH, tilt2),
+            (column::HEADING, heading2),
+            (column::V_NORTH, v2 + s * 4.0),
+            (column::V_EAST, v2 + s * 4.0),
+            (column::V_DOWN, vertical2),
+            (column::CURRENT_NORTH, s * 0.5),
+            (column::CURRENT_EAST, s * 0.25),
+            (column::BIAS_P, bias2 + s * 0.01),
+            (column::BIAS_Q, bias2 + s * 0.02),
+            (column::BIAS_R, bias2 + s * 0.03),
+        ]
+    }
+
+    /// Every column's tolerance after a set-up row and two integration steps against the
+    /// hand-worked terms, for both epsilons of the state.
     #[test]
     fn two_steps_with_every_term_by_hand() {
-        use std::f64::consts::FRAC_PI_2;
         for (class, eps, eps_state) in [(ToleranceClass::Single, E, E), (ToleranceClass::DoubleWithFloatMatrices, E, f64::EPSILON / 2.0)] {
-            let ctx = Context { k1: 0.6, k2: 0.6, k3: 0.5, k4: 0.7, kb: 0.3, variant: Some(Variant::New) };
-            let mut t = Tolerances::new(class, ctx);
-            let values = [0.0, 10.0, -20.0, 2.0, 0.1, 0.2, 1.0, 3.0, -4.0, 0.5, 0.5, -0.25, 0.01, -0.02, 0.03];
-            let row = |time: f64, step| {
-                let mut v = values.map(Some);
-                v[column::TIME] = Some(time);
-                StateRow { values: v, step }
-            };
-            let record = |time: f64| MissionRecord::from_wide([time, 1.0, -2.0, -30.0, 0.1, -0.2, 0.3, 1.2, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
-            t.next(&row(0.0, StepKind::SetUp), &record(0.0));
-            t.next(&row(0.1, StepKind::Integrated), &record(0.1));
-            let tol = t.next(&row(0.2, StepKind::Integrated), &record(0.2));
-
-            let (s, s_state, dt, g) = (STEP_FACTOR * eps, STEP_FACTOR * eps_state, 0.1, GRAVITY);
-            let rate = (0.01f64 + 0.04 + 0.09).sqrt();
-            let secant = 1.0 / 0.2f64.cos();
-            let tilt_source = s_state * 0.2 + s * (dt * (rate * secant + 0.6 * FRAC_PI_2));
-            let heading_source = s_state * 1.0 + s * (dt * (rate * secant + 0.6 * (1.2 + 1.0)));
-            let sensitivity = rate * (1.0 + 0.2f64.tan() + secant) * secant;
-            let (tilt1, heading1) = (tilt_source, heading_source);
-            let tilt2 = (1.0 - 0.06) * tilt1 + tilt_source + dt * sensitivity * tilt1;
-            let heading2 = (1.0 - 0.06) * heading1 + heading_source + dt * sensitivity * tilt1;
-            let bias2 = (1.0 - 0.03) * s + s;
-            let gravity_body = [-g * 0.2f64.sin(), g * 0.1f64.sin() * 0.2f64.cos(), g * 0.1f64.cos() * 0.2f64.cos()];
-            let force = ((1.0 + gravity_body[0]).powi(2) + (-2.0 + gravity_body[1]).powi(2) + (-30.0 + gravity_body[2]).powi(2)).sqrt();
-            let rho_v = |e_tilt: f64, e_heading: f64| s_state * 4.0 + s * (dt * (g + force + 0.5 * (5.0 + 4.0))) + dt * ((g + force) * e_tilt + (force + 0.5 * 5.0) * e_heading);
-            let (rho_v1, rho_v2) = (rho_v(0.0, 0.0), rho_v(tilt1, heading1));
-            let vertical1 = s * (g * dt * 2f64.sqrt() + 1.0);
-            let drift2 = dt * ((g + force) * tilt1 + force * heading1);
-            let vertical2 = s * (g * dt * 3f64.sqrt() + 1.0) + drift2;
-            let depth2 = dt * vertical1 + dt * vertical2;
-            // The horizontal leg: the set-up's rounding of R(ψc)·[uw 0 0], then two steps.
-            let rho_v0 = s * 5.0;
-            let rho_p1 = dt * (0.5 * dt * rho_v0 + rho_v1);
-            let (v1, p1) = (0.95 * rho_v0 + rho_v1, dt * rho_v0 + rho_p1);
-            let rho_p2 = dt * (0.5 * dt * v1 + rho_v2);
-            let (v2, p2) = (0.95 * v1 + rho_v2, p1 + dt * v1 + rho_p2);
-            let walk = |x: f64| 2.0 * eps_state * x * 3f64.sqrt();
-
-            let expected = [
-                (column::NORTH, p2 + walk(10.0)),
-                (column::EAST, p2 + walk(20.0)),
-                (column::DEPTH, walk(2.0) + depth2),
-                (column::ROLL, tilt2),
-                (column::PITCH, tilt2),
-                (column::HEADING, heading2),
-                (column::V_NORTH, v2 + s * 4.0),
-                (column::V_EAST, v2 + s * 4.0),
-                (column::V_DOWN, vertical2),
-                (column::CURRENT_NORTH, s * 0.5),
-                (column::CURRENT_EAST, s * 0.25),
-                (column::BIAS_P, bias2 + s * 0.01),
-                (column::BIAS_Q, bias2 + s * 0.02),
-                (column::BIAS_R, bias2 + s * 0.03),
-            ];
+            let tol = after_two_steps(class);
             assert_eq!(tol[column::TIME], None);
-            for (c, value) in expected {
+            for (c, value) in after_two_steps_by_hand(eps, eps_state) {
                 assert_relative_eq!(tol[c].unwrap(), value, max_relative = 1e-12);
             }
         }

@@ -156,61 +156,14 @@ impl NmeaLog {
             anyhow::anyhow!("{p}:{line}: not UTF-8 text (an NMEA log is ASCII)")
         })?;
         let mut log = NmeaLog { file: p.clone(), ..Default::default() };
-        let first_date = if receive.is_none() { first_rmc_date(text) } else { None };
-        let (mut date, mut last_tod, mut clock) = (first_date, None::<f64>, None::<f64>);
+        let mut clock = SentenceClock { date: if receive.is_none() { first_rmc_date(text) } else { None }, ..Default::default() };
         let mut previous = f64::NEG_INFINITY;
         for (i, raw) in text.lines().enumerate() {
             let line = i as u64 + 1;
-            let raw = raw.trim();
-            if raw.is_empty() {
-                continue;
-            }
-            let Some(start) = raw.find(['$', '!']) else {
-                log.unreadable += 1;
-                continue;
-            };
-            let (lead, sentence) = raw.split_at(start);
-            if !checksum_ok(sentence) {
-                log.bad_checksum += 1;
-                log.drop(sentence);
-                continue;
-            }
-            let Some(kind) = sentence_type(sentence) else {
-                log.unreadable += 1;
-                continue;
-            };
-            if !DECODED.contains(&kind) {
-                *log.ignored.entry(kind.to_string()).or_default() += 1;
-                continue;
-            }
-            let Some(decoded) = decode(kind, sentence) else {
-                log.unreadable += 1;
-                log.drop(sentence);
-                continue;
-            };
+            let Some((lead, sentence, kind, decoded)) = log.decodable(raw.trim()) else { continue };
             let time = match receive {
-                Some(scale) => {
-                    let lead = lead.trim().trim_end_matches([',', ';']).trim();
-                    match lead.parse::<f64>() {
-                        Ok(t) if t.is_finite() => Some(t * scale),
-                        _ => bail!("{p}:{line}: expected a receive time before the sentence, found `{lead}`"),
-                    }
-                }
-                None => {
-                    if decoded.date.is_some() {
-                        date = decoded.date;
-                    }
-                    if let Some(tod) = decoded.time_of_day {
-                        if date.is_none() && last_tod.is_some_and(|last| tod + 43_200.0 < last) {
-                            // No date in the log: a day has passed.
-                            clock = clock.map(|c| c + 86_400.0);
-                        }
-                        let day = date.map(|d| d * 86_400.0).unwrap_or(clock.map(|c| (c / 86_400.0).floor() * 86_400.0).unwrap_or(0.0));
-                        last_tod = Some(tod);
-                        clock = Some(day + tod);
-                    }
-                    clock
-                }
+                Some(scale) => Some(receive_time(lead, scale).map_err(|e| anyhow::anyhow!("{p}:{line}: {e}"))?),
+                None => clock.time(&decoded),
             };
             let Some(time) = time else {
                 log.unreadable += 1;
@@ -225,6 +178,39 @@ impl NmeaLog {
             log.sentences.entry(kind.to_string()).or_default().push(Sentence { time, line, fields });
         }
         Ok(log)
+    }
+
+    /// The sentence of one (trimmed) line if it is one of those decoded: what precedes it, the
+    /// sentence, its type and its fields. Any other line is counted (unreadable, a bad
+    /// checksum, a type not decoded) and gives `None`.
+    fn decodable<'a>(&mut self, raw: &'a str) -> Option<(&'a str, &'a str, &'a str, Decoded)> {
+        if raw.is_empty() {
+            return None;
+        }
+        let Some(start) = raw.find(['$', '!']) else {
+            self.unreadable += 1;
+            return None;
+        };
+        let (lead, sentence) = raw.split_at(start);
+        if !checksum_ok(sentence) {
+            self.bad_checksum += 1;
+            self.drop(sentence);
+            return None;
+        }
+        let Some(kind) = sentence_type(sentence) else {
+            self.unreadable += 1;
+            return None;
+        };
+        if !DECODED.contains(&kind) {
+            *self.ignored.entry(kind.to_string()).or_default() += 1;
+            return None;
+        }
+        let Some(decoded) = decode(kind, sentence) else {
+            self.unreadable += 1;
+            self.drop(sentence);
+            return None;
+        };
+        Some((lead, sentence, kind, decoded))
     }
 
     fn drop(&mut self, sentence: &str) {
@@ -289,6 +275,43 @@ impl NmeaLog {
     /// Total sentences dropped (bad checksum or unreadable).
     pub fn dropped(&self) -> usize {
         self.bad_checksum + self.unreadable
+    }
+}
+
+/// The time of each sentence from the log's own clock: the date of the latest RMC (or the
+/// first one, for the sentences before it), the time of day, and a day passed when the time
+/// of day falls back by more than 12 h in a log without dates.
+#[derive(Default)]
+struct SentenceClock {
+    date: Option<f64>,
+    last_time_of_day: Option<f64>,
+    clock: Option<f64>,
+}
+
+impl SentenceClock {
+    fn time(&mut self, decoded: &Decoded) -> Option<f64> {
+        if decoded.date.is_some() {
+            self.date = decoded.date;
+        }
+        if let Some(tod) = decoded.time_of_day {
+            if self.date.is_none() && self.last_time_of_day.is_some_and(|last| tod + 43_200.0 < last) {
+                // No date in the log: a day has passed.
+                self.clock = self.clock.map(|c| c + 86_400.0);
+            }
+            let day = self.date.map(|d| d * 86_400.0).unwrap_or(self.clock.map(|c| (c / 86_400.0).floor() * 86_400.0).unwrap_or(0.0));
+            self.last_time_of_day = Some(tod);
+            self.clock = Some(day + tod);
+        }
+        self.clock
+    }
+}
+
+/// A logger's receive time written before the sentence (`1234.5,$GPGGA…`), scaled to seconds.
+fn receive_time(lead: &str, scale: f64) -> anyhow::Result<f64> {
+    let lead = lead.trim().trim_end_matches([',', ';']).trim();
+    match lead.parse::<f64>() {
+        Ok(t) if t.is_finite() => Ok(t * scale),
+        _ => bail!("expected a receive time before the sentence, found `{lead}`"),
     }
 }
 
