@@ -5,7 +5,7 @@
 mod common;
 
 use common::{fixtures, mission_of, report, report_csv, run, snapshot_body, truth_of};
-use sans_oracle::gains::Gains;
+use sans_oracle::gains::GainOverrides;
 use sans_oracle::implementations::{Implementation, RunOptions};
 use sans_oracle::negative::{Control, Wrong, CONTROLS};
 use sans_reference::{Profile, Variant};
@@ -34,7 +34,7 @@ fn wrong_filters_change_the_reviewed_snapshots() {
             // integrates over 0.2 s and catches up.
             for control in CONTROLS.into_iter().filter(|c| *c != Control::SampleDroppedSubmerged && c.applies(&mission)) {
                 let wrong = Wrong::new(control, variant, profile);
-                let r = wrong.run(&mission, &Gains::default(), RunOptions::default()).unwrap();
+                let r = wrong.run(&mission, &GainOverrides::default(), RunOptions::default()).unwrap();
                 assert_ne!(report_csv(&report(&r, &mission, &truth)).trim_end(), body.trim_end(), "{}: {control:?} leaves {name} unchanged", manifest.name);
                 checked += 1;
             }

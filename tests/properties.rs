@@ -7,7 +7,7 @@ mod common;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestRunner};
 use sans_oracle::compare::{compare_runs, context};
-use sans_oracle::gains::Gains;
+use sans_oracle::gains::GainOverrides;
 use sans_oracle::implementations::{Implementation, RunOptions};
 use sans_oracle::mission::Mission;
 use sans_oracle::negative::{Control, Wrong, CONTROLS};
@@ -110,10 +110,10 @@ pub fn mission(case: &Case) -> Mission {
 }
 
 /// The case's gains as `port` takes them: `kb` only where the filter has one (the LISP).
-pub fn gains(case: &Case, port: &str) -> Gains {
+pub fn gains(case: &Case, port: &str) -> GainOverrides {
     let (k1, k2, k3, k4) = case.gains;
     let kb = if port.starts_with("lisp") { format!(",kb={:?}", case.kb) } else { String::new() };
-    Gains::parse(&format!("k1={k1:?},k2={k2:?},k3={k3:?},k4={k4:?}{kb}")).unwrap()
+    GainOverrides::parse(&format!("k1={k1:?},k2={k2:?},k3={k3:?},k4={k4:?}{kb}")).unwrap()
 }
 
 /// Every must-agree pair agrees on the case; `substitute` replaces the reference side of each
@@ -132,7 +132,7 @@ pub fn agreements(case: &Case, substitute: Option<Control>) -> Result<(), TestCa
             }
         };
         let b = implementation.run(&mission, &gains, RunOptions::default()).unwrap();
-        let r = compare_runs(port, &a, reference, &b, class, ctx, &mission);
+        let r = compare_runs((port, &a), (reference, &b), class, ctx, &mission);
         prop_assert!(r.agrees(), "{port} vs {}: {:?}", implementation.id(), r.outcome);
     }
     Ok(())

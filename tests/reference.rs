@@ -4,7 +4,7 @@
 mod common;
 
 use common::assert_missions_agree;
-use sans_oracle::gains::Gains;
+use sans_oracle::gains::GainOverrides;
 use sans_oracle::implementations::{Implementation, Reference, RunOptions};
 use sans_oracle::mission::{field, read_mission, Mission, MissionRecord};
 use sans_oracle::segments::thesis_trajectory;
@@ -18,7 +18,7 @@ fn thesis() -> Mission {
 }
 
 fn run(r: &Reference, m: &Mission) -> sans_oracle::implementations::Run {
-    r.run(m, &Gains::default(), RunOptions::default()).unwrap()
+    r.run(m, &GainOverrides::default(), RunOptions::default()).unwrap()
 }
 
 /// The first row at which two runs differ in any value or step.

@@ -130,6 +130,6 @@ fn the_unmutated_inputs_are_valid() {
     // The mutations start from inputs that read: a failing mutation is the mutation's doing.
     let dat = head(&common::fixture_dir().join("thesis/calm-noisy/mission.dat"), 40);
     assert_eq!(sans_oracle::mission::read_mission_from(std::path::Path::new("m.dat"), dat.as_bytes()).unwrap().records.len(), 40);
-    assert!(sans_oracle::gains::Gains::parse("k1=0.6,k2=0.6,k3=0.5,k4=0.7,kb=0").is_ok());
+    assert!(sans_oracle::gains::GainOverrides::parse("k1=0.6,k2=0.6,k3=0.5,k4=0.7,kb=0").is_ok());
     assert!(sans_oracle::segments::parse_trajectory(std::path::Path::new("t.csv"), "time,speed,heading_rate,depth,roll_rate\n0,2,0,0,0\n5,2,0.05,3,0\n12,2,0,0,0.1\n20,,,,\n").is_ok());
 }

@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 use sans_reference::noise::{NoiseModel, SensorNoise};
 
 use crate::claims::perceptible;
-use crate::gains::Gains;
+use crate::gains::GainOverrides;
 use crate::implementations::RunOptions;
 use crate::mission::Mission;
 use crate::registry::lookup;
@@ -53,7 +53,7 @@ fn missions(level: usize, seeds: &[u64]) -> anyhow::Result<Vec<(Mission, Truth)>
 /// The median over the missions of the mean fix-period error, with its 95 % interval.
 fn objective(gains: [f64; 3], missions: &[(Mission, Truth)]) -> anyhow::Result<(f64, f64, f64)> {
     let [k1, k3, k4] = gains;
-    let g = Gains::parse(&format!("k1={k1},k2={k1},k3={k3},k4={k4}"))?;
+    let g = GainOverrides::parse(&format!("k1={k1},k2={k1},k3={k3},k4={k4}"))?;
     let scores: Vec<f64> = missions
         .par_iter()
         .map(|(m, truth)| {

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 
 use crate::compare::{compare_runs, context, metrics, Metrics, PairResult};
-use crate::gains::Gains;
+use crate::gains::GainOverrides;
 use crate::implementations::{Run, RunOptions};
 use crate::manifest::{discover_fixtures, GainSet, Manifest};
 use crate::mission::{read_mission, Mission};
@@ -91,7 +91,7 @@ pub fn checked_ids(pairs: &[Pair]) -> Vec<&str> {
 pub type Runs = Vec<(String, Run, Metrics)>;
 
 /// Every checked implementation run on `mission` with `gains`, and every pair compared.
-fn run_pairs(mission: &Mission, gains: &Gains, truth: &Truth, pairs: &[Pair]) -> anyhow::Result<(Runs, Vec<PairResult>)> {
+fn run_pairs(mission: &Mission, gains: &GainOverrides, truth: &Truth, pairs: &[Pair]) -> anyhow::Result<(Runs, Vec<PairResult>)> {
     let ctx = context(gains);
     let mut runs: Runs = vec![];
     for id in checked_ids(pairs) {
@@ -100,7 +100,7 @@ fn run_pairs(mission: &Mission, gains: &Gains, truth: &Truth, pairs: &[Pair]) ->
         runs.push((id.to_string(), run, m));
     }
     let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
-    let results = pairs.iter().map(|(a, b, class)| compare_runs(a, get(a), b, get(b), *class, ctx, mission)).collect();
+    let results = pairs.iter().map(|(a, b, class)| compare_runs((a, get(a)), (b, get(b)), *class, ctx, mission)).collect();
     Ok((runs, results))
 }
 
@@ -119,7 +119,7 @@ pub fn check_gain_sets(mission: &Mission, truth: &Truth, sets: &[GainSet], pairs
 /// Checks one mission: every pair with each side's default gains, and the negative controls
 /// against every port.
 pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission, truth: Truth, pairs: &[Pair]) -> anyhow::Result<FixtureResult> {
-    let gains = Gains::default();
+    let gains = GainOverrides::default();
     let ctx = context(&gains);
     let (runs, results) = run_pairs(mission, &gains, &truth, pairs)?;
     let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
@@ -228,7 +228,7 @@ fn divergences<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(Series<
     let mut out = vec![];
     for p in &result.pairs {
         let (a, b) = (get(&p.a), get(&p.b));
-        let ctx = crate::tolerance::Context { variant: crate::registry::pair_variant(&p.a, &p.b), ..crate::compare::context(&Gains::default()) };
+        let ctx = crate::tolerance::Feedback { variant: crate::registry::pair_variant(&p.a, &p.b), ..crate::compare::context(&GainOverrides::default()) };
         let mut tolerances = crate::tolerance::Tolerances::new(p.class, ctx);
         let (mut difference, mut tolerance) = (vec![], vec![]);
         for ((x, y), record) in a.states.rows.iter().zip(&b.states.rows).zip(&mission.records) {
@@ -276,7 +276,7 @@ mod tests {
         // horizontal force, so those controls agree; the committed fixtures reject every one.)
         let before = result.controls_passed().count();
         // A control whose result agrees (here: a port compared with itself) is reported.
-        let own = compare_runs("lisp-new", result.run("lisp-new"), "lisp-new", result.run("lisp-new"), crate::tolerance::ToleranceClass::Single, context(&Gains::default()), &m);
+        let own = compare_runs(("lisp-new", result.run("lisp-new")), ("lisp-new", result.run("lisp-new")), crate::tolerance::ToleranceClass::Single, context(&GainOverrides::default()), &m);
         assert!(own.agrees());
         result.controls.push(("own".into(), crate::negative::CONTROLS[0], own));
         assert_eq!(result.controls_passed().count(), before + 1);
@@ -296,7 +296,7 @@ mod tests {
         assert!(!difference.points.is_empty() && difference.points.iter().all(|p| (p.1 - 0.5).abs() < 1e-9), "{:?}", &difference.points[..3]);
         // The tolerance line is the pair's own (the new variant's), row by row.
         let pair = result.pairs.iter().find(|p| p.a == "lisp-new").unwrap();
-        let mut replay = crate::tolerance::Tolerances::new(pair.class, crate::tolerance::Context { variant: Some(sans_reference::Variant::New), ..context(&Gains::default()) });
+        let mut replay = crate::tolerance::Tolerances::new(pair.class, crate::tolerance::Feedback { variant: Some(sans_reference::Variant::New), ..context(&GainOverrides::default()) });
         for ((row, record), (_, t)) in result.run("lisp-new").states.rows.iter().zip(&m.records).zip(&tolerance.points) {
             let r = replay.next(row, record);
             assert_eq!(*t, r[column::NORTH].unwrap().hypot(r[column::EAST].unwrap()));
@@ -305,7 +305,7 @@ mod tests {
         result.runs = original;
         // Each id finds its own run, not another's.
         for id in checked_ids(&pairs_to_check(&[]).unwrap()) {
-            let expected = lookup(id).unwrap().run(&m, &Gains::default(), RunOptions::default()).unwrap();
+            let expected = lookup(id).unwrap().run(&m, &GainOverrides::default(), RunOptions::default()).unwrap();
             assert_eq!(result.run(id).states, expected.states, "{id}");
         }
     }
@@ -320,7 +320,7 @@ mod tests {
     fn each_ports_controls_are_compared_with_that_ports_own_run() {
         let m = mission();
         let result = check_mission("tiny", Path::new("tiny/fixture.toml"), &m, Truth::mission_fields(&m), &pairs_to_check(&[]).unwrap()).unwrap();
-        let gains = Gains::default();
+        let gains = GainOverrides::default();
         for port in ["lisp-new", "lisp-old", "cpp-new", "cpp-old"] {
             let fresh = run_controls(port, result.run(port), &m, &gains, context(&gains)).unwrap();
             let stored: Vec<(Control, &PairResult)> = result.controls.iter().filter(|c| c.0 == port).map(|c| (c.1, &c.2)).collect();

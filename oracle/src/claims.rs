@@ -72,11 +72,11 @@ pub fn judge(runs: &[(Figure, Vec<f64>)], noisy: &NoiseStudy, seeds: usize) -> a
 /// agree within the float tolerance of the pair?
 fn lisp_against_cpp() -> anyhow::Result<Claim> {
     let m = crate::reproduce::mission(1.0, false, 0)?;
-    let g = crate::gains::Gains::default();
+    let g = crate::gains::GainOverrides::default();
     let a = crate::registry::lookup("lisp-new")?.run(&m, &g, Default::default())?;
     let b = crate::registry::lookup("cpp-new")?.run(&m, &g, Default::default())?;
     let class = crate::registry::class_for("lisp-new", "cpp-new");
-    let r = crate::compare::compare_runs("lisp-new", &a, "cpp-new", &b, class, crate::compare::context(&g), &m);
+    let r = crate::compare::compare_runs(("lisp-new", &a), ("cpp-new", &b), class, crate::compare::context(&g), &m);
     Ok(Claim {
         quote: "As this difference appears to be constant over all test runs, it can probably be attributed to floating point precision.",
         figures: "A-5 against A-7 (and every LISP/C++ pair)",

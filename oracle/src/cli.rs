@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::{Parser, Subcommand, ValueEnum};
 
-use crate::gains::Gains;
+use crate::gains::GainOverrides;
 use crate::implementations::RunOptions;
 use crate::manifest::{Currents, Manifest, Noise, Units};
 use crate::mission::read_mission;
@@ -561,7 +561,7 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
     let profile = args.profile.map(|p| format!("{p:?}").to_lowercase());
     let implementation = lookup(&implementation_id(&args.implementation, profile.as_deref())?)?;
     let id = implementation.id();
-    let gains = Gains::parse(&args.gains)?;
+    let gains = GainOverrides::parse(&args.gains)?;
     gains.check_known(&id, implementation.gain_names())?;
     let writes = crate::registry::entry(&id)?.writes;
     if args.estimate.is_some() && !writes.estimate {
@@ -666,7 +666,7 @@ pub fn write_states_file(path: &Path, states: &crate::states::StateTrajectory) -
 }
 
 fn compare(args: CompareArgs) -> anyhow::Result<i32> {
-    let gains = Gains::parse(&args.gains)?;
+    let gains = GainOverrides::parse(&args.gains)?;
     let mission = read_mission(&args.mission)?;
     anyhow::ensure!(args.impls.len() >= 2, "--impls: expected at least two implementations");
     let mut runs = vec![];
@@ -681,7 +681,7 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
         for j in i + 1..runs.len() {
             let (a, b) = (&runs[i], &runs[j]);
             let class = crate::registry::class_for(&a.0, &b.0);
-            results.push(crate::compare::compare_runs(&a.0, &a.1, &b.0, &b.1, class, ctx, &mission));
+            results.push(crate::compare::compare_runs((&a.0, &a.1), (&b.0, &b.1), class, ctx, &mission));
         }
     }
     if args.format == OutputFormat::Json {
@@ -700,7 +700,7 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
 
 /// `compare`'s table, each pair's tolerance line, and why each disagreement is (or is not)
 /// explained.
-fn compare_text(results: &[crate::compare::PairResult], gains: &Gains) -> String {
+fn compare_text(results: &[crate::compare::PairResult], gains: &GainOverrides) -> String {
     use crate::compare::Outcome;
     let w = results.iter().flat_map(|r| [r.a.len(), r.b.len()]).max().unwrap_or(0).max(16);
     let mut out = format!("{:<w$} {:<w$} {:<10} {:>6} {:>12} {:>12} {:>10}\n", "a", "b", "verdict", "rows", "max |Δpos|", "rms |Δpos|", "worst/tol");
@@ -873,7 +873,7 @@ fn report_header() -> String {
     let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs() as i64).unwrap_or(0);
     let date = chrono::DateTime::from_timestamp(now, 0).map(|d| d.format("%Y-%m-%d %H:%M:%S UTC").to_string()).unwrap_or_default();
     let command: Vec<String> = std::env::args().collect();
-    let (c, d) = (crate::compare::context(&Gains::default()), &sans_port::toetypes::K1);
+    let (c, d) = (crate::compare::context(&GainOverrides::default()), &sans_port::toetypes::K1);
     format!(
         "sans {} · commit {commit} · {date}\ncommand: {}\ngains: each implementation's own defaults — LISP and reference K1 {} K2 {} K3 {} K4 {} Kb {} (*filter-parameter-list*); C++ K1 {d} K2 {} K3 {} K4 {} (toetypes.h)\n\n",
         env!("CARGO_PKG_VERSION"),
@@ -888,7 +888,7 @@ fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
         VariantArg::New => sans_reference::Variant::New,
         VariantArg::Old => sans_reference::Variant::Original,
     };
-    let gains = Gains::parse(&args.gains)?;
+    let gains = GainOverrides::parse(&args.gains)?;
     let mission = read_mission(&args.mission)?;
     let rungs = crate::ladder::ladder(&mission, &gains, variant)?;
     let report = crate::json::ladder_report(&args.mission, &format!("{:?}", args.variant).to_lowercase(), &args.gains, &rungs, &mission);

@@ -3,12 +3,12 @@
 
 use std::fmt;
 
-use crate::gains::Gains;
+use crate::gains::GainOverrides;
 use crate::implementations::{Failure, Run};
 use crate::mission::{field, Mission, MissionRecord};
 use crate::registry::pair_variant;
 use crate::states::{column, StateRow, StepKind, COLUMNS};
-use crate::tolerance::{Context, Largest, ToleranceClass, Tolerances};
+use crate::tolerance::{Feedback, Largest, ToleranceClass, Tolerances};
 use crate::truth::Truth;
 
 /// Where two runs first part.
@@ -212,15 +212,18 @@ impl PairResult {
 
 /// The comparison context of gains; a gain not given takes the smallest default of the LISP
 /// and C++ (the most conservative tolerance). The variant is the pair's ([`compare_runs`]).
-pub fn context(gains: &Gains) -> Context {
+pub fn context(gains: &GainOverrides) -> Feedback {
     let g = |name: &str, default: f64| gains.wide(name).unwrap_or(default);
-    Context { k1: g("k1", 0.6), k2: g("k2", 0.6), k3: g("k3", 0.5), k4: g("k4", 0.7), kb: g("kb", 0.0), variant: None }
+    Feedback { k1: g("k1", 0.6), k2: g("k2", 0.6), k3: g("k3", 0.5), k4: g("k4", 0.7), kb: g("kb", 0.0), variant: None }
 }
+
+/// One side of a comparison: its id and its run.
+pub type Side<'a> = (&'a str, &'a Run);
 
 /// Compares run `b` against run `a` (whose rows set the tolerance scale) on `mission`, the
 /// mission both ran; the current's coupling is that of the variant both ids name.
-pub fn compare_runs(a_id: &str, a: &Run, b_id: &str, b: &Run, class: ToleranceClass, context: Context, mission: &Mission) -> PairResult {
-    let context = Context { variant: pair_variant(a_id, b_id), ..context };
+pub fn compare_runs((a_id, a): Side, (b_id, b): Side, class: ToleranceClass, context: Feedback, mission: &Mission) -> PairResult {
+    let context = Feedback { variant: pair_variant(a_id, b_id), ..context };
     let mut result = PairResult::new(a_id, b_id, class);
     let mut tolerances = Tolerances::new(class, context);
     let mut sum_squares = 0.0;
@@ -341,7 +344,7 @@ mod tests {
     #[test]
     fn the_largest_position_difference_its_row_and_the_rms_by_hand() {
         let m = mission();
-        let g = Gains::default();
+        let g = GainOverrides::default();
         let run = lookup("cpp-new").unwrap().run(&m, &g, RunOptions::default()).unwrap();
         // 3 ft north and 4 ft east on rows 10 and 30 (5 ft each, a tie), nowhere else.
         let mut moved = run.clone();
@@ -350,7 +353,7 @@ mod tests {
             r.values[column::NORTH] = Some(r.values[column::NORTH].unwrap() + 3.0);
             r.values[column::EAST] = Some(r.values[column::EAST].unwrap() + 4.0);
         }
-        let r = compare_runs("cpp-new", &run, "x", &moved, ToleranceClass::Double, context(&g), &m);
+        let r = compare_runs(("cpp-new", &run), ("x", &moved), ToleranceClass::Double, context(&g), &m);
         assert_relative_eq!(r.max_position, 5.0, max_relative = 1e-12);
         assert_eq!(r.max_position_row, 10, "the first of equal maxima");
         assert_relative_eq!(r.rms_position, (2.0 * 25.0 / 50.0f64).sqrt(), max_relative = 1e-12);
@@ -359,15 +362,15 @@ mod tests {
     #[test]
     fn identical_runs_agree_and_a_shift_diverges() {
         let m = mission();
-        let g = Gains::default();
+        let g = GainOverrides::default();
         let run = lookup("cpp-new").unwrap().run(&m, &g, RunOptions::default()).unwrap();
         let ctx = context(&g);
-        let r = compare_runs("cpp-new", &run, "cpp-new", &run, ToleranceClass::Double, ctx, &m);
+        let r = compare_runs(("cpp-new", &run), ("cpp-new", &run), ToleranceClass::Double, ctx, &m);
         assert!(r.agrees());
         assert_eq!(r.rows, 50);
         let mut shifted = run.clone();
         shifted.states.rows[20].values[column::NORTH] = Some(shifted.states.rows[20].values[column::NORTH].unwrap() + 1e-3);
-        let r = compare_runs("cpp-new", &run, "x", &shifted, ToleranceClass::DoubleWithFloatMatrices, ctx, &m);
+        let r = compare_runs(("cpp-new", &run), ("x", &shifted), ToleranceClass::DoubleWithFloatMatrices, ctx, &m);
         let Outcome::Diverged(d) = r.outcome else { panic!("{r:?}") };
         assert_eq!((d.row, d.column), (20, "north"));
         let m = metrics(&run, &m, &Truth::mission_fields(&m));
@@ -386,11 +389,11 @@ mod tests {
     }
 
     fn reference_run(m: &Mission) -> Run {
-        lookup("ref-new:cpp").unwrap().run(m, &Gains::default(), RunOptions::default()).unwrap()
+        lookup("ref-new:cpp").unwrap().run(m, &GainOverrides::default(), RunOptions::default()).unwrap()
     }
 
     fn compare(a: &Run, b: &Run, m: &Mission) -> PairResult {
-        compare_runs("ref-new:cpp", a, "ref-new:cpp", b, ToleranceClass::DoubleWithFloatMatrices, context(&Gains::default()), m)
+        compare_runs(("ref-new:cpp", a), ("ref-new:cpp", b), ToleranceClass::DoubleWithFloatMatrices, context(&GainOverrides::default()), m)
     }
 
     fn stop(run: &mut Run, index: usize) {
@@ -453,12 +456,12 @@ mod tests {
         // ref-new:cpp against itself: the tolerances are the new variant's alone, not the
         // larger of both variants' (which a pair of unknown variant gets).
         let m = mission();
-        let g = Gains::default();
+        let g = GainOverrides::default();
         let run = lookup("ref-new:cpp").unwrap().run(&m, &g, RunOptions::default()).unwrap();
         let class = ToleranceClass::DoubleWithFloatMatrices;
-        let r = compare_runs("cpp-new", &run, "ref-new:cpp", &run, class, context(&g), &m);
+        let r = compare_runs(("cpp-new", &run), ("ref-new:cpp", &run), class, context(&g), &m);
         let replay = |variant| {
-            let mut t = Tolerances::new(class, Context { variant, ..context(&g) });
+            let mut t = Tolerances::new(class, Feedback { variant, ..context(&g) });
             for (row, record) in run.states.rows.iter().zip(&m.records) {
                 t.next(row, record);
             }
@@ -601,7 +604,7 @@ mod tests {
         let a = run_at(&truth, &times, |_| (0.0, 0.0));
         let b = run_at(&truth, &times, |k| (0.0, if k == 1 { 2.0 } else { 0.0 }));
         let m = Mission { records: times.iter().map(|&t| MissionRecord::from_wide([t, 0.0, 0.0, -32.2185, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])).collect() };
-        let r = compare_runs("a", &a, "b", &b, ToleranceClass::Double, context(&Gains::default()), &m);
+        let r = compare_runs(("a", &a), ("b", &b), ToleranceClass::Double, context(&GainOverrides::default()), &m);
         assert_eq!((r.max_position, r.max_position_row), (2.0, 1));
     }
 
@@ -612,13 +615,13 @@ mod tests {
         let (mut empty_a, mut empty_b) = (a.clone(), a.clone());
         stop(&mut empty_a, 0);
         stop(&mut empty_b, 0);
-        let r = compare_runs("x", &empty_a, "y", &empty_b, ToleranceClass::Double, context(&Gains::default()), &m);
+        let r = compare_runs(("x", &empty_a), ("y", &empty_b), ToleranceClass::Double, context(&GainOverrides::default()), &m);
         assert_eq!((r.rows, r.rms_position), (0, 0.0), "no NaN from 0/0");
         assert!(r.outcome.verdict() == "stopped");
         // The side named is the one that stopped, whichever it is.
-        let r = compare_runs("first", &empty_a, "second", &a, ToleranceClass::Double, context(&Gains::default()), &m);
+        let r = compare_runs(("first", &empty_a), ("second", &a), ToleranceClass::Double, context(&GainOverrides::default()), &m);
         assert!(matches!(&r.outcome, Outcome::Failed { side, .. } if side == "first"), "{r:?}");
-        let r = compare_runs("first", &a, "second", &empty_b, ToleranceClass::Double, context(&Gains::default()), &m);
+        let r = compare_runs(("first", &a), ("second", &empty_b), ToleranceClass::Double, context(&GainOverrides::default()), &m);
         assert!(matches!(&r.outcome, Outcome::Failed { side, .. } if side == "second"), "{r:?}");
     }
 

@@ -27,14 +27,14 @@ pub const MAX_CURRENT: f64 = 100.0;
 
 /// Parsed `--gains`: names and their decimal text, in the order given.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Gains {
+pub struct GainOverrides {
     entries: Vec<(String, String)>,
 }
 
-impl Gains {
+impl GainOverrides {
     /// Parses `name=value,name=value`; checks names and ranges (not which implementation
-    /// accepts which name: see [`Gains::check_known`]).
-    pub fn parse(text: &str) -> anyhow::Result<Gains> {
+    /// accepts which name: see [`GainOverrides::check_known`]).
+    pub fn parse(text: &str) -> anyhow::Result<GainOverrides> {
         let mut entries: Vec<(String, String)> = vec![];
         for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
             let Some((name, value)) = item.split_once('=') else {
@@ -60,7 +60,7 @@ impl Gains {
             }
             entries.push((name.to_string(), value.to_string()));
         }
-        Ok(Gains { entries })
+        Ok(GainOverrides { entries })
     }
 
     /// Fails if a gain is not one `implementation` has.
@@ -100,11 +100,11 @@ mod tests {
 
     #[test]
     fn parses_and_rejects() {
-        let g = Gains::parse("k1=0.6, k4=0.7").unwrap();
+        let g = GainOverrides::parse("k1=0.6, k4=0.7").unwrap();
         assert_eq!(g.single("k1"), Some(0.6f32));
         assert_eq!(g.wide("k4"), Some(0.7));
         assert!(g.check_known("cpp-new", &["k1", "k2", "k3", "k4"]).is_ok());
-        let e = |t: &str| Gains::parse(t).unwrap_err().to_string();
+        let e = |t: &str| GainOverrides::parse(t).unwrap_err().to_string();
         assert!(e("k9=1").contains("unknown gain `k9`"));
         assert!(e("k1").contains("expected name=value"));
         assert!(e("k1=x").contains("expected a finite number"));
@@ -112,6 +112,6 @@ mod tests {
         assert!(e("k1=-1").contains("out of range"));
         assert!(e("k1=21").contains("out of range"));
         assert!(e("k1=1,k1=2").contains("twice"));
-        assert!(Gains::parse("kb=1").unwrap().check_known("cpp-new", &["k1"]).unwrap_err().to_string().contains("cpp-new has no gain `kb`"));
+        assert!(GainOverrides::parse("kb=1").unwrap().check_known("cpp-new", &["k1"]).unwrap_err().to_string().contains("cpp-new has no gain `kb`"));
     }
 }

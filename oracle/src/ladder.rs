@@ -5,7 +5,7 @@
 use sans_reference::{Profile, Semantics, Variant};
 
 use crate::compare::{compare_runs, context, PairResult};
-use crate::gains::Gains;
+use crate::gains::GainOverrides;
 use crate::implementations::{Implementation, Reference, Run, RunOptions};
 use crate::mission::Mission;
 use crate::registry::{id_of, lookup, makeup, Language, Source};
@@ -32,7 +32,7 @@ pub const SWITCHES: [Switch; 7] = [
 ];
 
 /// The known differences of two implementations, each named.
-pub fn known_differences(a: &str, b: &str, gains: &Gains) -> Vec<String> {
+pub fn known_differences(a: &str, b: &str, gains: &GainOverrides) -> Vec<String> {
     let (Some(ma), Some(mb)) = (makeup(a), makeup(b)) else { return vec![] };
     let mut out = vec![];
     if ma.variant != mb.variant {
@@ -68,7 +68,7 @@ pub struct Rung {
 }
 
 /// Walks from `cpp-{v}` to `lisp-{v}`. The gains given apply to every rung.
-pub fn ladder(mission: &Mission, gains: &Gains, variant: Variant) -> anyhow::Result<Vec<Rung>> {
+pub fn ladder(mission: &Mission, gains: &GainOverrides, variant: Variant) -> anyhow::Result<Vec<Rung>> {
     let run = |i: &dyn Implementation| i.run(mission, gains, RunOptions::default());
     let cpp = id_of(&Source::Port(Language::Cpp, variant));
     let mut climb = Climb { mission, ctx: context(gains), previous: (cpp.to_string(), run(lookup(cpp)?.as_ref())?), rungs: vec![] };
@@ -98,7 +98,7 @@ pub fn ladder(mission: &Mission, gains: &Gains, variant: Variant) -> anyhow::Res
 /// The ladder so far, and the run of its top rung.
 struct Climb<'a> {
     mission: &'a Mission,
-    ctx: crate::tolerance::Context,
+    ctx: crate::tolerance::Feedback,
     previous: (String, Run),
     rungs: Vec<Rung>,
 }
@@ -108,7 +108,7 @@ impl Climb<'_> {
     /// calls the one below `previous`, as the ladder prints it.
     fn push(&mut self, label: String, change: String, next: Run, class: ToleranceClass, explained_by_change: bool) {
         let below = if explained_by_change { "previous" } else { self.previous.0.as_str() };
-        let comparison = compare_runs(below, &self.previous.1, &label, &next, class, self.ctx, self.mission);
+        let comparison = compare_runs((below, &self.previous.1), (&label, &next), class, self.ctx, self.mission);
         self.rungs.push(Rung { label: label.clone(), change, comparison: Some(comparison), explained_by_change });
         self.previous = (label, next);
     }

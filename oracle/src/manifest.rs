@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
-use crate::gains::Gains;
+use crate::gains::GainOverrides;
 
 /// The literal ports, which a gain set's snapshots may name.
 pub const PORTS: [&str; 4] = ["lisp-new", "lisp-old", "cpp-new", "cpp-old"];
@@ -99,8 +99,8 @@ impl GainSet {
     }
 
     /// The set's gains, validated as `--gains` is.
-    pub fn gains(&self) -> anyhow::Result<Gains> {
-        Gains::parse(&self.text())
+    pub fn gains(&self) -> anyhow::Result<GainOverrides> {
+        GainOverrides::parse(&self.text())
     }
 }
 

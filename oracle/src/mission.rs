@@ -9,7 +9,6 @@
 //! the shortest decimal of `wide`; every constructor defines `single` as the `f32` reading of
 //! that same decimal, so writing and reading back preserves both, bit for bit.
 
-use std::fmt;
 use std::io::{self, BufRead, BufReader, Read, Write};
 use std::path::{Path, PathBuf};
 
@@ -115,20 +114,34 @@ impl Format {
 }
 
 /// What is wrong with a mission file.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ErrorKind {
+    #[error("cannot read: {0}")]
     Io(String),
+    #[error("unknown mission format: expected a `.dat` or `.csv` file name")]
     UnknownFormat,
+    #[error("empty mission: expected at least one record")]
     Empty,
+    #[error("expected the header `{}`, found `{}`", FIELDS.join(","), .found.escape_debug())]
     BadHeader { found: String },
+    #[error("expected 16 fields, found {found}")]
     FieldCount { found: usize },
+    // Escaped, so that a byte-order mark, a NUL or a control character shows.
+    #[error("expected a number, found `{}`", .text.escape_debug())]
     NotNumeric { text: String },
+    #[error("expected a finite number, found `{}`", .text.escape_debug())]
     NotFinite { text: String },
+    #[error("time goes backwards: {now} after {previous}")]
     TimeBackwards { previous: f64, now: f64 },
+    #[error("expected 0 or 1, found `{}`", .text.escape_debug())]
     BadGpsFix { text: String },
+    #[error("truncated last line: expected a line ending (was the file cut short?)")]
     Truncated,
+    #[error("not UTF-8 text: expected ASCII numbers")]
     NotUtf8,
+    #[error("line longer than {} KiB: expected 16 numbers", MAX_LINE_BYTES / 1024)]
     LineTooLong,
+    #[error("more than {limit} records: split the mission")]
     TooManyRecords { limit: usize },
 }
 
@@ -141,7 +154,8 @@ pub const MAX_LINE_BYTES: usize = 64 * 1024;
 
 /// An error naming the file, the line (1-based; 0 when it concerns the whole file) and the
 /// field.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}: {kind}", place(.path, *.line, *.field))]
 pub struct MissionError {
     pub path: PathBuf,
     pub line: usize,
@@ -155,35 +169,17 @@ impl MissionError {
     }
 }
 
-impl fmt::Display for MissionError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.path.display())?;
-        if self.line > 0 {
-            write!(f, ":{}", self.line)?;
-        }
-        if let Some(field) = self.field {
-            write!(f, ": field `{field}`")?;
-        }
-        match &self.kind {
-            ErrorKind::Io(e) => write!(f, ": cannot read: {e}"),
-            ErrorKind::UnknownFormat => write!(f, ": unknown mission format: expected a `.dat` or `.csv` file name"),
-            ErrorKind::Empty => write!(f, ": empty mission: expected at least one record"),
-            ErrorKind::BadHeader { found } => write!(f, ": expected the header `{}`, found `{}`", FIELDS.join(","), found.escape_debug()),
-            ErrorKind::FieldCount { found } => write!(f, ": expected 16 fields, found {found}"),
-            // Escaped, so that a byte-order mark, a NUL or a control character shows.
-            ErrorKind::NotNumeric { text } => write!(f, ": expected a number, found `{}`", text.escape_debug()),
-            ErrorKind::NotFinite { text } => write!(f, ": expected a finite number, found `{}`", text.escape_debug()),
-            ErrorKind::TimeBackwards { previous, now } => write!(f, ": time goes backwards: {now} after {previous}"),
-            ErrorKind::BadGpsFix { text } => write!(f, ": expected 0 or 1, found `{}`", text.escape_debug()),
-            ErrorKind::Truncated => write!(f, ": truncated last line: expected a line ending (was the file cut short?)"),
-            ErrorKind::NotUtf8 => write!(f, ": not UTF-8 text: expected ASCII numbers"),
-            ErrorKind::LineTooLong => write!(f, ": line longer than {} KiB: expected 16 numbers", MAX_LINE_BYTES / 1024),
-            ErrorKind::TooManyRecords { limit } => write!(f, ": more than {limit} records: split the mission"),
-        }
+/// `PATH:LINE: field `NAME``, the parts known.
+fn place(path: &Path, line: usize, field: Option<&str>) -> String {
+    let mut out = path.display().to_string();
+    if line > 0 {
+        out += &format!(":{line}");
     }
+    if let Some(field) = field {
+        out += &format!(": field `{field}`");
+    }
+    out
 }
-
-impl std::error::Error for MissionError {}
 
 /// Streams records from a mission file in constant memory.
 pub struct MissionReader<R> {

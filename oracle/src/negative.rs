@@ -8,12 +8,12 @@
 use sans_reference::{Fault, Profile, Variant};
 
 use crate::compare::{compare_runs, PairResult};
-use crate::gains::Gains;
+use crate::gains::GainOverrides;
 use crate::implementations::{Implementation, Perturbation, Reference, Run, RunOptions};
 use crate::mission::{field, Mission};
 use crate::registry::must_agree;
 use crate::states::column;
-use crate::tolerance::Context;
+use crate::tolerance::Feedback;
 
 /// The wrong filters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -130,7 +130,7 @@ impl Implementation for Wrong {
         self.reference.gain_names()
     }
 
-    fn run(&self, mission: &Mission, gains: &Gains, options: RunOptions) -> anyhow::Result<Run> {
+    fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run> {
         let reference = Reference { perturbation: self.control.perturbation(mission), ..self.reference };
         let mut run = reference.run(mission, gains, options)?;
         let rows = &mut run.states.rows;
@@ -157,7 +157,7 @@ impl Implementation for Wrong {
 
 /// Runs every control that applies to the mission in place of the reference side of a
 /// must-agree pair and compares it with the port; each result must disagree.
-pub fn run_controls(port_id: &str, port: &Run, mission: &Mission, gains: &Gains, context: Context) -> anyhow::Result<Vec<(Control, PairResult)>> {
+pub fn run_controls(port_id: &str, port: &Run, mission: &Mission, gains: &GainOverrides, context: Feedback) -> anyhow::Result<Vec<(Control, PairResult)>> {
     let (variant, profile) = match port_id {
         "lisp-new" => (Variant::New, Profile::Lisp),
         "lisp-old" => (Variant::Original, Profile::Lisp),
@@ -171,7 +171,7 @@ pub fn run_controls(port_id: &str, port: &Run, mission: &Mission, gains: &Gains,
     for control in CONTROLS.into_iter().filter(|c| c.applies(mission)) {
         let wrong = Wrong::new(control, variant, profile);
         let run = wrong.run(mission, gains, RunOptions::default())?;
-        out.push((control, compare_runs(port_id, port, &wrong.id(), &run, class, context, mission)));
+        out.push((control, compare_runs((port_id, port), (&wrong.id(), &run), class, context, mission)));
     }
     Ok(out)
 }
@@ -252,7 +252,7 @@ mod tests {
     #[test]
     fn the_row_controls_shift_by_one_sample_and_offset_from_the_leg() {
         let dive = mission(20, &[0, 1, 10]);
-        let gains = Gains::default();
+        let gains = GainOverrides::default();
         let honest = Reference::new(Variant::New, Profile::Clean).run(&dive, &gains, RunOptions::default()).unwrap();
         let late = Wrong::new(Control::OneSampleLate, Variant::New, Profile::Clean).run(&dive, &gains, RunOptions::default()).unwrap();
         for k in 1..honest.states.rows.len() {

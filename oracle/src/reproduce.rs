@@ -10,7 +10,7 @@ use std::path::Path;
 use anyhow::Context as _;
 use rayon::prelude::*;
 
-use crate::gains::Gains;
+use crate::gains::GainOverrides;
 use crate::implementations::{Run, RunOptions};
 use crate::mission::{field, Mission};
 use crate::plots::{line_plot, Series};
@@ -89,9 +89,9 @@ impl Figure {
         format!("{variant} filter version, {}{language}, K1: {k1:.1}; K2: {k2:.1}; K3: {k3:.1}; K4: {k4:.1} (current 0.5 N, {:.1} E)", if self.noise { "added noise, " } else { "" }, self.current_east)
     }
 
-    pub fn gains(&self) -> Gains {
+    pub fn gains(&self) -> GainOverrides {
         let [k1, k2, k3, k4] = self.gains;
-        Gains::parse(&format!("k1={k1},k2={k2},k3={k3},k4={k4}")).expect("the captions' gains are valid")
+        GainOverrides::parse(&format!("k1={k1},k2={k2},k3={k3},k4={k4}")).expect("the captions' gains are valid")
     }
 }
 
@@ -102,7 +102,7 @@ pub fn mission(current_east: f64, noise: bool, seed: u64) -> anyhow::Result<Miss
 }
 
 /// The error just before each surfacing (ft), for `implementation` with `gains` on `mission`.
-pub fn surfacing_errors(implementation: &str, gains: &Gains, mission: &Mission) -> anyhow::Result<(Vec<f64>, Run)> {
+pub fn surfacing_errors(implementation: &str, gains: &GainOverrides, mission: &Mission) -> anyhow::Result<(Vec<f64>, Run)> {
     let run = lookup(implementation)?.run(mission, gains, RunOptions::default())?;
     let errors = fix_periods(&run, mission, &Truth::mission_fields(mission)).iter().map(|p| p.error).collect();
     Ok((errors, run))
@@ -160,7 +160,7 @@ fn noise_study(seeds: &[u64]) -> anyhow::Result<NoiseStudy> {
     let mut out = vec![];
     for implementation in ["lisp-new", "cpp-new"] {
         for k in [0.0, 0.1, 0.2, 0.4, 0.8] {
-            let gains = Gains::parse(&format!("k1={k},k2={k},k3=0.5,k4=0.7"))?;
+            let gains = GainOverrides::parse(&format!("k1={k},k2={k},k3=0.5,k4=0.7"))?;
             let errors: Vec<Vec<f64>> = missions.par_iter().map(|m| surfacing_errors(implementation, &gains, m).map(|e| e.0)).collect::<anyhow::Result<_>>()?;
             let period = |p: usize| errors.iter().filter_map(|e| e.get(p).copied()).collect::<Vec<f64>>();
             out.push(((implementation, k), [period(0), period(1)]));

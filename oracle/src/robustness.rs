@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use crate::gains::Gains;
+use crate::gains::GainOverrides;
 use crate::mission::{read_mission_from, Format, Mission};
 use crate::segments::{parse_trajectory, MAX_MISSION_SECONDS};
 use crate::simulate::{sim_lisp, sim_ref, Current, ThesisNoise};
@@ -71,7 +71,7 @@ fn finite_or_refused(mission: anyhow::Result<Mission>) {
 /// mission without panicking.
 pub fn gains(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    if let Ok(g) = Gains::parse(text) {
+    if let Ok(g) = GainOverrides::parse(text) {
         let mission = short_mission();
         for id in ["lisp-new", "cpp-old", "ref-new:clean"] {
             let implementation = crate::registry::lookup(id).expect("a registered id");

@@ -11,7 +11,7 @@ use anyhow::{bail, Context as _};
 use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 
-use crate::gains::Gains;
+use crate::gains::GainOverrides;
 use crate::implementations::{Run, RunOptions};
 use crate::mission::{field, Mission};
 use crate::registry::lookup;
@@ -53,7 +53,7 @@ impl Grid {
     }
 
     /// Every gain set, in a fixed order (the last axis varies fastest).
-    pub fn sets(&self) -> anyhow::Result<Vec<Gains>> {
+    pub fn sets(&self) -> anyhow::Result<Vec<GainOverrides>> {
         let mut sets: Vec<Vec<(String, String)>> = vec![vec![]];
         for (name, values) in &self.axes {
             sets = sets.into_iter().flat_map(|s| values.iter().map(move |v| [s.clone(), vec![(name.clone(), v.clone())]].concat())).collect();
@@ -65,7 +65,7 @@ impl Grid {
                     s.push((name.clone(), v));
                 }
                 let text: Vec<String> = s.iter().map(|(n, v)| format!("{n}={v}")).collect();
-                Gains::parse(&text.join(",")).map_err(|e| anyhow::anyhow!("--grid: {e}"))
+                GainOverrides::parse(&text.join(",")).map_err(|e| anyhow::anyhow!("--grid: {e}"))
             })
             .collect()
     }
@@ -107,7 +107,7 @@ pub struct SweepMission {
 /// The whole sweep: what runs, and its fingerprint (the same for every shard of it).
 pub struct Sweep {
     pub implementations: Vec<String>,
-    pub gains: Vec<Gains>,
+    pub gains: Vec<GainOverrides>,
     pub missions: Vec<SweepMission>,
     /// Everything that decides the rows (parameters and missions), for the fingerprint.
     pub definition: String,
@@ -151,7 +151,7 @@ impl Sweep {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn rows(&self, fingerprint: &str, r: usize, (k, n): (usize, usize), id: &str, sm: &SweepMission, gains: &Gains, run: &Run) -> String {
+    fn rows(&self, fingerprint: &str, r: usize, (k, n): (usize, usize), id: &str, sm: &SweepMission, gains: &GainOverrides, run: &Run) -> String {
         let g = |name: &str| gains.text(name).unwrap_or("default").to_string();
         let seed = sm.seed.map(|s| s.to_string()).unwrap_or_default();
         let (stopped, at) = match &run.failure {

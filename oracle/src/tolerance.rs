@@ -92,9 +92,10 @@ pub const GENERATORS: usize = 96;
 /// cannot fly there anyway).
 const MAX_PITCH: f64 = 1.5;
 
-/// What the tolerance of a mission run depends on besides the rows.
+/// The filter's feedback gains and the current's coupling (its variant): what the tolerance of a
+/// run depends on besides the rows.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Context {
+pub struct Feedback {
     /// The gains the runs use: K1 (roll, pitch), K2 (heading), K3 (velocity), K4 (current),
     /// Kb (rate bias).
     pub k1: f64,
@@ -291,7 +292,7 @@ pub fn reduce(generators: &mut Vec<Generator>, limit: usize) {
 /// Computes the tolerance of every column along a reference run.
 pub struct Tolerances {
     class: ToleranceClass,
-    context: Context,
+    context: Feedback,
     /// Largest magnitude of each state column of the reference run so far.
     max: [f64; 15],
     /// Largest body rate, compass heading and pitch seen in the mission so far.
@@ -316,7 +317,7 @@ pub struct Tolerances {
 }
 
 impl Tolerances {
-    pub fn new(class: ToleranceClass, context: Context) -> Self {
+    pub fn new(class: ToleranceClass, context: Feedback) -> Self {
         let variants = match context.variant {
             Some(v) => vec![v],
             None => vec![Variant::New, Variant::Original],
@@ -397,7 +398,7 @@ impl Tolerances {
     }
 
     fn integrate(&mut self, dt: f64, reference: &StateRow, record: &MissionRecord) {
-        let Context { k1, k2, k3, kb, .. } = self.context;
+        let Feedback { k1, k2, k3, kb, .. } = self.context;
         let tilt_max = self.max[column::ROLL].max(self.max[column::PITCH]);
         let secant = 1.0 / tilt_max.min(MAX_PITCH).cos();
         let tilt_source = self.state_rounding(tilt_max) + self.rounding(dt * (self.max_rate * secant + k1 * std::f64::consts::FRAC_PI_2));
@@ -515,8 +516,8 @@ mod tests {
 
     const E: f64 = f32::EPSILON as f64 / 2.0;
 
-    fn context() -> Context {
-        Context { k1: 0.6, k2: 0.6, k3: 0.5, k4: 0.7, kb: 0.0, variant: Some(Variant::New) }
+    fn context() -> Feedback {
+        Feedback { k1: 0.6, k2: 0.6, k3: 0.5, k4: 0.7, kb: 0.0, variant: Some(Variant::New) }
     }
 
     fn row(time: f64, step: StepKind) -> StateRow {
@@ -748,7 +749,7 @@ mod tests {
 
     #[test]
     fn non_finite_inputs_keep_every_tolerance_finite() {
-        let mut t = Tolerances::new(ToleranceClass::Single, Context { variant: None, ..context() });
+        let mut t = Tolerances::new(ToleranceClass::Single, Feedback { variant: None, ..context() });
         let mut bad = row(0.1, StepKind::Integrated);
         bad.values[column::NORTH] = Some(f64::NAN);
         bad.values[column::PITCH] = Some(f64::INFINITY);
@@ -798,7 +799,7 @@ mod tests {
     /// The tolerances after a set-up row and two integration steps with every input
     /// non-zero (so that no term is multiplied away).
     fn after_two_steps(class: ToleranceClass) -> [Option<f64>; 15] {
-        let ctx = Context { k1: 0.6, k2: 0.6, k3: 0.5, k4: 0.7, kb: 0.3, variant: Some(Variant::New) };
+        let ctx = Feedback { k1: 0.6, k2: 0.6, k3: 0.5, k4: 0.7, kb: 0.3, variant: Some(Variant::New) };
         let mut t = Tolerances::new(class, ctx);
         let values = [0.0, 10.0, -20.0, 2.0, 0.1, 0.2, 1.0, 3.0, -4.0, 0.5, 0.5, -0.25, 0.01, -0.02, 0.03];
         let row = |time: f64, step| {

@@ -11,7 +11,7 @@
 
 use rayon::prelude::*;
 
-use crate::gains::{Gains, MAX_GAIN};
+use crate::gains::{GainOverrides, MAX_GAIN};
 use crate::implementations::RunOptions;
 use crate::registry::lookup;
 use crate::sweep::{fix_periods, Grid, SweepMission};
@@ -73,7 +73,7 @@ pub struct Study<'a> {
 }
 
 /// A run's score on one mission.
-fn score(objective: Objective, implementation: &str, gains: &Gains, m: &SweepMission) -> anyhow::Result<f64> {
+fn score(objective: Objective, implementation: &str, gains: &GainOverrides, m: &SweepMission) -> anyhow::Result<f64> {
     let run = lookup(implementation)?.run(&m.mission, gains, RunOptions::default())?;
     if run.failure.is_some() {
         return Ok(f64::INFINITY);
@@ -103,14 +103,14 @@ pub fn median_with_interval(values: &[f64]) -> (f64, f64, f64) {
     (median, v[low - 1], v[high - 1])
 }
 
-/// Gains with the tuned values and the grid's ties.
-fn gains_of(grid: &Grid, values: &[(String, f64)]) -> anyhow::Result<Gains> {
+/// GainOverrides with the tuned values and the grid's ties.
+fn gains_of(grid: &Grid, values: &[(String, f64)]) -> anyhow::Result<GainOverrides> {
     let mut text: Vec<String> = values.iter().map(|(n, v)| format!("{n}={v}")).collect();
     for (name, source) in &grid.ties {
         let v = values.iter().find(|(n, _)| n == source).expect("a tie copies a tuned gain").1;
         text.push(format!("{name}={v}"));
     }
-    Gains::parse(&text.join(","))
+    GainOverrides::parse(&text.join(","))
 }
 
 /// The objective of `values` over `missions`.

@@ -7,7 +7,7 @@ use sans_port::postnav::{NavStep, Navigator};
 use sans_reference::Variant;
 
 use super::{Artifacts, Event, Implementation, Run, RunOptions};
-use crate::gains::Gains;
+use crate::gains::GainOverrides;
 use crate::mission::{Mission, MissionRecord};
 use crate::states::{column, Precision, StateRow, StateTrajectory, StepKind};
 
@@ -25,7 +25,7 @@ struct Defines {
 }
 
 impl Defines {
-    fn of(gains: &Gains) -> Defines {
+    fn of(gains: &GainOverrides) -> Defines {
         let gain = |name: &str| gains.wide(name).map(|v| v as f32);
         Defines { k1: gain("k1"), k2: gain("k2"), k3: gain("k3"), k4: gain("k4") }
     }
@@ -170,7 +170,7 @@ impl Implementation for CppPort {
         crate::gains::CPP_GAINS
     }
 
-    fn run(&self, mission: &Mission, gains: &Gains, options: RunOptions) -> anyhow::Result<Run> {
+    fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run> {
         gains.check_known(&self.id(), self.gain_names())?;
         let defines = Defines::of(gains);
         let mut input = RecordStream::new(&mission.records);

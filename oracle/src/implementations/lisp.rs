@@ -5,7 +5,7 @@ use sans_port::perfect_autopilot::MissionElement;
 use sans_reference::Variant;
 
 use super::{Artifacts, Failure, Implementation, Run, RunOptions};
-use crate::gains::Gains;
+use crate::gains::GainOverrides;
 use crate::mission::{field, Mission};
 use crate::states::{column, Precision, StateRow, StateTrajectory, StepKind};
 
@@ -47,7 +47,7 @@ pub struct LispPort(pub Variant);
 impl LispPort {
     /// `initialize-filter` with the printed defaults of `*filter-parameter-list*`, then the
     /// named overrides (the thesis's own edits, as `run_filter.lisp` applied them).
-    pub fn filter(&self, gains: &Gains) -> lisp::NavigationFilter {
+    pub fn filter(&self, gains: &GainOverrides) -> lisp::NavigationFilter {
         let p = lisp::FILTER_PARAMETER_LIST;
         let or_default = |name: &str, index: usize| gains.single(name).unwrap_or(p[index]);
         let mut filter = lisp::initialize_filter(
@@ -99,7 +99,7 @@ impl Implementation for LispPort {
         crate::gains::LISP_GAINS
     }
 
-    fn run(&self, mission: &Mission, gains: &Gains, options: RunOptions) -> anyhow::Result<Run> {
+    fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run> {
         gains.check_known(&self.id(), self.gain_names())?;
         let mut filter = self.filter(gains);
         let data = lisp_mission_data(mission);

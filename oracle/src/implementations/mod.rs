@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use crate::gains::Gains;
+use crate::gains::GainOverrides;
 use crate::mission::Mission;
 use crate::states::StateTrajectory;
 
@@ -108,5 +108,5 @@ pub trait Implementation: Sync {
     /// The gain names it accepts.
     fn gain_names(&self) -> &'static [&'static str];
     /// Runs on a mission.
-    fn run(&self, mission: &Mission, gains: &Gains, options: RunOptions) -> anyhow::Result<Run>;
+    fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run>;
 }

@@ -19,7 +19,7 @@ use sans_reference::{Profile, Variant};
 use serde::Deserialize;
 
 use super::{Artifacts, Implementation, Run, RunOptions};
-use crate::gains::Gains;
+use crate::gains::GainOverrides;
 use crate::mission::{read_mission_from, write_records, Format, Mission};
 use crate::states::{parse_states, StateTrajectory};
 use crate::tolerance::ToleranceClass;
@@ -159,7 +159,7 @@ impl Implementation for Outside {
         self.0.gain_names
     }
 
-    fn run(&self, mission: &Mission, gains: &Gains, _options: RunOptions) -> anyhow::Result<Run> {
+    fn run(&self, mission: &Mission, gains: &GainOverrides, _options: RunOptions) -> anyhow::Result<Run> {
         let id = self.id();
         gains.check_known(&id, self.gain_names())?;
         let scratch = tempfile::Builder::new().prefix("sans-exec-").tempdir().context("cannot make a scratch folder")?;

@@ -4,7 +4,7 @@ use nalgebra::{RealField, Vector2, Vector3};
 use sans_reference as reference;
 
 use super::{Artifacts, Event, Failure, Implementation, Run, RunOptions};
-use crate::gains::Gains;
+use crate::gains::GainOverrides;
 use crate::mission::{Mission, MissionRecord};
 use crate::registry::Source;
 use crate::states::{column, Precision, StateRow, StateTrajectory, StepKind};
@@ -144,7 +144,7 @@ impl Implementation for Reference {
         crate::gains::LISP_GAINS
     }
 
-    fn run(&self, mission: &Mission, gains: &Gains, _options: RunOptions) -> anyhow::Result<Run> {
+    fn run(&self, mission: &Mission, gains: &GainOverrides, _options: RunOptions) -> anyhow::Result<Run> {
         gains.check_known(&self.id(), self.gain_names())?;
         Ok(match self.precision {
             Precision::Single => self.run_in::<f32>(mission, |r, i| r.single[i], |n| gains.single(n)),
