@@ -3,6 +3,7 @@
 
 mod common;
 
+use approx::assert_abs_diff_eq;
 use common::{originals, run};
 use sans_oracle::mission::{field, read_mission, Mission, MissionRecord};
 use sans_oracle::segments::parse_trajectory;
@@ -163,7 +164,7 @@ fn l11_heading_innovation_is_not_wrapped() {
         let a = run(id, &m, "");
         let b = run(id, &shifted, "");
         let (ha, hb) = (a.states.rows[1100].values[column::HEADING].unwrap(), b.states.rows[1100].values[column::HEADING].unwrap());
-        assert!((hb - ha - two_pi).abs() < 0.05, "{id}: heading estimate {ha} vs {hb}");
+        assert_abs_diff_eq!(hb - ha, two_pi, epsilon = 0.05);
         let (na, nb) = (a.states.rows[1100].values[column::NORTH].unwrap(), b.states.rows[1100].values[column::NORTH].unwrap());
         assert!((na - nb).abs() > 0.02, "{id}: the spin through a full turn moves the track ({na} vs {nb})");
     }

@@ -4,6 +4,7 @@
 
 mod common;
 
+use approx::assert_abs_diff_eq;
 use std::path::{Path, PathBuf};
 
 use common::{root, sans};
@@ -195,8 +196,8 @@ fn fixture_add_converts_units_and_unwraps_the_heading() {
     let mission = read_mission(&fixture.join("mission.csv")).unwrap();
     assert_eq!(mission.records.len(), 40);
     let r = &mission.records[10];
-    assert!((r.wide[8] - 2.0 * 1852.0 / 3600.0 / 0.3048).abs() < 1e-9, "knots to ft/s");
-    assert!((r.wide[1] - 0.1 / 0.3048).abs() < 1e-9, "m/s² to ft/s²");
+    assert_abs_diff_eq!(r.wide[8], 2.0 * 1852.0 / 3600.0 / 0.3048, epsilon = 1e-9);
+    assert_abs_diff_eq!(r.wide[1], 0.1 / 0.3048, epsilon = 1e-9);
     // The compass crosses north (350° + 0.2°/sample): unwrapped, continuous, above 2π.
     let headings: Vec<f64> = mission.records.iter().map(|r| r.wide[7]).collect();
     assert!(headings.windows(2).all(|w| (w[1] - w[0]).abs() < 0.1), "{headings:?}");

@@ -3,6 +3,7 @@
 
 mod common;
 
+use approx::assert_abs_diff_eq;
 use common::assert_missions_agree;
 use sans_oracle::gains::GainOverrides;
 use sans_oracle::implementations::{Implementation, Reference, RunOptions};
@@ -87,8 +88,8 @@ fn each_switch_changes_the_run_where_its_quirk_acts() {
     let raw = run(&flipped(|_| {}), &jump);
     let wrapped = run(&flipped(|s| s.heading_innovation = HeadingInnovation::Wrapped), &jump);
     let heading = |r: &sans_oracle::implementations::Run| r.states.rows[1100].values[column::HEADING].unwrap();
-    assert!((heading(&raw) - heading(&base) - std::f64::consts::TAU).abs() < 0.05, "the raw innovation chases 2π");
-    assert!((heading(&wrapped) - heading(&base)).abs() < 1e-9, "the wrapped one does not notice");
+    assert_abs_diff_eq!(heading(&raw) - heading(&base), std::f64::consts::TAU, epsilon = 0.05);
+    assert_abs_diff_eq!(heading(&wrapped), heading(&base), epsilon = 1e-9);
 
     // variant: the current moves from the position rate to the velocity reference.
     let old = run(&Reference::new(Variant::Original, Profile::Cpp), &m);
@@ -126,9 +127,9 @@ fn sim_ref_sensor_models_are_seeded_and_bounded() {
     let fixes = |m: &Mission| m.records.iter().filter(|r| r.gps_fix()).count();
     assert!(fixes(&a) < fixes(&clean) / 2 + 10, "interval 2 s and 50 % dropouts: {} vs {}", fixes(&a), fixes(&clean));
     let mean_speed_error: f64 = a.records.iter().zip(&clean.records).map(|(x, y)| x.wide[field::WATER_SPEED] - y.wide[field::WATER_SPEED]).sum::<f64>() / a.records.len() as f64;
-    assert!((mean_speed_error - 0.1).abs() < 0.01, "the bias shows: {mean_speed_error}");
+    assert_abs_diff_eq!(mean_speed_error, 0.1, epsilon = 0.01);
     for (x, y) in a.records.iter().zip(&clean.records) {
-        assert!((x.wide[field::AX] - y.wide[field::AX]).abs() <= 0.3);
+        assert_abs_diff_eq!(x.wide[field::AX], y.wide[field::AX], epsilon = 0.3);
         if !x.gps_fix() {
             assert_eq!(x.wide[field::NORTH], y.wide[field::NORTH], "truth off the fixes");
         }

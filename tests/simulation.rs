@@ -3,6 +3,7 @@
 
 mod common;
 
+use approx::assert_abs_diff_eq;
 use nalgebra::DMatrix;
 use sans_oracle::mission::field;
 use sans_oracle::segments::thesis_trajectory;
@@ -21,20 +22,20 @@ fn at(m: &[[f32; 16]], t: f32) -> [f32; 16] {
 fn thesis_mission_has_the_described_shape() {
     let m = mission();
     // Speed settles to 3 ft/s with a first-order lag (gain 1: 95 % after 3 s).
-    assert!((at(&m, 10.0)[field::WATER_SPEED] - 3.0).abs() < 1e-3);
+    assert_abs_diff_eq!(at(&m, 10.0)[field::WATER_SPEED], 3.0, epsilon = 1e-3);
     assert!(at(&m, 1.0)[field::WATER_SPEED] < 2.0);
     // Heading ≈ 1.0 rad after the first turn (0.1 rad/s from 1 s to 11 s).
     let heading = at(&m, 12.0)[field::HEADING];
-    assert!((heading - 1.0).abs() < 0.01, "{heading}");
+    assert_abs_diff_eq!(heading, 1.0, epsilon = 0.01);
     // Depth reaches ≈ 0.5 ft without large overshoot in the first dive.
     let dive: Vec<f32> = m.iter().filter(|r| (11.0..90.0).contains(&r[field::TIME])).map(|r| r[field::DEPTH]).collect();
     let max = dive.iter().cloned().fold(f32::MIN, f32::max);
     assert!((0.45..0.56).contains(&max), "max depth {max}");
-    assert!((at(&m, 85.0)[field::DEPTH] - 0.5).abs() < 0.02);
+    assert_abs_diff_eq!(at(&m, 85.0)[field::DEPTH], 0.5, epsilon = 0.02);
     // Roll peaks ≈ 0.18 rad near 43 s.
     let (t_peak, roll_peak) = m.iter().filter(|r| r[field::TIME] < 100.0).map(|r| (r[field::TIME], r[field::ROLL])).fold((0.0, f32::MIN), |a, b| if b.1 > a.1 { b } else { a });
-    assert!((roll_peak - 0.18).abs() < 0.005, "{roll_peak}");
-    assert!((t_peak - 43.0).abs() < 0.2, "{t_peak}");
+    assert_abs_diff_eq!(roll_peak, 0.18, epsilon = 0.005);
+    assert_abs_diff_eq!(t_peak, 43.0, epsilon = 0.2);
     // GPS fixes only while surfaced, once a second, in every surfaced period.
     for r in &m {
         if r[field::GPS_FIX] == 1.0 {
@@ -62,7 +63,7 @@ fn matrix_inverse_matches_nalgebra() {
         let theirs = DMatrix::from_fn(n, n, |i, j| m[i][j] as f64).try_inverse().unwrap();
         for i in 0..n {
             for j in 0..n {
-                assert!((ours[i][j] as f64 - theirs[(i, j)]).abs() < 1e-5, "{m:?}: {ours:?} vs {theirs}");
+                assert_abs_diff_eq!(ours[i][j] as f64, theirs[(i, j)], epsilon = 1e-5);
             }
         }
     }

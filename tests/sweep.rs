@@ -4,6 +4,7 @@
 
 mod common;
 
+use approx::assert_abs_diff_eq;
 use std::path::Path;
 
 use common::sans;
@@ -123,7 +124,7 @@ fn fix_period_metrics_by_hand() {
     assert_eq!((p.period, p.fix_time), (1, 8.0));
     // Just before it, record 7: 0.1 ft north, 0.5·6 = 3 ft east.
     assert!((p.north - 0.1).abs() < 1e-12 && (p.east - 3.0).abs() < 1e-12);
-    assert!((p.error - 0.1f64.hypot(3.0)).abs() < 1e-12);
+    assert_abs_diff_eq!(p.error, 0.1f64.hypot(3.0), epsilon = 1e-12);
     // The leg, records 2…7: east 0.5, 1.0, … 3.0 with 0.1 north.
     let leg: Vec<f64> = (1..=6).map(|j| 0.1f64.hypot(0.5 * j as f64)).collect();
     let rms = (leg.iter().map(|e| e * e).sum::<f64>() / 6.0).sqrt();
@@ -212,7 +213,7 @@ fn tune_refines_the_grids_best_and_its_objective_is_the_sweeps() {
     let mut means: Vec<f64> = per_seed.values().map(|v| v.iter().sum::<f64>() / v.len() as f64).collect();
     means.sort_by(f64::total_cmp);
     let median = (means[4] + means[5]) / 2.0;
-    assert!((median - best.2).abs() < 1e-5, "tune says {}, the sweep's rows {median}", best.2);
+    assert_abs_diff_eq!(median, best.2, epsilon = 1e-5);
 }
 
 #[test]

@@ -5,6 +5,7 @@
 
 mod common;
 
+use approx::assert_abs_diff_eq;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -144,14 +145,14 @@ fn a_phone_recording_imports_with_a_truthful_mapping() {
     assert_eq!(mission.records.len(), 116);
     let r = &mission.records[20];
     // Axes: forward = +y (0.1 m/s²), right = +x (0), down = −z (−g), in ft/s².
-    assert!((r.wide[field::AX] - 0.1 * FEET).abs() < 1e-9, "{}", r.wide[field::AX]);
+    assert_abs_diff_eq!(r.wide[field::AX], 0.1 * FEET, epsilon = 1e-9);
     assert!(r.wide[field::AY].abs() < 1e-12);
     assert!((r.wide[field::AZ] + G * FEET).abs() < 1e-9);
     // The yaw rate about phone up is −r about body down.
     assert!((r.wide[field::R] + 0.01).abs() < 1e-12);
     // Quaternion → heading: the bow points east, 90°, plus 2° declination.
-    assert!((r.wide[field::HEADING].to_degrees() - 92.0).abs() < 1e-9, "{}", r.wide[field::HEADING].to_degrees());
-    assert!((r.wide[field::WATER_SPEED] - 2.0 * FEET).abs() < 1e-9);
+    assert_abs_diff_eq!(r.wide[field::HEADING].to_degrees(), 92.0, epsilon = 1e-9);
+    assert_abs_diff_eq!(r.wide[field::WATER_SPEED], 2.0 * FEET, epsilon = 1e-9);
     // The 0/0 row is dropped by its fix type, so the origin is the first real fix (recording
     // t = 1 s, 2 m east of the start). Mission time t is recording time t + 0.5 s; a fix
     // record once a mission second, where the GPS has a sample on both sides no more than
@@ -290,8 +291,8 @@ fn an_nmea_marine_log_imports_and_a_bad_checksum_is_dropped_and_counted() {
     let mission = read_mission(&fixtures.join("recorded/marine/mission.csv")).unwrap();
     assert_eq!(mission.records.len(), 101);
     for r in &mission.records {
-        assert!((r.wide[field::HEADING].to_degrees() - 0.5).abs() < 1e-9, "the 9.5° sentence was dropped");
-        assert!((r.wide[field::WATER_SPEED] - 3.0 * 1852.0 / 3600.0 * FEET).abs() < 1e-9);
+        assert_abs_diff_eq!(r.wide[field::HEADING].to_degrees(), 0.5, epsilon = 1e-9);
+        assert_abs_diff_eq!(r.wide[field::WATER_SPEED], 3.0 * 1852.0 / 3600.0 * FEET, epsilon = 1e-9);
         assert!((r.wide[field::AZ] + 32.2185).abs() < 1e-9, "1 g in the thesis's g");
     }
     // Fixes at 0, 1, 2 s (the window), each 3 knots × 1 s further north.
@@ -299,7 +300,7 @@ fn an_nmea_marine_log_imports_and_a_bad_checksum_is_dropped_and_counted() {
     assert_eq!(fixes.len(), 3);
     for (k, f) in fixes.iter().enumerate() {
         let north = 3.0 * 1852.0 / 3600.0 * k as f64 * FEET;
-        assert!((f.wide[field::NORTH] - north).abs() <= 0.01 * north.max(1.0), "{} vs {north}", f.wide[field::NORTH]);
+        assert_abs_diff_eq!(f.wide[field::NORTH], north, epsilon = 0.01 * north.max(1.0));
     }
 }
 
@@ -426,8 +427,8 @@ fn velocity_speed_euler_yaw_own_time_columns_and_valid_ranges() {
     let mission = read_mission(&fixtures.join("recorded/velocity/mission.csv")).unwrap();
     for r in &mission.records {
         // |(0, 2)| m/s, bridged across the dropped row (0.2 s, within 0.25 s).
-        assert!((r.wide[field::WATER_SPEED] - 2.0 * FEET).abs() < 1e-9, "{}", r.wide[field::WATER_SPEED]);
+        assert_abs_diff_eq!(r.wide[field::WATER_SPEED], 2.0 * FEET, epsilon = 1e-9);
         // ENU yaw 0 is east: 90° clockwise from north, plus the 1° offset.
-        assert!((r.wide[field::HEADING].to_degrees() - 91.0).abs() < 1e-9);
+        assert_abs_diff_eq!(r.wide[field::HEADING].to_degrees(), 91.0, epsilon = 1e-9);
     }
 }

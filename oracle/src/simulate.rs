@@ -152,6 +152,7 @@ pub fn read_noise_model(path: &std::path::Path) -> anyhow::Result<sans_reference
 mod tests {
     use super::*;
     use crate::segments::thesis_trajectory;
+    use approx::assert_abs_diff_eq;
 
     #[test]
     fn noise_is_reproducible_and_seeded() {
@@ -163,9 +164,9 @@ mod tests {
         assert_eq!(a, b);
         assert_ne!(a, c);
         for (n, c) in a.records.iter().zip(&clean.records) {
-            assert!((n.single[1] - c.single[1]).abs() <= 0.3 + 1e-5);
-            assert!((n.single[3] - c.single[3]).abs() <= 0.6 + 1e-5);
-            assert!((n.single[7] - c.single[7]).abs() <= 0.034 + 1e-6);
+            assert_abs_diff_eq!(n.single[1], c.single[1], epsilon = 0.3 + 1e-5);
+            assert_abs_diff_eq!(n.single[3], c.single[3], epsilon = 0.6 + 1e-5);
+            assert_abs_diff_eq!(n.single[7], c.single[7], epsilon = 0.034 + 1e-6);
             assert_eq!(n.single[8..], c.single[8..], "no noise on water speed, position or GPS");
         }
         assert!(Current { north: "x".into(), east: "1".into() }.parse_checked().is_err());

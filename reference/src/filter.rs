@@ -511,6 +511,7 @@ impl<T: RealField + Copy> Filter<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_abs_diff_eq;
 
     fn level(time: f64, water_speed: f64) -> Measurement<f64> {
         Measurement { time, specific_force: Vector3::new(0.0, 0.0, -GRAVITY), body_rates: Vector3::zeros(), heading: 0.0, water_speed, gps: None }
@@ -520,9 +521,9 @@ mod tests {
     fn matrices_are_the_textbook_ones() {
         let r = rotation_matrix(0.1f64, -0.2, 0.3);
         assert!((r * r.transpose() - Matrix3::identity()).norm() < 1e-12);
-        assert!((r.determinant() - 1.0).abs() < 1e-12);
+        assert_abs_diff_eq!(r.determinant(), 1.0, epsilon = 1e-12);
         assert_eq!(euler_rate_matrix(0.0, 0.0), Matrix3::identity());
-        assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
+        assert_abs_diff_eq!(wrap_angle(3.0 * std::f64::consts::PI), std::f64::consts::PI, epsilon = 1e-12);
         assert!((wrap_angle(-0.5f64) + 0.5).abs() < 1e-15);
     }
 

@@ -203,6 +203,7 @@ impl NoiseSource {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_abs_diff_eq;
 
     #[test]
     fn streams_are_independent_and_seeded() {
@@ -228,7 +229,7 @@ mod tests {
         // After 1000 s the walk's σ is 0.01·√1000 ≈ 0.32; the mean error stays near the bias
         // plus a walk of that size.
         assert!(errors.iter().all(|e| (e - 0.2).abs() < 2.0));
-        assert!((errors[0] - 0.2).abs() < 0.05);
+        assert_abs_diff_eq!(errors[0], 0.2, epsilon = 0.05);
         assert!(NoiseModel { gps: GpsModel { dropout: 2.0, ..Default::default() }, ..Default::default() }.validate().is_err());
         assert!(NoiseModel { ax: SensorNoise { gaussian: -1.0, ..Default::default() }, ..Default::default() }.validate().unwrap_err().contains("ax.gaussian"));
     }
@@ -265,7 +266,7 @@ mod tests {
         // And the white noise has its σ: 10 000 draws within 5 % of 0.5 (standard error 0.7 %).
         let n = 10_000;
         let sigma = ((0..n).map(|_| s.error(sensor::HEADING, 0.1).powi(2)).sum::<f64>() / n as f64).sqrt();
-        assert!((sigma - 0.5).abs() < 0.025, "{sigma}");
+        assert_abs_diff_eq!(sigma, 0.5, epsilon = 0.025);
     }
 
     #[test]

@@ -133,6 +133,7 @@ pub fn simulate(config: &Config) -> Vec<TrueSample> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_abs_diff_eq;
 
     #[test]
     fn straight_run_hand_worked() {
@@ -148,9 +149,9 @@ mod tests {
         assert_eq!(s.len(), 10);
         assert_eq!(s[0].specific_force, Vector3::new(3.0, 0.0, -GRAVITY));
         // u = 0.3 after one step; x = 0.1·(0.3 + 0.5), ax = 1·(3 − 0.3).
-        assert!((s[1].water_speed - 0.3).abs() < 1e-15);
-        assert!((s[1].posture[0] - 0.08).abs() < 1e-15);
-        assert!((s[1].specific_force.x - 2.7).abs() < 1e-15);
-        assert!((s[1].posture[1] - 0.1).abs() < 1e-15);
+        assert_abs_diff_eq!(s[1].water_speed, 0.3, epsilon = 1e-15);
+        assert_abs_diff_eq!(s[1].posture[0], 0.08, epsilon = 1e-15);
+        assert_abs_diff_eq!(s[1].specific_force.x, 2.7, epsilon = 1e-15);
+        assert_abs_diff_eq!(s[1].posture[1], 0.1, epsilon = 1e-15);
     }
 }

@@ -616,12 +616,13 @@ pub fn read_truth(path: &Path) -> anyhow::Result<Vec<(f64, f64, f64)>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_abs_diff_eq;
 
     #[test]
     fn unwrap_removes_two_pi_steps() {
         let mut a = vec![3.0, -3.1, -2.9, 3.1];
         unwrap(&mut a);
-        assert!((a[1] - (-3.1 + std::f64::consts::TAU)).abs() < 1e-12);
+        assert_abs_diff_eq!(a[1], (-3.1 + std::f64::consts::TAU), epsilon = 1e-12);
         assert!(a.windows(2).all(|w| (w[1] - w[0]).abs() < 1.0), "{a:?}");
     }
 
@@ -639,8 +640,8 @@ mod tests {
 
     #[test]
     fn units() {
-        assert!((acceleration_scale("g").unwrap() - 32.2185).abs() < 1e-12);
-        assert!((speed_scale("knots").unwrap() - 1.6878098571).abs() < 1e-9);
+        assert_abs_diff_eq!(acceleration_scale("g").unwrap(), 32.2185, epsilon = 1e-12);
+        assert_abs_diff_eq!(speed_scale("knots").unwrap(), 1.6878098571, epsilon = 1e-9);
         assert!(acceleration_scale("furlongs").unwrap_err().to_string().contains("not known"));
     }
 }

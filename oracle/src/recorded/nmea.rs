@@ -323,6 +323,7 @@ fn first_rmc_date(text: &str) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_abs_diff_eq;
 
     /// Appends a correct checksum.
     fn sentence(body: &str) -> String {
@@ -361,7 +362,7 @@ mod tests {
         assert_eq!(gga[0].times.len(), 2);
         assert_eq!(gga[0].times[1] - gga[0].times[0], 1.0);
         assert_eq!(gga[0].lines, vec![2, 8]);
-        assert!((gga[0].values[1] - (50.0 + 0.001 / 60.0)).abs() < 1e-9);
+        assert_abs_diff_eq!(gga[0].values[1], (50.0 + 0.001 / 60.0), epsilon = 1e-9);
         assert_eq!(gga[1].values[0], -1.0);
         assert_eq!(gga[2].values[0], 1.0);
         // 2026-06-15 12:00:00 UTC.
