@@ -85,7 +85,8 @@ fn filters(c: &mut Criterion) {
             let mut input = RecordStream::new(black_box(&mission.records));
             let (mut out, mut err) = (Vec::new(), Vec::new());
             let mut north = 0.0;
-            postfish::main(&["postfish", "traject.dat"], &mut input, None, postins::Variant::New, &mut |_| {}, &mut |nav| north = nav.ins1.posture[0], &mut out, &mut err);
+            let io = postfish::Io { input_file: &mut input, position_data: None, cout: &mut out, cerr: &mut err };
+            postfish::main(&["postfish", "traject.dat"], io, postins::Variant::New, postfish::Hooks { configure: &mut |_| {}, after_nav_posit: &mut |nav| north = nav.ins1.posture[0] });
             north
         })
     });

@@ -68,7 +68,8 @@ fn per_sample_work_allocates_nothing() {
         let mut err = Vec::with_capacity(256);
         allocations_during(|| {
             let mut input = RecordStream::new(records);
-            sans_port::postfish::main(&["postfish", "traject.dat"], &mut input, None, sans_port::postins::Variant::New, &mut |_| {}, &mut |_| {}, &mut out, &mut err);
+            let io = sans_port::postfish::Io { input_file: &mut input, position_data: None, cout: &mut out, cerr: &mut err };
+            sans_port::postfish::main(&["postfish", "traject.dat"], io, sans_port::postins::Variant::New, sans_port::postfish::Hooks { configure: &mut |_| {}, after_nav_posit: &mut |_| {} });
         })
     };
     let short = cpp(&mission.records[..300]);

@@ -37,7 +37,8 @@ pub struct FixtureResult {
 pub struct GainSetResult {
     pub set: GainSet,
     pub pairs: Vec<PairResult>,
-    pub metrics: Vec<(String, Metrics)>,
+    /// Each run's navigation metrics, with where it stopped if it did.
+    pub metrics: Vec<(String, Option<crate::implementations::Failure>, Metrics)>,
 }
 
 impl FixtureResult {
@@ -110,7 +111,7 @@ pub fn check_gain_sets(mission: &Mission, truth: &Truth, sets: &[GainSet], pairs
     let mut out = vec![];
     for set in sets {
         let (runs, results) = run_pairs(mission, &set.gains()?, truth, pairs).with_context(|| format!("gain set `{}`", set.name))?;
-        let metrics = runs.into_iter().map(|(id, _, m)| (id, m)).collect();
+        let metrics = runs.into_iter().map(|(id, run, m)| (id, run.failure, m)).collect();
         out.push(GainSetResult { set: set.clone(), pairs: results, metrics });
     }
     Ok(out)

@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use crate::reproduce::{median_interval, Claim, Figure, NoiseStudy};
+use crate::reproduce::{median_and_spread, Claim, Figure, NoiseStudy};
 
 /// A change is perceptible when some surfacing error moves by more than this many feet and by
 /// more than [`PERCEPTIBLE_SHARE`] of its value (the thesis judged by eye on plots of a few
@@ -169,7 +169,7 @@ fn zero_best_without_noise(e: &Errors) -> anyhow::Result<Claim> {
 }
 
 fn noise_claims(noisy: &NoiseStudy, seeds: usize) -> Vec<Claim> {
-    let summary = |id: &str, k: f64, p: usize| noisy.iter().find(|((i, kk), _)| *i == id && *kk == k).map(|(_, v)| median_interval(&v[p])).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
+    let summary = |id: &str, k: f64, p: usize| noisy.iter().find(|((i, kk), _)| *i == id && *kk == k).map(|(_, v)| median_and_spread(&v[p])).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
     let mut evidence = vec![];
     let mut best_is_tenth = true;
     for id in ["lisp-new", "cpp-new"] {

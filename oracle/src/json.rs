@@ -69,17 +69,7 @@ pub struct GainSet {
     pub gains: String,
     pub pairs: Vec<Pair>,
     /// Each run's error against the fixture's truth (RMS, max, CEP, before surfacing).
-    pub navigation: Vec<GainSetNavigation>,
-}
-
-#[derive(Serialize)]
-pub struct GainSetNavigation {
-    pub implementation: String,
-    pub rms_ft: f64,
-    pub max_ft: f64,
-    pub cep50_ft: Option<f64>,
-    pub cep95_ft: Option<f64>,
-    pub before_surfacing: Vec<(f64, f64)>,
+    pub navigation: Vec<Navigation>,
 }
 
 #[derive(Serialize)]
@@ -114,7 +104,7 @@ pub fn pair(p: &PairResult) -> Pair {
     }
 }
 
-fn navigation(id: &str, run: &crate::implementations::Run, m: &Metrics) -> Navigation {
+fn navigation(id: &str, failure: Option<&crate::implementations::Failure>, m: &Metrics) -> Navigation {
     Navigation {
         implementation: id.to_string(),
         rms_ft: m.rms,
@@ -122,16 +112,12 @@ fn navigation(id: &str, run: &crate::implementations::Run, m: &Metrics) -> Navig
         cep50_ft: m.cep50,
         cep95_ft: m.cep95,
         before_surfacing: m.before_fix_periods.clone(),
-        stopped_at_record: run.failure.as_ref().map(|f| f.index + 1),
+        stopped_at_record: failure.map(|f| f.index + 1),
     }
 }
 
 fn gain_set(g: &crate::check::GainSetResult) -> GainSet {
-    let navigation = g
-        .metrics
-        .iter()
-        .map(|(id, m)| GainSetNavigation { implementation: id.clone(), rms_ft: m.rms, max_ft: m.max, cep50_ft: m.cep50, cep95_ft: m.cep95, before_surfacing: m.before_fix_periods.clone() })
-        .collect();
+    let navigation = g.metrics.iter().map(|(id, failure, m)| navigation(id, failure.as_ref(), m)).collect();
     GainSet { name: g.set.name.clone(), caption: g.set.caption.clone(), gains: g.set.text(), pairs: g.pairs.iter().map(pair).collect(), navigation }
 }
 
@@ -144,7 +130,7 @@ pub fn check_report(results: &[FixtureResult]) -> CheckReport {
             pairs: r.pairs.iter().map(pair).collect(),
             negative_controls_run: r.controls.len(),
             negative_controls_not_rejected: r.controls_passed().map(|(port, c, _)| format!("{port} {}", c.name())).collect(),
-            navigation: r.runs.iter().map(|(id, run, m)| navigation(id, run, m)).collect(),
+            navigation: r.runs.iter().map(|(id, run, m)| navigation(id, run.failure.as_ref(), m)).collect(),
             gain_sets: r.gain_sets.iter().map(gain_set).collect(),
         })
         .collect();

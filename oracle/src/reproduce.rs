@@ -108,8 +108,9 @@ pub fn surfacing_errors(implementation: &str, gains: &GainOverrides, mission: &M
     Ok((errors, run))
 }
 
-/// Median and the order-statistic 95 % interval (the 2.5 % and 97.5 % sample quantiles).
-pub fn median_interval(values: &[f64]) -> (f64, f64, f64) {
+/// Median and the spread of the values: their 2.5 % and 97.5 % sample quantiles (where 95 %
+/// of the runs fall, not an interval of the median: see `tune::median_with_interval`).
+pub fn median_and_spread(values: &[f64]) -> (f64, f64, f64) {
     let q = |p: f64| crate::compare::quantile(values, p).unwrap_or(f64::NAN);
     (q(0.5), q(0.025), q(0.975))
 }

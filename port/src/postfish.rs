@@ -8,24 +8,32 @@ use crate::postins::Variant;
 use crate::postnav::Navigator;
 use crate::toetypes::LatLongPosition;
 
-/// Port of `int main(int argc, char* argv[])`. `argv[1]` names the data file; the caller
-/// opens it as `input_file`. `after_nav_posit` sees the navigator after `initializeNavigator`
-/// and after every `navPosit` (the instrumentation the originals' `dump.txt` came from).
+/// The program's files and console: `argv[1]` opened by the caller as `input_file`, the
+/// `postScrp` stream (`None`: not written), `cout` and `cerr`.
+pub struct Io<'a, 'c> {
+    pub input_file: &'a mut dyn Istream,
+    pub position_data: Option<&'a mut dyn Write>,
+    pub cout: &'c mut dyn Write,
+    pub cerr: &'c mut dyn Write,
+}
+
+/// What a caller does around the run that the original does not: `configure` sees the
+/// navigator just after its construction (where a recompiled toetypes.h would have set other
+/// gains), `after_nav_posit` after `initializeNavigator` and after every `navPosit` (the
+/// instrumentation the originals' `dump.txt` came from).
+pub struct Hooks<'h, 'a> {
+    pub configure: &'h mut dyn FnMut(&mut Navigator<'a>),
+    pub after_nav_posit: &'h mut dyn FnMut(&Navigator),
+}
+
+/// Port of `int main(int argc, char* argv[])`.
 ///
 /// QUIRK(C11): `new char[strlen(argv[1])]` is one byte short for the `strcpy` that follows
 /// (a heap overflow by the terminating NUL); the port only keeps the name.
-#[allow(clippy::too_many_arguments, reason = "the C++ main's arguments and streams, plus the oracle's two hooks")]
 #[allow(clippy::write_with_newline, reason = "the C++ writes `Initial Position:` with its own newline, as ported")]
-pub fn main<'a>(
-    argv: &[&str],
-    input_file: &'a mut dyn Istream,
-    position_data: Option<&'a mut dyn Write>,
-    variant: Variant,
-    configure: &mut dyn FnMut(&mut Navigator<'a>),
-    after_nav_posit: &mut dyn FnMut(&Navigator),
-    cout: &mut dyn Write,
-    cerr: &mut dyn Write,
-) -> i32 {
+pub fn main<'a>(argv: &[&str], io: Io<'a, '_>, variant: Variant, hooks: Hooks<'_, 'a>) -> i32 {
+    let Io { input_file, position_data, cout, cerr } = io;
+    let Hooks { configure, after_nav_posit } = hooks;
     let mut current_location: LatLongPosition; // Lat/Long of most recent fix
     let mut fix_count = 0;
 

@@ -180,7 +180,9 @@ impl Implementation for CppPort {
             let script_out: Option<&mut dyn std::io::Write> = if options.script { Some(&mut script) } else { None };
             let variant = super::port_variant(self.0);
             let argv = ["postfish", "traject.dat"];
-            postfish::main(&argv, &mut input, script_out, variant, &mut |nav| defines.apply(&mut nav.ins1), &mut |nav| observed.after_nav_posit(nav), &mut console_out, &mut console_err);
+            let io = postfish::Io { input_file: &mut input, position_data: script_out, cout: &mut console_out, cerr: &mut console_err };
+            let hooks = postfish::Hooks { configure: &mut |nav| defines.apply(&mut nav.ins1), after_nav_posit: &mut |nav| observed.after_nav_posit(nav) };
+            postfish::main(&argv, io, variant, hooks);
         }
         let events = observed.events();
         Ok(Run {
