@@ -250,23 +250,15 @@ fn divergences<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(Series<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mission::MissionRecord;
 
     fn mission() -> Mission {
-        let records = (0..30)
-            .map(|k| {
-                let mut w = [0.0; 16];
-                w[crate::mission::field::TIME] = k as f64 * 0.1;
-                w[crate::mission::field::AZ] = -32.2185;
-                w[crate::mission::field::WATER_SPEED] = 1.0;
-                // North-east, so that both position differences are non-zero.
-                w[crate::mission::field::HEADING] = 0.7;
-                w[crate::mission::field::YAW] = 0.7;
-                w[crate::mission::field::GPS_FIX] = (k % 10 == 0) as u8 as f64;
-                MissionRecord::from_wide(w)
-            })
-            .collect();
-        Mission { records }
+        Mission::from_fn(30, |k| {
+            let mut w = crate::mission::level_record(k as f64 * 0.1, k % 10 == 0);
+            // North-east, so that both position differences are non-zero.
+            w[crate::mission::field::HEADING] = 0.7;
+            w[crate::mission::field::YAW] = 0.7;
+            w
+        })
     }
 
     #[test]

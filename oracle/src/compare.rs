@@ -328,17 +328,11 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn mission() -> Mission {
-        let mut records = vec![];
-        for k in 0..50 {
-            let mut v = [0.0; 16];
-            v[0] = k as f64 * 0.1;
-            v[3] = -32.2185;
-            v[8] = 1.0;
-            v[9] = k as f64 * 0.1;
-            v[15] = (k % 10 == 0) as u8 as f64;
-            records.push(MissionRecord::from_wide(v));
-        }
-        Mission { records }
+        Mission::from_fn(50, |k| {
+            let mut v = crate::mission::level_record(k as f64 * 0.1, k % 10 == 0);
+            v[crate::mission::field::NORTH] = k as f64 * 0.1;
+            v
+        })
     }
 
     #[test]

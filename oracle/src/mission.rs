@@ -93,6 +93,26 @@ pub struct Mission {
     pub records: Vec<MissionRecord>,
 }
 
+impl Mission {
+    /// A mission of `n` records, record `k` made by `record(k)` (hand-made missions: tests,
+    /// the gains check).
+    pub fn from_fn(n: usize, record: impl FnMut(usize) -> [f64; 16]) -> Mission {
+        Mission { records: (0..n).map(record).map(MissionRecord::from_wide).collect() }
+    }
+}
+
+/// The fields of a level vehicle at `time` moving through the water at 1 ft/s on heading 0
+/// (the accelerometers read gravity's reaction), a GPS fix if `fix`: where a hand-made
+/// mission starts.
+pub fn level_record(time: f64, fix: bool) -> [f64; 16] {
+    let mut w = [0.0; 16];
+    w[field::TIME] = time;
+    w[field::AZ] = -sans_reference::filter::GRAVITY;
+    w[field::WATER_SPEED] = 1.0;
+    w[field::GPS_FIX] = fix as u8 as f64;
+    w
+}
+
 /// The two file forms.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {

@@ -183,18 +183,11 @@ mod tests {
 
     /// Records every 0.5 s, fixes at the listed records, depth 1 ft where not a fix.
     fn mission(records: usize, fixes: &[usize]) -> Mission {
-        let records = (0..records)
-            .map(|k| {
-                let mut v = [0.0; 16];
-                v[field::TIME] = k as f64 * 0.5;
-                v[field::AZ] = -32.2185;
-                v[field::WATER_SPEED] = 1.0;
-                v[field::DEPTH] = if fixes.contains(&k) { 0.0 } else { 1.0 };
-                v[field::GPS_FIX] = fixes.contains(&k) as u8 as f64;
-                MissionRecord::from_wide(v)
-            })
-            .collect();
-        Mission { records }
+        Mission::from_fn(records, |k| {
+            let mut v = crate::mission::level_record(k as f64 * 0.5, fixes.contains(&k));
+            v[field::DEPTH] = if fixes.contains(&k) { 0.0 } else { 1.0 };
+            v
+        })
     }
 
     #[test]

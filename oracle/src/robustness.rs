@@ -125,15 +125,5 @@ pub fn import(data: &[u8]) {
 
 /// A mission of two seconds at rest for the gains check.
 fn short_mission() -> Mission {
-    let records = (0..20)
-        .map(|k| {
-            let mut w = [0.0; 16];
-            w[crate::mission::field::TIME] = k as f64 * 0.1;
-            w[crate::mission::field::AZ] = -32.2185;
-            w[crate::mission::field::WATER_SPEED] = 1.0;
-            w[crate::mission::field::GPS_FIX] = (k % 10 == 0) as u8 as f64;
-            crate::mission::MissionRecord::from_wide(w)
-        })
-        .collect();
-    Mission { records }
+    Mission::from_fn(20, |k| crate::mission::level_record(k as f64 * 0.1, k % 10 == 0))
 }

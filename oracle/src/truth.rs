@@ -91,19 +91,15 @@ impl Truth {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mission::MissionRecord;
 
     fn mission() -> Mission {
-        let records = (0..4)
-            .map(|k| {
-                let mut v = [0.0; 16];
-                v[field::TIME] = k as f64 * 0.1;
-                v[field::NORTH] = 10.0 * k as f64;
-                v[field::GPS_FIX] = (k == 2) as u8 as f64;
-                MissionRecord::from_wide(v)
-            })
-            .collect();
-        Mission { records }
+        Mission::from_fn(4, |k| {
+            let mut v = [0.0; 16];
+            v[field::TIME] = k as f64 * 0.1;
+            v[field::NORTH] = 10.0 * k as f64;
+            v[field::GPS_FIX] = (k == 2) as u8 as f64;
+            v
+        })
     }
 
     #[test]
