@@ -6,7 +6,7 @@ mod common;
 
 use common::{fixture_dir, fixtures, mission_of, sans};
 use sans_oracle::check::{check_fixtures, FixtureResult};
-use sans_oracle::compare::{compare_runs, context, Outcome};
+use sans_oracle::compare::{compare_runs, feedback, Outcome};
 use sans_oracle::gains::GainOverrides;
 use sans_oracle::implementations::Run;
 use sans_oracle::mission::Mission;
@@ -47,7 +47,7 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
             let (a, b) = (common::run(&p.a, &mission, ""), common::run(&p.b, &mission, ""));
             assert_eq!(run_of(r, &p.a).states, a.states, "{}: the run of {}", r.name, p.a);
             assert_eq!(run_of(r, &p.b).states, b.states, "{}: the run of {}", r.name, p.b);
-            assert_eq!(&compare_runs((&p.a, &a), (&p.b, &b), p.class, context(&GainOverrides::default()), &mission), p);
+            assert_eq!(&compare_runs((&p.a, &a), (&p.b, &b), p.class, &GainOverrides::default(), &mission), p);
             // Tight: the worst difference uses well under the tolerance.
             assert!(p.worst_ratio < 0.5, "{}: {} vs {} uses {:.2} of its tolerance", r.name, p.a, p.b, p.worst_ratio);
         }
@@ -61,7 +61,7 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
                 assert!(p.agrees(), "{what}: {:?}", p.outcome);
                 assert_eq!(p.rows, expected_rows(&mission, &p.outcome), "{what}: every row");
                 let (a, b) = (common::run(&p.a, &mission, &g.set.text()), common::run(&p.b, &mission, &g.set.text()));
-                assert_eq!(&compare_runs((&p.a, &a), (&p.b, &b), p.class, context(&g.set.gains().unwrap()), &mission), p, "{what}: under the set's gains");
+                assert_eq!(&compare_runs((&p.a, &a), (&p.b, &b), p.class, &g.set.gains().unwrap(), &mission), p, "{what}: under the set's gains");
                 assert!(p.worst_ratio < 0.5, "{what} uses {:.2} of its tolerance", p.worst_ratio);
             }
         }
@@ -86,7 +86,8 @@ fn every_tolerance_is_finite_on_every_row_and_within_the_derived_bounds() {
         for (a, b, class) in must_agree_pairs() {
             let run = common::run(a, &mission, "");
             let variant = pair_variant(a, b).expect("a must-agree pair shares its variant");
-            let ctx = sans_oracle::tolerance::Feedback { variant: Some(variant), ..context(&GainOverrides::default()) };
+            let ctx = feedback(&GainOverrides::default(), a, b);
+            assert_eq!(ctx.variant, Some(variant));
             let mut tolerances = Tolerances::new(class, ctx);
             for (k, (row, record)) in run.states.rows.iter().zip(&mission.records).enumerate() {
                 let tol = tolerances.next(row, record);
@@ -115,7 +116,7 @@ fn ten_feet_north_from_record_500_is_caught_on_every_fixture_and_pair() {
             for row in reference.states.rows.iter_mut().skip(from) {
                 row.values[column::NORTH] = row.values[column::NORTH].map(|n| n + 10.0);
             }
-            let r = compare_runs((a, &port), (b, &reference), class, context(&GainOverrides::default()), &mission);
+            let r = compare_runs((a, &port), (b, &reference), class, &GainOverrides::default(), &mission);
             let Outcome::Diverged(d) = &r.outcome else { panic!("{}: {a} vs {b}: {:?}", manifest.name, r.outcome) };
             assert_eq!((d.row, d.column), (from, "north"), "{}: {a} vs {b}", manifest.name);
         }

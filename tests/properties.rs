@@ -6,7 +6,7 @@ mod common;
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestRunner};
-use sans_oracle::compare::{compare_runs, context};
+use sans_oracle::compare::compare_runs;
 use sans_oracle::gains::GainOverrides;
 use sans_oracle::implementations::{Implementation, RunOptions};
 use sans_oracle::mission::Mission;
@@ -122,7 +122,6 @@ pub fn agreements(case: &Case, substitute: Option<Control>) -> Result<(), TestCa
     let mission = mission(case);
     for (port, reference, class) in must_agree_pairs() {
         let gains = gains(case, port);
-        let ctx = context(&gains);
         let a = lookup(port).unwrap().run(&mission, &gains, RunOptions::default()).unwrap();
         let implementation: Box<dyn Implementation> = match substitute {
             None => lookup(reference).unwrap(),
@@ -132,7 +131,7 @@ pub fn agreements(case: &Case, substitute: Option<Control>) -> Result<(), TestCa
             }
         };
         let b = implementation.run(&mission, &gains, RunOptions::default()).unwrap();
-        let r = compare_runs((port, &a), (reference, &b), class, ctx, &mission);
+        let r = compare_runs((port, &a), (reference, &b), class, &gains, &mission);
         prop_assert!(r.agrees(), "{port} vs {}: {:?}", implementation.id(), r.outcome);
     }
     Ok(())

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 
-use crate::compare::{compare_runs, context, metrics, Metrics, PairResult};
+use crate::compare::{compare_runs, feedback, metrics, Metrics, PairResult};
 use crate::gains::GainOverrides;
 use crate::implementations::{Run, RunOptions};
 use crate::manifest::{discover_fixtures, GainSet, Manifest};
@@ -93,7 +93,6 @@ pub type Runs = Vec<(String, Run, Metrics)>;
 
 /// Every checked implementation run on `mission` with `gains`, and every pair compared.
 fn run_pairs(mission: &Mission, gains: &GainOverrides, truth: &Truth, pairs: &[Pair]) -> anyhow::Result<(Runs, Vec<PairResult>)> {
-    let ctx = context(gains);
     let mut runs: Runs = vec![];
     for id in checked_ids(pairs) {
         let run = lookup(id)?.run(mission, gains, RunOptions::default())?;
@@ -101,7 +100,7 @@ fn run_pairs(mission: &Mission, gains: &GainOverrides, truth: &Truth, pairs: &[P
         runs.push((id.to_string(), run, m));
     }
     let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
-    let results = pairs.iter().map(|(a, b, class)| compare_runs((a, get(a)), (b, get(b)), *class, ctx, mission)).collect();
+    let results = pairs.iter().map(|(a, b, class)| compare_runs((a, get(a)), (b, get(b)), *class, gains, mission)).collect();
     Ok((runs, results))
 }
 
@@ -121,12 +120,11 @@ pub fn check_gain_sets(mission: &Mission, truth: &Truth, sets: &[GainSet], pairs
 /// against every port.
 pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission, truth: Truth, pairs: &[Pair]) -> anyhow::Result<FixtureResult> {
     let gains = GainOverrides::default();
-    let ctx = context(&gains);
     let (runs, results) = run_pairs(mission, &gains, &truth, pairs)?;
     let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
     let mut controls = vec![];
     for port in crate::registry::ports() {
-        for (control, result) in run_controls(&port.id, get(&port.id), mission, &gains, ctx)? {
+        for (control, result) in run_controls(&port.id, get(&port.id), mission, &gains)? {
             controls.push((port.id.clone(), control, result));
         }
     }
@@ -229,8 +227,7 @@ fn divergences<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(Series<
     let mut out = vec![];
     for p in &result.pairs {
         let (a, b) = (get(&p.a), get(&p.b));
-        let ctx = crate::tolerance::Feedback { variant: crate::registry::pair_variant(&p.a, &p.b), ..crate::compare::context(&GainOverrides::default()) };
-        let mut tolerances = crate::tolerance::Tolerances::new(p.class, ctx);
+        let mut tolerances = crate::tolerance::Tolerances::new(p.class, feedback(&GainOverrides::default(), &p.a, &p.b));
         let (mut difference, mut tolerance) = (vec![], vec![]);
         for ((x, y), record) in a.states.rows.iter().zip(&b.states.rows).zip(&mission.records) {
             let t = tolerances.next(x, record);
@@ -269,7 +266,7 @@ mod tests {
         // horizontal force, so those controls agree; the committed fixtures reject every one.)
         let before = result.controls_passed().count();
         // A control whose result agrees (here: a port compared with itself) is reported.
-        let own = compare_runs(("lisp-new", result.run("lisp-new")), ("lisp-new", result.run("lisp-new")), crate::tolerance::ToleranceClass::Single, context(&GainOverrides::default()), &m);
+        let own = compare_runs(("lisp-new", result.run("lisp-new")), ("lisp-new", result.run("lisp-new")), crate::tolerance::ToleranceClass::Single, &GainOverrides::default(), &m);
         assert!(own.agrees());
         result.controls.push(("own".into(), crate::negative::CONTROLS[0], own));
         assert_eq!(result.controls_passed().count(), before + 1);
@@ -289,7 +286,7 @@ mod tests {
         assert!(!difference.points.is_empty() && difference.points.iter().all(|p| (p.1 - 0.5).abs() < 1e-9), "{:?}", &difference.points[..3]);
         // The tolerance line is the pair's own (the new variant's), row by row.
         let pair = result.pairs.iter().find(|p| p.a == "lisp-new").unwrap();
-        let mut replay = crate::tolerance::Tolerances::new(pair.class, crate::tolerance::Feedback { variant: Some(sans_reference::Variant::New), ..context(&GainOverrides::default()) });
+        let mut replay = crate::tolerance::Tolerances::new(pair.class, feedback(&GainOverrides::default(), "lisp-new", "ref-new:lisp"));
         for ((row, record), (_, t)) in result.run("lisp-new").states.rows.iter().zip(&m.records).zip(&tolerance.points) {
             let r = replay.next(row, record);
             assert_eq!(*t, r[column::NORTH].unwrap().hypot(r[column::EAST].unwrap()));
@@ -315,7 +312,7 @@ mod tests {
         let result = check_mission("tiny", Path::new("tiny/fixture.toml"), &m, Truth::mission_fields(&m), &pairs_to_check(&[]).unwrap()).unwrap();
         let gains = GainOverrides::default();
         for port in ["lisp-new", "lisp-old", "cpp-new", "cpp-old"] {
-            let fresh = run_controls(port, result.run(port), &m, &gains, context(&gains)).unwrap();
+            let fresh = run_controls(port, result.run(port), &m, &gains).unwrap();
             let stored: Vec<(Control, &PairResult)> = result.controls.iter().filter(|c| c.0 == port).map(|c| (c.1, &c.2)).collect();
             assert_eq!(stored.len(), fresh.len(), "{port}");
             for ((c, r), (fc, fr)) in stored.iter().zip(&fresh) {

@@ -76,7 +76,7 @@ fn lisp_against_cpp() -> anyhow::Result<Claim> {
     let a = crate::registry::lookup("lisp-new")?.run(&m, &g, Default::default())?;
     let b = crate::registry::lookup("cpp-new")?.run(&m, &g, Default::default())?;
     let class = crate::registry::class_for("lisp-new", "cpp-new");
-    let r = crate::compare::compare_runs(("lisp-new", &a), ("cpp-new", &b), class, crate::compare::context(&g), &m);
+    let r = crate::compare::compare_runs(("lisp-new", &a), ("cpp-new", &b), class, &g, &m);
     Ok(Claim {
         quote: "As this difference appears to be constant over all test runs, it can probably be attributed to floating point precision.",
         figures: "A-5 against A-7 (and every LISP/C++ pair)",

@@ -675,13 +675,12 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
         let run = implementation.run(&mission, &gains, RunOptions::default())?;
         runs.push((implementation.id(), run));
     }
-    let ctx = crate::compare::context(&gains);
     let mut results = vec![];
     for i in 0..runs.len() {
         for j in i + 1..runs.len() {
             let (a, b) = (&runs[i], &runs[j]);
             let class = crate::registry::class_for(&a.0, &b.0);
-            results.push(crate::compare::compare_runs((&a.0, &a.1), (&b.0, &b.1), class, ctx, &mission));
+            results.push(crate::compare::compare_runs((&a.0, &a.1), (&b.0, &b.1), class, &gains, &mission));
         }
     }
     if args.format == OutputFormat::Json {
@@ -873,7 +872,7 @@ fn report_header() -> String {
     let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs() as i64).unwrap_or(0);
     let date = chrono::DateTime::from_timestamp(now, 0).map(|d| d.format("%Y-%m-%d %H:%M:%S UTC").to_string()).unwrap_or_default();
     let command: Vec<String> = std::env::args().collect();
-    let (c, d) = (crate::compare::context(&GainOverrides::default()), &sans_port::toetypes::K1);
+    let (c, d) = (sans_reference::Gains::<f64>::defaults(sans_reference::Profile::Lisp), &sans_port::toetypes::K1);
     format!(
         "sans {} · commit {commit} · {date}\ncommand: {}\ngains: each implementation's own defaults — LISP and reference K1 {} K2 {} K3 {} K4 {} Kb {} (*filter-parameter-list*); C++ K1 {d} K2 {} K3 {} K4 {} (toetypes.h)\n\n",
         env!("CARGO_PKG_VERSION"),

@@ -210,11 +210,16 @@ impl PairResult {
     }
 }
 
-/// The comparison context of gains; a gain not given takes the smallest default of the LISP
-/// and C++ (the most conservative tolerance). The variant is the pair's ([`compare_runs`]).
-pub fn context(gains: &GainOverrides) -> Feedback {
+/// The feedback the tolerance of a pair assumes: the gains given, each one not given the
+/// default of the first side's original (K1 = K2 = 1.0 in the C++'s toetypes.h, .6 in the
+/// LISP's `*filter-parameter-list*`; an id the registry does not know takes the LISP's, so a
+/// caller comparing such runs, like the ladder, gives every gain), and the variant both sides
+/// share.
+pub fn feedback(gains: &GainOverrides, a_id: &str, b_id: &str) -> Feedback {
+    let profile = crate::registry::makeup(a_id).map_or(sans_reference::Profile::Lisp, |m| m.defaults);
+    let d = sans_reference::Gains::<f64>::defaults(profile);
     let g = |name: &str, default: f64| gains.wide(name).unwrap_or(default);
-    Feedback { k1: g("k1", 0.6), k2: g("k2", 0.6), k3: g("k3", 0.5), k4: g("k4", 0.7), kb: g("kb", 0.0), variant: None }
+    Feedback { k1: g("k1", d.k1), k2: g("k2", d.k2), k3: g("k3", d.k3), k4: g("k4", d.k4), kb: g("kb", d.kb), variant: pair_variant(a_id, b_id) }
 }
 
 /// One side of a comparison: its id and its run.
@@ -222,8 +227,8 @@ pub type Side<'a> = (&'a str, &'a Run);
 
 /// Compares run `b` against run `a` (whose rows set the tolerance scale) on `mission`, the
 /// mission both ran; the current's coupling is that of the variant both ids name.
-pub fn compare_runs((a_id, a): Side, (b_id, b): Side, class: ToleranceClass, context: Feedback, mission: &Mission) -> PairResult {
-    let context = Feedback { variant: pair_variant(a_id, b_id), ..context };
+pub fn compare_runs((a_id, a): Side, (b_id, b): Side, class: ToleranceClass, gains: &GainOverrides, mission: &Mission) -> PairResult {
+    let context = feedback(gains, a_id, b_id);
     let mut result = PairResult::new(a_id, b_id, class);
     let mut tolerances = Tolerances::new(class, context);
     let mut sum_squares = 0.0;
@@ -347,10 +352,24 @@ mod tests {
             r.values[column::NORTH] = Some(r.values[column::NORTH].unwrap() + 3.0);
             r.values[column::EAST] = Some(r.values[column::EAST].unwrap() + 4.0);
         }
-        let r = compare_runs(("cpp-new", &run), ("x", &moved), ToleranceClass::Double, context(&g), &m);
+        let r = compare_runs(("cpp-new", &run), ("x", &moved), ToleranceClass::Double, &g, &m);
         assert_relative_eq!(r.max_position, 5.0, max_relative = 1e-12);
         assert_eq!(r.max_position_row, 10, "the first of equal maxima");
         assert_relative_eq!(r.rms_position, (2.0 * 25.0 / 50.0f64).sqrt(), max_relative = 1e-12);
+    }
+
+    #[test]
+    fn the_feedback_of_a_pair_is_its_first_sides_defaults_under_the_gains_given() {
+        let none = GainOverrides::default();
+        let cpp = feedback(&none, "cpp-new", "ref-new:cpp");
+        assert_eq!((cpp.k1, cpp.k2, cpp.k3, cpp.k4, cpp.kb), (1.0, 1.0, 0.5, 0.7, 0.0), "toetypes.h");
+        assert_eq!(cpp.variant, Some(sans_reference::Variant::New));
+        let lisp = feedback(&none, "lisp-old", "ref-old:lisp");
+        assert_eq!((lisp.k1 as f32, lisp.k2 as f32, lisp.k3, lisp.k4 as f32, lisp.kb), (0.6, 0.6, 0.5, 0.7, 0.0), "*filter-parameter-list*");
+        assert_eq!(lisp.variant, Some(sans_reference::Variant::Original));
+        let rung = feedback(&GainOverrides::parse("k2=0.3,kb=0.1").unwrap(), "previous", "+ start = ZeroState");
+        assert_eq!((rung.k1 as f32, rung.k2, rung.kb, rung.variant), (0.6, 0.3, 0.1, None), "an unknown id: the LISP's defaults, the gains given win");
+        assert_eq!(feedback(&none, "cpp-new", "lisp-old").variant, None, "no shared variant");
     }
 
     #[test]
@@ -358,13 +377,12 @@ mod tests {
         let m = mission();
         let g = GainOverrides::default();
         let run = lookup("cpp-new").unwrap().run(&m, &g, RunOptions::default()).unwrap();
-        let ctx = context(&g);
-        let r = compare_runs(("cpp-new", &run), ("cpp-new", &run), ToleranceClass::Double, ctx, &m);
+        let r = compare_runs(("cpp-new", &run), ("cpp-new", &run), ToleranceClass::Double, &g, &m);
         assert!(r.agrees());
         assert_eq!(r.rows, 50);
         let mut shifted = run.clone();
         shifted.states.rows[20].values[column::NORTH] = Some(shifted.states.rows[20].values[column::NORTH].unwrap() + 1e-3);
-        let r = compare_runs(("cpp-new", &run), ("x", &shifted), ToleranceClass::DoubleWithFloatMatrices, ctx, &m);
+        let r = compare_runs(("cpp-new", &run), ("x", &shifted), ToleranceClass::DoubleWithFloatMatrices, &g, &m);
         let Outcome::Diverged(d) = r.outcome else { panic!("{r:?}") };
         assert_eq!((d.row, d.column), (20, "north"));
         let m = metrics(&run, &m, &Truth::mission_fields(&m));
@@ -387,7 +405,7 @@ mod tests {
     }
 
     fn compare(a: &Run, b: &Run, m: &Mission) -> PairResult {
-        compare_runs(("ref-new:cpp", a), ("ref-new:cpp", b), ToleranceClass::DoubleWithFloatMatrices, context(&GainOverrides::default()), m)
+        compare_runs(("ref-new:cpp", a), ("ref-new:cpp", b), ToleranceClass::DoubleWithFloatMatrices, &GainOverrides::default(), m)
     }
 
     fn stop(run: &mut Run, index: usize) {
@@ -453,9 +471,9 @@ mod tests {
         let g = GainOverrides::default();
         let run = lookup("ref-new:cpp").unwrap().run(&m, &g, RunOptions::default()).unwrap();
         let class = ToleranceClass::DoubleWithFloatMatrices;
-        let r = compare_runs(("cpp-new", &run), ("ref-new:cpp", &run), class, context(&g), &m);
+        let r = compare_runs(("cpp-new", &run), ("ref-new:cpp", &run), class, &g, &m);
         let replay = |variant| {
-            let mut t = Tolerances::new(class, Feedback { variant, ..context(&g) });
+            let mut t = Tolerances::new(class, Feedback { variant, ..feedback(&g, "cpp-new", "x") });
             for (row, record) in run.states.rows.iter().zip(&m.records) {
                 t.next(row, record);
             }
@@ -598,7 +616,7 @@ mod tests {
         let a = run_at(&truth, &times, |_| (0.0, 0.0));
         let b = run_at(&truth, &times, |k| (0.0, if k == 1 { 2.0 } else { 0.0 }));
         let m = Mission { records: times.iter().map(|&t| MissionRecord::from_wide([t, 0.0, 0.0, -32.2185, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])).collect() };
-        let r = compare_runs(("a", &a), ("b", &b), ToleranceClass::Double, context(&GainOverrides::default()), &m);
+        let r = compare_runs(("a", &a), ("b", &b), ToleranceClass::Double, &GainOverrides::default(), &m);
         assert_eq!((r.max_position, r.max_position_row), (2.0, 1));
     }
 
@@ -609,13 +627,13 @@ mod tests {
         let (mut empty_a, mut empty_b) = (a.clone(), a.clone());
         stop(&mut empty_a, 0);
         stop(&mut empty_b, 0);
-        let r = compare_runs(("x", &empty_a), ("y", &empty_b), ToleranceClass::Double, context(&GainOverrides::default()), &m);
+        let r = compare_runs(("x", &empty_a), ("y", &empty_b), ToleranceClass::Double, &GainOverrides::default(), &m);
         assert_eq!((r.rows, r.rms_position), (0, 0.0), "no NaN from 0/0");
         assert!(r.outcome.verdict() == "stopped");
         // The side named is the one that stopped, whichever it is.
-        let r = compare_runs(("first", &empty_a), ("second", &a), ToleranceClass::Double, context(&GainOverrides::default()), &m);
+        let r = compare_runs(("first", &empty_a), ("second", &a), ToleranceClass::Double, &GainOverrides::default(), &m);
         assert!(matches!(&r.outcome, Outcome::Failed { side, .. } if side == "first"), "{r:?}");
-        let r = compare_runs(("first", &a), ("second", &empty_b), ToleranceClass::Double, context(&GainOverrides::default()), &m);
+        let r = compare_runs(("first", &a), ("second", &empty_b), ToleranceClass::Double, &GainOverrides::default(), &m);
         assert!(matches!(&r.outcome, Outcome::Failed { side, .. } if side == "second"), "{r:?}");
     }
 

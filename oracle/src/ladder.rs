@@ -4,7 +4,7 @@
 
 use sans_reference::{Profile, Semantics, Variant};
 
-use crate::compare::{compare_runs, context, PairResult};
+use crate::compare::{compare_runs, PairResult};
 use crate::gains::GainOverrides;
 use crate::implementations::{Implementation, Reference, Run, RunOptions};
 use crate::mission::Mission;
@@ -71,7 +71,7 @@ pub struct Rung {
 pub fn ladder(mission: &Mission, gains: &GainOverrides, variant: Variant) -> anyhow::Result<Vec<Rung>> {
     let run = |i: &dyn Implementation| i.run(mission, gains, RunOptions::default());
     let cpp = id_of(&Source::Port(Language::Cpp, variant));
-    let mut climb = Climb { mission, ctx: context(gains), previous: (cpp.to_string(), run(lookup(cpp)?.as_ref())?), rungs: vec![] };
+    let mut climb = Climb { mission, gains: with_defaults(gains, Profile::Cpp)?, previous: (cpp.to_string(), run(lookup(cpp)?.as_ref())?), rungs: vec![] };
     climb.rungs.push(Rung { label: cpp.to_string(), change: "the literal C++ port".into(), comparison: None, explained_by_change: false });
     let mut current = Reference::new(variant, Profile::Cpp);
     let change = "the reference, C++ semantics, f64 (C2's float rounding left to the tolerance)";
@@ -86,6 +86,7 @@ pub fn ladder(mission: &Mission, gains: &GainOverrides, variant: Variant) -> any
     }
     if !(gains.text("k1").is_some() && gains.text("k2").is_some()) {
         current.profile = Profile::Lisp;
+        climb.gains = with_defaults(gains, Profile::Lisp)?;
         climb.push("+ gains of *filter-parameter-list*".into(), "default gains: K1 = K2 = 1.0 → .6 (C1 vs L6a)".into(), run(&current)?, ToleranceClass::Double, true);
     }
     current.precision = Precision::Single;
@@ -98,7 +99,8 @@ pub fn ladder(mission: &Mission, gains: &GainOverrides, variant: Variant) -> any
 /// The ladder so far, and the run of its top rung.
 struct Climb<'a> {
     mission: &'a Mission,
-    ctx: crate::tolerance::Feedback,
+    /// Every gain of the rung on top (the tolerance's feedback).
+    gains: GainOverrides,
     previous: (String, Run),
     rungs: Vec<Rung>,
 }
@@ -108,8 +110,32 @@ impl Climb<'_> {
     /// calls the one below `previous`, as the ladder prints it.
     fn push(&mut self, label: String, change: String, next: Run, class: ToleranceClass, explained_by_change: bool) {
         let below = if explained_by_change { "previous" } else { self.previous.0.as_str() };
-        let comparison = compare_runs((below, &self.previous.1), (&label, &next), class, self.ctx, self.mission);
+        let comparison = compare_runs((below, &self.previous.1), (&label, &next), class, &self.gains, self.mission);
         self.rungs.push(Rung { label: label.clone(), change, comparison: Some(comparison), explained_by_change });
         self.previous = (label, next);
+    }
+}
+
+/// The gains given, each one not given made explicit as `profile`'s default.
+fn with_defaults(gains: &GainOverrides, profile: Profile) -> anyhow::Result<GainOverrides> {
+    let d = sans_reference::Gains::<f64>::defaults(profile);
+    let given = gains.to_argument();
+    let missing = [("k1", d.k1), ("k2", d.k2), ("k3", d.k3), ("k4", d.k4), ("kb", d.kb)].into_iter().filter(|(name, _)| gains.text(name).is_none());
+    let filled: Vec<String> = std::iter::once(given).filter(|g| !g.is_empty()).chain(missing.map(|(name, value)| format!("{name}={value}"))).collect();
+    GainOverrides::parse(&filled.join(","))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rungs_gains_are_the_given_ones_and_its_profiles_defaults() {
+        let g = with_defaults(&GainOverrides::parse("k2=0.3").unwrap(), Profile::Cpp).unwrap();
+        assert_eq!(g.to_argument(), "k2=0.3,k1=1,k3=0.5,k4=0.7,kb=0");
+        let g = with_defaults(&GainOverrides::default(), Profile::Lisp).unwrap();
+        assert_eq!((g.text("k1"), g.text("k2")), (Some("0.6"), Some("0.6")));
+        let all = GainOverrides::parse("k1=0.1,k2=0.2,k3=0.3,k4=0.4,kb=0.5").unwrap();
+        assert_eq!(with_defaults(&all, Profile::Cpp).unwrap(), all);
     }
 }
