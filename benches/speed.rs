@@ -223,5 +223,43 @@ fn sweep(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, simulation, io, filters, import, nmea_log, sweep);
+/// The whole `sans run` path in process — read the mission file, run, write the state CSV —
+/// for `cpp-new` on 300 000 records and `lisp-new` on 30 000 (sim-lisp missions of 100 and 10
+/// of `tools/speed/whole-process.sh`'s 300-s dives). `-- "whole run"`.
+fn whole_run(c: &mut Criterion) {
+    use sans_oracle::implementations::RunOptions;
+    let dir = tempfile::tempdir().unwrap();
+    let mut group = c.benchmark_group("whole run");
+    group.sample_size(10);
+    for (id, dives) in [("cpp-new", 100), ("lisp-new", 10)] {
+        let mut segments = vec![];
+        for k in 0..dives {
+            let t = 300.0 * k as f64;
+            for (start, heading_rate, depth) in [(t, 0.0, 10.0), (t + 100.0, 0.02, 10.0), (t + 150.0, 0.0, 10.0), (t + 250.0, 0.0, 0.0)] {
+                segments.push(format!("{start},5,{heading_rate},{depth},0"));
+            }
+        }
+        let csv = format!("time,speed,heading_rate,depth,roll_rate\n{}\n{},,,,\n", segments.join("\n"), 300 * dives);
+        let trajectory = sans_oracle::segments::parse_trajectory(Path::new("t.csv"), &csv).unwrap();
+        let current = sans_oracle::simulate::Current::thesis_calm();
+        let mission = sans_oracle::simulate::sim_lisp(&trajectory, &current, sans_oracle::simulate::ThesisNoise::Thesis, 1).unwrap();
+        let path = dir.path().join(format!("{id}.dat"));
+        let mut text = vec![];
+        write_records(Format::Dat, &mission.records, &mut text).unwrap();
+        std::fs::write(&path, text).unwrap();
+        let out = dir.path().join(format!("{id}.csv"));
+        group.throughput(Throughput::Elements(mission.records.len() as u64));
+        group.bench_function(format!("{id}, {} records", mission.records.len()), |b| {
+            b.iter(|| {
+                let mission = read_mission(&path).unwrap();
+                let run = sans_oracle::registry::lookup(id).unwrap().run(&mission, &Default::default(), RunOptions::default()).unwrap();
+                let mut file = std::io::BufWriter::new(std::fs::File::create(&out).unwrap());
+                sans_oracle::states::write_states(&run.states, &mut file).unwrap();
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, simulation, io, filters, import, nmea_log, sweep, whole_run);
 criterion_main!(benches);

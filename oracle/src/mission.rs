@@ -70,14 +70,125 @@ impl MissionRecord {
     }
 }
 
-/// The shortest decimal that reads back as `x` (Rust's `{:?}`: Steele–White/Dragon4, which
-/// like SBCL's `~S` (Burger–Dybvig) takes the upper digit when two shortest decimals are
-/// equally close, e.g. 290.578125 → `290.57813`; `ryu` would round that tie to even).
+/// The shortest decimal that reads back as `x`, exactly as Rust's `{:?}` writes it
+/// (Steele–White/Dragon4, which like SBCL's `~S` (Burger–Dybvig) takes the upper digit when two
+/// shortest decimals are equally close, e.g. 290.578125 → `290.57813`; `ryu` would round that
+/// tie to even). The digits come from `ryu` (several times faster) except where a tie is
+/// possible — the exact value has one digit more than ryu's, ending in 5 — where `{:?}` itself
+/// writes them; the layout is `{:?}`'s (decimal from 10⁻⁴ up to 10¹⁶, else `1.5e-5`).
+/// `tests::shortest_f32_is_debug` checks it on random and edge values; README "Speed" gives the
+/// exhaustive check over all 2³² values.
 pub fn shortest_f32(x: f32, buffer: &mut String) -> &str {
     use std::fmt::Write as _;
     buffer.clear();
-    write!(buffer, "{x:?}").expect("writing to a String");
+    let mut short = ryu::Buffer::new();
+    let abs = x.abs();
+    if (1e-4..1e13).contains(&abs) {
+        // Here ryu lays the digits out as `{:?}` does: only a tie can differ.
+        let text = short.format_finite(x);
+        if exact_digits(x).is_none_or(|e| e != Digits::of(text.as_bytes()).len + 1) {
+            buffer.push_str(text);
+            return buffer;
+        }
+        write!(buffer, "{x:?}").expect("writing to a String");
+        return buffer;
+    }
+    let digits = (x != 0.0 && x.is_finite()).then(|| Digits::of(short.format_finite(x).as_bytes()));
+    let Some(digits) = digits.filter(|d| exact_digits(x) != Some(d.len + 1)) else {
+        write!(buffer, "{x:?}").expect("writing to a String");
+        return buffer;
+    };
+    if x.is_sign_negative() {
+        buffer.push('-');
+    }
+    let (text, point) = (digits.text(), digits.point);
+    if !(1e-4..1e16).contains(&abs) {
+        let (first, rest) = text.split_at(1);
+        buffer.push_str(first);
+        if !rest.is_empty() {
+            buffer.push('.');
+            buffer.push_str(rest);
+        }
+        write!(buffer, "e{}", point - 1).expect("writing to a String");
+    } else if point <= 0 {
+        buffer.push_str("0.");
+        (0..-point).for_each(|_| buffer.push('0'));
+        buffer.push_str(text);
+    } else if (point as usize) < text.len() {
+        let (whole, fraction) = text.split_at(point as usize);
+        buffer.push_str(whole);
+        buffer.push('.');
+        buffer.push_str(fraction);
+    } else {
+        buffer.push_str(text);
+        (text.len()..point as usize).for_each(|_| buffer.push('0'));
+        buffer.push_str(".0");
+    }
     buffer
+}
+
+/// How many significant digits the exact decimal value of `x` has, when it has at most ten
+/// (`None`: more). Only then can two shortest decimals one digit shorter be equally close:
+/// `x = m·2^q` with `m` odd is an integer for `q ≥ 0` (no such tie: its neighbours are 2^q
+/// apart, closer than any shorter decimal), and for `q < 0` its exact digits are those of the
+/// odd number `m·5^-q`.
+fn exact_digits(x: f32) -> Option<usize> {
+    let bits = x.to_bits();
+    let (exponent, fraction) = ((bits >> 23) & 0xff, u64::from(bits & 0x7f_ffff));
+    let (m, q) = if exponent == 0 { (fraction, -149) } else { (fraction | 1 << 23, exponent as i32 - 150) };
+    if m == 0 {
+        return None;
+    }
+    let (m, q) = (m >> m.trailing_zeros(), q + m.trailing_zeros() as i32);
+    if !(-14..0).contains(&q) {
+        return None;
+    }
+    let n = m * 5u64.pow(q.unsigned_abs());
+    (n < 10_000_000_000).then(|| n.ilog10() as usize + 1)
+}
+
+/// The significant digits of a finite non-zero decimal written by `ryu` (sign, point and
+/// exponent removed, no leading or trailing zeros), and where the point goes: the value is
+/// `0.DIGITS × 10^point`.
+struct Digits {
+    bytes: [u8; 24],
+    len: usize,
+    point: i32,
+}
+
+impl Digits {
+    fn of(text: &[u8]) -> Digits {
+        let mut d = Digits { bytes: [0; 24], len: 0, point: 0 };
+        let (mut before_point, mut seen_point, mut k) = (0i32, false, 0);
+        while k < text.len() && text[k] != b'e' {
+            match text[k] {
+                b'.' => seen_point = true,
+                b'0'..=b'9' => {
+                    if d.len > 0 || text[k] != b'0' {
+                        d.bytes[d.len] = text[k];
+                        d.len += 1;
+                    } else if seen_point {
+                        before_point -= 1;
+                    }
+                    if !seen_point && d.len > 0 {
+                        before_point += 1;
+                    }
+                }
+                _ => {}
+            }
+            k += 1;
+        }
+        let exponent = if k < text.len() { std::str::from_utf8(&text[k + 1..]).ok().and_then(|e| e.parse::<i32>().ok()).expect("ryu writes an integer exponent") } else { 0 };
+        while d.len > 0 && d.bytes[d.len - 1] == b'0' {
+            d.len -= 1;
+        }
+        d.point = before_point + exponent;
+        d
+    }
+
+    fn text(&self) -> &str {
+        std::str::from_utf8(&self.bytes[..self.len]).expect("ASCII digits")
+    }
 }
 
 /// The shortest decimal that reads back as the double `x` (ryu). Every double written or
@@ -359,7 +470,7 @@ fn parse_tokens<'t>(tokens: impl Iterator<Item = &'t str>) -> Result<Readings, (
                 return Err((Some(count), ErrorKind::NotFinite { text: token.to_string() }));
             }
             wide[count] = w;
-            let s = single_reading(w, token);
+            let s = single_reading(w).unwrap_or_else(|| token.parse().expect("a token that parses as f64 parses as f32"));
             if !s.is_finite() {
                 // Finite as a double, but the LISP side would read it as a single-float.
                 return Err((Some(count), ErrorKind::NotFinite { text: token.to_string() }));
@@ -383,25 +494,177 @@ fn parse_tokens<'t>(tokens: impl Iterator<Item = &'t str>) -> Result<Readings, (
 /// which spares the second parse of almost every field (reading the thesis mission: 2.11 ms
 /// with two parses, 1.74 ms with this) without giving up the single rounding.
 #[inline]
-fn single_reading(wide: f64, token: &str) -> f32 {
+fn single_reading(wide: f64) -> Option<f32> {
     let narrowed = wide as f32;
     let back = f64::from(narrowed);
     if back == wide {
-        return narrowed;
+        return Some(narrowed);
     }
     let neighbour = if back < wide { narrowed.next_up() } else { narrowed.next_down() };
     let midpoint = (back + f64::from(neighbour)) / 2.0;
-    if narrowed.is_finite() && neighbour.is_finite() && midpoint != wide {
-        narrowed
-    } else {
-        token.parse().expect("a token that parses as f64 parses as f32")
-    }
+    (narrowed.is_finite() && neighbour.is_finite() && midpoint != wide).then_some(narrowed)
+}
+
+/// The nearest `f32` to a plain decimal token (only where [`single_reading`] cannot tell).
+fn reread_single(token: &[u8]) -> f32 {
+    std::str::from_utf8(token).ok().and_then(|t| t.parse().ok()).expect("a plain decimal parses as f32")
 }
 
 /// Reads a whole mission file (format from the extension).
 pub fn read_mission(path: &Path) -> Result<Mission, MissionError> {
+    let format = Format::from_path(path)?;
+    if let Some(records) = read_whole(path, format) {
+        return Ok(Mission { records });
+    }
     let records = MissionReader::open(path)?.collect::<Result<Vec<_>, _>>()?;
     Ok(Mission { records })
+}
+
+/// How much of a file [`read_whole`] holds at a time.
+const CHUNK_BYTES: usize = 8 << 20;
+
+/// The fast path of [`read_mission`]: a regular file read in large chunks, each cut at a line
+/// end and its lines parsed on every core straight into the mission, with the same readings as
+/// [`MissionReader`]. It gives up (`None`) at the first doubt — anything the reader would
+/// refuse or that it does not parse itself, a read error — and the streaming reader then reads
+/// the file again and names the error exactly as it always does.
+fn read_whole(path: &Path, format: Format) -> Option<Vec<MissionRecord>> {
+    let metadata = std::fs::metadata(path).ok()?;
+    if !metadata.is_file() {
+        return None;
+    }
+    read_fast(format, std::fs::File::open(path).ok()?, metadata.len())
+}
+
+/// The records of `input` (about `length` bytes), read as [`read_whole`] reads a file, or
+/// `None` where the streaming reader must judge; when it gives records, [`MissionReader`] gives
+/// the same (`robustness::mission` checks it on every input it is given).
+pub fn read_fast(format: Format, mut input: impl Read, length: u64) -> Option<Vec<MissionRecord>> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut buffer = vec![0u8; CHUNK_BYTES.min(length as usize + 1)];
+    let (mut filled, mut at_end, mut first) = (0, false, true);
+    let mut records: Vec<MissionRecord> = vec![];
+    while !at_end {
+        while filled < buffer.len() && !at_end {
+            let n = input.read(&mut buffer[filled..]).ok()?;
+            at_end = n == 0;
+            filled += n;
+        }
+        if !at_end && buffer.len() < CHUNK_BYTES {
+            buffer.resize(CHUNK_BYTES, 0);
+            continue;
+        }
+        let end = if at_end { filled } else { memchr::memrchr(b'\n', &buffer[..filled])? + 1 };
+        let mut text = std::str::from_utf8(&buffer[..end]).ok()?;
+        if std::mem::take(&mut first) {
+            let lines = memchr::memchr_iter(b'\n', text.as_bytes()).count();
+            records.reserve(((length as usize / text.len().max(1) + 1) * lines).min(MAX_RECORDS + 1));
+            if format == Format::Csv {
+                let (header, rest) = text.split_once('\n')?;
+                (header.strip_suffix('\r').unwrap_or(header).trim() == FIELDS.join(",")).then_some(())?;
+                text = rest;
+            }
+        }
+        (text.is_empty() || text.ends_with('\n')).then_some(())?;
+        parse_chunk(format, text, threads, &mut records)?;
+        (records.len() <= MAX_RECORDS).then_some(())?;
+        buffer.copy_within(end..filled, 0);
+        filled -= end;
+    }
+    let in_order = records.windows(2).all(|w| w[1].time() >= w[0].time());
+    (in_order && !records.is_empty()).then_some(records)
+}
+
+/// Appends the records of `text` (whole lines), its parts parsed on `threads` threads.
+fn parse_chunk(format: Format, text: &str, threads: usize, records: &mut Vec<MissionRecord>) -> Option<()> {
+    let parts = split_at_lines(text, threads);
+    let counts: Vec<usize> = parts.iter().map(|p| memchr::memchr_iter(b'\n', p.as_bytes()).count()).collect();
+    let start = records.len();
+    records.resize(start + counts.iter().sum::<usize>(), MissionRecord { wide: [0.0; 16], single: [0.0; 16] });
+    let mut slots = &mut records[start..];
+    let mut jobs = vec![];
+    for (part, count) in parts.iter().zip(&counts) {
+        let (slot, rest) = slots.split_at_mut(*count);
+        jobs.push((*part, slot));
+        slots = rest;
+    }
+    let ok = std::thread::scope(|scope| {
+        let mut jobs = jobs.into_iter();
+        let (part, slot) = jobs.next().expect("one part at least");
+        let handles: Vec<_> = jobs.map(|(p, s)| scope.spawn(move || parse_lines(format, p, s))).collect();
+        let first = parse_lines(format, part, slot);
+        handles.into_iter().fold(first, |ok, h| ok && h.join().unwrap_or(false))
+    });
+    ok.then_some(())
+}
+
+/// `text` (whole lines) cut into at most `n` parts of whole lines, each about as long.
+fn split_at_lines(text: &str, n: usize) -> Vec<&str> {
+    let mut parts = vec![];
+    let mut rest = text;
+    for k in (1..n.max(1)).rev() {
+        let cut = rest.len() / (k + 1);
+        let Some(end) = rest[cut..].find('\n').map(|i| cut + i + 1) else { break };
+        let (part, tail) = rest.split_at(end);
+        parts.push(part);
+        rest = tail;
+    }
+    parts.push(rest);
+    parts
+}
+
+/// Fills `slots` with the records of the lines of `text` (one slot a line); `false` at the
+/// first line the streaming reader would refuse or that [`fast_fields`] does not read.
+fn parse_lines(format: Format, text: &str, slots: &mut [MissionRecord]) -> bool {
+    for (line, slot) in text.split_terminator('\n').zip(slots) {
+        if line.len() + 1 > MAX_LINE_BYTES {
+            return false;
+        }
+        let line = line.strip_suffix('\r').unwrap_or(line);
+        let parsed = match format {
+            Format::Dat => fast_fields(line.as_bytes()),
+            Format::Csv => parse_tokens(line.split(',').map(str::trim)).ok(),
+        };
+        let Some((wide, single)) = parsed else { return false };
+        if wide[field::GPS_FIX] != 0.0 && wide[field::GPS_FIX] != 1.0 {
+            return false;
+        }
+        *slot = MissionRecord { wide, single };
+    }
+    true
+}
+
+/// The 16 fields of a `traject.dat` line, each a plain decimal (`[+-]digits[.digits][e[+-]digits]`)
+/// parsed where it stands; `None` for anything else (which the streaming reader then judges).
+fn fast_fields(line: &[u8]) -> Option<Readings> {
+    let (mut wide, mut single) = ([0.0f64; 16], [0.0f32; 16]);
+    let (mut i, mut count) = (0, 0);
+    loop {
+        while i < line.len() && line[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        if i == line.len() {
+            break;
+        }
+        if count == 16 {
+            return None;
+        }
+        // What parse_partial takes that std's parser does not (`inf`, `nan`) is not finite,
+        // and a token that goes on after the number is not read here.
+        let (w, used): (f64, usize) = fast_float2::parse_partial(&line[i..]).ok()?;
+        let token = &line[i..i + used];
+        if used == 0 || line.get(i + used).is_some_and(|b| !b.is_ascii_whitespace()) || !w.is_finite() {
+            return None;
+        }
+        let s = single_reading(w).unwrap_or_else(|| reread_single(token));
+        if !s.is_finite() {
+            return None;
+        }
+        (wide[count], single[count]) = (w, s);
+        count += 1;
+        i += used;
+    }
+    (count == 16).then_some((wide, single))
 }
 
 /// Reads a mission from memory; `path` names it in errors and gives the format.
@@ -474,18 +737,88 @@ mod tests {
             for text in [above, below, format!("{}", rng.gen::<f64>() * 1e4)] {
                 let wide: f64 = text.parse().unwrap();
                 let direct: f32 = text.parse().unwrap();
-                assert_eq!(single_reading(wide, &text).to_bits(), direct.to_bits(), "{text}");
+                assert_eq!(single_reading(wide).unwrap_or_else(|| reread_single(text.as_bytes())).to_bits(), direct.to_bits(), "{text}");
+                // The whole-file reader's fast path reads it the same.
+                let line = format!("{text}{}", " 0".repeat(15));
+                assert_eq!(fast_fields(line.as_bytes()).unwrap().1[0].to_bits(), direct.to_bits(), "{text}");
                 narrowing_would_be_wrong += usize::from((wide as f32).to_bits() != direct.to_bits());
             }
         }
         assert!(narrowing_would_be_wrong > 100, "{narrowing_would_be_wrong}");
         // The hand-picked case: just above 1 + 2^-24, which narrows (ties to even) to 1.0.
         let text = "1.00000005960464477539062500000001";
-        assert_eq!(single_reading(text.parse().unwrap(), text), 1.0000001f32);
+        assert_eq!(single_reading(text.parse().unwrap()), None, "a midpoint: the token is read again");
+        assert_eq!(reread_single(text.as_bytes()), 1.0000001f32);
         assert_eq!(text.parse::<f64>().unwrap() as f32, 1.0f32);
     }
 
+    #[test]
+    fn shortest_f32_is_debug() {
+        use rand::{Rng, SeedableRng};
+        let check = |x: f32| assert_eq!(shortest_f32(x, &mut String::new()), format!("{x:?}"), "{:#x}", x.to_bits());
+        let edges = [0.0, -0.0, 1.0, -1.0, 0.1, 290.578125f64 as f32, 1e-4, 9.999999e-5, 1e16, 9.999999e15, f32::MIN_POSITIVE, f32::MAX, f32::MIN, 1e-45, 3.0999992, 0.080000006, 123456790.0, 16777216.0, 1e10];
+        for x in edges {
+            check(x);
+            check(x.next_up());
+            check(x.next_down());
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        for _ in 0..200_000 {
+            let x = f32::from_bits(rng.gen());
+            if x.is_finite() {
+                check(x);
+            }
+        }
+        // Every power of ten and the values around each.
+        for e in -45..39 {
+            let x = format!("1e{e}").parse::<f32>().unwrap();
+            for y in [x, x.next_up(), x.next_down(), -x] {
+                check(y);
+            }
+        }
+    }
+
     const GOOD: &str = "0 3.0 0.0 -32.2185 0 0 0 0 0 0 0 0 0 0 0 1\n0.1 2.7 0.0 -32.2185 0 -0.0 0 0.0 0.3 0.080000006 0.1 0.0 0.0 0.0 0.0 0\n";
+
+    /// The whole-file reader's fast path reads what the streaming reader reads, and leaves to
+    /// it (`None`) everything it would refuse or that is not a plain decimal.
+    #[test]
+    fn the_fast_path_reads_as_the_streaming_reader_or_leaves_it_to_it() {
+        let stream = |format: Format, text: &str| MissionReader::new(Path::new("m"), format, text.as_bytes()).collect::<Result<Vec<_>, _>>();
+        let fast = |format: Format, text: &str| read_fast(format, text.as_bytes(), text.len() as u64);
+        let csv = format!("{}\n{}", FIELDS.join(","), GOOD.replace(' ', ","));
+        let spelled = GOOD.replace("3.0 ", "+3.0 ").replace("2.7 ", "27e-1 ").replace(" 0.3 ", " .3 ").replace(" 0.1 ", " 1E-1 ");
+        for (format, text) in [
+            (Format::Dat, GOOD.to_string()),
+            (Format::Dat, GOOD.replace('\n', "\r\n")),
+            (Format::Dat, spelled.clone()),
+            (Format::Csv, csv.clone()),
+            (Format::Csv, format!("{}\n{}", FIELDS.join(","), GOOD.replace(' ', " , "))),
+        ] {
+            let records = fast(format, &text).unwrap_or_else(|| panic!("{format:?} {text:?}"));
+            assert_eq!(Ok(records), stream(format, &text), "{text:?}");
+        }
+        assert_eq!(fast(Format::Dat, &spelled), fast(Format::Dat, GOOD), "another spelling, the same readings");
+        let refused = [
+            GOOD.trim_end().to_string(),
+            GOOD.replacen('\n', "\n\n", 1),
+            GOOD.replacen("3.0", "inf", 1),
+            GOOD.replacen("3.0", "3.0x", 1),
+            GOOD.replacen("3.0", "0x3", 1),
+            GOOD.replacen(" 1\n", " 2\n", 1),
+            GOOD.replacen(" 1\n", " 1 7\n", 1),
+            format!("{}{}", GOOD.lines().nth(1).unwrap(), "\n").repeat(2).replacen("0.1 ", "0.2 ", 1),
+            String::new(),
+        ];
+        for text in refused {
+            assert_eq!(fast(Format::Dat, &text), None, "{text:?}");
+        }
+        assert_eq!(fast(Format::Csv, GOOD), None, "no header");
+        // Longer than one chunk, and a length hint that is short: still the same records.
+        let long = GOOD.lines().nth(1).map(|l| format!("{l}\n")).unwrap().repeat(CHUNK_BYTES / 60);
+        let records = read_fast(Format::Dat, long.as_bytes(), 10).unwrap();
+        assert_eq!(Ok(records), stream(Format::Dat, &long));
+    }
 
     #[test]
     fn reads_both_precisions_from_the_text() {

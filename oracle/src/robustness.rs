@@ -19,7 +19,11 @@ fn names_file(message: &str, file: &str) {
 /// The mission reader, in both formats.
 pub fn mission(data: &[u8]) {
     for (name, format) in [("fuzz.dat", Format::Dat), ("fuzz.csv", Format::Csv)] {
-        match read_mission_from(Path::new(name), data) {
+        let read = read_mission_from(Path::new(name), data);
+        if let Some(fast) = crate::mission::read_fast(format, data, data.len() as u64) {
+            assert_eq!(read.as_ref().map(|m| &m.records), Ok(&fast), "{format:?}: the whole-file reader's fast path read what the streaming reader does not");
+        }
+        match read {
             Ok(m) => {
                 assert!(m.records.iter().all(|r| r.wide.iter().all(|v| v.is_finite()) && r.single.iter().all(|v| v.is_finite())), "{format:?}: a non-finite value was read");
             }

@@ -58,28 +58,46 @@ pub struct StateTrajectory {
     pub rows: Vec<StateRow>,
 }
 
-/// Writes the schema as CSV.
+/// Rows formatted at a time by [`write_states`] (its memory bound).
+const ROWS_PER_BLOCK: usize = 1 << 16;
+
+/// Writes the schema as CSV. Blocks of rows are formatted on every core, then written in order.
 pub fn write_states(trajectory: &StateTrajectory, out: &mut dyn Write) -> io::Result<()> {
     writeln!(out, "{},step", COLUMNS.join(","))?;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    for block in trajectory.rows.chunks(ROWS_PER_BLOCK) {
+        let parts: Vec<&[StateRow]> = block.chunks(block.len().div_ceil(threads).max(1)).collect();
+        let texts: Vec<Vec<u8>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = parts[1..].iter().map(|part| scope.spawn(|| format_rows(part, trajectory.precision))).collect();
+            let first = format_rows(parts[0], trajectory.precision);
+            std::iter::once(first).chain(handles.into_iter().map(|h| h.join().expect("formatting does not panic"))).collect()
+        });
+        for text in texts {
+            out.write_all(&text)?;
+        }
+    }
+    Ok(())
+}
+
+/// The CSV lines of `rows`, each value in its own type's shortest round-trip form.
+fn format_rows(rows: &[StateRow], precision: Precision) -> Vec<u8> {
     let mut buffer = String::with_capacity(32);
     let mut wide_buffer = ryu::Buffer::new();
-    let mut line = String::with_capacity(256);
-    for row in &trajectory.rows {
-        line.clear();
+    let mut text = String::with_capacity(rows.len() * 256);
+    for row in rows {
         for value in &row.values {
             if let Some(v) = *value {
-                line.push_str(match trajectory.precision {
+                text.push_str(match precision {
                     Precision::Single => crate::mission::shortest_f32(v as f32, &mut buffer),
                     Precision::Double => crate::mission::shortest_f64(v, &mut wide_buffer),
                 });
             }
-            line.push(',');
+            text.push(',');
         }
-        line.push_str(row.step.as_str());
-        line.push('\n');
-        out.write_all(line.as_bytes())?;
+        text.push_str(row.step.as_str());
+        text.push('\n');
     }
-    Ok(())
+    text.into_bytes()
 }
 
 /// Reads a state CSV written by [`write_states`] (for comparisons of saved runs).

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Whole-process speed of `sans run` against the executed originals (README "Speed"):
+#   cpp-new on a 300 000-record mission vs the thesis's C++ compiled with g++ -O2 (its own
+#   output, postScrp; the dump the cross-check adds is compiled out), sans writing the state
+#   CSV; lisp-new on a 30 000-record mission vs SBCL running the thesis's LISP, both writing the
+#   states. The missions are the LISP simulation's (`sim-lisp`, thesis noise), the form the
+#   originals read. Each is run RUNS times (default 5), the median wall time reported; the
+#   outputs are checked identical first (tools/cross-check's comparers, with the dump build).
+# From the repository root after `cargo build --release`:
+#   bash tools/speed/whole-process.sh          (SANS=path/to/sans to use another binary)
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
+SANS="${SANS:-$ROOT/target/release/sans}"
+RUNS="${RUNS:-5}"
+CC="$ROOT/tools/cross-check"
+W=$(mktemp -d); trap 'rm -rf "$W"' EXIT
+cd "$W"
+# A trajectory of `cycles` 300-s dives: down to 10 ft, a turn, straight, surfaced for fixes.
+trajectory() {
+  echo "time,speed,heading_rate,depth,roll_rate"
+  awk -v n="$1" 'BEGIN { for (k = 0; k < n; k++) { t = 300 * k;
+    printf "%d,5,0,10,0\n%d,5,0.02,10,0\n%d,5,0,10,0\n%d,5,0,0,0\n", t, t + 100, t + 150, t + 250 }
+    printf "%d,,,,\n", 300 * n }'
+}
+trajectory 100 > long.csv    # 30 000 s: 300 000 records
+trajectory 10 > short.csv    #  3 000 s:  30 000 records
+"$SANS" simulate --generator sim-lisp --trajectory long.csv --noise thesis --seed 1 --out long.dat 2>/dev/null
+"$SANS" simulate --generator sim-lisp --trajectory short.csv --noise thesis --seed 1 --out short.dat 2>/dev/null
+g++ -O2 -ffp-contract=off -o postfish "$CC/postfish-all.cpp"
+sed -e 's/dumpf = fopen("dump.txt", "w");//' -e 's/dump(ins1, newSample.time, [^;]*);//' \
+    -e "s/dump(nav1.ins1, 0, 'S');//" -e 's/fclose(dumpf);//' "$CC/postfish-all.cpp" > original.cpp
+g++ -O2 -ffp-contract=off -o original original.cpp
+cp "$CC"/*.lisp .
+median() { sort -n | awk '{ a[NR] = $1 } END { print a[int((NR + 1) / 2)] }'; }
+seconds() { local s e; s=$(date +%s.%N); "$@" > /dev/null 2>&1; e=$(date +%s.%N); echo "$e - $s" | bc -l; }
+timed() { for _ in $(seq "$RUNS"); do seconds "$@"; done | median; }
+# Identical outputs first.
+./postfish long.dat > /dev/null
+"$SANS" run --quiet --impl cpp-new --mission long.dat --out ours.csv --script ours.scrp > /dev/null 2>&1
+# The verification build skips the pass past the end of file that the executed original made
+# (C9): the port's postScrp has that line more, numbered one on.
+same_script=$(head -n -1 ours.scrp | cmp -s - postScrp && [ "$(tail -n 1 ours.scrp | cut -d' ' -f2-)" = "$(tail -n 1 postScrp | cut -d' ' -f2-)" ] && echo "identical (but for C9's extra last line)" || echo DIFFERENT)
+echo "cpp-new   identical: $(python3 "$CC/cmp_cpp.py" dump.txt ours.csv | tail -1); postScrp $same_script"
+sbcl --script run-filter.lisp short.dat out.txt .6 0 .7 .5 new > /dev/null 2>&1
+"$SANS" run --quiet --impl lisp-new --mission short.dat --out ours.csv > /dev/null 2>&1
+echo "lisp-new  identical: $(python3 "$CC/cmp_lisp.py" out.txt ours.csv | tr '\n' ' ')"
+c=$(timed ./original long.dat)
+r=$(timed "$SANS" run --quiet --impl cpp-new --mission long.dat --out ours.csv)
+printf 'cpp-new   300 000 records: original (g++ -O2) %.3f s, sans run %.3f s: %.1fx\n' "$c" "$r" "$(echo "$c / $r" | bc -l)"
+l=$(timed sbcl --script run-filter.lisp short.dat out.txt .6 0 .7 .5 new)
+r=$(timed "$SANS" run --quiet --impl lisp-new --mission short.dat --out ours.csv)
+printf 'lisp-new   30 000 records: original (SBCL) %.3f s, sans run %.3f s: %.1fx\n' "$l" "$r" "$(echo "$l / $r" | bc -l)"
