@@ -345,3 +345,26 @@ fn a_killed_runs_temporaries_are_removed_by_the_next_run_and_by_clean() {
     assert_eq!(code, 2);
     assert!(err.contains("nowhere: not a folder"), "{err}");
 }
+
+/// `check`'s tables fit the terminal (`COLUMNS`): columns as wide as their widest entry, the
+/// prose and each row's divergence wrapped below it; `check.txt` keeps every row on one line.
+#[test]
+fn check_tables_wrap_to_the_terminal_and_the_report_does_not() {
+    let (_, manifest) = common::fixtures().into_iter().next().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("report");
+    let fixtures = common::fixture_dir();
+    let out = sans().args(["check", "--no-plots", "--fixture", &manifest.name, "--fixtures", p(&fixtures), "--report", p(&report)]).env("COLUMNS", "72").output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}");
+    let longest = stdout.lines().map(|l| l.chars().count()).max().unwrap();
+    let pairs = (1 + manifest.gains.len()) * sans_oracle::registry::must_agree_pairs().len();
+    assert_eq!(stdout.lines().filter(|l| l.starts_with(&manifest.name) && l.contains("agree")).count(), pairs, "one row a pair:\n{stdout}");
+    // The widest unbreakable row is the columns themselves; nothing else goes past 72.
+    let columns = stdout.lines().find(|l| l.starts_with("fixture")).unwrap().chars().count();
+    assert!(longest <= columns.max(72), "{longest} > {columns}:\n{stdout}");
+    assert!(stdout.lines().any(|l| l.trim() == "first divergence"), "the header's tail wrapped below it:\n{stdout}");
+    let text = std::fs::read_to_string(report.join("check.txt")).unwrap();
+    assert!(text.lines().any(|l| l.starts_with("fixture") && l.ends_with("first divergence")), "{text}");
+    assert!(text.lines().any(|l| l.starts_with("worst/tol") && l.ends_with("TOLERANCES.md)")), "{text}");
+}

@@ -758,8 +758,9 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
     let staging = crate::atomic::StagedDir::new(&args.report)?;
     let pairs = crate::check::pairs_to_check(&args.outside)?;
     let results = check_all(&fixtures, &pairs, (!args.no_plots).then(|| staging.path()))?;
-    let (table, failures) = verdict_table(&results)?;
-    let nav = navigation_table(&results);
+    let (table, failures) = verdict_table(&results, terminal_width())?;
+    let (unwrapped, _) = verdict_table(&results, usize::MAX)?;
+    let nav = navigation_table(&results, terminal_width());
     let json = crate::json::to_text(&crate::json::check_report(&results));
     if args.format == OutputFormat::Json {
         print!("{json}");
@@ -768,7 +769,8 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
     }
     crate::atomic::write_bytes(&staging.path().join("check.json"), json.as_bytes())?;
     let header = report_header();
-    crate::atomic::write_bytes(&staging.path().join("check.txt"), format!("{header}{table}{nav}").as_bytes())?;
+    let unwrapped_nav = navigation_table(&results, usize::MAX);
+    crate::atomic::write_bytes(&staging.path().join("check.txt"), format!("{header}{unwrapped}{unwrapped_nav}").as_bytes())?;
     let html = crate::report::index_html(&results, &header, (!args.no_plots).then(|| staging.path()));
     crate::atomic::write_bytes(&staging.path().join("index.html"), html.as_bytes())?;
     staging.commit()?;
@@ -795,44 +797,28 @@ fn check_all(fixtures: &[(PathBuf, Manifest)], pairs: &[crate::check::Pair], plo
 }
 
 /// The verdict of every pair and of the negative controls, and how many failed.
-fn verdict_table(results: &[crate::check::FixtureResult]) -> anyhow::Result<(String, usize)> {
+fn verdict_table(results: &[crate::check::FixtureResult], width: usize) -> anyhow::Result<(String, usize)> {
     use crate::compare::Outcome;
-    let mut table = format!(
-        "{:<30} {:<10} {:<14} {:<9} {:>6} {:>14} {:>9}  {}
-",
-        "fixture", "a", "b", "verdict", "rows", "max |Δpos| ft", "worst/tol", "first divergence"
-    );
+    let label = |r: &crate::check::FixtureResult, set: Option<&str>| set.map_or_else(|| r.name.clone(), |set| format!("{} [{set}]", r.name));
+    let rows: Vec<_> = results.iter().flat_map(|r| r.all_pairs().map(move |(set, p)| (label(r, set), p))).collect();
+    let w = |f: &dyn Fn(&(String, &crate::compare::PairResult)) -> usize, min: usize| rows.iter().map(f).max().unwrap_or(0).max(min);
+    let (wf, wa, wb) = (w(&|r| r.0.chars().count(), 7), w(&|r| r.1.a.len(), 1), w(&|r| r.1.b.len(), 1));
+    let columns = |f: &str, a: &str, b: &str, verdict: &str, rows: &str, max: &str, worst: &str| format!("{f:<wf$} {a:<wa$} {b:<wb$} {verdict:<9} {rows:>6} {max:>14} {worst:>9}");
+    let mut table = with_tail(&columns("fixture", "a", "b", "verdict", "rows", "max |Δpos| ft", "worst/tol"), "first divergence", width);
     let mut failures = 0;
-    for r in results {
-        for (set, p) in r.all_pairs() {
-            let fixture = match set {
-                Some(set) => format!("{} [{set}]", r.name),
-                None => r.name.clone(),
-            };
-            let verdict = match &p.outcome {
-                Outcome::Agree | Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } => p.outcome.verdict().to_string(),
-                other => other.verdict().to_uppercase(),
-            };
-            failures += !p.agrees() as usize;
-            table += &format!(
-                "{:<30} {:<10} {:<14} {:<9} {:>6} {:>14.3e} {:>9.3}  {}
-",
-                fixture,
-                p.a,
-                p.b,
-                verdict,
-                p.rows,
-                p.max_position,
-                p.worst_ratio,
-                p.outcome.detail()
-            );
-        }
+    for (fixture, p) in &rows {
+        let verdict = match &p.outcome {
+            Outcome::Agree | Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } => p.outcome.verdict().to_string(),
+            other => other.verdict().to_uppercase(),
+        };
+        failures += !p.agrees() as usize;
+        let line = columns(fixture, &p.a, &p.b, &verdict, &p.rows.to_string(), &format!("{:.3e}", p.max_position), &format!("{:.3}", p.worst_ratio));
+        table += &with_tail(&line, &p.outcome.detail(), width);
     }
     let pairs: usize = results.iter().map(|r| r.all_pairs().count()).sum();
     anyhow::ensure!(pairs > 0, "nothing was compared");
     let sets: usize = results.iter().map(|r| r.gain_sets.len()).sum();
-    table += "worst/tol: the largest |a − b| / tolerance over every row and column (agreement is ≤ 1; TOLERANCES.md)
-";
+    table += &wrapped("worst/tol: the largest |a − b| / tolerance over every row and column (agreement is ≤ 1; TOLERANCES.md)", width);
     table += &format!("\n{} fixtures ({} gain sets besides the defaults), {} pairs compared, {} disagree\n", results.len(), sets, pairs, failures);
     let controls: usize = results.iter().map(|r| r.controls.len()).sum();
     let passed: Vec<String> = results.iter().flat_map(|r| r.controls_passed().map(move |(port, c, _)| format!("{} {port} {}", r.name, c.name()))).collect();
@@ -844,12 +830,12 @@ fn verdict_table(results: &[crate::check::FixtureResult]) -> anyhow::Result<(Str
 }
 
 /// Each run's navigation error against its fixture's truth.
-fn navigation_table(results: &[crate::check::FixtureResult]) -> String {
+fn navigation_table(results: &[crate::check::FixtureResult], width: usize) -> String {
     let opt = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "–".into());
-    let mut nav =
-        format!("\nnavigation error (ft)   {:>8} {:>8} {:>8} {:>8} {:>8}  (over the run; CEP over the submerged records; mean just before each surfacing)\n", "rms", "max", "CEP50", "CEP95", "before");
+    let columns = format!("navigation error (ft)   {:>8} {:>8} {:>8} {:>8} {:>8}", "rms", "max", "CEP50", "CEP95", "before");
+    let mut nav = "\n".to_string() + &with_tail(&columns, "(over the run; CEP over the submerged records; mean just before each surfacing)", width);
     for r in results {
-        nav += &format!("{}: against {}\n", r.name, r.truth.source.describe());
+        nav += &wrapped(&format!("{}: against {}", r.name, r.truth.source.describe()), width);
         for (id, _, m) in &r.runs {
             let before: Vec<f64> = m.before_fix_periods.iter().map(|p| p.1).collect();
             let mean = (!before.is_empty()).then(|| before.iter().sum::<f64>() / before.len() as f64);
@@ -918,12 +904,23 @@ fn ladder_text(report: &crate::json::LadderReport, width: usize) -> String {
 /// `columns` then `tail` on one line if it fits in `width`, else `tail` wrapped below,
 /// indented.
 fn with_tail(columns: &str, tail: &str, width: usize) -> String {
+    if tail.is_empty() {
+        return format!("{}\n", columns.trim_end());
+    }
     let line = format!("{columns}  {tail}");
     if line.chars().count() <= width {
         return line + "\n";
     }
     let options = textwrap::Options::new(width.max(20)).initial_indent("    ").subsequent_indent("    ");
     format!("{}\n{}\n", columns.trim_end(), textwrap::fill(tail, options))
+}
+
+/// A paragraph wrapped to `width`, continuation lines indented.
+fn wrapped(text: &str, width: usize) -> String {
+    if text.chars().count() <= width {
+        return format!("{text}\n");
+    }
+    textwrap::fill(text, textwrap::Options::new(width.max(20)).subsequent_indent("    ")) + "\n"
 }
 
 /// The width to wrap text output to: `COLUMNS` when set, else the terminal's, else 100.

@@ -756,7 +756,27 @@ mod tests {
     fn shortest_f32_is_debug() {
         use rand::{Rng, SeedableRng};
         let check = |x: f32| assert_eq!(shortest_f32(x, &mut String::new()), format!("{x:?}"), "{:#x}", x.to_bits());
-        let edges = [0.0, -0.0, 1.0, -1.0, 0.1, 290.578125f64 as f32, 1e-4, 9.999999e-5, 1e16, 9.999999e15, f32::MIN_POSITIVE, f32::MAX, f32::MIN, 1e-45, 3.0999992, 0.080000006, 123456790.0, 16777216.0, 1e10];
+        let edges = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1,
+            290.578125f64 as f32,
+            1e-4,
+            9.999999e-5,
+            1e16,
+            9.999999e15,
+            f32::MIN_POSITIVE,
+            f32::MAX,
+            f32::MIN,
+            1e-45,
+            3.0999992,
+            0.080000006,
+            123456790.0,
+            16777216.0,
+            1e10,
+        ];
         for x in edges {
             check(x);
             check(x.next_up());
