@@ -545,15 +545,17 @@ fn simulate_manifest(args: &SimulateArgs, manifest_path: &Path, north: f64, east
 
 /// `--impl ref-new --profile lisp` is `ref-new:lisp`.
 pub fn implementation_id(implementation: &str, profile: Option<&str>) -> anyhow::Result<String> {
+    let bases = [sans_reference::Variant::New, sans_reference::Variant::Original].map(crate::registry::reference_base);
+    let profiles = [sans_reference::Profile::Lisp, sans_reference::Profile::Cpp, sans_reference::Profile::Clean].map(|p| p.name());
     match profile {
         None => Ok(implementation.to_string()),
-        Some(p) if (implementation == "ref-new" || implementation == "ref-old") => {
-            if !["lisp", "cpp", "clean"].contains(&p) {
-                bail!("--profile: expected lisp, cpp or clean, found `{p}`");
+        Some(p) if bases.contains(&implementation) => {
+            if !profiles.contains(&p) {
+                bail!("--profile: expected {}, found `{p}`", profiles.join(", "));
             }
             Ok(format!("{implementation}:{p}"))
         }
-        Some(_) => bail!("--profile applies only to ref-new and ref-old, not `{implementation}`"),
+        Some(_) => bail!("--profile applies only to {}, not `{implementation}`", bases.join(" and ")),
     }
 }
 
@@ -706,13 +708,7 @@ fn compare_text(results: &[crate::compare::PairResult], gains: &GainOverrides) -
     let mut details = String::new();
     for r in results {
         let must = crate::registry::must_agree(&r.a, &r.b);
-        let verdict = match (&r.outcome, must.is_some()) {
-            (Outcome::Agree, _) => "agree",
-            (Outcome::BothStopped { .. }, _) => "stopped",
-            (Outcome::SplitAtThreshold { .. }, _) => "split",
-            (_, true) => "DIVERGED",
-            (_, false) => "differ",
-        };
+        let verdict = r.outcome.label(must.is_some());
         out += &format!("{:<w$} {:<w$} {:<10} {:>6} {:>12.3e} {:>12.3e} {:>10.3}\n  {}\n", r.a, r.b, verdict, r.rows, r.max_position, r.rms_position, r.worst_ratio, r.largest_tolerance);
         if let Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } = &r.outcome {
             out += &format!("  {}\n", r.outcome.detail());
@@ -798,7 +794,6 @@ fn check_all(fixtures: &[(PathBuf, Manifest)], pairs: &[crate::check::Pair], plo
 
 /// The verdict of every pair and of the negative controls, and how many failed.
 fn verdict_table(results: &[crate::check::FixtureResult], width: usize) -> anyhow::Result<(String, usize)> {
-    use crate::compare::Outcome;
     let label = |r: &crate::check::FixtureResult, set: Option<&str>| set.map_or_else(|| r.name.clone(), |set| format!("{} [{set}]", r.name));
     let rows: Vec<_> = results.iter().flat_map(|r| r.all_pairs().map(move |(set, p)| (label(r, set), p))).collect();
     let w = |f: &dyn Fn(&(String, &crate::compare::PairResult)) -> usize, min: usize| rows.iter().map(f).max().unwrap_or(0).max(min);
@@ -807,10 +802,7 @@ fn verdict_table(results: &[crate::check::FixtureResult], width: usize) -> anyho
     let mut table = with_tail(&columns("fixture", "a", "b", "verdict", "rows", "max |Δpos| ft", "worst/tol"), "first divergence", width);
     let mut failures = 0;
     for (fixture, p) in &rows {
-        let verdict = match &p.outcome {
-            Outcome::Agree | Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } => p.outcome.verdict().to_string(),
-            other => other.verdict().to_uppercase(),
-        };
+        let verdict = p.outcome.label(true);
         failures += !p.agrees() as usize;
         let line = columns(fixture, &p.a, &p.b, &verdict, &p.rows.to_string(), &format!("{:.3e}", p.max_position), &format!("{:.3}", p.worst_ratio));
         table += &with_tail(&line, &p.outcome.detail(), width);

@@ -85,6 +85,16 @@ impl Outcome {
         }
     }
 
+    /// The verdict as the tables print it for a pair: a disagreement in capitals when the
+    /// pair must agree, else `differ` (an expected difference).
+    pub fn label(&self, must_agree: bool) -> String {
+        match self {
+            Outcome::Agree | Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } => self.verdict().to_string(),
+            _ if must_agree => self.verdict().to_uppercase(),
+            _ => "differ".to_string(),
+        }
+    }
+
     /// What happened, in one line (empty for agreement).
     pub fn detail(&self) -> String {
         match self {
@@ -356,6 +366,17 @@ mod tests {
         assert_relative_eq!(r.max_position, 5.0, max_relative = 1e-12);
         assert_eq!(r.max_position_row, 10, "the first of equal maxima");
         assert_relative_eq!(r.rms_position, (2.0 * 25.0 / 50.0f64).sqrt(), max_relative = 1e-12);
+    }
+
+    #[test]
+    fn one_label_per_outcome() {
+        let failure = Failure { index: 2, time: 0.2, message: "x".into() };
+        assert_eq!(Outcome::Agree.label(true), "agree");
+        assert_eq!(Outcome::BothStopped { a: failure.clone(), b: failure.clone(), records: 3 }.label(false), "stopped");
+        assert_eq!(Outcome::SplitAtThreshold { row: 1, time: 0.1, argument: 1.0 }.label(true), "split");
+        let failed = Outcome::Failed { side: "b".into(), failure };
+        assert_eq!(failed.label(true), "FAILED");
+        assert_eq!(failed.label(false), "differ");
     }
 
     #[test]

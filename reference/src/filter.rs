@@ -30,7 +30,7 @@ impl<T: RealField + Copy> Gains<T> {
     /// The gains a profile starts from: the LISP's `*filter-parameter-list*` (angle gain .6,
     /// velocity gain .5 as `initialize-filter` hard-codes it) or toetypes.h (K1 = K2 = 1).
     pub fn defaults(profile: Profile) -> Self {
-        let c = |x: f64| T::from_f64(x).expect("representable");
+        let c = |x: f64| nalgebra::convert::<f64, T>(x);
         match profile {
             Profile::Lisp => Gains { k1: c(0.6), k2: c(0.6), k3: c(0.5), k4: c(0.7), kb: c(0.0) },
             Profile::Cpp | Profile::Clean => Gains { k1: c(1.0), k2: c(1.0), k3: c(0.5), k4: c(0.7), kb: c(0.0) },
@@ -327,22 +327,9 @@ pub fn euler_rate_matrix<T: RealField + Copy>(phi: T, theta: T) -> Matrix3<T> {
     Matrix3::new(T::one(), s_phi * t_theta, c_phi * t_theta, T::zero(), c_phi, -s_phi, T::zero(), s_phi / c_theta, c_phi / c_theta)
 }
 
-/// `R(φ, θ, ψ)`: body to earth (3-2-1 Euler angles).
+/// `R(φ, θ, ψ)`: body to earth (3-2-1 Euler angles), nalgebra's roll–pitch–yaw rotation.
 pub fn rotation_matrix<T: RealField + Copy>(phi: T, theta: T, psi: T) -> Matrix3<T> {
-    let (s_phi, c_phi) = phi.sin_cos();
-    let (s_theta, c_theta) = theta.sin_cos();
-    let (s_psi, c_psi) = psi.sin_cos();
-    Matrix3::new(
-        c_psi * c_theta,
-        c_psi * s_theta * s_phi - s_psi * c_phi,
-        c_psi * s_theta * c_phi + s_psi * s_phi,
-        s_psi * c_theta,
-        c_psi * c_phi + s_psi * s_theta * s_phi,
-        s_psi * s_theta * c_phi - c_psi * s_phi,
-        -s_theta,
-        c_theta * s_phi,
-        c_theta * c_phi,
-    )
+    nalgebra::Rotation3::from_euler_angles(phi, theta, psi).into_inner()
 }
 
 /// Wraps an angle into (−π, π].
@@ -382,7 +369,7 @@ impl<T: RealField + Copy> Filter<T> {
     }
 
     fn gravity() -> T {
-        T::from_f64(GRAVITY).expect("representable")
+        nalgebra::convert::<f64, T>(GRAVITY)
     }
 
     /// `asin` under the inclination policy; `Ok(None)` means skip the record.
@@ -437,7 +424,7 @@ impl<T: RealField + Copy> Filter<T> {
         let dt = m.time - s.time;
         let rates = match self.semantics.rate_scaling {
             RateScaling::None => m.body_rates,
-            RateScaling::Cpp0999 => m.body_rates * (T::one() - T::from_f64(0.001f32 as f64).expect("representable")),
+            RateScaling::Cpp0999 => m.body_rates * (T::one() - nalgebra::convert::<f64, T>(0.001f32 as f64)),
         };
         let (phi, theta, psi) = (s.attitude.x, s.attitude.y, s.attitude.z);
 
