@@ -133,3 +133,25 @@ fn the_unmutated_inputs_are_valid() {
     assert!(sans_oracle::gains::GainOverrides::parse("k1=0.6,k2=0.6,k3=0.5,k4=0.7,kb=0").is_ok());
     assert!(sans_oracle::segments::parse_trajectory(std::path::Path::new("t.csv"), "time,speed,heading_rate,depth,roll_rate\n0,2,0,0,0\n5,2,0.05,3,0\n12,2,0,0,0.1\n20,,,,\n").is_ok());
 }
+
+/// Every input a fuzzer ever crashed on (`tests/fuzz-regressions/TARGET/`, copied from
+/// `fuzz/artifacts/`) passes its target's check now.
+#[test]
+fn every_fuzz_crash_stays_fixed() {
+    let dir = common::root().join("tests/fuzz-regressions");
+    let mut checked = 0;
+    for target in std::fs::read_dir(&dir).unwrap() {
+        let target = target.unwrap().path();
+        let check: fn(&[u8]) = match target.file_name().and_then(|n| n.to_str()) {
+            Some("mission") => sans_oracle::robustness::mission,
+            Some("states") => sans_oracle::robustness::states,
+            Some("trajectory") => sans_oracle::robustness::trajectory,
+            other => panic!("{other:?}: a folder of tests/fuzz-regressions/ that names no fuzz target"),
+        };
+        for input in std::fs::read_dir(&target).unwrap() {
+            check(&std::fs::read(input.unwrap().path()).unwrap());
+            checked += 1;
+        }
+    }
+    assert!(checked > 0, "no regression inputs under {}", dir.display());
+}

@@ -604,7 +604,9 @@ fn split_at_lines(text: &str, n: usize) -> Vec<&str> {
     let mut rest = text;
     for k in (1..n.max(1)).rev() {
         let cut = rest.len() / (k + 1);
-        let Some(end) = rest[cut..].find('\n').map(|i| cut + i + 1) else { break };
+        // Searched as bytes: `cut` may fall inside a character; just after a line end is a
+        // character boundary.
+        let Some(end) = memchr::memchr(b'\n', &rest.as_bytes()[cut..]).map(|i| cut + i + 1) else { break };
         let (part, tail) = rest.split_at(end);
         parts.push(part);
         rest = tail;
@@ -834,6 +836,13 @@ mod tests {
             assert_eq!(fast(Format::Dat, &text), None, "{text:?}");
         }
         assert_eq!(fast(Format::Csv, GOOD), None, "no header");
+        // Found by `cargo fuzz` (crash-fc5a1514): a part boundary inside a character panicked.
+        for threads in 1..8 {
+            let text = format!("{GOOD}ף=0.0070 0.3\n{}", "ףף\n".repeat(threads));
+            let mut records = vec![];
+            assert_eq!(parse_chunk(Format::Dat, &text, threads, &mut records), None, "{threads}");
+            assert!(split_at_lines(&text, threads).concat() == text);
+        }
         // Longer than one chunk, and a length hint that is short: still the same records.
         let long = GOOD.lines().nth(1).map(|l| format!("{l}\n")).unwrap().repeat(CHUNK_BYTES / 60);
         let records = read_fast(Format::Dat, long.as_bytes(), 10).unwrap();
