@@ -520,6 +520,9 @@ pub fn read_mission(path: &Path) -> Result<Mission, MissionError> {
     Ok(Mission { records })
 }
 
+/// The smallest chunk whose lines [`parse_chunk`] shares out between threads.
+const PARALLEL_BYTES: usize = 256 << 10;
+
 /// How much of a file [`read_whole`] holds at a time.
 const CHUNK_BYTES: usize = 8 << 20;
 
@@ -577,6 +580,8 @@ pub fn read_fast(format: Format, mut input: impl Read, length: u64) -> Option<Ve
 
 /// Appends the records of `text` (whole lines), its parts parsed on `threads` threads.
 fn parse_chunk(format: Format, text: &str, threads: usize, records: &mut Vec<MissionRecord>) -> Option<()> {
+    // A small chunk is parsed where it is: a thread costs more than it saves there.
+    let threads = if text.len() < PARALLEL_BYTES { 1 } else { threads };
     let parts = split_at_lines(text, threads);
     let counts: Vec<usize> = parts.iter().map(|p| memchr::memchr_iter(b'\n', p.as_bytes()).count()).collect();
     let start = records.len();

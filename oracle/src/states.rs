@@ -64,7 +64,8 @@ const ROWS_PER_BLOCK: usize = 1 << 16;
 /// Writes the schema as CSV. Blocks of rows are formatted on every core, then written in order.
 pub fn write_states(trajectory: &StateTrajectory, out: &mut dyn Write) -> io::Result<()> {
     writeln!(out, "{},step", COLUMNS.join(","))?;
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    // A few rows are formatted where they are: a thread costs more than it saves there.
+    let threads = if trajectory.rows.len() < 4096 { 1 } else { std::thread::available_parallelism().map_or(1, |n| n.get()) };
     for block in trajectory.rows.chunks(ROWS_PER_BLOCK) {
         let parts: Vec<&[StateRow]> = block.chunks(block.len().div_ceil(threads).max(1)).collect();
         let texts: Vec<Vec<u8>> = std::thread::scope(|scope| {
