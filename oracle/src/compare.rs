@@ -160,9 +160,10 @@ impl PairResult {
     }
 
     /// Keeps the first divergence only.
-    fn diverge(&mut self, divergence: Divergence) {
+    /// Records the first divergence; `divergence` is only made (its values written out) then.
+    fn diverge(&mut self, divergence: impl FnOnce() -> Divergence) {
         if self.outcome == Outcome::Agree {
-            self.outcome = Outcome::Diverged(divergence);
+            self.outcome = Outcome::Diverged(divergence());
         }
     }
 
@@ -173,10 +174,10 @@ impl PairResult {
         // Times come from the same record: equal, or equal as single-floats when one side
         // read the record's time as a single.
         if ta != tb && (ta as f32) != (tb as f32) {
-            self.diverge(Divergence { b: format!("{tb}"), ..exact(format!("{ta}"), "time") });
+            self.diverge(|| Divergence { b: format!("{tb}"), ..exact(format!("{ta}"), "time") });
         }
         if ra.step != rb.step {
-            self.diverge(Divergence { b: rb.step.to_string(), ..exact(ra.step.to_string(), "step") });
+            self.diverge(|| Divergence { b: rb.step.to_string(), ..exact(ra.step.to_string(), "step") });
         }
         // A column only one side has is a state the other implementation does not keep
         // (the LISP has no depth, the C++ no rate biases).
@@ -193,7 +194,7 @@ impl PairResult {
         self.max[c] = self.max[c].max(d);
         self.worst_ratio = self.worst_ratio.max(if d == 0.0 { 0.0 } else { d / t });
         if d > t {
-            self.diverge(Divergence { row, time, column: COLUMNS[c], a: format!("{x:?}"), b: format!("{y:?}"), tolerance: t });
+            self.diverge(|| Divergence { row, time, column: COLUMNS[c], a: format!("{x:?}"), b: format!("{y:?}"), tolerance: t });
         }
     }
 
@@ -215,7 +216,8 @@ impl PairResult {
         }
         let (la, lb) = (a.states.rows.len(), b.states.rows.len());
         if la != lb {
-            self.diverge(Divergence { row: self.rows, time: f64::NAN, column: "rows", a: la.to_string(), b: lb.to_string(), tolerance: 0.0 });
+            let rows = self.rows;
+            self.diverge(|| Divergence { row: rows, time: f64::NAN, column: "rows", a: la.to_string(), b: lb.to_string(), tolerance: 0.0 });
         }
     }
 }
