@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
+use rayon::prelude::*;
 
 use crate::compare::{compare_runs, feedback, metrics, Metrics, PairResult};
 use crate::gains::GainOverrides;
@@ -107,13 +108,18 @@ fn run_pairs(mission: &Mission, gains: &GainOverrides, truth: &Truth, pairs: &[P
 /// Every pair under each gain set (no negative controls: those run once, under the
 /// defaults).
 pub fn check_gain_sets(mission: &Mission, truth: &Truth, sets: &[GainSet], pairs: &[Pair]) -> anyhow::Result<Vec<GainSetResult>> {
-    let mut out = vec![];
-    for set in sets {
+    let one = |set: &GainSet| -> anyhow::Result<GainSetResult> {
         let (runs, results) = run_pairs(mission, &set.gains()?, truth, pairs).with_context(|| format!("gain set `{}`", set.name))?;
         let metrics = runs.into_iter().map(|(id, run, m)| (id, run.failure, m)).collect();
-        out.push(GainSetResult { set: set.clone(), pairs: results, metrics });
-    }
-    Ok(out)
+        Ok(GainSetResult { set: set.clone(), pairs: results, metrics })
+    };
+    in_order(sets.par_iter().map(one).collect())
+}
+
+/// The results in their order, or the first error in that order (whichever thread finished
+/// first), so that a parallel check reports what a sequential one would.
+pub fn in_order<T>(results: Vec<anyhow::Result<T>>) -> anyhow::Result<Vec<T>> {
+    results.into_iter().collect()
 }
 
 /// Checks one mission: every pair with each side's default gains, and the negative controls
@@ -149,8 +155,9 @@ pub fn check_fixtures(dir: &Path, progress: &dyn Fn(&str)) -> anyhow::Result<Vec
 pub fn check_fixture(path: &Path, manifest: &Manifest, pairs: &[Pair]) -> anyhow::Result<(FixtureResult, Mission)> {
     let mission = read_mission(&manifest.mission_path(path)?)?;
     let truth = Truth::of_fixture(path, manifest, &mission)?;
-    let gain_sets = check_gain_sets(&mission, &truth, &manifest.gains, pairs).with_context(|| path.display().to_string())?;
-    let result = FixtureResult { gain_sets, ..check_mission(&manifest.name, path, &mission, truth, pairs)? };
+    let (defaults, gain_sets) = rayon::join(|| check_mission(&manifest.name, path, &mission, truth.clone(), pairs), || check_gain_sets(&mission, &truth, &manifest.gains, pairs));
+    let gain_sets = gain_sets.with_context(|| path.display().to_string())?;
+    let result = FixtureResult { gain_sets, ..defaults? };
     Ok((result, mission))
 }
 

@@ -778,18 +778,19 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
 fn check_all(fixtures: &[(PathBuf, Manifest)], pairs: &[crate::check::Pair], plots: Option<&Path>) -> anyhow::Result<Vec<crate::check::FixtureResult>> {
     let bar = indicatif::ProgressBar::new(fixtures.len() as u64);
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("a valid template"));
-    let mut results = vec![];
-    for (path, manifest) in fixtures {
-        bar.set_message(manifest.name.clone());
+    let one = |(path, manifest): &(PathBuf, Manifest)| -> anyhow::Result<crate::check::FixtureResult> {
         let (result, mission) = crate::check::check_fixture(path, manifest, pairs)?;
         if let Some(dir) = plots {
             crate::check::write_plots(&result, &mission, dir)?;
         }
-        results.push(result);
+        bar.set_message(manifest.name.clone());
         bar.inc(1);
-    }
+        Ok(result)
+    };
+    use rayon::prelude::*;
+    let results = crate::check::in_order(fixtures.par_iter().map(one).collect());
     bar.finish_and_clear();
-    Ok(results)
+    results
 }
 
 /// The verdict of every pair and of the negative controls, and how many failed.

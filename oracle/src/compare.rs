@@ -305,9 +305,9 @@ pub fn quantile(values: &[f64], p: f64) -> Option<f64> {
     if v.is_empty() {
         return None;
     }
-    v.sort_by(f64::total_cmp);
     let rank = ((p * v.len() as f64).ceil() as usize).clamp(1, v.len());
-    Some(v[rank - 1])
+    // The rank-th smallest without sorting the rest (`check` takes two of every run's).
+    Some(*v.select_nth_unstable_by(rank - 1, f64::total_cmp).1)
 }
 
 /// Navigation metrics of a run on its mission, against `truth`.
