@@ -118,9 +118,9 @@ where
     let mut chart =
         ChartBuilder::on(area).caption(&plot.title, ("sans-serif", 18)).margin(12).x_label_area_size(45).y_label_area_size(80).build_cartesian_2d::<std::ops::Range<f64>, Y>(x, y).map_err(err)?;
     let log = |v: &f64| format!("{v:.0e}");
-    let plain = |v: &f64| format!("{v}");
+    let plain = |v: &f64| tick_label(*v);
     let y_format: &dyn Fn(&f64) -> String = if plot.log_y { &log } else { &plain };
-    chart.configure_mesh().x_desc(plot.x_label).y_desc(plot.y_label).y_label_formatter(y_format).light_line_style(WHITE.mix(0.0)).draw().map_err(err)?;
+    chart.configure_mesh().x_desc(plot.x_label).y_desc(plot.y_label).x_label_formatter(&plain).y_label_formatter(y_format).light_line_style(WHITE.mix(0.0)).draw().map_err(err)?;
     let (_, (ymin, ymax)) = (chart.x_range(), (chart.y_range().start, chart.y_range().end));
     for &(a, b) in &plot.spans {
         chart.draw_series(std::iter::once(Rectangle::new([(a, ymin), (b, ymax)], RGBColor(120, 170, 255).mix(0.18).filled()))).map_err(err)?;
@@ -139,6 +139,22 @@ where
 }
 
 /// The legend, beside the data.
+/// An axis tick's text: six significant digits, trailing zeros dropped (a tick at 0.4 computed
+/// as 0.39999999999999994 reads 0.4).
+pub fn tick_label(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return if v == 0.0 { "0".into() } else { format!("{v}") };
+    }
+    let decimals = (5 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let text = format!("{v:.decimals$}");
+    let text = if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.') } else { &text };
+    if text == "-0" {
+        "0".into()
+    } else {
+        text.to_string()
+    }
+}
+
 fn draw_legend(area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, plot: &Plot) -> anyhow::Result<()> {
     let font = ("sans-serif", 15).into_font();
     let mut y = 60;
@@ -187,6 +203,15 @@ pub fn surfaced_spans(fixes: &[f64]) -> Vec<(f64, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ticks_read_as_written() {
+        for (v, text) in
+            [(0.39999999999999994, "0.4"), (0.15000000000000002, "0.15"), (1500.0, "1500"), (0.0, "0"), (-0.0, "0"), (-2.5, "-2.5"), (1e-7, "0.0000001"), (123456.7, "123457"), (-1e-15, "0")]
+        {
+            assert_eq!(tick_label(v), text, "{v:?}");
+        }
+    }
 
     #[test]
     fn writes_an_svg_with_text_legend_and_markers() {

@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::check::FixtureResult;
+use crate::compare::PairResult;
 
 /// Escapes text for HTML.
 pub fn escape(text: &str) -> String {
@@ -22,7 +23,7 @@ pub fn escape(text: &str) -> String {
     out
 }
 
-const STYLE: &str = "body{font-family:sans-serif;margin:2em;max-width:1300px}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:2px 8px;text-align:right;font-variant-numeric:tabular-nums}th{background:#eee}td.l{text-align:left}.agree,.stopped,.split{color:#064}.fail{color:#b00;font-weight:bold}pre{background:#f6f6f6;padding:.5em;white-space:pre-wrap}figure{display:inline-block;margin:.5em}svg{max-width:620px;height:auto;border:1px solid #ddd}";
+const STYLE: &str = "body{font-family:sans-serif;margin:2em;max-width:1300px}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:2px 8px;text-align:right;font-variant-numeric:tabular-nums}th{background:#eee}td.l{text-align:left}.agree,.stopped,.split{color:#064}.fail{color:#b00;font-weight:bold}summary{cursor:pointer;margin:.3em 0}p.summary{font-size:1.15em}pre{background:#f6f6f6;padding:.5em;white-space:pre-wrap}figure{display:inline-block;margin:.5em}svg{max-width:620px;height:auto;border:1px solid #ddd}";
 
 /// The page: `header` is the provenance text of `check.txt`; plots are read from `plots`.
 pub fn index_html(results: &[FixtureResult], header: &str, plots: Option<&Path>) -> String {
@@ -41,36 +42,71 @@ pub fn index_html(results: &[FixtureResult], header: &str, plots: Option<&Path>)
     html + "</body></html>\n"
 }
 
+const VERDICT_HEAD: &str = "<table><tr><th>fixture</th><th>a</th><th>b</th><th>verdict</th><th>rows</th><th>max |Δpos| (ft)</th><th>worst/tol</th><th>first divergence / note</th></tr>\n";
+
+/// A one-line count first, then the pairs under each fixture's defaults, then each fixture's
+/// gain sets folded (`<details>`, open when one of them disagrees), then the controls.
 fn verdicts(results: &[FixtureResult]) -> String {
-    let mut t = String::from("<h2>Verdicts</h2>\n<p><b>worst/tol</b>: the largest |a − b| / tolerance over every row and column; a pair agrees when it is ≤ 1 (TOLERANCES.md). <b>stopped</b>: both runs stopped at the same record (said where); <b>split</b>: one side skipped a record at the inclination threshold within rounding.</p>\n<table><tr><th>fixture</th><th>a</th><th>b</th><th>verdict</th><th>rows</th><th>max |Δpos| (ft)</th><th>worst/tol</th><th>first divergence / note</th></tr>\n");
-    for r in results {
-        for (set, p) in r.all_pairs() {
-            let set = set.map(|s| format!(" [{}]", escape(s))).unwrap_or_default();
-            let class = if p.agrees() { p.outcome.verdict() } else { "fail" };
-            let verdict = if p.agrees() { p.outcome.verdict().to_string() } else { p.outcome.verdict().to_uppercase() };
-            let _ = writeln!(
-                t,
-                "<tr><td class=l><a href=\"#{0}\">{0}</a>{set}</td><td class=l>{1}</td><td class=l>{2}</td><td class={class}>{3}</td><td>{4}</td><td>{5:.3e}</td><td>{6:.3}</td><td class=l>{7}</td></tr>",
-                escape(&r.name),
-                escape(&p.a),
-                escape(&p.b),
-                escape(&verdict),
-                p.rows,
-                p.max_position,
-                p.worst_ratio,
-                escape(&p.outcome.detail())
-            );
-        }
-    }
+    let all: Vec<&PairResult> = results.iter().flat_map(|r| r.all_pairs().map(|p| p.1)).collect();
+    let failing = all.iter().filter(|p| !p.agrees()).count();
     let controls: usize = results.iter().map(|r| r.controls.len()).sum();
     let passed: usize = results.iter().map(|r| r.controls_passed().count()).sum();
-    let _ = writeln!(
-        t,
-        "</table>\n<p>Negative controls (wrong filters that must be rejected): {controls} run, <span class={}>{} rejected</span>.</p>",
-        if passed == 0 { "agree" } else { "fail" },
+    let ok = |good: bool| if good { "agree" } else { "fail" };
+    let mut t = format!(
+        "<h2>Verdicts</h2>\n<p class=summary><span class={}>{} pairs compared, {failing} disagree</span>; <span class={}>negative controls (wrong filters that must be rejected): {controls} run, {} rejected</span>.</p>\n",
+        ok(failing == 0),
+        all.len(),
+        ok(passed == 0),
         controls - passed
     );
+    t += "<p><b>worst/tol</b>: the largest |a − b| / tolerance over every row and column; a pair agrees when it is ≤ 1 (TOLERANCES.md). <b>stopped</b>: both runs stopped at the same record (said where); <b>split</b>: one side skipped a record at the inclination threshold within rounding.</p>\n";
+    t += VERDICT_HEAD;
+    for r in results {
+        for p in &r.pairs {
+            t += &verdict_row(&r.name, None, p);
+        }
+    }
+    t += "</table>\n";
+    for r in results.iter().filter(|r| !r.gain_sets.is_empty()) {
+        t += &gain_set_verdicts(r);
+    }
     t
+}
+
+/// One fixture's gain sets, folded under a line that says how they went.
+fn gain_set_verdicts(r: &FixtureResult) -> String {
+    let pairs: Vec<(&str, &PairResult)> = r.gain_sets.iter().flat_map(|g| g.pairs.iter().map(move |p| (g.set.name.as_str(), p))).collect();
+    let failing = pairs.iter().filter(|p| !p.1.agrees()).count();
+    let worst = pairs.iter().map(|p| p.1.worst_ratio).fold(0.0, f64::max);
+    let mut t = format!(
+        "<details{}><summary>{}: {} gain sets, {} pairs, <span class={}>{failing} disagree</span> (largest worst/tol {worst:.3})</summary>\n{VERDICT_HEAD}",
+        if failing > 0 { " open" } else { "" },
+        escape(&r.name),
+        r.gain_sets.len(),
+        pairs.len(),
+        if failing == 0 { "agree" } else { "fail" }
+    );
+    for (set, p) in pairs {
+        t += &verdict_row(&r.name, Some(set), p);
+    }
+    t + "</table></details>\n"
+}
+
+fn verdict_row(fixture: &str, set: Option<&str>, p: &PairResult) -> String {
+    let set = set.map(|s| format!(" [{}]", escape(s))).unwrap_or_default();
+    let class = if p.agrees() { p.outcome.verdict() } else { "fail" };
+    let verdict = if p.agrees() { p.outcome.verdict().to_string() } else { p.outcome.verdict().to_uppercase() };
+    format!(
+        "<tr><td class=l><a href=\"#{0}\">{0}</a>{set}</td><td class=l>{1}</td><td class=l>{2}</td><td class={class}>{3}</td><td>{4}</td><td>{5:.3e}</td><td>{6:.3}</td><td class=l>{7}</td></tr>\n",
+        escape(fixture),
+        escape(&p.a),
+        escape(&p.b),
+        escape(&verdict),
+        p.rows,
+        p.max_position,
+        p.worst_ratio,
+        escape(&p.outcome.detail())
+    )
 }
 
 fn statistics(results: &[FixtureResult]) -> String {
