@@ -238,6 +238,9 @@ fn check_prints_the_table_and_writes_the_report() {
             assert_eq!(html.matches(&format!("\">{}</a> [{}]</td>", manifest.name, set.name)).count(), must_agree_pairs().len(), "{} [{}]", manifest.name, set.name);
         }
     }
+    let pairs: usize = found.iter().map(|(_, m)| (1 + m.gains.len()) * must_agree_pairs().len()).sum();
+    assert!(html.contains(&format!("{pairs} pairs compared, 0 disagree")) && html.find("pairs compared") < html.find("<table>"), "the count comes first");
+    assert_eq!(html.matches("<details><summary>").count(), found.iter().filter(|(_, m)| !m.gains.is_empty()).count(), "each fixture's gain sets folded");
     assert!(html.matches("<figure><svg").count() >= found.len() * 3, "inline plots");
     assert!(!html.contains("<script") && !html.replace("http://www.w3.org/2000/svg", "").contains("http"), "self-contained: no script, nothing fetched");
     assert!(html.contains("CEP95") && html.contains("worst/tol</b>: the largest"), "statistics and the meaning of worst/tol");
