@@ -81,6 +81,11 @@ impl MissionRecord {
 pub fn shortest_f32(x: f32, buffer: &mut String) -> &str {
     use std::fmt::Write as _;
     buffer.clear();
+    if x == 0.0 {
+        // Common in states (unused biases): not worth the general path.
+        buffer.push_str(if x.is_sign_negative() { "-0.0" } else { "0.0" });
+        return buffer;
+    }
     let mut short = ryu::Buffer::new();
     let abs = x.abs();
     if (1e-4..1e13).contains(&abs) {
@@ -558,17 +563,18 @@ pub fn read_fast(format: Format, mut input: impl Read, length: u64) -> Option<Ve
             continue;
         }
         let end = if at_end { filled } else { memchr::memrchr(b'\n', &buffer[..filled])? + 1 };
-        let mut text = std::str::from_utf8(&buffer[..end]).ok()?;
+        let mut text = &buffer[..end];
         if std::mem::take(&mut first) {
-            let lines = memchr::memchr_iter(b'\n', text.as_bytes()).count();
+            let lines = memchr::memchr_iter(b'\n', text).count();
             records.reserve(((length as usize / text.len().max(1) + 1) * lines).min(MAX_RECORDS + 1));
             if format == Format::Csv {
-                let (header, rest) = text.split_once('\n')?;
+                let at = memchr::memchr(b'\n', text)?;
+                let header = std::str::from_utf8(&text[..at]).ok()?;
                 (header.strip_suffix('\r').unwrap_or(header).trim() == FIELDS.join(",")).then_some(())?;
-                text = rest;
+                text = &text[at + 1..];
             }
         }
-        (text.is_empty() || text.ends_with('\n')).then_some(())?;
+        (text.is_empty() || text.ends_with(b"\n")).then_some(())?;
         parse_chunk(format, text, threads, &mut records)?;
         (records.len() <= MAX_RECORDS).then_some(())?;
         buffer.copy_within(end..filled, 0);
@@ -578,40 +584,39 @@ pub fn read_fast(format: Format, mut input: impl Read, length: u64) -> Option<Ve
     (in_order && !records.is_empty()).then_some(records)
 }
 
-/// Appends the records of `text` (whole lines), its parts parsed on `threads` threads.
-fn parse_chunk(format: Format, text: &str, threads: usize, records: &mut Vec<MissionRecord>) -> Option<()> {
+/// Appends the records of `text` (whole lines), its parts parsed on `threads` threads: the
+/// first where it is, straight into `records`, the others into their own and appended.
+fn parse_chunk(format: Format, text: &[u8], threads: usize, records: &mut Vec<MissionRecord>) -> Option<()> {
     // A small chunk is parsed where it is: a thread costs more than it saves there.
     let threads = if text.len() < PARALLEL_BYTES { 1 } else { threads };
-    let parts = split_at_lines(text, threads);
-    let counts: Vec<usize> = parts.iter().map(|p| memchr::memchr_iter(b'\n', p.as_bytes()).count()).collect();
-    let start = records.len();
-    records.resize(start + counts.iter().sum::<usize>(), MissionRecord { wide: [0.0; 16], single: [0.0; 16] });
-    let mut slots = &mut records[start..];
-    let mut jobs = vec![];
-    for (part, count) in parts.iter().zip(&counts) {
-        let (slot, rest) = slots.split_at_mut(*count);
-        jobs.push((*part, slot));
-        slots = rest;
-    }
-    let ok = std::thread::scope(|scope| {
-        let mut jobs = jobs.into_iter();
-        let (part, slot) = jobs.next().expect("one part at least");
-        let handles: Vec<_> = jobs.map(|(p, s)| scope.spawn(move || parse_lines(format, p, s))).collect();
-        let first = parse_lines(format, part, slot);
-        handles.into_iter().fold(first, |ok, h| ok && h.join().unwrap_or(false))
+    let mut parts = split_at_lines(text, threads).into_iter();
+    let first = parts.next().expect("one part at least");
+    let (first_ok, others) = std::thread::scope(|scope| {
+        let handles: Vec<_> = parts
+            .map(|part| {
+                scope.spawn(move || {
+                    let mut own = Vec::with_capacity(part.len() / 128 + 1);
+                    parse_lines(format, part, &mut own).then_some(own)
+                })
+            })
+            .collect();
+        let first_ok = parse_lines(format, first, records);
+        (first_ok, handles.into_iter().map(|h| h.join().ok().flatten()).collect::<Vec<_>>())
     });
-    ok.then_some(())
+    first_ok.then_some(())?;
+    for part in others {
+        records.extend_from_slice(&part?);
+    }
+    Some(())
 }
 
 /// `text` (whole lines) cut into at most `n` parts of whole lines, each about as long.
-fn split_at_lines(text: &str, n: usize) -> Vec<&str> {
+fn split_at_lines(text: &[u8], n: usize) -> Vec<&[u8]> {
     let mut parts = vec![];
     let mut rest = text;
     for k in (1..n.max(1)).rev() {
         let cut = rest.len() / (k + 1);
-        // Searched as bytes: `cut` may fall inside a character; just after a line end is a
-        // character boundary.
-        let Some(end) = memchr::memchr(b'\n', &rest.as_bytes()[cut..]).map(|i| cut + i + 1) else { break };
+        let Some(end) = memchr::memchr(b'\n', &rest[cut..]).map(|i| cut + i + 1) else { break };
         let (part, tail) = rest.split_at(end);
         parts.push(part);
         rest = tail;
@@ -620,25 +625,29 @@ fn split_at_lines(text: &str, n: usize) -> Vec<&str> {
     parts
 }
 
-/// Fills `slots` with the records of the lines of `text` (one slot a line); `false` at the
-/// first line the streaming reader would refuse or that [`fast_fields`] does not read.
-fn parse_lines(format: Format, text: &str, slots: &mut [MissionRecord]) -> bool {
-    for (line, slot) in text.split_terminator('\n').zip(slots) {
+/// Appends the records of the lines of `text` (each ended by a line feed) to `out`; `false`
+/// at the first line the streaming reader would refuse or that [`fast_fields`] does not read.
+/// A `traject.dat` line is read as bytes (any byte outside ASCII stops [`fast_fields`]), a CSV
+/// line as UTF-8.
+fn parse_lines(format: Format, text: &[u8], out: &mut Vec<MissionRecord>) -> bool {
+    let mut start = 0;
+    for end in memchr::memchr_iter(b'\n', text) {
+        let line = &text[std::mem::replace(&mut start, end + 1)..end];
         if line.len() + 1 > MAX_LINE_BYTES {
             return false;
         }
-        let line = line.strip_suffix('\r').unwrap_or(line);
+        let line = line.strip_suffix(b"\r").unwrap_or(line);
         let parsed = match format {
-            Format::Dat => fast_fields(line.as_bytes()),
-            Format::Csv => parse_tokens(line.split(',').map(str::trim)).ok(),
+            Format::Dat => fast_fields(line),
+            Format::Csv => std::str::from_utf8(line).ok().and_then(|line| parse_tokens(line.split(',').map(str::trim)).ok()),
         };
         let Some((wide, single)) = parsed else { return false };
         if wide[field::GPS_FIX] != 0.0 && wide[field::GPS_FIX] != 1.0 {
             return false;
         }
-        *slot = MissionRecord { wide, single };
+        out.push(MissionRecord { wide, single });
     }
-    true
+    start == text.len()
 }
 
 /// The 16 fields of a `traject.dat` line, each a plain decimal (`[+-]digits[.digits][e[+-]digits]`)
@@ -656,6 +665,12 @@ fn fast_fields(line: &[u8]) -> Option<Readings> {
         if count == 16 {
             return None;
         }
+        if let Some((w, s, used)) = short_decimal(&line[i..]) {
+            (wide[count], single[count]) = (w, s);
+            count += 1;
+            i += used;
+            continue;
+        }
         // What parse_partial takes that std's parser does not (`inf`, `nan`) is not finite,
         // and a token that goes on after the number is not read here.
         let (w, used): (f64, usize) = fast_float2::parse_partial(&line[i..]).ok()?;
@@ -672,6 +687,42 @@ fn fast_fields(line: &[u8]) -> Option<Readings> {
         i += used;
     }
     (count == 16).then_some((wide, single))
+}
+
+/// Exact powers of ten: every one up to 10²² is an `f64`, up to 10¹⁰ an `f32`.
+const POWERS_F64: [f64; 23] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22];
+const POWERS_F32: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
+
+/// Both readings of a short decimal `[-]digits[.digits]` at the start of `token` (ended by
+/// whitespace or the end), with the bytes it takes; `None` for anything else. Short means
+/// Clinger's fast path holds: the digits as an integer `m` and `k` digits after the point,
+/// `m / 10^k` with `m` and `10^k` exact is one correctly rounded division — for the `f64` when
+/// `m < 2⁵³` and `k ≤ 22`, for the `f32` when `m < 2²⁴` and `k ≤ 10` (else the `f32` comes from
+/// [`single_reading`] or a second parse). Typical mission fields are all short.
+#[inline]
+fn short_decimal(token: &[u8]) -> Option<(f64, f32, usize)> {
+    let negative = token.first() == Some(&b'-');
+    let mut i = usize::from(negative);
+    let (mut m, mut digits, mut after_point, mut point) = (0u64, 0usize, 0usize, false);
+    while let Some(&b) = token.get(i) {
+        match b {
+            b'0'..=b'9' => {
+                m = m.checked_mul(10)?.checked_add(u64::from(b - b'0'))?;
+                digits += 1;
+                after_point += usize::from(point);
+            }
+            b'.' if !point => point = true,
+            _ if b.is_ascii_whitespace() => break,
+            _ => return None,
+        }
+        i += 1;
+    }
+    if digits == 0 || m >= 1 << 53 || after_point > 22 {
+        return None;
+    }
+    let wide = m as f64 / POWERS_F64[after_point];
+    let single = if m < 1 << 24 && after_point <= 10 { m as f32 / POWERS_F32[after_point] } else { single_reading(wide).unwrap_or_else(|| reread_single(&token[usize::from(negative)..i])) };
+    Some(if negative { (-wide, -single, i) } else { (wide, single, i) })
 }
 
 /// Reads a mission from memory; `path` names it in errors and gives the format.
@@ -716,6 +767,38 @@ mod tests {
 
     fn read(name: &str, text: &str) -> Result<Mission, MissionError> {
         read_mission_from(Path::new(name), text.as_bytes())
+    }
+
+    /// The short-decimal path gives std's readings of every token it takes (random digit
+    /// strings around its limits: 2⁵³ and 2²⁴ significands, 22 and 10 digits after the point),
+    /// takes the typical mission field, and leaves everything else to the general parser.
+    #[test]
+    fn short_decimals_are_read_as_std_reads_them() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(53);
+        let (mut taken, mut single_fast) = (0, 0);
+        for _ in 0..200_000 {
+            let digits: String = (0..rng.gen_range(1..=20)).map(|_| char::from(b'0' + rng.gen_range(0..10u8))).collect();
+            let point = rng.gen_range(0..=digits.len());
+            let sign = if rng.gen_bool(0.5) { "-" } else { "" };
+            let text = format!("{sign}{}.{}", &digits[..point], &digits[point..]);
+            let text = if rng.gen_bool(0.1) { format!("{sign}{digits}") } else { text };
+            let Some((wide, single, used)) = short_decimal(format!("{text} 1").as_bytes()) else { continue };
+            taken += 1;
+            assert_eq!(used, text.len(), "{text}");
+            assert_eq!(wide.to_bits(), text.parse::<f64>().unwrap().to_bits(), "{text}");
+            assert_eq!(single.to_bits(), text.parse::<f32>().unwrap().to_bits(), "{text}");
+            single_fast += usize::from(digits.trim_start_matches('0').len() <= 7 && digits.len() - point <= 10);
+        }
+        assert!(taken > 100_000 && single_fast > 10_000, "{taken} {single_fast}");
+        for text in ["9007199254740992", "0.12345678901234567890123", "1e5", "+1", ".", "-", "1.2.3", "", " 1", "1_0", "0x1", "١"] {
+            assert_eq!(short_decimal(text.as_bytes()), None, "{text}");
+        }
+        for (text, value) in [("4.970373", 4.970373), ("-0.0009656013", -0.0009656013), ("-0.0", -0.0), ("5.", 5.0), (".5", 0.5), ("9007199254740991", 9007199254740991.0), ("0.16777217", 0.16777217)]
+        {
+            let (wide, single, _) = short_decimal(text.as_bytes()).unwrap();
+            assert_eq!((wide.to_bits(), single.to_bits()), (f64::to_bits(value), (text.parse::<f32>().unwrap()).to_bits()), "{text}");
+        }
     }
 
     /// Decimals just above and just below `f32` midpoints (the only place where narrowing the
@@ -845,8 +928,8 @@ mod tests {
         for threads in 1..8 {
             let text = format!("{GOOD}ף=0.0070 0.3\n{}", "ףף\n".repeat(threads));
             let mut records = vec![];
-            assert_eq!(parse_chunk(Format::Dat, &text, threads, &mut records), None, "{threads}");
-            assert!(split_at_lines(&text, threads).concat() == text);
+            assert_eq!(parse_chunk(Format::Dat, text.as_bytes(), threads, &mut records), None, "{threads}");
+            assert!(split_at_lines(text.as_bytes(), threads).concat() == text.as_bytes());
         }
         // Longer than one chunk, and a length hint that is short: still the same records.
         let long = GOOD.lines().nth(1).map(|l| format!("{l}\n")).unwrap().repeat(CHUNK_BYTES / 60);

@@ -58,26 +58,29 @@ pub struct StateTrajectory {
     pub rows: Vec<StateRow>,
 }
 
-/// Rows formatted at a time by [`write_states`] (its memory bound).
-const ROWS_PER_BLOCK: usize = 1 << 16;
+/// Rows formatted at a time by [`write_states`] (its memory bound: two blocks' text).
+const ROWS_PER_BLOCK: usize = 1 << 14;
 
-/// Writes the schema as CSV. Blocks of rows are formatted on every core, then written in order.
+/// Writes the schema as CSV. Each block of rows is formatted on every core while the block
+/// before it is written, in order.
 pub fn write_states(trajectory: &StateTrajectory, out: &mut dyn Write) -> io::Result<()> {
     writeln!(out, "{},step", COLUMNS.join(","))?;
+    let precision = trajectory.precision;
     // A few rows are formatted where they are: a thread costs more than it saves there.
-    let threads = if trajectory.rows.len() < 4096 { 1 } else { std::thread::available_parallelism().map_or(1, |n| n.get()) };
-    for block in trajectory.rows.chunks(ROWS_PER_BLOCK) {
-        let parts: Vec<&[StateRow]> = block.chunks(block.len().div_ceil(threads).max(1)).collect();
-        let texts: Vec<Vec<u8>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = parts[1..].iter().map(|part| scope.spawn(|| format_rows(part, trajectory.precision))).collect();
-            let first = format_rows(parts[0], trajectory.precision);
-            std::iter::once(first).chain(handles.into_iter().map(|h| h.join().expect("formatting does not panic"))).collect()
-        });
-        for text in texts {
-            out.write_all(&text)?;
-        }
+    if trajectory.rows.len() < 4096 {
+        return out.write_all(&format_rows(&trajectory.rows, precision));
     }
-    Ok(())
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    std::thread::scope(|scope| {
+        let mut pending: Vec<std::thread::ScopedJoinHandle<Vec<u8>>> = vec![];
+        for block in trajectory.rows.chunks(ROWS_PER_BLOCK) {
+            let formatting = block.chunks(block.len().div_ceil(threads).max(1)).map(|part| scope.spawn(move || format_rows(part, precision))).collect();
+            for text in std::mem::replace(&mut pending, formatting) {
+                out.write_all(&text.join().expect("formatting does not panic"))?;
+            }
+        }
+        pending.into_iter().try_for_each(|text| out.write_all(&text.join().expect("formatting does not panic")))
+    })
 }
 
 /// The CSV lines of `rows`, each value in its own type's shortest round-trip form.
