@@ -368,3 +368,53 @@ fn check_tables_wrap_to_the_terminal_and_the_report_does_not() {
     assert!(text.lines().any(|l| l.starts_with("fixture") && l.ends_with("first divergence")), "{text}");
     assert!(text.lines().any(|l| l.starts_with("worst/tol") && l.ends_with("TOLERANCES.md)")), "{text}");
 }
+
+/// A `run` hands its rows to the writer a block at a time while it runs: over several blocks
+/// the file is exactly the states of the run in process, and a run that fails after blocks
+/// were written leaves the old output as it was and no temporary file behind.
+#[test]
+fn long_runs_stream_their_states_in_order_and_a_late_failure_writes_nothing() {
+    use sans_oracle::gains::GainOverrides;
+    use sans_oracle::implementations::RunOptions;
+    use sans_oracle::mission::{level_record, write_records, Format, Mission};
+    let dir = tempfile::tempdir().unwrap();
+    let records = 2 * sans_oracle::states::ROWS_PER_BLOCK + 7_000;
+    let write = |mission: &Mission, name: &str| {
+        let path = dir.path().join(name);
+        let mut text = vec![];
+        write_records(Format::Dat, &mission.records, &mut text).unwrap();
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    // A fix period every 300 s, records every 0.1 s.
+    let good = Mission::from_fn(records, |k| level_record(k as f64 * 0.1, k % 3000 < 20));
+    let path = write(&good, "long.dat");
+    let mission = sans_oracle::mission::read_mission(&path).unwrap();
+    let out = dir.path().join("out.csv");
+    for id in ["lisp-new", "cpp-old"] {
+        let (code, _, err) = run_sans(&["run", "--quiet", "--impl", id, "--mission", p(&path), "--out", p(&out)]);
+        assert_eq!(code, 0, "{id}: {err}");
+        let run = sans_oracle::registry::lookup(id).unwrap().run(&mission, &GainOverrides::default(), RunOptions::default()).unwrap();
+        assert!(run.states.rows.len() > 2 * sans_oracle::states::ROWS_PER_BLOCK, "{id}: several blocks");
+        let mut expected = vec![];
+        sans_oracle::states::write_states(&run.states, &mut expected).unwrap();
+        assert!(std::fs::read(&out).unwrap() == expected, "{id}: the streamed file is the run's states");
+    }
+    // Beyond g nose-up two blocks in: the LISP stops (L8), the C++ goes NaN (C8).
+    let late = records - 100;
+    let steep = Mission::from_fn(records, |k| {
+        let mut w = level_record(k as f64 * 0.1, k % 3000 < 20);
+        w[1] = if k == late { 40.0 } else { 0.0 };
+        w
+    });
+    let path = write(&steep, "steep.dat");
+    for id in ["lisp-new", "cpp-new"] {
+        std::fs::write(&out, "precious").unwrap();
+        let (code, _, err) = run_sans(&["run", "--quiet", "--impl", id, "--mission", p(&path), "--out", p(&out)]);
+        assert_eq!(code, 1, "{id}: {err}");
+        assert!(err.contains(&format!("record {} ({}:{})", late + 1, path.display(), late + 1)) && err.contains("nothing written"), "{id}: {err}");
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious", "{id}");
+        let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).filter(|n| n.to_string_lossy().starts_with(".sans-tmp-")).collect();
+        assert!(left.is_empty(), "{id}: {left:?}");
+    }
+}

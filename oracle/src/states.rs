@@ -58,23 +58,39 @@ pub struct StateTrajectory {
     pub rows: Vec<StateRow>,
 }
 
-/// Rows formatted at a time by [`write_states`] (its memory bound: two blocks' text).
-const ROWS_PER_BLOCK: usize = 1 << 14;
+/// Rows formatted at a time by [`write_states`] (its memory bound: two blocks' text), and
+/// handed over at a time by a streaming run.
+pub const ROWS_PER_BLOCK: usize = 1 << 14;
 
 /// Writes the schema as CSV. Each block of rows is formatted on every core while the block
 /// before it is written, in order.
 pub fn write_states(trajectory: &StateTrajectory, out: &mut dyn Write) -> io::Result<()> {
-    writeln!(out, "{},step", COLUMNS.join(","))?;
-    let precision = trajectory.precision;
     // A few rows are formatted where they are: a thread costs more than it saves there.
     if trajectory.rows.len() < 4096 {
-        return out.write_all(&format_rows(&trajectory.rows, precision));
+        writeln!(out, "{},step", COLUMNS.join(","))?;
+        return out.write_all(&format_rows(&trajectory.rows, trajectory.precision));
     }
+    write_blocks(trajectory.rows.chunks(ROWS_PER_BLOCK).map(|rows| (trajectory.precision, rows)), out)
+}
+
+/// Writes the schema as CSV from blocks of rows as they come (a streaming run's): each block
+/// is formatted on every core while the one before it is written.
+pub fn write_blocks<B: AsRef<[StateRow]> + Send + Sync>(blocks: impl IntoIterator<Item = (Precision, B)>, out: &mut dyn Write) -> io::Result<()> {
+    writeln!(out, "{},step", COLUMNS.join(","))?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     std::thread::scope(|scope| {
         let mut pending: Vec<std::thread::ScopedJoinHandle<Vec<u8>>> = vec![];
-        for block in trajectory.rows.chunks(ROWS_PER_BLOCK) {
-            let formatting = block.chunks(block.len().div_ceil(threads).max(1)).map(|part| scope.spawn(move || format_rows(part, precision))).collect();
+        for (precision, block) in blocks {
+            let block = std::sync::Arc::new(block);
+            let length = block.as_ref().as_ref().len();
+            let part = length.div_ceil(threads).max(1);
+            let formatting = (0..length)
+                .step_by(part)
+                .map(|start| {
+                    let block = std::sync::Arc::clone(&block);
+                    scope.spawn(move || format_rows(&block.as_ref().as_ref()[start..(start + part).min(length)], precision))
+                })
+                .collect();
             for text in std::mem::replace(&mut pending, formatting) {
                 out.write_all(&text.join().expect("formatting does not panic"))?;
             }

@@ -6,7 +6,7 @@ use sans_port::postins::Ins;
 use sans_port::postnav::{NavStep, Navigator};
 use sans_reference::Variant;
 
-use super::{Artifacts, Event, Implementation, Run, RunOptions};
+use super::{hand_over, Artifacts, Event, Implementation, RowSink, Run, RunOptions};
 use crate::gains::GainOverrides;
 use crate::mission::{Mission, MissionRecord};
 use crate::states::{column, Precision, StateRow, StateTrajectory, StepKind};
@@ -67,15 +67,17 @@ fn state_row(nav: &Navigator, step: StepKind) -> StateRow {
     StateRow { values, step }
 }
 
-/// What the observed navigator steps amount to: the schema rows and the events.
-#[derive(Default)]
-struct Observed {
+/// What the observed navigator steps amount to: the schema rows and the events; the rows are
+/// handed to `sink` as they gather.
+struct Observed<'a> {
     rows: Vec<StateRow>,
     inclination: Vec<usize>,
     read_past_end: bool,
+    sink: RowSink<'a>,
+    handed: usize,
 }
 
-impl Observed {
+impl Observed<'_> {
     fn after_nav_posit(&mut self, nav: &Navigator) {
         if nav.read_past_end {
             self.read_past_end = true;
@@ -91,6 +93,7 @@ impl Observed {
             }
         };
         self.rows.push(state_row(nav, step));
+        self.handed = hand_over(&mut self.sink, Precision::Double, &self.rows, self.handed, false);
     }
 
     fn events(&self) -> Vec<Event> {
@@ -171,11 +174,15 @@ impl Implementation for CppPort {
     }
 
     fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run> {
+        self.run_streaming(mission, gains, options, &mut |_, _| {})
+    }
+
+    fn run_streaming(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions, sink: RowSink) -> anyhow::Result<Run> {
         gains.check_known(&self.id(), self.gain_names())?;
         let defines = Defines::of(gains);
         let mut input = RecordStream::new(&mission.records);
         let (mut script, mut console_out, mut console_err) = (vec![], vec![], vec![]);
-        let mut observed = Observed { rows: Vec::with_capacity(mission.records.len() + 1), ..Default::default() };
+        let mut observed = Observed { rows: Vec::with_capacity(mission.records.len() + 1), inclination: vec![], read_past_end: false, sink, handed: 0 };
         {
             let script_out: Option<&mut dyn std::io::Write> = if options.script { Some(&mut script) } else { None };
             let variant = super::port_variant(self.0);
@@ -184,6 +191,7 @@ impl Implementation for CppPort {
             let hooks = postfish::Hooks { configure: &mut |nav| defines.apply(&mut nav.ins1), after_nav_posit: &mut |nav| observed.after_nav_posit(nav) };
             postfish::main(&argv, io, variant, hooks);
         }
+        hand_over(&mut observed.sink, Precision::Double, &observed.rows, observed.handed, true);
         let events = observed.events();
         Ok(Run {
             states: StateTrajectory { precision: Precision::Double, rows: observed.rows },

@@ -4,7 +4,7 @@ use sans_port::navigation_filter::{self as lisp, FilterError};
 use sans_port::perfect_autopilot::MissionElement;
 use sans_reference::Variant;
 
-use super::{Artifacts, Failure, Implementation, Run, RunOptions};
+use super::{hand_over, Artifacts, Failure, Implementation, RowSink, Run, RunOptions};
 use crate::gains::GainOverrides;
 use crate::mission::{field, Mission};
 use crate::states::{column, Precision, StateRow, StateTrajectory, StepKind};
@@ -100,7 +100,12 @@ impl Implementation for LispPort {
     }
 
     fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run> {
+        self.run_streaming(mission, gains, options, &mut |_, _| {})
+    }
+
+    fn run_streaming(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions, mut sink: RowSink) -> anyhow::Result<Run> {
         gains.check_known(&self.id(), self.gain_names())?;
+        let mut handed = 0;
         let mut filter = self.filter(gains);
         let data = lisp_mission_data(mission);
         let mut rows = Vec::with_capacity(data.len());
@@ -118,10 +123,12 @@ impl Implementation for LispPort {
                 StepKind::Integrated
             };
             rows.push(state_row(&step.state, step_kind));
+            handed = hand_over(&mut sink, Precision::Single, &rows, handed, false);
             if options.estimate {
                 states.push(step.state);
             }
         });
+        hand_over(&mut sink, Precision::Single, &rows, handed, true);
         let failure = result.err().map(|(index, error)| Failure { index, time: mission.records[index].time(), message: failure_message(error) });
         let mut artifacts = Artifacts { gps_log: Some(gps_log.into_bytes()), ..Default::default() };
         if options.estimate && failure.is_none() {

@@ -5,7 +5,7 @@ use std::fmt;
 
 use crate::gains::GainOverrides;
 use crate::mission::Mission;
-use crate::states::StateTrajectory;
+use crate::states::{Precision, StateRow, StateTrajectory, ROWS_PER_BLOCK};
 
 mod cpp;
 mod lisp;
@@ -109,4 +109,26 @@ pub trait Implementation: Sync {
     fn gain_names(&self) -> &'static [&'static str];
     /// Runs on a mission.
     fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run>;
+
+    /// Runs as [`run`](Self::run) does, handing `sink` the rows a block at a time, in order,
+    /// while it runs, so that a caller can format and write them meanwhile. The ports hand
+    /// over every [`ROWS_PER_BLOCK`] rows; the default runs, then hands over all of them.
+    fn run_streaming(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions, sink: RowSink) -> anyhow::Result<Run> {
+        let run = self.run(mission, gains, options)?;
+        sink(run.states.precision, &run.states.rows);
+        Ok(run)
+    }
+}
+
+/// Where [`Implementation::run_streaming`] hands its rows.
+pub type RowSink<'a> = &'a mut dyn FnMut(Precision, &[StateRow]);
+
+/// Hands `sink` the rows of `rows` past `handed` when a whole block has gathered (or, `at_end`,
+/// whatever is left); returns how many have been handed over.
+pub fn hand_over(sink: &mut RowSink, precision: Precision, rows: &[StateRow], handed: usize, at_end: bool) -> usize {
+    if rows.len() - handed >= ROWS_PER_BLOCK || (at_end && rows.len() > handed) {
+        sink(precision, &rows[handed..]);
+        return rows.len();
+    }
+    handed
 }
