@@ -223,11 +223,12 @@ fn sweep(c: &mut Criterion) {
     group.finish();
 }
 
-/// The whole `sans run` path in process — read the mission file, run, write the state CSV —
+/// The whole `sans run` path in process — read the mission file, run while the state CSV is
+/// written (`run_writing_states`, as `sans run` does) —
 /// for `cpp-new` on 300 000 records and `lisp-new` on 30 000 (sim-lisp missions of 100 and 10
 /// of `tools/speed/whole-process.sh`'s 300-s dives). `-- "whole run"`.
 fn whole_run(c: &mut Criterion) {
-    use sans_oracle::implementations::RunOptions;
+    use sans_oracle::implementations::{run_writing_states, RunOptions};
     let dir = tempfile::tempdir().unwrap();
     let mut group = c.benchmark_group("whole run");
     group.sample_size(10);
@@ -252,9 +253,9 @@ fn whole_run(c: &mut Criterion) {
         group.bench_function(format!("{id}, {} records", mission.records.len()), |b| {
             b.iter(|| {
                 let mission = read_mission(&path).unwrap();
-                let run = sans_oracle::registry::lookup(id).unwrap().run(&mission, &Default::default(), RunOptions::default()).unwrap();
-                let mut file = std::io::BufWriter::new(std::fs::File::create(&out).unwrap());
-                sans_oracle::states::write_states(&run.states, &mut file).unwrap();
+                let implementation = sans_oracle::registry::lookup(id).unwrap();
+                let (_, staged) = run_writing_states(implementation.as_ref(), (&mission, &Default::default(), RunOptions::default()), &out).unwrap();
+                staged.unwrap().commit().unwrap();
             })
         });
     }

@@ -578,7 +578,7 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
     crate::atomic::refuse_overwriting_inputs(&[("--mission", &args.mission)], &outputs)?;
     let mission = read_mission(&args.mission)?;
     let options = RunOptions { script: args.script.is_some(), estimate: args.estimate.is_some() };
-    let (run, staged) = run_writing_states(implementation.as_ref(), (&mission, &gains, options), &args.out)?;
+    let (run, staged) = crate::implementations::run_writing_states(implementation.as_ref(), (&mission, &gains, options), &args.out)?;
     if !usable(&id, &run, &args.mission) {
         return Ok(EXIT_DISAGREE);
     }
@@ -610,35 +610,6 @@ fn usable(id: &str, run: &crate::implementations::Run, mission_path: &Path) -> b
         return false;
     }
     true
-}
-
-/// Runs, writing the states into a staged `out` on the other core as the rows come (nothing
-/// is renamed here: the caller commits the staged file once the run proved usable, or drops
-/// it); `-` stages nothing. The writer's error is returned beside the run, so that what the
-/// run itself says comes first.
-fn run_writing_states(
-    implementation: &dyn crate::implementations::Implementation,
-    (mission, gains, options): (&crate::mission::Mission, &GainOverrides, RunOptions),
-    out: &Path,
-) -> anyhow::Result<(crate::implementations::Run, anyhow::Result<crate::atomic::Staged>)> {
-    if out.as_os_str() == "-" {
-        return Ok((implementation.run(mission, gains, options)?, Ok(crate::atomic::Staged::new())));
-    }
-    std::thread::scope(|scope| {
-        let (blocks, received) = std::sync::mpsc::sync_channel::<(crate::states::Precision, Vec<crate::states::StateRow>)>(2);
-        let writer = scope.spawn(move || {
-            let mut staged = crate::atomic::Staged::new();
-            staged.add(out, |file| crate::states::write_blocks(received, file))?;
-            Ok(staged)
-        });
-        // A writer that failed has dropped its end: the run goes on, its error comes after.
-        let run = implementation.run_streaming(mission, gains, options, &mut |precision, rows| {
-            let _ = blocks.send((precision, rows.to_vec()));
-        });
-        drop(blocks);
-        let staged = writer.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the writer of {} panicked", out.display())));
-        Ok((run?, staged))
-    })
 }
 
 /// Commits the staged states with the extra outputs asked for, all or none; `--out -` writes

@@ -120,6 +120,35 @@ pub trait Implementation: Sync {
     }
 }
 
+/// Runs, writing the states into a staged `out` on the other core as the rows come — the path
+/// of `sans run` (nothing is renamed here: the caller commits the staged file once the run
+/// proved usable, or drops it); `-` stages nothing. The writer's error is returned beside the run, so that what the
+/// run itself says comes first.
+pub fn run_writing_states(
+    implementation: &dyn Implementation,
+    (mission, gains, options): (&Mission, &GainOverrides, RunOptions),
+    out: &std::path::Path,
+) -> anyhow::Result<(Run, anyhow::Result<crate::atomic::Staged>)> {
+    if out.as_os_str() == "-" {
+        return Ok((implementation.run(mission, gains, options)?, Ok(crate::atomic::Staged::new())));
+    }
+    std::thread::scope(|scope| {
+        let (blocks, received) = std::sync::mpsc::sync_channel::<(crate::states::Precision, Vec<crate::states::StateRow>)>(2);
+        let writer = scope.spawn(move || {
+            let mut staged = crate::atomic::Staged::new();
+            staged.add(out, |file| crate::states::write_blocks(received, file))?;
+            Ok(staged)
+        });
+        // A writer that failed has dropped its end: the run goes on, its error comes after.
+        let run = implementation.run_streaming(mission, gains, options, &mut |precision, rows| {
+            let _ = blocks.send((precision, rows.to_vec()));
+        });
+        drop(blocks);
+        let staged = writer.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the writer of {} panicked", out.display())));
+        Ok((run?, staged))
+    })
+}
+
 /// Where [`Implementation::run_streaming`] hands its rows.
 pub type RowSink<'a> = &'a mut dyn FnMut(Precision, &[StateRow]);
 
