@@ -4,8 +4,8 @@
 #   output, postScrp; the dump the cross-check adds is compiled out), sans writing the state
 #   CSV; lisp-new on a 30 000-record mission vs SBCL running the thesis's LISP, both writing the
 #   states. The missions are the LISP simulation's (`sim-lisp`, thesis noise), the form the
-#   originals read. Each is run RUNS times (default 5), the median wall time reported; the
-#   outputs are checked identical first (tools/cross-check's comparers, with the dump build).
+#   originals read. Each is run RUNS times (default 5), alternating with the original, the median
+#   wall time of each reported; the outputs are checked identical first (tools/cross-check's comparers, with the dump build).
 # From the repository root after `cargo build --release`:
 #   bash tools/speed/whole-process.sh          (SANS=path/to/sans to use another binary)
 set -euo pipefail
@@ -33,7 +33,13 @@ g++ -O2 -ffp-contract=off -o original original.cpp
 cp "$CC"/*.lisp .
 median() { sort -n | awk '{ a[NR] = $1 } END { print a[int((NR + 1) / 2)] }'; }
 seconds() { local s e; s=$(date +%s.%N); "$@" > /dev/null 2>&1; e=$(date +%s.%N); echo "$e - $s" | bc -l; }
-timed() { for _ in $(seq "$RUNS"); do seconds "$@"; done | median; }
+# The original and `sans run` alternate, run by run, so that a drift in this machine's speed
+# (seen: ±20 % within minutes) falls on both; each side's median is reported.
+paired() {  # paired "original command" "sans command": prints the two medians
+  local a b; a=$(mktemp); b=$(mktemp)
+  for _ in $(seq "$RUNS"); do seconds $1 >> "$a"; seconds $2 >> "$b"; done
+  echo "$(median < "$a") $(median < "$b")"; rm -f "$a" "$b"
+}
 # Identical outputs first.
 ./postfish long.dat > /dev/null
 "$SANS" run --quiet --impl cpp-new --mission long.dat --out ours.csv --script ours.scrp > /dev/null 2>&1
@@ -44,9 +50,7 @@ echo "cpp-new   identical: $(python3 "$CC/cmp_cpp.py" dump.txt ours.csv | tail -
 sbcl --script run-filter.lisp short.dat out.txt .6 0 .7 .5 new > /dev/null 2>&1
 "$SANS" run --quiet --impl lisp-new --mission short.dat --out ours.csv > /dev/null 2>&1
 echo "lisp-new  identical: $(python3 "$CC/cmp_lisp.py" out.txt ours.csv | tr '\n' ' ')"
-c=$(timed ./original long.dat)
-r=$(timed "$SANS" run --quiet --impl cpp-new --mission long.dat --out ours.csv)
+read -r c r < <(paired "./original long.dat" "$SANS run --quiet --impl cpp-new --mission long.dat --out ours.csv")
 printf 'cpp-new   300 000 records: original (g++ -O2) %.3f s, sans run %.3f s: %.1fx\n' "$c" "$r" "$(echo "$c / $r" | bc -l)"
-l=$(timed sbcl --script run-filter.lisp short.dat out.txt .6 0 .7 .5 new)
-r=$(timed "$SANS" run --quiet --impl lisp-new --mission short.dat --out ours.csv)
+read -r l r < <(paired "sbcl --script run-filter.lisp short.dat out.txt .6 0 .7 .5 new" "$SANS run --quiet --impl lisp-new --mission short.dat --out ours.csv")
 printf 'lisp-new   30 000 records: original (SBCL) %.3f s, sans run %.3f s: %.1fx\n' "$l" "$r" "$(echo "$l / $r" | bc -l)"
