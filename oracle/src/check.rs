@@ -255,6 +255,23 @@ fn divergences<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(Series<
 mod tests {
     use super::*;
 
+    /// A parallel check reports what a sequential one would: the results in order, and of
+    /// several failures the first in order, not the first to finish.
+    #[test]
+    fn results_and_the_first_error_come_in_order() {
+        let ok: Vec<anyhow::Result<usize>> = (0..5).map(Ok).collect();
+        assert_eq!(in_order(ok).unwrap(), vec![0, 1, 2, 3, 4]);
+        let failing = vec![Ok(0), Err(anyhow::anyhow!("second")), Ok(2), Err(anyhow::anyhow!("fourth"))];
+        assert_eq!(in_order(failing).unwrap_err().to_string(), "second");
+        let set = |name: &str, k3: f64| GainSet { name: name.into(), caption: String::new(), impls: vec![], k1: None, k2: None, k3: Some(k3), k4: None, kb: None };
+        let sets = vec![set("a", 0.1), set("b", 0.2), set("c", 0.3)];
+        let mission = mission();
+        let truth = Truth::mission_fields(&mission);
+        let pairs = pairs_to_check(&[]).unwrap();
+        let names: Vec<String> = check_gain_sets(&mission, &truth, &sets, &pairs).unwrap().into_iter().map(|r| r.set.name).collect();
+        assert_eq!(names, ["a", "b", "c"]);
+    }
+
     fn mission() -> Mission {
         Mission::from_fn(30, |k| {
             let mut w = crate::mission::level_record(k as f64 * 0.1, k % 10 == 0);
