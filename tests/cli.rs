@@ -400,6 +400,12 @@ fn long_runs_stream_their_states_in_order_and_a_late_failure_writes_nothing() {
         sans_oracle::states::write_states(&run.states, &mut expected).unwrap();
         assert!(std::fs::read(&out).unwrap() == expected, "{id}: the streamed file is the run's states");
     }
+    // An output folder that is not there: the writer fails at once, the run's own verdict
+    // would come first, and the error names the folder.
+    let missing = dir.path().join("no-such-folder/out.csv");
+    let (code, _, err) = run_sans(&["run", "--quiet", "--impl", "cpp-new", "--mission", p(&path), "--out", p(&missing)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains(&format!("cannot create a temporary file in {}", missing.parent().unwrap().display())), "{err}");
     // Beyond g nose-up two blocks in: the LISP stops (L8), the C++ goes NaN (C8).
     let late = records - 100;
     let steep = Mission::from_fn(records, |k| {

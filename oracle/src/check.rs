@@ -138,16 +138,25 @@ pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission, truth:
 }
 
 /// Checks every fixture under `dir` (the registered pairs).
-pub fn check_fixtures(dir: &Path, progress: &dyn Fn(&str)) -> anyhow::Result<Vec<FixtureResult>> {
+pub fn check_fixtures(dir: &Path, progress: &(dyn Fn(&str) + Sync)) -> anyhow::Result<Vec<FixtureResult>> {
     let fixtures = discover_fixtures(dir)?;
     anyhow::ensure!(!fixtures.is_empty(), "no fixture.toml under {}", dir.display());
-    let pairs = pairs_to_check(&[])?;
-    let mut out = vec![];
-    for (path, manifest) in fixtures {
-        progress(&manifest.name);
-        out.push(check_fixture(&path, &manifest, &pairs)?.0);
-    }
-    Ok(out)
+    check_each(&fixtures, &pairs_to_check(&[])?, &|result, _| {
+        progress(&result.name);
+        Ok(())
+    })
+}
+
+/// Checks each fixture, on every core, and hands each result with its mission to `then` (the
+/// plots, a progress bar) as it is done; the results, and the first error, in the fixtures'
+/// order.
+pub fn check_each(fixtures: &[(PathBuf, Manifest)], pairs: &[Pair], then: &(dyn Fn(&FixtureResult, &Mission) -> anyhow::Result<()> + Sync)) -> anyhow::Result<Vec<FixtureResult>> {
+    let one = |(path, manifest): &(PathBuf, Manifest)| -> anyhow::Result<FixtureResult> {
+        let (result, mission) = check_fixture(path, manifest, pairs)?;
+        then(&result, &mission)?;
+        Ok(result)
+    };
+    in_order(fixtures.par_iter().map(one).collect())
 }
 
 /// Checks one fixture, under the defaults and each of its gain sets; returns its mission too

@@ -774,17 +774,14 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
 fn check_all(fixtures: &[(PathBuf, Manifest)], pairs: &[crate::check::Pair], plots: Option<&Path>) -> anyhow::Result<Vec<crate::check::FixtureResult>> {
     let bar = indicatif::ProgressBar::new(fixtures.len() as u64);
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("a valid template"));
-    let one = |(path, manifest): &(PathBuf, Manifest)| -> anyhow::Result<crate::check::FixtureResult> {
-        let (result, mission) = crate::check::check_fixture(path, manifest, pairs)?;
+    let results = crate::check::check_each(fixtures, pairs, &|result, mission| {
         if let Some(dir) = plots {
-            crate::check::write_plots(&result, &mission, dir)?;
+            crate::check::write_plots(result, mission, dir)?;
         }
-        bar.set_message(manifest.name.clone());
+        bar.set_message(result.name.clone());
         bar.inc(1);
-        Ok(result)
-    };
-    use rayon::prelude::*;
-    let results = crate::check::in_order(fixtures.par_iter().map(one).collect());
+        Ok(())
+    });
     bar.finish_and_clear();
     results
 }

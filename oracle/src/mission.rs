@@ -98,7 +98,7 @@ pub fn shortest_f32(x: f32, buffer: &mut String) -> &str {
         write!(buffer, "{x:?}").expect("writing to a String");
         return buffer;
     }
-    let digits = (x != 0.0 && x.is_finite()).then(|| Digits::of(short.format_finite(x).as_bytes()));
+    let digits = x.is_finite().then(|| Digits::of(short.format_finite(x).as_bytes()));
     let Some(digits) = digits.filter(|d| exact_digits(x) != Some(d.len + 1)) else {
         write!(buffer, "{x:?}").expect("writing to a String");
         return buffer;

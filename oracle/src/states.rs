@@ -58,32 +58,36 @@ pub struct StateTrajectory {
     pub rows: Vec<StateRow>,
 }
 
-/// Rows formatted at a time by [`write_states`] (its memory bound: two blocks' text), and
+/// Rows formatted at a time by [`write_blocks`] (its memory bound: two blocks' text), and
 /// handed over at a time by a streaming run.
 pub const ROWS_PER_BLOCK: usize = 1 << 14;
 
-/// Writes the schema as CSV. Each block of rows is formatted on every core while the block
-/// before it is written, in order.
+/// Blocks shorter than this are formatted on the writing thread: a thread costs more than it
+/// saves there (and the fuzzers count an exited thread's registration as a leak).
+const SMALL_BLOCK: usize = 4096;
+
+/// Writes the schema as CSV, a block of rows at a time (see [`write_blocks`]).
 pub fn write_states(trajectory: &StateTrajectory, out: &mut dyn Write) -> io::Result<()> {
-    // A few rows are formatted where they are: a thread costs more than it saves there.
-    if trajectory.rows.len() < 4096 {
-        writeln!(out, "{},step", COLUMNS.join(","))?;
-        return out.write_all(&format_rows(&trajectory.rows, trajectory.precision));
-    }
     write_blocks(trajectory.rows.chunks(ROWS_PER_BLOCK).map(|rows| (trajectory.precision, rows)), out)
 }
 
-/// Writes the schema as CSV from blocks of rows as they come (a streaming run's): each block
-/// is formatted on every core while the one before it is written.
+/// Writes the schema as CSV from blocks of rows as they come (a streaming run's, or a whole
+/// trajectory's): each block is formatted on every core while the one before it is written,
+/// in order; a small block where it is, after the one before.
 pub fn write_blocks<B: AsRef<[StateRow]> + Send + Sync>(blocks: impl IntoIterator<Item = (Precision, B)>, out: &mut dyn Write) -> io::Result<()> {
     writeln!(out, "{},step", COLUMNS.join(","))?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     std::thread::scope(|scope| {
         let mut pending: Vec<std::thread::ScopedJoinHandle<Vec<u8>>> = vec![];
         for (precision, block) in blocks {
+            let length = block.as_ref().len();
+            if length < SMALL_BLOCK {
+                write_pending(std::mem::take(&mut pending), out)?;
+                out.write_all(&format_rows(block.as_ref(), precision))?;
+                continue;
+            }
             let block = std::sync::Arc::new(block);
-            let length = block.as_ref().as_ref().len();
-            let part = length.div_ceil(threads).max(1);
+            let part = length.div_ceil(threads);
             let formatting = (0..length)
                 .step_by(part)
                 .map(|start| {
@@ -91,12 +95,15 @@ pub fn write_blocks<B: AsRef<[StateRow]> + Send + Sync>(blocks: impl IntoIterato
                     scope.spawn(move || format_rows(&block.as_ref().as_ref()[start..(start + part).min(length)], precision))
                 })
                 .collect();
-            for text in std::mem::replace(&mut pending, formatting) {
-                out.write_all(&text.join().expect("formatting does not panic"))?;
-            }
+            write_pending(std::mem::replace(&mut pending, formatting), out)?;
         }
-        pending.into_iter().try_for_each(|text| out.write_all(&text.join().expect("formatting does not panic")))
+        write_pending(pending, out)
     })
+}
+
+/// Writes the texts being formatted, in order, as each is done.
+fn write_pending(pending: Vec<std::thread::ScopedJoinHandle<Vec<u8>>>, out: &mut dyn Write) -> io::Result<()> {
+    pending.into_iter().try_for_each(|text| out.write_all(&text.join().expect("formatting does not panic")))
 }
 
 /// The CSV lines of `rows`, each value in its own type's shortest round-trip form.

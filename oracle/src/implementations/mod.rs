@@ -121,9 +121,9 @@ pub trait Implementation: Sync {
 }
 
 /// Runs, writing the states into a staged `out` on the other core as the rows come — the path
-/// of `sans run` (nothing is renamed here: the caller commits the staged file once the run
-/// proved usable, or drops it); `-` stages nothing. The writer's error is returned beside the run, so that what the
-/// run itself says comes first.
+/// of `sans run`. Nothing is renamed here: the caller commits the staged file once the run
+/// proved usable, or drops it; `-` stages nothing. The writer's error is returned beside the
+/// run, so that what the run itself says comes first.
 pub fn run_writing_states(
     implementation: &dyn Implementation,
     (mission, gains, options): (&Mission, &GainOverrides, RunOptions),
@@ -133,7 +133,7 @@ pub fn run_writing_states(
         return Ok((implementation.run(mission, gains, options)?, Ok(crate::atomic::Staged::new())));
     }
     std::thread::scope(|scope| {
-        let (blocks, received) = std::sync::mpsc::sync_channel::<(crate::states::Precision, Vec<crate::states::StateRow>)>(2);
+        let (blocks, received) = std::sync::mpsc::sync_channel::<(Precision, Vec<StateRow>)>(2);
         let writer = scope.spawn(move || {
             let mut staged = crate::atomic::Staged::new();
             staged.add(out, |file| crate::states::write_blocks(received, file))?;
