@@ -56,7 +56,7 @@ impl MissionRecord {
     /// A record from double values: `single` is the single-float reading of their shortest
     /// decimals.
     pub fn from_wide(wide: [f64; 16]) -> Self {
-        let mut buffer = ryu::Buffer::new();
+        let mut buffer = String::new();
         let single = wide.map(|x| shortest_f64(x, &mut buffer).parse::<f32>().expect("a float's digits parse"));
         MissionRecord { wide, single }
     }
@@ -72,64 +72,69 @@ impl MissionRecord {
 
 /// The shortest decimal that reads back as `x`, exactly as Rust's `{:?}` writes it
 /// (Steele–White/Dragon4, which like SBCL's `~S` (Burger–Dybvig) takes the upper digit when two
-/// shortest decimals are equally close, e.g. 290.578125 → `290.57813`; `ryu` would round that
-/// tie to even). The digits come from `ryu` (several times faster) except where a tie is
-/// possible — the exact value has one digit more than ryu's, ending in 5 — where `{:?}` itself
-/// writes them; the layout is `{:?}`'s (decimal from 10⁻⁴ up to 10¹⁶, else `1.5e-5`).
+/// shortest decimals are equally close, e.g. 290.578125 → `290.57813`; `ryu` and `zmij` would
+/// round that tie to even). The digits come from `zmij` (several times faster) except where a
+/// tie is possible — the exact value has one digit more than zmij's, ending in 5 — where `{:?}`
+/// itself writes them; the layout is `{:?}`'s (decimal from 10⁻⁴ up to 10¹⁶, else `1.5e-5`).
 /// `tests::shortest_f32_is_debug` checks it on random and edge values; README "Speed" gives the
 /// exhaustive check over all 2³² values.
 pub fn shortest_f32(x: f32, buffer: &mut String) -> &str {
-    use std::fmt::Write as _;
     buffer.clear();
+    push_shortest_f32(x, buffer);
+    buffer
+}
+
+/// Appends [`shortest_f32`]'s decimal of `x` to `out`.
+pub fn push_shortest_f32(x: f32, out: &mut String) {
+    use std::fmt::Write as _;
     if x == 0.0 {
         // Common in states (unused biases): not worth the general path.
-        buffer.push_str(if x.is_sign_negative() { "-0.0" } else { "0.0" });
-        return buffer;
+        out.push_str(if x.is_sign_negative() { "-0.0" } else { "0.0" });
+        return;
     }
-    let mut short = ryu::Buffer::new();
+    let mut short = zmij::Buffer::new();
     let abs = x.abs();
     if (1e-4..1e13).contains(&abs) {
-        // Here ryu lays the digits out as `{:?}` does: only a tie can differ.
+        // Here zmij lays the digits out as `{:?}` does: only a tie can differ.
         let text = short.format_finite(x);
         if exact_digits(x).is_none_or(|e| e != Digits::of(text.as_bytes()).len + 1) {
-            buffer.push_str(text);
-            return buffer;
+            out.push_str(text);
+        } else {
+            write!(out, "{x:?}").expect("writing to a String");
         }
-        write!(buffer, "{x:?}").expect("writing to a String");
-        return buffer;
+        return;
     }
     let digits = x.is_finite().then(|| Digits::of(short.format_finite(x).as_bytes()));
     let Some(digits) = digits.filter(|d| exact_digits(x) != Some(d.len + 1)) else {
-        write!(buffer, "{x:?}").expect("writing to a String");
-        return buffer;
+        write!(out, "{x:?}").expect("writing to a String");
+        return;
     };
     if x.is_sign_negative() {
-        buffer.push('-');
+        out.push('-');
     }
     let (text, point) = (digits.text(), digits.point);
     if !(1e-4..1e16).contains(&abs) {
         let (first, rest) = text.split_at(1);
-        buffer.push_str(first);
+        out.push_str(first);
         if !rest.is_empty() {
-            buffer.push('.');
-            buffer.push_str(rest);
+            out.push('.');
+            out.push_str(rest);
         }
-        write!(buffer, "e{}", point - 1).expect("writing to a String");
+        write!(out, "e{}", point - 1).expect("writing to a String");
     } else if point <= 0 {
-        buffer.push_str("0.");
-        (0..-point).for_each(|_| buffer.push('0'));
-        buffer.push_str(text);
+        out.push_str("0.");
+        (0..-point).for_each(|_| out.push('0'));
+        out.push_str(text);
     } else if (point as usize) < text.len() {
         let (whole, fraction) = text.split_at(point as usize);
-        buffer.push_str(whole);
-        buffer.push('.');
-        buffer.push_str(fraction);
+        out.push_str(whole);
+        out.push('.');
+        out.push_str(fraction);
     } else {
-        buffer.push_str(text);
-        (text.len()..point as usize).for_each(|_| buffer.push('0'));
-        buffer.push_str(".0");
+        out.push_str(text);
+        (text.len()..point as usize).for_each(|_| out.push('0'));
+        out.push_str(".0");
     }
-    buffer
 }
 
 /// How many significant digits the exact decimal value of `x` has, when it has at most ten
@@ -152,7 +157,7 @@ fn exact_digits(x: f32) -> Option<usize> {
     (n < 10_000_000_000).then(|| n.ilog10() as usize + 1)
 }
 
-/// The significant digits of a finite non-zero decimal written by `ryu` (sign, point and
+/// The significant digits of a finite non-zero decimal written by `zmij` (sign, point and
 /// exponent removed, no leading or trailing zeros), and where the point goes: the value is
 /// `0.DIGITS × 10^point`.
 struct Digits {
@@ -183,7 +188,7 @@ impl Digits {
             }
             k += 1;
         }
-        let exponent = if k < text.len() { std::str::from_utf8(&text[k + 1..]).ok().and_then(|e| e.parse::<i32>().ok()).expect("ryu writes an integer exponent") } else { 0 };
+        let exponent = if k < text.len() { std::str::from_utf8(&text[k + 1..]).ok().and_then(|e| e.parse::<i32>().ok()).expect("zmij writes an integer exponent") } else { 0 };
         while d.len > 0 && d.bytes[d.len - 1] == b'0' {
             d.len -= 1;
         }
@@ -196,11 +201,28 @@ impl Digits {
     }
 }
 
-/// The shortest decimal that reads back as the double `x` (ryu). Every double written or
-/// narrowed by this crate goes through this one function, so a value's two readings always
-/// come from the same decimal.
-pub fn shortest_f64(x: f64, buffer: &mut ryu::Buffer) -> &str {
-    buffer.format(x)
+/// The shortest decimal that reads back as the double `x`, in `ryu`'s layout (`1e16`,
+/// `1.5e-7`, `NaN`, `inf`). Every double written or narrowed by this crate goes through this
+/// one function, so a value's two readings always come from the same decimal.
+pub fn shortest_f64(x: f64, buffer: &mut String) -> &str {
+    buffer.clear();
+    push_shortest_f64(x, buffer);
+    buffer
+}
+
+/// Appends [`shortest_f64`]'s decimal of `x` to `out`: zmij's digits (ryu's, faster; the same
+/// on every double tried, `tests::shortest_f64_is_ryu`), its `e+16` written `e16` as ryu does.
+pub fn push_shortest_f64(x: f64, out: &mut String) {
+    let mut short = zmij::Buffer::new();
+    let text = short.format(x);
+    // Only from 10¹⁶ up is there an exponent's sign to drop.
+    match (x.abs() >= 1e16).then(|| text.bytes().position(|b| b == b'+')).flatten() {
+        Some(plus) => {
+            out.push_str(&text[..plus]);
+            out.push_str(&text[plus + 1..]);
+        }
+        None => out.push_str(text),
+    }
 }
 
 /// A whole mission in memory.
@@ -702,27 +724,46 @@ const POWERS_F32: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9,
 #[inline]
 fn short_decimal(token: &[u8]) -> Option<(f64, f32, usize)> {
     let negative = token.first() == Some(&b'-');
-    let mut i = usize::from(negative);
-    let (mut m, mut digits, mut after_point, mut point) = (0u64, 0usize, 0usize, false);
-    while let Some(&b) = token.get(i) {
-        match b {
-            b'0'..=b'9' => {
-                m = m.checked_mul(10)?.checked_add(u64::from(b - b'0'))?;
-                digits += 1;
-                after_point += usize::from(point);
-            }
-            b'.' if !point => point = true,
-            _ if b.is_ascii_whitespace() => break,
-            _ => return None,
-        }
-        i += 1;
+    let start = usize::from(negative);
+    let (mut m, mut i) = digit_run(token, start, 0);
+    let whole_digits = i - start;
+    let mut after_point = 0;
+    if token.get(i) == Some(&b'.') {
+        let (fraction, end) = digit_run(token, i + 1, m);
+        (m, after_point, i) = (fraction, end - i - 1, end);
     }
-    if digits == 0 || m >= 1 << 53 || after_point > 22 {
+    // At most 19 digits cannot wrap a u64; anything longer goes to the general parser.
+    let digits = whole_digits + after_point;
+    if digits == 0 || digits > 19 || m >= 1 << 53 || after_point > 22 || token.get(i).is_some_and(|b| !b.is_ascii_whitespace()) {
         return None;
     }
     let wide = m as f64 / POWERS_F64[after_point];
-    let single = if m < 1 << 24 && after_point <= 10 { m as f32 / POWERS_F32[after_point] } else { single_reading(wide).unwrap_or_else(|| reread_single(&token[usize::from(negative)..i])) };
+    let single = if m < 1 << 24 && after_point <= 10 { m as f32 / POWERS_F32[after_point] } else { single_reading(wide).unwrap_or_else(|| reread_single(&token[start..i])) };
     Some(if negative { (-wide, -single, i) } else { (wide, single, i) })
+}
+
+/// The decimal digits of `token` from `i` on, accumulated onto `m` (wrapping: the caller
+/// counts them), and where they end; eight at a time while eight are there (SWAR, as
+/// fast_float does).
+#[inline(always)]
+fn digit_run(token: &[u8], mut i: usize, mut m: u64) -> (u64, usize) {
+    while let Some(eight) = token.get(i..i + 8) {
+        let word = u64::from_le_bytes(eight.try_into().expect("eight bytes"));
+        let all_digits = ((word & 0xF0F0_F0F0_F0F0_F0F0) | (((word.wrapping_add(0x0606_0606_0606_0606)) & 0xF0F0_F0F0_F0F0_F0F0) >> 4)) == 0x3333_3333_3333_3333;
+        if !all_digits {
+            break;
+        }
+        let mut value = word.wrapping_sub(0x3030_3030_3030_3030);
+        value = value.wrapping_mul(10).wrapping_add(value >> 8);
+        value = ((value & 0x0000_00FF_0000_00FF).wrapping_mul(100 + (1_000_000 << 32)).wrapping_add(((value >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32)))) >> 32;
+        m = m.wrapping_mul(100_000_000).wrapping_add(value);
+        i += 8;
+    }
+    while let Some(digit) = token.get(i).map(|b| b.wrapping_sub(b'0')).filter(|d| *d <= 9) {
+        m = m.wrapping_mul(10).wrapping_add(u64::from(digit));
+        i += 1;
+    }
+    (m, i)
 }
 
 /// Reads a mission from memory; `path` names it in errors and gives the format.
@@ -735,7 +776,6 @@ pub fn read_mission_from(path: &Path, input: impl Read) -> Result<Mission, Missi
 /// Writes records: shortest round-trip decimals of `wide`, the GPS flag as an integer.
 /// `traject.dat` rows follow the LISP's `~S ~t ` layout (three spaces, `" \n"` at the end).
 pub fn write_records<'a>(format: Format, records: impl IntoIterator<Item = &'a MissionRecord>, out: &mut dyn Write) -> io::Result<()> {
-    let mut buffer = ryu::Buffer::new();
     let mut line = String::with_capacity(512);
     if format == Format::Csv {
         writeln!(out, "{}", FIELDS.join(","))?;
@@ -743,7 +783,7 @@ pub fn write_records<'a>(format: Format, records: impl IntoIterator<Item = &'a M
     for record in records {
         line.clear();
         for value in &record.wide[..15] {
-            line.push_str(shortest_f64(*value, &mut buffer));
+            push_shortest_f64(*value, &mut line);
             line.push_str(if format == Format::Dat { "   " } else { "," });
         }
         line.push(if record.gps_fix() { '1' } else { '0' });
@@ -840,6 +880,22 @@ mod tests {
         assert_eq!(single_reading(text.parse().unwrap()), None, "a midpoint: the token is read again");
         assert_eq!(reread_single(text.as_bytes()), 1.0000001f32);
         assert_eq!(text.parse::<f64>().unwrap() as f32, 1.0f32);
+    }
+
+    /// The doubles' layout is ryu's (the state and mission files' since they were first
+    /// written): random bit patterns of every magnitude, the edges, the non-finite.
+    #[test]
+    fn shortest_f64_is_ryu() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(64);
+        let edges = [0.0, -0.0, 1e16, 9999999999999998.0, 1e-5, 1e-7, 5e-324, f64::MAX, f64::MIN_POSITIVE, 1.5e300, -2.5e-300, f64::NAN, f64::INFINITY, -f64::INFINITY];
+        let mut buffer = String::new();
+        for x in edges.into_iter().chain((0..200_000).map(|_| f64::from_bits(rng.gen()))) {
+            assert_eq!(shortest_f64(x, &mut buffer), ryu::Buffer::new().format(x), "{:#x}", x.to_bits());
+        }
+        let mut appended = String::from("x");
+        push_shortest_f64(1.5e17, &mut appended);
+        assert_eq!(appended, "x1.5e17");
     }
 
     #[test]

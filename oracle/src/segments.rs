@@ -133,7 +133,7 @@ pub const MAX_MISSION_SECONDS: f64 = 1_000_000.0;
 pub fn trajectory_csv(segments: &[TrajectorySegment]) -> String {
     let mut out = HEADER.join(",") + "\n";
     for s in segments {
-        let f = |x: f64| crate::mission::shortest_f64(x, &mut ryu::Buffer::new()).to_string();
+        let f = |x: f64| crate::mission::shortest_f64(x, &mut String::new()).to_string();
         match s.speed {
             Some(speed) => out += &format!("{},{},{},{},{}\n", f(s.time), f(speed), f(s.heading_rate), f(s.depth), f(s.roll_rate)),
             None => out += &format!("{},,,,\n", f(s.time)),

@@ -73,17 +73,23 @@ pub fn write_states(trajectory: &StateTrajectory, out: &mut dyn Write) -> io::Re
 
 /// Writes the schema as CSV from blocks of rows as they come (a streaming run's, or a whole
 /// trajectory's): each block is formatted on every core while the one before it is written,
-/// in order; a small block where it is, after the one before.
+/// in order; a small block where it is, after the one before. The texts' buffers are used
+/// again and again (a fresh one per part would make the kernel zero as much memory as the
+/// whole file takes).
 pub fn write_blocks<B: AsRef<[StateRow]> + Send + Sync>(blocks: impl IntoIterator<Item = (Precision, B)>, out: &mut dyn Write) -> io::Result<()> {
     writeln!(out, "{},step", COLUMNS.join(","))?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut spare: Vec<String> = vec![];
     std::thread::scope(|scope| {
-        let mut pending: Vec<std::thread::ScopedJoinHandle<Vec<u8>>> = vec![];
+        let mut pending: Vec<std::thread::ScopedJoinHandle<String>> = vec![];
         for (precision, block) in blocks {
             let length = block.as_ref().len();
             if length < SMALL_BLOCK {
-                write_pending(std::mem::take(&mut pending), out)?;
-                out.write_all(&format_rows(block.as_ref(), precision))?;
+                write_pending(std::mem::take(&mut pending), out, &mut spare)?;
+                let mut text = spare.pop().unwrap_or_default();
+                format_rows(block.as_ref(), precision, &mut text);
+                out.write_all(text.as_bytes())?;
+                spare.push(text);
                 continue;
             }
             let block = std::sync::Arc::new(block);
@@ -92,39 +98,46 @@ pub fn write_blocks<B: AsRef<[StateRow]> + Send + Sync>(blocks: impl IntoIterato
                 .step_by(part)
                 .map(|start| {
                     let block = std::sync::Arc::clone(&block);
-                    scope.spawn(move || format_rows(&block.as_ref().as_ref()[start..(start + part).min(length)], precision))
+                    let mut text = spare.pop().unwrap_or_default();
+                    scope.spawn(move || {
+                        format_rows(&block.as_ref().as_ref()[start..(start + part).min(length)], precision, &mut text);
+                        text
+                    })
                 })
                 .collect();
-            write_pending(std::mem::replace(&mut pending, formatting), out)?;
+            write_pending(std::mem::replace(&mut pending, formatting), out, &mut spare)?;
         }
-        write_pending(pending, out)
+        write_pending(pending, out, &mut spare)
     })
 }
 
-/// Writes the texts being formatted, in order, as each is done.
-fn write_pending(pending: Vec<std::thread::ScopedJoinHandle<Vec<u8>>>, out: &mut dyn Write) -> io::Result<()> {
-    pending.into_iter().try_for_each(|text| out.write_all(&text.join().expect("formatting does not panic")))
+/// Writes the texts being formatted, in order, as each is done, and keeps their buffers.
+fn write_pending(pending: Vec<std::thread::ScopedJoinHandle<String>>, out: &mut dyn Write, spare: &mut Vec<String>) -> io::Result<()> {
+    for formatting in pending {
+        let text = formatting.join().expect("formatting does not panic");
+        out.write_all(text.as_bytes())?;
+        spare.push(text);
+    }
+    Ok(())
 }
 
-/// The CSV lines of `rows`, each value in its own type's shortest round-trip form.
-fn format_rows(rows: &[StateRow], precision: Precision) -> Vec<u8> {
-    let mut buffer = String::with_capacity(32);
-    let mut wide_buffer = ryu::Buffer::new();
-    let mut text = String::with_capacity(rows.len() * 256);
+/// The CSV lines of `rows` in `text` (emptied first), each value in its own type's shortest
+/// round-trip form.
+fn format_rows(rows: &[StateRow], precision: Precision, text: &mut String) {
+    text.clear();
+    text.reserve(rows.len() * 256);
     for row in rows {
         for value in &row.values {
-            if let Some(v) = *value {
-                text.push_str(match precision {
-                    Precision::Single => crate::mission::shortest_f32(v as f32, &mut buffer),
-                    Precision::Double => crate::mission::shortest_f64(v, &mut wide_buffer),
-                });
+            match (*value, precision) {
+                (Some(v), Precision::Single) => crate::mission::push_shortest_f32(v as f32, text),
+                (Some(v), Precision::Double) => crate::mission::push_shortest_f64(v, text),
+                (None, _) => {}
             }
             text.push(',');
         }
         text.push_str(row.step.as_str());
         text.push('\n');
     }
-    text.into_bytes()
 }
 
 /// Reads a state CSV written by [`write_states`] (for comparisons of saved runs).
