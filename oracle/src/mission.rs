@@ -743,27 +743,43 @@ fn short_decimal(token: &[u8]) -> Option<(f64, f32, usize)> {
 }
 
 /// The decimal digits of `token` from `i` on, accumulated onto `m` (wrapping: the caller
-/// counts them), and where they end; eight at a time while eight are there (SWAR, as
-/// fast_float does).
+/// counts them), and where they end: up to eight at a time from one 8-byte word (SWAR, as
+/// fast_float does), the last few of a line one by one.
 #[inline(always)]
 fn digit_run(token: &[u8], mut i: usize, mut m: u64) -> (u64, usize) {
     while let Some(eight) = token.get(i..i + 8) {
         let word = u64::from_le_bytes(eight.try_into().expect("eight bytes"));
-        let all_digits = ((word & 0xF0F0_F0F0_F0F0_F0F0) | (((word.wrapping_add(0x0606_0606_0606_0606)) & 0xF0F0_F0F0_F0F0_F0F0) >> 4)) == 0x3333_3333_3333_3333;
-        if !all_digits {
-            break;
+        // A byte's high bit is set here from the first byte that is not a digit on (below
+        // `0` by the subtraction, above `9` by the addition; bytes past it do not matter).
+        let not_digit = (word.wrapping_sub(0x3030_3030_3030_3030) | word.wrapping_add(0x4646_4646_4646_4646)) & 0x8080_8080_8080_8080;
+        let digits = (not_digit.trailing_zeros() / 8) as usize;
+        if digits == 0 {
+            return (m, i);
         }
-        let mut value = word.wrapping_sub(0x3030_3030_3030_3030);
-        value = value.wrapping_mul(10).wrapping_add(value >> 8);
-        value = ((value & 0x0000_00FF_0000_00FF).wrapping_mul(100 + (1_000_000 << 32)).wrapping_add(((value >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32)))) >> 32;
-        m = m.wrapping_mul(100_000_000).wrapping_add(value);
-        i += 8;
+        // The `digits` digits moved to the top of the word, zeros (digit 0) below them.
+        let value = parse_eight(word.wrapping_sub(0x3030_3030_3030_3030) << (64 - 8 * digits as u32));
+        m = m.wrapping_mul(POWERS_U64[digits]).wrapping_add(value);
+        i += digits;
+        if digits < 8 {
+            return (m, i);
+        }
     }
     while let Some(digit) = token.get(i).map(|b| b.wrapping_sub(b'0')).filter(|d| *d <= 9) {
         m = m.wrapping_mul(10).wrapping_add(u64::from(digit));
         i += 1;
     }
     (m, i)
+}
+
+/// Powers of ten up to 10⁸ as integers.
+const POWERS_U64: [u64; 9] = [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000, 10_000_000, 100_000_000];
+
+/// The number whose eight decimal digits are the bytes of `word` (0–9 each, the first
+/// digit in the lowest byte).
+#[inline(always)]
+fn parse_eight(word: u64) -> u64 {
+    let value = word.wrapping_mul(10).wrapping_add(word >> 8);
+    ((value & 0x0000_00FF_0000_00FF).wrapping_mul(100 + (1_000_000 << 32)).wrapping_add(((value >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32)))) >> 32
 }
 
 /// Reads a mission from memory; `path` names it in errors and gives the format.
@@ -824,6 +840,8 @@ mod tests {
             let text = format!("{sign}{}.{}", &digits[..point], &digits[point..]);
             let text = if rng.gen_bool(0.1) { format!("{sign}{digits}") } else { text };
             let Some((wide, single, used)) = short_decimal(format!("{text} 1").as_bytes()) else { continue };
+            // At the end of a line (fewer than eight bytes left for the last digits) the same.
+            assert_eq!(short_decimal(text.as_bytes()), Some((wide, single, used)), "{text}");
             taken += 1;
             assert_eq!(used, text.len(), "{text}");
             assert_eq!(wide.to_bits(), text.parse::<f64>().unwrap().to_bits(), "{text}");
@@ -831,7 +849,25 @@ mod tests {
             single_fast += usize::from(digits.trim_start_matches('0').len() <= 7 && digits.len() - point <= 10);
         }
         assert!(taken > 100_000 && single_fast > 10_000, "{taken} {single_fast}");
-        for text in ["9007199254740992", "0.12345678901234567890123", "1e5", "+1", ".", "-", "1.2.3", "", " 1", "1_0", "0x1", "١"] {
+        for text in [
+            "9007199254740992",
+            "0.12345678901234567890123",
+            "1e5",
+            "+1",
+            ".",
+            "-",
+            "1.2.3",
+            "",
+            " 1",
+            "1_0",
+            "0x1",
+            "١",
+            "12345678x",
+            "1234567é",
+            "1.2345678/",
+            "1234567812345678:",
+            "00000000000000000001.5",
+        ] {
             assert_eq!(short_decimal(text.as_bytes()), None, "{text}");
         }
         for (text, value) in [("4.970373", 4.970373), ("-0.0009656013", -0.0009656013), ("-0.0", -0.0), ("5.", 5.0), (".5", 0.5), ("9007199254740991", 9007199254740991.0), ("0.16777217", 0.16777217)]
