@@ -220,6 +220,11 @@ fn check_prints_the_table_and_writes_the_report() {
         for plot in ["error", "divergence", "depth", "roll", "track-lisp-new", "track-cpp-old"] {
             assert!(files.contains(&format!("{}-{plot}.svg", manifest.name)), "{} {plot}: {files:?}", manifest.name);
         }
+        // Differences of 1e-13 and tolerances of 1 ft on one axis: the divergence plot's is
+        // logarithmic (ticks at powers of ten).
+        let texts = svg_texts(&report.join(format!("{}-divergence.svg", manifest.name)));
+        let decades = texts.iter().filter(|t| t.strip_prefix("1e").is_some_and(|e| e.parse::<i32>().is_ok())).count();
+        assert!(decades >= 3, "{}: the divergence plot's axis is not logarithmic: {texts:?}", manifest.name);
     }
     assert!(files.contains(&"check.txt".to_string()));
     // index.html: the verdict table first, every fixture's section with its plots inline.
@@ -365,4 +370,10 @@ fn the_json_results_parse_back_and_say_what_the_tables_say() {
     assert_eq!(pairs.len(), 3);
     assert_eq!((pairs[0]["a"].as_str(), pairs[0]["b"].as_str(), pairs[0]["agrees"].as_bool()), (Some("lisp-new"), Some("ref-new:lisp"), Some(true)));
     assert!(pairs.iter().any(|p| p["agrees"].as_bool() == Some(false) && p["detail"].as_str().unwrap().contains("first divergence")), "{stdout}");
+}
+
+/// The texts of an SVG's `<text>` elements (a plot's title, labels and ticks).
+fn svg_texts(path: &std::path::Path) -> Vec<String> {
+    let svg = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    svg.split("<text").skip(1).filter_map(|t| t.split_once('>').and_then(|(_, rest)| rest.split_once('<')).map(|(text, _)| text.trim().to_string())).collect()
 }
