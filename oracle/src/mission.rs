@@ -870,8 +870,20 @@ mod tests {
         ] {
             assert_eq!(short_decimal(text.as_bytes()), None, "{text}");
         }
-        for (text, value) in [("4.970373", 4.970373), ("-0.0009656013", -0.0009656013), ("-0.0", -0.0), ("5.", 5.0), (".5", 0.5), ("9007199254740991", 9007199254740991.0), ("0.16777217", 0.16777217)]
-        {
+        // Small significands with more than ten digits after the point: the f32 is not one
+        // division there (10¹¹ is not an f32), so it comes from the f64.
+        for (text, value) in [
+            ("4.970373", 4.970373),
+            ("-0.0009656013", -0.0009656013),
+            ("-0.0", -0.0),
+            ("5.", 5.0),
+            (".5", 0.5),
+            ("9007199254740991", 9007199254740991.0),
+            ("0.16777217", 0.16777217),
+            ("0.00000000001", 0.00000000001),
+            ("-0.000000000012345", -0.000000000012345),
+            ("0.0000000000000003", 0.0000000000000003),
+        ] {
             let (wide, single, _) = short_decimal(text.as_bytes()).unwrap();
             assert_eq!((wide.to_bits(), single.to_bits()), (f64::to_bits(value), (text.parse::<f32>().unwrap()).to_bits()), "{text}");
         }
