@@ -870,6 +870,10 @@ mod tests {
         ] {
             assert_eq!(short_decimal(text.as_bytes()), None, "{text}");
         }
+        // Bytes above 0xB0 (Latin-1's `°`, UTF-8's lead bytes) within the eight read at once.
+        for bytes in [&b"1234567\xb0"[..], b"0.123456\xb0 1", b"12\xc3\xa9 34567", b"1234567\xff"] {
+            assert_eq!(short_decimal(bytes), None, "{bytes:?}");
+        }
         // Small significands with more than ten digits after the point: the f32 is not one
         // division there (10¹¹ is not an f32), so it comes from the f64.
         for (text, value) in [
