@@ -189,6 +189,28 @@ mod tests {
         assert_eq!(StepKind::parse("X"), None);
     }
 
+    /// Blocks long enough to be formatted in parts on every core, a short one after them:
+    /// the text is the rows' lines in order, as one `format_rows` over all of them gives.
+    #[test]
+    fn long_trajectories_are_written_whole_and_in_order() {
+        let row = |k: usize| {
+            let mut values = [None; 15];
+            values[column::TIME] = Some(k as f64 * 0.1);
+            values[column::NORTH] = Some(k as f64 / 7.0);
+            StateRow { values, step: if k.is_multiple_of(3) { StepKind::Reset } else { StepKind::Integrated } }
+        };
+        for precision in [Precision::Single, Precision::Double] {
+            let rows: Vec<StateRow> = (0..2 * ROWS_PER_BLOCK + SMALL_BLOCK / 2 + 3).map(row).collect();
+            let mut out = vec![];
+            write_states(&StateTrajectory { precision, rows: rows.clone() }, &mut out).unwrap();
+            let mut expected = format!("{},step\n", COLUMNS.join(","));
+            let mut all = String::new();
+            format_rows(&rows, precision, &mut all);
+            expected.push_str(&all);
+            assert_eq!(String::from_utf8(out).unwrap(), expected);
+        }
+    }
+
     #[test]
     fn states_round_trip_in_their_own_precision() {
         let mut values = [None; 15];
