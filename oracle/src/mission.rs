@@ -202,8 +202,8 @@ impl Digits {
 }
 
 /// The shortest decimal that reads back as the double `x`, in `ryu`'s layout (`1e16`,
-/// `1.5e-7`, `NaN`, `inf`). Every double written or narrowed by this crate goes through this
-/// one function, so a value's two readings always come from the same decimal.
+/// `1.5e-7`, `NaN`, `inf`). Every double written or narrowed by this crate goes through it or
+/// [`push_shortest_f64`], so a value's two readings always come from the same decimal.
 pub fn shortest_f64(x: f64, buffer: &mut String) -> &str {
     buffer.clear();
     push_shortest_f64(x, buffer);
