@@ -566,7 +566,7 @@ fn read_whole(path: &Path, format: Format) -> Option<Vec<MissionRecord>> {
     read_fast(format, std::fs::File::open(path).ok()?, metadata.len())
 }
 
-/// The records of `input` (about `length` bytes), read as [`read_whole`] reads a file, or
+/// The records of `input` (about `length` bytes), read as `read_whole` reads a file, or
 /// `None` where the streaming reader must judge; when it gives records, [`MissionReader`] gives
 /// the same (`robustness::mission` checks it on every input it is given).
 pub fn read_fast(format: Format, mut input: impl Read, length: u64) -> Option<Vec<MissionRecord>> {
