@@ -161,3 +161,44 @@ pub fn hand_over(sink: &mut RowSink, precision: Precision, rows: &[StateRow], ha
     }
     handed
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rows go to the sink only as whole blocks while the run goes on, and at its end whatever
+    /// is left; the count handed over is what the caller keeps.
+    #[test]
+    fn rows_are_handed_over_a_block_at_a_time() {
+        let row = StateRow { values: [Some(0.0); 15], step: crate::states::StepKind::Integrated };
+        let rows = vec![row; ROWS_PER_BLOCK + 3];
+        let mut seen = vec![];
+        let mut sink = |_: Precision, rows: &[StateRow]| seen.push(rows.len());
+        let mut sink: RowSink = &mut sink;
+        assert_eq!(hand_over(&mut sink, Precision::Single, &rows[..ROWS_PER_BLOCK - 1], 0, false), 0);
+        assert_eq!(hand_over(&mut sink, Precision::Single, &rows[..ROWS_PER_BLOCK], 0, false), ROWS_PER_BLOCK);
+        assert_eq!(hand_over(&mut sink, Precision::Single, &rows, ROWS_PER_BLOCK, false), ROWS_PER_BLOCK);
+        assert_eq!(hand_over(&mut sink, Precision::Single, &rows, ROWS_PER_BLOCK, true), ROWS_PER_BLOCK + 3);
+        assert_eq!(hand_over(&mut sink, Precision::Single, &rows, ROWS_PER_BLOCK + 3, true), ROWS_PER_BLOCK + 3);
+        assert_eq!(seen, [ROWS_PER_BLOCK, 3]);
+    }
+
+    /// `run_writing_states` stages exactly what `write_states` writes of the run's states;
+    /// `-` stages nothing.
+    #[test]
+    fn a_streamed_run_stages_its_states() {
+        let mission = Mission::from_fn(5, |k| crate::mission::level_record(k as f64 * 0.1, k == 0));
+        let lisp = LispPort(sans_reference::Variant::New);
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("states.csv");
+        let (run, staged) = run_writing_states(&lisp, (&mission, &GainOverrides::default(), RunOptions::default()), &out).unwrap();
+        staged.unwrap().commit().unwrap();
+        let mut expected = vec![];
+        crate::states::write_states(&run.states, &mut expected).unwrap();
+        assert_eq!(run.states.rows.len(), 5);
+        assert_eq!(std::fs::read(&out).unwrap(), expected);
+        let (_, staged) = run_writing_states(&lisp, (&mission, &GainOverrides::default(), RunOptions::default()), std::path::Path::new("-")).unwrap();
+        staged.unwrap().commit().unwrap();
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+}
