@@ -569,41 +569,141 @@ fn read_whole(path: &Path, format: Format) -> Option<Vec<MissionRecord>> {
 /// The records of `input` (about `length` bytes), read as `read_whole` reads a file, or
 /// `None` where the streaming reader must judge; when it gives records, [`MissionReader`] gives
 /// the same (`robustness::mission` checks it on every input it is given).
-pub fn read_fast(format: Format, mut input: impl Read, length: u64) -> Option<Vec<MissionRecord>> {
+pub fn read_fast(format: Format, input: impl Read, length: u64) -> Option<Vec<MissionRecord>> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let mut buffer = vec![0u8; CHUNK_BYTES.min(length as usize + 1)];
-    let (mut filled, mut at_end, mut first) = (0, false, true);
     let mut records: Vec<MissionRecord> = vec![];
+    for_each_chunk(format, input, (CHUNK_BYTES.min(length as usize + 1), CHUNK_BYTES), &mut |text| {
+        if records.capacity() == 0 {
+            let lines = memchr::memchr_iter(b'\n', text).count();
+            records.reserve(((length as usize / text.len().max(1) + 1) * lines).min(MAX_RECORDS + 1));
+        }
+        parse_chunk(format, text, threads, &mut records)?;
+        (records.len() <= MAX_RECORDS).then_some(())
+    })?;
+    (in_order(f64::NEG_INFINITY, &records) && !records.is_empty()).then_some(records)
+}
+
+/// Hands `parse` the text of `input` as chunks of whole lines (a CSV's header checked and left
+/// out), read into one buffer of `first_bytes`, grown to `most_bytes` if the input goes on;
+/// `None` at the first doubt — a read error, a header or last line the streaming reader must
+/// judge, a line longer than the buffer — or when `parse` says `None`.
+fn for_each_chunk(format: Format, mut input: impl Read, (first_bytes, most_bytes): (usize, usize), parse: &mut dyn FnMut(&[u8]) -> Option<()>) -> Option<()> {
+    let mut buffer = vec![0u8; first_bytes.max(1)];
+    let (mut filled, mut at_end, mut first) = (0, false, true);
     while !at_end {
         while filled < buffer.len() && !at_end {
             let n = input.read(&mut buffer[filled..]).ok()?;
             at_end = n == 0;
             filled += n;
         }
-        if !at_end && buffer.len() < CHUNK_BYTES {
-            buffer.resize(CHUNK_BYTES, 0);
+        if !at_end && buffer.len() < most_bytes {
+            buffer.resize(most_bytes, 0);
             continue;
         }
         let end = if at_end { filled } else { memchr::memrchr(b'\n', &buffer[..filled])? + 1 };
         let mut text = &buffer[..end];
-        if std::mem::take(&mut first) {
-            let lines = memchr::memchr_iter(b'\n', text).count();
-            records.reserve(((length as usize / text.len().max(1) + 1) * lines).min(MAX_RECORDS + 1));
-            if format == Format::Csv {
-                let at = memchr::memchr(b'\n', text)?;
-                let header = std::str::from_utf8(&text[..at]).ok()?;
-                (header.strip_suffix('\r').unwrap_or(header).trim() == FIELDS.join(",")).then_some(())?;
-                text = &text[at + 1..];
-            }
+        if std::mem::take(&mut first) && format == Format::Csv {
+            let at = memchr::memchr(b'\n', text)?;
+            let header = std::str::from_utf8(&text[..at]).ok()?;
+            (header.strip_suffix('\r').unwrap_or(header).trim() == FIELDS.join(",")).then_some(())?;
+            text = &text[at + 1..];
         }
         (text.is_empty() || text.ends_with(b"\n")).then_some(())?;
-        parse_chunk(format, text, threads, &mut records)?;
-        (records.len() <= MAX_RECORDS).then_some(())?;
+        parse(text)?;
         buffer.copy_within(end..filled, 0);
         filled -= end;
     }
-    let in_order = records.windows(2).all(|w| w[1].time() >= w[0].time());
-    (in_order && !records.is_empty()).then_some(records)
+    Some(())
+}
+
+/// A mission's records as [`stream_mission`] hands them over: blocks in file order; an error
+/// ends them.
+pub type RecordBlocks<'a> = &'a mut dyn Iterator<Item = Result<Vec<MissionRecord>, MissionError>>;
+
+/// How much of a file [`stream_mission`] parses at a time (a few thousand records).
+const STREAM_CHUNK_BYTES: usize = 1 << 20;
+
+/// Records a block at a time where the streaming reader takes over.
+const STREAM_BLOCK_RECORDS: usize = 4096;
+
+/// Reads the mission at `path` on a thread of its own while `consume` uses its records, a
+/// block at a time ([`RecordBlocks`]), so that memory stays a few blocks however long the
+/// mission: the fast path's parse of a chunk at a time, and from its first doubt on the
+/// streaming reader, which goes past the records already handed over and names any error
+/// exactly as [`read_mission`] does. The blocks are [`read_mission`]'s records, in order
+/// (`tests::a_streamed_mission_is_the_read_mission`). If `consume` returns early, the reading
+/// stops.
+pub fn stream_mission<T>(path: &Path, consume: impl FnOnce(RecordBlocks) -> T) -> Result<T, MissionError> {
+    let format = Format::from_path(path)?;
+    Ok(std::thread::scope(|scope| {
+        let (send, blocks) = std::sync::mpsc::sync_channel(2);
+        scope.spawn(move || {
+            let mut hand = |block: Result<Vec<MissionRecord>, MissionError>| send.send(block).is_ok();
+            if let Err(handed) = stream_fast(path, format, &mut hand) {
+                stream_reader(path, handed, &mut hand);
+            }
+        });
+        consume(&mut blocks.into_iter())
+    }))
+}
+
+/// The fast path of [`stream_mission`]: `Ok` once every record is handed over (or `hand` said
+/// to stop), else how many were when it met a doubt (the block being parsed is dropped).
+fn stream_fast(path: &Path, format: Format, hand: &mut dyn FnMut(Result<Vec<MissionRecord>, MissionError>) -> bool) -> Result<(), usize> {
+    let file = std::fs::File::open(path).ok().filter(|f| f.metadata().is_ok_and(|m| m.is_file())).ok_or(0usize)?;
+    let (mut handed, mut previous, mut stopped) = (0, f64::NEG_INFINITY, false);
+    let whole = for_each_chunk(format, file, (STREAM_CHUNK_BYTES, STREAM_CHUNK_BYTES), &mut |text| {
+        let mut block = Vec::with_capacity(text.len() / 128 + 1);
+        parse_lines(format, text, &mut block).then_some(())?;
+        in_order(previous, &block).then_some(())?;
+        (handed + block.len() <= MAX_RECORDS).then_some(())?;
+        previous = block.last().map_or(previous, MissionRecord::time);
+        handed += block.len();
+        // A consumer that stopped has dropped its end: nothing more to read.
+        stopped = !block.is_empty() && !hand(Ok(block));
+        (!stopped).then_some(())
+    });
+    if stopped || (whole.is_some() && handed > 0) {
+        return Ok(());
+    }
+    Err(handed)
+}
+
+/// Whether `records` go on in time from `previous` without going back.
+fn in_order(previous: f64, records: &[MissionRecord]) -> bool {
+    records.first().is_none_or(|r| r.time() >= previous) && records.windows(2).all(|w| w[1].time() >= w[0].time())
+}
+
+/// The rest of [`stream_mission`] after `handed` records: the streaming reader over the whole
+/// file, the records it reads past `handed` handed over in blocks, then its error if any.
+fn stream_reader(path: &Path, handed: usize, hand: &mut dyn FnMut(Result<Vec<MissionRecord>, MissionError>) -> bool) {
+    let reader = match MissionReader::open(path) {
+        Ok(reader) => reader,
+        Err(error) => {
+            hand(Err(error));
+            return;
+        }
+    };
+    let mut block = Vec::with_capacity(STREAM_BLOCK_RECORDS);
+    for (index, record) in reader.enumerate() {
+        match record {
+            Ok(_) if index < handed => {}
+            Ok(record) => block.push(record),
+            Err(error) => {
+                if !block.is_empty() && !hand(Ok(std::mem::take(&mut block))) {
+                    return;
+                }
+                hand(Err(error));
+                return;
+            }
+        }
+        if block.len() == STREAM_BLOCK_RECORDS && !hand(Ok(std::mem::replace(&mut block, Vec::with_capacity(STREAM_BLOCK_RECORDS)))) {
+            return;
+        }
+    }
+    if !block.is_empty() {
+        hand(Ok(block));
+    }
 }
 
 /// Appends the records of `text` (whole lines), its parts parsed on `threads` threads: the
@@ -1043,6 +1143,60 @@ mod tests {
         let long = GOOD.lines().nth(1).map(|l| format!("{l}\n")).unwrap().repeat(CHUNK_BYTES / 60);
         let records = read_fast(Format::Dat, long.as_bytes(), 10).unwrap();
         assert_eq!(Ok(records), stream(Format::Dat, &long));
+    }
+
+    /// `stream_mission` hands over `read_mission`'s records, or its error after the records
+    /// before it, in blocks: on files of several chunks, with a line the fast path leaves to
+    /// the streaming reader or one it refuses in a late chunk, time going back across a chunk
+    /// boundary, an empty file, a bad header, a missing file.
+    #[test]
+    fn a_streamed_mission_is_the_read_mission() {
+        let dir = tempfile::tempdir().unwrap();
+        let line = GOOD.lines().nth(1).map(|l| format!("{l}\n")).unwrap();
+        let lines = 3 * STREAM_CHUNK_BYTES / line.len();
+        let at = |k: usize, text: &str| text.replacen("0.1 ", &format!("{:?} ", k as f64 * 0.1), 1);
+        let long: String = (0..lines).map(|k| at(k, &line)).collect();
+        let late = 5 * lines / 6;
+        let edit = |k: usize, edit: &dyn Fn(&str) -> String| long.lines().enumerate().map(|(i, l)| if i == k { edit(l) } else { l.to_string() } + "\n").collect::<String>();
+        let cases = [
+            ("long.dat", long.clone()),
+            ("long.csv", format!("{}\n{}", FIELDS.join(","), long.replace(' ', ","))),
+            ("spelled.dat", edit(late, &|l| l.replacen(" 3.0 ", " +3.0 ", 1))),
+            ("refused.dat", edit(late, &|l| l.replacen(" 3.0 ", " x ", 1))),
+            ("backwards.dat", edit(lines / 3, &|_| at(0, &line).trim_end().to_string())),
+            ("truncated.dat", long.trim_end().to_string()),
+            ("short.dat", GOOD.to_string()),
+            ("empty.dat", String::new()),
+            ("header.csv", long.clone()),
+        ];
+        for (name, text) in cases {
+            let path = dir.path().join(name);
+            std::fs::write(&path, &text).unwrap();
+            let (mut streamed, mut sizes) = (vec![], vec![]);
+            let error = stream_mission(&path, |blocks| {
+                for block in blocks {
+                    let block = block?;
+                    sizes.push(block.len());
+                    streamed.extend(block);
+                }
+                Ok(())
+            })
+            .unwrap();
+            match read_mission(&path) {
+                Ok(mission) => assert_eq!((error, &streamed), (Ok(()), &mission.records), "{name}"),
+                Err(expected) => {
+                    assert_eq!(error, Err(expected.clone()), "{name}");
+                    let before = expected.line.saturating_sub(1 + usize::from(name.ends_with(".csv")));
+                    let read: Vec<MissionRecord> = MissionReader::open(&path).unwrap().take(before).map(Result::unwrap).collect();
+                    assert_eq!(streamed, read, "{name}: the records before the error");
+                }
+            }
+            assert!(sizes.len() > 1 || streamed.len() * line.len() < STREAM_CHUNK_BYTES, "{name}: {sizes:?}");
+            assert!(sizes.iter().all(|&n| n > 0 && n * line.len() <= STREAM_CHUNK_BYTES), "{name}: {sizes:?}");
+        }
+        let missing = dir.path().join("missing.dat");
+        assert_eq!(stream_mission(&missing, |blocks| blocks.collect::<Vec<_>>()).unwrap(), vec![Err(read_mission(&missing).unwrap_err())]);
+        assert!(stream_mission(Path::new("m.txt"), |_| ()).is_err());
     }
 
     #[test]
