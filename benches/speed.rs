@@ -223,12 +223,12 @@ fn sweep(c: &mut Criterion) {
     group.finish();
 }
 
-/// The whole `sans run` path in process — read the mission file, run while the state CSV is
-/// written (`run_writing_states`, as `sans run` does) —
+/// The whole `sans run --quiet` path in process — the mission file read as it is run, the
+/// state CSV written meanwhile (`run_writing_states`, as `sans run` does) —
 /// for `cpp-new` on 300 000 records and `lisp-new` on 30 000 (sim-lisp missions of 100 and 10
 /// of `tools/speed/whole-process.sh`'s 300-s dives). `-- "whole run"`.
 fn whole_run(c: &mut Criterion) {
-    use sans_oracle::implementations::{run_writing_states, RunOptions};
+    use sans_oracle::implementations::{run_writing_states, RunOptions, StatesOut};
     let dir = tempfile::tempdir().unwrap();
     let mut group = c.benchmark_group("whole run");
     group.sample_size(10);
@@ -252,10 +252,10 @@ fn whole_run(c: &mut Criterion) {
         group.throughput(Throughput::Elements(mission.records.len() as u64));
         group.bench_function(format!("{id}, {} records", mission.records.len()), |b| {
             b.iter(|| {
-                let mission = read_mission(&path).unwrap();
                 let implementation = sans_oracle::registry::lookup(id).unwrap();
-                let (_, staged) = run_writing_states(implementation.as_ref(), (&mission, &Default::default(), RunOptions::default()), &out).unwrap();
-                staged.unwrap().commit().unwrap();
+                let (_, _, states) = run_writing_states(implementation.as_ref(), (&path, &Default::default(), RunOptions::default()), &out, (&mut |_| {}, &mut |_| {})).unwrap();
+                let StatesOut::Staged(staged) = states.unwrap() else { unreachable!("a file") };
+                staged.commit().unwrap();
             })
         });
     }

@@ -576,33 +576,44 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
     outputs.extend(args.estimate.as_deref().map(|p| ("--estimate", p)));
     outputs.extend(args.script.as_deref().map(|p| ("--script", p)));
     crate::atomic::refuse_overwriting_inputs(&[("--mission", &args.mission)], &outputs)?;
-    let mission = read_mission(&args.mission)?;
     let options = RunOptions { script: args.script.is_some(), estimate: args.estimate.is_some() };
-    let (run, staged) = crate::implementations::run_writing_states(implementation.as_ref(), (&mission, &gains, options), &args.out)?;
-    if !usable(&id, &run, &args.mission) {
+    // Both are called on the filter's thread, one as it takes records, one as it gives rows.
+    let (accuracy, measure) = (std::cell::RefCell::new(Accuracy::default()), !args.quiet);
+    let mut records = |r: &[crate::mission::MissionRecord]| {
+        if measure {
+            accuracy.borrow_mut().records(r)
+        }
+    };
+    let mut rows = |r: &[crate::states::StateRow]| {
+        if measure {
+            accuracy.borrow_mut().rows(r)
+        }
+    };
+    let (run, seen, states) = crate::implementations::run_writing_states(implementation.as_ref(), (&args.mission, &gains, options), &args.out, (&mut records, &mut rows))?;
+    if !usable(&id, &run, &seen, &args.mission) {
         return Ok(EXIT_DISAGREE);
     }
-    write_run(&args, &run, staged?)?;
+    write_run(&args, &run, states?)?;
     for event in &run.events {
         eprintln!("{} {id}: {event}", if event.is_error() { "error:" } else { "note:" });
     }
     let to = if args.out.as_os_str() == "-" { "standard output".to_string() } else { args.out.display().to_string() };
-    eprintln!("sans run: {id}: {} rows -> {to}", run.states.rows.len());
-    if !args.quiet {
-        eprintln!("{}", accuracy_line(&run, &mission));
+    eprintln!("sans run: {id}: {} rows -> {to}", seen.rows);
+    if measure {
+        eprintln!("{}", accuracy.into_inner().line());
     }
     Ok(if run.events.iter().any(|e| e.is_error()) { EXIT_DISAGREE } else { 0 })
 }
 
 /// Whether a run's states may be written: it did not stop, and every value is finite (else
 /// the error, naming the record by its mission line, is printed).
-fn usable(id: &str, run: &crate::implementations::Run, mission_path: &Path) -> bool {
+fn usable(id: &str, run: &crate::implementations::Run, seen: &crate::implementations::Seen, mission_path: &Path) -> bool {
     let at = |index: usize| format!("record {} ({}:{})", index + 1, mission_path.display(), mission_line(mission_path, index));
     if let Some(failure) = &run.failure {
         eprintln!("error: {id} stopped at {}, t = {}: {}; nothing written", at(failure.index), failure.time, failure.message);
         return false;
     }
-    if let Some((index, column, value)) = first_non_finite(&run.states) {
+    if let Some((index, column, value)) = seen.first_non_finite {
         eprintln!("error: {id}: state column `{column}` is {value} at {}; nothing written", at(index));
         for event in run.events.iter().filter(|e| e.is_error()) {
             eprintln!("error: {id}: {event}");
@@ -615,9 +626,13 @@ fn usable(id: &str, run: &crate::implementations::Run, mission_path: &Path) -> b
 /// Commits the staged states with the extra outputs asked for, all or none; `--out -` writes
 /// the states to standard output (and the C++'s console output, which would mix with them,
 /// to standard error).
-fn write_run(args: &RunArgs, run: &crate::implementations::Run, mut staged: crate::atomic::Staged) -> anyhow::Result<()> {
+fn write_run(args: &RunArgs, run: &crate::implementations::Run, states: crate::implementations::StatesOut) -> anyhow::Result<()> {
+    use crate::implementations::StatesOut;
     use std::io::Write;
-    let to_stdout = args.out.as_os_str() == "-";
+    let (mut staged, text) = match states {
+        StatesOut::Staged(staged) => (staged, None),
+        StatesOut::Text(text) => (crate::atomic::Staged::new(), Some(text)),
+    };
     if let (Some(path), Some(bytes)) = (&args.estimate, &run.artifacts.estimate) {
         staged.add_bytes(path, bytes)?;
     }
@@ -625,9 +640,9 @@ fn write_run(args: &RunArgs, run: &crate::implementations::Run, mut staged: crat
         staged.add_bytes(path, bytes)?;
     }
     staged.commit()?;
-    if to_stdout {
-        let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-        write_states(&run.states, &mut out)?;
+    if let Some(text) = text {
+        let mut out = std::io::stdout().lock();
+        out.write_all(&text)?;
         out.flush()?;
         std::io::stderr().write_all(&run.artifacts.console_out)?;
     } else {
@@ -637,12 +652,33 @@ fn write_run(args: &RunArgs, run: &crate::implementations::Run, mut staged: crat
     Ok(())
 }
 
-/// `run`'s one line of navigation accuracy against the mission's own position fields.
-fn accuracy_line(run: &crate::implementations::Run, mission: &crate::mission::Mission) -> String {
-    let m = crate::compare::metrics(run, mission, &crate::truth::Truth::mission_fields(mission));
-    let before: Vec<String> = m.before_fix_periods.iter().map(|(t, e)| format!("{e:.2} ({t:.0} s)")).collect();
-    let before = if before.is_empty() { "–".to_string() } else { before.join(", ") };
-    format!("accuracy against the mission's position fields: rms {:.2} ft, max {:.2} ft, before each surfacing {before} ft", m.rms, m.max)
+/// What `run`'s accuracy line takes of a streamed run: each record's position fields and
+/// [`fix`](crate::compare::fix), each row's [`position`](crate::compare::position).
+#[derive(Default)]
+struct Accuracy {
+    truth: Vec<Option<(f64, f64)>>,
+    fixes: Vec<(f64, bool)>,
+    positions: Vec<Option<(f64, f64)>>,
+}
+
+impl Accuracy {
+    fn records(&mut self, records: &[crate::mission::MissionRecord]) {
+        self.truth.extend(records.iter().map(crate::truth::mission_position));
+        self.fixes.extend(records.iter().map(crate::compare::fix));
+    }
+
+    fn rows(&mut self, rows: &[crate::states::StateRow]) {
+        self.positions.extend(rows.iter().map(crate::compare::position));
+    }
+
+    /// `run`'s one line of navigation accuracy against the mission's own position fields.
+    fn line(self) -> String {
+        let truth = crate::truth::Truth { source: crate::truth::TruthSource::MissionFields, positions: self.truth };
+        let m = crate::compare::metrics_of(&self.positions, &self.fixes, &truth);
+        let before: Vec<String> = m.before_fix_periods.iter().map(|(t, e)| format!("{e:.2} ({t:.0} s)")).collect();
+        let before = if before.is_empty() { "–".to_string() } else { before.join(", ") };
+        format!("accuracy against the mission's position fields: rms {:.2} ft, max {:.2} ft, before each surfacing {before} ft", m.rms, m.max)
+    }
 }
 
 /// The 1-based line of record `index` of a mission file (a CSV has its header first).
@@ -651,11 +687,6 @@ fn mission_line(path: &Path, index: usize) -> usize {
         Ok(crate::mission::Format::Csv) => index + 2,
         _ => index + 1,
     }
-}
-
-/// The first non-finite state value: (row, column name, value).
-fn first_non_finite(states: &crate::states::StateTrajectory) -> Option<(usize, &'static str, f64)> {
-    states.rows.iter().enumerate().find_map(|(k, row)| row.values.iter().enumerate().find_map(|(c, v)| v.filter(|v| !v.is_finite()).map(|v| (k, crate::states::COLUMNS[c], v))))
 }
 
 /// Writes a state CSV atomically.

@@ -312,28 +312,46 @@ pub fn quantile(values: &[f64], p: f64) -> Option<f64> {
 
 /// Navigation metrics of a run on its mission, against `truth`.
 pub fn metrics(run: &Run, mission: &Mission, truth: &Truth) -> Metrics {
+    let positions: Vec<_> = run.states.rows.iter().map(position).collect();
+    let fixes: Vec<_> = mission.records.iter().map(fix).collect();
+    metrics_of(&positions, &fixes, truth)
+}
+
+/// A row's estimated position, north and east.
+pub fn position(row: &StateRow) -> Option<(f64, f64)> {
+    Some((row.values[column::NORTH]?, row.values[column::EAST]?))
+}
+
+/// A record's time and whether it is a GPS fix.
+pub fn fix(record: &MissionRecord) -> (f64, bool) {
+    (record.time(), record.gps_fix())
+}
+
+/// [`metrics`] from what it takes of the run and the mission: each row's [`position`] and each
+/// record's [`fix`] (a streamed run gathers only those).
+pub fn metrics_of(positions: &[Option<(f64, f64)>], fixes: &[(f64, bool)], truth: &Truth) -> Metrics {
     let error_at = |k: usize, at: usize| -> Option<f64> {
-        let row = run.states.rows.get(k)?;
+        let (north, east) = positions.get(k).copied().flatten()?;
         let (n, e) = truth.positions.get(at).copied().flatten()?;
-        Some((row.values[column::NORTH]? - n).hypot(row.values[column::EAST]? - e))
+        Some((north - n).hypot(east - e))
     };
-    let error: Vec<Option<f64>> = (0..run.states.rows.len().min(mission.records.len())).map(|k| error_at(k, k)).collect();
+    let error: Vec<Option<f64>> = (0..positions.len().min(fixes.len())).map(|k| error_at(k, k)).collect();
     let known: Vec<f64> = error.iter().flatten().copied().collect();
     let rms = if known.is_empty() { 0.0 } else { (known.iter().map(|e| e * e).sum::<f64>() / known.len() as f64).sqrt() };
     let max = known.iter().cloned().fold(0.0, f64::max);
     let mut before_fix_periods = vec![];
     let mut last_fix_time = f64::NEG_INFINITY;
-    for (k, record) in mission.records.iter().enumerate() {
-        if record.gps_fix() {
-            if record.time() - last_fix_time > 1.5 && k > 0 {
+    for (k, &(time, gps_fix)) in fixes.iter().enumerate() {
+        if gps_fix {
+            if time - last_fix_time > 1.5 && k > 0 {
                 if let Some(e) = error_at(k - 1, k - 1).or_else(|| error_at(k - 1, k)) {
-                    before_fix_periods.push((record.time(), e));
+                    before_fix_periods.push((time, e));
                 }
             }
-            last_fix_time = record.time();
+            last_fix_time = time;
         }
     }
-    let submerged: Vec<f64> = error.iter().zip(&mission.records).filter(|(_, r)| !r.gps_fix()).filter_map(|(e, _)| *e).collect();
+    let submerged: Vec<f64> = error.iter().zip(fixes).filter(|(_, (_, gps_fix))| !gps_fix).filter_map(|(e, _)| *e).collect();
     Metrics { error, rms, max, before_fix_periods, cep50: quantile(&submerged, 0.5), cep95: quantile(&submerged, 0.95) }
 }
 

@@ -140,6 +140,11 @@ fn format_rows(rows: &[StateRow], precision: Precision, text: &mut String) {
     }
 }
 
+/// The first non-finite value of `rows`: (row, column name, value).
+pub fn first_non_finite(rows: &[StateRow]) -> Option<(usize, &'static str, f64)> {
+    rows.iter().enumerate().find_map(|(k, row)| row.values.iter().enumerate().find_map(|(c, v)| v.filter(|v| !v.is_finite()).map(|v| (k, COLUMNS[c], v))))
+}
+
 /// Reads a state CSV written by [`write_states`] (for comparisons of saved runs).
 pub fn read_states(path: &Path) -> anyhow::Result<Vec<StateRow>> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;

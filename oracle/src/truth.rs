@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use crate::manifest::Manifest;
-use crate::mission::{field, Mission};
+use crate::mission::{field, Mission, MissionRecord};
 
 /// A truth file's rows: time, true north and east (ft).
 pub type TruthRows = Vec<(f64, f64, f64)>;
@@ -40,11 +40,15 @@ impl TruthSource {
     }
 }
 
+/// A record's own position fields, north and east ([`Truth::mission_fields`]).
+pub fn mission_position(record: &MissionRecord) -> Option<(f64, f64)> {
+    Some((record.wide[field::NORTH], record.wide[field::EAST]))
+}
+
 impl Truth {
     /// The mission's position fields at every record.
     pub fn mission_fields(mission: &Mission) -> Truth {
-        let positions = mission.records.iter().map(|r| Some((r.wide[field::NORTH], r.wide[field::EAST]))).collect();
-        Truth { source: TruthSource::MissionFields, positions }
+        Truth { source: TruthSource::MissionFields, positions: mission.records.iter().map(mission_position).collect() }
     }
 
     /// The GPS position on fix records only.

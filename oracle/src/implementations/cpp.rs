@@ -6,9 +6,11 @@ use sans_port::postins::Ins;
 use sans_port::postnav::{NavStep, Navigator};
 use sans_reference::Variant;
 
-use super::{hand_over, Artifacts, Event, Implementation, RowSink, Run, RunOptions};
+use super::{no_sink, Artifacts, Event, Implementation, Retain, RowSink, RowStream, Run, RunOptions};
 use crate::gains::GainOverrides;
-use crate::mission::{Mission, MissionRecord};
+use std::borrow::Cow;
+
+use crate::mission::{Mission, MissionError, MissionRecord, RecordBlocks};
 use crate::states::{column, Precision, StateRow, StateTrajectory, StepKind};
 
 /// The literal port of the C++ in one of its variants.
@@ -67,14 +69,14 @@ fn state_row(nav: &Navigator, step: StepKind) -> StateRow {
     StateRow { values, step }
 }
 
-/// What the observed navigator steps amount to: the schema rows and the events; the rows are
-/// handed to `sink` as they gather.
+/// What the observed navigator steps amount to: the schema rows (handed to the sink as they
+/// gather) and the events.
 struct Observed<'a> {
-    rows: Vec<StateRow>,
+    rows: RowStream<'a>,
     inclination: Vec<usize>,
+    /// The first NaN: (row, column).
+    not_a_number: Option<(usize, usize, f64)>,
     read_past_end: bool,
-    sink: RowSink<'a>,
-    handed: usize,
 }
 
 impl Observed<'_> {
@@ -88,12 +90,15 @@ impl Observed<'_> {
             Some(NavStep::Gps) => StepKind::Reset,
             Some(NavStep::Ins) => StepKind::Integrated,
             Some(NavStep::InclinationError) => {
-                self.inclination.push(self.rows.len());
+                self.inclination.push(self.rows.count());
                 StepKind::Skipped
             }
         };
-        self.rows.push(state_row(nav, step));
-        self.handed = hand_over(&mut self.sink, Precision::Double, &self.rows, self.handed, false);
+        let row = state_row(nav, step);
+        if self.not_a_number.is_none() {
+            self.not_a_number = row.values.iter().position(|v| v.is_some_and(f64::is_nan)).map(|column| (self.rows.count(), column, row.time()));
+        }
+        self.rows.push(row);
     }
 
     fn events(&self) -> Vec<Event> {
@@ -101,9 +106,8 @@ impl Observed<'_> {
         if !self.inclination.is_empty() {
             events.push(Event::InclinationError { indices: self.inclination.clone() });
         }
-        let nan = |row: &StateRow| row.values.iter().position(|v| v.is_some_and(f64::is_nan));
-        if let Some((index, col)) = self.rows.iter().enumerate().find_map(|(i, row)| nan(row).map(|c| (i, c))) {
-            events.push(Event::NotANumber { index, time: self.rows[index].time(), column: crate::states::COLUMNS[col] });
+        if let Some((index, column, time)) = self.not_a_number {
+            events.push(Event::NotANumber { index, time, column: crate::states::COLUMNS[column] });
         }
         if self.read_past_end {
             events.push(Event::ReadPastEnd);
@@ -116,7 +120,11 @@ impl Observed<'_> {
 /// as `operator>>` reads them from a `traject.dat` that ends with a line break (the one read
 /// past the last record then fails and sets `eof`).
 pub struct RecordStream<'a> {
-    records: &'a [MissionRecord],
+    records: Cow<'a, [MissionRecord]>,
+    /// The blocks after `records` (a streamed mission).
+    more: Option<RecordBlocks<'a>>,
+    /// The mission error that ended the blocks.
+    error: Option<MissionError>,
     record: usize,
     field: usize,
     fail: bool,
@@ -124,12 +132,23 @@ pub struct RecordStream<'a> {
 
 impl<'a> RecordStream<'a> {
     pub fn new(records: &'a [MissionRecord]) -> Self {
-        RecordStream { records, record: 0, field: 0, fail: false }
+        RecordStream { records: Cow::Borrowed(records), more: None, error: None, record: 0, field: 0, fail: false }
+    }
+
+    /// Over a streamed mission's blocks; a mission error ends the file there (and is kept).
+    pub fn blocks(blocks: RecordBlocks<'a>) -> Self {
+        RecordStream { records: Cow::Owned(vec![]), more: Some(blocks), error: None, record: 0, field: 0, fail: false }
     }
 
     fn next(&mut self) -> Option<f64> {
-        if self.fail || self.record >= self.records.len() {
-            self.fail = true;
+        while !self.fail && self.record >= self.records.len() {
+            match self.more.as_mut().and_then(|blocks| blocks.next()) {
+                Some(Ok(block)) => (self.records, self.record) = (Cow::Owned(block), 0),
+                Some(Err(error)) => (self.error, self.fail) = (Some(error), true),
+                None => self.fail = true,
+            }
+        }
+        if self.fail {
             return None;
         }
         let v = self.records[self.record].wide[self.field];
@@ -174,15 +193,23 @@ impl Implementation for CppPort {
     }
 
     fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run> {
-        self.run_streaming(mission, gains, options, &mut |_, _| {})
+        let mut sink = no_sink;
+        let rows = RowStream::new(Precision::Double, Retain::AllRows, &mut sink, mission.records.len() + 1);
+        self.run_on(RecordStream::new(&mission.records), gains, options, rows)
     }
 
-    fn run_streaming(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions, sink: RowSink) -> anyhow::Result<Run> {
+    fn run_blocks(&self, blocks: RecordBlocks, gains: &GainOverrides, options: RunOptions, sink: RowSink) -> anyhow::Result<Run> {
+        self.run_on(RecordStream::blocks(blocks), gains, options, RowStream::new(Precision::Double, Retain::UnhandedRows, sink, usize::MAX))
+    }
+}
+
+impl CppPort {
+    /// `postfish`'s `main` reading `input`, its steps observed into `rows`.
+    fn run_on(&self, mut input: RecordStream, gains: &GainOverrides, options: RunOptions, rows: RowStream) -> anyhow::Result<Run> {
         gains.check_known(&self.id(), self.gain_names())?;
         let defines = Defines::of(gains);
-        let mut input = RecordStream::new(&mission.records);
         let (mut script, mut console_out, mut console_err) = (vec![], vec![], vec![]);
-        let mut observed = Observed { rows: Vec::with_capacity(mission.records.len() + 1), inclination: vec![], read_past_end: false, sink, handed: 0 };
+        let mut observed = Observed { rows, inclination: vec![], not_a_number: None, read_past_end: false };
         {
             let script_out: Option<&mut dyn std::io::Write> = if options.script { Some(&mut script) } else { None };
             let variant = super::port_variant(self.0);
@@ -191,10 +218,12 @@ impl Implementation for CppPort {
             let hooks = postfish::Hooks { configure: &mut |nav| defines.apply(&mut nav.ins1), after_nav_posit: &mut |nav| observed.after_nav_posit(nav) };
             postfish::main(&argv, io, variant, hooks);
         }
-        hand_over(&mut observed.sink, Precision::Double, &observed.rows, observed.handed, true);
+        if let Some(error) = input.error {
+            return Err(error.into());
+        }
         let events = observed.events();
         Ok(Run {
-            states: StateTrajectory { precision: Precision::Double, rows: observed.rows },
+            states: StateTrajectory { precision: Precision::Double, rows: observed.rows.finish() },
             events,
             failure: None,
             artifacts: Artifacts { script: options.script.then_some(script), console_out, console_err, ..Default::default() },

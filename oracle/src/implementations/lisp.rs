@@ -4,9 +4,9 @@ use sans_port::navigation_filter::{self as lisp, FilterError};
 use sans_port::perfect_autopilot::MissionElement;
 use sans_reference::Variant;
 
-use super::{hand_over, Artifacts, Failure, Implementation, RowSink, Run, RunOptions};
+use super::{no_sink, Artifacts, Failure, Implementation, Retain, RowSink, RowStream, Run, RunOptions};
 use crate::gains::GainOverrides;
-use crate::mission::{field, Mission};
+use crate::mission::{field, Mission, RecordBlocks};
 use crate::states::{column, Precision, StateRow, StateTrajectory, StepKind};
 
 /// The LISP's `state-vector`, element by element, and the schema column each one fills:
@@ -90,6 +90,64 @@ fn failure_message(error: FilterError) -> String {
     }
 }
 
+/// A run of the port under way: the filter, and what its steps have made so far.
+struct Running<'s> {
+    filter: lisp::NavigationFilter,
+    options: RunOptions,
+    rows: RowStream<'s>,
+    /// Records run before the block being run.
+    offset: usize,
+    states: Vec<[f32; 13]>,
+    gps_log: String,
+    last_fix: f32,
+}
+
+impl Running<'_> {
+    /// `estimated-trajectory` over the next records (the filter goes on from the last block's
+    /// state: its loop keeps nothing else from one record to the next).
+    fn run(&mut self, records: &[crate::mission::MissionRecord]) -> Result<(), Failure> {
+        let data: Vec<MissionElement> = records.iter().map(|r| r.single).collect();
+        let Running { filter, options, rows, states, gps_log, last_fix, .. } = self;
+        let result = lisp::estimated_trajectory(filter, &data, &mut |step| {
+            let step_kind = if let Some(b) = step.before_reset {
+                let m = &data[step.index];
+                let (time, north, east) = (m[field::TIME], m[field::NORTH], m[field::EAST]);
+                *gps_log += &format!("{time:?} {:?} {:?} {north:?} {east:?} {:?}\n", b[STATE_NORTH], b[STATE_EAST], time - *last_fix);
+                *last_fix = time;
+                StepKind::IntegratedAndReset
+            } else {
+                StepKind::Integrated
+            };
+            rows.push(state_row(&step.state, step_kind));
+            if options.estimate {
+                states.push(step.state);
+            }
+        });
+        let failure = |(index, error): (usize, FilterError)| Failure { index: self.offset + index, time: records[index].time(), message: failure_message(error) };
+        result.map_err(failure)?;
+        self.offset += records.len();
+        Ok(())
+    }
+
+    fn finish(self, failure: Option<Failure>) -> anyhow::Result<Run> {
+        let mut artifacts = Artifacts { gps_log: Some(self.gps_log.into_bytes()), ..Default::default() };
+        if self.options.estimate && failure.is_none() {
+            let mut out = vec![];
+            sans_port::perfect_autopilot::write_filtered_data_to_file(&self.states, &mut out)?;
+            artifacts.estimate = Some(out);
+        }
+        Ok(Run { states: StateTrajectory { precision: Precision::Single, rows: self.rows.finish() }, events: vec![], failure, artifacts })
+    }
+}
+
+impl LispPort {
+    fn start<'s>(&self, gains: &GainOverrides, options: RunOptions, rows: RowStream<'s>, expected: usize) -> anyhow::Result<Running<'s>> {
+        gains.check_known(&self.id(), self.gain_names())?;
+        let states = Vec::with_capacity(if options.estimate { expected } else { 0 });
+        Ok(Running { filter: self.filter(gains), options, rows, offset: 0, states, gps_log: String::new(), last_fix: 0.0 })
+    }
+}
+
 impl Implementation for LispPort {
     fn id(&self) -> String {
         crate::registry::id_of(&crate::registry::Source::Port(crate::registry::Language::Lisp, self.0)).to_string()
@@ -100,42 +158,20 @@ impl Implementation for LispPort {
     }
 
     fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run> {
-        self.run_streaming(mission, gains, options, &mut |_, _| {})
+        let n = mission.records.len();
+        let mut sink = no_sink;
+        let mut running = self.start(gains, options, RowStream::new(Precision::Single, Retain::AllRows, &mut sink, n), n)?;
+        let failure = running.run(&mission.records).err();
+        running.finish(failure)
     }
 
-    fn run_streaming(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions, mut sink: RowSink) -> anyhow::Result<Run> {
-        gains.check_known(&self.id(), self.gain_names())?;
-        let mut handed = 0;
-        let mut filter = self.filter(gains);
-        let data = lisp_mission_data(mission);
-        let mut rows = Vec::with_capacity(data.len());
-        let mut states = Vec::with_capacity(if options.estimate { data.len() } else { 0 });
-        let mut gps_log = String::new();
-        let mut last_fix = 0.0f32;
-        let result = lisp::estimated_trajectory(&mut filter, &data, &mut |step| {
-            let step_kind = if let Some(b) = step.before_reset {
-                let m = &data[step.index];
-                let (time, north, east) = (m[field::TIME], m[field::NORTH], m[field::EAST]);
-                gps_log += &format!("{time:?} {:?} {:?} {north:?} {east:?} {:?}\n", b[STATE_NORTH], b[STATE_EAST], time - last_fix);
-                last_fix = time;
-                StepKind::IntegratedAndReset
-            } else {
-                StepKind::Integrated
-            };
-            rows.push(state_row(&step.state, step_kind));
-            handed = hand_over(&mut sink, Precision::Single, &rows, handed, false);
-            if options.estimate {
-                states.push(step.state);
+    fn run_blocks(&self, blocks: RecordBlocks, gains: &GainOverrides, options: RunOptions, sink: RowSink) -> anyhow::Result<Run> {
+        let mut running = self.start(gains, options, RowStream::new(Precision::Single, Retain::UnhandedRows, sink, usize::MAX), 0)?;
+        for block in blocks {
+            if let Err(failure) = running.run(&block?) {
+                return running.finish(Some(failure));
             }
-        });
-        hand_over(&mut sink, Precision::Single, &rows, handed, true);
-        let failure = result.err().map(|(index, error)| Failure { index, time: mission.records[index].time(), message: failure_message(error) });
-        let mut artifacts = Artifacts { gps_log: Some(gps_log.into_bytes()), ..Default::default() };
-        if options.estimate && failure.is_none() {
-            let mut out = vec![];
-            sans_port::perfect_autopilot::write_filtered_data_to_file(&states, &mut out)?;
-            artifacts.estimate = Some(out);
         }
-        Ok(Run { states: StateTrajectory { precision: Precision::Single, rows }, events: vec![], failure, artifacts })
+        running.finish(None)
     }
 }

@@ -4,7 +4,7 @@
 use std::fmt;
 
 use crate::gains::GainOverrides;
-use crate::mission::Mission;
+use crate::mission::{Mission, MissionRecord, RecordBlocks};
 use crate::states::{Precision, StateRow, StateTrajectory, ROWS_PER_BLOCK};
 
 mod cpp;
@@ -110,56 +110,160 @@ pub trait Implementation: Sync {
     /// Runs on a mission.
     fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run>;
 
-    /// Runs as [`run`](Self::run) does, handing `sink` the rows a block at a time, in order,
-    /// while it runs, so that a caller can format and write them meanwhile. The ports hand
-    /// over every [`ROWS_PER_BLOCK`] rows; the default runs, then hands over all of them.
-    fn run_streaming(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions, sink: RowSink) -> anyhow::Result<Run> {
-        let run = self.run(mission, gains, options)?;
+    /// Runs as [`run`](Self::run) does on a mission's records as they are read (`blocks`, from
+    /// [`stream_mission`](crate::mission::stream_mission)), handing `sink` the rows a block at
+    /// a time, in order, while it runs. The run returned has no rows (`states.rows` is empty:
+    /// they were the sink's); a mission error ends the run with that error. The ports hold
+    /// neither the mission nor the rows (a few blocks of each, however long the mission); the
+    /// default gathers the mission, runs, then hands over every row.
+    fn run_blocks(&self, blocks: RecordBlocks, gains: &GainOverrides, options: RunOptions, sink: RowSink) -> anyhow::Result<Run> {
+        let mission = Mission { records: blocks.collect::<Result<Vec<_>, _>>()?.concat() };
+        let mut run = self.run(&mission, gains, options)?;
         sink(run.states.precision, &run.states.rows);
+        run.states.rows = vec![];
         Ok(run)
     }
 }
 
-/// Runs, writing the states into a staged `out` on the other core as the rows come — the path
-/// of `sans run`. Nothing is renamed here: the caller commits the staged file once the run
-/// proved usable, or drops it; `-` stages nothing. The writer's error is returned beside the
-/// run, so that what the run itself says comes first.
-pub fn run_writing_states(
-    implementation: &dyn Implementation,
-    (mission, gains, options): (&Mission, &GainOverrides, RunOptions),
-    out: &std::path::Path,
-) -> anyhow::Result<(Run, anyhow::Result<crate::atomic::Staged>)> {
-    if out.as_os_str() == "-" {
-        return Ok((implementation.run(mission, gains, options)?, Ok(crate::atomic::Staged::new())));
-    }
-    std::thread::scope(|scope| {
-        let (blocks, received) = std::sync::mpsc::sync_channel::<(Precision, Vec<StateRow>)>(2);
-        let writer = scope.spawn(move || {
-            let mut staged = crate::atomic::Staged::new();
-            staged.add(out, |file| crate::states::write_blocks(received, file))?;
-            Ok(staged)
-        });
-        // A writer that failed has dropped its end: the run goes on, its error comes after.
-        let run = implementation.run_streaming(mission, gains, options, &mut |precision, rows| {
-            let _ = blocks.send((precision, rows.to_vec()));
-        });
-        drop(blocks);
-        let staged = writer.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the writer of {} panicked", out.display())));
-        Ok((run?, staged))
-    })
-}
-
-/// Where [`Implementation::run_streaming`] hands its rows.
+/// Where [`Implementation::run_blocks`] hands its rows.
 pub type RowSink<'a> = &'a mut dyn FnMut(Precision, &[StateRow]);
 
-/// Hands `sink` the rows of `rows` past `handed` when a whole block has gathered (or, `at_end`,
-/// whatever is left); returns how many have been handed over.
-pub fn hand_over(sink: &mut RowSink, precision: Precision, rows: &[StateRow], handed: usize, at_end: bool) -> usize {
-    if rows.len() - handed >= ROWS_PER_BLOCK || (at_end && rows.len() > handed) {
-        sink(precision, &rows[handed..]);
-        return rows.len();
+/// The sink of a run that keeps its rows ([`Retain::AllRows`]): it needs no other.
+pub fn no_sink(_: Precision, _: &[StateRow]) {}
+
+/// Whether a run keeps its rows once the sink has them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Retain {
+    /// Every row, for the run's `states` ([`Implementation::run`]).
+    AllRows,
+    /// Only those not yet handed over ([`Implementation::run_blocks`]).
+    UnhandedRows,
+}
+
+/// A port's rows as its steps make them: handed to the sink every [`ROWS_PER_BLOCK`] rows
+/// (the rest at [`finish`](Self::finish)), and kept or dropped as `retain` says.
+pub struct RowStream<'s> {
+    precision: Precision,
+    retain: Retain,
+    sink: RowSink<'s>,
+    rows: Vec<StateRow>,
+    handed: usize,
+    dropped: usize,
+}
+
+impl<'s> RowStream<'s> {
+    /// `expected` rows in all (the room a run keeping them takes at once).
+    pub fn new(precision: Precision, retain: Retain, sink: RowSink<'s>, expected: usize) -> Self {
+        let room = if retain == Retain::AllRows { expected } else { ROWS_PER_BLOCK.min(expected) };
+        RowStream { precision, retain, sink, rows: Vec::with_capacity(room), handed: 0, dropped: 0 }
     }
-    handed
+
+    pub fn push(&mut self, row: StateRow) {
+        self.rows.push(row);
+        if self.rows.len() - self.handed >= ROWS_PER_BLOCK {
+            self.hand_over();
+        }
+    }
+
+    /// How many rows have been pushed.
+    pub fn count(&self) -> usize {
+        self.dropped + self.rows.len()
+    }
+
+    /// Hands over the rest; the rows kept (none for [`Retain::UnhandedRows`]).
+    pub fn finish(mut self) -> Vec<StateRow> {
+        self.hand_over();
+        self.rows
+    }
+
+    fn hand_over(&mut self) {
+        if self.rows.len() > self.handed {
+            (self.sink)(self.precision, &self.rows[self.handed..]);
+        }
+        self.handed = self.rows.len();
+        if self.retain == Retain::UnhandedRows {
+            self.dropped += self.rows.len();
+            self.rows.clear();
+            self.handed = 0;
+        }
+    }
+}
+
+/// Where a streamed run's states go ([`run_writing_states`]).
+pub enum StatesOut {
+    /// Staged beside the output file, to be committed once the run proved usable.
+    Staged(crate::atomic::Staged),
+    /// Held for standard output (`-`).
+    Text(Vec<u8>),
+}
+
+/// What [`run_writing_states`] saw of the rows as they went by.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Seen {
+    pub rows: usize,
+    /// The first non-finite value: (row, column name, value).
+    pub first_non_finite: Option<(usize, &'static str, f64)>,
+}
+
+impl Seen {
+    fn rows(&mut self, rows: &[StateRow]) {
+        if self.first_non_finite.is_none() {
+            self.first_non_finite = crate::states::first_non_finite(rows).map(|(k, column, value)| (self.rows + k, column, value));
+        }
+        self.rows += rows.len();
+    }
+}
+
+/// Who [`run_writing_states`] shows each block of records the run takes, and each block of
+/// rows it gives.
+pub type Observers<'a> = (&'a mut dyn FnMut(&[MissionRecord]), &'a mut dyn FnMut(&[StateRow]));
+
+/// Runs on the mission at `mission` as it is read, writing the states on the other core as the
+/// rows come — the path of `sans run`, in constant memory however long the mission: its states
+/// staged for `out`, or held for standard output if `out` is `-`. Nothing is renamed here: the
+/// caller commits the staged file once the run proved usable (nothing non-finite: [`Seen`]),
+/// or drops it. `records` sees each block of records the run is given (`sans run`'s accuracy
+/// line), `rows` each block of rows. The writer's error is returned beside the run, so that
+/// what the run itself says comes first.
+pub fn run_writing_states(
+    implementation: &dyn Implementation,
+    (mission, gains, options): (&std::path::Path, &GainOverrides, RunOptions),
+    out: &std::path::Path,
+    (records, rows): Observers,
+) -> anyhow::Result<(Run, Seen, anyhow::Result<StatesOut>)> {
+    let mut seen = Seen { rows: 0, first_non_finite: None };
+    let (run, written) = crate::mission::stream_mission(mission, |blocks| {
+        let mut blocks = blocks.inspect(|block| {
+            if let Ok(block) = block {
+                records(block);
+            }
+        });
+        std::thread::scope(|scope| {
+            let (send, received) = std::sync::mpsc::sync_channel::<(Precision, Vec<StateRow>)>(2);
+            let writer = scope.spawn(move || write_states_to(received, out));
+            // A writer that failed has dropped its end: the run goes on, its error comes after.
+            let run = implementation.run_blocks(&mut blocks, gains, options, &mut |precision, block| {
+                seen.rows(block);
+                rows(block);
+                let _ = send.send((precision, block.to_vec()));
+            });
+            drop(send);
+            (run, writer.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the writer of {} panicked", out.display()))))
+        })
+    })?;
+    Ok((run?, seen, written))
+}
+
+/// The states of the blocks received, staged for `out` or held for standard output (`-`).
+fn write_states_to(received: std::sync::mpsc::Receiver<(Precision, Vec<StateRow>)>, out: &std::path::Path) -> anyhow::Result<StatesOut> {
+    if out.as_os_str() == "-" {
+        let mut text = vec![];
+        crate::states::write_blocks(received, &mut text)?;
+        return Ok(StatesOut::Text(text));
+    }
+    let mut staged = crate::atomic::Staged::new();
+    staged.add(out, |file| crate::states::write_blocks(received, file))?;
+    Ok(StatesOut::Staged(staged))
 }
 
 #[cfg(test)]
@@ -167,38 +271,68 @@ mod tests {
     use super::*;
 
     /// Rows go to the sink only as whole blocks while the run goes on, and at its end whatever
-    /// is left; the count handed over is what the caller keeps.
+    /// is left, in order; a run keeping them has them all, a streamed run none.
     #[test]
     fn rows_are_handed_over_a_block_at_a_time() {
-        let row = StateRow { values: [Some(0.0); 15], step: crate::states::StepKind::Integrated };
-        let rows = vec![row; ROWS_PER_BLOCK + 3];
-        let mut seen = vec![];
-        let mut sink = |_: Precision, rows: &[StateRow]| seen.push(rows.len());
-        let mut sink: RowSink = &mut sink;
-        assert_eq!(hand_over(&mut sink, Precision::Single, &rows[..ROWS_PER_BLOCK - 1], 0, false), 0);
-        assert_eq!(hand_over(&mut sink, Precision::Single, &rows[..ROWS_PER_BLOCK], 0, false), ROWS_PER_BLOCK);
-        assert_eq!(hand_over(&mut sink, Precision::Single, &rows, ROWS_PER_BLOCK, false), ROWS_PER_BLOCK);
-        assert_eq!(hand_over(&mut sink, Precision::Single, &rows, ROWS_PER_BLOCK, true), ROWS_PER_BLOCK + 3);
-        assert_eq!(hand_over(&mut sink, Precision::Single, &rows, ROWS_PER_BLOCK + 3, true), ROWS_PER_BLOCK + 3);
-        assert_eq!(seen, [ROWS_PER_BLOCK, 3]);
+        let row = |k: usize| StateRow { values: [Some(k as f64); 15], step: crate::states::StepKind::Integrated };
+        for retain in [Retain::AllRows, Retain::UnhandedRows] {
+            let (mut sizes, mut handed) = (vec![], vec![]);
+            let mut sink = |_: Precision, rows: &[StateRow]| {
+                sizes.push(rows.len());
+                handed.extend_from_slice(rows);
+            };
+            let mut stream = RowStream::new(Precision::Single, retain, &mut sink, ROWS_PER_BLOCK + 3);
+            (0..ROWS_PER_BLOCK + 3).for_each(|k| stream.push(row(k)));
+            assert_eq!(stream.count(), ROWS_PER_BLOCK + 3);
+            let kept = stream.finish();
+            assert_eq!(sizes, [ROWS_PER_BLOCK, 3], "{retain:?}");
+            assert_eq!(handed, (0..ROWS_PER_BLOCK + 3).map(row).collect::<Vec<_>>());
+            assert_eq!(kept, if retain == Retain::AllRows { handed.clone() } else { vec![] });
+        }
     }
 
-    /// `run_writing_states` stages exactly what `write_states` writes of the run's states;
-    /// `-` stages nothing.
+    /// Every registered implementation, streamed as `sans run` streams it, writes what its
+    /// whole run gives — the states `write_states` writes, its events, failure and artifacts,
+    /// the first non-finite value — staged for a file or held for `-`; on a mission longer than
+    /// a block of records and of rows, and on one with a bad line late in it, which ends the
+    /// run with `read_mission`'s error and stages nothing.
     #[test]
-    fn a_streamed_run_stages_its_states() {
-        let mission = Mission::from_fn(5, |k| crate::mission::level_record(k as f64 * 0.1, k == 0));
-        let lisp = LispPort(sans_reference::Variant::New);
+    fn a_streamed_run_is_the_whole_run() {
         let dir = tempfile::tempdir().unwrap();
+        let mission = Mission::from_fn(2 * ROWS_PER_BLOCK + 5, |k| crate::mission::level_record(k as f64 * 0.1, k % 600 == 0));
+        let path = dir.path().join("m.dat");
+        let mut text = vec![];
+        crate::mission::write_records(crate::mission::Format::Dat, &mission.records, &mut text).unwrap();
+        std::fs::write(&path, &text).unwrap();
+        let bad = dir.path().join("bad.dat");
+        let lines: Vec<&str> = std::str::from_utf8(&text).unwrap().lines().collect();
+        std::fs::write(&bad, [&lines[..lines.len() - 3], &["0 x"], &lines[lines.len() - 2..]].concat().join("\n") + "\n").unwrap();
         let out = dir.path().join("states.csv");
-        let (run, staged) = run_writing_states(&lisp, (&mission, &GainOverrides::default(), RunOptions::default()), &out).unwrap();
-        staged.unwrap().commit().unwrap();
-        let mut expected = vec![];
-        crate::states::write_states(&run.states, &mut expected).unwrap();
-        assert_eq!(run.states.rows.len(), 5);
-        assert_eq!(std::fs::read(&out).unwrap(), expected);
-        let (_, staged) = run_writing_states(&lisp, (&mission, &GainOverrides::default(), RunOptions::default()), std::path::Path::new("-")).unwrap();
-        staged.unwrap().commit().unwrap();
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        let options = RunOptions { script: true, estimate: true };
+        for entry in crate::registry::built_in() {
+            let implementation = entry.construct();
+            let id = implementation.id();
+            let gains = GainOverrides::default();
+            let whole = implementation.run(&mission, &gains, options).unwrap();
+            let mut expected = vec![];
+            crate::states::write_states(&whole.states, &mut expected).unwrap();
+            for to in [out.as_path(), std::path::Path::new("-")] {
+                let (mut records, mut rows) = (0, 0);
+                let observers: Observers = (&mut |r| records += r.len(), &mut |r| rows += r.len());
+                let (run, seen, states) = run_writing_states(implementation.as_ref(), (&path, &gains, options), to, observers).unwrap();
+                assert_eq!((run.events, run.failure, run.artifacts, run.states.rows.len()), (whole.events.clone(), whole.failure.clone(), whole.artifacts.clone(), 0), "{id}");
+                assert_eq!((records, rows, seen.rows), (mission.records.len(), whole.states.rows.len(), whole.states.rows.len()), "{id}");
+                assert_eq!(seen.first_non_finite, crate::states::first_non_finite(&whole.states.rows), "{id}");
+                match states.unwrap() {
+                    StatesOut::Staged(staged) => staged.commit().unwrap(),
+                    StatesOut::Text(text) => assert_eq!(text, expected, "{id}: -"),
+                }
+                assert_eq!(std::fs::read(&out).unwrap(), expected, "{id}");
+            }
+            std::fs::remove_file(&out).unwrap();
+            let Err(error) = run_writing_states(implementation.as_ref(), (&bad, &gains, options), &out, (&mut |_| {}, &mut |_| {})) else { panic!("{id}: a bad line ran") };
+            assert_eq!(error.to_string(), crate::mission::read_mission(&bad).unwrap_err().to_string(), "{id}");
+            assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "{id}: nothing staged is left");
+        }
     }
 }
