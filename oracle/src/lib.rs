@@ -18,6 +18,7 @@ pub mod mission;
 pub mod negative;
 pub mod plots;
 pub mod recorded;
+pub mod recycled;
 pub mod registry;
 pub mod report;
 pub mod reproduce;

@@ -12,6 +12,8 @@
 use std::io::{self, BufRead, BufReader, Read, Write};
 use std::path::{Path, PathBuf};
 
+use crate::recycled::{Recycled, Recycler};
+
 /// The 16 field names, in record order (the LISP `*mission-data*` layout).
 pub const FIELDS: [&str; 16] = ["time", "ax", "ay", "az", "p", "q", "r", "heading", "water_speed", "north", "east", "depth", "roll", "pitch", "yaw", "gps_fix"];
 
@@ -618,12 +620,13 @@ fn for_each_chunk(format: Format, mut input: impl Read, (first_bytes, most_bytes
 
 /// A mission's records as [`stream_mission`] hands them over: blocks in file order; an error
 /// ends them.
-pub type RecordBlocks<'a> = &'a mut dyn Iterator<Item = Result<Vec<MissionRecord>, MissionError>>;
+pub type RecordBlocks<'a> = &'a mut dyn Iterator<Item = Result<Recycled<MissionRecord>, MissionError>>;
 
 /// How much of a file [`stream_mission`] parses at a time (a few thousand records).
 const STREAM_CHUNK_BYTES: usize = 1 << 20;
 
-/// Records a block at a time where the streaming reader takes over.
+/// Records a block at a time where the streaming reader takes over (and the room a new block
+/// has: a chunk of typical lines, about 200 bytes each).
 const STREAM_BLOCK_RECORDS: usize = 4096;
 
 /// Reads the mission at `path` on a thread of its own while `consume` uses its records, a
@@ -638,9 +641,11 @@ pub fn stream_mission<T>(path: &Path, consume: impl FnOnce(RecordBlocks) -> T) -
     Ok(std::thread::scope(|scope| {
         let (send, blocks) = std::sync::mpsc::sync_channel(2);
         scope.spawn(move || {
-            let mut hand = |block: Result<Vec<MissionRecord>, MissionError>| send.send(block).is_ok();
-            if let Err(handed) = stream_fast(path, format, &mut hand) {
-                stream_reader(path, handed, &mut hand);
+            // The blocks in the channel, the one being run and the one being filled.
+            let recycler = Recycler::new(STREAM_BLOCK_RECORDS, 4);
+            let mut hand = |block: Result<Vec<MissionRecord>, MissionError>| send.send(block.map(|b| recycler.send(b))).is_ok();
+            if let Err(handed) = stream_fast(path, format, &recycler, &mut hand) {
+                stream_reader(path, handed, &recycler, &mut hand);
             }
         });
         consume(&mut blocks.into_iter())
@@ -649,11 +654,11 @@ pub fn stream_mission<T>(path: &Path, consume: impl FnOnce(RecordBlocks) -> T) -
 
 /// The fast path of [`stream_mission`]: `Ok` once every record is handed over (or `hand` said
 /// to stop), else how many were when it met a doubt (the block being parsed is dropped).
-fn stream_fast(path: &Path, format: Format, hand: &mut dyn FnMut(Result<Vec<MissionRecord>, MissionError>) -> bool) -> Result<(), usize> {
+fn stream_fast(path: &Path, format: Format, recycler: &Recycler<MissionRecord>, hand: &mut dyn FnMut(Result<Vec<MissionRecord>, MissionError>) -> bool) -> Result<(), usize> {
     let file = std::fs::File::open(path).ok().filter(|f| f.metadata().is_ok_and(|m| m.is_file())).ok_or(0usize)?;
     let (mut handed, mut previous, mut stopped) = (0, f64::NEG_INFINITY, false);
     let whole = for_each_chunk(format, file, (STREAM_CHUNK_BYTES, STREAM_CHUNK_BYTES), &mut |text| {
-        let mut block = Vec::with_capacity(text.len() / 128 + 1);
+        let mut block = recycler.empty();
         parse_lines(format, text, &mut block).then_some(())?;
         in_order(previous, &block).then_some(())?;
         (handed + block.len() <= MAX_RECORDS).then_some(())?;
@@ -676,7 +681,7 @@ fn in_order(previous: f64, records: &[MissionRecord]) -> bool {
 
 /// The rest of [`stream_mission`] after `handed` records: the streaming reader over the whole
 /// file, the records it reads past `handed` handed over in blocks, then its error if any.
-fn stream_reader(path: &Path, handed: usize, hand: &mut dyn FnMut(Result<Vec<MissionRecord>, MissionError>) -> bool) {
+fn stream_reader(path: &Path, handed: usize, recycler: &Recycler<MissionRecord>, hand: &mut dyn FnMut(Result<Vec<MissionRecord>, MissionError>) -> bool) {
     let reader = match MissionReader::open(path) {
         Ok(reader) => reader,
         Err(error) => {
@@ -684,7 +689,7 @@ fn stream_reader(path: &Path, handed: usize, hand: &mut dyn FnMut(Result<Vec<Mis
             return;
         }
     };
-    let mut block = Vec::with_capacity(STREAM_BLOCK_RECORDS);
+    let mut block = recycler.empty();
     for (index, record) in reader.enumerate() {
         match record {
             Ok(_) if index < handed => {}
@@ -697,7 +702,7 @@ fn stream_reader(path: &Path, handed: usize, hand: &mut dyn FnMut(Result<Vec<Mis
                 return;
             }
         }
-        if block.len() == STREAM_BLOCK_RECORDS && !hand(Ok(std::mem::replace(&mut block, Vec::with_capacity(STREAM_BLOCK_RECORDS)))) {
+        if block.len() == STREAM_BLOCK_RECORDS && !hand(Ok(std::mem::replace(&mut block, recycler.empty()))) {
             return;
         }
     }
@@ -1177,7 +1182,7 @@ mod tests {
                 for block in blocks {
                     let block = block?;
                     sizes.push(block.len());
-                    streamed.extend(block);
+                    streamed.extend_from_slice(&block);
                 }
                 Ok(())
             })

@@ -6,11 +6,10 @@ use sans_port::postins::Ins;
 use sans_port::postnav::{NavStep, Navigator};
 use sans_reference::Variant;
 
-use super::{no_sink, Artifacts, Event, Implementation, Retain, RowSink, RowStream, Run, RunOptions};
+use super::{Artifacts, Event, Implementation, RowSink, RowStream, Run, RunOptions};
 use crate::gains::GainOverrides;
-use std::borrow::Cow;
-
 use crate::mission::{Mission, MissionError, MissionRecord, RecordBlocks};
+use crate::recycled::Recycled;
 use crate::states::{column, Precision, StateRow, StateTrajectory, StepKind};
 
 /// The literal port of the C++ in one of its variants.
@@ -120,9 +119,7 @@ impl Observed<'_> {
 /// as `operator>>` reads them from a `traject.dat` that ends with a line break (the one read
 /// past the last record then fails and sets `eof`).
 pub struct RecordStream<'a> {
-    records: Cow<'a, [MissionRecord]>,
-    /// The blocks after `records` (a streamed mission).
-    more: Option<RecordBlocks<'a>>,
+    source: Source<'a>,
     /// The mission error that ended the blocks.
     error: Option<MissionError>,
     record: usize,
@@ -130,28 +127,45 @@ pub struct RecordStream<'a> {
     fail: bool,
 }
 
+/// Where a [`RecordStream`]'s records come from.
+enum Source<'a> {
+    Whole(&'a [MissionRecord]),
+    /// A streamed mission: the block being read, and those after it.
+    Blocks(Recycled<MissionRecord>, RecordBlocks<'a>),
+}
+
 impl<'a> RecordStream<'a> {
     pub fn new(records: &'a [MissionRecord]) -> Self {
-        RecordStream { records: Cow::Borrowed(records), more: None, error: None, record: 0, field: 0, fail: false }
+        RecordStream { source: Source::Whole(records), error: None, record: 0, field: 0, fail: false }
     }
 
     /// Over a streamed mission's blocks; a mission error ends the file there (and is kept).
     pub fn blocks(blocks: RecordBlocks<'a>) -> Self {
-        RecordStream { records: Cow::Owned(vec![]), more: Some(blocks), error: None, record: 0, field: 0, fail: false }
+        RecordStream { source: Source::Blocks(Recycled::alone(vec![]), blocks), error: None, record: 0, field: 0, fail: false }
+    }
+
+    fn records(&self) -> &[MissionRecord] {
+        match &self.source {
+            Source::Whole(records) => records,
+            Source::Blocks(block, _) => block,
+        }
     }
 
     fn next(&mut self) -> Option<f64> {
-        while !self.fail && self.record >= self.records.len() {
-            match self.more.as_mut().and_then(|blocks| blocks.next()) {
-                Some(Ok(block)) => (self.records, self.record) = (Cow::Owned(block), 0),
-                Some(Err(error)) => (self.error, self.fail) = (Some(error), true),
-                None => self.fail = true,
+        while !self.fail && self.record >= self.records().len() {
+            match &mut self.source {
+                Source::Blocks(block, more) => match more.next() {
+                    Some(Ok(next)) => (*block, self.record) = (next, 0),
+                    Some(Err(error)) => (self.error, self.fail) = (Some(error), true),
+                    None => self.fail = true,
+                },
+                Source::Whole(_) => self.fail = true,
             }
         }
         if self.fail {
             return None;
         }
-        let v = self.records[self.record].wide[self.field];
+        let v = self.records()[self.record].wide[self.field];
         self.field += 1;
         if self.field == 16 {
             self.field = 0;
@@ -193,13 +207,11 @@ impl Implementation for CppPort {
     }
 
     fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run> {
-        let mut sink = no_sink;
-        let rows = RowStream::new(Precision::Double, Retain::AllRows, &mut sink, mission.records.len() + 1);
-        self.run_on(RecordStream::new(&mission.records), gains, options, rows)
+        self.run_on(RecordStream::new(&mission.records), gains, options, RowStream::keeping(Precision::Double, mission.records.len() + 1))
     }
 
     fn run_blocks(&self, blocks: RecordBlocks, gains: &GainOverrides, options: RunOptions, sink: RowSink) -> anyhow::Result<Run> {
-        self.run_on(RecordStream::blocks(blocks), gains, options, RowStream::new(Precision::Double, Retain::UnhandedRows, sink, usize::MAX))
+        self.run_on(RecordStream::blocks(blocks), gains, options, RowStream::handing(Precision::Double, sink))
     }
 }
 

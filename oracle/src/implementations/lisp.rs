@@ -4,7 +4,7 @@ use sans_port::navigation_filter::{self as lisp, FilterError};
 use sans_port::perfect_autopilot::MissionElement;
 use sans_reference::Variant;
 
-use super::{no_sink, Artifacts, Failure, Implementation, Retain, RowSink, RowStream, Run, RunOptions};
+use super::{Artifacts, Failure, Implementation, RowSink, RowStream, Run, RunOptions};
 use crate::gains::GainOverrides;
 use crate::mission::{field, Mission, RecordBlocks};
 use crate::states::{column, Precision, StateRow, StateTrajectory, StepKind};
@@ -159,14 +159,13 @@ impl Implementation for LispPort {
 
     fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run> {
         let n = mission.records.len();
-        let mut sink = no_sink;
-        let mut running = self.start(gains, options, RowStream::new(Precision::Single, Retain::AllRows, &mut sink, n), n)?;
+        let mut running = self.start(gains, options, RowStream::keeping(Precision::Single, n), n)?;
         let failure = running.run(&mission.records).err();
         running.finish(failure)
     }
 
     fn run_blocks(&self, blocks: RecordBlocks, gains: &GainOverrides, options: RunOptions, sink: RowSink) -> anyhow::Result<Run> {
-        let mut running = self.start(gains, options, RowStream::new(Precision::Single, Retain::UnhandedRows, sink, usize::MAX), 0)?;
+        let mut running = self.start(gains, options, RowStream::handing(Precision::Single, sink), 0)?;
         for block in blocks {
             if let Err(failure) = running.run(&block?) {
                 return running.finish(Some(failure));

@@ -5,6 +5,7 @@ use std::fmt;
 
 use crate::gains::GainOverrides;
 use crate::mission::{Mission, MissionRecord, RecordBlocks};
+use crate::recycled::{Recycled, Recycler};
 use crate::states::{Precision, StateRow, StateTrajectory, ROWS_PER_BLOCK};
 
 mod cpp;
@@ -117,74 +118,64 @@ pub trait Implementation: Sync {
     /// neither the mission nor the rows (a few blocks of each, however long the mission); the
     /// default gathers the mission, runs, then hands over every row.
     fn run_blocks(&self, blocks: RecordBlocks, gains: &GainOverrides, options: RunOptions, sink: RowSink) -> anyhow::Result<Run> {
-        let mission = Mission { records: blocks.collect::<Result<Vec<_>, _>>()?.concat() };
+        let mut mission = Mission::default();
+        for block in blocks {
+            mission.records.extend_from_slice(&block?);
+        }
         let mut run = self.run(&mission, gains, options)?;
-        sink(run.states.precision, &run.states.rows);
-        run.states.rows = vec![];
+        sink(run.states.precision, std::mem::take(&mut run.states.rows));
         Ok(run)
     }
 }
 
-/// Where [`Implementation::run_blocks`] hands its rows.
-pub type RowSink<'a> = &'a mut dyn FnMut(Precision, &[StateRow]);
+/// Where [`Implementation::run_blocks`] hands its rows: a block at a time, in order; it gives
+/// back an empty vector to fill next (one the writer is done with, so that a long run goes on
+/// filling the same few blocks).
+pub type RowSink<'a> = &'a mut dyn FnMut(Precision, Vec<StateRow>) -> Vec<StateRow>;
 
-/// The sink of a run that keeps its rows ([`Retain::AllRows`]): it needs no other.
-pub fn no_sink(_: Precision, _: &[StateRow]) {}
-
-/// Whether a run keeps its rows once the sink has them.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Retain {
-    /// Every row, for the run's `states` ([`Implementation::run`]).
-    AllRows,
-    /// Only those not yet handed over ([`Implementation::run_blocks`]).
-    UnhandedRows,
-}
-
-/// A port's rows as its steps make them: handed to the sink every [`ROWS_PER_BLOCK`] rows
-/// (the rest at [`finish`](Self::finish)), and kept or dropped as `retain` says.
+/// A port's rows as its steps make them: kept for the run ([`keeping`](Self::keeping)), or
+/// handed to a sink every [`ROWS_PER_BLOCK`] rows and the rest at [`finish`](Self::finish)
+/// ([`handing`](Self::handing)).
 pub struct RowStream<'s> {
     precision: Precision,
-    retain: Retain,
-    sink: RowSink<'s>,
+    sink: Option<RowSink<'s>>,
     rows: Vec<StateRow>,
     handed: usize,
-    dropped: usize,
 }
 
 impl<'s> RowStream<'s> {
-    /// `expected` rows in all (the room a run keeping them takes at once).
-    pub fn new(precision: Precision, retain: Retain, sink: RowSink<'s>, expected: usize) -> Self {
-        let room = if retain == Retain::AllRows { expected } else { ROWS_PER_BLOCK.min(expected) };
-        RowStream { precision, retain, sink, rows: Vec::with_capacity(room), handed: 0, dropped: 0 }
+    /// Keeping every row, `expected` of them.
+    pub fn keeping(precision: Precision, expected: usize) -> Self {
+        RowStream { precision, sink: None, rows: Vec::with_capacity(expected), handed: 0 }
+    }
+
+    /// Handing every row to `sink`.
+    pub fn handing(precision: Precision, sink: RowSink<'s>) -> Self {
+        RowStream { precision, sink: Some(sink), rows: Vec::with_capacity(ROWS_PER_BLOCK), handed: 0 }
     }
 
     pub fn push(&mut self, row: StateRow) {
         self.rows.push(row);
-        if self.rows.len() - self.handed >= ROWS_PER_BLOCK {
+        if self.rows.len() >= ROWS_PER_BLOCK {
             self.hand_over();
         }
     }
 
     /// How many rows have been pushed.
     pub fn count(&self) -> usize {
-        self.dropped + self.rows.len()
+        self.handed + self.rows.len()
     }
 
-    /// Hands over the rest; the rows kept (none for [`Retain::UnhandedRows`]).
+    /// Hands over the rest; the rows kept (none when handing).
     pub fn finish(mut self) -> Vec<StateRow> {
         self.hand_over();
         self.rows
     }
 
     fn hand_over(&mut self) {
-        if self.rows.len() > self.handed {
-            (self.sink)(self.precision, &self.rows[self.handed..]);
-        }
-        self.handed = self.rows.len();
-        if self.retain == Retain::UnhandedRows {
-            self.dropped += self.rows.len();
-            self.rows.clear();
-            self.handed = 0;
+        if let Some(sink) = self.sink.as_mut().filter(|_| !self.rows.is_empty()) {
+            self.handed += self.rows.len();
+            self.rows = sink(self.precision, std::mem::take(&mut self.rows));
         }
     }
 }
@@ -239,13 +230,16 @@ pub fn run_writing_states(
             }
         });
         std::thread::scope(|scope| {
-            let (send, received) = std::sync::mpsc::sync_channel::<(Precision, Vec<StateRow>)>(2);
+            let (send, received) = std::sync::mpsc::sync_channel::<(Precision, Recycled<StateRow>)>(2);
             let writer = scope.spawn(move || write_states_to(received, out));
+            // The blocks in the channel, the two being formatted and the one being filled.
+            let recycler = Recycler::new(ROWS_PER_BLOCK, 5);
             // A writer that failed has dropped its end: the run goes on, its error comes after.
             let run = implementation.run_blocks(&mut blocks, gains, options, &mut |precision, block| {
-                seen.rows(block);
-                rows(block);
-                let _ = send.send((precision, block.to_vec()));
+                seen.rows(&block);
+                rows(&block);
+                let _ = send.send((precision, recycler.send(block)));
+                recycler.empty()
             });
             drop(send);
             (run, writer.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the writer of {} panicked", out.display()))))
@@ -255,7 +249,7 @@ pub fn run_writing_states(
 }
 
 /// The states of the blocks received, staged for `out` or held for standard output (`-`).
-fn write_states_to(received: std::sync::mpsc::Receiver<(Precision, Vec<StateRow>)>, out: &std::path::Path) -> anyhow::Result<StatesOut> {
+fn write_states_to(received: std::sync::mpsc::Receiver<(Precision, Recycled<StateRow>)>, out: &std::path::Path) -> anyhow::Result<StatesOut> {
     if out.as_os_str() == "-" {
         let mut text = vec![];
         crate::states::write_blocks(received, &mut text)?;
@@ -271,24 +265,30 @@ mod tests {
     use super::*;
 
     /// Rows go to the sink only as whole blocks while the run goes on, and at its end whatever
-    /// is left, in order; a run keeping them has them all, a streamed run none.
+    /// is left, in order, each into the vector the sink gave back; a run keeping them has them
+    /// all.
     #[test]
     fn rows_are_handed_over_a_block_at_a_time() {
         let row = |k: usize| StateRow { values: [Some(k as f64); 15], step: crate::states::StepKind::Integrated };
-        for retain in [Retain::AllRows, Retain::UnhandedRows] {
-            let (mut sizes, mut handed) = (vec![], vec![]);
-            let mut sink = |_: Precision, rows: &[StateRow]| {
-                sizes.push(rows.len());
-                handed.extend_from_slice(rows);
-            };
-            let mut stream = RowStream::new(Precision::Single, retain, &mut sink, ROWS_PER_BLOCK + 3);
-            (0..ROWS_PER_BLOCK + 3).for_each(|k| stream.push(row(k)));
-            assert_eq!(stream.count(), ROWS_PER_BLOCK + 3);
-            let kept = stream.finish();
-            assert_eq!(sizes, [ROWS_PER_BLOCK, 3], "{retain:?}");
-            assert_eq!(handed, (0..ROWS_PER_BLOCK + 3).map(row).collect::<Vec<_>>());
-            assert_eq!(kept, if retain == Retain::AllRows { handed.clone() } else { vec![] });
-        }
+        let (mut sizes, mut handed, mut given) = (vec![], vec![], vec![]);
+        let mut sink = |_: Precision, rows: Vec<StateRow>| {
+            sizes.push(rows.len());
+            handed.extend_from_slice(&rows);
+            given.push(rows.as_ptr());
+            let mut back = rows;
+            back.clear();
+            back
+        };
+        let mut stream = RowStream::handing(Precision::Single, &mut sink);
+        (0..2 * ROWS_PER_BLOCK + 3).for_each(|k| stream.push(row(k)));
+        assert_eq!(stream.count(), 2 * ROWS_PER_BLOCK + 3);
+        assert!(stream.finish().is_empty());
+        assert_eq!(sizes, [ROWS_PER_BLOCK, ROWS_PER_BLOCK, 3]);
+        assert_eq!(handed, (0..2 * ROWS_PER_BLOCK + 3).map(row).collect::<Vec<_>>());
+        assert!(given.iter().all(|p| *p == given[0]), "the vector given back is the one filled next");
+        let mut kept = RowStream::keeping(Precision::Single, 3);
+        (0..ROWS_PER_BLOCK + 3).for_each(|k| kept.push(row(k)));
+        assert_eq!(kept.finish(), (0..ROWS_PER_BLOCK + 3).map(row).collect::<Vec<_>>());
     }
 
     /// Every registered implementation, streamed as `sans run` streams it, writes what its
