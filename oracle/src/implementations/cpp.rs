@@ -122,8 +122,11 @@ pub struct RecordStream<'a> {
     source: Source<'a>,
     /// The mission error that ended the blocks.
     error: Option<MissionError>,
-    record: usize,
+    /// The record being read and its next field (16: all read).
+    current: [f64; 16],
     field: usize,
+    /// The next record of the source's block.
+    record: usize,
     fail: bool,
 }
 
@@ -136,23 +139,40 @@ enum Source<'a> {
 
 impl<'a> RecordStream<'a> {
     pub fn new(records: &'a [MissionRecord]) -> Self {
-        RecordStream { source: Source::Whole(records), error: None, record: 0, field: 0, fail: false }
+        Self::of(Source::Whole(records))
     }
 
     /// Over a streamed mission's blocks; a mission error ends the file there (and is kept).
     pub fn blocks(blocks: RecordBlocks<'a>) -> Self {
-        RecordStream { source: Source::Blocks(Recycled::alone(vec![]), blocks), error: None, record: 0, field: 0, fail: false }
+        Self::of(Source::Blocks(Recycled::alone(vec![]), blocks))
     }
 
-    fn records(&self) -> &[MissionRecord] {
-        match &self.source {
-            Source::Whole(records) => records,
-            Source::Blocks(block, _) => block,
-        }
+    fn of(source: Source<'a>) -> Self {
+        RecordStream { source, error: None, current: [0.0; 16], field: 16, record: 0, fail: false }
     }
 
+    #[inline]
     fn next(&mut self) -> Option<f64> {
-        while !self.fail && self.record >= self.records().len() {
+        if self.field == 16 && !self.next_record() {
+            return None;
+        }
+        let v = self.current[self.field];
+        self.field += 1;
+        Some(v)
+    }
+
+    /// Makes the next record the current one (from the next block if need be); `false`, and
+    /// `fail` set, past the last.
+    fn next_record(&mut self) -> bool {
+        while !self.fail {
+            let records = match &self.source {
+                Source::Whole(records) => records,
+                Source::Blocks(block, _) => &block[..],
+            };
+            if let Some(record) = records.get(self.record) {
+                (self.current, self.field, self.record) = (record.wide, 0, self.record + 1);
+                return true;
+            }
             match &mut self.source {
                 Source::Blocks(block, more) => match more.next() {
                     Some(Ok(next)) => (*block, self.record) = (next, 0),
@@ -162,16 +182,7 @@ impl<'a> RecordStream<'a> {
                 Source::Whole(_) => self.fail = true,
             }
         }
-        if self.fail {
-            return None;
-        }
-        let v = self.records()[self.record].wide[self.field];
-        self.field += 1;
-        if self.field == 16 {
-            self.field = 0;
-            self.record += 1;
-        }
-        Some(v)
+        false
     }
 }
 
