@@ -631,7 +631,8 @@ const STREAM_BLOCK_RECORDS: usize = 4096;
 
 /// Reads the mission at `path` on a thread of its own while `consume` uses its records, a
 /// block at a time ([`RecordBlocks`]), so that memory stays a few blocks however long the
-/// mission: the fast path's parse of a chunk at a time, and from its first doubt on the
+/// mission: the fast path's parse of a chunk at a time (its lines shared out between the
+/// cores, [`parse_chunk`]), and from its first doubt on the
 /// streaming reader, which goes past the records already handed over and names any error
 /// exactly as [`read_mission`] does. The blocks are [`read_mission`]'s records, in order
 /// (`tests::a_streamed_mission_is_the_read_mission`). If `consume` returns early, the reading
@@ -656,10 +657,11 @@ pub fn stream_mission<T>(path: &Path, consume: impl FnOnce(RecordBlocks) -> T) -
 /// to stop), else how many were when it met a doubt (the block being parsed is dropped).
 fn stream_fast(path: &Path, format: Format, recycler: &Recycler<MissionRecord>, hand: &mut dyn FnMut(Result<Vec<MissionRecord>, MissionError>) -> bool) -> Result<(), usize> {
     let file = std::fs::File::open(path).ok().filter(|f| f.metadata().is_ok_and(|m| m.is_file())).ok_or(0usize)?;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let (mut handed, mut previous, mut stopped) = (0, f64::NEG_INFINITY, false);
     let whole = for_each_chunk(format, file, (STREAM_CHUNK_BYTES, STREAM_CHUNK_BYTES), &mut |text| {
         let mut block = recycler.empty();
-        parse_lines(format, text, &mut block).then_some(())?;
+        parse_chunk(format, text, threads, &mut block)?;
         in_order(previous, &block).then_some(())?;
         (handed + block.len() <= MAX_RECORDS).then_some(())?;
         previous = block.last().map_or(previous, MissionRecord::time);

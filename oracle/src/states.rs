@@ -60,7 +60,7 @@ pub struct StateTrajectory {
 
 /// Rows formatted at a time by [`write_blocks`] (its memory bound: two blocks' text), and
 /// handed over at a time by a streaming run.
-pub const ROWS_PER_BLOCK: usize = 1 << 14;
+pub const ROWS_PER_BLOCK: usize = 1 << 12;
 
 /// Blocks shorter than this are formatted on the writing thread: a thread costs more than it
 /// saves there (and the fuzzers count an exited thread's registration as a leak).
