@@ -197,7 +197,7 @@ pub struct Seen {
 }
 
 impl Seen {
-    fn rows(&mut self, rows: &[StateRow]) {
+    fn add(&mut self, rows: &[StateRow]) {
         if self.first_non_finite.is_none() {
             self.first_non_finite = crate::states::first_non_finite(rows).map(|(k, column, value)| (self.rows + k, column, value));
         }
@@ -236,7 +236,7 @@ pub fn run_writing_states(
             let recycler = Recycler::new(ROWS_PER_BLOCK, 5);
             // A writer that failed has dropped its end: the run goes on, its error comes after.
             let run = implementation.run_blocks(&mut blocks, gains, options, &mut |precision, block| {
-                seen.rows(&block);
+                seen.add(&block);
                 rows(&block);
                 let _ = send.send((precision, recycler.send(block)));
                 recycler.empty()
