@@ -671,10 +671,15 @@ impl Accuracy {
         self.positions.extend(rows.iter().map(crate::compare::position));
     }
 
+    /// The run's metrics against the mission's own position fields.
+    fn metrics(self) -> crate::compare::Metrics {
+        let truth = crate::truth::Truth { source: crate::truth::TruthSource::MissionFields, positions: self.truth };
+        crate::compare::metrics_of(&self.positions, &self.fixes, &truth)
+    }
+
     /// `run`'s one line of navigation accuracy against the mission's own position fields.
     fn line(self) -> String {
-        let truth = crate::truth::Truth { source: crate::truth::TruthSource::MissionFields, positions: self.truth };
-        let m = crate::compare::metrics_of(&self.positions, &self.fixes, &truth);
+        let m = self.metrics();
         let before: Vec<String> = m.before_fix_periods.iter().map(|(t, e)| format!("{e:.2} ({t:.0} s)")).collect();
         let before = if before.is_empty() { "–".to_string() } else { before.join(", ") };
         format!("accuracy against the mission's position fields: rms {:.2} ft, max {:.2} ft, before each surfacing {before} ft", m.rms, m.max)
@@ -1153,4 +1158,40 @@ fn tune(args: TuneArgs) -> anyhow::Result<i32> {
     }
     print!("{}", crate::tune::report(&tuning, args.objective, missions.len()));
     Ok(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// What `run` gathers as the blocks go by measures the run as `compare::metrics` measures
+    /// the whole run on the whole mission, for a port of each language (several blocks of
+    /// records and rows, three surfacings).
+    #[test]
+    fn the_accuracy_of_a_streamed_run_is_the_whole_runs() {
+        let dir = tempfile::tempdir().unwrap();
+        let mission = crate::mission::Mission::from_fn(3 * crate::states::ROWS_PER_BLOCK, |k| {
+            let mut record = crate::mission::level_record(k as f64 * 0.1, k % 4000 < 20);
+            record[crate::mission::field::NORTH] = k as f64 * 0.05;
+            record
+        });
+        let path = dir.path().join("m.dat");
+        let mut text = vec![];
+        crate::mission::write_records(crate::mission::Format::Dat, &mission.records, &mut text).unwrap();
+        std::fs::write(&path, text).unwrap();
+        for id in ["lisp-new", "cpp-new"] {
+            let implementation = lookup(id).unwrap();
+            let whole = implementation.run(&mission, &GainOverrides::default(), RunOptions::default()).unwrap();
+            let expected = crate::compare::metrics(&whole, &mission, &crate::truth::Truth::mission_fields(&mission));
+            let accuracy = std::cell::RefCell::new(Accuracy::default());
+            let (mut records, mut rows) = (|r: &[crate::mission::MissionRecord]| accuracy.borrow_mut().records(r), |r: &[crate::states::StateRow]| accuracy.borrow_mut().rows(r));
+            let out = dir.path().join("s.csv");
+            let (_, _, states) =
+                crate::implementations::run_writing_states(implementation.as_ref(), (&path, &GainOverrides::default(), RunOptions::default()), &out, (&mut records, &mut rows)).unwrap();
+            assert!(states.is_ok(), "{id}");
+            let streamed = accuracy.into_inner().metrics();
+            assert_eq!(streamed.before_fix_periods.len(), 3, "{id}");
+            assert_eq!(streamed, expected, "{id}");
+        }
+    }
 }
