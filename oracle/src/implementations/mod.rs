@@ -291,6 +291,24 @@ mod tests {
         assert_eq!(kept.finish(), (0..ROWS_PER_BLOCK + 3).map(row).collect::<Vec<_>>());
     }
 
+    /// The first non-finite value is named by its row in the whole run, not in its block, and
+    /// a later one does not replace it.
+    #[test]
+    fn the_first_non_finite_value_is_counted_across_blocks() {
+        let row = |value: f64| {
+            let mut values = [Some(1.0); 15];
+            values[crate::states::column::EAST] = Some(value);
+            StateRow { values, step: crate::states::StepKind::Integrated }
+        };
+        let mut seen = Seen { rows: 0, first_non_finite: None };
+        seen.add(&[row(1.0); 5]);
+        assert_eq!(seen.first_non_finite, None);
+        seen.add(&[row(1.0), row(1.0), row(f64::INFINITY), row(f64::NAN)]);
+        seen.add(&[row(f64::NEG_INFINITY)]);
+        assert_eq!(seen.rows, 10);
+        assert_eq!(seen.first_non_finite, Some((7, "east", f64::INFINITY)));
+    }
+
     /// Every registered implementation, streamed as `sans run` streams it, writes what its
     /// whole run gives — the states `write_states` writes, its events, failure and artifacts,
     /// the first non-finite value — staged for a file or held for `-`; on a mission longer than
