@@ -1152,6 +1152,45 @@ mod tests {
         assert_eq!(Ok(records), stream(Format::Dat, &long));
     }
 
+    /// A `traject.dat` of about three stream chunks: its line (the time left out), how many
+    /// lines, the text (times 0, 0.1, …).
+    fn three_chunks() -> (String, usize, String) {
+        let line = GOOD.lines().nth(1).map(|l| format!("{l}\n")).unwrap();
+        let lines = 3 * STREAM_CHUNK_BYTES / line.len();
+        let long = (0..lines).map(|k| line.replacen("0.1 ", &format!("{:?} ", k as f64 * 0.1), 1)).collect();
+        (line, lines, long)
+    }
+
+    /// The fast path alone reads a plain file of several chunks whole; at a doubt it says how
+    /// many records it handed over (whole chunks before the doubt's); a consumer that stops
+    /// ends the reading.
+    #[test]
+    fn the_fast_stream_reads_plain_files_whole_and_counts_what_it_handed_before_a_doubt() {
+        let dir = tempfile::tempdir().unwrap();
+        let (_, lines, long) = three_chunks();
+        let fast = |name: &str, text: &str, stop_after: usize| {
+            let path = dir.path().join(name);
+            std::fs::write(&path, text).unwrap();
+            let (mut sizes, mut handed) = (vec![], 0);
+            let result = stream_fast(&path, Format::Dat, &Recycler::new(16, 2), &mut |block| {
+                sizes.push(block.unwrap().len());
+                handed += sizes.last().unwrap();
+                sizes.len() < stop_after
+            });
+            (result, sizes, handed)
+        };
+        let (result, sizes, handed) = fast("long.dat", &long, usize::MAX);
+        assert_eq!((result, handed), (Ok(()), lines));
+        assert!(sizes.len() >= 3, "{sizes:?}");
+        let late = long.lines().take(5 * lines / 6).map(|l| format!("{l}\n")).collect::<String>() + "x" + &long.lines().skip(5 * lines / 6).collect::<Vec<_>>().join("\n") + "\n";
+        let (result, sizes, handed) = fast("late.dat", &late, usize::MAX);
+        assert_eq!(result, Err(handed));
+        assert!(handed > 0 && handed < 5 * lines / 6 && sizes.len() >= 2, "{handed} {sizes:?}");
+        let (result, sizes, _) = fast("stopped.dat", &long, 1);
+        assert_eq!((result, sizes.len()), (Ok(()), 1));
+        assert_eq!(fast("empty.dat", "", usize::MAX).0, Err(0));
+    }
+
     /// `stream_mission` hands over `read_mission`'s records, or its error after the records
     /// before it, in blocks: on files of several chunks, with a line the fast path leaves to
     /// the streaming reader or one it refuses in a late chunk, time going back across a chunk
@@ -1159,10 +1198,8 @@ mod tests {
     #[test]
     fn a_streamed_mission_is_the_read_mission() {
         let dir = tempfile::tempdir().unwrap();
-        let line = GOOD.lines().nth(1).map(|l| format!("{l}\n")).unwrap();
-        let lines = 3 * STREAM_CHUNK_BYTES / line.len();
+        let (line, lines, long) = three_chunks();
         let at = |k: usize, text: &str| text.replacen("0.1 ", &format!("{:?} ", k as f64 * 0.1), 1);
-        let long: String = (0..lines).map(|k| at(k, &line)).collect();
         let late = 5 * lines / 6;
         let edit = |k: usize, edit: &dyn Fn(&str) -> String| long.lines().enumerate().map(|(i, l)| if i == k { edit(l) } else { l.to_string() } + "\n").collect::<String>();
         let cases = [
