@@ -1189,6 +1189,19 @@ mod tests {
         let (result, sizes, _) = fast("stopped.dat", &long, 1);
         assert_eq!((result, sizes.len()), (Ok(()), 1));
         assert_eq!(fast("empty.dat", "", usize::MAX).0, Err(0));
+        // Where the streaming reader takes over: the records past those handed over, in
+        // blocks, the last one short.
+        let path = dir.path().join("long.dat");
+        let all: Vec<MissionRecord> = MissionReader::open(&path).unwrap().map(Result::unwrap).collect();
+        let (mut sizes, mut rest) = (vec![], vec![]);
+        stream_reader(&path, 5, &Recycler::new(16, 2), &mut |block| {
+            let block = block.unwrap();
+            sizes.push(block.len());
+            rest.extend(block);
+            true
+        });
+        assert_eq!(rest, all[5..]);
+        assert!(sizes.len() > 2 && sizes[..sizes.len() - 1].iter().all(|&n| n == STREAM_BLOCK_RECORDS), "{sizes:?}");
     }
 
     /// `stream_mission` hands over `read_mission`'s records, or its error after the records
@@ -1239,7 +1252,8 @@ mod tests {
             assert!(sizes.iter().all(|&n| n > 0 && n * line.len() <= STREAM_CHUNK_BYTES), "{name}: {sizes:?}");
         }
         let missing = dir.path().join("missing.dat");
-        assert_eq!(stream_mission(&missing, |blocks| blocks.collect::<Vec<_>>()).unwrap(), vec![Err(read_mission(&missing).unwrap_err())]);
+        let blocks = stream_mission(&missing, |blocks| blocks.map(|block| block.map(|b| b.len())).collect::<Vec<_>>()).unwrap();
+        assert_eq!(blocks, vec![Err(read_mission(&missing).unwrap_err())]);
         assert!(stream_mission(Path::new("m.txt"), |_| ()).is_err());
     }
 

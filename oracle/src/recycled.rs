@@ -43,18 +43,6 @@ impl<T> Drop for Recycled<T> {
     }
 }
 
-impl<T: std::fmt::Debug> std::fmt::Debug for Recycled<T> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        self.items.fmt(f)
-    }
-}
-
-impl<T: PartialEq> PartialEq for Recycled<T> {
-    fn eq(&self, other: &Self) -> bool {
-        self.items == other.items
-    }
-}
-
 /// Where the blocks of one producer come back: it fills a returned one before it makes another.
 pub struct Recycler<T> {
     home: SyncSender<Vec<T>>,
@@ -91,14 +79,16 @@ mod tests {
         let recycler = Recycler::new(8, 1);
         let mut items = recycler.empty();
         assert_eq!(items.capacity(), 8);
-        items.extend([1, 2, 3]);
-        let pointer = items.as_ptr();
+        items.extend(0..20);
+        let (pointer, room) = (items.as_ptr(), items.capacity());
         let (block, other) = (recycler.send(items), recycler.send(vec![4]));
-        assert_eq!(&*block, &[1, 2, 3]);
+        assert_eq!(&*block, &(0..20).collect::<Vec<_>>()[..]);
+        assert_eq!(block.as_ref(), &*block);
         drop(block);
         drop(other);
+        // The grown block itself, not a fresh one of 8.
         let again = recycler.empty();
-        assert_eq!((again.len(), again.as_ptr()), (0, pointer));
+        assert_eq!((again.len(), again.as_ptr(), again.capacity()), (0, pointer, room));
         assert_eq!(recycler.empty().capacity(), 8, "the second was not kept");
         drop(Recycled::alone(vec![5]));
         assert_eq!(recycler.empty().capacity(), 8);
