@@ -253,3 +253,34 @@ impl CppPort {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The events of a run, counted by row: the inclination error's records (state left
+    /// unchanged), the first NaN's row and column (C8's `xIncline`, not checked), the read
+    /// past the end (C9, every run).
+    #[test]
+    fn events_name_their_rows() {
+        let gravity = sans_reference::filter::GRAVITY;
+        let mission = Mission::from_fn(40, |k| {
+            let mut record = crate::mission::level_record(k as f64 * 0.1, k == 0);
+            if k == 20 {
+                record[crate::mission::field::AY] = 2.0 * gravity;
+            }
+            if k == 30 {
+                record[crate::mission::field::AX] = 2.0 * gravity;
+            }
+            record
+        });
+        let run = CppPort(Variant::New).run(&mission, &GainOverrides::default(), RunOptions::default()).unwrap();
+        let nan = run.states.rows.iter().position(|row| row.values.iter().any(|v| v.is_some_and(f64::is_nan))).expect("a NaN row");
+        let column = run.states.rows[nan].values.iter().position(|v| v.is_some_and(f64::is_nan)).unwrap();
+        let skipped: Vec<usize> = run.states.rows.iter().enumerate().filter(|(_, row)| row.step == StepKind::Skipped).map(|(k, _)| k).collect();
+        assert!(!skipped.is_empty());
+        let expected =
+            vec![Event::InclinationError { indices: skipped }, Event::NotANumber { index: nan, time: run.states.rows[nan].time(), column: crate::states::COLUMNS[column] }, Event::ReadPastEnd];
+        assert_eq!(run.events, expected);
+    }
+}
