@@ -274,7 +274,13 @@ mod tests {
             }
             record
         });
-        let run = CppPort(Variant::New).run(&mission, &GainOverrides::default(), RunOptions::default()).unwrap();
+        let run = CppPort(Variant::New).run(&mission, &GainOverrides::default(), RunOptions { script: true, estimate: false }).unwrap();
+        // Its console and script texts are the run's artifacts (the script only when asked).
+        let (out, err) = (String::from_utf8_lossy(&run.artifacts.console_out), String::from_utf8_lossy(&run.artifacts.console_err));
+        assert!(out.contains("Reading data from traject.dat") && err.contains("Inclination error"), "{out} | {err}");
+        assert!(run.artifacts.script.as_ref().is_some_and(|script| script.split(|b| *b == b'\n').count() > 30));
+        let unasked = CppPort(Variant::New).run(&mission, &GainOverrides::default(), RunOptions::default()).unwrap();
+        assert_eq!(unasked.artifacts.script, None);
         let nan = run.states.rows.iter().position(|row| row.values.iter().any(|v| v.is_some_and(f64::is_nan))).expect("a NaN row");
         let column = run.states.rows[nan].values.iter().position(|v| v.is_some_and(f64::is_nan)).unwrap();
         let skipped: Vec<usize> = run.states.rows.iter().enumerate().filter(|(_, row)| row.step == StepKind::Skipped).map(|(k, _)| k).collect();

@@ -174,3 +174,42 @@ impl Implementation for LispPort {
         running.finish(None)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::recycled::Recycled;
+
+    /// A streamed run that stops in a later block names the record by its place in the whole
+    /// mission, as the whole run does; `gps.dat` is always kept, `estimate.dat` only when asked
+    /// and the run did not stop.
+    #[test]
+    fn a_stop_in_a_later_block_names_its_record_and_keeps_no_estimate() {
+        let gravity = sans_reference::filter::GRAVITY;
+        let mission = Mission::from_fn(40, |k| {
+            let mut record = crate::mission::level_record(k as f64 * 0.1, k % 10 == 0);
+            if k == 30 {
+                record[field::AX] = 2.0 * gravity;
+            }
+            record
+        });
+        let (port, gains, estimate) = (LispPort(Variant::New), GainOverrides::default(), RunOptions { script: false, estimate: true });
+        let whole = port.run(&mission, &gains, estimate).unwrap();
+        let failure = whole.failure.clone().expect("the port stops where the pitch is complex");
+        assert_eq!((failure.index, failure.time), (30, mission.records[30].time()));
+        assert_eq!(whole.artifacts.estimate, None);
+        assert!(whole.artifacts.gps_log.as_ref().is_some_and(|log| log.split(|b| *b == b'\n').count() > 2));
+        let mut blocks = mission.records.chunks(12).map(|block| Ok(Recycled::alone(block.to_vec())));
+        let mut rows = 0;
+        let streamed = port.run_blocks(&mut blocks, &gains, estimate, &mut |_, block| {
+            rows += block.len();
+            vec![]
+        });
+        let streamed = streamed.unwrap();
+        assert_eq!((streamed.failure, streamed.artifacts), (Some(failure), whole.artifacts.clone()));
+        assert_eq!(rows, 30);
+        let before = Mission { records: mission.records[..30].to_vec() };
+        assert!(port.run(&before, &gains, estimate).unwrap().artifacts.estimate.is_some());
+        assert_eq!(port.run(&before, &gains, RunOptions::default()).unwrap().artifacts.estimate, None);
+    }
+}
