@@ -106,8 +106,10 @@ pub fn push_shortest_f32(x: f32, out: &mut String) {
         }
         return;
     }
-    let digits = x.is_finite().then(|| Digits::of(short.format_finite(x).as_bytes()));
-    let Some(digits) = digits.filter(|d| exact_digits(x) != Some(d.len + 1)) else {
+    // NaN and the infinities as `{:?}` writes them. Outside 10⁻⁴…10¹³ no two shortest
+    // decimals can tie (below, an `f32` with at most ten exact digits is 2⁻¹⁴ alone, ten digits
+    // against its shortest eight; from 10¹³ up every `f32` is an integer).
+    let Some(digits) = x.is_finite().then(|| Digits::of(short.format_finite(x).as_bytes())) else {
         write!(out, "{x:?}").expect("writing to a String");
         return;
     };
@@ -123,16 +125,8 @@ pub fn push_shortest_f32(x: f32, out: &mut String) {
             out.push_str(rest);
         }
         write!(out, "e{}", point - 1).expect("writing to a String");
-    } else if point <= 0 {
-        out.push_str("0.");
-        (0..-point).for_each(|_| out.push('0'));
-        out.push_str(text);
-    } else if (point as usize) < text.len() {
-        let (whole, fraction) = text.split_at(point as usize);
-        out.push_str(whole);
-        out.push('.');
-        out.push_str(fraction);
     } else {
+        // 10¹³ ≤ |x| < 10¹⁶: an integer of at most nine significant digits, written whole.
         out.push_str(text);
         (text.len()..point as usize).for_each(|_| out.push('0'));
         out.push_str(".0");
