@@ -4,8 +4,9 @@
 #   output, postScrp; the dump the cross-check adds is compiled out), sans writing the state
 #   CSV; lisp-new on a 30 000-record mission vs SBCL running the thesis's LISP, both writing the
 #   states. The missions are the LISP simulation's (`sim-lisp`, thesis noise), the form the
-#   originals read. Each is run RUNS times (default 5), alternating with the original, the median
-#   wall time of each reported; the outputs are checked identical first (tools/cross-check's comparers, with the dump build).
+#   originals read. Each is run RUNS times (default 5), alternating with the original and with
+#   the floor (below), the median wall time of each reported; the outputs are checked identical
+#   first (tools/cross-check's comparers, with the dump build).
 # From the repository root after `cargo build --release`:
 #   bash tools/speed/whole-process.sh          (SANS=path/to/sans to use another binary)
 set -euo pipefail
@@ -33,12 +34,15 @@ g++ -O2 -ffp-contract=off -o original original.cpp
 cp "$CC"/*.lisp .
 median() { sort -n | awk '{ a[NR] = $1 } END { print a[int((NR + 1) / 2)] }'; }
 seconds() { local s e; s=$(date +%s.%N); "$@" > /dev/null 2>&1; e=$(date +%s.%N); echo "$e - $s" | bc -l; }
-# The original and `sans run` alternate, run by run, so that a drift in this machine's speed
-# (seen: ±20 % within minutes) falls on both; each side's median is reported.
-paired() {  # paired "original command" "sans command": prints the two medians
-  local a b; a=$(mktemp); b=$(mktemp)
-  for _ in $(seq "$RUNS"); do seconds $1 >> "$a"; seconds $2 >> "$b"; done
-  echo "$(median < "$a") $(median < "$b")"; rm -f "$a" "$b"
+# The original, `sans run` and the floor alternate, run by run, so that a drift in this
+# machine's speed (seen: ±20 % within minutes) falls on all three; each one's median is reported.
+# The floor is one process writing the states' bytes (zeros) over its previous output, as
+# `sans run` replaces its own: no reading, parsing, filtering or formatting. No program that
+# writes those states can be faster, so the original's time over it bounds every ratio.
+paired() {  # paired "original command" "sans command" "floor command": prints the three medians
+  local a b f; a=$(mktemp); b=$(mktemp); f=$(mktemp)
+  for _ in $(seq "$RUNS"); do seconds $1 >> "$a"; seconds $2 >> "$b"; seconds $3 >> "$f"; done
+  echo "$(median < "$a") $(median < "$b") $(median < "$f")"; rm -f "$a" "$b" "$f"
 }
 # Identical outputs first.
 ./postfish long.dat > /dev/null
@@ -47,10 +51,16 @@ paired() {  # paired "original command" "sans command": prints the two medians
 # (C9): the port's postScrp has that line more, numbered one on.
 same_script=$(head -n -1 ours.scrp | cmp -s - postScrp && [ "$(tail -n 1 ours.scrp | cut -d' ' -f2-)" = "$(tail -n 1 postScrp | cut -d' ' -f2-)" ] && echo "identical (but for C9's extra last line)" || echo DIFFERENT)
 echo "cpp-new   identical: $(python3 "$CC/cmp_cpp.py" dump.txt ours.csv | tail -1); postScrp $same_script"
+floor_cpp="dd if=/dev/zero of=floor.csv bs=64K iflag=count_bytes status=none count=$(stat -c %s ours.csv)"
 sbcl --script run-filter.lisp short.dat out.txt .6 0 .7 .5 new > /dev/null 2>&1
 "$SANS" run --quiet --impl lisp-new --mission short.dat --out ours.csv > /dev/null 2>&1
 echo "lisp-new  identical: $(python3 "$CC/cmp_lisp.py" out.txt ours.csv | tr '\n' ' ')"
-read -r c r < <(paired "./original long.dat" "$SANS run --quiet --impl cpp-new --mission long.dat --out ours.csv")
-printf 'cpp-new   300 000 records: original (g++ -O2) %.3f s, sans run %.3f s: %.1fx\n' "$c" "$r" "$(echo "$c / $r" | bc -l)"
-read -r l r < <(paired "sbcl --script run-filter.lisp short.dat out.txt .6 0 .7 .5 new" "$SANS run --quiet --impl lisp-new --mission short.dat --out ours.csv")
-printf 'lisp-new   30 000 records: original (SBCL) %.3f s, sans run %.3f s: %.1fx\n' "$l" "$r" "$(echo "$l / $r" | bc -l)"
+floor_lisp="dd if=/dev/zero of=floor.csv bs=64K iflag=count_bytes status=none count=$(stat -c %s ours.csv)"
+report() {  # report NAME RECORDS ORIGINAL-NAME original sans floor
+  printf '%-9s %s records: original (%s) %.3f s, sans run %.3f s: %.1fx; floor %.3f s: at most %.1fx\n' \
+    "$1" "$2" "$3" "$4" "$5" "$(echo "$4 / $5" | bc -l)" "$6" "$(echo "$4 / $6" | bc -l)"
+}
+read -r c r f < <(paired "./original long.dat" "$SANS run --quiet --impl cpp-new --mission long.dat --out ours.csv" "$floor_cpp")
+report cpp-new "300 000" "g++ -O2" "$c" "$r" "$f"
+read -r l r f < <(paired "sbcl --script run-filter.lisp short.dat out.txt .6 0 .7 .5 new" "$SANS run --quiet --impl lisp-new --mission short.dat --out ours.csv" "$floor_lisp")
+report lisp-new " 30 000" SBCL "$l" "$r" "$f"
