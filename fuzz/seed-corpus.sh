@@ -3,9 +3,10 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 R=..
-mkdir -p corpus/{mission,states,trajectory,gains,noise_model,mapping,import}
+mkdir -p corpus/{mission,states,trajectory,gains,noise_model,mapping,import,stream}
 head -c 4000 $R/fixtures/thesis/calm-noisy/mission.dat > corpus/mission/calm-noisy-head.dat
 head -c 4000 $R/fixtures/originals/thesis-calm-clean/traject.dat > corpus/mission/traject-head.dat
+cp corpus/mission/*.dat corpus/stream/
 (cd $R && cargo run --release -q -- run --impl cpp-new --mission fixtures/originals/thesis-calm-clean/traject.dat --out fuzz/corpus/states/cpp-new-full.csv >/dev/null 2>&1) && head -n 60 corpus/states/cpp-new-full.csv > corpus/states/cpp-new.csv && rm corpus/states/cpp-new-full.csv
 printf 'time,speed,heading_rate,depth,roll_rate\n0,2,0,0,0\n5,2,0.05,3,0\n12,2,0,0,0.1\n20,,,,\n' > corpus/trajectory/short.csv
 printf 'k1=0.6,k2=0.6,k3=0.5,k4=0.7,kb=0' > corpus/gains/default

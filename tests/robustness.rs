@@ -92,6 +92,16 @@ proptest! {
     }
 
     #[test]
+    fn mutated_missions_stream_as_they_read(edits in proptest::collection::vec(edit(), 1..4)) {
+        let dat = head(&common::fixture_dir().join("thesis/calm-noisy/mission.dat"), 40);
+        robustness::stream(&mutate(&dat, ' ', &edits));
+        let csv = sans_oracle::mission::read_mission_from(std::path::Path::new("m.dat"), dat.as_bytes()).unwrap();
+        let mut text = vec![];
+        sans_oracle::mission::write_records(sans_oracle::mission::Format::Csv, &csv.records, &mut text).unwrap();
+        robustness::stream(&mutate(std::str::from_utf8(&text).unwrap(), ',', &edits));
+    }
+
+    #[test]
     fn mutated_state_files_read_or_name_the_file(edits in proptest::collection::vec(edit(), 1..4)) {
         let run = common::run("cpp-new", &sans_oracle::mission::read_mission(&common::fixture_dir().join("thesis/calm-clean/mission.dat")).unwrap(), "");
         let mut text = vec![];
@@ -144,6 +154,7 @@ fn every_fuzz_crash_stays_fixed() {
         let target = target.unwrap().path();
         let check: fn(&[u8]) = match target.file_name().and_then(|n| n.to_str()) {
             Some("mission") => sans_oracle::robustness::mission,
+            Some("stream") => sans_oracle::robustness::stream,
             Some("states") => sans_oracle::robustness::states,
             Some("trajectory") => sans_oracle::robustness::trajectory,
             other => panic!("{other:?}: a folder of tests/fuzz-regressions/ that names no fuzz target"),

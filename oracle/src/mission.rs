@@ -632,6 +632,12 @@ const STREAM_BLOCK_RECORDS: usize = 4096;
 /// (`tests::a_streamed_mission_is_the_read_mission`). If `consume` returns early, the reading
 /// stops.
 pub fn stream_mission<T>(path: &Path, consume: impl FnOnce(RecordBlocks) -> T) -> Result<T, MissionError> {
+    stream_mission_in(path, STREAM_CHUNK_BYTES, consume)
+}
+
+/// [`stream_mission`] parsing `chunk_bytes` of the file at a time: the fuzz check
+/// (`robustness::stream`) puts a short input's lines into many chunks with a small one.
+pub fn stream_mission_in<T>(path: &Path, chunk_bytes: usize, consume: impl FnOnce(RecordBlocks) -> T) -> Result<T, MissionError> {
     let format = Format::from_path(path)?;
     Ok(std::thread::scope(|scope| {
         let (send, blocks) = std::sync::mpsc::sync_channel(2);
@@ -639,7 +645,7 @@ pub fn stream_mission<T>(path: &Path, consume: impl FnOnce(RecordBlocks) -> T) -
             // The blocks in the channel, the one being run and the one being filled.
             let recycler = Recycler::new(STREAM_BLOCK_RECORDS, 4);
             let mut hand = |block: Result<Vec<MissionRecord>, MissionError>| send.send(block.map(|b| recycler.send(b))).is_ok();
-            if let Err(handed) = stream_fast(path, format, &recycler, &mut hand) {
+            if let Err(handed) = stream_fast(path, (format, chunk_bytes), &recycler, &mut hand) {
                 stream_reader(path, handed, &recycler, &mut hand);
             }
         });
@@ -649,11 +655,11 @@ pub fn stream_mission<T>(path: &Path, consume: impl FnOnce(RecordBlocks) -> T) -
 
 /// The fast path of [`stream_mission`]: `Ok` once every record is handed over (or `hand` said
 /// to stop), else how many were when it met a doubt (the block being parsed is dropped).
-fn stream_fast(path: &Path, format: Format, recycler: &Recycler<MissionRecord>, hand: &mut dyn FnMut(Result<Vec<MissionRecord>, MissionError>) -> bool) -> Result<(), usize> {
+fn stream_fast(path: &Path, (format, chunk_bytes): (Format, usize), recycler: &Recycler<MissionRecord>, hand: &mut dyn FnMut(Result<Vec<MissionRecord>, MissionError>) -> bool) -> Result<(), usize> {
     let file = std::fs::File::open(path).ok().filter(|f| f.metadata().is_ok_and(|m| m.is_file())).ok_or(0usize)?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let (mut handed, mut previous, mut stopped) = (0, f64::NEG_INFINITY, false);
-    let whole = for_each_chunk(format, file, (STREAM_CHUNK_BYTES, STREAM_CHUNK_BYTES), &mut |text| {
+    let whole = for_each_chunk(format, file, (chunk_bytes, chunk_bytes), &mut |text| {
         let mut block = recycler.empty();
         parse_chunk(format, text, threads, &mut block)?;
         in_order(previous, &block).then_some(())?;
@@ -1166,7 +1172,7 @@ mod tests {
             let path = dir.path().join(name);
             std::fs::write(&path, text).unwrap();
             let (mut sizes, mut handed) = (vec![], 0);
-            let result = stream_fast(&path, Format::Dat, &Recycler::new(16, 2), &mut |block| {
+            let result = stream_fast(&path, (Format::Dat, STREAM_CHUNK_BYTES), &Recycler::new(16, 2), &mut |block| {
                 sizes.push(block.unwrap().len());
                 handed += sizes.last().unwrap();
                 sizes.len() < stop_after

@@ -40,6 +40,36 @@ pub fn mission(data: &[u8]) {
     }
 }
 
+/// The streamed reading of a mission file (`sans run`'s, `mission::stream_mission`), in
+/// chunks of 64 bytes so that a short input's lines go through many blocks, the fast path's
+/// first doubt and the streaming reader's take-over past what was handed: the records of the
+/// whole-file reader, or those the streaming reader reads before its error, then that error.
+pub fn stream(data: &[u8]) {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    for name in ["fuzz.dat", "fuzz.csv"] {
+        let path = dir.path().join(name);
+        std::fs::write(&path, data).expect("the input written");
+        let streamed = crate::mission::stream_mission_in(&path, 64, |blocks| {
+            let mut records = vec![];
+            for block in blocks {
+                match block {
+                    Ok(block) => records.extend_from_slice(&block),
+                    Err(error) => return (records, Some(error)),
+                }
+            }
+            (records, None)
+        });
+        let streamed = streamed.expect("the format is the name's");
+        match crate::mission::read_mission(&path) {
+            Ok(mission) => assert_eq!(streamed, (mission.records, None), "{name}: the streamed records are not the read ones"),
+            Err(error) => {
+                let before: Vec<_> = crate::mission::MissionReader::open(&path).expect("the file opens").map_while(Result::ok).collect();
+                assert_eq!(streamed, (before, Some(error)), "{name}: the streamed reading did not end with the reader's records and error");
+            }
+        }
+    }
+}
+
 /// The state-trajectory reader.
 pub fn states(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
