@@ -424,3 +424,37 @@ fn long_runs_stream_their_states_in_order_and_a_late_failure_writes_nothing() {
         assert!(left.is_empty(), "{id}: {left:?}");
     }
 }
+
+/// A mission read from a pipe (a named FIFO: `sans run --mission <(…)` and the like) is read
+/// as the file is — by the streaming reader from the start, as the fast path reads only
+/// regular files —, and the states are the file's, byte for byte. Skipped, saying so, where
+/// `mkfifo` is missing.
+#[test]
+fn a_mission_read_from_a_pipe_runs_as_from_its_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let mission = originals().join("traject.dat");
+    for id in ["cpp-new", "lisp-new"] {
+        let fifo = dir.path().join(format!("{id}.dat"));
+        match std::process::Command::new("mkfifo").arg(&fifo).status() {
+            Ok(status) if status.success() => {}
+            other => {
+                eprintln!("SKIPPED a_mission_read_from_a_pipe_runs_as_from_its_file: mkfifo failed ({other:?})");
+                return;
+            }
+        }
+        let text = std::fs::read(&mission).unwrap();
+        let writer = {
+            let fifo = fifo.clone();
+            // Opening a FIFO for writing waits for its reader: `sans run` below.
+            std::thread::spawn(move || std::fs::write(fifo, text))
+        };
+        let (from_pipe, from_file) = (dir.path().join(format!("{id}-pipe.csv")), dir.path().join(format!("{id}-file.csv")));
+        let (code, _, err) = run_sans(&["run", "--quiet", "--impl", id, "--mission", p(&fifo), "--out", p(&from_pipe)]);
+        assert_eq!(code, 0, "{id}: {err}");
+        writer.join().unwrap().unwrap();
+        let (code, _, err) = run_sans(&["run", "--quiet", "--impl", id, "--mission", p(&mission), "--out", p(&from_file)]);
+        assert_eq!(code, 0, "{id}: {err}");
+        let (pipe, file) = (std::fs::read(&from_pipe).unwrap(), std::fs::read(&from_file).unwrap());
+        assert!(pipe == file && file.len() > 1000, "{id}: the states from the pipe are not the file's");
+    }
+}
