@@ -41,7 +41,7 @@ impl Staged {
         remove_stale_temporaries(&dir);
         let temp = tempfile::Builder::new().prefix(TEMP_PREFIX).tempfile_in(&dir).with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
         {
-            let mut out = BufWriter::new(temp.as_file());
+            let mut out = BufWriter::new(WrittenBack::new(temp.as_file()));
             write(&mut out).with_context(|| format!("cannot write {}", path.display()))?;
             out.flush().with_context(|| format!("cannot write {}", path.display()))?;
         }
@@ -67,6 +67,56 @@ impl Staged {
         Ok(())
     }
 }
+
+/// How much of a staged file is written between two [`WrittenBack`] advices.
+const ADVISE_BYTES: u64 = 1 << 20;
+
+/// A staged file's writer that, every [`ADVISE_BYTES`], tells the kernel the text written
+/// before is not needed in memory (`posix_fadvise(POSIX_FADV_DONTNEED)`, advice only): that
+/// starts its writeback and drops the pages already written back. A long output then goes to
+/// disk while it is written, not all at once at the rename (ext4 writes back a file renamed
+/// over another first, `auto_da_alloc`, so that a crash leaves the old file or the new one),
+/// and its written pages' memory is used again for the next ones instead of fresh memory,
+/// which this suite's machine makes dear (README "Speed"). The file's content is unchanged.
+struct WrittenBack<'f> {
+    file: &'f std::fs::File,
+    written: u64,
+    /// Where the last advice ended, and the one before it: each advice covers both last
+    /// stretches, the earlier one's pages being written back by then.
+    advised: (u64, u64),
+}
+
+impl<'f> WrittenBack<'f> {
+    fn new(file: &'f std::fs::File) -> Self {
+        WrittenBack { file, written: 0, advised: (0, 0) }
+    }
+}
+
+impl Write for WrittenBack<'_> {
+    fn write(&mut self, bytes: &[u8]) -> io::Result<usize> {
+        let n = self.file.write(bytes)?;
+        self.written += n as u64;
+        let (before, last) = self.advised;
+        if self.written - last >= ADVISE_BYTES {
+            advise_written_back(self.file, before, self.written - before);
+            self.advised = (last, self.written);
+        }
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.file.flush()
+    }
+}
+
+#[cfg(any(target_os = "linux", target_os = "android", target_os = "freebsd"))]
+fn advise_written_back(file: &std::fs::File, offset: u64, length: u64) {
+    // Advice: a file system that takes none writes as before.
+    let _ = rustix::fs::fadvise(file, offset, std::num::NonZeroU64::new(length), rustix::fs::Advice::DontNeed);
+}
+
+#[cfg(not(any(target_os = "linux", target_os = "android", target_os = "freebsd")))]
+fn advise_written_back(_: &std::fs::File, _: u64, _: u64) {}
 
 #[cfg(unix)]
 fn set_default_mode(path: &Path) {
@@ -266,6 +316,29 @@ mod tests {
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary left behind");
         write_bytes(&path, b"new").unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");
+    }
+
+    /// The advice follows the writing a stretch of [`ADVISE_BYTES`] at a time, each one
+    /// covering the last two stretches, and the file is what was written.
+    #[test]
+    fn a_long_staged_file_is_advised_written_back_as_it_grows() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = std::fs::File::create(dir.path().join("long.csv")).unwrap();
+        let mut out = WrittenBack::new(&file);
+        let piece: Vec<u8> = (0..64 << 10).map(|k| (k % 251) as u8).collect();
+        let mut marks = vec![];
+        for _ in 0..(3 * ADVISE_BYTES as usize + (200 << 10)) / piece.len() {
+            out.write_all(&piece).unwrap();
+            if marks.last() != Some(&out.advised) {
+                marks.push(out.advised);
+            }
+        }
+        out.flush().unwrap();
+        let m = ADVISE_BYTES;
+        assert_eq!(marks, vec![(0, 0), (0, m), (m, 2 * m), (2 * m, 3 * m)]);
+        let written = std::fs::read(dir.path().join("long.csv")).unwrap();
+        assert_eq!(written.len() as u64, out.written);
+        assert!(written.chunks(piece.len()).all(|c| c == piece.as_slice()));
     }
 
     #[test]

@@ -1105,6 +1105,35 @@ mod tests {
 
     const GOOD: &str = "0 3.0 0.0 -32.2185 0 0 0 0 0 0 0 0 0 0 0 1\n0.1 2.7 0.0 -32.2185 0 -0.0 0 0.0 0.3 0.080000006 0.1 0.0 0.0 0.0 0.0 0\n";
 
+    /// A chunk is cut into parts of whole lines, each about as long: within a line of its
+    /// share, and together the whole text.
+    #[test]
+    fn chunks_are_cut_into_parts_about_as_long() {
+        let text = "0.1 2 3\n".repeat(300);
+        for n in 1..6 {
+            let parts = split_at_lines(text.as_bytes(), n);
+            assert_eq!(parts.concat(), text.as_bytes());
+            assert_eq!(parts.len(), n);
+            for part in &parts {
+                assert!(part.ends_with(b"\n") && part.len().abs_diff(text.len() / n) <= 8, "{n}: {}", part.len());
+            }
+        }
+    }
+
+    /// `read_mission` takes the fast path for a plain file only: the records are the same
+    /// either way, so only `read_whole` itself tells.
+    #[test]
+    fn the_whole_file_fast_path_reads_plain_files_only() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.dat");
+        std::fs::write(&path, GOOD).unwrap();
+        let records = read_mission(&path).unwrap().records;
+        assert_eq!(records.len(), 2);
+        assert_eq!(read_whole(&path, Format::Dat), Some(records));
+        assert_eq!(read_whole(dir.path(), Format::Dat), None, "a folder");
+        assert_eq!(read_whole(&dir.path().join("none.dat"), Format::Dat), None, "no file");
+    }
+
     /// The whole-file reader's fast path reads what the streaming reader reads, and leaves to
     /// it (`None`) everything it would refuse or that is not a plain decimal.
     #[test]
@@ -1129,6 +1158,9 @@ mod tests {
             GOOD.replacen('\n', "\n\n", 1),
             GOOD.replacen("3.0", "inf", 1),
             GOOD.replacen("3.0", "3.0x", 1),
+            // A general token (not a short decimal) that goes on after its number: taken as
+            // two (`3e0`, `.0`) it would make the count right.
+            GOOD.replacen("3.0 0.0", "3e0.0", 1),
             GOOD.replacen("3.0", "0x3", 1),
             GOOD.replacen(" 1\n", " 2\n", 1),
             GOOD.replacen(" 1\n", " 1 7\n", 1),
@@ -1326,6 +1358,10 @@ mod tests {
         assert_eq!(read("m.dat", &exact).unwrap().records.len(), 3, "a line of exactly 64 KiB, its line break included, is read");
         let over = exact.replacen("0.2 ", "0.2  ", 1);
         assert!(error("m.dat", &over).contains("line longer than 64 KiB"));
+        // The fast path keeps the same limit: it reads the line of 64 KiB and leaves the
+        // longer one to the streaming reader (which refuses it, above).
+        let fast = |text: &str| read_fast(Format::Dat, text.as_bytes(), text.len() as u64).map(|r| r.len());
+        assert_eq!((fast(&exact), fast(&over)), (Some(3), None));
         let bom = format!("\u{feff}{GOOD}");
         assert!(error("m.dat", &bom).contains("found `\\u{feff}0`"), "{}", error("m.dat", &bom));
         let e = MissionReader::new(Path::new("m.dat"), Format::Dat, GOOD.as_bytes()).with_max_records(1).collect::<Result<Vec<_>, _>>().unwrap_err();

@@ -313,6 +313,8 @@ mod tests {
     #[test]
     fn every_id_is_declared_once_and_constructs_itself() {
         let ids: Vec<&str> = ids().collect();
+        assert_eq!(ids, built_in().iter().map(|e| e.id.as_str()).collect::<Vec<_>>());
+        assert!(ids.len() > ports().count() && ports().count() > 0);
         for id in &ids {
             assert_eq!(ids.iter().filter(|x| *x == id).count(), 1, "{id}");
             assert_eq!(lookup(id).unwrap().id(), *id);
@@ -334,6 +336,40 @@ mod tests {
         assert_eq!(must_agree("ref-new:lisp!OneSampleLate", "lisp-new"), Some(ToleranceClass::Single));
         assert_eq!(must_agree("lisp-new", "cpp-new"), None);
         assert_eq!(must_agree("lisp-new", "ref-old:lisp"), None);
+    }
+
+    /// What an entry is made of follows its language and variant: the C++ rounds its
+    /// matrices to float and takes the C++'s gains, the LISP neither; the summaries name both.
+    #[test]
+    fn makeups_gains_and_summaries_follow_the_language_and_variant() {
+        let (lisp, cpp) = (known("lisp-new"), known("cpp-old"));
+        assert!(!lisp.makeup.float_matrices && cpp.makeup.float_matrices);
+        assert_eq!((lisp.gain_names, cpp.gain_names), (crate::gains::LISP_GAINS, crate::gains::CPP_GAINS));
+        assert_eq!(lisp.summary, "literal port of navigation-filter.cl, new variant");
+        assert_eq!(cpp.summary, "literal port of postfish/postnav/postins, original variant");
+        assert_eq!(known("ref-old:clean").summary, "the idiomatic reference, original variant, clean profile");
+    }
+
+    /// `--implementations FILE` declares the outside implementations: each one's makeup is
+    /// its declared float class's, its twin the reference profile it claims, and an id it
+    /// does not declare is named with those it does.
+    #[test]
+    fn outside_implementations_are_read_from_their_declarations() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("implementations.toml");
+        let declare = |name: &str, profile: &str, variant: &str, float: &str| {
+            format!("[[implementation]]\nname = \"{name}\"\ncommand = [\"true\"]\nprofile = \"{profile}\"\nvariant = \"{variant}\"\nfloat = \"{float}\"\n")
+        };
+        std::fs::write(&file, declare("unit-a", "cpp", "new", "double-with-float-matrices") + &declare("unit-b", "lisp", "original", "double")).unwrap();
+        declare_outside(&file).unwrap();
+        let a = entry("exec:unit-a").unwrap();
+        assert_eq!((a.makeup.precision, a.makeup.float_matrices), (Precision::Double, true));
+        assert_eq!(a.twin, Some(("ref-new:cpp".to_string(), ToleranceClass::DoubleWithFloatMatrices)));
+        let b = entry("exec:unit-b").unwrap();
+        assert_eq!((b.makeup.precision, b.makeup.float_matrices, b.makeup.variant), (Precision::Double, false, Variant::Original));
+        assert_eq!(b.twin, Some(("ref-old:lisp".to_string(), ToleranceClass::Double)));
+        let unknown = entry("exec:unit-c").unwrap_err().to_string();
+        assert!(unknown.contains("no outside implementation `unit-c` is declared (declared: exec:unit-a, exec:unit-b)"), "{unknown}");
     }
 
     #[test]

@@ -181,3 +181,125 @@ impl Implementation for Outside {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::states::{Precision, COLUMNS};
+
+    fn raw(name: &str, command: &[&str], (profile, variant, float): (&str, &str, &str)) -> Raw {
+        Raw { name: name.into(), command: command.iter().map(|c| c.to_string()).collect(), profile: profile.into(), variant: variant.into(), float: float.into() }
+    }
+
+    /// Each field of a declaration is read as documented (`old` for `original` too, the
+    /// C++'s gains for the C++ profile), and anything else is named with what was expected.
+    #[test]
+    fn declarations_are_read_field_by_field() {
+        let path = Path::new("dir/implementations.toml");
+        let d = declaration(raw("my.port-1_x", &["./run", "{mission}"], ("clean", "old", "single")), path).unwrap();
+        assert_eq!((d.profile, d.variant, d.class, d.gain_names), (Profile::Clean, Variant::Original, ToleranceClass::Single, crate::gains::LISP_GAINS));
+        assert_eq!((d.name.as_str(), d.command.len(), d.declared_in.as_path()), ("my.port-1_x", 2, path));
+        let c = declaration(raw("c", &["x"], ("cpp", "new", "double")), path).unwrap();
+        assert_eq!((c.profile, c.variant, c.class, c.gain_names), (Profile::Cpp, Variant::New, ToleranceClass::Double, crate::gains::CPP_GAINS));
+        let l = declaration(raw("l", &["x"], ("lisp", "original", "double-with-float-matrices")), path).unwrap();
+        assert_eq!((l.profile, l.variant, l.class), (Profile::Lisp, Variant::Original, ToleranceClass::DoubleWithFloatMatrices));
+        let ok = ("lisp", "new", "single");
+        for (bad, expected) in [
+            (raw("", &["x"], ok), "name: expected letters, digits, `-`, `_` or `.`"),
+            (raw("a b", &["x"], ok), "name: expected letters, digits, `-`, `_` or `.`"),
+            (raw("a", &[], ok), "command: expected the program and its arguments, found nothing"),
+            (raw("a", &[""], ok), "command: expected the program and its arguments, found nothing"),
+            (raw("a", &["x"], ("fortran", "new", "single")), "profile: expected lisp, cpp or clean, found `fortran`"),
+            (raw("a", &["x"], ("lisp", "newer", "single")), "variant: expected new or original, found `newer`"),
+            (raw("a", &["x"], ("lisp", "new", "half")), "float: expected single, double or double-with-float-matrices, found `half`"),
+        ] {
+            assert_eq!(declaration(bad, path).unwrap_err().to_string(), expected);
+        }
+    }
+
+    /// A declaration file's errors name the file, the line of a TOML error and the
+    /// implementation (1-based) of a field's.
+    #[test]
+    fn a_declaration_file_names_its_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("implementations.toml");
+        let one = |name: &str| format!("[[implementation]]\nname = \"{name}\"\ncommand = [\"x\"]\nprofile = \"lisp\"\nvariant = \"new\"\nfloat = \"single\"\n");
+        let error = |text: &str| {
+            std::fs::write(&path, text).unwrap();
+            format!("{:#}", read_declarations(&path).unwrap_err())
+        };
+        let p = path.display();
+        assert!(error(&(one("a") + &one("a"))).starts_with(&format!("{p}: implementation 2 (`a`): declared twice")));
+        assert!(error(&(one("a") + &one("b").replace("\"lisp\"", "\"c\""))).starts_with(&format!("{p}: implementation 2 (`b`): profile: expected")));
+        assert!(error(&(one("a") + "\n[[implementation]]\nname = 3\n")).starts_with(&format!("{p}:9:")), "{}", error(&(one("a") + "\n[[implementation]]\nname = 3\n")));
+        assert!(error(&one("a").replace("float", "floats")).starts_with(&format!("{p}:6:")));
+        std::fs::write(&path, one("a") + &one("b")).unwrap();
+        let names: Vec<String> = read_declarations(&path).unwrap().into_iter().map(|d| d.name).collect();
+        assert_eq!(names, ["a", "b"]);
+        assert!(format!("{:#}", read_declarations(&dir.path().join("none.toml")).unwrap_err()).starts_with("cannot read"));
+        assert_eq!(toml_line("a\nb\nc", Some(4..5)), ":3");
+        assert_eq!(toml_line("a", None), "");
+    }
+
+    /// The command runs with `{mission}`, `{gains}`, `{out}` and `{here}` replaced in every
+    /// argument, the same three given in the environment, and nothing on standard input.
+    #[test]
+    fn the_command_has_its_placeholders_replaced() {
+        let dir = tempfile::tempdir().unwrap();
+        let declared = declaration(raw("a", &["{here}/run", "--in={mission}", "{gains}", "{out}{out}"], ("lisp", "new", "single")), &dir.path().join("implementations.toml")).unwrap();
+        let outside = Outside(declared);
+        let here = dir.path().canonicalize().unwrap();
+        let command = outside.command(Path::new("/s/mission.dat"), "k1=0.4", Path::new("/s/states.csv")).unwrap();
+        assert_eq!(command.get_program(), here.join("run").as_os_str());
+        let args: Vec<&std::ffi::OsStr> = command.get_args().collect();
+        assert_eq!(args, ["--in=/s/mission.dat", "k1=0.4", "/s/states.csv/s/states.csv"]);
+        let env: Vec<(&std::ffi::OsStr, Option<&std::ffi::OsStr>)> = command.get_envs().collect();
+        for (key, value) in [("SANS_MISSION", "/s/mission.dat"), ("SANS_GAINS", "k1=0.4"), ("SANS_OUT", "/s/states.csv")] {
+            assert!(env.contains(&(std::ffi::OsStr::new(key), Some(std::ffi::OsStr::new(value)))), "{key}");
+        }
+        assert_eq!(outside.id(), "exec:a");
+        let dynamic: &dyn Implementation = &outside;
+        assert_eq!((dynamic.id(), dynamic.gain_names()), ("exec:a".to_string(), crate::gains::LISP_GAINS));
+        // Declared in the current folder (a bare file name): `{here}` is that folder.
+        let bare = Outside(declaration(raw("b", &["x"], ("lisp", "new", "single")), Path::new("implementations.toml")).unwrap());
+        assert_eq!(bare.here().unwrap(), std::env::current_dir().unwrap().canonicalize().unwrap());
+        assert_eq!(tail(b"1\n2\n3\n4\n5\n6\n7\n"), "3\n  4\n  5\n  6\n  7");
+        assert_eq!(tail(b"only"), "only");
+    }
+
+    /// A run gives the states its program writes, in its declared float type, with its
+    /// console; a program that fails, writes nothing, or is given gains it does not take is an
+    /// error that names it; a record with no exact decimal text is refused before it runs.
+    #[test]
+    fn an_outside_run_reads_what_its_program_writes_and_names_its_failures() {
+        let dir = tempfile::tempdir().unwrap();
+        let declared_in = dir.path().join("implementations.toml");
+        let states = format!("{},step\n0.5{},I\n", COLUMNS.join(","), ",0.25".repeat(14));
+        let program = |script: &str| Outside(declaration(raw("sh", &["sh", "-c", script, "sh", &states], ("cpp", "new", "double")), &declared_in).unwrap());
+        let mission = Mission {
+            records: vec![
+                crate::mission::MissionRecord::from_wide([0.0; 16]),
+                crate::mission::MissionRecord::from_wide(std::array::from_fn(|k| if k == crate::mission::field::GPS_FIX { 1.0 } else { 0.1 * k as f64 })),
+            ],
+        };
+        // The program is given the mission as `traject.dat` text, `{here}` the declaration's folder.
+        let mut expected = vec![];
+        write_records(Format::Dat, &mission.records, &mut expected).unwrap();
+        std::fs::write(dir.path().join("expected.dat"), &expected).unwrap();
+        let none = GainOverrides::default();
+        let run =
+            program("cmp -s \"$SANS_MISSION\" {here}/expected.dat || exit 9; printf '%s' \"$1\" > \"$SANS_OUT\"; echo said; echo warned >&2").run(&mission, &none, RunOptions::default()).unwrap();
+        assert_eq!(run.states.precision, Precision::Double);
+        assert_eq!((run.states.rows.len(), run.states.rows[0].values[1]), (1, Some(0.25)));
+        assert_eq!((run.artifacts.console_out, run.artifacts.console_err), (b"said\n".to_vec(), b"warned\n".to_vec()));
+        let failed = program("echo broke >&2; exit 3").run(&mission, &none, RunOptions::default()).unwrap_err().to_string();
+        assert!(failed.starts_with("exec:sh: `sh -c echo broke >&2; exit 3 sh") && failed.contains("failed (exit status: 3); its error output ends:\n  broke"), "{failed}");
+        let silent = program("true").run(&mission, &none, RunOptions::default()).unwrap_err().to_string();
+        assert!(silent.contains("exited 0 but wrote no state CSV to {out}"), "{silent}");
+        let gains = GainOverrides::parse("kb=0.1").unwrap();
+        assert!(program("true").run(&mission, &gains, RunOptions::default()).is_err(), "the C++ profile takes no kb");
+        let inexact = Mission { records: vec![crate::mission::MissionRecord { wide: [0.1; 16], single: [0.2; 16] }] };
+        let refused = program("true").run(&inexact, &none, RunOptions::default()).unwrap_err().to_string();
+        assert!(refused.starts_with("record 1 of the mission has no decimal text"), "{refused}");
+    }
+}
