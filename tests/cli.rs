@@ -427,7 +427,7 @@ fn long_runs_stream_their_states_in_order_and_a_late_failure_writes_nothing() {
 
 /// A mission read from a pipe (a named FIFO: `sans run --mission <(…)` and the like) is read
 /// as the file is — by the streaming reader from the start, as the fast path reads only
-/// regular files —, and the states are the file's, byte for byte. Skipped, saying so, where
+/// regular files and looks before it opens —, and the states are the file's, byte for byte. Skipped, saying so, where
 /// `mkfifo` is missing.
 #[test]
 fn a_mission_read_from_a_pipe_runs_as_from_its_file() {
@@ -449,8 +449,21 @@ fn a_mission_read_from_a_pipe_runs_as_from_its_file() {
             std::thread::spawn(move || std::fs::write(fifo, text))
         };
         let (from_pipe, from_file) = (dir.path().join(format!("{id}-pipe.csv")), dir.path().join(format!("{id}-file.csv")));
-        let (code, _, err) = run_sans(&["run", "--quiet", "--impl", id, "--mission", p(&fifo), "--out", p(&from_pipe)]);
-        assert_eq!(code, 0, "{id}: {err}");
+        // Under a deadline: a reader that opens the pipe twice waits for ever the second time
+        // (the fast path once did, when its writer had finished before it).
+        let mut child = sans().args(["run", "--quiet", "--impl", id, "--mission", p(&fifo), "--out", p(&from_pipe)]).spawn().unwrap();
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+        let status = loop {
+            if let Some(status) = child.try_wait().unwrap() {
+                break status;
+            }
+            if std::time::Instant::now() > deadline {
+                child.kill().unwrap();
+                panic!("{id}: `sans run` on a FIFO did not end within 60 s");
+            }
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        };
+        assert!(status.success(), "{id}: {status}");
         writer.join().unwrap().unwrap();
         let (code, _, err) = run_sans(&["run", "--quiet", "--impl", id, "--mission", p(&mission), "--out", p(&from_file)]);
         assert_eq!(code, 0, "{id}: {err}");

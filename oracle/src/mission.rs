@@ -656,7 +656,10 @@ pub fn stream_mission_in<T>(path: &Path, chunk_bytes: usize, consume: impl FnOnc
 /// The fast path of [`stream_mission`]: `Ok` once every record is handed over (or `hand` said
 /// to stop), else how many were when it met a doubt (the block being parsed is dropped).
 fn stream_fast(path: &Path, (format, chunk_bytes): (Format, usize), recycler: &Recycler<MissionRecord>, hand: &mut dyn FnMut(Result<Vec<MissionRecord>, MissionError>) -> bool) -> Result<(), usize> {
-    let file = std::fs::File::open(path).ok().filter(|f| f.metadata().is_ok_and(|m| m.is_file())).ok_or(0usize)?;
+    // Looked at before it is opened: opening a FIFO takes its writer's data, which the
+    // streaming reader's own opening would then wait for in vain.
+    std::fs::metadata(path).ok().filter(std::fs::Metadata::is_file).ok_or(0usize)?;
+    let file = std::fs::File::open(path).map_err(|_| 0usize)?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let (mut handed, mut previous, mut stopped) = (0, f64::NEG_INFINITY, false);
     let whole = for_each_chunk(format, file, (chunk_bytes, chunk_bytes), &mut |text| {
