@@ -1170,7 +1170,10 @@ mod tests {
     #[test]
     fn the_accuracy_of_a_streamed_run_is_the_whole_runs() {
         let dir = tempfile::tempdir().unwrap();
-        let mission = crate::mission::Mission::from_fn(3 * crate::states::ROWS_PER_BLOCK, |k| {
+        // Three surfacings, several blocks of records and rows.
+        let n = 12_100;
+        assert!(n > 2 * crate::states::ROWS_PER_BLOCK);
+        let mission = crate::mission::Mission::from_fn(n, |k| {
             let mut record = crate::mission::level_record(k as f64 * 0.1, k % 4000 < 20);
             record[crate::mission::field::NORTH] = k as f64 * 0.05;
             record

@@ -616,12 +616,14 @@ fn for_each_chunk(format: Format, mut input: impl Read, (first_bytes, most_bytes
 /// ends them.
 pub type RecordBlocks<'a> = &'a mut dyn Iterator<Item = Result<Recycled<MissionRecord>, MissionError>>;
 
-/// How much of a file [`stream_mission`] parses at a time (a few thousand records).
-const STREAM_CHUNK_BYTES: usize = 1 << 20;
+/// How much of a file [`stream_mission`] parses at a time (several hundred records): less than
+/// [`PARALLEL_BYTES`], so each chunk is parsed on the reading thread alone, the pipeline's
+/// first stage, and the few chunks and blocks in flight stay in memory already touched.
+const STREAM_CHUNK_BYTES: usize = 128 << 10;
 
 /// Records a block at a time where the streaming reader takes over (and the room a new block
-/// has: a chunk of typical lines, about 200 bytes each).
-const STREAM_BLOCK_RECORDS: usize = 4096;
+/// has: most of a chunk of typical lines, about 200 bytes each).
+const STREAM_BLOCK_RECORDS: usize = 1024;
 
 /// Reads the mission at `path` on a thread of its own while `consume` uses its records, a
 /// block at a time ([`RecordBlocks`]), so that memory stays a few blocks however long the

@@ -58,9 +58,15 @@ pub struct StateTrajectory {
     pub rows: Vec<StateRow>,
 }
 
-/// Rows formatted at a time by [`write_blocks`] (its memory bound: two blocks' text), and
-/// handed over at a time by a streaming run.
-pub const ROWS_PER_BLOCK: usize = 1 << 12;
+/// Rows handed over at a time by a streaming run: small, so that the few blocks in flight
+/// stay in memory the process has already touched (README "Speed": on the machine measured,
+/// fresh memory costs about 1.4 ms a megabyte), and formatted on the writing thread, the
+/// pipeline's third stage.
+pub const ROWS_PER_BLOCK: usize = 1 << 10;
+
+/// Rows of a whole trajectory formatted at a time by [`write_states`] (the memory bound of
+/// [`write_blocks`]: two blocks' text), each block in parts on every core.
+const WHOLE_BLOCK: usize = 1 << 12;
 
 /// Blocks shorter than this are formatted on the writing thread: a thread costs more than it
 /// saves there (and the fuzzers count an exited thread's registration as a leak).
@@ -68,12 +74,13 @@ const SMALL_BLOCK: usize = 4096;
 
 /// Writes the schema as CSV, a block of rows at a time (see [`write_blocks`]).
 pub fn write_states(trajectory: &StateTrajectory, out: &mut dyn Write) -> io::Result<()> {
-    write_blocks(trajectory.rows.chunks(ROWS_PER_BLOCK).map(|rows| (trajectory.precision, rows)), out)
+    write_blocks(trajectory.rows.chunks(WHOLE_BLOCK).map(|rows| (trajectory.precision, rows)), out)
 }
 
 /// Writes the schema as CSV from blocks of rows as they come (a streaming run's, or a whole
 /// trajectory's): each block is formatted on every core while the one before it is written,
-/// in order; a small block where it is, after the one before. The texts' buffers are used
+/// in order; a small block (every block of a streaming run, [`ROWS_PER_BLOCK`]) where it is,
+/// after the one before. The texts' buffers are used
 /// again and again (a fresh one per part would make the kernel zero as much memory as the
 /// whole file takes).
 pub fn write_blocks<B: AsRef<[StateRow]> + Send + Sync>(blocks: impl IntoIterator<Item = (Precision, B)>, out: &mut dyn Write) -> io::Result<()> {
@@ -205,7 +212,7 @@ mod tests {
             StateRow { values, step: if k.is_multiple_of(3) { StepKind::Reset } else { StepKind::Integrated } }
         };
         for precision in [Precision::Single, Precision::Double] {
-            let rows: Vec<StateRow> = (0..2 * ROWS_PER_BLOCK + SMALL_BLOCK / 2 + 3).map(row).collect();
+            let rows: Vec<StateRow> = (0..2 * WHOLE_BLOCK + SMALL_BLOCK / 2 + 3).map(row).collect();
             let mut out = vec![];
             write_states(&StateTrajectory { precision, rows: rows.clone() }, &mut out).unwrap();
             let mut expected = format!("{},step\n", COLUMNS.join(","));

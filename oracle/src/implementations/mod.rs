@@ -232,8 +232,8 @@ pub fn run_writing_states(
         std::thread::scope(|scope| {
             let (send, received) = std::sync::mpsc::sync_channel::<(Precision, Recycled<StateRow>)>(2);
             let writer = scope.spawn(move || write_states_to(received, out));
-            // The blocks in the channel, the two being formatted and the one being filled.
-            let recycler = Recycler::new(ROWS_PER_BLOCK, 5);
+            // The blocks in the channel, the one being formatted and the one being filled.
+            let recycler = Recycler::new(ROWS_PER_BLOCK, 4);
             // A writer that failed has dropped its end: the run goes on, its error comes after.
             let run = implementation.run_blocks(&mut blocks, gains, options, &mut |precision, block| {
                 seen.add(&block);
