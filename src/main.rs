@@ -1,7 +1,5 @@
-// mimalloc without transparent huge pages (Cargo.toml says why).
-#[global_allocator]
-static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
-
+// The system allocator: with `sans run`'s small recycled blocks mimalloc no longer saves
+// anything and its start and exit cost more (README "Speed", sixth stop).
 fn main() {
     std::process::exit(sans_oracle::cli::main())
 }
