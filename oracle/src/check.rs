@@ -184,6 +184,17 @@ pub fn caption(id: &str) -> String {
 /// and roll against time; the pairs' differences on a log scale with their tolerances.
 pub fn write_plots(result: &FixtureResult, mission: &Mission, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut files = vec![];
+    for (kind, plot) in plots_of(result, mission) {
+        let path = dir.join(format!("{}-{kind}.svg", result.name));
+        crate::plots::draw(&path, &plot)?;
+        files.push(path);
+    }
+    Ok(files)
+}
+
+/// The plots [`write_plots`] draws, each with the kind that names its file, in order.
+fn plots_of<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(String, Plot<'a>)> {
     let spans = crate::plots::surfaced_spans(&mission.records.iter().filter(|r| r.gps_fix()).map(|r| r.time()).collect::<Vec<_>>());
     let mut plots = track_plots(result, mission);
     plots.push(("error".to_string(), error_plot(result, mission, &spans)));
@@ -195,13 +206,7 @@ pub fn write_plots(result: &FixtureResult, mission: &Mission, dir: &Path) -> any
     }
     let divergence = Plot::new(format!("{}: each pair's difference (solid) and its tolerance (dashed)", result.name), "time (s)", "difference (ft, log scale)", divergences(result, mission));
     plots.push(("divergence".to_string(), Plot { log_y: true, spans, paired: true, ..divergence }));
-    let mut files = vec![];
-    for (kind, plot) in plots {
-        let path = dir.join(format!("{}-{kind}.svg", result.name));
-        crate::plots::draw(&path, &plot)?;
-        files.push(path);
-    }
-    Ok(files)
+    plots
 }
 
 /// Per pair, the true track with the second side (solid) and the first (dashed) and the GPS
@@ -331,6 +336,59 @@ mod tests {
             let expected = lookup(id).unwrap().run(&m, &GainOverrides::default(), RunOptions::default()).unwrap();
             assert_eq!(result.run(id).states, expected.states, "{id}");
         }
+    }
+
+    /// Each plot shows what its title says: per pair the true track, the second side solid
+    /// and the first dashed, with the fix records marked, on equal axes; every run's error in
+    /// the pairs' order; depth and roll of the mission; the pairs' differences and tolerances
+    /// on a log scale; the surfaced spans shaded on every time axis. Each is drawn into its
+    /// own file.
+    #[test]
+    fn every_plot_shows_what_its_title_says() {
+        let m = mission();
+        let result = check_mission("tiny", Path::new("tiny/fixture.toml"), &m, Truth::mission_fields(&m), &pairs_to_check(&[]).unwrap()).unwrap();
+        let plots = plots_of(&result, &m);
+        let mut kinds: Vec<String> = result.pairs.iter().map(|p| format!("track-{}", p.a.replace(':', "_"))).collect();
+        kinds.extend(["error", "depth", "roll", "divergence"].map(String::from));
+        assert_eq!(plots.iter().map(|p| p.0.clone()).collect::<Vec<_>>(), kinds);
+        let fix_records: Vec<&crate::mission::MissionRecord> = m.records.iter().filter(|r| r.gps_fix()).collect();
+        let spans = crate::plots::surfaced_spans(&fix_records.iter().map(|r| r.time()).collect::<Vec<_>>());
+        assert!(!spans.is_empty());
+        let fixes: Vec<(f64, f64)> = fix_records.iter().map(|r| (r.wide[crate::mission::field::EAST], r.wide[crate::mission::field::NORTH])).collect();
+        let truth: Vec<(f64, f64)> = result.truth.positions.iter().flatten().map(|(n, e)| (*e, *n)).collect();
+        let track = |id: &str| -> Vec<(f64, f64)> { result.run(id).states.rows.iter().map(|r| (r.values[column::EAST].unwrap(), r.values[column::NORTH].unwrap())).collect() };
+        let names_and_styles = |plot: &Plot| plot.series.iter().map(|(s, style)| (s.name.to_string(), *style)).collect::<Vec<_>>();
+        for (pair, (_, plot)) in result.pairs.iter().zip(&plots) {
+            assert!(plot.equal_axes && !plot.log_y && !plot.paired && plot.spans.is_empty(), "{}", pair.a);
+            assert_eq!((plot.markers.clone(), plot.markers_label), (fixes.clone(), "GPS fix record"));
+            assert_eq!(names_and_styles(plot), [("true".to_string(), LineStyle::Solid), (pair.b.clone(), LineStyle::Solid), (pair.a.clone(), LineStyle::Dashed)]);
+            assert_eq!([&plot.series[0].0.points, &plot.series[1].0.points, &plot.series[2].0.points], [&truth, &track(&pair.b), &track(&pair.a)]);
+            assert!(plot.title.starts_with(&caption(&pair.a)) && plot.title.ends_with("tiny"), "{}", plot.title);
+        }
+        let by_kind = |kind: &str| &plots.iter().find(|p| p.0 == kind).unwrap().1;
+        let error = by_kind("error");
+        assert!(error.paired && !error.log_y && error.spans == spans);
+        let expected: Vec<(String, LineStyle)> = result.pairs.iter().flat_map(|p| [(p.b.clone(), LineStyle::Solid), (p.a.clone(), LineStyle::Dashed)]).collect();
+        assert_eq!(names_and_styles(error), expected);
+        for (series, _) in &error.series {
+            let metrics = &result.runs.iter().find(|r| r.0 == series.name).unwrap().2;
+            let points: Vec<(f64, f64)> = m.records.iter().zip(&metrics.error).filter_map(|(r, e)| Some((r.time(), (*e)?))).collect();
+            assert!(!points.is_empty());
+            assert_eq!(series.points, points, "{}", series.name);
+        }
+        for (kind, field) in [("depth", crate::mission::field::DEPTH), ("roll", crate::mission::field::ROLL)] {
+            let plot = by_kind(kind);
+            assert!(plot.spans == spans && !plot.log_y && !plot.paired, "{kind}");
+            assert_eq!(plot.series.len(), 1);
+            assert_eq!(plot.series[0].0.points, m.records.iter().map(|r| (r.time(), r.wide[field])).collect::<Vec<_>>(), "{kind}");
+        }
+        let divergence = by_kind("divergence");
+        assert!(divergence.log_y && divergence.paired && divergence.spans == spans);
+        assert_eq!(divergence.series.len(), 2 * result.pairs.len());
+        let dir = tempfile::tempdir().unwrap();
+        let files = write_plots(&result, &m, dir.path()).unwrap();
+        assert_eq!(files, kinds.iter().map(|k| dir.path().join(format!("tiny-{k}.svg"))).collect::<Vec<_>>());
+        assert!(files.iter().all(|f| std::fs::read_to_string(f).unwrap().contains("<svg")));
     }
 
     #[test]
