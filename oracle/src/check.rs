@@ -286,6 +286,24 @@ mod tests {
         assert_eq!(names, ["a", "b", "c"]);
     }
 
+    /// Every pair a fixture compared: those under the defaults (no set), then each gain set's
+    /// in the manifest's order, named by their set.
+    #[test]
+    fn all_pairs_are_the_defaults_then_each_gain_sets() {
+        let m = mission();
+        let pairs = pairs_to_check(&[]).unwrap();
+        let mut result = check_mission("tiny", Path::new("tiny/fixture.toml"), &m, Truth::mission_fields(&m), &pairs).unwrap();
+        let set = |name: &str, k3: f64| GainSet { name: name.into(), caption: String::new(), impls: vec![], k1: None, k2: None, k3: Some(k3), k4: None, kb: None };
+        result.gain_sets = check_gain_sets(&m, &result.truth, &[set("low", 0.1), set("high", 0.9)], &pairs).unwrap();
+        let seen: Vec<(Option<String>, String)> = result.all_pairs().map(|(set, p)| (set.map(String::from), p.a.clone())).collect();
+        let mut expected: Vec<(Option<String>, String)> = result.pairs.iter().map(|p| (None, p.a.clone())).collect();
+        for name in ["low", "high"] {
+            expected.extend(pairs.iter().map(|p| (Some(name.to_string()), p.0.clone())));
+        }
+        assert!(!result.pairs.is_empty());
+        assert_eq!(seen, expected);
+    }
+
     fn mission() -> Mission {
         Mission::from_fn(30, |k| {
             let mut w = crate::mission::level_record(k as f64 * 0.1, k % 10 == 0);
