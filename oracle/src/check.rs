@@ -287,9 +287,9 @@ mod tests {
     }
 
     /// Every pair a fixture compared: those under the defaults (no set), then each gain set's
-    /// in the manifest's order, named by their set.
+    /// in the manifest's order, named by their set; each compares the two runs it names.
     #[test]
-    fn all_pairs_are_the_defaults_then_each_gain_sets() {
+    fn every_pair_compared_is_listed_and_compares_the_runs_it_names() {
         let m = mission();
         let pairs = pairs_to_check(&[]).unwrap();
         let mut result = check_mission("tiny", Path::new("tiny/fixture.toml"), &m, Truth::mission_fields(&m), &pairs).unwrap();
@@ -302,6 +302,16 @@ mod tests {
         }
         assert!(!result.pairs.is_empty());
         assert_eq!(seen, expected);
+        // Each pair's result compares the two runs it names, under the defaults and each set.
+        for p in &result.pairs {
+            assert_eq!(*p, compare_runs((&p.a, result.run(&p.a)), (&p.b, result.run(&p.b)), p.class, &GainOverrides::default(), &m), "{} {}", p.a, p.b);
+        }
+        let (runs, results) = run_pairs(&m, &result.gain_sets[1].set.gains().unwrap(), &result.truth, &pairs).unwrap();
+        let run = |id: &str| &runs.iter().find(|r| r.0 == id).unwrap().1;
+        for p in &results {
+            assert_eq!(*p, compare_runs((&p.a, run(&p.a)), (&p.b, run(&p.b)), p.class, &result.gain_sets[1].set.gains().unwrap(), &m), "{} {}", p.a, p.b);
+        }
+        assert_eq!(results, result.gain_sets[1].pairs);
     }
 
     fn mission() -> Mission {
