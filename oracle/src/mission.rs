@@ -516,8 +516,23 @@ fn parse_tokens<'t>(tokens: impl Iterator<Item = &'t str>) -> Result<Readings, (
 /// cross it. Only then (and at the edge of the `f32` range) is the token parsed a second time,
 /// which spares the second parse of almost every field (reading the thesis mission: 2.11 ms
 /// with two parses, 1.74 ms with this) without giving up the single rounding.
+///
+/// Where `f32`s are normal and their neighbours finite (2⁻¹²⁶ ≤ |`wide`| < 2¹²⁷) the midpoints
+/// are told by bits: an `f32` step there is 2²⁹ `f64` steps, so `wide` is a midpoint exactly
+/// when the low 29 bits of its significand are 2²⁸ (at a binade's top too: the midpoint below
+/// a power of two is an odd multiple of the lower binade's half step). Elsewhere
+/// [`single_reading_by_neighbours`] finds the neighbours (`tests::a_midpoint_is_told_by_bits`).
 #[inline]
 fn single_reading(wide: f64) -> Option<f32> {
+    let bits = wide.to_bits();
+    if ((1023 - 126)..=(1023 + 126)).contains(&((bits >> 52) & 0x7ff)) {
+        return (bits & 0x1fff_ffff != 0x1000_0000).then_some(wide as f32);
+    }
+    single_reading_by_neighbours(wide)
+}
+
+/// [`single_reading`] by the two `f32`s around `wide` and the midpoint between them.
+fn single_reading_by_neighbours(wide: f64) -> Option<f32> {
     let narrowed = wide as f32;
     let back = f64::from(narrowed);
     if back == wide {
@@ -1105,6 +1120,48 @@ mod tests {
             for y in [x, x.next_up(), x.next_down(), -x] {
                 check(y);
             }
+        }
+    }
+
+    /// Telling a midpoint by bits gives what finding the neighbours gives: on every binade's
+    /// edges, on the midpoints around random `f32`s and a step either side, on random doubles
+    /// near and far from `f32`s, and at the range's edges (zero, subnormals, overflow).
+    #[test]
+    fn a_midpoint_is_told_by_bits() {
+        use rand::{Rng, SeedableRng};
+        let same = |wide: f64| assert_eq!(single_reading(wide).map(f32::to_bits), single_reading_by_neighbours(wide).map(f32::to_bits), "{wide:e} {:#x}", wide.to_bits());
+        let around = |x: f32| {
+            for neighbour in [x.next_up(), x.next_down()] {
+                let midpoint = (f64::from(x) + f64::from(neighbour)) / 2.0;
+                for wide in [f64::from(x), midpoint, midpoint.next_up(), midpoint.next_down()] {
+                    same(wide);
+                    same(-wide);
+                }
+            }
+        };
+        for e in -150..=128 {
+            let power = 2f64.powi(e);
+            around(power as f32);
+            for wide in [power, power.next_up(), power.next_down(), power * 1.5, f64::from((power as f32).next_down()) * 1.000_000_01] {
+                same(wide);
+                same(-wide);
+            }
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(29);
+        let mut midpoints = 0;
+        for _ in 0..200_000 {
+            let x = f32::from_bits(rng.gen());
+            if x.is_finite() {
+                around(x);
+                midpoints += usize::from(single_reading((f64::from(x) + f64::from(x.next_up())) / 2.0).is_none());
+            }
+            same(f64::from_bits(rng.gen()));
+            same(f64::from(x) * (1.0 + rng.gen_range(-1e-7..1e-7)));
+        }
+        assert!(midpoints > 100_000, "{midpoints}");
+        for wide in [0.0, -0.0, f64::MIN_POSITIVE, 1e-46, 1e-40, f64::from(f32::MAX), f64::from(f32::MAX) * 1.000_000_01, 1e39, f64::MAX, f64::INFINITY, f64::NAN] {
+            same(wide);
+            same(-wide);
         }
     }
 
