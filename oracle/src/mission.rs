@@ -861,12 +861,99 @@ fn short_decimal(token: &[u8]) -> Option<(f64, f32, usize)> {
     }
     // At most 19 digits cannot wrap a u64; anything longer goes to the general parser.
     let digits = whole_digits + after_point;
-    if digits == 0 || digits > 19 || m >= 1 << 53 || after_point > 22 || token.get(i).is_some_and(|b| !b.is_ascii_whitespace()) {
+    if digits == 0 || digits > 19 || m >= 1 << 53 {
+        return None;
+    }
+    if matches!(token.get(i), Some(b'e' | b'E')) {
+        let (wide, end) = with_exponent(token, i, m, after_point)?;
+        let single = single_reading(wide).unwrap_or_else(|| reread_single(&token[start..end]));
+        return Some(if negative { (-wide, -single, end) } else { (wide, single, end) });
+    }
+    if after_point > 22 || token.get(i).is_some_and(|b| !b.is_ascii_whitespace()) {
         return None;
     }
     let wide = m as f64 / POWERS_F64[after_point];
     let single = if m < 1 << 24 && after_point <= 10 { m as f32 / POWERS_F32[after_point] } else { single_reading(wide).unwrap_or_else(|| reread_single(&token[start..i])) };
     Some(if negative { (-wide, -single, i) } else { (wide, single, i) })
+}
+
+/// The double reading of `m · 10^(exponent − after_point)`, the exponent `(e|E)[+-]digits` at
+/// `token[at..]` (at most four digits, ended by whitespace or the end), and where it ends;
+/// `None` where the power of ten `p` is outside −45…22 or the product cannot be told
+/// correctly rounded. Up to |`p`| = 22 it is Clinger's one multiplication or division; below,
+/// one product with 10^`p` as a double-double ([`times_tenth_power`]) — the rate-bias fields
+/// of a `sim-lisp` mission, `e-30` to `e-45`, are a tenth of its fields.
+#[inline]
+fn with_exponent(token: &[u8], at: usize, m: u64, after_point: usize) -> Option<(f64, usize)> {
+    let sign = token.get(at + 1).copied();
+    let from = at + 1 + usize::from(matches!(sign, Some(b'-' | b'+')));
+    let (exponent, end) = digit_run(token, from, 0);
+    if end == from || end - from > 4 || token.get(end).is_some_and(|b| !b.is_ascii_whitespace()) {
+        return None;
+    }
+    let power = if sign == Some(b'-') { -(exponent as i64) } else { exponent as i64 } - after_point as i64;
+    let x = m as f64;
+    let wide = match power {
+        0..=22 => x * POWERS_F64[power as usize],
+        -22..=-1 => x / POWERS_F64[-power as usize],
+        -45..=-23 => times_tenth_power(x, TENTH_POWERS[(-power - 23) as usize])?,
+        _ => return None,
+    };
+    Some((wide, end))
+}
+
+/// 10⁻²³ … 10⁻⁴⁵ as double-doubles: the nearest double, and the nearest double to the rest
+/// (made with Python's exact fractions: `float(X)`, `float(X - Fraction(float(X)))` for
+/// `X = Fraction(1, 10**k)`; `tests::tenth_powers_are_double_doubles` checks both parts).
+const TENTH_POWERS: [(f64, f64); 23] = [
+    (1e-23, 3.956530198510069e-40),
+    (1e-24, 7.629950044829718e-41),
+    (1e-25, -3.849486974919184e-42),
+    (1e-26, -3.849486974919184e-43),
+    (1e-27, -3.849486974919184e-44),
+    (1e-28, 2.876745653839938e-45),
+    (1e-29, 5.679342582489572e-46),
+    (1e-30, -8.333642060758599e-47),
+    (1e-31, -8.333642060758598e-48),
+    (1e-32, -5.59673099762419e-49),
+    (1e-33, -5.596730997624191e-50),
+    (1e-34, 7.232539610818348e-51),
+    (1e-35, -7.8575451945823805e-53),
+    (1e-36, 5.8961572557722515e-53),
+    (1e-37, -6.632427322784916e-54),
+    (1e-38, 3.8080598260127236e-55),
+    (1e-39, 7.070712060011985e-56),
+    (1e-40, 7.070712060011986e-57),
+    (1e-41, -5.761291134237854e-59),
+    (1e-42, -3.76231293568869e-59),
+    (1e-43, -7.745042713519821e-60),
+    (1e-44, 4.700987842202463e-61),
+    (1e-45, 1.589480203271892e-62),
+];
+
+/// The nearest double to `x · 10^-k` (`x` an integer below 2⁵³, `power` 10^-k as a
+/// double-double), or `None` where that cannot be told. The product with the high part is
+/// exact as a sum of two doubles (Dekker's product), the low part's adds a term of about
+/// 2⁻¹⁰⁴ of the value, so the sum is within about 2⁻¹⁰³ of it; its rounding is the value's
+/// unless the sum is that close to halfway between two doubles (never exactly halfway:
+/// `x · 10^-k` is not a binary fraction for k ≥ 23) or the rounded sum is a power of two.
+fn times_tenth_power(x: f64, (high, low): (f64, f64)) -> Option<f64> {
+    let split = |a: f64| {
+        let c = 134_217_729.0 * a;
+        let a_high = c - (c - a);
+        (a_high, a - a_high)
+    };
+    let ((x_high, x_low), (h_high, h_low)) = (split(x), split(high));
+    let product = x * high;
+    let error = ((x_high * h_high - product) + x_high * h_low + x_low * h_high) + x_low * h_low;
+    let rest = error + x * low;
+    let rounded = product + rest;
+    // What was rounded off (exact but for a rounding of 2⁻⁵³ of it) and half a step there.
+    let off = (product - rounded) + rest;
+    let bits = rounded.to_bits();
+    let half_step = f64::from_bits(bits & 0x7ff0_0000_0000_0000) * (f64::EPSILON / 2.0);
+    let clear = half_step - off.abs() > half_step * 2f64.powi(-30);
+    (clear && bits & 0x000f_ffff_ffff_ffff != 0 && rounded.is_normal()).then_some(rounded)
 }
 
 /// The decimal digits of `token` from `i` on, accumulated onto `m` (wrapping: the caller
@@ -976,10 +1063,38 @@ mod tests {
             single_fast += usize::from(digits.trim_start_matches('0').len() <= 7 && digits.len() - point <= 10);
         }
         assert!(taken > 100_000 && single_fast > 10_000, "{taken} {single_fast}");
+        // Small significands with more than ten digits after the point: the f32 is not one
+        // division there (10¹¹ is not an f32), so it comes from the f64.
+        for (text, value) in [
+            ("4.970373", 4.970373),
+            ("-0.0009656013", -0.0009656013),
+            ("-0.0", -0.0),
+            ("5.", 5.0),
+            (".5", 0.5),
+            ("9007199254740991", 9007199254740991.0),
+            ("0.16777217", 0.16777217),
+            ("0.00000000001", 0.00000000001),
+            ("-0.000000000012345", -0.000000000012345),
+            ("0.0000000000000003", 0.0000000000000003),
+        ] {
+            let (wide, single, _) = short_decimal(text.as_bytes()).unwrap();
+            assert_eq!((wide.to_bits(), single.to_bits()), (f64::to_bits(value), (text.parse::<f32>().unwrap()).to_bits()), "{text}");
+        }
+    }
+
+    /// What the short path leaves to the general parser (which reads or refuses it): too
+    /// many digits, other signs and separators, bad exponents, bytes that are not ASCII digits.
+    #[test]
+    fn the_short_path_leaves_the_rest_to_the_general_parser() {
         for text in [
             "9007199254740992",
             "0.12345678901234567890123",
-            "1e5",
+            "1e",
+            "1e+",
+            "1e-",
+            "1e12345",
+            "1e5x",
+            "1e-46",
             "+1",
             ".",
             "-",
@@ -1001,22 +1116,63 @@ mod tests {
         for bytes in [&b"1234567\xb0"[..], b"0.123456\xb0 1", b"12\xc3\xa9 34567", b"1234567\xff"] {
             assert_eq!(short_decimal(bytes), None, "{bytes:?}");
         }
-        // Small significands with more than ten digits after the point: the f32 is not one
-        // division there (10¹¹ is not an f32), so it comes from the f64.
-        for (text, value) in [
-            ("4.970373", 4.970373),
-            ("-0.0009656013", -0.0009656013),
-            ("-0.0", -0.0),
-            ("5.", 5.0),
-            (".5", 0.5),
-            ("9007199254740991", 9007199254740991.0),
-            ("0.16777217", 0.16777217),
-            ("0.00000000001", 0.00000000001),
-            ("-0.000000000012345", -0.000000000012345),
-            ("0.0000000000000003", 0.0000000000000003),
-        ] {
-            let (wide, single, _) = short_decimal(text.as_bytes()).unwrap();
-            assert_eq!((wide.to_bits(), single.to_bits()), (f64::to_bits(value), (text.parse::<f32>().unwrap()).to_bits()), "{text}");
+    }
+
+    /// Decimals with an exponent (random digits, point and exponent, so powers of ten from
+    /// −80 to 40): every one the short path takes is std's reading in both types, and it takes
+    /// most of those whose power of ten is from −45 to 22.
+    #[test]
+    fn exponent_decimals_are_read_as_std_reads_them() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(45);
+        let (mut in_range, mut taken) = (0, 0);
+        for _ in 0..300_000 {
+            let digits: String = (0..rng.gen_range(1..=17)).map(|_| char::from(b'0' + rng.gen_range(0..10u8))).collect();
+            let point = rng.gen_range(0..=digits.len());
+            let exponent: i32 = rng.gen_range(-60..=30);
+            let sign = if rng.gen_bool(0.5) { "-" } else { "" };
+            let e = ["e", "E", "e+"][rng.gen_range(0..3)];
+            let e = if exponent < 0 { "e" } else { e };
+            let text = format!("{sign}{}.{}{e}{exponent}", &digits[..point], &digits[point..]);
+            let power = i64::from(exponent) - (digits.len() - point) as i64;
+            let significand: u64 = digits.parse().unwrap();
+            let eligible = (-45..=22).contains(&power) && significand < 1 << 53;
+            in_range += usize::from(eligible);
+            let Some((wide, single, used)) = short_decimal(format!("{text} 1").as_bytes()) else { continue };
+            assert!(eligible, "{text}");
+            assert_eq!(short_decimal(text.as_bytes()), Some((wide, single, used)), "{text}");
+            assert_eq!(used, text.len(), "{text}");
+            assert_eq!(wide.to_bits(), text.parse::<f64>().unwrap().to_bits(), "{text}");
+            assert_eq!(single.to_bits(), text.parse::<f32>().unwrap().to_bits(), "{text}");
+            taken += 1;
+        }
+        assert!(taken * 100 > in_range * 99 && in_range > 100_000, "{taken} of {in_range}");
+        // Typical rate-bias fields, and halfway cases of the double-double path's neighbours.
+        for text in ["-5.8278177e-30", "2.1052547e-6", "1.0e-45", "9.999999e-24", "4.9406564584124654e-324", "1e22", "1e-22", "123e-25"] {
+            if let Some((wide, single, _)) = short_decimal(text.as_bytes()) {
+                assert_eq!((wide.to_bits(), single.to_bits()), (text.parse::<f64>().unwrap().to_bits(), text.parse::<f32>().unwrap().to_bits()), "{text}");
+            }
+        }
+    }
+
+    /// Each tenth power's high part is the nearest double to it, its low part at most half a
+    /// step of the high part, and together they give products of powers of ten that std reads
+    /// from their decimals (which a low part wrong beyond 2⁻¹⁰⁰ would miss).
+    #[test]
+    fn tenth_powers_are_double_doubles() {
+        for (k, (high, low)) in (23..).zip(TENTH_POWERS) {
+            assert_eq!(high, format!("1e-{k}").parse::<f64>().unwrap(), "{k}");
+            assert!(low != 0.0 && low.abs() <= (high.next_up() - high) / 2.0, "{k}");
+            for (j, x) in POWERS_F64.iter().enumerate().filter(|(j, _)| *j <= 15) {
+                for m in [1.0, 3.0, 7.0, 9.0, 123_456_789.0] {
+                    if m * x >= 2f64.powi(53) {
+                        continue;
+                    }
+                    if let Some(product) = times_tenth_power(m * x, (high, low)) {
+                        assert_eq!(product, format!("{}e{}", m as u64, j as i64 - k).parse::<f64>().unwrap(), "{m} 1e{j} 1e-{k}");
+                    }
+                }
+            }
         }
     }
 
