@@ -847,7 +847,9 @@ const POWERS_F32: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9,
 /// Clinger's fast path holds: the digits as an integer `m` and `k` digits after the point,
 /// `m / 10^k` with `m` and `10^k` exact is one correctly rounded division — for the `f64` when
 /// `m < 2⁵³` and `k ≤ 22`, for the `f32` when `m < 2²⁴` and `k ≤ 10` (else the `f32` comes from
-/// [`single_reading`] or a second parse). Typical mission fields are all short.
+/// [`single_reading`] or a second parse). With an exponent, `[-]digits[.digits](e|E)[+-]digits`,
+/// the `f64` comes from [`with_exponent`] and the `f32` from [`single_reading`] or a second
+/// parse. Typical mission fields are all short.
 #[inline]
 fn short_decimal(token: &[u8]) -> Option<(f64, f32, usize)> {
     let negative = token.first() == Some(&b'-');
@@ -1039,6 +1041,11 @@ mod tests {
         read_mission_from(Path::new(name), text.as_bytes())
     }
 
+    /// One to `most` random decimal digits.
+    fn random_digits(rng: &mut impl rand::Rng, most: usize) -> String {
+        (0..rng.gen_range(1..=most)).map(|_| char::from(b'0' + rng.gen_range(0..10u8))).collect()
+    }
+
     /// The short-decimal path gives std's readings of every token it takes (random digit
     /// strings around its limits: 2⁵³ and 2²⁴ significands, 22 and 10 digits after the point),
     /// takes the typical mission field, and leaves everything else to the general parser.
@@ -1048,7 +1055,7 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(53);
         let (mut taken, mut single_fast) = (0, 0);
         for _ in 0..200_000 {
-            let digits: String = (0..rng.gen_range(1..=20)).map(|_| char::from(b'0' + rng.gen_range(0..10u8))).collect();
+            let digits = random_digits(&mut rng, 20);
             let point = rng.gen_range(0..=digits.len());
             let sign = if rng.gen_bool(0.5) { "-" } else { "" };
             let text = format!("{sign}{}.{}", &digits[..point], &digits[point..]);
@@ -1127,7 +1134,7 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(45);
         let (mut in_range, mut taken) = (0, 0);
         for _ in 0..300_000 {
-            let digits: String = (0..rng.gen_range(1..=17)).map(|_| char::from(b'0' + rng.gen_range(0..10u8))).collect();
+            let digits = random_digits(&mut rng, 17);
             let point = rng.gen_range(0..=digits.len());
             let exponent: i32 = rng.gen_range(-60..=30);
             let sign = if rng.gen_bool(0.5) { "-" } else { "" };
