@@ -781,13 +781,14 @@ fn split_at_lines(text: &[u8], n: usize) -> Vec<&[u8]> {
 fn parse_lines(format: Format, text: &[u8], out: &mut Vec<MissionRecord>) -> bool {
     let mut start = 0;
     for end in memchr::memchr_iter(b'\n', text) {
-        let line = &text[std::mem::replace(&mut start, end + 1)..end];
-        if line.len() + 1 > MAX_LINE_BYTES {
+        let from = std::mem::replace(&mut start, end + 1);
+        if end - from + 1 > MAX_LINE_BYTES {
             return false;
         }
-        let line = line.strip_suffix(b"\r").unwrap_or(line);
+        let to = if end > from && text[end - 1] == b'\r' { end - 1 } else { end };
+        let line = &text[from..to];
         let parsed = match format {
-            Format::Dat => fast_fields(line),
+            Format::Dat => fast_fields(text, from..to),
             Format::Csv => std::str::from_utf8(line).ok().and_then(|line| parse_tokens(line.split(',').map(str::trim)).ok()),
         };
         let Some((wide, single)) = parsed else { return false };
@@ -801,7 +802,8 @@ fn parse_lines(format: Format, text: &[u8], out: &mut Vec<MissionRecord>) -> boo
 
 /// The 16 fields of a `traject.dat` line, each a plain decimal (`[+-]digits[.digits][e[+-]digits]`)
 /// parsed where it stands; `None` for anything else (which the streaming reader then judges).
-fn fast_fields(line: &[u8]) -> Option<Readings> {
+fn fast_fields(text: &[u8], line: std::ops::Range<usize>) -> Option<Readings> {
+    let (from, line) = (line.start, &text[line]);
     let (mut wide, mut single) = ([0.0f64; 16], [0.0f32; 16]);
     let (mut i, mut count) = (0, 0);
     loop {
@@ -814,7 +816,7 @@ fn fast_fields(line: &[u8]) -> Option<Readings> {
         if count == 16 {
             return None;
         }
-        if let Some((w, s, used)) = short_decimal(&line[i..]) {
+        if let Some((w, s, used)) = typical_decimal(text, from + i).or_else(|| short_decimal(&line[i..])) {
             (wide[count], single[count]) = (w, s);
             count += 1;
             i += used;
@@ -836,6 +838,85 @@ fn fast_fields(line: &[u8]) -> Option<Readings> {
         i += used;
     }
     (count == 16).then_some((wide, single))
+}
+
+/// `0x0101…01`: one in every byte of a word.
+const BYTES: u64 = u64::MAX / 255;
+
+/// The lowest `n` bytes of a word set (`n` < 8).
+#[inline(always)]
+fn low_bytes(n: usize) -> u64 {
+    (1 << (8 * n)) - 1
+}
+
+/// The lowest byte of `x` below `k` (≤ 128) is the lowest one with its high bit set here (a
+/// borrow runs upwards only, so bytes above it may be marked too).
+#[inline(always)]
+fn below(x: u64, k: u8) -> u64 {
+    x.wrapping_sub(BYTES * u64::from(k)) & !x & (BYTES * 0x80)
+}
+
+/// The index of the lowest marked byte of the two words `(low, high)` (16 when none is).
+#[inline(always)]
+fn first_marked(low: u64, high: u64) -> usize {
+    if low != 0 {
+        low.trailing_zeros() as usize / 8
+    } else {
+        8 + high.trailing_zeros() as usize / 8
+    }
+}
+
+/// [`short_decimal`] of the typical field, `[-]digits[.digits]` of at most 15 bytes after its
+/// sign, read from `text[at..]` in one piece: its 16 bytes after the sign as two words, the
+/// token's end (the first byte below `!`) and its point found in all of them at once, the
+/// point taken out, every other byte checked a digit and the digits read eight at a time.
+/// `None` for any other token (an exponent, a longer one) or where fewer than 17 bytes follow
+/// `at`; [`short_decimal`] then reads it.
+#[inline(always)]
+fn typical_decimal(text: &[u8], at: usize) -> Option<(f64, f32, usize)> {
+    let window: &[u8; 17] = text.get(at..at + 17)?.try_into().ok()?;
+    let negative = window[0] == b'-';
+    let start = usize::from(negative);
+    let word = |k: usize| u64::from_le_bytes(window[start + k..start + k + 8].try_into().expect("eight bytes"));
+    let (low, high) = (word(0), word(8));
+    let length = first_marked(below(low, b'!'), below(high, b'!'));
+    if length == 0 || length == 16 || !window[start + length].is_ascii_whitespace() {
+        return None;
+    }
+    let points = BYTES * u64::from(b'.');
+    let point = first_marked(below(low ^ points, 1), below(high ^ points, 1));
+    // The digits, the point taken out: bytes 0..count of (low, high).
+    let (low, high, count, after_point) = match point {
+        p if p >= length => (low, high, length, 0),
+        p if p < 8 => (low & low_bytes(p) | (low >> 8) & !low_bytes(p) | high << 56, high >> 8, length - 1, length - p - 1),
+        p => (low, high & low_bytes(p - 8) | (high >> 8) & !low_bytes(p - 8), length - 1, length - p - 1),
+    };
+    if count == 0 {
+        return None;
+    }
+    // Each byte's digit value; a byte's high bit is set in `not_digits` where it is no digit
+    // (below `0` by the subtraction, above `9` by the addition).
+    let not_digits = |x: u64, mask: u64| (x.wrapping_sub(BYTES * 0x30) | x.wrapping_add(BYTES * 0x46)) & (BYTES * 0x80) & mask;
+    let m = if count <= 8 {
+        let mask = if count == 8 { u64::MAX } else { low_bytes(count) };
+        if not_digits(low, mask) != 0 {
+            return None;
+        }
+        // The digits moved to the top of the word (the bytes past them shifted out), zeros
+        // (digit 0) below them.
+        parse_eight(low.wrapping_sub(BYTES * 0x30) << (8 * (8 - count)))
+    } else {
+        let mask = low_bytes(count - 8);
+        if not_digits(low, u64::MAX) | not_digits(high, mask) != 0 {
+            return None;
+        }
+        let rest = parse_eight(high.wrapping_sub(BYTES * 0x30) << (8 * (16 - count)));
+        parse_eight(low.wrapping_sub(BYTES * 0x30)) * POWERS_U64[count - 8] + rest
+    };
+    // At most 15 digits: `m` < 10¹⁵ < 2⁵³, and at most 14 of them after the point.
+    let wide = m as f64 / POWERS_F64[after_point];
+    let single = if m < 1 << 24 && after_point <= 10 { m as f32 / POWERS_F32[after_point] } else { single_reading(wide).unwrap_or_else(|| reread_single(&window[start..start + length])) };
+    Some(if negative { (-wide, -single, start + length) } else { (wide, single, start + length) })
 }
 
 /// Exact powers of ten: every one up to 10²² is an `f64`, up to 10¹⁰ an `f32`.
@@ -1089,6 +1170,63 @@ mod tests {
         }
     }
 
+    /// The typical path reads every plain token of up to 15 bytes after its sign (and with
+    /// fewer than 2⁵³ as its digits) as the short path does, and reads nothing else: random
+    /// tokens with stray bytes (exponents, signs, second points, letters, bytes outside ASCII)
+    /// and random ends (whitespace, control bytes, more text), with the 17 bytes it reads.
+    #[test]
+    fn the_typical_path_reads_as_the_short_path() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let (mut plain, mut taken) = (0, 0);
+        for _ in 0..300_000 {
+            let digits = random_digits(&mut rng, 17);
+            let point = rng.gen_range(0..=digits.len() + 1);
+            let mut token = digits.into_bytes();
+            if point <= token.len() {
+                token.insert(point, b'.');
+            }
+            if rng.gen_bool(0.2) {
+                let at = rng.gen_range(0..=token.len());
+                let stray = b"eE+-.x\xff\x00/:";
+                token.insert(at, stray[rng.gen_range(0..stray.len())]);
+            }
+            let negative = rng.gen_bool(0.5);
+            if negative {
+                token.insert(0, b'-');
+            }
+            let ends = b"  \t\r\n\x0b\x0c\x00\x01!1-";
+            let end = ends[rng.gen_range(0..ends.len())];
+            let text = [&token[..], &[end], b"0123456789 0123456789"].concat();
+            let typical = typical_decimal(&text, 0);
+            let short = short_decimal(&text);
+            if let Some(read) = typical {
+                assert_eq!(Some(read), short, "{:?}", String::from_utf8_lossy(&text));
+                taken += 1;
+            }
+            let unsigned = &token[usize::from(negative)..];
+            let is_plain = unsigned.iter().filter(|b| **b == b'.').count() <= 1 && unsigned.iter().all(|b| b.is_ascii_digit() || *b == b'.') && unsigned.iter().any(u8::is_ascii_digit);
+            let small = unsigned.iter().filter(|b| b.is_ascii_digit()).fold(0u128, |m, b| m * 10 + u128::from(b - b'0')) < 1 << 53;
+            if is_plain && small && unsigned.len() <= 15 && end.is_ascii_whitespace() {
+                assert!(typical.is_some(), "{:?}", String::from_utf8_lossy(&text));
+                plain += 1;
+            }
+        }
+        assert!(plain > 50_000 && taken >= plain, "{plain} {taken}");
+        // Edges: no digits, a point at either end, signed zeros.
+        for (token, read) in
+            [(".", None), ("-.", None), ("-", None), ("", None), ("5.", Some(5.0)), (".5", Some(0.5)), ("-.5", Some(-0.5)), ("-0", Some(-0.0)), ("999999999999999", Some(999_999_999_999_999.0))]
+        {
+            let text = format!("{token}                 ");
+            let typical = typical_decimal(text.as_bytes(), 0);
+            assert_eq!(typical.map(|(wide, _, _)| wide.to_bits()), read.map(f64::to_bits), "{token:?}");
+            assert_eq!(typical, typical.and(short_decimal(text.as_bytes())), "{token:?}");
+        }
+        // Fewer than 17 bytes from the token on: left to the short path.
+        assert_eq!(typical_decimal(b"1.5 ", 0), None);
+        assert_eq!(typical_decimal(b"1.5             x", 0).map(|(w, _, used)| (w, used)), Some((1.5, 3)));
+    }
+
     /// What the short path leaves to the general parser (which reads or refuses it): too
     /// many digits, other signs and separators, bad exponents, bytes that are not ASCII digits.
     #[test]
@@ -1212,7 +1350,7 @@ mod tests {
                 assert_eq!(single_reading(wide).unwrap_or_else(|| reread_single(text.as_bytes())).to_bits(), direct.to_bits(), "{text}");
                 // The whole-file reader's fast path reads it the same.
                 let line = format!("{text}{}", " 0".repeat(15));
-                assert_eq!(fast_fields(line.as_bytes()).unwrap().1[0].to_bits(), direct.to_bits(), "{text}");
+                assert_eq!(fast_fields(line.as_bytes(), 0..line.len()).unwrap().1[0].to_bits(), direct.to_bits(), "{text}");
                 narrowing_would_be_wrong += usize::from((wide as f32).to_bits() != direct.to_bits());
             }
         }
