@@ -149,9 +149,12 @@ fn exact_digits(x: f32) -> Option<usize> {
     if !(-14..0).contains(&q) {
         return None;
     }
-    let n = m * 5u64.pow(q.unsigned_abs());
+    let n = m * POWERS_OF_FIVE[q.unsigned_abs() as usize];
     (n < 10_000_000_000).then(|| n.ilog10() as usize + 1)
 }
+
+/// 5⁰ … 5¹⁴ (a table: `pow` is a loop).
+const POWERS_OF_FIVE: [u64; 15] = [1, 5, 25, 125, 625, 3_125, 15_625, 78_125, 390_625, 1_953_125, 9_765_625, 48_828_125, 244_140_625, 1_220_703_125, 6_103_515_625];
 
 /// The significant digits of a finite non-zero decimal written by `zmij` (sign, point and
 /// exponent removed, no leading or trailing zeros), and where the point goes: the value is
@@ -1225,6 +1228,11 @@ mod tests {
         // Fewer than 17 bytes from the token on: left to the short path.
         assert_eq!(typical_decimal(b"1.5 ", 0), None);
         assert_eq!(typical_decimal(b"1.5             x", 0).map(|(w, _, used)| (w, used)), Some((1.5, 3)));
+    }
+
+    #[test]
+    fn powers_of_five_are_powers_of_five() {
+        assert!(POWERS_OF_FIVE.iter().enumerate().all(|(k, p)| *p == 5u64.pow(k as u32)));
     }
 
     /// What the short path leaves to the general parser (which reads or refuses it): too
