@@ -10,6 +10,7 @@
 # From the repository root after `cargo build --release`:
 #   bash tools/speed/whole-process.sh          (SANS=path/to/sans to use another binary)
 set -euo pipefail
+[ -n "${EPOCHREALTIME:-}" ] || { echo "whole-process.sh: needs bash 5 (EPOCHREALTIME)" >&2; exit 2; }
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 SANS="${SANS:-$ROOT/target/release/sans}"
 RUNS="${RUNS:-5}"
@@ -33,7 +34,10 @@ sed -e 's/dumpf = fopen("dump.txt", "w");//' -e 's/dump(ins1, newSample.time, [^
 g++ -O2 -ffp-contract=off -o original original.cpp
 cp "$CC"/*.lisp .
 median() { sort -n | awk '{ a[NR] = $1 } END { print a[int((NR + 1) / 2)] }'; }
-seconds() { local s e; s=$(date +%s.%N); "$@" > /dev/null 2>&1; e=$(date +%s.%N); echo "$e - $s" | bc -l; }
+# The clock is bash's own EPOCHREALTIME (bash 5, checked above): timing with `$(date +%s.%N)`, as this script
+# did up to the sixth stop, counted the start of one more process (about 2 ms here) into every time.
+export LC_ALL=C
+seconds() { local s e; s=$EPOCHREALTIME; "$@" > /dev/null 2>&1; e=$EPOCHREALTIME; echo "$e - $s" | bc -l; }
 # The original, `sans run` and the floor alternate, run by run, so that a drift in this
 # machine's speed (seen: ±20 % within minutes) falls on all three; each one's median is reported.
 # The floor is one process writing the states' bytes (zeros) over its previous output, as
