@@ -1175,8 +1175,9 @@ mod tests {
 
     /// The typical path reads every plain token of up to 15 bytes after its sign (and with
     /// fewer than 2⁵³ as its digits) as the short path does, and reads nothing else: random
-    /// tokens with stray bytes (exponents, signs, second points, letters, bytes outside ASCII)
-    /// and random ends (whitespace, control bytes, more text), with the 17 bytes it reads.
+    /// tokens with stray bytes (exponents, signs, second points, letters, bytes outside ASCII —
+    /// 0xB5 among them, which either half of the digit test alone would take) and random ends
+    /// (whitespace, control bytes, more text), with the 17 bytes it reads.
     #[test]
     fn the_typical_path_reads_as_the_short_path() {
         use rand::{Rng, SeedableRng};
@@ -1191,7 +1192,7 @@ mod tests {
             }
             if rng.gen_bool(0.2) {
                 let at = rng.gen_range(0..=token.len());
-                let stray = b"eE+-.x\xff\x00/:";
+                let stray = b"eE+-.x\xff\xb5\x00/:";
                 token.insert(at, stray[rng.gen_range(0..stray.len())]);
             }
             let negative = rng.gen_bool(0.5);
@@ -1216,10 +1217,23 @@ mod tests {
             }
         }
         assert!(plain > 50_000 && taken >= plain, "{plain} {taken}");
-        // Edges: no digits, a point at either end, signed zeros.
-        for (token, read) in
-            [(".", None), ("-.", None), ("-", None), ("", None), ("5.", Some(5.0)), (".5", Some(0.5)), ("-.5", Some(-0.5)), ("-0", Some(-0.0)), ("999999999999999", Some(999_999_999_999_999.0))]
-        {
+        // Edges: no digits, a point at either end, signed zeros, two stray bytes eight apart
+        // (one in each word, in the same place), more than ten digits after the point of a
+        // small significand (the `f32` then from the `f64`: 10¹¹ is no `f32`).
+        for (token, read) in [
+            (".", None),
+            ("-.", None),
+            ("-", None),
+            ("", None),
+            ("1-2345678-1", None),
+            ("-1.2345678.12", None),
+            ("0.00000000001", Some(1e-11)),
+            ("5.", Some(5.0)),
+            (".5", Some(0.5)),
+            ("-.5", Some(-0.5)),
+            ("-0", Some(-0.0)),
+            ("999999999999999", Some(999_999_999_999_999.0)),
+        ] {
             let text = format!("{token}                 ");
             let typical = typical_decimal(text.as_bytes(), 0);
             assert_eq!(typical.map(|(wide, _, _)| wide.to_bits()), read.map(f64::to_bits), "{token:?}");
