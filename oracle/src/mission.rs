@@ -819,7 +819,8 @@ fn fast_fields(text: &[u8], line: std::ops::Range<usize>) -> Option<Readings> {
         if count == 16 {
             return None;
         }
-        if let Some((w, s, used)) = typical_decimal(text, from + i).or_else(|| short_decimal(&line[i..])) {
+        // The spaces after a typical field come with it: no byte-by-byte skip for them.
+        if let Some((w, s, used)) = typical_decimal(text, from + i).map(|((w, s, used), spaces)| (w, s, used + spaces)).or_else(|| short_decimal(&line[i..])) {
             (wide[count], single[count]) = (w, s);
             count += 1;
             i += used;
@@ -852,74 +853,80 @@ fn low_bytes(n: usize) -> u64 {
     (1 << (8 * n)) - 1
 }
 
-/// The lowest byte of `x` below `k` (≤ 128) is the lowest one with its high bit set here (a
-/// borrow runs upwards only, so bytes above it may be marked too).
-#[inline(always)]
-fn below(x: u64, k: u8) -> u64 {
-    x.wrapping_sub(BYTES * u64::from(k)) & !x & (BYTES * 0x80)
-}
-
-/// The index of the lowest marked byte of the two words `(low, high)` (16 when none is).
-#[inline(always)]
-fn first_marked(low: u64, high: u64) -> usize {
-    if low != 0 {
-        low.trailing_zeros() as usize / 8
-    } else {
-        8 + high.trailing_zeros() as usize / 8
-    }
-}
-
 /// [`short_decimal`] of the typical field, `[-]digits[.digits]` of at most 15 bytes after its
-/// sign, read from `text[at..]` in one piece: its 16 bytes after the sign as two words, the
-/// token's end (the first byte below `!`) and its point found in all of them at once, the
-/// point taken out, every other byte checked a digit and the digits read eight at a time.
+/// sign, read from `text[at..]` in one piece: its 16 bytes after the sign classified at once
+/// ([`classified`]), the token's end (the first byte below `!`) and its point read off the
+/// masks, every other byte of it required a digit, the point taken out and the digits read
+/// eight at a time; with the reading, how many spaces follow the token in those 16 bytes.
 /// `None` for any other token (an exponent, a longer one) or where fewer than 17 bytes follow
 /// `at`; [`short_decimal`] then reads it.
 #[inline(always)]
-fn typical_decimal(text: &[u8], at: usize) -> Option<(f64, f32, usize)> {
+fn typical_decimal(text: &[u8], at: usize) -> Option<((f64, f32, usize), usize)> {
     let window: &[u8; 17] = text.get(at..at + 17)?.try_into().ok()?;
     let negative = window[0] == b'-';
     let start = usize::from(negative);
-    let word = |k: usize| u64::from_le_bytes(window[start + k..start + k + 8].try_into().expect("eight bytes"));
-    let (low, high) = (word(0), word(8));
-    let length = first_marked(below(low, b'!'), below(high, b'!'));
+    let bytes: [u8; 16] = window[start..start + 16].try_into().expect("sixteen bytes");
+    let Classes { ends, spaces, points, digits } = classified(bytes);
+    let length = (ends | 1 << 16).trailing_zeros() as usize;
     if length == 0 || length == 16 || !window[start + length].is_ascii_whitespace() {
         return None;
     }
-    let points = BYTES * u64::from(b'.');
-    let point = first_marked(below(low ^ points, 1), below(high ^ points, 1));
+    // The token's bytes that are no digit: none, or its one point.
+    let others = !digits & ((1 << length) - 1);
+    let point = match others {
+        0 => 16,
+        p if p & points == p && p & (p - 1) == 0 => p.trailing_zeros() as usize,
+        _ => return None,
+    };
+    let word = |k: usize| u64::from_le_bytes(bytes[k..k + 8].try_into().expect("eight bytes"));
+    let (low, high) = (word(0), word(8));
     // The digits, the point taken out: bytes 0..count of (low, high).
     let (low, high, count, after_point) = match point {
-        p if p >= length => (low, high, length, 0),
+        16 => (low, high, length, 0),
         p if p < 8 => (low & low_bytes(p) | (low >> 8) & !low_bytes(p) | high << 56, high >> 8, length - 1, length - p - 1),
         p => (low, high & low_bytes(p - 8) | (high >> 8) & !low_bytes(p - 8), length - 1, length - p - 1),
     };
     if count == 0 {
         return None;
     }
-    // Each byte's digit value; a byte's high bit is set in `not_digits` where it is no digit
-    // (below `0` by the subtraction, above `9` by the addition).
-    let not_digits = |x: u64, mask: u64| (x.wrapping_sub(BYTES * 0x30) | x.wrapping_add(BYTES * 0x46)) & (BYTES * 0x80) & mask;
+    // The digits moved to the top of their word (the bytes past them shifted out), zeros
+    // (digit 0) below them.
     let m = if count <= 8 {
-        let mask = if count == 8 { u64::MAX } else { low_bytes(count) };
-        if not_digits(low, mask) != 0 {
-            return None;
-        }
-        // The digits moved to the top of the word (the bytes past them shifted out), zeros
-        // (digit 0) below them.
         parse_eight(low.wrapping_sub(BYTES * 0x30) << (8 * (8 - count)))
     } else {
-        let mask = low_bytes(count - 8);
-        if not_digits(low, u64::MAX) | not_digits(high, mask) != 0 {
-            return None;
-        }
         let rest = parse_eight(high.wrapping_sub(BYTES * 0x30) << (8 * (16 - count)));
         parse_eight(low.wrapping_sub(BYTES * 0x30)) * POWERS_U64[count - 8] + rest
     };
     // At most 15 digits: `m` < 10¹⁵ < 2⁵³, and at most 14 of them after the point.
     let wide = m as f64 / POWERS_F64[after_point];
     let single = if m < 1 << 24 && after_point <= 10 { m as f32 / POWERS_F32[after_point] } else { single_reading(wide).unwrap_or_else(|| reread_single(&window[start..start + length])) };
-    Some(if negative { (-wide, -single, start + length) } else { (wide, single, start + length) })
+    let spaces = (!(spaces >> length)).trailing_zeros() as usize;
+    Some((if negative { (-wide, -single, start + length) } else { (wide, single, start + length) }, spaces))
+}
+
+/// Which of 16 bytes are below `!` (a token's end), spaces, points and digits: bit `k` of
+/// each mask is byte `k`.
+struct Classes {
+    ends: u32,
+    spaces: u32,
+    points: u32,
+    digits: u32,
+}
+
+/// [`Classes`] of `bytes`, all 16 at once (SSE2 through `wide`, which nalgebra already brings:
+/// a few vector instructions against the dozens the same masks take in two 64-bit words).
+#[inline(always)]
+fn classified(bytes: [u8; 16]) -> Classes {
+    use wide::u8x16;
+    let v = u8x16::new(bytes);
+    let mask = |lanes: u8x16| lanes.move_mask() as u32 & 0xffff;
+    let from_zero = v - u8x16::splat(b'0');
+    Classes {
+        ends: mask(v.min(u8x16::splat(b' ')).cmp_eq(v)),
+        spaces: mask(v.cmp_eq(u8x16::splat(b' '))),
+        points: mask(v.cmp_eq(u8x16::splat(b'.'))),
+        digits: mask(from_zero.min(u8x16::splat(9)).cmp_eq(from_zero)),
+    }
 }
 
 /// Exact powers of ten: every one up to 10²² is an `f64`, up to 10¹⁰ an `f32`.
@@ -1190,6 +1197,12 @@ mod tests {
             if point <= token.len() {
                 token.insert(point, b'.');
             }
+            let exponent = rng.gen_bool(0.3);
+            if exponent {
+                token.push([b'e', b'E'][rng.gen_range(0..2)]);
+                token.extend(["", "-", "+"][rng.gen_range(0..3)].bytes());
+                token.extend(random_digits(&mut rng, 5).bytes());
+            }
             if rng.gen_bool(0.2) {
                 let at = rng.gen_range(0..=token.len());
                 let stray = b"eE+-.x\xff\xb5\x00/:";
@@ -1204,19 +1217,31 @@ mod tests {
             let text = [&token[..], &[end], b"0123456789 0123456789"].concat();
             let typical = typical_decimal(&text, 0);
             let short = short_decimal(&text);
-            if let Some(read) = typical {
+            // A token without an exponent of at most 15 bytes after its sign is read here
+            // exactly when the short path reads it.
+            if !token.iter().any(|b| matches!(b, b'e' | b'E')) && token.len() - usize::from(text[0] == b'-') <= 15 && end.is_ascii_whitespace() {
+                assert_eq!(typical.map(|(read, _)| read), short, "{:?}", String::from_utf8_lossy(&text));
+            }
+            if let Some((read, spaces)) = typical {
                 assert_eq!(Some(read), short, "{:?}", String::from_utf8_lossy(&text));
+                // The 16 bytes after the sign are what it looks at (a stray `-` is a sign too).
+                let after = &text[read.2..usize::from(text[0] == b'-') + 16];
+                assert_eq!(spaces, after.iter().take_while(|b| **b == b' ').count(), "{:?}", String::from_utf8_lossy(&text));
                 taken += 1;
             }
             let unsigned = &token[usize::from(negative)..];
             let is_plain = unsigned.iter().filter(|b| **b == b'.').count() <= 1 && unsigned.iter().all(|b| b.is_ascii_digit() || *b == b'.') && unsigned.iter().any(u8::is_ascii_digit);
             let small = unsigned.iter().filter(|b| b.is_ascii_digit()).fold(0u128, |m, b| m * 10 + u128::from(b - b'0')) < 1 << 53;
-            if is_plain && small && unsigned.len() <= 15 && end.is_ascii_whitespace() {
+            if is_plain && small && !exponent && unsigned.len() <= 15 && end.is_ascii_whitespace() {
                 assert!(typical.is_some(), "{:?}", String::from_utf8_lossy(&text));
                 plain += 1;
             }
         }
-        assert!(plain > 50_000 && taken >= plain, "{plain} {taken}");
+        assert!(plain > 40_000 && taken >= plain, "{plain} {taken}");
+    }
+
+    #[test]
+    fn the_typical_path_at_its_edges() {
         // Edges: no digits, a point at either end, signed zeros, two stray bytes eight apart
         // (one in each word, in the same place), more than ten digits after the point of a
         // small significand (the `f32` then from the `f64`: 10¹¹ is no `f32`).
@@ -1233,15 +1258,25 @@ mod tests {
             ("-.5", Some(-0.5)),
             ("-0", Some(-0.0)),
             ("999999999999999", Some(999_999_999_999_999.0)),
+            ("-2.1052547e-6", None),
+            (".e5", None),
+            ("1.5e", None),
+            ("1.5e-", None),
+            ("1.5e12345", None),
+            ("1.5e-3.", None),
+            ("1.5ee3", None),
+            ("1.5.e3", None),
+            ("1-5e3", None),
         ] {
             let text = format!("{token}                 ");
-            let typical = typical_decimal(text.as_bytes(), 0);
+            let typical = typical_decimal(text.as_bytes(), 0).map(|(read, _)| read);
             assert_eq!(typical.map(|(wide, _, _)| wide.to_bits()), read.map(f64::to_bits), "{token:?}");
             assert_eq!(typical, typical.and(short_decimal(text.as_bytes())), "{token:?}");
         }
         // Fewer than 17 bytes from the token on: left to the short path.
         assert_eq!(typical_decimal(b"1.5 ", 0), None);
-        assert_eq!(typical_decimal(b"1.5             x", 0).map(|(w, _, used)| (w, used)), Some((1.5, 3)));
+        assert_eq!(typical_decimal(b"1.5             x", 0).map(|((w, _, used), spaces)| (w, used, spaces)), Some((1.5, 3, 13)));
+        assert_eq!(typical_decimal(b"-1.5  \t 2.5       ", 0).map(|((w, _, used), spaces)| (w, used, spaces)), Some((-1.5, 4, 2)));
     }
 
     #[test]
