@@ -97,7 +97,9 @@ struct Running<'s> {
     rows: RowStream<'s>,
     /// Records run before the block being run.
     offset: usize,
-    states: Vec<[f32; 13]>,
+    /// `estimate.dat` as the states come (only when asked for): its text, not the states
+    /// kept for it, so that it takes no more memory than the file will.
+    estimate: Vec<u8>,
     gps_log: String,
     last_fix: f32,
 }
@@ -107,7 +109,7 @@ impl Running<'_> {
     /// state: its loop keeps nothing else from one record to the next).
     fn run(&mut self, records: &[crate::mission::MissionRecord]) -> Result<(), Failure> {
         let data: Vec<MissionElement> = records.iter().map(|r| r.single).collect();
-        let Running { filter, options, rows, states, gps_log, last_fix, .. } = self;
+        let Running { filter, options, rows, estimate, gps_log, last_fix, .. } = self;
         let result = lisp::estimated_trajectory(filter, &data, &mut |step| {
             let step_kind = if let Some(b) = step.before_reset {
                 let m = &data[step.index];
@@ -120,7 +122,7 @@ impl Running<'_> {
             };
             rows.push(state_row(&step.state, step_kind));
             if options.estimate {
-                states.push(step.state);
+                sans_port::perfect_autopilot::write_filtered_data_to_file(std::slice::from_ref(&step.state), estimate).expect("writing to memory");
             }
         });
         let failure = |(index, error): (usize, FilterError)| Failure { index: self.offset + index, time: records[index].time(), message: failure_message(error) };
@@ -132,9 +134,7 @@ impl Running<'_> {
     fn finish(self, failure: Option<Failure>) -> anyhow::Result<Run> {
         let mut artifacts = Artifacts { gps_log: Some(self.gps_log.into_bytes()), ..Default::default() };
         if self.options.estimate && failure.is_none() {
-            let mut out = vec![];
-            sans_port::perfect_autopilot::write_filtered_data_to_file(&self.states, &mut out)?;
-            artifacts.estimate = Some(out);
+            artifacts.estimate = Some(self.estimate);
         }
         Ok(Run { states: StateTrajectory { precision: Precision::Single, rows: self.rows.finish() }, events: vec![], failure, artifacts })
     }
@@ -143,8 +143,9 @@ impl Running<'_> {
 impl LispPort {
     fn start<'s>(&self, gains: &GainOverrides, options: RunOptions, rows: RowStream<'s>, expected: usize) -> anyhow::Result<Running<'s>> {
         gains.check_known(&self.id(), self.gain_names())?;
-        let states = Vec::with_capacity(if options.estimate { expected } else { 0 });
-        Ok(Running { filter: self.filter(gains), options, rows, offset: 0, states, gps_log: String::new(), last_fix: 0.0 })
+        // About 35 bytes a line.
+        let estimate = Vec::with_capacity(if options.estimate { 36 * expected } else { 0 });
+        Ok(Running { filter: self.filter(gains), options, rows, offset: 0, estimate, gps_log: String::new(), last_fix: 0.0 })
     }
 }
 
