@@ -576,7 +576,7 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
     outputs.extend(args.estimate.as_deref().map(|p| ("--estimate", p)));
     outputs.extend(args.script.as_deref().map(|p| ("--script", p)));
     crate::atomic::refuse_overwriting_inputs(&[("--mission", &args.mission)], &outputs)?;
-    let options = RunOptions { script: args.script.is_some(), estimate: args.estimate.is_some() };
+    let options = RunOptions { script: args.script.is_some(), estimate: args.estimate.is_some(), gps_log: false };
     // Both are called on the filter's thread, one as it takes records, one as it gives rows.
     let (accuracy, measure) = (std::cell::RefCell::new(Accuracy::default()), !args.quiet);
     let mut records = |r: &[crate::mission::MissionRecord]| {

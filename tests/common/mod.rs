@@ -42,7 +42,7 @@ pub fn truth_of(manifest_path: &Path, manifest: &Manifest, mission: &Mission) ->
 /// Runs `id` with `gains` (e.g. `"k1=0.5"`) and every artifact requested.
 pub fn run(id: &str, mission: &Mission, gains: &str) -> Run {
     let implementation = lookup(id).unwrap();
-    implementation.run(mission, &GainOverrides::parse(gains).unwrap(), RunOptions { script: true, estimate: id.starts_with("lisp") }).unwrap()
+    implementation.run(mission, &GainOverrides::parse(gains).unwrap(), RunOptions { script: true, estimate: id.starts_with("lisp"), gps_log: id.starts_with("lisp") }).unwrap()
 }
 
 /// Writes `(name, text)` files into `dir`; their paths, in order.

@@ -274,7 +274,7 @@ mod tests {
             }
             record
         });
-        let run = CppPort(Variant::New).run(&mission, &GainOverrides::default(), RunOptions { script: true, estimate: false }).unwrap();
+        let run = CppPort(Variant::New).run(&mission, &GainOverrides::default(), RunOptions { script: true, estimate: false, gps_log: false }).unwrap();
         // Its console and script texts are the run's artifacts (the script only when asked).
         let (out, err) = (String::from_utf8_lossy(&run.artifacts.console_out), String::from_utf8_lossy(&run.artifacts.console_err));
         assert!(out.contains("Reading data from traject.dat") && err.contains("Inclination error"), "{out} | {err}");

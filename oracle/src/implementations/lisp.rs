@@ -100,6 +100,7 @@ struct Running<'s> {
     /// `estimate.dat` as the states come (only when asked for): its text, not the states
     /// kept for it, so that it takes no more memory than the file will.
     estimate: Vec<u8>,
+    /// `gps.dat` as the resets come (only when asked for).
     gps_log: String,
     last_fix: f32,
 }
@@ -114,7 +115,10 @@ impl Running<'_> {
             let step_kind = if let Some(b) = step.before_reset {
                 let m = &data[step.index];
                 let (time, north, east) = (m[field::TIME], m[field::NORTH], m[field::EAST]);
-                *gps_log += &format!("{time:?} {:?} {:?} {north:?} {east:?} {:?}\n", b[STATE_NORTH], b[STATE_EAST], time - *last_fix);
+                if options.gps_log {
+                    use std::fmt::Write as _;
+                    writeln!(gps_log, "{time:?} {:?} {:?} {north:?} {east:?} {:?}", b[STATE_NORTH], b[STATE_EAST], time - *last_fix).expect("writing to memory");
+                }
                 *last_fix = time;
                 StepKind::IntegratedAndReset
             } else {
@@ -132,7 +136,7 @@ impl Running<'_> {
     }
 
     fn finish(self, failure: Option<Failure>) -> anyhow::Result<Run> {
-        let mut artifacts = Artifacts { gps_log: Some(self.gps_log.into_bytes()), ..Default::default() };
+        let mut artifacts = Artifacts { gps_log: self.options.gps_log.then(|| self.gps_log.into_bytes()), ..Default::default() };
         if self.options.estimate && failure.is_none() {
             artifacts.estimate = Some(self.estimate);
         }
@@ -182,8 +186,8 @@ mod tests {
     use crate::recycled::Recycled;
 
     /// A streamed run that stops in a later block names the record by its place in the whole
-    /// mission, as the whole run does; `gps.dat` is always kept, `estimate.dat` only when asked
-    /// and the run did not stop.
+    /// mission, as the whole run does; `gps.dat` is kept when asked, stopped or not,
+    /// `estimate.dat` only when asked and the run did not stop.
     #[test]
     fn a_stop_in_a_later_block_names_its_record_and_keeps_no_estimate() {
         let gravity = sans_reference::filter::GRAVITY;
@@ -194,7 +198,7 @@ mod tests {
             }
             record
         });
-        let (port, gains, estimate) = (LispPort(Variant::New), GainOverrides::default(), RunOptions { script: false, estimate: true });
+        let (port, gains, estimate) = (LispPort(Variant::New), GainOverrides::default(), RunOptions { script: false, estimate: true, gps_log: true });
         let whole = port.run(&mission, &gains, estimate).unwrap();
         let failure = whole.failure.clone().expect("the port stops where the pitch is complex");
         assert_eq!((failure.index, failure.time), (30, mission.records[30].time()));
@@ -211,6 +215,7 @@ mod tests {
         assert_eq!(rows, 30);
         let before = Mission { records: mission.records[..30].to_vec() };
         assert!(port.run(&before, &gains, estimate).unwrap().artifacts.estimate.is_some());
-        assert_eq!(port.run(&before, &gains, RunOptions::default()).unwrap().artifacts.estimate, None);
+        let unasked = port.run(&before, &gains, RunOptions::default()).unwrap().artifacts;
+        assert_eq!((unasked.estimate, unasked.gps_log), (None, None));
     }
 }

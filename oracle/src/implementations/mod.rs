@@ -32,6 +32,9 @@ pub struct RunOptions {
     pub script: bool,
     /// The LISP `estimate.dat`.
     pub estimate: bool,
+    /// The LISP `gps.dat` (one line per GPS reset): kept only when asked, so that a run's
+    /// memory does not grow with the mission's fixes.
+    pub gps_log: bool,
 }
 
 /// Something an implementation reports about a run.
@@ -326,7 +329,7 @@ mod tests {
         let lines: Vec<&str> = std::str::from_utf8(&text).unwrap().lines().collect();
         std::fs::write(&bad, [&lines[..lines.len() - 3], &["0 x"], &lines[lines.len() - 2..]].concat().join("\n") + "\n").unwrap();
         let out = dir.path().join("states.csv");
-        let options = RunOptions { script: true, estimate: true };
+        let options = RunOptions { script: true, estimate: true, gps_log: true };
         for entry in crate::registry::built_in() {
             let implementation = entry.construct();
             let id = implementation.id();
