@@ -43,10 +43,21 @@ seconds() { local s e; s=$EPOCHREALTIME; "$@" > /dev/null 2>&1; e=$EPOCHREALTIME
 # The floor is one process writing the states' bytes (zeros) over its previous output, as
 # `sans run` replaces its own: no reading, parsing, filtering or formatting. No program that
 # writes those states can be faster, so the original's time over it bounds every ratio.
-paired() {  # paired "original command" "sans command" "floor command": prints the three medians
-  local a b f; a=$(mktemp); b=$(mktemp); f=$(mktemp)
+# This machine is a virtual one: when its host is busy, time is stolen from it (the `steal`
+# column of /proc/stat), which is what made one hour up to three times slower than the next
+# (2026-12-21: 175 ticks stolen against 68 run). Each pair of medians says how much of the
+# two cores' time was stolen while it was measured, so a slow hour shows as one.
+cpu_ticks() {  # all cores' ticks so far (user … steal; guest time is inside user) and the stolen ones
+  [ -r /proc/stat ] || { echo "0 0"; return; }
+  awk '/^cpu / { t = 0; for (i = 2; i <= 9; i++) t += $i; print t, $9; exit }' /proc/stat
+}
+paired() {  # paired "original command" "sans command" "floor command": prints the three medians and the stolen %
+  local a b f t0 s0 t1 s1; a=$(mktemp); b=$(mktemp); f=$(mktemp)
+  read -r t0 s0 < <(cpu_ticks)
   for _ in $(seq "$RUNS"); do seconds $1 >> "$a"; seconds $2 >> "$b"; seconds $3 >> "$f"; done
-  echo "$(median < "$a") $(median < "$b") $(median < "$f")"; rm -f "$a" "$b" "$f"
+  read -r t1 s1 < <(cpu_ticks)
+  local stolen; stolen=$(awk -v t="$((t1 - t0))" -v s="$((s1 - s0))" 'BEGIN { if (t > 0) printf "%.0f", 100 * s / t; else print "n/a" }')
+  echo "$(median < "$a") $(median < "$b") $(median < "$f") $stolen"; rm -f "$a" "$b" "$f"
 }
 # Identical outputs first.
 ./postfish long.dat > /dev/null
@@ -60,11 +71,11 @@ sbcl --script run-filter.lisp short.dat out.txt .6 0 .7 .5 new > /dev/null 2>&1
 "$SANS" run --quiet --impl lisp-new --mission short.dat --out ours.csv > /dev/null 2>&1
 echo "lisp-new  identical: $(python3 "$CC/cmp_lisp.py" out.txt ours.csv | tr '\n' ' ')"
 floor_lisp="dd if=/dev/zero of=floor.csv bs=64K iflag=count_bytes status=none count=$(stat -c %s ours.csv)"
-report() {  # report NAME RECORDS ORIGINAL-NAME original sans floor
-  printf '%-9s %s records: original (%s) %.3f s, sans run %.3f s: %.1fx; floor %.3f s: at most %.1fx\n' \
-    "$1" "$2" "$3" "$4" "$5" "$(echo "$4 / $5" | bc -l)" "$6" "$(echo "$4 / $6" | bc -l)"
+report() {  # report NAME RECORDS ORIGINAL-NAME original sans floor stolen
+  printf '%-9s %s records: original (%s) %.3f s, sans run %.3f s: %.1fx; floor %.3f s: at most %.1fx; stolen %s %%\n' \
+    "$1" "$2" "$3" "$4" "$5" "$(echo "$4 / $5" | bc -l)" "$6" "$(echo "$4 / $6" | bc -l)" "$7"
 }
-read -r c r f < <(paired "./original long.dat" "$SANS run --quiet --impl cpp-new --mission long.dat --out ours.csv" "$floor_cpp")
-report cpp-new "300 000" "g++ -O2" "$c" "$r" "$f"
-read -r l r f < <(paired "sbcl --script run-filter.lisp short.dat out.txt .6 0 .7 .5 new" "$SANS run --quiet --impl lisp-new --mission short.dat --out ours.csv" "$floor_lisp")
-report lisp-new " 30 000" SBCL "$l" "$r" "$f"
+read -r c r f st < <(paired "./original long.dat" "$SANS run --quiet --impl cpp-new --mission long.dat --out ours.csv" "$floor_cpp")
+report cpp-new "300 000" "g++ -O2" "$c" "$r" "$f" "$st"
+read -r l r f st < <(paired "sbcl --script run-filter.lisp short.dat out.txt .6 0 .7 .5 new" "$SANS run --quiet --impl lisp-new --mission short.dat --out ours.csv" "$floor_lisp")
+report lisp-new " 30 000" SBCL "$l" "$r" "$f" "$st"
