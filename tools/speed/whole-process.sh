@@ -71,9 +71,14 @@ sbcl --script run-filter.lisp short.dat out.txt .6 0 .7 .5 new > /dev/null 2>&1
 "$SANS" run --quiet --impl lisp-new --mission short.dat --out ours.csv > /dev/null 2>&1
 echo "lisp-new  identical: $(python3 "$CC/cmp_lisp.py" out.txt ours.csv | tr '\n' ' ')"
 floor_lisp="dd if=/dev/zero of=floor.csv bs=64K iflag=count_bytes status=none count=$(stat -c %s ours.csv)"
+# From 5 % stolen on, a pair is flagged: the two-threaded `sans run` loses more to a busy host
+# than the single-threaded originals (2026-12-21, 10 - 13 % stolen: the C++ original 2.11 -
+# 2.21 s against 1.34 - 1.99 s that morning, `sans run` 0.41 - 0.45 s against 0.19 - 0.21 s),
+# so such ratios say more about the host than about the code.
 report() {  # report NAME RECORDS ORIGINAL-NAME original sans floor stolen
-  printf '%-9s %s records: original (%s) %.3f s, sans run %.3f s: %.1fx; floor %.3f s: at most %.1fx; stolen %s %%\n' \
-    "$1" "$2" "$3" "$4" "$5" "$(echo "$4 / $5" | bc -l)" "$6" "$(echo "$4 / $6" | bc -l)" "$7"
+  local note=""; [ "$7" != n/a ] && [ "$7" -ge 5 ] && note=" (contended: measure again in a quiet hour)"
+  printf '%-9s %s records: original (%s) %.3f s, sans run %.3f s: %.1fx; floor %.3f s: at most %.1fx; stolen %s %%%s\n' \
+    "$1" "$2" "$3" "$4" "$5" "$(echo "$4 / $5" | bc -l)" "$6" "$(echo "$4 / $6" | bc -l)" "$7" "$note"
 }
 read -r c r f st < <(paired "./original long.dat" "$SANS run --quiet --impl cpp-new --mission long.dat --out ours.csv" "$floor_cpp")
 report cpp-new "300 000" "g++ -O2" "$c" "$r" "$f" "$st"
