@@ -6,8 +6,10 @@ mod common;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use sans_oracle::implementations::{lisp_mission_data, RecordStream};
+use sans_oracle::gains::GainOverrides;
+use sans_oracle::implementations::{lisp_mission_data, Implementation, LispPort, RecordStream, RunOptions};
 use sans_oracle::mission::read_mission;
+use sans_oracle::states::StepKind;
 
 struct Counting;
 
@@ -75,4 +77,24 @@ fn per_sample_work_allocates_nothing() {
     let short = cpp(&mission.records[..300]);
     let full = cpp(&mission.records);
     assert_eq!(short, full, "cpp-new allocations grow with the mission: {short} vs {full}");
+
+    // The LISP run as `sans run` makes it (no `gps.dat`, no `estimate.dat` asked for): its rows
+    // and its copy of the readings are one buffer each, so the same count for a short and the
+    // full mission, however many GPS resets each has.
+    let lisp = |records: &[sans_oracle::mission::MissionRecord]| {
+        let mission = sans_oracle::mission::Mission { records: records.to_vec() };
+        let (port, gains) = (LispPort(sans_reference::Variant::New), GainOverrides::default());
+        let mut resets = 0;
+        let n = allocations_during(|| {
+            let run = port.run(&mission, &gains, RunOptions::default()).unwrap();
+            resets = run.states.rows.iter().filter(|row| row.step == StepKind::IntegratedAndReset).count();
+            assert_eq!(run.artifacts.gps_log, None);
+        });
+        (n, resets)
+    };
+    lisp(&mission.records[..300]); // what a process makes once: the registry of ids, built on first use
+    let (short, short_resets) = lisp(&mission.records[..300]);
+    let (full, full_resets) = lisp(&mission.records);
+    assert!(full_resets > short_resets, "the full mission has more GPS resets: {full_resets} vs {short_resets}");
+    assert_eq!(short, full, "lisp-new allocations grow with the mission: {short} vs {full}");
 }
