@@ -78,7 +78,7 @@ fn per_sample_work_allocates_nothing() {
     let full = cpp(&mission.records);
     assert_eq!(short, full, "cpp-new allocations grow with the mission: {short} vs {full}");
 
-    // The LISP run as `sans run` makes it (no `gps.dat`, no `estimate.dat` asked for): its rows
+    // The LISP run with the options `sans run` gives it (no `gps.dat`, no `estimate.dat`): its rows
     // and its copy of the readings are one buffer each, so the same count for a short and the
     // full mission, however many GPS resets each has.
     let lisp = |records: &[sans_oracle::mission::MissionRecord]| {
