@@ -1,5 +1,6 @@
 //! No heap allocation per sample: a counting global allocator shows that the per-sample work
-//! of the ports and the reference allocates nothing, whatever the mission's length.
+//! of the ports and the reference allocates nothing, whatever the mission's length, and the LISP
+//! run as `sans run` streams it nothing per block.
 
 mod common;
 
@@ -9,7 +10,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use sans_oracle::gains::GainOverrides;
 use sans_oracle::implementations::{lisp_mission_data, Implementation, LispPort, RecordStream, RunOptions};
 use sans_oracle::mission::read_mission;
-use sans_oracle::states::StepKind;
+use sans_oracle::recycled::Recycled;
+use sans_oracle::states::{Precision, StateRow, StepKind};
 
 struct Counting;
 
@@ -97,4 +99,24 @@ fn per_sample_work_allocates_nothing() {
     let (full, full_resets) = lisp(&mission.records);
     assert!(full_resets > short_resets, "the full mission has more GPS resets: {full_resets} vs {short_resets}");
     assert_eq!(short, full, "lisp-new allocations grow with the mission: {short} vs {full}");
+
+    // The same run on blocks, as `sans run` streams them: the same count for the mission cut
+    // into a few blocks and into many (the readings' copy is one vector, filled again).
+    let blocks = |size: usize| {
+        let mut blocks = mission.records.chunks(size).map(|b| Ok(Recycled::alone(b.to_vec()))).collect::<Vec<_>>().into_iter();
+        let (port, gains) = (LispPort(sans_reference::Variant::New), GainOverrides::default());
+        let mut handed = 0;
+        let mut sink = |_: Precision, mut rows: Vec<StateRow>| {
+            handed += rows.len();
+            rows.clear();
+            rows
+        };
+        let n = allocations_during(|| {
+            port.run_blocks(&mut blocks, &gains, RunOptions::default(), &mut sink).unwrap();
+        });
+        assert_eq!(handed, mission.records.len());
+        n
+    };
+    let (few, many) = (blocks(mission.records.len() / 3 + 1), blocks(mission.records.len() / 30 + 1));
+    assert_eq!(few, many, "lisp-new allocates per block: {few} for 3 blocks vs {many} for 30");
 }

@@ -103,15 +103,20 @@ struct Running<'s> {
     /// `gps.dat` as the resets come (only when asked for).
     gps_log: String,
     last_fix: f32,
+    /// The block's single-float readings, as `estimated-trajectory` takes them: one vector
+    /// filled again for every block.
+    singles: Vec<MissionElement>,
 }
 
 impl Running<'_> {
     /// `estimated-trajectory` over the next records (the filter goes on from the last block's
     /// state: its loop keeps nothing else from one record to the next).
     fn run(&mut self, records: &[crate::mission::MissionRecord]) -> Result<(), Failure> {
-        let data: Vec<MissionElement> = records.iter().map(|r| r.single).collect();
-        let Running { filter, options, rows, estimate, gps_log, last_fix, .. } = self;
-        let result = lisp::estimated_trajectory(filter, &data, &mut |step| {
+        let Running { filter, options, rows, estimate, gps_log, last_fix, singles, .. } = self;
+        singles.clear();
+        singles.extend(records.iter().map(|r| r.single));
+        let data = &singles[..];
+        let result = lisp::estimated_trajectory(filter, data, &mut |step| {
             let step_kind = if let Some(b) = step.before_reset {
                 let m = &data[step.index];
                 let (time, north, east) = (m[field::TIME], m[field::NORTH], m[field::EAST]);
@@ -149,7 +154,7 @@ impl LispPort {
         gains.check_known(&self.id(), self.gain_names())?;
         // About 35 bytes a line.
         let estimate = Vec::with_capacity(if options.estimate { 36 * expected } else { 0 });
-        Ok(Running { filter: self.filter(gains), options, rows, offset: 0, estimate, gps_log: String::new(), last_fix: 0.0 })
+        Ok(Running { filter: self.filter(gains), options, rows, offset: 0, estimate, gps_log: String::new(), last_fix: 0.0, singles: vec![] })
     }
 }
 
