@@ -102,6 +102,7 @@ struct Running<'s> {
     estimate: Vec<u8>,
     /// `gps.dat` as the resets come (only when asked for).
     gps_log: String,
+    /// The last reset's time, for the log's time since it.
     last_fix: f32,
     /// The block's single-float readings, as `estimated-trajectory` takes them: one vector
     /// filled again for every block.
@@ -118,13 +119,13 @@ impl Running<'_> {
         let data = &singles[..];
         let result = lisp::estimated_trajectory(filter, data, &mut |step| {
             let step_kind = if let Some(b) = step.before_reset {
-                let m = &data[step.index];
-                let (time, north, east) = (m[field::TIME], m[field::NORTH], m[field::EAST]);
                 if options.gps_log {
                     use std::fmt::Write as _;
+                    let m = &data[step.index];
+                    let (time, north, east) = (m[field::TIME], m[field::NORTH], m[field::EAST]);
                     writeln!(gps_log, "{time:?} {:?} {:?} {north:?} {east:?} {:?}", b[STATE_NORTH], b[STATE_EAST], time - *last_fix).expect("writing to memory");
+                    *last_fix = time;
                 }
-                *last_fix = time;
                 StepKind::IntegratedAndReset
             } else {
                 StepKind::Integrated
