@@ -597,37 +597,94 @@ pub fn read_fast(format: Format, input: impl Read, length: u64) -> Option<Vec<Mi
     (in_order(f64::NEG_INFINITY, &records) && !records.is_empty()).then_some(records)
 }
 
-/// Hands `parse` the text of `input` as chunks of whole lines (a CSV's header checked and left
-/// out), read into one buffer of `first_bytes`, grown to `most_bytes` if the input goes on;
-/// `None` at the first doubt — a read error, a header or last line the streaming reader must
-/// judge, a line longer than the buffer — or when `parse` says `None`.
-fn for_each_chunk(format: Format, mut input: impl Read, (first_bytes, most_bytes): (usize, usize), parse: &mut dyn FnMut(&[u8]) -> Option<()>) -> Option<()> {
-    let mut buffer = vec![0u8; first_bytes.max(1)];
-    let (mut filled, mut at_end, mut first) = (0, false, true);
-    while !at_end {
-        while filled < buffer.len() && !at_end {
-            let n = input.read(&mut buffer[filled..]).ok()?;
-            at_end = n == 0;
-            filled += n;
+/// Hands `parse` the text of `input` as [`Chunks`] of whole lines; `None` at the chunks'
+/// first doubt or when `parse` says `None`.
+fn for_each_chunk(format: Format, input: impl Read, sizes: (usize, usize), parse: &mut dyn FnMut(&[u8]) -> Option<()>) -> Option<()> {
+    let mut chunks = Chunks::new(format, input, sizes);
+    loop {
+        match chunks.next_chunk() {
+            Chunk::Text(text) => parse(text)?,
+            Chunk::End => return Some(()),
+            Chunk::Doubt => return None,
         }
-        if !at_end && buffer.len() < most_bytes {
-            buffer.resize(most_bytes, 0);
-            continue;
-        }
-        let end = if at_end { filled } else { memchr::memrchr(b'\n', &buffer[..filled])? + 1 };
-        let mut text = &buffer[..end];
-        if std::mem::take(&mut first) && format == Format::Csv {
-            let at = memchr::memchr(b'\n', text)?;
-            let header = std::str::from_utf8(&text[..at]).ok()?;
-            (header.strip_suffix('\r').unwrap_or(header).trim() == FIELDS.join(",")).then_some(())?;
-            text = &text[at + 1..];
-        }
-        (text.is_empty() || text.ends_with(b"\n")).then_some(())?;
-        parse(text)?;
-        buffer.copy_within(end..filled, 0);
-        filled -= end;
     }
-    Some(())
+}
+
+/// The text of an input as chunks of whole lines (a CSV's header checked and left out), read
+/// into one buffer of `first_bytes`, grown to `most_bytes` if the input goes on.
+struct Chunks<R> {
+    format: Format,
+    input: R,
+    buffer: Vec<u8>,
+    most_bytes: usize,
+    /// Bytes read into `buffer`, and how many of them the last chunk handed out took.
+    filled: usize,
+    taken: usize,
+    at_end: bool,
+    first: bool,
+    finished: bool,
+}
+
+/// What [`Chunks::next_chunk`] gives.
+enum Chunk<'a> {
+    Text(&'a [u8]),
+    End,
+    /// A read error, a header or last line the streaming reader must judge, a line longer
+    /// than the buffer: no more chunks.
+    Doubt,
+}
+
+impl<R: Read> Chunks<R> {
+    fn new(format: Format, input: R, (first_bytes, most_bytes): (usize, usize)) -> Self {
+        let buffer = vec![0u8; first_bytes.max(1)];
+        Chunks { format, input, buffer, most_bytes, filled: 0, taken: 0, at_end: false, first: true, finished: false }
+    }
+
+    /// The next chunk (the previous one's bytes are let go).
+    fn next_chunk(&mut self) -> Chunk<'_> {
+        self.buffer.copy_within(self.taken..self.filled, 0);
+        (self.filled, self.taken) = (self.filled - self.taken, 0);
+        if self.finished {
+            return Chunk::End;
+        }
+        match self.fill_and_cut() {
+            Some((from, end)) => {
+                self.taken = end;
+                self.finished = self.at_end;
+                Chunk::Text(&self.buffer[from..end])
+            }
+            None => {
+                self.finished = true;
+                Chunk::Doubt
+            }
+        }
+    }
+
+    /// Reads until the buffer is full (grown once) or the input ends; where the next chunk's
+    /// whole lines begin (past a CSV's header) and end.
+    fn fill_and_cut(&mut self) -> Option<(usize, usize)> {
+        loop {
+            while self.filled < self.buffer.len() && !self.at_end {
+                let n = self.input.read(&mut self.buffer[self.filled..]).ok()?;
+                self.at_end = n == 0;
+                self.filled += n;
+            }
+            if self.at_end || self.buffer.len() >= self.most_bytes {
+                break;
+            }
+            self.buffer.resize(self.most_bytes, 0);
+        }
+        let end = if self.at_end { self.filled } else { memchr::memrchr(b'\n', &self.buffer[..self.filled])? + 1 };
+        let mut from = 0;
+        if std::mem::take(&mut self.first) && self.format == Format::Csv {
+            let at = memchr::memchr(b'\n', &self.buffer[..end])?;
+            let header = std::str::from_utf8(&self.buffer[..at]).ok()?;
+            (header.strip_suffix('\r').unwrap_or(header).trim() == FIELDS.join(",")).then_some(())?;
+            from = at + 1;
+        }
+        let text = &self.buffer[from..end];
+        (text.is_empty() || text.ends_with(b"\n")).then_some((from, end))
+    }
 }
 
 /// A mission's records as [`stream_mission`] hands them over: blocks in file order; an error
@@ -635,20 +692,20 @@ fn for_each_chunk(format: Format, mut input: impl Read, (first_bytes, most_bytes
 pub type RecordBlocks<'a> = &'a mut dyn Iterator<Item = Result<Recycled<MissionRecord>, MissionError>>;
 
 /// How much of a file [`stream_mission`] parses at a time (several hundred records): less than
-/// [`PARALLEL_BYTES`], so each chunk is parsed on the reading thread alone, the pipeline's
-/// first stage, and the few chunks and blocks in flight stay in memory already touched.
+/// [`PARALLEL_BYTES`], so each chunk is parsed by the thread that asked for it (the run's),
+/// and the chunk and the few blocks in use stay in memory already touched.
 const STREAM_CHUNK_BYTES: usize = 128 << 10;
 
 /// Records a block at a time where the streaming reader takes over (and the room a new block
 /// has: most of a chunk of typical lines, about 200 bytes each).
 const STREAM_BLOCK_RECORDS: usize = 1024;
 
-/// Reads the mission at `path` on a thread of its own while `consume` uses its records, a
-/// block at a time ([`RecordBlocks`]), so that memory stays a few blocks however long the
-/// mission: the fast path's parse of a chunk at a time (its lines shared out between the
-/// cores, [`parse_chunk`]), and from its first doubt on the
-/// streaming reader, which goes past the records already handed over and names any error
-/// exactly as [`read_mission`] does. The blocks are [`read_mission`]'s records, in order
+/// Reads the mission at `path` as `consume` uses its records, a block at a time
+/// ([`RecordBlocks`]), so that memory stays a few blocks however long the mission: each block
+/// is parsed on `consume`'s own thread as it asks for it ([`Streamed`]) — the fast path's
+/// parse of a chunk at a time, and from its first doubt on the streaming reader, which goes
+/// past the records already handed over and names any error exactly as [`read_mission`] does.
+/// The blocks are [`read_mission`]'s records, in order
 /// (`tests::a_streamed_mission_is_the_read_mission`). If `consume` returns early, the reading
 /// stops.
 pub fn stream_mission<T>(path: &Path, consume: impl FnOnce(RecordBlocks) -> T) -> Result<T, MissionError> {
@@ -659,44 +716,106 @@ pub fn stream_mission<T>(path: &Path, consume: impl FnOnce(RecordBlocks) -> T) -
 /// (`robustness::stream`) puts a short input's lines into many chunks with a small one.
 pub fn stream_mission_in<T>(path: &Path, chunk_bytes: usize, consume: impl FnOnce(RecordBlocks) -> T) -> Result<T, MissionError> {
     let format = Format::from_path(path)?;
-    Ok(std::thread::scope(|scope| {
-        let (send, blocks) = std::sync::mpsc::sync_channel(2);
-        scope.spawn(move || {
-            // The blocks in the channel, the one being run and the one being filled.
-            let recycler = Recycler::new(STREAM_BLOCK_RECORDS, 4);
-            let mut hand = |block: Result<Vec<MissionRecord>, MissionError>| send.send(block.map(|b| recycler.send(b))).is_ok();
-            if let Err(handed) = stream_fast(path, (format, chunk_bytes), &recycler, &mut hand) {
-                stream_reader(path, handed, &recycler, &mut hand);
-            }
-        });
-        consume(&mut blocks.into_iter())
-    }))
+    let mut blocks = Streamed { path, recycler: Recycler::new(STREAM_BLOCK_RECORDS, 4), stage: Stage::Start { format, chunk_bytes } };
+    Ok(consume(&mut blocks))
 }
 
-/// The fast path of [`stream_mission`]: `Ok` once every record is handed over (or `hand` said
-/// to stop), else how many were when it met a doubt (the block being parsed is dropped).
-fn stream_fast(path: &Path, (format, chunk_bytes): (Format, usize), recycler: &Recycler<MissionRecord>, hand: &mut dyn FnMut(Result<Vec<MissionRecord>, MissionError>) -> bool) -> Result<(), usize> {
-    // Looked at before it is opened: opening a FIFO takes its writer's data, which the
-    // streaming reader's own opening would then wait for in vain.
-    std::fs::metadata(path).ok().filter(std::fs::Metadata::is_file).ok_or(0usize)?;
-    let file = std::fs::File::open(path).map_err(|_| 0usize)?;
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let (mut handed, mut previous, mut stopped) = (0, f64::NEG_INFINITY, false);
-    let whole = for_each_chunk(format, file, (chunk_bytes, chunk_bytes), &mut |text| {
-        let mut block = recycler.empty();
-        parse_chunk(format, text, threads, &mut block)?;
-        in_order(previous, &block).then_some(())?;
-        (handed + block.len() <= MAX_RECORDS).then_some(())?;
-        previous = block.last().map_or(previous, MissionRecord::time);
-        handed += block.len();
-        // A consumer that stopped has dropped its end: nothing more to read.
-        stopped = !block.is_empty() && !hand(Ok(block));
-        (!stopped).then_some(())
-    });
-    if stopped || (whole.is_some() && handed > 0) {
-        return Ok(());
+/// The blocks of [`stream_mission`], each read when it is asked for (on the thread that uses
+/// them: reading on a thread of its own, as up to the twelfth stop, took no less time for the
+/// LISP and more for the C++ — README "Speed").
+struct Streamed<'p> {
+    path: &'p Path,
+    /// The blocks the run holds, the one being filled and a few given back.
+    recycler: Recycler<MissionRecord>,
+    stage: Stage,
+}
+
+/// Where [`Streamed`] is.
+enum Stage {
+    Start {
+        format: Format,
+        chunk_bytes: usize,
+    },
+    Fast {
+        chunks: Chunks<std::fs::File>,
+        format: Format,
+        previous: f64,
+        handed: usize,
+    },
+    Streaming {
+        reader: std::iter::Enumerate<MissionReader<BufReader<std::fs::File>>>,
+        handed: usize,
+        error: Option<MissionError>,
+    },
+    /// The file did not open for the streaming reader: its error, once.
+    Unopened(Option<MissionError>),
+    Done,
+}
+
+impl Iterator for Streamed<'_> {
+    type Item = Result<Recycled<MissionRecord>, MissionError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            let block = match &mut self.stage {
+                Stage::Start { format, chunk_bytes } => {
+                    self.stage = fast_stage(self.path, *format, *chunk_bytes).unwrap_or_else(|| streaming_stage(self.path, 0));
+                    continue;
+                }
+                Stage::Fast { chunks, format, previous, handed } => match next_fast_block(chunks, *format, (previous, handed), self.recycler.empty()) {
+                    Ok(Some(block)) => Ok(block),
+                    Ok(None) => {
+                        self.stage = Stage::Done;
+                        return None;
+                    }
+                    Err(handed) => {
+                        self.stage = streaming_stage(self.path, handed);
+                        continue;
+                    }
+                },
+                Stage::Streaming { reader, handed, error } => next_streamed_block(reader, *handed, error, self.recycler.empty())?,
+                Stage::Unopened(error) => {
+                    let error = error.take();
+                    self.stage = Stage::Done;
+                    Err(error?)
+                }
+                Stage::Done => return None,
+            };
+            return Some(block.map(|block| self.recycler.send(block)));
+        }
     }
-    Err(handed)
+}
+
+/// The fast path's start: `None` (the streaming reader from the first record on) where `path`
+/// is no regular file — looked at before it is opened: opening a FIFO takes its writer's data,
+/// which the streaming reader's own opening would then wait for in vain — or does not open.
+fn fast_stage(path: &Path, format: Format, chunk_bytes: usize) -> Option<Stage> {
+    std::fs::metadata(path).ok().filter(std::fs::Metadata::is_file)?;
+    let file = std::fs::File::open(path).ok()?;
+    Some(Stage::Fast { chunks: Chunks::new(format, file, (chunk_bytes, chunk_bytes)), format, previous: f64::NEG_INFINITY, handed: 0 })
+}
+
+/// The fast path's next block (`block` filled): `Ok(None)` once every record was handed over,
+/// `Err` with how many were at its first doubt, or at the end if none were (an empty mission
+/// is the streaming reader's to name). A chunk without records gives no block.
+fn next_fast_block(chunks: &mut Chunks<std::fs::File>, format: Format, (previous, handed): (&mut f64, &mut usize), mut block: Vec<MissionRecord>) -> Result<Option<Vec<MissionRecord>>, usize> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    loop {
+        let text = match chunks.next_chunk() {
+            Chunk::Text(text) => text,
+            Chunk::End if *handed > 0 => return Ok(None),
+            Chunk::End | Chunk::Doubt => return Err(*handed),
+        };
+        block.clear();
+        let usable = parse_chunk(format, text, threads, &mut block).is_some() && in_order(*previous, &block) && *handed + block.len() <= MAX_RECORDS;
+        if !usable {
+            return Err(*handed);
+        }
+        if let Some(last) = block.last() {
+            (*previous, *handed) = (last.time(), *handed + block.len());
+            return Ok(Some(block));
+        }
+    }
 }
 
 /// Whether `records` go on in time from `previous` without going back.
@@ -704,36 +823,35 @@ fn in_order(previous: f64, records: &[MissionRecord]) -> bool {
     records.first().is_none_or(|r| r.time() >= previous) && records.windows(2).all(|w| w[1].time() >= w[0].time())
 }
 
-/// The rest of [`stream_mission`] after `handed` records: the streaming reader over the whole
-/// file, the records it reads past `handed` handed over in blocks, then its error if any.
-fn stream_reader(path: &Path, handed: usize, recycler: &Recycler<MissionRecord>, hand: &mut dyn FnMut(Result<Vec<MissionRecord>, MissionError>) -> bool) {
-    let reader = match MissionReader::open(path) {
-        Ok(reader) => reader,
-        Err(error) => {
-            hand(Err(error));
-            return;
-        }
-    };
-    let mut block = recycler.empty();
-    for (index, record) in reader.enumerate() {
-        match record {
-            Ok(_) if index < handed => {}
-            Ok(record) => block.push(record),
-            Err(error) => {
-                if !block.is_empty() && !hand(Ok(std::mem::take(&mut block))) {
-                    return;
-                }
-                hand(Err(error));
-                return;
-            }
-        }
-        if block.len() == STREAM_BLOCK_RECORDS && !hand(Ok(std::mem::replace(&mut block, recycler.empty()))) {
-            return;
+/// The streaming reader over the whole file, from the record after `handed` on.
+fn streaming_stage(path: &Path, handed: usize) -> Stage {
+    match MissionReader::open(path) {
+        Ok(reader) => Stage::Streaming { reader: reader.enumerate(), handed, error: None },
+        Err(error) => Stage::Unopened(Some(error)),
+    }
+}
+
+/// The streaming reader's next block (`block` filled with the records it reads past
+/// `handed`); at its error, the records before it first, then the error; `None` at the end.
+fn next_streamed_block(
+    reader: &mut impl Iterator<Item = (usize, Result<MissionRecord, MissionError>)>,
+    handed: usize,
+    error: &mut Option<MissionError>,
+    mut block: Vec<MissionRecord>,
+) -> Option<Result<Vec<MissionRecord>, MissionError>> {
+    block.clear();
+    while block.len() < STREAM_BLOCK_RECORDS && error.is_none() {
+        match reader.next() {
+            Some((index, Ok(_))) if index < handed => {}
+            Some((_, Ok(record))) => block.push(record),
+            Some((_, Err(e))) => *error = Some(e),
+            None => break,
         }
     }
-    if !block.is_empty() {
-        hand(Ok(block));
+    if block.is_empty() {
+        return error.take().map(Err);
     }
+    Some(Ok(block))
 }
 
 /// Appends the records of `text` (whole lines), its parts parsed on `threads` threads: the
@@ -1614,46 +1732,49 @@ mod tests {
     }
 
     /// The fast path alone reads a plain file of several chunks whole; at a doubt it says how
-    /// many records it handed over (whole chunks before the doubt's); a consumer that stops
-    /// ends the reading.
+    /// many records it handed over (whole chunks before the doubt's); an empty file is the
+    /// streaming reader's, and so is anything but a regular file.
     #[test]
     fn the_fast_stream_reads_plain_files_whole_and_counts_what_it_handed_before_a_doubt() {
         let dir = tempfile::tempdir().unwrap();
         let (_, lines, long) = three_chunks();
-        let fast = |name: &str, text: &str, stop_after: usize| {
+        let fast = |name: &str, text: &str| {
             let path = dir.path().join(name);
             std::fs::write(&path, text).unwrap();
-            let (mut sizes, mut handed) = (vec![], 0);
-            let result = stream_fast(&path, (Format::Dat, STREAM_CHUNK_BYTES), &Recycler::new(16, 2), &mut |block| {
-                sizes.push(block.unwrap().len());
-                handed += sizes.last().unwrap();
-                sizes.len() < stop_after
-            });
+            let Some(Stage::Fast { mut chunks, format, mut previous, mut handed }) = fast_stage(&path, Format::Dat, STREAM_CHUNK_BYTES) else { panic!("{name}: a regular file") };
+            let mut sizes = vec![];
+            let result = loop {
+                match next_fast_block(&mut chunks, format, (&mut previous, &mut handed), vec![]) {
+                    Ok(Some(block)) => sizes.push(block.len()),
+                    Ok(None) => break Ok(()),
+                    Err(at) => break Err(at),
+                }
+            };
             (result, sizes, handed)
         };
-        let (result, sizes, handed) = fast("long.dat", &long, usize::MAX);
+        let (result, sizes, handed) = fast("long.dat", &long);
         assert_eq!((result, handed), (Ok(()), lines));
-        assert!(sizes.len() >= 3, "{sizes:?}");
+        assert!(sizes.len() >= 3 && sizes.iter().sum::<usize>() == lines, "{sizes:?}");
         let late = long.lines().take(5 * lines / 6).map(|l| format!("{l}\n")).collect::<String>() + "x" + &long.lines().skip(5 * lines / 6).collect::<Vec<_>>().join("\n") + "\n";
-        let (result, sizes, handed) = fast("late.dat", &late, usize::MAX);
+        let (result, sizes, handed) = fast("late.dat", &late);
         assert_eq!(result, Err(handed));
-        assert!(handed > 0 && handed < 5 * lines / 6 && sizes.len() >= 2, "{handed} {sizes:?}");
-        let (result, sizes, _) = fast("stopped.dat", &long, 1);
-        assert_eq!((result, sizes.len()), (Ok(()), 1));
-        assert_eq!(fast("empty.dat", "", usize::MAX).0, Err(0));
+        assert!(handed > 0 && handed < 5 * lines / 6 && sizes.len() >= 2 && sizes.iter().sum::<usize>() == handed, "{handed} {sizes:?}");
+        assert_eq!(fast("empty.dat", "").0, Err(0));
+        assert!(fast_stage(dir.path(), Format::Dat, STREAM_CHUNK_BYTES).is_none(), "a folder");
         // Where the streaming reader takes over: the records past those handed over, in
         // blocks, the last one short.
         let path = dir.path().join("long.dat");
         let all: Vec<MissionRecord> = MissionReader::open(&path).unwrap().map(Result::unwrap).collect();
+        let Stage::Streaming { mut reader, handed, mut error } = streaming_stage(&path, 5) else { panic!("the file opens") };
         let (mut sizes, mut rest) = (vec![], vec![]);
-        stream_reader(&path, 5, &Recycler::new(16, 2), &mut |block| {
+        while let Some(block) = next_streamed_block(&mut reader, handed, &mut error, vec![]) {
             let block = block.unwrap();
             sizes.push(block.len());
             rest.extend(block);
-            true
-        });
+        }
         assert_eq!(rest, all[5..]);
         assert!(sizes.len() > 2 && sizes[..sizes.len() - 1].iter().all(|&n| n == STREAM_BLOCK_RECORDS), "{sizes:?}");
+        assert!(matches!(streaming_stage(&dir.path().join("missing.dat"), 0), Stage::Unopened(Some(_))));
     }
 
     /// `stream_mission` hands over `read_mission`'s records, or its error after the records
