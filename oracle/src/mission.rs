@@ -739,6 +739,8 @@ enum Stage {
     Fast {
         chunks: Chunks<std::fs::File>,
         format: Format,
+        /// What [`parse_chunk`] may use.
+        threads: usize,
         previous: f64,
         handed: usize,
     },
@@ -762,7 +764,7 @@ impl Iterator for Streamed<'_> {
                     self.stage = fast_stage(self.path, *format, *chunk_bytes).unwrap_or_else(|| streaming_stage(self.path, 0));
                     continue;
                 }
-                Stage::Fast { chunks, format, previous, handed } => match next_fast_block(chunks, *format, (previous, handed), self.recycler.empty()) {
+                Stage::Fast { chunks, format, threads, previous, handed } => match next_fast_block(chunks, (*format, *threads), (previous, handed), self.recycler.empty()) {
                     Ok(Some(block)) => Ok(block),
                     Ok(None) => {
                         self.stage = Stage::Done;
@@ -792,14 +794,21 @@ impl Iterator for Streamed<'_> {
 fn fast_stage(path: &Path, format: Format, chunk_bytes: usize) -> Option<Stage> {
     std::fs::metadata(path).ok().filter(std::fs::Metadata::is_file)?;
     let file = std::fs::File::open(path).ok()?;
-    Some(Stage::Fast { chunks: Chunks::new(format, file, (chunk_bytes, chunk_bytes)), format, previous: f64::NEG_INFINITY, handed: 0 })
+    // Chunks smaller than PARALLEL_BYTES are parsed on one thread whatever the machine has,
+    // and asking what it has reads the cgroup's files (≈ 0.2 ms): only asked where it counts.
+    let threads = if chunk_bytes < PARALLEL_BYTES { 1 } else { std::thread::available_parallelism().map_or(1, |n| n.get()) };
+    Some(Stage::Fast { chunks: Chunks::new(format, file, (chunk_bytes, chunk_bytes)), format, threads, previous: f64::NEG_INFINITY, handed: 0 })
 }
 
 /// The fast path's next block (`block` filled): `Ok(None)` once every record was handed over,
 /// `Err` with how many were at its first doubt, or at the end if none were (an empty mission
 /// is the streaming reader's to name). A chunk without records gives no block.
-fn next_fast_block(chunks: &mut Chunks<std::fs::File>, format: Format, (previous, handed): (&mut f64, &mut usize), mut block: Vec<MissionRecord>) -> Result<Option<Vec<MissionRecord>>, usize> {
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+fn next_fast_block(
+    chunks: &mut Chunks<std::fs::File>,
+    (format, threads): (Format, usize),
+    (previous, handed): (&mut f64, &mut usize),
+    mut block: Vec<MissionRecord>,
+) -> Result<Option<Vec<MissionRecord>>, usize> {
     loop {
         let text = match chunks.next_chunk() {
             Chunk::Text(text) => text,
@@ -1741,10 +1750,10 @@ mod tests {
         let fast = |name: &str, text: &str| {
             let path = dir.path().join(name);
             std::fs::write(&path, text).unwrap();
-            let Some(Stage::Fast { mut chunks, format, mut previous, mut handed }) = fast_stage(&path, Format::Dat, STREAM_CHUNK_BYTES) else { panic!("{name}: a regular file") };
+            let Some(Stage::Fast { mut chunks, format, threads, mut previous, mut handed }) = fast_stage(&path, Format::Dat, STREAM_CHUNK_BYTES) else { panic!("{name}: a regular file") };
             let mut sizes = vec![];
             let result = loop {
-                match next_fast_block(&mut chunks, format, (&mut previous, &mut handed), vec![]) {
+                match next_fast_block(&mut chunks, (format, threads), (&mut previous, &mut handed), vec![]) {
                     Ok(Some(block)) => sizes.push(block.len()),
                     Ok(None) => break Ok(()),
                     Err(at) => break Err(at),
