@@ -5,9 +5,7 @@ set -uo pipefail
 cd "$(dirname "$0")"
 S="${1:-600}"
 mkdir -p logs
-# `stream` starts a thread per input, whose exit LeakSanitizer counts as a leak (see its target).
-run() { local leaks=; [ "$1" = stream ] && leaks=-detect_leaks=0
-  cargo +nightly fuzz run "$1" -O -- -max_total_time="$S" -rss_limit_mb=4096 -timeout=20 $leaks > "logs/$1.log" 2>&1; echo "$1 exit $?"; }
+run() { cargo +nightly fuzz run "$1" -O -- -max_total_time="$S" -rss_limit_mb=4096 -timeout=20 > "logs/$1.log" 2>&1; echo "$1 exit $?"; }
 pairs=("mission states" "trajectory gains" "noise_model mapping" "import stream")
 for p in "${pairs[@]}"; do
   for t in $p; do run "$t" & done

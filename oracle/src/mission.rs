@@ -720,9 +720,9 @@ pub fn stream_mission_in<T>(path: &Path, chunk_bytes: usize, consume: impl FnOnc
     Ok(consume(&mut blocks))
 }
 
-/// The blocks of [`stream_mission`], each read when it is asked for (on the thread that uses
-/// them: reading on a thread of its own, as up to the twelfth stop, took no less time for the
-/// LISP and more for the C++ — README "Speed").
+/// The blocks of [`stream_mission`], each read when it is asked for, on the thread that uses
+/// them (a thread of its own for the reading, as up to the twelfth stop, gave the same wall
+/// time and cost the LISP run more CPU — README "Speed").
 struct Streamed<'p> {
     path: &'p Path,
     /// The blocks the run holds, the one being filled and a few given back.
