@@ -1770,6 +1770,12 @@ mod tests {
         assert!(handed > 0 && handed < 5 * lines / 6 && sizes.len() >= 2 && sizes.iter().sum::<usize>() == handed, "{handed} {sizes:?}");
         assert_eq!(fast("empty.dat", "").0, Err(0));
         assert!(fast_stage(dir.path(), Format::Dat, STREAM_CHUNK_BYTES).is_none(), "a folder");
+        // Long enough that the records handed times a block's exceed the record ceiling (so a
+        // ceiling test that multiplied would give up): still read whole by the fast path.
+        let (line, per_chunk) = (GOOD.lines().nth(1).map(|l| format!("{l}\n")).unwrap(), lines / 3);
+        let chunks = MAX_RECORDS / (per_chunk * per_chunk) + 2;
+        let many: String = (0..chunks * per_chunk).map(|k| line.replacen("0.1 ", &format!("{:?} ", k as f64 * 0.1), 1)).collect();
+        assert_eq!(fast("many.dat", &many).0, Ok(()));
         // Where the streaming reader takes over: the records past those handed over, in
         // blocks, the last one short.
         let path = dir.path().join("long.dat");
