@@ -716,7 +716,8 @@ pub fn stream_mission<T>(path: &Path, consume: impl FnOnce(RecordBlocks) -> T) -
 /// (`robustness::stream`) puts a short input's lines into many chunks with a small one.
 pub fn stream_mission_in<T>(path: &Path, chunk_bytes: usize, consume: impl FnOnce(RecordBlocks) -> T) -> Result<T, MissionError> {
     let format = Format::from_path(path)?;
-    let mut blocks = Streamed { path, recycler: Recycler::new(STREAM_BLOCK_RECORDS, 4), stage: Stage::Start { format, chunk_bytes } };
+    let stage = fast_stage(path, format, chunk_bytes).unwrap_or_else(|| streaming_stage(path, 0));
+    let mut blocks = Streamed { path, recycler: Recycler::new(STREAM_BLOCK_RECORDS, 4), stage };
     Ok(consume(&mut blocks))
 }
 
@@ -732,13 +733,8 @@ struct Streamed<'p> {
 
 /// Where [`Streamed`] is.
 enum Stage {
-    Start {
-        format: Format,
-        chunk_bytes: usize,
-    },
     Fast {
         chunks: Chunks<std::fs::File>,
-        format: Format,
         /// What [`parse_chunk`] may use.
         threads: usize,
         previous: f64,
@@ -760,11 +756,7 @@ impl Iterator for Streamed<'_> {
     fn next(&mut self) -> Option<Self::Item> {
         loop {
             let block = match &mut self.stage {
-                Stage::Start { format, chunk_bytes } => {
-                    self.stage = fast_stage(self.path, *format, *chunk_bytes).unwrap_or_else(|| streaming_stage(self.path, 0));
-                    continue;
-                }
-                Stage::Fast { chunks, format, threads, previous, handed } => match next_fast_block(chunks, (*format, *threads), (previous, handed), self.recycler.empty()) {
+                Stage::Fast { chunks, threads, previous, handed } => match next_fast_block(chunks, *threads, (previous, handed), self.recycler.empty()) {
                     Ok(Some(block)) => Ok(block),
                     Ok(None) => {
                         self.stage = Stage::Done;
@@ -797,18 +789,14 @@ fn fast_stage(path: &Path, format: Format, chunk_bytes: usize) -> Option<Stage> 
     // Chunks smaller than PARALLEL_BYTES are parsed on one thread whatever the machine has,
     // and asking what it has reads the cgroup's files (≈ 0.2 ms): only asked where it counts.
     let threads = if chunk_bytes < PARALLEL_BYTES { 1 } else { std::thread::available_parallelism().map_or(1, |n| n.get()) };
-    Some(Stage::Fast { chunks: Chunks::new(format, file, (chunk_bytes, chunk_bytes)), format, threads, previous: f64::NEG_INFINITY, handed: 0 })
+    Some(Stage::Fast { chunks: Chunks::new(format, file, (chunk_bytes, chunk_bytes)), threads, previous: f64::NEG_INFINITY, handed: 0 })
 }
 
 /// The fast path's next block (`block` filled): `Ok(None)` once every record was handed over,
 /// `Err` with how many were at its first doubt, or at the end if none were (an empty mission
 /// is the streaming reader's to name). A chunk without records gives no block.
-fn next_fast_block(
-    chunks: &mut Chunks<std::fs::File>,
-    (format, threads): (Format, usize),
-    (previous, handed): (&mut f64, &mut usize),
-    mut block: Vec<MissionRecord>,
-) -> Result<Option<Vec<MissionRecord>>, usize> {
+fn next_fast_block(chunks: &mut Chunks<std::fs::File>, threads: usize, (previous, handed): (&mut f64, &mut usize), mut block: Vec<MissionRecord>) -> Result<Option<Vec<MissionRecord>>, usize> {
+    let format = chunks.format;
     loop {
         let text = match chunks.next_chunk() {
             Chunk::Text(text) => text,
@@ -1750,10 +1738,10 @@ mod tests {
         let fast = |name: &str, text: &str| {
             let path = dir.path().join(name);
             std::fs::write(&path, text).unwrap();
-            let Some(Stage::Fast { mut chunks, format, threads, mut previous, mut handed }) = fast_stage(&path, Format::Dat, STREAM_CHUNK_BYTES) else { panic!("{name}: a regular file") };
+            let Some(Stage::Fast { mut chunks, threads, mut previous, mut handed }) = fast_stage(&path, Format::Dat, STREAM_CHUNK_BYTES) else { panic!("{name}: a regular file") };
             let mut sizes = vec![];
             let result = loop {
-                match next_fast_block(&mut chunks, (format, threads), (&mut previous, &mut handed), vec![]) {
+                match next_fast_block(&mut chunks, threads, (&mut previous, &mut handed), vec![]) {
                     Ok(Some(block)) => sizes.push(block.len()),
                     Ok(None) => break Ok(()),
                     Err(at) => break Err(at),
