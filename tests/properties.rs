@@ -5,6 +5,7 @@
 mod common;
 
 use proptest::prelude::*;
+use proptest::strategy::ValueTree;
 use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestRunner};
 use sans_oracle::compare::compare_runs;
 use sans_oracle::gains::GainOverrides;
@@ -25,6 +26,9 @@ pub struct Case {
     pub gains: (f32, f32, f32, f32),
     /// The LISP rate-bias gain (the C++ has none): 0 as in the thesis, or up to .3.
     pub kb: f32,
+    /// The LISP's initial current estimate (`current_north`, `current_east`; the C++ has
+    /// none), ft/s.
+    pub initial_current: (f32, f32),
 }
 
 fn segment(time: f64, speed: Option<f64>, heading_rate: f64, depth: f64, roll_rate: f64) -> TrajectorySegment {
@@ -90,17 +94,27 @@ fn steep() -> impl Strategy<Value = Vec<TrajectorySegment>> {
     })
 }
 
+/// The attitude gains: a third of the cases without attitude feedback (K1 = K2 = 0, most of
+/// Appendix A, where rounding integrates freely), the others 0.2–1.5 each.
+fn attitude_gains() -> impl Strategy<Value = (u32, u32)> {
+    prop_oneof![1 => Just((0, 0)), 2 => (2u32..=15, 2u32..=15)]
+}
+
 /// Generated cases: gentle missions, dives with long submerged legs, steep turns; currents,
-/// noise, gains.
+/// noise, gains (K1 = K2 = 0 included), kb and the LISP's initial current estimate.
 pub fn cases() -> impl Strategy<Value = Case> {
-    (prop_oneof![2 => gentle(), 2 => dive(), 1 => steep()], (-20i32..=20, -20i32..=20), prop::option::of(0u64..1000), (2u32..=15, 2u32..=15, 2u32..=10, 1u32..=10), prop_oneof![Just(0u32), 1u32..=3])
-        .prop_map(|(trajectory, (cn, ce), noise, (k1, k2, k3, k4), kb)| Case {
+    let gains = (attitude_gains(), 2u32..=10, 1u32..=10, prop_oneof![Just(0u32), 1u32..=3]);
+    let initial = prop_oneof![Just((0i32, 0i32)), (-10i32..=10, -10i32..=10)];
+    (prop_oneof![2 => gentle(), 2 => dive(), 1 => steep(), 1 => steep()], (-20i32..=20, -20i32..=20), prop::option::of(0u64..1000), gains, initial).prop_map(
+        |(trajectory, (cn, ce), noise, ((k1, k2), k3, k4, kb), (inorth, ieast))| Case {
             trajectory,
             current: (cn as f32 / 10.0, ce as f32 / 10.0),
             noise,
             gains: (k1 as f32 / 10.0, k2 as f32 / 10.0, k3 as f32 / 10.0, k4 as f32 / 10.0),
             kb: kb as f32 / 10.0,
-        })
+            initial_current: (inorth as f32 / 10.0, ieast as f32 / 10.0),
+        },
+    )
 }
 
 pub fn mission(case: &Case) -> Mission {
@@ -109,17 +123,28 @@ pub fn mission(case: &Case) -> Mission {
     sim_lisp(&case.trajectory, &current, noise, case.noise.unwrap_or(0)).unwrap()
 }
 
-/// The case's gains as `port` takes them: `kb` only where the filter has one (the LISP).
+/// The case's gains as `port` takes them: `kb` and the initial current only where the filter
+/// has them (the LISP).
 pub fn gains(case: &Case, port: &str) -> GainOverrides {
     let (k1, k2, k3, k4) = case.gains;
-    let kb = if port.starts_with("lisp") { format!(",kb={:?}", case.kb) } else { String::new() };
-    GainOverrides::parse(&format!("k1={k1:?},k2={k2:?},k3={k3:?},k4={k4:?}{kb}")).unwrap()
+    let (north, east) = case.initial_current;
+    let lisp = if port.starts_with("lisp") { format!(",kb={:?},current_north={north:?},current_east={east:?}", case.kb) } else { String::new() };
+    GainOverrides::parse(&format!("k1={k1:?},k2={k2:?},k3={k3:?},k4={k4:?}{lisp}")).unwrap()
 }
 
 /// Every must-agree pair agrees on the case; `substitute` replaces the reference side of each
 /// pair (for the negative controls).
 pub fn agreements(case: &Case, substitute: Option<Control>) -> Result<(), TestCaseError> {
+    for r in comparisons(case, substitute) {
+        prop_assert!(r.agrees(), "{} vs {}: {:?}", r.a, r.b, r.outcome);
+    }
+    Ok(())
+}
+
+/// Every must-agree pair compared on the case (each as `compare` decides it: by its shadow).
+pub fn comparisons(case: &Case, substitute: Option<Control>) -> Vec<sans_oracle::compare::PairResult> {
     let mission = mission(case);
+    let mut out = vec![];
     for (port, reference, class) in must_agree_pairs() {
         let gains = gains(case, port);
         let a = lookup(port).unwrap().run(&mission, &gains, RunOptions::default()).unwrap();
@@ -131,10 +156,9 @@ pub fn agreements(case: &Case, substitute: Option<Control>) -> Result<(), TestCa
             }
         };
         let b = implementation.run(&mission, &gains, RunOptions::default()).unwrap();
-        let r = compare_runs((port, &a), (reference, &b), class, &gains, &mission);
-        prop_assert!(r.agrees(), "{port} vs {}: {:?}", implementation.id(), r.outcome);
+        out.push(compare_runs((port, &a), (&implementation.id(), &b), class, &gains, &mission));
     }
-    Ok(())
+    out
 }
 
 /// The gate runs 64 cases; `SANS_PROPTEST_CASES` asks for more (the long run in the README).
@@ -181,6 +205,33 @@ proptest! {
     }
 }
 
+/// The distribution of observed/tolerance (each comparison's `worst_ratio`) over the
+/// generated cases, by pair: every correct pair agrees, and the long run's figures go into
+/// TOLERANCES.md (`SANS_PROPTEST_CASES=1000 cargo test --release --test properties --
+/// observed_over_tolerance --nocapture`).
+#[test]
+fn observed_over_tolerance_on_generated_missions() {
+    let mut runner = TestRunner::new(Config { rng_seed: seed(), ..Config::default() });
+    let mut ratios: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
+    let mut free = 0;
+    for _ in 0..case_count() {
+        let case = cases().new_tree(&mut runner).unwrap().current();
+        free += (case.gains.0 == 0.0 && case.gains.1 == 0.0) as usize;
+        for r in comparisons(&case, None) {
+            assert!(r.agrees(), "{} vs {} on {case:?}: {:?}", r.a, r.b, r.outcome);
+            assert!(r.measured, "{} vs {}: decided by its shadow", r.a, r.b);
+            ratios.entry(r.a.clone()).or_default().push(r.worst_ratio);
+        }
+    }
+    eprintln!("{} cases, {free} with K1 = K2 = 0; observed/tolerance by pair (median, 99 %, max):", case_count());
+    for (pair, mut v) in ratios {
+        v.sort_by(f64::total_cmp);
+        let q = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
+        eprintln!("  {pair}: {:.3} {:.3} {:.3}", q(0.5), q(0.99), q(1.0));
+    }
+    assert!(free > 0, "the cases include K1 = K2 = 0");
+}
+
 #[test]
 fn the_properties_reject_every_wrong_filter() {
     // The same property, with each negative control in place of the reference: proptest
@@ -196,7 +247,6 @@ fn the_properties_reject_every_wrong_filter() {
 fn the_generated_cases_reach_the_hard_parts() {
     // From the gate's seed: long submerged legs, both inclination paths (L8 stops the LISP,
     // C8 skips a record of the C++), and a rate-bias gain.
-    use proptest::strategy::ValueTree;
     let mut runner = TestRunner::new(Config { rng_seed: seed(), ..Config::default() });
     let (mut long_leg, mut lisp_stopped, mut cpp_skipped, mut kb) = (0, 0, 0, 0);
     for _ in 0..64 {

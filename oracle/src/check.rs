@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use rayon::prelude::*;
 
-use crate::compare::{compare_runs, feedback, metrics, Metrics, PairResult};
+use crate::compare::{compare_shadowed, feedback, metrics, Metrics, PairResult};
 use crate::gains::GainOverrides;
 use crate::implementations::{Run, RunOptions};
 use crate::manifest::{discover_fixtures, GainSet, Manifest};
@@ -14,6 +14,7 @@ use crate::mission::{read_mission, Mission};
 use crate::negative::{run_controls, Control};
 use crate::plots::{LineStyle, Plot, Series};
 use crate::registry::lookup;
+use crate::shadow::Shadow;
 use crate::states::column;
 use crate::tolerance::ToleranceClass;
 use crate::truth::Truth;
@@ -23,6 +24,8 @@ pub struct FixtureResult {
     pub name: String,
     pub manifest_path: PathBuf,
     pub pairs: Vec<PairResult>,
+    /// Each pair's shadow under the defaults (in the order of `pairs`).
+    pub shadows: Vec<Option<Shadow>>,
     /// Every implementation's run and navigation metrics, by id.
     pub runs: Runs,
     /// Each negative control against each port: (port, control, result); every one must
@@ -92,8 +95,9 @@ pub fn checked_ids(pairs: &[Pair]) -> Vec<&str> {
 /// Each implementation's run and its navigation metrics, by id.
 pub type Runs = Vec<(String, Run, Metrics)>;
 
-/// Every checked implementation run on `mission` with `gains`, and every pair compared.
-fn run_pairs(mission: &Mission, gains: &GainOverrides, truth: &Truth, pairs: &[Pair]) -> anyhow::Result<(Runs, Vec<PairResult>)> {
+/// Every checked implementation run on `mission` with `gains`, and every pair compared, each
+/// with its shadow (measured once, reusing the reference's own run).
+fn run_pairs(mission: &Mission, gains: &GainOverrides, truth: &Truth, pairs: &[Pair]) -> anyhow::Result<(Runs, Vec<PairResult>, Vec<Option<Shadow>>)> {
     let mut runs: Runs = vec![];
     for id in checked_ids(pairs) {
         let run = lookup(id)?.run(mission, gains, RunOptions::default())?;
@@ -101,15 +105,16 @@ fn run_pairs(mission: &Mission, gains: &GainOverrides, truth: &Truth, pairs: &[P
         runs.push((id.to_string(), run, m));
     }
     let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
-    let results = pairs.iter().map(|(a, b, class)| compare_runs((a, get(a)), (b, get(b)), *class, gains, mission)).collect();
-    Ok((runs, results))
+    let shadows: Vec<Option<Shadow>> = pairs.iter().map(|(a, b, class)| Shadow::of_pair_reusing(a, b, *class, gains, mission, Some(get(b)))).collect();
+    let results = pairs.iter().zip(&shadows).map(|((a, b, class), shadow)| compare_shadowed((a, get(a)), (b, get(b)), *class, gains, mission, shadow.as_ref())).collect();
+    Ok((runs, results, shadows))
 }
 
 /// Every pair under each gain set (no negative controls: those run once, under the
 /// defaults).
 pub fn check_gain_sets(mission: &Mission, truth: &Truth, sets: &[GainSet], pairs: &[Pair]) -> anyhow::Result<Vec<GainSetResult>> {
     let one = |set: &GainSet| -> anyhow::Result<GainSetResult> {
-        let (runs, results) = run_pairs(mission, &set.gains()?, truth, pairs).with_context(|| format!("gain set `{}`", set.name))?;
+        let (runs, results, _) = run_pairs(mission, &set.gains()?, truth, pairs).with_context(|| format!("gain set `{}`", set.name))?;
         let metrics = runs.into_iter().map(|(id, run, m)| (id, run.failure, m)).collect();
         Ok(GainSetResult { set: set.clone(), pairs: results, metrics })
     };
@@ -126,15 +131,16 @@ pub fn in_order<T>(results: Vec<anyhow::Result<T>>) -> anyhow::Result<Vec<T>> {
 /// against every port.
 pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission, truth: Truth, pairs: &[Pair]) -> anyhow::Result<FixtureResult> {
     let gains = GainOverrides::default();
-    let (runs, results) = run_pairs(mission, &gains, &truth, pairs)?;
+    let (runs, results, shadows) = run_pairs(mission, &gains, &truth, pairs)?;
     let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
     let mut controls = vec![];
     for port in crate::registry::ports() {
-        for (control, result) in run_controls(&port.id, get(&port.id), mission, &gains)? {
+        let shadow = pairs.iter().position(|p| p.0 == port.id).and_then(|k| shadows[k].as_ref());
+        for (control, result) in run_controls(&port.id, get(&port.id), mission, &gains, shadow)? {
             controls.push((port.id.clone(), control, result));
         }
     }
-    Ok(FixtureResult { name: name.to_string(), manifest_path: manifest_path.to_path_buf(), pairs: results, runs, controls, truth, gain_sets: vec![] })
+    Ok(FixtureResult { name: name.to_string(), manifest_path: manifest_path.to_path_buf(), pairs: results, shadows, runs, controls, truth, gain_sets: vec![] })
 }
 
 /// Checks every fixture under `dir` (the registered pairs).
@@ -246,12 +252,12 @@ fn divergences<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(Series<
     use crate::plots::LineStyle;
     let get = |id: &str| result.run(id);
     let mut out = vec![];
-    for p in &result.pairs {
+    for (p, shadow) in result.pairs.iter().zip(&result.shadows) {
         let (a, b) = (get(&p.a), get(&p.b));
-        let mut tolerances = crate::tolerance::Tolerances::new(p.class, feedback(&GainOverrides::default(), &p.a, &p.b));
+        let mut tolerances = crate::compare::tolerances_of(p.class, feedback(&GainOverrides::default(), &p.a, &p.b), shadow.as_ref());
         let (mut difference, mut tolerance) = (vec![], vec![]);
-        for ((x, y), record) in a.states.rows.iter().zip(&b.states.rows).zip(&mission.records) {
-            let t = tolerances.next(x, record);
+        for (row, ((x, y), record)) in a.states.rows.iter().zip(&b.states.rows).zip(&mission.records).enumerate() {
+            let t = tolerances.next_of(row, x, record);
             if let (Some(tn), Some(te)) = (t[column::NORTH], t[column::EAST]) {
                 tolerance.push((x.time(), tn.hypot(te)));
             }
@@ -268,6 +274,7 @@ fn divergences<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(Series<
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::compare::compare_runs;
 
     /// A parallel check reports what a sequential one would: the results in order, and of
     /// several failures the first in order, not the first to finish.
@@ -306,7 +313,7 @@ mod tests {
         for p in &result.pairs {
             assert_eq!(*p, compare_runs((&p.a, result.run(&p.a)), (&p.b, result.run(&p.b)), p.class, &GainOverrides::default(), &m), "{} {}", p.a, p.b);
         }
-        let (runs, results) = run_pairs(&m, &result.gain_sets[1].set.gains().unwrap(), &result.truth, &pairs).unwrap();
+        let (runs, results, _) = run_pairs(&m, &result.gain_sets[1].set.gains().unwrap(), &result.truth, &pairs).unwrap();
         let run = |id: &str| &runs.iter().find(|r| r.0 == id).unwrap().1;
         for p in &results {
             assert_eq!(*p, compare_runs((&p.a, run(&p.a)), (&p.b, run(&p.b)), p.class, &result.gain_sets[1].set.gains().unwrap(), &m), "{} {}", p.a, p.b);
@@ -351,10 +358,12 @@ mod tests {
         let (difference, tolerance) = (&lines[k].0, &lines[k + 1].0);
         assert!(!difference.points.is_empty() && difference.points.iter().all(|p| (p.1 - 0.5).abs() < 1e-9), "{:?}", &difference.points[..3]);
         // The tolerance line is the pair's own (the new variant's), row by row.
-        let pair = result.pairs.iter().find(|p| p.a == "lisp-new").unwrap();
-        let mut replay = crate::tolerance::Tolerances::new(pair.class, feedback(&GainOverrides::default(), "lisp-new", "ref-new:lisp"));
-        for ((row, record), (_, t)) in result.run("lisp-new").states.rows.iter().zip(&m.records).zip(&tolerance.points) {
-            let r = replay.next(row, record);
+        let k = result.pairs.iter().position(|p| p.a == "lisp-new").unwrap();
+        let shadow = Shadow::of_pair("lisp-new", "ref-new:lisp", result.pairs[k].class, &GainOverrides::default(), &m);
+        assert!(shadow.is_some() && result.shadows[k] == shadow, "the pair's own shadow");
+        let mut replay = crate::compare::tolerances_of(result.pairs[k].class, feedback(&GainOverrides::default(), "lisp-new", "ref-new:lisp"), shadow.as_ref());
+        for (k, ((row, record), (_, t))) in result.run("lisp-new").states.rows.iter().zip(&m.records).zip(&tolerance.points).enumerate() {
+            let r = replay.next_of(k, row, record);
             assert_eq!(*t, r[column::NORTH].unwrap().hypot(r[column::EAST].unwrap()));
         }
         drop(lines);
@@ -431,7 +440,8 @@ mod tests {
         let result = check_mission("tiny", Path::new("tiny/fixture.toml"), &m, Truth::mission_fields(&m), &pairs_to_check(&[]).unwrap()).unwrap();
         let gains = GainOverrides::default();
         for port in ["lisp-new", "lisp-old", "cpp-new", "cpp-old"] {
-            let fresh = run_controls(port, result.run(port), &m, &gains).unwrap();
+            let k = result.pairs.iter().position(|p| p.a == port).unwrap();
+            let fresh = run_controls(port, result.run(port), &m, &gains, result.shadows[k].as_ref()).unwrap();
             let stored: Vec<(Control, &PairResult)> = result.controls.iter().filter(|c| c.0 == port).map(|c| (c.1, &c.2)).collect();
             assert_eq!(stored.len(), fresh.len(), "{port}");
             for ((c, r), (fc, fr)) in stored.iter().zip(&fresh) {

@@ -742,6 +742,7 @@ fn compare_text(results: &[crate::compare::PairResult], gains: &GainOverrides) -
         let must = crate::registry::must_agree(&r.a, &r.b);
         let verdict = r.outcome.label(must.is_some());
         out += &format!("{:<w$} {:<w$} {:<10} {:>6} {:>12.3e} {:>12.3e} {:>10.3}\n  {}\n", r.a, r.b, verdict, r.rows, r.max_position, r.rms_position, r.worst_ratio, r.largest_tolerance);
+        out += &format!("  {}\n", crate::compare::tolerance_note(r));
         if let Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } = &r.outcome {
             out += &format!("  {}\n", r.outcome.detail());
         }

@@ -8,7 +8,8 @@ use crate::implementations::{Failure, Run};
 use crate::mission::{field, Mission, MissionRecord};
 use crate::registry::pair_variant;
 use crate::states::{column, StateRow, StepKind, COLUMNS};
-use crate::tolerance::{Feedback, Largest, ToleranceClass, Tolerances};
+use crate::shadow::Shadow;
+use crate::tolerance::{Feedback, Largest, Place, ToleranceClass, Tolerances, Widest};
 use crate::truth::Truth;
 
 /// Where two runs first part.
@@ -109,6 +110,17 @@ impl Outcome {
     }
 }
 
+/// Where a pair's tolerance was widest and where its worst ratio occurred, in one line.
+pub fn tolerance_note(r: &PairResult) -> String {
+    let at = |p: &Place| format!("record {} (t = {}, {})", p.row, p.time, p.column);
+    let estimate = if r.measured { "shadow estimate" } else { "linearised bound" };
+    let worst = match &r.worst {
+        Some(w) => format!("worst |Δ| {:.3e} of tolerance {:.3e} at {}", w.difference, w.tolerance, at(&w.place)),
+        None => "identical runs".to_string(),
+    };
+    format!("{estimate}; widest position tolerance at {}; {worst}", at(&r.widest.position))
+}
+
 impl fmt::Display for Largest {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "largest tolerance: position {:.3e} ft, velocity {:.3e} ft/s, current {:.3e} ft/s, attitude {:.3e} rad", self.position, self.velocity, self.current, self.attitude)
@@ -130,10 +142,24 @@ pub struct PairResult {
     pub max_position: f64,
     pub max_position_row: usize,
     pub rms_position: f64,
-    /// Largest ratio of a difference to its tolerance (< 1 when agreeing).
+    /// Largest ratio of a difference to its tolerance (< 1 when agreeing; every tolerance is
+    /// at least its floor, so the ratio stays readable on rows near zero).
     pub worst_ratio: f64,
-    /// The largest tolerance used, by quantity.
+    /// Where that ratio occurred, with the difference and the tolerance there.
+    pub worst: Option<Worst>,
+    /// The largest tolerance used, by quantity, and where each occurred.
     pub largest_tolerance: Largest,
+    pub widest: Widest,
+    /// Whether the shadow estimate decided (else the linearised bound alone).
+    pub measured: bool,
+}
+
+/// The row and column of a comparison's largest difference-to-tolerance ratio.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Worst {
+    pub place: Place,
+    pub difference: f64,
+    pub tolerance: f64,
 }
 
 impl PairResult {
@@ -149,7 +175,10 @@ impl PairResult {
             max_position_row: 0,
             rms_position: 0.0,
             worst_ratio: 0.0,
+            worst: None,
             largest_tolerance: Largest::default(),
+            widest: Widest::default(),
+            measured: false,
         }
     }
 
@@ -192,7 +221,11 @@ impl PairResult {
     fn compare_value(&mut self, row: usize, time: f64, c: usize, x: f64, y: f64, t: f64) {
         let d = if x.is_finite() && y.is_finite() { (x - y).abs() } else { f64::INFINITY };
         self.max[c] = self.max[c].max(d);
-        self.worst_ratio = self.worst_ratio.max(if d == 0.0 { 0.0 } else { d / t });
+        let ratio = if d == 0.0 { 0.0 } else { d / t };
+        if ratio > self.worst_ratio {
+            self.worst_ratio = ratio;
+            self.worst = Some(Worst { place: Place { row, time, column: COLUMNS[c] }, difference: d, tolerance: t });
+        }
         if d > t {
             self.diverge(|| Divergence { row, time, column: COLUMNS[c], a: format!("{x:?}"), b: format!("{y:?}"), tolerance: t });
         }
@@ -238,11 +271,19 @@ pub fn feedback(gains: &GainOverrides, a_id: &str, b_id: &str) -> Feedback {
 pub type Side<'a> = (&'a str, &'a Run);
 
 /// Compares run `b` against run `a` (whose rows set the tolerance scale) on `mission`, the
-/// mission both ran; the current's coupling is that of the variant both ids name.
-pub fn compare_runs((a_id, a): Side, (b_id, b): Side, class: ToleranceClass, gains: &GainOverrides, mission: &Mission) -> PairResult {
-    let context = feedback(gains, a_id, b_id);
+/// mission both ran; the current's coupling is that of the variant both ids name. A pair
+/// that must agree is decided by its shadow estimate ([`Shadow::of_pair`], two reference
+/// runs); [`compare_shadowed`] takes one measured once for several comparisons.
+pub fn compare_runs(a: Side, b: Side, class: ToleranceClass, gains: &GainOverrides, mission: &Mission) -> PairResult {
+    let shadow = crate::registry::must_agree(a.0, b.0).and_then(|_| Shadow::of_pair(a.0, b.0, class, gains, mission));
+    compare_shadowed(a, b, class, gains, mission, shadow.as_ref())
+}
+
+/// [`compare_runs`] with the shadow given (`None`: the linearised bound alone decides).
+pub fn compare_shadowed((a_id, a): Side, (b_id, b): Side, class: ToleranceClass, gains: &GainOverrides, mission: &Mission, shadow: Option<&Shadow>) -> PairResult {
     let mut result = PairResult::new(a_id, b_id, class);
-    let mut tolerances = Tolerances::new(class, context);
+    result.measured = shadow.is_some();
+    let mut tolerances = tolerances_of(class, feedback(gains, a_id, b_id), shadow);
     let mut sum_squares = 0.0;
     let none = MissionRecord::from_wide([0.0; 16]);
     for (row, (ra, rb)) in a.states.rows.iter().zip(&b.states.rows).enumerate() {
@@ -253,7 +294,7 @@ pub fn compare_runs((a_id, a): Side, (b_id, b): Side, class: ToleranceClass, gai
                 break;
             }
         }
-        let tol = tolerances.next(ra, record);
+        let tol = tolerances.next_of(row, ra, record);
         result.rows += 1;
         result.compare_row(row, ra, rb, &tol);
         if let Some(p) = horizontal_difference(ra, rb) {
@@ -267,11 +308,34 @@ pub fn compare_runs((a_id, a): Side, (b_id, b): Side, class: ToleranceClass, gai
     if result.rows > 0 {
         result.rms_position = (sum_squares / result.rows as f64).sqrt();
     }
-    result.largest_tolerance = tolerances.largest();
+    result.largest_tolerance = tolerances.table.largest();
+    result.widest = tolerances.table.widest();
     if !matches!(result.outcome, Outcome::SplitAtThreshold { .. }) {
         result.finish(a, b, mission.records.len());
     }
     result
+}
+
+/// The tolerance of each row of a pair: its table, decided by its shadow where it has one.
+pub struct PairTolerances<'s> {
+    pub table: Tolerances,
+    shadow: Option<&'s Shadow>,
+}
+
+/// The tolerances a pair of `class` under `feedback` is held to, row by row.
+pub fn tolerances_of(class: ToleranceClass, feedback: Feedback, shadow: Option<&Shadow>) -> PairTolerances<'_> {
+    let table = Tolerances::new(class, feedback);
+    PairTolerances { table: if shadow.is_some() { table.measured() } else { table }, shadow }
+}
+
+impl PairTolerances<'_> {
+    /// The tolerances of row `row`, the first side's `reference` row of mission `record`.
+    pub fn next_of(&mut self, row: usize, reference: &StateRow, record: &MissionRecord) -> [Option<f64>; 15] {
+        match self.shadow {
+            Some(shadow) => self.table.next_measured(reference, record, shadow.at(row)),
+            None => self.table.next(reference, record),
+        }
+    }
 }
 
 /// The horizontal distance between two rows' positions (infinite when either is not finite).
@@ -512,7 +576,7 @@ mod tests {
         let g = GainOverrides::default();
         let run = lookup("ref-new:cpp").unwrap().run(&m, &g, RunOptions::default()).unwrap();
         let class = ToleranceClass::DoubleWithFloatMatrices;
-        let r = compare_runs(("cpp-new", &run), ("ref-new:cpp", &run), class, &g, &m);
+        let r = compare_shadowed(("cpp-new", &run), ("ref-new:cpp", &run), class, &g, &m, None);
         let replay = |variant| {
             let mut t = Tolerances::new(class, Feedback { variant, ..feedback(&g, "cpp-new", "x") });
             for (row, record) in run.states.rows.iter().zip(&m.records) {

@@ -27,11 +27,48 @@ pub struct Pair {
     pub rows: usize,
     pub max_position_ft: f64,
     pub rms_position_ft: f64,
-    /// The largest |a − b| / tolerance over every row and column (≤ 1 agrees).
+    /// The largest |a − b| / tolerance over every row and column (≤ 1 agrees; every
+    /// tolerance is at least its floor, so rows near zero do not dominate).
     pub worst_ratio: f64,
+    /// Where `worst_ratio` occurred, with the difference and the tolerance there (`null`
+    /// when the runs are identical).
+    pub worst: Option<Worst>,
     /// The first divergence, or where both stopped, or empty.
     pub detail: String,
     pub largest_tolerance: Tolerance,
+    /// Where each largest tolerance occurred.
+    pub largest_tolerance_at: TolerancePlaces,
+    /// What decided the tolerance: `shadow` (the rounding measured on the reference,
+    /// TOLERANCES.md) or `linearised` (the first-order bound alone).
+    pub tolerance_estimate: &'static str,
+}
+
+/// A row (0-based record index, as in `detail`), its time (s) and a state column.
+#[derive(Serialize)]
+pub struct Place {
+    pub row: usize,
+    pub time: f64,
+    pub column: &'static str,
+}
+
+#[derive(Serialize)]
+pub struct Worst {
+    #[serde(flatten)]
+    pub place: Place,
+    pub difference: f64,
+    pub tolerance: f64,
+}
+
+#[derive(Serialize)]
+pub struct TolerancePlaces {
+    pub position: Place,
+    pub velocity: Place,
+    pub current: Place,
+    pub attitude: Place,
+}
+
+fn place(p: &crate::tolerance::Place) -> Place {
+    Place { row: p.row, time: p.time, column: p.column }
 }
 
 #[derive(Serialize)]
@@ -99,8 +136,11 @@ pub fn pair(p: &PairResult) -> Pair {
         max_position_ft: p.max_position,
         rms_position_ft: p.rms_position,
         worst_ratio: p.worst_ratio,
+        worst: p.worst.map(|w| Worst { place: place(&w.place), difference: w.difference, tolerance: w.tolerance }),
         detail: p.outcome.detail(),
         largest_tolerance: Tolerance { position_ft: t.position, velocity_ft_s: t.velocity, current_ft_s: t.current, attitude_rad: t.attitude },
+        largest_tolerance_at: TolerancePlaces { position: place(&p.widest.position), velocity: place(&p.widest.velocity), current: place(&p.widest.current), attitude: place(&p.widest.attitude) },
+        tolerance_estimate: if p.measured { "shadow" } else { "linearised" },
     }
 }
 

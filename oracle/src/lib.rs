@@ -24,6 +24,7 @@ pub mod report;
 pub mod reproduce;
 pub mod robustness;
 pub mod segments;
+pub mod shadow;
 pub mod simulate;
 pub mod states;
 pub mod sweep;

@@ -7,11 +7,12 @@
 
 use sans_reference::{Fault, Profile, Variant};
 
-use crate::compare::{compare_runs, PairResult};
+use crate::compare::{compare_shadowed, PairResult};
 use crate::gains::GainOverrides;
 use crate::implementations::{Implementation, Perturbation, Reference, Run, RunOptions};
 use crate::mission::{field, Mission};
 use crate::registry::must_agree;
+use crate::shadow::Shadow;
 use crate::states::column;
 
 /// The wrong filters.
@@ -155,8 +156,9 @@ impl Implementation for Wrong {
 }
 
 /// Runs every control that applies to the mission in place of the reference side of a
-/// must-agree pair and compares it with the port; each result must disagree.
-pub fn run_controls(port_id: &str, port: &Run, mission: &Mission, gains: &GainOverrides) -> anyhow::Result<Vec<(Control, PairResult)>> {
+/// must-agree pair and compares it with the port, held to the honest pair's tolerance (its
+/// `shadow`, measured on the honest reference); each result must disagree.
+pub fn run_controls(port_id: &str, port: &Run, mission: &Mission, gains: &GainOverrides, shadow: Option<&Shadow>) -> anyhow::Result<Vec<(Control, PairResult)>> {
     let (variant, profile) = match port_id {
         "lisp-new" => (Variant::New, Profile::Lisp),
         "lisp-old" => (Variant::Original, Profile::Lisp),
@@ -170,7 +172,7 @@ pub fn run_controls(port_id: &str, port: &Run, mission: &Mission, gains: &GainOv
     for control in CONTROLS.into_iter().filter(|c| c.applies(mission)) {
         let wrong = Wrong::new(control, variant, profile);
         let run = wrong.run(mission, gains, RunOptions::default())?;
-        out.push((control, compare_runs((port_id, port), (&wrong.id(), &run), class, gains, mission)));
+        out.push((control, compare_shadowed((port_id, port), (&wrong.id(), &run), class, gains, mission, shadow)));
     }
     Ok(out)
 }
@@ -257,8 +259,8 @@ mod tests {
             let offset = n.values[column::NORTH].unwrap() - h.values[column::NORTH].unwrap();
             approx::assert_abs_diff_eq!(offset, if k >= 2 { NORTH_OFFSET_FT } else { 0.0 }, epsilon = 1e-9);
         }
-        let controls = run_controls("cpp-new", &honest, &dive, &gains).unwrap();
+        let controls = run_controls("cpp-new", &honest, &dive, &gains, None).unwrap();
         assert_eq!(controls.iter().map(|c| c.0).collect::<Vec<_>>(), CONTROLS.to_vec(), "every control that applies, in order");
-        assert!(run_controls("ref-new:cpp", &honest, &dive, &gains).is_err());
+        assert!(run_controls("ref-new:cpp", &honest, &dive, &gains, None).is_err());
     }
 }

@@ -84,6 +84,33 @@ impl ToleranceClass {
 /// The rounding allowed per step, in units of ε·magnitude: two roundings of half an ulp
 /// (an ulp is 2ε·|x|) in each of the update and its increment.
 pub const STEP_FACTOR: f64 = 4.0;
+/// The decision's multiple of the shadow envelope, by class: how much larger than the
+/// rounding the reference's narrow run carried (against its `f64` shadow) two correct
+/// implementations may differ. Chosen from the distribution of observed/envelope in
+/// TOLERANCES.md: two `f32` runs round independently (and the LISP's trigonometry is the
+/// double one rounded), so their difference reaches 4.1 envelopes over the generated missions;
+/// the C++'s `float` factors are the ones the shadow rounds, so its pairs reach 1.0.
+pub fn shadow_factor(class: ToleranceClass) -> f64 {
+    match class {
+        ToleranceClass::Single => 6.0,
+        ToleranceClass::DoubleWithFloatMatrices | ToleranceClass::Double => 4.0,
+    }
+}
+/// The floor of every tolerance, in units of ε·max(1, |x|max): a few roundings of the value
+/// itself, so that rows where the shadow measures no rounding at all stay readable.
+pub const FLOOR_FACTOR: f64 = 16.0;
+/// The columns whose shadow distances share one envelope (one quantity: the axes of a vector
+/// round alike, and a rounding in one axis's shadow may fall in the other's pair).
+pub const ENVELOPE_GROUPS: [&[usize]; 8] = [
+    &[column::NORTH, column::EAST],
+    &[column::DEPTH],
+    &[column::ROLL, column::PITCH],
+    &[column::HEADING],
+    &[column::V_NORTH, column::V_EAST],
+    &[column::V_DOWN],
+    &[column::CURRENT_NORTH, column::CURRENT_EAST],
+    &[column::BIAS_P, column::BIAS_Q, column::BIAS_R],
+];
 /// The magnitude of the vertical specific force, ft/s².
 pub const GRAVITY: f64 = sans_reference::filter::GRAVITY;
 /// The most generators the horizontal error keeps between fixes (the rest are boxed).
@@ -313,7 +340,33 @@ pub struct Tolerances {
     depth_drift: f64,
     /// One model per variant the pair may be (two when the variant is not known).
     horizontal: Vec<Horizontal>,
+    /// The running envelope of the shadow distance per column (shared within each of
+    /// [`ENVELOPE_GROUPS`]); `None` without a shadow, or from a row it did not reach.
+    envelope: Option<[f64; 15]>,
+    /// `Σ Δt · envelope(v_down)` since the last fix: the depth a vertical-velocity difference
+    /// within its envelope integrates to (no feedback holds either; both reset at a fix).
+    vertical_sum: f64,
+    /// The integration step of the last row, s (0 where it did not integrate).
+    step: f64,
     largest: Largest,
+    widest: Widest,
+}
+
+/// Where a comparison's largest tolerance of each quantity occurred.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Widest {
+    pub position: Place,
+    pub velocity: Place,
+    pub current: Place,
+    pub attitude: Place,
+}
+
+/// A row (= mission record), its time and a column.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Place {
+    pub row: usize,
+    pub time: f64,
+    pub column: &'static str,
 }
 
 impl Tolerances {
@@ -339,8 +392,48 @@ impl Tolerances {
             vertical_drift: 0.0,
             depth_drift: 0.0,
             horizontal: variants.into_iter().map(Horizontal::new).collect(),
+            envelope: None,
+            vertical_sum: 0.0,
+            step: 0.0,
             largest: Largest::default(),
+            widest: Widest::default(),
         }
+    }
+
+    /// The same table, decided by the shadow estimate where the rows have one
+    /// ([`Tolerances::next_measured`]).
+    pub fn measured(mut self) -> Self {
+        self.envelope = Some([0.0; 15]);
+        self
+    }
+
+    /// Where the largest tolerance of each quantity occurred.
+    pub fn widest(&self) -> Widest {
+        self.widest
+    }
+
+    /// [`Tolerances::next`] decided by the shadow: each column's tolerance is
+    /// `max(floor, min(linear bound, shadow factor · envelope))`, the envelope the largest
+    /// shadow distance of its group so far. A row the shadow did not reach (`None`) ends the
+    /// shadow for the rest of the run: the linearised bound alone decides from there.
+    pub fn next_measured(&mut self, reference: &StateRow, record: &MissionRecord, shadow: Option<&[Option<f64>; 15]>) -> [Option<f64>; 15] {
+        let linear = self.next_linear(reference, record);
+        let envelope = match (self.envelope.as_mut(), shadow) {
+            (Some(envelope), Some(distance)) => {
+                widen(envelope, distance);
+                let mut effective = *envelope;
+                self.vertical_sum = if reference.step.is_fix() { 0.0 } else { self.vertical_sum + self.step * envelope[column::V_DOWN] };
+                effective[column::DEPTH] = effective[column::DEPTH].max(self.vertical_sum);
+                Some(effective)
+            }
+            _ => None,
+        };
+        if shadow.is_none() {
+            self.envelope = None;
+        }
+        let tol = self.decide(linear, envelope.as_ref());
+        self.record_largest(&tol, reference);
+        tol
     }
 
     /// The largest tolerances returned so far.
@@ -349,11 +442,62 @@ impl Tolerances {
     }
 
     /// Advances over the next reference row and the mission record it came from; returns
-    /// its per-column tolerances (`None` for the time, which must match exactly).
+    /// its per-column tolerances (`None` for the time, which must match exactly): the
+    /// linearised bound, at least the floor.
     pub fn next(&mut self, reference: &StateRow, record: &MissionRecord) -> [Option<f64>; 15] {
+        let linear = self.next_linear(reference, record);
+        let tol = self.decide(linear, None);
+        self.record_largest(&tol, reference);
+        tol
+    }
+
+    /// `max(floor, min(linear, shadow factor · envelope))` per column.
+    fn decide(&self, linear: [Option<f64>; 15], envelope: Option<&[f64; 15]>) -> [Option<f64>; 15] {
+        let mut tol = linear;
+        for (c, t) in tol.iter_mut().enumerate() {
+            if let Some(t) = t {
+                let measured = envelope.map_or(f64::INFINITY, |e| shadow_factor(self.class) * e[c]);
+                *t = t.min(measured).max(self.floor(c));
+            }
+        }
+        tol
+    }
+
+    /// The floor of column `c`: `FLOOR_FACTOR · ε · max(1, |x|max)`, and for a position the
+    /// random walk of its own sum's roundings since the last fix (one realization, the shadow,
+    /// can have walked less than the pair's two).
+    pub fn floor(&self, c: usize) -> f64 {
+        let own = FLOOR_FACTOR * self.class.epsilon() * self.max[c].max(1.0);
+        match c {
+            column::NORTH | column::EAST | column::DEPTH => own.max(self.position_walk(c)),
+            _ => own,
+        }
+    }
+
+    fn record_largest(&mut self, tol: &[Option<f64>; 15], reference: &StateRow) {
+        let time = finite(reference.values[column::TIME].unwrap_or(0.0));
+        let row = self.row - 1;
+        let place = |columns: &[usize], mut old: f64, at: &mut Place| {
+            for &c in columns {
+                if let Some(t) = tol[c].filter(|t| *t > old) {
+                    (old, *at) = (t, Place { row, time, column: crate::states::COLUMNS[c] });
+                }
+            }
+        };
+        place(&[column::NORTH, column::EAST], self.largest.position, &mut self.widest.position);
+        place(&[column::V_NORTH, column::V_EAST], self.largest.velocity, &mut self.widest.velocity);
+        place(&[column::CURRENT_NORTH, column::CURRENT_EAST], self.largest.current, &mut self.widest.current);
+        place(&[column::ROLL, column::PITCH, column::HEADING], self.largest.attitude, &mut self.widest.attitude);
+        self.largest.update(tol);
+    }
+
+    /// The linearised bound of the next row alone, without the floor (advances the error
+    /// model): the documented upper bound, which the hand-worked tests pin term by term.
+    pub fn next_linear(&mut self, reference: &StateRow, record: &MissionRecord) -> [Option<f64>; 15] {
         self.observe(reference, record);
         let time = finite(reference.values[column::TIME].unwrap_or(0.0));
         let integrates = matches!(reference.step, StepKind::Integrated | StepKind::IntegratedAndReset);
+        self.step = 0.0;
         if reference.step == StepKind::SetUp {
             // Set up from the compass and the log: `R(ψc)·[uw 0 0]` with the factors' rounding.
             self.clock = time;
@@ -365,6 +509,7 @@ impl Tolerances {
         if integrates {
             let dt = (time - self.clock).max(0.0);
             self.clock = time;
+            self.step = dt;
             self.max_step = self.max_step.max(dt);
             self.integrate(dt, reference, record);
         }
@@ -372,7 +517,6 @@ impl Tolerances {
             self.fix(time);
         }
         let tol = self.tolerances();
-        self.largest.update(&tol);
         self.row += 1;
         self.rows_since_fix = if reference.step.is_fix() { 0 } else { self.rows_since_fix + 1 };
         tol
@@ -486,6 +630,17 @@ impl Tolerances {
             tol[c] = Some(self.bias.0 + self.rounding(self.max[c]));
         }
         tol
+    }
+}
+
+/// Widens each group's envelope to the largest distance of its columns at this row (a
+/// non-finite distance makes it infinite: the linearised bound decides).
+fn widen(envelope: &mut [f64; 15], distance: &[Option<f64>; 15]) {
+    for group in ENVELOPE_GROUPS {
+        let largest = group.iter().filter_map(|c| distance[*c]).fold(envelope[group[0]], f64::max);
+        for &c in group {
+            envelope[c] = largest;
+        }
     }
 }
 
@@ -628,7 +783,7 @@ mod tests {
     #[test]
     fn one_level_step_from_rest_term_by_term() {
         let mut t = Tolerances::new(ToleranceClass::Single, context());
-        let tol = t.next(&row(0.1, StepKind::Integrated), &level(0.1));
+        let tol = t.next_linear(&row(0.1, StepKind::Integrated), &level(0.1));
         let s = STEP_FACTOR * E;
         // Roll and pitch: the increment's rounding, Δt·K1·π/2 (no rates, level).
         let tilt = s * 0.1 * 0.6 * std::f64::consts::FRAC_PI_2;
@@ -647,20 +802,118 @@ mod tests {
         assert_relative_eq!(tol[column::DEPTH].unwrap(), 2.0 * E + 0.1 * vertical);
         assert_relative_eq!(tol[column::BIAS_P].unwrap(), s);
         assert_eq!(tol[column::TIME], None);
-        assert_relative_eq!(t.largest().position, 0.1 * rho_v + 2.0 * E);
-        assert_relative_eq!(t.largest().attitude, tilt);
+        // `next` is the same bound with the floor, 16·ε·max(1, |x|) (every value here is 0).
+        let floored = Tolerances::new(ToleranceClass::Single, context()).next(&row(0.1, StepKind::Integrated), &level(0.1));
+        let floor = FLOOR_FACTOR * E;
+        assert_relative_eq!(floored[column::ROLL].unwrap(), tilt.max(floor));
+        assert_relative_eq!(floored[column::HEADING].unwrap(), floor);
+        assert_relative_eq!(floored[column::NORTH].unwrap(), (0.1 * rho_v + 2.0 * E).max(floor));
+    }
+
+    /// A distance row of the shadow with `value` in the given columns, 0 in the others.
+    fn distance(entries: &[(usize, f64)]) -> [Option<f64>; 15] {
+        let mut d = [Some(0.0); 15];
+        d[column::TIME] = None;
+        for &(c, v) in entries {
+            d[c] = Some(v);
+        }
+        d
+    }
+
+    #[test]
+    fn the_decision_is_the_floor_the_bound_or_the_shadow_envelope_by_hand() {
+        let factor = shadow_factor(ToleranceClass::Single);
+        assert_eq!(factor, 6.0);
+        let mut t = Tolerances::new(ToleranceClass::Single, context()).measured();
+        let mut linear = Tolerances::new(ToleranceClass::Single, context());
+        let mut r = row(0.1, StepKind::Integrated);
+        r.values[column::NORTH] = Some(1000.0);
+        let d = distance(&[(column::NORTH, 1e-6), (column::EAST, 3e-6), (column::V_NORTH, 1.0)]);
+        let tol = t.next_measured(&r, &level(0.1), Some(&d));
+        let bound = linear.next_linear(&r, &level(0.1));
+        // North: the envelope of its group (north and east share the larger, 3e-6) times 6,
+        // above the floor (16·ε·1000 = 9.5e-4)? No: the floor decides there.
+        let floor_north = FLOOR_FACTOR * E * 1000.0;
+        assert_relative_eq!(tol[column::NORTH].unwrap(), floor_north);
+        assert_relative_eq!(tol[column::EAST].unwrap(), (factor * 3e-6).min(bound[column::EAST].unwrap()).max(FLOOR_FACTOR * E));
+        // A distance beyond the bound: the bound decides (it is the documented upper bound).
+        assert_relative_eq!(tol[column::V_NORTH].unwrap(), bound[column::V_NORTH].unwrap());
+        // Heading: no distance, no bound: the floor.
+        assert_relative_eq!(tol[column::HEADING].unwrap(), FLOOR_FACTOR * E);
+        // The envelope is a running maximum: a smaller distance on the next row keeps it.
+        let next = t.next_measured(&row(0.2, StepKind::Integrated), &level(0.2), Some(&distance(&[(column::EAST, 1e-7)])));
+        let bound = linear.next_linear(&row(0.2, StepKind::Integrated), &level(0.2));
+        assert_relative_eq!(next[column::EAST].unwrap(), (factor * 3e-6).min(bound[column::EAST].unwrap()).max(FLOOR_FACTOR * E));
+        // A row the shadow did not reach ends it: from there the bound (with the floor) decides.
+        let after = t.next_measured(&row(0.3, StepKind::Integrated), &level(0.3), None);
+        let bound = linear.next_linear(&row(0.3, StepKind::Integrated), &level(0.3));
+        assert_relative_eq!(after[column::V_NORTH].unwrap(), bound[column::V_NORTH].unwrap().max(FLOOR_FACTOR * E));
+        let again = t.next_measured(&row(0.4, StepKind::Integrated), &level(0.4), Some(&d));
+        assert!(again[column::V_NORTH].unwrap() > FLOOR_FACTOR * E && t.envelope.is_none(), "the shadow does not come back");
+    }
+
+    #[test]
+    fn the_depth_may_carry_the_vertical_velocity_envelope_integrated_since_the_fix() {
+        // C++ class: v_down differs by 1e-6 on the first row; 0.1 s steps. The depth's own
+        // distance is 0, but after two steps it may carry 6·(0.1·1e-6 + 0.1·1e-6), until the
+        // fix resets both.
+        let class = ToleranceClass::DoubleWithFloatMatrices;
+        let factor = shadow_factor(class);
+        let mut t = Tolerances::new(class, context()).measured();
+        t.next_measured(&row(0.0, StepKind::SetUp), &level(0.0), Some(&distance(&[])));
+        let d = distance(&[(column::V_DOWN, 1e-6)]);
+        let first = t.next_measured(&row(0.1, StepKind::Integrated), &level(0.1), Some(&d));
+        assert_relative_eq!(t.vertical_sum, 0.1 * 1e-6, max_relative = 1e-12);
+        let second = t.next_measured(&row(0.2, StepKind::Integrated), &level(0.2), Some(&distance(&[])));
+        assert_relative_eq!(t.vertical_sum, 0.2 * 1e-6, max_relative = 1e-12);
+        assert!(second[column::DEPTH].unwrap() >= first[column::DEPTH].unwrap());
+        assert_relative_eq!(second[column::DEPTH].unwrap(), (factor * 0.2e-6).max(t.floor(column::DEPTH)), max_relative = 1e-12);
+        t.next_measured(&row(1.0, StepKind::Reset), &level(1.0), Some(&distance(&[])));
+        assert_eq!(t.vertical_sum, 0.0);
+    }
+
+    #[test]
+    fn the_floor_is_sixteen_epsilons_of_the_value_and_the_positions_walk() {
+        let mut t = Tolerances::new(ToleranceClass::Single, context());
+        let mut r = row(0.1, StepKind::Integrated);
+        r.values[column::NORTH] = Some(-1500.0);
+        r.values[column::ROLL] = Some(0.5);
+        for k in 1..=4 {
+            r.values[column::TIME] = Some(0.1 * k as f64);
+            t.next(&r, &level(0.1 * k as f64));
+        }
+        assert_relative_eq!(t.floor(column::ROLL), FLOOR_FACTOR * E, max_relative = 1e-12);
+        // North: 16·ε·1500 against the walk 2·ε·1500·√(4 + 1): the larger.
+        assert_relative_eq!(t.floor(column::NORTH), (FLOOR_FACTOR * E * 1500.0).max(2.0 * E * 1500.0 * 5f64.sqrt()), max_relative = 1e-12);
+        assert_relative_eq!(t.floor(column::V_NORTH), FLOOR_FACTOR * E, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn the_widest_tolerance_says_where_it_was() {
+        // East is 1000 ft out on the second row only: its floor, 16·ε·1000, is the widest
+        // position tolerance from there on (the largest magnitude is kept), first reached there.
+        let mut t = Tolerances::new(ToleranceClass::Single, context()).measured();
+        for k in 1..=3 {
+            let mut r = row(0.1 * k as f64, StepKind::Integrated);
+            r.values[column::EAST] = Some(if k == 2 { 1000.0 } else { 0.0 });
+            t.next_measured(&r, &level(0.1 * k as f64), Some(&distance(&[])));
+        }
+        let w = t.widest().position;
+        assert_eq!((w.row, w.column), (1, "east"));
+        assert_relative_eq!(w.time, 0.2);
+        assert_relative_eq!(t.largest().position, FLOOR_FACTOR * E * 1000.0);
     }
 
     #[test]
     fn the_vertical_walk_takes_its_step_from_the_mission() {
         // A 20 Hz recording: one step of 0.05 s, so half the thesis's g·Δt per step.
         let mut t = Tolerances::new(ToleranceClass::Single, context());
-        let tol = t.next(&row(0.05, StepKind::Integrated), &level(0.05));
+        let tol = t.next_linear(&row(0.05, StepKind::Integrated), &level(0.05));
         assert_relative_eq!(tol[column::V_DOWN].unwrap(), STEP_FACTOR * E * (GRAVITY * 0.05 + 1.0));
         // After four steps the walk of g·Δt roundings has grown by √4, beside the drift the
         // attitude errors feed in.
         for k in 2..=4 {
-            let tol = t.next(&row(k as f64 * 0.05, StepKind::Integrated), &level(k as f64 * 0.05));
+            let tol = t.next_linear(&row(k as f64 * 0.05, StepKind::Integrated), &level(k as f64 * 0.05));
             if k == 4 {
                 assert_relative_eq!(tol[column::V_DOWN].unwrap(), STEP_FACTOR * E * (GRAVITY * 0.05 * 2.0 + 1.0) + t.vertical_drift, max_relative = 1e-12);
             }
@@ -670,8 +923,8 @@ mod tests {
     #[test]
     fn the_attitude_error_turns_gravity_into_the_velocity_on_the_next_step() {
         let mut t = Tolerances::new(ToleranceClass::Single, context());
-        let first = t.next(&row(0.1, StepKind::Integrated), &level(0.1));
-        let second = t.next(&row(0.2, StepKind::Integrated), &level(0.2));
+        let first = t.next_linear(&row(0.1, StepKind::Integrated), &level(0.1));
+        let second = t.next_linear(&row(0.2, StepKind::Integrated), &level(0.2));
         let s = STEP_FACTOR * E;
         let rho_v = s * 1.0 + s * 0.1 * (GRAVITY + 0.5);
         let tilt = first[column::ROLL].unwrap();
@@ -729,14 +982,14 @@ mod tests {
     fn a_fix_resets_the_position_and_moves_the_current() {
         let mut t = Tolerances::new(ToleranceClass::Single, context());
         for k in 1..10 {
-            t.next(&row(k as f64 * 0.1, StepKind::Integrated), &level(k as f64 * 0.1));
+            t.next_linear(&row(k as f64 * 0.1, StepKind::Integrated), &level(k as f64 * 0.1));
         }
-        let before = t.next(&row(1.0, StepKind::Integrated), &level(1.0));
+        let before = t.next_linear(&row(1.0, StepKind::Integrated), &level(1.0));
         let mut t2 = Tolerances::new(ToleranceClass::Single, context());
         for k in 1..10 {
-            t2.next(&row(k as f64 * 0.1, StepKind::Integrated), &level(k as f64 * 0.1));
+            t2.next_linear(&row(k as f64 * 0.1, StepKind::Integrated), &level(k as f64 * 0.1));
         }
-        let fix = t2.next(&row(1.0, StepKind::IntegratedAndReset), &level(1.0));
+        let fix = t2.next_linear(&row(1.0, StepKind::IntegratedAndReset), &level(1.0));
         // After the reset only the one-ulp walk of the position remains; the current took
         // K4/I of the position bound before it (plus its own rounding).
         assert_relative_eq!(fix[column::NORTH].unwrap(), 2.0 * E * (10.0f64).sqrt(), max_relative = 1e-12);
@@ -757,7 +1010,7 @@ mod tests {
         record.wide[field::P] = f64::NAN;
         for k in 0..100 {
             bad.values[column::TIME] = Some(0.1 * k as f64);
-            let tol = t.next(&bad, &record);
+            let tol = t.next_linear(&bad, &record);
             assert!(tol[1..].iter().all(|t| t.is_some_and(f64::is_finite)), "{tol:?}");
         }
     }
@@ -808,9 +1061,9 @@ mod tests {
             StateRow { values: v, step }
         };
         let record = |time: f64| MissionRecord::from_wide([time, 1.0, -2.0, -30.0, 0.1, -0.2, 0.3, 1.2, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
-        t.next(&row(0.0, StepKind::SetUp), &record(0.0));
-        t.next(&row(0.1, StepKind::Integrated), &record(0.1));
-        t.next(&row(0.2, StepKind::Integrated), &record(0.2))
+        t.next_linear(&row(0.0, StepKind::SetUp), &record(0.0));
+        t.next_linear(&row(0.1, StepKind::Integrated), &record(0.1));
+        t.next_linear(&row(0.2, StepKind::Integrated), &record(0.2))
     }
 
     /// The same, worked out by hand from TOLERANCES.md's terms: (column, tolerance).
@@ -877,7 +1130,7 @@ mod tests {
     fn after_a_fix_the_currents_error_enters_the_next_steps_position_rounding() {
         let mut t = Tolerances::new(ToleranceClass::Single, context());
         t.horizontal[0].generators.push([0.0, 0.0, 2.0]);
-        let tol = t.next(&row(0.1, StepKind::Integrated), &level(0.1));
+        let tol = t.next_linear(&row(0.1, StepKind::Integrated), &level(0.1));
         let s = STEP_FACTOR * E;
         let rho_v = s * 1.0 + s * (0.1 * (GRAVITY + 0.5 * 1.0));
         // The leg's position source: Δt·(K3·Δt·(v + c) + ρ_v) with v = 0 and c = 2 ft/s; the

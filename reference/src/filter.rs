@@ -192,6 +192,20 @@ impl Semantics {
     }
 }
 
+/// How finely a step's factors are rounded. The C++ keeps its gains, its rotation and
+/// body-rate matrices with their trigonometric locals, and the products of those matrices in
+/// `float` (C1, C2) while its state is `double`: [`Factors::Single`] rounds the same factors
+/// to `f32`, so that the oracle can measure what that rounding does along a run (its shadow
+/// estimate of the tolerance) without the C++ itself.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Factors {
+    /// Every factor in the filter's own float type.
+    #[default]
+    Exact,
+    /// Gains, the matrices and their products rounded to `f32`, as the C++ stores them.
+    Single,
+}
+
 /// One sample of the sensors.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measurement<T: RealField> {
@@ -313,6 +327,8 @@ pub struct Filter<T: RealField> {
     pub gains: Gains<T>,
     pub variant: Variant,
     pub semantics: Semantics,
+    /// How finely the factors of a step are rounded.
+    pub factors: Factors,
     pub state: State<T>,
     /// A negative control's deliberate error.
     #[cfg(feature = "faults")]
@@ -348,6 +364,7 @@ impl<T: RealField + Copy> Filter<T> {
             gains,
             variant,
             semantics,
+            factors: Factors::Exact,
             state: State::zero(),
             #[cfg(feature = "faults")]
             fault: None,
@@ -365,6 +382,53 @@ impl<T: RealField + Copy> Filter<T> {
         {
             let _ = fault;
             false
+        }
+    }
+
+    /// A factor as [`Factors`] rounds it.
+    #[inline(always)]
+    fn factor(&self, x: T) -> T {
+        match self.factors {
+            Factors::Exact => x,
+            Factors::Single => nalgebra::convert::<f64, T>(x.to_subset().map_or(f64::NAN, |wide: f64| wide as f32 as f64)),
+        }
+    }
+
+    /// `T(φ, θ)`; with [`Factors::Single`] as the C++ builds it: the trigonometric locals
+    /// rounded, then every product and quotient (C2b).
+    fn rate_matrix(&self, phi: T, theta: T) -> Matrix3<T> {
+        if self.factors == Factors::Exact {
+            return euler_rate_matrix(phi, theta);
+        }
+        let f = |x: T| self.factor(x);
+        let (tth, sph, cph, cth) = (f(theta.tan()), f(phi.sin()), f(phi.cos()), f(theta.cos()));
+        Matrix3::new(T::one(), f(tth * sph), f(tth * cph), T::zero(), cph, -sph, T::zero(), f(sph / cth), f(cph / cth))
+    }
+
+    /// `R(φ, θ, ψ)`; with [`Factors::Single`] as the C++ builds it, every local and every
+    /// operation rounded (C2b).
+    fn rotation(&self, phi: T, theta: T, psi: T) -> Matrix3<T> {
+        if self.factors == Factors::Exact {
+            return rotation_matrix(phi, theta, psi);
+        }
+        let f = |x: T| self.factor(x);
+        let (spsi, cpsi, sth, cth, sphi, cphi) = (f(psi.sin()), f(psi.cos()), f(theta.sin()), f(theta.cos()), f(phi.sin()), f(phi.cos()));
+        let (cs, ss) = (f(cpsi * sth), f(spsi * sth));
+        #[rustfmt::skip]
+        let r = Matrix3::new(
+            f(cpsi * cth), f(f(cs * sphi) - f(spsi * cphi)), f(f(cs * cphi) + f(spsi * sphi)),
+            f(spsi * cth), f(f(cpsi * cphi) + f(ss * sphi)), f(f(ss * cphi) - f(cpsi * sphi)),
+            -sth, f(cth * sphi), f(cth * cphi),
+        );
+        r
+    }
+
+    /// `m·v`; with [`Factors::Single`] every partial sum is rounded, as the C++'s
+    /// `operator*` accumulates in its `float` result (C2a).
+    fn product(&self, m: Matrix3<T>, v: Vector3<T>) -> Vector3<T> {
+        match self.factors {
+            Factors::Exact => m * v,
+            Factors::Single => Vector3::from_fn(|i, _| (0..3).fold(T::zero(), |sum, j| self.factor(sum + m[(i, j)] * v[j]))),
         }
     }
 
@@ -390,8 +454,8 @@ impl<T: RealField + Copy> Filter<T> {
         self.started = true;
         if first && self.semantics.start == Start::FirstRecord {
             self.state.attitude = Vector3::new(T::zero(), T::zero(), m.heading);
-            let r = rotation_matrix(T::zero(), T::zero(), m.heading);
-            self.state.velocity = r * Vector3::new(m.water_speed, T::zero(), T::zero());
+            let r = self.rotation(T::zero(), T::zero(), m.heading);
+            self.state.velocity = self.product(r, Vector3::new(m.water_speed, T::zero(), T::zero()));
             self.state.time = m.time;
             return Ok(StepKind::SetUp);
         }
@@ -420,6 +484,7 @@ impl<T: RealField + Copy> Filter<T> {
         if self.has(Fault::K3K4Swapped) {
             k3 = k4;
         }
+        let [k1, k2, k3, kb] = [k1, k2, k3, kb].map(|k| self.factor(k));
         let s = self.state;
         let dt = m.time - s.time;
         let rates = match self.semantics.rate_scaling {
@@ -436,7 +501,7 @@ impl<T: RealField + Copy> Filter<T> {
             HeadingInnovation::Raw => m.heading - psi,
             HeadingInnovation::Wrapped => wrap_angle(m.heading - psi),
         };
-        let attitude_rate = euler_rate_matrix(phi, theta) * (rates - s.rate_bias) + Vector3::new(k1 * (phi_a - phi), k1 * (theta_a - theta), k2 * heading_error);
+        let attitude_rate = self.product(self.rate_matrix(phi, theta), rates - s.rate_bias) + Vector3::new(k1 * (phi_a - phi), k1 * (theta_a - theta), k2 * heading_error);
         let bias_rate = (m.body_rates - s.rate_bias) * kb;
         let attitude = s.attitude + attitude_rate * dt;
 
@@ -451,9 +516,9 @@ impl<T: RealField + Copy> Filter<T> {
         if self.has(Fault::GravitySignFlipped) {
             gravity_body.x = -gravity_body.x;
         }
-        let r = rotation_matrix(a.x, a.y, a.z);
-        let acceleration = r * (m.specific_force + gravity_body);
-        let water_velocity = r * Vector3::new(m.water_speed, T::zero(), T::zero());
+        let r = self.rotation(a.x, a.y, a.z);
+        let acceleration = self.product(r, m.specific_force + gravity_body);
+        let water_velocity = self.product(r, Vector3::new(m.water_speed, T::zero(), T::zero()));
         let current = if self.has(Fault::CurrentTermDropped) { Vector3::zeros() } else { Vector3::new(s.current.x, s.current.y, T::zero()) };
         let reference_velocity = match self.variant {
             Variant::New => water_velocity,
@@ -487,7 +552,7 @@ impl<T: RealField + Copy> Filter<T> {
             return Err(StepError::FixIntervalZero);
         }
         let error = gps - self.state.position.xy();
-        let k4 = if self.has(Fault::K3K4Swapped) { self.gains.k3 } else { self.gains.k4 };
+        let k4 = self.factor(if self.has(Fault::K3K4Swapped) { self.gains.k3 } else { self.gains.k4 });
         self.state.current += error * (k4 / interval);
         self.state.position = Vector3::new(gps.x, gps.y, T::zero());
         self.state.last_fix_time = time;

@@ -9,4 +9,4 @@ pub mod filter;
 pub mod noise;
 pub mod simulator;
 
-pub use filter::{Fault, Filter, Gains, Measurement, Profile, Semantics, State, StepError, StepKind, Variant};
+pub use filter::{Factors, Fault, Filter, Gains, Measurement, Profile, Semantics, State, StepError, StepKind, Variant};

@@ -22,6 +22,9 @@ pub struct Reference {
     pub profile: reference::Profile,
     pub semantics: reference::Semantics,
     pub precision: Precision,
+    /// How finely a step's factors are rounded (the C++'s `float` matrices, for the shadow
+    /// estimate of a tolerance; [`reference::Factors::Exact`] for every registered id).
+    pub factors: reference::Factors,
 }
 
 /// A deliberate error of a negative control that is right until some record of the mission.
@@ -57,7 +60,7 @@ impl Reference {
     /// The profile as docs/DESIGN.md defines it: LISP in `f32`, the others in `f64`.
     pub fn new(variant: reference::Variant, profile: reference::Profile) -> Self {
         let precision = if profile == reference::Profile::Lisp { Precision::Single } else { Precision::Double };
-        Reference { fault: None, perturbation: None, variant, profile, semantics: reference::Semantics::of(profile), precision }
+        Reference { fault: None, perturbation: None, variant, profile, semantics: reference::Semantics::of(profile), precision, factors: reference::Factors::Exact }
     }
 
     /// Parses `ref-new:lisp` and the like (a registered reference id).
@@ -81,6 +84,7 @@ impl Reference {
         };
         let mut filter = reference::Filter::new(gains, self.variant, self.semantics);
         filter.fault = self.fault;
+        filter.factors = self.factors;
         filter.state.current = Vector2::new(parse("current_north").unwrap_or(T::zero()), parse("current_east").unwrap_or(T::zero()));
         filter
     }
