@@ -48,8 +48,10 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
             assert_eq!(run_of(r, &p.a).states, a.states, "{}: the run of {}", r.name, p.a);
             assert_eq!(run_of(r, &p.b).states, b.states, "{}: the run of {}", r.name, p.b);
             assert_eq!(&compare_runs((&p.a, &a), (&p.b, &b), p.class, &GainOverrides::default(), &mission), p);
-            // Tight: the worst difference uses well under the tolerance.
+            // Tight: the worst difference uses well under the tolerance, which is the shadow's
+            // and within the thesis-scale bounds.
             assert!(p.worst_ratio < 0.5, "{}: {} vs {} uses {:.2} of its tolerance", r.name, p.a, p.b, p.worst_ratio);
+            assert_within_bounds(&format!("{} {} vs {}", r.name, p.a, p.b), p, &mission);
         }
         // Each named gain set: every must-agree pair, under the set's gains, on every row.
         assert_eq!(r.gain_sets.iter().map(|g| &g.set).collect::<Vec<_>>(), manifest.gains.iter().collect::<Vec<_>>(), "{}: every gain set, once", r.name);
@@ -63,6 +65,7 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
                 let (a, b) = (common::run(&p.a, &mission, &g.set.text()), common::run(&p.b, &mission, &g.set.text()));
                 assert_eq!(&compare_runs((&p.a, &a), (&p.b, &b), p.class, &g.set.gains().unwrap(), &mission), p, "{what}: under the set's gains");
                 assert!(p.worst_ratio < 0.5, "{what} uses {:.2} of its tolerance", p.worst_ratio);
+                assert_within_bounds(&what, p, &mission);
             }
         }
         let applicable = CONTROLS.iter().filter(|c| c.applies(&mission)).count();
@@ -77,6 +80,54 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
             assert!(p.worst_ratio > if early { 10.0 } else { 1.0 }, "{}: {port} {control:?} only {:.1}× its tolerance", r.name, p.worst_ratio);
         }
     }
+}
+
+/// A must-agree pair is decided by its shadow, and its largest tolerances are within the
+/// bounds of TOLERANCES.md at every gain (K1 = K2 = 0 included).
+fn assert_within_bounds(what: &str, p: &sans_oracle::compare::PairResult, mission: &Mission) {
+    assert!(p.measured, "{what}: decided by its shadow");
+    let (largest, limit) = (p.largest_tolerance, bound_for(pair_variant(&p.a, &p.b).unwrap(), mission));
+    assert!(largest.position <= limit.position && largest.velocity <= limit.velocity, "{what}: {largest}");
+    assert!(largest.current <= limit.current && largest.attitude <= limit.attitude, "{what}: {largest}");
+}
+
+/// An offset of the bounds' size (0.1 ft north, 0.01 ft/s north velocity, 10⁻⁴ rad heading)
+/// on any one submerged record is rejected by every must-agree pair, on every fixture, under
+/// the defaults and every gain set: on every row of every leg, the tolerance plus the pair's
+/// own difference is below the offset.
+#[test]
+fn an_offset_on_any_submerged_record_is_rejected_at_every_gain() {
+    use sans_oracle::compare::tolerances_of;
+    use sans_oracle::negative::{legs, Control};
+    use sans_oracle::shadow::Shadow;
+    let offsets: Vec<(usize, f64)> = [Control::NorthOffsetLate, Control::VelocityOffsetLate, Control::HeadingOffsetLate].iter().map(|c| c.late_offset().unwrap()).collect();
+    let mut rows_checked = 0;
+    for (path, manifest) in fixtures() {
+        let mission = mission_of(&path, &manifest);
+        let submerged: Vec<usize> = legs(&mission).into_iter().flat_map(|(start, end)| start..end).collect();
+        let sets = std::iter::once(String::new()).chain(manifest.gains.iter().map(|g| g.text()));
+        for set in sets {
+            let gains = GainOverrides::parse(&set).unwrap();
+            for (a, b, class) in must_agree_pairs() {
+                let (port, reference) = (common::run(a, &mission, &set), common::run(b, &mission, &set));
+                let shadow = Shadow::of_pair(a, b, class, &gains, &mission).expect("a must-agree pair has a shadow");
+                let mut tolerances = tolerances_of(class, feedback(&gains, a, b), Some(&shadow));
+                for (k, ((x, y), record)) in port.states.rows.iter().zip(&reference.states.rows).zip(&mission.records).enumerate() {
+                    let tol = tolerances.next_of(k, x, record);
+                    if !submerged.contains(&k) {
+                        continue;
+                    }
+                    for &(c, offset) in &offsets {
+                        let own = (x.values[c].unwrap() - y.values[c].unwrap()).abs();
+                        assert!(tol[c].unwrap() + own < offset, "{} [{set}] {a} vs {b}: row {k}, column {c}: tolerance {:e} + {own:e} ≥ {offset}", manifest.name, tol[c].unwrap());
+                    }
+                    rows_checked += 1;
+                }
+            }
+        }
+    }
+    eprintln!("{rows_checked} submerged rows checked");
+    assert!(rows_checked > 0, "the fixtures have submerged legs");
 }
 
 #[test]
@@ -96,12 +147,9 @@ fn every_tolerance_is_finite_on_every_row_and_within_the_derived_bounds() {
                     assert!(t.is_finite() && t >= 0.0, "{}: {a}: row {k}: column {c}: tolerance {t}", manifest.name);
                 }
             }
-            let (largest, limit) = (tolerances.largest(), bound_for(variant, &mission));
-            eprintln!("{} {a} vs {b}: {largest}", manifest.name);
-            assert!(largest.position <= limit.position, "{}: {a}: {largest}", manifest.name);
-            assert!(largest.velocity <= limit.velocity, "{}: {a}: {largest}", manifest.name);
-            assert!(largest.current <= limit.current, "{}: {a}: {largest}", manifest.name);
-            assert!(largest.attitude <= limit.attitude, "{}: {a}: {largest}", manifest.name);
+            // The linearised bound (the upper bound the shadow estimate is capped by) is finite;
+            // the decided tolerances are within the bounds (`assert_within_bounds`).
+            eprintln!("{} {a} vs {b}: linearised {}", manifest.name, tolerances.largest());
         }
     }
 }

@@ -30,9 +30,16 @@ pub enum Control {
     K3OffSubmerged,
     /// The record in the middle of the first submerged leg never reaches the filter.
     SampleDroppedSubmerged,
+    /// +0.1 ft north on the second half of the last submerged leg, where the filters have
+    /// dead reckoned longest and the tolerance is widest.
+    NorthOffsetLate,
+    /// The north velocity 0.01 ft/s off on the second half of the last submerged leg.
+    VelocityOffsetLate,
+    /// The heading 10⁻⁴ rad off on the second half of the last submerged leg.
+    HeadingOffsetLate,
 }
 
-pub const CONTROLS: [Control; 8] = [
+pub const CONTROLS: [Control; 11] = [
     Control::Fault(Fault::GravitySignFlipped),
     Control::Fault(Fault::K3K4Swapped),
     Control::Fault(Fault::CurrentTermDropped),
@@ -41,6 +48,9 @@ pub const CONTROLS: [Control; 8] = [
     Control::CurrentOffsetSubmerged,
     Control::K3OffSubmerged,
     Control::SampleDroppedSubmerged,
+    Control::NorthOffsetLate,
+    Control::VelocityOffsetLate,
+    Control::HeadingOffsetLate,
 ];
 
 /// The size of each late control's error.
@@ -48,6 +58,11 @@ pub const NORTH_OFFSET_FT: f64 = 0.1;
 pub const CURRENT_OFFSET_FT_S: f64 = 0.01;
 pub const K3_FACTOR: f64 = 1.01;
 pub const SUBMERGED_DEPTH_FT: f64 = 0.5;
+/// The size of the late offsets: the thesis-scale bounds of TOLERANCES.md, which every
+/// must-agree tolerance stays under at every gain.
+pub const LATE_NORTH_FT: f64 = 0.1;
+pub const LATE_VELOCITY_FT_S: f64 = 0.01;
+pub const LATE_HEADING_RAD: f64 = 1e-4;
 
 impl Control {
     pub fn name(self) -> String {
@@ -67,7 +82,18 @@ impl Control {
         match self {
             Control::K3OffSubmerged => mission.records.iter().any(|r| r.wide[field::DEPTH] >= SUBMERGED_DEPTH_FT),
             Control::NorthOffsetSubmerged | Control::CurrentOffsetSubmerged | Control::SampleDroppedSubmerged => first_leg(mission).is_some(),
+            Control::NorthOffsetLate | Control::VelocityOffsetLate | Control::HeadingOffsetLate => legs(mission).last().is_some(),
             _ => true,
+        }
+    }
+
+    /// The column and size of a late offset.
+    pub fn late_offset(self) -> Option<(usize, f64)> {
+        match self {
+            Control::NorthOffsetLate => Some((column::NORTH, LATE_NORTH_FT)),
+            Control::VelocityOffsetLate => Some((column::V_NORTH, LATE_VELOCITY_FT_S)),
+            Control::HeadingOffsetLate => Some((column::HEADING, LATE_HEADING_RAD)),
+            _ => None,
         }
     }
 
@@ -85,17 +111,24 @@ impl Control {
 /// The first submerged leg: records `[start, end)` between two GPS fixes more than 1.5 s
 /// apart (or after the last fix), the filters dead reckoning.
 pub fn first_leg(mission: &Mission) -> Option<(usize, usize)> {
+    legs(mission).first().copied()
+}
+
+/// Every submerged leg, in order: records `[start, end)` between two GPS fixes more than
+/// 1.5 s apart (or after the last fix).
+pub fn legs(mission: &Mission) -> Vec<(usize, usize)> {
     let fixes: Vec<usize> = mission.records.iter().enumerate().filter(|(_, r)| r.gps_fix()).map(|(k, _)| k).collect();
     let time = |k: usize| mission.records[k].time();
     let last = mission.records.len();
+    let mut out = vec![];
     for (k, &fix) in fixes.iter().enumerate() {
         let next = fixes.get(k + 1).copied().unwrap_or(last);
         let end_time = if next < last { time(next) } else { time(last - 1) };
         if next > fix + 1 && end_time - time(fix) > 1.5 {
-            return Some((fix + 1, next));
+            out.push((fix + 1, next));
         }
     }
-    None
+    out
 }
 
 /// A wrong version of `ref-{variant}:{profile}` that stands in for it.
@@ -147,6 +180,13 @@ impl Implementation for Wrong {
                 let start = first_leg(mission).map_or(rows.len(), |leg| leg.0);
                 for row in rows.iter_mut().skip(start) {
                     row.values[column::NORTH] = row.values[column::NORTH].map(|n| n + NORTH_OFFSET_FT);
+                }
+            }
+            control if control.late_offset().is_some() => {
+                let (c, offset) = control.late_offset().expect("a late offset");
+                let (start, end) = legs(mission).last().copied().unwrap_or((0, 0));
+                for row in rows.iter_mut().take(end).skip((start + end) / 2) {
+                    row.values[c] = row.values[c].map(|x| x + offset);
                 }
             }
             _ => {}
@@ -233,7 +273,7 @@ mod tests {
         let surfaced = mission(20, &(0..20).collect::<Vec<_>>());
         for c in CONTROLS {
             assert!(c.applies(&dive), "{c:?}");
-            let late = matches!(c, Control::NorthOffsetSubmerged | Control::CurrentOffsetSubmerged | Control::SampleDroppedSubmerged | Control::K3OffSubmerged);
+            let late = matches!(c, Control::NorthOffsetSubmerged | Control::CurrentOffsetSubmerged | Control::SampleDroppedSubmerged | Control::K3OffSubmerged) || c.late_offset().is_some();
             assert_eq!(c.applies(&surfaced), !late, "{c:?} on a mission always at the surface");
         }
         assert_eq!(Control::CurrentOffsetSubmerged.perturbation(&dive), Some(Perturbation::CurrentOffset { from: 2, north: CURRENT_OFFSET_FT_S }));
@@ -241,6 +281,25 @@ mod tests {
         assert_eq!(Control::SampleDroppedSubmerged.perturbation(&dive), Some(Perturbation::SampleDropped { index: 6 }), "the middle of records 2..10");
         assert_eq!(Control::OneSampleLate.perturbation(&dive), None);
         assert_eq!(Control::NorthOffsetSubmerged.perturbation(&dive), None, "applied to the rows, not the filter");
+    }
+
+    #[test]
+    fn the_late_offsets_cover_the_second_half_of_the_last_leg_only() {
+        // Legs 2..5 and 7..12 (fixes at 0, 1, 5, 6, 12; records 13..16 after the last fix span
+        // only 1.5 s): the last leg's second half is 9..12.
+        let m = mission(16, &[0, 1, 5, 6, 12]);
+        assert_eq!(legs(&m), vec![(2, 5), (7, 12)]);
+        let gains = GainOverrides::default();
+        let honest = Reference::new(Variant::New, Profile::Clean).run(&m, &gains, RunOptions::default()).unwrap();
+        for control in [Control::NorthOffsetLate, Control::VelocityOffsetLate, Control::HeadingOffsetLate] {
+            let (c, offset) = control.late_offset().unwrap();
+            let wrong = Wrong::new(control, Variant::New, Profile::Clean).run(&m, &gains, RunOptions::default()).unwrap();
+            for (k, (h, w)) in honest.states.rows.iter().zip(&wrong.states.rows).enumerate() {
+                let expected = if (9..12).contains(&k) { offset } else { 0.0 };
+                approx::assert_abs_diff_eq!(w.values[c].unwrap() - h.values[c].unwrap(), expected, epsilon = 1e-12);
+            }
+        }
+        assert_eq!([LATE_NORTH_FT, LATE_VELOCITY_FT_S, LATE_HEADING_RAD], [0.1, 0.01, 1e-4]);
     }
 
     #[test]

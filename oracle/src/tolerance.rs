@@ -158,17 +158,12 @@ impl Largest {
     }
 }
 
-/// The largest tolerance the derivation allows on the committed fixtures, by variant
-/// (TOLERANCES.md, "Bounds"): in the new variant the current only moves the position; in the
-/// original it is inside the velocity loop, where a rounding of the position at a 1-s surfaced
-/// fix returns as current and the loop contracts only slowly, and a submerged leg then
-/// integrates that current's error.
-pub fn bound(variant: Variant) -> Largest {
-    let position = match variant {
-        Variant::New => 0.1,
-        Variant::Original => 0.5,
-    };
-    Largest { position, velocity: 0.005, current: 0.01, attitude: 1e-4 }
+/// The largest tolerance a must-agree pair may be held to on the committed fixtures, at any
+/// gain (TOLERANCES.md, "Bounds"): the sizes of the late negative controls, so that each of
+/// them is rejected by every pair. The shadow estimate keeps every pair well inside them; the
+/// linearised bound alone would not (hundreds of feet without attitude feedback).
+pub fn bound(_variant: Variant) -> Largest {
+    Largest { position: 0.1, velocity: 0.01, current: 0.01, attitude: 1e-4 }
 }
 
 /// The speed and the extent up to which [`bound`] holds as stated: the thesis's missions
@@ -1029,21 +1024,22 @@ mod tests {
         assert_eq!(bound_for(Variant::New, &mission(3.0, 1500.0)), bound(Variant::New));
         // 65 ft/s (a car): 13 times velocity, current and position; attitude unchanged.
         let fast = bound_for(Variant::Original, &mission(65.0, 3000.0));
-        assert_relative_eq!(fast.velocity, 0.005 * 13.0);
+        assert_relative_eq!(fast.velocity, 0.01 * 13.0);
         assert_relative_eq!(fast.current, 0.01 * 13.0);
-        assert_relative_eq!(fast.position, 0.5 * 13.0);
+        assert_relative_eq!(fast.position, 0.1 * 13.0);
         assert_eq!(fast.attitude, 1e-4);
         // Far but slow: only the position grows, by the extent.
         let far = bound_for(Variant::New, &mission(3.0, 8000.0));
         assert_relative_eq!(far.position, 0.1 * 4.0);
-        assert_eq!(far.velocity, 0.005);
+        assert_eq!(far.velocity, 0.01);
     }
 
     #[test]
     fn the_bounds_by_variant() {
-        assert_eq!(bound(Variant::New).position, 0.1);
-        assert_eq!(bound(Variant::Original).position, 0.5);
-        assert_eq!((bound(Variant::New).velocity, bound(Variant::New).current), (0.005, 0.01));
+        // One bound for both variants: the shadow follows each variant's own dynamics.
+        for variant in [Variant::New, Variant::Original] {
+            assert_eq!(bound(variant), Largest { position: 0.1, velocity: 0.01, current: 0.01, attitude: 1e-4 });
+        }
     }
 
     /// Every column's tolerance after a set-up row and two integration steps, worked out from
