@@ -7,8 +7,8 @@ use crate::gains::GainOverrides;
 use crate::implementations::{Failure, Run};
 use crate::mission::{field, Mission, MissionRecord};
 use crate::registry::pair_variant;
-use crate::states::{column, StateRow, StepKind, COLUMNS};
 use crate::shadow::Shadow;
+use crate::states::{column, StateRow, StepKind, COLUMNS};
 use crate::tolerance::{Feedback, Largest, Place, ToleranceClass, Tolerances, Widest};
 use crate::truth::Truth;
 
