@@ -86,25 +86,29 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
 /// bounds of TOLERANCES.md at every gain (K1 = K2 = 0 included).
 fn assert_within_bounds(what: &str, p: &sans_oracle::compare::PairResult, mission: &Mission) {
     assert!(p.measured, "{what}: decided by its shadow");
-    let (largest, limit) = (p.largest_tolerance, bound_for(pair_variant(&p.a, &p.b).unwrap(), mission));
+    let (largest, limit) = (p.largest_tolerance, bound_for(mission));
     assert!(largest.position <= limit.position && largest.velocity <= limit.velocity, "{what}: {largest}");
     assert!(largest.current <= limit.current && largest.attitude <= limit.attitude, "{what}: {largest}");
 }
 
-/// An offset of the bounds' size (0.1 ft north, 0.01 ft/s north velocity, 10⁻⁴ rad heading)
-/// on any one submerged record is rejected by every must-agree pair, on every fixture, under
-/// the defaults and every gain set: on every row of every leg, the tolerance plus the pair's
-/// own difference is below the offset.
+/// An offset of the bounds' size (0.1 ft north, 0.01 ft/s north velocity, 10⁻⁴ rad heading at
+/// the thesis's scale; the late controls' offsets) on any one submerged record is rejected by
+/// every must-agree pair, on every fixture, under the defaults and every gain set: on every
+/// row of every leg, the tolerance plus the pair's own difference is below the offset.
 #[test]
 fn an_offset_on_any_submerged_record_is_rejected_at_every_gain() {
     use sans_oracle::compare::tolerances_of;
-    use sans_oracle::negative::{legs, Control};
+    use sans_oracle::negative::legs;
     use sans_oracle::shadow::Shadow;
-    let offsets: Vec<(usize, f64)> = [Control::NorthOffsetLate, Control::VelocityOffsetLate, Control::HeadingOffsetLate].iter().map(|c| c.late_offset().unwrap()).collect();
     let mut rows_checked = 0;
     for (path, manifest) in fixtures() {
         let mission = mission_of(&path, &manifest);
-        let submerged: Vec<usize> = legs(&mission).into_iter().flat_map(|(start, end)| start..end).collect();
+        let offsets: Vec<(usize, f64)> = CONTROLS.iter().filter_map(|c| c.late_offset(&mission)).collect();
+        assert_eq!(offsets.len(), 3, "north, velocity, heading");
+        let mut submerged = vec![false; mission.records.len()];
+        for (start, end) in legs(&mission) {
+            submerged[start..end].fill(true);
+        }
         let sets = std::iter::once(String::new()).chain(manifest.gains.iter().map(|g| g.text()));
         for set in sets {
             let gains = GainOverrides::parse(&set).unwrap();
@@ -114,7 +118,7 @@ fn an_offset_on_any_submerged_record_is_rejected_at_every_gain() {
                 let mut tolerances = tolerances_of(class, feedback(&gains, a, b), Some(&shadow));
                 for (k, ((x, y), record)) in port.states.rows.iter().zip(&reference.states.rows).zip(&mission.records).enumerate() {
                     let tol = tolerances.next_of(k, x, record);
-                    if !submerged.contains(&k) {
+                    if !submerged[k] {
                         continue;
                     }
                     for &(c, offset) in &offsets {

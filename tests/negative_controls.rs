@@ -33,7 +33,7 @@ fn wrong_filters_change_the_reviewed_snapshots() {
             // reports, every 100th row rounded to 0.01 ft, cannot see it: the next step
             // integrates over 0.2 s and catches up. The late offsets (10⁻⁴ rad, 0.01 ft/s on
             // half a leg) are below the reports' rounding by design: `compare` sees them.
-            for control in CONTROLS.into_iter().filter(|c| *c != Control::SampleDroppedSubmerged && c.late_offset().is_none() && c.applies(&mission)) {
+            for control in CONTROLS.into_iter().filter(|c| *c != Control::SampleDroppedSubmerged && !c.is_late_offset() && c.applies(&mission)) {
                 let wrong = Wrong::new(control, variant, profile);
                 let r = wrong.run(&mission, &GainOverrides::default(), RunOptions::default()).unwrap();
                 assert_ne!(report_csv(&report(&r, &mission, &truth)).trim_end(), body.trim_end(), "{}: {control:?} leaves {name} unchanged", manifest.name);

@@ -14,6 +14,7 @@ use crate::mission::{field, Mission};
 use crate::registry::must_agree;
 use crate::shadow::Shadow;
 use crate::states::column;
+use crate::tolerance::bound_for;
 
 /// The wrong filters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -58,11 +59,6 @@ pub const NORTH_OFFSET_FT: f64 = 0.1;
 pub const CURRENT_OFFSET_FT_S: f64 = 0.01;
 pub const K3_FACTOR: f64 = 1.01;
 pub const SUBMERGED_DEPTH_FT: f64 = 0.5;
-/// The size of the late offsets: the thesis-scale bounds of TOLERANCES.md, which every
-/// must-agree tolerance stays under at every gain.
-pub const LATE_NORTH_FT: f64 = 0.1;
-pub const LATE_VELOCITY_FT_S: f64 = 0.01;
-pub const LATE_HEADING_RAD: f64 = 1e-4;
 
 impl Control {
     pub fn name(self) -> String {
@@ -87,12 +83,21 @@ impl Control {
         }
     }
 
-    /// The column and size of a late offset.
-    pub fn late_offset(self) -> Option<(usize, f64)> {
+    /// Whether the control is one of the late offsets ([`Control::late_offset`]).
+    pub fn is_late_offset(self) -> bool {
+        matches!(self, Control::NorthOffsetLate | Control::VelocityOffsetLate | Control::HeadingOffsetLate)
+    }
+
+    /// The column and size of a late offset on `mission`: the bounds every must-agree tolerance
+    /// stays under there (`tolerance::bound_for`: 0.1 ft, 0.01 ft/s, 10⁻⁴ rad at the thesis's
+    /// scale), so that a mission faster or farther than the thesis's gets offsets its bounds
+    /// can reject.
+    pub fn late_offset(self, mission: &Mission) -> Option<(usize, f64)> {
+        let bound = || bound_for(mission);
         match self {
-            Control::NorthOffsetLate => Some((column::NORTH, LATE_NORTH_FT)),
-            Control::VelocityOffsetLate => Some((column::V_NORTH, LATE_VELOCITY_FT_S)),
-            Control::HeadingOffsetLate => Some((column::HEADING, LATE_HEADING_RAD)),
+            Control::NorthOffsetLate => Some((column::NORTH, bound().position)),
+            Control::VelocityOffsetLate => Some((column::V_NORTH, bound().velocity)),
+            Control::HeadingOffsetLate => Some((column::HEADING, bound().attitude)),
             _ => None,
         }
     }
@@ -182,8 +187,8 @@ impl Implementation for Wrong {
                     row.values[column::NORTH] = row.values[column::NORTH].map(|n| n + NORTH_OFFSET_FT);
                 }
             }
-            control if control.late_offset().is_some() => {
-                let (c, offset) = control.late_offset().expect("a late offset");
+            control if control.is_late_offset() => {
+                let (c, offset) = control.late_offset(mission).expect("a late offset");
                 let (start, end) = legs(mission).last().copied().unwrap_or((0, 0));
                 for row in rows.iter_mut().take(end).skip((start + end) / 2) {
                     row.values[c] = row.values[c].map(|x| x + offset);
@@ -273,7 +278,7 @@ mod tests {
         let surfaced = mission(20, &(0..20).collect::<Vec<_>>());
         for c in CONTROLS {
             assert!(c.applies(&dive), "{c:?}");
-            let late = matches!(c, Control::NorthOffsetSubmerged | Control::CurrentOffsetSubmerged | Control::SampleDroppedSubmerged | Control::K3OffSubmerged) || c.late_offset().is_some();
+            let late = matches!(c, Control::NorthOffsetSubmerged | Control::CurrentOffsetSubmerged | Control::SampleDroppedSubmerged | Control::K3OffSubmerged) || c.is_late_offset();
             assert_eq!(c.applies(&surfaced), !late, "{c:?} on a mission always at the surface");
         }
         assert_eq!(Control::CurrentOffsetSubmerged.perturbation(&dive), Some(Perturbation::CurrentOffset { from: 2, north: CURRENT_OFFSET_FT_S }));
@@ -292,14 +297,16 @@ mod tests {
         let gains = GainOverrides::default();
         let honest = Reference::new(Variant::New, Profile::Clean).run(&m, &gains, RunOptions::default()).unwrap();
         for control in [Control::NorthOffsetLate, Control::VelocityOffsetLate, Control::HeadingOffsetLate] {
-            let (c, offset) = control.late_offset().unwrap();
+            let (c, offset) = control.late_offset(&m).unwrap();
             let wrong = Wrong::new(control, Variant::New, Profile::Clean).run(&m, &gains, RunOptions::default()).unwrap();
             for (k, (h, w)) in honest.states.rows.iter().zip(&wrong.states.rows).enumerate() {
                 let expected = if (9..12).contains(&k) { offset } else { 0.0 };
                 approx::assert_abs_diff_eq!(w.values[c].unwrap() - h.values[c].unwrap(), expected, epsilon = 1e-12);
             }
         }
-        assert_eq!([LATE_NORTH_FT, LATE_VELOCITY_FT_S, LATE_HEADING_RAD], [0.1, 0.01, 1e-4]);
+        let sizes = [Control::NorthOffsetLate, Control::VelocityOffsetLate, Control::HeadingOffsetLate].map(|c| c.late_offset(&m).unwrap().1);
+        assert_eq!(sizes, [0.1, 0.01, 1e-4], "the thesis-scale bounds on a slow, near mission");
+        assert_eq!(Control::OneSampleLate.late_offset(&m), None);
     }
 
     #[test]

@@ -88,7 +88,7 @@ pub const STEP_FACTOR: f64 = 4.0;
 /// rounding the reference's narrow run carried (against its `f64` shadow) two correct
 /// implementations may differ. Chosen from the distribution of observed/envelope in
 /// TOLERANCES.md: two `f32` runs round independently (and the LISP's trigonometry is the
-/// double one rounded), so their difference reaches 4.1 envelopes over the generated missions;
+/// double one rounded), so their difference reached 4.4 envelopes over the generated missions;
 /// the C++'s `float` factors are the ones the shadow rounds, so its pairs reach 1.0.
 pub fn shadow_factor(class: ToleranceClass) -> f64 {
     match class {
@@ -148,21 +148,14 @@ pub struct Largest {
     pub attitude: f64,
 }
 
-impl Largest {
-    fn update(&mut self, tol: &[Option<f64>; 15]) {
-        let max = |old: f64, columns: &[usize]| columns.iter().filter_map(|c| tol[*c]).fold(old, f64::max);
-        self.position = max(self.position, &[column::NORTH, column::EAST]);
-        self.velocity = max(self.velocity, &[column::V_NORTH, column::V_EAST]);
-        self.current = max(self.current, &[column::CURRENT_NORTH, column::CURRENT_EAST]);
-        self.attitude = max(self.attitude, &[column::ROLL, column::PITCH, column::HEADING]);
-    }
-}
+/// The columns of each quantity [`Largest`] reports: position, velocity, current, attitude.
+const QUANTITIES: [&[usize]; 4] = [&[column::NORTH, column::EAST], &[column::V_NORTH, column::V_EAST], &[column::CURRENT_NORTH, column::CURRENT_EAST], &[column::ROLL, column::PITCH, column::HEADING]];
 
 /// The largest tolerance a must-agree pair may be held to on the committed fixtures, at any
 /// gain (TOLERANCES.md, "Bounds"): the sizes of the late negative controls, so that each of
 /// them is rejected by every pair. The shadow estimate keeps every pair well inside them; the
 /// linearised bound alone would not (hundreds of feet without attitude feedback).
-pub fn bound(_variant: Variant) -> Largest {
+pub fn bound() -> Largest {
     Largest { position: 0.1, velocity: 0.01, current: 0.01, attitude: 1e-4 }
 }
 
@@ -176,7 +169,7 @@ pub const BOUND_EXTENT: f64 = 2000.0;
 /// current with its largest water speed beyond [`BOUND_SPEED`], the position with that or with
 /// its largest distance from the start beyond [`BOUND_EXTENT`], whichever is larger (a car at
 /// 65 ft/s has 13 times the thesis's bound). Attitude tolerances do not scale with speed.
-pub fn bound_for(variant: Variant, mission: &crate::mission::Mission) -> Largest {
+pub fn bound_for(mission: &crate::mission::Mission) -> Largest {
     let (mut speed, mut extent) = (0.0f64, 0.0f64);
     for r in &mission.records {
         speed = speed.max(finite(r.wide[field::WATER_SPEED]).abs());
@@ -184,7 +177,7 @@ pub fn bound_for(variant: Variant, mission: &crate::mission::Mission) -> Largest
     }
     let by_speed = (speed / BOUND_SPEED).max(1.0);
     let by_extent = (extent / BOUND_EXTENT).max(1.0);
-    let base = bound(variant);
+    let base = bound();
     Largest { position: base.position * by_speed.max(by_extent), velocity: base.velocity * by_speed, current: base.current * by_speed, attitude: base.attitude }
 }
 
@@ -469,21 +462,20 @@ impl Tolerances {
         }
     }
 
+    /// Widens each quantity's largest tolerance to this row's, and says where it was first
+    /// reached.
     fn record_largest(&mut self, tol: &[Option<f64>; 15], reference: &StateRow) {
         let time = finite(reference.values[column::TIME].unwrap_or(0.0));
         let row = self.row - 1;
-        let place = |columns: &[usize], mut old: f64, at: &mut Place| {
-            for &c in columns {
-                if let Some(t) = tol[c].filter(|t| *t > old) {
-                    (old, *at) = (t, Place { row, time, column: crate::states::COLUMNS[c] });
+        let Largest { position, velocity, current, attitude } = &mut self.largest;
+        let Widest { position: p, velocity: v, current: c, attitude: a } = &mut self.widest;
+        for (columns, (largest, at)) in QUANTITIES.iter().zip([(position, p), (velocity, v), (current, c), (attitude, a)]) {
+            for &k in *columns {
+                if let Some(t) = tol[k].filter(|t| t > largest) {
+                    (*largest, *at) = (t, Place { row, time, column: crate::states::COLUMNS[k] });
                 }
             }
-        };
-        place(&[column::NORTH, column::EAST], self.largest.position, &mut self.widest.position);
-        place(&[column::V_NORTH, column::V_EAST], self.largest.velocity, &mut self.widest.velocity);
-        place(&[column::CURRENT_NORTH, column::CURRENT_EAST], self.largest.current, &mut self.widest.current);
-        place(&[column::ROLL, column::PITCH, column::HEADING], self.largest.attitude, &mut self.widest.attitude);
-        self.largest.update(tol);
+        }
     }
 
     /// The linearised bound of the next row alone, without the floor (advances the error
@@ -826,8 +818,8 @@ mod tests {
         let d = distance(&[(column::NORTH, 1e-6), (column::EAST, 3e-6), (column::V_NORTH, 1.0)]);
         let tol = t.next_measured(&r, &level(0.1), Some(&d));
         let bound = linear.next_linear(&r, &level(0.1));
-        // North: the envelope of its group (north and east share the larger, 3e-6) times 6,
-        // above the floor (16·ε·1000 = 9.5e-4)? No: the floor decides there.
+        // North: its group's envelope (north and east share the larger, 3e-6) times 6 is below
+        // its floor, 16·ε·1000 = 9.5e-4: the floor decides.
         let floor_north = FLOOR_FACTOR * E * 1000.0;
         assert_relative_eq!(tol[column::NORTH].unwrap(), floor_north);
         assert_relative_eq!(tol[column::EAST].unwrap(), (factor * 3e-6).min(bound[column::EAST].unwrap()).max(FLOOR_FACTOR * E));
@@ -1021,15 +1013,15 @@ mod tests {
             })],
         };
         // Within the thesis's scale: the stated bounds.
-        assert_eq!(bound_for(Variant::New, &mission(3.0, 1500.0)), bound(Variant::New));
+        assert_eq!(bound_for(&mission(3.0, 1500.0)), bound());
         // 65 ft/s (a car): 13 times velocity, current and position; attitude unchanged.
-        let fast = bound_for(Variant::Original, &mission(65.0, 3000.0));
+        let fast = bound_for(&mission(65.0, 3000.0));
         assert_relative_eq!(fast.velocity, 0.01 * 13.0);
         assert_relative_eq!(fast.current, 0.01 * 13.0);
         assert_relative_eq!(fast.position, 0.1 * 13.0);
         assert_eq!(fast.attitude, 1e-4);
         // Far but slow: only the position grows, by the extent.
-        let far = bound_for(Variant::New, &mission(3.0, 8000.0));
+        let far = bound_for(&mission(3.0, 8000.0));
         assert_relative_eq!(far.position, 0.1 * 4.0);
         assert_eq!(far.velocity, 0.01);
     }
@@ -1037,9 +1029,7 @@ mod tests {
     #[test]
     fn the_bounds_by_variant() {
         // One bound for both variants: the shadow follows each variant's own dynamics.
-        for variant in [Variant::New, Variant::Original] {
-            assert_eq!(bound(variant), Largest { position: 0.1, velocity: 0.01, current: 0.01, attitude: 1e-4 });
-        }
+        assert_eq!(bound(), Largest { position: 0.1, velocity: 0.01, current: 0.01, attitude: 1e-4 });
     }
 
     /// Every column's tolerance after a set-up row and two integration steps, worked out from
