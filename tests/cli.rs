@@ -4,7 +4,7 @@
 mod common;
 
 use common::{originals, sans};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 fn run_sans(args: &[&str]) -> (i32, String, String) {
     let out = sans().args(args).output().unwrap();
@@ -470,4 +470,185 @@ fn a_mission_read_from_a_pipe_runs_as_from_its_file() {
         let (pipe, file) = (std::fs::read(&from_pipe).unwrap(), std::fs::read(&from_file).unwrap());
         assert!(pipe == file && file.len() > 1000, "{id}: the states from the pipe are not the file's");
     }
+}
+
+/// Every leaf command of the tree (`sweep` is one and has one), with its words.
+fn leaf_commands() -> Vec<(Vec<String>, clap::Command)> {
+    fn walk(words: Vec<String>, command: &clap::Command, out: &mut Vec<(Vec<String>, clap::Command)>) {
+        if command.get_arguments().any(|a| !a.is_global_set()) || !command.has_subcommands() {
+            out.push((words.clone(), command.clone()));
+        }
+        for sub in command.get_subcommands() {
+            walk([words.clone(), vec![sub.get_name().to_string()]].concat(), sub, out);
+        }
+    }
+    let mut out = vec![];
+    let root = <sans_oracle::cli::Cli as clap::CommandFactory>::command();
+    for sub in root.get_subcommands().filter(|s| s.get_name() != "help") {
+        walk(vec![sub.get_name().to_string()], sub, &mut out);
+    }
+    out
+}
+
+/// How an argument is named in messages and in the plan: `--long`, or a positional's name.
+fn label(arg: &clap::Arg) -> String {
+    arg.get_long().map(|l| format!("--{l}")).unwrap_or_else(|| arg.get_id().as_str().to_uppercase())
+}
+
+fn is_path(arg: &clap::Arg) -> bool {
+    arg.get_value_parser().type_id() == clap::builder::ValueParser::path_buf().type_id()
+}
+
+/// A command line of `words` with every path argument given its own file under `dir` (or
+/// the path `set` gives it) and every other required argument a value clap accepts.
+fn command_line(words: &[String], command: &clap::Command, dir: &Path, set: &dyn Fn(&str) -> Option<PathBuf>) -> Vec<String> {
+    let mut argv: Vec<String> = ["sans".to_string(), "--implementations".into(), p(&dir.join("implementations.toml")).into()].into_iter().chain(words.iter().cloned()).collect();
+    for arg in command.get_arguments().filter(|a| a.get_id() != "help" && a.get_id() != "version" && !a.is_global_set()) {
+        let value = if is_path(arg) {
+            let path = set(&label(arg)).unwrap_or_else(|| dir.join(format!("{}.file", arg.get_id())));
+            p(&path).to_string()
+        } else if arg.is_required_set() {
+            arg.get_possible_values().first().map(|v| v.get_name().to_string()).unwrap_or_else(|| "x".into())
+        } else {
+            continue;
+        };
+        match arg.get_long() {
+            Some(long) => argv.extend([format!("--{long}"), value]),
+            None => argv.push(value),
+        }
+    }
+    argv
+}
+
+fn parse(argv: &[String]) -> sans_oracle::cli::Cli {
+    <sans_oracle::cli::Cli as clap::Parser>::try_parse_from(argv).unwrap_or_else(|e| panic!("{argv:?}: {e}"))
+}
+
+/// Issue 31: every path a command takes is declared in its plan, which refuses, for every
+/// command, an output that names one of its inputs and a folder output pointed at a folder
+/// of someone else's files, at a file or at the current folder — found from clap's command
+/// tree, so a command or a path flag added later is covered or fails here.
+#[test]
+fn every_path_argument_of_every_command_goes_through_the_io_plan() {
+    use sans_oracle::io_plan::Role;
+    let dir = tempfile::tempdir().unwrap();
+    let leaves = leaf_commands();
+    assert!(leaves.iter().any(|(w, _)| w == &["sweep", "merge"]), "the walk reaches nested commands");
+    let mut tried = std::collections::BTreeMap::<String, usize>::new();
+    for (words, command) in &leaves {
+        let name = words.join(" ");
+        let plan = sans_oracle::cli::io_plan(&parse(&command_line(words, command, dir.path(), &|_| None)));
+        let flags = plan.flags();
+        for arg in command.get_arguments().filter(|a| is_path(a)) {
+            assert!(flags.contains(&label(arg).as_str()), "`sans {name}`: {} is not in the command's io plan ({flags:?})", label(arg));
+        }
+        assert!(flags.contains(&"--implementations"), "`sans {name}`: the global --implementations");
+        let inputs: Vec<String> = plan.declared.iter().filter(|d| d.role == Role::Input).map(|d| d.flag.clone()).collect();
+        for output in plan.declared.iter().filter(|d| matches!(d.role, Role::Output | Role::OutputFolder(_))) {
+            let arg_named = command.get_arguments().any(|a| label(a) == output.flag);
+            // A derived output (the truth beside --manifest, FIXTURES/recorded/NAME) is the
+            // flag's path only when given directly; the derived cases have their own tests.
+            if !arg_named || !plan.declared.iter().any(|d| d.flag == output.flag && d.path.ends_with(format!("{}.file", output.flag.trim_start_matches("--").replace('-', "_")))) {
+                continue;
+            }
+            *tried.entry(name.clone()).or_default() += 1;
+            for input in &inputs {
+                let target = plan.declared.iter().find(|d| &d.flag == input).unwrap().path.clone();
+                let argv = command_line(words, command, dir.path(), &|flag| (flag == output.flag).then(|| target.clone()));
+                let e = sans_oracle::cli::io_plan(&parse(&argv)).check().expect_err(&format!("`sans {name}`: {} = {input} accepted", output.flag));
+                assert!(format!("{e:#}").contains("refusing to overwrite an input"), "`sans {name}`: {e:#}");
+            }
+            if let Role::OutputFolder(_) = output.role {
+                let foreign = dir.path().join(format!("{}-foreign", words.join("-")));
+                std::fs::create_dir_all(&foreign).unwrap();
+                std::fs::write(foreign.join("thesis.tex"), "mine").unwrap();
+                let notes = dir.path().join("notes.txt");
+                std::fs::write(&notes, "mine").unwrap();
+                for target in [foreign.clone(), notes.clone(), PathBuf::from("."), PathBuf::from("..")] {
+                    let argv = command_line(words, command, dir.path(), &|flag| (flag == output.flag).then(|| target.clone()));
+                    let plan = sans_oracle::cli::io_plan(&parse(&argv));
+                    assert!(plan.check().is_err(), "`sans {name}`: {} {} accepted", output.flag, target.display());
+                }
+                assert_eq!(std::fs::read_to_string(foreign.join("thesis.tex")).unwrap(), "mine");
+            }
+        }
+    }
+    let with_outputs = leaves.iter().filter(|(_, c)| c.get_arguments().any(|a| is_path(a) && ["--out", "--report"].contains(&label(a).as_str()))).count();
+    assert!(tried.len() >= with_outputs, "every command with --out or --report was tried: {tried:?}");
+}
+
+/// The issue's reproducers end to end: refused with exit 2, nothing touched.
+#[test]
+fn outputs_never_replace_inputs_or_foreign_folders() {
+    let dir = tempfile::tempdir().unwrap();
+    let mywork = dir.path().join("mywork");
+    std::fs::create_dir(&mywork).unwrap();
+    std::fs::write(mywork.join("thesis.tex"), "chapter 1").unwrap();
+    let fx = dir.path().join("fx");
+    std::fs::create_dir(&fx).unwrap();
+    let thesis = common::fixture_dir().join("thesis/calm-clean");
+    std::fs::copy(thesis.join("mission.dat"), fx.join("mission.dat")).unwrap();
+    std::fs::copy(thesis.join("fixture.toml"), fx.join("fixture.toml")).unwrap();
+    let notes = dir.path().join("notes.txt");
+    std::fs::write(&notes, "my notes").unwrap();
+    let before = |d: &Path| std::fs::read_dir(d).unwrap().map(|e| std::fs::read(e.unwrap().path()).unwrap()).collect::<Vec<_>>();
+    let (work, fixture) = (before(&mywork), before(&fx));
+    for args in [
+        vec!["check", "--no-plots", "--report", p(&mywork)],
+        vec!["check", "--no-plots", "--fixtures", p(&fx), "--report", p(&fx)],
+        vec!["reproduce", "--seeds", "0..1", "--out", p(&notes)],
+        vec!["sweep", "--impls", "lisp-new", "--fixture", p(&fx.join("fixture.toml")), "--out", p(&fx.join("mission.dat"))],
+        vec!["sweep", "--impls", "lisp-new", "--fixture", p(&fx.join("fixture.toml")), "--out", p(&fx.join("fixture.toml"))],
+        vec!["check", "--no-plots", "--fixtures", p(&fx), "--report", "."],
+    ] {
+        let (code, _, err) = run_sans(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("refusing"), "{args:?}: {err}");
+    }
+    assert_eq!(before(&mywork), work);
+    assert_eq!(before(&fx), fixture);
+    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "my notes");
+    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).filter(|n| n.to_string_lossy().starts_with(".sans-tmp-")).collect();
+    assert!(left.is_empty(), "{left:?}");
+    // A report folder sans made is replaced by the next check; an empty one is filled.
+    let report = dir.path().join("report");
+    std::fs::create_dir(&report).unwrap();
+    for _ in 0..2 {
+        let (code, _, err) = run_sans(&["check", "--no-plots", "--fixtures", p(&fx), "--report", p(&report)]);
+        assert_eq!(code, 0, "{err}");
+    }
+    assert!(report.join("check.txt").exists() && report.join(".sans-output").exists());
+}
+
+/// An output that exists and is not a regular file is written into, never replaced:
+/// `/dev/null` stays the device, a FIFO stays a FIFO and its reader gets the states.
+#[cfg(unix)]
+#[test]
+fn devices_and_fifos_are_written_in_place() {
+    use std::os::unix::fs::FileTypeExt;
+    let mission = originals().join("traject.dat");
+    let (code, _, err) = run_sans(&["run", "--quiet", "--impl", "lisp-new", "--mission", p(&mission), "--out", "/dev/null"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device(), "/dev/null is still a device");
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("states.fifo");
+    match std::process::Command::new("mkfifo").arg(&fifo).status() {
+        Ok(s) if s.success() => {}
+        other => {
+            eprintln!("SKIPPED the FIFO half of devices_and_fifos_are_written_in_place: mkfifo failed ({other:?})");
+            return;
+        }
+    }
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read(fifo).unwrap())
+    };
+    let (code, _, err) = run_sans(&["run", "--quiet", "--impl", "lisp-new", "--mission", p(&mission), "--out", p(&fifo)]);
+    assert_eq!(code, 0, "{err}");
+    let through = reader.join().unwrap();
+    let file = dir.path().join("states.csv");
+    let (code, _, err) = run_sans(&["run", "--quiet", "--impl", "lisp-new", "--mission", p(&mission), "--out", p(&file)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(through == std::fs::read(&file).unwrap(), "the FIFO's reader got the states");
+    assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo(), "the FIFO is still a FIFO");
 }

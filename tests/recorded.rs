@@ -317,7 +317,7 @@ fn fixture_add_failure_paths_keep_the_old_fixture_and_never_panic() {
         (nan_origin, sources.clone(), "gps.origin must be two finite numbers"),
         (far_origin, sources.clone(), "gps.origin [95, 0] is out of range"),
         (TINY_MAPPING.to_string(), [sources.clone(), vec![dir.path().join("fixtures/recorded/tiny/../../../imu.csv")]].concat(), "two sources are named `imu.csv`"),
-        (TINY_MAPPING.to_string(), [sources.clone(), vec![fixture.join("mission.csv")]].concat(), "lies inside"),
+        (TINY_MAPPING.to_string(), [sources.clone(), vec![fixture.join("mission.csv")]].concat(), "refusing to overwrite an input"),
     ];
     for (mapping, sources, message) in cases {
         let (code, err) = add(dir.path(), &mapping, &sources, &["--force"]);

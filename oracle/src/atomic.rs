@@ -2,10 +2,12 @@
 //! failed run never leaves a half-written or clobbered file; a command with several outputs
 //! stages them all ([`Staged`]) and renames them only once the last one is written.
 //!
-//! The rules every command keeps: all outputs or none; an output that names an input (after
-//! resolving symlinks) is refused before anything runs ([`refuse_overwriting_inputs`]); a
-//! replaced file keeps its mode, and an output that is a symlink is written through to its
-//! target; temporary files are named `.sans-tmp-*`, so a killed run's leftovers are
+//! The rules every command keeps: all outputs or none; an output that names an input is
+//! refused before anything runs ([`crate::io_plan`]); a replaced file keeps its mode, an output
+//! that is a symlink is written through to its target, and one that is a device or a FIFO is
+//! written into, never replaced; a folder output replaces only a folder the same command made
+//! ([`MARKER`]) or an empty one; what is staged is removed on SIGINT or SIGTERM
+//! ([`crate::cleanup`]); temporary files are named `.sans-tmp-*`, so a killed run's leftovers are
 //! recognisable: the next write into that folder removes those older than an hour, and
 //! `sans clean` removes them on request ([`clean`]).
 
@@ -20,9 +22,25 @@ pub const TEMP_PREFIX: &str = ".sans-tmp-";
 
 /// Outputs of one command, each written beside its target; [`Staged::commit`] renames them.
 /// Dropped without a commit, every staged file is removed and every target left as it was.
+/// An output that exists and is not a regular file (a device such as `/dev/null`, a FIFO,
+/// `/dev/stdout`) is never replaced: it is staged in the system's temporary folder and
+/// written into in place at the commit.
 #[derive(Default)]
 pub struct Staged {
-    files: Vec<(tempfile::NamedTempFile, PathBuf)>,
+    files: Vec<StagedFile>,
+}
+
+struct StagedFile {
+    temp: tempfile::NamedTempFile,
+    target: PathBuf,
+    in_place: bool,
+    _registered: crate::cleanup::Guard,
+}
+
+/// Whether `path` exists and is something other than a regular file or a folder (after
+/// following symlinks): a device, a FIFO, a socket.
+pub fn is_special(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir())
 }
 
 impl Staged {
@@ -32,26 +50,30 @@ impl Staged {
 
     /// Writes the future content of `path` through `write`.
     pub fn add(&mut self, path: &Path, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> anyhow::Result<()> {
-        let target = resolve_symlink(path);
-        anyhow::ensure!(!self.files.iter().any(|(_, t)| *t == target), "{} is named twice as an output", path.display());
+        let in_place = is_special(path);
+        let target = if in_place { path.to_path_buf() } else { resolve_symlink(path) };
+        anyhow::ensure!(in_place || !self.files.iter().any(|f| f.target == target), "{} is named twice as an output", path.display());
+        anyhow::ensure!(!target.is_dir(), "{} is a folder: expected a file to write", path.display());
         let dir = match target.parent() {
+            _ if in_place => std::env::temp_dir(),
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
             _ => PathBuf::from("."),
         };
         remove_stale_temporaries(&dir);
         let temp = tempfile::Builder::new().prefix(TEMP_PREFIX).tempfile_in(&dir).with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
+        let registered = crate::cleanup::path(temp.path());
         {
             let mut out = BufWriter::new(WrittenBack::new(temp.as_file()));
             write(&mut out).with_context(|| format!("cannot write {}", path.display()))?;
             out.flush().with_context(|| format!("cannot write {}", path.display()))?;
         }
-        if let Ok(meta) = std::fs::metadata(&target) {
+        if let Some(meta) = std::fs::metadata(&target).ok().filter(|m| m.is_file()) {
             // A replaced file keeps its mode (a new one gets the temporary's 0600 otherwise).
             let _ = std::fs::set_permissions(temp.path(), meta.permissions());
         } else {
             set_default_mode(temp.path());
         }
-        self.files.push((temp, target));
+        self.files.push(StagedFile { temp, target, in_place, _registered: registered });
         Ok(())
     }
 
@@ -59,10 +81,21 @@ impl Staged {
         self.add(path, |out| out.write_all(bytes))
     }
 
-    /// Renames every staged file over its target.
+    /// Writes the outputs that are written in place (devices, FIFOs), then renames every
+    /// other staged file over its target.
     pub fn commit(self) -> anyhow::Result<()> {
-        for (temp, target) in self.files {
-            temp.persist(&target).with_context(|| format!("cannot rename the output to {}", target.display()))?;
+        let (special, files): (Vec<StagedFile>, Vec<StagedFile>) = self.files.into_iter().partition(|f| f.in_place);
+        for f in special {
+            let copy = || -> io::Result<()> {
+                let mut from = std::fs::File::open(f.temp.path())?;
+                let mut to = std::fs::OpenOptions::new().write(true).open(&f.target)?;
+                io::copy(&mut from, &mut to)?;
+                to.flush()
+            };
+            copy().with_context(|| format!("cannot write {}", f.target.display()))?;
+        }
+        for f in files {
+            f.temp.persist(&f.target).with_context(|| format!("cannot rename the output to {}", f.target.display()))?;
         }
         Ok(())
     }
@@ -219,21 +252,76 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     write_atomically(path, |out| out.write_all(bytes))
 }
 
+/// The file a folder output gets that says which command made it: the next run of that
+/// command may replace the folder, nothing else may.
+pub const MARKER: &str = ".sans-output";
+
+/// Which existing folder an output folder may replace.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Replaces {
+    /// An empty folder, or one this command made before (its [`MARKER`] names the command,
+    /// e.g. `check`).
+    Made(&'static str),
+    /// An empty folder, or, with `force`, an imported fixture (its `fixture.toml` has a
+    /// `mapping`): `sans fixture add --force`.
+    Fixture { force: bool },
+}
+
+fn marker_text(command: &str) -> String {
+    format!("made by `sans {command}`: the next `sans {command}` that writes here replaces this folder as a whole\n")
+}
+
+/// Refuses, before anything is written, an output folder that must not be replaced: a file,
+/// the current folder or one above it, or a folder with content this command did not make.
+pub fn check_folder_target(flag: &str, target: &Path, replaces: Replaces) -> anyhow::Result<()> {
+    let shown = target.display();
+    anyhow::ensure!(target.file_name().is_some(), "{flag} {shown}: refusing to replace the current folder or one above it; expected a new or empty folder's name");
+    if let (Ok(here), Ok(t)) = (std::env::current_dir().and_then(|d| d.canonicalize()), target.canonicalize()) {
+        anyhow::ensure!(!here.starts_with(&t), "{flag} {shown} is the current folder or one above it: refusing to replace it");
+    }
+    let Ok(meta) = std::fs::symlink_metadata(target) else { return Ok(()) };
+    anyhow::ensure!(meta.is_dir(), "{flag} {shown} exists and is not a folder: refusing to replace it with one");
+    let mut entries = std::fs::read_dir(target).with_context(|| format!("{flag}: cannot read {shown}"))?;
+    if entries.next().is_none() {
+        return Ok(());
+    }
+    match replaces {
+        Replaces::Made(command) => {
+            let made = std::fs::read_to_string(target.join(MARKER)).is_ok_and(|t| t == marker_text(command));
+            anyhow::ensure!(made, "{flag} {shown} holds files `sans {command}` did not write (no {MARKER} of its own): refusing to replace them; name a new or empty folder");
+        }
+        Replaces::Fixture { force } => {
+            let manifest = target.join("fixture.toml");
+            let imported = crate::manifest::Manifest::read(&manifest).is_ok_and(|m| m.mapping.is_some());
+            anyhow::ensure!(imported, "{shown} exists and is not a fixture `sans fixture add` made (no fixture.toml with a mapping): refusing to replace it");
+            anyhow::ensure!(force, "{shown} already exists; pass --force to overwrite it");
+        }
+    }
+    Ok(())
+}
+
 /// A folder built beside its target and swapped in as a whole by [`StagedDir::commit`];
-/// dropped without a commit, it is removed and the target left as it was.
+/// dropped without a commit, it is removed and the target left as it was. It replaces only
+/// what [`check_folder_target`] allows.
 pub struct StagedDir {
     staging: tempfile::TempDir,
     target: PathBuf,
+    _registered: crate::cleanup::Guard,
 }
 
 impl StagedDir {
-    pub fn new(target: &Path) -> anyhow::Result<StagedDir> {
+    pub fn new(target: &Path, replaces: Replaces) -> anyhow::Result<StagedDir> {
+        check_folder_target("the output folder", target, replaces)?;
         let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
         std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
         remove_stale_temporaries(parent);
         let staging = tempfile::Builder::new().prefix(TEMP_PREFIX).tempdir_in(parent).with_context(|| format!("cannot write in {}", parent.display()))?;
+        let registered = crate::cleanup::path(staging.path());
         set_default_dir_mode(staging.path());
-        Ok(StagedDir { staging, target: target.to_path_buf() })
+        if let Replaces::Made(command) = replaces {
+            write_bytes(&staging.path().join(MARKER), marker_text(command).as_bytes())?;
+        }
+        Ok(StagedDir { staging, target: target.to_path_buf(), _registered: registered })
     }
 
     /// Where to write the folder's files.
@@ -247,16 +335,26 @@ impl StagedDir {
         let staged = self.staging.keep();
         let swap = || -> anyhow::Result<()> {
             if self.target.exists() {
+                // Not registered for removal on a signal: until the second rename it holds
+                // the only copy of the old folder.
                 let old = tempfile::Builder::new().prefix(TEMP_PREFIX).tempdir_in(&parent)?.keep();
                 std::fs::rename(&self.target, old.join("old"))?;
-                std::fs::rename(&staged, &self.target)?;
+                if let Err(e) = std::fs::rename(&staged, &self.target) {
+                    let _ = std::fs::rename(old.join("old"), &self.target);
+                    let _ = std::fs::remove_dir(&old);
+                    return Err(e.into());
+                }
                 std::fs::remove_dir_all(&old)?;
             } else {
                 std::fs::rename(&staged, &self.target)?;
             }
             Ok(())
         };
-        swap().with_context(|| format!("cannot move the new folder into {}", self.target.display()))
+        let swapped = swap().with_context(|| format!("cannot move the new folder into {}", self.target.display()));
+        if swapped.is_err() {
+            let _ = std::fs::remove_dir_all(&staged);
+        }
+        swapped
     }
 }
 
@@ -268,35 +366,6 @@ fn set_default_dir_mode(path: &Path) {
 
 #[cfg(not(unix))]
 fn set_default_dir_mode(_: &Path) {}
-
-/// The file a path names, for identity: canonical when it exists, else its canonical folder
-/// joined with its name.
-fn identity(path: &Path) -> Option<PathBuf> {
-    if let Ok(p) = std::fs::canonicalize(path) {
-        return Some(p);
-    }
-    let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    Some(std::fs::canonicalize(parent).ok()?.join(path.file_name()?))
-}
-
-/// Refuses, before anything runs, an output that names one of the inputs (after resolving
-/// symlinks) or another output: `(flag, path)` pairs, e.g. `("--out", out)`.
-pub fn refuse_overwriting_inputs(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> anyhow::Result<()> {
-    for (k, (out_flag, out)) in outputs.iter().enumerate() {
-        let Some(o) = identity(out) else { continue };
-        for (in_flag, input) in inputs {
-            if identity(input).as_ref() == Some(&o) {
-                anyhow::bail!("{out_flag} {} names the same file as {in_flag}: refusing to overwrite an input", out.display());
-            }
-        }
-        for (other_flag, other) in &outputs[..k] {
-            if identity(other).as_ref() == Some(&o) {
-                anyhow::bail!("{out_flag} {} names the same file as {other_flag}: each output needs its own file", out.display());
-            }
-        }
-    }
-    Ok(())
-}
 
 #[cfg(test)]
 mod tests {
@@ -396,7 +465,7 @@ mod tests {
         let report = dir.path().join("report");
         std::fs::write(&old, "again").unwrap();
         age(&old, 3601);
-        StagedDir::new(&report).unwrap().commit().unwrap();
+        StagedDir::new(&report, Replaces::Made("check")).unwrap().commit().unwrap();
         assert!(!old.exists(), "a staged folder cleans its parent too");
     }
 
@@ -428,29 +497,18 @@ mod tests {
     fn a_staged_folder_replaces_the_old_one_as_a_whole() {
         let dir = tempfile::tempdir().unwrap();
         let report = dir.path().join("report");
-        std::fs::create_dir(&report).unwrap();
-        std::fs::write(report.join("stale.svg"), "old plot").unwrap();
-        let failed = StagedDir::new(&report).unwrap();
+        let first = StagedDir::new(&report, Replaces::Made("check")).unwrap();
+        std::fs::write(first.path().join("stale.svg"), "old plot").unwrap();
+        first.commit().unwrap();
+        let failed = StagedDir::new(&report, Replaces::Made("check")).unwrap();
         std::fs::write(failed.path().join("check.txt"), "half").unwrap();
         drop(failed);
         assert_eq!(std::fs::read_to_string(report.join("stale.svg")).unwrap(), "old plot", "a failed run leaves the old report");
-        let staged = StagedDir::new(&report).unwrap();
+        let staged = StagedDir::new(&report, Replaces::Made("check")).unwrap();
         std::fs::write(staged.path().join("check.txt"), "new").unwrap();
         staged.commit().unwrap();
         assert!(!report.join("stale.svg").exists(), "no stale files");
         assert_eq!(std::fs::read_to_string(report.join("check.txt")).unwrap(), "new");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "nothing else left beside it");
-    }
-
-    #[test]
-    fn an_output_naming_an_input_is_refused() {
-        let dir = tempfile::tempdir().unwrap();
-        let m = dir.path().join("m.dat");
-        std::fs::write(&m, "x").unwrap();
-        let e = refuse_overwriting_inputs(&[("--mission", &m)], &[("--out", &dir.path().join("./m.dat"))]).unwrap_err().to_string();
-        assert!(e.contains("--out") && e.contains("--mission") && e.contains("refusing to overwrite an input"), "{e}");
-        let o = dir.path().join("o.csv");
-        assert!(refuse_overwriting_inputs(&[("--mission", &m)], &[("--out", &o), ("--script", &o)]).unwrap_err().to_string().contains("each output needs its own file"));
-        assert!(refuse_overwriting_inputs(&[("--mission", &m)], &[("--out", &o)]).is_ok());
     }
 }

@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 use crate::gains::GainOverrides;
 use crate::implementations::RunOptions;
+use crate::io_plan::IoPlan;
 use crate::manifest::{Currents, Manifest, Noise, Units};
 use crate::mission::read_mission;
 use crate::registry::lookup;
@@ -390,6 +391,7 @@ pub const EXIT_BAD_INPUT: i32 = 2;
 /// Runs the command line; returns the process exit code: 0, [`EXIT_DISAGREE`] or
 /// [`EXIT_BAD_INPUT`].
 pub fn main() -> i32 {
+    crate::cleanup::install();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -407,6 +409,7 @@ pub fn main() -> i32 {
 }
 
 fn dispatch(cli: Cli) -> anyhow::Result<i32> {
+    io_plan(&cli).check()?;
     if let Some(path) = &cli.implementations {
         crate::registry::declare_outside(path).context("--implementations")?;
     }
@@ -421,6 +424,51 @@ fn dispatch(cli: Cli) -> anyhow::Result<i32> {
         Command::Reproduce(args) => reproduce(args),
         Command::Tune(args) => tune(args),
         Command::Clean(args) => clean(args),
+    }
+}
+
+/// Every path the command reads or writes, as its flags name them (README, "Failure
+/// rules"): checked before any work; `tests/cli.rs` walks the command tree against it.
+pub fn io_plan(cli: &Cli) -> IoPlan {
+    use crate::atomic::Replaces;
+    use crate::io_plan::Role::{InputFolder, OutputFolder};
+    let mut plan = IoPlan::new();
+    if let Some(path) = &cli.implementations {
+        plan = plan.input("--implementations", path);
+    }
+    let optional = |plan: IoPlan, flag: &str, path: &Option<PathBuf>, output: bool| match path {
+        Some(p) if output => plan.output(flag, p),
+        Some(p) => plan.input(flag, p),
+        None => plan,
+    };
+    match &cli.command {
+        Command::Simulate(a) => {
+            let plan = optional(optional(plan, "--trajectory", &a.trajectory, false), "--noise-model", &a.noise_model, false);
+            let plan = optional(plan.output("--out", &a.out), "--manifest", &a.manifest, true);
+            let truth = a.manifest.as_ref().filter(|_| a.generator == GeneratorArg::SimRef).map(|m| m.with_file_name("truth.csv"));
+            optional(plan, "the truth file (beside --manifest)", &truth, true)
+        }
+        Command::Run(a) => optional(optional(plan.input("--mission", &a.mission).output("--out", &a.out), "--estimate", &a.estimate, true), "--script", &a.script, true),
+        Command::Compare(a) => plan.input("--mission", &a.mission),
+        Command::Ladder(a) => plan.input("--mission", &a.mission),
+        Command::Check(a) => plan.with("--fixtures", &a.fixtures, InputFolder).with("--report", &a.report, OutputFolder(Replaces::Made("check"))),
+        Command::Fixture(FixtureCommand::Add(a)) => {
+            let plan = a.sources.iter().fold(plan.input("--mapping", &a.mapping), |plan, s| plan.input("SOURCES", s));
+            plan.with("--fixtures", &a.fixtures.join("recorded").join(&a.name), OutputFolder(Replaces::Fixture { force: a.force }))
+        }
+        Command::Sweep(SweepArgs { merge: Some(SweepCommand::Merge { parts, out }), .. }) => parts.iter().fold(plan, |plan, p| plan.input("PARTS", p)).output("--out", out),
+        Command::Sweep(a) => {
+            // A fixture's manifest names its mission and truth beside it: the folder is read.
+            let folder = a.fixture.as_ref().map(|f| f.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf());
+            let plan = match (&a.fixture, &folder) {
+                (Some(f), Some(d)) => plan.input("--fixture", f).with("--fixture", d, InputFolder),
+                _ => plan,
+            };
+            optional(optional(optional(plan, "--noise-model", &a.noise_model, false), "--trajectory", &a.trajectory, false), "--out", &a.out, true)
+        }
+        Command::Reproduce(a) => plan.with("--out", &a.out, OutputFolder(Replaces::Made("reproduce"))),
+        Command::Tune(a) => optional(optional(optional(plan, "--noise-model", &a.noise_model, false), "--trajectory", &a.trajectory, false), "--out", &a.out, true),
+        Command::Clean(a) => a.folders.iter().fold(plan, |plan, f| plan.with("FOLDERS", f, InputFolder)),
     }
 }
 
@@ -487,13 +535,6 @@ fn write_simulation(args: &SimulateArgs, mission: &crate::mission::Mission, trut
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
     let truth_path = args.manifest.as_ref().zip(manifest.and_then(|m| m.truth.as_ref())).map(|(p, file)| p.with_file_name(file));
-    let mut inputs = vec![];
-    inputs.extend(args.trajectory.as_deref().map(|p| ("--trajectory", p)));
-    inputs.extend(args.noise_model.as_deref().map(|p| ("--noise-model", p)));
-    let mut outputs = vec![("--out", args.out.as_path())];
-    outputs.extend(args.manifest.as_deref().map(|p| ("--manifest", p)));
-    outputs.extend(truth_path.as_deref().map(|p| ("the truth file", p)));
-    crate::atomic::refuse_overwriting_inputs(&inputs, &outputs)?;
     let format = crate::mission::Format::from_path(&args.out)?;
     let mut staged = crate::atomic::Staged::new();
     staged.add(&args.out, |out| crate::mission::write_records(format, &mission.records, out))?;
@@ -572,10 +613,6 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
     if args.script.is_some() && !writes.script {
         bail!("--script: only the C++ implementations write postScrp, not {id}");
     }
-    let mut outputs = if args.out.as_os_str() == "-" { vec![] } else { vec![("--out", args.out.as_path())] };
-    outputs.extend(args.estimate.as_deref().map(|p| ("--estimate", p)));
-    outputs.extend(args.script.as_deref().map(|p| ("--script", p)));
-    crate::atomic::refuse_overwriting_inputs(&[("--mission", &args.mission)], &outputs)?;
     let options = RunOptions { script: args.script.is_some(), estimate: args.estimate.is_some(), gps_log: false };
     // Both are called on the filter's thread, one as it takes records, one as it gives rows.
     let (accuracy, measure) = (std::cell::RefCell::new(Accuracy::default()), !args.quiet);
@@ -784,7 +821,7 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
     }
     // The report is made in a fresh folder that replaces the old one only when complete: no
     // stale plots, and a failure leaves the previous report as it was.
-    let staging = crate::atomic::StagedDir::new(&args.report)?;
+    let staging = crate::atomic::StagedDir::new(&args.report, crate::atomic::Replaces::Made("check"))?;
     let pairs = crate::check::pairs_to_check(&args.outside)?;
     let results = check_all(&fixtures, &pairs, (!args.no_plots).then(|| staging.path()))?;
     let (table, failures) = verdict_table(&results, terminal_width())?;
@@ -959,13 +996,6 @@ fn fixture_add(args: FixtureAddArgs) -> anyhow::Result<i32> {
         bail!("--name: `{}` must be a plain folder name (letters, digits, -, _, .)", args.name);
     }
     let dir = args.fixtures.join("recorded").join(&args.name);
-    if let Ok(folder) = dir.canonicalize() {
-        for input in args.sources.iter().chain(std::iter::once(&args.mapping)) {
-            if input.canonicalize().is_ok_and(|p| p.starts_with(&folder)) {
-                bail!("{} lies inside {}, the fixture folder being written: refusing to overwrite an input", input.display(), dir.display());
-            }
-        }
-    }
     let mapping_text = std::fs::read_to_string(&args.mapping).with_context(|| format!("cannot read {}", args.mapping.display()))?;
     let imported = crate::recorded::import(&args.name, &mapping_text, &args.mapping, &args.sources)?;
     crate::recorded::write_fixture(&dir, &imported, args.force)?;
@@ -1085,8 +1115,6 @@ fn sweep_missions(args: &SweepArgs) -> anyhow::Result<Vec<crate::sweep::SweepMis
 
 fn sweep_merge(parts: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
     anyhow::ensure!(!parts.is_empty(), "sweep merge: expected the parts to join");
-    let inputs: Vec<(&str, &Path)> = parts.iter().map(|p| ("a part", p.as_path())).collect();
-    crate::atomic::refuse_overwriting_inputs(&inputs, &[("--out", out)])?;
     let texts: Vec<(String, String)> =
         parts.iter().map(|p| Ok((p.display().to_string(), std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?))).collect::<anyhow::Result<_>>()?;
     let merged = crate::sweep::merge(&texts)?;

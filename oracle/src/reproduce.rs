@@ -127,7 +127,7 @@ pub struct Claim {
 
 /// Writes the figures and CLAIMS.md into `dir` (a fresh folder swapped in as a whole).
 pub fn reproduce(dir: &Path, seeds: &[u64]) -> anyhow::Result<Vec<Claim>> {
-    let staging = crate::atomic::StagedDir::new(dir)?;
+    let staging = crate::atomic::StagedDir::new(dir, crate::atomic::Replaces::Made("reproduce"))?;
     mission_figures(staging.path())?;
     let runs: Vec<(Figure, Vec<f64>)> = FIGURES
         .par_iter()

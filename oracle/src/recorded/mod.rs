@@ -557,34 +557,18 @@ pub fn unwrap(angles: &mut [f64]) {
     }
 }
 
-/// Writes an imported fixture to `dir` (refusing to overwrite without `force`): all of it
-/// or nothing — the files go into a fresh folder beside `dir`, which then replaces `dir`.
+/// Writes an imported fixture to `dir` (an existing imported fixture only with `force`,
+/// never a folder of other content): all of it or nothing — the files go into a fresh folder
+/// beside `dir`, which then replaces `dir`.
 pub fn write_fixture(dir: &Path, imported: &Imported, force: bool) -> anyhow::Result<()> {
-    if dir.join("fixture.toml").exists() && !force {
-        bail!("{} already exists; pass --force to overwrite it", dir.display());
-    }
-    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
-    let staging = tempfile::Builder::new().prefix(".fixture-").tempdir_in(parent).with_context(|| format!("cannot write in {}", parent.display()))?;
+    let staging = crate::atomic::StagedDir::new(dir, crate::atomic::Replaces::Fixture { force })?;
     let s = staging.path();
     crate::atomic::write_atomically(&s.join("mission.csv"), |out| write_records(Format::Csv, &imported.mission.records, out))?;
     if imported.manifest.truth.is_some() {
         write_truth(&s.join("truth.csv"), &imported.truth)?;
     }
     crate::atomic::write_bytes(&s.join("fixture.toml"), imported.manifest.to_toml().as_bytes())?;
-    let staged = staging.keep();
-    let replace = || -> anyhow::Result<()> {
-        if dir.exists() {
-            let old = tempfile::Builder::new().prefix(".replaced-").tempdir_in(parent)?.keep();
-            std::fs::rename(dir, old.join("fixture"))?;
-            std::fs::rename(&staged, dir)?;
-            std::fs::remove_dir_all(&old)?;
-        } else {
-            std::fs::rename(&staged, dir)?;
-        }
-        Ok(())
-    };
-    replace().with_context(|| format!("cannot move the new fixture into {}", dir.display()))
+    staging.commit()
 }
 
 /// Writes a truth file: `time,north,east`, one row per record.

@@ -1,0 +1,140 @@
+//! What a running command has staged (temporary files and folders) and the outside programs
+//! it has started, so that SIGINT or SIGTERM removes the one and stops the other before the
+//! process exits with 130 or 143: an interrupted command leaves nothing behind, as a failed
+//! one does.
+//!
+//! Registration is a [`Guard`]: dropped (the file committed or removed, the program ended),
+//! it forgets what it registered. [`install`] starts the one thread that waits for the
+//! signals; the command line calls it first.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// What is registered now, by guard number.
+struct Registered {
+    next: u64,
+    paths: Vec<(u64, PathBuf)>,
+    groups: Vec<(u64, u32)>,
+}
+
+static REGISTERED: Mutex<Registered> = Mutex::new(Registered { next: 0, paths: Vec::new(), groups: Vec::new() });
+
+fn registered() -> std::sync::MutexGuard<'static, Registered> {
+    // A panic elsewhere never makes the list unusable: it holds plain data.
+    REGISTERED.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Keeps one path or process group registered while it lives.
+#[must_use = "dropping the guard forgets the registration at once"]
+#[derive(Debug)]
+pub struct Guard(u64);
+
+impl Drop for Guard {
+    fn drop(&mut self) {
+        let mut r = registered();
+        r.paths.retain(|(k, _)| *k != self.0);
+        r.groups.retain(|(k, _)| *k != self.0);
+    }
+}
+
+/// Registers a staged file or folder, removed (a folder with everything in it) on a signal.
+pub fn path(path: &Path) -> Guard {
+    let mut r = registered();
+    let k = r.next;
+    r.next += 1;
+    r.paths.push((k, path.to_path_buf()));
+    Guard(k)
+}
+
+/// Registers an outside program's process group (its leader's pid), killed on a signal.
+pub fn process_group(leader: u32) -> Guard {
+    let mut r = registered();
+    let k = r.next;
+    r.next += 1;
+    r.groups.push((k, leader));
+    Guard(k)
+}
+
+/// The paths registered now (for tests).
+pub fn registered_paths() -> Vec<PathBuf> {
+    registered().paths.iter().map(|(_, p)| p.clone()).collect()
+}
+
+/// Kills the process groups (SIGKILL: a program that ignores SIGTERM must not outlive us),
+/// then removes the paths.
+fn clean_up(r: &Registered) {
+    for (_, leader) in &r.groups {
+        kill_group(*leader);
+    }
+    for (_, path) in &r.paths {
+        remove(path);
+    }
+}
+
+/// Kills a process group with SIGKILL (one already gone is no error).
+pub fn kill_group(leader: u32) {
+    #[cfg(unix)]
+    if let Some(pid) = rustix::process::Pid::from_raw(leader as i32) {
+        let _ = rustix::process::kill_process_group(pid, rustix::process::Signal::KILL);
+    }
+}
+
+fn remove(path: &Path) {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if m.is_dir() => {
+            let _ = std::fs::remove_dir_all(path);
+        }
+        Ok(_) => {
+            let _ = std::fs::remove_file(path);
+        }
+        Err(_) => {}
+    }
+}
+
+/// Starts the thread that, on SIGINT or SIGTERM, cleans up and exits with 128 + the signal.
+pub fn install() {
+    #[cfg(unix)]
+    {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else { return };
+        std::thread::spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                // The list stays locked until the exit: nothing is registered or committed
+                // half-way after the clean-up started.
+                clean_up(&registered());
+                std::process::exit(128 + signal);
+            }
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_guard_registers_until_it_is_dropped() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+        let ga = path(&a);
+        let gb = path(&b);
+        assert!(registered_paths().contains(&a) && registered_paths().contains(&b));
+        drop(ga);
+        assert!(!registered_paths().contains(&a) && registered_paths().contains(&b));
+        drop(gb);
+        assert!(!registered_paths().contains(&b));
+    }
+
+    #[test]
+    fn clean_up_removes_registered_files_and_folders_only() {
+        let dir = tempfile::tempdir().unwrap();
+        let (file, folder, kept) = (dir.path().join(".sans-tmp-f"), dir.path().join(".sans-tmp-d"), dir.path().join("kept"));
+        std::fs::write(&file, "x").unwrap();
+        std::fs::create_dir_all(folder.join("inner")).unwrap();
+        std::fs::write(folder.join("inner/plot.svg"), "x").unwrap();
+        std::fs::write(&kept, "x").unwrap();
+        // Not the process's own list: other tests run beside this one.
+        clean_up(&Registered { next: 2, paths: vec![(0, file.clone()), (1, folder.clone())], groups: vec![] });
+        assert!(!file.exists() && !folder.exists() && kept.exists());
+    }
+}
