@@ -201,3 +201,97 @@ fn the_executed_cpp_original_as_an_outside_implementation_is_cpp_new_bit_for_bit
         }
     }
 }
+
+/// The `sans-exec-*` scratch folders in the system's temporary folder now.
+fn scratch_folders() -> Vec<std::ffi::OsString> {
+    let mut names: Vec<_> = std::fs::read_dir(std::env::temp_dir()).unwrap().flatten().map(|e| e.file_name()).filter(|n| n.to_string_lossy().starts_with("sans-exec-")).collect();
+    names.sort();
+    names
+}
+
+/// Whether a process with this command line (a marker argument) is still alive.
+fn alive(marker: &str) -> bool {
+    std::fs::read_dir("/proc").into_iter().flatten().flatten().any(|e| std::fs::read(e.path().join("cmdline")).is_ok_and(|c| String::from_utf8_lossy(&c).contains(marker)))
+}
+
+/// Issue 31: a program that hangs ends at its time limit with everything it started; one that
+/// exits 0 leaving a child holding its output is not waited for; a wrong row count is refused
+/// by `run`; nothing is left behind on any path.
+#[cfg(target_os = "linux")]
+#[test]
+fn an_outside_program_runs_under_limits_and_leaves_nothing_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    // Each sleep's own argument tells it apart in /proc.
+    let (hanging, leftover) = (format!("300.{}", std::process::id()), format!("301.{}", std::process::id()));
+    let hang = format!("sleep {hanging}\n");
+    let leave = format!("sleep {leftover} &\n{CLEAN_COPY}");
+    let short = "\"$SANS\" run --quiet --impl ref-new:clean --mission \"$1\" --out \"$3.x\" && head -n 100 \"$3.x\" > \"$3\"\n";
+    let file = declare(dir.path(), &[("hang", &hang, "clean", "new", "double"), ("leave", &leave, "clean", "new", "double"), ("short", short, "clean", "new", "double")]);
+    let mission = a_mission();
+    let m = mission.to_str().unwrap();
+    let out = dir.path().join("states.csv");
+    std::fs::write(&out, "precious").unwrap();
+    let before = scratch_folders();
+    let started = std::time::Instant::now();
+    let hung = sans_with(&file, &["--exec-timeout", "1.5", "run", "--impl", "exec:hang", "--mission", m, "--out", out.to_str().unwrap()]);
+    let took = started.elapsed();
+    assert_eq!(hung.status.code(), Some(2), "{}", text(&hung));
+    assert!(text(&hung).contains("did not finish within 1.5 s") && took < std::time::Duration::from_secs(60), "{took:?}: {}", text(&hung));
+    assert!(!alive(&hanging), "the hanging program was stopped");
+    let started = std::time::Instant::now();
+    let left = sans_with(&file, &["run", "--quiet", "--impl", "exec:leave", "--mission", m, "--out", out.to_str().unwrap()]);
+    assert_eq!(left.status.code(), Some(0), "{}", text(&left));
+    assert!(started.elapsed() < std::time::Duration::from_secs(60), "not waiting for the child holding stderr");
+    assert!(!alive(&leftover), "the child it left was stopped");
+    std::fs::write(&out, "precious").unwrap();
+    let rows = sans_with(&file, &["run", "--impl", "exec:short", "--mission", m, "--out", out.to_str().unwrap()]);
+    assert_eq!(rows.status.code(), Some(1), "{}", text(&rows));
+    assert!(text(&rows).contains("gave 99 rows for the") && text(&rows).contains("nothing written"), "{}", text(&rows));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious");
+    for bad in ["0", "-1", "nan", "1e9"] {
+        let refused = sans_with(&file, &["--exec-timeout", bad, "run", "--impl", "exec:hang", "--mission", m, "--out", out.to_str().unwrap()]);
+        assert_eq!(refused.status.code(), Some(2), "{bad}: {}", text(&refused));
+        assert!(text(&refused).contains("--exec-timeout"), "{}", text(&refused));
+    }
+    let mut declared = std::fs::read_to_string(&file).unwrap();
+    declared = declared.replacen("float = \"double\"\n", "float = \"double\"\ntimeout_s = -3\n", 1);
+    std::fs::write(&file, declared).unwrap();
+    let refused = sans_with(&file, &["run", "--impl", "exec:leave", "--mission", m, "--out", out.to_str().unwrap()]);
+    assert!(refused.status.code() == Some(2) && text(&refused).contains("timeout_s: expected seconds above 0"), "{}", text(&refused));
+    assert_eq!(scratch_folders(), before, "no scratch folder left");
+}
+
+/// SIGTERM or SIGINT while an outside program runs: the program and its scratch folder go,
+/// the staged outputs too, and `sans` exits 128 + the signal.
+#[cfg(target_os = "linux")]
+#[test]
+fn an_interrupted_command_stops_its_programs_and_removes_what_it_staged() {
+    let dir = tempfile::tempdir().unwrap();
+    let marker = format!("302.{}", std::process::id());
+    let file = declare(dir.path(), &[("hang", &format!("sleep {marker}\n"), "clean", "new", "double")]);
+    let fixtures = common::fixture_dir();
+    let report = dir.path().join("report");
+    for (signal, code) in [("TERM", 143), ("INT", 130)] {
+        let mut child = sans()
+            .arg("--implementations")
+            .arg(&file)
+            .args(["check", "--no-plots", "--impl", "exec:hang", "--fixtures", fixtures.to_str().unwrap(), "--report", report.to_str().unwrap()])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+        while !alive(&marker) {
+            assert!(std::time::Instant::now() < deadline, "the program never started");
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let staged = || std::fs::read_dir(dir.path()).unwrap().flatten().filter(|e| e.file_name().to_string_lossy().starts_with(".sans-tmp-")).count();
+        assert_eq!(staged(), 1, "the report is being staged");
+        assert!(std::process::Command::new("kill").arg(format!("-{signal}")).arg(child.id().to_string()).status().unwrap().success());
+        let status = child.wait().unwrap();
+        assert_eq!(status.code(), Some(code), "SIG{signal}");
+        assert_eq!(staged(), 0, "SIG{signal}: the staged report was removed");
+        assert!(!alive(&marker), "SIG{signal}: the program was stopped");
+        assert!(!report.exists());
+    }
+}

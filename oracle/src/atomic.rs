@@ -287,7 +287,7 @@ pub fn check_folder_target(flag: &str, target: &Path, replaces: Replaces) -> any
     }
     match replaces {
         Replaces::Made(command) => {
-            let made = std::fs::read_to_string(target.join(MARKER)).is_ok_and(|t| t == marker_text(command));
+            let made = std::fs::read_to_string(target.join(MARKER)).is_ok_and(|t| t == marker_text(command)) || made_before_markers(target, command);
             anyhow::ensure!(made, "{flag} {shown} holds files `sans {command}` did not write (no {MARKER} of its own): refusing to replace them; name a new or empty folder");
         }
         Replaces::Fixture { force } => {
@@ -298,6 +298,29 @@ pub fn check_folder_target(flag: &str, target: &Path, replaces: Replaces) -> any
         }
     }
     Ok(())
+}
+
+/// Whether `folder` is what `sans check` or `sans reproduce` wrote before folders were marked:
+/// its own file at the top (`check.txt` and `check.json`, or `CLAIMS.md`) and nothing but
+/// the report's kinds of file (svg, html, json, txt, md) in it.
+fn made_before_markers(folder: &Path, command: &str) -> bool {
+    let own: &[&str] = match command {
+        "check" => &["check.txt", "check.json"],
+        "reproduce" => &["CLAIMS.md"],
+        _ => return false,
+    };
+    fn only_report_files(dir: &Path) -> bool {
+        std::fs::read_dir(dir).into_iter().flatten().all(|e| {
+            let Ok(e) = e else { return false };
+            let path = e.path();
+            match e.file_type() {
+                Ok(t) if t.is_dir() => only_report_files(&path),
+                Ok(t) if t.is_file() => path.extension().is_some_and(|x| ["svg", "html", "json", "txt", "md"].contains(&x.to_string_lossy().as_ref())),
+                _ => false,
+            }
+        })
+    }
+    own.iter().all(|f| folder.join(f).is_file()) && only_report_files(folder)
 }
 
 /// A folder built beside its target and swapped in as a whole by [`StagedDir::commit`];
@@ -491,6 +514,20 @@ mod tests {
         let all = clean(root.path(), Duration::ZERO, 3).unwrap();
         assert_eq!((all.removed, all.bytes), (vec![file], 5));
         assert!(root.path().join("keep.csv").exists() && root.path().join(".git/.sans-tmp-kept").exists());
+    }
+
+    #[test]
+    fn a_report_an_earlier_version_wrote_is_replaced_and_nothing_else_is() {
+        let dir = tempfile::tempdir().unwrap();
+        let report = dir.path().join("report");
+        std::fs::create_dir_all(report.join("plots")).unwrap();
+        for f in ["check.txt", "check.json", "index.html", "plots/a.svg"] {
+            std::fs::write(report.join(f), "x").unwrap();
+        }
+        assert!(check_folder_target("--report", &report, Replaces::Made("check")).is_ok());
+        assert!(check_folder_target("--out", &report, Replaces::Made("reproduce")).is_err(), "not reproduce's");
+        std::fs::write(report.join("plots/thesis.tex"), "x").unwrap();
+        assert!(check_folder_target("--report", &report, Replaces::Made("check")).is_err(), "a file a report never holds");
     }
 
     #[test]

@@ -27,6 +27,11 @@ pub struct Cli {
     /// in the current folder (README, "Outside implementations").
     #[arg(long, global = true, value_name = "FILE")]
     pub implementations: Option<PathBuf>,
+    /// The time limit of every outside implementation's run, in seconds (replaces each
+    /// declaration's `timeout_s`; default 120): on expiry the program and everything it started
+    /// is stopped and the run is an error.
+    #[arg(long, global = true, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub exec_timeout: Option<f64>,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -89,7 +94,7 @@ pub struct TuneArgs {
     #[arg(long, value_enum, default_value = "mean-fix")]
     pub objective: crate::tune::Objective,
     /// Refinement rounds after the grid (0: the grid only).
-    #[arg(long, default_value_t = 6)]
+    #[arg(long, default_value_t = 6, allow_negative_numbers = true)]
     pub rounds: usize,
     /// Every evaluation as CSV.
     #[arg(long)]
@@ -103,9 +108,9 @@ pub struct CleanArgs {
     pub folders: Vec<PathBuf>,
     /// Keep temporaries modified less than this many seconds ago (a running command's);
     /// 0 removes every one.
-    #[arg(long, default_value_t = 3600)]
+    #[arg(long, default_value_t = 3600, allow_negative_numbers = true)]
     pub min_age: u64,
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 4, allow_negative_numbers = true)]
     pub max_depth: usize,
 }
 
@@ -154,7 +159,7 @@ pub struct SweepArgs {
     #[arg(long, default_value = "0/1")]
     pub shard: String,
     /// Worker threads (default: every core).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub threads: Option<usize>,
     /// Output CSV (`-` for standard output).
     #[arg(long)]
@@ -332,7 +337,7 @@ pub struct SimulateArgs {
     #[arg(long, value_enum, default_value = "none")]
     pub noise: NoiseArg,
     /// Seed of the noise RNG (ChaCha8).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub seed: u64,
     /// Trajectory segments CSV `time,speed,heading_rate,depth,roll_rate` (default: the
     /// thesis's `*trajectory*`).
@@ -409,6 +414,9 @@ pub fn main() -> i32 {
 }
 
 fn dispatch(cli: Cli) -> anyhow::Result<i32> {
+    if let Some(seconds) = cli.exec_timeout {
+        crate::implementations::outside::set_timeout(seconds).context("--exec-timeout")?;
+    }
     io_plan(&cli).check()?;
     if let Some(path) = &cli.implementations {
         crate::registry::declare_outside(path).context("--implementations")?;
@@ -616,7 +624,9 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
     let options = RunOptions { script: args.script.is_some(), estimate: args.estimate.is_some(), gps_log: false };
     // Both are called on the filter's thread, one as it takes records, one as it gives rows.
     let (accuracy, measure) = (std::cell::RefCell::new(Accuracy::default()), !args.quiet);
+    let records_read = std::cell::Cell::new(0usize);
     let mut records = |r: &[crate::mission::MissionRecord]| {
+        records_read.set(records_read.get() + r.len());
         if measure {
             accuracy.borrow_mut().records(r)
         }
@@ -628,6 +638,10 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
     };
     let (run, seen, states) = crate::implementations::run_writing_states(implementation.as_ref(), (&args.mission, &gains, options), &args.out, (&mut records, &mut rows))?;
     if !usable(&id, &run, &seen, &args.mission) {
+        return Ok(EXIT_DISAGREE);
+    }
+    if seen.rows != records_read.get() {
+        eprintln!("error: {id} gave {} rows for the {} records of {} (one row per record expected); nothing written", seen.rows, records_read.get(), args.mission.display());
         return Ok(EXIT_DISAGREE);
     }
     write_run(&args, &run, states?)?;

@@ -28,6 +28,26 @@ use crate::tolerance::ToleranceClass;
 pub const PREFIX: &str = "exec:";
 /// Where the declarations are looked for without `--implementations`.
 pub const DEFAULT_FILE: &str = "implementations.toml";
+/// How long a program may run on one mission unless its declaration says otherwise: the
+/// suite's longest fixture takes a slow (interpreted, ~10⁴ records/s) port seconds.
+pub const DEFAULT_TIMEOUT_S: f64 = 120.0;
+/// The longest time limit taken (a day): beyond it a limit is a mistake.
+pub const MAX_TIMEOUT_S: f64 = 86_400.0;
+
+/// `--exec-timeout`: replaces every declaration's limit.
+static TIMEOUT_OVERRIDE: std::sync::OnceLock<std::time::Duration> = std::sync::OnceLock::new();
+
+/// Sets the time limit of every outside run (`--exec-timeout`), checked as `timeout_s` is.
+pub fn set_timeout(seconds: f64) -> anyhow::Result<()> {
+    let limit = timeout(seconds)?;
+    let _ = TIMEOUT_OVERRIDE.set(limit);
+    Ok(())
+}
+
+fn timeout(seconds: f64) -> anyhow::Result<std::time::Duration> {
+    anyhow::ensure!(seconds.is_finite() && seconds > 0.0 && seconds <= MAX_TIMEOUT_S, "expected seconds above 0 and at most {MAX_TIMEOUT_S}, found {seconds}");
+    Ok(std::time::Duration::from_secs_f64(seconds))
+}
 
 /// One declared outside implementation.
 #[derive(Debug, Clone, PartialEq)]
@@ -43,6 +63,8 @@ pub struct Declaration {
     pub gain_names: &'static [&'static str],
     /// The declaration file (`{here}` is its folder).
     pub declared_in: PathBuf,
+    /// How long one run may take before the program is stopped.
+    pub timeout: std::time::Duration,
 }
 
 #[derive(Deserialize)]
@@ -60,6 +82,7 @@ struct Raw {
     profile: String,
     variant: String,
     float: String,
+    timeout_s: Option<f64>,
 }
 
 /// Reads every declaration of `path`.
@@ -103,7 +126,8 @@ fn declaration(raw: Raw, path: &Path) -> anyhow::Result<Declaration> {
         other => bail!("float: expected single, double or double-with-float-matrices, found `{other}`"),
     };
     let gain_names = if profile == Profile::Cpp { crate::gains::CPP_GAINS } else { crate::gains::LISP_GAINS };
-    Ok(Declaration { name: raw.name, command: raw.command, profile, variant, class, gain_names, declared_in: path.to_path_buf() })
+    let timeout = timeout(raw.timeout_s.unwrap_or(DEFAULT_TIMEOUT_S)).context("timeout_s")?;
+    Ok(Declaration { name: raw.name, command: raw.command, profile, variant, class, gain_names, declared_in: path.to_path_buf(), timeout })
 }
 
 /// An outside implementation, run through its declared command.
@@ -128,6 +152,49 @@ impl Outside {
 
     fn id(&self) -> String {
         format!("{PREFIX}{}", self.0.name)
+    }
+
+    /// Runs `command` in `scratch` under the time limit; its output files are read once its
+    /// whole process group is gone.
+    fn execute(&self, command: &mut Command, scratch: &Path) -> anyhow::Result<std::process::Output> {
+        let (id, declared) = (self.id(), self.0.declared_in.display());
+        let (stdout, stderr) = (scratch.join(".sans-stdout"), scratch.join(".sans-stderr"));
+        let file = |p: &Path| std::fs::File::create(p).with_context(|| format!("cannot write {}", p.display()));
+        command.current_dir(scratch).stdout(file(&stdout)?).stderr(file(&stderr)?);
+        #[cfg(unix)]
+        std::os::unix::process::CommandExt::process_group(command, 0);
+        let mut child = command.spawn().with_context(|| format!("{id}: cannot run `{}` (declared in {declared})", self.0.command[0]))?;
+        let limit = TIMEOUT_OVERRIDE.get().copied().unwrap_or(self.0.timeout);
+        let status = {
+            let _group = crate::cleanup::process_group(child.id());
+            let status = wait_at_most(&mut child, limit);
+            // Whatever it started and left running goes with it.
+            crate::cleanup::kill_group(child.id());
+            status
+        };
+        let Some(status) = status? else {
+            let _ = child.wait();
+            bail!("{id}: `{}` did not finish within {} s (timeout_s in {declared}, or --exec-timeout): stopped it and every process it started", self.0.command.join(" "), limit.as_secs_f64());
+        };
+        let read = |p: &Path| std::fs::read(p).with_context(|| format!("cannot read {}", p.display()));
+        Ok(std::process::Output { status, stdout: read(&stdout)?, stderr: read(&stderr)? })
+    }
+}
+
+/// The child's exit status, or `None` if it was still running after `limit` (it is killed).
+fn wait_at_most(child: &mut std::process::Child, limit: std::time::Duration) -> anyhow::Result<Option<std::process::ExitStatus>> {
+    let deadline = std::time::Instant::now() + limit;
+    let mut pause = std::time::Duration::from_millis(1);
+    loop {
+        if let Some(status) = child.try_wait()? {
+            return Ok(Some(status));
+        }
+        if std::time::Instant::now() >= deadline {
+            let _ = child.kill();
+            return Ok(None);
+        }
+        std::thread::sleep(pause.min(deadline.saturating_duration_since(std::time::Instant::now())));
+        pause = (pause * 2).min(std::time::Duration::from_millis(20));
     }
 }
 
@@ -163,11 +230,11 @@ impl Implementation for Outside {
         let id = self.id();
         gains.check_known(&id, self.gain_names())?;
         let scratch = tempfile::Builder::new().prefix("sans-exec-").tempdir().context("cannot make a scratch folder")?;
+        let _registered = crate::cleanup::path(scratch.path());
         let (mission_path, out) = (scratch.path().join("mission.dat"), scratch.path().join("states.csv"));
         std::fs::write(&mission_path, mission_text(mission, &mission_path)?).with_context(|| format!("cannot write {}", mission_path.display()))?;
         let mut command = self.command(&mission_path, &gains.to_argument(), &out)?;
-        let declared = self.0.declared_in.display();
-        let output = command.current_dir(scratch.path()).output().with_context(|| format!("{id}: cannot run `{}` (declared in {declared})", self.0.command[0]))?;
+        let output = self.execute(&mut command, scratch.path())?;
         if !output.status.success() {
             bail!("{id}: `{}` failed ({}); its error output ends:\n  {}", self.0.command.join(" "), output.status, tail(&output.stderr));
         }
@@ -188,7 +255,7 @@ mod tests {
     use crate::states::{Precision, COLUMNS};
 
     fn raw(name: &str, command: &[&str], (profile, variant, float): (&str, &str, &str)) -> Raw {
-        Raw { name: name.into(), command: command.iter().map(|c| c.to_string()).collect(), profile: profile.into(), variant: variant.into(), float: float.into() }
+        Raw { name: name.into(), command: command.iter().map(|c| c.to_string()).collect(), profile: profile.into(), variant: variant.into(), float: float.into(), timeout_s: None }
     }
 
     /// Each field of a declaration is read as documented (`old` for `original` too, the
