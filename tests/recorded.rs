@@ -339,3 +339,52 @@ fn fixture_add_failure_paths_keep_the_old_fixture_and_never_panic() {
     let (code, err) = add(sub.path(), &mapping, &[short.clone(), vec![named]].concat(), &["--force"]);
     assert_eq!(code, 0, "{err}");
 }
+
+/// Issue 31: a truth read from the GPS's own file drops what the GPS's validity rules drop
+/// (here a no-fix placeholder, status 0 at 0/0), refuses a 0/0 row they let through, and
+/// takes the per-stream keys every stream takes; a source's errors name its file's line.
+#[test]
+fn a_truth_from_the_gps_file_obeys_the_gps_validity_rules() {
+    let dir = tempfile::tempdir().unwrap();
+    let sources = tiny(dir.path(), 400, |_, _| {});
+    let gps = std::fs::read_to_string(&sources[2]).unwrap();
+    let mut lines: Vec<String> = gps.lines().map(String::from).collect();
+    lines[0] += ",status";
+    for line in lines.iter_mut().skip(1) {
+        *line += ",3";
+    }
+    // A placeholder before the first real fix: no fix, at 0/0.
+    lines.insert(1, "-0.05,0,0,0".into());
+    std::fs::write(&sources[2], lines.join("\n") + "\n").unwrap();
+    let truth = "[truth]\nfile = \"gps.csv\"\nkind = \"latlon\"\ncolumns = [\"lat\", \"lon\"]\nunit = \"deg\"\nmax_gap_s = 5.0\nvalid_range = [-180.0, 180.0]\n";
+    let mapping = TINY_MAPPING.replace("windows = [[0.0, 2.0]]", "windows = [[0.0, 2.0]]\nstatus_column = \"status\"\nstatus_min = 3") + truth;
+    let (code, err) = add(dir.path(), &mapping, &sources, &[]);
+    assert_eq!(code, 0, "{err}");
+    let written = std::fs::read_to_string(dir.path().join("fixtures/recorded/tiny/truth.csv")).unwrap();
+    let north: Vec<f64> = written.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
+    assert!(north.iter().all(|n| n.abs() < 100.0), "the truth stays near the track: {:?}", &north[..3]);
+    // Without the status rule the GPS stream refuses the placeholder, naming its line (2).
+    let (code, err) = add(dir.path(), &(TINY_MAPPING.to_string() + truth), &sources, &["--force"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("gps.csv:2: a fix at latitude 0, longitude 0"), "{err}");
+    // A gap in the truth longer than its own max_gap_s is named with the line after it.
+    let gappy: Vec<String> = lines.iter().enumerate().filter(|(k, _)| !(5..=30).contains(k)).map(|(_, l)| l.clone()).collect();
+    std::fs::write(&sources[2], gappy.join("\n") + "\n").unwrap();
+    let (code, err) = add(dir.path(), &mapping.replace("max_gap_s = 5.0", "max_gap_s = 1.0"), &sources, &["--force"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("gps.csv:6: column `lat`: a gap of"), "{err}");
+}
+
+/// A bad value on a CSV source's third line (the header first) is named as line 3.
+#[test]
+fn recording_errors_name_the_files_own_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let sources = tiny(dir.path(), 400, |_, _| {});
+    let gps = std::fs::read_to_string(&sources[2]).unwrap();
+    let mut lines: Vec<String> = gps.lines().map(String::from).collect();
+    lines[2] = "0.1,x,-122.0".into();
+    std::fs::write(&sources[2], lines.join("\n") + "\n").unwrap();
+    let (code, err) = add(dir.path(), TINY_MAPPING, &sources, &[]);
+    assert_eq!(code, 2);
+    assert!(err.contains("gps.csv:3: column `lat`: expected a finite number, found `x`"), "{err}");
+}

@@ -1010,7 +1010,7 @@ fn fixture_add(args: FixtureAddArgs) -> anyhow::Result<i32> {
         bail!("--name: `{}` must be a plain folder name (letters, digits, -, _, .)", args.name);
     }
     let dir = args.fixtures.join("recorded").join(&args.name);
-    let mapping_text = std::fs::read_to_string(&args.mapping).with_context(|| format!("cannot read {}", args.mapping.display()))?;
+    let mapping_text = crate::bounded::read_to_string(&args.mapping, crate::bounded::SMALL)?;
     let imported = crate::recorded::import(&args.name, &mapping_text, &args.mapping, &args.sources)?;
     crate::recorded::write_fixture(&dir, &imported, args.force)?;
     for line in &imported.preflight {
@@ -1129,8 +1129,7 @@ fn sweep_missions(args: &SweepArgs) -> anyhow::Result<Vec<crate::sweep::SweepMis
 
 fn sweep_merge(parts: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
     anyhow::ensure!(!parts.is_empty(), "sweep merge: expected the parts to join");
-    let texts: Vec<(String, String)> =
-        parts.iter().map(|p| Ok((p.display().to_string(), std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?))).collect::<anyhow::Result<_>>()?;
+    let texts: Vec<(String, String)> = parts.iter().map(|p| Ok((p.display().to_string(), crate::bounded::read_to_string(p, crate::bounded::LARGE)?))).collect::<anyhow::Result<_>>()?;
     let merged = crate::sweep::merge(&texts)?;
     crate::sweep::write(out, &merged)?;
     eprintln!("sans sweep merge: {} parts, {} rows -> {}", parts.len(), merged.lines().count() - 1, out.display());

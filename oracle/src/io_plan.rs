@@ -219,7 +219,7 @@ mod tests {
         let notes = dir.path().join("notes.txt");
         std::fs::write(&notes, "x").unwrap();
         assert!(refused(IoPlan::new().with("--out", &notes, Role::OutputFolder(Replaces::Made("reproduce")))).contains("is not a folder"));
-        assert!(refused(IoPlan::new().with("--out", Path::new("."), check)).contains("not the current folder"));
+        assert!(refused(IoPlan::new().with("--out", Path::new("."), check)).contains("refusing to replace the current folder"));
         let staged = atomic::StagedDir::new(&dir.path().join("report"), Replaces::Made("check")).unwrap();
         staged.commit().unwrap();
         assert!(IoPlan::new().with("--report", &dir.path().join("report"), check).check().is_ok(), "made by check: replaced by check");

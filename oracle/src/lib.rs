@@ -4,6 +4,7 @@
 #![warn(clippy::too_many_lines)]
 
 pub mod atomic;
+pub mod bounded;
 pub mod chapter_five;
 pub mod check;
 pub mod claims;

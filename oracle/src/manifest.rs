@@ -142,7 +142,7 @@ pub struct Noise {
 
 impl Manifest {
     pub fn read(path: &Path) -> anyhow::Result<Manifest> {
-        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let text = crate::bounded::read_to_string(path, crate::bounded::SMALL)?;
         let manifest: Manifest = toml::from_str(&text).with_context(|| format!("{}: not a valid fixture manifest", path.display()))?;
         manifest.check_gain_sets().with_context(|| format!("{}: [[gains]]", path.display()))?;
         Ok(manifest)

@@ -43,7 +43,7 @@ pub fn single_segments(trajectory: &[TrajectorySegment]) -> Vec<Segment> {
 
 /// Reads and validates a trajectory CSV.
 pub fn read_trajectory(path: &Path) -> anyhow::Result<Vec<TrajectorySegment>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read trajectory {}", path.display()))?;
+    let text = crate::bounded::read_to_string(path, crate::bounded::SMALL).context("the trajectory")?;
     parse_trajectory(path, &text)
 }
 

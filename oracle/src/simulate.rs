@@ -142,7 +142,7 @@ fn noisy_record(s: &sans_reference::simulator::TrueSample, error: &mut dyn FnMut
 /// Reads a `--noise-model` TOML file.
 pub fn read_noise_model(path: &std::path::Path) -> anyhow::Result<sans_reference::noise::NoiseModel> {
     use anyhow::Context;
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = crate::bounded::read_to_string(path, crate::bounded::SMALL)?;
     let model: sans_reference::noise::NoiseModel = toml::from_str(&text).with_context(|| format!("{}: not a valid noise model", path.display()))?;
     model.validate().map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     Ok(model)

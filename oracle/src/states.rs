@@ -154,7 +154,7 @@ pub fn first_non_finite(rows: &[StateRow]) -> Option<(usize, &'static str, f64)>
 
 /// Reads a state CSV written by [`write_states`] (for comparisons of saved runs).
 pub fn read_states(path: &Path) -> anyhow::Result<Vec<StateRow>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = crate::bounded::read_to_string(path, crate::bounded::LARGE)?;
     parse_states(path, &text)
 }
 

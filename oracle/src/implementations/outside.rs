@@ -88,7 +88,7 @@ struct Raw {
 /// Reads every declaration of `path`.
 pub fn read_declarations(path: &Path) -> anyhow::Result<Vec<Declaration>> {
     let p = path.display();
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {p}"))?;
+    let text = crate::bounded::read_to_string(path, crate::bounded::SMALL)?;
     let file: File = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{p}{}: {}", toml_line(&text, e.span()), e.message()))?;
     let mut out: Vec<Declaration> = vec![];
     for (k, raw) in file.implementation.into_iter().enumerate() {
@@ -238,7 +238,8 @@ impl Implementation for Outside {
         if !output.status.success() {
             bail!("{id}: `{}` failed ({}); its error output ends:\n  {}", self.0.command.join(" "), output.status, tail(&output.stderr));
         }
-        let text = std::fs::read_to_string(&out).with_context(|| format!("{id}: `{}` exited 0 but wrote no state CSV to {{out}}", self.0.command.join(" ")))?;
+        anyhow::ensure!(out.is_file(), "{id}: `{}` exited 0 but wrote no state CSV to {{out}}", self.0.command.join(" "));
+        let text = crate::bounded::read_to_string(&out, crate::bounded::LARGE).with_context(|| format!("{id}: its state CSV"))?;
         let rows = parse_states(Path::new(&format!("{id}'s states")), &text)?;
         Ok(Run {
             states: StateTrajectory { precision: self.0.class.precision(), rows },

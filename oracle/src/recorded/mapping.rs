@@ -215,6 +215,8 @@ pub enum Heading {
         time_unit: Option<String>,
         #[serde(default)]
         max_gap_s: Option<f64>,
+        #[serde(default, deserialize_with = "exactly_opt")]
+        valid_range: Option<[f64; 2]>,
     },
 }
 
@@ -279,6 +281,10 @@ pub struct Gps {
     pub time_unit: Option<String>,
     #[serde(default)]
     pub max_gap_s: Option<f64>,
+    /// Samples with a value outside `[min, max]` in any column read (latitude, longitude,
+    /// status, HDOP) are dropped.
+    #[serde(default, deserialize_with = "exactly_opt")]
+    pub valid_range: Option<[f64; 2]>,
 }
 
 fn one() -> f64 {
@@ -301,6 +307,11 @@ pub struct Truth {
     pub time_column: Option<String>,
     #[serde(default)]
     pub time_unit: Option<String>,
+    /// Longest gap allowed inside the imported span (default: none, the truth is interpolated).
+    #[serde(default)]
+    pub max_gap_s: Option<f64>,
+    #[serde(default, deserialize_with = "exactly_opt")]
+    pub valid_range: Option<[f64; 2]>,
 }
 
 fn metres() -> String {
@@ -351,13 +362,27 @@ impl Angle {
 
 impl Gps {
     pub fn source(&self) -> Source<'_> {
-        Source { file: &self.file, format: self.format.as_deref(), time_column: self.time_column.as_deref(), time_unit: self.time_unit.as_deref(), max_gap_s: self.max_gap_s, valid_range: None }
+        Source {
+            file: &self.file,
+            format: self.format.as_deref(),
+            time_column: self.time_column.as_deref(),
+            time_unit: self.time_unit.as_deref(),
+            max_gap_s: self.max_gap_s,
+            valid_range: self.valid_range,
+        }
     }
 }
 
 impl Truth {
     pub fn source(&self) -> Source<'_> {
-        Source { file: &self.file, format: self.format.as_deref(), time_column: self.time_column.as_deref(), time_unit: self.time_unit.as_deref(), max_gap_s: None, valid_range: None }
+        Source {
+            file: &self.file,
+            format: self.format.as_deref(),
+            time_column: self.time_column.as_deref(),
+            time_unit: self.time_unit.as_deref(),
+            max_gap_s: self.max_gap_s,
+            valid_range: self.valid_range,
+        }
     }
 }
 

@@ -103,7 +103,7 @@ fn import_from(name: &str, mapping_text: &str, mapping_path: &Path, sources: &[P
     let src = Sources::new(files_by_name(sources)?, m.clock.clone());
     let streams = read_streams(&m, &src)?;
     let span = common_span(&m, &streams)?;
-    for stream in [&streams.accelerations, &streams.rates, &streams.speed, &streams.heading] {
+    for stream in [&streams.accelerations, &streams.rates, &streams.speed, &streams.heading].into_iter().chain(streams.truth.as_ref()) {
         // The stream's columns share their times: one column's gaps are the stream's.
         check_gaps(&stream.columns[0], stream.max_gap, span)?;
     }
@@ -178,7 +178,7 @@ fn read_streams(m: &Mapping, src: &Sources) -> anyhow::Result<Streams> {
     let (mut heading, heading_note) = read_heading(src, &m.heading, &accelerations, m.max_gap_s)?;
     unwrap(&mut heading.values[0]);
     let fixes = read_fixes(src, &m.gps, gap(m.gps.max_gap_s)?)?;
-    let truth = m.truth.as_ref().map(|t| read_truth_stream(src, t, fixes.origin)).transpose()?;
+    let truth = m.truth.as_ref().map(|t| read_truth_stream(src, t, &m.gps, fixes.origin)).transpose()?;
     Ok(Streams { accelerations, rates, speed, heading, heading_note, fixes, truth })
 }
 
@@ -247,8 +247,8 @@ fn read_heading(src: &Sources, h: &Heading, accelerations: &Stream, default_gap:
             let note = format!("from the magnetometer columns {columns:?}, tilt-compensated with the accelerometer, declination {declination_deg}° E, offset {offset_deg}°, unwrapped");
             (Stream { values: vec![values], ..b }, note, *declination_deg, *offset_deg)
         }
-        Heading::Quaternion { file, columns, order, reference, frame, axes, mounting_deg, declination_deg, offset_deg, format, time_column, time_unit, max_gap_s } => {
-            let source = Source { file, format: format.as_deref(), time_column: time_column.as_deref(), time_unit: time_unit.as_deref(), max_gap_s: *max_gap_s, valid_range: None };
+        Heading::Quaternion { file, columns, order, reference, frame, axes, mounting_deg, declination_deg, offset_deg, format, time_column, time_unit, max_gap_s, valid_range } => {
+            let source = Source { file, format: format.as_deref(), time_column: time_column.as_deref(), time_unit: time_unit.as_deref(), max_gap_s: *max_gap_s, valid_range: *valid_range };
             let m = body_from_source(mapping::Axes { frame: frame.as_deref(), axes: axes.as_ref(), mounting_deg: *mounting_deg })?;
             let s = read_quaternion_heading(src, source, columns, order, reference, m, max_gap_s.unwrap_or(default_gap))?;
             let note = format!("from the quaternion columns {columns:?} ({order}, body to {reference}): the body's forward axis projected on the horizontal, declination {declination_deg}° E, offset {offset_deg}°, unwrapped");
@@ -342,8 +342,7 @@ fn read_fixes(src: &Sources, g: &mapping::Gps, max_gap: f64) -> anyhow::Result<F
     let mut kept = vec![];
     let mut dropped = cols[0].dropped;
     for k in 0..cols[0].values.len() {
-        let valid = status.is_none_or(|(i, _, min)| cols[i].values[k] >= min) && hdop.is_none_or(|(i, _, max)| cols[i].values[k] <= max);
-        if !valid {
+        if !valid_fix(&cols, k, status.map(|(i, _, min)| (i, min)), hdop.map(|(i, _, max)| (i, max))) {
             dropped += 1;
             continue;
         }
@@ -351,9 +350,7 @@ fn read_fixes(src: &Sources, g: &mapping::Gps, max_gap: f64) -> anyhow::Result<F
         if (lat * scale).abs() > std::f64::consts::FRAC_PI_2 || (lon * scale).abs() > std::f64::consts::PI {
             bail!("{}:{}: latitude/longitude ({lat}, {lon}) out of range", cols[0].file, cols[0].lines[k]);
         }
-        if lat == 0.0 && lon == 0.0 {
-            bail!("{}:{}: a fix at latitude 0, longitude 0 — a receiver's no-fix placeholder, never used silently; declare its validity (status_column/status_min or hdop_column/hdop_max) or cut it off with start_s", cols[0].file, cols[0].lines[k]);
-        }
+        refuse_null_island(&cols[0], lat, lon, k)?;
         kept.push((cols[0].times[k], lat * scale, lon * scale));
     }
     anyhow::ensure!(kept.len() >= 2, "{}: fewer than two valid GPS fixes ({dropped} dropped as invalid)", cols[0].file);
@@ -365,13 +362,57 @@ fn read_fixes(src: &Sources, g: &mapping::Gps, max_gap: f64) -> anyhow::Result<F
     Ok(Fixes { times: kept.iter().map(|k| k.0).collect(), north: local.iter().map(|p| p.0).collect(), east: local.iter().map(|p| p.1).collect(), max_gap, dropped, origin })
 }
 
+/// Whether row `k` is a valid fix: its status column (index, minimum) and HDOP column
+/// (index, maximum) where the mapping declares them.
+fn valid_fix(cols: &[Column], k: usize, status: Option<(usize, f64)>, hdop: Option<(usize, f64)>) -> bool {
+    status.is_none_or(|(i, min)| cols[i].values[k] >= min) && hdop.is_none_or(|(i, max)| cols[i].values[k] <= max)
+}
+
+/// A position at latitude 0, longitude 0 is a receiver's no-fix placeholder: refused, naming
+/// its line, unless the mapping's validity rules dropped it.
+fn refuse_null_island(column: &Column, lat: f64, lon: f64, k: usize) -> anyhow::Result<()> {
+    if lat == 0.0 && lon == 0.0 {
+        bail!("{}:{}: a fix at latitude 0, longitude 0 — a receiver's no-fix placeholder, never used silently; declare its validity (status_column/status_min or hdop_column/hdop_max) or cut it off with start_s", column.file, column.lines[k]);
+    }
+    Ok(())
+}
+
 fn local_feet(lat: f64, lon: f64, origin: (f64, f64)) -> (f64, f64) {
     let (n, e, _) = map_3d::geodetic2ned(lat, lon, 0.0, origin.0, origin.1, 0.0, map_3d::Ellipsoid::WGS84);
     (n * FEET_PER_METRE, e * FEET_PER_METRE)
 }
 
-fn read_truth_stream(src: &Sources, t: &mapping::Truth, origin: (f64, f64)) -> anyhow::Result<Stream> {
-    let cols = src.read(t.source(), &t.columns.iter().map(String::as_str).collect::<Vec<_>>())?;
+/// The truth stream: read as its GPS stream is when it comes from the GPS's own file (the
+/// rows the GPS's status and HDOP rules drop are dropped; a 0/0 position is refused).
+fn read_truth_stream<'a>(src: &Sources, t: &'a mapping::Truth, g: &'a mapping::Gps, origin: (f64, f64)) -> anyhow::Result<Stream> {
+    let mut names: Vec<&str> = t.columns.iter().map(String::as_str).collect();
+    let shared = t.file == g.file && t.format.as_deref().unwrap_or("csv") == g.format.as_deref().unwrap_or("csv");
+    let mut validity = |column: &'a Option<String>, bound: Option<f64>| match (column, bound) {
+        (Some(c), Some(b)) if shared => {
+            names.push(c);
+            Some((names.len() - 1, b))
+        }
+        _ => None,
+    };
+    let (status, hdop) = (validity(&g.status_column, g.status_min), validity(&g.hdop_column, g.hdop_max));
+    let mut cols = src.read(t.source(), &names)?;
+    let keep: Vec<bool> = (0..cols[0].values.len()).map(|k| valid_fix(&cols, k, status, hdop)).collect();
+    cols.truncate(t.columns.len());
+    for c in cols.iter_mut() {
+        let mut k = 0;
+        c.times.retain(|_| (keep[k], k += 1).0);
+        let mut k = 0;
+        c.values.retain(|_| (keep[k], k += 1).0);
+        let mut k = 0;
+        c.lines.retain(|_| (keep[k], k += 1).0);
+        c.dropped += keep.iter().filter(|k| !**k).count();
+    }
+    anyhow::ensure!(cols[0].values.len() >= 2, "{}: fewer than two valid truth samples", cols[0].file);
+    if t.kind == "latlon" && cols.len() == 2 {
+        for k in 0..cols[0].values.len() {
+            refuse_null_island(&cols[0], cols[0].values[k], cols[1].values[k], k)?;
+        }
+    }
     let n = cols[0].values.len();
     let points: Vec<(f64, f64)> = match (t.kind.as_str(), cols.len()) {
         ("ecef", 3) => {
@@ -394,7 +435,9 @@ fn read_truth_stream(src: &Sources, t: &mapping::Truth, origin: (f64, f64)) -> a
         (kind, n) => bail!("mapping: truth kind `{kind}` with {n} columns; expected ecef with 3 or latlon with 2"),
     };
     let values = vec![points.iter().map(|p| p.0).collect(), points.iter().map(|p| p.1).collect()];
-    Ok(Stream { times: cols[0].times.clone(), values, columns: cols, max_gap: f64::INFINITY })
+    let max_gap = t.max_gap_s.unwrap_or(f64::INFINITY);
+    anyhow::ensure!(max_gap > 0.0, "mapping: [truth] max_gap_s must be > 0");
+    Ok(Stream { times: cols[0].times.clone(), values, columns: cols, max_gap })
 }
 
 /// The time every required stream covers, cut to `start_s`/`end_s`.
@@ -486,7 +529,7 @@ fn preflight(m: &Mapping, s: &Streams, (start, end): (f64, f64), records: &[Miss
 fn manifest(name: &str, m: &Mapping, mapping_text: &str, src: &Sources, s: &Streams, (start, _): (f64, f64), records: &[MissionRecord]) -> anyhow::Result<Manifest> {
     let mut checksums = BTreeMap::new();
     for (file_name, path) in &src.files {
-        let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let bytes = crate::bounded::read(path, crate::bounded::LARGE)?;
         checksums.insert(file_name.clone(), format!("sha256:{:x}", Sha256::digest(&bytes)));
     }
     let mut dropped = BTreeMap::new();
@@ -587,7 +630,7 @@ pub fn write_truth_rows(truth: &[(f64, f64, f64)], out: &mut dyn std::io::Write)
 
 /// Reads a fixture's truth file: (time, north, east).
 pub fn read_truth(path: &Path) -> anyhow::Result<Vec<(f64, f64, f64)>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = crate::bounded::read_to_string(path, crate::bounded::LARGE)?;
     let mut out = vec![];
     for (i, line) in text.lines().enumerate().skip(1) {
         let v: Vec<f64> = line.split(',').map(|x| x.parse()).collect::<Result<_, _>>().with_context(|| format!("{}:{}: expected three numbers", path.display(), i + 1))?;
