@@ -205,21 +205,22 @@ fn nmea_log(c: &mut Criterion) {
 /// runs, 600 000 filter records), in filter records per second.
 fn sweep(c: &mut Criterion) {
     use sans_oracle::simulate::{sim_lisp, Current, ThesisNoise};
-    use sans_oracle::sweep::{Grid, Sweep, SweepMission};
+    use sans_oracle::sweep::{Grid, MissionSource, Sweep};
     let trajectory = sans_oracle::segments::thesis_trajectory();
-    let missions: Vec<SweepMission> = (0..20)
-        .map(|seed| {
-            let mission = sim_lisp(&trajectory, &Current::thesis_calm(), ThesisNoise::Thesis, seed).unwrap();
-            let truth = sans_oracle::truth::Truth::mission_fields(&mission);
-            SweepMission { label: "sim-lisp:thesis".into(), seed: Some(seed), mission, truth }
-        })
-        .collect();
-    let records: usize = missions.iter().map(|m| m.mission.records.len()).sum::<usize>() * 5 * 2;
+    // The missions are made as the sweep needs them, as `sans sweep` makes them: inside the
+    // measured time.
+    let make = move |seed: Option<u64>| {
+        let mission = sim_lisp(&trajectory, &Current::thesis_calm(), ThesisNoise::Thesis, seed.unwrap_or(0))?;
+        let truth = sans_oracle::truth::Truth::mission_fields(&mission);
+        Ok((mission, truth))
+    };
+    let missions = MissionSource::new("sim-lisp:thesis".into(), (0..20).map(Some).collect(), Box::new(make));
+    let records = missions.mission(0).unwrap().mission.records.len() * 20 * 5 * 2;
     let sweep = Sweep { implementations: vec!["lisp-new".into(), "cpp-new".into()], gains: Grid::parse("k1=0,0.1,0.2,0.4,0.8;k2=k1").unwrap().sets().unwrap(), missions, definition: "bench".into() };
     let mut group = c.benchmark_group("sweep");
     group.sample_size(10);
     group.throughput(Throughput::Elements(records as u64));
-    group.bench_function("200 runs of the thesis mission (600 000 filter records)", |b| b.iter(|| black_box(sweep.run((0, 1), &|| {}).unwrap())));
+    group.bench_function("200 runs of the thesis mission (600 000 filter records)", |b| b.iter(|| black_box(sweep.write((0, 1), &|| {}, &mut std::io::sink()).unwrap())));
     group.finish();
 }
 

@@ -164,11 +164,21 @@ fn a_run_that_stops_is_a_row_saying_so() {
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&out).unwrap();
     let lisp: Vec<&str> = text.lines().filter(|l| l.contains(",lisp-new,")).collect();
-    assert!(!lisp.is_empty() && lisp.iter().all(|l| l.ends_with(",true,1501")), "every lisp-new row says where it stopped (record 1501, 1-based): {lisp:?}");
+    let stop = |l: &str| (field(l, "stopped"), field(l, "stopped_record"), field(l, "stop_reason"));
+    assert!(
+        !lisp.is_empty() && lisp.iter().all(|l| stop(l).0 == "true" && stop(l).1 == "1501" && stop(l).2.contains("asin")),
+        "every lisp-new row says where it stopped (record 1501, 1-based) and why: {lisp:?}"
+    );
     assert!(lisp.iter().all(|l| l.split(',').nth(12).is_some_and(|t| t.parse::<f64>().unwrap() < 150.0)), "only the periods before the stop: {lisp:?}");
     let reference: Vec<&str> = text.lines().filter(|l| l.contains(",ref-new:clean,")).collect();
-    assert!(reference.iter().all(|l| l.ends_with(",false,")), "{reference:?}");
+    assert!(reference.iter().all(|l| stop(l) == ("false".into(), String::new(), String::new())), "{reference:?}");
     merge(&[("whole".into(), text)]).unwrap();
+}
+
+/// The field of a sweep row named `name` in the header.
+fn field(line: &str, name: &str) -> String {
+    let k = sans_oracle::sweep::HEADER.split(',').position(|h| h == name).expect("a column of the header");
+    line.split(',').nth(k).unwrap_or_default().to_string()
 }
 
 /// `sans tune`'s CSV as (stage, gains, median, missions).
@@ -236,4 +246,90 @@ fn tune_refuses_bad_parameters_and_writes_nothing() {
         assert!(err.contains(message), "{extra:?}: expected `{message}` in {err}");
         assert!(!out.exists(), "{extra:?}: nothing written");
     }
+}
+
+/// Issue 31: one failure rule for every study command. Gains the grid accepts but the filter
+/// cannot follow: where `run` stops (exit 1, naming the record), the sweep's rows say the run
+/// stopped there and why, and no row carries a non-finite number.
+#[test]
+fn a_non_finite_state_is_a_stop_in_a_sweep_as_in_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.csv");
+    let grid = "k1=20;k2=20;k3=20;k4=20";
+    let (code, _, err) = output(&["sweep", "--impls", "lisp-new,cpp-new,ref-new:lisp", "--grid", grid, "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    for line in text.lines().skip(1) {
+        for name in ["error", "error_north", "error_east", "rms_submerged", "max_submerged"] {
+            let v = field(line, name);
+            assert!(v.is_empty() || v.parse::<f64>().is_ok_and(f64::is_finite), "{name} = {v}: {line}");
+        }
+    }
+    let mission = common::fixture_dir().join("thesis/calm-clean/mission.dat");
+    let mut stopped_somewhere = false;
+    for id in ["lisp-new", "cpp-new", "ref-new:lisp"] {
+        let (code, _, err) = output(&["run", "--impl", id, "--mission", mission.to_str().unwrap(), "--gains", &grid.replace(';', ","), "--out", dir.path().join("r.csv").to_str().unwrap()]);
+        let rows: Vec<&str> = text.lines().filter(|l| field(l, "impl") == id).collect();
+        assert!(!rows.is_empty(), "{id}");
+        if code == 1 {
+            stopped_somewhere = true;
+            let record = field(rows[0], "stopped_record");
+            assert!(rows.iter().all(|l| field(l, "stopped") == "true" && !field(l, "stop_reason").is_empty()), "{id}: {rows:?}");
+            assert!(err.contains(&format!("record {record} (")), "{id}: `run` names record {record}: {err}");
+        } else {
+            assert_eq!(code, 0, "{id}: {err}");
+            assert!(rows.iter().all(|l| field(l, "stopped") == "false"), "{id}: {rows:?}");
+        }
+    }
+    assert!(stopped_somewhere, "these gains stop at least one filter");
+}
+
+/// Sizes are refused before anything runs, naming the flag: a grid counted before it is
+/// expanded, tune's rounds and held missions.
+#[test]
+fn sizes_are_refused_up_front() {
+    let values: Vec<String> = (0..40).map(|k| format!("{}", k as f64 * 0.25)).collect();
+    let huge = ["k1", "k2", "k3", "k4", "kb"].map(|k| format!("{k}={}", values.join(","))).join(";");
+    for (args, expected) in [
+        (vec!["sweep", "--impls", "lisp-new", "--grid", huge.as_str(), "--out", "-"], "--grid: 102400000 gain sets is more than"),
+        (vec!["tune", "--impl", "lisp-new", "--grid", "k1=0,0.1", "--rounds", "100000"], "--rounds: 100000 is more than"),
+        (vec!["tune", "--impl", "lisp-new", "--grid", "k1=0,0.1", "--seeds", "0..999999", "--holdout", "none"], "--seeds and --holdout: 1000000 missions"),
+        (vec!["sweep", "--impls", "lisp-new,lisp-new", "--out", "-"], "--impls: `lisp-new` is named twice"),
+    ] {
+        let started = std::time::Instant::now();
+        let (code, _, err) = output(&args);
+        assert_eq!(code, 2, "{expected}: {err}");
+        assert!(err.contains(expected), "expected `{expected}` in {err}");
+        assert!(started.elapsed() < std::time::Duration::from_secs(30), "{expected}: refused before anything ran");
+    }
+}
+
+/// `sweep merge` refuses parts that are not the whole sweep: a row deleted, a row repeated,
+/// a part with no rows (naming its file).
+#[test]
+fn merge_checks_that_the_parts_are_the_whole_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).display().to_string();
+    let mut parts = vec![];
+    for k in 0..2 {
+        let mut args: Vec<&str> = STUDY.to_vec();
+        let out = path(&format!("p{k}.csv"));
+        let shard = format!("{k}/2");
+        args.extend([out.as_str(), "--shard", shard.as_str()]);
+        let (code, _, err) = output(&args);
+        assert_eq!(code, 0, "{err}");
+        parts.push((out.clone(), std::fs::read_to_string(&out).unwrap()));
+    }
+    assert!(merge(&parts).is_ok());
+    let lines: Vec<&str> = parts[1].1.lines().collect();
+    for k in 1..lines.len() {
+        let deleted = [&lines[..k], &lines[k + 1..]].concat().join("\n") + "\n";
+        let e = format!("{:#}", merge(&[parts[0].clone(), ("p1.csv".into(), deleted)]).unwrap_err());
+        assert!(e.contains("missing") || e.contains("a row deleted or repeated"), "row {k} deleted: {e}");
+    }
+    let repeated = parts[1].1.clone() + lines[1] + "\n";
+    assert!(format!("{:#}", merge(&[parts[0].clone(), ("p1.csv".into(), repeated)]).unwrap_err()).contains("a row deleted or repeated"));
+    let empty = format!("{}\n", sans_oracle::sweep::HEADER);
+    let e = format!("{:#}", merge(&[parts[0].clone(), parts[1].clone(), ("empty.csv".into(), empty)]).unwrap_err());
+    assert!(e.contains("empty.csv: no rows"), "{e}");
 }

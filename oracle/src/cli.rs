@@ -466,18 +466,24 @@ pub fn io_plan(cli: &Cli) -> IoPlan {
         }
         Command::Sweep(SweepArgs { merge: Some(SweepCommand::Merge { parts, out }), .. }) => parts.iter().fold(plan, |plan, p| plan.input("PARTS", p)).output("--out", out),
         Command::Sweep(a) => {
-            // A fixture's manifest names its mission and truth beside it: the folder is read.
-            let folder = a.fixture.as_ref().map(|f| f.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf());
-            let plan = match (&a.fixture, &folder) {
-                (Some(f), Some(d)) => plan.input("--fixture", f).with("--fixture", d, InputFolder),
-                _ => plan,
-            };
+            let plan = a.fixture.iter().flat_map(|f| fixture_files(f)).fold(plan, |plan, f| plan.input("--fixture", &f));
             optional(optional(optional(plan, "--noise-model", &a.noise_model, false), "--trajectory", &a.trajectory, false), "--out", &a.out, true)
         }
         Command::Reproduce(a) => plan.with("--out", &a.out, OutputFolder(Replaces::Made("reproduce"))),
         Command::Tune(a) => optional(optional(optional(plan, "--noise-model", &a.noise_model, false), "--trajectory", &a.trajectory, false), "--out", &a.out, true),
         Command::Clean(a) => a.folders.iter().fold(plan, |plan, f| plan.with("FOLDERS", f, InputFolder)),
     }
+}
+
+/// A fixture's manifest and the files it names (mission, truth): what reading it reads. An
+/// unreadable manifest is only itself here; reading it fails later, naming why.
+fn fixture_files(manifest_path: &Path) -> Vec<PathBuf> {
+    let mut files = vec![manifest_path.to_path_buf()];
+    if let Ok(manifest) = Manifest::read(manifest_path) {
+        files.extend(manifest.mission_path(manifest_path).ok());
+        files.extend(manifest.truth.as_ref().map(|t| manifest_path.with_file_name(t)));
+    }
+    files
 }
 
 fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
@@ -1035,6 +1041,9 @@ fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
     }
     let out = args.out.clone().context("--out: where to write the sweep (a CSV file, or - for standard output)")?;
     anyhow::ensure!(!args.impls.is_empty(), "--impls: expected at least one implementation");
+    if let Some(twice) = args.impls.iter().enumerate().find_map(|(k, id)| args.impls[..k].contains(id).then_some(id)) {
+        bail!("--impls: `{twice}` is named twice");
+    }
     let gains = crate::sweep::Grid::parse(&args.grid)?.sets()?;
     for id in &args.impls {
         let implementation = lookup(id)?;
@@ -1043,26 +1052,78 @@ fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
         }
     }
     let shard = crate::sweep::parse_shard(&args.shard)?;
-    let missions = sweep_missions(&args)?;
-    // Everything that decides the rows, and the missions themselves: a part of another sweep
-    // (other currents, another trajectory file's content) cannot be merged with this one.
-    let mut definition = format!(
-        "impls {:?} generator {} fixture {:?} noise {:?} model {:?} seeds {:?} trajectory {:?} currents {} {} grid {}",
-        args.impls, args.generator, args.fixture, args.noise, args.noise_model, args.seeds, args.trajectory, args.current_north, args.current_east, args.grid
-    );
-    for m in &missions {
-        for r in &m.mission.records {
-            definition += &format!("{:?}", r.wide);
-        }
-    }
+    let missions = mission_source(&args)?;
+    let definition = sweep_definition(&args)?;
     let sweep = crate::sweep::Sweep { implementations: args.impls.clone(), gains, missions, definition };
-    let total = sweep.missions.len() * sweep.gains.len() * sweep.implementations.len();
-    let bar = indicatif::ProgressBar::new(total.div_ceil(shard.1) as u64);
-    let text = with_threads(args.threads, || sweep.run(shard, &|| bar.inc(1)))??;
+    let runs = sweep.runs_in(shard);
+    // The size, refused before anything runs: every mission is as long as the first.
+    let records = runs as u64 * sweep.missions.mission(0)?.mission.records.len() as u64;
+    anyhow::ensure!(
+        records <= crate::sweep::MAX_RECORDS,
+        "--seeds × --grid × --impls: {runs} runs of {} records each is more than {} filter records for one process: split it with --shard K/N",
+        records / runs.max(1) as u64,
+        crate::sweep::MAX_RECORDS
+    );
+    let bar = indicatif::ProgressBar::new(runs as u64);
+    let rows = with_threads(args.threads, || write_sweep(&sweep, shard, &out, &|| bar.inc(1)))??;
     bar.finish_and_clear();
-    crate::sweep::write(&out, &text)?;
-    eprintln!("sans sweep: {} runs (shard {}/{}), {} rows -> {}", total.div_ceil(shard.1), shard.0, shard.1, text.lines().count() - 1, out.display());
+    eprintln!("sans sweep: {runs} runs (shard {}/{}), {rows} rows -> {}", shard.0, shard.1, out.display());
     Ok(0)
+}
+
+/// Streams the sweep's rows to `out` (staged, all or nothing) or standard output (`-`).
+fn write_sweep(sweep: &crate::sweep::Sweep, shard: (usize, usize), out: &Path, progress: &(dyn Fn() + Sync)) -> anyhow::Result<usize> {
+    if out.as_os_str() == "-" {
+        return sweep.write(shard, progress, &mut std::io::stdout().lock());
+    }
+    let (mut rows, mut failure) = (0, None);
+    let mut staged = crate::atomic::Staged::new();
+    staged
+        .add(out, |w| match sweep.write(shard, progress, w) {
+            Ok(n) => {
+                rows = n;
+                Ok(())
+            }
+            Err(e) => {
+                let message = format!("{e:#}");
+                failure = Some(e);
+                Err(std::io::Error::other(message))
+            }
+        })
+        .map_err(|e| failure.take().unwrap_or(e))?;
+    staged.commit()?;
+    Ok(rows)
+}
+
+/// Everything that decides a sweep's rows: its parameters and its input files' content (the
+/// missions are made from them), so parts of different sweeps are never merged.
+fn sweep_definition(args: &SweepArgs) -> anyhow::Result<String> {
+    use sha2::Digest;
+    let mut definition = format!(
+        "sans {} impls {:?} generator {} fixture {:?} noise {:?} model {:?} seeds {:?} trajectory {:?} currents {} {} grid {}",
+        env!("CARGO_PKG_VERSION"),
+        args.impls,
+        args.generator,
+        args.fixture,
+        args.noise,
+        args.noise_model,
+        args.seeds,
+        args.trajectory,
+        args.current_north,
+        args.current_east,
+        args.grid
+    );
+    let mut files: Vec<PathBuf> = [&args.noise_model, &args.trajectory, &args.fixture].into_iter().flatten().cloned().collect();
+    if let Some(path) = &args.fixture {
+        let manifest = Manifest::read(path)?;
+        files.push(manifest.mission_path(path)?);
+        files.extend(manifest.truth.as_ref().map(|t| path.with_file_name(t)));
+    }
+    for file in files {
+        let bytes = crate::bounded::read(&file, crate::bounded::LARGE)?;
+        definition += &format!(" {:x}", sha2::Sha256::digest(&bytes));
+    }
+    Ok(definition)
 }
 
 fn with_threads<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + Send) -> anyhow::Result<T> {
@@ -1075,15 +1136,16 @@ fn with_threads<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + Send
     }
 }
 
-/// The sweep's missions: one fixture's, or one per seed from a generator (each made once).
-fn sweep_missions(args: &SweepArgs) -> anyhow::Result<Vec<crate::sweep::SweepMission>> {
-    use rayon::prelude::*;
+/// The sweep's missions: one fixture's, or one per seed from a generator, each made when
+/// its runs need it.
+fn mission_source(args: &SweepArgs) -> anyhow::Result<crate::sweep::MissionSource> {
+    use crate::sweep::MissionSource;
     if let Some(path) = &args.fixture {
         anyhow::ensure!(args.seeds.is_none() && args.noise_model.is_none() && args.trajectory.is_none(), "--fixture brings its own mission: no --seeds, --noise-model or --trajectory");
         let manifest = Manifest::read(path)?;
         let mission = read_mission(&manifest.mission_path(path)?)?;
         let truth = crate::truth::Truth::of_fixture(path, &manifest, &mission)?;
-        return Ok(vec![crate::sweep::SweepMission { label: manifest.name, seed: None, mission, truth }]);
+        return Ok(MissionSource::new(manifest.name, vec![None], Box::new(move |_| Ok((mission.clone(), truth.clone())))));
     }
     let noisy = args.noise == NoiseArg::Thesis || args.noise_model.is_some();
     let seeds: Vec<Option<u64>> = match (&args.seeds, noisy) {
@@ -1100,31 +1162,31 @@ fn sweep_missions(args: &SweepArgs) -> anyhow::Result<Vec<crate::sweep::SweepMis
     current.parse_checked()?;
     let model = args.noise_model.as_ref().map(|p| crate::simulate::read_noise_model(p)).transpose()?;
     let label = format!("{}:{}", args.generator, model.as_ref().map(|_| "model".to_string()).unwrap_or_else(|| format!("{:?}", args.noise).to_lowercase()));
-    seeds
-        .par_iter()
-        .map(|seed| {
-            let (mission, truth) = match (args.generator, &model) {
-                (GeneratorArg::SimLisp, None) => {
-                    let noise = if args.noise == NoiseArg::Thesis { ThesisNoise::Thesis } else { ThesisNoise::None };
-                    let m = sim_lisp(&trajectory, &current, noise, seed.unwrap_or(0))?;
-                    let t = crate::truth::Truth::mission_fields(&m);
-                    (m, t)
-                }
-                (GeneratorArg::SimLisp, Some(_)) => bail!("--noise-model applies only to --generator sim-ref"),
-                (GeneratorArg::SimRef, _) => {
-                    let model = match &model {
-                        Some(m) => sans_reference::noise::NoiseModel { seed: seed.unwrap_or(0), ..*m },
-                        None if args.noise == NoiseArg::Thesis => sans_reference::noise::NoiseModel::thesis(seed.unwrap_or(0)),
-                        None => Default::default(),
-                    };
-                    let (m, rows) = crate::simulate::sim_ref_with_truth(&trajectory, &current, &model, sans_reference::simulator::Clock::Exact)?;
-                    let positions = rows.iter().map(|(_, n, e)| Some((*n, *e))).collect();
-                    (m, crate::truth::Truth { source: crate::truth::TruthSource::File("the simulator's true track".into()), positions })
-                }
-            };
-            Ok(crate::sweep::SweepMission { label: label.clone(), seed: *seed, mission, truth })
+    let (generator, noise) = (args.generator, args.noise);
+    if generator == GeneratorArg::SimLisp && model.is_some() {
+        bail!("--noise-model applies only to --generator sim-ref");
+    }
+    let make = move |seed: Option<u64>| -> anyhow::Result<(crate::mission::Mission, crate::truth::Truth)> {
+        Ok(match generator {
+            GeneratorArg::SimLisp => {
+                let thesis = if noise == NoiseArg::Thesis { ThesisNoise::Thesis } else { ThesisNoise::None };
+                let m = sim_lisp(&trajectory, &current, thesis, seed.unwrap_or(0))?;
+                let t = crate::truth::Truth::mission_fields(&m);
+                (m, t)
+            }
+            GeneratorArg::SimRef => {
+                let model = match &model {
+                    Some(m) => sans_reference::noise::NoiseModel { seed: seed.unwrap_or(0), ..*m },
+                    None if noise == NoiseArg::Thesis => sans_reference::noise::NoiseModel::thesis(seed.unwrap_or(0)),
+                    None => Default::default(),
+                };
+                let (m, rows) = crate::simulate::sim_ref_with_truth(&trajectory, &current, &model, sans_reference::simulator::Clock::Exact)?;
+                let positions = rows.iter().map(|(_, n, e)| Some((*n, *e))).collect();
+                (m, crate::truth::Truth { source: crate::truth::TruthSource::File("the simulator's true track".into()), positions })
+            }
         })
-        .collect()
+    };
+    Ok(MissionSource::new(label, seeds, Box::new(make)))
 }
 
 fn sweep_merge(parts: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
@@ -1170,7 +1232,8 @@ fn tune(args: TuneArgs) -> anyhow::Result<i32> {
     }
     let training = crate::sweep::parse_seeds(&args.seeds)?;
     let holdout = if args.holdout == "none" { vec![] } else { crate::sweep::parse_seeds(&args.holdout)? };
-    anyhow::ensure!(holdout.iter().all(|s| !training.contains(s)), "--holdout: seeds {} overlap the training seeds {}: a held-out check needs other draws", args.holdout, args.seeds);
+    let trained: std::collections::HashSet<u64> = training.iter().copied().collect();
+    anyhow::ensure!(holdout.iter().all(|s| !trained.contains(s)), "--holdout: seeds {} overlap the training seeds {}: a held-out check needs other draws", args.holdout, args.seeds);
     anyhow::ensure!(args.noise == NoiseArg::Thesis || args.noise_model.is_some(), "sans tune: without noise every seed makes the same mission; give --noise thesis or --noise-model");
     let missions_for = |seeds: &str| {
         let sweep = SweepArgs {
@@ -1189,8 +1252,26 @@ fn tune(args: TuneArgs) -> anyhow::Result<i32> {
             threads: None,
             out: None,
         };
-        sweep_missions(&sweep)
+        mission_source(&sweep)?.all()
     };
+    anyhow::ensure!(args.rounds <= crate::tune::MAX_ROUNDS, "--rounds: {} is more than {} (each round halves the step)", args.rounds, crate::tune::MAX_ROUNDS);
+    let records = missions_for("0")?[0].mission.records.len() as u64;
+    let held = (training.len() + holdout.len()) as u64 * records;
+    anyhow::ensure!(
+        held <= crate::tune::MAX_HELD_RECORDS,
+        "--seeds and --holdout: {} missions of {records} records is more than the {} records a tuning holds at once",
+        training.len() + holdout.len(),
+        crate::tune::MAX_HELD_RECORDS
+    );
+    // The runs, refused before any: the grid, two neighbours per gain per round and for the
+    // sensitivity, on every training mission; the optimum and the defaults held out.
+    let evaluations = grid.count().saturating_add(2 * grid.axes.len() as u64 * (args.rounds as u64 + 1));
+    let runs = evaluations.saturating_mul(training.len() as u64).saturating_add(2 * holdout.len() as u64);
+    anyhow::ensure!(
+        runs.saturating_mul(records) <= crate::sweep::MAX_RECORDS,
+        "--grid × --rounds × --seeds: about {runs} runs of {records} records is more than {} filter records for one tuning",
+        crate::sweep::MAX_RECORDS
+    );
     let missions = missions_for(&args.seeds)?;
     let held_out = if holdout.is_empty() { vec![] } else { missions_for(&args.holdout)? };
     let study = crate::tune::Study { implementation: &args.implementation, grid: &grid, objective: args.objective, rounds: args.rounds };

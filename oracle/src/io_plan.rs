@@ -15,7 +15,7 @@ use crate::atomic::{self, Replaces};
 pub enum Role {
     /// A file that is read.
     Input,
-    /// A folder everything under which may be read (fixtures, a fixture's own folder).
+    /// A folder searched for inputs (`--fixtures`): no output may be it or hold it.
     InputFolder,
     /// A file that is written (`-`: standard output).
     Output,
@@ -102,7 +102,10 @@ fn refuse_overlap(out: &Declared, other: &Declared, why: &str) -> anyhow::Result
     let (o, p) = (identity(&out.path), identity(&other.path));
     let (shown, other_shown) = (format!("{} {}", out.flag, out.path.display()), format!("{} {}", other.flag, other.path.display()));
     anyhow::ensure!(o != p, "{shown} names the same file as {other_shown}: {why}");
-    if matches!(other.role, Role::InputFolder | Role::OutputFolder(_)) {
+    // Inside a folder that is read is allowed (a report beside the fixtures it checks: the
+    // files read are declared one by one where they could be replaced); inside a folder that
+    // is replaced as a whole is not.
+    if matches!(other.role, Role::OutputFolder(_)) {
         anyhow::ensure!(!o.starts_with(&p), "{shown} lies inside {other_shown}: {why}");
     }
     if matches!(out.role, Role::OutputFolder(_)) {
@@ -180,16 +183,19 @@ mod tests {
     }
 
     #[test]
-    fn nothing_is_written_inside_a_folder_that_is_read() {
+    fn a_searched_folder_is_never_replaced_and_may_hold_outputs() {
         let dir = tempfile::tempdir().unwrap();
         let fx = dir.path().join("fx");
         std::fs::create_dir(&fx).unwrap();
-        let e = refused(IoPlan::new().with("--fixture", &fx, Role::InputFolder).output("--out", &fx.join("mission.dat")));
-        assert!(e.contains("lies inside --fixture") && e.contains("refusing to overwrite an input"), "{e}");
-        let e = refused(IoPlan::new().with("--fixtures", &fx, Role::InputFolder).with("--report", &fx, Role::OutputFolder(Replaces::Made("check"))));
+        let check = Role::OutputFolder(Replaces::Made("check"));
+        let e = refused(IoPlan::new().with("--fixtures", &fx, Role::InputFolder).with("--report", &fx, check));
         assert!(e.contains("names the same file as --fixtures"), "{e}");
-        let e = refused(IoPlan::new().with("--fixtures", &fx, Role::InputFolder).with("--report", dir.path().join("fx/r").as_path(), Role::OutputFolder(Replaces::Made("check"))));
-        assert!(e.contains("lies inside --fixtures"), "{e}");
+        std::fs::write(dir.path().join(atomic::MARKER), "made by `sans check`: the next `sans check` that writes here replaces this folder as a whole\n").unwrap();
+        let e = refused(IoPlan::new().with("--fixtures", &fx, Role::InputFolder).with("--report", dir.path(), check));
+        assert!(e.contains("holds --fixtures"), "{e}");
+        assert!(IoPlan::new().with("--fixtures", &fx, Role::InputFolder).with("--report", &fx.join("report"), check).check().is_ok());
+        let e = refused(IoPlan::new().with("--report", &fx, check).output("--out", &fx.join("a.csv")));
+        assert!(e.contains("lies inside --report"), "{e}");
     }
 
     #[test]

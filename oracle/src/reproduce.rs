@@ -18,7 +18,6 @@ use crate::registry::lookup;
 use crate::segments::thesis_trajectory;
 use crate::simulate::{sim_lisp, Current, ThesisNoise};
 use crate::states::column;
-use crate::sweep::fix_periods;
 use crate::truth::Truth;
 
 /// One figure of Appendix A (A-5 … A-40): a filter run on one of the thesis missions.
@@ -104,7 +103,7 @@ pub fn mission(current_east: f64, noise: bool, seed: u64) -> anyhow::Result<Miss
 /// The error just before each surfacing (ft), for `implementation` with `gains` on `mission`.
 pub fn surfacing_errors(implementation: &str, gains: &GainOverrides, mission: &Mission) -> anyhow::Result<(Vec<f64>, Run)> {
     let run = lookup(implementation)?.run(mission, gains, RunOptions::default())?;
-    let errors = fix_periods(&run, mission, &Truth::mission_fields(mission)).iter().map(|p| p.error).collect();
+    let errors = crate::sweep::periods_until_stop(&run, mission, &Truth::mission_fields(mission)).iter().map(|p| p.error).collect();
     Ok((errors, run))
 }
 

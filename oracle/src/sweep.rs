@@ -47,13 +47,25 @@ impl Grid {
         for (name, source) in &grid.ties {
             anyhow::ensure!(grid.axes.iter().any(|(n, _)| n == source), "--grid: `{name}={source}` copies `{source}`, which the grid does not list");
         }
-        // Every value is checked as a gain now, before anything runs.
-        grid.sets()?;
+        // Every value is checked as a gain, and the sets counted, before any is made.
+        for (name, values) in &grid.axes {
+            for v in values {
+                GainOverrides::parse(&format!("{name}={v}")).map_err(|e| anyhow::anyhow!("--grid: {e}"))?;
+            }
+        }
+        let count = grid.count();
+        anyhow::ensure!(count <= MAX_GAIN_SETS, "--grid: {count} gain sets is more than {MAX_GAIN_SETS}: split the grid");
         Ok(grid)
+    }
+
+    /// How many gain sets the grid expands to (saturating).
+    pub fn count(&self) -> u64 {
+        self.axes.iter().fold(1u64, |n, (_, values)| n.saturating_mul(values.len() as u64))
     }
 
     /// Every gain set, in a fixed order (the last axis varies fastest).
     pub fn sets(&self) -> anyhow::Result<Vec<GainOverrides>> {
+        anyhow::ensure!(self.count() <= MAX_GAIN_SETS, "--grid: {} gain sets is more than {MAX_GAIN_SETS}: split the grid", self.count());
         let mut sets: Vec<Vec<(String, String)>> = vec![vec![]];
         for (name, values) in &self.axes {
             sets = sets.into_iter().flat_map(|s| values.iter().map(move |v| [s.clone(), vec![(name.clone(), v.clone())]].concat())).collect();
@@ -104,16 +116,72 @@ pub struct SweepMission {
     pub truth: Truth,
 }
 
+/// How a mission and its truth are made from its seed.
+pub type MakeMission = Box<dyn Fn(Option<u64>) -> anyhow::Result<(Mission, Truth)> + Send + Sync>;
+
+/// Where a sweep's missions come from: one per seed, each made on a worker when its runs
+/// need it (so a sweep's memory does not grow with its seed count).
+pub struct MissionSource {
+    pub label: String,
+    pub seeds: Vec<Option<u64>>,
+    make: MakeMission,
+}
+
+impl MissionSource {
+    pub fn new(label: String, seeds: Vec<Option<u64>>, make: MakeMission) -> Self {
+        MissionSource { label, seeds, make }
+    }
+
+    pub fn len(&self) -> usize {
+        self.seeds.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.seeds.is_empty()
+    }
+
+    /// The `k`-th mission.
+    pub fn mission(&self, k: usize) -> anyhow::Result<SweepMission> {
+        let seed = self.seeds[k];
+        let (mission, truth) = (self.make)(seed)?;
+        Ok(SweepMission { label: self.label.clone(), seed, mission, truth })
+    }
+
+    /// Every mission, made in parallel (for studies that run each many times: `tune`).
+    pub fn all(&self) -> anyhow::Result<Vec<SweepMission>> {
+        (0..self.len()).into_par_iter().map(|k| self.mission(k)).collect()
+    }
+}
+
+/// The most filter records one sweep process runs (about an hour here at the filters'
+/// speed); a larger study is split with `--shard K/N`.
+pub const MAX_RECORDS: u64 = 20_000_000_000;
+/// The most gain sets a grid may expand to.
+pub const MAX_GAIN_SETS: u64 = 100_000;
+
 /// The whole sweep: what runs, and its fingerprint (the same for every shard of it).
 pub struct Sweep {
     pub implementations: Vec<String>,
     pub gains: Vec<GainOverrides>,
-    pub missions: Vec<SweepMission>,
-    /// Everything that decides the rows (parameters and missions), for the fingerprint.
+    pub missions: MissionSource,
+    /// Everything that decides the rows (parameters and input files' content), for the
+    /// fingerprint.
     pub definition: String,
 }
 
-pub const HEADER: &str = "sweep,shard,run,impl,mission,seed,k1,k2,k3,k4,kb,period,fix_time,error,error_north,error_east,rms_submerged,max_submerged,stopped,stopped_record";
+pub const HEADER: &str = "sweep,shard,run,impl,mission,seed,k1,k2,k3,k4,kb,period,fix_time,error,error_north,error_east,rms_submerged,max_submerged,stopped,stopped_record,stop_reason,runs,periods";
+
+/// Where and why a run stopped: the filter's own failure, or the first row with a
+/// non-finite state (as `run` names it).
+pub fn stop_of(run: &Run) -> Option<(usize, String)> {
+    if let Some(f) = &run.failure {
+        return Some((f.index, f.message.clone()));
+    }
+    run.states.rows.iter().enumerate().find_map(|(k, row)| {
+        let (c, v) = row.values.iter().enumerate().find_map(|(c, v)| v.filter(|x| !x.is_finite()).map(|x| (c, x)))?;
+        Some((k, format!("state column `{}` is {v}", crate::states::COLUMNS[c])))
+    })
+}
 
 impl Sweep {
     /// The fingerprint of the definition: parts of different sweeps cannot be merged.
@@ -122,48 +190,73 @@ impl Sweep {
     }
 
     /// Every run index in order: mission-major, then gain set, then implementation.
-    fn runs(&self) -> usize {
+    pub fn runs(&self) -> usize {
         self.missions.len() * self.gains.len() * self.implementations.len()
     }
 
-    /// The CSV of this shard (`(0, 1)`: all of it), the rows in run order.
-    pub fn run(&self, (k, n): (usize, usize), progress: &(dyn Fn() + Sync)) -> anyhow::Result<String> {
+    /// How many runs shard `K/N` has.
+    pub fn runs_in(&self, (k, n): (usize, usize)) -> usize {
+        (self.runs() + n - 1 - k) / n
+    }
+
+    /// Writes the CSV of this shard (`(0, 1)`: all of it) to `out`, the rows in run order,
+    /// a few missions at a time: each made on a worker, run by every gain set and
+    /// implementation of the shard, written and dropped. Returns the rows written.
+    pub fn write(&self, (k, n): (usize, usize), progress: &(dyn Fn() + Sync), out: &mut dyn std::io::Write) -> anyhow::Result<usize> {
         let ids: Vec<Box<dyn crate::implementations::Implementation>> = self.implementations.iter().map(|id| lookup(id)).collect::<anyhow::Result<_>>()?;
-        let mine: Vec<usize> = (0..self.runs()).filter(|r| r % n == k).collect();
+        let per_mission = self.gains.len() * ids.len();
         let fingerprint = self.fingerprint();
-        let rows: Vec<anyhow::Result<String>> = mine
-            .par_iter()
-            .map(|&r| {
-                let (m, rest) = (r / (self.gains.len() * ids.len()), r % (self.gains.len() * ids.len()));
-                let (g, i) = (rest / ids.len(), rest % ids.len());
-                let sm = &self.missions[m];
-                let run = ids[i].run(&sm.mission, &self.gains[g], RunOptions::default())?;
-                progress();
-                Ok(self.rows(&fingerprint, r, (k, n), &self.implementations[i], sm, &self.gains[g], &run))
-            })
-            .collect();
-        let mut out = String::from(HEADER);
-        out.push('\n');
-        for r in rows {
-            out += &r?;
+        writeln!(out, "{HEADER}")?;
+        let mut written = 0;
+        let batch = 4 * rayon::current_num_threads();
+        let needed: Vec<usize> = (0..self.missions.len()).filter(|m| (m * per_mission..(m + 1) * per_mission).any(|r| r % n == k)).collect();
+        for missions in needed.chunks(batch) {
+            let texts: Vec<anyhow::Result<(String, usize)>> = missions
+                .par_iter()
+                .map(|&m| {
+                    let sm = self.missions.mission(m)?;
+                    let mine: Vec<usize> = (m * per_mission..(m + 1) * per_mission).filter(|r| r % n == k).collect();
+                    let rows: Vec<anyhow::Result<String>> = mine
+                        .par_iter()
+                        .map(|&r| {
+                            let (g, i) = ((r % per_mission) / ids.len(), r % ids.len());
+                            let run = ids[i].run(&sm.mission, &self.gains[g], RunOptions::default())?;
+                            progress();
+                            Ok(self.rows(&fingerprint, r, (k, n), &self.implementations[i], &sm, &self.gains[g], &run))
+                        })
+                        .collect();
+                    let text = rows.into_iter().collect::<anyhow::Result<String>>()?;
+                    let count = text.lines().count();
+                    Ok((text, count))
+                })
+                .collect();
+            for t in texts {
+                let (text, count) = t?;
+                out.write_all(text.as_bytes())?;
+                written += count;
+            }
         }
-        Ok(out)
+        out.flush()?;
+        Ok(written)
     }
 
     #[allow(clippy::too_many_arguments)]
     fn rows(&self, fingerprint: &str, r: usize, (k, n): (usize, usize), id: &str, sm: &SweepMission, gains: &GainOverrides, run: &Run) -> String {
         let g = |name: &str| gains.text(name).unwrap_or("default").to_string();
         let seed = sm.seed.map(|s| s.to_string()).unwrap_or_default();
-        let (stopped, at) = match &run.failure {
-            Some(f) => ("true", (f.index + 1).to_string()),
-            None => ("false", String::new()),
+        let stop = stop_of(run);
+        let (stopped, at, reason) = match &stop {
+            Some((index, why)) => ("true", (index + 1).to_string(), why.replace([',', '\n', '\r', '"'], " ")),
+            None => ("false", String::new(), String::new()),
         };
         let prefix = format!("{fingerprint},{k}/{n},{r},{id},{},{seed},{},{},{},{},{}", sm.label, g("k1"), g("k2"), g("k3"), g("k4"), g("kb"));
-        let periods = fix_periods(run, &sm.mission, &sm.truth);
+        let periods = periods_until_stop(run, &sm.mission, &sm.truth);
+        let tail = format!("{stopped},{at},{reason},{}", self.runs());
         if periods.is_empty() {
-            return format!("{prefix},,,,,,,,{stopped},{at}\n");
+            return format!("{prefix},,,,,,,,{tail},0\n");
         }
-        periods.iter().map(|p| format!("{prefix},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{stopped},{at}\n", p.period, p.fix_time, p.error, p.north, p.east, p.rms, p.max)).collect()
+        let total = periods.len();
+        periods.iter().map(|p| format!("{prefix},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{tail},{total}\n", p.period, p.fix_time, p.error, p.north, p.east, p.rms, p.max)).collect()
     }
 }
 
@@ -180,6 +273,19 @@ pub struct FixPeriod {
     /// RMS and max of the error over the submerged leg before the period.
     pub rms: f64,
     pub max: f64,
+}
+
+/// The fix periods a run reached before it stopped ([`stop_of`]): every study measures a run
+/// only up to there, so no non-finite number is ever reported.
+pub fn periods_until_stop(run: &Run, mission: &Mission, truth: &Truth) -> Vec<FixPeriod> {
+    match stop_of(run) {
+        Some((index, _)) if run.failure.is_none() => {
+            let mut cut = run.clone();
+            cut.states.rows.truncate(index);
+            fix_periods(&cut, mission, truth)
+        }
+        _ => fix_periods(run, mission, truth),
+    }
 }
 
 /// The fix periods a run reached (a period starts at a fix more than 1.5 s after the last).
@@ -213,41 +319,77 @@ pub fn fix_periods(run: &Run, mission: &Mission, truth: &Truth) -> Vec<FixPeriod
     out
 }
 
-/// Joins the parts of one sweep (every shard once, all of one fingerprint) in run order.
-pub fn merge(parts: &[(String, String)]) -> anyhow::Result<String> {
-    let mut rows: Vec<(usize, String)> = vec![];
-    let (mut fingerprint, mut shards, mut total) = (None::<String>, BTreeSet::new(), None::<usize>);
-    for (name, text) in parts {
-        let mut lines = text.lines();
-        anyhow::ensure!(lines.next() == Some(HEADER), "{name}:1: not a sweep part (expected the header `{HEADER}`)");
-        let mut part_shard = None;
-        for (i, line) in lines.enumerate() {
-            let f: Vec<&str> = line.splitn(4, ',').collect();
-            anyhow::ensure!(f.len() == 4, "{name}:{}: expected a sweep row", i + 2);
-            match &fingerprint {
-                None => fingerprint = Some(f[0].to_string()),
-                Some(fp) => anyhow::ensure!(fp == f[0], "{name}:{}: from sweep {}, not {fp}: parts of different sweeps cannot be merged", i + 2, f[0]),
-            }
-            let shard = parse_shard(f[1]).with_context(|| format!("{name}:{}", i + 2))?;
-            anyhow::ensure!(part_shard.is_none_or(|s| s == shard), "{name}:{}: a second shard in one part", i + 2);
-            part_shard = Some(shard);
-            anyhow::ensure!(total.is_none_or(|t| t == shard.1), "{name}:{}: shard {}/{} of a sweep split in {}", i + 2, shard.0, shard.1, total.unwrap_or(0));
-            total = Some(shard.1);
-            rows.push((f[2].parse().with_context(|| format!("{name}:{}: field `run`", i + 2))?, line.to_string()));
+/// One row of a part, as `merge` checks it.
+struct PartRow {
+    run: usize,
+    period: Option<usize>,
+    runs: usize,
+    periods: usize,
+    line: String,
+}
+
+/// Reads one part's rows: one fingerprint, one shard, each row's run, period and counts.
+fn part_rows(name: &str, text: &str, fingerprint: &mut Option<String>) -> anyhow::Result<((usize, usize), Vec<PartRow>)> {
+    let mut lines = text.lines();
+    anyhow::ensure!(lines.next() == Some(HEADER), "{name}:1: not a sweep part of this version (expected the header `{HEADER}`)");
+    let (mut shard, mut rows) = (None, vec![]);
+    let columns = HEADER.split(',').count();
+    for (i, line) in lines.enumerate() {
+        let at = format!("{name}:{}", i + 2);
+        let f: Vec<&str> = line.split(',').collect();
+        anyhow::ensure!(f.len() == columns, "{at}: expected a sweep row of {columns} fields, found {}", f.len());
+        match fingerprint {
+            None => *fingerprint = Some(f[0].to_string()),
+            Some(fp) => anyhow::ensure!(fp == f[0], "{at}: from sweep {}, not {fp}: parts of different sweeps cannot be merged", f[0]),
         }
-        if let Some(s) = part_shard {
-            anyhow::ensure!(shards.insert(s.0), "{name}: shard {}/{} given twice", s.0, s.1);
-        }
+        let this = parse_shard(f[1]).with_context(|| at.clone())?;
+        anyhow::ensure!(shard.is_none_or(|s| s == this), "{at}: a second shard in one part");
+        shard = Some(this);
+        let number = |k: usize| f[k].parse::<usize>().with_context(|| format!("{at}: field `{}`: expected a whole number, found `{}`", HEADER.split(',').nth(k).unwrap_or(""), f[k]));
+        let run = number(2)?;
+        anyhow::ensure!(run % this.1 == this.0, "{at}: run {run} does not belong to shard {}/{}", this.0, this.1);
+        let period = if f[11].is_empty() { None } else { Some(number(11)?) };
+        rows.push(PartRow { run, period, runs: number(columns - 2)?, periods: number(columns - 1)?, line: line.to_string() });
     }
-    let n = total.context("no rows to merge")?;
-    let missing: Vec<String> = (0..n).filter(|k| !shards.contains(k)).map(|k| format!("{k}/{n}")).collect();
+    let shard = shard.with_context(|| format!("{name}: no rows (a shard with no runs need not be merged)"))?;
+    Ok((shard, rows))
+}
+
+/// Joins the parts of one sweep in run order, checking they are the whole of it: one
+/// fingerprint, every shard that has runs once, every run once with every one of its periods.
+pub fn merge(parts: &[(String, String)]) -> anyhow::Result<String> {
+    let (mut fingerprint, mut shards, mut rows) = (None::<String>, std::collections::BTreeMap::new(), vec![]);
+    for (name, text) in parts {
+        let ((k, n), part) = part_rows(name, text, &mut fingerprint)?;
+        anyhow::ensure!(
+            shards.values().next().is_none_or(|&(_, m): &(&String, usize)| m == n),
+            "{name}: shard {k}/{n} of a sweep split in {}",
+            shards.values().next().map_or(0, |s: &(&String, usize)| s.1)
+        );
+        anyhow::ensure!(shards.insert(k, (name, n)).is_none(), "{name}: shard {k}/{n} given twice");
+        rows.extend(part);
+    }
+    let n = shards.values().next().context("no parts to merge")?.1;
+    let runs = rows[0].runs;
+    anyhow::ensure!(rows.iter().all(|r| r.runs == runs), "the parts disagree on the sweep's run count");
+    let missing: Vec<String> = (0..n.min(runs)).filter(|k| !shards.contains_key(k)).map(|k| format!("{k}/{n}")).collect();
     anyhow::ensure!(missing.is_empty(), "shards missing: {}", missing.join(", "));
-    rows.sort_by_key(|r| r.0);
+    rows.sort_by_key(|r| (r.run, r.period));
+    let mut expected = 0;
+    for group in rows.chunk_by(|a, b| a.run == b.run) {
+        let (run, periods) = (group[0].run, group[0].periods);
+        anyhow::ensure!(run == expected, "run {expected} is missing (its shard's part lacks its rows)");
+        let numbered: Vec<Option<usize>> = group.iter().map(|r| r.period).collect();
+        let whole: Vec<Option<usize>> = if periods == 0 { vec![None] } else { (1..=periods).map(Some).collect() };
+        anyhow::ensure!(numbered == whole, "run {run}: periods {numbered:?}, expected {whole:?} (a row deleted or repeated)");
+        expected += 1;
+    }
+    anyhow::ensure!(expected == runs, "runs {expected} … {} are missing", runs - 1);
     let mut out = String::from(HEADER);
     out.push('\n');
-    for (_, line) in rows {
+    for row in rows {
         // The merged file is the whole sweep: its rows say so.
-        let f: Vec<&str> = line.splitn(3, ',').collect();
+        let f: Vec<&str> = row.line.splitn(3, ',').collect();
         out += &format!("{},0/1,{}\n", f[0], f[2]);
     }
     Ok(out)

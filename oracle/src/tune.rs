@@ -65,6 +65,13 @@ pub struct Tuning {
 
 /// What to tune: the implementation, the grid (its axes are the tuned gains, its ties follow
 /// them), the objective and how many refinement rounds.
+/// The most refinement rounds `--rounds` takes: each halves the step, so 60 reach a double's
+/// resolution.
+pub const MAX_ROUNDS: usize = 60;
+/// The most mission records a tuning holds at once (training and held-out missions: about
+/// 4 GB).
+pub const MAX_HELD_RECORDS: u64 = 20_000_000;
+
 pub struct Study<'a> {
     pub implementation: &'a str,
     pub grid: &'a Grid,
@@ -75,7 +82,8 @@ pub struct Study<'a> {
 /// A run's score on one mission.
 fn score(objective: Objective, implementation: &str, gains: &GainOverrides, m: &SweepMission) -> anyhow::Result<f64> {
     let run = lookup(implementation)?.run(&m.mission, gains, RunOptions::default())?;
-    if run.failure.is_some() {
+    // A run that stopped, or whose state went non-finite, is never chosen.
+    if crate::sweep::stop_of(&run).is_some() {
         return Ok(f64::INFINITY);
     }
     let periods = fix_periods(&run, &m.mission, &m.truth);

@@ -540,8 +540,9 @@ impl<T: RealField + Copy> Filter<T> {
         self.state.attitude = attitude;
         self.state.rate_bias = s.rate_bias + bias_rate * dt;
         self.state.velocity = velocity;
+        // Gains the filter cannot follow (K·Δt ≫ 1) overflow to a non-finite state; the caller
+        // names it (`Seen::first_non_finite`, `sweep::stop_of`), so no assertion here.
         self.state.position = s.position + position_rate * dt;
-        debug_assert!(self.state.position.iter().all(|x| x.is_finite()) || !m.time.is_finite());
         Ok(true)
     }
 
