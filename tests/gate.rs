@@ -311,7 +311,7 @@ fn check_prints_the_table_and_writes_the_report() {
     assert_eq!(code, 0, "{stdout}{stderr}");
     assert!(stdout.contains(&common::check_summary(&found[..1])), "{stdout}");
     let files: Vec<String> = std::fs::read_dir(&report).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    assert!(files.iter().all(|f| ["check.txt", "check.json", "index.html"].contains(&f.as_str()) || f.starts_with(&format!("{}-", one.name))), "no stale plots: {files:?}");
+    assert!(files.iter().all(|f| ["check.txt", "check.json", "index.html", ".sans-output"].contains(&f.as_str()) || f.starts_with(&format!("{}-", one.name))), "no stale plots: {files:?}");
     let (code, _, stderr) = output(&["check", "--fixtures", fixture_dir().to_str().unwrap(), "--fixture", "no-such-fixture", "--no-plots"]);
     assert_eq!(code, 2);
     assert!(stderr.contains("--fixture: no fixture named `no-such-fixture`"), "{stderr}");
