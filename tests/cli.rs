@@ -652,3 +652,38 @@ fn devices_and_fifos_are_written_in_place() {
     assert!(through == std::fs::read(&file).unwrap(), "the FIFO's reader got the states");
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo(), "the FIFO is still a FIFO");
 }
+
+/// A CSV mission's header may have spaces or tabs around its commas, as its rows may.
+#[test]
+fn a_csv_header_with_spaces_and_tabs_around_its_commas_is_the_header() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("m.csv");
+    let (code, _, err) = run_sans(&["simulate", "--out", p(&csv)]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let (header, rows) = text.split_once('\n').unwrap();
+    let spaced = dir.path().join("spaced.csv");
+    std::fs::write(&spaced, format!("{}\n{rows}", header.replace(',', " ,\t"))).unwrap();
+    let (a, b) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+    for (mission, out) in [(&csv, &a), (&spaced, &b)] {
+        let (code, _, err) = run_sans(&["run", "--quiet", "--impl", "lisp-new", "--mission", p(mission), "--out", p(out)]);
+        assert_eq!(code, 0, "{err}");
+    }
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+}
+
+/// Standard output that cannot be written is an error before any output file is replaced.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_failed_standard_output_replaces_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.csv");
+    std::fs::write(&out, "precious").unwrap();
+    let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    // The C++ port prints the original's console lines on standard output.
+    let mission = originals().join("traject.dat");
+    let result = sans().args(["run", "--quiet", "--impl", "cpp-new", "--mission", p(&mission), "--out", p(&out)]).stdout(full).output().unwrap();
+    assert_eq!(result.status.code(), Some(2), "{}", String::from_utf8_lossy(&result.stderr));
+    assert!(String::from_utf8_lossy(&result.stderr).contains("cannot write to standard output; nothing written"));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious");
+}

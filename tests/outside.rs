@@ -202,13 +202,6 @@ fn the_executed_cpp_original_as_an_outside_implementation_is_cpp_new_bit_for_bit
     }
 }
 
-/// The `sans-exec-*` scratch folders in the system's temporary folder now.
-fn scratch_folders() -> Vec<std::ffi::OsString> {
-    let mut names: Vec<_> = std::fs::read_dir(std::env::temp_dir()).unwrap().flatten().map(|e| e.file_name()).filter(|n| n.to_string_lossy().starts_with("sans-exec-")).collect();
-    names.sort();
-    names
-}
-
 /// Whether a process with this command line (a marker argument) is still alive.
 fn alive(marker: &str) -> bool {
     std::fs::read_dir("/proc").into_iter().flatten().flatten().any(|e| std::fs::read(e.path().join("cmdline")).is_ok_and(|c| String::from_utf8_lossy(&c).contains(marker)))
@@ -231,7 +224,10 @@ fn an_outside_program_runs_under_limits_and_leaves_nothing_behind() {
     let m = mission.to_str().unwrap();
     let out = dir.path().join("states.csv");
     std::fs::write(&out, "precious").unwrap();
-    let before = scratch_folders();
+    // The scratch folders go to a temporary folder of this test's own (other tests run
+    // outside programs beside it).
+    let scratch = tempfile::tempdir().unwrap();
+    let sans_with = |file: &Path, args: &[&str]| sans().env("TMPDIR", scratch.path()).arg("--implementations").arg(file).args(args).env("SANS", env!("CARGO_BIN_EXE_sans")).output().unwrap();
     let started = std::time::Instant::now();
     let hung = sans_with(&file, &["--exec-timeout", "1.5", "run", "--impl", "exec:hang", "--mission", m, "--out", out.to_str().unwrap()]);
     let took = started.elapsed();
@@ -258,7 +254,8 @@ fn an_outside_program_runs_under_limits_and_leaves_nothing_behind() {
     std::fs::write(&file, declared).unwrap();
     let refused = sans_with(&file, &["run", "--impl", "exec:leave", "--mission", m, "--out", out.to_str().unwrap()]);
     assert!(refused.status.code() == Some(2) && text(&refused).contains("timeout_s: expected seconds above 0"), "{}", text(&refused));
-    assert_eq!(scratch_folders(), before, "no scratch folder left");
+    let left: Vec<_> = std::fs::read_dir(scratch.path()).unwrap().flatten().map(|e| e.file_name()).collect();
+    assert!(left.is_empty(), "no scratch folder left: {left:?}");
 }
 
 /// SIGTERM or SIGINT while an outside program runs: the program and its scratch folder go,

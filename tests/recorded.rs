@@ -388,3 +388,23 @@ fn recording_errors_name_the_files_own_line() {
     assert_eq!(code, 2);
     assert!(err.contains("gps.csv:3: column `lat`: expected a finite number, found `x`"), "{err}");
 }
+
+/// Issue 31's smaller mapping cases: each error names the mapping file (or the data file)
+/// and the key, and what was expected.
+#[test]
+fn mapping_values_that_cannot_work_are_named_with_their_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let sources = tiny(dir.path(), 400, |_, _| {});
+    let gps_section = TINY_MAPPING.find("[gps]").unwrap();
+    let degrees_as_1e7 = format!("{}{}", &TINY_MAPPING[..gps_section], TINY_MAPPING[gps_section..].replacen("unit = \"deg\"", "unit = \"1e-7deg\"", 1));
+    for (mapping, expected) in [
+        (TINY_MAPPING.replace("licence = \"CC0\"", "licence = \"CC0\"\nrate_hz = 1e-9"), "map.toml: rate_hz = 0.000000001: the common span"),
+        (TINY_MAPPING.replace("windows = [[0.0, 2.0]]", "windows = [[0.0, 2.0]]\nhdop_column = \"lat\"\nhdop_max = -1"), "map.toml: [gps] hdop_max = -1: expected a finite number ≥ 0"),
+        (TINY_MAPPING.replace("column = \"t\"", "column = \"t\"\nunit = \"fortnight\""), "map.toml: clock unit `fortnight` is not known"),
+        (degrees_as_1e7, "gps.csv: every latitude and longitude is within ±180, as degrees are, but [gps] unit = \"1e-7deg\""),
+    ] {
+        let (code, err) = add(dir.path(), &mapping, &sources, &[]);
+        assert_eq!(code, 2, "{expected}: {err}");
+        assert!(err.contains(expected), "expected `{expected}` in {err}");
+    }
+}

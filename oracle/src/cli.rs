@@ -696,17 +696,22 @@ fn write_run(args: &RunArgs, run: &crate::implementations::Run, states: crate::i
     if let (Some(path), Some(bytes)) = (&args.script, &run.artifacts.script) {
         staged.add_bytes(path, bytes)?;
     }
-    staged.commit()?;
-    if let Some(text) = text {
+    // Standard output first: if it cannot be written (a full disk, a closed pipe), no file
+    // has been replaced yet.
+    let printed = || -> std::io::Result<()> {
         let mut out = std::io::stdout().lock();
-        out.write_all(&text)?;
-        out.flush()?;
-        std::io::stderr().write_all(&run.artifacts.console_out)?;
-    } else {
-        std::io::stdout().write_all(&run.artifacts.console_out)?;
-    }
-    std::io::stderr().write_all(&run.artifacts.console_err)?;
-    Ok(())
+        if let Some(text) = &text {
+            out.write_all(text)?;
+            out.flush()?;
+            std::io::stderr().write_all(&run.artifacts.console_out)?;
+        } else {
+            out.write_all(&run.artifacts.console_out)?;
+            out.flush()?;
+        }
+        std::io::stderr().write_all(&run.artifacts.console_err)
+    };
+    printed().context("cannot write to standard output; nothing written")?;
+    staged.commit()
 }
 
 /// What `run`'s accuracy line takes of a streamed run: each record's position fields and

@@ -303,6 +303,12 @@ pub enum ErrorKind {
 }
 
 /// The most records a mission may have: 10⁶ s at 10 Hz (see `segments::MAX_MISSION_SECONDS`).
+/// Whether a CSV mission's first line is the header: the field names in order, with spaces or
+/// tabs around the commas as the data rows may have them.
+fn is_header(line: &str) -> bool {
+    line.split(',').map(str::trim).eq(FIELDS.iter().copied())
+}
+
 pub const MAX_RECORDS: usize = 10_000_000;
 
 /// The longest line a mission may have: far above the 16 fields' ~400 bytes, and a bound on
@@ -449,7 +455,7 @@ impl<R: BufRead> MissionReader<R> {
                 return Ok(None);
             }
             if self.format == Format::Csv && self.line_number == 1 {
-                if self.line.trim() != FIELDS.join(",") {
+                if !is_header(&self.line) {
                     return Err(self.error(None, ErrorKind::BadHeader { found: self.line.clone() }));
                 }
                 continue;
@@ -679,7 +685,7 @@ impl<R: Read> Chunks<R> {
         if std::mem::take(&mut self.first) && self.format == Format::Csv {
             let at = memchr::memchr(b'\n', &self.buffer[..end])?;
             let header = std::str::from_utf8(&self.buffer[..at]).ok()?;
-            (header.strip_suffix('\r').unwrap_or(header).trim() == FIELDS.join(",")).then_some(())?;
+            is_header(header).then_some(())?;
             from = at + 1;
         }
         let text = &self.buffer[from..end];
@@ -1931,6 +1937,7 @@ mod tests {
         let truncated = &GOOD[..GOOD.len() - 1];
         assert!(error("m.dat", truncated).starts_with("m.dat:2: truncated last line"));
         assert!(error("m.csv", GOOD).starts_with("m.csv:1: expected the header"));
+        assert!(is_header(&FIELDS.join(" ,\t")) && is_header(&(FIELDS.join(",") + "\r")) && !is_header(&FIELDS[1..].join(",")));
         assert!(error("m.txt", GOOD).contains("unknown mission format"));
         let csv_bad = format!("{}\n1,2\n", FIELDS.join(","));
         assert_eq!(error("m.csv", &csv_bad), "m.csv:2: expected 16 fields, found 2");

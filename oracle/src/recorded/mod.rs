@@ -135,6 +135,8 @@ fn parse_mapping(text: &str, path: &Path) -> anyhow::Result<Mapping> {
     if let (Some(a), Some(b)) = (m.start_s, m.end_s) {
         anyhow::ensure!(b > a, "mapping: end_s = {b} must be after start_s = {a}");
     }
+    anyhow::ensure!(m.gps.hdop_max.is_none_or(|h| h.is_finite() && h >= 0.0), "mapping: [gps] hdop_max = {}: expected a finite number ≥ 0", m.gps.hdop_max.unwrap_or_default());
+    anyhow::ensure!(m.gps.status_min.is_none_or(f64::is_finite), "mapping: [gps] status_min must be a finite number");
     if let Some([lat, lon]) = m.gps.origin {
         let scale = gps_scale(&m.gps.unit)?;
         anyhow::ensure!(lat.is_finite() && lon.is_finite(), "mapping: gps.origin must be two finite numbers");
@@ -354,6 +356,12 @@ fn read_fixes(src: &Sources, g: &mapping::Gps, max_gap: f64) -> anyhow::Result<F
         kept.push((cols[0].times[k], lat * scale, lon * scale));
     }
     anyhow::ensure!(kept.len() >= 2, "{}: fewer than two valid GPS fixes ({dropped} dropped as invalid)", cols[0].file);
+    // Integers of 1e-7 degree are beyond ±180 everywhere but within 2 m of 0°N 0°E: values
+    // that all look like degrees are degrees.
+    let raw = |k: usize| (kept[k].1 / scale, kept[k].2 / scale);
+    if g.unit == "1e-7deg" && (0..kept.len()).all(|k| raw(k).0.abs() <= 180.0 && raw(k).1.abs() <= 180.0) {
+        bail!("{}: every latitude and longitude is within ±180, as degrees are, but [gps] unit = \"1e-7deg\": expected unit = \"deg\"", cols[0].file);
+    }
     let origin = match g.origin {
         Some([lat, lon]) => (lat * scale, lon * scale),
         None => (kept[0].1, kept[0].2),
@@ -458,7 +466,7 @@ fn resample(m: &Mapping, s: &Streams, (start, end): (f64, f64)) -> anyhow::Resul
     // A span of 1.7 s at 10 Hz has 18 records, 0.0 … 1.7 s, though 1.7/0.1 rounds below 17;
     // a sample time one rounding step past the span's end is taken at the end.
     let n = ((end - start) / dt + 1e-6).floor() as usize + 1;
-    anyhow::ensure!(n >= 2, "the common span ({:.3} s) is shorter than one mission step", end - start);
+    anyhow::ensure!(n >= 2, "mapping: rate_hz = {}: the common span ({:.3} s) is shorter than one mission step ({dt} s)", m.rate_hz, end - start);
     let every = (m.gps.interval_s / dt).round().max(1.0) as usize;
     let mut records = Vec::with_capacity(n);
     let mut truth = vec![];
