@@ -166,3 +166,36 @@ fn every_fuzz_crash_stays_fixed() {
     }
     assert!(checked > 0, "no regression inputs under {}", dir.display());
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// The newer readers (issue 31): a sweep part, an `implementations.toml`, the study flags.
+    #[test]
+    fn mutated_sweep_parts_declarations_and_study_flags_never_panic(edits in proptest::collection::vec(edit(), 1..4)) {
+        robustness::sweep_part(&mutate(&a_sweep_part(), ',', &edits));
+        let declarations = "[[implementation]]\nname = \"a\"\ncommand = [\"sh\", \"{here}/a.sh\", \"{mission}\"]\nprofile = \"lisp\"\nvariant = \"new\"\nfloat = \"single\"\ntimeout_s = 30\n";
+        robustness::declarations(&mutate(declarations, ' ', &edits));
+        for flag in ["k1=0,0.1,0.2;k2=k1;k4=0.7", "0..199", "1/4"] {
+            robustness::sweep_flags(&mutate(flag, ',', &edits));
+        }
+    }
+}
+
+/// A small sweep's CSV, made once.
+fn a_sweep_part() -> String {
+    static PART: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    PART.get_or_init(|| {
+        let out = common::sans().args(["sweep", "--impls", "lisp-new,cpp-new", "--grid", "k1=0,0.4;k2=k1", "--out", "-"]).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    })
+    .clone()
+}
+
+#[test]
+fn the_unmutated_newer_inputs_are_valid() {
+    let part = a_sweep_part();
+    assert!(sans_oracle::sweep::merge(&[("part.csv".into(), part.clone())]).is_ok(), "{part}");
+    assert!(sans_oracle::sweep::Grid::parse("k1=0,0.1,0.2;k2=k1;k4=0.7").is_ok());
+}

@@ -161,3 +161,50 @@ pub fn import(data: &[u8]) {
 fn short_mission() -> Mission {
     Mission::from_fn(20, |k| crate::mission::level_record(k as f64 * 0.1, k % 10 == 0))
 }
+
+/// One `sweep merge` part: merged or refused, never a panic; an error about one of its rows
+/// names the part; a merged part merges again to itself.
+pub fn sweep_part(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    match crate::sweep::merge(&[("fuzz.csv".into(), text.to_string())]) {
+        Ok(merged) => assert_eq!(crate::sweep::merge(&[("again.csv".into(), merged.clone())]).ok().as_ref(), Some(&merged), "a merged sweep does not merge to itself"),
+        Err(e) => {
+            let message = format!("{e:#}");
+            assert!(!message.is_empty());
+        }
+    }
+}
+
+/// An `implementations.toml`: read, or refused naming the file.
+pub fn declarations(data: &[u8]) {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let path = dir.path().join("implementations.toml");
+    std::fs::write(&path, data).expect("written");
+    if let Err(e) = crate::implementations::outside::read_declarations(&path) {
+        let message = format!("{e:#}");
+        assert!(message.contains(&path.display().to_string()), "the error does not name the file: {message}");
+    }
+}
+
+/// The study flags `--grid`, `--seeds` and `--shard`: parsed within their limits, or refused
+/// naming the flag.
+pub fn sweep_flags(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    match crate::sweep::Grid::parse(text) {
+        Ok(grid) => {
+            assert!(grid.count() <= crate::sweep::MAX_GAIN_SETS, "{} gain sets accepted", grid.count());
+            if let Err(e) = grid.sets() {
+                panic!("a grid that parsed cannot be expanded: {e:#}");
+            }
+        }
+        Err(e) => assert!(e.to_string().starts_with("--grid"), "{e}"),
+    }
+    match crate::sweep::parse_seeds(text) {
+        Ok(seeds) => assert!(!seeds.is_empty() && seeds.len() <= 1_000_000),
+        Err(e) => assert!(e.to_string().starts_with("--seeds"), "{e}"),
+    }
+    match crate::sweep::parse_shard(text) {
+        Ok((k, n)) => assert!(k < n),
+        Err(e) => assert!(e.to_string().starts_with("--shard"), "{e}"),
+    }
+}

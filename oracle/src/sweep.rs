@@ -53,6 +53,12 @@ impl Grid {
                 GainOverrides::parse(&format!("{name}={v}")).map_err(|e| anyhow::anyhow!("--grid: {e}"))?;
             }
         }
+        for (name, source) in &grid.ties {
+            let values = &grid.axes.iter().find(|(n, _)| n == source).expect("checked above").1;
+            for v in values {
+                GainOverrides::parse(&format!("{name}={v}")).map_err(|e| anyhow::anyhow!("--grid: {e}"))?;
+            }
+        }
         let count = grid.count();
         anyhow::ensure!(count <= MAX_GAIN_SETS, "--grid: {count} gain sets is more than {MAX_GAIN_SETS}: split the grid");
         Ok(grid)
@@ -372,19 +378,20 @@ pub fn merge(parts: &[(String, String)]) -> anyhow::Result<String> {
     let n = shards.values().next().context("no parts to merge")?.1;
     let runs = rows[0].runs;
     anyhow::ensure!(rows.iter().all(|r| r.runs == runs), "the parts disagree on the sweep's run count");
-    let missing: Vec<String> = (0..n.min(runs)).filter(|k| !shards.contains_key(k)).map(|k| format!("{k}/{n}")).collect();
+    // The first few missing shards are named (the count may be huge in a corrupt part).
+    let missing: Vec<String> = (0..n.min(runs)).filter(|k| !shards.contains_key(k)).take(5).map(|k| format!("{k}/{n}")).collect();
     anyhow::ensure!(missing.is_empty(), "shards missing: {}", missing.join(", "));
     rows.sort_by_key(|r| (r.run, r.period));
     let mut expected = 0;
     for group in rows.chunk_by(|a, b| a.run == b.run) {
         let (run, periods) = (group[0].run, group[0].periods);
         anyhow::ensure!(run == expected, "run {expected} is missing (its shard's part lacks its rows)");
-        let numbered: Vec<Option<usize>> = group.iter().map(|r| r.period).collect();
-        let whole: Vec<Option<usize>> = if periods == 0 { vec![None] } else { (1..=periods).map(Some).collect() };
-        anyhow::ensure!(numbered == whole, "run {run}: periods {numbered:?}, expected {whole:?} (a row deleted or repeated)");
+        let whole = |k: usize| if periods == 0 { None } else { Some(k + 1) };
+        let complete = group.len() == periods.max(1) && group.iter().enumerate().all(|(k, r)| r.period == whole(k) && r.periods == periods);
+        anyhow::ensure!(complete, "run {run}: {} rows for {periods} periods (a row deleted or repeated)", group.len());
         expected += 1;
     }
-    anyhow::ensure!(expected == runs, "runs {expected} … {} are missing", runs - 1);
+    anyhow::ensure!(expected == runs, "the sweep has {runs} runs; the parts hold {expected} (the last runs are missing)");
     let mut out = String::from(HEADER);
     out.push('\n');
     for row in rows {
