@@ -687,3 +687,16 @@ fn a_failed_standard_output_replaces_no_file() {
     assert!(String::from_utf8_lossy(&result.stderr).contains("cannot write to standard output; nothing written"));
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious");
 }
+
+/// Without `--implementations`, the current folder's `implementations.toml` is read where an
+/// `exec:` id is named: an output naming it is refused like any input's.
+#[test]
+fn the_default_declarations_are_an_input_where_an_outside_id_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("implementations.toml"), "# mine\n").unwrap();
+    let mission = originals().join("traject.dat");
+    let out = sans().current_dir(dir.path()).args(["run", "--impl", "exec:x", "--mission", p(&mission), "--out", "implementations.toml"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("refusing to overwrite an input"), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(std::fs::read_to_string(dir.path().join("implementations.toml")).unwrap(), "# mine\n");
+}

@@ -157,6 +157,9 @@ fn every_fuzz_crash_stays_fixed() {
             Some("stream") => sans_oracle::robustness::stream,
             Some("states") => sans_oracle::robustness::states,
             Some("trajectory") => sans_oracle::robustness::trajectory,
+            Some("sweep_part") => sans_oracle::robustness::sweep_part,
+            Some("declarations") => sans_oracle::robustness::declarations,
+            Some("sweep_flags") => sans_oracle::robustness::sweep_flags,
             other => panic!("{other:?}: a folder of tests/fuzz-regressions/ that names no fuzz target"),
         };
         for input in std::fs::read_dir(&target).unwrap() {

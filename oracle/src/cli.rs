@@ -441,8 +441,20 @@ pub fn io_plan(cli: &Cli) -> IoPlan {
     use crate::atomic::Replaces;
     use crate::io_plan::Role::{InputFolder, OutputFolder};
     let mut plan = IoPlan::new();
-    if let Some(path) = &cli.implementations {
-        plan = plan.input("--implementations", path);
+    let ids: Vec<&String> = match &cli.command {
+        Command::Run(a) => vec![&a.implementation],
+        Command::Compare(a) => a.impls.iter().collect(),
+        Command::Check(a) => a.outside.iter().collect(),
+        Command::Sweep(a) => a.impls.iter().collect(),
+        Command::Tune(a) => vec![&a.implementation],
+        _ => vec![],
+    };
+    let default_declarations = Path::new(crate::implementations::outside::DEFAULT_FILE);
+    match &cli.implementations {
+        Some(path) => plan = plan.input("--implementations", path),
+        // Read where an outside id is named: it is an input then too.
+        None if ids.iter().any(|id| id.starts_with(crate::implementations::outside::PREFIX)) => plan = plan.input("--implementations", default_declarations),
+        None => {}
     }
     let optional = |plan: IoPlan, flag: &str, path: &Option<PathBuf>, output: bool| match path {
         Some(p) if output => plan.output(flag, p),
