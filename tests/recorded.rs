@@ -408,3 +408,30 @@ fn mapping_values_that_cannot_work_are_named_with_their_key() {
         assert!(err.contains(expected), "expected `{expected}` in {err}");
     }
 }
+
+/// `fixture add` replaces only an imported fixture, and only with `--force`: a folder of other
+/// files at the fixture's place is kept; a source that never ends (`/dev/zero`) is refused at
+/// once, naming it.
+#[test]
+fn fixture_add_replaces_only_an_imported_fixture_and_refuses_endless_sources() {
+    let dir = tempfile::tempdir().unwrap();
+    let sources = tiny(dir.path(), 400, |_, _| {});
+    let place = dir.path().join("fixtures/recorded/tiny");
+    std::fs::create_dir_all(&place).unwrap();
+    std::fs::write(place.join("mission.csv"), "my own mission").unwrap();
+    for force in [&[][..], &["--force"][..]] {
+        let (code, err) = add(dir.path(), TINY_MAPPING, &sources, force);
+        assert_eq!(code, 2, "{force:?}: {err}");
+        assert!(err.contains("is not a fixture `sans fixture add` made"), "{err}");
+        assert_eq!(std::fs::read_to_string(place.join("mission.csv")).unwrap(), "my own mission");
+    }
+    #[cfg(target_os = "linux")]
+    {
+        let other = tempfile::tempdir().unwrap();
+        let started = std::time::Instant::now();
+        let (code, err) = add(other.path(), TINY_MAPPING, &[sources.clone(), vec![PathBuf::from("/dev/zero")]].concat(), &[]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("/dev/zero: byte 1 is NUL: expected a text file"), "{err}");
+        assert!(started.elapsed() < std::time::Duration::from_secs(30));
+    }
+}
