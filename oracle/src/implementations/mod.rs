@@ -61,7 +61,7 @@ impl fmt::Display for Event {
         match self {
             Event::InclinationError { indices } => write!(f, "C8 inclination error (|yIncline| > 1) on {} record(s), first at record {}: state left unchanged (step E)", indices.len(), indices[0]),
             Event::ReadPastEnd => {
-                write!(f, "C9 the read loop read past the last line; the stale sample was processed again as in the executed original (its postScrp line is the duplicate last line; no state row)")
+                write!(f, "C9 the original's read loop reads once past the last line and processes the stale sample again, as the executed original did: an `Inclination error!` printed for that extra pass is not a skipped record (every record of the mission has its state row; the extra pass has none, and its postScrp line is the duplicate last line)")
             }
             Event::NotANumber { index, time, column } => write!(f, "C8 state column `{column}` became NaN at record {index} (time {time}): asin(ax/g) of |ax/g| > 1 is not checked"),
         }
