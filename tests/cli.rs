@@ -306,7 +306,7 @@ fn run_says_how_accurate_it_was_unless_quiet() {
     let out = dir.path().join("s.csv");
     let (code, _, err) = run_sans(&["run", "--impl", "lisp-new", "--mission", p(&mission), "--out", p(&out)]);
     assert_eq!(code, 0, "{err}");
-    let line = err.lines().find(|l| l.starts_with("accuracy against the mission's position fields: rms ")).unwrap_or_else(|| panic!("{err}"));
+    let line = err.lines().find(|l| l.starts_with("accuracy against the mission's position fields, submerged: rms ")).unwrap_or_else(|| panic!("{err}"));
     assert_eq!(line.matches(" s)").count(), 3, "the thesis mission's three surfacings: {line}");
     let (code, _, err) = run_sans(&["run", "--impl", "lisp-new", "--mission", p(&mission), "--out", p(&out), "--quiet"]);
     assert_eq!(code, 0);

@@ -381,7 +381,7 @@ fn a_sim_ref_fixture_with_gps_noise_is_measured_against_its_truth() {
     let run = common::run("ref-new:clean", &mission, "");
     let against_truth = sans_oracle::compare::metrics(&run, &mission, &truth);
     let against_gps = sans_oracle::compare::metrics(&run, &mission, &sans_oracle::truth::Truth::mission_fields(&mission));
-    assert_ne!(against_truth.rms, against_gps.rms, "check's errors are against the truth");
+    assert_ne!(against_truth.error, against_gps.error, "check's errors are against the truth");
 }
 
 #[test]

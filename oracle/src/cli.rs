@@ -731,7 +731,7 @@ fn write_run(args: &RunArgs, run: &crate::implementations::Run, states: crate::i
 #[derive(Default)]
 struct Accuracy {
     truth: Vec<Option<(f64, f64)>>,
-    fixes: Vec<(f64, bool)>,
+    fixes: Vec<(f64, bool, f64)>,
     positions: Vec<Option<(f64, f64)>>,
 }
 
@@ -756,7 +756,7 @@ impl Accuracy {
         let m = self.metrics();
         let before: Vec<String> = m.before_fix_periods.iter().map(|(t, e)| format!("{e:.2} ({t:.0} s)")).collect();
         let before = if before.is_empty() { "–".to_string() } else { before.join(", ") };
-        format!("accuracy against the mission's position fields: rms {:.2} ft, max {:.2} ft, before each surfacing {before} ft", m.rms, m.max)
+        format!("accuracy against the mission's position fields, submerged: rms {:.2} ft, max {:.2} ft; before each surfacing {before} ft", m.rms, m.max)
     }
 }
 
@@ -930,7 +930,8 @@ fn verdict_table(results: &[crate::check::FixtureResult], width: usize) -> anyho
 fn navigation_table(results: &[crate::check::FixtureResult], width: usize) -> String {
     let opt = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "–".into());
     let columns = format!("navigation error (ft)   {:>8} {:>8} {:>8} {:>8} {:>8}", "rms", "max", "CEP50", "CEP95", "before");
-    let mut nav = "\n".to_string() + &with_tail(&columns, "(over the run; CEP over the submerged records; mean just before each surfacing)", width);
+    let mut nav = "\n".to_string()
+        + &with_tail(&columns, "(RMS, max and CEP over the submerged records: below 0.25 ft, or outside the fix periods where the mission never dives; mean just before each surfacing)", width);
     for r in results {
         nav += &wrapped(&format!("{}: against {}", r.name, r.truth.source.describe()), width);
         for (id, _, m) in &r.runs {

@@ -351,14 +351,15 @@ fn horizontal_difference(a: &StateRow, b: &StateRow) -> Option<f64> {
 pub struct Metrics {
     /// Horizontal error at every row, ft, where the truth is known.
     pub error: Vec<Option<f64>>,
+    /// RMS and largest error over the [`submerged`] records, ft (0 without any).
     pub rms: f64,
     pub max: f64,
     /// The error just before each GPS fix period (the thesis's yardstick: how far dead
     /// reckoning drifted while submerged): (time of the period's first fix, error). Against
     /// the truth at the record before the fix, or, with GPS fixes only, the fix itself.
     pub before_fix_periods: Vec<(f64, f64)>,
-    /// Circular error probable over the submerged records (no GPS fix), ft: the radius that
-    /// holds 50 % and 95 % of them (`None` without such records or truth there).
+    /// Circular error probable over the [`submerged`] records, ft: the radius that holds 50 %
+    /// and 95 % of them (`None` without such records or truth there).
     pub cep50: Option<f64>,
     pub cep95: Option<f64>,
 }
@@ -387,25 +388,49 @@ pub fn position(row: &StateRow) -> Option<(f64, f64)> {
 }
 
 /// A record's time and whether it is a GPS fix.
-pub fn fix(record: &MissionRecord) -> (f64, bool) {
-    (record.time(), record.gps_fix())
+pub fn fix(record: &MissionRecord) -> (f64, bool, f64) {
+    (record.time(), record.gps_fix(), record.wide[crate::mission::field::DEPTH])
+}
+
+/// The depth above which the vehicle has GPS (ft): the thesis's `tag-for-GPS-fix` tags a
+/// record for a fix only above it (`posture z < .25`, port/src/perfect_autopilot.rs).
+pub const FIX_DEPTH: f64 = 0.25;
+
+/// Which records are submerged, for the navigation statistics: those at or below
+/// [`FIX_DEPTH`]; in a mission that never dives (a recording from a car or a surface craft),
+/// every record outside a fix period (a fix, or between two fixes at most 1.5 s apart).
+pub fn submerged(fixes: &[(f64, bool, f64)]) -> Vec<bool> {
+    let deep: Vec<bool> = fixes.iter().map(|&(_, _, depth)| depth >= FIX_DEPTH).collect();
+    if deep.iter().any(|&d| d) {
+        return deep;
+    }
+    let times: Vec<f64> = fixes.iter().filter(|f| f.1).map(|f| f.0).collect();
+    fixes
+        .iter()
+        .map(|&(time, gps_fix, _)| {
+            let k = times.partition_point(|&t| t <= time);
+            let between = k > 0 && k < times.len() && times[k] - times[k - 1] <= 1.5;
+            !(gps_fix || between)
+        })
+        .collect()
 }
 
 /// [`metrics`] from what it takes of the run and the mission: each row's [`position`] and each
 /// record's [`fix`] (a streamed run gathers only those).
-pub fn metrics_of(positions: &[Option<(f64, f64)>], fixes: &[(f64, bool)], truth: &Truth) -> Metrics {
+pub fn metrics_of(positions: &[Option<(f64, f64)>], fixes: &[(f64, bool, f64)], truth: &Truth) -> Metrics {
     let error_at = |k: usize, at: usize| -> Option<f64> {
         let (north, east) = positions.get(k).copied().flatten()?;
         let (n, e) = truth.positions.get(at).copied().flatten()?;
         Some((north - n).hypot(east - e))
     };
     let error: Vec<Option<f64>> = (0..positions.len().min(fixes.len())).map(|k| error_at(k, k)).collect();
-    let known: Vec<f64> = error.iter().flatten().copied().collect();
+    let under = submerged(fixes);
+    let known: Vec<f64> = error.iter().zip(&under).filter(|(_, s)| **s).filter_map(|(e, _)| *e).collect();
     let rms = if known.is_empty() { 0.0 } else { (known.iter().map(|e| e * e).sum::<f64>() / known.len() as f64).sqrt() };
     let max = known.iter().cloned().fold(0.0, f64::max);
     let mut before_fix_periods = vec![];
     let mut last_fix_time = f64::NEG_INFINITY;
-    for (k, &(time, gps_fix)) in fixes.iter().enumerate() {
+    for (k, &(time, gps_fix, _)) in fixes.iter().enumerate() {
         if gps_fix {
             if time - last_fix_time > 1.5 && k > 0 {
                 if let Some(e) = error_at(k - 1, k - 1).or_else(|| error_at(k - 1, k)) {
@@ -415,8 +440,7 @@ pub fn metrics_of(positions: &[Option<(f64, f64)>], fixes: &[(f64, bool)], truth
             last_fix_time = time;
         }
     }
-    let submerged: Vec<f64> = error.iter().zip(fixes).filter(|(_, (_, gps_fix))| !gps_fix).filter_map(|(e, _)| *e).collect();
-    Metrics { error, rms, max, before_fix_periods, cep50: quantile(&submerged, 0.5), cep95: quantile(&submerged, 0.95) }
+    Metrics { error, rms, max, before_fix_periods, cep50: quantile(&known, 0.5), cep95: quantile(&known, 0.95) }
 }
 
 #[cfg(test)]
@@ -701,11 +725,26 @@ mod tests {
         let got = metrics(&run, &m, &truth);
         let expected: Vec<f64> = (0..16).map(|k| off(k).0.hypot(off(k).1)).collect();
         assert_eq!(got.error.iter().map(|e| e.unwrap()).collect::<Vec<_>>(), expected);
-        assert_relative_eq!(got.rms, ((7.0 * 25.0 + 4.0 * 100.0) / 16.0f64).sqrt(), max_relative = 1e-12);
+        // The mission never dives: submerged are the records outside the fix periods (0 … 2 s
+        // and 5 … 5.5 s), 5-9 at 5 ft and 12-15 at 10 ft; not the fixes, nor 2 and 3 between
+        // fixes 1.5 s apart.
+        assert_eq!(submerged(&m.records.iter().map(fix).collect::<Vec<_>>()), (0..16).map(|k| (5..=9).contains(&k) || k >= 12).collect::<Vec<_>>());
+        assert_relative_eq!(got.rms, ((5.0 * 25.0 + 4.0 * 100.0) / 9.0f64).sqrt(), max_relative = 1e-12);
         assert_eq!(got.max, 10.0);
         assert_eq!(got.before_fix_periods, vec![(5.0, 5.0)], "the first period has no record before it; record 4 joins it");
-        // Over the 11 submerged records (7 at 5 ft, 4 at 10 ft), not the fixes at 0 ft.
         assert_eq!((got.cep50, got.cep95), (Some(5.0), Some(10.0)));
+        // Where it dives, submerged is below the fix depth: records 7-9 and 12-15 here.
+        let mut diving = m.clone();
+        for k in (7..=9).chain(12..16) {
+            diving.records[k] = MissionRecord::from_wide({
+                let mut v = diving.records[k].wide;
+                v[field::DEPTH] = FIX_DEPTH;
+                v
+            });
+        }
+        let deep = metrics(&run, &diving, &Truth::mission_fields(&diving));
+        assert_relative_eq!(deep.rms, ((3.0 * 25.0 + 4.0 * 100.0) / 7.0f64).sqrt(), max_relative = 1e-12);
+        assert_eq!((deep.cep50, deep.cep95), (Some(10.0), Some(10.0)));
         // With GPS fixes only as truth: the estimate just before the period against its first fix.
         let fixes_only = metrics(&run, &m, &Truth::gps_fixes(&m));
         let (n9, e9) = (positions[9].0 + 3.0, positions[9].1 + 4.0);
