@@ -14,3 +14,9 @@ printf 'k1=1,k2=1,k3=0.5,k4=0.7' > corpus/gains/cpp
 cp $R/examples/noise-model.toml corpus/noise_model/
 cp $R/fixtures/recorded/comma2k19-example1.mapping.toml corpus/mapping/
 { echo "t,ax,ay,az,p,q,r"; for k in $(seq 0 200); do echo "$(echo "$k*0.01" | bc -l),0.1,0.0,-9.8,0.0,0.0,0.01"; done; } > corpus/import/imu.csv
+mkdir -p corpus/{sweep_part,declarations,sweep_flags}
+(cd $R && cargo run --release -q -- sweep --impls lisp-new,cpp-new --grid 'k1=0,0.4;k2=k1' --out - 2>/dev/null) > corpus/sweep_part/small.csv
+cp $R/tools/outside/implementations.toml corpus/declarations/
+printf 'k1=0,0.1,0.2;k2=k1;k4=0.7' > corpus/sweep_flags/grid
+printf '0..199' > corpus/sweep_flags/seeds
+printf '1/4' > corpus/sweep_flags/shard
