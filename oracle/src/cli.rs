@@ -1297,7 +1297,8 @@ fn tune(args: TuneArgs) -> anyhow::Result<i32> {
     if let Some(out) = &args.out {
         crate::atomic::write_bytes(out, crate::tune::csv(&tuning).as_bytes())?;
     }
-    print!("{}", crate::tune::report(&tuning, args.objective, missions.len()));
+    let dt = missions[0].mission.records.get(1).map_or(0.1, |r| r.time() - missions[0].mission.records[0].time());
+    print!("{}", crate::tune::report(&tuning, &grid, args.objective, missions.len(), dt));
     Ok(0)
 }
 

@@ -35,6 +35,7 @@ impl Grid {
         for item in text.split(';').map(str::trim).filter(|s| !s.is_empty()) {
             let Some((name, values)) = item.split_once('=') else { bail!("--grid: expected name=v1,v2,… or name=other, found `{item}`") };
             let (name, values) = (name.trim(), values.trim());
+            anyhow::ensure!(!name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'), "--grid: `{name}` is not a gain's name (letters, digits and `_`)");
             anyhow::ensure!(names.insert(name.to_string()), "--grid: `{name}` given twice");
             let list: Vec<String> = values.split(',').map(|v| v.trim().to_string()).collect();
             if list.len() == 1 && (list[0].starts_with('k') || list[0].starts_with("current_")) {

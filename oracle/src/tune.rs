@@ -6,7 +6,7 @@
 //! The objective of a gain set is the median over the missions of a per-mission score (default:
 //! the mean over the GPS-fix periods of the error just before the period's first fix, the
 //! thesis's yardstick, against the truth). A run that stops scores +∞: such gains are never
-//! chosen. The interval is the order-statistic 95 % interval of that median (ranks
+//! chosen. The interval is the order-statistic 95 % CI of that median (ranks
 //! n/2 ± 1.96·√n/2, distribution-free).
 
 use rayon::prelude::*;
@@ -44,7 +44,7 @@ pub struct Evaluation {
     /// Each mission's score.
     pub scores: Vec<f64>,
     pub median: f64,
-    /// The order-statistic 95 % interval of the median.
+    /// The order-statistic 95 % CI of the median.
     pub low: f64,
     pub high: f64,
 }
@@ -215,10 +215,36 @@ pub fn tune(study: &Study, missions: &[SweepMission], holdout: &[SweepMission]) 
     Ok(Tuning { coarse, path, best, sensitivity, holdout })
 }
 
-/// The tuning as a table a reviewer reads.
-pub fn report(t: &Tuning, objective: Objective, training: usize) -> String {
-    let gains = |e: &Evaluation| if e.values.is_empty() { "(the defaults)".to_string() } else { e.values.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(",") };
-    let line = |e: &Evaluation| format!("{:<28} median {:>9.3} ft  95 % interval [{:.3}, {:.3}]", gains(e), e.median, e.low, e.high);
+/// Why an optimum is suspect: a gain at or beyond K·Δt ≥ 1 (it over-corrects every step of
+/// `dt` s), at or beyond the grid's edge, or a gain whose neighbours one step away fall inside
+/// the optimum's 95 % CI of the median (flat: the missions do not determine it).
+pub fn warnings(t: &Tuning, grid: &Grid, dt: f64) -> Vec<String> {
+    let mut out = vec![];
+    for (name, value) in &t.best.values {
+        if name.starts_with('k') && value * dt >= 1.0 {
+            out.push(format!("{name} = {value}: K·Δt = {:.2} ≥ 1 at Δt = {dt} s, a gain that over-corrects on every step; the optimum lies outside the range the filter was designed for", value * dt));
+        }
+        let values: Vec<f64> = grid.axes.iter().find(|(n, _)| n == name).map(|(_, v)| v.iter().filter_map(|x| x.parse().ok()).collect()).unwrap_or_default();
+        let (low, high) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+        if values.len() > 1 && (*value <= low || *value >= high) {
+            let (edge, bound) = if *value <= low { ("lower", low) } else { ("upper", high) };
+            out.push(format!("{name} = {value} is at or beyond the grid's {edge} edge ({bound}): the optimum may lie further out; widen the grid"));
+        }
+    }
+    for (name, step, below, above) in &t.sensitivity {
+        let inside = |e: &Option<Evaluation>| e.as_ref().is_none_or(|e| (t.best.low..=t.best.high).contains(&e.median));
+        if inside(below) && inside(above) && (below.is_some() || above.is_some()) {
+            out.push(format!("flat in {name}: one step ({step}) either way stays inside the optimum's 95 % CI of the median; these missions do not determine {name}"));
+        }
+    }
+    out
+}
+
+/// The tuning as a table a reviewer reads; `dt` the missions' time step.
+pub fn report(t: &Tuning, grid: &Grid, objective: Objective, training: usize, dt: f64) -> String {
+    let ties: String = grid.ties.iter().map(|(name, source)| format!(" ({name} = {source})")).collect();
+    let gains = |e: &Evaluation| if e.values.is_empty() { "the defaults".to_string() } else { e.values.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(",") + &ties };
+    let line = |e: &Evaluation| format!("{:<28} median {:>9.3} ft  95 % CI of the median [{:.3}, {:.3}]", gains(e), e.median, e.low, e.high);
     let mut out = format!("objective: {} (median over {training} missions; smaller is better)\n\ncoarse grid:\n", objective.name());
     for e in &t.coarse {
         out += &format!("  {}\n", line(e));
@@ -227,19 +253,19 @@ pub fn report(t: &Tuning, objective: Objective, training: usize) -> String {
     for e in &t.path[t.path.len().saturating_sub(5)..] {
         out += &format!("  {}\n", line(e));
     }
-    out += &format!("\nbest: {}\n\nsensitivity (the objective one grid spacing away):\n", line(&t.best));
+    out += &format!("\nbest: {}\n", line(&t.best));
+    for w in warnings(t, grid, dt) {
+        out += &format!("  suspect: {w}\n");
+    }
+    out += "\nsensitivity (the objective one grid spacing away):\n";
     for (name, step, below, above) in &t.sensitivity {
         let show = |e: &Option<Evaluation>| e.as_ref().map(|e| format!("{:.3} ({:+.3})", e.median, e.median - t.best.median)).unwrap_or_else(|| "out of range".into());
         out += &format!("  {name} ∓ {step}: {} / {}\n", show(below), show(above));
     }
     if let Some((best, defaults)) = &t.holdout {
         let overlap = best.low <= t.best.high && t.best.low <= best.high;
-        out += &format!("\nheld out ({} missions):\n  best     {}\n  defaults {}\n", best.scores.len(), line(best), line(defaults));
-        out += &format!(
-            "  the optimum's held-out interval {} the training interval{}\n",
-            if overlap { "overlaps" } else { "does NOT overlap" },
-            if overlap { "" } else { ": fitted to the training draws" }
-        );
+        out += &format!("\nheld out ({} missions):\n  optimum  {}\n  defaults {}\n", best.scores.len(), line(best), line(defaults));
+        out += &format!("  the optimum's held-out CI {} its training CI{}\n", if overlap { "overlaps" } else { "does NOT overlap" }, if overlap { "" } else { ": fitted to the training draws" });
     }
     out
 }
@@ -267,6 +293,29 @@ pub fn csv(t: &Tuning) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn evaluation(k1: f64, median: f64, (low, high): (f64, f64)) -> Evaluation {
+        Evaluation { values: vec![("k1".into(), k1)], scores: vec![median], median, low, high }
+    }
+
+    /// Each reason an optimum is suspect, by hand: K·Δt ≥ 1, the grid's edge, flat; none
+    /// for an interior optimum whose neighbours are clearly worse.
+    #[test]
+    fn a_suspect_optimum_says_why() {
+        let grid = Grid::parse("k1=0,0.4,0.8;k2=k1").unwrap();
+        let tuning = |best: f64, neighbours: f64| {
+            let b = evaluation(best, 8.0, (7.5, 8.5));
+            let n = Some(evaluation(best, neighbours, (neighbours - 0.5, neighbours + 0.5)));
+            Tuning { coarse: vec![b.clone()], path: vec![], best: b, sensitivity: vec![("k1".into(), 0.4, n.clone(), n)], holdout: None }
+        };
+        let w = warnings(&tuning(12.0, 8.1), &grid, 0.1);
+        assert_eq!(w.len(), 3, "{w:?}");
+        assert!(w[0].starts_with("k1 = 12: K·Δt = 1.20 ≥ 1") && w[1].contains("grid's upper edge (0.8)") && w[2].starts_with("flat in k1"), "{w:?}");
+        assert!(warnings(&tuning(0.4, 12.0), &grid, 0.1).is_empty());
+        assert!(warnings(&tuning(0.0, 12.0), &grid, 0.1)[0].contains("lower edge (0)"));
+        let text = report(&tuning(0.4, 12.0), &grid, Objective::MeanFix, 1, 0.1);
+        assert!(text.contains("best: k1=0.4 (k2 = k1)") && text.contains("95 % CI of the median") && !text.contains("suspect"), "{text}");
+    }
 
     #[test]
     fn the_median_and_its_order_statistic_interval_by_hand() {
