@@ -700,3 +700,18 @@ fn the_default_declarations_are_an_input_where_an_outside_id_is_named() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("refusing to overwrite an input"), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(std::fs::read_to_string(dir.path().join("implementations.toml")).unwrap(), "# mine\n");
 }
+
+/// A negative number for a numeric option is refused naming the option, not taken for a flag.
+#[test]
+fn negative_numbers_for_options_are_named() {
+    for (args, flag) in [
+        (vec!["tune", "--impl", "lisp-new", "--grid", "k1=0", "--rounds", "-1"], "--rounds"),
+        (vec!["clean", "--min-age", "-5"], "--min-age"),
+        (vec!["simulate", "--seed", "-3", "--out", "x.dat"], "--seed"),
+        (vec!["sweep", "--impls", "lisp-new", "--threads", "-2", "--out", "-"], "--threads"),
+    ] {
+        let (code, _, err) = run_sans(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("invalid value '-") && err.contains(flag), "{args:?}: {err}");
+    }
+}
