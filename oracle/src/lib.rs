@@ -1,6 +1,7 @@
 //! The SANS oracle: mission and trajectory I/O, the registry of implementations, the
 //! generators, and the `sans` command line.
 
+#![forbid(unsafe_code)]
 #![warn(clippy::too_many_lines)]
 
 pub mod atomic;

@@ -7,6 +7,8 @@
 //! (Common Lisp single-float arithmetic, C++ iostreams and `printf`-style formatting) are modelled
 //! in [`common_lisp`] and [`cpp_runtime`].
 
+#![forbid(unsafe_code)]
+
 pub mod common_lisp;
 pub mod cpp_runtime;
 

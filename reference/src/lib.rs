@@ -5,6 +5,8 @@
 //!
 //! Nothing here does I/O or knows the literal ports; the oracle compares them.
 
+#![forbid(unsafe_code)]
+
 pub mod filter;
 pub mod noise;
 pub mod simulator;
