@@ -236,7 +236,11 @@ fn every_quirk_marker_has_a_row_and_every_row_a_marker_and_existing_tests() {
         }
         let has_marker = marker.iter().any(|(m, _)| m == id);
         let has_test = !tests.is_empty() || pinned.contains("originals");
-        assert!(has_marker || has_test, "QUIRKS.md row {id} has no QUIRK({id}) marker in the code and no test");
+        // A quirk with no observable effect (a build fix, an unused declaration) says so with
+        // `—` instead of a test: nothing can pin it.
+        let unobservable = pinned.starts_with('—');
+        assert!(has_marker, "QUIRKS.md row {id} has no QUIRK({id}) marker in the code");
+        assert!(has_test || unobservable, "QUIRKS.md row {id} names no pinning test (nor `—`, no observable effect)");
     }
 }
 
