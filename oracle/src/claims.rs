@@ -168,29 +168,63 @@ fn zero_best_without_noise(e: &Errors) -> anyhow::Result<Claim> {
     })
 }
 
+/// The level of every paired test, after Holm's correction over the comparisons one verdict
+/// combines.
+pub const ALPHA: f64 = 0.05;
+
+/// K1 = K2 = 0.1 against each other K of the study, per port and surfacing, paired over the
+/// seeds: (port, surfacing, other K, comparison).
+fn tenth_against_others(noisy: &NoiseStudy) -> Vec<(&'static str, usize, f64, crate::paired::Paired)> {
+    let errors = |id: &str, k: f64, p: usize| noisy.iter().find(|((i, kk), _)| *i == id && *kk == k).map(|(_, v)| v[p].clone()).unwrap_or_default();
+    let mut out = vec![];
+    for id in ["lisp-new", "cpp-new"] {
+        for p in 0..2 {
+            for k in [0.0, 0.2, 0.4, 0.8] {
+                out.push((id, p, k, crate::paired::paired(&errors(id, 0.1, p), &errors(id, k, p))));
+            }
+        }
+    }
+    out
+}
+
 fn noise_claims(noisy: &NoiseStudy, seeds: usize) -> Vec<Claim> {
     let summary = |id: &str, k: f64, p: usize| noisy.iter().find(|((i, kk), _)| *i == id && *kk == k).map(|(_, v)| median_and_spread(&v[p])).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
     let mut evidence = vec![];
-    let mut best_is_tenth = true;
     for id in ["lisp-new", "cpp-new"] {
         for p in 0..2 {
-            let ks = [0.0, 0.1, 0.2, 0.4, 0.8];
-            let medians: Vec<(f64, (f64, f64, f64))> = ks.iter().map(|k| (*k, summary(id, *k, p))).collect();
-            let best = medians.iter().min_by(|a, b| a.1 .0.total_cmp(&b.1 .0)).map(|m| m.0).unwrap_or(f64::NAN);
-            best_is_tenth &= best == 0.1;
-            let cells: Vec<String> = medians.iter().map(|(k, (m, lo, hi))| format!("K = {k}: {m:.1} [{lo:.1}, {hi:.1}]")).collect();
-            evidence.push(format!("{id}, surfacing {}: {} (lowest median at K = {best})", p + 1, cells.join("; ")));
+            let cells: Vec<String> = [0.0, 0.1, 0.2, 0.4, 0.8].iter().map(|k| (*k, summary(id, *k, p))).map(|(k, (m, lo, hi))| format!("K = {k}: {m:.1} [{lo:.1}, {hi:.1}]")).collect();
+            evidence.push(format!("{id}, surfacing {}: {}", p + 1, cells.join("; ")));
         }
     }
+    let comparisons = tenth_against_others(noisy);
+    let adjusted = crate::paired::holm(&comparisons.iter().map(|c| c.3.p).collect::<Vec<_>>());
+    let (mut lower, mut higher, mut tests) = (0, 0, vec![]);
+    for ((id, p, k, c), q) in comparisons.iter().zip(&adjusted) {
+        lower += c.a_significantly_lower(*q, ALPHA) as usize;
+        higher += c.a_significantly_higher(*q, ALPHA) as usize;
+        tests.push(format!("{id} s{} vs K = {k}: 0.1 lower on {}/{}, median difference {:+.1} ft [{:+.1}, {:+.1}], p = {:.1e} (Holm {:.1e})", p + 1, c.a_lower, c.n, c.median, c.low, c.high, c.p, q));
+    }
+    let verdict = if lower == comparisons.len() {
+        "confirmed"
+    } else if higher > 0 {
+        "refuted"
+    } else {
+        "mixed"
+    };
     let settle = ["lisp-new", "cpp-new"].iter().all(|id| [0.2, 0.4, 0.8].iter().all(|k| (17.5..=32.5).contains(&summary(id, *k, 0).0) && (7.0..=13.0).contains(&summary(id, *k, 1).0)));
     let (z1, t1, z2, t2) = (summary("lisp-new", 0.0, 0).0, summary("lisp-new", 0.1, 0).0, summary("lisp-new", 0.0, 1).0, summary("lisp-new", 0.1, 1).0);
     vec![
         Claim {
             quote: "A value of 0.1 gave the best result, decreasing the position error at the first GPS fix period from about 50 feet to about 20 feet, and at the second from about 30 feet to about 10 feet.",
             figures: "A-31, A-32, A-36, A-37",
-            evidence: format!("over {seeds} seeds, median [95 % order-statistic interval], ft — {}. `lisp-new` first surfacing {z1:.1} → {t1:.1} ft, second {z2:.1} → {t2:.1} ft", evidence.join(" · ")),
-            verdict: if best_is_tenth { "confirmed" } else { "refuted" },
-            rule: "confirmed if K1 = K2 = 0.1 has the lowest median error at the first and the second surfacing for both ports",
+            evidence: format!(
+                "over {seeds} seeds, median [spread 2.5–97.5 %], ft — {}. Paired over the seeds (sign test, 95 % CI of the median difference 0.1 − K, Holm over the {} comparisons): {}. The thesis: 50 → 20 ft and 30 → 10 ft; here `lisp-new` K = 0 → 0.1: first surfacing {z1:.1} → {t1:.1} ft, second {z2:.1} → {t2:.1} ft",
+                evidence.join(" · "),
+                comparisons.len(),
+                tests.join("; ")
+            ),
+            verdict,
+            rule: "paired over the seeds: confirmed if K1 = K2 = 0.1 is significantly lower (Holm-adjusted sign test p < 0.05 and the CI of the median difference below 0) than every other K at both surfacings for both ports; refuted if any other K is significantly lower than 0.1; mixed otherwise (not shown either way)",
         },
         Claim {
             quote: "A further increase of the value of K1 and K2 between 0.2 and 1.0 approximately stabilized the error at about 25 feet at the first GPS fix period, and about 10 feet at the second",
@@ -266,18 +300,21 @@ mod tests {
 
     #[test]
     fn the_noise_rule_on_synthetic_results() {
-        let study = |best: f64| -> NoiseStudy {
+        // 30 seeds: 30 of 30 one way gives p = 2⁻²⁹, significant after Holm over 16.
+        let study = |best: f64, seeds: usize| -> NoiseStudy {
             let mut s = vec![];
             for id in ["lisp-new", "cpp-new"] {
                 for k in [0.0, 0.1, 0.2, 0.4, 0.8] {
                     let v = if k == best { 20.0 } else { 25.0 };
-                    s.push(((id, k), [vec![v; 9], vec![v / 2.0; 9]]));
+                    s.push(((id, k), [vec![v; seeds], vec![v / 2.0; seeds]]));
                 }
             }
             s
         };
-        assert_eq!(noise_claims(&study(0.1), 9)[0].verdict, "confirmed");
-        assert_eq!(noise_claims(&study(0.4), 9)[0].verdict, "refuted");
-        assert_eq!(noise_claims(&study(0.1), 9)[1].verdict, "confirmed", "25 and 12.5 ft at 0.2 … 0.8");
+        assert_eq!(noise_claims(&study(0.1, 30), 30)[0].verdict, "confirmed");
+        assert_eq!(noise_claims(&study(0.4, 30), 30)[0].verdict, "refuted", "0.4 significantly lower than 0.1");
+        assert_eq!(noise_claims(&study(0.1, 9), 9)[0].verdict, "mixed", "9 of 9 is p = 2⁻⁸, not significant after Holm over 16");
+        assert!(noise_claims(&study(0.1, 30), 30)[0].evidence.contains("lisp-new s1 vs K = 0: 0.1 lower on 30/30, median difference -5.0 ft [-5.0, -5.0]"));
+        assert_eq!(noise_claims(&study(0.1, 9), 9)[1].verdict, "confirmed", "25 and 12.5 ft at 0.2 … 0.8");
     }
 }

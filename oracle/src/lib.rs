@@ -20,6 +20,7 @@ pub mod ladder;
 pub mod manifest;
 pub mod mission;
 pub mod negative;
+pub mod paired;
 pub mod plots;
 pub mod recorded;
 pub mod recycled;

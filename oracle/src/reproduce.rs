@@ -110,7 +110,8 @@ pub fn surfacing_errors(implementation: &str, gains: &GainOverrides, mission: &M
 /// Median and the spread of the values: their 2.5 % and 97.5 % sample quantiles (where 95 %
 /// of the runs fall, not an interval of the median: see `tune::median_with_interval`).
 pub fn median_and_spread(values: &[f64]) -> (f64, f64, f64) {
-    let q = |p: f64| crate::compare::quantile(values, p).unwrap_or(f64::NAN);
+    let values: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    let q = |p: f64| crate::compare::quantile(&values, p).unwrap_or(f64::NAN);
     (q(0.5), q(0.025), q(0.975))
 }
 
@@ -162,7 +163,9 @@ fn noise_study(seeds: &[u64]) -> anyhow::Result<NoiseStudy> {
         for k in [0.0, 0.1, 0.2, 0.4, 0.8] {
             let gains = GainOverrides::parse(&format!("k1={k},k2={k},k3=0.5,k4=0.7"))?;
             let errors: Vec<Vec<f64>> = missions.par_iter().map(|m| surfacing_errors(implementation, &gains, m).map(|e| e.0)).collect::<anyhow::Result<_>>()?;
-            let period = |p: usize| errors.iter().filter_map(|e| e.get(p).copied()).collect::<Vec<f64>>();
+            // One value per seed, NaN where the run did not reach the period: the seeds stay
+            // paired across gain sets.
+            let period = |p: usize| errors.iter().map(|e| e.get(p).copied().unwrap_or(f64::NAN)).collect::<Vec<f64>>();
             out.push(((implementation, k), [period(0), period(1)]));
         }
     }

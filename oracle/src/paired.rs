@@ -1,0 +1,117 @@
+//! Paired statistics for comparisons over shared noise seeds: every gain set of a study runs on
+//! the same draws, so two settings are compared seed by seed — the sign test on the paired
+//! differences, the 95 % CI of their median (order statistics, distribution-free), and Holm's
+//! correction where one verdict combines several comparisons.
+
+/// Two settings `a` and `b` compared over the seeds both reached (`NaN` where one did not).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Paired {
+    /// Seeds compared, and on how many `a`'s error is lower, higher, equal.
+    pub n: usize,
+    pub a_lower: usize,
+    pub a_higher: usize,
+    /// The median of `a − b` and its 95 % CI.
+    pub median: f64,
+    pub low: f64,
+    pub high: f64,
+    /// The two-sided sign-test p-value (ties dropped).
+    pub p: f64,
+}
+
+impl Paired {
+    /// `a` is significantly lower than `b` at level `alpha` given the adjusted `p`: the test
+    /// rejects and the CI of the median difference lies below zero.
+    pub fn a_significantly_lower(&self, p_adjusted: f64, alpha: f64) -> bool {
+        p_adjusted < alpha && self.high < 0.0
+    }
+
+    pub fn a_significantly_higher(&self, p_adjusted: f64, alpha: f64) -> bool {
+        p_adjusted < alpha && self.low > 0.0
+    }
+}
+
+/// Compares `a` with `b` seed by seed.
+pub fn paired(a: &[f64], b: &[f64]) -> Paired {
+    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).filter(|d| d.is_finite()).collect();
+    let (a_lower, a_higher) = (d.iter().filter(|&&x| x < 0.0).count(), d.iter().filter(|&&x| x > 0.0).count());
+    let (median, low, high) = crate::tune::median_with_interval(&d);
+    Paired { n: d.len(), a_lower, a_higher, median, low, high, p: sign_test(a_lower, a_higher) }
+}
+
+/// The exact two-sided sign test of `k` against `m` (binomial, p = ½): the probability of a
+/// split at least as uneven.
+pub fn sign_test(k: usize, m: usize) -> f64 {
+    let n = k + m;
+    if n == 0 {
+        return 1.0;
+    }
+    let small = k.min(m);
+    // P(X ≤ small) for X ~ Bin(n, ½), summed in logs (n may be thousands).
+    let ln_half_n = -(n as f64) * std::f64::consts::LN_2;
+    let mut ln_choose = 0.0; // ln C(n, 0)
+    let mut tail = 0.0;
+    for i in 0..=small {
+        if i > 0 {
+            ln_choose += ((n - i + 1) as f64).ln() - (i as f64).ln();
+        }
+        tail += (ln_choose + ln_half_n).exp();
+    }
+    (2.0 * tail).min(1.0)
+}
+
+/// Holm's step-down adjustment of `p` (same order): the family-wise error stays at the level
+/// whatever the number of comparisons.
+pub fn holm(p: &[f64]) -> Vec<f64> {
+    let mut order: Vec<usize> = (0..p.len()).collect();
+    order.sort_by(|&i, &j| p[i].total_cmp(&p[j]));
+    let mut adjusted = vec![0.0; p.len()];
+    let mut running: f64 = 0.0;
+    for (rank, &i) in order.iter().enumerate() {
+        running = running.max(((p.len() - rank) as f64 * p[i]).min(1.0));
+        adjusted[i] = running;
+    }
+    adjusted
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn the_sign_test_by_hand() {
+        // 0 of 5 the other way: 2 · (½)^5.
+        assert_relative_eq!(sign_test(0, 5), 2.0 / 32.0, max_relative = 1e-12);
+        // 1 of 5: 2 · (1 + 5)/32.
+        assert_relative_eq!(sign_test(1, 4), 12.0 / 32.0, max_relative = 1e-12);
+        assert_eq!(sign_test(3, 3), 1.0);
+        assert_eq!(sign_test(0, 0), 1.0);
+        // 166 of 200: far below 10⁻²⁰, still a positive number.
+        let p = sign_test(34, 166);
+        assert!(p > 0.0 && p < 1e-20, "{p}");
+        // 110 of 200: not significant at 5 %.
+        assert!(sign_test(90, 110) > 0.05);
+    }
+
+    #[test]
+    fn holm_by_hand() {
+        // Sorted 0.01, 0.02, 0.04 → 3·0.01, 2·0.02, 1·0.04, kept monotone.
+        let a = holm(&[0.04, 0.01, 0.02]);
+        for (got, want) in a.iter().zip([0.04, 0.03, 0.04]) {
+            assert_relative_eq!(*got, want, max_relative = 1e-12);
+        }
+        assert_eq!(holm(&[0.9, 0.8]), vec![1.0, 1.0], "2 · 0.8 capped at 1, and never below it after");
+    }
+
+    #[test]
+    fn paired_differences_by_hand() {
+        let a = [1.0, 2.0, 3.0, 4.0, f64::NAN];
+        let b = [2.0, 2.0, 5.0, 3.0, 1.0];
+        let p = paired(&a, &b);
+        assert_eq!((p.n, p.a_lower, p.a_higher), (4, 2, 1), "the NaN seed is not compared; one tie");
+        assert_eq!(p.median, -0.5);
+        assert_relative_eq!(p.p, sign_test(1, 2), max_relative = 1e-12);
+        let lower = paired(&[1.0; 30], &[2.0; 30]);
+        assert!(lower.a_significantly_lower(lower.p, 0.05) && !lower.a_significantly_higher(lower.p, 0.05));
+    }
+}
