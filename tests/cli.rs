@@ -679,7 +679,10 @@ fn a_failed_standard_output_replaces_no_file() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.csv");
     std::fs::write(&out, "precious").unwrap();
-    let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
+        eprintln!("SKIPPED a_failed_standard_output_replaces_no_file: no /dev/full here");
+        return;
+    };
     // The C++ port prints the original's console lines on standard output.
     let mission = originals().join("traject.dat");
     let result = sans().args(["run", "--quiet", "--impl", "cpp-new", "--mission", p(&mission), "--out", p(&out)]).stdout(full).output().unwrap();
