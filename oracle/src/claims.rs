@@ -50,12 +50,15 @@ pub fn judge(runs: &[(Figure, Vec<f64>)], noisy: &NoiseStudy, seeds: usize) -> a
         &[("A-19", "A-5"), ("A-20", "A-6"), ("A-21", "A-7")],
         &e,
     )?);
-    claims.push(unperceptible(
-        "Assigning different values to K1 and K2 did not result in perceptibly different results.",
-        "A-23 … A-26 against A-5, A-7",
-        &[("A-23", "A-5"), ("A-24", "A-5"), ("A-25", "A-7"), ("A-26", "A-7")],
-        &e,
-    )?);
+    // The sentence admits two readings, judged both: K1 and K2 set apart from the preset
+    // K1 = K2 = 0 (A-23 … A-26 against ), or K1 and K2 given different values from
+    // each other (A-23 against against A-26 differ in K2 alone).
+    const K1_K2: &str = "Assigning different values to K1 and K2 did not result in perceptibly different results.";
+    let mut against_zero = unperceptible(K1_K2, "reading 1, against K1 = K2 = 0: A-23 … A-26 against A-5, A-7", &[("A-23", "A-5"), ("A-24", "A-5"), ("A-25", "A-7"), ("A-26", "A-7")], &e)?;
+    let mut k2_alone = unperceptible(K1_K2, "reading 2, K2 alone changed: A-23 against A-24, A-25 against A-26", &[("A-23", "A-24"), ("A-25", "A-26")], &e)?;
+    against_zero.evidence = format!("{} (the other reading is the next row)", against_zero.evidence);
+    k2_alone.evidence = format!("{} (the other reading is the row above)", k2_alone.evidence);
+    claims.extend([against_zero, k2_alone]);
     claims.push(zero_best_without_noise(&e)?);
     claims.extend(noise_claims(noisy, seeds));
     claims.push(unperceptible(
@@ -72,7 +75,10 @@ pub fn judge(runs: &[(Figure, Vec<f64>)], noisy: &NoiseStudy, seeds: usize) -> a
 /// agree within the float tolerance of the pair?
 fn lisp_against_cpp() -> anyhow::Result<Claim> {
     let m = crate::reproduce::mission(1.0, false, 0)?;
-    let g = crate::gains::GainOverrides::default();
+    // At the gains of the figures the claim cites (A-5 and A-7 share them), not each port's
+    // own defaults, which differ (K1 = K2 = .6 against 1.0).
+    let cited = crate::reproduce::FIGURES.iter().find(|f| f.id == "A-5").expect("A-5 is a figure");
+    let g = cited.gains();
     let a = crate::registry::lookup("lisp-new")?.run(&m, &g, Default::default())?;
     let b = crate::registry::lookup("cpp-new")?.run(&m, &g, Default::default())?;
     let class = crate::registry::class_for("lisp-new", "cpp-new");
@@ -80,7 +86,7 @@ fn lisp_against_cpp() -> anyhow::Result<Claim> {
     Ok(Claim {
         quote: "As this difference appears to be constant over all test runs, it can probably be attributed to floating point precision.",
         figures: "A-5 against A-7 (and every LISP/C++ pair)",
-        evidence: format!("`lisp-new` against `cpp-new` on the calm mission with their defaults: largest position difference {:.2} ft, {:.0} times the float tolerance of the pair; {}. `sans ladder` walks the difference to named algorithmic differences (README, \"attributed to floating point precision\", answered).", r.max_position, r.worst_ratio, r.outcome.detail()),
+        evidence: format!("`lisp-new` against `cpp-new` on the calm mission at A-5's and A-7's gains (K1 = K2 = 0, K3 = 0.5, K4 = 0.7): largest position difference {:.2} ft, {:.0} times the float tolerance of the pair; {}. `sans ladder` walks the difference to named algorithmic differences (README, \"attributed to floating point precision\", answered).", r.max_position, r.worst_ratio, r.outcome.detail()),
         verdict: if r.agrees() { "confirmed" } else { "refuted" },
         rule: "confirmed if the two ports agree within the float tolerance of the pair (TOLERANCES.md); refuted if they diverge beyond it",
     })
