@@ -24,6 +24,20 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
         assert!(["**confirmed**", "**refuted**", "**mixed**"].iter().any(|v| row.contains(v)), "a verdict: {row}");
     }
     assert!(claims.contains("over 20 seeds"), "noise claims say how many draws");
+    // Each verdict's inputs: every noise-free figure the evidence quotes as `A-N [e1, e2, …]`
+    // lists that figure's surfacing errors, recomputed here from its caption's run.
+    let mut quoted = 0;
+    for fig in sans_oracle::reproduce::FIGURES.iter().filter(|f| !f.noise) {
+        let mission = sans_oracle::reproduce::mission(fig.current_east, false, 0).unwrap();
+        let (errors, _) = sans_oracle::reproduce::surfacing_errors(fig.implementation, &fig.gains(), &mission).unwrap();
+        let expected = format!("{} [{}]", fig.id, errors.iter().map(|e| format!("{e:.1}")).collect::<Vec<_>>().join(", "));
+        let mentions = claims.matches(&format!("{} [", fig.id)).count();
+        assert_eq!(claims.matches(&expected).count(), mentions, "{}: every quotation is `{expected}`", fig.id);
+        quoted += mentions;
+    }
+    assert!(quoted > 0, "the evidence quotes the figures' errors");
+    // The paired verdict says, for each comparison, how many seeds went which way.
+    assert!(claims.contains("Paired over the seeds (sign test, 95 % CI of the median difference 0.1 − K, Holm over the 16 comparisons)") && claims.contains("/20, median difference"));
     // Chapter V's question: one row per noise level, each saying whether K3 and K4 matter.
     let five = claims.split("## Chapter V's question").nth(1).expect("the chapter V section");
     assert!(five.contains("20 seeds per level"));
