@@ -87,6 +87,38 @@ fn bounds(plot: &Plot) -> ((f64, f64), (f64, f64)) {
     (pad(x, false), pad(y, plot.log_y))
 }
 
+/// A line of at most about `4 · columns` points that draws as the whole one at `columns`
+/// pixels: a series along a time axis keeps, in each of `columns` bins of x, its first, lowest,
+/// highest and last point (the envelope, peaks included); a track (x not increasing) keeps
+/// every k-th point and the last. A shorter line is returned as it is.
+pub fn decimated(points: Vec<(f64, f64)>, columns: usize) -> Vec<(f64, f64)> {
+    if points.len() <= 4 * columns.max(1) {
+        return points;
+    }
+    if !points.windows(2).all(|w| w[0].0 <= w[1].0) {
+        let k = points.len().div_ceil(2 * columns);
+        let last = *points.last().expect("not empty");
+        let mut kept: Vec<(f64, f64)> = points.into_iter().step_by(k).collect();
+        if kept.last() != Some(&last) {
+            kept.push(last);
+        }
+        return kept;
+    }
+    let (x0, x1) = (points[0].0, points[points.len() - 1].0);
+    let width = (x1 - x0).max(f64::MIN_POSITIVE);
+    let bin = |p: &(f64, f64)| (((p.0 - x0) / width * columns as f64) as usize).min(columns - 1);
+    let mut kept = vec![];
+    for group in points.chunk_by(|a, b| bin(a) == bin(b)) {
+        let low = group.iter().enumerate().min_by(|a, b| a.1 .1.total_cmp(&b.1 .1)).map(|(k, _)| k).unwrap_or(0);
+        let high = group.iter().enumerate().max_by(|a, b| a.1 .1.total_cmp(&b.1 .1)).map(|(k, _)| k).unwrap_or(0);
+        let mut keep = vec![0, low, high, group.len() - 1];
+        keep.sort_unstable();
+        keep.dedup();
+        kept.extend(keep.into_iter().map(|k| group[k]));
+    }
+    kept
+}
+
 /// Draws the plot into an SVG file.
 pub fn draw(path: &Path, plot: &Plot) -> anyhow::Result<()> {
     let ((mut x0, mut x1), (mut y0, mut y1)) = bounds(plot);
@@ -128,6 +160,8 @@ where
     for (k, (s, style)) in plot.series.iter().enumerate() {
         let colour = plot.colour(k);
         let points: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite() && (!plot.log_y || p.1 > 0.0)).collect();
+        // Two pixels a bin: the envelope drawn is exact to the 2 px of a 2-px stroke.
+        let points = decimated(points, (SIZE.0 - LEGEND_WIDTH) as usize / 2);
         match style {
             LineStyle::Solid => chart.draw_series(LineSeries::new(points, colour.stroke_width(2))).map(|_| ()),
             LineStyle::Dashed => chart.draw_series(DashedLineSeries::new(points, 6, 5, colour.stroke_width(2))).map(|_| ()),
@@ -203,6 +237,20 @@ pub fn surfaced_spans(fixes: &[f64]) -> Vec<(f64, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_long_line_keeps_its_envelope_and_a_track_its_shape() {
+        let short: Vec<(f64, f64)> = (0..10).map(|k| (k as f64, 1.0)).collect();
+        assert_eq!(decimated(short.clone(), 4), short, "short lines are kept whole");
+        // 1000 points in 10 columns: at most 4 a column, the spike at 503 and both ends kept.
+        let line: Vec<(f64, f64)> = (0..1000).map(|k| (k as f64, if k == 503 { 9.0 } else { (k % 7) as f64 })).collect();
+        let kept = decimated(line.clone(), 10);
+        assert!(kept.len() <= 40 && kept.contains(&(503.0, 9.0)) && kept[0] == line[0] && kept.last() == line.last(), "{}", kept.len());
+        assert!(kept.windows(2).all(|w| w[0].0 < w[1].0), "in order");
+        let circle: Vec<(f64, f64)> = (0..1000).map(|k| ((k as f64 / 100.0).cos(), (k as f64 / 100.0).sin())).collect();
+        let track = decimated(circle.clone(), 10);
+        assert!(track.len() <= 21 && track[0] == circle[0] && track.last() == circle.last());
+    }
 
     #[test]
     fn ticks_read_as_written() {

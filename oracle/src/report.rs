@@ -23,7 +23,7 @@ pub fn escape(text: &str) -> String {
     out
 }
 
-const STYLE: &str = "body{font-family:sans-serif;margin:2em;max-width:1300px}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:2px 8px;text-align:right;font-variant-numeric:tabular-nums}th{background:#eee}td.l{text-align:left}.agree,.stopped,.split{color:#064}.fail{color:#b00;font-weight:bold}summary{cursor:pointer;margin:.3em 0}p.summary{font-size:1.15em}pre{background:#f6f6f6;padding:.5em;white-space:pre-wrap}figure{display:inline-block;margin:.5em}svg{max-width:620px;height:auto;border:1px solid #ddd}";
+const STYLE: &str = "body{font-family:sans-serif;margin:2em;max-width:1300px}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:2px 8px;text-align:right;font-variant-numeric:tabular-nums}th{background:#eee}td.l{text-align:left}.agree,.stopped,.split{color:#064}.fail{color:#b00;font-weight:bold}summary{cursor:pointer;margin:.3em 0}p.summary{font-size:1.15em}pre{background:#f6f6f6;padding:.5em;white-space:pre-wrap}figure{margin:1em 0}figcaption{max-width:1200px;color:#333}svg{width:100%;max-width:1200px;height:auto;border:1px solid #ddd}";
 
 /// The page: `header` is the provenance text of `check.txt`; plots are read from `plots`.
 pub fn index_html(results: &[FixtureResult], header: &str, plots: Option<&Path>) -> String {
@@ -140,14 +140,37 @@ fn figures(dir: &Path, name: &str) -> String {
     for f in files {
         let Ok(svg) = std::fs::read_to_string(&f) else { continue };
         let body = svg.find("<svg").map(|i| &svg[i..]).unwrap_or(&svg);
-        let _ = writeln!(html, "<figure>{body}<figcaption>{}</figcaption></figure>", escape(&f.file_name().unwrap_or_default().to_string_lossy()));
+        let file = f.file_name().unwrap_or_default().to_string_lossy().into_owned();
+        let _ = writeln!(html, "<figure>{body}<figcaption>{} <small>({})</small></figcaption></figure>", caption(&file, name), escape(&file));
     }
     html
+}
+
+/// What a plot of `check` shows and what to look for, from its file name (`NAME-KIND.svg`).
+fn caption(file: &str, name: &str) -> String {
+    let kind = file.strip_prefix(&format!("{name}-")).and_then(|k| k.strip_suffix(".svg")).unwrap_or(file);
+    match kind {
+        "error" => "Navigation error against the fixture's truth over time, one line per implementation; shaded: the periods of GPS fixes. Look at the height just before each shaded band: the thesis's yardstick.".into(),
+        "depth" => "Depth of the estimate and of the truth over time; shaded: the periods of GPS fixes (surfaced).".into(),
+        "roll" => "Roll of each estimate over time.".into(),
+        "divergence" => "Each must-agree pair's largest difference per record (solid) and its tolerance (dashed, the same colour), log scale. A solid line above its dashed twin is a disagreement; a pair whose two runs are identical draws no solid line.".into(),
+        k if k.starts_with("track-") => format!("{}'s estimated track (north against east, equal scales) over the true track; circles: the GPS fixes. The estimate should close on the truth at each group of circles.", escape(&k["track-".len()..])),
+        _ => escape(kind),
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_plot_kind_has_a_caption_that_says_what_it_shows() {
+        for kind in ["error", "depth", "roll", "divergence", "track-lisp-new"] {
+            let c = caption(&format!("fx-{kind}.svg"), "fx");
+            assert!(c.len() > 30 && !c.contains(".svg"), "{kind}: {c}");
+        }
+        assert!(caption("fx-track-cpp-old.svg", "fx").starts_with("cpp-old's estimated track"));
+    }
 
     #[test]
     fn text_is_escaped() {
