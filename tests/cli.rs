@@ -718,3 +718,60 @@ fn negative_numbers_for_options_are_named() {
         assert!(err.contains("invalid value '-") && err.contains(flag), "{args:?}: {err}");
     }
 }
+
+/// Words of a shell line: whitespace-separated, with '…' and "…" quoting (no expansion).
+fn shell_words(line: &str) -> Vec<String> {
+    let (mut words, mut word, mut quote, mut started) = (vec![], String::new(), None, false);
+    for c in line.chars() {
+        match (quote, c) {
+            (None, '\'' | '"') => (quote, started) = (Some(c), true),
+            (Some(q), c) if c == q => quote = None,
+            (None, c) if c.is_whitespace() => {
+                if started {
+                    words.push(std::mem::take(&mut word));
+                    started = false;
+                }
+            }
+            (_, c) => (word, started) = (word + &c.to_string(), true),
+        }
+    }
+    if started {
+        words.push(word);
+    }
+    words
+}
+
+/// Issue 33: every `sans` command line the README shows to be run (in its `sh` blocks, or
+/// after a `$ ` prompt) parses with the command line as it is — a renamed flag or command
+/// fails here, not in a reader's terminal.
+#[test]
+fn every_sans_command_line_in_the_readme_parses() {
+    let readme = std::fs::read_to_string(common::root().join("README.md")).unwrap();
+    let mut checked = 0;
+    for (k, block) in readme.split("```").enumerate().filter(|(k, _)| k % 2 == 1) {
+        let (tag, body) = block.split_once('\n').unwrap_or((block, ""));
+        for line in body.replace("\\\n", " ").lines() {
+            let prompted = line.trim_start().strip_prefix("$ ");
+            let line = match prompted {
+                Some(l) => l,
+                None if tag.trim() == "sh" => line.trim(),
+                None => continue,
+            };
+            let line = line.split(" # ").next().unwrap_or(line).trim();
+            let args = if let Some(rest) = line.strip_prefix("cargo run --release -- ") {
+                rest
+            } else if let Some(rest) = line.strip_prefix("sans ") {
+                rest
+            } else {
+                continue;
+            };
+            let argv: Vec<String> = std::iter::once("sans".to_string()).chain(shell_words(args)).collect();
+            if let Err(e) = <sans_oracle::cli::Cli as clap::Parser>::try_parse_from(&argv) {
+                panic!("README block {k}: `{line}` does not parse: {e}");
+            }
+            checked += 1;
+        }
+    }
+    eprintln!("{checked} README command lines parse");
+    assert!(checked > 0, "the README shows sans command lines");
+}
