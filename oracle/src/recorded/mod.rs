@@ -407,13 +407,7 @@ fn read_truth_stream<'a>(src: &Sources, t: &'a mapping::Truth, g: &'a mapping::G
     let keep: Vec<bool> = (0..cols[0].values.len()).map(|k| valid_fix(&cols, k, status, hdop)).collect();
     cols.truncate(t.columns.len());
     for c in cols.iter_mut() {
-        let mut k = 0;
-        c.times.retain(|_| (keep[k], k += 1).0);
-        let mut k = 0;
-        c.values.retain(|_| (keep[k], k += 1).0);
-        let mut k = 0;
-        c.lines.retain(|_| (keep[k], k += 1).0);
-        c.dropped += keep.iter().filter(|k| !**k).count();
+        c.keep(&keep);
     }
     anyhow::ensure!(cols[0].values.len() >= 2, "{}: fewer than two valid truth samples", cols[0].file);
     if t.kind == "latlon" && cols.len() == 2 {

@@ -131,18 +131,25 @@ impl Sources {
     }
 }
 
+impl Column {
+    /// Keeps the samples where `keep` is true, counting the others as dropped.
+    pub fn keep(&mut self, keep: &[bool]) {
+        let mut k = 0;
+        self.times.retain(|_| (keep[k], k += 1).0);
+        let mut k = 0;
+        self.values.retain(|_| (keep[k], k += 1).0);
+        let mut k = 0;
+        self.lines.retain(|_| (keep[k], k += 1).0);
+        self.dropped += keep.iter().filter(|k| !**k).count();
+    }
+}
+
 /// Drops every sample (across the stream's columns) with a value outside `[min, max]`.
 fn drop_outside(columns: &mut [Column], min: f64, max: f64) {
     let Some(n) = columns.first().map(|c| c.values.len()) else { return };
     let keep: Vec<bool> = (0..n).map(|k| columns.iter().all(|c| (min..=max).contains(&c.values[k]))).collect();
     for c in columns.iter_mut() {
-        let mut k = 0;
-        c.times.retain(|_| (keep[k], k += 1).0);
-        let mut k = 0;
-        c.values.retain(|_| (keep[k], k += 1).0);
-        let mut k = 0;
-        c.lines.retain(|_| (keep[k], k += 1).0);
-        c.dropped += keep.iter().filter(|k| !**k).count();
+        c.keep(&keep);
     }
 }
 
