@@ -55,8 +55,9 @@ pub fn process_group(leader: u32) -> Guard {
     Guard(k)
 }
 
-/// The paths registered now (for tests).
-pub fn registered_paths() -> Vec<PathBuf> {
+/// The paths registered now.
+#[cfg(test)]
+fn registered_paths() -> Vec<PathBuf> {
     registered().paths.iter().map(|(_, p)| p.clone()).collect()
 }
 

@@ -257,7 +257,7 @@ impl Sweep {
             None => ("false", String::new(), String::new()),
         };
         let prefix = format!("{fingerprint},{k}/{n},{r},{id},{},{seed},{},{},{},{},{}", sm.label, g("k1"), g("k2"), g("k3"), g("k4"), g("kb"));
-        let periods = periods_until_stop(run, &sm.mission, &sm.truth);
+        let periods = periods_before(run, stop.as_ref(), &sm.mission, &sm.truth);
         let tail = format!("{stopped},{at},{reason},{}", self.runs());
         if periods.is_empty() {
             return format!("{prefix},,,,,,,,{tail},0\n");
@@ -285,27 +285,36 @@ pub struct FixPeriod {
 /// The fix periods a run reached before it stopped ([`stop_of`]): every study measures a run
 /// only up to there, so no non-finite number is ever reported.
 pub fn periods_until_stop(run: &Run, mission: &Mission, truth: &Truth) -> Vec<FixPeriod> {
-    match stop_of(run) {
-        Some((index, _)) if run.failure.is_none() => {
-            let mut cut = run.clone();
-            cut.states.rows.truncate(index);
-            fix_periods(&cut, mission, truth)
-        }
-        _ => fix_periods(run, mission, truth),
-    }
+    periods_before(run, stop_of(run).as_ref(), mission, truth)
+}
+
+/// The fix periods before `stop` (a filter's own stop has no rows after it already; a
+/// non-finite state's row and those after it are not measured).
+fn periods_before(run: &Run, stop: Option<&(usize, String)>, mission: &Mission, truth: &Truth) -> Vec<FixPeriod> {
+    let rows = match stop {
+        Some((index, _)) if run.failure.is_none() => *index,
+        _ => run.states.rows.len(),
+    };
+    fix_periods_within(run, rows, mission, truth)
 }
 
 /// The fix periods a run reached (a period starts at a fix more than 1.5 s after the last).
 pub fn fix_periods(run: &Run, mission: &Mission, truth: &Truth) -> Vec<FixPeriod> {
+    fix_periods_within(run, run.states.rows.len(), mission, truth)
+}
+
+/// [`fix_periods`] over the run's first `rows` rows.
+fn fix_periods_within(run: &Run, rows: usize, mission: &Mission, truth: &Truth) -> Vec<FixPeriod> {
+    let rows = &run.states.rows[..rows.min(run.states.rows.len())];
     let error = |k: usize| -> Option<(f64, f64)> {
-        let row = run.states.rows.get(k)?;
+        let row = rows.get(k)?;
         let (n, e) = truth.positions.get(k).copied().flatten()?;
         Some((row.values[column::NORTH]? - n, row.values[column::EAST]? - e))
     };
     let mut out = vec![];
     let (mut last_fix, mut leg): (f64, Vec<f64>) = (f64::NEG_INFINITY, vec![]);
     for (k, record) in mission.records.iter().enumerate() {
-        if k >= run.states.rows.len() {
+        if k >= rows.len() {
             break;
         }
         if !record.gps_fix() {
