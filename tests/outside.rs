@@ -202,6 +202,19 @@ fn the_executed_cpp_original_as_an_outside_implementation_is_cpp_new_bit_for_bit
     }
 }
 
+/// Whether the processes with this marker in their command line are gone within 10 s (a
+/// killed process leaves /proc a moment after the signal).
+fn gone(marker: &str) -> bool {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    while alive(marker) {
+        if std::time::Instant::now() > deadline {
+            return false;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    true
+}
+
 /// Whether a process with this command line (a marker argument) is still alive.
 fn alive(marker: &str) -> bool {
     std::fs::read_dir("/proc").into_iter().flatten().flatten().any(|e| std::fs::read(e.path().join("cmdline")).is_ok_and(|c| String::from_utf8_lossy(&c).contains(marker)))
@@ -233,12 +246,12 @@ fn an_outside_program_runs_under_limits_and_leaves_nothing_behind() {
     let took = started.elapsed();
     assert_eq!(hung.status.code(), Some(2), "{}", text(&hung));
     assert!(text(&hung).contains("did not finish within 1.5 s") && took < std::time::Duration::from_secs(60), "{took:?}: {}", text(&hung));
-    assert!(!alive(&hanging), "the hanging program was stopped");
+    assert!(gone(&hanging), "the hanging program was stopped");
     let started = std::time::Instant::now();
     let left = sans_with(&file, &["run", "--quiet", "--impl", "exec:leave", "--mission", m, "--out", out.to_str().unwrap()]);
     assert_eq!(left.status.code(), Some(0), "{}", text(&left));
     assert!(started.elapsed() < std::time::Duration::from_secs(60), "not waiting for the child holding stderr");
-    assert!(!alive(&leftover), "the child it left was stopped");
+    assert!(gone(&leftover), "the child it left was stopped");
     std::fs::write(&out, "precious").unwrap();
     let rows = sans_with(&file, &["run", "--impl", "exec:short", "--mission", m, "--out", out.to_str().unwrap()]);
     assert_eq!(rows.status.code(), Some(1), "{}", text(&rows));
@@ -288,7 +301,7 @@ fn an_interrupted_command_stops_its_programs_and_removes_what_it_staged() {
         let status = child.wait().unwrap();
         assert_eq!(status.code(), Some(code), "SIG{signal}");
         assert_eq!(staged(), 0, "SIG{signal}: the staged report was removed");
-        assert!(!alive(&marker), "SIG{signal}: the program was stopped");
+        assert!(gone(&marker), "SIG{signal}: the program was stopped");
         assert!(!report.exists());
     }
 }

@@ -46,13 +46,19 @@ pub fn path(path: &Path) -> Guard {
     Guard(k)
 }
 
-/// Registers an outside program's process group (its leader's pid), killed on a signal.
-pub fn process_group(leader: u32) -> Guard {
+/// Starts `command` as the leader of its own process group and registers the group, killed
+/// on a signal. The spawn happens under the registry's lock, so a signal's clean-up either
+/// comes first (and exits before the program starts) or kills it: no program is started
+/// unregistered while the clean-up runs.
+pub fn spawn_in_group(command: &mut std::process::Command) -> std::io::Result<(std::process::Child, Guard)> {
+    #[cfg(unix)]
+    std::os::unix::process::CommandExt::process_group(command, 0);
     let mut r = registered();
+    let child = command.spawn()?;
     let k = r.next;
     r.next += 1;
-    r.groups.push((k, leader));
-    Guard(k)
+    r.groups.push((k, child.id()));
+    Ok((child, Guard(k)))
 }
 
 /// The paths registered now.

@@ -161,12 +161,10 @@ impl Outside {
         let (stdout, stderr) = (scratch.join(".sans-stdout"), scratch.join(".sans-stderr"));
         let file = |p: &Path| std::fs::File::create(p).with_context(|| format!("cannot write {}", p.display()));
         command.current_dir(scratch).stdout(file(&stdout)?).stderr(file(&stderr)?);
-        #[cfg(unix)]
-        std::os::unix::process::CommandExt::process_group(command, 0);
-        let mut child = command.spawn().with_context(|| format!("{id}: cannot run `{}` (declared in {declared})", self.0.command[0]))?;
+        let (mut child, group) = crate::cleanup::spawn_in_group(command).with_context(|| format!("{id}: cannot run `{}` (declared in {declared})", self.0.command[0]))?;
         let limit = TIMEOUT_OVERRIDE.get().copied().unwrap_or(self.0.timeout);
         let status = {
-            let _group = crate::cleanup::process_group(child.id());
+            let _group = group;
             let status = wait_at_most(&mut child, limit);
             // Whatever it started and left running goes with it.
             crate::cleanup::kill_group(child.id());
