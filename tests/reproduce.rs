@@ -24,6 +24,11 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
         assert!(["**confirmed**", "**refuted**", "**mixed**"].iter().any(|v| row.contains(v)), "a verdict: {row}");
     }
     assert!(claims.contains("over 20 seeds"), "noise claims say how many draws");
+    // Every threshold a rule names is in the THRESHOLDS table with its source.
+    for t in &sans_oracle::claims::THRESHOLDS {
+        assert!(claims.contains(&format!("| {} | {} | {} |", t.word, t.value, t.source)), "{}", t.word);
+    }
+    assert!(rows.iter().filter(|r| r.contains("THRESHOLDS")).count() > 0);
     // Each verdict's inputs: every noise-free figure the evidence quotes as `A-N [e1, e2, …]`
     // lists that figure's surfacing errors, recomputed here from its caption's run.
     let mut quoted = 0;
@@ -45,7 +50,8 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
         let row = five.lines().find(|l| l.starts_with(&format!("| {level} |"))).unwrap_or_else(|| panic!("no row for {level}"));
         let cells: Vec<&str> = row.trim_end_matches(" |").split(" | ").collect();
         assert_eq!(cells.len(), 7, "{row}");
-        assert!(["no", "**yes**"].contains(&cells[4]) && ["no", "**yes**"].contains(&cells[6]), "{row}");
+        assert!(["no", "**yes**", "undecided"].contains(&cells[4]) && ["no", "**yes**", "undecided"].contains(&cells[6]), "{row}");
+        assert!(five.contains(&format!("- {level}: K3 = ")), "the paired comparisons of {level}");
     }
     assert_eq!(run().0, claims, "deterministic for a seed range");
     let o = common::sans().args(["reproduce", "--seeds", "5..1", "--out", out.to_str().unwrap()]).output().unwrap();

@@ -9,10 +9,11 @@ use std::fmt::Write as _;
 
 use sans_reference::noise::{NoiseModel, SensorNoise};
 
-use crate::claims::perceptible;
+use crate::claims::{perceptible_band, ALPHA};
 use crate::gains::GainOverrides;
 use crate::implementations::RunOptions;
 use crate::mission::Mission;
+use crate::paired::{holm, paired, Change, Paired};
 use crate::registry::lookup;
 use crate::segments::thesis_trajectory;
 use crate::simulate::{sim_ref_with_truth, Current};
@@ -50,37 +51,60 @@ fn missions(level: usize, seeds: &[u64]) -> anyhow::Result<Vec<(Mission, Truth)>
         .collect()
 }
 
-/// The median over the missions of the mean fix-period error, with its 95 % interval.
-fn objective(gains: [f64; 3], missions: &[(Mission, Truth)]) -> anyhow::Result<(f64, f64, f64)> {
+/// Each mission's mean fix-period error (infinite where the run failed), in seed order.
+fn scores(gains: [f64; 3], missions: &[(Mission, Truth)]) -> anyhow::Result<Vec<f64>> {
     let [k1, k3, k4] = gains;
     let g = GainOverrides::parse(&format!("k1={k1},k2={k1},k3={k3},k4={k4}"))?;
-    let scores: Vec<f64> = missions
+    missions
         .par_iter()
         .map(|(m, truth)| {
             let run = lookup("lisp-new")?.run(m, &g, RunOptions::default())?;
             let errors: Vec<f64> = fix_periods(&run, m, truth).iter().map(|p| p.error).collect();
             Ok(if run.failure.is_some() || errors.is_empty() { f64::INFINITY } else { errors.iter().sum::<f64>() / errors.len() as f64 })
         })
-        .collect::<anyhow::Result<_>>()?;
-    Ok(median_with_interval(&scores))
+        .collect()
+}
+
+/// Whether one gain matters at a level: every other value of it against the best's, paired
+/// over the seeds, the others at the level's best.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Matters {
+    pub change: Change,
+    /// (other value, comparison other − best, Holm-adjusted p, band ft).
+    pub tests: Vec<(f64, Paired, f64, f64)>,
+}
+
+impl Matters {
+    /// Perceptible if some value differs perceptibly from the best's, not perceptible if none
+    /// may (THRESHOLDS: stabilized; perceptible, noisy), undecided otherwise.
+    pub fn judge(best: &[f64], others: &[(f64, Vec<f64>)]) -> Matters {
+        let best_median = median_with_interval(best).0;
+        let compared: Vec<(f64, Paired, f64)> = others.iter().map(|(k, v)| (*k, paired(v, best), perceptible_band(median_with_interval(v).0, best_median))).collect();
+        let adjusted = holm(&compared.iter().map(|c| c.1.p).collect::<Vec<_>>());
+        let tests: Vec<(f64, Paired, f64, f64)> = compared.into_iter().zip(adjusted).map(|((k, c, band), q)| (k, c, q, band)).collect();
+        let changes: Vec<Change> = tests.iter().map(|(_, c, q, band)| c.change(*q, ALPHA, *band)).collect();
+        let change = if changes.contains(&Change::Perceptible) {
+            Change::Perceptible
+        } else if changes.iter().all(|c| *c == Change::NotPerceptible) {
+            Change::NotPerceptible
+        } else {
+            Change::Undecided
+        };
+        Matters { change, tests }
+    }
 }
 
 /// One level's answer: the best gains and how much K3 and K4 move the objective there.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LevelResult {
     pub level: usize,
-    /// `(K1 = K2, K3, K4)` and its median with interval.
+    /// `(K1 = K2, K3, K4)` and its median with its 95 % CI.
     pub best: ([f64; 3], (f64, f64, f64)),
     /// The medians over K3 at the best K1 and K4, and over K4 at the best K1 and K3.
     pub over_k3: Vec<(f64, f64)>,
     pub over_k4: Vec<(f64, f64)>,
-}
-
-impl LevelResult {
-    /// Whether a gain's values change the median perceptibly (claims' rule).
-    fn matters(medians: &[(f64, f64)]) -> bool {
-        medians.iter().any(|a| medians.iter().any(|b| perceptible(&[a.1], &[b.1])))
-    }
+    pub k3: Matters,
+    pub k4: Matters,
 }
 
 /// Every level over `seeds`.
@@ -94,36 +118,48 @@ fn level_result(level: usize, seeds: &[u64]) -> anyhow::Result<LevelResult> {
     for k1 in K1 {
         for k3 in K3 {
             for k4 in K4 {
-                all.push(([k1, k3, k4], objective([k1, k3, k4], &missions)?));
+                let s = scores([k1, k3, k4], &missions)?;
+                all.push(([k1, k3, k4], median_with_interval(&s), s));
             }
         }
     }
-    let best = *all.iter().fold(&all[0], |b, e| if e.1 .0 < b.1 .0 { e } else { b });
+    let best = all.iter().fold(&all[0], |b, e| if e.1 .0 < b.1 .0 { e } else { b });
     let [k1, k3, k4] = best.0;
-    let at = |g: [f64; 3]| all.iter().find(|e| e.0 == g).expect("on the grid").1 .0;
-    let over_k3 = K3.iter().map(|&k| (k, at([k1, k, k4]))).collect();
-    let over_k4 = K4.iter().map(|&k| (k, at([k1, k3, k]))).collect();
-    Ok(LevelResult { level, best, over_k3, over_k4 })
+    let at = |g: [f64; 3]| all.iter().find(|e| e.0 == g).expect("on the grid");
+    let over = |values: &[f64], g: &dyn Fn(f64) -> [f64; 3]| -> (Vec<(f64, f64)>, Matters) {
+        let others: Vec<(f64, Vec<f64>)> = values.iter().filter(|&&k| at(g(k)).0 != best.0).map(|&k| (k, at(g(k)).2.clone())).collect();
+        (values.iter().map(|&k| (k, at(g(k)).1 .0)).collect(), Matters::judge(&best.2, &others))
+    };
+    let (over_k3, m3) = over(&K3, &|k| [k1, k, k4]);
+    let (over_k4, m4) = over(&K4, &|k| [k1, k3, k]);
+    Ok(LevelResult { level, best: (best.0, best.1), over_k3, over_k4, k3: m3, k4: m4 })
 }
 
 /// CLAIMS.md's section for the question.
 pub fn markdown(results: &[LevelResult], seeds: usize) -> String {
     let mut md = format!(
-        "\n## Chapter V's question: with log and GPS noise, do K3 and K4 matter?\n\n`lisp-new` on `sim-ref` missions (the thesis's trajectory, current 0.5 N / 1.0 E, its uniform IMU and compass noise, plus each level's log and GPS noise), {seeds} seeds per level, against the simulator's true track. Objective: the median over the seeds of each run's mean error just before its fix periods, with its order-statistic 95 % interval. Grid: K1 = K2 ∈ {{0.1, 0.4, 0.8}}, K3 ∈ {{0.1, 0.5, 0.7}}, K4 ∈ {{0.3, 0.7}}. A gain *matters* when two of its values, the others at the level's best, differ by more than 1 ft and 10 %.\n\n| noise level | best K1 = K2, K3, K4 | median (ft) [95 %] | over K3 0.1 / 0.5 / 0.7 | K3 matters | over K4 0.3 / 0.7 | K4 matters |\n|---|---|---|---|---|---|---|\n"
+        "\n## Chapter V's question: with log and GPS noise, do K3 and K4 matter?\n\n`lisp-new` on `sim-ref` missions (the thesis's trajectory, current 0.5 N / 1.0 E, its uniform IMU and compass noise, plus each level's log and GPS noise), {seeds} seeds per level, against the simulator's true track. Objective: the median over the seeds of each run's mean error just before its fix periods, with the 95 % CI of the median (order statistics). Grid: K1 = K2 ∈ {{0.1, 0.4, 0.8}}, K3 ∈ {{0.1, 0.5, 0.7}}, K4 ∈ {{0.3, 0.7}}. A gain *matters* when, the others at the level's best, some other value of it is perceptibly worse than the best's, paired over the seeds (sign test, Holm over that gain's comparisons, the 95 % CI of the median difference beyond the perceptible band; THRESHOLDS); *no* when every CI lies inside the band; *undecided* otherwise.\n\n| noise level | best K1 = K2, K3, K4 | median (ft) [95 % CI] | over K3 0.1 / 0.5 / 0.7 | K3 matters | over K4 0.3 / 0.7 | K4 matters |\n|---|---|---|---|---|---|---|\n"
     );
     let list = |v: &[(f64, f64)]| v.iter().map(|(_, m)| format!("{m:.2}")).collect::<Vec<_>>().join(" / ");
+    let yes = |m: &Matters| match m.change {
+        Change::Perceptible => "**yes**",
+        Change::NotPerceptible => "no",
+        Change::Undecided => "undecided",
+    };
     for r in results {
         let ([k1, k3, k4], (median, low, high)) = r.best;
-        let yes = |b: bool| if b { "**yes**" } else { "no" };
-        let _ = writeln!(
-            md,
-            "| {} | {k1}, {k3}, {k4} | {median:.2} [{low:.2}, {high:.2}] | {} | {} | {} | {} |",
-            LEVELS[r.level].0,
-            list(&r.over_k3),
-            yes(LevelResult::matters(&r.over_k3)),
-            list(&r.over_k4),
-            yes(LevelResult::matters(&r.over_k4))
-        );
+        let _ = writeln!(md, "| {} | {k1}, {k3}, {k4} | {median:.2} [{low:.2}, {high:.2}] | {} | {} | {} | {} |", LEVELS[r.level].0, list(&r.over_k3), yes(&r.k3), list(&r.over_k4), yes(&r.k4));
+    }
+    md.push_str("\nThe paired comparisons (other value − the best's, seeds the best beat / seeds compared, median difference [95 % CI], Holm-adjusted p, band):\n\n");
+    for r in results {
+        let tests = |name: &str, m: &Matters| {
+            m.tests
+                .iter()
+                .map(|(k, c, q, band)| format!("{name} = {k}: {}/{}, {:+.2} ft [{:+.2}, {:+.2}], p = {q:.1e}, ±{band:.2} ft", c.a_higher, c.n, c.median, c.low, c.high))
+                .collect::<Vec<_>>()
+                .join("; ")
+        };
+        let _ = writeln!(md, "- {}: {}; {}", LEVELS[r.level].0, tests("K3", &r.k3), tests("K4", &r.k4));
     }
     md
 }
@@ -137,7 +173,17 @@ mod tests {
         let m = model(2, 5);
         assert_eq!((m.seed, m.water_speed.gaussian, m.water_speed.bias, m.gps.north.gaussian, m.gps.east.gaussian), (5, 0.3, 0.15, 10.0, 10.0));
         assert_eq!(model(0, 5), NoiseModel::thesis(5));
-        assert!(LevelResult::matters(&[(0.1, 10.0), (0.5, 12.0)]));
-        assert!(!LevelResult::matters(&[(0.1, 10.0), (0.5, 10.5), (0.7, 10.9)]));
+    }
+
+    #[test]
+    fn a_gain_matters_by_the_paired_rule() {
+        let best = vec![10.0; 30];
+        let worse: Vec<f64> = (0..30).map(|i| 13.0 + 0.01 * i as f64).collect();
+        let close: Vec<f64> = (0..30).map(|i| 10.2 + 0.01 * i as f64).collect();
+        assert_eq!(Matters::judge(&best, &[(0.1, worse.clone()), (0.5, close.clone())]).change, Change::Perceptible, "3 ft on every seed, beyond the 1.3-ft band");
+        assert_eq!(Matters::judge(&best, &[(0.5, close.clone())]).change, Change::NotPerceptible, "0.2–0.5 ft, inside the 1-ft band");
+        let m = Matters::judge(&best[..5], &[(0.1, worse[..5].to_vec())]);
+        assert_eq!(m.change, Change::Undecided, "5 seeds: p = 1/16 does not reject");
+        assert_eq!((m.tests[0].1.a_higher, m.tests[0].1.n), (5, 5));
     }
 }

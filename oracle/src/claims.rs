@@ -1,19 +1,89 @@
 //! The claims of the thesis's chapter IV, each judged by a stated rule on measured surfacing
-//! errors (the error just before each period of GPS fixes, against the truth).
+//! errors (the error just before each period of GPS fixes, against the truth). Every
+//! threshold a rule uses is in [`THRESHOLDS`] with the thesis's word it stands for and where
+//! its value comes from; CLAIMS.md prints that table.
 
 use std::fmt::Write as _;
 
+use crate::paired::{holm, paired, Change, Paired};
 use crate::reproduce::{median_and_spread, Claim, Figure, NoiseStudy};
 
 /// A change is perceptible when some surfacing error moves by more than this many feet and by
-/// more than [`PERCEPTIBLE_SHARE`] of its value (the thesis judged by eye on plots of a few
-/// hundred feet).
+/// more than [`PERCEPTIBLE_SHARE`] of its value (see [`THRESHOLDS`]).
 pub const PERCEPTIBLE_FT: f64 = 1.0;
 pub const PERCEPTIBLE_SHARE: f64 = 0.10;
+
+/// "About" a number of the thesis: within this share of it (see [`THRESHOLDS`]).
+pub const ABOUT_SHARE: f64 = 0.30;
+
+/// The level of every paired test, after Holm's correction over the comparisons one verdict
+/// combines.
+pub const ALPHA: f64 = 0.05;
+
+/// One threshold of the rules: the thesis's word, the value it is given, and its source.
+pub struct Threshold {
+    pub word: &'static str,
+    pub value: &'static str,
+    pub source: &'static str,
+}
+
+/// Every threshold the claims' rules use (CLAIMS.md prints them).
+pub const THRESHOLDS: [Threshold; 7] = [
+    Threshold {
+        word: "perceptible, perceptibly, visibly; significantly (noise-free runs)",
+        value: "a surfacing error moves by more than 1 ft and by more than 10 % of the larger",
+        source: "ours, one rule for every such word: the thesis judged by eye on Appendix A's track plots, whose axes span hundreds of feet, so a foot is below a plotted line's width; the 10 % keeps a foot on a 50-ft error from counting",
+    },
+    Threshold {
+        word: "significantly, best, lower (noisy runs)",
+        value: "paired over the seeds: sign test p < 0.05 after Holm's correction over the verdict's comparisons, and the 95 % CI of the median difference excluding 0",
+        source: "ours: the statistician's convention; every gain set runs on the same seeds, so the comparison is paired",
+    },
+    Threshold {
+        word: "stabilized; perceptible (noisy runs)",
+        value: "the 95 % CI of the median paired difference lies inside (not stabilized: beyond, with the test rejecting) ± the perceptible band, max(1 ft, 10 % of the larger median)",
+        source: "ours: the perceptible rule above applied to the paired difference, with the CI saying whether 200 seeds can tell",
+    },
+    Threshold {
+        word: "about (\"about 25 feet\", \"about 10 feet\")",
+        value: "within 30 % of the thesis's number",
+        source: "ours: the thesis rounds numbers read off one draw's plot (\"about 50 … about 20\"); 30 % is ±7.5 ft at 25 ft",
+    },
+    Threshold {
+        word: "underdamping, with consequent overshoot; quite far off",
+        value: "a later surfacing's error perceptibly above the first",
+        source: "the thesis's words (\"underdamping, with consequent overshoot\"): an error that grows from one fix to the next instead of settling; perceptible by the first rule",
+    },
+    Threshold {
+        word: "small, although perceptible",
+        value: "perceptible, and a smaller change in feet than the original variant's between the same gains",
+        source: "the thesis sets the new variant's \"small\" effect against the original's \"quite far off\"",
+    },
+    Threshold {
+        word: "acceptable",
+        value: "every surfacing reached with a finite error, and the last at most twice the first",
+        source: "ours: the thesis does not define it; read as a filter that neither stops nor runs away",
+    },
+];
 
 /// Whether `b` differs perceptibly from `a`, surfacing by surfacing.
 pub fn perceptible(a: &[f64], b: &[f64]) -> bool {
     a.iter().zip(b).any(|(x, y)| (x - y).abs() > PERCEPTIBLE_FT && (x - y).abs() > PERCEPTIBLE_SHARE * x.abs().max(y.abs()))
+}
+
+/// The band a paired median difference between two settings must leave to be perceptible.
+pub fn perceptible_band(median_a: f64, median_b: f64) -> f64 {
+    PERCEPTIBLE_FT.max(PERCEPTIBLE_SHARE * median_a.abs().max(median_b.abs()))
+}
+
+/// Whether `value` is "about" the thesis's `number`.
+pub fn about(value: f64, number: f64) -> bool {
+    (value - number).abs() <= ABOUT_SHARE * number
+}
+
+/// Underdamping: a later surfacing's error perceptibly above the first.
+pub fn overshoots(errors: &[f64]) -> bool {
+    errors.split_first().is_some_and(|(first, rest)| rest.iter().any(|e| e > first && perceptible(&[*first], &[*e])))
 }
 
 /// The figures' surfacing errors, by figure id.
@@ -117,26 +187,69 @@ fn new_against_original(e: &Errors) -> anyhow::Result<Claim> {
 }
 
 fn k3(e: &Errors) -> anyhow::Result<Vec<Claim>> {
-    let change = |a: &str, b: &str| -> anyhow::Result<f64> { Ok(mean(e.get(b)?) / mean(e.get(a)?)) };
+    let change = |a: &str, b: &str| -> anyhow::Result<(f64, bool)> { Ok((mean(e.get(b)?) - mean(e.get(a)?), perceptible(e.get(a)?, e.get(b)?))) };
     let (new_lisp, new_cpp, old_lisp) = (change("A-5", "A-8")?, change("A-7", "A-10")?, change("A-6", "A-11")?);
-    let small = (0.5..=1.5).contains(&new_lisp) && (0.5..=1.5).contains(&new_cpp);
-    let under = old_lisp >= 2.0;
+    let at_tenth = ["A-11", "A-12", "A-13", "A-14"];
+    let overshoot_at_tenth: Vec<&str> = at_tenth.iter().copied().filter(|id| e.get(id).is_ok_and(overshoots)).collect();
+    let parts = [new_lisp.1 && new_cpp.1, new_lisp.0.abs() < old_lisp.0.abs() && new_cpp.0.abs() < old_lisp.0.abs(), old_lisp.1 && !overshoot_at_tenth.is_empty()];
     let first = Claim {
         quote: "Assigning the value 0.1 to K3 instead of the preset value 0.5 in the new filter version seems to have a small, although perceptible effect. The old version, however, showed a performance that could be interpreted as underdamping […] The estimated position at GPS fix time was quite far off",
         figures: "A-8, A-10 against A-5, A-7; A-11 to A-14 against A-6",
-        evidence: format!("mean surfacing error at K3 = 0.1 over K3 = 0.5: new LISP {new_lisp:.2}×, new C++ {new_cpp:.2}×, original LISP {old_lisp:.2}× (A-11 [{}] vs A-6 [{}])", list(e.get("A-11")?), list(e.get("A-6")?)),
-        verdict: match (small, under) { (true, true) => "confirmed", (false, false) => "refuted", _ => "mixed" },
-        rule: "confirmed if the new variant's mean surfacing error changes by at most ±50 % and the original's at least doubles",
+        evidence: format!(
+            "change of the mean surfacing error from K3 = 0.5 to 0.1: new LISP {:+.1} ft (A-5 [{}] → A-8 [{}]{}), new C++ {:+.1} ft (A-7 [{}] → A-10 [{}]{}), original LISP {:+.1} ft (A-6 [{}] → A-11 [{}]{}); overshoot at K3 = 0.1 in {}",
+            new_lisp.0,
+            list(e.get("A-5")?),
+            list(e.get("A-8")?),
+            if new_lisp.1 { ", perceptible" } else { "" },
+            new_cpp.0,
+            list(e.get("A-7")?),
+            list(e.get("A-10")?),
+            if new_cpp.1 { ", perceptible" } else { "" },
+            old_lisp.0,
+            list(e.get("A-6")?),
+            list(e.get("A-11")?),
+            if old_lisp.1 { ", perceptible" } else { "" },
+            if overshoot_at_tenth.is_empty() { "none of A-11 … A-14".to_string() } else { overshoot_at_tenth.join(", ") },
+        ),
+        verdict: all_some_none(&parts),
+        rule: "three parts, each by THRESHOLDS: the new variant's change perceptible in both ports; \"small\": smaller in feet than the original's; the original's change perceptible with an overshoot (\"underdamping\") in some of A-11 … A-14. Confirmed if all three hold, refuted if none, mixed otherwise",
     };
-    let (n, o) = (mean(e.get("A-15")?) + mean(e.get("A-17")?), mean(e.get("A-16")?) + mean(e.get("A-18")?));
-    let second = Claim {
+    // "The effect is gone" has two readings: chapter V says of the same figures "with K3 set to
+    // a high value, 0.7, the performance is quite similar" (new against original); the effect
+    // of the sentence before it is the original's underdamping.
+    let pairs = [("A-15", "A-16"), ("A-17", "A-18")];
+    let mut similar = unperceptible("At K3 = 0.7, the effect is gone.", "reading 1, chapter V's \"quite similar\": A-15 against A-16, A-17 against A-18", &pairs, e)?;
+    similar.evidence = format!("{} (the other reading is the next row)", similar.evidence);
+    let overshoot_at_seven: Vec<&str> = ["A-16", "A-18"].into_iter().filter(|id| e.get(id).is_ok_and(overshoots)).collect();
+    let gone = Claim {
         quote: "At K3 = 0.7, the effect is gone.",
-        figures: "A-15 to A-18",
-        evidence: format!("mean surfacing error at K3 = 0.7: new {:.1} ft, original {:.1} ft (LISP and C++ averaged)", n / 2.0, o / 2.0),
-        verdict: if o <= 1.25 * n { "confirmed" } else { "refuted" },
-        rule: "confirmed if the original variant's mean surfacing error at K3 = 0.7 is within 25 % of the new variant's",
+        figures: "reading 2, the original's underdamping: A-16, A-18 against A-11 … A-14",
+        evidence: format!(
+            "overshoot (a later surfacing perceptibly above the first) at K3 = 0.1 in {}; at K3 = 0.7 in {} (A-16 [{}], A-18 [{}]) (the other reading is the row above)",
+            if overshoot_at_tenth.is_empty() { "none".to_string() } else { overshoot_at_tenth.join(", ") },
+            if overshoot_at_seven.is_empty() { "none".to_string() } else { overshoot_at_seven.join(", ") },
+            list(e.get("A-16")?),
+            list(e.get("A-18")?)
+        ),
+        verdict: if overshoot_at_tenth.is_empty() {
+            "mixed"
+        } else if overshoot_at_seven.is_empty() {
+            "confirmed"
+        } else {
+            "refuted"
+        },
+        rule: "confirmed if the original variant overshoots (THRESHOLDS: underdamping) at K3 = 0.1 in some of A-11 … A-14 and in neither A-16 nor A-18 at K3 = 0.7; refuted if it still overshoots at 0.7; mixed if there was no overshoot to lose",
     };
-    Ok(vec![first, second])
+    Ok(vec![first, similar, gone])
+}
+
+/// "confirmed" when every part holds, "refuted" when none does, "mixed" otherwise.
+fn all_some_none(parts: &[bool]) -> &'static str {
+    match parts.iter().filter(|p| **p).count() {
+        n if n == parts.len() => "confirmed",
+        0 => "refuted",
+        _ => "mixed",
+    }
 }
 
 fn unperceptible(quote: &'static str, figures: &'static str, pairs: &[(&str, &str)], e: &Errors) -> anyhow::Result<Claim> {
@@ -148,7 +261,13 @@ fn unperceptible(quote: &'static str, figures: &'static str, pairs: &[(&str, &st
         any |= p;
         seen.push(format!("{a} [{}] vs {b} [{}]{}", list(x), list(y), if p { " perceptible" } else { "" }));
     }
-    Ok(Claim { quote, figures, evidence: seen.join("; "), verdict: if any { "refuted" } else { "confirmed" }, rule: "confirmed if no surfacing error moves perceptibly (by more than 1 ft and 10 %)" })
+    Ok(Claim {
+        quote,
+        figures,
+        evidence: seen.join("; "),
+        verdict: if any { "refuted" } else { "confirmed" },
+        rule: "confirmed if no surfacing error moves perceptibly (THRESHOLDS: by more than 1 ft and 10 %)",
+    })
 }
 
 fn zero_best_without_noise(e: &Errors) -> anyhow::Result<Claim> {
@@ -156,8 +275,9 @@ fn zero_best_without_noise(e: &Errors) -> anyhow::Result<Claim> {
     let (mut worse, mut evidence) = (0, vec![]);
     for (zero, tenth) in pairs {
         let (z, t) = (mean(e.get(zero)?), mean(e.get(tenth)?));
-        worse += (t > 1.1 * z) as usize;
-        evidence.push(format!("{zero} {z:.1} ft vs {tenth} {t:.1} ft"));
+        let p = t > z && perceptible(&[z], &[t]);
+        worse += p as usize;
+        evidence.push(format!("{zero} {z:.1} ft vs {tenth} {t:.1} ft{}", if p { " perceptibly worse" } else { "" }));
     }
     Ok(Claim {
         quote: "both versions of the filter showed the best performance at a setting of 0.0 for both K1 and K2. Increasing this value to 0.1 led to a significantly worse performance",
@@ -170,45 +290,61 @@ fn zero_best_without_noise(e: &Errors) -> anyhow::Result<Claim> {
         } else {
             "refuted"
         },
-        rule: "confirmed if K1 = K2 = 0.1 raises the mean surfacing error by more than 10 % in every pair",
+        rule: "noise-free runs, so \"significantly\" is the perceptible rule (THRESHOLDS): confirmed if K1 = K2 = 0.1 raises the mean surfacing error perceptibly in every pair; mixed in some; refuted in none",
     })
 }
 
-/// The level of every paired test, after Holm's correction over the comparisons one verdict
-/// combines.
-pub const ALPHA: f64 = 0.05;
+/// The surfacing errors of `id` at K1 = K2 = `k`, surfacing `p`, one per seed.
+fn seed_errors(noisy: &NoiseStudy, id: &str, k: f64, p: usize) -> Vec<f64> {
+    noisy.iter().find(|((i, kk), _)| *i == id && *kk == k).map(|(_, v)| v[p].clone()).unwrap_or_default()
+}
 
-/// K1 = K2 = 0.1 against each other K of the study, per port and surfacing, paired over the
-/// seeds: (port, surfacing, other K, comparison).
-fn tenth_against_others(noisy: &NoiseStudy) -> Vec<(&'static str, usize, f64, crate::paired::Paired)> {
-    let errors = |id: &str, k: f64, p: usize| noisy.iter().find(|((i, kk), _)| *i == id && *kk == k).map(|(_, v)| v[p].clone()).unwrap_or_default();
+/// `a` against `b` at every (port, surfacing), paired over the seeds: (port, surfacing, a, b,
+/// comparison).
+fn comparisons(noisy: &NoiseStudy, pairs: &[(f64, f64)]) -> Vec<(&'static str, usize, f64, f64, Paired)> {
     let mut out = vec![];
     for id in ["lisp-new", "cpp-new"] {
         for p in 0..2 {
-            for k in [0.0, 0.2, 0.4, 0.8] {
-                out.push((id, p, k, crate::paired::paired(&errors(id, 0.1, p), &errors(id, k, p))));
+            for &(a, b) in pairs {
+                out.push((id, p, a, b, paired(&seed_errors(noisy, id, a, p), &seed_errors(noisy, id, b, p))));
             }
         }
     }
     out
 }
 
+/// One comparison as CLAIMS.md prints it.
+fn comparison_text(id: &str, p: usize, a: f64, b: f64, c: &Paired, q: f64) -> String {
+    format!("{id} s{} {a} vs {b}: {a} lower on {}/{}, median difference {:+.1} ft [{:+.1}, {:+.1}], p = {:.1e} (Holm {:.1e})", p + 1, c.a_lower, c.n, c.median, c.low, c.high, c.p, q)
+}
+
+const KS: [f64; 5] = [0.0, 0.1, 0.2, 0.4, 0.8];
+
 fn noise_claims(noisy: &NoiseStudy, seeds: usize) -> Vec<Claim> {
-    let summary = |id: &str, k: f64, p: usize| noisy.iter().find(|((i, kk), _)| *i == id && *kk == k).map(|(_, v)| median_and_spread(&v[p])).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
-    let mut evidence = vec![];
+    vec![tenth_best(noisy, seeds), stabilized(noisy, seeds)]
+}
+
+/// The medians and spreads of the study, one line per port and surfacing.
+fn spreads(noisy: &NoiseStudy) -> String {
+    let mut lines = vec![];
     for id in ["lisp-new", "cpp-new"] {
         for p in 0..2 {
-            let cells: Vec<String> = [0.0, 0.1, 0.2, 0.4, 0.8].iter().map(|k| (*k, summary(id, *k, p))).map(|(k, (m, lo, hi))| format!("K = {k}: {m:.1} [{lo:.1}, {hi:.1}]")).collect();
-            evidence.push(format!("{id}, surfacing {}: {}", p + 1, cells.join("; ")));
+            let cells: Vec<String> = KS.iter().map(|k| (*k, median_and_spread(&seed_errors(noisy, id, *k, p)))).map(|(k, (m, lo, hi))| format!("K = {k}: {m:.1} [{lo:.1}, {hi:.1}]")).collect();
+            lines.push(format!("{id}, surfacing {}: {}", p + 1, cells.join("; ")));
         }
     }
-    let comparisons = tenth_against_others(noisy);
-    let adjusted = crate::paired::holm(&comparisons.iter().map(|c| c.3.p).collect::<Vec<_>>());
+    lines.join(" · ")
+}
+
+fn tenth_best(noisy: &NoiseStudy, seeds: usize) -> Claim {
+    let median = |id: &str, k: f64, p: usize| median_and_spread(&seed_errors(noisy, id, k, p)).0;
+    let comparisons = comparisons(noisy, &[(0.1, 0.0), (0.1, 0.2), (0.1, 0.4), (0.1, 0.8)]);
+    let adjusted = holm(&comparisons.iter().map(|c| c.4.p).collect::<Vec<_>>());
     let (mut lower, mut higher, mut tests) = (0, 0, vec![]);
-    for ((id, p, k, c), q) in comparisons.iter().zip(&adjusted) {
+    for ((id, p, a, b, c), q) in comparisons.iter().zip(&adjusted) {
         lower += c.a_significantly_lower(*q, ALPHA) as usize;
         higher += c.a_significantly_higher(*q, ALPHA) as usize;
-        tests.push(format!("{id} s{} vs K = {k}: 0.1 lower on {}/{}, median difference {:+.1} ft [{:+.1}, {:+.1}], p = {:.1e} (Holm {:.1e})", p + 1, c.a_lower, c.n, c.median, c.low, c.high, c.p, q));
+        tests.push(comparison_text(id, *p, *a, *b, c, *q));
     }
     let verdict = if lower == comparisons.len() {
         "confirmed"
@@ -217,29 +353,63 @@ fn noise_claims(noisy: &NoiseStudy, seeds: usize) -> Vec<Claim> {
     } else {
         "mixed"
     };
-    let settle = ["lisp-new", "cpp-new"].iter().all(|id| [0.2, 0.4, 0.8].iter().all(|k| (17.5..=32.5).contains(&summary(id, *k, 0).0) && (7.0..=13.0).contains(&summary(id, *k, 1).0)));
-    let (z1, t1, z2, t2) = (summary("lisp-new", 0.0, 0).0, summary("lisp-new", 0.1, 0).0, summary("lisp-new", 0.0, 1).0, summary("lisp-new", 0.1, 1).0);
-    vec![
-        Claim {
-            quote: "A value of 0.1 gave the best result, decreasing the position error at the first GPS fix period from about 50 feet to about 20 feet, and at the second from about 30 feet to about 10 feet.",
-            figures: "A-31, A-32, A-36, A-37",
-            evidence: format!(
-                "over {seeds} seeds, median [spread 2.5–97.5 %], ft — {}. Paired over the seeds (sign test, 95 % CI of the median difference 0.1 − K, Holm over the {} comparisons): {}. The thesis: 50 → 20 ft and 30 → 10 ft; here `lisp-new` K = 0 → 0.1: first surfacing {z1:.1} → {t1:.1} ft, second {z2:.1} → {t2:.1} ft",
-                evidence.join(" · "),
-                comparisons.len(),
-                tests.join("; ")
-            ),
-            verdict,
-            rule: "paired over the seeds: confirmed if K1 = K2 = 0.1 is significantly lower (Holm-adjusted sign test p < 0.05 and the CI of the median difference below 0) than every other K at both surfacings for both ports; refuted if any other K is significantly lower than 0.1; mixed otherwise (not shown either way)",
-        },
-        Claim {
-            quote: "A further increase of the value of K1 and K2 between 0.2 and 1.0 approximately stabilized the error at about 25 feet at the first GPS fix period, and about 10 feet at the second",
-            figures: "A-33 to A-35, A-38 to A-40",
-            evidence: format!("medians at K1 = K2 = 0.2, 0.4, 0.8 over {seeds} seeds (see the row above)"),
-            verdict: if settle { "confirmed" } else { "refuted" },
-            rule: "confirmed if every median at K = 0.2, 0.4, 0.8 lies within 25 ± 7.5 ft (first surfacing) and 10 ± 3 ft (second), for both ports",
-        },
-    ]
+    let (z1, t1, z2, t2) = (median("lisp-new", 0.0, 0), median("lisp-new", 0.1, 0), median("lisp-new", 0.0, 1), median("lisp-new", 0.1, 1));
+    Claim {
+        quote: "A value of 0.1 gave the best result, decreasing the position error at the first GPS fix period from about 50 feet to about 20 feet, and at the second from about 30 feet to about 10 feet.",
+        figures: "A-31, A-32, A-36, A-37",
+        evidence: format!(
+            "over {seeds} seeds, median [spread 2.5–97.5 %], ft — {}. Paired over the seeds (sign test, 95 % CI of the median difference 0.1 − K, Holm over the {} comparisons): {}. The thesis: 50 → 20 ft and 30 → 10 ft; here `lisp-new` K = 0 → 0.1: first surfacing {z1:.1} → {t1:.1} ft, second {z2:.1} → {t2:.1} ft",
+            spreads(noisy),
+            comparisons.len(),
+            tests.join("; ")
+        ),
+        verdict,
+        rule: "paired over the seeds (THRESHOLDS: significantly, noisy): confirmed if K1 = K2 = 0.1 is significantly lower than every other K at both surfacings for both ports; refuted if any other K is significantly lower than 0.1; mixed otherwise (not shown either way)",
+    }
+}
+
+fn stabilized(noisy: &NoiseStudy, seeds: usize) -> Claim {
+    let median = |id: &str, k: f64, p: usize| median_and_spread(&seed_errors(noisy, id, k, p)).0;
+    let comparisons = comparisons(noisy, &[(0.2, 0.4), (0.4, 0.8)]);
+    let adjusted = holm(&comparisons.iter().map(|c| c.4.p).collect::<Vec<_>>());
+    let (mut moved, mut held, mut tests) = (0, 0, vec![]);
+    for ((id, p, a, b, c), q) in comparisons.iter().zip(&adjusted) {
+        let band = perceptible_band(median(id, *a, *p), median(id, *b, *p));
+        let change = c.change(*q, ALPHA, band);
+        moved += (change == Change::Perceptible) as usize;
+        held += (change == Change::NotPerceptible) as usize;
+        tests.push(format!("{} (band ±{band:.1} ft: {})", comparison_text(id, *p, *a, *b, c, *q), change.name()));
+    }
+    let mut off = vec![];
+    for id in ["lisp-new", "cpp-new"] {
+        for (p, number) in [(0, 25.0), (1, 10.0)] {
+            for k in [0.2, 0.4, 0.8] {
+                let m = median(id, k, p);
+                if !about(m, number) {
+                    off.push(format!("{id} s{} K = {k}: {m:.1} ft, not about {number}", p + 1));
+                }
+            }
+        }
+    }
+    let verdict = if moved > 0 || !off.is_empty() {
+        "refuted"
+    } else if held == comparisons.len() {
+        "confirmed"
+    } else {
+        "mixed"
+    };
+    Claim {
+        quote: "A further increase of the value of K1 and K2 between 0.2 and 1.0 approximately stabilized the error at about 25 feet at the first GPS fix period, and about 10 feet at the second",
+        figures: "A-33 to A-35, A-38 to A-40",
+        evidence: format!(
+            "over {seeds} seeds (medians in the row above). Paired between neighbouring K (sign test, 95 % CI of the median difference, Holm over the {} comparisons): {}. Medians against the thesis's 25 and 10 ft: {}",
+            comparisons.len(),
+            tests.join("; "),
+            if off.is_empty() { "all about them".to_string() } else { off.join("; ") }
+        ),
+        verdict,
+        rule: "paired over the seeds (THRESHOLDS: stabilized, about): confirmed if every neighbouring pair of K = 0.2, 0.4, 0.8 is not perceptibly different and every median is about 25 ft (first surfacing) and 10 ft (second), for both ports; refuted if a pair differs perceptibly or a median is not about the thesis's number; mixed otherwise",
+    }
 }
 
 fn original_stable(runs: &[(Figure, Vec<f64>)]) -> Claim {
@@ -251,7 +421,7 @@ fn original_stable(runs: &[(Figure, Vec<f64>)]) -> Claim {
         figures: "every original-variant figure",
         evidence: format!("{} original-variant runs; largest surfacing error {worst:.1} ft; every run's last surfacing error at most twice its first: {stable}", old.len()),
         verdict: if stable { "confirmed" } else { "refuted" },
-        rule: "confirmed if every original-variant run reaches every surfacing with a finite error that does not grow beyond twice the first",
+        rule: "confirmed if every original-variant run is acceptable (THRESHOLDS): every surfacing reached with a finite error, the last at most twice the first",
     }
 }
 
@@ -267,6 +437,16 @@ pub fn markdown(claims: &[Claim], seeds: &[u64]) -> String {
     );
     for (k, c) in claims.iter().enumerate() {
         let _ = writeln!(md, "| {} | \"{}\" | {} | {} | **{}** | {} |", k + 1, c.quote.replace('|', "/"), c.figures, c.evidence.replace('|', "/"), c.verdict, c.rule);
+    }
+    md.push_str(&thresholds_markdown());
+    md
+}
+
+/// The THRESHOLDS table: each word of the thesis, the value a rule gives it, and its source.
+pub fn thresholds_markdown() -> String {
+    let mut md = String::from("\n## THRESHOLDS: the rules' words, values and sources\n\n\"Ours\" marks a value this suite chose; the thesis's own words are quoted.\n\n| the thesis's word | value | source |\n|---|---|---|\n");
+    for t in &THRESHOLDS {
+        let _ = writeln!(md, "| {} | {} | {} |", t.word, t.value, t.source);
     }
     md
 }
@@ -320,7 +500,65 @@ mod tests {
         assert_eq!(noise_claims(&study(0.1, 30), 30)[0].verdict, "confirmed");
         assert_eq!(noise_claims(&study(0.4, 30), 30)[0].verdict, "refuted", "0.4 significantly lower than 0.1");
         assert_eq!(noise_claims(&study(0.1, 9), 9)[0].verdict, "mixed", "9 of 9 is p = 2⁻⁸, not significant after Holm over 16");
-        assert!(noise_claims(&study(0.1, 30), 30)[0].evidence.contains("lisp-new s1 vs K = 0: 0.1 lower on 30/30, median difference -5.0 ft [-5.0, -5.0]"));
+        assert!(noise_claims(&study(0.1, 30), 30)[0].evidence.contains("lisp-new s1 0.1 vs 0: 0.1 lower on 30/30, median difference -5.0 ft [-5.0, -5.0]"));
         assert_eq!(noise_claims(&study(0.1, 9), 9)[1].verdict, "confirmed", "25 and 12.5 ft at 0.2 … 0.8");
+    }
+
+    #[test]
+    fn about_overshoot_and_band_by_hand() {
+        assert!(about(32.5, 25.0) && !about(32.6, 25.0) && about(7.0, 10.0) && !about(6.9, 10.0), "±30 %");
+        assert!(overshoots(&[17.4, 26.1, 22.0]), "A-11's shape: 8.7 ft and 33 % above the first");
+        assert!(!overshoots(&[10.3, 3.9, 3.5]), "settling");
+        assert!(!overshoots(&[20.0, 20.9]), "under a foot");
+        assert!(!overshoots(&[]));
+        assert_eq!(perceptible_band(5.0, 8.0), 1.0, "a foot below 10 ft");
+        assert_eq!(perceptible_band(25.0, -30.0), 3.0, "10 % of the larger");
+    }
+
+    #[test]
+    fn the_k3_rules_on_synthetic_results() {
+        let mut runs = vec![];
+        let mut put = |id: &'static str, e: Vec<f64>| runs.push((fig(id, "lisp-new"), e));
+        put("A-5", vec![3.0, 3.0]);
+        put("A-7", vec![1.0, 1.0]);
+        put("A-8", vec![8.0, 8.0]);
+        put("A-10", vec![6.0, 6.0]);
+        put("A-6", vec![10.0, 5.0]);
+        put("A-11", vec![17.0, 26.0]);
+        for id in ["A-12", "A-13", "A-14", "A-15", "A-17"] {
+            put(id, vec![2.0, 2.0]);
+        }
+        put("A-16", vec![2.0, 2.0]);
+        put("A-18", vec![2.0, 2.0]);
+        let claims = k3(&Errors(&runs)).unwrap();
+        assert_eq!(claims[0].verdict, "confirmed", "new +5 ft both, original +14 ft with A-11 overshooting");
+        assert_eq!(claims[1].verdict, "confirmed", "new and original alike at 0.7");
+        assert_eq!(claims[2].verdict, "confirmed", "overshoot at 0.1, none at 0.7");
+        runs.iter_mut().find(|r| r.0.id == "A-16").unwrap().1 = vec![2.0, 9.0];
+        let claims = k3(&Errors(&runs)).unwrap();
+        assert_eq!((claims[1].verdict, claims[2].verdict), ("refuted", "refuted"), "A-16 overshoots");
+        runs.iter_mut().find(|r| r.0.id == "A-11").unwrap().1 = vec![26.0, 17.0];
+        runs.iter_mut().find(|r| r.0.id == "A-16").unwrap().1 = vec![2.0, 2.0];
+        let claims = k3(&Errors(&runs)).unwrap();
+        assert_eq!((claims[0].verdict, claims[2].verdict), ("mixed", "mixed"), "no overshoot at 0.1: two of three parts; nothing to lose");
+    }
+
+    #[test]
+    fn the_stabilized_rule_on_synthetic_results() {
+        let study = |step_ft: f64, first: f64| -> NoiseStudy {
+            let mut s = vec![];
+            for id in ["lisp-new", "cpp-new"] {
+                for (i, k) in KS.iter().enumerate() {
+                    let v: Vec<f64> = (0..30).map(|seed| first + step_ft * i as f64 + 0.01 * seed as f64).collect();
+                    s.push(((id, *k), [v.clone(), v.iter().map(|x| x / 2.5).collect()]));
+                }
+            }
+            s
+        };
+        assert_eq!(stabilized(&study(0.0, 25.0), 30).verdict, "confirmed", "flat at 25 and 10 ft");
+        assert_eq!(stabilized(&study(4.0, 20.0), 30).verdict, "refuted", "4 ft per step, beyond the band");
+        assert_eq!(stabilized(&study(0.0, 40.0), 30).verdict, "refuted", "flat, but 40 ft is not about 25");
+        let e = stabilized(&study(4.0, 20.0), 30).evidence;
+        assert!(e.contains("lisp-new s1 0.2 vs 0.4: 0.2 lower on 30/30, median difference -4.0 ft [-4.0, -4.0]") && e.contains("perceptible"), "{e}");
     }
 }

@@ -3,7 +3,8 @@
 //! differences, the 95 % CI of their median (order statistics, distribution-free), and Holm's
 //! correction where one verdict combines several comparisons.
 
-/// Two settings `a` and `b` compared over the seeds both reached (`NaN` where one did not).
+/// Two settings `a` and `b` compared over the seeds both reached (`NaN` where one did not;
+/// `INFINITY` where a run failed, which the other then beats).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Paired {
     /// Seeds compared, and on how many `a`'s error is lower, higher, equal.
@@ -28,11 +29,45 @@ impl Paired {
     pub fn a_significantly_higher(&self, p_adjusted: f64, alpha: f64) -> bool {
         p_adjusted < alpha && self.low > 0.0
     }
+
+    /// Whether the change from `b` to `a` is perceptible, judged against a `band` (ft) the
+    /// difference must leave: perceptible when the test rejects and the whole CI of the median
+    /// difference lies beyond the band, not perceptible when the whole CI lies inside it, and
+    /// undecided otherwise (too few seeds to say).
+    pub fn change(&self, p_adjusted: f64, alpha: f64, band: f64) -> Change {
+        if p_adjusted < alpha && (self.low >= band || self.high <= -band) {
+            Change::Perceptible
+        } else if self.low > -band && self.high < band {
+            Change::NotPerceptible
+        } else {
+            Change::Undecided
+        }
+    }
+}
+
+/// A paired comparison's verdict against a perceptibility band ([`Paired::change`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Change {
+    Perceptible,
+    NotPerceptible,
+    Undecided,
+}
+
+impl Change {
+    pub fn name(self) -> &'static str {
+        match self {
+            Change::Perceptible => "perceptible",
+            Change::NotPerceptible => "not perceptible",
+            Change::Undecided => "undecided",
+        }
+    }
 }
 
 /// Compares `a` with `b` seed by seed.
 pub fn paired(a: &[f64], b: &[f64]) -> Paired {
-    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).filter(|d| d.is_finite()).collect();
+    // A seed either did not reach is dropped (NaN); a run that failed (an infinite score)
+    // still counts against the other.
+    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).filter(|d| !d.is_nan()).collect();
     let (a_lower, a_higher) = (d.iter().filter(|&&x| x < 0.0).count(), d.iter().filter(|&&x| x > 0.0).count());
     let (median, low, high) = crate::tune::median_with_interval(&d);
     Paired { n: d.len(), a_lower, a_higher, median, low, high, p: sign_test(a_lower, a_higher) }
@@ -111,7 +146,19 @@ mod tests {
         assert_eq!((p.n, p.a_lower, p.a_higher), (4, 2, 1), "the NaN seed is not compared; one tie");
         assert_eq!(p.median, -0.5);
         assert_relative_eq!(p.p, sign_test(1, 2), max_relative = 1e-12);
+        let failed = paired(&[f64::INFINITY, 1.0], &[2.0, f64::INFINITY]);
+        assert_eq!((failed.n, failed.a_lower, failed.a_higher), (2, 1, 1), "a failed run loses, it is not dropped");
         let lower = paired(&[1.0; 30], &[2.0; 30]);
         assert!(lower.a_significantly_lower(lower.p, 0.05) && !lower.a_significantly_higher(lower.p, 0.05));
+    }
+
+    #[test]
+    fn a_change_against_a_band_by_hand() {
+        let c = |median: f64, low: f64, high: f64| Paired { n: 30, a_lower: 0, a_higher: 30, median, low, high, p: 1e-9 };
+        assert_eq!(c(3.0, 2.0, 4.0).change(1e-9, 0.05, 1.0), Change::Perceptible, "CI beyond +1 ft");
+        assert_eq!(c(-3.0, -4.0, -2.0).change(1e-9, 0.05, 1.0), Change::Perceptible, "CI beyond −1 ft");
+        assert_eq!(c(3.0, 2.0, 4.0).change(0.2, 0.05, 1.0), Change::Undecided, "the test does not reject");
+        assert_eq!(c(0.1, -0.5, 0.9).change(1e-9, 0.05, 1.0), Change::NotPerceptible, "CI inside ±1 ft, even if significant");
+        assert_eq!(c(0.8, 0.5, 1.5).change(1e-9, 0.05, 1.0), Change::Undecided, "CI straddles the band's edge");
     }
 }

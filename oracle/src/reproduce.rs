@@ -108,11 +108,12 @@ pub fn surfacing_errors(implementation: &str, gains: &GainOverrides, mission: &M
 }
 
 /// Median and the spread of the values: their 2.5 % and 97.5 % sample quantiles (where 95 %
-/// of the runs fall, not an interval of the median: see `tune::median_with_interval`).
+/// of the runs fall, not an interval of the median: see `tune::median_with_interval`). The
+/// median is the same statistic as there (the mean of the middle two of an even count).
 pub fn median_and_spread(values: &[f64]) -> (f64, f64, f64) {
     let values: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
     let q = |p: f64| crate::compare::quantile(&values, p).unwrap_or(f64::NAN);
-    (q(0.5), q(0.025), q(0.975))
+    (crate::tune::median_with_interval(&values).0, q(0.025), q(0.975))
 }
 
 /// The verdict of a claim and the rule that gave it.
