@@ -27,6 +27,8 @@ pub const LEVELS: [(&str, f64, f64, f64); 3] =
 pub const K1: [f64; 3] = [0.1, 0.4, 0.8];
 pub const K3: [f64; 3] = [0.1, 0.5, 0.7];
 pub const K4: [f64; 2] = [0.3, 0.7];
+/// Grid points per level.
+pub const POINTS: usize = K1.len() * K3.len() * K4.len();
 
 /// The noise model of a level for one seed.
 pub fn model(level: usize, seed: u64) -> NoiseModel {
@@ -107,12 +109,12 @@ pub struct LevelResult {
     pub k4: Matters,
 }
 
-/// Every level over `seeds`.
-pub fn study(seeds: &[u64]) -> anyhow::Result<Vec<LevelResult>> {
-    (0..LEVELS.len()).map(|level| level_result(level, seeds)).collect()
+/// Every level over `seeds`; `progress` advances by one per grid point.
+pub fn study(seeds: &[u64], progress: &indicatif::ProgressBar) -> anyhow::Result<Vec<LevelResult>> {
+    (0..LEVELS.len()).map(|level| level_result(level, seeds, progress)).collect()
 }
 
-fn level_result(level: usize, seeds: &[u64]) -> anyhow::Result<LevelResult> {
+fn level_result(level: usize, seeds: &[u64], progress: &indicatif::ProgressBar) -> anyhow::Result<LevelResult> {
     let missions = missions(level, seeds)?;
     let mut all = vec![];
     for k1 in K1 {
@@ -120,6 +122,7 @@ fn level_result(level: usize, seeds: &[u64]) -> anyhow::Result<LevelResult> {
             for k4 in K4 {
                 let s = scores([k1, k3, k4], &missions)?;
                 all.push(([k1, k3, k4], median_with_interval(&s), s));
+                progress.inc(1);
             }
         }
     }

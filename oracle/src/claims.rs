@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 
 use crate::paired::{holm, paired, Change, Paired};
-use crate::reproduce::{median_and_spread, Claim, Figure, NoiseStudy};
+use crate::reproduce::{median_and_spread, Claim, Figure, NoiseStudy, NOISY_KS as KS, NOISY_PORTS};
 
 /// A change is perceptible when some surfacing error moves by more than this many feet and by
 /// more than [`PERCEPTIBLE_SHARE`] of its value (see [`THRESHOLDS`]).
@@ -303,7 +303,7 @@ fn seed_errors(noisy: &NoiseStudy, id: &str, k: f64, p: usize) -> Vec<f64> {
 /// comparison).
 fn comparisons(noisy: &NoiseStudy, pairs: &[(f64, f64)]) -> Vec<(&'static str, usize, f64, f64, Paired)> {
     let mut out = vec![];
-    for id in ["lisp-new", "cpp-new"] {
+    for id in NOISY_PORTS {
         for p in 0..2 {
             for &(a, b) in pairs {
                 out.push((id, p, a, b, paired(&seed_errors(noisy, id, a, p), &seed_errors(noisy, id, b, p))));
@@ -318,8 +318,6 @@ fn comparison_text(id: &str, p: usize, a: f64, b: f64, c: &Paired, q: f64) -> St
     format!("{id} s{} {a} vs {b}: {a} lower on {}/{}, median difference {:+.1} ft [{:+.1}, {:+.1}], p = {:.1e} (Holm {:.1e})", p + 1, c.a_lower, c.n, c.median, c.low, c.high, c.p, q)
 }
 
-const KS: [f64; 5] = [0.0, 0.1, 0.2, 0.4, 0.8];
-
 fn noise_claims(noisy: &NoiseStudy, seeds: usize) -> Vec<Claim> {
     vec![tenth_best(noisy, seeds), stabilized(noisy, seeds)]
 }
@@ -327,7 +325,7 @@ fn noise_claims(noisy: &NoiseStudy, seeds: usize) -> Vec<Claim> {
 /// The medians and spreads of the study, one line per port and surfacing.
 fn spreads(noisy: &NoiseStudy) -> String {
     let mut lines = vec![];
-    for id in ["lisp-new", "cpp-new"] {
+    for id in NOISY_PORTS {
         for p in 0..2 {
             let cells: Vec<String> = KS.iter().map(|k| (*k, median_and_spread(&seed_errors(noisy, id, *k, p)))).map(|(k, (m, lo, hi))| format!("K = {k}: {m:.1} [{lo:.1}, {hi:.1}]")).collect();
             lines.push(format!("{id}, surfacing {}: {}", p + 1, cells.join("; ")));
@@ -381,7 +379,7 @@ fn stabilized(noisy: &NoiseStudy, seeds: usize) -> Claim {
         tests.push(format!("{} (band ±{band:.1} ft: {})", comparison_text(id, *p, *a, *b, c, *q), change.name()));
     }
     let mut off = vec![];
-    for id in ["lisp-new", "cpp-new"] {
+    for id in NOISY_PORTS {
         for (p, number) in [(0, 25.0), (1, 10.0)] {
             for k in [0.2, 0.4, 0.8] {
                 let m = median(id, k, p);
@@ -489,7 +487,7 @@ mod tests {
         // 30 seeds: 30 of 30 one way gives p = 2⁻²⁹, significant after Holm over 16.
         let study = |best: f64, seeds: usize| -> NoiseStudy {
             let mut s = vec![];
-            for id in ["lisp-new", "cpp-new"] {
+            for id in NOISY_PORTS {
                 for k in [0.0, 0.1, 0.2, 0.4, 0.8] {
                     let v = if k == best { 20.0 } else { 25.0 };
                     s.push(((id, k), [vec![v; seeds], vec![v / 2.0; seeds]]));
@@ -547,7 +545,7 @@ mod tests {
     fn the_stabilized_rule_on_synthetic_results() {
         let study = |step_ft: f64, first: f64| -> NoiseStudy {
             let mut s = vec![];
-            for id in ["lisp-new", "cpp-new"] {
+            for id in NOISY_PORTS {
                 for (i, k) in KS.iter().enumerate() {
                     let v: Vec<f64> = (0..30).map(|seed| first + step_ft * i as f64 + 0.01 * seed as f64).collect();
                     s.push(((id, *k), [v.clone(), v.iter().map(|x| x / 2.5).collect()]));

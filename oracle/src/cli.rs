@@ -1218,12 +1218,16 @@ fn sweep_merge(parts: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
 
 fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
     let seeds = crate::sweep::parse_seeds(&args.seeds)?;
-    let claims = crate::reproduce::reproduce(&args.out, &seeds)?;
+    let bar = indicatif::ProgressBar::new(crate::reproduce::steps());
+    bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} ({elapsed})").expect("a valid template"));
+    let claims = crate::reproduce::reproduce(&args.out, &seeds, &bar);
+    bar.finish_and_clear();
+    let claims = claims?;
     for (k, c) in claims.iter().enumerate() {
         let quote: String = c.quote.chars().take(90).collect();
         println!("{:>2}. {:<10} {quote}…", k + 1, c.verdict);
     }
-    eprintln!("sans reproduce: {} figures, {} claims over {} seeds -> {}", crate::reproduce::FIGURES.len() + 4, claims.len(), seeds.len(), args.out.join("CLAIMS.md").display());
+    eprintln!("sans reproduce: {} figures, {} claims over {} seeds -> {}", crate::reproduce::FIGURES.len() + 4, claims.len(), seeds.len(), args.out.join("index.html").display());
     Ok(0)
 }
 

@@ -27,6 +27,7 @@ pub mod recycled;
 pub mod registry;
 pub mod report;
 pub mod reproduce;
+pub mod reproduce_page;
 pub mod robustness;
 pub mod segments;
 pub mod shadow;

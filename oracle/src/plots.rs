@@ -57,6 +57,11 @@ impl<'a> Plot<'a> {
 
 const COLOURS: [RGBColor; 8] = [BLACK, RED, BLUE, RGBColor(0, 140, 0), MAGENTA, RGBColor(0, 150, 160), RGBColor(200, 120, 0), RGBColor(120, 120, 120)];
 const SIZE: (u32, u32) = (1200, 800);
+/// Tick labels and axis names: plotters writes 0.81 of the size asked, so 18 draws at 14.5 px
+/// on the 1200-px canvas, 11 px or more wherever the plot is shown at least 910 px wide
+/// (`tests/reproduce.rs` measures it in a browser).
+const TICK_FONT: (&str, u32) = ("sans-serif", 18);
+const AXIS_FONT: (&str, u32) = ("sans-serif", 19);
 const LEGEND_WIDTH: u32 = 280;
 
 fn err(e: impl std::fmt::Display) -> anyhow::Error {
@@ -152,7 +157,17 @@ where
     let log = |v: &f64| format!("{v:.0e}");
     let plain = |v: &f64| tick_label(*v);
     let y_format: &dyn Fn(&f64) -> String = if plot.log_y { &log } else { &plain };
-    chart.configure_mesh().x_desc(plot.x_label).y_desc(plot.y_label).x_label_formatter(&plain).y_label_formatter(y_format).light_line_style(WHITE.mix(0.0)).draw().map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(plot.x_label)
+        .y_desc(plot.y_label)
+        .x_label_formatter(&plain)
+        .y_label_formatter(y_format)
+        .label_style(TICK_FONT)
+        .axis_desc_style(AXIS_FONT)
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(err)?;
     let (_, (ymin, ymax)) = (chart.x_range(), (chart.y_range().start, chart.y_range().end));
     for &(a, b) in &plot.spans {
         chart.draw_series(std::iter::once(Rectangle::new([(a, ymin), (b, ymax)], RGBColor(120, 170, 255).mix(0.18).filled()))).map_err(err)?;
@@ -222,6 +237,103 @@ pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series:
     draw(path, &Plot { title: title.to_string(), x_label, y_label, series, equal_axes, log_y: false, markers: vec![], markers_label: "", spans: vec![], paired: false })
 }
 
+/// A quantity over many runs along one x axis: its median and a band between two quantiles.
+pub struct Band<'a> {
+    pub name: &'a str,
+    /// (x, low, median, high), x increasing.
+    pub points: Vec<(f64, f64, f64, f64)>,
+}
+
+/// Bands (shaded) with their medians (lines) against x, the surfaced `spans` shaded apart.
+pub fn band_plot(path: &Path, title: &str, x_label: &str, y_label: &str, bands: &[Band], spans: Vec<(f64, f64)>) -> anyhow::Result<()> {
+    let finite = |p: &&(f64, f64, f64, f64)| p.0.is_finite() && p.1.is_finite() && p.2.is_finite() && p.3.is_finite();
+    // The bounds come from the outline series; only the medians are drawn as lines.
+    let outline: Vec<(Series, LineStyle)> =
+        bands.iter().map(|b| (Series { name: b.name, points: b.points.iter().filter(finite).flat_map(|p| [(p.0, p.1), (p.0, p.3)]).collect() }, LineStyle::Solid)).collect();
+    let plot = Plot { spans, ..Plot::new(title.to_string(), x_label, y_label, outline) };
+    let ((x0, x1), (y0, y1)) = bounds(&plot);
+    let root = SVGBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (area, legend) = root.split_horizontally(SIZE.0 - LEGEND_WIDTH);
+    let mut chart = ChartBuilder::on(&area).caption(title, ("sans-serif", 18)).margin(12).x_label_area_size(45).y_label_area_size(80).build_cartesian_2d(x0..x1, y0..y1).map_err(err)?;
+    let plain = |v: &f64| tick_label(*v);
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_label_formatter(&plain)
+        .y_label_formatter(&plain)
+        .label_style(TICK_FONT)
+        .axis_desc_style(AXIS_FONT)
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(err)?;
+    for &(a, b) in &plot.spans {
+        chart.draw_series(std::iter::once(Rectangle::new([(a, y0), (b, y1)], RGBColor(120, 170, 255).mix(0.18).filled()))).map_err(err)?;
+    }
+    let columns = (SIZE.0 - LEGEND_WIDTH) as usize / 2;
+    for (k, band) in bands.iter().enumerate() {
+        let colour = plot.colour(k);
+        let points: Vec<(f64, f64, f64, f64)> = band.points.iter().filter(finite).copied().collect();
+        let every = points.len().div_ceil(2 * columns).max(1);
+        let kept: Vec<&(f64, f64, f64, f64)> = points.iter().step_by(every).chain(points.last()).collect();
+        let outline: Vec<(f64, f64)> = kept.iter().map(|p| (p.0, p.1)).chain(kept.iter().rev().map(|p| (p.0, p.3))).collect();
+        chart.draw_series(std::iter::once(Polygon::new(outline, colour.mix(0.2).filled()))).map_err(err)?;
+        chart.draw_series(LineSeries::new(kept.iter().map(|p| (p.0, p.2)), colour.stroke_width(2))).map_err(err)?;
+    }
+    draw_legend(&legend, &plot)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Box plots side by side, one per labelled group of values: the box from the 25 % to the 75 %
+/// quantile with the median across it, whiskers to the 5 % and 95 % (nearest rank).
+pub fn box_plot(path: &Path, title: &str, x_label: &str, y_label: &str, groups: &[(String, Vec<f64>)]) -> anyhow::Result<()> {
+    let q = |v: &[f64], p: f64| crate::compare::quantile(v, p).unwrap_or(f64::NAN);
+    let stats: Vec<[f64; 5]> = groups.iter().map(|(_, v)| [q(v, 0.05), q(v, 0.25), q(v, 0.5), q(v, 0.75), q(v, 0.95)]).collect();
+    let (lo, hi) = stats.iter().flatten().filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+    let (lo, hi) = if lo.is_finite() { (lo.min(0.0), hi + 0.05 * (hi - lo).max(1.0)) } else { (0.0, 1.0) };
+    let root = SVGBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let n = groups.len().max(1) as f64;
+    let mut chart = ChartBuilder::on(&root).caption(title, ("sans-serif", 18)).margin(12).x_label_area_size(45).y_label_area_size(80).build_cartesian_2d(-0.5..n - 0.5, lo..hi).map_err(err)?;
+    let name = |x: &f64| {
+        let k = x.round();
+        if (x - k).abs() < 1e-6 && k >= 0.0 {
+            groups.get(k as usize).map(|g| g.0.clone()).unwrap_or_default()
+        } else {
+            String::new()
+        }
+    };
+    let plain = |v: &f64| tick_label(*v);
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_labels(groups.len() * 2 + 1)
+        .x_label_formatter(&name)
+        .y_label_formatter(&plain)
+        .label_style(TICK_FONT)
+        .axis_desc_style(AXIS_FONT)
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(err)?;
+    for (k, [p5, p25, p50, p75, p95]) in stats.iter().copied().enumerate() {
+        if !p50.is_finite() {
+            continue;
+        }
+        let (x, w) = (k as f64, 0.3);
+        let colour = COLOURS[2];
+        chart.draw_series(std::iter::once(Rectangle::new([(x - w, p25), (x + w, p75)], colour.mix(0.2).filled()))).map_err(err)?;
+        chart.draw_series(std::iter::once(Rectangle::new([(x - w, p25), (x + w, p75)], colour.stroke_width(2)))).map_err(err)?;
+        for segment in [vec![(x - w, p50), (x + w, p50)], vec![(x, p75), (x, p95)], vec![(x, p25), (x, p5)], vec![(x - w / 2.0, p95), (x + w / 2.0, p95)], vec![(x - w / 2.0, p5), (x + w / 2.0, p5)]] {
+            chart.draw_series(std::iter::once(PathElement::new(segment, BLACK.stroke_width(2)))).map_err(err)?;
+        }
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
 /// The surfaced periods of a mission: the spans of consecutive fixes (at most 1.5 s apart).
 pub fn surfaced_spans(fixes: &[f64]) -> Vec<(f64, f64)> {
     let mut spans: Vec<(f64, f64)> = vec![];
@@ -285,6 +397,21 @@ mod tests {
         let log = Plot { log_y: true, spans: vec![(2.0, 4.0)], markers: vec![], ..plot };
         draw(&path, &log).unwrap();
         assert!(std::fs::read_to_string(&path).unwrap().contains("surfaced"));
+    }
+
+    #[test]
+    fn bands_and_boxes_draw_what_they_are_given() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("b.svg");
+        let points = (0..5000).map(|k| (k as f64 / 10.0, 1.0, 2.0 + (k % 3) as f64, 9.0)).collect();
+        band_plot(&path, "Error over seeds", "time (s)", "error (ft)", &[Band { name: "K = 0.1", points }], vec![(0.0, 11.0)]).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        assert!(svg.contains("Error over seeds") && svg.contains("K = 0.1") && svg.contains("polygon") && svg.contains("surfaced"));
+        assert!(svg.len() < 200_000, "5000 records decimated: {} bytes", svg.len());
+        let values: Vec<f64> = (1..=100).map(f64::from).collect();
+        box_plot(&path, "Before the first surfacing", "K1 = K2", "error (ft)", &[("0".into(), values.clone()), ("0.1".into(), values.iter().map(|v| v / 2.0).collect())]).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        assert!(svg.contains("Before the first surfacing") && svg.contains("\n0.1\n</text>") && svg.matches("<rect").count() == 5, "the background and two boxes, filled and outlined");
     }
 
     #[test]

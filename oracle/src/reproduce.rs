@@ -126,29 +126,43 @@ pub struct Claim {
     pub rule: &'static str,
 }
 
-/// Writes the figures and CLAIMS.md into `dir` (a fresh folder swapped in as a whole).
-pub fn reproduce(dir: &Path, seeds: &[u64]) -> anyhow::Result<Vec<Claim>> {
+/// The steps `reproduce` reports to its progress bar: the figures, the noise study's settings
+/// and chapter V's grid points.
+pub fn steps() -> u64 {
+    (FIGURES.len() + NOISY_PORTS.len() * NOISY_KS.len() + crate::chapter_five::LEVELS.len() * crate::chapter_five::POINTS) as u64
+}
+
+/// Writes the figures, CLAIMS.md and index.html into `dir` (a fresh folder swapped in as a
+/// whole); `progress` advances by [`steps`].
+pub fn reproduce(dir: &Path, seeds: &[u64], progress: &indicatif::ProgressBar) -> anyhow::Result<Vec<Claim>> {
     let staging = crate::atomic::StagedDir::new(dir, crate::atomic::Replaces::Made("reproduce"))?;
     mission_figures(staging.path())?;
+    progress.set_message("Appendix A's figures");
     let runs: Vec<(Figure, Vec<f64>)> = FIGURES
         .par_iter()
         .map(|fig| {
             let m = mission(fig.current_east, fig.noise, 0)?;
             let (errors, run) = surfacing_errors(fig.implementation, &fig.gains(), &m)?;
             track_figure(staging.path(), fig, &m, &run)?;
+            progress.inc(1);
             Ok((*fig, errors))
         })
         .collect::<anyhow::Result<_>>()?;
-    let noisy = noise_study(seeds)?;
+    progress.set_message(format!("the noise study over {} seeds", seeds.len()));
+    let (noisy, bands) = noise_study(seeds, progress)?;
+    distribution_figures(staging.path(), &noisy, &bands, seeds.len())?;
     let claims = crate::claims::judge(&runs, &noisy, seeds.len())?;
-    let next_question = crate::chapter_five::study(seeds)?;
+    progress.set_message("chapter V's question");
+    let next_question = crate::chapter_five::study(seeds, progress)?;
+    let five = crate::chapter_five::markdown(&next_question, seeds.len());
     let text = format!(
-        "{}{}\n## The figures\n\nEach `A-N.svg` beside this file, with the error just before each surfacing (noise-free, or seed 0 for A-31 … A-40):\n\n{}",
+        "{}{five}\n## The figures\n\nEach `A-N.svg` beside this file, with the error just before each surfacing (noise-free, or seed 0 for A-31 … A-40; `A-N-seeds.svg` shows A-31 … A-40 over every seed):\n\n{}",
         crate::claims::markdown(&claims, seeds),
-        crate::chapter_five::markdown(&next_question, seeds.len()),
         figure_table(&runs)
     );
     crate::atomic::write_bytes(&staging.path().join("CLAIMS.md"), text.as_bytes())?;
+    let page = crate::reproduce_page::index_html(&claims, seeds, &five, staging.path())?;
+    crate::atomic::write_bytes(&staging.path().join("index.html"), page.as_bytes())?;
     staging.commit()?;
     Ok(claims)
 }
@@ -157,20 +171,94 @@ pub fn reproduce(dir: &Path, seeds: &[u64]) -> anyhow::Result<Vec<Claim>> {
 /// with K1 = K2 ∈ {0, 0.1, 0.2, 0.4, 0.8} (A-31 … A-40), by (implementation, K1).
 pub type NoiseStudy = Vec<((&'static str, f64), [Vec<f64>; 2])>;
 
-fn noise_study(seeds: &[u64]) -> anyhow::Result<NoiseStudy> {
+/// The ports and gains of the noise study (A-31 … A-40).
+pub const NOISY_PORTS: [&str; 2] = ["lisp-new", "cpp-new"];
+pub const NOISY_KS: [f64; 5] = [0.0, 0.1, 0.2, 0.4, 0.8];
+
+/// The position error against time over the seeds, per setting of the noise study (same order):
+/// (time, 5 %, median, 95 %) at each record.
+pub type ErrorBands = Vec<Vec<(f64, f64, f64, f64)>>;
+
+fn noise_study(seeds: &[u64], progress: &indicatif::ProgressBar) -> anyhow::Result<(NoiseStudy, ErrorBands)> {
     let missions: Vec<Mission> = seeds.par_iter().map(|s| mission(1.0, true, *s)).collect::<anyhow::Result<_>>()?;
-    let mut out = vec![];
-    for implementation in ["lisp-new", "cpp-new"] {
-        for k in [0.0, 0.1, 0.2, 0.4, 0.8] {
+    let (mut out, mut bands) = (vec![], vec![]);
+    for implementation in NOISY_PORTS {
+        for k in NOISY_KS {
             let gains = GainOverrides::parse(&format!("k1={k},k2={k},k3=0.5,k4=0.7"))?;
-            let errors: Vec<Vec<f64>> = missions.par_iter().map(|m| surfacing_errors(implementation, &gains, m).map(|e| e.0)).collect::<anyhow::Result<_>>()?;
+            let runs: Vec<(Vec<f64>, Vec<f64>)> = missions
+                .par_iter()
+                .map(|m| {
+                    let (errors, run) = surfacing_errors(implementation, &gains, m)?;
+                    Ok((errors, position_errors(&run, m)))
+                })
+                .collect::<anyhow::Result<_>>()?;
             // One value per seed, NaN where the run did not reach the period: the seeds stay
             // paired across gain sets.
-            let period = |p: usize| errors.iter().map(|e| e.get(p).copied().unwrap_or(f64::NAN)).collect::<Vec<f64>>();
+            let period = |p: usize| runs.iter().map(|e| e.0.get(p).copied().unwrap_or(f64::NAN)).collect::<Vec<f64>>();
             out.push(((implementation, k), [period(0), period(1)]));
+            bands.push(band_over_seeds(&missions[0], &runs.iter().map(|r| r.1.as_slice()).collect::<Vec<_>>()));
+            progress.inc(1);
         }
     }
-    Ok(out)
+    Ok((out, bands))
+}
+
+/// Each record's horizontal position error against the mission's truth (NaN past a stop).
+fn position_errors(run: &Run, m: &Mission) -> Vec<f64> {
+    let truth = Truth::mission_fields(m);
+    (0..m.records.len())
+        .map(|k| {
+            let row = run.states.rows.get(k).map(|r| (r.values[column::NORTH], r.values[column::EAST]));
+            match (row, truth.positions.get(k).copied().flatten()) {
+                (Some((Some(n), Some(e))), Some((tn, te))) => (n - tn).hypot(e - te),
+                _ => f64::NAN,
+            }
+        })
+        .collect()
+}
+
+/// Per record, the 5 %, 50 % and 95 % of the errors over the seeds (the missions share their
+/// clock: the trajectory is the same, only the noise differs).
+fn band_over_seeds(m: &Mission, errors: &[&[f64]]) -> Vec<(f64, f64, f64, f64)> {
+    let q = |v: &[f64], p: f64| crate::compare::quantile(v, p).unwrap_or(f64::NAN);
+    (0..m.records.len())
+        .map(|k| {
+            let at: Vec<f64> = errors.iter().filter_map(|e| e.get(k).copied()).collect();
+            (m.records[k].time(), q(&at, 0.05), crate::tune::median_with_interval(&at.iter().copied().filter(|v| v.is_finite()).collect::<Vec<_>>()).0, q(&at, 0.95))
+        })
+        .collect()
+}
+
+/// `A-N-seeds.svg` for A-31 … A-40 (the error against time over the seeds) and
+/// `surfacing-<port>.svg` (the error before each surfacing against K, as box plots).
+fn distribution_figures(dir: &Path, noisy: &NoiseStudy, bands: &ErrorBands, seeds: usize) -> anyhow::Result<()> {
+    let m = mission(1.0, true, 0)?;
+    let fixes: Vec<f64> = m.records.iter().filter(|r| r.gps_fix()).map(|r| r.time()).collect();
+    for (((id, k), _), band) in noisy.iter().zip(bands) {
+        let fig = FIGURES.iter().find(|f| f.noise && f.implementation == *id && f.gains[0] == *k).expect("every noisy setting is a figure");
+        let name = format!("median, 5–95 % of {seeds} seeds");
+        let title = format!("Figure {} over {seeds} seeds: position error, {id}, K1 = K2 = {k}", fig.id);
+        crate::plots::band_plot(
+            &dir.join(format!("{}-seeds.svg", fig.id)),
+            &title,
+            "time (s)",
+            "position error (ft)",
+            &[crate::plots::Band { name: &name, points: band.clone() }],
+            crate::plots::surfaced_spans(&fixes),
+        )?;
+    }
+    for id in NOISY_PORTS {
+        let mut groups = vec![];
+        for p in 0..2 {
+            for k in NOISY_KS {
+                let v = noisy.iter().find(|((i, kk), _)| *i == id && *kk == k).map(|(_, v)| v[p].clone()).unwrap_or_default();
+                groups.push((format!("s{} K={k}", p + 1), v));
+            }
+        }
+        let title = format!("{id}: error before the 1st (s1) and 2nd (s2) surfacing against K1 = K2, {seeds} seeds");
+        crate::plots::box_plot(&dir.join(format!("surfacing-{id}.svg")), &title, "surfacing and K1 = K2", "error (ft)", &groups)?;
+    }
+    Ok(())
 }
 
 /// A-1 … A-4: the mission's track (both currents), depth and roll.

@@ -1,0 +1,203 @@
+//! `index.html` of `sans reproduce`: one self-contained page (inline SVG, no script, no
+//! network) with every claim of chapter IV — its quote, verdict, rule and evidence — and the
+//! figures it cites inline beneath it; the noisy figures (A-31 … A-40) as distributions over
+//! the seeds, not seed 0. Each figure is drawn once, where it is first cited; later citations
+//! link to it.
+
+use std::collections::BTreeSet;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::report::{escape, STYLE};
+use crate::reproduce::{Claim, FIGURES, NOISY_PORTS};
+
+/// The figure ids a claim's `figures` text cites: every `A-N`, and every id between two joined
+/// by " to " or " … " (`A-19 … A-22` is ).
+pub fn cited(figures: &str) -> Vec<String> {
+    let mut ids: Vec<(usize, usize, u32)> = vec![];
+    let bytes = figures.as_bytes();
+    let mut i = 0;
+    while let Some(at) = figures[i..].find("A-").map(|k| k + i) {
+        let digits = figures[at + 2..].bytes().take_while(u8::is_ascii_digit).count();
+        if digits > 0 && (at == 0 || !bytes[at - 1].is_ascii_alphanumeric()) {
+            ids.push((at, at + 2 + digits, figures[at + 2..at + 2 + digits].parse().expect("digits")));
+        }
+        i = at + 2;
+    }
+    let mut out: Vec<u32> = vec![];
+    for (k, &(_, _, n)) in ids.iter().enumerate() {
+        let joined = k > 0 && matches!(&figures[ids[k - 1].1..ids[k].0], " to " | " … ");
+        if joined {
+            let from = ids[k - 1].2 + 1;
+            out.extend(from..n);
+        }
+        out.push(n);
+    }
+    let mut seen = BTreeSet::new();
+    out.into_iter().filter(|n| seen.insert(*n)).map(|n| format!("A-{n}")).collect()
+}
+
+/// The page. `five` is CLAIMS.md's chapter V section; `dir` holds the figures.
+pub fn index_html(claims: &[Claim], seeds: &[u64], five: &str, dir: &Path) -> anyhow::Result<String> {
+    let mut html = format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sans reproduce</title><style>{STYLE}blockquote{{font-style:italic;margin:.5em 2em}}h2 .v{{font-size:.8em;padding:0 .4em;border:1px solid #999}}</style></head><body>\n<h1>Chapter IV's claims, measured</h1>\n");
+    let _ = writeln!(
+        html,
+        "<p>Written by <code>sans reproduce</code> from the literal ports on the thesis's mission, the noise claims over {} seeds ({}…{}). The yardstick is the thesis's: the position error just before each period of GPS fixes, against the truth. The same verdicts, with every number, are in <code>CLAIMS.md</code> beside this page.</p>",
+        seeds.len(),
+        seeds.first().unwrap_or(&0),
+        seeds.last().unwrap_or(&0)
+    );
+    html += &summary(claims);
+    let mut drawn = BTreeSet::new();
+    for (k, c) in claims.iter().enumerate() {
+        html += &claim_section(k + 1, c, dir, &mut drawn)?;
+    }
+    html += "<h2 id=\"thresholds\">The rules' thresholds</h2>\n";
+    html += &markdown_html(&crate::claims::thresholds_markdown());
+    html += &markdown_html(five);
+    html += "<h2 id=\"figures\">Every other figure</h2>\n";
+    for id in ["A-1", "A-2", "A-3", "A-4"].into_iter().map(String::from).chain(FIGURES.iter().map(|f| f.id.to_string())) {
+        html += &figure(&id, dir, &mut drawn)?;
+    }
+    Ok(html + "</body></html>\n")
+}
+
+fn summary(claims: &[Claim]) -> String {
+    let mut t = String::from("<table><tr><th>#</th><th>claim</th><th>verdict</th></tr>\n");
+    for (k, c) in claims.iter().enumerate() {
+        let quote: String = c.quote.chars().take(110).collect();
+        let _ = writeln!(t, "<tr><td>{0}</td><td class=l><a href=\"#claim-{0}\">{1}…</a> <small>{2}</small></td><td class=l><b>{3}</b></td></tr>", k + 1, inline(&quote), inline(c.figures), c.verdict);
+    }
+    t + "</table>\n"
+}
+
+fn claim_section(number: usize, c: &Claim, dir: &Path, drawn: &mut BTreeSet<String>) -> anyhow::Result<String> {
+    let mut s = format!(
+        "<h2 id=\"claim-{number}\">Claim {number} <span class=v>{}</span></h2>\n<blockquote>“{}”</blockquote>\n<p><b>Figures:</b> {}</p>\n<p><b>Rule:</b> {}</p>\n<details open><summary>Evidence</summary><p>{}</p></details>\n",
+        c.verdict,
+        inline(c.quote),
+        inline(c.figures),
+        inline(c.rule),
+        inline(&c.evidence)
+    );
+    let ids = cited(c.figures);
+    if ids.iter().any(|id| FIGURES.iter().any(|f| f.id == id && f.noise)) {
+        for port in NOISY_PORTS {
+            s += &figure(&format!("surfacing-{port}"), dir, drawn)?;
+        }
+    }
+    for id in ids {
+        s += &figure(&id, dir, drawn)?;
+    }
+    Ok(s)
+}
+
+/// One figure inline with its caption, or a link to where it was drawn.
+fn figure(id: &str, dir: &Path, drawn: &mut BTreeSet<String>) -> anyhow::Result<String> {
+    let noisy = FIGURES.iter().find(|f| f.id == id).is_some_and(|f| f.noise);
+    let file = if noisy { format!("{id}-seeds.svg") } else { format!("{id}.svg") };
+    if !drawn.insert(file.clone()) {
+        return Ok(format!("<p><a href=\"#{}\">Figure {id}</a>: shown above.</p>\n", anchor(&file)));
+    }
+    let svg = std::fs::read_to_string(dir.join(&file)).map_err(|e| anyhow::anyhow!("{}: {e}", dir.join(&file).display()))?;
+    let body = svg.find("<svg").map(|i| &svg[i..]).unwrap_or(&svg);
+    Ok(format!("<figure id=\"{}\">{body}<figcaption>{} <small>({file})</small></figcaption></figure>\n", anchor(&file), caption(id)))
+}
+
+fn anchor(file: &str) -> String {
+    format!("fig-{}", file.trim_end_matches(".svg"))
+}
+
+/// What a figure shows and what to look for.
+pub fn caption(id: &str) -> String {
+    if let Some(port) = id.strip_prefix("surfacing-") {
+        return format!("{port}: the error just before the first (s1) and second (s2) surfacing, one box per K1 = K2 over the seeds — box 25–75 %, line the median, whiskers 5–95 %. Compare boxes of the same surfacing: the paired tests in the evidence say which differences the seeds carry.");
+    }
+    match FIGURES.iter().find(|f| f.id == id) {
+        Some(f) if f.noise => format!(
+            "Figure {id} ({}) over every seed: the position error against time, median (line) and 5–95 % of the seeds (band); shaded: the periods of GPS fixes. Look at the height just before each shaded period — what the claims judge. The thesis's figure is one draw; <code>{id}.svg</code> beside this page is seed 0.",
+            escape(&f.caption())
+        ),
+        Some(f) => format!("Figure {id}: {}. The true track (black) and the filter's estimate (red), equal scales; the estimate should close on the truth where it surfaces for GPS fixes.", escape(&f.caption())),
+        None => match id {
+            "A-1" | "A-2" => format!("Figure {id}: the test mission's true track (north against east, equal scales) with the current {} east.", if id == "A-1" { "1.0" } else { "5.0" }),
+            "A-3" => "Figure A-3: the mission's depth against time; at 0 ft the vehicle is surfaced and takes GPS fixes.".into(),
+            "A-4" => "Figure A-4: the mission's roll attitude against time (rad), as the simulator drives it; every filter run reads it from the same records.".into(),
+            _ => escape(id),
+        },
+    }
+}
+
+/// One line of Markdown as HTML: escaped, with `code` and **bold**.
+pub fn inline(text: &str) -> String {
+    let mut out = String::new();
+    for (k, part) in escape(text).split('`').enumerate() {
+        out += &if k % 2 == 1 { format!("<code>{part}</code>") } else { part.split("**").enumerate().map(|(j, p)| if j % 2 == 1 { format!("<b>{p}</b>") } else { p.to_string() }).collect() };
+    }
+    out
+}
+
+/// CLAIMS.md's Markdown as HTML: headings, tables, list items and paragraphs, with `code` and
+/// **bold** (all this module's own text needs).
+pub fn markdown_html(md: &str) -> String {
+    let mut html = String::new();
+    let mut table = false;
+    for line in md.lines() {
+        let is_row = line.starts_with('|');
+        if table && !is_row {
+            html += "</table>\n";
+            table = false;
+        }
+        if let Some(h) = line.strip_prefix("## ") {
+            let _ = writeln!(html, "<h2>{}</h2>", inline(h));
+        } else if is_row {
+            let cells: Vec<&str> = line.trim().trim_matches('|').split(" | ").map(str::trim).collect();
+            if cells.iter().all(|c| c.chars().all(|ch| ch == '-')) {
+                continue;
+            }
+            let tag = if table { "td class=l" } else { "th" };
+            html += if table { "" } else { "<table>" };
+            table = true;
+            let _ = writeln!(html, "<tr>{}</tr>", cells.iter().map(|c| format!("<{tag}>{}</{}>", inline(c), &tag[..2])).collect::<String>());
+        } else if let Some(item) = line.strip_prefix("- ") {
+            let _ = writeln!(html, "<p>• {}</p>", inline(item));
+        } else if !line.trim().is_empty() {
+            let _ = writeln!(html, "<p>{}</p>", inline(line));
+        }
+    }
+    if table {
+        html += "</table>\n";
+    }
+    html
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cited_figures_expand_ranges() {
+        assert_eq!(cited("A-19 … A-22 against A-5, A-6, A-7"), ["A-19", "A-20", "A-21", "A-22", "A-5", "A-6", "A-7"]);
+        assert_eq!(cited("A-5 to A-7, and each new/original pair with the same gains"), ["A-5", "A-6", "A-7"]);
+        assert_eq!(cited("A-8 and A-9 with A-11 and A-12 (and A-13, A-14)"), ["A-8", "A-9", "A-11", "A-12", "A-13", "A-14"]);
+        assert_eq!(cited("A-5 against A-7 (and every LISP/C++ pair)"), ["A-5", "A-7"]);
+        assert!(cited("every original-variant figure").is_empty());
+        assert_eq!(cited("A-5 to A-7 against A-27 to A-30"), ["A-5", "A-6", "A-7", "A-27", "A-28", "A-29", "A-30"]);
+    }
+
+    #[test]
+    fn markdown_tables_headings_and_inline_marks() {
+        let html = markdown_html("## Title `x`\n\n| a | b |\n|---|---|\n| **yes** | 1 < 2 |\ntext\n- item");
+        assert!(html.contains("<h2>Title <code>x</code></h2>"), "{html}");
+        assert!(html.contains("<tr><th>a</th><th>b</th></tr>") && html.contains("<td class=l><b>yes</b></td><td class=l>1 &lt; 2</td>"), "{html}");
+        assert!(html.contains("</table>\n<p>text</p>") && html.contains("<p>• item</p>"), "{html}");
+    }
+
+    #[test]
+    fn every_figure_has_a_caption_that_says_what_to_look_for() {
+        for id in ["A-1", "A-2", "A-3", "A-4"].into_iter().map(String::from).chain(FIGURES.iter().map(|f| f.id.to_string())).chain(NOISY_PORTS.iter().map(|p| format!("surfacing-{p}"))) {
+            let c = caption(&id);
+            assert!(c.len() > 50, "{id}: {c}");
+        }
+    }
+}
