@@ -219,19 +219,46 @@ fn plots_of<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(String, Pl
 /// fixes; named `track-{first}`.
 fn track_plots<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(String, Plot<'a>)> {
     let truth: Vec<(f64, f64)> = result.truth.positions.iter().flatten().map(|(n, e)| (*e, *n)).collect();
-    let fixes: Vec<(f64, f64)> = mission.records.iter().filter(|r| r.gps_fix()).map(|r| (r.wide[crate::mission::field::EAST], r.wide[crate::mission::field::NORTH])).collect();
     let track = |id: &str| -> Vec<(f64, f64)> { result.run(id).states.rows.iter().filter_map(|r| Some((r.values[column::EAST]?, r.values[column::NORTH]?))).collect() };
     let mut out = vec![];
     for p in &result.pairs {
-        let series = vec![
-            (Series { name: "true", points: truth.clone() }, LineStyle::Solid),
-            (Series { name: &p.b, points: track(&p.b) }, LineStyle::Solid),
-            (Series { name: &p.a, points: track(&p.a) }, LineStyle::Dashed),
-        ];
+        let (a, b) = (track(&p.a), track(&p.b));
+        let note = twin_note(&p.a, &a, &p.b, &b);
+        let series =
+            vec![(Series { name: "true", points: truth.clone() }, LineStyle::Solid), (Series { name: &p.b, points: b }, LineStyle::Solid), (Series { name: &p.a, points: a }, LineStyle::Dashed)];
         let plot = Plot::new(format!("{} — {}", caption(&p.a), result.name), "east (ft)", "north (ft)", series);
-        out.push((format!("track-{}", p.a.replace(':', "_")), Plot { equal_axes: true, markers: fixes.clone(), markers_label: "GPS fix record", ..plot }));
+        let markers = period_starts(mission);
+        out.push((format!("track-{}", p.a.replace(':', "_")), Plot { equal_axes: true, markers, markers_label: "first GPS fix of a period", start_and_direction: true, note, ..plot }));
     }
     out
+}
+
+/// Where each period of GPS fixes starts (a fix more than 1.5 s after the last): one marker
+/// per period, where 1-Hz fixes would draw a thick smear.
+fn period_starts(mission: &Mission) -> Vec<(f64, f64)> {
+    let mut last = f64::NEG_INFINITY;
+    let mut out = vec![];
+    for r in mission.records.iter().filter(|r| r.gps_fix()) {
+        if r.time() - last > 1.5 {
+            out.push((r.wide[crate::mission::field::EAST], r.wide[crate::mission::field::NORTH]));
+        }
+        last = r.time();
+    }
+    out
+}
+
+/// Says when the dashed track lies on its solid twin (at most 2 px of a 1200-px plot of the
+/// track apart), so that a reader does not look for a line that is underneath.
+fn twin_note(a_id: &str, a: &[(f64, f64)], b_id: &str, b: &[(f64, f64)]) -> String {
+    let apart = a.iter().zip(b).map(|(p, q)| (p.0 - q.0).hypot(p.1 - q.1)).fold(0.0, f64::max);
+    let extent = b.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max) - b.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+    let span = extent.max(b.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max) - b.iter().map(|p| p.1).fold(f64::INFINITY, f64::min));
+    let feet = if apart < 0.01 { format!("{apart:.1e}") } else { format!("{apart:.2}") };
+    if apart <= 2.0 * span / 1200.0 && a.len() == b.len() {
+        format!("{a_id} (dashed) lies on {b_id}: at most {feet} ft apart")
+    } else {
+        format!("{a_id} and {b_id}: at most {feet} ft apart")
+    }
 }
 
 /// Every run's horizontal error against the truth: each pair's second side (solid) then its
@@ -244,7 +271,8 @@ fn error_plot<'a>(result: &'a FixtureResult, mission: &Mission, spans: &[(f64, f
     };
     let errors = result.pairs.iter().flat_map(|p| [(error_of(&p.b), LineStyle::Solid), (error_of(&p.a), LineStyle::Dashed)]).collect();
     let plot = Plot::new(format!("{}: horizontal position error against the truth", result.name), "time (s)", "error (ft)", errors);
-    Plot { spans: spans.to_vec(), paired: true, ..plot }
+    let note = "Each dashed line is drawn over its solid twin (the same colour); where the pair agrees it hides the twin.".to_string();
+    Plot { spans: spans.to_vec(), paired: true, note, ..plot }
 }
 
 /// Each pair's horizontal position difference and the tolerance it was held to, row by row.
@@ -376,7 +404,8 @@ mod tests {
     }
 
     /// Each plot shows what its title says: per pair the true track, the second side solid
-    /// and the first dashed, with the fix records marked, on equal axes; every run's error in
+    /// and the first dashed, with the first fix of each period, the start and the direction
+    /// marked and the twins' distance said, on equal axes; every run's error in
     /// the pairs' order; depth and roll of the mission; the pairs' differences and tolerances
     /// on a log scale; the surfaced spans shaded on every time axis. Each is drawn into its
     /// own file.
@@ -391,13 +420,16 @@ mod tests {
         let fix_records: Vec<&crate::mission::MissionRecord> = m.records.iter().filter(|r| r.gps_fix()).collect();
         let spans = crate::plots::surfaced_spans(&fix_records.iter().map(|r| r.time()).collect::<Vec<_>>());
         assert!(!spans.is_empty());
-        let fixes: Vec<(f64, f64)> = fix_records.iter().map(|r| (r.wide[crate::mission::field::EAST], r.wide[crate::mission::field::NORTH])).collect();
+        // One marker per period: the first fix of each surfaced span.
+        let fixes: Vec<(f64, f64)> =
+            spans.iter().map(|s| fix_records.iter().find(|r| r.time() == s.0).unwrap()).map(|r| (r.wide[crate::mission::field::EAST], r.wide[crate::mission::field::NORTH])).collect();
         let truth: Vec<(f64, f64)> = result.truth.positions.iter().flatten().map(|(n, e)| (*e, *n)).collect();
         let track = |id: &str| -> Vec<(f64, f64)> { result.run(id).states.rows.iter().map(|r| (r.values[column::EAST].unwrap(), r.values[column::NORTH].unwrap())).collect() };
         let names_and_styles = |plot: &Plot| plot.series.iter().map(|(s, style)| (s.name.to_string(), *style)).collect::<Vec<_>>();
         for (pair, (_, plot)) in result.pairs.iter().zip(&plots) {
             assert!(plot.equal_axes && !plot.log_y && !plot.paired && plot.spans.is_empty(), "{}", pair.a);
-            assert_eq!((plot.markers.clone(), plot.markers_label), (fixes.clone(), "GPS fix record"));
+            assert_eq!((plot.markers.clone(), plot.markers_label), (fixes.clone(), "first GPS fix of a period"));
+            assert!(plot.start_and_direction && plot.note.contains(&pair.a) && plot.note.contains(&pair.b), "{}", plot.note);
             assert_eq!(names_and_styles(plot), [("true".to_string(), LineStyle::Solid), (pair.b.clone(), LineStyle::Solid), (pair.a.clone(), LineStyle::Dashed)]);
             assert_eq!([&plot.series[0].0.points, &plot.series[1].0.points, &plot.series[2].0.points], [&truth, &track(&pair.b), &track(&pair.a)]);
             assert!(plot.title.starts_with(&caption(&pair.a)) && plot.title.ends_with("tiny"), "{}", plot.title);
@@ -426,6 +458,16 @@ mod tests {
         let files = write_plots(&result, &m, dir.path()).unwrap();
         assert_eq!(files, kinds.iter().map(|k| dir.path().join(format!("tiny-{k}.svg"))).collect::<Vec<_>>());
         assert!(files.iter().all(|f| std::fs::read_to_string(f).unwrap().contains("<svg")));
+    }
+
+    #[test]
+    fn twins_are_said_to_coincide_only_when_they_do() {
+        let b: Vec<(f64, f64)> = (0..=600).map(|k| (k as f64, 0.0)).collect();
+        let near: Vec<(f64, f64)> = b.iter().map(|p| (p.0, p.1 + 0.5)).collect();
+        let far: Vec<(f64, f64)> = b.iter().map(|p| (p.0, p.1 + 5.0)).collect();
+        assert_eq!(twin_note("a", &near, "b", &b), "a (dashed) lies on b: at most 0.50 ft apart", "2 px of 600 ft is 1 ft");
+        assert_eq!(twin_note("a", &far, "b", &b), "a and b: at most 5.00 ft apart");
+        assert_eq!(twin_note("a", &b, "b", &b), "a (dashed) lies on b: at most 0.0e0 ft apart");
     }
 
     #[test]

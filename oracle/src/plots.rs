@@ -42,12 +42,16 @@ pub struct Plot<'a> {
     pub spans: Vec<(f64, f64)>,
     /// Lines come in pairs that share a colour (a difference and its tolerance).
     pub paired: bool,
+    /// Mark the first line's start (a square) and its direction (arrowheads along it).
+    pub start_and_direction: bool,
+    /// Said under the legend (e.g. which lines lie on their twins).
+    pub note: String,
 }
 
 impl<'a> Plot<'a> {
     /// A plot of lines on linear axes, nothing marked or shaded.
     pub fn new(title: String, x_label: &'a str, y_label: &'a str, series: Vec<(Series<'a>, LineStyle)>) -> Self {
-        Plot { title, x_label, y_label, series, equal_axes: false, log_y: false, markers: vec![], markers_label: "", spans: vec![], paired: false }
+        Plot { title, x_label, y_label, series, equal_axes: false, log_y: false, markers: vec![], markers_label: "", spans: vec![], paired: false, start_and_direction: false, note: String::new() }
     }
 
     fn colour(&self, k: usize) -> RGBColor {
@@ -183,8 +187,47 @@ where
         }
         .map_err(err)?;
     }
-    chart.draw_series(plot.markers.iter().map(|&p| Circle::new(p, 3, RGBColor(0, 90, 200).stroke_width(1)))).map_err(err)?;
+    chart.draw_series(plot.markers.iter().map(|&p| Circle::new(p, 6, RGBColor(0, 90, 200).stroke_width(2)))).map_err(err)?;
+    if plot.start_and_direction {
+        if let Some((first, _)) = plot.series.first() {
+            let points: Vec<(f64, f64)> = first.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+            let feet_per_px = (chart.x_range().end - chart.x_range().start) / f64::from(SIZE.0 - LEGEND_WIDTH - 100);
+            if let Some(&start) = points.first() {
+                let h = 6.0 * feet_per_px;
+                chart.draw_series(std::iter::once(Rectangle::new([(start.0 - h, start.1 - h), (start.0 + h, start.1 + h)], BLACK.filled()))).map_err(err)?;
+            }
+            chart.draw_series(arrowheads(&points, 5, 14.0 * feet_per_px).into_iter().map(|a| Polygon::new(a, BLACK.filled()))).map_err(err)?;
+        }
+    }
     Ok(())
+}
+
+/// `count` arrowheads of length `size` along a line at even shares of its length, each
+/// pointing the way the line goes (data coordinates, equal scales).
+pub fn arrowheads(points: &[(f64, f64)], count: usize, size: f64) -> Vec<Vec<(f64, f64)>> {
+    let lengths: Vec<f64> = points.windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).collect();
+    let total: f64 = lengths.iter().sum();
+    if total <= 0.0 || !total.is_finite() {
+        return vec![];
+    }
+    let mut out = vec![];
+    let (mut walked, mut k) = (0.0, 0);
+    for (i, l) in lengths.iter().enumerate() {
+        while k < count && walked + l >= total * (k as f64 + 0.5) / count as f64 {
+            if *l > 0.0 {
+                let (a, b) = (points[i], points[i + 1]);
+                let u = ((b.0 - a.0) / l, (b.1 - a.1) / l);
+                let f = (total * (k as f64 + 0.5) / count as f64 - walked) / l;
+                let tip = (a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1));
+                let back = (tip.0 - size * u.0, tip.1 - size * u.1);
+                let w = size * 0.45;
+                out.push(vec![tip, (back.0 - w * u.1, back.1 + w * u.0), (back.0 + w * u.1, back.1 - w * u.0)]);
+            }
+            k += 1;
+        }
+        walked += l;
+    }
+    out
 }
 
 /// The legend, beside the data.
@@ -220,21 +263,46 @@ fn draw_legend(area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, plot:
         y += 24;
     }
     if !plot.markers.is_empty() {
-        area.draw(&Circle::new((30, y), 3, RGBColor(0, 90, 200).stroke_width(1))).map_err(err)?;
+        area.draw(&Circle::new((30, y), 6, RGBColor(0, 90, 200).stroke_width(2))).map_err(err)?;
         area.draw(&Text::new(plot.markers_label.to_string(), (58, y - 8), font.clone())).map_err(err)?;
         y += 24;
     }
     if !plot.spans.is_empty() {
         area.draw(&Rectangle::new([(10, y - 7), (50, y + 7)], RGBColor(120, 170, 255).mix(0.18).filled())).map_err(err)?;
-        area.draw(&Text::new("surfaced (GPS fixes)".to_string(), (58, y - 8), font)).map_err(err)?;
+        area.draw(&Text::new("surfaced (GPS fixes)".to_string(), (58, y - 8), font.clone())).map_err(err)?;
+        y += 24;
+    }
+    if plot.start_and_direction {
+        area.draw(&Rectangle::new([(24, y - 6), (36, y + 6)], BLACK.filled())).map_err(err)?;
+        area.draw(&Text::new("start; arrows: direction".to_string(), (58, y - 8), font.clone())).map_err(err)?;
+        y += 24;
+    }
+    for line in wrap(&plot.note, 30) {
+        y += 20;
+        area.draw(&Text::new(line, (10, y - 8), font.clone())).map_err(err)?;
     }
     Ok(())
+}
+
+/// `text` in lines of at most about `width` characters, broken at spaces.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = vec![];
+    for word in text.split_whitespace() {
+        match lines.last_mut() {
+            Some(line) if line.chars().count() + 1 + word.chars().count() <= width => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
 }
 
 /// A plain plot of solid lines (the Appendix A figures).
 pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series], equal_axes: bool) -> anyhow::Result<()> {
     let series = series.iter().map(|s| (Series { name: s.name, points: s.points.clone() }, LineStyle::Solid)).collect();
-    draw(path, &Plot { title: title.to_string(), x_label, y_label, series, equal_axes, log_y: false, markers: vec![], markers_label: "", spans: vec![], paired: false })
+    draw(path, &Plot { equal_axes, ..Plot::new(title.to_string(), x_label, y_label, series) })
 }
 
 /// A quantity over many runs along one x axis: its median and a band between two quantiles.
@@ -365,6 +433,19 @@ mod tests {
     }
 
     #[test]
+    fn arrowheads_point_the_way_the_line_goes() {
+        let line = [(0.0, 0.0), (10.0, 0.0), (10.0, 10.0)];
+        let heads = arrowheads(&line, 2, 1.0);
+        assert_eq!(heads.len(), 2);
+        assert_eq!(heads[0][0], (5.0, 0.0), "the first at a quarter of the length, pointing east");
+        assert!(heads[0][1].0 < 5.0 && heads[0][2].0 < 5.0, "its back behind the tip");
+        assert_eq!(heads[1][0], (10.0, 5.0), "the second at three quarters, pointing north");
+        assert!(heads[1][1].1 < 5.0);
+        assert!(arrowheads(&[(1.0, 1.0)], 3, 1.0).is_empty() && arrowheads(&[(1.0, 1.0), (1.0, 1.0)], 3, 1.0).is_empty());
+        assert_eq!(wrap("a bb ccc dddd", 6), ["a bb", "ccc", "dddd"]);
+    }
+
+    #[test]
     fn ticks_read_as_written() {
         for (v, text) in
             [(0.39999999999999994, "0.4"), (0.15000000000000002, "0.15"), (1500.0, "1500"), (0.0, "0"), (-0.0, "0"), (-2.5, "-2.5"), (1e-7, "0.0000001"), (123456.7, "123457"), (-1e-15, "0")]
@@ -390,10 +471,13 @@ mod tests {
             markers_label: "GPS fix",
             spans: vec![],
             paired: false,
+            start_and_direction: true,
+            note: "lisp-new lies on true: at most 0.5 ft apart".into(),
         };
         draw(&path, &plot).unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();
         assert!(svg.contains("<svg") && svg.contains("Track") && svg.contains("polyline") && svg.contains("lisp-new") && svg.contains("GPS fix"));
+        assert!(svg.contains("start; arrows: direction") && svg.contains("lisp-new lies on true:") && svg.contains("0.5 ft apart") && svg.contains("<polygon"));
         let log = Plot { log_y: true, spans: vec![(2.0, 4.0)], markers: vec![], ..plot };
         draw(&path, &log).unwrap();
         assert!(std::fs::read_to_string(&path).unwrap().contains("surfaced"));

@@ -154,7 +154,7 @@ fn caption(file: &str, name: &str) -> String {
         "depth" => "Depth of the estimate and of the truth over time; shaded: the periods of GPS fixes (surfaced).".into(),
         "roll" => "Roll of each estimate over time.".into(),
         "divergence" => "Each must-agree pair's largest difference per record (solid) and its tolerance (dashed, the same colour), log scale. A solid line above its dashed twin is a disagreement; a pair whose two runs are identical draws no solid line.".into(),
-        k if k.starts_with("track-") => format!("{}'s estimated track (north against east, equal scales) over the true track; circles: the GPS fixes. The estimate should close on the truth at each group of circles.", escape(&k["track-".len()..])),
+        k if k.starts_with("track-") => format!("{}'s estimated track (north against east, equal scales) over the true track; square: the start, arrows: the direction; circles: the first GPS fix of each period. The estimate should close on the truth at each circle; the note under the legend says whether the dashed track lies on its solid twin.", escape(&k["track-".len()..])),
         _ => escape(kind),
     }
 }
