@@ -59,6 +59,9 @@ pub enum Command {
     /// Search gains minimising an objective over missions: a coarse grid, then a local
     /// refinement; the optimum with its interval, sensitivity and held-out check.
     Tune(TuneArgs),
+    /// Draw each pending snapshot (`*.snap.new`) over its accepted one and say which columns
+    /// moved, by how much and from which sample (before `cargo insta review`).
+    Review(ReviewArgs),
     /// Remove the `.sans-tmp-*` files and folders a killed run left (every later write
     /// removes those older than an hour in its own folder anyway).
     Clean(CleanArgs),
@@ -99,6 +102,16 @@ pub struct TuneArgs {
     /// Every evaluation as CSV.
     #[arg(long)]
     pub out: Option<PathBuf>,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ReviewArgs {
+    /// The snapshots folder holding the pending `*.snap.new` files.
+    #[arg(long, default_value = "tests/snapshots")]
+    pub snapshots: PathBuf,
+    /// Output folder for index.html and the plots (replaced as a whole).
+    #[arg(long, default_value = "target/sans-review")]
+    pub out: PathBuf,
 }
 
 #[derive(clap::Args, Debug)]
@@ -431,6 +444,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<i32> {
         Command::Sweep(args) => sweep(args),
         Command::Reproduce(args) => reproduce(args),
         Command::Tune(args) => tune(args),
+        Command::Review(args) => review(args),
         Command::Clean(args) => clean(args),
     }
 }
@@ -483,6 +497,7 @@ pub fn io_plan(cli: &Cli) -> IoPlan {
         }
         Command::Reproduce(a) => plan.with("--out", &a.out, OutputFolder(Replaces::Made("reproduce"))),
         Command::Tune(a) => optional(optional(optional(plan, "--noise-model", &a.noise_model, false), "--trajectory", &a.trajectory, false), "--out", &a.out, true),
+        Command::Review(a) => plan.with("--snapshots", &a.snapshots, InputFolder).with("--out", &a.out, OutputFolder(Replaces::Made("review"))),
         Command::Clean(a) => a.folders.iter().fold(plan, |plan, f| plan.with("FOLDERS", f, InputFolder)),
     }
 }
@@ -1228,6 +1243,31 @@ fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
         println!("{:>2}. {:<10} {quote}…", k + 1, c.verdict);
     }
     eprintln!("sans reproduce: {} figures, {} claims over {} seeds -> {}", crate::reproduce::FIGURES.len() + 4, claims.len(), seeds.len(), args.out.join("index.html").display());
+    Ok(0)
+}
+
+fn review(args: ReviewArgs) -> anyhow::Result<i32> {
+    let reviewed = crate::review::review(&args.snapshots, &args.out)?;
+    for r in &reviewed {
+        match &r.moved {
+            None => println!("{}: new (no accepted snapshot)", r.name),
+            Some(moved) if moved.is_empty() => println!("{}: no sample moved (only the header or summary rows differ)", r.name),
+            Some(moved) => {
+                let said: Vec<String> = moved
+                    .iter()
+                    .map(|m| {
+                        if m.largest.is_nan() {
+                            format!("{} from t = {} s", m.column, m.from_time)
+                        } else {
+                            format!("{} by up to {:.4} from t = {} s ({} → {})", m.column, m.largest, m.from_time, m.accepted, m.pending)
+                        }
+                    })
+                    .collect();
+                println!("{}: {}", r.name, said.join("; "));
+            }
+        }
+    }
+    eprintln!("sans review: {} pending snapshots -> {}", reviewed.len(), args.out.join("index.html").display());
     Ok(0)
 }
 

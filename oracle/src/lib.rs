@@ -28,6 +28,7 @@ pub mod registry;
 pub mod report;
 pub mod reproduce;
 pub mod reproduce_page;
+pub mod review;
 pub mod robustness;
 pub mod segments;
 pub mod shadow;

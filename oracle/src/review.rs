@@ -1,0 +1,235 @@
+//! `sans review`: each pending insta snapshot (`*.snap.new`, written by a `cargo test` whose
+//! trajectory reports changed) drawn over its accepted `*.snap` — the track, the error against
+//! the truth and each moved column's difference against time — with which columns moved, by
+//! how much and from which sample, so that `cargo insta review`'s accept or reject is decided
+//! by looking.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::plots::{draw, LineStyle, Plot, Series};
+use crate::report::{escape, STYLE};
+
+/// A trajectory report snapshot: its description and its CSV rows (header first).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    pub description: String,
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+/// Reads a snapshot: insta's front matter between `---` lines, then the CSV body.
+pub fn read_snapshot(path: &Path) -> anyhow::Result<Snapshot> {
+    let bytes = crate::bounded::read(path, crate::bounded::SMALL)?;
+    let text = std::str::from_utf8(&bytes).map_err(|e| anyhow::anyhow!("{}: not UTF-8 ({e}): expected an insta snapshot", path.display()))?;
+    let mut parts = text.splitn(3, "---\n");
+    let (Some(""), Some(front), Some(body)) = (parts.next(), parts.next(), parts.next()) else {
+        anyhow::bail!("{}:1: no front matter between `---` lines: expected an insta snapshot", path.display());
+    };
+    let description = front.lines().find_map(|l| l.strip_prefix("description: ")).unwrap_or("").trim_matches('"').to_string();
+    let mut reader = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(body.as_bytes());
+    let mut rows = vec![];
+    for (k, record) in reader.records().enumerate() {
+        let record = record.map_err(|e| anyhow::anyhow!("{}: CSV row {} of the body: {e}", path.display(), k + 1))?;
+        rows.push(record.iter().map(str::to_string).collect::<Vec<_>>());
+    }
+    anyhow::ensure!(!rows.is_empty(), "{}: an empty body: expected a trajectory report's CSV", path.display());
+    let header = rows.remove(0);
+    Ok(Snapshot { description, header, rows })
+}
+
+impl Snapshot {
+    fn column(&self, name: &str) -> Option<usize> {
+        self.header.iter().position(|h| h == name)
+    }
+
+    /// The `sample` rows: (time, the row).
+    fn samples(&self) -> Vec<(f64, &[String])> {
+        let (kind, time) = (self.column("kind"), self.column("time"));
+        self.rows.iter().filter(|r| kind.and_then(|k| r.get(k)).is_some_and(|k| k == "sample")).filter_map(|r| Some((time.and_then(|t| r.get(t))?.parse().ok()?, r.as_slice()))).collect()
+    }
+
+    /// A column of the samples against time (numbers only).
+    fn series(&self, name: &str) -> Vec<(f64, f64)> {
+        let Some(c) = self.column(name) else { return vec![] };
+        self.samples().into_iter().filter_map(|(t, r)| Some((t, r.get(c)?.parse().ok()?))).collect()
+    }
+
+    /// The track, east against north.
+    fn track(&self) -> Vec<(f64, f64)> {
+        self.series("north").into_iter().zip(self.series("east")).map(|((_, n), (_, e))| (e, n)).collect()
+    }
+
+    /// The `summary` and `surfacing` rows as `label value` pairs.
+    fn headline(&self) -> Vec<(String, String)> {
+        self.rows
+            .iter()
+            .filter(|r| r.first().is_some_and(|k| k == "summary" || k == "surfacing"))
+            .map(|r| (format!("{} {}{}", r[0], r.get(1).cloned().unwrap_or_default(), r.get(2).cloned().unwrap_or_default()), r.last().cloned().unwrap_or_default()))
+            .collect()
+    }
+}
+
+/// One column that moved between the accepted and the pending report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Moved {
+    pub column: String,
+    /// The largest |pending − accepted| over the samples (0 for a text column).
+    pub largest: f64,
+    /// The first sample time at which the column differs, with both values there.
+    pub from_time: f64,
+    pub accepted: String,
+    pub pending: String,
+}
+
+/// The columns whose samples differ, matched by sample time, in the header's order; a sample
+/// only one side has counts as a change of `time`.
+pub fn moved(accepted: &Snapshot, pending: &Snapshot) -> Vec<Moved> {
+    let (a, p) = (accepted.samples(), pending.samples());
+    let mut out: Vec<Moved> = vec![];
+    if a.len() != p.len() || a.iter().zip(&p).any(|(x, y)| x.0 != y.0) {
+        let k = a.iter().zip(&p).position(|(x, y)| x.0 != y.0).unwrap_or(a.len().min(p.len()));
+        let at = |s: &[(f64, &[String])]| s.get(k).map(|r| format!("{}", r.0)).unwrap_or_else(|| "none".into());
+        out.push(Moved { column: "time".into(), largest: f64::NAN, from_time: a.get(k).or(p.get(k)).map_or(f64::NAN, |r| r.0), accepted: at(&a), pending: at(&p) });
+    }
+    for (c, name) in pending.header.iter().enumerate().filter(|(_, n)| !["kind", "time"].contains(&n.as_str())) {
+        let Some(ca) = accepted.column(name) else { continue };
+        let pairs: Vec<(f64, &str, &str)> = a.iter().zip(&p).filter(|(x, y)| x.0 == y.0).map(|(x, y)| (x.0, x.1.get(ca).map_or("", |s| s.as_str()), y.1.get(c).map_or("", |s| s.as_str()))).collect();
+        let Some(first) = pairs.iter().find(|(_, x, y)| x != y) else { continue };
+        let largest = pairs.iter().filter_map(|(_, x, y)| Some((x.parse::<f64>().ok()? - y.parse::<f64>().ok()?).abs())).fold(0.0, f64::max);
+        out.push(Moved { column: name.clone(), largest, from_time: first.0, accepted: first.1.to_string(), pending: first.2.to_string() });
+    }
+    out
+}
+
+/// The pending snapshots under `dir` (sorted), each with its accepted file when there is one.
+pub fn pending(dir: &Path) -> anyhow::Result<Vec<(PathBuf, Option<PathBuf>)>> {
+    let entries = std::fs::read_dir(dir).map_err(|e| anyhow::anyhow!("{}: {e}: expected the snapshots folder", dir.display()))?;
+    let mut out: Vec<(PathBuf, Option<PathBuf>)> =
+        entries.flatten().map(|e| e.path()).filter(|p| p.to_string_lossy().ends_with(".snap.new")).map(|p| (p.clone(), Some(p.with_extension("")).filter(|a| a.is_file()))).collect();
+    out.sort();
+    Ok(out)
+}
+
+/// What `review` found for one pending snapshot.
+pub struct Reviewed {
+    pub name: String,
+    pub description: String,
+    /// `None` for a new snapshot (no accepted one).
+    pub moved: Option<Vec<Moved>>,
+}
+
+/// Reviews every pending snapshot under `dir`, writing `index.html` and the plots into `out`
+/// (a fresh folder swapped in as a whole).
+pub fn review(dir: &Path, out: &Path) -> anyhow::Result<Vec<Reviewed>> {
+    let staging = crate::atomic::StagedDir::new(out, crate::atomic::Replaces::Made("review"))?;
+    let mut reviewed = vec![];
+    let mut html = format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sans review</title><style>{STYLE}</style></head><body>\n<h1>Pending snapshots</h1>\n<p>Each pending report (<code>.snap.new</code>) under <code>{}</code> drawn over its accepted one: accepted solid, pending dashed. Accept or reject with <code>cargo insta review</code>.</p>\n", escape(&dir.display().to_string()));
+    for (k, (new, old)) in pending(dir)?.into_iter().enumerate() {
+        let p = read_snapshot(&new)?;
+        let a = old.as_deref().map(read_snapshot).transpose()?;
+        let name = new.file_name().unwrap_or_default().to_string_lossy().trim_end_matches(".snap.new").to_string();
+        html += &section(k, &name, a.as_ref(), &p, staging.path())?;
+        reviewed.push(Reviewed { name, description: p.description.clone(), moved: a.as_ref().map(|a| moved(a, &p)) });
+    }
+    if reviewed.is_empty() {
+        html += "<p>No pending snapshot: every report matches its accepted one.</p>\n";
+    }
+    crate::atomic::write_bytes(&staging.path().join("index.html"), (html + "</body></html>\n").as_bytes())?;
+    staging.commit()?;
+    Ok(reviewed)
+}
+
+/// One snapshot's section: what moved, the headline rows side by side, and its plots.
+fn section(k: usize, name: &str, accepted: Option<&Snapshot>, pending: &Snapshot, dir: &Path) -> anyhow::Result<String> {
+    let mut s = format!("<h2>{}</h2>\n<p>{}</p>\n", escape(name), escape(&pending.description));
+    let Some(a) = accepted else {
+        return Ok(s + "<p><b>New snapshot</b>: there is no accepted one to compare with.</p>\n");
+    };
+    let moved = moved(a, pending);
+    s += "<table><tr><th>column</th><th>largest |Δ|</th><th>first moved at t (s)</th><th>accepted there</th><th>pending there</th></tr>\n";
+    for m in &moved {
+        let _ = writeln!(
+            s,
+            "<tr><td class=l>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            escape(&m.column),
+            if m.largest.is_nan() { "—".into() } else { format!("{:.4}", m.largest) },
+            m.from_time,
+            escape(&m.accepted),
+            escape(&m.pending)
+        );
+    }
+    s += "</table>\n<table><tr><th>row</th><th>accepted</th><th>pending</th></tr>\n";
+    for ((label, x), (_, y)) in a.headline().iter().zip(pending.headline()) {
+        let _ = writeln!(s, "<tr><td class=l>{}</td><td>{}</td><td{}>{}</td></tr>", escape(label), escape(x), if *x != y { " class=fail" } else { "" }, escape(&y));
+    }
+    s += "</table>\n";
+    let file = |kind: &str| format!("{k:03}-{kind}.svg");
+    let twin = |title: String, x: &'static str, y: &'static str, a: Vec<(f64, f64)>, p: Vec<(f64, f64)>| {
+        Plot::new(title, x, y, vec![(Series { name: "accepted", points: a }, LineStyle::Solid), (Series { name: "pending", points: p }, LineStyle::Dashed)])
+    };
+    let track = Plot { equal_axes: true, start_and_direction: true, ..twin(format!("{name}: track"), "east (ft)", "north (ft)", a.track(), pending.track()) };
+    let error = twin(format!("{name}: error against the truth"), "time (s)", "error (ft)", a.series("error"), pending.series("error"));
+    let differences: Vec<(String, Vec<(f64, f64)>)> = moved
+        .iter()
+        .filter(|m| !m.largest.is_nan() && m.largest > 0.0)
+        .map(|m| (m.column.clone(), a.series(&m.column).iter().zip(pending.series(&m.column)).map(|(x, y)| (x.0, (y.1 - x.1).abs())).collect()))
+        .collect();
+    let lines = differences.iter().map(|(c, d)| (Series { name: c, points: d.clone() }, LineStyle::Solid)).collect();
+    let difference = Plot { log_y: true, ..Plot::new(format!("{name}: |pending − accepted| of each moved column"), "time (s)", "|difference| (column's unit, log scale)", lines) };
+    for (kind, plot, caption) in [
+        ("track", &track, "The track, north against east: accepted solid, pending dashed; square the start, arrows the direction."),
+        ("error", &error, "The error against the truth over time: where the pending line leaves the accepted one, the filter's accuracy changed."),
+        ("difference", &difference, "Each moved column's |pending − accepted| against time, log scale (zeros are not drawn): the first point is where it started to move."),
+    ] {
+        draw(&dir.join(file(kind)), plot)?;
+        let svg = std::fs::read_to_string(dir.join(file(kind)))?;
+        let _ = writeln!(s, "<figure>{}<figcaption>{caption} <small>({})</small></figcaption></figure>", svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]), file(kind));
+    }
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn snapshot(body: &str) -> Snapshot {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.snap");
+        std::fs::write(&path, format!("---\nsource: tests/snapshots.rs\ndescription: \"fx · lisp-new\"\n---\n{body}")).unwrap();
+        read_snapshot(&path).unwrap()
+    }
+
+    const BODY: &str = "kind,time,step,north,east,error\nsummary,,rms,,,1.00\nsample,0.0,S,0.00,0.00,0.00\nsample,10.0,G,10.00,5.00,0.50\nsample,20.0,I,20.00,10.00,1.00\n";
+
+    #[test]
+    fn a_snapshot_reads_as_its_description_header_and_rows() {
+        let s = snapshot(BODY);
+        assert_eq!(s.description, "fx · lisp-new");
+        assert_eq!(s.header, ["kind", "time", "step", "north", "east", "error"]);
+        assert_eq!(s.track(), [(0.0, 0.0), (5.0, 10.0), (10.0, 20.0)]);
+        assert_eq!(s.headline(), [("summary rms".to_string(), "1.00".to_string())]);
+    }
+
+    #[test]
+    fn moved_columns_by_hand() {
+        let a = snapshot(BODY);
+        assert!(moved(&a, &a).is_empty());
+        let p = snapshot(&BODY.replace("sample,20.0,I,20.00", "sample,20.0,G,23.50"));
+        let m = moved(&a, &p);
+        assert_eq!(m.len(), 2, "{m:?}");
+        assert_eq!((m[0].column.as_str(), m[0].from_time, m[0].accepted.as_str(), m[0].pending.as_str()), ("step", 20.0, "I", "G"));
+        assert_eq!((m[1].column.as_str(), m[1].largest, m[1].from_time), ("north", 3.5, 20.0));
+        let shorter = snapshot(BODY.trim_end().rsplit_once('\n').unwrap().0);
+        assert_eq!(moved(&a, &shorter)[0].column, "time", "a sample lost");
+    }
+
+    #[test]
+    fn a_file_that_is_not_a_snapshot_is_refused_by_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.snap.new");
+        std::fs::write(&path, "kind,time\n").unwrap();
+        let e = read_snapshot(&path).unwrap_err().to_string();
+        assert!(e.contains("x.snap.new:1: no front matter"), "{e}");
+    }
+}
