@@ -1,4 +1,4 @@
-//! Speed targets (README "Speed"): criterion benchmarks, never timed tests.
+//! Speed targets (docs/performance.md): criterion benchmarks, never timed tests.
 //! Run with `cargo bench --bench speed`.
 
 use std::hint::black_box;

@@ -746,7 +746,23 @@ fn shell_words(line: &str) -> Vec<String> {
 /// fails here, not in a reader's terminal.
 #[test]
 fn every_sans_command_line_in_the_readme_parses() {
-    let readme = std::fs::read_to_string(common::root().join("README.md")).unwrap();
+    // The README and every guide under docs/guide/.
+    let mut pages = vec![common::root().join("README.md")];
+    pages.extend(std::fs::read_dir(common::root().join("docs/guide")).unwrap().flatten().map(|e| e.path()).filter(|p| p.extension().is_some_and(|e| e == "md")));
+    let mut checked = 0;
+    for page in &pages {
+        checked += command_lines_parse(page);
+    }
+    eprintln!("{checked} command lines in {} pages parse", pages.len());
+    assert!(checked > 0, "the README shows sans command lines");
+    let readme = std::fs::read_to_string(&pages[0]).unwrap();
+    assert!(readme.lines().count() <= 300, "the README is a guide, at most 300 lines: {}", readme.lines().count());
+}
+
+/// Every `sans …` (or `cargo run --release -- …`) line of `page`'s `sh` blocks and `$ `
+/// prompts parses with clap; how many there were.
+fn command_lines_parse(page: &std::path::Path) -> usize {
+    let readme = std::fs::read_to_string(page).unwrap();
     let mut checked = 0;
     for (k, block) in readme.split("```").enumerate().filter(|(k, _)| k % 2 == 1) {
         let (tag, body) = block.split_once('\n').unwrap_or((block, ""));
@@ -767,11 +783,10 @@ fn every_sans_command_line_in_the_readme_parses() {
             };
             let argv: Vec<String> = std::iter::once("sans".to_string()).chain(shell_words(args)).collect();
             if let Err(e) = <sans_oracle::cli::Cli as clap::Parser>::try_parse_from(&argv) {
-                panic!("README block {k}: `{line}` does not parse: {e}");
+                panic!("{} block {k}: `{line}` does not parse: {e}", page.display());
             }
             checked += 1;
         }
     }
-    eprintln!("{checked} README command lines parse");
-    assert!(checked > 0, "the README shows sans command lines");
+    checked
 }

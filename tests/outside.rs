@@ -1,4 +1,4 @@
-//! Outside implementations (`exec:NAME`): the protocol of README "Outside implementations",
+//! Outside implementations (`exec:NAME`): the protocol of docs/guide/outside.md,
 //! with tiny script-based implementations, the executed C++ original (bit for bit with
 //! `cpp-new`), and every way a program can fail.
 

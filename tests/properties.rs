@@ -161,7 +161,7 @@ pub fn comparisons(case: &Case, substitute: Option<Control>) -> Vec<sans_oracle:
     out
 }
 
-/// The gate runs 64 cases; `SANS_PROPTEST_CASES` asks for more (the long run in the README).
+/// The gate runs 64 cases; `SANS_PROPTEST_CASES` asks for more (the long run in docs/testing.md).
 fn case_count() -> u32 {
     std::env::var("SANS_PROPTEST_CASES").map_or(64, |s| s.parse().expect("SANS_PROPTEST_CASES: a count"))
 }

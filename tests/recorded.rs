@@ -113,7 +113,7 @@ fn the_real_recording_runs_through_every_implementation() {
         };
         let (a, b) = (error(10.0, 30.0), error(35.0, 1e9));
         eprintln!("  {id:<14} max {a:>9.1} ft (10–30 s)  max {b:>9.1} ft (35 s–end)");
-        // The bands the README states (measured 2026-12-15, about ±25 %): the windscreen
+        // The bands docs/guide/trial-data.md states (measured 2026-12-15, about ±25 %): the windscreen
         // magnetometer's 60° heading error dominates; the original variant, whose current is
         // inside the velocity loop, drifts further after the second window.
         let (first, second) = if id.contains("-new") { (100.0..=180.0, 150.0..=250.0) } else { (120.0..=280.0, 300.0..=600.0) };

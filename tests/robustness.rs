@@ -1,5 +1,5 @@
-//! The fuzz targets' checks (`sans_oracle::robustness`, run for hours by `cargo fuzz`, see the
-//! README) in a bounded form: structured mutations of valid inputs — a token replaced by a
+//! The fuzz targets' checks (`sans_oracle::robustness`, run for hours by `cargo fuzz`, see
+//! docs/testing.md) in a bounded form: structured mutations of valid inputs — a token replaced by a
 //! hostile one, a line dropped, doubled or cut, bytes inserted — never panic, and every
 //! rejection names its file and line.
 

@@ -306,13 +306,13 @@ fn an_nmea_marine_log_imports_and_a_bad_checksum_is_dropped_and_counted() {
 
 #[test]
 fn the_readme_fixture_workflow_keeps_the_gate_green_on_a_copy_of_the_fixtures() {
-    // The README's commands, as written there.
-    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let section = readme.split("## Adding a fixture from trial data").nth(1).unwrap();
+    // The guide's commands, as written there.
+    let guide = std::fs::read_to_string(root().join("docs/guide/trial-data.md")).unwrap();
+    let section = guide.split("# Adding a fixture from trial data").nth(1).unwrap();
     let section = &section[..section.find("\n## ").unwrap_or(section.len())];
-    assert!(section.contains("sans fixture add") || section.contains("-- fixture add"), "the README shows `fixture add`");
-    assert!(section.contains("cargo insta accept"), "the README's review step accepts the new snapshots");
-    assert!(section.contains("sans check --fixtures") || section.contains("-- check --fixtures"), "the README checks the fixtures");
+    assert!(section.contains("sans fixture add") || section.contains("-- fixture add"), "the guide shows `fixture add`");
+    assert!(section.contains("cargo insta accept"), "the guide's review step accepts the new snapshots");
+    assert!(section.contains("sans check --fixtures") || section.contains("-- check --fixtures"), "the guide checks the fixtures");
     // Followed on a copy of fixtures/ with a short hand-made recording.
     let dir = tempfile::tempdir().unwrap();
     let copy = dir.path().join("fixtures");

@@ -110,7 +110,7 @@ const ADVISE_BYTES: u64 = 1 << 20;
 /// disk while it is written, not all at once at the rename (ext4 writes back a file renamed
 /// over another first, `auto_da_alloc`, so that a crash leaves the old file or the new one),
 /// and its written pages' memory is used again for the next ones instead of fresh memory,
-/// which this suite's machine makes dear (README "Speed"). The file's content is unchanged.
+/// which this suite's machine makes dear (docs/performance.md). The file's content is unchanged.
 struct WrittenBack<'f> {
     file: &'f std::fs::File,
     written: u64,

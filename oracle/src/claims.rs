@@ -156,7 +156,7 @@ fn lisp_against_cpp() -> anyhow::Result<Claim> {
     Ok(Claim {
         quote: "As this difference appears to be constant over all test runs, it can probably be attributed to floating point precision.",
         figures: "A-5 against A-7 (and every LISP/C++ pair)",
-        evidence: format!("`lisp-new` against `cpp-new` on the calm mission at A-5's and A-7's gains (K1 = K2 = 0, K3 = 0.5, K4 = 0.7): largest position difference {:.2} ft, {:.0} times the float tolerance of the pair; {}. `sans ladder` walks the difference to named algorithmic differences (README, \"attributed to floating point precision\", answered).", r.max_position, r.worst_ratio, r.outcome.detail()),
+        evidence: format!("`lisp-new` against `cpp-new` on the calm mission at A-5's and A-7's gains (K1 = K2 = 0, K3 = 0.5, K4 = 0.7): largest position difference {:.2} ft, {:.0} times the float tolerance of the pair; {}. `sans ladder` walks the difference to named algorithmic differences (docs/guide/reproduce.md, \"attributed to floating point precision\", answered).", r.max_position, r.worst_ratio, r.outcome.detail()),
         verdict: if r.agrees() { "confirmed" } else { "refuted" },
         rule: "confirmed if the two ports agree within the float tolerance of the pair (TOLERANCES.md); refuted if they diverge beyond it",
     })

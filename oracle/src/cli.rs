@@ -24,7 +24,7 @@ use crate::states::write_states;
 )]
 pub struct Cli {
     /// Where outside implementations (`exec:NAME`) are declared; default `implementations.toml`
-    /// in the current folder (README, "Outside implementations").
+    /// in the current folder (docs/guide/outside.md).
     #[arg(long, global = true, value_name = "FILE")]
     pub implementations: Option<PathBuf>,
     /// The time limit of every outside implementation's run, in seconds (replaces each
@@ -235,7 +235,7 @@ pub struct CompareArgs {
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
 pub enum OutputFormat {
     Text,
-    /// The `sans-results/1` schema (README, "Machine-readable results").
+    /// The `sans-results/1` schema (docs/guide/report.md, "Machine-readable results").
     Json,
 }
 

@@ -78,7 +78,7 @@ impl MissionRecord {
 /// round that tie to even). The digits come from `zmij` (several times faster) except where a
 /// tie is possible — the exact value has one digit more than zmij's, ending in 5 — where `{:?}`
 /// itself writes them; the layout is `{:?}`'s (decimal from 10⁻⁴ up to 10¹⁶, else `1.5e-5`).
-/// `tests::shortest_f32_is_debug` checks it on random and edge values; README "Speed" gives the
+/// `tests::shortest_f32_is_debug` checks it on random and edge values; docs/performance.md gives the
 /// exhaustive check over all 2³² values.
 pub fn shortest_f32(x: f32, buffer: &mut String) -> &str {
     buffer.clear();
@@ -729,7 +729,7 @@ pub fn stream_mission_in<T>(path: &Path, chunk_bytes: usize, consume: impl FnOnc
 
 /// The blocks of [`stream_mission`], each read when it is asked for, on the thread that uses
 /// them (a thread of its own for the reading, as up to the twelfth stop, gave the same wall
-/// time and cost the LISP run more CPU — README "Speed").
+/// time and cost the LISP run more CPU — docs/performance.md).
 struct Streamed<'p> {
     path: &'p Path,
     /// The blocks the run holds, the one being filled and a few given back.

@@ -1,7 +1,7 @@
 //! Blocks handed on — a mission's records from the reader to the run (on the run's thread), a
 //! run's rows from the filter to the writer (on a thread of its own) — and given back once
 //! used, so that a long run goes on filling the same few blocks: a fresh block is fresh
-//! memory, which the kernel zeroes on first touch (README "Speed": as costly as parsing, on
+//! memory, which the kernel zeroes on first touch (docs/performance.md: as costly as parsing, on
 //! the machine measured).
 
 use std::sync::mpsc::{Receiver, SyncSender};

@@ -59,7 +59,7 @@ pub struct StateTrajectory {
 }
 
 /// Rows handed over at a time by a streaming run: small, so that the few blocks in flight
-/// stay in memory the process has already touched (README "Speed": on the machine measured,
+/// stay in memory the process has already touched (docs/performance.md: on the machine measured,
 /// fresh memory costs about 1.4 ms a megabyte), and formatted on the writing thread, the
 /// pipeline's third stage.
 pub const ROWS_PER_BLOCK: usize = 1 << 10;

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# An outside implementation (README, "Outside implementations"): the thesis's own C++
+# An outside implementation (docs/guide/outside.md): the thesis's own C++
 # (tools/cross-check/postfish-all.cpp, Appendix C as a current g++ compiles it), built with the
 # gains as recompiling toetypes.h would (`-DK1=…`), run on the suite's mission, its per-step dump
 # turned into the common state CSV. Declared in implementations.toml beside it.

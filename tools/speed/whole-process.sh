@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Whole-process speed of `sans run` against the executed originals (README "Speed"):
+# Whole-process speed of `sans run` against the executed originals (docs/performance.md):
 #   cpp-new on a 300 000-record mission vs the thesis's C++ compiled with g++ -O2 (its own
 #   output, postScrp; the dump the cross-check adds is compiled out), sans writing the state
 #   CSV; lisp-new on a 30 000-record mission vs SBCL running the thesis's LISP, both writing the

@@ -1,5 +1,5 @@
 //! `exec:NAME`: an implementation outside the suite — a C, Python or embedded port — run as a
-//! program through files, as declared in `implementations.toml` (README, "Outside
+//! program through files, as declared in `implementations.toml` (docs/guide/outside.md, "Outside
 //! implementations").
 //!
 //! The protocol: the suite makes an empty scratch folder, writes the mission there as

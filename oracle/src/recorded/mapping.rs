@@ -1,5 +1,5 @@
 //! The mapping file of `sans fixture add`: which file and column holds each quantity the
-//! mission needs, in which unit, frame and clock. Every key is documented in the README's
+//! mission needs, in which unit, frame and clock. Every key is documented in docs/guide/trial-data.md's
 //! mapping table; every section rejects keys it does not know.
 
 use serde::{Deserialize, Deserializer};

@@ -1,6 +1,6 @@
 //! `sans fixture add`: turns a vehicle recording into a fixture — a mission in the 16-field
 //! layout, a truth file and a manifest with provenance — through a declarative mapping file
-//! ([`mapping`]; every key in the README's mapping table).
+//! ([`mapping`]; every key in docs/guide/trial-data.md's mapping table).
 //!
 //! Method: every stream is read with its own time column on the recording's one clock
 //! ([`source`], CSV or NMEA 0183), validated, converted to the thesis's units and frames (feet,
