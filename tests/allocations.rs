@@ -85,7 +85,7 @@ fn per_sample_work_allocates_nothing() {
     // full mission, however many GPS resets each has.
     let lisp = |records: &[sans_oracle::mission::MissionRecord]| {
         let mission = sans_oracle::mission::Mission { records: records.to_vec() };
-        let (port, gains) = (LispPort(sans_reference::Variant::New), GainOverrides::default());
+        let (port, gains) = (LispPort { variant: sans_reference::Variant::New, id: "lisp-new".into() }, GainOverrides::default());
         let mut resets = 0;
         let n = allocations_during(|| {
             let run = port.run(&mission, &gains, RunOptions::default()).unwrap();
@@ -104,7 +104,7 @@ fn per_sample_work_allocates_nothing() {
     // into a few blocks and into many (the readings' copy is one vector, filled again).
     let blocks = |size: usize| {
         let mut blocks = mission.records.chunks(size).map(|b| Ok(Recycled::alone(b.to_vec()))).collect::<Vec<_>>().into_iter();
-        let (port, gains) = (LispPort(sans_reference::Variant::New), GainOverrides::default());
+        let (port, gains) = (LispPort { variant: sans_reference::Variant::New, id: "lisp-new".into() }, GainOverrides::default());
         let mut handed = 0;
         let mut sink = |_: Precision, mut rows: Vec<StateRow>| {
             handed += rows.len();

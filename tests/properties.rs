@@ -151,7 +151,7 @@ pub fn comparisons(case: &Case, substitute: Option<Control>) -> Vec<sans_oracle:
         let implementation: Box<dyn Implementation> = match substitute {
             None => lookup(reference).unwrap(),
             Some(control) => {
-                let r = sans_oracle::implementations::Reference::parse(reference).unwrap();
+                let r = sans_oracle::registry::reference(reference).unwrap();
                 Box::new(Wrong::new(control, r.variant, r.profile))
             }
         };

@@ -103,7 +103,7 @@ fn the_real_recording_runs_through_every_implementation() {
     eprintln!("comma2k19-example1: mean magnetometer heading {:.1}° (the reference pose's course is about 2°)", mean_heading.to_degrees());
     assert!((55.0..=70.0).contains(&mean_heading.to_degrees()), "mean heading {:.1}°", mean_heading.to_degrees());
     // Position error against the reference pose in the dead-reckoning windows.
-    let truth = sans_oracle::recorded::read_truth(&fixture.join("truth.csv")).unwrap();
+    let truth = sans_oracle::truth::read_truth(&fixture.join("truth.csv")).unwrap();
     assert_eq!(truth.len(), mission.records.len());
     eprintln!("comma2k19-example1: horizontal error against the reference pose (ft), dead reckoning 10–30 s and 35 s–end:");
     for id in sans_oracle::registry::ids() {

@@ -14,9 +14,9 @@ use crate::mission::{read_mission, Mission};
 use crate::negative::{run_controls, Control};
 use crate::plots::{LineStyle, Plot, Series};
 use crate::registry::lookup;
+use crate::registry::ToleranceClass;
 use crate::shadow::Shadow;
 use crate::states::column;
-use crate::tolerance::ToleranceClass;
 use crate::truth::Truth;
 
 /// One fixture's results.
@@ -367,7 +367,7 @@ mod tests {
         // horizontal force, so those controls agree; the committed fixtures reject every one.)
         let before = result.controls_passed().count();
         // A control whose result agrees (here: a port compared with itself) is reported.
-        let own = compare_runs(("lisp-new", result.run("lisp-new")), ("lisp-new", result.run("lisp-new")), crate::tolerance::ToleranceClass::Single, &GainOverrides::default(), &m);
+        let own = compare_runs(("lisp-new", result.run("lisp-new")), ("lisp-new", result.run("lisp-new")), ToleranceClass::Single, &GainOverrides::default(), &m);
         assert!(own.agrees());
         result.controls.push(("own".into(), crate::negative::CONTROLS[0], own));
         assert_eq!(result.controls_passed().count(), before + 1);

@@ -10,7 +10,7 @@ use crate::implementations::RunOptions;
 use crate::io_plan::IoPlan;
 use crate::manifest::{Currents, Manifest, Noise, Units};
 use crate::mission::read_mission;
-use crate::registry::lookup;
+use crate::negative::lookup;
 use crate::segments::{read_trajectory, thesis_trajectory};
 use crate::simulate::{sim_lisp, Current, ThesisNoise};
 use crate::states::write_states;
@@ -627,7 +627,7 @@ fn simulate_manifest(args: &SimulateArgs, manifest_path: &Path, north: f64, east
 
 /// `--impl ref-new --profile lisp` is `ref-new:lisp`.
 pub fn implementation_id(implementation: &str, profile: Option<&str>) -> anyhow::Result<String> {
-    let bases = [sans_reference::Variant::New, sans_reference::Variant::Original].map(crate::registry::reference_base);
+    let bases = [sans_reference::Variant::New, sans_reference::Variant::Original].map(crate::implementations::reference_base);
     let profiles = [sans_reference::Profile::Lisp, sans_reference::Profile::Cpp, sans_reference::Profile::Clean].map(|p| p.name());
     match profile {
         None => Ok(implementation.to_string()),

@@ -7,9 +7,10 @@ use crate::gains::GainOverrides;
 use crate::implementations::{Failure, Run};
 use crate::mission::{field, Mission, MissionRecord};
 use crate::registry::pair_variant;
+use crate::registry::ToleranceClass;
 use crate::shadow::Shadow;
 use crate::states::{column, StateRow, StepKind, COLUMNS};
-use crate::tolerance::{Feedback, Largest, Place, ToleranceClass, Tolerances, Widest};
+use crate::tolerance::{Feedback, Largest, Place, Tolerances, Widest};
 use crate::truth::Truth;
 
 /// Where two runs first part.

@@ -8,9 +8,9 @@ use crate::compare::{compare_runs, PairResult};
 use crate::gains::GainOverrides;
 use crate::implementations::{Implementation, Reference, Run, RunOptions};
 use crate::mission::Mission;
+use crate::registry::ToleranceClass;
 use crate::registry::{id_of, lookup, makeup, Language, Source};
 use crate::states::Precision;
-use crate::tolerance::ToleranceClass;
 
 /// One structural switch: its name, the quirks it stands for, and how to read and set it.
 pub struct Switch {
@@ -90,7 +90,7 @@ pub fn ladder(mission: &Mission, gains: &GainOverrides, variant: Variant) -> any
         climb.push("+ gains of *filter-parameter-list*".into(), "default gains: K1 = K2 = 1.0 → .6 (C1 vs L6a)".into(), run(&current)?, ToleranceClass::Double, true);
     }
     current.precision = Precision::Single;
-    climb.push(crate::registry::reference_id(variant, Profile::Lisp), "float type: f64 → f32 (L1)".into(), run(&current)?, ToleranceClass::Single, true);
+    climb.push(crate::implementations::reference_id(variant, Profile::Lisp), "float type: f64 → f32 (L1)".into(), run(&current)?, ToleranceClass::Single, true);
     let lisp = id_of(&Source::Port(Language::Lisp, variant));
     climb.push(lisp.to_string(), "the literal LISP port".into(), run(lookup(lisp)?.as_ref())?, ToleranceClass::Single, false);
     Ok(climb.rungs)

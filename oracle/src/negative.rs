@@ -154,7 +154,7 @@ impl Wrong {
     /// `ref-new:lisp!NAME` and the like.
     pub fn parse(id: &str) -> Option<Self> {
         let (base, name) = id.split_once('!')?;
-        let reference = Reference::parse(base)?;
+        let reference = crate::registry::reference(base)?;
         Some(Wrong::new(Control::parse(name)?, reference.variant, reference.profile))
     }
 }
@@ -200,6 +200,18 @@ impl Implementation for Wrong {
     }
 }
 
+/// Looks an implementation up by id, a negative control (`ref-new:lisp!NAME`) included: the
+/// registry knows the honest ids; the wrong filters are built here, on the tolerances.
+pub fn lookup(id: &str) -> anyhow::Result<Box<dyn Implementation>> {
+    if !id.contains('!') {
+        return crate::registry::lookup(id);
+    }
+    match Wrong::parse(id) {
+        Some(w) => Ok(Box::new(w)),
+        None => anyhow::bail!("unknown negative control `{id}`; known: a reference id with one of !{}", CONTROLS.map(|c| c.name()).join(", !")),
+    }
+}
+
 /// Runs every control that applies to the mission in place of the reference side of a
 /// must-agree pair and compares it with the port, held to the honest pair's tolerance (its
 /// `shadow`, measured on the honest reference); each result must disagree.
@@ -225,6 +237,14 @@ pub fn run_controls(port_id: &str, port: &Run, mission: &Mission, gains: &GainOv
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lookup_resolves_controls_and_defers_the_rest_to_the_registry() {
+        assert_eq!(lookup("ref-new:lisp!NorthOffsetSubmerged").unwrap().id(), "ref-new:lisp!NorthOffsetSubmerged");
+        assert_eq!(lookup("lisp-new").unwrap().id(), "lisp-new");
+        assert!(lookup("ref-new:lisp!Nope").err().unwrap().to_string().contains("unknown negative control"));
+        assert!(crate::registry::lookup("ref-new:lisp!NorthOffsetSubmerged").is_err(), "the registry builds no wrong filter");
+    }
     use crate::mission::MissionRecord;
 
     /// Records every 0.5 s, fixes at the listed records, depth 1 ft where not a fix.

@@ -10,9 +10,8 @@ use std::sync::{LazyLock, Mutex};
 use sans_reference::{Profile, Semantics, Variant};
 
 use crate::implementations::outside::{self, Declaration};
-use crate::implementations::{CppPort, Implementation, LispPort, Reference};
+use crate::implementations::{reference_base, reference_id, CppPort, Implementation, LispPort, Reference};
 use crate::states::Precision;
-use crate::tolerance::ToleranceClass;
 
 /// The language of a literal port.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -140,8 +139,8 @@ impl Entry {
     /// A fresh implementation of this entry.
     pub fn construct(&self) -> Box<dyn Implementation> {
         match &self.source {
-            Source::Port(Language::Lisp, variant) => Box::new(LispPort(*variant)),
-            Source::Port(Language::Cpp, variant) => Box::new(CppPort(*variant)),
+            Source::Port(Language::Lisp, variant) => Box::new(LispPort { variant: *variant, id: self.id.clone() }),
+            Source::Port(Language::Cpp, variant) => Box::new(CppPort { variant: *variant, id: self.id.clone() }),
             Source::Reference(variant, profile) => Box::new(Reference::new(*variant, *profile)),
             Source::Outside(declaration) => Box::new(outside::Outside(declaration.clone())),
         }
@@ -160,19 +159,6 @@ fn variant_word(variant: Variant) -> &'static str {
     match variant {
         Variant::New => "new",
         Variant::Original => "original",
-    }
-}
-
-/// `ref-new:lisp` and the like: the reference's ids are composed from variant and profile.
-pub fn reference_id(variant: Variant, profile: Profile) -> String {
-    format!("{}:{}", reference_base(variant), profile.name())
-}
-
-/// `ref-new` or `ref-old`.
-pub fn reference_base(variant: Variant) -> &'static str {
-    match variant {
-        Variant::New => "ref-new",
-        Variant::Original => "ref-old",
     }
 }
 
@@ -260,16 +246,19 @@ pub fn id_of(source: &Source) -> &'static str {
     built_in().iter().find(|e| &e.source == source).map(|e| e.id.as_str()).expect("every port and profile is registered")
 }
 
-/// Looks an implementation up by id: a registered id, `exec:NAME`, or a negative control
-/// (`ref-new:lisp!NAME`).
+/// Looks an implementation up by id: a registered id or `exec:NAME` (a negative control,
+/// `ref-new:lisp!NAME`, is a wrong filter built on the tolerances: `negative::lookup`).
 pub fn lookup(id: &str) -> anyhow::Result<Box<dyn Implementation>> {
-    if id.contains('!') {
-        return match crate::negative::Wrong::parse(id) {
-            Some(w) => Ok(Box::new(w)),
-            None => anyhow::bail!("unknown negative control `{id}`; known: a reference id with one of !{}", crate::negative::CONTROLS.map(|c| c.name()).join(", !")),
-        };
-    }
+    anyhow::ensure!(!id.contains('!'), "`{id}` is a negative control: resolved by `negative::lookup`, not the registry");
     Ok(entry(id)?.construct())
+}
+
+/// The reference a registered reference id names (`ref-new:lisp` and the like).
+pub fn reference(id: &str) -> Option<Reference> {
+    match entry(id).ok()?.source {
+        Source::Reference(variant, profile) if !id.contains('!') => Some(Reference::new(variant, profile)),
+        _ => None,
+    }
 }
 
 /// Every pair of built-in ids that must agree, with its tolerance class: each entry with its
@@ -304,6 +293,55 @@ pub fn variant_of(id: &str) -> Option<Variant> {
 /// The variant two runs share, if they share one (the coupling of the current follows it).
 pub fn pair_variant(a: &str, b: &str) -> Option<Variant> {
     variant_of(a).filter(|v| variant_of(b) == Some(*v))
+}
+
+/// Which kind of float discrepancy a pair of implementations can have.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ToleranceClass {
+    /// Two single-precision computations of the same equations in the same order up to the
+    /// libm (`sinf` against the rounded double `sin`) and reassociation: ε = 2⁻²⁴.
+    Single,
+    /// A double computation against the C++, which rounds its matrices, trigonometric locals
+    /// and gains to `float`: ε = 2⁻²⁴ on those factors.
+    DoubleWithFloatMatrices,
+    /// Two double computations that differ at most in association: ε = 2⁻⁵³ (the ladder's
+    /// switch rungs: a switch with no effect gives identical bits).
+    Double,
+}
+
+impl ToleranceClass {
+    /// The unit roundoff.
+    pub fn epsilon(self) -> f64 {
+        match self {
+            ToleranceClass::Single | ToleranceClass::DoubleWithFloatMatrices => f32::EPSILON as f64 / 2.0,
+            ToleranceClass::Double => f64::EPSILON / 2.0,
+        }
+    }
+
+    /// The unit roundoff of the stored state (the running sums): the C++ keeps its state in
+    /// `double` even where its factors are `float`.
+    pub fn state_epsilon(self) -> f64 {
+        match self {
+            ToleranceClass::Single => f32::EPSILON as f64 / 2.0,
+            ToleranceClass::DoubleWithFloatMatrices | ToleranceClass::Double => f64::EPSILON / 2.0,
+        }
+    }
+
+    /// The float type of the first side of the pair (a port, or an outside implementation).
+    pub fn precision(self) -> crate::states::Precision {
+        match self {
+            ToleranceClass::Single => crate::states::Precision::Single,
+            ToleranceClass::DoubleWithFloatMatrices | ToleranceClass::Double => crate::states::Precision::Double,
+        }
+    }
+
+    pub fn describe(self) -> &'static str {
+        match self {
+            ToleranceClass::Single => "single vs single (ε = 2^-24)",
+            ToleranceClass::DoubleWithFloatMatrices => "double vs C++ float matrices (ε = 2^-24)",
+            ToleranceClass::Double => "double vs double (ε = 2^-53)",
+        }
+    }
 }
 
 #[cfg(test)]
@@ -379,6 +417,5 @@ mod tests {
         assert_eq!(variant_of("previous"), None);
         assert!(lookup("ref-new").err().unwrap().to_string().contains("needs a profile"));
         assert!(lookup("nope").err().unwrap().to_string().contains("unknown implementation `nope`"));
-        assert!(lookup("ref-new:lisp!Nope").err().unwrap().to_string().contains("unknown negative control"));
     }
 }

@@ -15,9 +15,9 @@ use sans_reference::{Factors, Profile, Variant};
 use crate::gains::GainOverrides;
 use crate::implementations::{Implementation, Reference, Run, RunOptions};
 use crate::mission::Mission;
+use crate::registry::ToleranceClass;
 use crate::registry::{entry, honest, Source};
 use crate::states::{Precision, StateRow, COLUMNS};
-use crate::tolerance::ToleranceClass;
 
 /// The per-row, per-column distance `|narrow − wide|` between the reference run in a pair's
 /// narrow arithmetic and the same run in `f64`.

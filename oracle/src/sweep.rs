@@ -14,7 +14,7 @@ use sha2::{Digest, Sha256};
 use crate::gains::GainOverrides;
 use crate::implementations::{Run, RunOptions};
 use crate::mission::{field, Mission};
-use crate::registry::lookup;
+use crate::negative::lookup;
 use crate::states::column;
 use crate::truth::Truth;
 

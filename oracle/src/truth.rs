@@ -63,7 +63,7 @@ impl Truth {
         match (&manifest.truth, manifest.generator.as_str()) {
             (Some(file), _) => {
                 let path = crate::manifest::contained_path(manifest_path, file)?;
-                let rows = crate::recorded::read_truth(&path)?;
+                let rows = read_truth(&path)?;
                 Self::aligned(&path, &rows, mission)
             }
             (None, "recorded") => Ok(Self::gps_fixes(mission)),
@@ -90,6 +90,18 @@ impl Truth {
         }
         Ok(Truth { source: TruthSource::File(path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default()), positions })
     }
+}
+
+/// Reads a fixture's truth file: (time, north, east).
+pub fn read_truth(path: &Path) -> anyhow::Result<Vec<(f64, f64, f64)>> {
+    let text = crate::bounded::read_to_string(path, crate::bounded::LARGE)?;
+    let mut out = vec![];
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse()).collect::<Result<_, _>>().map_err(|e| anyhow::anyhow!("{}:{}: {e}: expected three numbers", path.display(), i + 1))?;
+        anyhow::ensure!(v.len() == 3, "{}:{}: expected three numbers", path.display(), i + 1);
+        out.push((v[0], v[1], v[2]));
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -13,7 +13,7 @@ use rayon::prelude::*;
 
 use crate::gains::{GainOverrides, MAX_GAIN};
 use crate::implementations::RunOptions;
-use crate::registry::lookup;
+use crate::negative::lookup;
 use crate::sweep::{fix_periods, Grid, SweepMission};
 
 impl Objective {

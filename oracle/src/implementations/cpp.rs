@@ -13,7 +13,11 @@ use crate::recycled::Recycled;
 use crate::states::{column, Precision, StateRow, StateTrajectory, StepKind};
 
 /// The literal port of the C++ in one of its variants.
-pub struct CppPort(pub Variant);
+pub struct CppPort {
+    pub variant: Variant,
+    /// Its id, given by the registry entry that constructs it.
+    pub id: String,
+}
 
 /// The gains as a recompiled toetypes.h would hold them: `#define Kn value` is a double
 /// literal stored in a float.
@@ -210,7 +214,7 @@ impl Istream for RecordStream<'_> {
 
 impl Implementation for CppPort {
     fn id(&self) -> String {
-        crate::registry::id_of(&crate::registry::Source::Port(crate::registry::Language::Cpp, self.0)).to_string()
+        self.id.clone()
     }
 
     fn gain_names(&self) -> &'static [&'static str] {
@@ -235,7 +239,7 @@ impl CppPort {
         let mut observed = Observed { rows, inclination: vec![], not_a_number: None, read_past_end: false };
         {
             let script_out: Option<&mut dyn std::io::Write> = if options.script { Some(&mut script) } else { None };
-            let variant = super::port_variant(self.0);
+            let variant = super::port_variant(self.variant);
             let argv = ["postfish", "traject.dat"];
             let io = postfish::Io { input_file: &mut input, position_data: script_out, cout: &mut console_out, cerr: &mut console_err };
             let hooks = postfish::Hooks { configure: &mut |nav| defines.apply(&mut nav.ins1), after_nav_posit: &mut |nav| observed.after_nav_posit(nav) };
@@ -274,12 +278,12 @@ mod tests {
             }
             record
         });
-        let run = CppPort(Variant::New).run(&mission, &GainOverrides::default(), RunOptions { script: true, estimate: false, gps_log: false }).unwrap();
+        let run = CppPort { variant: Variant::New, id: "test".into() }.run(&mission, &GainOverrides::default(), RunOptions { script: true, estimate: false, gps_log: false }).unwrap();
         // Its console and script texts are the run's artifacts (the script only when asked).
         let (out, err) = (String::from_utf8_lossy(&run.artifacts.console_out), String::from_utf8_lossy(&run.artifacts.console_err));
         assert!(out.contains("Reading data from traject.dat") && err.contains("Inclination error"), "{out} | {err}");
         assert!(run.artifacts.script.as_ref().is_some_and(|script| script.split(|b| *b == b'\n').count() > 30));
-        let unasked = CppPort(Variant::New).run(&mission, &GainOverrides::default(), RunOptions::default()).unwrap();
+        let unasked = CppPort { variant: Variant::New, id: "test".into() }.run(&mission, &GainOverrides::default(), RunOptions::default()).unwrap();
         assert_eq!(unasked.artifacts.script, None);
         let nan = run.states.rows.iter().position(|row| row.values.iter().any(|v| v.is_some_and(f64::is_nan))).expect("a NaN row");
         let column = run.states.rows[nan].values.iter().position(|v| v.is_some_and(f64::is_nan)).unwrap();

@@ -42,7 +42,11 @@ mod parameter {
 }
 
 /// The literal port of navigation-filter.cl in one of its variants.
-pub struct LispPort(pub Variant);
+pub struct LispPort {
+    pub variant: Variant,
+    /// Its id, given by the registry entry that constructs it.
+    pub id: String,
+}
 
 impl LispPort {
     /// `initialize-filter` with the printed defaults of `*filter-parameter-list*`, then the
@@ -56,7 +60,7 @@ impl LispPort {
             or_default("k4", parameter::CURRENT_ERROR_GAIN),
             or_default("current_north", parameter::ESTIMATED_NORTH_CURRENT),
             or_default("current_east", parameter::ESTIMATED_EAST_CURRENT),
-            super::port_variant(self.0),
+            super::port_variant(self.variant),
         );
         if let Some(k2) = gains.single("k2") {
             filter.heading_error_gain = k2;
@@ -161,7 +165,7 @@ impl LispPort {
 
 impl Implementation for LispPort {
     fn id(&self) -> String {
-        crate::registry::id_of(&crate::registry::Source::Port(crate::registry::Language::Lisp, self.0)).to_string()
+        self.id.clone()
     }
 
     fn gain_names(&self) -> &'static [&'static str] {
@@ -204,7 +208,7 @@ mod tests {
             }
             record
         });
-        let (port, gains, estimate) = (LispPort(Variant::New), GainOverrides::default(), RunOptions { script: false, estimate: true, gps_log: true });
+        let (port, gains, estimate) = (LispPort { variant: Variant::New, id: "test".into() }, GainOverrides::default(), RunOptions { script: false, estimate: true, gps_log: true });
         let whole = port.run(&mission, &gains, estimate).unwrap();
         let failure = whole.failure.clone().expect("the port stops where the pitch is complex");
         assert_eq!((failure.index, failure.time), (30, mission.records[30].time()));

@@ -15,7 +15,7 @@ mod reference;
 
 pub use cpp::{CppPort, RecordStream};
 pub use lisp::{lisp_mission_data, LispPort};
-pub use reference::{measurement, measurements, Perturbation, Reference};
+pub use reference::{measurement, measurements, reference_base, reference_id, Perturbation, Reference};
 
 /// The port crate's name for a variant (the oracle speaks `sans_reference::Variant`).
 pub fn port_variant(variant: sans_reference::Variant) -> sans_port::Variant {

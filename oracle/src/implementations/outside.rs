@@ -21,8 +21,8 @@ use serde::Deserialize;
 use super::{Artifacts, Implementation, Run, RunOptions};
 use crate::gains::GainOverrides;
 use crate::mission::{read_mission_from, write_records, Format, Mission};
+use crate::registry::ToleranceClass;
 use crate::states::{parse_states, StateTrajectory};
-use crate::tolerance::ToleranceClass;
 
 /// The id prefix of an outside implementation.
 pub const PREFIX: &str = "exec:";

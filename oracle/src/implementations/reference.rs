@@ -6,7 +6,6 @@ use sans_reference as reference;
 use super::{Artifacts, Event, Failure, Implementation, Run, RunOptions};
 use crate::gains::GainOverrides;
 use crate::mission::{Mission, MissionRecord};
-use crate::registry::Source;
 use crate::states::{column, Precision, StateRow, StateTrajectory, StepKind};
 
 /// `ref-new`, `ref-old` with a profile (`ref-new:lisp`, …), or with any set of switches (the
@@ -61,14 +60,6 @@ impl Reference {
     pub fn new(variant: reference::Variant, profile: reference::Profile) -> Self {
         let precision = if profile == reference::Profile::Lisp { Precision::Single } else { Precision::Double };
         Reference { fault: None, perturbation: None, variant, profile, semantics: reference::Semantics::of(profile), precision, factors: reference::Factors::Exact }
-    }
-
-    /// Parses `ref-new:lisp` and the like (a registered reference id).
-    pub fn parse(id: &str) -> Option<Self> {
-        match crate::registry::entry(id).ok()?.source {
-            Source::Reference(variant, profile) if !id.contains('!') => Some(Reference::new(variant, profile)),
-            _ => None,
-        }
     }
 
     /// The filter with the gains given (each missing one the profile's default) and the
@@ -137,7 +128,7 @@ impl Reference {
 
 impl Implementation for Reference {
     fn id(&self) -> String {
-        let id = crate::registry::id_of(&Source::Reference(self.variant, self.profile));
+        let id = reference_id(self.variant, self.profile);
         match self.fault {
             None => id.to_string(),
             Some(fault) => format!("{id}!{fault:?}"),
@@ -180,5 +171,17 @@ fn failure_message<T: RealField + Copy>(error: reference::StepError<T>) -> Strin
     match error {
         reference::StepError::TiltOutOfRange { argument } => format!("accelerometer tilt argument {} is beyond ±1", to_f64(argument)),
         reference::StepError::FixIntervalZero => "two GPS fixes with no time between them".to_string(),
+    }
+}
+/// `ref-new:lisp` and the like: the reference's ids are composed from variant and profile.
+pub fn reference_id(variant: reference::Variant, profile: reference::Profile) -> String {
+    format!("{}:{}", reference_base(variant), profile.name())
+}
+
+/// `ref-new` or `ref-old`.
+pub fn reference_base(variant: reference::Variant) -> &'static str {
+    match variant {
+        reference::Variant::New => "ref-new",
+        reference::Variant::Original => "ref-old",
     }
 }

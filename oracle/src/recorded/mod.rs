@@ -10,6 +10,7 @@
 //! linear interpolation between the two neighbouring samples. The mission spans the time
 //! every required stream covers, cut to `start_s`/`end_s`.
 
+pub mod column;
 pub mod mapping;
 pub mod nmea;
 pub mod source;
@@ -628,18 +629,6 @@ pub fn write_truth_rows(truth: &[(f64, f64, f64)], out: &mut dyn std::io::Write)
         writeln!(out, "{t:?},{n:?},{e:?}")?;
     }
     Ok(())
-}
-
-/// Reads a fixture's truth file: (time, north, east).
-pub fn read_truth(path: &Path) -> anyhow::Result<Vec<(f64, f64, f64)>> {
-    let text = crate::bounded::read_to_string(path, crate::bounded::LARGE)?;
-    let mut out = vec![];
-    for (i, line) in text.lines().enumerate().skip(1) {
-        let v: Vec<f64> = line.split(',').map(|x| x.parse()).collect::<Result<_, _>>().with_context(|| format!("{}:{}: expected three numbers", path.display(), i + 1))?;
-        anyhow::ensure!(v.len() == 3, "{}:{}: expected three numbers", path.display(), i + 1);
-        out.push((v[0], v[1], v[2]));
-    }
-    Ok(out)
 }
 
 #[cfg(test)]

@@ -14,7 +14,7 @@ use std::path::Path;
 use anyhow::{bail, Context};
 use chrono::{Datelike, NaiveDate, NaiveTime, Timelike};
 
-use super::source::Column;
+use super::column::Column;
 
 /// One decoded sentence: its time, line and named fields.
 #[derive(Debug, Clone)]

@@ -9,25 +9,13 @@ use std::path::PathBuf;
 use anyhow::{bail, Context};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
+pub use super::column::Column;
 use super::mapping::{Axes, Clock, Source};
 use super::nmea::NmeaLog;
 
 pub const FEET_PER_METRE: f64 = 1.0 / 0.3048;
 /// The thesis's g, ft/s².
 pub const G: f64 = sans_reference::filter::GRAVITY;
-
-/// A column read from a file: times (recording-clock seconds) and values, with the 1-based
-/// line of each sample.
-#[derive(Debug, Clone)]
-pub struct Column {
-    pub file: String,
-    pub name: String,
-    pub times: Vec<f64>,
-    pub values: Vec<f64>,
-    pub lines: Vec<u64>,
-    /// Samples dropped as outside `valid_range`, invalid or unreadable (NMEA).
-    pub dropped: usize,
-}
 
 /// The source files by name, and the NMEA logs decoded so far.
 pub struct Sources {
@@ -128,19 +116,6 @@ impl Sources {
             }
         }
         Ok(out)
-    }
-}
-
-impl Column {
-    /// Keeps the samples where `keep` is true, counting the others as dropped.
-    pub fn keep(&mut self, keep: &[bool]) {
-        let mut k = 0;
-        self.times.retain(|_| (keep[k], k += 1).0);
-        let mut k = 0;
-        self.values.retain(|_| (keep[k], k += 1).0);
-        let mut k = 0;
-        self.lines.retain(|_| (keep[k], k += 1).0);
-        self.dropped += keep.iter().filter(|k| !**k).count();
     }
 }
 
