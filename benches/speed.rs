@@ -6,12 +6,12 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use sans_oracle::implementations::{lisp_mission_data, RecordStream};
-use sans_oracle::mission::{read_mission, read_mission_from, write_records, Format, MissionReader};
+use sans_oracle::io::mission::{read_mission, read_mission_from, write_records, Format, MissionReader};
 use sans_port::navigation_filter::{estimated_trajectory, initialize_filter, Variant};
 use sans_port::perfect_autopilot::{execute_mission, initialize_mission, tag_for_gps_fix, TRAJECTORY};
 use sans_port::{postfish, postins};
 
-fn thesis_mission() -> sans_oracle::mission::Mission {
+fn thesis_mission() -> sans_oracle::io::mission::Mission {
     read_mission(&Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/thesis/calm-clean/mission.dat")).unwrap()
 }
 
@@ -50,7 +50,7 @@ fn io(c: &mut Criterion) {
             .map(|r| {
                 let mut w = r.wide;
                 w[0] += 300.0 * k as f64;
-                sans_oracle::mission::MissionRecord::from_wide(w)
+                sans_oracle::io::mission::MissionRecord::from_wide(w)
             })
             .collect();
         write_records(Format::Dat, &shifted, &mut big).unwrap();
@@ -204,14 +204,14 @@ fn nmea_log(c: &mut Criterion) {
 /// `sans sweep`'s engine: 20 noisy thesis missions × 5 gain sets × 2 implementations (200
 /// runs, 600 000 filter records), in filter records per second.
 fn sweep(c: &mut Criterion) {
-    use sans_oracle::simulate::{sim_lisp, Current, ThesisNoise};
-    use sans_oracle::sweep::{Grid, MissionSource, Sweep};
-    let trajectory = sans_oracle::segments::thesis_trajectory();
+    use sans_oracle::io::simulate::{sim_lisp, Current, ThesisNoise};
+    use sans_oracle::studies::sweep::{Grid, MissionSource, Sweep};
+    let trajectory = sans_oracle::io::segments::thesis_trajectory();
     // The missions are made as the sweep needs them, as `sans sweep` makes them: inside the
     // measured time.
     let make = move |seed: Option<u64>| {
         let mission = sim_lisp(&trajectory, &Current::thesis_calm(), ThesisNoise::Thesis, seed.unwrap_or(0))?;
-        let truth = sans_oracle::truth::Truth::mission_fields(&mission);
+        let truth = sans_oracle::io::truth::Truth::mission_fields(&mission);
         Ok((mission, truth))
     };
     let missions = MissionSource::new("sim-lisp:thesis".into(), (0..20).map(Some).collect(), Box::new(make));
@@ -242,9 +242,9 @@ fn whole_run(c: &mut Criterion) {
             }
         }
         let csv = format!("time,speed,heading_rate,depth,roll_rate\n{}\n{},,,,\n", segments.join("\n"), 300 * dives);
-        let trajectory = sans_oracle::segments::parse_trajectory(Path::new("t.csv"), &csv).unwrap();
-        let current = sans_oracle::simulate::Current::thesis_calm();
-        let mission = sans_oracle::simulate::sim_lisp(&trajectory, &current, sans_oracle::simulate::ThesisNoise::Thesis, 1).unwrap();
+        let trajectory = sans_oracle::io::segments::parse_trajectory(Path::new("t.csv"), &csv).unwrap();
+        let current = sans_oracle::io::simulate::Current::thesis_calm();
+        let mission = sans_oracle::io::simulate::sim_lisp(&trajectory, &current, sans_oracle::io::simulate::ThesisNoise::Thesis, 1).unwrap();
         let path = dir.path().join(format!("{id}.dat"));
         let mut text = vec![];
         write_records(Format::Dat, &mission.records, &mut text).unwrap();

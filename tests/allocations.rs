@@ -7,11 +7,11 @@ mod common;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use sans_oracle::gains::GainOverrides;
 use sans_oracle::implementations::{lisp_mission_data, Implementation, LispPort, RecordStream, RunOptions};
-use sans_oracle::mission::read_mission;
-use sans_oracle::recycled::Recycled;
-use sans_oracle::states::{Precision, StateRow, StepKind};
+use sans_oracle::io::gains::GainOverrides;
+use sans_oracle::io::mission::read_mission;
+use sans_oracle::io::recycled::Recycled;
+use sans_oracle::io::states::{Precision, StateRow, StepKind};
 
 struct Counting;
 
@@ -67,7 +67,7 @@ fn per_sample_work_allocates_nothing() {
 
     // The C++ port: its console text is a few growing buffers, the same count for a short
     // and the full mission (none per sample).
-    let cpp = |records: &[sans_oracle::mission::MissionRecord]| {
+    let cpp = |records: &[sans_oracle::io::mission::MissionRecord]| {
         let mut out = Vec::with_capacity(256);
         let mut err = Vec::with_capacity(256);
         allocations_during(|| {
@@ -83,8 +83,8 @@ fn per_sample_work_allocates_nothing() {
     // The LISP run with the options `sans run` gives it (no `gps.dat`, no `estimate.dat`): its rows
     // and its copy of the readings are one buffer each, so the same count for a short and the
     // full mission, however many GPS resets each has.
-    let lisp = |records: &[sans_oracle::mission::MissionRecord]| {
-        let mission = sans_oracle::mission::Mission { records: records.to_vec() };
+    let lisp = |records: &[sans_oracle::io::mission::MissionRecord]| {
+        let mission = sans_oracle::io::mission::Mission { records: records.to_vec() };
         let (port, gains) = (LispPort { variant: sans_reference::Variant::New, id: "lisp-new".into() }, GainOverrides::default());
         let mut resets = 0;
         let n = allocations_during(|| {

@@ -127,7 +127,7 @@ fn a_custom_trajectory_runs_through_simulate() {
     let m = dir.path().join("m.dat");
     let (code, _, err) = run_sans(&["simulate", "--trajectory", p(&t), "--current-north", "-0.5", "--out", p(&m)]);
     assert_eq!(code, 0, "{err}");
-    let mission = sans_oracle::mission::read_mission(&m).unwrap();
+    let mission = sans_oracle::io::mission::read_mission(&m).unwrap();
     assert_eq!(mission.records.len(), 100);
 }
 
@@ -152,7 +152,7 @@ fn sim_ref_with_a_noise_model_file() {
     let model = common::root().join("examples/noise-model.toml");
     let (code, _, err) = run_sans(&["simulate", "--generator", "sim-ref", "--noise-model", p(&model), "--out", p(&out)]);
     assert_eq!(code, 0, "{err}");
-    let m = sans_oracle::mission::read_mission(&out).unwrap();
+    let m = sans_oracle::io::mission::read_mission(&out).unwrap();
     assert_eq!(m.records.len(), 3000);
     let fixes = m.records.iter().filter(|r| r.gps_fix()).count();
     assert!(fixes > 40 && fixes < 91, "20 % dropouts: {fixes} fixes");
@@ -374,11 +374,11 @@ fn check_tables_wrap_to_the_terminal_and_the_report_does_not() {
 /// were written leaves the old output as it was and no temporary file behind.
 #[test]
 fn long_runs_stream_their_states_in_order_and_a_late_failure_writes_nothing() {
-    use sans_oracle::gains::GainOverrides;
     use sans_oracle::implementations::RunOptions;
-    use sans_oracle::mission::{level_record, write_records, Format, Mission};
+    use sans_oracle::io::gains::GainOverrides;
+    use sans_oracle::io::mission::{level_record, write_records, Format, Mission};
     let dir = tempfile::tempdir().unwrap();
-    let records = 2 * sans_oracle::states::ROWS_PER_BLOCK + 7_000;
+    let records = 2 * sans_oracle::io::states::ROWS_PER_BLOCK + 7_000;
     let write = |mission: &Mission, name: &str| {
         let path = dir.path().join(name);
         let mut text = vec![];
@@ -389,15 +389,15 @@ fn long_runs_stream_their_states_in_order_and_a_late_failure_writes_nothing() {
     // A fix period every 300 s, records every 0.1 s.
     let good = Mission::from_fn(records, |k| level_record(k as f64 * 0.1, k % 3000 < 20));
     let path = write(&good, "long.dat");
-    let mission = sans_oracle::mission::read_mission(&path).unwrap();
+    let mission = sans_oracle::io::mission::read_mission(&path).unwrap();
     let out = dir.path().join("out.csv");
     for id in ["lisp-new", "cpp-old"] {
         let (code, _, err) = run_sans(&["run", "--quiet", "--impl", id, "--mission", p(&path), "--out", p(&out)]);
         assert_eq!(code, 0, "{id}: {err}");
         let run = sans_oracle::registry::lookup(id).unwrap().run(&mission, &GainOverrides::default(), RunOptions::default()).unwrap();
-        assert!(run.states.rows.len() > 2 * sans_oracle::states::ROWS_PER_BLOCK, "{id}: several blocks");
+        assert!(run.states.rows.len() > 2 * sans_oracle::io::states::ROWS_PER_BLOCK, "{id}: several blocks");
         let mut expected = vec![];
-        sans_oracle::states::write_states(&run.states, &mut expected).unwrap();
+        sans_oracle::io::states::write_states(&run.states, &mut expected).unwrap();
         assert!(std::fs::read(&out).unwrap() == expected, "{id}: the streamed file is the run's states");
     }
     // An output folder that is not there: the writer fails at once, the run's own verdict
@@ -530,7 +530,7 @@ fn parse(argv: &[String]) -> sans_oracle::cli::Cli {
 /// tree, so a command or a path flag added later is covered or fails here.
 #[test]
 fn every_path_argument_of_every_command_goes_through_the_io_plan() {
-    use sans_oracle::io_plan::Role;
+    use sans_oracle::io::io_plan::Role;
     let dir = tempfile::tempdir().unwrap();
     let leaves = leaf_commands();
     assert!(leaves.iter().any(|(w, _)| w == &["sweep", "merge"]), "the walk reaches nested commands");

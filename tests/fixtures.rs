@@ -3,9 +3,9 @@
 
 mod common;
 
-use sans_oracle::mission::{write_records, Format};
-use sans_oracle::segments::{read_trajectory, thesis_trajectory};
-use sans_oracle::simulate::{sim_lisp, Current, ThesisNoise};
+use sans_oracle::io::mission::{write_records, Format};
+use sans_oracle::io::segments::{read_trajectory, thesis_trajectory};
+use sans_oracle::io::simulate::{sim_lisp, Current, ThesisNoise};
 
 #[test]
 fn generated_fixtures_regenerate_byte_for_byte() {
@@ -24,7 +24,7 @@ fn generated_fixtures_regenerate_byte_for_byte() {
             other => panic!("{}: unknown noise model {other}", path.display()),
         };
         let trajectory = match &manifest.trajectory {
-            Some(t) => read_trajectory(&sans_oracle::manifest::contained_path(&path, t).unwrap()).unwrap(),
+            Some(t) => read_trajectory(&sans_oracle::io::manifest::contained_path(&path, t).unwrap()).unwrap(),
             None => thesis_trajectory(),
         };
         let mission = sim_lisp(&trajectory, &current, noise, manifest.noise.seed.unwrap_or(0)).unwrap();
@@ -41,7 +41,7 @@ fn generated_fixtures_regenerate_byte_for_byte() {
 
 #[test]
 fn the_clean_calm_fixture_is_the_executed_original_mission() {
-    let ours = sans_oracle::mission::read_mission(&common::fixture_dir().join("thesis/calm-clean/mission.dat")).unwrap();
-    let original = sans_oracle::mission::read_mission(&common::originals().join("traject.dat")).unwrap();
+    let ours = sans_oracle::io::mission::read_mission(&common::fixture_dir().join("thesis/calm-clean/mission.dat")).unwrap();
+    let original = sans_oracle::io::mission::read_mission(&common::originals().join("traject.dat")).unwrap();
     assert_eq!(ours, original, "same single and double readings of every field");
 }

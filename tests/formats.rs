@@ -1,7 +1,7 @@
 //! Both mission formats and the state schema preserve every bit (proptest round trips).
 
 use proptest::prelude::*;
-use sans_oracle::mission::{read_mission_from, write_records, Format, MissionRecord};
+use sans_oracle::io::mission::{read_mission_from, write_records, Format, MissionRecord};
 use std::path::Path;
 
 fn finite_f32() -> impl Strategy<Value = f32> {

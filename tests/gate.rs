@@ -5,15 +5,15 @@
 mod common;
 
 use common::{fixture_dir, fixtures, mission_of, sans};
-use sans_oracle::check::{check_fixtures, FixtureResult};
-use sans_oracle::compare::{compare_runs, feedback, Outcome};
-use sans_oracle::gains::GainOverrides;
 use sans_oracle::implementations::Run;
-use sans_oracle::mission::Mission;
-use sans_oracle::negative::CONTROLS;
+use sans_oracle::io::gains::GainOverrides;
+use sans_oracle::io::mission::Mission;
+use sans_oracle::io::states::column;
+use sans_oracle::judge::check::{check_fixtures, FixtureResult};
+use sans_oracle::judge::compare::{compare_runs, feedback, Outcome};
+use sans_oracle::judge::negative::CONTROLS;
+use sans_oracle::judge::tolerance::{bound_for, Tolerances};
 use sans_oracle::registry::{must_agree_pairs, pair_variant};
-use sans_oracle::states::column;
-use sans_oracle::tolerance::{bound_for, Tolerances};
 
 fn run_of<'a>(result: &'a FixtureResult, id: &str) -> &'a Run {
     let found: Vec<_> = result.runs.iter().filter(|r| r.0 == id).collect();
@@ -84,7 +84,7 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
 
 /// A must-agree pair is decided by its shadow, and its largest tolerances are within the
 /// bounds of TOLERANCES.md at every gain (K1 = K2 = 0 included).
-fn assert_within_bounds(what: &str, p: &sans_oracle::compare::PairResult, mission: &Mission) {
+fn assert_within_bounds(what: &str, p: &sans_oracle::judge::compare::PairResult, mission: &Mission) {
     assert!(p.measured, "{what}: decided by its shadow");
     let (largest, limit) = (p.largest_tolerance, bound_for(mission));
     assert!(largest.position <= limit.position && largest.velocity <= limit.velocity, "{what}: {largest}");
@@ -97,9 +97,9 @@ fn assert_within_bounds(what: &str, p: &sans_oracle::compare::PairResult, missio
 /// row of every leg, the tolerance plus the pair's own difference is below the offset.
 #[test]
 fn an_offset_on_any_submerged_record_is_rejected_at_every_gain() {
-    use sans_oracle::compare::tolerances_of;
-    use sans_oracle::negative::legs;
-    use sans_oracle::shadow::Shadow;
+    use sans_oracle::judge::compare::tolerances_of;
+    use sans_oracle::judge::negative::legs;
+    use sans_oracle::judge::shadow::Shadow;
     let mut rows_checked = 0;
     for (path, manifest) in fixtures() {
         let mission = mission_of(&path, &manifest);
@@ -379,7 +379,7 @@ fn a_fixture_added_as_a_user_would_keeps_check_green() {
     let args = ["simulate", "--generator", "sim-ref", "--noise", "thesis", "--seed", "7", "--out", mission.to_str().unwrap(), "--manifest", manifest.to_str().unwrap(), "--name", "extra-sim-ref"];
     let (code, _, stderr) = output(&args);
     assert_eq!(code, 0, "{stderr}");
-    let found = sans_oracle::manifest::discover_fixtures(dir.path()).unwrap();
+    let found = sans_oracle::io::manifest::discover_fixtures(dir.path()).unwrap();
     assert_eq!(found.len(), fixtures().len() + 1);
     let (code, stdout, stderr) = output(&["check", "--fixtures", dir.path().to_str().unwrap(), "--no-plots", "--report", dir.path().join("report").to_str().unwrap()]);
     assert_eq!(code, 0, "{stdout}{stderr}");

@@ -5,9 +5,9 @@
 mod common;
 
 use common::{fixtures, mission_of, report, report_csv, run, snapshot_body, truth_of};
-use sans_oracle::gains::GainOverrides;
 use sans_oracle::implementations::{Implementation, RunOptions};
-use sans_oracle::negative::{Control, Wrong, CONTROLS};
+use sans_oracle::io::gains::GainOverrides;
+use sans_oracle::judge::negative::{Control, Wrong, CONTROLS};
 use sans_reference::{Profile, Variant};
 
 #[test]

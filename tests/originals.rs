@@ -4,10 +4,10 @@
 mod common;
 
 use common::{originals, run, table};
-use sans_oracle::mission::read_mission;
-use sans_oracle::segments::thesis_trajectory;
-use sans_oracle::simulate::{sim_lisp, Current, ThesisNoise};
-use sans_oracle::states::{column, StepKind};
+use sans_oracle::io::mission::read_mission;
+use sans_oracle::io::segments::thesis_trajectory;
+use sans_oracle::io::simulate::{sim_lisp, Current, ThesisNoise};
+use sans_oracle::io::states::{column, StepKind};
 
 fn f32_of(text: &str) -> f32 {
     text.parse().unwrap()

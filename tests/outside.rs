@@ -167,13 +167,13 @@ fn installed(tool: &str) -> bool {
 
 /// Every value of two state CSVs, parsed: equal bit for bit (NaN equal to NaN).
 fn same_bits(a: &Path, b: &Path) -> Result<usize, String> {
-    let read = |p: &Path| sans_oracle::states::read_states(p).map_err(|e| e.to_string());
+    let read = |p: &Path| sans_oracle::io::states::read_states(p).map_err(|e| e.to_string());
     let (a, b) = (read(a)?, read(b)?);
     if a.len() != b.len() {
         return Err(format!("{} rows vs {}", a.len(), b.len()));
     }
     for (k, (x, y)) in a.iter().zip(&b).enumerate() {
-        let bits = |r: &sans_oracle::states::StateRow| r.values.map(|v| v.map(|v| if v.is_nan() { u64::MAX } else { v.to_bits() }));
+        let bits = |r: &sans_oracle::io::states::StateRow| r.values.map(|v| v.map(|v| if v.is_nan() { u64::MAX } else { v.to_bits() }));
         if bits(x) != bits(y) || x.step != y.step {
             return Err(format!("row {}: {x:?} vs {y:?}", k + 1));
         }

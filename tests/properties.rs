@@ -7,15 +7,15 @@ mod common;
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 use proptest::test_runner::{Config, FileFailurePersistence, RngSeed, TestRunner};
-use sans_oracle::compare::compare_runs;
-use sans_oracle::gains::GainOverrides;
 use sans_oracle::implementations::{Implementation, RunOptions};
-use sans_oracle::mission::Mission;
-use sans_oracle::negative::{Control, Wrong, CONTROLS};
+use sans_oracle::io::gains::GainOverrides;
+use sans_oracle::io::mission::Mission;
+use sans_oracle::io::segments::TrajectorySegment;
+use sans_oracle::io::simulate::{sim_lisp, sim_ref, Current, ThesisNoise};
+use sans_oracle::judge::compare::compare_runs;
+use sans_oracle::judge::negative::{Control, Wrong, CONTROLS};
 use sans_oracle::registry::lookup;
 use sans_oracle::registry::must_agree_pairs;
-use sans_oracle::segments::TrajectorySegment;
-use sans_oracle::simulate::{sim_lisp, sim_ref, Current, ThesisNoise};
 
 /// A generated case: what the mission is made of and the gains the filters use.
 #[derive(Debug, Clone)]
@@ -142,7 +142,7 @@ pub fn agreements(case: &Case, substitute: Option<Control>) -> Result<(), TestCa
 }
 
 /// Every must-agree pair compared on the case (each as `compare` decides it: by its shadow).
-pub fn comparisons(case: &Case, substitute: Option<Control>) -> Vec<sans_oracle::compare::PairResult> {
+pub fn comparisons(case: &Case, substitute: Option<Control>) -> Vec<sans_oracle::judge::compare::PairResult> {
     let mission = mission(case);
     let mut out = vec![];
     for (port, reference, class) in must_agree_pairs() {
@@ -252,14 +252,14 @@ fn the_generated_cases_reach_the_hard_parts() {
     for _ in 0..64 {
         let case = cases().new_tree(&mut runner).unwrap().current();
         let mission = mission(&case);
-        if let Some((start, end)) = sans_oracle::negative::first_leg(&mission) {
+        if let Some((start, end)) = sans_oracle::judge::negative::first_leg(&mission) {
             let seconds = mission.records[end.min(mission.records.len() - 1)].time() - mission.records[start].time();
             long_leg += (seconds >= 60.0) as usize;
         }
         let lisp = lookup("lisp-new").unwrap().run(&mission, &gains(&case, "lisp-new"), RunOptions::default()).unwrap();
         lisp_stopped += lisp.failure.is_some() as usize;
         let cpp = lookup("cpp-new").unwrap().run(&mission, &gains(&case, "cpp-new"), RunOptions::default()).unwrap();
-        cpp_skipped += cpp.states.rows.iter().any(|r| r.step == sans_oracle::states::StepKind::Skipped) as usize;
+        cpp_skipped += cpp.states.rows.iter().any(|r| r.step == sans_oracle::io::states::StepKind::Skipped) as usize;
         kb += (case.kb != 0.0) as usize;
     }
     eprintln!("of 64 cases: {long_leg} with a leg ≥ 60 s, {lisp_stopped} stop the LISP (L8), {cpp_skipped} skip a C++ record (C8), {kb} with kb ≠ 0");

@@ -5,10 +5,10 @@ mod common;
 
 use approx::assert_abs_diff_eq;
 use common::{originals, run};
-use sans_oracle::mission::{field, read_mission, Mission, MissionRecord};
-use sans_oracle::segments::parse_trajectory;
-use sans_oracle::simulate::{sim_lisp, Current, ThesisNoise};
-use sans_oracle::states::{column, StepKind};
+use sans_oracle::io::mission::{field, read_mission, Mission, MissionRecord};
+use sans_oracle::io::segments::parse_trajectory;
+use sans_oracle::io::simulate::{sim_lisp, Current, ThesisNoise};
+use sans_oracle::io::states::{column, StepKind};
 use sans_port::cpp_runtime::TextIstream;
 use sans_port::postins::Variant;
 use sans_port::postnav::{NavStep, Navigator};

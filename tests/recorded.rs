@@ -8,10 +8,10 @@ use approx::assert_abs_diff_eq;
 use std::path::{Path, PathBuf};
 
 use common::{root, sans};
-use sans_oracle::check::check_mission;
+use sans_oracle::judge::check::check_mission;
 
-use sans_oracle::manifest::Manifest;
-use sans_oracle::mission::read_mission;
+use sans_oracle::io::manifest::Manifest;
+use sans_oracle::io::mission::read_mission;
 
 fn output(args: &[&str]) -> (i32, String) {
     let out = sans().args(args).output().unwrap();
@@ -63,9 +63,9 @@ fn the_real_recording_runs_through_every_implementation() {
     assert_eq!(fixes.len(), 14, "{fixes:?}");
     assert!(!fixes.contains(&0.0));
     // Every implementation runs, every claimed agreement holds, every wrong filter is caught.
-    let truth = sans_oracle::truth::Truth::of_fixture(&fixture.join("fixture.toml"), &manifest, &mission).unwrap();
-    assert!(matches!(truth.source, sans_oracle::truth::TruthSource::File(_)), "errors against truth.csv, not the GPS");
-    let result = check_mission(&manifest.name, &fixture.join("fixture.toml"), &mission, truth, &sans_oracle::check::pairs_to_check(&[]).unwrap()).unwrap();
+    let truth = sans_oracle::io::truth::Truth::of_fixture(&fixture.join("fixture.toml"), &manifest, &mission).unwrap();
+    assert!(matches!(truth.source, sans_oracle::io::truth::TruthSource::File(_)), "errors against truth.csv, not the GPS");
+    let result = check_mission(&manifest.name, &fixture.join("fixture.toml"), &mission, truth, &sans_oracle::judge::check::pairs_to_check(&[]).unwrap()).unwrap();
     for p in &result.pairs {
         assert!(p.agrees(), "{} vs {}: {:?}", p.a, p.b, p.outcome);
     }
@@ -103,7 +103,7 @@ fn the_real_recording_runs_through_every_implementation() {
     eprintln!("comma2k19-example1: mean magnetometer heading {:.1}° (the reference pose's course is about 2°)", mean_heading.to_degrees());
     assert!((55.0..=70.0).contains(&mean_heading.to_degrees()), "mean heading {:.1}°", mean_heading.to_degrees());
     // Position error against the reference pose in the dead-reckoning windows.
-    let truth = sans_oracle::truth::read_truth(&fixture.join("truth.csv")).unwrap();
+    let truth = sans_oracle::io::truth::read_truth(&fixture.join("truth.csv")).unwrap();
     assert_eq!(truth.len(), mission.records.len());
     eprintln!("comma2k19-example1: horizontal error against the reference pose (ft), dead reckoning 10–30 s and 35 s–end:");
     for id in sans_oracle::registry::ids() {

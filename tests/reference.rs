@@ -5,12 +5,12 @@ mod common;
 
 use approx::assert_abs_diff_eq;
 use common::assert_missions_agree;
-use sans_oracle::gains::GainOverrides;
 use sans_oracle::implementations::{Implementation, Reference, RunOptions};
-use sans_oracle::mission::{field, read_mission, Mission, MissionRecord};
-use sans_oracle::segments::thesis_trajectory;
-use sans_oracle::simulate::{sim_lisp, sim_ref, Current, ThesisNoise};
-use sans_oracle::states::{column, StepKind};
+use sans_oracle::io::gains::GainOverrides;
+use sans_oracle::io::mission::{field, read_mission, Mission, MissionRecord};
+use sans_oracle::io::segments::thesis_trajectory;
+use sans_oracle::io::simulate::{sim_lisp, sim_ref, Current, ThesisNoise};
+use sans_oracle::io::states::{column, StepKind};
 use sans_reference::filter::{AttitudeForTranslation, GpsRecord, HeadingInnovation, Inclination, PositionIntegration, RateScaling, Start};
 use sans_reference::{Profile, Variant};
 

@@ -25,16 +25,16 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
     }
     assert!(claims.contains("over 20 seeds"), "noise claims say how many draws");
     // Every threshold a rule names is in the THRESHOLDS table with its source.
-    for t in &sans_oracle::claims::THRESHOLDS {
+    for t in &sans_oracle::studies::claims::THRESHOLDS {
         assert!(claims.contains(&format!("| {} | {} | {} |", t.word, t.value, t.source)), "{}", t.word);
     }
     assert!(rows.iter().filter(|r| r.contains("THRESHOLDS")).count() > 0);
     // Each verdict's inputs: every noise-free figure the evidence quotes as `A-N [e1, e2, …]`
     // lists that figure's surfacing errors, recomputed here from its caption's run.
     let mut quoted = 0;
-    for fig in sans_oracle::reproduce::FIGURES.iter().filter(|f| !f.noise) {
-        let mission = sans_oracle::reproduce::mission(fig.current_east, false, 0).unwrap();
-        let (errors, _) = sans_oracle::reproduce::surfacing_errors(fig.implementation, &fig.gains(), &mission).unwrap();
+    for fig in sans_oracle::studies::reproduce::FIGURES.iter().filter(|f| !f.noise) {
+        let mission = sans_oracle::studies::reproduce::mission(fig.current_east, false, 0).unwrap();
+        let (errors, _) = sans_oracle::studies::reproduce::surfacing_errors(fig.implementation, &fig.gains(), &mission).unwrap();
         let expected = format!("{} [{}]", fig.id, errors.iter().map(|e| format!("{e:.1}")).collect::<Vec<_>>().join(", "));
         let mentions = claims.matches(&format!("{} [", fig.id)).count();
         assert_eq!(claims.matches(&expected).count(), mentions, "{}: every quotation is `{expected}`", fig.id);
@@ -46,7 +46,7 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
     // Chapter V's question: one row per noise level, each saying whether K3 and K4 matter.
     let five = claims.split("## Chapter V's question").nth(1).expect("the chapter V section");
     assert!(five.contains("20 seeds per level"));
-    for (level, ..) in sans_oracle::chapter_five::LEVELS {
+    for (level, ..) in sans_oracle::studies::chapter_five::LEVELS {
         let row = five.lines().find(|l| l.starts_with(&format!("| {level} |"))).unwrap_or_else(|| panic!("no row for {level}"));
         let cells: Vec<&str> = row.trim_end_matches(" |").split(" | ").collect();
         assert_eq!(cells.len(), 7, "{row}");
@@ -59,7 +59,7 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
         let verdict = ["confirmed", "refuted", "mixed"].into_iter().find(|v| row.contains(&format!("**{v}**"))).unwrap();
         assert!(page.contains(&format!("<h2 id=\"claim-{}\">Claim {} <span class=v>{verdict}</span></h2>", k + 1, k + 1)), "claim {} on the page", k + 1);
     }
-    for port in sans_oracle::reproduce::NOISY_PORTS {
+    for port in sans_oracle::studies::reproduce::NOISY_PORTS {
         assert!(page.contains(&format!("<small>(surfacing-{port}.svg)</small>")), "the noisy claims' box plots for {port}");
     }
     assert_eq!(run().0, claims, "deterministic for a seed range");

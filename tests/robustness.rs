@@ -85,9 +85,9 @@ proptest! {
     fn mutated_missions_read_or_name_file_and_line(edits in proptest::collection::vec(edit(), 1..4)) {
         let dat = head(&common::fixture_dir().join("thesis/calm-noisy/mission.dat"), 40);
         robustness::mission(&mutate(&dat, ' ', &edits));
-        let csv = sans_oracle::mission::read_mission_from(std::path::Path::new("m.dat"), dat.as_bytes()).unwrap();
+        let csv = sans_oracle::io::mission::read_mission_from(std::path::Path::new("m.dat"), dat.as_bytes()).unwrap();
         let mut text = vec![];
-        sans_oracle::mission::write_records(sans_oracle::mission::Format::Csv, &csv.records, &mut text).unwrap();
+        sans_oracle::io::mission::write_records(sans_oracle::io::mission::Format::Csv, &csv.records, &mut text).unwrap();
         robustness::mission(&mutate(std::str::from_utf8(&text).unwrap(), ',', &edits));
     }
 
@@ -95,17 +95,17 @@ proptest! {
     fn mutated_missions_stream_as_they_read(edits in proptest::collection::vec(edit(), 1..4)) {
         let dat = head(&common::fixture_dir().join("thesis/calm-noisy/mission.dat"), 40);
         robustness::stream(&mutate(&dat, ' ', &edits));
-        let csv = sans_oracle::mission::read_mission_from(std::path::Path::new("m.dat"), dat.as_bytes()).unwrap();
+        let csv = sans_oracle::io::mission::read_mission_from(std::path::Path::new("m.dat"), dat.as_bytes()).unwrap();
         let mut text = vec![];
-        sans_oracle::mission::write_records(sans_oracle::mission::Format::Csv, &csv.records, &mut text).unwrap();
+        sans_oracle::io::mission::write_records(sans_oracle::io::mission::Format::Csv, &csv.records, &mut text).unwrap();
         robustness::stream(&mutate(std::str::from_utf8(&text).unwrap(), ',', &edits));
     }
 
     #[test]
     fn mutated_state_files_read_or_name_the_file(edits in proptest::collection::vec(edit(), 1..4)) {
-        let run = common::run("cpp-new", &sans_oracle::mission::read_mission(&common::fixture_dir().join("thesis/calm-clean/mission.dat")).unwrap(), "");
+        let run = common::run("cpp-new", &sans_oracle::io::mission::read_mission(&common::fixture_dir().join("thesis/calm-clean/mission.dat")).unwrap(), "");
         let mut text = vec![];
-        sans_oracle::states::write_states(&run.states, &mut text).unwrap();
+        sans_oracle::io::states::write_states(&run.states, &mut text).unwrap();
         let text: String = String::from_utf8(text).unwrap().lines().take(40).map(|l| l.to_string() + "\n").collect();
         robustness::states(&mutate(&text, ',', &edits));
     }
@@ -139,9 +139,9 @@ proptest! {
 fn the_unmutated_inputs_are_valid() {
     // The mutations start from inputs that read: a failing mutation is the mutation's doing.
     let dat = head(&common::fixture_dir().join("thesis/calm-noisy/mission.dat"), 40);
-    assert_eq!(sans_oracle::mission::read_mission_from(std::path::Path::new("m.dat"), dat.as_bytes()).unwrap().records.len(), 40);
-    assert!(sans_oracle::gains::GainOverrides::parse("k1=0.6,k2=0.6,k3=0.5,k4=0.7,kb=0").is_ok());
-    assert!(sans_oracle::segments::parse_trajectory(std::path::Path::new("t.csv"), "time,speed,heading_rate,depth,roll_rate\n0,2,0,0,0\n5,2,0.05,3,0\n12,2,0,0,0.1\n20,,,,\n").is_ok());
+    assert_eq!(sans_oracle::io::mission::read_mission_from(std::path::Path::new("m.dat"), dat.as_bytes()).unwrap().records.len(), 40);
+    assert!(sans_oracle::io::gains::GainOverrides::parse("k1=0.6,k2=0.6,k3=0.5,k4=0.7,kb=0").is_ok());
+    assert!(sans_oracle::io::segments::parse_trajectory(std::path::Path::new("t.csv"), "time,speed,heading_rate,depth,roll_rate\n0,2,0,0,0\n5,2,0.05,3,0\n12,2,0,0,0.1\n20,,,,\n").is_ok());
 }
 
 /// Every input a fuzzer ever crashed on (`tests/fuzz-regressions/TARGET/`, copied from
@@ -199,6 +199,6 @@ fn a_sweep_part() -> String {
 #[test]
 fn the_unmutated_newer_inputs_are_valid() {
     let part = a_sweep_part();
-    assert!(sans_oracle::sweep::merge(&[("part.csv".into(), part.clone())]).is_ok(), "{part}");
-    assert!(sans_oracle::sweep::Grid::parse("k1=0,0.1,0.2;k2=k1;k4=0.7").is_ok());
+    assert!(sans_oracle::studies::sweep::merge(&[("part.csv".into(), part.clone())]).is_ok(), "{part}");
+    assert!(sans_oracle::studies::sweep::Grid::parse("k1=0,0.1,0.2;k2=k1;k4=0.7").is_ok());
 }

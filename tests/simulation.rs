@@ -5,9 +5,9 @@ mod common;
 
 use approx::assert_abs_diff_eq;
 use nalgebra::DMatrix;
-use sans_oracle::mission::field;
-use sans_oracle::segments::thesis_trajectory;
-use sans_oracle::simulate::{sim_lisp, Current, ThesisNoise};
+use sans_oracle::io::mission::field;
+use sans_oracle::io::segments::thesis_trajectory;
+use sans_oracle::io::simulate::{sim_lisp, Current, ThesisNoise};
 use sans_port::robot_kinematics::matrix_inverse;
 
 fn mission() -> Vec<[f32; 16]> {

@@ -7,8 +7,8 @@
 mod common;
 
 use common::{report, run, snapshot_ids};
-use sans_oracle::manifest::Manifest;
-use sans_oracle::mission::read_mission;
+use sans_oracle::io::manifest::Manifest;
+use sans_oracle::io::mission::read_mission;
 
 #[test]
 fn trajectory_reports() {
@@ -19,7 +19,7 @@ fn trajectory_reports() {
             eprintln!("{}: the same mission as {first}, whose snapshots cover it", manifest.name);
             return;
         }
-        let truth = sans_oracle::truth::Truth::of_fixture(path, &manifest, &mission).unwrap();
+        let truth = sans_oracle::io::truth::Truth::of_fixture(path, &manifest, &mission).unwrap();
         for id in snapshot_ids() {
             let rows = report(&run(id, &mission, ""), &mission, &truth);
             insta::with_settings!({ snapshot_suffix => format!("{}.{}", manifest.name, id.replace(':', "-")), description => format!("{} · {id}", manifest.name), omit_expression => true }, {

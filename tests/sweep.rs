@@ -9,10 +9,10 @@ use std::path::Path;
 
 use common::sans;
 use sans_oracle::implementations::{Failure, Run};
-use sans_oracle::mission::{field, Mission, MissionRecord};
-use sans_oracle::states::{column, Precision, StateRow, StateTrajectory, StepKind};
-use sans_oracle::sweep::{fix_periods, merge, Grid};
-use sans_oracle::truth::Truth;
+use sans_oracle::io::mission::{field, Mission, MissionRecord};
+use sans_oracle::io::states::{column, Precision, StateRow, StateTrajectory, StepKind};
+use sans_oracle::io::truth::Truth;
+use sans_oracle::studies::sweep::{fix_periods, merge, Grid};
 
 fn output(args: &[&str]) -> (i32, String, String) {
     let out = sans().args(args).output().unwrap();
@@ -177,7 +177,7 @@ fn a_run_that_stops_is_a_row_saying_so() {
 
 /// The field of a sweep row named `name` in the header.
 fn field(line: &str, name: &str) -> String {
-    let k = sans_oracle::sweep::HEADER.split(',').position(|h| h == name).expect("a column of the header");
+    let k = sans_oracle::studies::sweep::HEADER.split(',').position(|h| h == name).expect("a column of the header");
     line.split(',').nth(k).unwrap_or_default().to_string()
 }
 
@@ -329,7 +329,7 @@ fn merge_checks_that_the_parts_are_the_whole_sweep() {
     }
     let repeated = parts[1].1.clone() + lines[1] + "\n";
     assert!(format!("{:#}", merge(&[parts[0].clone(), ("p1.csv".into(), repeated)]).unwrap_err()).contains("a row deleted or repeated"));
-    let empty = format!("{}\n", sans_oracle::sweep::HEADER);
+    let empty = format!("{}\n", sans_oracle::studies::sweep::HEADER);
     let e = format!("{:#}", merge(&[parts[0].clone(), parts[1].clone(), ("empty.csv".into(), empty)]).unwrap_err());
     assert!(e.contains("empty.csv: no rows"), "{e}");
 }

@@ -10,8 +10,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use common::{root, sans};
-use sans_oracle::manifest::Manifest;
-use sans_oracle::mission::{field, read_mission};
+use sans_oracle::io::manifest::Manifest;
+use sans_oracle::io::mission::{field, read_mission};
 
 const G: f64 = 9.80665;
 const FEET: f64 = 1.0 / 0.3048;
@@ -327,7 +327,7 @@ fn the_readme_fixture_workflow_keeps_the_gate_green_on_a_copy_of_the_fixtures() 
     let report = dir.path().join("report");
     let (code, out) = output(&["check", "--fixtures", &copy.display().to_string(), "--report", &report.display().to_string(), "--no-plots"]);
     assert_eq!(code, 0, "{out}");
-    let found = sans_oracle::manifest::discover_fixtures(&copy).unwrap();
+    let found = sans_oracle::io::manifest::discover_fixtures(&copy).unwrap();
     assert!(out.contains(&common::check_summary(&found)), "{out}");
     let records = read_mission(&copy.join("recorded/phone-trial/mission.csv")).unwrap().records.len();
     let rows: Vec<&str> = out.lines().filter(|l| l.starts_with("phone-trial ")).collect();
@@ -341,7 +341,7 @@ fn the_readme_fixture_workflow_keeps_the_gate_green_on_a_copy_of_the_fixtures() 
     let manifest = Manifest::read(&manifest_path).unwrap();
     let mission = common::mission_of(&manifest_path, &manifest);
     let truth = common::truth_of(&manifest_path, &manifest, &mission);
-    assert_eq!(truth.source, sans_oracle::truth::TruthSource::GpsFixesOnly, "no reference pose: measured against the fixes");
+    assert_eq!(truth.source, sans_oracle::io::truth::TruthSource::GpsFixesOnly, "no reference pose: measured against the fixes");
     for id in common::snapshot_ids() {
         let rows = common::report(&common::run(id, &mission, ""), &mission, &truth);
         assert!(rows.iter().any(|r| r.kind == "surfacing"), "{id}: the error before the second period of fixes is reported");
@@ -379,8 +379,8 @@ fn a_sim_ref_fixture_with_gps_noise_is_measured_against_its_truth() {
     let differs = mission.records.iter().zip(&truth.positions).filter(|(r, t)| r.gps_fix() && t.is_some_and(|(n, e)| n != r.wide[field::NORTH] || e != r.wide[field::EAST])).count();
     assert!(differs > 0, "the GPS noise shows on fix records");
     let run = common::run("ref-new:clean", &mission, "");
-    let against_truth = sans_oracle::compare::metrics(&run, &mission, &truth);
-    let against_gps = sans_oracle::compare::metrics(&run, &mission, &sans_oracle::truth::Truth::mission_fields(&mission));
+    let against_truth = sans_oracle::judge::compare::metrics(&run, &mission, &truth);
+    let against_gps = sans_oracle::judge::compare::metrics(&run, &mission, &sans_oracle::io::truth::Truth::mission_fields(&mission));
     assert_ne!(against_truth.error, against_gps.error, "check's errors are against the truth");
 }
 

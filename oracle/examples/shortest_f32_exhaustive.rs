@@ -18,7 +18,7 @@ fn main() {
                     let x = f32::from_bits(bits as u32);
                     theirs.clear();
                     std::fmt::Write::write_fmt(&mut theirs, format_args!("{x:?}")).unwrap();
-                    if sans_oracle::mission::shortest_f32(x, &mut ours) != theirs && different.fetch_add(1, Ordering::Relaxed) < 20 {
+                    if sans_oracle::io::mission::shortest_f32(x, &mut ours) != theirs && different.fetch_add(1, Ordering::Relaxed) < 20 {
                         eprintln!("{bits:#010x}: ours {ours} vs {theirs}");
                     }
                     bits += threads;

@@ -5,15 +5,15 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::{Parser, Subcommand, ValueEnum};
 
-use crate::gains::GainOverrides;
 use crate::implementations::RunOptions;
-use crate::io_plan::IoPlan;
-use crate::manifest::{Currents, Manifest, Noise, Units};
-use crate::mission::read_mission;
-use crate::negative::lookup;
-use crate::segments::{read_trajectory, thesis_trajectory};
-use crate::simulate::{sim_lisp, Current, ThesisNoise};
-use crate::states::write_states;
+use crate::io::gains::GainOverrides;
+use crate::io::io_plan::IoPlan;
+use crate::io::manifest::{Currents, Manifest, Noise, Units};
+use crate::io::mission::read_mission;
+use crate::io::segments::{read_trajectory, thesis_trajectory};
+use crate::io::simulate::{sim_lisp, Current, ThesisNoise};
+use crate::io::states::write_states;
+use crate::judge::negative::lookup;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -95,7 +95,7 @@ pub struct TuneArgs {
     #[arg(long)]
     pub grid: String,
     #[arg(long, value_enum, default_value = "mean-fix")]
-    pub objective: crate::tune::Objective,
+    pub objective: crate::studies::tune::Objective,
     /// Refinement rounds after the grid (0: the grid only).
     #[arg(long, default_value_t = 6, allow_negative_numbers = true)]
     pub rounds: usize,
@@ -409,7 +409,7 @@ pub const EXIT_BAD_INPUT: i32 = 2;
 /// Runs the command line; returns the process exit code: 0, [`EXIT_DISAGREE`] or
 /// [`EXIT_BAD_INPUT`].
 pub fn main() -> i32 {
-    crate::cleanup::install();
+    crate::io::cleanup::install();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -452,8 +452,8 @@ fn dispatch(cli: Cli) -> anyhow::Result<i32> {
 /// Every path the command reads or writes, as its flags name them (README, "Failure
 /// rules"): checked before any work; `tests/cli.rs` walks the command tree against it.
 pub fn io_plan(cli: &Cli) -> IoPlan {
-    use crate::atomic::Replaces;
-    use crate::io_plan::Role::{InputFolder, OutputFolder};
+    use crate::io::atomic::Replaces;
+    use crate::io::io_plan::Role::{InputFolder, OutputFolder};
     let mut plan = IoPlan::new();
     let ids: Vec<&String> = match &cli.command {
         Command::Run(a) => vec![&a.implementation],
@@ -520,7 +520,7 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
     };
     let current = Current { north: args.current_north.clone(), east: args.current_east.clone() };
     let (north, east) = current.parse_checked()?;
-    crate::mission::Format::from_path(&args.out)?;
+    crate::io::mission::Format::from_path(&args.out)?;
     if args.generator != GeneratorArg::SimRef && (args.noise_model.is_some() || args.clock != ClockArg::Exact) {
         bail!("--noise-model and --clock apply only to --generator sim-ref");
     }
@@ -543,7 +543,7 @@ fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
                 ClockArg::Lisp => sans_reference::simulator::Clock::LispSingleSum,
             };
             let (model, noise_manifest) = sim_ref_noise(&args)?;
-            let (mission, truth) = crate::simulate::sim_ref_with_truth(&trajectory, &current, &model, clock)?;
+            let (mission, truth) = crate::io::simulate::sim_ref_with_truth(&trajectory, &current, &model, clock)?;
             (mission, noise_manifest, Some(truth))
         }
     };
@@ -560,7 +560,7 @@ fn sim_ref_noise(args: &SimulateArgs) -> anyhow::Result<(sans_reference::noise::
     Ok(match (&args.noise_model, args.noise) {
         (Some(_), NoiseArg::Thesis) => bail!("--noise-model and --noise thesis are exclusive"),
         (Some(path), NoiseArg::None) => {
-            let model = crate::simulate::read_noise_model(path)?;
+            let model = crate::io::simulate::read_noise_model(path)?;
             let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
             (model, Noise { model: name, seed: Some(model.seed), rng: rng() })
         }
@@ -571,14 +571,14 @@ fn sim_ref_noise(args: &SimulateArgs) -> anyhow::Result<(sans_reference::noise::
 
 /// Writes the mission, and with `--manifest` the manifest and the truth beside it: all or
 /// nothing, never over an input.
-fn write_simulation(args: &SimulateArgs, mission: &crate::mission::Mission, truth: Option<&[(f64, f64, f64)]>, manifest: Option<&Manifest>) -> anyhow::Result<()> {
+fn write_simulation(args: &SimulateArgs, mission: &crate::io::mission::Mission, truth: Option<&[(f64, f64, f64)]>, manifest: Option<&Manifest>) -> anyhow::Result<()> {
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
     let truth_path = args.manifest.as_ref().zip(manifest.and_then(|m| m.truth.as_ref())).map(|(p, file)| p.with_file_name(file));
-    let format = crate::mission::Format::from_path(&args.out)?;
-    let mut staged = crate::atomic::Staged::new();
-    staged.add(&args.out, |out| crate::mission::write_records(format, &mission.records, out))?;
+    let format = crate::io::mission::Format::from_path(&args.out)?;
+    let mut staged = crate::io::atomic::Staged::new();
+    staged.add(&args.out, |out| crate::io::mission::write_records(format, &mission.records, out))?;
     if let (Some(path), Some(truth)) = (&truth_path, truth) {
         staged.add(path, |out| crate::recorded::write_truth_rows(truth, out))?;
     }
@@ -658,13 +658,13 @@ fn run(args: RunArgs) -> anyhow::Result<i32> {
     // Both are called on the filter's thread, one as it takes records, one as it gives rows.
     let (accuracy, measure) = (std::cell::RefCell::new(Accuracy::default()), !args.quiet);
     let records_read = std::cell::Cell::new(0usize);
-    let mut records = |r: &[crate::mission::MissionRecord]| {
+    let mut records = |r: &[crate::io::mission::MissionRecord]| {
         records_read.set(records_read.get() + r.len());
         if measure {
             accuracy.borrow_mut().records(r)
         }
     };
-    let mut rows = |r: &[crate::states::StateRow]| {
+    let mut rows = |r: &[crate::io::states::StateRow]| {
         if measure {
             accuracy.borrow_mut().rows(r)
         }
@@ -715,7 +715,7 @@ fn write_run(args: &RunArgs, run: &crate::implementations::Run, states: crate::i
     use std::io::Write;
     let (mut staged, text) = match states {
         StatesOut::Staged(staged) => (staged, None),
-        StatesOut::Text(text) => (crate::atomic::Staged::new(), Some(text)),
+        StatesOut::Text(text) => (crate::io::atomic::Staged::new(), Some(text)),
     };
     if let (Some(path), Some(bytes)) = (&args.estimate, &run.artifacts.estimate) {
         staged.add_bytes(path, bytes)?;
@@ -742,7 +742,7 @@ fn write_run(args: &RunArgs, run: &crate::implementations::Run, states: crate::i
 }
 
 /// What `run`'s accuracy line takes of a streamed run: each record's position fields and
-/// [`fix`](crate::compare::fix), each row's [`position`](crate::compare::position).
+/// [`fix`](crate::judge::compare::fix), each row's [`position`](crate::judge::compare::position).
 #[derive(Default)]
 struct Accuracy {
     truth: Vec<Option<(f64, f64)>>,
@@ -751,19 +751,19 @@ struct Accuracy {
 }
 
 impl Accuracy {
-    fn records(&mut self, records: &[crate::mission::MissionRecord]) {
-        self.truth.extend(records.iter().map(crate::truth::mission_position));
-        self.fixes.extend(records.iter().map(crate::compare::fix));
+    fn records(&mut self, records: &[crate::io::mission::MissionRecord]) {
+        self.truth.extend(records.iter().map(crate::io::truth::mission_position));
+        self.fixes.extend(records.iter().map(crate::judge::compare::fix));
     }
 
-    fn rows(&mut self, rows: &[crate::states::StateRow]) {
-        self.positions.extend(rows.iter().map(crate::compare::position));
+    fn rows(&mut self, rows: &[crate::io::states::StateRow]) {
+        self.positions.extend(rows.iter().map(crate::judge::compare::position));
     }
 
     /// The run's metrics against the mission's own position fields.
-    fn metrics(self) -> crate::compare::Metrics {
-        let truth = crate::truth::Truth { source: crate::truth::TruthSource::MissionFields, positions: self.truth };
-        crate::compare::metrics_of(&self.positions, &self.fixes, &truth)
+    fn metrics(self) -> crate::judge::compare::Metrics {
+        let truth = crate::io::truth::Truth { source: crate::io::truth::TruthSource::MissionFields, positions: self.truth };
+        crate::judge::compare::metrics_of(&self.positions, &self.fixes, &truth)
     }
 
     /// `run`'s one line of navigation accuracy against the mission's own position fields.
@@ -777,15 +777,15 @@ impl Accuracy {
 
 /// The 1-based line of record `index` of a mission file (a CSV has its header first).
 fn mission_line(path: &Path, index: usize) -> usize {
-    match crate::mission::Format::from_path(path) {
-        Ok(crate::mission::Format::Csv) => index + 2,
+    match crate::io::mission::Format::from_path(path) {
+        Ok(crate::io::mission::Format::Csv) => index + 2,
         _ => index + 1,
     }
 }
 
 /// Writes a state CSV atomically.
-pub fn write_states_file(path: &Path, states: &crate::states::StateTrajectory) -> anyhow::Result<()> {
-    crate::atomic::write_atomically(path, |out| write_states(states, out))
+pub fn write_states_file(path: &Path, states: &crate::io::states::StateTrajectory) -> anyhow::Result<()> {
+    crate::io::atomic::write_atomically(path, |out| write_states(states, out))
 }
 
 fn compare(args: CompareArgs) -> anyhow::Result<i32> {
@@ -803,17 +803,17 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
         for j in i + 1..runs.len() {
             let (a, b) = (&runs[i], &runs[j]);
             let class = crate::registry::class_for(&a.0, &b.0);
-            results.push(crate::compare::compare_runs((&a.0, &a.1), (&b.0, &b.1), class, &gains, &mission));
+            results.push(crate::judge::compare::compare_runs((&a.0, &a.1), (&b.0, &b.1), class, &gains, &mission));
         }
     }
     if args.format == OutputFormat::Json {
-        let report = crate::json::CompareReport {
-            schema: crate::json::SCHEMA,
+        let report = crate::render::json::CompareReport {
+            schema: crate::render::json::SCHEMA,
             version: env!("CARGO_PKG_VERSION"),
             mission: args.mission.display().to_string(),
-            pairs: results.iter().map(crate::json::pair).collect(),
+            pairs: results.iter().map(crate::render::json::pair).collect(),
         };
-        print!("{}", crate::json::to_text(&report));
+        print!("{}", crate::render::json::to_text(&report));
     } else {
         print!("{}", compare_text(&results, &gains));
     }
@@ -822,8 +822,8 @@ fn compare(args: CompareArgs) -> anyhow::Result<i32> {
 
 /// `compare`'s table, each pair's tolerance line, and why each disagreement is (or is not)
 /// explained.
-fn compare_text(results: &[crate::compare::PairResult], gains: &GainOverrides) -> String {
-    use crate::compare::Outcome;
+fn compare_text(results: &[crate::judge::compare::PairResult], gains: &GainOverrides) -> String {
+    use crate::judge::compare::Outcome;
     let w = results.iter().flat_map(|r| [r.a.len(), r.b.len()]).max().unwrap_or(0).max(16);
     let mut out = format!("{:<w$} {:<w$} {:<10} {:>6} {:>12} {:>12} {:>10}\n", "a", "b", "verdict", "rows", "max |Δpos|", "rms |Δpos|", "worst/tol");
     let mut details = String::new();
@@ -831,7 +831,7 @@ fn compare_text(results: &[crate::compare::PairResult], gains: &GainOverrides) -
         let must = crate::registry::must_agree(&r.a, &r.b);
         let verdict = r.outcome.label(must.is_some());
         out += &format!("{:<w$} {:<w$} {:<10} {:>6} {:>12.3e} {:>12.3e} {:>10.3}\n  {}\n", r.a, r.b, verdict, r.rows, r.max_position, r.rms_position, r.worst_ratio, r.largest_tolerance);
-        out += &format!("  {}\n", crate::compare::tolerance_note(r));
+        out += &format!("  {}\n", crate::judge::compare::tolerance_note(r));
         if let Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } = &r.outcome {
             out += &format!("  {}\n", r.outcome.detail());
         }
@@ -839,7 +839,7 @@ fn compare_text(results: &[crate::compare::PairResult], gains: &GainOverrides) -
             continue;
         }
         details += &format!("\n{} vs {} ({}):\n  {}\n", r.a, r.b, r.class.describe(), r.outcome.detail());
-        let known = crate::ladder::known_differences(&r.a, &r.b, gains);
+        let known = crate::judge::ladder::known_differences(&r.a, &r.b, gains);
         if r.a.contains('!') || r.b.contains('!') {
             details += "  a negative control (a deliberately wrong filter): rejected, as it must be\n";
         } else if must.is_some() {
@@ -857,7 +857,7 @@ fn compare_text(results: &[crate::compare::PairResult], gains: &GainOverrides) -
 }
 
 fn check(args: CheckArgs) -> anyhow::Result<i32> {
-    let mut fixtures = crate::manifest::discover_fixtures(&args.fixtures)?;
+    let mut fixtures = crate::io::manifest::discover_fixtures(&args.fixtures)?;
     anyhow::ensure!(!fixtures.is_empty(), "no fixture.toml under {}", args.fixtures.display());
     if !args.only.is_empty() {
         let names: Vec<&str> = args.only.iter().map(|n| n.trim()).collect();
@@ -873,36 +873,36 @@ fn check(args: CheckArgs) -> anyhow::Result<i32> {
     }
     // The report is made in a fresh folder that replaces the old one only when complete: no
     // stale plots, and a failure leaves the previous report as it was.
-    let staging = crate::atomic::StagedDir::new(&args.report, crate::atomic::Replaces::Made("check"))?;
-    let pairs = crate::check::pairs_to_check(&args.outside)?;
+    let staging = crate::io::atomic::StagedDir::new(&args.report, crate::io::atomic::Replaces::Made("check"))?;
+    let pairs = crate::judge::check::pairs_to_check(&args.outside)?;
     let results = check_all(&fixtures, &pairs, (!args.no_plots).then(|| staging.path()))?;
     let (table, failures) = verdict_table(&results, terminal_width())?;
     let (unwrapped, _) = verdict_table(&results, usize::MAX)?;
     let nav = navigation_table(&results, terminal_width());
-    let json = crate::json::to_text(&crate::json::check_report(&results));
+    let json = crate::render::json::to_text(&crate::render::json::check_report(&results));
     if args.format == OutputFormat::Json {
         print!("{json}");
     } else {
         print!("{table}{nav}");
     }
-    crate::atomic::write_bytes(&staging.path().join("check.json"), json.as_bytes())?;
+    crate::io::atomic::write_bytes(&staging.path().join("check.json"), json.as_bytes())?;
     let header = report_header();
     let unwrapped_nav = navigation_table(&results, usize::MAX);
-    crate::atomic::write_bytes(&staging.path().join("check.txt"), format!("{header}{unwrapped}{unwrapped_nav}").as_bytes())?;
-    let html = crate::report::index_html(&results, &header, (!args.no_plots).then(|| staging.path()));
-    crate::atomic::write_bytes(&staging.path().join("index.html"), html.as_bytes())?;
+    crate::io::atomic::write_bytes(&staging.path().join("check.txt"), format!("{header}{unwrapped}{unwrapped_nav}").as_bytes())?;
+    let html = crate::render::report::index_html(&results, &header, (!args.no_plots).then(|| staging.path()));
+    crate::io::atomic::write_bytes(&staging.path().join("index.html"), html.as_bytes())?;
     staging.commit()?;
     eprintln!("report: {}", args.report.display());
     Ok(if failures == 0 { 0 } else { EXIT_DISAGREE })
 }
 
 /// Every fixture checked, with its plots written into `plots` when given.
-fn check_all(fixtures: &[(PathBuf, Manifest)], pairs: &[crate::check::Pair], plots: Option<&Path>) -> anyhow::Result<Vec<crate::check::FixtureResult>> {
+fn check_all(fixtures: &[(PathBuf, Manifest)], pairs: &[crate::judge::check::Pair], plots: Option<&Path>) -> anyhow::Result<Vec<crate::judge::check::FixtureResult>> {
     let bar = indicatif::ProgressBar::new(fixtures.len() as u64);
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("a valid template"));
-    let results = crate::check::check_each(fixtures, pairs, &|result, mission| {
+    let results = crate::judge::check::check_each(fixtures, pairs, &|result, mission| {
         if let Some(dir) = plots {
-            crate::check::write_plots(result, mission, dir)?;
+            crate::judge::check::write_plots(result, mission, dir)?;
         }
         bar.set_message(result.name.clone());
         bar.inc(1);
@@ -913,10 +913,10 @@ fn check_all(fixtures: &[(PathBuf, Manifest)], pairs: &[crate::check::Pair], plo
 }
 
 /// The verdict of every pair and of the negative controls, and how many failed.
-fn verdict_table(results: &[crate::check::FixtureResult], width: usize) -> anyhow::Result<(String, usize)> {
-    let label = |r: &crate::check::FixtureResult, set: Option<&str>| set.map_or_else(|| r.name.clone(), |set| format!("{} [{set}]", r.name));
+fn verdict_table(results: &[crate::judge::check::FixtureResult], width: usize) -> anyhow::Result<(String, usize)> {
+    let label = |r: &crate::judge::check::FixtureResult, set: Option<&str>| set.map_or_else(|| r.name.clone(), |set| format!("{} [{set}]", r.name));
     let rows: Vec<_> = results.iter().flat_map(|r| r.all_pairs().map(move |(set, p)| (label(r, set), p))).collect();
-    let w = |f: &dyn Fn(&(String, &crate::compare::PairResult)) -> usize, min: usize| rows.iter().map(f).max().unwrap_or(0).max(min);
+    let w = |f: &dyn Fn(&(String, &crate::judge::compare::PairResult)) -> usize, min: usize| rows.iter().map(f).max().unwrap_or(0).max(min);
     let (wf, wa, wb) = (w(&|r| r.0.chars().count(), 7), w(&|r| r.1.a.len(), 1), w(&|r| r.1.b.len(), 1));
     let columns = |f: &str, a: &str, b: &str, verdict: &str, rows: &str, max: &str, worst: &str| format!("{f:<wf$} {a:<wa$} {b:<wb$} {verdict:<9} {rows:>6} {max:>14} {worst:>9}");
     let mut table = with_tail(&columns("fixture", "a", "b", "verdict", "rows", "max |Δpos| ft", "worst/tol"), "first divergence", width);
@@ -942,7 +942,7 @@ fn verdict_table(results: &[crate::check::FixtureResult], width: usize) -> anyho
 }
 
 /// Each run's navigation error against its fixture's truth.
-fn navigation_table(results: &[crate::check::FixtureResult], width: usize) -> String {
+fn navigation_table(results: &[crate::judge::check::FixtureResult], width: usize) -> String {
     let opt = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "–".into());
     let columns = format!("navigation error (ft)   {:>8} {:>8} {:>8} {:>8} {:>8}", "rms", "max", "CEP50", "CEP95", "before");
     let mut nav = "\n".to_string()
@@ -988,10 +988,10 @@ fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
     };
     let gains = GainOverrides::parse(&args.gains)?;
     let mission = read_mission(&args.mission)?;
-    let rungs = crate::ladder::ladder(&mission, &gains, variant)?;
-    let report = crate::json::ladder_report(&args.mission, &format!("{:?}", args.variant).to_lowercase(), &args.gains, &rungs, &mission);
+    let rungs = crate::judge::ladder::ladder(&mission, &gains, variant)?;
+    let report = crate::render::json::ladder_report(&args.mission, &format!("{:?}", args.variant).to_lowercase(), &args.gains, &rungs, &mission);
     match args.format {
-        OutputFormat::Json => print!("{}", crate::json::to_text(&report)),
+        OutputFormat::Json => print!("{}", crate::render::json::to_text(&report)),
         OutputFormat::Text => print!("{}", ladder_text(&report, terminal_width())),
     }
     Ok(if report.unexplained == 0 { 0 } else { EXIT_DISAGREE })
@@ -999,7 +999,7 @@ fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
 
 /// The ladder as a table: one row per rung, its verdict after the columns when the line fits
 /// in `width`, else wrapped on the lines below.
-fn ladder_text(report: &crate::json::LadderReport, width: usize) -> String {
+fn ladder_text(report: &crate::render::json::LadderReport, width: usize) -> String {
     let w = report.rungs.iter().map(|r| r.label.chars().count()).max().unwrap_or(0).max(4);
     let mut out = format!("{:<w$} {:>11} {:>11} {:>8} {:>7}\n", "rung", "max |Δpos|", "rms |Δpos|", "at t", "in tol?");
     out += format!("{:<w$} {:>11} {:>11} {:>8}", "", "ft", "ft", "s").trim_end();
@@ -1049,7 +1049,7 @@ fn fixture_add(args: FixtureAddArgs) -> anyhow::Result<i32> {
         bail!("--name: `{}` must be a plain folder name (letters, digits, -, _, .)", args.name);
     }
     let dir = args.fixtures.join("recorded").join(&args.name);
-    let mapping_text = crate::bounded::read_to_string(&args.mapping, crate::bounded::SMALL)?;
+    let mapping_text = crate::io::bounded::read_to_string(&args.mapping, crate::io::bounded::SMALL)?;
     let imported = crate::recorded::import(&args.name, &mapping_text, &args.mapping, &args.sources)?;
     crate::recorded::write_fixture(&dir, &imported, args.force)?;
     for line in &imported.preflight {
@@ -1077,25 +1077,25 @@ fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
     if let Some(twice) = args.impls.iter().enumerate().find_map(|(k, id)| args.impls[..k].contains(id).then_some(id)) {
         bail!("--impls: `{twice}` is named twice");
     }
-    let gains = crate::sweep::Grid::parse(&args.grid)?.sets()?;
+    let gains = crate::studies::sweep::Grid::parse(&args.grid)?.sets()?;
     for id in &args.impls {
         let implementation = lookup(id)?;
         for g in &gains {
             g.check_known(id, implementation.gain_names())?;
         }
     }
-    let shard = crate::sweep::parse_shard(&args.shard)?;
+    let shard = crate::studies::sweep::parse_shard(&args.shard)?;
     let missions = mission_source(&args)?;
     let definition = sweep_definition(&args)?;
-    let sweep = crate::sweep::Sweep { implementations: args.impls.clone(), gains, missions, definition };
+    let sweep = crate::studies::sweep::Sweep { implementations: args.impls.clone(), gains, missions, definition };
     let runs = sweep.runs_in(shard);
     // The size, refused before anything runs: every mission is as long as the first.
     let records = runs as u64 * sweep.missions.mission(0)?.mission.records.len() as u64;
     anyhow::ensure!(
-        records <= crate::sweep::MAX_RECORDS,
+        records <= crate::studies::sweep::MAX_RECORDS,
         "--seeds × --grid × --impls: {runs} runs of {} records each is more than {} filter records for one process: split it with --shard K/N",
         records / runs.max(1) as u64,
-        crate::sweep::MAX_RECORDS
+        crate::studies::sweep::MAX_RECORDS
     );
     let bar = indicatif::ProgressBar::new(runs as u64);
     let rows = with_threads(args.threads, || write_sweep(&sweep, shard, &out, &|| bar.inc(1)))??;
@@ -1105,12 +1105,12 @@ fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
 }
 
 /// Streams the sweep's rows to `out` (staged, all or nothing) or standard output (`-`).
-fn write_sweep(sweep: &crate::sweep::Sweep, shard: (usize, usize), out: &Path, progress: &(dyn Fn() + Sync)) -> anyhow::Result<usize> {
+fn write_sweep(sweep: &crate::studies::sweep::Sweep, shard: (usize, usize), out: &Path, progress: &(dyn Fn() + Sync)) -> anyhow::Result<usize> {
     if out.as_os_str() == "-" {
         return sweep.write(shard, progress, &mut std::io::stdout().lock());
     }
     let (mut rows, mut failure) = (0, None);
-    let mut staged = crate::atomic::Staged::new();
+    let mut staged = crate::io::atomic::Staged::new();
     staged
         .add(out, |w| match sweep.write(shard, progress, w) {
             Ok(n) => {
@@ -1153,7 +1153,7 @@ fn sweep_definition(args: &SweepArgs) -> anyhow::Result<String> {
         files.extend(manifest.truth.as_ref().map(|t| path.with_file_name(t)));
     }
     for file in files {
-        let bytes = crate::bounded::read(&file, crate::bounded::LARGE)?;
+        let bytes = crate::io::bounded::read(&file, crate::io::bounded::LARGE)?;
         definition += &format!(" {:x}", sha2::Sha256::digest(&bytes));
     }
     Ok(definition)
@@ -1171,18 +1171,18 @@ fn with_threads<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + Send
 
 /// The sweep's missions: one fixture's, or one per seed from a generator, each made when
 /// its runs need it.
-fn mission_source(args: &SweepArgs) -> anyhow::Result<crate::sweep::MissionSource> {
-    use crate::sweep::MissionSource;
+fn mission_source(args: &SweepArgs) -> anyhow::Result<crate::studies::sweep::MissionSource> {
+    use crate::studies::sweep::MissionSource;
     if let Some(path) = &args.fixture {
         anyhow::ensure!(args.seeds.is_none() && args.noise_model.is_none() && args.trajectory.is_none(), "--fixture brings its own mission: no --seeds, --noise-model or --trajectory");
         let manifest = Manifest::read(path)?;
         let mission = read_mission(&manifest.mission_path(path)?)?;
-        let truth = crate::truth::Truth::of_fixture(path, &manifest, &mission)?;
+        let truth = crate::io::truth::Truth::of_fixture(path, &manifest, &mission)?;
         return Ok(MissionSource::new(manifest.name, vec![None], Box::new(move |_| Ok((mission.clone(), truth.clone())))));
     }
     let noisy = args.noise == NoiseArg::Thesis || args.noise_model.is_some();
     let seeds: Vec<Option<u64>> = match (&args.seeds, noisy) {
-        (Some(s), true) => crate::sweep::parse_seeds(s)?.into_iter().map(Some).collect(),
+        (Some(s), true) => crate::studies::sweep::parse_seeds(s)?.into_iter().map(Some).collect(),
         (None, true) => vec![Some(0)],
         (Some(_), false) => bail!("--seeds: without noise (--noise thesis or --noise-model) every seed makes the same mission"),
         (None, false) => vec![None],
@@ -1193,18 +1193,18 @@ fn mission_source(args: &SweepArgs) -> anyhow::Result<crate::sweep::MissionSourc
     };
     let current = Current { north: args.current_north.clone(), east: args.current_east.clone() };
     current.parse_checked()?;
-    let model = args.noise_model.as_ref().map(|p| crate::simulate::read_noise_model(p)).transpose()?;
+    let model = args.noise_model.as_ref().map(|p| crate::io::simulate::read_noise_model(p)).transpose()?;
     let label = format!("{}:{}", args.generator, model.as_ref().map(|_| "model".to_string()).unwrap_or_else(|| format!("{:?}", args.noise).to_lowercase()));
     let (generator, noise) = (args.generator, args.noise);
     if generator == GeneratorArg::SimLisp && model.is_some() {
         bail!("--noise-model applies only to --generator sim-ref");
     }
-    let make = move |seed: Option<u64>| -> anyhow::Result<(crate::mission::Mission, crate::truth::Truth)> {
+    let make = move |seed: Option<u64>| -> anyhow::Result<(crate::io::mission::Mission, crate::io::truth::Truth)> {
         Ok(match generator {
             GeneratorArg::SimLisp => {
                 let thesis = if noise == NoiseArg::Thesis { ThesisNoise::Thesis } else { ThesisNoise::None };
                 let m = sim_lisp(&trajectory, &current, thesis, seed.unwrap_or(0))?;
-                let t = crate::truth::Truth::mission_fields(&m);
+                let t = crate::io::truth::Truth::mission_fields(&m);
                 (m, t)
             }
             GeneratorArg::SimRef => {
@@ -1213,9 +1213,9 @@ fn mission_source(args: &SweepArgs) -> anyhow::Result<crate::sweep::MissionSourc
                     None if noise == NoiseArg::Thesis => sans_reference::noise::NoiseModel::thesis(seed.unwrap_or(0)),
                     None => Default::default(),
                 };
-                let (m, rows) = crate::simulate::sim_ref_with_truth(&trajectory, &current, &model, sans_reference::simulator::Clock::Exact)?;
+                let (m, rows) = crate::io::simulate::sim_ref_with_truth(&trajectory, &current, &model, sans_reference::simulator::Clock::Exact)?;
                 let positions = rows.iter().map(|(_, n, e)| Some((*n, *e))).collect();
-                (m, crate::truth::Truth { source: crate::truth::TruthSource::File("the simulator's true track".into()), positions })
+                (m, crate::io::truth::Truth { source: crate::io::truth::TruthSource::File("the simulator's true track".into()), positions })
             }
         })
     };
@@ -1224,30 +1224,30 @@ fn mission_source(args: &SweepArgs) -> anyhow::Result<crate::sweep::MissionSourc
 
 fn sweep_merge(parts: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
     anyhow::ensure!(!parts.is_empty(), "sweep merge: expected the parts to join");
-    let texts: Vec<(String, String)> = parts.iter().map(|p| Ok((p.display().to_string(), crate::bounded::read_to_string(p, crate::bounded::LARGE)?))).collect::<anyhow::Result<_>>()?;
-    let merged = crate::sweep::merge(&texts)?;
-    crate::sweep::write(out, &merged)?;
+    let texts: Vec<(String, String)> = parts.iter().map(|p| Ok((p.display().to_string(), crate::io::bounded::read_to_string(p, crate::io::bounded::LARGE)?))).collect::<anyhow::Result<_>>()?;
+    let merged = crate::studies::sweep::merge(&texts)?;
+    crate::studies::sweep::write(out, &merged)?;
     eprintln!("sans sweep merge: {} parts, {} rows -> {}", parts.len(), merged.lines().count() - 1, out.display());
     Ok(0)
 }
 
 fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
-    let seeds = crate::sweep::parse_seeds(&args.seeds)?;
-    let bar = indicatif::ProgressBar::new(crate::reproduce::steps());
+    let seeds = crate::studies::sweep::parse_seeds(&args.seeds)?;
+    let bar = indicatif::ProgressBar::new(crate::studies::reproduce::steps());
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} ({elapsed})").expect("a valid template"));
-    let claims = crate::reproduce::reproduce(&args.out, &seeds, &bar);
+    let claims = crate::studies::reproduce::reproduce(&args.out, &seeds, &bar);
     bar.finish_and_clear();
     let claims = claims?;
     for (k, c) in claims.iter().enumerate() {
         let quote: String = c.quote.chars().take(90).collect();
         println!("{:>2}. {:<10} {quote}…", k + 1, c.verdict);
     }
-    eprintln!("sans reproduce: {} figures, {} claims over {} seeds -> {}", crate::reproduce::FIGURES.len() + 4, claims.len(), seeds.len(), args.out.join("index.html").display());
+    eprintln!("sans reproduce: {} figures, {} claims over {} seeds -> {}", crate::studies::reproduce::FIGURES.len() + 4, claims.len(), seeds.len(), args.out.join("index.html").display());
     Ok(0)
 }
 
 fn review(args: ReviewArgs) -> anyhow::Result<i32> {
-    let reviewed = crate::review::review(&args.snapshots, &args.out)?;
+    let reviewed = crate::render::review::review(&args.snapshots, &args.out)?;
     for r in &reviewed {
         match &r.moved {
             None => println!("{}: new (no accepted snapshot)", r.name),
@@ -1275,7 +1275,7 @@ fn clean(args: CleanArgs) -> anyhow::Result<i32> {
     let (mut count, mut bytes) = (0, 0);
     for folder in &args.folders {
         anyhow::ensure!(folder.is_dir(), "{}: not a folder: expected a folder to clean", folder.display());
-        let cleaned = crate::atomic::clean(folder, std::time::Duration::from_secs(args.min_age), args.max_depth)?;
+        let cleaned = crate::io::atomic::clean(folder, std::time::Duration::from_secs(args.min_age), args.max_depth)?;
         for path in &cleaned.removed {
             println!("removed {}", path.display());
         }
@@ -1287,13 +1287,13 @@ fn clean(args: CleanArgs) -> anyhow::Result<i32> {
 }
 
 fn tune(args: TuneArgs) -> anyhow::Result<i32> {
-    let grid = crate::sweep::Grid::parse(&args.grid)?;
+    let grid = crate::studies::sweep::Grid::parse(&args.grid)?;
     let implementation = lookup(&args.implementation)?;
     for g in grid.sets()? {
         g.check_known(&args.implementation, implementation.gain_names())?;
     }
-    let training = crate::sweep::parse_seeds(&args.seeds)?;
-    let holdout = if args.holdout == "none" { vec![] } else { crate::sweep::parse_seeds(&args.holdout)? };
+    let training = crate::studies::sweep::parse_seeds(&args.seeds)?;
+    let holdout = if args.holdout == "none" { vec![] } else { crate::studies::sweep::parse_seeds(&args.holdout)? };
     let trained: std::collections::HashSet<u64> = training.iter().copied().collect();
     anyhow::ensure!(holdout.iter().all(|s| !trained.contains(s)), "--holdout: seeds {} overlap the training seeds {}: a held-out check needs other draws", args.holdout, args.seeds);
     anyhow::ensure!(args.noise == NoiseArg::Thesis || args.noise_model.is_some(), "sans tune: without noise every seed makes the same mission; give --noise thesis or --noise-model");
@@ -1316,33 +1316,33 @@ fn tune(args: TuneArgs) -> anyhow::Result<i32> {
         };
         mission_source(&sweep)?.all()
     };
-    anyhow::ensure!(args.rounds <= crate::tune::MAX_ROUNDS, "--rounds: {} is more than {} (each round halves the step)", args.rounds, crate::tune::MAX_ROUNDS);
+    anyhow::ensure!(args.rounds <= crate::studies::tune::MAX_ROUNDS, "--rounds: {} is more than {} (each round halves the step)", args.rounds, crate::studies::tune::MAX_ROUNDS);
     let records = missions_for("0")?[0].mission.records.len() as u64;
     let held = (training.len() + holdout.len()) as u64 * records;
     anyhow::ensure!(
-        held <= crate::tune::MAX_HELD_RECORDS,
+        held <= crate::studies::tune::MAX_HELD_RECORDS,
         "--seeds and --holdout: {} missions of {records} records is more than the {} records a tuning holds at once",
         training.len() + holdout.len(),
-        crate::tune::MAX_HELD_RECORDS
+        crate::studies::tune::MAX_HELD_RECORDS
     );
     // The runs, refused before any: the grid, two neighbours per gain per round and for the
     // sensitivity, on every training mission; the optimum and the defaults held out.
     let evaluations = grid.count().saturating_add(2 * grid.axes.len() as u64 * (args.rounds as u64 + 1));
     let runs = evaluations.saturating_mul(training.len() as u64).saturating_add(2 * holdout.len() as u64);
     anyhow::ensure!(
-        runs.saturating_mul(records) <= crate::sweep::MAX_RECORDS,
+        runs.saturating_mul(records) <= crate::studies::sweep::MAX_RECORDS,
         "--grid × --rounds × --seeds: about {runs} runs of {records} records is more than {} filter records for one tuning",
-        crate::sweep::MAX_RECORDS
+        crate::studies::sweep::MAX_RECORDS
     );
     let missions = missions_for(&args.seeds)?;
     let held_out = if holdout.is_empty() { vec![] } else { missions_for(&args.holdout)? };
-    let study = crate::tune::Study { implementation: &args.implementation, grid: &grid, objective: args.objective, rounds: args.rounds };
-    let tuning = crate::tune::tune(&study, &missions, &held_out)?;
+    let study = crate::studies::tune::Study { implementation: &args.implementation, grid: &grid, objective: args.objective, rounds: args.rounds };
+    let tuning = crate::studies::tune::tune(&study, &missions, &held_out)?;
     if let Some(out) = &args.out {
-        crate::atomic::write_bytes(out, crate::tune::csv(&tuning).as_bytes())?;
+        crate::io::atomic::write_bytes(out, crate::studies::tune::csv(&tuning).as_bytes())?;
     }
     let dt = missions[0].mission.records.get(1).map_or(0.1, |r| r.time() - missions[0].mission.records[0].time());
-    print!("{}", crate::tune::report(&tuning, &grid, args.objective, missions.len(), dt));
+    print!("{}", crate::studies::tune::report(&tuning, &grid, args.objective, missions.len(), dt));
     Ok(0)
 }
 
@@ -1358,22 +1358,22 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         // Three surfacings, several blocks of records and rows.
         let n = 12_100;
-        assert!(n > 2 * crate::states::ROWS_PER_BLOCK);
-        let mission = crate::mission::Mission::from_fn(n, |k| {
-            let mut record = crate::mission::level_record(k as f64 * 0.1, k % 4000 < 20);
-            record[crate::mission::field::NORTH] = k as f64 * 0.05;
+        assert!(n > 2 * crate::io::states::ROWS_PER_BLOCK);
+        let mission = crate::io::mission::Mission::from_fn(n, |k| {
+            let mut record = crate::io::mission::level_record(k as f64 * 0.1, k % 4000 < 20);
+            record[crate::io::mission::field::NORTH] = k as f64 * 0.05;
             record
         });
         let path = dir.path().join("m.dat");
         let mut text = vec![];
-        crate::mission::write_records(crate::mission::Format::Dat, &mission.records, &mut text).unwrap();
+        crate::io::mission::write_records(crate::io::mission::Format::Dat, &mission.records, &mut text).unwrap();
         std::fs::write(&path, text).unwrap();
         for id in ["lisp-new", "cpp-new"] {
             let implementation = lookup(id).unwrap();
             let whole = implementation.run(&mission, &GainOverrides::default(), RunOptions::default()).unwrap();
-            let expected = crate::compare::metrics(&whole, &mission, &crate::truth::Truth::mission_fields(&mission));
+            let expected = crate::judge::compare::metrics(&whole, &mission, &crate::io::truth::Truth::mission_fields(&mission));
             let accuracy = std::cell::RefCell::new(Accuracy::default());
-            let (mut records, mut rows) = (|r: &[crate::mission::MissionRecord]| accuracy.borrow_mut().records(r), |r: &[crate::states::StateRow]| accuracy.borrow_mut().rows(r));
+            let (mut records, mut rows) = (|r: &[crate::io::mission::MissionRecord]| accuracy.borrow_mut().records(r), |r: &[crate::io::states::StateRow]| accuracy.borrow_mut().rows(r));
             let out = dir.path().join("s.csv");
             let (_, _, states) =
                 crate::implementations::run_writing_states(implementation.as_ref(), (&path, &GainOverrides::default(), RunOptions::default()), &out, (&mut records, &mut rows)).unwrap();

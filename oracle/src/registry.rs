@@ -11,7 +11,7 @@ use sans_reference::{Profile, Semantics, Variant};
 
 use crate::implementations::outside::{self, Declaration};
 use crate::implementations::{reference_base, reference_id, CppPort, Implementation, LispPort, Reference};
-use crate::states::Precision;
+use crate::io::states::Precision;
 
 /// The language of a literal port.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -100,7 +100,7 @@ impl Entry {
             source: Source::Port(language, variant),
             makeup,
             twin: Some((reference_id(variant, profile), class)),
-            gain_names: if language == Language::Lisp { crate::gains::LISP_GAINS } else { crate::gains::CPP_GAINS },
+            gain_names: if language == Language::Lisp { crate::io::gains::LISP_GAINS } else { crate::io::gains::CPP_GAINS },
             writes,
         }
     }
@@ -113,7 +113,7 @@ impl Entry {
             source: Source::Reference(variant, profile),
             makeup: Makeup::of_profile(variant, profile),
             twin: None,
-            gain_names: crate::gains::LISP_GAINS,
+            gain_names: crate::io::gains::LISP_GAINS,
             writes: Writes::default(),
         }
     }
@@ -328,10 +328,10 @@ impl ToleranceClass {
     }
 
     /// The float type of the first side of the pair (a port, or an outside implementation).
-    pub fn precision(self) -> crate::states::Precision {
+    pub fn precision(self) -> crate::io::states::Precision {
         match self {
-            ToleranceClass::Single => crate::states::Precision::Single,
-            ToleranceClass::DoubleWithFloatMatrices | ToleranceClass::Double => crate::states::Precision::Double,
+            ToleranceClass::Single => crate::io::states::Precision::Single,
+            ToleranceClass::DoubleWithFloatMatrices | ToleranceClass::Double => crate::io::states::Precision::Double,
         }
     }
 
@@ -382,7 +382,7 @@ mod tests {
     fn makeups_gains_and_summaries_follow_the_language_and_variant() {
         let (lisp, cpp) = (known("lisp-new"), known("cpp-old"));
         assert!(!lisp.makeup.float_matrices && cpp.makeup.float_matrices);
-        assert_eq!((lisp.gain_names, cpp.gain_names), (crate::gains::LISP_GAINS, crate::gains::CPP_GAINS));
+        assert_eq!((lisp.gain_names, cpp.gain_names), (crate::io::gains::LISP_GAINS, crate::io::gains::CPP_GAINS));
         assert_eq!(lisp.summary, "literal port of navigation-filter.cl, new variant");
         assert_eq!(cpp.summary, "literal port of postfish/postnav/postins, original variant");
         assert_eq!(known("ref-old:clean").summary, "the idiomatic reference, original variant, clean profile");

@@ -6,10 +6,10 @@
 
 use std::path::Path;
 
-use crate::gains::GainOverrides;
-use crate::mission::{read_mission_from, Format, Mission};
-use crate::segments::{parse_trajectory, MAX_MISSION_SECONDS};
-use crate::simulate::{sim_lisp, sim_ref, Current, ThesisNoise};
+use crate::io::gains::GainOverrides;
+use crate::io::mission::{read_mission_from, Format, Mission};
+use crate::io::segments::{parse_trajectory, MAX_MISSION_SECONDS};
+use crate::io::simulate::{sim_lisp, sim_ref, Current, ThesisNoise};
 
 /// An error message must start with the file it is about.
 fn names_file(message: &str, file: &str) {
@@ -20,7 +20,7 @@ fn names_file(message: &str, file: &str) {
 pub fn mission(data: &[u8]) {
     for (name, format) in [("fuzz.dat", Format::Dat), ("fuzz.csv", Format::Csv)] {
         let read = read_mission_from(Path::new(name), data);
-        if let Some(fast) = crate::mission::read_fast(format, data, data.len() as u64) {
+        if let Some(fast) = crate::io::mission::read_fast(format, data, data.len() as u64) {
             assert_eq!(read.as_ref().map(|m| &m.records), Ok(&fast), "{format:?}: the whole-file reader's fast path read what the streaming reader does not");
         }
         match read {
@@ -49,7 +49,7 @@ pub fn stream(data: &[u8]) {
     for name in ["fuzz.dat", "fuzz.csv"] {
         let path = dir.path().join(name);
         std::fs::write(&path, data).expect("the input written");
-        let streamed = crate::mission::stream_mission_in(&path, 64, |blocks| {
+        let streamed = crate::io::mission::stream_mission_in(&path, 64, |blocks| {
             let mut records = vec![];
             for block in blocks {
                 match block {
@@ -60,10 +60,10 @@ pub fn stream(data: &[u8]) {
             (records, None)
         });
         let streamed = streamed.expect("the format is the name's");
-        match crate::mission::read_mission(&path) {
+        match crate::io::mission::read_mission(&path) {
             Ok(mission) => assert_eq!(streamed, (mission.records, None), "{name}: the streamed records are not the read ones"),
             Err(error) => {
-                let before: Vec<_> = crate::mission::MissionReader::open(&path).expect("the file opens").map_while(Result::ok).collect();
+                let before: Vec<_> = crate::io::mission::MissionReader::open(&path).expect("the file opens").map_while(Result::ok).collect();
                 assert_eq!(streamed, (before, Some(error)), "{name}: the streamed reading did not end with the reader's records and error");
             }
         }
@@ -73,7 +73,7 @@ pub fn stream(data: &[u8]) {
 /// The state-trajectory reader.
 pub fn states(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    if let Err(e) = crate::states::parse_states(Path::new("fuzz.csv"), text) {
+    if let Err(e) = crate::io::states::parse_states(Path::new("fuzz.csv"), text) {
         names_file(&format!("{e:#}"), "fuzz.csv");
     }
 }
@@ -119,7 +119,7 @@ pub fn noise_model(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
     let Ok(model) = toml::from_str::<sans_reference::noise::NoiseModel>(text) else { return };
     if model.validate().is_ok() {
-        let segments = crate::segments::parse_trajectory(Path::new("t.csv"), "time,speed,heading_rate,depth,roll_rate\n0,2,0.01,0,0\n20,,,,\n").expect("a valid trajectory");
+        let segments = crate::io::segments::parse_trajectory(Path::new("t.csv"), "time,speed,heading_rate,depth,roll_rate\n0,2,0.01,0,0\n20,,,,\n").expect("a valid trajectory");
         finite_or_refused(sim_ref(&segments, &Current::thesis_calm(), &model, sans_reference::simulator::Clock::Exact));
     }
 }
@@ -159,15 +159,15 @@ pub fn import(data: &[u8]) {
 
 /// A mission of two seconds at rest for the gains check.
 fn short_mission() -> Mission {
-    Mission::from_fn(20, |k| crate::mission::level_record(k as f64 * 0.1, k % 10 == 0))
+    Mission::from_fn(20, |k| crate::io::mission::level_record(k as f64 * 0.1, k % 10 == 0))
 }
 
 /// One `sweep merge` part: merged or refused, never a panic; an error about one of its rows
 /// names the part; a merged part merges again to itself.
 pub fn sweep_part(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    match crate::sweep::merge(&[("fuzz.csv".into(), text.to_string())]) {
-        Ok(merged) => assert_eq!(crate::sweep::merge(&[("again.csv".into(), merged.clone())]).ok().as_ref(), Some(&merged), "a merged sweep does not merge to itself"),
+    match crate::studies::sweep::merge(&[("fuzz.csv".into(), text.to_string())]) {
+        Ok(merged) => assert_eq!(crate::studies::sweep::merge(&[("again.csv".into(), merged.clone())]).ok().as_ref(), Some(&merged), "a merged sweep does not merge to itself"),
         Err(e) => {
             let message = format!("{e:#}");
             assert!(!message.is_empty());
@@ -190,20 +190,20 @@ pub fn declarations(data: &[u8]) {
 /// naming the flag.
 pub fn sweep_flags(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    match crate::sweep::Grid::parse(text) {
+    match crate::studies::sweep::Grid::parse(text) {
         Ok(grid) => {
-            assert!(grid.count() <= crate::sweep::MAX_GAIN_SETS, "{} gain sets accepted", grid.count());
+            assert!(grid.count() <= crate::studies::sweep::MAX_GAIN_SETS, "{} gain sets accepted", grid.count());
             if let Err(e) = grid.sets() {
                 panic!("a grid that parsed cannot be expanded: {e:#}");
             }
         }
         Err(e) => assert!(e.to_string().starts_with("--grid"), "{e}"),
     }
-    match crate::sweep::parse_seeds(text) {
+    match crate::studies::sweep::parse_seeds(text) {
         Ok(seeds) => assert!(!seeds.is_empty() && seeds.len() <= 1_000_000),
         Err(e) => assert!(e.to_string().starts_with("--seeds"), "{e}"),
     }
-    match crate::sweep::parse_shard(text) {
+    match crate::studies::sweep::parse_shard(text) {
         Ok((k, n)) => assert!(k < n),
         Err(e) => assert!(e.to_string().starts_with("--shard"), "{e}"),
     }

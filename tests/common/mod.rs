@@ -4,10 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
-use sans_oracle::gains::GainOverrides;
 use sans_oracle::implementations::{Run, RunOptions};
-use sans_oracle::manifest::Manifest;
-use sans_oracle::mission::{read_mission, Mission};
+use sans_oracle::io::gains::GainOverrides;
+use sans_oracle::io::manifest::Manifest;
+use sans_oracle::io::mission::{read_mission, Mission};
 use sans_oracle::registry::lookup;
 
 pub fn root() -> PathBuf {
@@ -25,7 +25,7 @@ pub fn originals() -> PathBuf {
 
 /// Every fixture manifest under `fixtures/`, sorted.
 pub fn fixtures() -> Vec<(PathBuf, Manifest)> {
-    let out = sans_oracle::manifest::discover_fixtures(&fixture_dir()).unwrap();
+    let out = sans_oracle::io::manifest::discover_fixtures(&fixture_dir()).unwrap();
     assert!(!out.is_empty(), "no fixture.toml under fixtures/");
     out
 }
@@ -35,8 +35,8 @@ pub fn mission_of(manifest_path: &Path, manifest: &Manifest) -> Mission {
 }
 
 /// A fixture's truth (its truth file, or the mission's fields, or the GPS fixes).
-pub fn truth_of(manifest_path: &Path, manifest: &Manifest, mission: &Mission) -> sans_oracle::truth::Truth {
-    sans_oracle::truth::Truth::of_fixture(manifest_path, manifest, mission).unwrap()
+pub fn truth_of(manifest_path: &Path, manifest: &Manifest, mission: &Mission) -> sans_oracle::io::truth::Truth {
+    sans_oracle::io::truth::Truth::of_fixture(manifest_path, manifest, mission).unwrap()
 }
 
 /// Runs `id` with `gains` (e.g. `"k1=0.5"`) and every artifact requested.
@@ -110,8 +110,8 @@ fn round(x: Option<f64>, decimals: usize) -> String {
 }
 
 /// The snapshot row of one state.
-fn sample_row(row: &sans_oracle::states::StateRow, error: Option<f64>) -> ReportRow {
-    use sans_oracle::states::column as c;
+fn sample_row(row: &sans_oracle::io::states::StateRow, error: Option<f64>) -> ReportRow {
+    use sans_oracle::io::states::column as c;
     let v = |column: usize, decimals: usize| round(row.values[column], decimals);
     ReportRow {
         kind: "sample",
@@ -136,8 +136,8 @@ fn sample_row(row: &sans_oracle::states::StateRow, error: Option<f64>) -> Report
 }
 
 /// The snapshot report of a run on its mission.
-pub fn report(run: &Run, mission: &Mission, truth: &sans_oracle::truth::Truth) -> Vec<ReportRow> {
-    let metrics = sans_oracle::compare::metrics(run, mission, truth);
+pub fn report(run: &Run, mission: &Mission, truth: &sans_oracle::io::truth::Truth) -> Vec<ReportRow> {
+    let metrics = sans_oracle::judge::compare::metrics(run, mission, truth);
     // A summary first, so that a review shows at a glance how the accuracy moved: RMS, max
     // and CEP95 (ft), then the error just before each surfacing; then the decimated states.
     let mut rows = vec![];
@@ -200,7 +200,7 @@ pub fn snapshot_body(name: &str) -> Option<String> {
 /// pitch errors (of the same form) turn every step's increment, so their `S` adds the path
 /// length travelled times the largest angle. Times and GPS flags must be equal.
 pub fn assert_missions_agree(a: &Mission, b: &Mission) -> Result<(), String> {
-    use sans_oracle::mission::field as f;
+    use sans_oracle::io::mission::field as f;
     let e = f32::EPSILON as f64 / 2.0;
     let mut max = [0.0f64; 16];
     let mut path = 0.0f64;
@@ -224,7 +224,7 @@ pub fn assert_missions_agree(a: &Mission, b: &Mission) -> Result<(), String> {
             let tol = 8.0 * e * scale * ((n + 1) as f64).sqrt();
             let d = (x.single[k] as f64 - y.single[k] as f64).abs();
             if d > tol {
-                return Err(format!("record {n} field {}: {} vs {} (tolerance {tol:e})", sans_oracle::mission::FIELDS[k], x.single[k], y.single[k]));
+                return Err(format!("record {n} field {}: {} vs {} (tolerance {tol:e})", sans_oracle::io::mission::FIELDS[k], x.single[k], y.single[k]));
             }
         }
     }

@@ -7,10 +7,10 @@ use sans_port::postnav::{NavStep, Navigator};
 use sans_reference::Variant;
 
 use super::{Artifacts, Event, Implementation, RowSink, RowStream, Run, RunOptions};
-use crate::gains::GainOverrides;
-use crate::mission::{Mission, MissionError, MissionRecord, RecordBlocks};
-use crate::recycled::Recycled;
-use crate::states::{column, Precision, StateRow, StateTrajectory, StepKind};
+use crate::io::gains::GainOverrides;
+use crate::io::mission::{Mission, MissionError, MissionRecord, RecordBlocks};
+use crate::io::recycled::Recycled;
+use crate::io::states::{column, Precision, StateRow, StateTrajectory, StepKind};
 
 /// The literal port of the C++ in one of its variants.
 pub struct CppPort {
@@ -110,7 +110,7 @@ impl Observed<'_> {
             events.push(Event::InclinationError { indices: self.inclination.clone() });
         }
         if let Some((index, column, time)) = self.not_a_number {
-            events.push(Event::NotANumber { index, time, column: crate::states::COLUMNS[column] });
+            events.push(Event::NotANumber { index, time, column: crate::io::states::COLUMNS[column] });
         }
         if self.read_past_end {
             events.push(Event::ReadPastEnd);
@@ -218,7 +218,7 @@ impl Implementation for CppPort {
     }
 
     fn gain_names(&self) -> &'static [&'static str] {
-        crate::gains::CPP_GAINS
+        crate::io::gains::CPP_GAINS
     }
 
     fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run> {
@@ -269,12 +269,12 @@ mod tests {
     fn events_name_their_rows() {
         let gravity = sans_reference::filter::GRAVITY;
         let mission = Mission::from_fn(40, |k| {
-            let mut record = crate::mission::level_record(k as f64 * 0.1, k == 0);
+            let mut record = crate::io::mission::level_record(k as f64 * 0.1, k == 0);
             if k == 20 {
-                record[crate::mission::field::AY] = 2.0 * gravity;
+                record[crate::io::mission::field::AY] = 2.0 * gravity;
             }
             if k == 30 {
-                record[crate::mission::field::AX] = 2.0 * gravity;
+                record[crate::io::mission::field::AX] = 2.0 * gravity;
             }
             record
         });
@@ -290,7 +290,7 @@ mod tests {
         let skipped: Vec<usize> = run.states.rows.iter().enumerate().filter(|(_, row)| row.step == StepKind::Skipped).map(|(k, _)| k).collect();
         assert!(!skipped.is_empty());
         let expected =
-            vec![Event::InclinationError { indices: skipped }, Event::NotANumber { index: nan, time: run.states.rows[nan].time(), column: crate::states::COLUMNS[column] }, Event::ReadPastEnd];
+            vec![Event::InclinationError { indices: skipped }, Event::NotANumber { index: nan, time: run.states.rows[nan].time(), column: crate::io::states::COLUMNS[column] }, Event::ReadPastEnd];
         assert_eq!(run.events, expected);
     }
 }

@@ -5,9 +5,9 @@ use sans_port::perfect_autopilot::MissionElement;
 use sans_reference::Variant;
 
 use super::{Artifacts, Failure, Implementation, RowSink, RowStream, Run, RunOptions};
-use crate::gains::GainOverrides;
-use crate::mission::{field, Mission, RecordBlocks};
-use crate::states::{column, Precision, StateRow, StateTrajectory, StepKind};
+use crate::io::gains::GainOverrides;
+use crate::io::mission::{field, Mission, RecordBlocks};
+use crate::io::states::{column, Precision, StateRow, StateTrajectory, StepKind};
 
 /// The LISP's `state-vector`, element by element, and the schema column each one fills:
 /// time, the three rate biases, roll, pitch, heading, the water-relative velocity north and
@@ -116,7 +116,7 @@ struct Running<'s> {
 impl Running<'_> {
     /// `estimated-trajectory` over the next records (the filter goes on from the last block's
     /// state: its loop keeps nothing else from one record to the next).
-    fn run(&mut self, records: &[crate::mission::MissionRecord]) -> Result<(), Failure> {
+    fn run(&mut self, records: &[crate::io::mission::MissionRecord]) -> Result<(), Failure> {
         let Running { filter, options, rows, estimate, gps_log, last_fix, singles, .. } = self;
         singles.clear();
         singles.extend(records.iter().map(|r| r.single));
@@ -169,7 +169,7 @@ impl Implementation for LispPort {
     }
 
     fn gain_names(&self) -> &'static [&'static str] {
-        crate::gains::LISP_GAINS
+        crate::io::gains::LISP_GAINS
     }
 
     fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run> {
@@ -193,7 +193,7 @@ impl Implementation for LispPort {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::recycled::Recycled;
+    use crate::io::recycled::Recycled;
 
     /// A streamed run that stops in a later block names the record by its place in the whole
     /// mission, as the whole run does; `gps.dat` is kept when asked, stopped or not,
@@ -202,7 +202,7 @@ mod tests {
     fn a_stop_in_a_later_block_names_its_record_and_keeps_no_estimate() {
         let gravity = sans_reference::filter::GRAVITY;
         let mission = Mission::from_fn(40, |k| {
-            let mut record = crate::mission::level_record(k as f64 * 0.1, k % 10 == 0);
+            let mut record = crate::io::mission::level_record(k as f64 * 0.1, k % 10 == 0);
             if k == 30 {
                 record[field::AX] = 2.0 * gravity;
             }

@@ -3,10 +3,10 @@
 
 use std::fmt;
 
-use crate::gains::GainOverrides;
-use crate::mission::{Mission, MissionRecord, RecordBlocks};
-use crate::recycled::{Recycled, Recycler};
-use crate::states::{Precision, StateRow, StateTrajectory, ROWS_PER_BLOCK};
+use crate::io::gains::GainOverrides;
+use crate::io::mission::{Mission, MissionRecord, RecordBlocks};
+use crate::io::recycled::{Recycled, Recycler};
+use crate::io::states::{Precision, StateRow, StateTrajectory, ROWS_PER_BLOCK};
 
 mod cpp;
 mod lisp;
@@ -115,7 +115,7 @@ pub trait Implementation: Sync {
     fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run>;
 
     /// Runs as [`run`](Self::run) does on a mission's records as they are read (`blocks`, from
-    /// [`stream_mission`](crate::mission::stream_mission)), handing `sink` the rows a block at
+    /// [`stream_mission`](crate::io::mission::stream_mission)), handing `sink` the rows a block at
     /// a time, in order, while it runs. The run returned has no rows (`states.rows` is empty:
     /// they were the sink's); a mission error ends the run with that error. The ports hold
     /// neither the mission nor the rows (a few blocks of each, however long the mission); the
@@ -186,7 +186,7 @@ impl<'s> RowStream<'s> {
 /// Where a streamed run's states go ([`run_writing_states`]).
 pub enum StatesOut {
     /// Staged beside the output file, to be committed once the run proved usable.
-    Staged(crate::atomic::Staged),
+    Staged(crate::io::atomic::Staged),
     /// Held for standard output (`-`).
     Text(Vec<u8>),
 }
@@ -202,7 +202,7 @@ pub struct Seen {
 impl Seen {
     fn add(&mut self, rows: &[StateRow]) {
         if self.first_non_finite.is_none() {
-            self.first_non_finite = crate::states::first_non_finite(rows).map(|(k, column, value)| (self.rows + k, column, value));
+            self.first_non_finite = crate::io::states::first_non_finite(rows).map(|(k, column, value)| (self.rows + k, column, value));
         }
         self.rows += rows.len();
     }
@@ -226,7 +226,7 @@ pub fn run_writing_states(
     (records, rows): Observers,
 ) -> anyhow::Result<(Run, Seen, anyhow::Result<StatesOut>)> {
     let mut seen = Seen { rows: 0, first_non_finite: None };
-    let (run, written) = crate::mission::stream_mission(mission, |blocks| {
+    let (run, written) = crate::io::mission::stream_mission(mission, |blocks| {
         let mut blocks = blocks.inspect(|block| {
             if let Ok(block) = block {
                 records(block);
@@ -255,11 +255,11 @@ pub fn run_writing_states(
 fn write_states_to(received: std::sync::mpsc::Receiver<(Precision, Recycled<StateRow>)>, out: &std::path::Path) -> anyhow::Result<StatesOut> {
     if out.as_os_str() == "-" {
         let mut text = vec![];
-        crate::states::write_blocks(received, &mut text)?;
+        crate::io::states::write_blocks(received, &mut text)?;
         return Ok(StatesOut::Text(text));
     }
-    let mut staged = crate::atomic::Staged::new();
-    staged.add(out, |file| crate::states::write_blocks(received, file))?;
+    let mut staged = crate::io::atomic::Staged::new();
+    staged.add(out, |file| crate::io::states::write_blocks(received, file))?;
     Ok(StatesOut::Staged(staged))
 }
 
@@ -272,7 +272,7 @@ mod tests {
     /// all.
     #[test]
     fn rows_are_handed_over_a_block_at_a_time() {
-        let row = |k: usize| StateRow { values: [Some(k as f64); 15], step: crate::states::StepKind::Integrated };
+        let row = |k: usize| StateRow { values: [Some(k as f64); 15], step: crate::io::states::StepKind::Integrated };
         let (mut sizes, mut handed, mut given) = (vec![], vec![], vec![]);
         let mut sink = |_: Precision, rows: Vec<StateRow>| {
             sizes.push(rows.len());
@@ -300,8 +300,8 @@ mod tests {
     fn the_first_non_finite_value_is_counted_across_blocks() {
         let row = |value: f64| {
             let mut values = [Some(1.0); 15];
-            values[crate::states::column::EAST] = Some(value);
-            StateRow { values, step: crate::states::StepKind::Integrated }
+            values[crate::io::states::column::EAST] = Some(value);
+            StateRow { values, step: crate::io::states::StepKind::Integrated }
         };
         let mut seen = Seen { rows: 0, first_non_finite: None };
         seen.add(&[row(1.0); 5]);
@@ -320,10 +320,10 @@ mod tests {
     #[test]
     fn a_streamed_run_is_the_whole_run() {
         let dir = tempfile::tempdir().unwrap();
-        let mission = Mission::from_fn(2 * ROWS_PER_BLOCK + 5, |k| crate::mission::level_record(k as f64 * 0.1, k % 600 == 0));
+        let mission = Mission::from_fn(2 * ROWS_PER_BLOCK + 5, |k| crate::io::mission::level_record(k as f64 * 0.1, k % 600 == 0));
         let path = dir.path().join("m.dat");
         let mut text = vec![];
-        crate::mission::write_records(crate::mission::Format::Dat, &mission.records, &mut text).unwrap();
+        crate::io::mission::write_records(crate::io::mission::Format::Dat, &mission.records, &mut text).unwrap();
         std::fs::write(&path, &text).unwrap();
         let bad = dir.path().join("bad.dat");
         let lines: Vec<&str> = std::str::from_utf8(&text).unwrap().lines().collect();
@@ -336,14 +336,14 @@ mod tests {
             let gains = GainOverrides::default();
             let whole = implementation.run(&mission, &gains, options).unwrap();
             let mut expected = vec![];
-            crate::states::write_states(&whole.states, &mut expected).unwrap();
+            crate::io::states::write_states(&whole.states, &mut expected).unwrap();
             for to in [out.as_path(), std::path::Path::new("-")] {
                 let (mut records, mut rows) = (0, 0);
                 let observers: Observers = (&mut |r| records += r.len(), &mut |r| rows += r.len());
                 let (run, seen, states) = run_writing_states(implementation.as_ref(), (&path, &gains, options), to, observers).unwrap();
                 assert_eq!((run.events, run.failure, run.artifacts, run.states.rows.len()), (whole.events.clone(), whole.failure.clone(), whole.artifacts.clone(), 0), "{id}");
                 assert_eq!((records, rows, seen.rows), (mission.records.len(), whole.states.rows.len(), whole.states.rows.len()), "{id}");
-                assert_eq!(seen.first_non_finite, crate::states::first_non_finite(&whole.states.rows), "{id}");
+                assert_eq!(seen.first_non_finite, crate::io::states::first_non_finite(&whole.states.rows), "{id}");
                 match states.unwrap() {
                     StatesOut::Staged(staged) => staged.commit().unwrap(),
                     StatesOut::Text(text) => assert_eq!(text, expected, "{id}: -"),
@@ -352,7 +352,7 @@ mod tests {
             }
             std::fs::remove_file(&out).unwrap();
             let Err(error) = run_writing_states(implementation.as_ref(), (&bad, &gains, options), &out, (&mut |_| {}, &mut |_| {})) else { panic!("{id}: a bad line ran") };
-            assert_eq!(error.to_string(), crate::mission::read_mission(&bad).unwrap_err().to_string(), "{id}");
+            assert_eq!(error.to_string(), crate::io::mission::read_mission(&bad).unwrap_err().to_string(), "{id}");
             assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "{id}: nothing staged is left");
         }
     }

@@ -19,10 +19,10 @@ use sans_reference::{Profile, Variant};
 use serde::Deserialize;
 
 use super::{Artifacts, Implementation, Run, RunOptions};
-use crate::gains::GainOverrides;
-use crate::mission::{read_mission_from, write_records, Format, Mission};
+use crate::io::gains::GainOverrides;
+use crate::io::mission::{read_mission_from, write_records, Format, Mission};
+use crate::io::states::{parse_states, StateTrajectory};
 use crate::registry::ToleranceClass;
-use crate::states::{parse_states, StateTrajectory};
 
 /// The id prefix of an outside implementation.
 pub const PREFIX: &str = "exec:";
@@ -88,7 +88,7 @@ struct Raw {
 /// Reads every declaration of `path`.
 pub fn read_declarations(path: &Path) -> anyhow::Result<Vec<Declaration>> {
     let p = path.display();
-    let text = crate::bounded::read_to_string(path, crate::bounded::SMALL)?;
+    let text = crate::io::bounded::read_to_string(path, crate::io::bounded::SMALL)?;
     let file: File = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{p}{}: {}", toml_line(&text, e.span()), e.message()))?;
     let mut out: Vec<Declaration> = vec![];
     for (k, raw) in file.implementation.into_iter().enumerate() {
@@ -125,7 +125,7 @@ fn declaration(raw: Raw, path: &Path) -> anyhow::Result<Declaration> {
         "double-with-float-matrices" => ToleranceClass::DoubleWithFloatMatrices,
         other => bail!("float: expected single, double or double-with-float-matrices, found `{other}`"),
     };
-    let gain_names = if profile == Profile::Cpp { crate::gains::CPP_GAINS } else { crate::gains::LISP_GAINS };
+    let gain_names = if profile == Profile::Cpp { crate::io::gains::CPP_GAINS } else { crate::io::gains::LISP_GAINS };
     let timeout = timeout(raw.timeout_s.unwrap_or(DEFAULT_TIMEOUT_S)).context("timeout_s")?;
     Ok(Declaration { name: raw.name, command: raw.command, profile, variant, class, gain_names, declared_in: path.to_path_buf(), timeout })
 }
@@ -161,13 +161,13 @@ impl Outside {
         let (stdout, stderr) = (scratch.join(".sans-stdout"), scratch.join(".sans-stderr"));
         let file = |p: &Path| std::fs::File::create(p).with_context(|| format!("cannot write {}", p.display()));
         command.current_dir(scratch).stdout(file(&stdout)?).stderr(file(&stderr)?);
-        let (mut child, group) = crate::cleanup::spawn_in_group(command).with_context(|| format!("{id}: cannot run `{}` (declared in {declared})", self.0.command[0]))?;
+        let (mut child, group) = crate::io::cleanup::spawn_in_group(command).with_context(|| format!("{id}: cannot run `{}` (declared in {declared})", self.0.command[0]))?;
         let limit = TIMEOUT_OVERRIDE.get().copied().unwrap_or(self.0.timeout);
         let status = {
             let _group = group;
             let status = wait_at_most(&mut child, limit);
             // Whatever it started and left running goes with it.
-            crate::cleanup::kill_group(child.id());
+            crate::io::cleanup::kill_group(child.id());
             status
         };
         let Some(status) = status? else {
@@ -228,7 +228,7 @@ impl Implementation for Outside {
         let id = self.id();
         gains.check_known(&id, self.gain_names())?;
         let scratch = tempfile::Builder::new().prefix("sans-exec-").tempdir().context("cannot make a scratch folder")?;
-        let _registered = crate::cleanup::path(scratch.path());
+        let _registered = crate::io::cleanup::path(scratch.path());
         let (mission_path, out) = (scratch.path().join("mission.dat"), scratch.path().join("states.csv"));
         std::fs::write(&mission_path, mission_text(mission, &mission_path)?).with_context(|| format!("cannot write {}", mission_path.display()))?;
         let mut command = self.command(&mission_path, &gains.to_argument(), &out)?;
@@ -237,7 +237,7 @@ impl Implementation for Outside {
             bail!("{id}: `{}` failed ({}); its error output ends:\n  {}", self.0.command.join(" "), output.status, tail(&output.stderr));
         }
         anyhow::ensure!(out.is_file(), "{id}: `{}` exited 0 but wrote no state CSV to {{out}}", self.0.command.join(" "));
-        let text = crate::bounded::read_to_string(&out, crate::bounded::LARGE).with_context(|| format!("{id}: its state CSV"))?;
+        let text = crate::io::bounded::read_to_string(&out, crate::io::bounded::LARGE).with_context(|| format!("{id}: its state CSV"))?;
         let rows = parse_states(Path::new(&format!("{id}'s states")), &text)?;
         Ok(Run {
             states: StateTrajectory { precision: self.0.class.precision(), rows },
@@ -251,7 +251,7 @@ impl Implementation for Outside {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::states::{Precision, COLUMNS};
+    use crate::io::states::{Precision, COLUMNS};
 
     fn raw(name: &str, command: &[&str], (profile, variant, float): (&str, &str, &str)) -> Raw {
         Raw { name: name.into(), command: command.iter().map(|c| c.to_string()).collect(), profile: profile.into(), variant: variant.into(), float: float.into(), timeout_s: None }
@@ -263,10 +263,10 @@ mod tests {
     fn declarations_are_read_field_by_field() {
         let path = Path::new("dir/implementations.toml");
         let d = declaration(raw("my.port-1_x", &["./run", "{mission}"], ("clean", "old", "single")), path).unwrap();
-        assert_eq!((d.profile, d.variant, d.class, d.gain_names), (Profile::Clean, Variant::Original, ToleranceClass::Single, crate::gains::LISP_GAINS));
+        assert_eq!((d.profile, d.variant, d.class, d.gain_names), (Profile::Clean, Variant::Original, ToleranceClass::Single, crate::io::gains::LISP_GAINS));
         assert_eq!((d.name.as_str(), d.command.len(), d.declared_in.as_path()), ("my.port-1_x", 2, path));
         let c = declaration(raw("c", &["x"], ("cpp", "new", "double")), path).unwrap();
-        assert_eq!((c.profile, c.variant, c.class, c.gain_names), (Profile::Cpp, Variant::New, ToleranceClass::Double, crate::gains::CPP_GAINS));
+        assert_eq!((c.profile, c.variant, c.class, c.gain_names), (Profile::Cpp, Variant::New, ToleranceClass::Double, crate::io::gains::CPP_GAINS));
         let l = declaration(raw("l", &["x"], ("lisp", "original", "double-with-float-matrices")), path).unwrap();
         assert_eq!((l.profile, l.variant, l.class), (Profile::Lisp, Variant::Original, ToleranceClass::DoubleWithFloatMatrices));
         let ok = ("lisp", "new", "single");
@@ -325,7 +325,7 @@ mod tests {
         }
         assert_eq!(outside.id(), "exec:a");
         let dynamic: &dyn Implementation = &outside;
-        assert_eq!((dynamic.id(), dynamic.gain_names()), ("exec:a".to_string(), crate::gains::LISP_GAINS));
+        assert_eq!((dynamic.id(), dynamic.gain_names()), ("exec:a".to_string(), crate::io::gains::LISP_GAINS));
         // Declared in the current folder (a bare file name): `{here}` is that folder.
         let bare = Outside(declaration(raw("b", &["x"], ("lisp", "new", "single")), Path::new("implementations.toml")).unwrap());
         assert_eq!(bare.here().unwrap(), std::env::current_dir().unwrap().canonicalize().unwrap());
@@ -344,8 +344,8 @@ mod tests {
         let program = |script: &str| Outside(declaration(raw("sh", &["sh", "-c", script, "sh", &states], ("cpp", "new", "double")), &declared_in).unwrap());
         let mission = Mission {
             records: vec![
-                crate::mission::MissionRecord::from_wide([0.0; 16]),
-                crate::mission::MissionRecord::from_wide(std::array::from_fn(|k| if k == crate::mission::field::GPS_FIX { 1.0 } else { 0.1 * k as f64 })),
+                crate::io::mission::MissionRecord::from_wide([0.0; 16]),
+                crate::io::mission::MissionRecord::from_wide(std::array::from_fn(|k| if k == crate::io::mission::field::GPS_FIX { 1.0 } else { 0.1 * k as f64 })),
             ],
         };
         // The program is given the mission as `traject.dat` text, `{here}` the declaration's folder.
@@ -364,7 +364,7 @@ mod tests {
         assert!(silent.contains("exited 0 but wrote no state CSV to {out}"), "{silent}");
         let gains = GainOverrides::parse("kb=0.1").unwrap();
         assert!(program("true").run(&mission, &gains, RunOptions::default()).is_err(), "the C++ profile takes no kb");
-        let inexact = Mission { records: vec![crate::mission::MissionRecord { wide: [0.1; 16], single: [0.2; 16] }] };
+        let inexact = Mission { records: vec![crate::io::mission::MissionRecord { wide: [0.1; 16], single: [0.2; 16] }] };
         let refused = program("true").run(&inexact, &none, RunOptions::default()).unwrap_err().to_string();
         assert!(refused.starts_with("record 1 of the mission has no decimal text"), "{refused}");
     }

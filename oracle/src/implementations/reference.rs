@@ -4,9 +4,9 @@ use nalgebra::{RealField, Vector2, Vector3};
 use sans_reference as reference;
 
 use super::{Artifacts, Event, Failure, Implementation, Run, RunOptions};
-use crate::gains::GainOverrides;
-use crate::mission::{Mission, MissionRecord};
-use crate::states::{column, Precision, StateRow, StateTrajectory, StepKind};
+use crate::io::gains::GainOverrides;
+use crate::io::mission::{Mission, MissionRecord};
+use crate::io::states::{column, Precision, StateRow, StateTrajectory, StepKind};
 
 /// `ref-new`, `ref-old` with a profile (`ref-new:lisp`, …), or with any set of switches (the
 /// ladder's rungs): the idiomatic reimplementation.
@@ -117,7 +117,7 @@ impl Reference {
         match self.perturbation {
             Some(Perturbation::CurrentOffset { from, north }) if index == from => filter.state.current.x += number(north),
             Some(Perturbation::K3Scaled { factor, depth }) => {
-                filter.gains.k3 = if record.wide[crate::mission::field::DEPTH] >= depth { k3 * number(factor) } else { k3 };
+                filter.gains.k3 = if record.wide[crate::io::mission::field::DEPTH] >= depth { k3 * number(factor) } else { k3 };
             }
             Some(Perturbation::SampleDropped { index: dropped }) => return index == dropped,
             _ => {}
@@ -136,7 +136,7 @@ impl Implementation for Reference {
     }
 
     fn gain_names(&self) -> &'static [&'static str] {
-        crate::gains::LISP_GAINS
+        crate::io::gains::LISP_GAINS
     }
 
     fn run(&self, mission: &Mission, gains: &GainOverrides, _options: RunOptions) -> anyhow::Result<Run> {

@@ -22,8 +22,8 @@ use anyhow::{bail, Context};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use sha2::{Digest, Sha256};
 
-use crate::manifest::{Manifest, Noise, Units};
-use crate::mission::{write_records, Format, Mission, MissionRecord};
+use crate::io::manifest::{Manifest, Noise, Units};
+use crate::io::mission::{write_records, Format, Mission, MissionRecord};
 use mapping::{Angle, Heading, Mapping, Source};
 use source::{acceleration_scale, angle_scale, body_from_source, check_gaps, check_range, gps_scale, magnetic_scale, rate_scale, speed_scale, Column, Sources, FEET_PER_METRE, G};
 
@@ -456,7 +456,7 @@ fn common_span(m: &Mapping, s: &Streams) -> anyhow::Result<(f64, f64)> {
 }
 
 /// The mission's records at `rate_hz` over the span, and the truth at each record.
-fn resample(m: &Mapping, s: &Streams, (start, end): (f64, f64)) -> anyhow::Result<(Vec<MissionRecord>, crate::truth::TruthRows)> {
+fn resample(m: &Mapping, s: &Streams, (start, end): (f64, f64)) -> anyhow::Result<(Vec<MissionRecord>, crate::io::truth::TruthRows)> {
     let dt = 1.0 / m.rate_hz;
     // A span of 1.7 s at 10 Hz has 18 records, 0.0 … 1.7 s, though 1.7/0.1 rounds below 17;
     // a sample time one rounding step past the span's end is taken at the end.
@@ -511,7 +511,7 @@ fn preflight(m: &Mapping, s: &Streams, (start, end): (f64, f64), records: &[Miss
     out.push(format!("GPS: {} fixes kept, {} dropped as invalid; {used} used in the windows {:?}", s.fixes.times.len(), s.fixes.dropped, m.gps.windows));
     let (mut pitch, mut roll) = (vec![], vec![]);
     for r in records {
-        let (ax, ay) = (r.wide[crate::mission::field::AX], r.wide[crate::mission::field::AY]);
+        let (ax, ay) = (r.wide[crate::io::mission::field::AX], r.wide[crate::io::mission::field::AY]);
         if ax.abs() > G {
             pitch.push(r.time());
         } else if ay.abs() > G * (ax / G).asin().cos() {
@@ -532,7 +532,7 @@ fn preflight(m: &Mapping, s: &Streams, (start, end): (f64, f64), records: &[Miss
 fn manifest(name: &str, m: &Mapping, mapping_text: &str, src: &Sources, s: &Streams, (start, _): (f64, f64), records: &[MissionRecord]) -> anyhow::Result<Manifest> {
     let mut checksums = BTreeMap::new();
     for (file_name, path) in &src.files {
-        let bytes = crate::bounded::read(path, crate::bounded::LARGE)?;
+        let bytes = crate::io::bounded::read(path, crate::io::bounded::LARGE)?;
         checksums.insert(file_name.clone(), format!("sha256:{:x}", Sha256::digest(&bytes)));
     }
     let mut dropped = BTreeMap::new();
@@ -607,19 +607,19 @@ pub fn unwrap(angles: &mut [f64]) {
 /// never a folder of other content): all of it or nothing — the files go into a fresh folder
 /// beside `dir`, which then replaces `dir`.
 pub fn write_fixture(dir: &Path, imported: &Imported, force: bool) -> anyhow::Result<()> {
-    let staging = crate::atomic::StagedDir::new(dir, crate::atomic::Replaces::Fixture { force })?;
+    let staging = crate::io::atomic::StagedDir::new(dir, crate::io::atomic::Replaces::Fixture { force })?;
     let s = staging.path();
-    crate::atomic::write_atomically(&s.join("mission.csv"), |out| write_records(Format::Csv, &imported.mission.records, out))?;
+    crate::io::atomic::write_atomically(&s.join("mission.csv"), |out| write_records(Format::Csv, &imported.mission.records, out))?;
     if imported.manifest.truth.is_some() {
         write_truth(&s.join("truth.csv"), &imported.truth)?;
     }
-    crate::atomic::write_bytes(&s.join("fixture.toml"), imported.manifest.to_toml().as_bytes())?;
+    crate::io::atomic::write_bytes(&s.join("fixture.toml"), imported.manifest.to_toml().as_bytes())?;
     staging.commit()
 }
 
 /// Writes a truth file: `time,north,east`, one row per record.
 pub fn write_truth(path: &Path, truth: &[(f64, f64, f64)]) -> anyhow::Result<()> {
-    crate::atomic::write_atomically(path, |out| write_truth_rows(truth, out))
+    crate::io::atomic::write_atomically(path, |out| write_truth_rows(truth, out))
 }
 
 /// The truth file's text.

@@ -150,7 +150,7 @@ impl NmeaLog {
     /// column, when the log has one and the mapping asks for it.
     pub fn read(path: &Path, receive: Option<f64>) -> anyhow::Result<NmeaLog> {
         let p = path.display().to_string();
-        let text = crate::bounded::read(path, crate::bounded::LARGE)?;
+        let text = crate::io::bounded::read(path, crate::io::bounded::LARGE)?;
         let text = std::str::from_utf8(&text).map_err(|e| {
             let line = text[..e.valid_up_to()].iter().filter(|b| **b == b'\n').count() + 1;
             anyhow::anyhow!("{p}:{line}: not UTF-8 text (an NMEA log is ASCII)")

@@ -88,7 +88,7 @@ impl Sources {
         let p = path.display().to_string();
         let time_column = source.time_column.unwrap_or(&self.clock.column);
         let scale = time_scale(source.time_unit.unwrap_or(&self.clock.unit))?;
-        let bytes = crate::bounded::read(path, crate::bounded::LARGE)?;
+        let bytes = crate::io::bounded::read(path, crate::io::bounded::LARGE)?;
         let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(bytes.as_slice());
         let header = reader.headers().with_context(|| format!("{p}:1: cannot read the header"))?.clone();
         let index = |name: &str| header.iter().position(|h| h == name).with_context(|| format!("{p}:1: column `{name}` is missing (the header has {})", header.iter().collect::<Vec<_>>().join(", ")));

@@ -5,8 +5,8 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::check::FixtureResult;
-use crate::compare::PairResult;
+use crate::judge::check::FixtureResult;
+use crate::judge::compare::PairResult;
 
 /// Escapes text for HTML.
 pub fn escape(text: &str) -> String {

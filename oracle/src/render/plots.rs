@@ -357,7 +357,7 @@ pub fn band_plot(path: &Path, title: &str, x_label: &str, y_label: &str, bands: 
 /// Box plots side by side, one per labelled group of values: the box from the 25 % to the 75 %
 /// quantile with the median across it, whiskers to the 5 % and 95 % (nearest rank).
 pub fn box_plot(path: &Path, title: &str, x_label: &str, y_label: &str, groups: &[(String, Vec<f64>)]) -> anyhow::Result<()> {
-    let q = |v: &[f64], p: f64| crate::compare::quantile(v, p).unwrap_or(f64::NAN);
+    let q = |v: &[f64], p: f64| crate::judge::compare::quantile(v, p).unwrap_or(f64::NAN);
     let stats: Vec<[f64; 5]> = groups.iter().map(|(_, v)| [q(v, 0.05), q(v, 0.25), q(v, 0.5), q(v, 0.75), q(v, 0.95)]).collect();
     let (lo, hi) = stats.iter().flatten().filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
     let (lo, hi) = if lo.is_finite() { (lo.min(0.0), hi + 0.05 * (hi - lo).max(1.0)) } else { (0.0, 1.0) };

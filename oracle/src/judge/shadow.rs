@@ -12,12 +12,12 @@
 
 use sans_reference::{Factors, Profile, Variant};
 
-use crate::gains::GainOverrides;
 use crate::implementations::{Implementation, Reference, Run, RunOptions};
-use crate::mission::Mission;
+use crate::io::gains::GainOverrides;
+use crate::io::mission::Mission;
+use crate::io::states::{Precision, StateRow, COLUMNS};
 use crate::registry::ToleranceClass;
 use crate::registry::{entry, honest, Source};
-use crate::states::{Precision, StateRow, COLUMNS};
 
 /// The per-row, per-column distance `|narrow − wide|` between the reference run in a pair's
 /// narrow arithmetic and the same run in `f64`.
@@ -103,10 +103,10 @@ fn row_distance(n: &StateRow, w: &StateRow) -> [Option<f64>; COLUMNS.len()] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::states::{column, StepKind};
+    use crate::io::states::{column, StepKind};
 
     fn run_of(values: &[[f64; 2]]) -> Run {
-        let states = crate::states::StateTrajectory { precision: Precision::Double, rows: vec![] };
+        let states = crate::io::states::StateTrajectory { precision: Precision::Double, rows: vec![] };
         let mut run = Run { states, events: vec![], failure: None, artifacts: Default::default() };
         for (k, [north, heading]) in values.iter().enumerate() {
             let mut row = StateRow { values: [None; 15], step: StepKind::Integrated };

@@ -7,8 +7,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::plots::{draw, LineStyle, Plot, Series};
-use crate::report::{escape, STYLE};
+use crate::render::plots::{draw, LineStyle, Plot, Series};
+use crate::render::report::{escape, STYLE};
 
 /// A trajectory report snapshot: its description and its CSV rows (header first).
 #[derive(Debug, Clone, PartialEq)]
@@ -20,7 +20,7 @@ pub struct Snapshot {
 
 /// Reads a snapshot: insta's front matter between `---` lines, then the CSV body.
 pub fn read_snapshot(path: &Path) -> anyhow::Result<Snapshot> {
-    let bytes = crate::bounded::read(path, crate::bounded::SMALL)?;
+    let bytes = crate::io::bounded::read(path, crate::io::bounded::SMALL)?;
     let text = std::str::from_utf8(&bytes).map_err(|e| anyhow::anyhow!("{}: not UTF-8 ({e}): expected an insta snapshot", path.display()))?;
     let mut parts = text.splitn(3, "---\n");
     let (Some(""), Some(front), Some(body)) = (parts.next(), parts.next(), parts.next()) else {
@@ -122,7 +122,7 @@ pub struct Reviewed {
 /// Reviews every pending snapshot under `dir`, writing `index.html` and the plots into `out`
 /// (a fresh folder swapped in as a whole).
 pub fn review(dir: &Path, out: &Path) -> anyhow::Result<Vec<Reviewed>> {
-    let staging = crate::atomic::StagedDir::new(out, crate::atomic::Replaces::Made("review"))?;
+    let staging = crate::io::atomic::StagedDir::new(out, crate::io::atomic::Replaces::Made("review"))?;
     let mut reviewed = vec![];
     let mut html = format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sans review</title><style>{STYLE}</style></head><body>\n<h1>Pending snapshots</h1>\n<p>Each pending report (<code>.snap.new</code>) under <code>{}</code> drawn over its accepted one: accepted solid, pending dashed. Accept or reject with <code>cargo insta review</code>.</p>\n", escape(&dir.display().to_string()));
     for (k, (new, old)) in pending(dir)?.into_iter().enumerate() {
@@ -135,7 +135,7 @@ pub fn review(dir: &Path, out: &Path) -> anyhow::Result<Vec<Reviewed>> {
     if reviewed.is_empty() {
         html += "<p>No pending snapshot: every report matches its accepted one.</p>\n";
     }
-    crate::atomic::write_bytes(&staging.path().join("index.html"), (html + "</body></html>\n").as_bytes())?;
+    crate::io::atomic::write_bytes(&staging.path().join("index.html"), (html + "</body></html>\n").as_bytes())?;
     staging.commit()?;
     Ok(reviewed)
 }

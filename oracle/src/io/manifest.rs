@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
-use crate::gains::GainOverrides;
+use crate::io::gains::GainOverrides;
 
 /// The literal ports, which a gain set's snapshots may name.
 pub const PORTS: [&str; 4] = ["lisp-new", "lisp-old", "cpp-new", "cpp-old"];
@@ -142,7 +142,7 @@ pub struct Noise {
 
 impl Manifest {
     pub fn read(path: &Path) -> anyhow::Result<Manifest> {
-        let text = crate::bounded::read_to_string(path, crate::bounded::SMALL)?;
+        let text = crate::io::bounded::read_to_string(path, crate::io::bounded::SMALL)?;
         let manifest: Manifest = toml::from_str(&text).with_context(|| format!("{}: not a valid fixture manifest", path.display()))?;
         manifest.check_gain_sets().with_context(|| format!("{}: [[gains]]", path.display()))?;
         Ok(manifest)

@@ -10,15 +10,15 @@ use std::path::Path;
 use anyhow::Context as _;
 use rayon::prelude::*;
 
-use crate::gains::GainOverrides;
 use crate::implementations::{Run, RunOptions};
-use crate::mission::{field, Mission};
-use crate::plots::{line_plot, Series};
+use crate::io::gains::GainOverrides;
+use crate::io::mission::{field, Mission};
+use crate::io::segments::thesis_trajectory;
+use crate::io::simulate::{sim_lisp, Current, ThesisNoise};
+use crate::io::states::column;
+use crate::io::truth::Truth;
 use crate::registry::lookup;
-use crate::segments::thesis_trajectory;
-use crate::simulate::{sim_lisp, Current, ThesisNoise};
-use crate::states::column;
-use crate::truth::Truth;
+use crate::render::plots::{line_plot, Series};
 
 /// One figure of Appendix A (A-5 … A-40): a filter run on one of the thesis missions.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,7 +103,7 @@ pub fn mission(current_east: f64, noise: bool, seed: u64) -> anyhow::Result<Miss
 /// The error just before each surfacing (ft), for `implementation` with `gains` on `mission`.
 pub fn surfacing_errors(implementation: &str, gains: &GainOverrides, mission: &Mission) -> anyhow::Result<(Vec<f64>, Run)> {
     let run = lookup(implementation)?.run(mission, gains, RunOptions::default())?;
-    let errors = crate::sweep::periods_until_stop(&run, mission, &Truth::mission_fields(mission)).iter().map(|p| p.error).collect();
+    let errors = crate::studies::sweep::periods_until_stop(&run, mission, &Truth::mission_fields(mission)).iter().map(|p| p.error).collect();
     Ok((errors, run))
 }
 
@@ -112,8 +112,8 @@ pub fn surfacing_errors(implementation: &str, gains: &GainOverrides, mission: &M
 /// median is the same statistic as there (the mean of the middle two of an even count).
 pub fn median_and_spread(values: &[f64]) -> (f64, f64, f64) {
     let values: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-    let q = |p: f64| crate::compare::quantile(&values, p).unwrap_or(f64::NAN);
-    (crate::tune::median_with_interval(&values).0, q(0.025), q(0.975))
+    let q = |p: f64| crate::judge::compare::quantile(&values, p).unwrap_or(f64::NAN);
+    (crate::studies::tune::median_with_interval(&values).0, q(0.025), q(0.975))
 }
 
 /// The verdict of a claim and the rule that gave it.
@@ -129,13 +129,13 @@ pub struct Claim {
 /// The steps `reproduce` reports to its progress bar: the figures, the noise study's settings
 /// and chapter V's grid points.
 pub fn steps() -> u64 {
-    (FIGURES.len() + NOISY_PORTS.len() * NOISY_KS.len() + crate::chapter_five::LEVELS.len() * crate::chapter_five::POINTS) as u64
+    (FIGURES.len() + NOISY_PORTS.len() * NOISY_KS.len() + crate::studies::chapter_five::LEVELS.len() * crate::studies::chapter_five::POINTS) as u64
 }
 
 /// Writes the figures, CLAIMS.md and index.html into `dir` (a fresh folder swapped in as a
 /// whole); `progress` advances by [`steps`].
 pub fn reproduce(dir: &Path, seeds: &[u64], progress: &indicatif::ProgressBar) -> anyhow::Result<Vec<Claim>> {
-    let staging = crate::atomic::StagedDir::new(dir, crate::atomic::Replaces::Made("reproduce"))?;
+    let staging = crate::io::atomic::StagedDir::new(dir, crate::io::atomic::Replaces::Made("reproduce"))?;
     mission_figures(staging.path())?;
     progress.set_message("Appendix A's figures");
     let runs: Vec<(Figure, Vec<f64>)> = FIGURES
@@ -151,18 +151,18 @@ pub fn reproduce(dir: &Path, seeds: &[u64], progress: &indicatif::ProgressBar) -
     progress.set_message(format!("the noise study over {} seeds", seeds.len()));
     let (noisy, bands) = noise_study(seeds, progress)?;
     distribution_figures(staging.path(), &noisy, &bands, seeds.len())?;
-    let claims = crate::claims::judge(&runs, &noisy, seeds.len())?;
+    let claims = crate::studies::claims::judge(&runs, &noisy, seeds.len())?;
     progress.set_message("chapter V's question");
-    let next_question = crate::chapter_five::study(seeds, progress)?;
-    let five = crate::chapter_five::markdown(&next_question, seeds.len());
+    let next_question = crate::studies::chapter_five::study(seeds, progress)?;
+    let five = crate::studies::chapter_five::markdown(&next_question, seeds.len());
     let text = format!(
         "{}{five}\n## The figures\n\nEach `A-N.svg` beside this file, with the error just before each surfacing (noise-free, or seed 0 for A-31 … A-40; `A-N-seeds.svg` shows A-31 … A-40 over every seed):\n\n{}",
-        crate::claims::markdown(&claims, seeds),
+        crate::studies::claims::markdown(&claims, seeds),
         figure_table(&runs)
     );
-    crate::atomic::write_bytes(&staging.path().join("CLAIMS.md"), text.as_bytes())?;
-    let page = crate::reproduce_page::index_html(&claims, seeds, &five, staging.path())?;
-    crate::atomic::write_bytes(&staging.path().join("index.html"), page.as_bytes())?;
+    crate::io::atomic::write_bytes(&staging.path().join("CLAIMS.md"), text.as_bytes())?;
+    let page = crate::render::reproduce_page::index_html(&claims, seeds, &five, staging.path())?;
+    crate::io::atomic::write_bytes(&staging.path().join("index.html"), page.as_bytes())?;
     staging.commit()?;
     Ok(claims)
 }
@@ -220,11 +220,11 @@ fn position_errors(run: &Run, m: &Mission) -> Vec<f64> {
 /// Per record, the 5 %, 50 % and 95 % of the errors over the seeds (the missions share their
 /// clock: the trajectory is the same, only the noise differs).
 fn band_over_seeds(m: &Mission, errors: &[&[f64]]) -> Vec<(f64, f64, f64, f64)> {
-    let q = |v: &[f64], p: f64| crate::compare::quantile(v, p).unwrap_or(f64::NAN);
+    let q = |v: &[f64], p: f64| crate::judge::compare::quantile(v, p).unwrap_or(f64::NAN);
     (0..m.records.len())
         .map(|k| {
             let at: Vec<f64> = errors.iter().filter_map(|e| e.get(k).copied()).collect();
-            (m.records[k].time(), q(&at, 0.05), crate::tune::median_with_interval(&at.iter().copied().filter(|v| v.is_finite()).collect::<Vec<_>>()).0, q(&at, 0.95))
+            (m.records[k].time(), q(&at, 0.05), crate::studies::tune::median_with_interval(&at.iter().copied().filter(|v| v.is_finite()).collect::<Vec<_>>()).0, q(&at, 0.95))
         })
         .collect()
 }
@@ -238,13 +238,13 @@ fn distribution_figures(dir: &Path, noisy: &NoiseStudy, bands: &ErrorBands, seed
         let fig = FIGURES.iter().find(|f| f.noise && f.implementation == *id && f.gains[0] == *k).expect("every noisy setting is a figure");
         let name = format!("median, 5–95 % of {seeds} seeds");
         let title = format!("Figure {} over {seeds} seeds: position error, {id}, K1 = K2 = {k}", fig.id);
-        crate::plots::band_plot(
+        crate::render::plots::band_plot(
             &dir.join(format!("{}-seeds.svg", fig.id)),
             &title,
             "time (s)",
             "position error (ft)",
-            &[crate::plots::Band { name: &name, points: band.clone() }],
-            crate::plots::surfaced_spans(&fixes),
+            &[crate::render::plots::Band { name: &name, points: band.clone() }],
+            crate::render::plots::surfaced_spans(&fixes),
         )?;
     }
     for id in NOISY_PORTS {
@@ -256,7 +256,7 @@ fn distribution_figures(dir: &Path, noisy: &NoiseStudy, bands: &ErrorBands, seed
             }
         }
         let title = format!("{id}: error before the 1st (s1) and 2nd (s2) surfacing against K1 = K2, {seeds} seeds");
-        crate::plots::box_plot(&dir.join(format!("surfacing-{id}.svg")), &title, "surfacing and K1 = K2", "error (ft)", &groups)?;
+        crate::render::plots::box_plot(&dir.join(format!("surfacing-{id}.svg")), &title, "surfacing and K1 = K2", "error (ft)", &groups)?;
     }
     Ok(())
 }

@@ -4,8 +4,8 @@
 
 use std::path::Path;
 
-use crate::manifest::Manifest;
-use crate::mission::{field, Mission, MissionRecord};
+use crate::io::manifest::Manifest;
+use crate::io::mission::{field, Mission, MissionRecord};
 
 /// A truth file's rows: time, true north and east (ft).
 pub type TruthRows = Vec<(f64, f64, f64)>;
@@ -62,7 +62,7 @@ impl Truth {
     pub fn of_fixture(manifest_path: &Path, manifest: &Manifest, mission: &Mission) -> anyhow::Result<Truth> {
         match (&manifest.truth, manifest.generator.as_str()) {
             (Some(file), _) => {
-                let path = crate::manifest::contained_path(manifest_path, file)?;
+                let path = crate::io::manifest::contained_path(manifest_path, file)?;
                 let rows = read_truth(&path)?;
                 Self::aligned(&path, &rows, mission)
             }
@@ -94,7 +94,7 @@ impl Truth {
 
 /// Reads a fixture's truth file: (time, north, east).
 pub fn read_truth(path: &Path) -> anyhow::Result<Vec<(f64, f64, f64)>> {
-    let text = crate::bounded::read_to_string(path, crate::bounded::LARGE)?;
+    let text = crate::io::bounded::read_to_string(path, crate::io::bounded::LARGE)?;
     let mut out = vec![];
     for (i, line) in text.lines().enumerate().skip(1) {
         let v: Vec<f64> = line.split(',').map(|x| x.parse()).collect::<Result<_, _>>().map_err(|e| anyhow::anyhow!("{}:{}: {e}: expected three numbers", path.display(), i + 1))?;

@@ -5,8 +5,8 @@
 
 use std::fmt::Write as _;
 
-use crate::paired::{holm, paired, Change, Paired};
-use crate::reproduce::{median_and_spread, Claim, Figure, NoiseStudy, NOISY_KS as KS, NOISY_PORTS};
+use crate::studies::paired::{holm, paired, Change, Paired};
+use crate::studies::reproduce::{median_and_spread, Claim, Figure, NoiseStudy, NOISY_KS as KS, NOISY_PORTS};
 
 /// A change is perceptible when some surfacing error moves by more than this many feet and by
 /// more than [`PERCEPTIBLE_SHARE`] of its value (see [`THRESHOLDS`]).
@@ -144,15 +144,15 @@ pub fn judge(runs: &[(Figure, Vec<f64>)], noisy: &NoiseStudy, seeds: usize) -> a
 /// The literal ports on the calm mission with the defaults: do `lisp-new` and `cpp-new`
 /// agree within the float tolerance of the pair?
 fn lisp_against_cpp() -> anyhow::Result<Claim> {
-    let m = crate::reproduce::mission(1.0, false, 0)?;
+    let m = crate::studies::reproduce::mission(1.0, false, 0)?;
     // At the gains of the figures the claim cites (A-5 and A-7 share them), not each port's
     // own defaults, which differ (K1 = K2 = .6 against 1.0).
-    let cited = crate::reproduce::FIGURES.iter().find(|f| f.id == "A-5").expect("A-5 is a figure");
+    let cited = crate::studies::reproduce::FIGURES.iter().find(|f| f.id == "A-5").expect("A-5 is a figure");
     let g = cited.gains();
     let a = crate::registry::lookup("lisp-new")?.run(&m, &g, Default::default())?;
     let b = crate::registry::lookup("cpp-new")?.run(&m, &g, Default::default())?;
     let class = crate::registry::class_for("lisp-new", "cpp-new");
-    let r = crate::compare::compare_runs(("lisp-new", &a), ("cpp-new", &b), class, &g, &m);
+    let r = crate::judge::compare::compare_runs(("lisp-new", &a), ("cpp-new", &b), class, &g, &m);
     Ok(Claim {
         quote: "As this difference appears to be constant over all test runs, it can probably be attributed to floating point precision.",
         figures: "A-5 against A-7 (and every LISP/C++ pair)",

@@ -3,15 +3,15 @@
 
 use std::fmt;
 
-use crate::gains::GainOverrides;
 use crate::implementations::{Failure, Run};
-use crate::mission::{field, Mission, MissionRecord};
+use crate::io::gains::GainOverrides;
+use crate::io::mission::{field, Mission, MissionRecord};
+use crate::io::states::{column, StateRow, StepKind, COLUMNS};
+use crate::io::truth::Truth;
+use crate::judge::shadow::Shadow;
+use crate::judge::tolerance::{Feedback, Largest, Place, Tolerances, Widest};
 use crate::registry::pair_variant;
 use crate::registry::ToleranceClass;
-use crate::shadow::Shadow;
-use crate::states::{column, StateRow, StepKind, COLUMNS};
-use crate::tolerance::{Feedback, Largest, Place, Tolerances, Widest};
-use crate::truth::Truth;
 
 /// Where two runs first part.
 #[derive(Debug, Clone, PartialEq)]
@@ -71,7 +71,7 @@ fn threshold_split(previous: Option<&StateRow>, ra: &StateRow, rb: &StateRow, re
         return None;
     }
     let theta = previous.and_then(|p| p.values[column::PITCH]).unwrap_or(0.0);
-    let argument = record.wide[field::AY] / (crate::tolerance::GRAVITY * theta.cos());
+    let argument = record.wide[field::AY] / (crate::judge::tolerance::GRAVITY * theta.cos());
     ((argument.abs() - 1.0).abs() <= THRESHOLD_WIDTH).then_some(argument)
 }
 
@@ -390,7 +390,7 @@ pub fn position(row: &StateRow) -> Option<(f64, f64)> {
 
 /// A record's time and whether it is a GPS fix.
 pub fn fix(record: &MissionRecord) -> (f64, bool, f64) {
-    (record.time(), record.gps_fix(), record.wide[crate::mission::field::DEPTH])
+    (record.time(), record.gps_fix(), record.wide[crate::io::mission::field::DEPTH])
 }
 
 /// The depth above which the vehicle has GPS (ft): the thesis's `tag-for-GPS-fix` tags a
@@ -453,8 +453,8 @@ mod tests {
 
     fn mission() -> Mission {
         Mission::from_fn(50, |k| {
-            let mut v = crate::mission::level_record(k as f64 * 0.1, k % 10 == 0);
-            v[crate::mission::field::NORTH] = k as f64 * 0.1;
+            let mut v = crate::io::mission::level_record(k as f64 * 0.1, k % 10 == 0);
+            v[crate::io::mission::field::NORTH] = k as f64 * 0.1;
             v
         })
     }
@@ -654,7 +654,7 @@ mod tests {
     #[test]
     fn a_skip_at_the_inclination_threshold_is_a_split_not_a_divergence() {
         let mut m = mission();
-        m.records[25].wide[field::AY] = crate::tolerance::GRAVITY;
+        m.records[25].wide[field::AY] = crate::judge::tolerance::GRAVITY;
         let a = reference_run(&m);
         let mut b = a.clone();
         b.states.rows[25].step = StepKind::Skipped;
@@ -662,7 +662,7 @@ mod tests {
         assert!(matches!(r.outcome, Outcome::SplitAtThreshold { row: 25, argument, .. } if argument == 1.0), "{r:?}");
         assert!(r.agrees() && r.rows == 25 && r.outcome.detail().contains("threshold"));
         // Far from the threshold, the same skip diverges.
-        m.records[25].wide[field::AY] = 0.5 * crate::tolerance::GRAVITY;
+        m.records[25].wide[field::AY] = 0.5 * crate::judge::tolerance::GRAVITY;
         let Outcome::Diverged(d) = compare(&a, &b, &m).outcome else { panic!() };
         assert_eq!((d.row, d.column), (25, "step"));
     }
@@ -692,7 +692,7 @@ mod tests {
                 StateRow { values, step: StepKind::Integrated }
             })
             .collect();
-        Run { states: crate::states::StateTrajectory { precision: crate::states::Precision::Double, rows }, events: vec![], failure: None, artifacts: Default::default() }
+        Run { states: crate::io::states::StateTrajectory { precision: crate::io::states::Precision::Double, rows }, events: vec![], failure: None, artifacts: Default::default() }
     }
 
     #[test]
@@ -807,7 +807,7 @@ mod tests {
 
     #[test]
     fn a_split_at_the_threshold_needs_one_skip_one_integration_and_the_previous_pitch() {
-        let g = crate::tolerance::GRAVITY;
+        let g = crate::judge::tolerance::GRAVITY;
         let theta: f64 = 0.5;
         let at = |k: f64| g * theta.cos() * k;
         assert!(matches!(threshold_case([StepKind::Skipped, StepKind::Integrated], theta, at(1.0)), Outcome::SplitAtThreshold { row: 5, .. }));

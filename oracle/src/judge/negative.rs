@@ -7,14 +7,14 @@
 
 use sans_reference::{Fault, Profile, Variant};
 
-use crate::compare::{compare_shadowed, PairResult};
-use crate::gains::GainOverrides;
 use crate::implementations::{Implementation, Perturbation, Reference, Run, RunOptions};
-use crate::mission::{field, Mission};
+use crate::io::gains::GainOverrides;
+use crate::io::mission::{field, Mission};
+use crate::io::states::column;
+use crate::judge::compare::{compare_shadowed, PairResult};
+use crate::judge::shadow::Shadow;
+use crate::judge::tolerance::bound_for;
 use crate::registry::must_agree;
-use crate::shadow::Shadow;
-use crate::states::column;
-use crate::tolerance::bound_for;
 
 /// The wrong filters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -245,12 +245,12 @@ mod tests {
         assert!(lookup("ref-new:lisp!Nope").err().unwrap().to_string().contains("unknown negative control"));
         assert!(crate::registry::lookup("ref-new:lisp!NorthOffsetSubmerged").is_err(), "the registry builds no wrong filter");
     }
-    use crate::mission::MissionRecord;
+    use crate::io::mission::MissionRecord;
 
     /// Records every 0.5 s, fixes at the listed records, depth 1 ft where not a fix.
     fn mission(records: usize, fixes: &[usize]) -> Mission {
         Mission::from_fn(records, |k| {
-            let mut v = crate::mission::level_record(k as f64 * 0.5, fixes.contains(&k));
+            let mut v = crate::io::mission::level_record(k as f64 * 0.5, fixes.contains(&k));
             v[field::DEPTH] = if fixes.contains(&k) { 0.0 } else { 1.0 };
             v
         })

@@ -11,12 +11,12 @@ use anyhow::{bail, Context as _};
 use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 
-use crate::gains::GainOverrides;
 use crate::implementations::{Run, RunOptions};
-use crate::mission::{field, Mission};
-use crate::negative::lookup;
-use crate::states::column;
-use crate::truth::Truth;
+use crate::io::gains::GainOverrides;
+use crate::io::mission::{field, Mission};
+use crate::io::states::column;
+use crate::io::truth::Truth;
+use crate::judge::negative::lookup;
 
 /// The gain grid: every combination of the listed values, with tied names copying another's.
 #[derive(Debug, Clone, PartialEq)]
@@ -186,7 +186,7 @@ pub fn stop_of(run: &Run) -> Option<(usize, String)> {
     }
     run.states.rows.iter().enumerate().find_map(|(k, row)| {
         let (c, v) = row.values.iter().enumerate().find_map(|(c, v)| v.filter(|x| !x.is_finite()).map(|x| (c, x)))?;
-        Some((k, format!("state column `{}` is {v}", crate::states::COLUMNS[c])))
+        Some((k, format!("state column `{}` is {v}", crate::io::states::COLUMNS[c])))
     })
 }
 
@@ -419,5 +419,5 @@ pub fn write(out: &Path, text: &str) -> anyhow::Result<()> {
         std::io::stdout().write_all(text.as_bytes())?;
         return Ok(());
     }
-    crate::atomic::write_bytes(out, text.as_bytes())
+    crate::io::atomic::write_bytes(out, text.as_bytes())
 }

@@ -3,8 +3,8 @@
 
 use serde::Serialize;
 
-use crate::check::FixtureResult;
-use crate::compare::{Metrics, PairResult};
+use crate::judge::check::FixtureResult;
+use crate::judge::compare::{Metrics, PairResult};
 
 /// The schema's name and version; a change of meaning gets a new version.
 pub const SCHEMA: &str = "sans-results/1";
@@ -67,7 +67,7 @@ pub struct TolerancePlaces {
     pub attitude: Place,
 }
 
-fn place(p: &crate::tolerance::Place) -> Place {
+fn place(p: &crate::judge::tolerance::Place) -> Place {
     Place { row: p.row, time: p.time, column: p.column }
 }
 
@@ -156,7 +156,7 @@ fn navigation(id: &str, failure: Option<&crate::implementations::Failure>, m: &M
     }
 }
 
-fn gain_set(g: &crate::check::GainSetResult) -> GainSet {
+fn gain_set(g: &crate::judge::check::GainSetResult) -> GainSet {
     let navigation = g.metrics.iter().map(|(id, failure, m)| navigation(id, failure.as_ref(), m)).collect();
     GainSet { name: g.set.name.clone(), caption: g.set.caption.clone(), gains: g.set.text(), pairs: g.pairs.iter().map(pair).collect(), navigation }
 }
@@ -209,13 +209,13 @@ pub struct LadderReport {
     pub unexplained: usize,
 }
 
-pub fn ladder_report(mission_path: &std::path::Path, variant: &str, gains: &str, rungs: &[crate::ladder::Rung], mission: &crate::mission::Mission) -> LadderReport {
+pub fn ladder_report(mission_path: &std::path::Path, variant: &str, gains: &str, rungs: &[crate::judge::ladder::Rung], mission: &crate::io::mission::Mission) -> LadderReport {
     let rungs: Vec<LadderRung> = rungs.iter().map(|r| ladder_rung(r, mission)).collect();
     let unexplained = rungs.iter().filter(|r| r.outcome == "unexplained").count();
     LadderReport { schema: SCHEMA, version: env!("CARGO_PKG_VERSION"), mission: mission_path.display().to_string(), variant: variant.into(), gains: gains.into(), rungs, unexplained }
 }
 
-fn ladder_rung(rung: &crate::ladder::Rung, mission: &crate::mission::Mission) -> LadderRung {
+fn ladder_rung(rung: &crate::judge::ladder::Rung, mission: &crate::io::mission::Mission) -> LadderRung {
     let (outcome, verdict) = match &rung.comparison {
         None => ("start", rung.change.clone()),
         Some(c) if c.agrees() => ("within", format!("within {} tolerance", c.class.describe())),

@@ -9,17 +9,17 @@ use std::fmt::Write as _;
 
 use sans_reference::noise::{NoiseModel, SensorNoise};
 
-use crate::claims::{perceptible_band, ALPHA};
-use crate::gains::GainOverrides;
 use crate::implementations::RunOptions;
-use crate::mission::Mission;
-use crate::paired::{holm, paired, Change, Paired};
+use crate::io::gains::GainOverrides;
+use crate::io::mission::Mission;
+use crate::io::segments::thesis_trajectory;
+use crate::io::simulate::{sim_ref_with_truth, Current};
+use crate::io::truth::{Truth, TruthSource};
 use crate::registry::lookup;
-use crate::segments::thesis_trajectory;
-use crate::simulate::{sim_ref_with_truth, Current};
-use crate::sweep::fix_periods;
-use crate::truth::{Truth, TruthSource};
-use crate::tune::median_with_interval;
+use crate::studies::claims::{perceptible_band, ALPHA};
+use crate::studies::paired::{holm, paired, Change, Paired};
+use crate::studies::sweep::fix_periods;
+use crate::studies::tune::median_with_interval;
 
 /// Noise levels: the log's σ (ft/s) and constant bias (ft/s), and the GPS's σ (ft).
 pub const LEVELS: [(&str, f64, f64, f64); 3] =

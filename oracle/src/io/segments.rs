@@ -30,7 +30,7 @@ pub fn thesis_trajectory() -> Vec<TrajectorySegment> {
         .iter()
         .map(|s| {
             // The literals are single-floats; their doubles are the same decimals read wide.
-            let wide = |x: f32| crate::mission::shortest_f32(x, &mut String::new()).parse::<f64>().expect("parses");
+            let wide = |x: f32| crate::io::mission::shortest_f32(x, &mut String::new()).parse::<f64>().expect("parses");
             TrajectorySegment { time: wide(s.time), speed: s.speed.map(wide), heading_rate: wide(s.heading_rate), depth: wide(s.depth), roll_rate: wide(s.roll_rate), single: *s }
         })
         .collect()
@@ -43,7 +43,7 @@ pub fn single_segments(trajectory: &[TrajectorySegment]) -> Vec<Segment> {
 
 /// Reads and validates a trajectory CSV.
 pub fn read_trajectory(path: &Path) -> anyhow::Result<Vec<TrajectorySegment>> {
-    let text = crate::bounded::read_to_string(path, crate::bounded::SMALL).context("the trajectory")?;
+    let text = crate::io::bounded::read_to_string(path, crate::io::bounded::SMALL).context("the trajectory")?;
     parse_trajectory(path, &text)
 }
 
@@ -133,7 +133,7 @@ pub const MAX_MISSION_SECONDS: f64 = 1_000_000.0;
 pub fn trajectory_csv(segments: &[TrajectorySegment]) -> String {
     let mut out = HEADER.join(",") + "\n";
     for s in segments {
-        let f = |x: f64| crate::mission::shortest_f64(x, &mut String::new()).to_string();
+        let f = |x: f64| crate::io::mission::shortest_f64(x, &mut String::new()).to_string();
         match s.speed {
             Some(speed) => out += &format!("{},{},{},{},{}\n", f(s.time), f(speed), f(s.heading_rate), f(s.depth), f(s.roll_rate)),
             None => out += &format!("{},,,,\n", f(s.time)),

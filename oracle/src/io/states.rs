@@ -136,8 +136,8 @@ fn format_rows(rows: &[StateRow], precision: Precision, text: &mut String) {
     for row in rows {
         for value in &row.values {
             match (*value, precision) {
-                (Some(v), Precision::Single) => crate::mission::push_shortest_f32(v as f32, text),
-                (Some(v), Precision::Double) => crate::mission::push_shortest_f64(v, text),
+                (Some(v), Precision::Single) => crate::io::mission::push_shortest_f32(v as f32, text),
+                (Some(v), Precision::Double) => crate::io::mission::push_shortest_f64(v, text),
                 (None, _) => {}
             }
             text.push(',');
@@ -154,7 +154,7 @@ pub fn first_non_finite(rows: &[StateRow]) -> Option<(usize, &'static str, f64)>
 
 /// Reads a state CSV written by [`write_states`] (for comparisons of saved runs).
 pub fn read_states(path: &Path) -> anyhow::Result<Vec<StateRow>> {
-    let text = crate::bounded::read_to_string(path, crate::bounded::LARGE)?;
+    let text = crate::io::bounded::read_to_string(path, crate::io::bounded::LARGE)?;
     parse_states(path, &text)
 }
 

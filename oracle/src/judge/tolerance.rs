@@ -29,9 +29,9 @@
 
 use sans_reference::Variant;
 
-use crate::mission::{field, MissionRecord};
+use crate::io::mission::{field, MissionRecord};
+use crate::io::states::{column, StateRow, StepKind};
 use crate::registry::ToleranceClass;
-use crate::states::{column, StateRow, StepKind};
 
 /// The rounding allowed per step, in units of ε·magnitude: two roundings of half an ulp
 /// (an ulp is 2ε·|x|) in each of the update and its increment.
@@ -121,7 +121,7 @@ pub const BOUND_EXTENT: f64 = 2000.0;
 /// current with its largest water speed beyond [`BOUND_SPEED`], the position with that or with
 /// its largest distance from the start beyond [`BOUND_EXTENT`], whichever is larger (a car at
 /// 65 ft/s has 13 times the thesis's bound). Attitude tolerances do not scale with speed.
-pub fn bound_for(mission: &crate::mission::Mission) -> Largest {
+pub fn bound_for(mission: &crate::io::mission::Mission) -> Largest {
     let (mut speed, mut extent) = (0.0f64, 0.0f64);
     for r in &mission.records {
         speed = speed.max(finite(r.wide[field::WATER_SPEED]).abs());
@@ -424,7 +424,7 @@ impl Tolerances {
         for (columns, (largest, at)) in QUANTITIES.iter().zip([(position, p), (velocity, v), (current, c), (attitude, a)]) {
             for &k in *columns {
                 if let Some(t) = tol[k].filter(|t| t > largest) {
-                    (*largest, *at) = (t, Place { row, time, column: crate::states::COLUMNS[k] });
+                    (*largest, *at) = (t, Place { row, time, column: crate::io::states::COLUMNS[k] });
                 }
             }
         }
@@ -956,7 +956,7 @@ mod tests {
 
     #[test]
     fn the_bounds_scale_with_the_missions_speed_and_extent() {
-        let mission = |speed: f64, north: f64| crate::mission::Mission {
+        let mission = |speed: f64, north: f64| crate::io::mission::Mission {
             records: vec![MissionRecord::from_wide({
                 let mut w = [0.0; 16];
                 w[field::WATER_SPEED] = speed;

@@ -69,7 +69,7 @@ pub fn paired(a: &[f64], b: &[f64]) -> Paired {
     // still counts against the other.
     let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).filter(|d| !d.is_nan()).collect();
     let (a_lower, a_higher) = (d.iter().filter(|&&x| x < 0.0).count(), d.iter().filter(|&&x| x > 0.0).count());
-    let (median, low, high) = crate::tune::median_with_interval(&d);
+    let (median, low, high) = crate::studies::tune::median_with_interval(&d);
     Paired { n: d.len(), a_lower, a_higher, median, low, high, p: sign_test(a_lower, a_higher) }
 }
 

@@ -5,8 +5,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sans_port::perfect_autopilot as pa;
 
-use crate::mission::{Mission, MissionRecord};
-use crate::segments::{single_segments, TrajectorySegment};
+use crate::io::mission::{Mission, MissionRecord};
+use crate::io::segments::{single_segments, TrajectorySegment};
 
 /// The thesis's two noise choices for `sim-lisp`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -78,7 +78,7 @@ pub fn sim_ref_with_truth(
     current: &Current,
     noise: &sans_reference::noise::NoiseModel,
     clock: sans_reference::simulator::Clock,
-) -> anyhow::Result<(Mission, crate::truth::TruthRows)> {
+) -> anyhow::Result<(Mission, crate::io::truth::TruthRows)> {
     use sans_reference::noise::NoiseSource;
     use sans_reference::simulator::{simulate, AutopilotGains, Clock, Command, Config, Segment};
     noise.validate().map_err(|e| anyhow::anyhow!("noise model: {e}"))?;
@@ -142,7 +142,7 @@ fn noisy_record(s: &sans_reference::simulator::TrueSample, error: &mut dyn FnMut
 /// Reads a `--noise-model` TOML file.
 pub fn read_noise_model(path: &std::path::Path) -> anyhow::Result<sans_reference::noise::NoiseModel> {
     use anyhow::Context;
-    let text = crate::bounded::read_to_string(path, crate::bounded::SMALL)?;
+    let text = crate::io::bounded::read_to_string(path, crate::io::bounded::SMALL)?;
     let model: sans_reference::noise::NoiseModel = toml::from_str(&text).with_context(|| format!("{}: not a valid noise model", path.display()))?;
     model.validate().map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     Ok(model)
@@ -151,7 +151,7 @@ pub fn read_noise_model(path: &std::path::Path) -> anyhow::Result<sans_reference
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::segments::thesis_trajectory;
+    use crate::io::segments::thesis_trajectory;
     use approx::assert_abs_diff_eq;
 
     #[test]

@@ -8,7 +8,7 @@
 
 use std::path::{Component, Path, PathBuf};
 
-use crate::atomic::{self, Replaces};
+use crate::io::atomic::{self, Replaces};
 
 /// What a path argument is to its command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

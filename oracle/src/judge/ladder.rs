@@ -4,13 +4,13 @@
 
 use sans_reference::{Profile, Semantics, Variant};
 
-use crate::compare::{compare_runs, PairResult};
-use crate::gains::GainOverrides;
 use crate::implementations::{Implementation, Reference, Run, RunOptions};
-use crate::mission::Mission;
+use crate::io::gains::GainOverrides;
+use crate::io::mission::Mission;
+use crate::io::states::Precision;
+use crate::judge::compare::{compare_runs, PairResult};
 use crate::registry::ToleranceClass;
 use crate::registry::{id_of, lookup, makeup, Language, Source};
-use crate::states::Precision;
 
 /// One structural switch: its name, the quirks it stands for, and how to read and set it.
 pub struct Switch {

@@ -6,18 +6,18 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use rayon::prelude::*;
 
-use crate::compare::{compare_shadowed, feedback, metrics, Metrics, PairResult};
-use crate::gains::GainOverrides;
 use crate::implementations::{Run, RunOptions};
-use crate::manifest::{discover_fixtures, GainSet, Manifest};
-use crate::mission::{read_mission, Mission};
-use crate::negative::{run_controls, Control};
-use crate::plots::{LineStyle, Plot, Series};
+use crate::io::gains::GainOverrides;
+use crate::io::manifest::{discover_fixtures, GainSet, Manifest};
+use crate::io::mission::{read_mission, Mission};
+use crate::io::states::column;
+use crate::io::truth::Truth;
+use crate::judge::compare::{compare_shadowed, feedback, metrics, Metrics, PairResult};
+use crate::judge::negative::{run_controls, Control};
+use crate::judge::shadow::Shadow;
 use crate::registry::lookup;
 use crate::registry::ToleranceClass;
-use crate::shadow::Shadow;
-use crate::states::column;
-use crate::truth::Truth;
+use crate::render::plots::{LineStyle, Plot, Series};
 
 /// One fixture's results.
 pub struct FixtureResult {
@@ -193,7 +193,7 @@ pub fn write_plots(result: &FixtureResult, mission: &Mission, dir: &Path) -> any
     let mut files = vec![];
     for (kind, plot) in plots_of(result, mission) {
         let path = dir.join(format!("{}-{kind}.svg", result.name));
-        crate::plots::draw(&path, &plot)?;
+        crate::render::plots::draw(&path, &plot)?;
         files.push(path);
     }
     Ok(files)
@@ -201,10 +201,10 @@ pub fn write_plots(result: &FixtureResult, mission: &Mission, dir: &Path) -> any
 
 /// The plots [`write_plots`] draws, each with the kind that names its file, in order.
 fn plots_of<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(String, Plot<'a>)> {
-    let spans = crate::plots::surfaced_spans(&mission.records.iter().filter(|r| r.gps_fix()).map(|r| r.time()).collect::<Vec<_>>());
+    let spans = crate::render::plots::surfaced_spans(&mission.records.iter().filter(|r| r.gps_fix()).map(|r| r.time()).collect::<Vec<_>>());
     let mut plots = track_plots(result, mission);
     plots.push(("error".to_string(), error_plot(result, mission, &spans)));
-    for (what, f, unit) in [("depth", crate::mission::field::DEPTH, "depth (ft)"), ("roll", crate::mission::field::ROLL, "roll (rad)")] {
+    for (what, f, unit) in [("depth", crate::io::mission::field::DEPTH, "depth (ft)"), ("roll", crate::io::mission::field::ROLL, "roll (rad)")] {
         let points = mission.records.iter().map(|r| (r.time(), r.wide[f])).collect();
         let plot =
             Plot { spans: spans.clone(), ..Plot::new(format!("{}: {what} of the mission against time", result.name), "time (s)", unit, vec![(Series { name: what, points }, LineStyle::Solid)]) };
@@ -240,7 +240,7 @@ fn period_starts(mission: &Mission) -> Vec<(f64, f64)> {
     let mut out = vec![];
     for r in mission.records.iter().filter(|r| r.gps_fix()) {
         if r.time() - last > 1.5 {
-            out.push((r.wide[crate::mission::field::EAST], r.wide[crate::mission::field::NORTH]));
+            out.push((r.wide[crate::io::mission::field::EAST], r.wide[crate::io::mission::field::NORTH]));
         }
         last = r.time();
     }
@@ -276,13 +276,13 @@ fn error_plot<'a>(result: &'a FixtureResult, mission: &Mission, spans: &[(f64, f
 }
 
 /// Each pair's horizontal position difference and the tolerance it was held to, row by row.
-fn divergences<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(Series<'a>, crate::plots::LineStyle)> {
-    use crate::plots::LineStyle;
+fn divergences<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(Series<'a>, crate::render::plots::LineStyle)> {
+    use crate::render::plots::LineStyle;
     let get = |id: &str| result.run(id);
     let mut out = vec![];
     for (p, shadow) in result.pairs.iter().zip(&result.shadows) {
         let (a, b) = (get(&p.a), get(&p.b));
-        let mut tolerances = crate::compare::tolerances_of(p.class, feedback(&GainOverrides::default(), &p.a, &p.b), shadow.as_ref());
+        let mut tolerances = crate::judge::compare::tolerances_of(p.class, feedback(&GainOverrides::default(), &p.a, &p.b), shadow.as_ref());
         let (mut difference, mut tolerance) = (vec![], vec![]);
         for (row, ((x, y), record)) in a.states.rows.iter().zip(&b.states.rows).zip(&mission.records).enumerate() {
             let t = tolerances.next_of(row, x, record);
@@ -302,7 +302,7 @@ fn divergences<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(Series<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compare::compare_runs;
+    use crate::judge::compare::compare_runs;
 
     /// A parallel check reports what a sequential one would: the results in order, and of
     /// several failures the first in order, not the first to finish.
@@ -351,10 +351,10 @@ mod tests {
 
     fn mission() -> Mission {
         Mission::from_fn(30, |k| {
-            let mut w = crate::mission::level_record(k as f64 * 0.1, k % 10 == 0);
+            let mut w = crate::io::mission::level_record(k as f64 * 0.1, k % 10 == 0);
             // North-east, so that both position differences are non-zero.
-            w[crate::mission::field::HEADING] = 0.7;
-            w[crate::mission::field::YAW] = 0.7;
+            w[crate::io::mission::field::HEADING] = 0.7;
+            w[crate::io::mission::field::YAW] = 0.7;
             w
         })
     }
@@ -369,7 +369,7 @@ mod tests {
         // A control whose result agrees (here: a port compared with itself) is reported.
         let own = compare_runs(("lisp-new", result.run("lisp-new")), ("lisp-new", result.run("lisp-new")), ToleranceClass::Single, &GainOverrides::default(), &m);
         assert!(own.agrees());
-        result.controls.push(("own".into(), crate::negative::CONTROLS[0], own));
+        result.controls.push(("own".into(), crate::judge::negative::CONTROLS[0], own));
         assert_eq!(result.controls_passed().count(), before + 1);
         assert_eq!(result.controls_passed().last().map(|c| c.0.as_str()), Some("own"));
         // The divergence plot's data: a reference 0.3 ft north and 0.4 ft east of its port is
@@ -389,7 +389,7 @@ mod tests {
         let k = result.pairs.iter().position(|p| p.a == "lisp-new").unwrap();
         let shadow = Shadow::of_pair("lisp-new", "ref-new:lisp", result.pairs[k].class, &GainOverrides::default(), &m);
         assert!(shadow.is_some() && result.shadows[k] == shadow, "the pair's own shadow");
-        let mut replay = crate::compare::tolerances_of(result.pairs[k].class, feedback(&GainOverrides::default(), "lisp-new", "ref-new:lisp"), shadow.as_ref());
+        let mut replay = crate::judge::compare::tolerances_of(result.pairs[k].class, feedback(&GainOverrides::default(), "lisp-new", "ref-new:lisp"), shadow.as_ref());
         for (k, ((row, record), (_, t))) in result.run("lisp-new").states.rows.iter().zip(&m.records).zip(&tolerance.points).enumerate() {
             let r = replay.next_of(k, row, record);
             assert_eq!(*t, r[column::NORTH].unwrap().hypot(r[column::EAST].unwrap()));
@@ -417,12 +417,12 @@ mod tests {
         let mut kinds: Vec<String> = result.pairs.iter().map(|p| format!("track-{}", p.a.replace(':', "_"))).collect();
         kinds.extend(["error", "depth", "roll", "divergence"].map(String::from));
         assert_eq!(plots.iter().map(|p| p.0.clone()).collect::<Vec<_>>(), kinds);
-        let fix_records: Vec<&crate::mission::MissionRecord> = m.records.iter().filter(|r| r.gps_fix()).collect();
-        let spans = crate::plots::surfaced_spans(&fix_records.iter().map(|r| r.time()).collect::<Vec<_>>());
+        let fix_records: Vec<&crate::io::mission::MissionRecord> = m.records.iter().filter(|r| r.gps_fix()).collect();
+        let spans = crate::render::plots::surfaced_spans(&fix_records.iter().map(|r| r.time()).collect::<Vec<_>>());
         assert!(!spans.is_empty());
         // One marker per period: the first fix of each surfaced span.
         let fixes: Vec<(f64, f64)> =
-            spans.iter().map(|s| fix_records.iter().find(|r| r.time() == s.0).unwrap()).map(|r| (r.wide[crate::mission::field::EAST], r.wide[crate::mission::field::NORTH])).collect();
+            spans.iter().map(|s| fix_records.iter().find(|r| r.time() == s.0).unwrap()).map(|r| (r.wide[crate::io::mission::field::EAST], r.wide[crate::io::mission::field::NORTH])).collect();
         let truth: Vec<(f64, f64)> = result.truth.positions.iter().flatten().map(|(n, e)| (*e, *n)).collect();
         let track = |id: &str| -> Vec<(f64, f64)> { result.run(id).states.rows.iter().map(|r| (r.values[column::EAST].unwrap(), r.values[column::NORTH].unwrap())).collect() };
         let names_and_styles = |plot: &Plot| plot.series.iter().map(|(s, style)| (s.name.to_string(), *style)).collect::<Vec<_>>();
@@ -445,7 +445,7 @@ mod tests {
             assert!(!points.is_empty());
             assert_eq!(series.points, points, "{}", series.name);
         }
-        for (kind, field) in [("depth", crate::mission::field::DEPTH), ("roll", crate::mission::field::ROLL)] {
+        for (kind, field) in [("depth", crate::io::mission::field::DEPTH), ("roll", crate::io::mission::field::ROLL)] {
             let plot = by_kind(kind);
             assert!(plot.spans == spans && !plot.log_y && !plot.paired, "{kind}");
             assert_eq!(plot.series.len(), 1);

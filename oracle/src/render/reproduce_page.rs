@@ -8,8 +8,8 @@ use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::report::{escape, STYLE};
-use crate::reproduce::{Claim, FIGURES, NOISY_PORTS};
+use crate::render::report::{escape, STYLE};
+use crate::studies::reproduce::{Claim, FIGURES, NOISY_PORTS};
 
 /// The figure ids a claim's `figures` text cites: every `A-N`, and every id between two joined
 /// by " to " or " … " (`A-19 … A-22` is ).
@@ -53,7 +53,7 @@ pub fn index_html(claims: &[Claim], seeds: &[u64], five: &str, dir: &Path) -> an
         html += &claim_section(k + 1, c, dir, &mut drawn)?;
     }
     html += "<h2 id=\"thresholds\">The rules' thresholds</h2>\n";
-    html += &markdown_html(&crate::claims::thresholds_markdown());
+    html += &markdown_html(&crate::studies::claims::thresholds_markdown());
     html += &markdown_html(five);
     html += "<h2 id=\"figures\">Every other figure</h2>\n";
     for id in ["A-1", "A-2", "A-3", "A-4"].into_iter().map(String::from).chain(FIGURES.iter().map(|f| f.id.to_string())) {

@@ -11,10 +11,10 @@
 
 use rayon::prelude::*;
 
-use crate::gains::{GainOverrides, MAX_GAIN};
 use crate::implementations::RunOptions;
-use crate::negative::lookup;
-use crate::sweep::{fix_periods, Grid, SweepMission};
+use crate::io::gains::{GainOverrides, MAX_GAIN};
+use crate::judge::negative::lookup;
+use crate::studies::sweep::{fix_periods, Grid, SweepMission};
 
 impl Objective {
     /// The name `--objective` takes (clap's, so the two cannot drift).
@@ -83,7 +83,7 @@ pub struct Study<'a> {
 fn score(objective: Objective, implementation: &str, gains: &GainOverrides, m: &SweepMission) -> anyhow::Result<f64> {
     let run = lookup(implementation)?.run(&m.mission, gains, RunOptions::default())?;
     // A run that stopped, or whose state went non-finite, is never chosen.
-    if crate::sweep::stop_of(&run).is_some() {
+    if crate::studies::sweep::stop_of(&run).is_some() {
         return Ok(f64::INFINITY);
     }
     let periods = fix_periods(&run, &m.mission, &m.truth);

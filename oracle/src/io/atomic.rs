@@ -3,11 +3,11 @@
 //! stages them all ([`Staged`]) and renames them only once the last one is written.
 //!
 //! The rules every command keeps: all outputs or none; an output that names an input is
-//! refused before anything runs ([`crate::io_plan`]); a replaced file keeps its mode, an output
+//! refused before anything runs ([`crate::io::io_plan`]); a replaced file keeps its mode, an output
 //! that is a symlink is written through to its target, and one that is a device or a FIFO is
 //! written into, never replaced; a folder output replaces only a folder the same command made
 //! ([`MARKER`]) or an empty one; what is staged is removed on SIGINT or SIGTERM
-//! ([`crate::cleanup`]); temporary files are named `.sans-tmp-*`, so a killed run's leftovers are
+//! ([`crate::io::cleanup`]); temporary files are named `.sans-tmp-*`, so a killed run's leftovers are
 //! recognisable: the next write into that folder removes those older than an hour, and
 //! `sans clean` removes them on request ([`clean`]).
 
@@ -34,7 +34,7 @@ struct StagedFile {
     temp: tempfile::NamedTempFile,
     target: PathBuf,
     in_place: bool,
-    _registered: crate::cleanup::Guard,
+    _registered: crate::io::cleanup::Guard,
 }
 
 /// Whether `path` exists and is something other than a regular file or a folder (after
@@ -61,7 +61,7 @@ impl Staged {
         };
         remove_stale_temporaries(&dir);
         let temp = tempfile::Builder::new().prefix(TEMP_PREFIX).tempfile_in(&dir).with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
-        let registered = crate::cleanup::path(temp.path());
+        let registered = crate::io::cleanup::path(temp.path());
         {
             let mut out = BufWriter::new(WrittenBack::new(temp.as_file()));
             write(&mut out).with_context(|| format!("cannot write {}", path.display()))?;
@@ -292,7 +292,7 @@ pub fn check_folder_target(flag: &str, target: &Path, replaces: Replaces) -> any
         }
         Replaces::Fixture { force } => {
             let manifest = target.join("fixture.toml");
-            let imported = crate::manifest::Manifest::read(&manifest).is_ok_and(|m| m.mapping.is_some());
+            let imported = crate::io::manifest::Manifest::read(&manifest).is_ok_and(|m| m.mapping.is_some());
             anyhow::ensure!(imported, "{shown} exists and is not a fixture `sans fixture add` made (no fixture.toml with a mapping): refusing to replace it");
             anyhow::ensure!(force, "{shown} already exists; pass --force to overwrite it");
         }
@@ -329,7 +329,7 @@ fn made_before_markers(folder: &Path, command: &str) -> bool {
 pub struct StagedDir {
     staging: tempfile::TempDir,
     target: PathBuf,
-    _registered: crate::cleanup::Guard,
+    _registered: crate::io::cleanup::Guard,
 }
 
 impl StagedDir {
@@ -339,7 +339,7 @@ impl StagedDir {
         std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
         remove_stale_temporaries(parent);
         let staging = tempfile::Builder::new().prefix(TEMP_PREFIX).tempdir_in(parent).with_context(|| format!("cannot write in {}", parent.display()))?;
-        let registered = crate::cleanup::path(staging.path());
+        let registered = crate::io::cleanup::path(staging.path());
         set_default_dir_mode(staging.path());
         if let Replaces::Made(command) = replaces {
             write_bytes(&staging.path().join(MARKER), marker_text(command).as_bytes())?;

@@ -12,7 +12,7 @@
 use std::io::{self, BufRead, BufReader, Read, Write};
 use std::path::{Path, PathBuf};
 
-use crate::recycled::{Recycled, Recycler};
+use crate::io::recycled::{Recycled, Recycler};
 
 /// The 16 field names, in record order (the LISP `*mission-data*` layout).
 pub const FIELDS: [&str; 16] = ["time", "ax", "ay", "az", "p", "q", "r", "heading", "water_speed", "north", "east", "depth", "roll", "pitch", "yaw", "gps_fix"];

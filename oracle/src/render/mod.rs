@@ -1,0 +1,7 @@
+//! Rendering: the plots, the report pages, the machine-readable results and the snapshot review.
+
+pub mod json;
+pub mod plots;
+pub mod report;
+pub mod reproduce_page;
+pub mod review;
