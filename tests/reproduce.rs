@@ -32,9 +32,9 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
     // Each verdict's inputs: every noise-free figure the evidence quotes as `A-N [e1, e2, …]`
     // lists that figure's surfacing errors, recomputed here from its caption's run.
     let mut quoted = 0;
-    for fig in sans_oracle::studies::reproduce::FIGURES.iter().filter(|f| !f.noise) {
-        let mission = sans_oracle::studies::reproduce::mission(fig.current_east, false, 0).unwrap();
-        let (errors, _) = sans_oracle::studies::reproduce::surfacing_errors(fig.implementation, &fig.gains(), &mission).unwrap();
+    for fig in sans_oracle::studies::appendix_a::FIGURES.iter().filter(|f| !f.noise) {
+        let mission = sans_oracle::studies::appendix_a::mission(fig.current_east, false, 0).unwrap();
+        let (errors, _) = sans_oracle::studies::appendix_a::surfacing_errors(fig.implementation, &fig.gains(), &mission).unwrap();
         let expected = format!("{} [{}]", fig.id, errors.iter().map(|e| format!("{e:.1}")).collect::<Vec<_>>().join(", "));
         let mentions = claims.matches(&format!("{} [", fig.id)).count();
         assert_eq!(claims.matches(&expected).count(), mentions, "{}: every quotation is `{expected}`", fig.id);
@@ -59,7 +59,7 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
         let verdict = ["confirmed", "refuted", "mixed"].into_iter().find(|v| row.contains(&format!("**{v}**"))).unwrap();
         assert!(page.contains(&format!("<h2 id=\"claim-{}\">Claim {} <span class=v>{verdict}</span></h2>", k + 1, k + 1)), "claim {} on the page", k + 1);
     }
-    for port in sans_oracle::studies::reproduce::NOISY_PORTS {
+    for port in sans_oracle::studies::appendix_a::NOISY_PORTS {
         assert!(page.contains(&format!("<small>(surfacing-{port}.svg)</small>")), "the noisy claims' box plots for {port}");
     }
     assert_eq!(run().0, claims, "deterministic for a seed range");

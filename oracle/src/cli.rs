@@ -902,7 +902,7 @@ fn check_all(fixtures: &[(PathBuf, Manifest)], pairs: &[crate::judge::check::Pai
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("a valid template"));
     let results = crate::judge::check::check_each(fixtures, pairs, &|result, mission| {
         if let Some(dir) = plots {
-            crate::judge::check::write_plots(result, mission, dir)?;
+            crate::render::check_plots::write_plots(result, mission, dir)?;
         }
         bar.set_message(result.name.clone());
         bar.inc(1);
@@ -1235,14 +1235,14 @@ fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
     let seeds = crate::studies::sweep::parse_seeds(&args.seeds)?;
     let bar = indicatif::ProgressBar::new(crate::studies::reproduce::steps());
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} ({elapsed})").expect("a valid template"));
-    let claims = crate::studies::reproduce::reproduce(&args.out, &seeds, &bar);
+    let claims = crate::render::reproduce_page::write(&args.out, &seeds, &bar);
     bar.finish_and_clear();
     let claims = claims?;
     for (k, c) in claims.iter().enumerate() {
         let quote: String = c.quote.chars().take(90).collect();
         println!("{:>2}. {:<10} {quote}…", k + 1, c.verdict);
     }
-    eprintln!("sans reproduce: {} figures, {} claims over {} seeds -> {}", crate::studies::reproduce::FIGURES.len() + 4, claims.len(), seeds.len(), args.out.join("index.html").display());
+    eprintln!("sans reproduce: {} figures, {} claims over {} seeds -> {}", crate::studies::appendix_a::FIGURES.len() + 4, claims.len(), seeds.len(), args.out.join("index.html").display());
     Ok(0)
 }
 

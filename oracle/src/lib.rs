@@ -13,3 +13,116 @@ pub mod registry;
 pub mod render;
 pub mod robustness;
 pub mod studies;
+pub mod tolerance_class;
+
+/// The layer rule (ARCHITECTURE.md), kept true over every `use` and path of the oracle's
+/// sources: no module imports one of a higher layer, and no module imports itself around a
+/// circle.
+#[cfg(test)]
+mod layers {
+    use std::collections::{BTreeMap, BTreeSet};
+    use std::path::Path;
+
+    /// Each top-level unit's layer: formats and I/O lowest, the command line highest.
+    fn layer(unit: &str) -> usize {
+        match unit.split("::").next().unwrap_or("") {
+            "io" => 0,
+            "recorded" | "registry" | "implementations" | "tolerance_class" => 1,
+            "judge" => 2,
+            "studies" => 3,
+            "render" => 4,
+            "cli" | "robustness" => 5,
+            _ => 6,
+        }
+    }
+
+    /// Every source file's unit (`io::mission`, `implementations::lisp`) and its code with
+    /// comments and the tests removed.
+    fn units() -> BTreeMap<String, String> {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+        let mut out = BTreeMap::new();
+        let mut stack = vec![root.clone()];
+        while let Some(dir) = stack.pop() {
+            for entry in std::fs::read_dir(&dir).unwrap().flatten() {
+                let path = entry.path();
+                if path.is_dir() {
+                    stack.push(path);
+                    continue;
+                }
+                let rel = path.strip_prefix(&root).unwrap().with_extension("");
+                let mut parts: Vec<String> = rel.iter().map(|p| p.to_string_lossy().into_owned()).collect();
+                if parts.last().is_some_and(|p| p == "mod") {
+                    parts.pop();
+                }
+                let text = std::fs::read_to_string(&path).unwrap();
+                let text = text.split("#[cfg(test)]").next().unwrap_or("");
+                let code: String = text.lines().filter(|l| !l.trim_start().starts_with("//")).collect::<Vec<_>>().join("\n");
+                out.insert(parts.join("::"), code);
+            }
+        }
+        out
+    }
+
+    /// The units `code` (of `unit`) names: `crate::a::b…` and `super::x`, each resolved to the
+    /// longest unit it falls in.
+    fn uses(unit: &str, code: &str, known: &BTreeSet<String>) -> BTreeSet<String> {
+        let resolve = |path: &str| -> Option<String> {
+            let parts: Vec<&str> = path.split("::").collect();
+            (1..=parts.len()).rev().map(|n| parts[..n].join("::")).find(|p| known.contains(p))
+        };
+        let parent = unit.rsplit_once("::").map_or("", |p| p.0);
+        let mut out = BTreeSet::new();
+        for (prefix, base) in [("crate::", String::new()), ("super::", parent.to_string())] {
+            for (at, _) in code.match_indices(prefix) {
+                let rest: String = code[at + prefix.len()..].chars().take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':').collect();
+                let path = if base.is_empty() { rest } else { format!("{base}::{rest}") };
+                if let Some(u) = resolve(path.trim_end_matches(':')) {
+                    if u != unit && !unit.starts_with(&format!("{u}::")) {
+                        out.insert(u);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    fn graph() -> BTreeMap<String, BTreeSet<String>> {
+        let units = units();
+        let known: BTreeSet<String> = units.keys().cloned().collect();
+        units.iter().map(|(u, code)| (u.clone(), uses(u, code, &known))).collect()
+    }
+
+    #[test]
+    fn no_module_imports_a_higher_layer() {
+        let upward: Vec<String> = graph().iter().flat_map(|(u, vs)| vs.iter().filter(|v| layer(v) > layer(u)).map(move |v| format!("{u} → {v}"))).collect();
+        assert!(upward.is_empty(), "imports of a higher layer:\n{}", upward.join("\n"));
+    }
+
+    #[test]
+    fn no_module_imports_itself_around_a_circle() {
+        let g = graph();
+        let mut circles = vec![];
+        for start in g.keys() {
+            // Depth-first from each unit: a path back to it is a circle.
+            let mut stack = vec![(start.clone(), vec![start.clone()])];
+            let mut seen = BTreeSet::new();
+            while let Some((at, path)) = stack.pop() {
+                for next in g.get(&at).into_iter().flatten() {
+                    if next == start {
+                        circles.push(path.join(" → ") + " → " + start);
+                    } else if seen.insert(next.clone()) {
+                        stack.push((next.clone(), [path.clone(), vec![next.clone()]].concat()));
+                    }
+                }
+            }
+        }
+        assert!(circles.is_empty(), "circles:\n{}", circles.join("\n"));
+    }
+
+    #[test]
+    fn the_graph_sees_the_imports_it_judges() {
+        let g = graph();
+        assert!(g["judge::compare"].contains("io::mission") && g["cli"].contains("judge::check"), "{:?}", g["judge::compare"]);
+        assert!(g["recorded::nmea"].contains("recorded::column"), "super:: paths resolve: {:?}", g["recorded::nmea"]);
+    }
+}

@@ -22,7 +22,7 @@ use super::{Artifacts, Implementation, Run, RunOptions};
 use crate::io::gains::GainOverrides;
 use crate::io::mission::{read_mission_from, write_records, Format, Mission};
 use crate::io::states::{parse_states, StateTrajectory};
-use crate::registry::ToleranceClass;
+use crate::tolerance_class::ToleranceClass;
 
 /// The id prefix of an outside implementation.
 pub const PREFIX: &str = "exec:";

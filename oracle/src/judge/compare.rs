@@ -11,7 +11,7 @@ use crate::io::truth::Truth;
 use crate::judge::shadow::Shadow;
 use crate::judge::tolerance::{Feedback, Largest, Place, Tolerances, Widest};
 use crate::registry::pair_variant;
-use crate::registry::ToleranceClass;
+use crate::tolerance_class::ToleranceClass;
 
 /// Where two runs first part.
 #[derive(Debug, Clone, PartialEq)]

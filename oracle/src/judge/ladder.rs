@@ -9,8 +9,8 @@ use crate::io::gains::GainOverrides;
 use crate::io::mission::Mission;
 use crate::io::states::Precision;
 use crate::judge::compare::{compare_runs, PairResult};
-use crate::registry::ToleranceClass;
 use crate::registry::{id_of, lookup, makeup, Language, Source};
+use crate::tolerance_class::ToleranceClass;
 
 /// One structural switch: its name, the quirks it stands for, and how to read and set it.
 pub struct Switch {

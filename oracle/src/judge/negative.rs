@@ -216,12 +216,10 @@ pub fn lookup(id: &str) -> anyhow::Result<Box<dyn Implementation>> {
 /// must-agree pair and compares it with the port, held to the honest pair's tolerance (its
 /// `shadow`, measured on the honest reference); each result must disagree.
 pub fn run_controls(port_id: &str, port: &Run, mission: &Mission, gains: &GainOverrides, shadow: Option<&Shadow>) -> anyhow::Result<Vec<(Control, PairResult)>> {
-    let (variant, profile) = match port_id {
-        "lisp-new" => (Variant::New, Profile::Lisp),
-        "lisp-old" => (Variant::Original, Profile::Lisp),
-        "cpp-new" => (Variant::New, Profile::Cpp),
-        "cpp-old" => (Variant::Original, Profile::Cpp),
-        other => anyhow::bail!("no negative controls for `{other}`"),
+    // A literal port's controls stand in for its twin, the reference of its variant and profile.
+    let (variant, profile) = match crate::registry::entry(port_id).map(|e| (&e.source, e.makeup.defaults)) {
+        Ok((crate::registry::Source::Port(_, variant), profile)) => (*variant, profile),
+        _ => anyhow::bail!("no negative controls for `{port_id}`: they stand in for a literal port's reference"),
     };
     let honest = Reference::new(variant, profile).id();
     let class = must_agree(port_id, &honest).expect("a must-agree pair");

@@ -16,8 +16,8 @@ use crate::implementations::{Implementation, Reference, Run, RunOptions};
 use crate::io::gains::GainOverrides;
 use crate::io::mission::Mission;
 use crate::io::states::{Precision, StateRow, COLUMNS};
-use crate::registry::ToleranceClass;
 use crate::registry::{entry, honest, Source};
+use crate::tolerance_class::ToleranceClass;
 
 /// The per-row, per-column distance `|narrow − wide|` between the reference run in a pair's
 /// narrow arithmetic and the same run in `f64`.

@@ -31,7 +31,7 @@ use sans_reference::Variant;
 
 use crate::io::mission::{field, MissionRecord};
 use crate::io::states::{column, StateRow, StepKind};
-use crate::registry::ToleranceClass;
+use crate::tolerance_class::ToleranceClass;
 
 /// The rounding allowed per step, in units of ε·magnitude: two roundings of half an ulp
 /// (an ulp is 2ε·|x|) in each of the update and its increment.

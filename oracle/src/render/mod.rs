@@ -1,5 +1,7 @@
 //! Rendering: the plots, the report pages, the machine-readable results and the snapshot review.
 
+pub mod appendix_figures;
+pub mod check_plots;
 pub mod json;
 pub mod plots;
 pub mod report;

@@ -9,7 +9,25 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::render::report::{escape, STYLE};
-use crate::studies::reproduce::{Claim, FIGURES, NOISY_PORTS};
+use crate::studies::appendix_a::{Claim, FIGURES, NOISY_PORTS};
+
+/// Measures everything (`studies::reproduce::run`) and writes the figures, CLAIMS.md and
+/// index.html into `dir` (a fresh folder swapped in as a whole).
+pub fn write(dir: &Path, seeds: &[u64], progress: &indicatif::ProgressBar) -> anyhow::Result<Vec<Claim>> {
+    let staging = crate::io::atomic::StagedDir::new(dir, crate::io::atomic::Replaces::Made("reproduce"))?;
+    let r = crate::studies::reproduce::run(seeds, progress)?;
+    crate::render::appendix_figures::mission_figures(staging.path())?;
+    for (fig, m, run, _) in &r.figures {
+        crate::render::appendix_figures::track_figure(staging.path(), fig, m, run)?;
+    }
+    crate::render::appendix_figures::distribution_figures(staging.path(), &r.noisy, &r.bands, seeds.len())?;
+    crate::io::atomic::write_bytes(&staging.path().join("CLAIMS.md"), crate::studies::reproduce::claims_markdown(&r, seeds).as_bytes())?;
+    let five = crate::studies::chapter_five::markdown(&r.five, seeds.len());
+    let page = index_html(&r.claims, seeds, &five, staging.path())?;
+    crate::io::atomic::write_bytes(&staging.path().join("index.html"), page.as_bytes())?;
+    staging.commit()?;
+    Ok(r.claims)
+}
 
 /// The figure ids a claim's `figures` text cites: every `A-N`, and every id between two joined
 /// by " to " or " … " (`A-19 … A-22` is ).

@@ -5,8 +5,8 @@
 
 use std::fmt::Write as _;
 
+use crate::studies::appendix_a::{median_and_spread, Claim, Figure, NoiseStudy, NOISY_KS as KS, NOISY_PORTS};
 use crate::studies::paired::{holm, paired, Change, Paired};
-use crate::studies::reproduce::{median_and_spread, Claim, Figure, NoiseStudy, NOISY_KS as KS, NOISY_PORTS};
 
 /// A change is perceptible when some surfacing error moves by more than this many feet and by
 /// more than [`PERCEPTIBLE_SHARE`] of its value (see [`THRESHOLDS`]).
@@ -144,10 +144,10 @@ pub fn judge(runs: &[(Figure, Vec<f64>)], noisy: &NoiseStudy, seeds: usize) -> a
 /// The literal ports on the calm mission with the defaults: do `lisp-new` and `cpp-new`
 /// agree within the float tolerance of the pair?
 fn lisp_against_cpp() -> anyhow::Result<Claim> {
-    let m = crate::studies::reproduce::mission(1.0, false, 0)?;
+    let m = crate::studies::appendix_a::mission(1.0, false, 0)?;
     // At the gains of the figures the claim cites (A-5 and A-7 share them), not each port's
     // own defaults, which differ (K1 = K2 = .6 against 1.0).
-    let cited = crate::studies::reproduce::FIGURES.iter().find(|f| f.id == "A-5").expect("A-5 is a figure");
+    let cited = crate::studies::appendix_a::FIGURES.iter().find(|f| f.id == "A-5").expect("A-5 is a figure");
     let g = cited.gains();
     let a = crate::registry::lookup("lisp-new")?.run(&m, &g, Default::default())?;
     let b = crate::registry::lookup("cpp-new")?.run(&m, &g, Default::default())?;
