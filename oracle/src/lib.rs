@@ -119,10 +119,31 @@ mod layers {
         assert!(circles.is_empty(), "circles:\n{}", circles.join("\n"));
     }
 
+    /// A file a reader can hold in mind: none of the oracle's over 800 lines (tests included).
+    #[test]
+    fn no_source_file_is_over_800_lines() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+        let mut long = vec![];
+        let mut stack = vec![root];
+        while let Some(dir) = stack.pop() {
+            for path in std::fs::read_dir(&dir).unwrap().flatten().map(|e| e.path()) {
+                if path.is_dir() {
+                    stack.push(path);
+                } else if let Ok(text) = std::fs::read_to_string(&path) {
+                    let n = text.lines().count();
+                    if n > 800 {
+                        long.push(format!("{}: {n} lines", path.display()));
+                    }
+                }
+            }
+        }
+        assert!(long.is_empty(), "{}", long.join("\n"));
+    }
+
     #[test]
     fn the_graph_sees_the_imports_it_judges() {
         let g = graph();
-        assert!(g["judge::compare"].contains("io::mission") && g["cli"].contains("judge::check"), "{:?}", g["judge::compare"]);
+        assert!(g["judge::compare"].contains("io::mission") && g["cli::checking"].contains("judge::check"), "{:?}", g["judge::compare"]);
         assert!(g["recorded::nmea"].contains("recorded::column"), "super:: paths resolve: {:?}", g["recorded::nmea"]);
     }
 }

@@ -7,3 +7,4 @@ pub mod plots;
 pub mod report;
 pub mod reproduce_page;
 pub mod review;
+pub mod tables;

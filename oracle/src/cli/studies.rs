@@ -1,0 +1,281 @@
+//! `sweep`, `reproduce`, `review`, `clean` and `tune`.
+
+use super::*;
+
+pub(super) fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
+    if let Some(SweepCommand::Merge { parts, out }) = &args.merge {
+        return sweep_merge(parts, out);
+    }
+    let out = args.out.clone().context("--out: where to write the sweep (a CSV file, or - for standard output)")?;
+    anyhow::ensure!(!args.impls.is_empty(), "--impls: expected at least one implementation");
+    if let Some(twice) = args.impls.iter().enumerate().find_map(|(k, id)| args.impls[..k].contains(id).then_some(id)) {
+        bail!("--impls: `{twice}` is named twice");
+    }
+    let gains = crate::studies::sweep::Grid::parse(&args.grid)?.sets()?;
+    for id in &args.impls {
+        let implementation = lookup(id)?;
+        for g in &gains {
+            g.check_known(id, implementation.gain_names())?;
+        }
+    }
+    let shard = crate::studies::sweep::parse_shard(&args.shard)?;
+    let missions = mission_source(&args)?;
+    let definition = sweep_definition(&args)?;
+    let sweep = crate::studies::sweep::Sweep { implementations: args.impls.clone(), gains, missions, definition };
+    let runs = sweep.runs_in(shard);
+    // The size, refused before anything runs: every mission is as long as the first.
+    let records = runs as u64 * sweep.missions.mission(0)?.mission.records.len() as u64;
+    anyhow::ensure!(
+        records <= crate::studies::sweep::MAX_RECORDS,
+        "--seeds × --grid × --impls: {runs} runs of {} records each is more than {} filter records for one process: split it with --shard K/N",
+        records / runs.max(1) as u64,
+        crate::studies::sweep::MAX_RECORDS
+    );
+    let bar = indicatif::ProgressBar::new(runs as u64);
+    let rows = with_threads(args.threads, || write_sweep(&sweep, shard, &out, &|| bar.inc(1)))??;
+    bar.finish_and_clear();
+    eprintln!("sans sweep: {runs} runs (shard {}/{}), {rows} rows -> {}", shard.0, shard.1, out.display());
+    Ok(0)
+}
+
+/// Streams the sweep's rows to `out` (staged, all or nothing) or standard output (`-`).
+pub(super) fn write_sweep(sweep: &crate::studies::sweep::Sweep, shard: (usize, usize), out: &Path, progress: &(dyn Fn() + Sync)) -> anyhow::Result<usize> {
+    if out.as_os_str() == "-" {
+        return sweep.write(shard, progress, &mut std::io::stdout().lock());
+    }
+    let (mut rows, mut failure) = (0, None);
+    let mut staged = crate::io::atomic::Staged::new();
+    staged
+        .add(out, |w| match sweep.write(shard, progress, w) {
+            Ok(n) => {
+                rows = n;
+                Ok(())
+            }
+            Err(e) => {
+                let message = format!("{e:#}");
+                failure = Some(e);
+                Err(std::io::Error::other(message))
+            }
+        })
+        .map_err(|e| failure.take().unwrap_or(e))?;
+    staged.commit()?;
+    Ok(rows)
+}
+
+/// Everything that decides a sweep's rows: its parameters and its input files' content (the
+/// missions are made from them), so parts of different sweeps are never merged.
+pub(super) fn sweep_definition(args: &SweepArgs) -> anyhow::Result<String> {
+    use sha2::Digest;
+    let mut definition = format!(
+        "sans {} impls {:?} generator {} fixture {:?} noise {:?} model {:?} seeds {:?} trajectory {:?} currents {} {} grid {}",
+        env!("CARGO_PKG_VERSION"),
+        args.impls,
+        args.generator,
+        args.fixture,
+        args.noise,
+        args.noise_model,
+        args.seeds,
+        args.trajectory,
+        args.current_north,
+        args.current_east,
+        args.grid
+    );
+    let mut files: Vec<PathBuf> = [&args.noise_model, &args.trajectory, &args.fixture].into_iter().flatten().cloned().collect();
+    if let Some(path) = &args.fixture {
+        let manifest = Manifest::read(path)?;
+        files.push(manifest.mission_path(path)?);
+        files.extend(manifest.truth.as_ref().map(|t| path.with_file_name(t)));
+    }
+    for file in files {
+        let bytes = crate::io::bounded::read(&file, crate::io::bounded::LARGE)?;
+        definition += &format!(" {:x}", sha2::Sha256::digest(&bytes));
+    }
+    Ok(definition)
+}
+
+pub(super) fn with_threads<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + Send) -> anyhow::Result<T> {
+    match threads {
+        None => Ok(work()),
+        Some(n) => {
+            anyhow::ensure!(n > 0, "--threads: expected at least 1");
+            Ok(rayon::ThreadPoolBuilder::new().num_threads(n).build()?.install(work))
+        }
+    }
+}
+
+/// The sweep's missions: one fixture's, or one per seed from a generator, each made when
+/// its runs need it.
+pub(super) fn mission_source(args: &SweepArgs) -> anyhow::Result<crate::studies::sweep::MissionSource> {
+    use crate::studies::sweep::MissionSource;
+    if let Some(path) = &args.fixture {
+        anyhow::ensure!(args.seeds.is_none() && args.noise_model.is_none() && args.trajectory.is_none(), "--fixture brings its own mission: no --seeds, --noise-model or --trajectory");
+        let manifest = Manifest::read(path)?;
+        let mission = read_mission(&manifest.mission_path(path)?)?;
+        let truth = crate::io::truth::Truth::of_fixture(path, &manifest, &mission)?;
+        return Ok(MissionSource::new(manifest.name, vec![None], Box::new(move |_| Ok((mission.clone(), truth.clone())))));
+    }
+    let noisy = args.noise == NoiseArg::Thesis || args.noise_model.is_some();
+    let seeds: Vec<Option<u64>> = match (&args.seeds, noisy) {
+        (Some(s), true) => crate::studies::sweep::parse_seeds(s)?.into_iter().map(Some).collect(),
+        (None, true) => vec![Some(0)],
+        (Some(_), false) => bail!("--seeds: without noise (--noise thesis or --noise-model) every seed makes the same mission"),
+        (None, false) => vec![None],
+    };
+    let trajectory = match &args.trajectory {
+        Some(p) => read_trajectory(p)?,
+        None => thesis_trajectory(),
+    };
+    let current = Current { north: args.current_north.clone(), east: args.current_east.clone() };
+    current.parse_checked()?;
+    let model = args.noise_model.as_ref().map(|p| crate::io::simulate::read_noise_model(p)).transpose()?;
+    let label = format!("{}:{}", args.generator, model.as_ref().map(|_| "model".to_string()).unwrap_or_else(|| format!("{:?}", args.noise).to_lowercase()));
+    let (generator, noise) = (args.generator, args.noise);
+    if generator == GeneratorArg::SimLisp && model.is_some() {
+        bail!("--noise-model applies only to --generator sim-ref");
+    }
+    let make = move |seed: Option<u64>| -> anyhow::Result<(crate::io::mission::Mission, crate::io::truth::Truth)> {
+        Ok(match generator {
+            GeneratorArg::SimLisp => {
+                let thesis = if noise == NoiseArg::Thesis { ThesisNoise::Thesis } else { ThesisNoise::None };
+                let m = sim_lisp(&trajectory, &current, thesis, seed.unwrap_or(0))?;
+                let t = crate::io::truth::Truth::mission_fields(&m);
+                (m, t)
+            }
+            GeneratorArg::SimRef => {
+                let model = match &model {
+                    Some(m) => sans_reference::noise::NoiseModel { seed: seed.unwrap_or(0), ..*m },
+                    None if noise == NoiseArg::Thesis => sans_reference::noise::NoiseModel::thesis(seed.unwrap_or(0)),
+                    None => Default::default(),
+                };
+                let (m, rows) = crate::io::simulate::sim_ref_with_truth(&trajectory, &current, &model, sans_reference::simulator::Clock::Exact)?;
+                let positions = rows.iter().map(|(_, n, e)| Some((*n, *e))).collect();
+                (m, crate::io::truth::Truth { source: crate::io::truth::TruthSource::File("the simulator's true track".into()), positions })
+            }
+        })
+    };
+    Ok(MissionSource::new(label, seeds, Box::new(make)))
+}
+
+pub(super) fn sweep_merge(parts: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
+    anyhow::ensure!(!parts.is_empty(), "sweep merge: expected the parts to join");
+    let texts: Vec<(String, String)> = parts.iter().map(|p| Ok((p.display().to_string(), crate::io::bounded::read_to_string(p, crate::io::bounded::LARGE)?))).collect::<anyhow::Result<_>>()?;
+    let merged = crate::studies::sweep::merge(&texts)?;
+    crate::studies::sweep::write(out, &merged)?;
+    eprintln!("sans sweep merge: {} parts, {} rows -> {}", parts.len(), merged.lines().count() - 1, out.display());
+    Ok(0)
+}
+
+pub(super) fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
+    let seeds = crate::studies::sweep::parse_seeds(&args.seeds)?;
+    let bar = indicatif::ProgressBar::new(crate::studies::reproduce::steps());
+    bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} ({elapsed})").expect("a valid template"));
+    let claims = crate::render::reproduce_page::write(&args.out, &seeds, &bar);
+    bar.finish_and_clear();
+    let claims = claims?;
+    for (k, c) in claims.iter().enumerate() {
+        let quote: String = c.quote.chars().take(90).collect();
+        println!("{:>2}. {:<10} {quote}…", k + 1, c.verdict);
+    }
+    eprintln!("sans reproduce: {} figures, {} claims over {} seeds -> {}", crate::studies::appendix_a::FIGURES.len() + 4, claims.len(), seeds.len(), args.out.join("index.html").display());
+    Ok(0)
+}
+
+pub(super) fn review(args: ReviewArgs) -> anyhow::Result<i32> {
+    let reviewed = crate::render::review::review(&args.snapshots, &args.out)?;
+    for r in &reviewed {
+        match &r.moved {
+            None => println!("{}: new (no accepted snapshot)", r.name),
+            Some(moved) if moved.is_empty() => println!("{}: no sample moved (only the header or summary rows differ)", r.name),
+            Some(moved) => {
+                let said: Vec<String> = moved
+                    .iter()
+                    .map(|m| {
+                        if m.largest.is_nan() {
+                            format!("{} from t = {} s", m.column, m.from_time)
+                        } else {
+                            format!("{} by up to {:.4} from t = {} s ({} → {})", m.column, m.largest, m.from_time, m.accepted, m.pending)
+                        }
+                    })
+                    .collect();
+                println!("{}: {}", r.name, said.join("; "));
+            }
+        }
+    }
+    eprintln!("sans review: {} pending snapshots -> {}", reviewed.len(), args.out.join("index.html").display());
+    Ok(0)
+}
+
+pub(super) fn clean(args: CleanArgs) -> anyhow::Result<i32> {
+    let (mut count, mut bytes) = (0, 0);
+    for folder in &args.folders {
+        anyhow::ensure!(folder.is_dir(), "{}: not a folder: expected a folder to clean", folder.display());
+        let cleaned = crate::io::atomic::clean(folder, std::time::Duration::from_secs(args.min_age), args.max_depth)?;
+        for path in &cleaned.removed {
+            println!("removed {}", path.display());
+        }
+        count += cleaned.removed.len();
+        bytes += cleaned.bytes;
+    }
+    println!("{count} temporaries removed ({bytes} bytes); those modified in the last {} s were kept", args.min_age);
+    Ok(0)
+}
+
+pub(super) fn tune(args: TuneArgs) -> anyhow::Result<i32> {
+    let grid = crate::studies::sweep::Grid::parse(&args.grid)?;
+    let implementation = lookup(&args.implementation)?;
+    for g in grid.sets()? {
+        g.check_known(&args.implementation, implementation.gain_names())?;
+    }
+    let training = crate::studies::sweep::parse_seeds(&args.seeds)?;
+    let holdout = if args.holdout == "none" { vec![] } else { crate::studies::sweep::parse_seeds(&args.holdout)? };
+    let trained: std::collections::HashSet<u64> = training.iter().copied().collect();
+    anyhow::ensure!(holdout.iter().all(|s| !trained.contains(s)), "--holdout: seeds {} overlap the training seeds {}: a held-out check needs other draws", args.holdout, args.seeds);
+    anyhow::ensure!(args.noise == NoiseArg::Thesis || args.noise_model.is_some(), "sans tune: without noise every seed makes the same mission; give --noise thesis or --noise-model");
+    let missions_for = |seeds: &str| {
+        let sweep = SweepArgs {
+            merge: None,
+            impls: vec![args.implementation.clone()],
+            generator: args.generator,
+            fixture: None,
+            noise: args.noise,
+            noise_model: args.noise_model.clone(),
+            seeds: Some(seeds.to_string()),
+            trajectory: args.trajectory.clone(),
+            current_north: args.current_north.clone(),
+            current_east: args.current_east.clone(),
+            grid: String::new(),
+            shard: "0/1".into(),
+            threads: None,
+            out: None,
+        };
+        mission_source(&sweep)?.all()
+    };
+    anyhow::ensure!(args.rounds <= crate::studies::tune::MAX_ROUNDS, "--rounds: {} is more than {} (each round halves the step)", args.rounds, crate::studies::tune::MAX_ROUNDS);
+    let records = missions_for("0")?[0].mission.records.len() as u64;
+    let held = (training.len() + holdout.len()) as u64 * records;
+    anyhow::ensure!(
+        held <= crate::studies::tune::MAX_HELD_RECORDS,
+        "--seeds and --holdout: {} missions of {records} records is more than the {} records a tuning holds at once",
+        training.len() + holdout.len(),
+        crate::studies::tune::MAX_HELD_RECORDS
+    );
+    // The runs, refused before any: the grid, two neighbours per gain per round and for the
+    // sensitivity, on every training mission; the optimum and the defaults held out.
+    let evaluations = grid.count().saturating_add(2 * grid.axes.len() as u64 * (args.rounds as u64 + 1));
+    let runs = evaluations.saturating_mul(training.len() as u64).saturating_add(2 * holdout.len() as u64);
+    anyhow::ensure!(
+        runs.saturating_mul(records) <= crate::studies::sweep::MAX_RECORDS,
+        "--grid × --rounds × --seeds: about {runs} runs of {records} records is more than {} filter records for one tuning",
+        crate::studies::sweep::MAX_RECORDS
+    );
+    let missions = missions_for(&args.seeds)?;
+    let held_out = if holdout.is_empty() { vec![] } else { missions_for(&args.holdout)? };
+    let study = crate::studies::tune::Study { implementation: &args.implementation, grid: &grid, objective: args.objective, rounds: args.rounds };
+    let tuning = crate::studies::tune::tune(&study, &missions, &held_out)?;
+    if let Some(out) = &args.out {
+        crate::io::atomic::write_bytes(out, crate::studies::tune::csv(&tuning).as_bytes())?;
+    }
+    let dt = missions[0].mission.records.get(1).map_or(0.1, |r| r.time() - missions[0].mission.records[0].time());
+    print!("{}", crate::studies::tune::report(&tuning, &grid, args.objective, missions.len(), dt));
+    Ok(0)
+}

@@ -1,0 +1,376 @@
+use super::*;
+use crate::implementations::RunOptions;
+use crate::registry::lookup;
+use approx::assert_relative_eq;
+
+fn mission() -> Mission {
+    Mission::from_fn(50, |k| {
+        let mut v = crate::io::mission::level_record(k as f64 * 0.1, k % 10 == 0);
+        v[crate::io::mission::field::NORTH] = k as f64 * 0.1;
+        v
+    })
+}
+
+#[test]
+fn the_largest_position_difference_its_row_and_the_rms_by_hand() {
+    let m = mission();
+    let g = GainOverrides::default();
+    let run = lookup("cpp-new").unwrap().run(&m, &g, RunOptions::default()).unwrap();
+    // 3 ft north and 4 ft east on rows 10 and 30 (5 ft each, a tie), nowhere else.
+    let mut moved = run.clone();
+    for k in [10, 30] {
+        let r = &mut moved.states.rows[k];
+        r.values[column::NORTH] = Some(r.values[column::NORTH].unwrap() + 3.0);
+        r.values[column::EAST] = Some(r.values[column::EAST].unwrap() + 4.0);
+    }
+    let r = compare_runs(("cpp-new", &run), ("x", &moved), ToleranceClass::Double, &g, &m);
+    assert_relative_eq!(r.max_position, 5.0, max_relative = 1e-12);
+    assert_eq!(r.max_position_row, 10, "the first of equal maxima");
+    assert_relative_eq!(r.rms_position, (2.0 * 25.0 / 50.0f64).sqrt(), max_relative = 1e-12);
+}
+
+#[test]
+fn one_label_per_outcome() {
+    let failure = Failure { index: 2, time: 0.2, message: "x".into() };
+    assert_eq!(Outcome::Agree.label(true), "agree");
+    assert_eq!(Outcome::BothStopped { a: failure.clone(), b: failure.clone(), records: 3 }.label(false), "stopped");
+    assert_eq!(Outcome::SplitAtThreshold { row: 1, time: 0.1, argument: 1.0 }.label(true), "split");
+    let failed = Outcome::Failed { side: "b".into(), failure };
+    assert_eq!(failed.label(true), "FAILED");
+    assert_eq!(failed.label(false), "differ");
+}
+
+#[test]
+fn the_feedback_of_a_pair_is_its_first_sides_defaults_under_the_gains_given() {
+    let none = GainOverrides::default();
+    let cpp = feedback(&none, "cpp-new", "ref-new:cpp");
+    assert_eq!((cpp.k1, cpp.k2, cpp.k3, cpp.k4, cpp.kb), (1.0, 1.0, 0.5, 0.7, 0.0), "toetypes.h");
+    assert_eq!(cpp.variant, Some(sans_reference::Variant::New));
+    let lisp = feedback(&none, "lisp-old", "ref-old:lisp");
+    assert_eq!((lisp.k1 as f32, lisp.k2 as f32, lisp.k3, lisp.k4 as f32, lisp.kb), (0.6, 0.6, 0.5, 0.7, 0.0), "*filter-parameter-list*");
+    assert_eq!(lisp.variant, Some(sans_reference::Variant::Original));
+    let rung = feedback(&GainOverrides::parse("k2=0.3,kb=0.1").unwrap(), "previous", "+ start = ZeroState");
+    assert_eq!((rung.k1 as f32, rung.k2, rung.kb, rung.variant), (0.6, 0.3, 0.1, None), "an unknown id: the LISP's defaults, the gains given win");
+    assert_eq!(feedback(&none, "cpp-new", "lisp-old").variant, None, "no shared variant");
+}
+
+#[test]
+fn identical_runs_agree_and_a_shift_diverges() {
+    let m = mission();
+    let g = GainOverrides::default();
+    let run = lookup("cpp-new").unwrap().run(&m, &g, RunOptions::default()).unwrap();
+    let r = compare_runs(("cpp-new", &run), ("cpp-new", &run), ToleranceClass::Double, &g, &m);
+    assert!(r.agrees());
+    assert_eq!(r.rows, 50);
+    let mut shifted = run.clone();
+    shifted.states.rows[20].values[column::NORTH] = Some(shifted.states.rows[20].values[column::NORTH].unwrap() + 1e-3);
+    let r = compare_runs(("cpp-new", &run), ("x", &shifted), ToleranceClass::DoubleWithFloatMatrices, &g, &m);
+    let Outcome::Diverged(d) = r.outcome else { panic!("{r:?}") };
+    assert_eq!((d.row, d.column), (20, "north"));
+    let m = metrics(&run, &m, &Truth::mission_fields(&m));
+    assert_eq!(m.error.len(), 50);
+    assert_eq!(m.before_fix_periods.len(), 0, "fixes every second form one period");
+}
+
+#[test]
+fn quantiles_by_nearest_rank() {
+    let v: Vec<f64> = (1..=20).map(f64::from).collect();
+    assert_eq!(quantile(&v, 0.5), Some(10.0));
+    assert_eq!(quantile(&v, 0.95), Some(19.0));
+    assert_eq!(quantile(&[3.0], 0.95), Some(3.0));
+    assert_eq!(quantile(&[], 0.5), None);
+    assert_eq!(quantile(&[f64::NAN, 2.0], 0.5), Some(2.0));
+}
+
+fn reference_run(m: &Mission) -> Run {
+    lookup("ref-new:cpp").unwrap().run(m, &GainOverrides::default(), RunOptions::default()).unwrap()
+}
+
+fn compare(a: &Run, b: &Run, m: &Mission) -> PairResult {
+    compare_runs(("ref-new:cpp", a), ("ref-new:cpp", b), ToleranceClass::DoubleWithFloatMatrices, &GainOverrides::default(), m)
+}
+
+fn stop(run: &mut Run, index: usize) {
+    run.states.rows.truncate(index);
+    run.failure = Some(Failure { index, time: index as f64 * 0.1, message: "stopped".into() });
+}
+
+#[test]
+fn a_side_that_stops_never_agrees_silently() {
+    let m = mission();
+    let a = reference_run(&m);
+    let mut b = a.clone();
+    stop(&mut b, 30);
+    let r = compare(&a, &b, &m);
+    assert_eq!(r.rows, 30);
+    assert!(matches!(&r.outcome, Outcome::Failed { side, failure } if side == "ref-new:cpp" && failure.index == 30), "{r:?}");
+    assert!(!r.agrees());
+    // Both at the same record: the pair agrees on a run that did not finish, and says so.
+    let mut both = a.clone();
+    stop(&mut both, 30);
+    let r = compare(&both, &b, &m);
+    assert!(matches!(&r.outcome, Outcome::BothStopped { a, b, records } if a.index == 30 && b.index == 30 && *records == m.records.len()), "{r:?}");
+    assert!(r.agrees() && r.outcome.verdict() == "stopped" && r.outcome.detail().contains(&format!("both stopped at record 30 of {}", m.records.len())), "{}", r.outcome.detail());
+    // At different records.
+    let mut other = a.clone();
+    stop(&mut other, 20);
+    assert!(matches!(compare(&other, &b, &m).outcome, Outcome::Failed { .. }));
+    // Fewer rows without a failure, or more.
+    let mut short = a.clone();
+    short.states.rows.truncate(49);
+    for (x, y) in [(&a, &short), (&short, &a)] {
+        let Outcome::Diverged(d) = compare(x, y, &m).outcome else { panic!() };
+        assert_eq!((d.column, d.row), ("rows", 49));
+    }
+}
+
+#[test]
+fn a_time_or_a_step_kind_alone_diverges() {
+    let m = mission();
+    let a = reference_run(&m);
+    let mut b = a.clone();
+    b.states.rows[7].values[column::TIME] = Some(0.7000001);
+    let Outcome::Diverged(d) = compare(&a, &b, &m).outcome else { panic!() };
+    assert_eq!((d.row, d.column), (7, "time"));
+    // The report names both sides' values.
+    assert_eq!((d.a.clone(), d.b.as_str()), (format!("{}", a.states.rows[7].time()), "0.7000001"));
+    // Equal as single-floats is the same record's time.
+    let mut c = a.clone();
+    c.states.rows[7].values[column::TIME] = Some(0.7f32 as f64);
+    assert!(compare(&a, &c, &m).agrees());
+    let mut d = a.clone();
+    d.states.rows[12].step = StepKind::IntegratedAndReset;
+    let Outcome::Diverged(x) = compare(&a, &d, &m).outcome else { panic!() };
+    assert_eq!((x.row, x.column), (12, "step"));
+    assert_eq!((x.a.as_str(), x.b.as_str()), (a.states.rows[12].step.to_string().as_str(), "IG"));
+}
+
+#[test]
+fn a_pair_is_held_to_its_own_variants_tolerance() {
+    // ref-new:cpp against itself: the tolerances are the new variant's alone, not the
+    // larger of both variants' (which a pair of unknown variant gets).
+    let m = mission();
+    let g = GainOverrides::default();
+    let run = lookup("ref-new:cpp").unwrap().run(&m, &g, RunOptions::default()).unwrap();
+    let class = ToleranceClass::DoubleWithFloatMatrices;
+    let r = compare_shadowed(("cpp-new", &run), ("ref-new:cpp", &run), class, &g, &m, None);
+    let replay = |variant| {
+        let mut t = Tolerances::new(class, Feedback { variant, ..feedback(&g, "cpp-new", "x") });
+        for (row, record) in run.states.rows.iter().zip(&m.records) {
+            t.next(row, record);
+        }
+        t.largest()
+    };
+    assert_eq!(r.largest_tolerance, replay(Some(sans_reference::Variant::New)));
+    assert_ne!(replay(None), replay(Some(sans_reference::Variant::New)), "the mission tells the variants apart");
+}
+
+#[test]
+fn nan_or_inf_is_never_agreement() {
+    let m = mission();
+    let a = reference_run(&m);
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let mut b = a.clone();
+        b.states.rows[5].values[column::EAST] = Some(bad);
+        let Outcome::Diverged(d) = compare(&a, &b, &m).outcome else { panic!("{bad} on one side") };
+        assert_eq!((d.row, d.column), (5, "east"));
+        let r = compare(&b, &b, &m);
+        assert!(!r.agrees(), "{bad} on both sides: {r:?}");
+        assert_eq!(r.max[column::EAST], f64::INFINITY);
+    }
+}
+
+#[test]
+fn every_column_is_compared_from_the_first_row() {
+    let m = mission();
+    let a = reference_run(&m);
+    for (c, name) in COLUMNS.iter().enumerate().take(15).skip(1) {
+        for row in [0, 25] {
+            let mut b = a.clone();
+            b.states.rows[row].values[c] = Some(b.states.rows[row].values[c].unwrap() + 1e-3);
+            let r = compare(&a, &b, &m);
+            let Outcome::Diverged(d) = &r.outcome else { panic!("{} at row {row}: {r:?}", *name) };
+            assert_eq!((d.row, d.column), (row, *name));
+            assert!(r.worst_ratio > 1.0);
+            assert_relative_eq!(r.max[c], 1e-3, max_relative = 1e-6);
+        }
+    }
+    // A column one side does not have is not compared.
+    let mut b = a.clone();
+    for row in &mut b.states.rows {
+        row.values[column::BIAS_P] = None;
+    }
+    assert!(compare(&a, &b, &m).agrees());
+}
+
+#[test]
+fn a_skip_at_the_inclination_threshold_is_a_split_not_a_divergence() {
+    let mut m = mission();
+    m.records[25].wide[field::AY] = crate::judge::tolerance::GRAVITY;
+    let a = reference_run(&m);
+    let mut b = a.clone();
+    b.states.rows[25].step = StepKind::Skipped;
+    let r = compare(&a, &b, &m);
+    assert!(matches!(r.outcome, Outcome::SplitAtThreshold { row: 25, argument, .. } if argument == 1.0), "{r:?}");
+    assert!(r.agrees() && r.rows == 25 && r.outcome.detail().contains("threshold"));
+    // Far from the threshold, the same skip diverges.
+    m.records[25].wide[field::AY] = 0.5 * crate::judge::tolerance::GRAVITY;
+    let Outcome::Diverged(d) = compare(&a, &b, &m).outcome else { panic!() };
+    assert_eq!((d.row, d.column), (25, "step"));
+}
+
+#[test]
+fn the_largest_tolerance_is_reported() {
+    let m = mission();
+    let a = reference_run(&m);
+    let r = compare(&a, &a, &m);
+    let l = r.largest_tolerance;
+    assert!(l.position > 0.0 && l.velocity > 0.0 && l.attitude > 0.0 && l.current > 0.0, "{l:?}");
+    assert!(l.to_string().starts_with("largest tolerance: position ") && l.to_string().ends_with(" rad"));
+}
+
+/// A run whose rows are at the truth plus `offset(k)` (north, east).
+fn run_at(truth: &[(f64, f64)], times: &[f64], offset: impl Fn(usize) -> (f64, f64)) -> Run {
+    let rows = truth
+        .iter()
+        .zip(times)
+        .enumerate()
+        .map(|(k, (&(n, e), &t))| {
+            let mut values = [Some(0.0); 15];
+            let (dn, de) = offset(k);
+            values[column::TIME] = Some(t);
+            values[column::NORTH] = Some(n + dn);
+            values[column::EAST] = Some(e + de);
+            StateRow { values, step: StepKind::Integrated }
+        })
+        .collect();
+    Run { states: crate::io::states::StateTrajectory { precision: crate::io::states::Precision::Double, rows }, events: vec![], failure: None, artifacts: Default::default() }
+}
+
+#[test]
+fn navigation_metrics_by_hand() {
+    // Records every 0.5 s; fixes at records 0, 1, 4 (1.5 s after the fix before: the same
+    // period) and 10, 11 (3 s after: a new period). The run is exact at the fixes, 5 ft off
+    // (3 N, 4 E) on the other records 2-9 and 10 ft off (6 N, 8 E) on 12-15.
+    let times: Vec<f64> = (0..16).map(|k| k as f64 * 0.5).collect();
+    let fixes = [0, 1, 4, 10, 11];
+    let records = times
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            let mut v = [0.0; 16];
+            v[field::TIME] = t;
+            v[field::NORTH] = 100.0 + k as f64;
+            v[field::EAST] = 50.0 - 2.0 * k as f64;
+            v[field::GPS_FIX] = fixes.contains(&k) as u8 as f64;
+            MissionRecord::from_wide(v)
+        })
+        .collect();
+    let m = Mission { records };
+    let truth = Truth::mission_fields(&m);
+    let positions: Vec<(f64, f64)> = truth.positions.iter().map(|p| p.unwrap()).collect();
+    let off = |k: usize| match k {
+        _ if fixes.contains(&k) => (0.0, 0.0),
+        2..=9 => (3.0, 4.0),
+        _ => (6.0, 8.0),
+    };
+    let run = run_at(&positions, &times, off);
+    let got = metrics(&run, &m, &truth);
+    let expected: Vec<f64> = (0..16).map(|k| off(k).0.hypot(off(k).1)).collect();
+    assert_eq!(got.error.iter().map(|e| e.unwrap()).collect::<Vec<_>>(), expected);
+    // The mission never dives: submerged are the records outside the fix periods (0 … 2 s
+    // and 5 … 5.5 s), 5-9 at 5 ft and 12-15 at 10 ft; not the fixes, nor 2 and 3 between
+    // fixes 1.5 s apart.
+    assert_eq!(submerged(&m.records.iter().map(fix).collect::<Vec<_>>()), (0..16).map(|k| (5..=9).contains(&k) || k >= 12).collect::<Vec<_>>());
+    assert_relative_eq!(got.rms, ((5.0 * 25.0 + 4.0 * 100.0) / 9.0f64).sqrt(), max_relative = 1e-12);
+    assert_eq!(got.max, 10.0);
+    assert_eq!(got.before_fix_periods, vec![(5.0, 5.0)], "the first period has no record before it; record 4 joins it");
+    assert_eq!((got.cep50, got.cep95), (Some(5.0), Some(10.0)));
+    // Where it dives, submerged is below the fix depth: records 7-9 and 12-15 here.
+    let mut diving = m.clone();
+    for k in (7..=9).chain(12..16) {
+        diving.records[k] = MissionRecord::from_wide({
+            let mut v = diving.records[k].wide;
+            v[field::DEPTH] = FIX_DEPTH;
+            v
+        });
+    }
+    let deep = metrics(&run, &diving, &Truth::mission_fields(&diving));
+    assert_relative_eq!(deep.rms, ((3.0 * 25.0 + 4.0 * 100.0) / 7.0f64).sqrt(), max_relative = 1e-12);
+    assert_eq!((deep.cep50, deep.cep95), (Some(10.0), Some(10.0)));
+    // With GPS fixes only as truth: the estimate just before the period against its first fix.
+    let fixes_only = metrics(&run, &m, &Truth::gps_fixes(&m));
+    let (n9, e9) = (positions[9].0 + 3.0, positions[9].1 + 4.0);
+    assert_relative_eq!(fixes_only.before_fix_periods[0].1, (n9 - positions[10].0).hypot(e9 - positions[10].1), max_relative = 1e-12);
+    assert_eq!(fixes_only.before_fix_periods.len(), 1);
+    assert_eq!(fixes_only.max, 0.0, "the errors known are at the fixes");
+}
+
+#[test]
+fn the_east_difference_counts_in_the_position_difference() {
+    let times = [0.0, 0.1];
+    let truth = [(10.0, 20.0), (11.0, 30.0)];
+    let a = run_at(&truth, &times, |_| (0.0, 0.0));
+    let b = run_at(&truth, &times, |k| (0.0, if k == 1 { 2.0 } else { 0.0 }));
+    let m = Mission { records: times.iter().map(|&t| MissionRecord::from_wide([t, 0.0, 0.0, -32.2185, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])).collect() };
+    let r = compare_runs(("a", &a), ("b", &b), ToleranceClass::Double, &GainOverrides::default(), &m);
+    assert_eq!((r.max_position, r.max_position_row), (2.0, 1));
+}
+
+#[test]
+fn no_rows_compared_has_zero_rms_and_a_stopped_side_is_named() {
+    let m = mission();
+    let a = reference_run(&m);
+    let (mut empty_a, mut empty_b) = (a.clone(), a.clone());
+    stop(&mut empty_a, 0);
+    stop(&mut empty_b, 0);
+    let r = compare_runs(("x", &empty_a), ("y", &empty_b), ToleranceClass::Double, &GainOverrides::default(), &m);
+    assert_eq!((r.rows, r.rms_position), (0, 0.0), "no NaN from 0/0");
+    assert!(r.outcome.verdict() == "stopped");
+    // The side named is the one that stopped, whichever it is.
+    let r = compare_runs(("first", &empty_a), ("second", &a), ToleranceClass::Double, &GainOverrides::default(), &m);
+    assert!(matches!(&r.outcome, Outcome::Failed { side, .. } if side == "first"), "{r:?}");
+    let r = compare_runs(("first", &a), ("second", &empty_b), ToleranceClass::Double, &GainOverrides::default(), &m);
+    assert!(matches!(&r.outcome, Outcome::Failed { side, .. } if side == "second"), "{r:?}");
+}
+
+#[test]
+fn a_divergence_says_where_what_and_how_far() {
+    let d = Divergence { row: 20, time: 2.0, column: "north", a: "1.5".into(), b: "1.75".into(), tolerance: 0.001 };
+    assert_eq!(d.to_string(), "record 20 (t = 2), north: 1.5 vs 1.75 (tolerance 1.000e-3)");
+}
+
+/// Two rows of `a` and `b` around a record whose roll argument is `ay / (g cos θ)`, θ
+/// the pitch of the row before.
+fn threshold_case(steps: [StepKind; 2], pitch: f64, ay: f64) -> Outcome {
+    let m = mission();
+    let a = reference_run(&m);
+    let (mut x, mut y) = (a.clone(), a.clone());
+    x.states.rows[4].values[column::PITCH] = Some(pitch);
+    y.states.rows[4].values[column::PITCH] = Some(pitch);
+    x.states.rows[5].step = steps[0];
+    y.states.rows[5].step = steps[1];
+    let mut records = m.records.clone();
+    let mut v = records[5].wide;
+    v[field::AY] = ay;
+    records[5] = MissionRecord::from_wide(v);
+    compare(&x, &y, &Mission { records }).outcome
+}
+
+#[test]
+fn a_split_at_the_threshold_needs_one_skip_one_integration_and_the_previous_pitch() {
+    let g = crate::judge::tolerance::GRAVITY;
+    let theta: f64 = 0.5;
+    let at = |k: f64| g * theta.cos() * k;
+    assert!(matches!(threshold_case([StepKind::Skipped, StepKind::Integrated], theta, at(1.0)), Outcome::SplitAtThreshold { row: 5, .. }));
+    assert!(matches!(threshold_case([StepKind::Integrated, StepKind::Skipped], theta, -at(1.0)), Outcome::SplitAtThreshold { .. }));
+    // Beyond the rounding's width of ±1: a real divergence.
+    assert!(matches!(threshold_case([StepKind::Skipped, StepKind::Integrated], theta, at(1.001)), Outcome::Diverged(_)));
+    // With the argument formed without the pitch's cosine it would not be at the threshold.
+    assert!(matches!(threshold_case([StepKind::Skipped, StepKind::Integrated], theta, g * theta.cos().powi(2)), Outcome::Diverged(_)));
+    // Both sides skipping (or both integrating) is no split, whatever the argument.
+    for steps in [[StepKind::Skipped, StepKind::Skipped], [StepKind::Integrated, StepKind::Integrated]] {
+        let outcome = threshold_case(steps, theta, at(1.0));
+        assert!(!matches!(outcome, Outcome::SplitAtThreshold { .. }), "{steps:?}: {outcome:?}");
+    }
+}
