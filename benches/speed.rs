@@ -6,13 +6,20 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use sans_oracle::implementations::{lisp_mission_data, RecordStream};
-use sans_oracle::io::mission::{read_mission, read_mission_from, write_records, Format, MissionReader};
+use sans_oracle::io::mission::{
+    read_mission, read_mission_from, write_records, Format, MissionReader,
+};
 use sans_port::navigation_filter::{estimated_trajectory, initialize_filter, Variant};
-use sans_port::perfect_autopilot::{execute_mission, initialize_mission, tag_for_gps_fix, TRAJECTORY};
+use sans_port::perfect_autopilot::{
+    execute_mission, initialize_mission, tag_for_gps_fix, TRAJECTORY,
+};
 use sans_port::{postfish, postins};
 
 fn thesis_mission() -> sans_oracle::io::mission::Mission {
-    read_mission(&Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/thesis/calm-clean/mission.dat")).unwrap()
+    read_mission(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/thesis/calm-clean/mission.dat"),
+    )
+    .unwrap()
 }
 
 fn simulation(c: &mut Criterion) {
@@ -31,7 +38,9 @@ fn io(c: &mut Criterion) {
     let mut dat = vec![];
     write_records(Format::Dat, &mission.records, &mut dat).unwrap();
     let mut group = c.benchmark_group("mission io (3000 records)");
-    group.bench_function("read traject.dat", |b| b.iter(|| read_mission_from(Path::new("m.dat"), black_box(dat.as_slice())).unwrap()));
+    group.bench_function("read traject.dat", |b| {
+        b.iter(|| read_mission_from(Path::new("m.dat"), black_box(dat.as_slice())).unwrap())
+    });
     group.bench_function("write traject.dat", |b| {
         let mut out = Vec::with_capacity(dat.len());
         b.iter(|| {
@@ -85,8 +94,21 @@ fn filters(c: &mut Criterion) {
             let mut input = RecordStream::new(black_box(&mission.records));
             let (mut out, mut err) = (Vec::new(), Vec::new());
             let mut north = 0.0;
-            let io = postfish::Io { input_file: &mut input, position_data: None, cout: &mut out, cerr: &mut err };
-            postfish::main(&["postfish", "traject.dat"], io, postins::Variant::New, postfish::Hooks { configure: &mut |_| {}, after_nav_posit: &mut |nav| north = nav.ins1.posture[0] });
+            let io = postfish::Io {
+                input_file: &mut input,
+                position_data: None,
+                cout: &mut out,
+                cerr: &mut err,
+            };
+            postfish::main(
+                &["postfish", "traject.dat"],
+                io,
+                postins::Variant::New,
+                postfish::Hooks {
+                    configure: &mut |_| {},
+                    after_nav_posit: &mut |nav| north = nav.ins1.posture[0],
+                },
+            );
             north
         })
     });
@@ -94,7 +116,11 @@ fn filters(c: &mut Criterion) {
     group.bench_function("ref-new --profile clean (f64)", |b| {
         let semantics = sans_reference::Semantics::of(sans_reference::Profile::Clean);
         b.iter(|| {
-            let mut f = sans_reference::Filter::new(sans_reference::Gains::defaults(sans_reference::Profile::Clean), sans_reference::Variant::New, semantics);
+            let mut f = sans_reference::Filter::new(
+                sans_reference::Gains::defaults(sans_reference::Profile::Clean),
+                sans_reference::Variant::New,
+                semantics,
+            );
             for m in black_box(&measurements) {
                 f.step(m).unwrap();
             }
@@ -118,20 +144,30 @@ fn import(c: &mut Criterion) {
     let mut gps = String::from("t,lat,lon,yaw\n");
     for k in 0..36_000 {
         let t = k as f64 * 0.1;
-        gps += &format!("{t},{},{},{}\n", 37.0 + k as f64 * 1e-7, -122.0, 10.0 + k as f64 * 0.01);
+        gps += &format!(
+            "{t},{},{},{}\n",
+            37.0 + k as f64 * 1e-7,
+            -122.0,
+            10.0 + k as f64 * 0.01
+        );
     }
     let mut truth = String::from("t,lat,lon\n");
     for k in 0..72_000 {
         truth += &format!("{},{},-122.0\n", k as f64 * 0.05, 37.0 + k as f64 * 5e-8);
     }
-    let files: Vec<std::path::PathBuf> = [("imu.csv", imu), ("speed.csv", speed), ("gps.csv", gps), ("truth.csv", truth)]
-        .into_iter()
-        .map(|(name, text)| {
-            let p = dir.path().join(name);
-            std::fs::write(&p, text).unwrap();
-            p
-        })
-        .collect();
+    let files: Vec<std::path::PathBuf> = [
+        ("imu.csv", imu),
+        ("speed.csv", speed),
+        ("gps.csv", gps),
+        ("truth.csv", truth),
+    ]
+    .into_iter()
+    .map(|(name, text)| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    })
+    .collect();
     let mapping = r#"
 origin = "synthetic hour"
 licence = "CC0"
@@ -171,19 +207,30 @@ unit = "deg"
 "#;
     let mut group = c.benchmark_group("fixture add");
     group.sample_size(10);
-    group.bench_function("import one hour of 100 Hz IMU (360 000 rows)", |b| b.iter(|| sans_oracle::recorded::import("hour", mapping, Path::new("map.toml"), &files).unwrap()));
+    group.bench_function("import one hour of 100 Hz IMU (360 000 rows)", |b| {
+        b.iter(|| {
+            sans_oracle::recorded::import("hour", mapping, Path::new("map.toml"), &files).unwrap()
+        })
+    });
     group.finish();
 }
 
 /// NMEA 0183 decoding (checksums, the `nmea` crate, HDG by hand), in MB/s of log.
 fn nmea_log(c: &mut Criterion) {
-    let sentence = |body: String| format!("${body}*{:02X}\r\n", body.bytes().fold(0u8, |a, b| a ^ b));
+    let sentence =
+        |body: String| format!("${body}*{:02X}\r\n", body.bytes().fold(0u8, |a, b| a ^ b));
     let mut text = String::new();
     let mut k = 0u64;
     while text.len() < 8 << 20 {
         let (s, m) = (k % 60, (k / 60) % 60);
-        text += &sentence(format!("GPRMC,12{m:02}{s:02}.00,A,5030.{:06},N,00100.0000,W,3.0,0.5,150626,,,A", k % 1_000_000));
-        text += &sentence(format!("GPGGA,12{m:02}{s:02}.00,5030.{:06},N,00100.0000,W,1,08,0.9,0.0,M,45.0,M,,", k % 1_000_000));
+        text += &sentence(format!(
+            "GPRMC,12{m:02}{s:02}.00,A,5030.{:06},N,00100.0000,W,3.0,0.5,150626,,,A",
+            k % 1_000_000
+        ));
+        text += &sentence(format!(
+            "GPGGA,12{m:02}{s:02}.00,5030.{:06},N,00100.0000,W,1,08,0.9,0.0,M,45.0,M,,",
+            k % 1_000_000
+        ));
         for _ in 0..10 {
             text += &sentence("HEHDT,0.5,T".into());
             text += &sentence("HCHDG,0.3,0.1,E,0.1,E".into());
@@ -197,7 +244,9 @@ fn nmea_log(c: &mut Criterion) {
     let mut group = c.benchmark_group("nmea");
     group.sample_size(10);
     group.throughput(Throughput::Bytes(text.len() as u64));
-    group.bench_function("decode an 8 MB marine log (GGA, RMC, HDT, HDG, VHW)", |b| b.iter(|| black_box(sans_oracle::recorded::nmea::NmeaLog::read(&path, None).unwrap())));
+    group.bench_function("decode an 8 MB marine log (GGA, RMC, HDT, HDG, VHW)", |b| {
+        b.iter(|| black_box(sans_oracle::recorded::nmea::NmeaLog::read(&path, None).unwrap()))
+    });
     group.finish();
 }
 
@@ -210,17 +259,37 @@ fn sweep(c: &mut Criterion) {
     // The missions are made as the sweep needs them, as `sans sweep` makes them: inside the
     // measured time.
     let make = move |seed: Option<u64>| {
-        let mission = sim_lisp(&trajectory, &Current::thesis_calm(), ThesisNoise::Thesis, seed.unwrap_or(0))?;
+        let mission = sim_lisp(
+            &trajectory,
+            &Current::thesis_calm(),
+            ThesisNoise::Thesis,
+            seed.unwrap_or(0),
+        )?;
         let truth = sans_oracle::io::truth::Truth::mission_fields(&mission);
         Ok((mission, truth))
     };
-    let missions = MissionSource::new("sim-lisp:thesis".into(), (0..20).map(Some).collect(), Box::new(make));
+    let missions = MissionSource::new(
+        "sim-lisp:thesis".into(),
+        (0..20).map(Some).collect(),
+        Box::new(make),
+    );
     let records = missions.mission(0).unwrap().mission.records.len() * 20 * 5 * 2;
-    let sweep = Sweep { implementations: vec!["lisp-new".into(), "cpp-new".into()], gains: Grid::parse("k1=0,0.1,0.2,0.4,0.8;k2=k1").unwrap().sets().unwrap(), missions, definition: "bench".into() };
+    let sweep = Sweep {
+        implementations: vec!["lisp-new".into(), "cpp-new".into()],
+        gains: Grid::parse("k1=0,0.1,0.2,0.4,0.8;k2=k1")
+            .unwrap()
+            .sets()
+            .unwrap(),
+        missions,
+        definition: "bench".into(),
+    };
     let mut group = c.benchmark_group("sweep");
     group.sample_size(10);
     group.throughput(Throughput::Elements(records as u64));
-    group.bench_function("200 runs of the thesis mission (600 000 filter records)", |b| b.iter(|| black_box(sweep.write((0, 1), &|| {}, &mut std::io::sink()).unwrap())));
+    group.bench_function(
+        "200 runs of the thesis mission (600 000 filter records)",
+        |b| b.iter(|| black_box(sweep.write((0, 1), &|| {}, &mut std::io::sink()).unwrap())),
+    );
     group.finish();
 }
 
@@ -237,14 +306,30 @@ fn whole_run(c: &mut Criterion) {
         let mut segments = vec![];
         for k in 0..dives {
             let t = 300.0 * k as f64;
-            for (start, heading_rate, depth) in [(t, 0.0, 10.0), (t + 100.0, 0.02, 10.0), (t + 150.0, 0.0, 10.0), (t + 250.0, 0.0, 0.0)] {
+            for (start, heading_rate, depth) in [
+                (t, 0.0, 10.0),
+                (t + 100.0, 0.02, 10.0),
+                (t + 150.0, 0.0, 10.0),
+                (t + 250.0, 0.0, 0.0),
+            ] {
                 segments.push(format!("{start},5,{heading_rate},{depth},0"));
             }
         }
-        let csv = format!("time,speed,heading_rate,depth,roll_rate\n{}\n{},,,,\n", segments.join("\n"), 300 * dives);
-        let trajectory = sans_oracle::io::segments::parse_trajectory(Path::new("t.csv"), &csv).unwrap();
+        let csv = format!(
+            "time,speed,heading_rate,depth,roll_rate\n{}\n{},,,,\n",
+            segments.join("\n"),
+            300 * dives
+        );
+        let trajectory =
+            sans_oracle::io::segments::parse_trajectory(Path::new("t.csv"), &csv).unwrap();
         let current = sans_oracle::io::simulate::Current::thesis_calm();
-        let mission = sans_oracle::io::simulate::sim_lisp(&trajectory, &current, sans_oracle::io::simulate::ThesisNoise::Thesis, 1).unwrap();
+        let mission = sans_oracle::io::simulate::sim_lisp(
+            &trajectory,
+            &current,
+            sans_oracle::io::simulate::ThesisNoise::Thesis,
+            1,
+        )
+        .unwrap();
         let path = dir.path().join(format!("{id}.dat"));
         let mut text = vec![];
         write_records(Format::Dat, &mission.records, &mut text).unwrap();
@@ -254,8 +339,16 @@ fn whole_run(c: &mut Criterion) {
         group.bench_function(format!("{id}, {} records", mission.records.len()), |b| {
             b.iter(|| {
                 let implementation = sans_oracle::registry::lookup(id).unwrap();
-                let (_, _, states) = run_writing_states(implementation.as_ref(), (&path, &Default::default(), RunOptions::default()), &out, (&mut |_| {}, &mut |_| {})).unwrap();
-                let StatesOut::Staged(staged) = states.unwrap() else { unreachable!("a file") };
+                let (_, _, states) = run_writing_states(
+                    implementation.as_ref(),
+                    (&path, &Default::default(), RunOptions::default()),
+                    &out,
+                    (&mut |_| {}, &mut |_| {}),
+                )
+                .unwrap();
+                let StatesOut::Staged(staged) = states.unwrap() else {
+                    unreachable!("a file")
+                };
                 staged.commit().unwrap();
             })
         });

@@ -25,11 +25,21 @@ fn declare(dir: &Path, implementations: &[(&str, &str, &str, &str, &str)]) -> Pa
 
 /// Runs `sans --implementations FILE ARGS…` with `$SANS` set for the scripts.
 fn sans_with(declarations: &Path, args: &[&str]) -> Output {
-    sans().arg("--implementations").arg(declarations).args(args).env("SANS", env!("CARGO_BIN_EXE_sans")).output().unwrap()
+    sans()
+        .arg("--implementations")
+        .arg(declarations)
+        .args(args)
+        .env("SANS", env!("CARGO_BIN_EXE_sans"))
+        .output()
+        .unwrap()
 }
 
 fn text(out: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr))
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
 }
 
 /// The mission of the first fixture found.
@@ -47,29 +57,104 @@ fn a_script_claiming_a_profile_agrees_with_it_and_a_perturbed_one_does_not() {
     let dir = tempfile::tempdir().unwrap();
     // Row 100's north moved by 1 ft: far beyond any tolerance.
     let perturbed = CLEAN_COPY.replace("exec ", "") + "awk -F, 'BEGIN {OFS=\",\"} NR == 101 { $2 = $2 + 1 } { print }' \"$3\" > \"$3.x\" && mv \"$3.x\" \"$3\"\n";
-    let file = declare(dir.path(), &[("clean-copy", CLEAN_COPY, "clean", "new", "double"), ("perturbed", &perturbed, "clean", "new", "double")]);
+    let file = declare(
+        dir.path(),
+        &[
+            ("clean-copy", CLEAN_COPY, "clean", "new", "double"),
+            ("perturbed", &perturbed, "clean", "new", "double"),
+        ],
+    );
     let mission = a_mission();
     let m = mission.to_str().unwrap();
-    let good = sans_with(&file, &["compare", "--mission", m, "--impls", "exec:clean-copy,ref-new:clean", "--gains", "k1=0.3,k3=0.2"]);
+    let good = sans_with(
+        &file,
+        &[
+            "compare",
+            "--mission",
+            m,
+            "--impls",
+            "exec:clean-copy,ref-new:clean",
+            "--gains",
+            "k1=0.3,k3=0.2",
+        ],
+    );
     assert_eq!(good.status.code(), Some(0), "{}", text(&good));
-    assert!(text(&good).contains("agree") && text(&good).contains(" 0.000e0 "), "identical: {}", text(&good));
-    let bad = sans_with(&file, &["compare", "--mission", m, "--impls", "exec:perturbed,ref-new:clean"]);
+    assert!(
+        text(&good).contains("agree") && text(&good).contains(" 0.000e0 "),
+        "identical: {}",
+        text(&good)
+    );
+    let bad = sans_with(
+        &file,
+        &[
+            "compare",
+            "--mission",
+            m,
+            "--impls",
+            "exec:perturbed,ref-new:clean",
+        ],
+    );
     assert_eq!(bad.status.code(), Some(1), "{}", text(&bad));
-    assert!(text(&bad).contains("DIVERGED") && text(&bad).contains("must agree"), "{}", text(&bad));
+    assert!(
+        text(&bad).contains("DIVERGED") && text(&bad).contains("must agree"),
+        "{}",
+        text(&bad)
+    );
     // `run` writes its states like any implementation's; `--script` is not among its outputs.
     let out = dir.path().join("states.csv");
-    let run = sans_with(&file, &["run", "--impl", "exec:clean-copy", "--mission", m, "--out", out.to_str().unwrap()]);
+    let run = sans_with(
+        &file,
+        &[
+            "run",
+            "--impl",
+            "exec:clean-copy",
+            "--mission",
+            m,
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
     assert!(run.status.success(), "{}", text(&run));
-    assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(out_of(&["run", "--impl", "ref-new:clean", "--mission", m], dir.path())).unwrap());
-    let script = sans_with(&file, &["run", "--impl", "exec:clean-copy", "--mission", m, "--out", "x.csv", "--script", "s.txt"]);
+    assert_eq!(
+        std::fs::read(&out).unwrap(),
+        std::fs::read(out_of(
+            &["run", "--impl", "ref-new:clean", "--mission", m],
+            dir.path()
+        ))
+        .unwrap()
+    );
+    let script = sans_with(
+        &file,
+        &[
+            "run",
+            "--impl",
+            "exec:clean-copy",
+            "--mission",
+            m,
+            "--out",
+            "x.csv",
+            "--script",
+            "s.txt",
+        ],
+    );
     assert_eq!(script.status.code(), Some(2));
-    assert!(text(&script).contains("--script: only the C++"), "{}", text(&script));
+    assert!(
+        text(&script).contains("--script: only the C++"),
+        "{}",
+        text(&script)
+    );
 }
 
 /// The states file `sans ARGS --out F` writes.
 fn out_of(args: &[&str], dir: &Path) -> PathBuf {
     let out = dir.join("direct.csv");
-    let status = sans().args(args).arg("--out").arg(&out).arg("--quiet").status().unwrap();
+    let status = sans()
+        .args(args)
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .status()
+        .unwrap();
     assert!(status.success());
     out
 }
@@ -77,26 +162,77 @@ fn out_of(args: &[&str], dir: &Path) -> PathBuf {
 #[test]
 fn check_takes_an_outside_implementation_on_every_fixture_and_gain_set() {
     let dir = tempfile::tempdir().unwrap();
-    let file = declare(dir.path(), &[("clean-copy", CLEAN_COPY, "clean", "new", "double")]);
+    let file = declare(
+        dir.path(),
+        &[("clean-copy", CLEAN_COPY, "clean", "new", "double")],
+    );
     let (path, manifest) = common::fixtures().into_iter().next().unwrap();
     let fixtures = path.parent().unwrap().to_str().unwrap().to_string();
     let report = dir.path().join("report");
-    let out = sans_with(&file, &["check", "--fixtures", &fixtures, "--impl", "exec:clean-copy", "--no-plots", "--report", report.to_str().unwrap(), "--format", "json"]);
+    let out = sans_with(
+        &file,
+        &[
+            "check",
+            "--fixtures",
+            &fixtures,
+            "--impl",
+            "exec:clean-copy",
+            "--no-plots",
+            "--report",
+            report.to_str().unwrap(),
+            "--format",
+            "json",
+        ],
+    );
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let pairs = json["fixtures"][0]["pairs"].as_array().unwrap();
-    let ours: Vec<_> = pairs.iter().filter(|p| p["a"] == "exec:clean-copy").collect();
+    let ours: Vec<_> = pairs
+        .iter()
+        .filter(|p| p["a"] == "exec:clean-copy")
+        .collect();
     assert_eq!(ours.len(), 1, "{json}");
     assert_eq!(ours[0]["b"], "ref-new:clean");
     assert_eq!(ours[0]["verdict"], "agree", "{}", ours[0]);
-    let sets = json["fixtures"][0]["gain_sets"].as_array().map_or(0, |s| s.len());
+    let sets = json["fixtures"][0]["gain_sets"]
+        .as_array()
+        .map_or(0, |s| s.len());
     assert_eq!(sets, manifest.gains.len());
     // Named twice, or not declared: refused before anything runs.
-    let twice = sans_with(&file, &["check", "--fixtures", &fixtures, "--impl", "exec:clean-copy,exec:clean-copy", "--no-plots", "--report", report.to_str().unwrap()]);
+    let twice = sans_with(
+        &file,
+        &[
+            "check",
+            "--fixtures",
+            &fixtures,
+            "--impl",
+            "exec:clean-copy,exec:clean-copy",
+            "--no-plots",
+            "--report",
+            report.to_str().unwrap(),
+        ],
+    );
     assert_eq!(twice.status.code(), Some(2), "{}", text(&twice));
-    let unknown = sans_with(&file, &["check", "--fixtures", &fixtures, "--impl", "exec:nobody", "--no-plots", "--report", report.to_str().unwrap()]);
+    let unknown = sans_with(
+        &file,
+        &[
+            "check",
+            "--fixtures",
+            &fixtures,
+            "--impl",
+            "exec:nobody",
+            "--no-plots",
+            "--report",
+            report.to_str().unwrap(),
+        ],
+    );
     assert_eq!(unknown.status.code(), Some(2));
-    assert!(text(&unknown).contains("no outside implementation `nobody` is declared (declared: exec:clean-copy)"), "{}", text(&unknown));
+    assert!(
+        text(&unknown)
+            .contains("no outside implementation `nobody` is declared (declared: exec:clean-copy)"),
+        "{}",
+        text(&unknown)
+    );
 }
 
 #[test]
@@ -105,10 +241,28 @@ fn a_failing_program_is_an_error_that_names_it_and_nothing_is_written() {
     let file = declare(
         dir.path(),
         &[
-            ("crashes", "echo 'segmentation fault (pretend)' >&2; exit 3\n", "cpp", "new", "double-with-float-matrices"),
+            (
+                "crashes",
+                "echo 'segmentation fault (pretend)' >&2; exit 3\n",
+                "cpp",
+                "new",
+                "double-with-float-matrices",
+            ),
             ("silent", "exit 0\n", "cpp", "new", "double"),
-            ("garbled", "printf 'time,north\\n1,2\\n' > \"$3\"\n", "lisp", "new", "single"),
-            ("bad-row", &(CLEAN_COPY.replace("exec ", "") + "echo '1,2,3' >> \"$3\"\n"), "clean", "new", "double"),
+            (
+                "garbled",
+                "printf 'time,north\\n1,2\\n' > \"$3\"\n",
+                "lisp",
+                "new",
+                "single",
+            ),
+            (
+                "bad-row",
+                &(CLEAN_COPY.replace("exec ", "") + "echo '1,2,3' >> \"$3\"\n"),
+                "clean",
+                "new",
+                "double",
+            ),
         ],
     );
     let mission = a_mission();
@@ -126,9 +280,26 @@ fn a_failing_program_is_an_error_that_names_it_and_nothing_is_written() {
         assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious", "{name}");
     }
     // A C++-profile program takes only the C++'s gains.
-    let kb = sans_with(&file, &["run", "--impl", "exec:crashes", "--mission", mission.to_str().unwrap(), "--out", out.to_str().unwrap(), "--gains", "kb=0.1"]);
+    let kb = sans_with(
+        &file,
+        &[
+            "run",
+            "--impl",
+            "exec:crashes",
+            "--mission",
+            mission.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--gains",
+            "kb=0.1",
+        ],
+    );
     assert_eq!(kb.status.code(), Some(2));
-    assert!(text(&kb).contains("exec:crashes has no gain `kb`"), "{}", text(&kb));
+    assert!(
+        text(&kb).contains("exec:crashes has no gain `kb`"),
+        "{}",
+        text(&kb)
+    );
 }
 
 #[test]
@@ -136,7 +307,9 @@ fn bad_declarations_are_errors_that_name_the_file_and_what_was_expected() {
     let dir = tempfile::tempdir().unwrap();
     let mission = a_mission();
     let m = mission.to_str().unwrap();
-    let entry = |fields: &str| format!("[[implementation]]\nname = \"x\"\ncommand = [\"true\"]\n{fields}\n");
+    let entry = |fields: &str| {
+        format!("[[implementation]]\nname = \"x\"\ncommand = [\"true\"]\n{fields}\n")
+    };
     for (text_of_file, expected) in [
         (entry("profile = \"fortran\"\nvariant = \"new\"\nfloat = \"double\""), "profile: expected lisp, cpp or clean, found `fortran`"),
         (entry("profile = \"cpp\"\nvariant = \"newest\"\nfloat = \"double\""), "variant: expected new or original, found `newest`"),
@@ -156,13 +329,32 @@ fn bad_declarations_are_errors_that_name_the_file_and_what_was_expected() {
     }
     // No declarations at all, in a folder without implementations.toml.
     let empty = tempfile::tempdir().unwrap();
-    let out = sans().current_dir(empty.path()).args(["run", "--impl", "exec:x", "--mission", m, "--out", "never.csv"]).output().unwrap();
+    let out = sans()
+        .current_dir(empty.path())
+        .args([
+            "run",
+            "--impl",
+            "exec:x",
+            "--mission",
+            m,
+            "--out",
+            "never.csv",
+        ])
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
-    assert!(text(&out).contains("no implementations.toml in the current folder"), "{}", text(&out));
+    assert!(
+        text(&out).contains("no implementations.toml in the current folder"),
+        "{}",
+        text(&out)
+    );
 }
 
 fn installed(tool: &str) -> bool {
-    std::process::Command::new("sh").args(["-c", &format!("command -v {tool}")]).output().is_ok_and(|o| o.status.success())
+    std::process::Command::new("sh")
+        .args(["-c", &format!("command -v {tool}")])
+        .output()
+        .is_ok_and(|o| o.status.success())
 }
 
 /// Every value of two state CSVs, parsed: equal bit for bit (NaN equal to NaN).
@@ -173,7 +365,10 @@ fn same_bits(a: &Path, b: &Path) -> Result<usize, String> {
         return Err(format!("{} rows vs {}", a.len(), b.len()));
     }
     for (k, (x, y)) in a.iter().zip(&b).enumerate() {
-        let bits = |r: &sans_oracle::io::states::StateRow| r.values.map(|v| v.map(|v| if v.is_nan() { u64::MAX } else { v.to_bits() }));
+        let bits = |r: &sans_oracle::io::states::StateRow| {
+            r.values
+                .map(|v| v.map(|v| if v.is_nan() { u64::MAX } else { v.to_bits() }))
+        };
         if bits(x) != bits(y) || x.step != y.step {
             return Err(format!("row {}: {x:?} vs {y:?}", k + 1));
         }
@@ -184,19 +379,46 @@ fn same_bits(a: &Path, b: &Path) -> Result<usize, String> {
 #[test]
 fn the_executed_cpp_original_as_an_outside_implementation_is_cpp_new_bit_for_bit() {
     if !installed("g++") {
-        common::skip_or_fail_in_ci("g++ not installed; the executed C++ original needs it (.ci/run installs it)");
+        common::skip_or_fail_in_ci(
+            "g++ not installed; the executed C++ original needs it (.ci/run installs it)",
+        );
         return;
     }
     let file = root().join("tools/outside/implementations.toml");
     let dir = tempfile::tempdir().unwrap();
     let mission = a_mission();
-    for (outside, port) in [("exec:cpp-original", "cpp-new"), ("exec:cpp-original-old", "cpp-old")] {
+    for (outside, port) in [
+        ("exec:cpp-original", "cpp-new"),
+        ("exec:cpp-original-old", "cpp-old"),
+    ] {
         for gains in ["", "k1=0.6,k2=0.3,k3=0.2,k4=0.9"] {
             let (a, b) = (dir.path().join("outside.csv"), dir.path().join("port.csv"));
-            let run = |id: &str, out: &Path| sans_with(&file, &["run", "--quiet", "--impl", id, "--mission", mission.to_str().unwrap(), "--gains", gains, "--out", out.to_str().unwrap()]);
+            let run = |id: &str, out: &Path| {
+                sans_with(
+                    &file,
+                    &[
+                        "run",
+                        "--quiet",
+                        "--impl",
+                        id,
+                        "--mission",
+                        mission.to_str().unwrap(),
+                        "--gains",
+                        gains,
+                        "--out",
+                        out.to_str().unwrap(),
+                    ],
+                )
+            };
             let (x, y) = (run(outside, &a), run(port, &b));
-            assert!(x.status.success() && y.status.success(), "{}\n{}", text(&x), text(&y));
-            let rows = same_bits(&a, &b).unwrap_or_else(|e| panic!("{outside} vs {port} with `{gains}`: {e}"));
+            assert!(
+                x.status.success() && y.status.success(),
+                "{}\n{}",
+                text(&x),
+                text(&y)
+            );
+            let rows = same_bits(&a, &b)
+                .unwrap_or_else(|e| panic!("{outside} vs {port} with `{gains}`: {e}"));
             assert!(rows > 1);
         }
     }
@@ -217,7 +439,14 @@ fn gone(marker: &str) -> bool {
 
 /// Whether a process with this command line (a marker argument) is still alive.
 fn alive(marker: &str) -> bool {
-    std::fs::read_dir("/proc").into_iter().flatten().flatten().any(|e| std::fs::read(e.path().join("cmdline")).is_ok_and(|c| String::from_utf8_lossy(&c).contains(marker)))
+    std::fs::read_dir("/proc")
+        .into_iter()
+        .flatten()
+        .flatten()
+        .any(|e| {
+            std::fs::read(e.path().join("cmdline"))
+                .is_ok_and(|c| String::from_utf8_lossy(&c).contains(marker))
+        })
 }
 
 /// Issue 31: a program that hangs ends at its time limit with everything it started; one that
@@ -228,11 +457,21 @@ fn alive(marker: &str) -> bool {
 fn an_outside_program_runs_under_limits_and_leaves_nothing_behind() {
     let dir = tempfile::tempdir().unwrap();
     // Each sleep's own argument tells it apart in /proc.
-    let (hanging, leftover) = (format!("300.{}", std::process::id()), format!("301.{}", std::process::id()));
+    let (hanging, leftover) = (
+        format!("300.{}", std::process::id()),
+        format!("301.{}", std::process::id()),
+    );
     let hang = format!("sleep {hanging}\n");
     let leave = format!("sleep {leftover} &\n{CLEAN_COPY}");
     let short = "\"$SANS\" run --quiet --impl ref-new:clean --mission \"$1\" --out \"$3.x\" && head -n 100 \"$3.x\" > \"$3\"\n";
-    let file = declare(dir.path(), &[("hang", &hang, "clean", "new", "double"), ("leave", &leave, "clean", "new", "double"), ("short", short, "clean", "new", "double")]);
+    let file = declare(
+        dir.path(),
+        &[
+            ("hang", &hang, "clean", "new", "double"),
+            ("leave", &leave, "clean", "new", "double"),
+            ("short", short, "clean", "new", "double"),
+        ],
+    );
     let mission = a_mission();
     let m = mission.to_str().unwrap();
     let out = dir.path().join("states.csv");
@@ -240,34 +479,132 @@ fn an_outside_program_runs_under_limits_and_leaves_nothing_behind() {
     // The scratch folders go to a temporary folder of this test's own (other tests run
     // outside programs beside it).
     let scratch = tempfile::tempdir().unwrap();
-    let sans_with = |file: &Path, args: &[&str]| sans().env("TMPDIR", scratch.path()).arg("--implementations").arg(file).args(args).env("SANS", env!("CARGO_BIN_EXE_sans")).output().unwrap();
+    let sans_with = |file: &Path, args: &[&str]| {
+        sans()
+            .env("TMPDIR", scratch.path())
+            .arg("--implementations")
+            .arg(file)
+            .args(args)
+            .env("SANS", env!("CARGO_BIN_EXE_sans"))
+            .output()
+            .unwrap()
+    };
     let started = std::time::Instant::now();
-    let hung = sans_with(&file, &["--exec-timeout", "1.5", "run", "--impl", "exec:hang", "--mission", m, "--out", out.to_str().unwrap()]);
+    let hung = sans_with(
+        &file,
+        &[
+            "--exec-timeout",
+            "1.5",
+            "run",
+            "--impl",
+            "exec:hang",
+            "--mission",
+            m,
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
     let took = started.elapsed();
     assert_eq!(hung.status.code(), Some(2), "{}", text(&hung));
-    assert!(text(&hung).contains("did not finish within 1.5 s") && took < std::time::Duration::from_secs(60), "{took:?}: {}", text(&hung));
+    assert!(
+        text(&hung).contains("did not finish within 1.5 s")
+            && took < std::time::Duration::from_secs(60),
+        "{took:?}: {}",
+        text(&hung)
+    );
     assert!(gone(&hanging), "the hanging program was stopped");
     let started = std::time::Instant::now();
-    let left = sans_with(&file, &["run", "--quiet", "--impl", "exec:leave", "--mission", m, "--out", out.to_str().unwrap()]);
+    let left = sans_with(
+        &file,
+        &[
+            "run",
+            "--quiet",
+            "--impl",
+            "exec:leave",
+            "--mission",
+            m,
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
     assert_eq!(left.status.code(), Some(0), "{}", text(&left));
-    assert!(started.elapsed() < std::time::Duration::from_secs(60), "not waiting for the child holding stderr");
+    assert!(
+        started.elapsed() < std::time::Duration::from_secs(60),
+        "not waiting for the child holding stderr"
+    );
     assert!(gone(&leftover), "the child it left was stopped");
     std::fs::write(&out, "precious").unwrap();
-    let rows = sans_with(&file, &["run", "--impl", "exec:short", "--mission", m, "--out", out.to_str().unwrap()]);
+    let rows = sans_with(
+        &file,
+        &[
+            "run",
+            "--impl",
+            "exec:short",
+            "--mission",
+            m,
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
     assert_eq!(rows.status.code(), Some(1), "{}", text(&rows));
-    assert!(text(&rows).contains("gave 99 rows for the") && text(&rows).contains("nothing written"), "{}", text(&rows));
+    assert!(
+        text(&rows).contains("gave 99 rows for the") && text(&rows).contains("nothing written"),
+        "{}",
+        text(&rows)
+    );
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious");
     for bad in ["0", "-1", "nan", "1e9"] {
-        let refused = sans_with(&file, &["--exec-timeout", bad, "run", "--impl", "exec:hang", "--mission", m, "--out", out.to_str().unwrap()]);
+        let refused = sans_with(
+            &file,
+            &[
+                "--exec-timeout",
+                bad,
+                "run",
+                "--impl",
+                "exec:hang",
+                "--mission",
+                m,
+                "--out",
+                out.to_str().unwrap(),
+            ],
+        );
         assert_eq!(refused.status.code(), Some(2), "{bad}: {}", text(&refused));
-        assert!(text(&refused).contains("--exec-timeout"), "{}", text(&refused));
+        assert!(
+            text(&refused).contains("--exec-timeout"),
+            "{}",
+            text(&refused)
+        );
     }
     let mut declared = std::fs::read_to_string(&file).unwrap();
-    declared = declared.replacen("float = \"double\"\n", "float = \"double\"\ntimeout_s = -3\n", 1);
+    declared = declared.replacen(
+        "float = \"double\"\n",
+        "float = \"double\"\ntimeout_s = -3\n",
+        1,
+    );
     std::fs::write(&file, declared).unwrap();
-    let refused = sans_with(&file, &["run", "--impl", "exec:leave", "--mission", m, "--out", out.to_str().unwrap()]);
-    assert!(refused.status.code() == Some(2) && text(&refused).contains("timeout_s: expected seconds above 0"), "{}", text(&refused));
-    let left: Vec<_> = std::fs::read_dir(scratch.path()).unwrap().flatten().map(|e| e.file_name()).collect();
+    let refused = sans_with(
+        &file,
+        &[
+            "run",
+            "--impl",
+            "exec:leave",
+            "--mission",
+            m,
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(
+        refused.status.code() == Some(2)
+            && text(&refused).contains("timeout_s: expected seconds above 0"),
+        "{}",
+        text(&refused)
+    );
+    let left: Vec<_> = std::fs::read_dir(scratch.path())
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
     assert!(left.is_empty(), "no scratch folder left: {left:?}");
 }
 
@@ -278,26 +615,58 @@ fn an_outside_program_runs_under_limits_and_leaves_nothing_behind() {
 fn an_interrupted_command_stops_its_programs_and_removes_what_it_staged() {
     let dir = tempfile::tempdir().unwrap();
     let marker = format!("302.{}", std::process::id());
-    let file = declare(dir.path(), &[("hang", &format!("sleep {marker}\n"), "clean", "new", "double")]);
+    let file = declare(
+        dir.path(),
+        &[(
+            "hang",
+            &format!("sleep {marker}\n"),
+            "clean",
+            "new",
+            "double",
+        )],
+    );
     let fixtures = common::fixture_dir();
     let report = dir.path().join("report");
     for (signal, code) in [("TERM", 143), ("INT", 130)] {
         let mut child = sans()
             .arg("--implementations")
             .arg(&file)
-            .args(["check", "--no-plots", "--impl", "exec:hang", "--fixtures", fixtures.to_str().unwrap(), "--report", report.to_str().unwrap()])
+            .args([
+                "check",
+                "--no-plots",
+                "--impl",
+                "exec:hang",
+                "--fixtures",
+                fixtures.to_str().unwrap(),
+                "--report",
+                report.to_str().unwrap(),
+            ])
             .stdout(std::process::Stdio::null())
             .stderr(std::process::Stdio::null())
             .spawn()
             .unwrap();
         let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
         while !alive(&marker) {
-            assert!(std::time::Instant::now() < deadline, "the program never started");
+            assert!(
+                std::time::Instant::now() < deadline,
+                "the program never started"
+            );
             std::thread::sleep(std::time::Duration::from_millis(20));
         }
-        let staged = || std::fs::read_dir(dir.path()).unwrap().flatten().filter(|e| e.file_name().to_string_lossy().starts_with(".sans-tmp-")).count();
+        let staged = || {
+            std::fs::read_dir(dir.path())
+                .unwrap()
+                .flatten()
+                .filter(|e| e.file_name().to_string_lossy().starts_with(".sans-tmp-"))
+                .count()
+        };
         assert_eq!(staged(), 1, "the report is being staged");
-        assert!(std::process::Command::new("kill").arg(format!("-{signal}")).arg(child.id().to_string()).status().unwrap().success());
+        assert!(std::process::Command::new("kill")
+            .arg(format!("-{signal}"))
+            .arg(child.id().to_string())
+            .status()
+            .unwrap()
+            .success());
         let status = child.wait().unwrap();
         assert_eq!(status.code(), Some(code), "SIG{signal}");
         assert_eq!(staged(), 0, "SIG{signal}: the staged report was removed");

@@ -15,7 +15,10 @@ use sans_oracle::io::mission::read_mission;
 
 fn output(args: &[&str]) -> (i32, String) {
     let out = sans().args(args).output().unwrap();
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn trials() -> Option<PathBuf> {
@@ -23,7 +26,13 @@ fn trials() -> Option<PathBuf> {
     dir.join("imu.csv").exists().then_some(dir)
 }
 
-const FILES: [&str; 5] = ["imu.csv", "can_speed.csv", "magnetometer.csv", "gnss_ublox.csv", "global_pose.csv"];
+const FILES: [&str; 5] = [
+    "imu.csv",
+    "can_speed.csv",
+    "magnetometer.csv",
+    "gnss_ublox.csv",
+    "global_pose.csv",
+];
 
 #[test]
 fn the_real_recording_runs_through_every_implementation() {
@@ -54,18 +63,45 @@ fn the_real_recording_runs_through_every_implementation() {
     assert!(manifest.mapping.as_deref().unwrap().contains("[gps]"));
     assert!(manifest.licence.as_deref().unwrap().contains("MIT"));
     let mission = read_mission(&fixture.join("mission.csv")).unwrap();
-    assert!(mission.records.len() > 550, "{} records", mission.records.len());
+    assert!(
+        mission.records.len() > 550,
+        "{} records",
+        mission.records.len()
+    );
     // Fixes only inside the declared windows, once a second.
-    let fixes: Vec<f64> = mission.records.iter().filter(|r| r.gps_fix()).map(|r| r.time()).collect();
-    assert!(fixes.iter().all(|t| *t < 10.0 || (30.0..35.0).contains(t)), "{fixes:?}");
+    let fixes: Vec<f64> = mission
+        .records
+        .iter()
+        .filter(|r| r.gps_fix())
+        .map(|r| r.time())
+        .collect();
+    assert!(
+        fixes.iter().all(|t| *t < 10.0 || (30.0..35.0).contains(t)),
+        "{fixes:?}"
+    );
     // Once a second in [0, 10) and [30, 35), except t = 0: the first u-blox fix comes 45 ms
     // after the streams' common start, so there is no GPS position to use yet.
     assert_eq!(fixes.len(), 14, "{fixes:?}");
     assert!(!fixes.contains(&0.0));
     // Every implementation runs, every claimed agreement holds, every wrong filter is caught.
-    let truth = sans_oracle::io::truth::Truth::of_fixture(&fixture.join("fixture.toml"), &manifest, &mission).unwrap();
-    assert!(matches!(truth.source, sans_oracle::io::truth::TruthSource::File(_)), "errors against truth.csv, not the GPS");
-    let result = check_mission(&manifest.name, &fixture.join("fixture.toml"), &mission, truth, &sans_oracle::judge::check::pairs_to_check(&[]).unwrap()).unwrap();
+    let truth = sans_oracle::io::truth::Truth::of_fixture(
+        &fixture.join("fixture.toml"),
+        &manifest,
+        &mission,
+    )
+    .unwrap();
+    assert!(
+        matches!(truth.source, sans_oracle::io::truth::TruthSource::File(_)),
+        "errors against truth.csv, not the GPS"
+    );
+    let result = check_mission(
+        &manifest.name,
+        &fixture.join("fixture.toml"),
+        &mission,
+        truth,
+        &sans_oracle::judge::check::pairs_to_check(&[]).unwrap(),
+    )
+    .unwrap();
     for p in &result.pairs {
         assert!(p.agrees(), "{} vs {}: {:?}", p.a, p.b, p.outcome);
     }
@@ -77,31 +113,87 @@ fn the_real_recording_runs_through_every_implementation() {
     // Other spans of the same recording (start_s/end_s): each imports or is refused clearly,
     // never a panic (12 of 154 spans once hit a sample time one rounding step past the data).
     let mapping_text = std::fs::read_to_string(&mapping).unwrap();
-    let first_line = std::fs::read_to_string(trials.join("imu.csv")).unwrap().lines().nth(1).unwrap().to_string();
-    let header = std::fs::read_to_string(trials.join("imu.csv")).unwrap().lines().next().unwrap().to_string();
-    let column = header.split(',').position(|h| h == "t_boot_s").expect("the clock column");
+    let first_line = std::fs::read_to_string(trials.join("imu.csv"))
+        .unwrap()
+        .lines()
+        .nth(1)
+        .unwrap()
+        .to_string();
+    let header = std::fs::read_to_string(trials.join("imu.csv"))
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap()
+        .to_string();
+    let column = header
+        .split(',')
+        .position(|h| h == "t_boot_s")
+        .expect("the clock column");
     let t0: f64 = first_line.split(',').nth(column).unwrap().parse().unwrap();
-    for (k, (from, length)) in [(0.0, 3.0), (2.5, 7.3), (5.05, 10.05), (11.0, 20.0), (17.3, 1.7), (29.9, 13.33), (40.0, 15.0), (44.44, 9.99)].into_iter().enumerate() {
+    for (k, (from, length)) in [
+        (0.0, 3.0),
+        (2.5, 7.3),
+        (5.05, 10.05),
+        (11.0, 20.0),
+        (17.3, 1.7),
+        (29.9, 13.33),
+        (40.0, 15.0),
+        (44.44, 9.99),
+    ]
+    .into_iter()
+    .enumerate()
+    {
         let text = mapping_text
-            .replace("max_gap_s = 0.5", &format!("max_gap_s = 0.5\nstart_s = {}\nend_s = {}", t0 + from, t0 + from + length))
-            .replace("windows = [[0.0, 10.0], [30.0, 35.0]]", "windows = [[0.0, 100.0]]");
+            .replace(
+                "max_gap_s = 0.5",
+                &format!(
+                    "max_gap_s = 0.5\nstart_s = {}\nend_s = {}",
+                    t0 + from,
+                    t0 + from + length
+                ),
+            )
+            .replace(
+                "windows = [[0.0, 10.0], [30.0, 35.0]]",
+                "windows = [[0.0, 100.0]]",
+            );
         let span = dir.path().join(format!("span{k}.toml"));
         std::fs::write(&span, text).unwrap();
-        let mut args =
-            vec!["fixture".to_string(), "add".into(), "--name".into(), format!("span{k}"), "--mapping".into(), span.display().to_string(), "--fixtures".into(), dir.path().display().to_string()];
+        let mut args = vec![
+            "fixture".to_string(),
+            "add".into(),
+            "--name".into(),
+            format!("span{k}"),
+            "--mapping".into(),
+            span.display().to_string(),
+            "--fixtures".into(),
+            dir.path().display().to_string(),
+        ];
         args.extend(FILES.iter().map(|f| trials.join(f).display().to_string()));
         let (code, err) = output(&args.iter().map(String::as_str).collect::<Vec<_>>());
-        assert!(code == 0 || code == 2, "span {from} + {length} s: exit {code}: {err}");
+        assert!(
+            code == 0 || code == 2,
+            "span {from} + {length} s: exit {code}: {err}"
+        );
         if code == 0 {
-            let m = read_mission(&dir.path().join(format!("recorded/span{k}/mission.csv"))).unwrap();
+            let m =
+                read_mission(&dir.path().join(format!("recorded/span{k}/mission.csv"))).unwrap();
             // The streams may start a little after start_s (the span is their common part).
             let most = (length * 10.0 + 1e-6).floor() as usize + 1;
-            assert!(m.records.len() <= most && m.records.len() + 10 >= most, "span {from} + {length} s: {} records", m.records.len());
+            assert!(
+                m.records.len() <= most && m.records.len() + 10 >= most,
+                "span {from} + {length} s: {} records",
+                m.records.len()
+            );
         }
     }
-    let mean_heading = mission.records.iter().map(|r| r.wide[7]).sum::<f64>() / mission.records.len() as f64;
+    let mean_heading =
+        mission.records.iter().map(|r| r.wide[7]).sum::<f64>() / mission.records.len() as f64;
     eprintln!("comma2k19-example1: mean magnetometer heading {:.1}° (the reference pose's course is about 2°)", mean_heading.to_degrees());
-    assert!((55.0..=70.0).contains(&mean_heading.to_degrees()), "mean heading {:.1}°", mean_heading.to_degrees());
+    assert!(
+        (55.0..=70.0).contains(&mean_heading.to_degrees()),
+        "mean heading {:.1}°",
+        mean_heading.to_degrees()
+    );
     // Position error against the reference pose in the dead-reckoning windows.
     let truth = sans_oracle::io::truth::read_truth(&fixture.join("truth.csv")).unwrap();
     assert_eq!(truth.len(), mission.records.len());
@@ -109,15 +201,28 @@ fn the_real_recording_runs_through_every_implementation() {
     for id in sans_oracle::registry::ids() {
         let run = common::run(id, &mission, "");
         let error = |t0: f64, t1: f64| {
-            run.states.rows.iter().zip(&truth).filter(|(_, (t, _, _))| (t0..t1).contains(t)).map(|(r, (_, n, e))| (r.values[1].unwrap() - n).hypot(r.values[2].unwrap() - e)).fold(0.0f64, f64::max)
+            run.states
+                .rows
+                .iter()
+                .zip(&truth)
+                .filter(|(_, (t, _, _))| (t0..t1).contains(t))
+                .map(|(r, (_, n, e))| (r.values[1].unwrap() - n).hypot(r.values[2].unwrap() - e))
+                .fold(0.0f64, f64::max)
         };
         let (a, b) = (error(10.0, 30.0), error(35.0, 1e9));
         eprintln!("  {id:<14} max {a:>9.1} ft (10–30 s)  max {b:>9.1} ft (35 s–end)");
         // The bands docs/guide/trial-data.md states (measured 2026-12-15, about ±25 %): the windscreen
         // magnetometer's 60° heading error dominates; the original variant, whose current is
         // inside the velocity loop, drifts further after the second window.
-        let (first, second) = if id.contains("-new") { (100.0..=180.0, 150.0..=250.0) } else { (120.0..=280.0, 300.0..=600.0) };
-        assert!(first.contains(&a) && second.contains(&b), "{id}: {a:.1} ft (10–30 s), {b:.1} ft (35 s–end) outside {first:?}, {second:?}");
+        let (first, second) = if id.contains("-new") {
+            (100.0..=180.0, 150.0..=250.0)
+        } else {
+            (120.0..=280.0, 300.0..=600.0)
+        };
+        assert!(
+            first.contains(&a) && second.contains(&b),
+            "{id}: {a:.1} ft (10–30 s), {b:.1} ft (35 s–end) outside {first:?}, {second:?}"
+        );
     }
 }
 
@@ -129,7 +234,15 @@ fn tiny(dir: &Path, n: usize, edit: impl Fn(usize, &mut Vec<String>)) -> Vec<Pat
     let mut compass = String::from("t,yaw\n");
     for k in 0..n {
         let t = k as f64 * 0.01;
-        let mut row = vec![format!("{t}"), "0.1".into(), "0".into(), "-9.8".into(), "0".into(), "0".into(), "0.01".into()];
+        let mut row = vec![
+            format!("{t}"),
+            "0.1".into(),
+            "0".into(),
+            "-9.8".into(),
+            "0".into(),
+            "0".into(),
+            "0.01".into(),
+        ];
         edit(k, &mut row);
         imu += &(row.join(",") + "\n");
         speed += &format!("{t},2.0\n");
@@ -138,7 +251,12 @@ fn tiny(dir: &Path, n: usize, edit: impl Fn(usize, &mut Vec<String>)) -> Vec<Pat
             gps += &format!("{t},{},{}\n", 37.0 + k as f64 * 1e-7, -122.0);
         }
     }
-    let files = [("imu.csv", imu), ("speed.csv", speed), ("gps.csv", gps), ("compass.csv", compass)];
+    let files = [
+        ("imu.csv", imu),
+        ("speed.csv", speed),
+        ("gps.csv", gps),
+        ("compass.csv", compass),
+    ];
     common::write_files(dir, &files)
 }
 
@@ -179,8 +297,16 @@ fn add(dir: &Path, mapping: &str, sources: &[PathBuf], extra: &[&str]) -> (i32, 
     let mapping_path = dir.join("map.toml");
     std::fs::write(&mapping_path, mapping).unwrap();
     let fixtures = dir.join("fixtures");
-    let mut args: Vec<String> =
-        vec!["fixture".into(), "add".into(), "--name".into(), "tiny".into(), "--mapping".into(), mapping_path.display().to_string(), "--fixtures".into(), fixtures.display().to_string()];
+    let mut args: Vec<String> = vec![
+        "fixture".into(),
+        "add".into(),
+        "--name".into(),
+        "tiny".into(),
+        "--mapping".into(),
+        mapping_path.display().to_string(),
+        "--fixtures".into(),
+        fixtures.display().to_string(),
+    ];
     args.extend(extra.iter().map(|s| s.to_string()));
     args.extend(sources.iter().map(|p| p.display().to_string()));
     output(&args.iter().map(String::as_str).collect::<Vec<_>>())
@@ -200,9 +326,16 @@ fn fixture_add_converts_units_and_unwraps_the_heading() {
     assert_abs_diff_eq!(r.wide[1], 0.1 / 0.3048, epsilon = 1e-9);
     // The compass crosses north (350° + 0.2°/sample): unwrapped, continuous, above 2π.
     let headings: Vec<f64> = mission.records.iter().map(|r| r.wide[7]).collect();
-    assert!(headings.windows(2).all(|w| (w[1] - w[0]).abs() < 0.1), "{headings:?}");
+    assert!(
+        headings.windows(2).all(|w| (w[1] - w[0]).abs() < 0.1),
+        "{headings:?}"
+    );
     assert!(headings.last().unwrap() > &std::f64::consts::TAU);
-    assert!(mission.records.iter().filter(|r| r.gps_fix()).all(|r| r.time() < 2.0));
+    assert!(mission
+        .records
+        .iter()
+        .filter(|r| r.gps_fix())
+        .all(|r| r.time() < 2.0));
     // Never overwritten without --force.
     let (code, err) = add(dir.path(), TINY_MAPPING, &sources, &[]);
     assert_eq!(code, 2);
@@ -216,11 +349,34 @@ fn fixture_add_validates_before_writing() {
     let dir = tempfile::tempdir().unwrap();
     let good = tiny(dir.path(), 400, |_, _| {});
     let cases: Vec<(String, Vec<PathBuf>, &str)> = vec![
-        (TINY_MAPPING.replace(r#"columns = ["ax", "ay", "az"]"#, r#"columns = ["ax", "ay", "accel_z"]"#), good.clone(), "imu.csv:1: column `accel_z` is missing"),
-        (TINY_MAPPING.replace(r#"unit = "knots""#, r#"unit = "furlongs/fortnight""#), good.clone(), "speed unit `furlongs/fortnight` is not known"),
-        (TINY_MAPPING.replace(r#"file = "gps.csv""#, r#"file = "../gps.csv""#), good.clone(), "must be the plain name"),
-        (TINY_MAPPING.replace(r#"file = "gps.csv""#, r#"file = "other.csv""#), good.clone(), "is not among the sources"),
-        (TINY_MAPPING.replace(r#"frame = "forward-right-down""#, r#"frame = "up-down""#), good.clone(), "frame `up-down` is not known"),
+        (
+            TINY_MAPPING.replace(
+                r#"columns = ["ax", "ay", "az"]"#,
+                r#"columns = ["ax", "ay", "accel_z"]"#,
+            ),
+            good.clone(),
+            "imu.csv:1: column `accel_z` is missing",
+        ),
+        (
+            TINY_MAPPING.replace(r#"unit = "knots""#, r#"unit = "furlongs/fortnight""#),
+            good.clone(),
+            "speed unit `furlongs/fortnight` is not known",
+        ),
+        (
+            TINY_MAPPING.replace(r#"file = "gps.csv""#, r#"file = "../gps.csv""#),
+            good.clone(),
+            "must be the plain name",
+        ),
+        (
+            TINY_MAPPING.replace(r#"file = "gps.csv""#, r#"file = "other.csv""#),
+            good.clone(),
+            "is not among the sources",
+        ),
+        (
+            TINY_MAPPING.replace(r#"frame = "forward-right-down""#, r#"frame = "up-down""#),
+            good.clone(),
+            "frame `up-down` is not known",
+        ),
     ];
     for (mapping, sources, message) in cases {
         let (code, err) = add(dir.path(), &mapping, &sources, &[]);
@@ -276,24 +432,49 @@ fn fixture_add_validates_before_writing() {
         let (code, err) = add(sub.path(), TINY_MAPPING, &sources, &[]);
         assert_eq!(code, 2, "{message}: {err}");
         assert!(err.contains(message), "expected `{message}` in {err}");
-        assert!(!sub.path().join("fixtures").exists(), "nothing written on error");
+        assert!(
+            !sub.path().join("fixtures").exists(),
+            "nothing written on error"
+        );
     }
     // Latitude out of range.
     let sub = tempfile::tempdir().unwrap();
     let sources = tiny(sub.path(), 400, |_, _| {});
-    let gps = std::fs::read_to_string(&sources[2]).unwrap().replacen("\n0,37,", "\n0,97,", 1);
+    let gps = std::fs::read_to_string(&sources[2])
+        .unwrap()
+        .replacen("\n0,37,", "\n0,97,", 1);
     std::fs::write(&sources[2], gps).unwrap();
     let (code, err) = add(sub.path(), TINY_MAPPING, &sources, &[]);
     assert_eq!(code, 2);
-    assert!(err.contains("gps.csv:2: latitude/longitude (97, -122) out of range"), "{err}");
-    let (code, err) = output(&["fixture", "add", "--name", "../escape", "--mapping", "m.toml", "x.csv"]);
+    assert!(
+        err.contains("gps.csv:2: latitude/longitude (97, -122) out of range"),
+        "{err}"
+    );
+    let (code, err) = output(&[
+        "fixture",
+        "add",
+        "--name",
+        "../escape",
+        "--mapping",
+        "m.toml",
+        "x.csv",
+    ]);
     assert_eq!(code, 2);
     assert!(err.contains("plain folder name"), "{err}");
 }
 
 /// Every file of a folder, by name, with its bytes.
 fn snapshot_folder(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut out: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap()).map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())).collect();
+    let mut out: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap())
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
     out.sort();
     out
 }
@@ -308,22 +489,63 @@ fn fixture_add_failure_paths_keep_the_old_fixture_and_never_panic() {
     let before = snapshot_folder(&fixture);
     // --force with a mapping that fails leaves the old fixture byte for byte; so do a NaN
     // declination or origin, an origin out of range, and two sources with one file name.
-    let nan_declination = TINY_MAPPING.replace("convention = \"compass\"", "convention = \"compass\"\ndeclination_deg = nan");
-    let nan_origin = TINY_MAPPING.replace("unit = \"deg\"\nwindows", "unit = \"deg\"\norigin = [nan, nan]\nwindows");
-    let far_origin = TINY_MAPPING.replace("unit = \"deg\"\nwindows", "unit = \"deg\"\norigin = [95.0, 0.0]\nwindows");
+    let nan_declination = TINY_MAPPING.replace(
+        "convention = \"compass\"",
+        "convention = \"compass\"\ndeclination_deg = nan",
+    );
+    let nan_origin = TINY_MAPPING.replace(
+        "unit = \"deg\"\nwindows",
+        "unit = \"deg\"\norigin = [nan, nan]\nwindows",
+    );
+    let far_origin = TINY_MAPPING.replace(
+        "unit = \"deg\"\nwindows",
+        "unit = \"deg\"\norigin = [95.0, 0.0]\nwindows",
+    );
     let cases: Vec<(String, Vec<PathBuf>, &str)> = vec![
-        (TINY_MAPPING.replace("unit = \"knots\"", "unit = \"parsecs\""), sources.clone(), "speed unit `parsecs` is not known"),
-        (nan_declination, sources.clone(), "declination_deg and offset_deg must be finite"),
-        (nan_origin, sources.clone(), "gps.origin must be two finite numbers"),
-        (far_origin, sources.clone(), "gps.origin [95, 0] is out of range"),
-        (TINY_MAPPING.to_string(), [sources.clone(), vec![dir.path().join("fixtures/recorded/tiny/../../../imu.csv")]].concat(), "two sources are named `imu.csv`"),
-        (TINY_MAPPING.to_string(), [sources.clone(), vec![fixture.join("mission.csv")]].concat(), "refusing to overwrite an input"),
+        (
+            TINY_MAPPING.replace("unit = \"knots\"", "unit = \"parsecs\""),
+            sources.clone(),
+            "speed unit `parsecs` is not known",
+        ),
+        (
+            nan_declination,
+            sources.clone(),
+            "declination_deg and offset_deg must be finite",
+        ),
+        (
+            nan_origin,
+            sources.clone(),
+            "gps.origin must be two finite numbers",
+        ),
+        (
+            far_origin,
+            sources.clone(),
+            "gps.origin [95, 0] is out of range",
+        ),
+        (
+            TINY_MAPPING.to_string(),
+            [
+                sources.clone(),
+                vec![dir.path().join("fixtures/recorded/tiny/../../../imu.csv")],
+            ]
+            .concat(),
+            "two sources are named `imu.csv`",
+        ),
+        (
+            TINY_MAPPING.to_string(),
+            [sources.clone(), vec![fixture.join("mission.csv")]].concat(),
+            "refusing to overwrite an input",
+        ),
     ];
     for (mapping, sources, message) in cases {
         let (code, err) = add(dir.path(), &mapping, &sources, &["--force"]);
         assert_eq!(code, 2, "{message}: {err}");
         assert!(err.contains(message), "expected `{message}` in {err}");
-        assert_eq!(snapshot_folder(&fixture), before, "{message}: the old fixture is unchanged");
+        assert_eq!(
+            snapshot_folder(&fixture),
+            before,
+            "{message}: the old fixture is unchanged"
+        );
     }
     // Every stream ends at 1.7 s from a clock at 0 (the last sample time was one rounding
     // step past the data and panicked): imported, or a clear error, never a panic.
@@ -331,12 +553,24 @@ fn fixture_add_failure_paths_keep_the_old_fixture_and_never_panic() {
     let short = tiny(sub.path(), 171, |_, _| {});
     let (code, err) = add(sub.path(), TINY_MAPPING, &short, &[]);
     assert_eq!(code, 0, "{err}");
-    assert_eq!(read_mission(&sub.path().join("fixtures/recorded/tiny/mission.csv")).unwrap().records.len(), 18, "0.0 … 1.7 s at 10 Hz");
+    assert_eq!(
+        read_mission(&sub.path().join("fixtures/recorded/tiny/mission.csv"))
+            .unwrap()
+            .records
+            .len(),
+        18,
+        "0.0 … 1.7 s at 10 Hz"
+    );
     // A file name with two dots is a plain name, not a path.
     let named = sub.path().join("can..speed.csv");
     std::fs::copy(&short[1], &named).unwrap();
     let mapping = TINY_MAPPING.replace("file = \"speed.csv\"", "file = \"can..speed.csv\"");
-    let (code, err) = add(sub.path(), &mapping, &[short.clone(), vec![named]].concat(), &["--force"]);
+    let (code, err) = add(
+        sub.path(),
+        &mapping,
+        &[short.clone(), vec![named]].concat(),
+        &["--force"],
+    );
     assert_eq!(code, 0, "{err}");
 }
 
@@ -357,20 +591,50 @@ fn a_truth_from_the_gps_file_obeys_the_gps_validity_rules() {
     lines.insert(1, "-0.05,0,0,0".into());
     std::fs::write(&sources[2], lines.join("\n") + "\n").unwrap();
     let truth = "[truth]\nfile = \"gps.csv\"\nkind = \"latlon\"\ncolumns = [\"lat\", \"lon\"]\nunit = \"deg\"\nmax_gap_s = 5.0\nvalid_range = [-180.0, 180.0]\n";
-    let mapping = TINY_MAPPING.replace("windows = [[0.0, 2.0]]", "windows = [[0.0, 2.0]]\nstatus_column = \"status\"\nstatus_min = 3") + truth;
+    let mapping = TINY_MAPPING.replace(
+        "windows = [[0.0, 2.0]]",
+        "windows = [[0.0, 2.0]]\nstatus_column = \"status\"\nstatus_min = 3",
+    ) + truth;
     let (code, err) = add(dir.path(), &mapping, &sources, &[]);
     assert_eq!(code, 0, "{err}");
-    let written = std::fs::read_to_string(dir.path().join("fixtures/recorded/tiny/truth.csv")).unwrap();
-    let north: Vec<f64> = written.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
-    assert!(north.iter().all(|n| n.abs() < 100.0), "the truth stays near the track: {:?}", &north[..3]);
+    let written =
+        std::fs::read_to_string(dir.path().join("fixtures/recorded/tiny/truth.csv")).unwrap();
+    let north: Vec<f64> = written
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        north.iter().all(|n| n.abs() < 100.0),
+        "the truth stays near the track: {:?}",
+        &north[..3]
+    );
     // Without the status rule the GPS stream refuses the placeholder, naming its line (2).
-    let (code, err) = add(dir.path(), &(TINY_MAPPING.to_string() + truth), &sources, &["--force"]);
+    let (code, err) = add(
+        dir.path(),
+        &(TINY_MAPPING.to_string() + truth),
+        &sources,
+        &["--force"],
+    );
     assert_eq!(code, 2);
-    assert!(err.contains("gps.csv:2: a fix at latitude 0, longitude 0"), "{err}");
+    assert!(
+        err.contains("gps.csv:2: a fix at latitude 0, longitude 0"),
+        "{err}"
+    );
     // A gap in the truth longer than its own max_gap_s is named with the line after it.
-    let gappy: Vec<String> = lines.iter().enumerate().filter(|(k, _)| !(5..=30).contains(k)).map(|(_, l)| l.clone()).collect();
+    let gappy: Vec<String> = lines
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| !(5..=30).contains(k))
+        .map(|(_, l)| l.clone())
+        .collect();
     std::fs::write(&sources[2], gappy.join("\n") + "\n").unwrap();
-    let (code, err) = add(dir.path(), &mapping.replace("max_gap_s = 5.0", "max_gap_s = 1.0"), &sources, &["--force"]);
+    let (code, err) = add(
+        dir.path(),
+        &mapping.replace("max_gap_s = 5.0", "max_gap_s = 1.0"),
+        &sources,
+        &["--force"],
+    );
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("gps.csv:6: column `lat`: a gap of"), "{err}");
 }
@@ -386,7 +650,10 @@ fn recording_errors_name_the_files_own_line() {
     std::fs::write(&sources[2], lines.join("\n") + "\n").unwrap();
     let (code, err) = add(dir.path(), TINY_MAPPING, &sources, &[]);
     assert_eq!(code, 2);
-    assert!(err.contains("gps.csv:3: column `lat`: expected a finite number, found `x`"), "{err}");
+    assert!(
+        err.contains("gps.csv:3: column `lat`: expected a finite number, found `x`"),
+        "{err}"
+    );
 }
 
 /// Issue 31's smaller mapping cases: each error names the mapping file (or the data file)
@@ -396,7 +663,11 @@ fn mapping_values_that_cannot_work_are_named_with_their_key() {
     let dir = tempfile::tempdir().unwrap();
     let sources = tiny(dir.path(), 400, |_, _| {});
     let gps_section = TINY_MAPPING.find("[gps]").unwrap();
-    let degrees_as_1e7 = format!("{}{}", &TINY_MAPPING[..gps_section], TINY_MAPPING[gps_section..].replacen("unit = \"deg\"", "unit = \"1e-7deg\"", 1));
+    let degrees_as_1e7 = format!(
+        "{}{}",
+        &TINY_MAPPING[..gps_section],
+        TINY_MAPPING[gps_section..].replacen("unit = \"deg\"", "unit = \"1e-7deg\"", 1)
+    );
     for (mapping, expected) in [
         (TINY_MAPPING.replace("licence = \"CC0\"", "licence = \"CC0\"\nrate_hz = 1e-9"), "map.toml: rate_hz = 0.000000001: the common span"),
         (TINY_MAPPING.replace("windows = [[0.0, 2.0]]", "windows = [[0.0, 2.0]]\nhdop_column = \"lat\"\nhdop_max = -1"), "map.toml: [gps] hdop_max = -1: expected a finite number ≥ 0"),
@@ -422,16 +693,30 @@ fn fixture_add_replaces_only_an_imported_fixture_and_refuses_endless_sources() {
     for force in [&[][..], &["--force"][..]] {
         let (code, err) = add(dir.path(), TINY_MAPPING, &sources, force);
         assert_eq!(code, 2, "{force:?}: {err}");
-        assert!(err.contains("is not a fixture `sans fixture add` made"), "{err}");
-        assert_eq!(std::fs::read_to_string(place.join("mission.csv")).unwrap(), "my own mission");
+        assert!(
+            err.contains("is not a fixture `sans fixture add` made"),
+            "{err}"
+        );
+        assert_eq!(
+            std::fs::read_to_string(place.join("mission.csv")).unwrap(),
+            "my own mission"
+        );
     }
     #[cfg(target_os = "linux")]
     {
         let other = tempfile::tempdir().unwrap();
         let started = std::time::Instant::now();
-        let (code, err) = add(other.path(), TINY_MAPPING, &[sources.clone(), vec![PathBuf::from("/dev/zero")]].concat(), &[]);
+        let (code, err) = add(
+            other.path(),
+            TINY_MAPPING,
+            &[sources.clone(), vec![PathBuf::from("/dev/zero")]].concat(),
+            &[],
+        );
         assert_eq!(code, 2, "{err}");
-        assert!(err.contains("/dev/zero: byte 1 is NUL: expected a text file"), "{err}");
+        assert!(
+            err.contains("/dev/zero: byte 1 is NUL: expected a text file"),
+            "{err}"
+        );
         assert!(started.elapsed() < std::time::Duration::from_secs(30));
     }
 }

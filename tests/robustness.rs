@@ -9,19 +9,46 @@ use proptest::prelude::*;
 use sans_oracle::robustness;
 
 /// Tokens a hostile or broken recorder writes.
-const HOSTILE: [&str; 16] = ["", "nan", "-inf", "1e39", "-1e308", "1e308", "0x10", "\u{feff}0", "1\u{0}", "٣", "1,5", "  ", "1e-400", "99999999999999999999999", "\"", "-0"];
+const HOSTILE: [&str; 16] = [
+    "",
+    "nan",
+    "-inf",
+    "1e39",
+    "-1e308",
+    "1e308",
+    "0x10",
+    "\u{feff}0",
+    "1\u{0}",
+    "٣",
+    "1,5",
+    "  ",
+    "1e-400",
+    "99999999999999999999999",
+    "\"",
+    "-0",
+];
 
 fn cases() -> u32 {
-    std::env::var("SANS_PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(150)
+    std::env::var("SANS_PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(150)
 }
 
 #[derive(Debug, Clone)]
 enum Edit {
-    Token { line: usize, token: usize, by: usize },
+    Token {
+        line: usize,
+        token: usize,
+        by: usize,
+    },
     DropLine(usize),
     DoubleLine(usize),
     Cut(usize),
-    Insert { at: usize, bytes: Vec<u8> },
+    Insert {
+        at: usize,
+        bytes: Vec<u8>,
+    },
 }
 
 fn edit() -> impl Strategy<Value = Edit> {
@@ -75,7 +102,12 @@ fn mutate(valid: &str, separator: char, edits: &[Edit]) -> Vec<u8> {
 }
 
 fn head(path: &std::path::Path, lines: usize) -> String {
-    std::fs::read_to_string(path).unwrap().lines().take(lines).map(|l| l.to_string() + "\n").collect()
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .take(lines)
+        .map(|l| l.to_string() + "\n")
+        .collect()
 }
 
 proptest! {
@@ -138,10 +170,25 @@ proptest! {
 #[test]
 fn the_unmutated_inputs_are_valid() {
     // The mutations start from inputs that read: a failing mutation is the mutation's doing.
-    let dat = head(&common::fixture_dir().join("thesis/calm-noisy/mission.dat"), 40);
-    assert_eq!(sans_oracle::io::mission::read_mission_from(std::path::Path::new("m.dat"), dat.as_bytes()).unwrap().records.len(), 40);
-    assert!(sans_oracle::io::gains::GainOverrides::parse("k1=0.6,k2=0.6,k3=0.5,k4=0.7,kb=0").is_ok());
-    assert!(sans_oracle::io::segments::parse_trajectory(std::path::Path::new("t.csv"), "time,speed,heading_rate,depth,roll_rate\n0,2,0,0,0\n5,2,0.05,3,0\n12,2,0,0,0.1\n20,,,,\n").is_ok());
+    let dat = head(
+        &common::fixture_dir().join("thesis/calm-noisy/mission.dat"),
+        40,
+    );
+    assert_eq!(
+        sans_oracle::io::mission::read_mission_from(std::path::Path::new("m.dat"), dat.as_bytes())
+            .unwrap()
+            .records
+            .len(),
+        40
+    );
+    assert!(
+        sans_oracle::io::gains::GainOverrides::parse("k1=0.6,k2=0.6,k3=0.5,k4=0.7,kb=0").is_ok()
+    );
+    assert!(sans_oracle::io::segments::parse_trajectory(
+        std::path::Path::new("t.csv"),
+        "time,speed,heading_rate,depth,roll_rate\n0,2,0,0,0\n5,2,0.05,3,0\n12,2,0,0,0.1\n20,,,,\n"
+    )
+    .is_ok());
 }
 
 /// Every input a fuzzer ever crashed on (`tests/fuzz-regressions/TARGET/`, copied from
@@ -160,7 +207,9 @@ fn every_fuzz_crash_stays_fixed() {
             Some("sweep_part") => sans_oracle::robustness::sweep_part,
             Some("declarations") => sans_oracle::robustness::declarations,
             Some("sweep_flags") => sans_oracle::robustness::sweep_flags,
-            other => panic!("{other:?}: a folder of tests/fuzz-regressions/ that names no fuzz target"),
+            other => {
+                panic!("{other:?}: a folder of tests/fuzz-regressions/ that names no fuzz target")
+            }
         };
         for input in std::fs::read_dir(&target).unwrap() {
             check(&std::fs::read(input.unwrap().path()).unwrap());
@@ -189,8 +238,23 @@ proptest! {
 fn a_sweep_part() -> String {
     static PART: std::sync::OnceLock<String> = std::sync::OnceLock::new();
     PART.get_or_init(|| {
-        let out = common::sans().args(["sweep", "--impls", "lisp-new,cpp-new", "--grid", "k1=0,0.4;k2=k1", "--out", "-"]).output().unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let out = common::sans()
+            .args([
+                "sweep",
+                "--impls",
+                "lisp-new,cpp-new",
+                "--grid",
+                "k1=0,0.4;k2=k1",
+                "--out",
+                "-",
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         String::from_utf8(out.stdout).unwrap()
     })
     .clone()
@@ -199,6 +263,9 @@ fn a_sweep_part() -> String {
 #[test]
 fn the_unmutated_newer_inputs_are_valid() {
     let part = a_sweep_part();
-    assert!(sans_oracle::studies::sweep::merge(&[("part.csv".into(), part.clone())]).is_ok(), "{part}");
+    assert!(
+        sans_oracle::studies::sweep::merge(&[("part.csv".into(), part.clone())]).is_ok(),
+        "{part}"
+    );
     assert!(sans_oracle::studies::sweep::Grid::parse("k1=0,0.1,0.2;k2=k1;k4=0.7").is_ok());
 }

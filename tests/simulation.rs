@@ -11,7 +11,17 @@ use sans_oracle::io::simulate::{sim_lisp, Current, ThesisNoise};
 use sans_port::robot_kinematics::matrix_inverse;
 
 fn mission() -> Vec<[f32; 16]> {
-    sim_lisp(&thesis_trajectory(), &Current::thesis_calm(), ThesisNoise::None, 0).unwrap().records.iter().map(|r| r.single).collect()
+    sim_lisp(
+        &thesis_trajectory(),
+        &Current::thesis_calm(),
+        ThesisNoise::None,
+        0,
+    )
+    .unwrap()
+    .records
+    .iter()
+    .map(|r| r.single)
+    .collect()
 }
 
 fn at(m: &[[f32; 16]], t: f32) -> [f32; 16] {
@@ -28,12 +38,20 @@ fn thesis_mission_has_the_described_shape() {
     let heading = at(&m, 12.0)[field::HEADING];
     assert_abs_diff_eq!(heading, 1.0, epsilon = 0.01);
     // Depth reaches ≈ 0.5 ft without large overshoot in the first dive.
-    let dive: Vec<f32> = m.iter().filter(|r| (11.0..90.0).contains(&r[field::TIME])).map(|r| r[field::DEPTH]).collect();
+    let dive: Vec<f32> = m
+        .iter()
+        .filter(|r| (11.0..90.0).contains(&r[field::TIME]))
+        .map(|r| r[field::DEPTH])
+        .collect();
     let max = dive.iter().cloned().fold(f32::MIN, f32::max);
     assert!((0.45..0.56).contains(&max), "max depth {max}");
     assert_abs_diff_eq!(at(&m, 85.0)[field::DEPTH], 0.5, epsilon = 0.02);
     // Roll peaks ≈ 0.18 rad near 43 s.
-    let (t_peak, roll_peak) = m.iter().filter(|r| r[field::TIME] < 100.0).map(|r| (r[field::TIME], r[field::ROLL])).fold((0.0, f32::MIN), |a, b| if b.1 > a.1 { b } else { a });
+    let (t_peak, roll_peak) = m
+        .iter()
+        .filter(|r| r[field::TIME] < 100.0)
+        .map(|r| (r[field::TIME], r[field::ROLL]))
+        .fold((0.0, f32::MIN), |a, b| if b.1 > a.1 { b } else { a });
     assert_abs_diff_eq!(roll_peak, 0.18, epsilon = 0.005);
     assert_abs_diff_eq!(t_peak, 43.0, epsilon = 0.2);
     // GPS fixes only while surfaced, once a second, in every surfaced period.
@@ -43,7 +61,10 @@ fn thesis_mission_has_the_described_shape() {
         }
     }
     for window in [(0.0, 11.0), (90.0, 120.0), (190.0, 220.0), (280.0, 300.0)] {
-        let n = m.iter().filter(|r| r[field::GPS_FIX] == 1.0 && (window.0..window.1).contains(&r[field::TIME])).count();
+        let n = m
+            .iter()
+            .filter(|r| r[field::GPS_FIX] == 1.0 && (window.0..window.1).contains(&r[field::TIME]))
+            .count();
         assert!(n >= 9, "{window:?}: {n} fixes");
     }
     assert!(m.iter().all(|r| r.iter().all(|x| x.is_finite())));
@@ -53,14 +74,25 @@ fn thesis_mission_has_the_described_shape() {
 fn matrix_inverse_matches_nalgebra() {
     let cases: Vec<Vec<Vec<f32>>> = vec![
         vec![vec![4.0, 7.0], vec![2.0, 6.0]],
-        vec![vec![0.0, 1.0, 2.0], vec![1.0, 0.0, 3.0], vec![4.0, -3.0, 8.0]],
-        vec![vec![2.0, -1.0, 0.0, 0.5], vec![-1.0, 2.0, -1.0, 0.0], vec![0.0, -1.0, 2.0, 1.0], vec![0.25, 0.0, 1.0, 3.0]],
+        vec![
+            vec![0.0, 1.0, 2.0],
+            vec![1.0, 0.0, 3.0],
+            vec![4.0, -3.0, 8.0],
+        ],
+        vec![
+            vec![2.0, -1.0, 0.0, 0.5],
+            vec![-1.0, 2.0, -1.0, 0.0],
+            vec![0.0, -1.0, 2.0, 1.0],
+            vec![0.25, 0.0, 1.0, 3.0],
+        ],
         vec![vec![5.0]],
     ];
     for m in cases {
         let n = m.len();
         let ours = matrix_inverse(&m).expect("invertible");
-        let theirs = DMatrix::from_fn(n, n, |i, j| m[i][j] as f64).try_inverse().unwrap();
+        let theirs = DMatrix::from_fn(n, n, |i, j| m[i][j] as f64)
+            .try_inverse()
+            .unwrap();
         for i in 0..n {
             for j in 0..n {
                 assert_abs_diff_eq!(ours[i][j] as f64, theirs[(i, j)], epsilon = 1e-5);
@@ -82,7 +114,15 @@ fn the_reference_thesis_noise_model_is_the_lisp_one() {
         0.0
     });
     let model = NoiseModel::thesis(7);
-    let sensors = [model.ax, model.ay, model.az, model.p, model.q, model.r, model.heading];
+    let sensors = [
+        model.ax,
+        model.ay,
+        model.az,
+        model.p,
+        model.q,
+        model.r,
+        model.heading,
+    ];
     assert_eq!(limits.len(), sensors.len());
     for (sensor, limit) in sensors.iter().zip(&limits) {
         // The same decimal: the reference holds it as the nearest f64.
@@ -90,5 +130,13 @@ fn the_reference_thesis_noise_model_is_the_lisp_one() {
         assert_eq!(*sensor, SensorNoise::uniform(half), "limit {limit}");
     }
     let exact = SensorNoise::default();
-    assert_eq!((model.water_speed, model.gps.north, model.gps.east, model.seed), (exact, exact, exact, 7));
+    assert_eq!(
+        (
+            model.water_speed,
+            model.gps.north,
+            model.gps.east,
+            model.seed
+        ),
+        (exact, exact, exact, 7)
+    );
 }

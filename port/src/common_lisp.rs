@@ -91,7 +91,12 @@ mod tests {
     #[test]
     fn asin_outside_the_real_domain_is_an_error_not_nan() {
         assert_eq!(asin(1.0), Ok(std::f32::consts::FRAC_PI_2));
-        assert_eq!(asin(1.0000001), Err(ComplexResult { argument: 1.0000001 }));
+        assert_eq!(
+            asin(1.0000001),
+            Err(ComplexResult {
+                argument: 1.0000001
+            })
+        );
         assert!(asin(f32::NAN).is_err());
     }
 

@@ -26,7 +26,11 @@ pub struct TextIstream<'a> {
 
 impl<'a> TextIstream<'a> {
     pub fn new(text: &'a str) -> Self {
-        TextIstream { rest: text, fail: false, eof: false }
+        TextIstream {
+            rest: text,
+            fail: false,
+            eof: false,
+        }
     }
 
     fn token(&mut self) -> Option<&'a str> {
@@ -87,7 +91,10 @@ impl Istream for TextIstream<'_> {
 
 /// A `double` as `ostream << x` writes it by default: `%g` with precision 6 (shortest of
 /// fixed and scientific, trailing zeros removed), as glibc prints it.
-#[allow(clippy::manual_range_contains, reason = "glibc's %g rule written as its manual states it: X < -4 || X >= P")]
+#[allow(
+    clippy::manual_range_contains,
+    reason = "glibc's %g rule written as its manual states it: X < -4 || X >= P"
+)]
 pub fn format_g(x: f64) -> String {
     const P: i32 = 6;
     if x.is_nan() {
@@ -126,7 +133,10 @@ mod tests {
     use super::*;
 
     #[test]
-    #[allow(clippy::excessive_precision, reason = "the decimals printf was given, as written in the original's output")]
+    #[allow(
+        clippy::excessive_precision,
+        reason = "the decimals printf was given, as written in the original's output"
+    )]
     fn format_g_matches_printf() {
         // Expected strings are what glibc's printf("%g") prints.
         let cases = [

@@ -1,7 +1,10 @@
 //! Port of euler-angle-rigid-body.cl (R. B. McGhee), thesis Appendix B.C: a rigid body moving
 //! in an irrotational medium with a constant linear velocity (current) over a flat earth.
 
-use crate::robot_kinematics::{body_rate_to_euler_rate_matrix, homogeneous_transform, post_multiply, rotation_matrix, scalar_multiply, unit_matrix, vector_add};
+use crate::robot_kinematics::{
+    body_rate_to_euler_rate_matrix, homogeneous_transform, post_multiply, rotation_matrix,
+    scalar_multiply, unit_matrix, vector_add,
+};
 
 /// `(defconstant *gravity* 32.2185)`, a single-float.
 pub const GRAVITY: f32 = 32.2185;
@@ -76,11 +79,24 @@ pub fn initialize(body: &mut RigidBody) {
     body.transformed_node_list = Some(body.node_list.clone());
     body.velocity_growth_rate = Some(update_velocity_growth_rate(body));
     body.posture_rate = Some(earth_velocity(body));
-    body.time_stamp = Some(std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_millis()).unwrap_or(0));
+    body.time_stamp = Some(
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_millis())
+            .unwrap_or(0),
+    );
 }
 
 /// Port of `(defmethod move ((body rigid-body) azimuth elevation roll x y z) ...)`.
-pub fn r#move(body: &mut RigidBody, azimuth: f32, elevation: f32, roll: f32, x: f32, y: f32, z: f32) {
+pub fn r#move(
+    body: &mut RigidBody,
+    azimuth: f32,
+    elevation: f32,
+    roll: f32,
+    x: f32,
+    y: f32,
+    z: f32,
+) {
     body.posture = [x, y, z, roll, elevation, azimuth];
     body.h_matrix = homogeneous_transform(azimuth, elevation, roll, x, y, z);
     transform_node_list(body);
@@ -110,10 +126,15 @@ pub fn update_rigid_body(body: &mut RigidBody) {
 ///
 /// QUIRK(RB1): each gravity line is printed with one `)` too many; the port reads gravity as
 /// the fourth addend of each sum (INTERPRETATION.md RB1a-d).
-#[allow(clippy::neg_multiply, reason = "the LISP's `(* -1 w q)`, kept as written")]
+#[allow(
+    clippy::neg_multiply,
+    reason = "the LISP's `(* -1 w q)`, kept as written"
+)]
 pub fn update_velocity_growth_rate(body: &RigidBody) -> [f32; 6] {
     let [fx, fy, fz, l, m, n] = body.forces_and_torques;
-    let [u, v, w, p, q, r] = body.velocity.expect("update-velocity-growth-rate needs a velocity");
+    let [u, v, w, p, q, r] = body
+        .velocity
+        .expect("update-velocity-growth-rate needs a velocity");
     let [ix, iy, iz] = body.moments_of_inertia;
     let h3 = body.h_matrix[2];
     [
@@ -129,7 +150,9 @@ pub fn update_velocity_growth_rate(body: &RigidBody) -> [f32; 6] {
 /// Port of `(defmethod update-velocity ((body rigid-body) delta-t) ...)`. Euler integration.
 pub fn update_velocity(body: &mut RigidBody, delta_t: f32) {
     let velocity = body.velocity.expect("update-velocity needs a velocity");
-    let growth = body.velocity_growth_rate.expect("update-velocity needs a growth rate");
+    let growth = body
+        .velocity_growth_rate
+        .expect("update-velocity needs a growth rate");
     body.velocity = Some(vector_add(&velocity, &scalar_multiply(delta_t, &growth)));
 }
 
@@ -146,7 +169,11 @@ pub fn update_posture(body: &mut RigidBody, delta_t: f32) {
 pub fn transform_node_list(body: &mut RigidBody) {
     let mut out = body.transformed_node_list.take().unwrap_or_default();
     out.clear();
-    out.extend(body.node_list.iter().map(|node| post_multiply(&body.h_matrix, node)));
+    out.extend(
+        body.node_list
+            .iter()
+            .map(|node| post_multiply(&body.h_matrix, node)),
+    );
     body.transformed_node_list = Some(out);
 }
 
@@ -160,7 +187,8 @@ pub fn earth_velocity(body: &RigidBody) -> [f32; 6] {
     let posture = body.posture;
     let r_matrix = rotation_matrix(posture[5], posture[4], posture[3]);
     let current_vector = [body.medium_north_velocity, body.medium_east_velocity, 0.0];
-    let linear_earth_velocity = vector_add(&current_vector, &post_multiply(&r_matrix, &linear_velocity));
+    let linear_earth_velocity =
+        vector_add(&current_vector, &post_multiply(&r_matrix, &linear_velocity));
     let t_matrix = body_rate_to_euler_rate_matrix(posture[5], posture[4], posture[3]);
     let rotational_earth_velocity = post_multiply(&t_matrix, &rotational_velocity);
     let [a, b, c] = linear_earth_velocity;
@@ -186,7 +214,10 @@ mod tests {
     #[test]
     fn level_body_at_rest_feels_no_net_vertical_acceleration() {
         // Gravity from the H-matrix (+g down) cancels the default force (Fz = -g).
-        let mut body = RigidBody { velocity: Some([0.0; 6]), ..RigidBody::default() };
+        let mut body = RigidBody {
+            velocity: Some([0.0; 6]),
+            ..RigidBody::default()
+        };
         let rate = update_velocity_growth_rate(&body);
         assert_eq!(rate, [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
         body.velocity = Some([2.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
@@ -199,7 +230,11 @@ mod tests {
 
     #[test]
     fn update_velocity_is_one_euler_step() {
-        let mut body = RigidBody { velocity: Some([1.0, 2.0, 3.0, 0.5, 0.25, 0.125]), velocity_growth_rate: Some([10.0, -10.0, 0.0, 1.0, 2.0, -4.0]), ..RigidBody::default() };
+        let mut body = RigidBody {
+            velocity: Some([1.0, 2.0, 3.0, 0.5, 0.25, 0.125]),
+            velocity_growth_rate: Some([10.0, -10.0, 0.0, 1.0, 2.0, -4.0]),
+            ..RigidBody::default()
+        };
         update_velocity(&mut body, 0.5);
         assert_eq!(body.velocity, Some([6.0, -3.0, 3.0, 1.0, 1.25, -1.875]));
     }
@@ -232,8 +267,16 @@ mod tests {
         // The first three by hand: 0.25 − 0.75 + 2 + g·(−sin 0.2), …
         let rate = update_velocity_growth_rate(&body);
         assert!((rate[0] - (1.5 - 32.2185 * (0.2f64).sin() as f32)).abs() < 1e-5);
-        assert!((rate[1] - (1.5 - 0.125 - 3.0 + 32.2185 * ((0.2f64).cos() * (0.1f64).sin()) as f32)).abs() < 1e-5);
-        assert!((rate[2] - (0.25 - 1.0 + 4.0 + 32.2185 * ((0.2f64).cos() * (0.1f64).cos()) as f32)).abs() < 1e-4);
+        assert!(
+            (rate[1] - (1.5 - 0.125 - 3.0 + 32.2185 * ((0.2f64).cos() * (0.1f64).sin()) as f32))
+                .abs()
+                < 1e-5
+        );
+        assert!(
+            (rate[2] - (0.25 - 1.0 + 4.0 + 32.2185 * ((0.2f64).cos() * (0.1f64).cos()) as f32))
+                .abs()
+                < 1e-4
+        );
     }
 
     #[test]

@@ -9,8 +9,13 @@ use std::io::{self, Write};
 
 use crate::common_lisp::{asin, cos, divide, sin, ComplexResult, DivisionByZero};
 use crate::euler_angle_rigid_body::GRAVITY;
-use crate::perfect_autopilot::{add_noise_to_mission_data, execute_mission, initialize_mission, tag_for_gps_fix, write_filtered_data_to_file, write_mission_data_to_file, MissionElement, Segment};
-use crate::robot_kinematics::{body_rate_to_euler_rate_matrix, post_multiply, rotation_matrix, scalar_multiply};
+use crate::perfect_autopilot::{
+    add_noise_to_mission_data, execute_mission, initialize_mission, tag_for_gps_fix,
+    write_filtered_data_to_file, write_mission_data_to_file, MissionElement, Segment,
+};
+use crate::robot_kinematics::{
+    body_rate_to_euler_rate_matrix, post_multiply, rotation_matrix, scalar_multiply,
+};
 
 /// Which `velocity-derivatives` and `update-list` are loaded (the crate's one [`Variant`]).
 pub use crate::Variant;
@@ -59,9 +64,21 @@ pub enum FilterError {
 impl std::fmt::Display for FilterError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            FilterError::ComplexPitch(c) => write!(f, "asin of ax/g = {:?} is complex in Lisp (pitch, angle-derivatives)", c.argument),
-            FilterError::ComplexRoll(c) => write!(f, "asin of ay/(g cos thetae) = {:?} is complex in Lisp (roll, angle-derivatives)", c.argument),
-            FilterError::GpsIntervalZero(d) => write!(f, "gps-reset divides {:?} by a zero time since the last fix (division-by-zero)", d.dividend),
+            FilterError::ComplexPitch(c) => write!(
+                f,
+                "asin of ax/g = {:?} is complex in Lisp (pitch, angle-derivatives)",
+                c.argument
+            ),
+            FilterError::ComplexRoll(c) => write!(
+                f,
+                "asin of ay/(g cos thetae) = {:?} is complex in Lisp (roll, angle-derivatives)",
+                c.argument
+            ),
+            FilterError::GpsIntervalZero(d) => write!(
+                f,
+                "gps-reset divides {:?} by a zero time since the last fix (division-by-zero)",
+                d.dividend
+            ),
         }
     }
 }
@@ -74,7 +91,10 @@ impl std::fmt::Display for FilterError {
 /// QUIRK(L6a): one angle gain serves roll, pitch and heading (three slots, one value).
 /// QUIRK(L11): the heading innovation `(- psi psie)` is not wrapped.
 #[inline]
-pub fn angle_derivatives(filter: &NavigationFilter, measurement_vector: &MissionElement) -> Result<[f32; 3], FilterError> {
+pub fn angle_derivatives(
+    filter: &NavigationFilter,
+    measurement_vector: &MissionElement,
+) -> Result<[f32; 3], FilterError> {
     let ax = measurement_vector[1];
     let ay = measurement_vector[2];
     let _az = measurement_vector[3];
@@ -92,7 +112,11 @@ pub fn angle_derivatives(filter: &NavigationFilter, measurement_vector: &Mission
     let euler_rates = post_multiply(&t_matrix, &[p - pb, q - qb, r - rb]);
     let thetaa = asin(ax / GRAVITY).map_err(FilterError::ComplexPitch)?;
     let phia = -asin(ay / (GRAVITY * cos(thetae))).map_err(FilterError::ComplexRoll)?;
-    Ok([euler_rates[0] + filter.roll_error_gain * (phia - phie), euler_rates[1] + filter.pitch_error_gain * (thetaa - thetae), euler_rates[2] + filter.heading_error_gain * (psi - psie)])
+    Ok([
+        euler_rates[0] + filter.roll_error_gain * (phia - phie),
+        euler_rates[1] + filter.pitch_error_gain * (thetaa - thetae),
+        euler_rates[2] + filter.heading_error_gain * (psi - psie),
+    ])
 }
 
 /// Port of `(defmethod velocity-derivatives ((filter navigation-filter) measurement-vector) ...)`.
@@ -103,7 +127,10 @@ pub fn angle_derivatives(filter: &NavigationFilter, measurement_vector: &Mission
 /// QUIRK(L5): the rotation uses the old attitude estimate (every derivative is evaluated at
 /// the old state before any state is updated).
 #[inline]
-pub fn velocity_derivatives(filter: &NavigationFilter, measurement_vector: &MissionElement) -> [f32; 2] {
+pub fn velocity_derivatives(
+    filter: &NavigationFilter,
+    measurement_vector: &MissionElement,
+) -> [f32; 2] {
     let ax = measurement_vector[1];
     let ay = measurement_vector[2];
     let az = measurement_vector[3];
@@ -121,11 +148,16 @@ pub fn velocity_derivatives(filter: &NavigationFilter, measurement_vector: &Miss
     let linear_acceleration = post_multiply(&r_matrix, &[xa, ya, za]);
     let water_relative_velocity = post_multiply(&r_matrix, &[uw, 0.0, 0.0]);
     match filter.variant {
-        Variant::New => [linear_acceleration[0] + k3 * (water_relative_velocity[0] - xdote), linear_acceleration[1] + k3 * (water_relative_velocity[1] - ydote)],
+        Variant::New => [
+            linear_acceleration[0] + k3 * (water_relative_velocity[0] - xdote),
+            linear_acceleration[1] + k3 * (water_relative_velocity[1] - ydote),
+        ],
         // Chapter III C.2: "the estimated current had to be added".
         Variant::Original => [
-            linear_acceleration[0] + k3 * ((water_relative_velocity[0] + filter.estimated_north_current) - xdote),
-            linear_acceleration[1] + k3 * ((water_relative_velocity[1] + filter.estimated_east_current) - ydote),
+            linear_acceleration[0]
+                + k3 * ((water_relative_velocity[0] + filter.estimated_north_current) - xdote),
+            linear_acceleration[1]
+                + k3 * ((water_relative_velocity[1] + filter.estimated_east_current) - ydote),
         ],
     }
 }
@@ -134,9 +166,16 @@ pub fn velocity_derivatives(filter: &NavigationFilter, measurement_vector: &Miss
 ///
 /// QUIRK(L6c): drives `kb·(p − p̂b)`, i.e. the bias estimate towards the measured rate itself.
 #[inline]
-pub fn rate_bias_derivatives(filter: &NavigationFilter, measurement_vector: &MissionElement) -> [f32; 3] {
+pub fn rate_bias_derivatives(
+    filter: &NavigationFilter,
+    measurement_vector: &MissionElement,
+) -> [f32; 3] {
     let kb = filter.rate_bias_gain;
-    [kb * (measurement_vector[4] - filter.estimated_roll_rate_bias), kb * (measurement_vector[5] - filter.estimated_pitch_rate_bias), kb * (measurement_vector[6] - filter.estimated_yaw_rate_bias)]
+    [
+        kb * (measurement_vector[4] - filter.estimated_roll_rate_bias),
+        kb * (measurement_vector[5] - filter.estimated_pitch_rate_bias),
+        kb * (measurement_vector[6] - filter.estimated_yaw_rate_bias),
+    ]
 }
 
 /// Port of `(defun initialize-filter (angle-error-gain rate-bias-gain current-error-gain
@@ -144,7 +183,14 @@ pub fn rate_bias_derivatives(filter: &NavigationFilter, measurement_vector: &Mis
 ///
 /// QUIRK(L6b): the velocity error gain is hard-coded to .5 here; the thesis's K3 runs must
 /// have edited it (the oracle's overrides do so after this call, as `run_filter.lisp` did).
-pub fn initialize_filter(angle_error_gain: f32, rate_bias_gain: f32, current_error_gain: f32, estimated_north_current: f32, estimated_east_current: f32, variant: Variant) -> NavigationFilter {
+pub fn initialize_filter(
+    angle_error_gain: f32,
+    rate_bias_gain: f32,
+    current_error_gain: f32,
+    estimated_north_current: f32,
+    estimated_east_current: f32,
+    variant: Variant,
+) -> NavigationFilter {
     NavigationFilter {
         time_stamp: 0.0,
         estimated_roll_angle: 0.0,
@@ -178,18 +224,29 @@ pub fn initialize_filter(angle_error_gain: f32, rate_bias_gain: f32, current_err
 /// QUIRK(L15): the filter's `time-stamp` starts at 0, so the first record is integrated over
 /// Δt = its own time (0 on the thesis's missions: it changes nothing).
 #[inline]
-pub fn update_list(filter: &NavigationFilter, measurement_vector: &MissionElement) -> Result<[f32; 11], FilterError> {
+pub fn update_list(
+    filter: &NavigationFilter,
+    measurement_vector: &MissionElement,
+) -> Result<[f32; 11], FilterError> {
     let current_time = measurement_vector[0];
     let delta_t = current_time - filter.time_stamp;
     let b = scalar_multiply(delta_t, &rate_bias_derivatives(filter, measurement_vector));
     let a = scalar_multiply(delta_t, &angle_derivatives(filter, measurement_vector)?);
     let v = scalar_multiply(delta_t, &velocity_derivatives(filter, measurement_vector));
     let (north, east) = match filter.variant {
-        Variant::New => (delta_t * (filter.estimated_north_velocity + filter.estimated_north_current), delta_t * (filter.estimated_east_velocity + filter.estimated_east_current)),
+        Variant::New => (
+            delta_t * (filter.estimated_north_velocity + filter.estimated_north_current),
+            delta_t * (filter.estimated_east_velocity + filter.estimated_east_current),
+        ),
         // Chapter III C.2: "the estimated current had to be removed".
-        Variant::Original => (delta_t * filter.estimated_north_velocity, delta_t * filter.estimated_east_velocity),
+        Variant::Original => (
+            delta_t * filter.estimated_north_velocity,
+            delta_t * filter.estimated_east_velocity,
+        ),
     };
-    Ok([delta_t, b[0], b[1], b[2], a[0], a[1], a[2], v[0], v[1], north, east])
+    Ok([
+        delta_t, b[0], b[1], b[2], a[0], a[1], a[2], v[0], v[1], north, east,
+    ])
 }
 
 /// Port of `(defmethod update-filter ((filter navigation-filter) measurement-vector) ...)`.
@@ -197,8 +254,14 @@ pub fn update_list(filter: &NavigationFilter, measurement_vector: &MissionElemen
 /// QUIRK(NF3): one extra `)` at the end as printed, removed.
 /// The new time stamp `(+ delta-t time-stamp)` equals the record's time exactly (Sterbenz).
 #[inline]
-#[allow(clippy::assign_op_pattern, reason = "the LISP's `(setf x (+ dx x))`, in its operand order")]
-pub fn update_filter(filter: &mut NavigationFilter, measurement_vector: &MissionElement) -> Result<(), FilterError> {
+#[allow(
+    clippy::assign_op_pattern,
+    reason = "the LISP's `(setf x (+ dx x))`, in its operand order"
+)]
+pub fn update_filter(
+    filter: &mut NavigationFilter,
+    measurement_vector: &MissionElement,
+) -> Result<(), FilterError> {
     let update_list = update_list(filter, measurement_vector)?;
     filter.time_stamp = update_list[0] + filter.time_stamp;
     filter.estimated_roll_rate_bias = update_list[1] + filter.estimated_roll_rate_bias;
@@ -250,16 +313,24 @@ pub fn new_gps_fixp(filter: &NavigationFilter, measurement_vector: &MissionEleme
 /// not `k4·(error/interval)` — with the interval measured from the last fix (from time 0 for
 /// the first fix). QUIRK(NF4): one extra `)` as printed, removed.
 #[inline]
-#[allow(clippy::assign_op_pattern, reason = "the LISP's `(setf x (+ dx x))`, in its operand order")]
-pub fn gps_reset(filter: &mut NavigationFilter, measurement_vector: &MissionElement) -> Result<(), FilterError> {
+#[allow(
+    clippy::assign_op_pattern,
+    reason = "the LISP's `(setf x (+ dx x))`, in its operand order"
+)]
+pub fn gps_reset(
+    filter: &mut NavigationFilter,
+    measurement_vector: &MissionElement,
+) -> Result<(), FilterError> {
     let gps_time_interval = measurement_vector[0] - filter.last_gps_fix_time;
     let north_position = measurement_vector[9];
     let east_position = measurement_vector[10];
     let k4 = filter.current_error_gain;
     let north_position_error = north_position - filter.estimated_north_position;
     let east_position_error = east_position - filter.estimated_east_position;
-    let north_current_increment = divide(k4 * north_position_error, gps_time_interval).map_err(FilterError::GpsIntervalZero)?;
-    let east_current_increment = divide(k4 * east_position_error, gps_time_interval).map_err(FilterError::GpsIntervalZero)?;
+    let north_current_increment = divide(k4 * north_position_error, gps_time_interval)
+        .map_err(FilterError::GpsIntervalZero)?;
+    let east_current_increment = divide(k4 * east_position_error, gps_time_interval)
+        .map_err(FilterError::GpsIntervalZero)?;
     filter.last_gps_fix_time = measurement_vector[0];
     filter.estimated_north_position = north_position;
     filter.estimated_east_position = east_position;
@@ -286,7 +357,11 @@ pub struct Step {
 ///
 /// QUIRK(L7a): a GPS record is integrated first and then reset.
 /// QUIRK(NF5): one extra `)` as printed, removed.
-pub fn estimated_trajectory(filter: &mut NavigationFilter, mission_data: &[MissionElement], collect: &mut dyn FnMut(Step)) -> Result<(), (usize, FilterError)> {
+pub fn estimated_trajectory(
+    filter: &mut NavigationFilter,
+    mission_data: &[MissionElement],
+    collect: &mut dyn FnMut(Step),
+) -> Result<(), (usize, FilterError)> {
     for (index, data) in mission_data.iter().enumerate() {
         update_filter(filter, data).map_err(|e| (index, e))?;
         let mut before_reset = None;
@@ -294,7 +369,11 @@ pub fn estimated_trajectory(filter: &mut NavigationFilter, mission_data: &[Missi
             before_reset = Some(state_vector(filter));
             gps_reset(filter, data).map_err(|e| (index, e))?;
         }
-        collect(Step { index, state: state_vector(filter), before_reset });
+        collect(Step {
+            index,
+            state: state_vector(filter),
+            before_reset,
+        });
     }
     Ok(())
 }
@@ -306,7 +385,10 @@ pub const FILTER_PARAMETER_LIST: [f32; 7] = [0.6, 0.0, 0.5, 5.0, 0.7, 0.0, 0.0];
 
 /// Port of `(defun test-filter () ...)`: makes the (noisy) mission with `mission-file`, runs
 /// the filter on it and writes `estimate.dat`. Returns `*estimated-trajectory*`.
-#[allow(clippy::type_complexity, reason = "the original's two outcomes (an I/O error, a filter error at a record) kept apart as it reports them")]
+#[allow(
+    clippy::type_complexity,
+    reason = "the original's two outcomes (an I/O error, a filter error at a record) kept apart as it reports them"
+)]
 pub fn test_filter(
     filter_parameter_list: &[f32; 7],
     trajectory: &[Segment],
@@ -324,7 +406,9 @@ pub fn test_filter(
     add_noise_to_mission_data(&mut mission_data, random);
     write_mission_data_to_file(&mission_data, traject_dat)?;
     let mut estimated = Vec::with_capacity(mission_data.len());
-    if let Err(e) = estimated_trajectory(&mut filter_1, &mission_data, &mut |s| estimated.push(s.state)) {
+    if let Err(e) = estimated_trajectory(&mut filter_1, &mission_data, &mut |s| {
+        estimated.push(s.state)
+    }) {
         return Ok(Err(e));
     }
     write_filtered_data_to_file(&estimated, estimate_dat)?;
@@ -352,23 +436,46 @@ mod tests {
     /// half of each limit): its two files are the executed original's.
     #[test]
     fn test_filter_writes_the_executed_originals_files() {
-        let originals = concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/originals/thesis-calm-clean");
+        let originals = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../fixtures/originals/thesis-calm-clean"
+        );
         let parameters = [0.6, 0.0, 0.5, 1.0, 0.7, 0.0, 0.0];
         let (mut traject, mut estimate) = (vec![], vec![]);
-        let states = test_filter(&parameters, &crate::perfect_autopilot::TRAJECTORY, Variant::New, &mut |limit| limit / 2.0, &mut traject, &mut estimate).unwrap().unwrap();
+        let states = test_filter(
+            &parameters,
+            &crate::perfect_autopilot::TRAJECTORY,
+            Variant::New,
+            &mut |limit| limit / 2.0,
+            &mut traject,
+            &mut estimate,
+        )
+        .unwrap()
+        .unwrap();
         assert_eq!(states.len(), 3000);
-        let expected = std::fs::read_to_string(format!("{originals}/lisp-new/estimate.dat")).unwrap();
+        let expected =
+            std::fs::read_to_string(format!("{originals}/lisp-new/estimate.dat")).unwrap();
         assert_eq!(String::from_utf8(estimate).unwrap(), expected);
         // traject.dat by value: the original prints the integer zeros of a clean mission as 0.
-        let values = |text: &str| -> Vec<f32> { text.split_whitespace().map(|x| x.parse().unwrap()).collect() };
+        let values = |text: &str| -> Vec<f32> {
+            text.split_whitespace()
+                .map(|x| x.parse().unwrap())
+                .collect()
+        };
         let expected = std::fs::read_to_string(format!("{originals}/traject.dat")).unwrap();
-        assert_eq!(values(&String::from_utf8(traject).unwrap()), values(&expected));
+        assert_eq!(
+            values(&String::from_utf8(traject).unwrap()),
+            values(&expected)
+        );
     }
 
     #[test]
     fn initialize_filter_shares_the_angle_gain_and_hard_codes_the_velocity_gain() {
         let f = initialize_filter(0.25, 0.0, 0.7, 0.0, 0.0, Variant::New);
-        assert_eq!((f.roll_error_gain, f.pitch_error_gain, f.heading_error_gain), (0.25, 0.25, 0.25));
+        assert_eq!(
+            (f.roll_error_gain, f.pitch_error_gain, f.heading_error_gain),
+            (0.25, 0.25, 0.25)
+        );
         assert_eq!(f.velocity_error_gain, 0.5);
     }
 
@@ -399,9 +506,15 @@ mod tests {
     #[test]
     fn asin_beyond_one_is_a_typed_event() {
         let m = record(&[(1, 40.0)]);
-        assert!(matches!(angle_derivatives(&filter(), &m), Err(FilterError::ComplexPitch(_))));
+        assert!(matches!(
+            angle_derivatives(&filter(), &m),
+            Err(FilterError::ComplexPitch(_))
+        ));
         let m = record(&[(2, -40.0)]);
-        assert!(matches!(angle_derivatives(&filter(), &m), Err(FilterError::ComplexRoll(_))));
+        assert!(matches!(
+            angle_derivatives(&filter(), &m),
+            Err(FilterError::ComplexRoll(_))
+        ));
     }
 
     #[test]
@@ -412,7 +525,10 @@ mod tests {
         f.estimated_north_current = 0.25;
         assert_eq!(velocity_derivatives(&f, &m), [1.0 + 0.5 * 2.0, 0.0]);
         f.variant = Variant::Original;
-        assert_eq!(velocity_derivatives(&f, &m), [1.0 + 0.5 * (2.0 + 0.25), 0.0]);
+        assert_eq!(
+            velocity_derivatives(&f, &m),
+            [1.0 + 0.5 * (2.0 + 0.25), 0.0]
+        );
     }
 
     #[test]
@@ -452,9 +568,15 @@ mod tests {
         // (k4 · error) / interval = (.7 · 2) / 2
         assert_eq!(f.estimated_north_current, 0.7f32 * 2.0 / 2.0);
         assert_eq!(f.estimated_east_current, 0.7f32 * 1.0 / 2.0);
-        assert_eq!((f.estimated_north_position, f.last_gps_fix_time), (3.0, 2.0));
+        assert_eq!(
+            (f.estimated_north_position, f.last_gps_fix_time),
+            (3.0, 2.0)
+        );
         // A second fix at the same time divides by zero.
-        assert!(matches!(gps_reset(&mut f, &m), Err(FilterError::GpsIntervalZero(_))));
+        assert!(matches!(
+            gps_reset(&mut f, &m),
+            Err(FilterError::GpsIntervalZero(_))
+        ));
         // No reset while the time stamp is 0.
         assert!(!new_gps_fixp(&filter(), &m));
     }
@@ -462,13 +584,20 @@ mod tests {
     #[test]
     fn gps_record_is_integrated_then_reset() {
         let mut f = filter();
-        let mission = [record(&[(3, -GRAVITY), (15, 1.0)]), record(&[(0, 0.5), (3, -GRAVITY), (8, 1.0), (9, 7.0), (15, 1.0)])];
+        let mission = [
+            record(&[(3, -GRAVITY), (15, 1.0)]),
+            record(&[(0, 0.5), (3, -GRAVITY), (8, 1.0), (9, 7.0), (15, 1.0)]),
+        ];
         let mut steps = vec![];
         estimated_trajectory(&mut f, &mission, &mut |s| steps.push(s)).unwrap();
         assert_eq!(steps.len(), 2);
         assert_eq!(steps[0].before_reset, None, "time stamp 0: no reset");
         let before = steps[1].before_reset.unwrap();
-        assert_eq!(before[7], 0.5 * (0.5 * 1.0), "velocity integrated before the reset");
+        assert_eq!(
+            before[7],
+            0.5 * (0.5 * 1.0),
+            "velocity integrated before the reset"
+        );
         assert_eq!(steps[1].state[9], 7.0);
         assert_eq!(steps[1].state[11], 0.7 * 7.0 / 0.5);
     }

@@ -26,11 +26,23 @@ pub struct Segment {
 impl Segment {
     /// A segment `(time speed heading-rate depth roll-rate)`.
     pub const fn new(time: f32, speed: f32, heading_rate: f32, depth: f32, roll_rate: f32) -> Self {
-        Segment { time, speed: Some(speed), heading_rate, depth, roll_rate }
+        Segment {
+            time,
+            speed: Some(speed),
+            heading_rate,
+            depth,
+            roll_rate,
+        }
     }
     /// The closing `(time nil)` segment.
     pub const fn end(time: f32) -> Self {
-        Segment { time, speed: None, heading_rate: 0.0, depth: 0.0, roll_rate: 0.0 }
+        Segment {
+            time,
+            speed: None,
+            heading_rate: 0.0,
+            depth: 0.0,
+            roll_rate: 0.0,
+        }
     }
 }
 
@@ -69,7 +81,12 @@ impl PerfectAutopilot {
 }
 
 /// Port of `(defmethod initialize-4 ((autopilot perfect-autopilot) vehicle gain trajectory) ...)`.
-pub fn initialize_4(autopilot: &mut PerfectAutopilot, vehicle: RigidBody, gain: f32, trajectory: &[Segment]) {
+pub fn initialize_4(
+    autopilot: &mut PerfectAutopilot,
+    vehicle: RigidBody,
+    gain: f32,
+    trajectory: &[Segment],
+) {
     autopilot.longitudinal_acceleration_gain = gain;
     autopilot.trajectory_segment_list = trajectory[1..].iter().copied().collect();
     autopilot.current_trajectory_segment = trajectory[0];
@@ -85,7 +102,10 @@ pub fn update_segment(autopilot: &mut PerfectAutopilot, time: f32) {
     if autopilot.current_trajectory_segment.speed.is_some() {
         if let Some(next) = autopilot.trajectory_segment_list.front() {
             if time >= next.time {
-                autopilot.current_trajectory_segment = autopilot.trajectory_segment_list.pop_front().expect("front exists");
+                autopilot.current_trajectory_segment = autopilot
+                    .trajectory_segment_list
+                    .pop_front()
+                    .expect("front exists");
             }
         }
     }
@@ -102,30 +122,48 @@ pub fn commanded_velocity(autopilot: &mut PerfectAutopilot, delta_t: f32) -> Opt
     update_segment(autopilot, autopilot.current_time);
     let segment = autopilot.current_trajectory_segment;
     segment.speed?;
-    let u = autopilot.vehicle_name.velocity.expect("the vehicle has a velocity")[0];
+    let u = autopilot
+        .vehicle_name
+        .velocity
+        .expect("the vehicle has a velocity")[0];
     let u = u + longitudinal_acceleration(autopilot) * delta_t;
-    Some([u, 0.0, 0.0, segment.roll_rate, dive_angle_rate(autopilot), segment.heading_rate])
+    Some([
+        u,
+        0.0,
+        0.0,
+        segment.roll_rate,
+        dive_angle_rate(autopilot),
+        segment.heading_rate,
+    ])
 }
 
 /// Port of `(defmethod longitudinal-acceleration ((autopilot perfect-autopilot)) ...)`:
 /// equation (1).
 #[inline]
 pub fn longitudinal_acceleration(autopilot: &PerfectAutopilot) -> f32 {
-    let speed = autopilot.current_trajectory_segment.speed.expect("a commanded speed");
-    let u = autopilot.vehicle_name.velocity.expect("the vehicle has a velocity")[0];
+    let speed = autopilot
+        .current_trajectory_segment
+        .speed
+        .expect("a commanded speed");
+    let u = autopilot
+        .vehicle_name
+        .velocity
+        .expect("the vehicle has a velocity")[0];
     autopilot.longitudinal_acceleration_gain * (speed - u)
 }
 
 /// Port of `(defmethod dive-angle-rate ((autopilot perfect-autopilot)) ...)`: equation (14).
 #[inline]
 pub fn dive_angle_rate(autopilot: &PerfectAutopilot) -> f32 {
-    autopilot.dive_angle_error_gain * (desired_dive_angle(autopilot) - autopilot.vehicle_name.posture[4])
+    autopilot.dive_angle_error_gain
+        * (desired_dive_angle(autopilot) - autopilot.vehicle_name.posture[4])
 }
 
 /// Port of `(defmethod desired-dive-angle ((autopilot perfect-autopilot)) ...)`: equation (13).
 #[inline]
 pub fn desired_dive_angle(autopilot: &PerfectAutopilot) -> f32 {
-    autopilot.depth_error_gain * (autopilot.current_trajectory_segment.depth - autopilot.vehicle_name.posture[2])
+    autopilot.depth_error_gain
+        * (autopilot.current_trajectory_segment.depth - autopilot.vehicle_name.posture[2])
 }
 
 /// Port of `(defmethod move-vehicle ((autopilot perfect-autopilot) delta-t) ...)`.
@@ -197,14 +235,20 @@ pub fn imu_data(autopilot: &PerfectAutopilot) -> [f32; 7] {
 /// Port of `(defmethod angular-rate-output ((autopilot perfect-autopilot)) ...)`.
 #[inline]
 pub fn angular_rate_output(autopilot: &PerfectAutopilot) -> [f32; 3] {
-    let velocity = autopilot.vehicle_name.velocity.expect("the vehicle has a velocity");
+    let velocity = autopilot
+        .vehicle_name
+        .velocity
+        .expect("the vehicle has a velocity");
     [velocity[3], velocity[4], velocity[5]]
 }
 
 /// Port of `(defmethod water-speed ((autopilot perfect-autopilot)) ...)`.
 #[inline]
 pub fn water_speed(autopilot: &PerfectAutopilot) -> f32 {
-    autopilot.vehicle_name.velocity.expect("the vehicle has a velocity")[0]
+    autopilot
+        .vehicle_name
+        .velocity
+        .expect("the vehicle has a velocity")[0]
 }
 
 /// Port of `(defmethod compass-heading ((autopilot perfect-autopilot)) ...)`.
@@ -227,8 +271,15 @@ pub fn true_position(autopilot: &PerfectAutopilot) -> [f32; 6] {
 /// QUIRK(L3a): one zero-length move from the rigid body's default velocity (1 1 1 .1 .1 .1),
 /// then posture and velocity are zeroed. QUIRK(PA6): the printed defun's closing `)` sits on a
 /// commented-out line; the port ends the defun after the velocity reset.
-#[allow(clippy::field_reassign_with_default, reason = "the LISP's `make-instance` followed by its `setf`s, in order")]
-pub fn initialize_mission(north_current: f32, east_current: f32, trajectory: &[Segment]) -> PerfectAutopilot {
+#[allow(
+    clippy::field_reassign_with_default,
+    reason = "the LISP's `make-instance` followed by its `setf`s, in order"
+)]
+pub fn initialize_mission(
+    north_current: f32,
+    east_current: f32,
+    trajectory: &[Segment],
+) -> PerfectAutopilot {
     let mut submarine_1 = RigidBody::default();
     submarine_1.medium_north_velocity = north_current;
     submarine_1.medium_east_velocity = east_current;
@@ -258,7 +309,13 @@ pub fn execute_mission(autopilot_1: &mut PerfectAutopilot) -> Vec<MissionElement
 
 /// Port of `(defun mission-file (north-current east-current) ...)`: the whole pipeline, which
 /// always adds noise (the oracle composes the steps itself when noise is not wanted).
-pub fn mission_file(north_current: f32, east_current: f32, trajectory: &[Segment], random: &mut dyn FnMut(f32) -> f32, output_stream: &mut dyn Write) -> io::Result<Vec<MissionElement>> {
+pub fn mission_file(
+    north_current: f32,
+    east_current: f32,
+    trajectory: &[Segment],
+    random: &mut dyn FnMut(f32) -> f32,
+    output_stream: &mut dyn Write,
+) -> io::Result<Vec<MissionElement>> {
     let mut autopilot_1 = initialize_mission(north_current, east_current, trajectory);
     let mut mission = execute_mission(&mut autopilot_1);
     tag_for_gps_fix(&mut mission);
@@ -302,7 +359,10 @@ pub const TRAJECTORY: [Segment; 18] = [
 /// shortest `f32` formatting does (`ryu` would take the even one).
 /// QUIRK(L13): an integer zero of the LISP data is written `0.0` here and `0` by Lisp: the
 /// same number.
-pub fn write_mission_data_to_file(mission: &[MissionElement], output_stream: &mut dyn Write) -> io::Result<()> {
+pub fn write_mission_data_to_file(
+    mission: &[MissionElement],
+    output_stream: &mut dyn Write,
+) -> io::Result<()> {
     for element in mission {
         for value in &element[..15] {
             write!(output_stream, "{value:?}   ")?;
@@ -317,9 +377,18 @@ pub fn write_mission_data_to_file(mission: &[MissionElement], output_stream: &mu
 ///
 /// QUIRK(PA10): the printed format has 4 directives for 3 arguments, an error in any Common
 /// Lisp; the port writes the three printed arguments as `~f ~t ~f ~t ~f ~%`.
-pub fn write_filtered_data_to_file(estimated_trajectory: &[[f32; 13]], output_stream: &mut dyn Write) -> io::Result<()> {
+pub fn write_filtered_data_to_file(
+    estimated_trajectory: &[[f32; 13]],
+    output_stream: &mut dyn Write,
+) -> io::Result<()> {
     for element in estimated_trajectory {
-        writeln!(output_stream, "{}   {}   {} ", format_f(element[0]), format_f(element[9]), format_f(element[10]))?;
+        writeln!(
+            output_stream,
+            "{}   {}   {} ",
+            format_f(element[0]),
+            format_f(element[9]),
+            format_f(element[10])
+        )?;
     }
     Ok(())
 }
@@ -341,7 +410,11 @@ fn format_f(x: f32) -> String {
 pub fn tag_for_gps_fix(data_list: &mut [MissionElement]) {
     for element in data_list {
         let (_part1, part2) = truncate(element[0]);
-        element[15] = if element[11] < 0.25 && part2 < 0.1 { 1.0 } else { 0.0 };
+        element[15] = if element[11] < 0.25 && part2 < 0.1 {
+            1.0
+        } else {
+            0.0
+        };
     }
 }
 
@@ -351,7 +424,10 @@ pub fn tag_for_gps_fix(data_list: &mut [MissionElement]) {
 /// QUIRK(L9): `random` stands for Common Lisp's `(random limit)`, a uniform single-float in
 /// [0, limit). Allegro CL's generator cannot be reproduced; the oracle supplies a seeded ChaCha
 /// stream, called in the order of the LISP (ax ay az p q r heading, record by record).
-pub fn add_noise_to_mission_data(data_list: &mut [MissionElement], random: &mut dyn FnMut(f32) -> f32) {
+pub fn add_noise_to_mission_data(
+    data_list: &mut [MissionElement],
+    random: &mut dyn FnMut(f32) -> f32,
+) {
     for element in data_list {
         element[1] += 0.3 - random(0.6);
         element[2] += 0.3 - random(0.6);
@@ -379,7 +455,10 @@ mod tests {
         let m = thesis_mission();
         assert_eq!(m.len(), 3000);
         // t = 0: at rest, ax = 1·(3 − 0) + g·sin 0, az = −g.
-        assert_eq!(m[0], [0.0, 3.0, 0.0, -32.2185, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(
+            m[0],
+            [0.0, 3.0, 0.0, -32.2185, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
+        );
         // t = .1: u = 0 + 3·.1 = .3; ax = 3 − .3 = 2.7 (after the move, L4); x = .1·(.5 + 0)...
         assert_eq!(m[1][0], 0.1);
         assert_eq!(m[1][8], 0.3);
@@ -391,7 +470,12 @@ mod tests {
 
     #[test]
     fn update_segment_advances_one_segment_per_step() {
-        let trajectory = [Segment::new(0.0, 3.0, 0.0, 0.0, 0.0), Segment::new(0.0, 2.0, 0.0, 0.0, 0.0), Segment::new(0.0, 1.0, 0.0, 0.0, 0.0), Segment::end(1.0)];
+        let trajectory = [
+            Segment::new(0.0, 3.0, 0.0, 0.0, 0.0),
+            Segment::new(0.0, 2.0, 0.0, 0.0, 0.0),
+            Segment::new(0.0, 1.0, 0.0, 0.0, 0.0),
+            Segment::end(1.0),
+        ];
         let mut autopilot = initialize_mission(0.0, 0.0, &trajectory);
         // initialize-mission's zero-length move already took segment 2.
         assert_eq!(autopilot.current_trajectory_segment.speed, Some(2.0));
@@ -420,7 +504,13 @@ mod tests {
     #[test]
     fn gps_fix_needs_depth_below_a_quarter_and_fraction_below_a_tenth() {
         let mut e = [[0.0f32; 16]; 5];
-        for (element, (time, depth)) in e.iter_mut().zip([(3.0, 0.2499), (3.0, 0.25), (3.0999, 0.0), (3.1, 0.0), (0.1, 0.0)]) {
+        for (element, (time, depth)) in e.iter_mut().zip([
+            (3.0, 0.2499),
+            (3.0, 0.25),
+            (3.0999, 0.0),
+            (3.1, 0.0),
+            (0.1, 0.0),
+        ]) {
             element[0] = time;
             element[11] = depth;
             element[15] = 7.0;
@@ -453,7 +543,8 @@ mod tests {
         let text = String::from_utf8(out).unwrap();
         assert_eq!(text.lines().count(), m.len());
         assert!(text.lines().all(|l| l.split_whitespace().count() == 16));
-        assert!(text.starts_with("0.0   3.3   0.3   -31.618498   0.005   0.005   0.005   0.034   0.0   "));
+        assert!(text
+            .starts_with("0.0   3.3   0.3   -31.618498   0.005   0.005   0.005   0.034   0.0   "));
         let mut est = vec![];
         write_filtered_data_to_file(&[[0.0; 13]], &mut est).unwrap();
         assert_eq!(String::from_utf8(est).unwrap(), "0.0   0.0   0.0 \n");

@@ -30,10 +30,21 @@ pub struct Hooks<'h, 'a> {
 ///
 /// QUIRK(C11): `new char[strlen(argv[1])]` is one byte short for the `strcpy` that follows
 /// (a heap overflow by the terminating NUL); the port only keeps the name.
-#[allow(clippy::write_with_newline, reason = "the C++ writes `Initial Position:` with its own newline, as ported")]
+#[allow(
+    clippy::write_with_newline,
+    reason = "the C++ writes `Initial Position:` with its own newline, as ported"
+)]
 pub fn main<'a>(argv: &[&str], io: Io<'a, '_>, variant: Variant, hooks: Hooks<'_, 'a>) -> i32 {
-    let Io { input_file, position_data, cout, cerr } = io;
-    let Hooks { configure, after_nav_posit } = hooks;
+    let Io {
+        input_file,
+        position_data,
+        cout,
+        cerr,
+    } = io;
+    let Hooks {
+        configure,
+        after_nav_posit,
+    } = hooks;
     let mut current_location: LatLongPosition; // Lat/Long of most recent fix
     let mut fix_count = 0;
 

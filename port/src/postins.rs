@@ -9,7 +9,9 @@
 use std::io::Write;
 
 use crate::cpp_runtime::{format_g, Istream};
-use crate::toetypes::{Boolean, Grid, Matrix, StampedSample, Vector, BIAS_1, BIAS_2, BIAS_3, GRAVITY, K1, K2, K3, K4};
+use crate::toetypes::{
+    Boolean, Grid, Matrix, StampedSample, Vector, BIAS_1, BIAS_2, BIAS_3, GRAVITY, K1, K2, K3, K4,
+};
 
 /// Which lines of postins.cpp were compiled (the crate's one [`Variant`]).
 pub use crate::Variant;
@@ -81,8 +83,15 @@ impl Ins {
     /// depth comes from the vertical acceleration.
     /// QUIRK(C8): `|yIncline| > 1` prints "Inclination error!" and returns before `lastTime` is
     /// updated; `xIncline` is not checked, so `asin` can return NaN.
-    #[allow(clippy::needless_late_init, reason = "the C++ declares `double delta_t;` before its first use")]
-    pub fn ins_position(&mut self, new_sample: &mut StampedSample, cerr: &mut dyn Write) -> Boolean {
+    #[allow(
+        clippy::needless_late_init,
+        reason = "the C++ declares `double delta_t;` before its first use"
+    )]
+    pub fn ins_position(
+        &mut self,
+        new_sample: &mut StampedSample,
+        cerr: &mut dyn Write,
+    ) -> Boolean {
         let (theta_a, phi_a, x_incline, y_incline): (f64, f64, f64, f64);
         let delta_t: f64; // Integration interval
         let mut water_speed_correction = [0.0f64; 3]; // Filter correction for drift and water speed
@@ -138,13 +147,17 @@ impl Ins {
             Variant::New => {
                 // Subtract out previous velocity and apply statistical gain
                 // This is the NEW version of the filter
-                water_speed_correction[0] = self.kthree1 as f64 * (water_speed_correction[0] - self.velocities[0]);
-                water_speed_correction[1] = self.kthree2 as f64 * (water_speed_correction[1] - self.velocities[1]);
+                water_speed_correction[0] =
+                    self.kthree1 as f64 * (water_speed_correction[0] - self.velocities[0]);
+                water_speed_correction[1] =
+                    self.kthree2 as f64 * (water_speed_correction[1] - self.velocities[1]);
             }
             Variant::Original => {
                 //Subtract out previous velocity and apply statistical gain
-                water_speed_correction[0] = self.kthree1 as f64 * (water_speed_correction[0] - self.velocities[0] + self.current[0]);
-                water_speed_correction[1] = self.kthree2 as f64 * (water_speed_correction[1] - self.velocities[1] + self.current[1]);
+                water_speed_correction[0] = self.kthree1 as f64
+                    * (water_speed_correction[0] - self.velocities[0] + self.current[0]);
+                water_speed_correction[1] = self.kthree2 as f64
+                    * (water_speed_correction[1] - self.velocities[1] + self.current[1]);
             }
         }
 
@@ -217,7 +230,11 @@ impl Ins {
     ///
     /// QUIRK(C4): consumes the first record, which is never integrated (its GPS flag is read
     /// and ignored).
-    pub fn ins_set_up(&mut self, input_file: &mut dyn Istream, cout: &mut dyn Write) -> StampedSample {
+    pub fn ins_set_up(
+        &mut self,
+        input_file: &mut dyn Istream,
+        cout: &mut dyn Write,
+    ) -> StampedSample {
         let mut new_sample = StampedSample::default();
 
         //Set posture to straight and level at the origin.
@@ -229,7 +246,13 @@ impl Ins {
 
         //set imu biases
         self.calculate_bias_corrections();
-        let _ = writeln!(cout, "\nBiases: {} {} {}", format_g(self.bias_correction[3]), format_g(self.bias_correction[4]), format_g(self.bias_correction[5]));
+        let _ = writeln!(
+            cout,
+            "\nBiases: {} {} {}",
+            format_g(self.bias_correction[3]),
+            format_g(self.bias_correction[4]),
+            format_g(self.bias_correction[5])
+        );
 
         read_sample(input_file, &mut new_sample);
 
@@ -349,9 +372,12 @@ impl Ins {
         let bias_wght: f32 = 0.999;
         let sample_wght: f32 = 0.001;
 
-        self.bias_correction[3] = (bias_wght as f64 * BIAS_1) - (sample_wght as f64 * sample.sample[3]);
-        self.bias_correction[4] = (bias_wght as f64 * BIAS_2) - (sample_wght as f64 * sample.sample[4]);
-        self.bias_correction[5] = (bias_wght as f64 * BIAS_3) - (sample_wght as f64 * sample.sample[5]);
+        self.bias_correction[3] =
+            (bias_wght as f64 * BIAS_1) - (sample_wght as f64 * sample.sample[3]);
+        self.bias_correction[4] =
+            (bias_wght as f64 * BIAS_2) - (sample_wght as f64 * sample.sample[4]);
+        self.bias_correction[5] =
+            (bias_wght as f64 * BIAS_3) - (sample_wght as f64 * sample.sample[5]);
 
         sample.sample[3] += self.bias_correction[3];
         sample.sample[4] += self.bias_correction[4];
@@ -365,14 +391,18 @@ impl Ins {
 /// QUIRK(C2a): the accumulator is the `float` result element: every partial sum is rounded to
 /// single (docs/PORTING-NOTES.md §10).
 #[inline]
-#[allow(clippy::needless_range_loop, reason = "the C++'s index loops, as written")]
+#[allow(
+    clippy::needless_range_loop,
+    reason = "the C++'s index loops, as written"
+)]
 pub fn operator_mul(transform: &Matrix, state: &[f64]) -> Vector {
     let mut result = Vector::default();
 
     for i in 0..3 {
         result.element[i] = 0.0;
         for j in 0..3 {
-            result.element[i] = (result.element[i] as f64 + transform.element[i][j] as f64 * state[j]) as f32;
+            result.element[i] =
+                (result.element[i] as f64 + transform.element[i][j] as f64 * state[j]) as f32;
         }
     }
 
@@ -396,7 +426,9 @@ mod tests {
 
     #[test]
     fn operator_mul_rounds_every_partial_sum_to_float() {
-        let m = Matrix { element: [[1.0, 1.0, 1.0], [0.0; 3], [0.0; 3]] };
+        let m = Matrix {
+            element: [[1.0, 1.0, 1.0], [0.0; 3], [0.0; 3]],
+        };
         // 1 + 1e-8 rounds to 1 in float after the first term; in double it would not.
         let v = operator_mul(&m, &[1.0, 1e-8, 1e-8]);
         assert_eq!(v.element[0], 1.0);
@@ -423,7 +455,10 @@ mod tests {
         assert_eq!(String::from_utf8(cout).unwrap(), "\nBiases: 0 0 0\n");
         assert_eq!(ins.posture[5], 0.5, "heading from the compass");
         let (c, sn) = ((0.5f64).cos() as f32, (0.5f64).sin() as f32);
-        assert_eq!(ins.velocities[..3], [(c * 1.0f32) as f64 * 2.0, (sn * 1.0f32) as f64 * 2.0, 0.0]);
+        assert_eq!(
+            ins.velocities[..3],
+            [(c * 1.0f32) as f64 * 2.0, (sn * 1.0f32) as f64 * 2.0, 0.0]
+        );
         assert_eq!((s.gps_fix, ins.last_time, ins.last_gps_time), (1, 0.0, 0.0));
     }
 
@@ -431,7 +466,10 @@ mod tests {
     fn ins_position_level_step_hand_worked() {
         let mut ins = Ins::new(Variant::New);
         ins.build_rotation_matrix();
-        let mut s = StampedSample { time: 0.1, ..Default::default() };
+        let mut s = StampedSample {
+            time: 0.1,
+            ..Default::default()
+        };
         s.sample[2] = -GRAVITY;
         s.sample[6] = 2.0;
         assert!(ins.ins_position(&mut s, &mut std::io::sink()));
@@ -439,13 +477,19 @@ mod tests {
         assert_eq!(ins.velocities[0], 0.5f32 as f64 * 2.0 * 0.1);
         assert_eq!(ins.posture[0], 0.1 * 0.1);
         assert_eq!(ins.last_time, 0.1);
-        assert_eq!(s.sample[0], ins.posture[0], "the sample now holds the posture");
+        assert_eq!(
+            s.sample[0], ins.posture[0],
+            "the sample now holds the posture"
+        );
     }
 
     #[test]
     fn inclination_error_returns_early_without_advancing_time() {
         let mut ins = Ins::new(Variant::New);
-        let mut s = StampedSample { time: 0.1, ..Default::default() };
+        let mut s = StampedSample {
+            time: 0.1,
+            ..Default::default()
+        };
         s.sample[1] = 40.0;
         let mut cerr = vec![];
         assert!(!ins.ins_position(&mut s, &mut cerr));
@@ -453,7 +497,10 @@ mod tests {
         assert_eq!(ins.last_time, 0.0);
         assert_eq!(ins.posture, [0.0; 6]);
         // xIncline is not checked: asin(40/g) is NaN and flows into the state.
-        let mut s = StampedSample { time: 0.1, ..Default::default() };
+        let mut s = StampedSample {
+            time: 0.1,
+            ..Default::default()
+        };
         s.sample[0] = 40.0;
         assert!(ins.ins_position(&mut s, &mut std::io::sink()));
         assert!(ins.posture[4].is_nan());
@@ -463,7 +510,14 @@ mod tests {
     fn correct_position_divides_before_the_gain() {
         let mut ins = Ins::new(Variant::New);
         ins.posture = [1.0, 2.0, 3.0, 0.0, 0.0, 0.0];
-        ins.correct_position(&Grid { north: 2.0, east: 2.0, depth: 9.0 }, 3.0);
+        ins.correct_position(
+            &Grid {
+                north: 2.0,
+                east: 2.0,
+                depth: 9.0,
+            },
+            3.0,
+        );
         assert_eq!(ins.posture[..3], [2.0, 2.0, 0.0]);
         assert_eq!(ins.current[0], 0.7f32 as f64 * (1.0 / 3.0));
         assert_eq!(ins.last_gps_time, 3.0);
@@ -476,7 +530,10 @@ mod tests {
         for ins in [&mut new, &mut old] {
             ins.current = [0.5, 0.0, 0.0];
             ins.build_rotation_matrix();
-            let mut s = StampedSample { time: 0.1, ..Default::default() };
+            let mut s = StampedSample {
+                time: 0.1,
+                ..Default::default()
+            };
             s.sample[2] = -GRAVITY;
             ins.ins_position(&mut s, &mut std::io::sink());
         }

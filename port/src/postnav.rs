@@ -51,7 +51,11 @@ pub struct Navigator<'a> {
 
 impl<'a> Navigator<'a> {
     /// Port of `navigator(char* dataFile)`: opens script and data files.
-    pub fn new(input_file: &'a mut dyn Istream, position_data: Option<&'a mut dyn Write>, variant: Variant) -> Self {
+    pub fn new(
+        input_file: &'a mut dyn Istream,
+        position_data: Option<&'a mut dyn Write>,
+        variant: Variant,
+    ) -> Self {
         Navigator {
             ins1: Ins::new(variant),
             position_data,
@@ -79,7 +83,11 @@ impl<'a> Navigator<'a> {
     /// QUIRK(C8b): after `insPosition` the script gets `sample[0]`, `sample[1]`, which hold the
     /// posture — or, when the inclination-error return was taken, the record's accelerations.
     /// QUIRK(C9): `eof()` is tested before reading, so one read past the last line happens.
-    pub fn nav_posit(&mut self, nav_position: &mut LatLongPosition, cerr: &mut dyn Write) -> Boolean {
+    pub fn nav_posit(
+        &mut self,
+        nav_position: &mut LatLongPosition,
+        cerr: &mut dyn Write,
+    ) -> Boolean {
         let mut position = Grid::default(); // to pass position to ins::correctposition
 
         if self.input_file.eof() {
@@ -111,7 +119,11 @@ impl<'a> Navigator<'a> {
         } else {
             // GPSfix == 0
             let ins_flag = self.ins1.ins_position(&mut self.new_sample, cerr);
-            self.last_step = Some(if ins_flag { NavStep::Ins } else { NavStep::InclinationError });
+            self.last_step = Some(if ins_flag {
+                NavStep::Ins
+            } else {
+                NavStep::InclinationError
+            });
             // Update time for output to file
             self.elapsed_time = self.new_sample.time as f32;
             //Write new position to script file
@@ -131,7 +143,15 @@ impl<'a> Navigator<'a> {
     /// format (QUIRK(C9b): 6 significant digits; the `float` time printed as a double).
     pub fn write_script_posit(&mut self, fix_number: i32, posit: &Grid, fix_type: char) {
         if let Some(out) = self.position_data.as_mut() {
-            let _ = writeln!(out, "{} {} {} {} {}", fix_number, format_g(posit.north), format_g(posit.east), fix_type, format_g(self.elapsed_time as f64));
+            let _ = writeln!(
+                out,
+                "{} {} {} {} {}",
+                fix_number,
+                format_g(posit.north),
+                format_g(posit.east),
+                fix_type,
+                format_g(self.elapsed_time as f64)
+            );
         }
     }
 
@@ -140,11 +160,18 @@ impl<'a> Navigator<'a> {
     pub fn initialize_navigator(&mut self, cout: &mut dyn Write) -> LatLongPosition {
         let origin_fix_num = 0;
         // Set the origin to 0, 0
-        let origin = Grid { north: 0.0, east: 0.0, depth: 0.0 };
+        let origin = Grid {
+            north: 0.0,
+            east: 0.0,
+            depth: 0.0,
+        };
 
         self.write_script_posit(origin_fix_num, &origin, 'G');
 
-        let tmp_position = LatLongPosition { latitude: origin.north, longitude: origin.east };
+        let tmp_position = LatLongPosition {
+            latitude: origin.north,
+            longitude: origin.east,
+        };
 
         let set_up_sample = self.ins1.ins_set_up(self.input_file, cout);
         self.set_up_time = Some(set_up_sample.time);

@@ -29,7 +29,9 @@ pub fn transpose<const R: usize, const C: usize>(matrix: &[[f32; C]; R]) -> [[f3
 pub fn dot_product(vector_1: &[f32], vector_2: &[f32]) -> f32 {
     let mut products = vector_1.iter().zip(vector_2).map(|(a, b)| a * b);
     // (+) of no arguments is 0; of one argument, that argument.
-    let Some(first) = products.next() else { return 0.0 };
+    let Some(first) = products.next() else {
+        return 0.0;
+    };
     products.fold(first, |sum, x| sum + x)
 }
 
@@ -40,17 +42,26 @@ pub fn vector_magnitude(vector: &[f32]) -> f32 {
 
 /// Port of `(defun post-multiply (matrix vector) ...)`: one dot product per row.
 #[inline]
-pub fn post_multiply<const R: usize, const C: usize>(matrix: &[[f32; C]; R], vector: &[f32; C]) -> [f32; R] {
+pub fn post_multiply<const R: usize, const C: usize>(
+    matrix: &[[f32; C]; R],
+    vector: &[f32; C],
+) -> [f32; R] {
     std::array::from_fn(|i| dot_product(&matrix[i], vector))
 }
 
 /// Port of `(defun pre-multiply (vector matrix) ...)`.
-pub fn pre_multiply<const R: usize, const C: usize>(vector: &[f32; R], matrix: &[[f32; C]; R]) -> [f32; C] {
+pub fn pre_multiply<const R: usize, const C: usize>(
+    vector: &[f32; R],
+    matrix: &[[f32; C]; R],
+) -> [f32; C] {
     post_multiply(&transpose(matrix), vector)
 }
 
 /// Port of `(defun matrix-multiply (A B) ...)`: each row of A pre-multiplies B.
-pub fn matrix_multiply<const R: usize, const K: usize, const C: usize>(a: &[[f32; K]; R], b: &[[f32; C]; K]) -> [[f32; C]; R] {
+pub fn matrix_multiply<const R: usize, const K: usize, const C: usize>(
+    a: &[[f32; K]; R],
+    b: &[[f32; C]; K],
+) -> [[f32; C]; R] {
     std::array::from_fn(|i| pre_multiply(&a[i], b))
 }
 
@@ -90,12 +101,16 @@ pub fn cycle_up(matrix: &ListMatrix) -> ListMatrix {
 
 /// Port of `(defun unit-vector (one-column length) ...)`. Column count starts at 1.
 pub fn unit_vector(one_column: usize, length: usize) -> Vec<f32> {
-    (1..=length).map(|n| if n == one_column { 1.0 } else { 0.0 }).collect()
+    (1..=length)
+        .map(|n| if n == one_column { 1.0 } else { 0.0 })
+        .collect()
 }
 
 /// Port of `(defun unit-matrix (size) ...)`.
 pub fn unit_matrix(size: usize) -> ListMatrix {
-    (1..=size).map(|row_number| unit_vector(row_number, size)).collect()
+    (1..=size)
+        .map(|row_number| unit_vector(row_number, size))
+        .collect()
 }
 
 /// Port of `(defun concat-matrix (A B) ...)`: A and B have equal numbers of rows.
@@ -103,7 +118,10 @@ pub fn concat_matrix(a: &ListMatrix, b: &ListMatrix) -> ListMatrix {
     if a.is_empty() {
         return b.clone();
     }
-    a.iter().zip(b).map(|(ra, rb)| ra.iter().chain(rb).copied().collect()).collect()
+    a.iter()
+        .zip(b)
+        .map(|(ra, rb)| ra.iter().chain(rb).copied().collect())
+        .collect()
 }
 
 /// Port of `(defun augment (matrix) ...)`.
@@ -119,7 +137,10 @@ pub fn normalize_row(row: &[f32]) -> Vec<f32> {
 /// Port of `(defun scalar-multiply (scalar vector) ...)`: `(* scalar element)` for each element.
 /// Works on a fixed-size array (the per-sample path) or a `Vec` row.
 #[inline]
-#[allow(clippy::assign_op_pattern, reason = "the LISP's `(* scalar x)`, in its operand order")]
+#[allow(
+    clippy::assign_op_pattern,
+    reason = "the LISP's `(* scalar x)`, in its operand order"
+)]
 pub fn scalar_multiply<V: AsMut<[f32]> + Clone>(scalar: f32, vector: &V) -> V {
     let mut out = vector.clone();
     for x in out.as_mut() {
@@ -194,7 +215,11 @@ pub fn matrix_inverse(m: &ListMatrix) -> Option<ListMatrix> {
             return m1.map(|m1| first_square(&m1));
         }
         let current = m1.take().expect("checked above");
-        m1 = if current[0][0] == 0.0 { None } else { Some(solve_first_column(&current)) };
+        m1 = if current[0][0] == 0.0 {
+            None
+        } else {
+            Some(solve_first_column(&current))
+        };
         m1 = m1.map(|m1| max_car_firstn(n as usize, &cycle_left(&cycle_up(&m1))));
         n -= 1;
     }
@@ -217,22 +242,56 @@ pub fn max_car_first(l: &ListMatrix) -> ListMatrix {
 }
 
 /// Port of `(defun dh-matrix (cosrotate sinrotate costwist sintwist length translate) ...)`.
-pub fn dh_matrix(cosrotate: f32, sinrotate: f32, costwist: f32, sintwist: f32, length: f32, translate: f32) -> [[f32; 4]; 4] {
+pub fn dh_matrix(
+    cosrotate: f32,
+    sinrotate: f32,
+    costwist: f32,
+    sintwist: f32,
+    length: f32,
+    translate: f32,
+) -> [[f32; 4]; 4] {
     [
-        [cosrotate, -(costwist * sinrotate), sintwist * sinrotate, length * cosrotate],
-        [sinrotate, costwist * cosrotate, -(sintwist * cosrotate), length * sinrotate],
+        [
+            cosrotate,
+            -(costwist * sinrotate),
+            sintwist * sinrotate,
+            length * cosrotate,
+        ],
+        [
+            sinrotate,
+            costwist * cosrotate,
+            -(sintwist * cosrotate),
+            length * sinrotate,
+        ],
         [0.0, sintwist, costwist, translate],
         [0.0, 0.0, 0.0, 1.0],
     ]
 }
 
 /// Port of `(defun homogeneous-transform (azimuth elevation roll x y z) ...)`.
-pub fn homogeneous_transform(azimuth: f32, elevation: f32, roll: f32, x: f32, y: f32, z: f32) -> [[f32; 4]; 4] {
+pub fn homogeneous_transform(
+    azimuth: f32,
+    elevation: f32,
+    roll: f32,
+    x: f32,
+    y: f32,
+    z: f32,
+) -> [[f32; 4]; 4] {
     let (spsi, cpsi, sth) = (sin(azimuth), cos(azimuth), sin(elevation));
     let (cth, sphi, cphi) = (cos(elevation), sin(roll), cos(roll));
     [
-        [cpsi * cth, cpsi * sth * sphi - spsi * cphi, cpsi * sth * cphi + spsi * sphi, x],
-        [spsi * cth, cpsi * cphi + spsi * sth * sphi, spsi * sth * cphi - cpsi * sphi, y],
+        [
+            cpsi * cth,
+            cpsi * sth * sphi - spsi * cphi,
+            cpsi * sth * cphi + spsi * sphi,
+            x,
+        ],
+        [
+            spsi * cth,
+            cpsi * cphi + spsi * sth * sphi,
+            spsi * sth * cphi - cpsi * sphi,
+            y,
+        ],
         [-sth, cth * sphi, cth * cphi, z],
         [0.0, 0.0, 0.0, 1.0],
     ]
@@ -244,13 +303,32 @@ pub fn homogeneous_transform(azimuth: f32, elevation: f32, roll: f32, x: f32, y:
 /// the port reads the three bindings as bindings (INTERPRETATION.md RK4a/b).
 pub fn inverse_h(h: &[[f32; 4]; 4]) -> [[f32; 4]; 4] {
     let minus_p = [-h[0][3], -h[1][3], -h[2][3]];
-    let r = [[h[0][0], h[0][1], h[0][2]], [h[1][0], h[1][1], h[1][2]], [h[2][0], h[2][1], h[2][2]]];
+    let r = [
+        [h[0][0], h[0][1], h[0][2]],
+        [h[1][0], h[1][1], h[1][2]],
+        [h[2][0], h[2][1], h[2][2]],
+    ];
     let inverse_r = transpose(&r);
     let inverse_p = post_multiply(&inverse_r, &minus_p);
     [
-        [inverse_r[0][0], inverse_r[0][1], inverse_r[0][2], inverse_p[0]],
-        [inverse_r[1][0], inverse_r[1][1], inverse_r[1][2], inverse_p[1]],
-        [inverse_r[2][0], inverse_r[2][1], inverse_r[2][2], inverse_p[2]],
+        [
+            inverse_r[0][0],
+            inverse_r[0][1],
+            inverse_r[0][2],
+            inverse_p[0],
+        ],
+        [
+            inverse_r[1][0],
+            inverse_r[1][1],
+            inverse_r[1][2],
+            inverse_p[1],
+        ],
+        [
+            inverse_r[2][0],
+            inverse_r[2][1],
+            inverse_r[2][2],
+            inverse_p[2],
+        ],
         [0.0, 0.0, 0.0, 1.0],
     ]
 }
@@ -263,7 +341,19 @@ pub fn inverse_h(h: &[[f32; 4]; 4]) -> [[f32; 4]; 4] {
 pub fn rotation_matrix(azimuth: f32, elevation: f32, roll: f32) -> [[f32; 3]; 3] {
     let (spsi, cpsi, sth) = (sin(azimuth), cos(azimuth), sin(elevation));
     let (cth, sphi, cphi) = (cos(elevation), sin(roll), cos(roll));
-    [[cpsi * cth, cpsi * sth * sphi - spsi * cphi, cpsi * sth * cphi + spsi * sphi], [spsi * cth, cpsi * cphi + spsi * sth * sphi, spsi * sth * cphi - cpsi * sphi], [-sth, cth * sphi, cth * cphi]]
+    [
+        [
+            cpsi * cth,
+            cpsi * sth * sphi - spsi * cphi,
+            cpsi * sth * cphi + spsi * sphi,
+        ],
+        [
+            spsi * cth,
+            cpsi * cphi + spsi * sth * sphi,
+            spsi * sth * cphi - cpsi * sphi,
+        ],
+        [-sth, cth * sphi, cth * cphi],
+    ]
 }
 
 /// Port of `(defun body-rate-to-euler-rate-matrix (azimuth elevation roll) ...)`: equation (20).
@@ -273,17 +363,27 @@ pub fn body_rate_to_euler_rate_matrix(_azimuth: f32, elevation: f32, roll: f32) 
     let _sth = sin(elevation);
     let (cth, tth) = (cos(elevation), tan(elevation));
     let (sphi, cphi) = (sin(roll), cos(roll));
-    [[1.0, tth * sphi, tth * cphi], [0.0, cphi, -sphi], [0.0, sphi / cth, cphi / cth]]
+    [
+        [1.0, tth * sphi, tth * cphi],
+        [0.0, cphi, -sphi],
+        [0.0, sphi / cth, cphi / cth],
+    ]
 }
 
 /// Port of `(defun rad-to-deg (angle) ...)`. The constant is a single-float literal.
-#[allow(clippy::excessive_precision, reason = "the LISP's constant as written; the reader rounds it to single float")]
+#[allow(
+    clippy::excessive_precision,
+    reason = "the LISP's constant as written; the reader rounds it to single float"
+)]
 pub fn rad_to_deg(angle: f32) -> f32 {
     57.295_779_513_082_3_f32 * angle
 }
 
 /// Port of `(defun deg-to-rad (angle) ...)`. The constant is a single-float literal.
-#[allow(clippy::excessive_precision, reason = "the LISP's constant as written; the reader rounds it to single float")]
+#[allow(
+    clippy::excessive_precision,
+    reason = "the LISP's constant as written; the reader rounds it to single float"
+)]
 pub fn deg_to_rad(angle: f32) -> f32 {
     0.017_453_292_519_943_295_f32 * angle
 }
@@ -329,7 +429,10 @@ mod tests {
         assert_eq!(max_car_first(&m), vec![vec![3.0, 4.0], vec![1.0, 2.0]]);
         assert_eq!(max_car_firstn(1, &m), m);
         assert_eq!(normalize_row(&[2.0, 1.0]), vec![1.0, 0.5]);
-        assert_eq!(solve_first_column(&m), vec![vec![1.0, 2.0], vec![0.0, -2.0]]);
+        assert_eq!(
+            solve_first_column(&m),
+            vec![vec![1.0, 2.0], vec![0.0, -2.0]]
+        );
     }
 
     #[test]
@@ -357,7 +460,10 @@ mod tests {
 
     #[test]
     fn body_rate_matrix_level_is_identity() {
-        assert_eq!(body_rate_to_euler_rate_matrix(1.0, 0.0, 0.0), [[1.0, 0.0, 0.0], [0.0, 1.0, -0.0], [0.0, 0.0, 1.0]]);
+        assert_eq!(
+            body_rate_to_euler_rate_matrix(1.0, 0.0, 0.0),
+            [[1.0, 0.0, 0.0], [0.0, 1.0, -0.0], [0.0, 0.0, 1.0]]
+        );
         let t = body_rate_to_euler_rate_matrix(0.0, 0.2, 0.1);
         assert_eq!(t[0][1], tan(0.2) * sin(0.1));
         assert_eq!(t[2][2], cos(0.1) / cos(0.2));
@@ -373,7 +479,15 @@ mod tests {
     fn dh_matrix_hand_worked() {
         // cos/sin of the rotation .6/.8, of the twist .28/.96, length 2, offset 3.
         let (cr, sr, ct, st) = (0.6f32, 0.8f32, 0.28f32, 0.96f32);
-        assert_eq!(dh_matrix(cr, sr, ct, st, 2.0, 3.0), [[cr, -(ct * sr), st * sr, 2.0 * cr], [sr, ct * cr, -(st * cr), 2.0 * sr], [0.0, st, ct, 3.0], [0.0, 0.0, 0.0, 1.0],]);
+        assert_eq!(
+            dh_matrix(cr, sr, ct, st, 2.0, 3.0),
+            [
+                [cr, -(ct * sr), st * sr, 2.0 * cr],
+                [sr, ct * cr, -(st * cr), 2.0 * sr],
+                [0.0, st, ct, 3.0],
+                [0.0, 0.0, 0.0, 1.0],
+            ]
+        );
         let m = dh_matrix(cr, sr, ct, st, 2.0, 3.0);
         assert_eq!((m[0][1], m[0][2], m[0][3]), (-0.224, 0.768, 1.2));
         assert_eq!((m[1][1], m[1][2], m[1][3]), (0.16800001, -0.57600003, 1.6));
@@ -381,9 +495,18 @@ mod tests {
 
     #[test]
     fn max_car_first_keeps_a_leading_maximum_and_moves_a_tie() {
-        assert_eq!(max_car_first(&vec![vec![3.0], vec![1.0]]), vec![vec![3.0], vec![1.0]]);
+        assert_eq!(
+            max_car_first(&vec![vec![3.0], vec![1.0]]),
+            vec![vec![3.0], vec![1.0]]
+        );
         // |2| > |−2| is false: the head goes behind the rest, as the recursion prints it.
-        assert_eq!(max_car_first(&vec![vec![2.0], vec![-2.0]]), vec![vec![-2.0], vec![2.0]]);
-        assert_eq!(max_car_first(&vec![vec![1.0], vec![-5.0], vec![3.0]]), vec![vec![-5.0], vec![3.0], vec![1.0]]);
+        assert_eq!(
+            max_car_first(&vec![vec![2.0], vec![-2.0]]),
+            vec![vec![-2.0], vec![2.0]]
+        );
+        assert_eq!(
+            max_car_first(&vec![vec![1.0], vec![-5.0], vec![3.0]]),
+            vec![vec![-5.0], vec![3.0], vec![1.0]]
+        );
     }
 }

@@ -32,8 +32,20 @@ impl<T: RealField + Copy> Gains<T> {
     pub fn defaults(profile: Profile) -> Self {
         let c = |x: f64| nalgebra::convert::<f64, T>(x);
         match profile {
-            Profile::Lisp => Gains { k1: c(0.6), k2: c(0.6), k3: c(0.5), k4: c(0.7), kb: c(0.0) },
-            Profile::Cpp | Profile::Clean => Gains { k1: c(1.0), k2: c(1.0), k3: c(0.5), k4: c(0.7), kb: c(0.0) },
+            Profile::Lisp => Gains {
+                k1: c(0.6),
+                k2: c(0.6),
+                k3: c(0.5),
+                k4: c(0.7),
+                kb: c(0.0),
+            },
+            Profile::Cpp | Profile::Clean => Gains {
+                k1: c(1.0),
+                k2: c(1.0),
+                k3: c(0.5),
+                k4: c(0.7),
+                kb: c(0.0),
+            },
         }
     }
 }
@@ -243,7 +255,15 @@ pub struct State<T: RealField> {
 
 impl<T: RealField + Copy> State<T> {
     pub fn zero() -> Self {
-        State { time: T::zero(), attitude: Vector3::zeros(), velocity: Vector3::zeros(), position: Vector3::zeros(), current: Vector2::zeros(), rate_bias: Vector3::zeros(), last_fix_time: T::zero() }
+        State {
+            time: T::zero(),
+            attitude: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+            position: Vector3::zeros(),
+            current: Vector2::zeros(),
+            rate_bias: Vector3::zeros(),
+            last_fix_time: T::zero(),
+        }
     }
 }
 
@@ -266,7 +286,13 @@ pub enum StepKind {
 
 impl StepKind {
     /// Every kind, in schema order.
-    pub const ALL: [StepKind; 5] = [StepKind::SetUp, StepKind::Integrated, StepKind::Reset, StepKind::IntegratedAndReset, StepKind::Skipped];
+    pub const ALL: [StepKind; 5] = [
+        StepKind::SetUp,
+        StepKind::Integrated,
+        StepKind::Reset,
+        StepKind::IntegratedAndReset,
+        StepKind::Skipped,
+    ];
 
     /// The schema's token.
     pub fn as_str(self) -> &'static str {
@@ -340,7 +366,17 @@ pub struct Filter<T: RealField> {
 pub fn euler_rate_matrix<T: RealField + Copy>(phi: T, theta: T) -> Matrix3<T> {
     let (s_phi, c_phi) = phi.sin_cos();
     let (t_theta, c_theta) = (theta.tan(), theta.cos());
-    Matrix3::new(T::one(), s_phi * t_theta, c_phi * t_theta, T::zero(), c_phi, -s_phi, T::zero(), s_phi / c_theta, c_phi / c_theta)
+    Matrix3::new(
+        T::one(),
+        s_phi * t_theta,
+        c_phi * t_theta,
+        T::zero(),
+        c_phi,
+        -s_phi,
+        T::zero(),
+        s_phi / c_theta,
+        c_phi / c_theta,
+    )
 }
 
 /// `R(φ, θ, ψ)`: body to earth (3-2-1 Euler angles), nalgebra's roll–pitch–yaw rotation.
@@ -390,7 +426,10 @@ impl<T: RealField + Copy> Filter<T> {
     fn factor(&self, x: T) -> T {
         match self.factors {
             Factors::Exact => x,
-            Factors::Single => nalgebra::convert::<f64, T>(x.to_subset().map_or(f64::NAN, |wide: f64| wide as f32 as f64)),
+            Factors::Single => nalgebra::convert::<f64, T>(
+                x.to_subset()
+                    .map_or(f64::NAN, |wide: f64| wide as f32 as f64),
+            ),
         }
     }
 
@@ -402,7 +441,17 @@ impl<T: RealField + Copy> Filter<T> {
         }
         let f = |x: T| self.factor(x);
         let (tth, sph, cph, cth) = (f(theta.tan()), f(phi.sin()), f(phi.cos()), f(theta.cos()));
-        Matrix3::new(T::one(), f(tth * sph), f(tth * cph), T::zero(), cph, -sph, T::zero(), f(sph / cth), f(cph / cth))
+        Matrix3::new(
+            T::one(),
+            f(tth * sph),
+            f(tth * cph),
+            T::zero(),
+            cph,
+            -sph,
+            T::zero(),
+            f(sph / cth),
+            f(cph / cth),
+        )
     }
 
     /// `R(φ, θ, ψ)`; with [`Factors::Single`] as the C++ builds it, every local and every
@@ -412,7 +461,14 @@ impl<T: RealField + Copy> Filter<T> {
             return rotation_matrix(phi, theta, psi);
         }
         let f = |x: T| self.factor(x);
-        let (spsi, cpsi, sth, cth, sphi, cphi) = (f(psi.sin()), f(psi.cos()), f(theta.sin()), f(theta.cos()), f(phi.sin()), f(phi.cos()));
+        let (spsi, cpsi, sth, cth, sphi, cphi) = (
+            f(psi.sin()),
+            f(psi.cos()),
+            f(theta.sin()),
+            f(theta.cos()),
+            f(phi.sin()),
+            f(phi.cos()),
+        );
         let (cs, ss) = (f(cpsi * sth), f(spsi * sth));
         #[rustfmt::skip]
         let r = Matrix3::new(
@@ -428,7 +484,9 @@ impl<T: RealField + Copy> Filter<T> {
     fn product(&self, m: Matrix3<T>, v: Vector3<T>) -> Vector3<T> {
         match self.factors {
             Factors::Exact => m * v,
-            Factors::Single => Vector3::from_fn(|i, _| (0..3).fold(T::zero(), |sum, j| self.factor(sum + m[(i, j)] * v[j]))),
+            Factors::Single => Vector3::from_fn(|i, _| {
+                (0..3).fold(T::zero(), |sum, j| self.factor(sum + m[(i, j)] * v[j]))
+            }),
         }
     }
 
@@ -455,12 +513,15 @@ impl<T: RealField + Copy> Filter<T> {
         if first && self.semantics.start == Start::FirstRecord {
             self.state.attitude = Vector3::new(T::zero(), T::zero(), m.heading);
             let r = self.rotation(T::zero(), T::zero(), m.heading);
-            self.state.velocity = self.product(r, Vector3::new(m.water_speed, T::zero(), T::zero()));
+            self.state.velocity =
+                self.product(r, Vector3::new(m.water_speed, T::zero(), T::zero()));
             self.state.time = m.time;
             return Ok(StepKind::SetUp);
         }
         // L7b: from a zero state, no reset while the time stamp (the record's time) is 0.
-        let gps = m.gps.filter(|_| !(self.semantics.start == Start::ZeroState && m.time == T::zero()));
+        let gps = m
+            .gps
+            .filter(|_| !(self.semantics.start == Start::ZeroState && m.time == T::zero()));
         if let (Some(gps), GpsRecord::ResetOnly) = (gps, self.semantics.gps_record) {
             self.reset(gps, m.time)?;
             return Ok(StepKind::Reset);
@@ -480,7 +541,13 @@ impl<T: RealField + Copy> Filter<T> {
     /// One dead-reckoning update; `false` if the record was skipped.
     fn integrate(&mut self, m: &Measurement<T>) -> Result<bool, StepError<T>> {
         let g = Self::gravity();
-        let Gains { k1, k2, mut k3, k4, kb } = self.gains;
+        let Gains {
+            k1,
+            k2,
+            mut k3,
+            k4,
+            kb,
+        } = self.gains;
         if self.has(Fault::K3K4Swapped) {
             k3 = k4;
         }
@@ -489,19 +556,30 @@ impl<T: RealField + Copy> Filter<T> {
         let dt = m.time - s.time;
         let rates = match self.semantics.rate_scaling {
             RateScaling::None => m.body_rates,
-            RateScaling::Cpp0999 => m.body_rates * (T::one() - nalgebra::convert::<f64, T>(0.001f32 as f64)),
+            RateScaling::Cpp0999 => {
+                m.body_rates * (T::one() - nalgebra::convert::<f64, T>(0.001f32 as f64))
+            }
         };
         let (phi, theta, psi) = (s.attitude.x, s.attitude.y, s.attitude.z);
 
         // Attitude (equations 15, 16, 20).
-        let Some(phi_a) = self.tilt(m.specific_force.y / (g * theta.cos()), true)? else { return Ok(false) };
+        let Some(phi_a) = self.tilt(m.specific_force.y / (g * theta.cos()), true)? else {
+            return Ok(false);
+        };
         let phi_a = -phi_a;
-        let theta_a = self.tilt(m.specific_force.x / g, false)?.expect("pitch is never skipped");
+        let theta_a = self
+            .tilt(m.specific_force.x / g, false)?
+            .expect("pitch is never skipped");
         let heading_error = match self.semantics.heading_innovation {
             HeadingInnovation::Raw => m.heading - psi,
             HeadingInnovation::Wrapped => wrap_angle(m.heading - psi),
         };
-        let attitude_rate = self.product(self.rate_matrix(phi, theta), rates - s.rate_bias) + Vector3::new(k1 * (phi_a - phi), k1 * (theta_a - theta), k2 * heading_error);
+        let attitude_rate = self.product(self.rate_matrix(phi, theta), rates - s.rate_bias)
+            + Vector3::new(
+                k1 * (phi_a - phi),
+                k1 * (theta_a - theta),
+                k2 * heading_error,
+            );
         let bias_rate = (m.body_rates - s.rate_bias) * kb;
         let attitude = s.attitude + attitude_rate * dt;
 
@@ -519,7 +597,11 @@ impl<T: RealField + Copy> Filter<T> {
         let r = self.rotation(a.x, a.y, a.z);
         let acceleration = self.product(r, m.specific_force + gravity_body);
         let water_velocity = self.product(r, Vector3::new(m.water_speed, T::zero(), T::zero()));
-        let current = if self.has(Fault::CurrentTermDropped) { Vector3::zeros() } else { Vector3::new(s.current.x, s.current.y, T::zero()) };
+        let current = if self.has(Fault::CurrentTermDropped) {
+            Vector3::zeros()
+        } else {
+            Vector3::new(s.current.x, s.current.y, T::zero())
+        };
         let reference_velocity = match self.variant {
             Variant::New => water_velocity,
             Variant::Original => water_velocity + current,
@@ -553,7 +635,11 @@ impl<T: RealField + Copy> Filter<T> {
             return Err(StepError::FixIntervalZero);
         }
         let error = gps - self.state.position.xy();
-        let k4 = self.factor(if self.has(Fault::K3K4Swapped) { self.gains.k3 } else { self.gains.k4 });
+        let k4 = self.factor(if self.has(Fault::K3K4Swapped) {
+            self.gains.k3
+        } else {
+            self.gains.k4
+        });
         self.state.current += error * (k4 / interval);
         self.state.position = Vector3::new(gps.x, gps.y, T::zero());
         self.state.last_fix_time = time;
@@ -567,7 +653,14 @@ mod tests {
     use approx::assert_abs_diff_eq;
 
     fn level(time: f64, water_speed: f64) -> Measurement<f64> {
-        Measurement { time, specific_force: Vector3::new(0.0, 0.0, -GRAVITY), body_rates: Vector3::zeros(), heading: 0.0, water_speed, gps: None }
+        Measurement {
+            time,
+            specific_force: Vector3::new(0.0, 0.0, -GRAVITY),
+            body_rates: Vector3::zeros(),
+            heading: 0.0,
+            water_speed,
+            gps: None,
+        }
     }
 
     #[test]
@@ -576,14 +669,22 @@ mod tests {
         assert!((r * r.transpose() - Matrix3::identity()).norm() < 1e-12);
         assert_abs_diff_eq!(r.determinant(), 1.0, epsilon = 1e-12);
         assert_eq!(euler_rate_matrix(0.0, 0.0), Matrix3::identity());
-        assert_abs_diff_eq!(wrap_angle(3.0 * std::f64::consts::PI), std::f64::consts::PI, epsilon = 1e-12);
+        assert_abs_diff_eq!(
+            wrap_angle(3.0 * std::f64::consts::PI),
+            std::f64::consts::PI,
+            epsilon = 1e-12
+        );
         assert!((wrap_angle(-0.5f64) + 0.5).abs() < 1e-15);
     }
 
     #[test]
     fn level_step_hand_worked_in_every_profile() {
         for profile in [Profile::Lisp, Profile::Cpp, Profile::Clean] {
-            let mut f = Filter::new(Gains::defaults(profile), Variant::New, Semantics::of(profile));
+            let mut f = Filter::new(
+                Gains::defaults(profile),
+                Variant::New,
+                Semantics::of(profile),
+            );
             f.step(&level(0.0, 2.0)).unwrap();
             f.step(&level(0.1, 2.0)).unwrap();
             let v = f.state.velocity.x;
@@ -598,9 +699,16 @@ mod tests {
 
     #[test]
     fn gps_fix_moves_the_current() {
-        let mut f = Filter::new(Gains::defaults(Profile::Clean), Variant::New, Semantics::of(Profile::Clean));
+        let mut f = Filter::new(
+            Gains::defaults(Profile::Clean),
+            Variant::New,
+            Semantics::of(Profile::Clean),
+        );
         f.step(&level(0.0, 0.0)).unwrap();
-        let m = Measurement { gps: Some(Vector2::new(1.0, 0.0)), ..level(2.0, 0.0) };
+        let m = Measurement {
+            gps: Some(Vector2::new(1.0, 0.0)),
+            ..level(2.0, 0.0)
+        };
         assert_eq!(f.step(&m).unwrap(), StepKind::IntegratedAndReset);
         assert_eq!(f.state.current.x, 0.7 / 2.0);
         assert_eq!(f.state.position, Vector3::new(1.0, 0.0, 0.0));
@@ -609,7 +717,10 @@ mod tests {
 
     #[test]
     fn inclination_policies() {
-        let steep = Measurement { specific_force: Vector3::new(0.0, 40.0, -GRAVITY), ..level(0.1, 1.0) };
+        let steep = Measurement {
+            specific_force: Vector3::new(0.0, 40.0, -GRAVITY),
+            ..level(0.1, 1.0)
+        };
         let mut semantics = Semantics::of(Profile::Cpp);
         let mut f = Filter::new(Gains::defaults(Profile::Cpp), Variant::New, semantics);
         f.step(&level(0.0, 1.0)).unwrap();
@@ -618,14 +729,22 @@ mod tests {
         assert_eq!(f.state, before);
         semantics.inclination = Inclination::Fail;
         f.semantics = semantics;
-        assert!(matches!(f.step(&steep), Err(StepError::TiltOutOfRange { .. })));
+        assert!(matches!(
+            f.step(&steep),
+            Err(StepError::TiltOutOfRange { .. })
+        ));
         f.semantics.inclination = Inclination::Clamp;
         assert_eq!(f.step(&steep), Ok(StepKind::Integrated));
         assert!(f.state.attitude.x.is_finite());
         // Only a roll argument may be skipped: a pitch argument beyond ±1 stays an error
         // under SkipRecord (the C++ does not check it and goes on in NaN, C8).
         f.semantics.inclination = Inclination::SkipRecord;
-        let nose_up = Measurement { specific_force: Vector3::new(40.0, 0.0, -GRAVITY), ..level(0.2, 1.0) };
-        assert!(matches!(f.step(&nose_up), Err(StepError::TiltOutOfRange { argument }) if argument > 1.0));
+        let nose_up = Measurement {
+            specific_force: Vector3::new(40.0, 0.0, -GRAVITY),
+            ..level(0.2, 1.0)
+        };
+        assert!(
+            matches!(f.step(&nose_up), Err(StepError::TiltOutOfRange { argument }) if argument > 1.0)
+        );
     }
 }

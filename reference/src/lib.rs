@@ -11,4 +11,7 @@ pub mod filter;
 pub mod noise;
 pub mod simulator;
 
-pub use filter::{Factors, Fault, Filter, Gains, Measurement, Profile, Semantics, State, StepError, StepKind, Variant};
+pub use filter::{
+    Factors, Fault, Filter, Gains, Measurement, Profile, Semantics, State, StepError, StepKind,
+    Variant,
+};

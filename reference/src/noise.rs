@@ -39,17 +39,30 @@ fn readable(v: f64) -> String {
 
 impl SensorNoise {
     pub fn uniform(half_width: f64) -> Self {
-        SensorNoise { uniform: half_width, ..Default::default() }
+        SensorNoise {
+            uniform: half_width,
+            ..Default::default()
+        }
     }
 
     fn check(&self, name: &str) -> Result<(), String> {
-        for (what, v) in [("uniform", self.uniform), ("gaussian", self.gaussian), ("random_walk", self.random_walk)] {
+        for (what, v) in [
+            ("uniform", self.uniform),
+            ("gaussian", self.gaussian),
+            ("random_walk", self.random_walk),
+        ] {
             if !(v.is_finite() && (0.0..=MAX_NOISE).contains(&v)) {
-                return Err(format!("{name}.{what}: expected a value in [0, {MAX_NOISE:e}], found {}", readable(v)));
+                return Err(format!(
+                    "{name}.{what}: expected a value in [0, {MAX_NOISE:e}], found {}",
+                    readable(v)
+                ));
             }
         }
         if !(self.bias.is_finite() && self.bias.abs() <= MAX_NOISE) {
-            return Err(format!("{name}.bias: expected a value in [-{MAX_NOISE:e}, {MAX_NOISE:e}], found {}", readable(self.bias)));
+            return Err(format!(
+                "{name}.bias: expected a value in [-{MAX_NOISE:e}, {MAX_NOISE:e}], found {}",
+                readable(self.bias)
+            ));
         }
         Ok(())
     }
@@ -73,7 +86,13 @@ pub struct GpsModel {
 impl Default for GpsModel {
     /// The thesis: once a second while shallower than 0.25 ft, exact.
     fn default() -> Self {
-        GpsModel { interval: 1.0, surface_depth: 0.25, dropout: 0.0, north: SensorNoise::default(), east: SensorNoise::default() }
+        GpsModel {
+            interval: 1.0,
+            surface_depth: 0.25,
+            dropout: 0.0,
+            north: SensorNoise::default(),
+            east: SensorNoise::default(),
+        }
     }
 }
 
@@ -132,13 +151,22 @@ impl NoiseModel {
         }
         let g = self.gps;
         if !(g.interval.is_finite() && g.interval > 0.0) {
-            return Err(format!("gps.interval: expected a time > 0, found {}", g.interval));
+            return Err(format!(
+                "gps.interval: expected a time > 0, found {}",
+                g.interval
+            ));
         }
         if !(0.0..=1.0).contains(&g.dropout) {
-            return Err(format!("gps.dropout: expected a probability in [0, 1], found {}", g.dropout));
+            return Err(format!(
+                "gps.dropout: expected a probability in [0, 1], found {}",
+                g.dropout
+            ));
         }
         if !g.surface_depth.is_finite() {
-            return Err(format!("gps.surface_depth: expected a finite depth, found {}", g.surface_depth));
+            return Err(format!(
+                "gps.surface_depth: expected a finite depth, found {}",
+                g.surface_depth
+            ));
         }
         Ok(())
     }
@@ -174,7 +202,11 @@ impl NoiseSource {
             rng.set_stream(i as u64 + 1);
             rng
         });
-        NoiseSource { model, rngs, walks: [0.0; 10] }
+        NoiseSource {
+            model,
+            rngs,
+            walks: [0.0; 10],
+        }
     }
 
     /// The error of sensor `index` for one sample `dt` after the previous one.
@@ -182,7 +214,9 @@ impl NoiseSource {
         let s = self.model.sensors()[index].1;
         let rng = &mut self.rngs[index];
         if s.random_walk > 0.0 {
-            self.walks[index] += Normal::new(0.0, s.random_walk * dt.sqrt()).expect("σ ≥ 0").sample(rng);
+            self.walks[index] += Normal::new(0.0, s.random_walk * dt.sqrt())
+                .expect("σ ≥ 0")
+                .sample(rng);
         }
         let mut e = s.bias + self.walks[index];
         if s.gaussian > 0.0 {
@@ -196,7 +230,8 @@ impl NoiseSource {
 
     /// Whether a fix opportunity survives the dropouts.
     pub fn gps_survives(&mut self) -> bool {
-        self.model.gps.dropout == 0.0 || self.rngs[sensor::GPS_DROPOUT].gen::<f64>() >= self.model.gps.dropout
+        self.model.gps.dropout == 0.0
+            || self.rngs[sensor::GPS_DROPOUT].gen::<f64>() >= self.model.gps.dropout
     }
 }
 
@@ -209,7 +244,10 @@ mod tests {
     fn streams_are_independent_and_seeded() {
         let mut a = NoiseSource::new(NoiseModel::thesis(1));
         let mut model = NoiseModel::thesis(1);
-        model.heading = SensorNoise { gaussian: 1.0, ..Default::default() };
+        model.heading = SensorNoise {
+            gaussian: 1.0,
+            ..Default::default()
+        };
         let mut b = NoiseSource::new(model);
         for _ in 0..100 {
             assert_eq!(a.error(sensor::AX, 0.1), b.error(sensor::AX, 0.1));
@@ -218,20 +256,49 @@ mod tests {
             b.error(sensor::AZ, 0.1);
         }
         let mut c = NoiseSource::new(NoiseModel::thesis(2));
-        assert_ne!(NoiseSource::new(NoiseModel::thesis(1)).error(0, 0.1), c.error(0, 0.1));
+        assert_ne!(
+            NoiseSource::new(NoiseModel::thesis(1)).error(0, 0.1),
+            c.error(0, 0.1)
+        );
     }
 
     #[test]
     fn bias_and_walk_statistics() {
-        let model = NoiseModel { water_speed: SensorNoise { bias: 0.2, random_walk: 0.01, ..Default::default() }, ..Default::default() };
+        let model = NoiseModel {
+            water_speed: SensorNoise {
+                bias: 0.2,
+                random_walk: 0.01,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
         let mut s = NoiseSource::new(model);
-        let errors: Vec<f64> = (0..10_000).map(|_| s.error(sensor::WATER_SPEED, 0.1)).collect();
+        let errors: Vec<f64> = (0..10_000)
+            .map(|_| s.error(sensor::WATER_SPEED, 0.1))
+            .collect();
         // After 1000 s the walk's σ is 0.01·√1000 ≈ 0.32; the mean error stays near the bias
         // plus a walk of that size.
         assert!(errors.iter().all(|e| (e - 0.2).abs() < 2.0));
         assert_abs_diff_eq!(errors[0], 0.2, epsilon = 0.05);
-        assert!(NoiseModel { gps: GpsModel { dropout: 2.0, ..Default::default() }, ..Default::default() }.validate().is_err());
-        assert!(NoiseModel { ax: SensorNoise { gaussian: -1.0, ..Default::default() }, ..Default::default() }.validate().unwrap_err().contains("ax.gaussian"));
+        assert!(NoiseModel {
+            gps: GpsModel {
+                dropout: 2.0,
+                ..Default::default()
+            },
+            ..Default::default()
+        }
+        .validate()
+        .is_err());
+        assert!(NoiseModel {
+            ax: SensorNoise {
+                gaussian: -1.0,
+                ..Default::default()
+            },
+            ..Default::default()
+        }
+        .validate()
+        .unwrap_err()
+        .contains("ax.gaussian"));
     }
 
     /// The sensor's own stream, as `NoiseSource::new` seeds it.
@@ -245,8 +312,15 @@ mod tests {
     fn every_term_is_drawn_by_hand_from_its_own_stream() {
         let model = NoiseModel {
             seed: 3,
-            water_speed: SensorNoise { bias: 0.2, random_walk: 0.01, ..Default::default() },
-            heading: SensorNoise { gaussian: 0.5, ..Default::default() },
+            water_speed: SensorNoise {
+                bias: 0.2,
+                random_walk: 0.01,
+                ..Default::default()
+            },
+            heading: SensorNoise {
+                gaussian: 0.5,
+                ..Default::default()
+            },
             ax: SensorNoise::uniform(0.3),
             ..Default::default()
         };
@@ -254,27 +328,57 @@ mod tests {
         // Walk: one N(0, σ·√dt) step a sample, added to the bias. White noise: one N(0, σ²)
         // draw. Uniform: one draw in [−w, w). A zero term draws nothing, so each stream
         // holds exactly these draws.
-        let (mut walk_rng, mut white_rng, mut uniform_rng) = (stream(3, sensor::WATER_SPEED), stream(3, sensor::HEADING), stream(3, sensor::AX));
+        let (mut walk_rng, mut white_rng, mut uniform_rng) = (
+            stream(3, sensor::WATER_SPEED),
+            stream(3, sensor::HEADING),
+            stream(3, sensor::AX),
+        );
         let mut walk = 0.0;
         for _ in 0..100 {
-            walk += Normal::new(0.0, 0.01 * 0.1f64.sqrt()).unwrap().sample(&mut walk_rng);
+            walk += Normal::new(0.0, 0.01 * 0.1f64.sqrt())
+                .unwrap()
+                .sample(&mut walk_rng);
             assert_eq!(s.error(sensor::WATER_SPEED, 0.1), 0.2 + walk);
-            assert_eq!(s.error(sensor::HEADING, 0.1), Normal::new(0.0, 0.5).unwrap().sample(&mut white_rng));
+            assert_eq!(
+                s.error(sensor::HEADING, 0.1),
+                Normal::new(0.0, 0.5).unwrap().sample(&mut white_rng)
+            );
             assert_eq!(s.error(sensor::AX, 0.1), uniform_rng.gen_range(-0.3..0.3));
         }
         assert!(walk.abs() > 1e-3);
         // And the white noise has its σ: 10 000 draws within 5 % of 0.5 (standard error 0.7 %).
         let n = 10_000;
-        let sigma = ((0..n).map(|_| s.error(sensor::HEADING, 0.1).powi(2)).sum::<f64>() / n as f64).sqrt();
+        let sigma = ((0..n)
+            .map(|_| s.error(sensor::HEADING, 0.1).powi(2))
+            .sum::<f64>()
+            / n as f64)
+            .sqrt();
         assert_abs_diff_eq!(sigma, 0.5, epsilon = 0.025);
     }
 
     #[test]
     fn gps_interval_must_be_a_finite_positive_time() {
         for interval in [0.0, -1.0, f64::INFINITY, f64::NAN] {
-            let model = NoiseModel { gps: GpsModel { interval, ..Default::default() }, ..Default::default() };
-            assert!(model.validate().unwrap_err().starts_with("gps.interval"), "{interval}");
+            let model = NoiseModel {
+                gps: GpsModel {
+                    interval,
+                    ..Default::default()
+                },
+                ..Default::default()
+            };
+            assert!(
+                model.validate().unwrap_err().starts_with("gps.interval"),
+                "{interval}"
+            );
         }
-        assert!(NoiseModel { gps: GpsModel { interval: 0.5, ..Default::default() }, ..Default::default() }.validate().is_ok());
+        assert!(NoiseModel {
+            gps: GpsModel {
+                interval: 0.5,
+                ..Default::default()
+            },
+            ..Default::default()
+        }
+        .validate()
+        .is_ok());
     }
 }

@@ -36,7 +36,11 @@ pub struct AutopilotGains {
 
 impl Default for AutopilotGains {
     fn default() -> Self {
-        AutopilotGains { speed_lag: 1.0, dive_angle_error: 0.8, depth_error: -0.08 }
+        AutopilotGains {
+            speed_lag: 1.0,
+            dive_angle_error: 0.8,
+            depth_error: -0.08,
+        }
     }
 }
 
@@ -80,7 +84,10 @@ pub struct TrueSample {
 /// Runs the perfect autopilot: a sample at rest at t = 0, then one after every step until a
 /// step reaches the closing segment.
 pub fn simulate(config: &Config) -> Vec<TrueSample> {
-    assert!(config.segments.len() >= 2 && config.segments.last().is_some_and(|s| s.command.is_none()), "segments end with a closing segment");
+    assert!(
+        config.segments.len() >= 2 && config.segments.last().is_some_and(|s| s.command.is_none()),
+        "segments end with a closing segment"
+    );
     let g = GRAVITY;
     let k = config.gains;
     let mut posture = Vector6::<f64>::zeros();
@@ -89,7 +96,8 @@ pub fn simulate(config: &Config) -> Vec<TrueSample> {
     let mut segment = 0;
     let mut step = 0u64;
     let mut lisp_time = 0.0f32;
-    let mut samples = Vec::with_capacity((config.segments.last().unwrap().time / config.time_step) as usize + 2);
+    let mut samples =
+        Vec::with_capacity((config.segments.last().unwrap().time / config.time_step) as usize + 2);
     let command = |s: usize| config.segments[s].command;
     let mut time = 0.0;
     loop {
@@ -99,7 +107,11 @@ pub fn simulate(config: &Config) -> Vec<TrueSample> {
             time,
             lisp_time,
             // Equations (10)–(12) with u̇ = K(u_c − u) at the sample instant.
-            specific_force: Vector3::new(k.speed_lag * (c.speed - u) + g * theta.sin(), u * rates.z - g * theta.cos() * phi.sin(), -u * rates.y - g * theta.cos() * phi.cos()),
+            specific_force: Vector3::new(
+                k.speed_lag * (c.speed - u) + g * theta.sin(),
+                u * rates.z - g * theta.cos() * phi.sin(),
+                -u * rates.y - g * theta.cos() * phi.cos(),
+            ),
             body_rates: rates,
             water_speed: u,
             posture,
@@ -122,11 +134,18 @@ pub fn simulate(config: &Config) -> Vec<TrueSample> {
         // with the new velocity.
         u += k.speed_lag * (c.speed - u) * config.time_step;
         let desired_dive_angle = k.depth_error * (c.depth - posture[2]);
-        rates = Vector3::new(c.roll_rate, k.dive_angle_error * (desired_dive_angle - posture[4]), c.heading_rate);
+        rates = Vector3::new(
+            c.roll_rate,
+            k.dive_angle_error * (desired_dive_angle - posture[4]),
+            c.heading_rate,
+        );
         let (phi, theta, psi) = (posture[3], posture[4], posture[5]);
-        let linear = rotation_matrix(phi, theta, psi) * Vector3::new(u, 0.0, 0.0) + Vector3::new(config.current.0, config.current.1, 0.0);
+        let linear = rotation_matrix(phi, theta, psi) * Vector3::new(u, 0.0, 0.0)
+            + Vector3::new(config.current.0, config.current.1, 0.0);
         let angular = euler_rate_matrix(phi, theta) * rates;
-        posture += Vector6::new(linear.x, linear.y, linear.z, angular.x, angular.y, angular.z) * config.time_step;
+        posture += Vector6::new(
+            linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
+        ) * config.time_step;
     }
 }
 
@@ -137,9 +156,23 @@ mod tests {
 
     #[test]
     fn straight_run_hand_worked() {
-        let c = Command { speed: 3.0, heading_rate: 0.0, depth: 0.0, roll_rate: 0.0 };
+        let c = Command {
+            speed: 3.0,
+            heading_rate: 0.0,
+            depth: 0.0,
+            roll_rate: 0.0,
+        };
         let config = Config {
-            segments: vec![Segment { time: 0.0, command: Some(c) }, Segment { time: 1.0, command: None }],
+            segments: vec![
+                Segment {
+                    time: 0.0,
+                    command: Some(c),
+                },
+                Segment {
+                    time: 1.0,
+                    command: None,
+                },
+            ],
             current: (0.5, 1.0),
             time_step: 0.1,
             clock: Clock::Exact,

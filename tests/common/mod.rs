@@ -35,14 +35,28 @@ pub fn mission_of(manifest_path: &Path, manifest: &Manifest) -> Mission {
 }
 
 /// A fixture's truth (its truth file, or the mission's fields, or the GPS fixes).
-pub fn truth_of(manifest_path: &Path, manifest: &Manifest, mission: &Mission) -> sans_oracle::io::truth::Truth {
+pub fn truth_of(
+    manifest_path: &Path,
+    manifest: &Manifest,
+    mission: &Mission,
+) -> sans_oracle::io::truth::Truth {
     sans_oracle::io::truth::Truth::of_fixture(manifest_path, manifest, mission).unwrap()
 }
 
 /// Runs `id` with `gains` (e.g. `"k1=0.5"`) and every artifact requested.
 pub fn run(id: &str, mission: &Mission, gains: &str) -> Run {
     let implementation = lookup(id).unwrap();
-    implementation.run(mission, &GainOverrides::parse(gains).unwrap(), RunOptions { script: true, estimate: id.starts_with("lisp"), gps_log: id.starts_with("lisp") }).unwrap()
+    implementation
+        .run(
+            mission,
+            &GainOverrides::parse(gains).unwrap(),
+            RunOptions {
+                script: true,
+                estimate: id.starts_with("lisp"),
+                gps_log: id.starts_with("lisp"),
+            },
+        )
+        .unwrap()
 }
 
 /// Writes `(name, text)` files into `dir`; their paths, in order.
@@ -59,7 +73,12 @@ pub fn write_files(dir: &Path, files: &[(&str, String)]) -> Vec<PathBuf> {
 
 /// Whitespace-separated numbers of a text file, line by line.
 pub fn table(path: &Path) -> Vec<Vec<String>> {
-    std::fs::read_to_string(path).unwrap().lines().filter(|l| !l.trim().is_empty()).map(|l| l.split_whitespace().map(str::to_string).collect()).collect()
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split_whitespace().map(str::to_string).collect())
+        .collect()
 }
 
 /// The `sans` binary built for the tests.
@@ -100,7 +119,10 @@ fn round(x: Option<f64>, decimals: usize) -> String {
         Some(x) => {
             let s = format!("{x:.decimals$}");
             // -0.000 and 0.000 are the same report.
-            if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+            if s.trim_start_matches('-')
+                .chars()
+                .all(|c| c == '0' || c == '.')
+            {
                 s.trim_start_matches('-').to_string()
             } else {
                 s
@@ -136,16 +158,34 @@ fn sample_row(row: &sans_oracle::io::states::StateRow, error: Option<f64>) -> Re
 }
 
 /// The snapshot report of a run on its mission.
-pub fn report(run: &Run, mission: &Mission, truth: &sans_oracle::io::truth::Truth) -> Vec<ReportRow> {
+pub fn report(
+    run: &Run,
+    mission: &Mission,
+    truth: &sans_oracle::io::truth::Truth,
+) -> Vec<ReportRow> {
     let metrics = sans_oracle::judge::compare::metrics(run, mission, truth);
     // A summary first, so that a review shows at a glance how the accuracy moved: RMS, max
     // and CEP95 (ft), then the error just before each surfacing; then the decimated states.
     let mut rows = vec![];
-    for (what, value) in [("rms", Some(metrics.rms)), ("max", Some(metrics.max)), ("cep95", metrics.cep95)] {
-        rows.push(ReportRow { kind: "summary", step: what.into(), error: round(value, 2), ..Default::default() });
+    for (what, value) in [
+        ("rms", Some(metrics.rms)),
+        ("max", Some(metrics.max)),
+        ("cep95", metrics.cep95),
+    ] {
+        rows.push(ReportRow {
+            kind: "summary",
+            step: what.into(),
+            error: round(value, 2),
+            ..Default::default()
+        });
     }
     for (time, error) in &metrics.before_fix_periods {
-        rows.push(ReportRow { kind: "surfacing", time: round(Some(*time), 1), error: round(Some(*error), 2), ..Default::default() });
+        rows.push(ReportRow {
+            kind: "surfacing",
+            time: round(Some(*time), 1),
+            error: round(Some(*error), 2),
+            ..Default::default()
+        });
     }
     for (k, row) in run.states.rows.iter().enumerate() {
         if k % 100 == 0 || k + 1 == run.states.rows.len() {
@@ -153,7 +193,12 @@ pub fn report(run: &Run, mission: &Mission, truth: &sans_oracle::io::truth::Trut
         }
     }
     if let Some(f) = &run.failure {
-        rows.push(ReportRow { kind: "failure", time: round(Some(f.time), 1), step: f.message.clone(), ..Default::default() });
+        rows.push(ReportRow {
+            kind: "failure",
+            time: round(Some(f.time), 1),
+            step: f.message.clone(),
+            ..Default::default()
+        });
     }
     rows
 }
@@ -206,16 +251,28 @@ pub fn assert_missions_agree(a: &Mission, b: &Mission) -> Result<(), String> {
     let mut path = 0.0f64;
     for (n, (x, y)) in a.records.iter().zip(&b.records).enumerate() {
         if x.single[0] != y.single[0] || x.gps_fix() != y.gps_fix() {
-            return Err(format!("record {n}: time {} vs {}, gps {} vs {}", x.single[0], y.single[0], x.gps_fix(), y.gps_fix()));
+            return Err(format!(
+                "record {n}: time {} vs {}, gps {} vs {}",
+                x.single[0],
+                y.single[0],
+                x.gps_fix(),
+                y.gps_fix()
+            ));
         }
         if n > 0 {
             let p = &a.records[n - 1];
-            path += ((x.wide[f::NORTH] - p.wide[f::NORTH]).powi(2) + (x.wide[f::EAST] - p.wide[f::EAST]).powi(2) + (x.wide[f::DEPTH] - p.wide[f::DEPTH]).powi(2)).sqrt();
+            path += ((x.wide[f::NORTH] - p.wide[f::NORTH]).powi(2)
+                + (x.wide[f::EAST] - p.wide[f::EAST]).powi(2)
+                + (x.wide[f::DEPTH] - p.wide[f::DEPTH]).powi(2))
+            .sqrt();
         }
         for (m, v) in max.iter_mut().zip(&x.single).take(15).skip(1) {
             *m = m.max(v.abs() as f64);
         }
-        let angle = max[f::HEADING].max(max[f::PITCH]).max(max[f::ROLL]).max(1.0);
+        let angle = max[f::HEADING]
+            .max(max[f::PITCH])
+            .max(max[f::ROLL])
+            .max(1.0);
         for (k, m) in max.iter().enumerate().take(15).skip(1) {
             let mut scale = m.max(1.0);
             if [f::NORTH, f::EAST, f::DEPTH].contains(&k) {
@@ -224,7 +281,12 @@ pub fn assert_missions_agree(a: &Mission, b: &Mission) -> Result<(), String> {
             let tol = 8.0 * e * scale * ((n + 1) as f64).sqrt();
             let d = (x.single[k] as f64 - y.single[k] as f64).abs();
             if d > tol {
-                return Err(format!("record {n} field {}: {} vs {} (tolerance {tol:e})", sans_oracle::io::mission::FIELDS[k], x.single[k], y.single[k]));
+                return Err(format!(
+                    "record {n} field {}: {} vs {} (tolerance {tol:e})",
+                    sans_oracle::io::mission::FIELDS[k],
+                    x.single[k],
+                    y.single[k]
+                ));
             }
         }
     }
@@ -245,5 +307,8 @@ pub fn skip_or_fail_in_ci(reason: &str) {
 pub fn check_summary(found: &[(PathBuf, Manifest)]) -> String {
     let sets: usize = found.iter().map(|(_, m)| m.gains.len()).sum();
     let pairs = (found.len() + sets) * sans_oracle::registry::must_agree_pairs().len();
-    format!("{} fixtures ({sets} gain sets besides the defaults), {pairs} pairs compared, 0 disagree", found.len())
+    format!(
+        "{} fixtures ({sets} gain sets besides the defaults), {pairs} pairs compared, 0 disagree",
+        found.len()
+    )
 }
