@@ -60,6 +60,47 @@ fn default_gap() -> f64 {
     0.5
 }
 
+/// Declares a stream section: its own fields, then the ones every stream may give about where
+/// its samples come from (see [`Source`]), with `source()`. serde's `flatten` would refuse
+/// `deny_unknown_fields`, so the shared fields are written once, here.
+macro_rules! stream_section {
+    ($(#[$meta:meta])* pub struct $name:ident { $($(#[$field_meta:meta])* pub $field:ident: $ty:ty,)* }) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct $name {
+            pub file: String,
+            $($(#[$field_meta])* pub $field: $ty,)*
+            /// `csv` (default) or `nmea`.
+            #[serde(default)]
+            pub format: Option<String>,
+            #[serde(default)]
+            pub time_column: Option<String>,
+            #[serde(default)]
+            pub time_unit: Option<String>,
+            #[serde(default)]
+            pub max_gap_s: Option<f64>,
+            /// Samples with a value outside `[min, max]` (in the stream's own unit) are dropped.
+            #[serde(default, deserialize_with = "exactly_opt")]
+            pub valid_range: Option<[f64; 2]>,
+        }
+
+        impl $name {
+            /// Where the section's samples come from.
+            pub fn source(&self) -> Source<'_> {
+                Source {
+                    file: &self.file,
+                    format: self.format.as_deref(),
+                    time_column: self.time_column.as_deref(),
+                    time_unit: self.time_unit.as_deref(),
+                    max_gap_s: self.max_gap_s,
+                    valid_range: self.valid_range,
+                }
+            }
+        }
+    };
+}
+
 /// The recording's clock: the time column every file has unless a stream names its own.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -98,59 +139,37 @@ pub struct Axes<'a> {
     pub mounting_deg: Option<[f64; 3]>,
 }
 
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Vector3Stream {
-    pub file: String,
-    #[serde(deserialize_with = "exactly")]
-    pub columns: [String; 3],
-    pub unit: String,
-    /// `forward-right-down` or `forward-left-up`.
-    #[serde(default)]
-    pub frame: Option<String>,
-    #[serde(default, deserialize_with = "exactly_opt")]
-    pub axes: Option<[String; 3]>,
-    #[serde(default, deserialize_with = "exactly_opt")]
-    pub mounting_deg: Option<[f64; 3]>,
-    #[serde(default)]
-    pub format: Option<String>,
-    #[serde(default)]
-    pub time_column: Option<String>,
-    #[serde(default)]
-    pub time_unit: Option<String>,
-    #[serde(default)]
-    pub max_gap_s: Option<f64>,
-    #[serde(default, deserialize_with = "exactly_opt")]
-    pub valid_range: Option<[f64; 2]>,
+stream_section! {
+    pub struct Vector3Stream {
+        #[serde(deserialize_with = "exactly")]
+        pub columns: [String; 3],
+        pub unit: String,
+        /// `forward-right-down` or `forward-left-up`.
+        #[serde(default)]
+        pub frame: Option<String>,
+        #[serde(default, deserialize_with = "exactly_opt")]
+        pub axes: Option<[String; 3]>,
+        #[serde(default, deserialize_with = "exactly_opt")]
+        pub mounting_deg: Option<[f64; 3]>,
+    }
 }
 
-/// Speed through the water: one speed column, or a velocity (north, east[, down]) whose
-/// horizontal norm is taken.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Speed {
-    pub file: String,
-    /// `column` (default) or `velocity`.
-    #[serde(default)]
-    pub source: Option<String>,
-    #[serde(default)]
-    pub column: Option<String>,
-    #[serde(default)]
-    pub columns: Option<Vec<String>>,
-    pub unit: String,
-    /// `water` (default), `ground` or `air`: what the speed is relative to.
-    #[serde(default)]
-    pub kind: Option<String>,
-    #[serde(default)]
-    pub format: Option<String>,
-    #[serde(default)]
-    pub time_column: Option<String>,
-    #[serde(default)]
-    pub time_unit: Option<String>,
-    #[serde(default)]
-    pub max_gap_s: Option<f64>,
-    #[serde(default, deserialize_with = "exactly_opt")]
-    pub valid_range: Option<[f64; 2]>,
+stream_section! {
+    /// Speed through the water: one speed column, or a velocity (north, east[, down]) whose
+    /// horizontal norm is taken.
+    pub struct Speed {
+        /// `column` (default) or `velocity`.
+        #[serde(default)]
+        pub source: Option<String>,
+        #[serde(default)]
+        pub column: Option<String>,
+        #[serde(default)]
+        pub columns: Option<Vec<String>>,
+        pub unit: String,
+        /// `water` (default), `ground` or `air`: what the speed is relative to.
+        #[serde(default)]
+        pub kind: Option<String>,
+    }
 }
 
 /// The heading: a compass or yaw column, a three-axis magnetometer or an orientation
@@ -161,157 +180,112 @@ pub enum Heading {
     Compass(Angle),
     /// The yaw of an Euler-angle orientation output; read as a compass column.
     Euler(Angle),
-    Magnetometer {
-        file: String,
+    Magnetometer(MagnetometerSection),
+    Quaternion(QuaternionSection),
+}
+
+stream_section! {
+    /// A three-axis magnetometer heading (`source = "magnetometer"`).
+    pub struct MagnetometerSection {
         #[serde(deserialize_with = "exactly")]
-        columns: [String; 3],
+        pub columns: [String; 3],
         /// `uT`, `nT`, `gauss` or `mG` (only the direction is used).
-        unit: String,
+        pub unit: String,
         #[serde(default)]
-        frame: Option<String>,
+        pub frame: Option<String>,
         #[serde(default, deserialize_with = "exactly_opt")]
-        axes: Option<[String; 3]>,
+        pub axes: Option<[String; 3]>,
         #[serde(default, deserialize_with = "exactly_opt")]
-        mounting_deg: Option<[f64; 3]>,
+        pub mounting_deg: Option<[f64; 3]>,
         /// East declination, degrees (required: a magnetometer knows only magnetic north).
-        declination_deg: f64,
+        pub declination_deg: f64,
         #[serde(default)]
-        offset_deg: f64,
-        #[serde(default)]
-        format: Option<String>,
-        #[serde(default)]
-        time_column: Option<String>,
-        #[serde(default)]
-        time_unit: Option<String>,
-        #[serde(default)]
-        max_gap_s: Option<f64>,
-        #[serde(default, deserialize_with = "exactly_opt")]
-        valid_range: Option<[f64; 2]>,
-    },
-    Quaternion {
-        file: String,
+        pub offset_deg: f64,
+    }
+}
+
+stream_section! {
+    /// An orientation quaternion heading (`source = "quaternion"`).
+    pub struct QuaternionSection {
         #[serde(deserialize_with = "exactly")]
-        columns: [String; 4],
+        pub columns: [String; 4],
         /// `wxyz` or `xyzw`: the order of `columns`.
-        order: String,
+        pub order: String,
         /// `ned` or `enu`: the navigation frame the quaternion rotates the body into.
-        reference: String,
+        pub reference: String,
         /// The body axes the quaternion is given in, declared as for a stream.
         #[serde(default)]
-        frame: Option<String>,
+        pub frame: Option<String>,
         #[serde(default, deserialize_with = "exactly_opt")]
-        axes: Option<[String; 3]>,
+        pub axes: Option<[String; 3]>,
         #[serde(default, deserialize_with = "exactly_opt")]
-        mounting_deg: Option<[f64; 3]>,
+        pub mounting_deg: Option<[f64; 3]>,
         #[serde(default)]
-        declination_deg: f64,
+        pub declination_deg: f64,
         #[serde(default)]
-        offset_deg: f64,
-        #[serde(default)]
-        format: Option<String>,
-        #[serde(default)]
-        time_column: Option<String>,
-        #[serde(default)]
-        time_unit: Option<String>,
-        #[serde(default)]
-        max_gap_s: Option<f64>,
-        #[serde(default, deserialize_with = "exactly_opt")]
-        valid_range: Option<[f64; 2]>,
-    },
+        pub offset_deg: f64,
+    }
 }
 
-/// One angle column (compass or Euler yaw).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Angle {
-    pub file: String,
-    pub column: String,
-    /// `rad` or `deg`.
-    pub unit: String,
-    /// `compass` (clockwise from north) or `enu-yaw` (counter-clockwise from east).
-    pub convention: String,
-    #[serde(default)]
-    pub declination_deg: f64,
-    #[serde(default)]
-    pub offset_deg: f64,
-    #[serde(default)]
-    pub format: Option<String>,
-    #[serde(default)]
-    pub time_column: Option<String>,
-    #[serde(default)]
-    pub time_unit: Option<String>,
-    #[serde(default)]
-    pub max_gap_s: Option<f64>,
-    #[serde(default, deserialize_with = "exactly_opt")]
-    pub valid_range: Option<[f64; 2]>,
+stream_section! {
+    /// One angle column (compass or Euler yaw).
+    pub struct Angle {
+        pub column: String,
+        /// `rad` or `deg`.
+        pub unit: String,
+        /// `compass` (clockwise from north) or `enu-yaw` (counter-clockwise from east).
+        pub convention: String,
+        #[serde(default)]
+        pub declination_deg: f64,
+        #[serde(default)]
+        pub offset_deg: f64,
+    }
 }
 
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Gps {
-    pub file: String,
-    pub latitude: String,
-    pub longitude: String,
-    /// `deg`, `rad` or `1e-7deg`.
-    pub unit: String,
-    /// `[lat, lon]` in the same unit, or absent for the first valid fix.
-    #[serde(default, deserialize_with = "exactly_opt")]
-    pub origin: Option<[f64; 2]>,
-    /// Mission-time windows `[start, end)` in which fixes are used ("surfaced").
-    #[serde(deserialize_with = "exact_pairs")]
-    pub windows: Vec<[f64; 2]>,
-    /// Seconds between two fixes used.
-    #[serde(default = "one")]
-    pub interval_s: f64,
-    /// A fix is valid when this column is ≥ `status_min` (e.g. a fix type, GGA quality).
-    #[serde(default)]
-    pub status_column: Option<String>,
-    #[serde(default)]
-    pub status_min: Option<f64>,
-    /// A fix is valid when this column is ≤ `hdop_max`.
-    #[serde(default)]
-    pub hdop_column: Option<String>,
-    #[serde(default)]
-    pub hdop_max: Option<f64>,
-    #[serde(default)]
-    pub format: Option<String>,
-    #[serde(default)]
-    pub time_column: Option<String>,
-    #[serde(default)]
-    pub time_unit: Option<String>,
-    #[serde(default)]
-    pub max_gap_s: Option<f64>,
-    /// Samples with a value outside `[min, max]` in any column read (latitude, longitude,
-    /// status, HDOP) are dropped.
-    #[serde(default, deserialize_with = "exactly_opt")]
-    pub valid_range: Option<[f64; 2]>,
+stream_section! {
+    /// Its `valid_range` drops samples outside `[min, max]` in any column read (latitude,
+    /// longitude, status, HDOP).
+    pub struct Gps {
+        pub latitude: String,
+        pub longitude: String,
+        /// `deg`, `rad` or `1e-7deg`.
+        pub unit: String,
+        /// `[lat, lon]` in the same unit, or absent for the first valid fix.
+        #[serde(default, deserialize_with = "exactly_opt")]
+        pub origin: Option<[f64; 2]>,
+        /// Mission-time windows `[start, end)` in which fixes are used ("surfaced").
+        #[serde(deserialize_with = "exact_pairs")]
+        pub windows: Vec<[f64; 2]>,
+        /// Seconds between two fixes used.
+        #[serde(default = "one")]
+        pub interval_s: f64,
+        /// A fix is valid when this column is ≥ `status_min` (e.g. a fix type, GGA quality).
+        #[serde(default)]
+        pub status_column: Option<String>,
+        #[serde(default)]
+        pub status_min: Option<f64>,
+        /// A fix is valid when this column is ≤ `hdop_max`.
+        #[serde(default)]
+        pub hdop_column: Option<String>,
+        #[serde(default)]
+        pub hdop_max: Option<f64>,
+    }
 }
 
 fn one() -> f64 {
     1.0
 }
 
-/// The reference position.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Truth {
-    pub file: String,
-    /// `ecef` (three columns, metres) or `latlon` (two columns, with `unit`).
-    pub kind: String,
-    pub columns: Vec<String>,
-    #[serde(default = "metres")]
-    pub unit: String,
-    #[serde(default)]
-    pub format: Option<String>,
-    #[serde(default)]
-    pub time_column: Option<String>,
-    #[serde(default)]
-    pub time_unit: Option<String>,
-    /// Longest gap allowed inside the imported span (default: none, the truth is interpolated).
-    #[serde(default)]
-    pub max_gap_s: Option<f64>,
-    #[serde(default, deserialize_with = "exactly_opt")]
-    pub valid_range: Option<[f64; 2]>,
+stream_section! {
+    /// The reference position.
+    /// Its `max_gap_s` defaults to none: the truth is interpolated.
+    pub struct Truth {
+        /// `ecef` (three columns, metres) or `latlon` (two columns, with `unit`).
+        pub kind: String,
+        pub columns: Vec<String>,
+        #[serde(default = "metres")]
+        pub unit: String,
+    }
 }
 
 fn metres() -> String {
@@ -319,70 +293,20 @@ fn metres() -> String {
 }
 
 impl Vector3Stream {
-    pub fn source(&self) -> Source<'_> {
-        Source {
-            file: &self.file,
-            format: self.format.as_deref(),
-            time_column: self.time_column.as_deref(),
-            time_unit: self.time_unit.as_deref(),
-            max_gap_s: self.max_gap_s,
-            valid_range: self.valid_range,
-        }
-    }
     pub fn axes(&self) -> Axes<'_> {
         Axes { frame: self.frame.as_deref(), axes: self.axes.as_ref(), mounting_deg: self.mounting_deg }
     }
 }
 
-impl Speed {
-    pub fn source(&self) -> Source<'_> {
-        Source {
-            file: &self.file,
-            format: self.format.as_deref(),
-            time_column: self.time_column.as_deref(),
-            time_unit: self.time_unit.as_deref(),
-            max_gap_s: self.max_gap_s,
-            valid_range: self.valid_range,
-        }
+impl MagnetometerSection {
+    pub fn axes(&self) -> Axes<'_> {
+        Axes { frame: self.frame.as_deref(), axes: self.axes.as_ref(), mounting_deg: self.mounting_deg }
     }
 }
 
-impl Angle {
-    pub fn source(&self) -> Source<'_> {
-        Source {
-            file: &self.file,
-            format: self.format.as_deref(),
-            time_column: self.time_column.as_deref(),
-            time_unit: self.time_unit.as_deref(),
-            max_gap_s: self.max_gap_s,
-            valid_range: self.valid_range,
-        }
-    }
-}
-
-impl Gps {
-    pub fn source(&self) -> Source<'_> {
-        Source {
-            file: &self.file,
-            format: self.format.as_deref(),
-            time_column: self.time_column.as_deref(),
-            time_unit: self.time_unit.as_deref(),
-            max_gap_s: self.max_gap_s,
-            valid_range: self.valid_range,
-        }
-    }
-}
-
-impl Truth {
-    pub fn source(&self) -> Source<'_> {
-        Source {
-            file: &self.file,
-            format: self.format.as_deref(),
-            time_column: self.time_column.as_deref(),
-            time_unit: self.time_unit.as_deref(),
-            max_gap_s: self.max_gap_s,
-            valid_range: self.valid_range,
-        }
+impl QuaternionSection {
+    pub fn axes(&self) -> Axes<'_> {
+        Axes { frame: self.frame.as_deref(), axes: self.axes.as_ref(), mounting_deg: self.mounting_deg }
     }
 }
 

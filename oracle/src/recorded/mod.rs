@@ -241,19 +241,19 @@ fn read_heading(src: &Sources, h: &Heading, accelerations: &Stream, default_gap:
             let (s, note) = read_angle(src, a, default_gap)?;
             (s, note, a.declination_deg, a.offset_deg)
         }
-        Heading::Magnetometer { file, columns, unit, frame, axes, mounting_deg, declination_deg, offset_deg, format, time_column, time_unit, max_gap_s, valid_range } => {
-            magnetic_scale(unit)?;
-            let source = Source { file, format: format.as_deref(), time_column: time_column.as_deref(), time_unit: time_unit.as_deref(), max_gap_s: *max_gap_s, valid_range: *valid_range };
-            let m = body_from_source(mapping::Axes { frame: frame.as_deref(), axes: axes.as_ref(), mounting_deg: *mounting_deg })?;
-            let b = read_vector(src, source, columns, 1.0, m, max_gap_s.unwrap_or(default_gap))?;
+        Heading::Magnetometer(section) => {
+            let (columns, declination_deg, offset_deg) = (&section.columns, &section.declination_deg, &section.offset_deg);
+            magnetic_scale(&section.unit)?;
+            let m = body_from_source(section.axes())?;
+            let b = read_vector(src, section.source(), columns, 1.0, m, section.max_gap_s.unwrap_or(default_gap))?;
             let values = (0..b.times.len()).map(|k| tilt_compensated(&b, k, accelerations)).collect();
             let note = format!("from the magnetometer columns {columns:?}, tilt-compensated with the accelerometer, declination {declination_deg}° E, offset {offset_deg}°, unwrapped");
             (Stream { values: vec![values], ..b }, note, *declination_deg, *offset_deg)
         }
-        Heading::Quaternion { file, columns, order, reference, frame, axes, mounting_deg, declination_deg, offset_deg, format, time_column, time_unit, max_gap_s, valid_range } => {
-            let source = Source { file, format: format.as_deref(), time_column: time_column.as_deref(), time_unit: time_unit.as_deref(), max_gap_s: *max_gap_s, valid_range: *valid_range };
-            let m = body_from_source(mapping::Axes { frame: frame.as_deref(), axes: axes.as_ref(), mounting_deg: *mounting_deg })?;
-            let s = read_quaternion_heading(src, source, columns, order, reference, m, max_gap_s.unwrap_or(default_gap))?;
+        Heading::Quaternion(section) => {
+            let (columns, order, reference, declination_deg, offset_deg) = (&section.columns, &section.order, &section.reference, &section.declination_deg, &section.offset_deg);
+            let m = body_from_source(section.axes())?;
+            let s = read_quaternion_heading(src, section.source(), columns, order, reference, m, section.max_gap_s.unwrap_or(default_gap))?;
             let note = format!("from the quaternion columns {columns:?} ({order}, body to {reference}): the body's forward axis projected on the horizontal, declination {declination_deg}° E, offset {offset_deg}°, unwrapped");
             (s, note, *declination_deg, *offset_deg)
         }
