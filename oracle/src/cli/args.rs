@@ -387,3 +387,9 @@ pub struct RunArgs {
     #[arg(long)]
     pub script: Option<PathBuf>,
 }
+
+/// The name a `ValueEnum` value is given on the command line (`--noise thesis`), for the
+/// outputs that echo it.
+pub fn value_name(value: &impl ValueEnum) -> String {
+    value.to_possible_value().map(|p| p.get_name().to_string()).unwrap_or_default()
+}

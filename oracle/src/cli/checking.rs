@@ -121,7 +121,7 @@ pub(super) fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
     let gains = GainOverrides::parse(&args.gains)?;
     let mission = read_mission(&args.mission)?;
     let rungs = crate::judge::ladder::ladder(&mission, &gains, variant)?;
-    let report = crate::render::json::ladder_report(&args.mission, &format!("{:?}", args.variant).to_lowercase(), &args.gains, &rungs, &mission);
+    let report = crate::render::json::ladder_report(&args.mission, &value_name(&args.variant), &args.gains, &rungs, &mission);
     match args.format {
         OutputFormat::Json => print!("{}", crate::render::json::to_text(&report)),
         OutputFormat::Text => print!("{}", ladder_text(&report, terminal_width())),

@@ -20,7 +20,7 @@ pub(super) fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
                 NoiseArg::Thesis => ThesisNoise::Thesis,
             };
             let noise_manifest = Noise {
-                model: format!("{:?}", args.noise).to_lowercase(),
+                model: value_name(&args.noise),
                 seed: (noise == ThesisNoise::Thesis).then_some(args.seed),
                 rng: (noise == ThesisNoise::Thesis).then(|| "ChaCha8 (rand_chacha 0.3) seed_from_u64, gen_range(0..limit) as f32".to_string()),
             };
@@ -88,8 +88,7 @@ pub(super) fn simulate_manifest(args: &SimulateArgs, manifest_path: &Path, north
         Some(n) => n.clone(),
         None => dir.canonicalize()?.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
     };
-    let mut command =
-        format!("sans simulate --generator {} --current-north {} --current-east {} --noise {}", args.generator, args.current_north, args.current_east, format!("{:?}", args.noise).to_lowercase());
+    let mut command = format!("sans simulate --generator {} --current-north {} --current-east {} --noise {}", args.generator, args.current_north, args.current_east, value_name(&args.noise));
     if args.noise != NoiseArg::None {
         command += &format!(" --seed {}", args.seed);
     }
@@ -131,7 +130,7 @@ pub fn implementation_id(implementation: &str, profile: Option<&str>) -> anyhow:
 }
 
 pub(super) fn run(args: RunArgs) -> anyhow::Result<i32> {
-    let profile = args.profile.map(|p| format!("{p:?}").to_lowercase());
+    let profile = args.profile.map(|p| value_name(&p));
     let implementation = lookup(&implementation_id(&args.implementation, profile.as_deref())?)?;
     let id = implementation.id();
     let gains = GainOverrides::parse(&args.gains)?;

@@ -128,7 +128,7 @@ pub(super) fn mission_source(args: &SweepArgs) -> anyhow::Result<crate::studies:
     let current = Current { north: args.current_north.clone(), east: args.current_east.clone() };
     current.parse_checked()?;
     let model = args.noise_model.as_ref().map(|p| crate::io::simulate::read_noise_model(p)).transpose()?;
-    let label = format!("{}:{}", args.generator, model.as_ref().map(|_| "model".to_string()).unwrap_or_else(|| format!("{:?}", args.noise).to_lowercase()));
+    let label = format!("{}:{}", args.generator, model.as_ref().map(|_| "model".to_string()).unwrap_or_else(|| value_name(&args.noise)));
     let (generator, noise) = (args.generator, args.noise);
     if generator == GeneratorArg::SimLisp && model.is_some() {
         bail!("--noise-model applies only to --generator sim-ref");
