@@ -2,6 +2,7 @@
 //! of the ports and the reference allocates nothing, whatever the mission's length, and the LISP
 //! run as `sans run` streams it nothing per block.
 
+#[path = "it/common.rs"]
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};

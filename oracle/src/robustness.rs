@@ -1,5 +1,5 @@
 //! One check per reader, shared by the `cargo fuzz` targets (`fuzz/`) and the bounded property
-//! tests in `cargo test` (`tests/robustness.rs`): any input either reads, with every value
+//! tests in `cargo test` (`tests/it/robustness.rs`): any input either reads, with every value
 //! finite, or is refused with an error that names the file (and its line when the error is on
 //! one); nothing panics. Each check panics — which the fuzzer and proptest report — when that
 //! contract is broken.

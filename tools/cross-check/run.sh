@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Cross-check of the literal ports against the thesis's own code, compiled (g++) and run
 # (SBCL), on missions and gains for which no executed originals are stored. Part of the gate:
-# `cargo test` runs it (tests/cross_check.rs) when `g++`, `sbcl` and `python3` are installed
+# `cargo test` runs it (tests/it/cross_check.rs) when `g++`, `sbcl` and `python3` are installed
 # (.ci/run installs them). By hand, from the repository root after `cargo build --release`:
 #   bash tools/cross-check/run.sh        (SANS=path/to/sans to use another binary)
 set -euo pipefail

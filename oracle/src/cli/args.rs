@@ -96,7 +96,7 @@ pub struct TuneArgs {
 #[derive(clap::Args, Debug)]
 pub struct ReviewArgs {
     /// The snapshots folder holding the pending `*.snap.new` files.
-    #[arg(long, default_value = "tests/snapshots")]
+    #[arg(long, default_value = "tests/it/snapshots")]
     pub snapshots: PathBuf,
     /// Output folder for index.html and the plots (replaced as a whole).
     #[arg(long, default_value = "target/sans-review")]

@@ -82,7 +82,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<i32> {
 }
 
 /// Every path the command reads or writes, as its flags name them (README, "Failure
-/// rules"): checked before any work; `tests/cli.rs` walks the command tree against it.
+/// rules"): checked before any work; `tests/it/cli.rs` walks the command tree against it.
 pub fn io_plan(cli: &Cli) -> IoPlan {
     use crate::io::atomic::Replaces;
     use crate::io::io_plan::Role::{InputFolder, OutputFolder};

@@ -63,7 +63,7 @@ const COLOURS: [RGBColor; 8] = [BLACK, RED, BLUE, RGBColor(0, 140, 0), MAGENTA, 
 const SIZE: (u32, u32) = (1200, 800);
 /// Tick labels and axis names: plotters writes 0.81 of the size asked, so 18 draws at 14.5 px
 /// on the 1200-px canvas, 11 px or more wherever the plot is shown at least 910 px wide
-/// (`tests/reproduce.rs` measures it in a browser).
+/// (`tests/it/reproduce.rs` measures it in a browser).
 const TICK_FONT: (&str, u32) = ("sans-serif", 18);
 const AXIS_FONT: (&str, u32) = ("sans-serif", 19);
 const LEGEND_WIDTH: u32 = 280;

@@ -196,7 +196,7 @@ mod tests {
     fn snapshot(body: &str) -> Snapshot {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("x.snap");
-        std::fs::write(&path, format!("---\nsource: tests/snapshots.rs\ndescription: \"fx · lisp-new\"\n---\n{body}")).unwrap();
+        std::fs::write(&path, format!("---\nsource: tests/it/snapshots.rs\ndescription: \"fx · lisp-new\"\n---\n{body}")).unwrap();
         read_snapshot(&path).unwrap()
     }
 

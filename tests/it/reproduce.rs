@@ -1,0 +1,303 @@
+//! `sans reproduce`: every Appendix A figure and CLAIMS.md with a verdict per claim, the same
+//! on every run.
+
+use crate::common;
+
+#[test]
+fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("reproduce");
+    let run = || {
+        let o = common::sans()
+            .args([
+                "reproduce",
+                "--seeds",
+                "0..19",
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        (
+            std::fs::read_to_string(out.join("CLAIMS.md")).unwrap(),
+            String::from_utf8_lossy(&o.stdout).lines().count(),
+        )
+    };
+    let (claims, printed) = run();
+    for k in 1..=40 {
+        let svg = std::fs::read_to_string(out.join(format!("A-{k}.svg")))
+            .unwrap_or_else(|_| panic!("A-{k}.svg"));
+        assert!(
+            svg.contains(&format!("Figure A-{k}:")),
+            "A-{k} carries its caption"
+        );
+    }
+    let rows: Vec<&str> = claims
+        .lines()
+        .filter(|l| l.starts_with("| ") && l.chars().nth(2).is_some_and(|c| c.is_ascii_digit()))
+        .collect();
+    assert!(printed > 0);
+    assert_eq!(rows.len(), printed, "one row per claim the command printed");
+    for row in &rows {
+        assert!(
+            ["**confirmed**", "**refuted**", "**mixed**"]
+                .iter()
+                .any(|v| row.contains(v)),
+            "a verdict: {row}"
+        );
+    }
+    assert!(
+        claims.contains("over 20 seeds"),
+        "noise claims say how many draws"
+    );
+    // Every threshold a rule names is in the THRESHOLDS table with its source.
+    for t in &sans_oracle::studies::claims::THRESHOLDS {
+        assert!(
+            claims.contains(&format!("| {} | {} | {} |", t.word, t.value, t.source)),
+            "{}",
+            t.word
+        );
+    }
+    assert!(rows.iter().filter(|r| r.contains("THRESHOLDS")).count() > 0);
+    // Each verdict's inputs: every noise-free figure the evidence quotes as `A-N [e1, e2, …]`
+    // lists that figure's surfacing errors, recomputed here from its caption's run.
+    let mut quoted = 0;
+    for fig in sans_oracle::studies::appendix_a::FIGURES
+        .iter()
+        .filter(|f| !f.noise)
+    {
+        let mission =
+            sans_oracle::studies::appendix_a::mission(fig.current_east, false, 0).unwrap();
+        let (errors, _) = sans_oracle::studies::appendix_a::surfacing_errors(
+            fig.implementation,
+            &fig.gains(),
+            &mission,
+        )
+        .unwrap();
+        let expected = format!(
+            "{} [{}]",
+            fig.id,
+            errors
+                .iter()
+                .map(|e| format!("{e:.1}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        let mentions = claims.matches(&format!("{} [", fig.id)).count();
+        assert_eq!(
+            claims.matches(&expected).count(),
+            mentions,
+            "{}: every quotation is `{expected}`",
+            fig.id
+        );
+        quoted += mentions;
+    }
+    assert!(quoted > 0, "the evidence quotes the figures' errors");
+    // The paired verdict says, for each comparison, how many seeds went which way.
+    assert!(claims.contains("Paired over the seeds (sign test, 95 % CI of the median difference 0.1 − K, Holm over the 16 comparisons)") && claims.contains("/20, median difference"));
+    // Chapter V's question: one row per noise level, each saying whether K3 and K4 matter.
+    let five = claims
+        .split("## Chapter V's question")
+        .nth(1)
+        .expect("the chapter V section");
+    assert!(five.contains("20 seeds per level"));
+    for (level, ..) in sans_oracle::studies::chapter_five::LEVELS {
+        let row = five
+            .lines()
+            .find(|l| l.starts_with(&format!("| {level} |")))
+            .unwrap_or_else(|| panic!("no row for {level}"));
+        let cells: Vec<&str> = row.trim_end_matches(" |").split(" | ").collect();
+        assert_eq!(cells.len(), 7, "{row}");
+        assert!(
+            ["no", "**yes**", "undecided"].contains(&cells[4])
+                && ["no", "**yes**", "undecided"].contains(&cells[6]),
+            "{row}"
+        );
+        assert!(
+            five.contains(&format!("- {level}: K3 = ")),
+            "the paired comparisons of {level}"
+        );
+    }
+    // The page: a section per claim with its verdict, the figures it cites drawn or linked.
+    let page = std::fs::read_to_string(out.join("index.html")).unwrap();
+    for (k, row) in rows.iter().enumerate() {
+        let verdict = ["confirmed", "refuted", "mixed"]
+            .into_iter()
+            .find(|v| row.contains(&format!("**{v}**")))
+            .unwrap();
+        assert!(
+            page.contains(&format!(
+                "<h2 id=\"claim-{}\">Claim {} <span class=v>{verdict}</span></h2>",
+                k + 1,
+                k + 1
+            )),
+            "claim {} on the page",
+            k + 1
+        );
+    }
+    for port in sans_oracle::studies::appendix_a::NOISY_PORTS {
+        assert!(
+            page.contains(&format!("<small>(surfacing-{port}.svg)</small>")),
+            "the noisy claims' box plots for {port}"
+        );
+    }
+    assert_eq!(run().0, claims, "deterministic for a seed range");
+    let o = common::sans()
+        .args([
+            "reproduce",
+            "--seeds",
+            "5..1",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        std::fs::read_to_string(out.join("CLAIMS.md")).unwrap(),
+        claims,
+        "a refused run leaves the last output"
+    );
+}
+
+/// A browser on this machine: `SANS_CHROMIUM`, or `chromium`, `chromium-browser`,
+/// `google-chrome` on the PATH.
+fn browser() -> Option<std::path::PathBuf> {
+    if let Some(p) = std::env::var_os("SANS_CHROMIUM") {
+        return Some(p.into());
+    }
+    let path = std::env::var_os("PATH")?;
+    ["chromium", "chromium-browser", "google-chrome"]
+        .iter()
+        .flat_map(|name| std::env::split_paths(&path).map(move |d| d.join(name)))
+        .find(|p| p.is_file())
+}
+
+/// Every text of every inline SVG as the browser draws it: font size × the SVG's rendered
+/// scale; the smallest, and how many there were, written into the DOM that `--dump-dom` prints.
+const MEASURE: &str = "<script>addEventListener('load',()=>{let min=1e9,n=0;for(const s of document.querySelectorAll('svg')){const k=s.getBoundingClientRect().width/s.viewBox.baseVal.width;for(const t of s.querySelectorAll('text')){min=Math.min(min,parseFloat(t.getAttribute('font-size'))*k);n++}}document.body.setAttribute('data-measured',min.toFixed(2)+' '+n)})</script>";
+
+/// The smallest rendered SVG text on `page` in a 1400-px-wide window, and how many texts.
+fn smallest_text(chromium: &std::path::Path, page: &std::path::Path) -> (f64, usize) {
+    let html = std::fs::read_to_string(page)
+        .unwrap()
+        .replace("</body>", &format!("{MEASURE}</body>"));
+    let probe = page.with_file_name("measured.html");
+    std::fs::write(&probe, html).unwrap();
+    let profile = tempfile::tempdir().unwrap();
+    let mut child = std::process::Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--window-size=1400,1000",
+            "--virtual-time-budget=5000",
+            "--dump-dom",
+        ])
+        .arg(format!("--user-data-dir={}", profile.path().display()))
+        .arg(format!("file://{}", probe.display()))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut out = String::new();
+    std::io::Read::read_to_string(child.stdout.as_mut().unwrap(), &mut out).unwrap();
+    child.wait().unwrap();
+    let measured = out
+        .split("data-measured=\"")
+        .nth(1)
+        .and_then(|r| r.split('"').next())
+        .unwrap_or_else(|| {
+            panic!(
+                "the page did not measure itself: {}",
+                &out[..out.len().min(500)]
+            )
+        });
+    let (min, n) = measured.split_once(' ').unwrap();
+    (min.parse().unwrap(), n.parse().unwrap())
+}
+
+#[test]
+fn the_pages_read_at_their_size_in_a_browser() {
+    let Some(chromium) = browser() else {
+        return common::skip_or_fail_in_ci(
+            "no Chromium on this machine (set SANS_CHROMIUM or install chromium; .ci/run does)",
+        );
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let reproduce = dir.path().join("reproduce");
+    let o = common::sans()
+        .args([
+            "reproduce",
+            "--seeds",
+            "0..9",
+            "--out",
+            reproduce.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let report = dir.path().join("report");
+    let o = common::sans()
+        .args(["check", "--report", report.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for page in [reproduce.join("index.html"), report.join("index.html")] {
+        let bytes = std::fs::metadata(&page).unwrap().len();
+        assert!(
+            bytes < 3_000_000,
+            "{}: {bytes} bytes, over 3 MB",
+            page.display()
+        );
+        let (smallest, texts) = smallest_text(&chromium, &page);
+        eprintln!(
+            "{}: {bytes} bytes, {texts} SVG texts, the smallest drawn at {smallest} px",
+            page.display()
+        );
+        assert!(
+            texts > 100,
+            "{}: the page has its plots inline",
+            page.display()
+        );
+        assert!(
+            smallest >= 11.0,
+            "{}: a label drawn at {smallest} px (under 11 px)",
+            page.display()
+        );
+    }
+    let page = std::fs::read_to_string(reproduce.join("index.html")).unwrap();
+    for k in 1..=40 {
+        let file = if (31..=40).contains(&k) {
+            format!("A-{k}-seeds.svg")
+        } else {
+            format!("A-{k}.svg")
+        };
+        assert_eq!(
+            page.matches(&format!("<small>({file})</small>")).count(),
+            1,
+            "A-{k} drawn once on the page"
+        );
+    }
+}
