@@ -38,6 +38,54 @@ const STUDY: [&str; 12] = [
     "--out",
 ];
 
+/// As a Slurm or Kubernetes array job runs it: every shard its own process, all at once, one
+/// thread each; `sweep merge` of their parts is the unsharded sweep, byte for byte.
+#[test]
+fn an_array_job_of_shard_processes_merges_to_the_unsharded_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).display().to_string();
+    let whole = path("whole.csv");
+    let (code, _, err) = output(&[STUDY.as_slice(), &[whole.as_str()]].concat());
+    assert_eq!(code, 0, "{err}");
+    let shards = 3;
+    let parts: Vec<String> = (0..shards)
+        .map(|k| path(&format!("part-{k}.csv")))
+        .collect();
+    let running: Vec<std::process::Child> = parts
+        .iter()
+        .enumerate()
+        .map(|(k, part)| {
+            let shard = format!("{k}/{shards}");
+            let extra = ["--shard", shard.as_str(), "--threads", "1"];
+            let args = [STUDY.as_slice(), &[part.as_str()], extra.as_slice()].concat();
+            sans()
+                .args(&args)
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for (k, child) in running.into_iter().enumerate() {
+        let done = child.wait_with_output().unwrap();
+        assert!(
+            done.status.success(),
+            "shard {k}: {}",
+            String::from_utf8_lossy(&done.stderr)
+        );
+    }
+    let merged = path("merged.csv");
+    let mut args = vec!["sweep", "merge"];
+    args.extend(parts.iter().rev().map(String::as_str));
+    args.extend(["--out", merged.as_str()]);
+    let (code, _, err) = output(&args);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        std::fs::read(&merged).unwrap(),
+        std::fs::read(&whole).unwrap(),
+        "merged = unsharded, byte for byte"
+    );
+}
+
 #[test]
 fn the_rows_do_not_depend_on_threads_or_shards() {
     let dir = tempfile::tempdir().unwrap();
