@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """When each stage of one `sans run` ends, from before the process is started (docs/performance.md,
-eleventh stop). Needs a `sans` built with tools/speed/stage-ticks.patch, which prints
+"Measured facts"). Needs a `sans` built with tools/speed/stage-ticks.patch, which prints
 `TICK <microseconds since the epoch> <stage>` to standard error when TIMING is set:
 
     git worktree add /tmp/ticks HEAD && cd /tmp/ticks && git apply tools/speed/stage-ticks.patch

@@ -6,7 +6,7 @@
 /// round that tie to even). The digits come from `zmij` (several times faster) except where a
 /// tie is possible — the exact value has one digit more than zmij's, ending in 5 — where `{:?}`
 /// itself writes them; the layout is `{:?}`'s (decimal from 10⁻⁴ up to 10¹⁶, else `1.5e-5`).
-/// `tests::shortest_f32_is_debug` checks it on random and edge values; docs/performance.md gives the
+/// `tests::shortest_f32_is_debug` checks it on random and edge values; `examples/shortest_f32_exhaustive.rs` is the
 /// exhaustive check over all 2³² values.
 pub fn shortest_f32(x: f32, buffer: &mut String) -> &str {
     buffer.clear();
