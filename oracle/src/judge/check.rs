@@ -184,7 +184,7 @@ pub fn caption(id: &str) -> String {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::judge::compare::compare_runs;
 
@@ -233,7 +233,9 @@ mod tests {
         assert_eq!(results, result.gain_sets[1].pairs);
     }
 
-    fn mission() -> Mission {
+    /// A short level mission heading north-east, a fix every second (shared with the plots'
+    /// tests).
+    pub(crate) fn mission() -> Mission {
         Mission::from_fn(30, |k| {
             let mut w = crate::io::mission::level_record(k as f64 * 0.1, k % 10 == 0);
             // North-east, so that both position differences are non-zero.

@@ -64,6 +64,29 @@ fn default_gap() -> f64 {
 /// its samples come from (see [`Source`]), with `source()`. serde's `flatten` would refuse
 /// `deny_unknown_fields`, so the shared fields are written once, here.
 macro_rules! stream_section {
+    // A section in body axes: `frame`, `axes` and `mounting_deg` as well, with `axes()`.
+    (in_body_axes $(#[$meta:meta])* pub struct $name:ident { $($(#[$field_meta:meta])* pub $field:ident: $ty:ty,)* }) => {
+        stream_section! {
+            $(#[$meta])*
+            pub struct $name {
+                $($(#[$field_meta])* pub $field: $ty,)*
+                /// `forward-right-down` or `forward-left-up`.
+                #[serde(default)]
+                pub frame: Option<String>,
+                #[serde(default, deserialize_with = "exactly_opt")]
+                pub axes: Option<[String; 3]>,
+                #[serde(default, deserialize_with = "exactly_opt")]
+                pub mounting_deg: Option<[f64; 3]>,
+            }
+        }
+
+        impl $name {
+            /// The section's body axes.
+            pub fn axes(&self) -> Axes<'_> {
+                Axes { frame: self.frame.as_deref(), axes: self.axes.as_ref(), mounting_deg: self.mounting_deg }
+            }
+        }
+    };
     ($(#[$meta:meta])* pub struct $name:ident { $($(#[$field_meta:meta])* pub $field:ident: $ty:ty,)* }) => {
         $(#[$meta])*
         #[derive(Debug, Clone, Deserialize)]
@@ -140,17 +163,11 @@ pub struct Axes<'a> {
 }
 
 stream_section! {
+    in_body_axes
     pub struct Vector3Stream {
         #[serde(deserialize_with = "exactly")]
         pub columns: [String; 3],
         pub unit: String,
-        /// `forward-right-down` or `forward-left-up`.
-        #[serde(default)]
-        pub frame: Option<String>,
-        #[serde(default, deserialize_with = "exactly_opt")]
-        pub axes: Option<[String; 3]>,
-        #[serde(default, deserialize_with = "exactly_opt")]
-        pub mounting_deg: Option<[f64; 3]>,
     }
 }
 
@@ -185,18 +202,13 @@ pub enum Heading {
 }
 
 stream_section! {
+    in_body_axes
     /// A three-axis magnetometer heading (`source = "magnetometer"`).
     pub struct MagnetometerSection {
         #[serde(deserialize_with = "exactly")]
         pub columns: [String; 3],
         /// `uT`, `nT`, `gauss` or `mG` (only the direction is used).
         pub unit: String,
-        #[serde(default)]
-        pub frame: Option<String>,
-        #[serde(default, deserialize_with = "exactly_opt")]
-        pub axes: Option<[String; 3]>,
-        #[serde(default, deserialize_with = "exactly_opt")]
-        pub mounting_deg: Option<[f64; 3]>,
         /// East declination, degrees (required: a magnetometer knows only magnetic north).
         pub declination_deg: f64,
         #[serde(default)]
@@ -205,7 +217,9 @@ stream_section! {
 }
 
 stream_section! {
-    /// An orientation quaternion heading (`source = "quaternion"`).
+    in_body_axes
+    /// An orientation quaternion heading (`source = "quaternion"`); its `frame`/`axes` are the
+    /// body axes the quaternion is given in, declared as for a stream.
     pub struct QuaternionSection {
         #[serde(deserialize_with = "exactly")]
         pub columns: [String; 4],
@@ -213,13 +227,6 @@ stream_section! {
         pub order: String,
         /// `ned` or `enu`: the navigation frame the quaternion rotates the body into.
         pub reference: String,
-        /// The body axes the quaternion is given in, declared as for a stream.
-        #[serde(default)]
-        pub frame: Option<String>,
-        #[serde(default, deserialize_with = "exactly_opt")]
-        pub axes: Option<[String; 3]>,
-        #[serde(default, deserialize_with = "exactly_opt")]
-        pub mounting_deg: Option<[f64; 3]>,
         #[serde(default)]
         pub declination_deg: f64,
         #[serde(default)]
@@ -290,24 +297,6 @@ stream_section! {
 
 fn metres() -> String {
     "m".into()
-}
-
-impl Vector3Stream {
-    pub fn axes(&self) -> Axes<'_> {
-        Axes { frame: self.frame.as_deref(), axes: self.axes.as_ref(), mounting_deg: self.mounting_deg }
-    }
-}
-
-impl MagnetometerSection {
-    pub fn axes(&self) -> Axes<'_> {
-        Axes { frame: self.frame.as_deref(), axes: self.axes.as_ref(), mounting_deg: self.mounting_deg }
-    }
-}
-
-impl QuaternionSection {
-    pub fn axes(&self) -> Axes<'_> {
-        Axes { frame: self.frame.as_deref(), axes: self.axes.as_ref(), mounting_deg: self.mounting_deg }
-    }
 }
 
 #[cfg(test)]

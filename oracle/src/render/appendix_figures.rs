@@ -9,7 +9,7 @@ use crate::implementations::Run;
 use crate::io::mission::{field, Mission};
 use crate::io::states::column;
 use crate::render::plots::{line_plot, Series};
-use crate::studies::appendix_a::{mission, ErrorBands, Figure, NoiseStudy, FIGURES, NOISY_KS, NOISY_PORTS};
+use crate::studies::appendix_a::{mission, seed_errors, ErrorBands, Figure, NoiseStudy, FIGURES, NOISY_KS, NOISY_PORTS};
 
 /// `A-N-seeds.svg` for A-31 … A-40 (the error against time over the seeds) and
 /// `surfacing-<port>.svg` (the error before each surfacing against K, as box plots).
@@ -33,8 +33,7 @@ pub fn distribution_figures(dir: &Path, noisy: &NoiseStudy, bands: &ErrorBands, 
         let mut groups = vec![];
         for p in 0..2 {
             for k in NOISY_KS {
-                let v = noisy.iter().find(|((i, kk), _)| *i == id && *kk == k).map(|(_, v)| v[p].clone()).unwrap_or_default();
-                groups.push((format!("s{} K={k}", p + 1), v));
+                groups.push((format!("s{} K={k}", p + 1), seed_errors(noisy, id, k, p)));
             }
         }
         let title = format!("{id}: error before the 1st (s1) and 2nd (s2) surfacing against K1 = K2, {seeds} seeds");

@@ -63,15 +63,10 @@ fn track_plots<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(String,
 /// Where each period of GPS fixes starts (a fix more than 1.5 s after the last): one marker
 /// per period, where 1-Hz fixes would draw a thick smear.
 fn period_starts(mission: &Mission) -> Vec<(f64, f64)> {
-    let mut last = f64::NEG_INFINITY;
-    let mut out = vec![];
-    for r in mission.records.iter().filter(|r| r.gps_fix()) {
-        if r.time() - last > 1.5 {
-            out.push((r.wide[crate::io::mission::field::EAST], r.wide[crate::io::mission::field::NORTH]));
-        }
-        last = r.time();
-    }
-    out
+    let fixes: Vec<&crate::io::mission::MissionRecord> = mission.records.iter().filter(|r| r.gps_fix()).collect();
+    let spans = crate::render::plots::surfaced_spans(&fixes.iter().map(|r| r.time()).collect::<Vec<_>>());
+    let starts = spans.iter().filter_map(|span| fixes.iter().find(|r| r.time() == span.0));
+    starts.map(|r| (r.wide[crate::io::mission::field::EAST], r.wide[crate::io::mission::field::NORTH])).collect()
 }
 
 /// Says when the dashed track lies on its solid twin (at most 2 px of a 1200-px plot of the
@@ -130,18 +125,9 @@ fn divergences<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(Series<
 mod tests {
     use super::*;
     use crate::io::truth::Truth;
+    use crate::judge::check::tests::mission;
     use crate::judge::check::{check_mission, pairs_to_check};
     use crate::judge::shadow::Shadow;
-
-    fn mission() -> Mission {
-        Mission::from_fn(30, |k| {
-            let mut w = crate::io::mission::level_record(k as f64 * 0.1, k % 10 == 0);
-            // North-east, so that both position differences are non-zero.
-            w[crate::io::mission::field::HEADING] = 0.7;
-            w[crate::io::mission::field::YAW] = 0.7;
-            w
-        })
-    }
 
     /// Each plot shows what its title says: per pair the true track, the second side solid
     /// and the first dashed, with the first fix of each period, the start and the direction

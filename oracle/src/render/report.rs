@@ -25,6 +25,11 @@ pub fn escape(text: &str) -> String {
 
 pub const STYLE: &str = "body{font-family:sans-serif;margin:2em;max-width:1300px}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:2px 8px;text-align:right;font-variant-numeric:tabular-nums}th{background:#eee}td.l{text-align:left}.agree,.stopped,.split{color:#064}.fail{color:#b00;font-weight:bold}summary{cursor:pointer;margin:.3em 0}p.summary{font-size:1.15em}pre{background:#f6f6f6;padding:.5em;white-space:pre-wrap}figure{margin:1em 0}figcaption{max-width:1200px;color:#333}svg{width:100%;max-width:1200px;height:auto;border:1px solid #ddd}";
 
+/// An SVG file's text as it goes inline into a page: from its `<svg` tag on (no XML prolog).
+pub fn inline_svg(svg: &str) -> &str {
+    svg.find("<svg").map_or(svg, |i| &svg[i..])
+}
+
 /// The page: `header` is the provenance text of `check.txt`; plots are read from `plots`.
 pub fn index_html(results: &[FixtureResult], header: &str, plots: Option<&Path>) -> String {
     let mut html = format!(
@@ -139,7 +144,7 @@ fn figures(dir: &Path, name: &str) -> String {
     let mut html = String::new();
     for f in files {
         let Ok(svg) = std::fs::read_to_string(&f) else { continue };
-        let body = svg.find("<svg").map(|i| &svg[i..]).unwrap_or(&svg);
+        let body = inline_svg(&svg);
         let file = f.file_name().unwrap_or_default().to_string_lossy().into_owned();
         let _ = writeln!(html, "<figure>{body}<figcaption>{} <small>({})</small></figcaption></figure>", caption(&file, name), escape(&file));
     }

@@ -118,7 +118,7 @@ fn figure(id: &str, dir: &Path, drawn: &mut BTreeSet<String>) -> anyhow::Result<
         return Ok(format!("<p><a href=\"#{}\">Figure {id}</a>: shown above.</p>\n", anchor(&file)));
     }
     let svg = std::fs::read_to_string(dir.join(&file)).map_err(|e| anyhow::anyhow!("{}: {e}", dir.join(&file).display()))?;
-    let body = svg.find("<svg").map(|i| &svg[i..]).unwrap_or(&svg);
+    let body = crate::render::report::inline_svg(&svg);
     Ok(format!("<figure id=\"{}\">{body}<figcaption>{} <small>({file})</small></figcaption></figure>\n", anchor(&file), caption(id)))
 }
 

@@ -184,7 +184,7 @@ fn section(k: usize, name: &str, accepted: Option<&Snapshot>, pending: &Snapshot
     ] {
         draw(&dir.join(file(kind)), plot)?;
         let svg = std::fs::read_to_string(dir.join(file(kind)))?;
-        let _ = writeln!(s, "<figure>{}<figcaption>{caption} <small>({})</small></figcaption></figure>", svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]), file(kind));
+        let _ = writeln!(s, "<figure>{}<figcaption>{caption} <small>({})</small></figcaption></figure>", crate::render::report::inline_svg(&svg), file(kind));
     }
     Ok(s)
 }

@@ -123,6 +123,11 @@ pub struct Claim {
 /// with K1 = K2 ∈ {0, 0.1, 0.2, 0.4, 0.8} (A-31 … A-40), by (implementation, K1).
 pub type NoiseStudy = Vec<((&'static str, f64), [Vec<f64>; 2])>;
 
+/// The surfacing errors of `id` at K1 = K2 = `k`, surfacing `p` (0-based), one per seed.
+pub fn seed_errors(noisy: &NoiseStudy, id: &str, k: f64, p: usize) -> Vec<f64> {
+    noisy.iter().find(|((i, kk), _)| *i == id && *kk == k).map(|(_, v)| v[p].clone()).unwrap_or_default()
+}
+
 /// The ports and gains of the noise study (A-31 … A-40).
 pub const NOISY_PORTS: [&str; 2] = ["lisp-new", "cpp-new"];
 pub const NOISY_KS: [f64; 5] = [0.0, 0.1, 0.2, 0.4, 0.8];

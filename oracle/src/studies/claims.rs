@@ -5,7 +5,7 @@
 
 use std::fmt::Write as _;
 
-use crate::studies::appendix_a::{median_and_spread, Claim, Figure, NoiseStudy, NOISY_KS as KS, NOISY_PORTS};
+use crate::studies::appendix_a::{median_and_spread, seed_errors, Claim, Figure, NoiseStudy, NOISY_KS as KS, NOISY_PORTS};
 use crate::studies::paired::{holm, paired, Change, Paired};
 
 /// A change is perceptible when some surfacing error moves by more than this many feet and by
@@ -292,11 +292,6 @@ fn zero_best_without_noise(e: &Errors) -> anyhow::Result<Claim> {
         },
         rule: "noise-free runs, so \"significantly\" is the perceptible rule (THRESHOLDS): confirmed if K1 = K2 = 0.1 raises the mean surfacing error perceptibly in every pair; mixed in some; refuted in none",
     })
-}
-
-/// The surfacing errors of `id` at K1 = K2 = `k`, surfacing `p`, one per seed.
-fn seed_errors(noisy: &NoiseStudy, id: &str, k: f64, p: usize) -> Vec<f64> {
-    noisy.iter().find(|((i, kk), _)| *i == id && *kk == k).map(|(_, v)| v[p].clone()).unwrap_or_default()
 }
 
 /// `a` against `b` at every (port, surfacing), paired over the seeds: (port, surfacing, a, b,
