@@ -3,6 +3,16 @@
 
 use crate::common;
 
+use sans_oracle::studies::appendix_a::FIGURES;
+
+/// Every figure `reproduce` draws: the mission's four (A-1 … A-4) and each captioned run.
+fn figure_ids() -> Vec<String> {
+    let mission = (1..=4).map(|k| format!("A-{k}"));
+    mission
+        .chain(FIGURES.iter().map(|f| f.id.to_string()))
+        .collect()
+}
+
 #[test]
 fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
     let dir = tempfile::tempdir().unwrap();
@@ -30,12 +40,12 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
         )
     };
     let (claims, printed) = run();
-    for k in 1..=40 {
-        let svg = std::fs::read_to_string(out.join(format!("A-{k}.svg")))
-            .unwrap_or_else(|_| panic!("A-{k}.svg"));
+    for id in figure_ids() {
+        let svg = std::fs::read_to_string(out.join(format!("{id}.svg")))
+            .unwrap_or_else(|_| panic!("{id}.svg"));
         assert!(
-            svg.contains(&format!("Figure A-{k}:")),
-            "A-{k} carries its caption"
+            svg.contains(&format!("Figure {id}:")),
+            "{id} carries its caption"
         );
     }
     let rows: Vec<&str> = claims
@@ -288,16 +298,17 @@ fn the_pages_read_at_their_size_in_a_browser() {
         );
     }
     let page = std::fs::read_to_string(reproduce.join("index.html")).unwrap();
-    for k in 1..=40 {
-        let file = if (31..=40).contains(&k) {
-            format!("A-{k}-seeds.svg")
+    for id in figure_ids() {
+        let noisy = FIGURES.iter().any(|f| f.id == id && f.noise);
+        let file = if noisy {
+            format!("{id}-seeds.svg")
         } else {
-            format!("A-{k}.svg")
+            format!("{id}.svg")
         };
         assert_eq!(
             page.matches(&format!("<small>({file})</small>")).count(),
             1,
-            "A-{k} drawn once on the page"
+            "{id} drawn once on the page"
         );
     }
 }

@@ -125,6 +125,36 @@ fn sans_review_says_what_moved_in_a_pending_snapshot() {
         page.contains("<td class=l>north</td><td>5.0000</td>") && page.matches("<svg").count() == 3,
         "the table and three plots"
     );
+    // A pending file that is not a report: exit 2 naming its line and field, the last page
+    // kept byte for byte.
+    let page_before = std::fs::read(out.join("index.html")).unwrap();
+    let bad = snaps.join(format!("{name}.new"));
+    std::fs::write(&bad, format!("{front}kind,time,north\nsample,zero,1.0\n")).unwrap();
+    let o = common::sans()
+        .args([
+            "review",
+            "--snapshots",
+            snaps.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let line = front.lines().count() + 2;
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains(&format!(
+            "{}:{line}: field `time`: expected a number, found `zero`",
+            bad.display()
+        )),
+        "{stderr}"
+    );
+    assert_eq!(
+        std::fs::read(out.join("index.html")).unwrap(),
+        page_before,
+        "the last page is kept"
+    );
     // Nothing pending: the page says so; a folder that is not there is refused.
     std::fs::remove_file(snaps.join(format!("{name}.new"))).unwrap();
     let o = common::sans()

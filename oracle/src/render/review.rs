@@ -27,14 +27,27 @@ pub fn read_snapshot(path: &Path) -> anyhow::Result<Snapshot> {
         anyhow::bail!("{}:1: no front matter between `---` lines: expected an insta snapshot", path.display());
     };
     let description = front.lines().find_map(|l| l.strip_prefix("description: ")).unwrap_or("").trim_matches('"').to_string();
+    // The body's first line follows the two `---` lines and the front matter's.
+    let first_line = 3 + front.lines().count() as u64;
     let mut reader = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(body.as_bytes());
     let mut rows = vec![];
-    for (k, record) in reader.records().enumerate() {
-        let record = record.map_err(|e| anyhow::anyhow!("{}: CSV row {} of the body: {e}", path.display(), k + 1))?;
-        rows.push(record.iter().map(str::to_string).collect::<Vec<_>>());
+    for record in reader.records() {
+        let record = record.map_err(|e| {
+            let line = e.position().map_or(first_line, |p| first_line + p.line() - 1);
+            anyhow::anyhow!("{}:{line}: {e}: expected a trajectory report's CSV row", path.display())
+        })?;
+        let line = record.position().map_or(first_line, |p| first_line + p.line() - 1);
+        rows.push((line, record.iter().map(str::to_string).collect::<Vec<_>>()));
     }
-    anyhow::ensure!(!rows.is_empty(), "{}: an empty body: expected a trajectory report's CSV", path.display());
-    let header = rows.remove(0);
+    anyhow::ensure!(!rows.is_empty(), "{}:{first_line}: an empty body: expected a trajectory report's CSV", path.display());
+    let (_, header) = rows.remove(0);
+    let time = header.iter().position(|h| h == "time");
+    anyhow::ensure!(header.first().is_some_and(|h| h == "kind") && time.is_some(), "{}:{first_line}: header: expected a trajectory report's, `kind,time,…`", path.display());
+    for (line, row) in &rows {
+        let t = time.and_then(|t| row.get(t)).map_or("", |t| t.as_str());
+        anyhow::ensure!(row[0] != "sample" || t.parse::<f64>().is_ok(), "{}:{line}: field `time`: expected a number, found `{t}`", path.display());
+    }
+    let rows = rows.into_iter().map(|(_, row)| row).collect();
     Ok(Snapshot { description, header, rows })
 }
 
@@ -231,5 +244,14 @@ mod tests {
         std::fs::write(&path, "kind,time\n").unwrap();
         let e = read_snapshot(&path).unwrap_err().to_string();
         assert!(e.contains("x.snap.new:1: no front matter"), "{e}");
+        // A bad body row is named by its line in the file: two `---` lines, one of front
+        // matter, the header, a good row, then the bad one.
+        std::fs::write(&path, "---\ndescription: x\n---\nkind,time\nsample,0.0\nsample,ten\n").unwrap();
+        let e = read_snapshot(&path).unwrap_err().to_string();
+        assert!(e.contains("x.snap.new:6: field `time`: expected a number, found `ten`"), "{e}");
+        std::fs::write(&path, "---\ndescription: x\n---\nnorth,east\n").unwrap();
+        assert!(read_snapshot(&path).unwrap_err().to_string().contains("x.snap.new:4: header"));
+        std::fs::write(&path, "---\ndescription: x\n---\n").unwrap();
+        assert!(read_snapshot(&path).unwrap_err().to_string().contains("x.snap.new:4: an empty body"));
     }
 }
