@@ -94,16 +94,14 @@ fn sans_review_says_what_moved_in_a_pending_snapshot() {
     )
     .unwrap();
     let out = dir.path().join("review");
-    let o = common::sans()
-        .args([
-            "review",
-            "--snapshots",
-            snaps.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let review = || {
+        let (snaps, out) = (snaps.to_str().unwrap(), out.to_str().unwrap());
+        common::sans()
+            .args(["review", "--snapshots", snaps, "--out", out])
+            .output()
+            .unwrap()
+    };
+    let o = review();
     assert_eq!(
         o.status.code(),
         Some(0),
@@ -130,16 +128,7 @@ fn sans_review_says_what_moved_in_a_pending_snapshot() {
     let page_before = std::fs::read(out.join("index.html")).unwrap();
     let bad = snaps.join(format!("{name}.new"));
     std::fs::write(&bad, format!("{front}kind,time,north\nsample,zero,1.0\n")).unwrap();
-    let o = common::sans()
-        .args([
-            "review",
-            "--snapshots",
-            snaps.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let o = review();
     let stderr = String::from_utf8_lossy(&o.stderr);
     let line = front.lines().count() + 2;
     assert_eq!(o.status.code(), Some(2), "{stderr}");
@@ -157,16 +146,7 @@ fn sans_review_says_what_moved_in_a_pending_snapshot() {
     );
     // Nothing pending: the page says so; a folder that is not there is refused.
     std::fs::remove_file(snaps.join(format!("{name}.new"))).unwrap();
-    let o = common::sans()
-        .args([
-            "review",
-            "--snapshots",
-            snaps.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let o = review();
     assert_eq!((o.status.code(), o.stdout.is_empty()), (Some(0), true));
     assert!(std::fs::read_to_string(out.join("index.html"))
         .unwrap()
