@@ -4,45 +4,61 @@
 # `cargo test` runs it (tests/it/cross_check.rs) when `g++`, `sbcl` and `python3` are installed
 # (.ci/run installs them). By hand, from the repository root after `cargo build --release`:
 #   bash tools/cross-check/run.sh        (SANS=path/to/sans to use another binary)
+# The 34 comparisons run JOBS at a time (default: the number of cores), each in its own folder;
+# the verdicts are printed in the order below whatever order they finish in.
 set -euo pipefail
 HERE="$(cd "$(dirname "$0")" && pwd)"
 SANS="${SANS:-$(pwd)/target/release/sans}"
+JOBS="${JOBS:-$(nproc 2>/dev/null || echo 2)}"
 W=$(mktemp -d); trap 'rm -rf "$W"' EXIT
 cd "$W"
 cp "$HERE"/*.lisp "$HERE"/*.traj "$HERE"/*.csv .
-fail=0
-say() { printf '%-60s %s\n' "$1" "$2"; case "$2" in *"bad 0"*|ok*) ;; *) fail=1 ;; esac; }
 # Missions: the thesis fixtures with noise, a sim-ref mission, a steep turn (inclination error).
 "$SANS" simulate --generator sim-ref --noise-model "$HERE/../../examples/noise-model.toml" --current-east 3 --out ref.dat 2>/dev/null
 "$SANS" simulate --trajectory steep.csv --noise thesis --seed 9 --out steep.dat 2>/dev/null
-missions="$HERE/../../fixtures/thesis/drift-noisy/mission.dat $HERE/../../fixtures/thesis/calm-noisy/mission.dat ref.dat steep.dat"
-# C++: toetypes.h recompiled with other gains.
-for v in new old; do for g in "1.0 1.0 0.5 0.7" "0.6 0.3 0.2 0.9"; do
+missions="$HERE/../../fixtures/thesis/drift-noisy/mission.dat $HERE/../../fixtures/thesis/calm-noisy/mission.dat $W/ref.dat $W/steep.dat"
+name() { case "$1" in "$W"/*) basename "$1" ;; *) echo "$(basename "$(dirname "$1")")/$(basename "$1")" ;; esac; }
+# C++: toetypes.h recompiled with other gains, the four programs at once.
+cpp_gains=("1.0 1.0 0.5 0.7" "0.6 0.3 0.2 0.9")
+for v in new old; do for g in "${cpp_gains[@]}"; do
   set -- $g; flags="-DK1=$1 -DK2=$2 -DK3=$3 -DK4=$4"; [ $v = old ] && flags="$flags -DOLD"
-  g++ -O0 -ffp-contract=off $flags -o "cpp_${v}_$1_$2" "$HERE/postfish-all.cpp"
-  for m in $missions; do
-    rm -f dump.txt ours.csv  # never compare a stale output of an earlier run
-    "./cpp_${v}_$1_$2" "$m" > /dev/null 2>&1
-    "$SANS" run --impl cpp-$v --mission "$m" --gains k1=$1,k2=$2,k3=$3,k4=$4 --out ours.csv > /dev/null 2>&1
-    say "cpp-$v k=$g $(basename "$(dirname "$m")")/$(basename "$m")" "$(python3 "$HERE/cmp_cpp.py" dump.txt ours.csv | tail -1)"
-  done
+  g++ -O0 -ffp-contract=off $flags -o "cpp_${v}_$1_$2" "$HERE/postfish-all.cpp" &
 done; done
-# LISP filter with other gains.
-for v in new old; do for g in ".6 0 .7 .5" ".3 .2 .9 .2"; do
-  set -- $g
-  for m in $missions; do
-    rm -f out.txt ours.csv
-    sbcl --script run-filter.lisp "$m" out.txt $1 $2 $3 $4 $v > /dev/null 2>&1
-    "$SANS" run --impl lisp-$v --mission "$m" --gains k1=$1,kb=$2,k4=$3,k3=$4 --out ours.csv > /dev/null 2>&1
-    say "lisp-$v angle,kb,k4,k3=$g $(basename "$(dirname "$m")")/$(basename "$m")" "$(python3 "$HERE/cmp_lisp.py" out.txt ours.csv | tr '\n' ' ')"
-  done
-done; done
-# LISP simulation with other trajectories and currents.
-for c in "steep.traj steep.csv -0.3 2.5" "odd.traj odd.csv 1.7 -0.9"; do
-  set -- $c
-  rm -f l.txt o.dat
-  sbcl --script run-simulation.lisp $1 $3 $4 l.txt 2>/dev/null
-  "$SANS" simulate --trajectory $2 --current-north $3 --current-east $4 --out o.dat 2>/dev/null
-  say "sim-lisp $1 current $3 $4" "$(python3 "$HERE/cmp_traject.py" o.dat l.txt)"
-done
+wait
+# One comparison (each original under a 120-s limit: a wrong argument must not hang the gate): `job N KIND ARGS...` leaves its verdict line in verdict.N.
+job() {
+  local n=$1 kind=$2; shift 2
+  mkdir "job.$n" && cd "job.$n"
+  case $kind in
+    cpp) # variant, k1..k4, mission
+      timeout 120 "../cpp_$1_$2_$3" "$6" < /dev/null > /dev/null 2>&1 || true
+      "$SANS" run --impl "cpp-$1" --mission "$6" --gains "k1=$2,k2=$3,k3=$4,k4=$5" --out ours.csv > /dev/null 2>&1 || true
+      printf '%-60s %s\n' "cpp-$1 k=$2 $3 $4 $5 $(name "$6")" "$(python3 "$HERE/cmp_cpp.py" dump.txt ours.csv 2>&1 | tail -1)" ;;
+    lisp) # variant, angle, kb, k4, k3, mission
+      cp ../*.lisp .
+      timeout 120 sbcl --script run-filter.lisp "$6" out.txt "$2" "$3" "$4" "$5" "$1" > /dev/null 2>&1 || true
+      "$SANS" run --impl "lisp-$1" --mission "$6" --gains "k1=$2,kb=$3,k4=$4,k3=$5" --out ours.csv > /dev/null 2>&1 || true
+      printf '%-60s %s\n' "lisp-$1 angle,kb,k4,k3=$2 $3 $4 $5 $(name "$6")" "$(python3 "$HERE/cmp_lisp.py" out.txt ours.csv 2>&1 | tr '\n' ' ')" ;;
+    sim) # trajectory (LISP), trajectory (CSV), current north, current east
+      cp ../*.lisp ../*.traj ../*.csv .
+      timeout 120 sbcl --script run-simulation.lisp "$1" "$3" "$4" l.txt 2> /dev/null || true
+      "$SANS" simulate --trajectory "$2" --current-north "$3" --current-east "$4" --out o.dat 2> /dev/null || true
+      printf '%-60s %s\n' "sim-lisp $1 current $3 $4" "$(python3 "$HERE/cmp_traject.py" o.dat l.txt 2>&1 | tail -1)" ;;
+  esac > "../verdict.$n"
+}
+export -f job name; export HERE SANS W
+# The job list, one per line, in the order the verdicts are printed.
+{
+  for v in new old; do for g in "${cpp_gains[@]}"; do for m in $missions; do echo "cpp $v $g $m"; done; done; done
+  for v in new old; do for g in ".6 0 .7 .5" ".3 .2 .9 .2"; do for m in $missions; do echo "lisp $v $g $m"; done; done; done
+  echo "sim steep.traj steep.csv -0.3 2.5"
+  echo "sim odd.traj odd.csv 1.7 -0.9"
+} | awk '{print NR, $0}' > jobs.txt
+xargs -P "$JOBS" -L 1 bash -c 'cd "$0" && job "$@"' "$W" < jobs.txt || true
+fail=0
+while read -r n _; do
+  line=$(cat "verdict.$n" 2>/dev/null || echo "job $n: no verdict")
+  echo "$line"
+  case "$line" in *"bad 0"*|*" ok "*) ;; *) fail=1 ;; esac
+done < jobs.txt
 exit $fail

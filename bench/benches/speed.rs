@@ -1,5 +1,5 @@
 //! Speed targets (docs/performance.md): criterion benchmarks, never timed tests.
-//! Run with `cargo bench --bench speed`.
+//! Run with `cargo bench -p sans-bench`.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -17,7 +17,9 @@ use sans_port::{postfish, postins};
 
 fn thesis_mission() -> sans_oracle::io::mission::Mission {
     read_mission(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/thesis/calm-clean/mission.dat"),
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("..")
+            .join("fixtures/thesis/calm-clean/mission.dat"),
     )
     .unwrap()
 }
