@@ -10,6 +10,8 @@ set -euo pipefail
 HERE="$(cd "$(dirname "$0")" && pwd)"
 SANS="${SANS:-$(pwd)/target/release/sans}"
 JOBS="${JOBS:-$(nproc 2>/dev/null || echo 2)}"
+# The interpreter itself, not a version manager's shim (pyenv's costs 0.1 s a call, 34 calls).
+PY="$(python3 -c 'import sys; print(sys.executable)')"
 W=$(mktemp -d); trap 'rm -rf "$W"' EXIT
 cd "$W"
 cp "$HERE"/*.lisp "$HERE"/*.traj "$HERE"/*.csv .
@@ -33,20 +35,20 @@ job() {
     cpp) # variant, k1..k4, mission
       timeout 120 "../cpp_$1_$2_$3" "$6" < /dev/null > /dev/null 2>&1 || true
       "$SANS" run --impl "cpp-$1" --mission "$6" --gains "k1=$2,k2=$3,k3=$4,k4=$5" --out ours.csv > /dev/null 2>&1 || true
-      printf '%-60s %s\n' "cpp-$1 k=$2 $3 $4 $5 $(name "$6")" "$(python3 "$HERE/cmp_cpp.py" dump.txt ours.csv 2>&1 | tail -1)" ;;
+      printf '%-60s %s\n' "cpp-$1 k=$2 $3 $4 $5 $(name "$6")" "$("$PY" "$HERE/cmp_cpp.py" dump.txt ours.csv 2>&1 | tail -1)" ;;
     lisp) # variant, angle, kb, k4, k3, mission
       cp ../*.lisp .
       timeout 120 sbcl --script run-filter.lisp "$6" out.txt "$2" "$3" "$4" "$5" "$1" > /dev/null 2>&1 || true
       "$SANS" run --impl "lisp-$1" --mission "$6" --gains "k1=$2,kb=$3,k4=$4,k3=$5" --out ours.csv > /dev/null 2>&1 || true
-      printf '%-60s %s\n' "lisp-$1 angle,kb,k4,k3=$2 $3 $4 $5 $(name "$6")" "$(python3 "$HERE/cmp_lisp.py" out.txt ours.csv 2>&1 | tr '\n' ' ')" ;;
+      printf '%-60s %s\n' "lisp-$1 angle,kb,k4,k3=$2 $3 $4 $5 $(name "$6")" "$("$PY" "$HERE/cmp_lisp.py" out.txt ours.csv 2>&1 | tr '\n' ' ')" ;;
     sim) # trajectory (LISP), trajectory (CSV), current north, current east
       cp ../*.lisp ../*.traj ../*.csv .
       timeout 120 sbcl --script run-simulation.lisp "$1" "$3" "$4" l.txt 2> /dev/null || true
       "$SANS" simulate --trajectory "$2" --current-north "$3" --current-east "$4" --out o.dat 2> /dev/null || true
-      printf '%-60s %s\n' "sim-lisp $1 current $3 $4" "$(python3 "$HERE/cmp_traject.py" o.dat l.txt 2>&1 | tail -1)" ;;
+      printf '%-60s %s\n' "sim-lisp $1 current $3 $4" "$("$PY" "$HERE/cmp_traject.py" o.dat l.txt 2>&1 | tail -1)" ;;
   esac > "../verdict.$n"
 }
-export -f job name; export HERE SANS W
+export -f job name; export HERE SANS W PY
 # The job list, one per line, in the order the verdicts are printed.
 {
   for v in new old; do for g in "${cpp_gains[@]}"; do for m in $missions; do echo "cpp $v $g $m"; done; done; done
