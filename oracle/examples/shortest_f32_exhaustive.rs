@@ -18,7 +18,9 @@ fn main() {
                     let x = f32::from_bits(bits as u32);
                     theirs.clear();
                     std::fmt::Write::write_fmt(&mut theirs, format_args!("{x:?}")).unwrap();
-                    if sans_oracle::io::mission::shortest_f32(x, &mut ours) != theirs && different.fetch_add(1, Ordering::Relaxed) < 20 {
+                    if sans_oracle::io::mission::shortest_f32(x, &mut ours) != theirs
+                        && different.fetch_add(1, Ordering::Relaxed) < 20
+                    {
                         eprintln!("{bits:#010x}: ours {ours} vs {theirs}");
                     }
                     bits += threads;
@@ -27,5 +29,10 @@ fn main() {
             });
         }
     });
-    println!("{} f32 values compared, {} different, {:.0} s", checked.into_inner(), different.into_inner(), started.elapsed().as_secs_f64());
+    println!(
+        "{} f32 values compared, {} different, {:.0} s",
+        checked.into_inner(),
+        different.into_inner(),
+        started.elapsed().as_secs_f64()
+    );
 }

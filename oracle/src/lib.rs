@@ -50,13 +50,18 @@ mod layers {
                     continue;
                 }
                 let rel = path.strip_prefix(&root).unwrap().with_extension("");
-                let mut parts: Vec<String> = rel.iter().map(|p| p.to_string_lossy().into_owned()).collect();
+                let mut parts: Vec<String> =
+                    rel.iter().map(|p| p.to_string_lossy().into_owned()).collect();
                 if parts.last().is_some_and(|p| p == "mod") {
                     parts.pop();
                 }
                 let text = std::fs::read_to_string(&path).unwrap();
                 let text = text.split("#[cfg(test)]").next().unwrap_or("");
-                let code: String = text.lines().filter(|l| !l.trim_start().starts_with("//")).collect::<Vec<_>>().join("\n");
+                let code: String = text
+                    .lines()
+                    .filter(|l| !l.trim_start().starts_with("//"))
+                    .collect::<Vec<_>>()
+                    .join("\n");
                 out.insert(parts.join("::"), code);
             }
         }
@@ -74,7 +79,10 @@ mod layers {
         let mut out = BTreeSet::new();
         for (prefix, base) in [("crate::", String::new()), ("super::", parent.to_string())] {
             for (at, _) in code.match_indices(prefix) {
-                let rest: String = code[at + prefix.len()..].chars().take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':').collect();
+                let rest: String = code[at + prefix.len()..]
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':')
+                    .collect();
                 let path = if base.is_empty() { rest } else { format!("{base}::{rest}") };
                 if let Some(u) = resolve(path.trim_end_matches(':')) {
                     if u != unit && !unit.starts_with(&format!("{u}::")) {
@@ -94,7 +102,12 @@ mod layers {
 
     #[test]
     fn no_module_imports_a_higher_layer() {
-        let upward: Vec<String> = graph().iter().flat_map(|(u, vs)| vs.iter().filter(|v| layer(v) > layer(u)).map(move |v| format!("{u} → {v}"))).collect();
+        let upward: Vec<String> = graph()
+            .iter()
+            .flat_map(|(u, vs)| {
+                vs.iter().filter(|v| layer(v) > layer(u)).map(move |v| format!("{u} → {v}"))
+            })
+            .collect();
         assert!(upward.is_empty(), "imports of a higher layer:\n{}", upward.join("\n"));
     }
 
@@ -143,7 +156,16 @@ mod layers {
     #[test]
     fn the_graph_sees_the_imports_it_judges() {
         let g = graph();
-        assert!(g["judge::compare"].contains("io::mission") && g["cli::checking"].contains("judge::check"), "{:?}", g["judge::compare"]);
-        assert!(g["recorded::nmea"].contains("recorded::column"), "super:: paths resolve: {:?}", g["recorded::nmea"]);
+        assert!(
+            g["judge::compare"].contains("io::mission")
+                && g["cli::checking"].contains("judge::check"),
+            "{:?}",
+            g["judge::compare"]
+        );
+        assert!(
+            g["recorded::nmea"].contains("recorded::column"),
+            "super:: paths resolve: {:?}",
+            g["recorded::nmea"]
+        );
     }
 }

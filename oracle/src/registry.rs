@@ -10,7 +10,9 @@ use std::sync::{LazyLock, Mutex};
 use sans_reference::{Profile, Semantics, Variant};
 
 use crate::implementations::outside::{self, Declaration};
-use crate::implementations::{reference_base, reference_id, CppPort, Implementation, LispPort, Reference};
+use crate::implementations::{
+    reference_base, reference_id, CppPort, Implementation, LispPort, Reference,
+};
 use crate::io::states::Precision;
 use crate::tolerance_class::ToleranceClass;
 
@@ -60,8 +62,15 @@ pub struct Makeup {
 impl Makeup {
     /// The reference with `profile`'s switches, in the profile's float type.
     pub fn of_profile(variant: Variant, profile: Profile) -> Makeup {
-        let precision = if profile == Profile::Lisp { Precision::Single } else { Precision::Double };
-        Makeup { semantics: Semantics::of(profile), variant, precision, defaults: profile, float_matrices: false }
+        let precision =
+            if profile == Profile::Lisp { Precision::Single } else { Precision::Double };
+        Makeup {
+            semantics: Semantics::of(profile),
+            variant,
+            precision,
+            defaults: profile,
+            float_matrices: false,
+        }
     }
 }
 
@@ -91,17 +100,34 @@ impl Entry {
     /// A literal port, which must agree with the reference in its own profile.
     fn port(id: &str, language: Language, variant: Variant) -> Entry {
         let (profile, class, file, writes) = match language {
-            Language::Lisp => (Profile::Lisp, ToleranceClass::Single, "navigation-filter.cl", Writes { estimate: true, script: false }),
-            Language::Cpp => (Profile::Cpp, ToleranceClass::DoubleWithFloatMatrices, "postfish/postnav/postins", Writes { script: true, estimate: false }),
+            Language::Lisp => (
+                Profile::Lisp,
+                ToleranceClass::Single,
+                "navigation-filter.cl",
+                Writes { estimate: true, script: false },
+            ),
+            Language::Cpp => (
+                Profile::Cpp,
+                ToleranceClass::DoubleWithFloatMatrices,
+                "postfish/postnav/postins",
+                Writes { script: true, estimate: false },
+            ),
         };
-        let makeup = Makeup { float_matrices: language == Language::Cpp, ..Makeup::of_profile(variant, profile) };
+        let makeup = Makeup {
+            float_matrices: language == Language::Cpp,
+            ..Makeup::of_profile(variant, profile)
+        };
         Entry {
             id: id.into(),
             summary: format!("literal port of {file}, {} variant", variant_word(variant)),
             source: Source::Port(language, variant),
             makeup,
             twin: Some((reference_id(variant, profile), class)),
-            gain_names: if language == Language::Lisp { crate::io::gains::LISP_GAINS } else { crate::io::gains::CPP_GAINS },
+            gain_names: if language == Language::Lisp {
+                crate::io::gains::LISP_GAINS
+            } else {
+                crate::io::gains::CPP_GAINS
+            },
             writes,
         }
     }
@@ -110,7 +136,11 @@ impl Entry {
     fn reference(variant: Variant, profile: Profile) -> Entry {
         Entry {
             id: reference_id(variant, profile),
-            summary: format!("the idiomatic reference, {} variant, {} profile", variant_word(variant), profile.name()),
+            summary: format!(
+                "the idiomatic reference, {} variant, {} profile",
+                variant_word(variant),
+                profile.name()
+            ),
             source: Source::Reference(variant, profile),
             makeup: Makeup::of_profile(variant, profile),
             twin: None,
@@ -128,7 +158,11 @@ impl Entry {
         };
         Entry {
             id: format!("{}{}", outside::PREFIX, declaration.name),
-            summary: format!("outside implementation `{}` ({})", declaration.command.join(" "), declaration.declared_in.display()),
+            summary: format!(
+                "outside implementation `{}` ({})",
+                declaration.command.join(" "),
+                declaration.declared_in.display()
+            ),
             twin: Some((reference_id(declaration.variant, declaration.profile), declaration.class)),
             makeup,
             gain_names: declaration.gain_names,
@@ -140,8 +174,12 @@ impl Entry {
     /// A fresh implementation of this entry.
     pub fn construct(&self) -> Box<dyn Implementation> {
         match &self.source {
-            Source::Port(Language::Lisp, variant) => Box::new(LispPort { variant: *variant, id: self.id.clone() }),
-            Source::Port(Language::Cpp, variant) => Box::new(CppPort { variant: *variant, id: self.id.clone() }),
+            Source::Port(Language::Lisp, variant) => {
+                Box::new(LispPort { variant: *variant, id: self.id.clone() })
+            }
+            Source::Port(Language::Cpp, variant) => {
+                Box::new(CppPort { variant: *variant, id: self.id.clone() })
+            }
             Source::Reference(variant, profile) => Box::new(Reference::new(*variant, *profile)),
             Source::Outside(declaration) => Box::new(outside::Outside(declaration.clone())),
         }
@@ -186,7 +224,8 @@ static OUTSIDE: Mutex<Option<(PathBuf, &'static [Entry])>> = Mutex::new(None);
 /// Reads the outside implementations from `path` (`--implementations`); without a call, the
 /// first `exec:` id reads `implementations.toml` in the current folder.
 pub fn declare_outside(path: &Path) -> anyhow::Result<()> {
-    let entries: Vec<Entry> = outside::read_declarations(path)?.into_iter().map(Entry::outside).collect();
+    let entries: Vec<Entry> =
+        outside::read_declarations(path)?.into_iter().map(Entry::outside).collect();
     *OUTSIDE.lock().expect("not poisoned") = Some((path.to_path_buf(), Vec::leak(entries)));
     Ok(())
 }
@@ -228,13 +267,23 @@ pub fn entry(id: &str) -> anyhow::Result<&'static Entry> {
         let entries = outside_entries()?;
         return entries.iter().find(|e| e.id == id).ok_or_else(|| {
             let known: Vec<&str> = entries.iter().map(|e| e.id.as_str()).collect();
-            anyhow::anyhow!("no outside implementation `{name}` is declared (declared: {})", if known.is_empty() { "none".to_string() } else { known.join(", ") })
+            anyhow::anyhow!(
+                "no outside implementation `{name}` is declared (declared: {})",
+                if known.is_empty() { "none".to_string() } else { known.join(", ") }
+            )
         });
     }
-    if let Some(base) = [Variant::New, Variant::Original].map(reference_base).into_iter().find(|b| *b == id) {
+    if let Some(base) =
+        [Variant::New, Variant::Original].map(reference_base).into_iter().find(|b| *b == id)
+    {
         anyhow::bail!("`{base}` needs a profile: `{base}:lisp`, `{base}:cpp` or `{base}:clean` (or --profile)");
     }
-    built_in().iter().find(|e| e.id == id).ok_or_else(|| anyhow::anyhow!("unknown implementation `{id}`; known: {}, or exec:NAME", ids().collect::<Vec<_>>().join(", ")))
+    built_in().iter().find(|e| e.id == id).ok_or_else(|| {
+        anyhow::anyhow!(
+            "unknown implementation `{id}`; known: {}, or exec:NAME",
+            ids().collect::<Vec<_>>().join(", ")
+        )
+    })
 }
 
 /// The entry of a built-in id that is known to exist.
@@ -244,20 +293,29 @@ pub fn known(id: &str) -> &'static Entry {
 
 /// The id of the built-in entry with this source.
 pub fn id_of(source: &Source) -> &'static str {
-    built_in().iter().find(|e| &e.source == source).map(|e| e.id.as_str()).expect("every port and profile is registered")
+    built_in()
+        .iter()
+        .find(|e| &e.source == source)
+        .map(|e| e.id.as_str())
+        .expect("every port and profile is registered")
 }
 
 /// Looks an implementation up by id: a registered id or `exec:NAME` (a negative control,
 /// `ref-new:lisp!NAME`, is a wrong filter built on the tolerances: `negative::lookup`).
 pub fn lookup(id: &str) -> anyhow::Result<Box<dyn Implementation>> {
-    anyhow::ensure!(!id.contains('!'), "`{id}` is a negative control: resolved by `negative::lookup`, not the registry");
+    anyhow::ensure!(
+        !id.contains('!'),
+        "`{id}` is a negative control: resolved by `negative::lookup`, not the registry"
+    );
     Ok(entry(id)?.construct())
 }
 
 /// The reference a registered reference id names (`ref-new:lisp` and the like).
 pub fn reference(id: &str) -> Option<Reference> {
     match entry(id).ok()?.source {
-        Source::Reference(variant, profile) if !id.contains('!') => Some(Reference::new(variant, profile)),
+        Source::Reference(variant, profile) if !id.contains('!') => {
+            Some(Reference::new(variant, profile))
+        }
         _ => None,
     }
 }
@@ -265,13 +323,20 @@ pub fn reference(id: &str) -> Option<Reference> {
 /// Every pair of built-in ids that must agree, with its tolerance class: each entry with its
 /// twin.
 pub fn must_agree_pairs() -> Vec<(&'static str, &'static str, ToleranceClass)> {
-    built_in().iter().filter_map(|e| e.twin.as_ref().map(|(twin, class)| (e.id.as_str(), known(twin).id.as_str(), *class))).collect()
+    built_in()
+        .iter()
+        .filter_map(|e| {
+            e.twin.as_ref().map(|(twin, class)| (e.id.as_str(), known(twin).id.as_str(), *class))
+        })
+        .collect()
 }
 
 /// The tolerance class of a pair that must agree, if it is one. A negative control stands in
 /// for its reference and must agree as it would (and fail).
 pub fn must_agree(a: &str, b: &str) -> Option<ToleranceClass> {
-    let twin_of = |x: &str, y: &str| entry(x).ok()?.twin.as_ref().filter(|(twin, _)| twin == honest(y)).map(|t| t.1);
+    let twin_of = |x: &str, y: &str| {
+        entry(x).ok()?.twin.as_ref().filter(|(twin, _)| twin == honest(y)).map(|t| t.1)
+    };
     twin_of(a, b).or_else(|| twin_of(b, a))
 }
 
@@ -317,13 +382,18 @@ mod tests {
         for port in ports() {
             let (twin, class) = port.twin.clone().unwrap();
             let reference = known(&twin);
-            assert!(matches!(reference.source, Source::Reference(v, _) if v == port.makeup.variant));
+            assert!(
+                matches!(reference.source, Source::Reference(v, _) if v == port.makeup.variant)
+            );
             assert_eq!(must_agree(&port.id, &twin), Some(class));
             assert_eq!(must_agree(&twin, &port.id), Some(class));
             assert_eq!(class.precision(), port.makeup.precision);
         }
         assert_eq!(must_agree_pairs().len(), ports().count());
-        assert_eq!(must_agree("ref-new:lisp!OneSampleLate", "lisp-new"), Some(ToleranceClass::Single));
+        assert_eq!(
+            must_agree("ref-new:lisp!OneSampleLate", "lisp-new"),
+            Some(ToleranceClass::Single)
+        );
         assert_eq!(must_agree("lisp-new", "cpp-new"), None);
         assert_eq!(must_agree("lisp-new", "ref-old:lisp"), None);
     }
@@ -334,10 +404,16 @@ mod tests {
     fn makeups_gains_and_summaries_follow_the_language_and_variant() {
         let (lisp, cpp) = (known("lisp-new"), known("cpp-old"));
         assert!(!lisp.makeup.float_matrices && cpp.makeup.float_matrices);
-        assert_eq!((lisp.gain_names, cpp.gain_names), (crate::io::gains::LISP_GAINS, crate::io::gains::CPP_GAINS));
+        assert_eq!(
+            (lisp.gain_names, cpp.gain_names),
+            (crate::io::gains::LISP_GAINS, crate::io::gains::CPP_GAINS)
+        );
         assert_eq!(lisp.summary, "literal port of navigation-filter.cl, new variant");
         assert_eq!(cpp.summary, "literal port of postfish/postnav/postins, original variant");
-        assert_eq!(known("ref-old:clean").summary, "the idiomatic reference, original variant, clean profile");
+        assert_eq!(
+            known("ref-old:clean").summary,
+            "the idiomatic reference, original variant, clean profile"
+        );
     }
 
     /// `--implementations FILE` declares the outside implementations: each one's makeup is
@@ -350,13 +426,24 @@ mod tests {
         let declare = |name: &str, profile: &str, variant: &str, float: &str| {
             format!("[[implementation]]\nname = \"{name}\"\ncommand = [\"true\"]\nprofile = \"{profile}\"\nvariant = \"{variant}\"\nfloat = \"{float}\"\n")
         };
-        std::fs::write(&file, declare("unit-a", "cpp", "new", "double-with-float-matrices") + &declare("unit-b", "lisp", "original", "double")).unwrap();
+        std::fs::write(
+            &file,
+            declare("unit-a", "cpp", "new", "double-with-float-matrices")
+                + &declare("unit-b", "lisp", "original", "double"),
+        )
+        .unwrap();
         declare_outside(&file).unwrap();
         let a = entry("exec:unit-a").unwrap();
         assert_eq!((a.makeup.precision, a.makeup.float_matrices), (Precision::Double, true));
-        assert_eq!(a.twin, Some(("ref-new:cpp".to_string(), ToleranceClass::DoubleWithFloatMatrices)));
+        assert_eq!(
+            a.twin,
+            Some(("ref-new:cpp".to_string(), ToleranceClass::DoubleWithFloatMatrices))
+        );
         let b = entry("exec:unit-b").unwrap();
-        assert_eq!((b.makeup.precision, b.makeup.float_matrices, b.makeup.variant), (Precision::Double, false, Variant::Original));
+        assert_eq!(
+            (b.makeup.precision, b.makeup.float_matrices, b.makeup.variant),
+            (Precision::Double, false, Variant::Original)
+        );
         assert_eq!(b.twin, Some(("ref-old:lisp".to_string(), ToleranceClass::Double)));
         let unknown = entry("exec:unit-c").unwrap_err().to_string();
         assert!(unknown.contains("no outside implementation `unit-c` is declared (declared: exec:unit-a, exec:unit-b)"), "{unknown}");
@@ -368,6 +455,10 @@ mod tests {
         assert_eq!(variant_of("ref-old:cpp!K3OffSubmerged"), Some(Variant::Original));
         assert_eq!(variant_of("previous"), None);
         assert!(lookup("ref-new").err().unwrap().to_string().contains("needs a profile"));
-        assert!(lookup("nope").err().unwrap().to_string().contains("unknown implementation `nope`"));
+        assert!(lookup("nope")
+            .err()
+            .unwrap()
+            .to_string()
+            .contains("unknown implementation `nope`"));
     }
 }

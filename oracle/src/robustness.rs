@@ -25,7 +25,11 @@ pub fn mission(data: &[u8]) {
         }
         match read {
             Ok(m) => {
-                assert!(m.records.iter().all(|r| r.wide.iter().all(|v| v.is_finite()) && r.single.iter().all(|v| v.is_finite())), "{format:?}: a non-finite value was read");
+                assert!(
+                    m.records.iter().all(|r| r.wide.iter().all(|v| v.is_finite())
+                        && r.single.iter().all(|v| v.is_finite())),
+                    "{format:?}: a non-finite value was read"
+                );
             }
             Err(e) => {
                 let text = e.to_string();
@@ -61,10 +65,21 @@ pub fn stream(data: &[u8]) {
         });
         let streamed = streamed.expect("the format is the name's");
         match crate::io::mission::read_mission(&path) {
-            Ok(mission) => assert_eq!(streamed, (mission.records, None), "{name}: the streamed records are not the read ones"),
+            Ok(mission) => assert_eq!(
+                streamed,
+                (mission.records, None),
+                "{name}: the streamed records are not the read ones"
+            ),
             Err(error) => {
-                let before: Vec<_> = crate::io::mission::MissionReader::open(&path).expect("the file opens").map_while(Result::ok).collect();
-                assert_eq!(streamed, (before, Some(error)), "{name}: the streamed reading did not end with the reader's records and error");
+                let before: Vec<_> = crate::io::mission::MissionReader::open(&path)
+                    .expect("the file opens")
+                    .map_while(Result::ok)
+                    .collect();
+                assert_eq!(
+                    streamed,
+                    (before, Some(error)),
+                    "{name}: the streamed reading did not end with the reader's records and error"
+                );
             }
         }
     }
@@ -89,7 +104,12 @@ pub fn trajectory(data: &[u8]) {
             if end > 0.0 && end <= 30.0 {
                 let current = Current::thesis_calm();
                 finite_or_refused(sim_lisp(&segments, &current, ThesisNoise::None, 0));
-                finite_or_refused(sim_ref(&segments, &current, &Default::default(), sans_reference::simulator::Clock::Exact));
+                finite_or_refused(sim_ref(
+                    &segments,
+                    &current,
+                    &Default::default(),
+                    sans_reference::simulator::Clock::Exact,
+                ));
             }
         }
     }
@@ -97,7 +117,10 @@ pub fn trajectory(data: &[u8]) {
 
 fn finite_or_refused(mission: anyhow::Result<Mission>) {
     if let Ok(m) = mission {
-        assert!(m.records.iter().all(|r| r.wide.iter().all(|v| v.is_finite())), "a generator wrote a non-finite record");
+        assert!(
+            m.records.iter().all(|r| r.wide.iter().all(|v| v.is_finite())),
+            "a generator wrote a non-finite record"
+        );
     }
 }
 
@@ -119,8 +142,17 @@ pub fn noise_model(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
     let Ok(model) = toml::from_str::<sans_reference::noise::NoiseModel>(text) else { return };
     if model.validate().is_ok() {
-        let segments = crate::io::segments::parse_trajectory(Path::new("t.csv"), "time,speed,heading_rate,depth,roll_rate\n0,2,0.01,0,0\n20,,,,\n").expect("a valid trajectory");
-        finite_or_refused(sim_ref(&segments, &Current::thesis_calm(), &model, sans_reference::simulator::Clock::Exact));
+        let segments = crate::io::segments::parse_trajectory(
+            Path::new("t.csv"),
+            "time,speed,heading_rate,depth,roll_rate\n0,2,0.01,0,0\n20,,,,\n",
+        )
+        .expect("a valid trajectory");
+        finite_or_refused(sim_ref(
+            &segments,
+            &Current::thesis_calm(),
+            &model,
+            sans_reference::simulator::Clock::Exact,
+        ));
     }
 }
 
@@ -146,13 +178,26 @@ pub fn import(data: &[u8]) {
         speed += &format!("{t},1.5\n");
         gps += &format!("{t},{},8.0,{}\n", 47.0 + k as f64 * 1e-7, 10.0 + k as f64 * 0.1);
     }
-    let files = vec![write("imu.csv", data), write("speed.csv", speed.as_bytes()), write("gps.csv", gps.as_bytes())];
+    let files = vec![
+        write("imu.csv", data),
+        write("speed.csv", speed.as_bytes()),
+        write("gps.csv", gps.as_bytes()),
+    ];
     let mapping = "origin = \"fuzz\"\nlicence = \"CC0\"\n[clock]\ncolumn = \"t\"\n[accelerations]\nfile = \"imu.csv\"\ncolumns = [\"ax\", \"ay\", \"az\"]\nunit = \"m/s2\"\nframe = \"frd\"\n[rates]\nfile = \"imu.csv\"\ncolumns = [\"p\", \"q\", \"r\"]\nunit = \"rad/s\"\naxes = [\"+x\", \"-y\", \"-z\"]\n[speed]\nfile = \"speed.csv\"\ncolumn = \"v\"\nunit = \"m/s\"\n[heading]\nsource = \"compass\"\nfile = \"gps.csv\"\ncolumn = \"heading\"\nunit = \"deg\"\nconvention = \"compass\"\n[gps]\nfile = \"gps.csv\"\nlatitude = \"lat\"\nlongitude = \"lon\"\nunit = \"deg\"\nwindows = [[0.0, 1.0]]\n";
     match crate::recorded::import("fuzz", mapping, Path::new("map.toml"), &files) {
-        Ok(imported) => assert!(imported.mission.records.iter().all(|r| r.wide.iter().all(|v| v.is_finite())), "a non-finite record was imported"),
+        Ok(imported) => assert!(
+            imported.mission.records.iter().all(|r| r.wide.iter().all(|v| v.is_finite())),
+            "a non-finite record was imported"
+        ),
         Err(e) => {
             let text = format!("{e:#}");
-            assert!(text.contains("imu.csv") || text.contains("mapping") || text.contains("span") || text.contains("GPS fix"), "an error that names nothing: {text}");
+            assert!(
+                text.contains("imu.csv")
+                    || text.contains("mapping")
+                    || text.contains("span")
+                    || text.contains("GPS fix"),
+                "an error that names nothing: {text}"
+            );
         }
     }
 }
@@ -167,7 +212,11 @@ fn short_mission() -> Mission {
 pub fn sweep_part(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
     match crate::studies::sweep::merge(&[("fuzz.csv".into(), text.to_string())]) {
-        Ok(merged) => assert_eq!(crate::studies::sweep::merge(&[("again.csv".into(), merged.clone())]).ok().as_ref(), Some(&merged), "a merged sweep does not merge to itself"),
+        Ok(merged) => assert_eq!(
+            crate::studies::sweep::merge(&[("again.csv".into(), merged.clone())]).ok().as_ref(),
+            Some(&merged),
+            "a merged sweep does not merge to itself"
+        ),
         Err(e) => {
             let message = format!("{e:#}");
             assert!(!message.is_empty());
@@ -182,7 +231,10 @@ pub fn declarations(data: &[u8]) {
     std::fs::write(&path, data).expect("written");
     if let Err(e) = crate::implementations::outside::read_declarations(&path) {
         let message = format!("{e:#}");
-        assert!(message.contains(&path.display().to_string()), "the error does not name the file: {message}");
+        assert!(
+            message.contains(&path.display().to_string()),
+            "the error does not name the file: {message}"
+        );
     }
 }
 
@@ -192,7 +244,11 @@ pub fn sweep_flags(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
     match crate::studies::sweep::Grid::parse(text) {
         Ok(grid) => {
-            assert!(grid.count() <= crate::studies::sweep::MAX_GAIN_SETS, "{} gain sets accepted", grid.count());
+            assert!(
+                grid.count() <= crate::studies::sweep::MAX_GAIN_SETS,
+                "{} gain sets accepted",
+                grid.count()
+            );
             if let Err(e) = grid.sets() {
                 panic!("a grid that parsed cannot be expanded: {e:#}");
             }

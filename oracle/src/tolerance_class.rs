@@ -19,7 +19,9 @@ impl ToleranceClass {
     /// The unit roundoff.
     pub fn epsilon(self) -> f64 {
         match self {
-            ToleranceClass::Single | ToleranceClass::DoubleWithFloatMatrices => f32::EPSILON as f64 / 2.0,
+            ToleranceClass::Single | ToleranceClass::DoubleWithFloatMatrices => {
+                f32::EPSILON as f64 / 2.0
+            }
             ToleranceClass::Double => f64::EPSILON / 2.0,
         }
     }
@@ -37,7 +39,9 @@ impl ToleranceClass {
     pub fn precision(self) -> crate::io::states::Precision {
         match self {
             ToleranceClass::Single => crate::io::states::Precision::Single,
-            ToleranceClass::DoubleWithFloatMatrices | ToleranceClass::Double => crate::io::states::Precision::Double,
+            ToleranceClass::DoubleWithFloatMatrices | ToleranceClass::Double => {
+                crate::io::states::Precision::Double
+            }
         }
     }
 

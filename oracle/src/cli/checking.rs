@@ -17,7 +17,13 @@ pub(super) fn compare(args: CompareArgs) -> anyhow::Result<i32> {
         for j in i + 1..runs.len() {
             let (a, b) = (&runs[i], &runs[j]);
             let class = crate::registry::class_for(&a.0, &b.0);
-            results.push(crate::judge::compare::compare_runs((&a.0, &a.1), (&b.0, &b.1), class, &gains, &mission));
+            results.push(crate::judge::compare::compare_runs(
+                (&a.0, &a.1),
+                (&b.0, &b.1),
+                class,
+                &gains,
+                &mission,
+            ));
         }
     }
     if args.format == OutputFormat::Json {
@@ -51,7 +57,10 @@ pub(super) fn check(args: CheckArgs) -> anyhow::Result<i32> {
     }
     // The report is made in a fresh folder that replaces the old one only when complete: no
     // stale plots, and a failure leaves the previous report as it was.
-    let staging = crate::io::atomic::StagedDir::new(&args.report, crate::io::atomic::Replaces::Made("check"))?;
+    let staging = crate::io::atomic::StagedDir::new(
+        &args.report,
+        crate::io::atomic::Replaces::Made("check"),
+    )?;
     let pairs = crate::judge::check::pairs_to_check(&args.outside)?;
     let results = check_all(&fixtures, &pairs, (!args.no_plots).then(|| staging.path()))?;
     let (table, failures) = verdict_table(&results, terminal_width())?;
@@ -66,8 +75,15 @@ pub(super) fn check(args: CheckArgs) -> anyhow::Result<i32> {
     crate::io::atomic::write_bytes(&staging.path().join("check.json"), json.as_bytes())?;
     let header = report_header();
     let unwrapped_nav = navigation_table(&results, usize::MAX);
-    crate::io::atomic::write_bytes(&staging.path().join("check.txt"), format!("{header}{unwrapped}{unwrapped_nav}").as_bytes())?;
-    let html = crate::render::report::index_html(&results, &header, (!args.no_plots).then(|| staging.path()));
+    crate::io::atomic::write_bytes(
+        &staging.path().join("check.txt"),
+        format!("{header}{unwrapped}{unwrapped_nav}").as_bytes(),
+    )?;
+    let html = crate::render::report::index_html(
+        &results,
+        &header,
+        (!args.no_plots).then(|| staging.path()),
+    );
     crate::io::atomic::write_bytes(&staging.path().join("index.html"), html.as_bytes())?;
     staging.commit()?;
     eprintln!("report: {}", args.report.display());
@@ -75,9 +91,16 @@ pub(super) fn check(args: CheckArgs) -> anyhow::Result<i32> {
 }
 
 /// Every fixture checked, with its plots written into `plots` when given.
-pub(super) fn check_all(fixtures: &[(PathBuf, Manifest)], pairs: &[crate::judge::check::Pair], plots: Option<&Path>) -> anyhow::Result<Vec<crate::judge::check::FixtureResult>> {
+pub(super) fn check_all(
+    fixtures: &[(PathBuf, Manifest)],
+    pairs: &[crate::judge::check::Pair],
+    plots: Option<&Path>,
+) -> anyhow::Result<Vec<crate::judge::check::FixtureResult>> {
     let bar = indicatif::ProgressBar::new(fixtures.len() as u64);
-    bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("a valid template"));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
+            .expect("a valid template"),
+    );
     let results = crate::judge::check::check_each(fixtures, pairs, &|result, mission| {
         if let Some(dir) = plots {
             crate::render::check_plots::write_plots(result, mission, dir)?;
@@ -100,10 +123,18 @@ pub(super) fn report_header() -> String {
         .filter(|o| o.status.success())
         .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
         .unwrap_or_else(|| "unknown (not a git checkout)".into());
-    let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs() as i64).unwrap_or(0);
-    let date = chrono::DateTime::from_timestamp(now, 0).map(|d| d.format("%Y-%m-%d %H:%M:%S UTC").to_string()).unwrap_or_default();
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs() as i64)
+        .unwrap_or(0);
+    let date = chrono::DateTime::from_timestamp(now, 0)
+        .map(|d| d.format("%Y-%m-%d %H:%M:%S UTC").to_string())
+        .unwrap_or_default();
     let command: Vec<String> = std::env::args().collect();
-    let (c, d) = (sans_reference::Gains::<f64>::defaults(sans_reference::Profile::Lisp), &sans_port::toetypes::K1);
+    let (c, d) = (
+        sans_reference::Gains::<f64>::defaults(sans_reference::Profile::Lisp),
+        &sans_port::toetypes::K1,
+    );
     format!(
         "sans {} · commit {commit} · {date}\ncommand: {}\ngains: each implementation's own defaults — LISP and reference K1 {} K2 {} K3 {} K4 {} Kb {} (*filter-parameter-list*); C++ K1 {d} K2 {} K3 {} K4 {} (toetypes.h)\n\n",
         env!("CARGO_PKG_VERSION"),
@@ -121,7 +152,13 @@ pub(super) fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
     let gains = GainOverrides::parse(&args.gains)?;
     let mission = read_mission(&args.mission)?;
     let rungs = crate::judge::ladder::ladder(&mission, &gains, variant)?;
-    let report = crate::render::json::ladder_report(&args.mission, &value_name(&args.variant), &args.gains, &rungs, &mission);
+    let report = crate::render::json::ladder_report(
+        &args.mission,
+        &value_name(&args.variant),
+        &args.gains,
+        &rungs,
+        &mission,
+    );
     match args.format {
         OutputFormat::Json => print!("{}", crate::render::json::to_text(&report)),
         OutputFormat::Text => print!("{}", ladder_text(&report, terminal_width())),
@@ -130,12 +167,17 @@ pub(super) fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
 }
 
 pub(super) fn fixture_add(args: FixtureAddArgs) -> anyhow::Result<i32> {
-    if args.name.is_empty() || !args.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)) || args.name.starts_with('.') {
+    if args.name.is_empty()
+        || !args.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+        || args.name.starts_with('.')
+    {
         bail!("--name: `{}` must be a plain folder name (letters, digits, -, _, .)", args.name);
     }
     let dir = args.fixtures.join("recorded").join(&args.name);
-    let mapping_text = crate::io::bounded::read_to_string(&args.mapping, crate::io::bounded::SMALL)?;
-    let imported = crate::recorded::import(&args.name, &mapping_text, &args.mapping, &args.sources)?;
+    let mapping_text =
+        crate::io::bounded::read_to_string(&args.mapping, crate::io::bounded::SMALL)?;
+    let imported =
+        crate::recorded::import(&args.name, &mapping_text, &args.mapping, &args.sources)?;
     crate::recorded::write_fixture(&dir, &imported, args.force)?;
     for line in &imported.preflight {
         eprintln!("preflight: {line}");

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::Parser;
 
-use crate::implementations::RunOptions;
+use crate::implementations::{outside, RunOptions};
 use crate::io::gains::GainOverrides;
 use crate::io::io_plan::IoPlan;
 use crate::io::manifest::{Currents, Manifest, Noise, Units};
@@ -84,9 +84,12 @@ fn dispatch(cli: Cli) -> anyhow::Result<i32> {
 /// Every path the command reads or writes, as its flags name them (README, "Failure
 /// rules"): checked before any work; `tests/it/cli.rs` walks the command tree against it.
 pub fn io_plan(cli: &Cli) -> IoPlan {
-    use crate::io::atomic::Replaces;
-    use crate::io::io_plan::Role::{InputFolder, OutputFolder};
-    let mut plan = IoPlan::new();
+    command_paths(&cli.command, declarations(cli, IoPlan::new()))
+}
+
+/// The outside implementations' declarations: read where an outside id is named, so an input
+/// then too.
+fn declarations(cli: &Cli, plan: IoPlan) -> IoPlan {
     let ids: Vec<&String> = match &cli.command {
         Command::Run(a) => vec![&a.implementation],
         Command::Compare(a) => a.impls.iter().collect(),
@@ -95,42 +98,72 @@ pub fn io_plan(cli: &Cli) -> IoPlan {
         Command::Tune(a) => vec![&a.implementation],
         _ => vec![],
     };
-    let default_declarations = Path::new(crate::implementations::outside::DEFAULT_FILE);
     match &cli.implementations {
-        Some(path) => plan = plan.input("--implementations", path),
-        // Read where an outside id is named: it is an input then too.
-        None if ids.iter().any(|id| id.starts_with(crate::implementations::outside::PREFIX)) => plan = plan.input("--implementations", default_declarations),
-        None => {}
-    }
-    let optional = |plan: IoPlan, flag: &str, path: &Option<PathBuf>, output: bool| match path {
-        Some(p) if output => plan.output(flag, p),
-        Some(p) => plan.input(flag, p),
-        None => plan,
-    };
-    match &cli.command {
-        Command::Simulate(a) => {
-            let plan = optional(optional(plan, "--trajectory", &a.trajectory, false), "--noise-model", &a.noise_model, false);
-            let plan = optional(plan.output("--out", &a.out), "--manifest", &a.manifest, true);
-            let truth = a.manifest.as_ref().filter(|_| a.generator == GeneratorArg::SimRef).map(|m| m.with_file_name("truth.csv"));
-            optional(plan, "the truth file (beside --manifest)", &truth, true)
+        Some(path) => plan.input("--implementations", path),
+        None if ids.iter().any(|id| id.starts_with(outside::PREFIX)) => {
+            plan.input("--implementations", Path::new(outside::DEFAULT_FILE))
         }
-        Command::Run(a) => optional(optional(plan.input("--mission", &a.mission).output("--out", &a.out), "--estimate", &a.estimate, true), "--script", &a.script, true),
+        None => plan,
+    }
+}
+
+fn command_paths(command: &Command, plan: IoPlan) -> IoPlan {
+    use crate::io::atomic::Replaces::{Fixture, Made};
+    match command {
+        Command::Simulate(a) => {
+            let truth = a
+                .manifest
+                .as_ref()
+                .filter(|_| a.generator == GeneratorArg::SimRef)
+                .map(|m| m.with_file_name("truth.csv"));
+            plan.input_if("--trajectory", &a.trajectory)
+                .input_if("--noise-model", &a.noise_model)
+                .output("--out", &a.out)
+                .output_if("--manifest", &a.manifest)
+                .output_if("the truth file (beside --manifest)", &truth)
+        }
+        Command::Run(a) => plan
+            .input("--mission", &a.mission)
+            .output("--out", &a.out)
+            .output_if("--estimate", &a.estimate)
+            .output_if("--script", &a.script),
         Command::Compare(a) => plan.input("--mission", &a.mission),
         Command::Ladder(a) => plan.input("--mission", &a.mission),
-        Command::Check(a) => plan.with("--fixtures", &a.fixtures, InputFolder).with("--report", &a.report, OutputFolder(Replaces::Made("check"))),
+        Command::Check(a) => plan.input_folder("--fixtures", &a.fixtures).output_folder(
+            "--report",
+            &a.report,
+            Made("check"),
+        ),
         Command::Fixture(FixtureCommand::Add(a)) => {
-            let plan = a.sources.iter().fold(plan.input("--mapping", &a.mapping), |plan, s| plan.input("SOURCES", s));
-            plan.with("--fixtures", &a.fixtures.join("recorded").join(&a.name), OutputFolder(Replaces::Fixture { force: a.force }))
+            let plan = a
+                .sources
+                .iter()
+                .fold(plan.input("--mapping", &a.mapping), |plan, s| plan.input("SOURCES", s));
+            let folder = a.fixtures.join("recorded").join(&a.name);
+            plan.output_folder("--fixtures", &folder, Fixture { force: a.force })
         }
-        Command::Sweep(SweepArgs { merge: Some(SweepCommand::Merge { parts, out }), .. }) => parts.iter().fold(plan, |plan, p| plan.input("PARTS", p)).output("--out", out),
-        Command::Sweep(a) => {
-            let plan = a.fixture.iter().flat_map(|f| fixture_files(f)).fold(plan, |plan, f| plan.input("--fixture", &f));
-            optional(optional(optional(plan, "--noise-model", &a.noise_model, false), "--trajectory", &a.trajectory, false), "--out", &a.out, true)
+        Command::Sweep(SweepArgs { merge: Some(SweepCommand::Merge { parts, out }), .. }) => {
+            parts.iter().fold(plan, |plan, p| plan.input("PARTS", p)).output("--out", out)
         }
-        Command::Reproduce(a) => plan.with("--out", &a.out, OutputFolder(Replaces::Made("reproduce"))),
-        Command::Tune(a) => optional(optional(optional(plan, "--noise-model", &a.noise_model, false), "--trajectory", &a.trajectory, false), "--out", &a.out, true),
-        Command::Review(a) => plan.with("--snapshots", &a.snapshots, InputFolder).with("--out", &a.out, OutputFolder(Replaces::Made("review"))),
-        Command::Clean(a) => a.folders.iter().fold(plan, |plan, f| plan.with("FOLDERS", f, InputFolder)),
+        Command::Sweep(a) => a
+            .fixture
+            .iter()
+            .flat_map(|f| fixture_files(f))
+            .fold(plan, |plan, f| plan.input("--fixture", &f))
+            .input_if("--noise-model", &a.noise_model)
+            .input_if("--trajectory", &a.trajectory)
+            .output_if("--out", &a.out),
+        Command::Reproduce(a) => plan.output_folder("--out", &a.out, Made("reproduce")),
+        Command::Tune(a) => plan
+            .input_if("--noise-model", &a.noise_model)
+            .input_if("--trajectory", &a.trajectory)
+            .output_if("--out", &a.out),
+        Command::Review(a) => plan.input_folder("--snapshots", &a.snapshots).output_folder(
+            "--out",
+            &a.out,
+            Made("review"),
+        ),
+        Command::Clean(a) => a.folders.iter().fold(plan, |plan, f| plan.input_folder("FOLDERS", f)),
     }
 }
 

@@ -10,7 +10,9 @@ pub(super) fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
     let current = Current { north: args.current_north.clone(), east: args.current_east.clone() };
     let (north, east) = current.parse_checked()?;
     crate::io::mission::Format::from_path(&args.out)?;
-    if args.generator != GeneratorArg::SimRef && (args.noise_model.is_some() || args.clock != ClockArg::Exact) {
+    if args.generator != GeneratorArg::SimRef
+        && (args.noise_model.is_some() || args.clock != ClockArg::Exact)
+    {
         bail!("--noise-model and --clock apply only to --generator sim-ref");
     }
     let (mission, noise, truth) = match args.generator {
@@ -22,7 +24,10 @@ pub(super) fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
             let noise_manifest = Noise {
                 model: value_name(&args.noise),
                 seed: (noise == ThesisNoise::Thesis).then_some(args.seed),
-                rng: (noise == ThesisNoise::Thesis).then(|| "ChaCha8 (rand_chacha 0.3) seed_from_u64, gen_range(0..limit) as f32".to_string()),
+                rng: (noise == ThesisNoise::Thesis).then(|| {
+                    "ChaCha8 (rand_chacha 0.3) seed_from_u64, gen_range(0..limit) as f32"
+                        .to_string()
+                }),
             };
             (sim_lisp(&trajectory, &current, noise, args.seed)?, noise_manifest, None)
         }
@@ -32,42 +37,71 @@ pub(super) fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
                 ClockArg::Lisp => sans_reference::simulator::Clock::LispSingleSum,
             };
             let (model, noise_manifest) = sim_ref_noise(&args)?;
-            let (mission, truth) = crate::io::simulate::sim_ref_with_truth(&trajectory, &current, &model, clock)?;
+            let (mission, truth) =
+                crate::io::simulate::sim_ref_with_truth(&trajectory, &current, &model, clock)?;
             (mission, noise_manifest, Some(truth))
         }
     };
     // The manifest is made (and checked) before anything is written.
-    let manifest = args.manifest.as_ref().map(|path| simulate_manifest(&args, path, north, east, noise, truth.is_some())).transpose()?;
+    let manifest = args
+        .manifest
+        .as_ref()
+        .map(|path| simulate_manifest(&args, path, north, east, noise, truth.is_some()))
+        .transpose()?;
     write_simulation(&args, &mission, truth.as_deref(), manifest.as_ref())?;
-    eprintln!("sans simulate: {} records, {} GPS fixes -> {}", mission.records.len(), mission.records.iter().filter(|r| r.gps_fix()).count(), args.out.display());
+    eprintln!(
+        "sans simulate: {} records, {} GPS fixes -> {}",
+        mission.records.len(),
+        mission.records.iter().filter(|r| r.gps_fix()).count(),
+        args.out.display()
+    );
     Ok(0)
 }
 
 /// `sim-ref`'s sensor model and how the manifest records it.
-pub(super) fn sim_ref_noise(args: &SimulateArgs) -> anyhow::Result<(sans_reference::noise::NoiseModel, Noise)> {
+pub(super) fn sim_ref_noise(
+    args: &SimulateArgs,
+) -> anyhow::Result<(sans_reference::noise::NoiseModel, Noise)> {
     let rng = || Some("ChaCha8 (rand_chacha 0.3), one stream per sensor".to_string());
     Ok(match (&args.noise_model, args.noise) {
         (Some(_), NoiseArg::Thesis) => bail!("--noise-model and --noise thesis are exclusive"),
         (Some(path), NoiseArg::None) => {
             let model = crate::io::simulate::read_noise_model(path)?;
-            let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            let name =
+                path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
             (model, Noise { model: name, seed: Some(model.seed), rng: rng() })
         }
-        (None, NoiseArg::Thesis) => (sans_reference::noise::NoiseModel::thesis(args.seed), Noise { model: "thesis".into(), seed: Some(args.seed), rng: rng() }),
-        (None, NoiseArg::None) => (sans_reference::noise::NoiseModel::default(), Noise { model: "none".into(), seed: None, rng: None }),
+        (None, NoiseArg::Thesis) => (
+            sans_reference::noise::NoiseModel::thesis(args.seed),
+            Noise { model: "thesis".into(), seed: Some(args.seed), rng: rng() },
+        ),
+        (None, NoiseArg::None) => (
+            sans_reference::noise::NoiseModel::default(),
+            Noise { model: "none".into(), seed: None, rng: None },
+        ),
     })
 }
 
 /// Writes the mission, and with `--manifest` the manifest and the truth beside it: all or
 /// nothing, never over an input.
-pub(super) fn write_simulation(args: &SimulateArgs, mission: &crate::io::mission::Mission, truth: Option<&[(f64, f64, f64)]>, manifest: Option<&Manifest>) -> anyhow::Result<()> {
+pub(super) fn write_simulation(
+    args: &SimulateArgs,
+    mission: &crate::io::mission::Mission,
+    truth: Option<&[(f64, f64, f64)]>,
+    manifest: Option<&Manifest>,
+) -> anyhow::Result<()> {
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
-    let truth_path = args.manifest.as_ref().zip(manifest.and_then(|m| m.truth.as_ref())).map(|(p, file)| p.with_file_name(file));
+    let truth_path = args
+        .manifest
+        .as_ref()
+        .zip(manifest.and_then(|m| m.truth.as_ref()))
+        .map(|(p, file)| p.with_file_name(file));
     let format = crate::io::mission::Format::from_path(&args.out)?;
     let mut staged = crate::io::atomic::Staged::new();
-    staged.add(&args.out, |out| crate::io::mission::write_records(format, &mission.records, out))?;
+    staged
+        .add(&args.out, |out| crate::io::mission::write_records(format, &mission.records, out))?;
     if let (Some(path), Some(truth)) = (&truth_path, truth) {
         staged.add(path, |out| crate::recorded::write_truth_rows(truth, out))?;
     }
@@ -78,7 +112,14 @@ pub(super) fn write_simulation(args: &SimulateArgs, mission: &crate::io::mission
     Ok(())
 }
 
-pub(super) fn simulate_manifest(args: &SimulateArgs, manifest_path: &Path, north: f64, east: f64, noise: Noise, has_truth: bool) -> anyhow::Result<Manifest> {
+pub(super) fn simulate_manifest(
+    args: &SimulateArgs,
+    manifest_path: &Path,
+    north: f64,
+    east: f64,
+    noise: Noise,
+    has_truth: bool,
+) -> anyhow::Result<Manifest> {
     let dir = manifest_path.parent().unwrap_or(Path::new("."));
     let out_dir = args.out.parent().unwrap_or(Path::new("."));
     if dir.canonicalize().ok() != out_dir.canonicalize().ok() {
@@ -86,9 +127,19 @@ pub(super) fn simulate_manifest(args: &SimulateArgs, manifest_path: &Path, north
     }
     let name = match &args.name {
         Some(n) => n.clone(),
-        None => dir.canonicalize()?.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+        None => dir
+            .canonicalize()?
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
     };
-    let mut command = format!("sans simulate --generator {} --current-north {} --current-east {} --noise {}", args.generator, args.current_north, args.current_east, value_name(&args.noise));
+    let mut command = format!(
+        "sans simulate --generator {} --current-north {} --current-east {} --noise {}",
+        args.generator,
+        args.current_north,
+        args.current_east,
+        value_name(&args.noise)
+    );
     if args.noise != NoiseArg::None {
         command += &format!(" --seed {}", args.seed);
     }
@@ -115,8 +166,14 @@ pub(super) fn simulate_manifest(args: &SimulateArgs, manifest_path: &Path, north
 
 /// `--impl ref-new --profile lisp` is `ref-new:lisp`.
 pub fn implementation_id(implementation: &str, profile: Option<&str>) -> anyhow::Result<String> {
-    let bases = [sans_reference::Variant::New, sans_reference::Variant::Original].map(crate::implementations::reference_base);
-    let profiles = [sans_reference::Profile::Lisp, sans_reference::Profile::Cpp, sans_reference::Profile::Clean].map(|p| p.name());
+    let bases = [sans_reference::Variant::New, sans_reference::Variant::Original]
+        .map(crate::implementations::reference_base);
+    let profiles = [
+        sans_reference::Profile::Lisp,
+        sans_reference::Profile::Cpp,
+        sans_reference::Profile::Clean,
+    ]
+    .map(|p| p.name());
     match profile {
         None => Ok(implementation.to_string()),
         Some(p) if bases.contains(&implementation) => {
@@ -125,7 +182,9 @@ pub fn implementation_id(implementation: &str, profile: Option<&str>) -> anyhow:
             }
             Ok(format!("{implementation}:{p}"))
         }
-        Some(_) => bail!("--profile applies only to {}, not `{implementation}`", bases.join(" and ")),
+        Some(_) => {
+            bail!("--profile applies only to {}, not `{implementation}`", bases.join(" and "))
+        }
     }
 }
 
@@ -142,7 +201,11 @@ pub(super) fn run(args: RunArgs) -> anyhow::Result<i32> {
     if args.script.is_some() && !writes.script {
         bail!("--script: only the C++ implementations write postScrp, not {id}");
     }
-    let options = RunOptions { script: args.script.is_some(), estimate: args.estimate.is_some(), gps_log: false };
+    let options = RunOptions {
+        script: args.script.is_some(),
+        estimate: args.estimate.is_some(),
+        gps_log: false,
+    };
     // Both are called on the filter's thread, one as it takes records, one as it gives rows.
     let (accuracy, measure) = (std::cell::RefCell::new(Accuracy::default()), !args.quiet);
     let records_read = std::cell::Cell::new(0usize);
@@ -157,7 +220,12 @@ pub(super) fn run(args: RunArgs) -> anyhow::Result<i32> {
             accuracy.borrow_mut().rows(r)
         }
     };
-    let (run, seen, states) = crate::implementations::run_writing_states(implementation.as_ref(), (&args.mission, &gains, options), &args.out, (&mut records, &mut rows))?;
+    let (run, seen, states) = crate::implementations::run_writing_states(
+        implementation.as_ref(),
+        (&args.mission, &gains, options),
+        &args.out,
+        (&mut records, &mut rows),
+    )?;
     if !usable(&id, &run, &seen, &args.mission) {
         return Ok(EXIT_DISAGREE);
     }
@@ -169,7 +237,11 @@ pub(super) fn run(args: RunArgs) -> anyhow::Result<i32> {
     for event in &run.events {
         eprintln!("{} {id}: {event}", if event.is_error() { "error:" } else { "note:" });
     }
-    let to = if args.out.as_os_str() == "-" { "standard output".to_string() } else { args.out.display().to_string() };
+    let to = if args.out.as_os_str() == "-" {
+        "standard output".to_string()
+    } else {
+        args.out.display().to_string()
+    };
     eprintln!("sans run: {id}: {} rows -> {to}", seen.rows);
     if measure {
         eprintln!("{}", accuracy.into_inner().line());
@@ -179,14 +251,34 @@ pub(super) fn run(args: RunArgs) -> anyhow::Result<i32> {
 
 /// Whether a run's states may be written: it did not stop, and every value is finite (else
 /// the error, naming the record by its mission line, is printed).
-pub(super) fn usable(id: &str, run: &crate::implementations::Run, seen: &crate::implementations::Seen, mission_path: &Path) -> bool {
-    let at = |index: usize| format!("record {} ({}:{})", index + 1, mission_path.display(), mission_line(mission_path, index));
+pub(super) fn usable(
+    id: &str,
+    run: &crate::implementations::Run,
+    seen: &crate::implementations::Seen,
+    mission_path: &Path,
+) -> bool {
+    let at = |index: usize| {
+        format!(
+            "record {} ({}:{})",
+            index + 1,
+            mission_path.display(),
+            mission_line(mission_path, index)
+        )
+    };
     if let Some(failure) = &run.failure {
-        eprintln!("error: {id} stopped at {}, t = {}: {}; nothing written", at(failure.index), failure.time, failure.message);
+        eprintln!(
+            "error: {id} stopped at {}, t = {}: {}; nothing written",
+            at(failure.index),
+            failure.time,
+            failure.message
+        );
         return false;
     }
     if let Some((index, column, value)) = seen.first_non_finite {
-        eprintln!("error: {id}: state column `{column}` is {value} at {}; nothing written", at(index));
+        eprintln!(
+            "error: {id}: state column `{column}` is {value} at {}; nothing written",
+            at(index)
+        );
         for event in run.events.iter().filter(|e| e.is_error()) {
             eprintln!("error: {id}: {event}");
         }
@@ -198,7 +290,11 @@ pub(super) fn usable(id: &str, run: &crate::implementations::Run, seen: &crate::
 /// Commits the staged states with the extra outputs asked for, all or none; `--out -` writes
 /// the states to standard output (and the C++'s console output, which would mix with them,
 /// to standard error).
-pub(super) fn write_run(args: &RunArgs, run: &crate::implementations::Run, states: crate::implementations::StatesOut) -> anyhow::Result<()> {
+pub(super) fn write_run(
+    args: &RunArgs,
+    run: &crate::implementations::Run,
+    states: crate::implementations::StatesOut,
+) -> anyhow::Result<()> {
     use crate::implementations::StatesOut;
     use std::io::Write;
     let (mut staged, text) = match states {
@@ -250,14 +346,18 @@ impl Accuracy {
 
     /// The run's metrics against the mission's own position fields.
     pub(super) fn metrics(self) -> crate::judge::compare::Metrics {
-        let truth = crate::io::truth::Truth { source: crate::io::truth::TruthSource::MissionFields, positions: self.truth };
+        let truth = crate::io::truth::Truth {
+            source: crate::io::truth::TruthSource::MissionFields,
+            positions: self.truth,
+        };
         crate::judge::compare::metrics_of(&self.positions, &self.fixes, &truth)
     }
 
     /// `run`'s one line of navigation accuracy against the mission's own position fields.
     fn line(self) -> String {
         let m = self.metrics();
-        let before: Vec<String> = m.before_fix_periods.iter().map(|(t, e)| format!("{e:.2} ({t:.0} s)")).collect();
+        let before: Vec<String> =
+            m.before_fix_periods.iter().map(|(t, e)| format!("{e:.2} ({t:.0} s)")).collect();
         let before = if before.is_empty() { "–".to_string() } else { before.join(", ") };
         format!("accuracy against the mission's position fields, submerged: rms {:.2} ft, max {:.2} ft; before each surfacing {before} ft", m.rms, m.max)
     }
@@ -272,6 +372,9 @@ pub(super) fn mission_line(path: &Path, index: usize) -> usize {
 }
 
 /// Writes a state CSV atomically.
-pub fn write_states_file(path: &Path, states: &crate::io::states::StateTrajectory) -> anyhow::Result<()> {
+pub fn write_states_file(
+    path: &Path,
+    states: &crate::io::states::StateTrajectory,
+) -> anyhow::Result<()> {
     crate::io::atomic::write_atomically(path, |out| write_states(states, out))
 }

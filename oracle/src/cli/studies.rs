@@ -1,14 +1,20 @@
 //! `sweep`, `reproduce`, `review`, `clean` and `tune`.
 
 use super::*;
+use crate::studies::sweep;
 
 pub(super) fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
     if let Some(SweepCommand::Merge { parts, out }) = &args.merge {
         return sweep_merge(parts, out);
     }
-    let out = args.out.clone().context("--out: where to write the sweep (a CSV file, or - for standard output)")?;
+    let out = args
+        .out
+        .clone()
+        .context("--out: where to write the sweep (a CSV file, or - for standard output)")?;
     anyhow::ensure!(!args.impls.is_empty(), "--impls: expected at least one implementation");
-    if let Some(twice) = args.impls.iter().enumerate().find_map(|(k, id)| args.impls[..k].contains(id).then_some(id)) {
+    if let Some(twice) =
+        args.impls.iter().enumerate().find_map(|(k, id)| args.impls[..k].contains(id).then_some(id))
+    {
         bail!("--impls: `{twice}` is named twice");
     }
     let gains = crate::studies::sweep::Grid::parse(&args.grid)?.sets()?;
@@ -21,7 +27,12 @@ pub(super) fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
     let shard = crate::studies::sweep::parse_shard(&args.shard)?;
     let missions = mission_source(&args)?;
     let definition = sweep_definition(&args)?;
-    let sweep = crate::studies::sweep::Sweep { implementations: args.impls.clone(), gains, missions, definition };
+    let sweep = crate::studies::sweep::Sweep {
+        implementations: args.impls.clone(),
+        gains,
+        missions,
+        definition,
+    };
     let runs = sweep.runs_in(shard);
     // The size, refused before anything runs: every mission is as long as the first.
     let records = runs as u64 * sweep.missions.mission(0)?.mission.records.len() as u64;
@@ -34,12 +45,22 @@ pub(super) fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
     let bar = indicatif::ProgressBar::new(runs as u64);
     let rows = with_threads(args.threads, || write_sweep(&sweep, shard, &out, &|| bar.inc(1)))??;
     bar.finish_and_clear();
-    eprintln!("sans sweep: {runs} runs (shard {}/{}), {rows} rows -> {}", shard.0, shard.1, out.display());
+    eprintln!(
+        "sans sweep: {runs} runs (shard {}/{}), {rows} rows -> {}",
+        shard.0,
+        shard.1,
+        out.display()
+    );
     Ok(0)
 }
 
 /// Streams the sweep's rows to `out` (staged, all or nothing) or standard output (`-`).
-pub(super) fn write_sweep(sweep: &crate::studies::sweep::Sweep, shard: (usize, usize), out: &Path, progress: &(dyn Fn() + Sync)) -> anyhow::Result<usize> {
+pub(super) fn write_sweep(
+    sweep: &crate::studies::sweep::Sweep,
+    shard: (usize, usize),
+    out: &Path,
+    progress: &(dyn Fn() + Sync),
+) -> anyhow::Result<usize> {
     if out.as_os_str() == "-" {
         return sweep.write(shard, progress, &mut std::io::stdout().lock());
     }
@@ -80,7 +101,11 @@ pub(super) fn sweep_definition(args: &SweepArgs) -> anyhow::Result<String> {
         args.current_east,
         args.grid
     );
-    let mut files: Vec<PathBuf> = [&args.noise_model, &args.trajectory, &args.fixture].into_iter().flatten().cloned().collect();
+    let mut files: Vec<PathBuf> = [&args.noise_model, &args.trajectory, &args.fixture]
+        .into_iter()
+        .flatten()
+        .cloned()
+        .collect();
     if let Some(path) = &args.fixture {
         let manifest = Manifest::read(path)?;
         files.push(manifest.mission_path(path)?);
@@ -93,7 +118,10 @@ pub(super) fn sweep_definition(args: &SweepArgs) -> anyhow::Result<String> {
     Ok(definition)
 }
 
-pub(super) fn with_threads<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + Send) -> anyhow::Result<T> {
+pub(super) fn with_threads<T: Send>(
+    threads: Option<usize>,
+    work: impl FnOnce() -> T + Send,
+) -> anyhow::Result<T> {
     match threads {
         None => Ok(work()),
         Some(n) => {
@@ -105,14 +133,23 @@ pub(super) fn with_threads<T: Send>(threads: Option<usize>, work: impl FnOnce() 
 
 /// The sweep's missions: one fixture's, or one per seed from a generator, each made when
 /// its runs need it.
-pub(super) fn mission_source(args: &SweepArgs) -> anyhow::Result<crate::studies::sweep::MissionSource> {
+pub(super) fn mission_source(
+    args: &SweepArgs,
+) -> anyhow::Result<crate::studies::sweep::MissionSource> {
     use crate::studies::sweep::MissionSource;
     if let Some(path) = &args.fixture {
-        anyhow::ensure!(args.seeds.is_none() && args.noise_model.is_none() && args.trajectory.is_none(), "--fixture brings its own mission: no --seeds, --noise-model or --trajectory");
+        anyhow::ensure!(
+            args.seeds.is_none() && args.noise_model.is_none() && args.trajectory.is_none(),
+            "--fixture brings its own mission: no --seeds, --noise-model or --trajectory"
+        );
         let manifest = Manifest::read(path)?;
         let mission = read_mission(&manifest.mission_path(path)?)?;
         let truth = crate::io::truth::Truth::of_fixture(path, &manifest, &mission)?;
-        return Ok(MissionSource::new(manifest.name, vec![None], Box::new(move |_| Ok((mission.clone(), truth.clone())))));
+        return Ok(MissionSource::new(
+            manifest.name,
+            vec![None],
+            Box::new(move |_| Ok((mission.clone(), truth.clone()))),
+        ));
     }
     let noisy = args.noise == NoiseArg::Thesis || args.noise_model.is_some();
     let seeds: Vec<Option<u64>> = match (&args.seeds, noisy) {
@@ -127,8 +164,13 @@ pub(super) fn mission_source(args: &SweepArgs) -> anyhow::Result<crate::studies:
     };
     let current = Current { north: args.current_north.clone(), east: args.current_east.clone() };
     current.parse_checked()?;
-    let model = args.noise_model.as_ref().map(|p| crate::io::simulate::read_noise_model(p)).transpose()?;
-    let label = format!("{}:{}", args.generator, model.as_ref().map(|_| "model".to_string()).unwrap_or_else(|| value_name(&args.noise)));
+    let model =
+        args.noise_model.as_ref().map(|p| crate::io::simulate::read_noise_model(p)).transpose()?;
+    let label = format!(
+        "{}:{}",
+        args.generator,
+        model.as_ref().map(|_| "model".to_string()).unwrap_or_else(|| value_name(&args.noise))
+    );
     let (generator, noise) = (args.generator, args.noise);
     if generator == GeneratorArg::SimLisp && model.is_some() {
         bail!("--noise-model applies only to --generator sim-ref");
@@ -158,17 +200,33 @@ pub(super) fn mission_source(args: &SweepArgs) -> anyhow::Result<crate::studies:
 
 pub(super) fn sweep_merge(parts: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
     anyhow::ensure!(!parts.is_empty(), "sweep merge: expected the parts to join");
-    let texts: Vec<(String, String)> = parts.iter().map(|p| Ok((p.display().to_string(), crate::io::bounded::read_to_string(p, crate::io::bounded::LARGE)?))).collect::<anyhow::Result<_>>()?;
+    let texts: Vec<(String, String)> = parts
+        .iter()
+        .map(|p| {
+            Ok((
+                p.display().to_string(),
+                crate::io::bounded::read_to_string(p, crate::io::bounded::LARGE)?,
+            ))
+        })
+        .collect::<anyhow::Result<_>>()?;
     let merged = crate::studies::sweep::merge(&texts)?;
     crate::studies::sweep::write(out, &merged)?;
-    eprintln!("sans sweep merge: {} parts, {} rows -> {}", parts.len(), merged.lines().count() - 1, out.display());
+    eprintln!(
+        "sans sweep merge: {} parts, {} rows -> {}",
+        parts.len(),
+        merged.lines().count() - 1,
+        out.display()
+    );
     Ok(0)
 }
 
 pub(super) fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
     let seeds = crate::studies::sweep::parse_seeds(&args.seeds)?;
     let bar = indicatif::ProgressBar::new(crate::studies::reproduce::steps());
-    bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} ({elapsed})").expect("a valid template"));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} ({elapsed})")
+            .expect("a valid template"),
+    );
     let claims = crate::render::reproduce_page::write(&args.out, &seeds, &bar);
     bar.finish_and_clear();
     let claims = claims?;
@@ -176,7 +234,13 @@ pub(super) fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
         let quote: String = c.quote.chars().take(90).collect();
         println!("{:>2}. {:<10} {quote}…", k + 1, c.verdict);
     }
-    eprintln!("sans reproduce: {} figures, {} claims over {} seeds -> {}", crate::studies::appendix_a::FIGURES.len() + 4, claims.len(), seeds.len(), args.out.join("index.html").display());
+    eprintln!(
+        "sans reproduce: {} figures, {} claims over {} seeds -> {}",
+        crate::studies::appendix_a::FIGURES.len() + 4,
+        claims.len(),
+        seeds.len(),
+        args.out.join("index.html").display()
+    );
     Ok(0)
 }
 
@@ -185,7 +249,9 @@ pub(super) fn review(args: ReviewArgs) -> anyhow::Result<i32> {
     for r in &reviewed {
         match &r.moved {
             None => println!("{}: new (no accepted snapshot)", r.name),
-            Some(moved) if moved.is_empty() => println!("{}: no sample moved (only the header or summary rows differ)", r.name),
+            Some(moved) if moved.is_empty() => {
+                println!("{}: no sample moved (only the header or summary rows differ)", r.name)
+            }
             Some(moved) => {
                 let said: Vec<String> = moved
                     .iter()
@@ -193,7 +259,10 @@ pub(super) fn review(args: ReviewArgs) -> anyhow::Result<i32> {
                         if m.largest.is_nan() {
                             format!("{} from t = {} s", m.column, m.from_time)
                         } else {
-                            format!("{} by up to {:.4} from t = {} s ({} → {})", m.column, m.largest, m.from_time, m.accepted, m.pending)
+                            format!(
+                                "{} by up to {:.4} from t = {} s ({} → {})",
+                                m.column, m.largest, m.from_time, m.accepted, m.pending
+                            )
                         }
                     })
                     .collect();
@@ -201,81 +270,140 @@ pub(super) fn review(args: ReviewArgs) -> anyhow::Result<i32> {
             }
         }
     }
-    eprintln!("sans review: {} pending snapshots -> {}", reviewed.len(), args.out.join("index.html").display());
+    eprintln!(
+        "sans review: {} pending snapshots -> {}",
+        reviewed.len(),
+        args.out.join("index.html").display()
+    );
     Ok(0)
 }
 
 pub(super) fn clean(args: CleanArgs) -> anyhow::Result<i32> {
     let (mut count, mut bytes) = (0, 0);
     for folder in &args.folders {
-        anyhow::ensure!(folder.is_dir(), "{}: not a folder: expected a folder to clean", folder.display());
-        let cleaned = crate::io::atomic::clean(folder, std::time::Duration::from_secs(args.min_age), args.max_depth)?;
+        anyhow::ensure!(
+            folder.is_dir(),
+            "{}: not a folder: expected a folder to clean",
+            folder.display()
+        );
+        let cleaned = crate::io::atomic::clean(
+            folder,
+            std::time::Duration::from_secs(args.min_age),
+            args.max_depth,
+        )?;
         for path in &cleaned.removed {
             println!("removed {}", path.display());
         }
         count += cleaned.removed.len();
         bytes += cleaned.bytes;
     }
-    println!("{count} temporaries removed ({bytes} bytes); those modified in the last {} s were kept", args.min_age);
+    println!(
+        "{count} temporaries removed ({bytes} bytes); those modified in the last {} s were kept",
+        args.min_age
+    );
     Ok(0)
 }
 
 pub(super) fn tune(args: TuneArgs) -> anyhow::Result<i32> {
-    let grid = crate::studies::sweep::Grid::parse(&args.grid)?;
+    use crate::studies::tune;
+    let grid = sweep::Grid::parse(&args.grid)?;
     let implementation = lookup(&args.implementation)?;
     for g in grid.sets()? {
         g.check_known(&args.implementation, implementation.gain_names())?;
     }
-    let training = crate::studies::sweep::parse_seeds(&args.seeds)?;
-    let holdout = if args.holdout == "none" { vec![] } else { crate::studies::sweep::parse_seeds(&args.holdout)? };
-    let trained: std::collections::HashSet<u64> = training.iter().copied().collect();
-    anyhow::ensure!(holdout.iter().all(|s| !trained.contains(s)), "--holdout: seeds {} overlap the training seeds {}: a held-out check needs other draws", args.holdout, args.seeds);
-    anyhow::ensure!(args.noise == NoiseArg::Thesis || args.noise_model.is_some(), "sans tune: without noise every seed makes the same mission; give --noise thesis or --noise-model");
-    let missions_for = |seeds: &str| {
-        let sweep = SweepArgs {
-            merge: None,
-            impls: vec![args.implementation.clone()],
-            generator: args.generator,
-            fixture: None,
-            noise: args.noise,
-            noise_model: args.noise_model.clone(),
-            seeds: Some(seeds.to_string()),
-            trajectory: args.trajectory.clone(),
-            current_north: args.current_north.clone(),
-            current_east: args.current_east.clone(),
-            grid: String::new(),
-            shard: "0/1".into(),
-            threads: None,
-            out: None,
-        };
-        mission_source(&sweep)?.all()
-    };
-    anyhow::ensure!(args.rounds <= crate::studies::tune::MAX_ROUNDS, "--rounds: {} is more than {} (each round halves the step)", args.rounds, crate::studies::tune::MAX_ROUNDS);
+    let (training, holdout) = tune_seeds(&args)?;
+    let missions_for = |seeds: &str| mission_source(&tune_sweep_args(&args, seeds))?.all();
     let records = missions_for("0")?[0].mission.records.len() as u64;
-    let held = (training.len() + holdout.len()) as u64 * records;
-    anyhow::ensure!(
-        held <= crate::studies::tune::MAX_HELD_RECORDS,
-        "--seeds and --holdout: {} missions of {records} records is more than the {} records a tuning holds at once",
-        training.len() + holdout.len(),
-        crate::studies::tune::MAX_HELD_RECORDS
-    );
-    // The runs, refused before any: the grid, two neighbours per gain per round and for the
-    // sensitivity, on every training mission; the optimum and the defaults held out.
-    let evaluations = grid.count().saturating_add(2 * grid.axes.len() as u64 * (args.rounds as u64 + 1));
-    let runs = evaluations.saturating_mul(training.len() as u64).saturating_add(2 * holdout.len() as u64);
-    anyhow::ensure!(
-        runs.saturating_mul(records) <= crate::studies::sweep::MAX_RECORDS,
-        "--grid × --rounds × --seeds: about {runs} runs of {records} records is more than {} filter records for one tuning",
-        crate::studies::sweep::MAX_RECORDS
-    );
+    check_tune_size(&args, &grid, training.len() as u64, holdout.len() as u64, records)?;
     let missions = missions_for(&args.seeds)?;
     let held_out = if holdout.is_empty() { vec![] } else { missions_for(&args.holdout)? };
-    let study = crate::studies::tune::Study { implementation: &args.implementation, grid: &grid, objective: args.objective, rounds: args.rounds };
-    let tuning = crate::studies::tune::tune(&study, &missions, &held_out)?;
+    let study = tune::Study {
+        implementation: &args.implementation,
+        grid: &grid,
+        objective: args.objective,
+        rounds: args.rounds,
+    };
+    let tuning = tune::tune(&study, &missions, &held_out)?;
     if let Some(out) = &args.out {
-        crate::io::atomic::write_bytes(out, crate::studies::tune::csv(&tuning).as_bytes())?;
+        crate::io::atomic::write_bytes(out, tune::csv(&tuning).as_bytes())?;
     }
-    let dt = missions[0].mission.records.get(1).map_or(0.1, |r| r.time() - missions[0].mission.records[0].time());
-    print!("{}", crate::studies::tune::report(&tuning, &grid, args.objective, missions.len(), dt));
+    let records = &missions[0].mission.records;
+    let dt = records.get(1).map_or(0.1, |r| r.time() - records[0].time());
+    print!("{}", tune::report(&tuning, &grid, args.objective, missions.len(), dt));
     Ok(0)
+}
+
+/// The training and held-out seeds, which must differ (a held-out check needs other draws),
+/// noise to make them differ, and the rounds bounded.
+fn tune_seeds(args: &TuneArgs) -> anyhow::Result<(Vec<u64>, Vec<u64>)> {
+    let training = sweep::parse_seeds(&args.seeds)?;
+    let holdout = if args.holdout == "none" { vec![] } else { sweep::parse_seeds(&args.holdout)? };
+    let trained: std::collections::HashSet<u64> = training.iter().copied().collect();
+    anyhow::ensure!(
+        holdout.iter().all(|s| !trained.contains(s)),
+        "--holdout: seeds {} overlap the training seeds {}: a held-out check needs other draws",
+        args.holdout,
+        args.seeds
+    );
+    anyhow::ensure!(
+        args.noise == NoiseArg::Thesis || args.noise_model.is_some(),
+        "sans tune: without noise every seed makes the same mission; give --noise thesis or \
+         --noise-model"
+    );
+    let max_rounds = crate::studies::tune::MAX_ROUNDS;
+    anyhow::ensure!(
+        args.rounds <= max_rounds,
+        "--rounds: {} is more than {max_rounds} (each round halves the step)",
+        args.rounds
+    );
+    Ok((training, holdout))
+}
+
+/// The sweep whose missions a tuning trains on: the tuning's own mission flags and `seeds`.
+fn tune_sweep_args(args: &TuneArgs, seeds: &str) -> SweepArgs {
+    SweepArgs {
+        merge: None,
+        impls: vec![args.implementation.clone()],
+        generator: args.generator,
+        fixture: None,
+        noise: args.noise,
+        noise_model: args.noise_model.clone(),
+        seeds: Some(seeds.to_string()),
+        trajectory: args.trajectory.clone(),
+        current_north: args.current_north.clone(),
+        current_east: args.current_east.clone(),
+        grid: String::new(),
+        shard: "0/1".into(),
+        threads: None,
+        out: None,
+    }
+}
+
+/// Refused before any run: the missions held at once, and the runs (the grid, two
+/// neighbours per gain per round and for the sensitivity, on every training mission; the
+/// optimum and the defaults held out).
+fn check_tune_size(
+    args: &TuneArgs,
+    grid: &sweep::Grid,
+    training: u64,
+    holdout: u64,
+    records: u64,
+) -> anyhow::Result<()> {
+    use crate::studies::tune::MAX_HELD_RECORDS;
+    anyhow::ensure!(
+        (training + holdout) * records <= MAX_HELD_RECORDS,
+        "--seeds and --holdout: {} missions of {records} records is more than the \
+         {MAX_HELD_RECORDS} records a tuning holds at once",
+        training + holdout
+    );
+    let evaluations =
+        grid.count().saturating_add(2 * grid.axes.len() as u64 * (args.rounds as u64 + 1));
+    let runs = evaluations.saturating_mul(training).saturating_add(2 * holdout);
+    anyhow::ensure!(
+        runs.saturating_mul(records) <= sweep::MAX_RECORDS,
+        "--grid × --rounds × --seeds: about {runs} runs of {records} records is more than {} \
+         filter records for one tuning",
+        sweep::MAX_RECORDS
+    );
+    Ok(())
 }

@@ -16,16 +16,31 @@ fn the_accuracy_of_a_streamed_run_is_the_whole_runs() {
     });
     let path = dir.path().join("m.dat");
     let mut text = vec![];
-    crate::io::mission::write_records(crate::io::mission::Format::Dat, &mission.records, &mut text).unwrap();
+    crate::io::mission::write_records(crate::io::mission::Format::Dat, &mission.records, &mut text)
+        .unwrap();
     std::fs::write(&path, text).unwrap();
     for id in ["lisp-new", "cpp-new"] {
         let implementation = lookup(id).unwrap();
-        let whole = implementation.run(&mission, &GainOverrides::default(), RunOptions::default()).unwrap();
-        let expected = crate::judge::compare::metrics(&whole, &mission, &crate::io::truth::Truth::mission_fields(&mission));
+        let whole =
+            implementation.run(&mission, &GainOverrides::default(), RunOptions::default()).unwrap();
+        let expected = crate::judge::compare::metrics(
+            &whole,
+            &mission,
+            &crate::io::truth::Truth::mission_fields(&mission),
+        );
         let accuracy = std::cell::RefCell::new(Accuracy::default());
-        let (mut records, mut rows) = (|r: &[crate::io::mission::MissionRecord]| accuracy.borrow_mut().records(r), |r: &[crate::io::states::StateRow]| accuracy.borrow_mut().rows(r));
+        let (mut records, mut rows) = (
+            |r: &[crate::io::mission::MissionRecord]| accuracy.borrow_mut().records(r),
+            |r: &[crate::io::states::StateRow]| accuracy.borrow_mut().rows(r),
+        );
         let out = dir.path().join("s.csv");
-        let (_, _, states) = crate::implementations::run_writing_states(implementation.as_ref(), (&path, &GainOverrides::default(), RunOptions::default()), &out, (&mut records, &mut rows)).unwrap();
+        let (_, _, states) = crate::implementations::run_writing_states(
+            implementation.as_ref(),
+            (&path, &GainOverrides::default(), RunOptions::default()),
+            &out,
+            (&mut records, &mut rows),
+        )
+        .unwrap();
         assert!(states.is_ok(), "{id}");
         let streamed = accuracy.into_inner().metrics();
         assert_eq!(streamed.before_fix_periods.len(), 3, "{id}");

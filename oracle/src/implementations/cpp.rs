@@ -99,7 +99,11 @@ impl Observed<'_> {
         };
         let row = state_row(nav, step);
         if self.not_a_number.is_none() {
-            self.not_a_number = row.values.iter().position(|v| v.is_some_and(f64::is_nan)).map(|column| (self.rows.count(), column, row.time()));
+            self.not_a_number = row
+                .values
+                .iter()
+                .position(|v| v.is_some_and(f64::is_nan))
+                .map(|column| (self.rows.count(), column, row.time()));
         }
         self.rows.push(row);
     }
@@ -110,7 +114,11 @@ impl Observed<'_> {
             events.push(Event::InclinationError { indices: self.inclination.clone() });
         }
         if let Some((index, column, time)) = self.not_a_number {
-            events.push(Event::NotANumber { index, time, column: crate::io::states::COLUMNS[column] });
+            events.push(Event::NotANumber {
+                index,
+                time,
+                column: crate::io::states::COLUMNS[column],
+            });
         }
         if self.read_past_end {
             events.push(Event::ReadPastEnd);
@@ -221,28 +229,65 @@ impl Implementation for CppPort {
         crate::io::gains::CPP_GAINS
     }
 
-    fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run> {
-        self.run_on(RecordStream::new(&mission.records), gains, options, RowStream::keeping(Precision::Double, mission.records.len() + 1))
+    fn run(
+        &self,
+        mission: &Mission,
+        gains: &GainOverrides,
+        options: RunOptions,
+    ) -> anyhow::Result<Run> {
+        self.run_on(
+            RecordStream::new(&mission.records),
+            gains,
+            options,
+            RowStream::keeping(Precision::Double, mission.records.len() + 1),
+        )
     }
 
-    fn run_blocks(&self, blocks: RecordBlocks, gains: &GainOverrides, options: RunOptions, sink: RowSink) -> anyhow::Result<Run> {
-        self.run_on(RecordStream::blocks(blocks), gains, options, RowStream::handing(Precision::Double, sink))
+    fn run_blocks(
+        &self,
+        blocks: RecordBlocks,
+        gains: &GainOverrides,
+        options: RunOptions,
+        sink: RowSink,
+    ) -> anyhow::Result<Run> {
+        self.run_on(
+            RecordStream::blocks(blocks),
+            gains,
+            options,
+            RowStream::handing(Precision::Double, sink),
+        )
     }
 }
 
 impl CppPort {
     /// `postfish`'s `main` reading `input`, its steps observed into `rows`.
-    fn run_on(&self, mut input: RecordStream, gains: &GainOverrides, options: RunOptions, rows: RowStream) -> anyhow::Result<Run> {
+    fn run_on(
+        &self,
+        mut input: RecordStream,
+        gains: &GainOverrides,
+        options: RunOptions,
+        rows: RowStream,
+    ) -> anyhow::Result<Run> {
         gains.check_known(&self.id(), self.gain_names())?;
         let defines = Defines::of(gains);
         let (mut script, mut console_out, mut console_err) = (vec![], vec![], vec![]);
-        let mut observed = Observed { rows, inclination: vec![], not_a_number: None, read_past_end: false };
+        let mut observed =
+            Observed { rows, inclination: vec![], not_a_number: None, read_past_end: false };
         {
-            let script_out: Option<&mut dyn std::io::Write> = if options.script { Some(&mut script) } else { None };
+            let script_out: Option<&mut dyn std::io::Write> =
+                if options.script { Some(&mut script) } else { None };
             let variant = super::port_variant(self.variant);
             let argv = ["postfish", "traject.dat"];
-            let io = postfish::Io { input_file: &mut input, position_data: script_out, cout: &mut console_out, cerr: &mut console_err };
-            let hooks = postfish::Hooks { configure: &mut |nav| defines.apply(&mut nav.ins1), after_nav_posit: &mut |nav| observed.after_nav_posit(nav) };
+            let io = postfish::Io {
+                input_file: &mut input,
+                position_data: script_out,
+                cout: &mut console_out,
+                cerr: &mut console_err,
+            };
+            let hooks = postfish::Hooks {
+                configure: &mut |nav| defines.apply(&mut nav.ins1),
+                after_nav_posit: &mut |nav| observed.after_nav_posit(nav),
+            };
             postfish::main(&argv, io, variant, hooks);
         }
         if let Some(error) = input.error {
@@ -253,7 +298,12 @@ impl CppPort {
             states: StateTrajectory { precision: Precision::Double, rows: observed.rows.finish() },
             events,
             failure: None,
-            artifacts: Artifacts { script: options.script.then_some(script), console_out, console_err, ..Default::default() },
+            artifacts: Artifacts {
+                script: options.script.then_some(script),
+                console_out,
+                console_err,
+                ..Default::default()
+            },
         })
     }
 }
@@ -262,35 +312,79 @@ impl CppPort {
 mod tests {
     use super::*;
 
+    /// A run of a mission whose records 20 and 30 are tilted beyond gravity (the inclination
+    /// error; the first NaN).
+    fn tilted_run(options: RunOptions) -> Run {
+        use crate::io::mission::{field, level_record};
+        let gravity = sans_reference::filter::GRAVITY;
+        let mission = Mission::from_fn(40, |k| {
+            let mut record = level_record(k as f64 * 0.1, k == 0);
+            if k == 20 {
+                record[field::AY] = 2.0 * gravity;
+            }
+            if k == 30 {
+                record[field::AX] = 2.0 * gravity;
+            }
+            record
+        });
+        CppPort { variant: Variant::New, id: "test".into() }
+            .run(&mission, &GainOverrides::default(), options)
+            .unwrap()
+    }
+
+    /// Its console and script texts are the run's artifacts (the script only when asked).
+    #[test]
+    fn console_and_script_are_the_runs_artifacts() {
+        let run = tilted_run(RunOptions { script: true, estimate: false, gps_log: false });
+        let (out, err) = (
+            String::from_utf8_lossy(&run.artifacts.console_out),
+            String::from_utf8_lossy(&run.artifacts.console_err),
+        );
+        assert!(
+            out.contains("Reading data from traject.dat") && err.contains("Inclination error"),
+            "{out} | {err}"
+        );
+        assert!(run
+            .artifacts
+            .script
+            .as_ref()
+            .is_some_and(|script| script.split(|b| *b == b'\n').count() > 30));
+        let unasked = tilted_run(RunOptions::default());
+        assert_eq!(unasked.artifacts.script, None);
+    }
+
     /// The events of a run, counted by row: the inclination error's records (state left
     /// unchanged), the first NaN's row and column (C8's `xIncline`, not checked), the read
     /// past the end (C9, every run).
     #[test]
     fn events_name_their_rows() {
-        let gravity = sans_reference::filter::GRAVITY;
-        let mission = Mission::from_fn(40, |k| {
-            let mut record = crate::io::mission::level_record(k as f64 * 0.1, k == 0);
-            if k == 20 {
-                record[crate::io::mission::field::AY] = 2.0 * gravity;
-            }
-            if k == 30 {
-                record[crate::io::mission::field::AX] = 2.0 * gravity;
-            }
-            record
-        });
-        let run = CppPort { variant: Variant::New, id: "test".into() }.run(&mission, &GainOverrides::default(), RunOptions { script: true, estimate: false, gps_log: false }).unwrap();
-        // Its console and script texts are the run's artifacts (the script only when asked).
-        let (out, err) = (String::from_utf8_lossy(&run.artifacts.console_out), String::from_utf8_lossy(&run.artifacts.console_err));
-        assert!(out.contains("Reading data from traject.dat") && err.contains("Inclination error"), "{out} | {err}");
-        assert!(run.artifacts.script.as_ref().is_some_and(|script| script.split(|b| *b == b'\n').count() > 30));
-        let unasked = CppPort { variant: Variant::New, id: "test".into() }.run(&mission, &GainOverrides::default(), RunOptions::default()).unwrap();
-        assert_eq!(unasked.artifacts.script, None);
-        let nan = run.states.rows.iter().position(|row| row.values.iter().any(|v| v.is_some_and(f64::is_nan))).expect("a NaN row");
-        let column = run.states.rows[nan].values.iter().position(|v| v.is_some_and(f64::is_nan)).unwrap();
-        let skipped: Vec<usize> = run.states.rows.iter().enumerate().filter(|(_, row)| row.step == StepKind::Skipped).map(|(k, _)| k).collect();
+        let run = tilted_run(RunOptions::default());
+        let nan = run
+            .states
+            .rows
+            .iter()
+            .position(|row| row.values.iter().any(|v| v.is_some_and(f64::is_nan)))
+            .expect("a NaN row");
+        let column =
+            run.states.rows[nan].values.iter().position(|v| v.is_some_and(f64::is_nan)).unwrap();
+        let skipped: Vec<usize> = run
+            .states
+            .rows
+            .iter()
+            .enumerate()
+            .filter(|(_, row)| row.step == StepKind::Skipped)
+            .map(|(k, _)| k)
+            .collect();
         assert!(!skipped.is_empty());
-        let expected =
-            vec![Event::InclinationError { indices: skipped }, Event::NotANumber { index: nan, time: run.states.rows[nan].time(), column: crate::io::states::COLUMNS[column] }, Event::ReadPastEnd];
+        let expected = vec![
+            Event::InclinationError { indices: skipped },
+            Event::NotANumber {
+                index: nan,
+                time: run.states.rows[nan].time(),
+                column: crate::io::states::COLUMNS[column],
+            },
+            Event::ReadPastEnd,
+        ];
         assert_eq!(run.events, expected);
     }
 }

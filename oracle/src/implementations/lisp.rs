@@ -89,8 +89,12 @@ fn state_row(state: &[f32; 13], step: StepKind) -> StateRow {
 /// What stopped the port, with the quirk that makes it stop where the LISP would not.
 fn failure_message(error: FilterError) -> String {
     match error {
-        FilterError::ComplexPitch(_) | FilterError::ComplexRoll(_) => format!("{error} (QUIRK L8: Lisp would continue in complex arithmetic; the port stops)"),
-        FilterError::GpsIntervalZero(_) => format!("{error} (QUIRK L14: Common Lisp signals division-by-zero; the port stops)"),
+        FilterError::ComplexPitch(_) | FilterError::ComplexRoll(_) => {
+            format!("{error} (QUIRK L8: Lisp would continue in complex arithmetic; the port stops)")
+        }
+        FilterError::GpsIntervalZero(_) => {
+            format!("{error} (QUIRK L14: Common Lisp signals division-by-zero; the port stops)")
+        }
     }
 }
 
@@ -127,7 +131,14 @@ impl Running<'_> {
                     use std::fmt::Write as _;
                     let m = &data[step.index];
                     let (time, north, east) = (m[field::TIME], m[field::NORTH], m[field::EAST]);
-                    writeln!(gps_log, "{time:?} {:?} {:?} {north:?} {east:?} {:?}", b[STATE_NORTH], b[STATE_EAST], time - *last_fix).expect("writing to memory");
+                    writeln!(
+                        gps_log,
+                        "{time:?} {:?} {:?} {north:?} {east:?} {:?}",
+                        b[STATE_NORTH],
+                        b[STATE_EAST],
+                        time - *last_fix
+                    )
+                    .expect("writing to memory");
                     *last_fix = time;
                 }
                 StepKind::IntegratedAndReset
@@ -136,30 +147,61 @@ impl Running<'_> {
             };
             rows.push(state_row(&step.state, step_kind));
             if options.estimate {
-                sans_port::perfect_autopilot::write_filtered_data_to_file(std::slice::from_ref(&step.state), estimate).expect("writing to memory");
+                sans_port::perfect_autopilot::write_filtered_data_to_file(
+                    std::slice::from_ref(&step.state),
+                    estimate,
+                )
+                .expect("writing to memory");
             }
         });
-        let failure = |(index, error): (usize, FilterError)| Failure { index: self.offset + index, time: records[index].time(), message: failure_message(error) };
+        let failure = |(index, error): (usize, FilterError)| Failure {
+            index: self.offset + index,
+            time: records[index].time(),
+            message: failure_message(error),
+        };
         result.map_err(failure)?;
         self.offset += records.len();
         Ok(())
     }
 
     fn finish(self, failure: Option<Failure>) -> anyhow::Result<Run> {
-        let mut artifacts = Artifacts { gps_log: self.options.gps_log.then(|| self.gps_log.into_bytes()), ..Default::default() };
+        let mut artifacts = Artifacts {
+            gps_log: self.options.gps_log.then(|| self.gps_log.into_bytes()),
+            ..Default::default()
+        };
         if self.options.estimate && failure.is_none() {
             artifacts.estimate = Some(self.estimate);
         }
-        Ok(Run { states: StateTrajectory { precision: Precision::Single, rows: self.rows.finish() }, events: vec![], failure, artifacts })
+        Ok(Run {
+            states: StateTrajectory { precision: Precision::Single, rows: self.rows.finish() },
+            events: vec![],
+            failure,
+            artifacts,
+        })
     }
 }
 
 impl LispPort {
-    fn start<'s>(&self, gains: &GainOverrides, options: RunOptions, rows: RowStream<'s>, expected: usize) -> anyhow::Result<Running<'s>> {
+    fn start<'s>(
+        &self,
+        gains: &GainOverrides,
+        options: RunOptions,
+        rows: RowStream<'s>,
+        expected: usize,
+    ) -> anyhow::Result<Running<'s>> {
         gains.check_known(&self.id(), self.gain_names())?;
         // About 35 bytes a line.
         let estimate = Vec::with_capacity(if options.estimate { 36 * expected } else { 0 });
-        Ok(Running { filter: self.filter(gains), options, rows, offset: 0, estimate, gps_log: String::new(), last_fix: 0.0, singles: vec![] })
+        Ok(Running {
+            filter: self.filter(gains),
+            options,
+            rows,
+            offset: 0,
+            estimate,
+            gps_log: String::new(),
+            last_fix: 0.0,
+            singles: vec![],
+        })
     }
 }
 
@@ -172,15 +214,28 @@ impl Implementation for LispPort {
         crate::io::gains::LISP_GAINS
     }
 
-    fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run> {
+    fn run(
+        &self,
+        mission: &Mission,
+        gains: &GainOverrides,
+        options: RunOptions,
+    ) -> anyhow::Result<Run> {
         let n = mission.records.len();
-        let mut running = self.start(gains, options, RowStream::keeping(Precision::Single, n), n)?;
+        let mut running =
+            self.start(gains, options, RowStream::keeping(Precision::Single, n), n)?;
         let failure = running.run(&mission.records).err();
         running.finish(failure)
     }
 
-    fn run_blocks(&self, blocks: RecordBlocks, gains: &GainOverrides, options: RunOptions, sink: RowSink) -> anyhow::Result<Run> {
-        let mut running = self.start(gains, options, RowStream::handing(Precision::Single, sink), 0)?;
+    fn run_blocks(
+        &self,
+        blocks: RecordBlocks,
+        gains: &GainOverrides,
+        options: RunOptions,
+        sink: RowSink,
+    ) -> anyhow::Result<Run> {
+        let mut running =
+            self.start(gains, options, RowStream::handing(Precision::Single, sink), 0)?;
         for block in blocks {
             if let Err(failure) = running.run(&block?) {
                 return running.finish(Some(failure));
@@ -208,20 +263,32 @@ mod tests {
             }
             record
         });
-        let (port, gains, estimate) = (LispPort { variant: Variant::New, id: "test".into() }, GainOverrides::default(), RunOptions { script: false, estimate: true, gps_log: true });
+        let (port, gains, estimate) = (
+            LispPort { variant: Variant::New, id: "test".into() },
+            GainOverrides::default(),
+            RunOptions { script: false, estimate: true, gps_log: true },
+        );
         let whole = port.run(&mission, &gains, estimate).unwrap();
         let failure = whole.failure.clone().expect("the port stops where the pitch is complex");
         assert_eq!((failure.index, failure.time), (30, mission.records[30].time()));
         assert_eq!(whole.artifacts.estimate, None);
-        assert!(whole.artifacts.gps_log.as_ref().is_some_and(|log| log.split(|b| *b == b'\n').count() > 2));
-        let mut blocks = mission.records.chunks(12).map(|block| Ok(Recycled::alone(block.to_vec())));
+        assert!(whole
+            .artifacts
+            .gps_log
+            .as_ref()
+            .is_some_and(|log| log.split(|b| *b == b'\n').count() > 2));
+        let mut blocks =
+            mission.records.chunks(12).map(|block| Ok(Recycled::alone(block.to_vec())));
         let mut rows = 0;
         let streamed = port.run_blocks(&mut blocks, &gains, estimate, &mut |_, block| {
             rows += block.len();
             vec![]
         });
         let streamed = streamed.unwrap();
-        assert_eq!((streamed.failure, streamed.artifacts), (Some(failure), whole.artifacts.clone()));
+        assert_eq!(
+            (streamed.failure, streamed.artifacts),
+            (Some(failure), whole.artifacts.clone())
+        );
         assert_eq!(rows, 30);
         let before = Mission { records: mission.records[..30].to_vec() };
         assert!(port.run(&before, &gains, estimate).unwrap().artifacts.estimate.is_some());

@@ -15,7 +15,9 @@ mod reference;
 
 pub use cpp::{CppPort, RecordStream};
 pub use lisp::{lisp_mission_data, LispPort};
-pub use reference::{measurement, measurements, reference_base, reference_id, Perturbation, Reference};
+pub use reference::{
+    measurement, measurements, reference_base, reference_id, Perturbation, Reference,
+};
 
 /// The port crate's name for a variant (the oracle speaks `sans_reference::Variant`).
 pub fn port_variant(variant: sans_reference::Variant) -> sans_port::Variant {
@@ -112,7 +114,12 @@ pub trait Implementation: Sync {
     /// The gain names it accepts.
     fn gain_names(&self) -> &'static [&'static str];
     /// Runs on a mission.
-    fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run>;
+    fn run(
+        &self,
+        mission: &Mission,
+        gains: &GainOverrides,
+        options: RunOptions,
+    ) -> anyhow::Result<Run>;
 
     /// Runs as [`run`](Self::run) does on a mission's records as they are read (`blocks`, from
     /// [`stream_mission`](crate::io::mission::stream_mission)), handing `sink` the rows a block at
@@ -120,7 +127,13 @@ pub trait Implementation: Sync {
     /// they were the sink's); a mission error ends the run with that error. The ports hold
     /// neither the mission nor the rows (a few blocks of each, however long the mission); the
     /// default gathers the mission, runs, then hands over every row.
-    fn run_blocks(&self, blocks: RecordBlocks, gains: &GainOverrides, options: RunOptions, sink: RowSink) -> anyhow::Result<Run> {
+    fn run_blocks(
+        &self,
+        blocks: RecordBlocks,
+        gains: &GainOverrides,
+        options: RunOptions,
+        sink: RowSink,
+    ) -> anyhow::Result<Run> {
         let mut mission = Mission::default();
         for block in blocks {
             mission.records.extend_from_slice(&block?);
@@ -154,7 +167,12 @@ impl<'s> RowStream<'s> {
 
     /// Handing every row to `sink`.
     pub fn handing(precision: Precision, sink: RowSink<'s>) -> Self {
-        RowStream { precision, sink: Some(sink), rows: Vec::with_capacity(ROWS_PER_BLOCK), handed: 0 }
+        RowStream {
+            precision,
+            sink: Some(sink),
+            rows: Vec::with_capacity(ROWS_PER_BLOCK),
+            handed: 0,
+        }
     }
 
     pub fn push(&mut self, row: StateRow) {
@@ -202,7 +220,8 @@ pub struct Seen {
 impl Seen {
     fn add(&mut self, rows: &[StateRow]) {
         if self.first_non_finite.is_none() {
-            self.first_non_finite = crate::io::states::first_non_finite(rows).map(|(k, column, value)| (self.rows + k, column, value));
+            self.first_non_finite = crate::io::states::first_non_finite(rows)
+                .map(|(k, column, value)| (self.rows + k, column, value));
         }
         self.rows += rows.len();
     }
@@ -233,26 +252,36 @@ pub fn run_writing_states(
             }
         });
         std::thread::scope(|scope| {
-            let (send, received) = std::sync::mpsc::sync_channel::<(Precision, Recycled<StateRow>)>(2);
+            let (send, received) =
+                std::sync::mpsc::sync_channel::<(Precision, Recycled<StateRow>)>(2);
             let writer = scope.spawn(move || write_states_to(received, out));
             // The blocks in the channel, the one being formatted and the one being filled.
             let recycler = Recycler::new(ROWS_PER_BLOCK, 4);
             // A writer that failed has dropped its end: the run goes on, its error comes after.
-            let run = implementation.run_blocks(&mut blocks, gains, options, &mut |precision, block| {
-                seen.add(&block);
-                rows(&block);
-                let _ = send.send((precision, recycler.send(block)));
-                recycler.empty()
-            });
+            let run =
+                implementation.run_blocks(&mut blocks, gains, options, &mut |precision, block| {
+                    seen.add(&block);
+                    rows(&block);
+                    let _ = send.send((precision, recycler.send(block)));
+                    recycler.empty()
+                });
             drop(send);
-            (run, writer.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the writer of {} panicked", out.display()))))
+            (
+                run,
+                writer.join().unwrap_or_else(|_| {
+                    Err(anyhow::anyhow!("the writer of {} panicked", out.display()))
+                }),
+            )
         })
     })?;
     Ok((run?, seen, written))
 }
 
 /// The states of the blocks received, staged for `out` or held for standard output (`-`).
-fn write_states_to(received: std::sync::mpsc::Receiver<(Precision, Recycled<StateRow>)>, out: &std::path::Path) -> anyhow::Result<StatesOut> {
+fn write_states_to(
+    received: std::sync::mpsc::Receiver<(Precision, Recycled<StateRow>)>,
+    out: &std::path::Path,
+) -> anyhow::Result<StatesOut> {
     if out.as_os_str() == "-" {
         let mut text = vec![];
         crate::io::states::write_blocks(received, &mut text)?;
@@ -272,7 +301,10 @@ mod tests {
     /// all.
     #[test]
     fn rows_are_handed_over_a_block_at_a_time() {
-        let row = |k: usize| StateRow { values: [Some(k as f64); 15], step: crate::io::states::StepKind::Integrated };
+        let row = |k: usize| StateRow {
+            values: [Some(k as f64); 15],
+            step: crate::io::states::StepKind::Integrated,
+        };
         let (mut sizes, mut handed, mut given) = (vec![], vec![], vec![]);
         let mut sink = |_: Precision, rows: Vec<StateRow>| {
             sizes.push(rows.len());
@@ -288,7 +320,10 @@ mod tests {
         assert!(stream.finish().is_empty());
         assert_eq!(sizes, [ROWS_PER_BLOCK, ROWS_PER_BLOCK, 3]);
         assert_eq!(handed, (0..2 * ROWS_PER_BLOCK + 3).map(row).collect::<Vec<_>>());
-        assert!(given.iter().all(|p| *p == given[0]), "the vector given back is the one filled next");
+        assert!(
+            given.iter().all(|p| *p == given[0]),
+            "the vector given back is the one filled next"
+        );
         let mut kept = RowStream::keeping(Precision::Single, 3);
         (0..ROWS_PER_BLOCK + 3).for_each(|k| kept.push(row(k)));
         assert_eq!(kept.finish(), (0..ROWS_PER_BLOCK + 3).map(row).collect::<Vec<_>>());
@@ -312,24 +347,36 @@ mod tests {
         assert_eq!(seen.first_non_finite, Some((7, "east", f64::INFINITY)));
     }
 
+    /// A mission longer than a block of records and of rows, written to `m.dat`, and the same
+    /// with a bad line late in it, `bad.dat`.
+    fn long_mission(dir: &std::path::Path) -> (Mission, std::path::PathBuf, std::path::PathBuf) {
+        use crate::io::mission::{level_record, write_records, Format};
+        let mission = Mission::from_fn(2 * ROWS_PER_BLOCK + 5, |k| {
+            level_record(k as f64 * 0.1, k % 600 == 0)
+        });
+        let path = dir.join("m.dat");
+        let mut text = vec![];
+        write_records(Format::Dat, &mission.records, &mut text).unwrap();
+        std::fs::write(&path, &text).unwrap();
+        let bad = dir.join("bad.dat");
+        let lines: Vec<&str> = std::str::from_utf8(&text).unwrap().lines().collect();
+        let late = [&lines[..lines.len() - 3], &["0 x"], &lines[lines.len() - 2..]].concat();
+        std::fs::write(&bad, late.join("\n") + "\n").unwrap();
+        (mission, path, bad)
+    }
+
+    const OPTIONS: RunOptions = RunOptions { script: true, estimate: true, gps_log: true };
+
     /// Every registered implementation, streamed as `sans run` streams it, writes what its
     /// whole run gives — the states `write_states` writes, its events, failure and artifacts,
-    /// the first non-finite value — staged for a file or held for `-`; on a mission longer than
-    /// a block of records and of rows, and on one with a bad line late in it, which ends the
-    /// run with `read_mission`'s error and stages nothing.
+    /// the first non-finite value — staged for a file or held for `-`, on a mission longer than
+    /// a block of records and of rows.
     #[test]
     fn a_streamed_run_is_the_whole_run() {
         let dir = tempfile::tempdir().unwrap();
-        let mission = Mission::from_fn(2 * ROWS_PER_BLOCK + 5, |k| crate::io::mission::level_record(k as f64 * 0.1, k % 600 == 0));
-        let path = dir.path().join("m.dat");
-        let mut text = vec![];
-        crate::io::mission::write_records(crate::io::mission::Format::Dat, &mission.records, &mut text).unwrap();
-        std::fs::write(&path, &text).unwrap();
-        let bad = dir.path().join("bad.dat");
-        let lines: Vec<&str> = std::str::from_utf8(&text).unwrap().lines().collect();
-        std::fs::write(&bad, [&lines[..lines.len() - 3], &["0 x"], &lines[lines.len() - 2..]].concat().join("\n") + "\n").unwrap();
+        let (mission, path, _) = long_mission(dir.path());
         let out = dir.path().join("states.csv");
-        let options = RunOptions { script: true, estimate: true, gps_log: true };
+        let options = OPTIONS;
         for entry in crate::registry::built_in() {
             let implementation = entry.construct();
             let id = implementation.id();
@@ -340,20 +387,66 @@ mod tests {
             for to in [out.as_path(), std::path::Path::new("-")] {
                 let (mut records, mut rows) = (0, 0);
                 let observers: Observers = (&mut |r| records += r.len(), &mut |r| rows += r.len());
-                let (run, seen, states) = run_writing_states(implementation.as_ref(), (&path, &gains, options), to, observers).unwrap();
-                assert_eq!((run.events, run.failure, run.artifacts, run.states.rows.len()), (whole.events.clone(), whole.failure.clone(), whole.artifacts.clone(), 0), "{id}");
-                assert_eq!((records, rows, seen.rows), (mission.records.len(), whole.states.rows.len(), whole.states.rows.len()), "{id}");
-                assert_eq!(seen.first_non_finite, crate::io::states::first_non_finite(&whole.states.rows), "{id}");
+                let (run, seen, states) = run_writing_states(
+                    implementation.as_ref(),
+                    (&path, &gains, options),
+                    to,
+                    observers,
+                )
+                .unwrap();
+                assert_eq!(
+                    (run.events, run.failure, run.artifacts, run.states.rows.len()),
+                    (whole.events.clone(), whole.failure.clone(), whole.artifacts.clone(), 0),
+                    "{id}"
+                );
+                assert_eq!(
+                    (records, rows, seen.rows),
+                    (mission.records.len(), whole.states.rows.len(), whole.states.rows.len()),
+                    "{id}"
+                );
+                assert_eq!(
+                    seen.first_non_finite,
+                    crate::io::states::first_non_finite(&whole.states.rows),
+                    "{id}"
+                );
                 match states.unwrap() {
                     StatesOut::Staged(staged) => staged.commit().unwrap(),
                     StatesOut::Text(text) => assert_eq!(text, expected, "{id}: -"),
                 }
                 assert_eq!(std::fs::read(&out).unwrap(), expected, "{id}");
             }
-            std::fs::remove_file(&out).unwrap();
-            let Err(error) = run_writing_states(implementation.as_ref(), (&bad, &gains, options), &out, (&mut |_| {}, &mut |_| {})) else { panic!("{id}: a bad line ran") };
-            assert_eq!(error.to_string(), crate::io::mission::read_mission(&bad).unwrap_err().to_string(), "{id}");
-            assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "{id}: nothing staged is left");
+        }
+    }
+
+    /// A bad line late in a streamed mission ends the run with `read_mission`'s error and
+    /// stages nothing, for every registered implementation.
+    #[test]
+    fn a_bad_line_late_in_a_streamed_run_ends_it_and_stages_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let (_, _, bad) = long_mission(dir.path());
+        let out = dir.path().join("states.csv");
+        let (gains, options) = (GainOverrides::default(), OPTIONS);
+        for entry in crate::registry::built_in() {
+            let implementation = entry.construct();
+            let id = implementation.id();
+            let Err(error) = run_writing_states(
+                implementation.as_ref(),
+                (&bad, &gains, options),
+                &out,
+                (&mut |_| {}, &mut |_| {}),
+            ) else {
+                panic!("{id}: a bad line ran")
+            };
+            assert_eq!(
+                error.to_string(),
+                crate::io::mission::read_mission(&bad).unwrap_err().to_string(),
+                "{id}"
+            );
+            assert_eq!(
+                std::fs::read_dir(dir.path()).unwrap().count(),
+                2,
+                "{id}: nothing staged is left"
+            );
         }
     }
 }

@@ -45,7 +45,10 @@ pub fn set_timeout(seconds: f64) -> anyhow::Result<()> {
 }
 
 fn timeout(seconds: f64) -> anyhow::Result<std::time::Duration> {
-    anyhow::ensure!(seconds.is_finite() && seconds > 0.0 && seconds <= MAX_TIMEOUT_S, "expected seconds above 0 and at most {MAX_TIMEOUT_S}, found {seconds}");
+    anyhow::ensure!(
+        seconds.is_finite() && seconds > 0.0 && seconds <= MAX_TIMEOUT_S,
+        "expected seconds above 0 and at most {MAX_TIMEOUT_S}, found {seconds}"
+    );
     Ok(std::time::Duration::from_secs_f64(seconds))
 }
 
@@ -89,7 +92,8 @@ struct Raw {
 pub fn read_declarations(path: &Path) -> anyhow::Result<Vec<Declaration>> {
     let p = path.display();
     let text = crate::io::bounded::read_to_string(path, crate::io::bounded::SMALL)?;
-    let file: File = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{p}{}: {}", toml_line(&text, e.span()), e.message()))?;
+    let file: File = toml::from_str(&text)
+        .map_err(|e| anyhow::anyhow!("{p}{}: {}", toml_line(&text, e.span()), e.message()))?;
     let mut out: Vec<Declaration> = vec![];
     for (k, raw) in file.implementation.into_iter().enumerate() {
         let at = format!("{p}: implementation {} (`{}`)", k + 1, raw.name);
@@ -102,12 +106,20 @@ pub fn read_declarations(path: &Path) -> anyhow::Result<Vec<Declaration>> {
 
 /// Where a TOML error is, as `:LINE` (1-based).
 fn toml_line(text: &str, span: Option<std::ops::Range<usize>>) -> String {
-    span.map(|s| format!(":{}", text[..s.start.min(text.len())].matches('\n').count() + 1)).unwrap_or_default()
+    span.map(|s| format!(":{}", text[..s.start.min(text.len())].matches('\n').count() + 1))
+        .unwrap_or_default()
 }
 
 fn declaration(raw: Raw, path: &Path) -> anyhow::Result<Declaration> {
-    anyhow::ensure!(!raw.name.is_empty() && raw.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)), "name: expected letters, digits, `-`, `_` or `.`");
-    anyhow::ensure!(!raw.command.is_empty() && !raw.command[0].is_empty(), "command: expected the program and its arguments, found nothing");
+    anyhow::ensure!(
+        !raw.name.is_empty()
+            && raw.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)),
+        "name: expected letters, digits, `-`, `_` or `.`"
+    );
+    anyhow::ensure!(
+        !raw.command.is_empty() && !raw.command[0].is_empty(),
+        "command: expected the program and its arguments, found nothing"
+    );
     let profile = match raw.profile.as_str() {
         "lisp" => Profile::Lisp,
         "cpp" => Profile::Cpp,
@@ -123,11 +135,26 @@ fn declaration(raw: Raw, path: &Path) -> anyhow::Result<Declaration> {
         "single" => ToleranceClass::Single,
         "double" => ToleranceClass::Double,
         "double-with-float-matrices" => ToleranceClass::DoubleWithFloatMatrices,
-        other => bail!("float: expected single, double or double-with-float-matrices, found `{other}`"),
+        other => {
+            bail!("float: expected single, double or double-with-float-matrices, found `{other}`")
+        }
     };
-    let gain_names = if profile == Profile::Cpp { crate::io::gains::CPP_GAINS } else { crate::io::gains::LISP_GAINS };
+    let gain_names = if profile == Profile::Cpp {
+        crate::io::gains::CPP_GAINS
+    } else {
+        crate::io::gains::LISP_GAINS
+    };
     let timeout = timeout(raw.timeout_s.unwrap_or(DEFAULT_TIMEOUT_S)).context("timeout_s")?;
-    Ok(Declaration { name: raw.name, command: raw.command, profile, variant, class, gain_names, declared_in: path.to_path_buf(), timeout })
+    Ok(Declaration {
+        name: raw.name,
+        command: raw.command,
+        profile,
+        variant,
+        class,
+        gain_names,
+        declared_in: path.to_path_buf(),
+        timeout,
+    })
 }
 
 /// An outside implementation, run through its declared command.
@@ -136,17 +163,34 @@ pub struct Outside(pub Declaration);
 impl Outside {
     /// The declaration's folder, absolute (the command runs elsewhere).
     fn here(&self) -> anyhow::Result<PathBuf> {
-        let folder = self.0.declared_in.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        folder.canonicalize().with_context(|| format!("{}: cannot resolve its folder", self.0.declared_in.display()))
+        let folder = self
+            .0
+            .declared_in
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        folder
+            .canonicalize()
+            .with_context(|| format!("{}: cannot resolve its folder", self.0.declared_in.display()))
     }
 
     /// The command with its placeholders replaced.
     fn command(&self, mission: &Path, gains: &str, out: &Path) -> anyhow::Result<Command> {
         let here = self.here()?;
-        let replace = |arg: &str| arg.replace("{mission}", &mission.to_string_lossy()).replace("{gains}", gains).replace("{out}", &out.to_string_lossy()).replace("{here}", &here.to_string_lossy());
+        let replace = |arg: &str| {
+            arg.replace("{mission}", &mission.to_string_lossy())
+                .replace("{gains}", gains)
+                .replace("{out}", &out.to_string_lossy())
+                .replace("{here}", &here.to_string_lossy())
+        };
         let args: Vec<String> = self.0.command.iter().map(|a| replace(a)).collect();
         let mut command = Command::new(&args[0]);
-        command.args(&args[1..]).env("SANS_MISSION", mission).env("SANS_GAINS", gains).env("SANS_OUT", out).stdin(Stdio::null());
+        command
+            .args(&args[1..])
+            .env("SANS_MISSION", mission)
+            .env("SANS_GAINS", gains)
+            .env("SANS_OUT", out)
+            .stdin(Stdio::null());
         Ok(command)
     }
 
@@ -156,12 +200,21 @@ impl Outside {
 
     /// Runs `command` in `scratch` under the time limit; its output files are read once its
     /// whole process group is gone.
-    fn execute(&self, command: &mut Command, scratch: &Path) -> anyhow::Result<std::process::Output> {
+    fn execute(
+        &self,
+        command: &mut Command,
+        scratch: &Path,
+    ) -> anyhow::Result<std::process::Output> {
         let (id, declared) = (self.id(), self.0.declared_in.display());
         let (stdout, stderr) = (scratch.join(".sans-stdout"), scratch.join(".sans-stderr"));
-        let file = |p: &Path| std::fs::File::create(p).with_context(|| format!("cannot write {}", p.display()));
+        let file = |p: &Path| {
+            std::fs::File::create(p).with_context(|| format!("cannot write {}", p.display()))
+        };
         command.current_dir(scratch).stdout(file(&stdout)?).stderr(file(&stderr)?);
-        let (mut child, group) = crate::io::cleanup::spawn_in_group(command).with_context(|| format!("{id}: cannot run `{}` (declared in {declared})", self.0.command[0]))?;
+        let (mut child, group) =
+            crate::io::cleanup::spawn_in_group(command).with_context(|| {
+                format!("{id}: cannot run `{}` (declared in {declared})", self.0.command[0])
+            })?;
         let limit = TIMEOUT_OVERRIDE.get().copied().unwrap_or(self.0.timeout);
         let status = {
             let _group = group;
@@ -174,13 +227,17 @@ impl Outside {
             let _ = child.wait();
             bail!("{id}: `{}` did not finish within {} s (timeout_s in {declared}, or --exec-timeout): stopped it and every process it started", self.0.command.join(" "), limit.as_secs_f64());
         };
-        let read = |p: &Path| std::fs::read(p).with_context(|| format!("cannot read {}", p.display()));
+        let read =
+            |p: &Path| std::fs::read(p).with_context(|| format!("cannot read {}", p.display()));
         Ok(std::process::Output { status, stdout: read(&stdout)?, stderr: read(&stderr)? })
     }
 }
 
 /// The child's exit status, or `None` if it was still running after `limit` (it is killed).
-fn wait_at_most(child: &mut std::process::Child, limit: std::time::Duration) -> anyhow::Result<Option<std::process::ExitStatus>> {
+fn wait_at_most(
+    child: &mut std::process::Child,
+    limit: std::time::Duration,
+) -> anyhow::Result<Option<std::process::ExitStatus>> {
     let deadline = std::time::Instant::now() + limit;
     let mut pause = std::time::Duration::from_millis(1);
     loop {
@@ -191,7 +248,9 @@ fn wait_at_most(child: &mut std::process::Child, limit: std::time::Duration) -> 
             let _ = child.kill();
             return Ok(None);
         }
-        std::thread::sleep(pause.min(deadline.saturating_duration_since(std::time::Instant::now())));
+        std::thread::sleep(
+            pause.min(deadline.saturating_duration_since(std::time::Instant::now())),
+        );
         pause = (pause * 2).min(std::time::Duration::from_millis(20));
     }
 }
@@ -202,7 +261,9 @@ fn mission_text(mission: &Mission, path: &Path) -> anyhow::Result<Vec<u8>> {
     let mut text = vec![];
     write_records(Format::Dat, &mission.records, &mut text)?;
     let back = read_mission_from(path, text.as_slice())?;
-    if let Some(k) = (0..mission.records.len()).find(|&k| back.records.get(k) != Some(&mission.records[k])) {
+    if let Some(k) =
+        (0..mission.records.len()).find(|&k| back.records.get(k) != Some(&mission.records[k]))
+    {
         bail!("record {} of the mission has no decimal text that reads back to both of its readings; it cannot be handed to an outside implementation exactly", k + 1);
     }
     Ok(text)
@@ -224,26 +285,50 @@ impl Implementation for Outside {
         self.0.gain_names
     }
 
-    fn run(&self, mission: &Mission, gains: &GainOverrides, _options: RunOptions) -> anyhow::Result<Run> {
+    fn run(
+        &self,
+        mission: &Mission,
+        gains: &GainOverrides,
+        _options: RunOptions,
+    ) -> anyhow::Result<Run> {
         let id = self.id();
         gains.check_known(&id, self.gain_names())?;
-        let scratch = tempfile::Builder::new().prefix("sans-exec-").tempdir().context("cannot make a scratch folder")?;
+        let scratch = tempfile::Builder::new()
+            .prefix("sans-exec-")
+            .tempdir()
+            .context("cannot make a scratch folder")?;
         let _registered = crate::io::cleanup::path(scratch.path());
-        let (mission_path, out) = (scratch.path().join("mission.dat"), scratch.path().join("states.csv"));
-        std::fs::write(&mission_path, mission_text(mission, &mission_path)?).with_context(|| format!("cannot write {}", mission_path.display()))?;
+        let (mission_path, out) =
+            (scratch.path().join("mission.dat"), scratch.path().join("states.csv"));
+        std::fs::write(&mission_path, mission_text(mission, &mission_path)?)
+            .with_context(|| format!("cannot write {}", mission_path.display()))?;
         let mut command = self.command(&mission_path, &gains.to_argument(), &out)?;
         let output = self.execute(&mut command, scratch.path())?;
         if !output.status.success() {
-            bail!("{id}: `{}` failed ({}); its error output ends:\n  {}", self.0.command.join(" "), output.status, tail(&output.stderr));
+            bail!(
+                "{id}: `{}` failed ({}); its error output ends:\n  {}",
+                self.0.command.join(" "),
+                output.status,
+                tail(&output.stderr)
+            );
         }
-        anyhow::ensure!(out.is_file(), "{id}: `{}` exited 0 but wrote no state CSV to {{out}}", self.0.command.join(" "));
-        let text = crate::io::bounded::read_to_string(&out, crate::io::bounded::LARGE).with_context(|| format!("{id}: its state CSV"))?;
+        anyhow::ensure!(
+            out.is_file(),
+            "{id}: `{}` exited 0 but wrote no state CSV to {{out}}",
+            self.0.command.join(" ")
+        );
+        let text = crate::io::bounded::read_to_string(&out, crate::io::bounded::LARGE)
+            .with_context(|| format!("{id}: its state CSV"))?;
         let rows = parse_states(Path::new(&format!("{id}'s states")), &text)?;
         Ok(Run {
             states: StateTrajectory { precision: self.0.class.precision(), rows },
             events: vec![],
             failure: None,
-            artifacts: Artifacts { console_out: output.stdout, console_err: output.stderr, ..Default::default() },
+            artifacts: Artifacts {
+                console_out: output.stdout,
+                console_err: output.stderr,
+                ..Default::default()
+            },
         })
     }
 }
@@ -254,7 +339,14 @@ mod tests {
     use crate::io::states::{Precision, COLUMNS};
 
     fn raw(name: &str, command: &[&str], (profile, variant, float): (&str, &str, &str)) -> Raw {
-        Raw { name: name.into(), command: command.iter().map(|c| c.to_string()).collect(), profile: profile.into(), variant: variant.into(), float: float.into(), timeout_s: None }
+        Raw {
+            name: name.into(),
+            command: command.iter().map(|c| c.to_string()).collect(),
+            profile: profile.into(),
+            variant: variant.into(),
+            float: float.into(),
+            timeout_s: None,
+        }
     }
 
     /// Each field of a declaration is read as documented (`old` for `original` too, the
@@ -262,22 +354,54 @@ mod tests {
     #[test]
     fn declarations_are_read_field_by_field() {
         let path = Path::new("dir/implementations.toml");
-        let d = declaration(raw("my.port-1_x", &["./run", "{mission}"], ("clean", "old", "single")), path).unwrap();
-        assert_eq!((d.profile, d.variant, d.class, d.gain_names), (Profile::Clean, Variant::Original, ToleranceClass::Single, crate::io::gains::LISP_GAINS));
-        assert_eq!((d.name.as_str(), d.command.len(), d.declared_in.as_path()), ("my.port-1_x", 2, path));
+        let d = declaration(
+            raw("my.port-1_x", &["./run", "{mission}"], ("clean", "old", "single")),
+            path,
+        )
+        .unwrap();
+        assert_eq!(
+            (d.profile, d.variant, d.class, d.gain_names),
+            (
+                Profile::Clean,
+                Variant::Original,
+                ToleranceClass::Single,
+                crate::io::gains::LISP_GAINS
+            )
+        );
+        assert_eq!(
+            (d.name.as_str(), d.command.len(), d.declared_in.as_path()),
+            ("my.port-1_x", 2, path)
+        );
         let c = declaration(raw("c", &["x"], ("cpp", "new", "double")), path).unwrap();
-        assert_eq!((c.profile, c.variant, c.class, c.gain_names), (Profile::Cpp, Variant::New, ToleranceClass::Double, crate::io::gains::CPP_GAINS));
-        let l = declaration(raw("l", &["x"], ("lisp", "original", "double-with-float-matrices")), path).unwrap();
-        assert_eq!((l.profile, l.variant, l.class), (Profile::Lisp, Variant::Original, ToleranceClass::DoubleWithFloatMatrices));
+        assert_eq!(
+            (c.profile, c.variant, c.class, c.gain_names),
+            (Profile::Cpp, Variant::New, ToleranceClass::Double, crate::io::gains::CPP_GAINS)
+        );
+        let l =
+            declaration(raw("l", &["x"], ("lisp", "original", "double-with-float-matrices")), path)
+                .unwrap();
+        assert_eq!(
+            (l.profile, l.variant, l.class),
+            (Profile::Lisp, Variant::Original, ToleranceClass::DoubleWithFloatMatrices)
+        );
         let ok = ("lisp", "new", "single");
         for (bad, expected) in [
             (raw("", &["x"], ok), "name: expected letters, digits, `-`, `_` or `.`"),
             (raw("a b", &["x"], ok), "name: expected letters, digits, `-`, `_` or `.`"),
             (raw("a", &[], ok), "command: expected the program and its arguments, found nothing"),
             (raw("a", &[""], ok), "command: expected the program and its arguments, found nothing"),
-            (raw("a", &["x"], ("fortran", "new", "single")), "profile: expected lisp, cpp or clean, found `fortran`"),
-            (raw("a", &["x"], ("lisp", "newer", "single")), "variant: expected new or original, found `newer`"),
-            (raw("a", &["x"], ("lisp", "new", "half")), "float: expected single, double or double-with-float-matrices, found `half`"),
+            (
+                raw("a", &["x"], ("fortran", "new", "single")),
+                "profile: expected lisp, cpp or clean, found `fortran`",
+            ),
+            (
+                raw("a", &["x"], ("lisp", "newer", "single")),
+                "variant: expected new or original, found `newer`",
+            ),
+            (
+                raw("a", &["x"], ("lisp", "new", "half")),
+                "float: expected single, double or double-with-float-matrices, found `half`",
+            ),
         ] {
             assert_eq!(declaration(bad, path).unwrap_err().to_string(), expected);
         }
@@ -289,20 +413,30 @@ mod tests {
     fn a_declaration_file_names_its_errors() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("implementations.toml");
-        let one = |name: &str| format!("[[implementation]]\nname = \"{name}\"\ncommand = [\"x\"]\nprofile = \"lisp\"\nvariant = \"new\"\nfloat = \"single\"\n");
+        let one = |name: &str| {
+            format!("[[implementation]]\nname = \"{name}\"\ncommand = [\"x\"]\nprofile = \"lisp\"\nvariant = \"new\"\nfloat = \"single\"\n")
+        };
         let error = |text: &str| {
             std::fs::write(&path, text).unwrap();
             format!("{:#}", read_declarations(&path).unwrap_err())
         };
         let p = path.display();
-        assert!(error(&(one("a") + &one("a"))).starts_with(&format!("{p}: implementation 2 (`a`): declared twice")));
-        assert!(error(&(one("a") + &one("b").replace("\"lisp\"", "\"c\""))).starts_with(&format!("{p}: implementation 2 (`b`): profile: expected")));
-        assert!(error(&(one("a") + "\n[[implementation]]\nname = 3\n")).starts_with(&format!("{p}:9:")), "{}", error(&(one("a") + "\n[[implementation]]\nname = 3\n")));
+        assert!(error(&(one("a") + &one("a")))
+            .starts_with(&format!("{p}: implementation 2 (`a`): declared twice")));
+        assert!(error(&(one("a") + &one("b").replace("\"lisp\"", "\"c\"")))
+            .starts_with(&format!("{p}: implementation 2 (`b`): profile: expected")));
+        assert!(
+            error(&(one("a") + "\n[[implementation]]\nname = 3\n")).starts_with(&format!("{p}:9:")),
+            "{}",
+            error(&(one("a") + "\n[[implementation]]\nname = 3\n"))
+        );
         assert!(error(&one("a").replace("float", "floats")).starts_with(&format!("{p}:6:")));
         std::fs::write(&path, one("a") + &one("b")).unwrap();
-        let names: Vec<String> = read_declarations(&path).unwrap().into_iter().map(|d| d.name).collect();
+        let names: Vec<String> =
+            read_declarations(&path).unwrap().into_iter().map(|d| d.name).collect();
         assert_eq!(names, ["a", "b"]);
-        assert!(format!("{:#}", read_declarations(&dir.path().join("none.toml")).unwrap_err()).starts_with("cannot read"));
+        assert!(format!("{:#}", read_declarations(&dir.path().join("none.toml")).unwrap_err())
+            .starts_with("cannot read"));
         assert_eq!(toml_line("a\nb\nc", Some(4..5)), ":3");
         assert_eq!(toml_line("a", None), "");
     }
@@ -312,22 +446,48 @@ mod tests {
     #[test]
     fn the_command_has_its_placeholders_replaced() {
         let dir = tempfile::tempdir().unwrap();
-        let declared = declaration(raw("a", &["{here}/run", "--in={mission}", "{gains}", "{out}{out}"], ("lisp", "new", "single")), &dir.path().join("implementations.toml")).unwrap();
+        let declared = declaration(
+            raw(
+                "a",
+                &["{here}/run", "--in={mission}", "{gains}", "{out}{out}"],
+                ("lisp", "new", "single"),
+            ),
+            &dir.path().join("implementations.toml"),
+        )
+        .unwrap();
         let outside = Outside(declared);
         let here = dir.path().canonicalize().unwrap();
-        let command = outside.command(Path::new("/s/mission.dat"), "k1=0.4", Path::new("/s/states.csv")).unwrap();
+        let command = outside
+            .command(Path::new("/s/mission.dat"), "k1=0.4", Path::new("/s/states.csv"))
+            .unwrap();
         assert_eq!(command.get_program(), here.join("run").as_os_str());
         let args: Vec<&std::ffi::OsStr> = command.get_args().collect();
         assert_eq!(args, ["--in=/s/mission.dat", "k1=0.4", "/s/states.csv/s/states.csv"]);
         let env: Vec<(&std::ffi::OsStr, Option<&std::ffi::OsStr>)> = command.get_envs().collect();
-        for (key, value) in [("SANS_MISSION", "/s/mission.dat"), ("SANS_GAINS", "k1=0.4"), ("SANS_OUT", "/s/states.csv")] {
-            assert!(env.contains(&(std::ffi::OsStr::new(key), Some(std::ffi::OsStr::new(value)))), "{key}");
+        for (key, value) in [
+            ("SANS_MISSION", "/s/mission.dat"),
+            ("SANS_GAINS", "k1=0.4"),
+            ("SANS_OUT", "/s/states.csv"),
+        ] {
+            assert!(
+                env.contains(&(std::ffi::OsStr::new(key), Some(std::ffi::OsStr::new(value)))),
+                "{key}"
+            );
         }
         assert_eq!(outside.id(), "exec:a");
         let dynamic: &dyn Implementation = &outside;
-        assert_eq!((dynamic.id(), dynamic.gain_names()), ("exec:a".to_string(), crate::io::gains::LISP_GAINS));
+        assert_eq!(
+            (dynamic.id(), dynamic.gain_names()),
+            ("exec:a".to_string(), crate::io::gains::LISP_GAINS)
+        );
         // Declared in the current folder (a bare file name): `{here}` is that folder.
-        let bare = Outside(declaration(raw("b", &["x"], ("lisp", "new", "single")), Path::new("implementations.toml")).unwrap());
+        let bare = Outside(
+            declaration(
+                raw("b", &["x"], ("lisp", "new", "single")),
+                Path::new("implementations.toml"),
+            )
+            .unwrap(),
+        );
         assert_eq!(bare.here().unwrap(), std::env::current_dir().unwrap().canonicalize().unwrap());
         assert_eq!(tail(b"1\n2\n3\n4\n5\n6\n7\n"), "3\n  4\n  5\n  6\n  7");
         assert_eq!(tail(b"only"), "only");
@@ -341,11 +501,25 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let declared_in = dir.path().join("implementations.toml");
         let states = format!("{},step\n0.5{},I\n", COLUMNS.join(","), ",0.25".repeat(14));
-        let program = |script: &str| Outside(declaration(raw("sh", &["sh", "-c", script, "sh", &states], ("cpp", "new", "double")), &declared_in).unwrap());
+        let program = |script: &str| {
+            Outside(
+                declaration(
+                    raw("sh", &["sh", "-c", script, "sh", &states], ("cpp", "new", "double")),
+                    &declared_in,
+                )
+                .unwrap(),
+            )
+        };
         let mission = Mission {
             records: vec![
                 crate::io::mission::MissionRecord::from_wide([0.0; 16]),
-                crate::io::mission::MissionRecord::from_wide(std::array::from_fn(|k| if k == crate::io::mission::field::GPS_FIX { 1.0 } else { 0.1 * k as f64 })),
+                crate::io::mission::MissionRecord::from_wide(std::array::from_fn(|k| {
+                    if k == crate::io::mission::field::GPS_FIX {
+                        1.0
+                    } else {
+                        0.1 * k as f64
+                    }
+                })),
             ],
         };
         // The program is given the mission as `traject.dat` text, `{here}` the declaration's folder.
@@ -357,15 +531,32 @@ mod tests {
             program("cmp -s \"$SANS_MISSION\" {here}/expected.dat || exit 9; printf '%s' \"$1\" > \"$SANS_OUT\"; echo said; echo warned >&2").run(&mission, &none, RunOptions::default()).unwrap();
         assert_eq!(run.states.precision, Precision::Double);
         assert_eq!((run.states.rows.len(), run.states.rows[0].values[1]), (1, Some(0.25)));
-        assert_eq!((run.artifacts.console_out, run.artifacts.console_err), (b"said\n".to_vec(), b"warned\n".to_vec()));
-        let failed = program("echo broke >&2; exit 3").run(&mission, &none, RunOptions::default()).unwrap_err().to_string();
-        assert!(failed.starts_with("exec:sh: `sh -c echo broke >&2; exit 3 sh") && failed.contains("failed (exit status: 3); its error output ends:\n  broke"), "{failed}");
-        let silent = program("true").run(&mission, &none, RunOptions::default()).unwrap_err().to_string();
+        assert_eq!(
+            (run.artifacts.console_out, run.artifacts.console_err),
+            (b"said\n".to_vec(), b"warned\n".to_vec())
+        );
+        let failed = program("echo broke >&2; exit 3")
+            .run(&mission, &none, RunOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            failed.starts_with("exec:sh: `sh -c echo broke >&2; exit 3 sh")
+                && failed.contains("failed (exit status: 3); its error output ends:\n  broke"),
+            "{failed}"
+        );
+        let silent =
+            program("true").run(&mission, &none, RunOptions::default()).unwrap_err().to_string();
         assert!(silent.contains("exited 0 but wrote no state CSV to {out}"), "{silent}");
         let gains = GainOverrides::parse("kb=0.1").unwrap();
-        assert!(program("true").run(&mission, &gains, RunOptions::default()).is_err(), "the C++ profile takes no kb");
-        let inexact = Mission { records: vec![crate::io::mission::MissionRecord { wide: [0.1; 16], single: [0.2; 16] }] };
-        let refused = program("true").run(&inexact, &none, RunOptions::default()).unwrap_err().to_string();
+        assert!(
+            program("true").run(&mission, &gains, RunOptions::default()).is_err(),
+            "the C++ profile takes no kb"
+        );
+        let inexact = Mission {
+            records: vec![crate::io::mission::MissionRecord { wide: [0.1; 16], single: [0.2; 16] }],
+        };
+        let refused =
+            program("true").run(&inexact, &none, RunOptions::default()).unwrap_err().to_string();
         assert!(refused.starts_with("record 1 of the mission has no decimal text"), "{refused}");
     }
 }

@@ -39,7 +39,10 @@ pub enum Perturbation {
 
 /// The reference's measurement of a mission record; `field` reads field i in the float type
 /// wanted (`record.single[i]` or `record.wide[i]`).
-pub fn measurement<T: RealField + Copy>(record: &MissionRecord, field: impl Fn(usize) -> T) -> reference::Measurement<T> {
+pub fn measurement<T: RealField + Copy>(
+    record: &MissionRecord,
+    field: impl Fn(usize) -> T,
+) -> reference::Measurement<T> {
     reference::Measurement {
         time: field(0),
         specific_force: Vector3::new(field(1), field(2), field(3)),
@@ -58,13 +61,25 @@ pub fn measurements(mission: &Mission) -> Vec<reference::Measurement<f64>> {
 impl Reference {
     /// The profile as docs/DESIGN.md defines it: LISP in `f32`, the others in `f64`.
     pub fn new(variant: reference::Variant, profile: reference::Profile) -> Self {
-        let precision = if profile == reference::Profile::Lisp { Precision::Single } else { Precision::Double };
-        Reference { fault: None, perturbation: None, variant, profile, semantics: reference::Semantics::of(profile), precision, factors: reference::Factors::Exact }
+        let precision =
+            if profile == reference::Profile::Lisp { Precision::Single } else { Precision::Double };
+        Reference {
+            fault: None,
+            perturbation: None,
+            variant,
+            profile,
+            semantics: reference::Semantics::of(profile),
+            precision,
+            factors: reference::Factors::Exact,
+        }
     }
 
     /// The filter with the gains given (each missing one the profile's default) and the
     /// initial current.
-    fn filter<T: RealField + Copy>(&self, parse: impl Fn(&str) -> Option<T>) -> reference::Filter<T> {
+    fn filter<T: RealField + Copy>(
+        &self,
+        parse: impl Fn(&str) -> Option<T>,
+    ) -> reference::Filter<T> {
         let defaults = reference::Gains::<T>::defaults(self.profile);
         let gains = reference::Gains {
             k1: parse("k1").unwrap_or(defaults.k1),
@@ -76,11 +91,19 @@ impl Reference {
         let mut filter = reference::Filter::new(gains, self.variant, self.semantics);
         filter.fault = self.fault;
         filter.factors = self.factors;
-        filter.state.current = Vector2::new(parse("current_north").unwrap_or(T::zero()), parse("current_east").unwrap_or(T::zero()));
+        filter.state.current = Vector2::new(
+            parse("current_north").unwrap_or(T::zero()),
+            parse("current_east").unwrap_or(T::zero()),
+        );
         filter
     }
 
-    fn run_in<T: RealField + Copy>(&self, mission: &Mission, read: impl Fn(&MissionRecord, usize) -> T, parse: impl Fn(&str) -> Option<T>) -> Run {
+    fn run_in<T: RealField + Copy>(
+        &self,
+        mission: &Mission,
+        read: impl Fn(&MissionRecord, usize) -> T,
+        parse: impl Fn(&str) -> Option<T>,
+    ) -> Run {
         let mut filter = self.filter(parse);
         let mut rows = Vec::with_capacity(mission.records.len());
         let mut failure = None;
@@ -89,7 +112,10 @@ impl Reference {
         for (index, record) in mission.records.iter().enumerate() {
             let m = measurement(record, |i| read(record, i));
             if self.perturb(&mut filter, k3, index, record) {
-                let mut row = rows.last().copied().unwrap_or(StateRow { values: [None; 15], step: StepKind::Integrated });
+                let mut row = rows
+                    .last()
+                    .copied()
+                    .unwrap_or(StateRow { values: [None; 15], step: StepKind::Integrated });
                 row.values[column::TIME] = Some(to_f64(m.time));
                 rows.push(row);
                 continue;
@@ -102,22 +128,44 @@ impl Reference {
                     rows.push(state_row(&filter.state, m.time, step));
                 }
                 Err(e) => {
-                    failure = Some(Failure { index, time: record.time(), message: failure_message(e) });
+                    failure =
+                        Some(Failure { index, time: record.time(), message: failure_message(e) });
                     break;
                 }
             }
         }
-        let events = if skipped.is_empty() { vec![] } else { vec![Event::InclinationError { indices: skipped }] };
-        Run { states: StateTrajectory { precision: self.precision, rows }, events, failure, artifacts: Artifacts::default() }
+        let events = if skipped.is_empty() {
+            vec![]
+        } else {
+            vec![Event::InclinationError { indices: skipped }]
+        };
+        Run {
+            states: StateTrajectory { precision: self.precision, rows },
+            events,
+            failure,
+            artifacts: Artifacts::default(),
+        }
     }
 
     /// Applies the perturbation before record `index`; `true` if the record is to be dropped.
-    fn perturb<T: RealField + Copy>(&self, filter: &mut reference::Filter<T>, k3: T, index: usize, record: &MissionRecord) -> bool {
+    fn perturb<T: RealField + Copy>(
+        &self,
+        filter: &mut reference::Filter<T>,
+        k3: T,
+        index: usize,
+        record: &MissionRecord,
+    ) -> bool {
         let number = |x: f64| nalgebra::convert::<f64, T>(x);
         match self.perturbation {
-            Some(Perturbation::CurrentOffset { from, north }) if index == from => filter.state.current.x += number(north),
+            Some(Perturbation::CurrentOffset { from, north }) if index == from => {
+                filter.state.current.x += number(north)
+            }
             Some(Perturbation::K3Scaled { factor, depth }) => {
-                filter.gains.k3 = if record.wide[crate::io::mission::field::DEPTH] >= depth { k3 * number(factor) } else { k3 };
+                filter.gains.k3 = if record.wide[crate::io::mission::field::DEPTH] >= depth {
+                    k3 * number(factor)
+                } else {
+                    k3
+                };
             }
             Some(Perturbation::SampleDropped { index: dropped }) => return index == dropped,
             _ => {}
@@ -139,10 +187,17 @@ impl Implementation for Reference {
         crate::io::gains::LISP_GAINS
     }
 
-    fn run(&self, mission: &Mission, gains: &GainOverrides, _options: RunOptions) -> anyhow::Result<Run> {
+    fn run(
+        &self,
+        mission: &Mission,
+        gains: &GainOverrides,
+        _options: RunOptions,
+    ) -> anyhow::Result<Run> {
         gains.check_known(&self.id(), self.gain_names())?;
         Ok(match self.precision {
-            Precision::Single => self.run_in::<f32>(mission, |r, i| r.single[i], |n| gains.single(n)),
+            Precision::Single => {
+                self.run_in::<f32>(mission, |r, i| r.single[i], |n| gains.single(n))
+            }
             Precision::Double => self.run_in::<f64>(mission, |r, i| r.wide[i], |n| gains.wide(n)),
         })
     }
@@ -169,8 +224,12 @@ fn state_row<T: RealField + Copy>(s: &reference::State<T>, time: T, step: StepKi
 
 fn failure_message<T: RealField + Copy>(error: reference::StepError<T>) -> String {
     match error {
-        reference::StepError::TiltOutOfRange { argument } => format!("accelerometer tilt argument {} is beyond ±1", to_f64(argument)),
-        reference::StepError::FixIntervalZero => "two GPS fixes with no time between them".to_string(),
+        reference::StepError::TiltOutOfRange { argument } => {
+            format!("accelerometer tilt argument {} is beyond ±1", to_f64(argument))
+        }
+        reference::StepError::FixIntervalZero => {
+            "two GPS fixes with no time between them".to_string()
+        }
     }
 }
 /// `ref-new:lisp` and the like: the reference's ids are composed from variant and profile.

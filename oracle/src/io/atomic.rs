@@ -49,18 +49,33 @@ impl Staged {
     }
 
     /// Writes the future content of `path` through `write`.
-    pub fn add(&mut self, path: &Path, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> anyhow::Result<()> {
+    pub fn add(
+        &mut self,
+        path: &Path,
+        write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+    ) -> anyhow::Result<()> {
         let in_place = is_special(path);
         let target = if in_place { path.to_path_buf() } else { resolve_symlink(path) };
-        anyhow::ensure!(in_place || !self.files.iter().any(|f| f.target == target), "{} is named twice as an output", path.display());
-        anyhow::ensure!(!target.is_dir(), "{} is a folder: expected a file to write", path.display());
+        anyhow::ensure!(
+            in_place || !self.files.iter().any(|f| f.target == target),
+            "{} is named twice as an output",
+            path.display()
+        );
+        anyhow::ensure!(
+            !target.is_dir(),
+            "{} is a folder: expected a file to write",
+            path.display()
+        );
         let dir = match target.parent() {
             _ if in_place => std::env::temp_dir(),
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
             _ => PathBuf::from("."),
         };
         remove_stale_temporaries(&dir);
-        let temp = tempfile::Builder::new().prefix(TEMP_PREFIX).tempfile_in(&dir).with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
+        let temp = tempfile::Builder::new()
+            .prefix(TEMP_PREFIX)
+            .tempfile_in(&dir)
+            .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
         let registered = crate::io::cleanup::path(temp.path());
         {
             let mut out = BufWriter::new(WrittenBack::new(temp.as_file()));
@@ -84,7 +99,8 @@ impl Staged {
     /// Writes the outputs that are written in place (devices, FIFOs), then renames every
     /// other staged file over its target.
     pub fn commit(self) -> anyhow::Result<()> {
-        let (special, files): (Vec<StagedFile>, Vec<StagedFile>) = self.files.into_iter().partition(|f| f.in_place);
+        let (special, files): (Vec<StagedFile>, Vec<StagedFile>) =
+            self.files.into_iter().partition(|f| f.in_place);
         for f in special {
             let copy = || -> io::Result<()> {
                 let mut from = std::fs::File::open(f.temp.path())?;
@@ -95,7 +111,9 @@ impl Staged {
             copy().with_context(|| format!("cannot write {}", f.target.display()))?;
         }
         for f in files {
-            f.temp.persist(&f.target).with_context(|| format!("cannot rename the output to {}", f.target.display()))?;
+            f.temp
+                .persist(&f.target)
+                .with_context(|| format!("cannot rename the output to {}", f.target.display()))?;
         }
         Ok(())
     }
@@ -145,7 +163,12 @@ impl Write for WrittenBack<'_> {
 #[cfg(any(target_os = "linux", target_os = "android", target_os = "freebsd"))]
 fn advise_written_back(file: &std::fs::File, offset: u64, length: u64) {
     // Advice: a file system that takes none writes as before.
-    let _ = rustix::fs::fadvise(file, offset, std::num::NonZeroU64::new(length), rustix::fs::Advice::DontNeed);
+    let _ = rustix::fs::fadvise(
+        file,
+        offset,
+        std::num::NonZeroU64::new(length),
+        rustix::fs::Advice::DontNeed,
+    );
 }
 
 #[cfg(not(any(target_os = "linux", target_os = "android", target_os = "freebsd")))]
@@ -164,7 +187,9 @@ fn set_default_mode(_: &Path) {}
 /// A symlink's target (so that writing replaces the file it points to, not the link).
 fn resolve_symlink(path: &Path) -> PathBuf {
     match std::fs::symlink_metadata(path) {
-        Ok(m) if m.file_type().is_symlink() => std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf()),
+        Ok(m) if m.file_type().is_symlink() => {
+            std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf())
+        }
         _ => path.to_path_buf(),
     }
 }
@@ -180,7 +205,11 @@ fn remove_stale_temporaries(dir: &Path) {
 
 /// Removes the `.sans-tmp-*` entries in `dir` not modified for `min_age`, calling `removed`
 /// with each one's path; returns the bytes freed.
-fn remove_temporaries(dir: &Path, min_age: Duration, removed: &mut dyn FnMut(&Path)) -> io::Result<u64> {
+fn remove_temporaries(
+    dir: &Path,
+    min_age: Duration,
+    removed: &mut dyn FnMut(&Path),
+) -> io::Result<u64> {
     let mut freed = 0;
     for entry in std::fs::read_dir(dir)? {
         let entry = entry?;
@@ -226,11 +255,15 @@ pub fn clean(root: &Path, min_age: Duration, max_depth: usize) -> anyhow::Result
     let mut folders = vec![(root.to_path_buf(), 0)];
     while let Some((dir, depth)) = folders.pop() {
         let mut removed = |p: &Path| cleaned.removed.push(p.to_path_buf());
-        cleaned.bytes += remove_temporaries(&dir, min_age, &mut removed).with_context(|| format!("cannot clean {}", dir.display()))?;
+        cleaned.bytes += remove_temporaries(&dir, min_age, &mut removed)
+            .with_context(|| format!("cannot clean {}", dir.display()))?;
         if depth == max_depth {
             continue;
         }
-        for entry in std::fs::read_dir(&dir).with_context(|| format!("cannot read {}", dir.display()))?.flatten() {
+        for entry in std::fs::read_dir(&dir)
+            .with_context(|| format!("cannot read {}", dir.display()))?
+            .flatten()
+        {
             if entry.file_type().is_ok_and(|t| t.is_dir()) && entry.file_name() != ".git" {
                 folders.push((entry.path(), depth + 1));
             }
@@ -241,7 +274,10 @@ pub fn clean(root: &Path, min_age: Duration, max_depth: usize) -> anyhow::Result
 }
 
 /// Writes `path` through `write`; on any error the target is left as it was.
-pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> anyhow::Result<()> {
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> anyhow::Result<()> {
     let mut staged = Staged::new();
     staged.add(path, write)?;
     staged.commit()
@@ -276,23 +312,35 @@ fn marker_text(command: &str) -> String {
 pub fn check_folder_target(flag: &str, target: &Path, replaces: Replaces) -> anyhow::Result<()> {
     let shown = target.display();
     anyhow::ensure!(target.file_name().is_some(), "{flag} {shown}: refusing to replace the current folder or one above it; expected a new or empty folder's name");
-    if let (Ok(here), Ok(t)) = (std::env::current_dir().and_then(|d| d.canonicalize()), target.canonicalize()) {
-        anyhow::ensure!(!here.starts_with(&t), "{flag} {shown} is the current folder or one above it: refusing to replace it");
+    if let (Ok(here), Ok(t)) =
+        (std::env::current_dir().and_then(|d| d.canonicalize()), target.canonicalize())
+    {
+        anyhow::ensure!(
+            !here.starts_with(&t),
+            "{flag} {shown} is the current folder or one above it: refusing to replace it"
+        );
     }
     let Ok(meta) = std::fs::symlink_metadata(target) else { return Ok(()) };
-    anyhow::ensure!(meta.is_dir(), "{flag} {shown} exists and is not a folder: refusing to replace it with one");
-    let mut entries = std::fs::read_dir(target).with_context(|| format!("{flag}: cannot read {shown}"))?;
+    anyhow::ensure!(
+        meta.is_dir(),
+        "{flag} {shown} exists and is not a folder: refusing to replace it with one"
+    );
+    let mut entries =
+        std::fs::read_dir(target).with_context(|| format!("{flag}: cannot read {shown}"))?;
     if entries.next().is_none() {
         return Ok(());
     }
     match replaces {
         Replaces::Made(command) => {
-            let made = std::fs::read_to_string(target.join(MARKER)).is_ok_and(|t| t == marker_text(command)) || made_before_markers(target, command);
+            let made = std::fs::read_to_string(target.join(MARKER))
+                .is_ok_and(|t| t == marker_text(command))
+                || made_before_markers(target, command);
             anyhow::ensure!(made, "{flag} {shown} holds files `sans {command}` did not write (no {MARKER} of its own): refusing to replace them; name a new or empty folder");
         }
         Replaces::Fixture { force } => {
             let manifest = target.join("fixture.toml");
-            let imported = crate::io::manifest::Manifest::read(&manifest).is_ok_and(|m| m.mapping.is_some());
+            let imported =
+                crate::io::manifest::Manifest::read(&manifest).is_ok_and(|m| m.mapping.is_some());
             anyhow::ensure!(imported, "{shown} exists and is not a fixture `sans fixture add` made (no fixture.toml with a mapping): refusing to replace it");
             anyhow::ensure!(force, "{shown} already exists; pass --force to overwrite it");
         }
@@ -315,7 +363,9 @@ fn made_before_markers(folder: &Path, command: &str) -> bool {
             let path = e.path();
             match e.file_type() {
                 Ok(t) if t.is_dir() => only_report_files(&path),
-                Ok(t) if t.is_file() => path.extension().is_some_and(|x| ["svg", "html", "json", "txt", "md"].contains(&x.to_string_lossy().as_ref())),
+                Ok(t) if t.is_file() => path.extension().is_some_and(|x| {
+                    ["svg", "html", "json", "txt", "md"].contains(&x.to_string_lossy().as_ref())
+                }),
                 _ => false,
             }
         })
@@ -335,10 +385,15 @@ pub struct StagedDir {
 impl StagedDir {
     pub fn new(target: &Path, replaces: Replaces) -> anyhow::Result<StagedDir> {
         check_folder_target("the output folder", target, replaces)?;
-        let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
+        let parent =
+            target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("cannot create {}", parent.display()))?;
         remove_stale_temporaries(parent);
-        let staging = tempfile::Builder::new().prefix(TEMP_PREFIX).tempdir_in(parent).with_context(|| format!("cannot write in {}", parent.display()))?;
+        let staging = tempfile::Builder::new()
+            .prefix(TEMP_PREFIX)
+            .tempdir_in(parent)
+            .with_context(|| format!("cannot write in {}", parent.display()))?;
         let registered = crate::io::cleanup::path(staging.path());
         set_default_dir_mode(staging.path());
         if let Replaces::Made(command) = replaces {
@@ -354,7 +409,12 @@ impl StagedDir {
 
     /// Replaces the target folder (if any) with the staged one.
     pub fn commit(self) -> anyhow::Result<()> {
-        let parent = self.target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
+        let parent = self
+            .target
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."))
+            .to_path_buf();
         let staged = self.staging.keep();
         let swap = || -> anyhow::Result<()> {
             if self.target.exists() {
@@ -373,7 +433,8 @@ impl StagedDir {
             }
             Ok(())
         };
-        let swapped = swap().with_context(|| format!("cannot move the new folder into {}", self.target.display()));
+        let swapped = swap()
+            .with_context(|| format!("cannot move the new folder into {}", self.target.display()));
         if swapped.is_err() {
             let _ = std::fs::remove_dir_all(&staged);
         }
@@ -442,7 +503,11 @@ mod tests {
         staged.add_bytes(&a, b"new a").unwrap();
         assert!(staged.add(&b, |_| Err(io::Error::other("boom"))).is_err());
         drop(staged);
-        assert_eq!(std::fs::read_to_string(&a).unwrap(), "old a", "the first output is not replaced when the second fails");
+        assert_eq!(
+            std::fs::read_to_string(&a).unwrap(),
+            "old a",
+            "the first output is not replaced when the second fails"
+        );
         assert!(!b.exists());
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary left behind");
     }
@@ -458,7 +523,10 @@ mod tests {
         let link = dir.path().join("link.csv");
         std::os::unix::fs::symlink(&target, &link).unwrap();
         write_bytes(&link, b"new").unwrap();
-        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "the link stays a link");
+        assert!(
+            std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(),
+            "the link stays a link"
+        );
         assert_eq!(std::fs::read_to_string(&target).unwrap(), "new");
         assert_eq!(std::fs::metadata(&target).unwrap().permissions().mode() & 0o777, 0o640);
         let fresh = dir.path().join("fresh.csv");
@@ -474,7 +542,11 @@ mod tests {
     #[test]
     fn the_next_write_removes_a_killed_runs_temporaries_older_than_an_hour_only() {
         let dir = tempfile::tempdir().unwrap();
-        let (old, young, other) = (dir.path().join(".sans-tmp-old"), dir.path().join(".sans-tmp-young"), dir.path().join("old-but-mine"));
+        let (old, young, other) = (
+            dir.path().join(".sans-tmp-old"),
+            dir.path().join(".sans-tmp-young"),
+            dir.path().join("old-but-mine"),
+        );
         for p in [&old, &young, &other] {
             std::fs::write(p, "leftover").unwrap();
         }
@@ -507,13 +579,20 @@ mod tests {
         age(&file, 10);
         age(&folder, 120);
         let young = clean(root.path(), Duration::from_secs(60), 8).unwrap();
-        assert_eq!(young.removed, vec![folder.clone()], "the 10-s-old file is younger than the minimum age");
+        assert_eq!(
+            young.removed,
+            vec![folder.clone()],
+            "the 10-s-old file is younger than the minimum age"
+        );
         assert_eq!(young.bytes, 3);
         let shallow = clean(root.path(), Duration::ZERO, 2).unwrap();
         assert_eq!(shallow, Cleaned::default(), "three levels down is beyond a depth of 2");
         let all = clean(root.path(), Duration::ZERO, 3).unwrap();
         assert_eq!((all.removed, all.bytes), (vec![file], 5));
-        assert!(root.path().join("keep.csv").exists() && root.path().join(".git/.sans-tmp-kept").exists());
+        assert!(
+            root.path().join("keep.csv").exists()
+                && root.path().join(".git/.sans-tmp-kept").exists()
+        );
     }
 
     #[test]
@@ -525,9 +604,15 @@ mod tests {
             std::fs::write(report.join(f), "x").unwrap();
         }
         assert!(check_folder_target("--report", &report, Replaces::Made("check")).is_ok());
-        assert!(check_folder_target("--out", &report, Replaces::Made("reproduce")).is_err(), "not reproduce's");
+        assert!(
+            check_folder_target("--out", &report, Replaces::Made("reproduce")).is_err(),
+            "not reproduce's"
+        );
         std::fs::write(report.join("plots/thesis.tex"), "x").unwrap();
-        assert!(check_folder_target("--report", &report, Replaces::Made("check")).is_err(), "a file a report never holds");
+        assert!(
+            check_folder_target("--report", &report, Replaces::Made("check")).is_err(),
+            "a file a report never holds"
+        );
     }
 
     #[test]
@@ -540,12 +625,20 @@ mod tests {
         let failed = StagedDir::new(&report, Replaces::Made("check")).unwrap();
         std::fs::write(failed.path().join("check.txt"), "half").unwrap();
         drop(failed);
-        assert_eq!(std::fs::read_to_string(report.join("stale.svg")).unwrap(), "old plot", "a failed run leaves the old report");
+        assert_eq!(
+            std::fs::read_to_string(report.join("stale.svg")).unwrap(),
+            "old plot",
+            "a failed run leaves the old report"
+        );
         let staged = StagedDir::new(&report, Replaces::Made("check")).unwrap();
         std::fs::write(staged.path().join("check.txt"), "new").unwrap();
         staged.commit().unwrap();
         assert!(!report.join("stale.svg").exists(), "no stale files");
         assert_eq!(std::fs::read_to_string(report.join("check.txt")).unwrap(), "new");
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "nothing else left beside it");
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "nothing else left beside it"
+        );
     }
 }

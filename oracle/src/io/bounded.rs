@@ -28,7 +28,11 @@ pub fn read(path: &Path, limit: u64) -> anyhow::Result<Vec<u8>> {
     let file = std::fs::File::open(path).with_context(|| format!("cannot read {p}"))?;
     let size = file.metadata().ok().filter(|m| m.is_file()).map(|m| m.len());
     if let Some(size) = size {
-        anyhow::ensure!(size <= limit, "{p}: {size} bytes, more than the {} such a file may hold: expected another file", shown(limit));
+        anyhow::ensure!(
+            size <= limit,
+            "{p}: {size} bytes, more than the {} such a file may hold: expected another file",
+            shown(limit)
+        );
     }
     let mut bytes = Vec::with_capacity(size.unwrap_or(0) as usize);
     let mut chunk = vec![0u8; 1 << 16];
@@ -42,7 +46,11 @@ pub fn read(path: &Path, limit: u64) -> anyhow::Result<Vec<u8>> {
             anyhow::bail!("{p}: byte {} is NUL: expected a text file", bytes.len() + k + 1);
         }
         bytes.extend_from_slice(&chunk[..n]);
-        anyhow::ensure!(bytes.len() as u64 <= limit, "{p}: more than the {} such a file may hold: expected another file", shown(limit));
+        anyhow::ensure!(
+            bytes.len() as u64 <= limit,
+            "{p}: more than the {} such a file may hold: expected another file",
+            shown(limit)
+        );
     }
     Ok(bytes)
 }
@@ -53,7 +61,11 @@ pub fn read_to_string(path: &Path, limit: u64) -> anyhow::Result<String> {
     String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
         let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
-        anyhow::anyhow!("{}:{line}: not UTF-8 text (byte {}): expected a text file", path.display(), at + 1)
+        anyhow::anyhow!(
+            "{}:{line}: not UTF-8 text (byte {}): expected a text file",
+            path.display(),
+            at + 1
+        )
     })
 }
 
@@ -70,10 +82,19 @@ mod tests {
         let e = read(&path, 7).unwrap_err().to_string();
         assert!(e.contains("t.csv: 8 bytes, more than the 7 bytes such a file may hold"), "{e}");
         std::fs::write(&path, b"a,b\n1,\0\n").unwrap();
-        assert!(read(&path, SMALL).unwrap_err().to_string().ends_with("t.csv: byte 7 is NUL: expected a text file"));
+        assert!(read(&path, SMALL)
+            .unwrap_err()
+            .to_string()
+            .ends_with("t.csv: byte 7 is NUL: expected a text file"));
         std::fs::write(&path, b"a\nb\xff\n").unwrap();
-        assert!(read_to_string(&path, SMALL).unwrap_err().to_string().ends_with("t.csv:2: not UTF-8 text (byte 4): expected a text file"));
-        assert!(read(&dir.path().join("none"), SMALL).unwrap_err().to_string().starts_with("cannot read"));
+        assert!(read_to_string(&path, SMALL)
+            .unwrap_err()
+            .to_string()
+            .ends_with("t.csv:2: not UTF-8 text (byte 4): expected a text file"));
+        assert!(read(&dir.path().join("none"), SMALL)
+            .unwrap_err()
+            .to_string()
+            .starts_with("cannot read"));
     }
 
     #[cfg(target_os = "linux")]

@@ -17,7 +17,8 @@ struct Registered {
     groups: Vec<(u64, u32)>,
 }
 
-static REGISTERED: Mutex<Registered> = Mutex::new(Registered { next: 0, paths: Vec::new(), groups: Vec::new() });
+static REGISTERED: Mutex<Registered> =
+    Mutex::new(Registered { next: 0, paths: Vec::new(), groups: Vec::new() });
 
 fn registered() -> std::sync::MutexGuard<'static, Registered> {
     // A panic elsewhere never makes the list unusable: it holds plain data.
@@ -50,7 +51,9 @@ pub fn path(path: &Path) -> Guard {
 /// on a signal. The spawn happens under the registry's lock, so a signal's clean-up either
 /// comes first (and exits before the program starts) or kills it: no program is started
 /// unregistered while the clean-up runs.
-pub fn spawn_in_group(command: &mut std::process::Command) -> std::io::Result<(std::process::Child, Guard)> {
+pub fn spawn_in_group(
+    command: &mut std::process::Command,
+) -> std::io::Result<(std::process::Child, Guard)> {
     #[cfg(unix)]
     std::os::unix::process::CommandExt::process_group(command, 0);
     let mut r = registered();
@@ -103,7 +106,9 @@ pub fn install() {
     #[cfg(unix)]
     {
         use signal_hook::consts::{SIGINT, SIGTERM};
-        let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else { return };
+        let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+            return;
+        };
         std::thread::spawn(move || {
             if let Some(signal) = signals.forever().next() {
                 // The list stays locked until the exit: nothing is registered or committed
@@ -135,13 +140,21 @@ mod tests {
     #[test]
     fn clean_up_removes_registered_files_and_folders_only() {
         let dir = tempfile::tempdir().unwrap();
-        let (file, folder, kept) = (dir.path().join(".sans-tmp-f"), dir.path().join(".sans-tmp-d"), dir.path().join("kept"));
+        let (file, folder, kept) = (
+            dir.path().join(".sans-tmp-f"),
+            dir.path().join(".sans-tmp-d"),
+            dir.path().join("kept"),
+        );
         std::fs::write(&file, "x").unwrap();
         std::fs::create_dir_all(folder.join("inner")).unwrap();
         std::fs::write(folder.join("inner/plot.svg"), "x").unwrap();
         std::fs::write(&kept, "x").unwrap();
         // Not the process's own list: other tests run beside this one.
-        clean_up(&Registered { next: 2, paths: vec![(0, file.clone()), (1, folder.clone())], groups: vec![] });
+        clean_up(&Registered {
+            next: 2,
+            paths: vec![(0, file.clone()), (1, folder.clone())],
+            groups: vec![],
+        });
         assert!(!file.exists() && !folder.exists() && kept.exists());
     }
 }

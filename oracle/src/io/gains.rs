@@ -42,7 +42,10 @@ impl GainOverrides {
             };
             let (name, value) = (name.trim(), value.trim());
             if !GAIN_NAMES.iter().any(|(n, _)| *n == name) {
-                bail!("--gains: unknown gain `{name}`; known: {}", GAIN_NAMES.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "));
+                bail!(
+                    "--gains: unknown gain `{name}`; known: {}",
+                    GAIN_NAMES.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+                );
             }
             let v: f64 = match value.parse() {
                 Ok(v) if f64::is_finite(v) => v,
@@ -67,7 +70,10 @@ impl GainOverrides {
     pub fn check_known(&self, implementation: &str, known: &[&str]) -> anyhow::Result<()> {
         for (name, _) in &self.entries {
             if !known.contains(&name.as_str()) {
-                bail!("--gains: {implementation} has no gain `{name}`; it has {}", known.join(", "));
+                bail!(
+                    "--gains: {implementation} has no gain `{name}`; it has {}",
+                    known.join(", ")
+                );
             }
         }
         Ok(())
@@ -112,6 +118,11 @@ mod tests {
         assert!(e("k1=-1").contains("out of range"));
         assert!(e("k1=21").contains("out of range"));
         assert!(e("k1=1,k1=2").contains("twice"));
-        assert!(GainOverrides::parse("kb=1").unwrap().check_known("cpp-new", &["k1"]).unwrap_err().to_string().contains("cpp-new has no gain `kb`"));
+        assert!(GainOverrides::parse("kb=1")
+            .unwrap()
+            .check_known("cpp-new", &["k1"])
+            .unwrap_err()
+            .to_string()
+            .contains("cpp-new has no gain `kb`"));
     }
 }

@@ -55,6 +55,30 @@ impl IoPlan {
         self.with(flag, path, Role::Output)
     }
 
+    pub fn input_folder(self, flag: &str, path: &Path) -> Self {
+        self.with(flag, path, Role::InputFolder)
+    }
+
+    pub fn output_folder(self, flag: &str, path: &Path, replaces: Replaces) -> Self {
+        self.with(flag, path, Role::OutputFolder(replaces))
+    }
+
+    /// An optional flag's input, when given.
+    pub fn input_if(self, flag: &str, path: &Option<PathBuf>) -> Self {
+        match path {
+            Some(path) => self.input(flag, path),
+            None => self,
+        }
+    }
+
+    /// An optional flag's output, when given.
+    pub fn output_if(self, flag: &str, path: &Option<PathBuf>) -> Self {
+        match path {
+            Some(path) => self.output(flag, path),
+            None => self,
+        }
+    }
+
     /// Every declared path's flag, once each, in declaration order.
     pub fn flags(&self) -> Vec<&str> {
         let mut flags: Vec<&str> = vec![];
@@ -69,9 +93,15 @@ impl IoPlan {
     /// Refuses the plan, naming the flags, if an output could destroy an input, another
     /// output or a folder it must not replace.
     pub fn check(&self) -> anyhow::Result<()> {
-        let inputs: Vec<&Declared> = self.declared.iter().filter(|d| matches!(d.role, Role::Input | Role::InputFolder)).collect();
+        let inputs: Vec<&Declared> = self
+            .declared
+            .iter()
+            .filter(|d| matches!(d.role, Role::Input | Role::InputFolder))
+            .collect();
         let mut outputs: Vec<&Declared> = vec![];
-        for out in self.declared.iter().filter(|d| matches!(d.role, Role::Output | Role::OutputFolder(_))) {
+        for out in
+            self.declared.iter().filter(|d| matches!(d.role, Role::Output | Role::OutputFolder(_)))
+        {
             if out.path.as_os_str() == "-" || atomic::is_special(&out.path) {
                 // Standard output, a device or a FIFO: written into, never replaced.
                 continue;
@@ -79,7 +109,12 @@ impl IoPlan {
             if let Role::OutputFolder(replaces) = out.role {
                 atomic::check_folder_target(&out.flag, &out.path, replaces)?;
             } else {
-                anyhow::ensure!(!out.path.is_dir(), "{} {} is a folder: expected a file to write", out.flag, out.path.display());
+                anyhow::ensure!(
+                    !out.path.is_dir(),
+                    "{} {} is a folder: expected a file to write",
+                    out.flag,
+                    out.path.display()
+                );
             }
             for input in &inputs {
                 refuse_overlap(out, input, "refusing to overwrite an input")?;
@@ -100,7 +135,10 @@ fn refuse_overlap(out: &Declared, other: &Declared, why: &str) -> anyhow::Result
         return Ok(());
     }
     let (o, p) = (identity(&out.path), identity(&other.path));
-    let (shown, other_shown) = (format!("{} {}", out.flag, out.path.display()), format!("{} {}", other.flag, other.path.display()));
+    let (shown, other_shown) = (
+        format!("{} {}", out.flag, out.path.display()),
+        format!("{} {}", other.flag, other.path.display()),
+    );
     anyhow::ensure!(o != p, "{shown} names the same file as {other_shown}: {why}");
     // Inside a folder that is read is allowed (a report beside the fixtures it checks: the
     // files read are declared one by one where they could be replaced); inside a folder that
@@ -109,7 +147,10 @@ fn refuse_overlap(out: &Declared, other: &Declared, why: &str) -> anyhow::Result
         anyhow::ensure!(!o.starts_with(&p), "{shown} lies inside {other_shown}: {why}");
     }
     if matches!(out.role, Role::OutputFolder(_)) {
-        anyhow::ensure!(!p.starts_with(&o), "{shown} holds {other_shown}, which it would replace: {why}");
+        anyhow::ensure!(
+            !p.starts_with(&o),
+            "{shown} holds {other_shown}, which it would replace: {why}"
+        );
     }
     Ok(())
 }
@@ -117,7 +158,11 @@ fn refuse_overlap(out: &Declared, other: &Declared, why: &str) -> anyhow::Result
 /// The file or folder a path names, for comparing: its longest existing ancestor resolved
 /// (symlinks followed), then the rest of it (`.` and `..` applied first, by name).
 pub fn identity(path: &Path) -> PathBuf {
-    let absolute = normalised(&if path.is_absolute() { path.to_path_buf() } else { std::env::current_dir().unwrap_or_default().join(path) });
+    let absolute = normalised(&if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        std::env::current_dir().unwrap_or_default().join(path)
+    });
     let mut known = absolute.clone();
     let mut rest = vec![];
     while std::fs::canonicalize(&known).is_err() {
@@ -163,12 +208,25 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let m = dir.path().join("m.dat");
         std::fs::write(&m, "x").unwrap();
-        let e = refused(IoPlan::new().input("--mission", &m).output("--out", &dir.path().join("./sub/../m.dat")));
-        assert!(e.contains("--out") && e.contains("--mission") && e.contains("refusing to overwrite an input"), "{e}");
+        let e = refused(
+            IoPlan::new()
+                .input("--mission", &m)
+                .output("--out", &dir.path().join("./sub/../m.dat")),
+        );
+        assert!(
+            e.contains("--out")
+                && e.contains("--mission")
+                && e.contains("refusing to overwrite an input"),
+            "{e}"
+        );
         let o = dir.path().join("o.csv");
-        assert!(refused(IoPlan::new().input("--mission", &m).output("--out", &o).output("--script", &o)).contains("each output needs its own file"));
+        assert!(refused(
+            IoPlan::new().input("--mission", &m).output("--out", &o).output("--script", &o)
+        )
+        .contains("each output needs its own file"));
         assert!(IoPlan::new().input("--mission", &m).output("--out", &o).check().is_ok());
-        assert!(refused(IoPlan::new().output("--out", dir.path())).contains("is a folder: expected a file"));
+        assert!(refused(IoPlan::new().output("--out", dir.path()))
+            .contains("is a folder: expected a file"));
     }
 
     #[cfg(unix)]
@@ -179,7 +237,8 @@ mod tests {
         std::fs::write(&m, "x").unwrap();
         let link = dir.path().join("link.dat");
         std::os::unix::fs::symlink(&m, &link).unwrap();
-        assert!(refused(IoPlan::new().input("--mission", &m).output("--out", &link)).contains("refusing to overwrite an input"));
+        assert!(refused(IoPlan::new().input("--mission", &m).output("--out", &link))
+            .contains("refusing to overwrite an input"));
     }
 
     #[test]
@@ -188,13 +247,24 @@ mod tests {
         let fx = dir.path().join("fx");
         std::fs::create_dir(&fx).unwrap();
         let check = Role::OutputFolder(Replaces::Made("check"));
-        let e = refused(IoPlan::new().with("--fixtures", &fx, Role::InputFolder).with("--report", &fx, check));
+        let e = refused(
+            IoPlan::new().with("--fixtures", &fx, Role::InputFolder).with("--report", &fx, check),
+        );
         assert!(e.contains("names the same file as --fixtures"), "{e}");
         std::fs::write(dir.path().join(atomic::MARKER), "made by `sans check`: the next `sans check` that writes here replaces this folder as a whole\n").unwrap();
-        let e = refused(IoPlan::new().with("--fixtures", &fx, Role::InputFolder).with("--report", dir.path(), check));
+        let e = refused(IoPlan::new().with("--fixtures", &fx, Role::InputFolder).with(
+            "--report",
+            dir.path(),
+            check,
+        ));
         assert!(e.contains("holds --fixtures"), "{e}");
-        assert!(IoPlan::new().with("--fixtures", &fx, Role::InputFolder).with("--report", &fx.join("report"), check).check().is_ok());
-        let e = refused(IoPlan::new().with("--report", &fx, check).output("--out", &fx.join("a.csv")));
+        assert!(IoPlan::new()
+            .with("--fixtures", &fx, Role::InputFolder)
+            .with("--report", &fx.join("report"), check)
+            .check()
+            .is_ok());
+        let e =
+            refused(IoPlan::new().with("--report", &fx, check).output("--out", &fx.join("a.csv")));
         assert!(e.contains("lies inside --report"), "{e}");
     }
 
@@ -205,11 +275,19 @@ mod tests {
         std::fs::create_dir_all(source.parent().unwrap()).unwrap();
         std::fs::write(&source, "x").unwrap();
         let report = dir.path().join("work");
-        let e = refused(IoPlan::new().input("SOURCES", &source).with("--report", &report, Role::OutputFolder(Replaces::Made("check"))));
+        let e = refused(IoPlan::new().input("SOURCES", &source).with(
+            "--report",
+            &report,
+            Role::OutputFolder(Replaces::Made("check")),
+        ));
         // The folder holds a file sans did not write: refused for that first.
         assert!(e.contains("did not write"), "{e}");
         std::fs::write(report.join(atomic::MARKER), "made by `sans check`: the next `sans check` that writes here replaces this folder as a whole\n").unwrap();
-        let e = refused(IoPlan::new().input("SOURCES", &source).with("--report", &report, Role::OutputFolder(Replaces::Made("check"))));
+        let e = refused(IoPlan::new().input("SOURCES", &source).with(
+            "--report",
+            &report,
+            Role::OutputFolder(Replaces::Made("check")),
+        ));
         assert!(e.contains("holds SOURCES") && e.contains("refusing to overwrite an input"), "{e}");
     }
 
@@ -219,17 +297,37 @@ mod tests {
         let check = Role::OutputFolder(Replaces::Made("check"));
         let mywork = dir.path().join("mywork");
         std::fs::create_dir(&mywork).unwrap();
-        assert!(IoPlan::new().with("--report", &mywork, check).check().is_ok(), "an empty folder may be filled");
+        assert!(
+            IoPlan::new().with("--report", &mywork, check).check().is_ok(),
+            "an empty folder may be filled"
+        );
         std::fs::write(mywork.join("thesis.tex"), "x").unwrap();
-        assert!(refused(IoPlan::new().with("--report", &mywork, check)).contains("--report") && mywork.join("thesis.tex").exists());
+        assert!(
+            refused(IoPlan::new().with("--report", &mywork, check)).contains("--report")
+                && mywork.join("thesis.tex").exists()
+        );
         let notes = dir.path().join("notes.txt");
         std::fs::write(&notes, "x").unwrap();
-        assert!(refused(IoPlan::new().with("--out", &notes, Role::OutputFolder(Replaces::Made("reproduce")))).contains("is not a folder"));
-        assert!(refused(IoPlan::new().with("--out", Path::new("."), check)).contains("refusing to replace the current folder"));
-        let staged = atomic::StagedDir::new(&dir.path().join("report"), Replaces::Made("check")).unwrap();
+        assert!(refused(IoPlan::new().with(
+            "--out",
+            &notes,
+            Role::OutputFolder(Replaces::Made("reproduce"))
+        ))
+        .contains("is not a folder"));
+        assert!(refused(IoPlan::new().with("--out", Path::new("."), check))
+            .contains("refusing to replace the current folder"));
+        let staged =
+            atomic::StagedDir::new(&dir.path().join("report"), Replaces::Made("check")).unwrap();
         staged.commit().unwrap();
-        assert!(IoPlan::new().with("--report", &dir.path().join("report"), check).check().is_ok(), "made by check: replaced by check");
-        let e = refused(IoPlan::new().with("--out", &dir.path().join("report"), Role::OutputFolder(Replaces::Made("reproduce"))));
+        assert!(
+            IoPlan::new().with("--report", &dir.path().join("report"), check).check().is_ok(),
+            "made by check: replaced by check"
+        );
+        let e = refused(IoPlan::new().with(
+            "--out",
+            &dir.path().join("report"),
+            Role::OutputFolder(Replaces::Made("reproduce")),
+        ));
         assert!(e.contains("`sans reproduce` did not write"), "{e}");
     }
 
@@ -237,7 +335,13 @@ mod tests {
     #[test]
     fn devices_and_standard_output_are_never_compared_or_refused() {
         let null = Path::new("/dev/null");
-        assert!(IoPlan::new().input("--mission", null).output("--out", null).output("--script", null).output("--estimate", Path::new("-")).check().is_ok());
+        assert!(IoPlan::new()
+            .input("--mission", null)
+            .output("--out", null)
+            .output("--script", null)
+            .output("--estimate", Path::new("-"))
+            .check()
+            .is_ok());
     }
 
     #[test]

@@ -94,8 +94,13 @@ pub struct GainSet {
 impl GainSet {
     /// The set as `--gains` text (`k1=0,k3=0.1`).
     pub fn text(&self) -> String {
-        let given = [("k1", self.k1), ("k2", self.k2), ("k3", self.k3), ("k4", self.k4), ("kb", self.kb)];
-        given.iter().filter_map(|(n, v)| v.map(|v| format!("{n}={v:?}"))).collect::<Vec<_>>().join(",")
+        let given =
+            [("k1", self.k1), ("k2", self.k2), ("k3", self.k3), ("k4", self.k4), ("kb", self.kb)];
+        given
+            .iter()
+            .filter_map(|(n, v)| v.map(|v| format!("{n}={v:?}")))
+            .collect::<Vec<_>>()
+            .join(",")
     }
 
     /// The set's gains, validated as `--gains` is.
@@ -143,7 +148,8 @@ pub struct Noise {
 impl Manifest {
     pub fn read(path: &Path) -> anyhow::Result<Manifest> {
         let text = crate::io::bounded::read_to_string(path, crate::io::bounded::SMALL)?;
-        let manifest: Manifest = toml::from_str(&text).with_context(|| format!("{}: not a valid fixture manifest", path.display()))?;
+        let manifest: Manifest = toml::from_str(&text)
+            .with_context(|| format!("{}: not a valid fixture manifest", path.display()))?;
         manifest.check_gain_sets().with_context(|| format!("{}: [[gains]]", path.display()))?;
         Ok(manifest)
     }
@@ -151,12 +157,28 @@ impl Manifest {
     /// Every gain set named plainly and once, with valid gains and known implementations.
     fn check_gain_sets(&self) -> anyhow::Result<()> {
         for (k, set) in self.gains.iter().enumerate() {
-            let plain = !set.name.is_empty() && !set.name.starts_with('.') && set.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
-            anyhow::ensure!(plain, "set {}: name `{}`: expected a plain name (letters, digits, -, _, .)", k + 1, set.name.escape_debug());
-            anyhow::ensure!(self.gains[..k].iter().all(|s| s.name != set.name), "`{}` is named twice", set.name);
+            let plain = !set.name.is_empty()
+                && !set.name.starts_with('.')
+                && set.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
+            anyhow::ensure!(
+                plain,
+                "set {}: name `{}`: expected a plain name (letters, digits, -, _, .)",
+                k + 1,
+                set.name.escape_debug()
+            );
+            anyhow::ensure!(
+                self.gains[..k].iter().all(|s| s.name != set.name),
+                "`{}` is named twice",
+                set.name
+            );
             set.gains().with_context(|| format!("`{}`", set.name))?;
             for id in &set.impls {
-                anyhow::ensure!(PORTS.contains(&id.as_str()), "`{}`: impls: expected one of {}, found `{id}`", set.name, PORTS.join(", "));
+                anyhow::ensure!(
+                    PORTS.contains(&id.as_str()),
+                    "`{}`: impls: expected one of {}, found `{id}`",
+                    set.name,
+                    PORTS.join(", ")
+                );
             }
         }
         Ok(())
@@ -191,7 +213,9 @@ pub fn discover_fixtures(dir: &Path) -> anyhow::Result<Vec<(std::path::PathBuf, 
         if !seen.insert(d.canonicalize().with_context(|| format!("cannot list {}", d.display()))?) {
             continue;
         }
-        for entry in std::fs::read_dir(&d).with_context(|| format!("cannot list {}", d.display()))? {
+        for entry in
+            std::fs::read_dir(&d).with_context(|| format!("cannot list {}", d.display()))?
+        {
             let path = entry?.path();
             if path.is_dir() {
                 stack.push(path);
@@ -208,8 +232,12 @@ pub fn discover_fixtures(dir: &Path) -> anyhow::Result<Vec<(std::path::PathBuf, 
 /// `relative` resolved against the folder of `manifest_path`, refusing absolute paths and `..`.
 pub fn contained_path(manifest_path: &Path, relative: &str) -> anyhow::Result<std::path::PathBuf> {
     let rel = Path::new(relative);
-    if rel.is_absolute() || rel.components().any(|c| !matches!(c, std::path::Component::Normal(_))) {
-        anyhow::bail!("{}: path `{relative}` must stay inside the fixture folder", manifest_path.display());
+    if rel.is_absolute() || rel.components().any(|c| !matches!(c, std::path::Component::Normal(_)))
+    {
+        anyhow::bail!(
+            "{}: path `{relative}` must stay inside the fixture folder",
+            manifest_path.display()
+        );
     }
     Ok(manifest_path.parent().unwrap_or(Path::new(".")).join(rel))
 }
@@ -255,7 +283,10 @@ mod tests {
         assert!(toml::from_str::<Manifest>(&(m.to_toml() + "colour = 1\n")).is_err());
         assert!(contained_path(Path::new("f/fixture.toml"), "../x").is_err());
         assert!(contained_path(Path::new("f/fixture.toml"), "/etc/passwd").is_err());
-        assert_eq!(contained_path(Path::new("f/fixture.toml"), "m.dat").unwrap(), Path::new("f/m.dat"));
+        assert_eq!(
+            contained_path(Path::new("f/fixture.toml"), "m.dat").unwrap(),
+            Path::new("f/m.dat")
+        );
     }
 
     const MINIMAL: &str = "name = \"x\"\norigin = \"o\"\nmission = \"m.dat\"\ngenerator = \"sim-lisp\"\n[units]\nlength = \"ft\"\ntime = \"s\"\nangle = \"rad\"\n[noise]\nmodel = \"none\"\n";
@@ -294,7 +325,10 @@ mod tests {
         ];
         for (gains, expected) in cases {
             let err = read_with(gains).unwrap_err().to_string();
-            assert!(err.contains("fixture.toml") && err.contains(expected), "{gains:?}: expected `{expected}` in {err}");
+            assert!(
+                err.contains("fixture.toml") && err.contains(expected),
+                "{gains:?}: expected `{expected}` in {err}"
+            );
         }
     }
 }

@@ -30,8 +30,19 @@ pub fn thesis_trajectory() -> Vec<TrajectorySegment> {
         .iter()
         .map(|s| {
             // The literals are single-floats; their doubles are the same decimals read wide.
-            let wide = |x: f32| crate::io::mission::shortest_f32(x, &mut String::new()).parse::<f64>().expect("parses");
-            TrajectorySegment { time: wide(s.time), speed: s.speed.map(wide), heading_rate: wide(s.heading_rate), depth: wide(s.depth), roll_rate: wide(s.roll_rate), single: *s }
+            let wide = |x: f32| {
+                crate::io::mission::shortest_f32(x, &mut String::new())
+                    .parse::<f64>()
+                    .expect("parses")
+            };
+            TrajectorySegment {
+                time: wide(s.time),
+                speed: s.speed.map(wide),
+                heading_rate: wide(s.heading_rate),
+                depth: wide(s.depth),
+                roll_rate: wide(s.roll_rate),
+                single: *s,
+            }
         })
         .collect()
 }
@@ -43,7 +54,8 @@ pub fn single_segments(trajectory: &[TrajectorySegment]) -> Vec<Segment> {
 
 /// Reads and validates a trajectory CSV.
 pub fn read_trajectory(path: &Path) -> anyhow::Result<Vec<TrajectorySegment>> {
-    let text = crate::io::bounded::read_to_string(path, crate::io::bounded::SMALL).context("the trajectory")?;
+    let text = crate::io::bounded::read_to_string(path, crate::io::bounded::SMALL)
+        .context("the trajectory")?;
     parse_trajectory(path, &text)
 }
 
@@ -51,10 +63,19 @@ pub fn read_trajectory(path: &Path) -> anyhow::Result<Vec<TrajectorySegment>> {
 pub fn parse_trajectory(path: &Path, text: &str) -> anyhow::Result<Vec<TrajectorySegment>> {
     let p = path.display();
     // Flexible: the closing row may be written `300`, `300,` or `300,,,,`.
-    let mut reader = csv::ReaderBuilder::new().has_headers(true).flexible(true).trim(csv::Trim::All).from_reader(text.as_bytes());
-    let header = reader.headers().with_context(|| format!("{p}:1: cannot read the header"))?.clone();
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let header =
+        reader.headers().with_context(|| format!("{p}:1: cannot read the header"))?.clone();
     if header.iter().collect::<Vec<_>>() != HEADER {
-        bail!("{p}:1: expected the header `{}`, found `{}`", HEADER.join(","), header.iter().collect::<Vec<_>>().join(","));
+        bail!(
+            "{p}:1: expected the header `{}`, found `{}`",
+            HEADER.join(","),
+            header.iter().collect::<Vec<_>>().join(",")
+        );
     }
     let mut segments: Vec<TrajectorySegment> = vec![];
     for row in reader.records() {
@@ -65,14 +86,22 @@ pub fn parse_trajectory(path: &Path, text: &str) -> anyhow::Result<Vec<Trajector
         }
         let segment = parse_row(&row).map_err(|e| anyhow::anyhow!("{p}:{line}: {e}"))?;
         if let Some(last) = segments.last().filter(|last| segment.time < last.time) {
-            bail!("{p}:{line}: field `time`: segments must start in time order ({} after {})", segment.time, last.time);
+            bail!(
+                "{p}:{line}: field `time`: segments must start in time order ({} after {})",
+                segment.time,
+                last.time
+            );
         }
         segments.push(segment);
     }
     match segments.last() {
         None => bail!("{p}: no segments: expected at least one segment and the closing row"),
-        Some(s) if s.speed.is_some() => bail!("{p}: the last row must be the end time with an empty speed"),
-        _ if segments.len() < 2 => bail!("{p}: expected at least one segment before the closing row"),
+        Some(s) if s.speed.is_some() => {
+            bail!("{p}: the last row must be the end time with an empty speed")
+        }
+        _ if segments.len() < 2 => {
+            bail!("{p}: expected at least one segment before the closing row")
+        }
         _ => Ok(segments),
     }
 }
@@ -83,7 +112,9 @@ fn parse_field(row: &csv::StringRecord, i: usize) -> anyhow::Result<Option<(f64,
     if text.is_empty() {
         return Ok(None);
     }
-    let w: f64 = text.parse().ok().filter(|x: &f64| x.is_finite()).with_context(|| format!("field `{}`: expected a finite number, found `{text}`", HEADER[i]))?;
+    let w: f64 = text.parse().ok().filter(|x: &f64| x.is_finite()).with_context(|| {
+        format!("field `{}`: expected a finite number, found `{text}`", HEADER[i])
+    })?;
     let s: f32 = text.parse().expect("parses as f64");
     if !s.is_finite() {
         bail!("field `{}`: {text} is beyond the single-float range the LISP simulator reads (±3.4e38)", HEADER[i]);
@@ -97,12 +128,16 @@ fn parse_row(row: &csv::StringRecord) -> anyhow::Result<TrajectorySegment> {
     if row.len() > 5 || (row.len() != 5 && (!closing || row.is_empty())) {
         bail!("expected 5 fields (or only the time on the closing row), found {}", row.len());
     }
-    let (time, time_single) = parse_field(row, 0)?.context("field `time`: expected a number, found nothing")?;
+    let (time, time_single) =
+        parse_field(row, 0)?.context("field `time`: expected a number, found nothing")?;
     let speed = parse_field(row, 1)?;
     let rest = [parse_field(row, 2)?, parse_field(row, 3)?, parse_field(row, 4)?];
     if speed.is_some() {
         if let Some(k) = rest.iter().position(Option::is_none) {
-            bail!("field `{}`: expected a number (only the closing row may be empty)", HEADER[k + 2]);
+            bail!(
+                "field `{}`: expected a number (only the closing row may be empty)",
+                HEADER[k + 2]
+            );
         }
     } else if rest.iter().any(Option::is_some) {
         bail!("the closing row (empty speed) must leave heading_rate, depth and roll_rate empty");
@@ -120,7 +155,13 @@ fn parse_row(row: &csv::StringRecord) -> anyhow::Result<TrajectorySegment> {
         heading_rate: h.0,
         depth: d.0,
         roll_rate: r.0,
-        single: Segment { time: time_single, speed: speed.map(|s| s.1), heading_rate: h.1, depth: d.1, roll_rate: r.1 },
+        single: Segment {
+            time: time_single,
+            speed: speed.map(|s| s.1),
+            heading_rate: h.1,
+            depth: d.1,
+            roll_rate: r.1,
+        },
     })
 }
 
@@ -135,7 +176,16 @@ pub fn trajectory_csv(segments: &[TrajectorySegment]) -> String {
     for s in segments {
         let f = |x: f64| crate::io::mission::shortest_f64(x, &mut String::new()).to_string();
         match s.speed {
-            Some(speed) => out += &format!("{},{},{},{},{}\n", f(s.time), f(speed), f(s.heading_rate), f(s.depth), f(s.roll_rate)),
+            Some(speed) => {
+                out += &format!(
+                    "{},{},{},{},{}\n",
+                    f(s.time),
+                    f(speed),
+                    f(s.heading_rate),
+                    f(s.depth),
+                    f(s.roll_rate)
+                )
+            }
             None => out += &format!("{},,,,\n", f(s.time)),
         }
     }
@@ -162,17 +212,30 @@ mod tests {
     fn bad_trajectories_are_explained() {
         let e = |t: &str| parse(t).unwrap_err().to_string();
         assert!(e("a,b\n").contains("expected the header"));
-        assert!(e("time,speed,heading_rate,depth,roll_rate\n0,3,0,0,0\n").contains("last row must be the end time"));
-        assert!(e("time,speed,heading_rate,depth,roll_rate\n0,3,x,0,0\n10,,,,\n").contains("t.csv:2: field `heading_rate`: expected a finite number, found `x`"));
-        assert!(e("time,speed,heading_rate,depth,roll_rate\n5,3,0,0,0\n1,,,,\n").contains("time order"));
-        assert!(e("time,speed,heading_rate,depth,roll_rate\n0,3,0,0,0\n1,,,,\n2,3,0,0,0\n").contains("must be last"));
-        assert!(e("time,speed,heading_rate,depth,roll_rate\n0,3,0,,0\n1,,,,\n").contains("only the closing row"));
-        assert!(e("time,speed,heading_rate,depth,roll_rate\n1,,,,\n").contains("at least one segment"));
-        assert!(e("time,speed,heading_rate,depth,roll_rate\n0,-3,0,0,0\n1,,,,\n").contains("speed ≥ 0"));
-        assert!(e("time,speed,heading_rate,depth,roll_rate\n0,3,0\n1,,,,\n").contains("expected 5 fields"));
+        assert!(e("time,speed,heading_rate,depth,roll_rate\n0,3,0,0,0\n")
+            .contains("last row must be the end time"));
+        assert!(e("time,speed,heading_rate,depth,roll_rate\n0,3,x,0,0\n10,,,,\n")
+            .contains("t.csv:2: field `heading_rate`: expected a finite number, found `x`"));
+        assert!(
+            e("time,speed,heading_rate,depth,roll_rate\n5,3,0,0,0\n1,,,,\n").contains("time order")
+        );
+        assert!(e("time,speed,heading_rate,depth,roll_rate\n0,3,0,0,0\n1,,,,\n2,3,0,0,0\n")
+            .contains("must be last"));
+        assert!(e("time,speed,heading_rate,depth,roll_rate\n0,3,0,,0\n1,,,,\n")
+            .contains("only the closing row"));
+        assert!(
+            e("time,speed,heading_rate,depth,roll_rate\n1,,,,\n").contains("at least one segment")
+        );
+        assert!(
+            e("time,speed,heading_rate,depth,roll_rate\n0,-3,0,0,0\n1,,,,\n").contains("speed ≥ 0")
+        );
+        assert!(e("time,speed,heading_rate,depth,roll_rate\n0,3,0\n1,,,,\n")
+            .contains("expected 5 fields"));
         // The closing row may carry the time alone.
         for closing in ["10", "10,", "10,,,,"] {
-            let t = parse(&format!("time,speed,heading_rate,depth,roll_rate\n0,3,0,0,0\n{closing}\n")).unwrap();
+            let t =
+                parse(&format!("time,speed,heading_rate,depth,roll_rate\n0,3,0,0,0\n{closing}\n"))
+                    .unwrap();
             assert_eq!((t.len(), t[1].speed, t[1].time), (2, None, 10.0));
         }
     }

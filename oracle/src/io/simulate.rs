@@ -32,7 +32,9 @@ impl Current {
         let p = |name: &str, t: &str| -> anyhow::Result<f64> {
             match t.parse::<f64>() {
                 Ok(v) if v.is_finite() && v.abs() <= 100.0 => Ok(v),
-                _ => anyhow::bail!("--{name}: expected a current in ft/s with |value| ≤ 100, found `{t}`"),
+                _ => anyhow::bail!(
+                    "--{name}: expected a current in ft/s with |value| ≤ 100, found `{t}`"
+                ),
             }
         };
         Ok((p("current-north", &self.north)?, p("current-east", &self.east)?))
@@ -49,7 +51,12 @@ pub fn lisp_random(seed: u64) -> impl FnMut(f32) -> f32 {
 
 /// `sim-lisp`: `initialize-mission`, `execute-mission`, `tag-for-GPS-fix` and (optionally)
 /// `add-noise-to-mission-data`, as `mission-file` composes them.
-pub fn sim_lisp(trajectory: &[TrajectorySegment], current: &Current, noise: ThesisNoise, seed: u64) -> anyhow::Result<Mission> {
+pub fn sim_lisp(
+    trajectory: &[TrajectorySegment],
+    current: &Current,
+    noise: ThesisNoise,
+    seed: u64,
+) -> anyhow::Result<Mission> {
     current.parse_checked()?;
     let north: f32 = current.north.parse()?;
     let east: f32 = current.east.parse()?;
@@ -61,13 +68,20 @@ pub fn sim_lisp(trajectory: &[TrajectorySegment], current: &Current, noise: Thes
         pa::add_noise_to_mission_data(&mut data, &mut lisp_random(seed));
     }
     if let Some((k, _)) = data.iter().enumerate().find(|(_, e)| e.iter().any(|x| !x.is_finite())) {
-        anyhow::bail!("sim-lisp: record {k} is not finite (the trajectory drives the body out of range)");
+        anyhow::bail!(
+            "sim-lisp: record {k} is not finite (the trajectory drives the body out of range)"
+        );
     }
     Ok(Mission { records: data.into_iter().map(MissionRecord::from_single).collect() })
 }
 
 /// `sim-ref`: the reference simulator with a sensor model.
-pub fn sim_ref(trajectory: &[TrajectorySegment], current: &Current, noise: &sans_reference::noise::NoiseModel, clock: sans_reference::simulator::Clock) -> anyhow::Result<Mission> {
+pub fn sim_ref(
+    trajectory: &[TrajectorySegment],
+    current: &Current,
+    noise: &sans_reference::noise::NoiseModel,
+    clock: sans_reference::simulator::Clock,
+) -> anyhow::Result<Mission> {
     Ok(sim_ref_with_truth(trajectory, current, noise, clock)?.0)
 }
 
@@ -83,8 +97,25 @@ pub fn sim_ref_with_truth(
     use sans_reference::simulator::{simulate, AutopilotGains, Clock, Command, Config, Segment};
     noise.validate().map_err(|e| anyhow::anyhow!("noise model: {e}"))?;
     let (north, east) = current.parse_checked()?;
-    let segments = trajectory.iter().map(|s| Segment { time: s.time, command: s.speed.map(|speed| Command { speed, heading_rate: s.heading_rate, depth: s.depth, roll_rate: s.roll_rate }) }).collect();
-    let config = Config { segments, current: (north, east), time_step: 0.1, clock, gains: AutopilotGains::default() };
+    let segments = trajectory
+        .iter()
+        .map(|s| Segment {
+            time: s.time,
+            command: s.speed.map(|speed| Command {
+                speed,
+                heading_rate: s.heading_rate,
+                depth: s.depth,
+                roll_rate: s.roll_rate,
+            }),
+        })
+        .collect();
+    let config = Config {
+        segments,
+        current: (north, east),
+        time_step: 0.1,
+        clock,
+        gains: AutopilotGains::default(),
+    };
     let samples = simulate(&config);
     let mut source = NoiseSource::new(*noise);
     let gps = noise.gps;
@@ -104,7 +135,9 @@ pub fn sim_ref_with_truth(
         let fix = surfaced && opportunity && source.gps_survives();
         let values = noisy_record(s, &mut |i| source.error(i, dt), fix);
         if values.iter().any(|v| !v.is_finite()) {
-            anyhow::bail!("sim-ref: record {k} is not finite (the trajectory drives the body out of range)");
+            anyhow::bail!(
+                "sim-ref: record {k} is not finite (the trajectory drives the body out of range)"
+            );
         }
         records.push(MissionRecord::from_wide(values));
         truth.push((s.time, s.posture[0], s.posture[1]));
@@ -115,7 +148,11 @@ pub fn sim_ref_with_truth(
 /// One mission record of a true sample: every sensor with its error added, the position
 /// fields with the GPS error on a fix record. Every sensor's error advances every sample (its
 /// random walk too), in the order of `sensor`.
-fn noisy_record(s: &sans_reference::simulator::TrueSample, error: &mut dyn FnMut(usize) -> f64, fix: bool) -> [f64; 16] {
+fn noisy_record(
+    s: &sans_reference::simulator::TrueSample,
+    error: &mut dyn FnMut(usize) -> f64,
+    fix: bool,
+) -> [f64; 16] {
     use sans_reference::noise::sensor;
     let (gps_north, gps_east) = (error(sensor::GPS_NORTH), error(sensor::GPS_EAST));
     let (f, w) = (s.specific_force, s.body_rates);
@@ -140,10 +177,13 @@ fn noisy_record(s: &sans_reference::simulator::TrueSample, error: &mut dyn FnMut
 }
 
 /// Reads a `--noise-model` TOML file.
-pub fn read_noise_model(path: &std::path::Path) -> anyhow::Result<sans_reference::noise::NoiseModel> {
+pub fn read_noise_model(
+    path: &std::path::Path,
+) -> anyhow::Result<sans_reference::noise::NoiseModel> {
     use anyhow::Context;
     let text = crate::io::bounded::read_to_string(path, crate::io::bounded::SMALL)?;
-    let model: sans_reference::noise::NoiseModel = toml::from_str(&text).with_context(|| format!("{}: not a valid noise model", path.display()))?;
+    let model: sans_reference::noise::NoiseModel = toml::from_str(&text)
+        .with_context(|| format!("{}: not a valid noise model", path.display()))?;
     model.validate().map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     Ok(model)
 }

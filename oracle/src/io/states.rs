@@ -6,7 +6,23 @@ use std::path::Path;
 use anyhow::{bail, Context};
 
 /// The 15 value columns, in schema order; `step` follows them.
-pub const COLUMNS: [&str; 15] = ["time", "north", "east", "depth", "roll", "pitch", "heading", "v_north", "v_east", "v_down", "current_north", "current_east", "bias_p", "bias_q", "bias_r"];
+pub const COLUMNS: [&str; 15] = [
+    "time",
+    "north",
+    "east",
+    "depth",
+    "roll",
+    "pitch",
+    "heading",
+    "v_north",
+    "v_east",
+    "v_down",
+    "current_north",
+    "current_east",
+    "bias_p",
+    "bias_q",
+    "bias_r",
+];
 
 /// Index of each column.
 pub mod column {
@@ -83,7 +99,10 @@ pub fn write_states(trajectory: &StateTrajectory, out: &mut dyn Write) -> io::Re
 /// after the one before. The texts' buffers are used
 /// again and again (a fresh one per part would make the kernel zero as much memory as the
 /// whole file takes).
-pub fn write_blocks<B: AsRef<[StateRow]> + Send + Sync>(blocks: impl IntoIterator<Item = (Precision, B)>, out: &mut dyn Write) -> io::Result<()> {
+pub fn write_blocks<B: AsRef<[StateRow]> + Send + Sync>(
+    blocks: impl IntoIterator<Item = (Precision, B)>,
+    out: &mut dyn Write,
+) -> io::Result<()> {
     writeln!(out, "{},step", COLUMNS.join(","))?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut spare: Vec<String> = vec![];
@@ -107,7 +126,11 @@ pub fn write_blocks<B: AsRef<[StateRow]> + Send + Sync>(blocks: impl IntoIterato
                     let block = std::sync::Arc::clone(&block);
                     let mut text = spare.pop().unwrap_or_default();
                     scope.spawn(move || {
-                        format_rows(&block.as_ref().as_ref()[start..(start + part).min(length)], precision, &mut text);
+                        format_rows(
+                            &block.as_ref().as_ref()[start..(start + part).min(length)],
+                            precision,
+                            &mut text,
+                        );
                         text
                     })
                 })
@@ -119,7 +142,11 @@ pub fn write_blocks<B: AsRef<[StateRow]> + Send + Sync>(blocks: impl IntoIterato
 }
 
 /// Writes the texts being formatted, in order, as each is done, and keeps their buffers.
-fn write_pending(pending: Vec<std::thread::ScopedJoinHandle<String>>, out: &mut dyn Write, spare: &mut Vec<String>) -> io::Result<()> {
+fn write_pending(
+    pending: Vec<std::thread::ScopedJoinHandle<String>>,
+    out: &mut dyn Write,
+    spare: &mut Vec<String>,
+) -> io::Result<()> {
     for formatting in pending {
         let text = formatting.join().expect("formatting does not panic");
         out.write_all(text.as_bytes())?;
@@ -136,7 +163,9 @@ fn format_rows(rows: &[StateRow], precision: Precision, text: &mut String) {
     for row in rows {
         for value in &row.values {
             match (*value, precision) {
-                (Some(v), Precision::Single) => crate::io::mission::push_shortest_f32(v as f32, text),
+                (Some(v), Precision::Single) => {
+                    crate::io::mission::push_shortest_f32(v as f32, text)
+                }
                 (Some(v), Precision::Double) => crate::io::mission::push_shortest_f64(v, text),
                 (None, _) => {}
             }
@@ -149,7 +178,12 @@ fn format_rows(rows: &[StateRow], precision: Precision, text: &mut String) {
 
 /// The first non-finite value of `rows`: (row, column name, value).
 pub fn first_non_finite(rows: &[StateRow]) -> Option<(usize, &'static str, f64)> {
-    rows.iter().enumerate().find_map(|(k, row)| row.values.iter().enumerate().find_map(|(c, v)| v.filter(|v| !v.is_finite()).map(|v| (k, COLUMNS[c], v))))
+    rows.iter().enumerate().find_map(|(k, row)| {
+        row.values
+            .iter()
+            .enumerate()
+            .find_map(|(c, v)| v.filter(|v| !v.is_finite()).map(|v| (k, COLUMNS[c], v)))
+    })
 }
 
 /// Reads a state CSV written by [`write_states`] (for comparisons of saved runs).
@@ -177,13 +211,25 @@ pub fn parse_states(path: &Path, text: &str) -> anyhow::Result<Vec<StateRow>> {
         let mut values = [None; 15];
         for (k, text) in fields[..15].iter().enumerate() {
             if !text.is_empty() {
-                values[k] = Some(text.parse::<f64>().ok().with_context(|| format!("{p}:{}: field `{}`: expected a number, found `{text}`", i + 1, COLUMNS[k]))?);
+                values[k] = Some(text.parse::<f64>().ok().with_context(|| {
+                    format!(
+                        "{p}:{}: field `{}`: expected a number, found `{text}`",
+                        i + 1,
+                        COLUMNS[k]
+                    )
+                })?);
             }
         }
         if values[0].is_none() {
             bail!("{p}:{}: field `time`: expected a number, found nothing", i + 1);
         }
-        let step = StepKind::parse(fields[15]).with_context(|| format!("{p}:{}: field `step`: expected S, I, G, IG or E, found `{}`", i + 1, fields[15]))?;
+        let step = StepKind::parse(fields[15]).with_context(|| {
+            format!(
+                "{p}:{}: field `step`: expected S, I, G, IG or E, found `{}`",
+                i + 1,
+                fields[15]
+            )
+        })?;
         rows.push(StateRow { values, step });
     }
     Ok(rows)
@@ -209,7 +255,10 @@ mod tests {
             let mut values = [None; 15];
             values[column::TIME] = Some(k as f64 * 0.1);
             values[column::NORTH] = Some(k as f64 / 7.0);
-            StateRow { values, step: if k.is_multiple_of(3) { StepKind::Reset } else { StepKind::Integrated } }
+            StateRow {
+                values,
+                step: if k.is_multiple_of(3) { StepKind::Reset } else { StepKind::Integrated },
+            }
         };
         for precision in [Precision::Single, Precision::Double] {
             let rows: Vec<StateRow> = (0..2 * WHOLE_BLOCK + SMALL_BLOCK / 2 + 3).map(row).collect();
@@ -228,19 +277,28 @@ mod tests {
         let mut values = [None; 15];
         values[0] = Some(0.1f32 as f64);
         values[1] = Some(-0.0);
-        let single = StateTrajectory { precision: Precision::Single, rows: vec![StateRow { values, step: StepKind::IntegratedAndReset }] };
+        let single = StateTrajectory {
+            precision: Precision::Single,
+            rows: vec![StateRow { values, step: StepKind::IntegratedAndReset }],
+        };
         let mut out = vec![];
         write_states(&single, &mut out).unwrap();
         let text = String::from_utf8(out).unwrap();
         assert!(text.ends_with("\n0.1,-0.0,,,,,,,,,,,,,,IG\n"), "{text}");
         let back = parse_states(Path::new("s.csv"), &text).unwrap();
         assert_eq!(back[0].values[0].map(|v| v as f32), Some(0.1f32));
-        assert!(parse_states(Path::new("s.csv"), "x\n").unwrap_err().to_string().contains("s.csv:1"));
+        assert!(parse_states(Path::new("s.csv"), "x\n")
+            .unwrap_err()
+            .to_string()
+            .contains("s.csv:1"));
         // And from a file, as `compare` reads saved runs.
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("s.csv");
         std::fs::write(&path, &text).unwrap();
         assert_eq!(read_states(&path).unwrap(), back);
-        assert!(read_states(&dir.path().join("none.csv")).unwrap_err().to_string().contains("cannot read"));
+        assert!(read_states(&dir.path().join("none.csv"))
+            .unwrap_err()
+            .to_string()
+            .contains("cannot read"));
     }
 }

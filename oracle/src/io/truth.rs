@@ -48,18 +48,29 @@ pub fn mission_position(record: &MissionRecord) -> Option<(f64, f64)> {
 impl Truth {
     /// The mission's position fields at every record.
     pub fn mission_fields(mission: &Mission) -> Truth {
-        Truth { source: TruthSource::MissionFields, positions: mission.records.iter().map(mission_position).collect() }
+        Truth {
+            source: TruthSource::MissionFields,
+            positions: mission.records.iter().map(mission_position).collect(),
+        }
     }
 
     /// The GPS position on fix records only.
     pub fn gps_fixes(mission: &Mission) -> Truth {
-        let positions = mission.records.iter().map(|r| r.gps_fix().then_some((r.wide[field::NORTH], r.wide[field::EAST]))).collect();
+        let positions = mission
+            .records
+            .iter()
+            .map(|r| r.gps_fix().then_some((r.wide[field::NORTH], r.wide[field::EAST])))
+            .collect();
         Truth { source: TruthSource::GpsFixesOnly, positions }
     }
 
     /// A fixture's truth: its truth file, else the mission's fields for a generator without
     /// GPS noise, else (a recording) the GPS fixes.
-    pub fn of_fixture(manifest_path: &Path, manifest: &Manifest, mission: &Mission) -> anyhow::Result<Truth> {
+    pub fn of_fixture(
+        manifest_path: &Path,
+        manifest: &Manifest,
+        mission: &Mission,
+    ) -> anyhow::Result<Truth> {
         match (&manifest.truth, manifest.generator.as_str()) {
             (Some(file), _) => {
                 let path = crate::io::manifest::contained_path(manifest_path, file)?;
@@ -79,16 +90,30 @@ impl Truth {
         let mut positions = vec![None; mission.records.len()];
         let mut j = 0;
         for (line, (t, n, e)) in rows.iter().enumerate() {
-            anyhow::ensure!(t.is_finite() && n.is_finite() && e.is_finite(), "{}:{}: expected finite numbers", path.display(), line + 2);
+            anyhow::ensure!(
+                t.is_finite() && n.is_finite() && e.is_finite(),
+                "{}:{}: expected finite numbers",
+                path.display(),
+                line + 2
+            );
             while j < mission.records.len() && mission.records[j].time() < t - 1e-6 {
                 j += 1;
             }
             if j == mission.records.len() || (mission.records[j].time() - t).abs() > 1e-6 {
-                anyhow::bail!("{}:{}: time {t} is not the time of a mission record", path.display(), line + 2);
+                anyhow::bail!(
+                    "{}:{}: time {t} is not the time of a mission record",
+                    path.display(),
+                    line + 2
+                );
             }
             positions[j] = Some((*n, *e));
         }
-        Ok(Truth { source: TruthSource::File(path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default()), positions })
+        Ok(Truth {
+            source: TruthSource::File(
+                path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
+            ),
+            positions,
+        })
     }
 }
 
@@ -97,7 +122,10 @@ pub fn read_truth(path: &Path) -> anyhow::Result<Vec<(f64, f64, f64)>> {
     let text = crate::io::bounded::read_to_string(path, crate::io::bounded::LARGE)?;
     let mut out = vec![];
     for (i, line) in text.lines().enumerate().skip(1) {
-        let v: Vec<f64> = line.split(',').map(|x| x.parse()).collect::<Result<_, _>>().map_err(|e| anyhow::anyhow!("{}:{}: {e}: expected three numbers", path.display(), i + 1))?;
+        let v: Vec<f64> =
+            line.split(',').map(|x| x.parse()).collect::<Result<_, _>>().map_err(|e| {
+                anyhow::anyhow!("{}:{}: {e}: expected three numbers", path.display(), i + 1)
+            })?;
         anyhow::ensure!(v.len() == 3, "{}:{}: expected three numbers", path.display(), i + 1);
         out.push((v[0], v[1], v[2]));
     }
@@ -123,9 +151,12 @@ mod tests {
         let m = mission();
         assert_eq!(Truth::mission_fields(&m).positions[3], Some((30.0, 0.0)));
         assert_eq!(Truth::gps_fixes(&m).positions, vec![None, None, Some((20.0, 0.0)), None]);
-        let t = Truth::aligned(Path::new("truth.csv"), &[(0.1, 1.0, 2.0), (0.3, 3.0, 4.0)], &m).unwrap();
+        let t = Truth::aligned(Path::new("truth.csv"), &[(0.1, 1.0, 2.0), (0.3, 3.0, 4.0)], &m)
+            .unwrap();
         assert_eq!(t.positions, vec![None, Some((1.0, 2.0)), None, Some((3.0, 4.0))]);
-        let e = Truth::aligned(Path::new("truth.csv"), &[(0.15, 1.0, 2.0)], &m).unwrap_err().to_string();
+        let e = Truth::aligned(Path::new("truth.csv"), &[(0.15, 1.0, 2.0)], &m)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("truth.csv:2: time 0.15"), "{e}");
         assert!(Truth::aligned(Path::new("truth.csv"), &[(0.1, f64::NAN, 2.0)], &m).is_err());
     }

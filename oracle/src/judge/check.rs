@@ -51,13 +51,21 @@ impl FixtureResult {
 
     /// Every pair compared, under the defaults and each gain set, with the set's name.
     pub fn all_pairs(&self) -> impl Iterator<Item = (Option<&str>, &PairResult)> {
-        let sets = self.gain_sets.iter().flat_map(|g| g.pairs.iter().map(move |p| (Some(g.set.name.as_str()), p)));
+        let sets = self
+            .gain_sets
+            .iter()
+            .flat_map(|g| g.pairs.iter().map(move |p| (Some(g.set.name.as_str()), p)));
         self.pairs.iter().map(|p| (None, p)).chain(sets)
     }
 
     /// The run of implementation `id` (every checked id ran).
     pub fn run(&self, id: &str) -> &Run {
-        &self.runs.iter().find(|r| r.0 == id).unwrap_or_else(|| panic!("{id} did not run on {}", self.name)).1
+        &self
+            .runs
+            .iter()
+            .find(|r| r.0 == id)
+            .unwrap_or_else(|| panic!("{id} did not run on {}", self.name))
+            .1
     }
 }
 
@@ -67,11 +75,21 @@ pub type Pair = (String, String, ToleranceClass);
 /// The pairs `check` compares: every registered must-agree pair, then each outside
 /// implementation named (`--impl exec:NAME`) with the reference profile it claims.
 pub fn pairs_to_check(outside: &[String]) -> anyhow::Result<Vec<Pair>> {
-    let mut pairs: Vec<Pair> = crate::registry::must_agree_pairs().into_iter().map(|(a, b, c)| (a.to_string(), b.to_string(), c)).collect();
+    let mut pairs: Vec<Pair> = crate::registry::must_agree_pairs()
+        .into_iter()
+        .map(|(a, b, c)| (a.to_string(), b.to_string(), c))
+        .collect();
     for id in outside {
         let entry = crate::registry::entry(id)?;
-        let (twin, class) = entry.twin.clone().with_context(|| format!("--impl {id}: it must agree with nothing; `check` compares pairs that must agree"))?;
-        anyhow::ensure!(!pairs.iter().any(|p| p.0 == entry.id), "--impl {id}: given twice or already checked");
+        let (twin, class) = entry.twin.clone().with_context(|| {
+            format!(
+                "--impl {id}: it must agree with nothing; `check` compares pairs that must agree"
+            )
+        })?;
+        anyhow::ensure!(
+            !pairs.iter().any(|p| p.0 == entry.id),
+            "--impl {id}: given twice or already checked"
+        );
         pairs.push((entry.id.clone(), twin, class));
     }
     Ok(pairs)
@@ -95,7 +113,12 @@ pub type Runs = Vec<(String, Run, Metrics)>;
 
 /// Every checked implementation run on `mission` with `gains`, and every pair compared, each
 /// with its shadow (measured once, reusing the reference's own run).
-fn run_pairs(mission: &Mission, gains: &GainOverrides, truth: &Truth, pairs: &[Pair]) -> anyhow::Result<(Runs, Vec<PairResult>, Vec<Option<Shadow>>)> {
+fn run_pairs(
+    mission: &Mission,
+    gains: &GainOverrides,
+    truth: &Truth,
+    pairs: &[Pair],
+) -> anyhow::Result<(Runs, Vec<PairResult>, Vec<Option<Shadow>>)> {
     let mut runs: Runs = vec![];
     for id in checked_ids(pairs) {
         let run = lookup(id)?.run(mission, gains, RunOptions::default())?;
@@ -103,16 +126,31 @@ fn run_pairs(mission: &Mission, gains: &GainOverrides, truth: &Truth, pairs: &[P
         runs.push((id.to_string(), run, m));
     }
     let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
-    let shadows: Vec<Option<Shadow>> = pairs.iter().map(|(a, b, class)| Shadow::of_pair_reusing(a, b, *class, gains, mission, Some(get(b)))).collect();
-    let results = pairs.iter().zip(&shadows).map(|((a, b, class), shadow)| compare_shadowed((a, get(a)), (b, get(b)), *class, gains, mission, shadow.as_ref())).collect();
+    let shadows: Vec<Option<Shadow>> = pairs
+        .iter()
+        .map(|(a, b, class)| Shadow::of_pair_reusing(a, b, *class, gains, mission, Some(get(b))))
+        .collect();
+    let results = pairs
+        .iter()
+        .zip(&shadows)
+        .map(|((a, b, class), shadow)| {
+            compare_shadowed((a, get(a)), (b, get(b)), *class, gains, mission, shadow.as_ref())
+        })
+        .collect();
     Ok((runs, results, shadows))
 }
 
 /// Every pair under each gain set (no negative controls: those run once, under the
 /// defaults).
-pub fn check_gain_sets(mission: &Mission, truth: &Truth, sets: &[GainSet], pairs: &[Pair]) -> anyhow::Result<Vec<GainSetResult>> {
+pub fn check_gain_sets(
+    mission: &Mission,
+    truth: &Truth,
+    sets: &[GainSet],
+    pairs: &[Pair],
+) -> anyhow::Result<Vec<GainSetResult>> {
     let one = |set: &GainSet| -> anyhow::Result<GainSetResult> {
-        let (runs, results, _) = run_pairs(mission, &set.gains()?, truth, pairs).with_context(|| format!("gain set `{}`", set.name))?;
+        let (runs, results, _) = run_pairs(mission, &set.gains()?, truth, pairs)
+            .with_context(|| format!("gain set `{}`", set.name))?;
         let metrics = runs.into_iter().map(|(id, run, m)| (id, run.failure, m)).collect();
         Ok(GainSetResult { set: set.clone(), pairs: results, metrics })
     };
@@ -127,7 +165,13 @@ pub fn in_order<T>(results: Vec<anyhow::Result<T>>) -> anyhow::Result<Vec<T>> {
 
 /// Checks one mission: every pair with each side's default gains, and the negative controls
 /// against every port.
-pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission, truth: Truth, pairs: &[Pair]) -> anyhow::Result<FixtureResult> {
+pub fn check_mission(
+    name: &str,
+    manifest_path: &Path,
+    mission: &Mission,
+    truth: Truth,
+    pairs: &[Pair],
+) -> anyhow::Result<FixtureResult> {
     let gains = GainOverrides::default();
     let (runs, results, shadows) = run_pairs(mission, &gains, &truth, pairs)?;
     let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
@@ -138,11 +182,23 @@ pub fn check_mission(name: &str, manifest_path: &Path, mission: &Mission, truth:
             controls.push((port.id.clone(), control, result));
         }
     }
-    Ok(FixtureResult { name: name.to_string(), manifest_path: manifest_path.to_path_buf(), pairs: results, shadows, runs, controls, truth, gain_sets: vec![] })
+    Ok(FixtureResult {
+        name: name.to_string(),
+        manifest_path: manifest_path.to_path_buf(),
+        pairs: results,
+        shadows,
+        runs,
+        controls,
+        truth,
+        gain_sets: vec![],
+    })
 }
 
 /// Checks every fixture under `dir` (the registered pairs).
-pub fn check_fixtures(dir: &Path, progress: &(dyn Fn(&str) + Sync)) -> anyhow::Result<Vec<FixtureResult>> {
+pub fn check_fixtures(
+    dir: &Path,
+    progress: &(dyn Fn(&str) + Sync),
+) -> anyhow::Result<Vec<FixtureResult>> {
     let fixtures = discover_fixtures(dir)?;
     anyhow::ensure!(!fixtures.is_empty(), "no fixture.toml under {}", dir.display());
     check_each(&fixtures, &pairs_to_check(&[])?, &|result, _| {
@@ -154,7 +210,11 @@ pub fn check_fixtures(dir: &Path, progress: &(dyn Fn(&str) + Sync)) -> anyhow::R
 /// Checks each fixture, on every core, and hands each result with its mission to `then` (the
 /// plots, a progress bar) as it is done; the results, and the first error, in the fixtures'
 /// order.
-pub fn check_each(fixtures: &[(PathBuf, Manifest)], pairs: &[Pair], then: &(dyn Fn(&FixtureResult, &Mission) -> anyhow::Result<()> + Sync)) -> anyhow::Result<Vec<FixtureResult>> {
+pub fn check_each(
+    fixtures: &[(PathBuf, Manifest)],
+    pairs: &[Pair],
+    then: &(dyn Fn(&FixtureResult, &Mission) -> anyhow::Result<()> + Sync),
+) -> anyhow::Result<Vec<FixtureResult>> {
     let one = |(path, manifest): &(PathBuf, Manifest)| -> anyhow::Result<FixtureResult> {
         let (result, mission) = check_fixture(path, manifest, pairs)?;
         then(&result, &mission)?;
@@ -165,10 +225,17 @@ pub fn check_each(fixtures: &[(PathBuf, Manifest)], pairs: &[Pair], then: &(dyn 
 
 /// Checks one fixture, under the defaults and each of its gain sets; returns its mission too
 /// (for the plots). `sans check` and the gate both come through here.
-pub fn check_fixture(path: &Path, manifest: &Manifest, pairs: &[Pair]) -> anyhow::Result<(FixtureResult, Mission)> {
+pub fn check_fixture(
+    path: &Path,
+    manifest: &Manifest,
+    pairs: &[Pair],
+) -> anyhow::Result<(FixtureResult, Mission)> {
     let mission = read_mission(&manifest.mission_path(path)?)?;
     let truth = Truth::of_fixture(path, manifest, &mission)?;
-    let (defaults, gain_sets) = rayon::join(|| check_mission(&manifest.name, path, &mission, truth.clone(), pairs), || check_gain_sets(&mission, &truth, &manifest.gains, pairs));
+    let (defaults, gain_sets) = rayon::join(
+        || check_mission(&manifest.name, path, &mission, truth.clone(), pairs),
+        || check_gain_sets(&mission, &truth, &manifest.gains, pairs),
+    );
     let gain_sets = gain_sets.with_context(|| path.display().to_string())?;
     let result = FixtureResult { gain_sets, ..defaults? };
     Ok((result, mission))
@@ -177,10 +244,14 @@ pub fn check_fixture(path: &Path, manifest: &Manifest, pairs: &[Pair]) -> anyhow
 /// The thesis's caption for a port with its own default gains (Appendix A's style).
 pub fn caption(id: &str) -> String {
     let Ok(entry) = crate::registry::entry(id) else { return id.to_string() };
-    let variant = if entry.makeup.variant == sans_reference::Variant::New { "New" } else { "Original" };
+    let variant =
+        if entry.makeup.variant == sans_reference::Variant::New { "New" } else { "Original" };
     let language = entry.language().map_or(entry.id.as_str(), |l| l.caption_name());
     let k = sans_reference::Gains::<f64>::defaults(entry.makeup.defaults);
-    format!("{variant} filter version, {language}, K1: {:.1}; K2: {:.1}; K3: {:.1}; K4: {:.1}", k.k1, k.k2, k.k3, k.k4)
+    format!(
+        "{variant} filter version, {language}, K1: {:.1}; K2: {:.1}; K3: {:.1}; K4: {:.1}",
+        k.k1, k.k2, k.k3, k.k4
+    )
 }
 
 #[cfg(test)]
@@ -194,15 +265,43 @@ pub(crate) mod tests {
     fn results_and_the_first_error_come_in_order() {
         let ok: Vec<anyhow::Result<usize>> = (0..5).map(Ok).collect();
         assert_eq!(in_order(ok).unwrap(), vec![0, 1, 2, 3, 4]);
-        let failing = vec![Ok(0), Err(anyhow::anyhow!("second")), Ok(2), Err(anyhow::anyhow!("fourth"))];
+        let failing =
+            vec![Ok(0), Err(anyhow::anyhow!("second")), Ok(2), Err(anyhow::anyhow!("fourth"))];
         assert_eq!(in_order(failing).unwrap_err().to_string(), "second");
-        let set = |name: &str, k3: f64| GainSet { name: name.into(), caption: String::new(), impls: vec![], k1: None, k2: None, k3: Some(k3), k4: None, kb: None };
+        let set = |name: &str, k3: f64| GainSet {
+            name: name.into(),
+            caption: String::new(),
+            impls: vec![],
+            k1: None,
+            k2: None,
+            k3: Some(k3),
+            k4: None,
+            kb: None,
+        };
         let sets = vec![set("a", 0.1), set("b", 0.2), set("c", 0.3)];
         let mission = mission();
         let truth = Truth::mission_fields(&mission);
         let pairs = pairs_to_check(&[]).unwrap();
-        let names: Vec<String> = check_gain_sets(&mission, &truth, &sets, &pairs).unwrap().into_iter().map(|r| r.set.name).collect();
+        let names: Vec<String> = check_gain_sets(&mission, &truth, &sets, &pairs)
+            .unwrap()
+            .into_iter()
+            .map(|r| r.set.name)
+            .collect();
         assert_eq!(names, ["a", "b", "c"]);
+    }
+
+    /// A gain set of that name that sets no gain.
+    fn gain_set(name: &str) -> GainSet {
+        GainSet {
+            name: name.into(),
+            caption: String::new(),
+            impls: vec![],
+            k1: None,
+            k2: None,
+            k3: None,
+            k4: None,
+            kb: None,
+        }
     }
 
     /// Every pair a fixture compared: those under the defaults (no set), then each gain set's
@@ -211,11 +310,17 @@ pub(crate) mod tests {
     fn every_pair_compared_is_listed_and_compares_the_runs_it_names() {
         let m = mission();
         let pairs = pairs_to_check(&[]).unwrap();
-        let mut result = check_mission("tiny", Path::new("tiny/fixture.toml"), &m, Truth::mission_fields(&m), &pairs).unwrap();
-        let set = |name: &str, k3: f64| GainSet { name: name.into(), caption: String::new(), impls: vec![], k1: None, k2: None, k3: Some(k3), k4: None, kb: None };
-        result.gain_sets = check_gain_sets(&m, &result.truth, &[set("low", 0.1), set("high", 0.9)], &pairs).unwrap();
-        let seen: Vec<(Option<String>, String)> = result.all_pairs().map(|(set, p)| (set.map(String::from), p.a.clone())).collect();
-        let mut expected: Vec<(Option<String>, String)> = result.pairs.iter().map(|p| (None, p.a.clone())).collect();
+        let fixture = Path::new("tiny/fixture.toml");
+        let mut result =
+            check_mission("tiny", fixture, &m, Truth::mission_fields(&m), &pairs).unwrap();
+        let set = |name: &str, k3: f64| GainSet { k3: Some(k3), ..gain_set(name) };
+        result.gain_sets =
+            check_gain_sets(&m, &result.truth, &[set("low", 0.1), set("high", 0.9)], &pairs)
+                .unwrap();
+        let seen: Vec<(Option<String>, String)> =
+            result.all_pairs().map(|(set, p)| (set.map(String::from), p.a.clone())).collect();
+        let mut expected: Vec<(Option<String>, String)> =
+            result.pairs.iter().map(|p| (None, p.a.clone())).collect();
         for name in ["low", "high"] {
             expected.extend(pairs.iter().map(|p| (Some(name.to_string()), p.0.clone())));
         }
@@ -223,12 +328,38 @@ pub(crate) mod tests {
         assert_eq!(seen, expected);
         // Each pair's result compares the two runs it names, under the defaults and each set.
         for p in &result.pairs {
-            assert_eq!(*p, compare_runs((&p.a, result.run(&p.a)), (&p.b, result.run(&p.b)), p.class, &GainOverrides::default(), &m), "{} {}", p.a, p.b);
+            assert_eq!(
+                *p,
+                compare_runs(
+                    (&p.a, result.run(&p.a)),
+                    (&p.b, result.run(&p.b)),
+                    p.class,
+                    &GainOverrides::default(),
+                    &m
+                ),
+                "{} {}",
+                p.a,
+                p.b
+            );
         }
-        let (runs, results, _) = run_pairs(&m, &result.gain_sets[1].set.gains().unwrap(), &result.truth, &pairs).unwrap();
+        let (runs, results, _) =
+            run_pairs(&m, &result.gain_sets[1].set.gains().unwrap(), &result.truth, &pairs)
+                .unwrap();
         let run = |id: &str| &runs.iter().find(|r| r.0 == id).unwrap().1;
         for p in &results {
-            assert_eq!(*p, compare_runs((&p.a, run(&p.a)), (&p.b, run(&p.b)), p.class, &result.gain_sets[1].set.gains().unwrap(), &m), "{} {}", p.a, p.b);
+            assert_eq!(
+                *p,
+                compare_runs(
+                    (&p.a, run(&p.a)),
+                    (&p.b, run(&p.b)),
+                    p.class,
+                    &result.gain_sets[1].set.gains().unwrap(),
+                    &m
+                ),
+                "{} {}",
+                p.a,
+                p.b
+            );
         }
         assert_eq!(results, result.gain_sets[1].pairs);
     }
@@ -248,38 +379,70 @@ pub(crate) mod tests {
     #[test]
     fn a_control_that_agrees_is_reported_and_runs_are_found_by_id() {
         let m = mission();
-        let mut result = check_mission("tiny", Path::new("tiny/fixture.toml"), &m, Truth::mission_fields(&m), &pairs_to_check(&[]).unwrap()).unwrap();
+        let mut result = check_mission(
+            "tiny",
+            Path::new("tiny/fixture.toml"),
+            &m,
+            Truth::mission_fields(&m),
+            &pairs_to_check(&[]).unwrap(),
+        )
+        .unwrap();
         // (On this level, steady mission a flipped gravity sign cannot show: az = −g and no
         // horizontal force, so those controls agree; the committed fixtures reject every one.)
         let before = result.controls_passed().count();
         // A control whose result agrees (here: a port compared with itself) is reported.
-        let own = compare_runs(("lisp-new", result.run("lisp-new")), ("lisp-new", result.run("lisp-new")), ToleranceClass::Single, &GainOverrides::default(), &m);
+        let own = compare_runs(
+            ("lisp-new", result.run("lisp-new")),
+            ("lisp-new", result.run("lisp-new")),
+            ToleranceClass::Single,
+            &GainOverrides::default(),
+            &m,
+        );
         assert!(own.agrees());
         result.controls.push(("own".into(), crate::judge::negative::CONTROLS[0], own));
         assert_eq!(result.controls_passed().count(), before + 1);
         assert_eq!(result.controls_passed().last().map(|c| c.0.as_str()), Some("own"));
         // Each id finds its own run, not another's.
         for id in checked_ids(&pairs_to_check(&[]).unwrap()) {
-            let expected = lookup(id).unwrap().run(&m, &GainOverrides::default(), RunOptions::default()).unwrap();
+            let expected = lookup(id)
+                .unwrap()
+                .run(&m, &GainOverrides::default(), RunOptions::default())
+                .unwrap();
             assert_eq!(result.run(id).states, expected.states, "{id}");
         }
     }
 
     #[test]
     fn captions_in_the_thesis_style_with_each_ports_own_defaults() {
-        assert_eq!(caption("cpp-new"), "New filter version, C++, K1: 1.0; K2: 1.0; K3: 0.5; K4: 0.7");
-        assert_eq!(caption("lisp-old"), "Original filter version, LISP, K1: 0.6; K2: 0.6; K3: 0.5; K4: 0.7");
+        assert_eq!(
+            caption("cpp-new"),
+            "New filter version, C++, K1: 1.0; K2: 1.0; K3: 0.5; K4: 0.7"
+        );
+        assert_eq!(
+            caption("lisp-old"),
+            "Original filter version, LISP, K1: 0.6; K2: 0.6; K3: 0.5; K4: 0.7"
+        );
     }
 
     #[test]
     fn each_ports_controls_are_compared_with_that_ports_own_run() {
         let m = mission();
-        let result = check_mission("tiny", Path::new("tiny/fixture.toml"), &m, Truth::mission_fields(&m), &pairs_to_check(&[]).unwrap()).unwrap();
+        let result = check_mission(
+            "tiny",
+            Path::new("tiny/fixture.toml"),
+            &m,
+            Truth::mission_fields(&m),
+            &pairs_to_check(&[]).unwrap(),
+        )
+        .unwrap();
         let gains = GainOverrides::default();
         for port in ["lisp-new", "lisp-old", "cpp-new", "cpp-old"] {
             let k = result.pairs.iter().position(|p| p.a == port).unwrap();
-            let fresh = run_controls(port, result.run(port), &m, &gains, result.shadows[k].as_ref()).unwrap();
-            let stored: Vec<(Control, &PairResult)> = result.controls.iter().filter(|c| c.0 == port).map(|c| (c.1, &c.2)).collect();
+            let fresh =
+                run_controls(port, result.run(port), &m, &gains, result.shadows[k].as_ref())
+                    .unwrap();
+            let stored: Vec<(Control, &PairResult)> =
+                result.controls.iter().filter(|c| c.0 == port).map(|c| (c.1, &c.2)).collect();
             assert_eq!(stored.len(), fresh.len(), "{port}");
             for ((c, r), (fc, fr)) in stored.iter().zip(&fresh) {
                 assert_eq!((c, *r), (fc, fr), "{port}: {c:?} against the port's own run");

@@ -76,16 +76,25 @@ impl Control {
     /// Whether the control can be wrong on this mission (the late ones need a submerged leg).
     pub fn applies(self, mission: &Mission) -> bool {
         match self {
-            Control::K3OffSubmerged => mission.records.iter().any(|r| r.wide[field::DEPTH] >= SUBMERGED_DEPTH_FT),
-            Control::NorthOffsetSubmerged | Control::CurrentOffsetSubmerged | Control::SampleDroppedSubmerged => first_leg(mission).is_some(),
-            Control::NorthOffsetLate | Control::VelocityOffsetLate | Control::HeadingOffsetLate => legs(mission).last().is_some(),
+            Control::K3OffSubmerged => {
+                mission.records.iter().any(|r| r.wide[field::DEPTH] >= SUBMERGED_DEPTH_FT)
+            }
+            Control::NorthOffsetSubmerged
+            | Control::CurrentOffsetSubmerged
+            | Control::SampleDroppedSubmerged => first_leg(mission).is_some(),
+            Control::NorthOffsetLate | Control::VelocityOffsetLate | Control::HeadingOffsetLate => {
+                legs(mission).last().is_some()
+            }
             _ => true,
         }
     }
 
     /// Whether the control is one of the late offsets ([`Control::late_offset`]).
     pub fn is_late_offset(self) -> bool {
-        matches!(self, Control::NorthOffsetLate | Control::VelocityOffsetLate | Control::HeadingOffsetLate)
+        matches!(
+            self,
+            Control::NorthOffsetLate | Control::VelocityOffsetLate | Control::HeadingOffsetLate
+        )
     }
 
     /// The column and size of a late offset on `mission`: the bounds every must-agree tolerance
@@ -105,9 +114,15 @@ impl Control {
     fn perturbation(self, mission: &Mission) -> Option<Perturbation> {
         let leg = first_leg(mission);
         match self {
-            Control::CurrentOffsetSubmerged => Some(Perturbation::CurrentOffset { from: leg?.0, north: CURRENT_OFFSET_FT_S }),
-            Control::K3OffSubmerged => Some(Perturbation::K3Scaled { factor: K3_FACTOR, depth: SUBMERGED_DEPTH_FT }),
-            Control::SampleDroppedSubmerged => leg.map(|(start, end)| Perturbation::SampleDropped { index: (start + end) / 2 }),
+            Control::CurrentOffsetSubmerged => {
+                Some(Perturbation::CurrentOffset { from: leg?.0, north: CURRENT_OFFSET_FT_S })
+            }
+            Control::K3OffSubmerged => {
+                Some(Perturbation::K3Scaled { factor: K3_FACTOR, depth: SUBMERGED_DEPTH_FT })
+            }
+            Control::SampleDroppedSubmerged => {
+                leg.map(|(start, end)| Perturbation::SampleDropped { index: (start + end) / 2 })
+            }
             _ => None,
         }
     }
@@ -122,7 +137,8 @@ pub fn first_leg(mission: &Mission) -> Option<(usize, usize)> {
 /// Every submerged leg, in order: records `[start, end)` between two GPS fixes more than
 /// 1.5 s apart (or after the last fix).
 pub fn legs(mission: &Mission) -> Vec<(usize, usize)> {
-    let fixes: Vec<usize> = mission.records.iter().enumerate().filter(|(_, r)| r.gps_fix()).map(|(k, _)| k).collect();
+    let fixes: Vec<usize> =
+        mission.records.iter().enumerate().filter(|(_, r)| r.gps_fix()).map(|(k, _)| k).collect();
     let time = |k: usize| mission.records[k].time();
     let last = mission.records.len();
     let mut out = vec![];
@@ -161,15 +177,25 @@ impl Wrong {
 
 impl Implementation for Wrong {
     fn id(&self) -> String {
-        format!("{}!{}", Reference::new(self.reference.variant, self.reference.profile).id(), self.control.name())
+        format!(
+            "{}!{}",
+            Reference::new(self.reference.variant, self.reference.profile).id(),
+            self.control.name()
+        )
     }
 
     fn gain_names(&self) -> &'static [&'static str] {
         self.reference.gain_names()
     }
 
-    fn run(&self, mission: &Mission, gains: &GainOverrides, options: RunOptions) -> anyhow::Result<Run> {
-        let reference = Reference { perturbation: self.control.perturbation(mission), ..self.reference };
+    fn run(
+        &self,
+        mission: &Mission,
+        gains: &GainOverrides,
+        options: RunOptions,
+    ) -> anyhow::Result<Run> {
+        let reference =
+            Reference { perturbation: self.control.perturbation(mission), ..self.reference };
         let mut run = reference.run(mission, gains, options)?;
         let rows = &mut run.states.rows;
         match self.control {
@@ -184,7 +210,8 @@ impl Implementation for Wrong {
             Control::NorthOffsetSubmerged => {
                 let start = first_leg(mission).map_or(rows.len(), |leg| leg.0);
                 for row in rows.iter_mut().skip(start) {
-                    row.values[column::NORTH] = row.values[column::NORTH].map(|n| n + NORTH_OFFSET_FT);
+                    row.values[column::NORTH] =
+                        row.values[column::NORTH].map(|n| n + NORTH_OFFSET_FT);
                 }
             }
             control if control.is_late_offset() => {
@@ -208,26 +235,41 @@ pub fn lookup(id: &str) -> anyhow::Result<Box<dyn Implementation>> {
     }
     match Wrong::parse(id) {
         Some(w) => Ok(Box::new(w)),
-        None => anyhow::bail!("unknown negative control `{id}`; known: a reference id with one of !{}", CONTROLS.map(|c| c.name()).join(", !")),
+        None => anyhow::bail!(
+            "unknown negative control `{id}`; known: a reference id with one of !{}",
+            CONTROLS.map(|c| c.name()).join(", !")
+        ),
     }
 }
 
 /// Runs every control that applies to the mission in place of the reference side of a
 /// must-agree pair and compares it with the port, held to the honest pair's tolerance (its
 /// `shadow`, measured on the honest reference); each result must disagree.
-pub fn run_controls(port_id: &str, port: &Run, mission: &Mission, gains: &GainOverrides, shadow: Option<&Shadow>) -> anyhow::Result<Vec<(Control, PairResult)>> {
+pub fn run_controls(
+    port_id: &str,
+    port: &Run,
+    mission: &Mission,
+    gains: &GainOverrides,
+    shadow: Option<&Shadow>,
+) -> anyhow::Result<Vec<(Control, PairResult)>> {
     // A literal port's controls stand in for its twin, the reference of its variant and profile.
-    let (variant, profile) = match crate::registry::entry(port_id).map(|e| (&e.source, e.makeup.defaults)) {
-        Ok((crate::registry::Source::Port(_, variant), profile)) => (*variant, profile),
-        _ => anyhow::bail!("no negative controls for `{port_id}`: they stand in for a literal port's reference"),
-    };
+    let (variant, profile) =
+        match crate::registry::entry(port_id).map(|e| (&e.source, e.makeup.defaults)) {
+            Ok((crate::registry::Source::Port(_, variant), profile)) => (*variant, profile),
+            _ => anyhow::bail!(
+            "no negative controls for `{port_id}`: they stand in for a literal port's reference"
+        ),
+        };
     let honest = Reference::new(variant, profile).id();
     let class = must_agree(port_id, &honest).expect("a must-agree pair");
     let mut out = vec![];
     for control in CONTROLS.into_iter().filter(|c| c.applies(mission)) {
         let wrong = Wrong::new(control, variant, profile);
         let run = wrong.run(mission, gains, RunOptions::default())?;
-        out.push((control, compare_shadowed((port_id, port), (&wrong.id(), &run), class, gains, mission, shadow)));
+        out.push((
+            control,
+            compare_shadowed((port_id, port), (&wrong.id(), &run), class, gains, mission, shadow),
+        ));
     }
     Ok(out)
 }
@@ -238,10 +280,20 @@ mod tests {
 
     #[test]
     fn lookup_resolves_controls_and_defers_the_rest_to_the_registry() {
-        assert_eq!(lookup("ref-new:lisp!NorthOffsetSubmerged").unwrap().id(), "ref-new:lisp!NorthOffsetSubmerged");
+        assert_eq!(
+            lookup("ref-new:lisp!NorthOffsetSubmerged").unwrap().id(),
+            "ref-new:lisp!NorthOffsetSubmerged"
+        );
         assert_eq!(lookup("lisp-new").unwrap().id(), "lisp-new");
-        assert!(lookup("ref-new:lisp!Nope").err().unwrap().to_string().contains("unknown negative control"));
-        assert!(crate::registry::lookup("ref-new:lisp!NorthOffsetSubmerged").is_err(), "the registry builds no wrong filter");
+        assert!(lookup("ref-new:lisp!Nope")
+            .err()
+            .unwrap()
+            .to_string()
+            .contains("unknown negative control"));
+        assert!(
+            crate::registry::lookup("ref-new:lisp!NorthOffsetSubmerged").is_err(),
+            "the registry builds no wrong filter"
+        );
     }
     use crate::io::mission::MissionRecord;
 
@@ -279,15 +331,23 @@ mod tests {
     #[test]
     fn every_control_is_named_once_and_parses_back() {
         let names: Vec<String> = CONTROLS.iter().map(|c| c.name()).collect();
-        assert_eq!(names[..4], ["GravitySignFlipped", "K3K4Swapped", "CurrentTermDropped", "OneSampleLate"]);
+        assert_eq!(
+            names[..4],
+            ["GravitySignFlipped", "K3K4Swapped", "CurrentTermDropped", "OneSampleLate"]
+        );
         for c in CONTROLS {
             assert_eq!(Control::parse(&c.name()), Some(c));
         }
         assert_eq!(Control::parse("NoSuchControl"), None);
         let wrong = Wrong::parse("ref-old:cpp!K3OffSubmerged").unwrap();
         assert_eq!(wrong.id(), "ref-old:cpp!K3OffSubmerged");
-        assert_eq!(wrong.gain_names(), Reference::new(Variant::Original, Profile::Cpp).gain_names());
-        assert!(Wrong::parse("ref-old:cpp").is_none() && Wrong::parse("ref-old:cpp!Nope").is_none());
+        assert_eq!(
+            wrong.gain_names(),
+            Reference::new(Variant::Original, Profile::Cpp).gain_names()
+        );
+        assert!(
+            Wrong::parse("ref-old:cpp").is_none() && Wrong::parse("ref-old:cpp!Nope").is_none()
+        );
     }
 
     #[test]
@@ -296,14 +356,34 @@ mod tests {
         let surfaced = mission(20, &(0..20).collect::<Vec<_>>());
         for c in CONTROLS {
             assert!(c.applies(&dive), "{c:?}");
-            let late = matches!(c, Control::NorthOffsetSubmerged | Control::CurrentOffsetSubmerged | Control::SampleDroppedSubmerged | Control::K3OffSubmerged) || c.is_late_offset();
+            let late = matches!(
+                c,
+                Control::NorthOffsetSubmerged
+                    | Control::CurrentOffsetSubmerged
+                    | Control::SampleDroppedSubmerged
+                    | Control::K3OffSubmerged
+            ) || c.is_late_offset();
             assert_eq!(c.applies(&surfaced), !late, "{c:?} on a mission always at the surface");
         }
-        assert_eq!(Control::CurrentOffsetSubmerged.perturbation(&dive), Some(Perturbation::CurrentOffset { from: 2, north: CURRENT_OFFSET_FT_S }));
-        assert_eq!(Control::K3OffSubmerged.perturbation(&dive), Some(Perturbation::K3Scaled { factor: K3_FACTOR, depth: SUBMERGED_DEPTH_FT }));
-        assert_eq!(Control::SampleDroppedSubmerged.perturbation(&dive), Some(Perturbation::SampleDropped { index: 6 }), "the middle of records 2..10");
+        assert_eq!(
+            Control::CurrentOffsetSubmerged.perturbation(&dive),
+            Some(Perturbation::CurrentOffset { from: 2, north: CURRENT_OFFSET_FT_S })
+        );
+        assert_eq!(
+            Control::K3OffSubmerged.perturbation(&dive),
+            Some(Perturbation::K3Scaled { factor: K3_FACTOR, depth: SUBMERGED_DEPTH_FT })
+        );
+        assert_eq!(
+            Control::SampleDroppedSubmerged.perturbation(&dive),
+            Some(Perturbation::SampleDropped { index: 6 }),
+            "the middle of records 2..10"
+        );
         assert_eq!(Control::OneSampleLate.perturbation(&dive), None);
-        assert_eq!(Control::NorthOffsetSubmerged.perturbation(&dive), None, "applied to the rows, not the filter");
+        assert_eq!(
+            Control::NorthOffsetSubmerged.perturbation(&dive),
+            None,
+            "applied to the rows, not the filter"
+        );
     }
 
     #[test]
@@ -313,16 +393,28 @@ mod tests {
         let m = mission(16, &[0, 1, 5, 6, 12]);
         assert_eq!(legs(&m), vec![(2, 5), (7, 12)]);
         let gains = GainOverrides::default();
-        let honest = Reference::new(Variant::New, Profile::Clean).run(&m, &gains, RunOptions::default()).unwrap();
-        for control in [Control::NorthOffsetLate, Control::VelocityOffsetLate, Control::HeadingOffsetLate] {
+        let honest = Reference::new(Variant::New, Profile::Clean)
+            .run(&m, &gains, RunOptions::default())
+            .unwrap();
+        for control in
+            [Control::NorthOffsetLate, Control::VelocityOffsetLate, Control::HeadingOffsetLate]
+        {
             let (c, offset) = control.late_offset(&m).unwrap();
-            let wrong = Wrong::new(control, Variant::New, Profile::Clean).run(&m, &gains, RunOptions::default()).unwrap();
+            let wrong = Wrong::new(control, Variant::New, Profile::Clean)
+                .run(&m, &gains, RunOptions::default())
+                .unwrap();
             for (k, (h, w)) in honest.states.rows.iter().zip(&wrong.states.rows).enumerate() {
                 let expected = if (9..12).contains(&k) { offset } else { 0.0 };
-                approx::assert_abs_diff_eq!(w.values[c].unwrap() - h.values[c].unwrap(), expected, epsilon = 1e-12);
+                approx::assert_abs_diff_eq!(
+                    w.values[c].unwrap() - h.values[c].unwrap(),
+                    expected,
+                    epsilon = 1e-12
+                );
             }
         }
-        let sizes = [Control::NorthOffsetLate, Control::VelocityOffsetLate, Control::HeadingOffsetLate].map(|c| c.late_offset(&m).unwrap().1);
+        let sizes =
+            [Control::NorthOffsetLate, Control::VelocityOffsetLate, Control::HeadingOffsetLate]
+                .map(|c| c.late_offset(&m).unwrap().1);
         assert_eq!(sizes, [0.1, 0.01, 1e-4], "the thesis-scale bounds on a slow, near mission");
         assert_eq!(Control::OneSampleLate.late_offset(&m), None);
     }
@@ -331,20 +423,38 @@ mod tests {
     fn the_row_controls_shift_by_one_sample_and_offset_from_the_leg() {
         let dive = mission(20, &[0, 1, 10]);
         let gains = GainOverrides::default();
-        let honest = Reference::new(Variant::New, Profile::Clean).run(&dive, &gains, RunOptions::default()).unwrap();
-        let late = Wrong::new(Control::OneSampleLate, Variant::New, Profile::Clean).run(&dive, &gains, RunOptions::default()).unwrap();
+        let honest = Reference::new(Variant::New, Profile::Clean)
+            .run(&dive, &gains, RunOptions::default())
+            .unwrap();
+        let late = Wrong::new(Control::OneSampleLate, Variant::New, Profile::Clean)
+            .run(&dive, &gains, RunOptions::default())
+            .unwrap();
         for k in 1..honest.states.rows.len() {
             let (h, l) = (&honest.states.rows, &late.states.rows);
-            assert_eq!((l[k].values[column::TIME], l[k].step), (h[k].values[column::TIME], h[k].step), "row {k} keeps its time and step");
+            assert_eq!(
+                (l[k].values[column::TIME], l[k].step),
+                (h[k].values[column::TIME], h[k].step),
+                "row {k} keeps its time and step"
+            );
             assert_eq!(l[k].values[1..], h[k - 1].values[1..], "row {k} carries the state before");
         }
-        let north = Wrong::new(Control::NorthOffsetSubmerged, Variant::New, Profile::Clean).run(&dive, &gains, RunOptions::default()).unwrap();
+        let north = Wrong::new(Control::NorthOffsetSubmerged, Variant::New, Profile::Clean)
+            .run(&dive, &gains, RunOptions::default())
+            .unwrap();
         for (k, (h, n)) in honest.states.rows.iter().zip(&north.states.rows).enumerate() {
             let offset = n.values[column::NORTH].unwrap() - h.values[column::NORTH].unwrap();
-            approx::assert_abs_diff_eq!(offset, if k >= 2 { NORTH_OFFSET_FT } else { 0.0 }, epsilon = 1e-9);
+            approx::assert_abs_diff_eq!(
+                offset,
+                if k >= 2 { NORTH_OFFSET_FT } else { 0.0 },
+                epsilon = 1e-9
+            );
         }
         let controls = run_controls("cpp-new", &honest, &dive, &gains, None).unwrap();
-        assert_eq!(controls.iter().map(|c| c.0).collect::<Vec<_>>(), CONTROLS.to_vec(), "every control that applies, in order");
+        assert_eq!(
+            controls.iter().map(|c| c.0).collect::<Vec<_>>(),
+            CONTROLS.to_vec(),
+            "every control that applies, in order"
+        );
         assert!(run_controls("ref-new:cpp", &honest, &dive, &gains, None).is_err());
     }
 }

@@ -51,7 +51,13 @@ pub fn reference_of(a: &str, b: &str) -> Option<(Variant, Profile)> {
 impl Shadow {
     /// The distance between two runs of the same reference, row by row.
     pub fn between(narrow: &Run, wide: &Run) -> Shadow {
-        let distance = narrow.states.rows.iter().zip(&wide.states.rows).map(|(n, w)| row_distance(n, w)).collect();
+        let distance = narrow
+            .states
+            .rows
+            .iter()
+            .zip(&wide.states.rows)
+            .map(|(n, w)| row_distance(n, w))
+            .collect();
         Shadow { distance }
     }
 
@@ -59,14 +65,27 @@ impl Shadow {
     /// that one side is run in the class's narrow arithmetic and in `f64`. `None` when the
     /// class has no narrow arithmetic, neither side is a reference, or the reference cannot
     /// run with these gains (then the pair is judged by the linearised table alone).
-    pub fn of_pair(a: &str, b: &str, class: ToleranceClass, gains: &GainOverrides, mission: &Mission) -> Option<Shadow> {
+    pub fn of_pair(
+        a: &str,
+        b: &str,
+        class: ToleranceClass,
+        gains: &GainOverrides,
+        mission: &Mission,
+    ) -> Option<Shadow> {
         Shadow::of_pair_reusing(a, b, class, gains, mission, None)
     }
 
     /// [`Shadow::of_pair`], given the registered reference's own run on this mission and these
     /// gains where the caller has it: it is one of the two (the narrow run of the LISP class,
     /// the wide one of the C++ class), so only the other runs again.
-    pub fn of_pair_reusing(a: &str, b: &str, class: ToleranceClass, gains: &GainOverrides, mission: &Mission, registered: Option<&Run>) -> Option<Shadow> {
+    pub fn of_pair_reusing(
+        a: &str,
+        b: &str,
+        class: ToleranceClass,
+        gains: &GainOverrides,
+        mission: &Mission,
+        registered: Option<&Run>,
+    ) -> Option<Shadow> {
         let (variant, profile) = reference_of(a, b)?;
         let (precision, factors) = narrow_arithmetic(class)?;
         let own = Reference::new(variant, profile);
@@ -76,7 +95,9 @@ impl Shadow {
             let same = r.precision == own.precision && r.factors == own.factors;
             match registered.filter(|_| same) {
                 Some(run) => Some(std::borrow::Cow::Borrowed(run)),
-                None => r.run(mission, gains, RunOptions::default()).ok().map(std::borrow::Cow::Owned),
+                None => {
+                    r.run(mission, gains, RunOptions::default()).ok().map(std::borrow::Cow::Owned)
+                }
             }
         };
         let (narrow, wide) = (run(&narrow)?, run(&wide)?);
@@ -94,7 +115,8 @@ fn row_distance(n: &StateRow, w: &StateRow) -> [Option<f64>; COLUMNS.len()] {
     let mut d = [None; COLUMNS.len()];
     for (c, slot) in d.iter_mut().enumerate().skip(1) {
         if let (Some(x), Some(y)) = (n.values[c], w.values[c]) {
-            *slot = Some(if x.is_finite() && y.is_finite() { (x - y).abs() } else { f64::INFINITY });
+            *slot =
+                Some(if x.is_finite() && y.is_finite() { (x - y).abs() } else { f64::INFINITY });
         }
     }
     d
@@ -106,7 +128,8 @@ mod tests {
     use crate::io::states::{column, StepKind};
 
     fn run_of(values: &[[f64; 2]]) -> Run {
-        let states = crate::io::states::StateTrajectory { precision: Precision::Double, rows: vec![] };
+        let states =
+            crate::io::states::StateTrajectory { precision: Precision::Double, rows: vec![] };
         let mut run = Run { states, events: vec![], failure: None, artifacts: Default::default() };
         for (k, [north, heading]) in values.iter().enumerate() {
             let mut row = StateRow { values: [None; 15], step: StepKind::Integrated };
@@ -129,14 +152,24 @@ mod tests {
         assert_eq!(s.at(1).unwrap()[column::NORTH], Some(0.5));
         assert_eq!(s.at(1).unwrap()[column::HEADING], Some(f64::INFINITY));
         assert_eq!(s.at(0).unwrap()[column::EAST], None, "a column neither keeps");
-        assert_eq!(s.at(0).unwrap()[column::TIME], None, "the time is compared exactly, not estimated");
+        assert_eq!(
+            s.at(0).unwrap()[column::TIME],
+            None,
+            "the time is compared exactly, not estimated"
+        );
         assert!(s.at(2).is_none());
     }
 
     #[test]
     fn each_class_has_the_narrow_arithmetic_of_its_port() {
-        assert_eq!(narrow_arithmetic(ToleranceClass::Single), Some((Precision::Single, Factors::Exact)));
-        assert_eq!(narrow_arithmetic(ToleranceClass::DoubleWithFloatMatrices), Some((Precision::Double, Factors::Single)));
+        assert_eq!(
+            narrow_arithmetic(ToleranceClass::Single),
+            Some((Precision::Single, Factors::Exact))
+        );
+        assert_eq!(
+            narrow_arithmetic(ToleranceClass::DoubleWithFloatMatrices),
+            Some((Precision::Double, Factors::Single))
+        );
         assert_eq!(narrow_arithmetic(ToleranceClass::Double), None);
     }
 
@@ -144,7 +177,10 @@ mod tests {
     fn the_reference_of_a_pair_is_its_reference_side_or_the_one_a_control_stands_in_for() {
         assert_eq!(reference_of("lisp-new", "ref-new:lisp"), Some((Variant::New, Profile::Lisp)));
         assert_eq!(reference_of("ref-old:cpp", "cpp-old"), Some((Variant::Original, Profile::Cpp)));
-        assert_eq!(reference_of("cpp-new", "ref-new:cpp!NorthOffsetSubmerged"), Some((Variant::New, Profile::Cpp)));
+        assert_eq!(
+            reference_of("cpp-new", "ref-new:cpp!NorthOffsetSubmerged"),
+            Some((Variant::New, Profile::Cpp))
+        );
         assert_eq!(reference_of("lisp-new", "cpp-new"), None);
     }
 }

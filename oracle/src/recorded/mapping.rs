@@ -5,16 +5,23 @@
 use serde::{Deserialize, Deserializer};
 
 /// A fixed-length array that refuses extra elements too (serde's own stops reading at `N`).
-fn exactly<'de, D: Deserializer<'de>, T: Deserialize<'de>, const N: usize>(d: D) -> Result<[T; N], D::Error> {
+fn exactly<'de, D: Deserializer<'de>, T: Deserialize<'de>, const N: usize>(
+    d: D,
+) -> Result<[T; N], D::Error> {
     let v = Vec::<T>::deserialize(d)?;
     let n = v.len();
-    v.try_into().map_err(|_| serde::de::Error::invalid_length(n, &format!("exactly {N} elements").as_str()))
+    v.try_into()
+        .map_err(|_| serde::de::Error::invalid_length(n, &format!("exactly {N} elements").as_str()))
 }
 
-fn exactly_opt<'de, D: Deserializer<'de>, T: Deserialize<'de>, const N: usize>(d: D) -> Result<Option<[T; N]>, D::Error> {
+fn exactly_opt<'de, D: Deserializer<'de>, T: Deserialize<'de>, const N: usize>(
+    d: D,
+) -> Result<Option<[T; N]>, D::Error> {
     let Some(v) = Option::<Vec<T>>::deserialize(d)? else { return Ok(None) };
     let n = v.len();
-    v.try_into().map(Some).map_err(|_| serde::de::Error::invalid_length(n, &format!("exactly {N} elements").as_str()))
+    v.try_into()
+        .map(Some)
+        .map_err(|_| serde::de::Error::invalid_length(n, &format!("exactly {N} elements").as_str()))
 }
 
 fn exact_pairs<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Error> {
@@ -310,11 +317,16 @@ mod tests {
             #[allow(dead_code)]
             accelerations: Vector3Stream,
         }
-        let text = |columns: &str| format!("[accelerations]\nfile = \"imu.csv\"\ncolumns = {columns}\nunit = \"g\"\nframe = \"frd\"\n");
+        let text = |columns: &str| {
+            format!("[accelerations]\nfile = \"imu.csv\"\ncolumns = {columns}\nunit = \"g\"\nframe = \"frd\"\n")
+        };
         assert!(toml::from_str::<Only>(&text(r#"["a", "b", "c"]"#)).is_ok());
         for bad in [r#"["a", "b", "c", "d"]"#, r#"["a", "b"]"#] {
             let e = toml::from_str::<Only>(&text(bad)).unwrap_err().to_string();
-            assert!(e.contains("columns") || e.contains("length") || e.contains("elements"), "{bad}: {e}");
+            assert!(
+                e.contains("columns") || e.contains("length") || e.contains("elements"),
+                "{bad}: {e}"
+            );
         }
     }
 }

@@ -13,6 +13,7 @@
 pub mod column;
 pub mod mapping;
 pub mod nmea;
+pub mod positions;
 pub mod source;
 
 use std::collections::BTreeMap;
@@ -24,44 +25,13 @@ use sha2::{Digest, Sha256};
 
 use crate::io::manifest::{Manifest, Noise, Units};
 use crate::io::mission::{write_records, Format, Mission, MissionRecord};
+use column::Stream;
 use mapping::{Angle, Heading, Mapping, Source};
-use source::{acceleration_scale, angle_scale, body_from_source, check_gaps, check_range, gps_scale, magnetic_scale, rate_scale, speed_scale, Column, Sources, FEET_PER_METRE, G};
-
-/// A stream on the recording's clock, converted: times and values (one per axis).
-#[derive(Debug, Clone)]
-struct Stream {
-    /// The columns as read (file, lines, dropped count), for messages.
-    columns: Vec<Column>,
-    times: Vec<f64>,
-    values: Vec<Vec<f64>>,
-    max_gap: f64,
-}
-
-impl Stream {
-    fn span(&self) -> (f64, f64) {
-        (self.times[0], *self.times.last().expect("at least two samples"))
-    }
-    fn dropped(&self) -> usize {
-        self.columns.first().map(|c| c.dropped).unwrap_or(0)
-    }
-    /// The sample rate, Hz, from the median interval.
-    fn rate(&self) -> f64 {
-        let mut d: Vec<f64> = self.times.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).collect();
-        d.sort_by(f64::total_cmp);
-        d.get(d.len() / 2).map(|m| 1.0 / m).unwrap_or(0.0)
-    }
-}
-
-/// The GPS fixes kept, in local north/east feet about the origin.
-struct Fixes {
-    times: Vec<f64>,
-    north: Vec<f64>,
-    east: Vec<f64>,
-    max_gap: f64,
-    /// Invalid by the status or HDOP column, or unreadable.
-    dropped: usize,
-    origin: (f64, f64),
-}
+use positions::{read_fixes, read_truth_stream, Fixes};
+use source::{
+    acceleration_scale, angle_scale, body_from_source, check_gaps, check_range, gps_scale,
+    magnetic_scale, rate_scale, speed_scale, Sources, FEET_PER_METRE, G,
+};
 
 /// Every stream of a recording, read and converted.
 struct Streams {
@@ -87,7 +57,12 @@ pub struct Imported {
 }
 
 /// Builds the fixture from the mapping text and the source files (nothing is written).
-pub fn import(name: &str, mapping_text: &str, mapping_path: &Path, sources: &[PathBuf]) -> anyhow::Result<Imported> {
+pub fn import(
+    name: &str,
+    mapping_text: &str,
+    mapping_path: &Path,
+    sources: &[PathBuf],
+) -> anyhow::Result<Imported> {
     // An error about the mapping itself names the mapping file (errors about the data name
     // the data file, line and column).
     import_from(name, mapping_text, mapping_path, sources).map_err(|e| {
@@ -99,12 +74,20 @@ pub fn import(name: &str, mapping_text: &str, mapping_path: &Path, sources: &[Pa
     })
 }
 
-fn import_from(name: &str, mapping_text: &str, mapping_path: &Path, sources: &[PathBuf]) -> anyhow::Result<Imported> {
+fn import_from(
+    name: &str,
+    mapping_text: &str,
+    mapping_path: &Path,
+    sources: &[PathBuf],
+) -> anyhow::Result<Imported> {
     let m = parse_mapping(mapping_text, mapping_path)?;
     let src = Sources::new(files_by_name(sources)?, m.clock.clone());
     let streams = read_streams(&m, &src)?;
     let span = common_span(&m, &streams)?;
-    for stream in [&streams.accelerations, &streams.rates, &streams.speed, &streams.heading].into_iter().chain(streams.truth.as_ref()) {
+    for stream in [&streams.accelerations, &streams.rates, &streams.speed, &streams.heading]
+        .into_iter()
+        .chain(streams.truth.as_ref())
+    {
         // The stream's columns share their times: one column's gaps are the stream's.
         check_gaps(&stream.columns[0], stream.max_gap, span)?;
     }
@@ -126,23 +109,45 @@ fn import_from(name: &str, mapping_text: &str, mapping_path: &Path, sources: &[P
 }
 
 fn parse_mapping(text: &str, path: &Path) -> anyhow::Result<Mapping> {
-    let m: Mapping = toml::from_str(text).with_context(|| format!("{}: not a valid mapping", path.display()))?;
-    anyhow::ensure!(m.rate_hz > 0.0 && m.rate_hz <= 1000.0, "mapping: rate_hz = {} must be in (0, 1000]", m.rate_hz);
+    let m: Mapping =
+        toml::from_str(text).with_context(|| format!("{}: not a valid mapping", path.display()))?;
+    anyhow::ensure!(
+        m.rate_hz > 0.0 && m.rate_hz <= 1000.0,
+        "mapping: rate_hz = {} must be in (0, 1000]",
+        m.rate_hz
+    );
     anyhow::ensure!(m.max_gap_s > 0.0, "mapping: max_gap_s must be > 0");
-    anyhow::ensure!(m.gps.interval_s > 0.0 && m.gps.interval_s.is_finite(), "mapping: gps.interval_s must be > 0");
+    anyhow::ensure!(
+        m.gps.interval_s > 0.0 && m.gps.interval_s.is_finite(),
+        "mapping: gps.interval_s must be > 0"
+    );
     for (key, v) in [("start_s", m.start_s), ("end_s", m.end_s)] {
-        anyhow::ensure!(v.is_none_or(f64::is_finite), "mapping: {key} must be a finite number of seconds");
+        anyhow::ensure!(
+            v.is_none_or(f64::is_finite),
+            "mapping: {key} must be a finite number of seconds"
+        );
     }
     if let (Some(a), Some(b)) = (m.start_s, m.end_s) {
         anyhow::ensure!(b > a, "mapping: end_s = {b} must be after start_s = {a}");
     }
-    anyhow::ensure!(m.gps.hdop_max.is_none_or(|h| h.is_finite() && h >= 0.0), "mapping: [gps] hdop_max = {}: expected a finite number ≥ 0", m.gps.hdop_max.unwrap_or_default());
-    anyhow::ensure!(m.gps.status_min.is_none_or(f64::is_finite), "mapping: [gps] status_min must be a finite number");
+    anyhow::ensure!(
+        m.gps.hdop_max.is_none_or(|h| h.is_finite() && h >= 0.0),
+        "mapping: [gps] hdop_max = {}: expected a finite number ≥ 0",
+        m.gps.hdop_max.unwrap_or_default()
+    );
+    anyhow::ensure!(
+        m.gps.status_min.is_none_or(f64::is_finite),
+        "mapping: [gps] status_min must be a finite number"
+    );
     if let Some([lat, lon]) = m.gps.origin {
         let scale = gps_scale(&m.gps.unit)?;
-        anyhow::ensure!(lat.is_finite() && lon.is_finite(), "mapping: gps.origin must be two finite numbers");
         anyhow::ensure!(
-            (lat * scale).abs() <= std::f64::consts::FRAC_PI_2 && (lon * scale).abs() <= std::f64::consts::PI,
+            lat.is_finite() && lon.is_finite(),
+            "mapping: gps.origin must be two finite numbers"
+        );
+        anyhow::ensure!(
+            (lat * scale).abs() <= std::f64::consts::FRAC_PI_2
+                && (lon * scale).abs() <= std::f64::consts::PI,
             "mapping: gps.origin [{lat}, {lon}] is out of range for latitude/longitude in {}",
             m.gps.unit
         );
@@ -153,7 +158,11 @@ fn parse_mapping(text: &str, path: &Path) -> anyhow::Result<Mapping> {
 fn files_by_name(sources: &[PathBuf]) -> anyhow::Result<BTreeMap<String, PathBuf>> {
     let mut files = BTreeMap::new();
     for s in sources {
-        let file_name = s.file_name().with_context(|| format!("{}: not a file", s.display()))?.to_string_lossy().into_owned();
+        let file_name = s
+            .file_name()
+            .with_context(|| format!("{}: not a file", s.display()))?
+            .to_string_lossy()
+            .into_owned();
         if files.insert(file_name.clone(), s.clone()).is_some() {
             bail!("two sources are named `{file_name}`; a mapping names files by their plain name");
         }
@@ -168,12 +177,26 @@ fn read_streams(m: &Mapping, src: &Sources) -> anyhow::Result<Streams> {
         Ok(g)
     };
     let a_scale = acceleration_scale(&m.accelerations.unit)?;
-    let accelerations = read_vector(src, m.accelerations.source(), &m.accelerations.columns, a_scale, body_from_source(m.accelerations.axes())?, gap(m.accelerations.max_gap_s)?)?;
+    let accelerations = read_vector(
+        src,
+        m.accelerations.source(),
+        &m.accelerations.columns,
+        a_scale,
+        body_from_source(m.accelerations.axes())?,
+        gap(m.accelerations.max_gap_s)?,
+    )?;
     for c in &accelerations.columns {
         check_range(c, 10.0 * G / a_scale, "|a| > 10 g")?;
     }
     let w_scale = rate_scale(&m.rates.unit)?;
-    let rates = read_vector(src, m.rates.source(), &m.rates.columns, w_scale, body_from_source(m.rates.axes())?, gap(m.rates.max_gap_s)?)?;
+    let rates = read_vector(
+        src,
+        m.rates.source(),
+        &m.rates.columns,
+        w_scale,
+        body_from_source(m.rates.axes())?,
+        gap(m.rates.max_gap_s)?,
+    )?;
     for c in &rates.columns {
         check_range(c, 10.0 / w_scale, "|ω| > 10 rad/s")?;
     }
@@ -181,12 +204,20 @@ fn read_streams(m: &Mapping, src: &Sources) -> anyhow::Result<Streams> {
     let (mut heading, heading_note) = read_heading(src, &m.heading, &accelerations, m.max_gap_s)?;
     unwrap(&mut heading.values[0]);
     let fixes = read_fixes(src, &m.gps, gap(m.gps.max_gap_s)?)?;
-    let truth = m.truth.as_ref().map(|t| read_truth_stream(src, t, &m.gps, fixes.origin)).transpose()?;
+    let truth =
+        m.truth.as_ref().map(|t| read_truth_stream(src, t, &m.gps, fixes.origin)).transpose()?;
     Ok(Streams { accelerations, rates, speed, heading, heading_note, fixes, truth })
 }
 
 /// A three-axis stream in body axes: `body = M·(scale·source)`.
-fn read_vector(src: &Sources, source: Source, columns: &[String; 3], scale: f64, m: Matrix3<f64>, max_gap: f64) -> anyhow::Result<Stream> {
+fn read_vector(
+    src: &Sources,
+    source: Source,
+    columns: &[String; 3],
+    scale: f64,
+    m: Matrix3<f64>,
+    max_gap: f64,
+) -> anyhow::Result<Stream> {
     let cols = src.read(source, &columns.iter().map(String::as_str).collect::<Vec<_>>())?;
     let n = cols[0].values.len();
     let mut values: Vec<Vec<f64>> = (0..3).map(|_| Vec::with_capacity(n)).collect();
@@ -209,17 +240,27 @@ fn read_speed(src: &Sources, s: &mapping::Speed, max_gap: f64) -> anyhow::Result
         (other, _, _) => bail!("mapping: [speed] source `{other}` is not known; expected column or velocity"),
     };
     if !matches!(s.kind.as_deref().unwrap_or("water"), "water" | "ground" | "air") {
-        bail!("mapping: [speed] kind `{}` is not known; expected water, ground or air", s.kind.as_deref().unwrap_or_default());
+        bail!(
+            "mapping: [speed] kind `{}` is not known; expected water, ground or air",
+            s.kind.as_deref().unwrap_or_default()
+        );
     }
     if cols.len() == 1 {
         for (k, v) in cols[0].values.iter().enumerate() {
             if *v < 0.0 {
-                bail!("{}:{}: column `{}`: speed {v} < 0", cols[0].file, cols[0].lines[k], cols[0].name);
+                bail!(
+                    "{}:{}: column `{}`: speed {v} < 0",
+                    cols[0].file,
+                    cols[0].lines[k],
+                    cols[0].name
+                );
             }
         }
     }
     // A velocity's norm: the speed along the path.
-    let values: Vec<f64> = (0..cols[0].values.len()).map(|k| cols.iter().map(|c| c.values[k] * c.values[k]).sum::<f64>().sqrt() * scale).collect();
+    let values: Vec<f64> = (0..cols[0].values.len())
+        .map(|k| cols.iter().map(|c| c.values[k] * c.values[k]).sum::<f64>().sqrt() * scale)
+        .collect();
     for (k, v) in values.iter().enumerate() {
         if *v > 200.0 * FEET_PER_METRE {
             bail!(
@@ -235,30 +276,61 @@ fn read_speed(src: &Sources, s: &mapping::Speed, max_gap: f64) -> anyhow::Result
 }
 
 /// The heading, clockwise from true north, and a note on how it was made.
-fn read_heading(src: &Sources, h: &Heading, accelerations: &Stream, default_gap: f64) -> anyhow::Result<(Stream, String)> {
+fn read_heading(
+    src: &Sources,
+    h: &Heading,
+    accelerations: &Stream,
+    default_gap: f64,
+) -> anyhow::Result<(Stream, String)> {
     let (stream, note, declination, offset) = match h {
         Heading::Compass(a) | Heading::Euler(a) => {
             let (s, note) = read_angle(src, a, default_gap)?;
             (s, note, a.declination_deg, a.offset_deg)
         }
         Heading::Magnetometer(section) => {
-            let (columns, declination_deg, offset_deg) = (&section.columns, &section.declination_deg, &section.offset_deg);
+            let (columns, declination_deg, offset_deg) =
+                (&section.columns, &section.declination_deg, &section.offset_deg);
             magnetic_scale(&section.unit)?;
             let m = body_from_source(section.axes())?;
-            let b = read_vector(src, section.source(), columns, 1.0, m, section.max_gap_s.unwrap_or(default_gap))?;
-            let values = (0..b.times.len()).map(|k| tilt_compensated(&b, k, accelerations)).collect();
+            let b = read_vector(
+                src,
+                section.source(),
+                columns,
+                1.0,
+                m,
+                section.max_gap_s.unwrap_or(default_gap),
+            )?;
+            let values =
+                (0..b.times.len()).map(|k| tilt_compensated(&b, k, accelerations)).collect();
             let note = format!("from the magnetometer columns {columns:?}, tilt-compensated with the accelerometer, declination {declination_deg}° E, offset {offset_deg}°, unwrapped");
             (Stream { values: vec![values], ..b }, note, *declination_deg, *offset_deg)
         }
         Heading::Quaternion(section) => {
-            let (columns, order, reference, declination_deg, offset_deg) = (&section.columns, &section.order, &section.reference, &section.declination_deg, &section.offset_deg);
+            let (columns, order, reference, declination_deg, offset_deg) = (
+                &section.columns,
+                &section.order,
+                &section.reference,
+                &section.declination_deg,
+                &section.offset_deg,
+            );
             let m = body_from_source(section.axes())?;
-            let s = read_quaternion_heading(src, section.source(), columns, order, reference, m, section.max_gap_s.unwrap_or(default_gap))?;
+            let s = read_quaternion_heading(
+                src,
+                section.source(),
+                columns,
+                order,
+                reference,
+                m,
+                section.max_gap_s.unwrap_or(default_gap),
+            )?;
             let note = format!("from the quaternion columns {columns:?} ({order}, body to {reference}): the body's forward axis projected on the horizontal, declination {declination_deg}° E, offset {offset_deg}°, unwrapped");
             (s, note, *declination_deg, *offset_deg)
         }
     };
-    anyhow::ensure!(declination.is_finite() && offset.is_finite(), "mapping: [heading] declination_deg and offset_deg must be finite");
+    anyhow::ensure!(
+        declination.is_finite() && offset.is_finite(),
+        "mapping: [heading] declination_deg and offset_deg must be finite"
+    );
     let shift = (declination + offset).to_radians();
     let values = stream.values[0].iter().map(|v| v + shift).collect();
     Ok((Stream { values: vec![values], ..stream }, note))
@@ -270,17 +342,34 @@ fn read_angle(src: &Sources, a: &Angle, default_gap: f64) -> anyhow::Result<(Str
     let values: Vec<f64> = match a.convention.as_str() {
         "compass" => c[0].values.iter().map(|v| v * scale).collect(),
         "enu-yaw" => c[0].values.iter().map(|v| std::f64::consts::FRAC_PI_2 - v * scale).collect(),
-        other => bail!("mapping: heading convention `{other}` is not known; expected compass or enu-yaw"),
+        other => {
+            bail!("mapping: heading convention `{other}` is not known; expected compass or enu-yaw")
+        }
     };
-    let note = format!("column `{}` ({}), declination {}° E, offset {}°, unwrapped", a.column, a.convention, a.declination_deg, a.offset_deg);
-    Ok((Stream { times: c[0].times.clone(), values: vec![values], columns: c, max_gap: a.max_gap_s.unwrap_or(default_gap) }, note))
+    let note = format!(
+        "column `{}` ({}), declination {}° E, offset {}°, unwrapped",
+        a.column, a.convention, a.declination_deg, a.offset_deg
+    );
+    Ok((
+        Stream {
+            times: c[0].times.clone(),
+            values: vec![values],
+            columns: c,
+            max_gap: a.max_gap_s.unwrap_or(default_gap),
+        },
+        note,
+    ))
 }
 
 /// Tilt from the accelerometer, averaged over one second (specific force at rest is −g
 /// along body down), then the horizontal components of the field.
 fn tilt_compensated(b: &Stream, k: usize, accelerations: &Stream) -> f64 {
     let t = b.times[k];
-    let f: Vec<f64> = (0..3).map(|i| interval_mean(&accelerations.times, &accelerations.values[i], t, 0.5).unwrap_or(0.0)).collect();
+    let f: Vec<f64> = (0..3)
+        .map(|i| {
+            interval_mean(&accelerations.times, &accelerations.values[i], t, 0.5).unwrap_or(0.0)
+        })
+        .collect();
     let phi = (-f[1]).atan2(-f[2]);
     let theta = f[0].atan2((f[1] * f[1] + f[2] * f[2]).sqrt());
     let (bx, by, bz) = (b.values[0][k], b.values[1][k], b.values[2][k]);
@@ -291,7 +380,15 @@ fn tilt_compensated(b: &Stream, k: usize, accelerations: &Stream) -> f64 {
 
 /// The heading of the body's forward axis: `q` rotates the quaternion's body axes into the
 /// navigation frame; forward in those axes is `Mᵀ·(1, 0, 0)`.
-fn read_quaternion_heading(src: &Sources, source: Source, columns: &[String; 4], order: &str, reference: &str, m: Matrix3<f64>, max_gap: f64) -> anyhow::Result<Stream> {
+fn read_quaternion_heading(
+    src: &Sources,
+    source: Source,
+    columns: &[String; 4],
+    order: &str,
+    reference: &str,
+    m: Matrix3<f64>,
+    max_gap: f64,
+) -> anyhow::Result<Stream> {
     let cols = src.read(source, &columns.iter().map(String::as_str).collect::<Vec<_>>())?;
     let wxyz: [usize; 4] = match order {
         "wxyz" => [0, 1, 2, 3],
@@ -309,12 +406,21 @@ fn read_quaternion_heading(src: &Sources, source: Source, columns: &[String; 4],
         let [w, x, y, z] = wxyz.map(|i| cols[i].values[k]);
         let q = Quaternion::new(w, x, y, z);
         if (q.norm() - 1.0).abs() > 0.01 {
-            bail!("{}:{}: columns {columns:?}: |q| = {:.4}; expected a unit quaternion", cols[0].file, cols[0].lines[k], q.norm());
+            bail!(
+                "{}:{}: columns {columns:?}: |q| = {:.4}; expected a unit quaternion",
+                cols[0].file,
+                cols[0].lines[k],
+                q.norm()
+            );
         }
         let v = UnitQuaternion::from_quaternion(q) * forward;
         let (north, east) = if ned { (v.x, v.y) } else { (v.y, v.x) };
         if north.hypot(east) < 1e-3 {
-            bail!("{}:{}: the body's forward axis points straight up or down; no heading", cols[0].file, cols[0].lines[k]);
+            bail!(
+                "{}:{}: the body's forward axis points straight up or down; no heading",
+                cols[0].file,
+                cols[0].lines[k]
+            );
         }
         values.push(east.atan2(north));
     }
@@ -322,127 +428,6 @@ fn read_quaternion_heading(src: &Sources, source: Source, columns: &[String; 4],
 }
 
 /// The fixes: valid by the status and HDOP columns, in range, never a silent 0/0.
-fn read_fixes(src: &Sources, g: &mapping::Gps, max_gap: f64) -> anyhow::Result<Fixes> {
-    let mut names = vec![g.latitude.as_str(), g.longitude.as_str()];
-    let status = match (&g.status_column, g.status_min) {
-        (Some(c), Some(min)) => Some((names.len(), c, min)),
-        (None, None) => None,
-        _ => bail!("mapping: [gps] status_column and status_min go together"),
-    };
-    if let Some((_, c, _)) = status {
-        names.push(c);
-    }
-    let hdop = match (&g.hdop_column, g.hdop_max) {
-        (Some(c), Some(max)) => Some((names.len(), c, max)),
-        (None, None) => None,
-        _ => bail!("mapping: [gps] hdop_column and hdop_max go together"),
-    };
-    if let Some((_, c, _)) = hdop {
-        names.push(c);
-    }
-    let cols = src.read(g.source(), &names)?;
-    let scale = gps_scale(&g.unit)?;
-    let mut kept = vec![];
-    let mut dropped = cols[0].dropped;
-    for k in 0..cols[0].values.len() {
-        if !valid_fix(&cols, k, status.map(|(i, _, min)| (i, min)), hdop.map(|(i, _, max)| (i, max))) {
-            dropped += 1;
-            continue;
-        }
-        let (lat, lon) = (cols[0].values[k], cols[1].values[k]);
-        if (lat * scale).abs() > std::f64::consts::FRAC_PI_2 || (lon * scale).abs() > std::f64::consts::PI {
-            bail!("{}:{}: latitude/longitude ({lat}, {lon}) out of range", cols[0].file, cols[0].lines[k]);
-        }
-        refuse_null_island(&cols[0], lat, lon, k)?;
-        kept.push((cols[0].times[k], lat * scale, lon * scale));
-    }
-    anyhow::ensure!(kept.len() >= 2, "{}: fewer than two valid GPS fixes ({dropped} dropped as invalid)", cols[0].file);
-    // Integers of 1e-7 degree are beyond ±180 everywhere but within 2 m of 0°N 0°E: values
-    // that all look like degrees are degrees.
-    let raw = |k: usize| (kept[k].1 / scale, kept[k].2 / scale);
-    if g.unit == "1e-7deg" && (0..kept.len()).all(|k| raw(k).0.abs() <= 180.0 && raw(k).1.abs() <= 180.0) {
-        bail!("{}: every latitude and longitude is within ±180, as degrees are, but [gps] unit = \"1e-7deg\": expected unit = \"deg\"", cols[0].file);
-    }
-    let origin = match g.origin {
-        Some([lat, lon]) => (lat * scale, lon * scale),
-        None => (kept[0].1, kept[0].2),
-    };
-    let local: Vec<(f64, f64)> = kept.iter().map(|(_, lat, lon)| local_feet(*lat, *lon, origin)).collect();
-    Ok(Fixes { times: kept.iter().map(|k| k.0).collect(), north: local.iter().map(|p| p.0).collect(), east: local.iter().map(|p| p.1).collect(), max_gap, dropped, origin })
-}
-
-/// Whether row `k` is a valid fix: its status column (index, minimum) and HDOP column
-/// (index, maximum) where the mapping declares them.
-fn valid_fix(cols: &[Column], k: usize, status: Option<(usize, f64)>, hdop: Option<(usize, f64)>) -> bool {
-    status.is_none_or(|(i, min)| cols[i].values[k] >= min) && hdop.is_none_or(|(i, max)| cols[i].values[k] <= max)
-}
-
-/// A position at latitude 0, longitude 0 is a receiver's no-fix placeholder: refused, naming
-/// its line, unless the mapping's validity rules dropped it.
-fn refuse_null_island(column: &Column, lat: f64, lon: f64, k: usize) -> anyhow::Result<()> {
-    if lat == 0.0 && lon == 0.0 {
-        bail!("{}:{}: a fix at latitude 0, longitude 0 — a receiver's no-fix placeholder, never used silently; declare its validity (status_column/status_min or hdop_column/hdop_max) or cut it off with start_s", column.file, column.lines[k]);
-    }
-    Ok(())
-}
-
-fn local_feet(lat: f64, lon: f64, origin: (f64, f64)) -> (f64, f64) {
-    let (n, e, _) = map_3d::geodetic2ned(lat, lon, 0.0, origin.0, origin.1, 0.0, map_3d::Ellipsoid::WGS84);
-    (n * FEET_PER_METRE, e * FEET_PER_METRE)
-}
-
-/// The truth stream: read as its GPS stream is when it comes from the GPS's own file (the
-/// rows the GPS's status and HDOP rules drop are dropped; a 0/0 position is refused).
-fn read_truth_stream<'a>(src: &Sources, t: &'a mapping::Truth, g: &'a mapping::Gps, origin: (f64, f64)) -> anyhow::Result<Stream> {
-    let mut names: Vec<&str> = t.columns.iter().map(String::as_str).collect();
-    let shared = t.file == g.file && t.format.as_deref().unwrap_or("csv") == g.format.as_deref().unwrap_or("csv");
-    let mut validity = |column: &'a Option<String>, bound: Option<f64>| match (column, bound) {
-        (Some(c), Some(b)) if shared => {
-            names.push(c);
-            Some((names.len() - 1, b))
-        }
-        _ => None,
-    };
-    let (status, hdop) = (validity(&g.status_column, g.status_min), validity(&g.hdop_column, g.hdop_max));
-    let mut cols = src.read(t.source(), &names)?;
-    let keep: Vec<bool> = (0..cols[0].values.len()).map(|k| valid_fix(&cols, k, status, hdop)).collect();
-    cols.truncate(t.columns.len());
-    for c in cols.iter_mut() {
-        c.keep(&keep);
-    }
-    anyhow::ensure!(cols[0].values.len() >= 2, "{}: fewer than two valid truth samples", cols[0].file);
-    if t.kind == "latlon" && cols.len() == 2 {
-        for k in 0..cols[0].values.len() {
-            refuse_null_island(&cols[0], cols[0].values[k], cols[1].values[k], k)?;
-        }
-    }
-    let n = cols[0].values.len();
-    let points: Vec<(f64, f64)> = match (t.kind.as_str(), cols.len()) {
-        ("ecef", 3) => {
-            let s = match t.unit.as_str() {
-                "m" => 1.0,
-                "ft" => 0.3048,
-                other => bail!("mapping: truth unit `{other}` is not known; expected m or ft"),
-            };
-            (0..n)
-                .map(|k| {
-                    let (north, east, _) = map_3d::ecef2ned(cols[0].values[k] * s, cols[1].values[k] * s, cols[2].values[k] * s, origin.0, origin.1, 0.0, map_3d::Ellipsoid::WGS84);
-                    (north * FEET_PER_METRE, east * FEET_PER_METRE)
-                })
-                .collect()
-        }
-        ("latlon", 2) => {
-            let s = gps_scale(&t.unit)?;
-            (0..n).map(|k| local_feet(cols[0].values[k] * s, cols[1].values[k] * s, origin)).collect()
-        }
-        (kind, n) => bail!("mapping: truth kind `{kind}` with {n} columns; expected ecef with 3 or latlon with 2"),
-    };
-    let values = vec![points.iter().map(|p| p.0).collect(), points.iter().map(|p| p.1).collect()];
-    let max_gap = t.max_gap_s.unwrap_or(f64::INFINITY);
-    anyhow::ensure!(max_gap > 0.0, "mapping: [truth] max_gap_s must be > 0");
-    Ok(Stream { times: cols[0].times.clone(), values, columns: cols, max_gap })
-}
-
 /// The time every required stream covers, cut to `start_s`/`end_s`.
 fn common_span(m: &Mapping, s: &Streams) -> anyhow::Result<(f64, f64)> {
     let mut spans = vec![s.accelerations.span(), s.rates.span(), s.speed.span(), s.heading.span()];
@@ -451,12 +436,19 @@ fn common_span(m: &Mapping, s: &Streams) -> anyhow::Result<(f64, f64)> {
     }
     let start = spans.iter().map(|s| s.0).chain(m.start_s).fold(f64::NEG_INFINITY, f64::max);
     let end = spans.iter().map(|s| s.1).chain(m.end_s).fold(f64::INFINITY, f64::min);
-    anyhow::ensure!(end > start, "the streams (cut to start_s/end_s) share no common time span: from {start} s to {end} s");
+    anyhow::ensure!(
+        end > start,
+        "the streams (cut to start_s/end_s) share no common time span: from {start} s to {end} s"
+    );
     Ok((start, end))
 }
 
 /// The mission's records at `rate_hz` over the span, and the truth at each record.
-fn resample(m: &Mapping, s: &Streams, (start, end): (f64, f64)) -> anyhow::Result<(Vec<MissionRecord>, crate::io::truth::TruthRows)> {
+fn resample(
+    m: &Mapping,
+    s: &Streams,
+    (start, end): (f64, f64),
+) -> anyhow::Result<(Vec<MissionRecord>, crate::io::truth::TruthRows)> {
     let dt = 1.0 / m.rate_hz;
     // A span of 1.7 s at 10 Hz has 18 records, 0.0 … 1.7 s, though 1.7/0.1 rounds below 17;
     // a sample time one rounding step past the span's end is taken at the end.
@@ -465,26 +457,55 @@ fn resample(m: &Mapping, s: &Streams, (start, end): (f64, f64)) -> anyhow::Resul
     let every = (m.gps.interval_s / dt).round().max(1.0) as usize;
     let mut records = Vec::with_capacity(n);
     let mut truth = vec![];
-    let inside = |v: Option<f64>, what: &str, t: f64| v.with_context(|| format!("{what}: no sample at recording time {t} s inside the span"));
+    let inside = |v: Option<f64>, what: &str, t: f64| {
+        v.with_context(|| format!("{what}: no sample at recording time {t} s inside the span"))
+    };
     for k in 0..n {
         let t_abs = (start + k as f64 * dt).min(end);
         let t = k as f64 * dt;
-        let mean = |st: &Stream, i: usize| inside(interval_mean(&st.times, &st.values[i], t_abs, dt / 2.0), "a stream", t_abs);
-        let [ax, ay, az] = [mean(&s.accelerations, 0)?, mean(&s.accelerations, 1)?, mean(&s.accelerations, 2)?];
+        let mean = |st: &Stream, i: usize| {
+            inside(interval_mean(&st.times, &st.values[i], t_abs, dt / 2.0), "a stream", t_abs)
+        };
+        let [ax, ay, az] =
+            [mean(&s.accelerations, 0)?, mean(&s.accelerations, 1)?, mean(&s.accelerations, 2)?];
         let [p, q, r] = [mean(&s.rates, 0)?, mean(&s.rates, 1)?, mean(&s.rates, 2)?];
         let u = inside(interpolate(&s.speed.times, &s.speed.values[0], t_abs), "speed", t_abs)?;
-        let psi = inside(interpolate(&s.heading.times, &s.heading.values[0], t_abs), "heading", t_abs)?;
+        let psi =
+            inside(interpolate(&s.heading.times, &s.heading.values[0], t_abs), "heading", t_abs)?;
         let in_window = m.gps.windows.iter().any(|w| t >= w[0] && t < w[1]);
         let gps_here = fix_at(&s.fixes, t_abs);
         let fix = in_window && k % every == 0 && gps_here.is_some();
-        let true_ne = s.truth.as_ref().and_then(|tr| Some((interpolate(&tr.times, &tr.values[0], t_abs)?, interpolate(&tr.times, &tr.values[1], t_abs)?)));
+        let true_ne = s.truth.as_ref().and_then(|tr| {
+            Some((
+                interpolate(&tr.times, &tr.values[0], t_abs)?,
+                interpolate(&tr.times, &tr.values[1], t_abs)?,
+            ))
+        });
         if let Some((tn, te)) = true_ne {
             truth.push((t, tn, te));
         }
         // On a fix the position fields carry the GPS position; elsewhere the truth (or the
         // GPS track where there is no truth).
-        let (north, east) = if fix { gps_here.expect("fix") } else { true_ne.or(gps_here).unwrap_or((0.0, 0.0)) };
-        records.push(MissionRecord::from_wide([t, ax, ay, az, p, q, r, psi, u, north, east, 0.0, 0.0, 0.0, psi, fix as u8 as f64]));
+        let (north, east) =
+            if fix { gps_here.expect("fix") } else { true_ne.or(gps_here).unwrap_or((0.0, 0.0)) };
+        records.push(MissionRecord::from_wide([
+            t,
+            ax,
+            ay,
+            az,
+            p,
+            q,
+            r,
+            psi,
+            u,
+            north,
+            east,
+            0.0,
+            0.0,
+            0.0,
+            psi,
+            fix as u8 as f64,
+        ]));
     }
     Ok((records, truth))
 }
@@ -495,23 +516,45 @@ fn fix_at(f: &Fixes, t: f64) -> Option<(f64, f64)> {
     let (a, b) = (interpolate(&f.times, &f.north, t)?, interpolate(&f.times, &f.east, t)?);
     let j = f.times.partition_point(|&x| x <= t);
     let exact = j > 0 && f.times[j - 1] == t;
-    (exact || (j > 0 && j < f.times.len() && f.times[j] - f.times[j - 1] <= f.max_gap)).then_some((a, b))
+    (exact || (j > 0 && j < f.times.len() && f.times[j] - f.times[j - 1] <= f.max_gap))
+        .then_some((a, b))
 }
 
 /// What the filters will make of the recording: span, rates, fixes, and where it exceeds what
 /// an original can take.
-fn preflight(m: &Mapping, s: &Streams, (start, end): (f64, f64), records: &[MissionRecord]) -> Vec<String> {
-    let mut out = vec![format!("span: recording clock {start:.3} s to {end:.3} s ({:.1} s, {} records at {} Hz)", end - start, records.len(), m.rate_hz)];
+fn preflight(
+    m: &Mapping,
+    s: &Streams,
+    (start, end): (f64, f64),
+    records: &[MissionRecord],
+) -> Vec<String> {
+    let mut out = vec![format!(
+        "span: recording clock {start:.3} s to {end:.3} s ({:.1} s, {} records at {} Hz)",
+        end - start,
+        records.len(),
+        m.rate_hz
+    )];
     let mut rates = vec![];
-    for (name, st) in [("accelerations", &s.accelerations), ("rates", &s.rates), ("speed", &s.speed), ("heading", &s.heading)] {
+    for (name, st) in [
+        ("accelerations", &s.accelerations),
+        ("rates", &s.rates),
+        ("speed", &s.speed),
+        ("heading", &s.heading),
+    ] {
         rates.push(format!("{name} {:.1} Hz ({} dropped)", st.rate(), st.dropped()));
     }
     out.push(format!("streams: {}", rates.join(", ")));
     let used = records.iter().filter(|r| r.gps_fix()).count();
-    out.push(format!("GPS: {} fixes kept, {} dropped as invalid; {used} used in the windows {:?}", s.fixes.times.len(), s.fixes.dropped, m.gps.windows));
+    out.push(format!(
+        "GPS: {} fixes kept, {} dropped as invalid; {used} used in the windows {:?}",
+        s.fixes.times.len(),
+        s.fixes.dropped,
+        m.gps.windows
+    ));
     let (mut pitch, mut roll) = (vec![], vec![]);
     for r in records {
-        let (ax, ay) = (r.wide[crate::io::mission::field::AX], r.wide[crate::io::mission::field::AY]);
+        let (ax, ay) =
+            (r.wide[crate::io::mission::field::AX], r.wide[crate::io::mission::field::AY]);
         if ax.abs() > G {
             pitch.push(r.time());
         } else if ay.abs() > G * (ax / G).asin().cos() {
@@ -519,24 +562,51 @@ fn preflight(m: &Mapping, s: &Streams, (start, end): (f64, f64), records: &[Miss
         }
     }
     for (what, times, effect) in [
-        ("|ax| > g", &pitch, "lisp-* stop there (asin of ax/g is complex, L8); cpp-* take asin of it as NaN (C8)"),
-        ("|ay| > g·cos θ", &roll, "lisp-* stop there (L8); cpp-* print \"Inclination error!\" and skip the record (C8)"),
+        (
+            "|ax| > g",
+            &pitch,
+            "lisp-* stop there (asin of ax/g is complex, L8); cpp-* take asin of it as NaN (C8)",
+        ),
+        (
+            "|ay| > g·cos θ",
+            &roll,
+            "lisp-* stop there (L8); cpp-* print \"Inclination error!\" and skip the record (C8)",
+        ),
     ] {
         if !times.is_empty() {
-            out.push(format!("{what} on {} records, first at t = {:.1} s, last at {:.1} s: {effect}", times.len(), times[0], times[times.len() - 1]));
+            out.push(format!(
+                "{what} on {} records, first at t = {:.1} s, last at {:.1} s: {effect}",
+                times.len(),
+                times[0],
+                times[times.len() - 1]
+            ));
         }
     }
     out
 }
 
-fn manifest(name: &str, m: &Mapping, mapping_text: &str, src: &Sources, s: &Streams, (start, _): (f64, f64), records: &[MissionRecord]) -> anyhow::Result<Manifest> {
+fn manifest(
+    name: &str,
+    m: &Mapping,
+    mapping_text: &str,
+    src: &Sources,
+    s: &Streams,
+    (start, _): (f64, f64),
+    records: &[MissionRecord],
+) -> anyhow::Result<Manifest> {
     let mut checksums = BTreeMap::new();
     for (file_name, path) in &src.files {
         let bytes = crate::io::bounded::read(path, crate::io::bounded::LARGE)?;
         checksums.insert(file_name.clone(), format!("sha256:{:x}", Sha256::digest(&bytes)));
     }
     let mut dropped = BTreeMap::new();
-    for (key, n) in [("accelerations", s.accelerations.dropped()), ("rates", s.rates.dropped()), ("speed", s.speed.dropped()), ("heading", s.heading.dropped()), ("gps", s.fixes.dropped)] {
+    for (key, n) in [
+        ("accelerations", s.accelerations.dropped()),
+        ("rates", s.rates.dropped()),
+        ("speed", s.speed.dropped()),
+        ("heading", s.heading.dropped()),
+        ("gps", s.fixes.dropped),
+    ] {
         if n > 0 {
             dropped.insert(key.to_string(), n as u64);
         }
@@ -607,13 +677,19 @@ pub fn unwrap(angles: &mut [f64]) {
 /// never a folder of other content): all of it or nothing — the files go into a fresh folder
 /// beside `dir`, which then replaces `dir`.
 pub fn write_fixture(dir: &Path, imported: &Imported, force: bool) -> anyhow::Result<()> {
-    let staging = crate::io::atomic::StagedDir::new(dir, crate::io::atomic::Replaces::Fixture { force })?;
+    let staging =
+        crate::io::atomic::StagedDir::new(dir, crate::io::atomic::Replaces::Fixture { force })?;
     let s = staging.path();
-    crate::io::atomic::write_atomically(&s.join("mission.csv"), |out| write_records(Format::Csv, &imported.mission.records, out))?;
+    crate::io::atomic::write_atomically(&s.join("mission.csv"), |out| {
+        write_records(Format::Csv, &imported.mission.records, out)
+    })?;
     if imported.manifest.truth.is_some() {
         write_truth(&s.join("truth.csv"), &imported.truth)?;
     }
-    crate::io::atomic::write_bytes(&s.join("fixture.toml"), imported.manifest.to_toml().as_bytes())?;
+    crate::io::atomic::write_bytes(
+        &s.join("fixture.toml"),
+        imported.manifest.to_toml().as_bytes(),
+    )?;
     staging.commit()
 }
 
@@ -623,7 +699,10 @@ pub fn write_truth(path: &Path, truth: &[(f64, f64, f64)]) -> anyhow::Result<()>
 }
 
 /// The truth file's text.
-pub fn write_truth_rows(truth: &[(f64, f64, f64)], out: &mut dyn std::io::Write) -> std::io::Result<()> {
+pub fn write_truth_rows(
+    truth: &[(f64, f64, f64)],
+    out: &mut dyn std::io::Write,
+) -> std::io::Result<()> {
     writeln!(out, "time,north,east")?;
     for (t, n, e) in truth {
         writeln!(out, "{t:?},{n:?},{e:?}")?;

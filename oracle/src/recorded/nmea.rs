@@ -41,7 +41,9 @@ pub struct NmeaLog {
 
 /// XOR of the bytes between `$` and `*`, against the two hex digits after `*`.
 pub fn checksum_ok(sentence: &str) -> bool {
-    let Some(body) = sentence.strip_prefix('$').or_else(|| sentence.strip_prefix('!')) else { return false };
+    let Some(body) = sentence.strip_prefix('$').or_else(|| sentence.strip_prefix('!')) else {
+        return false;
+    };
     let Some((data, sum)) = body.split_once('*') else { return false };
     let Ok(expected) = u8::from_str_radix(sum.trim_end(), 16) else { return false };
     sum.trim_end().len() == 2 && data.bytes().fold(0u8, |a, b| a ^ b) == expected
@@ -89,7 +91,13 @@ fn decode(kind: &str, sentence: &str) -> Option<Decoded> {
         P::GGA(g) => Decoded {
             time_of_day: g.fix_time.map(seconds_of_day),
             date: None,
-            fields: vec![("latitude", g.latitude), ("longitude", g.longitude), ("quality", gga_quality(g.fix_type)), ("hdop", f(g.hdop)), ("satellites", g.fix_satellites.map(f64::from))],
+            fields: vec![
+                ("latitude", g.latitude),
+                ("longitude", g.longitude),
+                ("quality", gga_quality(g.fix_type)),
+                ("hdop", f(g.hdop)),
+                ("satellites", g.fix_satellites.map(f64::from)),
+            ],
         },
         P::RMC(r) => Decoded {
             time_of_day: r.fix_time.map(seconds_of_day),
@@ -97,16 +105,35 @@ fn decode(kind: &str, sentence: &str) -> Option<Decoded> {
             fields: vec![
                 ("latitude", r.lat),
                 ("longitude", r.lon),
-                ("status", Some(if r.status_of_fix == nmea::sentences::rmc::RmcStatusOfFix::Invalid { 0.0 } else { 1.0 })),
+                (
+                    "status",
+                    Some(if r.status_of_fix == nmea::sentences::rmc::RmcStatusOfFix::Invalid {
+                        0.0
+                    } else {
+                        1.0
+                    }),
+                ),
                 ("speed_knots", f(r.speed_over_ground)),
                 ("course_deg", f(r.true_course)),
             ],
         },
-        P::VTG(v) => Decoded { time_of_day: None, date: None, fields: vec![("speed_knots", f(v.speed_over_ground)), ("course_deg", f(v.true_course))] },
-        P::HDT(h) => Decoded { time_of_day: None, date: None, fields: vec![("heading_deg", f(h.heading))] },
-        P::VHW(v) => {
-            Decoded { time_of_day: None, date: None, fields: vec![("speed_knots", v.relative_speed_knots), ("heading_true_deg", v.heading_true), ("heading_magnetic_deg", v.heading_magnetic)] }
+        P::VTG(v) => Decoded {
+            time_of_day: None,
+            date: None,
+            fields: vec![("speed_knots", f(v.speed_over_ground)), ("course_deg", f(v.true_course))],
+        },
+        P::HDT(h) => {
+            Decoded { time_of_day: None, date: None, fields: vec![("heading_deg", f(h.heading))] }
         }
+        P::VHW(v) => Decoded {
+            time_of_day: None,
+            date: None,
+            fields: vec![
+                ("speed_knots", v.relative_speed_knots),
+                ("heading_true_deg", v.heading_true),
+                ("heading_magnetic_deg", v.heading_magnetic),
+            ],
+        },
         _ => return None,
     })
 }
@@ -134,7 +161,16 @@ fn decode_hdg(sentence: &str) -> Option<Decoded> {
     let deviation = signed(parts[2], parts[3])?;
     let variation = signed(parts[4], parts[5])?;
     let true_heading = heading + deviation.unwrap_or(0.0) + variation?;
-    Some(Decoded { time_of_day: None, date: None, fields: vec![("heading_deg", Some(heading)), ("deviation_deg", deviation), ("variation_deg", variation), ("true_heading_deg", Some(true_heading))] })
+    Some(Decoded {
+        time_of_day: None,
+        date: None,
+        fields: vec![
+            ("heading_deg", Some(heading)),
+            ("deviation_deg", deviation),
+            ("variation_deg", variation),
+            ("true_heading_deg", Some(true_heading)),
+        ],
+    })
 }
 
 /// The sentence type of `$GPGGA,...` (the three letters after the two-letter talker).
@@ -156,13 +192,18 @@ impl NmeaLog {
             anyhow::anyhow!("{p}:{line}: not UTF-8 text (an NMEA log is ASCII)")
         })?;
         let mut log = NmeaLog { file: p.clone(), ..Default::default() };
-        let mut clock = SentenceClock { date: if receive.is_none() { first_rmc_date(text) } else { None }, ..Default::default() };
+        let mut clock = SentenceClock {
+            date: if receive.is_none() { first_rmc_date(text) } else { None },
+            ..Default::default()
+        };
         let mut previous = f64::NEG_INFINITY;
         for (i, raw) in text.lines().enumerate() {
             let line = i as u64 + 1;
             let Some((lead, sentence, kind, decoded)) = log.decodable(raw.trim()) else { continue };
             let time = match receive {
-                Some(scale) => Some(receive_time(lead, scale).map_err(|e| anyhow::anyhow!("{p}:{line}: {e}"))?),
+                Some(scale) => Some(
+                    receive_time(lead, scale).map_err(|e| anyhow::anyhow!("{p}:{line}: {e}"))?,
+                ),
                 None => clock.time(&decoded),
             };
             let Some(time) = time else {
@@ -174,8 +215,13 @@ impl NmeaLog {
                 bail!("{p}:{line}: the receive time goes backwards ({time} after {previous})");
             }
             previous = previous.max(time);
-            let fields = decoded.fields.into_iter().filter_map(|(name, v)| Some((name, v?))).collect();
-            log.sentences.entry(kind.to_string()).or_default().push(Sentence { time, line, fields });
+            let fields =
+                decoded.fields.into_iter().filter_map(|(name, v)| Some((name, v?))).collect();
+            log.sentences.entry(kind.to_string()).or_default().push(Sentence {
+                time,
+                line,
+                fields,
+            });
         }
         Ok(log)
     }
@@ -222,29 +268,25 @@ impl NmeaLog {
     /// The named columns (`TYPE.field`, all of one type) as time series; a sentence that
     /// lacks one of them (an empty field) is dropped and counted.
     pub fn columns(&self, names: &[&str]) -> anyhow::Result<Vec<Column>> {
-        let mut kind = None;
-        let mut fields = vec![];
-        for name in names {
-            let Some((k, field)) = name.split_once('.') else {
-                bail!("mapping: column `{name}` of the NMEA log {}: expected TYPE.field, e.g. GGA.latitude", self.file);
-            };
-            anyhow::ensure!(DECODED.contains(&k), "mapping: column `{name}`: sentence type {k} is not decoded; expected one of {}", DECODED.join(", "));
-            anyhow::ensure!(kind.is_none_or(|x| x == k), "mapping: columns {names:?} of one stream must come from one sentence type");
-            kind = Some(k);
-            fields.push(field);
-        }
-        let kind = kind.context("mapping: no columns")?;
-        let known = self.known_fields(kind);
+        let (kind, fields) = self.sentence_fields(names)?;
         let sentences = self.sentences.get(kind).map(Vec::as_slice).unwrap_or(&[]);
         let dropped = self.dropped_by_type.get(kind).copied().unwrap_or(0);
-        let mut out: Vec<Column> = names.iter().map(|n| Column { file: self.file.clone(), name: n.to_string(), times: vec![], values: vec![], lines: vec![], dropped }).collect();
-        for field in &fields {
-            if !known.is_empty() && !known.contains(field) {
-                bail!("mapping: {kind} has no field `{field}`; its fields are {}", known.join(", "));
-            }
-        }
+        let mut out: Vec<Column> = names
+            .iter()
+            .map(|n| Column {
+                file: self.file.clone(),
+                name: n.to_string(),
+                times: vec![],
+                values: vec![],
+                lines: vec![],
+                dropped,
+            })
+            .collect();
         for s in sentences {
-            let values: Option<Vec<f64>> = fields.iter().map(|f| s.fields.iter().find(|(n, _)| n == f).map(|(_, v)| *v)).collect();
+            let values: Option<Vec<f64>> = fields
+                .iter()
+                .map(|f| s.fields.iter().find(|(n, _)| n == f).map(|(_, v)| *v))
+                .collect();
             match values {
                 Some(values) => {
                     for (c, v) in out.iter_mut().zip(values) {
@@ -256,8 +298,47 @@ impl NmeaLog {
                 None => out.iter_mut().for_each(|c| c.dropped += 1),
             }
         }
-        anyhow::ensure!(!sentences.is_empty(), "{}: no readable {kind} sentence (bad checksums dropped: {}, unreadable: {})", self.file, self.bad_checksum, self.unreadable);
+        anyhow::ensure!(
+            !sentences.is_empty(),
+            "{}: no readable {kind} sentence (bad checksums dropped: {}, unreadable: {})",
+            self.file,
+            self.bad_checksum,
+            self.unreadable
+        );
         Ok(out)
+    }
+
+    /// The one sentence type and its fields that `names` (`TYPE.field`) name.
+    fn sentence_fields<'n>(&self, names: &[&'n str]) -> anyhow::Result<(&'n str, Vec<&'n str>)> {
+        let mut kind = None;
+        let mut fields = vec![];
+        for name in names {
+            let Some((k, field)) = name.split_once('.') else {
+                bail!("mapping: column `{name}` of the NMEA log {}: expected TYPE.field, e.g. GGA.latitude", self.file);
+            };
+            anyhow::ensure!(
+                DECODED.contains(&k),
+                "mapping: column `{name}`: sentence type {k} is not decoded; expected one of {}",
+                DECODED.join(", ")
+            );
+            anyhow::ensure!(
+                kind.is_none_or(|x| x == k),
+                "mapping: columns {names:?} of one stream must come from one sentence type"
+            );
+            kind = Some(k);
+            fields.push(field);
+        }
+        let kind = kind.context("mapping: no columns")?;
+        let known = self.known_fields(kind);
+        for field in &fields {
+            if !known.is_empty() && !known.contains(field) {
+                bail!(
+                    "mapping: {kind} has no field `{field}`; its fields are {}",
+                    known.join(", ")
+                );
+            }
+        }
+        Ok((kind, fields))
     }
 
     fn known_fields(&self, kind: &str) -> Vec<&'static str> {
@@ -294,11 +375,16 @@ impl SentenceClock {
             self.date = decoded.date;
         }
         if let Some(tod) = decoded.time_of_day {
-            if self.date.is_none() && self.last_time_of_day.is_some_and(|last| tod + 43_200.0 < last) {
+            if self.date.is_none()
+                && self.last_time_of_day.is_some_and(|last| tod + 43_200.0 < last)
+            {
                 // No date in the log: a day has passed.
                 self.clock = self.clock.map(|c| c + 86_400.0);
             }
-            let day = self.date.map(|d| d * 86_400.0).unwrap_or(self.clock.map(|c| (c / 86_400.0).floor() * 86_400.0).unwrap_or(0.0));
+            let day = self
+                .date
+                .map(|d| d * 86_400.0)
+                .unwrap_or(self.clock.map(|c| (c / 86_400.0).floor() * 86_400.0).unwrap_or(0.0));
             self.last_time_of_day = Some(tod);
             self.clock = Some(day + tod);
         }
@@ -317,7 +403,11 @@ fn receive_time(lead: &str, scale: f64) -> anyhow::Result<f64> {
 
 /// The date of the first RMC with a valid checksum and date, in days.
 fn first_rmc_date(text: &str) -> Option<f64> {
-    text.lines().filter_map(|l| l.find('$').map(|i| &l[i..])).map(str::trim).filter(|s| sentence_type(s) == Some("RMC") && checksum_ok(s)).find_map(|s| decode("RMC", s)?.date)
+    text.lines()
+        .filter_map(|l| l.find('$').map(|i| &l[i..]))
+        .map(str::trim)
+        .filter(|s| sentence_type(s) == Some("RMC") && checksum_ok(s))
+        .find_map(|s| decode("RMC", s)?.date)
 }
 
 #[cfg(test)]
@@ -333,9 +423,15 @@ mod tests {
     #[test]
     fn checksums_by_hand() {
         // The NMEA standard's own example GGA.
-        assert!(checksum_ok("$GPGGA,092750.000,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,*76"));
-        assert!(!checksum_ok("$GPGGA,092750.000,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,*77"));
-        assert!(!checksum_ok("$GPGGA,092750.000,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,"));
+        assert!(checksum_ok(
+            "$GPGGA,092750.000,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,*76"
+        ));
+        assert!(!checksum_ok(
+            "$GPGGA,092750.000,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,*77"
+        ));
+        assert!(!checksum_ok(
+            "$GPGGA,092750.000,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,"
+        ));
         assert!(checksum_ok(&sentence("GPHDT,123.4,T")));
         assert!(!checksum_ok("GPHDT,123.4,T*00"), "no leading $");
     }
@@ -366,7 +462,9 @@ mod tests {
         assert_eq!(gga[1].values[0], -1.0);
         assert_eq!(gga[2].values[0], 1.0);
         // 2026-06-15 12:00:00 UTC.
-        let expected = NaiveDate::from_ymd_opt(2026, 6, 15).unwrap().num_days_from_ce() as f64 * 86_400.0 + 43_200.0;
+        let expected = NaiveDate::from_ymd_opt(2026, 6, 15).unwrap().num_days_from_ce() as f64
+            * 86_400.0
+            + 43_200.0;
         assert_eq!(gga[0].times[0], expected);
         let hdg = log.columns(&["HDG.true_heading_deg"]).unwrap();
         assert_eq!(hdg[0].values, vec![91.5], "80 + 1.5 E deviation + 10 E variation");
@@ -381,11 +479,18 @@ mod tests {
     fn a_leading_receive_time_clocks_every_sentence() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("log.txt");
-        std::fs::write(&path, format!("1000,{}\n1500,{}\n", sentence("HEHDT,10.0,T"), sentence("HEHDT,12.0,T"))).unwrap();
+        std::fs::write(
+            &path,
+            format!("1000,{}\n1500,{}\n", sentence("HEHDT,10.0,T"), sentence("HEHDT,12.0,T")),
+        )
+        .unwrap();
         let log = NmeaLog::read(&path, Some(1e-3)).unwrap();
         let hdt = log.columns(&["HDT.heading_deg"]).unwrap();
         assert_eq!(hdt[0].times, vec![1.0, 1.5]);
         std::fs::write(&path, format!("{}\n", sentence("HEHDT,10.0,T"))).unwrap();
-        assert!(NmeaLog::read(&path, Some(1.0)).unwrap_err().to_string().contains(":1: expected a receive time"));
+        assert!(NmeaLog::read(&path, Some(1.0))
+            .unwrap_err()
+            .to_string()
+            .contains(":1: expected a receive time"));
     }
 }

@@ -136,15 +136,33 @@ pub fn pair(p: &PairResult) -> Pair {
         max_position_ft: p.max_position,
         rms_position_ft: p.rms_position,
         worst_ratio: p.worst_ratio,
-        worst: p.worst.map(|w| Worst { place: place(&w.place), difference: w.difference, tolerance: w.tolerance }),
+        worst: p.worst.map(|w| Worst {
+            place: place(&w.place),
+            difference: w.difference,
+            tolerance: w.tolerance,
+        }),
         detail: p.outcome.detail(),
-        largest_tolerance: Tolerance { position_ft: t.position, velocity_ft_s: t.velocity, current_ft_s: t.current, attitude_rad: t.attitude },
-        largest_tolerance_at: TolerancePlaces { position: place(&p.widest.position), velocity: place(&p.widest.velocity), current: place(&p.widest.current), attitude: place(&p.widest.attitude) },
+        largest_tolerance: Tolerance {
+            position_ft: t.position,
+            velocity_ft_s: t.velocity,
+            current_ft_s: t.current,
+            attitude_rad: t.attitude,
+        },
+        largest_tolerance_at: TolerancePlaces {
+            position: place(&p.widest.position),
+            velocity: place(&p.widest.velocity),
+            current: place(&p.widest.current),
+            attitude: place(&p.widest.attitude),
+        },
         tolerance_estimate: if p.measured { "shadow" } else { "linearised" },
     }
 }
 
-fn navigation(id: &str, failure: Option<&crate::implementations::Failure>, m: &Metrics) -> Navigation {
+fn navigation(
+    id: &str,
+    failure: Option<&crate::implementations::Failure>,
+    m: &Metrics,
+) -> Navigation {
     Navigation {
         implementation: id.to_string(),
         rms_ft: m.rms,
@@ -157,8 +175,15 @@ fn navigation(id: &str, failure: Option<&crate::implementations::Failure>, m: &M
 }
 
 fn gain_set(g: &crate::judge::check::GainSetResult) -> GainSet {
-    let navigation = g.metrics.iter().map(|(id, failure, m)| navigation(id, failure.as_ref(), m)).collect();
-    GainSet { name: g.set.name.clone(), caption: g.set.caption.clone(), gains: g.set.text(), pairs: g.pairs.iter().map(pair).collect(), navigation }
+    let navigation =
+        g.metrics.iter().map(|(id, failure, m)| navigation(id, failure.as_ref(), m)).collect();
+    GainSet {
+        name: g.set.name.clone(),
+        caption: g.set.caption.clone(),
+        gains: g.set.text(),
+        pairs: g.pairs.iter().map(pair).collect(),
+        navigation,
+    }
 }
 
 pub fn check_report(results: &[FixtureResult]) -> CheckReport {
@@ -169,12 +194,29 @@ pub fn check_report(results: &[FixtureResult]) -> CheckReport {
             truth: r.truth.source.describe(),
             pairs: r.pairs.iter().map(pair).collect(),
             negative_controls_run: r.controls.len(),
-            negative_controls_not_rejected: r.controls_passed().map(|(port, c, _)| format!("{port} {}", c.name())).collect(),
-            navigation: r.runs.iter().map(|(id, run, m)| navigation(id, run.failure.as_ref(), m)).collect(),
+            negative_controls_not_rejected: r
+                .controls_passed()
+                .map(|(port, c, _)| format!("{port} {}", c.name()))
+                .collect(),
+            navigation: r
+                .runs
+                .iter()
+                .map(|(id, run, m)| navigation(id, run.failure.as_ref(), m))
+                .collect(),
             gain_sets: r.gain_sets.iter().map(gain_set).collect(),
         })
         .collect();
-    let disagreements = fixtures.iter().map(|f| f.pairs.iter().chain(f.gain_sets.iter().flat_map(|g| &g.pairs)).filter(|p| !p.agrees).count() + f.negative_controls_not_rejected.len()).sum();
+    let disagreements = fixtures
+        .iter()
+        .map(|f| {
+            f.pairs
+                .iter()
+                .chain(f.gain_sets.iter().flat_map(|g| &g.pairs))
+                .filter(|p| !p.agrees)
+                .count()
+                + f.negative_controls_not_rejected.len()
+        })
+        .sum();
     CheckReport { schema: SCHEMA, version: env!("CARGO_PKG_VERSION"), fixtures, disagreements }
 }
 
@@ -209,19 +251,52 @@ pub struct LadderReport {
     pub unexplained: usize,
 }
 
-pub fn ladder_report(mission_path: &std::path::Path, variant: &str, gains: &str, rungs: &[crate::judge::ladder::Rung], mission: &crate::io::mission::Mission) -> LadderReport {
+pub fn ladder_report(
+    mission_path: &std::path::Path,
+    variant: &str,
+    gains: &str,
+    rungs: &[crate::judge::ladder::Rung],
+    mission: &crate::io::mission::Mission,
+) -> LadderReport {
     let rungs: Vec<LadderRung> = rungs.iter().map(|r| ladder_rung(r, mission)).collect();
     let unexplained = rungs.iter().filter(|r| r.outcome == "unexplained").count();
-    LadderReport { schema: SCHEMA, version: env!("CARGO_PKG_VERSION"), mission: mission_path.display().to_string(), variant: variant.into(), gains: gains.into(), rungs, unexplained }
+    LadderReport {
+        schema: SCHEMA,
+        version: env!("CARGO_PKG_VERSION"),
+        mission: mission_path.display().to_string(),
+        variant: variant.into(),
+        gains: gains.into(),
+        rungs,
+        unexplained,
+    }
 }
 
-fn ladder_rung(rung: &crate::judge::ladder::Rung, mission: &crate::io::mission::Mission) -> LadderRung {
+fn ladder_rung(
+    rung: &crate::judge::ladder::Rung,
+    mission: &crate::io::mission::Mission,
+) -> LadderRung {
     let (outcome, verdict) = match &rung.comparison {
         None => ("start", rung.change.clone()),
         Some(c) if c.agrees() => ("within", format!("within {} tolerance", c.class.describe())),
-        Some(c) if rung.explained_by_change => ("explained", format!("differs by exactly {} ({})", rung.change, c.outcome.detail())),
-        Some(c) => ("unexplained", format!("UNEXPLAINED: {} ({})", rung.change, c.outcome.detail())),
+        Some(c) if rung.explained_by_change => {
+            ("explained", format!("differs by exactly {} ({})", rung.change, c.outcome.detail()))
+        }
+        Some(c) => {
+            ("unexplained", format!("UNEXPLAINED: {} ({})", rung.change, c.outcome.detail()))
+        }
     };
-    let at_time_s = rung.comparison.as_ref().and_then(|c| mission.records.get(c.max_position_row)).map(|r| r.time()).unwrap_or(0.0);
-    LadderRung { label: rung.label.clone(), change: rung.change.clone(), comparison: rung.comparison.as_ref().map(pair), at_time_s, outcome, verdict }
+    let at_time_s = rung
+        .comparison
+        .as_ref()
+        .and_then(|c| mission.records.get(c.max_position_row))
+        .map(|r| r.time())
+        .unwrap_or(0.0);
+    LadderRung {
+        label: rung.label.clone(),
+        change: rung.change.clone(),
+        comparison: rung.comparison.as_ref().map(pair),
+        at_time_s,
+        outcome,
+        verdict,
+    }
 }

@@ -10,7 +10,8 @@
 use std::path::Path;
 
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
-
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// How a line is drawn.
@@ -50,8 +51,26 @@ pub struct Plot<'a> {
 
 impl<'a> Plot<'a> {
     /// A plot of lines on linear axes, nothing marked or shaded.
-    pub fn new(title: String, x_label: &'a str, y_label: &'a str, series: Vec<(Series<'a>, LineStyle)>) -> Self {
-        Plot { title, x_label, y_label, series, equal_axes: false, log_y: false, markers: vec![], markers_label: "", spans: vec![], paired: false, start_and_direction: false, note: String::new() }
+    pub fn new(
+        title: String,
+        x_label: &'a str,
+        y_label: &'a str,
+        series: Vec<(Series<'a>, LineStyle)>,
+    ) -> Self {
+        Plot {
+            title,
+            x_label,
+            y_label,
+            series,
+            equal_axes: false,
+            log_y: false,
+            markers: vec![],
+            markers_label: "",
+            spans: vec![],
+            paired: false,
+            start_and_direction: false,
+            note: String::new(),
+        }
     }
 
     fn colour(&self, k: usize) -> RGBColor {
@@ -59,7 +78,16 @@ impl<'a> Plot<'a> {
     }
 }
 
-const COLOURS: [RGBColor; 8] = [BLACK, RED, BLUE, RGBColor(0, 140, 0), MAGENTA, RGBColor(0, 150, 160), RGBColor(200, 120, 0), RGBColor(120, 120, 120)];
+const COLOURS: [RGBColor; 8] = [
+    BLACK,
+    RED,
+    BLUE,
+    RGBColor(0, 140, 0),
+    MAGENTA,
+    RGBColor(0, 150, 160),
+    RGBColor(200, 120, 0),
+    RGBColor(120, 120, 120),
+];
 const SIZE: (u32, u32) = (1200, 800);
 /// Tick labels and axis names: plotters writes 0.81 of the size asked, so 18 draws at 14.5 px
 /// on the 1200-px canvas, 11 px or more wherever the plot is shown at least 910 px wide
@@ -118,8 +146,18 @@ pub fn decimated(points: Vec<(f64, f64)>, columns: usize) -> Vec<(f64, f64)> {
     let bin = |p: &(f64, f64)| (((p.0 - x0) / width * columns as f64) as usize).min(columns - 1);
     let mut kept = vec![];
     for group in points.chunk_by(|a, b| bin(a) == bin(b)) {
-        let low = group.iter().enumerate().min_by(|a, b| a.1 .1.total_cmp(&b.1 .1)).map(|(k, _)| k).unwrap_or(0);
-        let high = group.iter().enumerate().max_by(|a, b| a.1 .1.total_cmp(&b.1 .1)).map(|(k, _)| k).unwrap_or(0);
+        let low = group
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1 .1.total_cmp(&b.1 .1))
+            .map(|(k, _)| k)
+            .unwrap_or(0);
+        let high = group
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1 .1.total_cmp(&b.1 .1))
+            .map(|(k, _)| k)
+            .unwrap_or(0);
         let mut keep = vec![0, low, high, group.len() - 1];
         keep.sort_unstable();
         keep.dedup();
@@ -136,7 +174,12 @@ pub fn draw(path: &Path, plot: &Plot) -> anyhow::Result<()> {
         let (w, h) = ((SIZE.0 - LEGEND_WIDTH - 100) as f64, (SIZE.1 - 110) as f64);
         let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
         let scale = ((x1 - x0) / w).max((y1 - y0) / h);
-        (x0, x1, y0, y1) = (cx - scale * w / 2.0, cx + scale * w / 2.0, cy - scale * h / 2.0, cy + scale * h / 2.0);
+        (x0, x1, y0, y1) = (
+            cx - scale * w / 2.0,
+            cx + scale * w / 2.0,
+            cy - scale * h / 2.0,
+            cy + scale * h / 2.0,
+        );
     }
     let root = SVGBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
@@ -151,61 +194,136 @@ pub fn draw(path: &Path, plot: &Plot) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn chart<'a, Y>(area: &DrawingArea<SVGBackend<'a>, plotters::coord::Shift>, plot: &Plot, x: std::ops::Range<f64>, y: Y) -> anyhow::Result<()>
+fn chart<'a, Y>(
+    area: &DrawingArea<SVGBackend<'a>, Shift>,
+    plot: &Plot,
+    x: std::ops::Range<f64>,
+    y: Y,
+) -> anyhow::Result<()>
 where
     Y: AsRangedCoord<Value = f64>,
     Y::CoordDescType: ValueFormatter<f64>,
 {
-    let mut chart =
-        ChartBuilder::on(area).caption(&plot.title, ("sans-serif", 18)).margin(12).x_label_area_size(45).y_label_area_size(80).build_cartesian_2d::<std::ops::Range<f64>, Y>(x, y).map_err(err)?;
     let log = |v: &f64| format!("{v:.0e}");
     let plain = |v: &f64| tick_label(*v);
     let y_format: &dyn Fn(&f64) -> String = if plot.log_y { &log } else { &plain };
-    chart
-        .configure_mesh()
-        .x_desc(plot.x_label)
-        .y_desc(plot.y_label)
-        .x_label_formatter(&plain)
-        .y_label_formatter(y_format)
-        .label_style(TICK_FONT)
-        .axis_desc_style(AXIS_FONT)
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(err)?;
-    let (_, (ymin, ymax)) = (chart.x_range(), (chart.y_range().start, chart.y_range().end));
-    for &(a, b) in &plot.spans {
-        chart.draw_series(std::iter::once(Rectangle::new([(a, ymin), (b, ymax)], RGBColor(120, 170, 255).mix(0.18).filled()))).map_err(err)?;
-    }
+    let labels = Axes { title: &plot.title, x_label: plot.x_label, y_label: plot.y_label };
+    let mut chart = axes(area, &labels, x, y, &plain, y_format, None)?;
+    let y = (chart.y_range().start, chart.y_range().end);
+    shade(&mut chart, &plot.spans, y)?;
     for (k, (s, style)) in plot.series.iter().enumerate() {
-        let colour = plot.colour(k);
-        let points: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite() && (!plot.log_y || p.1 > 0.0)).collect();
+        let colour = plot.colour(k).stroke_width(2);
+        let points: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.0.is_finite() && p.1.is_finite() && (!plot.log_y || p.1 > 0.0))
+            .collect();
         // Two pixels a bin: the envelope drawn is exact to the 2 px of a 2-px stroke.
         let points = decimated(points, (SIZE.0 - LEGEND_WIDTH) as usize / 2);
         match style {
-            LineStyle::Solid => chart.draw_series(LineSeries::new(points, colour.stroke_width(2))).map(|_| ()),
-            LineStyle::Dashed => chart.draw_series(DashedLineSeries::new(points, 6, 5, colour.stroke_width(2))).map(|_| ()),
+            LineStyle::Solid => chart.draw_series(LineSeries::new(points, colour)).map(|_| ()),
+            LineStyle::Dashed => {
+                chart.draw_series(DashedLineSeries::new(points, 6, 5, colour)).map(|_| ())
+            }
         }
         .map_err(err)?;
     }
-    chart.draw_series(plot.markers.iter().map(|&p| Circle::new(p, 6, RGBColor(0, 90, 200).stroke_width(2)))).map_err(err)?;
-    if plot.start_and_direction {
-        if let Some((first, _)) = plot.series.first() {
-            let points: Vec<(f64, f64)> = first.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
-            let feet_per_px = (chart.x_range().end - chart.x_range().start) / f64::from(SIZE.0 - LEGEND_WIDTH - 100);
-            if let Some(&start) = points.first() {
-                let h = 6.0 * feet_per_px;
-                chart.draw_series(std::iter::once(Rectangle::new([(start.0 - h, start.1 - h), (start.0 + h, start.1 + h)], BLACK.filled()))).map_err(err)?;
-            }
-            chart.draw_series(arrowheads(&points, 5, 14.0 * feet_per_px).into_iter().map(|a| Polygon::new(a, BLACK.filled()))).map_err(err)?;
+    let marker = |&p| Circle::new(p, 6, RGBColor(0, 90, 200).stroke_width(2));
+    chart.draw_series(plot.markers.iter().map(marker)).map_err(err)?;
+    match plot.series.first() {
+        Some((first, _)) if plot.start_and_direction => {
+            let feet_per_px = (chart.x_range().end - chart.x_range().start)
+                / f64::from(SIZE.0 - LEGEND_WIDTH - 100);
+            start_and_direction(&mut chart, &first.points, feet_per_px)
         }
+        _ => Ok(()),
     }
+}
+
+/// A track's start (a filled square) and its direction (arrowheads along it).
+fn start_and_direction<Y: Ranged<ValueType = f64>>(
+    chart: &mut Chart<'_, '_, RangedCoordf64, Y>,
+    points: &[(f64, f64)],
+    feet_per_px: f64,
+) -> anyhow::Result<()> {
+    let points: Vec<(f64, f64)> =
+        points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+    if let Some(&(x, y)) = points.first() {
+        let h = 6.0 * feet_per_px;
+        let square = Rectangle::new([(x - h, y - h), (x + h, y + h)], BLACK.filled());
+        chart.draw_series(std::iter::once(square)).map_err(err)?;
+    }
+    let arrows = arrowheads(&points, 5, 14.0 * feet_per_px);
+    chart.draw_series(arrows.into_iter().map(|a| Polygon::new(a, BLACK.filled()))).map_err(err)?;
+    Ok(())
+}
+
+/// An SVG chart with its coordinates.
+type Chart<'a, 'b, X, Y> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<X, Y>>;
+
+/// A plot's title and axis names.
+struct Axes<'l> {
+    title: &'l str,
+    x_label: &'l str,
+    y_label: &'l str,
+}
+
+/// The chart every plot draws on: caption, label areas, tick and axis fonts, no grid.
+fn axes<'a, 'b, X, Y>(
+    area: &'a DrawingArea<SVGBackend<'b>, Shift>,
+    labels: &Axes,
+    x: X,
+    y: Y,
+    x_format: &dyn Fn(&f64) -> String,
+    y_format: &dyn Fn(&f64) -> String,
+    x_ticks: Option<usize>,
+) -> anyhow::Result<Chart<'a, 'b, X::CoordDescType, Y::CoordDescType>>
+where
+    X: AsRangedCoord<Value = f64>,
+    Y: AsRangedCoord<Value = f64>,
+    X::CoordDescType: ValueFormatter<f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
+    let mut chart = ChartBuilder::on(area)
+        .caption(labels.title, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x, y)
+        .map_err(err)?;
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(labels.x_label)
+        .y_desc(labels.y_label)
+        .x_label_formatter(x_format)
+        .y_label_formatter(y_format)
+        .label_style(TICK_FONT)
+        .axis_desc_style(AXIS_FONT)
+        .light_line_style(WHITE.mix(0.0));
+    if let Some(n) = x_ticks {
+        mesh.x_labels(n);
+    }
+    mesh.draw().map_err(err)?;
+    Ok(chart)
+}
+
+/// The surfaced periods, shaded over the whole height `(y0, y1)`.
+fn shade<Y: Ranged<ValueType = f64>>(
+    chart: &mut Chart<'_, '_, RangedCoordf64, Y>,
+    spans: &[(f64, f64)],
+    (y0, y1): (f64, f64),
+) -> anyhow::Result<()> {
+    let fill = RGBColor(120, 170, 255).mix(0.18).filled();
+    let rectangles = spans.iter().map(|&(a, b)| Rectangle::new([(a, y0), (b, y1)], fill));
+    chart.draw_series(rectangles).map_err(err)?;
     Ok(())
 }
 
 /// `count` arrowheads of length `size` along a line at even shares of its length, each
 /// pointing the way the line goes (data coordinates, equal scales).
 pub fn arrowheads(points: &[(f64, f64)], count: usize, size: f64) -> Vec<Vec<(f64, f64)>> {
-    let lengths: Vec<f64> = points.windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).collect();
+    let lengths: Vec<f64> =
+        points.windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).collect();
     let total: f64 = lengths.iter().sum();
     if total <= 0.0 || !total.is_finite() {
         return vec![];
@@ -221,7 +339,11 @@ pub fn arrowheads(points: &[(f64, f64)], count: usize, size: f64) -> Vec<Vec<(f6
                 let tip = (a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1));
                 let back = (tip.0 - size * u.0, tip.1 - size * u.1);
                 let w = size * 0.45;
-                out.push(vec![tip, (back.0 - w * u.1, back.1 + w * u.0), (back.0 + w * u.1, back.1 - w * u.0)]);
+                out.push(vec![
+                    tip,
+                    (back.0 - w * u.1, back.1 + w * u.0),
+                    (back.0 + w * u.1, back.1 - w * u.0),
+                ]);
             }
             k += 1;
         }
@@ -239,7 +361,8 @@ pub fn tick_label(v: f64) -> String {
     }
     let decimals = (5 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
     let text = format!("{v:.decimals$}");
-    let text = if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.') } else { &text };
+    let text =
+        if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.') } else { &text };
     if text == "-0" {
         "0".into()
     } else {
@@ -247,34 +370,49 @@ pub fn tick_label(v: f64) -> String {
     }
 }
 
-fn draw_legend(area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, plot: &Plot) -> anyhow::Result<()> {
+fn draw_legend(
+    area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    plot: &Plot,
+) -> anyhow::Result<()> {
     let font = ("sans-serif", 15).into_font();
     let mut y = 60;
     for (k, (s, style)) in plot.series.iter().enumerate() {
         let colour = plot.colour(k);
         let line = [(10, y), (50, y)];
         match style {
-            LineStyle::Solid => area.draw(&PathElement::new(line, colour.stroke_width(2))).map_err(err)?,
-            LineStyle::Dashed => {
-                area.draw(&PathElement::new(vec![(10, y), (22, y)], colour.stroke_width(2))).and_then(|_| area.draw(&PathElement::new(vec![(30, y), (42, y)], colour.stroke_width(2)))).map_err(err)?
+            LineStyle::Solid => {
+                area.draw(&PathElement::new(line, colour.stroke_width(2))).map_err(err)?
             }
+            LineStyle::Dashed => area
+                .draw(&PathElement::new(vec![(10, y), (22, y)], colour.stroke_width(2)))
+                .and_then(|_| {
+                    area.draw(&PathElement::new(vec![(30, y), (42, y)], colour.stroke_width(2)))
+                })
+                .map_err(err)?,
         }
         area.draw(&Text::new(s.name.to_string(), (58, y - 8), font.clone())).map_err(err)?;
         y += 24;
     }
     if !plot.markers.is_empty() {
         area.draw(&Circle::new((30, y), 6, RGBColor(0, 90, 200).stroke_width(2))).map_err(err)?;
-        area.draw(&Text::new(plot.markers_label.to_string(), (58, y - 8), font.clone())).map_err(err)?;
+        area.draw(&Text::new(plot.markers_label.to_string(), (58, y - 8), font.clone()))
+            .map_err(err)?;
         y += 24;
     }
     if !plot.spans.is_empty() {
-        area.draw(&Rectangle::new([(10, y - 7), (50, y + 7)], RGBColor(120, 170, 255).mix(0.18).filled())).map_err(err)?;
-        area.draw(&Text::new("surfaced (GPS fixes)".to_string(), (58, y - 8), font.clone())).map_err(err)?;
+        area.draw(&Rectangle::new(
+            [(10, y - 7), (50, y + 7)],
+            RGBColor(120, 170, 255).mix(0.18).filled(),
+        ))
+        .map_err(err)?;
+        area.draw(&Text::new("surfaced (GPS fixes)".to_string(), (58, y - 8), font.clone()))
+            .map_err(err)?;
         y += 24;
     }
     if plot.start_and_direction {
         area.draw(&Rectangle::new([(24, y - 6), (36, y + 6)], BLACK.filled())).map_err(err)?;
-        area.draw(&Text::new("start; arrows: direction".to_string(), (58, y - 8), font.clone())).map_err(err)?;
+        area.draw(&Text::new("start; arrows: direction".to_string(), (58, y - 8), font.clone()))
+            .map_err(err)?;
         y += 24;
     }
     for line in wrap(&plot.note, 30) {
@@ -300,8 +438,18 @@ fn wrap(text: &str, width: usize) -> Vec<String> {
 }
 
 /// A plain plot of solid lines (the Appendix A figures).
-pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series], equal_axes: bool) -> anyhow::Result<()> {
-    let series = series.iter().map(|s| (Series { name: s.name, points: s.points.clone() }, LineStyle::Solid)).collect();
+pub fn line_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    equal_axes: bool,
+) -> anyhow::Result<()> {
+    let series = series
+        .iter()
+        .map(|s| (Series { name: s.name, points: s.points.clone() }, LineStyle::Solid))
+        .collect();
     draw(path, &Plot { equal_axes, ..Plot::new(title.to_string(), x_label, y_label, series) })
 }
 
@@ -313,41 +461,60 @@ pub struct Band<'a> {
 }
 
 /// Bands (shaded) with their medians (lines) against x, the surfaced `spans` shaded apart.
-pub fn band_plot(path: &Path, title: &str, x_label: &str, y_label: &str, bands: &[Band], spans: Vec<(f64, f64)>) -> anyhow::Result<()> {
-    let finite = |p: &&(f64, f64, f64, f64)| p.0.is_finite() && p.1.is_finite() && p.2.is_finite() && p.3.is_finite();
+pub fn band_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    bands: &[Band],
+    spans: Vec<(f64, f64)>,
+) -> anyhow::Result<()> {
+    let finite = |p: &&(f64, f64, f64, f64)| {
+        p.0.is_finite() && p.1.is_finite() && p.2.is_finite() && p.3.is_finite()
+    };
     // The bounds come from the outline series; only the medians are drawn as lines.
-    let outline: Vec<(Series, LineStyle)> =
-        bands.iter().map(|b| (Series { name: b.name, points: b.points.iter().filter(finite).flat_map(|p| [(p.0, p.1), (p.0, p.3)]).collect() }, LineStyle::Solid)).collect();
+    let outline: Vec<(Series, LineStyle)> = bands
+        .iter()
+        .map(|b| {
+            (
+                Series {
+                    name: b.name,
+                    points: b
+                        .points
+                        .iter()
+                        .filter(finite)
+                        .flat_map(|p| [(p.0, p.1), (p.0, p.3)])
+                        .collect(),
+                },
+                LineStyle::Solid,
+            )
+        })
+        .collect();
     let plot = Plot { spans, ..Plot::new(title.to_string(), x_label, y_label, outline) };
     let ((x0, x1), (y0, y1)) = bounds(&plot);
     let root = SVGBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (area, legend) = root.split_horizontally(SIZE.0 - LEGEND_WIDTH);
-    let mut chart = ChartBuilder::on(&area).caption(title, ("sans-serif", 18)).margin(12).x_label_area_size(45).y_label_area_size(80).build_cartesian_2d(x0..x1, y0..y1).map_err(err)?;
     let plain = |v: &f64| tick_label(*v);
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .x_label_formatter(&plain)
-        .y_label_formatter(&plain)
-        .label_style(TICK_FONT)
-        .axis_desc_style(AXIS_FONT)
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(err)?;
-    for &(a, b) in &plot.spans {
-        chart.draw_series(std::iter::once(Rectangle::new([(a, y0), (b, y1)], RGBColor(120, 170, 255).mix(0.18).filled()))).map_err(err)?;
-    }
+    let labels = Axes { title, x_label, y_label };
+    let mut chart = axes(&area, &labels, x0..x1, y0..y1, &plain, &plain, None)?;
+    shade(&mut chart, &plot.spans, (y0, y1))?;
     let columns = (SIZE.0 - LEGEND_WIDTH) as usize / 2;
     for (k, band) in bands.iter().enumerate() {
         let colour = plot.colour(k);
-        let points: Vec<(f64, f64, f64, f64)> = band.points.iter().filter(finite).copied().collect();
+        let points: Vec<(f64, f64, f64, f64)> =
+            band.points.iter().filter(finite).copied().collect();
         let every = points.len().div_ceil(2 * columns).max(1);
-        let kept: Vec<&(f64, f64, f64, f64)> = points.iter().step_by(every).chain(points.last()).collect();
-        let outline: Vec<(f64, f64)> = kept.iter().map(|p| (p.0, p.1)).chain(kept.iter().rev().map(|p| (p.0, p.3))).collect();
-        chart.draw_series(std::iter::once(Polygon::new(outline, colour.mix(0.2).filled()))).map_err(err)?;
-        chart.draw_series(LineSeries::new(kept.iter().map(|p| (p.0, p.2)), colour.stroke_width(2))).map_err(err)?;
+        let kept: Vec<&(f64, f64, f64, f64)> =
+            points.iter().step_by(every).chain(points.last()).collect();
+        let outline: Vec<(f64, f64)> =
+            kept.iter().map(|p| (p.0, p.1)).chain(kept.iter().rev().map(|p| (p.0, p.3))).collect();
+        chart
+            .draw_series(std::iter::once(Polygon::new(outline, colour.mix(0.2).filled())))
+            .map_err(err)?;
+        chart
+            .draw_series(LineSeries::new(kept.iter().map(|p| (p.0, p.2)), colour.stroke_width(2)))
+            .map_err(err)?;
     }
     draw_legend(&legend, &plot)?;
     root.present().map_err(err)?;
@@ -356,15 +523,28 @@ pub fn band_plot(path: &Path, title: &str, x_label: &str, y_label: &str, bands: 
 
 /// Box plots side by side, one per labelled group of values: the box from the 25 % to the 75 %
 /// quantile with the median across it, whiskers to the 5 % and 95 % (nearest rank).
-pub fn box_plot(path: &Path, title: &str, x_label: &str, y_label: &str, groups: &[(String, Vec<f64>)]) -> anyhow::Result<()> {
+pub fn box_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    groups: &[(String, Vec<f64>)],
+) -> anyhow::Result<()> {
     let q = |v: &[f64], p: f64| crate::judge::compare::quantile(v, p).unwrap_or(f64::NAN);
-    let stats: Vec<[f64; 5]> = groups.iter().map(|(_, v)| [q(v, 0.05), q(v, 0.25), q(v, 0.5), q(v, 0.75), q(v, 0.95)]).collect();
-    let (lo, hi) = stats.iter().flatten().filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
-    let (lo, hi) = if lo.is_finite() { (lo.min(0.0), hi + 0.05 * (hi - lo).max(1.0)) } else { (0.0, 1.0) };
+    let stats: Vec<[f64; 5]> = groups
+        .iter()
+        .map(|(_, v)| [q(v, 0.05), q(v, 0.25), q(v, 0.5), q(v, 0.75), q(v, 0.95)])
+        .collect();
+    let (lo, hi) = stats
+        .iter()
+        .flatten()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+    let (lo, hi) =
+        if lo.is_finite() { (lo.min(0.0), hi + 0.05 * (hi - lo).max(1.0)) } else { (0.0, 1.0) };
     let root = SVGBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let n = groups.len().max(1) as f64;
-    let mut chart = ChartBuilder::on(&root).caption(title, ("sans-serif", 18)).margin(12).x_label_area_size(45).y_label_area_size(80).build_cartesian_2d(-0.5..n - 0.5, lo..hi).map_err(err)?;
     let name = |x: &f64| {
         let k = x.round();
         if (x - k).abs() < 1e-6 && k >= 0.0 {
@@ -374,28 +554,37 @@ pub fn box_plot(path: &Path, title: &str, x_label: &str, y_label: &str, groups: 
         }
     };
     let plain = |v: &f64| tick_label(*v);
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .x_labels(groups.len() * 2 + 1)
-        .x_label_formatter(&name)
-        .y_label_formatter(&plain)
-        .label_style(TICK_FONT)
-        .axis_desc_style(AXIS_FONT)
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(err)?;
+    let labels = Axes { title, x_label, y_label };
+    let ticks = Some(groups.len() * 2 + 1);
+    let mut chart = axes(&root, &labels, -0.5..n - 0.5, lo..hi, &name, &plain, ticks)?;
     for (k, [p5, p25, p50, p75, p95]) in stats.iter().copied().enumerate() {
         if !p50.is_finite() {
             continue;
         }
         let (x, w) = (k as f64, 0.3);
         let colour = COLOURS[2];
-        chart.draw_series(std::iter::once(Rectangle::new([(x - w, p25), (x + w, p75)], colour.mix(0.2).filled()))).map_err(err)?;
-        chart.draw_series(std::iter::once(Rectangle::new([(x - w, p25), (x + w, p75)], colour.stroke_width(2)))).map_err(err)?;
-        for segment in [vec![(x - w, p50), (x + w, p50)], vec![(x, p75), (x, p95)], vec![(x, p25), (x, p5)], vec![(x - w / 2.0, p95), (x + w / 2.0, p95)], vec![(x - w / 2.0, p5), (x + w / 2.0, p5)]] {
-            chart.draw_series(std::iter::once(PathElement::new(segment, BLACK.stroke_width(2)))).map_err(err)?;
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(x - w, p25), (x + w, p75)],
+                colour.mix(0.2).filled(),
+            )))
+            .map_err(err)?;
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(x - w, p25), (x + w, p75)],
+                colour.stroke_width(2),
+            )))
+            .map_err(err)?;
+        for segment in [
+            vec![(x - w, p50), (x + w, p50)],
+            vec![(x, p75), (x, p95)],
+            vec![(x, p25), (x, p5)],
+            vec![(x - w / 2.0, p95), (x + w / 2.0, p95)],
+            vec![(x - w / 2.0, p5), (x + w / 2.0, p5)],
+        ] {
+            chart
+                .draw_series(std::iter::once(PathElement::new(segment, BLACK.stroke_width(2))))
+                .map_err(err)?;
         }
     }
     root.present().map_err(err)?;
@@ -423,11 +612,20 @@ mod tests {
         let short: Vec<(f64, f64)> = (0..10).map(|k| (k as f64, 1.0)).collect();
         assert_eq!(decimated(short.clone(), 4), short, "short lines are kept whole");
         // 1000 points in 10 columns: at most 4 a column, the spike at 503 and both ends kept.
-        let line: Vec<(f64, f64)> = (0..1000).map(|k| (k as f64, if k == 503 { 9.0 } else { (k % 7) as f64 })).collect();
+        let line: Vec<(f64, f64)> =
+            (0..1000).map(|k| (k as f64, if k == 503 { 9.0 } else { (k % 7) as f64 })).collect();
         let kept = decimated(line.clone(), 10);
-        assert!(kept.len() <= 40 && kept.contains(&(503.0, 9.0)) && kept[0] == line[0] && kept.last() == line.last(), "{}", kept.len());
+        assert!(
+            kept.len() <= 40
+                && kept.contains(&(503.0, 9.0))
+                && kept[0] == line[0]
+                && kept.last() == line.last(),
+            "{}",
+            kept.len()
+        );
         assert!(kept.windows(2).all(|w| w[0].0 < w[1].0), "in order");
-        let circle: Vec<(f64, f64)> = (0..1000).map(|k| ((k as f64 / 100.0).cos(), (k as f64 / 100.0).sin())).collect();
+        let circle: Vec<(f64, f64)> =
+            (0..1000).map(|k| ((k as f64 / 100.0).cos(), (k as f64 / 100.0).sin())).collect();
         let track = decimated(circle.clone(), 10);
         assert!(track.len() <= 21 && track[0] == circle[0] && track.last() == circle.last());
     }
@@ -441,15 +639,26 @@ mod tests {
         assert!(heads[0][1].0 < 5.0 && heads[0][2].0 < 5.0, "its back behind the tip");
         assert_eq!(heads[1][0], (10.0, 5.0), "the second at three quarters, pointing north");
         assert!(heads[1][1].1 < 5.0);
-        assert!(arrowheads(&[(1.0, 1.0)], 3, 1.0).is_empty() && arrowheads(&[(1.0, 1.0), (1.0, 1.0)], 3, 1.0).is_empty());
+        assert!(
+            arrowheads(&[(1.0, 1.0)], 3, 1.0).is_empty()
+                && arrowheads(&[(1.0, 1.0), (1.0, 1.0)], 3, 1.0).is_empty()
+        );
         assert_eq!(wrap("a bb ccc dddd", 6), ["a bb", "ccc", "dddd"]);
     }
 
     #[test]
     fn ticks_read_as_written() {
-        for (v, text) in
-            [(0.39999999999999994, "0.4"), (0.15000000000000002, "0.15"), (1500.0, "1500"), (0.0, "0"), (-0.0, "0"), (-2.5, "-2.5"), (1e-7, "0.0000001"), (123456.7, "123457"), (-1e-15, "0")]
-        {
+        for (v, text) in [
+            (0.39999999999999994, "0.4"),
+            (0.15000000000000002, "0.15"),
+            (1500.0, "1500"),
+            (0.0, "0"),
+            (-0.0, "0"),
+            (-2.5, "-2.5"),
+            (1e-7, "0.0000001"),
+            (123456.7, "123457"),
+            (-1e-15, "0"),
+        ] {
             assert_eq!(tick_label(v), text, "{v:?}");
         }
     }
@@ -458,8 +667,12 @@ mod tests {
     fn writes_an_svg_with_text_legend_and_markers() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("p.svg");
-        let s = Series { name: "true", points: (0..10).map(|k| (k as f64, (k * k) as f64)).collect() };
-        let t = Series { name: "lisp-new", points: (0..10).map(|k| (k as f64, (k * k) as f64 + 0.5)).collect() };
+        let s =
+            Series { name: "true", points: (0..10).map(|k| (k as f64, (k * k) as f64)).collect() };
+        let t = Series {
+            name: "lisp-new",
+            points: (0..10).map(|k| (k as f64, (k * k) as f64 + 0.5)).collect(),
+        };
         let plot = Plot {
             title: "Track".into(),
             x_label: "east (ft)",
@@ -476,8 +689,19 @@ mod tests {
         };
         draw(&path, &plot).unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();
-        assert!(svg.contains("<svg") && svg.contains("Track") && svg.contains("polyline") && svg.contains("lisp-new") && svg.contains("GPS fix"));
-        assert!(svg.contains("start; arrows: direction") && svg.contains("lisp-new lies on true:") && svg.contains("0.5 ft apart") && svg.contains("<polygon"));
+        assert!(
+            svg.contains("<svg")
+                && svg.contains("Track")
+                && svg.contains("polyline")
+                && svg.contains("lisp-new")
+                && svg.contains("GPS fix")
+        );
+        assert!(
+            svg.contains("start; arrows: direction")
+                && svg.contains("lisp-new lies on true:")
+                && svg.contains("0.5 ft apart")
+                && svg.contains("<polygon")
+        );
         let log = Plot { log_y: true, spans: vec![(2.0, 4.0)], markers: vec![], ..plot };
         draw(&path, &log).unwrap();
         assert!(std::fs::read_to_string(&path).unwrap().contains("surfaced"));
@@ -488,19 +712,50 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("b.svg");
         let points = (0..5000).map(|k| (k as f64 / 10.0, 1.0, 2.0 + (k % 3) as f64, 9.0)).collect();
-        band_plot(&path, "Error over seeds", "time (s)", "error (ft)", &[Band { name: "K = 0.1", points }], vec![(0.0, 11.0)]).unwrap();
+        band_plot(
+            &path,
+            "Error over seeds",
+            "time (s)",
+            "error (ft)",
+            &[Band { name: "K = 0.1", points }],
+            vec![(0.0, 11.0)],
+        )
+        .unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();
-        assert!(svg.contains("Error over seeds") && svg.contains("K = 0.1") && svg.contains("polygon") && svg.contains("surfaced"));
+        assert!(
+            svg.contains("Error over seeds")
+                && svg.contains("K = 0.1")
+                && svg.contains("polygon")
+                && svg.contains("surfaced")
+        );
         assert!(svg.len() < 200_000, "5000 records decimated: {} bytes", svg.len());
         let values: Vec<f64> = (1..=100).map(f64::from).collect();
-        box_plot(&path, "Before the first surfacing", "K1 = K2", "error (ft)", &[("0".into(), values.clone()), ("0.1".into(), values.iter().map(|v| v / 2.0).collect())]).unwrap();
+        box_plot(
+            &path,
+            "Before the first surfacing",
+            "K1 = K2",
+            "error (ft)",
+            &[
+                ("0".into(), values.clone()),
+                ("0.1".into(), values.iter().map(|v| v / 2.0).collect()),
+            ],
+        )
+        .unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();
-        assert!(svg.contains("Before the first surfacing") && svg.contains("\n0.1\n</text>") && svg.matches("<rect").count() == 5, "the background and two boxes, filled and outlined");
+        assert!(
+            svg.contains("Before the first surfacing")
+                && svg.contains("\n0.1\n</text>")
+                && svg.matches("<rect").count() == 5,
+            "the background and two boxes, filled and outlined"
+        );
     }
 
     #[test]
     fn surfaced_spans_join_fixes_a_second_apart() {
-        assert_eq!(surfaced_spans(&[0.0, 1.0, 2.0, 10.0, 11.0, 30.0]), vec![(0.0, 2.0), (10.0, 11.0), (30.0, 30.0)]);
+        assert_eq!(
+            surfaced_spans(&[0.0, 1.0, 2.0, 10.0, 11.0, 30.0]),
+            vec![(0.0, 2.0), (10.0, 11.0), (30.0, 30.0)]
+        );
         assert!(surfaced_spans(&[]).is_empty());
     }
 }

@@ -39,7 +39,12 @@ pub fn index_html(results: &[FixtureResult], header: &str, plots: Option<&Path>)
     html += &verdicts(results);
     html += &statistics(results);
     for r in results {
-        let _ = write!(html, "<h2 id=\"{0}\">{0}</h2>\n<p>errors against {1}</p>\n", escape(&r.name), escape(&r.truth.source.describe()));
+        let _ = write!(
+            html,
+            "<h2 id=\"{0}\">{0}</h2>\n<p>errors against {1}</p>\n",
+            escape(&r.name),
+            escape(&r.truth.source.describe())
+        );
         if let Some(dir) = plots {
             html += &figures(dir, &r.name);
         }
@@ -80,7 +85,11 @@ fn verdicts(results: &[FixtureResult]) -> String {
 
 /// One fixture's gain sets, folded under a line that says how they went.
 fn gain_set_verdicts(r: &FixtureResult) -> String {
-    let pairs: Vec<(&str, &PairResult)> = r.gain_sets.iter().flat_map(|g| g.pairs.iter().map(move |p| (g.set.name.as_str(), p))).collect();
+    let pairs: Vec<(&str, &PairResult)> = r
+        .gain_sets
+        .iter()
+        .flat_map(|g| g.pairs.iter().map(move |p| (g.set.name.as_str(), p)))
+        .collect();
     let failing = pairs.iter().filter(|p| !p.1.agrees()).count();
     let worst = pairs.iter().map(|p| p.1.worst_ratio).fold(0.0, f64::max);
     let mut t = format!(
@@ -100,7 +109,11 @@ fn gain_set_verdicts(r: &FixtureResult) -> String {
 fn verdict_row(fixture: &str, set: Option<&str>, p: &PairResult) -> String {
     let set = set.map(|s| format!(" [{}]", escape(s))).unwrap_or_default();
     let class = if p.agrees() { p.outcome.verdict() } else { "fail" };
-    let verdict = if p.agrees() { p.outcome.verdict().to_string() } else { p.outcome.verdict().to_uppercase() };
+    let verdict = if p.agrees() {
+        p.outcome.verdict().to_string()
+    } else {
+        p.outcome.verdict().to_uppercase()
+    };
     format!(
         "<tr><td class=l><a href=\"#{0}\">{0}</a>{set}</td><td class=l>{1}</td><td class=l>{2}</td><td class={class}>{3}</td><td>{4}</td><td>{5:.3e}</td><td>{6:.3}</td><td class=l>{7}</td></tr>\n",
         escape(fixture),
@@ -119,7 +132,8 @@ fn statistics(results: &[FixtureResult]) -> String {
     let mut t = String::from("<h2>Navigation error (ft)</h2>\n<p>RMS, max and CEP50/CEP95 over the submerged records (below the fix depth of 0.25 ft, the thesis's; in a mission that never dives, every record outside a period of GPS fixes); then the error just before each period of GPS fixes (the thesis's yardstick), at its time.</p>\n<table><tr><th>fixture</th><th>implementation</th><th>RMS</th><th>max</th><th>CEP50</th><th>CEP95</th><th class=l>before each surfacing (t s: error)</th></tr>\n");
     for r in results {
         for (id, _, m) in &r.runs {
-            let before: Vec<String> = m.before_fix_periods.iter().map(|(t, e)| format!("{t:.0}: {e:.2}")).collect();
+            let before: Vec<String> =
+                m.before_fix_periods.iter().map(|(t, e)| format!("{t:.0}: {e:.2}")).collect();
             let _ = writeln!(
                 t,
                 "<tr><td class=l>{}</td><td class=l>{}</td><td>{:.2}</td><td>{:.2}</td><td>{}</td><td>{}</td><td class=l>{}</td></tr>",
@@ -138,22 +152,32 @@ fn statistics(results: &[FixtureResult]) -> String {
 
 /// The fixture's SVG plots, inline.
 fn figures(dir: &Path, name: &str) -> String {
-    let mut files: Vec<_> = std::fs::read_dir(dir).map(|d| d.flatten().map(|e| e.path()).collect()).unwrap_or_default();
-    files.retain(|p: &std::path::PathBuf| p.extension().is_some_and(|e| e == "svg") && p.file_name().is_some_and(|f| f.to_string_lossy().starts_with(&format!("{name}-"))));
+    let mut files: Vec<_> =
+        std::fs::read_dir(dir).map(|d| d.flatten().map(|e| e.path()).collect()).unwrap_or_default();
+    files.retain(|p: &std::path::PathBuf| {
+        p.extension().is_some_and(|e| e == "svg")
+            && p.file_name().is_some_and(|f| f.to_string_lossy().starts_with(&format!("{name}-")))
+    });
     files.sort();
     let mut html = String::new();
     for f in files {
         let Ok(svg) = std::fs::read_to_string(&f) else { continue };
         let body = inline_svg(&svg);
         let file = f.file_name().unwrap_or_default().to_string_lossy().into_owned();
-        let _ = writeln!(html, "<figure>{body}<figcaption>{} <small>({})</small></figcaption></figure>", caption(&file, name), escape(&file));
+        let _ = writeln!(
+            html,
+            "<figure>{body}<figcaption>{} <small>({})</small></figcaption></figure>",
+            caption(&file, name),
+            escape(&file)
+        );
     }
     html
 }
 
 /// What a plot of `check` shows and what to look for, from its file name (`NAME-KIND.svg`).
 fn caption(file: &str, name: &str) -> String {
-    let kind = file.strip_prefix(&format!("{name}-")).and_then(|k| k.strip_suffix(".svg")).unwrap_or(file);
+    let kind =
+        file.strip_prefix(&format!("{name}-")).and_then(|k| k.strip_suffix(".svg")).unwrap_or(file);
     match kind {
         "error" => "Navigation error against the fixture's truth over time, one line per implementation; shaded: the periods of GPS fixes. Look at the height just before each shaded band: the thesis's yardstick.".into(),
         "depth" => "Depth of the estimate and of the truth over time; shaded: the periods of GPS fixes (surfaced).".into(),

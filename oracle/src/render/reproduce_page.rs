@@ -13,15 +13,28 @@ use crate::studies::appendix_a::{Claim, FIGURES, NOISY_PORTS};
 
 /// Measures everything (`studies::reproduce::run`) and writes the figures, CLAIMS.md and
 /// index.html into `dir` (a fresh folder swapped in as a whole).
-pub fn write(dir: &Path, seeds: &[u64], progress: &indicatif::ProgressBar) -> anyhow::Result<Vec<Claim>> {
-    let staging = crate::io::atomic::StagedDir::new(dir, crate::io::atomic::Replaces::Made("reproduce"))?;
+pub fn write(
+    dir: &Path,
+    seeds: &[u64],
+    progress: &indicatif::ProgressBar,
+) -> anyhow::Result<Vec<Claim>> {
+    let staging =
+        crate::io::atomic::StagedDir::new(dir, crate::io::atomic::Replaces::Made("reproduce"))?;
     let r = crate::studies::reproduce::run(seeds, progress)?;
     crate::render::appendix_figures::mission_figures(staging.path())?;
     for (fig, m, run, _) in &r.figures {
         crate::render::appendix_figures::track_figure(staging.path(), fig, m, run)?;
     }
-    crate::render::appendix_figures::distribution_figures(staging.path(), &r.noisy, &r.bands, seeds.len())?;
-    crate::io::atomic::write_bytes(&staging.path().join("CLAIMS.md"), crate::studies::reproduce::claims_markdown(&r, seeds).as_bytes())?;
+    crate::render::appendix_figures::distribution_figures(
+        staging.path(),
+        &r.noisy,
+        &r.bands,
+        seeds.len(),
+    )?;
+    crate::io::atomic::write_bytes(
+        &staging.path().join("CLAIMS.md"),
+        crate::studies::reproduce::claims_markdown(&r, seeds).as_bytes(),
+    )?;
     let five = crate::studies::chapter_five::markdown(&r.five, seeds.len());
     let page = index_html(&r.claims, seeds, &five, staging.path())?;
     crate::io::atomic::write_bytes(&staging.path().join("index.html"), page.as_bytes())?;
@@ -38,7 +51,11 @@ pub fn cited(figures: &str) -> Vec<String> {
     while let Some(at) = figures[i..].find("A-").map(|k| k + i) {
         let digits = figures[at + 2..].bytes().take_while(u8::is_ascii_digit).count();
         if digits > 0 && (at == 0 || !bytes[at - 1].is_ascii_alphanumeric()) {
-            ids.push((at, at + 2 + digits, figures[at + 2..at + 2 + digits].parse().expect("digits")));
+            ids.push((
+                at,
+                at + 2 + digits,
+                figures[at + 2..at + 2 + digits].parse().expect("digits"),
+            ));
         }
         i = at + 2;
     }
@@ -56,7 +73,12 @@ pub fn cited(figures: &str) -> Vec<String> {
 }
 
 /// The page. `five` is CLAIMS.md's chapter V section; `dir` holds the figures.
-pub fn index_html(claims: &[Claim], seeds: &[u64], five: &str, dir: &Path) -> anyhow::Result<String> {
+pub fn index_html(
+    claims: &[Claim],
+    seeds: &[u64],
+    five: &str,
+    dir: &Path,
+) -> anyhow::Result<String> {
     let mut html = format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sans reproduce</title><style>{STYLE}blockquote{{font-style:italic;margin:.5em 2em}}h2 .v{{font-size:.8em;padding:0 .4em;border:1px solid #999}}</style></head><body>\n<h1>Chapter IV's claims, measured</h1>\n");
     let _ = writeln!(
         html,
@@ -74,7 +96,11 @@ pub fn index_html(claims: &[Claim], seeds: &[u64], five: &str, dir: &Path) -> an
     html += &markdown_html(&crate::studies::claims::thresholds_markdown());
     html += &markdown_html(five);
     html += "<h2 id=\"figures\">Every other figure</h2>\n";
-    for id in ["A-1", "A-2", "A-3", "A-4"].into_iter().map(String::from).chain(FIGURES.iter().map(|f| f.id.to_string())) {
+    for id in ["A-1", "A-2", "A-3", "A-4"]
+        .into_iter()
+        .map(String::from)
+        .chain(FIGURES.iter().map(|f| f.id.to_string()))
+    {
         html += &figure(&id, dir, &mut drawn)?;
     }
     Ok(html + "</body></html>\n")
@@ -89,7 +115,12 @@ fn summary(claims: &[Claim]) -> String {
     t + "</table>\n"
 }
 
-fn claim_section(number: usize, c: &Claim, dir: &Path, drawn: &mut BTreeSet<String>) -> anyhow::Result<String> {
+fn claim_section(
+    number: usize,
+    c: &Claim,
+    dir: &Path,
+    drawn: &mut BTreeSet<String>,
+) -> anyhow::Result<String> {
     let mut s = format!(
         "<h2 id=\"claim-{number}\">Claim {number} <span class=v>{}</span></h2>\n<blockquote>“{}”</blockquote>\n<p><b>Figures:</b> {}</p>\n<p><b>Rule:</b> {}</p>\n<details open><summary>Evidence</summary><p>{}</p></details>\n",
         c.verdict,
@@ -115,11 +146,19 @@ fn figure(id: &str, dir: &Path, drawn: &mut BTreeSet<String>) -> anyhow::Result<
     let noisy = FIGURES.iter().find(|f| f.id == id).is_some_and(|f| f.noise);
     let file = if noisy { format!("{id}-seeds.svg") } else { format!("{id}.svg") };
     if !drawn.insert(file.clone()) {
-        return Ok(format!("<p><a href=\"#{}\">Figure {id}</a>: shown above.</p>\n", anchor(&file)));
+        return Ok(format!(
+            "<p><a href=\"#{}\">Figure {id}</a>: shown above.</p>\n",
+            anchor(&file)
+        ));
     }
-    let svg = std::fs::read_to_string(dir.join(&file)).map_err(|e| anyhow::anyhow!("{}: {e}", dir.join(&file).display()))?;
+    let svg = std::fs::read_to_string(dir.join(&file))
+        .map_err(|e| anyhow::anyhow!("{}: {e}", dir.join(&file).display()))?;
     let body = crate::render::report::inline_svg(&svg);
-    Ok(format!("<figure id=\"{}\">{body}<figcaption>{} <small>({file})</small></figcaption></figure>\n", anchor(&file), caption(id)))
+    Ok(format!(
+        "<figure id=\"{}\">{body}<figcaption>{} <small>({file})</small></figcaption></figure>\n",
+        anchor(&file),
+        caption(id)
+    ))
 }
 
 fn anchor(file: &str) -> String {
@@ -150,7 +189,14 @@ pub fn caption(id: &str) -> String {
 pub fn inline(text: &str) -> String {
     let mut out = String::new();
     for (k, part) in escape(text).split('`').enumerate() {
-        out += &if k % 2 == 1 { format!("<code>{part}</code>") } else { part.split("**").enumerate().map(|(j, p)| if j % 2 == 1 { format!("<b>{p}</b>") } else { p.to_string() }).collect() };
+        out += &if k % 2 == 1 {
+            format!("<code>{part}</code>")
+        } else {
+            part.split("**")
+                .enumerate()
+                .map(|(j, p)| if j % 2 == 1 { format!("<b>{p}</b>") } else { p.to_string() })
+                .collect()
+        };
     }
     out
 }
@@ -169,14 +215,22 @@ pub fn markdown_html(md: &str) -> String {
         if let Some(h) = line.strip_prefix("## ") {
             let _ = writeln!(html, "<h2>{}</h2>", inline(h));
         } else if is_row {
-            let cells: Vec<&str> = line.trim().trim_matches('|').split(" | ").map(str::trim).collect();
+            let cells: Vec<&str> =
+                line.trim().trim_matches('|').split(" | ").map(str::trim).collect();
             if cells.iter().all(|c| c.chars().all(|ch| ch == '-')) {
                 continue;
             }
             let tag = if table { "td class=l" } else { "th" };
             html += if table { "" } else { "<table>" };
             table = true;
-            let _ = writeln!(html, "<tr>{}</tr>", cells.iter().map(|c| format!("<{tag}>{}</{}>", inline(c), &tag[..2])).collect::<String>());
+            let _ = writeln!(
+                html,
+                "<tr>{}</tr>",
+                cells
+                    .iter()
+                    .map(|c| format!("<{tag}>{}</{}>", inline(c), &tag[..2]))
+                    .collect::<String>()
+            );
         } else if let Some(item) = line.strip_prefix("- ") {
             let _ = writeln!(html, "<p>• {}</p>", inline(item));
         } else if !line.trim().is_empty() {
@@ -195,25 +249,48 @@ mod tests {
 
     #[test]
     fn cited_figures_expand_ranges() {
-        assert_eq!(cited("A-19 … A-22 against A-5, A-6, A-7"), ["A-19", "A-20", "A-21", "A-22", "A-5", "A-6", "A-7"]);
-        assert_eq!(cited("A-5 to A-7, and each new/original pair with the same gains"), ["A-5", "A-6", "A-7"]);
-        assert_eq!(cited("A-8 and A-9 with A-11 and A-12 (and A-13, A-14)"), ["A-8", "A-9", "A-11", "A-12", "A-13", "A-14"]);
+        assert_eq!(
+            cited("A-19 … A-22 against A-5, A-6, A-7"),
+            ["A-19", "A-20", "A-21", "A-22", "A-5", "A-6", "A-7"]
+        );
+        assert_eq!(
+            cited("A-5 to A-7, and each new/original pair with the same gains"),
+            ["A-5", "A-6", "A-7"]
+        );
+        assert_eq!(
+            cited("A-8 and A-9 with A-11 and A-12 (and A-13, A-14)"),
+            ["A-8", "A-9", "A-11", "A-12", "A-13", "A-14"]
+        );
         assert_eq!(cited("A-5 against A-7 (and every LISP/C++ pair)"), ["A-5", "A-7"]);
         assert!(cited("every original-variant figure").is_empty());
-        assert_eq!(cited("A-5 to A-7 against A-27 to A-30"), ["A-5", "A-6", "A-7", "A-27", "A-28", "A-29", "A-30"]);
+        assert_eq!(
+            cited("A-5 to A-7 against A-27 to A-30"),
+            ["A-5", "A-6", "A-7", "A-27", "A-28", "A-29", "A-30"]
+        );
     }
 
     #[test]
     fn markdown_tables_headings_and_inline_marks() {
-        let html = markdown_html("## Title `x`\n\n| a | b |\n|---|---|\n| **yes** | 1 < 2 |\ntext\n- item");
+        let html = markdown_html(
+            "## Title `x`\n\n| a | b |\n|---|---|\n| **yes** | 1 < 2 |\ntext\n- item",
+        );
         assert!(html.contains("<h2>Title <code>x</code></h2>"), "{html}");
-        assert!(html.contains("<tr><th>a</th><th>b</th></tr>") && html.contains("<td class=l><b>yes</b></td><td class=l>1 &lt; 2</td>"), "{html}");
+        assert!(
+            html.contains("<tr><th>a</th><th>b</th></tr>")
+                && html.contains("<td class=l><b>yes</b></td><td class=l>1 &lt; 2</td>"),
+            "{html}"
+        );
         assert!(html.contains("</table>\n<p>text</p>") && html.contains("<p>• item</p>"), "{html}");
     }
 
     #[test]
     fn every_figure_has_a_caption_that_says_what_to_look_for() {
-        for id in ["A-1", "A-2", "A-3", "A-4"].into_iter().map(String::from).chain(FIGURES.iter().map(|f| f.id.to_string())).chain(NOISY_PORTS.iter().map(|p| format!("surfacing-{p}"))) {
+        for id in ["A-1", "A-2", "A-3", "A-4"]
+            .into_iter()
+            .map(String::from)
+            .chain(FIGURES.iter().map(|f| f.id.to_string()))
+            .chain(NOISY_PORTS.iter().map(|p| format!("surfacing-{p}")))
+        {
             let c = caption(&id);
             assert!(c.len() > 50, "{id}: {c}");
         }

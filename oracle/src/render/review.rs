@@ -21,31 +21,57 @@ pub struct Snapshot {
 /// Reads a snapshot: insta's front matter between `---` lines, then the CSV body.
 pub fn read_snapshot(path: &Path) -> anyhow::Result<Snapshot> {
     let bytes = crate::io::bounded::read(path, crate::io::bounded::SMALL)?;
-    let text = std::str::from_utf8(&bytes).map_err(|e| anyhow::anyhow!("{}: not UTF-8 ({e}): expected an insta snapshot", path.display()))?;
+    let text = std::str::from_utf8(&bytes).map_err(|e| {
+        anyhow::anyhow!("{}: not UTF-8 ({e}): expected an insta snapshot", path.display())
+    })?;
     let mut parts = text.splitn(3, "---\n");
     let (Some(""), Some(front), Some(body)) = (parts.next(), parts.next(), parts.next()) else {
-        anyhow::bail!("{}:1: no front matter between `---` lines: expected an insta snapshot", path.display());
+        anyhow::bail!(
+            "{}:1: no front matter between `---` lines: expected an insta snapshot",
+            path.display()
+        );
     };
-    let description = front.lines().find_map(|l| l.strip_prefix("description: ")).unwrap_or("").trim_matches('"').to_string();
+    let description = front
+        .lines()
+        .find_map(|l| l.strip_prefix("description: "))
+        .unwrap_or("")
+        .trim_matches('"')
+        .to_string();
     // The body's first line follows the two `---` lines and the front matter's.
     let first_line = 3 + front.lines().count() as u64;
-    let mut reader = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(body.as_bytes());
+    let mut reader =
+        csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(body.as_bytes());
     let mut rows = vec![];
     for record in reader.records() {
         let record = record.map_err(|e| {
             let line = e.position().map_or(first_line, |p| first_line + p.line() - 1);
-            anyhow::anyhow!("{}:{line}: {e}: expected a trajectory report's CSV row", path.display())
+            anyhow::anyhow!(
+                "{}:{line}: {e}: expected a trajectory report's CSV row",
+                path.display()
+            )
         })?;
         let line = record.position().map_or(first_line, |p| first_line + p.line() - 1);
         rows.push((line, record.iter().map(str::to_string).collect::<Vec<_>>()));
     }
-    anyhow::ensure!(!rows.is_empty(), "{}:{first_line}: an empty body: expected a trajectory report's CSV", path.display());
+    anyhow::ensure!(
+        !rows.is_empty(),
+        "{}:{first_line}: an empty body: expected a trajectory report's CSV",
+        path.display()
+    );
     let (_, header) = rows.remove(0);
     let time = header.iter().position(|h| h == "time");
-    anyhow::ensure!(header.first().is_some_and(|h| h == "kind") && time.is_some(), "{}:{first_line}: header: expected a trajectory report's, `kind,time,…`", path.display());
+    anyhow::ensure!(
+        header.first().is_some_and(|h| h == "kind") && time.is_some(),
+        "{}:{first_line}: header: expected a trajectory report's, `kind,time,…`",
+        path.display()
+    );
     for (line, row) in &rows {
         let t = time.and_then(|t| row.get(t)).map_or("", |t| t.as_str());
-        anyhow::ensure!(row[0] != "sample" || t.parse::<f64>().is_ok(), "{}:{line}: field `time`: expected a number, found `{t}`", path.display());
+        anyhow::ensure!(
+            row[0] != "sample" || t.parse::<f64>().is_ok(),
+            "{}:{line}: field `time`: expected a number, found `{t}`",
+            path.display()
+        );
     }
     let rows = rows.into_iter().map(|(_, row)| row).collect();
     Ok(Snapshot { description, header, rows })
@@ -59,7 +85,11 @@ impl Snapshot {
     /// The `sample` rows: (time, the row).
     fn samples(&self) -> Vec<(f64, &[String])> {
         let (kind, time) = (self.column("kind"), self.column("time"));
-        self.rows.iter().filter(|r| kind.and_then(|k| r.get(k)).is_some_and(|k| k == "sample")).filter_map(|r| Some((time.and_then(|t| r.get(t))?.parse().ok()?, r.as_slice()))).collect()
+        self.rows
+            .iter()
+            .filter(|r| kind.and_then(|k| r.get(k)).is_some_and(|k| k == "sample"))
+            .filter_map(|r| Some((time.and_then(|t| r.get(t))?.parse().ok()?, r.as_slice())))
+            .collect()
     }
 
     /// A column of the samples against time (numbers only).
@@ -70,7 +100,11 @@ impl Snapshot {
 
     /// The track, east against north.
     fn track(&self) -> Vec<(f64, f64)> {
-        self.series("north").into_iter().zip(self.series("east")).map(|((_, n), (_, e))| (e, n)).collect()
+        self.series("north")
+            .into_iter()
+            .zip(self.series("east"))
+            .map(|((_, n), (_, e))| (e, n))
+            .collect()
     }
 
     /// The `summary` and `surfacing` rows as `label value` pairs.
@@ -78,7 +112,17 @@ impl Snapshot {
         self.rows
             .iter()
             .filter(|r| r.first().is_some_and(|k| k == "summary" || k == "surfacing"))
-            .map(|r| (format!("{} {}{}", r[0], r.get(1).cloned().unwrap_or_default(), r.get(2).cloned().unwrap_or_default()), r.last().cloned().unwrap_or_default()))
+            .map(|r| {
+                (
+                    format!(
+                        "{} {}{}",
+                        r[0],
+                        r.get(1).cloned().unwrap_or_default(),
+                        r.get(2).cloned().unwrap_or_default()
+                    ),
+                    r.last().cloned().unwrap_or_default(),
+                )
+            })
             .collect()
     }
 }
@@ -102,24 +146,55 @@ pub fn moved(accepted: &Snapshot, pending: &Snapshot) -> Vec<Moved> {
     let mut out: Vec<Moved> = vec![];
     if a.len() != p.len() || a.iter().zip(&p).any(|(x, y)| x.0 != y.0) {
         let k = a.iter().zip(&p).position(|(x, y)| x.0 != y.0).unwrap_or(a.len().min(p.len()));
-        let at = |s: &[(f64, &[String])]| s.get(k).map(|r| format!("{}", r.0)).unwrap_or_else(|| "none".into());
-        out.push(Moved { column: "time".into(), largest: f64::NAN, from_time: a.get(k).or(p.get(k)).map_or(f64::NAN, |r| r.0), accepted: at(&a), pending: at(&p) });
+        let at = |s: &[(f64, &[String])]| {
+            s.get(k).map(|r| format!("{}", r.0)).unwrap_or_else(|| "none".into())
+        };
+        out.push(Moved {
+            column: "time".into(),
+            largest: f64::NAN,
+            from_time: a.get(k).or(p.get(k)).map_or(f64::NAN, |r| r.0),
+            accepted: at(&a),
+            pending: at(&p),
+        });
     }
-    for (c, name) in pending.header.iter().enumerate().filter(|(_, n)| !["kind", "time"].contains(&n.as_str())) {
+    for (c, name) in
+        pending.header.iter().enumerate().filter(|(_, n)| !["kind", "time"].contains(&n.as_str()))
+    {
         let Some(ca) = accepted.column(name) else { continue };
-        let pairs: Vec<(f64, &str, &str)> = a.iter().zip(&p).filter(|(x, y)| x.0 == y.0).map(|(x, y)| (x.0, x.1.get(ca).map_or("", |s| s.as_str()), y.1.get(c).map_or("", |s| s.as_str()))).collect();
+        let pairs: Vec<(f64, &str, &str)> = a
+            .iter()
+            .zip(&p)
+            .filter(|(x, y)| x.0 == y.0)
+            .map(|(x, y)| {
+                (x.0, x.1.get(ca).map_or("", |s| s.as_str()), y.1.get(c).map_or("", |s| s.as_str()))
+            })
+            .collect();
         let Some(first) = pairs.iter().find(|(_, x, y)| x != y) else { continue };
-        let largest = pairs.iter().filter_map(|(_, x, y)| Some((x.parse::<f64>().ok()? - y.parse::<f64>().ok()?).abs())).fold(0.0, f64::max);
-        out.push(Moved { column: name.clone(), largest, from_time: first.0, accepted: first.1.to_string(), pending: first.2.to_string() });
+        let largest = pairs
+            .iter()
+            .filter_map(|(_, x, y)| Some((x.parse::<f64>().ok()? - y.parse::<f64>().ok()?).abs()))
+            .fold(0.0, f64::max);
+        out.push(Moved {
+            column: name.clone(),
+            largest,
+            from_time: first.0,
+            accepted: first.1.to_string(),
+            pending: first.2.to_string(),
+        });
     }
     out
 }
 
 /// The pending snapshots under `dir` (sorted), each with its accepted file when there is one.
 pub fn pending(dir: &Path) -> anyhow::Result<Vec<(PathBuf, Option<PathBuf>)>> {
-    let entries = std::fs::read_dir(dir).map_err(|e| anyhow::anyhow!("{}: {e}: expected the snapshots folder", dir.display()))?;
-    let mut out: Vec<(PathBuf, Option<PathBuf>)> =
-        entries.flatten().map(|e| e.path()).filter(|p| p.to_string_lossy().ends_with(".snap.new")).map(|p| (p.clone(), Some(p.with_extension("")).filter(|a| a.is_file()))).collect();
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| anyhow::anyhow!("{}: {e}: expected the snapshots folder", dir.display()))?;
+    let mut out: Vec<(PathBuf, Option<PathBuf>)> = entries
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.to_string_lossy().ends_with(".snap.new"))
+        .map(|p| (p.clone(), Some(p.with_extension("")).filter(|a| a.is_file())))
+        .collect();
     out.sort();
     Ok(out)
 }
@@ -135,61 +210,53 @@ pub struct Reviewed {
 /// Reviews every pending snapshot under `dir`, writing `index.html` and the plots into `out`
 /// (a fresh folder swapped in as a whole).
 pub fn review(dir: &Path, out: &Path) -> anyhow::Result<Vec<Reviewed>> {
-    let staging = crate::io::atomic::StagedDir::new(out, crate::io::atomic::Replaces::Made("review"))?;
+    let staging =
+        crate::io::atomic::StagedDir::new(out, crate::io::atomic::Replaces::Made("review"))?;
     let mut reviewed = vec![];
     let mut html = format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sans review</title><style>{STYLE}</style></head><body>\n<h1>Pending snapshots</h1>\n<p>Each pending report (<code>.snap.new</code>) under <code>{}</code> drawn over its accepted one: accepted solid, pending dashed. Accept or reject with <code>cargo insta review</code>.</p>\n", escape(&dir.display().to_string()));
     for (k, (new, old)) in pending(dir)?.into_iter().enumerate() {
         let p = read_snapshot(&new)?;
         let a = old.as_deref().map(read_snapshot).transpose()?;
-        let name = new.file_name().unwrap_or_default().to_string_lossy().trim_end_matches(".snap.new").to_string();
+        let name = new
+            .file_name()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .trim_end_matches(".snap.new")
+            .to_string();
         html += &section(k, &name, a.as_ref(), &p, staging.path())?;
-        reviewed.push(Reviewed { name, description: p.description.clone(), moved: a.as_ref().map(|a| moved(a, &p)) });
+        reviewed.push(Reviewed {
+            name,
+            description: p.description.clone(),
+            moved: a.as_ref().map(|a| moved(a, &p)),
+        });
     }
     if reviewed.is_empty() {
         html += "<p>No pending snapshot: every report matches its accepted one.</p>\n";
     }
-    crate::io::atomic::write_bytes(&staging.path().join("index.html"), (html + "</body></html>\n").as_bytes())?;
+    crate::io::atomic::write_bytes(
+        &staging.path().join("index.html"),
+        (html + "</body></html>\n").as_bytes(),
+    )?;
     staging.commit()?;
     Ok(reviewed)
 }
 
 /// One snapshot's section: what moved, the headline rows side by side, and its plots.
-fn section(k: usize, name: &str, accepted: Option<&Snapshot>, pending: &Snapshot, dir: &Path) -> anyhow::Result<String> {
+fn section(
+    k: usize,
+    name: &str,
+    accepted: Option<&Snapshot>,
+    pending: &Snapshot,
+    dir: &Path,
+) -> anyhow::Result<String> {
     let mut s = format!("<h2>{}</h2>\n<p>{}</p>\n", escape(name), escape(&pending.description));
     let Some(a) = accepted else {
         return Ok(s + "<p><b>New snapshot</b>: there is no accepted one to compare with.</p>\n");
     };
     let moved = moved(a, pending);
-    s += "<table><tr><th>column</th><th>largest |Δ|</th><th>first moved at t (s)</th><th>accepted there</th><th>pending there</th></tr>\n";
-    for m in &moved {
-        let _ = writeln!(
-            s,
-            "<tr><td class=l>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            escape(&m.column),
-            if m.largest.is_nan() { "—".into() } else { format!("{:.4}", m.largest) },
-            m.from_time,
-            escape(&m.accepted),
-            escape(&m.pending)
-        );
-    }
-    s += "</table>\n<table><tr><th>row</th><th>accepted</th><th>pending</th></tr>\n";
-    for ((label, x), (_, y)) in a.headline().iter().zip(pending.headline()) {
-        let _ = writeln!(s, "<tr><td class=l>{}</td><td>{}</td><td{}>{}</td></tr>", escape(label), escape(x), if *x != y { " class=fail" } else { "" }, escape(&y));
-    }
-    s += "</table>\n";
+    s += &tables(a, pending, &moved);
     let file = |kind: &str| format!("{k:03}-{kind}.svg");
-    let twin = |title: String, x: &'static str, y: &'static str, a: Vec<(f64, f64)>, p: Vec<(f64, f64)>| {
-        Plot::new(title, x, y, vec![(Series { name: "accepted", points: a }, LineStyle::Solid), (Series { name: "pending", points: p }, LineStyle::Dashed)])
-    };
-    let track = Plot { equal_axes: true, start_and_direction: true, ..twin(format!("{name}: track"), "east (ft)", "north (ft)", a.track(), pending.track()) };
-    let error = twin(format!("{name}: error against the truth"), "time (s)", "error (ft)", a.series("error"), pending.series("error"));
-    let differences: Vec<(String, Vec<(f64, f64)>)> = moved
-        .iter()
-        .filter(|m| !m.largest.is_nan() && m.largest > 0.0)
-        .map(|m| (m.column.clone(), a.series(&m.column).iter().zip(pending.series(&m.column)).map(|(x, y)| (x.0, (y.1 - x.1).abs())).collect()))
-        .collect();
-    let lines = differences.iter().map(|(c, d)| (Series { name: c, points: d.clone() }, LineStyle::Solid)).collect();
-    let difference = Plot { log_y: true, ..Plot::new(format!("{name}: |pending − accepted| of each moved column"), "time (s)", "|difference| (column's unit, log scale)", lines) };
+    let [track, error, difference] = plots(name, a, pending, &moved);
     for (kind, plot, caption) in [
         ("track", &track, "The track, north against east: accepted solid, pending dashed; square the start, arrows the direction."),
         ("error", &error, "The error against the truth over time: where the pending line leaves the accepted one, the filter's accuracy changed."),
@@ -202,6 +269,96 @@ fn section(k: usize, name: &str, accepted: Option<&Snapshot>, pending: &Snapshot
     Ok(s)
 }
 
+/// The moved columns (largest |Δ|, from when) and the headline rows, accepted beside pending.
+fn tables(a: &Snapshot, pending: &Snapshot, moved: &[Moved]) -> String {
+    let mut s = String::new();
+    s += "<table><tr><th>column</th><th>largest |Δ|</th><th>first moved at t (s)</th><th>accepted there</th><th>pending there</th></tr>\n";
+    for m in moved {
+        let _ = writeln!(
+            s,
+            "<tr><td class=l>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            escape(&m.column),
+            if m.largest.is_nan() { "—".into() } else { format!("{:.4}", m.largest) },
+            m.from_time,
+            escape(&m.accepted),
+            escape(&m.pending)
+        );
+    }
+    s += "</table>\n<table><tr><th>row</th><th>accepted</th><th>pending</th></tr>\n";
+    for ((label, x), (_, y)) in a.headline().iter().zip(pending.headline()) {
+        let _ = writeln!(
+            s,
+            "<tr><td class=l>{}</td><td>{}</td><td{}>{}</td></tr>",
+            escape(label),
+            escape(x),
+            if *x != y { " class=fail" } else { "" },
+            escape(&y)
+        );
+    }
+    s += "</table>\n";
+    s
+}
+
+/// The track, the error against the truth and each moved column's difference, accepted
+/// against pending.
+fn plots<'a>(name: &str, a: &Snapshot, pending: &Snapshot, moved: &'a [Moved]) -> [Plot<'a>; 3] {
+    let twin = |title: String,
+                x: &'static str,
+                y: &'static str,
+                a: Vec<(f64, f64)>,
+                p: Vec<(f64, f64)>| {
+        Plot::new(
+            title,
+            x,
+            y,
+            vec![
+                (Series { name: "accepted", points: a }, LineStyle::Solid),
+                (Series { name: "pending", points: p }, LineStyle::Dashed),
+            ],
+        )
+    };
+    let track = Plot {
+        equal_axes: true,
+        start_and_direction: true,
+        ..twin(format!("{name}: track"), "east (ft)", "north (ft)", a.track(), pending.track())
+    };
+    let error = twin(
+        format!("{name}: error against the truth"),
+        "time (s)",
+        "error (ft)",
+        a.series("error"),
+        pending.series("error"),
+    );
+    let differences: Vec<(&str, Vec<(f64, f64)>)> = moved
+        .iter()
+        .filter(|m| !m.largest.is_nan() && m.largest > 0.0)
+        .map(|m| {
+            (
+                m.column.as_str(),
+                a.series(&m.column)
+                    .iter()
+                    .zip(pending.series(&m.column))
+                    .map(|(x, y)| (x.0, (y.1 - x.1).abs()))
+                    .collect(),
+            )
+        })
+        .collect();
+    let lines = differences
+        .into_iter()
+        .map(|(c, d)| (Series { name: c, points: d }, LineStyle::Solid))
+        .collect();
+    let difference = Plot {
+        log_y: true,
+        ..Plot::new(
+            format!("{name}: |pending − accepted| of each moved column"),
+            "time (s)",
+            "|difference| (column's unit, log scale)",
+            lines,
+        )
+    };
+    [track, error, difference]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -209,7 +366,13 @@ mod tests {
     fn snapshot(body: &str) -> Snapshot {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("x.snap");
-        std::fs::write(&path, format!("---\nsource: tests/it/snapshots.rs\ndescription: \"fx · lisp-new\"\n---\n{body}")).unwrap();
+        std::fs::write(
+            &path,
+            format!(
+                "---\nsource: tests/it/snapshots.rs\ndescription: \"fx · lisp-new\"\n---\n{body}"
+            ),
+        )
+        .unwrap();
         read_snapshot(&path).unwrap()
     }
 
@@ -231,7 +394,10 @@ mod tests {
         let p = snapshot(&BODY.replace("sample,20.0,I,20.00", "sample,20.0,G,23.50"));
         let m = moved(&a, &p);
         assert_eq!(m.len(), 2, "{m:?}");
-        assert_eq!((m[0].column.as_str(), m[0].from_time, m[0].accepted.as_str(), m[0].pending.as_str()), ("step", 20.0, "I", "G"));
+        assert_eq!(
+            (m[0].column.as_str(), m[0].from_time, m[0].accepted.as_str(), m[0].pending.as_str()),
+            ("step", 20.0, "I", "G")
+        );
         assert_eq!((m[1].column.as_str(), m[1].largest, m[1].from_time), ("north", 3.5, 20.0));
         let shorter = snapshot(BODY.trim_end().rsplit_once('\n').unwrap().0);
         assert_eq!(moved(&a, &shorter)[0].column, "time", "a sample lost");
@@ -246,12 +412,16 @@ mod tests {
         assert!(e.contains("x.snap.new:1: no front matter"), "{e}");
         // A bad body row is named by its line in the file: two `---` lines, one of front
         // matter, the header, a good row, then the bad one.
-        std::fs::write(&path, "---\ndescription: x\n---\nkind,time\nsample,0.0\nsample,ten\n").unwrap();
+        std::fs::write(&path, "---\ndescription: x\n---\nkind,time\nsample,0.0\nsample,ten\n")
+            .unwrap();
         let e = read_snapshot(&path).unwrap_err().to_string();
         assert!(e.contains("x.snap.new:6: field `time`: expected a number, found `ten`"), "{e}");
         std::fs::write(&path, "---\ndescription: x\n---\nnorth,east\n").unwrap();
         assert!(read_snapshot(&path).unwrap_err().to_string().contains("x.snap.new:4: header"));
         std::fs::write(&path, "---\ndescription: x\n---\n").unwrap();
-        assert!(read_snapshot(&path).unwrap_err().to_string().contains("x.snap.new:4: an empty body"));
+        assert!(read_snapshot(&path)
+            .unwrap_err()
+            .to_string()
+            .contains("x.snap.new:4: an empty body"));
     }
 }

@@ -5,15 +5,31 @@ use crate::io::gains::GainOverrides;
 
 /// `compare`'s table, each pair's tolerance line, and why each disagreement is (or is not)
 /// explained.
-pub fn compare_text(results: &[crate::judge::compare::PairResult], gains: &GainOverrides) -> String {
+pub fn compare_text(
+    results: &[crate::judge::compare::PairResult],
+    gains: &GainOverrides,
+) -> String {
     use crate::judge::compare::Outcome;
     let w = results.iter().flat_map(|r| [r.a.len(), r.b.len()]).max().unwrap_or(0).max(16);
-    let mut out = format!("{:<w$} {:<w$} {:<10} {:>6} {:>12} {:>12} {:>10}\n", "a", "b", "verdict", "rows", "max |Δpos|", "rms |Δpos|", "worst/tol");
+    let mut out = format!(
+        "{:<w$} {:<w$} {:<10} {:>6} {:>12} {:>12} {:>10}\n",
+        "a", "b", "verdict", "rows", "max |Δpos|", "rms |Δpos|", "worst/tol"
+    );
     let mut details = String::new();
     for r in results {
         let must = crate::registry::must_agree(&r.a, &r.b);
         let verdict = r.outcome.label(must.is_some());
-        out += &format!("{:<w$} {:<w$} {:<10} {:>6} {:>12.3e} {:>12.3e} {:>10.3}\n  {}\n", r.a, r.b, verdict, r.rows, r.max_position, r.rms_position, r.worst_ratio, r.largest_tolerance);
+        out += &format!(
+            "{:<w$} {:<w$} {:<10} {:>6} {:>12.3e} {:>12.3e} {:>10.3}\n  {}\n",
+            r.a,
+            r.b,
+            verdict,
+            r.rows,
+            r.max_position,
+            r.rms_position,
+            r.worst_ratio,
+            r.largest_tolerance
+        );
         out += &format!("  {}\n", crate::judge::compare::tolerance_note(r));
         if let Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } = &r.outcome {
             out += &format!("  {}\n", r.outcome.detail());
@@ -21,10 +37,12 @@ pub fn compare_text(results: &[crate::judge::compare::PairResult], gains: &GainO
         if r.agrees() {
             continue;
         }
-        details += &format!("\n{} vs {} ({}):\n  {}\n", r.a, r.b, r.class.describe(), r.outcome.detail());
+        details +=
+            &format!("\n{} vs {} ({}):\n  {}\n", r.a, r.b, r.class.describe(), r.outcome.detail());
         let known = crate::judge::ladder::known_differences(&r.a, &r.b, gains);
         if r.a.contains('!') || r.b.contains('!') {
-            details += "  a negative control (a deliberately wrong filter): rejected, as it must be\n";
+            details +=
+                "  a negative control (a deliberately wrong filter): rejected, as it must be\n";
         } else if must.is_some() {
             details += "  this pair must agree: the disagreement is NOT explained\n";
         } else if known.is_empty() {
@@ -40,46 +58,105 @@ pub fn compare_text(results: &[crate::judge::compare::PairResult], gains: &GainO
 }
 
 /// The verdict of every pair and of the negative controls, and how many failed.
-pub fn verdict_table(results: &[crate::judge::check::FixtureResult], width: usize) -> anyhow::Result<(String, usize)> {
-    let label = |r: &crate::judge::check::FixtureResult, set: Option<&str>| set.map_or_else(|| r.name.clone(), |set| format!("{} [{set}]", r.name));
-    let rows: Vec<_> = results.iter().flat_map(|r| r.all_pairs().map(move |(set, p)| (label(r, set), p))).collect();
-    let w = |f: &dyn Fn(&(String, &crate::judge::compare::PairResult)) -> usize, min: usize| rows.iter().map(f).max().unwrap_or(0).max(min);
-    let (wf, wa, wb) = (w(&|r| r.0.chars().count(), 7), w(&|r| r.1.a.len(), 1), w(&|r| r.1.b.len(), 1));
-    let columns = |f: &str, a: &str, b: &str, verdict: &str, rows: &str, max: &str, worst: &str| format!("{f:<wf$} {a:<wa$} {b:<wb$} {verdict:<9} {rows:>6} {max:>14} {worst:>9}");
-    let mut table = with_tail(&columns("fixture", "a", "b", "verdict", "rows", "max |Δpos| ft", "worst/tol"), "first divergence", width);
+pub fn verdict_table(
+    results: &[crate::judge::check::FixtureResult],
+    width: usize,
+) -> anyhow::Result<(String, usize)> {
+    let label = |r: &crate::judge::check::FixtureResult, set: Option<&str>| {
+        set.map_or_else(|| r.name.clone(), |set| format!("{} [{set}]", r.name))
+    };
+    let rows: Vec<_> = results
+        .iter()
+        .flat_map(|r| r.all_pairs().map(move |(set, p)| (label(r, set), p)))
+        .collect();
+    let w = |f: &dyn Fn(&(String, &crate::judge::compare::PairResult)) -> usize, min: usize| {
+        rows.iter().map(f).max().unwrap_or(0).max(min)
+    };
+    let (wf, wa, wb) =
+        (w(&|r| r.0.chars().count(), 7), w(&|r| r.1.a.len(), 1), w(&|r| r.1.b.len(), 1));
+    let columns = |f: &str, a: &str, b: &str, verdict: &str, rows: &str, max: &str, worst: &str| {
+        format!("{f:<wf$} {a:<wa$} {b:<wb$} {verdict:<9} {rows:>6} {max:>14} {worst:>9}")
+    };
+    let mut table = with_tail(
+        &columns("fixture", "a", "b", "verdict", "rows", "max |Δpos| ft", "worst/tol"),
+        "first divergence",
+        width,
+    );
     let mut failures = 0;
     for (fixture, p) in &rows {
         let verdict = p.outcome.label(true);
         failures += !p.agrees() as usize;
-        let line = columns(fixture, &p.a, &p.b, &verdict, &p.rows.to_string(), &format!("{:.3e}", p.max_position), &format!("{:.3}", p.worst_ratio));
+        let line = columns(
+            fixture,
+            &p.a,
+            &p.b,
+            &verdict,
+            &p.rows.to_string(),
+            &format!("{:.3e}", p.max_position),
+            &format!("{:.3}", p.worst_ratio),
+        );
         table += &with_tail(&line, &p.outcome.detail(), width);
     }
     let pairs: usize = results.iter().map(|r| r.all_pairs().count()).sum();
     anyhow::ensure!(pairs > 0, "nothing was compared");
     let sets: usize = results.iter().map(|r| r.gain_sets.len()).sum();
     table += &wrapped("worst/tol: the largest |a − b| / tolerance over every row and column (agreement is ≤ 1; TOLERANCES.md)", width);
-    table += &format!("\n{} fixtures ({} gain sets besides the defaults), {} pairs compared, {} disagree\n", results.len(), sets, pairs, failures);
+    table += &format!(
+        "\n{} fixtures ({} gain sets besides the defaults), {} pairs compared, {} disagree\n",
+        results.len(),
+        sets,
+        pairs,
+        failures
+    );
+    let (controls, not_rejected) = controls_summary(results);
+    table += &controls;
+    Ok((table, failures + not_rejected))
+}
+
+/// The negative controls' line and every control not rejected, and how many those are.
+fn controls_summary(results: &[crate::judge::check::FixtureResult]) -> (String, usize) {
     let controls: usize = results.iter().map(|r| r.controls.len()).sum();
-    let passed: Vec<String> = results.iter().flat_map(|r| r.controls_passed().map(move |(port, c, _)| format!("{} {port} {}", r.name, c.name()))).collect();
-    table += &format!("negative controls (wrong filters that must be rejected): {} run, {} rejected\n", controls, controls - passed.len());
+    let passed: Vec<String> = results
+        .iter()
+        .flat_map(|r| {
+            r.controls_passed().map(move |(port, c, _)| format!("{} {port} {}", r.name, c.name()))
+        })
+        .collect();
+    let mut out = format!(
+        "negative controls (wrong filters that must be rejected): {} run, {} rejected\n",
+        controls,
+        controls - passed.len()
+    );
     for p in &passed {
-        table += &format!("  NOT REJECTED: {p}\n");
+        out += &format!("  NOT REJECTED: {p}\n");
     }
-    Ok((table, failures + passed.len()))
+    (out, passed.len())
 }
 
 /// Each run's navigation error against its fixture's truth.
 pub fn navigation_table(results: &[crate::judge::check::FixtureResult], width: usize) -> String {
     let opt = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "–".into());
-    let columns = format!("navigation error (ft)   {:>8} {:>8} {:>8} {:>8} {:>8}", "rms", "max", "CEP50", "CEP95", "before");
+    let columns = format!(
+        "navigation error (ft)   {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "rms", "max", "CEP50", "CEP95", "before"
+    );
     let mut nav = "\n".to_string()
         + &with_tail(&columns, "(RMS, max and CEP over the submerged records: below 0.25 ft, or outside the fix periods where the mission never dives; mean just before each surfacing)", width);
     for r in results {
         nav += &wrapped(&format!("{}: against {}", r.name, r.truth.source.describe()), width);
         for (id, _, m) in &r.runs {
             let before: Vec<f64> = m.before_fix_periods.iter().map(|p| p.1).collect();
-            let mean = (!before.is_empty()).then(|| before.iter().sum::<f64>() / before.len() as f64);
-            nav += &format!("  {:<20} {:>8.3} {:>8.3} {:>8} {:>8} {:>8}\n", id, m.rms, m.max, opt(m.cep50), opt(m.cep95), opt(mean));
+            let mean =
+                (!before.is_empty()).then(|| before.iter().sum::<f64>() / before.len() as f64);
+            nav += &format!(
+                "  {:<20} {:>8.3} {:>8.3} {:>8} {:>8} {:>8}\n",
+                id,
+                m.rms,
+                m.max,
+                opt(m.cep50),
+                opt(m.cep95),
+                opt(mean)
+            );
         }
     }
     nav
@@ -89,13 +166,23 @@ pub fn navigation_table(results: &[crate::judge::check::FixtureResult], width: u
 /// in `width`, else wrapped on the lines below.
 pub fn ladder_text(report: &crate::render::json::LadderReport, width: usize) -> String {
     let w = report.rungs.iter().map(|r| r.label.chars().count()).max().unwrap_or(0).max(4);
-    let mut out = format!("{:<w$} {:>11} {:>11} {:>8} {:>7}\n", "rung", "max |Δpos|", "rms |Δpos|", "at t", "in tol?");
+    let mut out = format!(
+        "{:<w$} {:>11} {:>11} {:>8} {:>7}\n",
+        "rung", "max |Δpos|", "rms |Δpos|", "at t", "in tol?"
+    );
     out += format!("{:<w$} {:>11} {:>11} {:>8}", "", "ft", "ft", "s").trim_end();
     out += "\n";
     for rung in &report.rungs {
         let columns = match &rung.comparison {
             None => format!("{:<w$} {:>11} {:>11} {:>8} {:>7}", rung.label, "", "", "", ""),
-            Some(c) => format!("{:<w$} {:>11.3e} {:>11.3e} {:>8.1} {:>7}", rung.label, c.max_position_ft, c.rms_position_ft, rung.at_time_s, if c.agrees { "yes" } else { "no" }),
+            Some(c) => format!(
+                "{:<w$} {:>11.3e} {:>11.3e} {:>8.1} {:>7}",
+                rung.label,
+                c.max_position_ft,
+                c.rms_position_ft,
+                rung.at_time_s,
+                if c.agrees { "yes" } else { "no" }
+            ),
         };
         out += &with_tail(&columns, &rung.verdict, width);
     }
@@ -112,7 +199,8 @@ pub fn with_tail(columns: &str, tail: &str, width: usize) -> String {
     if line.chars().count() <= width {
         return line + "\n";
     }
-    let options = textwrap::Options::new(width.max(20)).initial_indent("    ").subsequent_indent("    ");
+    let options =
+        textwrap::Options::new(width.max(20)).initial_indent("    ").subsequent_indent("    ");
     format!("{}\n{}\n", columns.trim_end(), textwrap::fill(tail, options))
 }
 

@@ -26,7 +26,13 @@ pub struct Figure {
     pub noise: bool,
 }
 
-const fn f(id: &'static str, implementation: &'static str, gains: [f64; 4], current_east: f64, noise: bool) -> Figure {
+const fn f(
+    id: &'static str,
+    implementation: &'static str,
+    gains: [f64; 4],
+    current_east: f64,
+    noise: bool,
+) -> Figure {
     Figure { id, implementation, gains, current_east, noise }
 }
 
@@ -83,20 +89,34 @@ impl Figure {
 
     pub fn gains(&self) -> GainOverrides {
         let [k1, k2, k3, k4] = self.gains;
-        GainOverrides::parse(&format!("k1={k1},k2={k2},k3={k3},k4={k4}")).expect("the captions' gains are valid")
+        GainOverrides::parse(&format!("k1={k1},k2={k2},k3={k3},k4={k4}"))
+            .expect("the captions' gains are valid")
     }
 }
 
 /// The thesis mission with a current and, optionally, the thesis's noise drawn with `seed`.
 pub fn mission(current_east: f64, noise: bool, seed: u64) -> anyhow::Result<Mission> {
     let current = Current { north: "0.5".into(), east: format!("{current_east:?}") };
-    sim_lisp(&thesis_trajectory(), &current, if noise { ThesisNoise::Thesis } else { ThesisNoise::None }, seed)
+    sim_lisp(
+        &thesis_trajectory(),
+        &current,
+        if noise { ThesisNoise::Thesis } else { ThesisNoise::None },
+        seed,
+    )
 }
 
 /// The error just before each surfacing (ft), for `implementation` with `gains` on `mission`.
-pub fn surfacing_errors(implementation: &str, gains: &GainOverrides, mission: &Mission) -> anyhow::Result<(Vec<f64>, Run)> {
+pub fn surfacing_errors(
+    implementation: &str,
+    gains: &GainOverrides,
+    mission: &Mission,
+) -> anyhow::Result<(Vec<f64>, Run)> {
     let run = lookup(implementation)?.run(mission, gains, RunOptions::default())?;
-    let errors = crate::studies::sweep::periods_until_stop(&run, mission, &Truth::mission_fields(mission)).iter().map(|p| p.error).collect();
+    let errors =
+        crate::studies::sweep::periods_until_stop(&run, mission, &Truth::mission_fields(mission))
+            .iter()
+            .map(|p| p.error)
+            .collect();
     Ok((errors, run))
 }
 
@@ -125,7 +145,11 @@ pub type NoiseStudy = Vec<((&'static str, f64), [Vec<f64>; 2])>;
 
 /// The surfacing errors of `id` at K1 = K2 = `k`, surfacing `p` (0-based), one per seed.
 pub fn seed_errors(noisy: &NoiseStudy, id: &str, k: f64, p: usize) -> Vec<f64> {
-    noisy.iter().find(|((i, kk), _)| *i == id && *kk == k).map(|(_, v)| v[p].clone()).unwrap_or_default()
+    noisy
+        .iter()
+        .find(|((i, kk), _)| *i == id && *kk == k)
+        .map(|(_, v)| v[p].clone())
+        .unwrap_or_default()
 }
 
 /// The ports and gains of the noise study (A-31 … A-40).
@@ -138,7 +162,8 @@ pub type ErrorBands = Vec<Vec<(f64, f64, f64, f64)>>;
 
 /// The figures' surfacing errors as a Markdown table (the evidence behind the claims).
 pub fn figure_table(runs: &[(Figure, Vec<f64>)]) -> String {
-    let mut t = String::from("| figure | caption | error before each surfacing (ft) |\n|---|---|---|\n");
+    let mut t =
+        String::from("| figure | caption | error before each surfacing (ft) |\n|---|---|---|\n");
     for (fig, errors) in runs {
         let e: Vec<String> = errors.iter().map(|e| format!("{e:.1}")).collect();
         let _ = writeln!(t, "| {} | {} | {} |", fig.id, fig.caption(), e.join(", "));

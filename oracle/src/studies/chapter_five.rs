@@ -22,8 +22,11 @@ use crate::studies::sweep::fix_periods;
 use crate::studies::tune::median_with_interval;
 
 /// Noise levels: the log's σ (ft/s) and constant bias (ft/s), and the GPS's σ (ft).
-pub const LEVELS: [(&str, f64, f64, f64); 3] =
-    [("thesis (IMU and compass only)", 0.0, 0.0, 0.0), ("log σ 0.1 ft/s, bias 0.05 ft/s; GPS σ 3 ft", 0.1, 0.05, 3.0), ("log σ 0.3 ft/s, bias 0.15 ft/s; GPS σ 10 ft", 0.3, 0.15, 10.0)];
+pub const LEVELS: [(&str, f64, f64, f64); 3] = [
+    ("thesis (IMU and compass only)", 0.0, 0.0, 0.0),
+    ("log σ 0.1 ft/s, bias 0.05 ft/s; GPS σ 3 ft", 0.1, 0.05, 3.0),
+    ("log σ 0.3 ft/s, bias 0.15 ft/s; GPS σ 10 ft", 0.3, 0.15, 10.0),
+];
 pub const K1: [f64; 3] = [0.1, 0.4, 0.8];
 pub const K3: [f64; 3] = [0.1, 0.5, 0.7];
 pub const K4: [f64; 2] = [0.3, 0.7];
@@ -46,9 +49,17 @@ fn missions(level: usize, seeds: &[u64]) -> anyhow::Result<Vec<(Mission, Truth)>
     seeds
         .par_iter()
         .map(|&seed| {
-            let (m, rows) = sim_ref_with_truth(&thesis_trajectory(), &current, &model(level, seed), sans_reference::simulator::Clock::Exact)?;
+            let (m, rows) = sim_ref_with_truth(
+                &thesis_trajectory(),
+                &current,
+                &model(level, seed),
+                sans_reference::simulator::Clock::Exact,
+            )?;
             let positions = rows.iter().map(|(_, n, e)| Some((*n, *e))).collect();
-            Ok((m, Truth { source: TruthSource::File("the simulator's true track".into()), positions }))
+            Ok((
+                m,
+                Truth { source: TruthSource::File("the simulator's true track".into()), positions },
+            ))
         })
         .collect()
 }
@@ -62,7 +73,11 @@ fn scores(gains: [f64; 3], missions: &[(Mission, Truth)]) -> anyhow::Result<Vec<
         .map(|(m, truth)| {
             let run = lookup("lisp-new")?.run(m, &g, RunOptions::default())?;
             let errors: Vec<f64> = fix_periods(&run, m, truth).iter().map(|p| p.error).collect();
-            Ok(if run.failure.is_some() || errors.is_empty() { f64::INFINITY } else { errors.iter().sum::<f64>() / errors.len() as f64 })
+            Ok(if run.failure.is_some() || errors.is_empty() {
+                f64::INFINITY
+            } else {
+                errors.iter().sum::<f64>() / errors.len() as f64
+            })
         })
         .collect()
 }
@@ -81,10 +96,17 @@ impl Matters {
     /// may (THRESHOLDS: stabilized; perceptible, noisy), undecided otherwise.
     pub fn judge(best: &[f64], others: &[(f64, Vec<f64>)]) -> Matters {
         let best_median = median_with_interval(best).0;
-        let compared: Vec<(f64, Paired, f64)> = others.iter().map(|(k, v)| (*k, paired(v, best), perceptible_band(median_with_interval(v).0, best_median))).collect();
+        let compared: Vec<(f64, Paired, f64)> = others
+            .iter()
+            .map(|(k, v)| {
+                (*k, paired(v, best), perceptible_band(median_with_interval(v).0, best_median))
+            })
+            .collect();
         let adjusted = holm(&compared.iter().map(|c| c.1.p).collect::<Vec<_>>());
-        let tests: Vec<(f64, Paired, f64, f64)> = compared.into_iter().zip(adjusted).map(|((k, c, band), q)| (k, c, q, band)).collect();
-        let changes: Vec<Change> = tests.iter().map(|(_, c, q, band)| c.change(*q, ALPHA, *band)).collect();
+        let tests: Vec<(f64, Paired, f64, f64)> =
+            compared.into_iter().zip(adjusted).map(|((k, c, band), q)| (k, c, q, band)).collect();
+        let changes: Vec<Change> =
+            tests.iter().map(|(_, c, q, band)| c.change(*q, ALPHA, *band)).collect();
         let change = if changes.contains(&Change::Perceptible) {
             Change::Perceptible
         } else if changes.iter().all(|c| *c == Change::NotPerceptible) {
@@ -114,7 +136,11 @@ pub fn study(seeds: &[u64], progress: &indicatif::ProgressBar) -> anyhow::Result
     (0..LEVELS.len()).map(|level| level_result(level, seeds, progress)).collect()
 }
 
-fn level_result(level: usize, seeds: &[u64], progress: &indicatif::ProgressBar) -> anyhow::Result<LevelResult> {
+fn level_result(
+    level: usize,
+    seeds: &[u64],
+    progress: &indicatif::ProgressBar,
+) -> anyhow::Result<LevelResult> {
     let missions = missions(level, seeds)?;
     let mut all = vec![];
     for k1 in K1 {
@@ -130,7 +156,11 @@ fn level_result(level: usize, seeds: &[u64], progress: &indicatif::ProgressBar) 
     let [k1, k3, k4] = best.0;
     let at = |g: [f64; 3]| all.iter().find(|e| e.0 == g).expect("on the grid");
     let over = |values: &[f64], g: &dyn Fn(f64) -> [f64; 3]| -> (Vec<(f64, f64)>, Matters) {
-        let others: Vec<(f64, Vec<f64>)> = values.iter().filter(|&&k| at(g(k)).0 != best.0).map(|&k| (k, at(g(k)).2.clone())).collect();
+        let others: Vec<(f64, Vec<f64>)> = values
+            .iter()
+            .filter(|&&k| at(g(k)).0 != best.0)
+            .map(|&k| (k, at(g(k)).2.clone()))
+            .collect();
         (values.iter().map(|&k| (k, at(g(k)).1 .0)).collect(), Matters::judge(&best.2, &others))
     };
     let (over_k3, m3) = over(&K3, &|k| [k1, k, k4]);
@@ -143,7 +173,8 @@ pub fn markdown(results: &[LevelResult], seeds: usize) -> String {
     let mut md = format!(
         "\n## Chapter V's question: with log and GPS noise, do K3 and K4 matter?\n\n`lisp-new` on `sim-ref` missions (the thesis's trajectory, current 0.5 N / 1.0 E, its uniform IMU and compass noise, plus each level's log and GPS noise), {seeds} seeds per level, against the simulator's true track. Objective: the median over the seeds of each run's mean error just before its fix periods, with the 95 % CI of the median (order statistics). Grid: K1 = K2 ∈ {{0.1, 0.4, 0.8}}, K3 ∈ {{0.1, 0.5, 0.7}}, K4 ∈ {{0.3, 0.7}}. A gain *matters* when, the others at the level's best, some other value of it is perceptibly worse than the best's, paired over the seeds (sign test, Holm over that gain's comparisons, the 95 % CI of the median difference beyond the perceptible band; THRESHOLDS); *no* when every CI lies inside the band; *undecided* otherwise.\n\n| noise level | best K1 = K2, K3, K4 | median (ft) [95 % CI] | over K3 0.1 / 0.5 / 0.7 | K3 matters | over K4 0.3 / 0.7 | K4 matters |\n|---|---|---|---|---|---|---|\n"
     );
-    let list = |v: &[(f64, f64)]| v.iter().map(|(_, m)| format!("{m:.2}")).collect::<Vec<_>>().join(" / ");
+    let list =
+        |v: &[(f64, f64)]| v.iter().map(|(_, m)| format!("{m:.2}")).collect::<Vec<_>>().join(" / ");
     let yes = |m: &Matters| match m.change {
         Change::Perceptible => "**yes**",
         Change::NotPerceptible => "no",
@@ -151,7 +182,15 @@ pub fn markdown(results: &[LevelResult], seeds: usize) -> String {
     };
     for r in results {
         let ([k1, k3, k4], (median, low, high)) = r.best;
-        let _ = writeln!(md, "| {} | {k1}, {k3}, {k4} | {median:.2} [{low:.2}, {high:.2}] | {} | {} | {} | {} |", LEVELS[r.level].0, list(&r.over_k3), yes(&r.k3), list(&r.over_k4), yes(&r.k4));
+        let _ = writeln!(
+            md,
+            "| {} | {k1}, {k3}, {k4} | {median:.2} [{low:.2}, {high:.2}] | {} | {} | {} | {} |",
+            LEVELS[r.level].0,
+            list(&r.over_k3),
+            yes(&r.k3),
+            list(&r.over_k4),
+            yes(&r.k4)
+        );
     }
     md.push_str("\nThe paired comparisons (other value − the best's, seeds the best beat / seeds compared, median difference [95 % CI], Holm-adjusted p, band):\n\n");
     for r in results {
@@ -162,7 +201,8 @@ pub fn markdown(results: &[LevelResult], seeds: usize) -> String {
                 .collect::<Vec<_>>()
                 .join("; ")
         };
-        let _ = writeln!(md, "- {}: {}; {}", LEVELS[r.level].0, tests("K3", &r.k3), tests("K4", &r.k4));
+        let _ =
+            writeln!(md, "- {}: {}; {}", LEVELS[r.level].0, tests("K3", &r.k3), tests("K4", &r.k4));
     }
     md
 }
@@ -174,7 +214,16 @@ mod tests {
     #[test]
     fn the_levels_add_log_and_gps_noise_to_the_thesis_model() {
         let m = model(2, 5);
-        assert_eq!((m.seed, m.water_speed.gaussian, m.water_speed.bias, m.gps.north.gaussian, m.gps.east.gaussian), (5, 0.3, 0.15, 10.0, 10.0));
+        assert_eq!(
+            (
+                m.seed,
+                m.water_speed.gaussian,
+                m.water_speed.bias,
+                m.gps.north.gaussian,
+                m.gps.east.gaussian
+            ),
+            (5, 0.3, 0.15, 10.0, 10.0)
+        );
         assert_eq!(model(0, 5), NoiseModel::thesis(5));
     }
 
@@ -183,8 +232,16 @@ mod tests {
         let best = vec![10.0; 30];
         let worse: Vec<f64> = (0..30).map(|i| 13.0 + 0.01 * i as f64).collect();
         let close: Vec<f64> = (0..30).map(|i| 10.2 + 0.01 * i as f64).collect();
-        assert_eq!(Matters::judge(&best, &[(0.1, worse.clone()), (0.5, close.clone())]).change, Change::Perceptible, "3 ft on every seed, beyond the 1.3-ft band");
-        assert_eq!(Matters::judge(&best, &[(0.5, close.clone())]).change, Change::NotPerceptible, "0.2–0.5 ft, inside the 1-ft band");
+        assert_eq!(
+            Matters::judge(&best, &[(0.1, worse.clone()), (0.5, close.clone())]).change,
+            Change::Perceptible,
+            "3 ft on every seed, beyond the 1.3-ft band"
+        );
+        assert_eq!(
+            Matters::judge(&best, &[(0.5, close.clone())]).change,
+            Change::NotPerceptible,
+            "0.2–0.5 ft, inside the 1-ft band"
+        );
         let m = Matters::judge(&best[..5], &[(0.1, worse[..5].to_vec())]);
         assert_eq!(m.change, Change::Undecided, "5 seeds: p = 1/16 does not reject");
         assert_eq!((m.tests[0].1.a_higher, m.tests[0].1.n), (5, 5));

@@ -5,7 +5,9 @@
 
 use std::fmt::Write as _;
 
-use crate::studies::appendix_a::{median_and_spread, seed_errors, Claim, Figure, NoiseStudy, NOISY_KS as KS, NOISY_PORTS};
+use crate::studies::appendix_a::{
+    median_and_spread, seed_errors, Claim, Figure, NoiseStudy, NOISY_KS as KS, NOISY_PORTS,
+};
 use crate::studies::paired::{holm, paired, Change, Paired};
 
 /// A change is perceptible when some surfacing error moves by more than this many feet and by
@@ -68,7 +70,9 @@ pub const THRESHOLDS: [Threshold; 7] = [
 
 /// Whether `b` differs perceptibly from `a`, surfacing by surfacing.
 pub fn perceptible(a: &[f64], b: &[f64]) -> bool {
-    a.iter().zip(b).any(|(x, y)| (x - y).abs() > PERCEPTIBLE_FT && (x - y).abs() > PERCEPTIBLE_SHARE * x.abs().max(y.abs()))
+    a.iter().zip(b).any(|(x, y)| {
+        (x - y).abs() > PERCEPTIBLE_FT && (x - y).abs() > PERCEPTIBLE_SHARE * x.abs().max(y.abs())
+    })
 }
 
 /// The band a paired median difference between two settings must leave to be perceptible.
@@ -83,7 +87,9 @@ pub fn about(value: f64, number: f64) -> bool {
 
 /// Underdamping: a later surfacing's error perceptibly above the first.
 pub fn overshoots(errors: &[f64]) -> bool {
-    errors.split_first().is_some_and(|(first, rest)| rest.iter().any(|e| e > first && perceptible(&[*first], &[*e])))
+    errors.split_first().is_some_and(|(first, rest)| {
+        rest.iter().any(|e| e > first && perceptible(&[*first], &[*e]))
+    })
 }
 
 /// The figures' surfacing errors, by figure id.
@@ -91,7 +97,11 @@ pub struct Errors<'a>(pub &'a [(Figure, Vec<f64>)]);
 
 impl<'a> Errors<'a> {
     pub fn get(&self, id: &str) -> anyhow::Result<&'a [f64]> {
-        self.0.iter().find(|(f, _)| f.id == id).map(|(_, e)| e.as_slice()).ok_or_else(|| anyhow::anyhow!("figure {id} was not run"))
+        self.0
+            .iter()
+            .find(|(f, _)| f.id == id)
+            .map(|(_, e)| e.as_slice())
+            .ok_or_else(|| anyhow::anyhow!("figure {id} was not run"))
     }
 }
 
@@ -109,7 +119,11 @@ fn list(v: &[f64]) -> String {
 
 /// Judges every claim. `runs`: each Appendix A figure's surfacing errors; `noisy`: the
 /// seed study of A-31 … A-40.
-pub fn judge(runs: &[(Figure, Vec<f64>)], noisy: &NoiseStudy, seeds: usize) -> anyhow::Result<Vec<Claim>> {
+pub fn judge(
+    runs: &[(Figure, Vec<f64>)],
+    noisy: &NoiseStudy,
+    seeds: usize,
+) -> anyhow::Result<Vec<Claim>> {
     let e = Errors(runs);
     let mut claims = vec![lisp_against_cpp()?];
     claims.push(new_against_original(&e)?);
@@ -123,10 +137,22 @@ pub fn judge(runs: &[(Figure, Vec<f64>)], noisy: &NoiseStudy, seeds: usize) -> a
     // The sentence admits two readings, judged both: K1 and K2 set apart from the preset
     // K1 = K2 = 0 (A-23 … A-26 against A-5, A-7), or K1 and K2 given different values from
     // each other (A-23 against A-24 and A-25 against A-26 differ in K2 alone).
-    const K1_K2: &str = "Assigning different values to K1 and K2 did not result in perceptibly different results.";
-    let mut against_zero = unperceptible(K1_K2, "reading 1, against K1 = K2 = 0: A-23 … A-26 against A-5, A-7", &[("A-23", "A-5"), ("A-24", "A-5"), ("A-25", "A-7"), ("A-26", "A-7")], &e)?;
-    let mut k2_alone = unperceptible(K1_K2, "reading 2, K2 alone changed: A-23 against A-24, A-25 against A-26", &[("A-23", "A-24"), ("A-25", "A-26")], &e)?;
-    against_zero.evidence = format!("{} (the other reading is the next row)", against_zero.evidence);
+    const K1_K2: &str =
+        "Assigning different values to K1 and K2 did not result in perceptibly different results.";
+    let mut against_zero = unperceptible(
+        K1_K2,
+        "reading 1, against K1 = K2 = 0: A-23 … A-26 against A-5, A-7",
+        &[("A-23", "A-5"), ("A-24", "A-5"), ("A-25", "A-7"), ("A-26", "A-7")],
+        &e,
+    )?;
+    let mut k2_alone = unperceptible(
+        K1_K2,
+        "reading 2, K2 alone changed: A-23 against A-24, A-25 against A-26",
+        &[("A-23", "A-24"), ("A-25", "A-26")],
+        &e,
+    )?;
+    against_zero.evidence =
+        format!("{} (the other reading is the next row)", against_zero.evidence);
     k2_alone.evidence = format!("{} (the other reading is the row above)", k2_alone.evidence);
     claims.extend([against_zero, k2_alone]);
     claims.push(zero_best_without_noise(&e)?);
@@ -147,7 +173,10 @@ fn lisp_against_cpp() -> anyhow::Result<Claim> {
     let m = crate::studies::appendix_a::mission(1.0, false, 0)?;
     // At the gains of the figures the claim cites (A-5 and A-7 share them), not each port's
     // own defaults, which differ (K1 = K2 = .6 against 1.0).
-    let cited = crate::studies::appendix_a::FIGURES.iter().find(|f| f.id == "A-5").expect("A-5 is a figure");
+    let cited = crate::studies::appendix_a::FIGURES
+        .iter()
+        .find(|f| f.id == "A-5")
+        .expect("A-5 is a figure");
     let g = cited.gains();
     let a = crate::registry::lookup("lisp-new")?.run(&m, &g, Default::default())?;
     let b = crate::registry::lookup("cpp-new")?.run(&m, &g, Default::default())?;
@@ -163,7 +192,17 @@ fn lisp_against_cpp() -> anyhow::Result<Claim> {
 }
 
 fn new_against_original(e: &Errors) -> anyhow::Result<Claim> {
-    let pairs = [("A-5", "A-6"), ("A-8", "A-11"), ("A-10", "A-13"), ("A-15", "A-16"), ("A-17", "A-18"), ("A-19", "A-20"), ("A-21", "A-22"), ("A-27", "A-28"), ("A-29", "A-30")];
+    let pairs = [
+        ("A-5", "A-6"),
+        ("A-8", "A-11"),
+        ("A-10", "A-13"),
+        ("A-15", "A-16"),
+        ("A-17", "A-18"),
+        ("A-19", "A-20"),
+        ("A-21", "A-22"),
+        ("A-27", "A-28"),
+        ("A-29", "A-30"),
+    ];
     let (mut better, mut total, mut evidence) = (0, 0, vec![]);
     for (new, old) in pairs {
         let (n, o) = (e.get(new)?, e.get(old)?);
@@ -187,12 +226,32 @@ fn new_against_original(e: &Errors) -> anyhow::Result<Claim> {
 }
 
 fn k3(e: &Errors) -> anyhow::Result<Vec<Claim>> {
-    let change = |a: &str, b: &str| -> anyhow::Result<(f64, bool)> { Ok((mean(e.get(b)?) - mean(e.get(a)?), perceptible(e.get(a)?, e.get(b)?))) };
-    let (new_lisp, new_cpp, old_lisp) = (change("A-5", "A-8")?, change("A-7", "A-10")?, change("A-6", "A-11")?);
-    let at_tenth = ["A-11", "A-12", "A-13", "A-14"];
-    let overshoot_at_tenth: Vec<&str> = at_tenth.iter().copied().filter(|id| e.get(id).is_ok_and(overshoots)).collect();
-    let parts = [new_lisp.1 && new_cpp.1, new_lisp.0.abs() < old_lisp.0.abs() && new_cpp.0.abs() < old_lisp.0.abs(), old_lisp.1 && !overshoot_at_tenth.is_empty()];
-    let first = Claim {
+    let overshoot_at_tenth = overshooting(e, &["A-11", "A-12", "A-13", "A-14"]);
+    Ok(vec![
+        k3_small(e, &overshoot_at_tenth)?,
+        k3_gone_similar(e)?,
+        k3_gone_underdamping(e, &overshoot_at_tenth)?,
+    ])
+}
+
+/// The figures among `ids` whose later surfacing perceptibly overshoots the first.
+fn overshooting<'a>(e: &Errors, ids: &[&'a str]) -> Vec<&'a str> {
+    ids.iter().copied().filter(|id| e.get(id).is_ok_and(overshoots)).collect()
+}
+
+/// K3 = 0.1: a small, perceptible effect in the new variant; underdamping in the original.
+fn k3_small(e: &Errors, overshoot_at_tenth: &[&str]) -> anyhow::Result<Claim> {
+    let change = |a: &str, b: &str| -> anyhow::Result<(f64, bool)> {
+        Ok((mean(e.get(b)?) - mean(e.get(a)?), perceptible(e.get(a)?, e.get(b)?)))
+    };
+    let (new_lisp, new_cpp, old_lisp) =
+        (change("A-5", "A-8")?, change("A-7", "A-10")?, change("A-6", "A-11")?);
+    let parts = [
+        new_lisp.1 && new_cpp.1,
+        new_lisp.0.abs() < old_lisp.0.abs() && new_cpp.0.abs() < old_lisp.0.abs(),
+        old_lisp.1 && !overshoot_at_tenth.is_empty(),
+    ];
+    Ok(Claim {
         quote: "Assigning the value 0.1 to K3 instead of the preset value 0.5 in the new filter version seems to have a small, although perceptible effect. The old version, however, showed a performance that could be interpreted as underdamping […] The estimated position at GPS fix time was quite far off",
         figures: "A-8, A-10 against A-5, A-7; A-11 to A-14 against A-6",
         evidence: format!(
@@ -213,15 +272,27 @@ fn k3(e: &Errors) -> anyhow::Result<Vec<Claim>> {
         ),
         verdict: all_some_none(&parts),
         rule: "three parts, each by THRESHOLDS: the new variant's change perceptible in both ports; \"small\": smaller in feet than the original's; the original's change perceptible with an overshoot (\"underdamping\") in some of A-11 … A-14. Confirmed if all three hold, refuted if none, mixed otherwise",
-    };
-    // "The effect is gone" has two readings: chapter V says of the same figures "with K3 set to
-    // a high value, 0.7, the performance is quite similar" (new against original); the effect
-    // of the sentence before it is the original's underdamping.
+    })
+}
+
+// "The effect is gone" has two readings: chapter V says of the same figures "with K3 set to
+// a high value, 0.7, the performance is quite similar" (new against original); the effect
+// of the sentence before it is the original's underdamping.
+fn k3_gone_similar(e: &Errors) -> anyhow::Result<Claim> {
     let pairs = [("A-15", "A-16"), ("A-17", "A-18")];
-    let mut similar = unperceptible("At K3 = 0.7, the effect is gone.", "reading 1, chapter V's \"quite similar\": A-15 against A-16, A-17 against A-18", &pairs, e)?;
+    let mut similar = unperceptible(
+        "At K3 = 0.7, the effect is gone.",
+        "reading 1, chapter V's \"quite similar\": A-15 against A-16, A-17 against A-18",
+        &pairs,
+        e,
+    )?;
     similar.evidence = format!("{} (the other reading is the next row)", similar.evidence);
-    let overshoot_at_seven: Vec<&str> = ["A-16", "A-18"].into_iter().filter(|id| e.get(id).is_ok_and(overshoots)).collect();
-    let gone = Claim {
+    Ok(similar)
+}
+
+fn k3_gone_underdamping(e: &Errors, overshoot_at_tenth: &[&str]) -> anyhow::Result<Claim> {
+    let overshoot_at_seven = overshooting(e, &["A-16", "A-18"]);
+    Ok(Claim {
         quote: "At K3 = 0.7, the effect is gone.",
         figures: "reading 2, the original's underdamping: A-16, A-18 against A-11 … A-14",
         evidence: format!(
@@ -239,8 +310,7 @@ fn k3(e: &Errors) -> anyhow::Result<Vec<Claim>> {
             "refuted"
         },
         rule: "confirmed if the original variant overshoots (THRESHOLDS: underdamping) at K3 = 0.1 in some of A-11 … A-14 and in neither A-16 nor A-18 at K3 = 0.7; refuted if it still overshoots at 0.7; mixed if there was no overshoot to lose",
-    };
-    Ok(vec![first, similar, gone])
+    })
 }
 
 /// "confirmed" when every part holds, "refuted" when none does, "mixed" otherwise.
@@ -252,14 +322,24 @@ fn all_some_none(parts: &[bool]) -> &'static str {
     }
 }
 
-fn unperceptible(quote: &'static str, figures: &'static str, pairs: &[(&str, &str)], e: &Errors) -> anyhow::Result<Claim> {
+fn unperceptible(
+    quote: &'static str,
+    figures: &'static str,
+    pairs: &[(&str, &str)],
+    e: &Errors,
+) -> anyhow::Result<Claim> {
     let mut seen = vec![];
     let mut any = false;
     for (a, b) in pairs {
         let (x, y) = (e.get(a)?, e.get(b)?);
         let p = perceptible(x, y);
         any |= p;
-        seen.push(format!("{a} [{}] vs {b} [{}]{}", list(x), list(y), if p { " perceptible" } else { "" }));
+        seen.push(format!(
+            "{a} [{}] vs {b} [{}]{}",
+            list(x),
+            list(y),
+            if p { " perceptible" } else { "" }
+        ));
     }
     Ok(Claim {
         quote,
@@ -277,7 +357,10 @@ fn zero_best_without_noise(e: &Errors) -> anyhow::Result<Claim> {
         let (z, t) = (mean(e.get(zero)?), mean(e.get(tenth)?));
         let p = t > z && perceptible(&[z], &[t]);
         worse += p as usize;
-        evidence.push(format!("{zero} {z:.1} ft vs {tenth} {t:.1} ft{}", if p { " perceptibly worse" } else { "" }));
+        evidence.push(format!(
+            "{zero} {z:.1} ft vs {tenth} {t:.1} ft{}",
+            if p { " perceptibly worse" } else { "" }
+        ));
     }
     Ok(Claim {
         quote: "both versions of the filter showed the best performance at a setting of 0.0 for both K1 and K2. Increasing this value to 0.1 led to a significantly worse performance",
@@ -296,12 +379,21 @@ fn zero_best_without_noise(e: &Errors) -> anyhow::Result<Claim> {
 
 /// `a` against `b` at every (port, surfacing), paired over the seeds: (port, surfacing, a, b,
 /// comparison).
-fn comparisons(noisy: &NoiseStudy, pairs: &[(f64, f64)]) -> Vec<(&'static str, usize, f64, f64, Paired)> {
+fn comparisons(
+    noisy: &NoiseStudy,
+    pairs: &[(f64, f64)],
+) -> Vec<(&'static str, usize, f64, f64, Paired)> {
     let mut out = vec![];
     for id in NOISY_PORTS {
         for p in 0..2 {
             for &(a, b) in pairs {
-                out.push((id, p, a, b, paired(&seed_errors(noisy, id, a, p), &seed_errors(noisy, id, b, p))));
+                out.push((
+                    id,
+                    p,
+                    a,
+                    b,
+                    paired(&seed_errors(noisy, id, a, p), &seed_errors(noisy, id, b, p)),
+                ));
             }
         }
     }
@@ -322,7 +414,11 @@ fn spreads(noisy: &NoiseStudy) -> String {
     let mut lines = vec![];
     for id in NOISY_PORTS {
         for p in 0..2 {
-            let cells: Vec<String> = KS.iter().map(|k| (*k, median_and_spread(&seed_errors(noisy, id, *k, p)))).map(|(k, (m, lo, hi))| format!("K = {k}: {m:.1} [{lo:.1}, {hi:.1}]")).collect();
+            let cells: Vec<String> = KS
+                .iter()
+                .map(|k| (*k, median_and_spread(&seed_errors(noisy, id, *k, p))))
+                .map(|(k, (m, lo, hi))| format!("K = {k}: {m:.1} [{lo:.1}, {hi:.1}]"))
+                .collect();
             lines.push(format!("{id}, surfacing {}: {}", p + 1, cells.join("; ")));
         }
     }
@@ -346,7 +442,12 @@ fn tenth_best(noisy: &NoiseStudy, seeds: usize) -> Claim {
     } else {
         "mixed"
     };
-    let (z1, t1, z2, t2) = (median("lisp-new", 0.0, 0), median("lisp-new", 0.1, 0), median("lisp-new", 0.0, 1), median("lisp-new", 0.1, 1));
+    let (z1, t1, z2, t2) = (
+        median("lisp-new", 0.0, 0),
+        median("lisp-new", 0.1, 0),
+        median("lisp-new", 0.0, 1),
+        median("lisp-new", 0.1, 1),
+    );
     Claim {
         quote: "A value of 0.1 gave the best result, decreasing the position error at the first GPS fix period from about 50 feet to about 20 feet, and at the second from about 30 feet to about 10 feet.",
         figures: "A-31, A-32, A-36, A-37",
@@ -371,7 +472,11 @@ fn stabilized(noisy: &NoiseStudy, seeds: usize) -> Claim {
         let change = c.change(*q, ALPHA, band);
         moved += (change == Change::Perceptible) as usize;
         held += (change == Change::NotPerceptible) as usize;
-        tests.push(format!("{} (band ±{band:.1} ft: {})", comparison_text(id, *p, *a, *b, c, *q), change.name()));
+        tests.push(format!(
+            "{} (band ±{band:.1} ft: {})",
+            comparison_text(id, *p, *a, *b, c, *q),
+            change.name()
+        ));
     }
     let mut off = vec![];
     for id in NOISY_PORTS {
@@ -406,8 +511,13 @@ fn stabilized(noisy: &NoiseStudy, seeds: usize) -> Claim {
 }
 
 fn original_stable(runs: &[(Figure, Vec<f64>)]) -> Claim {
-    let old: Vec<&(Figure, Vec<f64>)> = runs.iter().filter(|(f, _)| f.implementation.ends_with("old")).collect();
-    let stable = old.iter().all(|(_, e)| !e.is_empty() && e.iter().all(|x| x.is_finite()) && e.last() <= e.first().map(|x| x * 2.0).as_ref());
+    let old: Vec<&(Figure, Vec<f64>)> =
+        runs.iter().filter(|(f, _)| f.implementation.ends_with("old")).collect();
+    let stable = old.iter().all(|(_, e)| {
+        !e.is_empty()
+            && e.iter().all(|x| x.is_finite())
+            && e.last() <= e.first().map(|x| x * 2.0).as_ref()
+    });
     let worst = old.iter().flat_map(|(_, e)| e.iter().copied()).fold(0.0, f64::max);
     Claim {
         quote: "Both filter versions return acceptable results.",
@@ -429,7 +539,16 @@ pub fn markdown(claims: &[Claim], seeds: &[u64]) -> String {
         seeds.last().unwrap_or(&0)
     );
     for (k, c) in claims.iter().enumerate() {
-        let _ = writeln!(md, "| {} | \"{}\" | {} | {} | **{}** | {} |", k + 1, c.quote.replace('|', "/"), c.figures, c.evidence.replace('|', "/"), c.verdict, c.rule);
+        let _ = writeln!(
+            md,
+            "| {} | \"{}\" | {} | {} | **{}** | {} |",
+            k + 1,
+            c.quote.replace('|', "/"),
+            c.figures,
+            c.evidence.replace('|', "/"),
+            c.verdict,
+            c.rule
+        );
     }
     md.push_str(&thresholds_markdown());
     md
@@ -462,7 +581,17 @@ mod tests {
 
     #[test]
     fn the_new_against_original_rule_on_synthetic_results() {
-        let ids = [("A-5", "A-6"), ("A-8", "A-11"), ("A-10", "A-13"), ("A-15", "A-16"), ("A-17", "A-18"), ("A-19", "A-20"), ("A-21", "A-22"), ("A-27", "A-28"), ("A-29", "A-30")];
+        let ids = [
+            ("A-5", "A-6"),
+            ("A-8", "A-11"),
+            ("A-10", "A-13"),
+            ("A-15", "A-16"),
+            ("A-17", "A-18"),
+            ("A-19", "A-20"),
+            ("A-21", "A-22"),
+            ("A-27", "A-28"),
+            ("A-29", "A-30"),
+        ];
         let mut runs = vec![];
         for (n, o) in ids {
             runs.push((fig(n, "lisp-new"), vec![1.0, 2.0]));
@@ -491,15 +620,32 @@ mod tests {
             s
         };
         assert_eq!(noise_claims(&study(0.1, 30), 30)[0].verdict, "confirmed");
-        assert_eq!(noise_claims(&study(0.4, 30), 30)[0].verdict, "refuted", "0.4 significantly lower than 0.1");
-        assert_eq!(noise_claims(&study(0.1, 9), 9)[0].verdict, "mixed", "9 of 9 is p = 2⁻⁸, not significant after Holm over 16");
-        assert!(noise_claims(&study(0.1, 30), 30)[0].evidence.contains("lisp-new s1 0.1 vs 0: 0.1 lower on 30/30, median difference -5.0 ft [-5.0, -5.0]"));
-        assert_eq!(noise_claims(&study(0.1, 9), 9)[1].verdict, "confirmed", "25 and 12.5 ft at 0.2 … 0.8");
+        assert_eq!(
+            noise_claims(&study(0.4, 30), 30)[0].verdict,
+            "refuted",
+            "0.4 significantly lower than 0.1"
+        );
+        assert_eq!(
+            noise_claims(&study(0.1, 9), 9)[0].verdict,
+            "mixed",
+            "9 of 9 is p = 2⁻⁸, not significant after Holm over 16"
+        );
+        assert!(noise_claims(&study(0.1, 30), 30)[0].evidence.contains(
+            "lisp-new s1 0.1 vs 0: 0.1 lower on 30/30, median difference -5.0 ft [-5.0, -5.0]"
+        ));
+        assert_eq!(
+            noise_claims(&study(0.1, 9), 9)[1].verdict,
+            "confirmed",
+            "25 and 12.5 ft at 0.2 … 0.8"
+        );
     }
 
     #[test]
     fn about_overshoot_and_band_by_hand() {
-        assert!(about(32.5, 25.0) && !about(32.6, 25.0) && about(7.0, 10.0) && !about(6.9, 10.0), "±30 %");
+        assert!(
+            about(32.5, 25.0) && !about(32.6, 25.0) && about(7.0, 10.0) && !about(6.9, 10.0),
+            "±30 %"
+        );
         assert!(overshoots(&[17.4, 26.1, 22.0]), "A-11's shape: 8.7 ft and 33 % above the first");
         assert!(!overshoots(&[10.3, 3.9, 3.5]), "settling");
         assert!(!overshoots(&[20.0, 20.9]), "under a foot");
@@ -524,16 +670,27 @@ mod tests {
         put("A-16", vec![2.0, 2.0]);
         put("A-18", vec![2.0, 2.0]);
         let claims = k3(&Errors(&runs)).unwrap();
-        assert_eq!(claims[0].verdict, "confirmed", "new +5 ft both, original +14 ft with A-11 overshooting");
+        assert_eq!(
+            claims[0].verdict, "confirmed",
+            "new +5 ft both, original +14 ft with A-11 overshooting"
+        );
         assert_eq!(claims[1].verdict, "confirmed", "new and original alike at 0.7");
         assert_eq!(claims[2].verdict, "confirmed", "overshoot at 0.1, none at 0.7");
         runs.iter_mut().find(|r| r.0.id == "A-16").unwrap().1 = vec![2.0, 9.0];
         let claims = k3(&Errors(&runs)).unwrap();
-        assert_eq!((claims[1].verdict, claims[2].verdict), ("refuted", "refuted"), "A-16 overshoots");
+        assert_eq!(
+            (claims[1].verdict, claims[2].verdict),
+            ("refuted", "refuted"),
+            "A-16 overshoots"
+        );
         runs.iter_mut().find(|r| r.0.id == "A-11").unwrap().1 = vec![26.0, 17.0];
         runs.iter_mut().find(|r| r.0.id == "A-16").unwrap().1 = vec![2.0, 2.0];
         let claims = k3(&Errors(&runs)).unwrap();
-        assert_eq!((claims[0].verdict, claims[2].verdict), ("mixed", "mixed"), "no overshoot at 0.1: two of three parts; nothing to lose");
+        assert_eq!(
+            (claims[0].verdict, claims[2].verdict),
+            ("mixed", "mixed"),
+            "no overshoot at 0.1: two of three parts; nothing to lose"
+        );
     }
 
     #[test]
@@ -542,15 +699,25 @@ mod tests {
             let mut s = vec![];
             for id in NOISY_PORTS {
                 for (i, k) in KS.iter().enumerate() {
-                    let v: Vec<f64> = (0..30).map(|seed| first + step_ft * i as f64 + 0.01 * seed as f64).collect();
+                    let v: Vec<f64> = (0..30)
+                        .map(|seed| first + step_ft * i as f64 + 0.01 * seed as f64)
+                        .collect();
                     s.push(((id, *k), [v.clone(), v.iter().map(|x| x / 2.5).collect()]));
                 }
             }
             s
         };
         assert_eq!(stabilized(&study(0.0, 25.0), 30).verdict, "confirmed", "flat at 25 and 10 ft");
-        assert_eq!(stabilized(&study(4.0, 20.0), 30).verdict, "refuted", "4 ft per step, beyond the band");
-        assert_eq!(stabilized(&study(0.0, 40.0), 30).verdict, "refuted", "flat, but 40 ft is not about 25");
+        assert_eq!(
+            stabilized(&study(4.0, 20.0), 30).verdict,
+            "refuted",
+            "4 ft per step, beyond the band"
+        );
+        assert_eq!(
+            stabilized(&study(0.0, 40.0), 30).verdict,
+            "refuted",
+            "flat, but 40 ft is not about 25"
+        );
         let e = stabilized(&study(4.0, 20.0), 30).evidence;
         assert!(e.contains("lisp-new s1 0.2 vs 0.4: 0.2 lower on 30/30, median difference -4.0 ft [-4.0, -4.0]") && e.contains("perceptible"), "{e}");
     }

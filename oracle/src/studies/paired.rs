@@ -68,7 +68,8 @@ pub fn paired(a: &[f64], b: &[f64]) -> Paired {
     // A seed either did not reach is dropped (NaN); a run that failed (an infinite score)
     // still counts against the other.
     let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).filter(|d| !d.is_nan()).collect();
-    let (a_lower, a_higher) = (d.iter().filter(|&&x| x < 0.0).count(), d.iter().filter(|&&x| x > 0.0).count());
+    let (a_lower, a_higher) =
+        (d.iter().filter(|&&x| x < 0.0).count(), d.iter().filter(|&&x| x > 0.0).count());
     let (median, low, high) = crate::studies::tune::median_with_interval(&d);
     Paired { n: d.len(), a_lower, a_higher, median, low, high, p: sign_test(a_lower, a_higher) }
 }
@@ -135,7 +136,11 @@ mod tests {
         for (got, want) in a.iter().zip([0.04, 0.03, 0.04]) {
             assert_relative_eq!(*got, want, max_relative = 1e-12);
         }
-        assert_eq!(holm(&[0.9, 0.8]), vec![1.0, 1.0], "2 · 0.8 capped at 1, and never below it after");
+        assert_eq!(
+            holm(&[0.9, 0.8]),
+            vec![1.0, 1.0],
+            "2 · 0.8 capped at 1, and never below it after"
+        );
     }
 
     #[test]
@@ -143,22 +148,61 @@ mod tests {
         let a = [1.0, 2.0, 3.0, 4.0, f64::NAN];
         let b = [2.0, 2.0, 5.0, 3.0, 1.0];
         let p = paired(&a, &b);
-        assert_eq!((p.n, p.a_lower, p.a_higher), (4, 2, 1), "the NaN seed is not compared; one tie");
+        assert_eq!(
+            (p.n, p.a_lower, p.a_higher),
+            (4, 2, 1),
+            "the NaN seed is not compared; one tie"
+        );
         assert_eq!(p.median, -0.5);
         assert_relative_eq!(p.p, sign_test(1, 2), max_relative = 1e-12);
         let failed = paired(&[f64::INFINITY, 1.0], &[2.0, f64::INFINITY]);
-        assert_eq!((failed.n, failed.a_lower, failed.a_higher), (2, 1, 1), "a failed run loses, it is not dropped");
+        assert_eq!(
+            (failed.n, failed.a_lower, failed.a_higher),
+            (2, 1, 1),
+            "a failed run loses, it is not dropped"
+        );
         let lower = paired(&[1.0; 30], &[2.0; 30]);
-        assert!(lower.a_significantly_lower(lower.p, 0.05) && !lower.a_significantly_higher(lower.p, 0.05));
+        assert!(
+            lower.a_significantly_lower(lower.p, 0.05)
+                && !lower.a_significantly_higher(lower.p, 0.05)
+        );
     }
 
     #[test]
     fn a_change_against_a_band_by_hand() {
-        let c = |median: f64, low: f64, high: f64| Paired { n: 30, a_lower: 0, a_higher: 30, median, low, high, p: 1e-9 };
-        assert_eq!(c(3.0, 2.0, 4.0).change(1e-9, 0.05, 1.0), Change::Perceptible, "CI beyond +1 ft");
-        assert_eq!(c(-3.0, -4.0, -2.0).change(1e-9, 0.05, 1.0), Change::Perceptible, "CI beyond −1 ft");
-        assert_eq!(c(3.0, 2.0, 4.0).change(0.2, 0.05, 1.0), Change::Undecided, "the test does not reject");
-        assert_eq!(c(0.1, -0.5, 0.9).change(1e-9, 0.05, 1.0), Change::NotPerceptible, "CI inside ±1 ft, even if significant");
-        assert_eq!(c(0.8, 0.5, 1.5).change(1e-9, 0.05, 1.0), Change::Undecided, "CI straddles the band's edge");
+        let c = |median: f64, low: f64, high: f64| Paired {
+            n: 30,
+            a_lower: 0,
+            a_higher: 30,
+            median,
+            low,
+            high,
+            p: 1e-9,
+        };
+        assert_eq!(
+            c(3.0, 2.0, 4.0).change(1e-9, 0.05, 1.0),
+            Change::Perceptible,
+            "CI beyond +1 ft"
+        );
+        assert_eq!(
+            c(-3.0, -4.0, -2.0).change(1e-9, 0.05, 1.0),
+            Change::Perceptible,
+            "CI beyond −1 ft"
+        );
+        assert_eq!(
+            c(3.0, 2.0, 4.0).change(0.2, 0.05, 1.0),
+            Change::Undecided,
+            "the test does not reject"
+        );
+        assert_eq!(
+            c(0.1, -0.5, 0.9).change(1e-9, 0.05, 1.0),
+            Change::NotPerceptible,
+            "CI inside ±1 ft, even if significant"
+        );
+        assert_eq!(
+            c(0.8, 0.5, 1.5).change(1e-9, 0.05, 1.0),
+            Change::Undecided,
+            "CI straddles the band's edge"
+        );
     }
 }

@@ -9,12 +9,18 @@ use crate::io::gains::GainOverrides;
 use crate::io::mission::Mission;
 use crate::io::states::column;
 use crate::io::truth::Truth;
-use crate::studies::appendix_a::{figure_table, mission, surfacing_errors, Claim, ErrorBands, Figure, NoiseStudy, FIGURES, NOISY_KS, NOISY_PORTS};
+use crate::studies::appendix_a::{
+    figure_table, mission, surfacing_errors, Claim, ErrorBands, Figure, NoiseStudy, FIGURES,
+    NOISY_KS, NOISY_PORTS,
+};
 
 /// The steps `reproduce` reports to its progress bar: the figures, the noise study's settings
 /// and chapter V's grid points.
 pub fn steps() -> u64 {
-    (FIGURES.len() + NOISY_PORTS.len() * NOISY_KS.len() + crate::studies::chapter_five::LEVELS.len() * crate::studies::chapter_five::POINTS) as u64
+    (FIGURES.len()
+        + NOISY_PORTS.len() * NOISY_KS.len()
+        + crate::studies::chapter_five::LEVELS.len() * crate::studies::chapter_five::POINTS)
+        as u64
 }
 
 /// Everything `reproduce` measures: each figure's run and surfacing errors, the noise study
@@ -61,8 +67,12 @@ pub fn claims_markdown(r: &Reproduction, seeds: &[u64]) -> String {
     )
 }
 
-fn noise_study(seeds: &[u64], progress: &indicatif::ProgressBar) -> anyhow::Result<(NoiseStudy, ErrorBands)> {
-    let missions: Vec<Mission> = seeds.par_iter().map(|s| mission(1.0, true, *s)).collect::<anyhow::Result<_>>()?;
+fn noise_study(
+    seeds: &[u64],
+    progress: &indicatif::ProgressBar,
+) -> anyhow::Result<(NoiseStudy, ErrorBands)> {
+    let missions: Vec<Mission> =
+        seeds.par_iter().map(|s| mission(1.0, true, *s)).collect::<anyhow::Result<_>>()?;
     let (mut out, mut bands) = (vec![], vec![]);
     for implementation in NOISY_PORTS {
         for k in NOISY_KS {
@@ -76,9 +86,14 @@ fn noise_study(seeds: &[u64], progress: &indicatif::ProgressBar) -> anyhow::Resu
                 .collect::<anyhow::Result<_>>()?;
             // One value per seed, NaN where the run did not reach the period: the seeds stay
             // paired across gain sets.
-            let period = |p: usize| runs.iter().map(|e| e.0.get(p).copied().unwrap_or(f64::NAN)).collect::<Vec<f64>>();
+            let period = |p: usize| {
+                runs.iter().map(|e| e.0.get(p).copied().unwrap_or(f64::NAN)).collect::<Vec<f64>>()
+            };
             out.push(((implementation, k), [period(0), period(1)]));
-            bands.push(band_over_seeds(&missions[0], &runs.iter().map(|r| r.1.as_slice()).collect::<Vec<_>>()));
+            bands.push(band_over_seeds(
+                &missions[0],
+                &runs.iter().map(|r| r.1.as_slice()).collect::<Vec<_>>(),
+            ));
             progress.inc(1);
         }
     }
@@ -90,7 +105,8 @@ fn position_errors(run: &Run, m: &Mission) -> Vec<f64> {
     let truth = Truth::mission_fields(m);
     (0..m.records.len())
         .map(|k| {
-            let row = run.states.rows.get(k).map(|r| (r.values[column::NORTH], r.values[column::EAST]));
+            let row =
+                run.states.rows.get(k).map(|r| (r.values[column::NORTH], r.values[column::EAST]));
             match (row, truth.positions.get(k).copied().flatten()) {
                 (Some((Some(n), Some(e))), Some((tn, te))) => (n - tn).hypot(e - te),
                 _ => f64::NAN,
@@ -106,7 +122,15 @@ fn band_over_seeds(m: &Mission, errors: &[&[f64]]) -> Vec<(f64, f64, f64, f64)> 
     (0..m.records.len())
         .map(|k| {
             let at: Vec<f64> = errors.iter().filter_map(|e| e.get(k).copied()).collect();
-            (m.records[k].time(), q(&at, 0.05), crate::studies::tune::median_with_interval(&at.iter().copied().filter(|v| v.is_finite()).collect::<Vec<_>>()).0, q(&at, 0.95))
+            (
+                m.records[k].time(),
+                q(&at, 0.05),
+                crate::studies::tune::median_with_interval(
+                    &at.iter().copied().filter(|v| v.is_finite()).collect::<Vec<_>>(),
+                )
+                .0,
+                q(&at, 0.95),
+            )
         })
         .collect()
 }

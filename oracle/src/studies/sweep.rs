@@ -33,35 +33,51 @@ impl Grid {
         let mut grid = Grid { axes: vec![], ties: vec![] };
         let mut names = BTreeSet::new();
         for item in text.split(';').map(str::trim).filter(|s| !s.is_empty()) {
-            let Some((name, values)) = item.split_once('=') else { bail!("--grid: expected name=v1,v2,… or name=other, found `{item}`") };
+            let Some((name, values)) = item.split_once('=') else {
+                bail!("--grid: expected name=v1,v2,… or name=other, found `{item}`")
+            };
             let (name, values) = (name.trim(), values.trim());
-            anyhow::ensure!(!name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'), "--grid: `{name}` is not a gain's name (letters, digits and `_`)");
+            anyhow::ensure!(
+                !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'),
+                "--grid: `{name}` is not a gain's name (letters, digits and `_`)"
+            );
             anyhow::ensure!(names.insert(name.to_string()), "--grid: `{name}` given twice");
             let list: Vec<String> = values.split(',').map(|v| v.trim().to_string()).collect();
             if list.len() == 1 && (list[0].starts_with('k') || list[0].starts_with("current_")) {
                 grid.ties.push((name.into(), list[0].clone()));
             } else {
-                anyhow::ensure!(list.iter().all(|v| !v.is_empty()), "--grid: `{name}` has an empty value");
+                anyhow::ensure!(
+                    list.iter().all(|v| !v.is_empty()),
+                    "--grid: `{name}` has an empty value"
+                );
                 grid.axes.push((name.into(), list));
             }
         }
         for (name, source) in &grid.ties {
-            anyhow::ensure!(grid.axes.iter().any(|(n, _)| n == source), "--grid: `{name}={source}` copies `{source}`, which the grid does not list");
+            anyhow::ensure!(
+                grid.axes.iter().any(|(n, _)| n == source),
+                "--grid: `{name}={source}` copies `{source}`, which the grid does not list"
+            );
         }
         // Every value is checked as a gain, and the sets counted, before any is made.
         for (name, values) in &grid.axes {
             for v in values {
-                GainOverrides::parse(&format!("{name}={v}")).map_err(|e| anyhow::anyhow!("--grid: {e}"))?;
+                GainOverrides::parse(&format!("{name}={v}"))
+                    .map_err(|e| anyhow::anyhow!("--grid: {e}"))?;
             }
         }
         for (name, source) in &grid.ties {
             let values = &grid.axes.iter().find(|(n, _)| n == source).expect("checked above").1;
             for v in values {
-                GainOverrides::parse(&format!("{name}={v}")).map_err(|e| anyhow::anyhow!("--grid: {e}"))?;
+                GainOverrides::parse(&format!("{name}={v}"))
+                    .map_err(|e| anyhow::anyhow!("--grid: {e}"))?;
             }
         }
         let count = grid.count();
-        anyhow::ensure!(count <= MAX_GAIN_SETS, "--grid: {count} gain sets is more than {MAX_GAIN_SETS}: split the grid");
+        anyhow::ensure!(
+            count <= MAX_GAIN_SETS,
+            "--grid: {count} gain sets is more than {MAX_GAIN_SETS}: split the grid"
+        );
         Ok(grid)
     }
 
@@ -72,10 +88,21 @@ impl Grid {
 
     /// Every gain set, in a fixed order (the last axis varies fastest).
     pub fn sets(&self) -> anyhow::Result<Vec<GainOverrides>> {
-        anyhow::ensure!(self.count() <= MAX_GAIN_SETS, "--grid: {} gain sets is more than {MAX_GAIN_SETS}: split the grid", self.count());
+        anyhow::ensure!(
+            self.count() <= MAX_GAIN_SETS,
+            "--grid: {} gain sets is more than {MAX_GAIN_SETS}: split the grid",
+            self.count()
+        );
         let mut sets: Vec<Vec<(String, String)>> = vec![vec![]];
         for (name, values) in &self.axes {
-            sets = sets.into_iter().flat_map(|s| values.iter().map(move |v| [s.clone(), vec![(name.clone(), v.clone())]].concat())).collect();
+            sets = sets
+                .into_iter()
+                .flat_map(|s| {
+                    values
+                        .iter()
+                        .map(move |v| [s.clone(), vec![(name.clone(), v.clone())]].concat())
+                })
+                .collect();
         }
         sets.into_iter()
             .map(|mut s| {
@@ -92,7 +119,11 @@ impl Grid {
 
 /// `0..199` (inclusive, as the thesis counts draws) or a single seed.
 pub fn parse_seeds(text: &str) -> anyhow::Result<Vec<u64>> {
-    let number = |t: &str| t.trim().parse::<u64>().with_context(|| format!("--seeds: expected a seed or a range A..B, found `{text}`"));
+    let number = |t: &str| {
+        t.trim()
+            .parse::<u64>()
+            .with_context(|| format!("--seeds: expected a seed or a range A..B, found `{text}`"))
+    };
     match text.split_once("..") {
         Some((a, b)) => {
             let (a, b) = (number(a)?, number(b.trim_start_matches('='))?);
@@ -111,7 +142,11 @@ pub fn parse_shard(text: &str) -> anyhow::Result<(usize, usize)> {
         Some((k.trim().parse().ok()?, n.trim().parse().ok()?))
     };
     let (k, n) = parse().with_context(|| format!("--shard: expected K/N, found `{text}`"))?;
-    anyhow::ensure!(n > 0 && k < n, "--shard {k}/{n}: K must be below N (parts 0/{n} … {}/{n})", n.max(1) - 1);
+    anyhow::ensure!(
+        n > 0 && k < n,
+        "--shard {k}/{n}: K must be below N (parts 0/{n} … {}/{n})",
+        n.max(1) - 1
+    );
     Ok((k, n))
 }
 
@@ -185,7 +220,11 @@ pub fn stop_of(run: &Run) -> Option<(usize, String)> {
         return Some((f.index, f.message.clone()));
     }
     run.states.rows.iter().enumerate().find_map(|(k, row)| {
-        let (c, v) = row.values.iter().enumerate().find_map(|(c, v)| v.filter(|x| !x.is_finite()).map(|x| (c, x)))?;
+        let (c, v) = row
+            .values
+            .iter()
+            .enumerate()
+            .find_map(|(c, v)| v.filter(|x| !x.is_finite()).map(|x| (c, x)))?;
         Some((k, format!("state column `{}` is {v}", crate::io::states::COLUMNS[c])))
     })
 }
@@ -209,27 +248,45 @@ impl Sweep {
     /// Writes the CSV of this shard (`(0, 1)`: all of it) to `out`, the rows in run order,
     /// a few missions at a time: each made on a worker, run by every gain set and
     /// implementation of the shard, written and dropped. Returns the rows written.
-    pub fn write(&self, (k, n): (usize, usize), progress: &(dyn Fn() + Sync), out: &mut dyn std::io::Write) -> anyhow::Result<usize> {
-        let ids: Vec<Box<dyn crate::implementations::Implementation>> = self.implementations.iter().map(|id| lookup(id)).collect::<anyhow::Result<_>>()?;
+    pub fn write(
+        &self,
+        (k, n): (usize, usize),
+        progress: &(dyn Fn() + Sync),
+        out: &mut dyn std::io::Write,
+    ) -> anyhow::Result<usize> {
+        let ids: Vec<Box<dyn crate::implementations::Implementation>> =
+            self.implementations.iter().map(|id| lookup(id)).collect::<anyhow::Result<_>>()?;
         let per_mission = self.gains.len() * ids.len();
         let fingerprint = self.fingerprint();
         writeln!(out, "{HEADER}")?;
         let mut written = 0;
         let batch = 4 * rayon::current_num_threads();
-        let needed: Vec<usize> = (0..self.missions.len()).filter(|m| (m * per_mission..(m + 1) * per_mission).any(|r| r % n == k)).collect();
+        let needed: Vec<usize> = (0..self.missions.len())
+            .filter(|m| (m * per_mission..(m + 1) * per_mission).any(|r| r % n == k))
+            .collect();
         for missions in needed.chunks(batch) {
             let texts: Vec<anyhow::Result<(String, usize)>> = missions
                 .par_iter()
                 .map(|&m| {
                     let sm = self.missions.mission(m)?;
-                    let mine: Vec<usize> = (m * per_mission..(m + 1) * per_mission).filter(|r| r % n == k).collect();
+                    let mine: Vec<usize> =
+                        (m * per_mission..(m + 1) * per_mission).filter(|r| r % n == k).collect();
                     let rows: Vec<anyhow::Result<String>> = mine
                         .par_iter()
                         .map(|&r| {
                             let (g, i) = ((r % per_mission) / ids.len(), r % ids.len());
-                            let run = ids[i].run(&sm.mission, &self.gains[g], RunOptions::default())?;
+                            let run =
+                                ids[i].run(&sm.mission, &self.gains[g], RunOptions::default())?;
                             progress();
-                            Ok(self.rows(&fingerprint, r, (k, n), &self.implementations[i], &sm, &self.gains[g], &run))
+                            Ok(self.rows(
+                                &fingerprint,
+                                r,
+                                (k, n),
+                                &self.implementations[i],
+                                &sm,
+                                &self.gains[g],
+                                &run,
+                            ))
                         })
                         .collect();
                     let text = rows.into_iter().collect::<anyhow::Result<String>>()?;
@@ -248,22 +305,49 @@ impl Sweep {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn rows(&self, fingerprint: &str, r: usize, (k, n): (usize, usize), id: &str, sm: &SweepMission, gains: &GainOverrides, run: &Run) -> String {
+    fn rows(
+        &self,
+        fingerprint: &str,
+        r: usize,
+        (k, n): (usize, usize),
+        id: &str,
+        sm: &SweepMission,
+        gains: &GainOverrides,
+        run: &Run,
+    ) -> String {
         let g = |name: &str| gains.text(name).unwrap_or("default").to_string();
         let seed = sm.seed.map(|s| s.to_string()).unwrap_or_default();
         let stop = stop_of(run);
         let (stopped, at, reason) = match &stop {
-            Some((index, why)) => ("true", (index + 1).to_string(), why.replace([',', '\n', '\r', '"'], " ")),
+            Some((index, why)) => {
+                ("true", (index + 1).to_string(), why.replace([',', '\n', '\r', '"'], " "))
+            }
             None => ("false", String::new(), String::new()),
         };
-        let prefix = format!("{fingerprint},{k}/{n},{r},{id},{},{seed},{},{},{},{},{}", sm.label, g("k1"), g("k2"), g("k3"), g("k4"), g("kb"));
+        let prefix = format!(
+            "{fingerprint},{k}/{n},{r},{id},{},{seed},{},{},{},{},{}",
+            sm.label,
+            g("k1"),
+            g("k2"),
+            g("k3"),
+            g("k4"),
+            g("kb")
+        );
         let periods = periods_before(run, stop.as_ref(), &sm.mission, &sm.truth);
         let tail = format!("{stopped},{at},{reason},{}", self.runs());
         if periods.is_empty() {
             return format!("{prefix},,,,,,,,{tail},0\n");
         }
         let total = periods.len();
-        periods.iter().map(|p| format!("{prefix},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{tail},{total}\n", p.period, p.fix_time, p.error, p.north, p.east, p.rms, p.max)).collect()
+        periods
+            .iter()
+            .map(|p| {
+                format!(
+                    "{prefix},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{tail},{total}\n",
+                    p.period, p.fix_time, p.error, p.north, p.east, p.rms, p.max
+                )
+            })
+            .collect()
     }
 }
 
@@ -290,7 +374,12 @@ pub fn periods_until_stop(run: &Run, mission: &Mission, truth: &Truth) -> Vec<Fi
 
 /// The fix periods before `stop` (a filter's own stop has no rows after it already; a
 /// non-finite state's row and those after it are not measured).
-fn periods_before(run: &Run, stop: Option<&(usize, String)>, mission: &Mission, truth: &Truth) -> Vec<FixPeriod> {
+fn periods_before(
+    run: &Run,
+    stop: Option<&(usize, String)>,
+    mission: &Mission,
+    truth: &Truth,
+) -> Vec<FixPeriod> {
     let rows = match stop {
         Some((index, _)) if run.failure.is_none() => *index,
         _ => run.states.rows.len(),
@@ -326,7 +415,15 @@ fn fix_periods_within(run: &Run, rows: usize, mission: &Mission, truth: &Truth) 
         if record.time() - last_fix > 1.5 && k > 0 && !leg.is_empty() {
             if let Some((n, e)) = error(k - 1) {
                 let rms = (leg.iter().map(|x| x * x).sum::<f64>() / leg.len() as f64).sqrt();
-                out.push(FixPeriod { period: out.len() + 1, fix_time: record.wide[field::TIME], error: n.hypot(e), north: n, east: e, rms, max: leg.iter().cloned().fold(0.0, f64::max) });
+                out.push(FixPeriod {
+                    period: out.len() + 1,
+                    fix_time: record.wide[field::TIME],
+                    error: n.hypot(e),
+                    north: n,
+                    east: e,
+                    rms,
+                    max: leg.iter().cloned().fold(0.0, f64::max),
+                });
             }
         }
         leg.clear();
@@ -345,36 +442,72 @@ struct PartRow {
 }
 
 /// Reads one part's rows: one fingerprint, one shard, each row's run, period and counts.
-fn part_rows(name: &str, text: &str, fingerprint: &mut Option<String>) -> anyhow::Result<((usize, usize), Vec<PartRow>)> {
+fn part_rows(
+    name: &str,
+    text: &str,
+    fingerprint: &mut Option<String>,
+) -> anyhow::Result<((usize, usize), Vec<PartRow>)> {
     let mut lines = text.lines();
-    anyhow::ensure!(lines.next() == Some(HEADER), "{name}:1: not a sweep part of this version (expected the header `{HEADER}`)");
+    anyhow::ensure!(
+        lines.next() == Some(HEADER),
+        "{name}:1: not a sweep part of this version (expected the header `{HEADER}`)"
+    );
     let (mut shard, mut rows) = (None, vec![]);
     let columns = HEADER.split(',').count();
     for (i, line) in lines.enumerate() {
         let at = format!("{name}:{}", i + 2);
         let f: Vec<&str> = line.split(',').collect();
-        anyhow::ensure!(f.len() == columns, "{at}: expected a sweep row of {columns} fields, found {}", f.len());
+        anyhow::ensure!(
+            f.len() == columns,
+            "{at}: expected a sweep row of {columns} fields, found {}",
+            f.len()
+        );
         match fingerprint {
             None => *fingerprint = Some(f[0].to_string()),
-            Some(fp) => anyhow::ensure!(fp == f[0], "{at}: from sweep {}, not {fp}: parts of different sweeps cannot be merged", f[0]),
+            Some(fp) => anyhow::ensure!(
+                fp == f[0],
+                "{at}: from sweep {}, not {fp}: parts of different sweeps cannot be merged",
+                f[0]
+            ),
         }
         let this = parse_shard(f[1]).with_context(|| at.clone())?;
         anyhow::ensure!(shard.is_none_or(|s| s == this), "{at}: a second shard in one part");
         shard = Some(this);
-        let number = |k: usize| f[k].parse::<usize>().with_context(|| format!("{at}: field `{}`: expected a whole number, found `{}`", HEADER.split(',').nth(k).unwrap_or(""), f[k]));
+        let number = |k: usize| {
+            f[k].parse::<usize>().with_context(|| {
+                format!(
+                    "{at}: field `{}`: expected a whole number, found `{}`",
+                    HEADER.split(',').nth(k).unwrap_or(""),
+                    f[k]
+                )
+            })
+        };
         let run = number(2)?;
-        anyhow::ensure!(run % this.1 == this.0, "{at}: run {run} does not belong to shard {}/{}", this.0, this.1);
+        anyhow::ensure!(
+            run % this.1 == this.0,
+            "{at}: run {run} does not belong to shard {}/{}",
+            this.0,
+            this.1
+        );
         let period = if f[11].is_empty() { None } else { Some(number(11)?) };
-        rows.push(PartRow { run, period, runs: number(columns - 2)?, periods: number(columns - 1)?, line: line.to_string() });
+        rows.push(PartRow {
+            run,
+            period,
+            runs: number(columns - 2)?,
+            periods: number(columns - 1)?,
+            line: line.to_string(),
+        });
     }
-    let shard = shard.with_context(|| format!("{name}: no rows (a shard with no runs need not be merged)"))?;
+    let shard = shard
+        .with_context(|| format!("{name}: no rows (a shard with no runs need not be merged)"))?;
     Ok((shard, rows))
 }
 
 /// Joins the parts of one sweep in run order, checking they are the whole of it: one
 /// fingerprint, every shard that has runs once, every run once with every one of its periods.
 pub fn merge(parts: &[(String, String)]) -> anyhow::Result<String> {
-    let (mut fingerprint, mut shards, mut rows) = (None::<String>, std::collections::BTreeMap::new(), vec![]);
+    let (mut fingerprint, mut shards, mut rows) =
+        (None::<String>, std::collections::BTreeMap::new(), vec![]);
     for (name, text) in parts {
         let ((k, n), part) = part_rows(name, text, &mut fingerprint)?;
         anyhow::ensure!(
@@ -387,21 +520,39 @@ pub fn merge(parts: &[(String, String)]) -> anyhow::Result<String> {
     }
     let n = shards.values().next().context("no parts to merge")?.1;
     let runs = rows[0].runs;
-    anyhow::ensure!(rows.iter().all(|r| r.runs == runs), "the parts disagree on the sweep's run count");
+    anyhow::ensure!(
+        rows.iter().all(|r| r.runs == runs),
+        "the parts disagree on the sweep's run count"
+    );
     // The first few missing shards are named (the count may be huge in a corrupt part).
-    let missing: Vec<String> = (0..n.min(runs)).filter(|k| !shards.contains_key(k)).take(5).map(|k| format!("{k}/{n}")).collect();
+    let missing: Vec<String> = (0..n.min(runs))
+        .filter(|k| !shards.contains_key(k))
+        .take(5)
+        .map(|k| format!("{k}/{n}"))
+        .collect();
     anyhow::ensure!(missing.is_empty(), "shards missing: {}", missing.join(", "));
     rows.sort_by_key(|r| (r.run, r.period));
     let mut expected = 0;
     for group in rows.chunk_by(|a, b| a.run == b.run) {
         let (run, periods) = (group[0].run, group[0].periods);
-        anyhow::ensure!(run == expected, "run {expected} is missing (its shard's part lacks its rows)");
+        anyhow::ensure!(
+            run == expected,
+            "run {expected} is missing (its shard's part lacks its rows)"
+        );
         let whole = |k: usize| if periods == 0 { None } else { Some(k + 1) };
-        let complete = group.len() == periods.max(1) && group.iter().enumerate().all(|(k, r)| r.period == whole(k) && r.periods == periods);
-        anyhow::ensure!(complete, "run {run}: {} rows for {periods} periods (a row deleted or repeated)", group.len());
+        let complete = group.len() == periods.max(1)
+            && group.iter().enumerate().all(|(k, r)| r.period == whole(k) && r.periods == periods);
+        anyhow::ensure!(
+            complete,
+            "run {run}: {} rows for {periods} periods (a row deleted or repeated)",
+            group.len()
+        );
         expected += 1;
     }
-    anyhow::ensure!(expected == runs, "the sweep has {runs} runs; the parts hold {expected} (the last runs are missing)");
+    anyhow::ensure!(
+        expected == runs,
+        "the sweep has {runs} runs; the parts hold {expected} (the last runs are missing)"
+    );
     let mut out = String::from(HEADER);
     out.push('\n');
     for row in rows {

@@ -19,7 +19,10 @@ use crate::studies::sweep::{fix_periods, Grid, SweepMission};
 impl Objective {
     /// The name `--objective` takes (clap's, so the two cannot drift).
     pub fn name(self) -> String {
-        clap::ValueEnum::to_possible_value(&self).expect("no variant is skipped").get_name().to_string()
+        clap::ValueEnum::to_possible_value(&self)
+            .expect("no variant is skipped")
+            .get_name()
+            .to_string()
     }
 }
 
@@ -80,14 +83,25 @@ pub struct Study<'a> {
 }
 
 /// A run's score on one mission.
-fn score(objective: Objective, implementation: &str, gains: &GainOverrides, m: &SweepMission) -> anyhow::Result<f64> {
+fn score(
+    objective: Objective,
+    implementation: &str,
+    gains: &GainOverrides,
+    m: &SweepMission,
+) -> anyhow::Result<f64> {
     let run = lookup(implementation)?.run(&m.mission, gains, RunOptions::default())?;
     // A run that stopped, or whose state went non-finite, is never chosen.
     if crate::studies::sweep::stop_of(&run).is_some() {
         return Ok(f64::INFINITY);
     }
     let periods = fix_periods(&run, &m.mission, &m.truth);
-    let mean = |v: Vec<f64>| if v.is_empty() { f64::INFINITY } else { v.iter().sum::<f64>() / v.len() as f64 };
+    let mean = |v: Vec<f64>| {
+        if v.is_empty() {
+            f64::INFINITY
+        } else {
+            v.iter().sum::<f64>() / v.len() as f64
+        }
+    };
     Ok(match objective {
         Objective::MeanFix => mean(periods.iter().map(|p| p.error).collect()),
         Objective::FirstFix => periods.first().map_or(f64::INFINITY, |p| p.error),
@@ -122,9 +136,16 @@ fn gains_of(grid: &Grid, values: &[(String, f64)]) -> anyhow::Result<GainOverrid
 }
 
 /// The objective of `values` over `missions`.
-pub fn evaluate(study: &Study, values: &[(String, f64)], missions: &[SweepMission]) -> anyhow::Result<Evaluation> {
+pub fn evaluate(
+    study: &Study,
+    values: &[(String, f64)],
+    missions: &[SweepMission],
+) -> anyhow::Result<Evaluation> {
     let gains = gains_of(study.grid, values)?;
-    let scores = missions.par_iter().map(|m| score(study.objective, study.implementation, &gains, m)).collect::<anyhow::Result<Vec<f64>>>()?;
+    let scores = missions
+        .par_iter()
+        .map(|m| score(study.objective, study.implementation, &gains, m))
+        .collect::<anyhow::Result<Vec<f64>>>()?;
     let (median, low, high) = median_with_interval(&scores);
     Ok(Evaluation { values: values.to_vec(), scores, median, low, high })
 }
@@ -133,8 +154,19 @@ pub fn evaluate(study: &Study, values: &[(String, f64)], missions: &[SweepMissio
 fn grid_points(grid: &Grid) -> anyhow::Result<Vec<Vec<(String, f64)>>> {
     let mut points: Vec<Vec<(String, f64)>> = vec![vec![]];
     for (name, values) in &grid.axes {
-        let parsed: Vec<f64> = values.iter().map(|v| v.parse::<f64>().map_err(|_| anyhow::anyhow!("--grid: `{name}`: expected numbers, found `{v}`"))).collect::<anyhow::Result<_>>()?;
-        points = points.into_iter().flat_map(|p| parsed.iter().map(move |v| [p.clone(), vec![(name.clone(), *v)]].concat())).collect();
+        let parsed: Vec<f64> = values
+            .iter()
+            .map(|v| {
+                v.parse::<f64>()
+                    .map_err(|_| anyhow::anyhow!("--grid: `{name}`: expected numbers, found `{v}`"))
+            })
+            .collect::<anyhow::Result<_>>()?;
+        points = points
+            .into_iter()
+            .flat_map(|p| {
+                parsed.iter().map(move |v| [p.clone(), vec![(name.clone(), *v)]].concat())
+            })
+            .collect();
     }
     Ok(points)
 }
@@ -165,7 +197,11 @@ fn moved(values: &[(String, f64)], k: usize, delta: f64) -> Option<Vec<(String, 
 
 /// Coordinate search from the grid's best: along each axis, steps in the direction that
 /// improves for as long as it improves; then the steps are halved for the next round.
-fn refine(study: &Study, start: &Evaluation, missions: &[SweepMission]) -> anyhow::Result<Vec<Evaluation>> {
+fn refine(
+    study: &Study,
+    start: &Evaluation,
+    missions: &[SweepMission],
+) -> anyhow::Result<Vec<Evaluation>> {
     let mut steps = initial_steps(study.grid);
     let (mut best, mut path) = (start.clone(), vec![]);
     for _ in 0..study.rounds {
@@ -192,18 +228,31 @@ fn refine(study: &Study, start: &Evaluation, missions: &[SweepMission]) -> anyho
 }
 
 /// Tunes on `missions` and checks the optimum on `holdout` (if any).
-pub fn tune(study: &Study, missions: &[SweepMission], holdout: &[SweepMission]) -> anyhow::Result<Tuning> {
-    anyhow::ensure!(!study.grid.axes.is_empty(), "--grid: name at least one gain to tune (e.g. `k1=0,0.1,0.2;k2=k1`)");
+pub fn tune(
+    study: &Study,
+    missions: &[SweepMission],
+    holdout: &[SweepMission],
+) -> anyhow::Result<Tuning> {
+    anyhow::ensure!(
+        !study.grid.axes.is_empty(),
+        "--grid: name at least one gain to tune (e.g. `k1=0,0.1,0.2;k2=k1`)"
+    );
     anyhow::ensure!(!missions.is_empty(), "no mission to tune on");
-    let coarse = grid_points(study.grid)?.iter().map(|p| evaluate(study, p, missions)).collect::<anyhow::Result<Vec<_>>>()?;
+    let coarse = grid_points(study.grid)?
+        .iter()
+        .map(|p| evaluate(study, p, missions))
+        .collect::<anyhow::Result<Vec<_>>>()?;
     // The first of equal medians: the grid's order decides ties, so a tuning is reproducible.
-    let start = coarse.iter().fold(&coarse[0], |b, e| if e.median < b.median { e } else { b }).clone();
+    let start =
+        coarse.iter().fold(&coarse[0], |b, e| if e.median < b.median { e } else { b }).clone();
     let path = refine(study, &start, missions)?;
     let steps = initial_steps(study.grid);
     let best = path.last().cloned().unwrap_or(start);
     let mut sensitivity = vec![];
     for (k, (name, _)) in best.values.iter().enumerate() {
-        let at = |delta: f64| moved(&best.values, k, delta).map(|v| evaluate(study, &v, missions)).transpose();
+        let at = |delta: f64| {
+            moved(&best.values, k, delta).map(|v| evaluate(study, &v, missions)).transpose()
+        };
         sensitivity.push((name.clone(), steps[k], at(-steps[k])?, at(steps[k])?));
     }
     let holdout = if holdout.is_empty() {
@@ -224,15 +273,24 @@ pub fn warnings(t: &Tuning, grid: &Grid, dt: f64) -> Vec<String> {
         if name.starts_with('k') && value * dt >= 1.0 {
             out.push(format!("{name} = {value}: K·Δt = {:.2} ≥ 1 at Δt = {dt} s, a gain that over-corrects on every step; the optimum lies outside the range the filter was designed for", value * dt));
         }
-        let values: Vec<f64> = grid.axes.iter().find(|(n, _)| n == name).map(|(_, v)| v.iter().filter_map(|x| x.parse().ok()).collect()).unwrap_or_default();
-        let (low, high) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+        let values: Vec<f64> = grid
+            .axes
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.iter().filter_map(|x| x.parse().ok()).collect())
+            .unwrap_or_default();
+        let (low, high) = values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
         if values.len() > 1 && (*value <= low || *value >= high) {
             let (edge, bound) = if *value <= low { ("lower", low) } else { ("upper", high) };
             out.push(format!("{name} = {value} is at or beyond the grid's {edge} edge ({bound}): the optimum may lie further out; widen the grid"));
         }
     }
     for (name, step, below, above) in &t.sensitivity {
-        let inside = |e: &Option<Evaluation>| e.as_ref().is_none_or(|e| (t.best.low..=t.best.high).contains(&e.median));
+        let inside = |e: &Option<Evaluation>| {
+            e.as_ref().is_none_or(|e| (t.best.low..=t.best.high).contains(&e.median))
+        };
         if inside(below) && inside(above) && (below.is_some() || above.is_some()) {
             out.push(format!("flat in {name}: one step ({step}) either way stays inside the optimum's 95 % CI of the median; these missions do not determine {name}"));
         }
@@ -240,16 +298,58 @@ pub fn warnings(t: &Tuning, grid: &Grid, dt: f64) -> Vec<String> {
     out
 }
 
+/// The optimum and the defaults on the held-out missions, when there are any.
+fn held_out(t: &Tuning, line: &dyn Fn(&Evaluation) -> String) -> String {
+    let Some((best, defaults)) = &t.holdout else {
+        return String::new();
+    };
+    let overlap = best.low <= t.best.high && t.best.low <= best.high;
+    let mut out = format!(
+        "\nheld out ({} missions):\n  optimum  {}\n  defaults {}\n",
+        best.scores.len(),
+        line(best),
+        line(defaults)
+    );
+    out += &format!(
+        "  the optimum's held-out CI {} its training CI{}\n",
+        if overlap { "overlaps" } else { "does NOT overlap" },
+        if overlap { "" } else { ": fitted to the training draws" }
+    );
+    out
+}
+
 /// The tuning as a table a reviewer reads; `dt` the missions' time step.
 pub fn report(t: &Tuning, grid: &Grid, objective: Objective, training: usize, dt: f64) -> String {
-    let ties: String = grid.ties.iter().map(|(name, source)| format!(" ({name} = {source})")).collect();
-    let gains = |e: &Evaluation| if e.values.is_empty() { "the defaults".to_string() } else { e.values.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(",") + &ties };
-    let line = |e: &Evaluation| format!("{:<28} median {:>9.3} ft  95 % CI of the median [{:.3}, {:.3}]", gains(e), e.median, e.low, e.high);
-    let mut out = format!("objective: {} (median over {training} missions; smaller is better)\n\ncoarse grid:\n", objective.name());
+    let ties: String =
+        grid.ties.iter().map(|(name, source)| format!(" ({name} = {source})")).collect();
+    let gains = |e: &Evaluation| {
+        if e.values.is_empty() {
+            "the defaults".to_string()
+        } else {
+            e.values.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(",") + &ties
+        }
+    };
+    let line = |e: &Evaluation| {
+        format!(
+            "{:<28} median {:>9.3} ft  95 % CI of the median [{:.3}, {:.3}]",
+            gains(e),
+            e.median,
+            e.low,
+            e.high
+        )
+    };
+    let mut out = format!(
+        "objective: {} (median over {training} missions; smaller is better)\n\ncoarse grid:\n",
+        objective.name()
+    );
     for e in &t.coarse {
         out += &format!("  {}\n", line(e));
     }
-    out += &format!("refinement: {} accepted steps{}\n", t.path.len(), if t.path.len() > 5 { " (the last 5; all in --out)" } else { "" });
+    out += &format!(
+        "refinement: {} accepted steps{}\n",
+        t.path.len(),
+        if t.path.len() > 5 { " (the last 5; all in --out)" } else { "" }
+    );
     for e in &t.path[t.path.len().saturating_sub(5)..] {
         out += &format!("  {}\n", line(e));
     }
@@ -259,15 +359,14 @@ pub fn report(t: &Tuning, grid: &Grid, objective: Objective, training: usize, dt
     }
     out += "\nsensitivity (the objective one grid spacing away):\n";
     for (name, step, below, above) in &t.sensitivity {
-        let show = |e: &Option<Evaluation>| e.as_ref().map(|e| format!("{:.3} ({:+.3})", e.median, e.median - t.best.median)).unwrap_or_else(|| "out of range".into());
+        let show = |e: &Option<Evaluation>| {
+            e.as_ref()
+                .map(|e| format!("{:.3} ({:+.3})", e.median, e.median - t.best.median))
+                .unwrap_or_else(|| "out of range".into())
+        };
         out += &format!("  {name} ∓ {step}: {} / {}\n", show(below), show(above));
     }
-    if let Some((best, defaults)) = &t.holdout {
-        let overlap = best.low <= t.best.high && t.best.low <= best.high;
-        out += &format!("\nheld out ({} missions):\n  optimum  {}\n  defaults {}\n", best.scores.len(), line(best), line(defaults));
-        out += &format!("  the optimum's held-out CI {} its training CI{}\n", if overlap { "overlaps" } else { "does NOT overlap" }, if overlap { "" } else { ": fitted to the training draws" });
-    }
-    out
+    out + &held_out(t, &line)
 }
 
 /// Every evaluation as CSV rows: stage, gains, median, interval, missions.
@@ -306,15 +405,31 @@ mod tests {
         let tuning = |best: f64, neighbours: f64| {
             let b = evaluation(best, 8.0, (7.5, 8.5));
             let n = Some(evaluation(best, neighbours, (neighbours - 0.5, neighbours + 0.5)));
-            Tuning { coarse: vec![b.clone()], path: vec![], best: b, sensitivity: vec![("k1".into(), 0.4, n.clone(), n)], holdout: None }
+            Tuning {
+                coarse: vec![b.clone()],
+                path: vec![],
+                best: b,
+                sensitivity: vec![("k1".into(), 0.4, n.clone(), n)],
+                holdout: None,
+            }
         };
         let w = warnings(&tuning(12.0, 8.1), &grid, 0.1);
         assert_eq!(w.len(), 3, "{w:?}");
-        assert!(w[0].starts_with("k1 = 12: K·Δt = 1.20 ≥ 1") && w[1].contains("grid's upper edge (0.8)") && w[2].starts_with("flat in k1"), "{w:?}");
+        assert!(
+            w[0].starts_with("k1 = 12: K·Δt = 1.20 ≥ 1")
+                && w[1].contains("grid's upper edge (0.8)")
+                && w[2].starts_with("flat in k1"),
+            "{w:?}"
+        );
         assert!(warnings(&tuning(0.4, 12.0), &grid, 0.1).is_empty());
         assert!(warnings(&tuning(0.0, 12.0), &grid, 0.1)[0].contains("lower edge (0)"));
         let text = report(&tuning(0.4, 12.0), &grid, Objective::MeanFix, 1, 0.1);
-        assert!(text.contains("best: k1=0.4 (k2 = k1)") && text.contains("95 % CI of the median") && !text.contains("suspect"), "{text}");
+        assert!(
+            text.contains("best: k1=0.4 (k2 = k1)")
+                && text.contains("95 % CI of the median")
+                && !text.contains("suspect"),
+            "{text}"
+        );
     }
 
     #[test]
@@ -325,7 +440,10 @@ mod tests {
         assert_eq!(median_with_interval(&[3.0, 1.0, 2.0]), (2.0, 1.0, 3.0));
         assert_eq!(median_with_interval(&[7.0]), (7.0, 7.0, 7.0));
         assert!(median_with_interval(&[]).0.is_nan());
-        assert_eq!((Objective::MeanFix.name(), Objective::FirstFix.name()), ("mean-fix".to_string(), "first-fix".to_string()));
+        assert_eq!(
+            (Objective::MeanFix.name(), Objective::FirstFix.name()),
+            ("mean-fix".to_string(), "first-fix".to_string())
+        );
     }
 
     #[test]

@@ -41,8 +41,18 @@ pub(super) fn typical_decimal(text: &[u8], at: usize) -> Option<((f64, f32, usiz
     // The digits, the point taken out: bytes 0..count of (low, high).
     let (low, high, count, after_point) = match point {
         16 => (low, high, length, 0),
-        p if p < 8 => (low & low_bytes(p) | (low >> 8) & !low_bytes(p) | high << 56, high >> 8, length - 1, length - p - 1),
-        p => (low, high & low_bytes(p - 8) | (high >> 8) & !low_bytes(p - 8), length - 1, length - p - 1),
+        p if p < 8 => (
+            low & low_bytes(p) | (low >> 8) & !low_bytes(p) | high << 56,
+            high >> 8,
+            length - 1,
+            length - p - 1,
+        ),
+        p => (
+            low,
+            high & low_bytes(p - 8) | (high >> 8) & !low_bytes(p - 8),
+            length - 1,
+            length - p - 1,
+        ),
     };
     if count == 0 {
         return None;
@@ -57,9 +67,16 @@ pub(super) fn typical_decimal(text: &[u8], at: usize) -> Option<((f64, f32, usiz
     };
     // At most 15 digits: `m` < 10¹⁵ < 2⁵³, and at most 14 of them after the point.
     let wide = m as f64 / POWERS_F64[after_point];
-    let single = if m < 1 << 24 && after_point <= 10 { m as f32 / POWERS_F32[after_point] } else { single_reading(wide).unwrap_or_else(|| reread_single(&window[start..start + length])) };
+    let single = if m < 1 << 24 && after_point <= 10 {
+        m as f32 / POWERS_F32[after_point]
+    } else {
+        single_reading(wide).unwrap_or_else(|| reread_single(&window[start..start + length]))
+    };
     let spaces = (!(spaces >> length)).trailing_zeros() as usize;
-    Some((if negative { (-wide, -single, start + length) } else { (wide, single, start + length) }, spaces))
+    Some((
+        if negative { (-wide, -single, start + length) } else { (wide, single, start + length) },
+        spaces,
+    ))
 }
 
 /// Which of 16 bytes are below `!` (a token's end), spaces, points and digits: bit `k` of
@@ -88,7 +105,10 @@ pub(super) fn classified(bytes: [u8; 16]) -> Classes {
 }
 
 /// Exact powers of ten: every one up to 10²² is an `f64`, up to 10¹⁰ an `f32`.
-pub(super) const POWERS_F64: [f64; 23] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22];
+pub(super) const POWERS_F64: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
 pub(super) const POWERS_F32: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
 
 /// Both readings of a short decimal `[-]digits[.digits]` at the start of `token` (ended by
@@ -124,7 +144,11 @@ pub(super) fn short_decimal(token: &[u8]) -> Option<(f64, f32, usize)> {
         return None;
     }
     let wide = m as f64 / POWERS_F64[after_point];
-    let single = if m < 1 << 24 && after_point <= 10 { m as f32 / POWERS_F32[after_point] } else { single_reading(wide).unwrap_or_else(|| reread_single(&token[start..i])) };
+    let single = if m < 1 << 24 && after_point <= 10 {
+        m as f32 / POWERS_F32[after_point]
+    } else {
+        single_reading(wide).unwrap_or_else(|| reread_single(&token[start..i]))
+    };
     Some(if negative { (-wide, -single, i) } else { (wide, single, i) })
 }
 
@@ -135,14 +159,20 @@ pub(super) fn short_decimal(token: &[u8]) -> Option<(f64, f32, usize)> {
 /// one product with 10^`p` as a double-double ([`times_tenth_power`]) — the rate-bias fields
 /// of a `sim-lisp` mission, `e-30` to `e-45`, are a tenth of its fields.
 #[inline]
-pub(super) fn with_exponent(token: &[u8], at: usize, m: u64, after_point: usize) -> Option<(f64, usize)> {
+pub(super) fn with_exponent(
+    token: &[u8],
+    at: usize,
+    m: u64,
+    after_point: usize,
+) -> Option<(f64, usize)> {
     let sign = token.get(at + 1).copied();
     let from = at + 1 + usize::from(matches!(sign, Some(b'-' | b'+')));
     let (exponent, end) = digit_run(token, from, 0);
     if end == from || end - from > 4 || token.get(end).is_some_and(|b| !b.is_ascii_whitespace()) {
         return None;
     }
-    let power = if sign == Some(b'-') { -(exponent as i64) } else { exponent as i64 } - after_point as i64;
+    let power =
+        if sign == Some(b'-') { -(exponent as i64) } else { exponent as i64 } - after_point as i64;
     let x = m as f64;
     let wide = match power {
         0..=22 => x * POWERS_F64[power as usize],
@@ -216,13 +246,16 @@ pub(super) fn digit_run(token: &[u8], mut i: usize, mut m: u64) -> (u64, usize) 
         let word = u64::from_le_bytes(eight.try_into().expect("eight bytes"));
         // A byte's high bit is set here from the first byte that is not a digit on (below
         // `0` by the subtraction, above `9` by the addition; bytes past it do not matter).
-        let not_digit = (word.wrapping_sub(0x3030_3030_3030_3030) | word.wrapping_add(0x4646_4646_4646_4646)) & 0x8080_8080_8080_8080;
+        let not_digit = (word.wrapping_sub(0x3030_3030_3030_3030)
+            | word.wrapping_add(0x4646_4646_4646_4646))
+            & 0x8080_8080_8080_8080;
         let digits = (not_digit.trailing_zeros() / 8) as usize;
         if digits == 0 {
             return (m, i);
         }
         // The `digits` digits moved to the top of the word, zeros (digit 0) below them.
-        let value = parse_eight(word.wrapping_sub(0x3030_3030_3030_3030) << (64 - 8 * digits as u32));
+        let value =
+            parse_eight(word.wrapping_sub(0x3030_3030_3030_3030) << (64 - 8 * digits as u32));
         m = m.wrapping_mul(POWERS_U64[digits]).wrapping_add(value);
         i += digits;
         if digits < 8 {
@@ -237,12 +270,16 @@ pub(super) fn digit_run(token: &[u8], mut i: usize, mut m: u64) -> (u64, usize) 
 }
 
 /// Powers of ten up to 10⁸ as integers.
-pub(super) const POWERS_U64: [u64; 9] = [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000, 10_000_000, 100_000_000];
+pub(super) const POWERS_U64: [u64; 9] =
+    [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000, 10_000_000, 100_000_000];
 
 /// The number whose eight decimal digits are the bytes of `word` (0–9 each, the first
 /// digit in the lowest byte).
 #[inline(always)]
 pub(super) fn parse_eight(word: u64) -> u64 {
     let value = word.wrapping_mul(10).wrapping_add(word >> 8);
-    ((value & 0x0000_00FF_0000_00FF).wrapping_mul(100 + (1_000_000 << 32)).wrapping_add(((value >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32)))) >> 32
+    ((value & 0x0000_00FF_0000_00FF)
+        .wrapping_mul(100 + (1_000_000 << 32))
+        .wrapping_add(((value >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32))))
+        >> 32
 }

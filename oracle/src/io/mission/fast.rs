@@ -27,20 +27,32 @@ pub(super) fn read_whole(path: &Path, format: Format) -> Option<Vec<MissionRecor
 pub fn read_fast(format: Format, input: impl Read, length: u64) -> Option<Vec<MissionRecord>> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut records: Vec<MissionRecord> = vec![];
-    for_each_chunk(format, input, (CHUNK_BYTES.min(length as usize + 1), CHUNK_BYTES), &mut |text| {
-        if records.capacity() == 0 {
-            let lines = memchr::memchr_iter(b'\n', text).count();
-            records.reserve(((length as usize / text.len().max(1) + 1) * lines).min(MAX_RECORDS + 1));
-        }
-        parse_chunk(format, text, threads, &mut records)?;
-        (records.len() <= MAX_RECORDS).then_some(())
-    })?;
+    for_each_chunk(
+        format,
+        input,
+        (CHUNK_BYTES.min(length as usize + 1), CHUNK_BYTES),
+        &mut |text| {
+            if records.capacity() == 0 {
+                let lines = memchr::memchr_iter(b'\n', text).count();
+                records.reserve(
+                    ((length as usize / text.len().max(1) + 1) * lines).min(MAX_RECORDS + 1),
+                );
+            }
+            parse_chunk(format, text, threads, &mut records)?;
+            (records.len() <= MAX_RECORDS).then_some(())
+        },
+    )?;
     (in_order(f64::NEG_INFINITY, &records) && !records.is_empty()).then_some(records)
 }
 
 /// Hands `parse` the text of `input` as [`Chunks`] of whole lines; `None` at the chunks'
 /// first doubt or when `parse` says `None`.
-pub(super) fn for_each_chunk(format: Format, input: impl Read, sizes: (usize, usize), parse: &mut dyn FnMut(&[u8]) -> Option<()>) -> Option<()> {
+pub(super) fn for_each_chunk(
+    format: Format,
+    input: impl Read,
+    sizes: (usize, usize),
+    parse: &mut dyn FnMut(&[u8]) -> Option<()>,
+) -> Option<()> {
     let mut chunks = Chunks::new(format, input, sizes);
     loop {
         match chunks.next_chunk() {
@@ -78,7 +90,17 @@ pub(super) enum Chunk<'a> {
 impl<R: Read> Chunks<R> {
     pub(super) fn new(format: Format, input: R, (first_bytes, most_bytes): (usize, usize)) -> Self {
         let buffer = vec![0u8; first_bytes.max(1)];
-        Chunks { format, input, buffer, most_bytes, filled: 0, taken: 0, at_end: false, first: true, finished: false }
+        Chunks {
+            format,
+            input,
+            buffer,
+            most_bytes,
+            filled: 0,
+            taken: 0,
+            at_end: false,
+            first: true,
+            finished: false,
+        }
     }
 
     /// The next chunk (the previous one's bytes are let go).
@@ -115,7 +137,11 @@ impl<R: Read> Chunks<R> {
             }
             self.buffer.resize(self.most_bytes, 0);
         }
-        let end = if self.at_end { self.filled } else { memchr::memrchr(b'\n', &self.buffer[..self.filled])? + 1 };
+        let end = if self.at_end {
+            self.filled
+        } else {
+            memchr::memrchr(b'\n', &self.buffer[..self.filled])? + 1
+        };
         let mut from = 0;
         if std::mem::take(&mut self.first) && self.format == Format::Csv {
             let at = memchr::memchr(b'\n', &self.buffer[..end])?;
@@ -130,7 +156,12 @@ impl<R: Read> Chunks<R> {
 
 /// Appends the records of `text` (whole lines), its parts parsed on `threads` threads: the
 /// first where it is, straight into `records`, the others into their own and appended.
-pub(super) fn parse_chunk(format: Format, text: &[u8], threads: usize, records: &mut Vec<MissionRecord>) -> Option<()> {
+pub(super) fn parse_chunk(
+    format: Format,
+    text: &[u8],
+    threads: usize,
+    records: &mut Vec<MissionRecord>,
+) -> Option<()> {
     // A small chunk is parsed where it is: a thread costs more than it saves there.
     let threads = if text.len() < PARALLEL_BYTES { 1 } else { threads };
     let mut parts = split_at_lines(text, threads).into_iter();
@@ -184,7 +215,9 @@ pub(super) fn parse_lines(format: Format, text: &[u8], out: &mut Vec<MissionReco
         let line = &text[from..to];
         let parsed = match format {
             Format::Dat => fast_fields(text, from..to),
-            Format::Csv => std::str::from_utf8(line).ok().and_then(|line| parse_tokens(line.split(',').map(str::trim)).ok()),
+            Format::Csv => std::str::from_utf8(line)
+                .ok()
+                .and_then(|line| parse_tokens(line.split(',').map(str::trim)).ok()),
         };
         let Some((wide, single)) = parsed else { return false };
         if wide[field::GPS_FIX] != 0.0 && wide[field::GPS_FIX] != 1.0 {
@@ -212,7 +245,10 @@ pub(super) fn fast_fields(text: &[u8], line: std::ops::Range<usize>) -> Option<R
             return None;
         }
         // The spaces after a typical field come with it: no byte-by-byte skip for them.
-        if let Some((w, s, used)) = typical_decimal(text, from + i).map(|((w, s, used), spaces)| (w, s, used + spaces)).or_else(|| short_decimal(&line[i..])) {
+        if let Some((w, s, used)) = typical_decimal(text, from + i)
+            .map(|((w, s, used), spaces)| (w, s, used + spaces))
+            .or_else(|| short_decimal(&line[i..]))
+        {
             (wide[count], single[count]) = (w, s);
             count += 1;
             i += used;
@@ -222,7 +258,10 @@ pub(super) fn fast_fields(text: &[u8], line: std::ops::Range<usize>) -> Option<R
         // and a token that goes on after the number is not read here.
         let (w, used): (f64, usize) = fast_float2::parse_partial(&line[i..]).ok()?;
         let token = &line[i..i + used];
-        if used == 0 || line.get(i + used).is_some_and(|b| !b.is_ascii_whitespace()) || !w.is_finite() {
+        if used == 0
+            || line.get(i + used).is_some_and(|b| !b.is_ascii_whitespace())
+            || !w.is_finite()
+        {
             return None;
         }
         let s = single_reading(w).unwrap_or_else(|| reread_single(token));

@@ -48,7 +48,24 @@ pub use shortest::*;
 pub use stream::*;
 
 /// The 16 field names, in record order (the LISP `*mission-data*` layout).
-pub const FIELDS: [&str; 16] = ["time", "ax", "ay", "az", "p", "q", "r", "heading", "water_speed", "north", "east", "depth", "roll", "pitch", "yaw", "gps_fix"];
+pub const FIELDS: [&str; 16] = [
+    "time",
+    "ax",
+    "ay",
+    "az",
+    "p",
+    "q",
+    "r",
+    "heading",
+    "water_speed",
+    "north",
+    "east",
+    "depth",
+    "roll",
+    "pitch",
+    "yaw",
+    "gps_fix",
+];
 
 /// Index of each field in a record.
 pub mod field {
@@ -84,7 +101,8 @@ impl MissionRecord {
     /// from their shortest decimals, as it read the LISP's `traject.dat`.
     pub fn from_single(single: [f32; 16]) -> Self {
         let mut buffer = String::new();
-        let wide = single.map(|x| shortest_f32(x, &mut buffer).parse::<f64>().expect("a float's digits parse"));
+        let wide = single
+            .map(|x| shortest_f32(x, &mut buffer).parse::<f64>().expect("a float's digits parse"));
         MissionRecord { wide, single }
     }
 
@@ -92,7 +110,8 @@ impl MissionRecord {
     /// decimals.
     pub fn from_wide(wide: [f64; 16]) -> Self {
         let mut buffer = String::new();
-        let single = wide.map(|x| shortest_f64(x, &mut buffer).parse::<f32>().expect("a float's digits parse"));
+        let single = wide
+            .map(|x| shortest_f64(x, &mut buffer).parse::<f32>().expect("a float's digits parse"));
         MissionRecord { wide, single }
     }
 

@@ -59,7 +59,12 @@ pub struct MissionError {
 }
 
 impl MissionError {
-    pub(super) fn new(path: &Path, line: usize, field: Option<&'static str>, kind: ErrorKind) -> Self {
+    pub(super) fn new(
+        path: &Path,
+        line: usize,
+        field: Option<&'static str>,
+        kind: ErrorKind,
+    ) -> Self {
         MissionError { path: path.to_path_buf(), line, field, kind }
     }
 }
@@ -93,7 +98,8 @@ impl MissionReader<BufReader<std::fs::File>> {
     /// Opens `path`, with the format from its extension.
     pub fn open(path: &Path) -> Result<Self, MissionError> {
         let format = Format::from_path(path)?;
-        let file = std::fs::File::open(path).map_err(|e| MissionError::new(path, 0, None, ErrorKind::Io(e.to_string())))?;
+        let file = std::fs::File::open(path)
+            .map_err(|e| MissionError::new(path, 0, None, ErrorKind::Io(e.to_string())))?;
         Ok(MissionReader::new(path, format, BufReader::with_capacity(1 << 16, file)))
     }
 }
@@ -101,7 +107,17 @@ impl MissionReader<BufReader<std::fs::File>> {
 impl<R: BufRead> MissionReader<R> {
     /// Reads `input`; `path` names it in errors.
     pub fn new(path: &Path, format: Format, input: R) -> Self {
-        MissionReader { path: path.to_path_buf(), format, input, line: String::new(), line_number: 0, previous_time: None, records: 0, max_records: MAX_RECORDS, done: false }
+        MissionReader {
+            path: path.to_path_buf(),
+            format,
+            input,
+            line: String::new(),
+            line_number: 0,
+            previous_time: None,
+            records: 0,
+            max_records: MAX_RECORDS,
+            done: false,
+        }
     }
 
     /// A lower record ceiling than [`MAX_RECORDS`] (for tests of the limit).
@@ -149,7 +165,8 @@ impl<R: BufRead> MissionReader<R> {
             Format::Dat => parse_tokens(self.line.split_ascii_whitespace()),
             Format::Csv => parse_tokens(self.line.split(',').map(str::trim)),
         };
-        let (wide, single) = parsed.map_err(|(index, kind)| self.error(index.map(|i| FIELDS[i]), kind))?;
+        let (wide, single) =
+            parsed.map_err(|(index, kind)| self.error(index.map(|i| FIELDS[i]), kind))?;
         let gps = wide[field::GPS_FIX];
         if gps != 0.0 && gps != 1.0 {
             let text = self.token_text(field::GPS_FIX);
@@ -223,18 +240,24 @@ pub(super) type Readings = ([f64; 16], [f32; 16]);
 /// Parses the 16 tokens of a line into both readings; on error, the field index and what went
 /// wrong.
 #[inline]
-pub(super) fn parse_tokens<'t>(tokens: impl Iterator<Item = &'t str>) -> Result<Readings, (Option<usize>, ErrorKind)> {
+pub(super) fn parse_tokens<'t>(
+    tokens: impl Iterator<Item = &'t str>,
+) -> Result<Readings, (Option<usize>, ErrorKind)> {
     let mut wide = [0.0f64; 16];
     let mut single = [0.0f32; 16];
     let mut count = 0;
     for token in tokens {
         if count < 16 {
-            let w: f64 = token.parse().map_err(|_| (Some(count), ErrorKind::NotNumeric { text: token.to_string() }))?;
+            let w: f64 = token
+                .parse()
+                .map_err(|_| (Some(count), ErrorKind::NotNumeric { text: token.to_string() }))?;
             if !w.is_finite() {
                 return Err((Some(count), ErrorKind::NotFinite { text: token.to_string() }));
             }
             wide[count] = w;
-            let s = single_reading(w).unwrap_or_else(|| token.parse().expect("a token that parses as f64 parses as f32"));
+            let s = single_reading(w).unwrap_or_else(|| {
+                token.parse().expect("a token that parses as f64 parses as f32")
+            });
             if !s.is_finite() {
                 // Finite as a double, but the LISP side would read it as a single-float.
                 return Err((Some(count), ErrorKind::NotFinite { text: token.to_string() }));
@@ -286,7 +309,10 @@ pub(super) fn single_reading_by_neighbours(wide: f64) -> Option<f32> {
 
 /// The nearest `f32` to a plain decimal token (only where [`single_reading`] cannot tell).
 pub(super) fn reread_single(token: &[u8]) -> f32 {
-    std::str::from_utf8(token).ok().and_then(|t| t.parse().ok()).expect("a plain decimal parses as f32")
+    std::str::from_utf8(token)
+        .ok()
+        .and_then(|t| t.parse().ok())
+        .expect("a plain decimal parses as f32")
 }
 
 /// Reads a whole mission file (format from the extension).
@@ -302,13 +328,18 @@ pub fn read_mission(path: &Path) -> Result<Mission, MissionError> {
 /// Reads a mission from memory; `path` names it in errors and gives the format.
 pub fn read_mission_from(path: &Path, input: impl Read) -> Result<Mission, MissionError> {
     let format = Format::from_path(path)?;
-    let records = MissionReader::new(path, format, BufReader::new(input)).collect::<Result<Vec<_>, _>>()?;
+    let records =
+        MissionReader::new(path, format, BufReader::new(input)).collect::<Result<Vec<_>, _>>()?;
     Ok(Mission { records })
 }
 
 /// Writes records: shortest round-trip decimals of `wide`, the GPS flag as an integer.
 /// `traject.dat` rows follow the LISP's `~S ~t ` layout (three spaces, `" \n"` at the end).
-pub fn write_records<'a>(format: Format, records: impl IntoIterator<Item = &'a MissionRecord>, out: &mut dyn Write) -> io::Result<()> {
+pub fn write_records<'a>(
+    format: Format,
+    records: impl IntoIterator<Item = &'a MissionRecord>,
+    out: &mut dyn Write,
+) -> io::Result<()> {
     let mut line = String::with_capacity(512);
     if format == Format::Csv {
         writeln!(out, "{}", FIELDS.join(","))?;

@@ -69,7 +69,8 @@ pub fn push_shortest_f32(x: f32, out: &mut String) {
 pub(super) fn exact_digits(x: f32) -> Option<usize> {
     let bits = x.to_bits();
     let (exponent, fraction) = ((bits >> 23) & 0xff, u64::from(bits & 0x7f_ffff));
-    let (m, q) = if exponent == 0 { (fraction, -149) } else { (fraction | 1 << 23, exponent as i32 - 150) };
+    let (m, q) =
+        if exponent == 0 { (fraction, -149) } else { (fraction | 1 << 23, exponent as i32 - 150) };
     if m == 0 {
         return None;
     }
@@ -82,7 +83,23 @@ pub(super) fn exact_digits(x: f32) -> Option<usize> {
 }
 
 /// 5⁰ … 5¹⁴ (a table: `pow` is a loop).
-pub(super) const POWERS_OF_FIVE: [u64; 15] = [1, 5, 25, 125, 625, 3_125, 15_625, 78_125, 390_625, 1_953_125, 9_765_625, 48_828_125, 244_140_625, 1_220_703_125, 6_103_515_625];
+pub(super) const POWERS_OF_FIVE: [u64; 15] = [
+    1,
+    5,
+    25,
+    125,
+    625,
+    3_125,
+    15_625,
+    78_125,
+    390_625,
+    1_953_125,
+    9_765_625,
+    48_828_125,
+    244_140_625,
+    1_220_703_125,
+    6_103_515_625,
+];
 
 /// The significant digits of a finite non-zero decimal written by `zmij` (sign, point and
 /// exponent removed, no leading or trailing zeros), and where the point goes: the value is
@@ -115,7 +132,14 @@ impl Digits {
             }
             k += 1;
         }
-        let exponent = if k < text.len() { std::str::from_utf8(&text[k + 1..]).ok().and_then(|e| e.parse::<i32>().ok()).expect("zmij writes an integer exponent") } else { 0 };
+        let exponent = if k < text.len() {
+            std::str::from_utf8(&text[k + 1..])
+                .ok()
+                .and_then(|e| e.parse::<i32>().ok())
+                .expect("zmij writes an integer exponent")
+        } else {
+            0
+        };
         while d.len > 0 && d.bytes[d.len - 1] == b'0' {
             d.len -= 1;
         }

@@ -4,7 +4,8 @@ use super::*;
 
 /// A mission's records as [`stream_mission`] hands them over: blocks in file order; an error
 /// ends them.
-pub type RecordBlocks<'a> = &'a mut dyn Iterator<Item = Result<Recycled<MissionRecord>, MissionError>>;
+pub type RecordBlocks<'a> =
+    &'a mut dyn Iterator<Item = Result<Recycled<MissionRecord>, MissionError>>;
 
 /// How much of a file [`stream_mission`] parses at a time (several hundred records): less than
 /// [`PARALLEL_BYTES`], so each chunk is parsed by the thread that asked for it (the run's),
@@ -23,13 +24,20 @@ pub(super) const STREAM_BLOCK_RECORDS: usize = 1024;
 /// The blocks are [`read_mission`]'s records, in order
 /// (`tests::a_streamed_mission_is_the_read_mission`). If `consume` returns early, the reading
 /// stops.
-pub fn stream_mission<T>(path: &Path, consume: impl FnOnce(RecordBlocks) -> T) -> Result<T, MissionError> {
+pub fn stream_mission<T>(
+    path: &Path,
+    consume: impl FnOnce(RecordBlocks) -> T,
+) -> Result<T, MissionError> {
     stream_mission_in(path, STREAM_CHUNK_BYTES, consume)
 }
 
 /// [`stream_mission`] parsing `chunk_bytes` of the file at a time: the fuzz check
 /// (`robustness::stream`) puts a short input's lines into many chunks with a small one.
-pub fn stream_mission_in<T>(path: &Path, chunk_bytes: usize, consume: impl FnOnce(RecordBlocks) -> T) -> Result<T, MissionError> {
+pub fn stream_mission_in<T>(
+    path: &Path,
+    chunk_bytes: usize,
+    consume: impl FnOnce(RecordBlocks) -> T,
+) -> Result<T, MissionError> {
     let format = Format::from_path(path)?;
     let stage = fast_stage(path, format, chunk_bytes).unwrap_or_else(|| streaming_stage(path, 0));
     let mut blocks = Streamed { path, recycler: Recycler::new(STREAM_BLOCK_RECORDS, 4), stage };
@@ -71,7 +79,12 @@ impl Iterator for Streamed<'_> {
     fn next(&mut self) -> Option<Self::Item> {
         loop {
             let block = match &mut self.stage {
-                Stage::Fast { chunks, threads, previous, handed } => match next_fast_block(chunks, *threads, (previous, handed), self.recycler.empty()) {
+                Stage::Fast { chunks, threads, previous, handed } => match next_fast_block(
+                    chunks,
+                    *threads,
+                    (previous, handed),
+                    self.recycler.empty(),
+                ) {
                     Ok(Some(block)) => Ok(block),
                     Ok(None) => {
                         self.stage = Stage::Done;
@@ -82,7 +95,9 @@ impl Iterator for Streamed<'_> {
                         continue;
                     }
                 },
-                Stage::Streaming { reader, handed, error } => next_streamed_block(reader, *handed, error, self.recycler.empty())?,
+                Stage::Streaming { reader, handed, error } => {
+                    next_streamed_block(reader, *handed, error, self.recycler.empty())?
+                }
                 Stage::Unopened(error) => {
                     let error = error.take();
                     self.stage = Stage::Done;
@@ -103,8 +118,17 @@ pub(super) fn fast_stage(path: &Path, format: Format, chunk_bytes: usize) -> Opt
     let file = std::fs::File::open(path).ok()?;
     // Chunks smaller than PARALLEL_BYTES are parsed on one thread whatever the machine has,
     // and asking what it has reads the cgroup's files (≈ 0.2 ms): only asked where it counts.
-    let threads = if chunk_bytes < PARALLEL_BYTES { 1 } else { std::thread::available_parallelism().map_or(1, |n| n.get()) };
-    Some(Stage::Fast { chunks: Chunks::new(format, file, (chunk_bytes, chunk_bytes)), threads, previous: f64::NEG_INFINITY, handed: 0 })
+    let threads = if chunk_bytes < PARALLEL_BYTES {
+        1
+    } else {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    };
+    Some(Stage::Fast {
+        chunks: Chunks::new(format, file, (chunk_bytes, chunk_bytes)),
+        threads,
+        previous: f64::NEG_INFINITY,
+        handed: 0,
+    })
 }
 
 /// The fast path's next block (`block` filled): `Ok(None)` once every record was handed over,
@@ -124,7 +148,9 @@ pub(super) fn next_fast_block(
             Chunk::End | Chunk::Doubt => return Err(*handed),
         };
         block.clear();
-        let usable = parse_chunk(format, text, threads, &mut block).is_some() && in_order(*previous, &block) && *handed + block.len() <= MAX_RECORDS;
+        let usable = parse_chunk(format, text, threads, &mut block).is_some()
+            && in_order(*previous, &block)
+            && *handed + block.len() <= MAX_RECORDS;
         if !usable {
             return Err(*handed);
         }
@@ -137,7 +163,8 @@ pub(super) fn next_fast_block(
 
 /// Whether `records` go on in time from `previous` without going back.
 pub(super) fn in_order(previous: f64, records: &[MissionRecord]) -> bool {
-    records.first().is_none_or(|r| r.time() >= previous) && records.windows(2).all(|w| w[1].time() >= w[0].time())
+    records.first().is_none_or(|r| r.time() >= previous)
+        && records.windows(2).all(|w| w[1].time() >= w[0].time())
 }
 
 /// The streaming reader over the whole file, from the record after `handed` on.

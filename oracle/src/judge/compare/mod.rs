@@ -27,7 +27,11 @@ pub struct Divergence {
 
 impl fmt::Display for Divergence {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "record {} (t = {}), {}: {} vs {} (tolerance {:.3e})", self.row, self.time, self.column, self.a, self.b, self.tolerance)
+        write!(
+            f,
+            "record {} (t = {}), {}: {} vs {} (tolerance {:.3e})",
+            self.row, self.time, self.column, self.a, self.b, self.tolerance
+        )
     }
 }
 
@@ -65,7 +69,12 @@ pub const THRESHOLD_WIDTH: f64 = 16.0 * f32::EPSILON as f64;
 
 /// The roll argument `ÿ/(g·cos θ̂)` of a record with the pitch of the row before, if a skip on
 /// one side and an integration on the other can be the rounding's at this row.
-fn threshold_split(previous: Option<&StateRow>, ra: &StateRow, rb: &StateRow, record: &MissionRecord) -> Option<f64> {
+fn threshold_split(
+    previous: Option<&StateRow>,
+    ra: &StateRow,
+    rb: &StateRow,
+    record: &MissionRecord,
+) -> Option<f64> {
     let kinds = [ra.step, rb.step];
     if !(kinds.contains(&StepKind::Skipped) && kinds.contains(&StepKind::Integrated)) {
         return None;
@@ -91,7 +100,9 @@ impl Outcome {
     /// pair must agree, else `differ` (an expected difference).
     pub fn label(&self, must_agree: bool) -> String {
         match self {
-            Outcome::Agree | Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } => self.verdict().to_string(),
+            Outcome::Agree | Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } => {
+                self.verdict().to_string()
+            }
             _ if must_agree => self.verdict().to_uppercase(),
             _ => "differ".to_string(),
         }
@@ -103,7 +114,10 @@ impl Outcome {
             Outcome::Agree => String::new(),
             Outcome::Diverged(d) => format!("first divergence: {d}"),
             Outcome::Failed { side, failure } => format!("{side} stopped at {failure}"),
-            Outcome::BothStopped { a, b, records } => format!("both stopped at record {} of {records} (t = {}): {}; {}", a.index, a.time, a.message, b.message),
+            Outcome::BothStopped { a, b, records } => format!(
+                "both stopped at record {} of {records} (t = {}): {}; {}",
+                a.index, a.time, a.message, b.message
+            ),
             Outcome::SplitAtThreshold { row, time, argument } => {
                 format!("agree up to record {row} (t = {time}), where one side skipped it at the inclination threshold (roll argument {argument:.9}, within rounding of ±1); not compared after")
             }
@@ -116,7 +130,12 @@ pub fn tolerance_note(r: &PairResult) -> String {
     let at = |p: &Place| format!("record {} (t = {}, {})", p.row, p.time, p.column);
     let estimate = if r.measured { "shadow estimate" } else { "linearised bound" };
     let worst = match &r.worst {
-        Some(w) => format!("worst |Δ| {:.3e} of tolerance {:.3e} at {}", w.difference, w.tolerance, at(&w.place)),
+        Some(w) => format!(
+            "worst |Δ| {:.3e} of tolerance {:.3e} at {}",
+            w.difference,
+            w.tolerance,
+            at(&w.place)
+        ),
         None => "identical runs".to_string(),
     };
     format!("{estimate}; widest position tolerance at {}; {worst}", at(&r.widest.position))
@@ -186,7 +205,10 @@ impl PairResult {
     /// Whether the pair agrees within its tolerance on every row (possibly of runs that both
     /// stopped at the same record).
     pub fn agrees(&self) -> bool {
-        matches!(self.outcome, Outcome::Agree | Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. })
+        matches!(
+            self.outcome,
+            Outcome::Agree | Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. }
+        )
     }
 
     /// Keeps the first divergence only.
@@ -200,14 +222,24 @@ impl PairResult {
     /// Compares one row: the time, the step kind, and every value against its tolerance.
     fn compare_row(&mut self, row: usize, ra: &StateRow, rb: &StateRow, tol: &[Option<f64>; 15]) {
         let (ta, tb) = (ra.time(), rb.time());
-        let exact = |text: String, column| Divergence { row, time: ta, column, a: text, b: String::new(), tolerance: 0.0 };
+        let exact = |text: String, column| Divergence {
+            row,
+            time: ta,
+            column,
+            a: text,
+            b: String::new(),
+            tolerance: 0.0,
+        };
         // Times come from the same record: equal, or equal as single-floats when one side
         // read the record's time as a single.
         if ta != tb && (ta as f32) != (tb as f32) {
             self.diverge(|| Divergence { b: format!("{tb}"), ..exact(format!("{ta}"), "time") });
         }
         if ra.step != rb.step {
-            self.diverge(|| Divergence { b: rb.step.to_string(), ..exact(ra.step.to_string(), "step") });
+            self.diverge(|| Divergence {
+                b: rb.step.to_string(),
+                ..exact(ra.step.to_string(), "step")
+            });
         }
         // A column only one side has is a state the other implementation does not keep
         // (the LISP has no depth, the C++ no rate biases).
@@ -225,10 +257,21 @@ impl PairResult {
         let ratio = if d == 0.0 { 0.0 } else { d / t };
         if ratio > self.worst_ratio {
             self.worst_ratio = ratio;
-            self.worst = Some(Worst { place: Place { row, time, column: COLUMNS[c] }, difference: d, tolerance: t });
+            self.worst = Some(Worst {
+                place: Place { row, time, column: COLUMNS[c] },
+                difference: d,
+                tolerance: t,
+            });
         }
         if d > t {
-            self.diverge(|| Divergence { row, time, column: COLUMNS[c], a: format!("{x:?}"), b: format!("{y:?}"), tolerance: t });
+            self.diverge(|| Divergence {
+                row,
+                time,
+                column: COLUMNS[c],
+                a: format!("{x:?}"),
+                b: format!("{y:?}"),
+                tolerance: t,
+            });
         }
     }
 
@@ -251,7 +294,14 @@ impl PairResult {
         let (la, lb) = (a.states.rows.len(), b.states.rows.len());
         if la != lb {
             let rows = self.rows;
-            self.diverge(|| Divergence { row: rows, time: f64::NAN, column: "rows", a: la.to_string(), b: lb.to_string(), tolerance: 0.0 });
+            self.diverge(|| Divergence {
+                row: rows,
+                time: f64::NAN,
+                column: "rows",
+                a: la.to_string(),
+                b: lb.to_string(),
+                tolerance: 0.0,
+            });
         }
     }
 }
@@ -262,10 +312,18 @@ impl PairResult {
 /// caller comparing such runs, like the ladder, gives every gain), and the variant both sides
 /// share.
 pub fn feedback(gains: &GainOverrides, a_id: &str, b_id: &str) -> Feedback {
-    let profile = crate::registry::makeup(a_id).map_or(sans_reference::Profile::Lisp, |m| m.defaults);
+    let profile =
+        crate::registry::makeup(a_id).map_or(sans_reference::Profile::Lisp, |m| m.defaults);
     let d = sans_reference::Gains::<f64>::defaults(profile);
     let g = |name: &str, default: f64| gains.wide(name).unwrap_or(default);
-    Feedback { k1: g("k1", d.k1), k2: g("k2", d.k2), k3: g("k3", d.k3), k4: g("k4", d.k4), kb: g("kb", d.kb), variant: pair_variant(a_id, b_id) }
+    Feedback {
+        k1: g("k1", d.k1),
+        k2: g("k2", d.k2),
+        k3: g("k3", d.k3),
+        k4: g("k4", d.k4),
+        kb: g("kb", d.kb),
+        variant: pair_variant(a_id, b_id),
+    }
 }
 
 /// One side of a comparison: its id and its run.
@@ -275,13 +333,27 @@ pub type Side<'a> = (&'a str, &'a Run);
 /// mission both ran; the current's coupling is that of the variant both ids name. A pair
 /// that must agree is decided by its shadow estimate ([`Shadow::of_pair`], two reference
 /// runs); [`compare_shadowed`] takes one measured once for several comparisons.
-pub fn compare_runs(a: Side, b: Side, class: ToleranceClass, gains: &GainOverrides, mission: &Mission) -> PairResult {
-    let shadow = crate::registry::must_agree(a.0, b.0).and_then(|_| Shadow::of_pair(a.0, b.0, class, gains, mission));
+pub fn compare_runs(
+    a: Side,
+    b: Side,
+    class: ToleranceClass,
+    gains: &GainOverrides,
+    mission: &Mission,
+) -> PairResult {
+    let shadow = crate::registry::must_agree(a.0, b.0)
+        .and_then(|_| Shadow::of_pair(a.0, b.0, class, gains, mission));
     compare_shadowed(a, b, class, gains, mission, shadow.as_ref())
 }
 
 /// [`compare_runs`] with the shadow given (`None`: the linearised bound alone decides).
-pub fn compare_shadowed((a_id, a): Side, (b_id, b): Side, class: ToleranceClass, gains: &GainOverrides, mission: &Mission, shadow: Option<&Shadow>) -> PairResult {
+pub fn compare_shadowed(
+    (a_id, a): Side,
+    (b_id, b): Side,
+    class: ToleranceClass,
+    gains: &GainOverrides,
+    mission: &Mission,
+    shadow: Option<&Shadow>,
+) -> PairResult {
     let mut result = PairResult::new(a_id, b_id, class);
     result.measured = shadow.is_some();
     let mut tolerances = tolerances_of(class, feedback(gains, a_id, b_id), shadow);
@@ -289,7 +361,9 @@ pub fn compare_shadowed((a_id, a): Side, (b_id, b): Side, class: ToleranceClass,
     let none = MissionRecord::from_wide([0.0; 16]);
     for (row, (ra, rb)) in a.states.rows.iter().zip(&b.states.rows).enumerate() {
         let record = mission.records.get(row).unwrap_or(&none);
-        if let Some(argument) = threshold_split(row.checked_sub(1).map(|k| &a.states.rows[k]), ra, rb, record) {
+        if let Some(argument) =
+            threshold_split(row.checked_sub(1).map(|k| &a.states.rows[k]), ra, rb, record)
+        {
             if result.outcome == Outcome::Agree {
                 result.outcome = Outcome::SplitAtThreshold { row, time: ra.time(), argument };
                 break;
@@ -324,14 +398,23 @@ pub struct PairTolerances<'s> {
 }
 
 /// The tolerances a pair of `class` under `feedback` is held to, row by row.
-pub fn tolerances_of(class: ToleranceClass, feedback: Feedback, shadow: Option<&Shadow>) -> PairTolerances<'_> {
+pub fn tolerances_of(
+    class: ToleranceClass,
+    feedback: Feedback,
+    shadow: Option<&Shadow>,
+) -> PairTolerances<'_> {
     let table = Tolerances::new(class, feedback);
     PairTolerances { table: if shadow.is_some() { table.measured() } else { table }, shadow }
 }
 
 impl PairTolerances<'_> {
     /// The tolerances of row `row`, the first side's `reference` row of mission `record`.
-    pub fn next_of(&mut self, row: usize, reference: &StateRow, record: &MissionRecord) -> [Option<f64>; 15] {
+    pub fn next_of(
+        &mut self,
+        row: usize,
+        reference: &StateRow,
+        record: &MissionRecord,
+    ) -> [Option<f64>; 15] {
         match self.shadow {
             Some(shadow) => self.table.next_measured(reference, record, shadow.at(row)),
             None => self.table.next(reference, record),
@@ -418,16 +501,26 @@ pub fn submerged(fixes: &[(f64, bool, f64)]) -> Vec<bool> {
 
 /// [`metrics`] from what it takes of the run and the mission: each row's [`position`] and each
 /// record's [`fix`] (a streamed run gathers only those).
-pub fn metrics_of(positions: &[Option<(f64, f64)>], fixes: &[(f64, bool, f64)], truth: &Truth) -> Metrics {
+pub fn metrics_of(
+    positions: &[Option<(f64, f64)>],
+    fixes: &[(f64, bool, f64)],
+    truth: &Truth,
+) -> Metrics {
     let error_at = |k: usize, at: usize| -> Option<f64> {
         let (north, east) = positions.get(k).copied().flatten()?;
         let (n, e) = truth.positions.get(at).copied().flatten()?;
         Some((north - n).hypot(east - e))
     };
-    let error: Vec<Option<f64>> = (0..positions.len().min(fixes.len())).map(|k| error_at(k, k)).collect();
+    let error: Vec<Option<f64>> =
+        (0..positions.len().min(fixes.len())).map(|k| error_at(k, k)).collect();
     let under = submerged(fixes);
-    let known: Vec<f64> = error.iter().zip(&under).filter(|(_, s)| **s).filter_map(|(e, _)| *e).collect();
-    let rms = if known.is_empty() { 0.0 } else { (known.iter().map(|e| e * e).sum::<f64>() / known.len() as f64).sqrt() };
+    let known: Vec<f64> =
+        error.iter().zip(&under).filter(|(_, s)| **s).filter_map(|(e, _)| *e).collect();
+    let rms = if known.is_empty() {
+        0.0
+    } else {
+        (known.iter().map(|e| e * e).sum::<f64>() / known.len() as f64).sqrt()
+    };
     let max = known.iter().cloned().fold(0.0, f64::max);
     let mut before_fix_periods = vec![];
     let mut last_fix_time = f64::NEG_INFINITY;
@@ -441,7 +534,14 @@ pub fn metrics_of(positions: &[Option<(f64, f64)>], fixes: &[(f64, bool, f64)], 
             last_fix_time = time;
         }
     }
-    Metrics { error, rms, max, before_fix_periods, cep50: quantile(&known, 0.5), cep95: quantile(&known, 0.95) }
+    Metrics {
+        error,
+        rms,
+        max,
+        before_fix_periods,
+        cep50: quantile(&known, 0.5),
+        cep95: quantile(&known, 0.95),
+    }
 }
 
 #[cfg(test)]

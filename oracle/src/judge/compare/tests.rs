@@ -33,7 +33,10 @@ fn the_largest_position_difference_its_row_and_the_rms_by_hand() {
 fn one_label_per_outcome() {
     let failure = Failure { index: 2, time: 0.2, message: "x".into() };
     assert_eq!(Outcome::Agree.label(true), "agree");
-    assert_eq!(Outcome::BothStopped { a: failure.clone(), b: failure.clone(), records: 3 }.label(false), "stopped");
+    assert_eq!(
+        Outcome::BothStopped { a: failure.clone(), b: failure.clone(), records: 3 }.label(false),
+        "stopped"
+    );
     assert_eq!(Outcome::SplitAtThreshold { row: 1, time: 0.1, argument: 1.0 }.label(true), "split");
     let failed = Outcome::Failed { side: "b".into(), failure };
     assert_eq!(failed.label(true), "FAILED");
@@ -47,10 +50,22 @@ fn the_feedback_of_a_pair_is_its_first_sides_defaults_under_the_gains_given() {
     assert_eq!((cpp.k1, cpp.k2, cpp.k3, cpp.k4, cpp.kb), (1.0, 1.0, 0.5, 0.7, 0.0), "toetypes.h");
     assert_eq!(cpp.variant, Some(sans_reference::Variant::New));
     let lisp = feedback(&none, "lisp-old", "ref-old:lisp");
-    assert_eq!((lisp.k1 as f32, lisp.k2 as f32, lisp.k3, lisp.k4 as f32, lisp.kb), (0.6, 0.6, 0.5, 0.7, 0.0), "*filter-parameter-list*");
+    assert_eq!(
+        (lisp.k1 as f32, lisp.k2 as f32, lisp.k3, lisp.k4 as f32, lisp.kb),
+        (0.6, 0.6, 0.5, 0.7, 0.0),
+        "*filter-parameter-list*"
+    );
     assert_eq!(lisp.variant, Some(sans_reference::Variant::Original));
-    let rung = feedback(&GainOverrides::parse("k2=0.3,kb=0.1").unwrap(), "previous", "+ start = ZeroState");
-    assert_eq!((rung.k1 as f32, rung.k2, rung.kb, rung.variant), (0.6, 0.3, 0.1, None), "an unknown id: the LISP's defaults, the gains given win");
+    let rung = feedback(
+        &GainOverrides::parse("k2=0.3,kb=0.1").unwrap(),
+        "previous",
+        "+ start = ZeroState",
+    );
+    assert_eq!(
+        (rung.k1 as f32, rung.k2, rung.kb, rung.variant),
+        (0.6, 0.3, 0.1, None),
+        "an unknown id: the LISP's defaults, the gains given win"
+    );
     assert_eq!(feedback(&none, "cpp-new", "lisp-old").variant, None, "no shared variant");
 }
 
@@ -63,8 +78,15 @@ fn identical_runs_agree_and_a_shift_diverges() {
     assert!(r.agrees());
     assert_eq!(r.rows, 50);
     let mut shifted = run.clone();
-    shifted.states.rows[20].values[column::NORTH] = Some(shifted.states.rows[20].values[column::NORTH].unwrap() + 1e-3);
-    let r = compare_runs(("cpp-new", &run), ("x", &shifted), ToleranceClass::DoubleWithFloatMatrices, &g, &m);
+    shifted.states.rows[20].values[column::NORTH] =
+        Some(shifted.states.rows[20].values[column::NORTH].unwrap() + 1e-3);
+    let r = compare_runs(
+        ("cpp-new", &run),
+        ("x", &shifted),
+        ToleranceClass::DoubleWithFloatMatrices,
+        &g,
+        &m,
+    );
     let Outcome::Diverged(d) = r.outcome else { panic!("{r:?}") };
     assert_eq!((d.row, d.column), (20, "north"));
     let m = metrics(&run, &m, &Truth::mission_fields(&m));
@@ -87,7 +109,13 @@ fn reference_run(m: &Mission) -> Run {
 }
 
 fn compare(a: &Run, b: &Run, m: &Mission) -> PairResult {
-    compare_runs(("ref-new:cpp", a), ("ref-new:cpp", b), ToleranceClass::DoubleWithFloatMatrices, &GainOverrides::default(), m)
+    compare_runs(
+        ("ref-new:cpp", a),
+        ("ref-new:cpp", b),
+        ToleranceClass::DoubleWithFloatMatrices,
+        &GainOverrides::default(),
+        m,
+    )
 }
 
 fn stop(run: &mut Run, index: usize) {
@@ -103,14 +131,28 @@ fn a_side_that_stops_never_agrees_silently() {
     stop(&mut b, 30);
     let r = compare(&a, &b, &m);
     assert_eq!(r.rows, 30);
-    assert!(matches!(&r.outcome, Outcome::Failed { side, failure } if side == "ref-new:cpp" && failure.index == 30), "{r:?}");
+    assert!(
+        matches!(&r.outcome, Outcome::Failed { side, failure } if side == "ref-new:cpp" && failure.index == 30),
+        "{r:?}"
+    );
     assert!(!r.agrees());
     // Both at the same record: the pair agrees on a run that did not finish, and says so.
     let mut both = a.clone();
     stop(&mut both, 30);
     let r = compare(&both, &b, &m);
-    assert!(matches!(&r.outcome, Outcome::BothStopped { a, b, records } if a.index == 30 && b.index == 30 && *records == m.records.len()), "{r:?}");
-    assert!(r.agrees() && r.outcome.verdict() == "stopped" && r.outcome.detail().contains(&format!("both stopped at record 30 of {}", m.records.len())), "{}", r.outcome.detail());
+    assert!(
+        matches!(&r.outcome, Outcome::BothStopped { a, b, records } if a.index == 30 && b.index == 30 && *records == m.records.len()),
+        "{r:?}"
+    );
+    assert!(
+        r.agrees()
+            && r.outcome.verdict() == "stopped"
+            && r.outcome
+                .detail()
+                .contains(&format!("both stopped at record 30 of {}", m.records.len())),
+        "{}",
+        r.outcome.detail()
+    );
     // At different records.
     let mut other = a.clone();
     stop(&mut other, 20);
@@ -162,7 +204,11 @@ fn a_pair_is_held_to_its_own_variants_tolerance() {
         t.largest()
     };
     assert_eq!(r.largest_tolerance, replay(Some(sans_reference::Variant::New)));
-    assert_ne!(replay(None), replay(Some(sans_reference::Variant::New)), "the mission tells the variants apart");
+    assert_ne!(
+        replay(None),
+        replay(Some(sans_reference::Variant::New)),
+        "the mission tells the variants apart"
+    );
 }
 
 #[test]
@@ -211,7 +257,10 @@ fn a_skip_at_the_inclination_threshold_is_a_split_not_a_divergence() {
     let mut b = a.clone();
     b.states.rows[25].step = StepKind::Skipped;
     let r = compare(&a, &b, &m);
-    assert!(matches!(r.outcome, Outcome::SplitAtThreshold { row: 25, argument, .. } if argument == 1.0), "{r:?}");
+    assert!(
+        matches!(r.outcome, Outcome::SplitAtThreshold { row: 25, argument, .. } if argument == 1.0),
+        "{r:?}"
+    );
     assert!(r.agrees() && r.rows == 25 && r.outcome.detail().contains("threshold"));
     // Far from the threshold, the same skip diverges.
     m.records[25].wide[field::AY] = 0.5 * crate::judge::tolerance::GRAVITY;
@@ -226,7 +275,10 @@ fn the_largest_tolerance_is_reported() {
     let r = compare(&a, &a, &m);
     let l = r.largest_tolerance;
     assert!(l.position > 0.0 && l.velocity > 0.0 && l.attitude > 0.0 && l.current > 0.0, "{l:?}");
-    assert!(l.to_string().starts_with("largest tolerance: position ") && l.to_string().ends_with(" rad"));
+    assert!(
+        l.to_string().starts_with("largest tolerance: position ")
+            && l.to_string().ends_with(" rad")
+    );
 }
 
 /// A run whose rows are at the truth plus `offset(k)` (north, east).
@@ -244,7 +296,28 @@ fn run_at(truth: &[(f64, f64)], times: &[f64], offset: impl Fn(usize) -> (f64, f
             StateRow { values, step: StepKind::Integrated }
         })
         .collect();
-    Run { states: crate::io::states::StateTrajectory { precision: crate::io::states::Precision::Double, rows }, events: vec![], failure: None, artifacts: Default::default() }
+    Run {
+        states: crate::io::states::StateTrajectory {
+            precision: crate::io::states::Precision::Double,
+            rows,
+        },
+        events: vec![],
+        failure: None,
+        artifacts: Default::default(),
+    }
+}
+
+/// A mission at `times` moving 1 ft north and 2 ft west a record, with fixes at `fixes`.
+fn moving_mission(times: &[f64], fixes: &[usize]) -> Mission {
+    let record = |(k, &t): (usize, &f64)| {
+        let mut v = [0.0; 16];
+        v[field::TIME] = t;
+        v[field::NORTH] = 100.0 + k as f64;
+        v[field::EAST] = 50.0 - 2.0 * k as f64;
+        v[field::GPS_FIX] = fixes.contains(&k) as u8 as f64;
+        MissionRecord::from_wide(v)
+    };
+    Mission { records: times.iter().enumerate().map(record).collect() }
 }
 
 #[test]
@@ -254,19 +327,7 @@ fn navigation_metrics_by_hand() {
     // (3 N, 4 E) on the other records 2-9 and 10 ft off (6 N, 8 E) on 12-15.
     let times: Vec<f64> = (0..16).map(|k| k as f64 * 0.5).collect();
     let fixes = [0, 1, 4, 10, 11];
-    let records = times
-        .iter()
-        .enumerate()
-        .map(|(k, &t)| {
-            let mut v = [0.0; 16];
-            v[field::TIME] = t;
-            v[field::NORTH] = 100.0 + k as f64;
-            v[field::EAST] = 50.0 - 2.0 * k as f64;
-            v[field::GPS_FIX] = fixes.contains(&k) as u8 as f64;
-            MissionRecord::from_wide(v)
-        })
-        .collect();
-    let m = Mission { records };
+    let m = moving_mission(&times, &fixes);
     let truth = Truth::mission_fields(&m);
     let positions: Vec<(f64, f64)> = truth.positions.iter().map(|p| p.unwrap()).collect();
     let off = |k: usize| match k {
@@ -281,10 +342,21 @@ fn navigation_metrics_by_hand() {
     // The mission never dives: submerged are the records outside the fix periods (0 … 2 s
     // and 5 … 5.5 s), 5-9 at 5 ft and 12-15 at 10 ft; not the fixes, nor 2 and 3 between
     // fixes 1.5 s apart.
-    assert_eq!(submerged(&m.records.iter().map(fix).collect::<Vec<_>>()), (0..16).map(|k| (5..=9).contains(&k) || k >= 12).collect::<Vec<_>>());
-    assert_relative_eq!(got.rms, ((5.0 * 25.0 + 4.0 * 100.0) / 9.0f64).sqrt(), max_relative = 1e-12);
+    assert_eq!(
+        submerged(&m.records.iter().map(fix).collect::<Vec<_>>()),
+        (0..16).map(|k| (5..=9).contains(&k) || k >= 12).collect::<Vec<_>>()
+    );
+    assert_relative_eq!(
+        got.rms,
+        ((5.0 * 25.0 + 4.0 * 100.0) / 9.0f64).sqrt(),
+        max_relative = 1e-12
+    );
     assert_eq!(got.max, 10.0);
-    assert_eq!(got.before_fix_periods, vec![(5.0, 5.0)], "the first period has no record before it; record 4 joins it");
+    assert_eq!(
+        got.before_fix_periods,
+        vec![(5.0, 5.0)],
+        "the first period has no record before it; record 4 joins it"
+    );
     assert_eq!((got.cep50, got.cep95), (Some(5.0), Some(10.0)));
     // Where it dives, submerged is below the fix depth: records 7-9 and 12-15 here.
     let mut diving = m.clone();
@@ -296,12 +368,20 @@ fn navigation_metrics_by_hand() {
         });
     }
     let deep = metrics(&run, &diving, &Truth::mission_fields(&diving));
-    assert_relative_eq!(deep.rms, ((3.0 * 25.0 + 4.0 * 100.0) / 7.0f64).sqrt(), max_relative = 1e-12);
+    assert_relative_eq!(
+        deep.rms,
+        ((3.0 * 25.0 + 4.0 * 100.0) / 7.0f64).sqrt(),
+        max_relative = 1e-12
+    );
     assert_eq!((deep.cep50, deep.cep95), (Some(10.0), Some(10.0)));
     // With GPS fixes only as truth: the estimate just before the period against its first fix.
     let fixes_only = metrics(&run, &m, &Truth::gps_fixes(&m));
     let (n9, e9) = (positions[9].0 + 3.0, positions[9].1 + 4.0);
-    assert_relative_eq!(fixes_only.before_fix_periods[0].1, (n9 - positions[10].0).hypot(e9 - positions[10].1), max_relative = 1e-12);
+    assert_relative_eq!(
+        fixes_only.before_fix_periods[0].1,
+        (n9 - positions[10].0).hypot(e9 - positions[10].1),
+        max_relative = 1e-12
+    );
     assert_eq!(fixes_only.before_fix_periods.len(), 1);
     assert_eq!(fixes_only.max, 0.0, "the errors known are at the fixes");
 }
@@ -312,8 +392,19 @@ fn the_east_difference_counts_in_the_position_difference() {
     let truth = [(10.0, 20.0), (11.0, 30.0)];
     let a = run_at(&truth, &times, |_| (0.0, 0.0));
     let b = run_at(&truth, &times, |k| (0.0, if k == 1 { 2.0 } else { 0.0 }));
-    let m = Mission { records: times.iter().map(|&t| MissionRecord::from_wide([t, 0.0, 0.0, -32.2185, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])).collect() };
-    let r = compare_runs(("a", &a), ("b", &b), ToleranceClass::Double, &GainOverrides::default(), &m);
+    let m = Mission {
+        records: times
+            .iter()
+            .map(|&t| {
+                MissionRecord::from_wide([
+                    t, 0.0, 0.0, -32.2185, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                    0.0,
+                ])
+            })
+            .collect(),
+    };
+    let r =
+        compare_runs(("a", &a), ("b", &b), ToleranceClass::Double, &GainOverrides::default(), &m);
     assert_eq!((r.max_position, r.max_position_row), (2.0, 1));
 }
 
@@ -324,19 +415,44 @@ fn no_rows_compared_has_zero_rms_and_a_stopped_side_is_named() {
     let (mut empty_a, mut empty_b) = (a.clone(), a.clone());
     stop(&mut empty_a, 0);
     stop(&mut empty_b, 0);
-    let r = compare_runs(("x", &empty_a), ("y", &empty_b), ToleranceClass::Double, &GainOverrides::default(), &m);
+    let r = compare_runs(
+        ("x", &empty_a),
+        ("y", &empty_b),
+        ToleranceClass::Double,
+        &GainOverrides::default(),
+        &m,
+    );
     assert_eq!((r.rows, r.rms_position), (0, 0.0), "no NaN from 0/0");
     assert!(r.outcome.verdict() == "stopped");
     // The side named is the one that stopped, whichever it is.
-    let r = compare_runs(("first", &empty_a), ("second", &a), ToleranceClass::Double, &GainOverrides::default(), &m);
+    let r = compare_runs(
+        ("first", &empty_a),
+        ("second", &a),
+        ToleranceClass::Double,
+        &GainOverrides::default(),
+        &m,
+    );
     assert!(matches!(&r.outcome, Outcome::Failed { side, .. } if side == "first"), "{r:?}");
-    let r = compare_runs(("first", &a), ("second", &empty_b), ToleranceClass::Double, &GainOverrides::default(), &m);
+    let r = compare_runs(
+        ("first", &a),
+        ("second", &empty_b),
+        ToleranceClass::Double,
+        &GainOverrides::default(),
+        &m,
+    );
     assert!(matches!(&r.outcome, Outcome::Failed { side, .. } if side == "second"), "{r:?}");
 }
 
 #[test]
 fn a_divergence_says_where_what_and_how_far() {
-    let d = Divergence { row: 20, time: 2.0, column: "north", a: "1.5".into(), b: "1.75".into(), tolerance: 0.001 };
+    let d = Divergence {
+        row: 20,
+        time: 2.0,
+        column: "north",
+        a: "1.5".into(),
+        b: "1.75".into(),
+        tolerance: 0.001,
+    };
     assert_eq!(d.to_string(), "record 20 (t = 2), north: 1.5 vs 1.75 (tolerance 1.000e-3)");
 }
 
@@ -362,14 +478,28 @@ fn a_split_at_the_threshold_needs_one_skip_one_integration_and_the_previous_pitc
     let g = crate::judge::tolerance::GRAVITY;
     let theta: f64 = 0.5;
     let at = |k: f64| g * theta.cos() * k;
-    assert!(matches!(threshold_case([StepKind::Skipped, StepKind::Integrated], theta, at(1.0)), Outcome::SplitAtThreshold { row: 5, .. }));
-    assert!(matches!(threshold_case([StepKind::Integrated, StepKind::Skipped], theta, -at(1.0)), Outcome::SplitAtThreshold { .. }));
+    assert!(matches!(
+        threshold_case([StepKind::Skipped, StepKind::Integrated], theta, at(1.0)),
+        Outcome::SplitAtThreshold { row: 5, .. }
+    ));
+    assert!(matches!(
+        threshold_case([StepKind::Integrated, StepKind::Skipped], theta, -at(1.0)),
+        Outcome::SplitAtThreshold { .. }
+    ));
     // Beyond the rounding's width of ±1: a real divergence.
-    assert!(matches!(threshold_case([StepKind::Skipped, StepKind::Integrated], theta, at(1.001)), Outcome::Diverged(_)));
+    assert!(matches!(
+        threshold_case([StepKind::Skipped, StepKind::Integrated], theta, at(1.001)),
+        Outcome::Diverged(_)
+    ));
     // With the argument formed without the pitch's cosine it would not be at the threshold.
-    assert!(matches!(threshold_case([StepKind::Skipped, StepKind::Integrated], theta, g * theta.cos().powi(2)), Outcome::Diverged(_)));
+    assert!(matches!(
+        threshold_case([StepKind::Skipped, StepKind::Integrated], theta, g * theta.cos().powi(2)),
+        Outcome::Diverged(_)
+    ));
     // Both sides skipping (or both integrating) is no split, whatever the argument.
-    for steps in [[StepKind::Skipped, StepKind::Skipped], [StepKind::Integrated, StepKind::Integrated]] {
+    for steps in
+        [[StepKind::Skipped, StepKind::Skipped], [StepKind::Integrated, StepKind::Integrated]]
+    {
         let outcome = threshold_case(steps, theta, at(1.0));
         assert!(!matches!(outcome, Outcome::SplitAtThreshold { .. }), "{steps:?}: {outcome:?}");
     }

@@ -107,7 +107,12 @@ pub struct Largest {
 }
 
 /// The columns of each quantity [`Largest`] reports: position, velocity, current, attitude.
-const QUANTITIES: [&[usize]; 4] = [&[column::NORTH, column::EAST], &[column::V_NORTH, column::V_EAST], &[column::CURRENT_NORTH, column::CURRENT_EAST], &[column::ROLL, column::PITCH, column::HEADING]];
+const QUANTITIES: [&[usize]; 4] = [
+    &[column::NORTH, column::EAST],
+    &[column::V_NORTH, column::V_EAST],
+    &[column::CURRENT_NORTH, column::CURRENT_EAST],
+    &[column::ROLL, column::PITCH, column::HEADING],
+];
 
 /// The largest tolerance a must-agree pair may be held to on the committed fixtures, at any
 /// gain (TOLERANCES.md, "Bounds"): the sizes of the late negative controls, so that each of
@@ -131,12 +136,18 @@ pub fn bound_for(mission: &crate::io::mission::Mission) -> Largest {
     let (mut speed, mut extent) = (0.0f64, 0.0f64);
     for r in &mission.records {
         speed = speed.max(finite(r.wide[field::WATER_SPEED]).abs());
-        extent = extent.max(finite(r.wide[field::NORTH]).abs()).max(finite(r.wide[field::EAST]).abs());
+        extent =
+            extent.max(finite(r.wide[field::NORTH]).abs()).max(finite(r.wide[field::EAST]).abs());
     }
     let by_speed = (speed / BOUND_SPEED).max(1.0);
     let by_extent = (extent / BOUND_EXTENT).max(1.0);
     let base = bound();
-    Largest { position: base.position * by_speed.max(by_extent), velocity: base.velocity * by_speed, current: base.current * by_speed, attitude: base.attitude }
+    Largest {
+        position: base.position * by_speed.max(by_extent),
+        velocity: base.velocity * by_speed,
+        current: base.current * by_speed,
+        attitude: base.attitude,
+    }
 }
 
 /// How much an attitude error of 1 rad changes the Euler-angle rates at body rate `rate`
@@ -247,13 +258,22 @@ impl Tolerances {
     /// `max(floor, min(linear bound, shadow factor · envelope))`, the envelope the largest
     /// shadow distance of its group so far. A row the shadow did not reach (`None`) ends the
     /// shadow for the rest of the run: the linearised bound alone decides from there.
-    pub fn next_measured(&mut self, reference: &StateRow, record: &MissionRecord, shadow: Option<&[Option<f64>; 15]>) -> [Option<f64>; 15] {
+    pub fn next_measured(
+        &mut self,
+        reference: &StateRow,
+        record: &MissionRecord,
+        shadow: Option<&[Option<f64>; 15]>,
+    ) -> [Option<f64>; 15] {
         let linear = self.next_linear(reference, record);
         let envelope = match (self.envelope.as_mut(), shadow) {
             (Some(envelope), Some(distance)) => {
                 widen(envelope, distance);
                 let mut effective = *envelope;
-                self.vertical_sum = if reference.step.is_fix() { 0.0 } else { self.vertical_sum + self.step * envelope[column::V_DOWN] };
+                self.vertical_sum = if reference.step.is_fix() {
+                    0.0
+                } else {
+                    self.vertical_sum + self.step * envelope[column::V_DOWN]
+                };
                 effective[column::DEPTH] = effective[column::DEPTH].max(self.vertical_sum);
                 Some(effective)
             }
@@ -312,10 +332,13 @@ impl Tolerances {
         let row = self.row - 1;
         let Largest { position, velocity, current, attitude } = &mut self.largest;
         let Widest { position: p, velocity: v, current: c, attitude: a } = &mut self.widest;
-        for (columns, (largest, at)) in QUANTITIES.iter().zip([(position, p), (velocity, v), (current, c), (attitude, a)]) {
+        for (columns, (largest, at)) in
+            QUANTITIES.iter().zip([(position, p), (velocity, v), (current, c), (attitude, a)])
+        {
             for &k in *columns {
                 if let Some(t) = tol[k].filter(|t| t > largest) {
-                    (*largest, *at) = (t, Place { row, time, column: crate::io::states::COLUMNS[k] });
+                    (*largest, *at) =
+                        (t, Place { row, time, column: crate::io::states::COLUMNS[k] });
                 }
             }
         }
@@ -323,10 +346,15 @@ impl Tolerances {
 
     /// The linearised bound of the next row alone, without the floor (advances the error
     /// model): the documented upper bound, which the hand-worked tests pin term by term.
-    pub fn next_linear(&mut self, reference: &StateRow, record: &MissionRecord) -> [Option<f64>; 15] {
+    pub fn next_linear(
+        &mut self,
+        reference: &StateRow,
+        record: &MissionRecord,
+    ) -> [Option<f64>; 15] {
         self.observe(reference, record);
         let time = finite(reference.values[column::TIME].unwrap_or(0.0));
-        let integrates = matches!(reference.step, StepKind::Integrated | StepKind::IntegratedAndReset);
+        let integrates =
+            matches!(reference.step, StepKind::Integrated | StepKind::IntegratedAndReset);
         self.step = 0.0;
         if reference.step == StepKind::SetUp {
             // Set up from the compass and the log: `R(ψc)·[uw 0 0]` with the factors' rounding.
@@ -375,25 +403,41 @@ impl Tolerances {
         let Feedback { k1, k2, k3, kb, .. } = self.context;
         let tilt_max = self.max[column::ROLL].max(self.max[column::PITCH]);
         let secant = 1.0 / tilt_max.min(MAX_PITCH).cos();
-        let tilt_source = self.state_rounding(tilt_max) + self.rounding(dt * (self.max_rate * secant + k1 * std::f64::consts::FRAC_PI_2));
+        let tilt_source = self.state_rounding(tilt_max)
+            + self.rounding(dt * (self.max_rate * secant + k1 * std::f64::consts::FRAC_PI_2));
         let heading_max = self.max[column::HEADING];
-        let heading_source = self.state_rounding(heading_max) + self.rounding(dt * (self.max_rate * secant + k2 * (self.max_compass + heading_max)));
+        let heading_source = self.state_rounding(heading_max)
+            + self.rounding(dt * (self.max_rate * secant + k2 * (self.max_compass + heading_max)));
         // The attitude errors before this step turn the specific force and the water speed;
         // a roll or pitch error also changes the Euler rates `T(φ, θ)·ω` themselves, by at
         // most `L = ‖ω‖·(1 + |tan θ| + sec θ)·sec θ` per radian (large near θ = ±π/2, where
         // the filters' attitudes part).
         let (e_tilt, e_heading) = (self.tilt.0, self.heading.0);
         let theta = finite(reference.values[column::PITCH].unwrap_or(0.0)).abs().min(MAX_PITCH);
-        let rate = [field::P, field::Q, field::R].map(|f| finite(record.wide[f]).powi(2)).iter().sum::<f64>().sqrt();
+        let rate = [field::P, field::Q, field::R]
+            .map(|f| finite(record.wide[f]).powi(2))
+            .iter()
+            .sum::<f64>()
+            .sqrt();
         let sensitivity = euler_rate_sensitivity(rate, theta);
         self.tilt.step(k1, dt, tilt_source + dt * sensitivity * e_tilt);
         self.heading.step(k2, dt, heading_source + dt * sensitivity * e_tilt);
-        self.bias.step(kb, dt, self.rounding(self.max[column::BIAS_P].max(self.max[column::BIAS_Q]).max(self.max[column::BIAS_R]).max(1.0)));
+        self.bias.step(
+            kb,
+            dt,
+            self.rounding(
+                self.max[column::BIAS_P]
+                    .max(self.max[column::BIAS_Q])
+                    .max(self.max[column::BIAS_R])
+                    .max(1.0),
+            ),
+        );
         let force = residual_force(reference, record);
         let water_speed = finite(record.wide[field::WATER_SPEED]).abs();
         let speed_max = self.max[column::V_NORTH].max(self.max[column::V_EAST]).max(1.0);
-        let rho_v =
-            self.state_rounding(speed_max) + self.rounding(dt * (GRAVITY + force + k3 * (water_speed + speed_max))) + dt * ((GRAVITY + force) * e_tilt + (force + k3 * water_speed) * e_heading);
+        let rho_v = self.state_rounding(speed_max)
+            + self.rounding(dt * (GRAVITY + force + k3 * (water_speed + speed_max)))
+            + dt * ((GRAVITY + force) * e_tilt + (force + k3 * water_speed) * e_heading);
         // No feedback holds the vertical channel: an attitude error turns the specific force
         // into it, and the sum keeps it.
         self.vertical_drift += dt * ((GRAVITY + force) * e_tilt + force * e_heading);
@@ -424,14 +468,19 @@ impl Tolerances {
     /// The random walk of a position sum's roundings since the last fix: each side's sum
     /// rounds by half an ulp (ε·|x|) a step, so the difference by at most one ulp, `2·ε·|x|`.
     fn position_walk(&self, c: usize) -> f64 {
-        2.0 * self.class.state_epsilon() * self.max[c].max(1.0) * ((self.rows_since_fix + 1) as f64).sqrt()
+        2.0 * self.class.state_epsilon()
+            * self.max[c].max(1.0)
+            * ((self.rows_since_fix + 1) as f64).sqrt()
     }
 
     /// No water-speed feedback holds the vertical velocity: it is a running sum of the
     /// vertical acceleration, whose reading (≈ g before gravity removal) carries the rounding
     /// (a random walk of `g·Δt` steps), and of the attitude errors' share of it.
     fn vertical_velocity(&self) -> f64 {
-        self.rounding(GRAVITY * self.max_step * ((self.row + 1) as f64).sqrt() + self.max[column::V_DOWN].max(1.0)) + self.vertical_drift
+        self.rounding(
+            GRAVITY * self.max_step * ((self.row + 1) as f64).sqrt()
+                + self.max[column::V_DOWN].max(1.0),
+        ) + self.vertical_drift
     }
 
     fn tolerances(&self) -> [Option<f64>; 15] {
@@ -450,7 +499,8 @@ impl Tolerances {
         tol[column::ROLL] = Some(self.tilt.0);
         tol[column::PITCH] = Some(self.tilt.0);
         tol[column::HEADING] = Some(self.heading.0);
-        tol[column::V_NORTH] = Some(bound[V] + self.rounding(self.max[column::V_NORTH].max(self.max[column::V_EAST])));
+        tol[column::V_NORTH] =
+            Some(bound[V] + self.rounding(self.max[column::V_NORTH].max(self.max[column::V_EAST])));
         tol[column::V_EAST] = tol[column::V_NORTH];
         tol[column::V_DOWN] = Some(self.vertical_velocity());
         for c in [column::CURRENT_NORTH, column::CURRENT_EAST] {
@@ -490,6 +540,10 @@ pub fn residual_force(reference: &StateRow, record: &MissionRecord) -> f64 {
     let angle = |c: usize| finite(reference.values[c].unwrap_or(0.0));
     let (phi, theta) = (angle(column::ROLL), angle(column::PITCH));
     let f = [field::AX, field::AY, field::AZ].map(|k| finite(record.wide[k]));
-    let g = [-GRAVITY * theta.sin(), GRAVITY * phi.sin() * theta.cos(), GRAVITY * phi.cos() * theta.cos()];
+    let g = [
+        -GRAVITY * theta.sin(),
+        GRAVITY * phi.sin() * theta.cos(),
+        GRAVITY * phi.cos() * theta.cos(),
+    ];
     (0..3).map(|k| (f[k] + g[k]).powi(2)).sum::<f64>().sqrt()
 }

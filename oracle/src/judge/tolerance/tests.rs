@@ -56,13 +56,20 @@ fn a_fix_with_no_time_since_the_last_moves_no_current() {
     let mut h = Horizontal::new(Variant::New);
     h.generators.push([0.0, 1.0, 0.5]);
     h.fix(0.7, 0.0, 0.0);
-    assert_eq!(h.generators[0], [0.0, 0.0, 0.5], "K4/0 is not applied: the current keeps its error");
+    assert_eq!(
+        h.generators[0],
+        [0.0, 0.0, 0.5],
+        "K4/0 is not applied: the current keeps its error"
+    );
 }
 
 #[test]
 fn the_describe_text_names_the_class_and_its_epsilon() {
     assert_eq!(ToleranceClass::Single.describe(), "single vs single (ε = 2^-24)");
-    assert_eq!(ToleranceClass::DoubleWithFloatMatrices.describe(), "double vs C++ float matrices (ε = 2^-24)");
+    assert_eq!(
+        ToleranceClass::DoubleWithFloatMatrices.describe(),
+        "double vs C++ float matrices (ε = 2^-24)"
+    );
     assert_eq!(ToleranceClass::Double.describe(), "double vs double (ε = 2^-53)");
 }
 
@@ -99,7 +106,8 @@ fn a_fix_takes_k4_over_the_interval_of_the_position_error_into_the_current() {
 
 #[test]
 fn reduction_keeps_the_largest_and_boxes_the_rest() {
-    let mut g = vec![[4.0, 0.0, 0.0], [0.0, -1.0, 1.0], [1.0, 0.0, -2.0], [0.5, 0.5, 0.0], [0.0, 0.0, 9.0]];
+    let mut g =
+        vec![[4.0, 0.0, 0.0], [0.0, -1.0, 1.0], [1.0, 0.0, -2.0], [0.5, 0.5, 0.0], [0.0, 0.0, 9.0]];
     reduce(&mut g, 4);
     assert_eq!(g, vec![[0.0, 0.0, 9.0], [5.5, 0.0, 0.0], [0.0, 1.5, 0.0], [0.0, 0.0, 3.0]]);
     let mut few = vec![[1.0, 2.0, 3.0]];
@@ -107,9 +115,13 @@ fn reduction_keeps_the_largest_and_boxes_the_rest() {
     assert_eq!(few, vec![[1.0, 2.0, 3.0]]);
     // A limit of 6 keeps the 3 largest; the boxed ones have no position part, so the hull
     // adds two axis generators, not a zero third.
-    let mut g: Vec<Generator> = (1..=8).map(|k| [k as f64, 0.0, if k % 2 == 0 { 0.5 } else { 0.0 }]).collect();
+    let mut g: Vec<Generator> =
+        (1..=8).map(|k| [k as f64, 0.0, if k % 2 == 0 { 0.5 } else { 0.0 }]).collect();
     reduce(&mut g, 6);
-    assert_eq!(g, vec![[8.0, 0.0, 0.5], [7.0, 0.0, 0.0], [6.0, 0.0, 0.5], [15.0, 0.0, 0.0], [0.0, 0.0, 1.0]]);
+    assert_eq!(
+        g,
+        vec![[8.0, 0.0, 0.5], [7.0, 0.0, 0.0], [6.0, 0.0, 0.5], [15.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+    );
 }
 
 #[test]
@@ -135,7 +147,8 @@ fn one_level_step_from_rest_term_by_term() {
     assert_relative_eq!(tol[column::BIAS_P].unwrap(), s);
     assert_eq!(tol[column::TIME], None);
     // `next` is the same bound with the floor, 16·ε·max(1, |x|) (every value here is 0).
-    let floored = Tolerances::new(ToleranceClass::Single, context()).next(&row(0.1, StepKind::Integrated), &level(0.1));
+    let floored = Tolerances::new(ToleranceClass::Single, context())
+        .next(&row(0.1, StepKind::Integrated), &level(0.1));
     let floor = FLOOR_FACTOR * E;
     assert_relative_eq!(floored[column::ROLL].unwrap(), tilt.max(floor));
     assert_relative_eq!(floored[column::HEADING].unwrap(), floor);
@@ -167,21 +180,37 @@ fn the_decision_is_the_floor_the_bound_or_the_shadow_envelope_by_hand() {
     // its floor, 16·ε·1000 = 9.5e-4: the floor decides.
     let floor_north = FLOOR_FACTOR * E * 1000.0;
     assert_relative_eq!(tol[column::NORTH].unwrap(), floor_north);
-    assert_relative_eq!(tol[column::EAST].unwrap(), (factor * 3e-6).min(bound[column::EAST].unwrap()).max(FLOOR_FACTOR * E));
+    assert_relative_eq!(
+        tol[column::EAST].unwrap(),
+        (factor * 3e-6).min(bound[column::EAST].unwrap()).max(FLOOR_FACTOR * E)
+    );
     // A distance beyond the bound: the bound decides (it is the documented upper bound).
     assert_relative_eq!(tol[column::V_NORTH].unwrap(), bound[column::V_NORTH].unwrap());
     // Heading: no distance, no bound: the floor.
     assert_relative_eq!(tol[column::HEADING].unwrap(), FLOOR_FACTOR * E);
     // The envelope is a running maximum: a smaller distance on the next row keeps it.
-    let next = t.next_measured(&row(0.2, StepKind::Integrated), &level(0.2), Some(&distance(&[(column::EAST, 1e-7)])));
+    let next = t.next_measured(
+        &row(0.2, StepKind::Integrated),
+        &level(0.2),
+        Some(&distance(&[(column::EAST, 1e-7)])),
+    );
     let bound = linear.next_linear(&row(0.2, StepKind::Integrated), &level(0.2));
-    assert_relative_eq!(next[column::EAST].unwrap(), (factor * 3e-6).min(bound[column::EAST].unwrap()).max(FLOOR_FACTOR * E));
+    assert_relative_eq!(
+        next[column::EAST].unwrap(),
+        (factor * 3e-6).min(bound[column::EAST].unwrap()).max(FLOOR_FACTOR * E)
+    );
     // A row the shadow did not reach ends it: from there the bound (with the floor) decides.
     let after = t.next_measured(&row(0.3, StepKind::Integrated), &level(0.3), None);
     let bound = linear.next_linear(&row(0.3, StepKind::Integrated), &level(0.3));
-    assert_relative_eq!(after[column::V_NORTH].unwrap(), bound[column::V_NORTH].unwrap().max(FLOOR_FACTOR * E));
+    assert_relative_eq!(
+        after[column::V_NORTH].unwrap(),
+        bound[column::V_NORTH].unwrap().max(FLOOR_FACTOR * E)
+    );
     let again = t.next_measured(&row(0.4, StepKind::Integrated), &level(0.4), Some(&d));
-    assert!(again[column::V_NORTH].unwrap() > FLOOR_FACTOR * E && t.envelope.is_none(), "the shadow does not come back");
+    assert!(
+        again[column::V_NORTH].unwrap() > FLOOR_FACTOR * E && t.envelope.is_none(),
+        "the shadow does not come back"
+    );
 }
 
 #[test]
@@ -196,10 +225,15 @@ fn the_depth_may_carry_the_vertical_velocity_envelope_integrated_since_the_fix()
     let d = distance(&[(column::V_DOWN, 1e-6)]);
     let first = t.next_measured(&row(0.1, StepKind::Integrated), &level(0.1), Some(&d));
     assert_relative_eq!(t.vertical_sum, 0.1 * 1e-6, max_relative = 1e-12);
-    let second = t.next_measured(&row(0.2, StepKind::Integrated), &level(0.2), Some(&distance(&[])));
+    let second =
+        t.next_measured(&row(0.2, StepKind::Integrated), &level(0.2), Some(&distance(&[])));
     assert_relative_eq!(t.vertical_sum, 0.2 * 1e-6, max_relative = 1e-12);
     assert!(second[column::DEPTH].unwrap() >= first[column::DEPTH].unwrap());
-    assert_relative_eq!(second[column::DEPTH].unwrap(), (factor * 0.2e-6).max(t.floor(column::DEPTH)), max_relative = 1e-12);
+    assert_relative_eq!(
+        second[column::DEPTH].unwrap(),
+        (factor * 0.2e-6).max(t.floor(column::DEPTH)),
+        max_relative = 1e-12
+    );
     t.next_measured(&row(1.0, StepKind::Reset), &level(1.0), Some(&distance(&[])));
     assert_eq!(t.vertical_sum, 0.0);
 }
@@ -216,7 +250,11 @@ fn the_floor_is_sixteen_epsilons_of_the_value_and_the_positions_walk() {
     }
     assert_relative_eq!(t.floor(column::ROLL), FLOOR_FACTOR * E, max_relative = 1e-12);
     // North: 16·ε·1500 against the walk 2·ε·1500·√(4 + 1): the larger.
-    assert_relative_eq!(t.floor(column::NORTH), (FLOOR_FACTOR * E * 1500.0).max(2.0 * E * 1500.0 * 5f64.sqrt()), max_relative = 1e-12);
+    assert_relative_eq!(
+        t.floor(column::NORTH),
+        (FLOOR_FACTOR * E * 1500.0).max(2.0 * E * 1500.0 * 5f64.sqrt()),
+        max_relative = 1e-12
+    );
     assert_relative_eq!(t.floor(column::V_NORTH), FLOOR_FACTOR * E, max_relative = 1e-12);
 }
 
@@ -245,9 +283,14 @@ fn the_vertical_walk_takes_its_step_from_the_mission() {
     // After four steps the walk of g·Δt roundings has grown by √4, beside the drift the
     // attitude errors feed in.
     for k in 2..=4 {
-        let tol = t.next_linear(&row(k as f64 * 0.05, StepKind::Integrated), &level(k as f64 * 0.05));
+        let tol =
+            t.next_linear(&row(k as f64 * 0.05, StepKind::Integrated), &level(k as f64 * 0.05));
         if k == 4 {
-            assert_relative_eq!(tol[column::V_DOWN].unwrap(), STEP_FACTOR * E * (GRAVITY * 0.05 * 2.0 + 1.0) + t.vertical_drift, max_relative = 1e-12);
+            assert_relative_eq!(
+                tol[column::V_DOWN].unwrap(),
+                STEP_FACTOR * E * (GRAVITY * 0.05 * 2.0 + 1.0) + t.vertical_drift,
+                max_relative = 1e-12
+            );
         }
     }
 }
@@ -261,7 +304,11 @@ fn the_attitude_error_turns_gravity_into_the_velocity_on_the_next_step() {
     let rho_v = s * 1.0 + s * 0.1 * (GRAVITY + 0.5);
     let tilt = first[column::ROLL].unwrap();
     // v₂ = (1 − K3Δt)·v₁ + ρ_v + Δt·g·e_tilt(1).
-    assert_relative_eq!(second[column::V_NORTH].unwrap(), 0.95 * rho_v + rho_v + 0.1 * GRAVITY * tilt, max_relative = 1e-12);
+    assert_relative_eq!(
+        second[column::V_NORTH].unwrap(),
+        0.95 * rho_v + rho_v + 0.1 * GRAVITY * tilt,
+        max_relative = 1e-12
+    );
     // The tilt forgets by 1 − K1Δt and takes its source again.
     assert_relative_eq!(second[column::ROLL].unwrap(), 0.94 * tilt + tilt, max_relative = 1e-12);
 }
@@ -324,11 +371,23 @@ fn a_fix_resets_the_position_and_moves_the_current() {
     let fix = t2.next_linear(&row(1.0, StepKind::IntegratedAndReset), &level(1.0));
     // After the reset only the one-ulp walk of the position remains; the current took
     // K4/I of the position bound before it (plus its own rounding).
-    assert_relative_eq!(fix[column::NORTH].unwrap(), 2.0 * E * (10.0f64).sqrt(), max_relative = 1e-12);
+    assert_relative_eq!(
+        fix[column::NORTH].unwrap(),
+        2.0 * E * (10.0f64).sqrt(),
+        max_relative = 1e-12
+    );
     let walk = 2.0 * E * (10.0f64).sqrt();
     let current = fix[column::CURRENT_NORTH].unwrap();
-    assert!(current > 0.7 * (before[column::NORTH].unwrap() - walk) * 0.99 && current < 0.7 * before[column::NORTH].unwrap() * 1.01 + STEP_FACTOR * E, "{current}");
-    assert_relative_eq!(fix[column::V_NORTH].unwrap(), before[column::V_NORTH].unwrap(), max_relative = 1e-12);
+    assert!(
+        current > 0.7 * (before[column::NORTH].unwrap() - walk) * 0.99
+            && current < 0.7 * before[column::NORTH].unwrap() * 1.01 + STEP_FACTOR * E,
+        "{current}"
+    );
+    assert_relative_eq!(
+        fix[column::V_NORTH].unwrap(),
+        before[column::V_NORTH].unwrap(),
+        max_relative = 1e-12
+    );
     // not reset
 }
 
@@ -385,13 +444,18 @@ fn the_bounds_by_variant() {
 fn after_two_steps(class: ToleranceClass) -> [Option<f64>; 15] {
     let ctx = Feedback { k1: 0.6, k2: 0.6, k3: 0.5, k4: 0.7, kb: 0.3, variant: Some(Variant::New) };
     let mut t = Tolerances::new(class, ctx);
-    let values = [0.0, 10.0, -20.0, 2.0, 0.1, 0.2, 1.0, 3.0, -4.0, 0.5, 0.5, -0.25, 0.01, -0.02, 0.03];
+    let values =
+        [0.0, 10.0, -20.0, 2.0, 0.1, 0.2, 1.0, 3.0, -4.0, 0.5, 0.5, -0.25, 0.01, -0.02, 0.03];
     let row = |time: f64, step| {
         let mut v = values.map(Some);
         v[column::TIME] = Some(time);
         StateRow { values: v, step }
     };
-    let record = |time: f64| MissionRecord::from_wide([time, 1.0, -2.0, -30.0, 0.1, -0.2, 0.3, 1.2, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let record = |time: f64| {
+        MissionRecord::from_wide([
+            time, 1.0, -2.0, -30.0, 0.1, -0.2, 0.3, 1.2, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        ])
+    };
     t.next_linear(&row(0.0, StepKind::SetUp), &record(0.0));
     t.next_linear(&row(0.1, StepKind::Integrated), &record(0.1));
     t.next_linear(&row(0.2, StepKind::Integrated), &record(0.2))
@@ -410,9 +474,17 @@ fn after_two_steps_by_hand(eps: f64, eps_state: f64) -> [(usize, f64); 14] {
     let tilt2 = (1.0 - 0.06) * tilt1 + tilt_source + dt * sensitivity * tilt1;
     let heading2 = (1.0 - 0.06) * heading1 + heading_source + dt * sensitivity * tilt1;
     let bias2 = (1.0 - 0.03) * s + s;
-    let gravity_body = [-g * 0.2f64.sin(), g * 0.1f64.sin() * 0.2f64.cos(), g * 0.1f64.cos() * 0.2f64.cos()];
-    let force = ((1.0 + gravity_body[0]).powi(2) + (-2.0 + gravity_body[1]).powi(2) + (-30.0 + gravity_body[2]).powi(2)).sqrt();
-    let rho_v = |e_tilt: f64, e_heading: f64| s_state * 4.0 + s * (dt * (g + force + 0.5 * (5.0 + 4.0))) + dt * ((g + force) * e_tilt + (force + 0.5 * 5.0) * e_heading);
+    let gravity_body =
+        [-g * 0.2f64.sin(), g * 0.1f64.sin() * 0.2f64.cos(), g * 0.1f64.cos() * 0.2f64.cos()];
+    let force = ((1.0 + gravity_body[0]).powi(2)
+        + (-2.0 + gravity_body[1]).powi(2)
+        + (-30.0 + gravity_body[2]).powi(2))
+    .sqrt();
+    let rho_v = |e_tilt: f64, e_heading: f64| {
+        s_state * 4.0
+            + s * (dt * (g + force + 0.5 * (5.0 + 4.0)))
+            + dt * ((g + force) * e_tilt + (force + 0.5 * 5.0) * e_heading)
+    };
     let (rho_v1, rho_v2) = (rho_v(0.0, 0.0), rho_v(tilt1, heading1));
     let vertical1 = s * (g * dt * 2f64.sqrt() + 1.0);
     let drift2 = dt * ((g + force) * tilt1 + force * heading1);
@@ -448,7 +520,10 @@ fn after_two_steps_by_hand(eps: f64, eps_state: f64) -> [(usize, f64); 14] {
 /// hand-worked terms, for both epsilons of the state.
 #[test]
 fn two_steps_with_every_term_by_hand() {
-    for (class, eps, eps_state) in [(ToleranceClass::Single, E, E), (ToleranceClass::DoubleWithFloatMatrices, E, f64::EPSILON / 2.0)] {
+    for (class, eps, eps_state) in [
+        (ToleranceClass::Single, E, E),
+        (ToleranceClass::DoubleWithFloatMatrices, E, f64::EPSILON / 2.0),
+    ] {
         let tol = after_two_steps(class);
         assert_eq!(tol[column::TIME], None);
         for (c, value) in after_two_steps_by_hand(eps, eps_state) {
