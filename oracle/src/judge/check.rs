@@ -364,6 +364,16 @@ pub(crate) mod tests {
         assert_eq!(results, result.gain_sets[1].pairs);
     }
 
+    /// The short mission checked as the fixture `tiny` with every must-agree pair (shared
+    /// with the plots' tests).
+    pub(crate) fn checked() -> (Mission, FixtureResult) {
+        let m = mission();
+        let pairs = pairs_to_check(&[]).unwrap();
+        let fixture = Path::new("tiny/fixture.toml");
+        let result = check_mission("tiny", fixture, &m, Truth::mission_fields(&m), &pairs).unwrap();
+        (m, result)
+    }
+
     /// A short level mission heading north-east, a fix every second (shared with the plots'
     /// tests).
     pub(crate) fn mission() -> Mission {
@@ -378,15 +388,7 @@ pub(crate) mod tests {
 
     #[test]
     fn a_control_that_agrees_is_reported_and_runs_are_found_by_id() {
-        let m = mission();
-        let mut result = check_mission(
-            "tiny",
-            Path::new("tiny/fixture.toml"),
-            &m,
-            Truth::mission_fields(&m),
-            &pairs_to_check(&[]).unwrap(),
-        )
-        .unwrap();
+        let (m, mut result) = checked();
         // (On this level, steady mission a flipped gravity sign cannot show: az = −g and no
         // horizontal force, so those controls agree; the committed fixtures reject every one.)
         let before = result.controls_passed().count();
@@ -426,15 +428,7 @@ pub(crate) mod tests {
 
     #[test]
     fn each_ports_controls_are_compared_with_that_ports_own_run() {
-        let m = mission();
-        let result = check_mission(
-            "tiny",
-            Path::new("tiny/fixture.toml"),
-            &m,
-            Truth::mission_fields(&m),
-            &pairs_to_check(&[]).unwrap(),
-        )
-        .unwrap();
+        let (m, result) = checked();
         let gains = GainOverrides::default();
         for port in ["lisp-new", "lisp-old", "cpp-new", "cpp-old"] {
             let k = result.pairs.iter().position(|p| p.a == port).unwrap();

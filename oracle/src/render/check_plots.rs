@@ -214,19 +214,9 @@ fn divergences<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::io::truth::Truth;
-    use crate::judge::check::tests::mission;
-    use crate::judge::check::{check_mission, pairs_to_check};
+    use crate::judge::check::tests::checked;
     use crate::judge::shadow::Shadow;
     use crate::render::plots::LineStyle;
-
-    fn checked() -> (Mission, FixtureResult) {
-        let m = mission();
-        let pairs = pairs_to_check(&[]).unwrap();
-        let fixture = Path::new("tiny/fixture.toml");
-        let result = check_mission("tiny", fixture, &m, Truth::mission_fields(&m), &pairs).unwrap();
-        (m, result)
-    }
 
     /// The surfaced spans and, one per span, the first fix's (east, north): a track's markers.
     type Points = Vec<(f64, f64)>;
@@ -395,15 +385,7 @@ mod tests {
 
     #[test]
     fn the_divergence_plot_shows_each_pairs_difference_and_its_tolerance() {
-        let m = mission();
-        let mut result = check_mission(
-            "tiny",
-            Path::new("tiny/fixture.toml"),
-            &m,
-            Truth::mission_fields(&m),
-            &pairs_to_check(&[]).unwrap(),
-        )
-        .unwrap();
+        let (m, mut result) = checked();
         // The divergence plot's data: a reference 0.3 ft north and 0.4 ft east of its port is
         // 0.5 ft apart on every row.
         let mut shifted = result.run("ref-new:lisp").clone();
