@@ -13,6 +13,7 @@ use crate::implementations::outside::{self, Declaration};
 use crate::implementations::{
     reference_base, reference_id, CppPort, Implementation, LispPort, Reference,
 };
+use crate::io::manifest::{GainSet, Manifest};
 use crate::io::states::Precision;
 use crate::tolerance_class::ToleranceClass;
 
@@ -252,6 +253,31 @@ pub fn ids() -> impl Iterator<Item = &'static str> {
 /// The literal ports.
 pub fn ports() -> impl Iterator<Item = &'static Entry> {
     built_in().iter().filter(|e| matches!(e.source, Source::Port(..)))
+}
+
+/// The implementations a gain set's snapshots pin: those it names, or every port.
+pub fn snapshot_ids(set: &GainSet) -> Vec<&str> {
+    if set.impls.is_empty() {
+        ports().map(|e| e.id.as_str()).collect()
+    } else {
+        set.impls.iter().map(String::as_str).collect()
+    }
+}
+
+/// Every gain set's `impls` names ports only: its snapshots are the literal ports'.
+pub fn check_snapshot_ids(manifest: &Manifest) -> anyhow::Result<()> {
+    let ports: Vec<&str> = ports().map(|e| e.id.as_str()).collect();
+    for set in &manifest.gains {
+        for id in &set.impls {
+            anyhow::ensure!(
+                ports.contains(&id.as_str()),
+                "`{}`: impls: expected one of {}, found `{id}`",
+                set.name,
+                ports.join(", ")
+            );
+        }
+    }
+    Ok(())
 }
 
 /// The id without a negative control's `!NAME`.

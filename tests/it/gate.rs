@@ -757,6 +757,35 @@ fn check_exits_1_on_a_disagreement_and_2_on_bad_input() {
     );
 }
 
+/// A gain set whose snapshots name an implementation other than a port: bad input, named by
+/// its manifest, the set and the ports the registry has (whatever ports it has).
+#[test]
+fn a_gain_set_naming_no_port_is_refused_with_its_manifest() {
+    let fixture = edited_fixture(str::to_string);
+    let manifest = fixture.path().join("edited/fixture.toml");
+    let text = std::fs::read_to_string(&manifest).unwrap();
+    let set = "\n[[gains]]\nname = \"A\"\nimpls = [\"ref-new:lisp\"]\n";
+    std::fs::write(&manifest, text + set).unwrap();
+    let (code, _, stderr) = output(&[
+        "check",
+        "--fixtures",
+        fixture.path().to_str().unwrap(),
+        "--no-plots",
+    ]);
+    let ports: Vec<&str> = sans_oracle::registry::ports()
+        .map(|e| e.id.as_str())
+        .collect();
+    let expected = format!(
+        "`A`: impls: expected one of {}, found `ref-new:lisp`",
+        ports.join(", ")
+    );
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("fixture.toml: [[gains]]") && stderr.contains(&expected),
+        "{stderr}"
+    );
+}
+
 fn copy_tree(from: &std::path::Path, to: &std::path::Path) {
     std::fs::create_dir_all(to).unwrap();
     for entry in std::fs::read_dir(from).unwrap() {

@@ -31,7 +31,7 @@ fn trajectory_reports() {
         }
         // Each named gain set (an Appendix A figure) pins its implementations under its gains.
         for set in &manifest.gains {
-            for id in Manifest::snapshot_ids(set) {
+            for id in sans_oracle::registry::snapshot_ids(set) {
                 let rows = report(&run(id, &mission, &set.text()), &mission, &truth);
                 let description = format!(
                     "{} · {id} · {} ({}): {}",

@@ -9,9 +9,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::io::gains::GainOverrides;
 
-/// The literal ports, which a gain set's snapshots may name.
-pub const PORTS: [&str; 4] = ["lisp-new", "lisp-old", "cpp-new", "cpp-old"];
-
 /// A fixture manifest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -154,7 +151,8 @@ impl Manifest {
         Ok(manifest)
     }
 
-    /// Every gain set named plainly and once, with valid gains and known implementations.
+    /// Every gain set named plainly and once, with valid gains (that its `impls` are ports is
+    /// the registry's to say: `registry::check_snapshot_ids`).
     fn check_gain_sets(&self) -> anyhow::Result<()> {
         for (k, set) in self.gains.iter().enumerate() {
             let plain = !set.name.is_empty()
@@ -172,25 +170,8 @@ impl Manifest {
                 set.name
             );
             set.gains().with_context(|| format!("`{}`", set.name))?;
-            for id in &set.impls {
-                anyhow::ensure!(
-                    PORTS.contains(&id.as_str()),
-                    "`{}`: impls: expected one of {}, found `{id}`",
-                    set.name,
-                    PORTS.join(", ")
-                );
-            }
         }
         Ok(())
-    }
-
-    /// The implementations a gain set's snapshots pin.
-    pub fn snapshot_ids(set: &GainSet) -> Vec<&str> {
-        if set.impls.is_empty() {
-            PORTS.to_vec()
-        } else {
-            set.impls.iter().map(String::as_str).collect()
-        }
     }
 
     pub fn to_toml(&self) -> String {
@@ -304,8 +285,6 @@ mod tests {
         assert_eq!(m.gains.len(), 2);
         assert_eq!(m.gains[0].text(), "k1=0.0,k3=0.1");
         assert_eq!(m.gains[0].gains().unwrap().wide("k3"), Some(0.1));
-        assert_eq!(Manifest::snapshot_ids(&m.gains[0]), vec!["lisp-old"]);
-        assert_eq!(Manifest::snapshot_ids(&m.gains[1]), PORTS.to_vec(), "no impls: every port");
         assert_eq!(m.gains[1].text(), "k4=1.0");
         let back: Manifest = toml::from_str(&m.to_toml()).unwrap();
         assert_eq!(back, m);
@@ -319,7 +298,6 @@ mod tests {
             ("[[gains]]\nname = \"A\"\n[[gains]]\nname = \"A\"\n", "`A` is named twice"),
             ("[[gains]]\nname = \"A\"\nk1 = 25.0\n", "`A`: --gains: `k1` = 25 is out of range"),
             ("[[gains]]\nname = \"A\"\nk2 = -1.0\n", "`k2` = -1 is out of range"),
-            ("[[gains]]\nname = \"A\"\nimpls = [\"ref-new:lisp\"]\n", "`A`: impls: expected one of lisp-new, lisp-old, cpp-new, cpp-old, found `ref-new:lisp`"),
             ("[[gains]]\nname = \"A\"\nk5 = 1.0\n", "unknown field `k5`"),
             ("[[gains]]\nk1 = 1.0\n", "missing field `name`"),
         ];

@@ -230,6 +230,8 @@ pub fn check_fixture(
     manifest: &Manifest,
     pairs: &[Pair],
 ) -> anyhow::Result<(FixtureResult, Mission)> {
+    crate::registry::check_snapshot_ids(manifest)
+        .with_context(|| format!("{}: [[gains]]", path.display()))?;
     let mission = read_mission(&manifest.mission_path(path)?)?;
     let truth = Truth::of_fixture(path, manifest, &mission)?;
     let (defaults, gain_sets) = rayon::join(
