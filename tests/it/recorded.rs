@@ -375,7 +375,7 @@ fn fixture_add_validates_before_writing() {
         (
             TINY_MAPPING.replace(r#"frame = "forward-right-down""#, r#"frame = "up-down""#),
             good.clone(),
-            "frame `up-down` is not known",
+            "unknown variant `up-down`, expected one of `forward-right-down`",
         ),
     ];
     for (mapping, sources, message) in cases {

@@ -216,7 +216,7 @@ fn bad_gps_and_mappings_are_named_and_nothing_is_written() {
         ),
         (
             PHONE_MAPPING.replace("order = \"wxyz\"", "order = \"zyxw\""),
-            "quaternion order `zyxw` is not known",
+            "unknown variant `zyxw`, expected `wxyz` or `xyzw`",
         ),
         (
             PHONE_MAPPING.replace("windows = [[0.0, 100.0]]", "windows = [[50.0, 100.0]]"),
@@ -228,7 +228,7 @@ fn bad_gps_and_mappings_are_named_and_nothing_is_written() {
         ),
         (
             PHONE_MAPPING.replace("kind = \"ground\"", "kind = \"warp\""),
-            "kind `warp` is not known",
+            "unknown variant `warp`, expected one of `water`, `ground`, `air`",
         ),
         (
             PHONE_MAPPING.replace(

@@ -67,6 +67,77 @@ fn default_gap() -> f64 {
     0.5
 }
 
+/// A closed set of words a mapping key takes: each variant with the word a mapping writes (and
+/// its aliases), `name()` for messages and notes. An unknown word is refused as the file is
+/// read, with its line and the words expected (serde's `unknown variant`).
+macro_rules! words {
+    ($(#[$meta:meta])* pub enum $name:ident { $($variant:ident = $word:literal $(| $alias:literal)*,)* }) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+        pub enum $name {
+            $(#[serde(rename = $word $(, alias = $alias)*)] $variant,)*
+        }
+
+        impl $name {
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(Self::$variant => $word,)*
+                }
+            }
+        }
+
+        impl std::fmt::Display for $name {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+    };
+}
+
+words! {
+    /// How a source file is written.
+    pub enum FileFormat { Csv = "csv", Nmea = "nmea", }
+}
+
+words! {
+    /// A three-axis sensor's named frame (or declare `axes`).
+    pub enum Frame {
+        ForwardRightDown = "forward-right-down" | "frd",
+        ForwardLeftUp = "forward-left-up" | "flu",
+    }
+}
+
+words! {
+    /// What a speed is measured against: water (the filter's input), ground or air.
+    pub enum SpeedKind { Water = "water", Ground = "ground", Air = "air", }
+}
+
+words! {
+    /// Where a speed comes from: one column of speed, or the columns of a velocity.
+    pub enum SpeedSource { Column = "column", Velocity = "velocity", }
+}
+
+words! {
+    /// The order of a quaternion's columns.
+    pub enum QuaternionOrder { Wxyz = "wxyz", Xyzw = "xyzw", }
+}
+
+words! {
+    /// The navigation frame a quaternion rotates the body into.
+    pub enum QuaternionReference { Ned = "ned", Enu = "enu", }
+}
+
+words! {
+    /// How a heading column counts: clockwise from north, or the ENU yaw (counter-clockwise
+    /// from east).
+    pub enum HeadingConvention { Compass = "compass", EnuYaw = "enu-yaw", }
+}
+
+words! {
+    /// How a truth gives positions: ECEF x, y, z or latitude, longitude.
+    pub enum TruthKind { Ecef = "ecef", Latlon = "latlon", }
+}
+
 /// Declares a stream section: its own fields, then the ones every stream may give about where
 /// its samples come from (see [`Source`]), with `source()`. serde's `flatten` would refuse
 /// `deny_unknown_fields`, so the shared fields are written once, here.
@@ -77,9 +148,8 @@ macro_rules! stream_section {
             $(#[$meta])*
             pub struct $name {
                 $($(#[$field_meta])* pub $field: $ty,)*
-                /// `forward-right-down` or `forward-left-up`.
                 #[serde(default)]
-                pub frame: Option<String>,
+                pub frame: Option<Frame>,
                 #[serde(default, deserialize_with = "exactly_opt")]
                 pub axes: Option<[String; 3]>,
                 #[serde(default, deserialize_with = "exactly_opt")]
@@ -90,7 +160,7 @@ macro_rules! stream_section {
         impl $name {
             /// The section's body axes.
             pub fn axes(&self) -> Axes<'_> {
-                Axes { frame: self.frame.as_deref(), axes: self.axes.as_ref(), mounting_deg: self.mounting_deg }
+                Axes { frame: self.frame, axes: self.axes.as_ref(), mounting_deg: self.mounting_deg }
             }
         }
     };
@@ -101,9 +171,9 @@ macro_rules! stream_section {
         pub struct $name {
             pub file: String,
             $($(#[$field_meta])* pub $field: $ty,)*
-            /// `csv` (default) or `nmea`.
+            /// `csv` when not given.
             #[serde(default)]
-            pub format: Option<String>,
+            pub format: Option<FileFormat>,
             #[serde(default)]
             pub time_column: Option<String>,
             #[serde(default)]
@@ -120,7 +190,7 @@ macro_rules! stream_section {
             pub fn source(&self) -> Source<'_> {
                 Source {
                     file: &self.file,
-                    format: self.format.as_deref(),
+                    format: self.format.unwrap_or(FileFormat::Csv),
                     time_column: self.time_column.as_deref(),
                     time_unit: self.time_unit.as_deref(),
                     max_gap_s: self.max_gap_s,
@@ -150,7 +220,7 @@ fn seconds() -> String {
 pub struct Source<'a> {
     pub file: &'a str,
     /// `csv` (default) or `nmea`.
-    pub format: Option<&'a str>,
+    pub format: FileFormat,
     pub time_column: Option<&'a str>,
     pub time_unit: Option<&'a str>,
     pub max_gap_s: Option<f64>,
@@ -163,7 +233,7 @@ pub struct Source<'a> {
 /// optional mounting rotation of the sensor in the body.
 #[derive(Debug, Clone, Copy)]
 pub struct Axes<'a> {
-    pub frame: Option<&'a str>,
+    pub frame: Option<Frame>,
     pub axes: Option<&'a [String; 3]>,
     /// Roll, pitch, yaw of the sensor axes in the body axes, degrees (z-y-x).
     pub mounting_deg: Option<[f64; 3]>,
@@ -182,17 +252,17 @@ stream_section! {
     /// Speed through the water: one speed column, or a velocity (north, east[, down]) whose
     /// horizontal norm is taken.
     pub struct Speed {
-        /// `column` (default) or `velocity`.
+        /// `column` when not given.
         #[serde(default)]
-        pub source: Option<String>,
+        pub source: Option<SpeedSource>,
         #[serde(default)]
         pub column: Option<String>,
         #[serde(default)]
         pub columns: Option<Vec<String>>,
         pub unit: String,
-        /// `water` (default), `ground` or `air`: what the speed is relative to.
+        /// `water` when not given.
         #[serde(default)]
-        pub kind: Option<String>,
+        pub kind: Option<SpeedKind>,
     }
 }
 
@@ -230,10 +300,10 @@ stream_section! {
     pub struct QuaternionSection {
         #[serde(deserialize_with = "exactly")]
         pub columns: [String; 4],
-        /// `wxyz` or `xyzw`: the order of `columns`.
-        pub order: String,
-        /// `ned` or `enu`: the navigation frame the quaternion rotates the body into.
-        pub reference: String,
+        /// The order of `columns`.
+        pub order: QuaternionOrder,
+        /// The navigation frame the quaternion rotates the body into.
+        pub reference: QuaternionReference,
         #[serde(default)]
         pub declination_deg: f64,
         #[serde(default)]
@@ -247,8 +317,7 @@ stream_section! {
         pub column: String,
         /// `rad` or `deg`.
         pub unit: String,
-        /// `compass` (clockwise from north) or `enu-yaw` (counter-clockwise from east).
-        pub convention: String,
+        pub convention: HeadingConvention,
         #[serde(default)]
         pub declination_deg: f64,
         #[serde(default)]
@@ -295,7 +364,7 @@ stream_section! {
     /// Its `max_gap_s` defaults to none: the truth is interpolated.
     pub struct Truth {
         /// `ecef` (three columns, metres) or `latlon` (two columns, with `unit`).
-        pub kind: String,
+        pub kind: TruthKind,
         pub columns: Vec<String>,
         #[serde(default = "metres")]
         pub unit: String,

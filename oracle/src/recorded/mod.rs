@@ -26,7 +26,10 @@ use sha2::{Digest, Sha256};
 use crate::io::manifest::{Manifest, Noise, Units};
 use crate::io::mission::{write_records, Format, Mission, MissionRecord};
 use column::Stream;
-use mapping::{Angle, Heading, Mapping, Source};
+use mapping::{
+    Angle, Heading, HeadingConvention, Mapping, QuaternionOrder, QuaternionReference, Source,
+    SpeedKind, SpeedSource,
+};
 use positions::{read_fixes, read_truth_stream, Fixes};
 use source::{
     acceleration_scale, angle_scale, body_from_source, check_gaps, check_range, gps_scale,
@@ -99,9 +102,13 @@ fn import_from(
         streams.fixes.dropped
     );
     let mut warnings = vec![];
-    let kind = m.speed.kind.as_deref().unwrap_or("water");
-    if kind != "water" {
-        warnings.push(format!("the speed is {kind} speed, not speed through the water: the filters fold the {} into their current estimate", if kind == "air" { "wind" } else { "water current" }));
+    let kind = m.speed.kind.unwrap_or(SpeedKind::Water);
+    if kind != SpeedKind::Water {
+        let folded = if kind == SpeedKind::Air { "wind" } else { "water current" };
+        warnings.push(format!(
+            "the speed is {kind} speed, not speed through the water: the filters fold the \
+             {folded} into their current estimate"
+        ));
     }
     let preflight = preflight(&m, &streams, span, &records);
     let manifest = manifest(name, &m, mapping_text, &src, &streams, span, &records)?;
@@ -232,19 +239,19 @@ fn read_vector(
 
 fn read_speed(src: &Sources, s: &mapping::Speed, max_gap: f64) -> anyhow::Result<Stream> {
     let scale = speed_scale(&s.unit)?;
-    let cols = match (s.source.as_deref().unwrap_or("column"), &s.column, &s.columns) {
-        ("column", Some(c), None) => src.read(s.source(), &[c.as_str()])?,
-        ("velocity", None, Some(c)) if c.len() == 2 || c.len() == 3 => src.read(s.source(), &c.iter().map(String::as_str).collect::<Vec<_>>())?,
-        ("column", _, _) => bail!("mapping: [speed] with source = \"column\" needs `column` (and no `columns`)"),
-        ("velocity", _, _) => bail!("mapping: [speed] with source = \"velocity\" needs `columns` = [north, east] or [north, east, down]"),
-        (other, _, _) => bail!("mapping: [speed] source `{other}` is not known; expected column or velocity"),
+    let cols = match (s.source.unwrap_or(SpeedSource::Column), &s.column, &s.columns) {
+        (SpeedSource::Column, Some(c), None) => src.read(s.source(), &[c.as_str()])?,
+        (SpeedSource::Velocity, None, Some(c)) if c.len() == 2 || c.len() == 3 => {
+            src.read(s.source(), &c.iter().map(String::as_str).collect::<Vec<_>>())?
+        }
+        (SpeedSource::Column, _, _) => {
+            bail!("mapping: [speed] with source = \"column\" needs `column` (and no `columns`)")
+        }
+        (SpeedSource::Velocity, _, _) => bail!(
+            "mapping: [speed] with source = \"velocity\" needs `columns` = [north, east] or \
+             [north, east, down]"
+        ),
     };
-    if !matches!(s.kind.as_deref().unwrap_or("water"), "water" | "ground" | "air") {
-        bail!(
-            "mapping: [speed] kind `{}` is not known; expected water, ground or air",
-            s.kind.as_deref().unwrap_or_default()
-        );
-    }
     if cols.len() == 1 {
         for (k, v) in cols[0].values.iter().enumerate() {
             if *v < 0.0 {
@@ -308,8 +315,8 @@ fn read_heading(
         Heading::Quaternion(section) => {
             let (columns, order, reference, declination_deg, offset_deg) = (
                 &section.columns,
-                &section.order,
-                &section.reference,
+                section.order,
+                section.reference,
                 &section.declination_deg,
                 &section.offset_deg,
             );
@@ -339,11 +346,10 @@ fn read_heading(
 fn read_angle(src: &Sources, a: &Angle, default_gap: f64) -> anyhow::Result<(Stream, String)> {
     let c = src.read(a.source(), &[a.column.as_str()])?;
     let scale = angle_scale(&a.unit)?;
-    let values: Vec<f64> = match a.convention.as_str() {
-        "compass" => c[0].values.iter().map(|v| v * scale).collect(),
-        "enu-yaw" => c[0].values.iter().map(|v| std::f64::consts::FRAC_PI_2 - v * scale).collect(),
-        other => {
-            bail!("mapping: heading convention `{other}` is not known; expected compass or enu-yaw")
+    let values: Vec<f64> = match a.convention {
+        HeadingConvention::Compass => c[0].values.iter().map(|v| v * scale).collect(),
+        HeadingConvention::EnuYaw => {
+            c[0].values.iter().map(|v| std::f64::consts::FRAC_PI_2 - v * scale).collect()
         }
     };
     let note = format!(
@@ -384,22 +390,17 @@ fn read_quaternion_heading(
     src: &Sources,
     source: Source,
     columns: &[String; 4],
-    order: &str,
-    reference: &str,
+    order: QuaternionOrder,
+    reference: QuaternionReference,
     m: Matrix3<f64>,
     max_gap: f64,
 ) -> anyhow::Result<Stream> {
     let cols = src.read(source, &columns.iter().map(String::as_str).collect::<Vec<_>>())?;
     let wxyz: [usize; 4] = match order {
-        "wxyz" => [0, 1, 2, 3],
-        "xyzw" => [3, 0, 1, 2],
-        other => bail!("mapping: quaternion order `{other}` is not known; expected wxyz or xyzw"),
+        QuaternionOrder::Wxyz => [0, 1, 2, 3],
+        QuaternionOrder::Xyzw => [3, 0, 1, 2],
     };
-    let ned = match reference {
-        "ned" => true,
-        "enu" => false,
-        other => bail!("mapping: quaternion reference `{other}` is not known; expected ned or enu"),
-    };
+    let ned = reference == QuaternionReference::Ned;
     let forward = m.transpose() * Vector3::x();
     let mut values = Vec::with_capacity(cols[0].values.len());
     for k in 0..cols[0].values.len() {
@@ -629,7 +630,7 @@ fn manifest(
         sources: checksums,
         heading: Some(s.heading_note.clone()),
         truth: s.truth.as_ref().map(|_| "truth.csv".to_string()),
-        speed: m.speed.kind.clone().filter(|k| k != "water"),
+        speed: m.speed.kind.filter(|k| *k != SpeedKind::Water).map(|k| k.name().to_string()),
         dropped,
         gains: vec![],
     })

@@ -5,7 +5,7 @@
 use anyhow::bail;
 
 use super::column::{Column, Stream};
-use super::mapping;
+use super::mapping::{self, FileFormat, TruthKind};
 use super::source::{gps_scale, Sources, FEET_PER_METRE};
 
 /// The GPS fixes kept, in local north/east feet about the origin.
@@ -144,7 +144,7 @@ pub fn read_truth_stream<'a>(
 ) -> anyhow::Result<Stream> {
     let mut names: Vec<&str> = t.columns.iter().map(String::as_str).collect();
     let shared = t.file == g.file
-        && t.format.as_deref().unwrap_or("csv") == g.format.as_deref().unwrap_or("csv");
+        && t.format.unwrap_or(FileFormat::Csv) == g.format.unwrap_or(FileFormat::Csv);
     let mut validity = |column: &'a Option<String>, bound: Option<f64>| match (column, bound) {
         (Some(c), Some(b)) if shared => {
             names.push(c);
@@ -166,7 +166,7 @@ pub fn read_truth_stream<'a>(
         "{}: fewer than two valid truth samples",
         cols[0].file
     );
-    if t.kind == "latlon" && cols.len() == 2 {
+    if t.kind == TruthKind::Latlon && cols.len() == 2 {
         for k in 0..cols[0].values.len() {
             refuse_null_island(&cols[0], cols[0].values[k], cols[1].values[k], k)?;
         }
@@ -186,8 +186,8 @@ fn truth_points(
     origin: (f64, f64),
 ) -> anyhow::Result<Vec<(f64, f64)>> {
     let n = cols[0].values.len();
-    Ok(match (t.kind.as_str(), cols.len()) {
-        ("ecef", 3) => {
+    Ok(match (t.kind, cols.len()) {
+        (TruthKind::Ecef, 3) => {
             let s = match t.unit.as_str() {
                 "m" => 1.0,
                 "ft" => 0.3048,
@@ -208,7 +208,7 @@ fn truth_points(
                 })
                 .collect()
         }
-        ("latlon", 2) => {
+        (TruthKind::Latlon, 2) => {
             let s = gps_scale(&t.unit)?;
             (0..n)
                 .map(|k| local_feet(cols[0].values[k] * s, cols[1].values[k] * s, origin))

@@ -10,7 +10,7 @@ use anyhow::{bail, Context};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 pub use super::column::Column;
-use super::mapping::{Axes, Clock, Source};
+use super::mapping::{Axes, Clock, FileFormat, Frame, Source};
 use super::nmea::NmeaLog;
 
 pub const FEET_PER_METRE: f64 = 1.0 / 0.3048;
@@ -61,16 +61,9 @@ impl Sources {
     /// number; samples outside `valid_range` are dropped and counted.
     pub fn read(&self, source: Source, columns: &[&str]) -> anyhow::Result<Vec<Column>> {
         let path = self.path(source.file)?;
-        let mut out = match source.format.unwrap_or("csv") {
-            "csv" => self.read_csv(path, source, columns)?,
-            "nmea" => {
-                let log = self.nmea_log(source.file, path, source)?;
-                log.columns(columns)?
-            }
-            other => bail!(
-                "mapping: format `{other}` of `{}` is not known; expected csv or nmea",
-                source.file
-            ),
+        let mut out = match source.format {
+            FileFormat::Csv => self.read_csv(path, source, columns)?,
+            FileFormat::Nmea => self.nmea_log(source.file, path, source)?.columns(columns)?,
         };
         if let Some([min, max]) = source.valid_range {
             anyhow::ensure!(
@@ -284,9 +277,8 @@ pub fn body_from_source(axes: Axes) -> anyhow::Result<Matrix3<f64>> {
         (Some(_), Some(_)) => bail!("mapping: give either `frame` or `axes`, not both"),
         (None, None) => bail!("mapping: a three-axis stream needs `frame` (forward-right-down or forward-left-up) or `axes` (e.g. [\"-y\", \"+x\", \"+z\"])"),
         (Some(frame), None) => match frame {
-            "forward-right-down" | "frd" => Matrix3::identity(),
-            "forward-left-up" | "flu" => Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)),
-            other => bail!("mapping: frame `{other}` is not known; expected forward-right-down or forward-left-up, or declare `axes`"),
+            Frame::ForwardRightDown => Matrix3::identity(),
+            Frame::ForwardLeftUp => Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)),
         },
         (None, Some(names)) => signed_axes(names)?,
     };
@@ -363,7 +355,7 @@ mod tests {
     fn a_mounting_yaw_turns_the_sensor_axes_in_the_body() {
         // A sensor turned 90° right (yaw +90°) in the body: its forward axis is body right.
         let m = body_from_source(Axes {
-            frame: Some("frd"),
+            frame: Some(Frame::ForwardRightDown),
             axes: None,
             mounting_deg: Some([0.0, 0.0, 90.0]),
         })
