@@ -9,7 +9,7 @@ use sans_reference::{Fault, Profile, Variant};
 
 use crate::implementations::{Implementation, Perturbation, Reference, Run, RunOptions};
 use crate::io::gains::GainOverrides;
-use crate::io::mission::{field, Mission};
+use crate::io::mission::{field, Mission, FIX_PERIOD_GAP_S};
 use crate::io::states::column;
 use crate::judge::compare::{compare_shadowed, PairResult};
 use crate::judge::shadow::Shadow;
@@ -145,7 +145,7 @@ pub fn legs(mission: &Mission) -> Vec<(usize, usize)> {
     for (k, &fix) in fixes.iter().enumerate() {
         let next = fixes.get(k + 1).copied().unwrap_or(last);
         let end_time = if next < last { time(next) } else { time(last - 1) };
-        if next > fix + 1 && end_time - time(fix) > 1.5 {
+        if next > fix + 1 && end_time - time(fix) > FIX_PERIOD_GAP_S {
             out.push((fix + 1, next));
         }
     }

@@ -14,6 +14,8 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::io::mission::FIX_PERIOD_GAP_S;
+
 /// How a line is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LineStyle {
@@ -591,12 +593,13 @@ pub fn box_plot(
     Ok(())
 }
 
-/// The surfaced periods of a mission: the spans of consecutive fixes (at most 1.5 s apart).
+/// The surfaced periods of a mission: the spans of consecutive fixes (at most
+/// [`FIX_PERIOD_GAP_S`] apart).
 pub fn surfaced_spans(fixes: &[f64]) -> Vec<(f64, f64)> {
     let mut spans: Vec<(f64, f64)> = vec![];
     for &t in fixes {
         match spans.last_mut() {
-            Some(last) if t - last.1 <= 1.5 => last.1 = t,
+            Some(last) if t - last.1 <= FIX_PERIOD_GAP_S => last.1 = t,
             _ => spans.push((t, t)),
         }
     }

@@ -13,7 +13,7 @@ use sha2::{Digest, Sha256};
 
 use crate::implementations::{Run, RunOptions};
 use crate::io::gains::GainOverrides;
-use crate::io::mission::{field, Mission};
+use crate::io::mission::{field, Mission, FIX_PERIOD_GAP_S};
 use crate::io::states::column;
 use crate::io::truth::Truth;
 use crate::judge::negative::lookup;
@@ -412,7 +412,7 @@ fn fix_periods_within(run: &Run, rows: usize, mission: &Mission, truth: &Truth) 
             }
             continue;
         }
-        if record.time() - last_fix > 1.5 && k > 0 && !leg.is_empty() {
+        if record.time() - last_fix > FIX_PERIOD_GAP_S && k > 0 && !leg.is_empty() {
             if let Some((n, e)) = error(k - 1) {
                 let rms = (leg.iter().map(|x| x * x).sum::<f64>() / leg.len() as f64).sqrt();
                 out.push(FixPeriod {

@@ -48,6 +48,11 @@ pub use shortest::*;
 pub use stream::*;
 
 /// The 16 field names, in record order (the LISP `*mission-data*` layout).
+/// Two GPS fixes at most this many seconds apart belong to one period of fixes (a surfacing);
+/// a fix further from the one before starts a new period. The one rule for the surfaced spans
+/// drawn, the errors before each surfacing, the submerged records and the dead-reckoning legs.
+pub const FIX_PERIOD_GAP_S: f64 = 1.5;
+
 pub const FIELDS: [&str; 16] = [
     "time",
     "ax",

@@ -5,7 +5,7 @@ use std::fmt;
 
 use crate::implementations::{Failure, Run};
 use crate::io::gains::GainOverrides;
-use crate::io::mission::{field, Mission, MissionRecord};
+use crate::io::mission::{field, Mission, MissionRecord, FIX_PERIOD_GAP_S};
 use crate::io::states::{column, StateRow, StepKind, COLUMNS};
 use crate::io::truth::Truth;
 use crate::judge::shadow::Shadow;
@@ -493,7 +493,7 @@ pub fn submerged(fixes: &[(f64, bool, f64)]) -> Vec<bool> {
         .iter()
         .map(|&(time, gps_fix, _)| {
             let k = times.partition_point(|&t| t <= time);
-            let between = k > 0 && k < times.len() && times[k] - times[k - 1] <= 1.5;
+            let between = k > 0 && k < times.len() && times[k] - times[k - 1] <= FIX_PERIOD_GAP_S;
             !(gps_fix || between)
         })
         .collect()
@@ -526,7 +526,7 @@ pub fn metrics_of(
     let mut last_fix_time = f64::NEG_INFINITY;
     for (k, &(time, gps_fix, _)) in fixes.iter().enumerate() {
         if gps_fix {
-            if time - last_fix_time > 1.5 && k > 0 {
+            if time - last_fix_time > FIX_PERIOD_GAP_S && k > 0 {
                 if let Some(e) = error_at(k - 1, k - 1).or_else(|| error_at(k - 1, k)) {
                     before_fix_periods.push((time, e));
                 }
