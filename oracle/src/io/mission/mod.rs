@@ -106,8 +106,14 @@ impl MissionRecord {
     /// from their shortest decimals, as it read the LISP's `traject.dat`.
     pub fn from_single(single: [f32; 16]) -> Self {
         let mut buffer = String::new();
-        let wide = single
-            .map(|x| shortest_f32(x, &mut buffer).parse::<f64>().expect("a float's digits parse"));
+        let wide = single.map(|x| {
+            let digits = shortest_f32(x, &mut buffer);
+            // The mission reader's own decimal reading where it takes the digits (std's parse
+            // otherwise): the same correctly rounded double.
+            short_decimal(digits.as_bytes())
+                .filter(|&(_, _, used)| used == digits.len())
+                .map_or_else(|| digits.parse::<f64>().expect("a float's digits parse"), |r| r.0)
+        });
         MissionRecord { wide, single }
     }
 
@@ -115,8 +121,13 @@ impl MissionRecord {
     /// decimals.
     pub fn from_wide(wide: [f64; 16]) -> Self {
         let mut buffer = String::new();
-        let single = wide
-            .map(|x| shortest_f64(x, &mut buffer).parse::<f32>().expect("a float's digits parse"));
+        // The decimal reads back as `wide`, so it lies on `wide`'s side of every `f32` midpoint
+        // unless `wide` is one (an `f32` midpoint is a double): narrowing is its reading then.
+        let single = wide.map(|x| {
+            single_reading(x).unwrap_or_else(|| {
+                shortest_f64(x, &mut buffer).parse::<f32>().expect("a float's digits parse")
+            })
+        });
         MissionRecord { wide, single }
     }
 

@@ -437,3 +437,39 @@ fn constructors_agree_with_the_text() {
     let r = MissionRecord::from_wide([0.1; 16]);
     assert_eq!(r.single[0], 0.1f32);
 }
+
+/// A record's second reading is the text's: `from_wide`'s `single` the `f32` reading of each
+/// double's shortest decimal, `from_single`'s `wide` the `f64` reading of each single's — on
+/// random bit patterns of every magnitude, on `f32` midpoints and a step either side, and on
+/// the edges (zero, subnormals, the range's ends, the non-finite).
+#[test]
+fn a_records_second_reading_is_its_decimals() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
+    let mut buffer = String::new();
+    let mut doubles = vec![0.0, -0.0, f64::MIN_POSITIVE, 1e-46, f64::MAX, f64::INFINITY, f64::NAN];
+    let mut singles = vec![0.0, -0.0, f32::MIN_POSITIVE, 1e-45, f32::MAX, f32::INFINITY, f32::NAN];
+    for _ in 0..200_000 {
+        let x = f32::from_bits(rng.gen());
+        singles.push(x);
+        doubles.push(f64::from_bits(rng.gen()));
+        if x.is_finite() {
+            let midpoint = (f64::from(x) + f64::from(x.next_up())) / 2.0;
+            doubles.extend([midpoint, midpoint.next_up(), midpoint.next_down(), f64::from(x)]);
+        }
+    }
+    for chunk in doubles.chunks(16).filter(|c| c.len() == 16) {
+        let record = MissionRecord::from_wide(chunk.try_into().unwrap());
+        for (w, s) in record.wide.iter().zip(record.single) {
+            let text: f32 = shortest_f64(*w, &mut buffer).parse().unwrap();
+            assert!(text.to_bits() == s.to_bits() || (text.is_nan() && s.is_nan()), "{w:e}");
+        }
+    }
+    for chunk in singles.chunks(16).filter(|c| c.len() == 16) {
+        let record = MissionRecord::from_single(chunk.try_into().unwrap());
+        for (s, w) in record.single.iter().zip(record.wide) {
+            let text: f64 = shortest_f32(*s, &mut buffer).parse().unwrap();
+            assert!(text.to_bits() == w.to_bits() || (text.is_nan() && w.is_nan()), "{s:e}");
+        }
+    }
+}
