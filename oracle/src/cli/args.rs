@@ -80,7 +80,8 @@ pub struct TuneArgs {
     pub current_north: String,
     #[arg(long, default_value = "1.0", allow_hyphen_values = true)]
     pub current_east: String,
-    /// The coarse grid; its named gains are tuned (ties follow them), e.g. `k1=0,0.1,0.2,0.4;k2=k1`.
+    /// The coarse grid; its named gains are tuned (ties follow them), e.g.
+    /// `k1=0,0.1,0.2,0.4;k2=k1`.
     #[arg(long)]
     pub grid: String,
     #[arg(long, value_enum, default_value = "mean-fix")]

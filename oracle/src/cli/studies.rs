@@ -1,7 +1,13 @@
 //! `sweep`, `reproduce`, `review`, `clean` and `tune`.
 
 use super::*;
+use crate::io::mission::Mission;
+use crate::io::segments::TrajectorySegment;
+use crate::io::simulate::sim_ref_with_truth;
+use crate::io::truth::{Truth, TruthSource};
 use crate::studies::sweep;
+use sans_reference::noise::NoiseModel;
+use sans_reference::simulator::Clock;
 
 pub(super) fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
     if let Some(SweepCommand::Merge { parts, out }) = &args.merge {
@@ -175,27 +181,44 @@ pub(super) fn mission_source(
     if generator == GeneratorArg::SimLisp && model.is_some() {
         bail!("--noise-model applies only to --generator sim-ref");
     }
-    let make = move |seed: Option<u64>| -> anyhow::Result<(crate::io::mission::Mission, crate::io::truth::Truth)> {
-        Ok(match generator {
+    let simulation = Simulation { generator, noise, model, trajectory, current };
+    let make = move |seed: Option<u64>| simulation.mission(seed.unwrap_or(0));
+    Ok(MissionSource::new(label, seeds, Box::new(make)))
+}
+
+/// How a sweep's missions are simulated: one per seed.
+struct Simulation {
+    generator: GeneratorArg,
+    noise: NoiseArg,
+    model: Option<NoiseModel>,
+    trajectory: Vec<TrajectorySegment>,
+    current: Current,
+}
+
+impl Simulation {
+    fn mission(&self, seed: u64) -> anyhow::Result<(Mission, Truth)> {
+        let thesis = self.noise == NoiseArg::Thesis;
+        Ok(match self.generator {
             GeneratorArg::SimLisp => {
-                let thesis = if noise == NoiseArg::Thesis { ThesisNoise::Thesis } else { ThesisNoise::None };
-                let m = sim_lisp(&trajectory, &current, thesis, seed.unwrap_or(0))?;
-                let t = crate::io::truth::Truth::mission_fields(&m);
+                let noise = if thesis { ThesisNoise::Thesis } else { ThesisNoise::None };
+                let m = sim_lisp(&self.trajectory, &self.current, noise, seed)?;
+                let t = Truth::mission_fields(&m);
                 (m, t)
             }
             GeneratorArg::SimRef => {
-                let model = match &model {
-                    Some(m) => sans_reference::noise::NoiseModel { seed: seed.unwrap_or(0), ..*m },
-                    None if noise == NoiseArg::Thesis => sans_reference::noise::NoiseModel::thesis(seed.unwrap_or(0)),
+                let model = match &self.model {
+                    Some(m) => NoiseModel { seed, ..*m },
+                    None if thesis => NoiseModel::thesis(seed),
                     None => Default::default(),
                 };
-                let (m, rows) = crate::io::simulate::sim_ref_with_truth(&trajectory, &current, &model, sans_reference::simulator::Clock::Exact)?;
+                let (m, rows) =
+                    sim_ref_with_truth(&self.trajectory, &self.current, &model, Clock::Exact)?;
                 let positions = rows.iter().map(|(_, n, e)| Some((*n, *e))).collect();
-                (m, crate::io::truth::Truth { source: crate::io::truth::TruthSource::File("the simulator's true track".into()), positions })
+                let source = TruthSource::File("the simulator's true track".into());
+                (m, Truth { source, positions })
             }
         })
-    };
-    Ok(MissionSource::new(label, seeds, Box::new(make)))
+    }
 }
 
 pub(super) fn sweep_merge(parts: &[PathBuf], out: &Path) -> anyhow::Result<i32> {

@@ -522,7 +522,8 @@ mod tests {
                 })),
             ],
         };
-        // The program is given the mission as `traject.dat` text, `{here}` the declaration's folder.
+        // The program is given the mission as `traject.dat` text, `{here}` the declaration's
+        // folder.
         let mut expected = vec![];
         write_records(Format::Dat, &mission.records, &mut expected).unwrap();
         std::fs::write(dir.path().join("expected.dat"), &expected).unwrap();

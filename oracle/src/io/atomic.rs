@@ -7,8 +7,8 @@
 //! that is a symlink is written through to its target, and one that is a device or a FIFO is
 //! written into, never replaced; a folder output replaces only a folder the same command made
 //! ([`MARKER`]) or an empty one; what is staged is removed on SIGINT or SIGTERM
-//! ([`crate::io::cleanup`]); temporary files are named `.sans-tmp-*`, so a killed run's leftovers are
-//! recognisable: the next write into that folder removes those older than an hour, and
+//! ([`crate::io::cleanup`]); temporary files are named `.sans-tmp-*`, so a killed run's leftovers
+//! are recognisable: the next write into that folder removes those older than an hour, and
 //! `sans clean` removes them on request ([`clean`]).
 
 use std::io::{self, BufWriter, Write};

@@ -1,4 +1,5 @@
-//! Formats and I/O: the mission and state formats, fixtures and their truth, gains, the simulators, and the write-all-or-nothing machinery every command writes through.
+//! Formats and I/O: the mission and state formats, fixtures and their truth, gains, the simulators,
+//! and the write-all-or-nothing machinery every command writes through.
 
 pub mod atomic;
 pub mod bounded;

@@ -1,4 +1,5 @@
-//! Judgement: the derived float tolerance, the comparison of two runs, the negative controls, the ladder and `check`.
+//! Judgement: the derived float tolerance, the comparison of two runs, the negative controls, the
+//! ladder and `check`.
 
 pub mod check;
 pub mod compare;

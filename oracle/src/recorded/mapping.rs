@@ -1,6 +1,6 @@
 //! The mapping file of `sans fixture add`: which file and column holds each quantity the
-//! mission needs, in which unit, frame and clock. Every key is documented in docs/guide/trial-data.md's
-//! mapping table; every section rejects keys it does not know.
+//! mission needs, in which unit, frame and clock. Every key is documented in
+//! docs/guide/trial-data.md's mapping table; every section rejects keys it does not know.
 
 use serde::{Deserialize, Deserializer};
 
@@ -71,7 +71,10 @@ fn default_gap() -> f64 {
 /// its aliases), `name()` for messages and notes. An unknown word is refused as the file is
 /// read, with its line and the words expected (serde's `unknown variant`).
 macro_rules! words {
-    ($(#[$meta:meta])* pub enum $name:ident { $($variant:ident = $word:literal $(| $alias:literal)*,)* }) => {
+    (
+        $(#[$meta:meta])*
+        pub enum $name:ident { $($variant:ident = $word:literal $(| $alias:literal)*,)* }
+    ) => {
         $(#[$meta])*
         #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
         pub enum $name {
@@ -143,7 +146,10 @@ words! {
 /// `deny_unknown_fields`, so the shared fields are written once, here.
 macro_rules! stream_section {
     // A section in body axes: `frame`, `axes` and `mounting_deg` as well, with `axes()`.
-    (in_body_axes $(#[$meta:meta])* pub struct $name:ident { $($(#[$field_meta:meta])* pub $field:ident: $ty:ty,)* }) => {
+    (
+        in_body_axes $(#[$meta:meta])*
+        pub struct $name:ident { $($(#[$field_meta:meta])* pub $field:ident: $ty:ty,)* }
+    ) => {
         stream_section! {
             $(#[$meta])*
             pub struct $name {
@@ -160,11 +166,15 @@ macro_rules! stream_section {
         impl $name {
             /// The section's body axes.
             pub fn axes(&self) -> Axes<'_> {
-                Axes { frame: self.frame, axes: self.axes.as_ref(), mounting_deg: self.mounting_deg }
+                let (frame, axes, mounting_deg) = (self.frame, self.axes.as_ref(), self.mounting_deg);
+                Axes { frame, axes, mounting_deg }
             }
         }
     };
-    ($(#[$meta:meta])* pub struct $name:ident { $($(#[$field_meta:meta])* pub $field:ident: $ty:ty,)* }) => {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident { $($(#[$field_meta:meta])* pub $field:ident: $ty:ty,)* }
+    ) => {
         $(#[$meta])*
         #[derive(Debug, Clone, Deserialize)]
         #[serde(deny_unknown_fields)]

@@ -1,5 +1,5 @@
-//! `--format json` of `compare` and `check`: one documented, versioned schema (docs/guide/report.md,
-//! "Machine-readable results"), built from the same results as the tables.
+//! `--format json` of `compare` and `check`: one documented, versioned schema
+//! (docs/guide/report.md, "Machine-readable results"), built from the same results as the tables.
 
 use serde::Serialize;
 

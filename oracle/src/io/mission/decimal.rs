@@ -1,4 +1,5 @@
-//! Decimal reading for the fast path: byte classes of a token, short decimals exactly (Clinger), longer ones by double-double powers of ten.
+//! Decimal reading for the fast path: byte classes of a token, short decimals exactly (Clinger),
+//! longer ones by double-double powers of ten.
 
 use super::*;
 

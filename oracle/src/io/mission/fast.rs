@@ -1,4 +1,5 @@
-//! The fast path of a whole file: chunks of whole lines parsed on the threads, falling back to the plain reader at the first line it does not take.
+//! The fast path of a whole file: chunks of whole lines parsed on the threads, falling back to the
+//! plain reader at the first line it does not take.
 
 use super::*;
 

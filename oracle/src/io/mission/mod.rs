@@ -4,28 +4,28 @@
 //! Each record keeps two readings of its decimals: `wide`, the nearest `f64` (what the C++
 //! `operator>>`/`strtod` reads), and `single`, the nearest `f32` (what the Common Lisp
 //! single-float reader reads). Narrowing `wide` to `f32` would round twice and differ from the
-//! LISP reading in rare cases (docs/PORTING-NOTES.md §9), so `single` is the correctly rounded reading of
-//! the text (`single_reading` avoids a second parse wherever narrowing is exact). Writers write
-//! the shortest decimal of `wide`; every constructor defines `single` as the `f32` reading of
-//! that same decimal, so writing and reading back preserves both, bit for bit.
+//! LISP reading in rare cases (docs/PORTING-NOTES.md §9), so `single` is the correctly rounded
+//! reading of the text (`single_reading` avoids a second parse wherever narrowing is exact).
+//! Writers write the shortest decimal of `wide`; every constructor defines `single` as the `f32`
+//! reading of that same decimal, so writing and reading back preserves both, bit for bit.
 //!
 //! Contracts kept by the files of this folder:
 //!
-//! - A mission file has one meaning: `read_fast` (chunks parsed on every core, the fast path
-//!   of `read_mission`) gives records only where `MissionReader` gives the same and leaves
-//!   every error to it; `robustness::mission` asserts it on every input it sees. The typical
-//!   field (`[-]digits[.digits]`, up to 15 bytes after its sign) is read in one piece by
+//! - A mission file has one meaning: `read_fast` (chunks parsed on every core, the fast path of
+//!   `read_mission`) gives records only where `MissionReader` gives the same and leaves every error
+//!   to it; `robustness::mission` asserts it on every input it sees. The typical field
+//!   (`[-]digits[.digits]`, up to 15 bytes after its sign) is read in one piece by
 //!   `typical_decimal`, which reads exactly as `short_decimal` does or leaves the token to it;
-//!   short decimals within Clinger's fast path are one correctly rounded division each; with
-//!   an exponent, Clinger's one operation up to |p| = 22, and down to 10⁻⁴⁵ one double-double
-//!   product used only where it is told correctly rounded (`times_tenth_power`); anything
-//!   else goes to `fast-float2`. The `f32` is the double narrowed except at an `f32` midpoint
+//!   short decimals within Clinger's fast path are one correctly rounded division each; with an
+//!   exponent, Clinger's one operation up to |p| = 22, and down to 10⁻⁴⁵ one double-double product
+//!   used only where it is told correctly rounded (`times_tenth_power`); anything else goes to
+//!   `fast-float2`. The `f32` is the double narrowed except at an `f32` midpoint
 //!   (`single_reading`), where std's parser reads it.
 //! - Every decimal written has one form: a double's is `push_shortest_f64` (ryu's layout), a
-//!   single's `push_shortest_f32` (exactly `{:?}`, ties rounded up as SBCL prints them, L12;
-//!   all 2³² values checked by `examples/shortest_f32_exhaustive.rs`).
-//! - A streamed mission is the read mission: `stream_mission` hands over `read_mission`'s
-//!   records (or its error, after the records before it) in order
+//!   single's `push_shortest_f32` (exactly `{:?}`, ties rounded up as SBCL prints them, L12; all
+//!   2³² values checked by `examples/shortest_f32_exhaustive.rs`).
+//! - A streamed mission is the read mission: `stream_mission` hands over `read_mission`'s records
+//!   (or its error, after the records before it) in order
 //!   (`tests::a_streamed_mission_is_the_read_mission`, `robustness::stream`).
 
 use std::io::{self, BufRead, BufReader, Read, Write};

@@ -1,4 +1,5 @@
-//! The shortest decimals that read back to the same `f32` and `f64`, as the LISP and `{:?}` write them.
+//! The shortest decimals that read back to the same `f32` and `f64`, as the LISP and `{:?}` write
+//! them.
 
 /// The shortest decimal that reads back as `x`, exactly as Rust's `{:?}` writes it
 /// (Steele–White/Dragon4, which like SBCL's `~S` (Burger–Dybvig) takes the upper digit when two
@@ -6,8 +7,8 @@
 /// round that tie to even). The digits come from `zmij` (several times faster) except where a
 /// tie is possible — the exact value has one digit more than zmij's, ending in 5 — where `{:?}`
 /// itself writes them; the layout is `{:?}`'s (decimal from 10⁻⁴ up to 10¹⁶, else `1.5e-5`).
-/// `tests::shortest_f32_is_debug` checks it on random and edge values; `examples/shortest_f32_exhaustive.rs` is the
-/// exhaustive check over all 2³² values.
+/// `tests::shortest_f32_is_debug` checks it on random and edge values;
+/// `examples/shortest_f32_exhaustive.rs` is the exhaustive check over all 2³² values.
 pub fn shortest_f32(x: f32, buffer: &mut String) -> &str {
     buffer.clear();
     push_shortest_f32(x, buffer);

@@ -1,4 +1,5 @@
-//! Streaming a mission in blocks of records (`sans run`), the fast path first and the plain reader where it stops.
+//! Streaming a mission in blocks of records (`sans run`), the fast path first and the plain reader
+//! where it stops.
 
 use super::*;
 

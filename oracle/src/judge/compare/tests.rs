@@ -140,8 +140,11 @@ fn a_side_that_stops_never_agrees_silently() {
     let mut both = a.clone();
     stop(&mut both, 30);
     let r = compare(&both, &b, &m);
+    let both_at_30 = |a: &Failure, b: &Failure, records: usize| {
+        a.index == 30 && b.index == 30 && records == m.records.len()
+    };
     assert!(
-        matches!(&r.outcome, Outcome::BothStopped { a, b, records } if a.index == 30 && b.index == 30 && *records == m.records.len()),
+        matches!(&r.outcome, Outcome::BothStopped { a, b, records } if both_at_30(a, b, *records)),
         "{r:?}"
     );
     assert!(
