@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use crate::studies::tune;
 use clap::{Parser, Subcommand, ValueEnum};
 
 #[derive(Parser, Debug)]
@@ -85,7 +86,7 @@ pub struct TuneArgs {
     #[arg(long)]
     pub grid: String,
     #[arg(long, value_enum, default_value = "mean-fix")]
-    pub objective: crate::studies::tune::Objective,
+    pub objective: tune::Objective,
     /// Refinement rounds after the grid (0: the grid only).
     #[arg(long, default_value_t = 6, allow_negative_numbers = true)]
     pub rounds: usize,

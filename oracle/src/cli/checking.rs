@@ -1,6 +1,11 @@
 //! `compare`, `check`, `ladder` and `fixture add`.
 
 use super::*;
+use crate::io::atomic::{Replaces, StagedDir};
+use crate::io::{atomic, bounded, manifest};
+use crate::judge::{check, compare, ladder};
+use crate::render::{check_plots, json, report};
+use crate::{recorded, registry};
 
 pub(super) fn compare(args: CompareArgs) -> anyhow::Result<i32> {
     let gains = GainOverrides::parse(&args.gains)?;
@@ -16,8 +21,8 @@ pub(super) fn compare(args: CompareArgs) -> anyhow::Result<i32> {
     for i in 0..runs.len() {
         for j in i + 1..runs.len() {
             let (a, b) = (&runs[i], &runs[j]);
-            let class = crate::registry::class_for(&a.0, &b.0);
-            results.push(crate::judge::compare::compare_runs(
+            let class = registry::class_for(&a.0, &b.0);
+            results.push(compare::compare_runs(
                 (&a.0, &a.1),
                 (&b.0, &b.1),
                 class,
@@ -27,13 +32,13 @@ pub(super) fn compare(args: CompareArgs) -> anyhow::Result<i32> {
         }
     }
     if args.format == OutputFormat::Json {
-        let report = crate::render::json::CompareReport {
-            schema: crate::render::json::SCHEMA,
+        let report = json::CompareReport {
+            schema: json::SCHEMA,
             version: env!("CARGO_PKG_VERSION"),
             mission: args.mission.display().to_string(),
-            pairs: results.iter().map(crate::render::json::pair).collect(),
+            pairs: results.iter().map(json::pair).collect(),
         };
-        print!("{}", crate::render::json::to_text(&report));
+        print!("{}", json::to_text(&report));
     } else {
         print!("{}", compare_text(&results, &gains));
     }
@@ -41,7 +46,7 @@ pub(super) fn compare(args: CompareArgs) -> anyhow::Result<i32> {
 }
 
 pub(super) fn check(args: CheckArgs) -> anyhow::Result<i32> {
-    let mut fixtures = crate::io::manifest::discover_fixtures(&args.fixtures)?;
+    let mut fixtures = manifest::discover_fixtures(&args.fixtures)?;
     anyhow::ensure!(!fixtures.is_empty(), "no fixture.toml under {}", args.fixtures.display());
     if !args.only.is_empty() {
         let names: Vec<&str> = args.only.iter().map(|n| n.trim()).collect();
@@ -57,34 +62,27 @@ pub(super) fn check(args: CheckArgs) -> anyhow::Result<i32> {
     }
     // The report is made in a fresh folder that replaces the old one only when complete: no
     // stale plots, and a failure leaves the previous report as it was.
-    let staging = crate::io::atomic::StagedDir::new(
-        &args.report,
-        crate::io::atomic::Replaces::Made("check"),
-    )?;
-    let pairs = crate::judge::check::pairs_to_check(&args.outside)?;
+    let staging = StagedDir::new(&args.report, Replaces::Made("check"))?;
+    let pairs = check::pairs_to_check(&args.outside)?;
     let results = check_all(&fixtures, &pairs, (!args.no_plots).then(|| staging.path()))?;
     let (table, failures) = verdict_table(&results, terminal_width())?;
     let (unwrapped, _) = verdict_table(&results, usize::MAX)?;
     let nav = navigation_table(&results, terminal_width());
-    let json = crate::render::json::to_text(&crate::render::json::check_report(&results));
+    let json = json::to_text(&json::check_report(&results));
     if args.format == OutputFormat::Json {
         print!("{json}");
     } else {
         print!("{table}{nav}");
     }
-    crate::io::atomic::write_bytes(&staging.path().join("check.json"), json.as_bytes())?;
+    atomic::write_bytes(&staging.path().join("check.json"), json.as_bytes())?;
     let header = report_header();
     let unwrapped_nav = navigation_table(&results, usize::MAX);
-    crate::io::atomic::write_bytes(
+    atomic::write_bytes(
         &staging.path().join("check.txt"),
         format!("{header}{unwrapped}{unwrapped_nav}").as_bytes(),
     )?;
-    let html = crate::render::report::index_html(
-        &results,
-        &header,
-        (!args.no_plots).then(|| staging.path()),
-    );
-    crate::io::atomic::write_bytes(&staging.path().join("index.html"), html.as_bytes())?;
+    let html = report::index_html(&results, &header, (!args.no_plots).then(|| staging.path()));
+    atomic::write_bytes(&staging.path().join("index.html"), html.as_bytes())?;
     staging.commit()?;
     eprintln!("report: {}", args.report.display());
     Ok(if failures == 0 { 0 } else { EXIT_DISAGREE })
@@ -93,17 +91,17 @@ pub(super) fn check(args: CheckArgs) -> anyhow::Result<i32> {
 /// Every fixture checked, with its plots written into `plots` when given.
 pub(super) fn check_all(
     fixtures: &[(PathBuf, Manifest)],
-    pairs: &[crate::judge::check::Pair],
+    pairs: &[check::Pair],
     plots: Option<&Path>,
-) -> anyhow::Result<Vec<crate::judge::check::FixtureResult>> {
+) -> anyhow::Result<Vec<check::FixtureResult>> {
     let bar = indicatif::ProgressBar::new(fixtures.len() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
             .expect("a valid template"),
     );
-    let results = crate::judge::check::check_each(fixtures, pairs, &|result, mission| {
+    let results = check::check_each(fixtures, pairs, &|result, mission| {
         if let Some(dir) = plots {
-            crate::render::check_plots::write_plots(result, mission, dir)?;
+            check_plots::write_plots(result, mission, dir)?;
         }
         bar.set_message(result.name.clone());
         bar.inc(1);
@@ -151,8 +149,8 @@ pub(super) fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
     };
     let gains = GainOverrides::parse(&args.gains)?;
     let mission = read_mission(&args.mission)?;
-    let rungs = crate::judge::ladder::ladder(&mission, &gains, variant)?;
-    let report = crate::render::json::ladder_report(
+    let rungs = ladder::ladder(&mission, &gains, variant)?;
+    let report = json::ladder_report(
         &args.mission,
         &value_name(&args.variant),
         &args.gains,
@@ -160,7 +158,7 @@ pub(super) fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
         &mission,
     );
     match args.format {
-        OutputFormat::Json => print!("{}", crate::render::json::to_text(&report)),
+        OutputFormat::Json => print!("{}", json::to_text(&report)),
         OutputFormat::Text => print!("{}", ladder_text(&report, terminal_width())),
     }
     Ok(if report.unexplained == 0 { 0 } else { EXIT_DISAGREE })
@@ -174,11 +172,9 @@ pub(super) fn fixture_add(args: FixtureAddArgs) -> anyhow::Result<i32> {
         bail!("--name: `{}` must be a plain folder name (letters, digits, -, _, .)", args.name);
     }
     let dir = args.fixtures.join("recorded").join(&args.name);
-    let mapping_text =
-        crate::io::bounded::read_to_string(&args.mapping, crate::io::bounded::SMALL)?;
-    let imported =
-        crate::recorded::import(&args.name, &mapping_text, &args.mapping, &args.sources)?;
-    crate::recorded::write_fixture(&dir, &imported, args.force)?;
+    let mapping_text = bounded::read_to_string(&args.mapping, bounded::SMALL)?;
+    let imported = recorded::import(&args.name, &mapping_text, &args.mapping, &args.sources)?;
+    recorded::write_fixture(&dir, &imported, args.force)?;
     for line in &imported.preflight {
         eprintln!("preflight: {line}");
     }

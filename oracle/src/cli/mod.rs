@@ -7,6 +7,7 @@ use anyhow::{bail, Context};
 use clap::Parser;
 
 use crate::implementations::{outside, RunOptions};
+use crate::io::cleanup;
 use crate::io::gains::GainOverrides;
 use crate::io::io_plan::IoPlan;
 use crate::io::manifest::{Currents, Manifest, Noise, Units};
@@ -15,6 +16,7 @@ use crate::io::segments::{read_trajectory, thesis_trajectory};
 use crate::io::simulate::{sim_lisp, Current, ThesisNoise};
 use crate::io::states::write_states;
 use crate::judge::negative::lookup;
+use crate::registry;
 
 use crate::render::tables::*;
 
@@ -41,7 +43,7 @@ pub const EXIT_BAD_INPUT: i32 = 2;
 /// Runs the command line; returns the process exit code: 0, [`EXIT_DISAGREE`] or
 /// [`EXIT_BAD_INPUT`].
 pub fn main() -> i32 {
-    crate::io::cleanup::install();
+    cleanup::install();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -64,7 +66,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<i32> {
     }
     io_plan(&cli).check()?;
     if let Some(path) = &cli.implementations {
-        crate::registry::declare_outside(path).context("--implementations")?;
+        registry::declare_outside(path).context("--implementations")?;
     }
     match cli.command {
         Command::Simulate(args) => simulate(args),

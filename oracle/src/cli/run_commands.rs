@@ -1,6 +1,12 @@
 //! `simulate` and `run`: a mission made, one implementation run on it.
 
 use super::*;
+use crate::io::atomic::Staged;
+use crate::io::mission::Format;
+use crate::io::truth::TruthSource;
+use crate::io::{atomic, mission, simulate, states, truth};
+use crate::judge::compare;
+use crate::{recorded, registry};
 
 pub(super) fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
     let trajectory = match &args.trajectory {
@@ -9,7 +15,7 @@ pub(super) fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
     };
     let current = Current { north: args.current_north.clone(), east: args.current_east.clone() };
     let (north, east) = current.parse_checked()?;
-    crate::io::mission::Format::from_path(&args.out)?;
+    Format::from_path(&args.out)?;
     if args.generator != GeneratorArg::SimRef
         && (args.noise_model.is_some() || args.clock != ClockArg::Exact)
     {
@@ -38,7 +44,7 @@ pub(super) fn simulate(args: SimulateArgs) -> anyhow::Result<i32> {
             };
             let (model, noise_manifest) = sim_ref_noise(&args)?;
             let (mission, truth) =
-                crate::io::simulate::sim_ref_with_truth(&trajectory, &current, &model, clock)?;
+                simulate::sim_ref_with_truth(&trajectory, &current, &model, clock)?;
             (mission, noise_manifest, Some(truth))
         }
     };
@@ -66,7 +72,7 @@ pub(super) fn sim_ref_noise(
     Ok(match (&args.noise_model, args.noise) {
         (Some(_), NoiseArg::Thesis) => bail!("--noise-model and --noise thesis are exclusive"),
         (Some(path), NoiseArg::None) => {
-            let model = crate::io::simulate::read_noise_model(path)?;
+            let model = simulate::read_noise_model(path)?;
             let name =
                 path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
             (model, Noise { model: name, seed: Some(model.seed), rng: rng() })
@@ -86,7 +92,7 @@ pub(super) fn sim_ref_noise(
 /// nothing, never over an input.
 pub(super) fn write_simulation(
     args: &SimulateArgs,
-    mission: &crate::io::mission::Mission,
+    mission: &mission::Mission,
     truth: Option<&[(f64, f64, f64)]>,
     manifest: Option<&Manifest>,
 ) -> anyhow::Result<()> {
@@ -98,12 +104,11 @@ pub(super) fn write_simulation(
         .as_ref()
         .zip(manifest.and_then(|m| m.truth.as_ref()))
         .map(|(p, file)| p.with_file_name(file));
-    let format = crate::io::mission::Format::from_path(&args.out)?;
-    let mut staged = crate::io::atomic::Staged::new();
-    staged
-        .add(&args.out, |out| crate::io::mission::write_records(format, &mission.records, out))?;
+    let format = Format::from_path(&args.out)?;
+    let mut staged = Staged::new();
+    staged.add(&args.out, |out| mission::write_records(format, &mission.records, out))?;
     if let (Some(path), Some(truth)) = (&truth_path, truth) {
-        staged.add(path, |out| crate::recorded::write_truth_rows(truth, out))?;
+        staged.add(path, |out| recorded::write_truth_rows(truth, out))?;
     }
     if let (Some(manifest_path), Some(manifest)) = (&args.manifest, manifest) {
         staged.add_bytes(manifest_path, manifest.to_toml().as_bytes())?;
@@ -194,7 +199,7 @@ pub(super) fn run(args: RunArgs) -> anyhow::Result<i32> {
     let id = implementation.id();
     let gains = GainOverrides::parse(&args.gains)?;
     gains.check_known(&id, implementation.gain_names())?;
-    let writes = crate::registry::entry(&id)?.writes;
+    let writes = registry::entry(&id)?.writes;
     if args.estimate.is_some() && !writes.estimate {
         bail!("--estimate: only the LISP implementations write estimate.dat, not {id}");
     }
@@ -209,13 +214,13 @@ pub(super) fn run(args: RunArgs) -> anyhow::Result<i32> {
     // Both are called on the filter's thread, one as it takes records, one as it gives rows.
     let (accuracy, measure) = (std::cell::RefCell::new(Accuracy::default()), !args.quiet);
     let records_read = std::cell::Cell::new(0usize);
-    let mut records = |r: &[crate::io::mission::MissionRecord]| {
+    let mut records = |r: &[mission::MissionRecord]| {
         records_read.set(records_read.get() + r.len());
         if measure {
             accuracy.borrow_mut().records(r)
         }
     };
-    let mut rows = |r: &[crate::io::states::StateRow]| {
+    let mut rows = |r: &[states::StateRow]| {
         if measure {
             accuracy.borrow_mut().rows(r)
         }
@@ -299,7 +304,7 @@ pub(super) fn write_run(
     use std::io::Write;
     let (mut staged, text) = match states {
         StatesOut::Staged(staged) => (staged, None),
-        StatesOut::Text(text) => (crate::io::atomic::Staged::new(), Some(text)),
+        StatesOut::Text(text) => (Staged::new(), Some(text)),
     };
     if let (Some(path), Some(bytes)) = (&args.estimate, &run.artifacts.estimate) {
         staged.add_bytes(path, bytes)?;
@@ -326,7 +331,7 @@ pub(super) fn write_run(
 }
 
 /// What `run`'s accuracy line takes of a streamed run: each record's position fields and
-/// [`fix`](crate::judge::compare::fix), each row's [`position`](crate::judge::compare::position).
+/// [`fix`](compare::fix), each row's [`position`](compare::position).
 #[derive(Default)]
 pub(super) struct Accuracy {
     truth: Vec<Option<(f64, f64)>>,
@@ -335,22 +340,19 @@ pub(super) struct Accuracy {
 }
 
 impl Accuracy {
-    pub(super) fn records(&mut self, records: &[crate::io::mission::MissionRecord]) {
-        self.truth.extend(records.iter().map(crate::io::truth::mission_position));
-        self.fixes.extend(records.iter().map(crate::judge::compare::fix));
+    pub(super) fn records(&mut self, records: &[mission::MissionRecord]) {
+        self.truth.extend(records.iter().map(truth::mission_position));
+        self.fixes.extend(records.iter().map(compare::fix));
     }
 
-    pub(super) fn rows(&mut self, rows: &[crate::io::states::StateRow]) {
-        self.positions.extend(rows.iter().map(crate::judge::compare::position));
+    pub(super) fn rows(&mut self, rows: &[states::StateRow]) {
+        self.positions.extend(rows.iter().map(compare::position));
     }
 
     /// The run's metrics against the mission's own position fields.
-    pub(super) fn metrics(self) -> crate::judge::compare::Metrics {
-        let truth = crate::io::truth::Truth {
-            source: crate::io::truth::TruthSource::MissionFields,
-            positions: self.truth,
-        };
-        crate::judge::compare::metrics_of(&self.positions, &self.fixes, &truth)
+    pub(super) fn metrics(self) -> compare::Metrics {
+        let truth = truth::Truth { source: TruthSource::MissionFields, positions: self.truth };
+        compare::metrics_of(&self.positions, &self.fixes, &truth)
     }
 
     /// `run`'s one line of navigation accuracy against the mission's own position fields.
@@ -365,16 +367,13 @@ impl Accuracy {
 
 /// The 1-based line of record `index` of a mission file (a CSV has its header first).
 pub(super) fn mission_line(path: &Path, index: usize) -> usize {
-    match crate::io::mission::Format::from_path(path) {
-        Ok(crate::io::mission::Format::Csv) => index + 2,
+    match Format::from_path(path) {
+        Ok(Format::Csv) => index + 2,
         _ => index + 1,
     }
 }
 
 /// Writes a state CSV atomically.
-pub fn write_states_file(
-    path: &Path,
-    states: &crate::io::states::StateTrajectory,
-) -> anyhow::Result<()> {
-    crate::io::atomic::write_atomically(path, |out| write_states(states, out))
+pub fn write_states_file(path: &Path, states: &states::StateTrajectory) -> anyhow::Result<()> {
+    atomic::write_atomically(path, |out| write_states(states, out))
 }

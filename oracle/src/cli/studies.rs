@@ -1,11 +1,15 @@
 //! `sweep`, `reproduce`, `review`, `clean` and `tune`.
 
 use super::*;
+use crate::io::atomic::Staged;
 use crate::io::mission::Mission;
 use crate::io::segments::TrajectorySegment;
 use crate::io::simulate::sim_ref_with_truth;
 use crate::io::truth::{Truth, TruthSource};
-use crate::studies::sweep;
+use crate::io::{atomic, bounded};
+use crate::render::{reproduce_page, review};
+use crate::studies::sweep::Grid;
+use crate::studies::{appendix_a, reproduce, sweep};
 use sans_reference::noise::NoiseModel;
 use sans_reference::simulator::Clock;
 
@@ -23,30 +27,25 @@ pub(super) fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
     {
         bail!("--impls: `{twice}` is named twice");
     }
-    let gains = crate::studies::sweep::Grid::parse(&args.grid)?.sets()?;
+    let gains = Grid::parse(&args.grid)?.sets()?;
     for id in &args.impls {
         let implementation = lookup(id)?;
         for g in &gains {
             g.check_known(id, implementation.gain_names())?;
         }
     }
-    let shard = crate::studies::sweep::parse_shard(&args.shard)?;
+    let shard = sweep::parse_shard(&args.shard)?;
     let missions = mission_source(&args)?;
     let definition = sweep_definition(&args)?;
-    let sweep = crate::studies::sweep::Sweep {
-        implementations: args.impls.clone(),
-        gains,
-        missions,
-        definition,
-    };
+    let sweep = sweep::Sweep { implementations: args.impls.clone(), gains, missions, definition };
     let runs = sweep.runs_in(shard);
     // The size, refused before anything runs: every mission is as long as the first.
     let records = runs as u64 * sweep.missions.mission(0)?.mission.records.len() as u64;
     anyhow::ensure!(
-        records <= crate::studies::sweep::MAX_RECORDS,
+        records <= sweep::MAX_RECORDS,
         "--seeds × --grid × --impls: {runs} runs of {} records each is more than {} filter records for one process: split it with --shard K/N",
         records / runs.max(1) as u64,
-        crate::studies::sweep::MAX_RECORDS
+        sweep::MAX_RECORDS
     );
     let bar = indicatif::ProgressBar::new(runs as u64);
     let rows = with_threads(args.threads, || write_sweep(&sweep, shard, &out, &|| bar.inc(1)))??;
@@ -62,7 +61,7 @@ pub(super) fn sweep(args: SweepArgs) -> anyhow::Result<i32> {
 
 /// Streams the sweep's rows to `out` (staged, all or nothing) or standard output (`-`).
 pub(super) fn write_sweep(
-    sweep: &crate::studies::sweep::Sweep,
+    sweep: &sweep::Sweep,
     shard: (usize, usize),
     out: &Path,
     progress: &(dyn Fn() + Sync),
@@ -71,7 +70,7 @@ pub(super) fn write_sweep(
         return sweep.write(shard, progress, &mut std::io::stdout().lock());
     }
     let (mut rows, mut failure) = (0, None);
-    let mut staged = crate::io::atomic::Staged::new();
+    let mut staged = Staged::new();
     staged
         .add(out, |w| match sweep.write(shard, progress, w) {
             Ok(n) => {
@@ -118,7 +117,7 @@ pub(super) fn sweep_definition(args: &SweepArgs) -> anyhow::Result<String> {
         files.extend(manifest.truth.as_ref().map(|t| path.with_file_name(t)));
     }
     for file in files {
-        let bytes = crate::io::bounded::read(&file, crate::io::bounded::LARGE)?;
+        let bytes = bounded::read(&file, bounded::LARGE)?;
         definition += &format!(" {:x}", sha2::Sha256::digest(&bytes));
     }
     Ok(definition)
@@ -139,9 +138,7 @@ pub(super) fn with_threads<T: Send>(
 
 /// The sweep's missions: one fixture's, or one per seed from a generator, each made when
 /// its runs need it.
-pub(super) fn mission_source(
-    args: &SweepArgs,
-) -> anyhow::Result<crate::studies::sweep::MissionSource> {
+pub(super) fn mission_source(args: &SweepArgs) -> anyhow::Result<sweep::MissionSource> {
     use crate::studies::sweep::MissionSource;
     if let Some(path) = &args.fixture {
         anyhow::ensure!(
@@ -159,7 +156,7 @@ pub(super) fn mission_source(
     }
     let noisy = args.noise == NoiseArg::Thesis || args.noise_model.is_some();
     let seeds: Vec<Option<u64>> = match (&args.seeds, noisy) {
-        (Some(s), true) => crate::studies::sweep::parse_seeds(s)?.into_iter().map(Some).collect(),
+        (Some(s), true) => sweep::parse_seeds(s)?.into_iter().map(Some).collect(),
         (None, true) => vec![Some(0)],
         (Some(_), false) => bail!("--seeds: without noise (--noise thesis or --noise-model) every seed makes the same mission"),
         (None, false) => vec![None],
@@ -225,15 +222,10 @@ pub(super) fn sweep_merge(parts: &[PathBuf], out: &Path) -> anyhow::Result<i32> 
     anyhow::ensure!(!parts.is_empty(), "sweep merge: expected the parts to join");
     let texts: Vec<(String, String)> = parts
         .iter()
-        .map(|p| {
-            Ok((
-                p.display().to_string(),
-                crate::io::bounded::read_to_string(p, crate::io::bounded::LARGE)?,
-            ))
-        })
+        .map(|p| Ok((p.display().to_string(), bounded::read_to_string(p, bounded::LARGE)?)))
         .collect::<anyhow::Result<_>>()?;
-    let merged = crate::studies::sweep::merge(&texts)?;
-    crate::studies::sweep::write(out, &merged)?;
+    let merged = sweep::merge(&texts)?;
+    sweep::write(out, &merged)?;
     eprintln!(
         "sans sweep merge: {} parts, {} rows -> {}",
         parts.len(),
@@ -244,13 +236,13 @@ pub(super) fn sweep_merge(parts: &[PathBuf], out: &Path) -> anyhow::Result<i32> 
 }
 
 pub(super) fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
-    let seeds = crate::studies::sweep::parse_seeds(&args.seeds)?;
-    let bar = indicatif::ProgressBar::new(crate::studies::reproduce::steps());
+    let seeds = sweep::parse_seeds(&args.seeds)?;
+    let bar = indicatif::ProgressBar::new(reproduce::steps());
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} ({elapsed})")
             .expect("a valid template"),
     );
-    let claims = crate::render::reproduce_page::write(&args.out, &seeds, &bar);
+    let claims = reproduce_page::write(&args.out, &seeds, &bar);
     bar.finish_and_clear();
     let claims = claims?;
     for (k, c) in claims.iter().enumerate() {
@@ -259,7 +251,7 @@ pub(super) fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
     }
     eprintln!(
         "sans reproduce: {} figures, {} claims over {} seeds -> {}",
-        crate::studies::appendix_a::FIGURES.len() + 4,
+        appendix_a::FIGURES.len() + 4,
         claims.len(),
         seeds.len(),
         args.out.join("index.html").display()
@@ -268,7 +260,7 @@ pub(super) fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
 }
 
 pub(super) fn review(args: ReviewArgs) -> anyhow::Result<i32> {
-    let reviewed = crate::render::review::review(&args.snapshots, &args.out)?;
+    let reviewed = review::review(&args.snapshots, &args.out)?;
     for r in &reviewed {
         match &r.moved {
             None => println!("{}: new (no accepted snapshot)", r.name),
@@ -309,11 +301,8 @@ pub(super) fn clean(args: CleanArgs) -> anyhow::Result<i32> {
             "{}: not a folder: expected a folder to clean",
             folder.display()
         );
-        let cleaned = crate::io::atomic::clean(
-            folder,
-            std::time::Duration::from_secs(args.min_age),
-            args.max_depth,
-        )?;
+        let cleaned =
+            atomic::clean(folder, std::time::Duration::from_secs(args.min_age), args.max_depth)?;
         for path in &cleaned.removed {
             println!("removed {}", path.display());
         }
@@ -348,7 +337,7 @@ pub(super) fn tune(args: TuneArgs) -> anyhow::Result<i32> {
     };
     let tuning = tune::tune(&study, &missions, &held_out)?;
     if let Some(out) = &args.out {
-        crate::io::atomic::write_bytes(out, tune::csv(&tuning).as_bytes())?;
+        atomic::write_bytes(out, tune::csv(&tuning).as_bytes())?;
     }
     let records = &missions[0].mission.records;
     let dt = records.get(1).map_or(0.1, |r| r.time() - records[0].time());

@@ -1,4 +1,9 @@
 use super::*;
+use crate::implementations;
+use crate::io::mission::{field, Format, Mission};
+use crate::io::truth::Truth;
+use crate::io::{mission, states};
+use crate::judge::compare;
 
 /// What `run` gathers as the blocks go by measures the run as `compare::metrics` measures
 /// the whole run on the whole mission, for a port of each language (several blocks of
@@ -8,33 +13,28 @@ fn the_accuracy_of_a_streamed_run_is_the_whole_runs() {
     let dir = tempfile::tempdir().unwrap();
     // Three surfacings, several blocks of records and rows.
     let n = 12_100;
-    assert!(n > 2 * crate::io::states::ROWS_PER_BLOCK);
-    let mission = crate::io::mission::Mission::from_fn(n, |k| {
-        let mut record = crate::io::mission::level_record(k as f64 * 0.1, k % 4000 < 20);
-        record[crate::io::mission::field::NORTH] = k as f64 * 0.05;
+    assert!(n > 2 * states::ROWS_PER_BLOCK);
+    let mission = Mission::from_fn(n, |k| {
+        let mut record = mission::level_record(k as f64 * 0.1, k % 4000 < 20);
+        record[field::NORTH] = k as f64 * 0.05;
         record
     });
     let path = dir.path().join("m.dat");
     let mut text = vec![];
-    crate::io::mission::write_records(crate::io::mission::Format::Dat, &mission.records, &mut text)
-        .unwrap();
+    mission::write_records(Format::Dat, &mission.records, &mut text).unwrap();
     std::fs::write(&path, text).unwrap();
     for id in ["lisp-new", "cpp-new"] {
         let implementation = lookup(id).unwrap();
         let whole =
             implementation.run(&mission, &GainOverrides::default(), RunOptions::default()).unwrap();
-        let expected = crate::judge::compare::metrics(
-            &whole,
-            &mission,
-            &crate::io::truth::Truth::mission_fields(&mission),
-        );
+        let expected = compare::metrics(&whole, &mission, &Truth::mission_fields(&mission));
         let accuracy = std::cell::RefCell::new(Accuracy::default());
         let (mut records, mut rows) = (
-            |r: &[crate::io::mission::MissionRecord]| accuracy.borrow_mut().records(r),
-            |r: &[crate::io::states::StateRow]| accuracy.borrow_mut().rows(r),
+            |r: &[mission::MissionRecord]| accuracy.borrow_mut().records(r),
+            |r: &[states::StateRow]| accuracy.borrow_mut().rows(r),
         );
         let out = dir.path().join("s.csv");
-        let (_, _, states) = crate::implementations::run_writing_states(
+        let (_, _, states) = implementations::run_writing_states(
             implementation.as_ref(),
             (&path, &GainOverrides::default(), RunOptions::default()),
             &out,
