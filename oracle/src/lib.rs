@@ -79,19 +79,52 @@ mod layers {
         let mut out = BTreeSet::new();
         for (prefix, base) in [("crate::", String::new()), ("super::", parent.to_string())] {
             for (at, _) in code.match_indices(prefix) {
-                let rest: String = code[at + prefix.len()..]
-                    .chars()
-                    .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':')
-                    .collect();
-                let path = if base.is_empty() { rest } else { format!("{base}::{rest}") };
-                if let Some(u) = resolve(path.trim_end_matches(':')) {
-                    if u != unit && !unit.starts_with(&format!("{u}::")) {
-                        out.insert(u);
+                for rest in paths(&code[at + prefix.len()..]) {
+                    let path = if base.is_empty() { rest } else { format!("{base}::{rest}") };
+                    if let Some(u) = resolve(path.trim_end_matches(':')) {
+                        if u != unit && !unit.starts_with(&format!("{u}::")) {
+                            out.insert(u);
+                        }
                     }
                 }
             }
         }
         out
+    }
+
+    /// The paths at the start of `text`: one (`a::b::c`), or each of a group's
+    /// (`a::{b, c::{d, self}}` gives `a::b`, `a::c::d`, `a::c`).
+    fn paths(text: &str) -> Vec<String> {
+        let head: String =
+            text.chars().take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':').collect();
+        let Some(group) = text[head.len()..]
+            .strip_prefix('{')
+            .filter(|_| head.is_empty() || head.ends_with("::"))
+        else {
+            return vec![head];
+        };
+        let (mut depth, mut items, mut item) = (0, vec![], String::new());
+        for c in group.chars() {
+            match c {
+                '}' if depth == 0 => break,
+                ',' if depth == 0 => items.push(std::mem::take(&mut item)),
+                _ => {
+                    depth += i32::from(c == '{') - i32::from(c == '}');
+                    item.push(c);
+                }
+            }
+        }
+        items.push(item);
+        let head = head.trim_end_matches(':');
+        items
+            .iter()
+            .flat_map(|item| paths(item.trim()))
+            .map(|path| match path.as_str() {
+                "self" | "" => head.to_string(),
+                _ if head.is_empty() => path,
+                _ => format!("{head}::{path}"),
+            })
+            .collect()
     }
 
     fn graph() -> BTreeMap<String, BTreeSet<String>> {
@@ -167,5 +200,16 @@ mod layers {
             "super:: paths resolve: {:?}",
             g["recorded::nmea"]
         );
+    }
+
+    /// A group of paths is each of its paths, however nested.
+    #[test]
+    fn a_use_group_names_each_of_its_paths() {
+        assert_eq!(paths("io::mission::read; x"), ["io::mission::read"]);
+        assert_eq!(
+            paths("judge::{check, compare::{self, Pair}, ladder};"),
+            ["judge::check", "judge::compare", "judge::compare::Pair", "judge::ladder"]
+        );
+        assert_eq!(paths("{recorded, registry};"), ["recorded", "registry"].map(String::from));
     }
 }
