@@ -191,18 +191,21 @@ fn lisp_against_cpp() -> anyhow::Result<Claim> {
     })
 }
 
+/// The figures of the new variant beside the original's at the same gains.
+const NEW_AGAINST_ORIGINAL: [(&str, &str); 9] = [
+    ("A-5", "A-6"),
+    ("A-8", "A-11"),
+    ("A-10", "A-13"),
+    ("A-15", "A-16"),
+    ("A-17", "A-18"),
+    ("A-19", "A-20"),
+    ("A-21", "A-22"),
+    ("A-27", "A-28"),
+    ("A-29", "A-30"),
+];
+
 fn new_against_original(e: &Errors) -> anyhow::Result<Claim> {
-    let pairs = [
-        ("A-5", "A-6"),
-        ("A-8", "A-11"),
-        ("A-10", "A-13"),
-        ("A-15", "A-16"),
-        ("A-17", "A-18"),
-        ("A-19", "A-20"),
-        ("A-21", "A-22"),
-        ("A-27", "A-28"),
-        ("A-29", "A-30"),
-    ];
+    let pairs = NEW_AGAINST_ORIGINAL;
     let (mut better, mut total, mut evidence) = (0, 0, vec![]);
     for (new, old) in pairs {
         let (n, o) = (e.get(new)?, e.get(old)?);
@@ -581,17 +584,7 @@ mod tests {
 
     #[test]
     fn the_new_against_original_rule_on_synthetic_results() {
-        let ids = [
-            ("A-5", "A-6"),
-            ("A-8", "A-11"),
-            ("A-10", "A-13"),
-            ("A-15", "A-16"),
-            ("A-17", "A-18"),
-            ("A-19", "A-20"),
-            ("A-21", "A-22"),
-            ("A-27", "A-28"),
-            ("A-29", "A-30"),
-        ];
+        let ids = NEW_AGAINST_ORIGINAL;
         let mut runs = vec![];
         for (n, o) in ids {
             runs.push((fig(n, "lisp-new"), vec![1.0, 2.0]));
