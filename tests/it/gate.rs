@@ -758,20 +758,35 @@ fn check_exits_1_on_a_disagreement_and_2_on_bad_input() {
 }
 
 /// A gain set whose snapshots name an implementation other than a port: bad input, named by
-/// its manifest, the set and the ports the registry has (whatever ports it has).
+/// its manifest, the set and the ports the registry has (whatever ports it has), and the
+/// last report left as it was.
 #[test]
 fn a_gain_set_naming_no_port_is_refused_with_its_manifest() {
     let fixture = edited_fixture(str::to_string);
+    let report = tempfile::tempdir().unwrap();
+    let report = report.path().join("report");
+    let check = || {
+        output(&[
+            "check",
+            "--fixtures",
+            fixture.path().to_str().unwrap(),
+            "--no-plots",
+            "--report",
+            report.to_str().unwrap(),
+        ])
+    };
+    assert_eq!(check().0, 0, "the fixture as copied checks");
+    let before = common::tree_bytes(&report);
     let manifest = fixture.path().join("edited/fixture.toml");
     let text = std::fs::read_to_string(&manifest).unwrap();
     let set = "\n[[gains]]\nname = \"A\"\nimpls = [\"ref-new:lisp\"]\n";
     std::fs::write(&manifest, text + set).unwrap();
-    let (code, _, stderr) = output(&[
-        "check",
-        "--fixtures",
-        fixture.path().to_str().unwrap(),
-        "--no-plots",
-    ]);
+    let (code, _, stderr) = check();
+    assert_eq!(
+        common::tree_bytes(&report),
+        before,
+        "the last report is kept byte for byte"
+    );
     let ports: Vec<&str> = sans_oracle::registry::ports()
         .map(|e| e.id.as_str())
         .collect();

@@ -463,22 +463,6 @@ fn fixture_add_validates_before_writing() {
     assert!(err.contains("plain folder name"), "{err}");
 }
 
-/// Every file of a folder, by name, with its bytes.
-fn snapshot_folder(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut out: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap())
-        .map(|e| {
-            (
-                e.file_name().to_string_lossy().into_owned(),
-                std::fs::read(e.path()).unwrap(),
-            )
-        })
-        .collect();
-    out.sort();
-    out
-}
-
 #[test]
 fn fixture_add_failure_paths_keep_the_old_fixture_and_never_panic() {
     let dir = tempfile::tempdir().unwrap();
@@ -486,7 +470,7 @@ fn fixture_add_failure_paths_keep_the_old_fixture_and_never_panic() {
     let (code, err) = add(dir.path(), TINY_MAPPING, &sources, &[]);
     assert_eq!(code, 0, "{err}");
     let fixture = dir.path().join("fixtures/recorded/tiny");
-    let before = snapshot_folder(&fixture);
+    let before = common::tree_bytes(&fixture);
     // --force with a mapping that fails leaves the old fixture byte for byte; so do a NaN
     // declination or origin, an origin out of range, and two sources with one file name.
     let nan_declination = TINY_MAPPING.replace(
@@ -542,7 +526,7 @@ fn fixture_add_failure_paths_keep_the_old_fixture_and_never_panic() {
         assert_eq!(code, 2, "{message}: {err}");
         assert!(err.contains(message), "expected `{message}` in {err}");
         assert_eq!(
-            snapshot_folder(&fixture),
+            common::tree_bytes(&fixture),
             before,
             "{message}: the old fixture is unchanged"
         );
