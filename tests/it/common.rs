@@ -329,3 +329,90 @@ pub fn tree_bytes(dir: &std::path::Path) -> Vec<(std::path::PathBuf, Vec<u8>)> {
     out.sort();
     out
 }
+
+/// The folder for what the tests of this process share, under cargo's `target/tmp`; the
+/// folders of test processes that have ended are removed when a new one starts.
+fn shared_dir() -> &'static Path {
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| {
+        let base = Path::new(env!("CARGO_TARGET_TMPDIR")).join("it-shared");
+        std::fs::create_dir_all(&base).unwrap();
+        for entry in std::fs::read_dir(&base).unwrap().flatten() {
+            let pid = entry.file_name().to_string_lossy().parse::<u32>().ok();
+            let ended = pid.is_some_and(|p| !Path::new(&format!("/proc/{p}")).exists());
+            if ended && Path::new("/proc/self").exists() {
+                let _ = std::fs::remove_dir_all(entry.path());
+            }
+        }
+        let dir = base.join(std::process::id().to_string());
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    })
+}
+
+/// Where the thesis's C++ programs are kept between test runs (`SANS_CPP_CACHE`,
+/// tools/cross-check/build-cpp.sh): the cross-check and the outside implementation build
+/// eight programs, about 0.9 s of g++ each, that change only with their source.
+pub fn cpp_cache() -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join("cpp")
+}
+
+/// One `sans` command's outcome: the folder it wrote, its exit code and its printed text.
+#[derive(Debug)]
+pub struct Shared {
+    pub out: PathBuf,
+    pub code: Option<i32>,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+fn shared_run(name: &str, args: &[&str]) -> Shared {
+    let out = shared_dir().join(name);
+    let o = sans().args(args).arg(&out).output().unwrap();
+    Shared {
+        out,
+        code: o.status.code(),
+        stdout: String::from_utf8_lossy(&o.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&o.stderr).into_owned(),
+    }
+}
+
+/// `sans check --report DIR` on `fixtures/`, plots included, made once per test process: the
+/// tests that only read a full check's report and table share it (a full check is the
+/// suite's most expensive command). A test that changes a report works on its own copy.
+pub fn checked() -> &'static Shared {
+    static CHECKED: std::sync::OnceLock<Shared> = std::sync::OnceLock::new();
+    CHECKED.get_or_init(|| {
+        let fixtures = fixture_dir();
+        shared_run(
+            "report",
+            &[
+                "check",
+                "--fixtures",
+                fixtures.to_str().unwrap(),
+                "--report",
+            ],
+        )
+    })
+}
+
+/// `sans reproduce --seeds 0..19 --out DIR`, made once per test process and shared as
+/// [`checked`] is.
+pub fn reproduced() -> &'static Shared {
+    static REPRODUCED: std::sync::OnceLock<Shared> = std::sync::OnceLock::new();
+    REPRODUCED.get_or_init(|| shared_run("reproduce", &["reproduce", "--seeds", "0..19", "--out"]))
+}
+
+/// A copy of the folder `from` at `to` (made).
+pub fn copy_tree(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_tree(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), target).unwrap();
+        }
+    }
+}

@@ -34,6 +34,7 @@ fn ports_match_the_compiled_and_interpreted_originals() {
     let out = Command::new("bash")
         .arg(root().join("tools/cross-check/run.sh"))
         .env("SANS", env!("CARGO_BIN_EXE_sans"))
+        .env("SANS_CPP_CACHE", common::cpp_cache())
         .current_dir(root())
         .output()
         .unwrap();

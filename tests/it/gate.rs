@@ -518,16 +518,9 @@ fn ladder_attributes_every_rung() {
 #[test]
 fn check_prints_the_table_and_writes_the_report() {
     let found = fixtures();
-    let dir = tempfile::tempdir().unwrap();
-    let report = dir.path().join("report");
-    let (code, stdout, stderr) = output(&[
-        "check",
-        "--fixtures",
-        fixture_dir().to_str().unwrap(),
-        "--report",
-        report.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{stdout}{stderr}");
+    let checked = common::checked();
+    let (report, stdout) = (&checked.out, &checked.stdout);
+    assert_eq!(checked.code, Some(0), "{stdout}{}", checked.stderr);
     assert!(stdout.contains(&common::check_summary(&found)), "{stdout}");
     let controls: usize = found
         .iter()
@@ -542,7 +535,7 @@ fn check_prints_the_table_and_writes_the_report() {
         stdout.contains(&format!("{controls} run, {controls} rejected")),
         "{stdout}"
     );
-    let files: Vec<String> = std::fs::read_dir(&report)
+    let files: Vec<String> = std::fs::read_dir(report)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
@@ -647,8 +640,11 @@ fn check_prints_the_table_and_writes_the_report() {
         "{stdout}"
     );
     // --fixture NAME: that fixture: its pairs alone, and the report folder replaced as a whole (the
-    // other fixtures' plots are gone).
+    // other fixtures' plots are gone). On a copy of the shared report.
     let (_, one) = &found[0];
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("report");
+    common::copy_tree(&checked.out, &report);
     let (code, stdout, stderr) = output(&[
         "check",
         "--fixtures",
@@ -801,24 +797,11 @@ fn a_gain_set_naming_no_port_is_refused_with_its_manifest() {
     );
 }
 
-fn copy_tree(from: &std::path::Path, to: &std::path::Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for entry in std::fs::read_dir(from).unwrap() {
-        let entry = entry.unwrap();
-        let target = to.join(entry.file_name());
-        if entry.file_type().unwrap().is_dir() {
-            copy_tree(&entry.path(), &target);
-        } else {
-            std::fs::copy(entry.path(), target).unwrap();
-        }
-    }
-}
-
 #[test]
 fn a_fixture_added_as_a_user_would_keeps_check_green() {
     // A copy of fixtures/ with one more generated mission, made by `sans simulate --manifest`.
     let dir = tempfile::tempdir().unwrap();
-    copy_tree(&fixture_dir(), dir.path());
+    common::copy_tree(&fixture_dir(), dir.path());
     let extra = dir.path().join("thesis/extra-sim-ref");
     std::fs::create_dir_all(&extra).unwrap();
     let (mission, manifest) = (extra.join("mission.csv"), extra.join("fixture.toml"));
@@ -841,36 +824,34 @@ fn a_fixture_added_as_a_user_would_keeps_check_green() {
     assert_eq!(code, 0, "{stderr}");
     let found = sans_oracle::io::manifest::discover_fixtures(dir.path()).unwrap();
     assert_eq!(found.len(), fixtures().len() + 1);
+    // The fixtures already there are checked by the gate (`common::checked`); the new one
+    // checks green beside them.
     let (code, stdout, stderr) = output(&[
         "check",
         "--fixtures",
         dir.path().to_str().unwrap(),
+        "--fixture",
+        "extra-sim-ref",
         "--no-plots",
         "--report",
         dir.path().join("report").to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{stdout}{stderr}");
-    assert!(stdout.contains(&common::check_summary(&found)), "{stdout}");
+    let added: Vec<_> = found
+        .into_iter()
+        .filter(|(_, m)| m.name == "extra-sim-ref")
+        .collect();
+    assert!(stdout.contains(&common::check_summary(&added)), "{stdout}");
     assert!(stdout.contains("extra-sim-ref"), "{stdout}");
 }
 
 #[test]
 fn the_json_results_parse_back_and_say_what_the_tables_say() {
     let found = fixtures();
-    let dir = tempfile::tempdir().unwrap();
-    let report = dir.path().join("report");
-    let (code, stdout, stderr) = output(&[
-        "check",
-        "--fixtures",
-        fixture_dir().to_str().unwrap(),
-        "--report",
-        report.to_str().unwrap(),
-        "--no-plots",
-        "--format",
-        "json",
-    ]);
-    assert_eq!(code, 0, "{stderr}");
-    let v: serde_json::Value = serde_json::from_str(&stdout).expect("check --format json is JSON");
+    let checked = common::checked();
+    assert_eq!(checked.code, Some(0), "{}", checked.stderr);
+    let saved = std::fs::read_to_string(checked.out.join("check.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&saved).expect("check.json is JSON");
     assert_eq!(v["schema"], "sans-results/1");
     assert_eq!(v["disagreements"], 0);
     let fixtures_json = v["fixtures"].as_array().unwrap();
@@ -894,9 +875,30 @@ fn the_json_results_parse_back_and_say_what_the_tables_say() {
             .iter()
             .all(|n| n["rms_ft"].as_f64().is_some()));
     }
+    // --format json prints what the report folder keeps (on the fixture with the fewest gain
+    // sets, the cheapest to check again).
+    let (_, fewest) = found.iter().min_by_key(|(_, m)| m.gains.len()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("report");
+    let (code, stdout, stderr) = output(&[
+        "check",
+        "--fixtures",
+        fixture_dir().to_str().unwrap(),
+        "--fixture",
+        &fewest.name,
+        "--report",
+        report.to_str().unwrap(),
+        "--no-plots",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let printed: serde_json::Value =
+        serde_json::from_str(&stdout).expect("check --format json is JSON");
     let saved: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(report.join("check.json")).unwrap()).unwrap();
-    assert_eq!(saved, v, "the report folder keeps the same JSON");
+    assert_eq!(printed, saved, "the report folder keeps the same JSON");
+    assert_eq!(printed["fixtures"][0]["name"], fewest.name.as_str());
     // compare: a known-different pair is a disagreement with its first divergence.
     let mission = fixture_dir().join("thesis/calm-noisy/mission.dat");
     let (code, stdout, _) = output(&[

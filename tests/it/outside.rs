@@ -23,13 +23,15 @@ fn declare(dir: &Path, implementations: &[(&str, &str, &str, &str, &str)]) -> Pa
     path
 }
 
-/// Runs `sans --implementations FILE ARGS…` with `$SANS` set for the scripts.
+/// Runs `sans --implementations FILE ARGS…` with `$SANS` set for the scripts (and the C++
+/// programs kept between runs, `common::cpp_cache`).
 fn sans_with(declarations: &Path, args: &[&str]) -> Output {
     sans()
         .arg("--implementations")
         .arg(declarations)
         .args(args)
         .env("SANS", env!("CARGO_BIN_EXE_sans"))
+        .env("SANS_CPP_CACHE", common::cpp_cache())
         .output()
         .unwrap()
 }

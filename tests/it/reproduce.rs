@@ -15,31 +15,11 @@ fn figure_ids() -> Vec<String> {
 
 #[test]
 fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("reproduce");
-    let run = || {
-        let o = common::sans()
-            .args([
-                "reproduce",
-                "--seeds",
-                "0..19",
-                "--out",
-                out.to_str().unwrap(),
-            ])
-            .output()
-            .unwrap();
-        assert_eq!(
-            o.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        (
-            std::fs::read_to_string(out.join("CLAIMS.md")).unwrap(),
-            String::from_utf8_lossy(&o.stdout).lines().count(),
-        )
-    };
-    let (claims, printed) = run();
+    let shared = common::reproduced();
+    assert_eq!(shared.code, Some(0), "{}", shared.stderr);
+    let out = &shared.out;
+    let claims = std::fs::read_to_string(out.join("CLAIMS.md")).unwrap();
+    let printed = shared.stdout.lines().count();
     for id in figure_ids() {
         let svg = std::fs::read_to_string(out.join(format!("{id}.svg")))
             .unwrap_or_else(|_| panic!("{id}.svg"));
@@ -157,7 +137,27 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
             "the noisy claims' box plots for {port}"
         );
     }
-    assert_eq!(run().0, claims, "deterministic for a seed range");
+    // The same seeds again, into a folder of this test's own: the same claims.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("reproduce");
+    let o = common::sans()
+        .args([
+            "reproduce",
+            "--seeds",
+            "0..19",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let again = std::fs::read_to_string(out.join("CLAIMS.md")).unwrap();
+    assert_eq!(again, claims, "deterministic for a seed range");
     let o = common::sans()
         .args([
             "reproduce",
@@ -198,9 +198,11 @@ fn smallest_text(chromium: &std::path::Path, page: &std::path::Path) -> (f64, us
     let html = std::fs::read_to_string(page)
         .unwrap()
         .replace("</body>", &format!("{MEASURE}</body>"));
-    let probe = page.with_file_name("measured.html");
-    std::fs::write(&probe, html).unwrap();
+    // The probe beside the browser's profile, not in the (shared) page's folder: the pages
+    // are self-contained, their plots inline.
     let profile = tempfile::tempdir().unwrap();
+    let probe = profile.path().join("measured.html");
+    std::fs::write(&probe, html).unwrap();
     let mut child = std::process::Command::new(chromium)
         .args([
             "--headless",
@@ -215,7 +217,10 @@ fn smallest_text(chromium: &std::path::Path, page: &std::path::Path) -> (f64, us
             "--virtual-time-budget=5000",
             "--dump-dom",
         ])
-        .arg(format!("--user-data-dir={}", profile.path().display()))
+        .arg(format!(
+            "--user-data-dir={}",
+            profile.path().join("profile").display()
+        ))
         .arg(format!("file://{}", probe.display()))
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::null())
@@ -245,35 +250,11 @@ fn the_pages_read_at_their_size_in_a_browser() {
             "no Chromium on this machine (set SANS_CHROMIUM or install chromium; .ci/run does)",
         );
     };
-    let dir = tempfile::tempdir().unwrap();
-    let reproduce = dir.path().join("reproduce");
-    let o = common::sans()
-        .args([
-            "reproduce",
-            "--seeds",
-            "0..9",
-            "--out",
-            reproduce.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let report = dir.path().join("report");
-    let o = common::sans()
-        .args(["check", "--report", report.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let (reproduce, report) = (common::reproduced(), common::checked());
+    for shared in [reproduce, report] {
+        assert_eq!(shared.code, Some(0), "{}", shared.stderr);
+    }
+    let (reproduce, report) = (&reproduce.out, &report.out);
     for page in [reproduce.join("index.html"), report.join("index.html")] {
         let bytes = std::fs::metadata(&page).unwrap().len();
         assert!(

@@ -5,14 +5,16 @@
 # (.ci/run installs them). By hand, from the repository root after `cargo build --release`:
 #   bash tools/cross-check/run.sh        (SANS=path/to/sans to use another binary)
 # The 34 comparisons run JOBS at a time (default: the number of cores), each in its own folder;
-# the verdicts are printed in the order below whatever order they finish in.
+# the verdicts are printed in the order below whatever order they finish in, compared in one
+# Python process (compare.py) after the runs.
 set -euo pipefail
 HERE="$(cd "$(dirname "$0")" && pwd)"
 SANS="${SANS:-$(pwd)/target/release/sans}"
 JOBS="${JOBS:-$(nproc 2>/dev/null || echo 2)}"
-# The interpreter itself, not a version manager's shim (pyenv's costs 0.1 s a call, 34 calls).
+# The interpreter itself, not a version manager's shim (pyenv's costs 0.1 s a call).
 PY="$(python3 -c 'import sys; print(sys.executable)')"
-W=$(mktemp -d); trap 'rm -rf "$W"' EXIT
+# KEEP=1 keeps the work folder (named on stderr) for a look at the outputs.
+W=$(mktemp -d); if [ -n "${KEEP:-}" ]; then echo "cross-check: work folder $W" >&2; else trap 'rm -rf "$W"' EXIT; fi
 cd "$W"
 cp "$HERE"/*.lisp "$HERE"/*.traj "$HERE"/*.csv .
 # Missions: the thesis fixtures with noise, a sim-ref mission, a steep turn (inclination error).
@@ -20,14 +22,17 @@ cp "$HERE"/*.lisp "$HERE"/*.traj "$HERE"/*.csv .
 "$SANS" simulate --trajectory steep.csv --noise thesis --seed 9 --out steep.dat 2>/dev/null
 missions="$HERE/../../fixtures/thesis/drift-noisy/mission.dat $HERE/../../fixtures/thesis/calm-noisy/mission.dat $W/ref.dat $W/steep.dat"
 name() { case "$1" in "$W"/*) basename "$1" ;; *) echo "$(basename "$(dirname "$1")")/$(basename "$1")" ;; esac; }
-# C++: toetypes.h recompiled with other gains, the four programs at once.
+# C++: toetypes.h recompiled with other gains, the four programs at once (build-cpp.sh: kept
+# in SANS_CPP_CACHE when that is set).
 cpp_gains=("1.0 1.0 0.5 0.7" "0.6 0.3 0.2 0.9")
 for v in new old; do for g in "${cpp_gains[@]}"; do
   set -- $g; flags="-DK1=$1 -DK2=$2 -DK3=$3 -DK4=$4"; [ $v = old ] && flags="$flags -DOLD"
-  g++ -O0 -ffp-contract=off $flags -o "cpp_${v}_$1_$2" "$HERE/postfish-all.cpp" &
+  # shellcheck disable=SC2086 # the flags are words
+  { ln -s "$(bash "$HERE/build-cpp.sh" "$W" $flags)" "cpp_${v}_$1_$2"; } &
 done; done
 wait
-# One comparison (each original under a 120-s limit: a wrong argument must not hang the gate): `job N KIND ARGS...` leaves its verdict line in verdict.N.
+# One comparison's runs (each original under a 120-s limit: a wrong argument must not hang the
+# gate): `job N KIND ARGS...` leaves in cmp.N what compare.py compares (kind, label, two files).
 job() {
   local n=$1 kind=$2; shift 2
   mkdir "job.$n" && cd "job.$n"
@@ -35,20 +40,21 @@ job() {
     cpp) # variant, k1..k4, mission
       timeout 120 "../cpp_$1_$2_$3" "$6" < /dev/null > /dev/null 2>&1 || true
       "$SANS" run --impl "cpp-$1" --mission "$6" --gains "k1=$2,k2=$3,k3=$4,k4=$5" --out ours.csv > /dev/null 2>&1 || true
-      printf '%-60s %s\n' "cpp-$1 k=$2 $3 $4 $5 $(name "$6")" "$("$PY" "$HERE/cmp_cpp.py" dump.txt ours.csv 2>&1 | tail -1)" ;;
+      request cpp "cpp-$1 k=$2 $3 $4 $5 $(name "$6")" dump.txt ours.csv ;;
     lisp) # variant, angle, kb, k4, k3, mission
       cp ../*.lisp .
       timeout 120 sbcl --script run-filter.lisp "$6" out.txt "$2" "$3" "$4" "$5" "$1" > /dev/null 2>&1 || true
       "$SANS" run --impl "lisp-$1" --mission "$6" --gains "k1=$2,kb=$3,k4=$4,k3=$5" --out ours.csv > /dev/null 2>&1 || true
-      printf '%-60s %s\n' "lisp-$1 angle,kb,k4,k3=$2 $3 $4 $5 $(name "$6")" "$("$PY" "$HERE/cmp_lisp.py" out.txt ours.csv 2>&1 | tr '\n' ' ')" ;;
+      request lisp "lisp-$1 angle,kb,k4,k3=$2 $3 $4 $5 $(name "$6")" out.txt ours.csv ;;
     sim) # trajectory (LISP), trajectory (CSV), current north, current east
       cp ../*.lisp ../*.traj ../*.csv .
       timeout 120 sbcl --script run-simulation.lisp "$1" "$3" "$4" l.txt 2> /dev/null || true
       "$SANS" simulate --trajectory "$2" --current-north "$3" --current-east "$4" --out o.dat 2> /dev/null || true
-      printf '%-60s %s\n' "sim-lisp $1 current $3 $4" "$("$PY" "$HERE/cmp_traject.py" o.dat l.txt 2>&1 | tail -1)" ;;
-  esac > "../verdict.$n"
+      request sim "sim-lisp $1 current $3 $4" o.dat l.txt ;;
+  esac > "../cmp.$n"
 }
-export -f job name; export HERE SANS W PY
+request() { printf '%s\t%s\t%s\t%s\n' "$1" "$2" "$PWD/$3" "$PWD/$4"; }
+export -f job name request; export HERE SANS W
 # The job list, one per line, in the order the verdicts are printed.
 {
   for v in new old; do for g in "${cpp_gains[@]}"; do for m in $missions; do echo "cpp $v $g $m"; done; done; done
@@ -57,10 +63,12 @@ export -f job name; export HERE SANS W PY
   echo "sim odd.traj odd.csv 1.7 -0.9"
 } | awk '{print NR, $0}' > jobs.txt
 xargs -P "$JOBS" -L 1 bash -c 'cd "$0" && job "$@"' "$W" < jobs.txt || true
+# The comparers in one Python process (its start-up is most of a comparison's cost).
+"$PY" "$HERE/compare.py" "$W" "$(wc -l < jobs.txt)" > verdicts.txt || true
+cat verdicts.txt
 fail=0
-while read -r n _; do
-  line=$(cat "verdict.$n" 2>/dev/null || echo "job $n: no verdict")
-  echo "$line"
+[ "$(wc -l < verdicts.txt)" = "$(wc -l < jobs.txt)" ] || fail=1
+while read -r line; do
   case "$line" in *"bad 0"*|*" ok "*) ;; *) fail=1 ;; esac
-done < jobs.txt
+done < verdicts.txt
 exit $fail

@@ -17,9 +17,10 @@ for item in "${items[@]}"; do
   esac
 done
 [ "$variant" = original ] && flags="$flags -DOLD"
+# Built in this run's folder, or kept in SANS_CPP_CACHE when that is set (build-cpp.sh).
 # shellcheck disable=SC2086 # the flags are words
-g++ -O0 -ffp-contract=off $flags -o postfish "$here/../cross-check/postfish-all.cpp"
-./postfish "$mission" > console.txt
+postfish=$(bash "$here/../cross-check/build-cpp.sh" . $flags)
+"$postfish" "$mission" > console.txt
 # dump.txt: time, posture (x y z phi theta psi), velocities (6), current (3), step; all %.17g.
 awk 'BEGIN { print "time,north,east,depth,roll,pitch,heading,v_north,v_east,v_down,current_north,current_east,bias_p,bias_q,bias_r,step" }
      { printf "%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,,,,%s\n", $1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $14, $15, $17 }' dump.txt > "$out"
