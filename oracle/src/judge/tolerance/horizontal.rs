@@ -26,21 +26,49 @@ pub(super) const C: usize = 2;
 pub struct Horizontal {
     pub variant: Variant,
     /// Effects of the roundings before the last fix, each propagated with its sign.
-    pub generators: Vec<Generator>,
+    generators: Vec<Generator>,
     /// This leg's sources `(Δt, K3·Δt, ρ_v, ρ_p)`, kept until the fix turns them into
     /// generators.
-    pub leg: Vec<[f64; 4]>,
+    leg: Vec<[f64; 4]>,
     /// The exact bound `(v, p)` of this leg's sources (all coefficients ≥ 0 between fixes).
-    pub leg_bound: [f64; 2],
+    leg_bound: [f64; 2],
+    /// [`Horizontal::bound`], summed in the pass that moves the generators (the tolerance
+    /// asks for it twice a step; the generators are the check's most frequent loop).
+    bound: Generator,
 }
 
 impl Horizontal {
     pub fn new(variant: Variant) -> Self {
-        Horizontal { variant, generators: vec![], leg: vec![], leg_bound: [0.0; 2] }
+        Horizontal {
+            variant,
+            generators: vec![],
+            leg: vec![],
+            leg_bound: [0.0; 2],
+            bound: [0.0; 3],
+        }
+    }
+
+    /// A rounding's effect added as a generator of its own.
+    pub fn push(&mut self, generator: Generator) {
+        self.generators.push(generator);
+        self.bound = self.sum();
+    }
+
+    pub fn generators(&self) -> &[Generator] {
+        &self.generators
+    }
+
+    pub fn leg_bound(&self) -> [f64; 2] {
+        self.leg_bound
     }
 
     /// The bound `(v, p, c)` now.
     pub fn bound(&self) -> Generator {
+        self.bound
+    }
+
+    /// The leg's bound plus every generator's magnitude, in the generators' order.
+    fn sum(&self) -> Generator {
         let mut b = [self.leg_bound[0], self.leg_bound[1], 0.0];
         for g in &self.generators {
             for k in 0..3 {
@@ -57,13 +85,19 @@ impl Horizontal {
             Variant::New => (0.0, dt),
             Variant::Original => (a, 0.0),
         };
+        let v = self.leg_bound[0];
+        self.leg_bound = [(1.0 - a).abs() * v + rho_v, self.leg_bound[1] + dt * v + rho_p];
+        // The bound summed as `sum` does, in the same order: the same bits.
+        let mut b = [self.leg_bound[0], self.leg_bound[1], 0.0];
         for g in &mut self.generators {
             let v = g[V];
             g[V] = (1.0 - a) * v + into_velocity * g[C];
             g[P] += dt * v + into_position * g[C];
+            for k in 0..3 {
+                b[k] += g[k].abs();
+            }
         }
-        let v = self.leg_bound[0];
-        self.leg_bound = [(1.0 - a).abs() * v + rho_v, self.leg_bound[1] + dt * v + rho_p];
+        self.bound = b;
         self.leg.push([dt, a, rho_v, rho_p]);
     }
 
@@ -81,6 +115,7 @@ impl Horizontal {
         self.leg.clear();
         self.leg_bound = [0.0; 2];
         reduce(&mut self.generators, GENERATORS);
+        self.bound = self.sum();
     }
 
     /// Each of this leg's sources as its `(v, p)` effect now: backwards, a unit velocity
@@ -104,7 +139,11 @@ pub fn reduce(generators: &mut Vec<Generator>, limit: usize) {
         return;
     }
     let norm = |g: &Generator| g.iter().map(|x| x.abs()).sum::<f64>();
-    generators.sort_by(|x, y| norm(y).total_cmp(&norm(x)));
+    // Largest first, ties in their order (a stable sort): each norm computed once.
+    let mut by_norm: Vec<(f64, Generator)> = generators.iter().map(|g| (norm(g), *g)).collect();
+    by_norm.sort_by(|x, y| y.0.total_cmp(&x.0));
+    generators.clear();
+    generators.extend(by_norm.into_iter().map(|(_, g)| g));
     let mut hull = [0.0; 3];
     for g in generators.drain(limit - 3..) {
         for k in 0..3 {

@@ -43,21 +43,21 @@ fn the_current_enters_where_each_variant_has_it() {
     // A current error of 2: new, Δt·c into the position; original, K3·Δt·c into the velocity.
     for (variant, v, p) in [(Variant::New, 0.95, 0.1 + 0.2), (Variant::Original, 0.95 + 0.1, 0.1)] {
         let mut h = Horizontal::new(variant);
-        h.generators.push([1.0, 0.0, 2.0]);
+        h.push([1.0, 0.0, 2.0]);
         h.integrate(0.1, 0.5, 0.0, 0.0);
-        assert_relative_eq!(h.generators[0][V], v);
-        assert_relative_eq!(h.generators[0][P], p);
-        assert_relative_eq!(h.generators[0][C], 2.0, epsilon = 0.0);
+        assert_relative_eq!(h.generators()[0][V], v);
+        assert_relative_eq!(h.generators()[0][P], p);
+        assert_relative_eq!(h.generators()[0][C], 2.0, epsilon = 0.0);
     }
 }
 
 #[test]
 fn a_fix_with_no_time_since_the_last_moves_no_current() {
     let mut h = Horizontal::new(Variant::New);
-    h.generators.push([0.0, 1.0, 0.5]);
+    h.push([0.0, 1.0, 0.5]);
     h.fix(0.7, 0.0, 0.0);
     assert_eq!(
-        h.generators[0],
+        h.generators()[0],
         [0.0, 0.0, 0.5],
         "K4/0 is not applied: the current keeps its error"
     );
@@ -79,12 +79,12 @@ fn a_fix_takes_k4_over_the_interval_of_the_position_error_into_the_current() {
     h.integrate(0.1, 0.5, 1.0, 0.0);
     h.integrate(0.1, 0.5, 2.0, 0.5);
     // Exact bound between fixes: v = 0.95·1 + 2, p = 0.1·1 + 0.5.
-    assert_relative_eq!(h.leg_bound[0], 2.95);
-    assert_relative_eq!(h.leg_bound[1], 0.6);
+    assert_relative_eq!(h.leg_bound()[0], 2.95);
+    assert_relative_eq!(h.leg_bound()[1], 0.6);
     assert_eq!(h.bound(), [2.95, 0.6, 0.0]);
     h.fix(0.7, 2.0, 0.25);
     // The first source: (0.95, 0.1) → c = −0.7/2·0.1; the second (2, 0.5) → −0.7/2·0.5.
-    let mut g = h.generators.clone();
+    let mut g = h.generators().to_vec();
     g.sort_by(|x, y| x[V].total_cmp(&y[V]));
     assert_eq!(g.len(), 3);
     assert_relative_eq!(g[0][C], 0.25);
@@ -93,10 +93,10 @@ fn a_fix_takes_k4_over_the_interval_of_the_position_error_into_the_current() {
     assert_relative_eq!(g[2][V], 2.0);
     assert_relative_eq!(g[2][C], -0.175);
     assert!(g.iter().all(|g| g[P] == 0.0));
-    assert_eq!(h.leg_bound, [0.0; 2]);
+    assert_eq!(h.leg_bound(), [0.0; 2]);
     // A second fix one second later cancels part of the current's own error: c − 0.7·c.
     let mut h = Horizontal::new(Variant::New);
-    h.generators.push([0.0, 0.0, 1.0]);
+    h.push([0.0, 0.0, 1.0]);
     for _ in 0..10 {
         h.integrate(0.1, 0.5, 0.0, 0.0);
     }
@@ -535,7 +535,7 @@ fn two_steps_with_every_term_by_hand() {
 #[test]
 fn after_a_fix_the_currents_error_enters_the_next_steps_position_rounding() {
     let mut t = Tolerances::new(ToleranceClass::Single, context());
-    t.horizontal[0].generators.push([0.0, 0.0, 2.0]);
+    t.horizontal[0].push([0.0, 0.0, 2.0]);
     let tol = t.next_linear(&row(0.1, StepKind::Integrated), &level(0.1));
     let s = STEP_FACTOR * E;
     let rho_v = s * 1.0 + s * (0.1 * (GRAVITY + 0.5 * 1.0));
