@@ -725,7 +725,7 @@ fn a_killed_runs_temporaries_are_removed_by_the_next_run_and_by_clean() {
 /// prose and each row's divergence wrapped below it; `check.txt` keeps every row on one line.
 #[test]
 fn check_tables_wrap_to_the_terminal_and_the_report_does_not() {
-    let (_, manifest) = common::fixtures().into_iter().next().unwrap();
+    let (_, manifest) = common::fixture_with_fewest_gain_sets();
     let dir = tempfile::tempdir().unwrap();
     let report = dir.path().join("report");
     let fixtures = common::fixture_dir();

@@ -30,6 +30,16 @@ pub fn fixtures() -> Vec<(PathBuf, Manifest)> {
     out
 }
 
+/// The fixture with the fewest gain sets, at least one (the cheapest to check that still
+/// checks a gain set): for the tests that need one fixture's check, not every fixture's.
+pub fn fixture_with_fewest_gain_sets() -> (PathBuf, Manifest) {
+    fixtures()
+        .into_iter()
+        .filter(|(_, m)| !m.gains.is_empty())
+        .min_by_key(|(_, m)| m.gains.len())
+        .expect("a fixture with a gain set")
+}
+
 pub fn mission_of(manifest_path: &Path, manifest: &Manifest) -> Mission {
     read_mission(&manifest.mission_path(manifest_path).unwrap()).unwrap()
 }

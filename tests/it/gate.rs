@@ -641,7 +641,8 @@ fn check_prints_the_table_and_writes_the_report() {
     );
     // --fixture NAME: that fixture: its pairs alone, and the report folder replaced as a whole (the
     // other fixtures' plots are gone). On a copy of the shared report.
-    let (_, one) = &found[0];
+    let (one_path, one) = &common::fixture_with_fewest_gain_sets();
+    let one_found = [(one_path.clone(), one.clone())];
     let dir = tempfile::tempdir().unwrap();
     let report = dir.path().join("report");
     common::copy_tree(&checked.out, &report);
@@ -656,7 +657,7 @@ fn check_prints_the_table_and_writes_the_report() {
     ]);
     assert_eq!(code, 0, "{stdout}{stderr}");
     assert!(
-        stdout.contains(&common::check_summary(&found[..1])),
+        stdout.contains(&common::check_summary(&one_found)),
         "{stdout}"
     );
     let files: Vec<String> = std::fs::read_dir(&report)

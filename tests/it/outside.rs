@@ -168,7 +168,7 @@ fn check_takes_an_outside_implementation_on_every_fixture_and_gain_set() {
         dir.path(),
         &[("clean-copy", CLEAN_COPY, "clean", "new", "double")],
     );
-    let (path, manifest) = common::fixtures().into_iter().next().unwrap();
+    let (path, manifest) = common::fixture_with_fewest_gain_sets();
     let fixtures = path.parent().unwrap().to_str().unwrap().to_string();
     let report = dir.path().join("report");
     let out = sans_with(

@@ -354,6 +354,8 @@ fn the_properties_reject_every_wrong_filter() {
             cases: 64,
             rng_seed: seed(),
             failure_persistence: None,
+            // Whether a failing mission is found is the question; the smallest one is not.
+            max_shrink_iters: 0,
             ..Config::default()
         });
         let result = runner.run(&cases(), |case| agreements(&case, Some(control)));

@@ -190,19 +190,37 @@ fn browser() -> Option<std::path::PathBuf> {
 }
 
 /// Every text of every inline SVG as the browser draws it: font size × the SVG's rendered
-/// scale; the smallest, and how many there were, written into the DOM that `--dump-dom` prints.
-const MEASURE: &str = "<script>addEventListener('load',()=>{let min=1e9,n=0;for(const s of document.querySelectorAll('svg')){const k=s.getBoundingClientRect().width/s.viewBox.baseVal.width;for(const t of s.querySelectorAll('text')){min=Math.min(min,parseFloat(t.getAttribute('font-size'))*k);n++}}document.body.setAttribute('data-measured',min.toFixed(2)+' '+n)})</script>";
+/// scale; the smallest, and how many there were, posted to the frame holding the page.
+const MEASURE: &str = "<script>addEventListener('load',()=>{let min=1e9,n=0;for(const s of document.querySelectorAll('svg')){const k=s.getBoundingClientRect().width/s.viewBox.baseVal.width;for(const t of s.querySelectorAll('text')){min=Math.min(min,parseFloat(t.getAttribute('font-size'))*k);n++}}parent.postMessage(min.toFixed(2)+' '+n,'*')})</script>";
 
-/// The smallest rendered SVG text on `page` in a 1400-px-wide window, and how many texts.
-fn smallest_text(chromium: &std::path::Path, page: &std::path::Path) -> (f64, usize) {
-    let html = std::fs::read_to_string(page)
-        .unwrap()
-        .replace("</body>", &format!("{MEASURE}</body>"));
-    // The probe beside the browser's profile, not in the (shared) page's folder: the pages
+/// The holder: each page in a 1400 × 1000 frame (the window the pages are read in); each
+/// page's measurement written into the DOM that `--dump-dom` prints, as `data-measured-K`.
+const HOLDER: &str = "<script>addEventListener('message',e=>{const k=[...document.querySelectorAll('iframe')].findIndex(f=>f.contentWindow===e.source);document.body.setAttribute('data-measured-'+k,e.data)})</script>";
+
+/// The smallest rendered SVG text on each of `pages` read 1400 px wide, and how many texts:
+/// the pages in frames of one browser (a browser's start is most of the cost).
+fn smallest_texts(chromium: &std::path::Path, pages: &[std::path::PathBuf]) -> Vec<(f64, usize)> {
+    // The probes beside the browser's profile, not in the (shared) pages' folders: the pages
     // are self-contained, their plots inline.
-    let profile = tempfile::tempdir().unwrap();
-    let probe = profile.path().join("measured.html");
-    std::fs::write(&probe, html).unwrap();
+    let work = tempfile::tempdir().unwrap();
+    let mut frames = String::new();
+    for (k, page) in pages.iter().enumerate() {
+        let html = std::fs::read_to_string(page)
+            .unwrap()
+            .replace("</body>", &format!("{MEASURE}</body>"));
+        let probe = work.path().join(format!("page-{k}.html"));
+        std::fs::write(&probe, html).unwrap();
+        frames += &format!(
+            "<iframe src=\"file://{}\" width=1400 height=1000></iframe>",
+            probe.display()
+        );
+    }
+    let holder = work.path().join("holder.html");
+    std::fs::write(
+        &holder,
+        format!("<html><body style=margin:0>{HOLDER}{frames}</body></html>"),
+    )
+    .unwrap();
     let mut child = std::process::Command::new(chromium)
         .args([
             "--headless",
@@ -219,9 +237,9 @@ fn smallest_text(chromium: &std::path::Path, page: &std::path::Path) -> (f64, us
         ])
         .arg(format!(
             "--user-data-dir={}",
-            profile.path().join("profile").display()
+            work.path().join("profile").display()
         ))
-        .arg(format!("file://{}", probe.display()))
+        .arg(format!("file://{}", holder.display()))
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::null())
         .spawn()
@@ -229,18 +247,23 @@ fn smallest_text(chromium: &std::path::Path, page: &std::path::Path) -> (f64, us
     let mut out = String::new();
     std::io::Read::read_to_string(child.stdout.as_mut().unwrap(), &mut out).unwrap();
     child.wait().unwrap();
-    let measured = out
-        .split("data-measured=\"")
-        .nth(1)
-        .and_then(|r| r.split('"').next())
-        .unwrap_or_else(|| {
-            panic!(
-                "the page did not measure itself: {}",
-                &out[..out.len().min(500)]
-            )
-        });
-    let (min, n) = measured.split_once(' ').unwrap();
-    (min.parse().unwrap(), n.parse().unwrap())
+    (0..pages.len())
+        .map(|k| {
+            let measured = out
+                .split(&format!("data-measured-{k}=\""))
+                .nth(1)
+                .and_then(|r| r.split('"').next())
+                .unwrap_or_else(|| {
+                    panic!(
+                        "{} did not measure itself: {}",
+                        pages[k].display(),
+                        &out[..out.len().min(500)]
+                    )
+                });
+            let (min, n) = measured.split_once(' ').unwrap();
+            (min.parse().unwrap(), n.parse().unwrap())
+        })
+        .collect()
 }
 
 #[test]
@@ -255,14 +278,14 @@ fn the_pages_read_at_their_size_in_a_browser() {
         assert_eq!(shared.code, Some(0), "{}", shared.stderr);
     }
     let (reproduce, report) = (&reproduce.out, &report.out);
-    for page in [reproduce.join("index.html"), report.join("index.html")] {
-        let bytes = std::fs::metadata(&page).unwrap().len();
+    let pages = [reproduce.join("index.html"), report.join("index.html")];
+    for (page, (smallest, texts)) in pages.iter().zip(smallest_texts(&chromium, &pages)) {
+        let bytes = std::fs::metadata(page).unwrap().len();
         assert!(
             bytes < 3_000_000,
             "{}: {bytes} bytes, over 3 MB",
             page.display()
         );
-        let (smallest, texts) = smallest_text(&chromium, &page);
         eprintln!(
             "{}: {bytes} bytes, {texts} SVG texts, the smallest drawn at {smallest} px",
             page.display()

@@ -110,6 +110,28 @@ fn head(path: &std::path::Path, lines: usize) -> String {
         .collect()
 }
 
+/// The first 40 lines of a state file `cpp-new` writes on a thesis fixture (made once: every
+/// mutation case starts from it).
+fn state_text() -> &'static str {
+    static TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    TEXT.get_or_init(|| {
+        let mission = common::fixture_dir().join("thesis/calm-clean/mission.dat");
+        let run = common::run(
+            "cpp-new",
+            &sans_oracle::io::mission::read_mission(&mission).unwrap(),
+            "",
+        );
+        let mut text = vec![];
+        sans_oracle::io::states::write_states(&run.states, &mut text).unwrap();
+        String::from_utf8(text)
+            .unwrap()
+            .lines()
+            .take(40)
+            .map(|l| l.to_string() + "\n")
+            .collect()
+    })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
 
@@ -135,11 +157,7 @@ proptest! {
 
     #[test]
     fn mutated_state_files_read_or_name_the_file(edits in proptest::collection::vec(edit(), 1..4)) {
-        let run = common::run("cpp-new", &sans_oracle::io::mission::read_mission(&common::fixture_dir().join("thesis/calm-clean/mission.dat")).unwrap(), "");
-        let mut text = vec![];
-        sans_oracle::io::states::write_states(&run.states, &mut text).unwrap();
-        let text: String = String::from_utf8(text).unwrap().lines().take(40).map(|l| l.to_string() + "\n").collect();
-        robustness::states(&mutate(&text, ',', &edits));
+        robustness::states(&mutate(state_text(), ',', &edits));
     }
 
     #[test]

@@ -319,6 +319,7 @@ pub(super) fn clean(args: CleanArgs) -> anyhow::Result<i32> {
 pub(super) fn tune(args: TuneArgs) -> anyhow::Result<i32> {
     use crate::studies::tune;
     let grid = sweep::Grid::parse(&args.grid)?;
+    tune::tunable(&grid)?;
     let implementation = lookup(&args.implementation)?;
     for g in grid.sets()? {
         g.check_known(&args.implementation, implementation.gain_names())?;

@@ -227,16 +227,22 @@ fn refine(
     Ok(path)
 }
 
+/// A grid names at least one gain to tune (checked before any mission is simulated).
+pub fn tunable(grid: &Grid) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        !grid.axes.is_empty(),
+        "--grid: name at least one gain to tune (e.g. `k1=0,0.1,0.2;k2=k1`)"
+    );
+    Ok(())
+}
+
 /// Tunes on `missions` and checks the optimum on `holdout` (if any).
 pub fn tune(
     study: &Study,
     missions: &[SweepMission],
     holdout: &[SweepMission],
 ) -> anyhow::Result<Tuning> {
-    anyhow::ensure!(
-        !study.grid.axes.is_empty(),
-        "--grid: name at least one gain to tune (e.g. `k1=0,0.1,0.2;k2=k1`)"
-    );
+    tunable(study.grid)?;
     anyhow::ensure!(!missions.is_empty(), "no mission to tune on");
     let coarse = grid_points(study.grid)?
         .iter()
