@@ -165,25 +165,57 @@ mod layers {
         assert!(circles.is_empty(), "circles:\n{}", circles.join("\n"));
     }
 
-    /// A file a reader can hold in mind: none of the oracle's over 800 lines (tests included).
-    #[test]
-    fn no_source_file_is_over_800_lines() {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-        let mut long = vec![];
-        let mut stack = vec![root];
+    /// Every file under `root` with its text.
+    fn source_files(root: &Path) -> Vec<(std::path::PathBuf, String)> {
+        let mut out = vec![];
+        let mut stack = vec![root.to_path_buf()];
         while let Some(dir) = stack.pop() {
             for path in std::fs::read_dir(&dir).unwrap().flatten().map(|e| e.path()) {
                 if path.is_dir() {
                     stack.push(path);
                 } else if let Ok(text) = std::fs::read_to_string(&path) {
-                    let n = text.lines().count();
-                    if n > 800 {
-                        long.push(format!("{}: {n} lines", path.display()));
+                    out.push((path, text));
+                }
+            }
+        }
+        out
+    }
+
+    /// A file a reader can hold in mind: none of the oracle's over 800 lines (tests included).
+    #[test]
+    fn no_source_file_is_over_800_lines() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+        let long: Vec<String> = source_files(&root)
+            .into_iter()
+            .map(|(path, text)| (path, text.lines().count()))
+            .filter(|(_, n)| *n > 800)
+            .map(|(path, n)| format!("{}: {n} lines", path.display()))
+            .collect();
+        assert!(long.is_empty(), "{}", long.join("\n"));
+    }
+
+    /// The libraries build with `doctest = false` (the doc-test pass costs every `cargo test`
+    /// a second and a half for no test): so no doc comment may hold a code block, which would
+    /// then never run. The first example turns doc tests back on.
+    #[test]
+    fn no_doc_comment_holds_an_example_that_would_not_run() {
+        let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut examples = vec![];
+        for krate in ["../port", "../reference", "."] {
+            let cargo = std::fs::read_to_string(manifest.join(krate).join("Cargo.toml")).unwrap();
+            if !cargo.contains("doctest = false") {
+                continue;
+            }
+            for (path, text) in source_files(&manifest.join(krate).join("src")) {
+                for (k, line) in text.lines().enumerate() {
+                    let doc = ["///", "//!"].iter().any(|d| line.trim_start().starts_with(d));
+                    if doc && line.contains("```") {
+                        examples.push(format!("{}:{}", path.display(), k + 1));
                     }
                 }
             }
         }
-        assert!(long.is_empty(), "{}", long.join("\n"));
+        assert!(examples.is_empty(), "doc examples with doctest = false:\n{}", examples.join("\n"));
     }
 
     #[test]

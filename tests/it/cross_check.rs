@@ -107,28 +107,27 @@ fn the_lisp_comparer_detects_a_changed_value_and_a_missing_row() {
                 .join(" ")
         })
         .collect();
-    let compare = |lisp: &[String]| {
-        let path = dir.path().join("lisp.txt");
-        std::fs::write(&path, lisp.join("\n") + "\n").unwrap();
-        let out = Command::new("python3")
-            .arg(root().join("tools/cross-check/cmp_lisp.py"))
-            .arg(&path)
-            .arg(&ours)
-            .output()
-            .unwrap();
-        String::from_utf8_lossy(&out.stdout)
-            .lines()
-            .last()
-            .unwrap_or_default()
-            .to_string()
-    };
-    assert!(compare(&lines).ends_with("bad 0"), "{}", compare(&lines));
+    // The three cases in one call of the batch comparer run.sh uses (compare.py), each a
+    // request `cmp.N`: the LISP output as written, one value changed, the last row missing.
     let mut changed = lines.clone();
     changed[1500] = format!("1{}", changed[1500]); // the time 150.0 becomes 1150.0
-    assert!(
-        compare(&changed).ends_with("bad 1"),
-        "{}",
-        compare(&changed)
-    );
-    assert!(compare(&lines[..lines.len() - 1]).ends_with("bad 1"));
+    let cases = [&lines[..], &changed[..], &lines[..lines.len() - 1]];
+    for (k, lisp) in cases.iter().enumerate() {
+        let path = dir.path().join(format!("lisp.{k}.txt"));
+        std::fs::write(&path, lisp.join("\n") + "\n").unwrap();
+        let request = format!("lisp\tcase {k}\t{}\t{}\n", path.display(), ours.display());
+        std::fs::write(dir.path().join(format!("cmp.{}", k + 1)), request).unwrap();
+    }
+    let out = Command::new("python3")
+        .arg(root().join("tools/cross-check/compare.py"))
+        .arg(dir.path())
+        .arg(cases.len().to_string())
+        .output()
+        .unwrap();
+    let verdicts = String::from_utf8_lossy(&out.stdout).into_owned();
+    let verdicts: Vec<&str> = verdicts.lines().map(str::trim_end).collect();
+    assert_eq!(verdicts.len(), cases.len(), "{verdicts:?}");
+    assert!(verdicts[0].ends_with("bad 0"), "{}", verdicts[0]);
+    assert!(verdicts[1].ends_with("bad 1"), "{}", verdicts[1]);
+    assert!(verdicts[2].ends_with("bad 1"), "{}", verdicts[2]);
 }

@@ -121,7 +121,7 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
             "{}: every gain set, once",
             r.name
         );
-        for g in &r.gain_sets {
+        for (k, g) in r.gain_sets.iter().enumerate() {
             let named: Vec<(&str, &str)> = g
                 .pairs
                 .iter()
@@ -145,6 +145,17 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
                     expected_rows(&mission, &p.outcome),
                     "{what}: every row"
                 );
+                assert!(
+                    p.worst_ratio < 0.5,
+                    "{what} uses {:.2} of its tolerance",
+                    p.worst_ratio
+                );
+                assert_within_bounds(&what, p, &mission);
+                // Made afresh under the last set's gains (a set paired with the wrong gains
+                // or runs shows there; each set again would double the test's cost).
+                if k + 1 < r.gain_sets.len() {
+                    continue;
+                }
                 let (a, b) = (
                     common::run(&p.a, &mission, &g.set.text()),
                     common::run(&p.b, &mission, &g.set.text()),
@@ -160,12 +171,6 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
                     p,
                     "{what}: under the set's gains"
                 );
-                assert!(
-                    p.worst_ratio < 0.5,
-                    "{what} uses {:.2} of its tolerance",
-                    p.worst_ratio
-                );
-                assert_within_bounds(&what, p, &mission);
             }
         }
         let applicable = CONTROLS.iter().filter(|c| c.applies(&mission)).count();

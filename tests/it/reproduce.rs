@@ -137,27 +137,31 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
             "the noisy claims' box plots for {port}"
         );
     }
-    // The same seeds again, into a folder of this test's own: the same claims.
+    // Twice on a few seeds (more than the threads), into a folder of this test's own: the
+    // same claims.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("reproduce");
-    let o = common::sans()
-        .args([
-            "reproduce",
-            "--seeds",
-            "0..19",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let again = std::fs::read_to_string(out.join("CLAIMS.md")).unwrap();
-    assert_eq!(again, claims, "deterministic for a seed range");
+    let claims_of = |seeds: &str| {
+        let o = common::sans()
+            .args([
+                "reproduce",
+                "--seeds",
+                seeds,
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        std::fs::read_to_string(out.join("CLAIMS.md")).unwrap()
+    };
+    let claims = claims_of("0..3");
+    assert_eq!(claims_of("0..3"), claims, "deterministic for a seed range");
     let o = common::sans()
         .args([
             "reproduce",

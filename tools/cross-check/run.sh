@@ -41,11 +41,9 @@ job() {
       timeout 120 "../cpp_$1_$2_$3" "$6" < /dev/null > /dev/null 2>&1 || true
       "$SANS" run --impl "cpp-$1" --mission "$6" --gains "k1=$2,k2=$3,k3=$4,k4=$5" --out ours.csv > /dev/null 2>&1 || true
       request cpp "cpp-$1 k=$2 $3 $4 $5 $(name "$6")" dump.txt ours.csv ;;
-    lisp) # variant, angle, kb, k4, k3, mission
-      cp ../*.lisp .
-      timeout 120 sbcl --script run-filter.lisp "$6" out.txt "$2" "$3" "$4" "$5" "$1" > /dev/null 2>&1 || true
+    lisp) # variant, angle, kb, k4, k3, mission (the LISP itself runs in the batch below)
       "$SANS" run --impl "lisp-$1" --mission "$6" --gains "k1=$2,kb=$3,k4=$4,k3=$5" --out ours.csv > /dev/null 2>&1 || true
-      request lisp "lisp-$1 angle,kb,k4,k3=$2 $3 $4 $5 $(name "$6")" out.txt ours.csv ;;
+      request lisp "lisp-$1 angle,kb,k4,k3=$2 $3 $4 $5 $(name "$6")" "$W/lisp.$n.txt" ours.csv ;;
     sim) # trajectory (LISP), trajectory (CSV), current north, current east
       cp ../*.lisp ../*.traj ../*.csv .
       timeout 120 sbcl --script run-simulation.lisp "$1" "$3" "$4" l.txt 2> /dev/null || true
@@ -53,8 +51,9 @@ job() {
       request sim "sim-lisp $1 current $3 $4" o.dat l.txt ;;
   esac > "../cmp.$n"
 }
-request() { printf '%s\t%s\t%s\t%s\n' "$1" "$2" "$PWD/$3" "$PWD/$4"; }
-export -f job name request; export HERE SANS W
+request() { printf '%s\t%s\t%s\t%s\n' "$1" "$2" "$(abs "$3")" "$(abs "$4")"; }
+abs() { case "$1" in /*) echo "$1" ;; *) echo "$PWD/$1" ;; esac; }
+export -f job name request abs; export HERE SANS W
 # The job list, one per line, in the order the verdicts are printed.
 {
   for v in new old; do for g in "${cpp_gains[@]}"; do for m in $missions; do echo "cpp $v $g $m"; done; done; done
@@ -62,7 +61,13 @@ export -f job name request; export HERE SANS W
   echo "sim steep.traj steep.csv -0.3 2.5"
   echo "sim odd.traj odd.csv 1.7 -0.9"
 } | awk '{print NR, $0}' > jobs.txt
+# The LISP filter runs in one SBCL (run-filters.lisp: loaded once, not once a run), beside the
+# other jobs, under one limit; each writes lisp.N.txt for job N.
+awk -v OFS='\t' -v w="$W" '$2 == "lisp" { print $8, w "/lisp." $1 ".txt", $4, $5, $6, $7, $3 }' jobs.txt > lisp-jobs.tsv
+timeout 300 sbcl --script run-filters.lisp lisp-jobs.tsv > /dev/null 2> lisp-errors.txt &
+lisp=$!
 xargs -P "$JOBS" -L 1 bash -c 'cd "$0" && job "$@"' "$W" < jobs.txt || true
+wait "$lisp" || true
 # The comparers in one Python process (its start-up is most of a comparison's cost).
 "$PY" "$HERE/compare.py" "$W" "$(wc -l < jobs.txt)" > verdicts.txt || true
 cat verdicts.txt
