@@ -122,6 +122,38 @@ pub(super) const POWERS_F32: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7
 /// parse. Typical mission fields are all short.
 #[inline]
 pub(super) fn short_decimal(token: &[u8]) -> Option<(f64, f32, usize)> {
+    let d = short_wide(token)?;
+    let digits = &token[usize::from(d.negative)..d.end];
+    let single = if !d.exponent && d.m < 1 << 24 && d.after_point <= 10 {
+        d.m as f32 / POWERS_F32[d.after_point]
+    } else {
+        single_reading(d.wide).unwrap_or_else(|| reread_single(digits))
+    };
+    Some(if d.negative { (-d.wide, -single, d.end) } else { (d.wide, single, d.end) })
+}
+
+/// The double reading alone of a short decimal that is the whole of `token` (as
+/// [`short_decimal`] reads it): for a simulated record, whose single reading is the float the
+/// decimal was written from.
+#[inline]
+pub(super) fn short_decimal_wide(token: &[u8]) -> Option<f64> {
+    let d = short_wide(token).filter(|d| d.end == token.len())?;
+    Some(if d.negative { -d.wide } else { d.wide })
+}
+
+/// A short decimal's magnitude as a double: the digits `m`, how many after the point, whether
+/// an exponent followed, where it ends.
+struct Short {
+    negative: bool,
+    m: u64,
+    after_point: usize,
+    exponent: bool,
+    wide: f64,
+    end: usize,
+}
+
+#[inline]
+fn short_wide(token: &[u8]) -> Option<Short> {
     let negative = token.first() == Some(&b'-');
     let start = usize::from(negative);
     let (mut m, mut i) = digit_run(token, start, 0);
@@ -138,19 +170,13 @@ pub(super) fn short_decimal(token: &[u8]) -> Option<(f64, f32, usize)> {
     }
     if matches!(token.get(i), Some(b'e' | b'E')) {
         let (wide, end) = with_exponent(token, i, m, after_point)?;
-        let single = single_reading(wide).unwrap_or_else(|| reread_single(&token[start..end]));
-        return Some(if negative { (-wide, -single, end) } else { (wide, single, end) });
+        return Some(Short { negative, m, after_point, exponent: true, wide, end });
     }
     if after_point > 22 || token.get(i).is_some_and(|b| !b.is_ascii_whitespace()) {
         return None;
     }
     let wide = m as f64 / POWERS_F64[after_point];
-    let single = if m < 1 << 24 && after_point <= 10 {
-        m as f32 / POWERS_F32[after_point]
-    } else {
-        single_reading(wide).unwrap_or_else(|| reread_single(&token[start..i]))
-    };
-    Some(if negative { (-wide, -single, i) } else { (wide, single, i) })
+    Some(Short { negative, m, after_point, exponent: false, wide, end: i })
 }
 
 /// The double reading of `m · 10^(exponent − after_point)`, the exponent `(e|E)[+-]digits` at

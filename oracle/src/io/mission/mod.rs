@@ -110,9 +110,8 @@ impl MissionRecord {
             let digits = shortest_f32(x, &mut buffer);
             // The mission reader's own decimal reading where it takes the digits (std's parse
             // otherwise): the same correctly rounded double.
-            short_decimal(digits.as_bytes())
-                .filter(|&(_, _, used)| used == digits.len())
-                .map_or_else(|| digits.parse::<f64>().expect("a float's digits parse"), |r| r.0)
+            short_decimal_wide(digits.as_bytes())
+                .unwrap_or_else(|| digits.parse::<f64>().expect("a float's digits parse"))
         });
         MissionRecord { wide, single }
     }
