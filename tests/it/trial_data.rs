@@ -416,7 +416,7 @@ fn the_readme_fixture_workflow_keeps_the_gate_green_on_a_copy_of_the_fixtures() 
     // Followed on a copy of fixtures/ with a short hand-made recording.
     let dir = tempfile::tempdir().unwrap();
     let copy = dir.path().join("fixtures");
-    copy_dir(&common::fixture_dir(), &copy);
+    common::copy_tree(&common::fixture_dir(), &copy);
     let recording = dir.path().join("recording");
     std::fs::create_dir(&recording).unwrap();
     let sources = phone_recording(&recording, 30);
@@ -479,19 +479,6 @@ fn the_readme_fixture_workflow_keeps_the_gate_green_on_a_copy_of_the_fixtures() 
             rows.iter().any(|r| r.kind == "surfacing"),
             "{id}: the error before the second period of fixes is reported"
         );
-    }
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for entry in std::fs::read_dir(from).unwrap() {
-        let entry = entry.unwrap();
-        let target = to.join(entry.file_name());
-        if entry.file_type().unwrap().is_dir() {
-            copy_dir(&entry.path(), &target);
-        } else {
-            std::fs::copy(entry.path(), target).unwrap();
-        }
     }
 }
 

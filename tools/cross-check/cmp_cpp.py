@@ -1,6 +1,7 @@
 """The compiled C++'s per-step dump (`dump.txt`) against `sans run`'s state CSV, bit for bit
 (every value printed with %.17g). Usage: cmp_cpp.py DUMP OURS_CSV."""
-import csv, sys
+import sys
+from states_csv import columns
 
 COLS = ['north','east','depth','roll','pitch','heading','v_north','v_east','v_down','current_north','current_east']
 
@@ -9,11 +10,7 @@ def same(a, b):
 
 def compare(dump, ours):
     D = [l.split() for l in open(dump)]
-    with open(ours, newline='') as f:
-        reader = csv.reader(f)
-        header = next(reader, [])
-        index = [header.index(c) for c in COLS + ['step']] if header else []
-        R = [[r[i] for i in index] for r in reader]
+    R = columns(ours, COLS + ['step'])
     out = []
     # A missing or extra row is a mismatch too (zip alone would hide it).
     bad = abs(len(D) - len(R))

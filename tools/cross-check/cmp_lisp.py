@@ -1,17 +1,14 @@
 """The LISP filter's printed states (`run-filter.lisp`) against `sans run`'s state CSV, as
 single-floats. Usage: cmp_lisp.py LISP_OUT OURS_CSV (compare.py runs many in one process)."""
-import csv, sys
+import sys
+from states_csv import columns
 from array import array
 
 COLS = ['time','bias_p','bias_q','bias_r','roll','pitch','heading','v_north','v_east','north','east','current_north','current_east']
 
 def compare(lisp, ours):
     O = [l.split() for l in open(lisp) if l.strip()]
-    with open(ours, newline='') as f:
-        reader = csv.reader(f)
-        header = next(reader, [])
-        index = [header.index(c) for c in COLS] if header else []
-        P = [[r[i] for i in index] for r in reader]
+    P = columns(ours, COLS)
     out = []
     # Rows after a complex value (L8: the original stops there) are not compared; any other
     # missing or extra row is a mismatch.
