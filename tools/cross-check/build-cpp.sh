@@ -18,7 +18,7 @@ if [ -n "${SANS_CPP_CACHE:-}" ]; then
   # A concurrent build of the same key renames the same bytes over it: harmless.
   [ -x "$target" ] || build "$@"
 else
-  target="$dir/postfish-$$-$RANDOM"
+  target=$(mktemp "$dir/postfish-XXXXXX")
   build "$@"
 fi
 echo "$target"
