@@ -30,14 +30,14 @@ pub fn fixtures() -> Vec<(PathBuf, Manifest)> {
     out
 }
 
-/// The fixture with the fewest gain sets, at least one (the cheapest to check that still
-/// checks a gain set): for the tests that need one fixture's check, not every fixture's.
+/// The fixture with the fewest gain sets, at least one where some fixture has one (the
+/// cheapest to check that still checks a gain set): for the tests that need one fixture's
+/// check, not every fixture's.
 pub fn fixture_with_fewest_gain_sets() -> (PathBuf, Manifest) {
     fixtures()
         .into_iter()
-        .filter(|(_, m)| !m.gains.is_empty())
-        .min_by_key(|(_, m)| m.gains.len())
-        .expect("a fixture with a gain set")
+        .min_by_key(|(_, m)| (m.gains.is_empty(), m.gains.len()))
+        .expect("fixtures() finds at least one")
 }
 
 pub fn mission_of(manifest_path: &Path, manifest: &Manifest) -> Mission {

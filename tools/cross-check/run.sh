@@ -76,4 +76,6 @@ fail=0
 while read -r line; do
   case "$line" in *"bad 0"*|*" ok "*) ;; *) fail=1 ;; esac
 done < verdicts.txt
+# What SBCL said besides its compiler notes, when something failed (a LISP error names its job).
+[ $fail = 0 ] || grep -v '^;' lisp-errors.txt | grep . >&2 || true
 exit $fail
