@@ -11,10 +11,10 @@ use sans_reference::{Profile, Semantics, Variant};
 
 use crate::implementations::outside::{self, Declaration};
 use crate::implementations::{
-    reference_base, reference_id, CppPort, Implementation, LispPort, Reference,
+    claimed_columns, reference_base, reference_id, CppPort, Implementation, LispPort, Reference,
 };
 use crate::io::manifest::{GainSet, Manifest};
-use crate::io::states::Precision;
+use crate::io::states::{Columns, Precision};
 use crate::tolerance_class::ToleranceClass;
 
 /// The language of a literal port.
@@ -95,25 +95,23 @@ pub struct Entry {
     pub twin: Option<(String, ToleranceClass)>,
     pub gain_names: &'static [&'static str],
     pub writes: Writes,
+    /// The state columns it keeps and must write on every row: its original's (a port, or
+    /// an outside implementation by the profile it claims), every column for the reference.
+    pub columns: Columns,
 }
 
 impl Entry {
     /// A literal port, which must agree with the reference in its own profile.
     fn port(id: &str, language: Language, variant: Variant) -> Entry {
-        let (profile, class, file, writes) = match language {
-            Language::Lisp => (
-                Profile::Lisp,
-                ToleranceClass::Single,
-                "navigation-filter.cl",
-                Writes { estimate: true, script: false },
-            ),
-            Language::Cpp => (
-                Profile::Cpp,
-                ToleranceClass::DoubleWithFloatMatrices,
-                "postfish/postnav/postins",
-                Writes { script: true, estimate: false },
-            ),
+        let (profile, file, writes) = match language {
+            Language::Lisp => {
+                (Profile::Lisp, "navigation-filter.cl", Writes { estimate: true, script: false })
+            }
+            Language::Cpp => {
+                (Profile::Cpp, "postfish/postnav/postins", Writes { script: true, estimate: false })
+            }
         };
+        let class = ToleranceClass::claimed_by(profile);
         let makeup = Makeup {
             float_matrices: language == Language::Cpp,
             ..Makeup::of_profile(variant, profile)
@@ -130,6 +128,7 @@ impl Entry {
                 crate::io::gains::CPP_GAINS
             },
             writes,
+            columns: claimed_columns(profile),
         }
     }
 
@@ -147,6 +146,7 @@ impl Entry {
             twin: None,
             gain_names: crate::io::gains::LISP_GAINS,
             writes: Writes::default(),
+            columns: Columns::ALL,
         }
     }
 
@@ -168,6 +168,7 @@ impl Entry {
             makeup,
             gain_names: declaration.gain_names,
             writes: Writes::default(),
+            columns: claimed_columns(declaration.profile),
             source: Source::Outside(declaration),
         }
     }
@@ -372,6 +373,16 @@ pub fn class_for(a: &str, b: &str) -> ToleranceClass {
     must_agree(a, b).unwrap_or(ToleranceClass::Single)
 }
 
+/// The columns a pair must both write on every row: those both ids keep (none when either is
+/// not in the registry, as the ladder's rungs: then only the columns both runs have are
+/// compared).
+pub fn required_columns(a: &str, b: &str) -> Columns {
+    match (entry(a), entry(b)) {
+        (Ok(a), Ok(b)) => a.columns.and(b.columns),
+        _ => Columns::of(&[]),
+    }
+}
+
 /// The makeup of an id.
 pub fn makeup(id: &str) -> Option<Makeup> {
     entry(id).ok().map(|e| e.makeup)
@@ -455,7 +466,7 @@ mod tests {
         std::fs::write(
             &file,
             declare("unit-a", "cpp", "new", "double-with-float-matrices")
-                + &declare("unit-b", "lisp", "original", "double"),
+                + &declare("unit-b", "lisp", "original", "single"),
         )
         .unwrap();
         declare_outside(&file).unwrap();
@@ -468,11 +479,43 @@ mod tests {
         let b = entry("exec:unit-b").unwrap();
         assert_eq!(
             (b.makeup.precision, b.makeup.float_matrices, b.makeup.variant),
-            (Precision::Double, false, Variant::Original)
+            (Precision::Single, false, Variant::Original)
         );
-        assert_eq!(b.twin, Some(("ref-old:lisp".to_string(), ToleranceClass::Double)));
+        assert_eq!(b.twin, Some(("ref-old:lisp".to_string(), ToleranceClass::Single)));
+        // Each must write the columns of the original its profile names.
+        assert_eq!(a.columns, claimed_columns(Profile::Cpp));
+        assert_eq!(required_columns("exec:unit-b", "ref-old:lisp"), claimed_columns(Profile::Lisp));
         let unknown = entry("exec:unit-c").unwrap_err().to_string();
         assert!(unknown.contains("no outside implementation `unit-c` is declared (declared: exec:unit-a, exec:unit-b)"), "{unknown}");
+    }
+
+    /// What each id must write: a port its original's columns, the reference every column;
+    /// a pair both sides' common columns, none for an id the registry does not know.
+    #[test]
+    fn each_id_declares_the_columns_it_writes() {
+        assert_eq!(known("lisp-old").columns, claimed_columns(Profile::Lisp));
+        assert_eq!(known("cpp-new").columns, claimed_columns(Profile::Cpp));
+        assert_eq!(known("ref-new:clean").columns, Columns::ALL);
+        assert!(!known("lisp-new").columns.contains(crate::io::states::column::DEPTH));
+        assert!(!known("cpp-new").columns.contains(crate::io::states::column::BIAS_P));
+        assert_eq!(required_columns("lisp-new", "ref-new:lisp"), claimed_columns(Profile::Lisp));
+        assert_eq!(
+            required_columns("ref-new:cpp!OneSampleLate", "cpp-new"),
+            claimed_columns(Profile::Cpp)
+        );
+        assert!(required_columns("x", "lisp-new").is_empty());
+        // Every built-in writes exactly the columns it declares, on every row.
+        let mission = crate::io::mission::Mission::from_fn(20, |k| {
+            crate::io::mission::level_record(k as f64 * 0.1, k % 10 == 0)
+        });
+        let gains = crate::io::gains::GainOverrides::default();
+        for e in built_in() {
+            let run = e.construct().run(&mission, &gains, Default::default()).unwrap();
+            for row in &run.states.rows {
+                let written: Vec<usize> = (0..15).filter(|&c| row.values[c].is_some()).collect();
+                assert_eq!(Columns::of(&written), e.columns, "{}", e.id);
+            }
+        }
     }
 
     #[test]

@@ -16,6 +16,28 @@ pub enum ToleranceClass {
 }
 
 impl ToleranceClass {
+    /// The class of a pair of an implementation claiming `profile` with that profile's
+    /// reference: the arithmetic of the profile's original (the LISP's single floats, the
+    /// C++'s float matrices in a double INS), or double for the clean profile, which has none.
+    /// It follows the claim, never the implementation's own word, so that no implementation
+    /// can widen its own tolerance.
+    pub fn claimed_by(profile: sans_reference::Profile) -> ToleranceClass {
+        match profile {
+            sans_reference::Profile::Lisp => ToleranceClass::Single,
+            sans_reference::Profile::Cpp => ToleranceClass::DoubleWithFloatMatrices,
+            sans_reference::Profile::Clean => ToleranceClass::Double,
+        }
+    }
+
+    /// The word a declaration's `float` key gives this class.
+    pub fn key(self) -> &'static str {
+        match self {
+            ToleranceClass::Single => "single",
+            ToleranceClass::DoubleWithFloatMatrices => "double-with-float-matrices",
+            ToleranceClass::Double => "double",
+        }
+    }
+
     /// The unit roundoff.
     pub fn epsilon(self) -> f64 {
         match self {

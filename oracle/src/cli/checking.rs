@@ -42,7 +42,7 @@ pub(super) fn compare(args: CompareArgs) -> anyhow::Result<i32> {
     } else {
         print!("{}", compare_text(&results, &gains));
     }
-    Ok(if results.iter().all(|r| r.agrees()) { 0 } else { EXIT_DISAGREE })
+    Ok(if results.iter().any(|r| r.disagrees()) { EXIT_DISAGREE } else { 0 })
 }
 
 pub(super) fn check(args: CheckArgs) -> anyhow::Result<i32> {

@@ -55,6 +55,23 @@ impl Defines {
     }
 }
 
+/// The schema columns the navigator fills: the time, `posture` (north, east, depth, roll,
+/// pitch, heading), the first three `velocities` and the current (no rate biases).
+pub const NAVIGATOR_COLUMNS: [usize; 12] = [
+    column::TIME,
+    column::NORTH,
+    column::EAST,
+    column::DEPTH,
+    column::ROLL,
+    column::PITCH,
+    column::HEADING,
+    column::V_NORTH,
+    column::V_EAST,
+    column::V_DOWN,
+    column::CURRENT_NORTH,
+    column::CURRENT_EAST,
+];
+
 /// The schema row of the navigator after a `navPosit` (or the set-up).
 fn state_row(nav: &Navigator, step: StepKind) -> StateRow {
     let ins = &nav.ins1;

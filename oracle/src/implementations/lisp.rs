@@ -12,7 +12,7 @@ use crate::io::states::{column, Precision, StateRow, StateTrajectory, StepKind};
 /// The LISP's `state-vector`, element by element, and the schema column each one fills:
 /// time, the three rate biases, roll, pitch, heading, the water-relative velocity north and
 /// east, the position north and east, the current north and east.
-const STATE_VECTOR_COLUMNS: [usize; 13] = [
+pub const STATE_VECTOR_COLUMNS: [usize; 13] = [
     column::TIME,
     column::BIAS_P,
     column::BIAS_Q,

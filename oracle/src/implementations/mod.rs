@@ -6,17 +6,17 @@ use std::fmt;
 use crate::io::gains::GainOverrides;
 use crate::io::mission::{Mission, MissionRecord, RecordBlocks};
 use crate::io::recycled::{Recycled, Recycler};
-use crate::io::states::{Precision, StateRow, StateTrajectory, ROWS_PER_BLOCK};
+use crate::io::states::{Columns, Precision, StateRow, StateTrajectory, ROWS_PER_BLOCK};
 
 mod cpp;
 mod lisp;
 pub mod outside;
 mod reference;
 
-pub use cpp::{CppPort, RecordStream};
-pub use lisp::{lisp_mission_data, LispPort};
+pub use cpp::{CppPort, RecordStream, NAVIGATOR_COLUMNS};
+pub use lisp::{lisp_mission_data, LispPort, STATE_VECTOR_COLUMNS};
 pub use reference::{
-    measurement, measurements, reference_base, reference_id, Perturbation, Reference,
+    measurement, measurements, reference_base, reference_id, Branch, Perturbation, Reference,
 };
 
 /// The port crate's name for a variant (the oracle speaks `sans_reference::Variant`).
@@ -24,6 +24,18 @@ pub fn port_variant(variant: sans_reference::Variant) -> sans_port::Variant {
     match variant {
         sans_reference::Variant::New => sans_port::Variant::New,
         sans_reference::Variant::Original => sans_port::Variant::Original,
+    }
+}
+
+/// The columns an implementation claiming `profile` must write: those its original keeps —
+/// the LISP's `state-vector` (no depth), the C++ navigator (no rate biases), and for the clean
+/// profile, which has no original, every column the reference keeps. A must-agree pair
+/// compares each of them on every row (`judge::compare`).
+pub fn claimed_columns(profile: sans_reference::Profile) -> Columns {
+    match profile {
+        sans_reference::Profile::Lisp => Columns::of(&STATE_VECTOR_COLUMNS),
+        sans_reference::Profile::Cpp => Columns::of(&NAVIGATOR_COLUMNS),
+        sans_reference::Profile::Clean => Columns::ALL,
     }
 }
 

@@ -61,7 +61,8 @@ pub struct Declaration {
     /// The reference profile it claims to match: it must agree with `ref-{variant}:{profile}`.
     pub profile: Profile,
     pub variant: Variant,
-    /// The float class of that pair (and so the float type of its values).
+    /// The float class of that pair (and so the float type of its values): the claimed
+    /// profile's ([`ToleranceClass::claimed_by`]), never the program's own word.
     pub class: ToleranceClass,
     pub gain_names: &'static [&'static str],
     /// The declaration file (`{here}` is its folder).
@@ -84,7 +85,11 @@ struct Raw {
     command: Vec<String>,
     profile: String,
     variant: String,
-    float: String,
+    /// Optional: if given, it must be the claimed profile's class.
+    float: Option<String>,
+    /// Optional: the columns the program writes; if given, every column the claimed profile
+    /// keeps must be among them.
+    columns: Option<Vec<String>>,
     timeout_s: Option<f64>,
 }
 
@@ -131,14 +136,37 @@ fn declaration(raw: Raw, path: &Path) -> anyhow::Result<Declaration> {
         "original" | "old" => Variant::Original,
         other => bail!("variant: expected new or original, found `{other}`"),
     };
-    let class = match raw.float.as_str() {
-        "single" => ToleranceClass::Single,
-        "double" => ToleranceClass::Double,
-        "double-with-float-matrices" => ToleranceClass::DoubleWithFloatMatrices,
-        other => {
-            bail!("float: expected single, double or double-with-float-matrices, found `{other}`")
-        }
-    };
+    let class = ToleranceClass::claimed_by(profile);
+    if let Some(float) = raw.float.as_deref() {
+        anyhow::ensure!(
+            ["single", "double", "double-with-float-matrices"].contains(&float),
+            "float: expected single, double or double-with-float-matrices, found `{float}`"
+        );
+        anyhow::ensure!(
+            float == class.key(),
+            "float: the {} profile implies `{}` (the arithmetic of its original, which sets the tolerance), found `{float}`; give `{}` or leave the key out",
+            profile.name(),
+            class.key(),
+            class.key()
+        );
+    }
+    if let Some(columns) = &raw.columns {
+        let written = crate::io::states::Columns::parse(columns.iter().map(String::as_str))
+            .map_err(|c| {
+                anyhow::anyhow!(
+                    "columns: expected state columns ({}), found `{c}`",
+                    crate::io::states::COLUMNS.join(", ")
+                )
+            })?;
+        let missing = super::claimed_columns(profile).without(written);
+        anyhow::ensure!(
+            missing.is_empty(),
+            "columns: the {} profile keeps {}; a program that does not write them cannot be judged against it (missing: {})",
+            profile.name(),
+            super::claimed_columns(profile).names().join(", "),
+            missing.names().join(", ")
+        );
+    }
     let gain_names = if profile == Profile::Cpp {
         crate::io::gains::CPP_GAINS
     } else {
@@ -344,27 +372,27 @@ mod tests {
             command: command.iter().map(|c| c.to_string()).collect(),
             profile: profile.into(),
             variant: variant.into(),
-            float: float.into(),
+            float: (!float.is_empty()).then(|| float.into()),
+            columns: None,
             timeout_s: None,
         }
     }
 
     /// Each field of a declaration is read as documented (`old` for `original` too, the
-    /// C++'s gains for the C++ profile), and anything else is named with what was expected.
+    /// C++'s gains for the C++ profile), the class is the claimed profile's whatever the
+    /// program says, and anything else is named with what was expected.
     #[test]
     fn declarations_are_read_field_by_field() {
         let path = Path::new("dir/implementations.toml");
-        let d = declaration(
-            raw("my.port-1_x", &["./run", "{mission}"], ("clean", "old", "single")),
-            path,
-        )
-        .unwrap();
+        let d =
+            declaration(raw("my.port-1_x", &["./run", "{mission}"], ("clean", "old", "")), path)
+                .unwrap();
         assert_eq!(
             (d.profile, d.variant, d.class, d.gain_names),
             (
                 Profile::Clean,
                 Variant::Original,
-                ToleranceClass::Single,
+                ToleranceClass::Double,
                 crate::io::gains::LISP_GAINS
             )
         );
@@ -372,17 +400,21 @@ mod tests {
             (d.name.as_str(), d.command.len(), d.declared_in.as_path()),
             ("my.port-1_x", 2, path)
         );
-        let c = declaration(raw("c", &["x"], ("cpp", "new", "double")), path).unwrap();
+        let c = declaration(raw("c", &["x"], ("cpp", "new", "double-with-float-matrices")), path)
+            .unwrap();
         assert_eq!(
             (c.profile, c.variant, c.class, c.gain_names),
-            (Profile::Cpp, Variant::New, ToleranceClass::Double, crate::io::gains::CPP_GAINS)
+            (
+                Profile::Cpp,
+                Variant::New,
+                ToleranceClass::DoubleWithFloatMatrices,
+                crate::io::gains::CPP_GAINS
+            )
         );
-        let l =
-            declaration(raw("l", &["x"], ("lisp", "original", "double-with-float-matrices")), path)
-                .unwrap();
+        let l = declaration(raw("l", &["x"], ("lisp", "original", "single")), path).unwrap();
         assert_eq!(
             (l.profile, l.variant, l.class),
-            (Profile::Lisp, Variant::Original, ToleranceClass::DoubleWithFloatMatrices)
+            (Profile::Lisp, Variant::Original, ToleranceClass::Single)
         );
         let ok = ("lisp", "new", "single");
         for (bad, expected) in [
@@ -402,9 +434,52 @@ mod tests {
                 raw("a", &["x"], ("lisp", "new", "half")),
                 "float: expected single, double or double-with-float-matrices, found `half`",
             ),
+            // A class the claim does not imply is refused: no program widens its own tolerance.
+            (
+                raw("a", &["x"], ("cpp", "new", "single")),
+                "float: the cpp profile implies `double-with-float-matrices` (the arithmetic of its original, which sets the tolerance), found `single`; give `double-with-float-matrices` or leave the key out",
+            ),
+            (
+                raw("a", &["x"], ("lisp", "new", "double")),
+                "float: the lisp profile implies `single` (the arithmetic of its original, which sets the tolerance), found `double`; give `single` or leave the key out",
+            ),
+            (
+                raw("a", &["x"], ("clean", "new", "double-with-float-matrices")),
+                "float: the clean profile implies `double` (the arithmetic of its original, which sets the tolerance), found `double-with-float-matrices`; give `double` or leave the key out",
+            ),
         ] {
             assert_eq!(declaration(bad, path).unwrap_err().to_string(), expected);
         }
+    }
+
+    /// `columns`, when given, must hold every column the claimed profile keeps: the list of
+    /// those missing is named; a name that is no column is named with the schema's.
+    #[test]
+    fn a_declaration_that_cannot_write_a_required_column_is_refused() {
+        let path = Path::new("implementations.toml");
+        let with = |profile: &str, columns: &[&str]| Raw {
+            columns: Some(columns.iter().map(|c| c.to_string()).collect()),
+            ..raw("a", &["x"], (profile, "new", ""))
+        };
+        let cpp = super::super::claimed_columns(Profile::Cpp).names();
+        assert!(declaration(with("cpp", &cpp), path).is_ok());
+        let mut all = COLUMNS.to_vec();
+        assert!(declaration(with("clean", &all), path).is_ok());
+        all.retain(|c| !["north", "bias_q"].contains(c));
+        assert_eq!(
+            declaration(with("clean", &all), path).unwrap_err().to_string(),
+            format!("columns: the clean profile keeps {}; a program that does not write them cannot be judged against it (missing: north, bias_q)", COLUMNS.join(", "))
+        );
+        let lisp: Vec<&str> =
+            cpp.iter().copied().filter(|c| *c != "depth" && *c != "v_down").collect();
+        let refused = declaration(with("lisp", &lisp), path).unwrap_err().to_string();
+        assert!(refused.ends_with("(missing: bias_p, bias_q, bias_r)"), "{refused}");
+        let unknown = declaration(with("cpp", &["north", "speed"]), path).unwrap_err().to_string();
+        assert!(
+            unknown.starts_with("columns: expected state columns (time, north,")
+                && unknown.ends_with("found `speed`"),
+            "{unknown}"
+        );
     }
 
     /// A declaration file's errors name the file, the line of a TOML error and the
@@ -504,7 +579,7 @@ mod tests {
         let program = |script: &str| {
             Outside(
                 declaration(
-                    raw("sh", &["sh", "-c", script, "sh", &states], ("cpp", "new", "double")),
+                    raw("sh", &["sh", "-c", script, "sh", &states], ("cpp", "new", "")),
                     &declared_in,
                 )
                 .unwrap(),

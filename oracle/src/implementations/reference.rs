@@ -37,6 +37,19 @@ pub enum Perturbation {
     SampleDropped { index: usize },
 }
 
+/// What the reference is made to do at a record where the implementation it judges took one
+/// side of the inclination threshold and the reference the other (`judge::compare` follows
+/// the judged side's branch, where the reference's own rounding could have taken it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Branch {
+    /// Skip the record (the C++'s inclination error), keeping the state.
+    Skip,
+    /// Integrate it, the tilt argument saturated to ±1.
+    Integrate,
+    /// Stop there (the LISP port's complex `asin`).
+    Stop,
+}
+
 /// The reference's measurement of a mission record; `field` reads field i in the float type
 /// wanted (`record.single[i]` or `record.wide[i]`).
 pub fn measurement<T: RealField + Copy>(
@@ -103,6 +116,7 @@ impl Reference {
         mission: &Mission,
         read: impl Fn(&MissionRecord, usize) -> T,
         parse: impl Fn(&str) -> Option<T>,
+        forced: &[(usize, Branch)],
     ) -> Run {
         let mut filter = self.filter(parse);
         let mut rows = Vec::with_capacity(mission.records.len());
@@ -120,7 +134,24 @@ impl Reference {
                 rows.push(row);
                 continue;
             }
-            match filter.step(&m) {
+            let branch = forced.iter().find(|f| f.0 == index).map(|f| f.1);
+            if branch == Some(Branch::Skip) {
+                skipped.push(index);
+                rows.push(state_row(&filter.state, m.time, StepKind::Skipped));
+                continue;
+            }
+            if branch == Some(Branch::Stop) {
+                let message = "stopped where the implementation it judges stopped, at the inclination threshold".to_string();
+                failure = Some(Failure { index, time: record.time(), message });
+                break;
+            }
+            let policy = filter.semantics.inclination;
+            if branch == Some(Branch::Integrate) {
+                filter.semantics.inclination = reference::filter::Inclination::Clamp;
+            }
+            let stepped = filter.step(&m);
+            filter.semantics.inclination = policy;
+            match stepped {
                 Ok(step) => {
                     if step == StepKind::Skipped {
                         skipped.push(index);
@@ -193,12 +224,26 @@ impl Implementation for Reference {
         gains: &GainOverrides,
         _options: RunOptions,
     ) -> anyhow::Result<Run> {
+        self.run_forced(mission, gains, &[])
+    }
+}
+
+impl Reference {
+    /// A run made to take `forced`'s branch at each of its records (and its own elsewhere).
+    pub fn run_forced(
+        &self,
+        mission: &Mission,
+        gains: &GainOverrides,
+        forced: &[(usize, Branch)],
+    ) -> anyhow::Result<Run> {
         gains.check_known(&self.id(), self.gain_names())?;
         Ok(match self.precision {
             Precision::Single => {
-                self.run_in::<f32>(mission, |r, i| r.single[i], |n| gains.single(n))
+                self.run_in::<f32>(mission, |r, i| r.single[i], |n| gains.single(n), forced)
             }
-            Precision::Double => self.run_in::<f64>(mission, |r, i| r.wide[i], |n| gains.wide(n)),
+            Precision::Double => {
+                self.run_in::<f64>(mission, |r, i| r.wide[i], |n| gains.wide(n), forced)
+            }
         })
     }
 }

@@ -43,6 +43,59 @@ pub mod column {
     pub const BIAS_R: usize = 14;
 }
 
+/// A set of the schema's value columns: those an implementation keeps and must write.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Columns(u16);
+
+impl Columns {
+    /// Every column of the schema (what the reference keeps).
+    pub const ALL: Columns = Columns((1 << COLUMNS.len()) - 1);
+
+    /// The set of these column indices.
+    pub const fn of(columns: &[usize]) -> Columns {
+        let mut bits = 0u16;
+        let mut k = 0;
+        while k < columns.len() {
+            bits |= 1 << columns[k];
+            k += 1;
+        }
+        Columns(bits)
+    }
+
+    pub fn contains(self, c: usize) -> bool {
+        c < COLUMNS.len() && self.0 & (1 << c) != 0
+    }
+
+    /// The columns in both sets.
+    pub fn and(self, other: Columns) -> Columns {
+        Columns(self.0 & other.0)
+    }
+
+    /// The columns of this set not in `other`.
+    pub fn without(self, other: Columns) -> Columns {
+        Columns(self.0 & !other.0)
+    }
+
+    pub fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+
+    /// The column names, in schema order.
+    pub fn names(self) -> Vec<&'static str> {
+        (0..COLUMNS.len()).filter(|&c| self.contains(c)).map(|c| COLUMNS[c]).collect()
+    }
+
+    /// The set of the named columns, or the first name that is not a column.
+    pub fn parse<'a>(names: impl IntoIterator<Item = &'a str>) -> Result<Columns, &'a str> {
+        let mut bits = 0u16;
+        for name in names {
+            let c = COLUMNS.iter().position(|n| *n == name).ok_or(name)?;
+            bits |= 1 << c;
+        }
+        Ok(Columns(bits))
+    }
+}
+
 /// What the implementation did with a record (one vocabulary with the reference).
 pub use sans_reference::StepKind;
 

@@ -12,7 +12,7 @@
 
 use sans_reference::{Factors, Profile, Variant};
 
-use crate::implementations::{Implementation, Reference, Run, RunOptions};
+use crate::implementations::{Branch, Reference, Run};
 use crate::io::gains::GainOverrides;
 use crate::io::mission::Mission;
 use crate::io::states::{Precision, StateRow, COLUMNS};
@@ -26,6 +26,9 @@ pub struct Shadow {
     /// One row per mission record both runs reached; `None` where a column is not kept, and
     /// `+∞` where either run is not finite.
     pub distance: Vec<[Option<f64>; COLUMNS.len()]>,
+    /// The first row where the two runs took different steps (one skipped or stopped where
+    /// the other integrated): from there the distance measures a branch, not a rounding.
+    pub parted: Option<usize>,
 }
 
 /// The arithmetic a class's narrow side computes in, as the reference can reproduce it:
@@ -58,7 +61,11 @@ impl Shadow {
             .zip(&wide.states.rows)
             .map(|(n, w)| row_distance(n, w))
             .collect();
-        Shadow { distance }
+        let (n, w) = (&narrow.states.rows, &wide.states.rows);
+        let parted = (0..n.len().min(w.len()))
+            .find(|&k| n[k].step != w[k].step)
+            .or_else(|| (n.len() != w.len()).then(|| n.len().min(w.len())));
+        Shadow { distance, parted }
     }
 
     /// The shadow of the pair `(a, b)` of `class` on `mission` under `gains`: the reference
@@ -86,6 +93,20 @@ impl Shadow {
         mission: &Mission,
         registered: Option<&Run>,
     ) -> Option<Shadow> {
+        Shadow::of_forced(a, b, class, gains, mission, registered, &[])
+    }
+
+    /// [`Shadow::of_pair_reusing`] with both runs made to take `forced`'s branches (the
+    /// branches the pair's reference side was made to follow).
+    pub fn of_forced(
+        a: &str,
+        b: &str,
+        class: ToleranceClass,
+        gains: &GainOverrides,
+        mission: &Mission,
+        registered: Option<&Run>,
+        forced: &[(usize, Branch)],
+    ) -> Option<Shadow> {
         let (variant, profile) = reference_of(a, b)?;
         let (precision, factors) = narrow_arithmetic(class)?;
         let own = Reference::new(variant, profile);
@@ -95,9 +116,7 @@ impl Shadow {
             let same = r.precision == own.precision && r.factors == own.factors;
             match registered.filter(|_| same) {
                 Some(run) => Some(std::borrow::Cow::Borrowed(run)),
-                None => {
-                    r.run(mission, gains, RunOptions::default()).ok().map(std::borrow::Cow::Owned)
-                }
+                None => r.run_forced(mission, gains, forced).ok().map(std::borrow::Cow::Owned),
             }
         };
         let (narrow, wide) = (run(&narrow)?, run(&wide)?);
@@ -147,6 +166,7 @@ mod tests {
         let wide = run_of(&[[1.25, 0.5], [1.5, 0.25]]);
         let s = Shadow::between(&narrow, &wide);
         assert_eq!(s.distance.len(), 2, "only the rows both runs reached");
+        assert_eq!(s.parted, Some(2), "one run went on where the other stopped");
         assert_eq!(s.at(0).unwrap()[column::NORTH], Some(0.25));
         assert_eq!(s.at(0).unwrap()[column::HEADING], Some(0.0));
         assert_eq!(s.at(1).unwrap()[column::NORTH], Some(0.5));

@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use crate::judge::check::FixtureResult;
-use crate::judge::compare::{Metrics, PairResult};
+use crate::judge::compare::{Metrics, Outcome, PairResult};
 
 /// The schema's name and version; a change of meaning gets a new version.
 pub const SCHEMA: &str = "sans-results/1";
@@ -21,10 +21,13 @@ pub struct Tolerance {
 pub struct Pair {
     pub a: String,
     pub b: String,
-    /// `agree`, `stopped`, `split` (these three agree), `diverged` or `failed`.
+    /// `agree`, `stopped` (these two agree), `undecidable` (neither), `diverged` or `failed`.
     pub verdict: String,
     pub agrees: bool,
+    /// Rows compared.
     pub rows: usize,
+    /// What the verdict covered.
+    pub coverage: Coverage,
     pub max_position_ft: f64,
     pub rms_position_ft: f64,
     /// The largest |a − b| / tolerance over every row and column (≤ 1 agrees; every
@@ -41,6 +44,44 @@ pub struct Pair {
     /// What decided the tolerance: `shadow` (the rounding measured on the reference,
     /// TOLERANCES.md) or `linearised` (the first-order bound alone).
     pub tolerance_estimate: &'static str,
+}
+
+/// The records a verdict covered, of the mission's, and why any were not.
+#[derive(Serialize)]
+pub struct Coverage {
+    pub compared: usize,
+    pub records: usize,
+    /// `every record`, `stopped` (both sides, by the original's behaviour), `undecidable`
+    /// (from `from_record` on), or `disagreement` (a divergence or one side stopping).
+    pub reason: &'static str,
+    /// The first record not compared (0-based), when some were not.
+    pub from_record: Option<usize>,
+    /// The columns both sides had to write on every row.
+    pub columns: Vec<&'static str>,
+    /// Records (0-based) where the reference followed the judged side's branch of the
+    /// inclination threshold.
+    pub branches_followed: Vec<usize>,
+    /// The text form, as `compare` prints it.
+    pub text: String,
+}
+
+/// The coverage of a pair's verdict.
+pub fn coverage(p: &PairResult) -> Coverage {
+    let (reason, from_record) = match &p.outcome {
+        Outcome::BothStopped { a, .. } => ("stopped", Some(a.index)),
+        Outcome::Undecidable { row, .. } => ("undecidable", Some(*row)),
+        Outcome::Agree => ("every record", None),
+        _ => ("disagreement", (p.rows < p.records).then_some(p.rows)),
+    };
+    Coverage {
+        compared: p.rows,
+        records: p.records,
+        reason,
+        from_record,
+        columns: p.required.names(),
+        branches_followed: p.followed.iter().map(|f| f.row).collect(),
+        text: p.coverage(),
+    }
 }
 
 /// A row (0-based record index, as in `detail`), its time (s) and a state column.
@@ -133,6 +174,7 @@ pub fn pair(p: &PairResult) -> Pair {
         verdict: p.outcome.verdict().to_string(),
         agrees: p.agrees(),
         rows: p.rows,
+        coverage: coverage(p),
         max_position_ft: p.max_position,
         rms_position_ft: p.rms_position,
         worst_ratio: p.worst_ratio,

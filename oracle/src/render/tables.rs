@@ -31,10 +31,11 @@ pub fn compare_text(
             r.largest_tolerance
         );
         out += &format!("  {}\n", crate::judge::compare::tolerance_note(r));
-        if let Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } = &r.outcome {
+        out += &format!("  coverage: {}\n", r.coverage());
+        if let Outcome::BothStopped { .. } | Outcome::Undecidable { .. } = &r.outcome {
             out += &format!("  {}\n", r.outcome.detail());
         }
-        if r.agrees() {
+        if !r.disagrees() {
             continue;
         }
         details +=
@@ -85,7 +86,7 @@ pub fn verdict_table(
     let mut failures = 0;
     for (fixture, p) in &rows {
         let verdict = p.outcome.label(true);
-        failures += !p.agrees() as usize;
+        failures += p.disagrees() as usize;
         let line = columns(
             fixture,
             &p.a,

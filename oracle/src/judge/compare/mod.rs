@@ -5,8 +5,8 @@ use std::fmt;
 
 use crate::implementations::{Failure, Run};
 use crate::io::gains::GainOverrides;
-use crate::io::mission::{field, Mission, MissionRecord, FIX_PERIOD_GAP_S};
-use crate::io::states::{column, StateRow, StepKind, COLUMNS};
+use crate::io::mission::{Mission, MissionRecord, FIX_PERIOD_GAP_S};
+use crate::io::states::{column, Columns, StateRow, COLUMNS};
 use crate::io::truth::Truth;
 use crate::judge::shadow::Shadow;
 use crate::judge::tolerance::{Feedback, Largest, Place, Tolerances, Widest};
@@ -52,45 +52,28 @@ pub enum Outcome {
         b: Failure,
         records: usize,
     },
-    /// Both sides agreed on every row up to `row`, where one skipped the record under the
-    /// inclination policy (C8) and the other integrated it, the roll argument `ÿ/(g·cos θ)`
-    /// being within rounding of ±1 (`argument`): both took a side of the threshold that the
-    /// rounding allows; rows after it are not compared.
-    SplitAtThreshold {
+    /// Both sides agreed on every row before `row`, from where the reference's own runs in
+    /// the pair's narrow arithmetic and in `f64` part beyond what a comparison can decide
+    /// (`reason`): neither agreement nor disagreement can be claimed after it.
+    Undecidable {
         row: usize,
         time: f64,
-        argument: f64,
+        reason: String,
     },
 }
 
-/// How close to ±1 a roll argument must be for a skip on one side only to be the rounding's:
+/// How close to ±1 a tilt argument must be for a skip on one side only to be the rounding's:
 /// the float C++ forms it with ε = 2⁻²⁴ relative error per factor, a few of them.
 pub const THRESHOLD_WIDTH: f64 = 16.0 * f32::EPSILON as f64;
 
-/// The roll argument `ÿ/(g·cos θ̂)` of a record with the pitch of the row before, if a skip on
-/// one side and an integration on the other can be the rounding's at this row.
-fn threshold_split(
-    previous: Option<&StateRow>,
-    ra: &StateRow,
-    rb: &StateRow,
-    record: &MissionRecord,
-) -> Option<f64> {
-    let kinds = [ra.step, rb.step];
-    if !(kinds.contains(&StepKind::Skipped) && kinds.contains(&StepKind::Integrated)) {
-        return None;
-    }
-    let theta = previous.and_then(|p| p.values[column::PITCH]).unwrap_or(0.0);
-    let argument = record.wide[field::AY] / (crate::judge::tolerance::GRAVITY * theta.cos());
-    ((argument.abs() - 1.0).abs() <= THRESHOLD_WIDTH).then_some(argument)
-}
-
 impl Outcome {
-    /// The verdict word: `agree`, `stopped` (both, at the same record), `diverged`, `failed`.
+    /// The verdict word: `agree`, `stopped` (both, at the same record), `undecidable`,
+    /// `diverged`, `failed`.
     pub fn verdict(&self) -> &'static str {
         match self {
             Outcome::Agree => "agree",
             Outcome::BothStopped { .. } => "stopped",
-            Outcome::SplitAtThreshold { .. } => "split",
+            Outcome::Undecidable { .. } => "undecidable",
             Outcome::Diverged(_) => "diverged",
             Outcome::Failed { .. } => "failed",
         }
@@ -100,7 +83,7 @@ impl Outcome {
     /// pair must agree, else `differ` (an expected difference).
     pub fn label(&self, must_agree: bool) -> String {
         match self {
-            Outcome::Agree | Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. } => {
+            Outcome::Agree | Outcome::BothStopped { .. } | Outcome::Undecidable { .. } => {
                 self.verdict().to_string()
             }
             _ if must_agree => self.verdict().to_uppercase(),
@@ -118,8 +101,8 @@ impl Outcome {
                 "both stopped at record {} of {records} (t = {}): {}; {}",
                 a.index, a.time, a.message, b.message
             ),
-            Outcome::SplitAtThreshold { row, time, argument } => {
-                format!("agree up to record {row} (t = {time}), where one side skipped it at the inclination threshold (roll argument {argument:.9}, within rounding of ±1); not compared after")
+            Outcome::Undecidable { row, time, reason } => {
+                format!("agree on every record before {row}; undecidable from record {row} (t = {time}): {reason}")
             }
         }
     }
@@ -167,11 +150,32 @@ pub struct PairResult {
     pub worst_ratio: f64,
     /// Where that ratio occurred, with the difference and the tolerance there.
     pub worst: Option<Worst>,
+    /// The columns both sides must write on every row (`registry::required_columns`).
+    pub required: Columns,
     /// The largest tolerance used, by quantity, and where each occurred.
     pub largest_tolerance: Largest,
     pub widest: Widest,
     /// Whether the shadow estimate decided (else the linearised bound alone).
     pub measured: bool,
+    /// The mission's records (the rows a full comparison covers).
+    pub records: usize,
+    /// The branches of the inclination threshold where one side went one way and the
+    /// reference the other, and the reference was made to follow (`branch`).
+    pub followed: Vec<Followed>,
+    /// A branch found and not yet followed (`branch::follow` takes it).
+    pending: Option<branch::Point>,
+}
+
+/// A record where the judged side took one branch of the inclination threshold and the
+/// reference the other, within what the reference's rounding allows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Followed {
+    pub row: usize,
+    pub time: f64,
+    /// What the reference was made to do there.
+    pub branch: crate::implementations::Branch,
+    /// The tilt argument nearest ±1 at that record.
+    pub argument: f64,
 }
 
 /// The row and column of a comparison's largest difference-to-tolerance ratio.
@@ -196,30 +200,83 @@ impl PairResult {
             rms_position: 0.0,
             worst_ratio: 0.0,
             worst: None,
+            required: Columns::of(&[]),
             largest_tolerance: Largest::default(),
             widest: Widest::default(),
             measured: false,
+            records: 0,
+            followed: vec![],
+            pending: None,
         }
     }
 
     /// Whether the pair agrees within its tolerance on every row (possibly of runs that both
     /// stopped at the same record).
     pub fn agrees(&self) -> bool {
-        matches!(
-            self.outcome,
-            Outcome::Agree | Outcome::BothStopped { .. } | Outcome::SplitAtThreshold { .. }
-        )
+        matches!(self.outcome, Outcome::Agree | Outcome::BothStopped { .. })
     }
 
-    /// Keeps the first divergence only.
+    /// Whether the comparison could not decide from some record on (every row before it
+    /// agreed): neither a conformance nor a failure.
+    pub fn undecidable(&self) -> bool {
+        matches!(self.outcome, Outcome::Undecidable { .. })
+    }
+
+    /// Whether the pair disagrees: a divergence, or one side stopping alone.
+    pub fn disagrees(&self) -> bool {
+        !self.agrees() && !self.undecidable()
+    }
+
+    /// The share of the mission's records compared (1 for an empty mission).
+    pub fn covered(&self) -> f64 {
+        if self.records == 0 {
+            1.0
+        } else {
+            self.rows.min(self.records) as f64 / self.records as f64
+        }
+    }
+
+    /// What the verdict covered: records compared of the mission's, why any were not, and
+    /// the branches followed.
+    pub fn coverage(&self) -> String {
+        let mut text = format!("compared {} of {} records", self.rows, self.records);
+        match &self.outcome {
+            Outcome::BothStopped { a, .. } => {
+                text += &format!(
+                    "; not after record {}, where both stopped (the original's behaviour)",
+                    a.index
+                )
+            }
+            Outcome::Undecidable { row, .. } => {
+                text += &format!("; not from record {row}, undecidable")
+            }
+            _ => {}
+        }
+        if !self.followed.is_empty() {
+            let rows: Vec<String> = self
+                .followed
+                .iter()
+                .map(|f| format!("{} ({:?}, argument {:.9})", f.row, f.branch, f.argument))
+                .collect();
+            text += &format!(
+                "; the reference followed the other side's branch of the inclination threshold at record {}",
+                rows.join(", ")
+            );
+        }
+        text
+    }
+
     /// Records the first divergence; `divergence` is only made (its values written out) then.
+    /// (It also keeps the first divergence only.)
     fn diverge(&mut self, divergence: impl FnOnce() -> Divergence) {
         if self.outcome == Outcome::Agree {
             self.outcome = Outcome::Diverged(divergence());
         }
     }
 
-    /// Compares one row: the time, the step kind, and every value against its tolerance.
+    /// Compares one row: the time, the step kind, and every value against its tolerance; a
+    /// column the pair must write ([`PairResult::required`]) left empty on either side is a
+    /// disagreement there.
     fn compare_row(&mut self, row: usize, ra: &StateRow, rb: &StateRow, tol: &[Option<f64>; 15]) {
         let (ta, tb) = (ra.time(), rb.time());
         let exact = |text: String, column| Divergence {
@@ -241,11 +298,16 @@ impl PairResult {
                 ..exact(ra.step.to_string(), "step")
             });
         }
-        // A column only one side has is a state the other implementation does not keep
-        // (the LISP has no depth, the C++ no rate biases).
         for (c, t) in tol.iter().enumerate().skip(1) {
-            if let (Some(x), Some(y), Some(t)) = (ra.values[c], rb.values[c], *t) {
-                self.compare_value(row, ta, c, x, y, t);
+            match (ra.values[c], rb.values[c], *t) {
+                (Some(x), Some(y), Some(t)) => self.compare_value(row, ta, c, x, y, t),
+                // A column the pair does not both keep is a state one implementation does not
+                // have (the LISP has no depth, the C++ no rate biases): not compared.
+                (x, y, _) if self.required.contains(c) && (x.is_none() || y.is_none()) => {
+                    let text = |v: Option<f64>| v.map_or("empty".to_string(), |v| format!("{v:?}"));
+                    self.diverge(|| Divergence { b: text(y), ..exact(text(x), COLUMNS[c]) });
+                }
+                _ => {}
             }
         }
     }
@@ -275,8 +337,10 @@ impl PairResult {
         }
     }
 
-    /// After the rows: a side that stopped, or runs of different lengths.
-    fn finish(&mut self, a: &Run, b: &Run, records: usize) {
+    /// After the rows: a side that stopped (at the inclination threshold, a branch to follow:
+    /// `branch::stop_point`), or runs of different lengths.
+    fn finish(&mut self, a: &Run, b: &Run, mission: &Mission, shadow: Option<&Shadow>) {
+        let records = mission.records.len();
         match (&a.failure, &b.failure) {
             (Some(fa), Some(fb)) if fa.index == fb.index => {
                 if self.outcome == Outcome::Agree {
@@ -286,6 +350,10 @@ impl PairResult {
             (Some(failure), _) | (None, Some(failure)) => {
                 let side = if a.failure.as_ref() == Some(failure) { &self.a } else { &self.b };
                 if self.outcome == Outcome::Agree {
+                    self.pending = branch::stop_point(a, b, mission, shadow);
+                    if self.pending.is_some() {
+                        return;
+                    }
                     self.outcome = Outcome::Failed { side: side.clone(), failure: failure.clone() };
                 }
             }
@@ -345,8 +413,25 @@ pub fn compare_runs(
     compare_shadowed(a, b, class, gains, mission, shadow.as_ref())
 }
 
-/// [`compare_runs`] with the shadow given (`None`: the linearised bound alone decides).
+/// [`compare_runs`] with the shadow given (`None`: the linearised bound alone decides). Where
+/// the sides take different branches of the inclination threshold within the reference's
+/// rounding, the reference is made to follow the judged side and every later row is compared
+/// with that run (`branch::follow`).
 pub fn compare_shadowed(
+    a: Side,
+    b: Side,
+    class: ToleranceClass,
+    gains: &GainOverrides,
+    mission: &Mission,
+    shadow: Option<&Shadow>,
+) -> PairResult {
+    let result = compare_once(a, b, class, gains, mission, shadow);
+    branch::follow(result, a, b, gains, mission)
+}
+
+/// One pass over the rows of two runs: stops at a branch of the threshold (left `pending`)
+/// or where the shadow can no longer decide ([`Outcome::Undecidable`]).
+fn compare_once(
     (a_id, a): Side,
     (b_id, b): Side,
     class: ToleranceClass,
@@ -356,16 +441,22 @@ pub fn compare_shadowed(
 ) -> PairResult {
     let mut result = PairResult::new(a_id, b_id, class);
     result.measured = shadow.is_some();
+    result.records = mission.records.len();
+    result.required = crate::registry::required_columns(a_id, b_id);
+    let limits = crate::judge::tolerance::bound_for(mission);
     let mut tolerances = tolerances_of(class, feedback(gains, a_id, b_id), shadow);
     let mut sum_squares = 0.0;
     let none = MissionRecord::from_wide([0.0; 16]);
     for (row, (ra, rb)) in a.states.rows.iter().zip(&b.states.rows).enumerate() {
         let record = mission.records.get(row).unwrap_or(&none);
-        if let Some(argument) =
-            threshold_split(row.checked_sub(1).map(|k| &a.states.rows[k]), ra, rb, record)
-        {
-            if result.outcome == Outcome::Agree {
-                result.outcome = Outcome::SplitAtThreshold { row, time: ra.time(), argument };
+        if result.outcome == Outcome::Agree {
+            let previous = row.checked_sub(1).map(|k| &a.states.rows[k]);
+            result.pending = branch::row_point(row, previous, [ra, rb], record, shadow);
+            if result.pending.is_some() {
+                break;
+            }
+            if let Some(reason) = shadow.and_then(|s| undecidable_at(s, row, &limits)) {
+                result.outcome = Outcome::Undecidable { row, time: ra.time(), reason };
                 break;
             }
         }
@@ -385,10 +476,35 @@ pub fn compare_shadowed(
     }
     result.largest_tolerance = tolerances.table.largest();
     result.widest = tolerances.table.widest();
-    if !matches!(result.outcome, Outcome::SplitAtThreshold { .. }) {
-        result.finish(a, b, mission.records.len());
+    if result.pending.is_none() && !result.undecidable() {
+        result.finish(a, b, mission, shadow);
     }
     result
+}
+
+/// Why the shadow cannot decide row `row`, if it cannot: the reference's own two runs take
+/// different steps there, or their distance alone passes what the comparison must resolve on
+/// this mission (`limits`: the sizes of the late negative controls, `tolerance::bound_for`).
+fn undecidable_at(shadow: &Shadow, row: usize, limits: &Largest) -> Option<String> {
+    if shadow.parted == Some(row) {
+        return Some("the reference's own runs in the pair's arithmetic and in f64 take different steps here".to_string());
+    }
+    let distance = shadow.at(row)?;
+    let groups: [(&[usize], f64, &str); 4] = [
+        (&[column::NORTH, column::EAST], limits.position, "ft"),
+        (&[column::V_NORTH, column::V_EAST], limits.velocity, "ft/s"),
+        (&[column::CURRENT_NORTH, column::CURRENT_EAST], limits.current, "ft/s"),
+        (&[column::ROLL, column::PITCH, column::HEADING], limits.attitude, "rad"),
+    ];
+    for (columns, limit, unit) in groups {
+        for &c in columns {
+            let d = distance[c].unwrap_or(0.0);
+            if d > limit || d.is_nan() {
+                return Some(format!("the reference's own runs in the pair's arithmetic and in f64 are {d:.3e} {unit} apart in {} here, beyond the {limit:.1e} {unit} a comparison must resolve on this mission: rounding alone decides the rest", COLUMNS[c]));
+            }
+        }
+    }
+    None
 }
 
 /// The tolerance of each row of a pair: its table, decided by its shadow where it has one.
@@ -543,6 +659,8 @@ pub fn metrics_of(
         cep95: quantile(&known, 0.95),
     }
 }
+
+mod branch;
 
 #[cfg(test)]
 mod tests;

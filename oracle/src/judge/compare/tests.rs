@@ -1,5 +1,7 @@
 use super::*;
-use crate::implementations::RunOptions;
+use crate::implementations::{Branch, Reference, RunOptions};
+use crate::io::mission::field;
+use crate::io::states::StepKind;
 use crate::registry::lookup;
 use approx::assert_relative_eq;
 
@@ -37,7 +39,11 @@ fn one_label_per_outcome() {
         Outcome::BothStopped { a: failure.clone(), b: failure.clone(), records: 3 }.label(false),
         "stopped"
     );
-    assert_eq!(Outcome::SplitAtThreshold { row: 1, time: 0.1, argument: 1.0 }.label(true), "split");
+    let undecidable = Outcome::Undecidable { row: 1, time: 0.1, reason: "r".into() };
+    assert_eq!(
+        (undecidable.label(true), undecidable.label(false)),
+        ("undecidable".into(), "undecidable".into())
+    );
     let failed = Outcome::Failed { side: "b".into(), failure };
     assert_eq!(failed.label(true), "FAILED");
     assert_eq!(failed.label(false), "differ");
@@ -244,31 +250,217 @@ fn every_column_is_compared_from_the_first_row() {
             assert_relative_eq!(r.max[c], 1e-3, max_relative = 1e-6);
         }
     }
-    // A column one side does not have is not compared.
+    // A column one side does not have is not compared where the pair need not both keep it
+    // (the C++ has no rate biases); the reference must write every column.
     let mut b = a.clone();
     for row in &mut b.states.rows {
         row.values[column::BIAS_P] = None;
     }
-    assert!(compare(&a, &b, &m).agrees());
+    assert!(compare_with_reference(&b, &m).agrees());
+    let Outcome::Diverged(d) = compare(&a, &b, &m).outcome else { panic!() };
+    assert_eq!((d.row, d.column, d.b.as_str()), (0, "bias_p", "empty"));
+}
+
+/// The C++ port's pair: `cpp-new` (here any run standing for it) against `ref-new:cpp`'s
+/// own run on `m`.
+fn compare_with_reference(judged: &Run, m: &Mission) -> PairResult {
+    let reference = reference_run(m);
+    compare_runs(
+        ("cpp-new", judged),
+        ("ref-new:cpp", &reference),
+        ToleranceClass::DoubleWithFloatMatrices,
+        &GainOverrides::default(),
+        m,
+    )
+}
+
+/// `ref-new:cpp` made to take `forced`'s branches on `m`.
+fn forced_run(m: &Mission, forced: &[(usize, Branch)]) -> Run {
+    let reference = Reference::new(sans_reference::Variant::New, sans_reference::Profile::Cpp);
+    reference.run_forced(m, &GainOverrides::default(), forced).unwrap()
+}
+
+/// The level mission with record 25's roll argument `ÿ/g` at `argument`.
+fn with_roll_argument(argument: f64) -> Mission {
+    let mut m = mission();
+    m.records[25].wide[field::AY] = argument * crate::judge::tolerance::GRAVITY;
+    m
 }
 
 #[test]
-fn a_skip_at_the_inclination_threshold_is_a_split_not_a_divergence() {
-    let mut m = mission();
-    m.records[25].wide[field::AY] = crate::judge::tolerance::GRAVITY;
-    let a = reference_run(&m);
-    let mut b = a.clone();
-    b.states.rows[25].step = StepKind::Skipped;
-    let r = compare(&a, &b, &m);
+fn a_skip_at_the_threshold_is_followed_and_every_later_row_compared() {
+    // The reference integrates record 25 (argument just below 1); a side that skips it, as
+    // the float C++ may, is compared with the reference made to skip it too: every row.
+    let m = with_roll_argument(1.0 - 1e-7);
+    assert_eq!(reference_run(&m).states.rows[25].step, StepKind::Integrated);
+    let skipped = forced_run(&m, &[(25, Branch::Skip)]);
+    assert_eq!(skipped.states.rows[25].step, StepKind::Skipped);
+    assert_eq!(skipped.states.rows[25].values[1..], skipped.states.rows[24].values[1..]);
+    let r = compare_with_reference(&skipped, &m);
+    assert_eq!(r.outcome, Outcome::Agree, "{r:?}");
+    assert_eq!((r.rows, r.records), (50, 50));
+    assert_eq!(
+        r.followed.iter().map(|f| (f.row, f.branch)).collect::<Vec<_>>(),
+        [(25, Branch::Skip)]
+    );
+    assert!(r.coverage().starts_with("compared 50 of 50 records; the reference followed the other side's branch of the inclination threshold at record 25 (Skip, argument 0.999999900)"), "{}", r.coverage());
+    // A skip followed by a wrong state is caught on the first wrong row after it.
+    let mut moved = skipped.clone();
+    for row in &mut moved.states.rows[26..] {
+        row.values[column::NORTH] = row.values[column::NORTH].map(|n| n + 10.0);
+    }
+    let Outcome::Diverged(d) = compare_with_reference(&moved, &m).outcome else { panic!() };
+    assert_eq!((d.row, d.column), (26, "north"));
+    // And without the skip: the same pair, no branch, agrees.
+    assert!(compare_with_reference(&reference_run(&m), &m).followed.is_empty());
+}
+
+#[test]
+fn a_branch_the_rounding_cannot_take_is_a_disagreement_at_that_record() {
+    // Far from the threshold, the same skip is a divergence at its record.
+    let m = with_roll_argument(0.5);
+    let skipped = forced_run(&m, &[(25, Branch::Skip)]);
+    let r = compare_with_reference(&skipped, &m);
+    let Outcome::Diverged(d) = &r.outcome else { panic!("{r:?}") };
+    assert_eq!((d.row, d.column, d.a.as_str()), (25, "step", "E"));
+    assert!(r.followed.is_empty());
+    // A pair the oracle cannot steer (no reference side) disagrees at a branch even within
+    // the rounding: nothing is left uncompared by a verdict of agreement.
+    let m = with_roll_argument(1.0 - 1e-7);
+    let skipped = forced_run(&m, &[(25, Branch::Skip)]);
+    let Outcome::Diverged(d) = compare(&reference_run(&m), &skipped, &m).outcome else { panic!() };
+    assert_eq!((d.row, d.column, d.b.as_str()), (25, "step", "E (skipped)"));
+}
+
+#[test]
+fn a_stop_at_the_threshold_makes_the_reference_stop_there_too() {
+    let m = with_roll_argument(1.0 - 1e-7);
+    let mut stopped = reference_run(&m);
+    stop(&mut stopped, 25);
+    let r = compare_with_reference(&stopped, &m);
+    assert!(matches!(&r.outcome, Outcome::BothStopped { a, .. } if a.index == 25), "{r:?}");
+    assert_eq!((r.rows, r.followed[0].branch), (25, Branch::Stop));
+    assert!(r.coverage().starts_with("compared 25 of 50 records; not after record 25, where both stopped (the original's behaviour)"), "{}", r.coverage());
+    assert!(r.covered() == 0.5);
+    // Elsewhere a stop is one side stopping: a disagreement.
+    let m = with_roll_argument(0.5);
+    let mut stopped = reference_run(&m);
+    stop(&mut stopped, 25);
+    assert!(matches!(compare_with_reference(&stopped, &m).outcome, Outcome::Failed { .. }));
+}
+
+#[test]
+fn a_column_the_pair_must_write_left_empty_is_a_disagreement() {
+    let m = mission();
+    let port = lookup("cpp-new")
+        .unwrap()
+        .run(&m, &GainOverrides::default(), RunOptions::default())
+        .unwrap();
+    assert!(compare_with_reference(&port, &m).agrees());
+    for c in crate::registry::required_columns("cpp-new", "ref-new:cpp").names() {
+        let k = COLUMNS.iter().position(|n| *n == c).unwrap();
+        if k == column::TIME {
+            continue;
+        }
+        let mut empty = port.clone();
+        empty.states.rows[40].values[k] = None;
+        let r = compare_with_reference(&empty, &m);
+        let Outcome::Diverged(d) = &r.outcome else { panic!("{c}: {r:?}") };
+        assert_eq!((d.row, d.column, d.a.as_str()), (40, c, "empty"), "{c}");
+    }
+    // A column the claimed original does not keep may stay empty (the C++ has no biases).
+    assert!(port.states.rows.iter().all(|r| r.values[column::BIAS_P].is_none()));
+}
+
+#[test]
+fn where_the_references_own_runs_part_the_verdict_is_undecidable_from_there() {
+    let m = mission();
+    let run = reference_run(&m);
+    let shadow_of = |distance: f64, parted: Option<usize>| {
+        let mut d = [Some(0.0); 15];
+        d[column::TIME] = None;
+        let mut shadow = Shadow { distance: vec![d; 50], parted };
+        shadow.distance[30][column::HEADING] = Some(distance);
+        shadow
+    };
+    let judge = |shadow: &Shadow| {
+        compare_shadowed(
+            ("cpp-new", &run),
+            ("ref-new:cpp", &run),
+            ToleranceClass::DoubleWithFloatMatrices,
+            &GainOverrides::default(),
+            &m,
+            Some(shadow),
+        )
+    };
+    // Within what the comparison must resolve (10⁻⁴ rad here): decided on every row.
+    assert_eq!(judge(&shadow_of(0.5e-4, None)).outcome, Outcome::Agree);
+    let r = judge(&shadow_of(2e-4, None));
+    let Outcome::Undecidable { row, reason, .. } = &r.outcome else { panic!("{r:?}") };
+    assert_eq!(*row, 30);
     assert!(
-        matches!(r.outcome, Outcome::SplitAtThreshold { row: 25, argument, .. } if argument == 1.0),
+        reason.contains("2.000e-4 rad apart in heading")
+            && reason.contains("beyond the 1.0e-4 rad"),
+        "{reason}"
+    );
+    assert_eq!(r.rows, 30, "every row before it compared");
+    assert!(!r.agrees() && !r.disagrees() && r.undecidable());
+    // Where the shadow's runs take different steps and the pair the same, a must-agree pair's
+    // shadow is run again down the pair's branch (here the real shadow, which never parts).
+    let r = judge(&shadow_of(0.0, Some(12)));
+    assert_eq!(r.outcome, Outcome::Agree);
+    assert_eq!(
+        r.followed.iter().map(|f| (f.row, f.branch)).collect::<Vec<_>>(),
+        [(12, Branch::Integrate)]
+    );
+    // A pair the oracle cannot steer is undecidable from there.
+    let r = compare_shadowed(
+        ("a", &run),
+        ("b", &run),
+        ToleranceClass::DoubleWithFloatMatrices,
+        &GainOverrides::default(),
+        &m,
+        Some(&shadow_of(0.0, Some(12))),
+    );
+    assert!(
+        matches!(&r.outcome, Outcome::Undecidable { row: 12, reason, .. } if reason.contains("take different branches")),
         "{r:?}"
     );
-    assert!(r.agrees() && r.rows == 25 && r.outcome.detail().contains("threshold"));
-    // Far from the threshold, the same skip diverges.
-    m.records[25].wide[field::AY] = 0.5 * crate::judge::tolerance::GRAVITY;
-    let Outcome::Diverged(d) = compare(&a, &b, &m).outcome else { panic!() };
-    assert_eq!((d.row, d.column), (25, "step"));
+    assert!(r
+        .outcome
+        .detail()
+        .starts_with("agree on every record before 12; undecidable from record 12"));
+    assert_eq!(r.coverage(), "compared 12 of 50 records; not from record 12, undecidable");
+    // The steps parting where the runs are not at a branch (a stop, a reset): undecidable.
+    let mut parted = shadow_of(0.0, Some(12));
+    parted.parted = Some(12);
+    let mut reset = run.clone();
+    reset.states.rows[12].step = StepKind::SetUp;
+    let r = compare_shadowed(
+        ("cpp-new", &reset),
+        ("ref-new:cpp", &reset),
+        ToleranceClass::DoubleWithFloatMatrices,
+        &GainOverrides::default(),
+        &m,
+        Some(&parted),
+    );
+    assert!(
+        matches!(&r.outcome, Outcome::Undecidable { row: 12, reason, .. } if reason.contains("take different steps")),
+        "{r:?}"
+    );
+    // A disagreement before that record stays a disagreement.
+    let mut moved = run.clone();
+    moved.states.rows[5].values[column::NORTH] =
+        Some(moved.states.rows[5].values[column::NORTH].unwrap() + 1.0);
+    let r = compare_shadowed(
+        ("cpp-new", &moved),
+        ("ref-new:cpp", &run),
+        ToleranceClass::DoubleWithFloatMatrices,
+        &GainOverrides::default(),
+        &m,
+        Some(&shadow_of(0.0, Some(12))),
+    );
+    assert!(r.disagrees(), "{r:?}");
 }
 
 #[test]
@@ -459,51 +651,44 @@ fn a_divergence_says_where_what_and_how_far() {
     assert_eq!(d.to_string(), "record 20 (t = 2), north: 1.5 vs 1.75 (tolerance 1.000e-3)");
 }
 
-/// Two rows of `a` and `b` around a record whose roll argument is `ay / (g cos θ)`, θ
+/// The branch point of two rows around a record whose roll argument is `ay / (g cos θ)`, θ
 /// the pitch of the row before.
-fn threshold_case(steps: [StepKind; 2], pitch: f64, ay: f64) -> Outcome {
+fn threshold_case(steps: [StepKind; 2], pitch: f64, ay: f64) -> Option<branch::Point> {
     let m = mission();
     let a = reference_run(&m);
-    let (mut x, mut y) = (a.clone(), a.clone());
-    x.states.rows[4].values[column::PITCH] = Some(pitch);
-    y.states.rows[4].values[column::PITCH] = Some(pitch);
-    x.states.rows[5].step = steps[0];
-    y.states.rows[5].step = steps[1];
-    let mut records = m.records.clone();
-    let mut v = records[5].wide;
+    let mut previous = a.states.rows[4];
+    previous.values[column::PITCH] = Some(pitch);
+    let (mut x, mut y) = (a.states.rows[5], a.states.rows[5]);
+    x.step = steps[0];
+    y.step = steps[1];
+    let mut v = m.records[5].wide;
     v[field::AY] = ay;
-    records[5] = MissionRecord::from_wide(v);
-    compare(&x, &y, &Mission { records }).outcome
+    branch::row_point(5, Some(&previous), [&x, &y], &MissionRecord::from_wide(v), None)
 }
 
 #[test]
-fn a_split_at_the_threshold_needs_one_skip_one_integration_and_the_previous_pitch() {
+fn a_branch_needs_one_skip_one_integration_and_the_previous_pitch() {
     let g = crate::judge::tolerance::GRAVITY;
     let theta: f64 = 0.5;
     let at = |k: f64| g * theta.cos() * k;
-    assert!(matches!(
-        threshold_case([StepKind::Skipped, StepKind::Integrated], theta, at(1.0)),
-        Outcome::SplitAtThreshold { row: 5, .. }
-    ));
-    assert!(matches!(
-        threshold_case([StepKind::Integrated, StepKind::Skipped], theta, -at(1.0)),
-        Outcome::SplitAtThreshold { .. }
-    ));
-    // Beyond the rounding's width of ±1: a real divergence.
-    assert!(matches!(
-        threshold_case([StepKind::Skipped, StepKind::Integrated], theta, at(1.001)),
-        Outcome::Diverged(_)
-    ));
+    let point = threshold_case([StepKind::Skipped, StepKind::Integrated], theta, at(1.0)).unwrap();
+    assert_eq!((point.row, point.took), (5, [Branch::Skip, Branch::Integrate]));
+    assert!((point.argument - 1.0).abs() < 1e-12);
+    let point = threshold_case([StepKind::IntegratedAndReset, StepKind::Skipped], theta, -at(1.0));
+    assert_eq!(point.map(|p| p.took), Some([Branch::Integrate, Branch::Skip]));
+    // Beyond the rounding's width of ±1: no branch (the step is a divergence).
+    assert!(threshold_case([StepKind::Skipped, StepKind::Integrated], theta, at(1.001)).is_none());
     // With the argument formed without the pitch's cosine it would not be at the threshold.
-    assert!(matches!(
-        threshold_case([StepKind::Skipped, StepKind::Integrated], theta, g * theta.cos().powi(2)),
-        Outcome::Diverged(_)
-    ));
-    // Both sides skipping (or both integrating) is no split, whatever the argument.
+    assert!(threshold_case(
+        [StepKind::Skipped, StepKind::Integrated],
+        theta,
+        g * theta.cos().powi(2)
+    )
+    .is_none());
+    // Both sides skipping (or both integrating) is no branch, whatever the argument.
     for steps in
         [[StepKind::Skipped, StepKind::Skipped], [StepKind::Integrated, StepKind::Integrated]]
     {
-        let outcome = threshold_case(steps, theta, at(1.0));
-        assert!(!matches!(outcome, Outcome::SplitAtThreshold { .. }), "{steps:?}: {outcome:?}");
+        assert!(threshold_case(steps, theta, at(1.0)).is_none(), "{steps:?}");
     }
 }
