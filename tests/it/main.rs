@@ -6,6 +6,7 @@
 mod common;
 
 mod cli;
+mod conformance;
 mod cross_check;
 mod fixtures;
 mod formats;

@@ -11,12 +11,18 @@ use common::{root, sans};
 
 /// A declarations file in `dir` with one implementation per (name, shell script, profile,
 /// variant, float class); each script sees the protocol's environment and `$SANS`.
-fn declare(dir: &Path, implementations: &[(&str, &str, &str, &str, &str)]) -> PathBuf {
+pub fn declare(dir: &Path, implementations: &[(&str, &str, &str, &str, &str)]) -> PathBuf {
     let mut text = String::new();
     for (name, script, profile, variant, float) in implementations {
         let script_path = dir.join(format!("{name}.sh"));
         std::fs::write(&script_path, script).unwrap();
-        text += &format!("[[implementation]]\nname = \"{name}\"\ncommand = [\"sh\", \"{{here}}/{name}.sh\", \"{{mission}}\", \"{{gains}}\", \"{{out}}\"]\nprofile = \"{profile}\"\nvariant = \"{variant}\"\nfloat = \"{float}\"\n\n");
+        // An empty class leaves the key out: the claimed profile implies it.
+        let float = if float.is_empty() {
+            String::new()
+        } else {
+            format!("float = \"{float}\"\n")
+        };
+        text += &format!("[[implementation]]\nname = \"{name}\"\ncommand = [\"sh\", \"{{here}}/{name}.sh\", \"{{mission}}\", \"{{gains}}\", \"{{out}}\"]\nprofile = \"{profile}\"\nvariant = \"{variant}\"\n{float}\n");
     }
     let path = dir.join("implementations.toml");
     std::fs::write(&path, text).unwrap();
@@ -25,7 +31,7 @@ fn declare(dir: &Path, implementations: &[(&str, &str, &str, &str, &str)]) -> Pa
 
 /// Runs `sans --implementations FILE ARGS…` with `$SANS` set for the scripts (and the C++
 /// programs kept between runs, `common::cpp_cache`).
-fn sans_with(declarations: &Path, args: &[&str]) -> Output {
+pub fn sans_with(declarations: &Path, args: &[&str]) -> Output {
     sans()
         .arg("--implementations")
         .arg(declarations)
@@ -36,7 +42,7 @@ fn sans_with(declarations: &Path, args: &[&str]) -> Output {
         .unwrap()
 }
 
-fn text(out: &Output) -> String {
+pub fn text(out: &Output) -> String {
     format!(
         "{}{}",
         String::from_utf8_lossy(&out.stdout),
@@ -250,7 +256,7 @@ fn a_failing_program_is_an_error_that_names_it_and_nothing_is_written() {
                 "new",
                 "double-with-float-matrices",
             ),
-            ("silent", "exit 0\n", "cpp", "new", "double"),
+            ("silent", "exit 0\n", "cpp", "new", ""),
             (
                 "garbled",
                 "printf 'time,north\\n1,2\\n' > \"$3\"\n",
@@ -316,10 +322,11 @@ fn bad_declarations_are_errors_that_name_the_file_and_what_was_expected() {
         (entry("profile = \"fortran\"\nvariant = \"new\"\nfloat = \"double\""), "profile: expected lisp, cpp or clean, found `fortran`"),
         (entry("profile = \"cpp\"\nvariant = \"newest\"\nfloat = \"double\""), "variant: expected new or original, found `newest`"),
         (entry("profile = \"cpp\"\nvariant = \"new\"\nfloat = \"half\""), "float: expected single, double or double-with-float-matrices, found `half`"),
-        (entry("profile = \"cpp\"\nvariant = \"new\"\nfloat = \"double\"\nspeed = 1"), "implementations.toml:7: unknown field `speed`"),
-        (entry("profile = \"cpp\"\nvariant = \"new\""), "missing field `float`"),
-        (entry("profile = \"cpp\"\nvariant = \"new\"\nfloat = \"double\"").repeat(2), "implementation 2 (`x`): declared twice"),
-        ("[[implementation]]\nname = \"x\"\ncommand = []\nprofile = \"cpp\"\nvariant = \"new\"\nfloat = \"double\"\n".to_string(), "command: expected the program and its arguments"),
+        (entry("profile = \"cpp\"\nvariant = \"new\"\nfloat = \"double-with-float-matrices\"\nspeed = 1"), "implementations.toml:7: unknown field `speed`"),
+        (entry("profile = \"cpp\"\nvariant = \"new\"\nfloat = \"single\""), "float: the cpp profile implies `double-with-float-matrices`"),
+        (entry("profile = \"clean\"\nvariant = \"new\"\ncolumns = [\"time\", \"north\"]"), "columns: the clean profile keeps time, north, east, depth, roll, pitch, heading, v_north, v_east, v_down, current_north, current_east, bias_p, bias_q, bias_r; a program that does not write them cannot be judged against it (missing: east, depth,"),
+        (entry("profile = \"cpp\"\nvariant = \"new\"").repeat(2), "implementation 2 (`x`): declared twice"),
+        ("[[implementation]]\nname = \"x\"\ncommand = []\nprofile = \"cpp\"\nvariant = \"new\"\n".to_string(), "command: expected the program and its arguments"),
     ] {
         let file = dir.path().join("implementations.toml");
         std::fs::write(&file, &text_of_file).unwrap();

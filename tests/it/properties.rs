@@ -215,11 +215,19 @@ pub fn gains(case: &Case, port: &str) -> GainOverrides {
     GainOverrides::parse(&format!("k1={k1:?},k2={k2:?},k3={k3:?},k4={k4:?}{lisp}")).unwrap()
 }
 
-/// Every must-agree pair agrees on the case; `substitute` replaces the reference side of each
-/// pair (for the negative controls).
+/// No must-agree pair disagrees on the case: each agrees, or agrees on every record up to
+/// where the reference's own rounding can no longer decide (undecidable, never wrong);
+/// `substitute` replaces the reference side of each pair (for the negative controls).
 pub fn agreements(case: &Case, substitute: Option<Control>) -> Result<(), TestCaseError> {
     for r in comparisons(case, substitute) {
-        prop_assert!(r.agrees(), "{} vs {}: {:?}", r.a, r.b, r.outcome);
+        prop_assert!(!r.disagrees(), "{} vs {}: {:?}", r.a, r.b, r.outcome);
+        prop_assert!(
+            r.agrees() || r.rows > 0,
+            "{} vs {}: {}",
+            r.a,
+            r.b,
+            r.coverage()
+        );
     }
     Ok(())
 }
@@ -317,24 +325,25 @@ fn observed_over_tolerance_on_generated_missions() {
         ..Config::default()
     });
     let mut ratios: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
-    let mut free = 0;
+    let (mut free, mut undecidable) = (0, 0);
     for _ in 0..case_count() {
         let case = cases().new_tree(&mut runner).unwrap().current();
         free += (case.gains.0 == 0.0 && case.gains.1 == 0.0) as usize;
         for r in comparisons(&case, None) {
             assert!(
-                r.agrees(),
+                !r.disagrees(),
                 "{} vs {} on {case:?}: {:?}",
                 r.a,
                 r.b,
                 r.outcome
             );
+            undecidable += r.undecidable() as usize;
             assert!(r.measured, "{} vs {}: decided by its shadow", r.a, r.b);
             ratios.entry(r.a.clone()).or_default().push(r.worst_ratio);
         }
     }
     eprintln!(
-        "{} cases, {free} with K1 = K2 = 0; observed/tolerance by pair (median, 99 %, max):",
+        "{} cases, {free} with K1 = K2 = 0, {undecidable} comparisons undecidable from some record; observed/tolerance by pair (median, 99 %, max):",
         case_count()
     );
     for (pair, mut v) in ratios {

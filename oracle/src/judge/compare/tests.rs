@@ -316,6 +316,33 @@ fn a_skip_at_the_threshold_is_followed_and_every_later_row_compared() {
 }
 
 #[test]
+fn a_forced_branch_is_the_filters_own() {
+    // Beyond the threshold the C++ profile skips record 25 itself: made to skip it, the
+    // same run bit for bit.
+    let m = with_roll_argument(1.0 + 1e-6);
+    let natural = reference_run(&m);
+    assert_eq!(natural.states.rows[25].step, StepKind::Skipped);
+    let skipped = forced_run(&m, &[(25, Branch::Skip)]);
+    assert_eq!((&skipped.states, &skipped.events), (&natural.states, &natural.events));
+    // Made to integrate it, the argument saturates: the roll of an argument of exactly 1.
+    let integrated = forced_run(&m, &[(25, Branch::Integrate)]);
+    let at_one = reference_run(&with_roll_argument(1.0));
+    assert_eq!(integrated.states.rows[25].step, StepKind::Integrated);
+    assert_eq!(
+        integrated.states.rows[25].values[column::ROLL],
+        at_one.states.rows[25].values[column::ROLL]
+    );
+    // Made to stop, it stops there, with the reason.
+    let stopped = forced_run(&m, &[(25, Branch::Stop)]);
+    assert_eq!(stopped.states.rows.len(), 25);
+    assert!(stopped
+        .failure
+        .unwrap()
+        .message
+        .contains("where the implementation it judges stopped"));
+}
+
+#[test]
 fn a_branch_the_rounding_cannot_take_is_a_disagreement_at_that_record() {
     // Far from the threshold, the same skip is a divergence at its record.
     let m = with_roll_argument(0.5);

@@ -1,0 +1,260 @@
+//! Agree means conforms: the tester tested. Each way a wrong outside implementation could
+//! obtain "agree" — columns left empty, a looser float class declared, a record skipped at the
+//! inclination threshold and the state wrong after it — is tried with a program that does
+//! exactly that (the C++ port run through the protocol, its CSV then altered), and must fail
+//! both `compare` and `check --impl`; the same program without the alteration must pass, so
+//! that each failure is the alteration's.
+
+use std::path::{Path, PathBuf};
+
+use sans_oracle::io::manifest::Manifest;
+use sans_oracle::io::mission::{field, write_records, Format, Mission, MissionRecord};
+use sans_oracle::io::states::column;
+use sans_oracle::judge::negative::legs;
+
+use crate::common;
+use crate::outside::{declare, sans_with, text};
+
+/// The C++ port (`cpp-new`) run through the protocol, its CSV then rewritten by the awk
+/// statements `edit` (fields `$1` time … `$16` step; line `NR` is record `NR − 2`), numbers
+/// printed in full.
+fn cpp_wrapped(edit: &str) -> String {
+    format!(
+        "\"$SANS\" run --quiet --impl cpp-new --mission \"$1\" --gains \"$2\" --out \"$3.raw\" || exit 1\n\
+         awk -F, 'BEGIN {{ OFS = \",\"; OFMT = \"%.17g\"; CONVFMT = \"%.17g\" }} {edit} {{ print }}' \"$3.raw\" > \"$3\"\n"
+    )
+}
+
+/// The CSV lines (`NR`) of the second half of the mission's last submerged leg: where the
+/// late negative controls move the state.
+fn late_lines(mission: &Mission) -> (usize, usize) {
+    let (start, end) = *legs(mission)
+        .last()
+        .expect("a fixture with a submerged leg");
+    ((start + end) / 2 + 2, end + 2)
+}
+
+/// `compare` of `exec:NAME` with the C++'s reference on `mission`, and its exit code.
+fn compare(file: &Path, name: &str, mission: &Path, gains: &str) -> (Option<i32>, String) {
+    let impls = format!("exec:{name},ref-new:cpp");
+    let out = sans_with(
+        file,
+        &[
+            "compare",
+            "--mission",
+            mission.to_str().unwrap(),
+            "--impls",
+            &impls,
+            "--gains",
+            gains,
+        ],
+    );
+    (out.status.code(), text(&out))
+}
+
+/// `check --impl exec:NAME` on the fixtures under `fixtures`: its exit code, and the verdict
+/// of every pair of `exec:NAME` (under the defaults and each gain set).
+fn check(file: &Path, name: &str, fixtures: &Path, report: &Path) -> (Option<i32>, Vec<String>) {
+    let id = format!("exec:{name}");
+    let out = sans_with(
+        file,
+        &[
+            "check",
+            "--fixtures",
+            fixtures.to_str().unwrap(),
+            "--impl",
+            &id,
+            "--no-plots",
+            "--report",
+            report.to_str().unwrap(),
+            "--format",
+            "json",
+        ],
+    );
+    let json: serde_json::Value =
+        serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{e}: {}", text(&out)));
+    let mut verdicts = vec![];
+    for fixture in json["fixtures"].as_array().unwrap() {
+        let sets = fixture["gain_sets"].as_array().cloned().unwrap_or_default();
+        let pairs = std::iter::once(&fixture["pairs"]).chain(sets.iter().map(|s| &s["pairs"]));
+        for pair in pairs.flat_map(|p| p.as_array().unwrap()) {
+            if pair["a"] == id.as_str() {
+                verdicts.push(pair["verdict"].as_str().unwrap().to_string());
+            }
+        }
+    }
+    (out.status.code(), verdicts)
+}
+
+/// The fixture each test checks (the one with fewest gain sets, found, not named) and the
+/// folder holding it alone.
+fn one_fixture() -> (PathBuf, Manifest, PathBuf) {
+    let (path, manifest) = common::fixture_with_fewest_gain_sets();
+    let folder = path.parent().unwrap().to_path_buf();
+    (path, manifest, folder)
+}
+
+/// A program that alters `edit` must fail `compare` (at the defaults and at K1 = K2 = 0)
+/// and `check --impl` (every pair of it, at every gain set), naming `expected`; the
+/// unaltered program passes both.
+fn assert_rejected(cases: &[(&str, String, &str)]) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut declared: Vec<(&str, &str, &str, &str, &str)> = cases
+        .iter()
+        .map(|(name, script, _)| (*name, script.as_str(), "cpp", "new", ""))
+        .collect();
+    let honest = cpp_wrapped("");
+    declared.push(("honest", &honest, "cpp", "new", ""));
+    let file = declare(dir.path(), &declared);
+    let (path, manifest, folder) = one_fixture();
+    let mission = manifest.mission_path(&path).unwrap();
+    let report = dir.path().join("report");
+    for gains in ["", "k1=0,k2=0"] {
+        let (code, said) = compare(&file, "honest", &mission, gains);
+        assert_eq!(code, Some(0), "the unaltered program agrees: {said}");
+        assert!(
+            said.contains(" agree ") && said.contains("coverage: compared "),
+            "{said}"
+        );
+    }
+    let (code, verdicts) = check(&file, "honest", &folder, &report);
+    assert_eq!(code, Some(0), "{verdicts:?}");
+    assert!(verdicts.iter().all(|v| v == "agree") && verdicts.len() == manifest.gains.len() + 1);
+    for (name, _, expected) in cases {
+        for gains in ["", "k1=0,k2=0"] {
+            let (code, said) = compare(&file, name, &mission, gains);
+            assert_eq!(
+                code,
+                Some(1),
+                "{name} at `{gains}` must be rejected: {said}"
+            );
+            assert!(
+                said.contains("DIVERGED") && said.contains(expected),
+                "{name}: {said}"
+            );
+        }
+        let (code, verdicts) = check(&file, name, &folder, &report);
+        assert_eq!(code, Some(1), "{name}: {verdicts:?}");
+        assert_eq!(
+            verdicts.len(),
+            manifest.gains.len() + 1,
+            "{name}: the defaults and every set"
+        );
+        assert!(
+            verdicts.iter().all(|v| v == "diverged"),
+            "{name}: {verdicts:?}"
+        );
+    }
+}
+
+#[test]
+fn a_program_that_leaves_the_claimed_columns_empty_is_rejected() {
+    assert_rejected(&[
+        (
+            "writes-nothing",
+            cpp_wrapped("NR > 1 { for (i = 2; i <= 15; i++) $i = \"\" }"),
+            "north: empty vs ",
+        ),
+        (
+            "no-position",
+            cpp_wrapped("NR > 1 { $2 = \"\"; $3 = \"\" }"),
+            "north: empty vs ",
+        ),
+        (
+            "no-heading",
+            cpp_wrapped("NR > 2 { $7 = \"\" }"),
+            "heading: empty vs ",
+        ),
+    ]);
+}
+
+#[test]
+fn a_late_offset_the_claimed_class_resolves_is_rejected() {
+    let (path, manifest, _) = one_fixture();
+    let (from, to) = late_lines(&common::mission_of(&path, &manifest));
+    let offset = |ft: f64| cpp_wrapped(&format!("NR >= {from} && NR < {to} {{ $2 = $2 + {ft} }}"));
+    assert_rejected(&[
+        ("late-5-thousandths", offset(0.005), "north: "),
+        ("late-1-hundredth", offset(0.01), "north: "),
+    ]);
+}
+
+#[test]
+fn a_program_cannot_declare_itself_a_looser_class() {
+    // The C++ port declared `single`: refused before it runs, naming the class its claim
+    // implies; no run, no verdict.
+    let dir = tempfile::tempdir().unwrap();
+    let file = declare(
+        dir.path(),
+        &[("as-single", &cpp_wrapped(""), "cpp", "new", "single")],
+    );
+    let (path, manifest, _) = one_fixture();
+    let (code, said) = compare(
+        &file,
+        "as-single",
+        &manifest.mission_path(&path).unwrap(),
+        "",
+    );
+    assert_eq!(code, Some(2), "{said}");
+    assert!(
+        said.contains("float: the cpp profile implies `double-with-float-matrices`"),
+        "{said}"
+    );
+}
+
+#[test]
+fn a_skip_at_the_threshold_then_a_wrong_state_is_rejected() {
+    // A fixture's mission with one record of the last dive's second half brought to a roll
+    // argument of 0.9999998: the C++ port and its reference both integrate it.
+    let (path, manifest, folder) = one_fixture();
+    let mut mission = common::mission_of(&path, &manifest);
+    let (from, _) = late_lines(&mission);
+    let k = from - 2;
+    let pitch = common::run("cpp-new", &mission, "").states.rows[k - 1].values[column::PITCH];
+    let mut wide = mission.records[k].wide;
+    wide[field::AY] = 0.9999998 * sans_oracle::judge::tolerance::GRAVITY * pitch.unwrap().cos();
+    mission.records[k] = MissionRecord::from_wide(wide);
+    let dir = tempfile::tempdir().unwrap();
+    let copy = dir.path().join("fixture");
+    common::copy_tree(&folder, &copy);
+    let mission_path = manifest.mission_path(&copy.join("fixture.toml")).unwrap();
+    let mut text_of = vec![];
+    write_records(Format::Dat, &mission.records, &mut text_of).unwrap();
+    std::fs::write(&mission_path, text_of).unwrap();
+    // The record skipped (the state before it kept, `E`), and 10 ft north on every later row.
+    let line = k + 2;
+    let skip = format!(
+        "NR == {line} {{ t = $1; $0 = previous; $1 = t; $16 = \"E\" }} NR > {line} {{ $2 = $2 + 10 }} {{ previous = $0 }}"
+    );
+    let wrong = cpp_wrapped(&skip);
+    let honest = cpp_wrapped("");
+    let file = declare(
+        dir.path(),
+        &[
+            ("skips-then-wrong", &wrong, "cpp", "new", ""),
+            ("honest", &honest, "cpp", "new", ""),
+        ],
+    );
+    let (code, said) = compare(&file, "honest", &mission_path, "");
+    assert_eq!(code, Some(0), "{said}");
+    assert!(
+        said.contains(&format!(
+            "coverage: compared {0} of {0} records",
+            mission.records.len()
+        )),
+        "{said}"
+    );
+    let (code, said) = compare(&file, "skips-then-wrong", &mission_path, "");
+    assert_eq!(code, Some(1), "{said}");
+    assert!(
+        said.contains(&format!("first divergence: record {}", k + 1)) && said.contains("north"),
+        "{said}"
+    );
+    assert!(
+        said.contains("the reference followed the other side's branch"),
+        "{said}"
+    );
+    let (code, verdicts) = check(&file, "skips-then-wrong", &copy, &dir.path().join("report"));
+    assert_eq!(code, Some(1), "{verdicts:?}");
+    assert!(verdicts.iter().all(|v| v == "diverged"), "{verdicts:?}");
+}
