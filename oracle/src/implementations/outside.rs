@@ -136,37 +136,7 @@ fn declaration(raw: Raw, path: &Path) -> anyhow::Result<Declaration> {
         "original" | "old" => Variant::Original,
         other => bail!("variant: expected new or original, found `{other}`"),
     };
-    let class = ToleranceClass::claimed_by(profile);
-    if let Some(float) = raw.float.as_deref() {
-        anyhow::ensure!(
-            ["single", "double", "double-with-float-matrices"].contains(&float),
-            "float: expected single, double or double-with-float-matrices, found `{float}`"
-        );
-        anyhow::ensure!(
-            float == class.key(),
-            "float: the {} profile implies `{}` (the arithmetic of its original, which sets the tolerance), found `{float}`; give `{}` or leave the key out",
-            profile.name(),
-            class.key(),
-            class.key()
-        );
-    }
-    if let Some(columns) = &raw.columns {
-        let written = crate::io::states::Columns::parse(columns.iter().map(String::as_str))
-            .map_err(|c| {
-                anyhow::anyhow!(
-                    "columns: expected state columns ({}), found `{c}`",
-                    crate::io::states::COLUMNS.join(", ")
-                )
-            })?;
-        let missing = super::claimed_columns(profile).without(written);
-        anyhow::ensure!(
-            missing.is_empty(),
-            "columns: the {} profile keeps {}; a program that does not write them cannot be judged against it (missing: {})",
-            profile.name(),
-            super::claimed_columns(profile).names().join(", "),
-            missing.names().join(", ")
-        );
-    }
+    let class = claimed_class(profile, raw.float.as_deref(), raw.columns.as_deref())?;
     let gain_names = if profile == Profile::Cpp {
         crate::io::gains::CPP_GAINS
     } else {
@@ -183,6 +153,48 @@ fn declaration(raw: Raw, path: &Path) -> anyhow::Result<Declaration> {
         declared_in: path.to_path_buf(),
         timeout,
     })
+}
+
+/// The class a declaration of `profile` is judged in: the profile's, whatever the program
+/// says; a `float` that contradicts it, or `columns` without one the profile keeps, is
+/// refused with what the claim implies.
+fn claimed_class(
+    profile: Profile,
+    float: Option<&str>,
+    columns: Option<&[String]>,
+) -> anyhow::Result<ToleranceClass> {
+    let class = ToleranceClass::claimed_by(profile);
+    if let Some(float) = float {
+        anyhow::ensure!(
+            ["single", "double", "double-with-float-matrices"].contains(&float),
+            "float: expected single, double or double-with-float-matrices, found `{float}`"
+        );
+        anyhow::ensure!(
+            float == class.key(),
+            "float: the {} profile implies `{}` (the arithmetic of its original, which sets the tolerance), found `{float}`; give `{}` or leave the key out",
+            profile.name(),
+            class.key(),
+            class.key()
+        );
+    }
+    if let Some(columns) = columns {
+        let written = crate::io::states::Columns::parse(columns.iter().map(String::as_str))
+            .map_err(|c| {
+                anyhow::anyhow!(
+                    "columns: expected state columns ({}), found `{c}`",
+                    crate::io::states::COLUMNS.join(", ")
+                )
+            })?;
+        let missing = super::claimed_columns(profile).without(written);
+        anyhow::ensure!(
+            missing.is_empty(),
+            "columns: the {} profile keeps {}; a program that does not write them cannot be judged against it (missing: {})",
+            profile.name(),
+            super::claimed_columns(profile).names().join(", "),
+            missing.names().join(", ")
+        );
+    }
+    Ok(class)
 }
 
 /// An outside implementation, run through its declared command.
