@@ -446,7 +446,17 @@ mod tests {
                 raw("a", &["x"], ("lisp", "new", "half")),
                 "float: expected single, double or double-with-float-matrices, found `half`",
             ),
-            // A class the claim does not imply is refused: no program widens its own tolerance.
+        ] {
+            assert_eq!(declaration(bad, path).unwrap_err().to_string(), expected);
+        }
+    }
+
+    /// A class the claim does not imply is refused, naming the one it does: no program
+    /// widens its own tolerance.
+    #[test]
+    fn a_declared_class_must_be_the_claimed_profiles() {
+        let path = Path::new("implementations.toml");
+        for (bad, expected) in [
             (
                 raw("a", &["x"], ("cpp", "new", "single")),
                 "float: the cpp profile implies `double-with-float-matrices` (the arithmetic of its original, which sets the tolerance), found `single`; give `double-with-float-matrices` or leave the key out",

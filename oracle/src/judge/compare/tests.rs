@@ -432,62 +432,45 @@ fn where_the_references_own_runs_part_the_verdict_is_undecidable_from_there() {
     );
     assert_eq!(r.rows, 30, "every row before it compared");
     assert!(!r.agrees() && !r.disagrees() && r.undecidable());
+}
+
+#[test]
+fn where_the_shadows_runs_take_different_steps_they_are_steered_or_the_verdict_undecidable() {
+    let m = mission();
+    let run = reference_run(&m);
+    let parted = Shadow { distance: vec![[Some(0.0); 15]; 50], parted: Some(12) };
+    let judge = |a: (&str, &Run), b: (&str, &Run)| {
+        let class = ToleranceClass::DoubleWithFloatMatrices;
+        compare_shadowed(a, b, class, &GainOverrides::default(), &m, Some(&parted))
+    };
     // Where the shadow's runs take different steps and the pair the same, a must-agree pair's
     // shadow is run again down the pair's branch (here the real shadow, which never parts).
-    let r = judge(&shadow_of(0.0, Some(12)));
+    let r = judge(("cpp-new", &run), ("ref-new:cpp", &run));
     assert_eq!(r.outcome, Outcome::Agree);
-    assert_eq!(
-        r.followed.iter().map(|f| (f.row, f.branch)).collect::<Vec<_>>(),
-        [(12, Branch::Integrate)]
-    );
+    let followed: Vec<_> = r.followed.iter().map(|f| (f.row, f.branch)).collect();
+    assert_eq!(followed, [(12, Branch::Integrate)]);
     // A pair the oracle cannot steer is undecidable from there.
-    let r = compare_shadowed(
-        ("a", &run),
-        ("b", &run),
-        ToleranceClass::DoubleWithFloatMatrices,
-        &GainOverrides::default(),
-        &m,
-        Some(&shadow_of(0.0, Some(12))),
-    );
+    let r = judge(("a", &run), ("b", &run));
     assert!(
         matches!(&r.outcome, Outcome::Undecidable { row: 12, reason, .. } if reason.contains("take different branches")),
         "{r:?}"
     );
-    assert!(r
-        .outcome
-        .detail()
-        .starts_with("agree on every record before 12; undecidable from record 12"));
+    let detail = r.outcome.detail();
+    assert!(detail.starts_with("agree on every record before 12; undecidable from record 12"));
     assert_eq!(r.coverage(), "compared 12 of 50 records; not from record 12, undecidable");
     // The steps parting where the runs are not at a branch (a stop, a reset): undecidable.
-    let mut parted = shadow_of(0.0, Some(12));
-    parted.parted = Some(12);
     let mut reset = run.clone();
     reset.states.rows[12].step = StepKind::SetUp;
-    let r = compare_shadowed(
-        ("cpp-new", &reset),
-        ("ref-new:cpp", &reset),
-        ToleranceClass::DoubleWithFloatMatrices,
-        &GainOverrides::default(),
-        &m,
-        Some(&parted),
-    );
+    let r = judge(("cpp-new", &reset), ("ref-new:cpp", &reset));
     assert!(
         matches!(&r.outcome, Outcome::Undecidable { row: 12, reason, .. } if reason.contains("take different steps")),
         "{r:?}"
     );
     // A disagreement before that record stays a disagreement.
     let mut moved = run.clone();
-    moved.states.rows[5].values[column::NORTH] =
-        Some(moved.states.rows[5].values[column::NORTH].unwrap() + 1.0);
-    let r = compare_shadowed(
-        ("cpp-new", &moved),
-        ("ref-new:cpp", &run),
-        ToleranceClass::DoubleWithFloatMatrices,
-        &GainOverrides::default(),
-        &m,
-        Some(&shadow_of(0.0, Some(12))),
-    );
-    assert!(r.disagrees(), "{r:?}");
+    let north = &mut moved.states.rows[5].values[column::NORTH];
+    *north = north.map(|n| n + 1.0);
+    assert!(judge(("cpp-new", &moved), ("ref-new:cpp", &run)).disagrees());
 }
 
 #[test]
