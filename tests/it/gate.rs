@@ -9,9 +9,9 @@ use sans_oracle::implementations::Run;
 use sans_oracle::io::gains::GainOverrides;
 use sans_oracle::io::mission::Mission;
 use sans_oracle::io::states::column;
-use sans_oracle::judge::check::{check_fixtures, FixtureResult};
+use sans_oracle::judge::check::{check_fixtures, never_rejected, FixtureResult};
 use sans_oracle::judge::compare::{compare_runs, feedback, Outcome};
-use sans_oracle::judge::negative::CONTROLS;
+use sans_oracle::judge::negative::{Standing, CONTROLS};
 use sans_oracle::judge::tolerance::{bound_for, Tolerances};
 use sans_oracle::registry::{must_agree_pairs, pair_variant};
 
@@ -21,10 +21,12 @@ fn run_of<'a>(result: &'a FixtureResult, id: &str) -> &'a Run {
     &found[0].1
 }
 
-/// Rows both sides must have written: one per record, or up to where both stopped.
+/// Rows a comparison covers: one per record, or up to where both stopped or it became
+/// undecidable (which the fixture's `coverage` must allow).
 fn expected_rows(mission: &Mission, outcome: &Outcome) -> usize {
     match outcome {
         Outcome::BothStopped { a, .. } => a.index,
+        Outcome::Undecidable { row, .. } => *row,
         _ => mission.records.len(),
     }
 }
@@ -57,12 +59,13 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
         );
         for p in &r.pairs {
             assert!(
-                p.agrees(),
-                "{}: {} vs {}: {:?}",
+                !p.disagrees() && p.covered() >= r.expected_coverage,
+                "{}: {} vs {}: {:?}, {}",
                 r.name,
                 p.a,
                 p.b,
-                p.outcome
+                p.outcome,
+                p.coverage()
             );
             assert_eq!(
                 p.rows,
@@ -139,7 +142,12 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
             );
             for p in &g.pairs {
                 let what = format!("{} [{}] {} vs {}", r.name, g.set.name, p.a, p.b);
-                assert!(p.agrees(), "{what}: {:?}", p.outcome);
+                assert!(
+                    !p.disagrees() && p.covered() >= r.expected_coverage,
+                    "{what}: {:?}, {}",
+                    p.outcome,
+                    p.coverage()
+                );
                 assert_eq!(
                     p.rows,
                     expected_rows(&mission, &p.outcome),
@@ -182,31 +190,55 @@ fn every_fixture_and_every_must_agree_pair_agrees_and_every_wrong_filter_is_reje
         );
         let passed: Vec<_> = r
             .controls_passed()
-            .map(|c| format!("{} {:?}", c.0, c.1))
+            .map(|(set, c)| format!("{set:?} {} {:?}", c.port, c.control))
             .collect();
         assert!(
             passed.is_empty(),
             "{}: wrong filters not rejected: {passed:?}",
             r.name
         );
+        // Every gain set runs every applicable control against every port too.
+        for g in &r.gain_sets {
+            assert_eq!(
+                g.controls.len(),
+                r.controls.len(),
+                "{} [{}]",
+                r.name,
+                g.set.name
+            );
+        }
         // The controls wrong from the first record fail by far more than their tolerance; the
         // late ones (small errors where the tolerance is largest) by a margin printed here.
-        for (port, control, p) in &r.controls {
-            let early = CONTROLS[..4].contains(control);
+        for c in r
+            .controls
+            .iter()
+            .filter(|c| c.standing == Standing::Rejected)
+        {
+            let early = CONTROLS[..4].contains(&c.control);
             eprintln!(
-                "{}: {port} {}: {:.1}× its tolerance",
+                "{}: {} {}: {:.1}× its tolerance",
                 r.name,
-                control.name(),
-                p.worst_ratio
+                c.port,
+                c.control.name(),
+                c.result.worst_ratio
             );
             assert!(
-                p.worst_ratio > if early { 10.0 } else { 1.0 },
-                "{}: {port} {control:?} only {:.1}× its tolerance",
+                c.result.worst_ratio > if early { 10.0 } else { 1.0 },
+                "{}: {} {:?} only {:.1}× its tolerance",
                 r.name,
-                p.worst_ratio
+                c.port,
+                c.control,
+                c.result.worst_ratio
             );
         }
     }
+    // Whatever a fixture cannot show, every control kind is rejected against every port on
+    // some fixture and gain set: the gate is seen to catch each error.
+    assert_eq!(
+        never_rejected(&results),
+        [],
+        "controls no fixture and gain set rejected"
+    );
 }
 
 /// A must-agree pair is decided by its shadow, and its largest tolerances are within the

@@ -161,6 +161,7 @@ pub(super) fn simulate_manifest(
         licence: None,
         mapping: None,
         sources: Default::default(),
+        coverage: None,
         heading: None,
         truth: has_truth.then(|| "truth.csv".to_string()),
         speed: None,

@@ -40,6 +40,10 @@ pub struct Manifest {
     /// For recordings: SHA-256 of each source file, by file name.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub sources: BTreeMap<String, String>,
+    /// The share of the mission's records each comparison must cover (0 < coverage ≤ 1;
+    /// default every record): below it `check` fails, naming why the rest was not compared.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coverage: Option<f64>,
     /// For recordings: how the heading was made (e.g. unwrapped from a magnetometer).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub heading: Option<String>,
@@ -148,6 +152,13 @@ impl Manifest {
         let manifest: Manifest = toml::from_str(&text)
             .with_context(|| format!("{}: not a valid fixture manifest", path.display()))?;
         manifest.check_gain_sets().with_context(|| format!("{}: [[gains]]", path.display()))?;
+        if let Some(c) = manifest.coverage {
+            anyhow::ensure!(
+                c > 0.0 && c <= 1.0,
+                "{}: coverage: expected a share of the records above 0 and at most 1, found {c}",
+                path.display()
+            );
+        }
         Ok(manifest)
     }
 
@@ -242,6 +253,7 @@ mod tests {
             licence: None,
             mapping: None,
             sources: BTreeMap::new(),
+            coverage: None,
             heading: None,
             truth: None,
             speed: None,

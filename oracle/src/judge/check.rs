@@ -12,7 +12,7 @@ use crate::io::manifest::{discover_fixtures, GainSet, Manifest};
 use crate::io::mission::{read_mission, Mission};
 use crate::io::truth::Truth;
 use crate::judge::compare::{compare_shadowed, metrics, Metrics, PairResult};
-use crate::judge::negative::{run_controls, Control};
+use crate::judge::negative::{run_controls, ControlResult, Standing};
 use crate::judge::shadow::Shadow;
 use crate::registry::lookup;
 use crate::tolerance_class::ToleranceClass;
@@ -26,9 +26,12 @@ pub struct FixtureResult {
     pub shadows: Vec<Option<Shadow>>,
     /// Every implementation's run and navigation metrics, by id.
     pub runs: Runs,
-    /// Each negative control against each port: (port, control, result); every one must
-    /// disagree.
-    pub controls: Vec<(String, Control, PairResult)>,
+    /// Each negative control against each port under the defaults (each gain set has its
+    /// own); none may stand [`Standing::NotRejected`].
+    pub controls: Vec<ControlResult>,
+    /// The share of the mission's records each comparison must cover (the manifest's
+    /// `coverage`, default every record).
+    pub expected_coverage: f64,
     /// What the navigation errors are measured against.
     pub truth: Truth,
     /// The fixture's named gain sets (`[[gains]]`), each with every must-agree pair's result.
@@ -41,12 +44,28 @@ pub struct GainSetResult {
     pub pairs: Vec<PairResult>,
     /// Each run's navigation metrics, with where it stopped if it did.
     pub metrics: Vec<(String, Option<crate::implementations::Failure>, Metrics)>,
+    /// Each negative control against each port under the set's gains.
+    pub controls: Vec<ControlResult>,
 }
 
 impl FixtureResult {
-    /// Negative controls that were not rejected.
-    pub fn controls_passed(&self) -> impl Iterator<Item = &(String, Control, PairResult)> {
-        self.controls.iter().filter(|c| c.2.agrees())
+    /// Every negative control run, under the defaults and each gain set, with the set's name.
+    pub fn all_controls(&self) -> impl Iterator<Item = (Option<&str>, &ControlResult)> {
+        let sets = self
+            .gain_sets
+            .iter()
+            .flat_map(|g| g.controls.iter().map(move |c| (Some(g.set.name.as_str()), c)));
+        self.controls.iter().map(|c| (None, c)).chain(sets)
+    }
+
+    /// Negative controls that were not rejected where they could have been.
+    pub fn controls_passed(&self) -> impl Iterator<Item = (Option<&str>, &ControlResult)> {
+        self.all_controls().filter(|c| c.1.standing == Standing::NotRejected)
+    }
+
+    /// Comparisons that covered less of the mission than the manifest expects.
+    pub fn short_coverage(&self) -> impl Iterator<Item = (Option<&str>, &PairResult)> {
+        self.all_pairs().filter(|p| p.1.covered() < self.expected_coverage)
     }
 
     /// Every pair compared, under the defaults and each gain set, with the set's name.
@@ -67,6 +86,21 @@ impl FixtureResult {
             .unwrap_or_else(|| panic!("{id} did not run on {}", self.name))
             .1
     }
+}
+
+/// Each (port, control) that no fixture and gain set of `results` rejected: a gate that cannot
+/// show it sees that error (every kind must be rejected somewhere, though a control may be
+/// not applicable or not detectable on one fixture).
+pub fn never_rejected(results: &[FixtureResult]) -> Vec<(String, crate::judge::negative::Control)> {
+    let mut kinds: Vec<(String, crate::judge::negative::Control, bool)> = vec![];
+    for (_, c) in results.iter().flat_map(FixtureResult::all_controls) {
+        let rejected = c.standing == Standing::Rejected;
+        match kinds.iter_mut().find(|k| k.0 == c.port && k.1 == c.control) {
+            Some(kind) => kind.2 |= rejected,
+            None => kinds.push((c.port.clone(), c.control, rejected)),
+        }
+    }
+    kinds.into_iter().filter(|k| !k.2).map(|k| (k.0, k.1)).collect()
 }
 
 /// A pair that must agree, with its tolerance class.
@@ -111,14 +145,15 @@ pub fn checked_ids(pairs: &[Pair]) -> Vec<&str> {
 /// Each implementation's run and its navigation metrics, by id.
 pub type Runs = Vec<(String, Run, Metrics)>;
 
-/// Every checked implementation run on `mission` with `gains`, and every pair compared, each
-/// with its shadow (measured once, reusing the reference's own run).
+/// Every checked implementation run on `mission` with `gains`, every pair compared, each
+/// with its shadow (measured once, reusing the reference's own run), and the negative
+/// controls against every port.
 fn run_pairs(
     mission: &Mission,
     gains: &GainOverrides,
     truth: &Truth,
     pairs: &[Pair],
-) -> anyhow::Result<(Runs, Vec<PairResult>, Vec<Option<Shadow>>)> {
+) -> anyhow::Result<(Runs, Vec<PairResult>, Vec<Option<Shadow>>, Vec<ControlResult>)> {
     let mut runs: Runs = vec![];
     for id in checked_ids(pairs) {
         let run = lookup(id)?.run(mission, gains, RunOptions::default())?;
@@ -137,11 +172,16 @@ fn run_pairs(
             compare_shadowed((a, get(a)), (b, get(b)), *class, gains, mission, shadow.as_ref())
         })
         .collect();
-    Ok((runs, results, shadows))
+    let mut controls = vec![];
+    for port in crate::registry::ports() {
+        let Some(k) = pairs.iter().position(|p| p.0 == port.id) else { continue };
+        let (port, honest) = ((port.id.as_str(), get(&port.id)), get(&pairs[k].1));
+        controls.extend(run_controls(port, honest, mission, gains, shadows[k].as_ref())?);
+    }
+    Ok((runs, results, shadows, controls))
 }
 
-/// Every pair under each gain set (no negative controls: those run once, under the
-/// defaults).
+/// Every pair and every negative control under each gain set.
 pub fn check_gain_sets(
     mission: &Mission,
     truth: &Truth,
@@ -149,10 +189,10 @@ pub fn check_gain_sets(
     pairs: &[Pair],
 ) -> anyhow::Result<Vec<GainSetResult>> {
     let one = |set: &GainSet| -> anyhow::Result<GainSetResult> {
-        let (runs, results, _) = run_pairs(mission, &set.gains()?, truth, pairs)
+        let (runs, results, _, controls) = run_pairs(mission, &set.gains()?, truth, pairs)
             .with_context(|| format!("gain set `{}`", set.name))?;
         let metrics = runs.into_iter().map(|(id, run, m)| (id, run.failure, m)).collect();
-        Ok(GainSetResult { set: set.clone(), pairs: results, metrics })
+        Ok(GainSetResult { set: set.clone(), pairs: results, metrics, controls })
     };
     in_order(sets.par_iter().map(one).collect())
 }
@@ -173,15 +213,7 @@ pub fn check_mission(
     pairs: &[Pair],
 ) -> anyhow::Result<FixtureResult> {
     let gains = GainOverrides::default();
-    let (runs, results, shadows) = run_pairs(mission, &gains, &truth, pairs)?;
-    let get = |id: &str| &runs.iter().find(|r| r.0 == id).expect("ran").1;
-    let mut controls = vec![];
-    for port in crate::registry::ports() {
-        let shadow = pairs.iter().position(|p| p.0 == port.id).and_then(|k| shadows[k].as_ref());
-        for (control, result) in run_controls(&port.id, get(&port.id), mission, &gains, shadow)? {
-            controls.push((port.id.clone(), control, result));
-        }
-    }
+    let (runs, results, shadows, controls) = run_pairs(mission, &gains, &truth, pairs)?;
     Ok(FixtureResult {
         name: name.to_string(),
         manifest_path: manifest_path.to_path_buf(),
@@ -189,6 +221,7 @@ pub fn check_mission(
         shadows,
         runs,
         controls,
+        expected_coverage: 1.0,
         truth,
         gain_sets: vec![],
     })
@@ -239,7 +272,8 @@ pub fn check_fixture(
         || check_gain_sets(&mission, &truth, &manifest.gains, pairs),
     );
     let gain_sets = gain_sets.with_context(|| path.display().to_string())?;
-    let result = FixtureResult { gain_sets, ..defaults? };
+    let expected_coverage = manifest.coverage.unwrap_or(1.0);
+    let result = FixtureResult { gain_sets, expected_coverage, ..defaults? };
     Ok((result, mission))
 }
 
@@ -259,6 +293,7 @@ pub fn caption(id: &str) -> String {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use crate::implementations::Implementation as _;
     use crate::judge::compare::compare_runs;
 
     /// A parallel check reports what a sequential one would: the results in order, and of
@@ -344,9 +379,15 @@ pub(crate) mod tests {
                 p.b
             );
         }
-        let (runs, results, _) =
+        let (runs, results, _, controls) =
             run_pairs(&m, &result.gain_sets[1].set.gains().unwrap(), &result.truth, &pairs)
                 .unwrap();
+        assert_eq!(controls, result.gain_sets[1].controls, "each set has its own controls");
+        assert_eq!(
+            result.all_controls().count(),
+            result.controls.len() * 3,
+            "the defaults' and each set's"
+        );
         let run = |id: &str| &runs.iter().find(|r| r.0 == id).unwrap().1;
         for p in &results {
             assert_eq!(
@@ -403,9 +444,19 @@ pub(crate) mod tests {
             &m,
         );
         assert!(own.agrees());
-        result.controls.push(("own".into(), crate::judge::negative::CONTROLS[0], own));
+        let control = crate::judge::negative::CONTROLS[0];
+        let not_rejected = Standing::NotRejected;
+        let port = "own".to_string();
+        result.controls.push(ControlResult { port, control, result: own, standing: not_rejected });
         assert_eq!(result.controls_passed().count(), before + 1);
-        assert_eq!(result.controls_passed().last().map(|c| c.0.as_str()), Some("own"));
+        assert_eq!(result.controls_passed().last().map(|c| c.1.port.as_str()), Some("own"));
+        // Rejected nowhere: the new one, and the gravity sign, which this mission cannot show
+        // (not detectable here: the honest reference moves no more than its tolerance).
+        let nowhere = never_rejected(std::slice::from_ref(&result));
+        assert!(nowhere.contains(&("own".to_string(), control)), "{nowhere:?}");
+        assert!(nowhere.iter().all(|(_, c)| *c == control), "{nowhere:?}");
+        let gravity = result.controls.iter().find(|c| c.control == control && c.port != "own");
+        assert!(matches!(gravity.unwrap().standing, Standing::NotDetectable { .. }));
         // Each id finds its own run, not another's.
         for id in checked_ids(&pairs_to_check(&[]).unwrap()) {
             let expected = lookup(id)
@@ -428,20 +479,30 @@ pub(crate) mod tests {
         );
     }
 
+    /// Each control is compared with the port's own run, held to the honest pair's tolerance:
+    /// the tolerances computed once per port give what a fresh comparison gives.
     #[test]
     fn each_ports_controls_are_compared_with_that_ports_own_run() {
+        use crate::judge::negative::{Wrong, CONTROLS};
         let (m, result) = checked();
         let gains = GainOverrides::default();
-        for port in ["lisp-new", "lisp-old", "cpp-new", "cpp-old"] {
-            let k = result.pairs.iter().position(|p| p.a == port).unwrap();
-            let fresh =
-                run_controls(port, result.run(port), &m, &gains, result.shadows[k].as_ref())
-                    .unwrap();
-            let stored: Vec<(Control, &PairResult)> =
-                result.controls.iter().filter(|c| c.0 == port).map(|c| (c.1, &c.2)).collect();
-            assert_eq!(stored.len(), fresh.len(), "{port}");
-            for ((c, r), (fc, fr)) in stored.iter().zip(&fresh) {
-                assert_eq!((c, *r), (fc, fr), "{port}: {c:?} against the port's own run");
+        for port in crate::registry::ports() {
+            let k = result.pairs.iter().position(|p| p.a == port.id).unwrap();
+            let stored: Vec<&ControlResult> =
+                result.controls.iter().filter(|c| c.port == port.id).collect();
+            assert_eq!(stored.len(), CONTROLS.iter().filter(|c| c.applies(&m)).count());
+            for c in stored {
+                let wrong = Wrong::new(c.control, port.makeup.variant, port.makeup.defaults);
+                let run = wrong.run(&m, &gains, RunOptions::default()).unwrap();
+                let fresh = crate::judge::compare::compare_shadowed(
+                    (&port.id, result.run(&port.id)),
+                    (&wrong.id(), &run),
+                    result.pairs[k].class,
+                    &gains,
+                    &m,
+                    result.shadows[k].as_ref(),
+                );
+                assert_eq!(c.result, fresh, "{} {:?}", port.id, c.control);
             }
         }
     }

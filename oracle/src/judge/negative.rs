@@ -11,7 +11,9 @@ use crate::implementations::{Implementation, Perturbation, Reference, Run, RunOp
 use crate::io::gains::GainOverrides;
 use crate::io::mission::{field, Mission, FIX_PERIOD_GAP_S};
 use crate::io::states::column;
-use crate::judge::compare::{compare_shadowed, PairResult};
+use crate::judge::compare::{
+    compare_shadowed, compare_with_tolerances, Outcome, PairResult, RowTolerances,
+};
 use crate::judge::shadow::Shadow;
 use crate::judge::tolerance::bound_for;
 use crate::registry::must_agree;
@@ -111,6 +113,27 @@ impl Control {
         }
     }
 
+    /// The first record the control makes wrong on `mission` (it applies there).
+    pub fn starts_at(self, mission: &Mission) -> usize {
+        let leg = first_leg(mission);
+        match self {
+            Control::Fault(_) => 0,
+            Control::OneSampleLate => 1,
+            Control::NorthOffsetSubmerged | Control::CurrentOffsetSubmerged => {
+                leg.map_or(0, |l| l.0)
+            }
+            Control::SampleDroppedSubmerged => leg.map_or(0, |(start, end)| (start + end) / 2),
+            Control::K3OffSubmerged => mission
+                .records
+                .iter()
+                .position(|r| r.wide[field::DEPTH] >= SUBMERGED_DEPTH_FT)
+                .unwrap_or(0),
+            Control::NorthOffsetLate | Control::VelocityOffsetLate | Control::HeadingOffsetLate => {
+                legs(mission).last().map_or(0, |&(start, end)| (start + end) / 2)
+            }
+        }
+    }
+
     fn perturbation(self, mission: &Mission) -> Option<Perturbation> {
         let leg = first_leg(mission);
         match self {
@@ -126,6 +149,58 @@ impl Control {
             _ => None,
         }
     }
+}
+
+/// Where a negative control stands after its comparison with the port.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Standing {
+    /// It disagrees with the port: the gate sees this error here.
+    Rejected,
+    /// It agrees with the port though its error shows on the honest reference: a wrong
+    /// filter passed, a failure of `check`.
+    NotRejected,
+    /// It could not be placed: the comparison ends (both stop, or it becomes undecidable)
+    /// before the record where its error starts.
+    NotApplicable(String),
+    /// Its whole effect on the honest reference is within the honest pair's tolerance on this
+    /// mission and these gains (the largest effect, in the column where it came closest, and
+    /// the tolerance there): no comparison could see it here.
+    NotDetectable { effect: f64, tolerance: f64, column: &'static str },
+}
+
+impl Standing {
+    /// The word the tables print.
+    pub fn word(&self) -> &'static str {
+        match self {
+            Standing::Rejected => "rejected",
+            Standing::NotRejected => "NOT REJECTED",
+            Standing::NotApplicable(_) => "not applicable",
+            Standing::NotDetectable { .. } => "not detectable here",
+        }
+    }
+
+    /// Why, where it is not plainly rejected.
+    pub fn reason(&self) -> String {
+        match self {
+            Standing::NotApplicable(why) => why.clone(),
+            Standing::NotDetectable { effect, .. } if *effect == 0.0 => {
+                "it computes exactly what the honest reference does here (as K3K4Swapped where K3 = K4)".to_string()
+            }
+            Standing::NotDetectable { effect, tolerance, column } => format!(
+                "its largest effect on the honest reference, {effect:.3e} in {column}, is within the honest pair's tolerance {tolerance:.3e} there"
+            ),
+            _ => String::new(),
+        }
+    }
+}
+
+/// One control against one port under one set of gains, and where it stands.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControlResult {
+    pub port: String,
+    pub control: Control,
+    pub result: PairResult,
+    pub standing: Standing,
 }
 
 /// The first submerged leg: records `[start, end)` between two GPS fixes more than 1.5 s
@@ -197,6 +272,25 @@ impl Implementation for Wrong {
         let reference =
             Reference { perturbation: self.control.perturbation(mission), ..self.reference };
         let mut run = reference.run(mission, gains, options)?;
+        self.edit_rows(&mut run, mission);
+        Ok(run)
+    }
+}
+
+impl Wrong {
+    /// The wrong run from the honest reference's own run on the same mission and gains, where
+    /// the control only edits its rows (`None` where it changes the filter: it must run).
+    pub fn from_honest(&self, honest: &Run, mission: &Mission) -> Option<Run> {
+        if self.reference.fault.is_some() || self.control.perturbation(mission).is_some() {
+            return None;
+        }
+        let mut run = honest.clone();
+        self.edit_rows(&mut run, mission);
+        Some(run)
+    }
+
+    /// The row edits of a control that moves the output, not the filter.
+    fn edit_rows(&self, run: &mut Run, mission: &Mission) {
         let rows = &mut run.states.rows;
         match self.control {
             Control::OneSampleLate => {
@@ -223,7 +317,6 @@ impl Implementation for Wrong {
             }
             _ => {}
         }
-        Ok(run)
     }
 }
 
@@ -244,14 +337,14 @@ pub fn lookup(id: &str) -> anyhow::Result<Box<dyn Implementation>> {
 
 /// Runs every control that applies to the mission in place of the reference side of a
 /// must-agree pair and compares it with the port, held to the honest pair's tolerance (its
-/// `shadow`, measured on the honest reference); each result must disagree.
+/// `shadow`, measured on the honest reference `honest`); each stands as [`Standing`] says.
 pub fn run_controls(
-    port_id: &str,
-    port: &Run,
+    (port_id, port): (&str, &Run),
+    honest: &Run,
     mission: &Mission,
     gains: &GainOverrides,
     shadow: Option<&Shadow>,
-) -> anyhow::Result<Vec<(Control, PairResult)>> {
+) -> anyhow::Result<Vec<ControlResult>> {
     // A literal port's controls stand in for its twin, the reference of its variant and profile.
     let (variant, profile) =
         match crate::registry::entry(port_id).map(|e| (&e.source, e.makeup.defaults)) {
@@ -260,18 +353,67 @@ pub fn run_controls(
             "no negative controls for `{port_id}`: they stand in for a literal port's reference"
         ),
         };
-    let honest = Reference::new(variant, profile).id();
-    let class = must_agree(port_id, &honest).expect("a must-agree pair");
+    let honest_id = Reference::new(variant, profile).id();
+    let class = must_agree(port_id, &honest_id).expect("a must-agree pair");
     let mut out = vec![];
+    let tolerances = RowTolerances::of((port_id, port), &honest_id, class, gains, mission, shadow);
     for control in CONTROLS.into_iter().filter(|c| c.applies(mission)) {
         let wrong = Wrong::new(control, variant, profile);
-        let run = wrong.run(mission, gains, RunOptions::default())?;
-        out.push((
-            control,
-            compare_shadowed((port_id, port), (&wrong.id(), &run), class, gains, mission, shadow),
-        ));
+        let run = match wrong.from_honest(honest, mission) {
+            Some(run) => run,
+            None => wrong.run(mission, gains, RunOptions::default())?,
+        };
+        let (wrong_side, port_side) = ((wrong.id(), &run), (port_id, port));
+        let result = compare_with_tolerances(
+            port_side,
+            (&wrong_side.0, wrong_side.1),
+            class,
+            gains,
+            mission,
+            shadow,
+            &tolerances,
+        );
+        let standing = if result.disagrees() {
+            Standing::Rejected
+        } else {
+            let effect = || {
+                let honest = (honest_id.as_str(), honest);
+                compare_shadowed(honest, (&wrong.id(), &run), class, gains, mission, shadow)
+            };
+            stand(control, &result, mission, effect)
+        };
+        out.push(ControlResult { port: port_id.to_string(), control, result, standing });
     }
     Ok(out)
+}
+
+/// Where a control the port's comparison did not reject stands: not applicable when the
+/// comparison ended before its first wrong record, not detectable when even the honest
+/// reference cannot tell it apart (`effect`, that comparison), else not rejected.
+fn stand(
+    control: Control,
+    result: &PairResult,
+    mission: &Mission,
+    effect: impl FnOnce() -> PairResult,
+) -> Standing {
+    let start = control.starts_at(mission);
+    if result.rows <= start {
+        let why = match &result.outcome {
+            Outcome::Undecidable { row, .. } => format!("undecidable from record {row}"),
+            _ => format!("the pair stops at record {}", result.rows),
+        };
+        return Standing::NotApplicable(format!(
+            "{why}, before record {start}, where its error starts"
+        ));
+    }
+    let seen = effect();
+    if seen.disagrees() {
+        return Standing::NotRejected;
+    }
+    let (effect, tolerance, column) = seen
+        .worst
+        .map_or((0.0, 0.0, "every column"), |w| (w.difference, w.tolerance, w.place.column));
+    Standing::NotDetectable { effect, tolerance, column }
 }
 
 #[cfg(test)]
@@ -386,6 +528,56 @@ mod tests {
         );
     }
 
+    /// A control the port's comparison did not reject stands by where the comparison ended
+    /// and by what the honest reference shows of it.
+    #[test]
+    fn a_control_not_rejected_is_not_applicable_not_detectable_or_not_rejected() {
+        let dive = mission(20, &[0, 1, 10]);
+        let starts: Vec<usize> = CONTROLS.iter().map(|c| c.starts_at(&dive)).collect();
+        // Legs 2..10 and 11..20; depth 1 ft from record 2; the last leg's second half at 15.
+        assert_eq!(starts, [0, 0, 0, 1, 2, 2, 2, 6, 15, 15, 15]);
+        let gains = GainOverrides::default();
+        let honest = Reference::new(Variant::New, Profile::Clean)
+            .run(&dive, &gains, RunOptions::default())
+            .unwrap();
+        let class = crate::tolerance_class::ToleranceClass::Double;
+        let same = compare_shadowed(("a", &honest), ("b", &honest), class, &gains, &dive, None);
+        assert!(same.agrees());
+        let mut short = same.clone();
+        short.rows = 15;
+        assert_eq!(
+            stand(Control::NorthOffsetLate, &short, &dive, || unreachable!()),
+            Standing::NotApplicable(
+                "the pair stops at record 15, before record 15, where its error starts".into()
+            )
+        );
+        let mut undecidable = same.clone();
+        undecidable.outcome = Outcome::Undecidable { row: 9, time: 4.5, reason: "r".into() };
+        undecidable.rows = 9;
+        let Standing::NotApplicable(why) =
+            stand(Control::NorthOffsetLate, &undecidable, &dive, || unreachable!())
+        else {
+            panic!()
+        };
+        assert!(why.starts_with("undecidable from record 9, before record 15"), "{why}");
+        let identical = stand(Control::NorthOffsetLate, &same, &dive, || same.clone());
+        assert_eq!(
+            identical,
+            Standing::NotDetectable { effect: 0.0, tolerance: 0.0, column: "every column" }
+        );
+        assert!(identical.reason().starts_with("it computes exactly what the honest reference"));
+        let wrong = Wrong::new(Control::NorthOffsetLate, Variant::New, Profile::Clean)
+            .run(&dive, &gains, RunOptions::default())
+            .unwrap();
+        let seen = compare_shadowed(("a", &honest), ("b", &wrong), class, &gains, &dive, None);
+        assert!(seen.disagrees());
+        assert_eq!(stand(Control::NorthOffsetLate, &same, &dive, || seen), Standing::NotRejected);
+        assert_eq!(
+            (Standing::Rejected.word(), Standing::NotRejected.word()),
+            ("rejected", "NOT REJECTED")
+        );
+    }
+
     #[test]
     fn the_late_offsets_cover_the_second_half_of_the_last_leg_only() {
         // Legs 2..5 and 7..12 (fixes at 0, 1, 5, 6, 12; records 13..16 after the last fix span
@@ -449,12 +641,12 @@ mod tests {
                 epsilon = 1e-9
             );
         }
-        let controls = run_controls("cpp-new", &honest, &dive, &gains, None).unwrap();
+        let controls = run_controls(("cpp-new", &honest), &honest, &dive, &gains, None).unwrap();
         assert_eq!(
-            controls.iter().map(|c| c.0).collect::<Vec<_>>(),
+            controls.iter().map(|c| c.control).collect::<Vec<_>>(),
             CONTROLS.to_vec(),
             "every control that applies, in order"
         );
-        assert!(run_controls("ref-new:cpp", &honest, &dive, &gains, None).is_err());
+        assert!(run_controls(("ref-new:cpp", &honest), &honest, &dive, &gains, None).is_err());
     }
 }

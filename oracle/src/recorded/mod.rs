@@ -628,6 +628,7 @@ fn manifest(
         licence: Some(m.licence.clone()),
         mapping: Some(mapping_text.to_string()),
         sources: checksums,
+        coverage: None,
         heading: Some(s.heading_note.clone()),
         truth: s.truth.as_ref().map(|_| "truth.csv".to_string()),
         speed: m.speed.kind.filter(|k| *k != SpeedKind::Water).map(|k| k.name().to_string()),

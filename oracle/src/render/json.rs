@@ -24,6 +24,8 @@ pub struct Pair {
     /// `agree`, `stopped` (these two agree), `undecidable` (neither), `diverged` or `failed`.
     pub verdict: String,
     pub agrees: bool,
+    /// A divergence or one side stopping (`undecidable` neither agrees nor disagrees).
+    pub disagrees: bool,
     /// Rows compared.
     pub rows: usize,
     /// What the verdict covered.
@@ -131,12 +133,32 @@ pub struct Fixture {
     /// What the errors are measured against.
     pub truth: String,
     pub pairs: Vec<Pair>,
+    /// Under the defaults and every gain set.
     pub negative_controls_run: usize,
+    pub negative_controls_rejected: usize,
+    /// `PORT CONTROL`, after `[SET] ` under a gain set.
     pub negative_controls_not_rejected: Vec<String>,
+    /// Every control not plainly rejected: not applicable, not detectable here, not rejected.
+    pub negative_controls_standing: Vec<ControlStanding>,
+    /// The share of the records each comparison must cover (the manifest's `coverage`).
+    pub expected_coverage: f64,
+    /// The comparisons that covered less (`[SET] A vs B: coverage`).
+    pub short_coverage: Vec<String>,
     pub navigation: Vec<Navigation>,
     /// The fixture's named gain sets, each with every must-agree pair under it.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub gain_sets: Vec<GainSet>,
+}
+
+/// A negative control that was not plainly rejected, and why.
+#[derive(Serialize)]
+pub struct ControlStanding {
+    pub gain_set: Option<String>,
+    pub port: String,
+    pub control: String,
+    /// `not applicable`, `not detectable here` or `NOT REJECTED`.
+    pub standing: &'static str,
+    pub reason: String,
 }
 
 #[derive(Serialize)]
@@ -155,6 +177,9 @@ pub struct CheckReport {
     pub schema: &'static str,
     pub version: &'static str,
     pub fixtures: Vec<Fixture>,
+    /// Each (port, control) no fixture and gain set rejected.
+    pub controls_rejected_nowhere: Vec<String>,
+    /// Disagreeing pairs, controls not rejected, short coverage and controls rejected nowhere.
     pub disagreements: usize,
 }
 
@@ -173,6 +198,7 @@ pub fn pair(p: &PairResult) -> Pair {
         b: p.b.clone(),
         verdict: p.outcome.verdict().to_string(),
         agrees: p.agrees(),
+        disagrees: p.disagrees(),
         rows: p.rows,
         coverage: coverage(p),
         max_position_ft: p.max_position,
@@ -229,24 +255,10 @@ fn gain_set(g: &crate::judge::check::GainSetResult) -> GainSet {
 }
 
 pub fn check_report(results: &[FixtureResult]) -> CheckReport {
-    let fixtures: Vec<Fixture> = results
-        .iter()
-        .map(|r| Fixture {
-            name: r.name.clone(),
-            truth: r.truth.source.describe(),
-            pairs: r.pairs.iter().map(pair).collect(),
-            negative_controls_run: r.controls.len(),
-            negative_controls_not_rejected: r
-                .controls_passed()
-                .map(|(port, c, _)| format!("{port} {}", c.name()))
-                .collect(),
-            navigation: r
-                .runs
-                .iter()
-                .map(|(id, run, m)| navigation(id, run.failure.as_ref(), m))
-                .collect(),
-            gain_sets: r.gain_sets.iter().map(gain_set).collect(),
-        })
+    let fixtures: Vec<Fixture> = results.iter().map(fixture).collect();
+    let controls_rejected_nowhere: Vec<String> = crate::judge::check::never_rejected(results)
+        .into_iter()
+        .map(|(port, c)| format!("{port} {}", c.name()))
         .collect();
     let disagreements = fixtures
         .iter()
@@ -254,12 +266,62 @@ pub fn check_report(results: &[FixtureResult]) -> CheckReport {
             f.pairs
                 .iter()
                 .chain(f.gain_sets.iter().flat_map(|g| &g.pairs))
-                .filter(|p| !p.agrees)
+                .filter(|p| p.disagrees)
                 .count()
                 + f.negative_controls_not_rejected.len()
+                + f.short_coverage.len()
         })
-        .sum();
-    CheckReport { schema: SCHEMA, version: env!("CARGO_PKG_VERSION"), fixtures, disagreements }
+        .sum::<usize>()
+        + controls_rejected_nowhere.len();
+    CheckReport {
+        schema: SCHEMA,
+        version: env!("CARGO_PKG_VERSION"),
+        fixtures,
+        controls_rejected_nowhere,
+        disagreements,
+    }
+}
+
+fn fixture(r: &FixtureResult) -> Fixture {
+    use crate::judge::negative::Standing;
+    let at = |set: Option<&str>| set.map_or(String::new(), |s| format!("[{s}] "));
+    let standing = r
+        .all_controls()
+        .filter(|c| c.1.standing != Standing::Rejected)
+        .map(|(set, c)| ControlStanding {
+            gain_set: set.map(String::from),
+            port: c.port.clone(),
+            control: c.control.name(),
+            standing: c.standing.word(),
+            reason: c.standing.reason(),
+        })
+        .collect();
+    Fixture {
+        name: r.name.clone(),
+        truth: r.truth.source.describe(),
+        pairs: r.pairs.iter().map(pair).collect(),
+        negative_controls_run: r.all_controls().count(),
+        negative_controls_rejected: r
+            .all_controls()
+            .filter(|c| c.1.standing == Standing::Rejected)
+            .count(),
+        negative_controls_not_rejected: r
+            .controls_passed()
+            .map(|(set, c)| format!("{}{} {}", at(set), c.port, c.control.name()))
+            .collect(),
+        negative_controls_standing: standing,
+        expected_coverage: r.expected_coverage,
+        short_coverage: r
+            .short_coverage()
+            .map(|(set, p)| format!("{}{} vs {}: {}", at(set), p.a, p.b, p.coverage()))
+            .collect(),
+        navigation: r
+            .runs
+            .iter()
+            .map(|(id, run, m)| navigation(id, run.failure.as_ref(), m))
+            .collect(),
+        gain_sets: r.gain_sets.iter().map(gain_set).collect(),
+    }
 }
 
 /// Pretty JSON text with a final newline.

@@ -52,24 +52,30 @@ pub fn index_html(results: &[FixtureResult], header: &str, plots: Option<&Path>)
     html + "</body></html>\n"
 }
 
-const VERDICT_HEAD: &str = "<table><tr><th>fixture</th><th>a</th><th>b</th><th>verdict</th><th>rows</th><th>max |Δpos| (ft)</th><th>worst/tol</th><th>first divergence / note</th></tr>\n";
+const VERDICT_HEAD: &str = "<table><tr><th>fixture</th><th>a</th><th>b</th><th>verdict</th><th>rows compared</th><th>max |Δpos| (ft)</th><th>worst/tol</th><th>first divergence / note</th></tr>\n";
 
 /// A one-line count first, then the pairs under each fixture's defaults, then each fixture's
 /// gain sets folded (`<details>`, open when one of them disagrees), then the controls.
 fn verdicts(results: &[FixtureResult]) -> String {
     let all: Vec<&PairResult> = results.iter().flat_map(|r| r.all_pairs().map(|p| p.1)).collect();
-    let failing = all.iter().filter(|p| !p.agrees()).count();
-    let controls: usize = results.iter().map(|r| r.controls.len()).sum();
+    let failing = all.iter().filter(|p| p.disagrees()).count();
+    let controls: usize = results.iter().map(|r| r.all_controls().count()).sum();
     let passed: usize = results.iter().map(|r| r.controls_passed().count()).sum();
+    let rejected: usize = results
+        .iter()
+        .flat_map(|r| r.all_controls())
+        .filter(|c| c.1.standing == crate::judge::negative::Standing::Rejected)
+        .count();
+    let nowhere = crate::judge::check::never_rejected(results).len();
     let ok = |good: bool| if good { "agree" } else { "fail" };
     let mut t = format!(
-        "<h2>Verdicts</h2>\n<p class=summary><span class={}>{} pairs compared, {failing} disagree</span>; <span class={}>negative controls (wrong filters that must be rejected): {controls} run, {} rejected</span>.</p>\n",
+        "<h2>Verdicts</h2>\n<p class=summary><span class={}>{} pairs compared, {failing} disagree</span>; <span class={}>negative controls (wrong filters that must be rejected), under the defaults and every gain set: {controls} run, {rejected} rejected, {passed} not rejected, {} not applicable or not detectable here; {nowhere} rejected nowhere</span>.</p>\n",
         ok(failing == 0),
         all.len(),
-        ok(passed == 0),
-        controls - passed
+        ok(passed == 0 && nowhere == 0),
+        controls - rejected - passed
     );
-    t += "<p><b>worst/tol</b>: the largest |a − b| / tolerance over every row and column; a pair agrees when it is ≤ 1 (TOLERANCES.md). <b>stopped</b>: both runs stopped at the same record (said where); <b>split</b>: one side skipped a record at the inclination threshold within rounding.</p>\n";
+    t += "<p><b>worst/tol</b>: the largest |a − b| / tolerance over every row and column; a pair agrees when it is ≤ 1 (TOLERANCES.md). <b>rows</b>: the records compared of the mission's. <b>stopped</b>: both runs stopped at the same record (said where); <b>undecidable</b>: from the record named, the reference's own rounding parts its runs beyond what a comparison can resolve (every row before it compared). Where one side took the other branch of the inclination threshold within rounding, the reference followed it and every later row was compared (said where).</p>\n";
     t += VERDICT_HEAD;
     for r in results {
         for p in &r.pairs {
@@ -90,7 +96,7 @@ fn gain_set_verdicts(r: &FixtureResult) -> String {
         .iter()
         .flat_map(|g| g.pairs.iter().map(move |p| (g.set.name.as_str(), p)))
         .collect();
-    let failing = pairs.iter().filter(|p| !p.1.agrees()).count();
+    let failing = pairs.iter().filter(|p| p.1.disagrees()).count();
     let worst = pairs.iter().map(|p| p.1.worst_ratio).fold(0.0, f64::max);
     let mut t = format!(
         "<details{}><summary>{}: {} gain sets, {} pairs, <span class={}>{failing} disagree</span> (largest worst/tol {worst:.3})</summary>\n{VERDICT_HEAD}",
@@ -108,22 +114,28 @@ fn gain_set_verdicts(r: &FixtureResult) -> String {
 
 fn verdict_row(fixture: &str, set: Option<&str>, p: &PairResult) -> String {
     let set = set.map(|s| format!(" [{}]", escape(s))).unwrap_or_default();
-    let class = if p.agrees() { p.outcome.verdict() } else { "fail" };
-    let verdict = if p.agrees() {
-        p.outcome.verdict().to_string()
-    } else {
+    let class = if p.disagrees() { "fail" } else { p.outcome.verdict() };
+    let verdict = if p.disagrees() {
         p.outcome.verdict().to_uppercase()
+    } else {
+        p.outcome.verdict().to_string()
     };
+    // The coverage in words where it is not every record plainly.
+    let mut note = p.outcome.detail();
+    if p.rows < p.records || !p.followed.is_empty() {
+        note += &format!("{}{}", if note.is_empty() { "" } else { "; " }, p.coverage());
+    }
     format!(
-        "<tr><td class=l><a href=\"#{0}\">{0}</a>{set}</td><td class=l>{1}</td><td class=l>{2}</td><td class={class}>{3}</td><td>{4}</td><td>{5:.3e}</td><td>{6:.3}</td><td class=l>{7}</td></tr>\n",
+        "<tr><td class=l><a href=\"#{0}\">{0}</a>{set}</td><td class=l>{1}</td><td class=l>{2}</td><td class={class}>{3}</td><td>{4}/{5}</td><td>{6:.3e}</td><td>{7:.3}</td><td class=l>{8}</td></tr>\n",
         escape(fixture),
         escape(&p.a),
         escape(&p.b),
         escape(&verdict),
         p.rows,
+        p.records,
         p.max_position,
         p.worst_ratio,
-        escape(&p.outcome.detail())
+        escape(&note)
     )
 }
 

@@ -109,29 +109,59 @@ pub fn verdict_table(
         pairs,
         failures
     );
-    let (controls, not_rejected) = controls_summary(results);
+    let (controls, other_failures) = controls_summary(results);
     table += &controls;
-    Ok((table, failures + not_rejected))
+    Ok((table, failures + other_failures))
 }
 
-/// The negative controls' line and every control not rejected, and how many those are.
+/// The negative controls' line — how many were run (under the defaults and every gain set)
+/// and where they stand — every control not rejected, every (port, control) rejected nowhere,
+/// and every comparison covering less than its fixture expects; and how many of those
+/// failures there are.
 fn controls_summary(results: &[crate::judge::check::FixtureResult]) -> (String, usize) {
-    let controls: usize = results.iter().map(|r| r.controls.len()).sum();
-    let passed: Vec<String> = results
+    use crate::judge::negative::Standing;
+    let label =
+        |name: &str, set: Option<&str>| set.map_or(name.to_string(), |s| format!("{name} [{s}]"));
+    let all: Vec<_> = results
         .iter()
-        .flat_map(|r| {
-            r.controls_passed().map(move |(port, c, _)| format!("{} {port} {}", r.name, c.name()))
-        })
+        .flat_map(|r| r.all_controls().map(move |(set, c)| (label(&r.name, set), c)))
         .collect();
+    let count = |f: &dyn Fn(&Standing) -> bool| all.iter().filter(|c| f(&c.1.standing)).count();
     let mut out = format!(
-        "negative controls (wrong filters that must be rejected): {} run, {} rejected\n",
-        controls,
-        controls - passed.len()
+        "negative controls (wrong filters that must be rejected), under the defaults and every gain set: {} run, {} rejected, {} not applicable, {} not detectable here, {} NOT REJECTED\n",
+        all.len(),
+        count(&|s| *s == Standing::Rejected),
+        count(&|s| matches!(s, Standing::NotApplicable(_))),
+        count(&|s| matches!(s, Standing::NotDetectable { .. })),
+        count(&|s| *s == Standing::NotRejected),
     );
-    for p in &passed {
-        out += &format!("  NOT REJECTED: {p}\n");
+    let mut failures = 0;
+    for (at, c) in &all {
+        if c.standing != Standing::Rejected {
+            out += &format!(
+                "  {}: {at} {} {}{}\n",
+                c.standing.word(),
+                c.port,
+                c.control.name(),
+                match c.standing.reason() {
+                    r if r.is_empty() => r,
+                    r => format!(": {r}"),
+                }
+            );
+            failures += (c.standing == Standing::NotRejected) as usize;
+        }
     }
-    (out, passed.len())
+    for (port, control) in crate::judge::check::never_rejected(results) {
+        out += &format!("  REJECTED NOWHERE: {port} {} (no fixture and gain set shows the gate sees this error)\n", control.name());
+        failures += 1;
+    }
+    for r in results {
+        for (set, p) in r.short_coverage() {
+            out += &format!("  COVERAGE: {} {} vs {}: {} (the fixture expects {:.0} %; its manifest's `coverage` says how much)\n", label(&r.name, set), p.a, p.b, p.coverage(), 100.0 * r.expected_coverage);
+            failures += 1;
+        }
+    }
+    (out, failures)
 }
 
 /// Each run's navigation error against its fixture's truth.

@@ -122,7 +122,7 @@ pub fn follow(
             .flatten();
         let steered = [(a.0, &run), (b.0, &run)][1 - judged];
         let (x, y) = if judged == 0 { (a, steered) } else { (steered, b) };
-        result = compare_once(x, y, class, gains, mission, shadow.as_ref());
+        result = compare_once(x, y, class, gains, mission, shadow.as_ref(), None);
         result.followed = followed.clone();
     }
     result

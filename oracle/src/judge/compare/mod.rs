@@ -425,12 +425,60 @@ pub fn compare_shadowed(
     mission: &Mission,
     shadow: Option<&Shadow>,
 ) -> PairResult {
-    let result = compare_once(a, b, class, gains, mission, shadow);
+    let result = compare_once(a, b, class, gains, mission, shadow, None);
+    branch::follow(result, a, b, gains, mission)
+}
+
+/// The tolerances of a pair row by row, computed once from its first side: several runs
+/// compared against that side (the negative controls against a port) share them, as they
+/// depend on the first side's rows, the mission and the shadow alone.
+pub struct RowTolerances {
+    rows: Vec<[Option<f64>; 15]>,
+    largest: Largest,
+    widest: Widest,
+}
+
+impl RowTolerances {
+    /// The tolerances [`compare_shadowed`] holds `a` to under `gains` with `shadow`.
+    pub fn of(
+        (a_id, a): Side,
+        b_id: &str,
+        class: ToleranceClass,
+        gains: &GainOverrides,
+        mission: &Mission,
+        shadow: Option<&Shadow>,
+    ) -> RowTolerances {
+        let mut tolerances = tolerances_of(class, feedback(gains, a_id, b_id), shadow);
+        let none = MissionRecord::from_wide([0.0; 16]);
+        let rows = (a.states.rows.iter().enumerate())
+            .map(|(row, ra)| tolerances.next_of(row, ra, mission.records.get(row).unwrap_or(&none)))
+            .collect();
+        RowTolerances {
+            rows,
+            largest: tolerances.table.largest(),
+            widest: tolerances.table.widest(),
+        }
+    }
+}
+
+/// [`compare_shadowed`] with the first side's tolerances computed already (`tolerances`, of
+/// this very side, pair, gains, mission and shadow).
+pub fn compare_with_tolerances(
+    a: Side,
+    b: Side,
+    class: ToleranceClass,
+    gains: &GainOverrides,
+    mission: &Mission,
+    shadow: Option<&Shadow>,
+    tolerances: &RowTolerances,
+) -> PairResult {
+    let result = compare_once(a, b, class, gains, mission, shadow, Some(tolerances));
     branch::follow(result, a, b, gains, mission)
 }
 
 /// One pass over the rows of two runs: stops at a branch of the threshold (left `pending`)
-/// or where the shadow can no longer decide ([`Outcome::Undecidable`]).
+/// or where the shadow can no longer decide ([`Outcome::Undecidable`]); each row's tolerance
+/// from `given`, or computed as it goes.
 fn compare_once(
     (a_id, a): Side,
     (b_id, b): Side,
@@ -438,6 +486,7 @@ fn compare_once(
     gains: &GainOverrides,
     mission: &Mission,
     shadow: Option<&Shadow>,
+    given: Option<&RowTolerances>,
 ) -> PairResult {
     let mut result = PairResult::new(a_id, b_id, class);
     result.measured = shadow.is_some();
@@ -460,7 +509,10 @@ fn compare_once(
                 break;
             }
         }
-        let tol = tolerances.next_of(row, ra, record);
+        let tol = match given {
+            Some(given) => given.rows[row],
+            None => tolerances.next_of(row, ra, record),
+        };
         result.rows += 1;
         result.compare_row(row, ra, rb, &tol);
         if let Some(p) = horizontal_difference(ra, rb) {
@@ -474,8 +526,10 @@ fn compare_once(
     if result.rows > 0 {
         result.rms_position = (sum_squares / result.rows as f64).sqrt();
     }
-    result.largest_tolerance = tolerances.table.largest();
-    result.widest = tolerances.table.widest();
+    (result.largest_tolerance, result.widest) = match given {
+        Some(given) => (given.largest, given.widest),
+        None => (tolerances.table.largest(), tolerances.table.widest()),
+    };
     if result.pending.is_none() && !result.undecidable() {
         result.finish(a, b, mission, shadow);
     }
