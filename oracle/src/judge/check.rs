@@ -145,6 +145,9 @@ pub fn checked_ids(pairs: &[Pair]) -> Vec<&str> {
 /// Each implementation's run and its navigation metrics, by id.
 pub type Runs = Vec<(String, Run, Metrics)>;
 
+/// What one set of gains gives: every run, every pair's result and shadow, every control.
+type Checked = (Runs, Vec<PairResult>, Vec<Option<Shadow>>, Vec<ControlResult>);
+
 /// Every checked implementation run on `mission` with `gains`, every pair compared, each
 /// with its shadow (measured once, reusing the reference's own run), and the negative
 /// controls against every port.
@@ -153,7 +156,7 @@ fn run_pairs(
     gains: &GainOverrides,
     truth: &Truth,
     pairs: &[Pair],
-) -> anyhow::Result<(Runs, Vec<PairResult>, Vec<Option<Shadow>>, Vec<ControlResult>)> {
+) -> anyhow::Result<Checked> {
     let mut runs: Runs = vec![];
     for id in checked_ids(pairs) {
         let run = lookup(id)?.run(mission, gains, RunOptions::default())?;
