@@ -559,17 +559,22 @@ fn check_prints_the_table_and_writes_the_report() {
     let (report, stdout) = (&checked.out, &checked.stdout);
     assert_eq!(checked.code, Some(0), "{stdout}{}", checked.stderr);
     assert!(stdout.contains(&common::check_summary(&found)), "{stdout}");
+    // Every applicable control against every port, under the defaults and every gain set.
     let controls: usize = found
         .iter()
         .map(|(p, m)| {
-            4 * CONTROLS
-                .iter()
-                .filter(|c| c.applies(&mission_of(p, m)))
-                .count()
+            (1 + m.gains.len())
+                * 4
+                * CONTROLS
+                    .iter()
+                    .filter(|c| c.applies(&mission_of(p, m)))
+                    .count()
         })
         .sum();
+    let line = stdout.replace("\n    ", " ");
     assert!(
-        stdout.contains(&format!("{controls} run, {controls} rejected")),
+        line.contains(&format!("every gain set: {controls} run, "))
+            && line.contains(" 0 NOT REJECTED"),
         "{stdout}"
     );
     let files: Vec<String> = std::fs::read_dir(report)

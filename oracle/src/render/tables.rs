@@ -109,7 +109,7 @@ pub fn verdict_table(
         pairs,
         failures
     );
-    let (controls, other_failures) = controls_summary(results);
+    let (controls, other_failures) = controls_summary(results, width);
     table += &controls;
     Ok((table, failures + other_failures))
 }
@@ -118,7 +118,10 @@ pub fn verdict_table(
 /// and where they stand — every control not rejected, every (port, control) rejected nowhere,
 /// and every comparison covering less than its fixture expects; and how many of those
 /// failures there are.
-fn controls_summary(results: &[crate::judge::check::FixtureResult]) -> (String, usize) {
+fn controls_summary(
+    results: &[crate::judge::check::FixtureResult],
+    width: usize,
+) -> (String, usize) {
     use crate::judge::negative::Standing;
     let label =
         |name: &str, set: Option<&str>| set.map_or(name.to_string(), |s| format!("{name} [{s}]"));
@@ -127,14 +130,14 @@ fn controls_summary(results: &[crate::judge::check::FixtureResult]) -> (String, 
         .flat_map(|r| r.all_controls().map(move |(set, c)| (label(&r.name, set), c)))
         .collect();
     let count = |f: &dyn Fn(&Standing) -> bool| all.iter().filter(|c| f(&c.1.standing)).count();
-    let mut out = format!(
-        "negative controls (wrong filters that must be rejected), under the defaults and every gain set: {} run, {} rejected, {} not applicable, {} not detectable here, {} NOT REJECTED\n",
+    let mut out = wrapped(&format!(
+        "negative controls (wrong filters that must be rejected), under the defaults and every gain set: {} run, {} rejected, {} not applicable, {} not detectable here, {} NOT REJECTED",
         all.len(),
         count(&|s| *s == Standing::Rejected),
         count(&|s| matches!(s, Standing::NotApplicable(_))),
         count(&|s| matches!(s, Standing::NotDetectable { .. })),
         count(&|s| *s == Standing::NotRejected),
-    );
+    ), width);
     let mut failures = 0;
     for (at, c) in &all {
         if c.standing != Standing::Rejected {
@@ -152,12 +155,17 @@ fn controls_summary(results: &[crate::judge::check::FixtureResult]) -> (String, 
         }
     }
     for (port, control) in crate::judge::check::never_rejected(results) {
-        out += &format!("  REJECTED NOWHERE: {port} {} (no fixture and gain set shows the gate sees this error)\n", control.name());
+        let line = format!(
+            "REJECTED NOWHERE: {port} {} (no fixture and gain set shows the gate sees this error)",
+            control.name()
+        );
+        out += &indented(&line, width);
         failures += 1;
     }
     for r in results {
         for (set, p) in r.short_coverage() {
-            out += &format!("  COVERAGE: {} {} vs {}: {} (the fixture expects {:.0} %; its manifest's `coverage` says how much)\n", label(&r.name, set), p.a, p.b, p.coverage(), 100.0 * r.expected_coverage);
+            let line = format!("COVERAGE: {} {} vs {}: {} (the fixture expects {:.0} %; its manifest's `coverage` says how much)", label(&r.name, set), p.a, p.b, p.coverage(), 100.0 * r.expected_coverage);
+            out += &indented(&line, width);
             failures += 1;
         }
     }
@@ -241,4 +249,15 @@ pub fn wrapped(text: &str, width: usize) -> String {
         return format!("{text}\n");
     }
     textwrap::fill(text, textwrap::Options::new(width.max(20)).subsequent_indent("    ")) + "\n"
+}
+
+/// `text` as an item under a line: indented two spaces, wrapped to `width`, its continuation
+/// lines four.
+fn indented(text: &str, width: usize) -> String {
+    if text.chars().count() + 2 <= width {
+        return format!("  {text}\n");
+    }
+    let options =
+        textwrap::Options::new(width.max(20)).initial_indent("  ").subsequent_indent("    ");
+    textwrap::fill(text, options) + "\n"
 }
