@@ -258,3 +258,49 @@ fn a_skip_at_the_threshold_then_a_wrong_state_is_rejected() {
     assert_eq!(code, Some(1), "{verdicts:?}");
     assert!(verdicts.iter().all(|v| v == "diverged"), "{verdicts:?}");
 }
+
+/// A fast vehicle with large body rates (a fixture's mission with its rates ×40 and its speed
+/// ×12): at K1 = K2 = 0 the attitude runs free and the reference's own rounding soon parts
+/// its runs. Every must-agree pair is compared up to where the rounding decides and is
+/// `undecidable` from there, or agrees, or both stop at the original's own record: never a
+/// disagreement, and never a verdict that compared nothing.
+#[test]
+fn a_free_running_attitude_is_undecidable_never_wrong() {
+    use sans_oracle::judge::compare::compare_runs;
+    use sans_oracle::registry::{lookup, must_agree_pairs};
+    let (path, manifest, _) = one_fixture();
+    let mut mission = common::mission_of(&path, &manifest);
+    for record in &mut mission.records {
+        let mut wide = record.wide;
+        for f in [field::P, field::Q, field::R] {
+            wide[f] *= 40.0;
+        }
+        wide[field::WATER_SPEED] *= 12.0;
+        *record = MissionRecord::from_wide(wide);
+    }
+    let mut undecidable = 0;
+    for gains in ["", "k1=0,k2=0", "k1=0,k2=0,k3=0.2,k4=0.3"] {
+        let gains = sans_oracle::io::gains::GainOverrides::parse(gains).unwrap();
+        for (port, reference, class) in must_agree_pairs() {
+            let run = |id: &str| {
+                let options = sans_oracle::implementations::RunOptions::default();
+                lookup(id).unwrap().run(&mission, &gains, options).unwrap()
+            };
+            let (a, b) = (run(port), run(reference));
+            let r = compare_runs((port, &a), (reference, &b), class, &gains, &mission);
+            assert!(
+                !r.disagrees() && r.rows > 0,
+                "{port} vs {reference} at {gains:?}: {:?}",
+                r.outcome
+            );
+            if r.undecidable() {
+                undecidable += 1;
+                assert!(r.coverage().contains("undecidable"), "{}", r.coverage());
+            }
+        }
+    }
+    assert!(
+        undecidable > 0,
+        "the mission reaches where rounding alone decides"
+    );
+}
