@@ -252,3 +252,62 @@ fn sim_ref_sensor_models_are_seeded_and_bounded() {
         }
     }
 }
+
+/// The C++ class's narrow arithmetic — the reference in `f64` with its matrices, their
+/// products and its gains rounded to `f32` (`Factors::Single`, what the shadow measures the
+/// C++ pairs' rounding with) — is the C++ port's, on every fixture under its defaults and
+/// every gain set: every `f32` factor rounded as the C++ rounds it, so the two differ only
+/// by the `f64` state's own rounding (its sums associate differently: up to 8.7·10⁻¹⁴
+/// relative today), never by one `f32` rounding (6·10⁻⁸) — the tolerance of a C++ pair is
+/// tied to the C++.
+#[test]
+fn the_float_factor_reference_rounds_every_factor_as_the_cpp_port() {
+    /// A thousandth of an `f32` rounding, a thousand times the largest difference seen.
+    const DOUBLE_ONLY: f64 = 1e-10;
+    let mut worst: f64 = 0.0;
+    use sans_oracle::io::states::Precision;
+    use sans_oracle::registry::must_agree_pairs;
+    use sans_oracle::tolerance_class::ToleranceClass;
+    let cpp: Vec<_> = must_agree_pairs()
+        .into_iter()
+        .filter(|(_, _, class)| *class == ToleranceClass::DoubleWithFloatMatrices)
+        .collect();
+    assert!(!cpp.is_empty(), "the registry has C++ pairs");
+    for (path, manifest) in common::fixtures() {
+        let mission = common::mission_of(&path, &manifest);
+        let sets = std::iter::once(String::new()).chain(manifest.gains.iter().map(|g| g.text()));
+        for gains in sets {
+            for (port, reference, _) in &cpp {
+                let r = sans_oracle::registry::reference(reference).unwrap();
+                let narrow = Reference {
+                    precision: Precision::Double,
+                    factors: sans_reference::Factors::Single,
+                    ..r
+                };
+                let overrides = GainOverrides::parse(&gains).unwrap();
+                let wide = narrow
+                    .run(&mission, &overrides, RunOptions::default())
+                    .unwrap();
+                let ported = common::run(port, &mission, &gains);
+                let at = format!("{}: {port} at `{gains}`", manifest.name);
+                assert_eq!(wide.states.rows.len(), ported.states.rows.len(), "{at}");
+                for (k, (n, p)) in wide.states.rows.iter().zip(&ported.states.rows).enumerate() {
+                    assert_eq!(n.step, p.step, "{at}: row {k}");
+                    for c in 1..n.values.len() {
+                        if let (Some(x), Some(y)) = (n.values[c], p.values[c]) {
+                            let relative = (x - y).abs() / x.abs().max(1.0);
+                            worst = worst.max(relative);
+                            assert!(
+                                relative <= DOUBLE_ONLY,
+                                "{at}: row {k} column {c}: {x} vs {y}, relative {relative:e}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+    eprintln!(
+        "largest relative difference of the float-factor reference and the C++ ports: {worst:e}"
+    );
+}
