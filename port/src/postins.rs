@@ -507,6 +507,22 @@ mod tests {
     }
 
     #[test]
+    fn a_roll_argument_of_exactly_one_integrates() {
+        // `fabs(yIncline) > 1` is the test: at θ = 0, ÿ = g gives exactly 1, asin 1 = π/2.
+        let mut ins = Ins::new(Variant::New);
+        let mut s = StampedSample {
+            time: 0.1,
+            ..Default::default()
+        };
+        s.sample[1] = GRAVITY;
+        let mut cerr = vec![];
+        assert!(ins.ins_position(&mut s, &mut cerr));
+        assert!(cerr.is_empty());
+        assert_eq!(ins.last_time, 0.1);
+        assert!(ins.posture.iter().all(|x| x.is_finite()));
+    }
+
+    #[test]
     fn correct_position_divides_before_the_gain() {
         let mut ins = Ins::new(Variant::New);
         ins.posture = [1.0, 2.0, 3.0, 0.0, 0.0, 0.0];

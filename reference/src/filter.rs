@@ -716,6 +716,20 @@ mod tests {
     }
 
     #[test]
+    fn clamp_takes_a_tilt_beyond_either_bound_to_that_bound() {
+        let mut f = Filter::new(
+            Gains::defaults(Profile::Clean),
+            Variant::New,
+            Semantics::of(Profile::Clean),
+        );
+        f.semantics.inclination = Inclination::Clamp;
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        for (argument, tilt) in [(1.5, half_pi), (-1.5, -half_pi), (-0.5, -0.5f64.asin())] {
+            assert_eq!(f.tilt(argument, true), Ok(Some(tilt)), "{argument}");
+        }
+    }
+
+    #[test]
     fn inclination_policies() {
         let steep = Measurement {
             specific_force: Vector3::new(0.0, 40.0, -GRAVITY),

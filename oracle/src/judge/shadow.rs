@@ -203,4 +203,38 @@ mod tests {
         );
         assert_eq!(reference_of("lisp-new", "cpp-new"), None);
     }
+
+    #[test]
+    fn a_registered_run_is_reused_only_for_the_arithmetic_it_was_run_in() {
+        // A turning, rolling mission, so that every arithmetic rounds differently.
+        let mission = Mission::from_fn(80, |k| {
+            let t = k as f64 * 0.1;
+            let mut w = crate::io::mission::level_record(t, k % 40 == 0);
+            w[crate::io::mission::field::R] = 0.05 * (0.3 * t).sin();
+            w[crate::io::mission::field::P] = 0.02 * (0.7 * t).cos();
+            w[crate::io::mission::field::AY] = 0.3 * (0.5 * t).sin();
+            w[crate::io::mission::field::WATER_SPEED] = 3.0;
+            w
+        });
+        let gains = GainOverrides::default();
+        for (port, reference, class) in crate::registry::must_agree_pairs() {
+            let registered = crate::registry::lookup(reference)
+                .unwrap()
+                .run(&mission, &gains, crate::implementations::RunOptions::default())
+                .unwrap();
+            let fresh = Shadow::of_pair(port, reference, class, &gains, &mission).unwrap();
+            let reused = Shadow::of_pair_reusing(
+                port,
+                reference,
+                class,
+                &gains,
+                &mission,
+                Some(&registered),
+            )
+            .unwrap();
+            assert_eq!(reused, fresh, "{port} vs {reference}");
+            let measured = fresh.distance.iter().flatten().flatten().any(|d| *d > 0.0);
+            assert!(measured, "{port} vs {reference}: the two arithmetics part");
+        }
+    }
 }

@@ -259,6 +259,26 @@ fn the_floor_is_sixteen_epsilons_of_the_value_and_the_positions_walk() {
 }
 
 #[test]
+fn past_sixty_four_rows_without_a_fix_the_positions_walk_is_the_floor() {
+    // 2·√(n + 1) passes 16 at n = 64: after 99 rows the walk, 2·ε·1500·√100 = 20·ε·1500,
+    // is the north floor (east, at 0: 20·ε; a velocity has no walk); a fix starts it again,
+    // and 16·ε·1500 is the floor once more.
+    let mut t = Tolerances::new(ToleranceClass::Single, context());
+    let mut r = row(0.1, StepKind::Integrated);
+    r.values[column::NORTH] = Some(-1500.0);
+    for k in 1..=99 {
+        r.values[column::TIME] = Some(0.1 * k as f64);
+        t.next(&r, &level(0.1 * k as f64));
+    }
+    assert_relative_eq!(t.floor(column::NORTH), 20.0 * E * 1500.0, max_relative = 1e-12);
+    assert_relative_eq!(t.floor(column::EAST), 20.0 * E, max_relative = 1e-12);
+    assert_relative_eq!(t.floor(column::V_NORTH), FLOOR_FACTOR * E, max_relative = 1e-12);
+    r.step = StepKind::Reset;
+    t.next(&r, &level(10.0));
+    assert_relative_eq!(t.floor(column::NORTH), FLOOR_FACTOR * E * 1500.0, max_relative = 1e-12);
+}
+
+#[test]
 fn the_widest_tolerance_says_where_it_was() {
     // East is 1000 ft out on the second row only: its floor, 16·ε·1000, is the widest
     // position tolerance from there on (the largest magnitude is kept), first reached there.
