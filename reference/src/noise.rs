@@ -241,6 +241,43 @@ mod tests {
     use approx::assert_abs_diff_eq;
 
     #[test]
+    fn a_bad_value_is_named_as_a_person_writes_it() {
+        let cases = [
+            (-1.0, "-1"),
+            (0.5, "0.5"),
+            (0.0, "0"),
+            (123456.0, "123456"),
+            (1e6, "1e6"),
+            (-3e7, "-3e7"),
+            (2e-5, "2e-5"),
+            (1e308, "1e308"),
+            (f64::NAN, "NaN"),
+            (f64::NEG_INFINITY, "-inf"),
+        ];
+        for (v, text) in cases {
+            assert_eq!(readable(v), text);
+        }
+        let message = SensorNoise {
+            gaussian: -0.5,
+            ..Default::default()
+        }
+        .check("ax");
+        assert_eq!(
+            message,
+            Err("ax.gaussian: expected a value in [0, 1e6], found -0.5".into())
+        );
+        let message = SensorNoise {
+            bias: 2e9,
+            ..Default::default()
+        }
+        .check("gps");
+        assert_eq!(
+            message,
+            Err("gps.bias: expected a value in [-1e6, 1e6], found 2e9".into())
+        );
+    }
+
+    #[test]
     fn streams_are_independent_and_seeded() {
         let mut a = NoiseSource::new(NoiseModel::thesis(1));
         let mut model = NoiseModel::thesis(1);

@@ -252,6 +252,22 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_default_gains_are_a_known_difference_only_where_they_differ_and_apply() {
+        let says = |a: &str, b: &str, gains: &str| {
+            let gains = GainOverrides::parse(gains).unwrap();
+            known_differences(a, b, &gains).iter().any(|d| d.starts_with("default gains"))
+        };
+        assert!(says("lisp-new", "cpp-new", ""));
+        assert!(says("lisp-new", "cpp-new", "k1=0.3"), "K2 still each side's default");
+        assert!(!says("lisp-new", "cpp-new", "k1=0.3,k2=0.3"), "both given: the same gains");
+        assert!(!says("lisp-new", "lisp-old", ""), "the same defaults");
+        assert!(!says("cpp-new", "ref-old:cpp", ""));
+        let variant = known_differences("lisp-new", "lisp-old", &GainOverrides::default());
+        assert_eq!(variant.len(), 1, "{variant:?}");
+        assert!(variant[0].starts_with("variant: New vs Original"), "{variant:?}");
+    }
+
+    #[test]
     fn a_rungs_gains_are_the_given_ones_and_its_profiles_defaults() {
         let g = with_defaults(&GainOverrides::parse("k2=0.3").unwrap(), Profile::Cpp).unwrap();
         assert_eq!(g.to_argument(), "k2=0.3,k1=1,k3=0.5,k4=0.7,kb=0");
