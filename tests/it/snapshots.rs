@@ -48,19 +48,84 @@ fn trajectory_reports() {
     });
 }
 
-/// `sans review` draws a pending snapshot over its accepted one and names what moved: an
-/// accepted report from this folder, and a pending copy whose north moves by 5 ft from the
-/// 11th sample on.
+/// The size of every must-agree pair's tolerance, pinned for review like a trajectory: for
+/// each fixture, under its defaults and each gain set, each pair's largest tolerance of each
+/// column it compares (the vertical ones included) over the mission (as `compare` derives it, its shadow included), at two significant
+/// digits — so a change that widens (or narrows) a tolerance by a tenth or more fails the
+/// gate until its snapshot is reviewed and accepted.
 #[test]
-fn sans_review_says_what_moved_in_a_pending_snapshot() {
-    let accepted = std::fs::read_dir(common::root().join("tests/it/snapshots"))
+fn tolerance_sizes() {
+    use sans_oracle::io::gains::GainOverrides;
+    use sans_oracle::io::states::COLUMNS;
+    use sans_oracle::judge::compare::RowTolerances;
+    use sans_oracle::judge::shadow::Shadow;
+    insta::glob!("../../fixtures", "**/fixture.toml", |path| {
+        let manifest = Manifest::read(path).unwrap();
+        let mission = read_mission(&manifest.mission_path(path).unwrap()).unwrap();
+        if common::repeats_an_earlier_mission(path, &mission).is_some() {
+            return;
+        }
+        let mut text = format!(
+            "{}: each must-agree pair's largest tolerance of each column over the mission (2 significant digits)\n",
+            manifest.name
+        );
+        let sets = std::iter::once(("defaults".to_string(), String::new()))
+            .chain(manifest.gains.iter().map(|g| (g.name.clone(), g.text())));
+        for (name, gains) in sets {
+            let overrides = GainOverrides::parse(&gains).unwrap();
+            for (port, reference, class) in sans_oracle::registry::must_agree_pairs() {
+                let a = run(port, &mission, &gains);
+                let shadow = Shadow::of_pair(port, reference, class, &overrides, &mission);
+                let t = RowTolerances::of(
+                    (port, &a),
+                    reference,
+                    class,
+                    &overrides,
+                    &mission,
+                    shadow.as_ref(),
+                );
+                let compared = sans_oracle::registry::required_columns(port, reference);
+                let sizes: Vec<String> = (t.largest_by_column().iter().enumerate())
+                    .filter(|(c, _)| compared.contains(*c))
+                    .filter_map(|(c, v)| v.map(|v| format!("{} {v:.1e}", COLUMNS[c])))
+                    .collect();
+                text += &format!("{name} · {port} vs {reference}: {}\n", sizes.join(", "));
+            }
+        }
+        insta::with_settings!({ snapshot_suffix => manifest.name.clone(), description => format!("{} · tolerance sizes", manifest.name), omit_expression => true }, {
+            insta::assert_snapshot!(text);
+        });
+    });
+}
+
+/// The accepted snapshots of one test (`trajectory_reports`, `tolerance_sizes`), each with its
+/// text.
+fn accepted_snapshots(test: &str) -> Vec<(std::path::PathBuf, String)> {
+    let mark = format!("__{test}@");
+    let mut found: Vec<_> = std::fs::read_dir(common::root().join("tests/it/snapshots"))
         .unwrap()
         .flatten()
         .map(|e| e.path())
         .filter(|p| p.extension().is_some_and(|e| e == "snap"))
-        .min()
-        .expect("an accepted snapshot");
-    let text = std::fs::read_to_string(&accepted).unwrap();
+        .filter(|p| p.file_name().unwrap().to_string_lossy().contains(&mark))
+        .map(|p| (p.clone(), std::fs::read_to_string(&p).unwrap()))
+        .collect();
+    found.sort();
+    found
+}
+
+/// `sans review` draws a pending snapshot over its accepted one and names what moved: the
+/// accepted trajectory report with the most samples (found, whatever fixtures there are), and
+/// a pending copy whose north moves by 5 ft from its middle sample on.
+#[test]
+fn sans_review_says_what_moved_in_a_pending_snapshot() {
+    let samples_of = |text: &str| text.lines().filter(|l| l.starts_with("sample,")).count();
+    let (accepted, text) = accepted_snapshots("trajectory_reports")
+        .into_iter()
+        .max_by_key(|(_, text)| samples_of(text))
+        .expect("an accepted trajectory report");
+    let half = samples_of(&text) / 2;
+    assert!(half > 0, "{}: a report with samples", accepted.display());
     let (front, body) = text.split_at(text.match_indices("---\n").nth(1).unwrap().0 + 4);
     let header: Vec<&str> = body.lines().next().unwrap().split(',').collect();
     let (north, time) = (
@@ -75,7 +140,7 @@ fn sans_review_says_what_moved_in_a_pending_snapshot() {
             let mut cells: Vec<String> = line.split(',').map(String::from).collect();
             if cells[0] == "sample" {
                 samples += 1;
-                if samples > 10 {
+                if samples > half {
                     from.get_or_insert(cells[time].clone());
                     cells[north] = format!("{:.2}", cells[north].parse::<f64>().unwrap() + 5.0);
                 }
@@ -166,5 +231,67 @@ fn sans_review_says_what_moved_in_a_pending_snapshot() {
         Some(2),
         "{}",
         String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// `sans review` says which tolerance a pending tolerance-size snapshot changed and by what
+/// ratio: every accepted one, each with a pending copy whose first value is doubled.
+#[test]
+fn sans_review_says_which_tolerance_widened() {
+    let accepted = accepted_snapshots("tolerance_sizes");
+    assert!(!accepted.is_empty(), "the tolerance sizes are pinned");
+    let dir = tempfile::tempdir().unwrap();
+    let snaps = dir.path().join("snapshots");
+    std::fs::create_dir(&snaps).unwrap();
+    let mut expected = vec![];
+    for (path, text) in &accepted {
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        std::fs::write(snaps.join(&name), text).unwrap();
+        let (front, body) = text.split_at(text.match_indices("---\n").nth(1).unwrap().0 + 4);
+        let line = body.lines().nth(1).expect("a pair's line");
+        let (label, sizes) = line.rsplit_once(": ").unwrap();
+        let (column, value) = sizes.split(", ").next().unwrap().split_once(' ').unwrap();
+        let value: f64 = value.parse().unwrap();
+        let doubled = line.replacen(
+            &format!("{column} {value:.1e}"),
+            &format!("{column} {:.1e}", 2.0 * value),
+            1,
+        );
+        std::fs::write(
+            snaps.join(format!("{name}.new")),
+            format!("{front}{}", body.replacen(line, &doubled, 1)),
+        )
+        .unwrap();
+        let ratio = format!("{:.1e}", 2.0 * value).parse::<f64>().unwrap() / value;
+        expected.push(format!(
+            "{}: tolerance {label} {column} ×{ratio:.2} ({value:.1e} → {:.1e})",
+            name.trim_end_matches(".snap"),
+            2.0 * value
+        ));
+    }
+    let out = dir.path().join("review");
+    let o = common::sans()
+        .args([
+            "review",
+            "--snapshots",
+            snaps.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(stdout.lines().collect::<Vec<_>>(), expected);
+    let page = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert_eq!(
+        page.matches("<td class=fail>").count(),
+        accepted.len(),
+        "each widened one marked"
     );
 }

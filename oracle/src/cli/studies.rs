@@ -260,14 +260,22 @@ pub(super) fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
 }
 
 pub(super) fn review(args: ReviewArgs) -> anyhow::Result<i32> {
+    use review::Changes;
     let reviewed = review::review(&args.snapshots, &args.out)?;
     for r in &reviewed {
-        match &r.moved {
-            None => println!("{}: new (no accepted snapshot)", r.name),
-            Some(moved) if moved.is_empty() => {
+        match &r.changes {
+            Changes::New => println!("{}: new (no accepted snapshot)", r.name),
+            Changes::Resized(resized) if resized.is_empty() => {
+                println!("{}: no tolerance changed (only the header differs)", r.name)
+            }
+            Changes::Resized(resized) => {
+                let said: Vec<String> = resized.iter().map(|r| r.said()).collect();
+                println!("{}: tolerance {}", r.name, said.join("; "));
+            }
+            Changes::Moved(moved) if moved.is_empty() => {
                 println!("{}: no sample moved (only the header or summary rows differ)", r.name)
             }
-            Some(moved) => {
+            Changes::Moved(moved) => {
                 let said: Vec<String> = moved
                     .iter()
                     .map(|m| {

@@ -7,4 +7,5 @@ pub mod plots;
 pub mod report;
 pub mod reproduce_page;
 pub mod review;
+pub mod review_sizes;
 pub mod tables;

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 
 use crate::render::plots::{draw, LineStyle, Plot, Series};
 use crate::render::report::{escape, STYLE};
+use crate::render::review_sizes;
 
 /// A trajectory report snapshot: its description and its CSV rows (header first).
 #[derive(Debug, Clone, PartialEq)]
@@ -18,8 +19,9 @@ pub struct Snapshot {
     pub rows: Vec<Vec<String>>,
 }
 
-/// Reads a snapshot: insta's front matter between `---` lines, then the CSV body.
-pub fn read_snapshot(path: &Path) -> anyhow::Result<Snapshot> {
+/// An insta snapshot's front matter between `---` lines: its description, the line (1-based)
+/// its body starts on, and the body.
+pub fn front_matter(path: &Path) -> anyhow::Result<(String, u64, String)> {
     let bytes = crate::io::bounded::read(path, crate::io::bounded::SMALL)?;
     let text = std::str::from_utf8(&bytes).map_err(|e| {
         anyhow::anyhow!("{}: not UTF-8 ({e}): expected an insta snapshot", path.display())
@@ -38,7 +40,12 @@ pub fn read_snapshot(path: &Path) -> anyhow::Result<Snapshot> {
         .trim_matches('"')
         .to_string();
     // The body's first line follows the two `---` lines and the front matter's.
-    let first_line = 3 + front.lines().count() as u64;
+    Ok((description, 3 + front.lines().count() as u64, body.to_string()))
+}
+
+/// Reads a snapshot: insta's front matter between `---` lines, then the CSV body.
+pub fn read_snapshot(path: &Path) -> anyhow::Result<Snapshot> {
+    let (description, first_line, body) = front_matter(path)?;
     let mut reader =
         csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(body.as_bytes());
     let mut rows = vec![];
@@ -203,8 +210,17 @@ pub fn pending(dir: &Path) -> anyhow::Result<Vec<(PathBuf, Option<PathBuf>)>> {
 pub struct Reviewed {
     pub name: String,
     pub description: String,
-    /// `None` for a new snapshot (no accepted one).
-    pub moved: Option<Vec<Moved>>,
+    pub changes: Changes,
+}
+
+/// What changed in a pending snapshot.
+pub enum Changes {
+    /// A new snapshot: no accepted one.
+    New,
+    /// A trajectory report's columns that moved.
+    Moved(Vec<Moved>),
+    /// A tolerance-size report's tolerances that changed.
+    Resized(Vec<crate::render::review_sizes::Resized>),
 }
 
 /// Reviews every pending snapshot under `dir`, writing `index.html` and the plots into `out`
@@ -213,22 +229,28 @@ pub fn review(dir: &Path, out: &Path) -> anyhow::Result<Vec<Reviewed>> {
     let staging =
         crate::io::atomic::StagedDir::new(out, crate::io::atomic::Replaces::Made("review"))?;
     let mut reviewed = vec![];
-    let mut html = format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sans review</title><style>{STYLE}</style></head><body>\n<h1>Pending snapshots</h1>\n<p>Each pending report (<code>.snap.new</code>) under <code>{}</code> drawn over its accepted one: accepted solid, pending dashed. Accept or reject with <code>cargo insta review</code>.</p>\n", escape(&dir.display().to_string()));
+    let mut html = format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sans review</title><style>{STYLE}</style></head><body>\n<h1>Pending snapshots</h1>\n<p>Each pending report (<code>.snap.new</code>) under <code>{}</code> drawn over its accepted one (accepted solid, pending dashed), and each pending tolerance-size report beside its accepted one. Accept or reject with <code>cargo insta review</code>.</p>\n", escape(&dir.display().to_string()));
     for (k, (new, old)) in pending(dir)?.into_iter().enumerate() {
-        let p = read_snapshot(&new)?;
-        let a = old.as_deref().map(read_snapshot).transpose()?;
         let name = new
             .file_name()
             .unwrap_or_default()
             .to_string_lossy()
             .trim_end_matches(".snap.new")
             .to_string();
-        html += &section(k, &name, a.as_ref(), &p, staging.path())?;
-        reviewed.push(Reviewed {
-            name,
-            description: p.description.clone(),
-            moved: a.as_ref().map(|a| moved(a, &p)),
-        });
+        let (description, changes) = if name.contains(review_sizes::MARK) {
+            let p = review_sizes::read_sizes(&new)?;
+            let a = old.as_deref().map(review_sizes::read_sizes).transpose()?;
+            html += &review_sizes::section(&name, a.as_ref(), &p);
+            let changes =
+                a.map_or(Changes::New, |a| Changes::Resized(review_sizes::resized(&a, &p)));
+            (p.description, changes)
+        } else {
+            let p = read_snapshot(&new)?;
+            let a = old.as_deref().map(read_snapshot).transpose()?;
+            html += &section(k, &name, a.as_ref(), &p, staging.path())?;
+            (p.description.clone(), a.map_or(Changes::New, |a| Changes::Moved(moved(&a, &p))))
+        };
+        reviewed.push(Reviewed { name, description, changes });
     }
     if reviewed.is_empty() {
         html += "<p>No pending snapshot: every report matches its accepted one.</p>\n";

@@ -459,6 +459,19 @@ impl RowTolerances {
             widest: tolerances.table.widest(),
         }
     }
+
+    /// The largest tolerance of each column over every row (`None` for a column no row has).
+    pub fn largest_by_column(&self) -> [Option<f64>; 15] {
+        let mut out = [None; 15];
+        for row in &self.rows {
+            for (slot, t) in out.iter_mut().zip(row) {
+                if let Some(t) = *t {
+                    *slot = Some(slot.map_or(t, |s: f64| s.max(t)));
+                }
+            }
+        }
+        out
+    }
 }
 
 /// [`compare_shadowed`] with the first side's tolerances computed already (`tolerances`, of

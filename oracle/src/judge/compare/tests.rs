@@ -702,3 +702,24 @@ fn a_branch_needs_one_skip_one_integration_and_the_previous_pitch() {
         assert!(threshold_case(steps, theta, at(1.0)).is_none(), "{steps:?}");
     }
 }
+
+#[test]
+fn the_largest_tolerance_of_each_column_is_over_every_row() {
+    let mut first = [None; 15];
+    first[column::NORTH] = Some(0.5);
+    first[column::DEPTH] = Some(2.0);
+    let mut second = [None; 15];
+    second[column::NORTH] = Some(1.5);
+    second[column::DEPTH] = Some(1.0);
+    second[column::HEADING] = Some(1e-6);
+    let t = RowTolerances {
+        rows: vec![first, second, first],
+        largest: Default::default(),
+        widest: Default::default(),
+    };
+    let largest = t.largest_by_column();
+    assert_eq!(largest[column::NORTH], Some(1.5));
+    assert_eq!(largest[column::DEPTH], Some(2.0));
+    assert_eq!(largest[column::HEADING], Some(1e-6), "a column one row has");
+    assert_eq!(largest[column::EAST], None, "a column no row has");
+}
