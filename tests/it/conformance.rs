@@ -304,3 +304,45 @@ fn a_free_running_attitude_is_undecidable_never_wrong() {
         "the mission reaches where rounding alone decides"
     );
 }
+
+/// A program whose state blows up (one row's north 1e300, a later one's the largest double)
+/// fails `check` with its plots drawn and its tables readable: the gate ends on an overflow
+/// bug, the bug the gate exists to catch, and says where.
+#[test]
+fn a_state_that_blows_up_fails_fast_with_the_plots_drawn() {
+    let (path, manifest, folder) = one_fixture();
+    let mission = common::mission_of(&path, &manifest);
+    let (from, to) = late_lines(&mission);
+    let blow = cpp_wrapped(&format!(
+        "NR == {from} {{ $2 = \"1e300\" }} NR == {to} {{ $2 = \"1.7976931348623157e308\" }}"
+    ));
+    let dir = tempfile::tempdir().unwrap();
+    let file = declare(dir.path(), &[("blows-up", &blow, "cpp", "new", "")]);
+    let report = dir.path().join("report");
+    let out = sans_with(
+        &file,
+        &[
+            "check",
+            "--fixtures",
+            folder.to_str().unwrap(),
+            "--impl",
+            "exec:blows-up",
+            "--report",
+            report.to_str().unwrap(),
+        ],
+    );
+    let said = text(&out);
+    assert_eq!(out.status.code(), Some(1), "{said}");
+    assert!(
+        said.contains(&format!("first divergence: record {}", from - 2)),
+        "{said}"
+    );
+    assert!(
+        said.lines().all(|l| l.len() < 400),
+        "no line prints a 300-digit number: {said}"
+    );
+    let page = std::fs::read_to_string(report.join("index.html")).unwrap();
+    assert!(
+        page.contains("points beyond ±1e100 (or") && page.contains("not finite) are not drawn.")
+    );
+}

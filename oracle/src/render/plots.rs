@@ -102,12 +102,30 @@ fn err(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow::anyhow!("plot: {e}")
 }
 
+/// The largest magnitude a plot draws (and, on a log axis, the inverse of the smallest): far
+/// beyond any navigation quantity, and far enough from the largest double that an axis's
+/// padding and its ticks stay finite (plotters does not end on an infinite range). A point
+/// beyond it — a run that blew up — is left out and counted in the legend.
+pub const PLOTTABLE: f64 = 1e100;
+
+/// Whether a point can be drawn on the plot's axes.
+fn plottable(plot: &Plot, (a, b): (f64, f64)) -> bool {
+    let within = |v: f64| v.abs() <= PLOTTABLE;
+    within(a) && within(b) && (!plot.log_y || b >= 1.0 / PLOTTABLE)
+}
+
+/// How many points of the plot's lines cannot be drawn.
+fn unplottable(plot: &Plot) -> usize {
+    let points = plot.series.iter().flat_map(|(s, _)| &s.points).chain(&plot.markers);
+    points.filter(|p| !plottable(plot, **p)).count()
+}
+
 fn bounds(plot: &Plot) -> ((f64, f64), (f64, f64)) {
     let mut x = (f64::INFINITY, f64::NEG_INFINITY);
     let mut y = (f64::INFINITY, f64::NEG_INFINITY);
     for (s, _) in &plot.series {
         for &(a, b) in &s.points {
-            if a.is_finite() && b.is_finite() && (!plot.log_y || b > 0.0) {
+            if plottable(plot, (a, b)) {
                 x = (x.0.min(a), x.1.max(a));
                 y = (y.0.min(b), y.1.max(b));
             }
@@ -215,12 +233,8 @@ where
     shade(&mut chart, &plot.spans, y)?;
     for (k, (s, style)) in plot.series.iter().enumerate() {
         let colour = plot.colour(k).stroke_width(2);
-        let points: Vec<(f64, f64)> = s
-            .points
-            .iter()
-            .copied()
-            .filter(|p| p.0.is_finite() && p.1.is_finite() && (!plot.log_y || p.1 > 0.0))
-            .collect();
+        let points: Vec<(f64, f64)> =
+            s.points.iter().copied().filter(|p| plottable(plot, *p)).collect();
         // Two pixels a bin: the envelope drawn is exact to the 2 px of a 2-px stroke.
         let points = decimated(points, (SIZE.0 - LEGEND_WIDTH) as usize / 2);
         match style {
@@ -232,7 +246,8 @@ where
         .map_err(err)?;
     }
     let marker = |&p| Circle::new(p, 6, RGBColor(0, 90, 200).stroke_width(2));
-    chart.draw_series(plot.markers.iter().map(marker)).map_err(err)?;
+    let markers = plot.markers.iter().filter(|p| plottable(plot, **p));
+    chart.draw_series(markers.map(marker)).map_err(err)?;
     match plot.series.first() {
         Some((first, _)) if plot.start_and_direction => {
             let feet_per_px = (chart.x_range().end - chart.x_range().start)
@@ -361,6 +376,13 @@ pub fn tick_label(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         return if v == 0.0 { "0".into() } else { format!("{v}") };
     }
+    if v.abs() >= 1e9 {
+        // Beyond a navigation scale: six significant digits as a power of ten.
+        let text = format!("{v:.5e}");
+        let (mantissa, exponent) = text.split_once('e').expect("an exponent");
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        return format!("{mantissa}e{exponent}");
+    }
     let decimals = (5 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
     let text = format!("{v:.decimals$}");
     let text =
@@ -417,7 +439,16 @@ fn draw_legend(
             .map_err(err)?;
         y += 24;
     }
-    for line in wrap(&plot.note, 30) {
+    let hidden = unplottable(plot);
+    let said = if hidden == 0 {
+        plot.note.clone()
+    } else {
+        format!(
+            "{} {hidden} points beyond ±{PLOTTABLE:e} (or not finite) are not drawn.",
+            plot.note
+        )
+    };
+    for line in wrap(&said, 30) {
         y += 20;
         area.draw(&Text::new(line, (10, y - 8), font.clone())).map_err(err)?;
     }
@@ -650,6 +681,24 @@ mod tests {
     }
 
     #[test]
+    fn a_blown_up_line_draws_what_it_can_and_says_what_it_cannot() {
+        // Each of these hung plotters (an axis padded or ticked to infinity) before the limit.
+        let dir = tempfile::tempdir().unwrap();
+        for big in [1e300, 5e307, f64::MAX] {
+            for (log_y, equal_axes) in [(false, false), (true, false), (false, true)] {
+                let points = vec![(0.0, 1.0), (1.0, big), (2.0, 2.0), (big, 3.0)];
+                let series = vec![(Series { name: "run", points }, LineStyle::Solid)];
+                let plot = Plot { log_y, equal_axes, ..Plot::new("t".into(), "x", "y", series) };
+                assert_eq!(unplottable(&plot), 2);
+                let path = dir.path().join("blown.svg");
+                draw(&path, &plot).unwrap();
+                let svg = std::fs::read_to_string(&path).unwrap();
+                assert!(svg.contains("2 points beyond ±1e100"), "{big} {log_y} {equal_axes}");
+            }
+        }
+    }
+
+    #[test]
     fn ticks_read_as_written() {
         for (v, text) in [
             (0.39999999999999994, "0.4"),
@@ -661,6 +710,9 @@ mod tests {
             (1e-7, "0.0000001"),
             (123456.7, "123457"),
             (-1e-15, "0"),
+            (999999999.0, "999999999"),
+            (1.5e12, "1.5e12"),
+            (-2e300, "-2e300"),
         ] {
             assert_eq!(tick_label(v), text, "{v:?}");
         }

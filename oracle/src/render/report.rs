@@ -7,6 +7,7 @@ use std::path::Path;
 
 use crate::judge::check::FixtureResult;
 use crate::judge::compare::PairResult;
+use crate::render::tables::decimal;
 
 /// Escapes text for HTML.
 pub fn escape(text: &str) -> String {
@@ -99,12 +100,13 @@ fn gain_set_verdicts(r: &FixtureResult) -> String {
     let failing = pairs.iter().filter(|p| p.1.disagrees()).count();
     let worst = pairs.iter().map(|p| p.1.worst_ratio).fold(0.0, f64::max);
     let mut t = format!(
-        "<details{}><summary>{}: {} gain sets, {} pairs, <span class={}>{failing} disagree</span> (largest worst/tol {worst:.3})</summary>\n{VERDICT_HEAD}",
+        "<details{}><summary>{}: {} gain sets, {} pairs, <span class={}>{failing} disagree</span> (largest worst/tol {})</summary>\n{VERDICT_HEAD}",
         if failing > 0 { " open" } else { "" },
         escape(&r.name),
         r.gain_sets.len(),
         pairs.len(),
-        if failing == 0 { "agree" } else { "fail" }
+        if failing == 0 { "agree" } else { "fail" },
+        decimal(worst, 3)
     );
     for (set, p) in pairs {
         t += &verdict_row(&r.name, Some(set), p);
@@ -126,7 +128,7 @@ fn verdict_row(fixture: &str, set: Option<&str>, p: &PairResult) -> String {
         note += &format!("{}{}", if note.is_empty() { "" } else { "; " }, p.coverage());
     }
     format!(
-        "<tr><td class=l><a href=\"#{0}\">{0}</a>{set}</td><td class=l>{1}</td><td class=l>{2}</td><td class={class}>{3}</td><td>{4}/{5}</td><td>{6:.3e}</td><td>{7:.3}</td><td class=l>{8}</td></tr>\n",
+        "<tr><td class=l><a href=\"#{0}\">{0}</a>{set}</td><td class=l>{1}</td><td class=l>{2}</td><td class={class}>{3}</td><td>{4}/{5}</td><td>{6:.3e}</td><td>{7}</td><td class=l>{8}</td></tr>\n",
         escape(fixture),
         escape(&p.a),
         escape(&p.b),
@@ -134,25 +136,28 @@ fn verdict_row(fixture: &str, set: Option<&str>, p: &PairResult) -> String {
         p.rows,
         p.records,
         p.max_position,
-        p.worst_ratio,
+        decimal(p.worst_ratio, 3),
         escape(&note)
     )
 }
 
 fn statistics(results: &[FixtureResult]) -> String {
-    let opt = |v: Option<f64>| v.map(|v| format!("{v:.2}")).unwrap_or_else(|| "–".into());
+    let opt = |v: Option<f64>| v.map(|v| decimal(v, 2)).unwrap_or_else(|| "–".into());
     let mut t = String::from("<h2>Navigation error (ft)</h2>\n<p>RMS, max and CEP50/CEP95 over the submerged records (below the fix depth of 0.25 ft, the thesis's; in a mission that never dives, every record outside a period of GPS fixes); then the error just before each period of GPS fixes (the thesis's yardstick), at its time.</p>\n<table><tr><th>fixture</th><th>implementation</th><th>RMS</th><th>max</th><th>CEP50</th><th>CEP95</th><th class=l>before each surfacing (t s: error)</th></tr>\n");
     for r in results {
         for (id, _, m) in &r.runs {
-            let before: Vec<String> =
-                m.before_fix_periods.iter().map(|(t, e)| format!("{t:.0}: {e:.2}")).collect();
+            let before: Vec<String> = m
+                .before_fix_periods
+                .iter()
+                .map(|(t, e)| format!("{t:.0}: {}", decimal(*e, 2)))
+                .collect();
             let _ = writeln!(
                 t,
-                "<tr><td class=l>{}</td><td class=l>{}</td><td>{:.2}</td><td>{:.2}</td><td>{}</td><td>{}</td><td class=l>{}</td></tr>",
+                "<tr><td class=l>{}</td><td class=l>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=l>{}</td></tr>",
                 escape(&r.name),
                 escape(id),
-                m.rms,
-                m.max,
+                decimal(m.rms, 2),
+                decimal(m.max, 2),
                 opt(m.cep50),
                 opt(m.cep95),
                 escape(&before.join("; "))

@@ -94,7 +94,7 @@ pub fn verdict_table(
             &verdict,
             &p.rows.to_string(),
             &format!("{:.3e}", p.max_position),
-            &format!("{:.3}", p.worst_ratio),
+            &decimal(p.worst_ratio, 3),
         );
         table += &with_tail(&line, &p.outcome.detail(), width);
     }
@@ -174,7 +174,7 @@ fn controls_summary(
 
 /// Each run's navigation error against its fixture's truth.
 pub fn navigation_table(results: &[crate::judge::check::FixtureResult], width: usize) -> String {
-    let opt = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "–".into());
+    let opt = |v: Option<f64>| v.map(|v| decimal(v, 3)).unwrap_or_else(|| "–".into());
     let columns = format!(
         "navigation error (ft)   {:>8} {:>8} {:>8} {:>8} {:>8}",
         "rms", "max", "CEP50", "CEP95", "before"
@@ -188,10 +188,10 @@ pub fn navigation_table(results: &[crate::judge::check::FixtureResult], width: u
             let mean =
                 (!before.is_empty()).then(|| before.iter().sum::<f64>() / before.len() as f64);
             nav += &format!(
-                "  {:<20} {:>8.3} {:>8.3} {:>8} {:>8} {:>8}\n",
+                "  {:<20} {:>8} {:>8} {:>8} {:>8} {:>8}\n",
                 id,
-                m.rms,
-                m.max,
+                decimal(m.rms, 3),
+                decimal(m.max, 3),
                 opt(m.cep50),
                 opt(m.cep95),
                 opt(mean)
@@ -260,4 +260,26 @@ fn indented(text: &str, width: usize) -> String {
     let options =
         textwrap::Options::new(width.max(20)).initial_indent("  ").subsequent_indent("    ");
     textwrap::fill(text, options) + "\n"
+}
+
+/// `v` with `places` decimals, or as a power of ten beyond 10⁹ (a run that blew up must not
+/// print a 300-digit number).
+pub fn decimal(v: f64, places: usize) -> String {
+    if v.abs() >= 1e9 {
+        format!("{v:.places$e}")
+    } else {
+        format!("{v:.places$}")
+    }
+}
+
+#[cfg(test)]
+mod decimal_tests {
+    #[test]
+    fn a_number_beyond_a_billion_is_a_power_of_ten() {
+        assert_eq!(super::decimal(12.3456, 3), "12.346");
+        assert_eq!(super::decimal(-999_999_999.0, 2), "-999999999.00");
+        assert_eq!(super::decimal(1e300, 3), "1.000e300");
+        assert_eq!(super::decimal(-2.5e9, 2), "-2.50e9");
+        assert_eq!(super::decimal(f64::INFINITY, 3), "inf");
+    }
 }
