@@ -984,3 +984,26 @@ fn svg_texts(path: &std::path::Path) -> Vec<String> {
         })
         .collect()
 }
+
+/// A fixture gain set naming K1 alone (the LISP's angle-error-gain, and so its K2 too): every
+/// must-agree pair agrees under it, the LISP's port and reference reading it alike.
+#[test]
+fn a_gain_set_naming_one_gain_is_checked_like_any() {
+    let (path, _) = common::fixture_with_fewest_gain_sets();
+    let dir = tempfile::tempdir().unwrap();
+    let copy = dir.path().join("fixture");
+    common::copy_tree(path.parent().unwrap(), &copy);
+    let manifest = std::fs::read_to_string(copy.join("fixture.toml")).unwrap();
+    let set = "\n[[gains]]\nname = \"k1-alone\"\ncaption = \"K1 = 0.3, every other gain the original's\"\nk1 = 0.3\n";
+    std::fs::write(copy.join("fixture.toml"), manifest + set).unwrap();
+    let (code, stdout, stderr) = output(&[
+        "check",
+        "--fixtures",
+        copy.to_str().unwrap(),
+        "--no-plots",
+        "--report",
+        dir.path().join("report").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    assert!(stdout.contains("0 disagree"), "{stdout}");
+}

@@ -298,6 +298,27 @@ proptest! {
         agreements(&case, None)?;
     }
 
+    // A gain set naming any subset of the gains has one meaning for every implementation of
+    // a profile (the LISP's K1 alone is its K2 too, on both sides): each must-agree pair
+    // agrees, or is undecidable where rounding decides; never a disagreement.
+    #[test]
+    fn any_subset_of_the_gains_means_the_same_to_both_sides(case in cases(), given in any::<[bool; 5]>()) {
+        let mission = mission(&case);
+        for (port, reference, class) in must_agree_pairs() {
+            let all = gains(&case, port).to_argument();
+            let names = ["k1", "k2", "k3", "k4", "kb"];
+            let kept: Vec<&str> = all
+                .split(',')
+                .filter(|item| names.iter().zip(given).any(|(n, g)| g && item.starts_with(&format!("{n}="))))
+                .collect();
+            let overrides = GainOverrides::parse(&kept.join(",")).unwrap();
+            let run = |id: &str| lookup(id).unwrap().run(&mission, &overrides, RunOptions::default()).unwrap();
+            let (a, b) = (run(port), run(reference));
+            let r = compare_runs((port, &a), (reference, &b), class, &overrides, &mission);
+            prop_assert!(!r.disagrees(), "{port} vs {reference} at `{}`: {:?}", overrides.to_argument(), r.outcome);
+        }
+    }
+
     // The gentle missions: `assert_missions_agree` bounds the simulators' difference as a
     // random walk (√n), which holds for short missions; over the dives' long legs the
     // heading's rounding has a systematic part (linear in n), and near a roll of π/2 the

@@ -703,3 +703,44 @@ fn merge_checks_that_the_parts_are_the_whole_sweep() {
     );
     assert!(e.contains("empty.csv: no rows"), "{e}");
 }
+
+/// A K1 given alone is the LISP's K2 too (its `angle-error-gain`), for the port and its
+/// reference alike: their rows say `k2` = K1, the C++'s (which reads each gain alone) its
+/// default; the rows carry the gains that ran.
+#[test]
+fn a_row_carries_the_gains_that_ran() {
+    let (path, _) = common::fixture_with_fewest_gain_sets();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.csv");
+    let (code, _, err) = output(&[
+        "sweep",
+        "--impls",
+        "lisp-new,ref-new:lisp,cpp-new",
+        "--fixture",
+        path.to_str().unwrap(),
+        "--grid",
+        "k1=0.3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    for (id, k2) in [
+        ("lisp-new", "0.3"),
+        ("ref-new:lisp", "0.3"),
+        ("cpp-new", "default"),
+    ] {
+        let rows: Vec<&str> = text
+            .lines()
+            .filter(|l| l.contains(&format!(",{id},")))
+            .collect();
+        assert!(!rows.is_empty(), "{id}: rows");
+        for row in rows {
+            assert_eq!(
+                (field(row, "k1"), field(row, "k2")),
+                ("0.3".into(), k2.into()),
+                "{id}: {row}"
+            );
+        }
+    }
+}

@@ -326,9 +326,17 @@ pub(super) fn clean(args: CleanArgs) -> anyhow::Result<i32> {
 
 pub(super) fn tune(args: TuneArgs) -> anyhow::Result<i32> {
     use crate::studies::tune;
-    let grid = sweep::Grid::parse(&args.grid)?;
+    let mut grid = sweep::Grid::parse(&args.grid)?;
     tune::tunable(&grid)?;
     let implementation = lookup(&args.implementation)?;
+    // The LISP's angle-error-gain is its K2 too (`GainOverrides::as_read_by`): a K1 tuned
+    // alone tunes both, and the report says so as the tie it is.
+    let profile = crate::registry::makeup(&args.implementation).map(|m| m.defaults);
+    let names =
+        |n: &str| grid.axes.iter().any(|(a, _)| a == n) || grid.ties.iter().any(|(t, _)| t == n);
+    if profile == Some(sans_reference::Profile::Lisp) && names("k1") && !names("k2") {
+        grid.ties.push(("k2".to_string(), "k1".to_string()));
+    }
     for g in grid.sets()? {
         g.check_known(&args.implementation, implementation.gain_names())?;
     }

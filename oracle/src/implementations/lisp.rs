@@ -52,6 +52,7 @@ impl LispPort {
     /// `initialize-filter` with the printed defaults of `*filter-parameter-list*`, then the
     /// named overrides (the thesis's own edits, as `run_filter.lisp` applied them).
     pub fn filter(&self, gains: &GainOverrides) -> lisp::NavigationFilter {
+        let gains = &gains.as_read_by(sans_reference::Profile::Lisp);
         let p = lisp::FILTER_PARAMETER_LIST;
         let or_default = |name: &str, index: usize| gains.single(name).unwrap_or(p[index]);
         let mut filter = lisp::initialize_filter(

@@ -342,6 +342,8 @@ impl Implementation for Outside {
             (scratch.path().join("mission.dat"), scratch.path().join("states.csv"));
         std::fs::write(&mission_path, mission_text(mission, &mission_path)?)
             .with_context(|| format!("cannot write {}", mission_path.display()))?;
+        // The overrides as the claimed profile's original reads them, written out.
+        let gains = gains.as_read_by(self.0.profile);
         let mut command = self.command(&mission_path, &gains.to_argument(), &out)?;
         let output = self.execute(&mut command, scratch.path())?;
         if !output.status.success() {

@@ -237,6 +237,7 @@ impl Reference {
         forced: &[(usize, Branch)],
     ) -> anyhow::Result<Run> {
         gains.check_known(&self.id(), self.gain_names())?;
+        let gains = &gains.as_read_by(self.profile);
         Ok(match self.precision {
             Precision::Single => {
                 self.run_in::<f32>(mission, |r, i| r.single[i], |n| gains.single(n), forced)

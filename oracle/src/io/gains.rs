@@ -98,11 +98,40 @@ impl GainOverrides {
     pub fn wide(&self, name: &str) -> Option<f64> {
         self.text(name).map(|t| t.parse().expect("validated"))
     }
+
+    /// The overrides as the original of `profile` reads them: the one meaning of a partial
+    /// override, which every implementation of the profile (its port, its reference, an
+    /// outside program claiming it) runs. The LISP's `angle-error-gain` is its roll, pitch
+    /// and heading gain at once (`initialize-filter`; `run_filter.lisp` then sets the heading
+    /// gain when K2 is given), so in the `lisp` profile a K1 given without K2 sets K2 to it,
+    /// written out here; the C++'s `#define`s and the clean profile read each gain alone.
+    pub fn as_read_by(&self, profile: sans_reference::Profile) -> GainOverrides {
+        let mut resolved = self.clone();
+        if profile == sans_reference::Profile::Lisp && self.text("k2").is_none() {
+            if let Some(k1) = self.text("k1") {
+                resolved.entries.push(("k2".to_string(), k1.to_string()));
+            }
+        }
+        resolved
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_lisp_k1_without_k2_is_its_heading_gain_too_and_nowhere_else() {
+        use sans_reference::Profile;
+        let read = |text: &str, profile| GainOverrides::parse(text).unwrap().as_read_by(profile);
+        assert_eq!(read("k1=0.3", Profile::Lisp).to_argument(), "k1=0.3,k2=0.3");
+        assert_eq!(read("k1=0.3,k2=0.1", Profile::Lisp).to_argument(), "k1=0.3,k2=0.1");
+        assert_eq!(read("k2=0.1", Profile::Lisp).to_argument(), "k2=0.1");
+        assert_eq!(read("k3=0.2", Profile::Lisp).to_argument(), "k3=0.2");
+        for profile in [Profile::Cpp, Profile::Clean] {
+            assert_eq!(read("k1=0.3", profile).to_argument(), "k1=0.3");
+        }
+    }
 
     #[test]
     fn parses_and_rejects() {

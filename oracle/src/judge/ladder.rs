@@ -235,6 +235,7 @@ impl Climb<'_> {
 
 /// The gains given, each one not given made explicit as `profile`'s default.
 fn with_defaults(gains: &GainOverrides, profile: Profile) -> anyhow::Result<GainOverrides> {
+    let gains = &gains.as_read_by(profile);
     let d = sans_reference::Gains::<f64>::defaults(profile);
     let given = gains.to_argument();
     let missing = [("k1", d.k1), ("k2", d.k2), ("k3", d.k3), ("k4", d.k4), ("kb", d.kb)]

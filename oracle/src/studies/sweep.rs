@@ -315,6 +315,10 @@ impl Sweep {
         gains: &GainOverrides,
         run: &Run,
     ) -> String {
+        // The gains that ran: as the id's profile reads them (a LISP K1 alone is its K2 too).
+        let profile =
+            crate::registry::makeup(id).map_or(sans_reference::Profile::Clean, |m| m.defaults);
+        let gains = gains.as_read_by(profile);
         let g = |name: &str| gains.text(name).unwrap_or("default").to_string();
         let seed = sm.seed.map(|s| s.to_string()).unwrap_or_default();
         let stop = stop_of(run);

@@ -383,6 +383,7 @@ pub fn feedback(gains: &GainOverrides, a_id: &str, b_id: &str) -> Feedback {
     let profile =
         crate::registry::makeup(a_id).map_or(sans_reference::Profile::Lisp, |m| m.defaults);
     let d = sans_reference::Gains::<f64>::defaults(profile);
+    let gains = gains.as_read_by(profile);
     let g = |name: &str, default: f64| gains.wide(name).unwrap_or(default);
     Feedback {
         k1: g("k1", d.k1),
