@@ -638,6 +638,30 @@ fn recording_errors_name_the_files_own_line() {
         err.contains("gps.csv:3: column `lat`: expected a finite number, found `x`"),
         "{err}"
     );
+    // The same on a file written with `\r\n` (as Windows tools write ArduPilot logs) or `\r`
+    // alone, and a receiver's 0/0 no-fix row on line 2: each named by the file's own line.
+    let original: Vec<String> = gps.lines().map(String::from).collect();
+    for ending in ["\r\n", "\r"] {
+        let mut bad = original.clone();
+        bad[2] = "0.1,x,-122.0".into();
+        std::fs::write(&sources[2], bad.join(ending) + ending).unwrap();
+        let (code, err) = add(dir.path(), TINY_MAPPING, &sources, &[]);
+        assert_eq!(code, 2, "{ending:?}");
+        assert!(
+            err.contains("gps.csv:3: column `lat`: expected a finite number, found `x`"),
+            "{ending:?}: {err}"
+        );
+        let mut null = original.clone();
+        let time = null[1].split(',').next().unwrap().to_string();
+        null[1] = format!("{time},0,0");
+        std::fs::write(&sources[2], null.join(ending) + ending).unwrap();
+        let (code, err) = add(dir.path(), TINY_MAPPING, &sources, &[]);
+        assert_eq!(code, 2, "{ending:?}");
+        assert!(
+            err.contains("gps.csv:2: a fix at latitude 0, longitude 0"),
+            "{ending:?}: {err}"
+        );
+    }
 }
 
 /// Issue 31's smaller mapping cases: each error names the mapping file (or the data file)

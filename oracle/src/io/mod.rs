@@ -6,6 +6,7 @@ pub mod bounded;
 pub mod cleanup;
 pub mod gains;
 pub mod io_plan;
+pub mod lines;
 pub mod manifest;
 pub mod mission;
 pub mod recycled;

@@ -78,9 +78,10 @@ pub fn parse_trajectory(path: &Path, text: &str) -> anyhow::Result<Vec<Trajector
         );
     }
     let mut segments: Vec<TrajectorySegment> = vec![];
+    let lines = crate::io::lines::LineIndex::new(text.as_bytes());
     for row in reader.records() {
         let row = row.with_context(|| format!("{p}: malformed CSV"))?;
-        let line = row.position().map(|q| q.line()).unwrap_or(0);
+        let line = lines.record_line(text.as_bytes(), row.position());
         if segments.last().is_some_and(|last| last.speed.is_none()) {
             bail!("{p}:{line}: a row after the closing row (empty speed); the closing row must be last");
         }

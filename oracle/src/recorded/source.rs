@@ -141,9 +141,13 @@ impl Sources {
             })
             .collect();
         let mut previous = f64::NEG_INFINITY;
+        let lines = crate::io::lines::LineIndex::new(&bytes);
         for row in reader.records() {
-            let row = row.with_context(|| format!("{p}: malformed CSV"))?;
-            let line = row.position().map(|q| q.line()).unwrap_or(0);
+            let row = row.map_err(|e| {
+                let line = lines.record_line(&bytes, e.position());
+                anyhow::anyhow!("{p}:{line}: malformed CSV: {e}")
+            })?;
+            let line = lines.record_line(&bytes, row.position());
             let number = |i: usize, name: &str| -> anyhow::Result<f64> {
                 let text = row.get(i).unwrap_or("");
                 text.parse::<f64>().ok().filter(|v| v.is_finite()).with_context(|| {
