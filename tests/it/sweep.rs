@@ -702,6 +702,29 @@ fn merge_checks_that_the_parts_are_the_whole_sweep() {
         .unwrap_err()
     );
     assert!(e.contains("empty.csv: no rows"), "{e}");
+    // A measure that is not a finite number (`NaN`, `inf`, text) is refused by line and field.
+    let header = sans_oracle::studies::sweep::HEADER;
+    let error = header.split(',').position(|h| h == "error").unwrap();
+    for bad in ["NaN", "inf", "x"] {
+        let mut fields: Vec<&str> = lines[1].split(',').collect();
+        fields[error] = bad;
+        let edited = [lines[0].to_string(), fields.join(",")]
+            .into_iter()
+            .chain(lines[2..].iter().map(|l| l.to_string()))
+            .collect::<Vec<_>>()
+            .join("\n")
+            + "\n";
+        let e = format!(
+            "{:#}",
+            merge(&[parts[0].clone(), ("p1.csv".into(), edited)]).unwrap_err()
+        );
+        assert!(
+            e.contains(&format!(
+                "p1.csv:2: field `error`: expected a finite number or nothing, found `{bad}`"
+            )),
+            "{e}"
+        );
+    }
 }
 
 /// A K1 given alone is the LISP's K2 too (its `angle-error-gain`), for the port and its
@@ -743,4 +766,35 @@ fn a_row_carries_the_gains_that_ran() {
             );
         }
     }
+}
+
+/// Gains at which every run stops or goes non-finite give `tune` nothing to choose: exit 1,
+/// saying so, and nothing written (it reported `best: … median inf ft` and exited 0).
+#[test]
+fn tune_with_no_finite_evaluation_says_so_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tune.csv");
+    let (code, stdout, err) = output(&[
+        "tune",
+        "--impl",
+        "lisp-new",
+        "--grid",
+        "k1=19,20;k2=k1;k3=20;k4=20",
+        "--seeds",
+        "0..2",
+        "--holdout",
+        "none",
+        "--rounds",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stdout}{err}");
+    assert!(
+        err.contains(
+            "every evaluation of --grid k1=19,20;k2=k1;k3=20;k4=20 on lisp-new was non-finite"
+        ),
+        "{err}"
+    );
+    assert!(!stdout.contains("best:") && !out.exists());
 }

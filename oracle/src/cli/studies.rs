@@ -353,6 +353,14 @@ pub(super) fn tune(args: TuneArgs) -> anyhow::Result<i32> {
         rounds: args.rounds,
     };
     let tuning = tune::tune(&study, &missions, &held_out)?;
+    if !tuning.best.median.is_finite() {
+        // A run that stops or goes non-finite scores +∞: no gain set was ever measured.
+        eprintln!(
+            "sans tune: every evaluation of --grid {} on {} was non-finite (each gain set's runs stopped or their state left the finite numbers): no gains to choose; nothing written",
+            args.grid, args.implementation
+        );
+        return Ok(1);
+    }
     if let Some(out) = &args.out {
         atomic::write_bytes(out, tune::csv(&tuning).as_bytes())?;
     }

@@ -362,6 +362,7 @@ impl Implementation for Outside {
         let text = crate::io::bounded::read_to_string(&out, crate::io::bounded::LARGE)
             .with_context(|| format!("{id}: its state CSV"))?;
         let rows = parse_states(Path::new(&format!("{id}'s states")), &text)?;
+        one_row_per_record(&id, &rows, mission)?;
         Ok(Run {
             states: StateTrajectory { precision: self.0.class.precision(), rows },
             events: vec![],
@@ -375,10 +376,58 @@ impl Implementation for Outside {
     }
 }
 
+/// A result is judged row by row against the mission's records: one row per record, in
+/// order, each at its record's time (exactly, or as the single-float a LISP-precision program
+/// reads it), or it cannot be judged at all — in every command alike.
+fn one_row_per_record(
+    id: &str,
+    rows: &[crate::io::states::StateRow],
+    mission: &Mission,
+) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        rows.len() == mission.records.len(),
+        "{id}: wrote {} rows for the {} records of the mission: expected one row per record",
+        rows.len(),
+        mission.records.len()
+    );
+    for (k, (row, record)) in rows.iter().zip(&mission.records).enumerate() {
+        let (t, expected) = (row.time(), record.time());
+        if t != expected && (t as f32) != (expected as f32) {
+            bail!(
+                "{id}'s states:{}: field `time`: expected record {}'s time {expected}, found {t} (one row per record, in order)",
+                k + 2,
+                k + 1
+            );
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::io::states::{Precision, COLUMNS};
+
+    #[test]
+    fn a_result_has_one_row_per_record_at_its_time() {
+        let mission =
+            Mission::from_fn(3, |k| crate::io::mission::level_record(k as f64 * 0.1, false));
+        let row = |t: f64| {
+            let mut values = [None; 15];
+            values[crate::io::states::column::TIME] = Some(t);
+            crate::io::states::StateRow { values, step: crate::io::states::StepKind::Integrated }
+        };
+        let single = 0.2f32 as f64;
+        assert!(one_row_per_record("exec:x", &[row(0.0), row(0.1), row(single)], &mission).is_ok());
+        let short = one_row_per_record("exec:x", &[row(0.0), row(0.1)], &mission).unwrap_err();
+        assert_eq!(
+            short.to_string(),
+            "exec:x: wrote 2 rows for the 3 records of the mission: expected one row per record"
+        );
+        let late =
+            one_row_per_record("exec:x", &[row(0.0), row(999.0), row(0.2)], &mission).unwrap_err();
+        assert_eq!(late.to_string(), "exec:x's states:3: field `time`: expected record 2's time 0.1, found 999 (one row per record, in order)");
+    }
 
     fn raw(name: &str, command: &[&str], (profile, variant, float): (&str, &str, &str)) -> Raw {
         Raw {

@@ -108,6 +108,23 @@ impl Truth {
             }
             positions[j] = Some((*n, *e));
         }
+        // A truth may be sparser than the mission (a reference pose at 1 Hz), but it must span
+        // it: records before its first row or after its last would be left out of every
+        // statistic unsaid.
+        let records = mission.records.len();
+        if let Some(k) =
+            [0, records.saturating_sub(1)].into_iter().find(|&k| positions.get(k) == Some(&None))
+        {
+            let (first, last) =
+                (rows.first().map_or(f64::NAN, |r| r.0), rows.last().map_or(f64::NAN, |r| r.0));
+            anyhow::bail!(
+                "{}: the truth spans t = {first} … {last} s ({} rows) but not the mission's record {} (t = {}): expected a row at the mission's first and last record's time, and between as often as it has one",
+                path.display(),
+                rows.len(),
+                k + 1,
+                mission.records[k].time(),
+            );
+        }
         Ok(Truth {
             source: TruthSource::File(
                 path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
@@ -151,9 +168,17 @@ mod tests {
         let m = mission();
         assert_eq!(Truth::mission_fields(&m).positions[3], Some((30.0, 0.0)));
         assert_eq!(Truth::gps_fixes(&m).positions, vec![None, None, Some((20.0, 0.0)), None]);
-        let t = Truth::aligned(Path::new("truth.csv"), &[(0.1, 1.0, 2.0), (0.3, 3.0, 4.0)], &m)
-            .unwrap();
-        assert_eq!(t.positions, vec![None, Some((1.0, 2.0)), None, Some((3.0, 4.0))]);
+        let sparse = [(0.0, 0.5, 0.5), (0.1, 1.0, 2.0), (0.3, 3.0, 4.0)];
+        let t = Truth::aligned(Path::new("truth.csv"), &sparse, &m).unwrap();
+        assert_eq!(t.positions, vec![Some((0.5, 0.5)), Some((1.0, 2.0)), None, Some((3.0, 4.0))]);
+        // One that ends, or starts, inside the mission: refused, naming the record it misses.
+        for (rows, record) in [
+            (&sparse[..2], "record 4 (t = 0.30000000000000004)"),
+            (&sparse[1..], "record 1 (t = 0)"),
+        ] {
+            let e = Truth::aligned(Path::new("truth.csv"), rows, &m).unwrap_err().to_string();
+            assert!(e.contains("truth.csv: the truth spans") && e.contains(record), "{e}");
+        }
         let e = Truth::aligned(Path::new("truth.csv"), &[(0.15, 1.0, 2.0)], &m)
             .unwrap_err()
             .to_string();

@@ -494,6 +494,16 @@ fn part_rows(
             this.1
         );
         let period = if f[11].is_empty() { None } else { Some(number(11)?) };
+        // A sweep writes a measure only where it is finite (a stopped run's are empty).
+        for k in 12..=17 {
+            let finite = f[k].parse::<f64>().is_ok_and(f64::is_finite);
+            anyhow::ensure!(
+                f[k].is_empty() || finite,
+                "{at}: field `{}`: expected a finite number or nothing, found `{}`",
+                HEADER.split(',').nth(k).unwrap_or(""),
+                f[k]
+            );
+        }
         rows.push(PartRow {
             run,
             period,
