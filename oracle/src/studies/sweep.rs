@@ -494,16 +494,7 @@ fn part_rows(
             this.1
         );
         let period = if f[11].is_empty() { None } else { Some(number(11)?) };
-        // A sweep writes a measure only where it is finite (a stopped run's are empty).
-        for k in 12..=17 {
-            let finite = f[k].parse::<f64>().is_ok_and(f64::is_finite);
-            anyhow::ensure!(
-                f[k].is_empty() || finite,
-                "{at}: field `{}`: expected a finite number or nothing, found `{}`",
-                HEADER.split(',').nth(k).unwrap_or(""),
-                f[k]
-            );
-        }
+        finite_measures(&at, &f)?;
         rows.push(PartRow {
             run,
             period,
@@ -515,6 +506,19 @@ fn part_rows(
     let shard = shard
         .with_context(|| format!("{name}: no rows (a shard with no runs need not be merged)"))?;
     Ok((shard, rows))
+}
+
+/// A sweep writes a measure (`fix_time` … `max_submerged`) only where it is finite (a stopped
+/// run's are empty): anything else in a part was not written by a sweep.
+fn finite_measures(at: &str, fields: &[&str]) -> anyhow::Result<()> {
+    let names = HEADER.split(',');
+    for (name, text) in names.zip(fields).skip(12).take(6) {
+        anyhow::ensure!(
+            text.is_empty() || text.parse::<f64>().is_ok_and(f64::is_finite),
+            "{at}: field `{name}`: expected a finite number or nothing, found `{text}`"
+        );
+    }
+    Ok(())
 }
 
 /// Joins the parts of one sweep in run order, checking they are the whole of it: one
