@@ -346,3 +346,46 @@ fn a_state_that_blows_up_fails_fast_with_the_plots_drawn() {
         page.contains("points beyond ±1e100 (or") && page.contains("not finite) are not drawn.")
     );
 }
+
+/// A program that writes fewer rows than the mission has records stopped where its rows end,
+/// in every command alike: `sweep` rows say so (it recorded a finished run without periods),
+/// as `run` and `compare` do.
+#[test]
+fn a_short_result_is_a_run_that_stopped_in_every_command() {
+    let (path, manifest, _) = one_fixture();
+    let short = cpp_wrapped("NR > 100 { exit }");
+    let dir = tempfile::tempdir().unwrap();
+    let file = declare(dir.path(), &[("short", &short, "cpp", "new", "")]);
+    let out = dir.path().join("s.csv");
+    let swept = sans_with(
+        &file,
+        &[
+            "sweep",
+            "--impls",
+            "exec:short",
+            "--fixture",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(swept.status.code(), Some(0), "{}", text(&swept));
+    let rows = std::fs::read_to_string(&out).unwrap();
+    let header: Vec<&str> = rows.lines().next().unwrap().split(',').collect();
+    let at = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for row in rows.lines().skip(1) {
+        let f: Vec<&str> = row.split(',').collect();
+        assert_eq!(
+            (f[at("stopped")], f[at("stopped_record")]),
+            ("true", "100"),
+            "{row}"
+        );
+        assert!(
+            f[at("stop_reason")].contains("gave 99 rows for the"),
+            "{row}"
+        );
+    }
+    let mission_path = manifest.mission_path(&path).unwrap();
+    let (code, said) = compare(&file, "short", &mission_path, "");
+    assert_eq!(code, Some(1), "{said}");
+}

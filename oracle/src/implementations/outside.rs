@@ -362,11 +362,11 @@ impl Implementation for Outside {
         let text = crate::io::bounded::read_to_string(&out, crate::io::bounded::LARGE)
             .with_context(|| format!("{id}: its state CSV"))?;
         let rows = parse_states(Path::new(&format!("{id}'s states")), &text)?;
-        one_row_per_record(&id, &rows, mission)?;
+        let failure = one_row_per_record(&id, &rows, mission)?;
         Ok(Run {
             states: StateTrajectory { precision: self.0.class.precision(), rows },
             events: vec![],
-            failure: None,
+            failure,
             artifacts: Artifacts {
                 console_out: output.stdout,
                 console_err: output.stderr,
@@ -378,17 +378,19 @@ impl Implementation for Outside {
 
 /// A result is judged row by row against the mission's records: one row per record, in
 /// order, each at its record's time (exactly, or as the single-float a LISP-precision program
-/// reads it), or it cannot be judged at all — in every command alike.
+/// reads it), or it cannot be judged at all — in every command alike. Fewer rows than records
+/// is a run that stopped where its rows end (as a built-in filter's does: every command says
+/// so, none takes it for a finished run); more, or a row at another time, is an error.
 fn one_row_per_record(
     id: &str,
     rows: &[crate::io::states::StateRow],
     mission: &Mission,
-) -> anyhow::Result<()> {
+) -> anyhow::Result<Option<super::Failure>> {
+    let records = mission.records.len();
     anyhow::ensure!(
-        rows.len() == mission.records.len(),
-        "{id}: wrote {} rows for the {} records of the mission: expected one row per record",
-        rows.len(),
-        mission.records.len()
+        rows.len() <= records,
+        "{id}: wrote {} rows for the {records} records of the mission: expected one row per record",
+        rows.len()
     );
     for (k, (row, record)) in rows.iter().zip(&mission.records).enumerate() {
         let (t, expected) = (row.time(), record.time());
@@ -400,7 +402,14 @@ fn one_row_per_record(
             );
         }
     }
-    Ok(())
+    Ok(mission.records.get(rows.len()).map(|record| super::Failure {
+        index: rows.len(),
+        time: record.time(),
+        message: format!(
+            "{id} gave {} rows for the {records} records of the mission (one row per record expected)",
+            rows.len()
+        ),
+    }))
 }
 
 #[cfg(test)]
@@ -418,11 +427,20 @@ mod tests {
             crate::io::states::StateRow { values, step: crate::io::states::StepKind::Integrated }
         };
         let single = 0.2f32 as f64;
-        assert!(one_row_per_record("exec:x", &[row(0.0), row(0.1), row(single)], &mission).is_ok());
-        let short = one_row_per_record("exec:x", &[row(0.0), row(0.1)], &mission).unwrap_err();
+        assert!(one_row_per_record("exec:x", &[row(0.0), row(0.1), row(single)], &mission)
+            .unwrap()
+            .is_none());
+        let short = one_row_per_record("exec:x", &[row(0.0), row(0.1)], &mission).unwrap().unwrap();
+        assert_eq!((short.index, short.time), (2, 0.2));
         assert_eq!(
-            short.to_string(),
-            "exec:x: wrote 2 rows for the 3 records of the mission: expected one row per record"
+            short.message,
+            "exec:x gave 2 rows for the 3 records of the mission (one row per record expected)"
+        );
+        let long = [row(0.0), row(0.1), row(0.2), row(0.3)];
+        let long = one_row_per_record("exec:x", &long, &mission).unwrap_err();
+        assert_eq!(
+            long.to_string(),
+            "exec:x: wrote 4 rows for the 3 records of the mission: expected one row per record"
         );
         let late =
             one_row_per_record("exec:x", &[row(0.0), row(999.0), row(0.2)], &mission).unwrap_err();
@@ -648,7 +666,9 @@ mod tests {
     fn an_outside_run_reads_what_its_program_writes_and_names_its_failures() {
         let dir = tempfile::tempdir().unwrap();
         let declared_in = dir.path().join("implementations.toml");
-        let states = format!("{},step\n0.5{},I\n", COLUMNS.join(","), ",0.25".repeat(14));
+        // One row per record, at its time (both records are at t = 0).
+        let row = format!("0{},I\n", ",0.25".repeat(14));
+        let states = format!("{},step\n{row}{row}", COLUMNS.join(","));
         let program = |script: &str| {
             Outside(
                 declaration(
@@ -679,7 +699,7 @@ mod tests {
         let run =
             program("cmp -s \"$SANS_MISSION\" {here}/expected.dat || exit 9; printf '%s' \"$1\" > \"$SANS_OUT\"; echo said; echo warned >&2").run(&mission, &none, RunOptions::default()).unwrap();
         assert_eq!(run.states.precision, Precision::Double);
-        assert_eq!((run.states.rows.len(), run.states.rows[0].values[1]), (1, Some(0.25)));
+        assert_eq!((run.states.rows.len(), run.states.rows[0].values[1]), (2, Some(0.25)));
         assert_eq!(
             (run.artifacts.console_out, run.artifacts.console_err),
             (b"said\n".to_vec(), b"warned\n".to_vec())

@@ -8,4 +8,5 @@ pub mod report;
 pub mod reproduce_page;
 pub mod review;
 pub mod review_sizes;
+pub mod snapshot_file;
 pub mod tables;

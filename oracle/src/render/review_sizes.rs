@@ -22,7 +22,7 @@ pub struct Sizes {
 /// Reads a tolerance-size snapshot: insta's front matter, a title line, then lines
 /// `LABEL: column value, column value, …`.
 pub fn read_sizes(path: &Path) -> anyhow::Result<Sizes> {
-    let (description, first_line, body) = crate::render::review::front_matter(path)?;
+    let (description, first_line, body) = crate::render::snapshot_file::front_matter(path)?;
     let mut lines = vec![];
     for (k, line) in body.lines().enumerate().skip(1).filter(|(_, l)| !l.is_empty()) {
         let at = first_line + k as u64;
