@@ -295,3 +295,57 @@ fn sans_review_says_which_tolerance_widened() {
         "each widened one marked"
     );
 }
+
+/// A new snapshot (a new fixture's, with no accepted one) is drawn on its own: its summary
+/// rows, its track and its error against the truth.
+#[test]
+fn sans_review_draws_a_new_snapshot_on_its_own() {
+    let (accepted, text) = accepted_snapshots("trajectory_reports")
+        .into_iter()
+        .find(|(_, text)| text.lines().any(|l| l.starts_with("summary,")))
+        .expect("an accepted trajectory report with a summary");
+    let dir = tempfile::tempdir().unwrap();
+    let snaps = dir.path().join("snapshots");
+    std::fs::create_dir(&snaps).unwrap();
+    let name = accepted.file_name().unwrap().to_string_lossy().to_string();
+    std::fs::write(snaps.join(format!("{name}.new")), &text).unwrap();
+    let out = dir.path().join("review");
+    let o = common::sans()
+        .args([
+            "review",
+            "--snapshots",
+            snaps.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        stdout.trim(),
+        format!(
+            "{}: new (no accepted snapshot)",
+            name.trim_end_matches(".snap")
+        )
+    );
+    let page = std::fs::read_to_string(out.join("index.html")).unwrap();
+    let summary = text
+        .lines()
+        .find(|l| l.starts_with("summary,"))
+        .expect("a summary row");
+    let value = summary.rsplit(',').next().unwrap();
+    assert!(
+        page.contains("New snapshot") && page.matches("<svg").count() == 2,
+        "a track and an error plot"
+    );
+    assert!(
+        page.contains(&format!("<td>{value}</td>")),
+        "its summary rows"
+    );
+}

@@ -249,7 +249,8 @@ fn section(
 ) -> anyhow::Result<String> {
     let mut s = format!("<h2>{}</h2>\n<p>{}</p>\n", escape(name), escape(&pending.description));
     let Some(a) = accepted else {
-        return Ok(s + "<p><b>New snapshot</b>: there is no accepted one to compare with.</p>\n");
+        s += "<p><b>New snapshot</b>: there is no accepted one to compare with; what it pins is drawn on its own, to be accepted only if it is what the filter should do.</p>\n";
+        return Ok(s + &alone(k, name, pending, dir)?);
     };
     let moved = moved(a, pending);
     s += &tables(a, pending, &moved);
@@ -263,6 +264,45 @@ fn section(
         draw(&dir.join(file(kind)), plot)?;
         let svg = std::fs::read_to_string(dir.join(file(kind)))?;
         let _ = writeln!(s, "<figure>{}<figcaption>{caption} <small>({})</small></figcaption></figure>", crate::render::report::inline_svg(&svg), file(kind));
+    }
+    Ok(s)
+}
+
+/// A new snapshot on its own: its summary and surfacing rows, its track and its error
+/// against the truth.
+fn alone(k: usize, name: &str, pending: &Snapshot, dir: &Path) -> anyhow::Result<String> {
+    let mut s = "<table><tr><th>row</th><th>pending</th></tr>\n".to_string();
+    for (label, value) in pending.headline() {
+        let _ =
+            writeln!(s, "<tr><td class=l>{}</td><td>{}</td></tr>", escape(&label), escape(&value));
+    }
+    s += "</table>\n";
+    let one = |title: String, x: &'static str, y: &'static str, points: Vec<(f64, f64)>| {
+        Plot::new(title, x, y, vec![(Series { name: "pending", points }, LineStyle::Solid)])
+    };
+    let track = Plot {
+        equal_axes: true,
+        start_and_direction: true,
+        ..one(format!("{name}: track"), "east (ft)", "north (ft)", pending.track())
+    };
+    let error = one(
+        format!("{name}: error against the truth"),
+        "time (s)",
+        "error (ft)",
+        pending.series("error"),
+    );
+    for (kind, plot, caption) in [
+        ("track", &track, "The track, north against east; square the start, arrows the direction."),
+        ("error", &error, "The error against the truth over time."),
+    ] {
+        let file = format!("{k:03}-{kind}.svg");
+        draw(&dir.join(&file), plot)?;
+        let svg = std::fs::read_to_string(dir.join(&file))?;
+        let _ = writeln!(
+            s,
+            "<figure>{}<figcaption>{caption} <small>({file})</small></figcaption></figure>",
+            crate::render::report::inline_svg(&svg)
+        );
     }
     Ok(s)
 }
