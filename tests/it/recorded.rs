@@ -722,7 +722,25 @@ fn fixture_add_replaces_only_an_imported_fixture_and_refuses_endless_sources() {
         );
         assert_eq!(code, 2, "{err}");
         assert!(
-            err.contains("/dev/zero: byte 1 is NUL: expected a text file"),
+            err.contains("/dev/zero: not a regular file (a FIFO or a device)"),
+            "{err}"
+        );
+        // A FIFO nobody writes into: refused at once, not waited on.
+        let fifo = other.path().join("gps.fifo");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        assert!(
+            made.is_ok_and(|s| s.success()),
+            "mkfifo (coreutils) makes the FIFO"
+        );
+        let (code, err) = add(
+            other.path(),
+            TINY_MAPPING,
+            &[sources.clone(), vec![fifo.clone()]].concat(),
+            &[],
+        );
+        assert_eq!(code, 2, "{err}");
+        assert!(
+            err.contains(&format!("{}: not a regular file", fifo.display())),
             "{err}"
         );
         assert!(started.elapsed() < std::time::Duration::from_secs(30));

@@ -171,6 +171,16 @@ pub(super) fn fixture_add(args: FixtureAddArgs) -> anyhow::Result<i32> {
     {
         bail!("--name: `{}` must be a plain folder name (letters, digits, -, _, .)", args.name);
     }
+    // A source is read twice (its data, then its SHA-256 for the manifest): a FIFO or a
+    // device cannot give the same bytes again.
+    for source in &args.sources {
+        let regular = std::fs::metadata(source).map(|m| m.is_file());
+        anyhow::ensure!(
+            regular.as_ref().map_or(true, |r| *r),
+            "{}: not a regular file (a FIFO or a device): a recording's source is read twice, for its data and for its SHA-256 in the manifest; copy it to a file first",
+            source.display()
+        );
+    }
     let dir = args.fixtures.join("recorded").join(&args.name);
     let mapping_text = bounded::read_to_string(&args.mapping, bounded::SMALL)?;
     let imported = recorded::import(&args.name, &mapping_text, &args.mapping, &args.sources)?;

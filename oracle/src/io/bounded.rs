@@ -22,10 +22,24 @@ fn shown(limit: u64) -> String {
     }
 }
 
+/// `path` opened for reading without waiting for a writer: a FIFO nobody writes into would
+/// block `open` for ever; opened non-blocking and then set back to blocking reads, it reads
+/// as empty (end of file) when no writer has it open, and as a stream when one does. A
+/// regular file or a device is unaffected.
+fn open(path: &Path) -> std::io::Result<std::fs::File> {
+    use std::os::unix::fs::OpenOptionsExt as _;
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(rustix::fs::OFlags::NONBLOCK.bits() as i32)
+        .open(path)?;
+    rustix::fs::fcntl_setfl(&file, rustix::fs::OFlags::empty())?;
+    Ok(file)
+}
+
 /// The bytes of `path`, refused if over `limit` or not text (a NUL byte).
 pub fn read(path: &Path, limit: u64) -> anyhow::Result<Vec<u8>> {
     let p = path.display();
-    let file = std::fs::File::open(path).with_context(|| format!("cannot read {p}"))?;
+    let file = open(path).with_context(|| format!("cannot read {p}"))?;
     let size = file.metadata().ok().filter(|m| m.is_file()).map(|m| m.len());
     if let Some(size) = size {
         anyhow::ensure!(
@@ -72,6 +86,21 @@ pub fn read_to_string(path: &Path, limit: u64) -> anyhow::Result<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_fifo_nobody_writes_reads_at_once_as_empty() {
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("source.csv");
+        rustix::fs::mknodat(
+            rustix::fs::CWD,
+            &fifo,
+            rustix::fs::FileType::Fifo,
+            rustix::fs::Mode::from_raw_mode(0o600),
+            0,
+        )
+        .unwrap();
+        assert_eq!(read(&fifo, SMALL).unwrap(), b"", "no writer: at once, empty");
+    }
 
     #[test]
     fn files_over_their_limit_or_not_text_are_refused_by_name() {
