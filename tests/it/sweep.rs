@@ -644,6 +644,28 @@ fn sizes_are_refused_up_front() {
             vec!["sweep", "--impls", "lisp-new,lisp-new", "--out", "-"],
             "--impls: `lisp-new` is named twice",
         ),
+        (
+            vec![
+                "sweep",
+                "--impls",
+                "lisp-new",
+                "--threads",
+                "100000",
+                "--out",
+                "-",
+            ],
+            "--threads: 100000: expected 1 to 1024",
+        ),
+        (
+            vec![
+                "reproduce",
+                "--seeds",
+                "0..999999",
+                "--out",
+                "/nonexistent/never-written",
+            ],
+            "--seeds: 1000000 seeds is more than 5000",
+        ),
     ] {
         let started = std::time::Instant::now();
         let (code, _, err) = output(&args);

@@ -123,6 +123,10 @@ pub(super) fn sweep_definition(args: &SweepArgs) -> anyhow::Result<String> {
     Ok(definition)
 }
 
+/// The most worker threads a study may ask for: far beyond any machine's cores, far below
+/// what creating them would cost.
+const MAX_THREADS: usize = 1024;
+
 pub(super) fn with_threads<T: Send>(
     threads: Option<usize>,
     work: impl FnOnce() -> T + Send,
@@ -130,7 +134,11 @@ pub(super) fn with_threads<T: Send>(
     match threads {
         None => Ok(work()),
         Some(n) => {
-            anyhow::ensure!(n > 0, "--threads: expected at least 1");
+            anyhow::ensure!(
+                (1..=MAX_THREADS).contains(&n),
+                "--threads: {n}: expected 1 to {MAX_THREADS} (this machine has {} cores)",
+                std::thread::available_parallelism().map_or(1, |c| c.get())
+            );
             Ok(rayon::ThreadPoolBuilder::new().num_threads(n).build()?.install(work))
         }
     }
@@ -235,8 +243,17 @@ pub(super) fn sweep_merge(parts: &[PathBuf], out: &Path) -> anyhow::Result<i32> 
     Ok(0)
 }
 
+/// The most seeds `reproduce` takes: each holds about 0.6 MB of results until the page is
+/// written, so 5 000 is about 3 GB.
+const MAX_REPRODUCE_SEEDS: usize = 5000;
+
 pub(super) fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
     let seeds = sweep::parse_seeds(&args.seeds)?;
+    anyhow::ensure!(
+        seeds.len() <= MAX_REPRODUCE_SEEDS,
+        "--seeds: {} seeds is more than {MAX_REPRODUCE_SEEDS} (each holds about 0.6 MB of results until the page is written): take fewer",
+        seeds.len()
+    );
     let bar = indicatif::ProgressBar::new(reproduce::steps());
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} ({elapsed})")

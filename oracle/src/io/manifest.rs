@@ -165,6 +165,12 @@ impl Manifest {
     /// Every gain set named plainly and once, with valid gains (that its `impls` are ports is
     /// the registry's to say: `registry::check_snapshot_ids`).
     fn check_gain_sets(&self) -> anyhow::Result<()> {
+        anyhow::ensure!(
+            self.gains.len() <= MAX_GAIN_SETS,
+            "{} gain sets, more than the {MAX_GAIN_SETS} a fixture may name (each runs every must-agree pair and its negative controls in `check`): split them over fixtures, or use `sans sweep --grid`",
+            self.gains.len()
+        );
+        let mut names = std::collections::HashSet::new();
         for (k, set) in self.gains.iter().enumerate() {
             let plain = !set.name.is_empty()
                 && !set.name.starts_with('.')
@@ -175,11 +181,7 @@ impl Manifest {
                 k + 1,
                 set.name.escape_debug()
             );
-            anyhow::ensure!(
-                self.gains[..k].iter().all(|s| s.name != set.name),
-                "`{}` is named twice",
-                set.name
-            );
+            anyhow::ensure!(names.insert(set.name.as_str()), "`{}` is named twice", set.name);
             set.gains().with_context(|| format!("`{}`", set.name))?;
         }
         Ok(())
@@ -220,6 +222,9 @@ pub fn discover_fixtures(dir: &Path) -> anyhow::Result<Vec<(std::path::PathBuf, 
     out.sort_by(|a, b| a.0.cmp(&b.0));
     Ok(out)
 }
+
+/// The most gain sets one fixture may name (the thesis's fixtures name up to 23).
+pub const MAX_GAIN_SETS: usize = 1000;
 
 /// `relative` resolved against the folder of `manifest_path`, refusing absolute paths and `..`.
 pub fn contained_path(manifest_path: &Path, relative: &str) -> anyhow::Result<std::path::PathBuf> {
@@ -289,6 +294,16 @@ mod tests {
         let path = dir.path().join("fixture.toml");
         std::fs::write(&path, format!("{MINIMAL}{gains}")).unwrap();
         Manifest::read(&path).map_err(|e| anyhow::anyhow!("{e:#}"))
+    }
+
+    #[test]
+    fn a_fixture_names_at_most_its_limit_of_gain_sets() {
+        let sets = |n: usize| {
+            (0..n).map(|k| format!("[[gains]]\nname = \"s{k}\"\nk1 = 0.5\n")).collect::<String>()
+        };
+        assert_eq!(read_with(&sets(MAX_GAIN_SETS)).unwrap().gains.len(), MAX_GAIN_SETS);
+        let e = read_with(&sets(MAX_GAIN_SETS + 1)).unwrap_err().to_string();
+        assert!(e.contains("1001 gain sets, more than the 1000 a fixture may name"), "{e}");
     }
 
     #[test]
