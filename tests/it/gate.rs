@@ -613,17 +613,39 @@ fn check_prints_the_table_and_writes_the_report() {
         );
     }
     assert!(files.contains(&"check.txt".to_string()));
-    // index.html: the verdict table first, every fixture's section with its plots inline.
+    // index.html: the verdict table first, then the contents, a link to every fixture's own
+    // page, which has its plots inline and a way back.
     let html = std::fs::read_to_string(report.join("index.html")).unwrap();
     let verdicts = html.find("<h2>Verdicts</h2>").expect("a verdict table");
     for (_, manifest) in &found {
-        let section = html
-            .find(&format!("<h2 id=\"{}\">", manifest.name))
-            .unwrap_or_else(|| panic!("{} has no section", manifest.name));
-        assert!(verdicts < section);
+        let page = sans_oracle::render::report::fixture_page(&manifest.name);
+        let link = html
+            .find(&format!("<li><a href=\"{page}\">{}</a>", manifest.name))
+            .unwrap_or_else(|| panic!("{} has no link", manifest.name));
+        assert!(verdicts < link);
+        let own = std::fs::read_to_string(report.join(&page)).unwrap();
+        assert!(
+            own.contains(&format!("<h2 id=\"{}\">", manifest.name))
+                && own.contains("<a href=\"index.html\">"),
+            "{page}"
+        );
+        assert!(
+            own.matches("<figure><svg").count() >= 3,
+            "{page}: its plots inline"
+        );
+        assert!(
+            !own.contains("<script")
+                && !own
+                    .replace("http://www.w3.org/2000/svg", "")
+                    .contains("http"),
+            "{page}: self-contained"
+        );
         assert_eq!(
-            html.matches(&format!("<tr><td class=l><a href=\"#{}\">", manifest.name))
-                .count(),
+            html.matches(&format!(
+                "<tr><td class=l><a href=\"{page}\">{}</a>",
+                manifest.name
+            ))
+            .count(),
             (1 + manifest.gains.len()) * must_agree_pairs().len(),
             "{}: one row per pair and gain set",
             manifest.name
@@ -653,10 +675,7 @@ fn check_prints_the_table_and_writes_the_report() {
         found.iter().filter(|(_, m)| !m.gains.is_empty()).count(),
         "each fixture's gain sets folded"
     );
-    assert!(
-        html.matches("<figure><svg").count() >= found.len() * 3,
-        "inline plots"
-    );
+
     assert!(
         !html.contains("<script")
             && !html
@@ -710,6 +729,7 @@ fn check_prints_the_table_and_writes_the_report() {
         files.iter().all(
             |f| ["check.txt", "check.json", "index.html", ".sans-output"].contains(&f.as_str())
                 || f.starts_with(&format!("{}-", one.name))
+                || *f == sans_oracle::render::report::fixture_page(&one.name)
         ),
         "no stale plots: {files:?}"
     );

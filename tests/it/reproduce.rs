@@ -282,7 +282,23 @@ fn the_pages_read_at_their_size_in_a_browser() {
         assert_eq!(shared.code, Some(0), "{}", shared.stderr);
     }
     let (reproduce, report) = (&reproduce.out, &report.out);
-    let pages = [reproduce.join("index.html"), report.join("index.html")];
+    // Every page: reproduce's, check's index (verdicts and statistics, no plots) and each
+    // fixture's (its plots); the size limit is a page's, however many fixtures there are.
+    let mut pages = vec![reproduce.join("index.html"), report.join("index.html")];
+    let mut fixture_pages: Vec<std::path::PathBuf> = std::fs::read_dir(report)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("fixture-")
+        })
+        .collect();
+    fixture_pages.sort();
+    assert!(!fixture_pages.is_empty(), "a page per fixture");
+    pages.extend(fixture_pages);
     for (page, (smallest, texts)) in pages.iter().zip(smallest_texts(&chromium, &pages)) {
         let bytes = std::fs::metadata(page).unwrap().len();
         assert!(
@@ -294,8 +310,9 @@ fn the_pages_read_at_their_size_in_a_browser() {
             "{}: {bytes} bytes, {texts} SVG texts, the smallest drawn at {smallest} px",
             page.display()
         );
+        let plotted = *page != report.join("index.html");
         assert!(
-            texts > 100,
+            !plotted || texts > 100,
             "{}: the page has its plots inline",
             page.display()
         );

@@ -81,8 +81,9 @@ pub(super) fn check(args: CheckArgs) -> anyhow::Result<i32> {
         &staging.path().join("check.txt"),
         format!("{header}{unwrapped}{unwrapped_nav}").as_bytes(),
     )?;
-    let html = report::index_html(&results, &header, (!args.no_plots).then(|| staging.path()));
-    atomic::write_bytes(&staging.path().join("index.html"), html.as_bytes())?;
+    for (file, html) in report::pages(&results, &header, (!args.no_plots).then(|| staging.path())) {
+        atomic::write_bytes(&staging.path().join(file), html.as_bytes())?;
+    }
     staging.commit()?;
     eprintln!("report: {}", args.report.display());
     Ok(if failures == 0 { 0 } else { EXIT_DISAGREE })

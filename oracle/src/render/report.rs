@@ -1,6 +1,7 @@
-//! `index.html` of `sans check`'s report folder: one self-contained page (inline SVG, no
-//! script, no network) a reviewer can decide from — the provenance header, the verdict table
-//! first, the navigation statistics, then each fixture's plots.
+//! The pages of `sans check`'s report folder, each self-contained (inline SVG, no script, no
+//! network): `index.html`, which a reviewer decides from — the provenance header, the verdict
+//! table first, the navigation statistics, the contents — and a page per fixture with its
+//! plots.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -31,24 +32,71 @@ pub fn inline_svg(svg: &str) -> &str {
     svg.find("<svg").map_or(svg, |i| &svg[i..])
 }
 
-/// The page: `header` is the provenance text of `check.txt`; plots are read from `plots`.
-pub fn index_html(results: &[FixtureResult], header: &str, plots: Option<&Path>) -> String {
-    let mut html = format!(
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sans check</title><style>{STYLE}</style></head><body>\n<h1>sans check</h1>\n<pre>{}</pre>\n",
+/// The report's pages, each `(file name, HTML)`: `index.html` (the provenance header, the
+/// verdicts, the navigation statistics and the contents) and one page per fixture with its
+/// plots, so that each page stays the size of one fixture however many there are. `header`
+/// is the provenance text of `check.txt`; plots are read from `plots`.
+pub fn pages(
+    results: &[FixtureResult],
+    header: &str,
+    plots: Option<&Path>,
+) -> Vec<(String, String)> {
+    let mut out = vec![("index.html".to_string(), index_html(results, header))];
+    for r in results {
+        out.push((fixture_page(&r.name), fixture_html(r, header, plots)));
+    }
+    out
+}
+
+/// The file name of a fixture's page (fixture names are plain: letters, digits, `-_.`).
+pub fn fixture_page(name: &str) -> String {
+    format!("fixture-{name}.html")
+}
+
+fn head(title: &str, header: &str) -> String {
+    format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{STYLE}</style></head><body>\n<h1>{}</h1>\n<pre>{}</pre>\n",
+        escape(title),
+        escape(title),
         escape(header.trim_end())
-    );
+    )
+}
+
+/// The index: the verdicts first, the navigation statistics, then a page per fixture.
+pub fn index_html(results: &[FixtureResult], header: &str) -> String {
+    let mut html = head("sans check", header);
     html += &verdicts(results);
     html += &statistics(results);
+    html += "<h2>Fixtures</h2>\n<p>Each fixture's plots are on its own page.</p>\n<ul>\n";
     for r in results {
-        let _ = write!(
+        let disagree = r
+            .pairs
+            .iter()
+            .chain(r.gain_sets.iter().flat_map(|g| &g.pairs))
+            .filter(|p| p.disagrees())
+            .count();
+        let _ = writeln!(
             html,
-            "<h2 id=\"{0}\">{0}</h2>\n<p>errors against {1}</p>\n",
+            "<li><a href=\"{}\">{}</a>: errors against {}; {disagree} disagree</li>",
+            escape(&fixture_page(&r.name)),
             escape(&r.name),
             escape(&r.truth.source.describe())
         );
-        if let Some(dir) = plots {
-            html += &figures(dir, &r.name);
-        }
+    }
+    html + "</ul>\n</body></html>\n"
+}
+
+/// A fixture's page: what its errors are measured against, then its plots.
+fn fixture_html(r: &FixtureResult, header: &str, plots: Option<&Path>) -> String {
+    let mut html = head(&format!("sans check: {}", r.name), header);
+    let _ = write!(
+        html,
+        "<p><a href=\"index.html\">← the verdicts and statistics</a></p>\n<h2 id=\"{0}\">{0}</h2>\n<p>errors against {1}</p>\n",
+        escape(&r.name),
+        escape(&r.truth.source.describe())
+    );
+    if let Some(dir) = plots {
+        html += &figures(dir, &r.name);
     }
     html + "</body></html>\n"
 }
@@ -128,7 +176,7 @@ fn verdict_row(fixture: &str, set: Option<&str>, p: &PairResult) -> String {
         note += &format!("{}{}", if note.is_empty() { "" } else { "; " }, p.coverage());
     }
     format!(
-        "<tr><td class=l><a href=\"#{0}\">{0}</a>{set}</td><td class=l>{1}</td><td class=l>{2}</td><td class={class}>{3}</td><td>{4}/{5}</td><td>{6:.3e}</td><td>{7}</td><td class=l>{8}</td></tr>\n",
+        "<tr><td class=l><a href=\"fixture-{0}.html\">{0}</a>{set}</td><td class=l>{1}</td><td class=l>{2}</td><td class={class}>{3}</td><td>{4}/{5}</td><td>{6:.3e}</td><td>{7}</td><td class=l>{8}</td></tr>\n",
         escape(fixture),
         escape(&p.a),
         escape(&p.b),
