@@ -245,8 +245,8 @@ fn caption(file: &str, name: &str) -> String {
         file.strip_prefix(&format!("{name}-")).and_then(|k| k.strip_suffix(".svg")).unwrap_or(file);
     match kind {
         "error" => "Navigation error against the fixture's truth over time, one line per implementation; shaded: the periods of GPS fixes. Look at the height just before each shaded band: the thesis's yardstick.".into(),
-        "depth" => "Depth of the estimate and of the truth over time; shaded: the periods of GPS fixes (surfaced).".into(),
-        "roll" => "Roll of each estimate over time.".into(),
+        "depth" => "The mission's depth over time (its input: the true depth of a simulated mission, the recording's own for a trial); shaded: the periods of GPS fixes.".into(),
+        "roll" => "The mission's roll over time (its input, as the depth): where it is steep the filters' inclination paths (L8, C8) may act.".into(),
         "divergence" => "Each must-agree pair's largest difference per record (solid) and its tolerance (dashed, the same colour), log scale. A solid line above its dashed twin is a disagreement; a pair whose two runs are identical draws no solid line.".into(),
         k if k.starts_with("track-") => format!("{}'s estimated track (north against east, equal scales) over the true track; square: the start, arrows: the direction; circles: the first GPS fix of each period. The estimate should close on the truth at each circle; the note under the legend says whether the dashed track lies on its solid twin.", escape(&k["track-".len()..])),
         _ => escape(kind),

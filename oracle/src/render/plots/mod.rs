@@ -138,7 +138,9 @@ fn bounds(plot: &Plot) -> ((f64, f64), (f64, f64)) {
         if log {
             return (r.0 / 2.0, r.1 * 2.0);
         }
-        let d = (r.1 - r.0).max(1e-12) * 0.05;
+        // A flat line (a car's depth, 0 throughout) gets an axis of its own size, not one
+        // of 10⁻¹² whose ticks all read alike.
+        let d = if r.1 > r.0 { (r.1 - r.0) * 0.05 } else { r.0.abs().max(1.0) * 0.05 };
         (r.0 - d, r.1 + d)
     };
     (pad(x, false), pad(y, plot.log_y))
@@ -429,7 +431,7 @@ fn draw_legend(
             RGBColor(120, 170, 255).mix(0.18).filled(),
         ))
         .map_err(err)?;
-        area.draw(&Text::new("surfaced (GPS fixes)".to_string(), (58, y - 8), font.clone()))
+        area.draw(&Text::new("periods of GPS fixes".to_string(), (58, y - 8), font.clone()))
             .map_err(err)?;
         y += 24;
     }

@@ -117,7 +117,7 @@ fn writes_an_svg_with_text_legend_and_markers() {
     );
     let log = Plot { log_y: true, spans: vec![(2.0, 4.0)], markers: vec![], ..plot };
     draw(&path, &log).unwrap();
-    assert!(std::fs::read_to_string(&path).unwrap().contains("surfaced"));
+    assert!(std::fs::read_to_string(&path).unwrap().contains("periods of GPS fixes"));
 }
 
 #[test]
@@ -139,7 +139,7 @@ fn bands_and_boxes_draw_what_they_are_given() {
         svg.contains("Error over seeds")
             && svg.contains("K = 0.1")
             && svg.contains("polygon")
-            && svg.contains("surfaced")
+            && svg.contains("periods of GPS fixes")
     );
     assert!(svg.len() < 200_000, "5000 records decimated: {} bytes", svg.len());
     let values: Vec<f64> = (1..=100).map(f64::from).collect();
@@ -167,4 +167,16 @@ fn surfaced_spans_join_fixes_a_second_apart() {
         vec![(0.0, 2.0), (10.0, 11.0), (30.0, 30.0)]
     );
     assert!(surfaced_spans(&[]).is_empty());
+}
+
+#[test]
+fn a_flat_line_gets_an_axis_of_its_own_size() {
+    for (value, expected) in [(0.0, (-0.05, 0.05)), (1500.0, (1425.0, 1575.0))] {
+        let points = vec![(0.0, value), (1.0, value)];
+        let plot =
+            Plot::new("t".into(), "x", "y", vec![(Series { name: "a", points }, LineStyle::Solid)]);
+        let (_, y) = bounds(&plot);
+        approx::assert_relative_eq!(y.0, expected.0);
+        approx::assert_relative_eq!(y.1, expected.1);
+    }
 }
