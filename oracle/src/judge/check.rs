@@ -470,6 +470,45 @@ pub(crate) mod tests {
         }
     }
 
+    /// A (port, control) is rejected nowhere only if no fixture rejected it: one rejection
+    /// anywhere clears it, and each port's controls are counted apart.
+    #[test]
+    fn a_control_is_rejected_nowhere_only_if_every_fixture_let_it_pass() {
+        use crate::judge::negative::CONTROLS;
+        let (port, control) = ("lisp-new".to_string(), CONTROLS[1]);
+        // The tiny fixture with every control rejected, and `port`'s `control` passing.
+        let fixture = |passes: bool| {
+            let (_, mut r) = checked();
+            for c in &mut r.controls {
+                let this = c.port == port && c.control == control;
+                c.standing =
+                    if this && passes { Standing::NotRejected } else { Standing::Rejected };
+            }
+            r
+        };
+        assert_eq!(never_rejected(&[fixture(true)]), vec![(port.clone(), control)]);
+        // Rejected by the other fixture: rejected somewhere, whatever the order.
+        assert!(never_rejected(&[fixture(true), fixture(false)]).is_empty());
+        assert!(never_rejected(&[fixture(false), fixture(true)]).is_empty());
+        // Passing on both: listed once; the other ports' rejections do not clear it.
+        assert_eq!(never_rejected(&[fixture(true), fixture(true)]), vec![(port, control)]);
+    }
+
+    /// A comparison covering less than the manifest's share is listed, one covering exactly
+    /// that share or more is not.
+    #[test]
+    fn short_coverage_is_below_the_manifests_share() {
+        let (_, mut r) = checked();
+        let records = r.pairs[0].records;
+        assert!(r.short_coverage().next().is_none(), "every record compared");
+        r.expected_coverage = 0.5;
+        r.pairs[0].rows = records / 2;
+        assert!(r.short_coverage().next().is_none(), "exactly the share");
+        r.pairs[0].rows = records / 2 - 1;
+        let short: Vec<_> = r.short_coverage().map(|p| (p.0, p.1.a.clone())).collect();
+        assert_eq!(short, vec![(None, r.pairs[0].a.clone())]);
+    }
+
     #[test]
     fn captions_in_the_thesis_style_with_each_ports_own_defaults() {
         assert_eq!(
