@@ -341,7 +341,8 @@ fn a_state_that_blows_up_fails_fast_with_the_plots_drawn() {
         said.lines().all(|l| l.len() < 400),
         "no line prints a 300-digit number: {said}"
     );
-    let page = std::fs::read_to_string(report.join("index.html")).unwrap();
+    let page = sans_oracle::render::report::fixture_page(&manifest.name);
+    let page = std::fs::read_to_string(report.join(page)).unwrap();
     assert!(
         page.contains("points beyond ±1e100 (or") && page.contains("not finite) are not drawn.")
     );

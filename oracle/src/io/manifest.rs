@@ -199,6 +199,11 @@ impl Manifest {
 
 /// Every `fixture.toml` under `dir`, sorted by path.
 pub fn discover_fixtures(dir: &Path) -> anyhow::Result<Vec<(std::path::PathBuf, Manifest)>> {
+    anyhow::ensure!(
+        dir.is_dir(),
+        "{}: no such folder: expected the fixtures folder (`fixtures/` of the repository: run from its root, or give --fixtures FOLDER)",
+        dir.display()
+    );
     let mut out = vec![];
     let mut stack = vec![dir.to_path_buf()];
     // Each folder once, however symlinks loop back into the tree.

@@ -207,7 +207,7 @@ pub fn ladder_text(report: &crate::render::json::LadderReport, width: usize) -> 
     let w = report.rungs.iter().map(|r| r.label.chars().count()).max().unwrap_or(0).max(4);
     let mut out = format!(
         "{:<w$} {:>11} {:>11} {:>8} {:>7}\n",
-        "rung", "max |Δpos|", "rms |Δpos|", "at t", "in tol?"
+        "rung", "max |Δpos|", "rms |Δpos|", "at t", "outcome"
     );
     out += format!("{:<w$} {:>11} {:>11} {:>8}", "", "ft", "ft", "s").trim_end();
     out += "\n";
@@ -220,7 +220,8 @@ pub fn ladder_text(report: &crate::render::json::LadderReport, width: usize) -> 
                 c.max_position_ft,
                 c.rms_position_ft,
                 rung.at_time_s,
-                if c.agrees { "yes" } else { "no" }
+                // The JSON's word: within the tolerance, explained by the rung's switch, or not.
+                rung.outcome
             ),
         };
         out += &with_tail(&columns, &rung.verdict, width);

@@ -30,8 +30,23 @@ impl fmt::Display for Divergence {
         write!(
             f,
             "record {} (t = {}), {}: {} vs {} (tolerance {:.3e})",
-            self.row, self.time, self.column, self.a, self.b, self.tolerance
+            self.row,
+            time_text(self.time),
+            self.column,
+            self.a,
+            self.b,
+            self.tolerance
         )
+    }
+}
+
+/// A record's time as it was read: a single-float time (a LISP-precision run's) as its own
+/// shortest decimal (`193.90263`, not `193.9026336669922`), a double's as its.
+pub fn time_text(t: f64) -> String {
+    if t.is_finite() && (t as f32) as f64 == t {
+        format!("{}", t as f32)
+    } else {
+        format!("{t}")
     }
 }
 
@@ -99,9 +114,13 @@ impl Outcome {
             Outcome::Failed { side, failure } => format!("{side} stopped at {failure}"),
             Outcome::BothStopped { a, b, records } => format!(
                 "both stopped at record {} of {records} (t = {}): {}; {}",
-                a.index, a.time, a.message, b.message
+                a.index,
+                time_text(a.time),
+                a.message,
+                b.message
             ),
             Outcome::Undecidable { row, time, reason } => {
+                let time = time_text(*time);
                 format!("agree on every record before {row}; undecidable from record {row} (t = {time}): {reason}")
             }
         }
@@ -110,7 +129,7 @@ impl Outcome {
 
 /// Where a pair's tolerance was widest and where its worst ratio occurred, in one line.
 pub fn tolerance_note(r: &PairResult) -> String {
-    let at = |p: &Place| format!("record {} (t = {}, {})", p.row, p.time, p.column);
+    let at = |p: &Place| format!("record {} (t = {}, {})", p.row, time_text(p.time), p.column);
     let estimate = if r.measured { "shadow estimate" } else { "linearised bound" };
     let worst = match &r.worst {
         Some(w) => format!(

@@ -723,3 +723,11 @@ fn the_largest_tolerance_of_each_column_is_over_every_row() {
     assert_eq!(largest[column::HEADING], Some(1e-6), "a column one row has");
     assert_eq!(largest[column::EAST], None, "a column no row has");
 }
+
+#[test]
+fn a_time_reads_at_the_precision_it_was_read() {
+    assert_eq!(time_text(193.90263f32 as f64), "193.90263");
+    assert_eq!(time_text(193.9), "193.9");
+    assert_eq!(time_text(0.5), "0.5");
+    assert_eq!(time_text(f64::NAN), "NaN");
+}
