@@ -33,7 +33,9 @@ impl Paired {
     /// Whether the change from `b` to `a` is perceptible, judged against a `band` (ft) the
     /// difference must leave: perceptible when the test rejects and the whole CI of the median
     /// difference lies beyond the band, not perceptible when the whole CI lies inside it, and
-    /// undecided otherwise (too few seeds to say).
+    /// undecided otherwise: the CI straddles the band's edge (or the test does not reject).
+    /// More seeds narrow the CI, but a median difference on the edge itself stays undecided
+    /// at any seed count: the band, not the sample, decides there.
     pub fn change(&self, p_adjusted: f64, alpha: f64, band: f64) -> Change {
         if p_adjusted < alpha && (self.low >= band || self.high <= -band) {
             Change::Perceptible
