@@ -731,3 +731,42 @@ fn a_time_reads_at_the_precision_it_was_read() {
     assert_eq!(time_text(0.5), "0.5");
     assert_eq!(time_text(f64::NAN), "NaN");
 }
+
+/// Identical runs have no worst place (`worst` is `null` in the JSON) and say so in the
+/// tolerance note; of equal worst ratios the first is kept; the note names what decided the
+/// tolerance and where it was widest.
+#[test]
+fn the_worst_place_is_the_first_of_the_largest_ratio_and_none_for_identical_runs() {
+    let m = mission();
+    let g = GainOverrides::default();
+    let run = lookup("cpp-new").unwrap().run(&m, &g, RunOptions::default()).unwrap();
+    let same = compare_runs(("cpp-new", &run), ("x", &run), ToleranceClass::Double, &g, &m);
+    assert_eq!((same.worst, same.worst_ratio), (None, 0.0));
+    let note = tolerance_note(&same);
+    assert!(
+        note.starts_with("linearised bound; widest position tolerance at record ")
+            && note.ends_with("; identical runs"),
+        "{note}"
+    );
+    // The same offset on rows 10 and 30: the same difference against the same tolerance is
+    // a tie only if the tolerances are equal; the first row of the largest ratio is kept.
+    let mut moved = run.clone();
+    for k in [10, 30] {
+        let r = &mut moved.states.rows[k];
+        r.values[column::NORTH] = Some(r.values[column::NORTH].unwrap() + 1e-9);
+    }
+    let r = compare_runs(("cpp-new", &run), ("x", &moved), ToleranceClass::Double, &g, &m);
+    let w = r.worst.expect("a worst place");
+    let ratio = |k: usize| {
+        1e-9 / RowTolerances::of(("cpp-new", &run), "x", ToleranceClass::Double, &g, &m, None).rows
+            [k][column::NORTH]
+            .unwrap()
+    };
+    let first = if ratio(30) > ratio(10) { 30 } else { 10 };
+    assert_eq!((w.place.row, w.place.column), (first, "north"));
+    assert!(
+        tolerance_note(&r).contains(&format!("at record {first} (t = ")),
+        "{}",
+        tolerance_note(&r)
+    );
+}
