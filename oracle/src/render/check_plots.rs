@@ -30,6 +30,18 @@ pub fn write_plots(
     Ok(files)
 }
 
+/// The kind of the track plot of the pair whose port is `a` (its file `NAME-KIND.svg`).
+pub fn track_kind(a: &str) -> String {
+    format!("track-{}", a.replace(':', "_"))
+}
+
+/// Every plot file [`write_plots`] writes for `result`, in the order they are shown.
+pub fn plot_files(result: &FixtureResult) -> Vec<String> {
+    let tracks = result.pairs.iter().map(|p| track_kind(&p.a));
+    let kinds = tracks.chain(["error", "depth", "roll", "divergence"].map(String::from));
+    kinds.map(|kind| format!("{}-{kind}.svg", result.name)).collect()
+}
+
 /// The plots [`write_plots`] draws, each with the kind that names its file, in order.
 fn plots_of<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(String, Plot<'a>)> {
     let spans = crate::render::plots::surfaced_spans(
@@ -94,7 +106,7 @@ fn track_plots<'a>(result: &'a FixtureResult, mission: &Mission) -> Vec<(String,
         );
         let markers = period_starts(mission);
         out.push((
-            format!("track-{}", p.a.replace(':', "_")),
+            track_kind(&p.a),
             Plot {
                 equal_axes: true,
                 markers,

@@ -96,7 +96,7 @@ fn fixture_html(r: &FixtureResult, header: &str, plots: Option<&Path>) -> String
         escape(&r.truth.source.describe())
     );
     if let Some(dir) = plots {
-        html += &figures(dir, &r.name);
+        html += &figures(dir, r);
     }
     html + "</body></html>\n"
 }
@@ -216,13 +216,11 @@ fn statistics(results: &[FixtureResult]) -> String {
 }
 
 /// The fixture's SVG plots, inline.
-fn figures(dir: &Path, name: &str) -> String {
+fn figures(dir: &Path, r: &FixtureResult) -> String {
+    let name = r.name.as_str();
+    // Its own plots by name, not by prefix: a fixture `a` must not show `a-b`'s.
     let mut files: Vec<_> =
-        std::fs::read_dir(dir).map(|d| d.flatten().map(|e| e.path()).collect()).unwrap_or_default();
-    files.retain(|p: &std::path::PathBuf| {
-        p.extension().is_some_and(|e| e == "svg")
-            && p.file_name().is_some_and(|f| f.to_string_lossy().starts_with(&format!("{name}-")))
-    });
+        crate::render::check_plots::plot_files(r).into_iter().map(|f| dir.join(f)).collect();
     files.sort();
     let mut html = String::new();
     for f in files {
@@ -256,6 +254,22 @@ fn caption(file: &str, name: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_fixtures_page_shows_its_own_plots_not_those_of_a_name_it_prefixes() {
+        let (_, r) = crate::judge::check::tests::checked();
+        let dir = tempfile::tempdir().unwrap();
+        let svg = |text: &str| {
+            format!("<svg xmlns=\"http://www.w3.org/2000/svg\"><text>{text}</text></svg>")
+        };
+        std::fs::write(dir.path().join(format!("{}-error.svg", r.name)), svg("own")).unwrap();
+        std::fs::write(dir.path().join(format!("{}-x-error.svg", r.name)), svg("other")).unwrap();
+        let html = figures(dir.path(), &r);
+        assert!(
+            html.contains("<text>own</text>") && !html.contains("<text>other</text>"),
+            "{html}"
+        );
+    }
 
     #[test]
     fn every_plot_kind_has_a_caption_that_says_what_it_shows() {
