@@ -1027,3 +1027,87 @@ fn a_gain_set_naming_one_gain_is_checked_like_any() {
     assert_eq!(code, 0, "{stdout}{stderr}");
     assert!(stdout.contains("0 disagree"), "{stdout}");
 }
+
+/// A fixture's `coverage` is the share of the records every comparison on it must cover: a
+/// fast vehicle's mission (a fixture's, its rates ×40 and speed ×12), where rounding alone
+/// decides the attitude after a while, fails `check` under the default (every record) with
+/// each short comparison named, and passes when its manifest says how much it covers.
+#[test]
+fn a_fixture_covered_less_than_its_manifest_says_fails_check() {
+    use sans_oracle::io::mission::{field, write_records, Format, MissionRecord};
+    let (path, manifest) = common::fixture_with_fewest_gain_sets();
+    let dir = tempfile::tempdir().unwrap();
+    let fixtures = dir.path().join("fixtures");
+    common::copy_tree(path.parent().unwrap(), &fixtures.join("as-shipped"));
+    let fast = fixtures.join("fast");
+    common::copy_tree(path.parent().unwrap(), &fast);
+    let mut mission = mission_of(&path, &manifest);
+    for record in &mut mission.records {
+        let mut wide = record.wide;
+        for f in [field::P, field::Q, field::R] {
+            wide[f] *= 40.0;
+        }
+        wide[field::WATER_SPEED] *= 12.0;
+        *record = MissionRecord::from_wide(wide);
+    }
+    let mut text = vec![];
+    write_records(Format::Dat, &mission.records, &mut text).unwrap();
+    std::fs::write(
+        manifest.mission_path(&fast.join("fixture.toml")).unwrap(),
+        text,
+    )
+    .unwrap();
+    let toml = std::fs::read_to_string(fast.join("fixture.toml")).unwrap();
+    let renamed = toml.replacen(
+        &format!("name = \"{}\"", manifest.name),
+        "name = \"fast\"",
+        1,
+    );
+    let check = |manifest_text: &str| {
+        std::fs::write(fast.join("fixture.toml"), manifest_text).unwrap();
+        let args = [
+            "check",
+            "--fixtures",
+            fixtures.to_str().unwrap(),
+            "--no-plots",
+            "--format",
+            "json",
+            "--report",
+        ];
+        let report = dir.path().join("report");
+        let out = common::sans().args(args).arg(&report).output().unwrap();
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        (out.status.code(), json)
+    };
+    let (code, json) = check(&renamed);
+    let fast_json = json["fixtures"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["name"] == "fast")
+        .unwrap()
+        .clone();
+    let short = fast_json["short_coverage"].as_array().unwrap();
+    assert_eq!(code, Some(1), "{json}");
+    assert!(
+        !short.is_empty() && json["disagreements"].as_u64() == Some(short.len() as u64),
+        "{json}"
+    );
+    // Covering every record it can: the smallest share its comparisons reached.
+    let pairs = std::iter::once(&fast_json["pairs"]).chain(
+        fast_json["gain_sets"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|s| &s["pairs"]),
+    );
+    let least = pairs
+        .flat_map(|p| p.as_array().unwrap())
+        .map(|p| {
+            p["coverage"]["compared"].as_f64().unwrap() / p["coverage"]["records"].as_f64().unwrap()
+        })
+        .fold(1.0, f64::min);
+    assert!(least < 1.0);
+    let (code, json) = check(&format!("coverage = {least}\n{renamed}"));
+    assert_eq!(code, Some(0), "{json}");
+}
