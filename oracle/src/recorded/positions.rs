@@ -171,11 +171,33 @@ pub fn read_truth_stream<'a>(
             refuse_null_island(&cols[0], cols[0].values[k], cols[1].values[k], k)?;
         }
     }
+    if t.kind == TruthKind::Ecef && cols.len() == 3 {
+        let scale = if t.unit == "ft" { 0.3048 } else { 1.0 };
+        for k in 0..cols[0].values.len() {
+            refuse_off_the_earth(&cols, k, scale)?;
+        }
+    }
     let points = truth_points(t, &cols, origin)?;
     let values = vec![points.iter().map(|p| p.0).collect(), points.iter().map(|p| p.1).collect()];
     let max_gap = t.max_gap_s.unwrap_or(f64::INFINITY);
     anyhow::ensure!(max_gap > 0.0, "mapping: [truth] max_gap_s must be > 0");
     Ok(Stream { times: cols[0].times.clone(), values, columns: cols, max_gap })
+}
+
+/// An ECEF truth row must be near the Earth's surface (a radius of 6 300 – 6 500 km: the
+/// deepest sea and high flight inside): a row at the Earth's centre (0, 0, 0), a receiver's
+/// no-fix placeholder, would otherwise be a spike thousands of feet long in the truth.
+fn refuse_off_the_earth(cols: &[Column], k: usize, scale: f64) -> anyhow::Result<()> {
+    let [x, y, z] = [0, 1, 2].map(|c| cols[c].values[k] * scale);
+    let radius = (x * x + y * y + z * z).sqrt();
+    anyhow::ensure!(
+        (6.3e6..=6.5e6).contains(&radius),
+        "{}:{}: an ECEF position {:.0} km from the Earth's centre: expected one near its surface (6 300 – 6 500 km; (0, 0, 0) is a receiver's no-fix placeholder); declare its validity or cut it off with start_s",
+        cols[0].file,
+        cols[0].lines[k],
+        radius / 1000.0
+    );
+    Ok(())
 }
 
 /// The truth's columns as local north/east feet about the origin: ECEF (m or ft) or
@@ -218,4 +240,37 @@ fn truth_points(
             "mapping: truth kind `{kind}` with {n} columns; expected ecef with 3 or latlon with 2"
         ),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_ecef_truth_at_the_earths_centre_is_refused_by_its_line() {
+        let column = |name: &str, values: Vec<f64>| Column {
+            file: "pose.csv".into(),
+            name: name.into(),
+            times: vec![0.0, 0.1],
+            values,
+            lines: vec![2, 3],
+            dropped: 0,
+        };
+        // San Francisco, then the no-fix placeholder.
+        let cols = [
+            column("x", vec![-2_706_000.0, 0.0]),
+            column("y", vec![-4_261_000.0, 0.0]),
+            column("z", vec![3_885_000.0, 0.0]),
+        ];
+        assert!(refuse_off_the_earth(&cols, 0, 1.0).is_ok());
+        let e = refuse_off_the_earth(&cols, 1, 1.0).unwrap_err().to_string();
+        assert!(e.starts_with("pose.csv:3: an ECEF position 0 km from the Earth's centre"), "{e}");
+        // In feet the same place is on the surface, read in metres it is not.
+        let feet = cols.clone().map(|mut c| {
+            c.values[0] /= 0.3048;
+            c
+        });
+        assert!(refuse_off_the_earth(&feet, 0, 0.3048).is_ok());
+        assert!(refuse_off_the_earth(&feet, 0, 1.0).is_err());
+    }
 }
