@@ -268,7 +268,7 @@ impl Outside {
             bail!("{id}: `{}` did not finish within {} s (timeout_s in {declared}, or --exec-timeout): stopped it and every process it started", self.0.command.join(" "), limit.as_secs_f64());
         };
         let read =
-            |p: &Path| std::fs::read(p).with_context(|| format!("cannot read {}", p.display()));
+            |p: &Path| console_tail(p).with_context(|| format!("cannot read {}", p.display()));
         Ok(std::process::Output { status, stdout: read(&stdout)?, stderr: read(&stderr)? })
     }
 }
@@ -376,6 +376,23 @@ impl Implementation for Outside {
     }
 }
 
+/// How much of an outside program's standard output and error is kept: its messages, not
+/// its data (a program writing gigabytes there must not become gigabytes in memory).
+const CONSOLE_TAIL: u64 = 64 << 10;
+
+/// The last [`CONSOLE_TAIL`] bytes of a console file, after a line saying how many came
+/// before when there were more.
+fn console_tail(path: &Path) -> std::io::Result<Vec<u8>> {
+    use std::io::{Read as _, Seek as _};
+    let mut file = std::fs::File::open(path)?;
+    let start = file.metadata()?.len().saturating_sub(CONSOLE_TAIL);
+    file.seek(std::io::SeekFrom::Start(start))?;
+    let mut out =
+        if start > 0 { format!("[… {start} bytes before]\n").into_bytes() } else { vec![] };
+    file.take(CONSOLE_TAIL).read_to_end(&mut out)?;
+    Ok(out)
+}
+
 /// A result is judged row by row against the mission's records: one row per record, in
 /// order, each at its record's time (exactly, or as the single-float a LISP-precision program
 /// reads it), or it cannot be judged at all — in every command alike. Fewer rows than records
@@ -416,6 +433,21 @@ fn one_row_per_record(
 mod tests {
     use super::*;
     use crate::io::states::{Precision, COLUMNS};
+
+    #[test]
+    fn a_console_is_kept_by_its_last_64_kib() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("err");
+        std::fs::write(&path, b"short\n").unwrap();
+        assert_eq!(console_tail(&path).unwrap(), b"short\n");
+        let mut long = vec![b'a'; 100];
+        long.extend(vec![b'b'; CONSOLE_TAIL as usize]);
+        std::fs::write(&path, &long).unwrap();
+        let kept = console_tail(&path).unwrap();
+        assert!(kept.starts_with(b"[\xe2\x80\xa6 100 bytes before]\n"));
+        assert_eq!(kept.len(), "[… 100 bytes before]\n".len() + CONSOLE_TAIL as usize);
+        assert!(kept.ends_with(b"bbb"));
+    }
 
     #[test]
     fn a_result_has_one_row_per_record_at_its_time() {
