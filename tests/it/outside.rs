@@ -617,8 +617,8 @@ fn an_outside_program_runs_under_limits_and_leaves_nothing_behind() {
     assert!(left.is_empty(), "no scratch folder left: {left:?}");
 }
 
-/// SIGTERM or SIGINT while an outside program runs: the program and its scratch folder go,
-/// the staged outputs too, and `sans` exits 128 + the signal.
+/// SIGTERM, SIGINT or SIGHUP while an outside program runs: the program and its scratch
+/// folder go, the staged outputs too, and `sans` exits 128 + the signal.
 #[cfg(target_os = "linux")]
 #[test]
 fn an_interrupted_command_stops_its_programs_and_removes_what_it_staged() {
@@ -636,7 +636,7 @@ fn an_interrupted_command_stops_its_programs_and_removes_what_it_staged() {
     );
     let fixtures = common::fixture_dir();
     let report = dir.path().join("report");
-    for (signal, code) in [("TERM", 143), ("INT", 130)] {
+    for (signal, code) in [("TERM", 143), ("INT", 130), ("HUP", 129)] {
         let mut child = sans()
             .arg("--implementations")
             .arg(&file)

@@ -101,12 +101,13 @@ fn remove(path: &Path) {
     }
 }
 
-/// Starts the thread that, on SIGINT or SIGTERM, cleans up and exits with 128 + the signal.
+/// Starts the thread that, on SIGINT, SIGTERM or SIGHUP (a closed terminal, a dropped ssh
+/// session), cleans up and exits with 128 + the signal.
 pub fn install() {
     #[cfg(unix)]
     {
-        use signal_hook::consts::{SIGINT, SIGTERM};
-        let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+        let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
             return;
         };
         std::thread::spawn(move || {
