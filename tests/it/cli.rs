@@ -1542,3 +1542,21 @@ fn command_lines_parse(page: &std::path::Path) -> usize {
     }
     checked
 }
+
+/// Every argument of every command says what it is in `--help` (the tree walked, so a flag
+/// added later is held to it too).
+#[test]
+fn every_argument_has_its_help() {
+    let mut bare = vec![];
+    for (words, command) in leaf_commands() {
+        for arg in command
+            .get_arguments()
+            .filter(|a| a.get_id() != "help" && a.get_id() != "version")
+        {
+            if arg.get_help().is_none() && arg.get_long_help().is_none() {
+                bare.push(format!("sans {} {}", words.join(" "), label(arg)));
+            }
+        }
+    }
+    assert!(bare.is_empty(), "without help: {bare:?}");
+}

@@ -62,8 +62,11 @@ pub struct TuneArgs {
     /// The implementation to tune.
     #[arg(long = "impl")]
     pub implementation: String,
+    /// The missions' generator, one mission per seed.
     #[arg(long, value_enum, default_value = "sim-lisp")]
     pub generator: GeneratorArg,
+    /// Sensor noise: the thesis's uniform noise (tuning needs noise: every seed would make
+    /// the same mission without it), or none.
     #[arg(long, value_enum, default_value = "thesis")]
     pub noise: NoiseArg,
     /// A `sim-ref` sensor model (its seed is replaced by each seed).
@@ -75,16 +78,22 @@ pub struct TuneArgs {
     /// Held-out seeds, disjoint from the training ones (`none` to skip the check).
     #[arg(long, default_value = "100..199")]
     pub holdout: String,
+    /// Trajectory segments CSV `time,speed,heading_rate,depth,roll_rate` (default: the
+    /// thesis's `*trajectory*`).
     #[arg(long)]
     pub trajectory: Option<PathBuf>,
+    /// Water current, north, ft/s.
     #[arg(long, default_value = "0.5", allow_hyphen_values = true)]
     pub current_north: String,
+    /// Water current, east, ft/s.
     #[arg(long, default_value = "1.0", allow_hyphen_values = true)]
     pub current_east: String,
     /// The coarse grid; its named gains are tuned (ties follow them), e.g.
     /// `k1=0,0.1,0.2,0.4;k2=k1`.
     #[arg(long)]
     pub grid: String,
+    /// What a run is scored by (smaller is better): the mean error just before each fix
+    /// period, the error before the first, the RMS or the largest error while submerged.
     #[arg(long, value_enum, default_value = "mean-fix")]
     pub objective: tune::Objective,
     /// Refinement rounds after the grid (0: the grid only).
@@ -114,6 +123,7 @@ pub struct CleanArgs {
     /// 0 removes every one.
     #[arg(long, default_value_t = 3600, allow_negative_numbers = true)]
     pub min_age: u64,
+    /// How many folder levels below each folder are searched.
     #[arg(long, default_value_t = 4, allow_negative_numbers = true)]
     pub max_depth: usize,
 }
@@ -142,6 +152,7 @@ pub struct SweepArgs {
     /// Or one fixture's mission and truth (its `fixture.toml`); no generator, no seeds.
     #[arg(long)]
     pub fixture: Option<PathBuf>,
+    /// Sensor noise on generated missions: none, or the thesis's uniform noise.
     #[arg(long, value_enum, default_value = "none")]
     pub noise: NoiseArg,
     /// A `sim-ref` sensor model (its seed is replaced by each of `--seeds`).
@@ -150,10 +161,14 @@ pub struct SweepArgs {
     /// Noise seeds, `A..B` inclusive or one seed.
     #[arg(long)]
     pub seeds: Option<String>,
+    /// Trajectory segments CSV `time,speed,heading_rate,depth,roll_rate` (default: the
+    /// thesis's `*trajectory*`).
     #[arg(long)]
     pub trajectory: Option<PathBuf>,
+    /// Water current, north, ft/s.
     #[arg(long, default_value = "0.5")]
     pub current_north: String,
+    /// Water current, east, ft/s.
     #[arg(long, default_value = "1.0")]
     pub current_east: String,
     /// The gain grid, e.g. `k1=0,0.1,0.2;k2=k1` (empty: each implementation's defaults).
@@ -176,6 +191,7 @@ pub enum SweepCommand {
     Merge {
         /// The parts (every shard once).
         parts: Vec<PathBuf>,
+        /// The merged CSV (`-` for standard output).
         #[arg(long)]
         out: PathBuf,
     },
