@@ -1560,3 +1560,36 @@ fn every_argument_has_its_help() {
     }
     assert!(bare.is_empty(), "without help: {bare:?}");
 }
+
+/// `sans run --out - | head`: the reader leaving is not a failure to report; `sans` ends as
+/// a program stopped by SIGPIPE does, quietly, 141.
+#[test]
+fn a_reader_that_leaves_standard_output_ends_the_command_quietly() {
+    use std::io::BufRead as _;
+    let mission = originals().join("traject.dat");
+    let mut child = sans()
+        .args([
+            "run",
+            "--quiet",
+            "--impl",
+            "lisp-new",
+            "--mission",
+            p(&mission),
+            "--out",
+            "-",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    assert!(first.starts_with("time,north"), "{first}");
+    // The reader is gone (dropped above); the rest of the 3 000 rows meet a closed pipe.
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(141), "{stderr}");
+    assert!(!stderr.contains("error"), "{stderr}");
+}

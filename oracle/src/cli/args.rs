@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand, ValueEnum};
     name = "sans",
     version,
     about = "SANS navigation-filter conformance suite",
-    after_help = "Exit codes: 0 every verdict holds; 1 a disagreement, a run that stopped or produced a non-finite state, or a negative control not rejected; 2 bad input or usage (the message names file, line and field), and nothing is written."
+    after_help = "Exit codes: 0 every verdict holds (undecidable is not a failure); 1 a disagreement, a run that stopped or produced a non-finite state, a negative control not rejected, or a comparison covering less than its fixture's coverage; 2 bad input or usage (the message names file, line and field), and nothing is written; 129 / 130 / 143 SIGHUP / SIGINT / SIGTERM, what was staged removed; 141 the reader of standard output left."
 )]
 pub struct Cli {
     /// Where outside implementations (`exec:NAME`) are declared; default `implementations.toml`

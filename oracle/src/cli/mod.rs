@@ -53,11 +53,26 @@ pub fn main() -> i32 {
     };
     match dispatch(cli) {
         Ok(code) => code,
+        // The reader of standard output left (`sans run --out - | head`): end as a program
+        // stopped by SIGPIPE does, quietly, 128 + 13.
+        Err(e) if broken_pipe(&e) => EXIT_BROKEN_PIPE,
         Err(e) => {
             eprintln!("error: {e:#}");
             EXIT_BAD_INPUT
         }
     }
+}
+
+/// The exit code of a command whose standard output's reader left: a shell's for SIGPIPE.
+pub const EXIT_BROKEN_PIPE: i32 = 141;
+
+/// Whether `e` is a write into a pipe nobody reads any more.
+fn broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|cause| {
+        cause
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 fn dispatch(cli: Cli) -> anyhow::Result<i32> {
