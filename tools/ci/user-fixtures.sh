@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# A user's own fixtures keep the gate green (issue 43): on this checkout (a throwaway clean
+# clone, as CI's), import the shared recording under names that sort first, in the middle
+# and last, accept the snapshots they get, and run the whole gate again; then put the
+# checkout back as it was. Needs ../shared/trials (CI has it); says SKIPPED without it.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+trial=../shared/trials/comma2k19-example1
+if [ ! -d "$trial" ]; then
+  echo "user-fixtures: SKIPPED: no $trial beside this checkout"
+  exit 0
+fi
+names=(aaa-first-recording mmm-middle-recording zzz-last-recording)
+restore() {
+  for n in "${names[@]}"; do rm -rf "fixtures/recorded/$n"; done
+  rm -f tests/it/snapshots/*recording*.snap tests/it/snapshots/*recording*.snap.new
+}
+trap restore EXIT
+cargo build --release --quiet
+for n in "${names[@]}"; do
+  target/release/sans fixture add --name "$n" \
+    --mapping fixtures/recorded/comma2k19-example1.mapping.toml \
+    "$trial"/{imu,can_speed,magnetometer,gnss_ublox,global_pose}.csv
+done
+target/release/sans check --fixtures fixtures --no-plots --report target/user-fixtures-report > /dev/null
+# Their snapshots accepted as a user would (`cargo insta accept`), then the whole gate.
+( unset CI; INSTA_UPDATE=always cargo test --test it snapshots:: --quiet ) > /dev/null
+new=$(ls tests/it/snapshots | grep -c recording || true)
+echo "user-fixtures: ${#names[@]} recordings imported, $new snapshots accepted; the whole gate:"
+cargo test
