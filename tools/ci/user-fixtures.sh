@@ -16,13 +16,15 @@ restore() {
   rm -f tests/it/snapshots/*recording*.snap tests/it/snapshots/*recording*.snap.new
 }
 trap restore EXIT
-cargo build --release --quiet
+# The binary the gate's tests use (built by `cargo test`; built here if not).
+cargo build --quiet --bin sans
+sans=target/debug/sans
 for n in "${names[@]}"; do
-  target/release/sans fixture add --name "$n" \
+  "$sans" fixture add --name "$n" \
     --mapping fixtures/recorded/comma2k19-example1.mapping.toml \
     "$trial"/{imu,can_speed,magnetometer,gnss_ublox,global_pose}.csv
 done
-target/release/sans check --fixtures fixtures --no-plots --report target/user-fixtures-report > /dev/null
+"$sans" check --fixtures fixtures --no-plots --report target/user-fixtures-report > /dev/null
 # Their snapshots accepted as a user would (`cargo insta accept`), then the whole gate.
 ( unset CI; INSTA_UPDATE=always cargo test --test it snapshots:: --quiet ) > /dev/null
 new=$(ls tests/it/snapshots | grep -c recording || true)
