@@ -98,6 +98,15 @@ fn tolerance_sizes() {
     });
 }
 
+/// `sans review` of the pending snapshots in `snaps`, its page into `out`.
+fn review(snaps: &std::path::Path, out: &std::path::Path) -> std::process::Output {
+    let (snaps, out) = (snaps.to_str().unwrap(), out.to_str().unwrap());
+    common::sans()
+        .args(["review", "--snapshots", snaps, "--out", out])
+        .output()
+        .unwrap()
+}
+
 /// The accepted snapshots of one test (`trajectory_reports`, `tolerance_sizes`), each with its
 /// text.
 fn accepted_snapshots(test: &str) -> Vec<(std::path::PathBuf, String)> {
@@ -159,13 +168,7 @@ fn sans_review_says_what_moved_in_a_pending_snapshot() {
     )
     .unwrap();
     let out = dir.path().join("review");
-    let review = || {
-        let (snaps, out) = (snaps.to_str().unwrap(), out.to_str().unwrap());
-        common::sans()
-            .args(["review", "--snapshots", snaps, "--out", out])
-            .output()
-            .unwrap()
-    };
+    let review = || review(&snaps, &out);
     let o = review();
     assert_eq!(
         o.status.code(),
@@ -270,16 +273,7 @@ fn sans_review_says_which_tolerance_widened() {
         ));
     }
     let out = dir.path().join("review");
-    let o = common::sans()
-        .args([
-            "review",
-            "--snapshots",
-            snaps.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let o = review(&snaps, &out);
     assert_eq!(
         o.status.code(),
         Some(0),
@@ -310,16 +304,7 @@ fn sans_review_draws_a_new_snapshot_on_its_own() {
     let name = accepted.file_name().unwrap().to_string_lossy().to_string();
     std::fs::write(snaps.join(format!("{name}.new")), &text).unwrap();
     let out = dir.path().join("review");
-    let o = common::sans()
-        .args([
-            "review",
-            "--snapshots",
-            snaps.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let o = review(&snaps, &out);
     assert_eq!(
         o.status.code(),
         Some(0),
