@@ -426,3 +426,18 @@ pub fn copy_tree(from: &Path, to: &Path) {
         }
     }
 }
+
+/// `mission` as a fast vehicle's: its body rates ×40 and its water speed ×12, where at
+/// K1 = K2 = 0 the attitude runs free and the reference's own rounding soon parts its runs.
+pub fn fast_vehicle(mut mission: Mission) -> Mission {
+    use sans_oracle::io::mission::{field, MissionRecord};
+    for record in &mut mission.records {
+        let mut wide = record.wide;
+        for f in [field::P, field::Q, field::R] {
+            wide[f] *= 40.0;
+        }
+        wide[field::WATER_SPEED] *= 12.0;
+        *record = MissionRecord::from_wide(wide);
+    }
+    mission
+}

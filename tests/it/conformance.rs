@@ -269,15 +269,7 @@ fn a_free_running_attitude_is_undecidable_never_wrong() {
     use sans_oracle::judge::compare::compare_runs;
     use sans_oracle::registry::{lookup, must_agree_pairs};
     let (path, manifest, _) = one_fixture();
-    let mut mission = common::mission_of(&path, &manifest);
-    for record in &mut mission.records {
-        let mut wide = record.wide;
-        for f in [field::P, field::Q, field::R] {
-            wide[f] *= 40.0;
-        }
-        wide[field::WATER_SPEED] *= 12.0;
-        *record = MissionRecord::from_wide(wide);
-    }
+    let mission = common::fast_vehicle(common::mission_of(&path, &manifest));
     let mut undecidable = 0;
     for gains in ["", "k1=0,k2=0", "k1=0,k2=0,k3=0.2,k4=0.3"] {
         let gains = sans_oracle::io::gains::GainOverrides::parse(gains).unwrap();
@@ -389,4 +381,40 @@ fn a_short_result_is_a_run_that_stopped_in_every_command() {
     let mission_path = manifest.mission_path(&path).unwrap();
     let (code, said) = compare(&file, "short", &mission_path, "");
     assert_eq!(code, Some(1), "{said}");
+}
+
+/// Undecidable is the reference's own word, never the judged side's to buy: on the fast
+/// vehicle's mission at K1 = K2 = 0, where the honest C++ program is undecidable after a few
+/// seconds, one that moves north by 1 ft from record 10 on diverges there.
+#[test]
+fn undecidable_later_does_not_hide_a_wrong_state_before() {
+    let (path, manifest, _) = one_fixture();
+    let mission = common::fast_vehicle(common::mission_of(&path, &manifest));
+    let dir = tempfile::tempdir().unwrap();
+    let mission_path = dir.path().join("fast.dat");
+    let mut bytes = vec![];
+    write_records(Format::Dat, &mission.records, &mut bytes).unwrap();
+    std::fs::write(&mission_path, bytes).unwrap();
+    let (honest, wrong) = (cpp_wrapped(""), cpp_wrapped("NR > 11 { $2 = $2 + 1 }"));
+    let file = declare(
+        dir.path(),
+        &[
+            ("honest", &honest, "cpp", "new", ""),
+            ("wrong", &wrong, "cpp", "new", ""),
+        ],
+    );
+    let (code, said) = compare(&file, "honest", &mission_path, "k1=0,k2=0");
+    assert_eq!(code, Some(0), "{said}");
+    assert!(
+        said.contains(" undecidable ") && said.contains("undecidable from record "),
+        "{said}"
+    );
+    let (code, said) = compare(&file, "wrong", &mission_path, "k1=0,k2=0");
+    assert_eq!(code, Some(1), "{said}");
+    assert!(
+        said.contains("DIVERGED")
+            && said.contains("first divergence: record 10 ")
+            && said.contains("north"),
+        "{said}"
+    );
 }

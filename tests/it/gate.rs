@@ -1034,22 +1034,14 @@ fn a_gain_set_naming_one_gain_is_checked_like_any() {
 /// each short comparison named, and passes when its manifest says how much it covers.
 #[test]
 fn a_fixture_covered_less_than_its_manifest_says_fails_check() {
-    use sans_oracle::io::mission::{field, write_records, Format, MissionRecord};
+    use sans_oracle::io::mission::{write_records, Format};
     let (path, manifest) = common::fixture_with_fewest_gain_sets();
     let dir = tempfile::tempdir().unwrap();
     let fixtures = dir.path().join("fixtures");
     common::copy_tree(path.parent().unwrap(), &fixtures.join("as-shipped"));
     let fast = fixtures.join("fast");
     common::copy_tree(path.parent().unwrap(), &fast);
-    let mut mission = mission_of(&path, &manifest);
-    for record in &mut mission.records {
-        let mut wide = record.wide;
-        for f in [field::P, field::Q, field::R] {
-            wide[f] *= 40.0;
-        }
-        wide[field::WATER_SPEED] *= 12.0;
-        *record = MissionRecord::from_wide(wide);
-    }
+    let mission = common::fast_vehicle(mission_of(&path, &manifest));
     let mut text = vec![];
     write_records(Format::Dat, &mission.records, &mut text).unwrap();
     std::fs::write(
