@@ -153,9 +153,18 @@ impl Manifest {
             .with_context(|| format!("{}: not a valid fixture manifest", path.display()))?;
         manifest.check_gain_sets().with_context(|| format!("{}: [[gains]]", path.display()))?;
         if let Some(c) = manifest.coverage {
+            // The key's own line (a top-level key: the first line that sets it).
+            let line = text
+                .lines()
+                .position(|l| {
+                    l.trim_start()
+                        .strip_prefix("coverage")
+                        .is_some_and(|r| r.trim_start().starts_with('='))
+                })
+                .map_or(1, |k| k + 1);
             anyhow::ensure!(
                 c > 0.0 && c <= 1.0,
-                "{}: coverage: expected a share of the records above 0 and at most 1, found {c}",
+                "{}:{line}: coverage: expected a share of the records above 0 and at most 1, found {c}",
                 path.display()
             );
         }
@@ -299,6 +308,25 @@ mod tests {
         let path = dir.path().join("fixture.toml");
         std::fs::write(&path, format!("{MINIMAL}{gains}")).unwrap();
         Manifest::read(&path).map_err(|e| anyhow::anyhow!("{e:#}"))
+    }
+
+    #[test]
+    fn a_coverage_outside_its_range_is_named_by_its_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("fixture.toml");
+        for (value, ok) in
+            [("1.0", true), ("0.25", true), ("0", false), ("2", false), ("-0.5", false)]
+        {
+            let (first, rest) = MINIMAL.split_at(MINIMAL.find("mission").unwrap());
+            std::fs::write(&path, format!("{first}coverage = {value}\n{rest}")).unwrap();
+            match Manifest::read(&path) {
+                Ok(m) => assert!(ok && m.coverage == Some(value.parse().unwrap()), "{value}"),
+                Err(e) => {
+                    let e = e.to_string();
+                    assert!(!ok && e.contains("fixture.toml:3: coverage: expected a share of the records above 0 and at most 1"), "{value}: {e}");
+                }
+            }
+        }
     }
 
     #[test]
