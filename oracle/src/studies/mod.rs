@@ -7,3 +7,4 @@ pub mod paired;
 pub mod reproduce;
 pub mod sweep;
 pub mod tune;
+pub mod unseen;
