@@ -58,6 +58,14 @@ fn main() {
             rate(&|j| j.last_deep_rejected),
             rate(&|j| j.late_dive_rejected)
         );
+        let missed: Vec<u64> = rows
+            .iter()
+            .filter(|(_, j)| j.last_deep_rejected == Some(false))
+            .map(|(c, _)| c.seed)
+            .collect();
+        if !missed.is_empty() {
+            println!("  +0.1 ft on the last deep record passed on seeds {missed:?}");
+        }
         failed |= !disagree.is_empty();
     }
     std::process::exit(failed as i32);

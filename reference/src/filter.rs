@@ -218,20 +218,6 @@ pub enum Factors {
     Single,
 }
 
-/// Which functions compute `sin`, `cos`, `tan` and `asin`. The two are the same functions
-/// rounded differently (in `f64` they are one): a run in each is another realization of the
-/// same arithmetic, which the oracle uses to measure how far two correct single-float
-/// implementations drift apart along a run (its shadow estimate of a tolerance).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Trigonometry {
-    /// The float type's own functions (`sinf` and the like for `f32`).
-    #[default]
-    Own,
-    /// The double function of the widened argument, rounded back: what SBCL does for a
-    /// single-float (docs/PORTING-NOTES.md, LISP §2).
-    WidenedAndRounded,
-}
-
 /// One sample of the sensors.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measurement<T: RealField> {
@@ -369,8 +355,6 @@ pub struct Filter<T: RealField> {
     pub semantics: Semantics,
     /// How finely the factors of a step are rounded.
     pub factors: Factors,
-    /// Which trigonometric functions a step calls.
-    pub trigonometry: Trigonometry,
     pub state: State<T>,
     /// A negative control's deliberate error.
     #[cfg(feature = "faults")]
@@ -417,7 +401,6 @@ impl<T: RealField + Copy> Filter<T> {
             variant,
             semantics,
             factors: Factors::Exact,
-            trigonometry: Trigonometry::Own,
             state: State::zero(),
             #[cfg(feature = "faults")]
             fault: None,
@@ -450,60 +433,14 @@ impl<T: RealField + Copy> Filter<T> {
         }
     }
 
-    /// `f(x)` of the widened argument, rounded back to `T` ([`Trigonometry::WidenedAndRounded`]).
-    #[inline(always)]
-    fn widened(x: T, f: fn(f64) -> f64) -> T {
-        nalgebra::convert::<f64, T>(x.to_subset().map_or(f64::NAN, f))
-    }
-
-    /// `(sin x, cos x)` as [`Trigonometry`] computes them.
-    #[inline(always)]
-    fn sin_cos(&self, x: T) -> (T, T) {
-        match self.trigonometry {
-            Trigonometry::Own => x.sin_cos(),
-            Trigonometry::WidenedAndRounded => {
-                (Self::widened(x, f64::sin), Self::widened(x, f64::cos))
-            }
-        }
-    }
-
-    /// `tan x` as [`Trigonometry`] computes it.
-    #[inline(always)]
-    fn tan(&self, x: T) -> T {
-        match self.trigonometry {
-            Trigonometry::Own => x.tan(),
-            Trigonometry::WidenedAndRounded => Self::widened(x, f64::tan),
-        }
-    }
-
-    /// `asin x` as [`Trigonometry`] computes it.
-    #[inline(always)]
-    fn asin(&self, x: T) -> T {
-        match self.trigonometry {
-            Trigonometry::Own => x.asin(),
-            Trigonometry::WidenedAndRounded => Self::widened(x, f64::asin),
-        }
-    }
-
     /// `T(φ, θ)`; with [`Factors::Single`] as the C++ builds it: the trigonometric locals
     /// rounded, then every product and quotient (C2b).
     fn rate_matrix(&self, phi: T, theta: T) -> Matrix3<T> {
-        if self.factors == Factors::Exact && self.trigonometry == Trigonometry::Own {
+        if self.factors == Factors::Exact {
             return euler_rate_matrix(phi, theta);
         }
         let f = |x: T| self.factor(x);
-        let ((s_phi, c_phi), (_, c_theta)) = (self.sin_cos(phi), self.sin_cos(theta));
-        let (tth, sph, cph, cth) = (f(self.tan(theta)), f(s_phi), f(c_phi), f(c_theta));
-        if self.factors == Factors::Exact {
-            // `euler_rate_matrix`'s own operations.
-            #[rustfmt::skip]
-            let t = Matrix3::new(
-                T::one(), sph * tth, cph * tth,
-                T::zero(), cph, -sph,
-                T::zero(), sph / cth, cph / cth,
-            );
-            return t;
-        }
+        let (tth, sph, cph, cth) = (f(theta.tan()), f(phi.sin()), f(phi.cos()), f(theta.cos()));
         Matrix3::new(
             T::one(),
             f(tth * sph),
@@ -520,24 +457,18 @@ impl<T: RealField + Copy> Filter<T> {
     /// `R(φ, θ, ψ)`; with [`Factors::Single`] as the C++ builds it, every local and every
     /// operation rounded (C2b).
     fn rotation(&self, phi: T, theta: T, psi: T) -> Matrix3<T> {
-        if self.factors == Factors::Exact && self.trigonometry == Trigonometry::Own {
+        if self.factors == Factors::Exact {
             return rotation_matrix(phi, theta, psi);
         }
         let f = |x: T| self.factor(x);
-        let ((spsi, cpsi), (sth, cth), (sphi, cphi)) =
-            (self.sin_cos(psi), self.sin_cos(theta), self.sin_cos(phi));
-        if self.factors == Factors::Exact {
-            // nalgebra's `Rotation3::from_euler_angles`, operation for operation.
-            #[rustfmt::skip]
-            let r = Matrix3::new(
-                cpsi * cth, cpsi * sth * sphi - spsi * cphi, cpsi * sth * cphi + spsi * sphi,
-                spsi * cth, spsi * sth * sphi + cpsi * cphi, spsi * sth * cphi - cpsi * sphi,
-                -sth, cth * sphi, cth * cphi,
-            );
-            return r;
-        }
-        let (spsi, cpsi, sth, cth, sphi, cphi) =
-            (f(spsi), f(cpsi), f(sth), f(cth), f(sphi), f(cphi));
+        let (spsi, cpsi, sth, cth, sphi, cphi) = (
+            f(psi.sin()),
+            f(psi.cos()),
+            f(theta.sin()),
+            f(theta.cos()),
+            f(phi.sin()),
+            f(phi.cos()),
+        );
         let (cs, ss) = (f(cpsi * sth), f(spsi * sth));
         #[rustfmt::skip]
         let r = Matrix3::new(
@@ -566,10 +497,10 @@ impl<T: RealField + Copy> Filter<T> {
     /// `asin` under the inclination policy; `Ok(None)` means skip the record.
     fn tilt(&self, argument: T, skippable: bool) -> Result<Option<T>, StepError<T>> {
         if argument.abs() <= T::one() {
-            return Ok(Some(self.asin(argument)));
+            return Ok(Some(argument.asin()));
         }
         match self.semantics.inclination {
-            Inclination::Clamp => Ok(Some(self.asin(argument.clamp(-T::one(), T::one())))),
+            Inclination::Clamp => Ok(Some(argument.clamp(-T::one(), T::one()).asin())),
             Inclination::SkipRecord if skippable => Ok(None),
             _ => Err(StepError::TiltOutOfRange { argument }),
         }
@@ -632,7 +563,7 @@ impl<T: RealField + Copy> Filter<T> {
         let (phi, theta, psi) = (s.attitude.x, s.attitude.y, s.attitude.z);
 
         // Attitude (equations 15, 16, 20).
-        let Some(phi_a) = self.tilt(m.specific_force.y / (g * self.sin_cos(theta).1), true)? else {
+        let Some(phi_a) = self.tilt(m.specific_force.y / (g * theta.cos()), true)? else {
             return Ok(false);
         };
         let phi_a = -phi_a;
@@ -657,8 +588,8 @@ impl<T: RealField + Copy> Filter<T> {
             AttitudeForTranslation::Previous => s.attitude,
             AttitudeForTranslation::Updated => attitude,
         };
-        let (s_phi, c_phi) = self.sin_cos(a.x);
-        let (s_theta, c_theta) = self.sin_cos(a.y);
+        let (s_phi, c_phi) = a.x.sin_cos();
+        let (s_theta, c_theta) = a.y.sin_cos();
         let mut gravity_body = Vector3::new(-g * s_theta, g * s_phi * c_theta, g * c_phi * c_theta);
         if self.has(Fault::GravitySignFlipped) {
             gravity_body.x = -gravity_body.x;

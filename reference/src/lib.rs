@@ -13,5 +13,5 @@ pub mod simulator;
 
 pub use filter::{
     Factors, Fault, Filter, Gains, Measurement, Profile, Semantics, State, StepError, StepKind,
-    Trigonometry, Variant,
+    Variant,
 };

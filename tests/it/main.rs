@@ -24,3 +24,4 @@ mod simulation;
 mod snapshots;
 mod sweep;
 mod trial_data;
+mod unseen;

@@ -24,9 +24,6 @@ pub struct Reference {
     /// How finely a step's factors are rounded (the C++'s `float` matrices, for the shadow
     /// estimate of a tolerance; [`reference::Factors::Exact`] for every registered id).
     pub factors: reference::Factors,
-    /// Which trigonometric functions it calls (another realization of the same arithmetic,
-    /// for the shadow estimate; [`reference::Trigonometry::Own`] for every registered id).
-    pub trigonometry: reference::Trigonometry,
 }
 
 /// A deliberate error of a negative control that is right until some record of the mission.
@@ -87,7 +84,6 @@ impl Reference {
             semantics: reference::Semantics::of(profile),
             precision,
             factors: reference::Factors::Exact,
-            trigonometry: reference::Trigonometry::Own,
         }
     }
 
@@ -108,7 +104,6 @@ impl Reference {
         let mut filter = reference::Filter::new(gains, self.variant, self.semantics);
         filter.fault = self.fault;
         filter.factors = self.factors;
-        filter.trigonometry = self.trigonometry;
         filter.state.current = Vector2::new(
             parse("current_north").unwrap_or(T::zero()),
             parse("current_east").unwrap_or(T::zero()),

@@ -29,6 +29,9 @@ use crate::tolerance_class::ToleranceClass;
 pub const CORNERS: [[f32; 4]; 4] =
     [[0.0, 0.0, 0.1, 0.1], [0.0, 0.0, 0.1, 0.9], [0.0, 0.0, 0.9, 0.1], [0.0, 0.0, 0.9, 0.9]];
 
+/// Every this many seeds, a case takes the next corner instead of drawn gains.
+pub const CORNER_EVERY: u64 = 4;
+
 /// The farthest a case's mission goes from its start, ft (the thesis's missions: 1 540 ft).
 pub const EXTENT_FT: f64 = 1540.0;
 
@@ -59,7 +62,13 @@ fn decimal(rng: &mut ChaCha8Rng, low: f64, high: f64, digits: i32) -> f64 {
 }
 
 /// A segment from decimals, read wide and single as the trajectory reader reads them.
-fn segment(time: f64, speed: Option<f64>, heading_rate: f64, depth: f64, roll: f64) -> TrajectorySegment {
+fn segment(
+    time: f64,
+    speed: Option<f64>,
+    heading_rate: f64,
+    depth: f64,
+    roll: f64,
+) -> TrajectorySegment {
     let single = |x: f64| format!("{x}").parse::<f32>().expect("a decimal");
     TrajectorySegment {
         time,
@@ -120,7 +129,9 @@ impl Case {
         let noise = rng.gen_bool(0.5).then(|| rng.gen_range(0..1_000_000));
         let mut gain = || decimal(&mut rng, 0.0, 1.0, 3) as f32;
         let drawn = [gain(), gain(), gain(), gain()];
-        let gains = if seed % 4 == 0 { CORNERS[(seed / 4 % 4) as usize] } else { drawn };
+        let corner = seed / CORNER_EVERY % CORNERS.len() as u64;
+        let gains =
+            if seed.is_multiple_of(CORNER_EVERY) { CORNERS[corner as usize] } else { drawn };
         let kb = if rng.gen_bool(0.5) { 0.0 } else { decimal(&mut rng, 0.0, 0.3, 2) as f32 };
         let initial_current = if rng.gen_bool(0.5) {
             (0.0, 0.0)
@@ -132,8 +143,10 @@ impl Case {
 
     /// The case's mission, as `sim-lisp` generates it.
     pub fn mission(&self) -> anyhow::Result<Mission> {
-        let current =
-            Current { north: format!("{:?}", self.current.0), east: format!("{:?}", self.current.1) };
+        let current = Current {
+            north: format!("{:?}", self.current.0),
+            east: format!("{:?}", self.current.1),
+        };
         let noise = if self.noise.is_some() { ThesisNoise::Thesis } else { ThesisNoise::None };
         sim_lisp(&self.trajectory, &current, noise, self.noise.unwrap_or(0))
     }
@@ -183,8 +196,8 @@ pub fn judge(case: &Case) -> anyhow::Result<Vec<Judged>> {
             Some(r.disagrees())
         };
         let last_deep_rejected = leg.and_then(|(_, end)| injected(end - 1, LAST_DEEP_ERROR_FT));
-        let late_dive_rejected =
-            leg.and_then(|(start, end)| injected(start + 3 * (end - start) / 4, LATE_DIVE_ERROR_FT));
+        let late_dive_rejected = leg
+            .and_then(|(start, end)| injected(start + 3 * (end - start) / 4, LATE_DIVE_ERROR_FT));
         out.push(Judged { port, reference, class, result, last_deep_rejected, late_dive_rejected });
     }
     Ok(out)

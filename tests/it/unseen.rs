@@ -1,0 +1,44 @@
+//! Missions and gains the fixtures do not hold (`sans_oracle::studies::unseen`): a fixed-seed
+//! subset of the long run in TOLERANCES.md ("Unseen missions"), every corner of the gain range
+//! without attitude feedback among them. No must-agree pair may disagree on any case, and a
+//! 0.1-ft north error on the last submerged record of the last dive is rejected by each.
+
+use sans_oracle::studies::unseen::{judge, Case, CORNERS, CORNER_EVERY};
+
+/// The subset: enough seeds that each corner is drawn once.
+fn subset() -> Vec<Case> {
+    (0..CORNER_EVERY * CORNERS.len() as u64)
+        .map(Case::draw)
+        .collect()
+}
+
+#[test]
+fn no_must_agree_pair_disagrees_on_unseen_missions_and_gains() {
+    let cases = subset();
+    for corner in CORNERS {
+        assert!(
+            cases.iter().any(|c| c.gains == corner),
+            "the subset draws {corner:?}"
+        );
+    }
+    let (mut late, mut late_rejected) = (0, 0);
+    for case in &cases {
+        for j in judge(case).unwrap() {
+            let r = &j.result;
+            let what = format!(
+                "{} vs {} on seed {} (gains {:?})",
+                j.port, j.reference, case.seed, case.gains
+            );
+            assert!(!r.disagrees(), "{what}: {:?}", r.outcome);
+            assert!(r.agrees() || r.rows > 0, "{what}: {}", r.coverage());
+            assert_eq!(
+                j.last_deep_rejected,
+                Some(true),
+                "{what}: +0.1 ft on the last deep record"
+            );
+            late += j.late_dive_rejected.is_some() as usize;
+            late_rejected += (j.late_dive_rejected == Some(true)) as usize;
+        }
+    }
+    eprintln!("+0.01 ft north 75 % into the last dive: rejected {late_rejected} of {late}");
+}
