@@ -593,32 +593,65 @@ fn help_documents_the_exit_codes() {
 
 #[test]
 fn a_lisp_division_by_zero_is_named_as_such() {
-    // QUIRK(L14): two fixes with no time between them: `gps-reset` divides by zero.
+    // QUIRK(L14): two fixes with no time between them: `gps-reset` divides by zero. A mission
+    // file cannot hold them (its reader refuses a repeated time), so the mission is built here.
+    let text = std::fs::read_to_string(originals().join("traject.dat")).unwrap();
+    let mut mission = sans_oracle::io::mission::read_mission_from(
+        std::path::Path::new("traject.dat"),
+        text.as_bytes(),
+    )
+    .unwrap();
+    for k in [20, 21] {
+        let mut wide = mission.records[k].wide;
+        wide[sans_oracle::io::mission::field::TIME] = 2.0;
+        wide[sans_oracle::io::mission::field::GPS_FIX] = 1.0;
+        mission.records[k] = sans_oracle::io::mission::MissionRecord::from_wide(wide);
+    }
+    let run = sans_oracle::registry::lookup("lisp-new")
+        .unwrap()
+        .run(
+            &mission,
+            &Default::default(),
+            sans_oracle::implementations::RunOptions::default(),
+        )
+        .unwrap();
+    let message = run.failure.expect("the LISP stops").message;
+    assert!(
+        message.contains("L14") && !message.contains("complex arithmetic"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_repeated_time_in_a_mission_file_is_refused_at_its_line() {
+    // Issue 45: a filter cannot step by 0 s, and the ports would each do something else
+    // (the LISP divides by zero at a fix, L14): one meaning, a refusal naming file, line, field.
     let dir = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(originals().join("traject.dat")).unwrap();
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    for k in [20, 21] {
-        let mut t: Vec<String> = lines[k].split_whitespace().map(str::to_string).collect();
-        t[0] = "2.0".into();
-        t[15] = "1".into();
-        lines[k] = t.join("   ");
-    }
+    let mut t: Vec<String> = lines[21].split_whitespace().map(str::to_string).collect();
+    t[0] = lines[20].split_whitespace().next().unwrap().to_string();
+    lines[21] = t.join("   ");
     let path = dir.path().join("twice.dat");
     std::fs::write(&path, lines.join("\n") + "\n").unwrap();
-    let (code, _, err) = run_sans(&[
-        "run",
-        "--impl",
-        "lisp-new",
-        "--mission",
-        p(&path),
-        "--out",
-        p(&dir.path().join("s.csv")),
-    ]);
-    assert_eq!(code, 1, "{err}");
-    assert!(
-        err.contains("L14") && !err.contains("complex arithmetic"),
-        "{err}"
-    );
+    for impl_id in ["lisp-new", "cpp-new", "ref-new:clean"] {
+        let out = dir.path().join("s.csv");
+        let (code, _, err) = run_sans(&[
+            "run",
+            "--impl",
+            impl_id,
+            "--mission",
+            p(&path),
+            "--out",
+            p(&out),
+        ]);
+        assert_eq!(code, 2, "{impl_id}: {err}");
+        assert!(
+            err.contains("twice.dat:22: field `time`") && err.contains("does not advance"),
+            "{impl_id}: {err}"
+        );
+        assert!(!out.exists(), "{impl_id}: nothing written");
+    }
 }
 
 #[test]

@@ -698,9 +698,9 @@ mod tests {
     fn an_outside_run_reads_what_its_program_writes_and_names_its_failures() {
         let dir = tempfile::tempdir().unwrap();
         let declared_in = dir.path().join("implementations.toml");
-        // One row per record, at its time (both records are at t = 0).
-        let row = format!("0{},I\n", ",0.25".repeat(14));
-        let states = format!("{},step\n{row}{row}", COLUMNS.join(","));
+        // One row per record, at its time (t = 0 and 0.1).
+        let row = |t: &str| format!("{t}{},I\n", ",0.25".repeat(14));
+        let states = format!("{},step\n{}{}", COLUMNS.join(","), row("0"), row("0.1"));
         let program = |script: &str| {
             Outside(
                 declaration(
@@ -713,12 +713,10 @@ mod tests {
         let mission = Mission {
             records: vec![
                 crate::io::mission::MissionRecord::from_wide([0.0; 16]),
-                crate::io::mission::MissionRecord::from_wide(std::array::from_fn(|k| {
-                    if k == crate::io::mission::field::GPS_FIX {
-                        1.0
-                    } else {
-                        0.1 * k as f64
-                    }
+                crate::io::mission::MissionRecord::from_wide(std::array::from_fn(|k| match k {
+                    crate::io::mission::field::GPS_FIX => 1.0,
+                    crate::io::mission::field::TIME => 0.1,
+                    _ => 0.1 * k as f64,
                 })),
             ],
         };

@@ -43,7 +43,7 @@ pub fn read_fast(format: Format, input: impl Read, length: u64) -> Option<Vec<Mi
             (records.len() <= MAX_RECORDS).then_some(())
         },
     )?;
-    (in_order(f64::NEG_INFINITY, &records) && !records.is_empty()).then_some(records)
+    (in_order(None, &records) && !records.is_empty()).then_some(records)
 }
 
 /// Hands `parse` the text of `input` as [`Chunks`] of whole lines; `None` at the chunks'

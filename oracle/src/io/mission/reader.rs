@@ -22,6 +22,10 @@ pub enum ErrorKind {
     NotFinite { text: String },
     #[error("time goes backwards: {now} after {previous}")]
     TimeBackwards { previous: f64, now: f64 },
+    #[error("time does not advance: {now} again after {previous} (every record must come later than the one before; a filter cannot step by 0 s)")]
+    TimeRepeated { previous: f64, now: f64 },
+    #[error("time does not advance as a single float: {now} after {previous} are both {single} in `f32`, which the LISP port reads (rebase the times nearer 0)")]
+    TimeRepeatedInSingle { previous: f64, now: f64, single: f32 },
     #[error("expected 0 or 1, found `{}`", .text.escape_debug())]
     BadGpsFix { text: String },
     #[error("truncated last line: expected a line ending (was the file cut short?)")]
@@ -88,7 +92,7 @@ pub struct MissionReader<R> {
     input: R,
     line: String,
     line_number: usize,
-    previous_time: Option<f64>,
+    previous_time: Option<(f64, f32)>,
     records: usize,
     max_records: usize,
     done: bool,
@@ -172,13 +176,22 @@ impl<R: BufRead> MissionReader<R> {
             let text = self.token_text(field::GPS_FIX);
             return Err(self.error(Some("gps_fix"), ErrorKind::BadGpsFix { text }));
         }
-        let now = wide[field::TIME];
-        if let Some(previous) = self.previous_time {
-            if now < previous {
-                return Err(self.error(Some("time"), ErrorKind::TimeBackwards { previous, now }));
+        let (now, now_single) = (wide[field::TIME], single[field::TIME]);
+        if let Some((previous, previous_single)) = self.previous_time {
+            let kind = if now < previous {
+                Some(ErrorKind::TimeBackwards { previous, now })
+            } else if now == previous {
+                Some(ErrorKind::TimeRepeated { previous, now })
+            } else if now_single <= previous_single {
+                Some(ErrorKind::TimeRepeatedInSingle { previous, now, single: now_single })
+            } else {
+                None
+            };
+            if let Some(kind) = kind {
+                return Err(self.error(Some("time"), kind));
             }
         }
-        self.previous_time = Some(now);
+        self.previous_time = Some((now, now_single));
         Ok(MissionRecord { wide, single })
     }
 

@@ -61,7 +61,7 @@ pub(super) enum Stage {
         chunks: Chunks<std::fs::File>,
         /// What [`parse_chunk`] may use.
         threads: usize,
-        previous: f64,
+        previous: Option<MissionRecord>,
         handed: usize,
     },
     Streaming {
@@ -127,7 +127,7 @@ pub(super) fn fast_stage(path: &Path, format: Format, chunk_bytes: usize) -> Opt
     Some(Stage::Fast {
         chunks: Chunks::new(format, file, (chunk_bytes, chunk_bytes)),
         threads,
-        previous: f64::NEG_INFINITY,
+        previous: None,
         handed: 0,
     })
 }
@@ -138,7 +138,7 @@ pub(super) fn fast_stage(path: &Path, format: Format, chunk_bytes: usize) -> Opt
 pub(super) fn next_fast_block(
     chunks: &mut Chunks<std::fs::File>,
     threads: usize,
-    (previous, handed): (&mut f64, &mut usize),
+    (previous, handed): (&mut Option<MissionRecord>, &mut usize),
     mut block: Vec<MissionRecord>,
 ) -> Result<Option<Vec<MissionRecord>>, usize> {
     let format = chunks.format;
@@ -150,22 +150,27 @@ pub(super) fn next_fast_block(
         };
         block.clear();
         let usable = parse_chunk(format, text, threads, &mut block).is_some()
-            && in_order(*previous, &block)
+            && in_order(previous.as_ref(), &block)
             && *handed + block.len() <= MAX_RECORDS;
         if !usable {
             return Err(*handed);
         }
         if let Some(last) = block.last() {
-            (*previous, *handed) = (last.time(), *handed + block.len());
+            (*previous, *handed) = (Some(*last), *handed + block.len());
             return Ok(Some(block));
         }
     }
 }
 
-/// Whether `records` go on in time from `previous` without going back.
-pub(super) fn in_order(previous: f64, records: &[MissionRecord]) -> bool {
-    records.first().is_none_or(|r| r.time() >= previous)
-        && records.windows(2).all(|w| w[1].time() >= w[0].time())
+/// Whether `records` go on in time from `previous`, each later than the one before, in `f64`
+/// and as the single floats the LISP port reads (else the line-by-line reader names the
+/// record that does not).
+pub(super) fn in_order(previous: Option<&MissionRecord>, records: &[MissionRecord]) -> bool {
+    let later = |a: &MissionRecord, b: &MissionRecord| {
+        b.time() > a.time() && b.single[field::TIME] > a.single[field::TIME]
+    };
+    previous.zip(records.first()).is_none_or(|(a, b)| later(a, b))
+        && records.windows(2).all(|w| later(&w[0], &w[1]))
 }
 
 /// The streaming reader over the whole file, from the record after `handed` on.

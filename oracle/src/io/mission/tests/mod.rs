@@ -106,7 +106,10 @@ fn the_fast_path_reads_as_the_streaming_reader_or_leaves_it_to_it() {
         assert!(split_at_lines(text.as_bytes(), threads).concat() == text.as_bytes());
     }
     // Longer than one chunk, and a length hint that is short: still the same records.
-    let long = GOOD.lines().nth(1).map(|l| format!("{l}\n")).unwrap().repeat(CHUNK_BYTES / 60);
+    let line = GOOD.lines().nth(1).unwrap();
+    let rest = line.split_once(' ').unwrap().1;
+    let long: String =
+        (0..CHUNK_BYTES / 60).map(|k| format!("{}.{} {rest}\n", k / 10, k % 10)).collect();
     let records = read_fast(Format::Dat, long.as_bytes(), 10).unwrap();
     assert_eq!(Ok(records), stream(Format::Dat, &long));
 }
@@ -312,7 +315,7 @@ impl io::Read for Failing {
 }
 
 #[test]
-fn a_read_error_is_not_taken_for_bad_text_and_equal_times_are_not_backwards() {
+fn a_read_error_is_not_taken_for_bad_text_and_a_repeated_time_is_refused() {
     let input = io::BufReader::new(Failing(b"0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 1\n"));
     let e = MissionReader::new(Path::new("m.dat"), Format::Dat, input)
         .collect::<Result<Vec<_>, _>>()
@@ -320,9 +323,20 @@ fn a_read_error_is_not_taken_for_bad_text_and_equal_times_are_not_backwards() {
     assert_eq!(e.to_string(), "m.dat:2: cannot read: device gone", "at the line being read");
     let same = format!("{GOOD}{}", GOOD.lines().last().unwrap().to_string() + "\n");
     assert_eq!(
-        read("m.dat", &same).unwrap().records.len(),
-        3,
-        "a record at the time of the one before is not time going backwards"
+        read("m.dat", &same).unwrap_err().to_string(),
+        "m.dat:3: field `time`: time does not advance: 0.1 again after 0.1 (every record must come \
+         later than the one before; a filter cannot step by 0 s)",
+        "a record at the time of the one before: a step of 0 s"
+    );
+    // 2²⁴ s and 0.5 s later are one single float (its ulp there is 2 s): the LISP port
+    // would step by 0 s.
+    let collapsed = GOOD.replacen("0.1 ", "16777216.5 ", 1).replacen("0 ", "16777216 ", 1);
+    let e = read("m.dat", &collapsed).unwrap_err().to_string();
+    assert!(e.starts_with("m.dat:2: field `time`: time does not advance as a single float"), "{e}");
+    assert_eq!(
+        read_fast(Format::Dat, same.as_bytes(), same.len() as u64),
+        None,
+        "the fast path leaves it to the reader"
     );
 }
 
