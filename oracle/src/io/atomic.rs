@@ -4,8 +4,8 @@
 //!
 //! The rules every command keeps: all outputs or none; an output that names an input is
 //! refused before anything runs ([`crate::io::io_plan`]); a replaced file keeps its mode, an output
-//! that is a symlink is written through to its target, and one that is a device or a FIFO is
-//! written into, never replaced; a folder output replaces only a folder the same command made
+//! that is a symlink is written through to its target (a dangling one too, creating it), and one
+//! that is a device or a FIFO is written into, never replaced; a folder output replaces only a folder the same command made
 //! ([`MARKER`]) or an empty one; what is staged is removed on SIGINT or SIGTERM
 //! ([`crate::io::cleanup`]); temporary files are named `.sans-tmp-*`, so a killed run's leftovers
 //! are recognisable: the next write into that folder removes those older than an hour, and
@@ -184,14 +184,22 @@ fn set_default_mode(path: &Path) {
 #[cfg(not(unix))]
 fn set_default_mode(_: &Path) {}
 
-/// A symlink's target (so that writing replaces the file it points to, not the link).
+/// The file a symlink leads to, link after link (so that writing replaces the file it points
+/// to, not the link), also where that file does not exist yet: a dangling link is written
+/// through too, creating its target. At most 40 links are followed, as the kernel does.
 fn resolve_symlink(path: &Path) -> PathBuf {
-    match std::fs::symlink_metadata(path) {
-        Ok(m) if m.file_type().is_symlink() => {
-            std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf())
-        }
-        _ => path.to_path_buf(),
+    let mut current = path.to_path_buf();
+    for _ in 0..40 {
+        let is_link = std::fs::symlink_metadata(&current).is_ok_and(|m| m.file_type().is_symlink());
+        let Some(next) = is_link.then(|| std::fs::read_link(&current).ok()).flatten() else {
+            break;
+        };
+        current = match current.parent() {
+            Some(dir) if next.is_relative() => dir.join(next),
+            _ => next,
+        };
     }
+    current
 }
 
 /// How old a temporary must be before a later run takes it for a killed run's leftover: far
@@ -454,6 +462,24 @@ fn set_default_dir_mode(_: &Path) {}
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[cfg(unix)]
+    #[test]
+    fn a_symlink_output_is_written_through_even_when_its_target_is_missing() {
+        let dir = tempfile::tempdir().unwrap();
+        let (link, target) = (dir.path().join("out.csv"), dir.path().join("sub/real.csv"));
+        std::fs::create_dir(dir.path().join("sub")).unwrap();
+        std::os::unix::fs::symlink("sub/real.csv", &link).unwrap();
+        write_bytes(&link, b"new\n").unwrap();
+        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "still a link");
+        assert_eq!(std::fs::read(&target).unwrap(), b"new\n", "its target made");
+        // A chain of two links to an existing file: the file is replaced, both links stay.
+        let second = dir.path().join("again.csv");
+        std::os::unix::fs::symlink(&link, &second).unwrap();
+        write_bytes(&second, b"newer\n").unwrap();
+        assert_eq!(std::fs::read(&target).unwrap(), b"newer\n");
+        assert!(std::fs::symlink_metadata(&second).unwrap().file_type().is_symlink());
+    }
 
     #[test]
     fn failed_write_leaves_the_old_file() {
