@@ -458,6 +458,50 @@ fn alive(marker: &str) -> bool {
         })
 }
 
+/// Issue 45: a grandchild that leaves its program's process group and session (`setsid`) is
+/// stopped with the command all the same (`sans` adopts the orphans of its programs), in
+/// `run` and in `check`.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_grandchild_in_a_session_of_its_own_ends_with_the_command() {
+    if !installed("setsid") {
+        eprintln!("SKIPPED: `setsid` is not installed here");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for command in ["run", "check"] {
+        let marker = format!("302.{}{}", std::process::id(), command.len());
+        let script = format!("setsid sleep {marker} > /dev/null 2>&1 < /dev/null &\n{CLEAN_COPY}");
+        let file = declare(dir.path(), &[("away", &script, "clean", "new", "double")]);
+        let mission = a_mission();
+        let args: Vec<String> = match command {
+            "run" => ["run", "--quiet", "--impl", "exec:away", "--mission"]
+                .map(String::from)
+                .into_iter()
+                .chain([mission.to_str().unwrap().to_string(), "--out".into()])
+                .chain([dir.path().join("s.csv").to_str().unwrap().to_string()])
+                .collect(),
+            _ => {
+                let (fewest, _) = common::fixture_with_fewest_gain_sets();
+                let fixtures = fewest.parent().unwrap();
+                ["check", "--no-plots", "--impl", "exec:away", "--fixtures"]
+                    .map(String::from)
+                    .into_iter()
+                    .chain([fixtures.to_str().unwrap().to_string(), "--report".into()])
+                    .chain([dir.path().join("report").to_str().unwrap().to_string()])
+                    .collect()
+            }
+        };
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = sans_with(&file, &args);
+        assert_eq!(out.status.code(), Some(0), "{command}: {}", text(&out));
+        assert!(
+            gone(&marker),
+            "{command}: the `setsid` grandchild outlived the command"
+        );
+    }
+}
+
 /// Issue 31: a program that hangs ends at its time limit with everything it started; one that
 /// exits 0 leaving a child holding its output is not waited for; a wrong row count is refused
 /// by `run`; nothing is left behind on any path.

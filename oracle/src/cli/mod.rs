@@ -44,6 +44,7 @@ pub const EXIT_BAD_INPUT: i32 = 2;
 /// [`EXIT_BAD_INPUT`].
 pub fn main() -> i32 {
     cleanup::install();
+    cleanup::adopt_orphans();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -51,7 +52,10 @@ pub fn main() -> i32 {
             return e.exit_code();
         }
     };
-    match dispatch(cli) {
+    let outcome = dispatch(cli);
+    // What an outside program left running (a `setsid` grandchild) ends with the command.
+    cleanup::kill_leftovers();
+    match outcome {
         Ok(code) => code,
         // The reader of standard output left (`sans run --out - | head`): end as a program
         // stopped by SIGPIPE does, quietly, 128 + 13.

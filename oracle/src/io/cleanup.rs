@@ -76,6 +76,7 @@ fn clean_up(r: &Registered) {
     for (_, leader) in &r.groups {
         kill_group(*leader);
     }
+    kill_leftovers();
     for (_, path) in &r.paths {
         remove(path);
     }
@@ -87,6 +88,53 @@ pub fn kill_group(leader: u32) {
     if let Some(pid) = rustix::process::Pid::from_raw(leader as i32) {
         let _ = rustix::process::kill_process_group(pid, rustix::process::Signal::KILL);
     }
+}
+
+/// Makes this process the reaper of the orphans its programs leave (Linux): a descendant
+/// that left its program's process group (`setsid`) becomes this process's child when its
+/// parent ends, so [`kill_leftovers`] still finds it. The command line calls it first.
+pub fn adopt_orphans() {
+    #[cfg(target_os = "linux")]
+    let _ = rustix::process::set_child_subreaper(Some(rustix::process::getpid()));
+}
+
+/// Kills what the command's programs left running: every child of this process (at the end
+/// of a command, only adopted orphans are left) with its process group, round after round
+/// while a killed one's own orphans come to this process in turn (at most 20 rounds), and
+/// reaps them.
+pub fn kill_leftovers() {
+    #[cfg(target_os = "linux")]
+    for _ in 0..20 {
+        let children = children_of(std::process::id());
+        if children.is_empty() {
+            return;
+        }
+        for pid in children {
+            kill_group(pid);
+            if let Some(pid) = rustix::process::Pid::from_raw(pid as i32) {
+                let _ = rustix::process::kill_process(pid, rustix::process::Signal::KILL);
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+        while let Ok(Some(_)) = rustix::process::wait(rustix::process::WaitOptions::NOHANG) {}
+    }
+}
+
+/// The processes whose parent is `parent`, from `/proc/PID/stat` (`PID (COMM) STATE PPID …`;
+/// the command name may hold spaces and parentheses, so the fields are read after the last
+/// `)`).
+#[cfg(target_os = "linux")]
+fn children_of(parent: u32) -> Vec<u32> {
+    let Ok(entries) = std::fs::read_dir("/proc") else { return vec![] };
+    entries
+        .flatten()
+        .filter_map(|e| e.file_name().to_str()?.parse::<u32>().ok())
+        .filter(|pid| {
+            let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
+            let fields = stat.rsplit_once(')').map_or("", |(_, rest)| rest);
+            fields.split_whitespace().nth(1).and_then(|p| p.parse::<u32>().ok()) == Some(parent)
+        })
+        .collect()
 }
 
 fn remove(path: &Path) {
