@@ -470,7 +470,7 @@ fn a_grandchild_in_a_session_of_its_own_ends_with_the_command() {
     }
     let dir = tempfile::tempdir().unwrap();
     for command in ["run", "check"] {
-        let marker = format!("302.{}{}", std::process::id(), command.len());
+        let marker = format!("303.{}.{}", std::process::id(), command.len());
         let script = format!("setsid sleep {marker} > /dev/null 2>&1 < /dev/null &\n{CLEAN_COPY}");
         let file = declare(dir.path(), &[("away", &script, "clean", "new", "double")]);
         let mission = a_mission();

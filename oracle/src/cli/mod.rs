@@ -44,7 +44,6 @@ pub const EXIT_BAD_INPUT: i32 = 2;
 /// [`EXIT_BAD_INPUT`].
 pub fn main() -> i32 {
     cleanup::install();
-    cleanup::adopt_orphans();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

@@ -56,6 +56,9 @@ pub fn spawn_in_group(
 ) -> std::io::Result<(std::process::Child, Guard)> {
     #[cfg(unix)]
     std::os::unix::process::CommandExt::process_group(command, 0);
+    if !SPAWNED.swap(true, std::sync::atomic::Ordering::SeqCst) {
+        adopt_orphans();
+    }
     let mut r = registered();
     let child = command.spawn()?;
     let k = r.next;
@@ -90,10 +93,14 @@ pub fn kill_group(leader: u32) {
     }
 }
 
+/// Whether this process has started an outside program: only then can it have orphans to
+/// adopt and kill (the other commands pay nothing for it).
+static SPAWNED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 /// Makes this process the reaper of the orphans its programs leave (Linux): a descendant
 /// that left its program's process group (`setsid`) becomes this process's child when its
-/// parent ends, so [`kill_leftovers`] still finds it. The command line calls it first.
-pub fn adopt_orphans() {
+/// parent ends, so [`kill_leftovers`] still finds it. Done before the first program starts.
+fn adopt_orphans() {
     #[cfg(target_os = "linux")]
     let _ = rustix::process::set_child_subreaper(Some(rustix::process::getpid()));
 }
@@ -103,6 +110,9 @@ pub fn adopt_orphans() {
 /// while a killed one's own orphans come to this process in turn (at most 20 rounds), and
 /// reaps them.
 pub fn kill_leftovers() {
+    if !SPAWNED.load(std::sync::atomic::Ordering::SeqCst) {
+        return;
+    }
     #[cfg(target_os = "linux")]
     for _ in 0..20 {
         let children = children_of(std::process::id());
