@@ -334,3 +334,87 @@ fn sans_review_draws_a_new_snapshot_on_its_own() {
         "its summary rows"
     );
 }
+
+/// README step 4 end to end without cargo-insta: a pending snapshot (as insta writes one, its
+/// `assertion_line` included) is drawn by `sans review`, removed by `sans review --reject`
+/// (the accepted one kept), and written by `sans review --accept` as insta expects it: insta
+/// itself then passes on the pending content.
+#[test]
+fn sans_review_accepts_and_rejects_as_insta_expects() {
+    let (accepted, text) = accepted_snapshots("trajectory_reports")
+        .into_iter()
+        .max_by_key(|(_, text)| text.len())
+        .expect("an accepted trajectory report");
+    let (front, body) = text.split_at(text.match_indices("---\n").nth(1).unwrap().0 + 4);
+    let changed: String = {
+        // One number of the last row moved: a change insta would record as pending.
+        let mut lines: Vec<String> = body.lines().map(String::from).collect();
+        let last = lines.last_mut().unwrap();
+        let mut cells: Vec<String> = last.split(',').map(String::from).collect();
+        let k = cells
+            .iter()
+            .rposition(|c| c.parse::<f64>().is_ok())
+            .unwrap();
+        cells[k] = format!("{}1", cells[k]);
+        *last = cells.join(",");
+        lines.join("\n") + "\n"
+    };
+    let pending_front = front.replacen(
+        "source: tests/it/snapshots.rs\n",
+        "source: tests/it/snapshots.rs\nassertion_line: 29\n",
+        1,
+    );
+    assert_ne!(
+        pending_front, front,
+        "the pending front matter carries an assertion line"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let snaps = dir.path().join("snapshots");
+    std::fs::create_dir(&snaps).unwrap();
+    let name = accepted.file_name().unwrap().to_string_lossy().to_string();
+    let (snap, new) = (snaps.join(&name), snaps.join(format!("{name}.new")));
+    std::fs::copy(&accepted, &snap).unwrap();
+    let decide = |flag: &str| {
+        let o = common::sans()
+            .args(["review", "--snapshots", snaps.to_str().unwrap(), flag])
+            .output()
+            .unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        String::from_utf8_lossy(&o.stdout).to_string()
+    };
+    std::fs::write(&new, format!("{pending_front}{changed}")).unwrap();
+    let o = review(&snaps, &dir.path().join("review"));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let stem = name.trim_end_matches(".snap");
+    assert_eq!(decide("--reject"), format!("{stem}: rejected\n"));
+    assert!(
+        !new.exists() && std::fs::read_to_string(&snap).unwrap() == text,
+        "old one kept"
+    );
+    std::fs::write(&new, format!("{pending_front}{changed}")).unwrap();
+    assert_eq!(decide("--accept"), format!("{stem}: accepted\n"));
+    assert!(!new.exists(), "the pending file is gone");
+    assert_eq!(
+        std::fs::read_to_string(&snap).unwrap(),
+        format!("{front}{changed}")
+    );
+    assert_eq!(
+        decide("--accept"),
+        format!("no pending snapshot under {}\n", snaps.display())
+    );
+    // insta reads the accepted file as the pending content: the assertion passes.
+    let suffix = stem.split_once('@').unwrap().1.to_string();
+    insta::with_settings!({ snapshot_path => &snaps, snapshot_suffix => suffix, prepend_module_to_snapshot => true, omit_expression => true }, {
+        insta::assert_snapshot!("trajectory_reports", changed.trim_end());
+    });
+}

@@ -25,8 +25,11 @@ for n in "${names[@]}"; do
     "$trial"/{imu,can_speed,magnetometer,gnss_ublox,global_pose}.csv
 done
 "$sans" check --fixtures fixtures --no-plots --report target/user-fixtures-report > /dev/null
-# Their snapshots accepted as a user would (`cargo insta accept`), then the whole gate.
-( unset CI; INSTA_UPDATE=always cargo test --test it snapshots:: --quiet ) > /dev/null
+# Their snapshots accepted as a user would (README step 4: pending, drawn, accepted with
+# `sans review`), then the whole gate. The first run fails on the new snapshots, as it must.
+( unset CI; cargo test --test it snapshots:: --quiet ) > /dev/null 2>&1 || true
+"$sans" review --out target/user-fixtures-review > /dev/null
+"$sans" review --accept > /dev/null
 new=$(ls tests/it/snapshots | grep -c recording || true)
 echo "user-fixtures: ${#names[@]} recordings imported, $new snapshots accepted; the whole gate:"
 cargo test

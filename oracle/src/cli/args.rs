@@ -112,6 +112,14 @@ pub struct ReviewArgs {
     /// Output folder for index.html and the plots (replaced as a whole).
     #[arg(long, default_value = "target/sans-review")]
     pub out: PathBuf,
+    /// Accept every pending snapshot instead of drawing them: each `X.snap.new` becomes
+    /// `X.snap`, as `cargo insta accept` writes it (no cargo-insta needed).
+    #[arg(long, conflicts_with = "reject")]
+    pub accept: bool,
+    /// Reject every pending snapshot instead of drawing them: each `X.snap.new` is removed,
+    /// the accepted `X.snap` kept (as `cargo insta reject`).
+    #[arg(long)]
+    pub reject: bool,
 }
 
 #[derive(clap::Args, Debug)]

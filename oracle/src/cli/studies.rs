@@ -278,6 +278,17 @@ pub(super) fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
 
 pub(super) fn review(args: ReviewArgs) -> anyhow::Result<i32> {
     use review::Changes;
+    if args.accept || args.reject {
+        let decided = review::decide(&args.snapshots, args.accept)?;
+        let word = if args.accept { "accepted" } else { "rejected" };
+        for name in &decided {
+            println!("{name}: {word}");
+        }
+        if decided.is_empty() {
+            println!("no pending snapshot under {}", args.snapshots.display());
+        }
+        return Ok(0);
+    }
     let reviewed = review::review(&args.snapshots, &args.out)?;
     for r in &reviewed {
         match &r.changes {

@@ -182,6 +182,49 @@ pub fn pending(dir: &Path) -> anyhow::Result<Vec<(PathBuf, Option<PathBuf>)>> {
     Ok(out)
 }
 
+/// Accepts (`accept`) or rejects every pending snapshot under `dir`, returning their names.
+/// Accepting writes each `X.snap.new` as `X.snap` without its `assertion_line` (what `cargo
+/// insta accept` persists), all of them or none, then removes the pending files; rejecting
+/// removes the pending files.
+pub fn decide(dir: &Path, accept: bool) -> anyhow::Result<Vec<String>> {
+    let pending = pending(dir)?;
+    if accept {
+        let mut staged = crate::io::atomic::Staged::new();
+        for (new, _) in &pending {
+            let text = crate::io::bounded::read(new, crate::io::bounded::SMALL)?;
+            let text = String::from_utf8(text).map_err(|e| {
+                anyhow::anyhow!("{}: not UTF-8 ({e}): expected an insta snapshot", new.display())
+            })?;
+            staged.add_bytes(&new.with_extension(""), as_accepted(new, &text)?.as_bytes())?;
+        }
+        staged.commit()?;
+    }
+    for (new, _) in &pending {
+        std::fs::remove_file(new)
+            .map_err(|e| anyhow::anyhow!("cannot remove {}: {e}", new.display()))?;
+    }
+    Ok(pending.iter().map(|(new, _)| name_of(new)).collect())
+}
+
+/// A pending snapshot's name: its file name without `.snap.new`.
+fn name_of(new: &Path) -> String {
+    new.file_name().unwrap_or_default().to_string_lossy().trim_end_matches(".snap.new").to_string()
+}
+
+/// A pending snapshot's text as the accepted file holds it: the front matter without its
+/// `assertion_line` (insta's `trim_for_persistence`), the body as it is.
+fn as_accepted(path: &Path, text: &str) -> anyhow::Result<String> {
+    let Some((front, body)) = text.strip_prefix("---\n").and_then(|t| t.split_once("\n---\n"))
+    else {
+        anyhow::bail!(
+            "{}:1: no front matter between `---` lines: expected an insta snapshot",
+            path.display()
+        );
+    };
+    let front: Vec<&str> = front.lines().filter(|l| !l.starts_with("assertion_line:")).collect();
+    Ok(format!("---\n{}\n---\n{body}", front.join("\n")))
+}
+
 /// What `review` found for one pending snapshot.
 pub struct Reviewed {
     pub name: String,
@@ -205,14 +248,9 @@ pub fn review(dir: &Path, out: &Path) -> anyhow::Result<Vec<Reviewed>> {
     let staging =
         crate::io::atomic::StagedDir::new(out, crate::io::atomic::Replaces::Made("review"))?;
     let mut reviewed = vec![];
-    let mut html = format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sans review</title><style>{STYLE}</style></head><body>\n<h1>Pending snapshots</h1>\n<p>Each pending report (<code>.snap.new</code>) under <code>{}</code> drawn over its accepted one (accepted solid, pending dashed), and each pending tolerance-size report beside its accepted one. Accept or reject with <code>cargo insta review</code>.</p>\n", escape(&dir.display().to_string()));
+    let mut html = format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sans review</title><style>{STYLE}</style></head><body>\n<h1>Pending snapshots</h1>\n<p>Each pending report (<code>.snap.new</code>) under <code>{}</code> drawn over its accepted one (accepted solid, pending dashed), and each pending tolerance-size report beside its accepted one. Accept or reject them all with <code>sans review --accept</code> or <code>--reject</code>, or one by one with <code>cargo insta review</code>.</p>\n", escape(&dir.display().to_string()));
     for (k, (new, old)) in pending(dir)?.into_iter().enumerate() {
-        let name = new
-            .file_name()
-            .unwrap_or_default()
-            .to_string_lossy()
-            .trim_end_matches(".snap.new")
-            .to_string();
+        let name = name_of(&new);
         let (description, changes) = if name.contains(review_sizes::MARK) {
             let p = review_sizes::read_sizes(&new)?;
             let a = old.as_deref().map(review_sizes::read_sizes).transpose()?;
