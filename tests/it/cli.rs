@@ -1626,3 +1626,56 @@ fn a_reader_that_leaves_standard_output_ends_the_command_quietly() {
     assert_eq!(out.status.code(), Some(141), "{stderr}");
     assert!(!stderr.contains("error"), "{stderr}");
 }
+
+/// The outside implementations' flags are on the commands that run implementations (and
+/// before any command), not in the help of the others: derived from the command tree, every
+/// leaf command that takes an implementation id (`--impl`, `--impls`) has both, no other has.
+#[test]
+fn the_outside_flags_are_on_the_commands_that_run_implementations() {
+    for (words, command) in leaf_commands() {
+        let has = |id: &str| command.get_arguments().any(|a| a.get_id() == id);
+        let runs = has("implementation") || has("impls") || has("outside");
+        for flag in ["implementations", "exec_timeout"] {
+            assert_eq!(has(flag), runs, "sans {}: {flag}", words.join(" "));
+        }
+    }
+    let (code, _, err) = run_sans(&["review", "--exec-timeout", "5"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--exec-timeout"), "{err}");
+    // After the command or before it; the command's own wins.
+    let mission = originals().join("traject.dat");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.csv");
+    let base = [
+        "--impl",
+        "lisp-new",
+        "--mission",
+        p(&mission),
+        "--out",
+        p(&out),
+        "--quiet",
+    ];
+    for args in [
+        [&["run", "--exec-timeout", "5"][..], &base[..]].concat(),
+        [&["--exec-timeout", "5", "run"][..], &base[..]].concat(),
+        [
+            &["--exec-timeout", "-1", "run", "--exec-timeout", "5"][..],
+            &base[..],
+        ]
+        .concat(),
+    ] {
+        let (code, _, err) = run_sans(&args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+    }
+    let (code, _, err) = run_sans(
+        &[
+            &["--exec-timeout", "5", "run", "--exec-timeout", "-1"][..],
+            &base[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(
+        code, 2,
+        "the command's own value is the one in effect: {err}"
+    );
+}

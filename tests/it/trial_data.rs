@@ -406,7 +406,7 @@ fn the_readme_fixture_workflow_keeps_the_gate_green_on_a_copy_of_the_fixtures() 
         "the guide shows `fixture add`"
     );
     assert!(
-        section.contains("cargo insta accept"),
+        section.contains("sans review --accept"),
         "the guide's review step accepts the new snapshots"
     );
     assert!(
@@ -463,7 +463,8 @@ fn the_readme_fixture_workflow_keeps_the_gate_green_on_a_copy_of_the_fixtures() 
         );
     }
     // The snapshot step: the new fixture's reports build (the snapshot test globs every
-    // fixture.toml), as `.snap.new` for `cargo insta accept`.
+    // fixture.toml), as `.snap.new` for `sans review --accept` (tested end to end in
+    // `snapshots::sans_review_accepts_and_rejects_as_insta_expects`).
     let manifest_path = copy.join("recorded/phone-trial/fixture.toml");
     let manifest = Manifest::read(&manifest_path).unwrap();
     let mission = common::mission_of(&manifest_path, &manifest);

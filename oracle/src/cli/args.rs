@@ -13,17 +13,40 @@ use clap::{Parser, Subcommand, ValueEnum};
     after_help = "Exit codes: 0 every verdict holds (undecidable is not a failure); 1 a disagreement, a run that stopped or produced a non-finite state, a negative control not rejected, or a comparison covering less than its fixture's coverage; 2 bad input or usage (the message names file, line and field), and nothing is written; 129 / 130 / 143 SIGHUP / SIGINT / SIGTERM, what was staged removed; 141 the reader of standard output left."
 )]
 pub struct Cli {
+    /// Given before the command (`sans --implementations F run …`), for any command that runs
+    /// implementations; each such command takes them after its name too.
+    #[command(flatten)]
+    pub exec: ExecArgs,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The flags of the outside implementations (`exec:NAME`): on the commands that run
+/// implementations (`run`, `compare`, `check`, `sweep`, `tune`), and before any command.
+#[derive(clap::Args, Debug, Default, Clone, PartialEq)]
+pub struct ExecArgs {
     /// Where outside implementations (`exec:NAME`) are declared; default `implementations.toml`
     /// in the current folder (docs/guide/outside.md).
-    #[arg(long, global = true, value_name = "FILE")]
+    #[arg(long, value_name = "FILE")]
     pub implementations: Option<PathBuf>,
     /// The time limit of every outside implementation's run, in seconds (replaces each
     /// declaration's `timeout_s`; default 120): on expiry the program and everything it started
     /// is stopped and the run is an error.
-    #[arg(long, global = true, value_name = "SECONDS", allow_negative_numbers = true)]
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub exec_timeout: Option<f64>,
-    #[command(subcommand)]
-    pub command: Command,
+}
+
+impl ExecArgs {
+    /// These flags where given, else `before`'s (the ones given before the command).
+    pub fn or(&self, before: &ExecArgs) -> ExecArgs {
+        ExecArgs {
+            implementations: self
+                .implementations
+                .clone()
+                .or_else(|| before.implementations.clone()),
+            exec_timeout: self.exec_timeout.or(before.exec_timeout),
+        }
+    }
 }
 
 #[derive(Subcommand, Debug)]
@@ -50,7 +73,7 @@ pub enum Command {
     /// refinement; the optimum with its interval, sensitivity and held-out check.
     Tune(TuneArgs),
     /// Draw each pending snapshot (`*.snap.new`) over its accepted one and say which columns
-    /// moved, by how much and from which sample (before `cargo insta review`).
+    /// moved, by how much and from which sample; `--accept` or `--reject` decides them all.
     Review(ReviewArgs),
     /// Remove the `.sans-tmp-*` files and folders a killed run left (every later write
     /// removes those older than an hour in its own folder anyway).
@@ -59,6 +82,8 @@ pub enum Command {
 
 #[derive(clap::Args, Debug)]
 pub struct TuneArgs {
+    #[command(flatten)]
+    pub exec: ExecArgs,
     /// The implementation to tune.
     #[arg(long = "impl")]
     pub implementation: String,
@@ -149,6 +174,8 @@ pub struct ReproduceArgs {
 #[derive(clap::Args, Debug)]
 #[command(args_conflicts_with_subcommands = true)]
 pub struct SweepArgs {
+    #[command(flatten)]
+    pub exec: ExecArgs,
     #[command(subcommand)]
     pub merge: Option<SweepCommand>,
     /// Implementations, comma-separated.
@@ -232,6 +259,8 @@ pub struct FixtureAddArgs {
 
 #[derive(clap::Args, Debug)]
 pub struct CompareArgs {
+    #[command(flatten)]
+    pub exec: ExecArgs,
     /// Mission file (`.dat` or `.csv`).
     #[arg(long)]
     pub mission: PathBuf,
@@ -256,6 +285,8 @@ pub enum OutputFormat {
 
 #[derive(clap::Args, Debug)]
 pub struct CheckArgs {
+    #[command(flatten)]
+    pub exec: ExecArgs,
     /// Folder searched for `fixture.toml` files.
     #[arg(long, default_value = "fixtures")]
     pub fixtures: PathBuf,
@@ -387,6 +418,8 @@ pub struct SimulateArgs {
 
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
+    #[command(flatten)]
+    pub exec: ExecArgs,
     /// No accuracy line on standard error.
     #[arg(long)]
     pub quiet: bool,

@@ -78,12 +78,26 @@ fn broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
+/// The outside implementations' flags in effect: the command's own, else those given before it.
+pub fn exec_args(cli: &Cli) -> ExecArgs {
+    let own = match &cli.command {
+        Command::Run(a) => &a.exec,
+        Command::Compare(a) => &a.exec,
+        Command::Check(a) => &a.exec,
+        Command::Sweep(a) => &a.exec,
+        Command::Tune(a) => &a.exec,
+        _ => return cli.exec.clone(),
+    };
+    own.or(&cli.exec)
+}
+
 fn dispatch(cli: Cli) -> anyhow::Result<i32> {
-    if let Some(seconds) = cli.exec_timeout {
+    let exec = exec_args(&cli);
+    if let Some(seconds) = exec.exec_timeout {
         crate::implementations::outside::set_timeout(seconds).context("--exec-timeout")?;
     }
     io_plan(&cli).check()?;
-    if let Some(path) = &cli.implementations {
+    if let Some(path) = &exec.implementations {
         registry::declare_outside(path).context("--implementations")?;
     }
     match cli.command {
@@ -118,7 +132,7 @@ fn declarations(cli: &Cli, plan: IoPlan) -> IoPlan {
         Command::Tune(a) => vec![&a.implementation],
         _ => vec![],
     };
-    match &cli.implementations {
+    match &exec_args(cli).implementations {
         Some(path) => plan.input("--implementations", path),
         None if ids.iter().any(|id| id.starts_with(outside::PREFIX)) => {
             plan.input("--implementations", Path::new(outside::DEFAULT_FILE))

@@ -427,6 +427,7 @@ fn tune_seeds(args: &TuneArgs) -> anyhow::Result<(Vec<u64>, Vec<u64>)> {
 /// The sweep whose missions a tuning trains on: the tuning's own mission flags and `seeds`.
 fn tune_sweep_args(args: &TuneArgs, seeds: &str) -> SweepArgs {
     SweepArgs {
+        exec: args.exec.clone(),
         merge: None,
         impls: vec![args.implementation.clone()],
         generator: args.generator,
