@@ -770,3 +770,14 @@ fn the_worst_place_is_the_first_of_the_largest_ratio_and_none_for_identical_runs
         tolerance_note(&r)
     );
 }
+
+/// A mission that never dives and begins before its first fix: the records before that fix
+/// are outside every fix period (submerged for the statistics), as those after the last.
+#[test]
+fn records_before_the_first_fix_of_a_surface_mission_are_outside_the_fix_periods() {
+    let at = |t: f64, gps: bool| (t, gps, 0.0);
+    let fixes = [at(0.0, false), at(0.5, false), at(1.0, true), at(1.5, false), at(2.0, true)];
+    assert_eq!(submerged(&fixes), vec![true, true, false, false, false]);
+    let after = [at(0.0, true), at(0.5, false), at(1.0, true), at(3.0, false)];
+    assert_eq!(submerged(&after), vec![false, false, false, true]);
+}
