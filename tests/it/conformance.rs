@@ -259,6 +259,49 @@ fn a_skip_at_the_threshold_then_a_wrong_state_is_rejected() {
     assert!(verdicts.iter().all(|v| v == "diverged"), "{verdicts:?}");
 }
 
+/// A skip at the threshold and then a result that ends 10 records early: the reference
+/// follows the skip and compares every row the program wrote before calling it a run that
+/// stopped — the stop never hides the branch (a mutant that finished the comparison at the
+/// branch survived the whole gate).
+#[test]
+fn a_skip_at_the_threshold_then_a_short_result_is_followed_to_its_end() {
+    let (path, manifest, folder) = one_fixture();
+    let mut mission = common::mission_of(&path, &manifest);
+    let (from, _) = late_lines(&mission);
+    let k = from - 2;
+    let pitch = common::run("cpp-new", &mission, "").states.rows[k - 1].values[column::PITCH];
+    let mut wide = mission.records[k].wide;
+    wide[field::AY] = 0.9999998 * sans_oracle::judge::tolerance::GRAVITY * pitch.unwrap().cos();
+    mission.records[k] = MissionRecord::from_wide(wide);
+    let dir = tempfile::tempdir().unwrap();
+    let copy = dir.path().join("fixture");
+    common::copy_tree(&folder, &copy);
+    let mission_path = manifest.mission_path(&copy.join("fixture.toml")).unwrap();
+    let mut text_of = vec![];
+    write_records(Format::Dat, &mission.records, &mut text_of).unwrap();
+    std::fs::write(&mission_path, text_of).unwrap();
+    let (line, n) = (k + 2, mission.records.len());
+    let written = n - 10;
+    let skip = format!(
+        "NR == {line} {{ t = $1; $0 = previous; $1 = t; $16 = \"E\" }} NR > {} {{ next }} {{ previous = $0 }}",
+        written + 1
+    );
+    let file = declare(
+        dir.path(),
+        &[("skips-then-stops", &cpp_wrapped(&skip), "cpp", "new", "")],
+    );
+    let (code, said) = compare(&file, "skips-then-stops", &mission_path, "");
+    assert_eq!(code, Some(1), "{said}");
+    assert!(
+        said.contains("the reference followed the other side's branch"),
+        "{said}"
+    );
+    assert!(
+        said.contains(&format!("compared {written} of {n} records")),
+        "{said}"
+    );
+}
+
 /// A fast vehicle with large body rates (a fixture's mission with its rates ×40 and its speed
 /// ×12): at K1 = K2 = 0 the attitude runs free and the reference's own rounding soon parts
 /// its runs. Every must-agree pair is compared up to where the rounding decides and is
