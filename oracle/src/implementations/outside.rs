@@ -333,11 +333,11 @@ impl Implementation for Outside {
     ) -> anyhow::Result<Run> {
         let id = self.id();
         gains.check_known(&id, self.gain_names())?;
-        let scratch = tempfile::Builder::new()
-            .prefix("sans-exec-")
-            .tempdir()
-            .context("cannot make a scratch folder")?;
-        let _registered = crate::io::cleanup::path(scratch.path());
+        let (scratch, _registered) = crate::io::cleanup::made(
+            || tempfile::Builder::new().prefix("sans-exec-").tempdir(),
+            |t| t.path(),
+        )
+        .context("cannot make a scratch folder")?;
         let (mission_path, out) =
             (scratch.path().join("mission.dat"), scratch.path().join("states.csv"));
         std::fs::write(&mission_path, mission_text(mission, &mission_path)?)

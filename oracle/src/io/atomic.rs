@@ -72,11 +72,11 @@ impl Staged {
             _ => PathBuf::from("."),
         };
         remove_stale_temporaries(&dir);
-        let temp = tempfile::Builder::new()
-            .prefix(TEMP_PREFIX)
-            .tempfile_in(&dir)
-            .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
-        let registered = crate::io::cleanup::path(temp.path());
+        let (temp, registered) = crate::io::cleanup::made(
+            || tempfile::Builder::new().prefix(TEMP_PREFIX).tempfile_in(&dir),
+            |t| t.path(),
+        )
+        .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
         {
             let mut out = BufWriter::new(WrittenBack::new(temp.as_file()));
             write(&mut out).with_context(|| format!("cannot write {}", path.display()))?;
@@ -398,11 +398,11 @@ impl StagedDir {
         std::fs::create_dir_all(parent)
             .with_context(|| format!("cannot create {}", parent.display()))?;
         remove_stale_temporaries(parent);
-        let staging = tempfile::Builder::new()
-            .prefix(TEMP_PREFIX)
-            .tempdir_in(parent)
-            .with_context(|| format!("cannot write in {}", parent.display()))?;
-        let registered = crate::io::cleanup::path(staging.path());
+        let (staging, registered) = crate::io::cleanup::made(
+            || tempfile::Builder::new().prefix(TEMP_PREFIX).tempdir_in(parent),
+            |t| t.path(),
+        )
+        .with_context(|| format!("cannot write in {}", parent.display()))?;
         set_default_dir_mode(staging.path());
         if let Replaces::Made(command) = replaces {
             write_bytes(&staging.path().join(MARKER), marker_text(command).as_bytes())?;

@@ -47,6 +47,21 @@ pub fn path(path: &Path) -> Guard {
     Guard(k)
 }
 
+/// Makes a staged file or folder and registers it in one step, under the registry's lock: a
+/// signal's clean-up either comes first (and exits before it is made) or removes it, so no
+/// temporary is left by a signal between its making and its registration.
+pub fn made<T>(
+    make: impl FnOnce() -> std::io::Result<T>,
+    path_of: impl FnOnce(&T) -> &Path,
+) -> std::io::Result<(T, Guard)> {
+    let mut r = registered();
+    let made = make()?;
+    let k = r.next;
+    r.next += 1;
+    r.paths.push((k, path_of(&made).to_path_buf()));
+    Ok((made, Guard(k)))
+}
+
 /// Starts `command` as the leader of its own process group and registers the group, killed
 /// on a signal. The spawn happens under the registry's lock, so a signal's clean-up either
 /// comes first (and exits before the program starts) or kills it: no program is started
@@ -182,6 +197,23 @@ pub fn install() {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn what_is_made_is_registered_with_it_and_a_failure_registers_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let (file, guard) = made(
+            || tempfile::Builder::new().prefix(".sans-tmp-").tempfile_in(dir.path()),
+            |t| t.path(),
+        )
+        .unwrap();
+        assert!(registered_paths().contains(&file.path().to_path_buf()));
+        drop(guard);
+        assert!(!registered_paths().contains(&file.path().to_path_buf()));
+        let missing = dir.path().join("no/such/folder");
+        let never = dir.path().join("never");
+        assert!(made(|| tempfile::tempfile_in(&missing), |_| never.as_path()).is_err());
+        assert!(!registered_paths().contains(&never), "nothing registered for a failure");
+    }
 
     #[test]
     fn a_guard_registers_until_it_is_dropped() {
