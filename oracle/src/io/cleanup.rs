@@ -210,9 +210,10 @@ mod tests {
         drop(guard);
         assert!(!registered_paths().contains(&file.path().to_path_buf()));
         let missing = dir.path().join("no/such/folder");
-        let never = dir.path().join("never");
-        assert!(made(|| tempfile::tempfile_in(&missing), |_| never.as_path()).is_err());
-        assert!(!registered_paths().contains(&never), "nothing registered for a failure");
+        let failed =
+            made(|| std::fs::create_dir(&missing).map(|_| missing.clone()), |p| p.as_path());
+        assert!(failed.is_err());
+        assert!(!registered_paths().contains(&missing), "nothing registered for a failure");
     }
 
     #[test]
