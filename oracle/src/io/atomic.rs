@@ -385,9 +385,23 @@ fn made_before_markers(folder: &Path, command: &str) -> bool {
 /// dropped without a commit, it is removed and the target left as it was. It replaces only
 /// what [`check_folder_target`] allows.
 pub struct StagedDir {
-    staging: tempfile::TempDir,
+    /// `None` once committed.
+    staging: Option<tempfile::TempDir>,
     target: PathBuf,
+    /// The folders above the target that making it created, deepest first: removed again
+    /// (those left empty) when the folder is not committed, so a failed command leaves none.
+    created: Vec<PathBuf>,
     _registered: crate::io::cleanup::Guard,
+}
+
+impl Drop for StagedDir {
+    fn drop(&mut self) {
+        drop(self.staging.take());
+        for folder in &self.created {
+            // Only an empty folder goes: after a commit they hold the target.
+            let _ = std::fs::remove_dir(folder);
+        }
+    }
 }
 
 impl StagedDir {
@@ -395,6 +409,11 @@ impl StagedDir {
         check_folder_target("the output folder", target, replaces)?;
         let parent =
             target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let created: Vec<PathBuf> = parent
+            .ancestors()
+            .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
+            .map(Path::to_path_buf)
+            .collect();
         std::fs::create_dir_all(parent)
             .with_context(|| format!("cannot create {}", parent.display()))?;
         remove_stale_temporaries(parent);
@@ -407,29 +426,38 @@ impl StagedDir {
         if let Replaces::Made(command) = replaces {
             write_bytes(&staging.path().join(MARKER), marker_text(command).as_bytes())?;
         }
-        Ok(StagedDir { staging, target: target.to_path_buf(), _registered: registered })
+        Ok(StagedDir {
+            staging: Some(staging),
+            target: target.to_path_buf(),
+            created,
+            _registered: registered,
+        })
     }
 
     /// Where to write the folder's files.
     pub fn path(&self) -> &Path {
-        self.staging.path()
+        self.staging.as_ref().expect("staged until committed").path()
     }
 
     /// Replaces the target folder (if any) with the staged one.
-    pub fn commit(self) -> anyhow::Result<()> {
+    pub fn commit(mut self) -> anyhow::Result<()> {
         let parent = self
             .target
             .parent()
             .filter(|p| !p.as_os_str().is_empty())
             .unwrap_or(Path::new("."))
             .to_path_buf();
-        let staged = self.staging.keep();
+        let staged = self.staging.take().expect("committed once").keep();
         let swap = || -> anyhow::Result<()> {
             if self.target.exists() {
                 // Not registered for removal on a signal: until the second rename it holds
                 // the only copy of the old folder.
                 let old = tempfile::Builder::new().prefix(TEMP_PREFIX).tempdir_in(&parent)?.keep();
-                std::fs::rename(&self.target, old.join("old"))?;
+                if let Err(e) = std::fs::rename(&self.target, old.join("old")) {
+                    // The old folder stays where it was; its would-be holder goes.
+                    let _ = std::fs::remove_dir(&old);
+                    return Err(e.into());
+                }
                 if let Err(e) = std::fs::rename(&staged, &self.target) {
                     let _ = std::fs::rename(old.join("old"), &self.target);
                     let _ = std::fs::remove_dir(&old);
@@ -639,6 +667,20 @@ mod tests {
             check_folder_target("--report", &report, Replaces::Made("check")).is_err(),
             "a file a report never holds"
         );
+    }
+
+    #[test]
+    fn a_folder_output_not_committed_leaves_no_folder_it_made_above_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("new/deeper/report");
+        drop(StagedDir::new(&target, Replaces::Made("check")).unwrap());
+        assert!(!dir.path().join("new").exists(), "the parents it made are gone");
+        // Committed, the parents hold it and stay; an existing parent is never removed.
+        StagedDir::new(&target, Replaces::Made("check")).unwrap().commit().unwrap();
+        assert!(target.join(MARKER).is_file());
+        std::fs::create_dir(dir.path().join("kept")).unwrap();
+        drop(StagedDir::new(&dir.path().join("kept/report"), Replaces::Made("check")).unwrap());
+        assert!(dir.path().join("kept").is_dir());
     }
 
     #[test]
