@@ -6,7 +6,8 @@
 Each case runs in a folder of its own under a 60-s limit and a 4-GiB address-space cap, with a
 copy of one thesis mission. A case passes when `sans` exits 0, 1 or 2 (never a signal, a panic
 or the limit) — the code the case names where it names one (a mission that cannot be judged
-on is refused, 2) —, a refusal says `error:`, every input file is unchanged (hashes before and
+on is refused, 2) —, a refusal says `error:` and names what is at fault (the mission's file and line, or
+the flag, value or file of a flag case), every input file is unchanged (hashes before and
 after), no `.sans-tmp-*` is left anywhere in the case folder, and a refused command wrote no
 output. Prints one line per case and a summary; exits 1 if any case failed.
 """
@@ -77,6 +78,8 @@ def missions():
 REFUSED = {"empty", "nan", "inf", "huge", "repeated-time", "backwards-time", "all-zero-time",
            "bad-gps-flag", "short-line", "binary", "long-line", "no-final-newline"}
 READ = {"good", "crlf", "subnormal"}
+# What each flag case's refusal must name (the flag, value or file at fault).
+NAMES = {'gains k1=nan': '--gains', 'gains k1=1e308': 'k1', 'gains unknown': 'kb', 'out is the mission': '--out', 'out is a folder': '--out', 'out in a missing folder': 'no/such/dir', 'missing mission': 'none.dat', 'unknown impl': 'lisp-newer', 'exec without declarations': 'implementations.toml', 'exec-timeout negative': '--exec-timeout', 'sweep seeds huge': '--seeds', 'sweep threads huge': '--threads', 'sweep grid nan': '--grid', 'sweep shard 3/2': '--shard', 'tune gain out of range': 'k3', 'reproduce seeds huge': '--seeds', 'simulate current nan': '--current-north', 'simulate bad out': 'out.xyz', 'review missing folder': 'none', 'review outside flag': '--exec-timeout', 'clean negative age': '--min-age', 'check missing fixtures': 'none', 'fixture add missing mapping': 'none.toml', 'fixture add bad name': '--name'}
 # The flag cases that are not refusals.
 ACCEPTED = {"gains k1 alone": 0, "review accept empty": 0}
 
@@ -104,10 +107,10 @@ def cases():
         ("exec without declarations", ["run", "--impl", "exec:x", "--mission", "{m}", "--out", "{o}"]),
         ("exec-timeout negative", ["run", "--exec-timeout", "-1", "--impl", "lisp-new", "--mission", "{m}", "--out", "{o}"]),
         ("sweep seeds huge", ["sweep", "--impls", "lisp-new", "--seeds", "0..100000000000", "--out", "{o}"]),
-        ("sweep threads huge", ["sweep", "--impls", "lisp-new", "--seeds", "0..2", "--threads", "100000", "--out", "{o}"]),
+        ("sweep threads huge", ["sweep", "--impls", "lisp-new", "--noise", "thesis", "--seeds", "0..2", "--threads", "100000", "--out", "{o}"]),
         ("sweep grid nan", ["sweep", "--impls", "lisp-new", "--seeds", "0..2", "--grid", "k1=nan", "--out", "{o}"]),
         ("sweep shard 3/2", ["sweep", "--impls", "lisp-new", "--seeds", "0..2", "--shard", "3/2", "--out", "{o}"]),
-        ("tune no finite", ["tune", "--impl", "lisp-new", "--grid", "k3=1e30", "--seeds", "0..2"]),
+        ("tune gain out of range", ["tune", "--impl", "lisp-new", "--grid", "k3=1e30", "--seeds", "0..2"]),
         ("reproduce seeds huge", ["reproduce", "--seeds", "0..100000000", "--out", "{o}"]),
         ("simulate current nan", ["simulate", "--current-north", "nan", "--out", "{o}.dat"]),
         ("simulate bad out", ["simulate", "--out", "{o}.xyz"]),
@@ -122,6 +125,12 @@ def cases():
     for name, args in flags:
         out.append((name, "good", args, ACCEPTED.get(name, 2)))
     return out
+
+
+def named(name, mission):
+    """The text a refusal of this case must contain: the mission's file and line for a mission
+    case, the flag, value or file for a flag case."""
+    return NAMES.get(name, "mission.dat:" if mission != "good" else None)
 
 
 def digest(path):
@@ -142,7 +151,7 @@ def limit():
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY, MEMORY))
 
 
-def run_case(name, mission_text, args, expect):
+def run_case(name, mission_text, args, expect, must_name):
     """The case's problems (empty when it passed) and its exit code."""
     with tempfile.TemporaryDirectory() as folder:
         m = os.path.join(folder, "mission.dat")
@@ -166,6 +175,8 @@ def run_case(name, mission_text, args, expect):
             problems.append("a panic")
         if p.returncode == 2 and "error:" not in err:
             problems.append("a refusal without `error:`")
+        if p.returncode == 2 and must_name and must_name not in err:
+            problems.append(f"a refusal that does not name `{must_name}`: {err.strip()[-200:]}")
         if os.path.exists(m) and digest(m) != before:
             problems.append("the mission was changed")
         if p.returncode == 2 and any(os.path.exists(o + s) for s in ("", ".dat")):
@@ -183,7 +194,7 @@ def main():
     failed = 0
     all_cases = cases()
     for name, mission, args, expect in all_cases:
-        problems, code = run_case(name, texts[mission], args, expect)
+        problems, code = run_case(name, texts[mission], args, expect, named(name, mission))
         failed += bool(problems)
         print(f"{'FAIL' if problems else 'ok  '} exit {code!s:>4}  {name}" + (f": {'; '.join(problems)}" if problems else ""))
     print(f"{len(all_cases)} cases, {failed} failed")
