@@ -13,13 +13,25 @@ fn figure_ids() -> Vec<String> {
         .collect()
 }
 
+/// A sentence's verdicts: its parts', or "split" where they differ.
+const VERDICTS: [&str; 4] = ["confirmed", "refuted", "mixed", "split"];
+
 #[test]
 fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
     let shared = common::reproduced();
     assert_eq!(shared.code, Some(0), "{}", shared.stderr);
     let out = &shared.out;
     let claims = std::fs::read_to_string(out.join("CLAIMS.md")).unwrap();
-    let printed = shared.stdout.lines().count();
+    // A line per sentence, numbered; its parts beneath it, indented.
+    let printed = shared
+        .stdout
+        .lines()
+        .filter(|l| {
+            let t = l.trim_start();
+            t.split_once(". ")
+                .is_some_and(|(n, _)| n.parse::<usize>().is_ok())
+        })
+        .count();
     for id in figure_ids() {
         let svg = std::fs::read_to_string(out.join(format!("{id}.svg")))
             .unwrap_or_else(|_| panic!("{id}.svg"));
@@ -36,12 +48,21 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
     assert_eq!(rows.len(), printed, "one row per claim the command printed");
     for row in &rows {
         assert!(
-            ["**confirmed**", "**refuted**", "**mixed**"]
-                .iter()
-                .any(|v| row.contains(v)),
+            VERDICTS.iter().any(|v| row.contains(&format!("**{v}**"))),
             "a verdict: {row}"
         );
     }
+    // One row per sentence: no quote twice.
+    let quotes: std::collections::BTreeSet<&str> = rows
+        .iter()
+        .map(|r| r.split(" | ").nth(1).unwrap())
+        .collect();
+    assert_eq!(quotes.len(), rows.len(), "a sentence in one row only");
+    // The tally counts the sentences, as many as the rows.
+    assert!(
+        claims.contains(&format!("{} sentences: ", rows.len())),
+        "the tally counts sentences"
+    );
     assert!(
         claims.contains("over 20 seeds"),
         "noise claims say how many draws"
@@ -54,7 +75,23 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
             t.word
         );
     }
-    assert!(rows.iter().filter(|r| r.contains("THRESHOLDS")).count() > 0);
+    // Each part of a sentence states its verdict, rule and evidence; rules cite THRESHOLDS.
+    let parts: Vec<&str> = claims
+        .lines()
+        .filter(|l| l.starts_with("- ") && l.contains("*Rule:*"))
+        .collect();
+    assert!(parts.len() >= rows.len(), "a part at least per sentence");
+    for part in &parts {
+        assert!(
+            part.contains("*Evidence:*")
+                && VERDICTS
+                    .iter()
+                    .chain(&["not judged"])
+                    .any(|v| part.contains(&format!("**{v}**"))),
+            "{part}"
+        );
+    }
+    assert!(parts.iter().any(|r| r.contains("THRESHOLDS")));
     // Each verdict's inputs: every noise-free figure the evidence quotes as `A-N [e1, e2, …]`
     // lists that figure's surfacing errors, recomputed here from its caption's run.
     let mut quoted = 0;
@@ -90,7 +127,7 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
     }
     assert!(quoted > 0, "the evidence quotes the figures' errors");
     // The paired verdict says, for each comparison, how many seeds went which way.
-    assert!(claims.contains("Paired over the seeds (sign test, 95 % CI of the median difference 0.1 − K, Holm over the 16 comparisons)") && claims.contains("/20, median difference"));
+    assert!(claims.contains("paired over 20 seeds (sign test, 95 % CI of the median difference 0.1 − K, Holm over the 8 comparisons)") && claims.contains("/20, median difference"));
     // Chapter V's question: one row per noise level, each saying whether K3 and K4 matter.
     let five = claims
         .split("## Chapter V's question")
@@ -117,7 +154,7 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
     // The page: a section per claim with its verdict, the figures it cites drawn or linked.
     let page = std::fs::read_to_string(out.join("index.html")).unwrap();
     for (k, row) in rows.iter().enumerate() {
-        let verdict = ["confirmed", "refuted", "mixed"]
+        let verdict = VERDICTS
             .into_iter()
             .find(|v| row.contains(&format!("**{v}**")))
             .unwrap();
@@ -323,6 +360,7 @@ fn the_pages_read_at_their_size_in_a_browser() {
         );
     }
     let page = std::fs::read_to_string(reproduce.join("index.html")).unwrap();
+    page_reads_as_text(&page);
     for id in figure_ids() {
         let noisy = FIGURES.iter().any(|f| f.id == id && f.noise);
         let file = if noisy {
@@ -334,6 +372,60 @@ fn the_pages_read_at_their_size_in_a_browser() {
             page.matches(&format!("<small>({file})</small>")).count(),
             1,
             "{id} drawn once on the page"
+        );
+    }
+}
+
+/// The page's text outside its tags and inline SVGs.
+fn visible_text(page: &str) -> String {
+    let mut text = String::new();
+    let mut rest = page;
+    while let Some(at) = rest.find('<') {
+        text += &rest[..at];
+        rest = &rest[at..];
+        let end = if rest.starts_with("<svg") {
+            rest.find("</svg>").map(|k| k + 6)
+        } else {
+            rest.find('>').map(|k| k + 1)
+        };
+        rest = &rest[end.unwrap_or(rest.len())..];
+        text.push('\n');
+    }
+    text + rest
+}
+
+/// No Markdown left raw, no heading straight after another, no filler lines; every sentence
+/// whose verdict rests on paired comparisons over the seeds draws them.
+fn page_reads_as_text(page: &str) {
+    let text = visible_text(page);
+    for raw in ["---|", "**", "| --"] {
+        assert!(!text.contains(raw), "raw Markdown `{raw}` on the page");
+    }
+    let stars = text.lines().find(|l| {
+        let t = l.trim();
+        t.len() > 2 && t.starts_with('*') && t[1..].contains('*')
+    });
+    assert!(stars.is_none(), "raw *emphasis*: {stars:?}");
+    assert!(!text.contains("shown above"), "filler lines");
+    let tags: Vec<&str> = page
+        .split('<')
+        .filter(|t| !t.starts_with('/') && !t.trim().is_empty())
+        .map(|t| t.split([' ', '>']).next().unwrap())
+        .collect();
+    assert!(
+        !tags
+            .windows(2)
+            .any(|w| w[0].starts_with('h') && w[0] == w[1] && w[0].len() == 2),
+        "two headings of a level in a row"
+    );
+    for (number, section) in page.split("<h2 id=\"claim-").enumerate().skip(1) {
+        let section = section.split("<h2").next().unwrap();
+        // Every paired comparison's evidence gives its median difference; no noise-free one does.
+        let noisy = section.contains("median difference");
+        assert_eq!(
+            section.contains(&format!("forest-claim-{number}.svg")),
+            noisy,
+            "claim {number}: a forest plot exactly where the verdict rests on paired comparisons"
         );
     }
 }

@@ -263,9 +263,13 @@ pub(super) fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
     bar.finish_and_clear();
     let claims = claims?;
     for (k, c) in claims.iter().enumerate() {
-        let quote: String = c.quote.chars().take(90).collect();
-        println!("{:>2}. {:<10} {quote}…", k + 1, c.verdict);
+        println!("{:>2}. {:<10} {}", k + 1, c.verdict(), reproduce_page::cut(c.quote, 90));
+        for p in c.parts.iter().filter(|_| c.parts.len() > 1) {
+            let counted = if p.excluded.is_some() { ", not counted" } else { "" };
+            println!("    {:<10}   {}{counted}", p.verdict, p.label);
+        }
     }
+    println!("{}", crate::studies::claims::tally(&claims));
     eprintln!(
         "sans reproduce: {} figures, {} claims over {} seeds -> {}",
         appendix_a::FIGURES.len() + 4,

@@ -8,6 +8,7 @@ use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use crate::render::plots::ForestRow;
 use crate::render::report::{escape, STYLE};
 use crate::studies::appendix_a::{Claim, FIGURES, NOISY_PORTS};
 
@@ -31,6 +32,9 @@ pub fn write(
         &r.bands,
         seeds.len(),
     )?;
+    for (k, c) in r.claims.iter().enumerate() {
+        forest_figure(staging.path(), k + 1, c)?;
+    }
     crate::io::atomic::write_bytes(
         &staging.path().join("CLAIMS.md"),
         crate::studies::reproduce::claims_markdown(&r, seeds).as_bytes(),
@@ -72,6 +76,37 @@ pub fn cited(figures: &str) -> Vec<String> {
     out.into_iter().filter(|n| seen.insert(*n)).map(|n| format!("A-{n}")).collect()
 }
 
+/// The forest plot of a sentence whose parts rest on paired comparisons over the seeds
+/// (`forest-claim-N.svg`); none for a sentence judged on noise-free runs.
+fn forest_figure(dir: &Path, number: usize, c: &Claim) -> anyhow::Result<()> {
+    let rows: Vec<ForestRow> = c
+        .parts
+        .iter()
+        .flat_map(|p| &p.paired)
+        .map(|i| ForestRow {
+            label: &i.label,
+            median: i.median,
+            low: i.low,
+            high: i.high,
+            band: i.band,
+        })
+        .collect();
+    if rows.is_empty() {
+        return Ok(());
+    }
+    let title = format!("Claim {number}: each paired difference over the seeds against its band");
+    crate::render::plots::forest_plot(
+        &dir.join(forest_file(number)),
+        &title,
+        "median paired difference a − b (ft), 95 % CI",
+        &rows,
+    )
+}
+
+fn forest_file(number: usize) -> String {
+    format!("forest-claim-{number}.svg")
+}
+
 /// The page. `five` is CLAIMS.md's chapter V section; `dir` holds the figures.
 pub fn index_html(
     claims: &[Claim],
@@ -79,10 +114,10 @@ pub fn index_html(
     five: &str,
     dir: &Path,
 ) -> anyhow::Result<String> {
-    let mut html = format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sans reproduce</title><style>{STYLE}blockquote{{font-style:italic;margin:.5em 2em}}h2 .v{{font-size:.8em;padding:0 .4em;border:1px solid #999}}</style></head><body>\n<h1>Chapter IV's claims, measured</h1>\n");
+    let mut html = format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>sans reproduce</title><style>{STYLE}blockquote{{font-style:italic;margin:.5em 2em}}h2 .v,h3 .v{{font-size:.8em;padding:0 .4em;border:1px solid #999}}</style></head><body>\n<h1>Chapter IV's claims, measured</h1>\n");
     let _ = writeln!(
         html,
-        "<p>Written by <code>sans reproduce</code> from the literal ports on the thesis's mission, the noise claims over {} seeds ({}…{}). The yardstick is the thesis's: the position error just before each period of GPS fixes, against the truth. The same verdicts, with every number, are in <code>CLAIMS.md</code> beside this page.</p>",
+        "<p>Written by <code>sans reproduce</code> from the literal ports on the thesis's mission, the noise claims over {} seeds ({}…{}). One claim per sentence of chapter IV; a sentence judged apart by reading, variant or surfacing has a part for each, and its verdict is its parts' (<i>split</i> when they differ; a reading the text itself excludes is shown and not counted). The yardstick is the thesis's: the position error just before each period of GPS fixes, against the truth. The same verdicts, with every number, are in <code>CLAIMS.md</code> beside this page.</p>",
         seeds.len(),
         seeds.first().unwrap_or(&0),
         seeds.last().unwrap_or(&0)
@@ -92,25 +127,47 @@ pub fn index_html(
     for (k, c) in claims.iter().enumerate() {
         html += &claim_section(k + 1, c, dir, &mut drawn)?;
     }
-    html += "<h2 id=\"thresholds\">The rules' thresholds</h2>\n";
     html += &markdown_html(&crate::studies::claims::thresholds_markdown());
     html += &markdown_html(five);
-    html += "<h2 id=\"figures\">Every other figure</h2>\n";
+    html += "<h2 id=\"figures\">The figures no claim cites</h2>\n";
     for id in ["A-1", "A-2", "A-3", "A-4"]
         .into_iter()
         .map(String::from)
         .chain(FIGURES.iter().map(|f| f.id.to_string()))
     {
-        html += &figure(&id, dir, &mut drawn)?;
+        if !drawn.contains(&figure_file(&id)) {
+            html += &figure(&id, dir, &mut drawn)?;
+        }
     }
     Ok(html + "</body></html>\n")
 }
 
+/// A quote as a line of a summary: whole when it fits in `width` characters, else cut at a
+/// word and ended with "…".
+pub fn cut(quote: &str, width: usize) -> String {
+    if quote.chars().count() <= width {
+        return quote.to_string();
+    }
+    let head: String = quote.chars().take(width + 1).collect();
+    let head = &head[..head.char_indices().last().map_or(0, |(i, _)| i)];
+    let whole_word = quote[head.len()..].starts_with(' ');
+    let at = if whole_word { head.len() } else { head.rfind(' ').unwrap_or(head.len()) };
+    format!("{}…", head[..at].trim_end_matches([',', ';', ':']))
+}
+
 fn summary(claims: &[Claim]) -> String {
-    let mut t = String::from("<table><tr><th>#</th><th>claim</th><th>verdict</th></tr>\n");
+    let mut t = format!(
+        "<p><b>{}</b></p>\n<table><tr><th>#</th><th>claim</th><th>§</th><th>verdict</th></tr>\n",
+        crate::studies::claims::tally(claims)
+    );
     for (k, c) in claims.iter().enumerate() {
-        let quote: String = c.quote.chars().take(110).collect();
-        let _ = writeln!(t, "<tr><td>{0}</td><td class=l><a href=\"#claim-{0}\">{1}…</a> <small>{2}</small></td><td class=l><b>{3}</b></td></tr>", k + 1, inline(&quote), inline(c.figures), c.verdict);
+        let subs = c.sub_verdicts();
+        let subs = if subs.is_empty() {
+            String::new()
+        } else {
+            format!("<br><small>{}</small>", escape(&subs))
+        };
+        let _ = writeln!(t, "<tr><td>{0}</td><td class=l><a href=\"#claim-{0}\">{1}</a> <small>{2}</small></td><td>{3}</td><td class=l><b>{4}</b>{subs}</td></tr>", k + 1, inline(&cut(c.quote, 110)), inline(c.figures), c.section, c.verdict());
     }
     t + "</table>\n"
 }
@@ -122,34 +179,60 @@ fn claim_section(
     drawn: &mut BTreeSet<String>,
 ) -> anyhow::Result<String> {
     let mut s = format!(
-        "<h2 id=\"claim-{number}\">Claim {number} <span class=v>{}</span></h2>\n<blockquote>“{}”</blockquote>\n<p><b>Figures:</b> {}</p>\n<p><b>Rule:</b> {}</p>\n<details open><summary>Evidence</summary><p>{}</p></details>\n",
-        c.verdict,
+        "<h2 id=\"claim-{number}\">Claim {number} <span class=v>{}</span></h2>\n<blockquote>“{}” <small>(§ {})</small></blockquote>\n<p><b>Figures:</b> {}</p>\n",
+        c.verdict(),
         inline(c.quote),
+        c.section,
         inline(c.figures),
-        inline(c.rule),
-        inline(&c.evidence)
     );
+    for p in &c.parts {
+        if !p.label.is_empty() {
+            let _ = writeln!(s, "<h3>{} <span class=v>{}</span></h3>", inline(p.label), p.verdict);
+        }
+        if let Some(why) = p.excluded {
+            let _ = writeln!(s, "<p><b>Not counted:</b> {}.</p>", inline(why));
+        }
+        let _ = writeln!(s, "<p><b>Rule:</b> {}.</p>\n<details open><summary>Evidence</summary><p>{}.</p></details>", inline(p.rule.trim_end_matches('.')), inline(p.evidence.trim_end_matches('.')));
+    }
+    if dir.join(forest_file(number)).exists() {
+        let svg = std::fs::read_to_string(dir.join(forest_file(number)))?;
+        let _ = writeln!(s, "<figure id=\"{}\">{}<figcaption>The paired differences this verdict rests on, one row each: the dot is the median difference over the seeds, the line its 95 % CI; shaded, ± the row's perceptible band; the vertical line is 0. Perceptible: the line lies wholly outside its shading (and the test rejects); not perceptible: wholly inside; undecided: across its edge. <small>({})</small></figcaption></figure>", anchor(&forest_file(number)), crate::render::report::inline_svg(&svg), forest_file(number));
+    }
     let ids = cited(c.figures);
     if ids.iter().any(|id| FIGURES.iter().any(|f| f.id == id && f.noise)) {
         for port in NOISY_PORTS {
             s += &figure(&format!("surfacing-{port}"), dir, drawn)?;
         }
     }
+    let mut above = vec![];
     for id in ids {
-        s += &figure(&id, dir, drawn)?;
+        if drawn.contains(&figure_file(&id)) {
+            above.push(format!("<a href=\"#{}\">{id}</a>", anchor(&figure_file(&id))));
+        } else {
+            s += &figure(&id, dir, drawn)?;
+        }
+    }
+    if !above.is_empty() {
+        let _ = writeln!(s, "<p>Also cited, drawn above: {}.</p>", above.join(", "));
     }
     Ok(s)
 }
 
-/// One figure inline with its caption, or a link to where it was drawn.
-fn figure(id: &str, dir: &Path, drawn: &mut BTreeSet<String>) -> anyhow::Result<String> {
+/// The file a figure is drawn in: the noisy ones over the seeds.
+fn figure_file(id: &str) -> String {
     let noisy = FIGURES.iter().find(|f| f.id == id).is_some_and(|f| f.noise);
-    let file = if noisy { format!("{id}-seeds.svg") } else { format!("{id}.svg") };
+    if noisy {
+        format!("{id}-seeds.svg")
+    } else {
+        format!("{id}.svg")
+    }
+}
+
+/// One figure inline with its caption (each is drawn once: callers link to it after).
+fn figure(id: &str, dir: &Path, drawn: &mut BTreeSet<String>) -> anyhow::Result<String> {
+    let file = figure_file(id);
     if !drawn.insert(file.clone()) {
-        return Ok(format!(
-            "<p><a href=\"#{}\">Figure {id}</a>: shown above.</p>\n",
-            anchor(&file)
-        ));
+        return Ok(String::new());
     }
     let svg = std::fs::read_to_string(dir.join(&file))
         .map_err(|e| anyhow::anyhow!("{}: {e}", dir.join(&file).display()))?;
@@ -194,9 +277,34 @@ pub fn inline(text: &str) -> String {
         } else {
             part.split("**")
                 .enumerate()
-                .map(|(j, p)| if j % 2 == 1 { format!("<b>{p}</b>") } else { p.to_string() })
+                .map(
+                    |(j, p)| {
+                        if j % 2 == 1 {
+                            format!("<b>{}</b>", emphasis(p))
+                        } else {
+                            emphasis(p)
+                        }
+                    },
+                )
                 .collect()
         };
+    }
+    out
+}
+
+/// `*emphasis*` as `<i>`, where the stars pair up.
+fn emphasis(text: &str) -> String {
+    if text.matches('*').count() < 2 {
+        return text.to_string();
+    }
+    let pieces: Vec<&str> = text.split('*').collect();
+    let mut out = String::new();
+    for (k, piece) in pieces.iter().enumerate() {
+        match (k % 2 == 1, k + 1 < pieces.len()) {
+            (true, true) => out += &format!("<i>{piece}</i>"),
+            (true, false) => out += &format!("*{piece}"),
+            _ => out += piece,
+        }
     }
     out
 }
@@ -212,14 +320,16 @@ pub fn markdown_html(md: &str) -> String {
             html += "</table>\n";
             table = false;
         }
-        if let Some(h) = line.strip_prefix("## ") {
+        if let Some(h) = line.strip_prefix("### ") {
+            let _ = writeln!(html, "<h3>{}</h3>", inline(h));
+        } else if let Some(h) = line.strip_prefix("## ") {
             let _ = writeln!(html, "<h2>{}</h2>", inline(h));
         } else if is_row {
-            let cells: Vec<&str> =
-                line.trim().trim_matches('|').split(" | ").map(str::trim).collect();
-            if cells.iter().all(|c| c.chars().all(|ch| ch == '-')) {
+            if line.trim().chars().all(|ch| matches!(ch, '|' | '-' | ':' | ' ')) {
                 continue;
             }
+            let cells: Vec<&str> =
+                line.trim().trim_matches('|').split(" | ").map(str::trim).collect();
             let tag = if table { "td class=l" } else { "th" };
             html += if table { "" } else { "<table>" };
             table = true;
@@ -281,6 +391,31 @@ mod tests {
             "{html}"
         );
         assert!(html.contains("</table>\n<p>text</p>") && html.contains("<p>• item</p>"), "{html}");
+    }
+
+    #[test]
+    fn quotes_are_cut_only_when_they_do_not_fit() {
+        assert_eq!(
+            cut("Both filter versions return acceptable results.", 90),
+            "Both filter versions return acceptable results."
+        );
+        assert_eq!(cut("At K3 = 0.7, the effect is gone.", 12), "At K3 = 0.7…");
+        assert_eq!(cut("one, two three", 6), "one…", "at a word, without its comma");
+    }
+
+    #[test]
+    fn emphasis_separators_and_third_level_headings() {
+        let html = markdown_html(
+            "### 4. split\n\n| a | b | c |\n|---|:---:|---|\n| *ours* | 2 * 3 | **x** |",
+        );
+        assert!(html.contains("<h3>4. split</h3>"), "{html}");
+        assert!(!html.contains("---"), "the separator row is not a row: {html}");
+        assert!(
+            html.contains(
+                "<td class=l><i>ours</i></td><td class=l>2 * 3</td><td class=l><b>x</b></td>"
+            ),
+            "{html}"
+        );
     }
 
     #[test]

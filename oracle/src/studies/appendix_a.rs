@@ -129,14 +129,86 @@ pub fn median_and_spread(values: &[f64]) -> (f64, f64, f64) {
     (crate::studies::tune::median_with_interval(&values).0, q(0.025), q(0.975))
 }
 
-/// The verdict of a claim and the rule that gave it.
+/// One sentence of chapter IV and its verdict. A sentence a rule judges apart by reading,
+/// variant or surfacing has a part for each; its verdict is its counted parts' (one word when
+/// they agree, "split" when they do not), so the page's tally counts sentences.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Claim {
+    /// The sentence as the thesis writes it; `[…]` marks what was left out.
     pub quote: &'static str,
+    /// Where it stands: "IV.B" (test results) or "IV.C" (their discussion).
+    pub section: &'static str,
     pub figures: &'static str,
-    pub evidence: String,
+    pub parts: Vec<Part>,
+}
+
+/// One reading, variant or surfacing of a sentence, judged by its own rule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Part {
+    /// What this part judges ("new variant", "reading 2, K2 alone changed", …); empty when the
+    /// sentence is judged whole.
+    pub label: &'static str,
+    /// "confirmed", "refuted" or "mixed" (some of the rule's conditions hold).
     pub verdict: &'static str,
+    pub evidence: String,
     pub rule: &'static str,
+    /// Why the part is shown but not counted (a reading the text itself excludes).
+    pub excluded: Option<&'static str>,
+    /// The paired comparisons over the seeds a noisy verdict rests on, as its figure draws them.
+    pub paired: Vec<Interval>,
+}
+
+/// One paired difference over the seeds: its median and 95 % CI against its perceptible band.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Interval {
+    pub label: String,
+    pub median: f64,
+    pub low: f64,
+    pub high: f64,
+    /// ± this many feet is not perceptible (0 when the rule has no band).
+    pub band: f64,
+}
+
+impl Part {
+    /// A part judged on noise-free runs (no paired comparisons).
+    pub fn new(
+        label: &'static str,
+        verdict: &'static str,
+        evidence: String,
+        rule: &'static str,
+    ) -> Self {
+        Part { label, verdict, evidence, rule, excluded: None, paired: vec![] }
+    }
+}
+
+impl Claim {
+    /// The sentence's verdict: its counted parts' when they agree, else "split".
+    pub fn verdict(&self) -> &'static str {
+        let mut counted = self.parts.iter().filter(|p| p.excluded.is_none()).map(|p| p.verdict);
+        let first = counted.next().unwrap_or("mixed");
+        if counted.all(|v| v == first) {
+            first
+        } else {
+            "split"
+        }
+    }
+
+    /// The counted parts' verdicts in a line ("reading 1 refuted; reading 2 confirmed"), empty
+    /// for a sentence judged whole.
+    pub fn sub_verdicts(&self) -> String {
+        if self.parts.len() < 2 {
+            return String::new();
+        }
+        let shown: Vec<String> = self
+            .parts
+            .iter()
+            .map(|p| match p.excluded {
+                None => format!("{}: {}", p.label, p.verdict),
+                Some(_) => format!("{}: {}, not counted", p.label, p.verdict),
+            })
+            .collect();
+        shown.join("; ")
+    }
 }
 
 /// Over `seeds`: the error before the first and second surfacing for `lisp-new` and `cpp-new`

@@ -626,6 +626,72 @@ pub fn box_plot(
     Ok(())
 }
 
+/// One row of a forest plot: a paired difference's median and 95 % CI, and the band ± `band`
+/// inside which it is not perceptible.
+pub struct ForestRow<'a> {
+    pub label: &'a str,
+    pub median: f64,
+    pub low: f64,
+    pub high: f64,
+    pub band: f64,
+}
+
+/// A forest plot: each row's CI as a line with its median as a dot, over its perceptible band
+/// (shaded) and the zero line; the label above each row. A verdict on "perceptible" reads
+/// directly off it: a CI wholly outside its band, wholly inside, or across the edge.
+pub fn forest_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    rows: &[ForestRow],
+) -> anyhow::Result<()> {
+    let finite = |v: f64| v.is_finite().then_some(v);
+    let (lo, hi) = rows
+        .iter()
+        .flat_map(|r| [finite(r.low), finite(r.high), finite(-r.band), finite(r.band)])
+        .flatten()
+        .fold((0.0_f64, 0.0_f64), |(a, b), v| (a.min(v), b.max(v)));
+    let pad = 0.08 * (hi - lo).max(1.0);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let n = rows.len().max(1);
+    let height = 130 + 56 * n as u32;
+    let root = SVGBackend::new(path, (SIZE.0, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let plain = |v: &f64| tick_label(*v);
+    let none = |_: &f64| String::new();
+    let labels = Axes { title, x_label, y_label: "" };
+    let mut chart = axes(&root, &labels, lo..hi, -0.5..n as f64 - 0.25, &plain, &none, None)?;
+    let zero = PathElement::new(vec![(0.0, -0.5), (0.0, n as f64 - 0.25)], BLACK.stroke_width(1));
+    chart.draw_series(std::iter::once(zero)).map_err(err)?;
+    let font = ("sans-serif", 16).into_font();
+    for (k, r) in rows.iter().enumerate() {
+        let y = (n - 1 - k) as f64;
+        let band = Rectangle::new(
+            [(-r.band, y - 0.18), (r.band, y + 0.18)],
+            COLOURS[0].mix(0.18).filled(),
+        );
+        chart.draw_series(std::iter::once(band)).map_err(err)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                r.label.to_string(),
+                (lo + 0.01 * (hi - lo), y + 0.6),
+                font.clone(),
+            )))
+            .map_err(err)?;
+        if let (Some(low), Some(high), Some(median)) =
+            (finite(r.low), finite(r.high), finite(r.median))
+        {
+            let ci = PathElement::new(vec![(low, y), (high, y)], BLACK.stroke_width(3));
+            chart.draw_series(std::iter::once(ci)).map_err(err)?;
+            chart
+                .draw_series(std::iter::once(Circle::new((median, y), 6, COLOURS[1].filled())))
+                .map_err(err)?;
+        }
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
 /// The surfaced periods of a mission: the spans of consecutive fixes (at most
 /// [`FIX_PERIOD_GAP_S`] apart).
 pub fn surfaced_spans(fixes: &[f64]) -> Vec<(f64, f64)> {
