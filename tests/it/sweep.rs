@@ -293,6 +293,34 @@ fn fix_period_metrics_by_hand() {
     let leg: Vec<f64> = (1..=6).map(|j| 0.1f64.hypot(0.5 * j as f64)).collect();
     let rms = (leg.iter().map(|e| e * e).sum::<f64>() / 6.0).sqrt();
     assert!((p.rms - rms).abs() < 1e-12 && (p.max - leg[5]).abs() < 1e-12);
+    // Where the mission dives, the leg is its records below the fix depth, as `compare`
+    // counts submerged records: records 2 and 3 at 0.1 ft are left out, 4…7 at 5 ft taken.
+    let mut diving = mission.clone();
+    for k in 2..8 {
+        let mut w = diving.records[k].wide;
+        w[field::DEPTH] = if k < 4 { 0.1 } else { 5.0 };
+        diving.records[k] = MissionRecord::from_wide(w);
+    }
+    let p = &fix_periods(&run, &diving, &truth)[0];
+    let deep = &leg[2..];
+    let rms = (deep.iter().map(|e| e * e).sum::<f64>() / 4.0).sqrt();
+    assert_abs_diff_eq!(p.rms, rms, epsilon = 1e-12);
+    assert_abs_diff_eq!(p.max, leg[5], epsilon = 1e-12);
+    // And they are `compare`'s RMS and max over the same records (the run up to the fix).
+    let positions: Vec<_> = run.states.rows[..8]
+        .iter()
+        .map(sans_oracle::judge::compare::position)
+        .collect();
+    let fixes: Vec<_> = diving.records[..8]
+        .iter()
+        .map(sans_oracle::judge::compare::fix)
+        .collect();
+    let m = sans_oracle::judge::compare::metrics_of(&positions, &fixes, &truth);
+    assert_eq!(
+        (m.rms, m.max),
+        (p.rms, p.max),
+        "one definition of submerged"
+    );
     // A run that stopped at record 5 reaches no period: the sweep writes one row saying so.
     let mut stopped = run.clone();
     stopped.states.rows.truncate(5);

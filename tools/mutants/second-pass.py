@@ -37,8 +37,10 @@ def main() -> int:
     tally = {"caught": 0, "missed": 0, "timeout": 0}
     for o in missed:
         name = o["scenario"]["Mutant"]["name"]
-        diff = (out / o["diff_path"]).read_text()
-        subprocess.run(["git", "apply"], input=diff, text=True, cwd=checkout, check=True)
+        file = o["scenario"]["Mutant"]["file"]
+        # The diff's `+++` line names the mutation, not a file: patch the mutant's own file.
+        subprocess.run(["patch", "-s", file, "-i", str((out / o["diff_path"]).resolve())],
+                       cwd=checkout, check=True)
         try:
             verdict = gate(checkout, timeout)
         finally:

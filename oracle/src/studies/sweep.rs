@@ -404,21 +404,35 @@ fn fix_periods_within(run: &Run, rows: usize, mission: &Mission, truth: &Truth) 
         let (n, e) = truth.positions.get(k).copied().flatten()?;
         Some((row.values[column::NORTH]? - n, row.values[column::EAST]? - e))
     };
+    // The leg's statistics take the records `compare` calls submerged (below the fix depth,
+    // or outside the fix periods of a mission that never dives): one definition for both.
+    let fixes: Vec<(f64, bool, f64)> =
+        mission.records.iter().map(crate::judge::compare::fix).collect();
+    let under = crate::judge::compare::submerged(&fixes);
     let mut out = vec![];
     let (mut last_fix, mut leg): (f64, Vec<f64>) = (f64::NEG_INFINITY, vec![]);
+    // Whether a record since the last fix had its error measured: a period needs one.
+    let mut measured = false;
     for (k, record) in mission.records.iter().enumerate() {
         if k >= rows.len() {
             break;
         }
         if !record.gps_fix() {
             if let Some((n, e)) = error(k) {
-                leg.push(n.hypot(e));
+                measured = true;
+                if under[k] {
+                    leg.push(n.hypot(e));
+                }
             }
             continue;
         }
-        if record.time() - last_fix > FIX_PERIOD_GAP_S && k > 0 && !leg.is_empty() {
+        if record.time() - last_fix > FIX_PERIOD_GAP_S && k > 0 && measured {
             if let Some((n, e)) = error(k - 1) {
-                let rms = (leg.iter().map(|x| x * x).sum::<f64>() / leg.len() as f64).sqrt();
+                let rms = if leg.is_empty() {
+                    0.0
+                } else {
+                    (leg.iter().map(|x| x * x).sum::<f64>() / leg.len() as f64).sqrt()
+                };
                 out.push(FixPeriod {
                     period: out.len() + 1,
                     fix_time: record.wide[field::TIME],
@@ -431,6 +445,7 @@ fn fix_periods_within(run: &Run, rows: usize, mission: &Mission, truth: &Truth) 
             }
         }
         leg.clear();
+        measured = false;
         last_fix = record.time();
     }
     out
