@@ -670,8 +670,9 @@ fn check_prints_the_table_and_writes_the_report() {
             && html.find("pairs compared") < html.find("<table>"),
         "the count comes first"
     );
+    let verdict_section = html.split("<h2 id=\"controls\">").next().unwrap();
     assert_eq!(
-        html.matches("<details><summary>").count(),
+        verdict_section.matches("<details><summary>").count(),
         found.iter().filter(|(_, m)| !m.gains.is_empty()).count(),
         "each fixture's gain sets folded"
     );
@@ -1102,4 +1103,94 @@ fn a_fixture_covered_less_than_its_manifest_says_fails_check() {
     assert!(least < 1.0);
     let (code, json) = check(&format!("coverage = {least}\n{renamed}"));
     assert_eq!(code, Some(0), "{json}");
+}
+
+/// `check` lists every negative control it ran, one by one, in its JSON and on its page:
+/// which wrong filter, against which port, under which gains, and where it was rejected.
+#[test]
+fn check_lists_every_negative_control_in_its_json_and_on_its_page() {
+    let checked = common::checked();
+    assert_eq!(checked.code, Some(0), "{}", checked.stderr);
+    let text = std::fs::read_to_string(checked.out.join("check.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let html = std::fs::read_to_string(checked.out.join("index.html")).unwrap();
+    let section = html
+        .split("<h2 id=\"controls\">")
+        .nth(1)
+        .expect("a section of the controls")
+        .split("<h2")
+        .next()
+        .unwrap();
+    for c in CONTROLS {
+        assert!(
+            section.contains(&format!(
+                "<code>{}</code></td><td class=l>{}</td>",
+                c.name(),
+                c.describe()
+            )),
+            "{}: its kind explained",
+            c.name()
+        );
+    }
+    let fixtures = json["fixtures"].as_array().unwrap();
+    assert!(!fixtures.is_empty());
+    for f in fixtures {
+        let name = f["name"].as_str().unwrap();
+        let runs = f["negative_controls"].as_array().unwrap();
+        assert_eq!(
+            runs.len() as u64,
+            f["negative_controls_run"].as_u64().unwrap(),
+            "{name}"
+        );
+        let rejected = runs.iter().filter(|r| r["standing"] == "rejected").count();
+        assert_eq!(
+            rejected as u64,
+            f["negative_controls_rejected"].as_u64().unwrap(),
+            "{name}"
+        );
+        for r in runs {
+            let control =
+                sans_oracle::judge::negative::Control::parse(r["control"].as_str().unwrap())
+                    .unwrap_or_else(|| panic!("{name}: {r}"));
+            assert_eq!(r["description"], control.describe(), "{name}");
+            if let Some(at) = r.get("rejected_at").filter(|a| !a.is_null()) {
+                assert_eq!(r["standing"], "rejected", "{name}: {r}");
+                assert!(r["worst_ratio"].as_f64().unwrap() > 1.0, "{name}: {r}");
+                assert!(
+                    at["record"].is_u64() && at["column"].is_string(),
+                    "{name}: {r}"
+                );
+            }
+        }
+        // On the index a line per fixture that counts them; on the fixture's page, a row each.
+        assert!(
+            section.contains(&format!(">{name}</a>: {} controls run, ", runs.len())),
+            "{name}: counted on the index"
+        );
+        let page = std::fs::read_to_string(
+            checked
+                .out
+                .join(sans_oracle::render::report::fixture_page(name)),
+        )
+        .unwrap();
+        let listed = page
+            .split("<h2 id=\"controls\">")
+            .nth(1)
+            .unwrap_or_else(|| panic!("{name}: its page lists no controls"));
+        assert_eq!(
+            listed.matches("<tr><td class=l>").count(),
+            runs.len(),
+            "{name}"
+        );
+    }
+    // The ids on the page are explained.
+    let ids = html
+        .split("<h2 id=\"ids\">")
+        .nth(1)
+        .expect("the implementations explained");
+    for (a, b, _) in must_agree_pairs() {
+        for id in [a, b] {
+            assert!(ids.contains(&format!("<code>{id}</code>")), "{id}");
+        }
+    }
 }

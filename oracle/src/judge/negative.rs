@@ -63,6 +63,23 @@ pub const K3_FACTOR: f64 = 1.01;
 pub const SUBMERGED_DEPTH_FT: f64 = 0.5;
 
 impl Control {
+    /// What the wrong filter does, for the reports (the variants' documentation, in a line).
+    pub fn describe(self) -> &'static str {
+        match self {
+            Control::Fault(Fault::GravitySignFlipped) => "the longitudinal gravity term added instead of removed (ẍa + g sin θ)",
+            Control::Fault(Fault::K3K4Swapped) => "K3 used where K4 belongs and the other way round",
+            Control::Fault(Fault::CurrentTermDropped) => "the apparent current left out of the position (new) or velocity (original) equation",
+            Control::OneSampleLate => "each row carries the state of the sample before (a one-sample time shift)",
+            Control::NorthOffsetSubmerged => "+0.1 ft north on every row from the first submerged record on",
+            Control::CurrentOffsetSubmerged => "the current estimate 0.01 ft/s further north from the first submerged record on",
+            Control::K3OffSubmerged => "K3 1 % too large on records at least 0.5 ft deep",
+            Control::SampleDroppedSubmerged => "the record in the middle of the first submerged leg never reaches the filter",
+            Control::NorthOffsetLate => "+0.1 ft north on the second half of the last submerged leg, where the tolerance is widest",
+            Control::VelocityOffsetLate => "the north velocity 0.01 ft/s off on the second half of the last submerged leg",
+            Control::HeadingOffsetLate => "the heading 10⁻⁴ rad off on the second half of the last submerged leg",
+        }
+    }
+
     pub fn name(self) -> String {
         match self {
             Control::Fault(f) => format!("{f:?}"),

@@ -140,6 +140,8 @@ pub struct Fixture {
     pub negative_controls_not_rejected: Vec<String>,
     /// Every control not plainly rejected: not applicable, not detectable here, not rejected.
     pub negative_controls_standing: Vec<ControlStanding>,
+    /// Every control run, one by one: which wrong filter, where, and how it was rejected.
+    pub negative_controls: Vec<ControlRun>,
     /// The share of the records each comparison must cover (the manifest's `coverage`).
     pub expected_coverage: f64,
     /// The comparisons that covered less (`[SET] A vs B: coverage`).
@@ -159,6 +161,32 @@ pub struct ControlStanding {
     /// `not applicable`, `not detectable here` or `NOT REJECTED`.
     pub standing: &'static str,
     pub reason: String,
+}
+
+/// One negative control's run: the wrong filter against a port, and its standing.
+#[derive(Serialize)]
+pub struct ControlRun {
+    pub gain_set: Option<String>,
+    pub port: String,
+    pub control: String,
+    /// What the wrong filter does.
+    pub description: &'static str,
+    /// `rejected`, `NOT REJECTED`, `not applicable` or `not detectable here`.
+    pub standing: &'static str,
+    /// Where the comparison rejected it (record index as in `pairs`, time, column), when it
+    /// diverged; a control rejected by a stop has none.
+    pub rejected_at: Option<RejectedAt>,
+    /// The comparison's largest |a − b| / tolerance (> 1 where rejected).
+    pub worst_ratio: f64,
+    /// The comparison's outcome in words.
+    pub detail: String,
+}
+
+#[derive(Serialize)]
+pub struct RejectedAt {
+    pub record: usize,
+    pub time: f64,
+    pub column: &'static str,
 }
 
 #[derive(Serialize)]
@@ -310,6 +338,7 @@ fn fixture(r: &FixtureResult) -> Fixture {
             .map(|(set, c)| format!("{}{} {}", at(set), c.port, c.control.name()))
             .collect(),
         negative_controls_standing: standing,
+        negative_controls: r.all_controls().map(|(set, c)| control_run(set, c)).collect(),
         expected_coverage: r.expected_coverage,
         short_coverage: r
             .short_coverage()
@@ -321,6 +350,25 @@ fn fixture(r: &FixtureResult) -> Fixture {
             .map(|(id, run, m)| navigation(id, run.failure.as_ref(), m))
             .collect(),
         gain_sets: r.gain_sets.iter().map(gain_set).collect(),
+    }
+}
+
+/// One control's run as the JSON carries it.
+pub fn control_run(set: Option<&str>, c: &crate::judge::negative::ControlResult) -> ControlRun {
+    use crate::judge::compare::Outcome;
+    let rejected_at = match &c.result.outcome {
+        Outcome::Diverged(d) => Some(RejectedAt { record: d.row, time: d.time, column: d.column }),
+        _ => None,
+    };
+    ControlRun {
+        gain_set: set.map(String::from),
+        port: c.port.clone(),
+        control: c.control.name(),
+        description: c.control.describe(),
+        standing: c.standing.word(),
+        rejected_at,
+        worst_ratio: c.result.worst_ratio,
+        detail: c.result.outcome.detail(),
     }
 }
 

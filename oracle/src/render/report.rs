@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::judge::check::FixtureResult;
-use crate::judge::compare::PairResult;
+use crate::judge::compare::{time_text, Outcome, PairResult};
 use crate::render::tables::decimal;
 
 /// Escapes text for HTML.
@@ -66,6 +66,8 @@ fn head(title: &str, header: &str) -> String {
 pub fn index_html(results: &[FixtureResult], header: &str) -> String {
     let mut html = head("sans check", header);
     html += &verdicts(results);
+    html += &controls(results);
+    html += &ids(results);
     html += &statistics(results);
     html += "<h2>Fixtures</h2>\n<p>Each fixture's plots are on its own page.</p>\n<ul>\n";
     for r in results {
@@ -98,6 +100,7 @@ fn fixture_html(r: &FixtureResult, header: &str, plots: Option<&Path>) -> String
     if let Some(dir) = plots {
         html += &figures(dir, r);
     }
+    html += &control_list(r);
     html + "</body></html>\n"
 }
 
@@ -187,6 +190,69 @@ fn verdict_row(fixture: &str, set: Option<&str>, p: &PairResult) -> String {
         decimal(p.worst_ratio, 3),
         escape(&note)
     )
+}
+
+/// Every negative control one by one: the kinds first (what each wrong filter does, how often
+/// it was run and rejected), then each fixture's runs folded, open where one was not rejected.
+fn controls(results: &[FixtureResult]) -> String {
+    use crate::judge::negative::{Standing, CONTROLS};
+    let mut t = String::from("<h2 id=\"controls\">Negative controls</h2>\n<p>Each is a wrong filter, the reference with one deliberate error, compared with each port as the port's twin would be; the gate fails if one is not rejected where its error shows.</p>\n<table><tr><th>control</th><th class=l>what it does wrong</th><th>run</th><th>rejected</th></tr>\n");
+    for c in CONTROLS {
+        let runs: Vec<_> =
+            results.iter().flat_map(|r| r.all_controls()).filter(|x| x.1.control == c).collect();
+        let rejected = runs.iter().filter(|x| x.1.standing == Standing::Rejected).count();
+        let _ = writeln!(t, "<tr><td class=l><code>{}</code></td><td class=l>{}</td><td>{}</td><td>{rejected}</td></tr>", c.name(), escape(c.describe()), runs.len());
+    }
+    t += "</table>\n<ul>\n";
+    for r in results {
+        let passed = r.controls_passed().count();
+        let _ = writeln!(t, "<li><a href=\"{}#controls\">{}</a>: {} controls run, <span class={}>{passed} not rejected</span> (each listed on the fixture's page)</li>", escape(&fixture_page(&r.name)), escape(&r.name), r.all_controls().count(), if passed == 0 { "agree" } else { "fail" });
+    }
+    t + "</ul>\n"
+}
+
+/// A fixture's negative controls one by one: under which gains, against which port, its
+/// standing, and where it was rejected or why it could not be.
+fn control_list(r: &FixtureResult) -> String {
+    use crate::judge::negative::Standing;
+    let mut t = format!("<h2 id=\"controls\">Negative controls</h2>\n<p>{} run (what each does wrong: <a href=\"index.html#controls\">the verdicts page</a>).</p>\n<table><tr><th>gain set</th><th>port</th><th>control</th><th>standing</th><th class=l>rejected at / why not</th><th>worst/tol</th></tr>\n", r.all_controls().count());
+    for (set, c) in r.all_controls() {
+        let why = match (&c.standing, &c.result.outcome) {
+            (Standing::Rejected, Outcome::Diverged(d)) => {
+                format!("record {} (t = {}), {}", d.row, time_text(d.time), d.column)
+            }
+            (Standing::Rejected | Standing::NotRejected, outcome) => outcome.detail(),
+            (other, _) => other.reason(),
+        };
+        let class = if c.standing == Standing::NotRejected { "fail" } else { "agree" };
+        let _ = writeln!(t, "<tr><td class=l>{}</td><td class=l>{}</td><td class=l><code>{}</code></td><td class={class}>{}</td><td class=l>{}</td><td>{}</td></tr>", escape(set.unwrap_or("defaults")), escape(&c.port), c.control.name(), c.standing.word(), escape(&why), decimal(c.result.worst_ratio, 3));
+    }
+    t + "</table>\n"
+}
+
+/// What each implementation id on the page is.
+fn ids(results: &[FixtureResult]) -> String {
+    let mut seen: Vec<&str> = vec![];
+    for p in results.iter().flat_map(|r| r.all_pairs().map(|p| p.1)) {
+        for id in [p.a.as_str(), p.b.as_str()] {
+            if !seen.contains(&id) {
+                seen.push(id);
+            }
+        }
+    }
+    let mut t = String::from("<h2 id=\"ids\">The implementations</h2>\n<table><tr><th>id</th><th class=l>what it is</th></tr>\n");
+    for id in seen {
+        let summary = crate::registry::entry(id)
+            .map(|e| e.summary.clone())
+            .unwrap_or_else(|_| "declared outside the suite (implementations.toml)".into());
+        let _ = writeln!(
+            t,
+            "<tr><td class=l><code>{}</code></td><td class=l>{}</td></tr>",
+            escape(id),
+            escape(&summary)
+        );
+    }
+    t + "</table>\n"
 }
 
 fn statistics(results: &[FixtureResult]) -> String {
