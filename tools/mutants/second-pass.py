@@ -12,18 +12,25 @@ measured (it is restored after each mutant). Prints a line per mutant, `caught`,
 `timeout`, then the tally; exits 1 if any was missed."""
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
 
 
+CARGO = ["cargo", "test", "--workspace", "--profile", "mutants"]
+
+
 def gate(checkout: Path, timeout: int) -> str:
+    """`caught` if a test fails, `missed` if all pass, `unviable` if it does not build."""
+    quiet = {"cwd": checkout, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    if subprocess.run(CARGO + ["--no-run"], **quiet).returncode != 0:
+        return "unviable"
     try:
         r = subprocess.run(
-            ["cargo", "test", "--workspace", "--no-fail-fast", "--profile", "mutants", "--",
-             "--skip", "ports_match_the_compiled_and_interpreted_originals"],
-            cwd=checkout, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=timeout,
-            env={**__import__("os").environ, "CI": ""})
+            CARGO + ["--no-fail-fast", "--", "--skip",
+                     "ports_match_the_compiled_and_interpreted_originals"],
+            timeout=timeout, env={**os.environ, "CI": ""}, **quiet)
     except subprocess.TimeoutExpired:
         return "timeout"
     return "missed" if r.returncode == 0 else "caught"
@@ -34,7 +41,10 @@ def main() -> int:
     timeout = int(sys.argv[sys.argv.index("--timeout") + 1]) if "--timeout" in sys.argv else 600
     outcomes = json.loads((out / "outcomes.json").read_text())["outcomes"]
     missed = [o for o in outcomes if o["summary"] == "MissedMutant"]
-    tally = {"caught": 0, "missed": 0, "timeout": 0}
+    # The unmutated gate must pass here, or every mutant would look caught.
+    if gate(checkout, timeout) != "missed":
+        sys.exit(f"the gate does not pass on the unmutated {checkout}: fix that first")
+    tally = {"caught": 0, "missed": 0, "timeout": 0, "unviable": 0}
     for o in missed:
         name = o["scenario"]["Mutant"]["name"]
         file = o["scenario"]["Mutant"]["file"]

@@ -17,7 +17,7 @@ use crate::io::simulate::{sim_ref_with_truth, Current};
 use crate::io::truth::{Truth, TruthSource};
 use crate::registry::lookup;
 use crate::studies::claims::{perceptible_band, ALPHA};
-use crate::studies::paired::{holm, paired, Change, Paired};
+use crate::studies::paired::{edge_test, holm, paired, Change, Paired};
 use crate::studies::sweep::fix_periods;
 use crate::studies::tune::median_with_interval;
 
@@ -102,7 +102,10 @@ impl Matters {
                 (*k, paired(v, best), perceptible_band(median_with_interval(v).0, best_median))
             })
             .collect();
-        let adjusted = holm(&compared.iter().map(|c| c.1.p).collect::<Vec<_>>());
+        // "Perceptible" rejects the null at the band's edge, Holm over this gain's comparisons.
+        let edge: Vec<f64> =
+            others.iter().zip(&compared).map(|((_, v), c)| edge_test(v, best, c.2)).collect();
+        let adjusted = holm(&edge);
         let tests: Vec<(f64, Paired, f64, f64)> =
             compared.into_iter().zip(adjusted).map(|((k, c, band), q)| (k, c, q, band)).collect();
         let changes: Vec<Change> =
@@ -197,7 +200,14 @@ pub fn markdown(results: &[LevelResult], seeds: usize) -> String {
         let tests = |name: &str, m: &Matters| {
             m.tests
                 .iter()
-                .map(|(k, c, q, band)| format!("{name} = {k}: {}/{}, {:+.2} ft [{:+.2}, {:+.2}], p = {q:.1e}, ±{band:.2} ft", c.a_higher, c.n, c.median, c.low, c.high))
+                .map(|(k, c, q, band)| {
+                    let undecided = if c.change(*q, ALPHA, *band) == Change::Undecided {
+                        format!(" (undecided, {})", c.undecided_reason(*band))
+                    } else {
+                        String::new()
+                    };
+                    format!("{name} = {k}: {}/{}, {:+.2} ft [{:+.2}, {:+.2}], p = {q:.1e}, ±{band:.2} ft{undecided}", c.a_higher, c.n, c.median, c.low, c.high)
+                })
                 .collect::<Vec<_>>()
                 .join("; ")
         };
@@ -210,6 +220,7 @@ pub fn markdown(results: &[LevelResult], seeds: usize) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_relative_eq;
 
     #[test]
     fn the_levels_add_log_and_gps_noise_to_the_thesis_model() {
@@ -242,8 +253,16 @@ mod tests {
             Change::NotPerceptible,
             "0.2–0.5 ft, inside the 1-ft band"
         );
-        let m = Matters::judge(&best[..5], &[(0.1, worse[..5].to_vec())]);
-        assert_eq!(m.change, Change::Undecided, "5 seeds: p = 1/16 does not reject");
-        assert_eq!((m.tests[0].1.a_higher, m.tests[0].1.n), (5, 5));
+        let m = Matters::judge(&best[..4], &[(0.1, worse[..4].to_vec())]);
+        assert_eq!(
+            m.change,
+            Change::Undecided,
+            "4 seeds beyond the edge: one-sided p = 1/16 does not reject"
+        );
+        assert_eq!((m.tests[0].1.a_higher, m.tests[0].1.n), (4, 4));
+        let m =
+            Matters::judge(&best[..5], &[(0.1, worse[..5].to_vec()), (0.5, worse[..5].to_vec())]);
+        assert_eq!(m.change, Change::Undecided, "5 seeds: p = 1/32, Holm over 2 makes it 1/16");
+        assert_relative_eq!(m.tests[0].2, 2.0 / 32.0, max_relative = 1e-12);
     }
 }

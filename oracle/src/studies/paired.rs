@@ -47,6 +47,22 @@ impl Paired {
     }
 }
 
+/// An undecided comparison whose median difference lies within this share of the band from the
+/// band's edge is *at the band's edge*: no seed count resolves it (the CI narrows onto the
+/// edge itself); further away it is *too few seeds* (ours, see THRESHOLDS).
+pub const EDGE_SHARE: f64 = 0.05;
+
+impl Paired {
+    /// Why an undecided comparison is undecided, with the median's distance from the band's
+    /// edge in band units: "at the band's edge" or "too few seeds".
+    pub fn undecided_reason(&self, band: f64) -> String {
+        let distance = (self.median.abs() - band) / band;
+        let kind =
+            if distance.abs() <= EDGE_SHARE { "at the band's edge" } else { "too few seeds" };
+        format!("{kind}: the median {:.2} bands from the edge", distance.abs())
+    }
+}
+
 /// A paired comparison's verdict against a perceptibility band ([`Paired::change`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Change {
@@ -95,6 +111,25 @@ pub fn sign_test(k: usize, m: usize) -> f64 {
         tail += (ln_choose + ln_half_n).exp();
     }
     (2.0 * tail).min(1.0)
+}
+
+/// The one-sided sign test at the band's edge, the null a "perceptible" verdict rejects: that
+/// the median of `a − b` is no further out than `band` on its own side (+band for a positive
+/// median, −band for a negative one). Small when most seeds' differences lie beyond the edge.
+pub fn edge_test(a: &[f64], b: &[f64], band: f64) -> f64 {
+    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).filter(|d| !d.is_nan()).collect();
+    let median = crate::studies::tune::median_with_interval(&d).0;
+    let count = |f: &dyn Fn(f64) -> bool| d.iter().filter(|&&x| f(x)).count();
+    let (beyond, short) = if median >= 0.0 {
+        (count(&|x| x > band), count(&|x| x < band))
+    } else {
+        (count(&|x| x < -band), count(&|x| x > -band))
+    };
+    if beyond <= short {
+        1.0
+    } else {
+        sign_test(beyond, short) / 2.0
+    }
 }
 
 /// Holm's step-down adjustment of `p` (same order): the family-wise error stays at the level
@@ -206,5 +241,52 @@ mod tests {
             Change::Undecided,
             "CI straddles the band's edge"
         );
+    }
+
+    #[test]
+    fn undecided_at_the_band_edge_or_for_too_few_seeds() {
+        let at = |median: f64| Paired {
+            n: 10,
+            a_lower: 0,
+            a_higher: 10,
+            median,
+            low: median - 0.5,
+            high: median + 0.5,
+            p: 0.01,
+        };
+        assert_eq!(
+            at(0.99).undecided_reason(1.0),
+            "at the band's edge: the median 0.01 bands from the edge",
+            "chapter V's K4"
+        );
+        assert_eq!(
+            at(-1.04).undecided_reason(1.0),
+            "at the band's edge: the median 0.04 bands from the edge"
+        );
+        assert_eq!(
+            at(1.3).undecided_reason(1.0),
+            "too few seeds: the median 0.30 bands from the edge"
+        );
+        assert_eq!(
+            at(0.5).undecided_reason(2.0),
+            "too few seeds: the median 0.75 bands from the edge"
+        );
+    }
+
+    #[test]
+    fn the_edge_test_by_hand() {
+        // 10 seeds, differences 1.1 … 2.0 against a band of 1: all 10 beyond, p = 2⁻¹⁰.
+        let a: Vec<f64> = (1..=10).map(|k| 1.0 + 0.1 * k as f64).collect();
+        let zero = vec![0.0; 10];
+        assert_relative_eq!(edge_test(&a, &zero, 1.0), 0.5f64.powi(10), max_relative = 1e-12);
+        // The same below zero, against −1.
+        let neg: Vec<f64> = a.iter().map(|x| -x).collect();
+        assert_relative_eq!(edge_test(&neg, &zero, 1.0), 0.5f64.powi(10), max_relative = 1e-12);
+        // Half beyond, half short: nothing to reject.
+        let half: Vec<f64> = (0..10).map(|k| if k < 5 { 0.5 } else { 1.5 }).collect();
+        assert_eq!(edge_test(&half, &zero, 1.0), 1.0);
+        // 8 beyond, 2 short: P(X ≥ 8), X ~ Bin(10, ½) = 56/1024.
+        let most: Vec<f64> = (0..10).map(|k| if k < 2 { 0.5 } else { 1.5 }).collect();
+        assert_relative_eq!(edge_test(&most, &zero, 1.0), 56.0 / 1024.0, max_relative = 1e-12);
     }
 }

@@ -9,7 +9,7 @@ use crate::studies::appendix_a::{
     median_and_spread, seed_errors, Claim, Figure, Interval, NoiseStudy, Part, NOISY_KS as KS,
     NOISY_PORTS,
 };
-use crate::studies::paired::{holm, paired, Change, Paired};
+use crate::studies::paired::{edge_test, holm, paired, Change, Paired};
 
 /// A change is perceptible when some surfacing error moves by more than this many feet and by
 /// more than [`PERCEPTIBLE_SHARE`] of its value (see [`THRESHOLDS`]).
@@ -31,7 +31,7 @@ pub struct Threshold {
 }
 
 /// Every threshold the claims' rules use (CLAIMS.md prints them).
-pub const THRESHOLDS: [Threshold; 8] = [
+pub const THRESHOLDS: [Threshold; 9] = [
     Threshold {
         word: "perceptible, perceptibly; significantly, best, worse, more accurate (noise-free runs)",
         value: "a surfacing error moves by more than 1 ft and by more than 10 % of the larger",
@@ -44,8 +44,13 @@ pub const THRESHOLDS: [Threshold; 8] = [
     },
     Threshold {
         word: "stabilized; perceptible, visibly, deterioration, profound (noisy runs)",
-        value: "the 95 % CI of the median paired difference lies beyond (perceptible, with the test rejecting) or inside (not perceptible) ± the perceptible band, max(1 ft, 10 % of the larger median); undecided otherwise",
+        value: "perceptible: the one-sided sign test at the band's edge (that the median difference is no further out than the band) rejects at 0.05 after Holm's correction over the part's comparisons, and the 95 % CI of the median paired difference lies beyond ± the perceptible band, max(1 ft, 10 % of the larger median); not perceptible: the CI lies inside the band; undecided otherwise",
         source: "ours: the noise-free rule above applied to the paired difference, with the CI saying whether the seeds can tell; \"profound\" is not graded beyond perceptible",
+    },
+    Threshold {
+        word: "undecided: at the band's edge, too few seeds (noisy runs)",
+        value: "undecided with the median difference within 5 % of the band from its edge: at the band's edge; further: too few seeds",
+        source: "ours: at the edge the CI narrows onto the edge as seeds grow, so no seed count decides; further from it, more seeds would",
     },
     Threshold {
         word: "about (\"about 25 feet\", \"about 10 feet\", \"from about 50 feet to about 20 feet\")",
@@ -545,175 +550,6 @@ fn tenth_worse(e: &Errors) -> anyhow::Result<Claim> {
     })
 }
 
-/// One paired comparison of the noise study with Holm's p over its part's comparisons and the
-/// band its difference must leave to be perceptible.
-struct Comparison {
-    label: String,
-    /// The setting whose error is `a` in `a − b` ("0.1", "noisy").
-    a: String,
-    paired: Paired,
-    adjusted: f64,
-    band: f64,
-}
-
-impl Comparison {
-    fn change(&self) -> Change {
-        self.paired.change(self.adjusted, ALPHA, self.band)
-    }
-
-    fn text(&self) -> String {
-        let c = &self.paired;
-        format!("{}: {} lower on {}/{}, median difference {:+.1} ft [{:+.1}, {:+.1}], p = {:.1e} (Holm {:.1e}; band ±{:.1} ft: {})", self.label, self.a, c.a_lower, c.n, c.median, c.low, c.high, c.p, self.adjusted, self.band, self.change().name())
-    }
-
-    fn interval(&self) -> Interval {
-        let c = &self.paired;
-        Interval {
-            label: self.label.clone(),
-            median: c.median,
-            low: c.low,
-            high: c.high,
-            band: self.band,
-        }
-    }
-}
-
-/// Holm's correction over the comparisons of one part: (label, a, paired, band).
-fn adjusted(raw: Vec<(String, String, Paired, f64)>) -> Vec<Comparison> {
-    let q = holm(&raw.iter().map(|r| r.2.p).collect::<Vec<_>>());
-    raw.into_iter()
-        .zip(q)
-        .map(|((label, a, paired, band), adjusted)| Comparison { label, a, paired, adjusted, band })
-        .collect()
-}
-
-fn median_of(values: &[f64]) -> f64 {
-    median_and_spread(values).0
-}
-
-/// K `a` against K `b` for both ports at one surfacing (0-based), paired over the seeds.
-fn between_ks(noisy: &NoiseStudy, surfacing: usize, pairs: &[(f64, f64)]) -> Vec<Comparison> {
-    let mut raw = vec![];
-    for id in NOISY_PORTS {
-        for &(a, b) in pairs {
-            let (x, y) =
-                (seed_errors(noisy, id, a, surfacing), seed_errors(noisy, id, b, surfacing));
-            let band = perceptible_band(median_of(&x), median_of(&y));
-            raw.push((
-                format!("{id} s{} {a} vs {b}", surfacing + 1),
-                a.to_string(),
-                paired(&x, &y),
-                band,
-            ));
-        }
-    }
-    adjusted(raw)
-}
-
-/// A noisy part's verdict on "perceptibly lower" (or higher): confirmed if every comparison
-/// is perceptible that way, refuted if any is not perceptible or perceptible the other way,
-/// mixed otherwise (undecided).
-fn perceptibly(comparisons: &[Comparison], lower: bool) -> &'static str {
-    let way = |c: &Comparison| (c.paired.median < 0.0) == lower;
-    let changes: Vec<(Change, bool)> = comparisons.iter().map(|c| (c.change(), way(c))).collect();
-    if changes.iter().all(|&(ch, w)| ch == Change::Perceptible && w) {
-        "confirmed"
-    } else if changes
-        .iter()
-        .any(|&(ch, w)| ch == Change::NotPerceptible || (ch == Change::Perceptible && !w))
-    {
-        "refuted"
-    } else {
-        "mixed"
-    }
-}
-
-/// A noisy part with its comparisons drawn.
-fn noisy_part(
-    label: &'static str,
-    verdict: &'static str,
-    evidence: String,
-    rule: &'static str,
-    comparisons: &[Comparison],
-) -> Part {
-    Part {
-        paired: comparisons.iter().map(Comparison::interval).collect(),
-        ..Part::new(label, verdict, evidence, rule)
-    }
-}
-
-fn texts(comparisons: &[Comparison]) -> String {
-    comparisons.iter().map(Comparison::text).collect::<Vec<_>>().join("; ")
-}
-
-const SURFACINGS: [&str; 2] = ["surfacing 1", "surfacing 2"];
-
-fn noise_deteriorates(e: &Errors, noisy: &NoiseStudy, seeds: usize) -> anyhow::Result<Claim> {
-    let mut parts = vec![];
-    for (s, label) in SURFACINGS.into_iter().enumerate() {
-        let mut raw = vec![];
-        for id in NOISY_PORTS {
-            let clean = e.0.iter().find(|(f, _)| {
-                f.implementation == id
-                    && !f.noise
-                    && f.current_east == 1.0
-                    && f.gains == [0.0, 0.0, 0.5, 0.7]
-            });
-            let Some((fig, errors)) = clean else {
-                anyhow::bail!("no noise-free run of {id} at K1 = K2 = 0")
-            };
-            let clean_error = errors.get(s).copied().unwrap_or(f64::NAN);
-            let x = seed_errors(noisy, id, 0.0, s);
-            let band = perceptible_band(median_of(&x), clean_error);
-            raw.push((
-                format!(
-                    "{id} s{} noisy K = 0 vs noise-free {} ({clean_error:.1} ft)",
-                    s + 1,
-                    fig.id
-                ),
-                "noisy".into(),
-                paired(&x, &vec![clean_error; x.len()]),
-                band,
-            ));
-        }
-        let c = adjusted(raw);
-        parts.push(noisy_part(label, perceptibly(&c, false), format!("over {seeds} seeds: {}", texts(&c)), "THRESHOLDS: perceptible (noisy runs) — confirmed if at this surfacing the noisy error at K1 = K2 = 0 is perceptibly above the noise-free run's in both ports (\"profound\" is not graded further); refuted if not perceptible or perceptibly below in either; mixed otherwise", &c));
-    }
-    Ok(Claim {
-        quote: "Adding noise to the signals, as described above in Section III, Subsection D, led to a profound deterioration in performance with K1 and K2 set to 0.0 (Figure A-31 and A-36).",
-        section: "IV.B",
-        figures: "A-31, A-36 against A-5, A-7",
-        parts,
-    })
-}
-
-fn tenth_visible(noisy: &NoiseStudy, seeds: usize) -> Claim {
-    let parts = SURFACINGS.into_iter().enumerate().map(|(s, label)| {
-        let c = between_ks(noisy, s, &[(0.1, 0.0)]);
-        noisy_part(label, perceptibly(&c, true), format!("over {seeds} seeds: {}", texts(&c)), "THRESHOLDS: perceptible (noisy runs), for \"visibly\" — confirmed if at this surfacing K1 = K2 = 0.1 is perceptibly below 0 in both ports; refuted if not perceptible or perceptibly above in either; mixed otherwise", &c)
-    });
-    Claim {
-        quote: "Setting K1 and K2 to 0.1 improved the performance visibly (Figure A-32 and A-37).",
-        section: "IV.B",
-        figures: "A-32, A-37 against A-31, A-36",
-        parts: parts.collect(),
-    }
-}
-
-fn beyond_tenth(noisy: &NoiseStudy, seeds: usize) -> Claim {
-    let mut parts: Vec<Part> = SURFACINGS.into_iter().enumerate().map(|(s, label)| {
-        let c = between_ks(noisy, s, &[(0.2, 0.1)]);
-        noisy_part(label, perceptibly(&c, false), format!("deterioration beyond 0.1, over {seeds} seeds: {}", texts(&c)), "THRESHOLDS: perceptible (noisy runs), for \"deterioration\" — confirmed if at this surfacing K1 = K2 = 0.2 is perceptibly above 0.1 in both ports; refuted if not perceptible or perceptibly below in either; mixed otherwise", &c)
-    }).collect();
-    parts.push(Part { excluded: Some("Appendix A holds one setting between 0.5 and 1.0 (K1 = K2 = 0.8, A-35 and A-40): a plateau needs two. Section C's plateau (0.2 … 1.0) is judged in its own sentence"), ..Part::new("the plateau between 0.5 and 1.0", "not judged", "the noise study runs K1 = K2 = 0, 0.1, 0.2, 0.4, 0.8, the settings of A-31 … A-40".into(), "none: there is nothing to compare on the thesis's figures") });
-    Claim {
-        quote: "Values beyond 0.1 showed deterioration again until the performance approximately stabilized for values between 0.5 and 1.0 (Figure A-33 to A-35 and Figure A-38 to A-40).",
-        section: "IV.B",
-        figures: "A-33 to A-35, A-38 to A-40 against A-32, A-37",
-        parts,
-    }
-}
-
 fn acceptable(runs: &[(Figure, Vec<f64>)]) -> Claim {
     let part = |label: &'static str, new: bool| {
         let own: Vec<&(Figure, Vec<f64>)> =
@@ -738,78 +574,6 @@ fn acceptable(runs: &[(Figure, Vec<f64>)]) -> Claim {
     }
 }
 
-/// The medians and spreads of the study, one line per port and surfacing.
-fn spreads(noisy: &NoiseStudy) -> String {
-    let mut lines = vec![];
-    for id in NOISY_PORTS {
-        for p in 0..2 {
-            let cells: Vec<String> = KS
-                .iter()
-                .map(|k| (*k, median_and_spread(&seed_errors(noisy, id, *k, p))))
-                .map(|(k, (m, lo, hi))| format!("K = {k}: {m:.1} [{lo:.1}, {hi:.1}]"))
-                .collect();
-            lines.push(format!("{id}, surfacing {}: {}", p + 1, cells.join("; ")));
-        }
-    }
-    lines.join(" · ")
-}
-
-fn tenth_best(noisy: &NoiseStudy, seeds: usize) -> Claim {
-    let mut parts: Vec<Part> = SURFACINGS.into_iter().enumerate().map(|(s, label)| {
-        let c = between_ks(noisy, s, &[(0.1, 0.0), (0.1, 0.2), (0.1, 0.4), (0.1, 0.8)]);
-        let lower = c.iter().filter(|c| c.paired.a_significantly_lower(c.adjusted, ALPHA)).count();
-        let higher = c.iter().filter(|c| c.paired.a_significantly_higher(c.adjusted, ALPHA)).count();
-        let verdict = if lower == c.len() { "confirmed" } else if higher > 0 { "refuted" } else { "mixed" };
-        noisy_part(label, verdict, format!("best: paired over {seeds} seeds (sign test, 95 % CI of the median difference 0.1 − K, Holm over the {} comparisons): {}", c.len(), texts(&c)), "paired over the seeds (THRESHOLDS: significantly, noisy): confirmed if K1 = K2 = 0.1 is significantly lower than every other K at this surfacing for both ports; refuted if any other K is significantly lower than 0.1; mixed otherwise (not shown either way)", &c)
-    }).collect();
-    let mut checks = vec![];
-    for id in NOISY_PORTS {
-        for (s, from, to) in [(0, 50.0, 20.0), (1, 30.0, 10.0)] {
-            let (z, t) = (
-                median_of(&seed_errors(noisy, id, 0.0, s)),
-                median_of(&seed_errors(noisy, id, 0.1, s)),
-            );
-            checks.push((
-                about(z, from) && about(t, to),
-                format!("{id} s{}: {z:.1} → {t:.1} ft against about {from} → {to}", s + 1),
-            ));
-        }
-    }
-    let held: Vec<bool> = checks.iter().map(|c| c.0).collect();
-    parts.push(Part::new("the numbers: about 50 → 20 ft, 30 → 10 ft", all_some_none(&held), format!("medians over {seeds} seeds, K = 0 → 0.1: {}. Median [spread 2.5–97.5 %], ft — {}", checks.iter().map(|c| c.1.clone()).collect::<Vec<_>>().join("; "), spreads(noisy)), "THRESHOLDS: about — confirmed if both medians of each port and surfacing are about the thesis's numbers; refuted if none; mixed otherwise"));
-    Claim {
-        quote: "A value of 0.1 gave the best result, decreasing the position error at the first GPS fix period from about 50 feet to about 20 feet, and at the second from about 30 feet to about 10 feet.",
-        section: "IV.C",
-        figures: "A-31, A-32, A-36, A-37 (and A-33 … A-35, A-38 … A-40 for \"best\")",
-        parts,
-    }
-}
-
-fn stabilized(noisy: &NoiseStudy, seeds: usize) -> Claim {
-    let parts = [(0, "surfacing 1, about 25 ft", 25.0), (1, "surfacing 2, about 10 ft", 10.0)].map(|(s, label, number)| {
-        let c = between_ks(noisy, s, &[(0.2, 0.4), (0.4, 0.8)]);
-        let moved = c.iter().filter(|c| c.change() == Change::Perceptible).count();
-        let held = c.iter().filter(|c| c.change() == Change::NotPerceptible).count();
-        let mut off = vec![];
-        for id in NOISY_PORTS {
-            for k in [0.2, 0.4, 0.8] {
-                let m = median_of(&seed_errors(noisy, id, k, s));
-                if !about(m, number) {
-                    off.push(format!("{id} K = {k}: {m:.1} ft, not about {number}"));
-                }
-            }
-        }
-        let verdict = if moved > 0 || !off.is_empty() { "refuted" } else if held == c.len() { "confirmed" } else { "mixed" };
-        noisy_part(label, verdict, format!("paired between neighbouring K over {seeds} seeds (sign test, 95 % CI of the median difference, Holm over the {} comparisons): {}. Medians against the thesis's {number} ft: {}", c.len(), texts(&c), if off.is_empty() { "all about it".to_string() } else { off.join("; ") }), "paired over the seeds (THRESHOLDS: stabilized, about): confirmed if every neighbouring pair of K = 0.2, 0.4, 0.8 is not perceptibly different and every median is about the thesis's number, for both ports; refuted if a pair differs perceptibly or a median is not about it; mixed otherwise", &c)
-    });
-    Claim {
-        quote: "A further increase of the value of K1 and K2 between 0.2 and 1.0 approximately stabilized the error at about 25 feet at the first GPS fix period, and about 10 feet at the second (Figure A-31 to A-40).",
-        section: "IV.C",
-        figures: "A-33 to A-35, A-38 to A-40",
-        parts: parts.into(),
-    }
-}
-
 fn current_none(e: &Errors) -> anyhow::Result<Claim> {
     Ok(Claim {
         quote: "The intensity of the actual current did not seem to have an influence on the performance of the navigation filter.",
@@ -821,7 +585,6 @@ fn current_none(e: &Errors) -> anyhow::Result<Claim> {
         ],
     })
 }
-
 /// How a verdict reads in CLAIMS.md's table: the word, and the parts' when they are split.
 fn verdict_cell(c: &Claim) -> String {
     let subs = c.sub_verdicts();
@@ -897,267 +660,8 @@ pub fn thresholds_markdown() -> String {
     md
 }
 
+mod noisy;
+use noisy::*;
+
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn perceptible_needs_a_foot_and_a_tenth() {
-        assert!(!perceptible(&[20.0], &[20.9]), "under a foot");
-        assert!(!perceptible(&[100.0], &[108.0]), "over a foot, under 10 %");
-        assert!(perceptible(&[10.0], &[12.0]), "both");
-        assert!(perceptible(&[1.0, 30.0], &[1.0, 40.0]), "at any surfacing");
-    }
-
-    fn fig(id: &'static str, implementation: &'static str) -> Figure {
-        Figure { id, implementation, gains: [0.0, 0.0, 0.5, 0.7], current_east: 1.0, noise: false }
-    }
-
-    #[test]
-    fn the_new_against_original_rule_on_synthetic_results() {
-        let ids = NEW_AGAINST_ORIGINAL;
-        let mut runs = vec![];
-        for (n, o) in ids {
-            runs.push((fig(n, "lisp-new"), vec![1.0, 2.0]));
-            runs.push((fig(o, "lisp-old"), vec![3.0, 4.0]));
-        }
-        assert_eq!(new_more_accurate(&Errors(&runs)).unwrap().verdict(), "confirmed");
-        runs[1].1 = vec![0.5, 4.0];
-        assert_eq!(
-            new_more_accurate(&Errors(&runs)).unwrap().verdict(),
-            "mixed",
-            "0.5 against 1.0 is under a foot: indistinguishable, not lower"
-        );
-        for r in runs.iter_mut().filter(|(f, _)| f.implementation == "lisp-old") {
-            r.1 = vec![0.1, 0.1];
-        }
-        assert_eq!(new_more_accurate(&Errors(&runs)).unwrap().verdict(), "refuted");
-    }
-
-    #[test]
-    fn the_noise_rule_on_synthetic_results() {
-        // 30 seeds: 30 of 30 one way gives p = 2⁻²⁹, significant after Holm over 16.
-        let study = |best: f64, seeds: usize| -> NoiseStudy {
-            let mut s = vec![];
-            for id in NOISY_PORTS {
-                for k in [0.0, 0.1, 0.2, 0.4, 0.8] {
-                    let v = if k == best { 20.0 } else { 25.0 };
-                    s.push(((id, k), [vec![v; seeds], vec![v / 2.0; seeds]]));
-                }
-            }
-            s
-        };
-        let best = |s: &NoiseStudy, seeds: usize| -> Vec<&'static str> {
-            tenth_best(s, seeds).parts[..2].iter().map(|p| p.verdict).collect()
-        };
-        assert_eq!(best(&study(0.1, 30), 30), ["confirmed", "confirmed"]);
-        assert_eq!(
-            best(&study(0.4, 30), 30),
-            ["refuted", "refuted"],
-            "0.4 significantly lower than 0.1"
-        );
-        assert_eq!(
-            best(&study(0.1, 7), 7),
-            ["mixed", "mixed"],
-            "7 of 7 is p = 2⁻⁶, not significant after Holm over 8"
-        );
-        let numbers = &tenth_best(&study(0.1, 30), 30).parts[2];
-        assert_eq!(
-            numbers.verdict, "refuted",
-            "25 → 20 is not about 50 → 20: {}",
-            numbers.evidence
-        );
-        assert!(tenth_best(&study(0.1, 30), 30).parts[0].evidence.contains(
-            "lisp-new s1 0.1 vs 0: 0.1 lower on 30/30, median difference -5.0 ft [-5.0, -5.0]"
-        ));
-        assert_eq!(
-            stabilized(&study(0.1, 9), 9).verdict(),
-            "confirmed",
-            "25 and 12.5 ft at 0.2 … 0.8"
-        );
-        let visible = tenth_visible(&study(0.1, 30), 30);
-        assert_eq!(visible.verdict(), "confirmed", "5 ft and 2.5 ft lower, bands 2.5 and 1.25 ft");
-        assert_eq!(visible.parts[0].paired.len(), 2, "one interval per port drawn");
-        let beyond = beyond_tenth(&study(0.1, 30), 30);
-        assert_eq!(
-            (beyond.parts[0].verdict, beyond.parts[2].excluded.is_some(), beyond.verdict()),
-            ("confirmed", true, "confirmed"),
-            "0.2 is 5 ft above 0.1; the plateau is shown, not counted"
-        );
-    }
-
-    #[test]
-    fn about_overshoot_and_band_by_hand() {
-        assert!(
-            about(32.5, 25.0) && !about(32.6, 25.0) && about(7.0, 10.0) && !about(6.9, 10.0),
-            "±30 %"
-        );
-        assert!(overshoots(&[17.4, 26.1, 22.0]), "A-11's shape: 8.7 ft and 33 % above the first");
-        assert!(!overshoots(&[10.3, 3.9, 3.5]), "settling");
-        assert!(!overshoots(&[20.0, 20.9]), "under a foot");
-        assert!(!overshoots(&[]));
-        assert_eq!(perceptible_band(5.0, 8.0), 1.0, "a foot below 10 ft");
-        assert_eq!(perceptible_band(25.0, -30.0), 3.0, "10 % of the larger");
-    }
-
-    #[test]
-    fn the_k3_rules_on_synthetic_results() {
-        let mut runs = vec![];
-        let mut put = |id: &'static str, e: Vec<f64>| runs.push((fig(id, "lisp-new"), e));
-        put("A-5", vec![3.0, 3.0]);
-        put("A-7", vec![1.0, 1.0]);
-        put("A-8", vec![8.0, 8.0]);
-        put("A-10", vec![6.0, 6.0]);
-        put("A-6", vec![10.0, 5.0]);
-        put("A-11", vec![17.0, 26.0]);
-        for id in ["A-12", "A-13", "A-14", "A-15", "A-17"] {
-            put(id, vec![2.0, 2.0]);
-        }
-        put("A-16", vec![2.0, 2.0]);
-        put("A-18", vec![2.0, 2.0]);
-        let verdicts = |runs: &[(Figure, Vec<f64>)]| {
-            let e = Errors(runs);
-            let gone = k3_gone(&e).unwrap();
-            [
-                k3_small(&e).unwrap().verdict(),
-                k3_underdamping(&e).unwrap().verdict(),
-                gone.parts[0].verdict,
-                gone.parts[1].verdict,
-            ]
-        };
-        assert_eq!(
-            verdicts(&runs),
-            ["confirmed", "confirmed", "confirmed", "confirmed"],
-            "new +5 ft both, original +14 ft with A-11 overshooting; alike and settled at 0.7"
-        );
-        runs.iter_mut().find(|r| r.0.id == "A-16").unwrap().1 = vec![2.0, 9.0];
-        assert_eq!(verdicts(&runs)[2..], ["refuted", "refuted"], "A-16 overshoots");
-        assert_eq!(k3_gone(&Errors(&runs)).unwrap().verdict(), "refuted");
-        runs.iter_mut().find(|r| r.0.id == "A-11").unwrap().1 = vec![26.0, 17.0];
-        runs.iter_mut().find(|r| r.0.id == "A-16").unwrap().1 = vec![2.0, 2.0];
-        assert_eq!(
-            verdicts(&runs),
-            ["confirmed", "refuted", "confirmed", "mixed"],
-            "no overshoot at 0.1: no underdamping, and none to lose"
-        );
-        assert_eq!(k3_gone(&Errors(&runs)).unwrap().verdict(), "split", "the readings differ");
-    }
-
-    #[test]
-    fn the_stabilized_rule_on_synthetic_results() {
-        let study = |step_ft: f64, first: f64| -> NoiseStudy {
-            let mut s = vec![];
-            for id in NOISY_PORTS {
-                for (i, k) in KS.iter().enumerate() {
-                    let v: Vec<f64> = (0..30)
-                        .map(|seed| first + step_ft * i as f64 + 0.01 * seed as f64)
-                        .collect();
-                    s.push(((id, *k), [v.clone(), v.iter().map(|x| x / 2.5).collect()]));
-                }
-            }
-            s
-        };
-        assert_eq!(
-            stabilized(&study(0.0, 25.0), 30).verdict(),
-            "confirmed",
-            "flat at 25 and 10 ft"
-        );
-        assert_eq!(
-            stabilized(&study(4.0, 20.0), 30).verdict(),
-            "refuted",
-            "4 ft per step, beyond the band"
-        );
-        assert_eq!(
-            stabilized(&study(0.0, 40.0), 30).verdict(),
-            "refuted",
-            "flat, but 40 ft is not about 25"
-        );
-        let e = stabilized(&study(4.0, 20.0), 30).parts[0].evidence.clone();
-        assert!(e.contains("lisp-new s1 0.2 vs 0.4: 0.2 lower on 30/30, median difference -4.0 ft [-4.0, -4.0]") && e.contains("perceptible"), "{e}");
-    }
-
-    fn part(label: &'static str, verdict: &'static str) -> Part {
-        Part::new(label, verdict, String::new(), "")
-    }
-
-    #[test]
-    fn a_sentence_is_counted_once_its_verdict_its_counted_parts() {
-        let claim = |parts: Vec<Part>| Claim { quote: "q", section: "IV.B", figures: "", parts };
-        let whole = claim(vec![part("", "mixed")]);
-        assert_eq!((whole.verdict(), whole.sub_verdicts()), ("mixed", String::new()));
-        let split = claim(vec![part("reading 1", "refuted"), part("reading 2", "confirmed")]);
-        assert_eq!(split.verdict(), "split");
-        assert_eq!(split.sub_verdicts(), "reading 1: refuted; reading 2: confirmed");
-        let mut excluded = part("reading 1", "refuted");
-        excluded.excluded = Some("the text says otherwise");
-        let one_counted = claim(vec![part("reading 2", "confirmed"), excluded]);
-        assert_eq!(one_counted.verdict(), "confirmed", "an excluded reading does not split it");
-        assert_eq!(
-            one_counted.sub_verdicts(),
-            "reading 2: confirmed; reading 1: refuted, not counted"
-        );
-        let agreeing =
-            claim(vec![part("new variant", "refuted"), part("original variant", "refuted")]);
-        assert_eq!(agreeing.verdict(), "refuted");
-        assert_eq!(
-            tally(&[whole, split, one_counted, agreeing]),
-            "4 sentences: 1 confirmed, 1 refuted, 1 mixed, 1 split."
-        );
-    }
-
-    #[test]
-    fn lisp_and_cpp_twins_are_found_from_the_captions() {
-        let runs: Vec<(Figure, Vec<f64>)> =
-            crate::studies::appendix_a::FIGURES.iter().map(|f| (*f, vec![10.0, 5.0])).collect();
-        let e = Errors(&runs);
-        let pairs = language_pairs(&e);
-        assert!(!pairs.is_empty());
-        for (l, _, c, _) in &pairs {
-            assert!(l.implementation.starts_with("lisp") && c.implementation.starts_with("cpp"));
-            assert_eq!(
-                (l.gains, l.current_east, is_new(l), l.noise),
-                (c.gains, c.current_east, is_new(c), c.noise)
-            );
-        }
-        assert!(pairs.iter().any(|(l, _, c, _)| (l.id, c.id) == ("A-5", "A-7")));
-        assert!(pairs.iter().any(|(l, _, c, _)| (l.id, c.id) == ("A-11", "A-13")));
-        assert_eq!(hardly_perceptible(&e).verdict(), "confirmed", "identical errors");
-        let premise = &float_precision_premise(&e);
-        assert_eq!(premise.verdict, "confirmed", "every pair 0 ft apart: constant");
-        let mut runs = runs;
-        runs.iter_mut().find(|r| r.0.id == "A-7").unwrap().1 = vec![20.0, 5.0];
-        let e = Errors(&runs);
-        assert_eq!(
-            float_precision_premise(&e).verdict,
-            "refuted",
-            "one pair 10 ft apart, the rest 0"
-        );
-        assert_eq!(hardly_perceptible(&e).parts[0].verdict, "mixed", "one new pair of seven");
-    }
-
-    #[test]
-    fn noise_deteriorates_against_the_noise_free_run() {
-        let mut runs: Vec<(Figure, Vec<f64>)> =
-            crate::studies::appendix_a::FIGURES.iter().map(|f| (*f, vec![3.0, 3.0])).collect();
-        let study = |at_zero: f64| -> NoiseStudy {
-            let mut s = vec![];
-            for id in NOISY_PORTS {
-                for k in KS {
-                    let v: Vec<f64> = (0..30).map(|seed| at_zero + 0.01 * seed as f64).collect();
-                    s.push(((id, k), [v.clone(), v]));
-                }
-            }
-            s
-        };
-        let verdict = |runs: &[(Figure, Vec<f64>)], s: &NoiseStudy| {
-            noise_deteriorates(&Errors(runs), s, 30).unwrap().verdict()
-        };
-        assert_eq!(verdict(&runs, &study(20.0)), "confirmed", "20 ft against 3");
-        assert_eq!(verdict(&runs, &study(3.0)), "refuted", "3.0–3.3 ft against 3: under a foot");
-        runs.retain(|(f, _)| f.id != "A-5");
-        assert!(
-            noise_deteriorates(&Errors(&runs), &study(20.0), 30).is_err(),
-            "no noise-free twin"
-        );
-    }
-}
+mod tests;
