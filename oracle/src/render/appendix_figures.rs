@@ -48,7 +48,7 @@ pub fn distribution_figures(
             }
         }
         let title = format!(
-            "{id}: error before the 1st (s1) and 2nd (s2) surfacing against K1 = K2, {seeds} seeds"
+            "{id}: error before the 1st (s1) and 2nd (s2) surfacing against K1 = K2, {seeds} seeds (box 25–75 %, whiskers 5–95 %)"
         );
         crate::render::plots::box_plot(
             &dir.join(format!("surfacing-{id}.svg")),

@@ -25,7 +25,7 @@ pub fn escape(text: &str) -> String {
     out
 }
 
-pub const STYLE: &str = "body{font-family:sans-serif;margin:2em;max-width:1300px}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:2px 8px;text-align:right;font-variant-numeric:tabular-nums}th{background:#eee}td.l{text-align:left}.agree,.stopped,.split{color:#064}.fail{color:#b00;font-weight:bold}summary{cursor:pointer;margin:.3em 0}p.summary{font-size:1.15em}pre{background:#f6f6f6;padding:.5em;white-space:pre-wrap}figure{margin:1em 0}figcaption{max-width:1200px;color:#333}svg{width:100%;max-width:1200px;height:auto;border:1px solid #ddd}";
+pub const STYLE: &str = "body{font-family:sans-serif;margin:2em;max-width:1300px}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:2px 8px;text-align:right;font-variant-numeric:tabular-nums}th{background:#eee}td.l{text-align:left}td.id,td code{white-space:nowrap}.agree,.stopped,.split{color:#064}.fail{color:#b00;font-weight:bold}summary{cursor:pointer;margin:.3em 0}p.summary{font-size:1.15em}pre{background:#f6f6f6;padding:.5em;white-space:pre-wrap}figure{margin:1em 0}figcaption{max-width:1200px;color:#333}svg{width:100%;max-width:1200px;height:auto;border:1px solid #ddd}";
 
 /// An SVG file's text as it goes inline into a page: from its `<svg` tag on (no XML prolog).
 pub fn inline_svg(svg: &str) -> &str {
@@ -179,7 +179,7 @@ fn verdict_row(fixture: &str, set: Option<&str>, p: &PairResult) -> String {
         note += &format!("{}{}", if note.is_empty() { "" } else { "; " }, p.coverage());
     }
     format!(
-        "<tr><td class=l><a href=\"fixture-{0}.html\">{0}</a>{set}</td><td class=l>{1}</td><td class=l>{2}</td><td class={class}>{3}</td><td>{4}/{5}</td><td>{6:.3e}</td><td>{7}</td><td class=l>{8}</td></tr>\n",
+        "<tr><td class=l><a href=\"fixture-{0}.html\">{0}</a>{set}</td><td class=\"l id\">{1}</td><td class=\"l id\">{2}</td><td class={class}>{3}</td><td>{4}/{5}</td><td>{6:.3e}</td><td>{7}</td><td class=l>{8}</td></tr>\n",
         escape(fixture),
         escape(&p.a),
         escape(&p.b),

@@ -120,13 +120,14 @@ pub fn surfacing_errors(
     Ok((errors, run))
 }
 
-/// Median and the spread of the values: their 2.5 % and 97.5 % sample quantiles (where 95 %
-/// of the runs fall, not an interval of the median: see `tune::median_with_interval`). The
-/// median is the same statistic as there (the mean of the middle two of an even count).
+/// Median and the spread of the values: their 5 % and 95 % sample quantiles (where 90 % of the
+/// runs fall, not an interval of the median: see `tune::median_with_interval`), the quantiles
+/// the box plots' whiskers and the seed bands draw: one convention on every page. The median
+/// is the same statistic as there (the mean of the middle two of an even count).
 pub fn median_and_spread(values: &[f64]) -> (f64, f64, f64) {
     let values: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
     let q = |p: f64| crate::judge::compare::quantile(&values, p).unwrap_or(f64::NAN);
-    (crate::studies::tune::median_with_interval(&values).0, q(0.025), q(0.975))
+    (crate::studies::tune::median_with_interval(&values).0, q(0.05), q(0.95))
 }
 
 /// One sentence of chapter IV and its verdict. A sentence a rule judges apart by reading,

@@ -539,21 +539,35 @@ pub fn band_plot(
         let colour = plot.colour(k);
         let points: Vec<(f64, f64, f64, f64)> =
             band.points.iter().filter(finite).copied().collect();
-        let every = points.len().div_ceil(2 * columns).max(1);
-        let kept: Vec<&(f64, f64, f64, f64)> =
-            points.iter().step_by(every).chain(points.last()).collect();
-        let outline: Vec<(f64, f64)> =
-            kept.iter().map(|p| (p.0, p.1)).chain(kept.iter().rev().map(|p| (p.0, p.3))).collect();
+        let (low, high) = band_envelope(&points, columns);
+        let outline: Vec<(f64, f64)> = low.into_iter().chain(high.into_iter().rev()).collect();
         chart
             .draw_series(std::iter::once(Polygon::new(outline, colour.mix(0.2).filled())))
             .map_err(err)?;
-        chart
-            .draw_series(LineSeries::new(kept.iter().map(|p| (p.0, p.2)), colour.stroke_width(2)))
-            .map_err(err)?;
+        let median = decimated(points.iter().map(|p| (p.0, p.2)).collect(), columns);
+        chart.draw_series(LineSeries::new(median, colour.stroke_width(2))).map_err(err)?;
     }
     draw_legend(&legend, &plot)?;
     root.present().map_err(err)?;
     Ok(())
+}
+
+/// A band's lower and upper edges at about two points a pixel column: each bin of records
+/// keeps the lowest low and the highest high across its whole span, so no peak is cut.
+pub fn band_envelope(
+    points: &[(f64, f64, f64, f64)],
+    columns: usize,
+) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+    let every = points.len().div_ceil(2 * columns.max(1)).max(1);
+    let (mut low, mut high) = (vec![], vec![]);
+    for bin in points.chunks(every) {
+        let (first, last) = (bin[0].0, bin[bin.len() - 1].0);
+        let lowest = bin.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+        let highest = bin.iter().map(|p| p.3).fold(f64::NEG_INFINITY, f64::max);
+        low.extend([(first, lowest), (last, lowest)]);
+        high.extend([(first, highest), (last, highest)]);
+    }
+    (low, high)
 }
 
 /// Box plots side by side, one per labelled group of values: the box from the 25 % to the 75 %

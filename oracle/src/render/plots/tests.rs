@@ -180,3 +180,22 @@ fn a_flat_line_gets_an_axis_of_its_own_size() {
         approx::assert_relative_eq!(y.1, expected.1);
     }
 }
+
+#[test]
+fn a_band_keeps_every_peak_of_its_edges() {
+    // 10 000 records with one spike in the upper edge and one dip in the lower, at records
+    // no stride would land on: both survive at 2 points a column of 500 columns.
+    let points: Vec<(f64, f64, f64, f64)> = (0..10_000)
+        .map(|k| {
+            let t = k as f64 * 0.1;
+            let low = if k == 4_321 { -5.0 } else { 1.0 };
+            let high = if k == 7_777 { 50.0 } else { 3.0 };
+            (t, low, 2.0, high)
+        })
+        .collect();
+    let (low, high) = band_envelope(&points, 500);
+    assert!(low.len() <= 2 * 1_000 && high.len() == low.len());
+    assert_eq!(low.iter().map(|p| p.1).fold(f64::INFINITY, f64::min), -5.0);
+    assert_eq!(high.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max), 50.0);
+    assert_eq!((low[0].0, high.last().unwrap().0), (0.0, points[9_999].0), "the whole span");
+}

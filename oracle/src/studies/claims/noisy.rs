@@ -276,7 +276,7 @@ pub(super) fn tenth_best(noisy: &NoiseStudy, seeds: usize) -> Claim {
         }
     }
     let held: Vec<bool> = checks.iter().map(|c| c.0).collect();
-    parts.push(Part::new("the numbers: about 50 → 20 ft, 30 → 10 ft", all_some_none(&held), format!("medians over {seeds} seeds, K = 0 → 0.1: {}. Median [spread 2.5–97.5 %], ft — {}", checks.iter().map(|c| c.1.clone()).collect::<Vec<_>>().join("; "), spreads(noisy)), "THRESHOLDS: about — confirmed if both medians of each port and surfacing are about the thesis's numbers; refuted if none; mixed otherwise"));
+    parts.push(Part::new("the numbers: about 50 → 20 ft, 30 → 10 ft", all_some_none(&held), format!("medians over {seeds} seeds, K = 0 → 0.1: {}. Median [spread 5–95 % of the seeds], ft — {}", checks.iter().map(|c| c.1.clone()).collect::<Vec<_>>().join("; "), spreads(noisy)), "THRESHOLDS: about — confirmed if both medians of each port and surfacing are about the thesis's numbers; refuted if none; mixed otherwise"));
     Claim {
         quote: "A value of 0.1 gave the best result, decreasing the position error at the first GPS fix period from about 50 feet to about 20 feet, and at the second from about 30 feet to about 10 feet.",
         section: "IV.C",
