@@ -552,12 +552,12 @@ pub fn band_plot(
     Ok(())
 }
 
+/// A polyline of (x, y) points.
+pub type Line = Vec<(f64, f64)>;
+
 /// A band's lower and upper edges at about two points a pixel column: each bin of records
 /// keeps the lowest low and the highest high across its whole span, so no peak is cut.
-pub fn band_envelope(
-    points: &[(f64, f64, f64, f64)],
-    columns: usize,
-) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+pub fn band_envelope(points: &[(f64, f64, f64, f64)], columns: usize) -> (Line, Line) {
     let every = points.len().div_ceil(2 * columns.max(1)).max(1);
     let (mut low, mut high) = (vec![], vec![]);
     for bin in points.chunks(every) {
