@@ -423,6 +423,11 @@ fn page_reads_as_text(page: &str) {
         // Every paired comparison's evidence gives its median difference; no noise-free one does.
         let noisy = section.contains("median difference");
         assert_eq!(
+            section.contains("<b>The thesis's draw.</b> One draw, as the thesis had:"),
+            noisy,
+            "claim {number}: how often one draw shows what the thesis saw, where the seeds decide"
+        );
+        assert_eq!(
             section.contains(&format!("forest-claim-{number}.svg")),
             noisy,
             "claim {number}: a forest plot exactly where the verdict rests on paired comparisons"

@@ -185,6 +185,9 @@ fn claim_section(
         c.section,
         inline(c.figures),
     );
+    if let Some(draw) = &c.draw {
+        let _ = writeln!(s, "<p><b>The thesis's draw.</b> {}.</p>", inline(draw));
+    }
     for p in &c.parts {
         if !p.label.is_empty() {
             let _ = writeln!(s, "<h3>{} <span class=v>{}</span></h3>", inline(p.label), p.verdict);

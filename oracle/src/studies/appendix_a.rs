@@ -141,6 +141,9 @@ pub struct Claim {
     pub section: &'static str,
     pub figures: &'static str,
     pub parts: Vec<Part>,
+    /// For a sentence judged on the seeds: how often one draw, as the thesis had, shows what
+    /// it reported.
+    pub draw: Option<String>,
 }
 
 /// One reading, variant or surfacing of a sentence, judged by its own rule.

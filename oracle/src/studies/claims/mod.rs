@@ -204,6 +204,7 @@ fn hardly_perceptible(e: &Errors) -> Claim {
         Part::new(label, none_some_all(seen, pairs.len()), format!("perceptibly different in {seen} of {} LISP/C++ pairs: {evidence}", pairs.len()), "each LISP figure against the C++ figure of the same variant, gains and current: confirmed if no pair's surfacing errors differ perceptibly (THRESHOLDS), refuted if every pair's do, mixed otherwise")
     };
     Claim {
+        draw: None,
         quote: "The comparison of the filter performance in LISP and C++ showed only a hardly perceptible difference in the resulting track on the GNUplot (compare the C++ plots and the LISP plots in Appendix A).",
         section: "IV.B",
         figures: "every LISP figure against its C++ twin (A-5/A-7, A-8/A-10, …)",
@@ -222,6 +223,7 @@ fn none_some_all(seen: usize, total: usize) -> &'static str {
 
 fn float_precision(e: &Errors) -> anyhow::Result<Claim> {
     Ok(Claim {
+        draw: None,
         quote: "As this difference appears to be constant over all test runs, it can probably be attributed to floating point precision.",
         section: "IV.B",
         figures: "A-5 against A-7 (and every LISP/C++ pair)",
@@ -317,6 +319,7 @@ fn new_more_accurate(e: &Errors) -> anyhow::Result<Claim> {
         "mixed"
     };
     Ok(Claim {
+        draw: None,
         quote: "Comparing the width of the steps that occur when the system updates its position by GPS fix, the new version seems always to be a little more accurate than the old version (compare Figure A-5 to A-7).",
         section: "IV.B",
         figures: "A-5 to A-7, and each new/original pair with the same gains",
@@ -335,6 +338,7 @@ fn k3_small(e: &Errors) -> anyhow::Result<Claim> {
     let parts = [lisp.1 && cpp.1, lisp.0.abs() < old.0.abs() && cpp.0.abs() < old.0.abs()];
     let said = |(d, p): (f64, bool)| format!("{d:+.1} ft{}", if p { ", perceptible" } else { "" });
     Ok(Claim {
+        draw: None,
         quote: "Assigning the value 0.1 to K3 instead of the preset value 0.5 in the new filter version seems to have a small, although perceptible effect (Figure A-8 and A-10).",
         section: "IV.B",
         figures: "A-8, A-10 against A-5, A-7 (the original's A-11 against A-6 for \"small\")",
@@ -370,6 +374,7 @@ fn k3_underdamping(e: &Errors) -> anyhow::Result<Claim> {
         .map(|id| Ok(format!("{id} [{}]", list(e.get(id)?))))
         .collect::<anyhow::Result<Vec<_>>>()?;
     Ok(Claim {
+        draw: None,
         quote: "The old version, however, showed a performance that could be interpreted as underdamping, with consequent overshoot.",
         section: "IV.B",
         figures: "A-11 to A-14",
@@ -381,6 +386,7 @@ fn k3_far_off(e: &Errors) -> anyhow::Result<Claim> {
     let (own, new) = (moves(e.get("A-11")?, e.get("A-6")?), moves(e.get("A-11")?, e.get("A-8")?));
     let parts = [own.1 > 0, new.1 > 0];
     Ok(Claim {
+        draw: None,
         quote: "The estimated position at GPS fix time was quite far off, and the plotted track, on the other plots always an almost straight line, showed some bending (Figure A-11 to A-14).",
         section: "IV.B",
         figures: "A-11 against A-6 and A-8",
@@ -411,6 +417,7 @@ fn k3_gone(e: &Errors) -> anyhow::Result<Claim> {
         "confirmed if the original variant overshoots (THRESHOLDS: underdamping) at K3 = 0.1 in some of A-11 … A-14 and in neither A-16 nor A-18 at K3 = 0.7; refuted if it still overshoots at 0.7; mixed if there was no overshoot to lose",
     );
     Ok(Claim {
+        draw: None,
         quote: "At K3 = 0.7, the effect is gone (Figure A-15 to A-18).",
         section: "IV.B",
         figures: "A-15 to A-18 (reading 2 against A-11 to A-14)",
@@ -447,6 +454,7 @@ fn unperceptible(label: &'static str, pairs: &[(&str, &str)], e: &Errors) -> any
 
 fn k4_none(e: &Errors) -> anyhow::Result<Claim> {
     Ok(Claim {
+        draw: None,
         quote: "Changing the value of K4 had no perceptible effect in both filter versions (Figure A-19 to A-22).",
         section: "IV.B",
         figures: "A-19 … A-22 against A-5, A-6, A-7",
@@ -469,6 +477,7 @@ fn k1_k2_apart(e: &Errors) -> anyhow::Result<Claim> {
     )?;
     against_zero.excluded = Some("the thesis's next two sentences say K1 = K2 = 0 performed best and 0.1 significantly worse: the author did not claim that moving K1 and K2 off 0 changes nothing");
     Ok(Claim {
+        draw: None,
         quote: "Assigning different values to K1 and K2 did not result in perceptibly different results (Figure A-23 to A-26).",
         section: "IV.B",
         figures: "A-23 against A-24, A-25 against A-26 (reading 1 against A-5, A-7)",
@@ -516,6 +525,7 @@ fn zero_best(e: &Errors) -> Claim {
         Part::new(label, verdict, format!("mean surfacing error: {}", evidence.join("; ")), "noise-free runs at K3 = 0.5, K4 = 0.7: confirmed if K1 = K2 = 0's mean surfacing error is perceptibly below (THRESHOLDS) every other K1, K2 setting's of the same port; refuted if another setting is perceptibly below it; mixed otherwise")
     };
     Claim {
+        draw: None,
         quote: "It is interesting, however, that both versions of the filter showed the best performance at a setting of 0.0 for both K1 and K2 (Figure A-5 to A-7).",
         section: "IV.B",
         figures: "A-5 to A-7 against A-23 to A-30",
@@ -543,6 +553,7 @@ fn tenth_worse(e: &Errors) -> anyhow::Result<Claim> {
         Ok(Part::new(label, verdict, format!("mean surfacing error, K1 = K2 = 0 vs 0.1: {}", evidence.join("; ")), "noise-free runs, so \"significantly\" is the perceptible rule (THRESHOLDS): confirmed if K1 = K2 = 0.1 raises the mean surfacing error perceptibly in every pair; mixed in some; refuted in none"))
     };
     Ok(Claim {
+        draw: None,
         quote: "Increasing this value to 0.1 led to a significantly worse performance (Figure A-27 to A-30).",
         section: "IV.B",
         figures: "A-27 to A-30 against A-5 to A-7",
@@ -567,6 +578,7 @@ fn acceptable(runs: &[(Figure, Vec<f64>)]) -> Claim {
         Part::new(label, if bad.is_empty() { "confirmed" } else { "refuted" }, format!("{} noise-free runs; largest surfacing error {worst:.1} ft; runs whose last surfacing error is over twice the first, or that stopped: {}", own.len(), named(&bad)), "confirmed if every run of the variant is acceptable (THRESHOLDS): every surfacing reached with a finite error, the last at most twice the first")
     };
     Claim {
+        draw: None,
         quote: "Both filter versions return acceptable results.",
         section: "IV.C",
         figures: "every noise-free figure, by variant",
@@ -576,6 +588,7 @@ fn acceptable(runs: &[(Figure, Vec<f64>)]) -> Claim {
 
 fn current_none(e: &Errors) -> anyhow::Result<Claim> {
     Ok(Claim {
+        draw: None,
         quote: "The intensity of the actual current did not seem to have an influence on the performance of the navigation filter.",
         section: "IV.C",
         figures: "A-8 and A-9 with A-11 and A-12 (and A-13, A-14)",
@@ -620,6 +633,9 @@ pub fn markdown(claims: &[Claim], seeds: &[u64]) -> String {
     md.push_str("\n## Each sentence's parts: rule and evidence\n");
     for (k, c) in claims.iter().enumerate() {
         let _ = writeln!(md, "\n### {}. {}\n", k + 1, c.verdict());
+        if let Some(draw) = &c.draw {
+            let _ = writeln!(md, "*{draw}.*\n");
+        }
         for p in &c.parts {
             let label = if p.label.is_empty() { String::new() } else { format!("{}: ", p.label) };
             let excluded =

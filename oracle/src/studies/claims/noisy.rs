@@ -163,6 +163,42 @@ pub(super) fn texts(comparisons: &[Comparison]) -> String {
     }
 }
 
+/// One seed's surfacing errors in the noise study: `at(k, surfacing)` for one port.
+pub(super) type Draw<'a> = dyn Fn(f64, usize) -> f64 + 'a;
+
+/// How often one draw — the thesis had one — shows `what`: the seeds on which `shows` holds,
+/// per port. A seed where a run did not reach a surfacing (NaN) does not show it.
+pub(super) fn one_draw(
+    noisy: &NoiseStudy,
+    seeds: usize,
+    what: &str,
+    shows: &dyn Fn(&str, &Draw) -> bool,
+) -> String {
+    let per_port: Vec<String> = NOISY_PORTS
+        .iter()
+        .map(|id| {
+            let shown = (0..seeds)
+                .filter(|&i| {
+                    let at = |k: f64, p: usize| {
+                        seed_errors(noisy, id, k, p).get(i).copied().unwrap_or(f64::NAN)
+                    };
+                    shows(id, &at)
+                })
+                .count();
+            format!(
+                "`{id}` {shown} of {seeds} ({:.1} %)",
+                100.0 * shown as f64 / seeds.max(1) as f64
+            )
+        })
+        .collect();
+    format!("One draw, as the thesis had: {what} on {}", per_port.join(", "))
+}
+
+/// `b` perceptibly above `a` in one draw (the noise-free rule, both finite).
+fn above(a: f64, b: f64) -> bool {
+    a.is_finite() && b.is_finite() && b > a && perceptible(&[a], &[b])
+}
+
 pub(super) const SURFACINGS: [&str; 2] = ["surfacing 1", "surfacing 2"];
 
 pub(super) fn noise_deteriorates(
@@ -203,7 +239,25 @@ pub(super) fn noise_deteriorates(
         let c = adjusted(raw);
         parts.push(noisy_part(label, perceptibly(&c, false), format!("over {seeds} seeds: {}", texts(&c)), "THRESHOLDS: perceptible (noisy runs) — confirmed if at this surfacing the noisy error at K1 = K2 = 0 is perceptibly above the noise-free run's in both ports (\"profound\" is not graded further); refuted if not perceptible or perceptibly below in either; mixed otherwise", &c));
     }
+    let clean = |id: &str, s: usize| {
+        e.0.iter()
+            .find(|(f, _)| {
+                f.implementation == id
+                    && !f.noise
+                    && f.current_east == 1.0
+                    && f.gains == [0.0, 0.0, 0.5, 0.7]
+            })
+            .and_then(|(_, v)| v.get(s).copied())
+            .unwrap_or(f64::NAN)
+    };
+    let draw = one_draw(
+        noisy,
+        seeds,
+        "K1 = K2 = 0 perceptibly above the noise-free run at both surfacings",
+        &|id, at| (0..2).all(|s| above(clean(id, s), at(0.0, s))),
+    );
     Ok(Claim {
+        draw: Some(draw),
         quote: "Adding noise to the signals, as described above in Section III, Subsection D, led to a profound deterioration in performance with K1 and K2 set to 0.0 (Figure A-31 and A-36).",
         section: "IV.B",
         figures: "A-31, A-36 against A-5, A-7",
@@ -217,6 +271,12 @@ pub(super) fn tenth_visible(noisy: &NoiseStudy, seeds: usize) -> Claim {
         noisy_part(label, perceptibly(&c, true), format!("over {seeds} seeds: {}", texts(&c)), "THRESHOLDS: perceptible (noisy runs), for \"visibly\" — confirmed if at this surfacing K1 = K2 = 0.1 is perceptibly below 0 in both ports; refuted if not perceptible or perceptibly above in either; mixed otherwise", &c)
     });
     Claim {
+        draw: Some(one_draw(
+            noisy,
+            seeds,
+            "K1 = K2 = 0.1 perceptibly below 0 at both surfacings",
+            &|_, at| (0..2).all(|s| above(at(0.1, s), at(0.0, s))),
+        )),
         quote: "Setting K1 and K2 to 0.1 improved the performance visibly (Figure A-32 and A-37).",
         section: "IV.B",
         figures: "A-32, A-37 against A-31, A-36",
@@ -231,6 +291,7 @@ pub(super) fn beyond_tenth(noisy: &NoiseStudy, seeds: usize) -> Claim {
     }).collect();
     parts.push(Part { excluded: Some("Appendix A holds one setting between 0.5 and 1.0 (K1 = K2 = 0.8, A-35 and A-40): a plateau needs two. Section C's plateau (0.2 … 1.0) is judged in its own sentence"), ..Part::new("the plateau between 0.5 and 1.0", "not judged", "the noise study runs K1 = K2 = 0, 0.1, 0.2, 0.4, 0.8, the settings of A-31 … A-40".into(), "none: there is nothing to compare on the thesis's figures") });
     Claim {
+        draw: Some(one_draw(noisy, seeds, "K1 = K2 = 0.2 perceptibly above 0.1 at both surfacings", &|_, at| (0..2).all(|s| above(at(0.1, s), at(0.2, s))))),
         quote: "Values beyond 0.1 showed deterioration again until the performance approximately stabilized for values between 0.5 and 1.0 (Figure A-33 to A-35 and Figure A-38 to A-40).",
         section: "IV.B",
         figures: "A-33 to A-35, A-38 to A-40 against A-32, A-37",
@@ -277,7 +338,23 @@ pub(super) fn tenth_best(noisy: &NoiseStudy, seeds: usize) -> Claim {
     }
     let held: Vec<bool> = checks.iter().map(|c| c.0).collect();
     parts.push(Part::new("the numbers: about 50 → 20 ft, 30 → 10 ft", all_some_none(&held), format!("medians over {seeds} seeds, K = 0 → 0.1: {}. Median [spread 5–95 % of the seeds], ft — {}", checks.iter().map(|c| c.1.clone()).collect::<Vec<_>>().join("; "), spreads(noisy)), "THRESHOLDS: about — confirmed if both medians of each port and surfacing are about the thesis's numbers; refuted if none; mixed otherwise"));
+    let lowest =
+        one_draw(noisy, seeds, "0.1 the lowest of the five K at both surfacings", &|_, at| {
+            (0..2).all(|s| KS.iter().filter(|k| **k != 0.1).all(|k| at(0.1, s) < at(*k, s)))
+        });
+    let numbers = one_draw(
+        noisy,
+        seeds,
+        "all four of its numbers (about 50 → 20 ft, 30 → 10 ft)",
+        &|_, at| {
+            about(at(0.0, 0), 50.0)
+                && about(at(0.1, 0), 20.0)
+                && about(at(0.0, 1), 30.0)
+                && about(at(0.1, 1), 10.0)
+        },
+    );
     Claim {
+        draw: Some(format!("{lowest}. {numbers}")),
         quote: "A value of 0.1 gave the best result, decreasing the position error at the first GPS fix period from about 50 feet to about 20 feet, and at the second from about 30 feet to about 10 feet.",
         section: "IV.C",
         figures: "A-31, A-32, A-36, A-37 (and A-33 … A-35, A-38 … A-40 for \"best\")",
@@ -302,7 +379,14 @@ pub(super) fn stabilized(noisy: &NoiseStudy, seeds: usize) -> Claim {
         let verdict = if moved > 0 || !off.is_empty() { "refuted" } else if held == c.len() { "confirmed" } else { "mixed" };
         noisy_part(label, verdict, format!("paired between neighbouring K over {seeds} seeds (sign test, 95 % CI of the median difference, Holm over the {} comparisons): {}. Medians against the thesis's {number} ft: {}", c.len(), texts(&c), if off.is_empty() { "all about it".to_string() } else { off.join("; ") }), "paired over the seeds (THRESHOLDS: stabilized, about): confirmed if every neighbouring pair of K = 0.2, 0.4, 0.8 is not perceptibly different and every median is about the thesis's number, for both ports; refuted if a pair differs perceptibly or a median is not about it; mixed otherwise", &c)
     });
+    let flat = |_: &str, at: &Draw| {
+        [(0, 25.0), (1, 10.0)].iter().all(|&(s, number)| {
+            let v = [0.2, 0.4, 0.8].map(|k| at(k, s));
+            v.iter().all(|x| about(*x, number)) && !perceptible(&v[..2], &v[1..])
+        })
+    };
     Claim {
+        draw: Some(one_draw(noisy, seeds, "0.2, 0.4 and 0.8 about 25 and 10 ft with no perceptible step between neighbours", &flat)),
         quote: "A further increase of the value of K1 and K2 between 0.2 and 1.0 approximately stabilized the error at about 25 feet at the first GPS fix period, and about 10 feet at the second (Figure A-31 to A-40).",
         section: "IV.C",
         figures: "A-33 to A-35, A-38 to A-40",

@@ -70,7 +70,23 @@ fn the_noise_rule_on_synthetic_results() {
         "lisp-new s1 0.1 vs 0: 0.1 lower on 30/30, median difference -5.0 ft [-5.0, -5.0]"
     ));
     assert_eq!(stabilized(&study(0.1, 9), 9).verdict(), "confirmed", "25 and 12.5 ft at 0.2 … 0.8");
+    // One draw shows 0.1 best wherever every seed has it lower: every seed here.
+    let best_draw = tenth_best(&study(0.1, 30), 30).draw.unwrap();
+    assert!(
+        best_draw.starts_with("One draw, as the thesis had: 0.1 the lowest of the five K at both surfacings on `lisp-new` 30 of 30 (100.0 %), `cpp-new` 30 of 30 (100.0 %)"),
+        "{best_draw}"
+    );
+    assert!(
+        best_draw.contains(
+            "all four of its numbers (about 50 → 20 ft, 30 → 10 ft) on `lisp-new` 0 of 30"
+        ),
+        "25 ft at K = 0 is not about 50: {best_draw}"
+    );
     let visible = tenth_visible(&study(0.1, 30), 30);
+    assert!(
+        visible.draw.clone().unwrap().contains("`cpp-new` 30 of 30"),
+        "5 and 2.5 ft below at every seed"
+    );
     assert_eq!(visible.verdict(), "confirmed", "5 ft and 2.5 ft lower, bands 2.5 and 1.25 ft");
     assert_eq!(visible.parts[0].paired.len(), 2, "one interval per port drawn");
     let beyond = beyond_tenth(&study(0.1, 30), 30);
@@ -177,7 +193,8 @@ fn part(label: &'static str, verdict: &'static str) -> Part {
 
 #[test]
 fn a_sentence_is_counted_once_its_verdict_its_counted_parts() {
-    let claim = |parts: Vec<Part>| Claim { quote: "q", section: "IV.B", figures: "", parts };
+    let claim =
+        |parts: Vec<Part>| Claim { quote: "q", section: "IV.B", figures: "", parts, draw: None };
     let whole = claim(vec![part("", "mixed")]);
     assert_eq!((whole.verdict(), whole.sub_verdicts()), ("mixed", String::new()));
     let split = claim(vec![part("reading 1", "refuted"), part("reading 2", "confirmed")]);
