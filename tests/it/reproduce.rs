@@ -127,7 +127,7 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
     }
     assert!(quoted > 0, "the evidence quotes the figures' errors");
     // The paired verdict says, for each comparison, how many seeds went which way.
-    assert!(claims.contains("paired over 20 seeds (sign test, 95 % CI of the median difference 0.1 − K, Holm over the 8 comparisons)") && claims.contains("/20, median difference"));
+    assert!(claims.contains("paired over 20 seeds (95 % CI of the median difference 0.1 − K against its band, Holm over the 8 comparisons)") && claims.contains("/20, median difference"));
     // Chapter V's question: one row per noise level, each saying whether K3 and K4 matter.
     let five = claims
         .split("## Chapter V's question")

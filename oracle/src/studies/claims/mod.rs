@@ -39,8 +39,8 @@ pub const THRESHOLDS: [Threshold; 9] = [
     },
     Threshold {
         word: "significantly, best, lower (noisy runs)",
-        value: "paired over the seeds: sign test p < 0.05 after Holm's correction over the part's comparisons, and the 95 % CI of the median difference excluding 0",
-        source: "ours: the statistician's convention; every gain set runs on the same seeds, so the comparison is paired",
+        value: "perceptibly lower, by the noisy rule below (the band, with the one-sided test at its edge); each comparison also reports the sign test of a zero median, Holm-adjusted, which decides nothing",
+        source: "ours: every noisy rule on the footing of \"perceptible\", so that at many seeds a difference too small to see does not decide a verdict",
     },
     Threshold {
         word: "stabilized; perceptible, visibly, deterioration, profound (noisy runs)",

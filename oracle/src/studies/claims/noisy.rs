@@ -318,10 +318,10 @@ pub(super) fn spreads(noisy: &NoiseStudy) -> String {
 pub(super) fn tenth_best(noisy: &NoiseStudy, seeds: usize) -> Claim {
     let mut parts: Vec<Part> = SURFACINGS.into_iter().enumerate().map(|(s, label)| {
         let c = between_ks(noisy, s, &[(0.1, 0.0), (0.1, 0.2), (0.1, 0.4), (0.1, 0.8)]);
-        let lower = c.iter().filter(|c| c.paired.a_significantly_lower(c.adjusted, ALPHA)).count();
-        let higher = c.iter().filter(|c| c.paired.a_significantly_higher(c.adjusted, ALPHA)).count();
+        let perceptibly = |below: bool| c.iter().filter(|c| c.change() == Change::Perceptible && (c.paired.median < 0.0) == below).count();
+        let (lower, higher) = (perceptibly(true), perceptibly(false));
         let verdict = if lower == c.len() { "confirmed" } else if higher > 0 { "refuted" } else { "mixed" };
-        noisy_part(label, verdict, format!("best: paired over {seeds} seeds (sign test, 95 % CI of the median difference 0.1 − K, Holm over the {} comparisons): {}", c.len(), texts(&c)), "paired over the seeds (THRESHOLDS: significantly, noisy): confirmed if K1 = K2 = 0.1 is significantly lower than every other K at this surfacing for both ports; refuted if any other K is significantly lower than 0.1; mixed otherwise (not shown either way)", &c)
+        noisy_part(label, verdict, format!("best: paired over {seeds} seeds (95 % CI of the median difference 0.1 − K against its band, Holm over the {} comparisons): {}", c.len(), texts(&c)), "paired over the seeds (THRESHOLDS: best, noisy): confirmed if K1 = K2 = 0.1 is perceptibly lower than every other K at this surfacing for both ports; refuted if any other K is perceptibly lower than 0.1; mixed otherwise (not shown either way)", &c)
     }).collect();
     let mut checks = vec![];
     for id in NOISY_PORTS {

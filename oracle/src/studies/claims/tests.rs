@@ -62,7 +62,7 @@ fn the_noise_rule_on_synthetic_results() {
     assert_eq!(
         best(&study(0.1, 7), 7),
         ["mixed", "mixed"],
-        "7 of 7 is p = 2⁻⁶, not significant after Holm over 8"
+        "7 of 7 beyond the band: p = 2⁻⁷ at its edge, not below 0.05 after Holm over 8"
     );
     let numbers = &tenth_best(&study(0.1, 30), 30).parts[2];
     assert_eq!(numbers.verdict, "refuted", "25 → 20 is not about 50 → 20: {}", numbers.evidence);
