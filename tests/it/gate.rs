@@ -685,7 +685,7 @@ fn check_prints_the_table_and_writes_the_report() {
         "self-contained: no script, nothing fetched"
     );
     assert!(
-        html.contains("CEP95") && html.contains("worst/tol</b>: the largest"),
+        html.contains("R95") && html.contains("worst/tol</b>: the largest"),
         "statistics and the meaning of worst/tol"
     );
     let text = std::fs::read_to_string(report.join("check.txt")).unwrap();

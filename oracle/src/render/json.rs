@@ -119,7 +119,10 @@ pub struct Navigation {
     pub implementation: String,
     pub rms_ft: f64,
     pub max_ft: f64,
+    /// The median error radius over the run's submerged records (statistics of one run over
+    /// time, whose records are serially correlated).
     pub cep50_ft: Option<f64>,
+    /// The radius 95 % of those records fall within: R95 (named `cep95` since schema 1).
     pub cep95_ft: Option<f64>,
     /// The error just before each period of GPS fixes: (time of its first fix, s; error, ft).
     pub before_surfacing: Vec<(f64, f64)>,

@@ -257,7 +257,7 @@ fn ids(results: &[FixtureResult]) -> String {
 
 fn statistics(results: &[FixtureResult]) -> String {
     let opt = |v: Option<f64>| v.map(|v| decimal(v, 2)).unwrap_or_else(|| "–".into());
-    let mut t = String::from("<h2>Navigation error (ft)</h2>\n<p>RMS, max and CEP50/CEP95 over the submerged records (below the fix depth of 0.25 ft, the thesis's; in a mission that never dives, every record outside a period of GPS fixes); then the error just before each period of GPS fixes (the thesis's yardstick), at its time.</p>\n<table><tr><th>fixture</th><th>implementation</th><th>RMS</th><th>max</th><th>CEP50</th><th>CEP95</th><th class=l>before each surfacing (t s: error)</th></tr>\n");
+    let mut t = String::from("<h2>Navigation error (ft)</h2>\n<p>RMS, max, CEP50 (the median error radius) and R95 (the radius 95 % of the records fall within) of one run over time, across its submerged records (below the fix depth of 0.25 ft, the thesis's; in a mission that never dives, every record outside a period of GPS fixes): statistics of one trajectory, whose records are serially correlated, not of independent trials; then the error just before each period of GPS fixes (the thesis's yardstick), at its time.</p>\n<table><tr><th>fixture</th><th>implementation</th><th>RMS</th><th>max</th><th>CEP50</th><th>R95</th><th class=l>before each surfacing (t s: error)</th></tr>\n");
     for r in results {
         for (id, _, m) in &r.runs {
             let before: Vec<String> = m

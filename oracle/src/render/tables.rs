@@ -177,10 +177,10 @@ pub fn navigation_table(results: &[crate::judge::check::FixtureResult], width: u
     let opt = |v: Option<f64>| v.map(|v| decimal(v, 3)).unwrap_or_else(|| "–".into());
     let columns = format!(
         "navigation error (ft)   {:>8} {:>8} {:>8} {:>8} {:>8}",
-        "rms", "max", "CEP50", "CEP95", "before"
+        "rms", "max", "CEP50", "R95", "before"
     );
     let mut nav = "\n".to_string()
-        + &with_tail(&columns, "(RMS, max and CEP over the submerged records: below 0.25 ft, or outside the fix periods where the mission never dives; mean just before each surfacing)", width);
+        + &with_tail(&columns, "(RMS, max, CEP50 and R95 of the run over time, across its submerged records: below 0.25 ft, or outside the fix periods where the mission never dives; mean just before each surfacing)", width);
     for r in results {
         nav += &wrapped(&format!("{}: against {}", r.name, r.truth.source.describe()), width);
         for (id, _, m) in &r.runs {

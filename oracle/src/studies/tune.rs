@@ -463,4 +463,16 @@ mod tests {
         assert_eq!(gains_of(&grid, &v).unwrap().wide("k2"), Some(0.0), "the tie follows k1");
         assert_eq!(grid_points(&grid).unwrap().len(), 3);
     }
+
+    #[test]
+    fn one_median_convention_with_compare() {
+        for v in [vec![1.0, 2.0, 3.0, 4.0], vec![5.0, 1.0, 3.0], vec![2.0, 2.0, 7.0, 9.0, 1.0, 0.5]]
+        {
+            assert_eq!(
+                Some(median_with_interval(&v).0),
+                crate::judge::compare::median(&v),
+                "{v:?}"
+            );
+        }
+    }
 }

@@ -662,6 +662,19 @@ pub fn quantile(values: &[f64], p: f64) -> Option<f64> {
     Some(*v.select_nth_unstable_by(rank - 1, f64::total_cmp).1)
 }
 
+/// The median of the finite values, as every median of the suite: the mean of the middle two
+/// of an even count (`None` when there is none).
+pub fn median(values: &[f64]) -> Option<f64> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    match n {
+        0 => None,
+        _ if n % 2 == 1 => Some(v[n / 2]),
+        _ => Some((v[n / 2 - 1] + v[n / 2]) / 2.0),
+    }
+}
+
 /// Navigation metrics of a run on its mission, against `truth`.
 pub fn metrics(run: &Run, mission: &Mission, truth: &Truth) -> Metrics {
     let positions: Vec<_> = run.states.rows.iter().map(position).collect();
@@ -742,7 +755,7 @@ pub fn metrics_of(
         rms,
         max,
         before_fix_periods,
-        cep50: quantile(&known, 0.5),
+        cep50: median(&known),
         cep95: quantile(&known, 0.95),
     }
 }

@@ -781,3 +781,11 @@ fn records_before_the_first_fix_of_a_surface_mission_are_outside_the_fix_periods
     let after = [at(0.0, true), at(0.5, false), at(1.0, true), at(3.0, false)];
     assert_eq!(submerged(&after), vec![false, false, false, true]);
 }
+
+#[test]
+fn the_median_is_the_mean_of_the_middle_two_as_everywhere() {
+    assert_eq!(median(&[]), None);
+    assert_eq!(median(&[3.0, 1.0, 2.0]), Some(2.0));
+    assert_eq!(median(&[4.0, 1.0, 3.0, 2.0]), Some(2.5), "not the lower middle, 2");
+    assert_eq!(median(&[f64::NAN, 1.0, 3.0]), Some(2.0), "finite values only");
+}
