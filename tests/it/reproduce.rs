@@ -134,6 +134,14 @@ fn reproduce_writes_every_figure_and_a_verdict_per_claim() {
         .nth(1)
         .expect("the chapter V section");
     assert!(five.contains("20 seeds per level"));
+    let chosen = sans_oracle::studies::chapter_five::selection_seeds(20);
+    assert!(
+        five.contains(&format!(
+            "chosen on the first {chosen} seeds and every number below is measured on the other {}",
+            20 - chosen
+        )),
+        "the best gain set is held out from its test"
+    );
     for (level, ..) in sans_oracle::studies::chapter_five::LEVELS {
         let row = five
             .lines()

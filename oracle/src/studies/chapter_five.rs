@@ -145,17 +145,23 @@ fn level_result(
     progress: &indicatif::ProgressBar,
 ) -> anyhow::Result<LevelResult> {
     let missions = missions(level, seeds)?;
+    let held_out = selection_seeds(seeds.len());
     let mut all = vec![];
     for k1 in K1 {
         for k3 in K3 {
             for k4 in K4 {
                 let s = scores([k1, k3, k4], &missions)?;
-                all.push(([k1, k3, k4], median_with_interval(&s), s));
+                let (chosen_on, tested) = s.split_at(held_out);
+                let chosen_on =
+                    median_with_interval(if held_out == 0 { tested } else { chosen_on }).0;
+                all.push(([k1, k3, k4], median_with_interval(tested), tested.to_vec(), chosen_on));
                 progress.inc(1);
             }
         }
     }
-    let best = all.iter().fold(&all[0], |b, e| if e.1 .0 < b.1 .0 { e } else { b });
+    // Chosen on the first seeds, judged on the others: a best picked and tested on the same
+    // seeds would be favoured by their noise.
+    let best = all.iter().fold(&all[0], |b, e| if e.3 < b.3 { e } else { b });
     let [k1, k3, k4] = best.0;
     let at = |g: [f64; 3]| all.iter().find(|e| e.0 == g).expect("on the grid");
     let over = |values: &[f64], g: &dyn Fn(f64) -> [f64; 3]| -> (Vec<(f64, f64)>, Matters) {
@@ -171,10 +177,18 @@ fn level_result(
     Ok(LevelResult { level, best: (best.0, best.1), over_k3, over_k4, k3: m3, k4: m4 })
 }
 
+/// How many of `seeds` choose the best gain set (the first half); the rest judge it. With
+/// fewer than two seeds there is nothing to hold out: one seed both chooses and judges.
+pub fn selection_seeds(seeds: usize) -> usize {
+    seeds / 2
+}
+
 /// CLAIMS.md's section for the question.
 pub fn markdown(results: &[LevelResult], seeds: usize) -> String {
+    let chosen = selection_seeds(seeds);
+    let (chosen, judged) = if chosen == 0 { (seeds, seeds) } else { (chosen, seeds - chosen) };
     let mut md = format!(
-        "\n## Chapter V's question: with log and GPS noise, do K3 and K4 matter?\n\n`lisp-new` on `sim-ref` missions (the thesis's trajectory, current 0.5 N / 1.0 E, its uniform IMU and compass noise, plus each level's log and GPS noise), {seeds} seeds per level, against the simulator's true track. Objective: the median over the seeds of each run's mean error just before its fix periods, with the 95 % CI of the median (order statistics). Grid: K1 = K2 ∈ {{0.1, 0.4, 0.8}}, K3 ∈ {{0.1, 0.5, 0.7}}, K4 ∈ {{0.3, 0.7}}. A gain *matters* when, the others at the level's best, some other value of it is perceptibly worse than the best's, paired over the seeds (sign test, Holm over that gain's comparisons, the 95 % CI of the median difference beyond the perceptible band; THRESHOLDS); *no* when every CI lies inside the band; *undecided* otherwise.\n\n| noise level | best K1 = K2, K3, K4 | median (ft) [95 % CI] | over K3 0.1 / 0.5 / 0.7 | K3 matters | over K4 0.3 / 0.7 | K4 matters |\n|---|---|---|---|---|---|---|\n"
+        "\n## Chapter V's question: with log and GPS noise, do K3 and K4 matter?\n\n`lisp-new` on `sim-ref` missions (the thesis's trajectory, current 0.5 N / 1.0 E, its uniform IMU and compass noise, plus each level's log and GPS noise), {seeds} seeds per level, against the simulator's true track. The best gain set is chosen on the first {chosen} seeds and every number below is measured on the other {judged}, so the best is not favoured by the noise it was picked on. Objective: the median over the seeds of each run's mean error just before its fix periods, with the 95 % CI of the median (order statistics). Grid: K1 = K2 ∈ {{0.1, 0.4, 0.8}}, K3 ∈ {{0.1, 0.5, 0.7}}, K4 ∈ {{0.3, 0.7}}. A gain *matters* when, the others at the level's best, some other value of it is perceptibly worse than the best's, paired over the seeds (the one-sided sign test at the band's edge, Holm over that gain's comparisons, and the 95 % CI of the median difference beyond the perceptible band; THRESHOLDS); *no* when every CI lies inside the band; *undecided* otherwise.\n\n| noise level | best K1 = K2, K3, K4 | median (ft) [95 % CI] | over K3 0.1 / 0.5 / 0.7 | K3 matters | over K4 0.3 / 0.7 | K4 matters |\n|---|---|---|---|---|---|---|\n"
     );
     let list =
         |v: &[(f64, f64)]| v.iter().map(|(_, m)| format!("{m:.2}")).collect::<Vec<_>>().join(" / ");
@@ -195,7 +209,7 @@ pub fn markdown(results: &[LevelResult], seeds: usize) -> String {
             yes(&r.k4)
         );
     }
-    md.push_str("\nThe paired comparisons (other value − the best's, seeds the best beat / seeds compared, median difference [95 % CI], Holm-adjusted p, band):\n\n");
+    md.push_str("\nThe paired comparisons (other value − the best's, seeds the best beat / seeds compared, median difference [95 % CI], the Holm-adjusted p of the one-sided test at the band's edge, band):\n\n");
     for r in results {
         let tests = |name: &str, m: &Matters| {
             m.tests
