@@ -430,6 +430,20 @@ fn page_reads_as_text(page: &str) {
         let section = section.split("<h2").next().unwrap();
         // Every paired comparison's evidence gives its median difference; no noise-free one does.
         let noisy = section.contains("median difference");
+        // A noise-free sentence that cites figures draws their surfacing errors.
+        let figures = section
+            .split("<b>Figures:</b>")
+            .nth(1)
+            .unwrap()
+            .split("</p>")
+            .next()
+            .unwrap();
+        if !noisy && figures.contains("A-") {
+            assert!(
+                section.contains(&format!("dots-claim-{number}.svg")),
+                "claim {number}: a dot plot of what it judges"
+            );
+        }
         assert_eq!(
             section.contains("<b>The thesis's draw.</b> One draw, as the thesis had:"),
             noisy,

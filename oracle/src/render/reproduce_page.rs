@@ -34,6 +34,7 @@ pub fn write(
     )?;
     for (k, c) in r.claims.iter().enumerate() {
         forest_figure(staging.path(), k + 1, c)?;
+        dot_figure(staging.path(), k + 1, c, &r.figures)?;
     }
     crate::io::atomic::write_bytes(
         &staging.path().join("CLAIMS.md"),
@@ -101,6 +102,45 @@ fn forest_figure(dir: &Path, number: usize, c: &Claim) -> anyhow::Result<()> {
         "median paired difference a − b (ft), 95 % CI",
         &rows,
     )
+}
+
+/// The dot plot of a sentence judged on noise-free runs (`dots-claim-N.svg`): every figure it
+/// cites, a row each, with the surfacing errors the rule compared.
+fn dot_figure(
+    dir: &Path,
+    number: usize,
+    c: &Claim,
+    figures: &[(
+        crate::studies::appendix_a::Figure,
+        crate::io::mission::Mission,
+        crate::implementations::Run,
+        Vec<f64>,
+    )],
+) -> anyhow::Result<()> {
+    if c.parts.iter().any(|p| !p.paired.is_empty()) {
+        return Ok(());
+    }
+    let rows: Vec<(String, Vec<f64>)> = cited(c.figures)
+        .iter()
+        .filter_map(|id| figures.iter().find(|f| f.0.id == id))
+        .map(|(fig, _, _, errors)| (format!("{} ({})", fig.id, fig.caption()), errors.clone()))
+        .collect();
+    if rows.is_empty() {
+        return Ok(());
+    }
+    let title = format!("Claim {number}: the surfacing errors it judges, a row per figure");
+    let legend = "dots: the error before surfacing 1 (red), 2 (blue), 3 (green)";
+    crate::render::plots::dot_plot(
+        &dir.join(dots_file(number)),
+        &title,
+        "error just before the surfacing (ft)",
+        &rows,
+        legend,
+    )
+}
+
+fn dots_file(number: usize) -> String {
+    format!("dots-claim-{number}.svg")
 }
 
 fn forest_file(number: usize) -> String {
@@ -200,6 +240,10 @@ fn claim_section(
     if dir.join(forest_file(number)).exists() {
         let svg = std::fs::read_to_string(dir.join(forest_file(number)))?;
         let _ = writeln!(s, "<figure id=\"{}\">{}<figcaption>The paired differences this verdict rests on, one row each: the dot is the median difference over the seeds, the line its 95 % CI; shaded, ± the row's perceptible band; the vertical line is 0. Perceptible: the line lies wholly outside its shading (and the test rejects); not perceptible: wholly inside; undecided: across its edge. <small>({})</small></figcaption></figure>", anchor(&forest_file(number)), crate::render::report::inline_svg(&svg), forest_file(number));
+    }
+    if dir.join(dots_file(number)).exists() {
+        let svg = std::fs::read_to_string(dir.join(dots_file(number)))?;
+        let _ = writeln!(s, "<figure id=\"{}\">{}<figcaption>The surfacing errors this verdict judges, one row per figure it cites: each dot the error just before a surfacing, by the figure's own run; the rule compares rows a foot and 10 % apart (THRESHOLDS). <small>({})</small></figcaption></figure>", anchor(&dots_file(number)), crate::render::report::inline_svg(&svg), dots_file(number));
     }
     let ids = cited(c.figures);
     if ids.iter().any(|id| FIGURES.iter().any(|f| f.id == id && f.noise)) {

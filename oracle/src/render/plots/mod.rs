@@ -555,6 +555,57 @@ pub fn band_plot(
 /// A polyline of (x, y) points.
 pub type Line = Vec<(f64, f64)>;
 
+/// A dot plot: one row per labelled run, a dot per value (coloured by its place: surfacing 1,
+/// 2, 3, … as the legend above the rows says), the label above each row.
+pub fn dot_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    rows: &[(String, Vec<f64>)],
+    legend: &str,
+) -> anyhow::Result<()> {
+    let hi =
+        rows.iter().flat_map(|r| &r.1).filter(|v| v.is_finite()).fold(0.0_f64, |a, v| a.max(*v));
+    let (lo, hi) = (0.0, hi + 0.08 * hi.max(1.0));
+    let n = rows.len().max(1);
+    let root = SVGBackend::new(path, (SIZE.0, 150 + 50 * n as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let plain = |v: &f64| tick_label(*v);
+    let none = |_: &f64| String::new();
+    let labels = Axes { title, x_label, y_label: "" };
+    let mut chart = axes(&root, &labels, lo..hi, -0.5..n as f64 + 0.5, &plain, &none, None)?;
+    let font = ("sans-serif", 16).into_font();
+    let top = n as f64 + 0.1;
+    chart
+        .draw_series(std::iter::once(Text::new(
+            legend.to_string(),
+            (lo + 0.01 * (hi - lo), top),
+            font.clone(),
+        )))
+        .map_err(err)?;
+    for (k, (label, values)) in rows.iter().enumerate() {
+        let y = (n - 1 - k) as f64;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.clone(),
+                (lo + 0.01 * (hi - lo), y + 0.55),
+                font.clone(),
+            )))
+            .map_err(err)?;
+        for (j, v) in values.iter().enumerate().filter(|(_, v)| v.is_finite()) {
+            chart
+                .draw_series(std::iter::once(Circle::new(
+                    (*v, y),
+                    6,
+                    COLOURS[(j + 1) % COLOURS.len()].filled(),
+                )))
+                .map_err(err)?;
+        }
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
 /// A band's lower and upper edges at about two points a pixel column: each bin of records
 /// keeps the lowest low and the highest high across its whole span, so no peak is cut.
 pub fn band_envelope(points: &[(f64, f64, f64, f64)], columns: usize) -> (Line, Line) {
