@@ -1679,3 +1679,43 @@ fn the_outside_flags_are_on_the_commands_that_run_implementations() {
         "the command's own value is the one in effect: {err}"
     );
 }
+
+/// A standard output that cannot be written (a full disk: `/dev/full`) is the command's
+/// failure, named, with exit 2 — never a panic — for every command that prints.
+#[test]
+fn a_full_standard_output_is_an_error_not_a_panic() {
+    let full = Path::new("/dev/full");
+    if !full.exists() {
+        return common::skip_or_fail_in_ci("no /dev/full on this machine");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mission = dir.path().join("m.dat");
+    let made = sans()
+        .args(["simulate", "--out", p(&mission)])
+        .output()
+        .unwrap();
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    let out = dir.path().join("reproduce");
+    for args in [
+        vec!["compare", "--mission", p(&mission), "--impls", "lisp-new,ref-new:lisp"],
+        vec!["reproduce", "--seeds", "0..1", "--out", p(&out)],
+        vec!["ladder", "--mission", p(&mission)],
+    ] {
+        let o = sans()
+            .args(&args)
+            .stdout(std::fs::File::create(full).unwrap())
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("error: cannot write to standard output")
+                && !stderr.contains("panicked"),
+            "{args:?}: {stderr}"
+        );
+    }
+}

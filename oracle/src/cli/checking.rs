@@ -38,9 +38,9 @@ pub(super) fn compare(args: CompareArgs) -> anyhow::Result<i32> {
             mission: args.mission.display().to_string(),
             pairs: results.iter().map(json::pair).collect(),
         };
-        print!("{}", json::to_text(&report));
+        out!("{}", json::to_text(&report))?;
     } else {
-        print!("{}", compare_text(&results, &gains));
+        out!("{}", compare_text(&results, &gains))?;
     }
     Ok(if results.iter().any(|r| r.disagrees()) { EXIT_DISAGREE } else { 0 })
 }
@@ -70,9 +70,9 @@ pub(super) fn check(args: CheckArgs) -> anyhow::Result<i32> {
     let nav = navigation_table(&results, terminal_width());
     let json = json::to_text(&json::check_report(&results));
     if args.format == OutputFormat::Json {
-        print!("{json}");
+        out!("{json}")?;
     } else {
-        print!("{table}{nav}");
+        out!("{table}{nav}")?;
     }
     atomic::write_bytes(&staging.path().join("check.json"), json.as_bytes())?;
     let header = report_header();
@@ -159,8 +159,8 @@ pub(super) fn ladder(args: LadderArgs) -> anyhow::Result<i32> {
         &mission,
     );
     match args.format {
-        OutputFormat::Json => print!("{}", json::to_text(&report)),
-        OutputFormat::Text => print!("{}", ladder_text(&report, terminal_width())),
+        OutputFormat::Json => out!("{}", json::to_text(&report))?,
+        OutputFormat::Text => out!("{}", ladder_text(&report, terminal_width()))?,
     }
     Ok(if report.unexplained == 0 { 0 } else { EXIT_DISAGREE })
 }

@@ -66,6 +66,26 @@ pub fn main() -> i32 {
     }
 }
 
+/// `println!` that returns its error instead of panicking: a full disk or a reader that left
+/// is the command's failure (exit 2, or quietly 141 for a closed pipe), never a panic.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*)
+            .map_err(|e| anyhow::Error::new(e).context("cannot write to standard output"))
+    }};
+}
+
+/// `print!` as [`outln!`].
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout().lock(), $($arg)*)
+            .map_err(|e| anyhow::Error::new(e).context("cannot write to standard output"))
+    }};
+}
+pub(crate) use {out, outln};
+
 /// The exit code of a command whose standard output's reader left: a shell's for SIGPIPE.
 pub const EXIT_BROKEN_PIPE: i32 = 141;
 

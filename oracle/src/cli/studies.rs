@@ -263,13 +263,13 @@ pub(super) fn reproduce(args: ReproduceArgs) -> anyhow::Result<i32> {
     bar.finish_and_clear();
     let claims = claims?;
     for (k, c) in claims.iter().enumerate() {
-        println!("{:>2}. {:<10} {}", k + 1, c.verdict(), reproduce_page::cut(c.quote, 90));
+        outln!("{:>2}. {:<10} {}", k + 1, c.verdict(), reproduce_page::cut(c.quote, 90))?;
         for p in c.parts.iter().filter(|_| c.parts.len() > 1) {
             let counted = if p.excluded.is_some() { ", not counted" } else { "" };
-            println!("    {:<10}   {}{counted}", p.verdict, p.label);
+            outln!("    {:<10}   {}{counted}", p.verdict, p.label)?;
         }
     }
-    println!("{}", crate::studies::claims::tally(&claims));
+    outln!("{}", crate::studies::claims::tally(&claims))?;
     eprintln!(
         "sans reproduce: {} figures, {} claims over {} seeds -> {}",
         appendix_a::FIGURES.len() + 4,
@@ -286,26 +286,26 @@ pub(super) fn review(args: ReviewArgs) -> anyhow::Result<i32> {
         let decided = review::decide(&args.snapshots, args.accept)?;
         let word = if args.accept { "accepted" } else { "rejected" };
         for name in &decided {
-            println!("{name}: {word}");
+            outln!("{name}: {word}")?;
         }
         if decided.is_empty() {
-            println!("no pending snapshot under {}", args.snapshots.display());
+            outln!("no pending snapshot under {}", args.snapshots.display())?;
         }
         return Ok(0);
     }
     let reviewed = review::review(&args.snapshots, &args.out)?;
     for r in &reviewed {
         match &r.changes {
-            Changes::New => println!("{}: new (no accepted snapshot)", r.name),
+            Changes::New => outln!("{}: new (no accepted snapshot)", r.name)?,
             Changes::Resized(resized) if resized.is_empty() => {
-                println!("{}: no tolerance changed (only the header differs)", r.name)
+                outln!("{}: no tolerance changed (only the header differs)", r.name)?
             }
             Changes::Resized(resized) => {
                 let said: Vec<String> = resized.iter().map(|r| r.said()).collect();
-                println!("{}: tolerance {}", r.name, said.join("; "));
+                outln!("{}: tolerance {}", r.name, said.join("; "))?;
             }
             Changes::Moved(moved) if moved.is_empty() => {
-                println!("{}: no sample moved (only the header or summary rows differ)", r.name)
+                outln!("{}: no sample moved (only the header or summary rows differ)", r.name)?
             }
             Changes::Moved(moved) => {
                 let said: Vec<String> = moved
@@ -321,7 +321,7 @@ pub(super) fn review(args: ReviewArgs) -> anyhow::Result<i32> {
                         }
                     })
                     .collect();
-                println!("{}: {}", r.name, said.join("; "));
+                outln!("{}: {}", r.name, said.join("; "))?;
             }
         }
     }
@@ -344,15 +344,15 @@ pub(super) fn clean(args: CleanArgs) -> anyhow::Result<i32> {
         let cleaned =
             atomic::clean(folder, std::time::Duration::from_secs(args.min_age), args.max_depth)?;
         for path in &cleaned.removed {
-            println!("removed {}", path.display());
+            outln!("removed {}", path.display())?;
         }
         count += cleaned.removed.len();
         bytes += cleaned.bytes;
     }
-    println!(
+    outln!(
         "{count} temporaries removed ({bytes} bytes); those modified in the last {} s were kept",
         args.min_age
-    );
+    )?;
     Ok(0)
 }
 
@@ -398,7 +398,7 @@ pub(super) fn tune(args: TuneArgs) -> anyhow::Result<i32> {
     }
     let records = &missions[0].mission.records;
     let dt = records.get(1).map_or(0.1, |r| r.time() - records[0].time());
-    print!("{}", tune::report(&tuning, &grid, args.objective, missions.len(), dt));
+    out!("{}", tune::report(&tuning, &grid, args.objective, missions.len(), dt))?;
     Ok(0)
 }
 
