@@ -5,10 +5,11 @@ measured and put through the whole gate (`cargo test --workspace`, the cross-che
 the compiled originals skipped). cargo-mutants 27.1 runs only the mutated package's tests
 even with `--test-workspace=true`, so the gate's integration tests are taken here.
 
-    python3 tools/mutants/second-pass.py MUTANTS_OUT CHECKOUT [--timeout 600]
+    python3 tools/mutants/second-pass.py MUTANTS_OUT CHECKOUT [--timeout 600] [--skip LOG]
 
 MUTANTS_OUT is the run's `mutants.out` folder; CHECKOUT a clean worktree of the commit it
-measured (it is restored after each mutant). Prints a line per mutant, `caught`, `missed` or
+measured (it is restored after each mutant). `--skip LOG` leaves out the mutants an earlier,
+interrupted pass already judged (its output). Prints a line per mutant, `caught`, `missed` or
 `timeout`, then the tally; exits 1 if any was missed."""
 
 import json
@@ -41,6 +42,9 @@ def main() -> int:
     timeout = int(sys.argv[sys.argv.index("--timeout") + 1]) if "--timeout" in sys.argv else 600
     outcomes = json.loads((out / "outcomes.json").read_text())["outcomes"]
     missed = [o for o in outcomes if o["summary"] == "MissedMutant"]
+    if "--skip" in sys.argv:
+        done = Path(sys.argv[sys.argv.index("--skip") + 1]).read_text()
+        missed = [o for o in missed if f' {o["scenario"]["Mutant"]["name"]}\n' not in done]
     # The unmutated gate must pass here, or every mutant would look caught.
     if gate(checkout, timeout) != "missed":
         sys.exit(f"the gate does not pass on the unmutated {checkout}: fix that first")
