@@ -1701,7 +1701,13 @@ fn a_full_standard_output_is_an_error_not_a_panic() {
     );
     let out = dir.path().join("reproduce");
     for args in [
-        vec!["compare", "--mission", p(&mission), "--impls", "lisp-new,ref-new:lisp"],
+        vec![
+            "compare",
+            "--mission",
+            p(&mission),
+            "--impls",
+            "lisp-new,ref-new:lisp",
+        ],
         vec!["reproduce", "--seeds", "0..1", "--out", p(&out)],
         vec!["ladder", "--mission", p(&mission)],
     ] {
