@@ -202,10 +202,18 @@ fn a_program_cannot_declare_itself_a_looser_class() {
     );
 }
 
-#[test]
-fn a_skip_at_the_threshold_then_a_wrong_state_is_rejected() {
-    // A fixture's mission with one record of the last dive's second half brought to a roll
-    // argument of 0.9999998: the C++ port and its reference both integrate it.
+/// A copy of a fixture whose mission has one record of the last dive's second half brought to
+/// a roll argument of 0.9999998: the C++ port and its reference both integrate it.
+struct AtThreshold {
+    dir: tempfile::TempDir,
+    copy: std::path::PathBuf,
+    mission_path: std::path::PathBuf,
+    mission: sans_oracle::io::mission::Mission,
+    /// The record at the threshold (0-based).
+    k: usize,
+}
+
+fn at_threshold() -> AtThreshold {
     let (path, manifest, folder) = one_fixture();
     let mut mission = common::mission_of(&path, &manifest);
     let (from, _) = late_lines(&mission);
@@ -221,6 +229,24 @@ fn a_skip_at_the_threshold_then_a_wrong_state_is_rejected() {
     let mut text_of = vec![];
     write_records(Format::Dat, &mission.records, &mut text_of).unwrap();
     std::fs::write(&mission_path, text_of).unwrap();
+    AtThreshold {
+        dir,
+        copy,
+        mission_path,
+        mission,
+        k,
+    }
+}
+
+#[test]
+fn a_skip_at_the_threshold_then_a_wrong_state_is_rejected() {
+    let AtThreshold {
+        dir,
+        copy,
+        mission_path,
+        mission,
+        k,
+    } = at_threshold();
     // The record skipped (the state before it kept, `E`), and 10 ft north on every later row.
     let line = k + 2;
     let skip = format!(
@@ -265,21 +291,13 @@ fn a_skip_at_the_threshold_then_a_wrong_state_is_rejected() {
 /// branch survived the whole gate).
 #[test]
 fn a_skip_at_the_threshold_then_a_short_result_is_followed_to_its_end() {
-    let (path, manifest, folder) = one_fixture();
-    let mut mission = common::mission_of(&path, &manifest);
-    let (from, _) = late_lines(&mission);
-    let k = from - 2;
-    let pitch = common::run("cpp-new", &mission, "").states.rows[k - 1].values[column::PITCH];
-    let mut wide = mission.records[k].wide;
-    wide[field::AY] = 0.9999998 * sans_oracle::judge::tolerance::GRAVITY * pitch.unwrap().cos();
-    mission.records[k] = MissionRecord::from_wide(wide);
-    let dir = tempfile::tempdir().unwrap();
-    let copy = dir.path().join("fixture");
-    common::copy_tree(&folder, &copy);
-    let mission_path = manifest.mission_path(&copy.join("fixture.toml")).unwrap();
-    let mut text_of = vec![];
-    write_records(Format::Dat, &mission.records, &mut text_of).unwrap();
-    std::fs::write(&mission_path, text_of).unwrap();
+    let AtThreshold {
+        dir,
+        mission_path,
+        mission,
+        k,
+        ..
+    } = at_threshold();
     let (line, n) = (k + 2, mission.records.len());
     let written = n - 10;
     let skip = format!(
