@@ -206,32 +206,37 @@ pub(super) fn noise_deteriorates(
     noisy: &NoiseStudy,
     seeds: usize,
 ) -> anyhow::Result<Claim> {
+    // Each port's noise-free run at the same gains, found once.
+    let mut twins = vec![];
+    for id in NOISY_PORTS {
+        let twin = e.0.iter().find(|(f, _)| {
+            f.implementation == id
+                && !f.noise
+                && f.current_east == 1.0
+                && f.gains == [0.0, 0.0, 0.5, 0.7]
+        });
+        let Some((fig, errors)) = twin else {
+            anyhow::bail!("no noise-free run of {id} at K1 = K2 = 0")
+        };
+        twins.push((id, fig.id, errors.as_slice()));
+    }
+    let clean = |id: &str, s: usize| {
+        twins.iter().find(|t| t.0 == id).and_then(|t| t.2.get(s).copied()).unwrap_or(f64::NAN)
+    };
     let mut parts = vec![];
     for (s, label) in SURFACINGS.into_iter().enumerate() {
         let mut raw = vec![];
-        for id in NOISY_PORTS {
-            let clean = e.0.iter().find(|(f, _)| {
-                f.implementation == id
-                    && !f.noise
-                    && f.current_east == 1.0
-                    && f.gains == [0.0, 0.0, 0.5, 0.7]
-            });
-            let Some((fig, errors)) = clean else {
-                anyhow::bail!("no noise-free run of {id} at K1 = K2 = 0")
-            };
-            let clean_error = errors.get(s).copied().unwrap_or(f64::NAN);
+        for &(id, fig, _) in &twins {
+            let clean_error = clean(id, s);
             let x = seed_errors(noisy, id, 0.0, s);
+            let constant = vec![clean_error; x.len()];
             let band = perceptible_band(median_of(&x), clean_error);
             let scale = median_of(&x).abs().max(clean_error.abs());
             raw.push((
-                format!(
-                    "{id} s{} noisy K = 0 vs noise-free {} ({clean_error:.1} ft)",
-                    s + 1,
-                    fig.id
-                ),
+                format!("{id} s{} noisy K = 0 vs noise-free {fig} ({clean_error:.1} ft)", s + 1),
                 "noisy".into(),
-                paired(&x, &vec![clean_error; x.len()]),
-                edge_test(&x, &vec![clean_error; x.len()], band),
+                paired(&x, &constant),
+                edge_test(&x, &constant, band),
                 band,
                 scale,
             ));
@@ -239,17 +244,6 @@ pub(super) fn noise_deteriorates(
         let c = adjusted(raw);
         parts.push(noisy_part(label, perceptibly(&c, false), format!("over {seeds} seeds: {}", texts(&c)), "THRESHOLDS: perceptible (noisy runs) — confirmed if at this surfacing the noisy error at K1 = K2 = 0 is perceptibly above the noise-free run's in both ports (\"profound\" is not graded further); refuted if not perceptible or perceptibly below in either; mixed otherwise", &c));
     }
-    let clean = |id: &str, s: usize| {
-        e.0.iter()
-            .find(|(f, _)| {
-                f.implementation == id
-                    && !f.noise
-                    && f.current_east == 1.0
-                    && f.gains == [0.0, 0.0, 0.5, 0.7]
-            })
-            .and_then(|(_, v)| v.get(s).copied())
-            .unwrap_or(f64::NAN)
-    };
     let draw = one_draw(
         noisy,
         seeds,
