@@ -20,3 +20,6 @@ cp $R/tools/outside/implementations.toml corpus/declarations/
 printf 'k1=0,0.1,0.2;k2=k1;k4=0.7' > corpus/sweep_flags/grid
 printf '0..199' > corpus/sweep_flags/seeds
 printf '1/4' > corpus/sweep_flags/shard
+mkdir -p corpus/{truth,manifest}
+{ echo "time,north,east"; for k in $(seq 0 19); do echo "$(echo "$k*0.1" | bc -l),$k,0"; done; } > corpus/truth/short.csv
+for f in $R/fixtures/*/*/fixture.toml; do cp "$f" "corpus/manifest/$(basename "$(dirname "$f")").toml"; done

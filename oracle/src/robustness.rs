@@ -264,3 +264,68 @@ pub fn sweep_flags(data: &[u8]) {
         Err(e) => assert!(e.to_string().starts_with("--shard"), "{e}"),
     }
 }
+
+/// A fixture's truth file, read and matched to a two-second mission by time: every position
+/// finite and every mission record from the first to the last spanned, or refused naming the
+/// file (and its line when the error is on one: within the file).
+pub fn truth(data: &[u8]) {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let path = dir.path().join("truth.csv");
+    std::fs::write(&path, data).expect("written");
+    let file = path.display().to_string();
+    let lines = data.iter().filter(|b| **b == b'\n').count() + 1;
+    let read = crate::io::truth::read_truth(&path)
+        .and_then(|rows| crate::io::truth::Truth::aligned(&path, &rows, &short_mission()));
+    match read {
+        Ok(truth) => {
+            let known: Vec<_> = truth.positions.iter().flatten().collect();
+            assert!(
+                known.iter().all(|(n, e)| n.is_finite() && e.is_finite()),
+                "a non-finite truth"
+            );
+            let spans = truth.positions.first().is_some_and(Option::is_some)
+                && truth.positions.last().is_some_and(Option::is_some);
+            assert!(spans, "a truth that does not span the mission was accepted");
+        }
+        Err(e) => {
+            let message = format!("{e:#}");
+            names_file(&message, &file);
+            if let Some(line) = message[file.len()..].strip_prefix(':').and_then(|r| {
+                r.split(|c: char| !c.is_ascii_digit()).next().and_then(|n| n.parse::<usize>().ok())
+            }) {
+                assert!(
+                    line >= 1 && line <= lines,
+                    "line {line} of a {lines}-line truth: {message}"
+                );
+            }
+        }
+    }
+}
+
+/// A fixture manifest: read within its limits (at most `MAX_GAIN_SETS` gain sets, each named
+/// once with valid gains; a coverage in (0, 1]), or refused naming the file.
+pub fn manifest(data: &[u8]) {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let path = dir.path().join("fixture.toml");
+    std::fs::write(&path, data).expect("written");
+    match crate::io::manifest::Manifest::read(&path) {
+        Ok(m) => {
+            assert!(
+                m.gains.len() <= crate::io::manifest::MAX_GAIN_SETS,
+                "{} gain sets",
+                m.gains.len()
+            );
+            assert!(m.coverage.is_none_or(|c| c > 0.0 && c <= 1.0), "coverage {:?}", m.coverage);
+            let mut names = std::collections::HashSet::new();
+            for set in &m.gains {
+                assert!(names.insert(set.name.clone()), "`{}` twice", set.name);
+                assert!(
+                    set.gains().is_ok(),
+                    "`{}`: gains that do not parse were accepted",
+                    set.name
+                );
+            }
+        }
+        Err(e) => names_file(&format!("{e:#}"), &path.display().to_string()),
+    }
+}

@@ -287,3 +287,63 @@ fn the_unmutated_newer_inputs_are_valid() {
     );
     assert!(sans_oracle::studies::sweep::Grid::parse("k1=0,0.1,0.2;k2=k1;k4=0.7").is_ok());
 }
+
+/// A truth file for `robustness::truth`'s two-second mission: a row at each of its 20 records.
+fn a_truth() -> String {
+    let mut text = String::from("time,north,east\n");
+    for k in 0..20 {
+        text += &format!(
+            "{},{},{}\n",
+            k as f64 * 0.1,
+            k as f64 * 0.3,
+            -(k as f64) * 0.1
+        );
+    }
+    text
+}
+
+/// The manifest of a committed fixture that names gain sets (found, not named here).
+fn a_manifest() -> String {
+    let (path, _) = common::fixture_with_fewest_gain_sets();
+    std::fs::read_to_string(path).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// The refusals of issue 45: a truth that does not span the mission or is not finite, a
+    /// manifest with too many, repeated or invalid gain sets or a coverage outside (0, 1].
+    #[test]
+    fn mutated_truths_and_manifests_read_within_their_limits_or_name_the_file(edits in proptest::collection::vec(edit(), 1..4)) {
+        robustness::truth(&mutate(&a_truth(), ',', &edits));
+        robustness::manifest(&mutate(&a_manifest(), ' ', &edits));
+    }
+}
+
+#[test]
+fn the_unmutated_truth_and_manifest_are_valid() {
+    let dir = tempfile::tempdir().unwrap();
+    let truth = dir.path().join("truth.csv");
+    std::fs::write(&truth, a_truth()).unwrap();
+    assert_eq!(
+        sans_oracle::io::truth::read_truth(&truth).unwrap().len(),
+        20
+    );
+    let manifest = dir.path().join("fixture.toml");
+    std::fs::write(&manifest, a_manifest()).unwrap();
+    let read = sans_oracle::io::manifest::Manifest::read(&manifest).unwrap();
+    assert!(
+        !read.gains.is_empty(),
+        "the mutations start from a manifest with gain sets"
+    );
+    // The checks hold the contract on inputs they must refuse, without panicking.
+    robustness::truth(
+        a_truth()
+            .lines()
+            .take(12)
+            .collect::<Vec<_>>()
+            .join("\n")
+            .as_bytes(),
+    );
+    robustness::manifest(format!("{}\ncoverage = 1.5\n", a_manifest()).as_bytes());
+}

@@ -86,7 +86,11 @@ impl Truth {
     }
 
     /// Truth rows matched to the mission's records by time (within a microsecond).
-    fn aligned(path: &Path, rows: &[(f64, f64, f64)], mission: &Mission) -> anyhow::Result<Truth> {
+    pub(crate) fn aligned(
+        path: &Path,
+        rows: &[(f64, f64, f64)],
+        mission: &Mission,
+    ) -> anyhow::Result<Truth> {
         let mut positions = vec![None; mission.records.len()];
         let mut j = 0;
         for (line, (t, n, e)) in rows.iter().enumerate() {
