@@ -54,6 +54,20 @@ pub fn shadow_factor(class: ToleranceClass) -> f64 {
         ToleranceClass::DoubleWithFloatMatrices | ToleranceClass::Double => 4.0,
     }
 }
+/// The multiple of the shadow envelope beyond [`SHADOW_ULPS`] of the value: what the filter's
+/// dynamics amplified. Two runs in the same narrow arithmetic carry out the same operations in
+/// the same order on nearly the same values, so they share most of what a drift (no attitude
+/// feedback, a weak K3) makes of the early roundings (TOLERANCES.md, "The decision"). 4 keeps
+/// every comparison on the fixtures under half its tolerance; 3 did not (0.52).
+pub fn amplified_factor(class: ToleranceClass) -> f64 {
+    match class {
+        ToleranceClass::Single => 4.0,
+        ToleranceClass::DoubleWithFloatMatrices | ToleranceClass::Double => shadow_factor(class),
+    }
+}
+/// How much of an envelope, in units of ε·max(1, |x|max), counts as the few roundings of the
+/// value itself (held to [`shadow_factor`]); the rest is amplification ([`amplified_factor`]).
+pub const SHADOW_ULPS: f64 = 16.0;
 /// The floor of every tolerance, in units of ε·max(1, |x|max): a few roundings of the value
 /// itself, so that rows where the shadow measures no rounding at all stay readable.
 pub const FLOOR_FACTOR: f64 = 16.0;
@@ -302,16 +316,24 @@ impl Tolerances {
         tol
     }
 
-    /// `max(floor, min(linear, shadow factor · envelope))` per column.
+    /// `max(floor, min(linear, measured))` per column, the measured part
+    /// [`Tolerances::measured_of`] the envelope.
     fn decide(&self, linear: [Option<f64>; 15], envelope: Option<&[f64; 15]>) -> [Option<f64>; 15] {
         let mut tol = linear;
         for (c, t) in tol.iter_mut().enumerate() {
             if let Some(t) = t {
-                let measured = envelope.map_or(f64::INFINITY, |e| shadow_factor(self.class) * e[c]);
+                let measured = envelope.map_or(f64::INFINITY, |e| self.measured_of(c, e[c]));
                 *t = t.min(measured).max(self.floor(c));
             }
         }
         tol
+    }
+
+    /// The tolerance an envelope `e` of column `c` measures: [`shadow_factor`] times its first
+    /// [`SHADOW_ULPS`] units of `ε·max(1, |x|max)`, [`amplified_factor`] times the rest.
+    pub fn measured_of(&self, c: usize, e: f64) -> f64 {
+        let few = SHADOW_ULPS * self.class.epsilon() * self.max[c].max(1.0);
+        shadow_factor(self.class) * e.min(few) + amplified_factor(self.class) * (e - few).max(0.0)
     }
 
     /// The floor of column `c`: `FLOOR_FACTOR · ε · max(1, |x|max)`, and for a position the

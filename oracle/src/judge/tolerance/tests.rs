@@ -565,3 +565,51 @@ fn after_a_fix_the_currents_error_enters_the_next_steps_position_rounding() {
     let walk = 2.0 * E * 1.0;
     assert_relative_eq!(tol[column::NORTH].unwrap(), 0.2 + rho_p + walk, max_relative = 1e-12);
 }
+
+#[test]
+fn an_envelope_beyond_sixteen_units_of_the_value_counts_four_times_not_six() {
+    // LISP class, north at 1000 ft: the unit is ε·1000; an envelope of 40 units is
+    // 6·16 + 4·24 = 192 units; one of 10 units, 6·10. The C++ class keeps 4 throughout.
+    let mut t = Tolerances::new(ToleranceClass::Single, context());
+    let mut r = row(0.1, StepKind::Integrated);
+    r.values[column::NORTH] = Some(1000.0);
+    t.next(&r, &level(0.1));
+    let unit = E * 1000.0;
+    assert_eq!(
+        (shadow_factor(ToleranceClass::Single), amplified_factor(ToleranceClass::Single)),
+        (6.0, 4.0)
+    );
+    assert_relative_eq!(
+        t.measured_of(column::NORTH, 40.0 * unit),
+        192.0 * unit,
+        max_relative = 1e-12
+    );
+    assert_relative_eq!(
+        t.measured_of(column::NORTH, 10.0 * unit),
+        60.0 * unit,
+        max_relative = 1e-12
+    );
+    // A column at 0 has the unit ε·1.
+    assert_relative_eq!(
+        t.measured_of(column::EAST, 20.0 * E),
+        (96.0 + 16.0) * E,
+        max_relative = 1e-12
+    );
+    let mut cpp = Tolerances::new(ToleranceClass::DoubleWithFloatMatrices, context());
+    cpp.next(&r, &level(0.1));
+    assert_relative_eq!(
+        cpp.measured_of(column::NORTH, 40.0 * unit),
+        160.0 * unit,
+        max_relative = 1e-12
+    );
+    // The decision uses it: an east distance of 40 units (east at 0: the unit is ε) below
+    // the bound is held to 192 units.
+    let mut m = Tolerances::new(ToleranceClass::Single, context()).measured();
+    let tol = m.next_measured(&r, &level(0.1), Some(&distance(&[(column::EAST, 40.0 * E)])));
+    let bound = Tolerances::new(ToleranceClass::Single, context()).next_linear(&r, &level(0.1));
+    assert_relative_eq!(
+        tol[column::EAST].unwrap(),
+        (192.0 * E).min(bound[column::EAST].unwrap()).max(FLOOR_FACTOR * E),
+        max_relative = 1e-12
+    );
+}
