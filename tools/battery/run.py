@@ -9,16 +9,22 @@ or the limit) — the code the case names where it names one (a mission that can
 on is refused, 2) —, a refusal says `error:` and names what is at fault (the mission's file and line, or
 the flag, value or file of a flag case), every input file is unchanged (hashes before and
 after), no `.sans-tmp-*` is left anywhere in the case folder, and a refused command wrote no
-output. Prints one line per case and a summary; exits 1 if any case failed.
+output. Then the process cases: `sweep`, `check` and `reproduce` interrupted by SIGINT, SIGTERM
+and SIGHUP at three moments (no `.sans-tmp-*`, no partial output, an end within the limit),
+and two of `run`, `sweep` and `check` at once on one output (both end, the output whole).
+Prints one line per case and a summary; exits 1 if any case failed.
 """
 
 import hashlib
+import json
 import os
 import resource
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
+import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SANS = os.path.abspath(sys.argv[1]) if len(sys.argv) > 1 else os.path.join(ROOT, "target/release/sans")
@@ -187,6 +193,119 @@ def run_case(name, mission_text, args, expect, must_name):
         return problems, p.returncode
 
 
+# Commands that run long enough to be interrupted, each with the output it would write.
+LONG = [
+    ("sweep", ["sweep", "--impls", "lisp-new,cpp-new", "--noise", "thesis", "--seeds", "0..400", "--out", "{o}"]),
+    ("check", ["check", "--fixtures", os.path.join(ROOT, "fixtures"), "--report", "{o}"]),
+    ("reproduce", ["reproduce", "--seeds", "0..40", "--out", "{o}"]),
+]
+SIGNALS = [("SIGINT", signal.SIGINT), ("SIGTERM", signal.SIGTERM), ("SIGHUP", signal.SIGHUP)]
+DELAYS = [0.02, 0.3, 1.0]
+
+
+def signal_case(args, sig, delay):
+    """A long command interrupted after `delay` s: it must end within the limit, by the signal
+    or with a non-zero exit, leaving no `.sans-tmp-*` and no partial output (a command writes
+    all its outputs or none; a signal after the commit finds them whole)."""
+    with tempfile.TemporaryDirectory() as folder:
+        o = os.path.join(folder, "out")
+        argv = [SANS] + [a.replace("{o}", o) for a in args]
+        env = dict(os.environ, COLUMNS="100", TMPDIR=folder)
+        p = subprocess.Popen(argv, cwd=folder, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, preexec_fn=limit)
+        time.sleep(delay)
+        finished_first = p.poll() is not None
+        if not finished_first:
+            p.send_signal(sig)
+        try:
+            _, err = p.communicate(timeout=LIMIT_S)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            return [f"did not end within {LIMIT_S} s of the signal"], ""
+        problems = []
+        err = err.decode("utf-8", "replace")
+        if "panicked" in err:
+            problems.append("a panic")
+        if finished_first:
+            return problems, " (ended before the signal)"  # an ordinary run, judged elsewhere
+        if p.returncode == 0:
+            problems.append("exit 0 after the signal")
+        if os.path.exists(o) and not whole(o, argv, folder, env):
+            problems.append("a partial output after the signal")
+        left = leftovers(folder)
+        if left:
+            problems.append(f"left {', '.join(os.path.relpath(x, folder) for x in left)}")
+        return problems, f" (exit {p.returncode})"
+
+
+def whole(o, argv, folder, env):
+    """Whether an output found after a signal is whole (the signal came after the command
+    committed it): a report folder with its main file and nothing staged in it, or a file
+    byte for byte what the same command writes uninterrupted."""
+    if os.path.isdir(o):
+        main_file = any(os.path.exists(os.path.join(o, f)) for f in ("check.json", "CLAIMS.md"))
+        return main_file and not leftovers(o)
+    alone = os.path.join(folder, "alone")
+    subprocess.run([a.replace(o, alone) for a in argv], cwd=folder, env=env, capture_output=True, timeout=LIMIT_S * 2)
+    return os.path.isfile(alone) and digest(o) == digest(alone)
+
+
+def concurrent_case(args):
+    """Two of the same command at once on one output: both end, each 0 or a refusal (2), and the
+    output is whole — byte for byte what one run alone writes (a file), or a report whose JSON
+    reads (a folder) —, with no `.sans-tmp-*` left."""
+    with tempfile.TemporaryDirectory() as folder:
+        o = os.path.join(folder, "out")
+        argv = [SANS] + [a.replace("{o}", o) for a in args]
+        env = dict(os.environ, COLUMNS="100", TMPDIR=folder)
+        ps = [subprocess.Popen(argv, cwd=folder, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, preexec_fn=limit) for _ in range(2)]
+        problems, codes = [], []
+        for p in ps:
+            try:
+                _, err = p.communicate(timeout=LIMIT_S * 2)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                return ["did not end"], ""
+            codes.append(p.returncode)
+            if p.returncode not in (0, 2) or b"panicked" in err:
+                problems.append(f"exit {p.returncode}: {err.decode('utf-8', 'replace').strip()[-160:]}")
+        if not any(p.returncode == 0 for p in ps):
+            problems.append("neither wrote its output")
+        if os.path.isdir(o):
+            try:
+                json.load(open(os.path.join(o, "check.json")))
+            except (OSError, ValueError) as e:
+                problems.append(f"a report without a whole check.json: {e}")
+        elif os.path.isfile(o):
+            alone = os.path.join(folder, "alone")
+            subprocess.run([a.replace(o, alone) for a in argv], cwd=folder, env=env, capture_output=True, timeout=LIMIT_S * 2)
+            if digest(o) != digest(alone):
+                problems.append("the output is not what one run alone writes")
+        else:
+            problems.append("no output")
+        left = leftovers(folder)
+        if left:
+            problems.append(f"left {', '.join(os.path.relpath(x, folder) for x in left)}")
+        return problems, f" (exits {codes})"
+
+
+def process_cases():
+    """(name, a function giving the case's problems and a note): the signal and concurrency
+    cases."""
+    out = []
+    for name, args in LONG:
+        for sig_name, sig in SIGNALS:
+            for delay in DELAYS:
+                out.append((f"{name} / {sig_name} after {delay} s", lambda a=args, s=sig, d=delay: signal_case(a, s, d)))
+    concurrent = [
+        ("two runs, one --out", ["run", "--quiet", "--impl", "lisp-new", "--mission", MISSION, "--out", "{o}"]),
+        ("two sweeps, one --out", ["sweep", "--impls", "lisp-new", "--noise", "thesis", "--seeds", "0..8", "--out", "{o}"]),
+        ("two checks, one --report", ["check", "--fixtures", os.path.join(ROOT, "fixtures"), "--no-plots", "--report", "{o}"]),
+    ]
+    for name, args in concurrent:
+        out.append((name, lambda a=args: concurrent_case(a)))
+    return out
+
+
 def main():
     if not os.access(SANS, os.X_OK):
         sys.exit(f"battery: no sans binary at {SANS} (cargo build --release first)")
@@ -197,7 +316,12 @@ def main():
         problems, code = run_case(name, texts[mission], args, expect, named(name, mission))
         failed += bool(problems)
         print(f"{'FAIL' if problems else 'ok  '} exit {code!s:>4}  {name}" + (f": {'; '.join(problems)}" if problems else ""))
-    print(f"{len(all_cases)} cases, {failed} failed")
+    processes = process_cases()
+    for name, case in processes:
+        problems, note = case()
+        failed += bool(problems)
+        print(f"{'FAIL' if problems else 'ok  '}            {name}{note}" + (f": {'; '.join(problems)}" if problems else ""))
+    print(f"{len(all_cases) + len(processes)} cases, {failed} failed")
     sys.exit(1 if failed else 0)
 
 

@@ -165,7 +165,20 @@ fn children_of(parent: u32) -> Vec<u32> {
 fn remove(path: &Path) {
     match std::fs::symlink_metadata(path) {
         Ok(m) if m.is_dir() => {
-            let _ = std::fs::remove_dir_all(path);
+            // Other threads may still be writing into a staged folder (a report's plots):
+            // `remove_dir_all` then meets a file made after it listed the folder and stops.
+            // Renamed first, the folder takes no new files by its path; a few tries remove it.
+            let doomed = path.with_file_name(format!(
+                "{}.removing",
+                path.file_name().map_or_else(Default::default, |n| n.to_string_lossy())
+            ));
+            let target = if std::fs::rename(path, &doomed).is_ok() { doomed } else { path.into() };
+            for _ in 0..20 {
+                if std::fs::remove_dir_all(&target).is_ok() || !target.exists() {
+                    break;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(2));
+            }
         }
         Ok(_) => {
             let _ = std::fs::remove_file(path);
@@ -248,5 +261,31 @@ mod tests {
             groups: vec![],
         });
         assert!(!file.exists() && !folder.exists() && kept.exists());
+        let names: Vec<_> =
+            std::fs::read_dir(dir.path()).unwrap().flatten().map(|e| e.file_name()).collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("kept")], "nothing renamed is left either");
+    }
+
+    #[test]
+    fn a_folder_still_written_into_is_removed_whole() {
+        // A writer keeps making files in the staged folder while it is removed (a report's
+        // plots on other threads): renamed first, it takes no new files by its path.
+        let dir = tempfile::tempdir().unwrap();
+        let folder = dir.path().join(".sans-tmp-report");
+        std::fs::create_dir_all(&folder).unwrap();
+        let writer = {
+            let folder = folder.clone();
+            std::thread::spawn(move || {
+                for k in 0..2000 {
+                    let _ = std::fs::write(folder.join(format!("plot-{k}.svg")), "x");
+                }
+            })
+        };
+        std::thread::sleep(std::time::Duration::from_millis(2));
+        remove(&folder);
+        writer.join().unwrap();
+        let left: Vec<_> =
+            std::fs::read_dir(dir.path()).unwrap().flatten().map(|e| e.file_name()).collect();
+        assert!(left.is_empty(), "left {left:?}");
     }
 }
