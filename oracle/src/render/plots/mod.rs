@@ -102,6 +102,28 @@ fn err(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow::anyhow!("plot: {e}")
 }
 
+/// A plot's error writing its file (a full disk) names the file.
+fn unwritten(path: &Path, e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::anyhow!("cannot write the plot {}: {e}", path.display())
+}
+
+/// Draws into an SVG of `size` held in memory, then writes it to `path`: plotters' own file
+/// output drops the error of a write it buffered (a small plot on a full disk was an empty
+/// file and a success).
+fn svg_file(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<SVGBackend, Shift>) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        draw(&root)?;
+        root.present().map_err(err)?;
+    }
+    std::fs::write(path, svg).map_err(|e| unwritten(path, e))
+}
+
 /// The largest magnitude a plot draws (and, on a log axis, the inverse of the smallest): far
 /// beyond any navigation quantity, and far enough from the largest double that an axis's
 /// padding and its ticks stay finite (plotters does not end on an infinite range). A point
@@ -203,17 +225,17 @@ pub fn draw(path: &Path, plot: &Plot) -> anyhow::Result<()> {
             cy + scale * h / 2.0,
         );
     }
-    let root = SVGBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let (area, legend) = root.split_horizontally(SIZE.0 - LEGEND_WIDTH);
-    if plot.log_y {
-        chart(&area, plot, x0..x1, (y0..y1).log_scale())?;
-    } else {
-        chart(&area, plot, x0..x1, y0..y1)?;
-    }
-    draw_legend(&legend, plot)?;
-    root.present().map_err(err)?;
-    Ok(())
+    svg_file(path, SIZE, |root| {
+        root.fill(&WHITE).map_err(err)?;
+        let (area, legend) = root.split_horizontally(SIZE.0 - LEGEND_WIDTH);
+        if plot.log_y {
+            chart(&area, plot, x0..x1, (y0..y1).log_scale())?;
+        } else {
+            chart(&area, plot, x0..x1, y0..y1)?;
+        }
+        draw_legend(&legend, plot)?;
+        Ok(())
+    })
 }
 
 fn chart<'a, Y>(
@@ -527,29 +549,29 @@ pub fn band_plot(
         .collect();
     let plot = Plot { spans, ..Plot::new(title.to_string(), x_label, y_label, outline) };
     let ((x0, x1), (y0, y1)) = bounds(&plot);
-    let root = SVGBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let (area, legend) = root.split_horizontally(SIZE.0 - LEGEND_WIDTH);
-    let plain = |v: &f64| tick_label(*v);
-    let labels = Axes { title, x_label, y_label };
-    let mut chart = axes(&area, &labels, x0..x1, y0..y1, &plain, &plain, None)?;
-    shade(&mut chart, &plot.spans, (y0, y1))?;
-    let columns = (SIZE.0 - LEGEND_WIDTH) as usize / 2;
-    for (k, band) in bands.iter().enumerate() {
-        let colour = plot.colour(k);
-        let points: Vec<(f64, f64, f64, f64)> =
-            band.points.iter().filter(finite).copied().collect();
-        let (low, high) = band_envelope(&points, columns);
-        let outline: Vec<(f64, f64)> = low.into_iter().chain(high.into_iter().rev()).collect();
-        chart
-            .draw_series(std::iter::once(Polygon::new(outline, colour.mix(0.2).filled())))
-            .map_err(err)?;
-        let median = decimated(points.iter().map(|p| (p.0, p.2)).collect(), columns);
-        chart.draw_series(LineSeries::new(median, colour.stroke_width(2))).map_err(err)?;
-    }
-    draw_legend(&legend, &plot)?;
-    root.present().map_err(err)?;
-    Ok(())
+    svg_file(path, SIZE, |root| {
+        root.fill(&WHITE).map_err(err)?;
+        let (area, legend) = root.split_horizontally(SIZE.0 - LEGEND_WIDTH);
+        let plain = |v: &f64| tick_label(*v);
+        let labels = Axes { title, x_label, y_label };
+        let mut chart = axes(&area, &labels, x0..x1, y0..y1, &plain, &plain, None)?;
+        shade(&mut chart, &plot.spans, (y0, y1))?;
+        let columns = (SIZE.0 - LEGEND_WIDTH) as usize / 2;
+        for (k, band) in bands.iter().enumerate() {
+            let colour = plot.colour(k);
+            let points: Vec<(f64, f64, f64, f64)> =
+                band.points.iter().filter(finite).copied().collect();
+            let (low, high) = band_envelope(&points, columns);
+            let outline: Vec<(f64, f64)> = low.into_iter().chain(high.into_iter().rev()).collect();
+            chart
+                .draw_series(std::iter::once(Polygon::new(outline, colour.mix(0.2).filled())))
+                .map_err(err)?;
+            let median = decimated(points.iter().map(|p| (p.0, p.2)).collect(), columns);
+            chart.draw_series(LineSeries::new(median, colour.stroke_width(2))).map_err(err)?;
+        }
+        draw_legend(&legend, &plot)?;
+        Ok(())
+    })
 }
 
 /// A polyline of (x, y) points.
@@ -568,42 +590,42 @@ pub fn dot_plot(
         rows.iter().flat_map(|r| &r.1).filter(|v| v.is_finite()).fold(0.0_f64, |a, v| a.max(*v));
     let (lo, hi) = (0.0, hi + 0.08 * hi.max(1.0));
     let n = rows.len().max(1);
-    let root = SVGBackend::new(path, (SIZE.0, 150 + 50 * n as u32)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let plain = |v: &f64| tick_label(*v);
-    let none = |_: &f64| String::new();
-    let labels = Axes { title, x_label, y_label: "" };
-    let mut chart = axes(&root, &labels, lo..hi, -0.5..n as f64 + 0.5, &plain, &none, None)?;
-    let font = ("sans-serif", 16).into_font();
-    let top = n as f64 + 0.1;
-    chart
-        .draw_series(std::iter::once(Text::new(
-            legend.to_string(),
-            (lo + 0.01 * (hi - lo), top),
-            font.clone(),
-        )))
-        .map_err(err)?;
-    for (k, (label, values)) in rows.iter().enumerate() {
-        let y = (n - 1 - k) as f64;
+    svg_file(path, (SIZE.0, 150 + 50 * n as u32), |root| {
+        root.fill(&WHITE).map_err(err)?;
+        let plain = |v: &f64| tick_label(*v);
+        let none = |_: &f64| String::new();
+        let labels = Axes { title, x_label, y_label: "" };
+        let mut chart = axes(root, &labels, lo..hi, -0.5..n as f64 + 0.5, &plain, &none, None)?;
+        let font = ("sans-serif", 16).into_font();
+        let top = n as f64 + 0.1;
         chart
             .draw_series(std::iter::once(Text::new(
-                label.clone(),
-                (lo + 0.01 * (hi - lo), y + 0.55),
+                legend.to_string(),
+                (lo + 0.01 * (hi - lo), top),
                 font.clone(),
             )))
             .map_err(err)?;
-        for (j, v) in values.iter().enumerate().filter(|(_, v)| v.is_finite()) {
+        for (k, (label, values)) in rows.iter().enumerate() {
+            let y = (n - 1 - k) as f64;
             chart
-                .draw_series(std::iter::once(Circle::new(
-                    (*v, y),
-                    6,
-                    COLOURS[(j + 1) % COLOURS.len()].filled(),
+                .draw_series(std::iter::once(Text::new(
+                    label.clone(),
+                    (lo + 0.01 * (hi - lo), y + 0.55),
+                    font.clone(),
                 )))
                 .map_err(err)?;
+            for (j, v) in values.iter().enumerate().filter(|(_, v)| v.is_finite()) {
+                chart
+                    .draw_series(std::iter::once(Circle::new(
+                        (*v, y),
+                        6,
+                        COLOURS[(j + 1) % COLOURS.len()].filled(),
+                    )))
+                    .map_err(err)?;
+            }
         }
-    }
-    root.present().map_err(err)?;
-    Ok(())
+        Ok(())
+    })
 }
 
 /// A band's lower and upper edges at about two points a pixel column: each bin of records
@@ -642,53 +664,53 @@ pub fn box_plot(
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
     let (lo, hi) =
         if lo.is_finite() { (lo.min(0.0), hi + 0.05 * (hi - lo).max(1.0)) } else { (0.0, 1.0) };
-    let root = SVGBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let n = groups.len().max(1) as f64;
-    let name = |x: &f64| {
-        let k = x.round();
-        if (x - k).abs() < 1e-6 && k >= 0.0 {
-            groups.get(k as usize).map(|g| g.0.clone()).unwrap_or_default()
-        } else {
-            String::new()
-        }
-    };
-    let plain = |v: &f64| tick_label(*v);
-    let labels = Axes { title, x_label, y_label };
-    let ticks = Some(groups.len() * 2 + 1);
-    let mut chart = axes(&root, &labels, -0.5..n - 0.5, lo..hi, &name, &plain, ticks)?;
-    for (k, [p5, p25, p50, p75, p95]) in stats.iter().copied().enumerate() {
-        if !p50.is_finite() {
-            continue;
-        }
-        let (x, w) = (k as f64, 0.3);
-        let colour = COLOURS[2];
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(x - w, p25), (x + w, p75)],
-                colour.mix(0.2).filled(),
-            )))
-            .map_err(err)?;
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(x - w, p25), (x + w, p75)],
-                colour.stroke_width(2),
-            )))
-            .map_err(err)?;
-        for segment in [
-            vec![(x - w, p50), (x + w, p50)],
-            vec![(x, p75), (x, p95)],
-            vec![(x, p25), (x, p5)],
-            vec![(x - w / 2.0, p95), (x + w / 2.0, p95)],
-            vec![(x - w / 2.0, p5), (x + w / 2.0, p5)],
-        ] {
+    svg_file(path, SIZE, |root| {
+        root.fill(&WHITE).map_err(err)?;
+        let n = groups.len().max(1) as f64;
+        let name = |x: &f64| {
+            let k = x.round();
+            if (x - k).abs() < 1e-6 && k >= 0.0 {
+                groups.get(k as usize).map(|g| g.0.clone()).unwrap_or_default()
+            } else {
+                String::new()
+            }
+        };
+        let plain = |v: &f64| tick_label(*v);
+        let labels = Axes { title, x_label, y_label };
+        let ticks = Some(groups.len() * 2 + 1);
+        let mut chart = axes(root, &labels, -0.5..n - 0.5, lo..hi, &name, &plain, ticks)?;
+        for (k, [p5, p25, p50, p75, p95]) in stats.iter().copied().enumerate() {
+            if !p50.is_finite() {
+                continue;
+            }
+            let (x, w) = (k as f64, 0.3);
+            let colour = COLOURS[2];
             chart
-                .draw_series(std::iter::once(PathElement::new(segment, BLACK.stroke_width(2))))
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(x - w, p25), (x + w, p75)],
+                    colour.mix(0.2).filled(),
+                )))
                 .map_err(err)?;
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(x - w, p25), (x + w, p75)],
+                    colour.stroke_width(2),
+                )))
+                .map_err(err)?;
+            for segment in [
+                vec![(x - w, p50), (x + w, p50)],
+                vec![(x, p75), (x, p95)],
+                vec![(x, p25), (x, p5)],
+                vec![(x - w / 2.0, p95), (x + w / 2.0, p95)],
+                vec![(x - w / 2.0, p5), (x + w / 2.0, p5)],
+            ] {
+                chart
+                    .draw_series(std::iter::once(PathElement::new(segment, BLACK.stroke_width(2))))
+                    .map_err(err)?;
+            }
         }
-    }
-    root.present().map_err(err)?;
-    Ok(())
+        Ok(())
+    })
 }
 
 /// One row of a forest plot: a paired difference's median and 95 % CI, and the band ± `band`
@@ -720,41 +742,42 @@ pub fn forest_plot(
     let (lo, hi) = (lo - pad, hi + pad);
     let n = rows.len().max(1);
     let height = 130 + 56 * n as u32;
-    let root = SVGBackend::new(path, (SIZE.0, height)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let plain = |v: &f64| tick_label(*v);
-    let none = |_: &f64| String::new();
-    let labels = Axes { title, x_label, y_label: "" };
-    let mut chart = axes(&root, &labels, lo..hi, -0.5..n as f64 - 0.25, &plain, &none, None)?;
-    let zero = PathElement::new(vec![(0.0, -0.5), (0.0, n as f64 - 0.25)], BLACK.stroke_width(1));
-    chart.draw_series(std::iter::once(zero)).map_err(err)?;
-    let font = ("sans-serif", 16).into_font();
-    for (k, r) in rows.iter().enumerate() {
-        let y = (n - 1 - k) as f64;
-        let band = Rectangle::new(
-            [(-r.band, y - 0.18), (r.band, y + 0.18)],
-            COLOURS[0].mix(0.18).filled(),
-        );
-        chart.draw_series(std::iter::once(band)).map_err(err)?;
-        chart
-            .draw_series(std::iter::once(Text::new(
-                r.label.to_string(),
-                (lo + 0.01 * (hi - lo), y + 0.6),
-                font.clone(),
-            )))
-            .map_err(err)?;
-        if let (Some(low), Some(high), Some(median)) =
-            (finite(r.low), finite(r.high), finite(r.median))
-        {
-            let ci = PathElement::new(vec![(low, y), (high, y)], BLACK.stroke_width(3));
-            chart.draw_series(std::iter::once(ci)).map_err(err)?;
+    svg_file(path, (SIZE.0, height), |root| {
+        root.fill(&WHITE).map_err(err)?;
+        let plain = |v: &f64| tick_label(*v);
+        let none = |_: &f64| String::new();
+        let labels = Axes { title, x_label, y_label: "" };
+        let mut chart = axes(root, &labels, lo..hi, -0.5..n as f64 - 0.25, &plain, &none, None)?;
+        let zero =
+            PathElement::new(vec![(0.0, -0.5), (0.0, n as f64 - 0.25)], BLACK.stroke_width(1));
+        chart.draw_series(std::iter::once(zero)).map_err(err)?;
+        let font = ("sans-serif", 16).into_font();
+        for (k, r) in rows.iter().enumerate() {
+            let y = (n - 1 - k) as f64;
+            let band = Rectangle::new(
+                [(-r.band, y - 0.18), (r.band, y + 0.18)],
+                COLOURS[0].mix(0.18).filled(),
+            );
+            chart.draw_series(std::iter::once(band)).map_err(err)?;
             chart
-                .draw_series(std::iter::once(Circle::new((median, y), 6, COLOURS[1].filled())))
+                .draw_series(std::iter::once(Text::new(
+                    r.label.to_string(),
+                    (lo + 0.01 * (hi - lo), y + 0.6),
+                    font.clone(),
+                )))
                 .map_err(err)?;
+            if let (Some(low), Some(high), Some(median)) =
+                (finite(r.low), finite(r.high), finite(r.median))
+            {
+                let ci = PathElement::new(vec![(low, y), (high, y)], BLACK.stroke_width(3));
+                chart.draw_series(std::iter::once(ci)).map_err(err)?;
+                chart
+                    .draw_series(std::iter::once(Circle::new((median, y), 6, COLOURS[1].filled())))
+                    .map_err(err)?;
+            }
         }
-    }
-    root.present().map_err(err)?;
-    Ok(())
+        Ok(())
+    })
 }
 
 /// The surfaced periods of a mission: the spans of consecutive fixes (at most

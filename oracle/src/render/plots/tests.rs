@@ -199,3 +199,27 @@ fn a_band_keeps_every_peak_of_its_edges() {
     assert_eq!(high.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max), 50.0);
     assert_eq!((low[0].0, high.last().unwrap().0), (0.0, points[9_999].0), "the whole span");
 }
+
+#[test]
+fn a_plot_that_cannot_be_written_names_its_file() {
+    // A full disk (Linux's /dev/full): every kind of plot says which file it could not write.
+    let full = Path::new("/dev/full");
+    if !full.exists() {
+        return;
+    }
+    let series = [Series { name: "a", points: vec![(0.0, 1.0), (1.0, 2.0)] }];
+    let band = [Band { name: "b", points: vec![(0.0, 0.0, 1.0, 2.0), (1.0, 0.0, 1.0, 2.0)] }];
+    let rows = [("run".to_string(), vec![1.0, 2.0])];
+    let forest = [ForestRow { label: "r", median: 0.1, low: 0.0, high: 0.2, band: 0.5 }];
+    let results = [
+        line_plot(full, "t", "x", "y", &series, false),
+        band_plot(full, "t", "x", "y", &band, vec![(0.2, 0.4)]),
+        dot_plot(full, "t", "x", &rows, "legend"),
+        box_plot(full, "t", "x", "y", &rows),
+        forest_plot(full, "t", "x", &forest),
+    ];
+    for (k, r) in results.into_iter().enumerate() {
+        let e = format!("{:#}", r.err().unwrap_or_else(|| panic!("plot {k}: /dev/full took it")));
+        assert!(e.starts_with("cannot write the plot /dev/full: "), "plot {k}: {e}");
+    }
+}
