@@ -8,7 +8,7 @@
 //! two, column by column, is the rounding the narrow arithmetic accumulated, every
 //! amplification of the filter's dynamics at these gains included. Two correct
 //! implementations in the same narrow arithmetic differ by about that much; the tolerance is
-//! a stated multiple of its running envelope.
+//! stated multiples of its running envelope (`tolerance::Tolerances::measured_of`).
 
 use sans_reference::{Factors, Profile, Variant};
 
