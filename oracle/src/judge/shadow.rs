@@ -7,7 +7,7 @@
 //! C++ class) and once in a *wide* one (`f64`, every factor exact). The distance between the
 //! two, column by column, is the rounding the narrow arithmetic accumulated, every
 //! amplification of the filter's dynamics at these gains included. Two correct
-//! implementations in the same narrow arithmetic differ by about that much; the tolerance is
+//! implementations in the same narrow arithmetic differ by about that much; the tolerance takes
 //! stated multiples of its running envelope (`tolerance::Tolerances::measured_of`).
 
 use sans_reference::{Factors, Profile, Variant};
