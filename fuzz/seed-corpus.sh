@@ -23,3 +23,5 @@ printf '1/4' > corpus/sweep_flags/shard
 mkdir -p corpus/{truth,manifest}
 { echo "time,north,east"; for k in $(seq 0 19); do echo "$(echo "$k*0.1" | bc -l),$k,0"; done; } > corpus/truth/short.csv
 for f in $R/fixtures/*/*/fixture.toml; do cp "$f" "corpus/manifest/$(basename "$(dirname "$f")").toml"; done
+mkdir -p corpus/outside_result
+head -n 21 corpus/states/cpp-new.csv > corpus/outside_result/cpp-new-head.csv

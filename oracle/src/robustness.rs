@@ -202,8 +202,9 @@ pub fn import(data: &[u8]) {
     }
 }
 
-/// A mission of two seconds at rest for the gains check.
-fn short_mission() -> Mission {
+/// A mission of two seconds at rest, 20 records: the one the gains, truth and outside-result
+/// checks run or match against.
+pub fn short_mission() -> Mission {
     Mission::from_fn(20, |k| crate::io::mission::level_record(k as f64 * 0.1, k % 10 == 0))
 }
 
@@ -327,5 +328,33 @@ pub fn manifest(data: &[u8]) {
             }
         }
         Err(e) => names_file(&format!("{e:#}"), &path.display().to_string()),
+    }
+}
+
+/// An outside program's states file, judged against [`short_mission`] as every command judges
+/// one: refused naming the file, or one row per record at its record's time (exactly, or as
+/// the single-float a LISP-precision program reads it) — fewer rows a run that stopped where
+/// they end, more rows or another time an error naming the program.
+pub fn outside_result(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    let Ok(rows) = crate::io::states::parse_states(Path::new("fuzz.csv"), text) else { return };
+    let mission = short_mission();
+    match crate::implementations::outside::one_row_per_record("exec:fuzz", &rows, &mission) {
+        Ok(stopped) => {
+            assert!(rows.len() <= mission.records.len(), "{} rows accepted", rows.len());
+            for (row, record) in rows.iter().zip(&mission.records) {
+                let (t, r) = (row.time(), record.time());
+                assert!(t == r || t as f32 == r as f32, "a row at {t} accepted for {r}");
+            }
+            let expected = (rows.len() < mission.records.len()).then_some(rows.len());
+            assert_eq!(stopped.map(|f| f.index), expected, "where the run stopped");
+        }
+        Err(e) => {
+            let message = format!("{e:#}");
+            assert!(
+                message.starts_with("exec:fuzz"),
+                "the error does not name the program: {message}"
+            );
+        }
     }
 }

@@ -347,3 +347,38 @@ fn the_unmutated_truth_and_manifest_are_valid() {
     );
     robustness::manifest(format!("{}\ncoverage = 1.5\n", a_manifest()).as_bytes());
 }
+
+/// What an outside program would write for `robustness::short_mission`: the reference's rows.
+fn an_outside_result() -> String {
+    static TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    TEXT.get_or_init(|| {
+        let run = common::run("ref-new:lisp", &robustness::short_mission(), "");
+        let mut text = vec![];
+        sans_oracle::io::states::write_states(&run.states, &mut text).unwrap();
+        String::from_utf8(text).unwrap()
+    })
+    .clone()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// An outside result with rows dropped, doubled, cut or at other times: judged as every
+    /// command judges it (issue 45), never taken for a finished run.
+    #[test]
+    fn mutated_outside_results_are_judged_one_row_per_record(edits in proptest::collection::vec(edit(), 1..4)) {
+        robustness::outside_result(&mutate(&an_outside_result(), ',', &edits));
+    }
+}
+
+#[test]
+fn the_unmutated_outside_result_has_a_row_per_record() {
+    let text = an_outside_result();
+    let rows = sans_oracle::io::states::parse_states(std::path::Path::new("s.csv"), &text).unwrap();
+    assert_eq!(rows.len(), robustness::short_mission().records.len());
+    robustness::outside_result(text.as_bytes());
+    // One row short, and one row too many: a stopped run, and an error naming the program.
+    let lines: Vec<&str> = text.lines().collect();
+    robustness::outside_result((lines[..lines.len() - 1].join("\n") + "\n").as_bytes());
+    robustness::outside_result((text.clone() + lines[lines.len() - 1] + "\n").as_bytes());
+}

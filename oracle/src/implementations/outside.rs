@@ -398,7 +398,7 @@ fn console_tail(path: &Path) -> std::io::Result<Vec<u8>> {
 /// reads it), or it cannot be judged at all — in every command alike. Fewer rows than records
 /// is a run that stopped where its rows end (as a built-in filter's does: every command says
 /// so, none takes it for a finished run); more, or a row at another time, is an error.
-fn one_row_per_record(
+pub(crate) fn one_row_per_record(
     id: &str,
     rows: &[crate::io::states::StateRow],
     mission: &Mission,
