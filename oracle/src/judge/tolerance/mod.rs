@@ -270,8 +270,9 @@ impl Tolerances {
 
     /// [`Tolerances::next`] decided by the shadow: each column's tolerance is
     /// `max(floor, min(linear bound, measured))`, the measured part [`Tolerances::measured_of`]
-    /// the envelope, the largest shadow distance of its group so far. A row the shadow did not reach (`None`) ends the
-    /// shadow for the rest of the run: the linearised bound alone decides from there.
+    /// the envelope, the largest shadow distance of its group so far. A row the shadow did not
+    /// reach (`None`) ends the shadow for the rest of the run: the linearised bound alone
+    /// decides from there.
     pub fn next_measured(
         &mut self,
         reference: &StateRow,
