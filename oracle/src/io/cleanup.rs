@@ -167,18 +167,13 @@ fn remove(path: &Path) {
         Ok(m) if m.is_dir() => {
             // Other threads may still be writing into a staged folder (a report's plots):
             // `remove_dir_all` then meets a file made after it listed the folder and stops.
-            // Renamed first, the folder takes no new files by its path; a few tries remove it.
+            // Renamed first, the folder takes no new files by its path.
             let doomed = path.with_file_name(format!(
                 "{}.removing",
                 path.file_name().map_or_else(Default::default, |n| n.to_string_lossy())
             ));
             let target = if std::fs::rename(path, &doomed).is_ok() { doomed } else { path.into() };
-            for _ in 0..20 {
-                if std::fs::remove_dir_all(&target).is_ok() || !target.exists() {
-                    break;
-                }
-                std::thread::sleep(std::time::Duration::from_millis(2));
-            }
+            let _ = std::fs::remove_dir_all(&target);
         }
         Ok(_) => {
             let _ = std::fs::remove_file(path);
