@@ -237,6 +237,79 @@ fn sans_review_says_what_moved_in_a_pending_snapshot() {
     );
 }
 
+/// A pending value no drawing can hold — beyond 9e307, the most negative double, a subnormal —
+/// is left out of the plots and said, never hung on (issue 45: `review` hung on a value of
+/// about 9e307 or more). Run with a limit, so a hang fails the test instead of holding it.
+#[test]
+fn sans_review_ends_on_values_no_plot_can_hold() {
+    let (accepted, text) = accepted_snapshots("trajectory_reports")
+        .into_iter()
+        .max_by_key(|(_, text)| text.lines().filter(|l| l.starts_with("sample,")).count())
+        .expect("an accepted trajectory report");
+    let (front, body) = text.split_at(text.match_indices("---\n").nth(1).unwrap().0 + 4);
+    let north = body
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|h| h == "north")
+        .unwrap();
+    let mut extremes = ["9.5e307", "-1.7976931348623157e308", "4e-320"].into_iter();
+    let pending: Vec<String> = body
+        .lines()
+        .map(|line| {
+            let mut cells: Vec<String> = line.split(',').map(String::from).collect();
+            if cells[0] == "sample" {
+                if let Some(value) = extremes.next() {
+                    cells[north] = value.into();
+                }
+            }
+            cells.join(",")
+        })
+        .collect();
+    assert!(
+        extremes.next().is_none(),
+        "{}: three samples",
+        accepted.display()
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let snaps = dir.path().join("snapshots");
+    std::fs::create_dir(&snaps).unwrap();
+    let name = accepted.file_name().unwrap().to_string_lossy().to_string();
+    std::fs::copy(&accepted, snaps.join(&name)).unwrap();
+    let body = format!("{front}{}\n", pending.join("\n"));
+    std::fs::write(snaps.join(format!("{name}.new")), body).unwrap();
+    let out = dir.path().join("review");
+    let mut child = common::sans()
+        .args([
+            "review",
+            "--snapshots",
+            snaps.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if started.elapsed() > std::time::Duration::from_secs(60) {
+            child.kill().unwrap();
+            panic!("review of a pending 9.5e307 did not end within 60 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    assert_eq!(status.code(), Some(0));
+    let page = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(
+        page.contains("points beyond ±1e100"),
+        "the page says what it left out"
+    );
+}
+
 /// `sans review` says which tolerance a pending tolerance-size snapshot changed and by what
 /// ratio: every accepted one, each with a pending copy whose first value is doubled.
 #[test]

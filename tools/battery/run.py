@@ -12,6 +12,7 @@ after), no `.sans-tmp-*` is left anywhere in the case folder, and a refused comm
 output. Then the process cases: `sweep`, `check` and `reproduce` interrupted by SIGINT, SIGTERM
 and SIGHUP at three moments (no `.sans-tmp-*`, no partial output, an end within the limit),
 and two of `run`, `sweep` and `check` at once on one output (both end, the output whole).
+Last, issue 45's findings, one case each (`findings.py`).
 Prints one line per case and a summary; exits 1 if any case failed.
 """
 
@@ -25,6 +26,9 @@ import subprocess
 import sys
 import tempfile
 import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import findings  # noqa: E402  (issue 45's findings, one case each)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SANS = os.path.abspath(sys.argv[1]) if len(sys.argv) > 1 else os.path.join(ROOT, "target/release/sans")
@@ -321,7 +325,10 @@ def main():
         problems, note = case()
         failed += bool(problems)
         print(f"{'FAIL' if problems else 'ok  '}            {name}{note}" + (f": {'; '.join(problems)}" if problems else ""))
-    print(f"{len(all_cases) + len(processes)} cases, {failed} failed")
+    lines, failed_findings = findings.run_findings(SANS)
+    print("\n".join(lines))
+    failed += failed_findings
+    print(f"{len(all_cases) + len(processes) + len(findings.FINDINGS)} cases, {failed} failed")
     sys.exit(1 if failed else 0)
 
 
