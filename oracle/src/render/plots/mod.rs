@@ -97,6 +97,12 @@ const SIZE: (u32, u32) = (1200, 800);
 const TICK_FONT: (&str, u32) = ("sans-serif", 18);
 const AXIS_FONT: (&str, u32) = ("sans-serif", 19);
 const LEGEND_WIDTH: u32 = 280;
+/// The chart's margin and label areas (`axes`), and the height its 18-px caption takes (27 px:
+/// plotters' own gap included, measured by `a_track_plot_draws_a_square_track_square`).
+const MARGIN: u32 = 12;
+const X_LABEL_AREA: u32 = 45;
+const Y_LABEL_AREA: u32 = 80;
+const CAPTION_HEIGHT: u32 = 27;
 
 fn err(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow::anyhow!("plot: {e}")
@@ -215,7 +221,8 @@ pub fn draw(path: &Path, plot: &Plot) -> anyhow::Result<()> {
     let ((mut x0, mut x1), (mut y0, mut y1)) = bounds(plot);
     if plot.equal_axes {
         // Equal feet per pixel on both axes: the plotting area is not square.
-        let (w, h) = ((SIZE.0 - LEGEND_WIDTH - 100) as f64, (SIZE.1 - 110) as f64);
+        let w = (SIZE.0 - LEGEND_WIDTH - 2 * MARGIN - Y_LABEL_AREA) as f64;
+        let h = (SIZE.1 - 2 * MARGIN - X_LABEL_AREA - CAPTION_HEIGHT) as f64;
         let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
         let scale = ((x1 - x0) / w).max((y1 - y0) / h);
         (x0, x1, y0, y1) = (
@@ -328,9 +335,9 @@ where
 {
     let mut chart = ChartBuilder::on(area)
         .caption(labels.title, ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(80)
+        .margin(MARGIN)
+        .x_label_area_size(X_LABEL_AREA)
+        .y_label_area_size(Y_LABEL_AREA)
         .build_cartesian_2d(x, y)
         .map_err(err)?;
     let mut mesh = chart.configure_mesh();

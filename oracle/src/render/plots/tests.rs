@@ -223,3 +223,42 @@ fn a_plot_that_cannot_be_written_names_its_file() {
         assert!(e.starts_with("cannot write the plot /dev/full: "), "plot {k}: {e}");
     }
 }
+
+/// A track plot has equal feet per pixel on both axes (its area is not square), so a square
+/// track is drawn square; without `equal_axes` the same square is drawn as wide as the area.
+#[test]
+fn a_track_plot_draws_a_square_track_square() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("track.svg");
+    let corners = [(0.0, 0.0), (100.0, 0.0), (100.0, 100.0), (0.0, 100.0), (0.0, 0.0)];
+    let series = [Series { name: "track", points: corners.to_vec() }];
+    let extent = |equal_axes| {
+        line_plot(&path, "t", "east (ft)", "north (ft)", &series, equal_axes).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        // The track is the polyline with the most points (the axes' lines have two).
+        let xy: Vec<(f64, f64)> = svg
+            .split("<polyline")
+            .skip(1)
+            .map(|line| {
+                let points = line.split("points=\"").nth(1).unwrap().split('"').next().unwrap();
+                points
+                    .split_whitespace()
+                    .map(|p| {
+                        let (x, y) = p.split_once(',').unwrap();
+                        (x.parse().unwrap(), y.parse().unwrap())
+                    })
+                    .collect::<Vec<(f64, f64)>>()
+            })
+            .max_by_key(|points| points.len())
+            .expect("the track's polyline");
+        let span = |f: fn(&(f64, f64)) -> f64| {
+            let v: Vec<f64> = xy.iter().map(f).collect();
+            v.iter().cloned().fold(f64::MIN, f64::max) - v.iter().cloned().fold(f64::MAX, f64::min)
+        };
+        (span(|p| p.0), span(|p| p.1))
+    };
+    let (width, height) = extent(true);
+    assert!((width - height).abs() <= 2.0, "{width} × {height} px");
+    let (width, height) = extent(false);
+    assert!(width > 1.1 * height, "{width} × {height} px");
+}
