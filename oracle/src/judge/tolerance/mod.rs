@@ -196,6 +196,11 @@ pub struct Tolerances {
     depth_drift: f64,
     /// One model per variant the pair may be (two when the variant is not known).
     horizontal: Vec<Horizontal>,
+    /// What a current difference within the shadow's envelope at the last fix makes of the
+    /// velocity and the position until the next one (one model per variant, as
+    /// `horizontal`): the pair may leave a fix with a current as far apart as the shadow's
+    /// runs ever were, where the shadow's own runs happened to leave it close.
+    carried_current: Vec<Horizontal>,
     /// The running envelope of the shadow distance per column (shared within each of
     /// [`ENVELOPE_GROUPS`]); `None` without a shadow, or from a row it did not reach.
     envelope: Option<[f64; 15]>,
@@ -247,6 +252,7 @@ impl Tolerances {
             bias: Decaying::default(),
             vertical_drift: 0.0,
             depth_drift: 0.0,
+            carried_current: variants.iter().copied().map(Horizontal::new).collect(),
             horizontal: variants.into_iter().map(Horizontal::new).collect(),
             envelope: None,
             vertical_sum: 0.0,
@@ -269,8 +275,10 @@ impl Tolerances {
     }
 
     /// [`Tolerances::next`] decided by the shadow: each column's tolerance is
-    /// `max(floor, min(linear bound, measured))`, the measured part [`Tolerances::measured_of`]
-    /// the envelope, the largest shadow distance of its group so far. A row the shadow did not
+    /// `max(floor, min(linear bound, max(measured, carried)))`, the measured part
+    /// [`Tolerances::measured_of`] the envelope, the largest shadow distance of its group so
+    /// far, and the carried part what the current's envelope at the last fix makes of the
+    /// velocity and the position since. A row the shadow did not
     /// reach (`None`) ends the shadow for the rest of the run: the linearised bound alone
     /// decides from there.
     pub fn next_measured(
@@ -297,6 +305,9 @@ impl Tolerances {
         if shadow.is_none() {
             self.envelope = None;
         }
+        if let (true, Some(envelope)) = (reference.step.is_fix(), envelope.as_ref()) {
+            self.carry_current(&linear, envelope);
+        }
         let tol = self.decide(linear, envelope.as_ref());
         self.record_largest(&tol, reference);
         tol
@@ -317,14 +328,16 @@ impl Tolerances {
         tol
     }
 
-    /// `max(floor, min(linear, measured))` per column, the measured part
-    /// [`Tolerances::measured_of`] the envelope.
+    /// `max(floor, min(linear, max(measured, carried)))` per column, the measured part
+    /// [`Tolerances::measured_of`] the envelope and the carried part
+    /// [`Tolerances::carried_current_bound`].
     fn decide(&self, linear: [Option<f64>; 15], envelope: Option<&[f64; 15]>) -> [Option<f64>; 15] {
         let mut tol = linear;
+        let carried = self.carried_current_bound();
         for (c, t) in tol.iter_mut().enumerate() {
             if let Some(t) = t {
                 let measured = envelope.map_or(f64::INFINITY, |e| self.measured_of(c, e[c]));
-                *t = t.min(measured).max(self.floor(c));
+                *t = t.min(measured.max(carried[c])).max(self.floor(c));
             }
         }
         tol
@@ -335,6 +348,36 @@ impl Tolerances {
     pub fn measured_of(&self, c: usize, e: f64) -> f64 {
         let few = SHADOW_ULPS * self.class.epsilon() * self.max[c].max(1.0);
         shadow_factor(self.class) * e.min(few) + amplified_factor(self.class) * (e - few).max(0.0)
+    }
+
+    /// At a fix: the current's envelope (below its linear bound) is the difference the pair
+    /// may carry into the next dive. Two `f32` runs can leave a fix with currents as far apart
+    /// as the shadow's runs ever were, where the shadow's own runs happened to leave it close
+    /// (TOLERANCES.md, "The current carried from a fix").
+    fn carry_current(&mut self, linear: &[Option<f64>; 15], envelope: &[f64; 15]) {
+        let c = column::CURRENT_NORTH;
+        let current = linear[c].map_or(envelope[c], |l| l.min(envelope[c]));
+        for model in &mut self.carried_current {
+            *model = Horizontal::new(model.variant);
+            model.push([0.0, 0.0, current]);
+        }
+    }
+
+    /// What the current carried from the last fix makes of each column (velocity and position;
+    /// 0 elsewhere).
+    fn carried_current_bound(&self) -> [f64; 15] {
+        let mut out = [0.0f64; 15];
+        for model in &self.carried_current {
+            let b = model.bound();
+            for (columns, k) in
+                [([column::V_NORTH, column::V_EAST], V), ([column::NORTH, column::EAST], P)]
+            {
+                for c in columns {
+                    out[c] = out[c].max(b[k]);
+                }
+            }
+        }
+        out
     }
 
     /// The floor of column `c`: `FLOOR_FACTOR · ε · max(1, |x|max)`, and for a position the
@@ -469,6 +512,9 @@ impl Tolerances {
             let [v, _, c] = model.bound();
             let rho_p = dt * (k3 * dt * (v + c) + rho_v);
             model.integrate(dt, k3, rho_v, rho_p);
+        }
+        for model in &mut self.carried_current {
+            model.integrate(dt, k3, 0.0, 0.0);
         }
     }
 

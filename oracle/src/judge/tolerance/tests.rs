@@ -613,3 +613,43 @@ fn an_envelope_beyond_sixteen_units_of_the_value_counts_four_times_not_six() {
         max_relative = 1e-12
     );
 }
+
+#[test]
+fn a_current_within_its_envelope_at_a_fix_is_carried_through_the_dive_by_hand() {
+    // LISP class, K3 = 0.5. The shadow's current distance was 10⁻⁵ ft/s at t = 0 and is 0 at
+    // the fix of t = 1 s, so the chain leaves that fix with the envelope in its current, c =
+    // 10⁻⁵ or the current's linear bound there if smaller. New variant (p' = p + Δt·(v + c)):
+    // 0.1 s later the position has Δt·c, and 2·Δt·c after 0.2 s. Original variant (v' = (1 −
+    // K3·Δt)·v + K3·Δt·c, p' = p + Δt·v): the velocity has K3·Δt·c = 0.05·c after one step and
+    // 0.95·0.05·c + 0.05·c after two; the position Δt times the velocity before each step: 0,
+    // then 0.005·c.
+    for (variant, velocity, position) in
+        [(Variant::New, [0.0, 0.0], [0.1, 0.2]), (Variant::Original, [0.05, 0.0975], [0.0, 0.005])]
+    {
+        let context = Feedback { variant: Some(variant), ..context() };
+        let mut t = Tolerances::new(ToleranceClass::Single, context).measured();
+        let mut linear = Tolerances::new(ToleranceClass::Single, context);
+        let mut at = |time: f64, step: StepKind, current: f64| {
+            let r = row(time, step);
+            let bound = linear.next_linear(&r, &level(time));
+            let d = distance(&[(column::CURRENT_NORTH, current)]);
+            let tol = t.next_measured(&r, &level(time), Some(&d));
+            (tol, bound, t.carried_current_bound(), t.floor(column::NORTH))
+        };
+        at(0.0, StepKind::IntegratedAndReset, 1e-5);
+        let (_, bound, chain, _) = at(1.0, StepKind::IntegratedAndReset, 0.0);
+        let c = bound[column::CURRENT_NORTH].unwrap().min(1e-5);
+        assert!(c > 1e-5 / 2.0, "{c}: the envelope or near it");
+        assert_eq!((chain[column::NORTH], chain[column::V_NORTH]), (0.0, 0.0), "{variant:?}");
+        assert_eq!(chain[column::CURRENT_NORTH], 0.0, "the current keeps its own tolerance");
+        for (k, time) in [1.1, 1.2].into_iter().enumerate() {
+            let (tol, bound, chain, floor) = at(time, StepKind::Integrated, 0.0);
+            assert_relative_eq!(chain[column::V_NORTH], velocity[k] * c, max_relative = 1e-12);
+            assert_relative_eq!(chain[column::V_EAST], velocity[k] * c, max_relative = 1e-12);
+            assert_relative_eq!(chain[column::NORTH], position[k] * c, max_relative = 1e-12);
+            // The decision: the chain where the shadow measured less, below the linear bound.
+            let north = bound[column::NORTH].unwrap().min(position[k] * c).max(floor);
+            assert_relative_eq!(tol[column::NORTH].unwrap(), north, max_relative = 1e-12);
+        }
+    }
+}
