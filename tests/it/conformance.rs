@@ -479,3 +479,82 @@ fn undecidable_later_does_not_hide_a_wrong_state_before() {
         "{said}"
     );
 }
+
+/// A port right on every fixture and gain set and wrong where they end — the C++ port fed the
+/// mission with its water speed clamped at the fixture's fastest (a sensor's range taken for
+/// the vehicle's) — agrees on the fixture and fails `check --impl` on exactly the unseen
+/// missions that go faster (found from the cases, not named), naming each; `--unseen 0`
+/// lets it pass, which is why the unseen missions are the default.
+#[test]
+fn a_port_tuned_to_the_fixtures_fails_on_the_unseen_missions() {
+    use sans_oracle::studies::unseen::{Case, OUTSIDE_CASES};
+    let (path, manifest, folder) = one_fixture();
+    let fastest_of = |m: &Mission| {
+        m.records
+            .iter()
+            .map(|r| r.wide[field::WATER_SPEED])
+            .fold(0.0, f64::max)
+    };
+    let fastest = fastest_of(&common::mission_of(&path, &manifest));
+    let clamp = format!(
+        "awk '{{ if ($9 > {fastest}) $9 = {fastest}; print }}' \"$1\" > clamped.dat\n\
+         \"$SANS\" run --quiet --impl cpp-new --mission clamped.dat --gains \"$2\" --out \"$3\" || exit 1\n"
+    );
+    let faster: Vec<u64> = (0..OUTSIDE_CASES)
+        .filter(|seed| fastest_of(&Case::draw(*seed).mission().unwrap()) > fastest)
+        .collect();
+    assert!(
+        !faster.is_empty(),
+        "an unseen mission goes faster than {fastest} ft/s"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let file = declare(dir.path(), &[("clamped", &clamp, "cpp", "new", "")]);
+    let report = dir.path().join("report");
+    let (code, verdicts) = check(&file, "clamped", &folder, &report);
+    assert_eq!(code, Some(1), "{verdicts:?}");
+    assert!(
+        verdicts.iter().all(|v| v == "agree"),
+        "every fixture comparison agrees: {verdicts:?}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(report.join("check.json")).unwrap()).unwrap();
+    let unseen = json["unseen"]
+        .as_array()
+        .expect("the unseen missions in the JSON");
+    assert_eq!(unseen.len() as u64, OUTSIDE_CASES);
+    for case in unseen {
+        let seed = case["seed"].as_u64().unwrap();
+        assert_eq!(case["fails"], faster.contains(&seed), "seed {seed}: {case}");
+        assert_eq!(
+            case["disagrees"],
+            faster.contains(&seed),
+            "seed {seed}: {case}"
+        );
+    }
+    let table = std::fs::read_to_string(report.join("check.txt")).unwrap();
+    for line in table.lines().filter(|l| l.starts_with("unseen-")) {
+        let seed: u64 = line[7..].split(' ').next().unwrap().parse().unwrap();
+        assert_eq!(line.contains(" DIVERGED "), faster.contains(&seed), "{line}");
+    }
+    let id = "exec:clamped";
+    let args = [
+        "check",
+        "--fixtures",
+        folder.to_str().unwrap(),
+        "--impl",
+        id,
+        "--no-plots",
+    ];
+    let report = report.to_str().unwrap();
+    let out = sans_with(
+        &file,
+        &[&args[..], &["--report", report, "--unseen", "0"]].concat(),
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    let out = sans_with(
+        &file,
+        &[&args[..], &["--report", report, "--unseen", "1001"]].concat(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out).contains("--unseen: 1001 missions is more than 1000"));
+}

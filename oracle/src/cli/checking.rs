@@ -4,7 +4,7 @@ use super::*;
 use crate::io::atomic::{Replaces, StagedDir};
 use crate::io::{atomic, bounded, manifest};
 use crate::judge::{check, compare, ladder};
-use crate::render::{check_plots, json, report};
+use crate::render::{check_plots, json, report, tables};
 use crate::{recorded, registry};
 
 pub(super) fn compare(args: CompareArgs) -> anyhow::Result<i32> {
@@ -46,6 +46,12 @@ pub(super) fn compare(args: CompareArgs) -> anyhow::Result<i32> {
 }
 
 pub(super) fn check(args: CheckArgs) -> anyhow::Result<i32> {
+    use crate::studies::unseen::MAX_OUTSIDE_CASES;
+    anyhow::ensure!(
+        args.unseen <= MAX_OUTSIDE_CASES,
+        "--unseen: {} missions is more than {MAX_OUTSIDE_CASES} (each runs every outside implementation once): take fewer",
+        args.unseen
+    );
     let mut fixtures = manifest::discover_fixtures(&args.fixtures)?;
     anyhow::ensure!(!fixtures.is_empty(), "no fixture.toml under {}", args.fixtures.display());
     if !args.only.is_empty() {
@@ -65,28 +71,31 @@ pub(super) fn check(args: CheckArgs) -> anyhow::Result<i32> {
     let staging = StagedDir::new(&args.report, Replaces::Made("check"))?;
     let pairs = check::pairs_to_check(&args.outside)?;
     let results = check_all(&fixtures, &pairs, (!args.no_plots).then(|| staging.path()))?;
+    let unseen = crate::studies::unseen::judge_outside(&pairs, args.unseen)?;
     let (table, failures) = verdict_table(&results, terminal_width())?;
+    let (unseen_table, unseen_failures) = tables::unseen_table(&unseen, terminal_width());
     let (unwrapped, _) = verdict_table(&results, usize::MAX)?;
+    let (unwrapped_unseen, _) = tables::unseen_table(&unseen, usize::MAX);
     let nav = navigation_table(&results, terminal_width());
-    let json = json::to_text(&json::check_report(&results));
+    let json = json::to_text(&json::check_report(&results, &unseen));
     if args.format == OutputFormat::Json {
         out!("{json}")?;
     } else {
-        out!("{table}{nav}")?;
+        out!("{table}{unseen_table}{nav}")?;
     }
     atomic::write_bytes(&staging.path().join("check.json"), json.as_bytes())?;
     let header = report_header();
     let unwrapped_nav = navigation_table(&results, usize::MAX);
     atomic::write_bytes(
         &staging.path().join("check.txt"),
-        format!("{header}{unwrapped}{unwrapped_nav}").as_bytes(),
+        format!("{header}{unwrapped}{unwrapped_unseen}{unwrapped_nav}").as_bytes(),
     )?;
     for (file, html) in report::pages(&results, &header, (!args.no_plots).then(|| staging.path())) {
         atomic::write_bytes(&staging.path().join(file), html.as_bytes())?;
     }
     staging.commit()?;
     eprintln!("report: {}", args.report.display());
-    Ok(if failures == 0 { 0 } else { EXIT_DISAGREE })
+    Ok(if failures + unseen_failures == 0 { 0 } else { EXIT_DISAGREE })
 }
 
 /// Every fixture checked, with its plots written into `plots` when given.

@@ -210,8 +210,24 @@ pub struct CheckReport {
     pub fixtures: Vec<Fixture>,
     /// Each (port, control) no fixture and gain set rejected.
     pub controls_rejected_nowhere: Vec<String>,
-    /// Disagreeing pairs, controls not rejected, short coverage and controls rejected nowhere.
+    /// Disagreeing pairs, controls not rejected, short coverage, controls rejected nowhere
+    /// and failing unseen cases.
     pub disagreements: usize,
+    /// Each outside implementation on the unseen missions (`--unseen`; absent without one).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub unseen: Vec<Unseen>,
+}
+
+/// An outside implementation on one unseen mission (`studies::unseen::Case::draw(seed)`).
+#[derive(Serialize)]
+pub struct Unseen {
+    pub seed: u64,
+    /// As `--gains` takes them: K1…K4, both sides.
+    pub gains: String,
+    /// A disagreement, or fewer records compared than the mission has.
+    pub fails: bool,
+    #[serde(flatten)]
+    pub pair: Pair,
 }
 
 #[derive(Serialize)]
@@ -285,7 +301,10 @@ fn gain_set(g: &crate::judge::check::GainSetResult) -> GainSet {
     }
 }
 
-pub fn check_report(results: &[FixtureResult]) -> CheckReport {
+pub fn check_report(
+    results: &[FixtureResult],
+    unseen: &[crate::studies::unseen::OutsideCase],
+) -> CheckReport {
     let fixtures: Vec<Fixture> = results.iter().map(fixture).collect();
     let controls_rejected_nowhere: Vec<String> = crate::judge::check::never_rejected(results)
         .into_iter()
@@ -303,13 +322,24 @@ pub fn check_report(results: &[FixtureResult]) -> CheckReport {
                 + f.short_coverage.len()
         })
         .sum::<usize>()
-        + controls_rejected_nowhere.len();
+        + controls_rejected_nowhere.len()
+        + unseen.iter().filter(|c| c.fails()).count();
+    let unseen = unseen
+        .iter()
+        .map(|c| Unseen {
+            seed: c.seed,
+            gains: c.gains.clone(),
+            fails: c.fails(),
+            pair: pair(&c.result),
+        })
+        .collect();
     CheckReport {
         schema: SCHEMA,
         version: env!("CARGO_PKG_VERSION"),
         fixtures,
         controls_rejected_nowhere,
         disagreements,
+        unseen,
     }
 }
 

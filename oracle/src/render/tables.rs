@@ -70,34 +70,7 @@ pub fn verdict_table(
         .iter()
         .flat_map(|r| r.all_pairs().map(move |(set, p)| (label(r, set), p)))
         .collect();
-    let w = |f: &dyn Fn(&(String, &crate::judge::compare::PairResult)) -> usize, min: usize| {
-        rows.iter().map(f).max().unwrap_or(0).max(min)
-    };
-    let (wf, wa, wb) =
-        (w(&|r| r.0.chars().count(), 7), w(&|r| r.1.a.len(), 1), w(&|r| r.1.b.len(), 1));
-    let columns = |f: &str, a: &str, b: &str, verdict: &str, rows: &str, max: &str, worst: &str| {
-        format!("{f:<wf$} {a:<wa$} {b:<wb$} {verdict:<9} {rows:>6} {max:>14} {worst:>9}")
-    };
-    let mut table = with_tail(
-        &columns("fixture", "a", "b", "verdict", "rows", "max |Δpos| ft", "worst/tol"),
-        "first divergence",
-        width,
-    );
-    let mut failures = 0;
-    for (fixture, p) in &rows {
-        let verdict = p.outcome.label(true);
-        failures += p.disagrees() as usize;
-        let line = columns(
-            fixture,
-            &p.a,
-            &p.b,
-            &verdict,
-            &p.rows.to_string(),
-            &format!("{:.3e}", p.max_position),
-            &decimal(p.worst_ratio, 3),
-        );
-        table += &with_tail(&line, &p.outcome.detail(), width);
-    }
+    let (mut table, failures) = pair_lines("fixture", &rows, width);
     let pairs: usize = results.iter().map(|r| r.all_pairs().count()).sum();
     anyhow::ensure!(pairs > 0, "nothing was compared");
     let sets: usize = results.iter().map(|r| r.gain_sets.len()).sum();
@@ -112,6 +85,71 @@ pub fn verdict_table(
     let (controls, other_failures) = controls_summary(results, width);
     table += &controls;
     Ok((table, failures + other_failures))
+}
+
+/// One line per comparison (its label first, under the heading `first`), each with its first
+/// divergence, and how many disagree.
+fn pair_lines(
+    first: &str,
+    rows: &[(String, &crate::judge::compare::PairResult)],
+    width: usize,
+) -> (String, usize) {
+    let w = |f: &dyn Fn(&(String, &crate::judge::compare::PairResult)) -> usize, min: usize| {
+        rows.iter().map(f).max().unwrap_or(0).max(min)
+    };
+    let (wf, wa, wb) = (
+        w(&|r| r.0.chars().count(), first.chars().count()),
+        w(&|r| r.1.a.len(), 1),
+        w(&|r| r.1.b.len(), 1),
+    );
+    let columns = |f: &str, a: &str, b: &str, verdict: &str, rows: &str, max: &str, worst: &str| {
+        format!("{f:<wf$} {a:<wa$} {b:<wb$} {verdict:<9} {rows:>6} {max:>14} {worst:>9}")
+    };
+    let mut table = with_tail(
+        &columns(first, "a", "b", "verdict", "rows", "max |Δpos| ft", "worst/tol"),
+        "first divergence",
+        width,
+    );
+    let mut failures = 0;
+    for (fixture, p) in rows {
+        let verdict = p.outcome.label(true);
+        failures += p.disagrees() as usize;
+        let line = columns(
+            fixture,
+            &p.a,
+            &p.b,
+            &verdict,
+            &p.rows.to_string(),
+            &format!("{:.3e}", p.max_position),
+            &decimal(p.worst_ratio, 3),
+        );
+        table += &with_tail(&line, &p.outcome.detail(), width);
+    }
+    (table, failures)
+}
+
+/// The outside implementations on the unseen missions (`sans check --impl`): a line per case
+/// and a summary; how many cases fail (a disagreement, or fewer records compared than the
+/// mission has).
+pub fn unseen_table(
+    cases: &[crate::studies::unseen::OutsideCase],
+    width: usize,
+) -> (String, usize) {
+    if cases.is_empty() {
+        return (String::new(), 0);
+    }
+    let rows: Vec<_> = cases.iter().map(|c| (format!("unseen-{}", c.seed), &c.result)).collect();
+    let (mut table, _) = pair_lines("mission", &rows, width);
+    let failing = cases.iter().filter(|c| c.fails()).count();
+    let seeds = cases.iter().map(|c| c.seed).max().unwrap_or(0) + 1;
+    table += "\n";
+    table += &wrapped(&format!(
+        "unseen missions (seeds 0–{} of `studies::unseen`: thesis-scale missions, K1…K4 over [0, 1] with its corners; TOLERANCES.md, \"Unseen missions\"): {} comparisons of outside implementations, {} fail (a disagreement, or fewer records compared than the mission has)",
+        seeds - 1,
+        cases.len(),
+        failing
+    ), width);
+    (table, failing)
 }
 
 /// The negative controls' line — how many were run (under the defaults and every gain set)

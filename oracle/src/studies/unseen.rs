@@ -154,15 +154,19 @@ impl Case {
     /// The case's gains as `port` takes them: kb and the initial current only where the
     /// filter has them (the LISP).
     pub fn gains(&self, port: &str) -> GainOverrides {
-        let [k1, k2, k3, k4] = self.gains;
         let (north, east) = self.initial_current;
         let lisp = if port.starts_with("lisp") {
             format!(",kb={:?},current_north={north:?},current_east={east:?}", self.kb)
         } else {
             String::new()
         };
-        GainOverrides::parse(&format!("k1={k1:?},k2={k2:?},k3={k3:?},k4={k4:?}{lisp}"))
-            .expect("the drawn gains parse")
+        GainOverrides::parse(&format!("{}{lisp}", self.k1_to_k4())).expect("the drawn gains parse")
+    }
+
+    /// K1…K4 alone (what every profile takes), as `--gains` text.
+    pub fn k1_to_k4(&self) -> String {
+        let [k1, k2, k3, k4] = self.gains;
+        format!("k1={k1:?},k2={k2:?},k3={k3:?},k4={k4:?}")
     }
 }
 
@@ -209,4 +213,58 @@ fn offset_north(run: &Run, row: usize, offset: f64) -> Option<Run> {
     let north = wrong.states.rows.get_mut(row)?.values[column::NORTH].as_mut()?;
     *north += offset;
     Some(wrong)
+}
+
+/// How many unseen cases `sans check --impl` judges each outside implementation on by default:
+/// seeds 0–15, every corner of the gain range among them.
+pub const OUTSIDE_CASES: u64 = 16;
+/// The most `--unseen` takes (each case runs the program once).
+pub const MAX_OUTSIDE_CASES: u64 = 1000;
+
+/// An outside implementation judged on one unseen case against the reference it claims.
+#[derive(Debug, Clone)]
+pub struct OutsideCase {
+    pub seed: u64,
+    /// The gains both sides ran with (`--gains` text: K1…K4, the thesis's range).
+    pub gains: String,
+    pub result: PairResult,
+}
+
+impl OutsideCase {
+    /// Whether the case fails the gate: a disagreement, or a comparison that did not cover
+    /// every record (the cases are thesis-scale: the reference's own runs never part there).
+    pub fn fails(&self) -> bool {
+        self.result.disagrees() || self.result.covered() < 1.0
+    }
+}
+
+/// Each outside implementation among `pairs` (its id `exec:…`) on the unseen cases of seeds
+/// `0..count`, with K1…K4 only (what every profile takes), against the reference it claims:
+/// where the fixtures' missions and gain sets end, a port tuned to them is still judged.
+pub fn judge_outside(
+    pairs: &[(String, String, ToleranceClass)],
+    count: u64,
+) -> anyhow::Result<Vec<OutsideCase>> {
+    use anyhow::Context as _;
+    use rayon::prelude::*;
+    let outside =
+        pairs.iter().filter(|(a, _, _)| a.starts_with(crate::implementations::outside::PREFIX));
+    let jobs: Vec<(&(String, String, ToleranceClass), u64)> =
+        outside.flat_map(|p| (0..count).map(move |seed| (p, seed))).collect();
+    let one = |((a, b, class), seed): &(&(String, String, ToleranceClass), u64)| -> anyhow::Result<OutsideCase> {
+        let case = Case::draw(*seed);
+        let mission = case.mission()?;
+        let gains = GainOverrides::parse(&case.k1_to_k4())?;
+        let run = |id: &str| lookup(id)?.run(&mission, &gains, RunOptions::default());
+        let (ra, rb) = (run(a)?, run(b)?);
+        let result = compare_runs((a, &ra), (b, &rb), *class, &gains, &mission);
+        Ok(OutsideCase { seed: *seed, gains: gains.to_argument(), result })
+    };
+    let results: Vec<anyhow::Result<OutsideCase>> = jobs
+        .par_iter()
+        .map(|job| {
+            one(job).with_context(|| format!("{} on the unseen case of seed {}", job.0 .0, job.1))
+        })
+        .collect();
+    results.into_iter().collect()
 }
