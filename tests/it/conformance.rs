@@ -532,9 +532,22 @@ fn a_port_tuned_to_the_fixtures_fails_on_the_unseen_missions() {
         );
     }
     let table = std::fs::read_to_string(report.join("check.txt")).unwrap();
+    let index = std::fs::read_to_string(report.join("index.html")).unwrap();
+    let summary = format!(
+        "{OUTSIDE_CASES} comparisons, <span class=fail>{} fail</span>",
+        faster.len()
+    );
+    assert!(
+        index.contains("<h2 id=\"unseen\">") && index.contains(&summary),
+        "the report's page says it"
+    );
     for line in table.lines().filter(|l| l.starts_with("unseen-")) {
         let seed: u64 = line[7..].split(' ').next().unwrap().parse().unwrap();
-        assert_eq!(line.contains(" DIVERGED "), faster.contains(&seed), "{line}");
+        assert_eq!(
+            line.contains(" DIVERGED "),
+            faster.contains(&seed),
+            "{line}"
+        );
     }
     let id = "exec:clamped";
     let args = [

@@ -90,7 +90,9 @@ pub(super) fn check(args: CheckArgs) -> anyhow::Result<i32> {
         &staging.path().join("check.txt"),
         format!("{header}{unwrapped}{unwrapped_unseen}{unwrapped_nav}").as_bytes(),
     )?;
-    for (file, html) in report::pages(&results, &header, (!args.no_plots).then(|| staging.path())) {
+    for (file, html) in
+        report::pages(&results, &unseen, &header, (!args.no_plots).then(|| staging.path()))
+    {
         atomic::write_bytes(&staging.path().join(file), html.as_bytes())?;
     }
     staging.commit()?;

@@ -9,6 +9,7 @@ use std::path::Path;
 use crate::judge::check::FixtureResult;
 use crate::judge::compare::{time_text, Outcome, PairResult};
 use crate::render::tables::decimal;
+use crate::studies::unseen::OutsideCase;
 
 /// Escapes text for HTML.
 pub fn escape(text: &str) -> String {
@@ -38,10 +39,11 @@ pub fn inline_svg(svg: &str) -> &str {
 /// is the provenance text of `check.txt`; plots are read from `plots`.
 pub fn pages(
     results: &[FixtureResult],
+    unseen: &[OutsideCase],
     header: &str,
     plots: Option<&Path>,
 ) -> Vec<(String, String)> {
-    let mut out = vec![("index.html".to_string(), index_html(results, header))];
+    let mut out = vec![("index.html".to_string(), index_html(results, unseen, header))];
     for r in results {
         out.push((fixture_page(&r.name), fixture_html(r, header, plots)));
     }
@@ -63,9 +65,10 @@ fn head(title: &str, header: &str) -> String {
 }
 
 /// The index: the verdicts first, the navigation statistics, then a page per fixture.
-pub fn index_html(results: &[FixtureResult], header: &str) -> String {
+pub fn index_html(results: &[FixtureResult], unseen: &[OutsideCase], header: &str) -> String {
     let mut html = head("sans check", header);
     html += &verdicts(results);
+    html += &unseen_verdicts(unseen);
     html += &controls(results);
     html += &ids(results);
     html += &statistics(results);
@@ -167,6 +170,34 @@ fn gain_set_verdicts(r: &FixtureResult) -> String {
 
 fn verdict_row(fixture: &str, set: Option<&str>, p: &PairResult) -> String {
     let set = set.map(|s| format!(" [{}]", escape(s))).unwrap_or_default();
+    let label =
+        format!("<a href=\"{}\">{}</a>{set}", escape(&fixture_page(fixture)), escape(fixture));
+    labelled_row(&label, p)
+}
+
+/// The outside implementations on the unseen missions (`check --impl`), folded under a line
+/// that says how they went (open where one failed); nothing without them.
+fn unseen_verdicts(cases: &[OutsideCase]) -> String {
+    if cases.is_empty() {
+        return String::new();
+    }
+    let failing = cases.iter().filter(|c| c.fails()).count();
+    let mut t = format!(
+        "<h2 id=\"unseen\">Unseen missions</h2>\n<p>Each outside implementation on thesis-scale missions and gains the fixtures do not hold (TOLERANCES.md, \"Unseen missions\"), against the reference it claims; a case fails on a disagreement or on fewer records compared than the mission has.</p>\n<details{}><summary>{} comparisons, <span class={}>{failing} fail</span></summary>\n{}",
+        if failing > 0 { " open" } else { "" },
+        cases.len(),
+        if failing == 0 { "agree" } else { "fail" },
+        VERDICT_HEAD.replacen("<th>fixture</th>", "<th>mission [gains]</th>", 1),
+    );
+    for c in cases {
+        let label = format!("unseen-{} [{}]", c.seed, escape(&c.gains));
+        t += &labelled_row(&label, &c.result);
+    }
+    t + "</table></details>\n"
+}
+
+/// A verdict's row under its label (HTML, escaped by the caller).
+fn labelled_row(label: &str, p: &PairResult) -> String {
     let class = if p.disagrees() { "fail" } else { p.outcome.verdict() };
     let verdict = if p.disagrees() {
         p.outcome.verdict().to_uppercase()
@@ -179,8 +210,8 @@ fn verdict_row(fixture: &str, set: Option<&str>, p: &PairResult) -> String {
         note += &format!("{}{}", if note.is_empty() { "" } else { "; " }, p.coverage());
     }
     format!(
-        "<tr><td class=l><a href=\"fixture-{0}.html\">{0}</a>{set}</td><td class=\"l id\">{1}</td><td class=\"l id\">{2}</td><td class={class}>{3}</td><td>{4}/{5}</td><td>{6:.3e}</td><td>{7}</td><td class=l>{8}</td></tr>\n",
-        escape(fixture),
+        "<tr><td class=l>{0}</td><td class=\"l id\">{1}</td><td class=\"l id\">{2}</td><td class={class}>{3}</td><td>{4}/{5}</td><td>{6:.3e}</td><td>{7}</td><td class=l>{8}</td></tr>\n",
+        label,
         escape(&p.a),
         escape(&p.b),
         escape(&verdict),
