@@ -42,3 +42,21 @@ fn no_must_agree_pair_disagrees_on_unseen_missions_and_gains() {
     }
     eprintln!("+0.01 ft north 75 % into the last dive: rejected {late_rejected} of {late}");
 }
+
+/// The two cases of the long run on which `lisp-old` disagreed with its reference before the
+/// current's envelope was carried from each fix through the next dive (TOLERANCES.md, "The
+/// current carried from a fix"): a correct pair, now agreeing.
+#[test]
+fn the_long_runs_former_false_alarms_agree() {
+    for seed in [2117, 2156] {
+        for j in judge(&Case::draw(seed)).unwrap() {
+            assert!(
+                !j.result.disagrees(),
+                "{} vs {} on seed {seed}: {:?}",
+                j.port,
+                j.reference,
+                j.result.outcome
+            );
+        }
+    }
+}
