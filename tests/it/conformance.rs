@@ -571,3 +571,39 @@ fn a_port_tuned_to_the_fixtures_fails_on_the_unseen_missions() {
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out).contains("--unseen: 1001 missions is more than 1000"));
 }
+
+/// A program that ignores the gains it is given (the C++ port always at its defaults) agrees
+/// on a fixture's defaults; where the fixture names no gain set (as a recording imported by
+/// `fixture add` does not), only the unseen missions, each with its own K1…K4, catch it —
+/// and every one of them does.
+#[test]
+fn a_program_that_ignores_its_gains_fails_on_every_unseen_mission() {
+    use sans_oracle::studies::unseen::OUTSIDE_CASES;
+    let (path, manifest, _) = one_fixture();
+    let dir = tempfile::tempdir().unwrap();
+    let fixtures = dir.path().join("fixtures");
+    common::copy_tree(path.parent().unwrap(), &fixtures);
+    let toml = std::fs::read_to_string(fixtures.join("fixture.toml")).unwrap();
+    let without_sets = toml.split("\n[[gains]]").next().unwrap().to_string() + "\n";
+    std::fs::write(fixtures.join("fixture.toml"), without_sets).unwrap();
+    assert!(Manifest::read(&fixtures.join("fixture.toml"))
+        .unwrap()
+        .gains
+        .is_empty());
+    let deaf = "\"$SANS\" run --quiet --impl cpp-new --mission \"$1\" --out \"$3\" || exit 1\n";
+    let file = declare(dir.path(), &[("deaf", deaf, "cpp", "new", "")]);
+    let report = dir.path().join("report");
+    let (code, verdicts) = check(&file, "deaf", &fixtures, &report);
+    assert_eq!(code, Some(1), "{verdicts:?}");
+    assert_eq!(
+        verdicts,
+        ["agree"],
+        "the fixture's defaults alone: {}",
+        manifest.name
+    );
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(report.join("check.json")).unwrap()).unwrap();
+    let unseen = json["unseen"].as_array().unwrap();
+    assert_eq!(unseen.len() as u64, OUTSIDE_CASES);
+    assert!(unseen.iter().all(|c| c["fails"] == true), "{unseen:?}");
+}
