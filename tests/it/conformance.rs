@@ -522,6 +522,11 @@ fn a_port_tuned_to_the_fixtures_fails_on_the_unseen_missions() {
         .as_array()
         .expect("the unseen missions in the JSON");
     assert_eq!(unseen.len() as u64, OUTSIDE_CASES);
+    assert_eq!(
+        json["disagreements"],
+        faster.len(),
+        "only the unseen cases fail"
+    );
     for case in unseen {
         let seed = case["seed"].as_u64().unwrap();
         assert_eq!(case["fails"], faster.contains(&seed), "seed {seed}: {case}");
