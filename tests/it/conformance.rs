@@ -575,6 +575,22 @@ fn a_port_tuned_to_the_fixtures_fails_on_the_unseen_missions() {
     );
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out).contains("--unseen: 1001 missions is more than 1000"));
+    // Without an outside implementation it has nothing to judge: refused, not ignored.
+    let alone = [
+        "check",
+        "--fixtures",
+        folder.to_str().unwrap(),
+        "--no-plots",
+        "--unseen",
+        "4",
+    ];
+    let out = sans_with(&file, &[&alone[..], &["--report", report]].concat());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out).contains("--unseen: it judges outside implementations"),
+        "{}",
+        text(&out)
+    );
 }
 
 /// A program that ignores the gains it is given (the C++ port always at its defaults) agrees

@@ -89,7 +89,7 @@ REFUSED = {"empty", "nan", "inf", "huge", "repeated-time", "backwards-time", "al
            "bad-gps-flag", "short-line", "binary", "long-line", "no-final-newline"}
 READ = {"good", "crlf", "subnormal"}
 # What each flag case's refusal must name (the flag, value or file at fault).
-NAMES = {'gains k1=nan': '--gains', 'gains k1=1e308': 'k1', 'gains unknown': 'kb', 'out is the mission': '--out', 'out is a folder': '--out', 'out in a missing folder': 'no/such/dir', 'missing mission': 'none.dat', 'unknown impl': 'lisp-newer', 'exec without declarations': 'implementations.toml', 'exec-timeout negative': '--exec-timeout', 'sweep seeds huge': '--seeds', 'sweep threads huge': '--threads', 'sweep grid nan': '--grid', 'sweep shard 3/2': '--shard', 'tune gain out of range': 'k3', 'reproduce seeds huge': '--seeds', 'simulate current nan': '--current-north', 'simulate bad out': 'out.xyz', 'review missing folder': 'none', 'review outside flag': '--exec-timeout', 'clean negative age': '--min-age', 'check missing fixtures': 'none', 'check unseen huge': '--unseen', 'fixture add missing mapping': 'none.toml', 'fixture add bad name': '--name'}
+NAMES = {'gains k1=nan': '--gains', 'gains k1=1e308': 'k1', 'gains unknown': 'kb', 'out is the mission': '--out', 'out is a folder': '--out', 'out in a missing folder': 'no/such/dir', 'missing mission': 'none.dat', 'unknown impl': 'lisp-newer', 'exec without declarations': 'implementations.toml', 'exec-timeout negative': '--exec-timeout', 'sweep seeds huge': '--seeds', 'sweep threads huge': '--threads', 'sweep grid nan': '--grid', 'sweep shard 3/2': '--shard', 'tune gain out of range': 'k3', 'reproduce seeds huge': '--seeds', 'simulate current nan': '--current-north', 'simulate bad out': 'out.xyz', 'review missing folder': 'none', 'review outside flag': '--exec-timeout', 'clean negative age': '--min-age', 'check missing fixtures': 'none', 'check unseen huge': '--unseen', 'check unseen without impl': '--unseen', 'fixture add missing mapping': 'none.toml', 'fixture add bad name': '--name'}
 # The flag cases that are not refusals.
 ACCEPTED = {"gains k1 alone": 0, "review accept empty": 0}
 
@@ -130,6 +130,7 @@ def cases():
         ("clean negative age", ["clean", "--min-age", "-5"]),
         ("check missing fixtures", ["check", "--fixtures", "none", "--no-plots", "--report", "{o}"]),
         ("check unseen huge", ["check", "--fixtures", os.path.join(ROOT, "fixtures"), "--unseen", "100000", "--no-plots", "--report", "{o}"]),
+        ("check unseen without impl", ["check", "--fixtures", os.path.join(ROOT, "fixtures"), "--unseen", "4", "--no-plots", "--report", "{o}"]),
         ("fixture add missing mapping", ["fixture", "add", "--name", "x", "--mapping", "none.toml", "{m}"]),
         ("fixture add bad name", ["fixture", "add", "--name", "../x", "--mapping", "{m}", "{m}"]),
     ]

@@ -309,9 +309,9 @@ pub struct CheckArgs {
     /// With `--impl`: also judge each outside implementation on N unseen missions (seeds
     /// 0…N−1 of TOLERANCES.md's "Unseen missions": thesis-scale missions, K1…K4 over [0, 1]
     /// with its corners), so that a port tuned to the fixtures is judged where they end; 0
-    /// for none, at most 1000.
-    #[arg(long, value_name = "N", default_value_t = crate::studies::unseen::OUTSIDE_CASES)]
-    pub unseen: u64,
+    /// for none, at most 1000 (default 16).
+    #[arg(long, value_name = "N")]
+    pub unseen: Option<u64>,
 }
 
 #[derive(clap::Args, Debug)]

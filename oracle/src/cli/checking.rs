@@ -46,11 +46,15 @@ pub(super) fn compare(args: CompareArgs) -> anyhow::Result<i32> {
 }
 
 pub(super) fn check(args: CheckArgs) -> anyhow::Result<i32> {
-    use crate::studies::unseen::MAX_OUTSIDE_CASES;
+    use crate::studies::unseen::{MAX_OUTSIDE_CASES, OUTSIDE_CASES};
+    let unseen_cases = args.unseen.unwrap_or(OUTSIDE_CASES);
     anyhow::ensure!(
-        args.unseen <= MAX_OUTSIDE_CASES,
-        "--unseen: {} missions is more than {MAX_OUTSIDE_CASES} (each runs every outside implementation once): take fewer",
-        args.unseen
+        unseen_cases <= MAX_OUTSIDE_CASES,
+        "--unseen: {unseen_cases} missions is more than {MAX_OUTSIDE_CASES} (each runs every outside implementation once): take fewer"
+    );
+    anyhow::ensure!(
+        args.unseen.is_none() || !args.outside.is_empty(),
+        "--unseen: it judges outside implementations on unseen missions, and none is given (--impl exec:NAME)"
     );
     let mut fixtures = manifest::discover_fixtures(&args.fixtures)?;
     anyhow::ensure!(!fixtures.is_empty(), "no fixture.toml under {}", args.fixtures.display());
@@ -71,7 +75,7 @@ pub(super) fn check(args: CheckArgs) -> anyhow::Result<i32> {
     let staging = StagedDir::new(&args.report, Replaces::Made("check"))?;
     let pairs = check::pairs_to_check(&args.outside)?;
     let results = check_all(&fixtures, &pairs, (!args.no_plots).then(|| staging.path()))?;
-    let unseen = crate::studies::unseen::judge_outside(&pairs, args.unseen)?;
+    let unseen = crate::studies::unseen::judge_outside(&pairs, unseen_cases)?;
     let (table, failures) = verdict_table(&results, terminal_width())?;
     let (unseen_table, unseen_failures) = tables::unseen_table(&unseen, terminal_width());
     let (unwrapped, _) = verdict_table(&results, usize::MAX)?;
