@@ -20,8 +20,9 @@ use crate::io::mission::Mission;
 use crate::io::segments::TrajectorySegment;
 use crate::io::simulate::{sim_lisp, Current, ThesisNoise};
 use crate::io::states::column;
-use crate::judge::compare::{compare_runs, PairResult};
+use crate::judge::compare::{compare_runs, compare_shadowed, PairResult};
 use crate::judge::negative::legs;
+use crate::judge::shadow::Shadow;
 use crate::registry::{lookup, must_agree_pairs};
 use crate::tolerance_class::ToleranceClass;
 
@@ -257,7 +258,10 @@ pub fn judge_outside(
         let gains = GainOverrides::parse(&case.k1_to_k4())?;
         let run = |id: &str| lookup(id)?.run(&mission, &gains, RunOptions::default());
         let (ra, rb) = (run(a)?, run(b)?);
-        let result = compare_runs((a, &ra), (b, &rb), *class, &gains, &mission);
+        // The shadow reuses the reference's own run, as `check` measures it on a fixture.
+        let shadow = Shadow::of_pair_reusing(a, b, *class, &gains, &mission, Some(&rb));
+        let result =
+            compare_shadowed((a, &ra), (b, &rb), *class, &gains, &mission, shadow.as_ref());
         Ok(OutsideCase { seed: *seed, gains: gains.to_argument(), result })
     };
     let results: Vec<anyhow::Result<OutsideCase>> = jobs
