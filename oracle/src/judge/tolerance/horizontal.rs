@@ -81,13 +81,26 @@ impl Horizontal {
     /// One integration step of length `dt` with velocity gain `k3` and sources `ρ_v`, `ρ_p`.
     pub fn integrate(&mut self, dt: f64, k3: f64, rho_v: f64, rho_p: f64) {
         let a = k3 * dt;
+        let v = self.leg_bound[0];
+        self.leg_bound = [(1.0 - a).abs() * v + rho_v, self.leg_bound[1] + dt * v + rho_p];
+        self.move_generators(dt, k3);
+        self.leg.push([dt, a, rho_v, rho_p]);
+    }
+
+    /// One integration step that adds no source: the generators move, the leg is untouched
+    /// (a model whose only error is what it was given, e.g. the current carried from a fix).
+    pub fn drift(&mut self, dt: f64, k3: f64) {
+        self.move_generators(dt, k3);
+    }
+
+    /// Moves every generator one step and sums the bound as `sum` does, in the same order:
+    /// the same bits.
+    fn move_generators(&mut self, dt: f64, k3: f64) {
+        let a = k3 * dt;
         let (into_velocity, into_position) = match self.variant {
             Variant::New => (0.0, dt),
             Variant::Original => (a, 0.0),
         };
-        let v = self.leg_bound[0];
-        self.leg_bound = [(1.0 - a).abs() * v + rho_v, self.leg_bound[1] + dt * v + rho_p];
-        // The bound summed as `sum` does, in the same order: the same bits.
         let mut b = [self.leg_bound[0], self.leg_bound[1], 0.0];
         for g in &mut self.generators {
             let v = g[V];
@@ -98,7 +111,6 @@ impl Horizontal {
             }
         }
         self.bound = b;
-        self.leg.push([dt, a, rho_v, rho_p]);
     }
 
     /// A GPS fix after an interval `interval` since the last one: the position is reset and

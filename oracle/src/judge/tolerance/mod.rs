@@ -514,7 +514,7 @@ impl Tolerances {
             model.integrate(dt, k3, rho_v, rho_p);
         }
         for model in &mut self.carried_current {
-            model.integrate(dt, k3, 0.0, 0.0);
+            model.drift(dt, k3);
         }
     }
 
