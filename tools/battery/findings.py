@@ -265,27 +265,27 @@ def reproduce_with_a_million_seeds(c):
     return [] if code == 2 and "--seeds" in err and quick else [f"{ended(code)}, expected an up-front refusal (2) naming --seeds"]
 
 
-def a_gigantic_stderr(c):
-    # 256 MiB of standard error without a newline, then a failure.
-    c.outside("noisy", 'head -c 268435456 /dev/zero | tr "\\0" x >&2\nexit 3')
+def a_gigantic_stream(c, name, script, expected_code, stream):
+    """`run` of a program writing 256 MiB without a newline to its `stream`: the code the case
+    names, under 1 MiB of it passed on, and a peak RSS under 200 MiB."""
+    c.outside(name, script)
     code, out, err, rss = c.sans_run("--implementations", c.path("implementations.toml"), "run", "--impl",
-                                     "exec:noisy", "--mission", os.path.join(FIXTURE, "mission.dat"), "--out", c.path("s.csv"))
+                                     f"exec:{name}", "--mission", os.path.join(FIXTURE, "mission.dat"), "--out", c.path("s.csv"))
+    passed_on = {"stderr": err, "stdout": out}[stream]
     problems = []
-    expect(problems, code == 2, f"{ended(code)}, expected 2")
-    expect(problems, len(err) < 1 << 20, f"an error message of {len(err)} bytes")
-    expect(problems, rss < 200, f"a peak RSS of {rss:.0f} MiB for a 256-MiB stderr")
+    expect(problems, code == expected_code, f"{ended(code)}, expected {expected_code}: {err.strip()[-200:]}")
+    expect(problems, len(passed_on) < 1 << 20, f"{len(passed_on)} bytes of the program's {stream} passed on")
+    expect(problems, rss < 200, f"a peak RSS of {rss:.0f} MiB for a 256-MiB {stream}")
     return problems
+
+
+def a_gigantic_stderr(c):
+    # Then a failure: its message is the stderr's last bytes.
+    return a_gigantic_stream(c, "noisy", 'head -c 268435456 /dev/zero | tr "\\0" x >&2\nexit 3', 2, "stderr")
 
 
 def a_gigantic_stdout(c):
-    c.outside("chatty", '$REF\nhead -c 268435456 /dev/zero | tr "\\0" x\ncp "$3.ref" "$3"')
-    code, out, err, rss = c.sans_run("--implementations", c.path("implementations.toml"), "run", "--impl",
-                                     "exec:chatty", "--mission", os.path.join(FIXTURE, "mission.dat"), "--out", c.path("s.csv"))
-    problems = []
-    expect(problems, code == 0, f"{ended(code)}, expected 0: {err.strip()[-200:]}")
-    expect(problems, len(out) < 1 << 20, f"run copied {len(out)} bytes of the program's stdout")
-    expect(problems, rss < 200, f"a peak RSS of {rss:.0f} MiB for a 256-MiB stdout")
-    return problems
+    return a_gigantic_stream(c, "chatty", '$REF\nhead -c 268435456 /dev/zero | tr "\\0" x\ncp "$3.ref" "$3"', 0, "stdout")
 
 
 def a_manifest_of_fifty_thousand_gain_sets(c):
