@@ -569,6 +569,14 @@ fn a_port_tuned_to_the_fixtures_fails_on_the_unseen_missions() {
         &[&args[..], &["--report", report, "--unseen", "0"]].concat(),
     );
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    assert!(
+        !std::fs::read_to_string(Path::new(report).join("check.json"))
+            .unwrap()
+            .contains("\"unseen\""),
+        "--unseen 0 judges no unseen mission"
+    );
+    // A refused --unseen leaves the last report as it was, byte for byte.
+    let before = common::tree_bytes(Path::new(report));
     let out = sans_with(
         &file,
         &[&args[..], &["--report", report, "--unseen", "1001"]].concat(),
@@ -590,6 +598,16 @@ fn a_port_tuned_to_the_fixtures_fails_on_the_unseen_missions() {
         text(&out).contains("--unseen: it judges outside implementations"),
         "{}",
         text(&out)
+    );
+    let out = sans_with(
+        &file,
+        &[&args[..], &["--report", report, "--unseen", "many"]].concat(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out).contains("'--unseen <N>'"), "{}", text(&out));
+    assert!(
+        common::tree_bytes(Path::new(report)) == before,
+        "the report is unchanged"
     );
 }
 
