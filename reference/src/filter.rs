@@ -408,6 +408,15 @@ impl<T: RealField + Copy> Filter<T> {
         }
     }
 
+    /// The filter as it stands after some records: it goes on from `state` with its next
+    /// [`Filter::step`] (no set-up, `state.time` the last integrated sample's). The oracle's
+    /// step check takes each step of a judged implementation from its own previous state.
+    pub fn resumed(mut self, state: State<T>) -> Self {
+        self.state = state;
+        self.started = true;
+        self
+    }
+
     /// Whether the negative control's `fault` is in effect (never without the `faults`
     /// feature).
     #[inline(always)]

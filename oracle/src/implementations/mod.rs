@@ -15,6 +15,7 @@ mod reference;
 
 pub use cpp::{CppPort, RecordStream, NAVIGATOR_COLUMNS};
 pub use lisp::{lisp_mission_data, LispPort, STATE_VECTOR_COLUMNS};
+pub(crate) use reference::state_row;
 pub use reference::{
     measurement, measurements, reference_base, reference_id, Branch, Perturbation, Reference,
 };

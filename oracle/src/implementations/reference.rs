@@ -89,7 +89,7 @@ impl Reference {
 
     /// The filter with the gains given (each missing one the profile's default) and the
     /// initial current.
-    fn filter<T: RealField + Copy>(
+    pub(crate) fn filter<T: RealField + Copy>(
         &self,
         parse: impl Fn(&str) -> Option<T>,
     ) -> reference::Filter<T> {
@@ -254,7 +254,11 @@ fn to_f64<T: RealField + Copy>(x: T) -> f64 {
 }
 
 /// The schema row of the reference's state after a step on the sample at `time`.
-fn state_row<T: RealField + Copy>(s: &reference::State<T>, time: T, step: StepKind) -> StateRow {
+pub(crate) fn state_row<T: RealField + Copy>(
+    s: &reference::State<T>,
+    time: T,
+    step: StepKind,
+) -> StateRow {
     let mut values = [None; 15];
     values[column::TIME] = Some(to_f64(time));
     for k in 0..3 {

@@ -25,7 +25,7 @@ pub struct Point {
 }
 
 /// The branch a row's step is (`None` for a step that is no branch of the threshold).
-fn branch_of(step: StepKind) -> Option<Branch> {
+pub(crate) fn branch_of(step: StepKind) -> Option<Branch> {
     match step {
         StepKind::Skipped => Some(Branch::Skip),
         StepKind::Integrated | StepKind::IntegratedAndReset => Some(Branch::Integrate),
@@ -35,7 +35,7 @@ fn branch_of(step: StepKind) -> Option<Branch> {
 
 /// The record's tilt arguments, roll `ÿ/(g·cos θ̂)` (θ̂ the pitch of the row before) and pitch
 /// `ẍ/g`, whichever is nearer ±1.
-fn argument(previous: Option<&StateRow>, record: &MissionRecord) -> f64 {
+pub(crate) fn argument(previous: Option<&StateRow>, record: &MissionRecord) -> f64 {
     let g = crate::judge::tolerance::GRAVITY;
     let theta = previous.and_then(|p| p.values[column::PITCH]).unwrap_or(0.0);
     let roll = record.wide[field::AY] / (g * theta.cos());
@@ -159,6 +159,7 @@ fn abandon(mut result: PairResult) -> PairResult {
             a: word(point.took[0]).to_string(),
             b: word(point.took[1]).to_string(),
             tolerance: 0.0,
+            check: super::Check::Trajectory,
         });
     }
     result

@@ -12,6 +12,7 @@ use crate::judge::shadow::Shadow;
 use crate::judge::tolerance::{Feedback, Largest, Place, Tolerances, Widest};
 use crate::registry::pair_variant;
 use crate::tolerance_class::ToleranceClass;
+use step::{check_steps, with_steps, StepCheck};
 
 /// Where two runs first part.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,20 +24,29 @@ pub struct Divergence {
     pub a: String,
     pub b: String,
     pub tolerance: f64,
+    /// Which check found it.
+    pub check: Check,
+}
+
+/// The two checks a must-agree pair passes: its rows against the other side's within the
+/// rounding of the whole run, and each row of the judged side against the reference's step
+/// from its own row before (`judge::step`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Check {
+    Trajectory,
+    Step,
 }
 
 impl fmt::Display for Divergence {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "record {} (t = {}), {}: {} vs {} (tolerance {:.3e})",
-            self.row,
-            time_text(self.time),
-            self.column,
-            self.a,
-            self.b,
-            self.tolerance
-        )
+        let (row, time) = (self.row, time_text(self.time));
+        let (column, a, b, tolerance) = (self.column, &self.a, &self.b, self.tolerance);
+        match self.check {
+            Check::Trajectory => {
+                write!(f, "record {row} (t = {time}), {column}: {a} vs {b} (tolerance {tolerance:.3e})")
+            }
+            Check::Step => write!(f, "record {row} (t = {time}), {column}: {a}, where the reference's step from the same side's record before gives {b} (tolerance {tolerance:.3e})"),
+        }
     }
 }
 
@@ -183,6 +193,9 @@ pub struct PairResult {
     pub followed: Vec<Followed>,
     /// A branch found and not yet followed (`branch::follow` takes it).
     pending: Option<branch::Point>,
+    /// The step check of the first side, for a must-agree pair whose first side is not a
+    /// reference (`judge::step`).
+    pub steps: Option<StepCheck>,
 }
 
 /// A record where the judged side took one branch of the inclination threshold and the
@@ -226,6 +239,7 @@ impl PairResult {
             records: 0,
             followed: vec![],
             pending: None,
+            steps: None,
         }
     }
 
@@ -282,6 +296,12 @@ impl PairResult {
                 rows.join(", ")
             );
         }
+        if let Some(steps) = &self.steps {
+            text += &format!(
+                "; {} of its rows stepped from its own row before by the reference",
+                steps.rows
+            );
+        }
         text
     }
 
@@ -305,6 +325,7 @@ impl PairResult {
             a: text,
             b: String::new(),
             tolerance: 0.0,
+            check: Check::Trajectory,
         };
         // Times come from the same record: equal, or equal as single-floats when one side
         // read the record's time as a single.
@@ -352,6 +373,7 @@ impl PairResult {
                 a: format!("{x:?}"),
                 b: format!("{y:?}"),
                 tolerance: t,
+                check: Check::Trajectory,
             });
         }
     }
@@ -388,6 +410,7 @@ impl PairResult {
                 a: la.to_string(),
                 b: lb.to_string(),
                 tolerance: 0.0,
+                check: Check::Trajectory,
             });
         }
     }
@@ -446,7 +469,8 @@ pub fn compare_shadowed(
     shadow: Option<&Shadow>,
 ) -> PairResult {
     let result = compare_once(a, b, class, gains, mission, shadow, None);
-    branch::follow(result, a, b, gains, mission)
+    let steps = check_steps(a, b.0, class, gains, feedback(gains, a.0, b.0), mission);
+    with_steps(branch::follow(result, a, b, gains, mission), steps)
 }
 
 /// The tolerances of a pair row by row, computed once from its first side: several runs
@@ -456,6 +480,8 @@ pub struct RowTolerances {
     rows: Vec<[Option<f64>; 15]>,
     largest: Largest,
     widest: Widest,
+    /// The first side's step check (it depends on that side alone).
+    steps: Option<StepCheck>,
 }
 
 impl RowTolerances {
@@ -468,7 +494,8 @@ impl RowTolerances {
         mission: &Mission,
         shadow: Option<&Shadow>,
     ) -> RowTolerances {
-        let mut tolerances = tolerances_of(class, feedback(gains, a_id, b_id), shadow);
+        let feedback = feedback(gains, a_id, b_id);
+        let mut tolerances = tolerances_of(class, feedback, shadow);
         let none = MissionRecord::from_wide([0.0; 16]);
         let rows = (a.states.rows.iter().enumerate())
             .map(|(row, ra)| tolerances.next_of(row, ra, mission.records.get(row).unwrap_or(&none)))
@@ -477,6 +504,7 @@ impl RowTolerances {
             rows,
             largest: tolerances.table.largest(),
             widest: tolerances.table.widest(),
+            steps: check_steps((a_id, a), b_id, class, gains, feedback, mission),
         }
     }
 
@@ -506,7 +534,7 @@ pub fn compare_with_tolerances(
     tolerances: &RowTolerances,
 ) -> PairResult {
     let result = compare_once(a, b, class, gains, mission, shadow, Some(tolerances));
-    branch::follow(result, a, b, gains, mission)
+    with_steps(branch::follow(result, a, b, gains, mission), tolerances.steps.clone())
 }
 
 /// One pass over the rows of two runs: stops at a branch of the threshold (left `pending`)
@@ -760,7 +788,8 @@ pub fn metrics_of(
     }
 }
 
-mod branch;
+pub(crate) mod branch;
+pub mod step;
 
 #[cfg(test)]
 mod tests;

@@ -458,13 +458,20 @@ fn where_the_shadows_runs_take_different_steps_they_are_steered_or_the_verdict_u
     let detail = r.outcome.detail();
     assert!(detail.starts_with("agree on every record before 12; undecidable from record 12"));
     assert_eq!(r.coverage(), "compared 12 of 50 records; not from record 12, undecidable");
-    // The steps parting where the runs are not at a branch (a stop, a reset): undecidable.
+    // The steps parting off a branch (a stop, a reset): undecidable (the reference first) …
     let mut reset = run.clone();
     reset.states.rows[12].step = StepKind::SetUp;
-    let r = judge(("cpp-new", &reset), ("ref-new:cpp", &reset));
+    let r = judge(("ref-new:cpp", &reset), ("cpp-new", &reset));
     assert!(
         matches!(&r.outcome, Outcome::Undecidable { row: 12, reason, .. } if reason.contains("take different steps")),
         "{r:?}"
+    );
+    // … and a port's set-up mid-run is not the reference's step: a disagreement (step check).
+    let r = judge(("cpp-new", &reset), ("ref-new:cpp", &reset));
+    let Outcome::Diverged(d) = &r.outcome else { panic!("{r:?}") };
+    assert_eq!(
+        (d.row, d.column, d.a.as_str(), d.b.as_str(), d.check),
+        (12, "step", "S", "I", Check::Step)
     );
     // A disagreement before that record stays a disagreement.
     let mut moved = run.clone();
@@ -657,6 +664,7 @@ fn a_divergence_says_where_what_and_how_far() {
         a: "1.5".into(),
         b: "1.75".into(),
         tolerance: 0.001,
+        check: Check::Trajectory,
     };
     assert_eq!(d.to_string(), "record 20 (t = 2), north: 1.5 vs 1.75 (tolerance 1.000e-3)");
 }
@@ -716,6 +724,7 @@ fn the_largest_tolerance_of_each_column_is_over_every_row() {
         rows: vec![first, second, first],
         largest: Default::default(),
         widest: Default::default(),
+        steps: None,
     };
     let largest = t.largest_by_column();
     assert_eq!(largest[column::NORTH], Some(1.5));

@@ -262,6 +262,27 @@ impl Tolerances {
         }
     }
 
+    /// The table of one step taken from `previous` (a judged implementation's own row, the
+    /// integration clock `clock` and the last fix at `last_fix`) with no error before it: its
+    /// [`Tolerances::next_linear`] on the step's row is the rounding of that step alone, every
+    /// source of the linearised bound counted once (the step check, `judge::step`).
+    pub fn one_step(
+        class: ToleranceClass,
+        context: Feedback,
+        previous: Option<&StateRow>,
+        clock: f64,
+        last_fix: f64,
+    ) -> Self {
+        let mut table = Tolerances::new(class, context);
+        if let Some(previous) = previous {
+            for (m, v) in table.max.iter_mut().zip(&previous.values) {
+                *m = finite(v.unwrap_or(0.0)).abs();
+            }
+        }
+        (table.clock, table.last_fix) = (clock, last_fix);
+        table
+    }
+
     /// The same table, decided by the shadow estimate where the rows have one
     /// ([`Tolerances::next_measured`]).
     pub fn measured(mut self) -> Self {

@@ -1,0 +1,310 @@
+//! The step check: every row of a judged implementation against the reference's step from
+//! that implementation's own row before it (TOLERANCES.md, "The step check").
+//!
+//! The trajectory comparison (`compare`) holds a run to what the rounding of the whole run so
+//! far can make of it; without attitude feedback, or with a weak K3, that is far more than one
+//! wrong record. Here no step carries an earlier step's rounding: the reference is resumed
+//! from the judged row before (its state, its integration clock and its last fix), takes the
+//! record once in the pair's narrow arithmetic and once in `f64`, and the judged row must lie
+//! within that one step's rounding of the narrow prediction.
+
+use nalgebra::{RealField, Vector2, Vector3};
+use sans_reference::filter::Inclination;
+use sans_reference::{Factors, Filter, State};
+
+use super::{branch, Check, Divergence, Outcome, PairResult, Worst, THRESHOLD_WIDTH};
+use crate::implementations::{measurement, state_row};
+use crate::implementations::{Branch, Reference, Run};
+use crate::io::gains::GainOverrides;
+use crate::io::mission::{Mission, MissionRecord};
+use crate::io::states::{column, StateRow, StepKind, COLUMNS};
+use crate::judge::shadow::{narrow_arithmetic, reference_of};
+use crate::judge::tolerance::{shadow_factor, Feedback, Place, Tolerances};
+use crate::registry::{entry, Source};
+use crate::tolerance_class::ToleranceClass;
+
+/// What the step check of one run found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepCheck {
+    /// Rows checked, each against the reference's step from the row before.
+    pub rows: usize,
+    /// The largest ratio of a row's distance from its prediction to that step's tolerance.
+    pub worst_ratio: f64,
+    pub worst: Option<Worst>,
+    /// The first row that is not the reference's step from the row before.
+    pub divergence: Option<Divergence>,
+}
+
+/// What a step starts from: the judged row before (none before the first), the time of the
+/// last row that integrated (the clock a step's Δt is taken from) and of the last fix.
+#[derive(Debug, Clone, Copy, Default)]
+struct Before<'r> {
+    row: Option<&'r StateRow>,
+    clock: f64,
+    last_fix: f64,
+}
+
+impl<'r> Before<'r> {
+    fn after(self, row: &'r StateRow) -> Self {
+        let time = row.time();
+        let integrated = matches!(
+            row.step,
+            StepKind::SetUp | StepKind::Integrated | StepKind::IntegratedAndReset
+        );
+        Before {
+            row: Some(row),
+            clock: if integrated { time } else { self.clock },
+            last_fix: if row.step.is_fix() { time } else { self.last_fix },
+        }
+    }
+}
+
+/// The filters a pair's steps are predicted with: the reference in the pair's narrow
+/// arithmetic, and in `f64` with every factor exact, reading the narrow side's inputs.
+enum Predictor {
+    /// The LISP class: `f32` against `f64` on the single-float inputs.
+    Single(Filter<f32>, Filter<f64>),
+    /// The C++ class: `f64` with its factors rounded to `f32`, against `f64` exact.
+    Double(Filter<f64>, Filter<f64>),
+}
+
+impl Predictor {
+    fn of(reference: &Reference, class: ToleranceClass, gains: &GainOverrides) -> Option<Self> {
+        let (_, factors) = narrow_arithmetic(class)?;
+        let gains = gains.as_read_by(reference.profile);
+        let with =
+            |factors| Reference { factors, ..Reference::new(reference.variant, reference.profile) };
+        Some(match class {
+            ToleranceClass::Single => Predictor::Single(
+                with(factors).filter(|n| gains.single(n)),
+                with(Factors::Exact).filter(|n| gains.single(n).map(f64::from)),
+            ),
+            _ => Predictor::Double(
+                with(factors).filter(|n| gains.wide(n)),
+                with(Factors::Exact).filter(|n| gains.wide(n)),
+            ),
+        })
+    }
+
+    /// The narrow and the wide prediction of `record`'s row from `before`, made to take
+    /// `branch` of the inclination threshold if given; `None` where the reference stops.
+    fn predict(
+        &self,
+        before: &Before,
+        record: &MissionRecord,
+        branch: Option<Branch>,
+    ) -> Option<(StateRow, StateRow)> {
+        match self {
+            Predictor::Single(narrow, wide) => Some((
+                step_from(narrow, before, |i| record.single[i], record, branch)?,
+                step_from(wide, before, |i| f64::from(record.single[i]), record, branch)?,
+            )),
+            Predictor::Double(narrow, wide) => Some((
+                step_from(narrow, before, |i| record.wide[i], record, branch)?,
+                step_from(wide, before, |i| record.wide[i], record, branch)?,
+            )),
+        }
+    }
+}
+
+/// `filter` resumed from `before` (fresh before the first row) and stepped on `record`.
+fn step_from<T: RealField + Copy>(
+    filter: &Filter<T>,
+    before: &Before,
+    read: impl Fn(usize) -> T,
+    record: &MissionRecord,
+    branch: Option<Branch>,
+) -> Option<StateRow> {
+    let mut filter = *filter;
+    if let Some(row) = before.row {
+        let number = |x: f64| nalgebra::convert::<f64, T>(x);
+        let v = |c: usize| number(row.values[c].unwrap_or(0.0));
+        let vector = |c: usize| Vector3::new(v(c), v(c + 1), v(c + 2));
+        filter = filter.resumed(State {
+            time: number(before.clock),
+            attitude: vector(column::ROLL),
+            velocity: vector(column::V_NORTH),
+            position: vector(column::NORTH),
+            current: Vector2::new(v(column::CURRENT_NORTH), v(column::CURRENT_EAST)),
+            rate_bias: vector(column::BIAS_P),
+            last_fix_time: number(before.last_fix),
+        });
+    }
+    let m = measurement(record, read);
+    match branch {
+        Some(Branch::Skip) => return Some(state_row(&filter.state, m.time, StepKind::Skipped)),
+        Some(Branch::Integrate) => filter.semantics.inclination = Inclination::Clamp,
+        _ => {}
+    }
+    let step = filter.step(&m).ok()?;
+    Some(state_row(&filter.state, m.time, step))
+}
+
+/// The step check of side `judged` of a must-agree pair (`None` for a side that is itself a
+/// reference, or a class whose narrow arithmetic the reference does not reproduce).
+pub fn check_steps(
+    (judged_id, judged): (&str, &Run),
+    other_id: &str,
+    class: ToleranceClass,
+    gains: &GainOverrides,
+    feedback: Feedback,
+    mission: &Mission,
+) -> Option<StepCheck> {
+    let own = entry(judged_id).ok()?;
+    if matches!(own.source, Source::Reference(..)) {
+        return None;
+    }
+    let (variant, profile) = reference_of(judged_id, other_id)?;
+    let predictor = Predictor::of(&Reference::new(variant, profile), class, gains)?;
+    let mut check = StepCheck { rows: 0, worst_ratio: 0.0, worst: None, divergence: None };
+    let mut before = Before::default();
+    for (row, (judged, record)) in judged.states.rows.iter().zip(&mission.records).enumerate() {
+        check.rows += 1;
+        match predict(&predictor, &before, judged, record) {
+            Ok((narrow, wide)) => {
+                let tol = step_tolerance(class, feedback, &before, &narrow, &wide, record);
+                check.compare(row, judged, &narrow, &tol);
+            }
+            Err(predicted) => check.diverge(step_divergence(row, judged, predicted)),
+        }
+        before = before.after(judged);
+    }
+    Some(check)
+}
+
+/// The prediction of the judged row: the reference's own step, or where the judged side took
+/// the other branch of the inclination threshold within the rounding's reach, that branch;
+/// `Err` with what the reference did where it cannot take the judged side's step.
+fn predict(
+    predictor: &Predictor,
+    before: &Before,
+    judged: &StateRow,
+    record: &MissionRecord,
+) -> Result<(StateRow, StateRow), &'static str> {
+    let own = predictor.predict(before, record, None);
+    if let Some(both) = own.filter(|(narrow, _)| narrow.step == judged.step) {
+        return Ok(both);
+    }
+    let argument = branch::argument(before.row, record);
+    let branch =
+        branch::branch_of(judged.step).filter(|_| (argument.abs() - 1.0).abs() <= THRESHOLD_WIDTH);
+    match (branch, own) {
+        (Some(branch), _) => predictor.predict(before, record, Some(branch)).ok_or("stopped"),
+        (None, Some((narrow, _))) => Err(narrow.step.as_str()),
+        (None, None) => Err("stopped"),
+    }
+}
+
+fn step_divergence(row: usize, judged: &StateRow, predicted: &'static str) -> Divergence {
+    Divergence {
+        row,
+        time: judged.time(),
+        column: "step",
+        a: judged.step.to_string(),
+        b: predicted.to_string(),
+        tolerance: 0.0,
+        check: Check::Step,
+    }
+}
+
+/// Each column's tolerance for one step: the rounding of that step alone — the linearised
+/// bound's sources of one step (no error before it), at least the floor — or what the narrow
+/// prediction's own rounding measured against `f64` says, [`shadow_factor`] times, whichever
+/// is larger.
+fn step_tolerance(
+    class: ToleranceClass,
+    feedback: Feedback,
+    before: &Before,
+    narrow: &StateRow,
+    wide: &StateRow,
+    record: &MissionRecord,
+) -> [Option<f64>; 15] {
+    let mut table =
+        Tolerances::one_step(class, feedback, before.row, before.clock, before.last_fix);
+    let mut tol = table.next_linear(narrow, record);
+    for (c, t) in tol.iter_mut().enumerate() {
+        if let Some(t) = t {
+            let measured = match (narrow.values[c], wide.values[c]) {
+                (Some(n), Some(w)) if (n - w).is_finite() => shadow_factor(class) * (n - w).abs(),
+                _ => 0.0,
+            };
+            *t = t.max(measured).max(table.floor(c));
+        }
+    }
+    tol
+}
+
+impl StepCheck {
+    fn diverge(&mut self, divergence: Divergence) {
+        if self.divergence.is_none() {
+            self.divergence = Some(divergence);
+        }
+    }
+
+    /// Every column the judged row and the prediction both have, against its tolerance (a
+    /// non-finite value is never within one).
+    fn compare(
+        &mut self,
+        row: usize,
+        judged: &StateRow,
+        predicted: &StateRow,
+        tol: &[Option<f64>; 15],
+    ) {
+        let time = judged.time();
+        for c in 1..COLUMNS.len() {
+            let (Some(x), Some(y), Some(t)) = (judged.values[c], predicted.values[c], tol[c])
+            else {
+                continue;
+            };
+            let d = if x.is_finite() && y.is_finite() { (x - y).abs() } else { f64::INFINITY };
+            let ratio = if d == 0.0 { 0.0 } else { d / t };
+            if ratio > self.worst_ratio {
+                self.worst_ratio = ratio;
+                let place = Place { row, time, column: COLUMNS[c] };
+                self.worst = Some(Worst { place, difference: d, tolerance: t });
+            }
+            if d > t {
+                self.diverge(Divergence {
+                    row,
+                    time,
+                    column: COLUMNS[c],
+                    a: format!("{x:?}"),
+                    b: format!("{y:?}"),
+                    tolerance: t,
+                    check: Check::Step,
+                });
+            }
+        }
+    }
+}
+
+/// The comparison with the first side's step check: a step that is not the reference's is a
+/// disagreement there, even where the trajectory agrees or cannot decide.
+pub(super) fn with_steps(mut result: PairResult, steps: Option<StepCheck>) -> PairResult {
+    if let Some(divergence) = steps.as_ref().and_then(|s| s.divergence.clone()) {
+        if !result.disagrees() {
+            result.outcome = Outcome::Diverged(divergence);
+        }
+    }
+    result.steps = steps;
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_step_divergence_says_what_the_reference_stepped_to() {
+        let d = Divergence {
+            row: 20,
+            time: 2.0,
+            column: "north",
+            a: "1.5".into(),
+            b: "1.75".into(),
+            tolerance: 0.001,
+            check: Check::Step,
+        };
+        assert_eq!(d.to_string(), "record 20 (t = 2), north: 1.5, where the reference's step from the same side's record before gives 1.75 (tolerance 1.000e-3)");
+    }
+}
