@@ -46,6 +46,24 @@ pub struct Pair {
     /// What decided the tolerance: `shadow` (the rounding measured on the reference,
     /// TOLERANCES.md) or `linearised` (the first-order bound alone).
     pub tolerance_estimate: &'static str,
+    /// The step check of `a`: each of its rows against the reference's step from its own row
+    /// before (absent for a pair that need not agree, or whose `a` is a reference).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step_check: Option<StepCheck>,
+}
+
+/// What the step check of a pair's first side found (TOLERANCES.md, "The step check").
+#[derive(Serialize)]
+pub struct StepCheck {
+    /// Rows checked, each against the reference's step from the row before.
+    pub rows: usize,
+    /// The largest distance from the predicted step over its tolerance (≤ 1 passes).
+    pub worst_ratio: f64,
+    pub worst: Option<Worst>,
+    /// The largest step tolerance, by quantity.
+    pub largest_tolerance: Tolerance,
+    /// The first row that is not the reference's step (`null` when every row is).
+    pub diverged_at: Option<Place>,
 }
 
 /// The records a verdict covered, of the mission's, and why any were not.
@@ -238,8 +256,34 @@ pub struct CompareReport {
     pub pairs: Vec<Pair>,
 }
 
+fn tolerance(t: &crate::judge::tolerance::Largest) -> Tolerance {
+    Tolerance {
+        position_ft: t.position,
+        velocity_ft_s: t.velocity,
+        current_ft_s: t.current,
+        attitude_rad: t.attitude,
+    }
+}
+
+fn worst(w: &crate::judge::compare::Worst) -> Worst {
+    Worst { place: place(&w.place), difference: w.difference, tolerance: w.tolerance }
+}
+
+fn step_check(s: &crate::judge::compare::step::StepCheck) -> StepCheck {
+    StepCheck {
+        rows: s.rows,
+        worst_ratio: s.worst_ratio,
+        worst: s.worst.as_ref().map(worst),
+        largest_tolerance: tolerance(&s.largest),
+        diverged_at: s.divergence.as_ref().map(|d| Place {
+            row: d.row,
+            time: d.time,
+            column: d.column,
+        }),
+    }
+}
+
 pub fn pair(p: &PairResult) -> Pair {
-    let t = &p.largest_tolerance;
     Pair {
         a: p.a.clone(),
         b: p.b.clone(),
@@ -251,18 +295,9 @@ pub fn pair(p: &PairResult) -> Pair {
         max_position_ft: p.max_position,
         rms_position_ft: p.rms_position,
         worst_ratio: p.worst_ratio,
-        worst: p.worst.map(|w| Worst {
-            place: place(&w.place),
-            difference: w.difference,
-            tolerance: w.tolerance,
-        }),
+        worst: p.worst.as_ref().map(worst),
         detail: p.outcome.detail(),
-        largest_tolerance: Tolerance {
-            position_ft: t.position,
-            velocity_ft_s: t.velocity,
-            current_ft_s: t.current,
-            attitude_rad: t.attitude,
-        },
+        largest_tolerance: tolerance(&p.largest_tolerance),
         largest_tolerance_at: TolerancePlaces {
             position: place(&p.widest.position),
             velocity: place(&p.widest.velocity),
@@ -270,6 +305,7 @@ pub fn pair(p: &PairResult) -> Pair {
             attitude: place(&p.widest.attitude),
         },
         tolerance_estimate: if p.measured { "shadow" } else { "linearised" },
+        step_check: p.steps.as_ref().map(step_check),
     }
 }
 

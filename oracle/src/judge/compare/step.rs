@@ -19,7 +19,7 @@ use crate::io::gains::GainOverrides;
 use crate::io::mission::{Mission, MissionRecord};
 use crate::io::states::{column, StateRow, StepKind, COLUMNS};
 use crate::judge::shadow::{narrow_arithmetic, reference_of};
-use crate::judge::tolerance::{shadow_factor, Feedback, Place, Tolerances};
+use crate::judge::tolerance::{shadow_factor, Feedback, Largest, Place, Tolerances};
 use crate::registry::{entry, Source};
 use crate::tolerance_class::ToleranceClass;
 
@@ -31,6 +31,8 @@ pub struct StepCheck {
     /// The largest ratio of a row's distance from its prediction to that step's tolerance.
     pub worst_ratio: f64,
     pub worst: Option<Worst>,
+    /// The largest step tolerance used, by quantity: what "the reference's step" allowed.
+    pub largest: Largest,
     /// The first row that is not the reference's step from the row before.
     pub divergence: Option<Divergence>,
 }
@@ -156,7 +158,13 @@ pub fn check_steps(
     }
     let (variant, profile) = reference_of(judged_id, other_id)?;
     let predictor = Predictor::of(&Reference::new(variant, profile), class, gains)?;
-    let mut check = StepCheck { rows: 0, worst_ratio: 0.0, worst: None, divergence: None };
+    let mut check = StepCheck {
+        rows: 0,
+        worst_ratio: 0.0,
+        worst: None,
+        largest: Largest::default(),
+        divergence: None,
+    };
     let mut before = Before::default();
     for (row, (judged, record)) in judged.states.rows.iter().zip(&mission.records).enumerate() {
         check.rows += 1;
@@ -235,6 +243,19 @@ fn step_tolerance(
 }
 
 impl StepCheck {
+    /// Widens the largest tolerance of column `c`'s quantity to `t`.
+    fn widen(&mut self, c: usize, t: f64) {
+        let Largest { position, velocity, current, attitude } = &mut self.largest;
+        let slot = match c {
+            column::NORTH | column::EAST => position,
+            column::V_NORTH | column::V_EAST => velocity,
+            column::CURRENT_NORTH | column::CURRENT_EAST => current,
+            column::ROLL | column::PITCH | column::HEADING => attitude,
+            _ => return,
+        };
+        *slot = slot.max(t);
+    }
+
     fn diverge(&mut self, divergence: Divergence) {
         if self.divergence.is_none() {
             self.divergence = Some(divergence);
@@ -256,6 +277,7 @@ impl StepCheck {
             else {
                 continue;
             };
+            self.widen(c, t);
             let d = if x.is_finite() && y.is_finite() { (x - y).abs() } else { f64::INFINITY };
             let ratio = if d == 0.0 { 0.0 } else { d / t };
             if ratio > self.worst_ratio {
@@ -293,6 +315,174 @@ pub(super) fn with_steps(mut result: PairResult, steps: Option<StepCheck>) -> Pa
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::implementations::RunOptions;
+    use crate::io::mission::{field, level_record};
+    use crate::registry::{lookup, ports};
+    use approx::assert_relative_eq;
+
+    /// Five seconds turning at 0.2 rad/s, rolled a little, 2 ft/s, in a current, a fix every
+    /// second.
+    fn turning() -> Mission {
+        Mission::from_fn(50, |k| {
+            let t = k as f64 * 0.1;
+            let mut v = level_record(t, k % 10 == 0);
+            v[field::R] = 0.2;
+            v[field::AY] = 1.5;
+            v[field::HEADING] = 0.2 * t;
+            v[field::WATER_SPEED] = 2.0;
+            v[field::NORTH] = 2.2 * t;
+            v[field::EAST] = 0.3 * t;
+            v
+        })
+    }
+
+    fn run(id: &str, mission: &Mission, gains: &GainOverrides) -> Run {
+        lookup(id).unwrap().run(mission, gains, RunOptions::default()).unwrap()
+    }
+
+    fn row(step: StepKind, time: f64) -> StateRow {
+        let mut values = [None; 15];
+        values[column::TIME] = Some(time);
+        StateRow { values, step }
+    }
+
+    #[test]
+    fn the_clock_and_the_last_fix_follow_the_judged_rows() {
+        let rows = [
+            row(StepKind::SetUp, 0.0),
+            row(StepKind::Integrated, 0.1),
+            row(StepKind::Reset, 0.2),
+            row(StepKind::Skipped, 0.3),
+            row(StepKind::IntegratedAndReset, 0.4),
+        ];
+        let mut before = Before::default();
+        let mut seen = vec![];
+        for r in &rows {
+            before = before.after(r);
+            seen.push((before.clock, before.last_fix));
+        }
+        // A reset (the C++'s GPS record) and a skip leave the integration clock; a fix moves
+        // the last fix's time.
+        assert_eq!(seen, [(0.0, 0.0), (0.1, 0.0), (0.1, 0.2), (0.1, 0.2), (0.4, 0.4)]);
+    }
+
+    /// Every port's run is the reference's step from its own row before, on every row, at the
+    /// defaults and without attitude feedback.
+    #[test]
+    fn every_port_passes_its_own_step_check_on_every_row() {
+        let m = turning();
+        for gains in ["", "k1=0,k2=0,k3=0.1,k4=0.9"] {
+            let gains = GainOverrides::parse(gains).unwrap();
+            for port in ports() {
+                let (twin, class) = port.twin.clone().unwrap();
+                let a = run(&port.id, &m, &gains);
+                let fb = super::super::feedback(&gains, &port.id, &twin);
+                let check = check_steps((&port.id, &a), &twin, class, &gains, fb, &m).unwrap();
+                assert_eq!(check.rows, a.states.rows.len(), "{}", port.id);
+                assert!(
+                    check.divergence.is_none() && check.worst_ratio < 1.0,
+                    "{}: {check:?}",
+                    port.id
+                );
+                assert!(check.largest.position > 0.0 && check.largest.attitude > 0.0);
+                // A reference is not step-checked: it is what the steps are taken with.
+                let b = run(&twin, &m, &gains);
+                assert_eq!(check_steps((&twin, &b), &port.id, class, &gains, fb, &m), None);
+            }
+        }
+    }
+
+    /// One record 0.01 ft north, in a comparison whose other side is that very run (so the
+    /// trajectory agrees exactly): the step check rejects the record, and the next one (its
+    /// step starts from the wrong row).
+    #[test]
+    fn one_wrong_record_is_rejected_by_the_step_check_alone() {
+        let m = turning();
+        let gains = GainOverrides::default();
+        for (port, twin, class) in crate::registry::must_agree_pairs() {
+            let mut wrong = run(port, &m, &gains);
+            let north = wrong.states.rows[25].values[column::NORTH].as_mut().unwrap();
+            *north += 0.01;
+            let r = super::super::compare_runs((port, &wrong), (twin, &wrong), class, &gains, &m);
+            assert_eq!(r.worst_ratio, 0.0, "{port}: the trajectory alone agrees");
+            let Outcome::Diverged(d) = &r.outcome else { panic!("{port}: {r:?}") };
+            assert_eq!((d.row, d.column, d.check), (25, "north", Check::Step), "{port}");
+            assert!(d.tolerance < 0.001, "{port}: {d}");
+            assert!(r
+                .coverage()
+                .ends_with("; 50 of its rows stepped from its own row before by the reference"));
+        }
+    }
+
+    /// At rest 1 000 ft north, level, no fix: the north tolerance of a step is its floor,
+    /// 16·ε·1 000 ft = 1 000·2⁻²⁰ ft; the velocity's is the linearised bound's one-step
+    /// source `S·ε·(max(1, |v|) + Δt·(g + A + K3·(W + max(1, |v|))))` with S = 4, A = 0 (a
+    /// level record's force is gravity's), W = 1 ft/s, K3 = 0.5, Δt = 0.1 s, plus the
+    /// rounding `S·ε·|v'|` of the velocity it steps to.
+    #[test]
+    fn a_step_tolerance_by_hand() {
+        let mission = Mission::from_fn(2, |k| level_record(k as f64 * 0.1, false));
+        let gains = GainOverrides::parse("k3=0.5").unwrap();
+        let mut at_rest = row(StepKind::Integrated, 0.0);
+        for c in 1..15 {
+            at_rest.values[c] = Some(0.0);
+        }
+        at_rest.values[column::NORTH] = Some(1000.0);
+        let before = Before { row: Some(&at_rest), clock: 0.0, last_fix: 0.0 };
+        let reference = Reference::new(sans_reference::Variant::New, sans_reference::Profile::Lisp);
+        let class = ToleranceClass::Single;
+        let predictor = Predictor::of(&reference, class, &gains).unwrap();
+        let record = &mission.records[1];
+        let (narrow, wide) = predictor.predict(&before, record, None).unwrap();
+        assert_eq!(
+            (narrow.values[column::NORTH], narrow.step),
+            (Some(1000.0), StepKind::Integrated)
+        );
+        let fb = super::super::feedback(&gains, "lisp-new", "ref-new:lisp");
+        let tol = step_tolerance(class, fb, &before, &narrow, &wide, record);
+        let eps = 2f64.powi(-24);
+        assert_eq!(tol[column::NORTH], Some(1000.0 * 2f64.powi(-20)));
+        let g = crate::judge::tolerance::GRAVITY;
+        // The step's velocity is K3·Δt·W = 0.05 ft/s, whose own rounding the row adds.
+        // Δt is the single-float record time's, as the LISP reads it.
+        let dt = 0.1f32 as f64;
+        let v = 4.0 * eps * (1.0 + dt * (g + 0.5 * (1.0 + 1.0))) + 4.0 * eps * (0.05f32 as f64);
+        assert_eq!(narrow.values[column::V_NORTH], Some(0.05f32 as f64));
+        assert_relative_eq!(tol[column::V_NORTH].unwrap(), v, max_relative = 1e-12);
+    }
+
+    /// A fix turns the position's last rounding into the current `K4/I` times: a fix 0.1 s
+    /// after the last is allowed about ten times the current difference of one 1 s after it.
+    #[test]
+    fn a_fix_allows_the_current_what_k4_over_the_interval_makes_of_a_position_ulp() {
+        let mission = Mission::from_fn(2, |k| {
+            let mut v = level_record(k as f64 * 0.1, k == 1);
+            v[field::NORTH] = 1000.0;
+            v
+        });
+        let gains = GainOverrides::parse("k4=0.9").unwrap();
+        let mut at = row(StepKind::Integrated, 0.0);
+        for c in 1..15 {
+            at.values[c] = Some(0.0);
+        }
+        at.values[column::NORTH] = Some(1000.0);
+        let reference = Reference::new(sans_reference::Variant::New, sans_reference::Profile::Lisp);
+        let class = ToleranceClass::Single;
+        let predictor = Predictor::of(&reference, class, &gains).unwrap();
+        let fb = super::super::feedback(&gains, "lisp-new", "ref-new:lisp");
+        let record = &mission.records[1];
+        let current = |last_fix: f64| {
+            let before = Before { row: Some(&at), clock: 0.0, last_fix };
+            let (narrow, wide) = predictor.predict(&before, record, None).unwrap();
+            assert_eq!(narrow.step, StepKind::IntegratedAndReset);
+            step_tolerance(class, fb, &before, &narrow, &wide, record)[column::CURRENT_NORTH]
+                .unwrap()
+        };
+        let (short, long) = (current(0.0), current(-0.9));
+        let ulp = 2.0 * 2f64.powi(-24) * 1000.0;
+        assert!(short >= 0.9 / 0.1 * ulp && long >= 0.9 / 1.0 * ulp, "{short:e} {long:e}");
+        assert_relative_eq!(short / long, 10.0, max_relative = 0.05);
+    }
 
     #[test]
     fn a_step_divergence_says_what_the_reference_stepped_to() {
