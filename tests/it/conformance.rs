@@ -646,3 +646,110 @@ fn a_program_that_ignores_its_gains_fails_on_every_unseen_mission() {
     assert_eq!(unseen.len() as u64, OUTSIDE_CASES);
     assert!(unseen.iter().all(|c| c["fails"] == true), "{unseen:?}");
 }
+
+/// One wrong record where the trajectory's tolerance is widest: where the original variant
+/// runs without attitude feedback and with a weak K3 (K1 = K2 = 0, K3 = 0.1, K4 = 0.9), the
+/// record of the second half of a last dive with the largest north tolerance (found over
+/// every fixture), moved north by half that tolerance. The trajectory alone would accept it
+/// (its worst ratio stays below 1); the step check rejects exactly that record, and the
+/// program unaltered passes.
+#[test]
+fn one_wrong_record_within_the_trajectory_tolerance_fails_the_step_check() {
+    use sans_oracle::judge::compare::RowTolerances;
+    use sans_oracle::judge::shadow::Shadow;
+    let gains = "k1=0,k2=0,k3=0.1,k4=0.9";
+    let g = sans_oracle::io::gains::GainOverrides::parse(gains).unwrap();
+    let (port, twin) = ("lisp-old", "ref-old:lisp");
+    let class = sans_oracle::registry::must_agree(port, twin).unwrap();
+    let mut widest: Option<(f64, usize, PathBuf)> = None;
+    for (path, manifest) in common::fixtures() {
+        let mission = common::mission_of(&path, &manifest);
+        let Some(&(start, end)) = legs(&mission).last() else {
+            continue;
+        };
+        let (a, b) = (
+            common::run(port, &mission, gains),
+            common::run(twin, &mission, gains),
+        );
+        let shadow = Shadow::of_pair_reusing(port, twin, class, &g, &mission, Some(&b));
+        let tol = RowTolerances::of((port, &a), twin, class, &g, &mission, shadow.as_ref());
+        for row in (start + end) / 2..end {
+            let north = tol.at(row).and_then(|t| t[column::NORTH]).unwrap_or(0.0);
+            if widest.as_ref().is_none_or(|w| north > w.0) {
+                widest = Some((north, row, manifest.mission_path(&path).unwrap()));
+            }
+        }
+    }
+    let (north, row, mission) = widest.expect("a fixture with a submerged leg");
+    let offset = north / 2.0;
+    eprintln!(
+        "the trajectory holds north to {north:.3e} ft at record {row} of {}",
+        mission.display()
+    );
+    let wrapped = |edit: &str| {
+        format!(
+            "\"$SANS\" run --quiet --impl {port} --mission \"$1\" --gains \"$2\" --out \"$3.raw\" || exit 1\n\
+             awk -F, 'BEGIN {{ OFS = \",\"; OFMT = \"%.17g\"; CONVFMT = \"%.17g\" }} {edit} {{ print }}' \"$3.raw\" > \"$3\"\n"
+        )
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let moved = wrapped(&format!("NR == {} {{ $2 = $2 + {offset:e} }}", row + 2));
+    let honest = wrapped("");
+    let file = declare(
+        dir.path(),
+        &[
+            ("moved", &moved, "lisp", "old", ""),
+            ("honest", &honest, "lisp", "old", ""),
+        ],
+    );
+    let judged = |name: &str| {
+        let impls = format!("exec:{name},{twin}");
+        let args = [
+            "compare",
+            "--mission",
+            mission.to_str().unwrap(),
+            "--impls",
+            &impls,
+        ];
+        let out = sans_with(
+            &file,
+            &[&args[..], &["--gains", gains, "--format", "json"]].concat(),
+        );
+        let json: serde_json::Value =
+            serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{e}: {}", text(&out)));
+        (out.status.code(), json["pairs"][0].clone())
+    };
+    let (code, pair) = judged("honest");
+    assert_eq!(
+        (code, pair["verdict"].as_str()),
+        (Some(0), Some("agree")),
+        "{pair}"
+    );
+    assert!(
+        pair["step_check"]["rows"].as_u64() > Some(row as u64),
+        "{pair}"
+    );
+    let (code, pair) = judged("moved");
+    assert_eq!(
+        (code, pair["verdict"].as_str()),
+        (Some(1), Some("diverged")),
+        "{pair}"
+    );
+    assert!(
+        pair["worst_ratio"].as_f64().unwrap() < 1.0,
+        "the trajectory alone agrees: {pair}"
+    );
+    let at = &pair["step_check"]["diverged_at"];
+    assert_eq!(
+        (at["row"].as_u64(), at["column"].as_str()),
+        (Some(row as u64), Some("north")),
+        "{pair}"
+    );
+    assert!(
+        pair["detail"]
+            .as_str()
+            .unwrap()
+            .contains("where the reference's step from the same side's record before gives"),
+        "{pair}"
+    );
+}

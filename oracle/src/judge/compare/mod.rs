@@ -480,8 +480,6 @@ pub struct RowTolerances {
     rows: Vec<[Option<f64>; 15]>,
     largest: Largest,
     widest: Widest,
-    /// The first side's step check (it depends on that side alone).
-    steps: Option<StepCheck>,
 }
 
 impl RowTolerances {
@@ -494,8 +492,7 @@ impl RowTolerances {
         mission: &Mission,
         shadow: Option<&Shadow>,
     ) -> RowTolerances {
-        let feedback = feedback(gains, a_id, b_id);
-        let mut tolerances = tolerances_of(class, feedback, shadow);
+        let mut tolerances = tolerances_of(class, feedback(gains, a_id, b_id), shadow);
         let none = MissionRecord::from_wide([0.0; 16]);
         let rows = (a.states.rows.iter().enumerate())
             .map(|(row, ra)| tolerances.next_of(row, ra, mission.records.get(row).unwrap_or(&none)))
@@ -504,8 +501,12 @@ impl RowTolerances {
             rows,
             largest: tolerances.table.largest(),
             widest: tolerances.table.widest(),
-            steps: check_steps((a_id, a), b_id, class, gains, feedback, mission),
         }
+    }
+
+    /// The tolerances of row `row`.
+    pub fn at(&self, row: usize) -> Option<&[Option<f64>; 15]> {
+        self.rows.get(row)
     }
 
     /// The largest tolerance of each column over every row (`None` for a column no row has).
@@ -523,7 +524,9 @@ impl RowTolerances {
 }
 
 /// [`compare_shadowed`] with the first side's tolerances computed already (`tolerances`, of
-/// this very side, pair, gains, mission and shadow).
+/// this very side, pair, gains, mission and shadow), and without the first side's step check:
+/// the negative controls stand in for the second side, and the first, a port, is step-checked
+/// in its own pair's comparison.
 pub fn compare_with_tolerances(
     a: Side,
     b: Side,
@@ -534,7 +537,7 @@ pub fn compare_with_tolerances(
     tolerances: &RowTolerances,
 ) -> PairResult {
     let result = compare_once(a, b, class, gains, mission, shadow, Some(tolerances));
-    with_steps(branch::follow(result, a, b, gains, mission), tolerances.steps.clone())
+    branch::follow(result, a, b, gains, mission)
 }
 
 /// One pass over the rows of two runs: stops at a branch of the threshold (left `pending`)

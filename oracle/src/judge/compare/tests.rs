@@ -724,7 +724,6 @@ fn the_largest_tolerance_of_each_column_is_over_every_row() {
         rows: vec![first, second, first],
         largest: Default::default(),
         widest: Default::default(),
-        steps: None,
     };
     let largest = t.largest_by_column();
     assert_eq!(largest[column::NORTH], Some(1.5));
