@@ -6,6 +6,7 @@
 //! rejected. It exits 1 if a correct pair disagreed anywhere.
 
 use rayon::prelude::*;
+use sans_oracle::judge::compare::Check;
 use sans_oracle::studies::unseen::{judge, Case, Judged};
 
 fn quantiles(mut v: Vec<f64>) -> String {
@@ -53,6 +54,22 @@ fn main() {
             .map(|(_, j)| j.result.largest_tolerance.position / j.result.max_position)
             .collect();
         println!("  position tol/observed    {}", quantiles(tight));
+        let steps = |f: &dyn Fn(&sans_oracle::judge::compare::step::StepCheck) -> f64| {
+            quantiles(rows.iter().filter_map(|(_, j)| j.result.steps.as_ref().map(f)).collect())
+        };
+        println!("  step check: observed/tolerance {}", steps(&|s| s.worst_ratio));
+        println!("  step check: largest position, ft     {}", steps(&|s| s.largest.position));
+        println!("  step check: largest velocity, ft/s   {}", steps(&|s| s.largest.velocity));
+        println!("  step check: largest current, ft/s    {}", steps(&|s| s.largest.current));
+        println!("  step check: largest attitude, rad    {}", steps(&|s| s.largest.attitude));
+        let by_trajectory = |f: &dyn Fn(&Judged) -> Option<Check>| {
+            rows.iter().filter(|(_, j)| f(j) == Some(Check::Trajectory)).count()
+        };
+        println!(
+            "  of which by the trajectory alone: {} and {}",
+            by_trajectory(&|j| j.last_deep_by),
+            by_trajectory(&|j| j.late_dive_by)
+        );
         println!(
             "  rejected: +0.1 ft last deep record {}, +0.01 ft 75 % into the last dive {}",
             rate(&|j| j.last_deep_rejected),

@@ -20,7 +20,7 @@ use crate::io::mission::Mission;
 use crate::io::segments::TrajectorySegment;
 use crate::io::simulate::{sim_lisp, Current, ThesisNoise};
 use crate::io::states::column;
-use crate::judge::compare::{compare_runs, compare_shadowed, PairResult};
+use crate::judge::compare::{compare_runs, compare_shadowed, Check, Outcome, PairResult};
 use crate::judge::negative::legs;
 use crate::judge::shadow::Shadow;
 use crate::registry::{lookup, must_agree_pairs};
@@ -183,6 +183,19 @@ pub struct Judged {
     pub last_deep_rejected: Option<bool>,
     /// +0.01 ft north on the record 75 % into the last dive.
     pub late_dive_rejected: Option<bool>,
+    /// Which check rejected each injected error (`None` where it passed or was not made):
+    /// the trajectory, or the step check where the trajectory would have let it pass.
+    pub last_deep_by: Option<Check>,
+    pub late_dive_by: Option<Check>,
+}
+
+/// The check that rejected a comparison (`None` if it did not disagree).
+fn rejected_by(r: &PairResult) -> Option<Check> {
+    match &r.outcome {
+        Outcome::Diverged(d) => Some(d.check),
+        _ if r.disagrees() => Some(Check::Trajectory),
+        _ => None,
+    }
 }
 
 /// Every must-agree pair on `case`, with the two injected errors.
@@ -195,15 +208,24 @@ pub fn judge(case: &Case) -> anyhow::Result<Vec<Judged>> {
         let run = |id: &str| lookup(id)?.run(&mission, &gains, RunOptions::default());
         let (a, b) = (run(port)?, run(reference)?);
         let result = compare_runs((port, &a), (reference, &b), class, &gains, &mission);
-        let injected = |row: usize, offset: f64| -> Option<bool> {
+        let injected = |row: usize, offset: f64| -> Option<Option<Check>> {
             let wrong = offset_north(&a, row, offset)?;
             let r = compare_runs((port, &wrong), (reference, &b), class, &gains, &mission);
-            Some(r.disagrees())
+            Some(rejected_by(&r))
         };
-        let last_deep_rejected = leg.and_then(|(_, end)| injected(end - 1, LAST_DEEP_ERROR_FT));
-        let late_dive_rejected = leg
+        let last_deep = leg.and_then(|(_, end)| injected(end - 1, LAST_DEEP_ERROR_FT));
+        let late_dive = leg
             .and_then(|(start, end)| injected(start + 3 * (end - start) / 4, LATE_DIVE_ERROR_FT));
-        out.push(Judged { port, reference, class, result, last_deep_rejected, late_dive_rejected });
+        out.push(Judged {
+            port,
+            reference,
+            class,
+            result,
+            last_deep_rejected: last_deep.map(|by| by.is_some()),
+            late_dive_rejected: late_dive.map(|by| by.is_some()),
+            last_deep_by: last_deep.flatten(),
+            late_dive_by: late_dive.flatten(),
+        });
     }
     Ok(out)
 }
