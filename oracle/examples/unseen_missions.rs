@@ -59,6 +59,13 @@ fn main() {
         };
         println!("  step check: observed/tolerance {}", steps(&|s| s.worst_ratio));
         println!("  step check: largest position, ft     {}", steps(&|s| s.largest.position));
+        let widest = rows
+            .iter()
+            .filter_map(|(c, j)| Some((c.seed, j.result.steps.as_ref()?.largest.position)))
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((seed, _)) = widest {
+            println!("    (the widest on seed {seed})");
+        }
         println!("  step check: largest velocity, ft/s   {}", steps(&|s| s.largest.velocity));
         println!("  step check: largest current, ft/s    {}", steps(&|s| s.largest.current));
         println!("  step check: largest attitude, rad    {}", steps(&|s| s.largest.attitude));

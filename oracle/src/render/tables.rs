@@ -31,6 +31,9 @@ pub fn compare_text(
             r.largest_tolerance
         );
         out += &format!("  {}\n", crate::judge::compare::tolerance_note(r));
+        if let Some(steps) = &r.steps {
+            out += &format!("  {}\n", steps.note());
+        }
         out += &format!("  coverage: {}\n", r.coverage());
         if let Outcome::BothStopped { .. } | Outcome::Undecidable { .. } = &r.outcome {
             out += &format!("  {}\n", r.outcome.detail());

@@ -97,15 +97,36 @@ impl Predictor {
         branch: Option<Branch>,
     ) -> Option<(StateRow, StateRow)> {
         match self {
-            Predictor::Single(narrow, wide) => Some((
-                step_from(narrow, before, |i| record.single[i], record, branch)?,
-                step_from(wide, before, |i| f64::from(record.single[i]), record, branch)?,
-            )),
-            Predictor::Double(narrow, wide) => Some((
-                step_from(narrow, before, |i| record.wide[i], record, branch)?,
-                step_from(wide, before, |i| record.wide[i], record, branch)?,
-            )),
+            Predictor::Single(narrow, wide) => {
+                let narrow = step_from(narrow, before, |i| record.single[i], record, branch)?;
+                let read = |i| f64::from(record.single[i]);
+                Some((narrow, step_like(wide, before, read, record, branch, &narrow)?))
+            }
+            Predictor::Double(narrow, wide) => {
+                let narrow = step_from(narrow, before, |i| record.wide[i], record, branch)?;
+                let read = |i| record.wide[i];
+                Some((narrow, step_like(wide, before, read, record, branch, &narrow)?))
+            }
         }
+    }
+}
+
+/// The wide step, made to take the narrow one's branch of the inclination threshold where
+/// their own roundings part there: its distance from the narrow step is then that step's
+/// rounding, not a branch's.
+fn step_like(
+    filter: &Filter<f64>,
+    before: &Before,
+    read: impl Fn(usize) -> f64 + Copy,
+    record: &MissionRecord,
+    branch: Option<Branch>,
+    narrow: &StateRow,
+) -> Option<StateRow> {
+    let wide = step_from(filter, before, read, record, branch);
+    match (wide, branch::branch_of(narrow.step)) {
+        (Some(wide), _) if wide.step == narrow.step => Some(wide),
+        (_, Some(forced)) => step_from(filter, before, read, record, Some(forced)),
+        (wide, None) => wide,
     }
 }
 
@@ -243,6 +264,22 @@ fn step_tolerance(
 }
 
 impl StepCheck {
+    /// In one line: the rows stepped, the worst ratio and where, the largest step tolerance.
+    pub fn note(&self) -> String {
+        let worst = match &self.worst {
+            Some(w) => format!(
+                "worst {:.3} at record {} (t = {}, {})",
+                self.worst_ratio,
+                w.place.row,
+                super::time_text(w.place.time),
+                w.place.column
+            ),
+            None => "every row exactly the reference's step".to_string(),
+        };
+        let l = &self.largest;
+        format!("step check: {} rows, {worst}; largest step tolerance: position {:.3e} ft, velocity {:.3e} ft/s, current {:.3e} ft/s, attitude {:.3e} rad", self.rows, l.position, l.velocity, l.current, l.attitude)
+    }
+
     /// Widens the largest tolerance of column `c`'s quantity to `t`.
     fn widen(&mut self, c: usize, t: f64) {
         let Largest { position, velocity, current, attitude } = &mut self.largest;
