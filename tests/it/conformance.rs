@@ -358,6 +358,63 @@ fn a_free_running_attitude_is_undecidable_never_wrong() {
     );
 }
 
+/// A heading 10⁻⁴ rad off on one record fails on the fast vehicle too, where the trajectory
+/// cannot tell it (issue 42's attitude on fast vehicles): at K1 = K2 = 0 each must-agree pair
+/// is undecidable from some record or holds the heading to its widest there; on the record
+/// halfway through what is left after that (or at the widest tolerance) the port's heading is
+/// moved by 10⁻⁴ rad, and the step check rejects exactly that record.
+#[test]
+fn a_heading_error_of_a_ten_thousandth_fails_where_the_trajectory_cannot_tell() {
+    use sans_oracle::judge::compare::{compare_runs, Check, Outcome, RowTolerances};
+    use sans_oracle::judge::shadow::Shadow;
+    use sans_oracle::registry::must_agree_pairs;
+    let (path, manifest, _) = one_fixture();
+    let mission = common::fast_vehicle(common::mission_of(&path, &manifest));
+    let gains = "k1=0,k2=0";
+    let g = sans_oracle::io::gains::GainOverrides::parse(gains).unwrap();
+    let mut beyond_the_trajectory = 0;
+    for (port, reference, class) in must_agree_pairs() {
+        let (a, b) = (
+            common::run(port, &mission, gains),
+            common::run(reference, &mission, gains),
+        );
+        let honest = compare_runs((port, &a), (reference, &b), class, &g, &mission);
+        let rows = a.states.rows.len().min(b.states.rows.len());
+        let row = match &honest.outcome {
+            Outcome::Undecidable { row, .. } => (row + rows) / 2,
+            _ => {
+                let shadow =
+                    Shadow::of_pair_reusing(port, reference, class, &g, &mission, Some(&b));
+                let tol =
+                    RowTolerances::of((port, &a), reference, class, &g, &mission, shadow.as_ref());
+                let heading = |k: usize| tol.at(k).and_then(|t| t[column::HEADING]).unwrap_or(0.0);
+                (0..rows)
+                    .max_by(|x, y| heading(*x).total_cmp(&heading(*y)))
+                    .unwrap()
+            }
+        };
+        let widest = honest.undecidable() || honest.largest_tolerance.attitude > 1e-4;
+        beyond_the_trajectory += widest as usize;
+        let mut wrong = a.clone();
+        *wrong.states.rows[row].values[column::HEADING]
+            .as_mut()
+            .unwrap() += 1e-4;
+        let r = compare_runs((port, &wrong), (reference, &b), class, &g, &mission);
+        let Outcome::Diverged(d) = &r.outcome else {
+            panic!("{port}: {:?}", r.outcome)
+        };
+        assert_eq!(
+            (d.row, d.column, d.check),
+            (row, "heading", Check::Step),
+            "{port}: {d}"
+        );
+    }
+    assert!(
+        beyond_the_trajectory > 0,
+        "some pair's trajectory cannot tell 10⁻⁴ rad there"
+    );
+}
+
 /// A program whose state blows up (one row's north 1e300, a later one's the largest double)
 /// fails `check` with its plots drawn and its tables readable: the gate ends on an overflow
 /// bug, the bug the gate exists to catch, and says where.

@@ -522,7 +522,8 @@ pub(crate) mod tests {
     }
 
     /// Each control is compared with the port's own run, held to the honest pair's tolerance:
-    /// the tolerances computed once per port give what a fresh comparison gives.
+    /// the tolerances computed once per port give what a fresh comparison gives (but the step
+    /// check, which is the port's pair's).
     #[test]
     fn each_ports_controls_are_compared_with_that_ports_own_run() {
         use crate::judge::negative::{Wrong, CONTROLS};
@@ -544,6 +545,11 @@ pub(crate) mod tests {
                     &m,
                     result.shadows[k].as_ref(),
                 );
+                // The controls stand in for the reference: their port's step check is its
+                // own pair's, not theirs.
+                assert_eq!(fresh.steps.as_ref(), result.pairs[k].steps.as_ref());
+                let mut fresh = fresh;
+                fresh.steps = None;
                 assert_eq!(c.result, fresh, "{} {:?}", port.id, c.control);
             }
         }
