@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Every must-agree pair on noisy draws and a real recording, at five gain sets (TOLERANCES.md,
 "Measured"): prints the comparisons made, the disagreements (none expected), the largest
-observed/tolerance per mission kind and pair, and each pair's largest tolerances.
+observed/tolerance per mission kind and pair (and its step check's), and each pair's largest
+tolerances (and its step check's).
 
     cargo build --release
     python3 tools/tolerance/noisy-draws.py SEEDS [RECORDED_MISSION]
@@ -24,7 +25,7 @@ for gen in ["sim-lisp","sim-ref"]:
         missions.append(m)
 if len(sys.argv) > 2:
     missions.append(sys.argv[2])
-worst={}; fails=0; n=0; tol={}
+worst={}; fails=0; n=0; tol={}; step_worst={}; step_tol={}
 for m in missions:
     for g in gains:
         for a,b in pairs:
@@ -37,6 +38,15 @@ for m in missions:
             lt=p["largest_tolerance"]
             t=tol.setdefault(a,[0,0,0,0])
             for i,k in enumerate(["position_ft","velocity_ft_s","current_ft_s","attitude_rad"]): t[i]=max(t[i],lt[k])
+            sc=p.get("step_check")
+            if sc:
+                step_worst[key]=max(step_worst.get(key,0),sc["worst_ratio"])
+                st=step_tol.setdefault(a,[0,0,0,0])
+                for i,k in enumerate(["position_ft","velocity_ft_s","current_ft_s","attitude_rad"]): st[i]=max(st[i],sc["largest_tolerance"][k])
 print("comparisons",n,"disagreements",fails)
 for k in sorted(worst): print(k, round(worst[k],4))
 for a in tol: print(a, ["%.3g"%x for x in tol[a]])
+print("step check: worst ratio")
+for k in sorted(step_worst): print(k, round(step_worst[k],4))
+print("step check: largest tolerances")
+for a in step_tol: print(a, ["%.3g"%x for x in step_tol[a]])

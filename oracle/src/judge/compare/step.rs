@@ -163,8 +163,9 @@ fn step_from<T: RealField + Copy>(
     Some(state_row(&filter.state, m.time, step))
 }
 
-/// The step check of side `judged` of a must-agree pair (`None` for a side that is itself a
-/// reference, or a class whose narrow arithmetic the reference does not reproduce).
+/// The step check of side `judged` of a must-agree pair (`None` for a pair that need not
+/// agree, a side that is itself a reference, or a class whose narrow arithmetic the reference
+/// does not reproduce).
 pub fn check_steps(
     (judged_id, judged): (&str, &Run),
     other_id: &str,
@@ -173,6 +174,7 @@ pub fn check_steps(
     feedback: Feedback,
     mission: &Mission,
 ) -> Option<StepCheck> {
+    crate::registry::must_agree(judged_id, other_id)?;
     let own = entry(judged_id).ok()?;
     if matches!(own.source, Source::Reference(..)) {
         return None;
@@ -422,9 +424,13 @@ mod tests {
                     port.id
                 );
                 assert!(check.largest.position > 0.0 && check.largest.attitude > 0.0);
-                // A reference is not step-checked: it is what the steps are taken with.
+                // A reference is not step-checked: it is what the steps are taken with; nor is
+                // a pair that need not agree (the other variant's reference).
                 let b = run(&twin, &m, &gains);
                 assert_eq!(check_steps((&twin, &b), &port.id, class, &gains, fb, &m), None);
+                let other = if twin.starts_with("ref-new") { "ref-old" } else { "ref-new" };
+                let other = format!("{other}{}", &twin[7..]);
+                assert_eq!(check_steps((&port.id, &a), &other, class, &gains, fb, &m), None);
             }
         }
     }
