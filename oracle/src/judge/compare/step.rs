@@ -406,7 +406,7 @@ mod tests {
     }
 
     /// Every port's run is the reference's step from its own row before, on every row, at the
-    /// defaults and without attitude feedback.
+    /// defaults and without attitude feedback; the C++ ports to within their state's rounding.
     #[test]
     fn every_port_passes_its_own_step_check_on_every_row() {
         let m = turning();
@@ -424,6 +424,11 @@ mod tests {
                     port.id
                 );
                 assert!(check.largest.position > 0.0 && check.largest.attitude > 0.0);
+                // The C++ ports are the float-factor reference's step to within their `f64`
+                // state's rounding: the narrow step rounds the factors as they do.
+                if class == ToleranceClass::DoubleWithFloatMatrices {
+                    assert!(check.worst_ratio < 1e-6, "{}: {check:?}", port.id);
+                }
                 // A reference is not step-checked: it is what the steps are taken with; nor is
                 // a pair that need not agree (the other variant's reference).
                 let b = run(&twin, &m, &gains);
