@@ -87,9 +87,7 @@ pub enum Outcome {
     },
 }
 
-/// How close to ±1 a tilt argument must be for a skip on one side only to be the rounding's:
-/// the float C++ forms it with ε = 2⁻²⁴ relative error per factor, a few of them.
-pub const THRESHOLD_WIDTH: f64 = 16.0 * f32::EPSILON as f64;
+pub use crate::judge::tolerance::THRESHOLD_WIDTH;
 
 impl Outcome {
     /// The verdict word: `agree`, `stopped` (both, at the same record), `undecidable`,

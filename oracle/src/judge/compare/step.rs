@@ -5,12 +5,12 @@
 //! far can make of it; without attitude feedback, or with a weak K3, that is far more than one
 //! wrong record. Here no step carries an earlier step's rounding: the reference is resumed
 //! from the judged row before (its state, its integration clock and its last fix), takes the
-//! record once in the pair's narrow arithmetic and once in `f64`, and the judged row must lie
-//! within that one step's rounding of the narrow prediction.
+//! record in the pair's narrow arithmetic, and the judged row must lie within that one step's
+//! rounding of it: the linearised bound's sources of that step alone, at least the floor.
 
 use nalgebra::{RealField, Vector2, Vector3};
 use sans_reference::filter::Inclination;
-use sans_reference::{Factors, Filter, State};
+use sans_reference::{Filter, State};
 
 use super::{branch, Check, Divergence, Outcome, PairResult, Worst, THRESHOLD_WIDTH};
 use crate::implementations::{measurement, state_row};
@@ -19,7 +19,7 @@ use crate::io::gains::GainOverrides;
 use crate::io::mission::{Mission, MissionRecord};
 use crate::io::states::{column, StateRow, StepKind, COLUMNS};
 use crate::judge::shadow::{narrow_arithmetic, reference_of};
-use crate::judge::tolerance::{shadow_factor, Feedback, Largest, Place, Tolerances};
+use crate::judge::tolerance::{Feedback, Largest, Place, Tolerances};
 use crate::registry::{entry, Source};
 use crate::tolerance_class::ToleranceClass;
 
@@ -61,72 +61,43 @@ impl<'r> Before<'r> {
     }
 }
 
-/// The filters a pair's steps are predicted with: the reference in the pair's narrow
-/// arithmetic, and in `f64` with every factor exact, reading the narrow side's inputs.
+/// The filter a pair's steps are predicted with: the reference in the pair's narrow
+/// arithmetic.
 enum Predictor {
-    /// The LISP class: `f32` against `f64` on the single-float inputs.
-    Single(Filter<f32>, Filter<f64>),
-    /// The C++ class: `f64` with its factors rounded to `f32`, against `f64` exact.
-    Double(Filter<f64>, Filter<f64>),
+    /// The LISP class: `f32` on the single-float inputs.
+    Single(Filter<f32>),
+    /// The C++ class: `f64` with its factors rounded to `f32` (C1, C2).
+    Double(Filter<f64>),
 }
 
 impl Predictor {
     fn of(reference: &Reference, class: ToleranceClass, gains: &GainOverrides) -> Option<Self> {
         let (_, factors) = narrow_arithmetic(class)?;
         let gains = gains.as_read_by(reference.profile);
-        let with =
-            |factors| Reference { factors, ..Reference::new(reference.variant, reference.profile) };
+        let reference =
+            Reference { factors, ..Reference::new(reference.variant, reference.profile) };
         Some(match class {
-            ToleranceClass::Single => Predictor::Single(
-                with(factors).filter(|n| gains.single(n)),
-                with(Factors::Exact).filter(|n| gains.single(n).map(f64::from)),
-            ),
-            _ => Predictor::Double(
-                with(factors).filter(|n| gains.wide(n)),
-                with(Factors::Exact).filter(|n| gains.wide(n)),
-            ),
+            ToleranceClass::Single => Predictor::Single(reference.filter(|n| gains.single(n))),
+            _ => Predictor::Double(reference.filter(|n| gains.wide(n))),
         })
     }
 
-    /// The narrow and the wide prediction of `record`'s row from `before`, made to take
-    /// `branch` of the inclination threshold if given; `None` where the reference stops.
+    /// The prediction of `record`'s row from `before`, made to take `branch` of the
+    /// inclination threshold if given; `None` where the reference stops.
     fn predict(
         &self,
         before: &Before,
         record: &MissionRecord,
         branch: Option<Branch>,
-    ) -> Option<(StateRow, StateRow)> {
+    ) -> Option<StateRow> {
         match self {
-            Predictor::Single(narrow, wide) => {
-                let narrow = step_from(narrow, before, |i| record.single[i], record, branch)?;
-                let read = |i| f64::from(record.single[i]);
-                Some((narrow, step_like(wide, before, read, record, branch, &narrow)?))
+            Predictor::Single(filter) => {
+                step_from(filter, before, |i| record.single[i], record, branch)
             }
-            Predictor::Double(narrow, wide) => {
-                let narrow = step_from(narrow, before, |i| record.wide[i], record, branch)?;
-                let read = |i| record.wide[i];
-                Some((narrow, step_like(wide, before, read, record, branch, &narrow)?))
+            Predictor::Double(filter) => {
+                step_from(filter, before, |i| record.wide[i], record, branch)
             }
         }
-    }
-}
-
-/// The wide step, made to take the narrow one's branch of the inclination threshold where
-/// their own roundings part there: its distance from the narrow step is then that step's
-/// rounding, not a branch's.
-fn step_like(
-    filter: &Filter<f64>,
-    before: &Before,
-    read: impl Fn(usize) -> f64 + Copy,
-    record: &MissionRecord,
-    branch: Option<Branch>,
-    narrow: &StateRow,
-) -> Option<StateRow> {
-    let wide = step_from(filter, before, read, record, branch);
-    match (wide, branch::branch_of(narrow.step)) {
-        (Some(wide), _) if wide.step == narrow.step => Some(wide),
-        (_, Some(forced)) => step_from(filter, before, read, record, Some(forced)),
-        (wide, None) => wide,
     }
 }
 
@@ -192,9 +163,9 @@ pub fn check_steps(
     for (row, (judged, record)) in judged.states.rows.iter().zip(&mission.records).enumerate() {
         check.rows += 1;
         match predict(&predictor, &before, judged, record) {
-            Ok((narrow, wide)) => {
-                let tol = step_tolerance(class, feedback, &before, &narrow, &wide, record);
-                check.compare(row, judged, &narrow, &tol);
+            Ok(predicted) => {
+                let tol = step_tolerance(class, feedback, &before, &predicted, record);
+                check.compare(row, judged, &predicted, &tol);
             }
             Err(predicted) => check.diverge(step_divergence(row, judged, predicted)),
         }
@@ -211,17 +182,21 @@ fn predict(
     before: &Before,
     judged: &StateRow,
     record: &MissionRecord,
-) -> Result<(StateRow, StateRow), &'static str> {
+) -> Result<StateRow, &'static str> {
     let own = predictor.predict(before, record, None);
-    if let Some(both) = own.filter(|(narrow, _)| narrow.step == judged.step) {
-        return Ok(both);
+    if let Some(predicted) = own.filter(|p| p.step == judged.step) {
+        return Ok(predicted);
     }
     let argument = branch::argument(before.row, record);
     let branch =
         branch::branch_of(judged.step).filter(|_| (argument.abs() - 1.0).abs() <= THRESHOLD_WIDTH);
     match (branch, own) {
-        (Some(branch), _) => predictor.predict(before, record, Some(branch)).ok_or("stopped"),
-        (None, Some((narrow, _))) => Err(narrow.step.as_str()),
+        (Some(branch), _) => match predictor.predict(before, record, Some(branch)) {
+            Some(p) if p.step == judged.step => Ok(p),
+            Some(p) => Err(p.step.as_str()),
+            None => Err("stopped"),
+        },
+        (None, Some(p)) => Err(p.step.as_str()),
         (None, None) => Err("stopped"),
     }
 }
@@ -238,28 +213,22 @@ fn step_divergence(row: usize, judged: &StateRow, predicted: &'static str) -> Di
     }
 }
 
-/// Each column's tolerance for one step: the rounding of that step alone — the linearised
-/// bound's sources of one step (no error before it), at least the floor — or what the narrow
-/// prediction's own rounding measured against `f64` says, [`shadow_factor`] times, whichever
-/// is larger.
+/// Each column's tolerance for one step: the rounding of that step alone, the linearised
+/// bound's sources of one step with no error before it (`Tolerances::one_step`), at least the
+/// floor.
 fn step_tolerance(
     class: ToleranceClass,
     feedback: Feedback,
     before: &Before,
-    narrow: &StateRow,
-    wide: &StateRow,
+    predicted: &StateRow,
     record: &MissionRecord,
 ) -> [Option<f64>; 15] {
     let mut table =
         Tolerances::one_step(class, feedback, before.row, before.clock, before.last_fix);
-    let mut tol = table.next_linear(narrow, record);
+    let mut tol = table.next_linear(predicted, record);
     for (c, t) in tol.iter_mut().enumerate() {
         if let Some(t) = t {
-            let measured = match (narrow.values[c], wide.values[c]) {
-                (Some(n), Some(w)) if (n - w).is_finite() => shadow_factor(class) * (n - w).abs(),
-                _ => 0.0,
-            };
-            *t = t.max(measured).max(table.floor(c));
+            *t = t.max(table.floor(c));
         }
     }
     tol
@@ -423,7 +392,18 @@ mod tests {
                     "{}: {check:?}",
                     port.id
                 );
-                assert!(check.largest.position > 0.0 && check.largest.attitude > 0.0);
+                let l = check.largest;
+                assert!(
+                    l.position > 0.0 && l.velocity > 0.0 && l.current > 0.0 && l.attitude > 0.0
+                );
+                assert!(l.position < 1e-3 && l.velocity < 1e-4 && l.attitude < 1e-5, "{l:?}");
+                let worst = match check.worst {
+                    Some(_) => format!("worst {:.3} at record ", check.worst_ratio),
+                    None => "every row exactly the reference's step".to_string(),
+                };
+                let note = check.note();
+                assert!(note.starts_with(&format!("step check: 50 rows, {worst}")), "{note}");
+                assert!(note.contains("; largest step tolerance: position "), "{note}");
                 // The C++ ports are the float-factor reference's step to within their `f64`
                 // state's rounding: the narrow step rounds the factors as they do.
                 if class == ToleranceClass::DoubleWithFloatMatrices {
@@ -437,6 +417,57 @@ mod tests {
                 let other = format!("{other}{}", &twin[7..]);
                 assert_eq!(check_steps((&port.id, &a), &other, class, &gains, fb, &m), None);
             }
+        }
+    }
+
+    /// A record whose roll argument is 10⁻⁷ past 1 (within the threshold's width): the C++'s
+    /// reference skips it. A side that integrated it instead (the reference made to) is the
+    /// reference's step of that branch, as is the port, which skips it; a side that skipped a
+    /// record far from the threshold is not (`E` where the reference gives `I`).
+    #[test]
+    fn a_branch_at_the_threshold_is_the_reference_step_of_that_branch() {
+        use sans_reference::{Profile, Variant};
+        let gains = GainOverrides::default();
+        let plain = turning();
+        let theta =
+            run("ref-new:cpp", &plain, &gains).states.rows[24].values[column::PITCH].unwrap();
+        let mut m = plain.clone();
+        let mut wide = m.records[25].wide;
+        wide[field::AY] = (1.0 + 1e-7) * crate::judge::tolerance::GRAVITY * theta.cos();
+        m.records[25] = MissionRecord::from_wide(wide);
+        let reference = Reference::new(Variant::New, Profile::Cpp);
+        let class = ToleranceClass::DoubleWithFloatMatrices;
+        let fb = super::super::feedback(&gains, "cpp-new", "ref-new:cpp");
+        let check = |run: &Run| {
+            check_steps(("cpp-new", run), "ref-new:cpp", class, &gains, fb, &m).unwrap()
+        };
+        let port = run("cpp-new", &m, &gains);
+        assert_eq!(port.states.rows[25].step, StepKind::Skipped);
+        assert_eq!(check(&port).divergence, None);
+        let integrated = reference.run_forced(&m, &gains, &[(25, Branch::Integrate)]).unwrap();
+        assert_eq!(integrated.states.rows[25].step, StepKind::Integrated);
+        let c = check(&integrated);
+        assert!(c.divergence.is_none() && c.worst_ratio < 1.0, "{c:?}");
+        let skipped = reference.run_forced(&m, &gains, &[(13, Branch::Skip)]).unwrap();
+        let d = check(&skipped).divergence.expect("a skip far from the threshold");
+        assert_eq!((d.row, d.column, d.a.as_str(), d.b.as_str()), (13, "step", "E", "I"));
+    }
+
+    /// A value that is not finite is never within a step's tolerance.
+    #[test]
+    fn a_value_that_is_not_finite_fails_its_step() {
+        let m = turning();
+        let gains = GainOverrides::default();
+        for bad in [f64::NAN, f64::INFINITY] {
+            let mut wrong = run("lisp-new", &m, &gains);
+            wrong.states.rows[25].values[column::NORTH] = Some(bad);
+            let fb = super::super::feedback(&gains, "lisp-new", "ref-new:lisp");
+            let class = ToleranceClass::Single;
+            let c =
+                check_steps(("lisp-new", &wrong), "ref-new:lisp", class, &gains, fb, &m).unwrap();
+            let d = c.divergence.expect("rejected");
+            assert_eq!((d.row, d.column), (25, "north"), "{bad}");
+            assert_eq!(c.worst_ratio, f64::INFINITY);
         }
     }
 
@@ -481,13 +512,13 @@ mod tests {
         let class = ToleranceClass::Single;
         let predictor = Predictor::of(&reference, class, &gains).unwrap();
         let record = &mission.records[1];
-        let (narrow, wide) = predictor.predict(&before, record, None).unwrap();
+        let narrow = predictor.predict(&before, record, None).unwrap();
         assert_eq!(
             (narrow.values[column::NORTH], narrow.step),
             (Some(1000.0), StepKind::Integrated)
         );
         let fb = super::super::feedback(&gains, "lisp-new", "ref-new:lisp");
-        let tol = step_tolerance(class, fb, &before, &narrow, &wide, record);
+        let tol = step_tolerance(class, fb, &before, &narrow, record);
         let eps = 2f64.powi(-24);
         assert_eq!(tol[column::NORTH], Some(1000.0 * 2f64.powi(-20)));
         let g = crate::judge::tolerance::GRAVITY;
@@ -521,10 +552,9 @@ mod tests {
         let record = &mission.records[1];
         let current = |last_fix: f64| {
             let before = Before { row: Some(&at), clock: 0.0, last_fix };
-            let (narrow, wide) = predictor.predict(&before, record, None).unwrap();
+            let narrow = predictor.predict(&before, record, None).unwrap();
             assert_eq!(narrow.step, StepKind::IntegratedAndReset);
-            step_tolerance(class, fb, &before, &narrow, &wide, record)[column::CURRENT_NORTH]
-                .unwrap()
+            step_tolerance(class, fb, &before, &narrow, record)[column::CURRENT_NORTH].unwrap()
         };
         let (short, long) = (current(0.0), current(-0.9));
         let ulp = 2.0 * 2f64.powi(-24) * 1000.0;

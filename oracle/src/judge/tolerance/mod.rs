@@ -491,7 +491,8 @@ impl Tolerances {
         let tilt_max = self.max[column::ROLL].max(self.max[column::PITCH]);
         let secant = 1.0 / tilt_max.min(MAX_PITCH).cos();
         let tilt_source = self.state_rounding(tilt_max)
-            + self.rounding(dt * (self.max_rate * secant + k1 * std::f64::consts::FRAC_PI_2));
+            + self.rounding(dt * (self.max_rate * secant + k1 * std::f64::consts::FRAC_PI_2))
+            + self.rounding(dt * k1 * asin_slope(reference, record));
         let heading_max = self.max[column::HEADING];
         let heading_source = self.state_rounding(heading_max)
             + self.rounding(dt * (self.max_rate * secant + k2 * (self.max_compass + heading_max)));
@@ -622,6 +623,25 @@ fn finite(x: f64) -> f64 {
     } else {
         0.0
     }
+}
+
+/// How close to ±1 a tilt argument must be for a skip on one side only to be the rounding's:
+/// the float C++ forms it with ε = 2⁻²⁴ relative error per factor, a few of them.
+pub const THRESHOLD_WIDTH: f64 = 16.0 * f32::EPSILON as f64;
+
+/// What a rounding of the tilt arguments (roll `ÿ/(g·cos θ)`, pitch `ẍ/g`) makes of their
+/// `asin`, per unit of relative rounding: `|x|/√(1 − x²)`, the larger of the two, taken at
+/// [`THRESHOLD_WIDTH`] from ±1 at most (nearer, the branch itself is the rounding's). Near
+/// the inclination threshold it is hundreds; level, 0.
+pub fn asin_slope(reference: &StateRow, record: &MissionRecord) -> f64 {
+    let theta = finite(reference.values[column::PITCH].unwrap_or(0.0));
+    let roll = finite(record.wide[field::AY] / (GRAVITY * theta.cos()));
+    let pitch = finite(record.wide[field::AX] / GRAVITY);
+    let slope = |x: f64| {
+        let x = x.abs().min(1.0);
+        x / (1.0 - x * x).max(2.0 * THRESHOLD_WIDTH).sqrt()
+    };
+    slope(roll).max(slope(pitch))
 }
 
 /// `|f + g_body(φ, θ)|`: the specific force left after removing gravity with the reference's

@@ -155,6 +155,29 @@ fn one_level_step_from_rest_term_by_term() {
     assert_relative_eq!(floored[column::NORTH].unwrap(), (0.1 * rho_v + 2.0 * E).max(floor));
 }
 
+/// Banked to a roll argument of 0.999 (ÿ = 0.999·g, level pitch): the roll and pitch sources
+/// add the argument's rounding through `asin`'s slope, `S·ε·Δt·K1·0.999/√(1 − 0.999²)`
+/// (22.3); the slope is capped at the threshold's width from ±1 (`asin_slope`).
+#[test]
+fn a_tilt_argument_near_one_adds_its_rounding_through_the_slope_of_asin() {
+    let mut banked = level(0.1);
+    banked.wide[crate::io::mission::field::AY] = 0.999 * GRAVITY;
+    let banked = MissionRecord::from_wide(banked.wide);
+    let tol = Tolerances::new(ToleranceClass::Single, context())
+        .next_linear(&row(0.1, StepKind::Integrated), &banked);
+    let s = STEP_FACTOR * E;
+    let slope = 0.999 / (1.0f64 - 0.999 * 0.999).sqrt();
+    let tilt = s * 0.1 * 0.6 * (std::f64::consts::FRAC_PI_2 + slope);
+    assert_relative_eq!(tol[column::ROLL].unwrap(), tilt, max_relative = 1e-12);
+    assert_relative_eq!(asin_slope(&row(0.1, StepKind::Integrated), &banked), slope);
+    let mut at_one = banked.wide;
+    at_one[crate::io::mission::field::AY] = GRAVITY * 1.5;
+    let cap = 1.0 / (2.0 * THRESHOLD_WIDTH).sqrt();
+    let at_one = MissionRecord::from_wide(at_one);
+    assert_relative_eq!(asin_slope(&row(0.1, StepKind::Integrated), &at_one), cap);
+    assert_eq!(asin_slope(&row(0.1, StepKind::Integrated), &level(0.1)), 0.0);
+}
+
 /// A distance row of the shadow with `value` in the given columns, 0 in the others.
 fn distance(entries: &[(usize, f64)]) -> [Option<f64>; 15] {
     let mut d = [Some(0.0); 15];
@@ -487,7 +510,11 @@ fn after_two_steps_by_hand(eps: f64, eps_state: f64) -> [(usize, f64); 14] {
     let (s, s_state, dt, g) = (STEP_FACTOR * eps, STEP_FACTOR * eps_state, 0.1, GRAVITY);
     let rate = (0.01f64 + 0.04 + 0.09).sqrt();
     let secant = 1.0 / 0.2f64.cos();
-    let tilt_source = s_state * 0.2 + s * (dt * (rate * secant + 0.6 * FRAC_PI_2));
+    // The tilt arguments, roll ÿ/(g·cos θ) and pitch ẍ/g, through asin's slope |x|/√(1 − x²).
+    let slope = |x: f64| x.abs() / (1.0 - x * x).sqrt();
+    let arguments = slope(-2.0 / (g * 0.2f64.cos())).max(slope(1.0 / g));
+    let tilt_source =
+        s_state * 0.2 + s * (dt * (rate * secant + 0.6 * FRAC_PI_2)) + s * dt * 0.6 * arguments;
     let heading_source = s_state * 1.0 + s * (dt * (rate * secant + 0.6 * (1.2 + 1.0)));
     let sensitivity = rate * (1.0 + 0.2f64.tan() + secant) * secant;
     let (tilt1, heading1) = (tilt_source, heading_source);
