@@ -453,6 +453,36 @@ mod tests {
         assert_eq!((d.row, d.column, d.a.as_str(), d.b.as_str()), (13, "step", "E", "I"));
     }
 
+    /// The reference's own run is its own step on every row (no distance at all); with one
+    /// row moved north, the worst ratio is that row's distance over its step's tolerance —
+    /// under 1 for a few micro-feet, a divergence there for a milli-foot.
+    #[test]
+    fn the_worst_ratio_is_the_distance_over_that_steps_tolerance() {
+        let m = turning();
+        let gains = GainOverrides::default();
+        let own = run("ref-new:lisp", &m, &gains);
+        let fb = super::super::feedback(&gains, "lisp-new", "ref-new:lisp");
+        let class = ToleranceClass::Single;
+        let check =
+            |r: &Run| check_steps(("lisp-new", r), "ref-new:lisp", class, &gains, fb, &m).unwrap();
+        let exact = check(&own);
+        assert_eq!((exact.worst_ratio, exact.worst, exact.divergence), (0.0, None, None));
+        for (offset, rejected) in [(3e-6, false), (1e-3, true)] {
+            let mut moved = own.clone();
+            *moved.states.rows[25].values[column::NORTH].as_mut().unwrap() += offset;
+            let c = check(&moved);
+            let w = c.worst.expect("a distance");
+            assert_eq!((w.place.row, w.place.column), (25, "north"), "{offset}");
+            assert_relative_eq!(w.difference, offset, max_relative = 1e-6);
+            assert_eq!(c.worst_ratio, w.difference / w.tolerance);
+            assert_eq!(c.worst_ratio > 1.0, rejected, "{c:?}");
+            assert_eq!(
+                c.divergence.as_ref().map(|d| (d.row, d.column, d.tolerance)),
+                rejected.then_some((25, "north", w.tolerance))
+            );
+        }
+    }
+
     /// A value that is not finite is never within a step's tolerance.
     #[test]
     fn a_value_that_is_not_finite_fails_its_step() {
