@@ -7,7 +7,7 @@
 //!
 //! | state | error recurrence |
 //! |-------|------------------|
-//! | roll, pitch | `e' = (\|1 − K1·Δt\| + Δt·L)·e + S·ε·(\|φ,θ\|max + Δt·(\|ω\|max·sec θ + K1·π/2))`, `L = ‖ω‖·(1 + \|tan θ\| + sec θ)·sec θ` |
+//! | roll, pitch | `e' = (\|1 − K1·Δt\| + Δt·L)·e + S·ε·(\|φ,θ\|max + Δt·(\|ω\|max·sec θ + K1·π/2 + K1·σ))`, `L = ‖ω‖·(1 + \|tan θ\| + sec θ)·sec θ`, σ [`asin_slope`] |
 //! | heading | `e' = \|1 − K2·Δt\|·e + Δt·L·e_φθ + S·ε·(\|ψ\|max + Δt·(\|ω\|max·sec θ + K2·(\|ψc\|max + \|ψ\|max)))` |
 //! | rate biases | `e' = \|1 − Kb·Δt\|·e + S·ε·max(1, \|b\|max)` |
 //! | v_down (no feedback) | `S·ε·(g·Δt·√(n+1) + max(1, \|w\|max)) + Σ Δt·((g + A)·e_φθ + A·e_ψ)` |
