@@ -448,6 +448,11 @@ mod tests {
         assert_eq!(integrated.states.rows[25].step, StepKind::Integrated);
         let c = check(&integrated);
         assert!(c.divergence.is_none() && c.worst_ratio < 1.0, "{c:?}");
+        // The branch, but not its kind: a reset claimed where none was.
+        let mut claimed = integrated.clone();
+        claimed.states.rows[25].step = StepKind::IntegratedAndReset;
+        let d = check(&claimed).divergence.expect("a reset where none was");
+        assert_eq!((d.row, d.column, d.a.as_str(), d.b.as_str()), (25, "step", "IG", "I"));
         let skipped = reference.run_forced(&m, &gains, &[(13, Branch::Skip)]).unwrap();
         let d = check(&skipped).divergence.expect("a skip far from the threshold");
         assert_eq!((d.row, d.column, d.a.as_str(), d.b.as_str()), (13, "step", "E", "I"));
