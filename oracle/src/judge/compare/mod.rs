@@ -30,7 +30,7 @@ pub struct Divergence {
 
 /// The two checks a must-agree pair passes: its rows against the other side's within the
 /// rounding of the whole run, and each row of the judged side against the reference's step
-/// from its own row before (`judge::step`).
+/// from its own row before (`compare::step`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Check {
     Trajectory,
@@ -192,7 +192,7 @@ pub struct PairResult {
     /// A branch found and not yet followed (`branch::follow` takes it).
     pending: Option<branch::Point>,
     /// The step check of the first side, for a must-agree pair whose first side is not a
-    /// reference (`judge::step`).
+    /// reference (`compare::step`).
     pub steps: Option<StepCheck>,
 }
 
@@ -296,8 +296,8 @@ impl PairResult {
         }
         if let Some(steps) = &self.steps {
             text += &format!(
-                "; {} of its rows stepped from its own row before by the reference",
-                steps.rows
+                "; {} rows of {} each checked against the reference's step from its row before",
+                steps.rows, self.a
             );
         }
         text

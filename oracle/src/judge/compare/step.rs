@@ -522,9 +522,9 @@ mod tests {
             let Outcome::Diverged(d) = &r.outcome else { panic!("{port}: {r:?}") };
             assert_eq!((d.row, d.column, d.check), (25, "north", Check::Step), "{port}");
             assert!(d.tolerance < 0.001, "{port}: {d}");
-            assert!(r
-                .coverage()
-                .ends_with("; 50 of its rows stepped from its own row before by the reference"));
+            assert!(r.coverage().ends_with(&format!(
+                "; 50 rows of {port} each checked against the reference's step from its row before"
+            )));
         }
     }
 

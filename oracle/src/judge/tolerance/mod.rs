@@ -265,7 +265,7 @@ impl Tolerances {
     /// The table of one step taken from `previous` (a judged implementation's own row, the
     /// integration clock `clock` and the last fix at `last_fix`) with no error before it: its
     /// [`Tolerances::next_linear`] on the step's row is the rounding of that step alone, every
-    /// source of the linearised bound counted once (the step check, `judge::step`).
+    /// source of the linearised bound counted once (the step check, `judge::compare::step`).
     pub fn one_step(
         class: ToleranceClass,
         context: Feedback,
