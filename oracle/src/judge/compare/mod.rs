@@ -352,27 +352,11 @@ impl PairResult {
 
     /// A non-finite value on either side is never agreement, not even against the same one.
     fn compare_value(&mut self, row: usize, time: f64, c: usize, x: f64, y: f64, t: f64) {
-        let d = if x.is_finite() && y.is_finite() { (x - y).abs() } else { f64::INFINITY };
-        self.max[c] = self.max[c].max(d);
-        let ratio = if d == 0.0 { 0.0 } else { d / t };
-        if ratio > self.worst_ratio {
-            self.worst_ratio = ratio;
-            self.worst = Some(Worst {
-                place: Place { row, time, column: COLUMNS[c] },
-                difference: d,
-                tolerance: t,
-            });
-        }
-        if d > t {
-            self.diverge(|| Divergence {
-                row,
-                time,
-                column: COLUMNS[c],
-                a: format!("{x:?}"),
-                b: format!("{y:?}"),
-                tolerance: t,
-                check: Check::Trajectory,
-            });
+        let w = value::measure(Place { row, time, column: COLUMNS[c] }, x, y, t);
+        self.max[c] = self.max[c].max(w.difference);
+        value::keep_worst(&mut self.worst_ratio, &mut self.worst, w);
+        if w.beyond() {
+            self.diverge(|| w.divergence(x, y, Check::Trajectory));
         }
     }
 
@@ -791,6 +775,7 @@ pub fn metrics_of(
 
 pub(crate) mod branch;
 pub mod step;
+mod value;
 
 #[cfg(test)]
 mod tests;

@@ -286,23 +286,10 @@ impl StepCheck {
                 continue;
             };
             self.widen(c, t);
-            let d = if x.is_finite() && y.is_finite() { (x - y).abs() } else { f64::INFINITY };
-            let ratio = if d == 0.0 { 0.0 } else { d / t };
-            if ratio > self.worst_ratio {
-                self.worst_ratio = ratio;
-                let place = Place { row, time, column: COLUMNS[c] };
-                self.worst = Some(Worst { place, difference: d, tolerance: t });
-            }
-            if d > t {
-                self.diverge(Divergence {
-                    row,
-                    time,
-                    column: COLUMNS[c],
-                    a: format!("{x:?}"),
-                    b: format!("{y:?}"),
-                    tolerance: t,
-                    check: Check::Step,
-                });
+            let w = super::value::measure(Place { row, time, column: COLUMNS[c] }, x, y, t);
+            super::value::keep_worst(&mut self.worst_ratio, &mut self.worst, w);
+            if w.beyond() && self.divergence.is_none() {
+                self.divergence = Some(w.divergence(x, y, Check::Step));
             }
         }
     }
