@@ -19,8 +19,13 @@ use crate::outside::{declare, sans_with, text};
 /// statements `edit` (fields `$1` time … `$16` step; line `NR` is record `NR − 2`), numbers
 /// printed in full.
 fn cpp_wrapped(edit: &str) -> String {
+    wrapped("cpp-new", edit)
+}
+
+/// [`cpp_wrapped`] with port `id`.
+fn wrapped(id: &str, edit: &str) -> String {
     format!(
-        "\"$SANS\" run --quiet --impl cpp-new --mission \"$1\" --gains \"$2\" --out \"$3.raw\" || exit 1\n\
+        "\"$SANS\" run --quiet --impl {id} --mission \"$1\" --gains \"$2\" --out \"$3.raw\" || exit 1\n\
          awk -F, 'BEGIN {{ OFS = \",\"; OFMT = \"%.17g\"; CONVFMT = \"%.17g\" }} {edit} {{ print }}' \"$3.raw\" > \"$3\"\n"
     )
 }
@@ -743,15 +748,12 @@ fn one_wrong_record_within_the_trajectory_tolerance_fails_the_step_check() {
         "the trajectory holds north to {north:.3e} ft at record {row} of {}",
         mission.display()
     );
-    let wrapped = |edit: &str| {
-        format!(
-            "\"$SANS\" run --quiet --impl {port} --mission \"$1\" --gains \"$2\" --out \"$3.raw\" || exit 1\n\
-             awk -F, 'BEGIN {{ OFS = \",\"; OFMT = \"%.17g\"; CONVFMT = \"%.17g\" }} {edit} {{ print }}' \"$3.raw\" > \"$3\"\n"
-        )
-    };
     let dir = tempfile::tempdir().unwrap();
-    let moved = wrapped(&format!("NR == {} {{ $2 = $2 + {offset:e} }}", row + 2));
-    let honest = wrapped("");
+    let moved = wrapped(
+        port,
+        &format!("NR == {} {{ $2 = $2 + {offset:e} }}", row + 2),
+    );
+    let honest = wrapped(port, "");
     let file = declare(
         dir.path(),
         &[
@@ -782,9 +784,9 @@ fn one_wrong_record_within_the_trajectory_tolerance_fails_the_step_check() {
         (Some(0), Some("agree")),
         "{pair}"
     );
-    assert!(
-        pair["step_check"]["rows"].as_u64() > Some(row as u64),
-        "{pair}"
+    assert_eq!(
+        pair["step_check"]["rows"], pair["coverage"]["records"],
+        "every record stepped: {pair}"
     );
     let (code, pair) = judged("moved");
     assert_eq!(
